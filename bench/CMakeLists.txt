@@ -1,0 +1,7 @@
+file(GLOB fg_bench_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT fg_bench_dirs)
+foreach(dir ${fg_bench_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

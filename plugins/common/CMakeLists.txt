@@ -8,3 +8,14 @@ add_library(fg_common STATIC ${fg_common_sources})
 target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_common PUBLIC facegraph::sdk PkgConfig::FG_LAPACKE PkgConfig::FG_OPENBLAS m)
 set_target_properties(fg_common PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
+
+# fg_layout.c and fg_bind.c (in fg_common) parse JSON.
+find_package(cJSON CONFIG REQUIRED)
+target_link_libraries(fg_common PUBLIC cjson)
+
+# fg_gltf: the one C++ file, tinygltf behind a C interface (fg_gltf.h).
+find_package(TinyGLTF CONFIG REQUIRED)
+add_library(fg_gltf STATIC ${CMAKE_CURRENT_SOURCE_DIR}/fg_gltf.cc)
+target_include_directories(fg_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fg_gltf PUBLIC facegraph::sdk PRIVATE TinyGLTF::TinyGLTF)
+set_target_properties(fg_gltf PROPERTIES CXX_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)

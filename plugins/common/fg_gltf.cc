@@ -1,0 +1,396 @@
+// fg_gltf.cc — the one C++ file: tinygltf behind the C interface of
+// fg_gltf.h.  No exception or C++ type crosses that interface.
+#include "fg_gltf.h"
+
+#include <facegraph/plugin.h>
+#include <tiny_gltf.h>  // implementation lives in libtinygltf.so
+
+#include <cerrno>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Fail {
+    int code;
+    std::string msg;
+};
+
+[[noreturn]] void fail(int code, const char *fmt, ...) {
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    throw Fail{code, buf};
+}
+
+// Images are never needed for geometry; skipping them also avoids decoding
+// attacker-sized textures.
+bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int,
+                const unsigned char *, int, void *) {
+    return true;
+}
+
+// Column-major 4×4 like glTF.
+struct Mat4 {
+    double m[16];
+};
+
+Mat4 identity() {
+    Mat4 r{};
+    r.m[0] = r.m[5] = r.m[10] = r.m[15] = 1;
+    return r;
+}
+
+Mat4 mul(const Mat4 &a, const Mat4 &b) {
+    Mat4 r{};
+    for (int c = 0; c < 4; c++)
+        for (int rr = 0; rr < 4; rr++) {
+            double s = 0;
+            for (int k = 0; k < 4; k++) s += a.m[k * 4 + rr] * b.m[c * 4 + k];
+            r.m[c * 4 + rr] = s;
+        }
+    return r;
+}
+
+Mat4 node_local(const tinygltf::Node &n) {
+    if (n.matrix.size() == 16) {
+        Mat4 r;
+        for (int i = 0; i < 16; i++) r.m[i] = n.matrix[i];
+        return r;
+    }
+    Mat4 t = identity(), r = identity(), s = identity();
+    if (n.translation.size() == 3)
+        for (int i = 0; i < 3; i++) t.m[12 + i] = n.translation[i];
+    if (n.rotation.size() == 4) {
+        double x = n.rotation[0], y = n.rotation[1], z = n.rotation[2], w = n.rotation[3];
+        double len = std::sqrt(x * x + y * y + z * z + w * w);
+        if (len > 0) { x /= len; y /= len; z /= len; w /= len; }
+        r.m[0] = 1 - 2 * (y * y + z * z); r.m[4] = 2 * (x * y - z * w);     r.m[8] = 2 * (x * z + y * w);
+        r.m[1] = 2 * (x * y + z * w);     r.m[5] = 1 - 2 * (x * x + z * z); r.m[9] = 2 * (y * z - x * w);
+        r.m[2] = 2 * (x * z - y * w);     r.m[6] = 2 * (y * z + x * w);     r.m[10] = 1 - 2 * (x * x + y * y);
+    }
+    if (n.scale.size() == 3)
+        for (int i = 0; i < 3; i++) s.m[i * 5] = n.scale[i];
+    return mul(t, mul(r, s));
+}
+
+// Depth-first search for the first node with a mesh; fills its world matrix.
+bool find_mesh_node(const tinygltf::Model &m, int node, const Mat4 &parent, int depth, int *mesh,
+                    Mat4 *world, int *node_out) {
+    if (node < 0 || node >= (int)m.nodes.size() || depth > 64) return false;
+    const tinygltf::Node &n = m.nodes[node];
+    Mat4 w = mul(parent, node_local(n));
+    if (n.mesh >= 0 && n.mesh < (int)m.meshes.size()) {
+        *mesh = n.mesh;
+        *world = w;
+        *node_out = node;
+        return true;
+    }
+    for (int c : n.children)
+        if (find_mesh_node(m, c, w, depth + 1, mesh, world, node_out)) return true;
+    return false;
+}
+
+int num_components(int type) {
+    switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return 1;
+    case TINYGLTF_TYPE_VEC2: return 2;
+    case TINYGLTF_TYPE_VEC3: return 3;
+    case TINYGLTF_TYPE_VEC4: return 4;
+    default: return -1;
+    }
+}
+
+int component_size(int ct) {
+    switch (ct) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return -1;
+    }
+}
+
+// A bounds-checked view of one accessor's bytes.
+struct View {
+    const unsigned char *base;
+    size_t stride, count;
+    int comps, ctype;
+    bool normalized;
+};
+
+View accessor_view(const tinygltf::Model &m, int index, const char *what) {
+    if (index < 0 || index >= (int)m.accessors.size())
+        fail(FG_EINVAL, "%s: accessor %d does not exist", what, index);
+    const tinygltf::Accessor &a = m.accessors[index];
+    if (a.sparse.isSparse) fail(FG_EINVAL, "%s: accessors[%d] is sparse (not supported)", what, index);
+    if (a.bufferView < 0 || a.bufferView >= (int)m.bufferViews.size())
+        fail(FG_EINVAL, "%s: accessors[%d] has no buffer view", what, index);
+    const tinygltf::BufferView &bv = m.bufferViews[a.bufferView];
+    if (bv.buffer < 0 || bv.buffer >= (int)m.buffers.size())
+        fail(FG_EINVAL, "%s: bufferViews[%d] names a missing buffer", what, a.bufferView);
+    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
+    int comps = num_components(a.type), csize = component_size(a.componentType);
+    if (comps < 0 || csize < 0) fail(FG_EINVAL, "%s: accessors[%d] has an unsupported type", what, index);
+    size_t elem = (size_t)comps * (size_t)csize;
+    size_t stride = bv.byteStride ? bv.byteStride : elem;
+    if (stride < elem) fail(FG_EINVAL, "%s: bufferViews[%d] stride is smaller than an element", what, a.bufferView);
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+        fail(FG_EINVAL, "%s: bufferViews[%d] lies outside buffers[%d]", what, a.bufferView, bv.buffer);
+    if (a.count > 0) {
+        size_t need = a.byteOffset + stride * (a.count - 1) + elem;
+        if (a.byteOffset > bv.byteLength || need > bv.byteLength || (a.count - 1) > SIZE_MAX / stride)
+            fail(FG_EINVAL, "%s: accessors[%d] reads past the end of bufferViews[%d]", what, index, a.bufferView);
+    }
+    return View{buf.data.data() + bv.byteOffset + a.byteOffset, stride, a.count, comps, a.componentType,
+                a.normalized};
+}
+
+double read_component(const View &v, size_t i, int c) {
+    const unsigned char *p = v.base + i * v.stride + (size_t)c * component_size(v.ctype);
+    switch (v.ctype) {
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: { float f; memcpy(&f, p, 4); return f; }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return v.normalized ? p[0] / 255.0 : p[0];
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+        double x = (signed char)p[0];
+        return v.normalized ? std::fmax(x / 127.0, -1.0) : x;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+        uint16_t u; memcpy(&u, p, 2);
+        return v.normalized ? u / 65535.0 : u;
+    }
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+        int16_t s; memcpy(&s, p, 2);
+        return v.normalized ? std::fmax(s / 32767.0, -1.0) : s;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: { uint32_t u; memcpy(&u, p, 4); return u; }
+    default: return NAN;
+    }
+}
+
+uint32_t read_index(const View &v, size_t i) {
+    const unsigned char *p = v.base + i * v.stride;
+    switch (v.ctype) {
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return p[0];
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: { uint16_t u; memcpy(&u, p, 2); return u; }
+    default: { uint32_t u; memcpy(&u, p, 4); return u; }
+    }
+}
+
+void read_file(const char *path, tinygltf::Model *model) {
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skip_image, nullptr);
+    std::string err, warn;
+    size_t n = strlen(path);
+    bool glb = n >= 4 && (strcmp(path + n - 4, ".glb") == 0 || strcmp(path + n - 4, ".GLB") == 0);
+    FILE *f = fopen(path, "rb");
+    if (!f) fail(FG_EIO, "cannot open: %s", strerror(errno));
+    unsigned char magic[4] = {0, 0, 0, 0};
+    size_t got = fread(magic, 1, 4, f);
+    fclose(f);
+    if (got == 4 && memcmp(magic, "glTF", 4) == 0) glb = true;
+    bool ok = glb ? loader.LoadBinaryFromFile(model, &err, &warn, path)
+                  : loader.LoadASCIIFromFile(model, &err, &warn, path);
+    if (!ok) {
+        while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
+        for (char &c : err)
+            if (c == '\n') c = ' ';
+        fail(FG_EINVAL, "not a readable glTF 2.0 file: %s", err.empty() ? "unknown error" : err.c_str());
+    }
+}
+
+void load(const char *path, fg_gltf_mesh *out) {
+    tinygltf::Model m;
+    read_file(path, &m);
+    if (m.meshes.empty()) fail(FG_EINVAL, "the file has no mesh");
+
+    int mesh = -1, node = -1;
+    Mat4 world = identity();
+    int scene = m.defaultScene >= 0 && m.defaultScene < (int)m.scenes.size() ? m.defaultScene : 0;
+    if (!m.scenes.empty()) {
+        for (int root : m.scenes[scene].nodes)
+            if (find_mesh_node(m, root, identity(), 0, &mesh, &world, &node)) break;
+    }
+    if (mesh < 0) { mesh = 0; world = identity(); }
+
+    // Normal matrix = inverse transpose of the upper 3×3.
+    const double *w = world.m;
+    double a[9] = {w[0], w[4], w[8], w[1], w[5], w[9], w[2], w[6], w[10]};  // row-major 3×3
+    double det = a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                 a[2] * (a[3] * a[7] - a[4] * a[6]);
+    if (!(std::fabs(det) > 1e-30) || !std::isfinite(det))
+        fail(FG_EINVAL, "nodes[%d]: the transform is singular or not finite", node);
+    double nm[9];  // inverse transpose (cofactors / det)
+    nm[0] = (a[4] * a[8] - a[5] * a[7]) / det; nm[1] = -(a[3] * a[8] - a[5] * a[6]) / det;
+    nm[2] = (a[3] * a[7] - a[4] * a[6]) / det; nm[3] = -(a[1] * a[8] - a[2] * a[7]) / det;
+    nm[4] = (a[0] * a[8] - a[2] * a[6]) / det; nm[5] = -(a[0] * a[7] - a[1] * a[6]) / det;
+    nm[6] = (a[1] * a[5] - a[2] * a[4]) / det; nm[7] = -(a[0] * a[5] - a[2] * a[3]) / det;
+    nm[8] = (a[0] * a[4] - a[1] * a[3]) / det;
+    bool flip = det < 0;
+
+    const tinygltf::Mesh &me = m.meshes[mesh];
+    std::vector<float> pos, nrm, uv;
+    std::vector<uint32_t> idx;
+    bool have_n = true, have_uv = true;
+    char what[96];
+    for (size_t pi = 0; pi < me.primitives.size(); pi++) {
+        const tinygltf::Primitive &p = me.primitives[pi];
+        snprintf(what, sizeof what, "meshes[%d].primitives[%zu]", mesh, pi);
+        if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
+            p.mode != TINYGLTF_MODE_TRIANGLE_FAN)
+            fail(FG_EINVAL, "%s: mode %d is not triangles (points and lines cannot be a face)", what, p.mode);
+        auto ip = p.attributes.find("POSITION");
+        if (ip == p.attributes.end()) fail(FG_EINVAL, "%s: no POSITION attribute", what);
+        View vp = accessor_view(m, ip->second, what);
+        if (vp.comps != 3) fail(FG_EINVAL, "%s: POSITION is not VEC3", what);
+        size_t base = pos.size() / 3, nv = vp.count;
+        if (base + nv > UINT32_MAX) fail(FG_EINVAL, "%s: too many vertices", what);
+        for (size_t i = 0; i < nv; i++) {
+            double x = read_component(vp, i, 0), y = read_component(vp, i, 1), z = read_component(vp, i, 2);
+            if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+                fail(FG_EINVAL, "%s: POSITION of vertex %zu is not finite", what, i);
+            for (int r = 0; r < 3; r++) {
+                double v = w[r] * x + w[4 + r] * y + w[8 + r] * z + w[12 + r];
+                if (!std::isfinite(v) || std::fabs(v) > 3.0e38)
+                    fail(FG_EINVAL, "%s: transformed POSITION of vertex %zu is not finite", what, i);
+                pos.push_back((float)v);
+            }
+        }
+        auto in = p.attributes.find("NORMAL");
+        if (in != p.attributes.end() && have_n) {
+            View vn = accessor_view(m, in->second, what);
+            if (vn.comps != 3 || vn.count != nv) fail(FG_EINVAL, "%s: NORMAL does not match POSITION", what);
+            for (size_t i = 0; i < nv; i++) {
+                double x = read_component(vn, i, 0), y = read_component(vn, i, 1), z = read_component(vn, i, 2);
+                if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+                    fail(FG_EINVAL, "%s: NORMAL of vertex %zu is not finite", what, i);
+                double t[3];
+                for (int r = 0; r < 3; r++) t[r] = nm[3 * r] * x + nm[3 * r + 1] * y + nm[3 * r + 2] * z;
+                double len = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+                if (!(len > 0)) { t[0] = 0; t[1] = 0; t[2] = 1; len = 1; }  // degenerate: any unit
+                for (int r = 0; r < 3; r++) nrm.push_back((float)(t[r] / len));
+            }
+        } else {
+            have_n = false;
+        }
+        auto it = p.attributes.find("TEXCOORD_0");
+        if (it != p.attributes.end() && have_uv) {
+            View vt = accessor_view(m, it->second, what);
+            if (vt.comps != 2 || vt.count != nv) fail(FG_EINVAL, "%s: TEXCOORD_0 does not match POSITION", what);
+            for (size_t i = 0; i < nv; i++)
+                for (int c = 0; c < 2; c++) {
+                    double v = read_component(vt, i, c);
+                    if (!std::isfinite(v)) fail(FG_EINVAL, "%s: TEXCOORD_0 of vertex %zu is not finite", what, i);
+                    uv.push_back((float)v);
+                }
+        } else {
+            have_uv = false;
+        }
+
+        std::vector<uint32_t> prim;
+        if (p.indices >= 0) {
+            View vi = accessor_view(m, p.indices, what);
+            if (vi.comps != 1 || (vi.ctype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+                                  vi.ctype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+                                  vi.ctype != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+                fail(FG_EINVAL, "%s: indices must be unsigned byte, short or int scalars", what);
+            prim.resize(vi.count);
+            for (size_t i = 0; i < vi.count; i++) {
+                uint32_t k = read_index(vi, i);
+                if (k >= nv) fail(FG_EINVAL, "%s: index %zu is %u, out of range (%zu vertices)", what, i, k, nv);
+                prim[i] = k;
+            }
+        } else {
+            prim.resize(nv);
+            for (size_t i = 0; i < nv; i++) prim[i] = (uint32_t)i;
+        }
+        // Expand to a triangle list; degenerate triangles (restart-like
+        // repeats) are dropped because they carry no surface.
+        auto emit = [&](uint32_t i0, uint32_t i1, uint32_t i2) {
+            if (i0 == i1 || i1 == i2 || i0 == i2) return;
+            if (flip) std::swap(i1, i2);
+            idx.push_back((uint32_t)base + i0);
+            idx.push_back((uint32_t)base + i1);
+            idx.push_back((uint32_t)base + i2);
+        };
+        if (p.mode == TINYGLTF_MODE_TRIANGLES) {
+            if (prim.size() % 3) fail(FG_EINVAL, "%s: %zu indices is not a multiple of 3", what, prim.size());
+            for (size_t i = 0; i + 2 < prim.size(); i += 3) emit(prim[i], prim[i + 1], prim[i + 2]);
+        } else if (p.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+            for (size_t i = 0; i + 2 < prim.size(); i++)
+                if (i % 2 == 0) emit(prim[i], prim[i + 1], prim[i + 2]);
+                else emit(prim[i + 1], prim[i], prim[i + 2]);
+        } else {
+            for (size_t i = 1; i + 1 < prim.size(); i++) emit(prim[0], prim[i], prim[i + 1]);
+        }
+    }
+    if (pos.empty()) fail(FG_EINVAL, "meshes[%d]: no vertices", mesh);
+    if (idx.empty()) fail(FG_EINVAL, "meshes[%d]: no triangles", mesh);
+
+    size_t V = pos.size() / 3, T = idx.size() / 3;
+    out->positions = (float *)malloc(pos.size() * sizeof(float));
+    out->indices = (uint32_t *)malloc(idx.size() * sizeof(uint32_t));
+    if (have_n) out->normals = (float *)malloc(nrm.size() * sizeof(float));
+    if (have_uv) out->uvs = (float *)malloc(uv.size() * sizeof(float));
+    if (!out->positions || !out->indices || (have_n && !out->normals) || (have_uv && !out->uvs)) {
+        fg_gltf_mesh_free(out);
+        fail(FG_ENOMEM, "out of memory");
+    }
+    memcpy(out->positions, pos.data(), pos.size() * sizeof(float));
+    memcpy(out->indices, idx.data(), idx.size() * sizeof(uint32_t));
+    if (have_n) memcpy(out->normals, nrm.data(), nrm.size() * sizeof(float));
+    if (have_uv) memcpy(out->uvs, uv.data(), uv.size() * sizeof(float));
+    out->vertex_count = V;
+    out->triangle_count = T;
+    const char *nm_src = me.name.c_str();
+    if (!*nm_src) {
+        nm_src = strrchr(path, '/');
+        nm_src = nm_src ? nm_src + 1 : path;
+    }
+    snprintf(out->name, sizeof out->name, "%s", nm_src);
+}
+
+}  // namespace
+
+extern "C" int fg_gltf_read(const char *path, fg_gltf_mesh *out, char *err, size_t err_size) {
+    memset(out, 0, sizeof *out);
+    try {
+        load(path, out);
+        return 0;
+    } catch (const Fail &f) {
+        fg_gltf_mesh_free(out);
+        if (err && err_size) snprintf(err, err_size, "%s: %s", path, f.msg.c_str());
+        return f.code;
+    } catch (const std::bad_alloc &) {
+        fg_gltf_mesh_free(out);
+        if (err && err_size) snprintf(err, err_size, "%s: out of memory", path);
+        return FG_ENOMEM;
+    } catch (...) {
+        fg_gltf_mesh_free(out);
+        if (err && err_size) snprintf(err, err_size, "%s: not a readable glTF 2.0 file", path);
+        return FG_EINVAL;
+    }
+}
+
+extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
+    if (!m) return;
+    free(m->positions);
+    free(m->normals);
+    free(m->uvs);
+    free(m->indices);
+    memset(m, 0, sizeof *m);
+}
+
+// ======================================================================
+// WRITER (reserved for the export engineer: mesh + morph targets +
+// animation).  Append the implementation below this line.
+// ======================================================================

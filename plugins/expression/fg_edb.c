@@ -1,0 +1,798 @@
+#define _POSIX_C_SOURCE 200809L /* strdup, stat */
+#include "fg_edb.h"
+
+#include <facegraph/plugin.h>
+#include <math.h>
+#include <stdarg.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+struct fg_edb {
+    sqlite3 *sql;
+    char path[1024];
+};
+
+static const char *const schema_sql =
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+    "CREATE TABLE markers(idx INTEGER PRIMARY KEY, name TEXT NOT NULL, grp INTEGER NOT NULL,"
+    " lost INTEGER NOT NULL, x REAL NOT NULL, y REAL NOT NULL, z REAL NOT NULL);"
+    "CREATE TABLE sentences(id INTEGER PRIMARY KEY, text TEXT NOT NULL, phonemes TEXT);"
+    "CREATE TABLE takes(id INTEGER PRIMARY KEY, emotion TEXT NOT NULL,"
+    " sentence_id INTEGER NOT NULL REFERENCES sentences(id), fps REAL NOT NULL,"
+    " frames INTEGER NOT NULL, markers INTEGER NOT NULL, source TEXT);"
+    "CREATE INDEX takes_emotion ON takes(emotion, sentence_id);"
+    "CREATE TABLE alignments(take_id INTEGER NOT NULL REFERENCES takes(id), idx INTEGER NOT NULL,"
+    " symbol TEXT NOT NULL, t0 REAL NOT NULL, t1 REAL NOT NULL, cls INTEGER NOT NULL,"
+    " PRIMARY KEY(take_id, idx));"
+    "CREATE TABLE raw_frames(take_id INTEGER PRIMARY KEY REFERENCES takes(id), data BLOB NOT NULL);"
+    "CREATE TABLE sim_truth(take_id INTEGER PRIMARY KEY REFERENCES takes(id), time_map BLOB,"
+    " au BLOB, au_count INTEGER, head BLOB);"
+    "CREATE TABLE reference(id INTEGER PRIMARY KEY CHECK(id = 1), take_id INTEGER NOT NULL,"
+    " frame INTEGER NOT NULL, data BLOB NOT NULL);"
+    "CREATE TABLE pure(take_id INTEGER PRIMARY KEY REFERENCES takes(id), frames INTEGER NOT NULL,"
+    " data BLOB NOT NULL);"
+    "CREATE TABLE models(emotion TEXT PRIMARY KEY, dims INTEGER NOT NULL,"
+    " components INTEGER NOT NULL, mean BLOB NOT NULL, basis BLOB NOT NULL,"
+    " variance BLOB NOT NULL, total REAL NOT NULL, covered REAL NOT NULL, samples INTEGER NOT NULL);"
+    "CREATE TABLE coeffs(take_id INTEGER PRIMARY KEY REFERENCES takes(id), frames INTEGER NOT NULL,"
+    " dims INTEGER NOT NULL, data BLOB NOT NULL);";
+
+static const char *const required_tables[] = {"meta", "markers", "sentences", "takes",
+                                              "alignments", "raw_frames", "sim_truth",
+                                              "reference", "pure", "models", "coeffs", NULL};
+
+static int sql_fail(fg_edb *db, fg_eerr *err, const char *what) {
+    fg_eerr_set(err, "%s: %s: %s", db->path, what, sqlite3_errmsg(db->sql));
+    return FG_EIO;
+}
+
+static int exec(fg_edb *db, const char *sql, fg_eerr *err) {
+    char *msg = NULL;
+    if (sqlite3_exec(db->sql, sql, NULL, NULL, &msg) != SQLITE_OK) {
+        fg_eerr_set(err, "%s: %s", db->path, msg ? msg : sqlite3_errmsg(db->sql));
+        sqlite3_free(msg);
+        return FG_EIO;
+    }
+    return FG_OK;
+}
+
+static int prepare(fg_edb *db, const char *sql, sqlite3_stmt **st, fg_eerr *err) {
+    if (sqlite3_prepare_v2(db->sql, sql, -1, st, NULL) != SQLITE_OK) return sql_fail(db, err, "query");
+    return FG_OK;
+}
+
+/* Step a statement that returns no rows, then finalize it. */
+static int step_done(fg_edb *db, sqlite3_stmt *st, fg_eerr *err, const char *what) {
+    int rc = sqlite3_step(st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
+    sqlite3_finalize(st);
+    return rc;
+}
+
+const char *fg_edb_path(const fg_edb *db) { return db->path; }
+
+int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
+    *out = NULL;
+    struct stat sb;
+    if (stat(path, &sb) == 0) {
+        fg_eerr_set(err, "%s: already exists", path);
+        return FG_EINVAL;
+    }
+    fg_edb *db = calloc(1, sizeof *db);
+    if (!db) return FG_ENOMEM;
+    snprintf(db->path, sizeof db->path, "%s", path);
+    if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) != SQLITE_OK) {
+        int rc = sql_fail(db, err, "cannot create");
+        fg_edb_close(db);
+        return rc;
+    }
+    char pragma[64];
+    snprintf(pragma, sizeof pragma, "PRAGMA user_version=%d;", FG_EDB_SCHEMA_VERSION);
+    int rc = exec(db, "PRAGMA page_size=16384; PRAGMA synchronous=NORMAL; BEGIN;", err);
+    if (!rc) rc = exec(db, schema_sql, err);
+    if (!rc) rc = exec(db, pragma, err);
+    if (!rc) rc = fg_edb_set_meta(db, "app", FG_EDB_APP, err);
+    if (!rc) rc = exec(db, "COMMIT;", err);
+    if (rc) {
+        fg_edb_close(db);
+        remove(path);
+        return rc;
+    }
+    *out = db;
+    return FG_OK;
+}
+
+int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
+    *out = NULL;
+    struct stat sb;
+    if (stat(path, &sb) != 0) {
+        fg_eerr_set(err, "%s: no such database file", path);
+        return FG_EINVAL;
+    }
+    fg_edb *db = calloc(1, sizeof *db);
+    if (!db) return FG_ENOMEM;
+    snprintf(db->path, sizeof db->path, "%s", path);
+    int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+    int rc = FG_EINVAL;
+    if (sqlite3_open_v2(path, &db->sql, flags, NULL) != SQLITE_OK) {
+        sql_fail(db, err, "cannot open");
+        goto fail;
+    }
+    sqlite3_busy_timeout(db->sql, 2000);
+    sqlite3_stmt *st = NULL;
+    /* The first read is where a non-database or a damaged header shows. */
+    if (sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL) != SQLITE_OK ||
+        sqlite3_step(st) != SQLITE_ROW) {
+        fg_eerr_set(err, "%s: not a readable SQLite database (%s)", path, sqlite3_errmsg(db->sql));
+        sqlite3_finalize(st);
+        goto fail;
+    }
+    int version = sqlite3_column_int(st, 0);
+    sqlite3_finalize(st);
+    for (int i = 0; required_tables[i]; i++) {
+        char q[128];
+        snprintf(q, sizeof q, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='%s'",
+                 required_tables[i]);
+        if (sqlite3_prepare_v2(db->sql, q, -1, &st, NULL) != SQLITE_OK) {
+            fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+            goto fail;
+        }
+        int found = sqlite3_step(st) == SQLITE_ROW;
+        sqlite3_finalize(st);
+        if (!found) {
+            fg_eerr_set(err, "%s: not a facegraph expression database (no table '%s')", path,
+                        required_tables[i]);
+            goto fail;
+        }
+    }
+    char app[64];
+    fg_eerr tmp = {{0}};
+    if (fg_edb_get_meta(db, "app", app, sizeof app, &tmp) || strcmp(app, FG_EDB_APP) != 0) {
+        fg_eerr_set(err, "%s: not a facegraph expression database (meta.app is not '%s')", path,
+                    FG_EDB_APP);
+        goto fail;
+    }
+    if (version != FG_EDB_SCHEMA_VERSION) {
+        fg_eerr_set(err, "%s: schema version %d, this facegraph reads version %d", path, version,
+                    FG_EDB_SCHEMA_VERSION);
+        goto fail;
+    }
+    *out = db;
+    return FG_OK;
+fail:
+    fg_edb_close(db);
+    return rc;
+}
+
+void fg_edb_close(fg_edb *db) {
+    if (!db) return;
+    sqlite3_close(db->sql);
+    free(db);
+}
+
+int fg_edb_begin(fg_edb *db, fg_eerr *err) { return exec(db, "BEGIN IMMEDIATE;", err); }
+int fg_edb_commit(fg_edb *db, fg_eerr *err) { return exec(db, "COMMIT;", err); }
+void fg_edb_rollback(fg_edb *db) { sqlite3_exec(db->sql, "ROLLBACK;", NULL, NULL, NULL); }
+
+int fg_edb_set_meta(fg_edb *db, const char *key, const char *value, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)", &st, err)) return FG_EIO;
+    sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
+    sqlite3_bind_text(st, 2, value, -1, SQLITE_STATIC);
+    return step_done(db, st, err, "writing meta");
+}
+
+int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "SELECT value FROM meta WHERE key = ?", &st, err)) return FG_EIO;
+    sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
+    int rc = FG_OK;
+    if (sqlite3_step(st) == SQLITE_ROW) {
+        const unsigned char *v = sqlite3_column_text(st, 0);
+        snprintf(buf, len, "%s", v ? (const char *)v : "");
+    } else {
+        fg_eerr_set(err, "%s: meta has no '%s'", db->path, key);
+        rc = FG_EINVAL;
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+int fg_edb_markers_alloc(fg_edb_markers *m, size_t count) {
+    memset(m, 0, sizeof *m);
+    m->count = count;
+    m->pos = calloc(count * 3 + 1, sizeof *m->pos);
+    m->names = calloc(count + 1, sizeof *m->names);
+    m->groups = calloc(count + 1, 1);
+    m->lost = calloc(count + 1, 1);
+    if (!m->pos || !m->names || !m->groups || !m->lost) {
+        fg_edb_markers_free(m);
+        return FG_ENOMEM;
+    }
+    return FG_OK;
+}
+
+void fg_edb_markers_free(fg_edb_markers *m) {
+    free(m->pos);
+    free(m->names);
+    free(m->groups);
+    free(m->lost);
+    memset(m, 0, sizeof *m);
+}
+
+int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (exec(db, "DELETE FROM markers;", err)) return FG_EIO;
+    if (prepare(db, "INSERT INTO markers VALUES(?,?,?,?,?,?,?)", &st, err)) return FG_EIO;
+    for (size_t i = 0; i < m->count; i++) {
+        sqlite3_bind_int64(st, 1, (sqlite3_int64)i);
+        sqlite3_bind_text(st, 2, m->names[i], -1, SQLITE_STATIC);
+        sqlite3_bind_int(st, 3, m->groups[i]);
+        sqlite3_bind_int(st, 4, m->lost[i]);
+        for (int c = 0; c < 3; c++) sqlite3_bind_double(st, 5 + c, m->pos[3 * i + c]);
+        if (sqlite3_step(st) != SQLITE_DONE) {
+            sqlite3_finalize(st);
+            return sql_fail(db, err, "writing markers");
+        }
+        sqlite3_reset(st);
+    }
+    sqlite3_finalize(st);
+    char buf[32];
+    snprintf(buf, sizeof buf, "%zu", m->count);
+    return fg_edb_set_meta(db, "marker_count", buf, err);
+}
+
+int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
+    sqlite3_stmt *st;
+    memset(m, 0, sizeof *m);
+    if (prepare(db, "SELECT count(*), coalesce(max(idx), -1) FROM markers", &st, err)) return FG_EIO;
+    sqlite3_step(st);
+    sqlite3_int64 n = sqlite3_column_int64(st, 0), mx = sqlite3_column_int64(st, 1);
+    sqlite3_finalize(st);
+    if (n <= 0 || mx != n - 1) {
+        fg_eerr_set(err, "%s: markers table is empty or has gaps (%lld rows)", db->path, (long long)n);
+        return FG_EINVAL;
+    }
+    if (fg_edb_markers_alloc(m, (size_t)n)) return FG_ENOMEM;
+    if (prepare(db, "SELECT idx, name, grp, lost, x, y, z FROM markers ORDER BY idx", &st, err)) {
+        fg_edb_markers_free(m);
+        return FG_EIO;
+    }
+    size_t i = 0;
+    while (sqlite3_step(st) == SQLITE_ROW && i < m->count) {
+        const unsigned char *name = sqlite3_column_text(st, 1);
+        snprintf(m->names[i], sizeof m->names[i], "%s", name ? (const char *)name : "");
+        int g = sqlite3_column_int(st, 2);
+        m->groups[i] = (uint8_t)(g >= 0 && g < FG_MG_COUNT_ ? g : 0);
+        m->lost[i] = sqlite3_column_int(st, 3) != 0;
+        for (int c = 0; c < 3; c++) m->pos[3 * i + c] = (float)sqlite3_column_double(st, 4 + c);
+        i++;
+    }
+    sqlite3_finalize(st);
+    return FG_OK;
+}
+
+int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT INTO sentences(text, phonemes) VALUES(?, ?)", &st, err)) return FG_EIO;
+    sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
+    sqlite3_bind_text(st, 2, phonemes, -1, SQLITE_STATIC);
+    int rc = step_done(db, st, err, "writing sentence");
+    if (!rc) *id = sqlite3_last_insert_rowid(db->sql);
+    return rc;
+}
+
+int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
+    sqlite3_stmt *st;
+    *text = NULL;
+    if (prepare(db, "SELECT text FROM sentences WHERE id = ?", &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, id);
+    int rc = FG_OK;
+    if (sqlite3_step(st) == SQLITE_ROW) {
+        const char *t = (const char *)sqlite3_column_text(st, 0);
+        *text = strdup(t ? t : "");
+        if (!*text) rc = FG_ENOMEM;
+    } else {
+        fg_eerr_set(err, "%s: no sentence %lld", db->path, (long long)id);
+        rc = FG_EINVAL;
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (t->emotion < 0 || t->emotion >= FG_EMOTION_COUNT) {
+        fg_eerr_set(err, "%s: take with unknown emotion %d", db->path, t->emotion);
+        return FG_EINVAL;
+    }
+    if (prepare(db, "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
+                    " VALUES(?,?,?,?,?,?)", &st, err))
+        return FG_EIO;
+    sqlite3_bind_text(st, 1, fg_emotion_names[t->emotion], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 2, t->sentence_id);
+    sqlite3_bind_double(st, 3, t->fps);
+    sqlite3_bind_int64(st, 4, (sqlite3_int64)t->frames);
+    sqlite3_bind_int64(st, 5, (sqlite3_int64)t->markers);
+    sqlite3_bind_text(st, 6, t->source, -1, SQLITE_STATIC);
+    if (step_done(db, st, err, "writing take")) return FG_EIO;
+    t->id = sqlite3_last_insert_rowid(db->sql);
+    if (prepare(db, "INSERT INTO alignments VALUES(?,?,?,?,?,?)", &st, err)) return FG_EIO;
+    for (size_t i = 0; i < t->phone_count; i++) {
+        sqlite3_bind_int64(st, 1, t->id);
+        sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
+        sqlite3_bind_text(st, 3, t->phones[i].symbol, -1, SQLITE_STATIC);
+        sqlite3_bind_double(st, 4, t->phones[i].start);
+        sqlite3_bind_double(st, 5, t->phones[i].end);
+        sqlite3_bind_int(st, 6, t->phones[i].cls);
+        if (sqlite3_step(st) != SQLITE_DONE) {
+            sqlite3_finalize(st);
+            return sql_fail(db, err, "writing alignment");
+        }
+        sqlite3_reset(st);
+    }
+    sqlite3_finalize(st);
+    if (prepare(db, "INSERT INTO raw_frames VALUES(?, ?)", &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, t->id);
+    sqlite3_bind_blob64(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)),
+                        SQLITE_STATIC);
+    return step_done(db, st, err, "writing raw frames");
+}
+
+void fg_edb_takes_free(fg_edb_take *takes, size_t n) {
+    if (!takes) return;
+    for (size_t i = 0; i < n; i++) free(takes[i].phones);
+    free(takes);
+}
+
+int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, fg_eerr *err) {
+    sqlite3_stmt *st = NULL, *ph = NULL;
+    *takes = NULL;
+    *n = 0;
+    const char *q = emotion >= 0
+                        ? "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
+                          " WHERE emotion = ? ORDER BY id"
+                        : "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
+                          " ORDER BY id";
+    if (prepare(db, q, &st, err)) return FG_EIO;
+    if (emotion >= 0) sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
+    if (prepare(db, "SELECT symbol, t0, t1, cls FROM alignments WHERE take_id = ? ORDER BY idx", &ph,
+                err)) {
+        sqlite3_finalize(st);
+        return FG_EIO;
+    }
+    size_t cap = 0, count = 0;
+    fg_edb_take *arr = NULL;
+    int rc = FG_OK, s;
+    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+        if (count == cap) {
+            cap = cap ? 2 * cap : 64;
+            fg_edb_take *grown = realloc(arr, cap * sizeof *arr);
+            if (!grown) { rc = FG_ENOMEM; break; }
+            arr = grown;
+        }
+        fg_edb_take *t = &arr[count];
+        memset(t, 0, sizeof *t);
+        count++;
+        t->id = sqlite3_column_int64(st, 0);
+        const char *emo = (const char *)sqlite3_column_text(st, 1);
+        t->emotion = fg_emotion_index(emo);
+        t->sentence_id = sqlite3_column_int64(st, 2);
+        t->fps = sqlite3_column_double(st, 3);
+        sqlite3_int64 frames = sqlite3_column_int64(st, 4), markers = sqlite3_column_int64(st, 5);
+        const char *src = (const char *)sqlite3_column_text(st, 6);
+        snprintf(t->source, sizeof t->source, "%s", src ? src : "");
+        if (t->emotion < 0 || !(t->fps > 0 && t->fps < 10000) || frames < 0 || markers <= 0 ||
+            frames > 100000000 || markers > 100000) {
+            fg_eerr_set(err, "%s: take %lld has bad metadata (emotion '%s', fps %g, %lld frames, %lld markers)",
+                        db->path, (long long)t->id, emo ? emo : "", t->fps, (long long)frames,
+                        (long long)markers);
+            rc = FG_EINVAL;
+            break;
+        }
+        t->frames = (size_t)frames;
+        t->markers = (size_t)markers;
+        sqlite3_bind_int64(ph, 1, t->id);
+        size_t pcap = 0;
+        while (sqlite3_step(ph) == SQLITE_ROW) {
+            if (t->phone_count == pcap) {
+                pcap = pcap ? 2 * pcap : 32;
+                fg_edb_phone *g = realloc(t->phones, pcap * sizeof *g);
+                if (!g) { rc = FG_ENOMEM; break; }
+                t->phones = g;
+            }
+            fg_edb_phone *p = &t->phones[t->phone_count++];
+            const char *sym = (const char *)sqlite3_column_text(ph, 0);
+            snprintf(p->symbol, sizeof p->symbol, "%s", sym ? sym : "");
+            p->start = sqlite3_column_double(ph, 1);
+            p->end = sqlite3_column_double(ph, 2);
+            p->cls = sqlite3_column_int(ph, 3);
+        }
+        sqlite3_reset(ph);
+        if (rc) break;
+    }
+    if (!rc && s != SQLITE_DONE && s != SQLITE_ROW) rc = sql_fail(db, err, "reading takes");
+    sqlite3_finalize(st);
+    sqlite3_finalize(ph);
+    if (rc) {
+        fg_edb_takes_free(arr, count);
+        return rc;
+    }
+    *takes = arr;
+    *n = count;
+    return FG_OK;
+}
+
+/* Read one float32 blob and check its size. */
+static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void **out,
+                    size_t elem, const char *what, int allow_null, fg_eerr *err) {
+    sqlite3_stmt *st;
+    *out = NULL;
+    if (prepare(db, sql, &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, id);
+    int rc = FG_OK;
+    int s = sqlite3_step(st);
+    if (s == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL) {
+        const void *b = sqlite3_column_blob(st, 0);
+        size_t bytes = (size_t)sqlite3_column_bytes(st, 0);
+        if (bytes != count * elem || (!b && count)) {
+            fg_eerr_set(err, "%s: %s of take %lld has %zu bytes, expected %zu", db->path, what,
+                        (long long)id, bytes, count * elem);
+            rc = FG_EINVAL;
+        } else if (!(*out = malloc(bytes + 1))) {
+            rc = FG_ENOMEM;
+        } else if (bytes) {
+            memcpy(*out, b, bytes);
+        }
+    } else if (s == SQLITE_ROW || s == SQLITE_DONE) {
+        if (!allow_null) {
+            fg_eerr_set(err, "%s: take %lld has no %s", db->path, (long long)id, what);
+            rc = FG_EINVAL;
+        }
+    } else {
+        rc = sql_fail(db, err, what);
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out,
+                         fg_eerr *err) {
+    char q[128];
+    if (strcmp(table, "raw_frames") && strcmp(table, "pure") && strcmp(table, "coeffs")) {
+        fg_eerr_set(err, "internal: unknown blob table '%s'", table);
+        return FG_EINTERNAL;
+    }
+    snprintf(q, sizeof q, "SELECT data FROM %s WHERE take_id = ?", table);
+    return get_blob(db, q, take_id, count, (void **)out, sizeof(float), table, 0, err);
+}
+
+int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
+                    fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO pure VALUES(?,?,?)", &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, take_id);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
+    sqlite3_bind_blob64(st, 3, data, (sqlite3_uint64)(count * sizeof(float)), SQLITE_STATIC);
+    return step_done(db, st, err, "writing pure expression");
+}
+
+int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,
+                      fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO coeffs VALUES(?,?,?,?)", &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, take_id);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
+    sqlite3_bind_int64(st, 3, (sqlite3_int64)dims);
+    sqlite3_bind_blob64(st, 4, data, (sqlite3_uint64)(frames * dims * sizeof(float)), SQLITE_STATIC);
+    return step_done(db, st, err, "writing coefficients");
+}
+
+int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map,
+                     const float *au, size_t au_count, const float *head, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO sim_truth VALUES(?,?,?,?,?)", &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, take_id);
+    sqlite3_bind_blob64(st, 2, time_map, (sqlite3_uint64)(frames * sizeof(double)), SQLITE_STATIC);
+    sqlite3_bind_blob64(st, 3, au, (sqlite3_uint64)(frames * au_count * sizeof(float)), SQLITE_STATIC);
+    sqlite3_bind_int64(st, 4, (sqlite3_int64)au_count);
+    sqlite3_bind_blob64(st, 5, head, (sqlite3_uint64)(frames * 12 * sizeof(float)), SQLITE_STATIC);
+    return step_done(db, st, err, "writing simulation truth");
+}
+
+int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map,
+                     float **au, float **head, fg_eerr *err) {
+    int rc = get_blob(db, "SELECT time_map FROM sim_truth WHERE take_id = ?", take_id, frames,
+                      (void **)time_map, sizeof(double), "truth time map", 0, err);
+    if (!rc)
+        rc = get_blob(db, "SELECT au FROM sim_truth WHERE take_id = ?", take_id, frames * au_count,
+                      (void **)au, sizeof(float), "truth action units", 0, err);
+    if (!rc)
+        rc = get_blob(db, "SELECT head FROM sim_truth WHERE take_id = ?", take_id, frames * 12,
+                      (void **)head, sizeof(float), "truth head motion", 0, err);
+    return rc;
+}
+
+int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos,
+                         size_t markers, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO reference VALUES(1,?,?,?)", &st, err)) return FG_EIO;
+    sqlite3_bind_int64(st, 1, take_id);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)frame);
+    sqlite3_bind_blob64(st, 3, pos, (sqlite3_uint64)(markers * 3 * sizeof(float)), SQLITE_STATIC);
+    return step_done(db, st, err, "writing reference frame");
+}
+
+int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers,
+                         fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "SELECT take_id, frame, data FROM reference WHERE id = 1", &st, err)) return FG_EIO;
+    int rc = FG_OK;
+    if (sqlite3_step(st) == SQLITE_ROW) {
+        *take_id = sqlite3_column_int64(st, 0);
+        *frame = (size_t)sqlite3_column_int64(st, 1);
+        const void *b = sqlite3_column_blob(st, 2);
+        size_t bytes = (size_t)sqlite3_column_bytes(st, 2);
+        if (!b || bytes != markers * 3 * sizeof(float)) {
+            fg_eerr_set(err, "%s: reference frame has %zu bytes, expected %zu", db->path, bytes,
+                        markers * 3 * sizeof(float));
+            rc = FG_EINVAL;
+        } else {
+            memcpy(pos, b, bytes);
+        }
+    } else {
+        fg_eerr_set(err, "%s: not built (no reference frame); run 'facegraph db build %s'", db->path,
+                    db->path);
+        rc = FG_EINVAL;
+    }
+    sqlite3_finalize(st);
+    return rc;
+}
+
+int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO models VALUES(?,?,?,?,?,?,?,?,?)", &st, err)) return FG_EIO;
+    sqlite3_bind_text(st, 1, fg_emotion_names[m->emotion], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)m->dims);
+    sqlite3_bind_int64(st, 3, (sqlite3_int64)m->components);
+    sqlite3_bind_blob64(st, 4, m->mean, (sqlite3_uint64)(m->dims * sizeof(float)), SQLITE_STATIC);
+    sqlite3_bind_blob64(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)),
+                        SQLITE_STATIC);
+    sqlite3_bind_blob64(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)),
+                        SQLITE_STATIC);
+    sqlite3_bind_double(st, 7, m->total);
+    sqlite3_bind_double(st, 8, m->covered);
+    sqlite3_bind_int64(st, 9, (sqlite3_int64)m->samples);
+    return step_done(db, st, err, "writing PCA model");
+}
+
+void fg_edb_model_free(fg_edb_model *m) {
+    free(m->mean);
+    free(m->basis);
+    m->mean = m->basis = NULL;
+}
+
+int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
+    sqlite3_stmt *st;
+    memset(m, 0, sizeof *m);
+    m->emotion = emotion;
+    if (prepare(db, "SELECT dims, components, mean, basis, variance, total, covered, samples"
+                    " FROM models WHERE emotion = ?", &st, err))
+        return FG_EIO;
+    sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
+    int rc = FG_OK;
+    if (sqlite3_step(st) != SQLITE_ROW) {
+        fg_eerr_set(err, "%s: has no PCA model for emotion '%s' (no such takes, or not built)",
+                    db->path, fg_emotion_names[emotion]);
+        rc = FG_EINVAL;
+        goto done;
+    }
+    sqlite3_int64 dims = sqlite3_column_int64(st, 0), comps = sqlite3_column_int64(st, 1);
+    if (dims <= 0 || dims > 300000 || comps != FG_EDB_PCA_DIMS) {
+        fg_eerr_set(err, "%s: model '%s' has bad sizes (dims %lld, components %lld)", db->path,
+                    fg_emotion_names[emotion], (long long)dims, (long long)comps);
+        rc = FG_EINVAL;
+        goto done;
+    }
+    m->dims = (size_t)dims;
+    m->components = (size_t)comps;
+    size_t need[3] = {m->dims * sizeof(float), m->dims * m->components * sizeof(float),
+                      m->components * sizeof(double)};
+    for (int c = 0; c < 3; c++) {
+        if ((size_t)sqlite3_column_bytes(st, 2 + c) != need[c] || !sqlite3_column_blob(st, 2 + c)) {
+            fg_eerr_set(err, "%s: model '%s' has a %s blob of %d bytes, expected %zu", db->path,
+                        fg_emotion_names[emotion], c == 0 ? "mean" : c == 1 ? "basis" : "variance",
+                        sqlite3_column_bytes(st, 2 + c), need[c]);
+            rc = FG_EINVAL;
+            goto done;
+        }
+    }
+    m->mean = malloc(need[0]);
+    m->basis = malloc(need[1]);
+    if (!m->mean || !m->basis) { rc = FG_ENOMEM; goto done; }
+    memcpy(m->mean, sqlite3_column_blob(st, 2), need[0]);
+    memcpy(m->basis, sqlite3_column_blob(st, 3), need[1]);
+    memcpy(m->variance, sqlite3_column_blob(st, 4), need[2]);
+    m->total = sqlite3_column_double(st, 5);
+    m->covered = sqlite3_column_double(st, 6);
+    m->samples = (size_t)sqlite3_column_int64(st, 7);
+    for (size_t i = 0; i < m->dims * (1 + m->components); i++) {
+        float v = i < m->dims ? m->mean[i] : m->basis[i - m->dims];
+        if (!isfinite(v)) {
+            fg_eerr_set(err, "%s: model '%s' holds a non-finite value", db->path,
+                        fg_emotion_names[emotion]);
+            rc = FG_EINVAL;
+            goto done;
+        }
+    }
+done:
+    sqlite3_finalize(st);
+    if (rc) fg_edb_model_free(m);
+    return rc;
+}
+
+int fg_edb_clear_processed(fg_edb *db, fg_eerr *err) {
+    return exec(db, "DELETE FROM reference; DELETE FROM pure; DELETE FROM models; DELETE FROM coeffs;"
+                    " DELETE FROM meta WHERE key LIKE 'build.%';",
+                err);
+}
+
+int fg_edb_is_built(fg_edb *db) {
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db->sql, "SELECT (SELECT count(*) FROM reference),"
+                                    " (SELECT count(*) FROM models)", -1, &st, NULL) != SQLITE_OK)
+        return 0;
+    int built = sqlite3_step(st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 &&
+                sqlite3_column_int(st, 1) > 0;
+    sqlite3_finalize(st);
+    return built;
+}
+
+/* ---- check ---- */
+
+typedef struct check_ctx {
+    void (*out)(void *, const char *);
+    void *ctx;
+    const char *path;
+    int problems;
+} check_ctx;
+
+static void problem(check_ctx *c, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void problem(check_ctx *c, const char *fmt, ...) {
+    char line[640], msg[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    snprintf(line, sizeof line, "%s: %s", c->path, msg);
+    c->problems++;
+    if (c->out) c->out(c->ctx, line);
+}
+
+static int all_finite(const void *blob, size_t count) {
+    const float *f = blob;
+    for (size_t i = 0; i < count; i++) {
+        float v;
+        memcpy(&v, f + i, sizeof v);
+        if (!isfinite(v)) return 0;
+    }
+    return 1;
+}
+
+/* Check every row of a take-keyed blob table against the take's sizes. */
+static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char *sql,
+                        int must_be_finite) {
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db->sql, sql, -1, &st, NULL) != SQLITE_OK) {
+        problem(c, "%s: cannot query: %s", table, sqlite3_errmsg(db->sql));
+        return;
+    }
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        sqlite3_int64 id = sqlite3_column_int64(st, 0);
+        if (sqlite3_column_type(st, 1) == SQLITE_NULL) {
+            problem(c, "%s: take %lld does not exist", table, (long long)id);
+            continue;
+        }
+        sqlite3_int64 expect = sqlite3_column_int64(st, 1);
+        size_t bytes = (size_t)sqlite3_column_bytes(st, 2);
+        if (expect < 0 || bytes != (size_t)expect * sizeof(float)) {
+            problem(c, "%s: take %lld has %zu bytes, expected %lld", table, (long long)id, bytes,
+                    (long long)(expect * 4));
+            continue;
+        }
+        if (must_be_finite && !all_finite(sqlite3_column_blob(st, 2), (size_t)expect))
+            problem(c, "%s: take %lld holds non-finite values", table, (long long)id);
+    }
+    sqlite3_finalize(st);
+}
+
+int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err) {
+    fg_edb *db;
+    int rc = fg_edb_open(path, 1, &db, err);
+    if (rc) return rc;
+    check_ctx c = {out, ctx, path, 0};
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db->sql, "PRAGMA integrity_check", -1, &st, NULL) == SQLITE_OK) {
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            const char *r = (const char *)sqlite3_column_text(st, 0);
+            if (r && strcmp(r, "ok") != 0) problem(&c, "integrity: %s", r);
+        }
+        sqlite3_finalize(st);
+    } else {
+        problem(&c, "integrity_check failed: %s", sqlite3_errmsg(db->sql));
+    }
+    fg_edb_markers m;
+    fg_eerr merr = {{0}};
+    if (fg_edb_get_markers(db, &m, &merr)) {
+        problem(&c, "%s", merr.msg + strlen(path) + (strncmp(merr.msg, path, strlen(path)) ? 0 : 2));
+        m.count = 0;
+    } else {
+        if (!all_finite(m.pos, m.count * 3)) problem(&c, "markers: non-finite position");
+        fg_edb_markers_free(&m);
+    }
+    size_t K = m.count;
+    fg_edb_take *takes = NULL;
+    size_t n = 0;
+    fg_eerr terr = {{0}};
+    if (fg_edb_list_takes(db, -1, &takes, &n, &terr)) problem(&c, "takes: %s", terr.msg);
+    for (size_t i = 0; i < n; i++) {
+        if (K && takes[i].markers != K)
+            problem(&c, "take %lld has %zu markers, the layout %zu", (long long)takes[i].id,
+                    takes[i].markers, K);
+        double prev = 0;
+        for (size_t p = 0; p < takes[i].phone_count; p++) {
+            const fg_edb_phone *ph = &takes[i].phones[p];
+            if (!(ph->start >= prev - 1e-9 && ph->end >= ph->start && isfinite(ph->end)))
+                problem(&c, "take %lld: phoneme %zu '%s' has bad times [%g, %g]",
+                        (long long)takes[i].id, p, ph->symbol, ph->start, ph->end);
+            prev = ph->end;
+        }
+    }
+    fg_edb_takes_free(takes, n);
+    check_blobs(db, &c, "raw_frames",
+                "SELECT r.take_id, t.frames * t.markers * 3, r.data FROM raw_frames r"
+                " LEFT JOIN takes t ON t.id = r.take_id", 0);
+    check_blobs(db, &c, "pure",
+                "SELECT p.take_id, p.frames * t.markers * 3, p.data FROM pure p"
+                " LEFT JOIN takes t ON t.id = p.take_id", 1);
+    check_blobs(db, &c, "coeffs",
+                "SELECT k.take_id, k.frames * k.dims, k.data FROM coeffs k"
+                " LEFT JOIN takes t ON t.id = k.take_id", 1);
+    if (sqlite3_prepare_v2(db->sql, "SELECT t.id FROM takes t LEFT JOIN raw_frames r"
+                                    " ON r.take_id = t.id WHERE r.take_id IS NULL", -1, &st,
+                           NULL) == SQLITE_OK) {
+        while (sqlite3_step(st) == SQLITE_ROW)
+            problem(&c, "take %lld has no raw frames", (long long)sqlite3_column_int64(st, 0));
+        sqlite3_finalize(st);
+    }
+    if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
+            fg_edb_model mdl;
+            fg_eerr e2 = {{0}};
+            if (e < 0) problem(&c, "models: unknown emotion '%s'", sqlite3_column_text(st, 0));
+            else if (fg_edb_get_model(db, e, &mdl, &e2)) problem(&c, "models: %s", e2.msg);
+            else {
+                if (K && mdl.dims != 3 * K)
+                    problem(&c, "model '%s' has %zu dims, expected %zu", fg_emotion_names[e], mdl.dims,
+                            3 * K);
+                fg_edb_model_free(&mdl);
+            }
+        }
+        sqlite3_finalize(st);
+    }
+    if (sqlite3_prepare_v2(db->sql, "SELECT length(data) FROM reference", -1, &st, NULL) == SQLITE_OK) {
+        if (sqlite3_step(st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
+            problem(&c, "reference frame has %lld bytes, expected %zu",
+                    (long long)sqlite3_column_int64(st, 0), K * 12);
+        sqlite3_finalize(st);
+    }
+    fg_edb_close(db);
+    return c.problems;
+}

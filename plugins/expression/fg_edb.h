@@ -1,0 +1,138 @@
+/* fg_edb — the expression capture database (SQLite).
+ *
+ * One file holds a capture session and what `db build` derives from it:
+ *   meta(key, value)              app id, fps, seed, source, build stats
+ *   markers(idx, name, grp, lost, x, y, z)   the capture layout (mm)
+ *   sentences(id, text, phonemes)            phonemes: space-separated IPA
+ *   takes(id, emotion, sentence_id, fps, frames, markers, source)
+ *   alignments(take_id, idx, symbol, t0, t1, cls)   phoneme timing per take
+ *   raw_frames(take_id, data)     float32 frames × markers × 3, NaN = missing,
+ *                                 exactly as captured (head motion included)
+ *   sim_truth(take_id, time_map, au, head)   only in simulated sessions
+ *   reference(id=1, take_id, frame, data)    neutral closed-mouth frame
+ *   pure(take_id, frames, data)   aligned pure expression, float32 on the
+ *                                 neutral take's timeline (lost rows zero)
+ *   models(emotion, dims, components, mean, basis, variance, total, covered,
+ *          samples)               PCA per emotion (float32 / float64 blobs)
+ *   coeffs(take_id, frames, dims, data)      PCA coefficients per take
+ * The schema version is PRAGMA user_version (FG_EDB_SCHEMA_VERSION) and
+ * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY. */
+#ifndef FG_EDB_H
+#define FG_EDB_H
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fg_eutil.h"
+
+#define FG_EDB_SCHEMA_VERSION 1
+#define FG_EDB_APP "facegraph.expression"
+#define FG_EDB_PCA_DIMS 5
+
+typedef struct fg_edb fg_edb;
+
+typedef struct fg_edb_markers {
+    size_t count;
+    float *pos;           /* count × 3 mm                                   */
+    char (*names)[32];    /* count names                                    */
+    uint8_t *groups;      /* fg_marker_group                                */
+    uint8_t *lost;        /* 1 = lost to tracking                           */
+} fg_edb_markers;
+
+typedef struct fg_edb_phone {
+    char symbol[24];
+    double start, end;    /* seconds in the take                            */
+    int cls;              /* fg_phoneme_class                               */
+} fg_edb_phone;
+
+typedef struct fg_edb_take {
+    int64_t id;
+    int emotion;          /* fg_emotion_index                               */
+    int64_t sentence_id;
+    double fps;
+    size_t frames, markers;
+    char source[256];
+    size_t phone_count;
+    fg_edb_phone *phones; /* owned                                          */
+} fg_edb_take;
+
+typedef struct fg_edb_model {
+    int emotion;
+    size_t dims;          /* D = 3 × markers                                */
+    size_t components;    /* FG_EDB_PCA_DIMS                                */
+    float *mean;          /* D                                              */
+    float *basis;         /* components × D, orthonormal rows              */
+    double variance[FG_EDB_PCA_DIMS];
+    double total;         /* total variance of the pure expression          */
+    double covered;       /* sum(variance) / total                          */
+    size_t samples;       /* frames the PCA saw                             */
+} fg_edb_model;
+
+/* Create a new, empty database at path (which must not exist). */
+int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err);
+/* Open an existing database and verify app id and schema version. */
+int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err);
+void fg_edb_close(fg_edb *db);
+const char *fg_edb_path(const fg_edb *db);
+
+int fg_edb_begin(fg_edb *db, fg_eerr *err);
+int fg_edb_commit(fg_edb *db, fg_eerr *err);
+void fg_edb_rollback(fg_edb *db);
+
+int fg_edb_set_meta(fg_edb *db, const char *key, const char *value, fg_eerr *err);
+/* Copies the value into buf; FG_EINVAL if the key is absent. */
+int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr *err);
+
+int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err);
+int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err);
+int fg_edb_markers_alloc(fg_edb_markers *m, size_t count);
+void fg_edb_markers_free(fg_edb_markers *m);
+
+int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err);
+/* *text is malloc'd. */
+int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err);
+
+/* Store a take (row, alignment, raw frames) and set t->id. */
+int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err);
+/* All takes in id order, or only one emotion's (emotion >= 0). */
+int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, fg_eerr *err);
+void fg_edb_takes_free(fg_edb_take *takes, size_t n);
+
+/* float32 blobs keyed by take id.  `table` is one of raw_frames, pure,
+ * coeffs; `count` the number of floats expected (size is checked). */
+int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count,
+                         float **out, fg_eerr *err);
+int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
+                    fg_eerr *err);
+int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,
+                      fg_eerr *err);
+/* Simulation ground truth: time_map (frames doubles: neutral-take time of
+ * each frame), au (frames × au_count floats), head (frames × 12 floats:
+ * row-major R then t).  Any may be NULL on read if absent. */
+int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map,
+                     const float *au, size_t au_count, const float *head, fg_eerr *err);
+int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count,
+                     double **time_map, float **au, float **head, fg_eerr *err);
+
+int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos,
+                         size_t markers, fg_eerr *err);
+int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers,
+                         fg_eerr *err);
+
+int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err);
+/* FG_EINVAL with a message naming the emotion if it has no model. */
+int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err);
+void fg_edb_model_free(fg_edb_model *m);
+
+/* Remove everything `db build` derives (so build can run again). */
+int fg_edb_clear_processed(fg_edb *db, fg_eerr *err);
+/* 1 if the database has been built (has a reference frame and models). */
+int fg_edb_is_built(fg_edb *db);
+
+/* Integrity check: PRAGMA integrity_check, schema version, every blob the
+ * right size and finite where it must be.  Problems are written to `out`
+ * one per line (prefixed with the path); returns their number, or a
+ * negative code if the file could not be checked at all (err set). */
+int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx,
+                 fg_eerr *err);
+
+#endif

@@ -1,0 +1,28 @@
+/* fg_eutil — small helpers shared by the expression modules: an error
+ * message buffer (so plain-C core functions can report where things went
+ * wrong without a host) and the emotion names. */
+#ifndef FG_EUTIL_H
+#define FG_EUTIL_H
+#include <stddef.h>
+
+typedef struct fg_eerr {
+    char msg[512];
+} fg_eerr;
+
+/* Set the message (first error wins, like host->error). */
+void fg_eerr_set(fg_eerr *e, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
+enum { FG_EMOTION_COUNT = 7 };
+/* neutral, happy, sad, angry, fear, surprised, disgusted (NULL-terminated). */
+extern const char *const fg_emotion_names[FG_EMOTION_COUNT + 1];
+/* Index of an emotion name, or -1. */
+int fg_emotion_index(const char *name);
+
+/* Progress callback used by long core work: returns non-zero to cancel. */
+typedef int (*fg_progress_fn)(void *ctx, double fraction);
+
+#endif

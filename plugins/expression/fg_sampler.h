@@ -1,0 +1,66 @@
+/* fg_sampler — patch-based sampling of expression motion (DESIGN §2.4,
+ * after Liang et al. 2001) in an emotion's PCA coefficient space.
+ *
+ * A patch is `patch` consecutive frames of one take.  The last `boundary`
+ * output frames are the query; a candidate patch matches when the RMS
+ * distance of its first `boundary` frames to the query is below
+ * tolerance × RMS of the query (squared: sum d² < ε²·sum q²).  One match is
+ * chosen uniformly (seeded); with none, the closest candidate (lowest
+ * index on ties).  The boundary zone is cross-faded linearly, so every
+ * patch after the first adds patch − boundary frames.
+ *
+ * Two searches give identical results: an exhaustive scan, and the
+ * default indexed search (a 1-D bucket grid over the first boundary
+ * frame's first coefficient, which bounds the full distance from below,
+ * plus early abandoning once a partial distance exceeds the bound). */
+#ifndef FG_SAMPLER_H
+#define FG_SAMPLER_H
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fg_eutil.h"
+
+typedef struct fg_sampler_take {
+    int64_t id;            /* the database take id (reported in patches)  */
+    size_t frames;
+    const float *coeffs;   /* frames × dims, borrowed                     */
+} fg_sampler_take;
+
+typedef enum fg_sampler_search { FG_SEARCH_INDEXED = 0, FG_SEARCH_EXHAUSTIVE = 1 } fg_sampler_search;
+
+typedef struct fg_sampler_opts {
+    size_t patch;          /* 30                                          */
+    size_t boundary;       /* 5; 1 <= boundary < patch                    */
+    double tolerance;      /* 0.1                                         */
+    uint64_t seed;
+    int search;            /* fg_sampler_search                           */
+} fg_sampler_opts;
+
+typedef struct fg_sampler_patch {
+    size_t out_start;      /* output frame where the patch begins (its
+                              boundary zone included)                     */
+    size_t take;           /* index into the takes array                  */
+    int64_t take_id;
+    size_t src_start;      /* first frame of the patch in the take        */
+    size_t matches;        /* candidates under the tolerance              */
+    int fallback;          /* 1: none matched, the closest was taken      */
+    double distance;       /* RMS distance / RMS of the query (0 first,
+                              -1 when the query is all zero)             */
+} fg_sampler_patch;
+
+typedef struct fg_sampler fg_sampler;
+
+/* Index the takes (those shorter than one patch are skipped; FG_EINVAL if
+ * no take is long enough).  The takes' arrays must outlive the sampler. */
+int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
+                      const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err);
+void fg_sampler_destroy(fg_sampler *s);
+/* Candidate patches indexed. */
+size_t fg_sampler_candidates(const fg_sampler *s);
+
+/* Synthesize `frames` frames into out (frames × dims).  *patches (malloc'd)
+ * receives one record per patch. */
+int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches,
+                   size_t *patch_count, fg_eerr *err);
+
+#endif

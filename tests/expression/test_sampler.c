@@ -1,0 +1,183 @@
+/* Patch sampler on synthetic coefficient takes: patch length, boundary and
+ * tolerance exactly as specified (checked by re-deriving every patch from
+ * the debug records), no patch across takes, determinism, the fallback,
+ * and the indexed search agreeing with the exhaustive one. */
+#include <facegraph/plugin.h>
+#include <string.h>
+
+#include "fg_etest.h"
+#include "fg_sampler.h"
+
+enum { D = 5, NT = 12 };
+
+/* Smooth pseudo-random curves: a few sinusoids per dimension. */
+static float *make_take(size_t frames, uint64_t seed) {
+    float *c = malloc(frames * D * sizeof *c);
+    fg_rng r;
+    fg_rng_seed(&r, seed);
+    double fr[D][3], ph[D][3], amp[D];
+    for (int d = 0; d < D; d++) {
+        amp[d] = 10.0 / (1 + d);
+        for (int k = 0; k < 3; k++) { fr[d][k] = 0.2 + 1.5 * fg_rng_uniform(&r); ph[d][k] = 6.28 * fg_rng_uniform(&r); }
+    }
+    for (size_t f = 0; f < frames; f++)
+        for (int d = 0; d < D; d++) {
+            double t = (double)f / 100.0, v = 0;
+            for (int k = 0; k < 3; k++) v += sin(6.283 * fr[d][k] * t + ph[d][k]);
+            c[f * D + d] = (float)(amp[d] * v / 3 + 2.0);
+        }
+    return c;
+}
+
+static double dist2(const float *a, const float *b, size_t n) {
+    double s = 0;
+    for (size_t i = 0; i < n; i++) { double e = (double)a[i] - b[i]; s += e * e; }
+    return s;
+}
+
+/* Re-derive the output from the patch records and check every rule. */
+static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const float *out, size_t frames,
+                   const fg_sampler_patch *pl, size_t np) {
+    size_t P = o->patch, B = o->boundary;
+    float *re = calloc(frames * D, sizeof *re);
+    CHECK(np == (frames <= P ? 1 : 1 + (frames - P + (P - B) - 1) / (P - B)), "patch count %zu for %zu frames", np, frames);
+    for (size_t i = 0; i < np; i++) {
+        const fg_sampler_take *t = &takes[pl[i].take];
+        CHECK(pl[i].take_id == t->id, "take id");
+        CHECK(pl[i].src_start + P <= t->frames, "patch %zu crosses the end of take %lld (%zu + %zu > %zu)", i,
+              (long long)t->id, pl[i].src_start, P, t->frames);
+        const float *src = t->coeffs + pl[i].src_start * D;
+        if (i == 0) {
+            CHECK(pl[i].out_start == 0, "first patch at 0");
+            memcpy(re, src, (frames < P ? frames : P) * D * sizeof *re);
+            continue;
+        }
+        size_t start = pl[i].out_start;
+        CHECK(start == P - B + (i - 1) * (P - B), "patch %zu starts at %zu", i, start);
+        /* Tolerance: recount matches over every candidate by brute force. */
+        const float *q = re + start * D;
+        double qq = 0;
+        for (size_t j = 0; j < B * D; j++) qq += (double)q[j] * q[j];
+        double thr = o->tolerance * o->tolerance * qq, best = INFINITY;
+        size_t matches = 0;
+        for (size_t tk = 0; tk < NT; tk++)
+            for (size_t s = 0; s + P <= takes[tk].frames; s++) {
+                double d = dist2(takes[tk].coeffs + s * D, q, B * D);
+                if (d < thr) matches++;
+                if (d < best) best = d;
+            }
+        double dchosen = dist2(src, q, B * D);
+        CHECK(pl[i].matches == matches, "patch %zu: %zu matches reported, %zu by brute force", i, pl[i].matches, matches);
+        if (matches) CHECK(!pl[i].fallback && dchosen < thr, "patch %zu: chosen is not a match", i);
+        else CHECK(pl[i].fallback && dchosen == best, "patch %zu: fallback is not the closest", i);
+        CHECK(fabs(pl[i].distance - sqrt(dchosen / qq)) < 1e-9, "distance field");
+        for (size_t k = 0; k < B; k++) {
+            double a = (double)(k + 1) / (double)(B + 1);
+            for (size_t j = 0; j < D; j++) {
+                float *r = &re[(start + k) * D + j];
+                *r = (float)((1 - a) * *r + a * src[k * D + j]);
+            }
+        }
+        size_t add = P - B;
+        if (start + B + add > frames) add = frames - start - B;
+        memcpy(re + (start + B) * D, src + B * D, add * D * sizeof *re);
+    }
+    CHECK(memcmp(re, out, frames * D * sizeof *re) == 0, "output differs from the patches re-applied");
+    free(re);
+}
+
+static size_t run(fg_sampler_take *takes, fg_sampler_opts *o, size_t frames, float *out, fg_sampler_patch **pl) {
+    fg_sampler *s;
+    fg_eerr err = {{0}};
+    REQUIRE(fg_sampler_create(takes, NT, D, o, &s, &err) == 0, "%s", err.msg);
+    size_t np;
+    REQUIRE(fg_sampler_run(s, frames, out, pl, &np, &err) == 0, "%s", err.msg);
+    fg_sampler_destroy(s);
+    return np;
+}
+
+int main(void) {
+    fg_sampler_take takes[NT];
+    float *data[NT];
+    double maxstep_db = 0;
+    for (int t = 0; t < NT; t++) {
+        size_t n = 120 + 37 * (size_t)t;
+        if (t == 3) n = 20; /* shorter than one patch: never a candidate */
+        data[t] = make_take(n, 100 + (uint64_t)t);
+        takes[t] = (fg_sampler_take){1000 + t, n, data[t]};
+        for (size_t f = 1; f < n; f++) maxstep_db = fmax(maxstep_db, sqrt(dist2(data[t] + f * D, data[t] + (f - 1) * D, D)));
+    }
+    fg_sampler_opts o = {30, 5, 0.1, 42, FG_SEARCH_INDEXED};
+    size_t frames = 1001;
+    float *out = malloc(frames * D * sizeof *out), *out2 = malloc(frames * D * sizeof *out2);
+    fg_sampler_patch *pl, *pl2;
+    size_t np = run(takes, &o, frames, out, &pl);
+    verify(takes, &o, out, frames, pl, np);
+    size_t fallbacks = 0, short_take = 0;
+    for (size_t i = 0; i < np; i++) { fallbacks += (size_t)pl[i].fallback; short_take += pl[i].take == 3; }
+    CHECK(short_take == 0, "a take shorter than a patch was used");
+    printf("%zu patches, %zu fallbacks\n", np, fallbacks);
+    /* Seams: no jump larger than the database's own frame-to-frame changes. */
+    double maxstep_out = 0;
+    for (size_t f = 1; f < frames; f++) maxstep_out = fmax(maxstep_out, sqrt(dist2(out + f * D, out + (f - 1) * D, D)));
+    CHECK(maxstep_out <= maxstep_db, "output jumps %g, database at most %g", maxstep_out, maxstep_db);
+
+    /* Same seed: byte-identical; the exhaustive search: identical too. */
+    o.search = FG_SEARCH_EXHAUSTIVE;
+    size_t np2 = run(takes, &o, frames, out2, &pl2);
+    CHECK(np2 == np && memcmp(out, out2, frames * D * sizeof *out) == 0, "exhaustive search differs");
+    CHECK(memcmp(pl, pl2, np * sizeof *pl) == 0, "patch records differ between searches");
+    free(pl2);
+    for (uint64_t seed = 1; seed < 6; seed++) {
+        o.seed = seed;
+        o.search = FG_SEARCH_INDEXED;
+        np2 = run(takes, &o, frames, out2, &pl2);
+        verify(takes, &o, out2, frames, pl2, np2);
+        fg_sampler_patch *pl3;
+        float *out3 = malloc(frames * D * sizeof *out3);
+        o.search = FG_SEARCH_EXHAUSTIVE;
+        size_t np3 = run(takes, &o, frames, out3, &pl3);
+        CHECK(np3 == np2 && memcmp(out3, out2, frames * D * sizeof *out3) == 0, "seed %d: searches differ", (int)seed);
+        CHECK(memcmp(out2, out, frames * D * sizeof *out) != 0, "seed %d gives the output of seed 42", (int)seed);
+        free(pl3); free(out3); free(pl2);
+    }
+    o.seed = 42;
+    o.search = FG_SEARCH_INDEXED;
+    np2 = run(takes, &o, frames, out2, &pl2);
+    CHECK(memcmp(out, out2, frames * D * sizeof *out) == 0, "same seed, different output");
+    free(pl2);
+
+    /* Tolerance 0: nothing can match, every patch is the closest one. */
+    o.tolerance = 0;
+    np2 = run(takes, &o, frames, out2, &pl2);
+    verify(takes, &o, out2, frames, pl2, np2);
+    for (size_t i = 1; i < np2; i++) CHECK(pl2[i].fallback == 1 && pl2[i].matches == 0, "patch %zu not a fallback", i);
+    free(pl2);
+    /* A huge tolerance: everything matches. */
+    o.tolerance = 1e6;
+    np2 = run(takes, &o, frames, out2, &pl2);
+    verify(takes, &o, out2, frames, pl2, np2);
+    free(pl2);
+    /* Other patch / boundary sizes, and outputs shorter than one patch. */
+    fg_sampler_opts o2 = {12, 3, 0.2, 9, FG_SEARCH_INDEXED};
+    np2 = run(takes, &o2, 500, out2, &pl2);
+    verify(takes, &o2, out2, 500, pl2, np2);
+    free(pl2);
+    np2 = run(takes, &o, 7, out2, &pl2);
+    CHECK(np2 == 1, "7 frames: %zu patches", np2);
+    free(pl2);
+
+    /* Errors. */
+    fg_sampler *s;
+    fg_eerr err = {{0}};
+    CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, &err) == FG_EINVAL, "short take accepted");
+    CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s", err.msg);
+    fg_eerr err2 = {{0}};
+    fg_sampler_opts bad = {30, 30, 0.1, 1, 0};
+    CHECK(fg_sampler_create(takes, NT, D, &bad, &s, &err2) == FG_EINVAL, "boundary == patch accepted");
+    CHECK(strstr(err2.msg, "boundary_frames (30) must be at least 1 and below patch_frames (30)") != NULL, "%s", err2.msg);
+    free(pl);
+    free(out); free(out2);
+    for (int t = 0; t < NT; t++) free(data[t]);
+    TEST_DONE();
+}

@@ -1,0 +1,117 @@
+/* fg_flite — text → phonemes + audio with Flite's built-in voices.
+ *
+ * Phone timings come from the Segment relation (each item's "end"); the
+ * phone names are Flite's US English phoneset (ARPAbet-like, "pau" for
+ * silence), mapped to IPA.  Flite's voice registration and lexicon are
+ * global, so calls are serialised. */
+#include "fg_speech.h"
+
+#include <flite/flite.h>
+#include <ctype.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+cst_voice *register_cmu_us_kal(const char *voxdir);
+cst_voice *register_cmu_us_kal16(const char *voxdir);
+cst_voice *register_cmu_us_slt(const char *voxdir);
+cst_voice *register_cmu_us_rms(const char *voxdir);
+cst_voice *register_cmu_us_awb(const char *voxdir);
+
+static const char *const voice_names[] = {"slt", "kal", "kal16", "rms", "awb", NULL};
+static cst_voice *(*const voice_reg[])(const char *) = {
+    register_cmu_us_slt, register_cmu_us_kal, register_cmu_us_kal16, register_cmu_us_rms,
+    register_cmu_us_awb};
+static cst_voice *voices[5];
+static int flite_ready;
+static pthread_mutex_t flite_mutex = PTHREAD_MUTEX_INITIALIZER;
+
+const char *const *fg_flite_voices(void) { return voice_names; }
+
+int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen) {
+    memset(out, 0, sizeof *out);
+    const char *p = text;
+    while (p && *p && isspace((unsigned char)*p)) p++;
+    if (!p || !*p) {
+        snprintf(err, errlen, "flite: text is empty: give the line to speak");
+        return FG_EINVAL;
+    }
+    if (strlen(text) > FG_SPEECH_MAX_TEXT) {
+        snprintf(err, errlen, "flite: text is %zu bytes long; the limit is %d: split it into several lines",
+                 strlen(text), FG_SPEECH_MAX_TEXT);
+        return FG_EINVAL;
+    }
+    if (!voice || !*voice) voice = "slt";
+    int vi = -1;
+    for (int i = 0; voice_names[i]; i++)
+        if (strcmp(voice_names[i], voice) == 0) vi = i;
+    if (vi < 0) {
+        snprintf(err, errlen, "flite: unknown voice \"%s\" (voices: slt, kal, kal16, rms, awb)", voice);
+        return FG_EINVAL;
+    }
+    int rc = FG_OK;
+    pthread_mutex_lock(&flite_mutex);
+    if (!flite_ready) { flite_init(); flite_ready = 1; }
+    if (!voices[vi]) voices[vi] = voice_reg[vi](NULL);
+    cst_utterance *u = voices[vi] ? flite_synth_text(text, voices[vi]) : NULL;
+    cst_wave *w = u ? utt_wave(u) : NULL;
+    if (!w) {
+        snprintf(err, errlen, "flite: synthesis failed with voice \"%s\"", voice);
+        rc = FG_EINTERNAL;
+        goto unlock;
+    }
+    int sr = cst_wave_sample_rate(w), n = cst_wave_num_samples(w), ch = cst_wave_num_channels(w);
+    if (sr <= 0 || n < 0 || ch < 1) {
+        snprintf(err, errlen, "flite: synthesis gave no audio");
+        rc = FG_EINTERNAL;
+        goto unlock;
+    }
+    out->sample_rate = sr;
+    out->sample_count = (size_t)n;
+    out->samples = malloc(((size_t)n + 1) * sizeof *out->samples);
+    if (!out->samples) { rc = FG_ENOMEM; snprintf(err, errlen, "flite: out of memory"); goto unlock; }
+    for (int i = 0; i < n; i++) {
+        float acc = 0;
+        for (int c = 0; c < ch; c++) acc += w->samples[(size_t)i * (size_t)ch + (size_t)c];
+        out->samples[i] = acc / (32768.0f * (float)ch);
+    }
+    double t = 0;
+    int word = -1, spoken = 0;
+    const cst_item *last_word = NULL;
+    for (cst_item *s = relation_head(utt_relation(u, "Segment")); s; s = item_next(s)) {
+        const char *name = item_feat_string(s, "name");
+        double end = item_feat_float(s, "end");
+        const char *ipa = strcmp(name, "pau") == 0 ? "" : fg_ipa_from_arpabet(name, 1);
+        const cst_item *wi = path_to_item(s, "R:SylStructure.parent.parent");
+        if (wi && wi != last_word) { word++; last_word = wi; }
+        if (!ipa) ipa = name; /* unknown: kept, drawn as DD by fg_ipa */
+        if (end < t) end = t;
+        if (fg_utterance_push(out, ipa, t, end, word < 0 ? 0 : word) != 0) {
+            rc = FG_ENOMEM;
+            snprintf(err, errlen, "flite: out of memory");
+            goto unlock;
+        }
+        if (*ipa) spoken = 1;
+        t = end;
+    }
+    if (!spoken) {
+        snprintf(err, errlen, "flite: the text has nothing to speak (no phonemes)");
+        rc = FG_EINVAL;
+    }
+unlock:
+    if (u) delete_utterance(u);
+    pthread_mutex_unlock(&flite_mutex);
+    if (rc == FG_OK) {
+        double T = (double)out->sample_count / out->sample_rate;
+        /* Flite's last "end" can pass the wave by a few samples. */
+        for (size_t i = 0; i < out->count; i++) {
+            if (out->phonemes[i].start > T) out->phonemes[i].start = T;
+            if (out->phonemes[i].end > T) out->phonemes[i].end = T;
+        }
+        snprintf(out->language, sizeof out->language, "en-us");
+        rc = fg_utterance_finish(out, T, "flite", err, errlen);
+    }
+    if (rc != FG_OK) fg_utterance_free(out);
+    return rc;
+}

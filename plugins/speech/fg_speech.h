@@ -1,0 +1,84 @@
+/* fg_speech — speech sources as plain C (the fg_speech_core library):
+ * espeak-ng and Flite synthesis, recorded lines with their alignment, and
+ * (through fg_visemes.h) the viseme model, knots and spline.
+ *
+ * An utterance is the phonemes (IPA, start, end, class, word index) that
+ * cover [0, T] without gaps or overlaps, T = the audio's length, and the
+ * audio (mono float).  Errors are written to err (errlen bytes) as one line
+ * naming where they happened ("file:line: ..."); warnings go to the
+ * optional warn callback. */
+#ifndef FG_SPEECH_H
+#define FG_SPEECH_H
+#include <facegraph/plugin.h>
+#include <stddef.h>
+
+#include "fg_ipa.h"
+#include "fg_visemes.h"
+
+/* Longest text accepted by the TTS sources (bytes).  ~2,000 words, about
+ * 12 minutes of speech: beyond that a line should be split, and we would
+ * rather say so than allocate gigabytes. */
+#define FG_SPEECH_MAX_TEXT 16384
+
+typedef struct fg_utterance {
+    size_t count;
+    fg_phoneme *phonemes; /* symbols malloc'd, owned by the utterance    */
+    double duration;      /* T, seconds                                  */
+    int sample_rate;      /* Hz                                          */
+    size_t sample_count;
+    float *samples;       /* mono, [-1, 1]                               */
+    char language[32];    /* voice / language, "" if unknown             */
+} fg_utterance;
+
+typedef void (*fg_speech_warn_fn)(void *ctx, const char *msg);
+
+/* Synthesize `text` with espeak-ng (voice e.g. "en-us", "de"; rate in
+ * words/min 80–450; pitch 0–99).  Thread-safe (calls are serialised).
+ * Returns 0, or a negative FG_E* code with a message in err. */
+int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
+                    fg_utterance *out, char *err, size_t errlen);
+
+/* 0 if espeak-ng knows `voice`, else FG_EINVAL with a message. */
+int fg_espeak_check_voice(const char *voice, char *err, size_t errlen);
+
+/* Same with Flite; voice one of fg_flite_voices(). */
+int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen);
+/* NULL-terminated list of the Flite voice names built in. */
+const char *const *fg_flite_voices(void);
+
+/* Alignment formats of a recorded line. */
+typedef enum fg_align_format {
+    FG_ALIGN_AUTO = 0, FG_ALIGN_TEXTGRID, FG_ALIGN_JSON, FG_ALIGN_RHUBARB_TSV, FG_ALIGN_RHUBARB_JSON
+} fg_align_format;
+
+/* Read an alignment file into phonemes (sorted, checked: no overlaps, no
+ * unsorted entries; gaps become pauses).  `tier` names the TextGrid tier
+ * holding phones (NULL: "phones", or the only/first interval tier whose name
+ * ends in "phones"/"phone"); a "words" tier, if any, gives word indices.
+ * Labels: IPA or (upper-case) ARPAbet; "", "sil", "sp", "spn" = pause;
+ * unknown symbols are kept, warned about and drawn as the DD viseme.
+ * Only phonemes are filled (no audio); duration = the alignment's end. */
+int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out,
+                      fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
+
+/* Read a WAV/FLAC (anything libsndfile reads), mixed down to mono float. */
+int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen);
+
+/* A recorded line: the audio plus its alignment.  T = the audio's length;
+ * an alignment ending more than 20 ms past it is an error, a shorter one is
+ * padded with a pause to T. */
+int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier,
+                     fg_utterance *out, fg_speech_warn_fn warn, void *warn_ctx, char *err,
+                     size_t errlen);
+
+/* Append a phoneme (symbol copied, class from fg_ipa).  Returns 0/-1. */
+int fg_utterance_push(fg_utterance *u, const char *symbol, double start, double end, int word);
+
+/* Make the phonemes cover [0, T]: check sorted and non-overlapping (errors
+ * name `where` and the 1-based entry), fill gaps and the ends with pauses,
+ * merge neighbouring pauses.  Tolerance for float noise: 0.5 ms. */
+int fg_utterance_finish(fg_utterance *u, double T, const char *where, char *err, size_t errlen);
+
+void fg_utterance_free(fg_utterance *u);
+
+#endif

@@ -394,3 +394,205 @@ extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
 // WRITER (reserved for the export engineer: mesh + morph targets +
 // animation).  Append the implementation below this line.
 // ======================================================================
+
+namespace {
+
+// One growing buffer; every view starts 4-byte aligned (glTF requires
+// accessor offsets aligned to their component size).
+struct Writer {
+    tinygltf::Model m;
+
+    int view(const void *data, size_t bytes, int target) {
+        std::vector<unsigned char> &b = m.buffers[0].data;
+        while (b.size() % 4) b.push_back(0);
+        tinygltf::BufferView v;
+        v.buffer = 0;
+        v.byteOffset = b.size();
+        v.byteLength = bytes;
+        v.target = target;
+        const unsigned char *p = static_cast<const unsigned char *>(data);
+        b.insert(b.end(), p, p + bytes);
+        m.bufferViews.push_back(v);
+        return (int)m.bufferViews.size() - 1;
+    }
+
+    // A float accessor of `count` elements of `comps` components; min/max
+    // when asked (POSITION and animation inputs require them).
+    int floats(const float *data, size_t count, int comps, int type, bool bounds, int target) {
+        tinygltf::Accessor a;
+        a.bufferView = view(data, count * comps * sizeof(float), target);
+        a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+        a.count = count;
+        a.type = type;
+        if (bounds && count) {
+            a.minValues.assign(comps, INFINITY);
+            a.maxValues.assign(comps, -INFINITY);
+            for (size_t i = 0; i < count; i++)
+                for (int c = 0; c < comps; c++) {
+                    double x = data[i * comps + c];
+                    if (x < a.minValues[c]) a.minValues[c] = x;
+                    if (x > a.maxValues[c]) a.maxValues[c] = x;
+                }
+        }
+        m.accessors.push_back(a);
+        return (int)m.accessors.size() - 1;
+    }
+};
+
+void check_finite(const float *p, size_t n, const char *what) {
+    for (size_t i = 0; i < n; i++)
+        if (!std::isfinite(p[i])) fail(FG_EINVAL, "%s[%zu] is not finite", what, i);
+}
+
+void build(const fg_gltf_scene *s, Writer &w) {
+    const size_t V = s->vertex_count, T = s->triangle_count, J = s->target_count;
+    if (V == 0 || !s->positions) fail(FG_EINVAL, "the mesh has no vertices");
+    if (T == 0 || !s->indices) fail(FG_EINVAL, "the mesh has no triangles");
+    if (V > UINT32_MAX / 3 || T > SIZE_MAX / 12) fail(FG_EINVAL, "the mesh is too large");
+    for (size_t i = 0; i < 3 * T; i++)
+        if (s->indices[i] >= V)
+            fail(FG_EINVAL, "triangle %zu uses vertex %u of %zu", i / 3, s->indices[i], V);
+    check_finite(s->positions, 3 * V, "positions");
+    if (J) {
+        if (!s->targets || !s->weights) fail(FG_EINVAL, "morph targets without data");
+        if (s->frames == 0) fail(FG_EINVAL, "the motion has no frames (zero-length clip)");
+        if (!(s->fps > 0) || !std::isfinite(s->fps)) fail(FG_EINVAL, "bad frame rate %g", s->fps);
+        check_finite(s->targets, 3 * V * J, "targets");
+        check_finite(s->weights, s->frames * J, "weights");
+    }
+
+    tinygltf::Model &m = w.m;
+    m.asset.version = "2.0";
+    m.asset.generator = "facegraph fg.export.gltf/1";
+    m.buffers.resize(1);
+    const std::string name = s->name && *s->name ? s->name : "face";
+
+    tinygltf::Primitive prim;
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    prim.attributes["POSITION"] =
+        w.floats(s->positions, V, 3, TINYGLTF_TYPE_VEC3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (s->normals) {
+        // The validator requires unit normals; a degenerate one becomes +z.
+        std::vector<float> n(s->normals, s->normals + 3 * V);
+        for (size_t i = 0; i < V; i++) {
+            float *v = &n[3 * i];
+            double l = std::sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+            if (!(l > 1e-12) || !std::isfinite(l)) { v[0] = v[1] = 0; v[2] = 1; continue; }
+            for (int c = 0; c < 3; c++) v[c] = (float)(v[c] / l);
+        }
+        prim.attributes["NORMAL"] =
+            w.floats(n.data(), V, 3, TINYGLTF_TYPE_VEC3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    if (s->uvs) {
+        check_finite(s->uvs, 2 * V, "uvs");
+        prim.attributes["TEXCOORD_0"] =
+            w.floats(s->uvs, V, 2, TINYGLTF_TYPE_VEC2, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    if (s->colors) {
+        std::vector<float> c(s->colors, s->colors + 3 * V);
+        for (float &x : c) x = std::isfinite(x) ? std::fmin(1.f, std::fmax(0.f, x)) : 0.f;
+        prim.attributes["COLOR_0"] =
+            w.floats(c.data(), V, 3, TINYGLTF_TYPE_VEC3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+    {
+        tinygltf::Accessor a;
+        a.bufferView = w.view(s->indices, 3 * T * sizeof(uint32_t),
+                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+        a.count = 3 * T;
+        a.type = TINYGLTF_TYPE_SCALAR;
+        m.accessors.push_back(a);
+        prim.indices = (int)m.accessors.size() - 1;
+    }
+
+    // Vertex colours carry the look (skin, lips, eyes); the material only
+    // makes the surface a matte dielectric instead of glTF's default metal.
+    tinygltf::Material mat;
+    mat.name = "skin";
+    mat.pbrMetallicRoughness.baseColorFactor = {1, 1, 1, 1};
+    mat.pbrMetallicRoughness.metallicFactor = 0;
+    mat.pbrMetallicRoughness.roughnessFactor = 0.6;
+    m.materials.push_back(mat);
+    prim.material = 0;
+
+    tinygltf::Mesh mesh;
+    mesh.name = name;
+    tinygltf::Value::Array names;
+    for (size_t j = 0; j < J; j++) {
+        std::map<std::string, int> t;
+        t["POSITION"] = w.floats(s->targets + j * 3 * V, V, 3, TINYGLTF_TYPE_VEC3, true,
+                                 TINYGLTF_TARGET_ARRAY_BUFFER);
+        prim.targets.push_back(t);
+        char fallback[32];
+        snprintf(fallback, sizeof fallback, "target%zu", j);
+        const char *tn = s->target_names && s->target_names[j] ? s->target_names[j] : fallback;
+        names.push_back(tinygltf::Value(std::string(tn)));
+        mesh.weights.push_back(s->weights[j]); // rest weights = frame 0
+    }
+    if (J) {
+        tinygltf::Value::Object extras;
+        extras["targetNames"] = tinygltf::Value(names);
+        mesh.extras = tinygltf::Value(extras);
+    }
+    mesh.primitives.push_back(prim);
+    m.meshes.push_back(mesh);
+
+    tinygltf::Node node;
+    node.name = name;
+    node.mesh = 0;
+    if (s->node_scale > 0 && s->node_scale != 1)
+        node.scale = {s->node_scale, s->node_scale, s->node_scale};
+    m.nodes.push_back(node);
+    tinygltf::Scene scene;
+    scene.name = name;
+    scene.nodes.push_back(0);
+    m.scenes.push_back(scene);
+    m.defaultScene = 0;
+
+    if (J) {
+        std::vector<float> times(s->frames);
+        for (size_t f = 0; f < s->frames; f++) times[f] = (float)((double)f / s->fps);
+        for (size_t f = 1; f < s->frames; f++)
+            if (!(times[f] > times[f - 1]))
+                fail(FG_EINVAL, "%zu frames at %g fps do not give increasing float times",
+                     s->frames, s->fps);
+        tinygltf::AnimationSampler smp;
+        smp.input = w.floats(times.data(), s->frames, 1, TINYGLTF_TYPE_SCALAR, true, 0);
+        smp.output = w.floats(s->weights, s->frames * J, 1, TINYGLTF_TYPE_SCALAR, false, 0);
+        smp.interpolation = "LINEAR";
+        tinygltf::AnimationChannel ch;
+        ch.sampler = 0;
+        ch.target_node = 0;
+        ch.target_path = "weights";
+        tinygltf::Animation anim;
+        anim.name = name;
+        anim.samplers.push_back(smp);
+        anim.channels.push_back(ch);
+        m.animations.push_back(anim);
+    }
+}
+
+} // namespace
+
+extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
+                             size_t err_size) {
+    if (err && err_size) err[0] = 0;
+    try {
+        Writer w;
+        build(scene, w);
+        tinygltf::TinyGLTF io;
+        errno = 0;
+        if (!io.WriteGltfSceneToFile(&w.m, path, false, true, !binary, binary != 0))
+            fail(FG_EIO, "cannot write the file (%s)", errno ? strerror(errno) : "write failed");
+        return 0;
+    } catch (const Fail &f) {
+        if (err && err_size) snprintf(err, err_size, "%s: %s", path, f.msg.c_str());
+        return f.code;
+    } catch (const std::bad_alloc &) {
+        if (err && err_size) snprintf(err, err_size, "%s: out of memory", path);
+        return FG_ENOMEM;
+    } catch (...) {
+        if (err && err_size) snprintf(err, err_size, "%s: glTF writer failed", path);
+        return FG_EINTERNAL;
+    }
+}

@@ -47,6 +47,37 @@ void fg_gltf_mesh_free(fg_gltf_mesh *m);
 /* animation).  Append declarations below this line.                    */
 /* ==================================================================== */
 
+/* Writer: one mesh with morph targets and an animation of their weights.
+ * The motions of facegraph are linear, so this is exact: the position of
+ * vertex v at frame f in any glTF viewer is
+ *     positions[v] + sum_j weights[f*J + j] * targets[j*3V + 3v ..]
+ * (LINEAR sampler, one keyframe per frame at time f / fps).  Targets carry
+ * POSITION displacements only (normals are left to the viewer). */
+typedef struct fg_gltf_scene {
+    const char *name;          /* mesh and node name, or NULL                */
+    size_t vertex_count;
+    const float *positions;    /* V × 3                                      */
+    const float *normals;      /* V × 3 or NULL (re-normalised on write)     */
+    const float *uvs;          /* V × 2 or NULL                              */
+    const float *colors;       /* V × 3 linear RGB or NULL (COLOR_0)         */
+    size_t triangle_count;
+    const uint32_t *indices;   /* T × 3                                      */
+    size_t target_count;       /* J (0: a still mesh, no animation)          */
+    const float *targets;      /* J × V × 3 displacements                    */
+    const char *const *target_names; /* J names or NULL                      */
+    size_t frames;             /* F >= 1 when J > 0                          */
+    double fps;                /* > 0                                        */
+    const float *weights;      /* F × J                                      */
+    double node_scale;         /* uniform node scale (model units → metres); 0 = 1 */
+} fg_gltf_scene;
+
+/* Write `scene` to `path`: binary glTF (.glb) if `binary`, else .gltf with
+ * the buffer embedded as a data URI.  Returns 0, or FG_EINVAL (inconsistent
+ * scene, non-finite values), FG_EIO (cannot write), FG_ENOMEM, with a
+ * message naming `path` in err. */
+int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
+                  size_t err_size);
+
 #ifdef __cplusplus
 }
 #endif

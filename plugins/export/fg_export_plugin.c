@@ -1,0 +1,527 @@
+#define _POSIX_C_SOURCE 200809L /* strtok_r */
+/* fg_export — the file outputs of a graph:
+ *   fg.export.wav/1    audio → WAV (libsndfile)
+ *   fg.export.video/1  mesh + vertex motion (+ audio) → MP4 through ffmpeg
+ *   fg.export.gltf/1   mesh + vertex motion → glTF 2.0 with morph targets
+ *   fg.export.cues/1   phonemes (+ α, region intensities) → Rhubarb-style
+ *                      mouth cues (TSV, JSON) and a per-frame CSV
+ * Every file is written through host->output_begin/commit, so a failure
+ * never leaves a half-written file.  The logic lives in fg_export_core
+ * (fg_wav, fg_video, fg_gltf_export, fg_cues) so tests can drive it
+ * directly. */
+#include <facegraph/plugin.h>
+
+#include "fg_cues.h"
+#include "fg_gltf_export.h"
+#include "fg_video.h"
+#include "fg_wav.h"
+#include <fg_raster.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define P(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
+#define IN(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
+#define NO_RANGE .min = 1, .max = 0
+
+static int ends_with(const char *s, const char *suffix) {
+    size_t n = strlen(s), m = strlen(suffix);
+    return n >= m && strcmp(s + n - m, suffix) == 0;
+}
+
+/* Check a buffer's type (the host does too; this guards a buggy host). */
+static int expect(const fg_host *h, const fg_buffer *b, int type, const char *port) {
+    if (b && b->type == (uint32_t)type) return FG_OK;
+    h->error(h, NULL, "input '%s': expected %s, got %s", port, fg_type_name(type),
+             b ? (fg_type_name((int)b->type) ? fg_type_name((int)b->type) : "?") : "nothing");
+    return FG_EINVAL;
+}
+
+/* ====================================================================== */
+/* fg.export.wav/1                                                         */
+
+static const char *const wav_encodings[] = {"pcm16", "float", NULL};
+static const fg_param_desc wav_params[] = {
+    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"speech.wav\"", NO_RANGE,
+      .doc = "The WAV file to write (under the run's output folder)."),
+    P(.id = "encoding", .type = FG_PARAM_ENUM, .default_json = "\"pcm16\"", NO_RANGE,
+      .enum_labels = wav_encodings,
+      .doc = "pcm16: 16-bit integer samples (every player); float: 32-bit float, "
+             "a bit-exact copy of the audio."),
+};
+static const fg_port_desc wav_inputs[] = {
+    IN(.id = "audio", .type = FG_TYPE_AUDIO, .doc = "The speech audio."),
+};
+
+static int wav_process(void *inst, const fg_params *params, const fg_buffer *const *in,
+                       fg_buffer **out, const fg_host *h) {
+    (void)inst; (void)out;
+    if (expect(h, in[0], FG_TYPE_AUDIO, "audio")) return FG_EINVAL;
+    const fg_audio *a = (const fg_audio *)in[0];
+    const char *path = fg_param(params, "out")->s;
+    if (a->count == 0) {
+        h->error(h, NULL, "input 'audio' has no samples (zero-length clip); not writing %s", path);
+        return FG_EINVAL;
+    }
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) return FG_EIO;
+    char err[512];
+    if (fg_wav_write(tmp, a->samples, a->count, a->sample_rate,
+                     (fg_wav_encoding)fg_param(params, "encoding")->i, err, sizeof err) != 0) {
+        h->error(h, NULL, "%s: %s", path, err);
+        h->output_abort(h, path);
+        return FG_EIO;
+    }
+    return h->output_commit(h, path);
+}
+
+static const fg_node_desc wav_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "fg.export.wav", .version_major = 1,
+    .name = "WAV export", .category = "output",
+    .doc = "Writes the speech audio as a mono WAV file.",
+    .param_count = 2, .params = wav_params, .input_count = 1, .inputs = wav_inputs,
+    .process = wav_process,
+};
+
+/* ====================================================================== */
+/* fg.export.video/1                                                       */
+
+static const char *const presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                      "medium", "slow", "slower", NULL};
+static const fg_param_desc video_params[] = {
+    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"video.mp4\"", NO_RANGE,
+      .doc = "The MP4 file to write (H.264 yuv420p, AAC audio)."),
+    P(.id = "width", .type = FG_PARAM_INT, .default_json = "1280", .min = 2, .max = 8192,
+      .unit = "px", .doc = "Frame width; must be even (yuv420p)."),
+    P(.id = "height", .type = FG_PARAM_INT, .default_json = "720", .min = 2, .max = 8192,
+      .unit = "px", .doc = "Frame height; must be even (yuv420p)."),
+    P(.id = "yaw", .type = FG_PARAM_FLOAT, .default_json = "0", .min = -180, .max = 180,
+      .unit = "deg", .doc = "Camera turn about the vertical axis; positive looks from the "
+                           "subject's left."),
+    P(.id = "pitch", .type = FG_PARAM_FLOAT, .default_json = "0", .min = -89, .max = 89,
+      .unit = "deg", .doc = "Camera elevation; positive looks down from above."),
+    P(.id = "distance", .type = FG_PARAM_FLOAT, .default_json = "0", .min = 0, .max = 1e6,
+      .unit = "model units", .doc = "Camera distance from the head's centre; 0 frames the "
+                                   "head automatically."),
+    P(.id = "fov", .type = FG_PARAM_FLOAT, .default_json = "25", .min = 1, .max = 120,
+      .unit = "deg", .doc = "Vertical field of view."),
+    P(.id = "crf", .type = FG_PARAM_INT, .default_json = "18", .min = 0, .max = 51,
+      .doc = "x264 constant rate factor: lower is better quality and bigger files."),
+    P(.id = "preset", .type = FG_PARAM_ENUM, .default_json = "\"medium\"", NO_RANGE,
+      .enum_labels = presets, .doc = "x264 speed/size trade-off."),
+};
+static const fg_port_desc video_inputs[] = {
+    IN(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head mesh."),
+    IN(.id = "motion", .type = FG_TYPE_MOTION,
+       .doc = "Vertex-space motion (fg.face.deformer); gives the frames and the frame rate."),
+    IN(.id = "audio", .type = FG_TYPE_AUDIO, .optional = 1,
+       .doc = "Speech audio to mux in as AAC; unconnected: a silent video."),
+};
+
+static int video_validate(const fg_params *p, const fg_host *h) {
+    if (fg_param(p, "width")->i % 2) {
+        h->error(h, "params.width", "must be even for yuv420p video, got %lld",
+                 (long long)fg_param(p, "width")->i);
+        return FG_EINVAL;
+    }
+    if (fg_param(p, "height")->i % 2) {
+        h->error(h, "params.height", "must be even for yuv420p video, got %lld",
+                 (long long)fg_param(p, "height")->i);
+        return FG_EINVAL;
+    }
+    if (!ends_with(fg_param(p, "out")->s, ".mp4")) {
+        h->error(h, "params.out", "must end in .mp4, got \"%s\"", fg_param(p, "out")->s);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+typedef struct video_ctx {
+    fg_raster *r;
+    const fg_mesh *mesh;
+    const fg_motion *motion;
+    fg_camera cam;
+    float *pos;
+    const fg_host *h;
+} video_ctx;
+
+static int video_frame(void *c, size_t f, uint8_t *rgb, char *err, size_t n) {
+    video_ctx *v = c;
+    if (fg_raster_eval_motion(v->motion, v->mesh->positions, v->mesh->vertex_count, f, v->pos,
+                              err, n) != FG_OK)
+        return -1;
+    if (fg_raster_draw(v->r, v->pos, &v->cam, rgb) != FG_OK) {
+        snprintf(err, n, "frame %zu: %s", f, fg_raster_error(v->r));
+        return -1;
+    }
+    return 0;
+}
+
+static int video_progress(void *c, double x) {
+    const fg_host *h = c;
+    return h->progress(h, x);
+}
+
+/* Check the motion fits the mesh before anything is started. */
+static int check_vertex_motion(const fg_host *h, const fg_mesh *mesh, const fg_motion *m) {
+    if (m->space != FG_SPACE_VERTICES) {
+        h->error(h, NULL, "input 'motion' is in marker space; connect a vertex-space motion "
+                          "(fg.face.deformer's 'motion')");
+        return FG_EINVAL;
+    }
+    if (m->dim != 3 * mesh->vertex_count) {
+        h->error(h, NULL, "input 'motion' has dimension %zu, but the mesh has %zu vertices "
+                          "(expected %zu)", m->dim, mesh->vertex_count, 3 * mesh->vertex_count);
+        return FG_EINVAL;
+    }
+    if (m->frames == 0) {
+        h->error(h, NULL, "input 'motion' has no frames (zero-length clip)");
+        return FG_EINVAL;
+    }
+    if (!(m->fps > 0)) {
+        h->error(h, NULL, "input 'motion' has a bad frame rate %g", m->fps);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+static int video_process(void *inst, const fg_params *p, const fg_buffer *const *in,
+                         fg_buffer **out, const fg_host *h) {
+    (void)inst; (void)out;
+    if (expect(h, in[0], FG_TYPE_MESH, "mesh") || expect(h, in[1], FG_TYPE_MOTION, "motion"))
+        return FG_EINVAL;
+    if (in[2] && expect(h, in[2], FG_TYPE_AUDIO, "audio")) return FG_EINVAL;
+    const fg_mesh *mesh = (const fg_mesh *)in[0];
+    const fg_motion *motion = (const fg_motion *)in[1];
+    const fg_audio *audio = (const fg_audio *)in[2];
+    const char *path = fg_param(p, "out")->s;
+    int rc = check_vertex_motion(h, mesh, motion);
+    if (rc) return rc;
+
+    int w = (int)fg_param(p, "width")->i, ht = (int)fg_param(p, "height")->i;
+    char err[FG_RASTER_ERR_LEN + 256];
+    video_ctx v = {.mesh = mesh, .motion = motion, .h = h};
+    uint8_t *probe = NULL;
+    v.r = fg_raster_create(w, ht, NULL, err);
+    if (!v.r) { h->error(h, NULL, "%s", err); return FG_EINVAL; }
+    v.pos = malloc(mesh->vertex_count * 3 * sizeof *v.pos);
+    probe = malloc((size_t)w * (size_t)ht * 3);
+    if (!v.pos || !probe) { h->error(h, NULL, "out of memory"); rc = FG_ENOMEM; goto done; }
+    if (fg_raster_set_mesh(v.r, mesh) != FG_OK) {
+        h->error(h, NULL, "input 'mesh': %s", fg_raster_error(v.r));
+        rc = FG_EINVAL;
+        goto done;
+    }
+    v.cam = fg_camera_default();
+    v.cam.yaw_deg = (float)fg_param(p, "yaw")->f;
+    v.cam.pitch_deg = (float)fg_param(p, "pitch")->f;
+    v.cam.fov_deg = (float)fg_param(p, "fov")->f;
+    float dist = (float)fg_param(p, "distance")->f;
+    fg_raster_frame_camera(v.r, &v.cam); /* target at the head's centre */
+    if (dist > 0) v.cam.distance = dist;
+    /* Frame 0 first: a camera inside the head or a broken motion fails
+     * here, before ffmpeg is started or any file is opened. */
+    if (video_frame(&v, 0, probe, err, sizeof err) != 0) {
+        h->error(h, "params", "%s (camera yaw %g, pitch %g, distance %g)", err, v.cam.yaw_deg,
+                 v.cam.pitch_deg, v.cam.distance);
+        rc = FG_EINVAL;
+        goto done;
+    }
+    fg_video_opts o = {.width = w, .height = ht, .fps = motion->fps, .frames = motion->frames,
+                       .crf = (int)fg_param(p, "crf")->i, .preset = fg_param(p, "preset")->s};
+    if (audio && audio->count > 0) {
+        o.audio = audio->samples;
+        o.audio_count = audio->count;
+        o.audio_rate = audio->sample_rate;
+    }
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) { rc = FG_EIO; goto done; }
+    int vr = fg_video_encode(tmp, &o, video_frame, &v, video_progress, (void *)h, err, sizeof err);
+    if (vr != FG_VIDEO_OK) {
+        /* Messages name the temporary file; name the real one instead. */
+        const char *msg = strncmp(err, tmp, strlen(tmp)) == 0 ? err + strlen(tmp) + 2 : err;
+        h->error(h, NULL, "%s: %s", path, msg);
+        h->output_abort(h, path);
+        rc = vr == FG_VIDEO_ECANCELED ? FG_ECANCELED : vr == FG_VIDEO_EFRAME ? FG_EINVAL : FG_EIO;
+        goto done;
+    }
+    rc = h->output_commit(h, path);
+done:
+    fg_raster_destroy(v.r);
+    free(v.pos);
+    free(probe);
+    return rc;
+}
+
+static const fg_node_desc video_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "fg.export.video", .version_major = 1,
+    .name = "MP4 export", .category = "output",
+    .doc = "Renders every frame of the motion with the software renderer and encodes an "
+           "MP4 (H.264 + AAC) with the ffmpeg program, which must be on PATH; without it "
+           "the node fails with an error naming ffmpeg (the graph's other outputs are "
+           "unaffected).",
+    .param_count = sizeof video_params / sizeof *video_params, .params = video_params,
+    .input_count = 3, .inputs = video_inputs,
+    .validate = video_validate, .process = video_process,
+};
+
+/* ====================================================================== */
+/* fg.export.gltf/1                                                        */
+
+static const char *const gltf_units[] = {"metres", "model", NULL};
+static const fg_param_desc gltf_params[] = {
+    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"face.glb\"", NO_RANGE,
+      .doc = "The file to write: .glb (binary) or .gltf (JSON with the data embedded)."),
+    P(.id = "units", .type = FG_PARAM_ENUM, .default_json = "\"metres\"", NO_RANGE,
+      .enum_labels = gltf_units,
+      .doc = "metres: the node is scaled so the head has its real size in viewers (glTF's "
+             "unit is the metre); model: no scale. Vertex data is in model units either way."),
+};
+static const fg_port_desc gltf_inputs[] = {
+    IN(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head mesh."),
+    IN(.id = "motion", .type = FG_TYPE_MOTION, .optional = 1,
+       .doc = "Vertex-space motion; each shape becomes a morph target, its weights the "
+              "animation. Unconnected: a still mesh."),
+};
+
+static int gltf_validate(const fg_params *p, const fg_host *h) {
+    const char *out = fg_param(p, "out")->s;
+    if (!ends_with(out, ".glb") && !ends_with(out, ".gltf")) {
+        h->error(h, "params.out", "must end in .glb or .gltf, got \"%s\"", out);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *in,
+                        fg_buffer **out, const fg_host *h) {
+    (void)inst; (void)out;
+    if (expect(h, in[0], FG_TYPE_MESH, "mesh")) return FG_EINVAL;
+    if (in[1] && expect(h, in[1], FG_TYPE_MOTION, "motion")) return FG_EINVAL;
+    const fg_mesh *mesh = (const fg_mesh *)in[0];
+    const fg_motion *motion = (const fg_motion *)in[1];
+    if (motion && check_vertex_motion(h, mesh, motion)) return FG_EINVAL;
+    const char *path = fg_param(p, "out")->s;
+    fg_gltf_export_opts o = {.binary = ends_with(path, ".glb"),
+                             .metres = fg_param(p, "units")->i == 0};
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) return FG_EIO;
+    char err[768];
+    int rc = fg_gltf_export(mesh, motion, tmp, &o, err, sizeof err);
+    if (rc != FG_OK) {
+        const char *msg = strncmp(err, tmp, strlen(tmp)) == 0 ? err + strlen(tmp) + 2 : err;
+        h->error(h, NULL, "%s: %s", path, msg);
+        h->output_abort(h, path);
+        return rc;
+    }
+    h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu morph targets, %zu frames", path,
+           mesh->vertex_count, fg_gltf_export_target_count(motion), motion ? motion->frames : 0);
+    return h->output_commit(h, path);
+}
+
+static const fg_node_desc gltf_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "fg.export.gltf", .version_major = 1,
+    .name = "glTF export", .category = "output",
+    .doc = "Writes the head as glTF 2.0 with one morph target per motion shape and an "
+           "animation of the target weights (LINEAR, one key per frame) that reproduces "
+           "facegraph's frames exactly in any viewer.",
+    .param_count = 2, .params = gltf_params, .input_count = 2, .inputs = gltf_inputs,
+    .validate = gltf_validate, .process = gltf_process,
+};
+
+/* ====================================================================== */
+/* fg.export.cues/1                                                        */
+
+#define CUES_REGIONS 4
+static const fg_param_desc cues_params[] = {
+    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"cues\"", NO_RANGE,
+      .doc = "Path prefix: writes <out>.tsv, <out>.json (Rhubarb Lip Sync mouth cues) and "
+             "<out>.csv (per frame)."),
+    P(.id = "formats", .type = FG_PARAM_STRING, .default_json = "\"tsv,json,csv\"", NO_RANGE,
+      .doc = "Comma-separated subset of tsv, json, csv."),
+    P(.id = "regions", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
+      .doc = "Labels of the intensity_1..4 inputs, comma-separated region:emotion pairs in "
+             "input order, e.g. \"upper:angry,lower_left:happy\"; they name the CSV columns "
+             "<region>.emotion and <region>.intensity."),
+    P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000,
+      .unit = "Hz", .doc = "CSV frame rate when no alpha track is connected (otherwise the "
+                          "track's own rate and frames are used)."),
+    P(.id = "sound_file", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
+      .doc = "Written as metadata.soundFile in the JSON cues."),
+};
+static const fg_port_desc cues_inputs[] = {
+    IN(.id = "phonemes", .type = FG_TYPE_PHONEMES, .doc = "Timed phonemes."),
+    IN(.id = "alpha", .type = FG_TYPE_TRACK, .optional = 1,
+       .doc = "The viseme parameter track (fg.viseme.spline's 'alpha'), one CSV column per "
+              "channel."),
+    IN(.id = "intensity_1", .type = FG_TYPE_TRACK, .optional = 1,
+       .doc = "Intensity of the first region in 'regions' (e.g. fg.intensity.curve's 'curve')."),
+    IN(.id = "intensity_2", .type = FG_TYPE_TRACK, .optional = 1, .doc = "Second region."),
+    IN(.id = "intensity_3", .type = FG_TYPE_TRACK, .optional = 1, .doc = "Third region."),
+    IN(.id = "intensity_4", .type = FG_TYPE_TRACK, .optional = 1, .doc = "Fourth region."),
+};
+
+typedef struct cues_labels {
+    size_t n;
+    char region[CUES_REGIONS][64], emotion[CUES_REGIONS][64];
+    int tsv, json, csv;
+} cues_labels;
+
+static int ident_ok(const char *s) {
+    if (!*s) return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= '0' && *s <= '9') || *s == '_')) return 0;
+    return 1;
+}
+
+/* Parse "formats" and "regions"; reports errors with their json path. */
+static int cues_parse(const fg_params *p, cues_labels *L, const fg_host *h) {
+    memset(L, 0, sizeof *L);
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", fg_param(p, "formats")->s);
+    for (char *save = NULL, *t = strtok_r(buf, ", ", &save); t; t = strtok_r(NULL, ", ", &save)) {
+        if (!strcmp(t, "tsv")) L->tsv = 1;
+        else if (!strcmp(t, "json")) L->json = 1;
+        else if (!strcmp(t, "csv")) L->csv = 1;
+        else {
+            h->error(h, "params.formats", "unknown format \"%s\" (expected tsv, json or csv)", t);
+            return FG_EINVAL;
+        }
+    }
+    if (!L->tsv && !L->json && !L->csv) {
+        h->error(h, "params.formats", "names no format (expected e.g. \"tsv,json,csv\")");
+        return FG_EINVAL;
+    }
+    const char *r = fg_param(p, "regions")->s;
+    if (strlen(r) >= sizeof buf) {
+        h->error(h, "params.regions", "is too long");
+        return FG_EINVAL;
+    }
+    snprintf(buf, sizeof buf, "%s", r);
+    for (char *save = NULL, *t = strtok_r(buf, ",", &save); t; t = strtok_r(NULL, ",", &save)) {
+        while (*t == ' ') t++;
+        if (L->n == CUES_REGIONS) {
+            h->error(h, "params.regions", "names more than %d regions", CUES_REGIONS);
+            return FG_EINVAL;
+        }
+        char *colon = strchr(t, ':');
+        if (colon) *colon = 0;
+        const char *emo = colon ? colon + 1 : "";
+        if (!ident_ok(t) || strlen(t) >= 64 || (colon && (!ident_ok(emo) || strlen(emo) >= 64))) {
+            h->error(h, "params.regions", "entry %zu: expected region or region:emotion in "
+                     "[a-z0-9_], got \"%s%s%s\"", L->n + 1, t, colon ? ":" : "", emo);
+            return FG_EINVAL;
+        }
+        snprintf(L->region[L->n], 64, "%s", t);
+        snprintf(L->emotion[L->n], 64, "%s", emo);
+        L->n++;
+    }
+    return FG_OK;
+}
+
+static int cues_validate(const fg_params *p, const fg_host *h) {
+    cues_labels L;
+    return cues_parse(p, &L, h);
+}
+
+typedef enum { CUE_TSV, CUE_JSON, CUE_CSV } cue_kind;
+
+static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const fg_phonemes *ph,
+                      const fg_cue *cues, size_t n, const fg_params *p, const fg_track *alpha,
+                      const fg_cues_column *cols, size_t ncols) {
+    static const char *ext[] = {".tsv", ".json", ".csv"};
+    char path[4096];
+    if ((size_t)snprintf(path, sizeof path, "%s%s", prefix, ext[kind]) >= sizeof path) {
+        h->error(h, "params.out", "path too long");
+        return FG_EINVAL;
+    }
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) return FG_EIO;
+    FILE *f = fopen(tmp, "w");
+    if (!f) {
+        h->error(h, NULL, "%s: cannot create the file", path);
+        h->output_abort(h, path);
+        return FG_EIO;
+    }
+    int rc = kind == CUE_TSV    ? fg_cues_write_tsv(f, cues, n)
+             : kind == CUE_JSON ? fg_cues_write_json(f, cues, n, ph->duration,
+                                                     fg_param(p, "sound_file")->s)
+                                : fg_cues_write_csv(f, ph, cues, n, alpha, fg_param(p, "fps")->f,
+                                                    cols, ncols);
+    if (fclose(f) != 0) rc = -1;
+    if (rc != 0) {
+        h->error(h, NULL, "%s: write error", path);
+        h->output_abort(h, path);
+        return FG_EIO;
+    }
+    return h->output_commit(h, path);
+}
+
+static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *in,
+                        fg_buffer **out, const fg_host *h) {
+    (void)inst; (void)out;
+    if (expect(h, in[0], FG_TYPE_PHONEMES, "phonemes")) return FG_EINVAL;
+    const fg_phonemes *ph = (const fg_phonemes *)in[0];
+    const fg_track *alpha = (const fg_track *)in[1];
+    if (alpha) {
+        if (expect(h, in[1], FG_TYPE_TRACK, "alpha")) return FG_EINVAL;
+        if (!(alpha->fps > 0) || alpha->frames == 0) {
+            h->error(h, NULL, "input 'alpha' is empty (frames %zu, fps %g)", alpha->frames,
+                     alpha->fps);
+            return FG_EINVAL;
+        }
+    }
+    cues_labels L;
+    if (cues_parse(p, &L, h)) return FG_EINVAL;
+    fg_cues_column cols[CUES_REGIONS];
+    size_t ncols = 0;
+    for (size_t i = 0; i < CUES_REGIONS; i++) {
+        const fg_track *t = (const fg_track *)in[2 + i];
+        char port[16];
+        snprintf(port, sizeof port, "intensity_%zu", i + 1);
+        if (!t) continue;
+        if (expect(h, in[2 + i], FG_TYPE_TRACK, port)) return FG_EINVAL;
+        if (i >= L.n) {
+            h->error(h, "params.regions", "input '%s' is connected but 'regions' names only %zu "
+                     "region(s)", port, L.n);
+            return FG_EINVAL;
+        }
+        if (t->frames == 0 || t->channels == 0 || !(t->fps > 0)) {
+            h->error(h, NULL, "input '%s' is empty (frames %zu, channels %zu, fps %g)", port,
+                     t->frames, t->channels, t->fps);
+            return FG_EINVAL;
+        }
+        cols[ncols++] = (fg_cues_column){t, L.region[i], L.emotion[i][0] ? L.emotion[i] : NULL};
+    }
+    fg_cue *cues = NULL;
+    size_t n = 0;
+    char err[256];
+    if (fg_cues_build(ph, &cues, &n, err, sizeof err) != 0) {
+        h->error(h, NULL, "input 'phonemes': %s", err);
+        return FG_EINVAL;
+    }
+    const char *prefix = fg_param(p, "out")->s;
+    int rc = FG_OK;
+    if (L.tsv) rc = cues_write(h, prefix, CUE_TSV, ph, cues, n, p, alpha, cols, ncols);
+    if (!rc && L.json) rc = cues_write(h, prefix, CUE_JSON, ph, cues, n, p, alpha, cols, ncols);
+    if (!rc && L.csv) rc = cues_write(h, prefix, CUE_CSV, ph, cues, n, p, alpha, cols, ncols);
+    free(cues);
+    return rc;
+}
+
+static const fg_node_desc cues_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "fg.export.cues", .version_major = 1,
+    .name = "Cue files", .category = "output",
+    .doc = "Mouth cues in Rhubarb Lip Sync's TSV and JSON formats (shapes A-H and X) from "
+           "the phonemes, and a per-frame CSV with the phoneme, mouth shape, viseme "
+           "parameters and region intensities.",
+    .param_count = sizeof cues_params / sizeof *cues_params, .params = cues_params,
+    .input_count = sizeof cues_inputs / sizeof *cues_inputs, .inputs = cues_inputs,
+    .validate = cues_validate, .process = cues_process,
+};
+
+/* ====================================================================== */
+
+static const fg_node_desc *const nodes[] = {&video_node, &wav_node, &gltf_node, &cues_node};
+FG_PLUGIN("fg.export", "0.1.0", "File outputs: MP4, WAV, glTF 2.0, mouth cues", nodes, 4, NULL, 0);

@@ -1,0 +1,23 @@
+/* fg_gltf_export — a head mesh and its vertex-space motion as glTF 2.0:
+ * one morph target per motion shape (shapes that are zero everywhere are
+ * left out: they move nothing), the weights animated with one LINEAR
+ * keyframe per frame, so every viewer reproduces our frames exactly. */
+#ifndef FG_GLTF_EXPORT_H
+#define FG_GLTF_EXPORT_H
+#include <facegraph/plugin.h>
+
+typedef struct fg_gltf_export_opts {
+    int binary;   /* 1: .glb, 0: .gltf with the buffer embedded            */
+    int metres;   /* 1: node scale turns model units into metres (glTF's
+                     unit) using mesh_scale; 0: scale 1                    */
+} fg_gltf_export_opts;
+
+/* motion may be NULL (a still mesh).  Returns FG_OK or a negative FG_E*
+ * code with a message in err (the path or the input at fault). */
+int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path,
+                   const fg_gltf_export_opts *o, char *err, size_t err_size);
+
+/* How many of the motion's shapes the export keeps (non-zero ones). */
+size_t fg_gltf_export_target_count(const fg_motion *motion);
+
+#endif

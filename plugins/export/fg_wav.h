@@ -1,0 +1,17 @@
+/* fg_wav — write mono float PCM to a WAV file (libsndfile). */
+#ifndef FG_WAV_H
+#define FG_WAV_H
+#include <stddef.h>
+
+typedef enum fg_wav_encoding {
+    FG_WAV_PCM16 = 0, /* 16-bit integer PCM: what every player reads */
+    FG_WAV_FLOAT = 1  /* 32-bit float: bit-exact copy of the samples  */
+} fg_wav_encoding;
+
+/* Write `count` samples at `rate` Hz to `path` (the file is created or
+ * truncated; atomic placement is the caller's business).  Returns 0, or -1
+ * with a message naming `path` in err[errlen]. */
+int fg_wav_write(const char *path, const float *samples, size_t count, int rate,
+                 fg_wav_encoding enc, char *err, size_t errlen);
+
+#endif

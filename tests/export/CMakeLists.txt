@@ -1,0 +1,31 @@
+# tests/export: the exporters' core (fg_export_core) directly, and the
+# export nodes end to end through graph files with the runner.
+set(EXPORT_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/work)
+file(MAKE_DIRECTORY ${EXPORT_TEST_DIR})
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+
+add_executable(test_export_cues_wav test_cues_wav.c)
+target_link_libraries(test_export_cues_wav PRIVATE fg_export_core)
+add_test(NAME export.cues COMMAND test_export_cues_wav cues ${EXPORT_TEST_DIR})
+add_test(NAME export.wav COMMAND test_export_cues_wav wav ${EXPORT_TEST_DIR})
+
+# glTF: write (gltf_gen), read back and compare the animation with our own
+# positions (gltf_check.py), and the Khronos validator on both files.
+add_executable(test_export_gltf_gen gltf_gen.c)
+target_link_libraries(test_export_gltf_gen PRIVATE fg_export_core)
+set(GLTF_DIR ${EXPORT_TEST_DIR}/gltf)
+file(MAKE_DIRECTORY ${GLTF_DIR})
+add_test(NAME export.gltf_write COMMAND test_export_gltf_gen ${GLTF_DIR})
+set_tests_properties(export.gltf_write PROPERTIES FIXTURES_SETUP export_gltf)
+add_test(NAME export.gltf_animation
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py
+                 ${GLTF_DIR}/sphere.glb ${GLTF_DIR}/expect.json)
+add_test(NAME export.gltf_animation_text
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py
+                 ${GLTF_DIR}/sphere.gltf ${GLTF_DIR}/expect.json)
+add_test(NAME export.gltf_validator
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_CURRENT_SOURCE_DIR}
+                 ${CMAKE_BINARY_DIR}/npm ${GLTF_DIR}/sphere.glb ${GLTF_DIR}/sphere.gltf)
+set_tests_properties(export.gltf_animation export.gltf_animation_text export.gltf_validator
+                     PROPERTIES FIXTURES_REQUIRED export_gltf)
+set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""Read a .glb/.gltf back (stdlib only) and check that its morph-target
+animation, evaluated at frame k (time k/fps, LINEAR interpolation as a viewer
+does), gives our own vertex positions at frame k within 1e-5 relative (to the
+mesh's extent).  Usage: gltf_check.py FILE.glb|FILE.gltf EXPECT.json"""
+import base64, json, struct, sys
+from array import array
+
+COMP = {5126: ("f", 4), 5125: ("I", 4), 5123: ("H", 2), 5121: ("B", 1)}
+NCOMP = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
+
+
+def load(path):
+    data = open(path, "rb").read()
+    if data[:4] == b"glTF":
+        magic, version, length = struct.unpack_from("<4sII", data, 0)
+        assert version == 2 and length == len(data), "bad GLB header"
+        jlen, jtype = struct.unpack_from("<I4s", data, 12)
+        assert jtype == b"JSON"
+        doc = json.loads(data[20:20 + jlen])
+        off = 20 + jlen
+        blen, btype = struct.unpack_from("<I4s", data, off)
+        assert btype == b"BIN\0"
+        bins = [data[off + 8:off + 8 + blen]]
+    else:
+        doc = json.loads(data)
+        bins = []
+        for b in doc["buffers"]:
+            uri = b["uri"]
+            assert uri.startswith("data:"), "expected an embedded buffer"
+            bins.append(base64.b64decode(uri.split(",", 1)[1]))
+    return doc, bins
+
+
+def accessor(doc, bins, i):
+    a = doc["accessors"][i]
+    v = doc["bufferViews"][a["bufferView"]]
+    code, size = COMP[a["componentType"]]
+    n = a["count"] * NCOMP[a["type"]]
+    assert "byteStride" not in v or v["byteStride"] == size * NCOMP[a["type"]]
+    start = v.get("byteOffset", 0) + a.get("byteOffset", 0)
+    assert start + n * size <= v.get("byteOffset", 0) + v["byteLength"], "accessor overruns view"
+    out = array(code)
+    out.frombytes(bins[v["buffer"]][start:start + n * size])
+    if sys.byteorder != "little":
+        out.byteswap()
+    return a, out
+
+
+def main():
+    doc, bins = load(sys.argv[1])
+    want = json.load(open(sys.argv[2]))
+    mesh = doc["meshes"][0]
+    prim = mesh["primitives"][0]
+    pa, base = accessor(doc, bins, prim["attributes"]["POSITION"])
+    assert "min" in pa and "max" in pa, "POSITION needs min/max"
+    targets = []
+    for t in prim["targets"]:
+        ta, d = accessor(doc, bins, t["POSITION"])
+        assert "min" in ta and "max" in ta, "target POSITION needs min/max"
+        assert ta["count"] == pa["count"]
+        targets.append(d)
+    J = len(targets)
+    assert mesh["extras"]["targetNames"] == want["targets"], mesh["extras"]["targetNames"]
+    assert len(mesh["weights"]) == J
+    anim = doc["animations"][0]
+    ch = anim["channels"][0]
+    assert ch["target"]["path"] == "weights" and ch["target"]["node"] == 0
+    assert doc["nodes"][0]["mesh"] == 0
+    smp = anim["samplers"][ch["sampler"]]
+    assert smp.get("interpolation", "LINEAR") == "LINEAR"
+    _, times = accessor(doc, bins, smp["input"])
+    _, w = accessor(doc, bins, smp["output"])
+    assert len(times) == want["frames"] and len(w) == want["frames"] * J
+
+    def weights_at(t):  # glTF LINEAR sampling, held outside the keys
+        if t <= times[0]:
+            return w[0:J]
+        if t >= times[-1]:
+            return w[(len(times) - 1) * J:len(times) * J]
+        lo, hi = 0, len(times) - 1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if times[mid] <= t:
+                lo = mid
+            else:
+                hi = mid
+        u = (t - times[lo]) / (times[hi] - times[lo])
+        return [(1 - u) * w[lo * J + j] + u * w[hi * J + j] for j in range(J)]
+
+    extent = max(abs(x) for x in base)
+    worst = 0.0
+    for k, exp in want["positions"].items():
+        k = int(k)
+        t = struct.unpack("f", struct.pack("f", k / want["fps"]))[0]
+        assert times[k] == t, f"key {k} at {times[k]}, expected {t}"
+        wk = weights_at(t)
+        for d in range(len(base)):
+            x = base[d] + sum(wk[j] * targets[j][d] for j in range(J))
+            worst = max(worst, abs(x - exp[d]))
+    rel = worst / extent
+    print(f"{sys.argv[1]}: {J} targets, {len(times)} keys, {len(want['positions'])} frames "
+          f"checked, max |error| {worst:.3g} = {rel:.3g} of the extent")
+    assert rel <= 1e-5, "animation does not reproduce our frames"
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,20 @@
+// Run the Khronos glTF Validator on each file given; exit 1 if any has
+// errors.  Usage: node validate_gltf.js NODE_MODULES_DIR FILE...
+const path = require('path');
+const fs = require('fs');
+const validator = require(path.join(process.argv[2], 'gltf-validator'));
+(async () => {
+  let bad = 0;
+  for (const file of process.argv.slice(3)) {
+    const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(file)), {
+      uri: file, maxIssues: 100,
+      externalResourceFunction: () => Promise.reject(new Error('no external resources')),
+    });
+    const i = report.issues;
+    console.log(`${file}: ${i.numErrors} errors, ${i.numWarnings} warnings, ${i.numInfos} infos` +
+                ` (validator ${report.validatorVersion})`);
+    for (const m of i.messages) if (m.severity <= 1) console.log(`  [${m.severity ? 'warning' : 'error'}] ${m.code} ${m.pointer || ''}: ${m.message}`);
+    if (i.numErrors > 0) bad = 1;
+  }
+  process.exit(bad);
+})().catch((e) => { console.error(e); process.exit(1); });

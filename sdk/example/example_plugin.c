@@ -53,18 +53,25 @@ static int mul_size(size_t a, size_t b, size_t *out) {
     return 1;
 }
 
+/* Every failure is reported before its code is returned, out of memory
+ * included, so the user learns which node failed and why. */
+static int oom(const fg_host *h) {
+    h->error(h, NULL, "out of memory");
+    return FG_ENOMEM;
+}
+
 /* Copy an optional array of n strings into buffer b (NULL stays NULL). */
 static int copy_names(const fg_host *h, fg_buffer *b, const char *const *src,
                       size_t n, const char *const **dst) {
     size_t bytes;
     *dst = NULL;
     if (!src) return FG_OK;
-    if (!mul_size(n, sizeof(char *), &bytes)) return FG_ENOMEM;
+    if (!mul_size(n, sizeof(char *), &bytes)) return oom(h);
     const char **names = h->buffer_alloc(h, b, bytes ? bytes : 1);
-    if (!names) return FG_ENOMEM;
+    if (!names) return oom(h);
     for (size_t i = 0; i < n; i++) {
         names[i] = h->buffer_strdup(h, b, src[i] ? src[i] : "");
-        if (!names[i]) return FG_ENOMEM;
+        if (!names[i]) return oom(h);
     }
     *dst = names;
     return FG_OK;
@@ -111,7 +118,7 @@ typedef struct gain_state {
  * node. */
 static int gain_create(const fg_params *params, void **instance, const fg_host *h) {
     gain_state *s = h->alloc(h, sizeof *s);
-    if (!s) return FG_ENOMEM;
+    if (!s) return oom(h);
     s->gain = (float)fg_param(params, "gain")->f;
     s->keep_constant = fg_param(params, "keep_constant")->b;
     *instance = s;
@@ -153,7 +160,7 @@ static int gain_process(void *instance, const fg_params *params,
     }
 
     fg_motion *out = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
-    if (!out) return FG_ENOMEM;
+    if (!out) return oom(h);
     outputs[0] = &out->header; /* set early: the host frees it on failure */
     out->space = in->space;
     out->fps = in->fps;
@@ -163,14 +170,14 @@ static int gain_process(void *instance, const fg_params *params,
     /* buffer_alloc(0) may return NULL; ask for at least one byte. */
     out->shapes = h->buffer_alloc(h, &out->header, shape_floats ? shape_floats : 1);
     out->weights = h->buffer_alloc(h, &out->header, weight_floats ? weight_floats : 1);
-    if (!out->shapes || !out->weights) return FG_ENOMEM;
+    if (!out->shapes || !out->weights) return oom(h);
     if (shape_floats) memcpy(out->shapes, in->shapes, shape_floats);
     if (copy_names(h, &out->header, in->shape_names, in->shape_count, &out->shape_names))
-        return FG_ENOMEM;
+        return FG_ENOMEM; /* already reported */
     if (in->shape_region) {
         int32_t *region = h->buffer_alloc(h, &out->header,
                                           in->shape_count * sizeof(int32_t) + 1);
-        if (!region) return FG_ENOMEM;
+        if (!region) return oom(h);
         memcpy(region, in->shape_region, in->shape_count * sizeof(int32_t));
         out->shape_region = region;
     }
@@ -268,14 +275,15 @@ static int smooth_process(void *instance, const fg_params *params,
         return FG_EINVAL;
     }
     fg_track *out = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
-    if (!out) return FG_ENOMEM;
+    if (!out) return oom(h);
     outputs[0] = &out->header;
     out->fps = in->fps;
     out->frames = in->frames;
     out->channels = in->channels;
     out->data = h->buffer_alloc(h, &out->header, bytes ? bytes : 1);
-    if (!out->data) return FG_ENOMEM;
-    if (copy_names(h, &out->header, in->names, in->channels, &out->names)) return FG_ENOMEM;
+    if (!out->data) return oom(h);
+    if (copy_names(h, &out->header, in->names, in->channels, &out->names))
+        return FG_ENOMEM; /* already reported */
 
     for (size_t f = 0; f < in->frames; f++) {
         /* The window [f-half, f+half], clipped to the clip. */

@@ -136,6 +136,15 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
         return FG_VIDEO_ENOFFMPEG;
     }
 
+    /* Fail early and plainly on an unwritable destination (ffmpeg's own
+     * message would come only after the first frames). */
+    int probe = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (probe < 0) {
+        snprintf(err, err_size, "%s: cannot create the file: %s", path, strerror(errno));
+        return FG_VIDEO_EIO;
+    }
+    close(probe);
+
     int rc = FG_VIDEO_OK;
     size_t plen = strlen(path) + 8;
     char *wav = malloc(plen), *log = malloc(plen);

@@ -29,3 +29,15 @@ add_test(NAME export.gltf_validator
 set_tests_properties(export.gltf_animation export.gltf_animation_text export.gltf_validator
                      PROPERTIES FIXTURES_REQUIRED export_gltf)
 set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# MP4: encode with ffmpeg and check with ffprobe; the error cases.
+add_executable(test_export_video_gen video_gen.c)
+target_link_libraries(test_export_video_gen PRIVATE fg_export_core fg_raster)
+set(VIDEO_DIR ${EXPORT_TEST_DIR}/video)
+file(MAKE_DIRECTORY ${VIDEO_DIR})
+add_test(NAME export.video_mp4
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_video.py
+                 $<TARGET_FILE:test_export_video_gen> ${VIDEO_DIR})
+add_test(NAME export.video_no_ffmpeg COMMAND test_export_video_gen noffmpeg ${VIDEO_DIR})
+add_test(NAME export.video_errors COMMAND test_export_video_gen errors ${VIDEO_DIR})
+set_tests_properties(export.video_mp4 export.video_errors PROPERTIES RESOURCE_LOCK export_video)

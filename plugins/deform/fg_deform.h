@@ -1,0 +1,59 @@
+/* fg_deform — marker motion → mesh vertex motion (paper §V.B, eq. 1–3).
+ *
+ *   W_k,i = C·exp(−r_k,i / p)   for used markers k with r_k,i <= radius
+ *   δ_i   = Σ_k M_k W_k,i / Σ_k W_k,i,   M_k = s·R·y_k   (eq. 1, D's linear part)
+ * A vertex that no marker reaches does not move.  (C cancels in eq. 3; it is
+ * kept because W itself is part of the output for inspection.)
+ *
+ * r_k,i is measured along the surface: Dijkstra over mesh edges, from the
+ * marker's bound point.  Seeds are the marker's vertex and its neighbours,
+ * each at its straight-line distance from the bound point.  Edges that may
+ * not be crossed are removed: the mesh's cut_edges, and edges joining
+ * lip_side 1 to lip_side 2 (so distance never crosses the mouth or an eye
+ * slit).  Seeds on the wrong lip side are dropped: upper-lip markers never
+ * seed side 2, lower-lip, chin and jaw markers never side 1, others never
+ * the side opposite their vertex.  Vertices of parts eye, teeth and mouth
+ * inside receive distance but never relay it (a path may not run through
+ * the mouth cavity from one lip to the other).
+ *
+ * The map is linear, so the weights are built once per (mesh, params) as a
+ * sparse V × K matrix of normalised weights and applied to every shape. */
+#ifndef FG_DEFORM_H
+#define FG_DEFORM_H
+#include <facegraph/plugin.h>
+
+/* Defaults in capture millimetres (multiplied by the mesh's mesh_scale).
+ * The paper's p = 64 is in its model's units; markers here sit 10–20 mm
+ * apart on a ~150 mm wide face, so p ≈ 12 mm lets a vertex blend the few
+ * markers around it (a marker 12 mm further away weighs e^-1 as much) while
+ * staying local; the radius 4p drops markers whose weight would be < 2 %
+ * of one at zero distance. */
+#define FG_DEFORM_DEFAULT_P_MM 12.0
+#define FG_DEFORM_DEFAULT_RADIUS_MM 48.0
+
+typedef struct fg_deform_weights {
+    size_t vertex_count, marker_count;
+    size_t *row;       /* V + 1 offsets into col/w/raw/dist                  */
+    uint32_t *col;     /* marker index of each entry                         */
+    float *w;          /* normalised weight W_k,i / Σ_k W_k,i                */
+    double *raw;       /* W_k,i = C·exp(−r/p)                                */
+    float *dist;       /* r_k,i in model units                               */
+    float lin[9];      /* s·R, row-major: capture displacement → model       */
+    double c, p, radius; /* in model units                                   */
+} fg_deform_weights;
+
+/* Build the weights for `m`; c, p, radius in model units.  Returns FG_OK,
+ * FG_EINVAL (message in err) or FG_ENOMEM. */
+int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_deform_weights *out,
+                    char *err, size_t err_size);
+
+void fg_deform_free(fg_deform_weights *w);
+
+/* Deform `n` marker-space shapes (n × 3K, capture mm) into vertex-space
+ * shapes (n × 3V, model units).  If region_w is non-NULL (V × channels)
+ * and region[j] >= 0, shape j is multiplied per vertex by
+ * region_w[v*channels + region[j]]. */
+void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n,
+                      const float *region_w, size_t channels, const int32_t *region, float *vertex_shapes);
+
+#endif

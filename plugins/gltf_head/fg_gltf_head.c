@@ -1,0 +1,125 @@
+/* fg.head.gltf/1 — any head from glTF 2.0 plus a binding file (fg_bind.h,
+ * docs/binding.md): feature points, D (eq. 1), the marker binding and the
+ * cuts that let a closed mouth open. */
+#include <facegraph/plugin.h>
+
+#include "fg_bind.h"
+#include "fg_gltf.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PD(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
+
+static const fg_param_desc params[] = {
+    PD(.id = "file", .type = FG_PARAM_PATH, .required = 1, .min = 1, .max = 0,
+       .doc = "The head: a glTF 2.0 file (.gltf or .glb).  The first mesh of the scene is used, all its "
+              "triangle primitives merged, node transforms applied."),
+    PD(.id = "binding", .type = FG_PARAM_PATH, .required = 1, .min = 1, .max = 0,
+       .doc = "Binding file (JSON, docs/binding.md): feature points by vertex index or position, and the "
+              "inner lip contours where the mouth is not a hole."),
+};
+
+static const fg_port_desc outputs[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "mesh", .type = FG_TYPE_MESH,
+     .doc = "The head with feature points, capture transform D, marker binding, face coordinates, cuts."},
+};
+
+typedef struct buf_alloc {
+    const fg_host *h;
+    fg_buffer *b;
+} buf_alloc;
+
+static void *alloc_in_buffer(void *ctx, size_t bytes) {
+    buf_alloc *a = ctx;
+    return a->h->buffer_alloc(a->h, a->b, bytes ? bytes : 1);
+}
+
+/* The whole binding file as a NUL-terminated string (malloc'd). */
+static char *read_text(const char *path, char *err, size_t n) {
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        snprintf(err, n, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    size_t cap = 4096, len = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        size_t got = fread(buf + len, 1, cap - len - 1, f);
+        len += got;
+        if (len < cap - 1) break;
+        if (cap > (64u << 20)) { /* a binding is a few KB: refuse absurd files */
+            snprintf(err, n, "%s: file too large for a binding (over 64 MB)", path);
+            free(buf);
+            buf = NULL;
+            break;
+        }
+        char *nb = realloc(buf, cap * 2);
+        if (!nb) { free(buf); buf = NULL; snprintf(err, n, "%s: out of memory", path); break; }
+        buf = nb;
+        cap *= 2;
+    }
+    if (buf && ferror(f)) {
+        snprintf(err, n, "%s: read error", path);
+        free(buf);
+        buf = NULL;
+    }
+    fclose(f);
+    if (buf) buf[len] = 0;
+    return buf;
+}
+
+static int process(void *instance, const fg_params *prm, const fg_buffer *const *inputs, fg_buffer **outs,
+                   const fg_host *h) {
+    (void)instance;
+    (void)inputs;
+    const char *file = fg_param(prm, "file")->s, *bpath = fg_param(prm, "binding")->s;
+    char err[600];
+    fg_gltf_mesh gm;
+    int rc = fg_gltf_read(file, &gm, err, sizeof err);
+    if (rc) {
+        h->error(h, "params.file", "%s", err);
+        return rc;
+    }
+    char *text = read_text(bpath, err, sizeof err);
+    if (!text) {
+        fg_gltf_mesh_free(&gm);
+        h->error(h, "params.binding", "%s", err);
+        return FG_EIO;
+    }
+    fg_mesh *m = (fg_mesh *)h->buffer_new(h, FG_TYPE_MESH);
+    if (!m) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
+    outs[0] = &m->header;
+    fg_bind_input in = {gm.vertex_count, gm.positions, gm.normals, gm.uvs, gm.triangle_count, gm.indices, gm.name};
+    buf_alloc ba = {h, &m->header};
+    rc = fg_bind_head(&in, bpath, text, m, alloc_in_buffer, &ba, err, sizeof err);
+    if (rc) h->error(h, "params.binding", "%s", err);
+    else h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu triangles, scale %.4g model units/mm, %zu cut edges",
+                m->name, m->vertex_count, m->triangle_count, (double)m->mesh_scale, m->cut_edge_count);
+done:
+    free(text);
+    fg_gltf_mesh_free(&gm);
+    return rc;
+}
+
+static const fg_node_desc node = {
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.head.gltf",
+    .version_major = 1,
+    .name = "glTF head",
+    .category = "face",
+    .doc = "Reads a head mesh from glTF 2.0 and binds the capture markers to it through a binding file.",
+    .param_count = sizeof params / sizeof params[0],
+    .params = params,
+    .output_count = 1,
+    .outputs = outputs,
+    .process = process,
+};
+
+static const fg_node_desc *const nodes[] = {&node};
+FG_PLUGIN("fg.gltf_head", "0.1.0", "Heads from glTF 2.0 files with a marker binding", nodes, 1, NULL, 0);

@@ -47,6 +47,7 @@ struct fg_raster {
     int has_mouth;                 /* parts mark lips / mouth inside / teeth */
     uint32_t *weld;                /* V: first vertex at the same rest position and part */
     int has_weld;                  /* any vertex welded to another (UV seams) */
+    int closed;                    /* every edge has two triangles: back faces never show */
 
     /* per-frame scratch, sized at set_mesh */
     float *pc;                     /* V × 3 camera-space positions (z toward viewer) */
@@ -274,6 +275,37 @@ static int build_weld(fg_raster *r) {
     return FG_OK;
 }
 
+static int edge_cmp(const void *a_, const void *b_) {
+    const uint64_t a = *(const uint64_t *)a_, b = *(const uint64_t *)b_;
+    return a < b ? -1 : a > b;
+}
+
+/* A closed surface (each edge, after welding seams, used by exactly two
+ * triangles) shows no back faces from outside, so they need not be drawn. */
+static int mesh_is_closed(const fg_raster *r, int *closed) {
+    uint64_t *e = malloc(3 * r->nt * sizeof *e);
+    if (!e) return FG_ENOMEM;
+    size_t ne = 0;
+    for (size_t t = 0; t < r->nt; t++) {
+        const uint64_t v[3] = {r->weld[r->idx[3 * t]], r->weld[r->idx[3 * t + 1]], r->weld[r->idx[3 * t + 2]]};
+        if (v[0] == v[1] || v[1] == v[2] || v[0] == v[2]) continue; /* collapsed (e.g. at a pole) */
+        for (int k = 0; k < 3; k++) {
+            uint64_t a = v[k], b = v[(k + 1) % 3];
+            e[ne++] = a < b ? a << 32 | b : b << 32 | a;
+        }
+    }
+    qsort(e, ne, sizeof *e, edge_cmp);
+    *closed = 1;
+    for (size_t i = 0; i < ne;) {
+        size_t j = i;
+        while (j < ne && e[j] == e[i]) j++;
+        if (j - i != 2) { *closed = 0; break; }
+        i = j;
+    }
+    free(e);
+    return FG_OK;
+}
+
 int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
     r->err[0] = 0;
     if (!m || m->vertex_count == 0 || m->triangle_count == 0 || !m->positions || !m->indices) {
@@ -352,7 +384,7 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
         RERR(r, "mesh has zero size (all vertices at one point)");
         return FG_EINVAL;
     }
-    if (build_weld(r) != FG_OK) {
+    if (build_weld(r) != FG_OK || mesh_is_closed(r, &r->closed) != FG_OK) {
         free_mesh(r);
         RERR(r, "out of memory for a mesh of %zu vertices", nv);
         return FG_ENOMEM;
@@ -450,38 +482,51 @@ static void draw_tri(fg_raster *r, int ia, int ib, int ic, const float *ca, cons
             c0[k] = (uint32_t)(int32_t)lrint(v0 * 65536.0);
         }
 
+    const int64_t width = px1 - px0;
     for (int64_t y = py0; y <= py1; y++) {
-        int64_t e0 = row[0], e1 = row[1], e2 = row[2];
-        const int64_t n = y - py0;
-        float z = (float)(z0 + zdy * (double)n);
-        uint32_t cr = c0[0] + cdy[0] * (uint32_t)n, cg = c0[1] + cdy[1] * (uint32_t)n;
-        uint32_t cbl = c0[2] + cdy[2] * (uint32_t)n;
-        uint32_t *crow = r->color + (size_t)y * r->sw;
-        float *drow = r->depth + (size_t)y * r->sw;
-        int inside_seen = 0;
-        for (int64_t x = px0; x <= px1; x++) {
-            if ((e0 | e1 | e2) >= 0) {
-                inside_seen = 1;
-                if (z > drow[x]) {
-                    drow[x] = z;
-                    if (flat_only) {
-                        crow[x] = flat;
-                    } else {
-                        int32_t vr = (int32_t)cr >> 16, vg = (int32_t)cg >> 16, vb = (int32_t)cbl >> 16;
-                        vr = vr < 0 ? 0 : vr > 255 ? 255 : vr;
-                        vg = vg < 0 ? 0 : vg > 255 ? 255 : vg;
-                        vb = vb < 0 ? 0 : vb > 255 ? 255 : vb;
-                        crow[x] = (uint32_t)vr | (uint32_t)vg << 8 | (uint32_t)vb << 16;
-                    }
-                }
-            } else if (inside_seen) {
-                break; /* a triangle's row is one convex span */
+        /* The covered span of this row, exactly: for each edge the first or
+         * last step n where row + stepx*n >= 0 (integer division, no
+         * rounding, so the fill rule holds). */
+        int64_t lo = 0, hi = width;
+        for (int k = 0; k < 3; k++) {
+            const int64_t e = row[k], s = stepx[k];
+            if (s > 0) {
+                if (e < 0) { int64_t n = (-e + s - 1) / s; if (n > lo) lo = n; }
+            } else if (s < 0) {
+                if (e < 0) { hi = -1; break; }
+                int64_t n = e / -s;
+                if (n < hi) hi = n;
+            } else if (e < 0) {
+                hi = -1;
+                break;
             }
-            e0 += stepx[0]; e1 += stepx[1]; e2 += stepx[2];
+        }
+        const int64_t n = y - py0;
+        row[0] += stepy[0]; row[1] += stepy[1]; row[2] += stepy[2];
+        if (lo > hi) continue;
+        float z = (float)(z0 + zdy * (double)n + zdx * (double)lo);
+        uint32_t *crow = r->color + (size_t)y * r->sw + px0;
+        float *drow = r->depth + (size_t)y * r->sw + px0;
+        if (flat_only) {
+            for (int64_t x = lo; x <= hi; x++, z += fzdx)
+                if (z > drow[x]) { drow[x] = z; crow[x] = flat; }
+            continue;
+        }
+        uint32_t cr = c0[0] + cdy[0] * (uint32_t)n + cdx[0] * (uint32_t)lo;
+        uint32_t cg = c0[1] + cdy[1] * (uint32_t)n + cdx[1] * (uint32_t)lo;
+        uint32_t cbl = c0[2] + cdy[2] * (uint32_t)n + cdx[2] * (uint32_t)lo;
+        for (int64_t x = lo; x <= hi; x++) {
+            if (z > drow[x]) {
+                int32_t vr = (int32_t)cr >> 16, vg = (int32_t)cg >> 16, vb = (int32_t)cbl >> 16;
+                vr = vr < 0 ? 0 : vr > 255 ? 255 : vr;
+                vg = vg < 0 ? 0 : vg > 255 ? 255 : vg;
+                vb = vb < 0 ? 0 : vb > 255 ? 255 : vb;
+                drow[x] = z;
+                crow[x] = (uint32_t)vr | (uint32_t)vg << 8 | (uint32_t)vb << 16;
+            }
             z += fzdx;
             cr += cdx[0]; cg += cdx[1]; cbl += cdx[2];
         }
-        row[0] += stepy[0]; row[1] += stepy[1]; row[2] += stepy[2];
     }
 }
 
@@ -650,7 +695,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         if (area < 0) {
             /* Counter-clockwise in the model = clockwise on a y-down screen: front. */
             draw_tri(r, a, c, b, r->lit + 3 * a, r->lit + 3 * c, r->lit + 3 * b, 0, 0, -area);
-        } else {
+        } else if (!r->closed) {
             if (r->has_mouth) {
                 int64_t tx0 = r->fx[a], tx1 = r->fx[a], ty0 = r->fy[a], ty1 = r->fy[a];
                 const int o2[2] = {b, c};

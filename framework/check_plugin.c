@@ -1019,7 +1019,7 @@ static int get_ports(ck_report *r, ck_ctx *c, const char *subj, const fg_node_de
 /* Fail each allocation of create()+process() once, in turn. */
 static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_node_desc *d, const ck_params *cp,
                             const ck_ports *ports, int variant, long total) {
-    long n = total < CK_FAULT_MAX ? total : CK_FAULT_MAX, tried = 0, unreported = 0;
+    long n = total < CK_FAULT_MAX ? total : CK_FAULT_MAX, tried = 0, unreported = 0, leaky = 0, first_leak = 0;
     int failed = 0;
     double t0 = now_s();
     for (long k = 1; k <= n && now_s() - t0 < CK_FAULT_BUDGET_S; k++, tried++) {
@@ -1045,10 +1045,14 @@ static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_
         }
         c->fail_at = 0;
         if (c->live_count > live0) {
-            FAIL(r, subj, "when allocation %ld failed, %zu host->alloc block(s) were never freed", k, c->live_count - live0);
-            failed = 1;
+            if (!leaky++) first_leak = k;
             ck_release_live(c, live0);
         }
+    }
+    if (leaky) {
+        FAIL(r, subj, "leaks host->alloc blocks after a failed allocation (%ld of %ld cases, first when allocation %ld failed)",
+             leaky, tried, first_leak);
+        failed = 1;
     }
     if (unreported)
         WARN(r, subj, "%ld failed allocation(s) ended in an error code without a host->error message", unreported);

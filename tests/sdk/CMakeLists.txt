@@ -1,0 +1,59 @@
+# tests/sdk: `facegraph check-plugin` against the example plugin and against
+# plugins broken on purpose, and the out-of-tree plugin workflow end to end
+# (install, build against the installed package, check, run in a graph).
+
+# Test plugins: kept out of the runner's plugin dir and the installation.
+set(FG_PLUGIN_BUILD_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+set(FG_PLUGIN_NO_INSTALL ON)
+set(fg_expect ${CMAKE_CURRENT_SOURCE_DIR}/expect.sh)
+
+# variant | expected exit | regexes the report must contain
+set(fg_tp_good                 0 "^PASS test.sum/1: ports\\(\\) for the defaults: 2 inputs, 2 outputs"
+                                 "^PASS test.sum/1: runs with its 1 optional input"
+                                 "^PASS test.sum/1: allocation failure injected"
+                                 "0 failed, 0 warnings: OK$")
+set(fg_tp_bad_id               1 "^FAIL nodes\\[0\\]: malformed node type id \"Test.Bad-Id\""
+                                 "^FAIL .*: the runner refuses it: .*malformed node type id")
+set(fg_tp_default_out_of_range 1 "^FAIL test.sum/1: param scale: default 5 lies outside \\[0, 1\\]")
+set(fg_tp_unknown_port_type    1 "^FAIL test.sum/1: output port frames: unknown buffer type 42")
+set(fg_tp_forgets_output       1 "^FAIL test.sum/1: process\\(\\) returned FG_OK but did not set output frames")
+set(fg_tp_unreported_error     1 "^FAIL test.sum/1: process\\(\\) returned -1 without reporting an error through host->error")
+set(fg_tp_crash                1 "^FAIL test.sum/1: (crashed with signal|exited with status).* during: process\\(\\) on generated inputs")
+set(fg_tp_leak                 1 "^FAIL test.sum/1: after destroy\\(\\), 2 block\\(s\\) from host->alloc were never freed"
+                                 "^FAIL test.sum/1: leaks host->alloc blocks after a failed allocation")
+set(fg_tp_prints               0 "^WARN test.sum/1: process\\(\\) printed to stdout/stderr .*summing 2 tracks")
+set(fg_tp_nondeterministic     1 "^FAIL test.sum/1: not deterministic")
+
+foreach(v good bad_id default_out_of_range unknown_port_type forgets_output unreported_error
+          crash leak prints nondeterministic)
+  facegraph_add_plugin(fg_test_${v} SOURCES test_plugin.c)
+  string(TOUPPER ${v} V)
+  target_compile_definitions(fg_test_${v} PRIVATE TP_${V})
+  list(GET fg_tp_${v} 0 code)
+  list(SUBLIST fg_tp_${v} 1 -1 pats)
+  add_test(NAME sdk.check_plugin.${v}
+           COMMAND ${fg_expect} ${code} ${pats} -- $<TARGET_FILE:facegraph> check-plugin $<TARGET_FILE:fg_test_${v}>)
+endforeach()
+# The crash variant dies on purpose; under ASan it is ASan that reports it.
+set_tests_properties(sdk.check_plugin.crash PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:handle_segv=1")
+
+add_test(NAME sdk.check_plugin.example
+         COMMAND ${fg_expect} 0 "^PASS example.gain/1: deterministic" "^PASS example.smooth/1: validate\\(\\) accepts"
+                 "0 failed, 0 warnings: OK$"
+                 -- $<TARGET_FILE:facegraph> check-plugin $<TARGET_FILE:example_plugin>)
+add_test(NAME sdk.check_plugin.usage
+         COMMAND ${fg_expect} 2 "^usage: facegraph check-plugin FILE.so" -- $<TARGET_FILE:facegraph> check-plugin)
+add_test(NAME sdk.check_plugin.not_a_plugin
+         COMMAND ${fg_expect} 1 "^FAIL .*: cannot load: " -- $<TARGET_FILE:facegraph> check-plugin ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin.c)
+
+# The out-of-tree workflow: install this build to a temporary prefix, build
+# sdk/example as its own CMake project (and with pkg-config), check it, and
+# run a graph with it.  Slow-ish (a configure + two builds): ~10 s.
+# test.source feeds the graph known numbers; it sits in a dir of its own so
+# FACEGRAPH_PLUGIN_PATH does not pick up the broken plugins above.
+facegraph_add_plugin(fg_test_source SOURCES test_source.c)
+set_target_properties(fg_test_source PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/source-plugin)
+add_test(NAME sdk.out_of_tree
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/oot ${CMAKE_C_COMPILER} ${CMAKE_CURRENT_BINARY_DIR}/source-plugin)
+set_tests_properties(sdk.out_of_tree PROPERTIES TIMEOUT 120 RUN_SERIAL ON)

@@ -1,0 +1,162 @@
+/*
+ * test_plugin.c — plugins for testing `facegraph check-plugin`.  Built once
+ * per variant (tests/sdk/CMakeLists.txt defines exactly one TP_* macro):
+ * TP_GOOD is a correct plugin with param-dependent ports; every other
+ * variant breaks one rule, and the test expects check-plugin to name it.
+ *
+ * The node: inputs in0..in<N-1> (fg.track, N = param "inputs", from ports()),
+ * outputs "sum" (per-sample sum of the inputs times "scale") and "frames"
+ * (a 1×1 track holding the frame count).
+ */
+#include <facegraph/plugin.h>
+
+#include <stdio.h>
+#include <string.h>
+
+#if defined(TP_BAD_ID)
+#define TP_NODE_ID "Test.Bad-Id"
+#else
+#define TP_NODE_ID "test.sum"
+#endif
+
+#if defined(TP_DEFAULT_OUT_OF_RANGE)
+#define TP_SCALE_DEFAULT "5"
+#else
+#define TP_SCALE_DEFAULT "0.5"
+#endif
+
+#if defined(TP_UNKNOWN_PORT_TYPE)
+#define TP_FRAMES_TYPE 42
+#else
+#define TP_FRAMES_TYPE FG_TYPE_TRACK
+#endif
+
+static const fg_param_desc params[] = {
+    {.struct_size = sizeof(fg_param_desc), .id = "scale", .type = FG_PARAM_FLOAT,
+     .default_json = TP_SCALE_DEFAULT, .min = 0, .max = 1, .doc = "Factor on the sum."},
+    {.struct_size = sizeof(fg_param_desc), .id = "inputs", .type = FG_PARAM_INT,
+     .default_json = "2", .min = 1, .max = 4, .doc = "Number of track inputs."},
+};
+
+static const fg_port_desc outputs[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "sum", .type = FG_TYPE_TRACK, .doc = "Scaled sum."},
+    {.struct_size = sizeof(fg_port_desc), .id = "frames", .type = TP_FRAMES_TYPE, .doc = "Frame count."},
+};
+
+static const char *const input_ids[] = {"in0", "in1", "in2", "in3"};
+
+static int tp_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
+    size_t n = (size_t)fg_param(p, "inputs")->i;
+    out->inputs = h->alloc(h, n * sizeof *out->inputs);
+    out->outputs = h->alloc(h, 2 * sizeof *out->outputs);
+    if (!out->inputs || !out->outputs) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
+    for (size_t i = 0; i < n; i++) {
+        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), input_ids[i], FG_TYPE_TRACK, i > 0, "A track."};
+    }
+    memcpy(out->outputs, outputs, sizeof outputs);
+    out->input_count = n;
+    out->output_count = 2;
+    return FG_OK;
+}
+
+typedef struct tp_state { float scale; } tp_state;
+
+static int tp_create(const fg_params *p, void **inst, const fg_host *h) {
+    tp_state *s = h->alloc(h, sizeof *s);
+    if (!s) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
+    s->scale = (float)fg_param(p, "scale")->f;
+    *inst = s;
+    return FG_OK;
+}
+
+#if defined(TP_NONDETERMINISTIC)
+static int calls; /* mutable global state: the bug under test */
+#endif
+
+static int tp_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                      const fg_host *h) {
+    const tp_state *s = inst;
+    size_t n = (size_t)fg_param(p, "inputs")->i;
+    const fg_track *first = (const fg_track *)in[0];
+#if defined(TP_CRASH)
+    if (first->frames > 0) first = NULL; /* the bug under test */
+#endif
+#if defined(TP_UNREPORTED_ERROR)
+    return FG_EINVAL; /* the bug under test: no h->error */
+#endif
+#if defined(TP_PRINTS)
+    fprintf(stderr, "test.sum: summing %zu tracks\n", n);
+#endif
+    for (size_t i = 1; i < n; i++) {
+        const fg_track *t = (const fg_track *)in[i];
+        if (t && (t->frames != first->frames || t->channels != first->channels)) {
+            h->error(h, NULL, "input in%zu has %zu×%zu samples, in0 has %zu×%zu", i, t->frames, t->channels,
+                     first->frames, first->channels);
+            return FG_EINVAL;
+        }
+    }
+    fg_track *sum = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!sum) goto oom;
+    out[0] = &sum->header;
+    sum->fps = first->fps;
+    sum->frames = first->frames;
+    sum->channels = first->channels;
+    size_t count = first->frames * first->channels;
+    sum->data = h->buffer_alloc(h, &sum->header, (count ? count : 1) * sizeof(float));
+    if (!sum->data) goto oom;
+    for (size_t k = 0; k < count; k++) {
+        float v = 0;
+        for (size_t i = 0; i < n; i++)
+            if (in[i]) v += ((const fg_track *)in[i])->data[k];
+        sum->data[k] = v * s->scale;
+    }
+#if defined(TP_NONDETERMINISTIC)
+    if (count) sum->data[0] += (float)calls++;
+#endif
+#if !defined(TP_FORGETS_OUTPUT)
+    fg_track *frames = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!frames) goto oom;
+    out[1] = &frames->header;
+    frames->fps = first->fps;
+    frames->frames = frames->channels = 1;
+    frames->data = h->buffer_alloc(h, &frames->header, sizeof(float));
+    if (!frames->data) goto oom;
+    frames->data[0] = (float)first->frames;
+#endif
+    return FG_OK;
+oom:
+    h->error(h, NULL, "out of memory");
+    return FG_ENOMEM;
+}
+
+static void tp_destroy(void *inst, const fg_host *h) {
+#if defined(TP_LEAK)
+    (void)inst; (void)h; /* the bug under test: the state is never freed */
+#else
+    h->free(h, inst);
+#endif
+}
+
+static const fg_node_desc node = {
+    .struct_size = sizeof(fg_node_desc),
+    .id = TP_NODE_ID,
+    .version_major = 1,
+    .name = "Test sum",
+    .category = "test",
+    .doc = "Sums its track inputs (check-plugin test).",
+    .param_count = 2,
+    .params = params,
+    .ports = tp_ports,
+    .create = tp_create,
+    .process = tp_process,
+    .destroy = tp_destroy,
+};
+
+static const fg_node_desc *const nodes[] = {&node};
+FG_PLUGIN("test.plugin", "1.0.0", "check-plugin test plugin", nodes, 1, NULL, 0);

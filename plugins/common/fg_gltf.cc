@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -457,7 +458,12 @@ void build(const fg_gltf_scene *s, Writer &w) {
         if (!s->targets || !s->weights) fail(FG_EINVAL, "morph targets without data");
         if (s->frames == 0) fail(FG_EINVAL, "the motion has no frames (zero-length clip)");
         if (!(s->fps > 0) || !std::isfinite(s->fps)) fail(FG_EINVAL, "bad frame rate %g", s->fps);
-        check_finite(s->targets, 3 * V * J, "targets");
+        for (size_t j = 0; j < J; j++) {
+            if (!s->targets[j]) fail(FG_EINVAL, "morph target %zu has no data", j);
+            char what[32];
+            snprintf(what, sizeof what, "targets[%zu]", j);
+            check_finite(s->targets[j], 3 * V, what);
+        }
         check_finite(s->weights, s->frames * J, "weights");
     }
 
@@ -465,6 +471,10 @@ void build(const fg_gltf_scene *s, Writer &w) {
     m.asset.version = "2.0";
     m.asset.generator = "facegraph fg.export.gltf/1";
     m.buffers.resize(1);
+    // One allocation for the whole buffer: growing it by doubling would
+    // copy every byte a few more times (a 10 s clip is several MB).
+    m.buffers[0].data.reserve(V * 4 * (3 + 3 + 2 + 3) + T * 12 + J * V * 12 +
+                              s->frames * 4 * (1 + J) + 16 * (8 + J));
     const std::string name = s->name && *s->name ? s->name : "face";
 
     tinygltf::Primitive prim;
@@ -520,7 +530,7 @@ void build(const fg_gltf_scene *s, Writer &w) {
     tinygltf::Value::Array names;
     for (size_t j = 0; j < J; j++) {
         std::map<std::string, int> t;
-        t["POSITION"] = w.floats(s->targets + j * 3 * V, V, 3, TINYGLTF_TYPE_VEC3, true,
+        t["POSITION"] = w.floats(s->targets[j], V, 3, TINYGLTF_TYPE_VEC3, true,
                                  TINYGLTF_TARGET_ARRAY_BUFFER);
         prim.targets.push_back(t);
         char fallback[32];
@@ -580,10 +590,14 @@ extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int b
     try {
         Writer w;
         build(scene, w);
+        // Our own stream: tinygltf's file writer does not check writes
+        // (a full disk would pass as success); the stream's state does.
+        std::ofstream out(path, std::ios::binary | std::ios::trunc);
+        if (!out) fail(FG_EIO, "cannot create the file: %s", strerror(errno));
         tinygltf::TinyGLTF io;
-        errno = 0;
-        if (!io.WriteGltfSceneToFile(&w.m, path, false, true, !binary, binary != 0))
-            fail(FG_EIO, "cannot write the file (%s)", errno ? strerror(errno) : "write failed");
+        bool ok = io.WriteGltfSceneToStream(&w.m, out, !binary, binary != 0);
+        out.close();
+        if (!ok || out.fail()) fail(FG_EIO, "write error: %s", errno ? strerror(errno) : "unknown");
         return 0;
     } catch (const Fail &f) {
         if (err && err_size) snprintf(err, err_size, "%s: %s", path, f.msg.c_str());

@@ -50,7 +50,7 @@ void fg_gltf_mesh_free(fg_gltf_mesh *m);
 /* Writer: one mesh with morph targets and an animation of their weights.
  * The motions of facegraph are linear, so this is exact: the position of
  * vertex v at frame f in any glTF viewer is
- *     positions[v] + sum_j weights[f*J + j] * targets[j*3V + 3v ..]
+ *     positions[v] + sum_j weights[f*J + j] * targets[j][3v ..]
  * (LINEAR sampler, one keyframe per frame at time f / fps).  Targets carry
  * POSITION displacements only (normals are left to the viewer). */
 typedef struct fg_gltf_scene {
@@ -63,7 +63,7 @@ typedef struct fg_gltf_scene {
     size_t triangle_count;
     const uint32_t *indices;   /* T × 3                                      */
     size_t target_count;       /* J (0: a still mesh, no animation)          */
-    const float *targets;      /* J × V × 3 displacements                    */
+    const float *const *targets; /* J pointers, each V × 3 displacements     */
     const char *const *target_names; /* J names or NULL                      */
     size_t frames;             /* F >= 1 when J > 0                          */
     double fps;                /* > 0                                        */

@@ -48,12 +48,13 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
 
     /* Keep the non-zero shapes; gather their weight columns. */
     size_t J = motion ? motion->shape_count : 0, K = fg_gltf_export_target_count(motion);
-    float *targets = NULL, *weights = NULL;
+    const float **targets = NULL;
+    float *weights = NULL;
     const char **names = NULL;
     int rc = FG_OK;
     if (K > 0) {
         size_t F = motion->frames;
-        targets = malloc(K * 3 * V * sizeof *targets);
+        targets = malloc(K * sizeof *targets);
         weights = malloc(F * K * sizeof *weights);
         names = calloc(K, sizeof *names);
         if (!targets || !weights || !names) {
@@ -65,7 +66,7 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
         for (size_t j = 0; j < J; j++) {
             const float *sh = motion->shapes + j * motion->dim;
             if (shape_is_zero(sh, motion->dim)) continue;
-            for (size_t i = 0; i < 3 * V; i++) targets[k * 3 * V + i] = sh[i];
+            targets[k] = sh;
             for (size_t f = 0; f < F; f++) weights[f * K + k] = motion->weights[f * J + j];
             names[k] = motion->shape_names ? motion->shape_names[j] : NULL;
             k++;

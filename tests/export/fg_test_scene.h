@@ -22,8 +22,8 @@
 typedef struct test_scene {
     fg_mesh mesh;
     fg_motion motion;
-    const char *names[16];
-    char name_buf[16][16];
+    const char *names[32];
+    char name_buf[32][16];
 } test_scene;
 
 /* rings × segments sphere; J shapes (shape 0 all zero, to test that zero
@@ -88,11 +88,11 @@ static inline void test_scene_make(test_scene *s, int rings, int segs, size_t J,
     for (size_t f = 0; f < F; f++)
         for (size_t j = 0; j < J; j++)
             mo->weights[f * J + j] = (float)sin(0.05 * (double)f * (double)(j + 1) + (double)j);
-    for (size_t j = 0; j < J && j < 16; j++) {
+    for (size_t j = 0; j < J && j < 32; j++) {
         snprintf(s->name_buf[j], sizeof s->name_buf[j], "shape%zu", j);
         s->names[j] = s->name_buf[j];
     }
-    mo->shape_names = s->names;
+    mo->shape_names = J <= 32 ? s->names : NULL;
 }
 
 static inline void test_scene_free(test_scene *s) {

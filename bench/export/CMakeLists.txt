@@ -1,0 +1,4 @@
+# bench/export: glTF export time of a 10 s clip; MP4 cost vs ffmpeg alone.
+# Run: build/bin/bench_export gltf   and   build/bin/bench_export mp4 [RUNS] [FRAMES]
+add_executable(bench_export bench_export.c)
+target_link_libraries(bench_export PRIVATE fg_export_core fg_raster)

@@ -1,3 +1,25 @@
-# Placeholder until the framework lands: the runner executable.
-add_executable(facegraph main.c)
-target_link_libraries(facegraph PRIVATE facegraph::sdk)
+# The framework: a static library (graph loading, validation, plugin
+# registry, host services, runtime with cache) that the runner and the
+# editor link, and the headless runner `facegraph`.
+find_package(cJSON CONFIG REQUIRED)
+
+add_library(fg_framework STATIC
+  src/error.c src/json_pos.c src/registry.c src/buffer.c src/host.c
+  src/graph.c src/params.c src/validate.c src/hash.c src/runtime.c)
+target_include_directories(fg_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(fg_framework PUBLIC facegraph::sdk cjson ${CMAKE_DL_LIBS} m)
+set(FG_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_PREFIX}/${FG_PLUGIN_SUBDIR})
+target_compile_definitions(fg_framework PUBLIC
+  FG_INSTALL_PLUGIN_DIR="${FG_INSTALL_PLUGIN_DIR}"
+  FG_VERSION="${PROJECT_VERSION}")
+
+add_executable(facegraph src/main.c src/cli.c)
+target_link_libraries(facegraph PRIVATE fg_framework)
+# check-plugin is written separately (framework/check_plugin.c); link it in
+# once it exists.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/check_plugin.c)
+  target_sources(facegraph PRIVATE check_plugin.c)
+  target_include_directories(facegraph PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(facegraph PRIVATE FG_HAVE_CHECK_PLUGIN=1)
+endif()
+install(TARGETS facegraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

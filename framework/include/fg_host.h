@@ -1,0 +1,102 @@
+/*
+ * fg_host.h — the host services a plugin receives (fg_host in plugin.h),
+ * implemented for one node at a time.
+ *
+ * A fg_host_ctx lives as long as a node instance; fg_host_begin_call /
+ * fg_host_end_call bracket every callback into the plugin so the host knows
+ * which buffers and open output files belong to that call and can clean up
+ * after a failure.
+ */
+#ifndef FG_HOST_H
+#define FG_HOST_H
+
+#include <facegraph/plugin.h>
+#include <signal.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fg_registry.h"
+
+/* Progress sink: shown by the runner on a terminal, by the editor in its
+ * status bar.  fraction in [0, 1]. */
+typedef void (*fg_progress_fn)(void *user, const char *node_id, double fraction);
+
+typedef struct fg_host_open_output {
+    char *path;  /* final path */
+    char *tmp;   /* temporary path in the same directory */
+} fg_host_open_output;
+
+typedef struct fg_host_ctx {
+    fg_host host;               /* first member: plugins get &ctx->host      */
+    const char *node_id;        /* borrowed: prefix of every message         */
+    const char *type_id;        /* "fg.viseme.spline/1", borrowed            */
+    const fg_plugin *plugin;    /* for resource_dir; may be NULL             */
+    int log_level;              /* lowest level printed (FG_LOG_*); 99: none */
+    /* First error of the current call. */
+    char *error;
+    char *error_path;           /* json_path given with it, or NULL          */
+    /* Random stream: reseeded at each call from (graph seed, node id). */
+    uint64_t seed;
+    fg_rng rng;
+    /* Buffers made in the current call (freed unless handed out). */
+    fg_buffer **made;
+    size_t made_count, made_cap;
+    /* Outputs begun and not yet committed or aborted. */
+    fg_host_open_output *open;
+    size_t open_count, open_cap;
+    /* Where outputs may go: under out_dir (absolute, normalised) or the
+     * cache dir; anywhere if allow_outside. */
+    const char *out_dir;
+    int allow_outside;
+    char *cache_dir;
+    fg_progress_fn progress_fn;
+    void *progress_user;
+    /* While `tracking`, memory from alloc/strdup is remembered so that a
+     * port list (ports() callback) can be freed with everything in it. */
+    int tracking;
+    void **tracked;
+    size_t tracked_count, tracked_cap;
+} fg_host_ctx;
+
+/* Set cancel (e.g. from SIGINT); every progress() call then returns 1. */
+extern volatile sig_atomic_t fg_cancel_requested;
+/* Install a SIGINT handler that sets fg_cancel_requested (a second ^C
+ * kills the process the usual way). */
+void fg_host_install_sigint(void);
+
+/* Initialise ctx for a node (strings are borrowed and must outlive ctx). */
+void fg_host_init(fg_host_ctx *ctx, const char *node_id, const char *type_id,
+                  const fg_plugin *plugin, uint64_t graph_seed);
+/* Start a callback: forget the previous error, reseed the random stream. */
+void fg_host_begin_call(fg_host_ctx *ctx);
+/* End a callback.  Aborts every output left open (a success that leaves
+ * outputs open is reported as a warning), and frees every buffer made in
+ * the call except those in keep[0..keep_count). */
+void fg_host_end_call(fg_host_ctx *ctx, int ok, fg_buffer *const *keep, size_t keep_count);
+/* 1 if b was made by buffer_new during the current call. */
+int fg_host_made(const fg_host_ctx *ctx, const fg_buffer *b);
+/* Free the memory tracked while ctx->tracking was set. */
+void fg_host_free_tracked(void **tracked, size_t count);
+/* Free everything ctx owns (not the ctx itself). */
+void fg_host_cleanup(fg_host_ctx *ctx);
+
+/* Record an error as if the plugin had reported it (first one wins). */
+void fg_host_set_error(fg_host_ctx *ctx, const char *json_path, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* The per-node seed derived from the graph seed and the node id. */
+uint64_t fg_host_node_seed(uint64_t graph_seed, const char *node_id);
+
+/* The cache directory ($FACEGRAPH_CACHE_DIR, else $XDG_CACHE_HOME/facegraph,
+ * else ~/.cache/facegraph), malloc'ed; not created. */
+char *fg_host_cache_dir_path(void);
+
+/* Lexically normalise an absolute path ("/a/./b/../c" -> "/a/c"); a
+ * relative path is first joined to base (absolute).  malloc'ed. */
+char *fg_path_join_normalize(const char *base, const char *path);
+/* 1 if path equals dir or lies below it (both normalised, absolute). */
+int fg_path_is_under(const char *path, const char *dir);
+/* mkdir -p; 0 or -1 with errno. */
+int fg_mkdirs(const char *dir);
+
+#endif

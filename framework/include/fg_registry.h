@@ -1,0 +1,85 @@
+/*
+ * fg_registry.h — loading plugins and finding node types.
+ *
+ * Plugins load only from directories the user controls: each dir of
+ * FACEGRAPH_PLUGIN_PATH (colon-separated), then the install dir, then
+ * <dir of the running executable>/../lib/facegraph/plugins — never from a
+ * path named in a graph.  A plugin that cannot be used is refused with a
+ * reason and the others still load.
+ */
+#ifndef FG_REGISTRY_H
+#define FG_REGISTRY_H
+
+#include <facegraph/plugin.h>
+#include <stddef.h>
+
+typedef struct fg_plugin {
+    char *file;              /* path of the .so as found                   */
+    char *dir;               /* its directory: the plugin's resource dir   */
+    void *handle;            /* dlopen handle                              */
+    const fg_plugin_entry *entry;
+} fg_plugin;
+
+typedef struct fg_node_type {
+    const fg_node_desc *desc;
+    const fg_plugin *plugin;
+    char *full_id;           /* "fg.viseme.spline/1"                       */
+} fg_node_type;
+
+typedef struct fg_refusal {
+    char *file;
+    char *reason;
+} fg_refusal;
+
+typedef struct fg_registry fg_registry;
+
+fg_registry *fg_registry_new(void);
+void fg_registry_free(fg_registry *r);  /* dlcloses everything; NULL ok */
+
+/* Load one plugin file.  Returns 0 when loaded; otherwise -1, records a
+ * refusal and, if reason is non-NULL, sets *reason to a borrowed string
+ * (valid while the registry lives).  A file already seen (same real path)
+ * returns 0 without loading it twice. */
+int fg_registry_load_file(fg_registry *r, const char *path, const char **reason);
+/* Load every *.so in dir, in name order.  A missing dir is not an error. */
+void fg_registry_load_dir(fg_registry *r, const char *dir);
+/* The standard search: FACEGRAPH_PLUGIN_PATH, install dir, exe-relative. */
+void fg_registry_load_default(fg_registry *r);
+/* The directories fg_registry_load_default searches, in order (for help
+ * and `facegraph plugins`); fills up to max entries, returns the count.
+ * Strings are malloc'ed; the caller frees them. */
+size_t fg_registry_search_dirs(char **dirs, size_t max);
+
+size_t fg_registry_plugin_count(const fg_registry *r);
+const fg_plugin *fg_registry_plugin(const fg_registry *r, size_t i);
+size_t fg_registry_type_count(const fg_registry *r);
+const fg_node_type *fg_registry_type(const fg_registry *r, size_t i);
+size_t fg_registry_refusal_count(const fg_registry *r);
+const fg_refusal *fg_registry_refusal(const fg_registry *r, size_t i);
+
+/* Find a type by "id/major" or by "id" (the highest major loaded).  NULL
+ * if none; then if why is non-NULL it receives a one-line explanation
+ * (malloc'ed) such as: unknown node type "x" or: malformed type "a/b". */
+const fg_node_type *fg_registry_find(const fg_registry *r, const char *type, char **why);
+
+/* A plugin command by name (`facegraph db`), and which plugin has it. */
+const fg_command_desc *fg_registry_command(const fg_registry *r, const char *name,
+                                           const fg_plugin **owner);
+size_t fg_registry_command_count(const fg_registry *r);
+const fg_command_desc *fg_registry_command_at(const fg_registry *r, size_t i,
+                                              const fg_plugin **owner);
+
+/* Descriptor arrays are read with the element size the plugin was built
+ * with (the first element's struct_size), so a plugin built against a
+ * later minor ABI, whose structs grew, is still read correctly. */
+const fg_param_desc *fg_desc_param(const fg_node_desc *d, size_t i);
+const fg_port_desc *fg_desc_input(const fg_node_desc *d, size_t i);
+const fg_port_desc *fg_desc_output(const fg_node_desc *d, size_t i);
+const fg_port_desc *fg_port_at(const fg_port_desc *array, size_t i);
+
+/* Well-formedness: lowercase dotted type ids ("fg.viseme.spline") and
+ * param/port ids ([a-z][a-z0-9_]*). */
+int fg_is_type_id(const char *s);
+int fg_is_ident(const char *s);
+
+#endif

@@ -1,0 +1,79 @@
+/*
+ * fg_runtime.h — evaluating a plan: topological, whole-clip, with a cache.
+ *
+ * A runtime keeps every node's outputs in memory between evaluations, keyed
+ * by a hash of (type id, version, node id, graph seed, canonical params,
+ * the hashes of its inputs).  Evaluating an edited plan re-runs only the
+ * nodes whose key changed (and, through the input hashes, everything
+ * downstream of them); the rest are reported as cached.
+ *
+ *   fg_runtime *rt = fg_runtime_new();
+ *   fg_runtime_evaluate(rt, plan, &diags);    // all nodes run
+ *   ... edit the graph, rebuild the plan ...
+ *   fg_runtime_evaluate(rt, plan2, &diags);   // only dirty nodes run
+ *   fg_runtime_free(rt);
+ */
+#ifndef FG_RUNTIME_H
+#define FG_RUNTIME_H
+
+#include <facegraph/plugin.h>
+
+#include "fg_error.h"
+#include "fg_graph.h"
+#include "fg_host.h"
+
+typedef enum fg_node_status {
+    FG_NODE_PENDING = 0,  /* not reached (an earlier node failed)          */
+    FG_NODE_RAN = 1,
+    FG_NODE_CACHED = 2,
+    FG_NODE_FAILED = 3
+} fg_node_status;
+
+typedef struct fg_node_report {
+    const char *id;       /* borrowed from the plan                        */
+    const char *type;     /* "fg.viseme.spline/1"                          */
+    int status;           /* fg_node_status                                */
+    double ms;            /* wall time of create+process+destroy           */
+    size_t bytes;         /* size of its outputs                           */
+} fg_node_report;
+
+typedef struct fg_run_report {
+    fg_node_report *nodes; /* in evaluation (topological) order            */
+    size_t count;
+    size_t ran, cached, failed;
+    double total_ms;
+} fg_run_report;
+
+typedef struct fg_runtime fg_runtime;
+
+fg_runtime *fg_runtime_new(void);
+void fg_runtime_free(fg_runtime *rt); /* NULL ok */
+
+/* Lowest log level shown to the user (FG_LOG_WARN for --quiet). */
+void fg_runtime_set_log_level(fg_runtime *rt, int level);
+/* Progress of long nodes, and a call after each node finishes. */
+void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn,
+                             void (*node_done)(void *user, const fg_node_report *r), void *user);
+
+/* Evaluate every node of plan in topological order.  Returns 0; or -1 when
+ * a node failed or was cancelled, with one diagnostic:
+ *   node 'lips' (fg.viseme.spline/1): <the plugin's message>
+ * The plan must stay alive until the next evaluate or free. */
+int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d);
+/* The report of the last evaluation. */
+const fg_run_report *fg_runtime_report(const fg_runtime *rt);
+/* An output of the last evaluation (NULL if the node did not run). */
+const fg_buffer *fg_runtime_output(const fg_runtime *rt, const char *node, const char *port);
+/* Forget every cached output. */
+void fg_runtime_clear_cache(fg_runtime *rt);
+
+/* Run one node once, outside any graph: create, process on `inputs`,
+ * destroy (what check-plugin needs).  outputs[] receives output_count
+ * buffers owned by the caller (free with fg_buffer_free).  Errors reported
+ * through host->error end up in *error (malloc'ed) and, if given, the
+ * json_path in *error_path.  Returns the plugin's status. */
+int fg_runtime_run_node(const fg_node_type *type, const fg_params *params, const fg_buffer *const *inputs,
+                        size_t output_count, const fg_plan_port *outputs, fg_buffer **out,
+                        const char *out_dir, char **error, char **error_path);
+
+#endif

@@ -1,0 +1,469 @@
+#define _POSIX_C_SOURCE 200809L
+#include "fg_cli.h"
+#include "fg_buffer.h"
+#include "fg_error.h"
+#include "fg_graph.h"
+#include "fg_host.h"
+#include "fg_registry.h"
+#include "fg_runtime.h"
+
+#include <cjson/cJSON.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef FG_HAVE_CHECK_PLUGIN
+#include "check_plugin.h"
+#endif
+
+#ifndef FG_VERSION
+#define FG_VERSION "0.0.0"
+#endif
+
+static const char *const type_names[] = {"bool", "int", "float", "enum", "string", "path", "output", "curve", "layout"};
+
+static const char *param_type(int t) { return t >= 0 && t <= FG_PARAM_LAYOUT ? type_names[t] : "?"; }
+
+static void usage(FILE *f, const fg_registry *r) {
+    fprintf(f,
+            "usage: facegraph <command> [args]\n"
+            "\n"
+            "commands:\n"
+            "  run GRAPH [--out DIR] [--set node.param=value]... [--allow-outside-out]\n"
+            "            [--report] [--quiet]      validate and evaluate a graph\n"
+            "  validate GRAPH [--set ...] [--out DIR] [--allow-outside-out]\n"
+            "                                      check a graph, run nothing\n"
+            "  plugins [--json]                    what loaded, and what did not and why\n"
+            "  inspect TYPE [--json]               a node type's params and ports\n"
+            "  check-plugin FILE.so                check a plugin against the ABI\n");
+    size_t nc = r ? fg_registry_command_count(r) : 0;
+    for (size_t i = 0; i < nc; i++) {
+        const fg_plugin *owner;
+        const fg_command_desc *c = fg_registry_command_at(r, i, &owner);
+        fprintf(f, "  %-34s  %s (%s)\n", c->name, c->summary ? c->summary : "", owner->entry->id);
+    }
+    fprintf(f,
+            "  --help, --version\n"
+            "\n"
+            "Outputs go under --out (default out/).  Plugins load from $FACEGRAPH_PLUGIN_PATH,\n"
+            "then %s, then <bindir>/../lib/facegraph/plugins.\n"
+            "Exit codes: 0 ok, 1 a stage failed at run time, 2 invalid input.\n",
+            FG_INSTALL_PLUGIN_DIR);
+}
+
+static fg_registry *load_plugins(int warn) {
+    fg_registry *r = fg_registry_new();
+    if (!r) return NULL;
+    fg_registry_load_default(r);
+    for (size_t i = 0; warn && i < fg_registry_refusal_count(r); i++) {
+        const fg_refusal *x = fg_registry_refusal(r, i);
+        fprintf(stderr, "facegraph: warning: plugin %s refused: %s\n", x->file, x->reason);
+    }
+    return r;
+}
+
+/* ---- run / validate ------------------------------------------------ */
+
+typedef struct run_opts {
+    const char *graph;
+    const char *out;
+    const char **sets;
+    size_t set_count;
+    int allow_outside, report, quiet;
+} run_opts;
+
+typedef struct progress_state {
+    int tty;
+    double last;
+} progress_state;
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec + ts.tv_nsec / 1e9;
+}
+
+static void on_progress(void *user, const char *node, double f) {
+    progress_state *ps = user;
+    if (!ps->tty) return;
+    double t = now_s();
+    if (t - ps->last < 0.1 && f < 1) return; /* redraw at most 10 times a second */
+    ps->last = t;
+    int w = 30, fill = (int)(f * w + 0.5);
+    fprintf(stderr, "\r\033[K%s [%.*s%*s] %3d%%", node, fill, "##############################", w - fill, "",
+            (int)(f * 100 + 0.5));
+    fflush(stderr);
+}
+
+static void on_node_done(void *user, const fg_node_report *r) {
+    progress_state *ps = user;
+    (void)r;
+    if (ps->tty) fputs("\r\033[K", stderr);
+}
+
+static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) {
+    memset(o, 0, sizeof *o);
+    o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
+    if (!o->sets) return -1;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *val = NULL;
+        if (strncmp(a, "--out=", 6) == 0) o->out = a + 6;
+        else if (strncmp(a, "--set=", 6) == 0) o->sets[o->set_count++] = a + 6;
+        else if (strcmp(a, "--out") == 0 || strcmp(a, "--set") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "facegraph %s: %s needs a value\n", argv[0], a);
+                return -1;
+            }
+            val = argv[++i];
+            if (a[2] == 'o') o->out = val;
+            else o->sets[o->set_count++] = val;
+        } else if (strcmp(a, "--allow-outside-out") == 0) o->allow_outside = 1;
+        else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) o->quiet = 1;
+        else if (allow_report && strcmp(a, "--report") == 0) o->report = 1;
+        else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "facegraph %s: unknown option %s (see facegraph --help)\n", argv[0], a);
+            return -1;
+        } else if (!o->graph) o->graph = a;
+        else {
+            fprintf(stderr, "facegraph %s: unexpected argument %s (one graph at a time)\n", argv[0], a);
+            return -1;
+        }
+    }
+    if (!o->graph) {
+        fprintf(stderr, "facegraph %s: missing GRAPH (usage: facegraph %s GRAPH [options])\n", argv[0], argv[0]);
+        return -1;
+    }
+    return 0;
+}
+
+static void print_report(const fg_run_report *rep) {
+    printf("%-20s %-28s %-7s %10s %12s\n", "node", "type", "status", "ms", "bytes");
+    static const char *const st[] = {"-", "ran", "cached", "FAILED"};
+    for (size_t i = 0; i < rep->count; i++) {
+        const fg_node_report *n = &rep->nodes[i];
+        printf("%-20s %-28s %-7s %10.2f %12zu\n", n->id, n->type, st[n->status & 3], n->ms, n->bytes);
+    }
+    printf("%-20s %-28s %-7s %10.2f\n", "total", "", "", rep->total_ms);
+}
+
+static int cmd_run(int argc, char **argv, int execute) {
+    run_opts o;
+    int code = FG_EXIT_INVALID;
+    fg_registry *r = NULL;
+    fg_graph *g = NULL;
+    fg_plan *p = NULL;
+    fg_runtime *rt = NULL;
+    fg_diags d = {0};
+    if (parse_run_args(argc, argv, &o, execute)) goto done;
+    r = load_plugins(!o.quiet);
+    if (!r) goto done;
+    g = fg_graph_load_file(o.graph, &d);
+    if (!g) goto done;
+    for (size_t i = 0; i < o.set_count; i++) fg_graph_apply_set(g, r, o.sets[i], &d);
+    if (d.count) goto done;
+    fg_plan_opts po = {.out_dir = o.out, .allow_outside_out = o.allow_outside};
+    p = fg_plan_build(g, r, &po, &d);
+    if (!p) goto done;
+    if (!execute) {
+        if (!o.quiet) fprintf(stderr, "%s: ok (%zu nodes)\n", o.graph, p->node_count);
+        code = FG_EXIT_OK;
+        goto done;
+    }
+    rt = fg_runtime_new();
+    if (!rt) goto done;
+    progress_state ps = {.tty = !o.quiet && isatty(2)};
+    fg_runtime_set_progress(rt, on_progress, on_node_done, &ps);
+    fg_runtime_set_log_level(rt, o.quiet ? FG_LOG_WARN : FG_LOG_INFO);
+    fg_host_install_sigint();
+    int rc = fg_runtime_evaluate(rt, p, &d);
+    const fg_run_report *rep = fg_runtime_report(rt);
+    if (o.report) print_report(rep);
+    if (!o.quiet)
+        fprintf(stderr, "facegraph: %s: %zu nodes, %zu ran, %zu cached%s, %.1f ms\n", o.graph, rep->count, rep->ran,
+                rep->cached, rc ? ", FAILED" : "", rep->total_ms);
+    code = rc ? FG_EXIT_RUNTIME : FG_EXIT_OK;
+done:
+    fg_diags_print(&d, stderr);
+    fg_diags_free(&d);
+    fg_runtime_free(rt);
+    fg_plan_free(p);
+    fg_graph_free(g);
+    fg_registry_free(r);
+    free(o.sets);
+    return code;
+}
+
+/* ---- plugins / inspect --------------------------------------------- */
+
+static cJSON *ports_json(const fg_port_desc *a, size_t n, int input) {
+    cJSON *arr = cJSON_CreateArray();
+    for (size_t i = 0; arr && i < n; i++) {
+        const fg_port_desc *p = fg_port_at(a, i);
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "id", p->id);
+        cJSON_AddStringToObject(o, "type", fg_type_name(p->type));
+        if (input) cJSON_AddBoolToObject(o, "optional", p->optional != 0);
+        if (p->doc) cJSON_AddStringToObject(o, "doc", p->doc);
+        cJSON_AddItemToArray(arr, o);
+    }
+    return arr;
+}
+
+static cJSON *type_json(const fg_node_type *t) {
+    const fg_node_desc *d = t->desc;
+    cJSON *o = cJSON_CreateObject();
+    cJSON_AddStringToObject(o, "type", t->full_id);
+    cJSON_AddStringToObject(o, "id", d->id);
+    cJSON_AddNumberToObject(o, "version_major", d->version_major);
+    cJSON_AddNumberToObject(o, "version_minor", d->version_minor);
+    if (d->name) cJSON_AddStringToObject(o, "name", d->name);
+    if (d->category) cJSON_AddStringToObject(o, "category", d->category);
+    if (d->doc) cJSON_AddStringToObject(o, "doc", d->doc);
+    cJSON_AddStringToObject(o, "plugin", t->plugin->entry->id);
+    cJSON *params = cJSON_AddArrayToObject(o, "params");
+    for (size_t i = 0; i < d->param_count; i++) {
+        const fg_param_desc *p = fg_desc_param(d, i);
+        cJSON *po = cJSON_CreateObject();
+        cJSON_AddStringToObject(po, "id", p->id);
+        cJSON_AddStringToObject(po, "type", param_type(p->type));
+        cJSON_AddBoolToObject(po, "required", p->required != 0);
+        cJSON *def = p->default_json ? cJSON_Parse(p->default_json) : NULL;
+        if (def) cJSON_AddItemToObject(po, "default", def);
+        if (p->min <= p->max && (p->type == FG_PARAM_INT || p->type == FG_PARAM_FLOAT)) {
+            cJSON_AddNumberToObject(po, "min", p->min);
+            cJSON_AddNumberToObject(po, "max", p->max);
+        }
+        if (p->unit) cJSON_AddStringToObject(po, "unit", p->unit);
+        if (p->doc) cJSON_AddStringToObject(po, "doc", p->doc);
+        if (p->type == FG_PARAM_ENUM) {
+            cJSON *labels = cJSON_AddArrayToObject(po, "enum");
+            for (const char *const *l = p->enum_labels; *l; l++) cJSON_AddItemToArray(labels, cJSON_CreateString(*l));
+        }
+        cJSON_AddItemToArray(params, po);
+    }
+    cJSON_AddBoolToObject(o, "dynamic_ports", d->ports != NULL);
+    cJSON_AddItemToObject(o, "inputs", ports_json(d->inputs, d->input_count, 1));
+    cJSON_AddItemToObject(o, "outputs", ports_json(d->outputs, d->output_count, 0));
+    return o;
+}
+
+static int print_json(cJSON *root) {
+    char *s = root ? cJSON_Print(root) : NULL;
+    cJSON_Delete(root);
+    if (!s) return FG_EXIT_RUNTIME;
+    puts(s);
+    cJSON_free(s);
+    return FG_EXIT_OK;
+}
+
+static int cmd_plugins(int argc, char **argv) {
+    int json = 0;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0) json = 1;
+        else {
+            fprintf(stderr, "facegraph plugins: unknown argument %s (usage: facegraph plugins [--json])\n", argv[i]);
+            return FG_EXIT_INVALID;
+        }
+    }
+    fg_registry *r = load_plugins(0);
+    if (!r) return FG_EXIT_RUNTIME;
+    char *dirs[64];
+    size_t nd = fg_registry_search_dirs(dirs, 64);
+    int code = FG_EXIT_OK;
+    if (json) {
+        cJSON *root = cJSON_CreateObject();
+        cJSON *sp = cJSON_AddArrayToObject(root, "search_path");
+        for (size_t i = 0; i < nd; i++) cJSON_AddItemToArray(sp, cJSON_CreateString(dirs[i] ? dirs[i] : ""));
+        cJSON *pl = cJSON_AddArrayToObject(root, "plugins");
+        for (size_t i = 0; i < fg_registry_plugin_count(r); i++) {
+            const fg_plugin *p = fg_registry_plugin(r, i);
+            cJSON *o = cJSON_CreateObject();
+            cJSON_AddStringToObject(o, "id", p->entry->id);
+            cJSON_AddStringToObject(o, "version", p->entry->version ? p->entry->version : "");
+            if (p->entry->description) cJSON_AddStringToObject(o, "description", p->entry->description);
+            cJSON_AddStringToObject(o, "file", p->file);
+            cJSON_AddNumberToObject(o, "abi_major", p->entry->abi_major);
+            cJSON_AddNumberToObject(o, "abi_minor", p->entry->abi_minor);
+            cJSON *types = cJSON_AddArrayToObject(o, "nodes");
+            for (size_t t = 0; t < fg_registry_type_count(r); t++)
+                if (fg_registry_type(r, t)->plugin == p) cJSON_AddItemToArray(types, type_json(fg_registry_type(r, t)));
+            cJSON *cmds = cJSON_AddArrayToObject(o, "commands");
+            for (size_t c = 0; c < p->entry->command_count; c++) {
+                cJSON *co = cJSON_CreateObject();
+                cJSON_AddStringToObject(co, "name", p->entry->commands[c]->name);
+                if (p->entry->commands[c]->summary) cJSON_AddStringToObject(co, "summary", p->entry->commands[c]->summary);
+                cJSON_AddItemToArray(cmds, co);
+            }
+            cJSON_AddItemToArray(pl, o);
+        }
+        cJSON *ref = cJSON_AddArrayToObject(root, "refused");
+        for (size_t i = 0; i < fg_registry_refusal_count(r); i++) {
+            cJSON *o = cJSON_CreateObject();
+            cJSON_AddStringToObject(o, "file", fg_registry_refusal(r, i)->file);
+            cJSON_AddStringToObject(o, "reason", fg_registry_refusal(r, i)->reason);
+            cJSON_AddItemToArray(ref, o);
+        }
+        code = print_json(root);
+    } else {
+        printf("search path:\n");
+        for (size_t i = 0; i < nd; i++) printf("  %s\n", dirs[i] ? dirs[i] : "");
+        printf("loaded (%zu plugins, %zu node types):\n", fg_registry_plugin_count(r), fg_registry_type_count(r));
+        for (size_t i = 0; i < fg_registry_plugin_count(r); i++) {
+            const fg_plugin *p = fg_registry_plugin(r, i);
+            printf("  %s %s  %s\n", p->entry->id, p->entry->version ? p->entry->version : "", p->file);
+            for (size_t t = 0; t < fg_registry_type_count(r); t++) {
+                const fg_node_type *ty = fg_registry_type(r, t);
+                if (ty->plugin != p) continue;
+                printf("    %-28s %s\n", ty->full_id, ty->desc->name ? ty->desc->name : "");
+                const fg_node_desc *d = ty->desc;
+                printf("      params:");
+                for (size_t k = 0; k < d->param_count; k++)
+                    printf(" %s:%s", fg_desc_param(d, k)->id, param_type(fg_desc_param(d, k)->type));
+                printf("%s\n      inputs:", d->param_count ? "" : " none");
+                for (size_t k = 0; k < d->input_count; k++)
+                    printf(" %s:%s", fg_desc_input(d, k)->id, fg_type_name(fg_desc_input(d, k)->type));
+                printf("%s%s\n      outputs:", d->input_count ? "" : " none", d->ports ? " (depend on params)" : "");
+                for (size_t k = 0; k < d->output_count; k++)
+                    printf(" %s:%s", fg_desc_output(d, k)->id, fg_type_name(fg_desc_output(d, k)->type));
+                printf("%s\n", d->output_count ? "" : " none");
+            }
+            for (size_t c = 0; c < p->entry->command_count; c++)
+                printf("    command %-20s %s\n", p->entry->commands[c]->name,
+                       p->entry->commands[c]->summary ? p->entry->commands[c]->summary : "");
+        }
+        printf("refused (%zu):\n", fg_registry_refusal_count(r));
+        for (size_t i = 0; i < fg_registry_refusal_count(r); i++)
+            printf("  %s: %s\n", fg_registry_refusal(r, i)->file, fg_registry_refusal(r, i)->reason);
+    }
+    for (size_t i = 0; i < nd; i++) free(dirs[i]);
+    fg_registry_free(r);
+    return code;
+}
+
+static void print_ports(const char *title, const fg_port_desc *a, size_t n, int input) {
+    printf("%s:%s\n", title, n ? "" : " none");
+    for (size_t i = 0; i < n; i++) {
+        const fg_port_desc *p = fg_port_at(a, i);
+        printf("  %-16s %-14s%s %s\n", p->id, fg_type_name(p->type), input && p->optional ? " optional" : "",
+               p->doc ? p->doc : "");
+    }
+}
+
+static int cmd_inspect(int argc, char **argv) {
+    const char *type = NULL;
+    int json = 0;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0) json = 1;
+        else if (!type && argv[i][0] != '-') type = argv[i];
+        else {
+            fprintf(stderr, "facegraph inspect: unexpected argument %s (usage: facegraph inspect TYPE [--json])\n", argv[i]);
+            return FG_EXIT_INVALID;
+        }
+    }
+    if (!type) {
+        fprintf(stderr, "facegraph inspect: missing TYPE (usage: facegraph inspect TYPE [--json])\n");
+        return FG_EXIT_INVALID;
+    }
+    fg_registry *r = load_plugins(0);
+    if (!r) return FG_EXIT_RUNTIME;
+    char *why = NULL;
+    const fg_node_type *t = fg_registry_find(r, type, &why);
+    int code = FG_EXIT_OK;
+    if (!t) {
+        fprintf(stderr, "facegraph inspect: %s\n", why ? why : "unknown node type");
+        code = FG_EXIT_INVALID;
+    } else if (json) {
+        cJSON *o = type_json(t);
+        cJSON_AddStringToObject(o, "file", t->plugin->file);
+        code = print_json(o);
+    } else {
+        const fg_node_desc *d = t->desc;
+        printf("%s — %s\n", t->full_id, d->name ? d->name : "");
+        printf("category: %s\nplugin: %s %s (%s)\nversion: %u.%u\n", d->category ? d->category : "-",
+               t->plugin->entry->id, t->plugin->entry->version ? t->plugin->entry->version : "", t->plugin->file,
+               d->version_major, d->version_minor);
+        if (d->doc) printf("\n%s\n", d->doc);
+        printf("\nparams:%s\n", d->param_count ? "" : " none");
+        for (size_t i = 0; i < d->param_count; i++) {
+            const fg_param_desc *p = fg_desc_param(d, i);
+            printf("  %-16s %-7s", p->id, param_type(p->type));
+            if (p->required) printf(" required");
+            else printf(" default %s", p->default_json);
+            if (p->min <= p->max && (p->type == FG_PARAM_INT || p->type == FG_PARAM_FLOAT))
+                printf(", in [%g, %g]", p->min, p->max);
+            if (p->unit) printf(" %s", p->unit);
+            if (p->type == FG_PARAM_ENUM) {
+                printf(", one of");
+                for (const char *const *l = p->enum_labels; *l; l++) printf(" %s", *l);
+            }
+            printf("\n");
+            if (p->doc) printf("      %s\n", p->doc);
+        }
+        printf("\n");
+        if (d->ports) printf("(ports depend on the params; shown: the declared defaults)\n");
+        print_ports("inputs", d->inputs, d->input_count, 1);
+        print_ports("outputs", d->outputs, d->output_count, 0);
+    }
+    free(why);
+    fg_registry_free(r);
+    return code;
+}
+
+static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, const fg_plugin *owner, int argc,
+                              char **argv) {
+    fg_host_ctx h;
+    fg_host_init(&h, c->name, c->name, owner, 0);
+    h.allow_outside = 1; /* paths on a command line are the user's own choice */
+    fg_host_install_sigint();
+    (void)r;
+    fg_host_begin_call(&h);
+    int code = c->main(argc, argv, &h.host);
+    if (h.error) fprintf(stderr, "facegraph %s: %s\n", c->name, h.error);
+    fg_host_cleanup(&h);
+    return code;
+}
+
+int fg_cli_main(int argc, char **argv) {
+    if (argc < 2) {
+        usage(stderr, NULL);
+        return FG_EXIT_INVALID;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
+        printf("facegraph %s (plugin ABI %d.%d, graph format %d)\n", FG_VERSION, FG_ABI_MAJOR, FG_ABI_MINOR,
+               FG_GRAPH_FORMAT);
+        return FG_EXIT_OK;
+    }
+    if (strcmp(cmd, "run") == 0) return cmd_run(argc - 1, argv + 1, 1);
+    if (strcmp(cmd, "validate") == 0) return cmd_run(argc - 1, argv + 1, 0);
+    if (strcmp(cmd, "plugins") == 0) return cmd_plugins(argc - 1, argv + 1);
+    if (strcmp(cmd, "inspect") == 0) return cmd_inspect(argc - 1, argv + 1);
+    if (strcmp(cmd, "check-plugin") == 0) {
+#ifdef FG_HAVE_CHECK_PLUGIN
+        return fg_check_plugin_main(argc - 1, argv + 1);
+#else
+        fprintf(stderr, "facegraph check-plugin: not built into this runner\n");
+        return FG_EXIT_RUNTIME;
+#endif
+    }
+    fg_registry *r = load_plugins(0);
+    int code;
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+        usage(stdout, r);
+        code = FG_EXIT_OK;
+    } else {
+        const fg_plugin *owner = NULL;
+        const fg_command_desc *c = r && cmd[0] != '-' ? fg_registry_command(r, cmd, &owner) : NULL;
+        if (c) {
+            code = cmd_plugin_command(r, c, owner, argc - 1, argv + 1);
+        } else {
+            fprintf(stderr, "facegraph: unknown command \"%s\" (see facegraph --help)\n", cmd);
+            code = FG_EXIT_INVALID;
+        }
+    }
+    fg_registry_free(r);
+    return code;
+}

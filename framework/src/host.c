@@ -1,0 +1,395 @@
+#define _POSIX_C_SOURCE 200809L
+#include "fg_host.h"
+#include "fg_buffer.h"
+#include "fg_error.h"
+
+#include <errno.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+volatile sig_atomic_t fg_cancel_requested = 0;
+
+static void on_sigint(int sig) {
+    (void)sig;
+    fg_cancel_requested = 1;
+    signal(SIGINT, SIG_DFL); /* a second ^C stops at once */
+}
+
+void fg_host_install_sigint(void) { signal(SIGINT, on_sigint); }
+
+static fg_host_ctx *ctx_of(const fg_host *h) { return (fg_host_ctx *)h; }
+
+static int grow(void **arr, size_t *cap, size_t count, size_t elem) {
+    if (count < *cap) return 0;
+    size_t nc = *cap ? *cap * 2 : 8;
+    void *n = realloc(*arr, nc * elem);
+    if (!n) return -1;
+    *arr = n;
+    *cap = nc;
+    return 0;
+}
+
+/* ---- paths ---------------------------------------------------------- */
+
+char *fg_path_join_normalize(const char *base, const char *path) {
+    char *joined = path[0] == '/' ? fg_strdup(path) : fg_strfmt("%s/%s", base ? base : "", path);
+    if (!joined) return NULL;
+    size_t n = strlen(joined);
+    char *out = malloc(n + 2);
+    if (!out) { free(joined); return NULL; }
+    size_t k = 0;
+    for (char *s = joined; *s;) {
+        while (*s == '/') s++;
+        char *e = s;
+        while (*e && *e != '/') e++;
+        size_t len = (size_t)(e - s);
+        if (len == 0) break;
+        if (len == 1 && s[0] == '.') {
+        } else if (len == 2 && s[0] == '.' && s[1] == '.') {
+            while (k > 0 && out[k - 1] != '/') k--;
+            if (k > 0) k--; /* drop the slash too; ".." at the root stays at the root */
+        } else {
+            out[k++] = '/';
+            memcpy(out + k, s, len);
+            k += len;
+        }
+        s = e;
+    }
+    if (k == 0) out[k++] = '/';
+    out[k] = 0;
+    free(joined);
+    return out;
+}
+
+int fg_path_is_under(const char *path, const char *dir) {
+    size_t n = strlen(dir);
+    if (n == 1 && dir[0] == '/') return 1;
+    return strncmp(path, dir, n) == 0 && (path[n] == 0 || path[n] == '/');
+}
+
+int fg_mkdirs(const char *dir) {
+    char *p = fg_strdup(dir);
+    if (!p) return -1;
+    for (char *s = p + 1;; s++) {
+        if (*s == '/' || *s == 0) {
+            char c = *s;
+            *s = 0;
+            if (mkdir(p, 0777) && errno != EEXIST) { free(p); return -1; }
+            *s = c;
+            if (!c) break;
+        }
+    }
+    struct stat st;
+    int ok = stat(p, &st) == 0 && S_ISDIR(st.st_mode);
+    free(p);
+    if (!ok) errno = ENOTDIR;
+    return ok ? 0 : -1;
+}
+
+char *fg_host_cache_dir_path(void) {
+    const char *e = getenv("FACEGRAPH_CACHE_DIR");
+    if (e && *e) return fg_strdup(e);
+    e = getenv("XDG_CACHE_HOME");
+    if (e && *e == '/') return fg_strfmt("%s/facegraph", e);
+    e = getenv("HOME");
+    return fg_strfmt("%s/.cache/facegraph", e && *e ? e : "/tmp");
+}
+
+/* ---- services ------------------------------------------------------- */
+
+static void h_log(const fg_host *h, int level, const char *fmt, ...) {
+    fg_host_ctx *c = ctx_of(h);
+    if (level < c->log_level) return;
+    va_list ap;
+    va_start(ap, fmt);
+    char *msg = fg_vstrfmt(fmt, ap);
+    va_end(ap);
+    fprintf(stderr, "%s: %s%s\n", c->node_id, level >= FG_LOG_WARN ? "warning: " : "", msg ? msg : fmt);
+    free(msg);
+}
+
+static void set_error_v(fg_host_ctx *c, const char *json_path, const char *fmt, va_list ap) {
+    if (c->error) return; /* the first error of a call is the one kept */
+    c->error = fg_vstrfmt(fmt, ap);
+    if (!c->error) c->error = fg_strdup("(out of memory formatting an error)");
+    c->error_path = json_path ? fg_strdup(json_path) : NULL;
+}
+
+void fg_host_set_error(fg_host_ctx *c, const char *json_path, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    set_error_v(c, json_path, fmt, ap);
+    va_end(ap);
+}
+
+static void h_error(const fg_host *h, const char *json_path, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    set_error_v(ctx_of(h), json_path, fmt, ap);
+    va_end(ap);
+}
+
+static void *track(fg_host_ctx *c, void *p) {
+    if (!p || !c->tracking) return p;
+    if (grow((void **)&c->tracked, &c->tracked_cap, c->tracked_count, sizeof *c->tracked)) {
+        free(p);
+        return NULL;
+    }
+    c->tracked[c->tracked_count++] = p;
+    return p;
+}
+
+static void *h_alloc(const fg_host *h, size_t bytes) {
+    if (bytes > FG_BUFFER_MAX_ALLOC) return NULL;
+    return track(ctx_of(h), calloc(1, bytes ? bytes : 1));
+}
+
+static void h_free(const fg_host *h, void *p) {
+    fg_host_ctx *c = ctx_of(h);
+    for (size_t i = 0; p && i < c->tracked_count; i++)
+        if (c->tracked[i] == p) {
+            c->tracked[i] = c->tracked[--c->tracked_count];
+            break;
+        }
+    free(p);
+}
+
+static char *h_strdup(const fg_host *h, const char *s) {
+    return s ? track(ctx_of(h), fg_strdup(s)) : NULL;
+}
+
+void fg_host_free_tracked(void **tracked, size_t count) {
+    for (size_t i = 0; i < count; i++) free(tracked[i]);
+    free(tracked);
+}
+
+int fg_host_made(const fg_host_ctx *c, const fg_buffer *b) {
+    for (size_t i = 0; i < c->made_count; i++)
+        if (c->made[i] == b) return 1;
+    return 0;
+}
+
+static fg_buffer *h_buffer_new(const fg_host *h, int type) {
+    fg_host_ctx *c = ctx_of(h);
+    if (grow((void **)&c->made, &c->made_cap, c->made_count, sizeof *c->made)) return NULL;
+    fg_buffer *b = fg_buffer_new(type);
+    if (!b) {
+        if (!fg_buffer_struct_size(type)) fg_host_set_error(c, NULL, "buffer_new: unknown buffer type %d", type);
+        return NULL;
+    }
+    c->made[c->made_count++] = b;
+    return b;
+}
+
+static void *h_buffer_alloc(const fg_host *h, fg_buffer *b, size_t bytes) {
+    fg_host_ctx *c = ctx_of(h);
+    /* Only buffers of this call are ours to grow: anything else is a bug
+     * that would otherwise corrupt memory. */
+    if (!fg_host_made(c, b)) {
+        fg_host_set_error(c, NULL, "buffer_alloc on a buffer not made by buffer_new in this call");
+        return NULL;
+    }
+    return fg_buffer_alloc(b, bytes);
+}
+
+static char *h_buffer_strdup(const fg_host *h, fg_buffer *b, const char *s) {
+    fg_host_ctx *c = ctx_of(h);
+    if (!fg_host_made(c, b)) {
+        fg_host_set_error(c, NULL, "buffer_strdup on a buffer not made by buffer_new in this call");
+        return NULL;
+    }
+    return fg_buffer_strdup(b, s);
+}
+
+static int h_progress(const fg_host *h, double fraction) {
+    fg_host_ctx *c = ctx_of(h);
+    if (c->progress_fn) c->progress_fn(c->progress_user, c->node_id, fraction < 0 ? 0 : fraction > 1 ? 1 : fraction);
+    return fg_cancel_requested ? 1 : 0;
+}
+
+static uint64_t h_random(const fg_host *h) { return fg_rng_next(&ctx_of(h)->rng); }
+
+static const char *h_resource_dir(const fg_host *h) {
+    fg_host_ctx *c = ctx_of(h);
+    return c->plugin && c->plugin->dir ? c->plugin->dir : "";
+}
+
+static const char *h_cache_dir(const fg_host *h) {
+    fg_host_ctx *c = ctx_of(h);
+    if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
+    if (!c->cache_dir) return "";
+    if (fg_mkdirs(c->cache_dir))
+        h_log(h, FG_LOG_WARN, "cannot create cache dir %s: %s", c->cache_dir, strerror(errno));
+    return c->cache_dir;
+}
+
+static const char *h_output_begin(const fg_host *h, const char *path) {
+    fg_host_ctx *c = ctx_of(h);
+    if (!path || !*path) {
+        fg_host_set_error(c, NULL, "output_begin: empty output path");
+        return NULL;
+    }
+    char *cwd = getcwd(NULL, 0);
+    char *norm = fg_path_join_normalize(cwd ? cwd : "/", path);
+    free(cwd);
+    if (!norm) return NULL;
+    if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
+    int allowed = c->allow_outside || (c->out_dir && fg_path_is_under(norm, c->out_dir)) ||
+                  (c->cache_dir && fg_path_is_under(norm, c->cache_dir));
+    if (!allowed) {
+        fg_host_set_error(c, NULL, "output %s is outside the output folder %s (use --allow-outside-out)", norm,
+                          c->out_dir ? c->out_dir : "(none)");
+        free(norm);
+        return NULL;
+    }
+    for (size_t i = 0; i < c->open_count; i++)
+        if (strcmp(c->open[i].path, norm) == 0) {
+            fg_host_set_error(c, NULL, "output %s is already open", norm);
+            free(norm);
+            return NULL;
+        }
+    char *slash = strrchr(norm, '/');
+    char *dir = fg_strfmt("%.*s", (int)(slash - norm), norm);
+    if (!dir || (*dir && fg_mkdirs(dir))) {
+        fg_host_set_error(c, NULL, "cannot create folder %s: %s", dir ? dir : "?", strerror(errno));
+        free(dir);
+        free(norm);
+        return NULL;
+    }
+    static unsigned long counter; /* only makes names unique within a process */
+    char *tmp = fg_strfmt("%s/.%s.tmp-%ld-%lu", dir, slash + 1, (long)getpid(), ++counter);
+    free(dir);
+    if (!tmp || grow((void **)&c->open, &c->open_cap, c->open_count, sizeof *c->open)) {
+        free(tmp);
+        free(norm);
+        return NULL;
+    }
+    c->open[c->open_count].path = norm;
+    c->open[c->open_count].tmp = tmp;
+    c->open_count++;
+    /* Keep the caller's spelling of path for commit/abort lookups too. */
+    return tmp;
+}
+
+static long find_open(fg_host_ctx *c, const char *path) {
+    char *cwd = getcwd(NULL, 0);
+    char *norm = path ? fg_path_join_normalize(cwd ? cwd : "/", path) : NULL;
+    free(cwd);
+    long found = -1;
+    for (size_t i = 0; norm && i < c->open_count; i++)
+        if (strcmp(c->open[i].path, norm) == 0) found = (long)i;
+    free(norm);
+    return found;
+}
+
+static void drop_open(fg_host_ctx *c, size_t i) {
+    free(c->open[i].path);
+    free(c->open[i].tmp);
+    c->open[i] = c->open[--c->open_count];
+}
+
+static int h_output_commit(const fg_host *h, const char *path) {
+    fg_host_ctx *c = ctx_of(h);
+    long i = find_open(c, path);
+    if (i < 0) {
+        fg_host_set_error(c, NULL, "output_commit: %s was not begun", path ? path : "(null)");
+        return FG_EINVAL;
+    }
+    if (rename(c->open[i].tmp, c->open[i].path)) {
+        fg_host_set_error(c, NULL, "cannot write %s: %s", c->open[i].path, strerror(errno));
+        unlink(c->open[i].tmp);
+        drop_open(c, (size_t)i);
+        return FG_EIO;
+    }
+    drop_open(c, (size_t)i);
+    return FG_OK;
+}
+
+static void h_output_abort(const fg_host *h, const char *path) {
+    fg_host_ctx *c = ctx_of(h);
+    long i = find_open(c, path);
+    if (i < 0) return;
+    unlink(c->open[i].tmp);
+    drop_open(c, (size_t)i);
+}
+
+/* ---- lifecycle ------------------------------------------------------ */
+
+uint64_t fg_host_node_seed(uint64_t graph_seed, const char *node_id) {
+    uint64_t h = 1469598103934665603ull;
+    for (const char *s = node_id; s && *s; s++) h = (h ^ (unsigned char)*s) * 1099511628211ull;
+    fg_rng r;
+    fg_rng_seed(&r, graph_seed ^ h);
+    return fg_rng_next(&r);
+}
+
+void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, const fg_plugin *plugin,
+                  uint64_t graph_seed) {
+    memset(c, 0, sizeof *c);
+    c->host.struct_size = sizeof(fg_host);
+    c->host.abi_major = FG_ABI_MAJOR;
+    c->host.abi_minor = FG_ABI_MINOR;
+    c->host.log = h_log;
+    c->host.error = h_error;
+    c->host.alloc = h_alloc;
+    c->host.free = h_free;
+    c->host.strdup = h_strdup;
+    c->host.buffer_new = h_buffer_new;
+    c->host.buffer_alloc = h_buffer_alloc;
+    c->host.buffer_strdup = h_buffer_strdup;
+    c->host.progress = h_progress;
+    c->host.random = h_random;
+    c->host.resource_dir = h_resource_dir;
+    c->host.cache_dir = h_cache_dir;
+    c->host.output_begin = h_output_begin;
+    c->host.output_commit = h_output_commit;
+    c->host.output_abort = h_output_abort;
+    c->node_id = node_id ? node_id : "";
+    c->type_id = type_id ? type_id : "";
+    c->plugin = plugin;
+    c->log_level = FG_LOG_INFO;
+    c->seed = fg_host_node_seed(graph_seed, node_id);
+    fg_rng_seed(&c->rng, c->seed);
+}
+
+void fg_host_begin_call(fg_host_ctx *c) {
+    free(c->error);
+    free(c->error_path);
+    c->error = c->error_path = NULL;
+    fg_rng_seed(&c->rng, c->seed); /* same stream on every evaluation */
+}
+
+void fg_host_end_call(fg_host_ctx *c, int ok, fg_buffer *const *keep, size_t keep_count) {
+    if (ok && c->open_count)
+        h_log(&c->host, FG_LOG_WARN, "%zu output(s) left open were discarded (call output_commit)", c->open_count);
+    while (c->open_count) {
+        unlink(c->open[c->open_count - 1].tmp);
+        drop_open(c, c->open_count - 1);
+    }
+    for (size_t i = 0; i < c->made_count; i++) {
+        int kept = 0;
+        for (size_t k = 0; k < keep_count; k++)
+            if (keep[k] == c->made[i]) kept = 1;
+        if (!kept) fg_buffer_free(c->made[i]);
+    }
+    c->made_count = 0;
+}
+
+void fg_host_cleanup(fg_host_ctx *c) {
+    fg_host_end_call(c, 0, NULL, 0);
+    free(c->made);
+    free(c->open);
+    free(c->error);
+    free(c->error_path);
+    free(c->cache_dir);
+    fg_host_free_tracked(c->tracked, c->tracked_count);
+    c->tracked = NULL;
+    c->tracked_count = c->tracked_cap = 0;
+    c->made = NULL;
+    c->open = NULL;
+    c->error = c->error_path = c->cache_dir = NULL;
+}

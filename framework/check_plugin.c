@@ -34,6 +34,7 @@
 
 #include "fg_buffer.h"
 #include "fg_error.h"
+#include "fg_graph.h"
 #include "fg_host.h"
 #include "fg_registry.h"
 
@@ -317,44 +318,42 @@ static const char *keep(ck_params *cp, char *s) {
     return s;
 }
 
-/* Builds the values a graph that gives no params would get.  Returns 0, or
- * -1 with a message in why (a required param: there is nothing to run). */
-static int params_from_defaults(const fg_node_desc *d, const char *out_dir, ck_params *cp, char *why, size_t n) {
+/* Builds the values a graph that gives no params would get, with the
+ * runner's own parser (fg_param_parse): PATH defaults resolve against the
+ * plugin's dir, OUTPUT defaults under out_dir.  Returns 0, or -1 with a
+ * message in why (e.g. a required param: there is nothing to run). */
+static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, const char *out_dir, ck_params *cp,
+                                char *why, size_t n) {
     memset(cp, 0, sizeof *cp);
     size_t count = d->param_count;
     cp->values = calloc(count ? count : 1, sizeof *cp->values);
-    cp->strings = calloc(count ? count : 1, sizeof *cp->strings);
-    if (!cp->values || !cp->strings) { snprintf(why, n, "out of memory"); return -1; }
+    cp->strings = calloc(count + 1, sizeof *cp->strings);
     /* The host hands params in descriptor order; copy the descs to a plain
      * array in case the plugin's element size differs from ours. */
     fg_param_desc *descs = calloc(count ? count : 1, sizeof *descs);
-    if (!descs) { snprintf(why, n, "out of memory"); return -1; }
+    if (!cp->values || !cp->strings || !descs) {
+        free(descs);
+        snprintf(why, n, "out of memory");
+        return -1;
+    }
+    keep(cp, (char *)descs);
     cp->p.count = count;
     cp->p.values = cp->values;
     cp->p.descs = descs;
-    keep(cp, (char *)descs);
     for (size_t i = 0; i < count; i++) {
         const fg_param_desc *p = fg_desc_param(d, i);
         descs[i] = *p;
-        fg_param_value *v = &cp->values[i];
-        v->type = p->type;
         if (!p->default_json) { snprintf(why, n, "param %s is required: not run (needs a graph)", p->id); return -1; }
         cJSON *j = cJSON_Parse(p->default_json);
-        if (!j) { snprintf(why, n, "param %s: default does not parse", p->id); return -1; }
-        switch (p->type) {
-        case FG_PARAM_BOOL: v->b = cJSON_IsTrue(j); break;
-        case FG_PARAM_INT: v->i = (int64_t)j->valuedouble; v->f = j->valuedouble; break;
-        case FG_PARAM_FLOAT: v->f = j->valuedouble; break;
-        case FG_PARAM_ENUM:
-            for (int64_t k = 0; p->enum_labels && p->enum_labels[k] && j->valuestring; k++)
-                if (strcmp(p->enum_labels[k], j->valuestring) == 0) { v->i = k; v->s = p->enum_labels[k]; }
-            break;
-        case FG_PARAM_STRING:
-        case FG_PARAM_PATH: v->s = keep(cp, fg_strdup(str_or(j->valuestring, ""))); break;
-        case FG_PARAM_OUTPUT: v->s = keep(cp, fg_path_join_normalize(out_dir, str_or(j->valuestring, "out"))); break;
-        default: v->s = keep(cp, cJSON_PrintUnformatted(j)); break;
-        }
+        char *owned = NULL, *msg = NULL;
+        int rc = j ? fg_param_parse(p, j, p->default_json, plugin_dir, out_dir, 0, &cp->values[i], &owned, &msg) : -1;
         cJSON_Delete(j);
+        keep(cp, owned);
+        if (rc != 0) {
+            snprintf(why, n, "param %s: the runner cannot use the default: %s", p->id, msg ? msg : "does not parse");
+            free(msg);
+            return -1;
+        }
     }
     return 0;
 }
@@ -1066,7 +1065,7 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
     ck_params cp;
     char why[512];
     phase(r, "building the default params");
-    if (params_from_defaults(d, out_dir, &cp, why, sizeof why) != 0) {
+    if (params_from_defaults(d, t->plugin->dir, out_dir, &cp, why, sizeof why) != 0) {
         WARN(r, subj, "%s", why);
         params_free(&cp);
         return;

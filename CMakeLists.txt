@@ -39,8 +39,8 @@ add_subdirectory(plugins)
 # `cmake --install build --prefix P` gives P/bin/facegraph, the plugins in
 # P/lib/facegraph/plugins (facegraph_add_plugin), the SDK header in
 # P/include/facegraph and the packages in P/lib/cmake/facegraph and
-# P/lib/pkgconfig (sdk/CMakeLists.txt).
-install(TARGETS facegraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# P/lib/pkgconfig (sdk/CMakeLists.txt); the runner's rule is in
+# framework/CMakeLists.txt.
 if(EXISTS ${PROJECT_SOURCE_DIR}/editor/CMakeLists.txt)
   add_subdirectory(editor)
 endif()

@@ -1,7 +1,16 @@
 # fg_raster: the software renderer (static, PIC), linked by the render
 # plugin, the export plugin (video frames), the tests and the benchmark.
 pkg_check_modules(FG_STB REQUIRED IMPORTED_TARGET stb)
-add_library(fg_raster STATIC fg_raster.c)
+add_library(fg_raster STATIC fg_raster.c fg_render_args.c)
 target_include_directories(fg_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_raster PUBLIC facegraph::sdk PRIVATE PkgConfig::FG_STB m)
 set_target_properties(fg_raster PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
+
+# fg_playback_core: the SDL2 playback window (audio clock master).
+find_package(SDL2 CONFIG REQUIRED)
+add_library(fg_playback_core STATIC fg_playback.c)
+target_include_directories(fg_playback_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fg_playback_core PUBLIC fg_raster PRIVATE SDL2::SDL2 m)
+set_target_properties(fg_playback_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
+
+facegraph_add_plugin(fg_render SOURCES fg_render_plugin.c LIBRARIES fg_playback_core fg_raster)

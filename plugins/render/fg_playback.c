@@ -1,0 +1,395 @@
+/* fg_playback — see fg_playback.h. */
+#include "fg_playback.h"
+
+#include <SDL.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Shared with the audio thread; touched by the main thread only under
+ * SDL_LockAudioDevice. */
+typedef struct audio_feed {
+    const float *samples;
+    int64_t count;        /* audio samples                                  */
+    int64_t clip;         /* clip length in samples (>= count: silence pads) */
+    int64_t pos;          /* next sample handed to the device               */
+    int64_t seek_base;    /* position of the last seek                      */
+    int loop;
+} audio_feed;
+
+static void SDLCALL feed_audio(void *user, Uint8 *stream, int len) {
+    audio_feed *a = user;
+    float *out = (float *)(void *)stream;
+    const int n = len / (int)sizeof(float);
+    for (int i = 0; i < n; i++) {
+        if (a->pos >= a->clip) {
+            if (a->loop) a->pos = a->seek_base = 0;
+            else { out[i] = 0.0f; continue; } /* hold at the end */
+        }
+        out[i] = a->pos < a->count ? a->samples[a->pos] : 0.0f;
+        a->pos++;
+    }
+}
+
+typedef struct player {
+    const fg_playback_config *cfg;
+    SDL_Window *win;
+    SDL_Renderer *ren;
+    SDL_Texture *tex;
+    SDL_AudioDeviceID dev;
+    int latency;          /* device buffer in samples: queued, not yet heard */
+    int32_t rate;         /* audio sample rate */
+    audio_feed feed;
+    fg_raster *raster;
+    float *pos;
+    uint8_t *rgb;
+    size_t frames, shown;
+    double fps, duration; /* clip length in seconds */
+    double wall_clock;    /* master clock without audio */
+    uint64_t t_last;      /* performance counter of the last clock update */
+    int playing, loop, scrubbing, have_shown;
+    fg_playback_state st;
+    uint64_t t_open;
+} player;
+
+static void say(const player *p, const char *fmt, ...) {
+    if (!p->cfg->log) return;
+    char line[256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    p->cfg->log(p->cfg->user, line);
+}
+
+static double perf_seconds(uint64_t a, uint64_t b) {
+    return (double)(b - a) / (double)SDL_GetPerformanceFrequency();
+}
+
+/* Seconds on the master clock. */
+static double clock_now(player *p, int64_t *samples_out) {
+    if (p->dev) {
+        SDL_LockAudioDevice(p->dev);
+        int64_t heard = p->feed.pos - (p->playing ? p->latency : 0);
+        if (heard < p->feed.seek_base) heard = p->feed.seek_base;
+        if (heard > p->feed.clip) heard = p->feed.clip;
+        SDL_UnlockAudioDevice(p->dev);
+        if (samples_out) *samples_out = heard;
+        return (double)heard / (double)p->rate;
+    }
+    uint64_t now = SDL_GetPerformanceCounter();
+    if (p->playing) p->wall_clock += perf_seconds(p->t_last, now);
+    p->t_last = now;
+    if (p->wall_clock > p->duration) p->wall_clock = p->duration;
+    if (samples_out) *samples_out = -1;
+    return p->wall_clock;
+}
+
+static size_t frame_at(const player *p, double t) {
+    double f = floor(t * p->fps + 1e-9);
+    if (f < 0) f = 0;
+    if (f > (double)(p->frames - 1)) f = (double)(p->frames - 1);
+    return (size_t)f;
+}
+
+static void seek(player *p, double t) {
+    if (t < 0) t = 0;
+    if (t > p->duration) t = p->duration;
+    if (p->dev) {
+        SDL_LockAudioDevice(p->dev);
+        p->feed.pos = p->feed.seek_base = (int64_t)llround(t * p->rate);
+        SDL_UnlockAudioDevice(p->dev);
+    } else {
+        p->wall_clock = t;
+        p->t_last = SDL_GetPerformanceCounter();
+    }
+}
+
+/* The middle of frame f, so floor(t·fps) is f despite rounding. */
+static void seek_frame(player *p, size_t f) { seek(p, ((double)f + 0.5) / p->fps); }
+
+static void set_playing(player *p, int on) {
+    if (on && !p->playing) {
+        double t = clock_now(p, NULL);
+        if (t >= p->duration - 0.5 / p->fps) seek(p, 0); /* play again from the start */
+    }
+    if (!on) {
+        /* Freeze where we are: what has been heard stays the position. */
+        double t = clock_now(p, NULL);
+        p->playing = 0;
+        if (p->dev) SDL_PauseAudioDevice(p->dev, 1);
+        seek(p, t);
+        return;
+    }
+    p->t_last = SDL_GetPerformanceCounter();
+    p->playing = 1;
+    if (p->dev) SDL_PauseAudioDevice(p->dev, 0);
+}
+
+static int draw_picture(player *p, size_t f, char *err, size_t err_len) {
+    const fg_playback_config *c = p->cfg;
+    if (fg_raster_eval_motion(c->motion, c->mesh->positions, c->mesh->vertex_count, c->motion ? f : 0, p->pos,
+                              err, err_len))
+        return FG_EINVAL;
+    if (fg_raster_draw(p->raster, p->pos, &c->camera, p->rgb)) {
+        snprintf(err, err_len, "frame %zu: %s", f, fg_raster_error(p->raster));
+        return FG_EINVAL;
+    }
+    if (SDL_UpdateTexture(p->tex, NULL, p->rgb, c->width * 3)) {
+        snprintf(err, err_len, "SDL_UpdateTexture: %s", SDL_GetError());
+        return FG_EINTERNAL;
+    }
+    p->st.frames_drawn++;
+    return FG_OK;
+}
+
+static void compose(player *p) {
+    const int w = p->cfg->width, h = p->cfg->height;
+    SDL_SetRenderDrawColor(p->ren, 0, 0, 0, 255);
+    SDL_RenderClear(p->ren);
+    SDL_Rect pic = {0, 0, w, h};
+    SDL_RenderCopy(p->ren, p->tex, NULL, &pic);
+    SDL_Rect bar = {0, h, w, FG_PLAYBACK_BAR_HEIGHT};
+    SDL_SetRenderDrawColor(p->ren, 38, 40, 46, 255);
+    SDL_RenderFillRect(p->ren, &bar);
+    double frac = p->frames > 1 ? (double)p->shown / (double)(p->frames - 1) : 0.0;
+    SDL_Rect done = {0, h + 8, (int)lround(frac * w), FG_PLAYBACK_BAR_HEIGHT - 16};
+    SDL_SetRenderDrawColor(p->ren, p->loop ? 90 : 70, p->playing ? 150 : 110, 200, 255);
+    SDL_RenderFillRect(p->ren, &done);
+    SDL_Rect head = {(int)lround(frac * (w - 3)), h + 2, 3, FG_PLAYBACK_BAR_HEIGHT - 4};
+    SDL_SetRenderDrawColor(p->ren, 230, 230, 230, 255);
+    SDL_RenderFillRect(p->ren, &head);
+}
+
+static int save_screenshot(player *p, char *err, size_t err_len) {
+    const int w = p->cfg->width, h = p->cfg->height + FG_PLAYBACK_BAR_HEIGHT;
+    uint8_t *px = malloc((size_t)w * h * 3);
+    if (!px) { snprintf(err, err_len, "out of memory for the screenshot"); return FG_ENOMEM; }
+    compose(p);
+    int rc = FG_OK;
+    /* Read before presenting: after SDL_RenderPresent the back buffer is undefined. */
+    if (SDL_RenderReadPixels(p->ren, NULL, SDL_PIXELFORMAT_RGB24, px, w * 3)) {
+        snprintf(err, err_len, "screenshot: SDL_RenderReadPixels: %s", SDL_GetError());
+        rc = FG_EINTERNAL;
+    } else {
+        rc = fg_raster_write_png(p->cfg->screenshot_path, w, h, px, err, err_len);
+    }
+    free(px);
+    return rc;
+}
+
+static void scrub_to(player *p, int x) {
+    double frac = p->cfg->width > 1 ? (double)x / (double)(p->cfg->width - 1) : 0.0;
+    frac = frac < 0 ? 0 : frac > 1 ? 1 : frac;
+    size_t f = (size_t)lround(frac * (double)(p->frames - 1));
+    seek_frame(p, f);
+}
+
+/* Returns 1 to quit. */
+static int handle_event(player *p, const SDL_Event *e) {
+    const int h = p->cfg->height;
+    switch (e->type) {
+    case SDL_QUIT:
+        return 1;
+    case SDL_WINDOWEVENT:
+        if (e->window.event == SDL_WINDOWEVENT_CLOSE) return 1;
+        break;
+    case SDL_KEYDOWN:
+        switch (e->key.keysym.sym) {
+        case SDLK_ESCAPE: return 1;
+        case SDLK_SPACE:
+            set_playing(p, !p->playing);
+            say(p, "%s at frame %zu", p->playing ? "play" : "pause", frame_at(p, clock_now(p, NULL)));
+            break;
+        case SDLK_LEFT:
+        case SDLK_RIGHT: {
+            set_playing(p, 0);
+            size_t f = frame_at(p, clock_now(p, NULL));
+            if (e->key.keysym.sym == SDLK_LEFT) f = f > 0 ? f - 1 : 0;
+            else f = f + 1 < p->frames ? f + 1 : f;
+            seek_frame(p, f);
+            say(p, "step to frame %zu", f);
+            break;
+        }
+        case SDLK_HOME:
+            seek(p, 0);
+            say(p, "seek to frame 0");
+            break;
+        case SDLK_l:
+            p->loop = !p->loop;
+            if (p->dev) { SDL_LockAudioDevice(p->dev); p->feed.loop = p->loop; SDL_UnlockAudioDevice(p->dev); }
+            say(p, "loop %s", p->loop ? "on" : "off");
+            break;
+        default: break;
+        }
+        break;
+    case SDL_MOUSEBUTTONDOWN:
+        if (e->button.button == SDL_BUTTON_LEFT && e->button.y >= h) {
+            p->scrubbing = 1;
+            scrub_to(p, e->button.x);
+            say(p, "scrub to frame %zu", frame_at(p, clock_now(p, NULL)));
+        }
+        break;
+    case SDL_MOUSEMOTION:
+        if (p->scrubbing) scrub_to(p, e->motion.x);
+        break;
+    case SDL_MOUSEBUTTONUP:
+        if (p->scrubbing && e->button.button == SDL_BUTTON_LEFT) {
+            p->scrubbing = 0;
+            say(p, "scrub to frame %zu", frame_at(p, clock_now(p, NULL)));
+        }
+        break;
+    default: break;
+    }
+    return 0;
+}
+
+static int open_video(char *err, size_t err_len) {
+    if (SDL_InitSubSystem(SDL_INIT_VIDEO) == 0) return 0;
+    /* No display and no driver asked for: fall back to the offscreen driver. */
+    if (!getenv("SDL_VIDEODRIVER")) {
+        SDL_SetHint(SDL_HINT_VIDEODRIVER, "offscreen");
+        if (SDL_InitSubSystem(SDL_INIT_VIDEO) == 0) return 0;
+    }
+    snprintf(err, err_len, "cannot open a video device: %s (set SDL_VIDEODRIVER=offscreen to run without a display)",
+             SDL_GetError());
+    return -1;
+}
+
+int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, char *err, size_t err_len) {
+    err[0] = 0;
+    if (!cfg->mesh) { snprintf(err, err_len, "no mesh to play"); return FG_EINVAL; }
+    if (cfg->width < 16 || cfg->height < 16 || cfg->width > 4096 || cfg->height > 4096) {
+        snprintf(err, err_len, "window picture size %d×%d is out of range (16..4096)", cfg->width, cfg->height);
+        return FG_EINVAL;
+    }
+    const fg_motion *mo = cfg->motion;
+    const fg_audio *au = cfg->audio;
+    if (mo && !(mo->fps > 0 && isfinite(mo->fps))) { snprintf(err, err_len, "motion has a bad frame rate %g", mo->fps); return FG_EINVAL; }
+    if (mo && mo->frames == 0) { snprintf(err, err_len, "motion has no frames (zero-length clip)"); return FG_EINVAL; }
+    if (au && (au->sample_rate <= 0 || (au->count && !au->samples))) {
+        snprintf(err, err_len, "audio has a bad sample rate %d or no samples", (int)au->sample_rate);
+        return FG_EINVAL;
+    }
+    if (au && au->count == 0) au = NULL; /* silent: play on the wall clock */
+
+    player p;
+    memset(&p, 0, sizeof p);
+    p.cfg = cfg;
+    p.fps = mo ? mo->fps : 100.0;
+    double audio_len = au ? (double)au->count / au->sample_rate : 0.0;
+    p.frames = mo ? mo->frames : (size_t)(audio_len > 0 ? ceil(audio_len * p.fps) : 1);
+    if (p.frames == 0) p.frames = 1;
+    p.duration = (double)p.frames / p.fps;
+    if (audio_len > p.duration) p.duration = audio_len;
+    p.loop = cfg->loop;
+    int rc = FG_OK;
+
+    char rerr[FG_RASTER_ERR_LEN];
+    p.raster = fg_raster_create(cfg->width, cfg->height, &cfg->opts, rerr);
+    if (!p.raster) { snprintf(err, err_len, "%s", rerr); return FG_EINVAL; }
+    if (fg_raster_set_mesh(p.raster, cfg->mesh)) {
+        snprintf(err, err_len, "%s", fg_raster_error(p.raster));
+        fg_raster_destroy(p.raster);
+        return FG_EINVAL;
+    }
+    p.pos = malloc(cfg->mesh->vertex_count * 3 * sizeof(float));
+    p.rgb = malloc((size_t)cfg->width * cfg->height * 3);
+    if (!p.pos || !p.rgb) { snprintf(err, err_len, "out of memory"); rc = FG_ENOMEM; goto done_raster; }
+    /* Check the motion and camera before any window appears. */
+    if (fg_raster_eval_motion(mo, cfg->mesh->positions, cfg->mesh->vertex_count, 0, p.pos, err, err_len)) {
+        rc = FG_EINVAL;
+        goto done_raster;
+    }
+    if (fg_raster_draw(p.raster, p.pos, &cfg->camera, p.rgb)) {
+        snprintf(err, err_len, "%s", fg_raster_error(p.raster));
+        rc = FG_EINVAL;
+        goto done_raster;
+    }
+
+    if (open_video(err, err_len)) { rc = FG_EIO; goto done_raster; }
+    p.win = SDL_CreateWindow(cfg->title ? cfg->title : "facegraph", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED,
+                             cfg->width, cfg->height + FG_PLAYBACK_BAR_HEIGHT, 0);
+    if (p.win) p.ren = SDL_CreateRenderer(p.win, -1, SDL_RENDERER_SOFTWARE);
+    if (p.ren) p.tex = SDL_CreateTexture(p.ren, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING, cfg->width, cfg->height);
+    if (!p.tex) {
+        snprintf(err, err_len, "cannot open the playback window: %s", SDL_GetError());
+        rc = FG_EIO;
+        goto done_sdl;
+    }
+    if (au) {
+        if (SDL_InitSubSystem(SDL_INIT_AUDIO) == 0) {
+            SDL_AudioSpec want, have;
+            SDL_zero(want);
+            want.freq = au->sample_rate;
+            want.format = AUDIO_F32SYS;
+            want.channels = 1;
+            want.samples = 1024;
+            want.callback = feed_audio;
+            want.userdata = &p.feed;
+            p.feed.samples = au->samples;
+            p.feed.count = (int64_t)au->count;
+            p.feed.clip = (int64_t)llround(p.duration * au->sample_rate);
+            if (p.feed.clip < p.feed.count) p.feed.clip = p.feed.count;
+            p.feed.loop = p.loop;
+            p.dev = SDL_OpenAudioDevice(NULL, 0, &want, &have, 0); /* SDL converts to the device's format */
+            if (p.dev) { p.latency = have.samples; p.rate = au->sample_rate; }
+        }
+        if (!p.dev) say(&p, "no audio device (%s): playing without sound on the wall clock", SDL_GetError());
+    }
+
+    p.t_open = p.t_last = SDL_GetPerformanceCounter();
+    if (cfg->autoplay) set_playing(&p, 1);
+    say(&p, "%zu frames at %g fps, %.3f s, audio %s, %s", p.frames, p.fps, p.duration,
+        p.dev ? "on" : "off", p.playing ? "playing" : "paused");
+
+    for (;;) {
+        SDL_Event e;
+        int quit = 0;
+        while (!quit && SDL_PollEvent(&e)) quit = handle_event(&p, &e);
+        if (quit) break;
+        int64_t samples;
+        double t = clock_now(&p, &samples);
+        if (p.playing && t >= p.duration - 1e-9) {
+            if (p.loop) { seek(&p, 0); t = 0; say(&p, "loop to frame 0"); }
+            else { set_playing(&p, 0); say(&p, "end of clip at frame %zu", p.frames - 1); }
+        }
+        size_t f = frame_at(&p, t);
+        if (!p.have_shown || f != p.shown) {
+            if ((rc = draw_picture(&p, f, err, err_len)) != FG_OK) goto done_sdl;
+            p.shown = f;
+            p.have_shown = 1;
+        }
+        compose(&p);
+        SDL_RenderPresent(p.ren);
+        p.st.frame = p.shown;
+        p.st.frames = p.frames;
+        p.st.fps = p.fps;
+        p.st.clock = t;
+        p.st.audio_samples = p.dev ? samples : -1;
+        p.st.sample_rate = p.dev ? au->sample_rate : 0;
+        p.st.playing = p.playing;
+        p.st.loop = p.loop;
+        p.st.wall = perf_seconds(p.t_open, SDL_GetPerformanceCounter());
+        if (cfg->tick && cfg->tick(cfg->user, &p.st)) break;
+        if (cfg->max_seconds > 0 && p.st.wall >= cfg->max_seconds) break;
+        SDL_Delay(2);
+    }
+    if (cfg->screenshot_path && *cfg->screenshot_path) rc = save_screenshot(&p, err, err_len);
+    say(&p, "closed at frame %zu of %zu after %.2f s (%llu pictures drawn)", p.shown, p.frames, p.st.wall,
+        (unsigned long long)p.st.frames_drawn);
+    if (final) *final = p.st;
+done_sdl:
+    if (p.dev) SDL_CloseAudioDevice(p.dev);
+    if (p.tex) SDL_DestroyTexture(p.tex);
+    if (p.ren) SDL_DestroyRenderer(p.ren);
+    if (p.win) SDL_DestroyWindow(p.win);
+    SDL_QuitSubSystem(SDL_INIT_VIDEO | SDL_INIT_AUDIO);
+done_raster:
+    free(p.pos);
+    free(p.rgb);
+    fg_raster_destroy(p.raster);
+    return rc;
+}

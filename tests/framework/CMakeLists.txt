@@ -1,0 +1,68 @@
+# Framework tests: golden error messages, plugin faults, cache, probe files.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+
+# Test plugins: good ones in one folder, faulty ones in another, both outside
+# the runner's own plugin dir so normal runs never see them.
+set(FG_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+set(FG_BAD_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/bad_plugins)
+function(fg_test_plugin name dir)
+  add_library(${name} MODULE ${ARGN})
+  target_link_libraries(${name} PRIVATE facegraph::sdk)
+  set_target_properties(${name} PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${dir})
+endfunction()
+fg_test_plugin(fg_test_nodes ${FG_TEST_PLUGIN_DIR} plugins/test_nodes.c)
+fg_test_plugin(fg_bad_abi ${FG_BAD_PLUGIN_DIR} plugins/bad_abi.c)
+fg_test_plugin(fg_abi_v2_only ${FG_BAD_PLUGIN_DIR} plugins/abi_v2_only.c)
+fg_test_plugin(fg_no_entry ${FG_BAD_PLUGIN_DIR} plugins/no_entry.c)
+fg_test_plugin(fg_dup_type ${FG_BAD_PLUGIN_DIR} plugins/dup_type.c)
+fg_test_plugin(fg_not_loadable ${FG_BAD_PLUGIN_DIR} plugins/not_loadable.c)
+add_custom_target(fg_framework_test_plugins ALL DEPENDS
+  fg_test_nodes fg_bad_abi fg_abi_v2_only fg_no_entry fg_dup_type fg_not_loadable fg_probe facegraph)
+
+set(FG_TEST_ENV
+  "FACEGRAPH_PLUGIN_PATH=${FG_PLUGIN_BUILD_DIR}:${FG_TEST_PLUGIN_DIR}"
+  "FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
+  "ASAN_OPTIONS=detect_leaks=1")
+
+# Golden tests: one per file in tests/framework/golden/ (graph, args,
+# expected exit code and exact stderr).
+file(GLOB fg_golden ${CMAKE_CURRENT_SOURCE_DIR}/golden/*.txt)
+list(SORT fg_golden)
+foreach(g ${fg_golden})
+  get_filename_component(name ${g} NAME_WE)
+  add_test(NAME framework.golden.${name}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_golden.py
+      --runner $<TARGET_FILE:facegraph> --source ${PROJECT_SOURCE_DIR}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/golden-work --case ${g})
+  set_tests_properties(framework.golden.${name} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60)
+endforeach()
+
+# Script tests: plugin faults, atomic outputs, probe .npy files, CLI.
+foreach(t plugin_faults outputs probe cli)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
+    continue()
+  endif()
+  add_test(NAME framework.${t}
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py
+      --runner $<TARGET_FILE:facegraph> --source ${PROJECT_SOURCE_DIR}
+      --work ${CMAKE_CURRENT_BINARY_DIR}/${t}-work
+      --plugins ${FG_PLUGIN_BUILD_DIR} --test-plugins ${FG_TEST_PLUGIN_DIR}
+      --bad-plugins ${FG_BAD_PLUGIN_DIR})
+  set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60)
+endforeach()
+
+# C tests against the library: JSON positions, runtime cache, host services.
+foreach(t json_pos runtime_cache host)
+  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)
+    continue()
+  endif()
+  add_executable(test_fw_${t} test_${t}.c)
+  target_link_libraries(test_fw_${t} PRIVATE fg_framework fg_probe_core)
+  target_compile_definitions(test_fw_${t} PRIVATE
+    FG_TEST_PLUGIN_DIR="${FG_TEST_PLUGIN_DIR}" FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}")
+  add_dependencies(test_fw_${t} fg_framework_test_plugins)
+  add_test(NAME framework.${t} COMMAND test_fw_${t})
+  set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+endforeach()

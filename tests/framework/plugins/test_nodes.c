@@ -1,0 +1,271 @@
+/* fg.test: small node types for the framework's own tests.  Each exists to
+ * exercise one runtime behaviour; none is useful outside the tests. */
+#include <facegraph/plugin.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- test.source: a track of frames × channels, data[f][c] = value + f */
+static const char *const mode_labels[] = {"flat", "ramp", NULL};
+static const fg_param_desc source_params[] = {
+    {sizeof(fg_param_desc), "frames", FG_PARAM_INT, 0, "4", 0, 1000000, "frames", "Frames.", NULL},
+    {sizeof(fg_param_desc), "channels", FG_PARAM_INT, 0, "2", 1, 64, NULL, "Channels.", NULL},
+    {sizeof(fg_param_desc), "value", FG_PARAM_FLOAT, 0, "0.5", -1000, 1000, NULL, "Offset.", NULL},
+    {sizeof(fg_param_desc), "label", FG_PARAM_STRING, 0, "\"x\"", 1, 0, NULL, "Unused label.", NULL},
+    {sizeof(fg_param_desc), "noise", FG_PARAM_BOOL, 0, "false", 1, 0, NULL, "Add host->random noise.", NULL},
+    {sizeof(fg_param_desc), "mode", FG_PARAM_ENUM, 0, "\"ramp\"", 1, 0, NULL, "Unused enum.", mode_labels},
+    {sizeof(fg_param_desc), "file", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL, "Unused input file.", NULL},
+};
+static const fg_port_desc track_out[] = {{sizeof(fg_port_desc), "out", FG_TYPE_TRACK, 0, "The track."}};
+
+static int source_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                          const fg_host *h) {
+    (void)inst;
+    (void)in;
+    size_t frames = (size_t)fg_param(p, "frames")->i, ch = (size_t)fg_param(p, "channels")->i;
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!t) return FG_ENOMEM;
+    t->fps = 100;
+    t->frames = frames;
+    t->channels = ch;
+    t->data = h->buffer_alloc(h, &t->header, frames * ch * sizeof(float));
+    if (!t->data) return FG_ENOMEM;
+    for (size_t f = 0; f < frames; f++)
+        for (size_t c = 0; c < ch; c++) {
+            float v = (float)(fg_param(p, "value")->f + (double)f);
+            if (fg_param(p, "noise")->b) v += (float)(h->random(h) >> 40) / (float)(1 << 24);
+            t->data[f * ch + c] = v;
+        }
+    out[0] = &t->header;
+    return FG_OK;
+}
+
+static const fg_node_desc source_node = {
+    sizeof(fg_node_desc), "test.source", 1, 0, "Source", "test", "A test track.",
+    7, source_params, 0, NULL, 1, track_out, NULL, NULL, NULL, source_process, NULL};
+
+/* ---- test.scale: out = in × factor; counts its runs in an env-visible file */
+static const fg_param_desc scale_params[] = {
+    {sizeof(fg_param_desc), "factor", FG_PARAM_FLOAT, 0, "2", -100, 100, NULL, "Factor.", NULL},
+};
+static const fg_port_desc track_in[] = {{sizeof(fg_port_desc), "in", FG_TYPE_TRACK, 0, "A track."}};
+
+static int scale_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)inst;
+    const fg_track *a = (const fg_track *)in[0];
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!t) return FG_ENOMEM;
+    *t = (fg_track){t->header, a->fps, a->frames, a->channels, NULL, NULL};
+    t->data = h->buffer_alloc(h, &t->header, a->frames * a->channels * sizeof(float));
+    if (!t->data) return FG_ENOMEM;
+    for (size_t i = 0; i < a->frames * a->channels; i++) t->data[i] = a->data[i] * (float)fg_param(p, "factor")->f;
+    out[0] = &t->header;
+    return FG_OK;
+}
+
+static const fg_node_desc scale_node = {
+    sizeof(fg_node_desc), "test.scale", 1, 0, "Scale", "test", "Multiplies a track.",
+    1, scale_params, 1, track_in, 1, track_out, NULL, NULL, NULL, scale_process, NULL};
+
+/* ---- test.fail: always fails with a message naming its param */
+static const fg_param_desc fail_params[] = {
+    {sizeof(fg_param_desc), "message", FG_PARAM_STRING, 0, "\"deliberate failure\"", 1, 0, NULL, "Message.", NULL},
+    {sizeof(fg_param_desc), "silent", FG_PARAM_BOOL, 0, "false", 1, 0, NULL, "Fail without a message.", NULL},
+};
+static const fg_port_desc track_in_opt[] = {{sizeof(fg_port_desc), "in", FG_TYPE_TRACK, 1, "A track."}};
+
+static int fail_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                        const fg_host *h) {
+    (void)inst;
+    (void)in;
+    /* Make a buffer first: the host must free it after the failure. */
+    out[0] = h->buffer_new(h, FG_TYPE_TRACK);
+    if (!fg_param(p, "silent")->b) h->error(h, NULL, "%s", fg_param(p, "message")->s);
+    return FG_EIO;
+}
+
+static const fg_node_desc fail_node = {
+    sizeof(fg_node_desc), "test.fail", 1, 0, "Fail", "test", "Always fails.",
+    2, fail_params, 1, track_in_opt, 1, track_out, NULL, NULL, NULL, fail_process, NULL};
+
+/* ---- test.cancel: asks for cancellation (as ^C would) and honours it */
+static int cancel_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                          const fg_host *h) {
+    (void)inst;
+    (void)p;
+    (void)in;
+    (void)out;
+    for (int i = 0; i <= 100; i++) {
+        if (i == 50) raise(SIGINT); /* the user presses ^C half way */
+        if (h->progress(h, i / 100.0)) {
+            h->error(h, NULL, "cancelled at %d%%", i);
+            return FG_ECANCELED;
+        }
+    }
+    h->error(h, NULL, "progress() never reported the cancellation");
+    return FG_EINTERNAL;
+}
+
+static const fg_node_desc cancel_node = {
+    sizeof(fg_node_desc), "test.cancel", 1, 0, "Cancel", "test", "Cancels itself.",
+    0, NULL, 1, track_in_opt, 1, track_out, NULL, NULL, NULL, cancel_process, NULL};
+
+/* ---- test.writer: writes PATH; with fail=true fails half way */
+static const fg_param_desc writer_params[] = {
+    {sizeof(fg_param_desc), "path", FG_PARAM_OUTPUT, 1, NULL, 1, 0, NULL, "Output file.", NULL},
+    {sizeof(fg_param_desc), "fail", FG_PARAM_BOOL, 0, "false", 1, 0, NULL, "Fail after writing half.", NULL},
+};
+
+static int writer_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                          const fg_host *h) {
+    (void)inst;
+    (void)out;
+    const char *path = fg_param(p, "path")->s;
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) return FG_EIO;
+    FILE *f = fopen(tmp, "wb");
+    if (!f) {
+        h->error(h, NULL, "cannot open %s", tmp);
+        return FG_EIO;
+    }
+    const fg_track *t = (const fg_track *)in[0];
+    fprintf(f, "frames %zu\n", t ? t->frames : 0);
+    fclose(f);
+    if (fg_param(p, "fail")->b) {
+        h->error(h, NULL, "failed after writing half of %s", path);
+        return FG_EIO; /* leaves the output open: the host must remove it */
+    }
+    return h->output_commit(h, path);
+}
+
+static const fg_node_desc writer_node = {
+    sizeof(fg_node_desc), "test.writer", 1, 0, "Writer", "test", "Writes a file.",
+    2, writer_params, 1, track_in_opt, 0, NULL, NULL, NULL, NULL, writer_process, NULL};
+
+/* ---- test.mix: ports from a param, and its own validate() */
+static const fg_param_desc mix_params[] = {
+    {sizeof(fg_param_desc), "regions", FG_PARAM_INT, 0, "2", 1, 8, NULL, "Number of inputs.", NULL},
+    {sizeof(fg_param_desc), "layout", FG_PARAM_LAYOUT, 0, "{\"split\": \"x\", \"joint\": 0.1}", 1, 0, NULL,
+     "A layout: {\"split\": \"x\"|\"y\", \"joint\": number in [0, 0.5]}.", NULL},
+};
+static const char *const region_ids[] = {"r0", "r1", "r2", "r3", "r4", "r5", "r6", "r7"};
+
+static int mix_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
+    size_t n = (size_t)fg_param(p, "regions")->i;
+    out->inputs = h->alloc(h, n * sizeof(fg_port_desc));
+    out->outputs = h->alloc(h, sizeof(fg_port_desc));
+    if (!out->inputs || !out->outputs) return FG_ENOMEM;
+    for (size_t i = 0; i < n; i++)
+        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), h->strdup(h, region_ids[i]), FG_TYPE_TRACK, i > 0, NULL};
+    out->outputs[0] = (fg_port_desc){sizeof(fg_port_desc), "out", FG_TYPE_TRACK, 0, NULL};
+    out->input_count = n;
+    out->output_count = 1;
+    return FG_OK;
+}
+
+/* A tiny reader of the layout JSON text, enough for the test. */
+static int mix_validate(const fg_params *p, const fg_host *h) {
+    const char *s = fg_param(p, "layout")->s;
+    const char *j = strstr(s, "\"joint\":");
+    if (!j) {
+        h->error(h, "params.layout", "layout needs a \"joint\"");
+        return FG_EINVAL;
+    }
+    char *end;
+    double v = strtod(j + 8, &end);
+    if (end == j + 8 || v < 0 || v > 0.5) {
+        h->error(h, "params.layout.joint", "expected number in [0, 0.5], got %.*s", (int)(strcspn(j + 8, ",}")), j + 8);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+static int mix_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                       const fg_host *h) {
+    (void)inst;
+    size_t n = (size_t)fg_param(p, "regions")->i;
+    const fg_track *a = (const fg_track *)in[0];
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!t) return FG_ENOMEM;
+    *t = (fg_track){t->header, a->fps, a->frames, a->channels, NULL, NULL};
+    t->data = h->buffer_alloc(h, &t->header, a->frames * a->channels * sizeof(float));
+    if (!t->data) return FG_ENOMEM;
+    for (size_t r = 0; r < n; r++) {
+        const fg_track *b = (const fg_track *)in[r];
+        if (!b) continue;
+        for (size_t i = 0; i < a->frames * a->channels && i < b->frames * b->channels; i++) t->data[i] += b->data[i];
+    }
+    out[0] = &t->header;
+    return FG_OK;
+}
+
+static const fg_node_desc mix_node = {
+    sizeof(fg_node_desc), "test.mix", 1, 0, "Mix", "test", "Sums its region inputs.",
+    2, mix_params, 0, NULL, 1, track_out, mix_ports, mix_validate, NULL, mix_process, NULL};
+
+/* ---- test.badout: claims 3 frames but gives no data */
+static int badout_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                          const fg_host *h) {
+    (void)inst;
+    (void)p;
+    (void)in;
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!t) return FG_ENOMEM;
+    t->fps = 100;
+    t->frames = 3;
+    t->channels = 2;
+    out[0] = &t->header;
+    return FG_OK;
+}
+
+static const fg_node_desc badout_node = {
+    sizeof(fg_node_desc), "test.badout", 1, 0, "Bad output", "test", "Returns an inconsistent track.",
+    0, NULL, 0, NULL, 1, track_out, NULL, NULL, NULL, badout_process, NULL};
+
+/* ---- test.phones / test.text: structured buffers for the probe */
+static const fg_port_desc ph_out[] = {{sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 0, NULL},
+                                      {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0, NULL}};
+
+static int phones_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                          const fg_host *h) {
+    (void)inst;
+    (void)p;
+    (void)in;
+    fg_phonemes *ph = (fg_phonemes *)h->buffer_new(h, FG_TYPE_PHONEMES);
+    fg_motion *m = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
+    if (!ph || !m) return FG_ENOMEM;
+    static const char *const sym[] = {"", "h", "aɪ", ""};
+    static const int cls[] = {FG_PH_PAUSE, FG_PH_H, FG_PH_DIPHTHONG, FG_PH_PAUSE};
+    ph->count = 4;
+    ph->duration = 0.4;
+    ph->items = h->buffer_alloc(h, &ph->header, 4 * sizeof *ph->items);
+    if (!ph->items) return FG_ENOMEM;
+    for (int i = 0; i < 4; i++)
+        ph->items[i] = (fg_phoneme){h->buffer_strdup(h, &ph->header, sym[i]), i * 0.1, (i + 1) * 0.1, cls[i],
+                                    cls[i] == FG_PH_PAUSE ? -1 : 0};
+    ph->text = h->buffer_strdup(h, &ph->header, "Hi");
+    m->space = FG_SPACE_MARKERS;
+    m->fps = 100;
+    m->frames = 3;
+    m->shape_count = 2;
+    m->dim = 6;
+    m->shapes = h->buffer_alloc(h, &m->header, 12 * sizeof(float));
+    m->weights = h->buffer_alloc(h, &m->header, 6 * sizeof(float));
+    if (!m->shapes || !m->weights) return FG_ENOMEM;
+    for (int i = 0; i < 12; i++) m->shapes[i] = (float)i;
+    for (int i = 0; i < 6; i++) m->weights[i] = 0.25f * (float)i;
+    out[0] = &ph->header;
+    out[1] = &m->header;
+    return FG_OK;
+}
+
+static const fg_node_desc phones_node = {
+    sizeof(fg_node_desc), "test.phones", 1, 0, "Phonemes", "test", "Fixed phonemes and a motion.",
+    0, NULL, 0, NULL, 2, ph_out, NULL, NULL, NULL, phones_process, NULL};
+
+static const fg_node_desc *const nodes[] = {&source_node, &scale_node, &fail_node, &cancel_node,
+                                            &writer_node, &mix_node, &badout_node, &phones_node};
+
+FG_PLUGIN("fg.test", "1.0.0", "Node types for the framework tests", nodes, 8, NULL, 0);

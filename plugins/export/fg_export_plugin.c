@@ -38,6 +38,14 @@ static int expect(const fg_host *h, const fg_buffer *b, int type, const char *po
     return FG_EINVAL;
 }
 
+/* The exporters keep no state between calls: a NULL instance. */
+static int stateless_create(const fg_params *params, void **instance, const fg_host *h) {
+    (void)params; (void)h;
+    *instance = NULL;
+    return FG_OK;
+}
+static void stateless_destroy(void *instance, const fg_host *h) { (void)instance; (void)h; }
+
 /* ====================================================================== */
 /* fg.export.wav/1                                                         */
 
@@ -81,7 +89,7 @@ static const fg_node_desc wav_node = {
     .name = "WAV export", .category = "output",
     .doc = "Writes the speech audio as a mono WAV file.",
     .param_count = 2, .params = wav_params, .input_count = 1, .inputs = wav_inputs,
-    .process = wav_process,
+    .create = stateless_create, .process = wav_process, .destroy = stateless_destroy,
 };
 
 /* ====================================================================== */
@@ -263,7 +271,8 @@ static const fg_node_desc video_node = {
            "unaffected).",
     .param_count = sizeof video_params / sizeof *video_params, .params = video_params,
     .input_count = 3, .inputs = video_inputs,
-    .validate = video_validate, .process = video_process,
+    .validate = video_validate, .create = stateless_create, .process = video_process,
+    .destroy = stateless_destroy,
 };
 
 /* ====================================================================== */
@@ -327,7 +336,8 @@ static const fg_node_desc gltf_node = {
            "animation of the target weights (LINEAR, one key per frame) that reproduces "
            "facegraph's frames exactly in any viewer.",
     .param_count = 2, .params = gltf_params, .input_count = 2, .inputs = gltf_inputs,
-    .validate = gltf_validate, .process = gltf_process,
+    .validate = gltf_validate, .create = stateless_create, .process = gltf_process,
+    .destroy = stateless_destroy,
 };
 
 /* ====================================================================== */
@@ -343,7 +353,7 @@ static const fg_param_desc cues_params[] = {
     P(.id = "regions", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
       .doc = "Labels of the intensity_1..4 inputs, comma-separated region:emotion pairs in "
              "input order, e.g. \"upper:angry,lower_left:happy\"; they name the CSV columns "
-             "<region>.emotion and <region>.intensity."),
+             "<region>.emotion and <region>.intensity (an unlabelled input: intensity_N)."),
     P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000,
       .unit = "Hz", .doc = "CSV frame rate when no alpha track is connected (otherwise the "
                           "track's own rate and frames are used)."),
@@ -482,10 +492,9 @@ static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *
         snprintf(port, sizeof port, "intensity_%zu", i + 1);
         if (!t) continue;
         if (expect(h, in[2 + i], FG_TYPE_TRACK, port)) return FG_EINVAL;
-        if (i >= L.n) {
-            h->error(h, "params.regions", "input '%s' is connected but 'regions' names only %zu "
-                     "region(s)", port, L.n);
-            return FG_EINVAL;
+        if (i >= L.n) { /* unlabelled: the column is named after the port */
+            snprintf(L.region[i], sizeof L.region[i], "%s", port);
+            L.emotion[i][0] = 0;
         }
         if (t->frames == 0 || t->channels == 0 || !(t->fps > 0)) {
             h->error(h, NULL, "input '%s' is empty (frames %zu, channels %zu, fps %g)", port,
@@ -518,7 +527,8 @@ static const fg_node_desc cues_node = {
            "parameters and region intensities.",
     .param_count = sizeof cues_params / sizeof *cues_params, .params = cues_params,
     .input_count = sizeof cues_inputs / sizeof *cues_inputs, .inputs = cues_inputs,
-    .validate = cues_validate, .process = cues_process,
+    .validate = cues_validate, .create = stateless_create, .process = cues_process,
+    .destroy = stateless_destroy,
 };
 
 /* ====================================================================== */

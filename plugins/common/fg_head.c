@@ -1,0 +1,585 @@
+/* fg_head — assembles the default head mesh (see fg_head.h). */
+#include "fg_head.h"
+
+#include "fg_capture_layout.h"
+#include "fg_facecoords.h"
+#include "fg_head_shape.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+
+/* Growable output arrays. */
+typedef struct builder {
+    float *pos, *col;
+    uint8_t *part, *side;
+    size_t nv, cap_v;
+    uint32_t *tri;
+    size_t nt, cap_t;
+    int oom;
+} builder;
+
+static uint32_t add_vertex(builder *b, const double p[3], int part) {
+    if (b->nv == b->cap_v) {
+        size_t cap = b->cap_v ? 2 * b->cap_v : 4096;
+        float *pos = realloc(b->pos, cap * 3 * sizeof(float));
+        if (pos) b->pos = pos;
+        float *col = realloc(b->col, cap * 3 * sizeof(float));
+        if (col) b->col = col;
+        uint8_t *pt = realloc(b->part, cap);
+        if (pt) b->part = pt;
+        uint8_t *sd = realloc(b->side, cap);
+        if (sd) b->side = sd;
+        if (!pos || !col || !pt || !sd) { b->oom = 1; return 0; }
+        b->cap_v = cap;
+    }
+    size_t i = b->nv++;
+    for (int c = 0; c < 3; c++) { b->pos[3 * i + c] = (float)p[c]; b->col[3 * i + c] = 0; }
+    b->part[i] = (uint8_t)part;
+    b->side[i] = 0;
+    return (uint32_t)i;
+}
+
+static void add_tri(builder *b, uint32_t a, uint32_t c, uint32_t d) {
+    if (b->nt == b->cap_t) {
+        size_t cap = b->cap_t ? 2 * b->cap_t : 8192;
+        uint32_t *t = realloc(b->tri, cap * 3 * sizeof(uint32_t));
+        if (!t) { b->oom = 1; return; }
+        b->tri = t;
+        b->cap_t = cap;
+    }
+    uint32_t *t = &b->tri[3 * b->nt++];
+    t[0] = a; t[1] = c; t[2] = d;
+}
+
+/* Signed volume of triangles [t0, t1) (positive = outward). */
+static double signed_volume(const builder *b, size_t t0, size_t t1) {
+    double v = 0;
+    for (size_t t = t0; t < t1; t++) {
+        const float *p = &b->pos[3 * b->tri[3 * t]], *q = &b->pos[3 * b->tri[3 * t + 1]], *r = &b->pos[3 * b->tri[3 * t + 2]];
+        v += (p[0] * (q[1] * r[2] - q[2] * r[1]) - p[1] * (q[0] * r[2] - q[2] * r[0]) + p[2] * (q[0] * r[1] - q[1] * r[0])) / 6.0;
+    }
+    return v;
+}
+
+/* Make a closed component [t0, t1) face outward. */
+static void orient_outward(builder *b, size_t t0, size_t t1) {
+    if (signed_volume(b, t0, t1) >= 0) return;
+    for (size_t t = t0; t < t1; t++) {
+        uint32_t x = b->tri[3 * t + 1];
+        b->tri[3 * t + 1] = b->tri[3 * t + 2];
+        b->tri[3 * t + 2] = x;
+    }
+}
+
+/* Grid warps: dense over the face, coarse at the back and poles. */
+static double warp_lon(double u) { return PI * u * (0.45 + 0.55 * u * u); }
+static double warp_lat(double v) { return 0.5 * PI * v * (0.6 + 0.4 * v * v * v * v); }
+
+static void set_color(builder *b, uint32_t i, double r, double g, double bl) {
+    b->col[3 * i] = (float)r; b->col[3 * i + 1] = (float)g; b->col[3 * i + 2] = (float)bl;
+}
+
+static void mix(double *c, const double *o, double w) {
+    for (int k = 0; k < 3; k++) c[k] = c[k] * (1 - w) + o[k] * w;
+}
+
+static const double SKIN[3] = {0.62, 0.40, 0.30}, LIP[3] = {0.50, 0.19, 0.17}, BROW[3] = {0.11, 0.065, 0.04},
+                    LID[3] = {0.58, 0.365, 0.28}, NOSTRIL[3] = {0.16, 0.07, 0.05},
+                    MOUTH[3] = {0.20, 0.035, 0.035}, TEETH[3] = {0.80, 0.77, 0.66};
+
+/* Part and colour of a skin grid vertex from where it lies. */
+static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
+    double p[3] = {b->pos[3 * i], b->pos[3 * i + 1], b->pos[3 * i + 2]};
+    double c[3] = {SKIN[0], SKIN[1], SKIN[2]};
+    int part = FG_PART_SKIN;
+    double lid = fg_head_shape_eyelid(p), brow = fg_head_shape_brow(p), nos = fg_head_shape_nostril(p);
+    int lip = fg_head_shape_is_lip(p, mouth_lon);
+    if (lid > 0) mix(c, LID, lid);
+    if (lid > 0.5) part = FG_PART_EYELID;
+    if (fg_head_shape_eye_sd(p) < 0) mix(c, MOUTH, 0.8); /* lid skin hidden under the eyeball */
+    if (brow > 0) mix(c, BROW, 0.85 * brow);
+    if (brow > 0.5) part = FG_PART_BROW;
+    if (nos > 0) mix(c, NOSTRIL, 0.8 * nos);
+    if (lip) { mix(c, LIP, 1.0); part = FG_PART_LIP; b->side[i] = (uint8_t)lip; }
+    b->part[i] = (uint8_t)part;
+    set_color(b, i, c[0], c[1], c[2]);
+}
+
+/* Mouth bag ellipsoid. */
+static const double BAG_C[3] = {0, -44, 17}, BAG_A[3] = {26, 17, 26};
+#define BAG_BETA0 (PI / 6)
+
+static void bag_point(double beta, double gamma, double out[3]) {
+    out[0] = BAG_C[0] + BAG_A[0] * sin(beta) * cos(gamma);
+    out[1] = BAG_C[1] + BAG_A[1] * sin(beta) * sin(gamma);
+    out[2] = BAG_C[2] + BAG_A[2] * cos(beta);
+}
+
+typedef struct grid {
+    int nlon, nlat, jm, i0, i1, ic;
+    size_t row0, top, dup0;
+    double mouth_lon;
+} grid;
+
+static uint32_t gvid(const grid *g, int j, int i, int below_mouth) {
+    i = ((i % g->nlon) + g->nlon) % g->nlon;
+    if (j == 0) return 0;
+    if (j == g->nlat) return (uint32_t)g->top;
+    if (j == g->jm && below_mouth && i > g->i0 && i < g->i1) return (uint32_t)(g->dup0 + (size_t)(i - g->i0 - 1));
+    return (uint32_t)(g->row0 + (size_t)(j - 1) * (size_t)g->nlon + (size_t)i);
+}
+
+static double dir_lon(const grid *g, int i) { return warp_lon(-1.0 + 2.0 * i / g->nlon); }
+
+static void skin_point(double lat, double lon, double mouth_lon, double p[3]) {
+    double d[3] = {cos(lat) * sin(lon), sin(lat), cos(lat) * cos(lon)};
+    double r = fg_head_shape_radius(d, mouth_lon), o[3];
+    fg_head_shape_origin(d, o);
+    for (int c = 0; c < 3; c++) p[c] = o[c] + r * d[c];
+}
+
+static void build_skin(builder *b, grid *g) {
+    double pole[3];
+    skin_point(-0.5 * PI, 0, g->mouth_lon, pole);
+    add_vertex(b, pole, FG_PART_SKIN);
+    g->row0 = b->nv;
+    for (int j = 1; j < g->nlat; j++) {
+        double lat = warp_lat(-1.0 + 2.0 * j / g->nlat);
+        for (int i = 0; i < g->nlon; i++) {
+            double p[3];
+            skin_point(lat, dir_lon(g, i), g->mouth_lon, p);
+            add_vertex(b, p, FG_PART_SKIN);
+        }
+    }
+    skin_point(0.5 * PI, 0, g->mouth_lon, pole);
+    g->top = add_vertex(b, pole, FG_PART_SKIN);
+    /* The lower rim of the mouth: copies of the slit vertices between the
+     * corners (same positions, the lower lip's side). */
+    g->dup0 = b->nv;
+    for (int i = g->i0 + 1; i < g->i1; i++) {
+        uint32_t src = gvid(g, g->jm, i, 0);
+        double p[3] = {b->pos[3 * src], b->pos[3 * src + 1], b->pos[3 * src + 2]};
+        add_vertex(b, p, FG_PART_LIP);
+    }
+    if (b->oom) return;
+    for (size_t v = 0; v < b->nv; v++) classify_skin(b, (uint32_t)v, g->mouth_lon);
+    for (int i = g->i0 + 1; i < g->i1; i++) {
+        uint32_t up = gvid(g, g->jm, i, 0), lo = gvid(g, g->jm, i, 1);
+        b->part[up] = b->part[lo] = FG_PART_LIP;
+        b->side[up] = 1;
+        b->side[lo] = 2;
+        set_color(b, up, LIP[0], LIP[1], LIP[2]);
+        set_color(b, lo, LIP[0], LIP[1], LIP[2]);
+    }
+    /* Quads; the diagonal is mirrored about the front column so the mesh
+     * is left/right symmetric. */
+    for (int j = 0; j < g->nlat; j++) {
+        for (int i = 0; i < g->nlon; i++) {
+            int below = (j + 1 == g->jm);
+            uint32_t a = gvid(g, j, i, j == g->jm ? 0 : below), bb = gvid(g, j, i + 1, j == g->jm ? 0 : below);
+            uint32_t c = gvid(g, j + 1, i + 1, below), d = gvid(g, j + 1, i, below);
+            if (j == 0) { add_tri(b, a, c, d); continue; }
+            if (j + 1 == g->nlat) { add_tri(b, a, bb, c); continue; }
+            if (i >= g->ic) { add_tri(b, a, bb, c); add_tri(b, a, c, d); }
+            else { add_tri(b, a, bb, d); add_tri(b, bb, c, d); }
+        }
+    }
+}
+
+/* Inner lips and the mouth bag, hung on the slit's rim loop. */
+static void build_mouth(builder *b, const grid *g, uint32_t **rim_up, uint32_t **rim_lo, size_t *rim_n) {
+    int n = g->i1 - g->i0, L = 2 * n;
+    enum { K = 4, M = 6 };
+    uint32_t *ring = malloc(sizeof(uint32_t) * (size_t)L * (K + M + 1));
+    double *t = malloc(sizeof(double) * (size_t)L);
+    int *sd = malloc(sizeof(int) * (size_t)L);
+    *rim_up = malloc(sizeof(uint32_t) * (size_t)(n + 1));
+    *rim_lo = malloc(sizeof(uint32_t) * (size_t)(n + 1));
+    if (!ring || !t || !sd || !*rim_up || !*rim_lo) { b->oom = 1; free(ring); free(t); free(sd); return; }
+    *rim_n = (size_t)n + 1;
+    for (int m = 0; m < L; m++) {
+        int col = m <= n ? g->i0 + m : g->i1 - (m - n);
+        sd[m] = (m == 0 || m == n) ? 0 : (m < n ? 1 : -1);
+        ring[m] = gvid(g, g->jm, col, sd[m] < 0);
+        t[m] = dir_lon(g, col) / g->mouth_lon;
+        if (t[m] > 1) t[m] = 1;
+        if (t[m] < -1) t[m] = -1;
+    }
+    for (int m = 0; m <= n; m++) {
+        (*rim_up)[m] = ring[m];
+        (*rim_lo)[m] = ring[(L - m) % L];
+    }
+    for (int k = 1; k <= K + M; k++) {
+        for (int m = 0; m < L; m++) {
+            double gam = sd[m] > 0 ? acos(t[m]) : (sd[m] < 0 ? -acos(t[m]) : (t[m] < 0 ? PI : 0));
+            double q[3];
+            if (k <= K) {
+                /* Quadratic Bezier from the slit back to the bag opening:
+                 * first straight back (the lips touch), then apart. */
+                double p2[3], tau = (double)k / K;
+                const float *p0f = &b->pos[3 * ring[m]];
+                double p0[3] = {p0f[0], p0f[1], p0f[2]};
+                bag_point(BAG_BETA0, gam, p2);
+                double p1[3] = {0.5 * (p0[0] + p2[0]), p0[1], p2[2]};
+                for (int c = 0; c < 3; c++)
+                    q[c] = (1 - tau) * (1 - tau) * p0[c] + 2 * tau * (1 - tau) * p1[c] + tau * tau * p2[c];
+            } else {
+                double beta = BAG_BETA0 + (PI - BAG_BETA0) * (k - K) / (M + 1.0);
+                bag_point(beta, gam, q);
+            }
+            int part = k <= 2 ? FG_PART_LIP : FG_PART_MOUTH_INSIDE;
+            uint32_t v = add_vertex(b, q, part);
+            if (b->oom) goto done;
+            ring[(size_t)k * L + m] = v;
+            const double *c = k <= 2 ? LIP : MOUTH;
+            double cc[3] = {c[0], c[1], c[2]};
+            if (k == 3) mix(cc, LIP, 0.4);
+            set_color(b, v, cc[0], cc[1], cc[2]);
+            b->side[v] = (uint8_t)(sd[m] > 0 ? 1 : (sd[m] < 0 ? 2 : 0));
+        }
+    }
+    {
+        double back[3];
+        bag_point(PI, 0, back);
+        uint32_t pole = add_vertex(b, back, FG_PART_MOUTH_INSIDE);
+        if (b->oom) goto done;
+        set_color(b, pole, MOUTH[0], MOUTH[1], MOUTH[2]);
+        for (int k = 0; k < K + M; k++) {
+            for (int m = 0; m < L; m++) {
+                int m1 = (m + 1) % L;
+                uint32_t a0 = ring[(size_t)k * L + m], a1 = ring[(size_t)k * L + m1];
+                uint32_t b0 = ring[(size_t)(k + 1) * L + m], b1 = ring[(size_t)(k + 1) * L + m1];
+                add_tri(b, a1, a0, b0);
+                add_tri(b, a1, b0, b1);
+            }
+        }
+        for (int m = 0; m < L; m++)
+            add_tri(b, ring[(size_t)(K + M) * L + (m + 1) % L], ring[(size_t)(K + M) * L + m], pole);
+    }
+done:
+    free(ring); free(t); free(sd);
+}
+
+/* A UV sphere eyeball looking along +z, with iris and pupil rings. */
+static void build_eye(builder *b, double cx) {
+    static const double theta_deg[] = {0, 4.5, 9.0, 11.0, 15, 20, 25, 28.6, 31, 38, 48, 60, 75, 90, 110, 130, 155, 180};
+    const int ns = (int)(sizeof theta_deg / sizeof theta_deg[0]), nl = 28;
+    size_t t0 = b->nt, v0 = b->nv;
+    for (int s = 0; s < ns; s++) {
+        double th = theta_deg[s] * PI / 180;
+        int count = (s == 0 || s == ns - 1) ? 1 : nl;
+        for (int l = 0; l < count; l++) {
+            double ph = 2 * PI * l / nl;
+            double p[3] = {cx + FG_HEAD_EYEBALL_R * sin(th) * cos(ph), FG_HEAD_EYE_Y + FG_HEAD_EYEBALL_R * sin(th) * sin(ph),
+                           FG_HEAD_EYEBALL_Z + FG_HEAD_EYEBALL_R * cos(th)};
+            uint32_t v = add_vertex(b, p, FG_PART_EYE);
+            if (b->oom) return;
+            double deg = theta_deg[s];
+            if (deg < 10) set_color(b, v, 0.015, 0.012, 0.010);
+            else if (deg < 29) set_color(b, v, 0.16, 0.085, 0.035);
+            else set_color(b, v, 0.78, 0.74, 0.70);
+        }
+    }
+    /* vertex of stack s (1..ns-2), slice l */
+#define EYE_V(s, l) ((uint32_t)(v0 + 1 + (size_t)((s) - 1) * nl + (size_t)(((l) % nl))))
+    uint32_t front = (uint32_t)v0, back = (uint32_t)(v0 + 1 + (size_t)(ns - 2) * nl);
+    for (int l = 0; l < nl; l++) add_tri(b, front, EYE_V(1, l), EYE_V(1, l + 1));
+    for (int s = 1; s + 2 < ns; s++)
+        for (int l = 0; l < nl; l++) {
+            add_tri(b, EYE_V(s, l), EYE_V(s + 1, l), EYE_V(s + 1, l + 1));
+            add_tri(b, EYE_V(s, l), EYE_V(s + 1, l + 1), EYE_V(s, l + 1));
+        }
+    for (int l = 0; l < nl; l++) add_tri(b, EYE_V(ns - 2, l), back, EYE_V(ns - 2, l + 1));
+#undef EYE_V
+    orient_outward(b, t0, b->nt);
+}
+
+/* A row of teeth: a bar of rounded-rectangle section swept along an arch
+ * x = w s, z = zf - depth s^2, s in [-1, 1], between heights y0 < y1. */
+static void build_teeth(builder *b, double w, double depth, double zf, double y0, double y1, double thick) {
+    enum { NS = 24, NC = 8 };
+    static const double sec[NC][2] = {{0, 0.15}, {0.15, 0}, {0.85, 0}, {1, 0.15}, {1, 0.85}, {0.85, 1}, {0.15, 1}, {0, 0.85}};
+    size_t t0 = b->nt, v0 = b->nv;
+    for (int k = 0; k <= NS; k++) {
+        double s = -1 + 2.0 * k / NS;
+        double cx = w * s, cz = zf - depth * s * s;
+        double tx = w, tz = -2 * depth * s, tl = sqrt(tx * tx + tz * tz);
+        double nx = -tz / tl, nz = tx / tl; /* outward (front) normal of the arch */
+        if (nz < 0) { nx = -nx; nz = -nz; }
+        for (int c = 0; c < NC; c++) {
+            double a = sec[c][0], hgt = sec[c][1];
+            double off = -a * thick; /* from the front face back */
+            double p[3] = {cx + off * nx, y0 + hgt * (y1 - y0), cz + off * nz};
+            uint32_t v = add_vertex(b, p, FG_PART_TEETH);
+            if (b->oom) return;
+            set_color(b, v, TEETH[0], TEETH[1], TEETH[2]);
+        }
+    }
+    for (int k = 0; k < NS; k++)
+        for (int c = 0; c < NC; c++) {
+            uint32_t a0 = (uint32_t)(v0 + (size_t)k * NC + c), a1 = (uint32_t)(v0 + (size_t)k * NC + (c + 1) % NC);
+            uint32_t b0 = a0 + NC, b1 = a1 + NC;
+            add_tri(b, a0, b0, b1);
+            add_tri(b, a0, b1, a1);
+        }
+    for (int e = 0; e < 2; e++) {
+        size_t base = v0 + (size_t)(e ? NS : 0) * NC;
+        double p[3] = {0, 0, 0};
+        for (int c = 0; c < NC; c++)
+            for (int q = 0; q < 3; q++) p[q] += b->pos[3 * (base + c) + q] / NC;
+        uint32_t ctr = add_vertex(b, p, FG_PART_TEETH);
+        if (b->oom) return;
+        set_color(b, ctr, TEETH[0], TEETH[1], TEETH[2]);
+        for (int c = 0; c < NC; c++) {
+            uint32_t a0 = (uint32_t)(base + c), a1 = (uint32_t)(base + (c + 1) % NC);
+            if (e) add_tri(b, ctr, a1, a0); else add_tri(b, ctr, a0, a1);
+        }
+    }
+    orient_outward(b, t0, b->nt);
+}
+
+static void compute_normals(const float *pos, size_t nv, const uint32_t *tri, size_t nt, float *nrm) {
+    double *acc = calloc(nv * 3, sizeof(double));
+    if (!acc) return;
+    for (size_t t = 0; t < nt; t++) {
+        const uint32_t *f = &tri[3 * t];
+        const float *p = &pos[3 * f[0]], *q = &pos[3 * f[1]], *r = &pos[3 * f[2]];
+        double e1[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]}, e2[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+        double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++) acc[3 * f[k] + c] += n[c]; /* area weighted */
+    }
+    for (size_t v = 0; v < nv; v++) {
+        double *a = &acc[3 * v], l = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        for (int c = 0; c < 3; c++) nrm[3 * v + c] = l > 0 ? (float)(a[c] / l) : (c == 2 ? 1.0f : 0.0f);
+    }
+    free(acc);
+}
+
+/* Closest point on triangle abc to p (Ericson, Real-Time Collision
+ * Detection §5.1.5, written from the description). */
+static void closest_on_triangle(const double p[3], const double a[3], const double b[3], const double c[3], double q[3]) {
+    double ab[3], ac[3], ap[3], bp[3], cp[3];
+    for (int k = 0; k < 3; k++) { ab[k] = b[k] - a[k]; ac[k] = c[k] - a[k]; ap[k] = p[k] - a[k]; bp[k] = p[k] - b[k]; cp[k] = p[k] - c[k]; }
+#define DOT(u, v) ((u)[0] * (v)[0] + (u)[1] * (v)[1] + (u)[2] * (v)[2])
+    double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
+    if (d1 <= 0 && d2 <= 0) { memcpy(q, a, 3 * sizeof(double)); return; }
+    double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
+    if (d3 >= 0 && d4 <= d3) { memcpy(q, b, 3 * sizeof(double)); return; }
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) { double v = d1 / (d1 - d3); for (int k = 0; k < 3; k++) q[k] = a[k] + v * ab[k]; return; }
+    double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
+    if (d6 >= 0 && d5 <= d6) { memcpy(q, c, 3 * sizeof(double)); return; }
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) { double w = d2 / (d2 - d6); for (int k = 0; k < 3; k++) q[k] = a[k] + w * ac[k]; return; }
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+        double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        for (int k = 0; k < 3; k++) q[k] = b[k] + w * (c[k] - b[k]);
+        return;
+    }
+    double den = 1.0 / (va + vb + vc), v = vb * den, w = vc * den;
+    for (int k = 0; k < 3; k++) q[k] = a[k] + ab[k] * v + ac[k] * w;
+#undef DOT
+}
+
+long fg_head_closest_skin_point(const fg_head_mesh *m, const float pf[3], float qf[3]) {
+    double p[3] = {pf[0], pf[1], pf[2]}, best = DBL_MAX;
+    long bi = -1;
+    for (size_t t = 0; t < m->skin_triangle_count; t++) {
+        double v[3][3], lo[3], hi[3];
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++) v[k][c] = m->positions[3 * m->indices[3 * t + k] + c];
+        /* Cheap reject: the box around the triangle is farther than best. */
+        double dist2 = 0;
+        for (int c = 0; c < 3; c++) {
+            lo[c] = fmin(v[0][c], fmin(v[1][c], v[2][c]));
+            hi[c] = fmax(v[0][c], fmax(v[1][c], v[2][c]));
+            double e = p[c] < lo[c] ? lo[c] - p[c] : (p[c] > hi[c] ? p[c] - hi[c] : 0);
+            dist2 += e * e;
+        }
+        if (dist2 >= best) continue;
+        double q[3];
+        closest_on_triangle(p, v[0], v[1], v[2], q);
+        double d2 = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+        if (d2 < best) {
+            best = d2;
+            bi = (long)t;
+            for (int c = 0; c < 3; c++) qf[c] = (float)q[c];
+        }
+    }
+    return bi;
+}
+
+/* Nearest skin vertex to (x, y) among front-facing ones (z > zmin). */
+static uint32_t nearest_xy(const builder *b, size_t nskin, double x, double y, double zmin) {
+    double best = DBL_MAX;
+    uint32_t bi = 0;
+    for (size_t v = 0; v < nskin; v++) {
+        const float *p = &b->pos[3 * v];
+        if (p[2] <= zmin) continue;
+        double d = (p[0] - x) * (p[0] - x) + (p[1] - y) * (p[1] - y);
+        if (d < best) { best = d; bi = (uint32_t)v; }
+    }
+    return bi;
+}
+
+static void find_features(const builder *b, const grid *g, size_t nskin, uint32_t fv[FG_FP_COUNT]) {
+    double mx_in = FG_HEAD_EYE_X - FG_HEAD_EYE_HALF_W, mx_out = FG_HEAD_EYE_X + FG_HEAD_EYE_HALF_W;
+    double y_in = FG_HEAD_EYE_Y - 0.35, y_out = FG_HEAD_EYE_Y + 0.35;
+    fv[FG_FP_RIGHT_EYE_OUTER] = nearest_xy(b, nskin, -mx_out, y_out, 10);
+    fv[FG_FP_RIGHT_EYE_INNER] = nearest_xy(b, nskin, -mx_in, y_in, 10);
+    fv[FG_FP_LEFT_EYE_INNER] = nearest_xy(b, nskin, mx_in, y_in, 10);
+    fv[FG_FP_LEFT_EYE_OUTER] = nearest_xy(b, nskin, mx_out, y_out, 10);
+    /* Nose tip: the most forward midline vertex. */
+    uint32_t tip = 0;
+    float best = -FLT_MAX;
+    for (int j = 1; j < g->nlat; j++) {
+        uint32_t v = gvid(g, j, g->ic, 0);
+        if (b->pos[3 * v + 2] > best) { best = b->pos[3 * v + 2]; tip = v; }
+    }
+    fv[FG_FP_NOSE_TIP] = tip;
+    fv[FG_FP_RIGHT_MOUTH_CORNER] = gvid(g, g->jm, g->i0, 0);
+    fv[FG_FP_LEFT_MOUTH_CORNER] = gvid(g, g->jm, g->i1, 0);
+    fv[FG_FP_UPPER_LIP_INNER] = gvid(g, g->jm, g->ic, 0);
+    fv[FG_FP_LOWER_LIP_INNER] = gvid(g, g->jm, g->ic, 1);
+    /* Chin (menton) and forehead: midline vertices at the MediaPipe
+     * landmark heights. */
+    uint32_t chin = 0, fh = 0;
+    double bc = DBL_MAX, bf = DBL_MAX;
+    for (int j = 1; j < g->nlat; j++) {
+        uint32_t v = gvid(g, j, g->ic, 0);
+        const float *p = &b->pos[3 * v];
+        if (p[2] < 20) continue;
+        if (fabs(p[1] + 94.0) < bc) { bc = fabs(p[1] + 94.0); chin = v; }
+        if (fabs(p[1] - 82.6) < bf) { bf = fabs(p[1] - 82.6); fh = v; }
+    }
+    fv[FG_FP_CHIN] = chin;
+    fv[FG_FP_FOREHEAD] = fh;
+}
+
+/* Eyelid slits: along the skin row nearest each eye line, the horizontal
+ * edges whose ends both lie inside the opening. */
+static int build_cuts(const builder *b, const grid *g, fg_head_mesh *out) {
+    size_t cap = 64, n = 0;
+    uint32_t *e = malloc(cap * 2 * sizeof(uint32_t));
+    if (!e) return -2;
+    for (int side = -1; side <= 1; side += 2) {
+        double cx = side * FG_HEAD_EYE_X;
+        uint32_t cv = nearest_xy(b, (size_t)(g->dup0), cx, FG_HEAD_EYE_Y, 10);
+        int j = (int)((cv - g->row0) / (size_t)g->nlon) + 1;
+        for (int i = 0; i < g->nlon; i++) {
+            uint32_t a = gvid(g, j, i, 0), c = gvid(g, j, i + 1, 0);
+            double pa[3] = {b->pos[3 * a], b->pos[3 * a + 1], b->pos[3 * a + 2]};
+            double pc[3] = {b->pos[3 * c], b->pos[3 * c + 1], b->pos[3 * c + 2]};
+            if (pa[2] < 0 || pa[0] * side < 0 || pc[0] * side < 0) continue;
+            if (fg_head_shape_eye_sd(pa) >= 0 && fg_head_shape_eye_sd(pc) >= 0) continue;
+            if (fg_head_shape_eye_sd(pa) > 1.5 || fg_head_shape_eye_sd(pc) > 1.5) continue;
+            if (n == cap) {
+                uint32_t *ne = realloc(e, cap * 4 * sizeof(uint32_t));
+                if (!ne) { free(e); return -2; }
+                e = ne;
+                cap *= 2;
+            }
+            e[2 * n] = a;
+            e[2 * n + 1] = c;
+            n++;
+        }
+    }
+    out->cut_edges = e;
+    out->cut_edge_count = n;
+    return 0;
+}
+
+void fg_head_free(fg_head_mesh *m) {
+    if (!m) return;
+    free(m->positions); free(m->normals); free(m->uvs); free(m->colors); free(m->parts);
+    free(m->lip_side); free(m->face_xy); free(m->indices); free(m->cut_edges);
+    free(m->mouth_upper_rim); free(m->mouth_lower_rim); free(m->marker_pos); free(m->marker_vertex);
+    memset(m, 0, sizeof *m);
+}
+
+/* Column offset of the mouth corners for a grid of nlon columns. */
+static int mouth_columns(int nlon) {
+    double lo = 0, hi = 1, target = FG_HEAD_MOUTH_LON;
+    for (int it = 0; it < 60; it++) {
+        double mid = 0.5 * (lo + hi);
+        if (warp_lon(mid) < target) lo = mid; else hi = mid;
+    }
+    int k = (int)floor(0.5 * lo * nlon + 0.5);
+    return k < 2 ? 2 : k;
+}
+
+int fg_head_build(int detail, fg_head_mesh *out) {
+    memset(out, 0, sizeof *out);
+    if (detail < FG_HEAD_DETAIL_MIN || detail > FG_HEAD_DETAIL_MAX) return -1;
+    builder b = {0};
+    grid g = {0};
+    g.nlon = 32 * (detail + 1);
+    g.nlat = 22 * (detail + 1);
+    g.jm = g.nlat / 2;
+    g.ic = g.nlon / 2;
+    int km = mouth_columns(g.nlon);
+    g.i0 = g.ic - km;
+    g.i1 = g.ic + km;
+    g.mouth_lon = dir_lon(&g, g.i1);
+    build_skin(&b, &g);
+    size_t nskin = b.nv, tskin = b.nt;
+    if (!b.oom) build_mouth(&b, &g, &out->mouth_upper_rim, &out->mouth_lower_rim, &out->mouth_rim_count);
+    if (!b.oom) build_eye(&b, -FG_HEAD_EYE_X);
+    if (!b.oom) build_eye(&b, FG_HEAD_EYE_X);
+    if (!b.oom) build_teeth(&b, 20.0, 17.0, 38.0, -45.6, -35.6, 4.5);
+    if (!b.oom) build_teeth(&b, 18.0, 15.0, 33.0, -50.0, -43.5, 4.0);
+    int rc = b.oom ? -2 : 0;
+    out->vertex_count = b.nv;
+    out->positions = b.pos;
+    out->colors = b.col;
+    out->parts = b.part;
+    out->lip_side = b.side;
+    out->triangle_count = b.nt;
+    out->indices = b.tri;
+    out->skin_vertex_count = nskin;
+    out->skin_triangle_count = tskin;
+    out->grid_lon = g.nlon;
+    out->grid_lat = g.nlat;
+    if (rc) { fg_head_free(out); return rc; }
+    size_t nv = b.nv;
+    out->normals = malloc(nv * 3 * sizeof(float));
+    out->uvs = malloc(nv * 2 * sizeof(float));
+    out->face_xy = malloc(nv * 2 * sizeof(float));
+    out->marker_count = FG_CAPTURE_MARKER_COUNT;
+    out->marker_pos = malloc(FG_CAPTURE_MARKER_COUNT * 3 * sizeof(float));
+    out->marker_vertex = malloc(FG_CAPTURE_MARKER_COUNT * sizeof(uint32_t));
+    if (!out->normals || !out->uvs || !out->face_xy || !out->marker_pos || !out->marker_vertex) { fg_head_free(out); return -2; }
+    compute_normals(b.pos, nv, b.tri, b.nt, out->normals);
+    for (size_t v = 0; v < nv; v++) {
+        out->uvs[2 * v] = (float)(0.5 + b.pos[3 * v] / 220.0);
+        out->uvs[2 * v + 1] = (float)(0.5 + (b.pos[3 * v + 1] - 10.0) / 300.0);
+    }
+    find_features(&b, &g, nskin, out->feature_vertex);
+    for (int f = 0; f < FG_FP_COUNT; f++)
+        memcpy(out->feature_pos[f], &b.pos[3 * out->feature_vertex[f]], 3 * sizeof(float));
+    fg_face_frame frame;
+    if (fg_face_frame_from_features((const float(*)[3])out->feature_pos, &frame) != 0) { fg_head_free(out); return -2; }
+    fg_face_coords(&frame, b.pos, nv, out->face_xy);
+    if (build_cuts(&b, &g, out) != 0) { fg_head_free(out); return -2; }
+    const fg_capture_marker *site = fg_capture_layout();
+    for (int k = 0; k < FG_CAPTURE_MARKER_COUNT; k++) {
+        float *q = &out->marker_pos[3 * k];
+        long t = fg_head_closest_skin_point(out, site[k].pos, q);
+        uint32_t best_v = 0;
+        double bd = DBL_MAX;
+        for (int c = 0; c < 3 && t >= 0; c++) {
+            uint32_t v = out->indices[3 * t + c];
+            const float *p = &b.pos[3 * v];
+            double d = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+            if (d < bd) { bd = d; best_v = v; }
+        }
+        out->marker_vertex[k] = best_v;
+    }
+    return 0;
+}

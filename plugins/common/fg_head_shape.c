@@ -1,0 +1,280 @@
+/* fg_head_shape — analytic skin of the default head (see fg_head_shape.h).
+ *
+ * Numbers are millimetres in capture space.  Profiles are knots read off
+ * the MediaPipe canonical face x10 (midline depths, face half-widths) and
+ * interpolated with Catmull-Rom splines; features are compact smooth bumps
+ * so every term is C1 and the surface is smooth away from the lips' slit. */
+#include "fg_head_shape.h"
+
+#include <math.h>
+
+typedef struct knot { double t, v; } knot;
+
+/* Catmull-Rom through knots sorted by t; clamped outside. */
+static double spline(const knot *k, int n, double t) {
+    if (t <= k[0].t) return k[0].v;
+    if (t >= k[n - 1].t) return k[n - 1].v;
+    int i = 0;
+    while (i + 2 < n && t > k[i + 1].t) i++;
+    double t0 = k[i].t, t1 = k[i + 1].t, h = t1 - t0, s = (t - t0) / h;
+    double p0 = k[i].v, p1 = k[i + 1].v;
+    double m0 = i > 0 ? (p1 - k[i - 1].v) / (t1 - k[i - 1].t) * h : p1 - p0;
+    double m1 = i + 2 < n ? (k[i + 2].v - p0) / (k[i + 2].t - t0) * h : p1 - p0;
+    double s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
+}
+
+/* Smooth compact bump: 1 at 0, 0 for q >= 1 (q = squared normalised radius). */
+static double bump(double q) {
+    if (q >= 1) return 0;
+    double a = 1 - q;
+    return a * a * a;
+}
+
+static double gauss2(double x, double y, double cx, double cy, double sx, double sy) {
+    double dx = (x - cx) / sx, dy = (y - cy) / sy;
+    return bump(dx * dx + dy * dy);
+}
+
+static double smoothstep(double a, double b, double x) {
+    double t = (x - a) / (b - a);
+    if (t <= 0) return 0;
+    if (t >= 1) return 1;
+    return t * t * (3 - 2 * t);
+}
+
+/* Midline depth of the face without nose and lips (y -> z). */
+static const knot midline[] = {
+    {-104, -30}, {-100.5, 12}, {-98, 28}, {-94.5, 40}, {-89, 47.5}, {-80, 51.5}, {-71, 51.0},
+    {-63, 49.0}, {-57, 50.0}, {-50, 52.5}, {-43, 54.0}, {-36, 57.0}, {-28, 59.0}, {-20, 59.5},
+    {-10, 57.5}, {5, 55.0}, {20, 53.0}, {32, 52.0}, {40, 52.8}, {49, 54.2}, {65, 50.3},
+    {82.6, 44.8}, {95, 37}, {108, 24}, {118, 6}, {126, -20}};
+/* Half-width of the face (y -> x) and the depth it falls at that width. */
+static const knot half_w[] = {
+    {-104, 18}, {-97, 26}, {-88, 38}, {-78, 50}, {-66, 59}, {-55, 65}, {-40, 72}, {-20, 76},
+    {0, 78}, {20, 78}, {40, 77}, {60, 75}, {80, 72}, {100, 68}, {126, 58}};
+static const knot fall[] = {
+    {-104, 45}, {-97, 42}, {-88, 52}, {-78, 68}, {-66, 80}, {-55, 88}, {-40, 98}, {-20, 104},
+    {0, 106}, {20, 104}, {40, 96}, {60, 88}, {80, 82}, {100, 76}, {126, 70}};
+#define NK(a) ((int)(sizeof(a) / sizeof(a[0])))
+
+/* Nose: height above the base along the midline (y -> mm) and half-width. */
+static const knot nose_h[] = {
+    {-23, 0}, {-20.9, 1.5}, {-17.2, 7.5}, {-15, 12.5}, {-11.3, 17.5}, {-6, 20.0}, {-2, 19.6},
+    {3.7, 16.5}, {10.6, 12.0}, {17.3, 8.0}, {24.7, 4.0}, {30, 1.2}, {35, 0}};
+static const knot nose_w[] = {
+    {-23, 9}, {-18, 11}, {-13, 11.5}, {-6, 10.5}, {0, 9.5}, {8, 8.5}, {18, 7.5}, {28, 8}, {35, 9}};
+
+/* Eye opening: upper / lower lid heights above / below the eye line at
+ * normalised position u in [-1, 1] (u = -1 medial, +1 lateral). */
+static double lid_upper(double u) { return 5.3 * pow(1 - u * u, 0.7) * (1 - 0.12 * u); }
+static double lid_lower(double u) { return 3.9 * pow(1 - u * u, 0.8) * (1 + 0.08 * u); }
+
+double fg_head_shape_eye_sd(const double p[3]) {
+    double ax = fabs(p[0]);
+    double u = (ax - FG_HEAD_EYE_X) / FG_HEAD_EYE_HALF_W; /* medial < 0 */
+    double v = p[1] - FG_HEAD_EYE_Y - 0.35 * u;          /* outer corner slightly higher */
+    if (fabs(u) >= 1) {
+        double du = (fabs(u) - 1) * FG_HEAD_EYE_HALF_W;
+        return sqrt(du * du + v * v);
+    }
+    double up = v - lid_upper(u), lo = -lid_lower(u) - v;
+    return up > lo ? up : lo;
+}
+
+/* The lid surface: a flattened shell in front of the eyeball, offset out
+ * of the opening (lids) and behind the eyeball inside it. */
+static double eyelid_z(double ax, double y) {
+    double dx = ax - FG_HEAD_EYE_X, dy = y - FG_HEAD_EYE_Y;
+    /* Paraboloid of curvature radius 16 mm across, 22 mm up: smooth over the whole blend. */
+    double shell = 41.0 - (dx * dx) / 32.0 - (dy * dy) / 44.0 - 0.12 * dx;
+    double p[3] = {ax, y, 0};
+    double sd = fg_head_shape_eye_sd(p);
+    double off = sd > 0 ? 1.6 * tanh(sd / 1.6) : 10.0 * tanh(sd / 1.2);
+    return shell + off;
+}
+
+static double eye_weight(double ax, double y) {
+    double dx = (ax - FG_HEAD_EYE_X) / 19.0, dy = (y - FG_HEAD_EYE_Y) / 12.5;
+    double r = sqrt(dx * dx + dy * dy);
+    return 1 - smoothstep(0.55, 1.0, r);
+}
+
+/* Mouth: t in [-1, 1] across (from the corner angle), side heights of the
+ * vermilion and its fullness. */
+static double lip_upper_h(double t) { /* Cupid's bow: peaks at t = +-0.27 */
+    double bow = 1.2 * exp(-((fabs(t) - 0.27) * (fabs(t) - 0.27)) / 0.02) - 0.6 * exp(-t * t / 0.01);
+    return (7.6 + bow) * pow(1 - t * t, 0.45);
+}
+static double lip_lower_h(double t) { return 10.0 * pow(1 - t * t, 0.55); }
+
+static double mouth_t(double x, double z, double mouth_lon) {
+    return atan2(x - FG_HEAD_CENTER_X, z - FG_HEAD_CENTER_Z) / mouth_lon;
+}
+
+int fg_head_shape_is_lip(const double p[3], double mouth_lon) {
+    double t = mouth_t(p[0], p[2], mouth_lon);
+    if (fabs(t) >= 1 || p[2] < 20) return 0;
+    double v = p[1] - FG_HEAD_CENTER_Y;
+    if (v >= 0 && v < lip_upper_h(t)) return 1;
+    if (v < 0 && -v < lip_lower_h(t)) return 2;
+    return 0;
+}
+
+static double lips_z(double x, double y, double z, double mouth_lon) {
+    double t = mouth_t(x, z, mouth_lon);
+    double v = y - FG_HEAD_CENTER_Y, at = fabs(t);
+    double out = 0;
+    if (at < 1.15) {
+        double taper = at < 1 ? pow(1 - t * t, 0.35) : 0;
+        if (v >= 0) {
+            double hu = lip_upper_h(at < 1 ? t : 0.999) + 0.4, s = v / hu;
+            /* Fullest a third of the way up, rolling back into the slit. */
+            if (s < 1) out += 3.6 * taper * sin(3.14159265 * pow(s, 0.8)) * (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
+        } else {
+            double hl = lip_lower_h(at < 1 ? t : 0.999) + 0.4, s = -v / hl;
+            if (s < 1) out += 4.4 * taper * sin(3.14159265 * pow(s, 0.75)) * (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
+        }
+    }
+    /* The corners sink into the cheek (modiolus). */
+    double cx = sin(mouth_lon) * 72.0;
+    out -= 4.0 * gauss2(fabs(x), y, cx, FG_HEAD_CENTER_Y, 7.0, 6.0);
+    return out;
+}
+
+/* Height field of the face solid: z of its front surface at (x, y), or a
+ * very negative number outside the face outline.  z is the current depth
+ * on the ray, used only for the mouth's angular parameter. */
+static double face_h(double x, double y, double z, double mouth_lon) {
+    double ax = fabs(x);
+    double w = spline(half_w, NK(half_w), y);
+    if (ax >= w) return -1e3;
+    double u = ax / w;
+    double base = spline(midline, NK(midline), y) - spline(fall, NK(fall), y) * (1 - sqrt(1 - u * u));
+    /* Brow ridge, eye sockets, cheekbones, temples, chin, jaw. */
+    base += 3.0 * gauss2(ax, y, 30, 47, 30, 9);
+    base += 2.0 * gauss2(ax, y, 0, 50, 14, 10);
+    base -= 7.0 * gauss2(ax, y, 31, 25, 17, 13);
+    base += 6.0 * gauss2(ax, y, 50, 8, 17, 13);
+    base += 2.5 * gauss2(ax, y, 38, 0, 14, 10);
+    base -= 3.0 * gauss2(ax, y, 64, 46, 12, 20);
+    base += 2.5 * gauss2(ax, y, 0, -80, 15, 10);
+    base -= 2.0 * gauss2(ax, y, 0, -62, 18, 5);
+    /* Nasolabial groove and philtrum. */
+    base -= 1.6 * gauss2(ax, y, 27, -28, 6, 14);
+    base -= 0.8 * gauss2(ax, y, 0, -30, 3.0, 7);
+    /* Nose ridge, tip and alae. */
+    double nh = spline(nose_h, NK(nose_h), y);
+    if (nh > 0) {
+        double nw = spline(nose_w, NK(nose_w), y), q = ax / nw;
+        if (q < 1) base += nh * (1 - q * q) * (1 - q * q);
+    }
+    base += 4.5 * gauss2(ax, y, 13.5, -15.5, 6.5, 6.5);
+    base -= 2.6 * gauss2(ax, y, 6.0, -17.0, 3.2, 2.4);
+    base += lips_z(x, y, z, mouth_lon);
+    /* Eyelids replace the socket around the eyes. */
+    double we = eye_weight(ax, y);
+    if (we > 0) base = base * (1 - we) + eyelid_z(ax, y) * we;
+    return base;
+}
+
+static int inside_face(const double p[3], double mouth_lon) {
+    /* Bounding ellipsoid keeps the face solid in front of the ears and
+     * above the throat. */
+    double bx = p[0] / 80.0, by = (p[1] + 5.0) / 128.0, bz = (p[2] + 8.0) / 82.0;
+    if (bx * bx + by * by + bz * bz >= 1) return 0;
+    return p[2] < face_h(p[0], p[1], p[2], mouth_lon);
+}
+
+void fg_head_shape_origin(const double d[3], double o[3]) {
+    o[0] = FG_HEAD_CENTER_X;
+    o[1] = FG_HEAD_CENTER_Y + FG_HEAD_ORIGIN_RISE * d[1];
+    o[2] = FG_HEAD_CENTER_Z;
+}
+
+/* First exit distance of a ray from its origin out of the face solid. */
+static double face_radius(const double d[3], double mouth_lon) {
+    double c[3];
+    fg_head_shape_origin(d, c);
+    double lo = 0, hi = -1;
+    for (double r = 2; r < 260; r += 2) {
+        double p[3] = {c[0] + r * d[0], c[1] + r * d[1], c[2] + r * d[2]};
+        if (!inside_face(p, mouth_lon)) { hi = r; break; }
+        lo = r;
+    }
+    if (hi < 0) return 260;
+    for (int it = 0; it < 30; it++) {
+        double m = 0.5 * (lo + hi);
+        double p[3] = {c[0] + m * d[0], c[1] + m * d[1], c[2] + m * d[2]};
+        if (inside_face(p, mouth_lon)) lo = m; else hi = m;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* Exit distance from an axis-aligned ellipsoid containing the origin o. */
+static double ellipsoid_exit(const double o[3], const double d[3], const double c[3], const double a[3]) {
+    double A = 0, B = 0, C = -1;
+    for (int k = 0; k < 3; k++) {
+        double ok = (o[k] - c[k]) / a[k], dk = d[k] / a[k];
+        A += dk * dk;
+        B += 2 * ok * dk;
+        C += ok * ok;
+    }
+    return (-B + sqrt(B * B - 4 * A * C)) / (2 * A);
+}
+
+static double cranium_radius(const double d[3]) {
+    double o[3];
+    fg_head_shape_origin(d, o);
+    double c[3] = {0, 28, -42};
+    /* The front of the cranium is flatter (the face covers it). */
+    double a[3] = {77, 104, d[2] > 0 ? 84 : 97};
+    return ellipsoid_exit(o, d, c, a);
+}
+
+static double neck_radius(const double d[3]) {
+    double o[3];
+    fg_head_shape_origin(d, o);
+    const double cz = -38, rx = 52, rz = 45, ybot = -150, ytop = 0;
+    double A = (d[0] / rx) * (d[0] / rx) + (d[2] / rz) * (d[2] / rz);
+    double ox = o[0] / rx, oz = (o[2] - cz) / rz;
+    double B = 2 * (ox * d[0] / rx + oz * d[2] / rz), C = ox * ox + oz * oz - 1;
+    double r = 1e9;
+    if (A > 1e-12) r = (-B + sqrt(B * B - 4 * A * C)) / (2 * A);
+    if (d[1] < -1e-12) { double rb = (ybot - o[1]) / d[1]; if (rb < r) r = rb; }
+    if (d[1] > 1e-12) { double rt = (ytop - o[1]) / d[1]; if (rt < r) r = rt; }
+    return r;
+}
+
+/* Smooth maximum (log-sum-exp) with blending width k mm. */
+static double smax(double a, double b, double k) {
+    double m = a > b ? a : b;
+    return m + k * log(exp((a - m) / k) + exp((b - m) / k));
+}
+
+double fg_head_shape_radius(const double d[3], double mouth_lon) {
+    double r = smax(cranium_radius(d), neck_radius(d), 5.0);
+    return smax(r, face_radius(d, mouth_lon), 2.5);
+}
+
+double fg_head_shape_brow(const double p[3]) {
+    if (p[2] < 0) return 0;
+    double ax = fabs(p[0]);
+    /* An arch from the inner end (x 13) over the eye to the tail (x 55). */
+    double u = (ax - 34.0) / 21.0;
+    if (fabs(u) >= 1) return 0;
+    double yc = 50.5 + 3.0 * (1 - u * u) - 2.0 * u;
+    double th = 3.4 * (1 - 0.55 * u) * sqrt(1 - u * u) + 0.6;
+    double dv = fabs(p[1] - yc) / th;
+    return 1 - smoothstep(0.6, 1.0, dv);
+}
+
+double fg_head_shape_eyelid(const double p[3]) {
+    if (p[2] < 0) return 0;
+    double sd = fg_head_shape_eye_sd(p);
+    return 1 - smoothstep(3.0, 7.0, sd);
+}
+
+double fg_head_shape_nostril(const double p[3]) {
+    return gauss2(fabs(p[0]), p[1], 6.2, -17.2, 3.6, 2.2) * (p[2] > 40);
+}

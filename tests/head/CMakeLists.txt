@@ -1,0 +1,13 @@
+# Default head and capture layout tests (issue 3).
+add_executable(fg_test_head test_head.c)
+target_link_libraries(fg_test_head PRIVATE fg_common m)
+add_test(NAME head.mesh COMMAND fg_test_head ${FG_SHARED_DIR}/assets/mediapipe-canonical-face/canonical_face_model.obj)
+
+# Developer tools: regenerate the layout table from the head; render checks.
+add_executable(fg_head_gen_layout gen_capture_layout.c)
+target_link_libraries(fg_head_gen_layout PRIVATE fg_common m)
+if(TARGET fg_raster)
+  pkg_check_modules(FG_HEAD_STB REQUIRED IMPORTED_TARGET stb)
+  add_executable(fg_head_render head_render.c)
+  target_link_libraries(fg_head_render PRIVATE fg_common fg_raster PkgConfig::FG_HEAD_STB m)
+endif()

@@ -340,6 +340,12 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         if (!p.dev) say(&p, "no audio device (%s): playing without sound on the wall clock", SDL_GetError());
     }
 
+    /* Nobody can close an offscreen window: without a time limit it closes
+     * at the end of the clip (played once even when looping). */
+    const char *vd = SDL_GetCurrentVideoDriver();
+    const int unattended = cfg->max_seconds <= 0 && !cfg->tick && vd && (!strcmp(vd, "offscreen") || !strcmp(vd, "dummy"));
+    if (unattended) say(&p, "no display (%s video driver): closing at the end of the clip", vd);
+
     p.t_open = p.t_last = SDL_GetPerformanceCounter();
     if (cfg->autoplay) set_playing(&p, 1);
     say(&p, "%zu frames at %g fps, %.3f s, audio %s, %s", p.frames, p.fps, p.duration,
@@ -352,8 +358,10 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         if (quit) break;
         int64_t samples;
         double t = clock_now(&p, &samples);
+        int at_end = 0;
         if (p.playing && t >= p.duration - 1e-9) {
-            if (p.loop) { seek(&p, 0); t = 0; say(&p, "loop to frame 0"); }
+            at_end = 1;
+            if (p.loop && !unattended) { seek(&p, 0); t = 0; say(&p, "loop to frame 0"); }
             else { set_playing(&p, 0); say(&p, "end of clip at frame %zu", p.frames - 1); }
         }
         size_t f = frame_at(&p, t);
@@ -375,6 +383,7 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         p.st.wall = perf_seconds(p.t_open, SDL_GetPerformanceCounter());
         if (cfg->tick && cfg->tick(cfg->user, &p.st)) break;
         if (cfg->max_seconds > 0 && p.st.wall >= cfg->max_seconds) break;
+        if (unattended && (at_end || !p.playing)) break;
         SDL_Delay(2);
     }
     if (cfg->screenshot_path && *cfg->screenshot_path) rc = save_screenshot(&p, err, err_len);

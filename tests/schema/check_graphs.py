@@ -4,9 +4,11 @@
 usage: check_graphs.py SCHEMA GRAPHS_DIR SAMPLES_DIR
 
  - the schema itself must be a valid draft 2020-12 schema;
- - every GRAPHS_DIR/**/*.json except the schema and graphs/errors/ (graphs
-   that are wrong on purpose) and SAMPLES_DIR/good/*.json must validate and
-   have no duplicate keys;
+ - every graph file (a JSON object with a "facegraph" or "nodes" key) in
+   GRAPHS_DIR/**/*.json, except the schema and graphs/errors/ (graphs that
+   are wrong on purpose), and SAMPLES_DIR/good/*.json must validate and have
+   no duplicate keys; other JSON there (data such as a head's binding) is
+   listed as skipped;
  - every SAMPLES_DIR/bad/*.json must be rejected, with the error at the JSON
    path listed in SAMPLES_DIR/bad/expect.txt ("file  path  keyword").
 Prints one line per file; exits 1 on any failure.
@@ -46,6 +48,7 @@ def main():
     jsonschema.Draft202012Validator.check_schema(schema)
     validator = jsonschema.Draft202012Validator(schema)
     failures = 0
+    checked = 0
 
     good = [p for p in sorted(graphs_dir.rglob("*.json"))
             if p.resolve() != schema_path.resolve()
@@ -58,13 +61,19 @@ def main():
             print(f"FAIL {p}: not valid JSON: {e}")
             failures += 1
             continue
-        errors = sorted(validator.iter_errors(doc), key=lambda e: list(e.absolute_path))
+        if p.parent != samples_dir / "good" and not (
+                isinstance(doc, dict) and ("facegraph" in doc or "nodes" in doc)):
+            # Data beside the graphs (e.g. a glTF head's marker binding).
+            print(f"skip {p}: not a graph file (no \"facegraph\" or \"nodes\" key)")
+            continue
+        errors = sorted(validator.iter_errors(doc), key=lambda e: [str(x) for x in e.absolute_path])
         if errors:
             failures += 1
             for e in errors:
                 print(f"FAIL {p}: {where(e)}: {e.message}")
         else:
             print(f"ok   {p}")
+        checked += 1
 
     expect = {}
     for line in (samples_dir / "bad" / "expect.txt").read_text().splitlines():
@@ -96,7 +105,7 @@ def main():
         else:
             print(f"ok   {p}: rejected at {where(best)}: {best.message}")
 
-    print(f"{len(good)} good, {len(bad)} bad, {failures} failures")
+    print(f"{checked} graphs validated, {len(bad)} bad samples rejected, {failures} failures")
     return 1 if failures else 0
 
 

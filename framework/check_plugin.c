@@ -241,11 +241,9 @@ static void check_node_desc(ck_report *r, const fg_node_desc *d, size_t idx, cha
     if (!d->name || !*d->name) { FAIL(r, subj, "no name"); ok = 0; }
     if (!d->doc || !*d->doc) { FAIL(r, subj, "no doc"); ok = 0; }
     if (!d->category || !*d->category) WARN(r, subj, "no category");
-    if (!d->create || !d->process || !d->destroy) {
-        FAIL(r, subj, "create, process and destroy must all be set (%s%s%s missing)", d->create ? "" : "create ",
-             d->process ? "" : "process ", d->destroy ? "" : "destroy");
-        ok = 0;
-    }
+    if (!d->process) { FAIL(r, subj, "process is NULL"); ok = 0; }
+    if (d->create && !d->destroy)
+        WARN(r, subj, "create is set but destroy is NULL: whatever create() allocates is never freed");
     if (ok) PASS(r, subj, "descriptor: id, version, name, doc, callbacks");
     if (d->param_count && !d->params) FAIL(r, subj, "param_count %zu but params is NULL", d->param_count);
     else if (d->param_count && d->params[0].struct_size < sizeof(fg_param_desc))
@@ -301,6 +299,7 @@ static void check_entry(ck_report *r, const fg_plugin_entry *e, const char *file
 
 typedef struct ck_params {
     fg_params p;
+    char generated[256]; /* ", required: text=..." when values were made up */
     fg_param_value *values;
     char **strings; /* owned */
     size_t string_count;
@@ -343,17 +342,46 @@ static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, c
     for (size_t i = 0; i < count; i++) {
         const fg_param_desc *p = fg_desc_param(d, i);
         descs[i] = *p;
-        if (!p->default_json) { snprintf(why, n, "param %s is required: not run (needs a graph)", p->id); return -1; }
-        cJSON *j = cJSON_Parse(p->default_json);
+        const char *text = p->default_json;
+        char made[128];
+        if (!text) {
+            /* A required param: make up a plausible value where one exists. */
+            switch (p->type) {
+            case FG_PARAM_BOOL: text = "false"; break;
+            case FG_PARAM_INT:
+            case FG_PARAM_FLOAT:
+                snprintf(made, sizeof made, "%.17g", p->min <= p->max ? p->min : 1.0);
+                text = made;
+                break;
+            case FG_PARAM_ENUM:
+                snprintf(made, sizeof made, "\"%s\"", p->enum_labels && p->enum_labels[0] ? p->enum_labels[0] : "");
+                text = made;
+                break;
+            case FG_PARAM_STRING: text = "\"Hello there.\""; break;
+            case FG_PARAM_OUTPUT: text = "\"check-plugin-output\""; break;
+            default:
+                snprintf(why, n, "param %s is required and of a type check-plugin cannot invent (%s): not run", p->id,
+                         p->type == FG_PARAM_PATH ? "an input file" : "a JSON value");
+                return -1;
+            }
+            size_t used = strlen(cp->generated);
+            snprintf(cp->generated + used, sizeof cp->generated - used, "%s%s=%s", used ? ", " : " (required: ", p->id, text);
+        }
+        cJSON *j = cJSON_Parse(text);
         char *owned = NULL, *msg = NULL;
-        int rc = j ? fg_param_parse(p, j, p->default_json, plugin_dir, out_dir, 0, &cp->values[i], &owned, &msg) : -1;
+        int rc = j ? fg_param_parse(p, j, text, plugin_dir, out_dir, 0, &cp->values[i], &owned, &msg) : -1;
         cJSON_Delete(j);
         keep(cp, owned);
         if (rc != 0) {
-            snprintf(why, n, "param %s: the runner cannot use the default: %s", p->id, msg ? msg : "does not parse");
+            snprintf(why, n, "param %s: the runner cannot use the %s %s: %s", p->id, p->default_json ? "default" : "made-up value",
+                     text, msg ? msg : "does not parse");
             free(msg);
             return -1;
         }
+    }
+    if (cp->generated[0]) {
+        size_t used = strlen(cp->generated);
+        snprintf(cp->generated + used, sizeof cp->generated - used, ")");
     }
     return 0;
 }
@@ -973,6 +1001,10 @@ static void *make_instance(ck_report *r, ck_ctx *c, const char *subj, const fg_n
                            int *rc, int judge) {
     void *inst = NULL;
     ck_call k = {0};
+    if (!d->create) { /* a stateless node: the runtime passes NULL */
+        *rc = FG_OK;
+        return NULL;
+    }
     call_begin(c);
     k.rc = d->create(&cp->p, &inst, &c->fw.host);
     call_end(c, &k, NULL, 0);
@@ -984,6 +1016,7 @@ static void *make_instance(ck_report *r, ck_ctx *c, const char *subj, const fg_n
 
 static void destroy_instance(ck_ctx *c, const fg_node_desc *d, void *inst) {
     ck_call k = {0};
+    if (!d->destroy) return;
     call_begin(c);
     d->destroy(inst, &c->fw.host);
     call_end(c, &k, NULL, 0);
@@ -1092,7 +1125,7 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
     int rc;
     void *inst = make_instance(r, &c, subj, d, &cp, &rc, 1);
     if (rc != FG_OK) goto out;
-    PASS(r, subj, "create() with the default params");
+    if (d->create) PASS(r, subj, "create() with the default params%s", cp.generated);
 
     /* Generated inputs: try the two consistent input sets. */
     ck_run first = {0};
@@ -1174,9 +1207,11 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
     } else {
         PASS(r, subj, "destroy() freed everything taken from host->alloc");
     }
-    phase(r, "destroy(NULL)");
-    destroy_instance(&c, d, NULL);
-    PASS(r, subj, "destroy(NULL) is safe");
+    if (d->destroy) {
+        phase(r, "destroy(NULL)");
+        destroy_instance(&c, d, NULL);
+        PASS(r, subj, "destroy(NULL) is safe");
+    }
 
     if (variant >= 0 && first.call.rc == FG_OK) {
         /* Count the allocations of a clean create()+process(). */

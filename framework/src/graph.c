@@ -17,6 +17,7 @@ typedef struct override {
     char *path;      /* JSON path whose value (and below) was edited        */
     char *origin;    /* e.g. "--set lips.fps=abc", or NULL                  */
     char *base_dir;  /* PATH values there are relative to this              */
+    char *raw;       /* the value as the user typed it (--set), or NULL     */
 } override;
 
 struct fg_graph {
@@ -130,6 +131,7 @@ void fg_graph_free(fg_graph *g) {
         free(g->ovr[i].path);
         free(g->ovr[i].origin);
         free(g->ovr[i].base_dir);
+        free(g->ovr[i].raw);
     }
     free(g->ovr);
     fg_jpos_free(&g->pos);
@@ -167,6 +169,7 @@ static int add_override(fg_graph *g, const char *path, const char *origin, const
     o->path = fg_strdup(path);
     o->origin = origin ? fg_strdup(origin) : NULL;
     o->base_dir = base_dir ? fg_strdup(base_dir) : NULL;
+    o->raw = NULL;
     return 0;
 }
 
@@ -196,9 +199,13 @@ void fg_graph_diag(const fg_graph *g, fg_diags *d, const char *path, int at_key,
 
 char *fg_graph_got(const fg_graph *g, const char *path, const cJSON *item) {
     enum { MAX = 48 };
-    const fg_jpos_entry *e = override_of(g, path) ? NULL : fg_jpos_find(&g->pos, path);
+    const override *o = override_of(g, path);
+    const fg_jpos_entry *e = o ? NULL : fg_jpos_find(&g->pos, path);
     char *raw = NULL;
-    if (e && e->end > e->start) {
+    if (o && o->raw && strcmp(o->path, path) == 0) {
+        /* Quote it as typed: a JSON print would show 1e400 as null. */
+        raw = cJSON_IsString(item) ? fg_strfmt("\"%s\"", o->raw) : fg_strdup(o->raw);
+    } else if (e && e->end > e->start) {
         raw = fg_strfmt("%.*s", (int)(e->end - e->start), g->text + e->start);
     } else if (item) {
         char *p = cJSON_PrintUnformatted(item);
@@ -310,6 +317,7 @@ int fg_graph_apply_set(fg_graph *g, const fg_registry *r, const char *assignment
     }
     if (!value) value = cJSON_CreateString(text);
     int rc = node && param && value ? fg_graph_set_param(g, node, param, value, origin, d) : -1;
+    if (rc == 0 && g->ovr_count) g->ovr[g->ovr_count - 1].raw = fg_strdup(text);
     free(node);
     free(param);
     free(origin);

@@ -191,7 +191,8 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
         if (p->i >= p->len) { fail(p, "unterminated string%s", ""); goto bad; }
         unsigned char c = (unsigned char)p->s[p->i];
         if (c == '"') { advance(p); break; }
-        if (c < 0x20) { fail(p, "control character in string (write it as an escape like \\n)%s", ""); goto bad; }
+        if (c == '\n') { fail(p, "unterminated string (a line ends inside it)%s", ""); goto bad; }
+        if (c < 0x20) { fail(p, "control character in string (write it as an escape like \\t)%s", ""); goto bad; }
         if (out && n + 8 > cap) {
             cap = cap ? cap * 2 : 32;
             char *nb = realloc(buf, cap);
@@ -275,6 +276,7 @@ static int parse_object(parser *p, int depth, int recording) {
     for (;;) {
         skip_ws(p);
         if (p->i >= p->len) { fail(p, "unexpected end of file in object%s", ""); return -1; }
+        if (p->s[p->i] == '}') { fail(p, "trailing comma before '}' (JSON allows none)%s", ""); return -1; }
         if (p->s[p->i] != '"') { fail(p, "expected a string key in object%s", ""); return -1; }
         int kline = p->line, kcol = p->col;
         char *key = NULL;
@@ -315,6 +317,7 @@ static int parse_array(parser *p, int depth, int recording) {
     if (p->i < p->len && p->s[p->i] == ']') { advance(p); return 0; }
     for (int idx = 0;; idx++) {
         skip_ws(p);
+        if (idx > 0 && p->i < p->len && p->s[p->i] == ']') { fail(p, "trailing comma before ']' (JSON allows none)%s", ""); return -1; }
         size_t saved = p->path_len;
         if (recording && path_push(p, NULL, 0, idx)) { fail(p, "out of memory%s", ""); return -1; }
         if (parse_value(p, depth + 1, recording, 0, 0)) return -1;

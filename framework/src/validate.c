@@ -13,11 +13,13 @@ static const char *const node_keys[] = {"type", "params", "inputs", NULL};
 
 typedef struct link_text {
     char *node, *port;     /* as written in the graph; NULL if unconnected */
+    int bad;               /* given but malformed (already reported)       */
 } link_text;
 
 typedef struct vnode {
     const cJSON *json;
     int ports_ok;          /* ports known: links into/out of it can be checked */
+    int inputs_bad;        /* "inputs" is not an object (already reported)     */
     link_text *links;      /* per input port */
 } vnode;
 
@@ -264,6 +266,7 @@ static void node_inputs(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
     if (!ipath || !vn->links) goto done;
     if (inputs && !cJSON_IsObject(inputs)) {
         diag_got(c, ipath, inputs, "expected an object of inputs {\"port\": \"node.port\"}, got %s");
+        vn->inputs_bad = 1;
         goto done;
     }
     const cJSON *it;
@@ -283,6 +286,7 @@ static void node_inputs(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
             const char *dot = s ? strchr(s, '.') : NULL;
             if (!dot || dot == s || !dot[1] || strchr(dot + 1, '.')) {
                 diag_got(c, path, it, "expected a link \"node.port\", got %s");
+                vn->links[k].bad = 1;
             } else {
                 vn->links[k].node = fg_strfmt("%.*s", (int)(dot - s), s);
                 vn->links[k].port = fg_strdup(dot + 1);
@@ -310,13 +314,12 @@ static void resolve_links(vctx *c) {
             char *path = fg_strfmt("nodes.%s.inputs.%s", pn->id, pn->inputs[i].id);
             if (!path) continue;
             if (!l->node) {
-                if (!pn->inputs[i].optional) {
-                    char *ipath = fg_strfmt("nodes.%s.inputs", pn->id);
+                if (!pn->inputs[i].optional && !l->bad && !vn->inputs_bad) {
                     int has_inputs = cJSON_GetObjectItemCaseSensitive(vn->json, "inputs") != NULL;
-                    fg_graph_diag(c->g, c->d, has_inputs && ipath ? ipath : path + 0, 0,
-                                  "missing required input \"%s\" (%s)", pn->inputs[i].id,
-                                  fg_type_name(pn->inputs[i].type));
-                    free(ipath);
+                    char *where = has_inputs ? fg_strfmt("nodes.%s.inputs", pn->id) : fg_strfmt("nodes.%s", pn->id);
+                    fg_graph_diag(c->g, c->d, where ? where : path, 0, "missing required input \"%s\" (%s)",
+                                  pn->inputs[i].id, fg_type_name(pn->inputs[i].type));
+                    free(where);
                 }
                 free(path);
                 continue;

@@ -74,12 +74,12 @@ int fg_cues_phoneme_shapes(const char *ipa, int cls, char out[2]) {
     return 1;
 }
 
-static double round_cs(double t) { return floor(t * 100.0 + 0.5) / 100.0; }
+static double quantize(double t, double q) { return q > 0 ? floor(t / q + 0.5) * q : t; }
 
 /* Append a cue, merging with an equal predecessor and dropping empty ones. */
-static void push(fg_cue *cues, size_t *n, double s, double e, char shape) {
-    s = round_cs(s);
-    e = round_cs(e);
+static void push(fg_cue *cues, size_t *n, double s, double e, char shape, double q) {
+    s = quantize(s, q);
+    e = quantize(e, q);
     if (*n > 0) s = cues[*n - 1].end; /* contiguous after rounding */
     if (e <= s) return;
     if (*n > 0 && cues[*n - 1].shape == shape) { cues[*n - 1].end = e; return; }
@@ -87,7 +87,8 @@ static void push(fg_cue *cues, size_t *n, double s, double e, char shape) {
     (*n)++;
 }
 
-int fg_cues_build(const fg_phonemes *ph, fg_cue **out, size_t *count, char *err, size_t errlen) {
+int fg_cues_build(const fg_phonemes *ph, double q, fg_cue **out, size_t *count, char *err,
+                  size_t errlen) {
     *out = NULL;
     *count = 0;
     if (!ph || ph->count == 0 || !(ph->duration > 0)) {
@@ -101,7 +102,7 @@ int fg_cues_build(const fg_phonemes *ph, fg_cue **out, size_t *count, char *err,
     double prev_end = 0;
     for (size_t i = 0; i < ph->count; i++) {
         const fg_phoneme *p = &ph->items[i];
-        if (p->start > prev_end) push(cues, &n, prev_end, p->start, 'X'); /* a gap is rest */
+        if (p->start > prev_end) push(cues, &n, prev_end, p->start, 'X', q); /* a gap is rest */
         char sh[2];
         int k = fg_cues_phoneme_shapes(p->symbol, p->cls, sh);
         for (size_t j = i + 1; k == 0 && j < ph->count; j++) /* /h/: the next shape */
@@ -109,14 +110,14 @@ int fg_cues_build(const fg_phonemes *ph, fg_cue **out, size_t *count, char *err,
         if (k == 0) { sh[0] = n ? cues[n - 1].shape : 'X'; k = 1; }
         if (k == 2) {
             double mid = 0.5 * (p->start + p->end);
-            push(cues, &n, p->start, mid, sh[0]);
-            push(cues, &n, mid, p->end, sh[1]);
+            push(cues, &n, p->start, mid, sh[0], q);
+            push(cues, &n, mid, p->end, sh[1], q);
         } else {
-            push(cues, &n, p->start, p->end, sh[0]);
+            push(cues, &n, p->start, p->end, sh[0], q);
         }
         if (p->end > prev_end) prev_end = p->end;
     }
-    if (ph->duration > prev_end) push(cues, &n, prev_end, ph->duration, 'X');
+    if (ph->duration > prev_end) push(cues, &n, prev_end, ph->duration, 'X', q);
     if (n == 0) {
         free(cues);
         snprintf(err, errlen, "the phonemes span less than 0.01 s (zero-length clip)");
@@ -138,7 +139,7 @@ char fg_cues_shape_at(const fg_cue *cues, size_t n, double t) {
 
 int fg_cues_write_tsv(FILE *f, const fg_cue *cues, size_t n) {
     for (size_t i = 0; i < n; i++) fprintf(f, "%.2f\t%c\n", cues[i].start, cues[i].shape);
-    if (n) fprintf(f, "%.2f\tX\n", cues[n - 1].end);
+    if (n && cues[n - 1].shape != 'X') fprintf(f, "%.2f\tX\n", cues[n - 1].end);
     return ferror(f) ? -1 : 0;
 }
 
@@ -165,8 +166,10 @@ int fg_cues_write_json(FILE *f, const fg_cue *cues, size_t n, double duration,
     return ferror(f) ? -1 : 0;
 }
 
-/* RFC 4180 field: quoted, quotes doubled. */
+/* RFC 4180 field: quoted (quotes doubled) when it holds a separator, a
+ * quote, a line break or nothing at all. */
 static void csv_string(FILE *f, const char *s) {
+    if (s && *s && !strpbrk(s, ",\"\r\n")) { fputs(s, f); return; }
     fputc('"', f);
     for (; s && *s; s++) {
         if (*s == '"') fputc('"', f);

@@ -4,7 +4,8 @@
  * formats, so tools that read Rhubarb's output (and our own recorded-speech
  * importer) read ours:
  *   TSV:  one line per cue, "<start>\t<shape>", times in seconds with two
- *         decimals; the last line is "<end>\tX" (the mouth at rest).
+ *         decimals; the mouth ends at rest: a last "<end>\tX" line unless the
+ *         last cue already is X.
  *   JSON: {"metadata": {"soundFile": ..., "duration": T},
  *          "mouthCues": [{"start": s, "end": e, "value": "A"}, ...]}
  * Shapes: A closed (p b m), B slightly open, teeth together (most
@@ -17,7 +18,7 @@
 #include <stdio.h>
 
 typedef struct fg_cue {
-    double start, end; /* seconds, rounded to 0.01 s */
+    double start, end; /* seconds */
     char shape;        /* 'A'..'H' or 'X' */
 } fg_cue;
 
@@ -26,10 +27,12 @@ typedef struct fg_cue {
 int fg_cues_phoneme_shapes(const char *ipa, int cls, char out[2]);
 
 /* Cues covering [0, duration]: phoneme shapes (diphthongs split at their
- * midpoint, /h/ takes the next phoneme's shape), times rounded to 0.01 s,
- * equal neighbours merged, empty cues dropped.  *out is malloc'd (free it).
+ * midpoint, /h/ takes the next phoneme's shape), times rounded to a
+ * multiple of `quantum` seconds (0.01 for Rhubarb's files; 0: exact), equal
+ * neighbours merged, empty cues dropped.  *out is malloc'd (free it).
  * Returns 0, or -1 (no phonemes, or out of memory) with err set. */
-int fg_cues_build(const fg_phonemes *ph, fg_cue **out, size_t *count, char *err, size_t errlen);
+int fg_cues_build(const fg_phonemes *ph, double quantum, fg_cue **out, size_t *count, char *err,
+                  size_t errlen);
 
 /* The shape of the cue list at time t (X outside). */
 char fg_cues_shape_at(const fg_cue *cues, size_t n, double t);

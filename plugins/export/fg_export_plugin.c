@@ -503,10 +503,14 @@ static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *
         }
         cols[ncols++] = (fg_cues_column){t, L.region[i], L.emotion[i][0] ? L.emotion[i] : NULL};
     }
-    fg_cue *cues = NULL;
-    size_t n = 0;
+    /* Rhubarb's files use centiseconds; the CSV samples exact cues, so its
+     * mouth column agrees with its phoneme column at every frame. */
+    fg_cue *cues = NULL, *exact = NULL;
+    size_t n = 0, ne = 0;
     char err[256];
-    if (fg_cues_build(ph, &cues, &n, err, sizeof err) != 0) {
+    if (fg_cues_build(ph, 0.01, &cues, &n, err, sizeof err) != 0 ||
+        fg_cues_build(ph, 0, &exact, &ne, err, sizeof err) != 0) {
+        free(cues);
         h->error(h, NULL, "input 'phonemes': %s", err);
         return FG_EINVAL;
     }
@@ -514,8 +518,9 @@ static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *
     int rc = FG_OK;
     if (L.tsv) rc = cues_write(h, prefix, CUE_TSV, ph, cues, n, p, alpha, cols, ncols);
     if (!rc && L.json) rc = cues_write(h, prefix, CUE_JSON, ph, cues, n, p, alpha, cols, ncols);
-    if (!rc && L.csv) rc = cues_write(h, prefix, CUE_CSV, ph, cues, n, p, alpha, cols, ncols);
+    if (!rc && L.csv) rc = cues_write(h, prefix, CUE_CSV, ph, exact, ne, p, alpha, cols, ncols);
     free(cues);
+    free(exact);
     return rc;
 }
 

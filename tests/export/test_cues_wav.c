@@ -87,7 +87,7 @@ static void test_cues(void) {
     fg_cue *c;
     size_t n;
     char err[256];
-    CHECK(fg_cues_build(&ph, &c, &n, err, sizeof err) == 0);
+    CHECK(fg_cues_build(&ph, 0.01, &c, &n, err, sizeof err) == 0);
     /* X | h→ə's C, ə C (merged) | l H | oʊ E then F | X | m A | ɑ D | m A | ɑ D | X */
     const fg_cue want[] = {{0.00, 0.10, 'X'}, {0.10, 0.23, 'C'}, {0.23, 0.30, 'H'},
                            {0.30, 0.40, 'E'}, {0.40, 0.50, 'F'}, {0.50, 0.60, 'X'},
@@ -107,6 +107,14 @@ static void test_cues(void) {
     CHECK(fg_cues_write_tsv(f, c, 3) == 0);
     char *s = slurp(f);
     CHECK(strcmp(s, "0.00\tX\n0.10\tC\n0.23\tH\n0.30\tX\n") == 0);
+    free(s);
+    fclose(f);
+
+    f = tmpfile(); /* the last cue is already X: no extra rest line */
+    CHECK(fg_cues_write_tsv(f, c, n) == 0);
+    s = slurp(f);
+    size_t len = strlen(s);
+    CHECK(len > 14 && strcmp(s + len - 14, "0.87\tD\n1.00\tX\n") == 0);
     free(s);
     fclose(f);
 
@@ -134,7 +142,7 @@ static void test_cues(void) {
     s = slurp(f);
     CHECK(strncmp(s, "frame,time,phoneme,mouth,alpha1,alpha2,upper.emotion,upper.intensity\n"
                      "0,0.000000,\"\",X,0,-0,angry,0\n", 90) == 0);
-    CHECK(strstr(s, "\n65,0.650000,\"m\",A,65,-65,angry,0.541667\n") != NULL); /* 32.5/60 */
+    CHECK(strstr(s, "\n65,0.650000,m,A,65,-65,angry,0.541667\n") != NULL); /* 32.5/60 */
     CHECK(strstr(s, "\n120,1.200000,\"\",X,120,-120,angry,1\n") != NULL);
     int lines = 0;
     for (char *p = s; *p; p++) lines += *p == '\n';
@@ -143,9 +151,17 @@ static void test_cues(void) {
     fclose(f);
     free(c);
 
+    /* exact cues (quantum 0) keep the phoneme boundaries */
+    fg_cue *e;
+    size_t ne;
+    CHECK(fg_cues_build(&ph, 0, &e, &ne, err, sizeof err) == 0);
+    CHECK(ne == n && e[8].shape == 'A' && e[8].start == 0.800 && e[8].end == 0.874);
+    CHECK(e[1].start == 0.100 && e[ne - 1].end == 1.204);
+    free(e);
+
     /* zero-length clip */
     ph.count = 0;
-    CHECK(fg_cues_build(&ph, &c, &n, err, sizeof err) == -1);
+    CHECK(fg_cues_build(&ph, 0.01, &c, &n, err, sizeof err) == -1);
     CHECK(strstr(err, "zero-length") != NULL);
 }
 

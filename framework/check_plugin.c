@@ -910,7 +910,8 @@ typedef struct ck_run {
     ck_call call;
     fg_buffer **outputs; /* nout, owned when rc == FG_OK */
     size_t nout;
-    uint64_t hash;
+    uint64_t hash;       /* of all outputs                                */
+    uint64_t *hashes;    /* per output                                    */
     int bad;             /* outputs failed a check (reported)             */
     double seconds;
     long allocs;
@@ -919,7 +920,19 @@ typedef struct ck_run {
 static void run_free(ck_run *run) {
     for (size_t o = 0; run->outputs && o < run->nout; o++) fg_buffer_free(run->outputs[o]);
     free(run->outputs);
+    free(run->hashes);
     run->outputs = NULL;
+    run->hashes = NULL;
+}
+
+/* The outputs two runs disagree on, as "a, b" (empty if none). */
+static void differing(const ck_run *x, const ck_run *y, const ck_ports *ports, char *buf, size_t n) {
+    buf[0] = 0;
+    for (size_t o = 0; o < ports->nout && x->hashes && y->hashes; o++)
+        if (x->hashes[o] != y->hashes[o]) {
+            size_t used = strlen(buf);
+            snprintf(buf + used, n - used, "%s%s", used ? ", " : "", fg_port_at(ports->out, o)->id);
+        }
 }
 
 /* process() once; on success checks every output.  `quiet` suppresses the
@@ -929,7 +942,8 @@ static void run_process(ck_report *r, ck_ctx *c, const char *subj, const fg_node
     memset(run, 0, sizeof *run);
     run->nout = ports->nout;
     run->outputs = calloc(ports->nout ? ports->nout : 1, sizeof *run->outputs);
-    if (!run->outputs) { run->call.rc = FG_ENOMEM; return; }
+    run->hashes = calloc(ports->nout ? ports->nout : 1, sizeof *run->hashes);
+    if (!run->outputs || !run->hashes) { run->call.rc = FG_ENOMEM; return; }
     c->allocs = 0;
     double t0 = now_s();
     call_begin(c);
@@ -977,6 +991,7 @@ static void run_process(ck_report *r, ck_ctx *c, const char *subj, const fg_node
             continue;
         }
         hbytes(&all, &h.h, sizeof h.h);
+        run->hashes[o] = h.h;
         if (!quiet) PASS(r, subj, "output %s: a well-formed %s with finite numbers", p->id, fg_type_name(p->type));
     }
     run->hash = all.h;
@@ -1157,20 +1172,27 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
         phase(r, "process() again (determinism)");
         fg_buffer **in = make_inputs(&ports, variant, 0);
         ck_run again;
+        char diff[256] = "";
         run_process(r, &c, subj, d, inst, &cp, &ports, in, &again, 1);
         int det = again.call.rc == FG_OK && again.hash == first.hash;
+        if (!det) differing(&first, &again, &ports, diff, sizeof diff);
         run_free(&again);
         phase(r, "a second instance (determinism)");
         void *inst2 = make_instance(r, &c, subj, d, &cp, &rc, 1);
         if (inst2 || rc == FG_OK) {
             run_process(r, &c, subj, d, inst2, &cp, &ports, in, &again, 1);
-            det = det && again.call.rc == FG_OK && again.hash == first.hash;
+            if (det && !(again.call.rc == FG_OK && again.hash == first.hash)) {
+                det = 0;
+                differing(&first, &again, &ports, diff, sizeof diff);
+                size_t used = strlen(diff);
+                snprintf(diff + used, sizeof diff - used, " (second instance)");
+            }
             run_free(&again);
             destroy_instance(&c, d, inst2);
         }
         free_inputs(in, ports.nin);
         if (det) PASS(r, subj, "deterministic: a second run and a second instance give identical outputs");
-        else FAIL(r, subj, "not deterministic: the same inputs and params gave different outputs");
+        else FAIL(r, subj, "not deterministic: the same inputs and params gave different outputs: %s", diff);
 
         size_t optional = 0;
         for (size_t i = 0; i < ports.nin; i++) optional += fg_port_at(ports.in, i)->optional != 0;

@@ -564,7 +564,9 @@ int fg_head_build(int detail, fg_head_mesh *out) {
     for (int f = 0; f < FG_FP_COUNT; f++)
         memcpy(out->feature_pos[f], &b.pos[3 * out->feature_vertex[f]], 3 * sizeof(float));
     fg_face_frame frame;
-    if (fg_face_frame_from_features((const float(*)[3])out->feature_pos, &frame) != 0) { fg_head_free(out); return -2; }
+    float fp[FG_FP_COUNT][3];
+    memcpy(fp, out->feature_pos, sizeof fp);
+    if (fg_face_frame_from_features((const float(*)[3])fp, &frame) != 0) { fg_head_free(out); return -2; }
     fg_face_coords(&frame, b.pos, nv, out->face_xy);
     if (build_cuts(&b, &g, out) != 0) { fg_head_free(out); return -2; }
     const fg_capture_marker *site = fg_capture_layout();

@@ -11,3 +11,9 @@ if(TARGET fg_raster)
   add_executable(fg_head_render head_render.c)
   target_link_libraries(fg_head_render PRIVATE fg_common fg_raster PkgConfig::FG_HEAD_STB m)
 endif()
+
+# End to end: the node through the runner and fg.probe.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME head.graph
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_graph.py ${FG_RUNNER}
+                 ${CMAKE_CURRENT_SOURCE_DIR}/head_probe.json ${CMAKE_CURRENT_BINARY_DIR}/graph_out)

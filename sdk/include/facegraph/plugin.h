@@ -454,7 +454,8 @@ struct fg_node_desc {
     int (*validate)(const fg_params *params, const fg_host *h);
 
     /* Make an instance.  `params` stays valid until destroy.  Return FG_OK
-     * and set *instance (may be NULL if the node keeps no state). */
+     * and set *instance (may be NULL if the node keeps no state).
+     * Optional: NULL for a stateless node (process() gets instance NULL). */
     int (*create)(const fg_params *params, void **instance, const fg_host *h);
 
     /* Compute the whole clip.  inputs[i] follows the input port order (NULL
@@ -465,7 +466,8 @@ struct fg_node_desc {
                    const fg_buffer *const *inputs, fg_buffer **outputs,
                    const fg_host *h);
 
-    /* Free the instance.  destroy(NULL) must be a no-op. */
+    /* Free the instance.  destroy(NULL) must be a no-op.  Optional: may be
+     * NULL when create is NULL (or never allocates). */
     void (*destroy)(void *instance, const fg_host *h);
 };
 

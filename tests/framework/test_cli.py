@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""The command line: help, version, usage errors, inspect, plugins, report."""
+import json, os
+from fwtest import *
+
+o = args()
+env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}"}
+
+p = run(o, "--help", env=env)
+check(p.returncode == 0 and "usage: facegraph <command>" in p.stdout and "check-plugin FILE.so" in p.stdout, "--help", p)
+p = run(o, "--version")
+check(p.returncode == 0 and p.stdout.startswith("facegraph ") and "plugin ABI 1.0" in p.stdout, "--version", p)
+p = run(o)
+check(p.returncode == 2 and "usage:" in p.stderr, "no command: usage, exit 2", p)
+p = run(o, "frobnicate")
+check(p.returncode == 2 and p.stderr == 'facegraph: unknown command "frobnicate" (see facegraph --help)\n', "unknown command", p)
+p = run(o, "run")
+check(p.returncode == 2 and "missing GRAPH" in p.stderr, "run without a graph", p)
+p = run(o, "run", "g.json", "--bogus")
+check(p.returncode == 2 and "unknown option --bogus" in p.stderr, "unknown option", p)
+p = run(o, "run", "g.json", "--set")
+check(p.returncode == 2 and "--set needs a value" in p.stderr, "--set without value", p)
+p = run(o, "run", "a.json", "b.json")
+check(p.returncode == 2 and "one graph at a time" in p.stderr, "two graphs", p)
+
+p = run(o, "inspect", "test.mix", env=env)
+check(p.returncode == 0 and "test.mix/1 — Mix" in p.stdout and "regions" in p.stdout and "in [1, 8]" in p.stdout
+      and "ports depend on the params" in p.stdout, "inspect text", p)
+p = run(o, "inspect", "test.source/1", "--json", env=env)
+t = json.loads(p.stdout)
+check(t["type"] == "test.source/1" and [x["id"] for x in t["params"]] ==
+      ["frames", "channels", "value", "label", "noise", "mode", "file"], "inspect --json params")
+mode = [x for x in t["params"] if x["id"] == "mode"][0]
+check(mode["enum"] == ["flat", "ramp"] and mode["default"] == "ramp", "enum labels and default in inspect --json")
+check(t["outputs"] == [{"id": "out", "type": "fg.track/1", "doc": "The track."}], f"outputs {t['outputs']}")
+p = run(o, "inspect", "no.such", env=env)
+check(p.returncode == 2 and 'unknown node type "no.such"' in p.stderr, "inspect unknown type", p)
+
+p = run(o, "plugins", "--json", env=env)
+info = json.loads(p.stdout)
+check(o.test_plugins in info["search_path"] and info["refused"] == [], "plugins --json search path", p)
+tn = [n["type"] for pl in info["plugins"] if pl["id"] == "fg.test" for n in pl["nodes"]]
+check("test.mix/1" in tn and "test.cancel/1" in tn, f"types listed: {tn}")
+
+g = write_graph(o, "g.json", {"facegraph": 1, "nodes": {
+    "src": {"type": "test.source"}, "s": {"type": "test.scale", "inputs": {"in": "src.out"}}}})
+p = run(o, "validate", g, env=env)
+check(p.returncode == 0 and p.stderr.endswith(": ok (2 nodes)\n"), "validate ok", p)
+p = run(o, "run", g, "--report", env=env)
+lines = p.stdout.splitlines()
+check(p.returncode == 0 and lines[0].split()[:3] == ["node", "type", "status"], "report header", p)
+check([l.split()[:3] for l in lines[1:3]] == [["src", "test.source/1", "ran"], ["s", "test.scale/1", "ran"]],
+      f"report rows {lines}")
+check("2 nodes, 2 ran, 0 cached" in p.stderr, "summary line", p)
+p = run(o, "check-plugin")
+check(p.returncode != 0, "check-plugin without a file fails", p)
+done()

@@ -5,7 +5,7 @@ find_package(SQLite3 REQUIRED)
 find_package(cJSON CONFIG REQUIRED)
 
 add_library(fg_expression_core STATIC
-  fg_eutil.c fg_edb.c fg_curve.c fg_sampler.c
+  fg_eutil.c fg_edb.c fg_curve.c fg_sampler.c fg_au.c fg_vocab.c fg_esim.c fg_ebuild.c fg_eimport.c fg_dbcmd.c
   )
 target_include_directories(fg_expression_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_expression_core PUBLIC fg_common SQLite::SQLite3 cjson m)
@@ -17,4 +17,4 @@ if(TARGET fg_speech_core OR EXISTS ${PROJECT_SOURCE_DIR}/plugins/speech/CMakeLis
 endif()
 set_target_properties(fg_expression_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 
-#facegraph_add_plugin(fg_expression SOURCES fg_expression_plugin.c LIBRARIES fg_expression_core)
+facegraph_add_plugin(fg_expression SOURCES fg_expression_plugin.c LIBRARIES fg_expression_core)

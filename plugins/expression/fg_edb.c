@@ -10,6 +10,16 @@
 #include <string.h>
 #include <sys/stat.h>
 
+static int all_finite_f(const void *blob, size_t count) {
+    const unsigned char *p = blob;
+    for (size_t i = 0; i < count; i++) {
+        float v;
+        memcpy(&v, p + i * sizeof v, sizeof v);
+        if (!isfinite(v)) return 0;
+    }
+    return 1;
+}
+
 struct fg_edb {
     sqlite3 *sql;
     char path[1024];
@@ -469,6 +479,72 @@ int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t 
     return get_blob(db, q, take_id, count, (void **)out, sizeof(float), table, 0, err);
 }
 
+int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block,
+                              fg_eerr *err) {
+    sqlite3_stmt *st;
+    *takes = NULL;
+    *n = 0;
+    *block = NULL;
+    if (prepare(db, "SELECT k.take_id, k.frames, k.dims, k.data FROM coeffs k JOIN takes t ON t.id = k.take_id"
+                    " WHERE t.emotion = ? ORDER BY k.take_id", &st, err))
+        return FG_EIO;
+    sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
+    size_t cap = 0, bcap = 0, bn = 0, cnt = 0;
+    fg_edb_coeffs *arr = NULL;
+    float *blk = NULL;
+    size_t *offs = NULL;
+    int rc = FG_OK, s;
+    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+        sqlite3_int64 id = sqlite3_column_int64(st, 0), fr = sqlite3_column_int64(st, 1),
+                      dims = sqlite3_column_int64(st, 2);
+        size_t bytes = (size_t)sqlite3_column_bytes(st, 3);
+        const void *b = sqlite3_column_blob(st, 3);
+        if (dims != FG_EDB_PCA_DIMS || fr < 0 || fr > 100000000 ||
+            bytes != (size_t)fr * FG_EDB_PCA_DIMS * sizeof(float) || (fr && !b)) {
+            fg_eerr_set(err, "%s: coefficients of take %lld have a bad size (%lld frames x %lld, %zu bytes)",
+                        db->path, (long long)id, (long long)fr, (long long)dims, bytes);
+            rc = FG_EINVAL;
+            break;
+        }
+        if (!all_finite_f(b, (size_t)fr * FG_EDB_PCA_DIMS)) {
+            fg_eerr_set(err, "%s: coefficients of take %lld hold non-finite values", db->path, (long long)id);
+            rc = FG_EINVAL;
+            break;
+        }
+        if (cnt == cap) {
+            cap = cap ? 2 * cap : 64;
+            void *g = realloc(arr, cap * sizeof *arr), *g2 = realloc(offs, cap * sizeof *offs);
+            if (g) arr = g;
+            if (g2) offs = g2;
+            if (!g || !g2) { rc = FG_ENOMEM; break; }
+        }
+        size_t need = bn + (size_t)fr * FG_EDB_PCA_DIMS;
+        if (need > bcap) {
+            size_t nc = bcap ? bcap : 65536;
+            while (nc < need) nc *= 2;
+            float *g = realloc(blk, nc * sizeof *g);
+            if (!g) { rc = FG_ENOMEM; break; }
+            blk = g;
+            bcap = nc;
+        }
+        if (bytes) memcpy(blk + bn, b, bytes);
+        arr[cnt].take_id = id;
+        arr[cnt].frames = (size_t)fr;
+        offs[cnt] = bn;
+        bn = need;
+        cnt++;
+    }
+    if (!rc && s != SQLITE_DONE) rc = sql_fail(db, err, "reading coefficients");
+    sqlite3_finalize(st);
+    if (rc) { free(arr); free(blk); free(offs); return rc; }
+    for (size_t i = 0; i < cnt; i++) arr[i].coeffs = blk + offs[i];
+    free(offs);
+    *takes = arr;
+    *n = cnt;
+    *block = blk;
+    return FG_OK;
+}
+
 int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
                     fg_eerr *err) {
     sqlite3_stmt *st;
@@ -732,11 +808,12 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     if (fg_edb_get_markers(db, &m, &merr)) {
         problem(&c, "%s", merr.msg + strlen(path) + (strncmp(merr.msg, path, strlen(path)) ? 0 : 2));
         m.count = 0;
-    } else {
+    }
+    size_t K = m.count;
+    if (K) {
         if (!all_finite(m.pos, m.count * 3)) problem(&c, "markers: non-finite position");
         fg_edb_markers_free(&m);
     }
-    size_t K = m.count;
     fg_edb_take *takes = NULL;
     size_t n = 0;
     fg_eerr terr = {{0}};

@@ -101,6 +101,16 @@ void fg_edb_takes_free(fg_edb_take *takes, size_t n);
  * coeffs; `count` the number of floats expected (size is checked). */
 int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count,
                          float **out, fg_eerr *err);
+/* Coefficient sequences of every take of an emotion (ordered by take id):
+ * one malloc'd block; takes[i].coeffs points into *block. */
+typedef struct fg_edb_coeffs {
+    int64_t take_id;
+    size_t frames;
+    const float *coeffs;   /* frames × FG_EDB_PCA_DIMS                     */
+} fg_edb_coeffs;
+int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block,
+                              fg_eerr *err);
+
 int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
                     fg_eerr *err);
 int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,

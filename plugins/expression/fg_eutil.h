@@ -6,7 +6,7 @@
 #include <stddef.h>
 
 typedef struct fg_eerr {
-    char msg[512];
+    char msg[1024];
 } fg_eerr;
 
 /* Set the message (first error wins, like host->error). */

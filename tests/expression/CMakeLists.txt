@@ -1,9 +1,9 @@
 # Expression tests: unit tests on the core library (exact numbers), and
 # end-to-end runs through the runner on small simulated databases.
-set(fg_expr_unit curve sampler)
+set(fg_expr_unit curve sampler pipeline)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
   target_link_libraries(test_expr_${t} PRIVATE fg_expression_core)
-  add_test(NAME expression.${t} COMMAND test_expr_${t})
+  add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()

@@ -1,0 +1,206 @@
+#define _POSIX_C_SOURCE 200809L /* stat, getpid */
+#include "fg_dbcmd.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fg_ebuild.h"
+#include "fg_edb.h"
+#include "fg_eimport.h"
+#include "fg_esim.h"
+
+static int exit_code(int rc) { return rc == FG_OK ? 0 : rc == FG_EINVAL ? 2 : 1; }
+
+typedef struct prog { const fg_host *h; double lo, span; } prog;
+static int prog_fn(void *ctx, double f) {
+    prog *p = ctx;
+    return p->h && p->h->progress ? p->h->progress(p->h, p->lo + p->span * f) : 0;
+}
+static void log_fn(void *ctx, const char *msg) {
+    prog *p = ctx;
+    if (p->h && p->h->log) p->h->log(p->h, FG_LOG_INFO, "%s", msg);
+}
+
+int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build,
+                            const fg_host *h, fg_eerr *err) {
+    char tmp[1200];
+    static int counter;
+    snprintf(tmp, sizeof tmp, "%s.tmp-%ld-%d", path, (long)getpid(), ++counter);
+    remove(tmp);
+    fg_esim_opts o;
+    fg_esim_defaults(&o);
+    o.sentences = sentences;
+    o.seed = seed;
+    o.timing = timing;
+    prog p = {h, 0, build ? 0.8 : 1.0};
+    o.progress = prog_fn;
+    o.progress_ctx = &p;
+    o.log = log_fn;
+    int rc = fg_esim_run(tmp, &o, err);
+    if (!rc && build) {
+        fg_ebuild_opts bo = {prog_fn, &p, log_fn};
+        fg_ebuild_report rep;
+        prog p2 = {h, 0.8, 0.2};
+        bo.progress_ctx = &p2;
+        rc = fg_ebuild_run(tmp, &bo, &rep, err);
+    }
+    if (!rc && rename(tmp, path) != 0) {
+        fg_eerr_set(err, "%s: cannot rename into place: %s", path, strerror(errno));
+        rc = FG_EIO;
+    }
+    if (rc) remove(tmp);
+    return rc;
+}
+
+int fg_dbcmd_default_db(const fg_host *h, char *path, size_t len, fg_eerr *err) {
+    const char *dir = h && h->cache_dir ? h->cache_dir(h) : NULL;
+    if (!dir || !dir[0]) {
+        fg_eerr_set(err, "no cache directory for the default expression database; set the 'database' param");
+        return FG_EIO;
+    }
+    snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
+    struct stat sb;
+    if (stat(path, &sb) == 0) return FG_OK;
+    if (h && h->log)
+        h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)",
+               path, FG_DEFAULT_DB_SENTENCES);
+    return fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h,
+                                   err);
+}
+
+static void usage(FILE *f) {
+    fprintf(f,
+            "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
+            "       facegraph db import --db FILE [--fps F] TAKE...   (TAKE = EMOTION:SENTENCE:FILE[:ALIGNMENT])\n"
+            "       facegraph db build FILE\n"
+            "       facegraph db info FILE\n"
+            "       facegraph db check FILE\n");
+}
+
+static int parse_size(const char *s, size_t lo, size_t hi, size_t *out) {
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end || end == s || s[0] == '-' || v < lo || v > hi) return -1;
+    *out = (size_t)v;
+    return 0;
+}
+
+static void print_line(void *ctx, const char *line) {
+    (void)ctx;
+    fprintf(stderr, "%s\n", line);
+}
+
+static int cmd_info(const char *path, const fg_host *h) {
+    fg_edb *db;
+    fg_eerr err = {{0}};
+    int rc = fg_edb_open(path, 1, &db, &err);
+    if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+    fg_edb_markers m;
+    fg_edb_take *takes = NULL;
+    size_t n = 0;
+    if ((rc = fg_edb_get_markers(db, &m, &err)) || (rc = fg_edb_list_takes(db, -1, &takes, &n, &err))) {
+        h->error(h, NULL, "%s", err.msg);
+        fg_edb_close(db);
+        return exit_code(rc);
+    }
+    size_t lost = 0;
+    for (size_t k = 0; k < m.count; k++) lost += m.lost[k];
+    char src[64] = "?", fps[32] = "?";
+    fg_eerr ig = {{0}};
+    fg_edb_get_meta(db, "source", src, sizeof src, &ig);
+    fg_edb_get_meta(db, "fps", fps, sizeof fps, &ig);
+    printf("database: %s\nschema:   %d\nsource:   %s\nfps:      %s\nmarkers:  %zu (%zu lost, %zu used)\n", path,
+           FG_EDB_SCHEMA_VERSION, src, fps, m.count, lost, m.count - lost);
+    printf("built:    %s\n", fg_edb_is_built(db) ? "yes" : "no (run 'facegraph db build')");
+    printf("%-10s %6s %8s %8s  %s\n", "emotion", "takes", "frames", "seconds", "PCA (5 components)");
+    for (int e = 0; e < FG_EMOTION_COUNT; e++) {
+        size_t nt = 0, fr = 0;
+        double sec = 0;
+        for (size_t i = 0; i < n; i++)
+            if (takes[i].emotion == e) { nt++; fr += takes[i].frames; sec += takes[i].frames / takes[i].fps; }
+        fg_edb_model mdl;
+        fg_eerr me = {{0}};
+        char pca[160] = "-";
+        if (e == 0) snprintf(pca, sizeof pca, "- (reference; pure expression is zero)");
+        else if (fg_edb_get_model(db, e, &mdl, &me) == 0) {
+            snprintf(pca, sizeof pca, "%.1f %% of the variance (%zu frames; %.3g %.3g %.3g %.3g %.3g mm^2)",
+                     100 * mdl.covered, mdl.samples, mdl.variance[0], mdl.variance[1], mdl.variance[2],
+                     mdl.variance[3], mdl.variance[4]);
+            fg_edb_model_free(&mdl);
+        }
+        printf("%-10s %6zu %8zu %8.1f  %s\n", fg_emotion_names[e], nt, fr, sec, pca);
+    }
+    fg_edb_takes_free(takes, n);
+    fg_edb_markers_free(&m);
+    fg_edb_close(db);
+    return 0;
+}
+
+int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    const char *sub = argv[1];
+    fg_eerr err = {{0}};
+    int rc;
+    if (strcmp(sub, "simulate") == 0) {
+        const char *out = NULL;
+        size_t n = 40, seed = 1;
+        int timing = FG_ESIM_TIMING_RATE, build = 1;
+        for (int i = 2; i < argc; i++) {
+            const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+            if (strcmp(a, "--out") == 0 && v) { out = v; i++; }
+            else if (strcmp(a, "--sentences") == 0 && v) {
+                if (parse_size(v, 1, 100000, &n)) { h->error(h, NULL, "db simulate: --sentences: expected 1..100000, got '%s'", v); return 2; }
+                i++;
+            } else if (strcmp(a, "--seed") == 0 && v) {
+                if (parse_size(v, 0, (size_t)-1, &seed)) { h->error(h, NULL, "db simulate: --seed: expected a non-negative integer, got '%s'", v); return 2; }
+                i++;
+            } else if (strcmp(a, "--timing") == 0 && v) {
+                if (strcmp(v, "rate") == 0) timing = FG_ESIM_TIMING_RATE;
+                else if (strcmp(v, "warp") == 0) timing = FG_ESIM_TIMING_WARP;
+                else { h->error(h, NULL, "db simulate: --timing: expected rate or warp, got '%s'", v); return 2; }
+                i++;
+            } else if (strcmp(a, "--no-build") == 0) build = 0;
+            else { h->error(h, NULL, "db simulate: unknown or incomplete option '%s'", a); usage(stderr); return 2; }
+        }
+        if (!out) { h->error(h, NULL, "db simulate: --out FILE is required"); return 2; }
+        struct stat sb;
+        if (stat(out, &sb) == 0) { h->error(h, NULL, "%s: already exists (remove it first)", out); return 2; }
+        rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, &err);
+        if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+        return cmd_info(out, h);
+    }
+    if (strcmp(sub, "build") == 0 || strcmp(sub, "info") == 0 || strcmp(sub, "check") == 0) {
+        if (argc != 3) { h->error(h, NULL, "db %s: expected one FILE", sub); usage(stderr); return 2; }
+        const char *path = argv[2];
+        if (strcmp(sub, "info") == 0) return cmd_info(path, h);
+        if (strcmp(sub, "check") == 0) {
+            rc = fg_edb_check(path, print_line, NULL, &err);
+            if (rc < 0) { h->error(h, NULL, "%s", err.msg); return 2; }
+            if (rc > 0) { h->error(h, NULL, "%s: %d problem(s) found", path, rc); return 2; }
+            printf("%s: ok\n", path);
+            return 0;
+        }
+        prog p = {h, 0, 1};
+        fg_ebuild_opts bo = {prog_fn, &p, log_fn};
+        fg_ebuild_report rep;
+        rc = fg_ebuild_run(path, &bo, &rep, &err);
+        if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+        return cmd_info(path, h);
+    }
+    if (strcmp(sub, "import") == 0) {
+        rc = fg_eimport_main(argc - 1, argv + 1, h, &err);
+        if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+        return 0;
+    }
+    h->error(h, NULL, "db: unknown subcommand '%s' (simulate, import, build, info, check)", sub);
+    usage(stderr);
+    return 2;
+}

@@ -1,0 +1,344 @@
+/* The expression plugin: fg.expression.sampler/1, fg.intensity.curve/1 and
+ * the `facegraph db` command.  The logic is in fg_expression_core. */
+#define _POSIX_C_SOURCE 200809L /* stat */
+#include <facegraph/plugin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "fg_curve.h"
+#include "fg_dbcmd.h"
+#include "fg_edb.h"
+#include "fg_sampler.h"
+
+/* ---- fg.expression.sampler ---- */
+
+static const char *const emotion_labels[] = {"neutral", "happy", "sad", "angry", "fear", "surprised",
+                                             "disgusted", NULL};
+
+static const fg_param_desc sampler_params[] = {
+    {sizeof(fg_param_desc), "database", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL,
+     "Expression database (SQLite, from 'facegraph db'); empty = the default database, simulated and built on first use in the cache directory.", NULL},
+    {sizeof(fg_param_desc), "emotion", FG_PARAM_ENUM, 0, "\"happy\"", 1, 0, NULL,
+     "Emotion to synthesize; neutral gives zero expression motion.", emotion_labels},
+    {sizeof(fg_param_desc), "seed", FG_PARAM_INT, 0, "1", 0, 2147483647.0, NULL,
+     "Random seed: the same seed gives byte-identical motion.", NULL},
+    {sizeof(fg_param_desc), "patch_frames", FG_PARAM_INT, 0, "30", 2, 10000, "frames",
+     "Frames per patch (one take, never across takes).", NULL},
+    {sizeof(fg_param_desc), "boundary_frames", FG_PARAM_INT, 0, "5", 1, 9999, "frames",
+     "Boundary zone matched against the motion so far and cross-faded.", NULL},
+    {sizeof(fg_param_desc), "tolerance", FG_PARAM_FLOAT, 0, "0.1", 0, 100, NULL,
+     "Relative tolerance: a candidate matches when its boundary RMS distance is below tolerance x the RMS of the output boundary.", NULL},
+    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "0", 0, 1000, "Hz",
+     "Output frame rate; 0 = the database's.", NULL},
+};
+
+static const fg_port_desc sampler_inputs[] = {
+    {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 1, "Speech phonemes: the duration T to fill (connect this or audio)."},
+    {sizeof(fg_port_desc), "audio", FG_TYPE_AUDIO, 1, "Speech audio: the duration T to fill (connect this or phonemes)."},
+};
+static const fg_port_desc sampler_outputs[] = {
+    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0,
+     "Marker-space expression motion: the emotion's 5 PCA basis vectors and its mean shape (weight 1)."},
+    {sizeof(fg_port_desc), "patches", FG_TYPE_TRACK, 0,
+     "Debug: one row per patch: out_start, take_id, src_start, matches, fallback, distance (RMS ratio)."},
+};
+
+static int sampler_validate(const fg_params *p, const fg_host *h) {
+    int64_t P = fg_param(p, "patch_frames")->i, B = fg_param(p, "boundary_frames")->i;
+    if (B >= P) {
+        h->error(h, "params.boundary_frames", "boundary_frames (%lld) must be below patch_frames (%lld)",
+                 (long long)B, (long long)P);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+static int sampler_create(const fg_params *p, void **inst, const fg_host *h) {
+    (void)p; (void)h;
+    *inst = NULL;
+    return FG_OK;
+}
+static void sampler_destroy(void *inst, const fg_host *h) { (void)inst; (void)h; }
+
+static const char *const patch_channels[] = {"out_start", "take_id", "src_start", "matches", "fallback", "distance"};
+
+static int sampler_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                           const fg_host *h) {
+    (void)inst;
+    const fg_phonemes *ph = (const fg_phonemes *)in[0];
+    const fg_audio *au = (const fg_audio *)in[1];
+    if ((ph != NULL) == (au != NULL)) {
+        h->error(h, NULL, "connect exactly one of 'phonemes' and 'audio' (it gives the duration)");
+        return FG_EINVAL;
+    }
+    double T = ph ? ph->duration : (au->sample_rate > 0 ? (double)au->count / au->sample_rate : -1);
+    if (!(T >= 0) || T > 3600) {
+        h->error(h, NULL, "input duration %g s is not usable (0..3600 s)", T);
+        return FG_EINVAL;
+    }
+    const char *dbp = fg_param(p, "database")->s;
+    char path[1200];
+    fg_eerr err = {{0}};
+    struct stat sb;
+    int rc;
+    if (!dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode))) {
+        if ((rc = fg_dbcmd_default_db(h, path, sizeof path, &err))) {
+            h->error(h, NULL, "default database: %s", err.msg);
+            return rc;
+        }
+    } else {
+        snprintf(path, sizeof path, "%s", dbp);
+    }
+    int emotion = (int)fg_param(p, "emotion")->i;
+    fg_sampler_opts so = {(size_t)fg_param(p, "patch_frames")->i, (size_t)fg_param(p, "boundary_frames")->i,
+                          fg_param(p, "tolerance")->f, (uint64_t)fg_param(p, "seed")->i, FG_SEARCH_INDEXED};
+    fg_edb *db = NULL;
+    fg_edb_model mdl;
+    memset(&mdl, 0, sizeof mdl);
+    fg_edb_coeffs *ct = NULL;
+    size_t nct = 0;
+    float *block = NULL, *syn = NULL;
+    fg_sampler_take *st = NULL;
+    fg_sampler *s = NULL;
+    fg_sampler_patch *pl = NULL;
+    size_t np = 0;
+    char fbuf[32];
+    if ((rc = fg_edb_open(path, 1, &db, &err))) goto fail;
+    if ((rc = fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, &err))) goto fail;
+    double dbfps = atof(fbuf);
+    if (!(dbfps > 0 && dbfps <= 10000)) {
+        fg_eerr_set(&err, "%s: bad fps '%s' in meta", path, fbuf);
+        rc = FG_EINVAL;
+        goto fail;
+    }
+    if (!fg_edb_is_built(db)) {
+        fg_eerr_set(&err, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
+        rc = FG_EINVAL;
+        goto fail;
+    }
+    double fps = fg_param(p, "fps")->f > 0 ? fg_param(p, "fps")->f : dbfps;
+    size_t F = (size_t)floor(T * fps) + 1, Fdb = (size_t)floor(T * dbfps) + 1;
+    const size_t K5 = FG_EDB_PCA_DIMS, J = K5 + 1;
+    size_t D;
+    if (emotion != 0) {
+        if ((rc = fg_edb_get_model(db, emotion, &mdl, &err))) goto fail;
+        D = mdl.dims;
+        if ((rc = fg_edb_get_emotion_coeffs(db, emotion, &ct, &nct, &block, &err))) goto fail;
+        if (nct == 0) {
+            fg_eerr_set(&err, "%s: no coefficient sequences for '%s'", path, emotion_labels[emotion]);
+            rc = FG_EINVAL;
+            goto fail;
+        }
+        st = calloc(nct, sizeof *st);
+        syn = malloc(Fdb * K5 * sizeof *syn);
+        if (!st || !syn) { rc = FG_ENOMEM; goto fail; }
+        for (size_t i = 0; i < nct; i++) st[i] = (fg_sampler_take){ct[i].take_id, ct[i].frames, ct[i].coeffs};
+        if ((rc = fg_sampler_create(st, nct, K5, &so, &s, &err))) {
+            char m2[sizeof err.msg];
+            memcpy(m2, err.msg, sizeof m2);
+            snprintf(err.msg, sizeof err.msg, "%.400s: emotion '%s': %.500s", path, emotion_labels[emotion], m2);
+            goto fail;
+        }
+        if ((rc = fg_sampler_run(s, Fdb, syn, &pl, &np, &err))) goto fail;
+    } else {
+        fg_edb_markers m;
+        if ((rc = fg_edb_get_markers(db, &m, &err))) goto fail;
+        D = 3 * m.count;
+        fg_edb_markers_free(&m);
+    }
+    fg_edb_close(db);
+    db = NULL;
+    /* Motion: 5 basis vectors + the mean (weight 1); neutral is all zero. */
+    fg_motion *mo = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
+    fg_track *tr = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!mo || !tr) { rc = FG_ENOMEM; goto fail; }
+    out[0] = &mo->header;
+    out[1] = &tr->header;
+    mo->space = FG_SPACE_MARKERS;
+    mo->fps = fps;
+    mo->frames = F;
+    mo->shape_count = J;
+    mo->dim = D;
+    mo->shapes = h->buffer_alloc(h, &mo->header, J * D * sizeof(float));
+    mo->weights = h->buffer_alloc(h, &mo->header, F * J * sizeof(float));
+    const char **names = h->buffer_alloc(h, &mo->header, J * sizeof(char *));
+    int32_t *reg = h->buffer_alloc(h, &mo->header, J * sizeof(int32_t));
+    if (!mo->shapes || !mo->weights || !names || !reg) { rc = FG_ENOMEM; goto fail; }
+    for (size_t j = 0; j < J; j++) {
+        char nm[48];
+        if (j < K5) snprintf(nm, sizeof nm, "%s.pc%zu", emotion_labels[emotion], j + 1);
+        else snprintf(nm, sizeof nm, "%s.mean", emotion_labels[emotion]);
+        names[j] = h->buffer_strdup(h, &mo->header, nm);
+        reg[j] = -1;
+        if (!names[j]) { rc = FG_ENOMEM; goto fail; }
+    }
+    mo->shape_names = names;
+    mo->shape_region = reg;
+    if (emotion != 0) {
+        memcpy(mo->shapes, mdl.basis, K5 * D * sizeof(float));
+        memcpy(mo->shapes + K5 * D, mdl.mean, D * sizeof(float));
+        for (size_t f = 0; f < F; f++) {
+            /* Resample from the database rate when fps differs. */
+            double x = (double)f * dbfps / fps;
+            size_t f0 = (size_t)x;
+            if (f0 >= Fdb - 1) f0 = Fdb > 1 ? Fdb - 2 : 0;
+            double a = Fdb > 1 ? x - (double)f0 : 0;
+            if (a > 1) a = 1;
+            for (size_t j = 0; j < K5; j++) {
+                float v0 = syn[f0 * K5 + j], v1 = syn[(Fdb > 1 ? f0 + 1 : f0) * K5 + j];
+                mo->weights[f * J + j] = fps == dbfps ? syn[f * K5 + j] : (float)((1 - a) * v0 + a * v1);
+            }
+            mo->weights[f * J + K5] = 1.0f;
+        }
+    } else {
+        for (size_t f = 0; f < F; f++) mo->weights[f * J + K5] = 1.0f; /* zero mean shape */
+    }
+    tr->fps = fps;
+    tr->frames = np;
+    tr->channels = 6;
+    tr->data = h->buffer_alloc(h, &tr->header, (np ? np : 1) * 6 * sizeof(float));
+    const char **cn = h->buffer_alloc(h, &tr->header, 6 * sizeof(char *));
+    if (!tr->data || !cn) { rc = FG_ENOMEM; goto fail; }
+    for (int c = 0; c < 6; c++) cn[c] = patch_channels[c];
+    tr->names = cn;
+    for (size_t i = 0; i < np; i++) {
+        float *row = tr->data + i * 6;
+        row[0] = (float)pl[i].out_start;
+        row[1] = (float)pl[i].take_id;
+        row[2] = (float)pl[i].src_start;
+        row[3] = (float)pl[i].matches;
+        row[4] = (float)pl[i].fallback;
+        row[5] = (float)pl[i].distance;
+    }
+    if (np && h->log)
+        h->log(h, FG_LOG_DEBUG, "%s: %zu frames from %zu patches of %zu candidates", emotion_labels[emotion], F, np,
+               fg_sampler_candidates(s));
+    fg_sampler_destroy(s);
+    free(pl); free(syn); free(st); free(ct); free(block);
+    fg_edb_model_free(&mdl);
+    return FG_OK;
+fail:
+    if (rc != FG_ENOMEM || err.msg[0]) h->error(h, NULL, "%s", err.msg[0] ? err.msg : "failed");
+    else h->error(h, NULL, "out of memory");
+    fg_sampler_destroy(s);
+    free(pl); free(syn); free(st); free(ct); free(block);
+    fg_edb_model_free(&mdl);
+    fg_edb_close(db);
+    return rc ? rc : FG_ENOMEM;
+}
+
+static const fg_node_desc sampler_node = {
+    sizeof(fg_node_desc), "fg.expression.sampler", 1, 0, "Expression sampler", "expression",
+    "Synthesizes non-repeating expression motion of one emotion for the speech duration by patch-based "
+    "sampling (Liang et al. 2001) of the capture database's PCA coefficient sequences.",
+    sizeof sampler_params / sizeof sampler_params[0], sampler_params,
+    2, sampler_inputs, 2, sampler_outputs,
+    NULL, sampler_validate, sampler_create, sampler_process, sampler_destroy};
+
+/* ---- fg.intensity.curve ---- */
+
+static const fg_param_desc curve_params[] = {
+    {sizeof(fg_param_desc), "curve", FG_PARAM_CURVE, 0, "{\"generator\": \"constant\", \"value\": 1}", 1, 0, NULL,
+     "Intensity over time in [0, 1]: {\"keys\": [[t, v], ...], \"interp\": \"step\"|\"linear\"|\"monotone\"} or "
+     "{\"generator\": \"constant\"|\"ease_in_out\"|\"pulse\"|\"random_walk\", ...}.", NULL},
+};
+static const fg_port_desc curve_inputs[] = {
+    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0, "Expression motion to scale toward neutral."},
+};
+static const fg_port_desc curve_outputs[] = {
+    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0, "The input with every weight scaled by intensity(t)."},
+    {sizeof(fg_port_desc), "curve", FG_TYPE_TRACK, 0, "The intensity per frame (F x 1)."},
+};
+
+static int curve_validate(const fg_params *p, const fg_host *h) {
+    fg_curve c;
+    char path[64], full[96];
+    fg_eerr err = {{0}};
+    int rc = fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, &err);
+    fg_curve_free(&c);
+    if (rc) {
+        snprintf(full, sizeof full, path[0] ? "params.curve.%s" : "params.curve", path);
+        /* keys[0] reads better as params.curve.keys[0] */
+        h->error(h, full, "%s", err.msg);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+static int curve_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)inst;
+    const fg_motion *mi = (const fg_motion *)in[0];
+    fg_curve c;
+    char path[64];
+    fg_eerr err = {{0}};
+    if (fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, &err)) {
+        h->error(h, NULL, "curve: %s", err.msg);
+        return FG_EINVAL;
+    }
+    double fps = mi->fps > 0 ? mi->fps : 100;
+    if (fg_curve_prepare(&c, (double)mi->frames / fps)) { fg_curve_free(&c); return FG_ENOMEM; }
+    fg_motion *mo = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
+    fg_track *tr = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    int rc = FG_ENOMEM;
+    if (!mo || !tr) goto done;
+    out[0] = &mo->header;
+    out[1] = &tr->header;
+    size_t J = mi->shape_count, D = mi->dim, F = mi->frames;
+    mo->space = mi->space;
+    mo->fps = mi->fps;
+    mo->frames = F;
+    mo->shape_count = J;
+    mo->dim = D;
+    mo->shapes = h->buffer_alloc(h, &mo->header, (J * D > 0 ? J * D : 1) * sizeof(float));
+    mo->weights = h->buffer_alloc(h, &mo->header, (F * J > 0 ? F * J : 1) * sizeof(float));
+    tr->data = h->buffer_alloc(h, &tr->header, (F ? F : 1) * sizeof(float));
+    if (!mo->shapes || !mo->weights || !tr->data) goto done;
+    if (J * D > 0) memcpy(mo->shapes, mi->shapes, J * D * sizeof(float));
+    if (mi->shape_names) {
+        const char **nm = h->buffer_alloc(h, &mo->header, J * sizeof(char *) + 1);
+        if (!nm) goto done;
+        for (size_t j = 0; j < J; j++) nm[j] = mi->shape_names[j] ? h->buffer_strdup(h, &mo->header, mi->shape_names[j]) : NULL;
+        mo->shape_names = nm;
+    }
+    if (mi->shape_region) {
+        int32_t *r = h->buffer_alloc(h, &mo->header, J * sizeof(int32_t) + 1);
+        if (!r) goto done;
+        memcpy(r, mi->shape_region, J * sizeof(int32_t));
+        mo->shape_region = r;
+    }
+    tr->fps = mi->fps;
+    tr->frames = F;
+    tr->channels = 1;
+    static const char *const cname[] = {"intensity"};
+    tr->names = cname;
+    for (size_t f = 0; f < F; f++) {
+        float v = (float)fg_curve_eval(&c, (double)f / fps);
+        tr->data[f] = v;
+        for (size_t j = 0; j < J; j++) mo->weights[f * J + j] = v * mi->weights[f * J + j];
+    }
+    rc = FG_OK;
+done:
+    fg_curve_free(&c);
+    return rc;
+}
+
+static const fg_node_desc curve_node = {
+    sizeof(fg_node_desc), "fg.intensity.curve", 1, 0, "Intensity curve", "expression",
+    "The changing-expression curve: scales an expression motion by an intensity in [0, 1] over time "
+    "(0 = neutral, 1 = full).",
+    1, curve_params, 1, curve_inputs, 2, curve_outputs,
+    NULL, curve_validate, NULL, curve_process, NULL};
+
+static const fg_node_desc *const nodes[] = {&sampler_node, &curve_node};
+
+static const fg_command_desc db_command = {
+    sizeof(fg_command_desc), "db",
+    "expression capture database: simulate, import, build, info, check", fg_dbcmd_main};
+static const fg_command_desc *const commands[] = {&db_command};
+
+FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: capture database, patch sampler, intensity curve",
+          nodes, 2, commands, 1);

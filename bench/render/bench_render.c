@@ -11,6 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#ifdef FG_BENCH_HAVE_HEAD
+#include "fg_head.h"
+#endif
 
 static double now(void) {
     struct timespec t;
@@ -111,6 +114,20 @@ int main(int argc, char **argv) {
     const float c[3] = {0, 0, 0};
     fg_mesh *sp = fg_test_mesh_sphere(100, c, 100, 200);
     printf("bench_render: 1280×720, %zu frames × %d runs, one thread\n", frames, runs);
+#ifdef FG_BENCH_HAVE_HEAD
+    fg_head_mesh hm;
+    if (fg_head_build(FG_HEAD_DETAIL_DEFAULT, &hm)) { fprintf(stderr, "fg_head_build failed\n"); return 1; }
+    fg_mesh head;
+    memset(&head, 0, sizeof head);
+    head.vertex_count = hm.vertex_count;
+    head.positions = hm.positions;
+    head.colors = hm.colors;
+    head.parts = hm.parts;
+    head.triangle_count = hm.triangle_count;
+    head.indices = hm.indices;
+    for (int aa = 2; aa >= 1; aa--) bench("default head (detail 3)", &head, aa, frames, runs);
+    fg_head_free(&hm);
+#endif
     for (int aa = 2; aa >= 1; aa--) {
         bench("MediaPipe face", mp, aa, frames, runs);
         bench("sphere 100×200", sp, aa, frames, runs);

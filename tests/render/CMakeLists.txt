@@ -8,3 +8,8 @@ target_include_directories(fg_test_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(test_raster test_raster.c)
 target_link_libraries(test_raster PRIVATE fg_raster fg_test_mesh m)
 add_test(NAME render.raster COMMAND test_raster ${FG_SHARED_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+
+# The default head (fg_common's generated head) through the renderer.
+add_executable(test_head_render test_head_render.c)
+target_link_libraries(test_head_render PRIVATE fg_raster fg_test_mesh fg_common m)
+add_test(NAME render.head COMMAND test_head_render ${CMAKE_CURRENT_SOURCE_DIR}/golden)

@@ -110,3 +110,31 @@ fg_mesh *fg_test_mesh_quad(float x0, float y0, float x1, float y1, float z, cons
     for (int i = 0; i < 4; i++) memcpy(m->colors + 3 * i, rgb, 3 * sizeof(float));
     return m;
 }
+
+static float smooth01(float t) {
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    return t * t * (3 - 2 * t);
+}
+
+void fg_test_jaw_shape(const fg_mesh *m, float angle_deg, float *shape) {
+    const float *up = m->feature_pos[FG_FP_UPPER_LIP_INNER], *lo = m->feature_pos[FG_FP_LOWER_LIP_INNER];
+    const float mouth_y = 0.5f * (up[1] + lo[1]), mouth_z = 0.5f * (up[2] + lo[2]);
+    const float pivot[2] = {mouth_y + 15.0f, mouth_z - 85.0f}; /* (y, z): near the ear line */
+    const float a = angle_deg * 3.14159265f / 180.0f, ca = cosf(a), sa = sinf(a);
+    for (size_t i = 0; i < m->vertex_count; i++) {
+        const float *p = m->positions + 3 * i;
+        int side = m->lip_side ? m->lip_side[i] : 0, part = m->parts ? m->parts[i] : 0;
+        float w;
+        if (side == 1) w = 0;
+        else if (side == 2) w = 1;
+        else if (part == FG_PART_TEETH) w = p[1] < mouth_y ? 1.0f : 0.0f;
+        else if (part == FG_PART_EYE) w = 0;
+        else w = smooth01((mouth_y - 2.0f - p[1]) / 18.0f) * smooth01((p[2] - (mouth_z - 70.0f)) / 30.0f);
+        /* Rotate (y, z) about the pivot: positive angle drops the chin. */
+        float y = p[1] - pivot[0], z = p[2] - pivot[1];
+        float ny = ca * y - sa * z, nz = sa * y + ca * z;
+        shape[3 * i] = 0;
+        shape[3 * i + 1] = w * (ny - y);
+        shape[3 * i + 2] = w * (nz - z);
+    }
+}

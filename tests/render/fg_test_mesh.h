@@ -13,4 +13,11 @@ fg_mesh *fg_test_mesh_sphere(float radius, const float c[3], int rings, int segm
 /* An axis-aligned quad (two triangles) at depth z facing +z, one colour. */
 fg_mesh *fg_test_mesh_quad(float x0, float y0, float x1, float y1, float z, const float rgb[3]);
 void fg_test_mesh_free(fg_mesh *m);
+
+/* A vertex-space shape that opens the mouth of a head mesh: the jaw turns
+ * down by `angle_deg` about a pivot behind and above the mouth, carrying the
+ * lower lip side (lip_side 2), the lower teeth and the chin; the upper lip
+ * side (lip_side 1) stays; skin between blends smoothly.  Needs parts,
+ * lip_side and the lip feature points.  shape = V × 3 (caller's). */
+void fg_test_jaw_shape(const fg_mesh *m, float angle_deg, float *shape);
 #endif

@@ -41,3 +41,18 @@ add_test(NAME export.video_mp4
 add_test(NAME export.video_no_ffmpeg COMMAND test_export_video_gen noffmpeg ${VIDEO_DIR})
 add_test(NAME export.video_errors COMMAND test_export_video_gen errors ${VIDEO_DIR})
 set_tests_properties(export.video_mp4 export.video_errors PROPERTIES RESOURCE_LOCK export_video)
+
+# End to end through the runner: espeak → visemes → default head → deformer →
+# every exporter (tests/export/graphs/speech_export.json).
+set(E2E_GRAPH ${CMAKE_CURRENT_SOURCE_DIR}/graphs/speech_export.json)
+set(E2E ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_e2e.py)
+add_test(NAME export.e2e_outputs
+         COMMAND ${E2E} outputs ${FG_RUNNER} ${E2E_GRAPH} ${EXPORT_TEST_DIR}/e2e
+                 ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_BINARY_DIR}/npm)
+add_test(NAME export.e2e_no_ffmpeg
+         COMMAND ${E2E} no_ffmpeg ${FG_RUNNER} ${E2E_GRAPH} ${EXPORT_TEST_DIR}/e2e_no_ffmpeg)
+add_test(NAME export.e2e_camera_inside
+         COMMAND ${E2E} bad_camera ${FG_RUNNER} ${E2E_GRAPH} ${EXPORT_TEST_DIR}/e2e_camera)
+add_test(NAME export.e2e_unwritable_out
+         COMMAND ${E2E} bad_out ${FG_RUNNER} ${E2E_GRAPH} ${EXPORT_TEST_DIR}/e2e_bad_out)
+set_tests_properties(export.e2e_outputs PROPERTIES TIMEOUT 300 RESOURCE_LOCK export_video)

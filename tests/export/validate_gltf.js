@@ -2,7 +2,7 @@
 // errors.  Usage: node validate_gltf.js NODE_MODULES_DIR FILE...
 const path = require('path');
 const fs = require('fs');
-const validator = require(path.join(process.argv[2], 'gltf-validator'));
+const validator = require(path.resolve(process.argv[2], 'gltf-validator'));
 (async () => {
   let bad = 0;
   for (const file of process.argv.slice(3)) {

@@ -1,0 +1,211 @@
+#!/usr/bin/env python3
+"""End-to-end checks of the export nodes through the runner.
+
+check_e2e.py outputs RUNNER GRAPH WORK VALIDATOR_SH NPM_DIR
+    run GRAPH (espeak → visemes → default head → deformer → every exporter +
+    probes) and check: MP4 (ffprobe: frame count = motion frames, rate, audio
+    stream and duration = the speech's), WAV (rate, length, samples), glTF
+    (validator: no errors; animation at frames k = our positions from the
+    probes, 1e-5 relative), cue files (parse, cover the clip, agree with the
+    phonemes), CSV (a row per α frame, phoneme column), and determinism (a
+    second run gives byte-identical files).
+check_e2e.py no_ffmpeg RUNNER GRAPH WORK
+    PATH without ffmpeg: exit 1, an error naming ffmpeg and the node, no MP4,
+    the other outputs written.
+check_e2e.py bad_camera RUNNER GRAPH WORK
+    a camera inside the head: a clear error, no MP4.
+check_e2e.py bad_out RUNNER GRAPH WORK
+    an output dir that cannot be created: a clear error naming it."""
+import json, os, shutil, subprocess, sys, wave
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import npy  # noqa: E402
+from gltf_check import load as gltf_load, accessor  # noqa: E402
+
+OUTPUTS = ["clip.mp4", "clip.wav", "clip.glb", "clip_cues.tsv", "clip_cues.json", "clip_cues.csv"]
+
+
+def run(runner, graph, out, env=None, expect=0, extra=()):
+    p = subprocess.run([runner, "run", graph, "--out", out, "--quiet", *extra], env=env,
+                       capture_output=True, text=True)
+    if p.returncode != expect:
+        sys.exit(f"runner exit {p.returncode}, expected {expect}\nstdout:\n{p.stdout}\n"
+                 f"stderr:\n{p.stderr}")
+    return p
+
+
+def ffprobe(path):
+    return json.loads(subprocess.run(
+        ["ffprobe", "-v", "error", "-count_frames", "-show_streams", "-show_format", "-of",
+         "json", path], check=True, capture_output=True, text=True).stdout)
+
+
+def check_mp4(out, motion, audio):
+    info = ffprobe(f"{out}/clip.mp4")
+    v = [s for s in info["streams"] if s["codec_type"] == "video"]
+    a = [s for s in info["streams"] if s["codec_type"] == "audio"]
+    assert len(v) == 1 and len(a) == 1, info["streams"]
+    v, a = v[0], a[0]
+    assert v["codec_name"] == "h264" and v["pix_fmt"] == "yuv420p"
+    assert (v["width"], v["height"]) == (320, 240)
+    assert int(v["nb_read_frames"]) == motion["frames"], (v["nb_read_frames"], motion["frames"])
+    assert v["r_frame_rate"] == f"{int(motion['fps'])}/1", v["r_frame_rate"]
+    assert abs(float(v["duration"]) - motion["frames"] / motion["fps"]) < 0.5 / motion["fps"]
+    assert a["codec_name"] == "aac" and int(a["channels"]) == 1
+    assert int(a["sample_rate"]) == audio["sample_rate"]
+    assert abs(float(a["duration"]) - audio["duration"]) < 0.05, (a["duration"], audio["duration"])
+    print(f"mp4: {v['nb_read_frames']} frames at {v['r_frame_rate']} = motion frames; audio "
+          f"{a['duration']} s vs speech {audio['duration']:.3f} s")
+
+
+def check_wav(out, audio, probe):
+    samples, _ = npy.load(f"{probe}/audio.npy")
+    with wave.open(f"{out}/clip.wav") as w:
+        assert w.getnchannels() == 1 and w.getsampwidth() == 2
+        assert w.getframerate() == audio["sample_rate"]
+        assert w.getnframes() == audio["count"] == len(samples)
+        raw = w.readframes(w.getnframes())
+    import array
+    pcm = array.array("h")
+    pcm.frombytes(raw)
+    worst = max(abs(p / 32767.0 - max(-1.0, min(1.0, s))) for p, s in zip(pcm, samples))
+    assert worst <= 1.0 / 32767 + 1e-7, worst
+    print(f"wav: {len(samples)} samples at {audio['sample_rate']} Hz, max error {worst:.2g}")
+
+
+def check_gltf(out, probe, motion, validator, npm_dir):
+    rc = subprocess.run(["sh", validator, os.path.dirname(validator), npm_dir,
+                         f"{out}/clip.glb"]).returncode
+    if rc == 77:
+        print("gltf: validator skipped (npm absent); the other checks still run")
+    elif rc != 0:
+        sys.exit("gltf: the Khronos glTF Validator reports errors")
+    base, _ = npy.load(f"{probe}/mesh.positions.npy")
+    shapes, (J, D) = npy.load(f"{probe}/motion.shapes.npy")
+    weights, (F, _) = npy.load(f"{probe}/motion.weights.npy")
+    doc, bins = gltf_load(f"{out}/clip.glb")
+    prim = doc["meshes"][0]["primitives"][0]
+    _, gbase = accessor(doc, bins, prim["attributes"]["POSITION"])
+    assert list(gbase) == list(base), "glTF rest positions differ from the mesh"
+    targets = [accessor(doc, bins, t["POSITION"])[1] for t in prim["targets"]]
+    names = doc["meshes"][0]["extras"]["targetNames"]
+    keep = [j for j in range(J) if any(shapes[j * D:(j + 1) * D])]
+    assert names == [motion["shape_names"][j] for j in keep], names
+    smp = doc["animations"][0]["samplers"][0]
+    _, times = accessor(doc, bins, smp["input"])
+    _, w = accessor(doc, bins, smp["output"])
+    K = len(targets)
+    assert len(times) == F and len(w) == F * K
+    extent = max(abs(x) for x in base)
+    worst = 0.0
+    for k in sorted({0, F // 3, F // 2, F - 1}):
+        assert abs(times[k] - k / motion["fps"]) < 1e-6
+        for d in range(D):
+            ours = base[d] + sum(weights[k * J + j] * shapes[j * D + d] for j in range(J))
+            theirs = gbase[d] + sum(w[k * K + t] * targets[t][d] for t in range(K))
+            worst = max(worst, abs(ours - theirs))
+    print(f"gltf: {K} targets, {F} keys; max |glTF - ours| {worst:.3g} = {worst / extent:.3g} "
+          f"of the extent")
+    assert worst / extent <= 1e-5
+
+
+def check_cues(out, phon):
+    items = phon["phonemes"]
+    T = phon["duration"]
+    cues = json.load(open(f"{out}/clip_cues.json"))
+    assert abs(cues["metadata"]["duration"] - round(T, 2)) < 1e-9
+    mc = cues["mouthCues"]
+    assert mc[0]["start"] == 0 and abs(mc[-1]["end"] - round(T, 2)) < 1e-9
+    for a, b in zip(mc, mc[1:]):
+        assert a["end"] == b["start"] and a["value"] != b["value"], (a, b)
+    assert all(c["value"] in "ABCDEFGHX" and c["end"] > c["start"] for c in mc)
+    tsv = [l.split("\t") for l in open(f"{out}/clip_cues.tsv").read().splitlines()]
+    assert [(float(t), s) for t, s in tsv[:len(mc)]] == [(c["start"], c["value"]) for c in mc]
+
+    def shape_at(t):
+        for c in mc:
+            if c["start"] <= t < c["end"]:
+                return c["value"]
+        return "X"
+
+    # Sounds whose Rhubarb shape is unambiguous, checked at their midpoints.
+    fixed = {"p": "A", "b": "A", "m": "A", "f": "G", "v": "G", "l": "H", "": "X"}
+    checked = 0
+    for p in items:
+        sym = p["symbol"].replace("\u200d", "").replace("\u02c8", "").replace("\u02cc", "")
+        if sym in fixed and p["end"] - p["start"] >= 0.03:
+            mid = 0.5 * (p["start"] + p["end"])
+            assert shape_at(mid) == fixed[sym], (p, shape_at(mid))
+            checked += 1
+    assert checked >= 3, "the test sentence should have p/b/m/f/v/l/pauses"
+
+    rows = open(f"{out}/clip_cues.csv").read().splitlines()
+    head = rows[0].split(",")
+    assert head[:4] == ["frame", "time", "phoneme", "mouth"] and len(head) == 10, head
+    for r in rows[1:]:
+        f = r.split(",")
+        t = float(f[1])
+        ph = next((p["symbol"] for p in items if p["start"] <= t < p["end"]), "")
+        assert f[2].strip('"') == ph, (r, ph)
+    print(f"cues: {len(mc)} mouth cues over {T:.2f} s, {checked} fixed-shape phonemes agree; "
+          f"csv {len(rows) - 1} frames")
+
+
+def outputs(runner, graph, work, validator, npm_dir):
+    out = f"{work}/run1"
+    shutil.rmtree(work, ignore_errors=True)
+    run(runner, graph, out)
+    probe = f"{out}/probe"
+    motion = json.load(open(f"{probe}/motion.json"))
+    audio = json.load(open(f"{probe}/audio.json"))
+    phon = json.load(open(f"{probe}/phonemes.json"))
+    check_mp4(out, motion, audio)
+    check_wav(out, audio, probe)
+    check_gltf(out, probe, motion, validator, npm_dir)
+    check_cues(out, phon)
+    rows = len(open(f"{out}/clip_cues.csv").read().splitlines()) - 1
+    assert rows == motion["frames"], (rows, motion["frames"])  # α and motion share frames
+    out2 = f"{work}/run2"
+    run(runner, graph, out2)
+    for f in OUTPUTS:
+        assert open(f"{out}/{f}", "rb").read() == open(f"{out2}/{f}", "rb").read(), f
+    print("determinism: a second run gives byte-identical " + ", ".join(OUTPUTS))
+
+
+def no_ffmpeg(runner, graph, work):
+    shutil.rmtree(work, ignore_errors=True)
+    env = dict(os.environ, PATH="/nonexistent")
+    p = run(runner, graph, work, env=env, expect=1)
+    assert "ffmpeg not found on PATH" in p.stderr and "video" in p.stderr, p.stderr
+    assert not os.path.exists(f"{work}/clip.mp4")
+    for f in OUTPUTS[1:]:
+        assert os.path.getsize(f"{work}/{f}") > 0, f
+    left = [f for f in os.listdir(work) if f.startswith(".") or "tmp" in f]
+    assert not left, f"temporary files left: {left}"
+    print("no ffmpeg:", [l for l in p.stderr.splitlines() if "ffmpeg" in l][0])
+
+
+def bad_camera(runner, graph, work):
+    shutil.rmtree(work, ignore_errors=True)
+    p = subprocess.run([runner, "run", graph, "--out", work, "--quiet", "--set",
+                        "video.distance=20"], capture_output=True, text=True)
+    assert p.returncode != 0 and "inside" in p.stderr and "video" in p.stderr, p.stderr
+    assert not os.path.exists(f"{work}/clip.mp4")
+    print("camera inside:", [l for l in p.stderr.splitlines() if "inside" in l][0])
+
+
+def bad_out(runner, graph, work):
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    blocker = f"{work}/file"
+    open(blocker, "w").write("not a directory\n")
+    p = subprocess.run([runner, "run", graph, "--out", f"{blocker}/out", "--quiet"],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "file/out" in p.stderr, (p.returncode, p.stderr)
+    print("unwritable out:", p.stderr.strip().splitlines()[0])
+
+
+if __name__ == "__main__":
+    mode, args = sys.argv[1], sys.argv[2:]
+    {"outputs": outputs, "no_ffmpeg": no_ffmpeg, "bad_camera": bad_camera,
+     "bad_out": bad_out}[mode](*args)

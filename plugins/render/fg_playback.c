@@ -16,6 +16,7 @@ typedef struct audio_feed {
     int64_t clip;         /* clip length in samples (>= count: silence pads) */
     int64_t pos;          /* next sample handed to the device               */
     int64_t seek_base;    /* position of the last seek                      */
+    uint64_t fed_at;      /* performance counter when the device last took data */
     int loop;
 } audio_feed;
 
@@ -31,6 +32,7 @@ static void SDLCALL feed_audio(void *user, Uint8 *stream, int len) {
         out[i] = a->pos < a->count ? a->samples[a->pos] : 0.0f;
         a->pos++;
     }
+    a->fed_at = SDL_GetPerformanceCounter();
 }
 
 typedef struct player {
@@ -72,7 +74,15 @@ static double perf_seconds(uint64_t a, uint64_t b) {
 static double clock_now(player *p, int64_t *samples_out) {
     if (p->dev) {
         SDL_LockAudioDevice(p->dev);
-        int64_t heard = p->feed.pos - (p->playing ? p->latency : 0);
+        /* The device takes a buffer at a time; between takes, advance by the
+         * wall clock (never past what it was given), so the picture moves
+         * every frame rather than in buffer-sized jumps. */
+        int64_t heard = p->feed.pos;
+        if (p->playing) {
+            double since = perf_seconds(p->feed.fed_at, SDL_GetPerformanceCounter());
+            int64_t ahead = (int64_t)(since * p->rate);
+            heard -= p->latency - (ahead < p->latency ? ahead : p->latency);
+        }
         if (heard < p->feed.seek_base) heard = p->feed.seek_base;
         if (heard > p->feed.clip) heard = p->feed.clip;
         SDL_UnlockAudioDevice(p->dev);
@@ -100,6 +110,7 @@ static void seek(player *p, double t) {
     if (p->dev) {
         SDL_LockAudioDevice(p->dev);
         p->feed.pos = p->feed.seek_base = (int64_t)llround(t * p->rate);
+        p->feed.fed_at = SDL_GetPerformanceCounter();
         SDL_UnlockAudioDevice(p->dev);
     } else {
         p->wall_clock = t;
@@ -114,6 +125,11 @@ static void set_playing(player *p, int on) {
     if (on && !p->playing) {
         double t = clock_now(p, NULL);
         if (t >= p->duration - 0.5 / p->fps) seek(p, 0); /* play again from the start */
+        if (p->dev) {
+            SDL_LockAudioDevice(p->dev);
+            p->feed.fed_at = SDL_GetPerformanceCounter();
+            SDL_UnlockAudioDevice(p->dev);
+        }
     }
     if (!on) {
         /* Freeze where we are: what has been heard stays the position. */

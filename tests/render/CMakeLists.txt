@@ -13,3 +13,10 @@ add_test(NAME render.raster COMMAND test_raster ${FG_SHARED_DIR} ${CMAKE_CURRENT
 add_executable(test_head_render test_head_render.c)
 target_link_libraries(test_head_render PRIVATE fg_raster fg_test_mesh fg_common m)
 add_test(NAME render.head COMMAND test_head_render ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+
+# The playback window under SDL's offscreen video and dummy audio drivers.
+find_package(SDL2 CONFIG REQUIRED)
+add_executable(test_playback test_playback.c)
+target_link_libraries(test_playback PRIVATE fg_playback_core fg_test_mesh SDL2::SDL2 m)
+add_test(NAME render.playback COMMAND test_playback ${CMAKE_CURRENT_BINARY_DIR}/playback_screenshot.png)
+set_tests_properties(render.playback PROPERTIES TIMEOUT 60)

@@ -1,0 +1,218 @@
+/* fg_gltf reader: both MediaPipe files (different vertex orders, extensions)
+ * give the same surface; crafted files check transforms, index types,
+ * strips, and every refusal with its message. */
+#include "test_util.h"
+
+#include <stdint.h>
+#include <unistd.h>
+
+static const char *g_dir; /* the shared MediaPipe asset folder */
+static char g_tmp[256];
+
+static int cmp_tri(const void *a, const void *b) {
+    const uint32_t *x = a, *y = b;
+    for (int i = 0; i < 3; i++)
+        if (x[i] != y[i]) return x[i] < y[i] ? -1 : 1;
+    return 0;
+}
+
+/* Triangles as sorted-rotation index triples in the reference numbering. */
+static void canonical_tris(const fg_gltf_mesh *m, const uint32_t *to_ref, uint32_t *out) {
+    for (size_t t = 0; t < m->triangle_count; t++) {
+        uint32_t a = to_ref[m->indices[3 * t]], b = to_ref[m->indices[3 * t + 1]], c = to_ref[m->indices[3 * t + 2]];
+        /* rotate so the smallest comes first, keeping the winding */
+        for (int r = 0; r < 2 && !(a <= b && a <= c); r++) { uint32_t x = a; a = b; b = c; c = x; }
+        out[3 * t] = a; out[3 * t + 1] = b; out[3 * t + 2] = c;
+    }
+    qsort(out, m->triangle_count, 3 * sizeof(uint32_t), cmp_tri);
+}
+
+static void test_mediapipe(void) {
+    char p1[512], p2[512], err[600];
+    snprintf(p1, sizeof p1, "%s/canonical_face_model.glb", g_dir);
+    snprintf(p2, sizeof p2, "%s/canonical_face_model.assimp.glb", g_dir);
+    fg_gltf_mesh a, b;
+    int ra = fg_gltf_read(p1, &a, err, sizeof err);
+    CHECK(ra == 0, "%s", err);
+    int rb = fg_gltf_read(p2, &b, err, sizeof err);
+    CHECK(rb == 0, "%s", err);
+    if (ra || rb) return;
+    CHECK(a.vertex_count == 468 && a.triangle_count == 898, "glb: %zu vertices %zu triangles", a.vertex_count, a.triangle_count);
+    CHECK(b.vertex_count == 468 && b.triangle_count == 898, "assimp: %zu vertices %zu triangles", b.vertex_count, b.triangle_count);
+    CHECK(a.uvs && b.uvs, "both files have TEXCOORD_0");
+    CHECK(a.normals == NULL, "the MediaPipe glb has no normals");
+    /* README landmark facts (cm): nose tip 4 is the largest z, chin 152 lowest y. */
+    CHECK_NEAR(a.positions[3 * 4 + 2], 7.58658, 1e-4, "nose tip z");
+    CHECK_NEAR(a.positions[3 * 152 + 1], -9.403378, 1e-4, "chin y");
+    /* Same vertex set (to float rounding: assimp rewrote the values), in a
+     * different order: a bijection by nearest position. */
+    int reordered = memcmp(a.positions, b.positions, 3 * 468 * sizeof(float)) != 0;
+    CHECK(reordered, "assimp's vertex order differs from the OBJ's");
+    uint32_t map_a[468], map_b[468];
+    int used[468] = {0};
+    for (uint32_t i = 0; i < 468; i++) map_a[i] = i;
+    for (uint32_t i = 0; i < 468; i++) {
+        double best = 1e30;
+        map_b[i] = 0;
+        for (uint32_t j = 0; j < 468; j++) {
+            const float *p = b.positions + 3 * i, *q = a.positions + 3 * j;
+            double d = fabs(p[0] - q[0]) + fabs(p[1] - q[1]) + fabs(p[2] - q[2]);
+            if (d < best) { best = d; map_b[i] = j; }
+        }
+        CHECK(best < 1e-5, "assimp vertex %u: nearest OBJ vertex %g away", i, best);
+        used[map_b[i]]++;
+    }
+    int bijective = 1;
+    for (int j = 0; j < 468; j++) bijective &= used[j] == 1;
+    CHECK(bijective, "position matching is one-to-one");
+    uint32_t *ta = malloc(898 * 3 * sizeof(uint32_t)), *tb = malloc(898 * 3 * sizeof(uint32_t));
+    canonical_tris(&a, map_a, ta);
+    canonical_tris(&b, map_b, tb);
+    CHECK(memcmp(ta, tb, 898 * 3 * sizeof(uint32_t)) == 0, "same triangles with the same winding");
+    free(ta); free(tb);
+    fg_gltf_mesh_free(&a);
+    fg_gltf_mesh_free(&b);
+}
+
+/* ---- crafted .gltf files with an embedded buffer -------------------- */
+
+static void b64(const unsigned char *in, size_t n, char *out) {
+    static const char t[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    size_t o = 0;
+    for (size_t i = 0; i < n; i += 3) {
+        uint32_t v = (uint32_t)in[i] << 16 | (i + 1 < n ? (uint32_t)in[i + 1] << 8 : 0) | (i + 2 < n ? in[i + 2] : 0);
+        out[o++] = t[v >> 18 & 63];
+        out[o++] = t[v >> 12 & 63];
+        out[o++] = i + 1 < n ? t[v >> 6 & 63] : '=';
+        out[o++] = i + 2 < n ? t[v & 63] : '=';
+    }
+    out[o] = 0;
+}
+
+/* Write a one-primitive file: `nv` float positions, then `ni` indices of
+ * component type ctype (0: non-indexed).  extra_node: JSON members added to
+ * the node; prim_extra: members added to the primitive. */
+static const char *craft(const float *pos, size_t nv, const void *idx, size_t ni, int ctype, const char *extra_node,
+                         const char *prim_extra, int with_position) {
+    static unsigned char buf[4096];
+    static char data[8192], json[16384];
+    size_t pb = nv * 12, isz = ctype == 5121 ? 1 : ctype == 5123 ? 2 : 4, ib = ni * isz, pad = (4 - pb % 4) % 4;
+    memcpy(buf, pos, pb);
+    memset(buf + pb, 0, pad);
+    if (ni) memcpy(buf + pb + pad, idx, ib);
+    size_t total = pb + pad + (ib ? ib : 4);
+    if (!ib) memset(buf + pb + pad, 0, 4);
+    b64(buf, total, data);
+    char indices[256] = "";
+    if (ctype)
+        snprintf(indices, sizeof indices,
+                 ",\"indices\":1");
+    snprintf(json, sizeof json,
+             "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"FB_ngon_encoding\"],\"scene\":0,"
+             "\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0%s}],"
+             "\"meshes\":[{\"name\":\"crafted\",\"primitives\":[{\"attributes\":{%s\"TEXCOORD_3\":0}%s%s}]}],"
+             "\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,%s\"}],"
+             "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":%zu},"
+             "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}],"
+             "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\"}%s]}",
+             extra_node ? extra_node : "", with_position ? "\"POSITION\":0," : "", indices, prim_extra ? prim_extra : "",
+             total, data, pb, pb + pad, ib ? ib : 4, nv, "");
+    if (ctype) {
+        /* append the index accessor */
+        char *end = strrchr(json, ']');
+        char tail[256];
+        snprintf(tail, sizeof tail, ",{\"bufferView\":1,\"componentType\":%d,\"count\":%zu,\"type\":\"SCALAR\"}]}", ctype, ni);
+        strcpy(end, tail);
+    }
+    FILE *f = fopen(g_tmp, "w");
+    fputs(json, f);
+    fclose(f);
+    return g_tmp;
+}
+
+static const float quad[] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+
+static void expect_error(const char *path, int code, const char *needle, const char *what) {
+    fg_gltf_mesh m;
+    char err[600] = "";
+    int rc = fg_gltf_read(path, &m, err, sizeof err);
+    CHECK(rc == code, "%s: rc %d, expected %d (%s)", what, rc, code, err);
+    CHECK(strstr(err, needle) != NULL, "%s: message \"%s\" lacks \"%s\"", what, err, needle);
+    CHECK(strncmp(err, path, strlen(path)) == 0, "%s: message \"%s\" does not start with the file name", what, err);
+    CHECK(m.positions == NULL && m.vertex_count == 0, "%s: nothing handed back on failure", what);
+}
+
+static void test_crafted(void) {
+    char err[600];
+    fg_gltf_mesh m;
+    /* u8, u16, u32 indices and a node transform (translate + scale). */
+    uint8_t i8[] = {0, 1, 2, 0, 2, 3};
+    uint16_t i16[] = {0, 1, 2, 0, 2, 3};
+    uint32_t i32[] = {0, 1, 2, 0, 2, 3};
+    const void *ix[] = {i8, i16, i32};
+    int ct[] = {5121, 5123, 5125};
+    for (int k = 0; k < 3; k++) {
+        const char *p = craft(quad, 4, ix[k], 6, ct[k], ",\"translation\":[10,0,0],\"scale\":[2,2,2]", NULL, 1);
+        int rc = fg_gltf_read(p, &m, err, sizeof err);
+        CHECK(rc == 0, "index type %d: %s", ct[k], err);
+        if (rc) continue;
+        CHECK(m.vertex_count == 4 && m.triangle_count == 2, "index type %d: %zu/%zu", ct[k], m.vertex_count, m.triangle_count);
+        CHECK(m.positions[3 * 2] == 12.0f && m.positions[3 * 2 + 1] == 2.0f, "transform applied: (%g, %g)",
+              m.positions[6], m.positions[7]);
+        CHECK(m.indices[3] == 0 && m.indices[4] == 2 && m.indices[5] == 3, "indices kept");
+        CHECK(m.uvs == NULL && m.normals == NULL, "no TEXCOORD_0 / NORMAL: NULL (TEXCOORD_3 ignored)");
+        CHECK(strcmp(m.name, "crafted") == 0, "mesh name %s", m.name);
+        fg_gltf_mesh_free(&m);
+    }
+    /* Non-indexed, mirrored: winding flipped so faces still face out. */
+    const float tri[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    const char *p = craft(tri, 3, NULL, 0, 0, ",\"scale\":[-1,1,1]", NULL, 1);
+    CHECK(fg_gltf_read(p, &m, err, sizeof err) == 0, "non-indexed: %s", err);
+    CHECK(m.triangle_count == 1 && m.indices[0] == 0 && m.indices[1] == 2 && m.indices[2] == 1,
+          "mirror flips winding: %u %u %u", m.indices[0], m.indices[1], m.indices[2]);
+    fg_gltf_mesh_free(&m);
+    /* Triangle strip of 4 vertices: 2 triangles, alternating winding fixed. */
+    p = craft(quad, 4, (uint16_t[]){0, 1, 3, 2}, 4, 5123, NULL, ",\"mode\":5", 1);
+    CHECK(fg_gltf_read(p, &m, err, sizeof err) == 0, "strip: %s", err);
+    CHECK(m.triangle_count == 2 && m.indices[3] == 3 && m.indices[4] == 1 && m.indices[5] == 2,
+          "strip second triangle %u %u %u", m.indices[3], m.indices[4], m.indices[5]);
+    fg_gltf_mesh_free(&m);
+
+    expect_error(craft(quad, 4, i16, 6, 5123, NULL, ",\"mode\":1", 1), FG_EINVAL,
+                 "meshes[0].primitives[0]: mode 1 is not triangles", "lines");
+    expect_error(craft(quad, 4, i16, 6, 5123, NULL, NULL, 0), FG_EINVAL, "meshes[0].primitives[0]: no POSITION attribute",
+                 "no positions");
+    const float nan_pos[] = {0, 0, 0, NAN, 0, 0, 1, 1, 0, 0, 1, 0};
+    expect_error(craft(nan_pos, 4, i16, 6, 5123, NULL, NULL, 1), FG_EINVAL, "POSITION of vertex 1 is not finite", "NaN");
+    uint16_t bad[] = {0, 1, 2, 0, 2, 7};
+    expect_error(craft(quad, 4, bad, 6, 5123, NULL, NULL, 1), FG_EINVAL, "index 5 is 7, out of range (4 vertices)",
+                 "index out of range");
+    uint16_t degenerate[] = {0, 0, 1, 2, 2, 2};
+    expect_error(craft(quad, 4, degenerate, 6, 5123, NULL, NULL, 1), FG_EINVAL, "meshes[0]: no triangles",
+                 "no triangles");
+    expect_error(craft(quad, 4, i16, 5, 5123, NULL, NULL, 1), FG_EINVAL, "5 indices is not a multiple of 3", "5 indices");
+    FILE *f = fopen(g_tmp, "w");
+    fputs("{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [", f);
+    fclose(f);
+    expect_error(g_tmp, FG_EINVAL, "not a readable glTF 2.0 file", "truncated JSON");
+    f = fopen(g_tmp, "w");
+    fputs("{\"asset\": {\"version\": \"2.0\"}}", f);
+    fclose(f);
+    expect_error(g_tmp, FG_EINVAL, "the file has no mesh", "no mesh");
+    expect_error("/nonexistent/head.glb", FG_EIO, "cannot open", "missing file");
+}
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s MEDIAPIPE_ASSET_DIR\n", argv[0]);
+        return 2;
+    }
+    g_dir = argv[1];
+    snprintf(g_tmp, sizeof g_tmp, "/tmp/fg_test_gltf_%d.gltf", (int)getpid());
+    test_mediapipe();
+    test_crafted();
+    unlink(g_tmp);
+    if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
+    else printf("gltf: all checks passed\n");
+    return g_failures != 0;
+}

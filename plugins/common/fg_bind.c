@@ -349,7 +349,12 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     }
     /* A mirrored binding (left and right swapped) would silently flip every
      * region: refuse it. */
-    if (frame.ex[0] * R[0] + frame.ex[1] * R[3] + frame.ex[2] * R[6] < 0) {
+    double fwd[3] = {frame.ex[1] * frame.ey[2] - frame.ex[2] * frame.ey[1],
+                     frame.ex[2] * frame.ey[0] - frame.ex[0] * frame.ey[2],
+                     frame.ex[0] * frame.ey[1] - frame.ex[1] * frame.ey[0]};
+    double nose_out = 0; /* the nose must stick out of the face (right-handed frame) */
+    for (int i = 0; i < 3; i++) nose_out += fwd[i] * (out->feature_pos[FG_FP_NOSE_TIP][i] - out->feature_pos[FG_FP_CHIN][i]);
+    if (!(nose_out > 0)) {
         rc = fail(&c, "features", "left and right feature points are swapped (the subject's left is +x in capture space)");
         goto done;
     }
@@ -447,7 +452,7 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
         for (int i = 0; i < 3; i++)
             p[i] = s * (R[3 * i] * cm[k].pos[0] + R[3 * i + 1] * cm[k].pos[1] + R[3 * i + 2] * cm[k].pos[2]) + tr[i];
         int avoid = cm[k].group == FG_MG_UPPER_LIP ? 2 : cm[k].group == FG_MG_LOWER_LIP ? 1 : 0;
-        double best = DBL_MAX, bp[3] = {0, 0, 0};
+        double best = DBL_MAX, bp[3] = {0, 0, 0}, tie = 1e-9 * diag * diag;
         size_t bt = 0;
         for (size_t t = 0; t < T; t++) {
             const uint32_t *ix = in->indices + 3 * t;
@@ -456,7 +461,12 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
             for (int i = 0; i < 3; i++) { a[i] = pos[3 * ix[0] + i]; bq[i] = pos[3 * ix[1] + i]; cq[i] = pos[3 * ix[2] + i]; }
             closest_on_triangle(p, a, bq, cq, q);
             double d = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
-            if (d < best) { best = d; bt = t; memcpy(bp, q, sizeof bp); }
+            /* Ties (a marker over a symmetric crease) go to the
+             * lexicographically smaller point, whatever the vertex order. */
+            int better = d < best - tie;
+            if (!better && d <= best + tie)
+                better = q[0] < bp[0] || (q[0] == bp[0] && (q[1] < bp[1] || (q[1] == bp[1] && q[2] < bp[2])));
+            if (better) { best = d < best ? d : best; bt = t; memcpy(bp, q, sizeof bp); }
         }
         const uint32_t *ix = in->indices + 3 * bt;
         double bd = DBL_MAX;

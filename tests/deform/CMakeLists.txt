@@ -6,3 +6,7 @@ set(FG_DEFORM_BINDINGS ${CMAKE_CURRENT_SOURCE_DIR}/../../graphs/mediapipe)
 add_executable(test_deform_gltf test_gltf.c)
 target_link_libraries(test_deform_gltf PRIVATE fg_gltf fg_common)
 add_test(NAME deform.gltf COMMAND test_deform_gltf ${FG_MEDIAPIPE_DIR})
+
+add_executable(test_deform_bind test_bind.c)
+target_link_libraries(test_deform_bind PRIVATE fg_gltf fg_common)
+add_test(NAME deform.bind COMMAND test_deform_bind ${FG_MEDIAPIPE_DIR} ${FG_DEFORM_BINDINGS})

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# fuzz.graph_loader: run the libFuzzer target for a bounded time on a seed
+# corpus of every graph in the repo; fail on any crash, leak or sanitizer
+# report (libFuzzer exits non-zero and leaves the input in WORK/crash-*).
+# usage: run_fuzz.sh FUZZER PLUGIN SOURCE_DIR WORK_DIR SECONDS
+set -euo pipefail
+fuzzer=$1 plugin=$2 src=$3 work=$4 secs=$5
+rm -rf "$work"
+mkdir -p "$work/corpus" "$work/seeds"
+# Flat seed dir: every graph file we have, good and bad on purpose.
+i=0
+while IFS= read -r -d '' f; do
+  cp "$f" "$work/seeds/$(printf '%04d' $i)-$(basename "$f")"
+  i=$((i + 1))
+done < <(find "$src/graphs" "$src/tests" -name '*.json' -size -64k -print0 | sort -z)
+echo "fuzz: $i seed files, ${secs}s"
+export FG_FUZZ_PLUGIN=$plugin
+export ASAN_OPTIONS=${ASAN_OPTIONS:-}:detect_leaks=1:abort_on_error=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+set +e
+"$fuzzer" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
+  -dict="$src/tests/fuzz/graph.dict" -artifact_prefix="$work/" -print_final_stats=1 \
+  "$work/corpus" "$work/seeds" >"$work/fuzz.log" 2>&1
+rc=$?
+set -e
+tail -n 25 "$work/fuzz.log"
+if [ $rc -ne 0 ] || ls "$work"/crash-* "$work"/leak-* "$work"/timeout-* "$work"/oom-* >/dev/null 2>&1; then
+  echo "fuzz.graph_loader: FAIL (exit $rc); reproduce with: FG_FUZZ_PLUGIN=$plugin $fuzzer $work/<artifact>"
+  ls "$work" | grep -E '^(crash|leak|timeout|oom)-' || true
+  exit 1
+fi
+echo "fuzz.graph_loader: OK"

@@ -54,6 +54,9 @@ int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char 
     pthread_mutex_lock(&flite_mutex);
     if (!flite_ready) { flite_init(); flite_ready = 1; }
     if (!voices[vi]) voices[vi] = voice_reg[vi](NULL);
+    /* Flite's voices draw excitation noise from rand(): reseed so the same
+     * text gives the same samples (plugins must not rely on rand()). */
+    srand(1);
     cst_utterance *u = voices[vi] ? flite_synth_text(text, voices[vi]) : NULL;
     cst_wave *w = u ? utt_wave(u) : NULL;
     if (!w) {

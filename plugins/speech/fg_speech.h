@@ -33,7 +33,9 @@ typedef struct fg_utterance {
 typedef void (*fg_speech_warn_fn)(void *ctx, const char *msg);
 
 /* Synthesize `text` with espeak-ng (voice e.g. "en-us", "de"; rate in
- * words/min 80–450; pitch 0–99).  Thread-safe (calls are serialised).
+ * words/min 80–450; pitch 0–99).  Each call runs espeak-ng in a fresh child
+ * process (libespeak-ng keeps state between calls), so the same input gives
+ * byte-identical output and calls may run in parallel.
  * Returns 0, or a negative FG_E* code with a message in err. */
 int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
                     fg_utterance *out, char *err, size_t errlen);

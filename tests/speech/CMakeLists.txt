@@ -1,0 +1,32 @@
+# Speech tests: the core library directly (exact numbers, every knot rule and
+# error), then the nodes end to end through graph files with the runner.
+set(SPEECH_WORK ${CMAKE_CURRENT_BINARY_DIR}/work)
+file(MAKE_DIRECTORY ${SPEECH_WORK})
+pkg_check_modules(FG_TEST_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+
+add_executable(test_speech_visemes test_visemes.c)
+target_link_libraries(test_speech_visemes PRIVATE fg_speech_core fg_common)
+foreach(t ipa model knots spline)
+  add_test(NAME speech.${t} COMMAND test_speech_visemes ${t})
+endforeach()
+
+add_executable(test_speech_sources test_sources.c)
+target_link_libraries(test_speech_sources PRIVATE fg_speech_core fg_common PkgConfig::FG_TEST_SNDFILE)
+foreach(t espeak_determinism espeak_coverage espeak_errors espeak_second_language flite
+          recorded_roundtrip recorded_fixtures recorded_errors mouth_opening)
+  add_test(NAME speech.${t} COMMAND test_speech_sources ${t} ${CMAKE_CURRENT_SOURCE_DIR}/data ${SPEECH_WORK})
+endforeach()
+
+set(fg_speech_tests speech.ipa speech.model speech.knots speech.spline speech.espeak_determinism
+    speech.espeak_coverage speech.espeak_errors speech.espeak_second_language speech.flite
+    speech.recorded_roundtrip speech.recorded_fixtures speech.recorded_errors speech.mouth_opening)
+
+# End to end with the runner (graphs/speech/*.json, fg.probe), once it exists.
+if(TARGET facegraph)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME speech.graphs
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_graphs.py
+                   ${FG_RUNNER} ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/data ${SPEECH_WORK}/graphs)
+  list(APPEND fg_speech_tests speech.graphs)
+endif()
+set_tests_properties(${fg_speech_tests} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")

@@ -1,0 +1,501 @@
+/* Speech sources: espeak-ng (determinism, coverage, errors, a second
+ * language), Flite, recorded lines (every alignment format round-trips;
+ * fixtures; errors with file:line), and mouth opening on a probed line. */
+#include "fg_capture_layout.h"
+#include "fg_speech.h"
+#include "test_util.h"
+
+#include <sndfile.h>
+#include <stdlib.h>
+#include <time.h>
+
+static const char *data_dir, *work_dir;
+static int words_known = 1; /* Rhubarb cues carry no words */
+
+static char *path_in(const char *dir, const char *name) {
+    static char buf[4][1024];
+    static int k;
+    k = (k + 1) % 4;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+/* Phonemes cover [0, T] exactly: no gaps, no overlaps, T = audio length. */
+static void check_coverage(const fg_utterance *u, const char *what) {
+    CHECK(u->count > 0);
+    if (!u->count) return;
+    CHECK(u->phonemes[0].start == 0.0);
+    for (size_t i = 1; i < u->count; i++) {
+        if (u->phonemes[i].start != u->phonemes[i - 1].end || u->phonemes[i].end < u->phonemes[i].start) {
+            fprintf(stderr, "%s: phoneme %zu [%g, %g] after [%g, %g]\n", what, i, u->phonemes[i].start,
+                    u->phonemes[i].end, u->phonemes[i - 1].start, u->phonemes[i - 1].end);
+            test_failures++;
+        }
+    }
+    CHECK(u->phonemes[u->count - 1].end == u->duration);
+    if (u->sample_rate > 0) CHECK_NEAR(u->duration, (double)u->sample_count / u->sample_rate, 1e-12);
+    for (size_t i = 0; i < u->count; i++) {
+        fg_ipa_info in;
+        fg_ipa_classify(u->phonemes[i].symbol, &in);
+        if (u->phonemes[i].cls == FG_PH_PAUSE) CHECK(u->phonemes[i].word == -1);
+        else if (words_known) CHECK(u->phonemes[i].word >= 0);
+    }
+}
+
+static void dump(const fg_utterance *u) {
+    for (size_t i = 0; i < u->count; i++)
+        printf("  %-6s %.4f-%.4f class %d word %d\n", u->phonemes[i].symbol, u->phonemes[i].start,
+               u->phonemes[i].end, u->phonemes[i].cls, u->phonemes[i].word);
+}
+
+static const char *line = "Hello there, how are you? My boat is blue.";
+
+static void test_espeak_determinism(void) {
+    fg_utterance a, b;
+    char err[512];
+    CHECK(fg_espeak_synth(line, "en-us", 175, 50, &a, err, sizeof err) == 0);
+    CHECK(fg_espeak_synth(line, "en-us", 175, 50, &b, err, sizeof err) == 0);
+    CHECK(a.count == b.count && a.sample_count == b.sample_count && a.count > 10);
+    if (a.count == b.count)
+        for (size_t i = 0; i < a.count; i++) {
+            CHECK_STR(a.phonemes[i].symbol, b.phonemes[i].symbol);
+            CHECK(a.phonemes[i].start == b.phonemes[i].start && a.phonemes[i].end == b.phonemes[i].end);
+            CHECK(a.phonemes[i].cls == b.phonemes[i].cls && a.phonemes[i].word == b.phonemes[i].word);
+        }
+    if (a.sample_count == b.sample_count) CHECK(memcmp(a.samples, b.samples, a.sample_count * sizeof(float)) == 0);
+    /* A different line in between must not change the state of the next. */
+    fg_utterance c;
+    CHECK(fg_espeak_synth("Guten Tag.", "de", 300, 10, &c, err, sizeof err) == 0);
+    fg_utterance_free(&c);
+    CHECK(fg_espeak_synth(line, "en-us", 175, 50, &c, err, sizeof err) == 0);
+    CHECK(c.sample_count == a.sample_count && memcmp(c.samples, a.samples, a.sample_count * sizeof(float)) == 0);
+    fg_utterance_free(&a);
+    fg_utterance_free(&b);
+    fg_utterance_free(&c);
+}
+
+static void test_espeak_coverage(void) {
+    fg_utterance u;
+    char err[512];
+    CHECK(fg_espeak_synth(line, "en-us", 175, 50, &u, err, sizeof err) == 0);
+    dump(&u);
+    check_coverage(&u, "espeak");
+    CHECK(u.sample_rate == 22050);
+    CHECK_STR(u.language, "en-us");
+    /* Pauses at the start, the end and at the comma and question mark. */
+    CHECK(u.phonemes[0].cls == FG_PH_PAUSE);
+    CHECK(u.phonemes[u.count - 1].cls == FG_PH_PAUSE);
+    int mid_pauses = 0, maxword = -1, diph = 0, h = 0;
+    for (size_t i = 1; i + 1 < u.count; i++) {
+        const fg_phoneme *p = &u.phonemes[i];
+        if (p->cls == FG_PH_PAUSE && p->end - p->start > 0.05) mid_pauses++;
+        CHECK(!(p->cls == FG_PH_PAUSE && u.phonemes[i - 1].cls == FG_PH_PAUSE)); /* merged */
+        if (p->word > maxword) { CHECK(p->word == maxword + 1 || maxword == -1); maxword = p->word; }
+        if (p->cls == FG_PH_DIPHTHONG) diph++;
+        if (p->cls == FG_PH_H) h++;
+        CHECK(strstr(p->symbol, "\xe2\x80\x8d") == NULL); /* U+200D stripped */
+        fg_ipa_info in;
+        fg_ipa_classify(p->symbol, &in);
+        if (!in.known) { fprintf(stderr, "unknown espeak symbol \"%s\"\n", p->symbol); test_failures++; }
+    }
+    CHECK(mid_pauses == 2);
+    CHECK(maxword == 8); /* nine words */
+    CHECK(diph >= 3);    /* oʊ, aʊ, aɪ, oʊ */
+    CHECK(h == 2);       /* hello, how */
+    /* A faster rate gives a shorter line. */
+    fg_utterance f;
+    CHECK(fg_espeak_synth(line, "en-us", 350, 50, &f, err, sizeof err) == 0);
+    CHECK(f.duration < 0.7 * u.duration);
+    check_coverage(&f, "espeak fast");
+    fg_utterance_free(&f);
+    fg_utterance_free(&u);
+}
+
+static void test_espeak_errors(void) {
+    fg_utterance u;
+    char err[512];
+    CHECK(fg_espeak_synth("", "en-us", 175, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "text is empty");
+    CHECK(fg_espeak_synth(" \n\t ", "en-us", 175, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "text is empty");
+    CHECK(fg_espeak_synth(NULL, "en-us", 175, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK(fg_espeak_synth("Hello.", "xx-notavoice", 175, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "unknown voice \"xx-notavoice\"");
+    CHECK(fg_espeak_check_voice("xx-notavoice", err, sizeof err) == FG_EINVAL);
+    CHECK(fg_espeak_check_voice("de", err, sizeof err) == FG_OK);
+    CHECK(fg_espeak_synth("Hello.", "en-us", 20, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "rate 20");
+    /* 100,000 characters: a clear error, at once. */
+    size_t n = 100000;
+    char *big = malloc(n + 1);
+    for (size_t i = 0; i < n; i++) big[i] = "hello world. "[i % 13];
+    big[n] = 0;
+    clock_t t0 = clock();
+    CHECK(fg_espeak_synth(big, "en-us", 175, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "text is 100000 bytes long; the limit is 16384");
+    CHECK(fg_flite_synth(big, "slt", &u, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "limit is 16384");
+    CHECK((double)(clock() - t0) / CLOCKS_PER_SEC < 0.5);
+    free(big);
+    /* After errors the engine still works. */
+    CHECK(fg_espeak_synth("Hi.", "en-us", 175, 50, &u, err, sizeof err) == 0);
+    fg_utterance_free(&u);
+}
+
+static void test_second_language(void) {
+    struct { const char *voice, *text; const char *must[3]; } langs[] = {
+        {"de", "Guten Tag, wie geht es dir? Schön.", {"ʃ", "øː", "eː"}},
+        {"es", "Hola, ¿cómo estás? Muy bien.", {"o", "β", "j"}},
+    };
+    for (size_t L = 0; L < 2; L++) {
+        fg_utterance u;
+        char err[512];
+        int rc = fg_espeak_synth(langs[L].text, langs[L].voice, 175, 50, &u, err, sizeof err);
+        CHECK(rc == 0);
+        if (rc) { fprintf(stderr, "%s\n", err); continue; }
+        printf("%s:\n", langs[L].voice);
+        dump(&u);
+        check_coverage(&u, langs[L].voice);
+        CHECK_STR(u.language, langs[L].voice);
+        int vowels = 0;
+        for (size_t i = 0; i < u.count; i++) {
+            fg_ipa_info in;
+            fg_ipa_classify(u.phonemes[i].symbol, &in);
+            if (!in.known) { fprintf(stderr, "%s: unknown symbol \"%s\"\n", langs[L].voice, u.phonemes[i].symbol); test_failures++; }
+            vowels += u.phonemes[i].cls == FG_PH_VOWEL || u.phonemes[i].cls == FG_PH_DIPHTHONG;
+        }
+        CHECK(vowels >= 8);
+        for (int m = 0; m < 3; m++) {
+            int found = 0;
+            for (size_t i = 0; i < u.count; i++) found |= strcmp(u.phonemes[i].symbol, langs[L].must[m]) == 0;
+            if (!found) { fprintf(stderr, "%s: no \"%s\" phoneme\n", langs[L].voice, langs[L].must[m]); test_failures++; }
+        }
+        fg_utterance_free(&u);
+    }
+}
+
+static void test_flite(void) {
+    fg_utterance u, v;
+    char err[512];
+    CHECK(fg_flite_synth("Hello there, my boat.", "slt", &u, err, sizeof err) == 0);
+    dump(&u);
+    check_coverage(&u, "flite");
+    CHECK(u.sample_rate == 16000);
+    const char *expect[] = {"", "h", "ə", "l", "oʊ", "ð", "ɛ", "ɹ", "", "m", "aɪ", "b", "oʊ", "t", ""};
+    CHECK(u.count == 15);
+    for (size_t i = 0; i < u.count && i < 15; i++) CHECK_STR(u.phonemes[i].symbol, expect[i]);
+    CHECK(u.phonemes[1].cls == FG_PH_H && u.phonemes[4].cls == FG_PH_DIPHTHONG);
+    CHECK(u.phonemes[1].word == 0 && u.phonemes[5].word == 1 && u.phonemes[9].word == 2 && u.phonemes[12].word == 3);
+    CHECK(fg_flite_synth("Hello there, my boat.", "slt", &v, err, sizeof err) == 0);
+    CHECK(v.sample_count == u.sample_count && memcmp(v.samples, u.samples, u.sample_count * sizeof(float)) == 0);
+    fg_utterance_free(&v);
+    CHECK(fg_flite_synth("Hi.", "kal", &v, err, sizeof err) == 0);
+    CHECK(v.sample_rate == 8000);
+    check_coverage(&v, "flite kal");
+    fg_utterance_free(&v);
+    CHECK(fg_flite_synth("Hi.", "nobody", &v, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "unknown voice \"nobody\"");
+    CHECK(fg_flite_synth("  ", "slt", &v, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "text is empty");
+    fg_utterance_free(&u);
+}
+
+/* ---- recorded lines ------------------------------------------------ */
+
+static int write_wav(const char *path, double seconds, int sr) {
+    SF_INFO info = {0};
+    info.samplerate = sr;
+    info.channels = 2; /* stereo on purpose: must be mixed to mono */
+    info.format = SF_FORMAT_WAV | SF_FORMAT_PCM_16;
+    SNDFILE *f = sf_open(path, SFM_WRITE, &info);
+    if (!f) return -1;
+    size_t n = (size_t)(seconds * sr);
+    float *buf = malloc(2 * n * sizeof *buf);
+    for (size_t i = 0; i < n; i++) {
+        buf[2 * i] = 0.5f * (float)sin(2 * 3.14159265 * 220.0 * (double)i / sr);
+        buf[2 * i + 1] = 0.25f;
+    }
+    sf_writef_float(f, buf, (sf_count_t)n);
+    sf_close(f);
+    free(buf);
+    return 0;
+}
+
+typedef struct ref { const char *sym; double a, b; int word; } ref;
+/* Symbols are each Rhubarb shape's representative, so all formats carry them. */
+static const ref refs[] = {{"", 0, 0.12, -1},      {"m", 0.12, 0.2, 0},   {"ɑ", 0.2, 0.37, 0},
+                           {"s", 0.37, 0.45, 0},   {"", 0.45, 0.61, -1},  {"f", 0.61, 0.7, 1},
+                           {"u", 0.7, 0.93, 1},    {"l", 0.93, 1.01, 1},  {"ɛ", 1.01, 1.2, 2},
+                           {"ɔ", 1.2, 1.33, 2},    {"", 1.33, 1.5, -1}};
+#define NREF (sizeof refs / sizeof refs[0])
+static const char *rhubarb_of(const char *s) {
+    const char *m[][2] = {{"", "X"}, {"m", "A"}, {"s", "B"}, {"ɛ", "C"}, {"ɑ", "D"}, {"ɔ", "E"}, {"u", "F"}, {"f", "G"}, {"l", "H"}};
+    for (int i = 0; i < 9; i++)
+        if (!strcmp(m[i][0], s)) return m[i][1];
+    return "?";
+}
+
+static void write_alignments(void) {
+    FILE *f = fopen(path_in(work_dir, "rt.TextGrid"), "w");
+    fprintf(f, "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\nxmin = 0\nxmax = 1.5\ntiers? <exists>\nsize = 2\nitem []:\n");
+    fprintf(f, "    item [1]:\n        class = \"IntervalTier\"\n        name = \"words\"\n        xmin = 0\n        xmax = 1.5\n        intervals: size = 7\n");
+    double w[][2] = {{0, 0.12}, {0.12, 0.45}, {0.45, 0.61}, {0.61, 1.01}, {1.01, 1.33}, {1.33, 1.5}};
+    const char *wl[] = {"", "mass", "", "fool", "echo", ""};
+    /* (plus one empty interval to test that words count only non-empty ones) */
+    fprintf(f, "        intervals [1]:\n            xmin = 0\n            xmax = 0.05\n            text = \"\"\n");
+    fprintf(f, "        intervals [2]:\n            xmin = 0.05\n            xmax = 0.12\n            text = \"\"\n");
+    for (int i = 1; i < 6; i++)
+        fprintf(f, "        intervals [%d]:\n            xmin = %.17g\n            xmax = %.17g\n            text = \"%s\"\n", i + 2, w[i][0], w[i][1], wl[i]);
+    fprintf(f, "    item [2]:\n        class = \"IntervalTier\"\n        name = \"phones\"\n        xmin = 0\n        xmax = 1.5\n        intervals: size = %zu\n", NREF);
+    for (size_t i = 0; i < NREF; i++)
+        fprintf(f, "        intervals [%zu]:\n            xmin = %.17g\n            xmax = %.17g\n            text = \"%s\"\n", i + 1, refs[i].a, refs[i].b, *refs[i].sym ? refs[i].sym : "sil");
+    fclose(f);
+    f = fopen(path_in(work_dir, "rt.json"), "w");
+    fprintf(f, "{\"phonemes\": [\n");
+    for (size_t i = 0; i < NREF; i++)
+        fprintf(f, "  {\"symbol\": \"%s\", \"start\": %.17g, \"end\": %.17g, \"word\": %d}%s\n", refs[i].sym, refs[i].a, refs[i].b, refs[i].word, i + 1 < NREF ? "," : "");
+    fprintf(f, "]}\n");
+    fclose(f);
+    f = fopen(path_in(work_dir, "rt.tsv"), "w");
+    for (size_t i = 0; i < NREF; i++) fprintf(f, "%.17g\t%s\n", refs[i].a, rhubarb_of(refs[i].sym));
+    fclose(f);
+    f = fopen(path_in(work_dir, "rt_rhubarb.json"), "w");
+    fprintf(f, "{\"metadata\": {\"soundFile\": \"rt.wav\", \"duration\": 1.5},\n \"mouthCues\": [\n");
+    for (size_t i = 0; i < NREF; i++)
+        fprintf(f, "  {\"start\": %.17g, \"end\": %.17g, \"value\": \"%s\"}%s\n", refs[i].a, refs[i].b, rhubarb_of(refs[i].sym), i + 1 < NREF ? "," : "");
+    fprintf(f, "]}\n");
+    fclose(f);
+    /* The TextGrid again in UTF-16LE with a BOM (what Praat writes for IPA). */
+    FILE *in = fopen(path_in(work_dir, "rt.TextGrid"), "rb");
+    FILE *o = fopen(path_in(work_dir, "rt16.TextGrid"), "wb");
+    fputc(0xFF, o);
+    fputc(0xFE, o);
+    int c;
+    while ((c = fgetc(in)) != EOF) {
+        unsigned cp = (unsigned)c;
+        if (c >= 0xC0) { /* 2-byte sequences only: the IPA used here is all in U+0080..U+07FF */
+            int c2 = fgetc(in);
+            cp = ((unsigned)(c & 0x1F) << 6) | (unsigned)(c2 & 0x3F);
+        }
+        fputc((int)(cp & 0xFF), o);
+        fputc((int)(cp >> 8), o);
+    }
+    fclose(in);
+    fclose(o);
+}
+
+static void compare_refs(const fg_utterance *u, const char *what, int words) {
+    CHECK(u->count == NREF);
+    if (u->count != NREF) { dump(u); return; }
+    for (size_t i = 0; i < NREF; i++) {
+        if (strcmp(u->phonemes[i].symbol, refs[i].sym) || fabs(u->phonemes[i].start - refs[i].a) > 1e-12 ||
+            fabs(u->phonemes[i].end - refs[i].b) > 1e-12 || (words && u->phonemes[i].word != refs[i].word)) {
+            fprintf(stderr, "%s: phoneme %zu = \"%s\" %.17g-%.17g word %d; expected \"%s\" %.17g-%.17g word %d\n", what, i,
+                    u->phonemes[i].symbol, u->phonemes[i].start, u->phonemes[i].end, u->phonemes[i].word, refs[i].sym,
+                    refs[i].a, refs[i].b, refs[i].word);
+            test_failures++;
+        }
+    }
+    check_coverage(u, what);
+}
+
+static void test_recorded_roundtrip(void) {
+    char err[768];
+    CHECK(write_wav(path_in(work_dir, "rt.wav"), 1.5, 16000) == 0);
+    write_alignments();
+    struct { const char *file; int fmt, words; } cases[] = {
+        {"rt.TextGrid", FG_ALIGN_TEXTGRID, 1}, {"rt16.TextGrid", FG_ALIGN_AUTO, 1}, {"rt.json", FG_ALIGN_JSON, 1},
+        {"rt.tsv", FG_ALIGN_RHUBARB_TSV, 0}, {"rt_rhubarb.json", FG_ALIGN_RHUBARB_JSON, 0},
+        {"rt.TextGrid", FG_ALIGN_AUTO, 1}, {"rt.json", FG_ALIGN_AUTO, 1}, {"rt.tsv", FG_ALIGN_AUTO, 0},
+        {"rt_rhubarb.json", FG_ALIGN_AUTO, 0},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        fg_utterance u;
+        int rc = fg_recorded_load(path_in(work_dir, "rt.wav"), path_in(work_dir, cases[i].file), cases[i].fmt, NULL, &u,
+                                  NULL, NULL, err, sizeof err);
+        CHECK(rc == 0);
+        if (rc) { fprintf(stderr, "%s: %s\n", cases[i].file, err); continue; }
+        words_known = cases[i].words;
+        compare_refs(&u, cases[i].file, cases[i].words);
+        words_known = 1;
+        CHECK(u.sample_rate == 16000 && u.sample_count == 24000);
+        /* stereo mixed to mono: (sine + 0.25) / 2 */
+        CHECK_NEAR(u.samples[0], 0.125, 1e-3);
+        fg_utterance_free(&u);
+    }
+}
+
+static void test_recorded_fixtures(void) {
+    char err[768];
+    CHECK(write_wav(path_in(work_dir, "hello.wav"), 1.2, 22050) == 0);
+    const char *expect[] = {"", "h", "ə", "l", "oʊ", "w", "ɝ", "l", "d", ""};
+    const int words[] = {-1, 0, 0, 0, 0, 1, 1, 1, 1, -1};
+    const char *files[] = {"mfa_hello.TextGrid", "mfa_hello_short.TextGrid", "hello.json"};
+    for (int f = 0; f < 3; f++) {
+        fg_utterance u;
+        int rc = fg_recorded_load(path_in(work_dir, "hello.wav"), path_in(data_dir, files[f]), FG_ALIGN_AUTO, NULL, &u,
+                                  NULL, NULL, err, sizeof err);
+        CHECK(rc == 0);
+        if (rc) { fprintf(stderr, "%s\n", err); continue; }
+        CHECK(u.count == 10);
+        for (size_t i = 0; i < u.count && i < 10; i++) {
+            CHECK_STR(u.phonemes[i].symbol, expect[i]);
+            CHECK(u.phonemes[i].word == words[i]);
+        }
+        CHECK(u.phonemes[1].cls == FG_PH_H && u.phonemes[4].cls == FG_PH_DIPHTHONG && u.phonemes[6].cls == FG_PH_VOWEL);
+        CHECK_NEAR(u.phonemes[3].start, 0.25, 1e-12);
+        check_coverage(&u, files[f]);
+        fg_utterance_free(&u);
+    }
+    /* Rhubarb fixtures: shapes → representative phonemes. */
+    const char *rh[] = {"", "s", "l", "u", "ɔ", "l", "s", ""};
+    const char *rfiles[] = {"hello_rhubarb.tsv", "hello_rhubarb.json"};
+    for (int f = 0; f < 2; f++) {
+        fg_utterance u;
+        int rc = fg_recorded_load(path_in(work_dir, "hello.wav"), path_in(data_dir, rfiles[f]), FG_ALIGN_AUTO, NULL, &u,
+                                  NULL, NULL, err, sizeof err);
+        CHECK(rc == 0 && u.count == 8);
+        for (size_t i = 0; rc == 0 && i < u.count && i < 8; i++) CHECK_STR(u.phonemes[i].symbol, rh[i]);
+        words_known = 0;
+        if (rc == 0) check_coverage(&u, rfiles[f]);
+        words_known = 1;
+        fg_utterance_free(&u);
+    }
+    /* IPA labels in a speaker-prefixed tier (MFA multi-speaker output);
+     * alignment ends before the audio: padded with a pause. */
+    fg_utterance u;
+    CHECK(fg_recorded_load(path_in(work_dir, "hello.wav"), path_in(data_dir, "ipa_speaker.TextGrid"), FG_ALIGN_AUTO, NULL,
+                           &u, NULL, NULL, err, sizeof err) == 0);
+    CHECK(u.count == 4);
+    if (u.count == 4) {
+        CHECK_STR(u.phonemes[1].symbol, "øː");
+        CHECK(u.phonemes[1].cls == FG_PH_VOWEL && u.phonemes[1].word == 0);
+        CHECK(u.phonemes[3].cls == FG_PH_PAUSE && u.phonemes[3].start == 0.6 && u.phonemes[3].end == u.duration);
+    }
+    fg_utterance_free(&u);
+    /* An alignment alone. */
+    CHECK(fg_alignment_read(path_in(data_dir, "mfa_hello.TextGrid"), FG_ALIGN_AUTO, "phones", &u, NULL, NULL, err, sizeof err) == 0);
+    CHECK(u.count == 10 && u.duration == 1.2 && u.sample_count == 0);
+    fg_utterance_free(&u);
+}
+
+static int nwarn;
+static char lastwarn[512];
+static void on_warn(void *ctx, const char *msg) {
+    (void)ctx;
+    nwarn++;
+    snprintf(lastwarn, sizeof lastwarn, "%s", msg);
+}
+
+static void expect_error(const char *align, const char *wav, int fmt, const char *tier, const char *msg1, const char *msg2) {
+    fg_utterance u;
+    char err[768] = "";
+    int rc = fg_recorded_load(wav, align, fmt, tier, &u, NULL, NULL, err, sizeof err);
+    CHECK(rc == FG_EINVAL || rc == FG_EIO);
+    CHECK_CONTAINS(err, msg1);
+    if (msg2) CHECK_CONTAINS(err, msg2);
+    printf("  error: %s\n", err);
+}
+
+static void test_recorded_errors(void) {
+    char wav[1024], short_wav[1024];
+    snprintf(wav, sizeof wav, "%s/err.wav", work_dir);
+    snprintf(short_wav, sizeof short_wav, "%s/short.wav", work_dir);
+    CHECK(write_wav(wav, 1.2, 16000) == 0);
+    expect_error(path_in(data_dir, "malformed.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "malformed.TextGrid:21:", "expected a number (interval xmax), found a string");
+    expect_error(path_in(data_dir, "truncated.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "truncated.TextGrid:18:20: unterminated string", NULL);
+    expect_error(path_in(data_dir, "unsorted.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "unsorted.TextGrid:19: interval 3 of tier \"phones\" starts at 0.4 before the previous one ends at 1", NULL);
+    expect_error(path_in(data_dir, "overlap.json"), wav, FG_ALIGN_AUTO, NULL, "overlap.json: phonemes[1].start: 0.2 is before the previous entry ends at 0.3", NULL);
+    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), wav, FG_ALIGN_AUTO, "nosuchtier", "no interval tier named \"nosuchtier\" (tiers: \"words\", \"phones\")", NULL);
+    expect_error(path_in(data_dir, "no_such_file.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "no_such_file.TextGrid: cannot open", NULL);
+    expect_error(path_in(data_dir, "hello.json"), path_in(data_dir, "hello.json"), FG_ALIGN_AUTO, NULL, "hello.json: cannot read audio", NULL);
+    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), wav, FG_ALIGN_JSON, NULL, "mfa_hello.TextGrid:1:1: malformed JSON", NULL);
+    /* WAV shorter than its alignment. */
+    CHECK(write_wav(short_wav, 0.5, 16000) == 0);
+    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), short_wav, FG_ALIGN_AUTO, NULL, "short.wav: the audio is 0.500 s long but its alignment", "ends at 1.200 s");
+    /* Unknown symbols: a warning naming the file, drawn as DD. */
+    fg_utterance u;
+    char err[512];
+    nwarn = 0;
+    CHECK(fg_recorded_load(wav, path_in(data_dir, "unknown.json"), FG_ALIGN_AUTO, NULL, &u, on_warn, NULL, err, sizeof err) == 0);
+    CHECK(nwarn == 1);
+    CHECK_CONTAINS(lastwarn, "unknown.json: unknown phone \"☃\": treated as a consonant (viseme DD)");
+    CHECK(u.count == 4 && u.phonemes[1].cls == FG_PH_CONSONANT);
+    fg_utterance_free(&u);
+    /* Overlaps / unsorted straight into the finisher. */
+    fg_utterance v;
+    memset(&v, 0, sizeof v);
+    fg_utterance_push(&v, "a", 0.5, 0.8, 0);
+    fg_utterance_push(&v, "b", 0.1, 0.4, 0);
+    CHECK(fg_utterance_finish(&v, 1.0, "list", err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "list: phoneme 2 (\"b\") starts at 0.1000 s, before the previous one ends at 0.8000 s");
+    fg_utterance_free(&v);
+}
+
+/* ---- mouth opening ---------------------------------------------------- */
+
+static void test_mouth_opening(void) {
+    fg_utterance u;
+    fg_viseme_model m;
+    char err[512];
+    CHECK(fg_viseme_model_default(&m, err, sizeof err) == 0);
+    CHECK(fg_espeak_synth("Papa bought a mop.", "en-us", 175, 50, &u, err, sizeof err) == 0);
+    double fps = 100;
+    size_t frames = (size_t)floor(u.duration * fps) + 1;
+    fg_viseme_knot *k = malloc(FG_VISEME_KNOTS_MAX(u.count) * sizeof *k);
+    float *a = malloc(frames * FG_VISEME_PARAMS * sizeof *a);
+    size_t nk = fg_viseme_knots(u.phonemes, u.count, u.duration, &m, k);
+    CHECK(fg_viseme_spline_eval(k, nk, &m, fps, frames, a) == 0);
+    const fg_capture_marker *cm = fg_capture_layout();
+    int up = fg_capture_find("upper_lip_c"), lo = fg_capture_find("lower_lip_c");
+    double open_min = 1e9, closed_max = -1e9;
+    for (size_t i = 0; i < u.count; i++) {
+        const fg_phoneme *p = &u.phonemes[i];
+        int open = !strcmp(p->symbol, "ɑː") || !strcmp(p->symbol, "ɔː");
+        int closed = !strcmp(p->symbol, "p") || !strcmp(p->symbol, "b") || !strcmp(p->symbol, "m");
+        if (!open && !closed) continue;
+        size_t f = (size_t)lround(0.5 * (p->start + p->end) * fps);
+        double pu[3], pl[3], gap = 0;
+        for (int c = 0; c < 3; c++) {
+            pu[c] = cm[up].pos[c] + m.mean[3 * up + c];
+            pl[c] = cm[lo].pos[c] + m.mean[3 * lo + c];
+            for (int j = 0; j < FG_VISEME_PARAMS; j++) {
+                pu[c] += a[f * FG_VISEME_PARAMS + j] * m.basis[(size_t)j * m.dim + 3 * up + c];
+                pl[c] += a[f * FG_VISEME_PARAMS + j] * m.basis[(size_t)j * m.dim + 3 * lo + c];
+            }
+            gap += (pu[c] - pl[c]) * (pu[c] - pl[c]);
+        }
+        gap = sqrt(gap);
+        printf("  %-4s at %.3f s: lip gap %.2f mm\n", p->symbol, f / fps, gap);
+        if (open && gap < open_min) open_min = gap;
+        if (closed && gap > closed_max) closed_max = gap;
+    }
+    printf("open vowels >= %.2f mm, p/b/m <= %.2f mm\n", open_min, closed_max);
+    CHECK(open_min < 1e9 && closed_max > -1e9);
+    CHECK(open_min > closed_max + 8.0);
+    free(k);
+    free(a);
+    fg_utterance_free(&u);
+    fg_viseme_model_free(&m);
+}
+
+int main(int argc, char **argv) {
+    if (argc < 4) {
+        fprintf(stderr, "usage: %s TEST DATA_DIR WORK_DIR\n", argv[0]);
+        return 2;
+    }
+    data_dir = argv[2];
+    work_dir = argv[3];
+    const char *t = argv[1];
+    if (!strcmp(t, "espeak_determinism")) test_espeak_determinism();
+    else if (!strcmp(t, "espeak_coverage")) test_espeak_coverage();
+    else if (!strcmp(t, "espeak_errors")) test_espeak_errors();
+    else if (!strcmp(t, "espeak_second_language")) test_second_language();
+    else if (!strcmp(t, "flite")) test_flite();
+    else if (!strcmp(t, "recorded_roundtrip")) test_recorded_roundtrip();
+    else if (!strcmp(t, "recorded_fixtures")) test_recorded_fixtures();
+    else if (!strcmp(t, "recorded_errors")) test_recorded_errors();
+    else if (!strcmp(t, "mouth_opening")) test_mouth_opening();
+    else { fprintf(stderr, "unknown test %s\n", t); return 2; }
+    return test_finish(t);
+}

@@ -242,17 +242,29 @@ int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *r
             rc = FG_EINVAL;
             goto done;
         }
-    /* 1. Reference: the neutral frame with the least mouth opening. */
+    /* 1. Reference: the neutral frame with the least mouth opening, looked
+     * for in the pauses first (the mouth at rest, not a pressed /m/). */
     double best = INFINITY;
     int64_t best_take = -1;
     size_t best_frame = 0, best_i = 0;
-    for (size_t i = 0; i < n; i++) {
-        if (takes[i].emotion != 0) continue;
-        if ((rc = fg_edb_get_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, &aligned[i], err)))
-            goto done;
-        for (size_t f = 0; f < takes[i].frames; f++) {
-            double op = mouth_opening(aligned[i] + f * D, &m);
-            if (op >= 0 && op < best) { best = op; best_take = takes[i].id; best_frame = f; best_i = i; }
+    for (int pass = 0; pass < 2 && best_take < 0; pass++) {
+        for (size_t i = 0; i < n; i++) {
+            if (takes[i].emotion != 0) continue;
+            if (!aligned[i] &&
+                (rc = fg_edb_get_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, &aligned[i], err)))
+                goto done;
+            for (size_t f = 0; f < takes[i].frames; f++) {
+                if (pass == 0) {
+                    double t = (double)f / takes[i].fps;
+                    int in_pause = 0;
+                    for (size_t q = 0; q < takes[i].phone_count && !in_pause; q++)
+                        in_pause = takes[i].phones[q].cls == FG_PH_PAUSE && t >= takes[i].phones[q].start &&
+                                   t <= takes[i].phones[q].end;
+                    if (!in_pause) continue;
+                }
+                double op = mouth_opening(aligned[i] + f * D, &m);
+                if (op >= 0 && op < best) { best = op; best_take = takes[i].id; best_frame = f; best_i = i; }
+            }
         }
     }
     if (best_take < 0) {

@@ -1,6 +1,7 @@
 /* fg_ebuild — the paper's processing of a capture database (§II):
  *   1. reference: the neutral frame with the smallest mouth opening (mean
  *      upper-lip to lower-lip distance, which head motion does not change),
+ *      searched in the pauses (mouth at rest) and, if none, everywhere,
  *      brought onto the layout's rest positions by a similarity fit;
  *   2. every frame of every take aligned to the reference (similarity fit
  *      on the stable markers, fg_au_stable_markers), removing head motion,

@@ -268,6 +268,8 @@ static int curve_validate(const fg_params *p, const fg_host *h) {
     return FG_OK;
 }
 
+static size_t F_of(const fg_motion *m) { return m->frames; }
+
 static int curve_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                          const fg_host *h) {
     (void)inst;
@@ -280,7 +282,11 @@ static int curve_process(void *inst, const fg_params *p, const fg_buffer *const 
         return FG_EINVAL;
     }
     double fps = mi->fps > 0 ? mi->fps : 100;
-    if (fg_curve_prepare(&c, (double)mi->frames / fps)) { fg_curve_free(&c); return FG_ENOMEM; }
+    if (fg_curve_prepare(&c, (double)mi->frames / fps)) {
+        fg_curve_free(&c);
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     fg_motion *mo = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
     fg_track *tr = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
     int rc = FG_ENOMEM;
@@ -322,6 +328,7 @@ static int curve_process(void *inst, const fg_params *p, const fg_buffer *const 
     }
     rc = FG_OK;
 done:
+    if (rc == FG_ENOMEM) h->error(h, NULL, "out of memory (%zu frames x %zu shapes)", F_of(mi), mi->shape_count);
     fg_curve_free(&c);
     return rc;
 }

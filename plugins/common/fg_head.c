@@ -75,9 +75,40 @@ static void orient_outward(builder *b, size_t t0, size_t t1) {
     }
 }
 
-/* Grid warps: dense over the face, coarse at the back and poles. */
-static double warp_lon(double u) { return PI * u * (0.45 + 0.55 * u * u); }
-static double warp_lat(double v) { return 0.5 * PI * v * (0.6 + 0.4 * v * v * v * v); }
+/* Grid spacing: rows and columns are placed with a density that is high
+ * over the face, higher still over the eyelids (their rims are cut by the
+ * eyeballs, so cells there set how smooth the opening looks), and low at
+ * the back and the poles. */
+#define EYE_LAT 0.547 /* direction of the eye centre (fg_head_shape_origin) */
+#define EYE_LON 0.437
+static double density_lat(double f) {
+    double e = (f - EYE_LAT) / 0.13, m = f / 0.25;
+    return (0.25 + 0.75 * cos(f)) * (1 + 1.4 * exp(-e * e) + 0.6 * exp(-m * m));
+}
+static double density_lon(double l) {
+    double e = (fabs(l) - EYE_LON) / 0.13, m = l / 0.3;
+    return (0.3 + 0.35 * (1 + cos(l))) * (1 + 0.9 * exp(-e * e) + 0.5 * exp(-m * m));
+}
+
+/* n + 1 nodes from lo to hi with spacing inversely proportional to
+ * density: invert the cumulative integral (midpoint rule, fine steps). */
+static void place_nodes(double (*density)(double), double lo, double hi, int n, double *out) {
+    enum { STEPS = 20000 };
+    double total = 0, h = (hi - lo) / STEPS;
+    for (int k = 0; k < STEPS; k++) total += density(lo + (k + 0.5) * h) * h;
+    double acc = 0;
+    int node = 1;
+    out[0] = lo;
+    for (int k = 0; k < STEPS && node < n; k++) {
+        double x0 = lo + k * h, step = density(x0 + 0.5 * h) * h;
+        while (node < n && acc + step >= total * node / n) {
+            out[node] = x0 + h * (total * node / n - acc) / step;
+            node++;
+        }
+        acc += step;
+    }
+    out[n] = hi;
+}
 
 static void set_color(builder *b, uint32_t i, double r, double g, double bl) {
     b->col[3 * i] = (float)r; b->col[3 * i + 1] = (float)g; b->col[3 * i + 2] = (float)bl;
@@ -97,14 +128,16 @@ static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
     double c[3] = {SKIN[0], SKIN[1], SKIN[2]};
     int part = FG_PART_SKIN;
     double lid = fg_head_shape_eyelid(p), brow = fg_head_shape_brow(p), nos = fg_head_shape_nostril(p);
-    int lip = fg_head_shape_is_lip(p, mouth_lon);
+    int lip_side;
+    double lip = fg_head_shape_lip(p, mouth_lon, &lip_side);
     if (lid > 0) mix(c, LID, lid);
     if (lid > 0.5) part = FG_PART_EYELID;
-    if (fg_head_shape_eye_sd(p) < 0) mix(c, MOUTH, 0.8); /* lid skin hidden under the eyeball */
+    if (p[2] > 10 && fg_head_shape_eye_sd(p) < 0) mix(c, MOUTH, 0.8); /* lid skin hidden under the eyeball */
     if (brow > 0) mix(c, BROW, 0.85 * brow);
     if (brow > 0.5) part = FG_PART_BROW;
     if (nos > 0) mix(c, NOSTRIL, 0.8 * nos);
-    if (lip) { mix(c, LIP, 1.0); part = FG_PART_LIP; b->side[i] = (uint8_t)lip; }
+    if (lip > 0) mix(c, LIP, lip);
+    if (lip >= 0.5) { part = FG_PART_LIP; b->side[i] = (uint8_t)lip_side; }
     b->part[i] = (uint8_t)part;
     set_color(b, i, c[0], c[1], c[2]);
 }
@@ -121,6 +154,7 @@ static void bag_point(double beta, double gamma, double out[3]) {
 
 typedef struct grid {
     int nlon, nlat, jm, i0, i1, ic;
+    double *lat, *lon; /* nlat + 1 row latitudes, nlon + 1 column longitudes */
     size_t row0, top, dup0;
     double mouth_lon;
 } grid;
@@ -133,7 +167,7 @@ static uint32_t gvid(const grid *g, int j, int i, int below_mouth) {
     return (uint32_t)(g->row0 + (size_t)(j - 1) * (size_t)g->nlon + (size_t)i);
 }
 
-static double dir_lon(const grid *g, int i) { return warp_lon(-1.0 + 2.0 * i / g->nlon); }
+static double dir_lon(const grid *g, int i) { return g->lon[((i % g->nlon) + g->nlon) % g->nlon]; }
 
 static void skin_point(double lat, double lon, double mouth_lon, double p[3]) {
     double d[3] = {cos(lat) * sin(lon), sin(lat), cos(lat) * cos(lon)};
@@ -148,7 +182,7 @@ static void build_skin(builder *b, grid *g) {
     add_vertex(b, pole, FG_PART_SKIN);
     g->row0 = b->nv;
     for (int j = 1; j < g->nlat; j++) {
-        double lat = warp_lat(-1.0 + 2.0 * j / g->nlat);
+        double lat = g->lat[j];
         for (int i = 0; i < g->nlon; i++) {
             double p[3];
             skin_point(lat, dir_lon(g, i), g->mouth_lon, p);
@@ -342,6 +376,43 @@ static void build_teeth(builder *b, double w, double depth, double zf, double y0
     orient_outward(b, t0, b->nt);
 }
 
+/* An ear: a flattened ellipsoid on the side of the cranium, with the
+ * concha pressed into its outer face and its top tilted back. */
+static void build_ear(builder *b, double side) {
+    enum { NT = 14, NP = 24 };
+    size_t t0 = b->nt, v0 = b->nv;
+    const double tilt = 15.0 * PI / 180;
+    for (int s = 0; s <= NT; s++) {
+        double th = PI * s / NT;
+        int count = (s == 0 || s == NT) ? 1 : NP;
+        for (int l = 0; l < count; l++) {
+            double ph = 2 * PI * l / NP;
+            double ux = cos(th), uy = sin(th) * cos(ph), uz = sin(th) * sin(ph);
+            double X = 6.5 * ux, Y = 31.0 * uy, Z = 16.0 * uz;
+            if (ux > 0) {
+                double q = ((Y + 5) / 17.0) * ((Y + 5) / 17.0) + ((Z - 1.5) / 10.0) * ((Z - 1.5) / 10.0);
+                double bowl = q < 1 ? (1 - q) * (1 - q) : 0;
+                X -= 7.5 * ux * bowl; /* stays in front of the back face (X > -6.5) */
+            }
+            double p[3] = {side * (79.0 + X), 10.0 + Y * cos(tilt) + Z * sin(tilt), -44.0 + Z * cos(tilt) - Y * sin(tilt)};
+            uint32_t v = add_vertex(b, p, FG_PART_SKIN);
+            if (b->oom) return;
+            set_color(b, v, 0.62, 0.385, 0.30);
+        }
+    }
+#define EAR_V(s, l) ((uint32_t)(v0 + 1 + (size_t)((s) - 1) * NP + (size_t)((l) % NP)))
+    uint32_t top = (uint32_t)v0, bot = (uint32_t)(v0 + 1 + (size_t)(NT - 1) * NP);
+    for (int l = 0; l < NP; l++) add_tri(b, top, EAR_V(1, l), EAR_V(1, l + 1));
+    for (int s = 1; s + 1 < NT; s++)
+        for (int l = 0; l < NP; l++) {
+            add_tri(b, EAR_V(s, l), EAR_V(s + 1, l), EAR_V(s + 1, l + 1));
+            add_tri(b, EAR_V(s, l), EAR_V(s + 1, l + 1), EAR_V(s, l + 1));
+        }
+    for (int l = 0; l < NP; l++) add_tri(b, EAR_V(NT - 1, l), bot, EAR_V(NT - 1, l + 1));
+#undef EAR_V
+    orient_outward(b, t0, b->nt);
+}
+
 static void compute_normals(const float *pos, size_t nv, const uint32_t *tri, size_t nt, float *nrm) {
     double *acc = calloc(nv * 3, sizeof(double));
     if (!acc) return;
@@ -503,37 +574,26 @@ void fg_head_free(fg_head_mesh *m) {
     memset(m, 0, sizeof *m);
 }
 
-/* Column offset of the mouth corners for a grid of nlon columns. */
-static int mouth_columns(int nlon) {
-    double lo = 0, hi = 1, target = FG_HEAD_MOUTH_LON;
-    for (int it = 0; it < 60; it++) {
-        double mid = 0.5 * (lo + hi);
-        if (warp_lon(mid) < target) lo = mid; else hi = mid;
-    }
-    int k = (int)floor(0.5 * lo * nlon + 0.5);
-    return k < 2 ? 2 : k;
+/* Column offset of the mouth corners: the column nearest the corner angle. */
+static int mouth_columns(const grid *g) {
+    int best = 2;
+    for (int k = 2; k < g->nlon / 4; k++)
+        if (fabs(g->lon[g->ic + k] - FG_HEAD_MOUTH_LON) < fabs(g->lon[g->ic + best] - FG_HEAD_MOUTH_LON)) best = k;
+    return best;
 }
 
-int fg_head_build(int detail, fg_head_mesh *out) {
-    memset(out, 0, sizeof *out);
-    if (detail < FG_HEAD_DETAIL_MIN || detail > FG_HEAD_DETAIL_MAX) return -1;
+/* Build every component on the prepared grid and derive the rest. */
+static int assemble(grid *g, fg_head_mesh *out) {
     builder b = {0};
-    grid g = {0};
-    g.nlon = 32 * (detail + 1);
-    g.nlat = 22 * (detail + 1);
-    g.jm = g.nlat / 2;
-    g.ic = g.nlon / 2;
-    int km = mouth_columns(g.nlon);
-    g.i0 = g.ic - km;
-    g.i1 = g.ic + km;
-    g.mouth_lon = dir_lon(&g, g.i1);
-    build_skin(&b, &g);
+    build_skin(&b, g);
     size_t nskin = b.nv, tskin = b.nt;
-    if (!b.oom) build_mouth(&b, &g, &out->mouth_upper_rim, &out->mouth_lower_rim, &out->mouth_rim_count);
+    if (!b.oom) build_mouth(&b, g, &out->mouth_upper_rim, &out->mouth_lower_rim, &out->mouth_rim_count);
     if (!b.oom) build_eye(&b, -FG_HEAD_EYE_X);
     if (!b.oom) build_eye(&b, FG_HEAD_EYE_X);
     if (!b.oom) build_teeth(&b, 20.0, 17.0, 38.0, -45.6, -35.6, 4.5);
     if (!b.oom) build_teeth(&b, 18.0, 15.0, 33.0, -50.0, -43.5, 4.0);
+    if (!b.oom) build_ear(&b, -1.0);
+    if (!b.oom) build_ear(&b, 1.0);
     int rc = b.oom ? -2 : 0;
     out->vertex_count = b.nv;
     out->positions = b.pos;
@@ -544,8 +604,8 @@ int fg_head_build(int detail, fg_head_mesh *out) {
     out->indices = b.tri;
     out->skin_vertex_count = nskin;
     out->skin_triangle_count = tskin;
-    out->grid_lon = g.nlon;
-    out->grid_lat = g.nlat;
+    out->grid_lon = g->nlon;
+    out->grid_lat = g->nlat;
     if (rc) { fg_head_free(out); return rc; }
     size_t nv = b.nv;
     out->normals = malloc(nv * 3 * sizeof(float));
@@ -560,7 +620,7 @@ int fg_head_build(int detail, fg_head_mesh *out) {
         out->uvs[2 * v] = (float)(0.5 + b.pos[3 * v] / 220.0);
         out->uvs[2 * v + 1] = (float)(0.5 + (b.pos[3 * v + 1] - 10.0) / 300.0);
     }
-    find_features(&b, &g, nskin, out->feature_vertex);
+    find_features(&b, g, nskin, out->feature_vertex);
     for (int f = 0; f < FG_FP_COUNT; f++)
         memcpy(out->feature_pos[f], &b.pos[3 * out->feature_vertex[f]], 3 * sizeof(float));
     fg_face_frame frame;
@@ -568,7 +628,7 @@ int fg_head_build(int detail, fg_head_mesh *out) {
     memcpy(fp, out->feature_pos, sizeof fp);
     if (fg_face_frame_from_features((const float(*)[3])fp, &frame) != 0) { fg_head_free(out); return -2; }
     fg_face_coords(&frame, b.pos, nv, out->face_xy);
-    if (build_cuts(&b, &g, out) != 0) { fg_head_free(out); return -2; }
+    if (build_cuts(&b, g, out) != 0) { fg_head_free(out); return -2; }
     const fg_capture_marker *site = fg_capture_layout();
     for (int k = 0; k < FG_CAPTURE_MARKER_COUNT; k++) {
         float *q = &out->marker_pos[3 * k];
@@ -584,4 +644,31 @@ int fg_head_build(int detail, fg_head_mesh *out) {
         out->marker_vertex[k] = best_v;
     }
     return 0;
+}
+
+int fg_head_build(int detail, fg_head_mesh *out) {
+    memset(out, 0, sizeof *out);
+    if (detail < FG_HEAD_DETAIL_MIN || detail > FG_HEAD_DETAIL_MAX) return -1;
+    grid g = {0};
+    g.nlon = 32 * (detail + 1);
+    g.nlat = 22 * (detail + 1);
+    g.jm = g.nlat / 2;
+    g.ic = g.nlon / 2;
+    g.lat = malloc(sizeof(double) * (size_t)(g.nlat + 1));
+    g.lon = malloc(sizeof(double) * (size_t)(g.nlon + 1));
+    if (!g.lat || !g.lon) { free(g.lat); free(g.lon); return -2; }
+    /* Each hemisphere on its own, so the middle row is exactly the
+     * horizontal through the lips; columns symmetric about the front. */
+    place_nodes(density_lat, -0.5 * PI, 0, g.jm, g.lat);
+    place_nodes(density_lat, 0, 0.5 * PI, g.nlat - g.jm, g.lat + g.jm);
+    place_nodes(density_lon, 0, PI, g.ic, g.lon + g.ic);
+    for (int i = 0; i < g.ic; i++) g.lon[i] = -g.lon[g.nlon - i];
+    int km = mouth_columns(&g);
+    g.i0 = g.ic - km;
+    g.i1 = g.ic + km;
+    g.mouth_lon = dir_lon(&g, g.i1);
+    int rc = assemble(&g, out);
+    free(g.lat);
+    free(g.lon);
+    return rc;
 }

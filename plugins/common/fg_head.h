@@ -3,7 +3,7 @@
  * A closed, deterministic triangle mesh in capture space (mm; +x the
  * subject's left, +y up, +z out of the face), so the capture -> model map
  * is the identity.  Components, each a closed surface (no boundary edges):
- *  - the skin: a star-shaped grid about FG_HEAD_CENTER (fg_head_shape.h)
+ *  - the skin: a grid of rays from an axis through FG_HEAD_CENTER (fg_head_shape.h)
  *    with the mouth cut open along the lips' contact line; the cut's upper
  *    and lower rims roll inward (inner lips) into a closed mouth bag, so
  *    skin + lips + mouth bag form one closed surface and an opened mouth
@@ -12,7 +12,8 @@
  *    show through the eyelid opening: the lid skin lies in front of the
  *    eyeball outside the opening and behind it inside, so the visible
  *    opening is where the eyeball pierces the skin;
- *  - upper and lower teeth (closed arch-shaped bars) inside the mouth bag.
+ *  - upper and lower teeth (closed arch-shaped bars) inside the mouth bag;
+ *  - two ears (closed shells set into the side of the cranium).
  * Every array is malloc'd and owned by the fg_head_mesh. */
 #ifndef FG_HEAD_H
 #define FG_HEAD_H
@@ -36,7 +37,7 @@ typedef struct fg_head_mesh {
     size_t triangle_count;
     uint32_t *indices; /* T x 3, CCW seen from outside */
     /* Vertices [0, skin_vertex_count) are the skin grid (skin, lips, brows,
-     * eyelids), then the inner lips and mouth bag, eyeballs, teeth. */
+     * eyelids), then the inner lips and mouth bag, eyeballs, teeth, ears. */
     size_t skin_vertex_count;
     size_t skin_triangle_count; /* triangles [0, n) lie on the skin grid */
     uint32_t feature_vertex[FG_FP_COUNT];

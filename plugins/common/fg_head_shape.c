@@ -87,7 +87,7 @@ double fg_head_shape_eye_sd(const double p[3]) {
 static double eyelid_z(double ax, double y) {
     double dx = ax - FG_HEAD_EYE_X, dy = y - FG_HEAD_EYE_Y;
     /* Paraboloid of curvature radius 16 mm across, 22 mm up: smooth over the whole blend. */
-    double shell = 41.0 - (dx * dx) / 32.0 - (dy * dy) / 44.0 - 0.12 * dx;
+    double shell = 39.0 - (dx * dx) / 32.0 - (dy * dy) / 56.0 - 0.12 * dx;
     double p[3] = {ax, y, 0};
     double sd = fg_head_shape_eye_sd(p);
     double off = sd > 0 ? 1.6 * tanh(sd / 1.6) : 10.0 * tanh(sd / 1.2);
@@ -95,9 +95,9 @@ static double eyelid_z(double ax, double y) {
 }
 
 static double eye_weight(double ax, double y) {
-    double dx = (ax - FG_HEAD_EYE_X) / 19.0, dy = (y - FG_HEAD_EYE_Y) / 12.5;
+    double dx = (ax - FG_HEAD_EYE_X) / 24.0, dy = (y - FG_HEAD_EYE_Y) / 16.0;
     double r = sqrt(dx * dx + dy * dy);
-    return 1 - smoothstep(0.55, 1.0, r);
+    return 1 - smoothstep(0.32, 1.0, r);
 }
 
 /* Mouth: t in [-1, 1] across (from the corner angle), side heights of the
@@ -112,13 +112,16 @@ static double mouth_t(double x, double z, double mouth_lon) {
     return atan2(x - FG_HEAD_CENTER_X, z - FG_HEAD_CENTER_Z) / mouth_lon;
 }
 
-int fg_head_shape_is_lip(const double p[3], double mouth_lon) {
+double fg_head_shape_lip(const double p[3], double mouth_lon, int *side) {
     double t = mouth_t(p[0], p[2], mouth_lon);
+    *side = 0;
     if (fabs(t) >= 1 || p[2] < 20) return 0;
     double v = p[1] - FG_HEAD_CENTER_Y;
-    if (v >= 0 && v < lip_upper_h(t)) return 1;
-    if (v < 0 && -v < lip_lower_h(t)) return 2;
-    return 0;
+    *side = v >= 0 ? 1 : 2;
+    double rel = v >= 0 ? v / lip_upper_h(t) : -v / lip_lower_h(t);
+    /* Soft vermilion border (about 1 mm) so the colour edge is not a
+     * staircase of grid cells. */
+    return (1 - smoothstep(0.88, 1.12, rel)) * (1 - smoothstep(0.90, 1.0, fabs(t)));
 }
 
 static double lips_z(double x, double y, double z, double mouth_lon) {
@@ -126,14 +129,16 @@ static double lips_z(double x, double y, double z, double mouth_lon) {
     double v = y - FG_HEAD_CENTER_Y, at = fabs(t);
     double out = 0;
     if (at < 1.15) {
-        double taper = at < 1 ? pow(1 - t * t, 0.35) : 0;
+        double taper = at < 1 ? pow(1 - t * t, 0.6) : 0;
         if (v >= 0) {
+            /* Fullest a third of the way up, rolling back into the slit; a
+             * slight ridge at the vermilion border. */
             double hu = lip_upper_h(at < 1 ? t : 0.999) + 0.4, s = v / hu;
-            /* Fullest a third of the way up, rolling back into the slit. */
             if (s < 1) out += 3.6 * taper * sin(3.14159265 * pow(s, 0.8)) * (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
         } else {
-            double hl = lip_lower_h(at < 1 ? t : 0.999) + 0.4, s = -v / hl;
-            if (s < 1) out += 4.4 * taper * sin(3.14159265 * pow(s, 0.75)) * (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
+            /* The lower lip's border fades out smoothly (zero slope). */
+            double hl = lip_lower_h(at < 1 ? t : 0.999) + 1.5, s = -v / hl;
+            if (s < 1) out += 4.6 * taper * sin(3.14159265 * pow(s, 0.7)) * (1 - s * s * s * s) * (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
         }
     }
     /* The corners sink into the cheek (modiolus). */
@@ -232,6 +237,12 @@ static double cranium_radius(const double d[3]) {
     return ellipsoid_exit(o, d, c, a);
 }
 
+/* Smooth maximum (log-sum-exp) with blending width k mm. */
+static double smax(double a, double b, double k) {
+    double m = a > b ? a : b;
+    return m + k * log(exp((a - m) / k) + exp((b - m) / k));
+}
+
 static double neck_radius(const double d[3]) {
     double o[3];
     fg_head_shape_origin(d, o);
@@ -241,15 +252,10 @@ static double neck_radius(const double d[3]) {
     double B = 2 * (ox * d[0] / rx + oz * d[2] / rz), C = ox * ox + oz * oz - 1;
     double r = 1e9;
     if (A > 1e-12) r = (-B + sqrt(B * B - 4 * A * C)) / (2 * A);
-    if (d[1] < -1e-12) { double rb = (ybot - o[1]) / d[1]; if (rb < r) r = rb; }
+    /* Rounded bottom edge: smooth minimum with the bottom plane. */
+    if (d[1] < -1e-12) { double rb = (ybot - o[1]) / d[1]; r = -smax(-r, -rb, 4.0); }
     if (d[1] > 1e-12) { double rt = (ytop - o[1]) / d[1]; if (rt < r) r = rt; }
     return r;
-}
-
-/* Smooth maximum (log-sum-exp) with blending width k mm. */
-static double smax(double a, double b, double k) {
-    double m = a > b ? a : b;
-    return m + k * log(exp((a - m) / k) + exp((b - m) / k));
 }
 
 double fg_head_shape_radius(const double d[3], double mouth_lon) {
@@ -266,7 +272,8 @@ double fg_head_shape_brow(const double p[3]) {
     double yc = 50.5 + 3.0 * (1 - u * u) - 2.0 * u;
     double th = 3.4 * (1 - 0.55 * u) * sqrt(1 - u * u) + 0.6;
     double dv = fabs(p[1] - yc) / th;
-    return 1 - smoothstep(0.6, 1.0, dv);
+    /* Hairs thin out toward the tail and the inner end. */
+    return (1 - smoothstep(0.6, 1.0, dv)) * (1 - smoothstep(0.75, 1.0, fabs(u))) * (u > 0 ? 1 - 0.35 * u : 1);
 }
 
 double fg_head_shape_eyelid(const double p[3]) {

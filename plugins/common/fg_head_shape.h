@@ -20,7 +20,7 @@
 #define FG_HEAD_EYE_Y 26.3
 #define FG_HEAD_EYE_HALF_W 12.95 /* corners at x = 18.8 and 44.7          */
 #define FG_HEAD_EYEBALL_R 12.5
-#define FG_HEAD_EYEBALL_Z 28.0   /* eyeball centre depth (front at 40.5)   */
+#define FG_HEAD_EYEBALL_Z 26.0   /* eyeball centre depth (front at 38.5)   */
 
 /* Mouth corners: the direction of the corner from the centre, as an angle
  * about the vertical axis (radians); the mesh snaps it to a grid column. */
@@ -40,7 +40,9 @@ void fg_head_shape_origin(const double d[3], double o[3]);
 double fg_head_shape_radius(const double d[3], double mouth_lon);
 
 /* Region tests on a skin point p (capture mm), for parts and colours. */
-int fg_head_shape_is_lip(const double p[3], double mouth_lon);     /* 1 upper, 2 lower, 0 no */
+/* Vermilion weight 0..1 of a skin point; *side = 1 above the lips'
+ * contact line, 2 below (0 away from the mouth). */
+double fg_head_shape_lip(const double p[3], double mouth_lon, int *side);
 double fg_head_shape_brow(const double p[3]);                       /* 0..1 eyebrow hair     */
 double fg_head_shape_eyelid(const double p[3]);                     /* 0..1 eyelid skin      */
 double fg_head_shape_nostril(const double p[3]);                    /* 0..1 nostril darkness */

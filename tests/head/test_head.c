@@ -89,8 +89,8 @@ static void test_components(const fg_head_mesh *m) {
         vol[c] += (p[0] * (q[1] * s[2] - q[2] * s[1]) - p[1] * (q[0] * s[2] - q[2] * s[0]) +
                    p[2] * (q[0] * s[1] - q[1] * s[0])) / 6.0;
     }
-    /* skin + inner lips + mouth bag, two eyeballs, two rows of teeth */
-    CHECK(nc == 5, "%d connected components, expected 5", nc);
+    /* skin + inner lips + mouth bag, two eyeballs, two rows of teeth, two ears */
+    CHECK(nc == 7, "%d connected components, expected 7", nc);
     for (int c = 0; c < nc; c++) CHECK(vol[c] > 0, "component %d has signed volume %g (inward)", c, vol[c]);
     /* The skin's volume is a head's: 3-5 litres. */
     CHECK(vol[0] > 3.0e6 && vol[0] < 5.5e6, "skin volume %g mm^3", vol[0]);

@@ -52,6 +52,16 @@ check(p.returncode == 0 and lines[0].split()[:3] == ["node", "type", "status"], 
 check([l.split()[:3] for l in lines[1:3]] == [["src", "test.source/1", "ran"], ["s", "test.scale/1", "ran"]],
       f"report rows {lines}")
 check("2 nodes, 2 ran, 0 cached" in p.stderr, "summary line", p)
+# Plugin commands: listed in --help, dispatched with their args.
+p = run(o, "--help", env=env)
+check("testcmd" in p.stdout and "Echo words (framework test) (fg.test)" in p.stdout, "--help lists plugin commands", p)
+p = run(o, "testcmd", "hello", "there", env=env)
+check(p.returncode == 0 and p.stdout == "hello there\n" and "testcmd: echoed 2 word(s), cache at " in p.stderr,
+      "plugin command runs with its args and a host", p)
+p = run(o, "testcmd", env=env)
+check(p.returncode == 2 and p.stderr == "facegraph testcmd: usage: facegraph testcmd WORD...\n",
+      "plugin command's error and exit code", p)
+
 p = run(o, "check-plugin")
 check(p.returncode != 0, "check-plugin without a file fails", p)
 done()

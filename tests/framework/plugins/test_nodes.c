@@ -268,4 +268,19 @@ static const fg_node_desc phones_node = {
 static const fg_node_desc *const nodes[] = {&source_node, &scale_node, &fail_node, &cancel_node,
                                             &writer_node, &mix_node, &badout_node, &phones_node};
 
-FG_PLUGIN("fg.test", "1.0.0", "Node types for the framework tests", nodes, 8, NULL, 0);
+/* ---- `facegraph testcmd ARGS...`: echoes its args; exit 2 without any */
+static int testcmd_main(int argc, char **argv, const fg_host *h) {
+    if (argc < 2) {
+        h->error(h, NULL, "usage: facegraph testcmd WORD...");
+        return 2;
+    }
+    for (int i = 1; i < argc; i++) printf("%s%s", argv[i], i + 1 < argc ? " " : "\n");
+    h->log(h, FG_LOG_INFO, "echoed %d word(s), cache at %s", argc - 1, h->cache_dir(h));
+    return 0;
+}
+
+static const fg_command_desc testcmd = {sizeof(fg_command_desc), "testcmd", "Echo words (framework test)",
+                                        testcmd_main};
+static const fg_command_desc *const commands[] = {&testcmd};
+
+FG_PLUGIN("fg.test", "1.0.0", "Node types for the framework tests", nodes, 8, commands, 1);

@@ -1,0 +1,155 @@
+/* Host services as a plugin sees them: paths, atomic outputs, buffer
+ * ownership, cancellation, per-node random streams. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdlib.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fg_buffer.h"
+#include "fg_error.h"
+#include "fg_host.h"
+#include "test_check.h"
+
+static int exists(const char *p) {
+    struct stat st;
+    return stat(p, &st) == 0;
+}
+
+static size_t count_files(const char *dir) {
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "ls -A '%s' | wc -l", dir);
+    FILE *f = popen(cmd, "r");
+    size_t n = 0;
+    if (f && fscanf(f, "%zu", &n) != 1) n = 999;
+    if (f) pclose(f);
+    return n;
+}
+
+int main(void) {
+    char *p = fg_path_join_normalize("/a/b", "c/./d/../e");
+    CHECK_STR(p, "/a/b/c/e");
+    free(p);
+    p = fg_path_join_normalize("/a/b", "../../../x");
+    CHECK_STR(p, "/x");
+    free(p);
+    p = fg_path_join_normalize("/a", "/abs//y/");
+    CHECK_STR(p, "/abs/y");
+    free(p);
+    CHECK(fg_path_is_under("/out/x", "/out"));
+    CHECK(fg_path_is_under("/out", "/out"));
+    CHECK(!fg_path_is_under("/outside/x", "/out"));
+
+    char *cwd = getcwd(NULL, 0);
+    char *out = fg_strfmt("%s/host-test-out", cwd);
+    if (system("rm -rf host-test-out") != 0) return 1;
+    fg_host_ctx c;
+    fg_host_init(&c, "node1", "test.x/1", NULL, 42);
+    c.out_dir = out;
+    const fg_host *h = &c.host;
+    fg_host_begin_call(&c);
+
+    /* Atomic outputs: the temp file sits beside the target until commit. */
+    char *target = fg_strfmt("%s/sub/file.txt", out);
+    const char *tmp = h->output_begin(h, target);
+    CHECK(tmp != NULL);
+    if (tmp) {
+        FILE *f = fopen(tmp, "w");
+        fputs("data", f);
+        fclose(f);
+        CHECK(!exists(target));
+        CHECK(h->output_commit(h, target) == FG_OK);
+        CHECK(exists(target));
+    }
+    char *sub = fg_strfmt("%s/sub", out);
+    CHECK(count_files(sub) == 1);
+    /* Aborted, and left open at a failed end of call: both leave nothing. */
+    char *t2 = fg_strfmt("%s/sub/two.txt", out), *t3 = fg_strfmt("%s/sub/three.txt", out);
+    tmp = h->output_begin(h, t2);
+    if (tmp) { FILE *f = fopen(tmp, "w"); fputs("x", f); fclose(f); }
+    h->output_abort(h, t2);
+    tmp = h->output_begin(h, t3);
+    if (tmp) { FILE *f = fopen(tmp, "w"); fputs("x", f); fclose(f); }
+    CHECK(count_files(sub) == 2);
+    fg_host_end_call(&c, 0, NULL, 0);
+    CHECK(count_files(sub) == 1 && !exists(t2) && !exists(t3));
+
+    /* Outside the output folder: refused with a message. */
+    fg_host_begin_call(&c);
+    CHECK(h->output_begin(h, "/tmp/fg-host-test-outside.txt") == NULL);
+    CHECK(c.error && strstr(c.error, "is outside the output folder"));
+    fg_host_begin_call(&c);
+    CHECK(c.error == NULL); /* each call starts clean */
+    CHECK(h->output_commit(h, target) == FG_EINVAL); /* not begun */
+
+    /* Buffers: only buffers of this call can grow; the rest is freed at
+     * the end of the call unless kept. */
+    fg_buffer *mine = h->buffer_new(h, FG_TYPE_TRACK);
+    CHECK(mine && mine->type == FG_TYPE_TRACK && mine->version == 1 && mine->struct_size == sizeof(fg_track));
+    CHECK(h->buffer_alloc(h, mine, 16) != NULL);
+    fg_buffer *foreign = fg_buffer_new(FG_TYPE_TRACK);
+    CHECK(h->buffer_alloc(h, foreign, 16) == NULL);
+    CHECK(h->buffer_new(h, 999) == NULL);
+    CHECK(h->buffer_alloc(h, mine, FG_BUFFER_MAX_ALLOC + 1) == NULL);
+    fg_buffer *keep[] = {mine};
+    fg_host_end_call(&c, 1, keep, 1);
+    CHECK(fg_buffer_bytes(mine) == sizeof(fg_track) + 16);
+    fg_buffer_free(mine);
+    fg_buffer_free(foreign);
+
+    /* Random: the same (seed, node) gives the same stream at every call. */
+    fg_host_begin_call(&c);
+    uint64_t a1 = h->random(h), a2 = h->random(h);
+    fg_host_begin_call(&c);
+    CHECK(h->random(h) == a1 && h->random(h) == a2 && a1 != a2);
+    fg_host_ctx other;
+    fg_host_init(&other, "node2", "test.x/1", NULL, 42);
+    CHECK(other.host.random(&other.host) != a1);
+    fg_host_cleanup(&other);
+    CHECK(fg_host_node_seed(42, "node1") == fg_host_node_seed(42, "node1"));
+    CHECK(fg_host_node_seed(42, "node1") != fg_host_node_seed(43, "node1"));
+
+    /* Progress reports cancellation once requested. */
+    CHECK(h->progress(h, 0.5) == 0);
+    fg_cancel_requested = 1;
+    CHECK(h->progress(h, 0.6) == 1);
+    fg_cancel_requested = 0;
+
+    /* Cache dir: from the environment, created on demand. */
+    setenv("FACEGRAPH_CACHE_DIR", "host-test-out/cache/deep", 1);
+    free(c.cache_dir);
+    c.cache_dir = NULL;
+    CHECK_STR(h->cache_dir(h), "host-test-out/cache/deep");
+    CHECK(exists("host-test-out/cache/deep"));
+    CHECK_STR(h->resource_dir(h), "");
+
+    /* Buffer checks catch what would crash a downstream stage. */
+    char why[200];
+    fg_buffer *m = fg_buffer_new(FG_TYPE_MESH);
+    fg_mesh *mesh = (fg_mesh *)m;
+    mesh->vertex_count = 3;
+    mesh->positions = fg_buffer_alloc(m, 9 * sizeof(float));
+    mesh->normals = fg_buffer_alloc(m, 9 * sizeof(float));
+    mesh->triangle_count = 1;
+    mesh->indices = fg_buffer_alloc(m, 3 * sizeof(uint32_t));
+    mesh->indices[2] = 3;
+    CHECK(fg_buffer_check(m, why, sizeof why) == -1);
+    CHECK_STR(why, "indices[2] = 3 is out of range (3 vertices)");
+    mesh->indices[2] = 2;
+    CHECK(fg_buffer_check(m, why, sizeof why) == 0);
+    fg_buffer_free(m);
+    fg_buffer *mo = fg_buffer_new(FG_TYPE_MOTION);
+    ((fg_motion *)mo)->fps = 100;
+    ((fg_motion *)mo)->dim = 4;
+    CHECK(fg_buffer_check(mo, why, sizeof why) == -1);
+    CHECK_STR(why, "dim 4 is not a multiple of 3");
+    fg_buffer_free(mo);
+
+    fg_host_cleanup(&c);
+    free(target);
+    free(t2);
+    free(t3);
+    free(sub);
+    free(out);
+    free(cwd);
+    TEST_DONE();
+}

@@ -153,6 +153,7 @@ static int marker_side(const fg_mesh *m, size_t k) {
     int g = m->marker_groups ? m->marker_groups[k] : -1;
     if (g == FG_MG_UPPER_LIP) return 1;
     if (g == FG_MG_LOWER_LIP || g == FG_MG_CHIN || g == FG_MG_JAW) return 2;
+    if (g == FG_MG_MOUTH_CORNER) return 0; /* the corners join both lips */
     return m->lip_side ? m->lip_side[m->marker_vertex[k]] : 0;
 }
 
@@ -219,6 +220,7 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
                 uint32_t u = g.adj[s];
                 double nd = it.d + g.len[s];
                 if (nd > radius || nd >= dist[u]) continue;
+                if (side && m->lip_side && m->lip_side[u] && m->lip_side[u] != side) continue;
                 if (dist[u] == INFINITY) touched[nt++] = u;
                 dist[u] = nd;
                 if (heap_push(&h, nd, u)) goto done;

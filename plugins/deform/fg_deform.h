@@ -10,9 +10,11 @@
  * each at its straight-line distance from the bound point.  Edges that may
  * not be crossed are removed: the mesh's cut_edges, and edges joining
  * lip_side 1 to lip_side 2 (so distance never crosses the mouth or an eye
- * slit).  Seeds on the wrong lip side are dropped: upper-lip markers never
- * seed side 2, lower-lip, chin and jaw markers never side 1, others never
- * the side opposite their vertex.  Vertices of parts eye, teeth and mouth
+ * slit).  Lip sides are exclusive: upper-lip markers never reach lip_side
+ * 2 vertices, lower-lip, chin and jaw markers never side 1, mouth-corner
+ * markers reach both, other markers never the side opposite their own
+ * vertex's — not even by a path around the mouth corner, so a closed mouth
+ * opens with the upper lip in place.  Vertices of parts eye, teeth and mouth
  * inside receive distance but never relay it (a path may not run through
  * the mouth cavity from one lip to the other).
  *

@@ -39,10 +39,51 @@ static void mouth_pixels(const uint8_t *img, int x0, int y0, int x1, int y1, int
         }
 }
 
+/* FNV-1a over the mesh data the renderer reads: when the head engineer
+ * changes the head, the goldens must be looked at and remade, and the
+ * failure should say so rather than look like a renderer bug. */
+static uint64_t fnv(uint64_t h, const void *p, size_t n) {
+    const unsigned char *b = p;
+    for (size_t i = 0; i < n; i++) h = (h ^ b[i]) * 1099511628211ull;
+    return h;
+}
+
+static int check_fingerprint(const char *dir, const fg_head_mesh *hm) {
+    uint64_t h = 1469598103934665603ull;
+    h = fnv(h, hm->positions, hm->vertex_count * 3 * sizeof(float));
+    h = fnv(h, hm->colors, hm->vertex_count * 3 * sizeof(float));
+    h = fnv(h, hm->parts, hm->vertex_count);
+    h = fnv(h, hm->indices, hm->triangle_count * 3 * sizeof(uint32_t));
+    char path[1024], want[64] = "", got[64];
+    snprintf(path, sizeof path, "%s/head_fingerprint.txt", dir);
+    snprintf(got, sizeof got, "%016llx", (unsigned long long)h);
+    const char *upd = getenv("FG_UPDATE_GOLDEN");
+    if (upd && !strcmp(upd, "1")) {
+        FILE *f = fopen(path, "w");
+        if (!f) return 1;
+        fprintf(f, "%s\n", got);
+        return fclose(f) != 0;
+    }
+    FILE *f = fopen(path, "r");
+    if (f) {
+        if (!fgets(want, sizeof want, f)) want[0] = 0;
+        fclose(f);
+    }
+    want[strcspn(want, "\n")] = 0;
+    if (strcmp(want, got)) {
+        fprintf(stderr, "the default head changed since the goldens were made (mesh fingerprint %s, goldens from %s):\n"
+                "look at the new renders (*.actual.png here) and remake the goldens with FG_UPDATE_GOLDEN=1\n",
+                got, want[0] ? want : "none");
+        return 1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv) {
     if (argc != 2) { fprintf(stderr, "usage: test_head_render GOLDEN_DIR\n"); return 2; }
     fg_head_mesh hm;
     if (fg_head_build(FG_HEAD_DETAIL_DEFAULT, &hm)) { fprintf(stderr, "fg_head_build failed\n"); return 1; }
+    CHECK(check_fingerprint(argv[1], &hm) == 0, "head fingerprint");
     fg_mesh m;
     memset(&m, 0, sizeof m);
     m.vertex_count = hm.vertex_count;

@@ -533,36 +533,56 @@ static void find_features(const builder *b, const grid *g, size_t nskin, uint32_
     fv[FG_FP_FOREHEAD] = fh;
 }
 
-/* Eyelid slits: along the skin row nearest each eye line, the horizontal
- * edges whose ends both lie inside the opening. */
-static int build_cuts(const builder *b, const grid *g, fg_head_mesh *out) {
-    size_t cap = 64, n = 0;
-    uint32_t *e = malloc(cap * 2 * sizeof(uint32_t));
-    if (!e) return -2;
-    for (int side = -1; side <= 1; side += 2) {
-        double cx = side * FG_HEAD_EYE_X;
-        uint32_t cv = nearest_xy(b, (size_t)(g->dup0), cx, FG_HEAD_EYE_Y, 10);
-        int j = (int)((cv - g->row0) / (size_t)g->nlon) + 1;
-        for (int i = 0; i < g->nlon; i++) {
-            uint32_t a = gvid(g, j, i, 0), c = gvid(g, j, i + 1, 0);
-            double pa[3] = {b->pos[3 * a], b->pos[3 * a + 1], b->pos[3 * a + 2]};
-            double pc[3] = {b->pos[3 * c], b->pos[3 * c + 1], b->pos[3 * c + 2]};
-            if (pa[2] < 0 || pa[0] * side < 0 || pc[0] * side < 0) continue;
-            if (fg_head_shape_eye_sd(pa) >= 0 && fg_head_shape_eye_sd(pc) >= 0) continue;
-            if (fg_head_shape_eye_sd(pa) > 1.5 || fg_head_shape_eye_sd(pc) > 1.5) continue;
-            if (n == cap) {
-                uint32_t *ne = realloc(e, cap * 4 * sizeof(uint32_t));
-                if (!ne) { free(e); return -2; }
-                e = ne;
-                cap *= 2;
-            }
-            e[2 * n] = a;
-            e[2 * n + 1] = c;
-            n++;
-        }
+/* Eyelid slits.  Under each eyeball the lid skin runs from the upper lid
+ * to the lower one; a surface distance must not take that short cut.  The
+ * cut is every skin edge between the grid row nearest the eye line and the
+ * row above it, inside the opening: removing them leaves the lids joined
+ * only around the eye corners, as the mouth's lips are. */
+static int edge_u64_cmp(const void *x, const void *y) {
+    uint64_t a = *(const uint64_t *)x, b = *(const uint64_t *)y;
+    return a < b ? -1 : a > b;
+}
+
+static int grid_row(const grid *g, uint32_t v) {
+    if (v == 0) return 0;
+    if (v == g->top) return g->nlat;
+    if (v >= g->dup0) return g->jm;
+    return (int)((v - g->row0) / (size_t)g->nlon) + 1;
+}
+
+static int build_cuts(const builder *b, const grid *g, size_t tskin, fg_head_mesh *out) {
+    int row[2];
+    for (int e = 0; e < 2; e++) {
+        uint32_t cv = nearest_xy(b, g->dup0, (e ? 1 : -1) * FG_HEAD_EYE_X, FG_HEAD_EYE_Y, 10);
+        row[e] = grid_row(g, cv);
     }
-    out->cut_edges = e;
-    out->cut_edge_count = n;
+    uint64_t *keys = malloc(tskin * 3 * sizeof *keys);
+    if (!keys) return -2;
+    size_t n = 0;
+    for (size_t t = 0; t < tskin; t++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t a = b->tri[3 * t + k], c = b->tri[3 * t + (k + 1) % 3];
+            const float *pa = &b->pos[3 * a], *pc = &b->pos[3 * c];
+            int e = pa[0] > 0;
+            int ra = grid_row(g, a), rc = grid_row(g, c);
+            if (!((ra == row[e] && rc == row[e] + 1) || (rc == row[e] && ra == row[e] + 1))) continue;
+            if (pa[2] < 10 || (pc[0] > 0) != e) continue;
+            double qa[3] = {pa[0], pa[1], pa[2]}, qc[3] = {pc[0], pc[1], pc[2]};
+            if (fg_head_shape_eye_sd(qa) >= 0 || fg_head_shape_eye_sd(qc) >= 0) continue;
+            keys[n++] = a < c ? ((uint64_t)a << 32) | c : ((uint64_t)c << 32) | a;
+        }
+    qsort(keys, n, sizeof *keys, edge_u64_cmp);
+    size_t u = 0;
+    for (size_t i = 0; i < n; i++)
+        if (i == 0 || keys[i] != keys[i - 1]) keys[u++] = keys[i];
+    out->cut_edges = malloc((u ? u : 1) * 2 * sizeof(uint32_t));
+    if (!out->cut_edges) { free(keys); return -2; }
+    for (size_t i = 0; i < u; i++) {
+        out->cut_edges[2 * i] = (uint32_t)(keys[i] >> 32);
+        out->cut_edges[2 * i + 1] = (uint32_t)(keys[i] & 0xffffffffu);
+    }
+    out->cut_edge_count = u;
+    free(keys);
     return 0;
 }
 
@@ -628,7 +648,7 @@ static int assemble(grid *g, fg_head_mesh *out) {
     memcpy(fp, out->feature_pos, sizeof fp);
     if (fg_face_frame_from_features((const float(*)[3])fp, &frame) != 0) { fg_head_free(out); return -2; }
     fg_face_coords(&frame, b.pos, nv, out->face_xy);
-    if (build_cuts(&b, g, out) != 0) { fg_head_free(out); return -2; }
+    if (build_cuts(&b, g, tskin, out) != 0) { fg_head_free(out); return -2; }
     const fg_capture_marker *site = fg_capture_layout();
     for (int k = 0; k < FG_CAPTURE_MARKER_COUNT; k++) {
         float *q = &out->marker_pos[3 * k];

@@ -42,9 +42,10 @@ typedef struct fg_head_mesh {
     size_t skin_triangle_count; /* triangles [0, n) lie on the skin grid */
     uint32_t feature_vertex[FG_FP_COUNT];
     float feature_pos[FG_FP_COUNT][3];
-    /* Eyelid slits: edges of the skin hidden under each eyeball along the
-     * eye line, from corner to corner, which a surface distance must not
-     * cross (the lids meet under the eyeball). */
+    /* Eyelid slits: under each eyeball the lid skin joins the lids; these
+     * skin edges (between the grid row at the eye line and the row above,
+     * inside the opening) must not be crossed by a surface distance, so
+     * without them the lids connect only around the eye corners. */
     size_t cut_edge_count;
     uint32_t *cut_edges; /* cut_edge_count x 2 */
     /* Mouth: the rim vertices (corner, upper rim..., corner) and (corner,

@@ -2,6 +2,7 @@
  * usage: fg_test_head MEDIAPIPE.obj */
 #include "fg_capture_layout.h"
 #include "fg_head.h"
+#include "fg_head_shape.h"
 #include "fg_linalg.h"
 
 #include <math.h>
@@ -263,6 +264,72 @@ static void test_features(const fg_head_mesh *m, const char *obj) {
     CHECK(fabs(s - 1) < 0.03, "scale %.3f: the head is not MediaPipe-sized", s);
 }
 
+typedef struct hitem { double d; uint32_t v; } hitem;
+
+/* Dijkstra along skin edges (vertices of the skin grid only; the mouth bag,
+ * eyeballs, teeth and ears are not skin), optionally without the mesh's cut
+ * edges.  Returns the distance from a to b (1e30 if unreachable). */
+static double surface_distance(const fg_head_mesh *m, uint32_t a, uint32_t b, int use_cuts) {
+    size_t V = m->vertex_count, E = 0;
+    size_t *off = calloc(V + 1, sizeof *off);
+    uint32_t *adj = malloc(m->triangle_count * 6 * sizeof *adj);
+    for (size_t t = 0; t < m->triangle_count; t++)
+        for (int k = 0; k < 3; k++) off[m->indices[3 * t + k] + 1] += 2;
+    for (size_t v = 0; v < V; v++) off[v + 1] += off[v];
+    size_t *fill = malloc(V * sizeof *fill);
+    memcpy(fill, off, V * sizeof *fill);
+    for (size_t t = 0; t < m->triangle_count; t++)
+        for (int k = 0; k < 3; k++) {
+            uint32_t x = m->indices[3 * t + k];
+            adj[fill[x]++] = m->indices[3 * t + (k + 1) % 3];
+            adj[fill[x]++] = m->indices[3 * t + (k + 2) % 3];
+            E += 2;
+        }
+    double *dist = malloc(V * sizeof *dist);
+    for (size_t v = 0; v < V; v++) dist[v] = 1e30;
+    hitem *h = malloc((E + 1) * sizeof *h);
+    size_t hn = 0;
+    dist[a] = 0;
+    h[hn++] = (hitem){0, a};
+    while (hn) {
+        hitem top = h[0], last = h[--hn];
+        size_t i = 0;
+        for (;;) { /* sift down */
+            size_t l = 2 * i + 1, r = l + 1, sm = i;
+            double sd = last.d;
+            if (l < hn && h[l].d < sd) { sm = l; sd = h[l].d; }
+            if (r < hn && h[r].d < sd) sm = r;
+            if (sm == i) break;
+            h[i] = h[sm];
+            i = sm;
+        }
+        if (hn) h[i] = last;
+        if (top.d > dist[top.v]) continue;
+        if (top.v == b) break;
+        for (size_t e = off[top.v]; e < off[top.v + 1]; e++) {
+            uint32_t w = adj[e];
+            if (w >= m->skin_vertex_count || m->parts[w] == FG_PART_MOUTH_INSIDE) continue;
+            if (use_cuts) {
+                int cut = 0;
+                for (size_t c = 0; c < m->cut_edge_count && !cut; c++) {
+                    uint32_t p = m->cut_edges[2 * c], q = m->cut_edges[2 * c + 1];
+                    cut = (p == top.v && q == w) || (p == w && q == top.v);
+                }
+                if (cut) continue;
+            }
+            double nd = top.d + dist3(&m->positions[3 * top.v], &m->positions[3 * w]);
+            if (nd >= dist[w]) continue;
+            dist[w] = nd;
+            size_t j = hn++; /* sift up */
+            while (j > 0 && h[(j - 1) / 2].d > nd) { h[j] = h[(j - 1) / 2]; j = (j - 1) / 2; }
+            h[j] = (hitem){nd, w};
+        }
+    }
+    double r = dist[b];
+    free(off); free(adj); free(fill); free(dist); free(h);
+    return r;
+}
+
 static void test_mouth(const fg_head_mesh *m) {
     size_t bridging = 0;
     for (size_t t = 0; t < m->triangle_count; t++) {
@@ -285,48 +352,31 @@ static void test_mouth(const fg_head_mesh *m) {
     }
     CHECK(m->mouth_upper_rim[0] == m->mouth_lower_rim[0], "corner");
     /* Distance along the outer skin (no mouth inside) from the lower lip's
-     * midpoint to the upper lip's goes around a corner: Dijkstra on edges. */
-    size_t V = m->vertex_count;
-    double *dist = malloc(V * sizeof *dist);
-    unsigned char *done = calloc(V, 1);
-    for (size_t v = 0; v < V; v++) dist[v] = 1e30;
+     * midpoint to the upper lip's goes around a corner. */
     uint32_t src = m->feature_vertex[FG_FP_LOWER_LIP_INNER], dst = m->feature_vertex[FG_FP_UPPER_LIP_INNER];
-    /* adjacency from triangles (CSR) */
-    size_t *off = calloc(V + 1, sizeof *off), *fill;
-    uint32_t *adj = malloc(m->triangle_count * 6 * sizeof *adj);
-    for (size_t t = 0; t < m->triangle_count; t++)
-        for (int k = 0; k < 3; k++) off[m->indices[3 * t + k] + 1] += 2;
-    for (size_t v = 0; v < V; v++) off[v + 1] += off[v];
-    fill = malloc(V * sizeof *fill);
-    memcpy(fill, off, V * sizeof *fill);
-    for (size_t t = 0; t < m->triangle_count; t++)
-        for (int k = 0; k < 3; k++) {
-            uint32_t a = m->indices[3 * t + k];
-            adj[fill[a]++] = m->indices[3 * t + (k + 1) % 3];
-            adj[fill[a]++] = m->indices[3 * t + (k + 2) % 3];
-        }
-    dist[src] = 0;
-    for (;;) { /* O(V^2) is fine for a test on the face region */
-        size_t best = V;
-        double bd = 1e29;
-        for (size_t v = 0; v < V; v++)
-            if (!done[v] && dist[v] < bd) { bd = dist[v]; best = v; }
-        if (best == V || best == dst) break;
-        done[best] = 1;
-        if (bd > 120) break;
-        for (size_t e = off[best]; e < off[best + 1]; e++) {
-            uint32_t w = adj[e];
-            if (m->parts[w] == FG_PART_MOUTH_INSIDE || w >= m->skin_vertex_count) continue;
-            double nd = bd + dist3(&m->positions[3 * best], &m->positions[3 * w]);
-            if (nd < dist[w]) dist[w] = nd;
-        }
-    }
+    double d = surface_distance(m, src, dst, 1);
     float *cr = &m->positions[3 * m->feature_vertex[FG_FP_RIGHT_MOUTH_CORNER]];
     float *cl = &m->positions[3 * m->feature_vertex[FG_FP_LEFT_MOUTH_CORNER]];
     double half = dist3(cr, cl) / 2;
-    printf("mouth: width %.1f mm, skin-path lower->upper lip midpoint %.1f mm (straight line 0)\n", 2 * half, dist[dst]);
-    CHECK(dist[dst] > 1.8 * half, "lower to upper lip midpoint along the skin: %.1f mm (mouth half width %.1f)", dist[dst], half);
-    free(dist); free(done); free(off); free(fill); free(adj);
+    printf("mouth: width %.1f mm, skin path lower->upper lip midpoint %.1f mm (straight line 0)\n", 2 * half, d);
+    CHECK(d > 1.8 * half, "lower to upper lip midpoint along the skin: %.1f mm (mouth half width %.1f)", d, half);
+}
+
+/* The eyelid cuts separate the lids: along the skin (no eyeball), from the
+ * upper lid marker to the lower one the path goes around a corner; without
+ * the cuts it would take the short way under the eyeball. */
+static void test_eyelid_cut(const fg_head_mesh *m) {
+    const char *pairs[2][2] = {{"eyelid_upper_l_1", "eyelid_lower_l_1"}, {"eyelid_upper_r_1", "eyelid_lower_r_1"}};
+    for (int e = 0; e < 2; e++) {
+        int ku = fg_capture_find(pairs[e][0]), kl = fg_capture_find(pairs[e][1]);
+        uint32_t vu = m->marker_vertex[ku], vl = m->marker_vertex[kl];
+        double cut = surface_distance(m, vu, vl, 1), open = surface_distance(m, vu, vl, 0);
+        double straight = dist3(&m->positions[3 * vu], &m->positions[3 * vl]);
+        printf("eyelid %s -> %s: straight %.1f mm, skin %.1f mm without the cut, %.1f mm with it\n", pairs[e][0], pairs[e][1],
+               straight, open, cut);
+        CHECK(cut > 2.0 * FG_HEAD_EYE_HALF_W, "%s to %s along the skin with the cut: %.1f mm", pairs[e][0], pairs[e][1], cut);
+        CHECK(open < 0.7 * cut, "the cut should matter: %.1f without, %.1f with", open, cut);
+    }
 }
 
 static void test_face_xy(const fg_head_mesh *m) {
@@ -354,7 +404,7 @@ static void test_parts(const fg_head_mesh *m) {
     for (size_t e = 0; e < m->cut_edge_count; e++) {
         const float *p = &m->positions[3 * m->cut_edges[2 * e]];
         CHECK(m->cut_edges[2 * e] < m->skin_vertex_count && m->cut_edges[2 * e + 1] < m->skin_vertex_count, "cut on skin");
-        CHECK(fabsf(fabsf(p[0]) - 31.75f) < 16 && fabsf(p[1] - 26.3f) < 4, "cut edge %zu not at an eye", e);
+        CHECK(fabsf(fabsf(p[0]) - 31.75f) < 14 && fabsf(p[1] - 26.3f) < 5, "cut edge %zu not at an eye", e);
     }
 }
 
@@ -378,6 +428,7 @@ int main(int argc, char **argv) {
     test_markers(&m);
     test_features(&m, argv[1]);
     test_mouth(&m);
+    test_eyelid_cut(&m);
     test_face_xy(&m);
     test_parts(&m);
     fg_head_free(&m);

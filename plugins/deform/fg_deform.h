@@ -25,13 +25,20 @@
 #include <facegraph/plugin.h>
 
 /* Defaults in capture millimetres (multiplied by the mesh's mesh_scale).
- * The paper's p = 64 is in its model's units; markers here sit 10–20 mm
- * apart on a ~150 mm wide face, so p ≈ 12 mm lets a vertex blend the few
- * markers around it (a marker 12 mm further away weighs e^-1 as much) while
- * staying local; the radius 4p drops markers whose weight would be < 2 %
- * of one at zero distance. */
-#define FG_DEFORM_DEFAULT_P_MM 12.0
+ * The paper's p = 64 is in its model's units; markers here sit 10-20 mm
+ * apart on a ~150 mm wide face.  Eq. (3) is a weighted mean, so a large p
+ * averages a marker with its neighbours and flattens every local peak: on
+ * the default head with a sampled expression, the vertex under a marker
+ * moved a median 0.86 of the marker's displacement at p = 12 mm (peaks
+ * 0.70), 0.97 at p = 6 mm (tests/deform/check_graphs.py measures it).  So
+ * p = 6 mm: a vertex follows its nearest markers and still blends the ones
+ * around it (one 6 mm further away weighs e^-1 as much).  The radius
+ * stays wide (8p, weights below e^-8 of a zero-distance one are dropped)
+ * so that every face vertex is reached by some marker. */
+#define FG_DEFORM_DEFAULT_P_MM 6.0
 #define FG_DEFORM_DEFAULT_RADIUS_MM 48.0
+#define FG_DEFORM_DEFAULT_P_JSON "6"
+#define FG_DEFORM_DEFAULT_RADIUS_JSON "48"
 
 typedef struct fg_deform_weights {
     size_t vertex_count, marker_count;

@@ -191,10 +191,10 @@ static const fg_node_desc mixer_node = {
 /* fg.face.deformer/1                                                      */
 
 static const fg_param_desc deformer_params[] = {
-    PD(.id = "radius", .type = FG_PARAM_FLOAT, .default_json = "48", .min = 0.1, .max = 10000, .unit = "mm",
+    PD(.id = "radius", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_RADIUS_JSON, .min = 0.1, .max = 10000, .unit = "mm",
        .doc = "A marker moves the vertices within this surface distance (capture millimetres, scaled to the "
               "mesh by its mesh_scale)."),
-    PD(.id = "p", .type = FG_PARAM_FLOAT, .default_json = "12", .min = 0.01, .max = 10000, .unit = "mm",
+    PD(.id = "p", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_P_JSON, .min = 0.01, .max = 10000, .unit = "mm",
        .doc = "Fall-off of eq. (2), W = C exp(-r/p) (capture millimetres, scaled by mesh_scale; the paper's "
               "p = 64 is in its own model units)."),
     PD(.id = "c", .type = FG_PARAM_FLOAT, .default_json = "1", .min = 1e-9, .max = 1e9,

@@ -14,3 +14,7 @@ add_test(NAME deform.bind COMMAND test_deform_bind ${FG_MEDIAPIPE_DIR} ${FG_DEFO
 add_executable(test_deform_weights test_deform.c)
 target_link_libraries(test_deform_weights PRIVATE fg_deform_core fg_gltf fg_common)
 add_test(NAME deform.weights COMMAND test_deform_weights ${FG_MEDIAPIPE_DIR} ${FG_DEFORM_BINDINGS})
+
+add_executable(test_deform_layout test_layout.c)
+target_link_libraries(test_deform_layout PRIVATE fg_deform_core fg_common)
+add_test(NAME deform.layout COMMAND test_deform_layout)

@@ -4,7 +4,8 @@
  *     and seed rules as documented in fg_deform.h);
  *  3. the mouth: lower-lip, chin and jaw markers moving down open the
  *     closed MediaPipe mouth and leave the upper lip in place — and without
- *     the binding's cut the upper lip is dragged along. */
+ *     the binding's cut the upper lip is dragged along; the same on the
+ *     generated default head, whose mouth is a hole. */
 #include "test_util.h"
 
 #include "fg_capture_layout.h"
@@ -160,7 +161,7 @@ static double *reference_distances(const fg_mesh *m, double radius) {
 
 static void test_mediapipe_weights(const fg_mesh *m) {
     size_t V = m->vertex_count, K = m->marker_count;
-    const double s = m->mesh_scale, C = 1.0, p = 12.0 * s, radius = 48.0 * s;
+    const double s = m->mesh_scale, C = 1.0, p = FG_DEFORM_DEFAULT_P_MM * s, radius = FG_DEFORM_DEFAULT_RADIUS_MM * s;
     fg_deform_weights w;
     char err[300];
     int rc = fg_deform_build(m, C, p, radius, &w, err, sizeof err);
@@ -227,7 +228,7 @@ static mouth_result open_mouth(const fg_mesh *m) {
     fg_deform_weights w;
     char err[300];
     mouth_result res = {0, 0, 0, 0, 0};
-    if (fg_deform_build(m, 1.0, 12.0 * s, 48.0 * s, &w, err, sizeof err)) {
+    if (fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * s, FG_DEFORM_DEFAULT_RADIUS_MM * s, &w, err, sizeof err)) {
         CHECK(0, "mouth build: %s", err);
         return res;
     }
@@ -294,6 +295,14 @@ int main(int argc, char **argv) {
         CHECK(0, "bind: %s", err);
     }
     arena_free(&a);
+    fg_head_mesh hm;
+    fg_mesh dh;
+    if (default_head(&hm, &dh) == 0) {
+        test_mouth(&dh, "default head");
+        default_head_free(&hm, &dh);
+    } else {
+        CHECK(0, "could not build the default head");
+    }
     if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
     else printf("deform: all checks passed\n");
     return g_failures != 0;

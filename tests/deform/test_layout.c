@@ -1,0 +1,428 @@
+/* Region layouts (eq. 4-5) and the mixer on the default head:
+ *  1. every preset against its weights written out by hand here (ramps
+ *     multiplied along the tree): partition of unity, exactly 1 and 0 away
+ *     from joints, linear across them;
+ *  2. the mixer's fields on the default head: unity at every vertex, marker
+ *     masks = "weight > 0" (the paper's rule), masked markers get zero motion,
+ *     a neutral (unconnected) region contributes nothing;
+ *  3. a smooth motion per region, deformed and blended: the largest change
+ *     between neighbouring vertices across a joint is no larger than inside
+ *     the regions;
+ *  4. bad layouts: exact messages with their JSON paths. */
+#include "test_util.h"
+
+#include "fg_deform.h"
+#include "fg_facecoords.h"
+#include "fg_layout.h"
+#include "fg_mix.h"
+
+/* a side's weight of a split at `at` with joint J, written from eq. (5). */
+static double ramp(double v, double at_in, double joint) {
+    /* The layout stores at and joint as floats: the same boundaries. */
+    double at = (float)at_in, J = (float)joint, s = at - J / 2, e = at + J / 2;
+    if (v <= s) return 1;
+    if (v >= e) return 0;
+    return (e - v) / (e - s);
+}
+
+typedef struct preset_case {
+    const char *name;
+    size_t regions;
+    const char *names[4];
+} preset_case;
+
+static const preset_case presets[] = {
+    {"left_right", 2, {"right", "left"}},
+    {"upper_lower", 2, {"lower", "upper"}},
+    {"left_middle_right", 3, {"right", "middle", "left"}},
+    {"upper_middle_lower", 3, {"lower", "middle", "upper"}},
+    {"left_upperright_lowerright", 3, {"lower_right", "upper_right", "left"}},
+    {"quadrants", 4, {"lower_right", "upper_right", "lower_left", "upper_left"}},
+};
+
+/* The documented preset trees, region by region. */
+static void expected(int preset, double x, double y, double *w) {
+    double rx = ramp(x, 0.5, 0.1), ry = ramp(y, 0.55, 0.1);
+    switch (preset) {
+    case 0: w[0] = rx; w[1] = 1 - rx; break;
+    case 1: w[0] = ry; w[1] = 1 - ry; break;
+    case 2: {
+        double a = ramp(x, 0.38, 0.08), b = ramp(x, 0.62, 0.08);
+        w[0] = a; w[1] = (1 - a) * b; w[2] = (1 - a) * (1 - b);
+        break;
+    }
+    case 3: {
+        double a = ramp(y, 0.42, 0.08), b = ramp(y, 0.6, 0.08);
+        w[0] = a; w[1] = (1 - a) * b; w[2] = (1 - a) * (1 - b);
+        break;
+    }
+    case 4: w[0] = rx * ry; w[1] = rx * (1 - ry); w[2] = 1 - rx; break;
+    default: w[0] = rx * ry; w[1] = rx * (1 - ry); w[2] = (1 - rx) * ry; w[3] = (1 - rx) * (1 - ry); break;
+    }
+}
+
+static int parse(const char *json, fg_layout_tree *t) {
+    char path[256], msg[400];
+    int rc = fg_layout_parse(json, "params.layout", t, path, sizeof path, msg, sizeof msg);
+    CHECK(rc == FG_OK, "%s: %s: %s", json, path, msg);
+    return rc;
+}
+
+/* ---- 1. presets ----------------------------------------------------- */
+
+static void test_presets(void) {
+    for (int p = 0; p < 6; p++) {
+        const preset_case *pc = &presets[p];
+        char json[64];
+        snprintf(json, sizeof json, "\"%s\"", pc->name);
+        fg_layout_tree t;
+        if (parse(json, &t)) continue;
+        CHECK(t.region_count == pc->regions, "%s: %zu regions", pc->name, t.region_count);
+        for (size_t r = 0; r < pc->regions && r < t.region_count; r++)
+            CHECK(strcmp(t.region_names[r], pc->names[r]) == 0, "%s: region %zu is %s, expected %s", pc->name, r,
+                  t.region_names[r], pc->names[r]);
+        size_t exact = 0, ramped = 0, bad_sum = 0, bad_val = 0, bad_exact = 0;
+        double worst = 0;
+        /* A grid finer than the joints, past the face's edges too. */
+        for (int i = 0; i <= 700; i++)
+            for (int k = 0; k <= 700; k++) {
+                double x = -0.2 + 1.4 * i / 700, y = -0.2 + 1.4 * k / 700;
+                float w[FG_LAYOUT_MAX_REGIONS];
+                double e[4];
+                fg_layout_weights(&t, x, y, w);
+                expected(p, x, y, e);
+                double sum = 0;
+                for (size_t r = 0; r < pc->regions; r++) {
+                    sum += w[r];
+                    bad_val += !(w[r] >= 0 && w[r] <= 1);
+                    if (e[r] == 0 || e[r] == 1) {
+                        exact++;
+                        bad_exact += w[r] != (float)e[r]; /* exactly 0 or 1 */
+                    } else {
+                        ramped++;
+                        worst = fmax(worst, fabs(w[r] - e[r]));
+                    }
+                }
+                bad_sum += fabs(sum - 1) > 1e-6;
+            }
+        CHECK(bad_sum == 0, "%s: weights do not sum to 1 at %zu points", pc->name, bad_sum);
+        CHECK(bad_val == 0, "%s: %zu weights outside [0, 1]", pc->name, bad_val);
+        CHECK(bad_exact == 0, "%s: %zu weights away from joints are not exactly 0 or 1", pc->name, bad_exact);
+        CHECK(worst <= 1e-6, "%s: across a joint the weight is %g off the linear ramp", pc->name, worst);
+        CHECK(ramped > 1000 && exact > 100000, "%s: grid too coarse (%zu in joints)", pc->name, ramped);
+        printf("layout %-27s %zu regions: sum 1 everywhere, %zu exact 0/1, %zu in joints within %.1g of eq. (5)\n",
+               pc->name, t.region_count, exact, ramped, worst);
+    }
+    /* Nested splits multiply, at any depth: a user tree, three levels. */
+    fg_layout_tree t;
+    if (parse("{\"split\":\"y\",\"at\":0.5,\"joint\":0.2,\"a\":\"chin\",\"b\":{\"split\":\"x\",\"at\":0.3,\"joint\":0.1,"
+              "\"a\":\"r\",\"b\":{\"split\":\"y\",\"at\":0.8,\"joint\":0.06,\"a\":\"mid\",\"b\":\"top\"}}}", &t) == 0) {
+        double worst = 0;
+        for (int i = 0; i <= 200; i++)
+            for (int k = 0; k <= 200; k++) {
+                double x = i / 200.0, y = k / 200.0, a = ramp(y, 0.5, 0.2), b = ramp(x, 0.3, 0.1), c = ramp(y, 0.8, 0.06);
+                double e[4] = {a, (1 - a) * b, (1 - a) * (1 - b) * c, (1 - a) * (1 - b) * (1 - c)};
+                float w[FG_LAYOUT_MAX_REGIONS];
+                fg_layout_weights(&t, x, y, w);
+                for (int r = 0; r < 4; r++) worst = fmax(worst, fabs(w[r] - e[r]));
+            }
+        CHECK(worst <= 1e-6, "three-level tree: %g off the product of ramps", worst);
+    }
+}
+
+/* ---- 2. mixer fields and masks on the default head ------------------- */
+
+typedef struct head {
+    fg_head_mesh hm;
+    fg_mesh m;
+    fg_face_frame frame;
+} head;
+
+static void *plain_alloc(void *ctx, size_t n) { return arena_alloc(ctx, n); }
+
+static void test_mixer(head *h) {
+    const fg_mesh *m = &h->m;
+    size_t V = m->vertex_count, K = m->marker_count;
+    for (int p = 0; p < 6; p++) {
+        char json[64], err[300];
+        snprintf(json, sizeof json, "\"%s\"", presets[p].name);
+        fg_layout_tree t;
+        if (parse(json, &t)) continue;
+        size_t R = t.region_count;
+        float *vw = malloc(V * R * sizeof(float)), *keep = malloc(K * R * sizeof(float));
+        int rc = fg_mix_fields(&t, m, vw, keep, err, sizeof err);
+        CHECK(rc == 0, "%s: %s", presets[p].name, err);
+        size_t bad_sum = 0, bad_w = 0, bad_keep = 0, inside[4] = {0};
+        for (size_t v = 0; v < V; v++) {
+            double s = 0, e[4];
+            expected(p, m->face_xy[2 * v], m->face_xy[2 * v + 1], e);
+            for (size_t r = 0; r < R; r++) {
+                s += vw[v * R + r];
+                bad_w += fabs(vw[v * R + r] - e[r]) > 1e-6;
+                inside[r] += vw[v * R + r] == 1.0f;
+            }
+            bad_sum += fabs(s - 1) > 1e-6;
+        }
+        for (size_t k = 0; k < K; k++) {
+            float xy[2];
+            double e[4];
+            fg_face_coords(&h->frame, m->marker_pos + 3 * k, 1, xy);
+            expected(p, xy[0], xy[1], e);
+            for (size_t r = 0; r < R; r++) bad_keep += keep[k * R + r] != (e[r] > 0 ? 1.0f : 0.0f);
+        }
+        CHECK(bad_sum == 0, "%s: region weights do not sum to 1 at %zu of %zu vertices", presets[p].name, bad_sum, V);
+        CHECK(bad_w == 0, "%s: %zu vertex weights differ from eq. (4)-(5)", presets[p].name, bad_w);
+        CHECK(bad_keep == 0, "%s: %zu marker masks differ from \"weight > 0\"", presets[p].name, bad_keep);
+        for (size_t r = 0; r < R; r++)
+            CHECK(inside[r] > V / 20, "%s: region %s has only %zu vertices of weight 1", presets[p].name,
+                  t.region_names[r], inside[r]);
+
+        /* Region r's input is a motion of one shape that moves every marker
+         * by (r+1, 2, 3) mm; the last region is left unconnected (neutral). */
+        arena a = {0};
+        fg_motion in_m[FG_LAYOUT_MAX_REGIONS];
+        const fg_motion *in[FG_LAYOUT_MAX_REGIONS] = {0};
+        float *shp = malloc(R * 3 * K * sizeof(float)), wts[2] = {1, 0.5f};
+        for (size_t r = 0; r + 1 < R; r++) {
+            for (size_t k = 0; k < K; k++) {
+                shp[r * 3 * K + 3 * k] = (float)(r + 1);
+                shp[r * 3 * K + 3 * k + 1] = 2;
+                shp[r * 3 * K + 3 * k + 2] = 3;
+            }
+            memset(&in_m[r], 0, sizeof in_m[r]);
+            in_m[r].space = FG_SPACE_MARKERS;
+            in_m[r].fps = 100;
+            in_m[r].frames = 2;
+            in_m[r].shape_count = 1;
+            in_m[r].dim = 3 * K;
+            in_m[r].shapes = shp + r * 3 * K;
+            in_m[r].weights = wts;
+            in[r] = &in_m[r];
+        }
+        fg_motion out;
+        memset(&out, 0, sizeof out);
+        rc = fg_mix_motion(&t, m, keep, in, &out, plain_alloc, &a, err, sizeof err);
+        CHECK(rc == 0, "%s mix: %s", presets[p].name, err);
+        if (rc == 0) {
+            CHECK(out.shape_count == R - 1 && out.frames == 2, "%s: %zu shapes, %zu frames", presets[p].name,
+                  out.shape_count, out.frames);
+            size_t wrong = 0;
+            for (size_t j = 0; j < out.shape_count; j++) {
+                int r = out.shape_region[j];
+                for (size_t k = 0; k < K; k++)
+                    for (int c = 0; c < 3; c++) {
+                        float want = keep[k * R + (size_t)r] ? shp[(size_t)r * 3 * K + 3 * k + c] : 0.0f;
+                        wrong += out.shapes[j * 3 * K + 3 * k + c] != want;
+                    }
+            }
+            CHECK(wrong == 0, "%s: %zu masked marker values wrong", presets[p].name, wrong);
+            for (size_t j = 0; j < out.shape_count; j++)
+                CHECK((size_t)out.shape_region[j] != R - 1, "%s: the neutral region has a shape", presets[p].name);
+
+            /* Deformed and blended: vertices where the neutral region has
+             * weight 1 do not move at all; elsewhere each region's part is
+             * its weight times its own deformed (masked) motion. */
+            fg_deform_weights dw;
+            if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, &dw, err, sizeof err) == 0) {
+                size_t J = out.shape_count;
+                float *vs = malloc(J * 3 * V * sizeof(float)), *plain = malloc(J * 3 * V * sizeof(float));
+                fg_deform_shapes(&dw, out.shapes, J, vw, R, out.shape_region, vs);
+                fg_deform_shapes(&dw, out.shapes, J, NULL, 0, NULL, plain);
+                size_t moved = 0, off = 0, neutral = 0;
+                for (size_t v = 0; v < V; v++) {
+                    double d = 0;
+                    for (size_t j = 0; j < J; j++) {
+                        float wr = vw[v * R + (size_t)out.shape_region[j]];
+                        for (int c = 0; c < 3; c++) {
+                            d += fabs(vs[j * 3 * V + 3 * v + c]);
+                            off += fabs(vs[j * 3 * V + 3 * v + c] - wr * plain[j * 3 * V + 3 * v + c]) > 1e-5;
+                        }
+                    }
+                    if (vw[v * R + R - 1] == 1.0f) {
+                        neutral++;
+                        moved += d != 0;
+                    }
+                }
+                CHECK(neutral > 0 && moved == 0, "%s: %zu of %zu vertices of the neutral region move", presets[p].name,
+                      moved, neutral);
+                CHECK(off == 0, "%s: %zu blended values differ from w_r x deform(masked)", presets[p].name, off);
+                free(vs);
+                free(plain);
+                fg_deform_free(&dw);
+            } else {
+                CHECK(0, "deform build: %s", err);
+            }
+        }
+        arena_free(&a);
+        free(shp);
+        free(vw);
+        free(keep);
+    }
+}
+
+/* ---- 3. no jump across a joint --------------------------------------- */
+
+/* Smooth motion of region r at marker position q (mm). */
+static void smooth_motion(size_t r, const float *q, float *d) {
+    double a = 1.0 + 0.7 * (double)r;
+    d[0] = (float)(a * sin(q[0] / 40.0 + (double)r));
+    d[1] = (float)(a * cos(q[1] / 35.0 - 0.5 * (double)r));
+    d[2] = (float)(0.5 * a * sin((q[0] + q[1]) / 50.0));
+}
+
+static int in_face(const fg_mesh *m, uint32_t v) {
+    float x = m->face_xy[2 * v], y = m->face_xy[2 * v + 1];
+    return x >= 0 && x <= 1 && y >= 0 && y <= 1;
+}
+
+static void test_joints(head *h) {
+    const fg_mesh *m = &h->m;
+    size_t V = m->vertex_count, K = m->marker_count, T = m->triangle_count;
+    char err[300];
+    fg_deform_weights dw;
+    if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, &dw, err, sizeof err)) {
+        CHECK(0, "deform build: %s", err);
+        return;
+    }
+    for (int p = 0; p < 6; p++) {
+        char json[64];
+        snprintf(json, sizeof json, "\"%s\"", presets[p].name);
+        fg_layout_tree t;
+        if (parse(json, &t)) continue;
+        size_t R = t.region_count;
+        float *vw = malloc(V * R * sizeof(float)), *keep = malloc(K * R * sizeof(float));
+        float *ms = malloc(R * 3 * K * sizeof(float)), *vs = malloc(R * 3 * V * sizeof(float));
+        float *disp = calloc(3 * V, sizeof(float));
+        int32_t reg[FG_LAYOUT_MAX_REGIONS];
+        fg_mix_fields(&t, m, vw, keep, err, sizeof err);
+        for (size_t r = 0; r < R; r++) {
+            reg[r] = (int32_t)r;
+            for (size_t k = 0; k < K; k++) {
+                smooth_motion(r, m->marker_pos + 3 * k, ms + r * 3 * K + 3 * k);
+                for (int c = 0; c < 3; c++) ms[r * 3 * K + 3 * k + c] *= keep[k * R + r]; /* the mixer's mask */
+            }
+        }
+        fg_deform_shapes(&dw, ms, R, vw, R, reg, vs);
+        for (size_t r = 0; r < R; r++)
+            for (size_t i = 0; i < 3 * V; i++) disp[i] += vs[r * 3 * V + i];
+        /* Skin edges of the face only: the lips and lids are cut apart on
+         * purpose, and past the chin and hairline, where the markers' reach
+         * ends, the field stops at the radius whatever the layout. */
+        double across = 0, inside = 0;
+        size_t n_across = 0, n_inside = 0;
+        for (size_t f = 0; f < T; f++)
+            for (int e = 0; e < 3; e++) {
+                uint32_t a = m->indices[3 * f + e], b = m->indices[3 * f + (e + 1) % 3];
+                if (m->parts[a] != FG_PART_SKIN || m->parts[b] != FG_PART_SKIN) continue;
+                if (!in_face(m, a) || !in_face(m, b)) continue;
+                double len = 0, dd = 0;
+                for (int c = 0; c < 3; c++) {
+                    double x = (double)m->positions[3 * a + c] - m->positions[3 * b + c];
+                    double y = (double)disp[3 * a + c] - disp[3 * b + c];
+                    len += x * x;
+                    dd += y * y;
+                }
+                if (len <= 0) continue;
+                double g = sqrt(dd / len);
+                int in_core = 0, in_joint = 0;
+                for (size_t r = 0; r < R; r++) {
+                    float wa = vw[a * R + r], wb = vw[b * R + r];
+                    in_core |= wa == 1.0f && wb == 1.0f;
+                    in_joint |= (wa > 0 && wa < 1) || (wb > 0 && wb < 1);
+                }
+                if (in_joint && g > across && getenv("FG_TEST_VERBOSE"))
+                    printf("  worst joint edge %u-%u at (%.3f, %.3f) lip %d/%d g %.4f\n", a, b, m->face_xy[2 * a],
+                           m->face_xy[2 * a + 1], m->lip_side[a], m->lip_side[b], g);
+                if (in_joint) { across = fmax(across, g); n_across++; }
+                else if (in_core) { inside = fmax(inside, g); n_inside++; }
+            }
+        printf("joints %-27s largest change per mm: across joints %.4f (%zu edges), inside regions %.4f (%zu edges)\n",
+               presets[p].name, across, n_across, inside, n_inside);
+        CHECK(n_across > 100 && n_inside > 1000, "%s: too few edges", presets[p].name);
+        CHECK(across <= inside, "%s: a jump across a joint (%.4f per mm > %.4f inside)", presets[p].name, across, inside);
+        free(vw);
+        free(keep);
+        free(ms);
+        free(vs);
+        free(disp);
+    }
+    fg_deform_free(&dw);
+}
+
+/* ---- 4. bad layouts --------------------------------------------------- */
+
+static void expect_bad(const char *json, const char *want_path, const char *want_msg) {
+    fg_layout_tree t;
+    char path[256] = "", msg[400] = "";
+    int rc = fg_layout_parse(json, "params.layout", &t, path, sizeof path, msg, sizeof msg);
+    CHECK(rc == FG_EINVAL, "%s: accepted", json);
+    CHECK(strcmp(path, want_path) == 0, "%s:\n  path %s, expected %s", json, path, want_path);
+    CHECK(strcmp(msg, want_msg) == 0, "%s:\n  got      \"%s\"\n  expected \"%s\"", json, msg, want_msg);
+    CHECK(t.region_count == 0 && t.node_count == 0, "%s: a failed parse leaves a tree", json);
+}
+
+static void test_bad(void) {
+    expect_bad("{\"split\":\"x\",\"at\":0.5,", "params.layout", "layout is not valid JSON");
+    expect_bad("\"diagonal\"", "params.layout",
+               "unknown layout preset \"diagonal\" (expected left_right, upper_lower, left_middle_right, "
+               "upper_middle_lower, left_upperright_lowerright, quadrants, or a split object)");
+    expect_bad("\"left\"", "params.layout",
+               "unknown layout preset \"left\" (expected left_right, upper_lower, left_middle_right, "
+               "upper_middle_lower, left_upperright_lowerright, quadrants, or a split object)");
+    /* overlapping regions: one name on two leaves */
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"face\",\"b\":{\"split\":\"y\",\"at\":0.5,\"a\":\"face\",\"b\":\"top\"}}",
+               "params.layout.b.a", "region \"face\" appears twice (regions may not overlap)");
+    /* empty regions */
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"\",\"b\":\"left\"}", "params.layout.a",
+               "invalid region name \"\": expected [a-z][a-z0-9_]* (at most 31 bytes, not \"mesh\")");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"right\",\"b\":{}}", "params.layout.b.split",
+               "missing \"split\" (\"x\" or \"y\")");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"right\",\"b\":null}", "params.layout.b",
+               "expected a region name (string) or a split object {\"split\", \"at\", \"joint\", \"a\", \"b\"}");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"right\"}", "params.layout.b",
+               "missing \"b\" (a region name or a split)");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"mesh\",\"b\":\"left\"}", "params.layout.a",
+               "invalid region name \"mesh\": expected [a-z][a-z0-9_]* (at most 31 bytes, not \"mesh\")");
+    /* joints wider than their region */
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"joint\":1.2,\"a\":\"right\",\"b\":\"left\"}", "params.layout.joint",
+               "joint 1.2 is wider than the region it splits: [-0.1, 1.1] must lie inside x (0, 1)");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"joint\":0.1,\"a\":{\"split\":\"x\",\"at\":0.4,\"joint\":0.2,\"a\":\"r\","
+               "\"b\":\"m\"},\"b\":\"left\"}",
+               "params.layout.a.joint", "joint 0.2 is wider than the region it splits: [0.3, 0.5] must lie inside x (0, 0.45)");
+    expect_bad("{\"split\":\"y\",\"at\":0.5,\"joint\":0.1,\"a\":\"low\",\"b\":{\"split\":\"y\",\"at\":0.52,\"a\":\"m\","
+               "\"b\":\"top\"}}",
+               "params.layout.b.at", "\"at\" is 0.52, outside the region it splits (y from 0.55 to 1)");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"joint\":0,\"a\":\"right\",\"b\":\"left\"}", "params.layout.joint",
+               "\"joint\" is 0; it must be > 0");
+    /* non-finite and wrong types (JSON has no NaN: 1e999 parses as inf) */
+    expect_bad("{\"split\":\"x\",\"at\":1e999,\"a\":\"right\",\"b\":\"left\"}", "params.layout.at",
+               "\"at\" must be a finite number in (0, 1)");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"joint\":-1e999,\"a\":\"right\",\"b\":\"left\"}", "params.layout.joint",
+               "\"joint\" must be a finite number > 0");
+    expect_bad("{\"split\":\"x\",\"at\":NaN,\"a\":\"right\",\"b\":\"left\"}", "params.layout", "layout is not valid JSON");
+    expect_bad("{\"split\":\"x\",\"at\":\"half\",\"a\":\"right\",\"b\":\"left\"}", "params.layout.at",
+               "\"at\" must be a finite number in (0, 1)");
+    expect_bad("{\"split\":\"z\",\"at\":0.5,\"a\":\"right\",\"b\":\"left\"}", "params.layout.split",
+               "split axis must be \"x\" or \"y\"");
+    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"right\",\"b\":\"left\",\"width\":3}", "params.layout.width",
+               "unknown key \"width\" (expected split, at, joint, a, b)");
+    expect_bad("\"x\"", "params.layout",
+               "unknown layout preset \"x\" (expected left_right, upper_lower, left_middle_right, "
+               "upper_middle_lower, left_upperright_lowerright, quadrants, or a split object)");
+}
+
+int main(void) {
+    test_presets();
+    test_bad();
+    head h;
+    if (default_head(&h.hm, &h.m) || fg_face_frame_from_features(h.m.feature_pos, &h.frame)) {
+        CHECK(0, "could not build the default head");
+    } else {
+        test_mixer(&h);
+        test_joints(&h);
+        default_head_free(&h.hm, &h.m);
+    }
+    if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
+    else printf("layout: all checks passed\n");
+    return g_failures != 0;
+}

@@ -18,3 +18,10 @@ add_test(NAME deform.weights COMMAND test_deform_weights ${FG_MEDIAPIPE_DIR} ${F
 add_executable(test_deform_layout test_layout.c)
 target_link_libraries(test_deform_layout PRIVATE fg_deform_core fg_common)
 add_test(NAME deform.layout COMMAND test_deform_layout)
+
+# Through the runner: the demo graph on the MediaPipe face (only the head
+# swapped), its motion probed; expression amplitude through the deformer.
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+add_test(NAME deform.graphs
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_graphs.py ${FG_RUNNER} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/graphs_out)

@@ -34,6 +34,10 @@ install(FILES
   DESTINATION ${FG_CMAKE_PACKAGE_DIR})
 configure_file(cmake/facegraph.pc.in ${CMAKE_CURRENT_BINARY_DIR}/facegraph.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/facegraph.pc DESTINATION lib/pkgconfig)
+# What a plugin author starts from: the guide and the example project
+# (a standalone CMake project: copy it, build it against this prefix).
+install(FILES ${PROJECT_SOURCE_DIR}/docs/plugin-guide.md DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
+install(DIRECTORY example/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/example)
 
 # ---- the example plugin, built in the main build too (it must stay
 # warning-free) but kept off the runner's plugin path and out of the

@@ -4,7 +4,29 @@
 # its libFuzzer runtime (libclang-rt-14-dev) are present.
 find_program(FG_CLANG14 NAMES clang-14)
 if(NOT FG_CLANG14)
-  message(STATUS "tests/fuzz: clang-14 not found: no fuzz test")
+  message(STATUS "tests/fuzz: clang-14 not found: fuzz.graph_loader skipped (scripts/install-deps.sh installs it)")
+  return()
+endif()
+# clang-14 without libclang-rt-14-dev cannot link -fsanitize=fuzzer: probe
+# once, so a machine without the runtime skips the target instead of
+# failing the build.
+if(NOT DEFINED FG_CLANG14_LIBFUZZER)
+  set(probe_dir ${CMAKE_CURRENT_BINARY_DIR}/probe)
+  file(MAKE_DIRECTORY ${probe_dir})
+  file(WRITE ${probe_dir}/probe.c
+    "#include <stddef.h>\n#include <stdint.h>\n"
+    "int LLVMFuzzerTestOneInput(const uint8_t *d, size_t n) { (void)d; (void)n; return 0; }\n")
+  execute_process(COMMAND ${FG_CLANG14} -fsanitize=fuzzer,address,undefined ${probe_dir}/probe.c -o ${probe_dir}/probe
+                  RESULT_VARIABLE probe_rc OUTPUT_QUIET ERROR_QUIET)
+  if(probe_rc EQUAL 0)
+    set(FG_CLANG14_LIBFUZZER ON CACHE INTERNAL "clang-14 links libFuzzer + ASan + UBSan")
+  else()
+    set(FG_CLANG14_LIBFUZZER OFF CACHE INTERNAL "clang-14 links libFuzzer + ASan + UBSan")
+  endif()
+endif()
+if(NOT FG_CLANG14_LIBFUZZER)
+  message(STATUS "tests/fuzz: ${FG_CLANG14} cannot link -fsanitize=fuzzer (libclang-rt-14-dev missing?): "
+                 "fuzz.graph_loader skipped (scripts/install-deps.sh installs it)")
   return()
 endif()
 find_package(cJSON CONFIG REQUIRED)
@@ -41,8 +63,10 @@ add_custom_target(fg_fuzz_graph ALL DEPENDS ${fg_fuzz_bin} ${fg_fuzz_plugin})
 
 # FG_FUZZ_SECONDS: how long ctest fuzzes (default 30 s).  The target is
 # sanitized already, so the ASan build of the suite skips it (no_sanitize).
-set(FG_FUZZ_SECONDS 30 CACHE STRING "Seconds the fuzz.graph_loader test fuzzes")
+# The ctest TIMEOUT bounds the whole test (seeds + fuzzing + a slow, shared
+# machine) to 60 s.
+set(FG_FUZZ_SECONDS 30 CACHE STRING "Seconds the fuzz.graph_loader test fuzzes (keep <= 45: the test times out at 60 s)")
 add_test(NAME fuzz.graph_loader
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fg_fuzz_bin} ${fg_fuzz_plugin} ${PROJECT_SOURCE_DIR}
           ${fg_fuzz_dir}/run ${FG_FUZZ_SECONDS})
-set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT 180)
+set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT 60)

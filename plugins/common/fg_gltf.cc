@@ -5,13 +5,17 @@
 #include <facegraph/plugin.h>
 #include <tiny_gltf.h>  // implementation lives in libtinygltf.so
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -398,21 +402,31 @@ extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
 
 namespace {
 
-// One growing buffer; every view starts 4-byte aligned (glTF requires
-// accessor offsets aligned to their component size).
+// The binary data is a list of pieces that point at the caller's arrays
+// (or at small arrays owned here: normalised normals, clamped colours, key
+// times), laid out 4-byte aligned (glTF requires accessor offsets aligned
+// to their component size).  Nothing large is copied: a .glb is written
+// straight from the pieces; only a .gltf gathers them for its data URI.
+struct Piece {
+    const unsigned char *data;
+    size_t offset, bytes;
+};
+
 struct Writer {
     tinygltf::Model m;
+    std::vector<Piece> pieces;
+    size_t size = 0; // bytes of the binary buffer so far
+    std::deque<std::vector<float>> owned;
 
     int view(const void *data, size_t bytes, int target) {
-        std::vector<unsigned char> &b = m.buffers[0].data;
-        while (b.size() % 4) b.push_back(0);
+        size = (size + 3) & ~(size_t)3;
         tinygltf::BufferView v;
         v.buffer = 0;
-        v.byteOffset = b.size();
+        v.byteOffset = size;
         v.byteLength = bytes;
         v.target = target;
-        const unsigned char *p = static_cast<const unsigned char *>(data);
-        b.insert(b.end(), p, p + bytes);
+        pieces.push_back({static_cast<const unsigned char *>(data), size, bytes});
+        size += bytes;
         m.bufferViews.push_back(v);
         return (int)m.bufferViews.size() - 1;
     }
@@ -426,17 +440,26 @@ struct Writer {
         a.count = count;
         a.type = type;
         if (bounds && count) {
-            a.minValues.assign(comps, INFINITY);
-            a.maxValues.assign(comps, -INFINITY);
-            for (size_t i = 0; i < count; i++)
+            float lo[4], hi[4];
+            for (int c = 0; c < comps; c++) lo[c] = hi[c] = data[c];
+            for (size_t i = 1; i < count; i++)
                 for (int c = 0; c < comps; c++) {
-                    double x = data[i * comps + c];
-                    if (x < a.minValues[c]) a.minValues[c] = x;
-                    if (x > a.maxValues[c]) a.maxValues[c] = x;
+                    float x = data[i * comps + c];
+                    lo[c] = x < lo[c] ? x : lo[c];
+                    hi[c] = x > hi[c] ? x : hi[c];
                 }
+            a.minValues.assign(lo, lo + comps);
+            a.maxValues.assign(hi, hi + comps);
         }
         m.accessors.push_back(a);
         return (int)m.accessors.size() - 1;
+    }
+
+    // Gather the pieces into one byte array (for the embedded .gltf).
+    std::vector<unsigned char> gather() const {
+        std::vector<unsigned char> b(size, 0);
+        for (const Piece &p : pieces) std::memcpy(b.data() + p.offset, p.data, p.bytes);
+        return b;
     }
 };
 
@@ -470,11 +493,6 @@ void build(const fg_gltf_scene *s, Writer &w) {
     tinygltf::Model &m = w.m;
     m.asset.version = "2.0";
     m.asset.generator = "facegraph fg.export.gltf/1";
-    m.buffers.resize(1);
-    // One allocation for the whole buffer: growing it by doubling would
-    // copy every byte a few more times (a 10 s clip is several MB).
-    m.buffers[0].data.reserve(V * 4 * (3 + 3 + 2 + 3) + T * 12 + J * V * 12 +
-                              s->frames * 4 * (1 + J) + 16 * (8 + J));
     const std::string name = s->name && *s->name ? s->name : "face";
 
     tinygltf::Primitive prim;
@@ -483,7 +501,8 @@ void build(const fg_gltf_scene *s, Writer &w) {
         w.floats(s->positions, V, 3, TINYGLTF_TYPE_VEC3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
     if (s->normals) {
         // The validator requires unit normals; a degenerate one becomes +z.
-        std::vector<float> n(s->normals, s->normals + 3 * V);
+        w.owned.emplace_back(s->normals, s->normals + 3 * V);
+        std::vector<float> &n = w.owned.back();
         for (size_t i = 0; i < V; i++) {
             float *v = &n[3 * i];
             double l = std::sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
@@ -499,7 +518,8 @@ void build(const fg_gltf_scene *s, Writer &w) {
             w.floats(s->uvs, V, 2, TINYGLTF_TYPE_VEC2, false, TINYGLTF_TARGET_ARRAY_BUFFER);
     }
     if (s->colors) {
-        std::vector<float> c(s->colors, s->colors + 3 * V);
+        w.owned.emplace_back(s->colors, s->colors + 3 * V);
+        std::vector<float> &c = w.owned.back();
         for (float &x : c) x = std::isfinite(x) ? std::fmin(1.f, std::fmax(0.f, x)) : 0.f;
         prim.attributes["COLOR_0"] =
             w.floats(c.data(), V, 3, TINYGLTF_TYPE_VEC3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
@@ -560,7 +580,8 @@ void build(const fg_gltf_scene *s, Writer &w) {
     m.defaultScene = 0;
 
     if (J) {
-        std::vector<float> times(s->frames);
+        w.owned.emplace_back(s->frames);
+        std::vector<float> &times = w.owned.back();
         for (size_t f = 0; f < s->frames; f++) times[f] = (float)((double)f / s->fps);
         for (size_t f = 1; f < s->frames; f++)
             if (!(times[f] > times[f - 1]))
@@ -582,6 +603,48 @@ void build(const fg_gltf_scene *s, Writer &w) {
     }
 }
 
+// GLB (glTF 2.0 binary container): a 12-byte header, a JSON chunk padded
+// with spaces and a BIN chunk padded with zeros, lengths little-endian.
+void put_u32(std::ostream &out, uint32_t v) {
+    unsigned char b[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
+                          (unsigned char)(v >> 24)};
+    out.write(reinterpret_cast<const char *>(b), 4);
+}
+
+void write_glb(const Writer &w, std::ostream &out) {
+    // tinygltf writes the JSON of everything but the buffer (the model has
+    // no buffer: its bytes stay in the pieces); the one buffer entry, the
+    // BIN chunk, is appended to the top-level object here.
+    std::ostringstream js;
+    tinygltf::TinyGLTF io;
+    if (!io.WriteGltfSceneToStream(&w.m, js, false, false)) fail(FG_EINTERNAL, "tinygltf failed");
+    std::string json = js.str();
+    while (!json.empty() && std::isspace((unsigned char)json.back())) json.pop_back();
+    if (json.size() < 2 || json.back() != '}') fail(FG_EINTERNAL, "tinygltf wrote no JSON object");
+    json.pop_back();
+    json += ",\"buffers\":[{\"byteLength\":" + std::to_string(w.size) + "}]}";
+    while (json.size() % 4) json += ' ';
+    const size_t bin = (w.size + 3) & ~(size_t)3;
+    const size_t total = 12 + 8 + json.size() + 8 + bin;
+    if (total > UINT32_MAX) fail(FG_EINVAL, "the file would exceed the 4 GB limit of .glb");
+    out.write("glTF", 4);
+    put_u32(out, 2);
+    put_u32(out, (uint32_t)total);
+    put_u32(out, (uint32_t)json.size());
+    out.write("JSON", 4);
+    out.write(json.data(), (std::streamsize)json.size());
+    put_u32(out, (uint32_t)bin);
+    out.write("BIN\0", 4);
+    static const char zeros[4] = {0, 0, 0, 0};
+    size_t at = 0;
+    for (const Piece &p : w.pieces) {
+        out.write(zeros, (std::streamsize)(p.offset - at));
+        out.write(reinterpret_cast<const char *>(p.data), (std::streamsize)p.bytes);
+        at = p.offset + p.bytes;
+    }
+    out.write(zeros, (std::streamsize)(bin - at));
+}
+
 } // namespace
 
 extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
@@ -594,8 +657,15 @@ extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int b
         // (a full disk would pass as success); the stream's state does.
         std::ofstream out(path, std::ios::binary | std::ios::trunc);
         if (!out) fail(FG_EIO, "cannot create the file: %s", strerror(errno));
-        tinygltf::TinyGLTF io;
-        bool ok = io.WriteGltfSceneToStream(&w.m, out, !binary, binary != 0);
+        bool ok = true;
+        if (binary) {
+            write_glb(w, out);
+        } else {
+            w.m.buffers.resize(1);
+            w.m.buffers[0].data = w.gather();
+            tinygltf::TinyGLTF io;
+            ok = io.WriteGltfSceneToStream(&w.m, out, true, false);
+        }
         out.close();
         if (!ok || out.fail()) fail(FG_EIO, "write error: %s", errno ? strerror(errno) : "unknown");
         return 0;

@@ -26,6 +26,8 @@ typedef struct test_scene {
     char name_buf[32][16];
 } test_scene;
 
+static inline void test_scene_motion(test_scene *s, size_t J, size_t F, double fps, double radius);
+
 /* rings × segments sphere; J shapes (shape 0 all zero, to test that zero
  * shapes are dropped), F frames at fps. */
 static inline void test_scene_make(test_scene *s, int rings, int segs, size_t J, size_t F, double fps) {
@@ -67,6 +69,16 @@ static inline void test_scene_make(test_scene *s, int rings, int segs, size_t J,
         }
     m->triangle_count = T;
 
+    test_scene_motion(s, J, F, fps, 80.0);
+}
+
+/* s->motion over s->mesh (positions and unit normals set): J shapes (shape
+ * 0 all zero, to test that zero shapes are dropped), smooth bumps of a few
+ * model units along the normals, one centre per shape in x/y over a mesh of
+ * about `radius`; F frames of sinusoidal weights at fps. */
+static inline void test_scene_motion(test_scene *s, size_t J, size_t F, double fps, double radius) {
+    const fg_mesh *m = &s->mesh;
+    size_t V = m->vertex_count;
     fg_motion *mo = &s->motion;
     mo->header = (fg_buffer){sizeof(fg_motion), FG_TYPE_MOTION, 1, 0};
     mo->space = FG_SPACE_VERTICES;
@@ -76,13 +88,13 @@ static inline void test_scene_make(test_scene *s, int rings, int segs, size_t J,
     mo->dim = 3 * V;
     mo->shapes = calloc(J * 3 * V, sizeof(float));
     mo->weights = calloc(F * J, sizeof(float));
-    for (size_t j = 1; j < J; j++) /* smooth bumps of a few mm, one centre per shape */
+    for (size_t j = 1; j < J; j++)
         for (size_t k = 0; k < V; k++) {
             double cx = sin((double)j), cy = cos(1.7 * (double)j);
             const float *p = m->positions + 3 * k;
-            double d2 = (p[0] / 80.0 - cx * 0.5) * (p[0] / 80.0 - cx * 0.5) +
-                        (p[1] / 80.0 - cy * 0.5) * (p[1] / 80.0 - cy * 0.5);
-            double g = 6.0 * exp(-d2 * 6.0);
+            double d2 = (p[0] / radius - cx * 0.5) * (p[0] / radius - cx * 0.5) +
+                        (p[1] / radius - cy * 0.5) * (p[1] / radius - cy * 0.5);
+            double g = 6.0 * radius / 80.0 * exp(-d2 * 6.0);
             for (int c = 0; c < 3; c++) mo->shapes[j * 3 * V + 3 * k + c] = (float)(g * m->normals[3 * k + c]);
         }
     for (size_t f = 0; f < F; f++)

@@ -5,7 +5,7 @@ pkgs=(
   build-essential cmake pkg-config git
   libcjson-dev libopenblas-dev liblapacke-dev
   libsdl2-dev libsdl2-ttf-dev libtinygltf-dev
-  libespeak-ng-dev espeak-ng-data flite1-dev
+  libespeak-ng-dev espeak-ng-data espeak-ng flite1-dev
   libsqlite3-dev libsndfile1-dev libstb-dev
   ffmpeg xvfb fonts-dejavu-core
   clang-14 libclang-rt-14-dev

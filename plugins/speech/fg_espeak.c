@@ -20,6 +20,7 @@
 #include <espeak-ng/speak_lib.h>
 #include <ctype.h>
 #include <errno.h>
+#include <math.h>
 #include <poll.h>
 #include <signal.h>
 #include <stdint.h>
@@ -35,6 +36,8 @@
 #define TRAILER 0x646e4521u
 /* More audio than this (2 h at 22050 Hz) means espeak-ng is looping. */
 #define MAX_SAMPLES ((size_t)22050 * 7200)
+/* Silence put before a line that espeak-ng starts speaking at once. */
+#define LEAD_IN_S 0.05
 
 typedef struct ev { uint64_t sample; int32_t word; char name[36]; } ev;
 
@@ -133,7 +136,7 @@ static void child_main(int fd, const char *text, const char *voice, int rate, in
         espeak_SetSynthCallback(on_synth);
         espeak_SetParameter(espeakRATE, rate, 0);
         espeak_SetParameter(espeakPITCH, pitch, 0);
-        if (espeak_Synth(text, strlen(text) + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8, NULL, NULL) != EE_OK ||
+        if (espeak_Synth(text, strlen(text) + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8 | espeakENDPAUSE, NULL, NULL) != EE_OK ||
             espeak_Synchronize() != EE_OK) {
             if (!c.failed) {
                 r.rc = FG_EINTERNAL;
@@ -299,21 +302,39 @@ int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch
     int rc = run_child(text, voice, rate_wpm, pitch, &r, &pcm, &evs, err, errlen);
     if (rc != FG_OK) return rc;
     size_t n = (size_t)r.nsamples, nev = (size_t)r.nevents;
+    /* Speech starts from a pause (paper §IV: the mouth is neutral at t = 0
+     * and opens ahead of the sound).  espeak-ng begins a line that starts
+     * with a vowel or a nasal at sample 0, so such a line gets a lead-in
+     * silence of LEAD_IN_S; otherwise the audio is espeak-ng's own, sample
+     * for sample what `espeak-ng -w` writes. */
+    size_t lead = 0;
+    if (nev > 0 && evs[0].sample == 0) {
+        fg_ipa_info in;
+        evs[0].name[sizeof evs[0].name - 1] = 0;
+        fg_ipa_classify(evs[0].name, &in);
+        if (in.cls != FG_PH_PAUSE) lead = (size_t)lround(LEAD_IN_S * r.sample_rate);
+    }
     snprintf(out->language, sizeof out->language, "%s", voice);
     out->sample_rate = r.sample_rate;
-    out->sample_count = n;
-    out->samples = malloc((n ? n : 1) * sizeof *out->samples);
+    out->sample_count = n + lead;
+    out->samples = malloc((n + lead ? n + lead : 1) * sizeof *out->samples);
     if (!out->samples) { snprintf(err, errlen, "espeak-ng: out of memory"); rc = FG_ENOMEM; goto done; }
-    for (size_t i = 0; i < n; i++) out->samples[i] = (float)pcm[i] * (1.0f / 32768.0f);
-    double sr = out->sample_rate, T = (double)n / sr;
+    for (size_t i = 0; i < lead; i++) out->samples[i] = 0.0f;
+    for (size_t i = 0; i < n; i++) out->samples[lead + i] = (float)pcm[i] * (1.0f / 32768.0f);
+    double sr = out->sample_rate, T = (double)(n + lead) / sr;
     int spoken = 0;
+    if (lead && fg_utterance_push(out, "", 0.0, lead / sr, -1) != 0) {
+        snprintf(err, errlen, "espeak-ng: out of memory");
+        rc = FG_ENOMEM;
+        goto done;
+    }
     for (size_t i = 0; i < nev; i++) {
         evs[i].name[sizeof evs[i].name - 1] = 0;
         size_t a = (size_t)evs[i].sample, b = i + 1 < nev ? (size_t)evs[i + 1].sample : n;
         if (a > n) a = n;
         if (b > n) b = n;
         if (b < a) b = a;
-        if (fg_utterance_push(out, evs[i].name, a / sr, b / sr, evs[i].word) != 0) {
+        if (fg_utterance_push(out, evs[i].name, (double)(a + lead) / sr, (double)(b + lead) / sr, evs[i].word) != 0) {
             snprintf(err, errlen, "espeak-ng: out of memory");
             rc = FG_ENOMEM;
             goto done;

@@ -35,7 +35,10 @@ typedef void (*fg_speech_warn_fn)(void *ctx, const char *msg);
 /* Synthesize `text` with espeak-ng (voice e.g. "en-us", "de"; rate in
  * words/min 80–450; pitch 0–99).  Each call runs espeak-ng in a fresh child
  * process (libespeak-ng keeps state between calls), so the same input gives
- * byte-identical output and calls may run in parallel.
+ * byte-identical output and calls may run in parallel.  The audio is what
+ * `espeak-ng -w` writes for the line (a sentence pause at the end), with
+ * 50 ms of silence put first when espeak-ng starts speaking at sample 0,
+ * so that speech always starts and ends with a pause.
  * Returns 0, or a negative FG_E* code with a message in err. */
 int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
                     fg_utterance *out, char *err, size_t errlen);

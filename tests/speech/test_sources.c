@@ -479,6 +479,158 @@ static void test_mouth_opening(void) {
     fg_viseme_model_free(&m);
 }
 
+/* ---- lip sync against the audio --------------------------------------- */
+
+/* Lip gap (upper to lower lip centre, mm) at every frame of an α track. */
+static void lip_gaps(const fg_viseme_model *m, const float *a, size_t frames, double *gap) {
+    const fg_capture_marker *cm = fg_capture_layout();
+    int up = fg_capture_find("upper_lip_c"), lo = fg_capture_find("lower_lip_c");
+    for (size_t f = 0; f < frames; f++) {
+        double g = 0;
+        for (int c = 0; c < 3; c++) {
+            double d = (double)cm[up].pos[c] + m->mean[3 * up + c] - cm[lo].pos[c] - m->mean[3 * lo + c];
+            for (int j = 0; j < FG_VISEME_PARAMS; j++)
+                d += a[f * FG_VISEME_PARAMS + j] *
+                     ((double)m->basis[(size_t)j * m->dim + 3 * up + c] - m->basis[(size_t)j * m->dim + 3 * lo + c]);
+            g += d * d;
+        }
+        gap[f] = sqrt(g);
+    }
+}
+
+/* Pearson correlation of x[f] with y[f + lag] over the frames both have. */
+static double corr_at(const double *x, const double *y, size_t n, int lag) {
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    size_t k = 0;
+    for (size_t f = 0; f < n; f++) {
+        long g = (long)f + lag;
+        if (g < 0 || g >= (long)n) continue;
+        double a = x[f], b = y[g];
+        sx += a; sy += b; sxx += a * a; syy += b * b; sxy += a * b;
+        k++;
+    }
+    if (k < 10) return -2;
+    double cov = sxy - sx * sy / (double)k, vx = sxx - sx * sx / (double)k, vy = syy - sy * sy / (double)k;
+    return vx > 0 && vy > 0 ? cov / sqrt(vx * vy) : -2;
+}
+
+/* One line: the mouth opening of the α track against the audio's energy
+ * envelope (RMS over ±10 ms at each frame).  Mouth closed (near the pause
+ * gap) at the middle of /p b m/ and of pauses, open at vowels; the lag of
+ * best correlation is the lip-sync offset (positive: the audio comes after
+ * the mouth).  Also: espeak-ng's phoneme times are on the audio's clock —
+ * the pauses it reports are the silent stretches of the audio. */
+static void lipsync_line(const char *text, const char *voice, const fg_viseme_model *m, double *lag_out) {
+    fg_utterance u;
+    char err[512];
+    *lag_out = NAN;
+    int rc = fg_espeak_synth(text, voice, 175, 50, &u, err, sizeof err);
+    CHECK(rc == 0);
+    if (rc) { fprintf(stderr, "%s\n", err); return; }
+    const double fps = 100;
+    size_t frames = (size_t)floor(u.duration * fps + 1e-9) + 1;
+    fg_viseme_knot *k = malloc(FG_VISEME_KNOTS_MAX(u.count) * sizeof *k);
+    float *a = malloc(frames * FG_VISEME_PARAMS * sizeof *a), rest_a[FG_VISEME_PARAMS];
+    double *gap = malloc(frames * sizeof *gap), *env = malloc(frames * sizeof *env), rest;
+    size_t nk = fg_viseme_knots(u.phonemes, u.count, u.duration, m, k);
+    CHECK(fg_viseme_spline_eval(k, nk, m, fps, frames, a) == 0);
+    for (int j = 0; j < FG_VISEME_PARAMS; j++) rest_a[j] = (float)m->alpha[FG_VIS_SIL][j];
+    lip_gaps(m, a, frames, gap);
+    lip_gaps(m, rest_a, 1, &rest);
+    long half = lround(0.010 * u.sample_rate);
+    for (size_t f = 0; f < frames; f++) {
+        long c = lround((double)f / fps * u.sample_rate), lo = c - half, hi = c + half;
+        if (lo < 0) lo = 0;
+        if (hi > (long)u.sample_count) hi = (long)u.sample_count;
+        double e = 0;
+        for (long i = lo; i < hi; i++) e += (double)u.samples[i] * u.samples[i];
+        env[f] = hi > lo ? sqrt(e / (double)(hi - lo)) : 0;
+    }
+    /* Closed and open at the phonemes' middles. */
+    double closed_max = 0, open_min = 1e9, pause_max = 0;
+    for (size_t i = 0; i < u.count; i++) {
+        const fg_phoneme *p = &u.phonemes[i];
+        size_t f = (size_t)lround(0.5 * (p->start + p->end) * fps);
+        if (f >= frames) f = frames - 1;
+        double open = gap[f] - rest;
+        fg_ipa_info in;
+        fg_ipa_classify(p->symbol, &in);
+        if (p->cls == FG_PH_PAUSE && p->end - p->start >= 0.08 && open > pause_max) pause_max = open;
+        if (p->cls == FG_PH_CONSONANT && in.viseme[0] == FG_VIS_PP) {
+            /* closed at the frame nearest its median, or the frame on either side */
+            double lo = open;
+            for (size_t g = f ? f - 1 : 0; g <= f + 1 && g < frames; g++)
+                if (gap[g] - rest < lo) lo = gap[g] - rest;
+            if (getenv("LIPSYNC_VERBOSE"))
+                printf("  %s %.3f-%.3f median frame %zu open %.2f min near %.2f\n", p->symbol, p->start, p->end, f, open, lo);
+            if (lo > closed_max) closed_max = lo;
+        }
+        if (p->cls == FG_PH_VOWEL && (in.viseme[0] == FG_VIS_AA || in.viseme[0] == FG_VIS_E) && open < open_min)
+            open_min = open;
+    }
+    /* espeak-ng's pauses are silent in its audio (their inner part: the
+     * edges may hold the end of a release or the start of a vowel). */
+    double pause_rms = 0;
+    for (size_t i = 0; i < u.count; i++) {
+        const fg_phoneme *p = &u.phonemes[i];
+        if (p->cls != FG_PH_PAUSE || p->end - p->start < 0.03) continue;
+        size_t s0 = (size_t)((p->start + 0.005) * u.sample_rate), s1 = (size_t)((p->end - 0.005) * u.sample_rate);
+        double e = 0;
+        for (size_t s = s0; s < s1 && s < u.sample_count; s++) e += (double)u.samples[s] * u.samples[s];
+        e = s1 > s0 ? sqrt(e / (double)(s1 - s0)) : 0;
+        if (e > pause_rms) pause_rms = e;
+    }
+    int best = 0;
+    double rbest = -2;
+    for (int lag = -30; lag <= 30; lag++) {
+        double r = corr_at(gap, env, frames, lag);
+        if (r > rbest) { rbest = r; best = lag; }
+    }
+    /* Sub-frame peak by a parabola through the best lag and its neighbours. */
+    double lag = best, rm = corr_at(gap, env, frames, best - 1), rp = corr_at(gap, env, frames, best + 1);
+    double den = rm - 2 * rbest + rp;
+    if (den < 0) lag += 0.5 * (rm - rp) / den;
+    *lag_out = 1000.0 * lag / fps;
+    printf("%-5s %5.2f s  lag %+6.1f ms  r(0) %.3f  r(best) %.3f  p/b/m <= %.2f mm  pauses <= %.2f mm  "
+           "open vowels >= %.2f mm  pause audio rms <= %.5f  \"%s\"\n",
+           voice, u.duration, *lag_out, corr_at(gap, env, frames, 0), rbest, closed_max, pause_max, open_min,
+           pause_rms, text);
+    CHECK(fabs(*lag_out) <= 30.0);
+    CHECK(corr_at(gap, env, frames, 0) > 0.4);
+    CHECK(closed_max < 1.0);
+    CHECK(pause_max < 1.0);
+    CHECK(open_min > 6.0);
+    CHECK(pause_rms < 0.003);
+    free(k);
+    free(a);
+    free(gap);
+    free(env);
+    fg_utterance_free(&u);
+}
+
+static void test_lipsync(void) {
+    static const struct { const char *voice, *text; } lines[] = {
+        {"en-us", "Papa bought a mop, and the boy is home."},
+        {"en-us", "My mother made a map of Maine, but Bob lost it by the pier."},
+        {"en-us", "Where are you going? We will meet at the big blue boat at nine."},
+        {"en", "Please pass the butter; I am famished."},
+        {"de", "Guten Tag! Wie geht es dir? Mir geht es sehr gut."},
+    };
+    fg_viseme_model m;
+    char err[256];
+    CHECK(fg_viseme_model_default(&m, err, sizeof err) == 0);
+    double sum = 0;
+    int n = 0;
+    for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
+        double lag;
+        lipsync_line(lines[i].text, lines[i].voice, &m, &lag);
+        if (isfinite(lag)) { sum += lag; n++; }
+    }
+    printf("mean lag %+.1f ms over %d lines\n", n ? sum / n : NAN, n);
+    CHECK(n > 0 && fabs(sum / n) <= 20.0);
+    fg_viseme_model_free(&m);
+}
+
 int main(int argc, char **argv) {
     if (argc < 4) {
         fprintf(stderr, "usage: %s TEST DATA_DIR WORK_DIR\n", argv[0]);
@@ -496,6 +648,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "recorded_fixtures")) test_recorded_fixtures();
     else if (!strcmp(t, "recorded_errors")) test_recorded_errors();
     else if (!strcmp(t, "mouth_opening")) test_mouth_opening();
+    else if (!strcmp(t, "lipsync")) test_lipsync();
     else { fprintf(stderr, "unknown test %s\n", t); return 2; }
     return test_finish(t);
 }

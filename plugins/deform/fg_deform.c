@@ -16,77 +16,74 @@ static int fail(char *err, size_t n, int code, const char *fmt, ...) {
     return code;
 }
 
-static uint64_t edge_key(uint32_t a, uint32_t b) {
-    return a < b ? ((uint64_t)a << 32) | b : ((uint64_t)b << 32) | a;
-}
-
-static int cmp_u64(const void *a, const void *b) {
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
-static int is_cut(const uint64_t *cuts, size_t n, uint64_t key) {
-    return n && bsearch(&key, cuts, n, sizeof key, cmp_u64) != NULL;
-}
-
 /* Vertex graph as CSR, without cut edges; each undirected edge in both
- * directions, duplicates (shared by two triangles) removed. */
+ * directions, duplicates (shared by two triangles) removed.  Built in
+ * linear time from the triangles: per-vertex lists are short (about 6), so
+ * duplicates and cuts are found by scanning them. */
 typedef struct graph {
     size_t *start;
     uint32_t *adj;
     float *len;
 } graph;
 
+/* Removes b from a's list (marks it UINT32_MAX). */
+static void drop_neighbour(graph *g, uint32_t a, uint32_t b) {
+    for (size_t s = g->start[a]; s < g->start[a + 1]; s++)
+        if (g->adj[s] == b) g->adj[s] = UINT32_MAX;
+}
+
 static int build_graph(const fg_mesh *m, graph *g) {
     size_t V = m->vertex_count, T = m->triangle_count;
-    uint64_t *cuts = NULL, *keys = NULL;
-    size_t ncut = m->cut_edge_count, nk = 0;
-    int rc = FG_ENOMEM;
-    if (ncut) {
-        cuts = malloc(ncut * sizeof *cuts);
-        if (!cuts) goto done;
-        for (size_t i = 0; i < ncut; i++) cuts[i] = edge_key(m->cut_edges[2 * i], m->cut_edges[2 * i + 1]);
-        qsort(cuts, ncut, sizeof *cuts, cmp_u64);
+    g->start = calloc(V + 1, sizeof *g->start);
+    g->adj = malloc((6 * T + 1) * sizeof *g->adj);
+    g->len = malloc((6 * T + 1) * sizeof *g->len);
+    size_t *fill = malloc((V + 1) * sizeof *fill);
+    if (!g->start || !g->adj || !g->len || !fill) {
+        free(fill);
+        return FG_ENOMEM;
     }
-    keys = malloc(3 * T * sizeof *keys);
-    if (!keys) goto done;
+    /* Count, then place every directed half of every triangle edge. */
     for (size_t t = 0; t < T; t++)
         for (int e = 0; e < 3; e++) {
             uint32_t a = m->indices[3 * t + e], b = m->indices[3 * t + (e + 1) % 3];
-            if (a == b) continue;
-            if (m->lip_side && (m->lip_side[a] | m->lip_side[b]) == 3) continue;
-            keys[nk++] = edge_key(a, b);
+            if (a == b || (m->lip_side && (m->lip_side[a] | m->lip_side[b]) == 3)) continue;
+            g->start[a + 1]++;
+            g->start[b + 1]++;
         }
-    qsort(keys, nk, sizeof *keys, cmp_u64);
-    size_t nu = 0;
-    for (size_t i = 0; i < nk; i++)
-        if ((i == 0 || keys[i] != keys[i - 1]) && !is_cut(cuts, ncut, keys[i])) keys[nu++] = keys[i];
-    g->start = calloc(V + 1, sizeof *g->start);
-    g->adj = malloc((2 * nu + 1) * sizeof *g->adj);
-    g->len = malloc((2 * nu + 1) * sizeof *g->len);
-    if (!g->start || !g->adj || !g->len) goto done;
-    for (size_t i = 0; i < nu; i++) {
-        g->start[(keys[i] >> 32) + 1]++;
-        g->start[(keys[i] & 0xffffffffu) + 1]++;
-    }
     for (size_t v = 0; v < V; v++) g->start[v + 1] += g->start[v];
-    size_t *fill = malloc((V + 1) * sizeof *fill);
-    if (!fill) goto done;
     memcpy(fill, g->start, (V + 1) * sizeof *fill);
-    for (size_t i = 0; i < nu; i++) {
-        uint32_t a = (uint32_t)(keys[i] >> 32), b = (uint32_t)(keys[i] & 0xffffffffu);
-        const float *pa = m->positions + 3 * a, *pb = m->positions + 3 * b;
-        float d = (float)sqrt(((double)pa[0] - pb[0]) * ((double)pa[0] - pb[0]) + ((double)pa[1] - pb[1]) * ((double)pa[1] - pb[1]) +
-                              ((double)pa[2] - pb[2]) * ((double)pa[2] - pb[2]));
-        g->adj[fill[a]] = b; g->len[fill[a]++] = d;
-        g->adj[fill[b]] = a; g->len[fill[b]++] = d;
+    for (size_t t = 0; t < T; t++)
+        for (int e = 0; e < 3; e++) {
+            uint32_t a = m->indices[3 * t + e], b = m->indices[3 * t + (e + 1) % 3];
+            if (a == b || (m->lip_side && (m->lip_side[a] | m->lip_side[b]) == 3)) continue;
+            g->adj[fill[a]++] = b;
+            g->adj[fill[b]++] = a;
+        }
+    for (size_t i = 0; i < m->cut_edge_count; i++) {
+        uint32_t a = m->cut_edges[2 * i], b = m->cut_edges[2 * i + 1];
+        drop_neighbour(g, a, b);
+        drop_neighbour(g, b, a);
     }
+    /* Compact: drop removed entries and repeats, keep first occurrences. */
+    size_t w = 0;
+    for (size_t v = 0; v < V; v++) {
+        size_t s0 = g->start[v], s1 = g->start[v + 1], row = w;
+        for (size_t s = s0; s < s1; s++) {
+            uint32_t u = g->adj[s];
+            if (u == UINT32_MAX) continue;
+            size_t q = row;
+            while (q < w && g->adj[q] != u) q++;
+            if (q < w) continue;
+            const float *pa = m->positions + 3 * v, *pb = m->positions + 3 * u;
+            double dx = (double)pa[0] - pb[0], dy = (double)pa[1] - pb[1], dz = (double)pa[2] - pb[2];
+            g->adj[w] = u;
+            g->len[w++] = (float)sqrt(dx * dx + dy * dy + dz * dz);
+        }
+        g->start[v] = row;
+    }
+    g->start[V] = w;
     free(fill);
-    rc = FG_OK;
-done:
-    free(cuts);
-    free(keys);
-    return rc;
+    return FG_OK;
 }
 
 static void graph_free(graph *g) {
@@ -178,6 +175,9 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
             return fail(err, err_size, FG_EINVAL, "marker %zu is bound to vertex %u, out of range", k, m->marker_vertex[k]);
     for (size_t t = 0; t < 3 * m->triangle_count; t++)
         if (m->indices[t] >= V) return fail(err, err_size, FG_EINVAL, "triangle index %u out of range", m->indices[t]);
+    for (size_t i = 0; i < 2 * m->cut_edge_count; i++)
+        if (m->cut_edges[i] >= V)
+            return fail(err, err_size, FG_EINVAL, "cut edge %zu names vertex %u, out of range", i / 2, m->cut_edges[i]);
 
     graph g = {0};
     heap h = {0};

@@ -1,0 +1,295 @@
+/* bench_deform: the face stages on the default head, medians of repeated
+ * runs, each against its target (issue 3) and, for evaluation, against a
+ * baseline measured in the same run.
+ *
+ * (a) Building the vertex-space motion of a three-region clip: the mixer's
+ *     fields and masked motion, the deformer's weights (surface distances)
+ *     and the deformed shapes of 3 regions x (5 PCs + mean) and 6 viseme
+ *     parameters, as fg.face.mixer/1 and fg.face.deformer/1 do it.  Inputs
+ *     look like the sampler's and the viseme spline's: smooth shapes over
+ *     the marker positions, smooth weights over time.  Reported with the
+ *     weights built (first run of a graph) and with them cached (the
+ *     deformer keeps them while the mesh and params are unchanged, e.g. in
+ *     the editor).  Target: under 20 ms for 10 s at 100 fps.
+ * (b) Evaluating every frame's vertex positions from that motion
+ *     (fg_motion_eval: base + weights x shapes) against one OpenBLAS sgemm
+ *     of the same size (frames x shapes x 3*vertices).  Target: at least
+ *     0.5x the sgemm's speed.
+ *
+ * One thread (OpenBLAS too).  Times are reported twice: wall clock and the
+ * thread's CPU time; on a shared machine the CPU time is the figure that
+ * means "one core", the wall time also counts waiting for it.
+ *
+ * usage: bench_deform [frames] [runs]      (default 1000 frames, 9 runs) */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#include "default_head_mesh.h"
+#include "fg_deform.h"
+#include "fg_layout.h"
+#include "fg_mix.h"
+#include "fg_motion_eval.h"
+
+#include <cblas.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define REGIONS 3
+#define PCS 6     /* 5 PCA components + the mean shape (weight 1) */
+#define VISEMES 6 /* viseme parameters of the speech motion */
+
+static double clock_s(clockid_t id) {
+    struct timespec t;
+    clock_gettime(id, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* Wall and CPU time of one timed section. */
+typedef struct stopwatch {
+    double wall, cpu;
+} stopwatch;
+
+static stopwatch sw_start(void) {
+    stopwatch s = {clock_s(CLOCK_MONOTONIC), clock_s(CLOCK_THREAD_CPUTIME_ID)};
+    return s;
+}
+
+static void sw_stop(stopwatch s, double *wall, double *cpu) {
+    *wall = clock_s(CLOCK_MONOTONIC) - s.wall;
+    *cpu = clock_s(CLOCK_THREAD_CPUTIME_ID) - s.cpu;
+}
+
+static int cmp_d(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n) {
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* Deterministic xorshift in [-1, 1). */
+static double rnd(unsigned long long *s) {
+    *s ^= *s << 13;
+    *s ^= *s >> 7;
+    *s ^= *s << 17;
+    return (double)(*s >> 11) / (double)(1ull << 52) - 1.0;
+}
+
+/* A marker-space motion of `n` smooth shapes (sums of a few waves over the
+ * marker positions, a few mm) and weights drifting smoothly over `frames`. */
+static fg_motion make_motion(const fg_mesh *m, size_t n, size_t frames, int with_mean, unsigned long long seed) {
+    size_t K = m->marker_count;
+    fg_motion q;
+    memset(&q, 0, sizeof q);
+    q.space = FG_SPACE_MARKERS;
+    q.fps = 100;
+    q.frames = frames;
+    q.shape_count = n;
+    q.dim = 3 * K;
+    float *s = malloc(n * 3 * K * sizeof *s), *w = malloc((frames ? frames : 1) * n * sizeof *w);
+    for (size_t j = 0; j < n; j++) {
+        double a[6];
+        for (int i = 0; i < 6; i++) a[i] = rnd(&seed);
+        for (size_t k = 0; k < K; k++) {
+            const float *p = m->marker_pos + 3 * k;
+            for (int c = 0; c < 3; c++)
+                s[j * 3 * K + 3 * k + c] =
+                    (float)(2.0 * a[c] * sin(p[0] / (25.0 + 10 * a[3]) + p[1] / (30.0 + 10 * a[4]) + 2 * a[5] + c));
+        }
+    }
+    double v[64] = {0};
+    for (size_t f = 0; f < frames; f++)
+        for (size_t j = 0; j < n; j++) {
+            v[j] = 0.97 * v[j] + 0.05 * rnd(&seed);
+            w[f * n + j] = (with_mean && j == n - 1) ? 1.0f : (float)(3.0 * v[j]);
+        }
+    q.shapes = s;
+    q.weights = w;
+    return q;
+}
+
+typedef struct arena {
+    void **p;
+    size_t n;
+} arena;
+
+static void *arena_alloc(void *ctx, size_t bytes) {
+    arena *a = ctx;
+    void **np = realloc(a->p, (a->n + 1) * sizeof *np);
+    if (!np) return NULL;
+    a->p = np;
+    void *m = calloc(1, bytes ? bytes : 1);
+    if (m) a->p[a->n++] = m;
+    return m;
+}
+
+static void arena_free(arena *a) {
+    for (size_t i = 0; i < a->n; i++) free(a->p[i]);
+    free(a->p);
+    a->p = NULL;
+    a->n = 0;
+}
+
+/* One run of (a).  build: 1 = build the deformer's weights too.  Fills
+ * *out (vertex space) with shapes and weights from the arena. */
+static int build_motion(const fg_mesh *m, const fg_layout_tree *t, const fg_motion *const *regions,
+                        const fg_motion *speech, fg_deform_weights *dw, int build, arena *a, fg_motion *out) {
+    size_t V = m->vertex_count, K = m->marker_count, R = t->region_count;
+    char err[300];
+    float *vw = arena_alloc(a, V * R * sizeof(float)), *keep = arena_alloc(a, K * R * sizeof(float));
+    if (!vw || !keep || fg_mix_fields(t, m, vw, keep, err, sizeof err)) return -1;
+    fg_motion mixed;
+    memset(&mixed, 0, sizeof mixed);
+    if (fg_mix_motion(t, m, keep, regions, &mixed, arena_alloc, a, err, sizeof err)) return -1;
+    if (build && fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * m->mesh_scale,
+                                 FG_DEFORM_DEFAULT_RADIUS_MM * m->mesh_scale, dw, err, sizeof err)) {
+        fprintf(stderr, "bench_deform: %s\n", err);
+        return -1;
+    }
+    size_t Je = mixed.shape_count, Js = speech->shape_count, J = Je + Js, F = mixed.frames;
+    memset(out, 0, sizeof *out);
+    out->space = FG_SPACE_VERTICES;
+    out->fps = 100;
+    out->frames = F;
+    out->shape_count = J;
+    out->dim = 3 * V;
+    float *shapes = arena_alloc(a, J * 3 * V * sizeof(float)), *weights = arena_alloc(a, F * J * sizeof(float));
+    if (!shapes || !weights) return -1;
+    fg_deform_shapes(dw, mixed.shapes, Je, vw, R, mixed.shape_region, shapes);
+    fg_deform_shapes(dw, speech->shapes, Js, NULL, 0, NULL, shapes + Je * 3 * V);
+    for (size_t f = 0; f < F; f++) {
+        memcpy(weights + f * J, mixed.weights + f * Je, Je * sizeof(float));
+        memcpy(weights + f * J + Je, speech->weights + f * Js, Js * sizeof(float));
+    }
+    out->shapes = shapes;
+    out->weights = weights;
+    return 0;
+}
+
+int main(int argc, char **argv) {
+    long frames = argc > 1 ? atol(argv[1]) : 1000, runs = argc > 2 ? atol(argv[2]) : 9;
+    if (frames < 1 || frames > 100000 || runs < 1 || runs > 1000) {
+        fprintf(stderr, "usage: bench_deform [frames 1..100000] [runs 1..1000]\n");
+        return 2;
+    }
+    fg_head_mesh hm;
+    fg_mesh m;
+    if (default_head(&hm, &m)) {
+        fprintf(stderr, "bench_deform: cannot build the default head\n");
+        return 1;
+    }
+    fg_layout_tree t;
+    char path[128], msg[300];
+    if (fg_layout_parse("\"left_upperright_lowerright\"", "layout", &t, path, sizeof path, msg, sizeof msg)) {
+        fprintf(stderr, "bench_deform: %s: %s\n", path, msg);
+        return 1;
+    }
+    size_t F = (size_t)frames, V = m.vertex_count;
+    fg_motion reg[REGIONS], speech = make_motion(&m, VISEMES, F, 0, 99);
+    const fg_motion *in[REGIONS];
+    for (int r = 0; r < REGIONS; r++) {
+        reg[r] = make_motion(&m, PCS, F, 1, 1234567ull + 1000ull * (unsigned long long)r);
+        in[r] = &reg[r];
+    }
+    printf("bench_deform: default head %zu vertices, %zu markers; %d regions x %d shapes + %d visemes, %zu frames "
+           "at 100 fps, %ld runs\n", V, m.marker_count, REGIONS, PCS, VISEMES, F, runs);
+
+    openblas_set_num_threads(1);
+
+    /* (a) */
+    double *ta = malloc((size_t)runs * sizeof(double)), *tc = malloc((size_t)runs * sizeof(double));
+    double *ca = malloc((size_t)runs * sizeof(double)), *cc = malloc((size_t)runs * sizeof(double));
+    fg_deform_weights dw;
+    memset(&dw, 0, sizeof dw);
+    arena a = {0};
+    fg_motion vm;
+    int rc = 0;
+    for (long i = 0; i < runs && !rc; i++) {
+        fg_deform_free(&dw);
+        arena_free(&a);
+        stopwatch w = sw_start();
+        rc = build_motion(&m, &t, in, &speech, &dw, 1, &a, &vm);
+        sw_stop(w, &ta[i], &ca[i]);
+    }
+    for (long i = 0; i < runs && !rc; i++) {
+        arena_free(&a);
+        stopwatch w = sw_start();
+        rc = build_motion(&m, &t, in, &speech, &dw, 0, &a, &vm);
+        sw_stop(w, &tc[i], &cc[i]);
+    }
+    if (rc) {
+        fprintf(stderr, "bench_deform: building the motion failed\n");
+        return 1;
+    }
+    size_t entries = dw.row[V];
+    double ma = median(ta, (int)runs) * 1e3, mc = median(tc, (int)runs) * 1e3;
+    double mac = median(ca, (int)runs) * 1e3, mcc = median(cc, (int)runs) * 1e3;
+    printf("(a) build the vertex motion (%zu shapes, %.1f markers per vertex), median wall / CPU:\n", vm.shape_count,
+           (double)entries / V);
+    printf("    deformer weights built:  %8.2f / %8.2f ms   target < 20 ms (CPU): %s, %.2fx the target\n", ma, mac,
+           mac < 20 ? "met" : "NOT met", mac / 20);
+    printf("    deformer weights cached: %8.2f / %8.2f ms   target < 20 ms (CPU): %s, %.2fx the target\n", mc, mcc,
+           mcc < 20 ? "met" : "NOT met", mcc / 20);
+
+    /* (b) */
+    size_t J = vm.shape_count, D = vm.dim;
+    float *out = malloc(F * D * sizeof(float));
+    double *te = malloc((size_t)runs * sizeof(double)), *tg = malloc((size_t)runs * sizeof(double));
+    double *ce = malloc((size_t)runs * sizeof(double)), *cg = malloc((size_t)runs * sizeof(double));
+    if (!out || !te || !tg || !ce || !cg) {
+        fprintf(stderr, "bench_deform: out of memory for %zu x %zu floats\n", F, D);
+        return 1;
+    }
+    memset(out, 0, F * D * sizeof(float)); /* touch the pages before timing */
+    for (long i = 0; i < runs; i++) {
+        /* interleaved, so both sides see the same machine */
+        stopwatch w = sw_start();
+        fg_motion_eval(&vm, m.positions, 0, F, out);
+        sw_stop(w, &te[i], &ce[i]);
+        w = sw_start();
+        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)F, (int)D, (int)J, 1.0f, vm.weights, (int)J,
+                    vm.shapes, (int)D, 0.0f, out, (int)D);
+        sw_stop(w, &tg[i], &cg[i]);
+    }
+    /* A spot check that the evaluation is the motion: frame F/2, vertex 0. */
+    fg_motion_eval(&vm, m.positions, F / 2, 1, out);
+    double ref = m.positions[0];
+    for (size_t j = 0; j < J; j++) ref += (double)vm.weights[(F / 2) * J + j] * vm.shapes[j * D];
+    if (fabs(ref - out[0]) > 1e-3 * (1 + fabs(ref))) {
+        fprintf(stderr, "bench_deform: evaluation differs from the motion (%g vs %g)\n", out[0], ref);
+        return 1;
+    }
+    double me = median(te, (int)runs) * 1e3, mg = median(tg, (int)runs) * 1e3;
+    double mec = median(ce, (int)runs) * 1e3, mgc = median(cg, (int)runs) * 1e3;
+    double gflop = 2.0 * (double)F * (double)J * (double)D * 1e-9;
+    printf("(b) evaluate %zu frames x %zu shapes x %zu values (%.2f GFLOP), median wall / CPU:\n", F, J, D, gflop);
+    printf("    fg_motion_eval (rest + weights x shapes): %8.2f / %8.2f ms (%.1f GFLOP/s CPU)\n", me, mec,
+           gflop / (mec * 1e-3));
+    printf("    one OpenBLAS sgemm of the same size:      %8.2f / %8.2f ms (%.1f GFLOP/s CPU)\n", mg, mgc,
+           gflop / (mgc * 1e-3));
+    printf("    speed eval / sgemm: %.2f (CPU), %.2f (wall)   target >= 0.5: %s\n", mgc / mec, mg / me,
+           mgc / mec >= 0.5 ? "met" : "NOT met");
+
+    free(out);
+    free(ta);
+    free(tc);
+    free(ca);
+    free(cc);
+    free(te);
+    free(tg);
+    free(ce);
+    free(cg);
+    arena_free(&a);
+    fg_deform_free(&dw);
+    for (int r = 0; r < REGIONS; r++) {
+        free((void *)reg[r].shapes);
+        free((void *)reg[r].weights);
+    }
+    free((void *)speech.shapes);
+    free((void *)speech.weights);
+    default_head_free(&hm, &m);
+    return 0;
+}

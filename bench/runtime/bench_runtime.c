@@ -1,0 +1,430 @@
+/* bench_runtime — what the framework itself costs, against baselines
+ * measured in the same run (medians of several runs).
+ *
+ *   1. Runner start + load + validate of seven_stages.json (the seven
+ *      pipeline stages — TTS, viseme spline, sampler, intensity curve, mixer,
+ *      deformer, renderer — plus the default head that feeds them a mesh):
+ *      the wall time of the `facegraph validate` process, exec to exit.
+ *      Baseline: `facegraph --version` (exec and dynamic linking only).
+ *      Target: < 20 ms.
+ *   2. The runtime's cost per node: the same plan evaluated by the runtime
+ *      with caching off (cache cleared before each evaluation) and by a
+ *      direct-call chain that dlopens each plugin itself and calls the
+ *      stages' create / process / destroy in topological order with the
+ *      same params, inputs and host services.  The difference is what the
+ *      runtime adds: scheduling, cache keys, output checks, the report.
+ *      Target: overhead < 2 % of the direct chain.
+ *
+ * usage: bench_runtime [--runs N] [--tiny] [--graph FILE] [--runner PATH]
+ *   --tiny  a one-word sentence, the coarsest head, one rendered frame
+ *           (checks that the benchmark works; the figures mean little). */
+#define _XOPEN_SOURCE 700 /* nftw */
+#define _DEFAULT_SOURCE   /* wait4 */
+#include "fg_buffer.h"
+#include "fg_error.h"
+#include "fg_graph.h"
+#include "fg_host.h"
+#include "fg_registry.h"
+#include "fg_runtime.h"
+
+#include <dlfcn.h>
+#include <fcntl.h>
+#include <ftw.h>
+#include <limits.h>
+#include <spawn.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+extern char **environ;
+
+#ifndef FG_BENCH_GRAPH
+#define FG_BENCH_GRAPH "seven_stages.json"
+#endif
+
+static double now_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
+}
+
+/* CPU time of this thread: what the runtime itself spends shows here,
+ * while other processes on a busy machine do not. */
+static double cpu_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
+}
+
+static int cmp(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double minimum(const double *v, int n) {
+    double m = v[0];
+    for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
+    return m;
+}
+
+/* Median of v[0..n) (sorts v). */
+static double median(double *v, int n) {
+    qsort(v, (size_t)n, sizeof *v, cmp);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* ---- 1. process time of the runner --------------------------------- */
+
+/* Run argv with stdout/stderr to /dev/null.  Wall ms, and the child's CPU
+ * ms (user + sys) in *cpu; -1 if it did not exit with `want`. */
+static double time_process(char *const *argv, int want, double *cpu) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+    double t0 = now_ms();
+    pid_t pid;
+    int rc = posix_spawn(&pid, argv[0], &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc) return -1;
+    int st;
+    struct rusage ru;
+    if (wait4(pid, &st, 0, &ru) < 0) return -1;
+    double t = now_ms() - t0;
+    *cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 +
+           (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e3;
+    return WIFEXITED(st) && WEXITSTATUS(st) == want ? t : -1;
+}
+
+typedef struct timed_cmd {
+    const char *what;
+    char *const *argv;
+    double *wall, *cpu;
+} timed_cmd;
+
+static int bench_validate(const char *runner, const char *graph, const char *out, int runs) {
+    char empty[PATH_MAX];
+    snprintf(empty, sizeof empty, "%s/empty.json", out);
+    FILE *f = fopen(empty, "w");
+    if (!f || fputs("{\"facegraph\": 1, \"nodes\": {}}\n", f) < 0 || fclose(f)) return 1;
+    char *vargv[] = {(char *)runner, "validate", (char *)graph, "--out", (char *)out, "--quiet", NULL};
+    char *eargv[] = {(char *)runner, "validate", empty, "--out", (char *)out, "--quiet", NULL};
+    char *bargv[] = {(char *)runner, "--version", NULL};
+    timed_cmd c[3] = {{"facegraph --version (exec, dynamic linking)", bargv, NULL, NULL},
+                      {"validate of an empty graph (+ loading every plugin)", eargv, NULL, NULL},
+                      {"validate of the seven-stage graph", vargv, NULL, NULL}};
+    double cpu;
+    for (int k = 0; k < 3; k++) {
+        c[k].wall = calloc((size_t)runs, sizeof(double));
+        c[k].cpu = calloc((size_t)runs, sizeof(double));
+        if (!c[k].wall || !c[k].cpu) return 1;
+        if (time_process(c[k].argv, 0, &cpu) < 0) { /* warm the page cache; checks the graph is valid */
+            fprintf(stderr, "bench_runtime: %s %s %s failed (run it by hand to see why)\n", runner, c[k].argv[1],
+                    c[k].argv[2] ? c[k].argv[2] : "");
+            return 1;
+        }
+    }
+    for (int i = 0; i < runs; i++)
+        for (int k = 0; k < 3; k++)
+            if ((c[k].wall[i] = time_process(c[k].argv, 0, &c[k].cpu[i])) < 0) {
+                fprintf(stderr, "bench_runtime: a runner process failed\n");
+                return 1;
+            }
+    double w[3], u[3];
+    for (int k = 0; k < 3; k++) {
+        w[k] = median(c[k].wall, runs);
+        u[k] = median(c[k].cpu, runs);
+        printf("validate: %-52s median %7.2f ms wall, %7.2f ms cpu (%d runs)\n", c[k].what, w[k], u[k], runs);
+        free(c[k].wall);
+        free(c[k].cpu);
+    }
+    printf("validate: start + load + validate of %s: %.2f ms wall (target < 20 ms: %s), %.2f ms cpu; "
+           "ratio to --version %.2f; loading plugins %.2f ms cpu, the graph itself %.2f ms cpu\n",
+           graph, w[2], w[2] < 20 ? "PASS" : "FAIL", u[2], w[2] / w[0], u[1] - u[0], u[2] - u[1]);
+    remove(empty);
+    return 0;
+}
+
+/* ---- 2. runtime vs direct calls ------------------------------------ */
+
+typedef struct direct_node {
+    void *handle;               /* our own dlopen of the plugin file */
+    const fg_node_desc *desc;   /* found in its entry by id and major */
+    fg_buffer **out;            /* outputs of the current run */
+    double ms;                  /* create + process + destroy, last run */
+} direct_node;
+
+static const fg_node_desc *find_desc(const fg_plugin_entry *e, const fg_node_desc *want) {
+    for (size_t i = 0; i < e->node_count; i++)
+        if (strcmp(e->nodes[i]->id, want->id) == 0 && e->nodes[i]->version_major == want->version_major)
+            return e->nodes[i];
+    return NULL;
+}
+
+static int direct_setup(const fg_plan *p, direct_node *dn) {
+    for (size_t n = 0; n < p->node_count; n++) {
+        const fg_node_type *t = p->nodes[n].type;
+        dn[n].handle = dlopen(t->plugin->file, RTLD_NOW | RTLD_LOCAL);
+        const fg_plugin_entry *e = dn[n].handle ? dlsym(dn[n].handle, FG_PLUGIN_ENTRY_SYMBOL) : NULL;
+        dn[n].desc = e ? find_desc(e, t->desc) : NULL;
+        dn[n].out = calloc(p->nodes[n].output_count + 1, sizeof *dn[n].out);
+        if (!dn[n].desc || !dn[n].out) {
+            fprintf(stderr, "bench_runtime: cannot find %s in %s\n", t->full_id, t->plugin->file);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static void direct_free_outputs(const fg_plan *p, direct_node *dn) {
+    for (size_t n = 0; n < p->node_count; n++)
+        for (size_t o = 0; o < p->nodes[n].output_count; o++) {
+            fg_buffer_free(dn[n].out[o]);
+            dn[n].out[o] = NULL;
+        }
+}
+
+/* The chain a program would write by hand: each stage's create, process
+ * and destroy in order, outputs handed straight to the next stage. */
+static int direct_run(const fg_plan *p, direct_node *dn) {
+    const fg_buffer *inputs[64];
+    for (size_t k = 0; k < p->node_count; k++) {
+        size_t n = p->order[k];
+        const fg_plan_node *pn = &p->nodes[n];
+        const fg_node_desc *d = dn[n].desc;
+        if (pn->input_count > 64) return -1;
+        for (size_t i = 0; i < pn->input_count; i++)
+            inputs[i] = pn->src_node[i] < 0 ? NULL : dn[pn->src_node[i]].out[pn->src_port[i]];
+        double t0 = now_ms();
+        fg_host_ctx h;
+        fg_host_init(&h, pn->id, pn->type->full_id, pn->type->plugin, p->seed);
+        h.out_dir = p->out_dir;
+        h.log_level = FG_LOG_WARN;
+        void *inst = NULL;
+        fg_host_begin_call(&h);
+        int rc = d->create ? d->create(&pn->params, &inst, &h.host) : FG_OK;
+        fg_host_end_call(&h, rc == FG_OK, NULL, 0);
+        if (rc == FG_OK) {
+            fg_host_begin_call(&h);
+            rc = d->process(inst, &pn->params, inputs, dn[n].out, &h.host);
+            fg_host_end_call(&h, rc == FG_OK, dn[n].out, rc == FG_OK ? pn->output_count : 0);
+            if (d->destroy) d->destroy(inst, &h.host);
+        }
+        if (rc != FG_OK) {
+            fprintf(stderr, "bench_runtime: direct call of %s failed: %s\n", pn->id, h.error ? h.error : "?");
+            memset(dn[n].out, 0, pn->output_count * sizeof *dn[n].out); /* freed by end_call */
+            fg_host_cleanup(&h);
+            return -1;
+        }
+        fg_host_cleanup(&h);
+        dn[n].ms = now_ms() - t0;
+    }
+    return 0;
+}
+
+static int runtime_run(fg_runtime *rt, const fg_plan *p) {
+    fg_diags d = {0};
+    int rc = fg_runtime_evaluate(rt, p, &d);
+    if (rc || fg_runtime_report(rt)->ran != p->node_count) {
+        fprintf(stderr, "bench_runtime: runtime evaluation failed\n");
+        fg_diags_print(&d, stderr);
+        rc = -1;
+    }
+    fg_diags_free(&d);
+    return rc;
+}
+
+/* The outputs of both ways are the same size, node by node. */
+static int same_outputs(const fg_plan *p, const fg_runtime *rt, const direct_node *dn) {
+    for (size_t n = 0; n < p->node_count; n++)
+        for (size_t o = 0; o < p->nodes[n].output_count; o++) {
+            const fg_buffer *a = fg_runtime_output(rt, p->nodes[n].id, p->nodes[n].outputs[o].id);
+            if (!a || !dn[n].out[o] || fg_buffer_bytes(a) != fg_buffer_bytes(dn[n].out[o])) {
+                fprintf(stderr, "bench_runtime: %s.%s differs between the runtime and the direct chain\n",
+                        p->nodes[n].id, p->nodes[n].outputs[o].id);
+                return 0;
+            }
+        }
+    return 1;
+}
+
+static int bench_overhead(const char *graph, const char *out, int runs, int tiny) {
+    int code = 1;
+    fg_diags d = {0};
+    fg_registry *r = fg_registry_new();
+    fg_graph *g = NULL;
+    fg_plan *p = NULL;
+    fg_runtime *rt = fg_runtime_new();
+    direct_node *dn = NULL;
+    double *td = calloc((size_t)runs, sizeof *td), *tr = calloc((size_t)runs, sizeof *tr);
+    double *diff = calloc((size_t)runs, sizeof *diff);
+    double *cd = calloc((size_t)runs, sizeof *cd), *cr = calloc((size_t)runs, sizeof *cr);
+    double *cdiff = calloc((size_t)runs, sizeof *cdiff);
+    double *nd = NULL, *nr = NULL; /* per node and run: direct, runtime */
+    if (!r || !rt || !td || !tr || !diff || !cd || !cr || !cdiff) goto done;
+    double t0 = now_ms();
+    fg_registry_load_default(r);
+    double t1 = now_ms();
+    g = fg_graph_load_file(graph, &d);
+    if (!g) goto done;
+    double t2 = now_ms();
+    if (tiny) {
+        static const char *const sets[] = {"speech.text=Hi.", "head.detail=1", "frames.frames=0"};
+        for (size_t i = 0; i < sizeof sets / sizeof *sets; i++) fg_graph_apply_set(g, r, sets[i], &d);
+        if (d.count) goto done;
+    }
+    fg_plan_opts po = {.out_dir = out};
+    p = fg_plan_build(g, r, &po, &d);
+    if (!p) goto done;
+    double t3 = now_ms();
+    printf("in-process (once): loading the plugins %.2f ms, reading the graph %.2f ms, validating it %.2f ms\n",
+           t1 - t0, t2 - t1, t3 - t2);
+    /* Which validate callbacks cost: build the plan again, per node type. */
+    for (size_t n = 0; n < p->node_count; n++) {
+        const fg_node_desc *nd0 = p->nodes[n].type->desc;
+        if (!nd0->validate) continue;
+        fg_host_ctx h;
+        fg_host_init(&h, p->nodes[n].id, p->nodes[n].type->full_id, p->nodes[n].type->plugin, p->seed);
+        h.log_level = FG_LOG_WARN;
+        double v0 = now_ms();
+        fg_host_begin_call(&h);
+        nd0->validate(&p->nodes[n].params, &h.host);
+        fg_host_end_call(&h, 1, NULL, 0);
+        printf("in-process: %-10s %-26s validate() %.2f ms\n", p->nodes[n].id, p->nodes[n].type->full_id,
+               now_ms() - v0);
+        fg_host_cleanup(&h);
+    }
+    fg_runtime_set_log_level(rt, FG_LOG_WARN);
+    dn = calloc(p->node_count, sizeof *dn);
+    if (!dn || direct_setup(p, dn)) goto done;
+    nd = calloc(p->node_count * (size_t)runs, sizeof *nd);
+    nr = calloc(p->node_count * (size_t)runs, sizeof *nr);
+    if (!nd || !nr) goto done;
+
+    /* Warm-up (page cache, the expression database, the head) and a check
+     * that both ways do the same work. */
+    if (runtime_run(rt, p) || direct_run(p, dn)) goto done;
+    if (!same_outputs(p, rt, dn)) goto done;
+    direct_free_outputs(p, dn);
+    fg_runtime_clear_cache(rt);
+
+    for (int i = 0; i < runs; i++) {
+        /* Alternate which goes first so drift on a shared machine hits both. */
+        for (int half = 0; half < 2; half++) {
+            double t0 = now_ms(), c0 = cpu_ms();
+            if ((half ^ (i & 1)) == 0) {
+                if (direct_run(p, dn)) goto done;
+                td[i] = now_ms() - t0;
+                cd[i] = cpu_ms() - c0;
+                for (size_t n = 0; n < p->node_count; n++) nd[n * (size_t)runs + (size_t)i] = dn[n].ms;
+                direct_free_outputs(p, dn);
+            } else {
+                if (runtime_run(rt, p)) goto done;
+                tr[i] = now_ms() - t0;
+                cr[i] = cpu_ms() - c0;
+                const fg_run_report *rep = fg_runtime_report(rt);
+                for (size_t k = 0; k < rep->count; k++)
+                    nr[(size_t)fg_plan_find(p, rep->nodes[k].id) * (size_t)runs + (size_t)i] = rep->nodes[k].ms;
+                fg_runtime_clear_cache(rt); /* caching off (and freed untimed, as the chain's outputs) */
+            }
+        }
+        diff[i] = tr[i] - td[i];
+        cdiff[i] = cr[i] - cd[i];
+    }
+    size_t nodes = p->node_count;
+    /* Noise on a shared machine only adds time: the fastest runs are a
+     * second, steadier estimate. */
+    double nd_min = minimum(td, runs), nr_min = minimum(tr, runs), cd_min = minimum(cd, runs), cr_min = minimum(cr, runs);
+    double md = median(td, runs), mr = median(tr, runs), mdiff = median(diff, runs);
+    double mcd = median(cd, runs), mcr = median(cr, runs), mcdiff = median(cdiff, runs);
+    printf("overhead: %zu nodes (%s), caching off, %d runs\n", nodes, tiny ? "tiny sizes" : "full sizes", runs);
+    printf("overhead: %-10s %-26s %12s %12s\n", "node", "type", "direct ms", "runtime ms");
+    for (size_t n = 0; n < nodes; n++)
+        printf("overhead: %-10s %-26s %12.3f %12.3f\n", p->nodes[n].id, p->nodes[n].type->full_id,
+               median(nd + n * (size_t)runs, runs), median(nr + n * (size_t)runs, runs));
+    printf("overhead: wall: direct-call chain median %.2f ms; runtime median %.2f ms; ratio %.4f; "
+           "runtime - direct (median of paired runs) %.3f ms = %.2f %%, %.1f us per node\n",
+           md, mr, mr / md, mdiff, 100 * mdiff / md, 1e3 * mdiff / (double)nodes);
+    printf("overhead: cpu (this thread): direct-call chain median %.2f ms; runtime median %.2f ms; ratio %.4f; "
+           "runtime - direct (median of paired runs) %.3f ms = %.2f %%, %.1f us per node\n",
+           mcd, mcr, mcr / mcd, mcdiff, 100 * mcdiff / mcd, 1e3 * mcdiff / (double)nodes);
+    printf("overhead: fastest runs: wall direct %.2f ms, runtime %.2f ms (%+.2f %%); cpu direct %.2f ms, runtime "
+           "%.2f ms (%+.2f %%)\n", nd_min, nr_min, 100 * (nr_min - nd_min) / nd_min, cd_min, cr_min,
+           100 * (cr_min - cd_min) / cd_min);
+    printf("overhead: target < 2 %%: wall %s, cpu %s\n", 100 * mdiff / md < 2 ? "PASS" : "FAIL",
+           100 * mcdiff / mcd < 2 ? "PASS" : "FAIL");
+    code = 0;
+done:
+    fg_diags_print(&d, stderr);
+    fg_diags_free(&d);
+    if (dn && p) {
+        direct_free_outputs(p, dn);
+        for (size_t n = 0; n < p->node_count; n++) {
+            free(dn[n].out);
+            if (dn[n].handle) dlclose(dn[n].handle);
+        }
+    }
+    free(dn);
+    fg_runtime_free(rt);
+    fg_plan_free(p);
+    fg_graph_free(g);
+    fg_registry_free(r);
+    free(td);
+    free(tr);
+    free(diff);
+    free(cd);
+    free(cr);
+    free(cdiff);
+    free(nd);
+    free(nr);
+    return code;
+}
+
+static int remove_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw) {
+    (void)sb, (void)flag, (void)ftw;
+    return remove(path);
+}
+
+int main(int argc, char **argv) {
+    int runs = 11, tiny = 0;
+    const char *graph = FG_BENCH_GRAPH, *runner = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--tiny") == 0) tiny = 1;
+        else if (strcmp(argv[i], "--graph") == 0 && i + 1 < argc) graph = argv[++i];
+        else if (strcmp(argv[i], "--runner") == 0 && i + 1 < argc) runner = argv[++i];
+        else {
+            fprintf(stderr, "usage: bench_runtime [--runs N] [--tiny] [--graph FILE] [--runner PATH]\n");
+            return 2;
+        }
+    }
+    if (runs < 1 || runs > 10000) {
+        fprintf(stderr, "bench_runtime: --runs must be in [1, 10000]\n");
+        return 2;
+    }
+    /* The runner sits next to this program (build/bin). */
+    char self[PATH_MAX], runner_buf[PATH_MAX + 16];
+    if (!runner) {
+        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+        if (n <= 0) return 1;
+        self[n] = 0;
+        char *slash = strrchr(self, '/');
+        if (slash) *slash = 0;
+        snprintf(runner_buf, sizeof runner_buf, "%s/facegraph", self);
+        runner = runner_buf;
+    }
+    char out[] = "/tmp/fg_bench_runtime.XXXXXX";
+    if (!mkdtemp(out)) {
+        perror("bench_runtime: mkdtemp");
+        return 1;
+    }
+    int rc = bench_validate(runner, graph, out, runs);
+    if (!rc) rc = bench_overhead(graph, out, runs, tiny);
+    if (nftw(out, remove_entry, 16, FTW_DEPTH | FTW_PHYS)) /* what the renderer wrote */
+        fprintf(stderr, "bench_runtime: could not remove %s\n", out);
+    return rc;
+}

@@ -9,8 +9,9 @@ target_compile_definitions(bench_runtime PRIVATE
 add_dependencies(bench_runtime facegraph)
 
 if(FG_BUILD_TESTS)
-  # Only that it works (tiny sizes, one run); no time thresholds.
+  # Only that it works (tiny sizes, one run); no time thresholds.  It uses
+  # the default cache dir, like the end-to-end tests, so the default
+  # expression database is built once for all of them.
   add_test(NAME bench.runtime.smoke COMMAND bench_runtime --runs 1 --tiny)
-  set_tests_properties(bench.runtime.smoke PROPERTIES LABELS no_sanitize TIMEOUT 120
-    ENVIRONMENT "FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache")
+  set_tests_properties(bench.runtime.smoke PROPERTIES LABELS no_sanitize TIMEOUT 120)
 endif()

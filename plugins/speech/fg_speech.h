@@ -66,7 +66,8 @@ typedef enum fg_align_format {
 int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out,
                       fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
 
-/* Read a WAV/FLAC (anything libsndfile reads), mixed down to mono float. */
+/* Read a WAV/FLAC (anything libsndfile reads), mixed down to mono float.
+ * Fills only the audio fields of `out`: zero it first. */
 int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen);
 
 /* A recorded line: the audio plus its alignment.  T = the audio's length;

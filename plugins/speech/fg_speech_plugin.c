@@ -166,6 +166,26 @@ static const fg_param_desc recorded_params[] = {
      "The words spoken, passed on with the phonemes (optional).", NULL},
 };
 
+/* Load the line once before anything runs, so that a bad file is invalid
+ * input (exit 2) naming the param, not a failure half-way through a run. */
+static int recorded_validate(const fg_params *p, const fg_host *h) {
+    char err[768];
+    fg_utterance u;
+    memset(&u, 0, sizeof u); /* fg_audio_read fills only the audio */
+    if (fg_audio_read(fg_param(p, "audio")->s, &u, err, sizeof err) != FG_OK) {
+        h->error(h, "params.audio", "%s", err);
+        return FG_EINVAL;
+    }
+    fg_utterance_free(&u);
+    if (fg_recorded_load(fg_param(p, "audio")->s, fg_param(p, "alignment")->s, (int)fg_param(p, "format")->i,
+                         fg_param(p, "tier")->s, &u, NULL, NULL, err, sizeof err) != FG_OK) {
+        h->error(h, "params.alignment", "%s", err);
+        return FG_EINVAL;
+    }
+    fg_utterance_free(&u);
+    return FG_OK;
+}
+
 static int recorded_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                             const fg_host *h) {
     (void)inst;
@@ -187,7 +207,7 @@ static int recorded_process(void *inst, const fg_params *p, const fg_buffer *con
 static const fg_node_desc recorded_node = {
     sizeof(fg_node_desc), "fg.speech.recorded", 1, 0, "Recorded line", "speech",
     "A voice actor's recording plus its phoneme alignment, as the same outputs as a TTS source.",
-    5, recorded_params, 0, NULL, 2, speech_outputs, NULL, NULL, NULL, recorded_process, NULL};
+    5, recorded_params, 0, NULL, 2, speech_outputs, NULL, recorded_validate, NULL, recorded_process, NULL};
 
 /* ------------------------------------------------------------------ */
 /* fg.viseme.spline/1                                                  */

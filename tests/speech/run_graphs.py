@@ -1,0 +1,303 @@
+#!/usr/bin/env python3
+"""The speech nodes end to end through the runner.
+
+run_graphs.py RUNNER SOURCE_DIR DATA_DIR WORK
+
+1. graphs/speech/hello_en.json and hallo_de.json: exit 0; the probed
+   phonemes cover [0, T] with pauses first and last, T = the audio's length,
+   the α track and the motion have floor(T * fps) + 1 frames, the motion's
+   weights are the α (plus the mean at weight 1), the German line's phonemes
+   are German; the English audio is what the espeak-ng CLI writes for the
+   same line (`espeak-ng -w`), and a second run gives the same bytes.
+2. The English line as a recorded line: its audio as a WAV plus its phonemes
+   as a TextGrid, a JSON list and Rhubarb TSV/JSON cues, through
+   fg.speech.recorded: the phonemes come back (exactly for TextGrid/JSON,
+   as cues for Rhubarb), and TextGrid/JSON drive the same α track as TTS.
+3. Bad input through the runner: exit 2 and one line naming the node and
+   what is wrong — empty text, 100,000 characters, an unknown voice, a
+   malformed / unsorted TextGrid, overlapping phonemes, a WAV shorter than
+   its alignment.
+"""
+import json, math, os, shutil, struct, subprocess, sys, wave
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "export"))
+import npy  # noqa: E402
+
+RUNNER, SRC, DATA, WORK = sys.argv[1:5]
+failures = 0
+
+
+def fail(msg):
+    global failures
+    failures += 1
+    print(f"FAIL: {msg}", file=sys.stderr)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+    return cond
+
+
+def run(graph, out, expect=0, extra=()):
+    shutil.rmtree(out, ignore_errors=True)
+    p = subprocess.run([RUNNER, "run", graph, "--out", out, "--quiet", *extra],
+                       capture_output=True, text=True, timeout=120)
+    if p.returncode != expect:
+        fail(f"{graph}: exit {p.returncode}, expected {expect}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr}")
+    return p
+
+
+def load(out, name):
+    return json.load(open(os.path.join(out, name + ".json"), encoding="utf-8"))
+
+
+def check_line(graph, out, voice):
+    """Checks every probe of one TTS graph; returns (phonemes, audio, α)."""
+    run(graph, out)
+    ph, au, al, mo = (load(out, n) for n in ("phonemes", "audio", "alpha", "motion"))
+    samples, _ = npy.load(os.path.join(out, "audio.npy"))
+    alpha, ashape = npy.load(os.path.join(out, "alpha.npy"))
+    weights, wshape = npy.load(os.path.join(out, "motion.weights.npy"))
+    shapes, sshape = npy.load(os.path.join(out, "motion.shapes.npy"))
+    T, items = ph["duration"], ph["phonemes"]
+    name = os.path.basename(graph)
+    check(ph.get("language") == voice, f"{name}: language {ph.get('language')}, expected {voice}")
+    # Audio: its length is T; not silent; within [-1, 1].
+    check(au["sample_rate"] == 22050, f"{name}: sample rate {au['sample_rate']}")
+    check(au["count"] == len(samples) > 0, f"{name}: {au['count']} samples, {len(samples)} in the file")
+    check(abs(T - au["count"] / au["sample_rate"]) < 1e-9, f"{name}: T {T} != audio length")
+    check(abs(au["duration"] - T) < 1e-9, f"{name}: audio duration {au['duration']} != T {T}")
+    peak = max(abs(x) for x in samples)
+    check(0.1 < peak <= 1.0, f"{name}: audio peak {peak}")
+    # Phonemes: contiguous over [0, T], pauses at both ends, classes known.
+    check(items[0]["start"] == 0 and items[-1]["end"] == T, f"{name}: phonemes do not span [0, T]")
+    check(items[0]["class"] == "pause" and items[-1]["class"] == "pause", f"{name}: no pause at the ends")
+    for a, b in zip(items, items[1:]):
+        check(b["start"] == a["end"] and b["end"] >= b["start"], f"{name}: gap/overlap at {b}")
+    classes = {p["class"] for p in items}
+    check(classes <= {"pause", "vowel", "diphthong", "consonant", "h"}, f"{name}: classes {classes}")
+    check(sum(p["class"] in ("vowel", "diphthong") for p in items) >= 8, f"{name}: too few vowels")
+    # Pauses are silent in the audio (the phoneme times are the audio's).
+    sr = au["sample_rate"]
+    for p in items:
+        if p["class"] == "pause" and p["end"] - p["start"] > 0.03:
+            seg = samples[int((p["start"] + 0.005) * sr):int((p["end"] - 0.005) * sr)]
+            rms = math.sqrt(sum(x * x for x in seg) / max(1, len(seg)))
+            check(rms < 3e-3, f"{name}: pause {p['start']:.3f}-{p['end']:.3f} s has rms {rms:.4f}")
+    # α track and motion: floor(T * fps) + 1 frames (frame f at f / fps).
+    fps = al["fps"]
+    frames = math.floor(T * fps + 1e-9) + 1
+    check(fps == 100 and al["frames"] == frames and al["channels"] == 6,
+          f"{name}: α {al['frames']}×{al['channels']} at {fps}, expected {frames}×6 at 100")
+    check(tuple(ashape) == (frames, 6), f"{name}: alpha.npy shape {ashape}")
+    check(all(math.isfinite(x) for x in alpha), f"{name}: α not finite")
+    check(mo["frames"] == frames and mo["fps"] == fps and mo["shape_count"] == 7, f"{name}: motion {mo}")
+    check(tuple(wshape) == (frames, 7) and tuple(sshape) == (7, mo["dim"]), f"{name}: {wshape} {sshape}")
+    for f in range(frames):
+        if weights[f * 7 + 6] != 1.0 or any(weights[f * 7 + c] != alpha[f * 6 + c] for c in range(6)):
+            fail(f"{name}: motion weights at frame {f} are not the α")
+            break
+    print(f"{name}: {len(items)} phonemes, T {T:.3f} s = {au['count']} samples at {sr} Hz, "
+          f"α {frames}×6 at {fps} fps")
+    return items, samples, alpha, T
+
+
+def wav_samples(path):
+    with wave.open(path) as w:
+        assert w.getnchannels() == 1 and w.getsampwidth() == 2, path
+        raw = w.readframes(w.getnframes())
+        return struct.unpack(f"<{len(raw) // 2}h", raw), w.getframerate()
+
+
+def write_wav(path, samples, sr):
+    with wave.open(path, "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(sr)
+        w.writeframes(struct.pack(f"<{len(samples)}h",
+                                  *(max(-32768, min(32767, round(x * 32768))) for x in samples)))
+
+
+def graph_file(path, nodes):
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump({"facegraph": 1, "nodes": nodes}, f, ensure_ascii=False)
+    return path
+
+
+def tts_graph(path, params):
+    return graph_file(path, {
+        "speech": {"type": "fg.tts.espeak/1", "params": params},
+        "dump": {"type": "fg.probe/1", "inputs": {"in": "speech.phonemes"}, "params": {"path": "phonemes"}}})
+
+
+def recorded_graph(path, audio, alignment, fmt="auto"):
+    return graph_file(path, {
+        "line": {"type": "fg.speech.recorded/1",
+                 "params": {"audio": audio, "alignment": alignment, "format": fmt}},
+        "lips": {"type": "fg.viseme.spline/1", "inputs": {"phonemes": "line.phonemes"}},
+        "dump": {"type": "fg.probe/1", "inputs": {"in": "line.phonemes"}, "params": {"path": "phonemes"}},
+        "dump_alpha": {"type": "fg.probe/1", "inputs": {"in": "lips.alpha"}, "params": {"path": "alpha"}}})
+
+
+# Rhubarb's mouth shapes from our visemes (Rhubarb Lip Sync's documented set).
+RHUBARB = {"sil": "X", "PP": "A", "kk": "B", "DD": "B", "SS": "B", "nn": "H", "TH": "B",
+           "CH": "B", "RR": "E", "FF": "G", "aa": "D", "E": "C", "I": "B", "O": "E", "U": "F"}
+
+
+def rhubarb_shape(sym, cls):
+    if cls == "pause":
+        return "X"
+    base = sym.rstrip("ːˑ")
+    for letters, shape in (("pbm", "A"), ("fv", "G"), ("l", "H"), ("uʊwy", "F"), ("oɔ", "E"),
+                           ("ɑaæʌɐ", "D"), ("ɛeəɜ", "C")):
+        if base and base[0] in letters:
+            return shape
+    return "B"
+
+
+def main():
+    os.makedirs(WORK, exist_ok=True)
+    en_graph = os.path.join(SRC, "graphs/speech/hello_en.json")
+    de_graph = os.path.join(SRC, "graphs/speech/hallo_de.json")
+
+    # 1. English and German lines.
+    en_out, de_out = os.path.join(WORK, "en"), os.path.join(WORK, "de")
+    en, en_audio, en_alpha, en_T = check_line(en_graph, en_out, "en-us")
+    de, _, _, _ = check_line(de_graph, de_out, "de")
+    de_syms = {p["symbol"] for p in de}
+    # "Guten Tag! Wie geht es dir? Mir geht es sehr gut." read as German: long
+    # monophthongs, "Wie" with [v], "sehr" with [z]; an English reading
+    # would give w, aɪ, dʒ, eɪ, ɚ, æ.
+    for s in ("uː", "ɑː", "iː", "eː", "v", "z"):
+        check(s in de_syms, f"hallo_de: no German \"{s}\" among {sorted(de_syms)}")
+    english = de_syms & {"w", "aɪ", "dʒ", "eɪ", "ɚ", "æ", "ð"}
+    check(not english, f"hallo_de: English phonemes {sorted(english)} in {sorted(de_syms)}")
+    # Same bytes on a second run.
+    run(en_graph, en_out + "2")
+    for n in ("phonemes.json", "audio.npy", "alpha.npy", "motion.weights.npy"):
+        a = open(os.path.join(en_out, n), "rb").read()
+        b = open(os.path.join(en_out + "2", n), "rb").read()
+        check(a == b, f"hello_en: {n} differs between two runs")
+    # The audio is what the espeak-ng CLI writes for the line.
+    cli = shutil.which("espeak-ng")
+    if check(cli is not None, "the espeak-ng command is missing (scripts/install-deps.sh installs it)"):
+        g = json.load(open(en_graph, encoding="utf-8"))["nodes"]["speech"]["params"]
+        wav = os.path.join(WORK, "cli.wav")
+        subprocess.run([cli, "-v", g["voice"], "-s", str(g["rate"]), "-w", wav, g["text"]], check=True)
+        pcm, sr = wav_samples(wav)
+        ours = [round(x * 32768) for x in en_audio]
+        check(sr == 22050 and len(pcm) == len(ours), f"CLI wav {len(pcm)} samples at {sr}, ours {len(ours)}")
+        diff = max(abs(a - b) for a, b in zip(pcm, ours))
+        check(diff == 0, f"audio differs from `espeak-ng -w` by up to {diff} LSB")
+        print(f"hello_en: audio = `espeak-ng -w` output ({len(pcm)} samples, max difference {diff})")
+
+    # 2. The English line as a recorded line, in every alignment format.
+    rec = os.path.join(WORK, "recorded")
+    os.makedirs(rec, exist_ok=True)
+    wav = os.path.join(rec, "line.wav")
+    write_wav(wav, en_audio, 22050)
+    words = {}
+    for p in en:
+        if p["word"] >= 0:
+            w = words.setdefault(p["word"], [p["start"], p["end"]])
+            w[1] = p["end"]
+    with open(os.path.join(rec, "line.TextGrid"), "w", encoding="utf-8") as f:
+        f.write(f'File type = "ooTextFile"\nObject class = "TextGrid"\n\nxmin = 0\nxmax = {en_T!r}\n'
+                f'tiers? <exists>\nsize = 2\nitem []:\n')
+        wl = []
+        t = 0.0
+        for k in sorted(words):
+            a, b = words[k]
+            if a > t:
+                wl.append((t, a, ""))
+            wl.append((a, b, f"w{k}"))
+            t = b
+        if t < en_T:
+            wl.append((t, en_T, ""))
+        for i, (tier, rows) in enumerate((("words", wl), ("phones", [(p["start"], p["end"], p["symbol"])
+                                                                    for p in en]))):
+            f.write(f'    item [{i + 1}]:\n        class = "IntervalTier"\n        name = "{tier}"\n'
+                    f'        xmin = 0\n        xmax = {en_T!r}\n        intervals: size = {len(rows)}\n')
+            for j, (a, b, s) in enumerate(rows):
+                f.write(f'        intervals [{j + 1}]:\n            xmin = {a!r}\n            xmax = {b!r}\n'
+                        f'            text = "{s}"\n')
+    json.dump({"phonemes": [{"symbol": p["symbol"], "start": p["start"], "end": p["end"], "word": p["word"]}
+                            for p in en]}, open(os.path.join(rec, "line.json"), "w", encoding="utf-8"),
+              ensure_ascii=False)
+    cues = []
+    for p in en:
+        shape = rhubarb_shape(p["symbol"], p["class"])
+        if cues and cues[-1][2] == shape:
+            cues[-1][1] = p["end"]
+        else:
+            cues.append([p["start"], p["end"], shape])
+    with open(os.path.join(rec, "line.tsv"), "w") as f:
+        for a, _, s in cues:
+            f.write(f"{a!r}\t{s}\n")
+        f.write(f"{en_T!r}\tX\n")
+    json.dump({"metadata": {"soundFile": "line.wav", "duration": en_T},
+               "mouthCues": [{"start": a, "end": b, "value": s} for a, b, s in cues]},
+              open(os.path.join(rec, "line_rhubarb.json"), "w"))
+    for fmt, name in (("textgrid", "line.TextGrid"), ("json", "line.json"), ("rhubarb_tsv", "line.tsv"),
+                      ("rhubarb_json", "line_rhubarb.json"), ("auto", "line.TextGrid")):
+        out = os.path.join(rec, f"out_{fmt}_{name}")
+        g = recorded_graph(os.path.join(rec, f"{fmt}_{name}.json"), "line.wav", name, fmt)
+        if run(g, out).returncode != 0:
+            continue
+        got = load(out, "phonemes")
+        items = got["phonemes"]
+        check(abs(got["duration"] - en_T) < 1e-12, f"{fmt}: T {got['duration']} != {en_T}")
+        if fmt in ("textgrid", "json", "auto"):
+            same = len(items) == len(en) and all(
+                a["symbol"] == b["symbol"] and abs(a["start"] - b["start"]) < 1e-12 and
+                abs(a["end"] - b["end"]) < 1e-12 and a["class"] == b["class"] and
+                a["word"] == b["word"] for a, b in zip(items, en))
+            check(same, f"{fmt} ({name}): the phonemes do not round-trip")
+            alpha, _ = npy.load(os.path.join(out, "alpha.npy"))
+            worst = max(abs(a - b) for a, b in zip(alpha, en_alpha))
+            check(len(alpha) == len(en_alpha) and worst < 1e-6, f"{fmt}: α differs from TTS by {worst}")
+        else:
+            got_cues = [(p["start"], rhubarb_shape(p["symbol"], p["class"])) for p in items]
+            want = [(a, s) for a, _, s in cues]
+            check(len(got_cues) == len(want) and all(abs(a[0] - b[0]) < 1e-12 and a[1] == b[1]
+                                                     for a, b in zip(got_cues, want)),
+                  f"{fmt}: the cues do not round-trip:\n {got_cues}\n {want}")
+        print(f"recorded line, {fmt} ({name}): {len(items)} phonemes round-trip")
+
+    # 3. Errors: exit 2, one line naming the node and the problem.
+    big = ("hello world. " * 8000)[:100000]
+    short = os.path.join(rec, "short.wav")
+    write_wav(short, en_audio[:len(en_audio) // 2], 22050)
+    d = os.path.abspath(DATA)
+    cases = [
+        ("empty text", tts_graph(os.path.join(WORK, "e_empty.json"), {"text": "  "}),
+         "nodes.speech.params.text: text is empty"),
+        ("100,000 characters", tts_graph(os.path.join(WORK, "e_big.json"), {"text": big}),
+         "text is 100000 bytes long; the limit is 16384"),
+        ("unknown voice", tts_graph(os.path.join(WORK, "e_voice.json"), {"text": "Hello.", "voice": "xx-nope"}),
+         "unknown voice \"xx-nope\""),
+        ("malformed TextGrid", recorded_graph(os.path.join(WORK, "e_tg.json"), wav, f"{d}/malformed.TextGrid"),
+         "malformed.TextGrid:21:"),
+        ("unsorted TextGrid", recorded_graph(os.path.join(WORK, "e_unsorted.json"), wav, f"{d}/unsorted.TextGrid"),
+         "starts at 0.4 before the previous one ends at 1"),
+        ("overlapping phonemes", recorded_graph(os.path.join(WORK, "e_overlap.json"), wav, f"{d}/overlap.json"),
+         "overlap.json: phonemes[1].start: 0.2 is before the previous entry ends at 0.3"),
+        ("WAV shorter than its alignment",
+         recorded_graph(os.path.join(WORK, "e_short.json"), short, os.path.join(rec, "line.json")),
+         "short.wav: the audio is"),
+    ]
+    for what, g, needle in cases:
+        p = run(g, os.path.join(WORK, "err_out"), expect=2)
+        lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+        check(len(lines) == 1 and needle in lines[0],
+              f"{what}: expected one line containing {needle!r}, got:\n{p.stderr}")
+        check("nodes.speech" in p.stderr or "nodes.line" in p.stderr, f"{what}: the node is not named")
+        print(f"{what}: exit {p.returncode}: {lines[0] if lines else ''}")
+
+    print("speech graphs: all checks passed" if not failures else f"speech graphs: {failures} check(s) failed")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

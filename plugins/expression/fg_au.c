@@ -25,12 +25,12 @@ typedef struct au_src {
 
 static const au_src sources[] = {
     /* AU1 inner brow raiser: frontalis medial part. */
-    {AU1, {14, 50, 53}, 13, {0.3f, 4.5f, 0.3f}, BROWS, 0},
+    {AU1, {14, 50, 53}, 13, {0.3f, 5.0f, 0.3f}, BROWS, 0},
     {AU1, {31, 33, 41}, 6, {0, 1.2f, 0}, G(FG_MG_EYELID), 1},
     /* AU2 outer brow raiser: frontalis lateral part. */
     {AU2, {46, 50, 40}, 14, {0.5f, 4.0f, 0}, BROWS, 0},
     /* AU4 brow lowerer: corrugator, brows down and together. */
-    {AU4, {20, 51, 52}, 14, {-2.5f, -3.5f, 0.6f}, BROWS, 0},
+    {AU4, {20, 51, 52}, 14, {-3.2f, -4.6f, 0.8f}, BROWS, 0},
     {AU4, {31, 33, 41}, 7, {0, -1.2f, 0}, G(FG_MG_EYELID), 1},
     /* AU5 upper lid raiser. */
     {AU5, {33, 33, 41}, 9, {0, 2.5f, 0.3f}, G(FG_MG_EYELID), 1},
@@ -42,16 +42,16 @@ static const au_src sources[] = {
     {AU7, {31, 19, 38}, 8, {0, 1.6f, 0}, G(FG_MG_EYELID), -1},
     {AU7, {31, 33, 41}, 7, {0, -0.8f, 0}, G(FG_MG_EYELID), 1},
     /* AU9 nose wrinkler: nose sides up, upper lip up, inner brows down. */
-    {AU9, {15, -12, 52}, 10, {0, 2.8f, 0.6f}, G(FG_MG_NOSE) | G(FG_MG_CHEEK), 0},
-    {AU9, {8, -38, 56}, 12, {0, 1.8f, 0.4f}, G(FG_MG_UPPER_LIP), 0},
-    {AU9, {14, 50, 53}, 9, {-0.6f, -1.5f, 0}, G(FG_MG_BROW), 0},
+    {AU9, {15, -12, 52}, 10, {0, 3.4f, 0.8f}, G(FG_MG_NOSE) | G(FG_MG_CHEEK), 0},
+    {AU9, {8, -38, 56}, 12, {0, 3.0f, 0.6f}, G(FG_MG_UPPER_LIP), 0},
+    {AU9, {14, 50, 53}, 9, {-0.8f, -2.2f, 0}, G(FG_MG_BROW), 0},
     /* AU12 lip corner puller: zygomaticus major, corners up and out. */
     {AU12, {26, -43, 43}, 14, {4.5f, 4.0f, -1.2f}, LIPS | G(FG_MG_CHEEK), 0},
     {AU12, {36, -25, 40}, 14, {1.2f, 1.8f, 0.6f}, G(FG_MG_CHEEK), 0},
     /* AU15 lip corner depressor: corners down. */
-    {AU15, {26, -44, 43}, 12, {0.4f, -3.8f, 0}, LIPS | G(FG_MG_CHIN) | G(FG_MG_CHEEK), 0},
+    {AU15, {26, -44, 43}, 12, {0.5f, -4.6f, 0}, LIPS | G(FG_MG_CHIN) | G(FG_MG_CHEEK), 0},
     /* AU16 lower lip depressor: lower lip down and a little out. */
-    {AU16, {10, -48, 54}, 11, {0.8f, -3.2f, 0.8f}, G(FG_MG_LOWER_LIP) | G(FG_MG_MOUTH_CORNER) | G(FG_MG_CHIN), 0},
+    {AU16, {10, -48, 54}, 11, {0.8f, -3.6f, 0.8f}, G(FG_MG_LOWER_LIP) | G(FG_MG_MOUTH_CORNER) | G(FG_MG_CHIN), 0},
     /* AU20 lip stretcher: risorius, corners sideways and back. */
     {AU20, {27, -44, 42}, 14, {4.0f, -0.9f, -1.6f}, LIPS | G(FG_MG_CHEEK) | G(FG_MG_CHIN), 0},
 };

@@ -68,8 +68,15 @@ int fg_dbcmd_default_db(const fg_host *h, char *path, size_t len, fg_eerr *err) 
     if (h && h->log)
         h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)",
                path, FG_DEFAULT_DB_SENTENCES);
-    return fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h,
-                                   err);
+    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h,
+                                     err);
+    /* Older recipes' databases are stale: nothing reads them any more. */
+    for (int v = 1; rc == FG_OK && v < FG_DEFAULT_DB_VERSION; v++) {
+        char old[1200];
+        snprintf(old, sizeof old, "%s/default-%d.db", dir, v);
+        if (remove(old) == 0 && h && h->log) h->log(h, FG_LOG_INFO, "removed the stale default database %s", old);
+    }
+    return rc;
 }
 
 static void usage(FILE *f) {

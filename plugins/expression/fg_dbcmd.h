@@ -8,8 +8,14 @@
 #include "fg_eutil.h"
 
 /* Version of the default database's recipe (simulation + processing): the
- * cache file is default-<FG_DEFAULT_DB_VERSION>.db. */
-#define FG_DEFAULT_DB_VERSION 1
+ * cache file is default-<FG_DEFAULT_DB_VERSION>.db.  Bump it whenever
+ * fg_esim, fg_au, fg_ebuild or the defaults here change what the database
+ * holds, so no user keeps sampling a stale cache; older versions' files are
+ * removed when the new one is made.
+ *   2: clearly performed emotions (intensity 60-100 % of a near-apex take),
+ *      realistic AU amplitudes, 0.1 mm marker noise, 9 Hz noise filter,
+ *      monotone cubic time warp. */
+#define FG_DEFAULT_DB_VERSION 2
 #define FG_DEFAULT_DB_SENTENCES 40
 #define FG_DEFAULT_DB_SEED 1
 

@@ -108,6 +108,31 @@ size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const
     return n;
 }
 
+/* Slope of the monotone cubic (Fritsch–Carlson, as PCHIP) at knot i: a
+ * weighted harmonic mean of the neighbouring secants, so the map stays
+ * monotone; at the ends the shape-preserving three-point formula, so a
+ * rate that was changing keeps changing into the leading/trailing pause. */
+static double pchip_end(double h0, double h1, double d0, double d1) {
+    double d = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+    if (d <= 0) return 0;
+    if (d > 3 * d0) return 3 * d0;
+    return d;
+}
+static double pchip_slope(const double *x, const double *y, size_t n, size_t i) {
+    if (n < 2) return 1;
+    if (n == 2) return (y[1] - y[0]) / (x[1] - x[0]);
+    if (i == 0)
+        return pchip_end(x[1] - x[0], x[2] - x[1], (y[1] - y[0]) / (x[1] - x[0]), (y[2] - y[1]) / (x[2] - x[1]));
+    if (i == n - 1)
+        return pchip_end(x[n - 1] - x[n - 2], x[n - 2] - x[n - 3], (y[n - 1] - y[n - 2]) / (x[n - 1] - x[n - 2]),
+                         (y[n - 2] - y[n - 3]) / (x[n - 2] - x[n - 3]));
+    double h0 = x[i] - x[i - 1], h1 = x[i + 1] - x[i];
+    double d0 = (y[i] - y[i - 1]) / h0, d1 = (y[i + 1] - y[i]) / h1;
+    if (d0 <= 0 || d1 <= 0) return 0;
+    double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+    return (w1 + w2) / (w1 / d0 + w2 / d1);
+}
+
 double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double t) {
     if (t <= kn[0]) return kt[0];
     if (t >= kn[n - 1]) return kt[n - 1];
@@ -116,26 +141,38 @@ double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double 
         size_t mid = (lo + hi) / 2;
         if (kn[mid] <= t) lo = mid; else hi = mid;
     }
-    return kt[lo] + (t - kn[lo]) * (kt[hi] - kt[lo]) / (kn[hi] - kn[lo]);
+    /* Speaking rate changes smoothly: a monotone cubic Hermite segment
+     * through the phoneme boundaries, not a piecewise-linear map whose
+     * rate jumps at every boundary. */
+    double h = kn[hi] - kn[lo], s = (t - kn[lo]) / h;
+    double m0 = pchip_slope(kn, kt, n, lo), m1 = pchip_slope(kn, kt, n, hi);
+    double s2 = s * s, s3 = s2 * s;
+    return (2 * s3 - 3 * s2 + 1) * kt[lo] + (s3 - 2 * s2 + s) * h * m0 + (-2 * s3 + 3 * s2) * kt[hi] +
+           (s3 - s2) * h * m1;
 }
 
-/* Marker-noise cleaning, as capture pipelines do: a 5-tap binomial
- * low-pass [1 4 6 4 1]/16 along time (ends clamped).  It passes facial
- * motion (its -3 dB point is about 19 Hz at 100 fps) and cuts per-frame
- * jitter to 0.52 of its RMS. */
-static int smooth_take(float *x, size_t F, size_t D) {
+/* Marker-noise cleaning, as capture pipelines do: a 9-tap binomial
+ * low-pass (C(8,k)/256) along time, ends clamped.  Its response is
+ * cos^8(pi f / fps): -3 dB at 9.3 Hz at 100 fps, so it passes expression
+ * (below 1 Hz) and articulation (a few Hz), and cuts per-frame marker
+ * jitter to 0.44 of its RMS. */
+static int smooth_take(float *x, size_t F, size_t D, double fps) {
     if (F < 3) return FG_OK;
     float *tmp = malloc(F * sizeof *tmp);
     if (!tmp) return FG_ENOMEM;
-    static const float w[5] = {1 / 16.f, 4 / 16.f, 6 / 16.f, 4 / 16.f, 1 / 16.f};
+    static const float w[9] = {1 / 256.f, 8 / 256.f, 28 / 256.f, 56 / 256.f, 70 / 256.f,
+                               56 / 256.f, 28 / 256.f, 8 / 256.f, 1 / 256.f};
+    /* The taps are in frames of a 100 fps capture: stretch them for other
+     * rates so the cut-off stays near 9 Hz (step in frames, >= 1). */
+    long step = fps > 150 ? (long)(fps / 100.0 + 0.5) : 1;
     for (size_t d = 0; d < D; d++) {
         for (size_t f = 0; f < F; f++) {
             float acc = 0;
-            for (int k = -2; k <= 2; k++) {
-                long g = (long)f + k;
+            for (int k = -4; k <= 4; k++) {
+                long g = (long)f + k * step;
                 if (g < 0) g = 0;
                 if (g >= (long)F) g = (long)F - 1;
-                acc += w[k + 2] * x[(size_t)g * D + d];
+                acc += w[k + 4] * x[(size_t)g * D + d];
             }
             tmp[f] = acc;
         }
@@ -293,7 +330,7 @@ int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *r
         rc = fg_ebuild_align(raw, takes[i].frames, K, ref, stable, m.lost, raw, where, err);
         aligned[i] = raw;
         if (rc) goto done;
-        if ((rc = smooth_take(raw, takes[i].frames, D))) goto done;
+        if ((rc = smooth_take(raw, takes[i].frames, D, takes[i].fps))) goto done;
         if (o && o->progress && o->progress(o->progress_ctx, 0.5 * (double)(i + 1) / (double)n)) {
             rc = FG_ECANCELED;
             fg_eerr_set(err, "build: cancelled");
@@ -372,7 +409,13 @@ int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *r
             mdl.covered = total > 0 ? sum / total : 0;
             mdl.samples = rows;
             for (size_t d = 0; d < D; d++) mdl.mean[d] = (float)mean[d];
-            for (size_t d = 0; d < FG_EDB_PCA_DIMS * D; d++) mdl.basis[d] = (float)basis[d];
+            /* Lost markers carry no motion: exact zeros, not LAPACK's
+             * round-off, so no consumer moves them. */
+            for (size_t d = 0; d < FG_EDB_PCA_DIMS * D; d++) {
+                if (m.lost[(d % D) / 3]) basis[d] = 0;
+                mdl.basis[d] = (float)basis[d];
+            }
+            for (size_t d = 0; d < D; d++) if (m.lost[d / 3]) mdl.mean[d] = 0;
             rc = fg_edb_put_model(db, &mdl, err);
             /* Coefficients per take: c = basis · (x − mean). */
             for (size_t row = 0; !rc && row < rows; row++)

@@ -5,10 +5,11 @@
  *      brought onto the layout's rest positions by a similarity fit;
  *   2. every frame of every take aligned to the reference (similarity fit
  *      on the stable markers, fg_au_stable_markers), removing head motion,
- *      then low-pass filtered along time (5-tap binomial) against noise;
+ *      then low-pass filtered along time (9-tap binomial, -3 dB at about
+ *      9 Hz) against marker noise;
  *   3. every expressive take time-warped phoneme by phoneme onto the
  *      neutral take of the same sentence (phonemes matched by symbol, LCS;
- *      piecewise-linear time map between matched boundaries) and resampled
+ *      monotone cubic time map through the matched boundaries) and resampled
  *      at the neutral frames;
  *   4. pure expression = warped expressive − neutral (lost markers zero);
  *   5. PCA to 5 dimensions per emotion, variance covered reported, and the
@@ -46,7 +47,8 @@ int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *r
  * Returns the knot count. */
 size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const fg_edb_phone *take,
                             size_t nt, double Tt, double *kn, double *kt);
-/* Piecewise-linear evaluation of the map (held past the ends). */
+/* Evaluation of the map: monotone cubic Hermite (Fritsch–Carlson) through
+ * the knots, so it is monotone and smooth; held past the ends. */
 double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double t);
 
 /* Align one take's raw frames (F × K × 3, NaN = missing) to `ref` (K × 3)

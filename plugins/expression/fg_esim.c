@@ -22,7 +22,7 @@ void fg_esim_defaults(fg_esim_opts *o) {
     o->sentences = 40;
     o->seed = 1;
     o->timing = FG_ESIM_TIMING_RATE;
-    o->noise_mm = 0.2;
+    o->noise_mm = 0.1;
     o->fps = 100;
 }
 
@@ -211,11 +211,14 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, const c
     smooth_init(&s1, &r, 0.1, 0.5);
     smooth_init(&s2, &r, 0.1, 0.4);
     for (int j = 0; j < FG_AU_COUNT; j++) smooth_init(&sj[j], &r, 0.15, 0.7);
-    double base = 0.75 + 0.25 * fg_rng_uniform(&r), asym = 0.24 * (fg_rng_uniform(&r) - 0.5);
+    /* A capture actress performs each emotion clearly: every take near
+     * its apex (85-100 %), swelling and easing with the phrasing between
+     * about 60 % and 100 % of that; the AUs drift a little on their own. */
+    double base = 0.7 + 0.3 * fg_rng_uniform(&r), asym = 0.24 * (fg_rng_uniform(&r) - 0.5);
     for (size_t f = 0; f < F; f++) {
-        double t = f / o->fps, I = base * (0.65 + 0.35 * smooth_at(&s1, t)), a = asym + 0.04 * smooth_at(&s2, t);
+        double t = f / o->fps, I = base * (0.8 + 0.2 * smooth_at(&s1, t)), a = asym + 0.04 * smooth_at(&s2, t);
         for (int j = 0; j < FG_AU_COUNT; j++) {
-            double Ij = I * (1 + 0.3 * smooth_at(&sj[j], t));
+            double Ij = I * (1 + 0.15 * smooth_at(&sj[j], t));
             au[f * FG_AU_CHANNELS + 2 * j] = (float)(proto[j] * Ij * (1 + a));
             au[f * FG_AU_CHANNELS + 2 * j + 1] = (float)(proto[j] * Ij * (1 - a));
         }

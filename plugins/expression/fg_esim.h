@@ -30,7 +30,7 @@ typedef struct fg_esim_opts {
     size_t sentences;      /* N (the paper: 539)                           */
     uint64_t seed;
     int timing;            /* FG_ESIM_TIMING_*                             */
-    double noise_mm;       /* marker noise σ per axis (0.2)                */
+    double noise_mm;       /* marker noise σ per axis (0.1 mm)             */
     double fps;            /* 100                                          */
     unsigned emotions;     /* bit mask of emotions to record (0 = all)     */
     fg_progress_fn progress;

@@ -57,7 +57,7 @@ static void run(int timing, const char *dir) {
     size_t n;
     REQUIRE(fg_edb_list_takes(db, -1, &takes, &n, &err) == 0, "%s", err.msg);
     CHECK(n == 4 * 7, "takes %zu", n);
-    double worst_warp = 0, worst_corr = 1, worst_corr5 = 1, head_se = 0, noise_se = 0;
+    double worst_warp = 0, worst_inner = 0, worst_corr = 1, worst_corr5 = 1, head_se = 0, noise_se = 0;
     size_t head_n = 0;
     double kn[4096], kt[4096];
     for (size_t i = 0; i < n; i++) {
@@ -99,7 +99,19 @@ static void run(int timing, const char *dir) {
                 double est = fg_ebuild_time_eval(kn, kt, nk, tn);
                 double tru = timing == FG_ESIM_TIMING_WARP ? invert_map(tm, t->frames, t->fps, tn) : est;
                 double ef = fabs(est - tru) * t->fps;
-                if (ef > worst_warp) worst_warp = ef;
+                /* Inside the speech (between the first and the last phoneme
+                 * boundary) the map is pinned by boundaries on both sides;
+                 * in the leading/trailing pause only by one. */
+                if (nk > 3 && tn >= kn[1] && tn <= kn[nk - 2] && ef > worst_inner) worst_inner = ef;
+                if (ef > worst_warp) {
+                    worst_warp = ef;
+                    if (getenv("FG_TEST_VERBOSE")) {
+                        size_t q = 0;
+                        while (q + 1 < nk && kn[q + 1] < tn) q++;
+                        printf("warp error %.3f frames: take %lld t %.3f s between knots %.3f and %.3f (of %zu; T %.3f)\n",
+                               ef, (long long)t->id, tn, kn[q], q + 1 < nk ? kn[q + 1] : -1.0, nk, Tn);
+                    }
+                }
                 /* Injected expression at the true take time. */
                 double x = tru * t->fps;
                 size_t f0 = (size_t)x;
@@ -132,9 +144,12 @@ static void run(int timing, const char *dir) {
     }
     noise_se = 3 * o.noise_mm * o.noise_mm;
     double head_rms = sqrt(head_se / (double)head_n);
-    printf("timing %d: worst warp error %.3f frames, worst correlation %.3f (5-PC reconstruction %.3f), head residual %.3f mm (noise %.3f mm)\n",
-           timing, worst_warp, worst_corr, worst_corr5, head_rms, sqrt(noise_se));
-    if (timing == FG_ESIM_TIMING_WARP) CHECK(worst_warp < 1.0, "time warp error %.3f frames", worst_warp);
+    printf("timing %d: worst warp error %.3f frames (%.3f inside the speech), worst correlation %.3f (5-PC reconstruction %.3f), head residual %.3f mm (noise %.3f mm)\n",
+           timing, worst_warp, worst_inner, worst_corr, worst_corr5, head_rms, sqrt(noise_se));
+    if (timing == FG_ESIM_TIMING_WARP) {
+        CHECK(worst_warp < 1.0, "time warp error %.3f frames", worst_warp);
+        CHECK(worst_inner < 0.5, "time warp error inside the speech %.3f frames", worst_inner);
+    }
     CHECK(worst_corr > 0.9, "pure expression correlation %.3f", worst_corr);
     CHECK(worst_corr5 > 0.9, "5-PC reconstruction correlation %.3f", worst_corr5);
     CHECK(head_rms < sqrt(noise_se), "head residual %.3f mm above the marker noise %.3f mm", head_rms, sqrt(noise_se));

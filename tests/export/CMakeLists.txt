@@ -56,3 +56,24 @@ add_test(NAME export.e2e_camera_inside
 add_test(NAME export.e2e_unwritable_out
          COMMAND ${E2E} bad_out ${FG_RUNNER} ${E2E_GRAPH} ${EXPORT_TEST_DIR}/e2e_bad_out)
 set_tests_properties(export.e2e_outputs PROPERTIES TIMEOUT 300 RESOURCE_LOCK export_video)
+
+# graphs/demo.json (the README's first command), with probes added and a
+# small video so it stays quick: every promised output checked.
+add_test(NAME export.demo
+         COMMAND ${E2E} demo ${FG_RUNNER} ${PROJECT_SOURCE_DIR}/graphs/demo.json
+                 ${EXPORT_TEST_DIR}/demo ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh
+                 ${CMAKE_BINARY_DIR}/npm)
+set_tests_properties(export.demo PROPERTIES TIMEOUT 300 RESOURCE_LOCK export_video)
+
+# graphs/paper: every figure validates and encodes the paper's captions
+# (Fig. 5 subject's left/right, Fig. 6 upper/lower), run with probes.
+add_test(NAME export.paper_figures
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_paper.py ${FG_RUNNER}
+                 ${PROJECT_SOURCE_DIR}/graphs/paper ${EXPORT_TEST_DIR}/paper)
+set_tests_properties(export.paper_figures PROPERTIES TIMEOUT 300)
+
+# Zero-length and one-frame clips end to end.
+add_test(NAME export.e2e_short_clips
+         COMMAND ${E2E} short_clips ${FG_RUNNER} ${EXPORT_TEST_DIR}/e2e_short
+                 ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_BINARY_DIR}/npm)
+set_tests_properties(export.e2e_short_clips PROPERTIES TIMEOUT 300)

@@ -9,11 +9,21 @@ check_e2e.py outputs RUNNER GRAPH WORK VALIDATOR_SH NPM_DIR
     probes, 1e-5 relative), cue files (parse, cover the clip, agree with the
     phonemes), CSV (a row per α frame, phoneme column), and determinism (a
     second run gives byte-identical files).
+check_e2e.py demo RUNNER DEMO_GRAPH WORK VALIDATOR_SH NPM_DIR
+    graphs/demo.json (the README's first command) with probes added and a
+    small, fast video: out/demo.mp4, demo.glb, demo.wav, the cues and the
+    region map are written and check out as above; the glTF animation with
+    its expression and speech targets = our positions; the CSV intensity
+    columns = the intensity curves.
 check_e2e.py no_ffmpeg RUNNER GRAPH WORK
     PATH without ffmpeg: exit 1, an error naming ffmpeg and the node, no MP4,
     the other outputs written.
 check_e2e.py bad_camera RUNNER GRAPH WORK
     a camera inside the head: a clear error, no MP4.
+check_e2e.py short_clips RUNNER WORK VALIDATOR_SH NPM_DIR
+    a zero-length recorded line: exit 1, an error naming the node and the
+    empty audio, no output file; a line shorter than one frame: every
+    exporter writes a one-frame clip (MP4 1 frame, glTF valid, WAV).
 check_e2e.py bad_out RUNNER GRAPH WORK
     an output dir that cannot be created: a clear error naming it."""
 import json, os, shutil, subprocess, sys, wave
@@ -40,14 +50,14 @@ def ffprobe(path):
          "json", path], check=True, capture_output=True, text=True).stdout)
 
 
-def check_mp4(out, motion, audio):
-    info = ffprobe(f"{out}/clip.mp4")
+def check_mp4(out, motion, audio, stem="clip", size=(320, 240)):
+    info = ffprobe(f"{out}/{stem}.mp4")
     v = [s for s in info["streams"] if s["codec_type"] == "video"]
     a = [s for s in info["streams"] if s["codec_type"] == "audio"]
     assert len(v) == 1 and len(a) == 1, info["streams"]
     v, a = v[0], a[0]
     assert v["codec_name"] == "h264" and v["pix_fmt"] == "yuv420p"
-    assert (v["width"], v["height"]) == (320, 240)
+    assert (v["width"], v["height"]) == size
     assert int(v["nb_read_frames"]) == motion["frames"], (v["nb_read_frames"], motion["frames"])
     assert v["r_frame_rate"] == f"{int(motion['fps'])}/1", v["r_frame_rate"]
     assert abs(float(v["duration"]) - motion["frames"] / motion["fps"]) < 0.5 / motion["fps"]
@@ -58,9 +68,9 @@ def check_mp4(out, motion, audio):
           f"{a['duration']} s vs speech {audio['duration']:.3f} s")
 
 
-def check_wav(out, audio, probe):
+def check_wav(out, audio, probe, stem="clip"):
     samples, _ = npy.load(f"{probe}/audio.npy")
-    with wave.open(f"{out}/clip.wav") as w:
+    with wave.open(f"{out}/{stem}.wav") as w:
         assert w.getnchannels() == 1 and w.getsampwidth() == 2
         assert w.getframerate() == audio["sample_rate"]
         assert w.getnframes() == audio["count"] == len(samples)
@@ -73,9 +83,9 @@ def check_wav(out, audio, probe):
     print(f"wav: {len(samples)} samples at {audio['sample_rate']} Hz, max error {worst:.2g}")
 
 
-def check_gltf(out, probe, motion, validator, npm_dir):
+def check_gltf(out, probe, motion, validator, npm_dir, stem="clip"):
     rc = subprocess.run(["sh", validator, os.path.dirname(validator), npm_dir,
-                         f"{out}/clip.glb"]).returncode
+                         f"{out}/{stem}.glb"]).returncode
     if rc == 77:
         print("gltf: validator skipped (npm absent); the other checks still run")
     elif rc != 0:
@@ -83,7 +93,7 @@ def check_gltf(out, probe, motion, validator, npm_dir):
     base, _ = npy.load(f"{probe}/mesh.positions.npy")
     shapes, (J, D) = npy.load(f"{probe}/motion.shapes.npy")
     weights, (F, _) = npy.load(f"{probe}/motion.weights.npy")
-    doc, bins = gltf_load(f"{out}/clip.glb")
+    doc, bins = gltf_load(f"{out}/{stem}.glb")
     prim = doc["meshes"][0]["primitives"][0]
     _, gbase = accessor(doc, bins, prim["attributes"]["POSITION"])
     assert list(gbase) == list(base), "glTF rest positions differ from the mesh"
@@ -109,17 +119,17 @@ def check_gltf(out, probe, motion, validator, npm_dir):
     assert worst / extent <= 1e-5
 
 
-def check_cues(out, phon):
+def check_cues(out, phon, stem="clip_cues", columns=10):
     items = phon["phonemes"]
     T = phon["duration"]
-    cues = json.load(open(f"{out}/clip_cues.json"))
+    cues = json.load(open(f"{out}/{stem}.json"))
     assert abs(cues["metadata"]["duration"] - round(T, 2)) < 1e-9
     mc = cues["mouthCues"]
     assert mc[0]["start"] == 0 and abs(mc[-1]["end"] - round(T, 2)) < 1e-9
     for a, b in zip(mc, mc[1:]):
         assert a["end"] == b["start"] and a["value"] != b["value"], (a, b)
     assert all(c["value"] in "ABCDEFGHX" and c["end"] > c["start"] for c in mc)
-    tsv = [l.split("\t") for l in open(f"{out}/clip_cues.tsv").read().splitlines()]
+    tsv = [l.split("\t") for l in open(f"{out}/{stem}.tsv").read().splitlines()]
     assert [(float(t), s) for t, s in tsv[:len(mc)]] == [(c["start"], c["value"]) for c in mc]
 
     def shape_at(t):
@@ -139,9 +149,9 @@ def check_cues(out, phon):
             checked += 1
     assert checked >= 3, "the test sentence should have p/b/m/f/v/l/pauses"
 
-    rows = open(f"{out}/clip_cues.csv").read().splitlines()
+    rows = open(f"{out}/{stem}.csv").read().splitlines()
     head = rows[0].split(",")
-    assert head[:4] == ["frame", "time", "phoneme", "mouth"] and len(head) == 10, head
+    assert head[:4] == ["frame", "time", "phoneme", "mouth"] and len(head) == columns, head
     for r in rows[1:]:
         f = r.split(",")
         t = float(f[1])
@@ -170,6 +180,107 @@ def outputs(runner, graph, work, validator, npm_dir):
     for f in OUTPUTS:
         assert open(f"{out}/{f}", "rb").read() == open(f"{out2}/{f}", "rb").read(), f
     print("determinism: a second run gives byte-identical " + ", ".join(OUTPUTS))
+
+
+def png_size(path):
+    data = open(path, "rb").read(24)
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and data[12:16] == b"IHDR", path
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def demo(runner, graph, work, validator, npm_dir):
+    g = json.load(open(graph))
+    n = g["nodes"]
+    for o, stem in (("video", "demo.mp4"), ("gltf", "demo.glb"), ("wav", "demo.wav")):
+        assert n[o]["params"]["out"] == stem, (o, n[o]["params"])  # what the README promises
+    n["video"]["params"].update(width=320, height=180, preset="ultrafast")
+    probes = {"mesh": "head.mesh", "motion": "deform.motion", "audio": "speech.audio",
+              "phonemes": "speech.phonemes"}
+    for k, (label, node) in enumerate(zip(("upper", "lower_left", "lower_right"),
+                                          ("upper_curve", "lower_left_curve", "lower_right_curve"))):
+        probes[f"curve_{label}"] = f"{node}.curve"
+    for p, src in probes.items():
+        n[f"probe_{p}"] = {"type": "fg.probe/1", "inputs": {"in": src}, "params": {"path": f"probe/{p}"}}
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    gpath = f"{work}/demo_probed.json"
+    json.dump(g, open(gpath, "w"), indent=1)
+    out = f"{work}/out"
+    run(runner, gpath, out)
+    probe = f"{out}/probe"
+    motion = json.load(open(f"{probe}/motion.json"))
+    audio = json.load(open(f"{probe}/audio.json"))
+    phon = json.load(open(f"{probe}/phonemes.json"))
+    check_mp4(out, motion, audio, "demo", (320, 180))
+    check_wav(out, audio, probe, "demo")
+    check_gltf(out, probe, motion, validator, npm_dir, "demo")
+    regions = {s.split(".")[0] for s in motion["shape_names"]}
+    assert {"upper", "lower_left", "lower_right"} <= regions, motion["shape_names"]
+    check_cues(out, phon, "demo_cues", 16)
+    rows = [r.split(",") for r in open(f"{out}/demo_cues.csv").read().splitlines()]
+    head = rows[0]
+    for label, emotion in (("upper", "angry"), ("lower_left", "happy"), ("lower_right", "sad")):
+        curve, (F, _) = npy.load(f"{probe}/curve_{label}.npy")
+        e, i = head.index(f"{label}.emotion"), head.index(f"{label}.intensity")
+        assert len(rows) - 1 == motion["frames"] == F, (len(rows), motion["frames"], F)
+        for f in range(F):
+            assert rows[1 + f][e] == emotion, rows[1 + f]
+            assert abs(float(rows[1 + f][i]) - curve[f]) < 1e-5, (label, f, rows[1 + f][i], curve[f])
+    assert png_size(f"{out}/demo_regions.png") == (640, 720)
+    print(f"demo: {sorted(os.listdir(out))}; {motion['shape_count']} shapes over "
+          f"{sorted(regions)}; csv intensities = the curves")
+
+
+def short_clips(runner, work, validator, npm_dir):
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+
+    def line(stem, samples, phonemes):
+        with wave.open(f"{work}/{stem}.wav", "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(22050)
+            w.writeframes(b"\x00\x10" * samples)
+        json.dump({"phonemes": phonemes}, open(f"{work}/{stem}.json", "w"))
+        g = {"facegraph": 1, "nodes": {
+            "speech": {"type": "fg.speech.recorded/1",
+                       "params": {"audio": f"{work}/{stem}.wav", "alignment": f"{work}/{stem}.json"}},
+            "lips": {"type": "fg.viseme.spline/1", "inputs": {"phonemes": "speech.phonemes"}},
+            "head": {"type": "fg.head.default/1"},
+            "deform": {"type": "fg.face.deformer/1",
+                       "inputs": {"mesh": "head.mesh", "speech": "lips.motion"}},
+            "wav": {"type": "fg.export.wav/1", "inputs": {"audio": "speech.audio"},
+                    "params": {"out": "clip.wav"}},
+            "gltf": {"type": "fg.export.gltf/1",
+                     "inputs": {"mesh": "head.mesh", "motion": "deform.motion"},
+                     "params": {"out": "clip.glb"}},
+            "video": {"type": "fg.export.video/1",
+                      "inputs": {"mesh": "head.mesh", "motion": "deform.motion",
+                                 "audio": "speech.audio"},
+                      "params": {"out": "clip.mp4", "width": 160, "height": 120,
+                                 "preset": "ultrafast"}}}}
+        json.dump(g, open(f"{work}/{stem}_graph.json", "w"))
+        return f"{work}/{stem}_graph.json"
+
+    out = f"{work}/empty_out"
+    p = run(runner, line("empty", 0, []), out, expect=1)
+    assert "speech" in p.stderr and "no samples" in p.stderr, p.stderr
+    assert not any(os.path.exists(f"{out}/{f}") for f in ("clip.wav", "clip.glb", "clip.mp4"))
+    print("zero-length:", [l for l in p.stderr.splitlines() if "no samples" in l][0])
+
+    out = f"{work}/tiny_out"
+    run(runner, line("tiny", 100, [{"symbol": "a", "start": 0, "end": 100 / 22050}]), out)
+    v = [s for s in ffprobe(f"{out}/clip.mp4")["streams"] if s["codec_type"] == "video"][0]
+    assert int(v["nb_read_frames"]) == 1, v
+    with wave.open(f"{out}/clip.wav") as w:
+        assert w.getnframes() == 100
+    rc = subprocess.run(["sh", validator, os.path.dirname(validator), npm_dir,
+                         f"{out}/clip.glb"]).returncode
+    assert rc in (0, 77), "the one-frame glTF does not validate"
+    doc, bins = gltf_load(f"{out}/clip.glb")
+    _, times = accessor(doc, bins, doc["animations"][0]["samplers"][0]["input"])
+    assert list(times) == [0.0], list(times)
+    print("one-frame clip: MP4 1 frame, WAV 100 samples, glTF 1 key")
 
 
 def no_ffmpeg(runner, graph, work):
@@ -207,5 +318,5 @@ def bad_out(runner, graph, work):
 
 if __name__ == "__main__":
     mode, args = sys.argv[1], sys.argv[2:]
-    {"outputs": outputs, "no_ffmpeg": no_ffmpeg, "bad_camera": bad_camera,
+    {"outputs": outputs, "demo": demo, "short_clips": short_clips, "no_ffmpeg": no_ffmpeg, "bad_camera": bad_camera,
      "bad_out": bad_out}[mode](*args)

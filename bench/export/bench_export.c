@@ -11,6 +11,9 @@
  *                              encodes; baseline: the same frames
  *                              pre-rendered in memory piped to ffmpeg.
  *                              Target ratio <= 1.3.
+ *   bench_export smoke         both, one run, 4 MP4 frames: checks only that
+ *                              they run (ctest bench.export.smoke).
+ * Exit status: 0 when the targets are met, 1 when not (or on an error).
  * Without the default head (fg_common not built) a head-sized sphere of
  * about as many vertices stands in. */
 #define _POSIX_C_SOURCE 200809L
@@ -106,7 +109,7 @@ static int bench_gltf(int runs) {
         double t0 = now();
         if (fg_gltf_export(&s.mesh, &s.motion, path, &o, err, sizeof err) != FG_OK) {
             fprintf(stderr, "%s\n", err);
-            return 1;
+            return -1;
         }
         t[i] = now() - t0;
         FILE *f = fopen(path, "rb");
@@ -167,7 +170,7 @@ static int bench_mp4(int runs, size_t frames) {
     c.cam = fg_camera_default();
     c.pos = malloc(s.motion.dim * sizeof(float));
     uint8_t *pre = malloc(frames * c.frame_bytes);
-    if (!c.r || !c.pos || !pre) { fprintf(stderr, "setup failed\n"); return 1; }
+    if (!c.r || !c.pos || !pre) { fprintf(stderr, "setup failed\n"); return -1; }
     double t0 = now();
     for (size_t f = 0; f < frames; f++) render(&c, f, pre + f * c.frame_bytes, err, sizeof err);
     double render_only = (now() - t0) / (double)frames;
@@ -211,14 +214,18 @@ static int bench_mp4(int runs, size_t frames) {
     return ratio <= 1.3 ? 0 : 1;
 fail:
     fprintf(stderr, "%s\n", err);
-    return 1;
+    return -1;
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) { fprintf(stderr, "usage: %s gltf|mp4 [RUNS] [FRAMES]\n", argv[0]); return 2; }
+    if (argc < 2) { fprintf(stderr, "usage: %s gltf [RUNS] | mp4 [RUNS] [FRAMES] | smoke\n", argv[0]); return 2; }
     int runs = argc > 2 ? atoi(argv[2]) : 0;
-    if (!strcmp(argv[1], "gltf")) return bench_gltf(runs > 0 ? runs : 15);
+    if (!strcmp(argv[1], "gltf")) return bench_gltf(runs > 0 ? runs : 15) != 0;
+    if (!strcmp(argv[1], "smoke")) { /* targets ignored, errors are not */
+        int g = bench_gltf(1), m = bench_mp4(1, 4);
+        return (g < 0 || m < 0) ? 1 : 0;
+    }
     if (!strcmp(argv[1], "mp4"))
-        return bench_mp4(runs > 0 ? runs : 3, argc > 3 ? (size_t)atol(argv[3]) : 100);
+        return bench_mp4(runs > 0 ? runs : 3, argc > 3 ? (size_t)atol(argv[3]) : 100) != 0;
     return 2;
 }

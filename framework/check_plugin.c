@@ -55,9 +55,11 @@
 #include <unistd.h>
 
 /* Per node: wall-clock limit of the child, and of the fault-injection loop. */
-#define CK_NODE_TIMEOUT_S 60
+#define CK_NODE_TIMEOUT_S 120
 #define CK_FAULT_BUDGET_S 3.0
 #define CK_FAULT_MAX 64
+/* A node whose run takes longer is re-run less (see the determinism check). */
+#define CK_SLOW_RUN_S 2.0
 
 /* ====================================================================== */
 /* Report                                                                  */
@@ -250,10 +252,13 @@ static void check_node_desc(ck_report *r, const fg_node_desc *d, size_t idx, cha
         FAIL(r, subj, "params: struct_size %u is smaller than fg_param_desc (%zu)", d->params[0].struct_size,
              sizeof(fg_param_desc));
     else check_param_descs(r, d, subj);
-    if (!d->ports) {
+    /* With ports() the static lists are optional (inspect shows them). */
+    if (!d->ports || d->input_count || d->output_count) {
         int a = check_port_list(r, subj, "input", d->inputs, d->input_count, 1);
         int b = check_port_list(r, subj, "output", d->outputs, d->output_count, 0);
-        if (a && b) PASS(r, subj, "static ports: %zu inputs, %zu outputs, known types, unique ids", d->input_count, d->output_count);
+        if (a && b)
+            PASS(r, subj, "static ports%s: %zu inputs, %zu outputs, known types, unique ids",
+                 d->ports ? " (shown by inspect; ports() gives a graph's)" : "", d->input_count, d->output_count);
     }
 }
 
@@ -321,8 +326,8 @@ static const char *keep(ck_params *cp, char *s) {
  * runner's own parser (fg_param_parse): PATH defaults resolve against the
  * plugin's dir, OUTPUT defaults under out_dir.  Returns 0, or -1 with a
  * message in why (e.g. a required param: there is nothing to run). */
-static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, const char *out_dir, ck_params *cp,
-                                char *why, size_t n) {
+static int params_with(const fg_node_desc *d, const char *plugin_dir, const char *out_dir, size_t ov_index,
+                       const char *ov_text, ck_params *cp, char *why, size_t n) {
     memset(cp, 0, sizeof *cp);
     size_t count = d->param_count;
     cp->values = calloc(count ? count : 1, sizeof *cp->values);
@@ -342,7 +347,7 @@ static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, c
     for (size_t i = 0; i < count; i++) {
         const fg_param_desc *p = fg_desc_param(d, i);
         descs[i] = *p;
-        const char *text = p->default_json;
+        const char *text = i == ov_index ? ov_text : p->default_json;
         char made[128];
         if (!text) {
             /* A required param: make up a plausible value where one exists. */
@@ -373,8 +378,9 @@ static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, c
         cJSON_Delete(j);
         keep(cp, owned);
         if (rc != 0) {
-            snprintf(why, n, "param %s: the runner cannot use the %s %s: %s", p->id, p->default_json ? "default" : "made-up value",
-                     text, msg ? msg : "does not parse");
+            snprintf(why, n, "param %s: the runner cannot use the %s %s: %s", p->id,
+                     i == ov_index ? "value" : p->default_json ? "default" : "made-up value", text,
+                     msg ? msg : "does not parse");
             free(msg);
             return -1;
         }
@@ -384,6 +390,12 @@ static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, c
         snprintf(cp->generated + used, sizeof cp->generated - used, ")");
     }
     return 0;
+}
+
+/* The values a graph that gives no params would get. */
+static int params_from_defaults(const fg_node_desc *d, const char *plugin_dir, const char *out_dir, ck_params *cp,
+                                char *why, size_t n) {
+    return params_with(d, plugin_dir, out_dir, SIZE_MAX, NULL, cp, why, n);
 }
 
 /* ====================================================================== */
@@ -997,13 +1009,26 @@ static void run_process(ck_report *r, ck_ctx *c, const char *subj, const fg_node
     run->hash = all.h;
 }
 
-static fg_buffer **make_inputs(const ck_ports *ports, int variant, int drop_optional) {
+/* Which optional inputs get a buffer: all, none, or only input k (>= 0);
+ * required inputs always do.  A node may need e.g. exactly one of two
+ * optional inputs, so when "all" is refused each one alone is tried. */
+enum { CONN_ALL = -1, CONN_NO_OPTIONAL = -2 };
+
+static fg_buffer **make_inputs(const ck_ports *ports, int variant, int conn) {
     fg_buffer **in = calloc(ports->nin ? ports->nin : 1, sizeof *in);
     for (size_t i = 0; in && i < ports->nin; i++) {
         const fg_port_desc *p = fg_port_at(ports->in, i);
-        in[i] = drop_optional && p->optional ? NULL : gen_input(p->type, variant);
+        int wired = !p->optional || conn == CONN_ALL || conn == (int)i;
+        in[i] = wired ? gen_input(p->type, variant) : NULL;
     }
     return in;
+}
+
+/* ", only optional input audio connected" etc., for the report. */
+static void conn_name(const ck_ports *ports, int conn, char *buf, size_t n) {
+    if (conn == CONN_ALL) buf[0] = 0;
+    else if (conn == CONN_NO_OPTIONAL) snprintf(buf, n, ", optional inputs unconnected");
+    else snprintf(buf, n, ", of the optional inputs only %s connected", fg_port_at(ports->in, (size_t)conn)->id);
 }
 
 static void free_inputs(fg_buffer **in, size_t n) {
@@ -1065,7 +1090,7 @@ static int get_ports(ck_report *r, ck_ctx *c, const char *subj, const fg_node_de
 
 /* Fail each allocation of create()+process() once, in turn. */
 static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_node_desc *d, const ck_params *cp,
-                            const ck_ports *ports, int variant, long total) {
+                            const ck_ports *ports, int variant, int conn, long total) {
     long n = total < CK_FAULT_MAX ? total : CK_FAULT_MAX, tried = 0, unreported = 0, leaky = 0, first_leak = 0;
     int failed = 0;
     double t0 = now_s();
@@ -1079,7 +1104,7 @@ static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_
         void *inst = make_instance(r, c, subj, d, cp, &rc, 0);
         long used = c->allocs;
         if (rc == FG_OK) {
-            fg_buffer **in = make_inputs(ports, variant, 0);
+            fg_buffer **in = make_inputs(ports, variant, conn);
             ck_run run;
             c->fail_at = k > used ? k - used : 0; /* process() counts from 0 again */
             run_process(r, c, subj, d, inst, cp, ports, in, &run, 1);
@@ -1105,6 +1130,127 @@ static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_
         WARN(r, subj, "%ld failed allocation(s) ended in an error code without a host->error message", unreported);
     if (!failed)
         PASS(r, subj, "allocation failure injected at each of %ld/%ld allocations: no crash, no leak", tried, total);
+}
+
+/* ---- ports() that depend on params: try other values than the defaults ---- */
+
+#define CK_PORT_VARIATIONS 16
+
+/* Up to `max` other values of param i as JSON text: the ends of an INT or
+ * FLOAT range, the other bool, every other enum label. */
+static size_t param_variations(const fg_param_desc *p, char vals[][128], size_t max) {
+    size_t n = 0;
+    int ranged = p->min <= p->max && isfinite(p->min) && isfinite(p->max);
+    switch (p->type) {
+    case FG_PARAM_BOOL:
+        snprintf(vals[n++], 128, "%s", p->default_json && strcmp(p->default_json, "true") == 0 ? "false" : "true");
+        break;
+    case FG_PARAM_INT:
+    case FG_PARAM_FLOAT:
+        if (!ranged) break;
+        snprintf(vals[n++], 128, p->type == FG_PARAM_INT ? "%.0f" : "%.17g", p->type == FG_PARAM_INT ? ceil(p->min) : p->min);
+        if (p->max != p->min && n < max)
+            snprintf(vals[n++], 128, p->type == FG_PARAM_INT ? "%.0f" : "%.17g", p->type == FG_PARAM_INT ? floor(p->max) : p->max);
+        break;
+    case FG_PARAM_ENUM:
+        for (const char *const *l = p->enum_labels; l && *l && n < max; l++) {
+            char lab[128];
+            snprintf(lab, sizeof lab, "\"%s\"", *l);
+            if (!p->default_json || strcmp(lab, p->default_json) != 0) memcpy(vals[n++], lab, sizeof lab);
+        }
+        break;
+    default: break; /* strings, paths, curves, layouts: no generic other value */
+    }
+    return n;
+}
+
+/* For each other value of one param at a time: validate() (it may refuse
+ * the value, that is its right), ports() must succeed or report why and
+ * give well-formed lists; when they differ from the defaults' lists, the
+ * node is created and run on generated inputs for those ports too, so an
+ * input index computed from a param is exercised. */
+static void check_port_variations(ck_report *r, const fg_node_type *t, const char *out_dir, const ck_ports *def) {
+    const fg_node_desc *d = t->desc;
+    const char *subj = t->full_id;
+    size_t tried = 0;
+    for (size_t i = 0; i < d->param_count && tried < CK_PORT_VARIATIONS; i++) {
+        const fg_param_desc *pd = fg_desc_param(d, i);
+        char vals[CK_PORT_VARIATIONS][128];
+        size_t nv = param_variations(pd, vals, CK_PORT_VARIATIONS - tried);
+        for (size_t k = 0; k < nv; k++, tried++) {
+            char what[300], why[512];
+            snprintf(what, sizeof what, "%s=%s", pd->id, vals[k]);
+            phase(r, "ports() for %s", what);
+            ck_params cp;
+            if (params_with(d, t->plugin->dir, out_dir, i, vals[k], &cp, why, sizeof why) != 0) {
+                FAIL(r, subj, "%s", why);
+                params_free(&cp);
+                continue;
+            }
+            ck_ctx c;
+            ck_init(&c, t, out_dir);
+            ck_call k1 = {0};
+            if (d->validate) {
+                call_begin(&c);
+                k1.rc = d->validate(&cp.p, &c.fw.host);
+                call_end(&c, &k1, NULL, 0);
+                judge_call(r, subj, "validate()", &k1);
+            }
+            if (k1.rc == FG_OK) {
+                ck_call k2 = {0};
+                fg_port_list list = {0};
+                call_begin(&c);
+                k2.rc = d->ports(&cp.p, &list, &c.fw.host);
+                call_end(&c, &k2, NULL, 0);
+                char sub[400];
+                snprintf(sub, sizeof sub, "ports() for %s", what);
+                judge_call(r, subj, sub, &k2);
+                if (k2.rc != FG_OK) {
+                    if (k2.reported) PASS(r, subj, "ports() for %s: refused with \"%s\"", what, k2.error);
+                } else if (check_port_list(r, subj, "input", list.inputs, list.input_count, 1) &&
+                           check_port_list(r, subj, "output", list.outputs, list.output_count, 0)) {
+                    ck_ports ports = {list.input_count, list.output_count, list.inputs, list.outputs};
+                    int same = ports.nin == def->nin && ports.nout == def->nout;
+                    for (size_t q = 0; same && q < ports.nin; q++)
+                        same = fg_port_at(ports.in, q)->type == fg_port_at(def->in, q)->type &&
+                               strcmp(fg_port_at(ports.in, q)->id, fg_port_at(def->in, q)->id) == 0;
+                    for (size_t q = 0; same && q < ports.nout; q++)
+                        same = fg_port_at(ports.out, q)->type == fg_port_at(def->out, q)->type &&
+                               strcmp(fg_port_at(ports.out, q)->id, fg_port_at(def->out, q)->id) == 0;
+                    char ran[200] = "";
+                    if (!same) {
+                        phase(r, "create() and process() for %s", what);
+                        const size_t port_blocks = c.live_count;
+                        int rc;
+                        void *inst = make_instance(r, &c, subj, d, &cp, &rc, 1);
+                        if (rc == FG_OK) {
+                            ck_run run = {0};
+                            for (int v = GEN_A; v <= GEN_B; v++) {
+                                fg_buffer **in = make_inputs(&ports, v, CONN_ALL);
+                                run_process(r, &c, subj, d, inst, &cp, &ports, in, &run, 1);
+                                free_inputs(in, ports.nin);
+                                judge_call(r, subj, "process()", &run.call);
+                                if (run.call.rc == FG_OK) break;
+                                run_free(&run);
+                            }
+                            if (run.call.rc == FG_OK && !run.bad) snprintf(ran, sizeof ran, "; process() on generated inputs set every output");
+                            else if (run.call.rc != FG_OK) snprintf(ran, sizeof ran, "; process() refused the generated inputs");
+                            else snprintf(ran, sizeof ran, "; process() gave bad outputs (above)");
+                            run_free(&run);
+                            destroy_instance(&c, d, inst);
+                            if (c.live_count > port_blocks)
+                                FAIL(r, subj, "for %s, after destroy(), %zu block(s) from host->alloc were never freed", what,
+                                     c.live_count - port_blocks);
+                        }
+                    }
+                    PASS(r, subj, "ports() for %s: %zu inputs, %zu outputs%s%s", what, ports.nin, ports.nout,
+                         same ? " (as for the defaults)" : "", ran);
+                }
+            }
+            ck_cleanup(&c);
+            params_free(&cp);
+        }
+    }
 }
 
 static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_dir) {
@@ -1138,45 +1284,74 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
 
     phase(r, "create() with the default params");
     int rc;
+    c.allocs = 0;
     void *inst = make_instance(r, &c, subj, d, &cp, &rc, 1);
+    const long create_allocs = c.allocs; /* with first.allocs: what fault injection walks */
     if (rc != FG_OK) goto out;
     if (d->create) PASS(r, subj, "create() with the default params%s", cp.generated);
 
-    /* Generated inputs: try the two consistent input sets. */
+    /* Generated inputs: the two consistent input sets with every input
+     * connected; if both are refused, the optional inputs one at a time,
+     * then none of them. */
     ck_run first = {0};
-    int variant = -1;
-    char refused[600] = "";
-    for (int v = GEN_A; v <= GEN_B && variant < 0; v++) {
-        phase(r, "process() on generated inputs (%s)", variant_name(v));
-        fg_buffer **in = make_inputs(&ports, v, 0);
-        run_process(r, &c, subj, d, inst, &cp, &ports, in, &first, 0);
-        free_inputs(in, ports.nin);
-        judge_call(r, subj, "process()", &first.call);
-        if (first.call.rc == FG_OK) {
-            variant = v;
-            if (!first.bad)
-                PASS(r, subj, "process() on generated inputs (%s) set every output (%.1f ms)", variant_name(v),
-                     1e3 * first.seconds);
-        } else {
-            if (!*refused) snprintf(refused, sizeof refused, "%s", first.call.error);
-            run_free(&first);
+    int variant = -1, conn = CONN_ALL;
+    size_t optional = 0;
+    for (size_t i = 0; i < ports.nin; i++) optional += fg_port_at(ports.in, i)->optional != 0;
+    char refused[2][512] = {"", ""};
+    int *choices = malloc((ports.nin + 2) * sizeof *choices);
+    size_t nchoices = 0;
+    if (choices) {
+        choices[nchoices++] = CONN_ALL;
+        for (size_t i = 0; optional && i < ports.nin; i++)
+            if (fg_port_at(ports.in, i)->optional) choices[nchoices++] = (int)i;
+        if (optional) choices[nchoices++] = CONN_NO_OPTIONAL;
+    }
+    for (size_t ci = 0; ci < nchoices && variant < 0; ci++) {
+        char cn[160];
+        conn_name(&ports, choices[ci], cn, sizeof cn);
+        for (int v = GEN_A; v <= GEN_B && variant < 0; v++) {
+            phase(r, "process() on generated inputs (%s%s)", variant_name(v), cn);
+            fg_buffer **in = make_inputs(&ports, v, choices[ci]);
+            run_process(r, &c, subj, d, inst, &cp, &ports, in, &first, 0);
+            free_inputs(in, ports.nin);
+            judge_call(r, subj, "process()", &first.call);
+            if (first.call.rc == FG_OK) {
+                variant = v;
+                conn = choices[ci];
+                if (!first.bad)
+                    PASS(r, subj, "process() on generated inputs (%s%s) set every output (%.1f ms)", variant_name(v), cn,
+                         1e3 * first.seconds);
+            } else {
+                if (ci == 0) snprintf(refused[v], sizeof refused[v], "%s", first.call.error);
+                run_free(&first);
+            }
         }
     }
+    free(choices);
     if (variant < 0) {
         if (ports.nin == 0)
-            FAIL(r, subj, "process() failed with the default params and no inputs: %s", refused);
+            FAIL(r, subj, "process() failed with the default params and no inputs: %s", refused[0]);
+        else if (strcmp(refused[0], refused[1]) == 0)
+            WARN(r, subj, "process() refused every generated input set (%s): not run further", refused[0]);
         else
-            WARN(r, subj, "process() refused every generated input set (%s): not run further", refused);
+            WARN(r, subj, "process() refused every generated input set (%s: %s; %s: %s): not run further",
+                 variant_name(GEN_A), refused[0], variant_name(GEN_B), refused[1]);
     } else {
-        /* Determinism: same instance again, then a fresh instance. */
-        phase(r, "process() again (determinism)");
-        fg_buffer **in = make_inputs(&ports, variant, 0);
+        /* Determinism: same instance again, then a fresh instance (what the
+         * runtime makes for every evaluation).  A slow node gets only the
+         * fresh instance, to keep the check short. */
+        const int slow = first.seconds > CK_SLOW_RUN_S;
+        fg_buffer **in = make_inputs(&ports, variant, conn);
         ck_run again;
         char diff[256] = "";
-        run_process(r, &c, subj, d, inst, &cp, &ports, in, &again, 1);
-        int det = again.call.rc == FG_OK && again.hash == first.hash;
-        if (!det) differing(&first, &again, &ports, diff, sizeof diff);
-        run_free(&again);
+        int det = 1;
+        if (!slow) {
+            phase(r, "process() again (determinism)");
+            run_process(r, &c, subj, d, inst, &cp, &ports, in, &again, 1);
+            det = again.call.rc == FG_OK && again.hash == first.hash;
+            if (!det) differing(&first, &again, &ports, diff, sizeof diff);
+            run_free(&again);
+        }
         phase(r, "a second instance (determinism)");
         void *inst2 = make_instance(r, &c, subj, d, &cp, &rc, 1);
         if (inst2 || rc == FG_OK) {
@@ -1191,27 +1366,30 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
             destroy_instance(&c, d, inst2);
         }
         free_inputs(in, ports.nin);
-        if (det) PASS(r, subj, "deterministic: a second run and a second instance give identical outputs");
+        if (det && slow)
+            PASS(r, subj, "deterministic: a second instance gives identical outputs (one run takes %.0f ms: no re-run of the same instance)",
+                 1e3 * first.seconds);
+        else if (det) PASS(r, subj, "deterministic: a second run and a second instance give identical outputs");
         else FAIL(r, subj, "not deterministic: the same inputs and params gave different outputs: %s", diff);
 
-        size_t optional = 0;
-        for (size_t i = 0; i < ports.nin; i++) optional += fg_port_at(ports.in, i)->optional != 0;
-        if (optional) {
+        if (optional && conn != CONN_NO_OPTIONAL) {
             phase(r, "process() with optional inputs unconnected");
-            in = make_inputs(&ports, variant, 1);
+            in = make_inputs(&ports, variant, CONN_NO_OPTIONAL);
             ck_run opt;
             run_process(r, &c, subj, d, inst, &cp, &ports, in, &opt, 1);
             free_inputs(in, ports.nin);
             judge_call(r, subj, "process() with optional inputs unconnected", &opt.call);
             if (opt.call.rc == FG_OK && !opt.bad) PASS(r, subj, "runs with its %zu optional input(s) unconnected", optional);
-            else if (opt.call.rc != FG_OK && opt.call.reported)
+            else if (opt.call.rc != FG_OK && opt.call.reported && conn == CONN_ALL)
                 WARN(r, subj, "fails with optional inputs unconnected: %s", opt.call.error);
+            else if (opt.call.rc != FG_OK && opt.call.reported) /* it already showed it needs some of them */
+                PASS(r, subj, "with optional inputs unconnected: refused with \"%s\"", opt.call.error);
             run_free(&opt);
         }
     }
     if (ports.nin) {
         phase(r, "process() on empty inputs");
-        fg_buffer **in = make_inputs(&ports, GEN_EMPTY, 0);
+        fg_buffer **in = make_inputs(&ports, GEN_EMPTY, variant >= 0 ? conn : CONN_ALL);
         ck_run empty;
         run_process(r, &c, subj, d, inst, &cp, &ports, in, &empty, 1);
         free_inputs(in, ports.nin);
@@ -1236,26 +1414,17 @@ static void check_node_run(ck_report *r, const fg_node_type *t, const char *out_
     }
 
     if (variant >= 0 && first.call.rc == FG_OK) {
-        /* Count the allocations of a clean create()+process(). */
-        c.allocs = 0;
-        void *i3 = make_instance(r, &c, subj, d, &cp, &rc, 0);
-        long total = c.allocs;
-        if (rc == FG_OK) {
-            fg_buffer **in = make_inputs(&ports, variant, 0);
-            ck_run run;
-            run_process(r, &c, subj, d, i3, &cp, &ports, in, &run, 1);
-            total += run.allocs;
-            double secs = run.seconds;
-            run_free(&run);
-            free_inputs(in, ports.nin);
-            destroy_instance(&c, d, i3);
-            if (secs * (double)(total < CK_FAULT_MAX ? total : CK_FAULT_MAX) > 4 * CK_FAULT_BUDGET_S)
-                WARN(r, subj, "one run takes %.0f ms: allocation-failure injection limited to %.0f s", 1e3 * secs,
-                     CK_FAULT_BUDGET_S);
-            if (total) fault_injection(r, &c, subj, d, &cp, &ports, variant, total);
-        }
+        /* The allocations of a clean create()+process(), counted in the
+         * first run (a deterministic node makes the same ones each time). */
+        long total = create_allocs + first.allocs;
+        double secs = first.seconds;
+        if (secs * (double)(total < CK_FAULT_MAX ? total : CK_FAULT_MAX) > 4 * CK_FAULT_BUDGET_S)
+            WARN(r, subj, "one run takes %.0f ms: allocation-failure injection limited to %.0f s", 1e3 * secs,
+                 CK_FAULT_BUDGET_S);
+        if (total) fault_injection(r, &c, subj, d, &cp, &ports, variant, conn, total);
     }
     run_free(&first);
+    if (d->ports) check_port_variations(r, t, out_dir, &ports);
 out:
     /* The port list and its strdup'ed strings came from host->alloc. */
     ck_cleanup(&c);

@@ -38,6 +38,8 @@ function(facegraph_add_plugin name)
     set_target_properties(${name} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FG_PLUGIN_BUILD_DIR})
     if(NOT FG_PLUGIN_NO_INSTALL)
       install(TARGETS ${name} LIBRARY DESTINATION ${FG_PLUGIN_SUBDIR})
+      # tests/sdk runs check-plugin on every built-in plugin.
+      set_property(GLOBAL APPEND PROPERTY FG_BUILTIN_PLUGINS ${name})
     endif()
     if(FGP_CHECK AND TARGET facegraph)
       add_test(NAME ${name}.check-plugin

@@ -23,9 +23,13 @@ set(fg_tp_leak                 1 "^FAIL test.sum/1: after destroy\\(\\), 2 block
                                  "^FAIL test.sum/1: leaks host->alloc blocks after a failed allocation")
 set(fg_tp_prints               0 "^WARN test.sum/1: process\\(\\) printed to stdout/stderr .*summing 2 tracks")
 set(fg_tp_nondeterministic     1 "^FAIL test.sum/1: not deterministic")
+set(fg_tp_ports_at_max         1 "^PASS test.sum/1: ports\\(\\) for inputs=1: 1 inputs"
+                                 "^FAIL test.sum/1: input port in0 is declared twice")
+set(fg_tp_process_at_max       1 "^PASS test.sum/1: ports\\(\\) for inputs=1: 1 inputs, 2 outputs. process\\(\\) on generated inputs set every output"
+                                 "^FAIL test.sum/1: (crashed with signal|exited with status).* during: create\\(\\) and process\\(\\) for inputs=4")
 
 foreach(v good bad_id default_out_of_range unknown_port_type forgets_output unreported_error
-          crash leak prints nondeterministic)
+          crash leak prints nondeterministic ports_at_max process_at_max)
   facegraph_add_plugin(fg_test_${v} SOURCES test_plugin.c)
   string(TOUPPER ${v} V)
   target_compile_definitions(fg_test_${v} PRIVATE TP_${V})
@@ -35,7 +39,8 @@ foreach(v good bad_id default_out_of_range unknown_port_type forgets_output unre
            COMMAND ${fg_expect} ${code} ${pats} -- $<TARGET_FILE:facegraph> check-plugin $<TARGET_FILE:fg_test_${v}>)
 endforeach()
 # The crash variant dies on purpose; under ASan it is ASan that reports it.
-set_tests_properties(sdk.check_plugin.crash PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:handle_segv=1")
+set_tests_properties(sdk.check_plugin.crash sdk.check_plugin.process_at_max
+                     PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0:handle_segv=1")
 
 add_test(NAME sdk.check_plugin.example
          COMMAND ${fg_expect} 0 "^PASS example.gain/1: deterministic" "^PASS example.smooth/1: validate\\(\\) accepts"
@@ -45,6 +50,21 @@ add_test(NAME sdk.check_plugin.usage
          COMMAND ${fg_expect} 2 "^usage: facegraph check-plugin FILE.so" -- $<TARGET_FILE:facegraph> check-plugin)
 add_test(NAME sdk.check_plugin.not_a_plugin
          COMMAND ${fg_expect} 1 "^FAIL .*: cannot load: " -- $<TARGET_FILE:facegraph> check-plugin ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin.c)
+
+# Every built-in plugin passes check-plugin (warnings allowed: e.g. a node
+# with a required input file cannot be run on generated data).  Plugins
+# whose nodes render or encode video take ~30 s per check (never two at
+# once), and minutes under the sanitizers, whose build their own tests cover.
+set(fg_check_plugin_slow fg_render fg_export)
+get_property(fg_builtin_plugins GLOBAL PROPERTY FG_BUILTIN_PLUGINS)
+foreach(p ${fg_builtin_plugins})
+  add_test(NAME sdk.check_plugin.builtin.${p}
+           COMMAND ${fg_expect} 0 "0 failed, [0-9]+ warnings: OK$" -- $<TARGET_FILE:facegraph> check-plugin $<TARGET_FILE:${p}>)
+  set_tests_properties(sdk.check_plugin.builtin.${p} PROPERTIES TIMEOUT 120)
+  if(p IN_LIST fg_check_plugin_slow)
+    set_tests_properties(sdk.check_plugin.builtin.${p} PROPERTIES LABELS no_sanitize RESOURCE_LOCK fg_check_plugin_slow)
+  endif()
+endforeach()
 
 # The out-of-tree workflow: install this build to a temporary prefix, build
 # sdk/example as its own CMake project (and with pkg-config), check it, and

@@ -2,12 +2,19 @@
 # sdk.out_of_tree: the plugin author's workflow, end to end.
 # usage: out_of_tree.sh BUILD_DIR SOURCE_DIR WORK_DIR C_COMPILER SOURCE_PLUGIN_DIR
 #  1. cmake --install BUILD_DIR into a temporary prefix; check its layout;
-#  2. build sdk/example (copied out of the tree) against the installed CMake
-#     package, and again with only pkg-config and the compiler;
+#     the installed runner finds the installed built-in plugins with no
+#     environment variable;
+#  2. build the installed example project (share/facegraph/example) against
+#     the installed CMake package, and again with only pkg-config and the
+#     compiler;
 #  3. facegraph check-plugin on the result;
 #  4. run tests/sdk/example_graph.json with FACEGRAPH_PLUGIN_PATH and check
 #     the probe outputs' numbers; a second run gives identical files; without
-#     FACEGRAPH_PLUGIN_PATH the graph is refused (exit 2).
+#     FACEGRAPH_PLUGIN_PATH the graph is refused (exit 2);
+#  5. tests/sdk/oot_motion, a plugin written from the guide alone (ports that
+#     depend on a param, motion → motion), built the same way, checked, and
+#     run between built-in stages (TTS → visemes → it → probe) with exact
+#     numbers; --set changes its ports; a run-time refusal exits 1.
 set -euo pipefail
 build=$1 src=$2 work=$3 cc=$4 srcplug=$5
 fail() { echo "sdk.out_of_tree: FAIL: $*" >&2; exit 1; }
@@ -26,11 +33,22 @@ done
 [ -d "$prefix/lib/facegraph/plugins" ] || fail "lib/facegraph/plugins is not installed"
 ls "$prefix"/lib/facegraph/plugins/*.so >/dev/null 2>&1 || fail "no plugin installed in lib/facegraph/plugins"
 for f in "$prefix"/lib/facegraph/plugins/*; do
-  case $(basename "$f") in example_plugin.so|fg_test_*) fail "test/example plugin $f must not be installed";; esac
+  case $(basename "$f") in example_plugin.so|fg_test_*|oot_*) fail "test/example plugin $f must not be installed";; esac
 done
+for f in share/doc/facegraph/plugin-guide.md share/facegraph/example/CMakeLists.txt share/facegraph/example/example_plugin.c; do
+  [ -f "$prefix/$f" ] || fail "$f is not installed"
+done
+# The installed runner, run from elsewhere with no plugin variable, loads
+# the installed plugins (and nothing from the build tree).
+(cd / && env -u FACEGRAPH_PLUGIN_PATH "$prefix/bin/facegraph" plugins) >"$work/plugins.log" 2>&1 \
+  || { cat "$work/plugins.log"; fail "facegraph plugins (installed)"; }
+grep -q "fg.probe/1" "$work/plugins.log" || { cat "$work/plugins.log"; fail "the installed runner does not find fg.probe"; }
+grep -q "$prefix/lib/facegraph/plugins/fg_probe.so" "$work/plugins.log" \
+  || { cat "$work/plugins.log"; fail "fg.probe does not come from $prefix/lib/facegraph/plugins"; }
+! grep -v "$prefix/" "$work/plugins.log" | grep -q "$build/" || { cat "$work/plugins.log"; fail "the installed runner loads from the build tree"; }
 
-step "build sdk/example out of tree with find_package(facegraph)"
-cp -r "$src/sdk/example" "$work/example-src"
+step "build the installed example out of tree with find_package(facegraph)"
+cp -r "$prefix/share/facegraph/example" "$work/example-src"
 cmake -S "$work/example-src" -B "$work/example-build" -DCMAKE_PREFIX_PATH="$prefix" \
       -DCMAKE_C_FLAGS="-Wall -Wextra -Werror" -DCMAKE_INSTALL_PREFIX="$work/plugin-prefix" \
       >"$work/configure.log" 2>&1 || { cat "$work/configure.log"; fail "configure"; }
@@ -71,4 +89,36 @@ python3 "$src/tests/sdk/check_outputs.py" "$work/out1" || fail "probe outputs"
 for f in "$work"/out1/*.npy; do
   cmp -s "$f" "$work/out2/$(basename "$f")" || fail "$(basename "$f") differs between two runs"
 done
+
+step "a plugin written from the guide: tests/sdk/oot_motion"
+cp -r "$src/tests/sdk/oot_motion" "$work/oot-src"
+cmake -S "$work/oot-src" -B "$work/oot-build" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_C_FLAGS="-Wall -Wextra -Werror" \
+      >"$work/oot-configure.log" 2>&1 || { cat "$work/oot-configure.log"; fail "configure oot_motion"; }
+cmake --build "$work/oot-build" >"$work/oot-build.log" 2>&1 || { cat "$work/oot-build.log"; fail "build oot_motion"; }
+"$prefix/bin/facegraph" check-plugin "$work/oot-build/oot_motion.so" >"$work/oot-check.log" \
+  || { cat "$work/oot-check.log"; fail "check-plugin on oot_motion"; }
+grep -q "0 failed, 0 warnings: OK" "$work/oot-check.log" || { cat "$work/oot-check.log"; fail "check-plugin warnings on oot_motion"; }
+grep -q "^PASS oot.motion.stack/1: ports() for count=8" "$work/oot-check.log" \
+  || { cat "$work/oot-check.log"; fail "check-plugin did not try ports() for other params"; }
+export FACEGRAPH_PLUGIN_PATH=$work/oot-build
+graph=$src/tests/sdk/oot_motion_graph.json
+"$prefix/bin/facegraph" run "$graph" --out "$work/oot-out" --quiet || fail "facegraph run $graph"
+python3 "$src/tests/sdk/check_oot_motion.py" "$work/oot-out" || fail "oot_motion probe outputs"
+# Fewer ports after --set: the link to motion2 no longer resolves (exit 2).
+set +e
+"$prefix/bin/facegraph" validate "$graph" --set stack.count=2 >"$work/oot-set.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] || { cat "$work/oot-set.log"; fail "--set stack.count=2 must make the graph invalid (got exit $rc)"; }
+grep -q 'nodes.stack.inputs.motion2: unknown input "motion2" of oot.motion.stack/1 (inputs: motion0, motion1)' \
+  "$work/oot-set.log" || { cat "$work/oot-set.log"; fail "no unknown-input message after --set"; }
+# Motions of different lengths: the node refuses at run time, exit 1, no output.
+set +e
+"$prefix/bin/facegraph" run "$src/tests/sdk/oot_motion_mismatch.json" --out "$work/oot-bad" --quiet >"$work/oot-bad.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 1 ] || { cat "$work/oot-bad.log"; fail "mismatched motions must fail at run time with exit 1 (got $rc)"; }
+grep -Eq "stack.*oot.motion.stack/1.*input motion1: [0-9]+ frames, dim [0-9]+, space 0; motion0 has [0-9]+ frames" "$work/oot-bad.log" \
+  || { cat "$work/oot-bad.log"; fail "the run-time error does not name the node and the input"; }
+[ ! -e "$work/oot-bad/stacked.json" ] || fail "a failed run left an output"
 echo "sdk.out_of_tree: OK"

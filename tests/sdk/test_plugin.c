@@ -54,7 +54,12 @@ static int tp_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
         return FG_ENOMEM;
     }
     for (size_t i = 0; i < n; i++) {
-        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), input_ids[i], FG_TYPE_TRACK, i > 0, "A track."};
+#if defined(TP_PORTS_AT_MAX)
+        size_t id = i % 3; /* the bug under test: only the defaults (2 inputs) were ever tried */
+#else
+        size_t id = i;
+#endif
+        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), input_ids[id], FG_TYPE_TRACK, i > 0, "A track."};
     }
     memcpy(out->outputs, outputs, sizeof outputs);
     out->input_count = n;
@@ -86,6 +91,9 @@ static int tp_process(void *inst, const fg_params *p, const fg_buffer *const *in
     const fg_track *first = (const fg_track *)in[0];
 #if defined(TP_CRASH)
     if (first->frames > 0) first = NULL; /* the bug under test */
+#endif
+#if defined(TP_PROCESS_AT_MAX)
+    if (n == 4 && first->frames > 0) first = NULL; /* the bug under test: breaks only at the top of the range */
 #endif
 #if defined(TP_UNREPORTED_ERROR)
     return FG_EINVAL; /* the bug under test: no h->error */

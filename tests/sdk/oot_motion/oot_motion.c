@@ -1,0 +1,185 @@
+/*
+ * oot_motion.c — two motion stages written from docs/plugin-guide.md and
+ * <facegraph/plugin.h> alone, as a third-party author would:
+ *
+ *   oot.motion.stack/1  `count` motion inputs motion0..motion<count-1>
+ *                       (ports that depend on a param; motion0 required,
+ *                       the others optional) → one motion holding all the
+ *                       connected inputs' shapes side by side, every
+ *                       weight times `gain`.  Inputs must agree in space,
+ *                       dim, frames and fps, or the node fails (exit 1).
+ *   oot.motion.ease/1   motion → motion, each weight low-passed over time:
+ *                       y[0] = w[0], y[f] = y[f-1] + a (w[f] - y[f-1]),
+ *                       a = 1 - exp(-1 / (tau · fps)); tau = 0 copies.
+ */
+#include <facegraph/plugin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int mul_size(size_t a, size_t b, size_t *out) {
+    if (a && b > SIZE_MAX / a) return -1;
+    *out = a * b;
+    return 0;
+}
+
+/* ---------------- oot.motion.stack ---------------- */
+static const fg_param_desc stack_params[] = {
+    {.struct_size = sizeof(fg_param_desc), .id = "count", .type = FG_PARAM_INT, .default_json = "2",
+     .min = 1, .max = 8, .unit = "inputs", .doc = "How many motion inputs the node has."},
+    {.struct_size = sizeof(fg_param_desc), .id = "gain", .type = FG_PARAM_FLOAT, .default_json = "1",
+     .min = 0, .max = 4, .doc = "Scales every weight."},
+};
+/* The ports for the default params, for `facegraph inspect` only: the host
+ * asks stack_ports for a graph's real ports. */
+static const fg_port_desc stack_default_in[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "motion0", .type = FG_TYPE_MOTION, .doc = "A motion to stack."},
+    {.struct_size = sizeof(fg_port_desc), .id = "motion1", .type = FG_TYPE_MOTION, .optional = 1,
+     .doc = "A motion to stack."},
+};
+static const fg_port_desc stack_out[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "All inputs' shapes."},
+};
+
+static int stack_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
+    size_t n = (size_t)fg_param(p, "count")->i;
+    out->inputs = h->alloc(h, n * sizeof *out->inputs);
+    out->outputs = h->alloc(h, sizeof *out->outputs);
+    if (!out->inputs || !out->outputs) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    for (size_t i = 0; i < n; i++) {
+        char id[32];
+        snprintf(id, sizeof id, "motion%zu", i);
+        char *sid = h->strdup(h, id);
+        if (!sid) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), sid, FG_TYPE_MOTION, i > 0, "A motion to stack."};
+    }
+    out->outputs[0] = stack_out[0];
+    out->input_count = n;
+    out->output_count = 1;
+    return FG_OK;
+}
+
+static int stack_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)inst;
+    size_t n = (size_t)fg_param(p, "count")->i;
+    float gain = (float)fg_param(p, "gain")->f;
+    const fg_motion *first = (const fg_motion *)in[0];
+    size_t J = 0;
+    for (size_t i = 0; i < n; i++) {
+        const fg_motion *m = (const fg_motion *)in[i];
+        if (!m) continue;
+        if (m->space != first->space || m->dim != first->dim || m->frames != first->frames || m->fps != first->fps) {
+            h->error(h, NULL, "input motion%zu: %zu frames, dim %zu, space %d; motion0 has %zu frames, dim %zu, space %d",
+                     i, m->frames, m->dim, m->space, first->frames, first->dim, first->space);
+            return FG_EINVAL;
+        }
+        J += m->shape_count;
+    }
+    fg_motion *o = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
+    if (!o) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    out[0] = &o->header;
+    o->space = first->space;
+    o->fps = first->fps;
+    o->frames = first->frames;
+    o->dim = first->dim;
+    o->shape_count = J;
+    size_t ns, nw;
+    if (mul_size(J, o->dim, &ns) || mul_size(J, o->frames, &nw) || ns > SIZE_MAX / sizeof(float) ||
+        nw > SIZE_MAX / sizeof(float)) {
+        h->error(h, NULL, "motion too large");
+        return FG_EINVAL;
+    }
+    o->shapes = h->buffer_alloc(h, &o->header, (ns ? ns : 1) * sizeof(float));
+    o->weights = h->buffer_alloc(h, &o->header, (nw ? nw : 1) * sizeof(float));
+    const char **names = h->buffer_alloc(h, &o->header, (J ? J : 1) * sizeof *names);
+    if (!o->shapes || !o->weights || !names) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    size_t j0 = 0;
+    for (size_t i = 0; i < n; i++) {
+        const fg_motion *m = (const fg_motion *)in[i];
+        if (!m) continue;
+        if (m->shape_count) memcpy(o->shapes + j0 * o->dim, m->shapes, m->shape_count * o->dim * sizeof(float));
+        for (size_t f = 0; f < o->frames; f++)
+            for (size_t j = 0; j < m->shape_count; j++)
+                o->weights[f * J + j0 + j] = gain * m->weights[f * m->shape_count + j];
+        for (size_t j = 0; j < m->shape_count; j++) {
+            char nm[64];
+            snprintf(nm, sizeof nm, "in%zu.%s", i, m->shape_names && m->shape_names[j] ? m->shape_names[j] : "shape");
+            names[j0 + j] = h->buffer_strdup(h, &o->header, nm);
+            if (!names[j0 + j]) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+        }
+        j0 += m->shape_count;
+    }
+    o->shape_names = names;
+    return FG_OK;
+}
+
+static const fg_node_desc stack_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "oot.motion.stack", .version_major = 1,
+    .name = "Stack motions", .category = "motion",
+    .doc = "Puts the shapes of several motions side by side; motion0 is required, the others optional.",
+    .param_count = 2, .params = stack_params, .ports = stack_ports, .process = stack_process,
+    .input_count = 2, .inputs = stack_default_in, .output_count = 1, .outputs = stack_out,
+};
+
+/* ---------------- oot.motion.ease ---------------- */
+static const fg_param_desc ease_params[] = {
+    {.struct_size = sizeof(fg_param_desc), .id = "tau", .type = FG_PARAM_FLOAT, .default_json = "0.05",
+     .min = 0, .max = 2, .unit = "s", .doc = "Time constant of the low-pass; 0 copies the motion."},
+};
+static const fg_port_desc ease_in[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Motion to ease."},
+};
+static const fg_port_desc ease_out[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Eased motion."},
+};
+
+static int ease_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                        const fg_host *h) {
+    (void)inst;
+    const fg_motion *m = (const fg_motion *)in[0];
+    double tau = fg_param(p, "tau")->f;
+    fg_motion *o = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
+    if (!o) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    out[0] = &o->header;
+    o->space = m->space; o->fps = m->fps; o->frames = m->frames;
+    o->shape_count = m->shape_count; o->dim = m->dim;
+    size_t J = m->shape_count, ns, nw;
+    if (mul_size(J, m->dim, &ns) || mul_size(J, m->frames, &nw)) { h->error(h, NULL, "motion too large"); return FG_EINVAL; }
+    o->shapes = h->buffer_alloc(h, &o->header, (ns ? ns : 1) * sizeof(float));
+    o->weights = h->buffer_alloc(h, &o->header, (nw ? nw : 1) * sizeof(float));
+    if (!o->shapes || !o->weights) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (ns) memcpy(o->shapes, m->shapes, ns * sizeof(float));
+    if (m->shape_names) {
+        const char **names = h->buffer_alloc(h, &o->header, (J ? J : 1) * sizeof *names);
+        if (!names) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+        for (size_t j = 0; j < J; j++)
+            if (m->shape_names[j] && !(names[j] = h->buffer_strdup(h, &o->header, m->shape_names[j]))) {
+                h->error(h, NULL, "out of memory");
+                return FG_ENOMEM;
+            }
+        o->shape_names = names;
+    }
+    double a = tau > 0 ? 1.0 - exp(-1.0 / (tau * m->fps)) : 1.0;
+    for (size_t j = 0; j < J; j++) {
+        double y = J && m->frames ? m->weights[j] : 0;
+        for (size_t f = 0; f < m->frames; f++) {
+            y += a * (m->weights[f * J + j] - y);
+            o->weights[f * J + j] = (float)y;
+        }
+        if (h->progress(h, (double)(j + 1) / (double)J)) { h->error(h, NULL, "cancelled"); return FG_ECANCELED; }
+    }
+    return FG_OK;
+}
+
+static const fg_node_desc ease_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "oot.motion.ease", .version_major = 1,
+    .name = "Ease motion", .category = "motion", .doc = "Low-passes a motion's weights over time.",
+    .param_count = 1, .params = ease_params,
+    .input_count = 1, .inputs = ease_in, .output_count = 1, .outputs = ease_out,
+    .process = ease_process,
+};
+
+static const fg_node_desc *const nodes[] = {&stack_node, &ease_node};
+FG_PLUGIN("oot.motion", "1.0.0", "Motion stacking and easing", nodes, 2, NULL, 0);

@@ -68,6 +68,18 @@ enum {
 
 /* ---------------------------------------------------------------------- */
 /* Buffer types                                                            */
+/*
+ * Ownership of every pointer field in the buffer structs below (arrays and
+ * strings alike): the buffer.  A producer fills them with memory from
+ * host->buffer_alloc / host->buffer_strdup on that same buffer (or points
+ * them at static const data such as string literals); nobody frees them
+ * one by one — the host frees the buffer with everything in it.  Lifetime:
+ * the buffer's.  A consumer gets a buffer as a const input, valid during
+ * its process() call only; copy what it needs to keep.  Array lengths are
+ * the counts named in each comment; a count of 0 may come with NULL.
+ * Type versions: every type below is version 1 in ABI 1 (fg_type_name);
+ * a type only changes by growing at the end, with a new version.
+ */
 
 typedef enum fg_type {
     FG_TYPE_NONE = 0,
@@ -123,8 +135,8 @@ typedef struct fg_phonemes {
     double duration;      /* T: the speech duration in seconds (audio length) */
     size_t count;
     fg_phoneme *items;    /* count items, owned by the buffer                 */
-    const char *text;     /* the text spoken, if known; may be NULL           */
-    const char *language; /* e.g. "en-us"; may be NULL                        */
+    const char *text;     /* the text spoken, if known; may be NULL; buffer's */
+    const char *language; /* e.g. "en-us"; may be NULL; buffer's              */
 } fg_phonemes;
 
 /* fg.audio/1: mono PCM. */
@@ -297,6 +309,8 @@ typedef enum fg_param_type {
     FG_PARAM_LAYOUT = 8   /* JSON value (preset name or split tree), as text */
 } fg_param_type;
 
+/* Part of a node descriptor: static const data of the plugin (every
+ * pointer too), valid while the shared object is loaded. */
 typedef struct fg_param_desc {
     uint32_t struct_size;
     const char *id;            /* [a-z][a-z0-9_]*, unique in the node        */
@@ -312,8 +326,9 @@ typedef struct fg_param_desc {
     const char *const *enum_labels; /* NULL-terminated, for ENUM             */
 } fg_param_desc;
 
-/* A parameter value after validation.  Strings are borrowed from the host
- * for the lifetime of the node instance. */
+/* A parameter value after validation: of its descriptor's type, inside its
+ * range, an enum label among enum_labels.  `s` is borrowed from the host,
+ * valid as long as the fg_params holding it (see fg_params). */
 typedef struct fg_param_value {
     int32_t type;          /* fg_param_type of the descriptor               */
     int32_t b;             /* BOOL                                           */
@@ -324,16 +339,21 @@ typedef struct fg_param_value {
     const char *s;
 } fg_param_value;
 
-/* The params a node was created with, in descriptor order. */
+/* The params of one node, in descriptor order.  Owned by the host.
+ * Lifetime: in ports() and validate(), the call only; from create() until
+ * destroy() for create(), process() and destroy() (the same pointer each
+ * time, so an instance may keep it or pointers into it). */
 typedef struct fg_params {
     size_t count;
-    const fg_param_value *values;
+    const fg_param_value *values; /* count values, borrowed                  */
     const fg_param_desc *descs; /* the node descriptor's params              */
 } fg_params;
 
 /* ---------------------------------------------------------------------- */
 /* Ports                                                                   */
 
+/* In a node descriptor: static const data, valid while the shared object
+ * is loaded.  In an fg_port_list: see there. */
 typedef struct fg_port_desc {
     uint32_t struct_size;
     const char *id;            /* [a-z][a-z0-9_]*, unique among the node's
@@ -343,7 +363,10 @@ typedef struct fg_port_desc {
     const char *doc;
 } fg_port_desc;
 
-/* Filled by a node's `ports` callback when its ports depend on params. */
+/* Filled by a node's `ports` callback when its ports depend on params.
+ * The host zeroes it before the call, copies what it needs after, and frees
+ * the arrays and strdup'ed strings itself, also when ports() fails; the
+ * plugin keeps no pointer into it. */
 typedef struct fg_port_list {
     size_t input_count;
     fg_port_desc *inputs;      /* allocated with host->alloc; host frees     */
@@ -382,14 +405,21 @@ struct fg_host {
 #endif
         ;
 
-    /* Memory with no buffer attached (scratch, port lists).  free(NULL) ok. */
+    /* Memory with no buffer attached (instance state, scratch, port lists).
+     * Owned by the plugin until it calls free (any callback may free what
+     * another allocated); only port-list memory is freed by the host.
+     * free(NULL) is a no-op.  Requests above 16 GiB return NULL. */
     void *(*alloc)(const fg_host *h, size_t bytes);     /* zeroed; NULL on failure */
     void (*free)(const fg_host *h, void *p);
     char *(*strdup)(const fg_host *h, const char *s);   /* via alloc          */
 
     /* Buffers: a new zeroed buffer of `type` with its header set, owned by
-     * the host; memory inside it comes from buffer_alloc and is freed with
-     * it.  buffer_strdup copies a string into the buffer. */
+     * the host from the start; memory inside it comes from buffer_alloc and
+     * is freed with it.  buffer_strdup copies a string into the buffer.
+     * Only in process(), and only on buffers made in the same call.  When
+     * process() returns FG_OK the buffers set in outputs[] live on (read-only
+     * for everyone); every other buffer made in the call — all of them if it
+     * fails — is freed by the host then. */
     fg_buffer *(*buffer_new)(const fg_host *h, int type);
     void *(*buffer_alloc)(const fg_host *h, fg_buffer *b, size_t bytes); /* zeroed */
     char *(*buffer_strdup)(const fg_host *h, fg_buffer *b, const char *s);
@@ -399,14 +429,16 @@ struct fg_host {
     int (*progress)(const fg_host *h, double fraction);
 
     /* A deterministic random stream for this node, seeded from the graph's
-     * seed and the node id; next value in [0, 2^64). */
+     * seed and the node id and restarted at every callback, so each
+     * evaluation draws the same values; next value in [0, 2^64). */
     uint64_t (*random)(const fg_host *h);
 
     /* The plugin's resource directory (where it may find data files shipped
      * beside it), borrowed for the plugin's lifetime; "" if none. */
     const char *(*resource_dir)(const fg_host *h);
     /* A writable directory for caches that outlive a run (e.g. a default
-     * database built on first use); created on demand; borrowed. */
+     * database built on first use); created on demand; borrowed for the
+     * call ("" if there is none).  Write into it atomically. */
     const char *(*cache_dir)(const fg_host *h);
 
     /* Outputs are written atomically: write to the temporary path returned
@@ -481,7 +513,8 @@ typedef struct fg_command_desc {
     int (*main)(int argc, char **argv, const fg_host *h);
 } fg_command_desc;
 
-/* The exported entry. */
+/* The exported entry (FG_PLUGIN makes it).  Static const data, like
+ * everything it points to, valid while the shared object is loaded. */
 typedef struct fg_plugin_entry {
     uint32_t struct_size;
     uint32_t abi_major;        /* FG_ABI_MAJOR the plugin was built with     */

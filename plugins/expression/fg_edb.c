@@ -294,6 +294,16 @@ int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int6
     return rc;
 }
 
+int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err) {
+    sqlite3_stmt *st;
+    *id = -1;
+    if (prepare(db, "SELECT id FROM sentences WHERE text = ? ORDER BY id LIMIT 1", &st, err)) return FG_EIO;
+    sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
+    if (sqlite3_step(st) == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
+    sqlite3_finalize(st);
+    return FG_OK;
+}
+
 int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
     sqlite3_stmt *st;
     *text = NULL;

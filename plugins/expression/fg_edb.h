@@ -88,6 +88,8 @@ int fg_edb_markers_alloc(fg_edb_markers *m, size_t count);
 void fg_edb_markers_free(fg_edb_markers *m);
 
 int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err);
+/* Id of the sentence with exactly this text, or -1 (*id) if none. */
+int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err);
 /* *text is malloc'd. */
 int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err);
 

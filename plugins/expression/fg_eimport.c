@@ -1,7 +1,485 @@
+#define _POSIX_C_SOURCE 200809L /* strdup, strcasecmp */
 #include "fg_eimport.h"
 
-int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
-    (void)argc; (void)argv; (void)h;
-    fg_eerr_set(err, "db import: not implemented in this build");
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+
+#include "fg_c3d.h"
+#include "fg_capture_layout.h"
+#include "fg_edb.h"
+#include "fg_esim.h"
+#include "fg_speech.h"
+
+/* Marker tracks as read from a file, before mapping to the layout. */
+typedef struct tracks {
+    size_t points, frames;
+    double rate;
+    char (*labels)[32];
+    float *xyz; /* frames × points × 3 mm, NaN = missing */
+} tracks;
+
+static void tracks_free(tracks *t) {
+    free(t->labels);
+    free(t->xyz);
+    memset(t, 0, sizeof *t);
+}
+
+static int ends_with(const char *s, const char *suf) {
+    size_t a = strlen(s), b = strlen(suf);
+    return a >= b && strcasecmp(s + a - b, suf) == 0;
+}
+
+/* ---- CSV: header time,<name>_x,<name>_y,<name>_z,... (frame optional) ---- */
+
+static char *next_cell(char **p) {
+    char *s = *p;
+    if (!s) return NULL;
+    char *c = strchr(s, ',');
+    if (c) { *c = 0; *p = c + 1; } else *p = NULL;
+    while (*s == ' ' || *s == '\t') s++;
+    size_t n = strlen(s);
+    while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r' || s[n - 1] == '\n')) s[--n] = 0;
+    return s;
+}
+
+static int read_csv(const char *path, tracks *t, fg_eerr *err) {
+    memset(t, 0, sizeof *t);
+    FILE *f = fopen(path, "r");
+    if (!f) { fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno)); return FG_EINVAL; }
+    char *line = NULL;
+    size_t lcap = 0;
+    ssize_t len;
+    int rc = FG_EINVAL, tcol = -1;
+    size_t ncol = 0, lineno = 1;
+    int *col_pt = NULL, *col_ax = NULL; /* per column: point index, axis (-1 = not a coordinate) */
+    double *times = NULL;
+    size_t fcap = 0;
+    if ((len = getline(&line, &lcap, f)) <= 0) { fg_eerr_set(err, "%s:1: empty file (expected a header)", path); goto done; }
+    {
+        char *p = line, *cell;
+        size_t cap = 0;
+        while ((cell = next_cell(&p)) != NULL) {
+            if (ncol == cap) {
+                cap = cap ? 2 * cap : 64;
+                int *a = realloc(col_pt, cap * sizeof *a), *b = a ? realloc(col_ax, cap * sizeof *b) : NULL;
+                if (!a || !b) { if (a) col_pt = a; rc = FG_ENOMEM; goto done; }
+                col_pt = a;
+                col_ax = b;
+            }
+            col_pt[ncol] = -1;
+            col_ax[ncol] = -1;
+            size_t n = strlen(cell);
+            if (strcasecmp(cell, "time") == 0) tcol = (int)ncol;
+            else if (n > 2 && cell[n - 2] == '_' && strchr("xyzXYZ", cell[n - 1])) {
+                int ax = (cell[n - 1] | 0x20) - 'x';
+                cell[n - 2] = 0;
+                size_t k = 0;
+                while (k < t->points && strcmp(t->labels[k], cell) != 0) k++;
+                if (k == t->points) {
+                    char (*g)[32] = realloc(t->labels, (t->points + 1) * sizeof *g);
+                    if (!g) { rc = FG_ENOMEM; goto done; }
+                    t->labels = g;
+                    snprintf(t->labels[t->points++], 32, "%.31s", cell);
+                }
+                col_pt[ncol] = (int)k;
+                col_ax[ncol] = ax;
+            }
+            ncol++;
+        }
+    }
+    if (tcol < 0) { fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path); goto done; }
+    if (t->points == 0) { fg_eerr_set(err, "%s:1: no marker columns (<name>_x, <name>_y, <name>_z)", path); goto done; }
+    while ((len = getline(&line, &lcap, f)) > 0) {
+        lineno++;
+        char *p = line;
+        if (strspn(line, " \t\r\n") == (size_t)len) continue;
+        if (t->frames == fcap) {
+            fcap = fcap ? 2 * fcap : 1024;
+            float *g = realloc(t->xyz, fcap * t->points * 3 * sizeof *g);
+            if (!g) { rc = FG_ENOMEM; goto done; }
+            t->xyz = g;
+            double *h = realloc(times, fcap * sizeof *h);
+            if (!h) { rc = FG_ENOMEM; goto done; }
+            times = h;
+        }
+        float *row = t->xyz + t->frames * t->points * 3;
+        for (size_t i = 0; i < t->points * 3; i++) row[i] = NAN;
+        size_t c = 0;
+        char *cell;
+        while ((cell = next_cell(&p)) != NULL && c < ncol) {
+            if (c == (size_t)tcol || col_pt[c] >= 0) {
+                double v = NAN;
+                if (cell[0] && strcasecmp(cell, "nan") != 0) {
+                    char *end;
+                    errno = 0;
+                    v = strtod(cell, &end);
+                    if (*end || errno || !isfinite(v)) {
+                        fg_eerr_set(err, "%s:%zu: column %zu: expected a number, got '%.40s'", path, lineno, c + 1, cell);
+                        goto done;
+                    }
+                }
+                if (c == (size_t)tcol) {
+                    if (!isfinite(v)) { fg_eerr_set(err, "%s:%zu: no time", path, lineno); goto done; }
+                    times[t->frames] = v;
+                } else {
+                    row[3 * col_pt[c] + col_ax[c]] = (float)v;
+                }
+            }
+            c++;
+        }
+        if (c != ncol) {
+            fg_eerr_set(err, "%s:%zu: %zu cells, the header has %zu", path, lineno, c + (cell ? 1 : 0), ncol);
+            goto done;
+        }
+        if (t->frames && times[t->frames] <= times[t->frames - 1]) {
+            fg_eerr_set(err, "%s:%zu: time %g is not after the previous row's %g", path, lineno, times[t->frames],
+                        times[t->frames - 1]);
+            goto done;
+        }
+        t->frames++;
+    }
+    if (t->frames < 2) { fg_eerr_set(err, "%s: %zu data rows (need at least 2)", path, t->frames); goto done; }
+    t->rate = (double)(t->frames - 1) / (times[t->frames - 1] - times[0]);
+    /* Capture systems sample uniformly: a row off its slot by more than a
+     * quarter frame means dropped or duplicated frames. */
+    for (size_t i = 0; i < t->frames; i++) {
+        double slot = (times[i] - times[0]) * t->rate;
+        if (fabs(slot - (double)i) > 0.25) {
+            fg_eerr_set(err, "%s: row %zu (time %g): not uniformly sampled at %.4g fps (dropped frames?)", path, i + 2,
+                        times[i], t->rate);
+            goto done;
+        }
+    }
+    rc = FG_OK;
+done:
+    if (rc) tracks_free(t);
+    free(line); free(col_pt); free(col_ax); free(times);
+    fclose(f);
+    return rc;
+}
+
+static int read_tracks(const char *path, tracks *t, fg_eerr *err) {
+    if (ends_with(path, ".c3d")) {
+        fg_c3d c;
+        int rc = fg_c3d_read(path, &c, err);
+        if (rc) return rc;
+        t->points = c.points;
+        t->frames = c.frames;
+        t->rate = c.rate;
+        t->labels = c.labels;
+        t->xyz = c.xyz;
+        return FG_OK;
+    }
+    if (ends_with(path, ".csv")) return read_csv(path, t, err);
+    fg_eerr_set(err, "%s: unknown marker file type (expected .c3d or .csv)", path);
     return FG_EINVAL;
+}
+
+/* ---- one take ---- */
+
+typedef struct take_spec {
+    int emotion;
+    char *sentence, *markers, *align; /* point into a strdup'd copy      */
+    char *copy;
+} take_spec;
+
+/* EMOTION:SENTENCE:MARKERS[:ALIGNMENT], split from both ends so the
+ * sentence may itself hold colons. */
+static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
+    memset(s, 0, sizeof *s);
+    s->copy = strdup(arg);
+    if (!s->copy) return FG_ENOMEM;
+    char *c1 = strchr(s->copy, ':'), *cl = strrchr(s->copy, ':');
+    if (!c1 || c1 == cl) goto bad;
+    *c1 = 0;
+    s->emotion = fg_emotion_index(s->copy);
+    if (s->emotion < 0) {
+        fg_eerr_set(err, "db import: take '%.200s': unknown emotion '%s' (neutral, happy, sad, angry, fear, surprised, disgusted)",
+                    arg, s->copy);
+        return FG_EINVAL;
+    }
+    char *last = cl + 1;
+    *cl = 0;
+    if (ends_with(last, ".textgrid") || ends_with(last, ".json")) {
+        s->align = last;
+        char *c2 = strrchr(c1 + 1, ':');
+        if (!c2) goto bad;
+        *c2 = 0;
+        s->markers = c2 + 1;
+    } else {
+        s->markers = last;
+    }
+    s->sentence = c1 + 1;
+    while (*s->sentence == ' ') s->sentence++;
+    if (!s->sentence[0] || !s->markers[0]) goto bad;
+    return FG_OK;
+bad:
+    fg_eerr_set(err, "db import: take '%.300s': expected EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]", arg);
+    return FG_EINVAL;
+}
+
+static void warn_fn(void *ctx, const char *msg) {
+    const fg_host *h = ctx;
+    if (h && h->log) h->log(h, FG_LOG_WARN, "%s", msg);
+}
+
+/* Phoneme timing of the take: its alignment file, or the sentence through
+ * the TTS with the timing stretched onto the take's duration. */
+static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_take *take, char **phs, fg_eerr *err) {
+    fg_utterance u;
+    memset(&u, 0, sizeof u);
+    char msg[512];
+    int rc;
+    double k = 1;
+    if (s->align) {
+        rc = fg_alignment_read(s->align, FG_ALIGN_AUTO, NULL, &u, warn_fn, (void *)h, msg, sizeof msg);
+        if (rc) { fg_eerr_set(err, "%s", msg); return FG_EINVAL; }
+        if (u.duration > T + 0.02) {
+            fg_eerr_set(err, "%s: the alignment ends at %.3f s, after the take's %.3f s of markers (%s)", s->align,
+                        u.duration, T, s->markers);
+            fg_utterance_free(&u);
+            return FG_EINVAL;
+        }
+        /* An alignment may end up to 20 ms past the last marker frame
+         * (the audio runs to the end of that frame): clip it there. */
+        if (fg_utterance_finish(&u, u.duration > T ? u.duration : T, s->align, msg, sizeof msg)) {
+            fg_eerr_set(err, "%s", msg);
+            fg_utterance_free(&u);
+            return FG_EINVAL;
+        }
+        while (u.count > 1 && u.phonemes[u.count - 1].start >= T - 1e-9) {
+            free((char *)u.phonemes[u.count - 1].symbol);
+            u.count--;
+        }
+        u.duration = T;
+    } else {
+        rc = fg_espeak_synth(s->sentence, "en-us", fg_esim_rates[0], 50, &u, msg, sizeof msg);
+        if (rc) { fg_eerr_set(err, "%s: no alignment given, and the TTS failed: %s", s->markers, msg); return rc; }
+        k = u.duration > 0 ? T / u.duration : 1;
+    }
+    take->phones = calloc(u.count + 1, sizeof *take->phones);
+    *phs = malloc(u.count * 25 + 1);
+    if (!take->phones || !*phs) { fg_utterance_free(&u); return FG_ENOMEM; }
+    (*phs)[0] = 0;
+    take->phone_count = u.count;
+    for (size_t i = 0; i < u.count; i++) {
+        snprintf(take->phones[i].symbol, sizeof take->phones[i].symbol, "%s", u.phonemes[i].symbol);
+        take->phones[i].start = u.phonemes[i].start * k;
+        take->phones[i].end = i + 1 == u.count ? T : u.phonemes[i].end * k;
+        take->phones[i].cls = u.phonemes[i].cls;
+        if (u.phonemes[i].cls == FG_PH_PAUSE) continue;
+        if ((*phs)[0]) strcat(*phs, " ");
+        strncat(*phs, u.phonemes[i].symbol, 24);
+    }
+    fg_utterance_free(&u);
+    return FG_OK;
+}
+
+static int find_sentence(fg_edb *db, const char *text, const char *phs, int64_t *id, fg_eerr *err) {
+    int rc = fg_edb_find_sentence(db, text, id, err);
+    if (rc == FG_OK && *id >= 0) return FG_OK;
+    if (rc) return rc;
+    return fg_edb_put_sentence(db, text, phs, id, err);
+}
+
+static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const take_spec *s, const fg_host *h,
+                       fg_eerr *err) {
+    tracks t;
+    int rc = read_tracks(s->markers, &t, err);
+    if (rc) return rc;
+    size_t K = m->count;
+    int *col = malloc(K * sizeof *col);
+    float *raw = NULL;
+    char *phs = NULL;
+    fg_edb_take take;
+    memset(&take, 0, sizeof take);
+    if (!col) { rc = FG_ENOMEM; goto done; }
+    /* Labels → layout markers (exact name, else case-insensitive). */
+    for (size_t k = 0; k < K; k++) {
+        col[k] = -1;
+        for (size_t i = 0; i < t.points && col[k] < 0; i++) if (strcmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
+        for (size_t i = 0; i < t.points && col[k] < 0; i++) if (strcasecmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
+        if (col[k] < 0 && !m->lost[k]) {
+            fg_eerr_set(err, "%s: no marker '%s' (a used marker of the capture layout; if it was lost in the whole "
+                             "session, name it with --lost when creating the database)",
+                        s->markers, m->names[k]);
+            rc = FG_EINVAL;
+            goto done;
+        }
+    }
+    /* Gaps are not invented: a missing sample of a used marker is an error. */
+    for (size_t f = 0; f < t.frames; f++)
+        for (size_t k = 0; k < K; k++) {
+            if (m->lost[k]) continue;
+            const float *p = t.xyz + (f * t.points + (size_t)col[k]) * 3;
+            if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
+                fg_eerr_set(err, "%s: frame %zu: marker '%s' has no sample (missing, NaN or flagged invalid); fill "
+                                 "the gap in the capture software first",
+                            s->markers, f + 1, m->names[k]);
+                rc = FG_EINVAL;
+                goto done;
+            }
+        }
+    /* Resample onto the database rate (linear: capture rates are high). */
+    double T = (double)(t.frames - 1) / t.rate;
+    size_t F = (size_t)floor(T * fps + 1e-6) + 1;
+    raw = malloc(F * K * 3 * sizeof *raw);
+    if (!raw) { rc = FG_ENOMEM; goto done; }
+    for (size_t f = 0; f < F; f++) {
+        double x = (double)f / fps * t.rate;
+        size_t f0 = (size_t)x;
+        if (f0 >= t.frames - 1) f0 = t.frames - 2;
+        double a = x - (double)f0;
+        if (a > 1) a = 1;
+        for (size_t k = 0; k < K; k++) {
+            float *o = raw + (f * K + k) * 3;
+            if (m->lost[k]) { o[0] = o[1] = o[2] = NAN; continue; }
+            const float *p0 = t.xyz + (f0 * t.points + (size_t)col[k]) * 3, *p1 = p0 + t.points * 3;
+            for (int c = 0; c < 3; c++) o[c] = (float)((1 - a) * p0[c] + a * p1[c]);
+        }
+    }
+    T = (double)(F - 1) / fps;
+    if ((rc = take_phones(s, T, h, &take, &phs, err))) goto done;
+    int64_t sid;
+    if ((rc = find_sentence(db, s->sentence, phs, &sid, err))) goto done;
+    take.emotion = s->emotion;
+    take.sentence_id = sid;
+    take.fps = fps;
+    take.frames = F;
+    take.markers = K;
+    snprintf(take.source, sizeof take.source, "%s", s->markers);
+    rc = fg_edb_put_take(db, &take, raw, err);
+    if (!rc && h && h->log)
+        h->log(h, FG_LOG_INFO, "%s: %s take of \"%.60s\": %zu frames at %g fps -> %zu at %g fps, %zu phonemes%s",
+               s->markers, fg_emotion_names[s->emotion], s->sentence, t.frames, t.rate, F, fps, take.phone_count,
+               s->align ? "" : " (timing from the TTS)");
+done:
+    free(take.phones);
+    free(phs); free(raw); free(col);
+    tracks_free(&t);
+    return rc;
+}
+
+/* Layout markers for a new database, with the extra lost ones named. */
+static int new_markers(const char *lost_list, fg_edb_markers *m, fg_eerr *err) {
+    int rc = fg_edb_markers_alloc(m, FG_CAPTURE_MARKER_COUNT);
+    if (rc) return rc;
+    const fg_capture_marker *lay = fg_capture_layout();
+    for (size_t k = 0; k < m->count; k++) {
+        snprintf(m->names[k], sizeof m->names[k], "%s", lay[k].name);
+        m->groups[k] = (uint8_t)lay[k].group;
+        m->lost[k] = (uint8_t)lay[k].lost;
+        memcpy(m->pos + 3 * k, lay[k].pos, 3 * sizeof(float));
+    }
+    if (!lost_list) return FG_OK;
+    char *copy = strdup(lost_list), *save = NULL;
+    if (!copy) return FG_ENOMEM;
+    for (char *n = strtok_r(copy, ",", &save); n; n = strtok_r(NULL, ",", &save)) {
+        int k = fg_capture_find(n);
+        if (k < 0) {
+            fg_eerr_set(err, "db import: --lost: no marker '%s' in the capture layout", n);
+            free(copy);
+            return FG_EINVAL;
+        }
+        m->lost[k] = 1;
+    }
+    free(copy);
+    return FG_OK;
+}
+
+int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
+    const char *dbp = NULL, *lost = NULL;
+    double fps = 0;
+    int first_take = argc, rc;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "--db") == 0 && v) { dbp = v; i++; }
+        else if (strcmp(a, "--lost") == 0 && v) { lost = v; i++; }
+        else if (strcmp(a, "--fps") == 0 && v) {
+            char *end;
+            fps = strtod(v, &end);
+            if (*end || !(fps >= 10 && fps <= 1000)) {
+                fg_eerr_set(err, "db import: --fps: expected 10..1000, got '%s'", v);
+                return FG_EINVAL;
+            }
+            i++;
+        } else if (a[0] == '-' && a[1] == '-') {
+            fg_eerr_set(err, "db import: unknown or incomplete option '%s'", a);
+            return FG_EINVAL;
+        } else { first_take = i; break; }
+    }
+    if (!dbp) { fg_eerr_set(err, "db import: --db FILE is required"); return FG_EINVAL; }
+    if (first_take >= argc) {
+        fg_eerr_set(err, "db import: no takes (EMOTION:SENTENCE:MARKERS[:ALIGNMENT] ...)");
+        return FG_EINVAL;
+    }
+    size_t nt = (size_t)(argc - first_take);
+    take_spec *specs = calloc(nt, sizeof *specs);
+    if (!specs) return FG_ENOMEM;
+    fg_edb *db = NULL;
+    fg_edb_markers m;
+    memset(&m, 0, sizeof m);
+    int created = 0, in_tx = 0;
+    for (size_t i = 0; i < nt; i++)
+        if ((rc = parse_spec(argv[first_take + (int)i], &specs[i], err))) goto done;
+    struct stat sb;
+    if (stat(dbp, &sb) != 0) {
+        if ((rc = new_markers(lost, &m, err))) goto done;
+        if (fps == 0) fps = 100;
+        if ((rc = fg_edb_create(dbp, &db, err))) goto done;
+        created = 1;
+        if ((rc = fg_edb_begin(db, err))) goto done;
+        in_tx = 1;
+        char buf[32];
+        snprintf(buf, sizeof buf, "%g", fps);
+        if ((rc = fg_edb_set_meta(db, "fps", buf, err)) || (rc = fg_edb_set_meta(db, "source", "imported", err)) ||
+            (rc = fg_edb_put_markers(db, &m, err)))
+            goto done;
+    } else {
+        if ((rc = fg_edb_open(dbp, 0, &db, err))) goto done;
+        if ((rc = fg_edb_get_markers(db, &m, err))) goto done;
+        char buf[32];
+        if ((rc = fg_edb_get_meta(db, "fps", buf, sizeof buf, err))) goto done;
+        double have = atof(buf);
+        if (fps != 0 && fabs(fps - have) > 1e-9) {
+            fg_eerr_set(err, "%s: the database runs at %g fps; --fps %g differs (takes are resampled to the database's rate)",
+                        dbp, have, fps);
+            rc = FG_EINVAL;
+            goto done;
+        }
+        if (lost) {
+            fg_eerr_set(err, "%s: --lost only applies when creating a database (its marker set is fixed)", dbp);
+            rc = FG_EINVAL;
+            goto done;
+        }
+        fps = have;
+        if ((rc = fg_edb_begin(db, err))) goto done;
+        in_tx = 1;
+        /* New takes make any earlier build stale. */
+        if (fg_edb_is_built(db) && (rc = fg_edb_clear_processed(db, err))) goto done;
+    }
+    for (size_t i = 0; i < nt; i++) {
+        if ((rc = import_take(db, &m, fps, &specs[i], h, err))) goto done;
+        if (h && h->progress && h->progress(h, (double)(i + 1) / (double)nt)) {
+            fg_eerr_set(err, "db import: cancelled");
+            rc = FG_ECANCELED;
+            goto done;
+        }
+    }
+    rc = fg_edb_commit(db, err);
+    in_tx = 0;
+    if (!rc) printf("%s: imported %zu take(s); run 'facegraph db build %s' to process them\n", dbp, nt, dbp);
+done:
+    if (in_tx) fg_edb_rollback(db);
+    fg_edb_close(db);
+    if (rc && created) remove(dbp);
+    for (size_t i = 0; i < nt; i++) free(specs[i].copy);
+    free(specs);
+    fg_edb_markers_free(&m);
+    return rc;
 }

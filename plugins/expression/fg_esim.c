@@ -72,9 +72,74 @@ void fg_esim_head(uint64_t take_seed, double t, double R[9], double tr[3]) {
         tr[i] = pivot[i] - (R[3 * i] * pivot[0] + R[3 * i + 1] * pivot[1] + R[3 * i + 2] * pivot[2]) + drift[i];
 }
 
-/* Phonemize one word through the TTS: its non-pause phoneme symbols. */
+/* Phonemes of the vocabulary, found with one TTS call per batch of words
+ * ("the, thought, beige, ...": each word is its own phrase, spoken in
+ * citation form as when alone, and the TTS numbers them), so the sentence
+ * selection does not start a synthesis per word. */
+typedef struct word_table {
+    size_t n;
+    const char **word;
+    char (**syms)[24];
+    size_t *count;
+} word_table;
+
+static void word_table_free(word_table *t) {
+    for (size_t i = 0; i < t->n; i++) free(t->syms ? t->syms[i] : NULL);
+    free(t->word); free(t->syms); free(t->count);
+    memset(t, 0, sizeof *t);
+}
+
+static int word_table_fill(word_table *t) {
+    memset(t, 0, sizeof *t);
+    enum { MAXW = 2048 };
+    t->word = calloc(MAXW, sizeof *t->word);
+    t->syms = calloc(MAXW, sizeof *t->syms);
+    t->count = calloc(MAXW, sizeof *t->count);
+    if (!t->word || !t->syms || !t->count) return FG_ENOMEM;
+    t->n = fg_vocab_words(t->word, MAXW);
+    if (t->n > MAXW) t->n = 0; /* cannot happen with the built-in lists: phonemize per word */
+    enum { BATCH = 64 };
+    for (size_t b = 0; b < t->n; b += BATCH) {
+        size_t m = t->n - b < BATCH ? t->n - b : BATCH;
+        char text[BATCH * 24];
+        text[0] = 0;
+        for (size_t i = 0; i < m; i++) {
+            if (i) strcat(text, ", ");
+            strncat(text, t->word[b + i], 20);
+        }
+        fg_utterance u;
+        char msg[256];
+        memset(&u, 0, sizeof u);
+        if (fg_espeak_synth(text, voice, fg_esim_rates[0], 50, &u, msg, sizeof msg)) continue; /* per word later */
+        int max_word = -1;
+        for (size_t p = 0; p < u.count; p++) if (u.phonemes[p].word > max_word) max_word = u.phonemes[p].word;
+        if (max_word + 1 == (int)m) {
+            for (size_t p = 0; p < u.count; p++) {
+                int w = u.phonemes[p].word;
+                if (u.phonemes[p].cls == FG_PH_PAUSE || w < 0) continue;
+                size_t i = b + (size_t)w;
+                char (*g)[24] = realloc(t->syms[i], (t->count[i] + 1) * sizeof *g);
+                if (!g) { fg_utterance_free(&u); return FG_ENOMEM; }
+                t->syms[i] = g;
+                snprintf(g[t->count[i]++], 24, "%s", u.phonemes[p].symbol);
+            }
+        }
+        fg_utterance_free(&u);
+    }
+    return FG_OK;
+}
+
+/* Phonemize one word: from the table, else through the TTS on its own. */
 static int phonemize_word(void *ctx, const char *word, char (**syms)[24], size_t *n, fg_eerr *err) {
-    (void)ctx;
+    const word_table *t = ctx;
+    for (size_t i = 0; t && i < t->n; i++)
+        if (t->count[i] && strcmp(t->word[i], word) == 0) {
+            *syms = malloc((t->count[i] + 1) * sizeof **syms);
+            if (!*syms) return FG_ENOMEM;
+            memcpy(*syms, t->syms[i], t->count[i] * sizeof **syms);
+            *n = t->count[i];
+            return FG_OK;
+        }
     fg_utterance u;
     char msg[256];
     memset(&u, 0, sizeof u);
@@ -298,7 +363,11 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
     if (!c.fields) { rc = FG_ENOMEM; goto done; }
     fg_au_fields(c.m.pos, c.m.groups, c.m.lost, c.K, c.fields);
     size_t cov[2];
-    if ((rc = fg_vocab_select(o->sentences, o->seed, phonemize_word, NULL, &sentences, cov, err))) goto done;
+    word_table words;
+    if ((rc = word_table_fill(&words))) { word_table_free(&words); goto done; }
+    rc = fg_vocab_select(o->sentences, o->seed, phonemize_word, &words, &sentences, cov, err);
+    word_table_free(&words);
+    if (rc) goto done;
     if (o->log) {
         snprintf(msg, sizeof msg, "%zu sentences cover %zu phonemes and %zu diphones", o->sentences, cov[0], cov[1]);
         o->log(o->progress_ctx, msg);

@@ -58,6 +58,21 @@ void fg_vocab_sentence(uint64_t seed, size_t index, char *buf, size_t len) {
     if (buf[0] >= 'a' && buf[0] <= 'z') buf[0] = (char)(buf[0] - 'a' + 'A');
 }
 
+size_t fg_vocab_words(const char **out, size_t cap) {
+    static const char *const extra[] = {"and", "twice", "again", NULL};
+    const char *const *lists[] = {det, adj, noun, verb_t, verb_i, prep, adv, extra};
+    size_t n = 0;
+    for (size_t l = 0; l < sizeof lists / sizeof lists[0]; l++)
+        for (const char *const *w = lists[l]; *w; w++) {
+            size_t k = 0;
+            while (k < n && strcmp(out[k], *w) != 0) k++;
+            if (k < n) continue;
+            if (n == cap) return cap + 1; /* too small */
+            out[n++] = *w;
+        }
+    return n;
+}
+
 void fg_vocab_free(char **s, size_t n) {
     if (!s) return;
     for (size_t i = 0; i < n; i++) free(s[i]);

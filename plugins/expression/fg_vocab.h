@@ -27,4 +27,9 @@ int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx
                     size_t coverage[2], fg_eerr *err);
 void fg_vocab_free(char **s, size_t n);
 
+/* Every distinct word the sentences can use (lower case, static strings)
+ * into out (room for cap); returns how many, or cap + 1 if out is too
+ * small. */
+size_t fg_vocab_words(const char **out, size_t cap);
+
 #endif

@@ -7,3 +7,13 @@ foreach(t ${fg_expr_unit})
   add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()
+
+# End to end through the runner (db commands, sampler, intensity, bad input)
+# and the importer (C3D and CSV fixtures written by the test itself).
+find_package(Python3 COMPONENTS Interpreter REQUIRED)
+foreach(t runner import)
+  add_test(NAME expression.${t}
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py --runner ${FG_RUNNER}
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/${t}_work --plugins $<TARGET_FILE_DIR:fg_expression>)
+  set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180)
+endforeach()

@@ -1,0 +1,142 @@
+/* Expression benchmark (issue targets at the paper's scale, 7 emotions x
+ * 539 sentences, on a 2-core machine):
+ *   1. `db simulate` + `db build` of the session: under 2 minutes;
+ *   2. the sampler opening the database and synthesizing 10 s of one
+ *      emotion: under 20 ms (median of several runs);
+ *   3. the sampler's candidate search: the indexed search against a plain
+ *      exhaustive scan in the same run (medians, ratio; outputs identical).
+ * Usage: bench_expression [--sentences N] [--runs R] [--work DIR] [--db FILE]
+ * (--db reuses an existing built database and skips step 1). */
+#define _POSIX_C_SOURCE 200809L
+#include <facegraph/plugin.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "fg_ebuild.h"
+#include "fg_edb.h"
+#include "fg_esim.h"
+#include "fg_sampler.h"
+
+static double now_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+static int cmp_d(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+static double median(double *v, size_t n) {
+    qsort(v, n, sizeof *v, cmp_d);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* The sampler node's work without the host: open read-only, read the
+ * emotion's coefficient sequences, index them, synthesize `frames`. */
+static int sample_once(const char *path, int emotion, int search, size_t frames, uint64_t seed, float *out,
+                       size_t *candidates, fg_eerr *err) {
+    fg_edb *db;
+    int rc = fg_edb_open(path, 1, &db, err);
+    if (rc) return rc;
+    fg_edb_model mdl;
+    fg_edb_coeffs *ct = NULL;
+    size_t nct = 0;
+    float *block = NULL;
+    fg_sampler_take *st = NULL;
+    fg_sampler *s = NULL;
+    fg_sampler_patch *pl = NULL;
+    size_t np;
+    memset(&mdl, 0, sizeof mdl);
+    if ((rc = fg_edb_get_model(db, emotion, &mdl, err)) ||
+        (rc = fg_edb_get_emotion_coeffs(db, emotion, &ct, &nct, &block, err)))
+        goto done;
+    st = calloc(nct ? nct : 1, sizeof *st);
+    if (!st) { rc = FG_ENOMEM; goto done; }
+    for (size_t i = 0; i < nct; i++) st[i] = (fg_sampler_take){ct[i].take_id, ct[i].frames, ct[i].coeffs};
+    fg_sampler_opts o = {30, 5, 0.1, seed, search};
+    if ((rc = fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &o, &s, err))) goto done;
+    *candidates = fg_sampler_candidates(s);
+    rc = fg_sampler_run(s, frames, out, &pl, &np, err);
+done:
+    free(pl);
+    fg_sampler_destroy(s);
+    free(st); free(ct); free(block);
+    fg_edb_model_free(&mdl);
+    fg_edb_close(db);
+    return rc;
+}
+
+int main(int argc, char **argv) {
+    size_t sentences = 539, runs = 7;
+    const char *work = "/tmp", *dbarg = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--sentences") == 0 && i + 1 < argc) sentences = (size_t)atol(argv[++i]);
+        else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = (size_t)atol(argv[++i]);
+        else if (strcmp(argv[i], "--work") == 0 && i + 1 < argc) work = argv[++i];
+        else if (strcmp(argv[i], "--db") == 0 && i + 1 < argc) dbarg = argv[++i];
+        else {
+            fprintf(stderr, "usage: %s [--sentences N] [--runs R] [--work DIR] [--db FILE]\n", argv[0]);
+            return 2;
+        }
+    }
+    if (sentences < 1 || runs < 1) { fprintf(stderr, "bench_expression: N and R must be positive\n"); return 2; }
+    char path[1024];
+    fg_eerr err = {{0}};
+    if (dbarg) {
+        snprintf(path, sizeof path, "%s", dbarg);
+    } else {
+        snprintf(path, sizeof path, "%s/bench-expression-%ld.db", work, (long)getpid());
+        remove(path);
+        fg_esim_opts o;
+        fg_esim_defaults(&o);
+        o.sentences = sentences;
+        double t0 = now_ms();
+        if (fg_esim_run(path, &o, &err)) { fprintf(stderr, "simulate: %s\n", err.msg); return 1; }
+        double t1 = now_ms();
+        fg_ebuild_report rep;
+        if (fg_ebuild_run(path, NULL, &rep, &err)) { fprintf(stderr, "build: %s\n", err.msg); remove(path); return 1; }
+        double t2 = now_ms();
+        printf("session: 7 emotions x %zu sentences (%zu frames of happy)\n", sentences, rep.frames[1]);
+        printf("db simulate          %9.1f s\n", (t1 - t0) / 1e3);
+        printf("db build             %9.1f s\n", (t2 - t1) / 1e3);
+        printf("simulate + build     %9.1f s   (target at 539 sentences: < 120 s)\n", (t2 - t0) / 1e3);
+        printf("PCA variance (5 PCs):");
+        for (int e = 1; e < FG_EMOTION_COUNT; e++) printf(" %s %.1f %%", fg_emotion_names[e], 100 * rep.covered[e]);
+        printf("\n");
+    }
+    /* 10 s of happy at the database's 100 fps. */
+    const size_t frames = 1001;
+    float *a = malloc(frames * FG_EDB_PCA_DIMS * sizeof *a), *b = malloc(frames * FG_EDB_PCA_DIMS * sizeof *b);
+    double *ti = malloc(runs * sizeof *ti), *te = malloc(runs * sizeof *te);
+    if (!a || !b || !ti || !te) return 1;
+    size_t cand = 0;
+    int identical = 1;
+    /* One warm-up each (page cache), then alternate so load drifts hit both. */
+    if (sample_once(path, 1, FG_SEARCH_INDEXED, frames, 1, a, &cand, &err) ||
+        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, frames, 1, b, &cand, &err)) {
+        fprintf(stderr, "sampler: %s\n", err.msg);
+        return 1;
+    }
+    for (size_t r = 0; r < runs; r++) {
+        double t0 = now_ms();
+        sample_once(path, 1, FG_SEARCH_INDEXED, frames, 100 + r, a, &cand, &err);
+        double t1 = now_ms();
+        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, frames, 100 + r, b, &cand, &err);
+        double t2 = now_ms();
+        ti[r] = t1 - t0;
+        te[r] = t2 - t1;
+        identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
+    }
+    double mi = median(ti, runs), me = median(te, runs);
+    printf("sampler: open + 10 s of happy, %zu candidate patches, median of %zu runs\n", cand, runs);
+    printf("  indexed search     %9.2f ms   (target: < 20 ms)\n", mi);
+    printf("  exhaustive search  %9.2f ms\n", me);
+    printf("  ratio exhaustive/indexed %.1fx, outputs %s\n", me / mi, identical ? "identical" : "DIFFER");
+    free(a); free(b); free(ti); free(te);
+    if (!dbarg) remove(path);
+    return identical ? 0 : 1;
+}

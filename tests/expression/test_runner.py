@@ -1,0 +1,261 @@
+#!/usr/bin/env python3
+"""Expression stages end to end through the runner: `facegraph db`, the
+sampler (patch rules re-checked from the debug `patches` output against the
+database itself), determinism, the intensity curve, and bad input — each a
+clear error with exit 2, never a crash; reading never modifies the file."""
+import argparse, hashlib, json, math, os, shutil, sqlite3, struct, subprocess, sys
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--runner", required=True)
+ap.add_argument("--work", required=True)
+ap.add_argument("--plugins", required=True)
+ap.add_argument("--default-db", action="store_true", help="also build the default database (slow)")
+o = ap.parse_args()
+shutil.rmtree(o.work, ignore_errors=True)
+os.makedirs(o.work)
+failures = []
+ENV = dict(os.environ, FACEGRAPH_PLUGIN_PATH=o.plugins, FACEGRAPH_CACHE_DIR=os.path.join(o.work, "cache"))
+
+
+def check(cond, what, p=None):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+        if p is not None:
+            print("  exit", p.returncode, "\n  stdout:", p.stdout[-1500:], "\n  stderr:", p.stderr[-1500:])
+
+
+def run(*argv, env=None):
+    return subprocess.run([o.runner] + list(argv), capture_output=True, text=True, env=env or ENV, cwd=o.work,
+                          timeout=170)
+
+
+def npy(path):
+    b = open(path, "rb").read()
+    hlen = struct.unpack("<H", b[8:10])[0]
+    import ast
+    h = ast.literal_eval(b[10:10 + hlen].decode("latin1"))
+    n = 1
+    for s in h["shape"]:
+        n *= s
+    return h["shape"], list(struct.unpack("<%df" % n, b[10 + hlen:])), b
+
+
+def graph(name, nodes):
+    path = os.path.join(o.work, name)
+    json.dump({"facegraph": 1, "name": name, "nodes": nodes}, open(path, "w"), indent=1)
+    return path
+
+
+def sampler_graph(name, db, emotion="happy", seed=7, extra=None, text="Hello there, how are you today?",
+                  use_audio=False, curve=None):
+    p = {"database": db, "emotion": emotion, "seed": seed}
+    p.update(extra or {})
+    nodes = {
+        "speech": {"type": "fg.tts.espeak/1", "params": {"text": text}},
+        "expr": {"type": "fg.expression.sampler/1",
+                 "inputs": {"audio": "speech.audio"} if use_audio else {"phonemes": "speech.phonemes"}, "params": p},
+        "dump": {"type": "fg.probe/1", "inputs": {"in": "expr.motion"}, "params": {"path": "motion"}},
+        "dumpp": {"type": "fg.probe/1", "inputs": {"in": "expr.patches"}, "params": {"path": "patches"}},
+        "dumpph": {"type": "fg.probe/1", "inputs": {"in": "speech.phonemes"}, "params": {"path": "phonemes"}},
+    }
+    if curve is not None:
+        nodes["inten"] = {"type": "fg.intensity.curve/1", "inputs": {"motion": "expr.motion"}, "params": {"curve": curve}}
+        nodes["dumpi"] = {"type": "fg.probe/1", "inputs": {"in": "inten.motion"}, "params": {"path": "scaled"}}
+        nodes["dumpc"] = {"type": "fg.probe/1", "inputs": {"in": "inten.curve"}, "params": {"path": "curve"}}
+    return graph(name, nodes)
+
+
+def digest(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest(), os.stat(path).st_mtime_ns
+
+
+# ---- db simulate / info / check ----
+db = os.path.join(o.work, "small.db")
+p = run("db", "simulate", "--out", db, "--sentences", "5", "--seed", "5")
+check(p.returncode == 0 and os.path.exists(db), "db simulate", p)
+check("built:    yes" in p.stdout and "happy" in p.stdout and "of the variance" in p.stdout, "simulate prints info", p)
+p = run("db", "check", db)
+check(p.returncode == 0 and p.stdout.strip().endswith(": ok"), "db check on a good database", p)
+p = run("db", "simulate", "--out", db)
+check(p.returncode == 2 and "already exists" in p.stderr, "simulate refuses to overwrite", p)
+p = run("db", "simulate", "--out", os.path.join(o.work, "x.db"), "--sentences", "zero")
+check(p.returncode == 2 and "--sentences: expected 1..100000, got 'zero'" in p.stderr, "bad --sentences", p)
+p = run("db", "frobnicate")
+check(p.returncode == 2 and "unknown subcommand 'frobnicate'" in p.stderr, "unknown subcommand", p)
+
+con = sqlite3.connect(db)
+take_rows = {r[0]: (r[1], r[2]) for r in con.execute("SELECT id, emotion, frames FROM takes")}
+coeffs = {}
+for tid, frames, dims, blob in con.execute("SELECT take_id, frames, dims, data FROM coeffs"):
+    coeffs[tid] = [struct.unpack_from("<5f", blob, 20 * f) for f in range(frames)]
+con.close()
+before = digest(db)
+
+# ---- the sampler ----
+T = None
+g = sampler_graph("happy.json", db, curve={"keys": [[0, 0], [0.5, 1], [1.2, 0.3]], "interp": "monotone"})
+p = run("run", g, "--out", "o1", "--quiet")
+check(p.returncode == 0, "sampler graph runs", p)
+if p.returncode == 0:
+    shp, W, wbytes = npy(os.path.join(o.work, "o1", "motion.weights.npy"))
+    sshape, S, _ = npy(os.path.join(o.work, "o1", "motion.shapes.npy"))
+    meta = json.load(open(os.path.join(o.work, "o1", "motion.json")))
+    ph = json.load(open(os.path.join(o.work, "o1", "phonemes.json")))
+    T = ph["duration"]
+    F = math.floor(T * 100) + 1
+    check(shp == (F, 6), f"weights shape {shp}, expected ({F}, 6) for T = {T}")
+    check(sshape == (6, 309) and meta["space"] == "markers", f"shapes {sshape}, space {meta.get('space')}")
+    check(all(W[f * 6 + 5] == 1.0 for f in range(F)), "mean shape has weight 1 in every frame")
+    # Lost markers have zero rows in every shape.
+    con = sqlite3.connect(db)
+    lost = [r[0] for r in con.execute("SELECT idx FROM markers WHERE lost = 1")]
+    con.close()
+    check(len(lost) == 11 and all(S[j * 309 + 3 * k + c] == 0 for j in range(6) for k in lost for c in range(3)),
+          "lost markers are zero in every shape")
+    # Patches: exactly the rules, checked against the database's sequences.
+    pshape, P, _ = npy(os.path.join(o.work, "o1", "patches.npy"))
+    rows = [P[i * 6:(i + 1) * 6] for i in range(pshape[0])]
+    check(pshape[1] == 6 and len(rows) == 1 + math.ceil((F - 30) / 25), f"{len(rows)} patches for {F} frames")
+    out = [[W[f * 6 + j] for j in range(5)] for f in range(F)]
+    maxstep_db = max(math.dist(seq[f], seq[f - 1]) for seq in coeffs.values() for f in range(1, len(seq)))
+    for i, (start, tid, src, matches, fallback, dist) in enumerate(rows):
+        tid, start, src = int(tid), int(start), int(src)
+        check(take_rows[tid][0] == "happy", f"patch {i} from take {tid} of emotion {take_rows[tid][0]}")
+        seq = coeffs[tid]
+        check(src + 30 <= len(seq), f"patch {i} crosses the end of take {tid}")
+        check(start == (0 if i == 0 else 5 + 25 * (i - 1) + 20), f"patch {i} starts at {start}")
+        # Frames after the boundary zone are the take's frames, unchanged.
+        lo = 0 if i == 0 else start + 5
+        for f in range(lo, min(start + 30, F)):
+            if any(abs(out[f][j] - seq[src + f - start][j]) > 1e-6 for j in range(5)):
+                check(False, f"patch {i} frame {f} differs from take {tid} frame {src + f - start}")
+                break
+        if i > 0:
+            check((dist < 0.1) == (fallback == 0) and (matches > 0) == (fallback == 0),
+                  f"patch {i}: distance {dist}, matches {matches}, fallback {fallback}")
+    maxstep = max(math.dist(out[f], out[f - 1]) for f in range(1, F))
+    check(maxstep <= maxstep_db, f"largest frame-to-frame change {maxstep:.4f} vs database {maxstep_db:.4f}")
+    # Intensity: scaled = curve × weights, curve in [0, 1] and through its keys.
+    cshape, C, _ = npy(os.path.join(o.work, "o1", "curve.npy"))
+    _, Wi, _ = npy(os.path.join(o.work, "o1", "scaled.weights.npy"))
+    check(cshape == (F, 1) and all(0 <= c <= 1 for c in C), "curve in [0, 1]")
+    check(C[0] == 0 and abs(C[50] - 1) < 1e-6 and abs(C[120] - 0.3) < 1e-6, f"curve keys: {C[0]} {C[50]} {C[120]}")
+    check(all(abs(Wi[f * 6 + j] - C[f] * W[f * 6 + j]) <= 1e-6 * (1 + abs(W[f * 6 + j])) for f in range(F)
+              for j in range(6)), "intensity scales every weight")
+    # Same seed: byte-identical; another seed: different; audio gives the same T.
+    p = run("run", g, "--out", "o2", "--quiet")
+    check(p.returncode == 0 and open(os.path.join(o.work, "o2", "motion.weights.npy"), "rb").read() == wbytes,
+          "same seed, byte-identical motion", p)
+    p = run("run", sampler_graph("seed8.json", db, seed=8), "--out", "o3", "--quiet")
+    check(p.returncode == 0 and open(os.path.join(o.work, "o3", "motion.weights.npy"), "rb").read() != wbytes,
+          "another seed, other motion", p)
+    p = run("run", sampler_graph("audio.json", db, use_audio=True), "--out", "o4", "--quiet")
+    check(p.returncode == 0 and npy(os.path.join(o.work, "o4", "motion.weights.npy"))[0] == (F, 6),
+          "audio input gives the same duration", p)
+    p = run("run", sampler_graph("fps.json", db, extra={"fps": 50}), "--out", "o5", "--quiet")
+    check(p.returncode == 0 and npy(os.path.join(o.work, "o5", "motion.weights.npy"))[0] == (math.floor(T * 50) + 1, 6),
+          "fps 50 resamples", p)
+    # Neutral: zero expression motion.
+    p = run("run", sampler_graph("neutral.json", db, emotion="neutral"), "--out", "o6", "--quiet")
+    if p.returncode == 0:
+        _, Sn, _ = npy(os.path.join(o.work, "o6", "motion.shapes.npy"))
+        check(all(v == 0 for v in Sn), "neutral shapes are zero")
+    check(p.returncode == 0, "neutral runs", p)
+    # Tolerance 0: nothing matches, every patch after the first is the closest.
+    p = run("run", sampler_graph("tol0.json", db, extra={"tolerance": 0}), "--out", "o7", "--quiet")
+    if p.returncode == 0:
+        pshape, P, _ = npy(os.path.join(o.work, "o7", "patches.npy"))
+        check(all(P[i * 6 + 4] == 1 and P[i * 6 + 3] == 0 for i in range(1, pshape[0])), "tolerance 0: all fallbacks")
+    check(p.returncode == 0, "tolerance 0 runs", p)
+
+check(digest(db) == before, "reading the database never modifies it (bytes and mtime)")
+
+
+# ---- bad input: a clear message naming the node and the file, never a crash ----
+# The database is opened when the node runs, so the runner reports these as
+# a stage failure (exit 1); what the graph itself gets wrong is caught by
+# validation before anything runs (exit 2).
+def expect_error(name, dbpath, needle, **kw):
+    p = run("run", sampler_graph(name + ".json", dbpath, **kw), "--out", "err-" + name, "--quiet")
+    check(p.returncode == 1 and needle in p.stderr and "node 'expr' (fg.expression.sampler/1)" in p.stderr,
+          f"{name}: exit 1 with '{needle}'", p)
+    check(not os.path.exists(os.path.join(o.work, "err-" + name, "motion.weights.npy")), f"{name}: no output", p)
+    check("Sanitizer" not in p.stderr and "Segmentation" not in p.stderr, f"{name}: no crash", p)
+
+
+raw = open(db, "rb").read()
+corrupt = os.path.join(o.work, "corrupt.db")
+open(corrupt, "wb").write(raw[:100] + bytes((b * 7 + 13) % 256 for b in raw[100:4096]) + raw[4096:])
+trunc = os.path.join(o.work, "truncated.db")
+open(trunc, "wb").write(raw[:len(raw) // 3])
+garbage = os.path.join(o.work, "garbage.db")
+open(garbage, "wb").write(b"this is not a database at all\n" * 100)
+other = os.path.join(o.work, "other.db")
+c = sqlite3.connect(other)
+c.execute("CREATE TABLE things(x)")
+c.commit()
+c.close()
+future = os.path.join(o.work, "future.db")
+shutil.copy(db, future)
+c = sqlite3.connect(future)
+c.execute("PRAGMA user_version = 7")
+c.commit()
+c.close()
+nosad = os.path.join(o.work, "nosad.db")
+shutil.copy(db, nosad)
+c = sqlite3.connect(nosad)
+c.execute("DELETE FROM coeffs WHERE take_id IN (SELECT id FROM takes WHERE emotion = 'sad')")
+c.execute("DELETE FROM pure WHERE take_id IN (SELECT id FROM takes WHERE emotion = 'sad')")
+c.execute("DELETE FROM models WHERE emotion = 'sad'")
+c.execute("DELETE FROM takes WHERE emotion = 'sad'")
+c.commit()
+c.close()
+unbuilt = os.path.join(o.work, "unbuilt.db")
+p = run("db", "simulate", "--out", unbuilt, "--sentences", "2", "--no-build")
+check(p.returncode == 0 and "built:    no" in p.stdout, "simulate --no-build", p)
+
+for name, path, needle in [("corrupt", corrupt, "corrupt.db"), ("truncated", trunc, "truncated.db"),
+                           ("garbage", garbage, "not a readable SQLite database"),
+                           ("other", other, "not a facegraph expression database (no table 'meta')"),
+                           ("future", future, "schema version 7, this facegraph reads version 1"),
+                           ("missing", os.path.join(o.work, "nope.db"), "nope.db"),
+                           ("unbuilt", unbuilt, "not built (no PCA models); run 'facegraph db build")]:
+    expect_error(name, path, needle)
+expect_error("nosad", nosad, "has no PCA model for emotion 'sad'", emotion="sad")
+expect_error("short", db, "no take is as long as one patch (5000 frames", extra={"patch_frames": 5000, "boundary_frames": 5})
+p = run("run", sampler_graph("badenum.json", db, emotion="joyful"), "--out", "err-enum", "--quiet")
+check(p.returncode == 2 and "joyful" in p.stderr and "happy" in p.stderr, "unknown emotion", p)
+p = run("run", sampler_graph("badbound.json", db, extra={"patch_frames": 10, "boundary_frames": 10}), "--out", "e", "--quiet")
+check(p.returncode == 2 and "boundary_frames (10) must be below patch_frames (10)" in p.stderr, "boundary >= patch", p)
+p = run("run", sampler_graph("badcurve.json", db, curve={"keys": [[0, 0], [1, 2]]}), "--out", "e", "--quiet")
+check(p.returncode == 2 and "params.curve.keys[1][1]" in p.stderr and "intensity must be in [0, 1], got 2" in p.stderr,
+      "bad curve: JSON path and message", p)
+p = run("run", sampler_graph("badcurve2.json", db, curve={"keys": [[1, 0], [0.5, 1]]}), "--out", "e", "--quiet")
+check(p.returncode == 2 and "params.curve.keys[1][0]" in p.stderr, "unsorted curve keys", p)
+for name, path in [("corrupt", corrupt), ("truncated", trunc), ("garbage", garbage), ("other", other),
+                   ("future", future)]:
+    p = run("db", "check", path)
+    check(p.returncode == 2 and p.stderr.strip(), f"db check {name}: exit 2", p)
+    p = run("db", "info", path)
+    check(p.returncode == 2 and p.stderr.strip(), f"db info {name}: exit 2", p)
+
+# ---- the default database: built on first use, reused after ----
+if o.default_db:
+    g = sampler_graph("default.json", "")
+    p = run("run", g, "--out", "d1", "--quiet")
+    cache = os.path.join(o.work, "cache")
+    dbs = [f for f in os.listdir(cache)] if os.path.isdir(cache) else []
+    check(p.returncode == 0 and any(f.startswith("default-") and f.endswith(".db") for f in dbs),
+          f"default database created in the cache ({dbs})", p)
+    made = [os.path.join(cache, f) for f in dbs if f.endswith(".db")]
+    if made:
+        d0 = digest(made[0])
+        p = run("run", g, "--out", "d2", "--quiet")
+        check(p.returncode == 0 and digest(made[0]) == d0, "default database reused, unchanged", p)
+        check(not [f for f in os.listdir(cache) if ".tmp-" in f], "no temporary files left in the cache")
+
+if failures:
+    print(f"{len(failures)} failure(s)")
+    sys.exit(1)
+print("ok")

@@ -4,7 +4,8 @@
 usage: check_oot_motion.py OUT_DIR
 stack (count 3, gain 0.5, motion0 = lips, motion2 = ease(lips, tau 0.1 s))
 must hold the lips' shapes twice, weights 0.5 × lips for the first J and
-0.5 × the low-passed lips for the next J, and name its shapes in0.* / in2.*.
+0.5 × the low-passed lips for the next J, and name its shapes in0.* / in2.*;
+oot.motion.csv must have written those weights to csv/stacked.csv.
 Reads .npy with the standard library only (check_outputs.load_npy).
 """
 import json
@@ -47,6 +48,16 @@ def main():
     names = [f"in0.{n}" for n in lips["shape_names"]] + [f"in2.{n}" for n in lips["shape_names"]]
     if meta["shape_names"] != names:
         problems.append(f"shape names {meta['shape_names']}, expected {names}")
+    # oot.motion.csv wrote the same weights, one row per frame (%.9g).
+    rows = open(os.path.join(out, "csv", "stacked.csv")).read().splitlines()
+    if len(rows) != f:
+        problems.append(f"stacked.csv has {len(rows)} rows, expected {f}")
+    else:
+        for fr, row in enumerate(rows):
+            vals = [float(x) for x in row.split(",")]
+            if len(vals) != sj or any(abs(v - sw[fr * sj + k]) > 1e-6 * max(1.0, abs(v)) for k, v in enumerate(vals)):
+                problems.append(f"stacked.csv row {fr} differs from stacked.weights.npy")
+                break
     if meta["space"] != lips["space"] or meta["fps"] != lips["fps"]:
         problems.append("space or fps changed")
     # The eased motion must really differ (tau 0.1 s at 100 fps smooths).

@@ -12,9 +12,10 @@
 #     the probe outputs' numbers; a second run gives identical files; without
 #     FACEGRAPH_PLUGIN_PATH the graph is refused (exit 2);
 #  5. tests/sdk/oot_motion, a plugin written from the guide alone (ports that
-#     depend on a param, motion → motion), built the same way, checked, and
-#     run between built-in stages (TTS → visemes → it → probe) with exact
-#     numbers; --set changes its ports; a run-time refusal exits 1.
+#     depend on a param, motion → motion, a CSV sink, a runner command),
+#     built the same way, checked, and run between built-in stages (TTS →
+#     visemes → it → probe) with exact numbers; --set changes its ports; a
+#     run-time refusal exits 1; its command runs and fails cleanly.
 set -euo pipefail
 build=$1 src=$2 work=$3 cc=$4 srcplug=$5
 fail() { echo "sdk.out_of_tree: FAIL: $*" >&2; exit 1; }
@@ -104,6 +105,18 @@ export FACEGRAPH_PLUGIN_PATH=$work/oot-build
 graph=$src/tests/sdk/oot_motion_graph.json
 "$prefix/bin/facegraph" run "$graph" --out "$work/oot-out" --quiet || fail "facegraph run $graph"
 python3 "$src/tests/sdk/check_oot_motion.py" "$work/oot-out" || fail "oot_motion probe outputs"
+ls "$work/oot-out/csv" | grep -v '^stacked.csv$' && fail "a temporary file was left beside csv/stacked.csv"
+# Its runner command.
+"$prefix/bin/facegraph" --help 2>&1 | grep -q "oot_csv_rows .*Count the rows of a CSV file" || fail "oot_csv_rows not in --help"
+rows=$("$prefix/bin/facegraph" oot_csv_rows "$work/oot-out/csv/stacked.csv" 2>&1) || fail "facegraph oot_csv_rows: $rows"
+[ "$rows" = "oot_csv_rows: $work/oot-out/csv/stacked.csv: $(wc -l <"$work/oot-out/csv/stacked.csv") rows" ] \
+  || fail "facegraph oot_csv_rows said: $rows"
+set +e
+err=$("$prefix/bin/facegraph" oot_csv_rows "$work/nonexistent.csv" 2>&1)
+rc=$?
+set -e
+[ "$rc" = 2 ] && [ "$err" = "facegraph oot_csv_rows: cannot read $work/nonexistent.csv" ] \
+  || fail "oot_csv_rows on a missing file: exit $rc, said: $err"
 # Fewer ports after --set: the link to motion2 no longer resolves (exit 2).
 set +e
 "$prefix/bin/facegraph" validate "$graph" --set stack.count=2 >"$work/oot-set.log" 2>&1

@@ -11,6 +11,10 @@
  *   oot.motion.ease/1   motion → motion, each weight low-passed over time:
  *                       y[0] = w[0], y[f] = y[f-1] + a (w[f] - y[f-1]),
  *                       a = 1 - exp(-1 / (tau · fps)); tau = 0 copies.
+ *   oot.motion.csv/1    a sink: the weights as CSV (one row per frame),
+ *                       written atomically under --out.
+ * and a runner command, `facegraph oot_csv_rows FILE`, that counts a CSV
+ * file's rows.
  */
 #include <facegraph/plugin.h>
 #include <math.h>
@@ -181,5 +185,55 @@ static const fg_node_desc ease_node = {
     .process = ease_process,
 };
 
-static const fg_node_desc *const nodes[] = {&stack_node, &ease_node};
-FG_PLUGIN("oot.motion", "1.0.0", "Motion stacking and easing", nodes, 2, NULL, 0);
+/* ---------------- oot.motion.csv ---------------- */
+static const fg_param_desc csv_params[] = {
+    {.struct_size = sizeof(fg_param_desc), .id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"weights.csv\"",
+     .min = 1, .max = 0, .doc = "CSV file to write, under the run's output folder; empty: write nothing."},
+};
+static const fg_port_desc csv_in[] = {
+    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Motion whose weights to write."},
+};
+
+static int csv_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                       const fg_host *h) {
+    (void)inst; (void)out;
+    const fg_motion *m = (const fg_motion *)in[0];
+    const char *path = fg_param(p, "out")->s;
+    if (!*path) return FG_OK;
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) return FG_EIO;
+    FILE *f = fopen(tmp, "wb");
+    if (!f) { h->error(h, NULL, "cannot write %s", path); h->output_abort(h, path); return FG_EIO; }
+    size_t J = m->shape_count;
+    for (size_t fr = 0; fr < m->frames; fr++) {
+        for (size_t j = 0; j < J; j++) fprintf(f, "%s%.9g", j ? "," : "", (double)m->weights[fr * J + j]);
+        fputc('\n', f);
+    }
+    if (fclose(f) != 0) { h->error(h, NULL, "cannot write %s", path); h->output_abort(h, path); return FG_EIO; }
+    h->log(h, FG_LOG_INFO, "wrote %zu rows of %zu weights", m->frames, J);
+    return h->output_commit(h, path);
+}
+
+static const fg_node_desc csv_node = {
+    .struct_size = sizeof(fg_node_desc), .id = "oot.motion.csv", .version_major = 1,
+    .name = "Motion weights as CSV", .category = "output", .doc = "Writes a motion's weights, one row per frame.",
+    .param_count = 1, .params = csv_params, .input_count = 1, .inputs = csv_in, .process = csv_process,
+};
+
+/* ---------------- facegraph oot_csv_rows FILE ---------------- */
+static int rows_main(int argc, char **argv, const fg_host *h) {
+    if (argc != 2) { h->error(h, NULL, "usage: facegraph %s FILE.csv", argv[0]); return 2; }
+    FILE *f = fopen(argv[1], "rb");
+    if (!f) { h->error(h, NULL, "cannot read %s", argv[1]); return 2; }
+    size_t rows = 0;
+    int c;
+    while ((c = fgetc(f)) != EOF) rows += c == '\n';
+    fclose(f);
+    h->log(h, FG_LOG_INFO, "%s: %zu rows", argv[1], rows);
+    return 0;
+}
+static const fg_command_desc rows_cmd = {sizeof(fg_command_desc), "oot_csv_rows", "Count the rows of a CSV file", rows_main};
+static const fg_command_desc *const commands[] = {&rows_cmd};
+
+static const fg_node_desc *const nodes[] = {&stack_node, &ease_node, &csv_node};
+FG_PLUGIN("oot.motion", "1.0.0", "Motion stacking, easing and CSV output", nodes, 3, commands, 1);

@@ -1,6 +1,7 @@
 # schema.graphs: every graph under graphs/ (but graphs/errors/, bad on
 # purpose) and the samples in good/ validate against graphs/facegraph.schema.json;
-# every sample in bad/ is rejected at the expected place.
+# every sample in bad/ is rejected at the expected place; the graphs shown in
+# docs/*.md (```json blocks with a "facegraph" key) validate too.
 # Needs a python3 with jsonschema (Debian: python3-jsonschema, installed by
 # scripts/install-deps.sh); prefer the system one, which apt provides.
 set(fg_schema_python "")
@@ -23,4 +24,5 @@ add_test(NAME schema.graphs
   COMMAND ${fg_schema_python} ${CMAKE_CURRENT_SOURCE_DIR}/check_graphs.py
           ${PROJECT_SOURCE_DIR}/graphs/facegraph.schema.json
           ${PROJECT_SOURCE_DIR}/graphs
-          ${CMAKE_CURRENT_SOURCE_DIR})
+          ${CMAKE_CURRENT_SOURCE_DIR}
+          ${PROJECT_SOURCE_DIR}/docs)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Validate graph files against graphs/facegraph.schema.json.
 
-usage: check_graphs.py SCHEMA GRAPHS_DIR SAMPLES_DIR
+usage: check_graphs.py SCHEMA GRAPHS_DIR SAMPLES_DIR [DOCS_DIR]
 
  - the schema itself must be a valid draft 2020-12 schema;
  - every graph file (a JSON object with a "facegraph" or "nodes" key) in
@@ -10,11 +10,14 @@ usage: check_graphs.py SCHEMA GRAPHS_DIR SAMPLES_DIR
    no duplicate keys; other JSON there (data such as a head's binding) is
    listed as skipped;
  - every SAMPLES_DIR/bad/*.json must be rejected, with the error at the JSON
-   path listed in SAMPLES_DIR/bad/expect.txt ("file  path  keyword").
+   path listed in SAMPLES_DIR/bad/expect.txt ("file  path  keyword");
+ - every ```json block of DOCS_DIR/**/*.md that holds a graph (an object
+   with a "facegraph" key) must validate too: the docs show real graphs.
 Prints one line per file; exits 1 on any failure.
 """
 import json
 import pathlib
+import re
 import sys
 
 import jsonschema
@@ -54,18 +57,36 @@ def main():
             if p.resolve() != schema_path.resolve()
             and "errors" not in p.relative_to(graphs_dir).parts]
     good += sorted((samples_dir / "good").glob("*.json"))
-    for p in good:
-        try:
-            doc = load(p)
-        except (ValueError, OSError) as e:
-            print(f"FAIL {p}: not valid JSON: {e}")
-            failures += 1
-            continue
-        if p.parent != samples_dir / "good" and not (
-                isinstance(doc, dict) and ("facegraph" in doc or "nodes" in doc)):
-            # Data beside the graphs (e.g. a glTF head's marker binding).
-            print(f"skip {p}: not a graph file (no \"facegraph\" or \"nodes\" key)")
-            continue
+    docs = []
+    if len(sys.argv) > 4:
+        for md in sorted(pathlib.Path(sys.argv[4]).rglob("*.md")):
+            text = md.read_text(encoding="utf-8")
+            for m in re.finditer(r"^```json\n(.*?)^```", text, re.S | re.M):
+                line = text.count("\n", 0, m.start()) + 2
+                docs.append((f"{md}:{line}", m.group(1)))
+    for p in good + docs:
+        if isinstance(p, tuple):  # a ```json block of the docs
+            p, body = p
+            try:
+                doc = json.loads(body, object_pairs_hook=no_duplicates)
+            except ValueError as e:
+                print(f"FAIL {p}: a ```json block that is not valid JSON: {e}")
+                failures += 1
+                continue
+            if not (isinstance(doc, dict) and "facegraph" in doc):
+                continue  # a fragment, not a graph
+        else:
+            try:
+                doc = load(p)
+            except (ValueError, OSError) as e:
+                print(f"FAIL {p}: not valid JSON: {e}")
+                failures += 1
+                continue
+            if p.parent != samples_dir / "good" and not (
+                    isinstance(doc, dict) and ("facegraph" in doc or "nodes" in doc)):
+                # Data beside the graphs (e.g. a glTF head's marker binding).
+                print(f"skip {p}: not a graph file (no \"facegraph\" or \"nodes\" key)")
+                continue
         errors = sorted(validator.iter_errors(doc), key=lambda e: [str(x) for x in e.absolute_path])
         if errors:
             failures += 1

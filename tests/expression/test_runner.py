@@ -125,9 +125,12 @@ if p.returncode == 0:
         seq = coeffs[tid]
         check(src + 30 <= len(seq), f"patch {i} crosses the end of take {tid}")
         check(start == (0 if i == 0 else 5 + 25 * (i - 1) + 20), f"patch {i} starts at {start}")
-        # Frames after the boundary zone are the take's frames, unchanged.
+        # Frames between the boundary zones (this patch's first 5, cross-faded
+        # with the output before, and its last 5, cross-faded with the next
+        # patch) are the take's frames, unchanged.
         lo = 0 if i == 0 else start + 5
-        for f in range(lo, min(start + 30, F)):
+        hi = start + 30 - (5 if i + 1 < len(rows) else 0)
+        for f in range(lo, min(hi, F)):
             if any(abs(out[f][j] - seq[src + f - start][j]) > 1e-6 for j in range(5)):
                 check(False, f"patch {i} frame {f} differs from take {tid} frame {src + f - start}")
                 break
@@ -219,9 +222,12 @@ for name, path, needle in [("corrupt", corrupt, "corrupt.db"), ("truncated", tru
                            ("garbage", garbage, "not a readable SQLite database"),
                            ("other", other, "not a facegraph expression database (no table 'meta')"),
                            ("future", future, "schema version 7, this facegraph reads version 1"),
-                           ("missing", os.path.join(o.work, "nope.db"), "nope.db"),
                            ("unbuilt", unbuilt, "not built (no PCA models); run 'facegraph db build")]:
     expect_error(name, path, needle)
+# A database path that does not exist is caught when the graph is validated.
+p = run("run", sampler_graph("missing.json", os.path.join(o.work, "nope.db")), "--out", "err-missing", "--quiet")
+check(p.returncode == 2 and "nodes.expr.params.database: cannot read" in p.stderr and "nope.db" in p.stderr,
+      "missing database: exit 2 naming the param", p)
 expect_error("nosad", nosad, "has no PCA model for emotion 'sad'", emotion="sad")
 expect_error("short", db, "no take is as long as one patch (5000 frames", extra={"patch_frames": 5000, "boundary_frames": 5})
 p = run("run", sampler_graph("badenum.json", db, emotion="joyful"), "--out", "err-enum", "--quiet")

@@ -134,4 +134,10 @@ set -e
 grep -Eq "stack.*oot.motion.stack/1.*input motion1: [0-9]+ frames, dim [0-9]+, space 0; motion0 has [0-9]+ frames" "$work/oot-bad.log" \
   || { cat "$work/oot-bad.log"; fail "the run-time error does not name the node and the input"; }
 [ ! -e "$work/oot-bad/stacked.json" ] || fail "a failed run left an output"
+
+step "install the plugin into the facegraph installation (FACEGRAPH_INSTALL_TO_FACEGRAPH)"
+cmake -S "$work/oot-src" -B "$work/oot-build" -DFACEGRAPH_INSTALL_TO_FACEGRAPH=ON >/dev/null || fail "reconfigure oot_motion"
+cmake --install "$work/oot-build" >/dev/null || fail "cmake --install oot_motion"
+[ -f "$prefix/lib/facegraph/plugins/oot_motion.so" ] || fail "oot_motion.so is not in $prefix/lib/facegraph/plugins"
+(cd / && env -u FACEGRAPH_PLUGIN_PATH "$prefix/bin/facegraph" validate "$graph") || fail "the installed plugin is not found without FACEGRAPH_PLUGIN_PATH"
 echo "sdk.out_of_tree: OK"

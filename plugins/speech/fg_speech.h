@@ -85,6 +85,9 @@ int fg_utterance_push(fg_utterance *u, const char *symbol, double start, double 
  * merge neighbouring pauses.  Tolerance for float noise: 0.5 ms. */
 int fg_utterance_finish(fg_utterance *u, double T, const char *where, char *err, size_t errlen);
 
+/* Deep copy (phonemes, symbols, samples).  Returns 0/-1 (dst left empty). */
+int fg_utterance_copy(const fg_utterance *src, fg_utterance *dst);
+
 void fg_utterance_free(fg_utterance *u);
 
 #endif

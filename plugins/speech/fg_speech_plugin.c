@@ -7,6 +7,7 @@
 #include "fg_speech.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -82,30 +83,128 @@ static const fg_param_desc espeak_params[] = {
     {sizeof(fg_param_desc), "pitch", FG_PARAM_INT, 0, "50", 0, 99, NULL, "Base pitch, 0-99.", NULL},
 };
 
+/* Validation synthesizes the line: an unknown voice or a text espeak-ng
+ * cannot speak is invalid input (exit 2) found before anything runs, and
+ * process() takes the result from here, so a run starts espeak-ng once —
+ * the engine's own cost, not twice it.  A few recent lines are kept (the
+ * editor validates on every change); long ones are not kept. */
+#define TTS_CACHE_SLOTS 4
+#define TTS_CACHE_MAX_SAMPLES ((size_t)22050 * 120)
+
+typedef struct tts_cached {
+    char *key;
+    fg_utterance u;
+    unsigned long used;
+} tts_cached;
+
+static pthread_mutex_t tts_cache_lock = PTHREAD_MUTEX_INITIALIZER;
+static tts_cached tts_cache[TTS_CACHE_SLOTS];
+static unsigned long tts_cache_clock;
+
+__attribute__((destructor)) static void tts_cache_clear(void) {
+    for (int i = 0; i < TTS_CACHE_SLOTS; i++) {
+        free(tts_cache[i].key);
+        fg_utterance_free(&tts_cache[i].u);
+        tts_cache[i].key = NULL;
+    }
+}
+
+/* "rate pitch voice\x1ftext": everything the synthesis depends on. */
+static char *tts_key(const fg_params *p) {
+    const char *text = fg_param(p, "text")->s, *voice = fg_param(p, "voice")->s;
+    size_t n = strlen(text) + strlen(voice) + 64;
+    char *k = malloc(n);
+    if (k) snprintf(k, n, "%lld %lld %s\x1f%s", (long long)fg_param(p, "rate")->i, (long long)fg_param(p, "pitch")->i,
+                    voice, text);
+    return k;
+}
+
+/* 1 if the line for key is kept (and mark it used), else 0. */
+static int tts_cache_has(const char *key) {
+    int found = 0;
+    pthread_mutex_lock(&tts_cache_lock);
+    for (int i = 0; i < TTS_CACHE_SLOTS && !found; i++)
+        if (tts_cache[i].key && strcmp(tts_cache[i].key, key) == 0) {
+            found = 1;
+            tts_cache[i].used = ++tts_cache_clock;
+        }
+    pthread_mutex_unlock(&tts_cache_lock);
+    return found;
+}
+
+/* Keep *u (taken over: *u is left empty) in the least recently used slot;
+ * a line too long to keep, or no memory for the key: freed. */
+static void tts_cache_put(const char *key, fg_utterance *u) {
+    fg_utterance c = *u;
+    memset(u, 0, sizeof *u);
+    char *k = c.sample_count <= TTS_CACHE_MAX_SAMPLES ? malloc(strlen(key) + 1) : NULL;
+    if (!k) { fg_utterance_free(&c); return; }
+    strcpy(k, key);
+    pthread_mutex_lock(&tts_cache_lock);
+    int slot = -1;
+    for (int i = 0; i < TTS_CACHE_SLOTS && slot < 0; i++) /* the same line (two threads raced) */
+        if (tts_cache[i].key && strcmp(tts_cache[i].key, key) == 0) slot = i;
+    for (int i = 0; i < TTS_CACHE_SLOTS && slot < 0; i++) /* a free slot */
+        if (!tts_cache[i].key) slot = i;
+    if (slot < 0) { /* the least recently used */
+        slot = 0;
+        for (int i = 1; i < TTS_CACHE_SLOTS; i++)
+            if (tts_cache[i].used < tts_cache[slot].used) slot = i;
+    }
+    free(tts_cache[slot].key);
+    fg_utterance_free(&tts_cache[slot].u);
+    tts_cache[slot].key = k;
+    tts_cache[slot].u = c;
+    tts_cache[slot].used = ++tts_cache_clock;
+    pthread_mutex_unlock(&tts_cache_lock);
+}
+
+/* Synthesize the line into *u; errors name the param they come from. */
+static int espeak_line(const fg_params *p, fg_utterance *u, const fg_host *h) {
+    char err[512];
+    int rc = fg_espeak_synth(fg_param(p, "text")->s, fg_param(p, "voice")->s, (int)fg_param(p, "rate")->i,
+                             (int)fg_param(p, "pitch")->i, u, err, sizeof err);
+    if (rc != FG_OK) h->error(h, strstr(err, "voice") ? "params.voice" : "params.text", "%s", err);
+    return rc;
+}
+
 static int espeak_validate(const fg_params *p, const fg_host *h) {
     if (check_text(p, h) != FG_OK) return FG_EINVAL;
-    char err[256];
-    const fg_param_value *v = fg_param(p, "voice");
-    if (fg_espeak_check_voice(v && v->s ? v->s : "en-us", err, sizeof err) != FG_OK) {
-        h->error(h, "params.voice", "%s", err);
-        return FG_EINVAL;
+    char *key = tts_key(p);
+    if (!key) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    int rc = FG_OK;
+    if (!tts_cache_has(key)) {
+        fg_utterance u;
+        rc = espeak_line(p, &u, h);
+        if (rc == FG_OK) tts_cache_put(key, &u);
     }
-    return FG_OK;
+    free(key);
+    return rc;
 }
 
 static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                           const fg_host *h) {
     (void)inst;
     (void)in;
-    char err[512];
-    fg_utterance u;
     const char *text = fg_param(p, "text")->s;
-    int rc = fg_espeak_synth(text, fg_param(p, "voice")->s, (int)fg_param(p, "rate")->i,
-                             (int)fg_param(p, "pitch")->i, &u, err, sizeof err);
-    if (rc != FG_OK) {
-        h->error(h, NULL, "%s", err);
-        return rc;
-    }
+    char *key = tts_key(p);
+    if (!key) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    /* Usually validate() just synthesized this line: emit it straight from
+     * the cache (one copy, into the output buffers). */
+    int rc = FG_EINVAL, found = 0;
+    pthread_mutex_lock(&tts_cache_lock);
+    for (int i = 0; i < TTS_CACHE_SLOTS && !found; i++)
+        if (tts_cache[i].key && strcmp(tts_cache[i].key, key) == 0) {
+            found = 1;
+            tts_cache[i].used = ++tts_cache_clock;
+            rc = emit_utterance(&tts_cache[i].u, text, out, h);
+        }
+    pthread_mutex_unlock(&tts_cache_lock);
+    free(key);
+    if (found) return rc;
+    fg_utterance u;
+    rc = espeak_line(p, &u, h);
+    if (rc != FG_OK) return rc;
     rc = emit_utterance(&u, text, out, h);
     fg_utterance_free(&u);
     return rc;

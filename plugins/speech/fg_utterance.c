@@ -39,6 +39,27 @@ int fg_utterance_push(fg_utterance *u, const char *symbol, double start, double 
     return 0;
 }
 
+int fg_utterance_copy(const fg_utterance *src, fg_utterance *dst) {
+    memset(dst, 0, sizeof *dst);
+    memcpy(dst->language, src->language, sizeof dst->language);
+    dst->duration = src->duration;
+    dst->sample_rate = src->sample_rate;
+    dst->sample_count = src->sample_count;
+    dst->samples = malloc((src->sample_count ? src->sample_count : 1) * sizeof *dst->samples);
+    dst->phonemes = malloc((src->count ? src->count : 1) * sizeof *dst->phonemes);
+    if (!dst->samples || !dst->phonemes) goto nomem;
+    if (src->sample_count) memcpy(dst->samples, src->samples, src->sample_count * sizeof *dst->samples);
+    for (size_t i = 0; i < src->count; i++) {
+        dst->phonemes[i] = src->phonemes[i];
+        if (!(dst->phonemes[i].symbol = dupstr(src->phonemes[i].symbol))) goto nomem;
+        dst->count = i + 1;
+    }
+    return 0;
+nomem:
+    fg_utterance_free(dst);
+    return -1;
+}
+
 void fg_utterance_free(fg_utterance *u) {
     if (!u) return;
     for (size_t i = 0; i < u->count; i++) free((char *)u->phonemes[i].symbol);

@@ -145,7 +145,8 @@ static int build_motion(const fg_mesh *m, const fg_layout_tree *t, const fg_moti
     memset(&mixed, 0, sizeof mixed);
     if (fg_mix_motion(t, m, keep, regions, &mixed, arena_alloc, a, err, sizeof err)) return -1;
     if (build && fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * m->mesh_scale,
-                                 FG_DEFORM_DEFAULT_RADIUS_MM * m->mesh_scale, dw, err, sizeof err)) {
+                                 FG_DEFORM_DEFAULT_RADIUS_MM * m->mesh_scale,
+                                 FG_DEFORM_DEFAULT_FADE_MM * m->mesh_scale, dw, err, sizeof err)) {
         fprintf(stderr, "bench_deform: %s\n", err);
         return -1;
     }

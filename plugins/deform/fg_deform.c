@@ -159,14 +159,16 @@ typedef struct entry {
     float r;
 } entry;
 
-int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_deform_weights *out, char *err,
-                    size_t err_size) {
+int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
+                    char *err, size_t err_size) {
     memset(out, 0, sizeof *out);
     size_t V = m->vertex_count, K = m->marker_count;
     if (!(c > 0) || !isfinite(c)) return fail(err, err_size, FG_EINVAL, "c must be a finite number > 0, got %g", c);
     if (!(p > 0) || !isfinite(p)) return fail(err, err_size, FG_EINVAL, "p must be a finite number > 0, got %g", p);
     if (!(radius > 0) || !isfinite(radius))
         return fail(err, err_size, FG_EINVAL, "radius must be a finite number > 0, got %g", radius);
+    if (!(fade >= 0 && fade <= radius))
+        return fail(err, err_size, FG_EINVAL, "fade must lie in [0, radius %g], got %g", radius, fade);
     if (!V || !m->positions || !m->indices) return fail(err, err_size, FG_EINVAL, "the mesh has no vertices");
     if (K && (!m->marker_pos || !m->marker_vertex))
         return fail(err, err_size, FG_EINVAL, "the mesh has no marker binding");
@@ -181,7 +183,7 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
 
     graph g = {0};
     heap h = {0};
-    double *dist = NULL;
+    double *dist = NULL, *rmin = NULL; /* rmin: distance to the nearest marker, for φ */
     uint32_t *touched = NULL;
     entry *ent = NULL;
     size_t nent = 0, cap = 0;
@@ -189,9 +191,10 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
     if (rc) goto done;
     rc = FG_ENOMEM;
     dist = malloc(V * sizeof *dist);
+    rmin = malloc(V * sizeof *rmin);
     touched = malloc(V * sizeof *touched);
-    if (!dist || !touched) goto done;
-    for (size_t v = 0; v < V; v++) dist[v] = INFINITY;
+    if (!dist || !rmin || !touched) goto done;
+    for (size_t v = 0; v < V; v++) dist[v] = rmin[v] = INFINITY;
 
     for (size_t k = 0; k < K; k++) {
         if (m->marker_lost && m->marker_lost[k]) continue;
@@ -236,6 +239,7 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
         }
         for (size_t i = 0; i < nt; i++) {
             uint32_t v = touched[i];
+            if (dist[v] < rmin[v]) rmin[v] = dist[v];
             ent[nent].v = v;
             ent[nent].k = (uint32_t)k;
             ent[nent].r = (float)dist[v];
@@ -251,7 +255,8 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
     out->w = malloc((nent + 1) * sizeof *out->w);
     out->raw = malloc((nent + 1) * sizeof *out->raw);
     out->dist = malloc((nent + 1) * sizeof *out->dist);
-    if (!out->row || !out->col || !out->w || !out->raw || !out->dist) goto done;
+    out->phi = malloc(V * sizeof *out->phi);
+    if (!out->row || !out->col || !out->w || !out->raw || !out->dist || !out->phi) goto done;
     for (size_t i = 0; i < nent; i++) out->row[ent[i].v + 1]++;
     for (size_t v = 0; v < V; v++) out->row[v + 1] += out->row[v];
     size_t *fill = malloc((V + 1) * sizeof *fill);
@@ -267,7 +272,14 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
     for (size_t v = 0; v < V; v++) {
         double sum = 0;
         for (size_t i = out->row[v]; i < out->row[v + 1]; i++) sum += out->raw[i];
-        for (size_t i = out->row[v]; i < out->row[v + 1]; i++) out->w[i] = (float)(out->raw[i] / sum);
+        /* φ: 1 inside radius - fade, smoothly 0 at the radius (header). */
+        double phi = 1.0;
+        if (fade > 0 && rmin[v] > radius - fade) {
+            double t = fmin(1.0, (rmin[v] - (radius - fade)) / fade);
+            phi = 1.0 - t * t * (3.0 - 2.0 * t);
+        }
+        out->phi[v] = (float)phi;
+        for (size_t i = out->row[v]; i < out->row[v + 1]; i++) out->w[i] = (float)(phi * out->raw[i] / sum);
     }
     double s = m->capture_scale;
     for (int i = 0; i < 9; i++) out->lin[i] = (float)(s * m->capture_rotation[i]);
@@ -276,6 +288,7 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_defo
     out->c = c;
     out->p = p;
     out->radius = radius;
+    out->fade = fade;
     rc = FG_OK;
 done:
     if (rc == FG_ENOMEM) fail(err, err_size, rc, "out of memory");
@@ -283,6 +296,7 @@ done:
     graph_free(&g);
     free(h.a);
     free(dist);
+    free(rmin);
     free(touched);
     free(ent);
     return rc;
@@ -295,33 +309,74 @@ void fg_deform_free(fg_deform_weights *w) {
     free(w->w);
     free(w->raw);
     free(w->dist);
+    free(w->phi);
     memset(w, 0, sizeof *w);
+}
+
+/* One vertex, one shape: Σ_i wt[i] · y[col[i]], then D's linear part and
+ * the region weight.  eq. (1) after eq. (3): the mean commutes with it. */
+static void deform_vertex(const fg_deform_weights *w, size_t r0, size_t r1, const float *wt, const float *y,
+                          float scale, float *o) {
+    const float *L = w->lin;
+    float ax = 0, ay = 0, az = 0;
+    for (size_t i = r0; i < r1; i++) {
+        const float *yk = y + 3 * (size_t)w->col[i];
+        float wi = wt[i - r0];
+        ax += wi * yk[0];
+        ay += wi * yk[1];
+        az += wi * yk[2];
+    }
+    o[0] = scale * (L[0] * ax + L[1] * ay + L[2] * az);
+    o[1] = scale * (L[3] * ax + L[4] * ay + L[5] * az);
+    o[2] = scale * (L[6] * ax + L[7] * ay + L[8] * az);
 }
 
 void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n, const float *region_w,
                       size_t channels, const int32_t *region, float *vertex_shapes) {
     size_t V = w->vertex_count, K = w->marker_count;
-    const float *L = w->lin;
     /* Row by row: each vertex's few markers stay in cache across shapes. */
     for (size_t v = 0; v < V; v++) {
         size_t r0 = w->row[v], r1 = w->row[v + 1];
         for (size_t j = 0; j < n; j++) {
-            const float *y = marker_shapes + j * 3 * K;
-            float ax = 0, ay = 0, az = 0;
-            for (size_t i = r0; i < r1; i++) {
-                const float *yk = y + 3 * (size_t)w->col[i];
-                float wi = w->w[i];
-                ax += wi * yk[0];
-                ay += wi * yk[1];
-                az += wi * yk[2];
-            }
             float scale = 1.0f;
             if (region_w && region && region[j] >= 0) scale = region_w[v * channels + (size_t)region[j]];
-            float *o = vertex_shapes + j * 3 * V + 3 * v;
-            /* eq. (1) after eq. (3): the average commutes with the linear map. */
-            o[0] = scale * (L[0] * ax + L[1] * ay + L[2] * az);
-            o[1] = scale * (L[3] * ax + L[4] * ay + L[5] * az);
-            o[2] = scale * (L[6] * ax + L[7] * ay + L[8] * az);
+            deform_vertex(w, r0, r1, w->w + r0, marker_shapes + j * 3 * K, scale, vertex_shapes + j * 3 * V + 3 * v);
         }
     }
+}
+
+int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n, const float *region_w,
+                            size_t channels, const int32_t *region, const float *marker_keep, float *vertex_shapes) {
+    if (!marker_keep || !region || !channels) {
+        fg_deform_shapes(w, marker_shapes, n, region_w, channels, region, vertex_shapes);
+        return FG_OK;
+    }
+    size_t V = w->vertex_count, K = w->marker_count, longest = 1;
+    for (size_t v = 0; v < V; v++)
+        if (w->row[v + 1] - w->row[v] > longest) longest = w->row[v + 1] - w->row[v];
+    /* Per vertex, the row's weights renormalised over each region's kept
+     * markers: channels × row length. */
+    float *wr = malloc(channels * longest * sizeof *wr);
+    if (!wr) return FG_ENOMEM;
+    for (size_t v = 0; v < V; v++) {
+        size_t r0 = w->row[v], r1 = w->row[v + 1];
+        for (size_t c = 0; c < channels; c++) {
+            double sum = 0;
+            for (size_t i = r0; i < r1; i++) sum += w->raw[i] * marker_keep[(size_t)w->col[i] * channels + c];
+            double f = sum > 0 ? w->phi[v] / sum : 0.0;
+            for (size_t i = r0; i < r1; i++)
+                wr[c * longest + (i - r0)] = (float)(f * w->raw[i] * marker_keep[(size_t)w->col[i] * channels + c]);
+        }
+        for (size_t j = 0; j < n; j++) {
+            const float *wt = w->w + r0;
+            float scale = 1.0f;
+            if (region[j] >= 0 && (size_t)region[j] < channels) {
+                wt = wr + (size_t)region[j] * longest;
+                if (region_w) scale = region_w[v * channels + (size_t)region[j]];
+            }
+            deform_vertex(w, r0, r1, wt, marker_shapes + j * 3 * K, scale, vertex_shapes + j * 3 * V + 3 * v);
+        }
+    }
+    free(wr);
+    return FG_OK;
 }

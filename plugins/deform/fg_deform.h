@@ -1,8 +1,15 @@
 /* fg_deform — marker motion → mesh vertex motion (paper §V.B, eq. 1–3).
  *
  *   W_k,i = C·exp(−r_k,i / p)   for used markers k with r_k,i <= radius
- *   δ_i   = Σ_k M_k W_k,i / Σ_k W_k,i,   M_k = s·R·y_k   (eq. 1, D's linear part)
- * A vertex that no marker reaches does not move.  (C cancels in eq. 3; it is
+ *   δ_i   = φ_i · Σ_k M_k W_k,i / Σ_k W_k,i,   M_k = s·R·y_k   (eq. 1, D's linear part)
+ * A vertex that no marker reaches does not move.  φ_i is 1 (eq. 3 exactly)
+ * where the nearest marker is within radius − fade, and falls smoothly to 0
+ * at the radius: φ = 1 − smoothstep((r_min − (radius − fade)) / fade).
+ * Without it (fade = 0, the paper's hard threshold) a vertex just inside
+ * the reach of a single marker moves fully with it and its neighbour just
+ * outside does not: on a whole head the skin tears along that line (under
+ * the jaw while speaking, across the scalp).  Within the face every vertex
+ * has a marker much closer than radius − fade, so there eq. (3) holds.  (C cancels in eq. 3; it is
  * kept because W itself is part of the output for inspection.)
  *
  * r_k,i is measured along the surface: Dijkstra over mesh edges, from the
@@ -37,23 +44,26 @@
  * so that every face vertex is reached by some marker. */
 #define FG_DEFORM_DEFAULT_P_MM 6.0
 #define FG_DEFORM_DEFAULT_RADIUS_MM 48.0
+#define FG_DEFORM_DEFAULT_FADE_MM 24.0
 #define FG_DEFORM_DEFAULT_P_JSON "6"
 #define FG_DEFORM_DEFAULT_RADIUS_JSON "48"
+#define FG_DEFORM_DEFAULT_FADE_JSON "24"
 
 typedef struct fg_deform_weights {
     size_t vertex_count, marker_count;
     size_t *row;       /* V + 1 offsets into col/w/raw/dist                  */
     uint32_t *col;     /* marker index of each entry                         */
-    float *w;          /* normalised weight W_k,i / Σ_k W_k,i                */
+    float *w;          /* φ_i · W_k,i / Σ_k W_k,i                            */
     double *raw;       /* W_k,i = C·exp(−r/p)                                */
     float *dist;       /* r_k,i in model units                               */
+    float *phi;        /* V: the fade φ_i                                     */
     float lin[9];      /* s·R, row-major: capture displacement → model       */
-    double c, p, radius; /* in model units                                   */
+    double c, p, radius, fade; /* in model units                             */
 } fg_deform_weights;
 
-/* Build the weights for `m`; c, p, radius in model units.  Returns FG_OK,
- * FG_EINVAL (message in err) or FG_ENOMEM. */
-int fg_deform_build(const fg_mesh *m, double c, double p, double radius, fg_deform_weights *out,
+/* Build the weights for `m`; c, p, radius, fade (0 <= fade <= radius) in
+ * model units.  Returns FG_OK, FG_EINVAL (message in err) or FG_ENOMEM. */
+int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
                     char *err, size_t err_size);
 
 void fg_deform_free(fg_deform_weights *w);
@@ -64,5 +74,18 @@ void fg_deform_free(fg_deform_weights *w);
  * region_w[v*channels + region[j]]. */
 void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n,
                       const float *region_w, size_t channels, const int32_t *region, float *vertex_shapes);
+
+/* As fg_deform_shapes, but a shape of region r (region[j] = r >= 0) is
+ * deformed from the markers region r keeps only (marker_keep, K ×
+ * channels, 1 = kept): eq. (3)'s mean runs over the kept markers,
+ *   δ_i = φ_i Σ_{k kept} W_k,i M_k / Σ_{k kept} W_k,i,
+ * so the zeroed markers of the other regions do not pull a region's
+ * motion towards zero inside its joints (paper §V.C: a region's vertex
+ * displacement is computed from its own expression only).  A vertex no
+ * kept marker reaches gets 0 for that region.  Shapes with region[j] < 0
+ * are deformed as by fg_deform_shapes.  Returns FG_OK or FG_ENOMEM. */
+int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n,
+                            const float *region_w, size_t channels, const int32_t *region,
+                            const float *marker_keep, float *vertex_shapes);
 
 #endif

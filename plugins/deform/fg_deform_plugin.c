@@ -197,6 +197,11 @@ static const fg_param_desc deformer_params[] = {
     PD(.id = "p", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_P_JSON, .min = 0.01, .max = 10000, .unit = "mm",
        .doc = "Fall-off of eq. (2), W = C exp(-r/p) (capture millimetres, scaled by mesh_scale; the paper's "
               "p = 64 is in its own model units)."),
+    PD(.id = "fade", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_FADE_JSON, .min = 0, .max = 10000,
+       .unit = "mm",
+       .doc = "Width of the band inside the radius where the motion fades smoothly to zero (capture millimetres, "
+              "scaled by mesh_scale): a vertex whose nearest marker is within radius - fade follows eq. (3) "
+              "exactly; 0 = the paper's hard threshold, which tears the skin where the markers' reach ends."),
     PD(.id = "c", .type = FG_PARAM_FLOAT, .default_json = "1", .min = 1e-9, .max = 1e9,
        .doc = "C of eq. (2).  It cancels in eq. (3); kept for the paper's formula."),
 };
@@ -237,6 +242,15 @@ static int finite_param(const fg_params *params, const char *id, const fg_host *
 static int deformer_validate(const fg_params *params, const fg_host *h) {
     if (finite_param(params, "radius", h) || finite_param(params, "p", h) || finite_param(params, "c", h))
         return FG_EINVAL;
+    const fg_param_value *f = fg_param(params, "fade"), *r = fg_param(params, "radius");
+    if (f && (!isfinite(f->f) || f->f < 0)) {
+        h->error(h, "params.fade", "fade must be a finite number >= 0, got %g", f->f);
+        return FG_EINVAL;
+    }
+    if (f && r && f->f > r->f) {
+        h->error(h, "params.fade", "fade %g mm is wider than the radius %g mm", f->f, r->f);
+        return FG_EINVAL;
+    }
     return FG_OK;
 }
 
@@ -262,7 +276,7 @@ static uint64_t fnv(uint64_t x, const void *data, size_t n) {
 }
 
 /* Everything the weights depend on: geometry, binding, cuts, params. */
-static uint64_t mesh_key(const fg_mesh *m, double c, double p, double r) {
+static uint64_t mesh_key(const fg_mesh *m, double c, double p, double r, double fade) {
     uint64_t x = 0xcbf29ce484222325ull;
     x = fnv(x, &m->vertex_count, sizeof m->vertex_count);
     x = fnv(x, m->positions, 3 * m->vertex_count * sizeof(float));
@@ -278,7 +292,7 @@ static uint64_t mesh_key(const fg_mesh *m, double c, double p, double r) {
     if (m->parts) x = fnv(x, m->parts, m->vertex_count);
     x = fnv(x, &m->capture_scale, sizeof m->capture_scale);
     x = fnv(x, m->capture_rotation, sizeof m->capture_rotation);
-    double prm[3] = {c, p, r};
+    double prm[4] = {c, p, r, fade};
     return fnv(x, prm, sizeof prm);
 }
 
@@ -344,13 +358,14 @@ static int deformer_process(void *instance, const fg_params *params, const fg_bu
         return FG_EINVAL;
     }
     double c = fg_param(params, "c")->f, p = fg_param(params, "p")->f * scale,
-           radius = fg_param(params, "radius")->f * scale;
-    uint64_t key = mesh_key(mesh, c, p, radius);
+           radius = fg_param(params, "radius")->f * scale, fade = fg_param(params, "fade")->f * scale;
+    if (fade > radius) fade = radius; /* equal in mm; guard the rounding */
+    uint64_t key = mesh_key(mesh, c, p, radius, fade);
     if (!s->have || s->key != key) {
         char err[300];
         fg_deform_free(&s->w);
         s->have = 0;
-        int rc = fg_deform_build(mesh, c, p, radius, &s->w, err, sizeof err);
+        int rc = fg_deform_build(mesh, c, p, radius, fade, &s->w, err, sizeof err);
         if (rc) {
             h->error(h, NULL, "%s", err);
             return rc;
@@ -379,9 +394,18 @@ static int deformer_process(void *instance, const fg_params *params, const fg_bu
     const char **names = h->buffer_alloc(h, &out->header, J * sizeof *names);
     int32_t *reg = h->buffer_alloc(h, &out->header, J * sizeof *reg);
     if (!out->shapes || !out->weights || !names || !reg) return FG_ENOMEM;
-    if (Je)
-        fg_deform_shapes(&s->w, ex->shapes, Je, regions ? wf->data : NULL, regions ? wf->channels : 0,
-                         ex->shape_region, out->shapes);
+    if (Je && regions) {
+        /* Each region from its own markers (fg_deform_region_shapes). */
+        float *keep = h->alloc(h, mesh->marker_count * wf->channels * sizeof *keep + 1);
+        if (!keep) return FG_ENOMEM;
+        fg_mix_keep_from_weights(mesh, wf->data, wf->channels, keep);
+        int rc = fg_deform_region_shapes(&s->w, ex->shapes, Je, wf->data, wf->channels, ex->shape_region, keep,
+                                         out->shapes);
+        h->free(h, keep);
+        if (rc) return rc;
+    } else if (Je) {
+        fg_deform_shapes(&s->w, ex->shapes, Je, NULL, 0, NULL, out->shapes);
+    }
     if (Js) fg_deform_shapes(&s->w, sp->shapes, Js, NULL, 0, NULL, out->shapes + Je * 3 * V);
     /* Weights over time; a shorter input holds its last frame. */
     for (size_t f = 0; f < F; f++) {
@@ -410,7 +434,9 @@ static const fg_node_desc deformer_node = {
     .category = "face",
     .doc = "Maps marker motion onto the mesh (paper eq. 1-3): W = C exp(-r/p) for markers within `radius` "
            "measured along the surface (never across the mouth or eyelids), displacement = weighted mean of "
-           "the markers' motions.  Region shapes are blended per vertex with the mixer's weights.",
+           "the markers' motions, fading to zero over `fade` where the markers' reach ends.  A region's shapes "
+           "are deformed from the markers of that region and its joints only and blended per vertex with the "
+           "mixer's weights (eq. 4-5).",
     .param_count = sizeof deformer_params / sizeof deformer_params[0],
     .params = deformer_params,
     .input_count = sizeof deformer_inputs / sizeof deformer_inputs[0],

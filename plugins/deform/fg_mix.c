@@ -30,6 +30,12 @@ int fg_mix_fields(const fg_layout_tree *t, const fg_mesh *m, float *vertex_w, fl
     return FG_OK;
 }
 
+void fg_mix_keep_from_weights(const fg_mesh *m, const float *vertex_w, size_t R, float *keep) {
+    for (size_t k = 0; k < m->marker_count; k++)
+        for (size_t r = 0; r < R; r++)
+            keep[k * R + r] = vertex_w[(size_t)m->marker_vertex[k] * R + r] > 0 ? 1.0f : 0.0f;
+}
+
 int fg_mix_motion(const fg_layout_tree *t, const fg_mesh *m, const float *marker_keep, const fg_motion *const *in,
                   fg_motion *out, fg_mix_alloc_fn alloc, void *ctx, char *err, size_t err_size) {
     size_t R = t->region_count, K = m->marker_count, D = 3 * K;

@@ -25,6 +25,13 @@ typedef void *(*fg_mix_alloc_fn)(void *ctx, size_t bytes); /* zeroed */
 int fg_mix_fields(const fg_layout_tree *t, const fg_mesh *m, float *vertex_w, float *marker_keep,
                   char *err, size_t err_size);
 
+/* Which markers take part in deforming region r's shapes
+ * (fg_deform_region_shapes): those whose bound vertex has weight > 0 for
+ * r — the region and its joints, as the mixer keeps them.  The deformer
+ * sees only the per-vertex weights, so it reads the rule off them.
+ * keep: K × R. */
+void fg_mix_keep_from_weights(const fg_mesh *m, const float *vertex_w, size_t R, float *keep);
+
 /* in[r]: region r's marker motion or NULL (neutral).  Fills out's fields
  * after the header (space, fps, frames, shapes, weights, names, regions).
  * Errors name the region's input port. */

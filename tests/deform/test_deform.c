@@ -13,6 +13,15 @@
 
 static char g_glb[512], g_bind[512];
 
+/* The fade of fg_deform.h, written out: 1 up to radius - fade, then
+ * 1 - smoothstep down to 0 at the radius. */
+static double fade_factor(double rmin, double radius, double fade) {
+    if (fade <= 0 || rmin <= radius - fade) return 1.0;
+    double t = (rmin - (radius - fade)) / fade;
+    if (t >= 1) return 0.0;
+    return 1.0 - t * t * (3.0 - 2.0 * t);
+}
+
 /* ---- 1. strip: r is exactly |x_i - x_k| on the bottom row ------------ */
 
 static void test_strip(void) {
@@ -55,21 +64,23 @@ static void test_strip(void) {
     const double R[9] = {cos(ang), -sin(ang), 0, sin(ang), cos(ang), 0, 0, 0, 1};
     m.capture_scale = (float)s;
     for (int i = 0; i < 9; i++) m.capture_rotation[i] = (float)R[i];
-    const double C = 1.7, p = 6.0, radius = 30.0;
+    const double C = 1.7, p = 6.0, radius = 30.0, fade = 12.0;
     fg_deform_weights w;
     char err[300];
-    int rc = fg_deform_build(&m, C, p, radius, &w, err, sizeof err);
+    int rc = fg_deform_build(&m, C, p, radius, fade, &w, err, sizeof err);
     CHECK(rc == 0, "strip build: %s", err);
     if (rc) return;
     const float y[3 * K] = {1, 0, 0, 0, 2, 0, 0.5f, 0.5f, 3, 100, 100, 100};
     float out[3 * 2 * N];
     fg_deform_shapes(&w, y, 1, NULL, 0, NULL, out);
+    size_t faded = 0;
     for (int i = 0; i < N; i++) {
-        double sw = 0, acc[3] = {0, 0, 0};
+        double sw = 0, acc[3] = {0, 0, 0}, rmin = INFINITY;
         size_t found = 0;
         for (int k = 0; k < K; k++) {
             double r = abs(i - at[k]) * h;
             if (lost[k] || r > radius) continue;
+            rmin = fmin(rmin, r);
             double W = C * exp(-r / p); /* eq. (2) */
             sw += W;
             for (int c = 0; c < 3; c++) acc[c] += W * y[3 * k + c];
@@ -83,10 +94,11 @@ static void test_strip(void) {
         }
         CHECK(found == w.row[i + 1] - w.row[i], "strip vertex %d: %zu of %zu entries expected", i, found,
               w.row[i + 1] - w.row[i]);
-        double d[3] = {0, 0, 0};
+        double d[3] = {0, 0, 0}, phi = fade_factor(rmin, radius, fade);
+        faded += phi > 0 && phi < 1;
         if (sw > 0)
             for (int r = 0; r < 3; r++)
-                for (int c = 0; c < 3; c++) d[r] += s * R[3 * r + c] * acc[c] / sw; /* eq. (3), M = D y */
+                for (int c = 0; c < 3; c++) d[r] += phi * s * R[3 * r + c] * acc[c] / sw; /* eq. (3), M = D y */
         for (int c = 0; c < 3; c++)
             CHECK(rel_close(out[3 * i + c], d[c], 1e-6, 1e-7), "strip delta[%d][%d] = %.9g, expected %.9g", i, c,
                   out[3 * i + c], d[c]);
@@ -94,6 +106,24 @@ static void test_strip(void) {
     /* Vertex 39 is 22 steps (55 > radius 30) from the nearest used marker:
      * no marker reaches it, it does not move. */
     CHECK(w.row[40] == w.row[39] && out[3 * 39] == 0 && out[3 * 39 + 1] == 0, "unreached vertex moves");
+    CHECK(faded >= 4, "strip: only %zu vertices in the fade band", faded);
+    /* The fade makes the end of the reach continuous: from vertex 24 (at
+     * 17.5 mm from marker 17, inside the band) the motion falls step by step
+     * to 0 at vertex 29 (30 mm, the radius) without a jump. */
+    for (int i = 24; i < 30; i++)
+        CHECK(fabs(out[3 * (i + 1) + 2]) <= fabs(out[3 * i + 2]) + 1e-7, "strip: the fade is not monotone at %d", i);
+    CHECK(fabs(out[3 * 29 + 2]) < 1e-6 && fabs(out[3 * 23 + 2] - 6.0f) < 1e-5, "strip: fade ends %g, starts %g",
+          out[3 * 29 + 2], out[3 * 23 + 2]);
+    /* fade 0 is the paper's hard threshold: vertex 29 moves fully. */
+    fg_deform_weights hard;
+    if (fg_deform_build(&m, C, p, radius, 0.0, &hard, err, sizeof err) == 0) {
+        fg_deform_shapes(&hard, y, 1, NULL, 0, NULL, out);
+        CHECK(fabs(out[3 * 29 + 2] - 6.0f) < 1e-5, "strip, no fade: vertex 29 moves %g, expected 2 x 3", out[3 * 29 + 2]);
+        fg_deform_free(&hard);
+    }
+    CHECK(fg_deform_build(&m, C, p, radius, radius + 1, &hard, err, sizeof err) == FG_EINVAL &&
+              strcmp(err, "fade must lie in [0, radius 30], got 31") == 0,
+          "fade > radius: \"%s\"", err);
     fg_deform_free(&w);
 }
 
@@ -161,10 +191,11 @@ static double *reference_distances(const fg_mesh *m, double radius) {
 
 static void test_mediapipe_weights(const fg_mesh *m) {
     size_t V = m->vertex_count, K = m->marker_count;
-    const double s = m->mesh_scale, C = 1.0, p = FG_DEFORM_DEFAULT_P_MM * s, radius = FG_DEFORM_DEFAULT_RADIUS_MM * s;
+    const double s = m->mesh_scale, C = 1.0, p = FG_DEFORM_DEFAULT_P_MM * s, radius = FG_DEFORM_DEFAULT_RADIUS_MM * s,
+                 fade = FG_DEFORM_DEFAULT_FADE_MM * s;
     fg_deform_weights w;
     char err[300];
-    int rc = fg_deform_build(m, C, p, radius, &w, err, sizeof err);
+    int rc = fg_deform_build(m, C, p, radius, fade, &w, err, sizeof err);
     CHECK(rc == 0, "mediapipe build: %s", err);
     if (rc) return;
     double *r = reference_distances(m, radius);
@@ -176,10 +207,11 @@ static void test_mediapipe_weights(const fg_mesh *m) {
     size_t entries = 0, mismatched = 0, reached = 0;
     double worst_w = 0, worst_d = 0;
     for (size_t v = 0; v < V; v++) {
-        double sw = 0, acc[3] = {0, 0, 0};
+        double sw = 0, acc[3] = {0, 0, 0}, rmin = INFINITY;
         size_t n = 0;
         for (size_t k = 0; k < K; k++) {
             if (r[k * V + v] == INFINITY) continue;
+            rmin = fmin(rmin, r[k * V + v]);
             double W = C * exp(-r[k * V + v] / p);
             sw += W;
             for (int c = 0; c < 3; c++) acc[c] += W * y[3 * k + c];
@@ -198,7 +230,8 @@ static void test_mediapipe_weights(const fg_mesh *m) {
         double d[3] = {0, 0, 0};
         if (sw > 0)
             for (int i = 0; i < 3; i++)
-                for (int c = 0; c < 3; c++) d[i] += s * m->capture_rotation[3 * i + c] * acc[c] / sw;
+                for (int c = 0; c < 3; c++)
+                    d[i] += fade_factor(rmin, radius, fade) * s * m->capture_rotation[3 * i + c] * acc[c] / sw;
         double norm = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         for (int c = 0; c < 3; c++) worst_d = fmax(worst_d, fabs(out[3 * v + c] - d[c]) / fmax(norm, 1e-12));
         if (sw == 0) CHECK(out[3 * v] == 0 && out[3 * v + 1] == 0 && out[3 * v + 2] == 0, "unreached vertex %zu moves", v);
@@ -228,7 +261,7 @@ static mouth_result open_mouth(const fg_mesh *m) {
     fg_deform_weights w;
     char err[300];
     mouth_result res = {0, 0, 0, 0, 0};
-    if (fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * s, FG_DEFORM_DEFAULT_RADIUS_MM * s, &w, err, sizeof err)) {
+    if (fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * s, FG_DEFORM_DEFAULT_RADIUS_MM * s, FG_DEFORM_DEFAULT_FADE_MM * s, &w, err, sizeof err)) {
         CHECK(0, "mouth build: %s", err);
         return res;
     }

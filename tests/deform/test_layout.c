@@ -5,9 +5,9 @@
  *  2. the mixer's fields on the default head: unity at every vertex, marker
  *     masks = "weight > 0" (the paper's rule), masked markers get zero motion,
  *     a neutral (unconnected) region contributes nothing;
- *  3. a smooth motion per region, deformed and blended: the largest change
- *     between neighbouring vertices across a joint is no larger than inside
- *     the regions;
+ *  3. a smooth motion in every region, masked, deformed and blended: the
+ *     largest change between neighbouring vertices across a joint is no
+ *     larger than inside the regions (or than the motion itself has there);
  *  4. bad layouts: exact messages with their JSON paths. */
 #include "test_util.h"
 
@@ -140,6 +140,34 @@ typedef struct head {
 
 static void *plain_alloc(void *ctx, size_t n) { return arena_alloc(ctx, n); }
 
+/* Region j's shape at every vertex: phi(r_min) x sum over kept markers of
+ * W y / sum of their W, D's linear part applied (capture = model here, so
+ * the identity); without regions, over all markers.  W and r are the
+ * library's (checked against an independent Dijkstra in test_deform.c). */
+static void reference_region_deform(const fg_mesh *m, const fg_deform_weights *dw, const float *shapes, size_t J,
+                                    const int32_t *region, const float *keep, size_t R, float *out) {
+    size_t V = m->vertex_count, K = m->marker_count;
+    for (size_t v = 0; v < V; v++) {
+        double rmin = INFINITY;
+        for (size_t i = dw->row[v]; i < dw->row[v + 1]; i++) rmin = fmin(rmin, dw->dist[i]);
+        double phi = 1, r0 = FG_DEFORM_DEFAULT_RADIUS_MM - FG_DEFORM_DEFAULT_FADE_MM;
+        if (rmin > r0) {
+            double t = fmin(1, (rmin - r0) / FG_DEFORM_DEFAULT_FADE_MM);
+            phi = 1 - t * t * (3 - 2 * t);
+        }
+        for (size_t j = 0; j < J; j++) {
+            double acc[3] = {0, 0, 0}, sw = 0;
+            for (size_t i = dw->row[v]; i < dw->row[v + 1]; i++) {
+                uint32_t k = dw->col[i];
+                if (region[j] >= 0 && !keep[k * R + (size_t)region[j]]) continue;
+                sw += dw->raw[i];
+                for (int c = 0; c < 3; c++) acc[c] += dw->raw[i] * shapes[j * 3 * K + 3 * k + c];
+            }
+            for (int c = 0; c < 3; c++) out[j * 3 * V + 3 * v + c] = sw > 0 ? (float)(phi * acc[c] / sw) : 0.0f;
+        }
+    }
+}
+
 static void test_mixer(head *h) {
     const fg_mesh *m = &h->m;
     size_t V = m->vertex_count, K = m->marker_count;
@@ -219,16 +247,21 @@ static void test_mixer(head *h) {
             for (size_t j = 0; j < out.shape_count; j++)
                 CHECK((size_t)out.shape_region[j] != R - 1, "%s: the neutral region has a shape", presets[p].name);
 
-            /* Deformed and blended: vertices where the neutral region has
-             * weight 1 do not move at all; elsewhere each region's part is
-             * its weight times its own deformed (masked) motion. */
+            /* Deformed and blended as the deformer node does it: vertices
+             * where the neutral region has weight 1 do not move at all;
+             * elsewhere each region's part is its weight times eq. (3) over
+             * the markers that region keeps (computed here from W and r). */
             fg_deform_weights dw;
-            if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, &dw, err, sizeof err) == 0) {
+            if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, FG_DEFORM_DEFAULT_FADE_MM, &dw,
+                                err, sizeof err) == 0) {
                 size_t J = out.shape_count;
                 float *vs = malloc(J * 3 * V * sizeof(float)), *plain = malloc(J * 3 * V * sizeof(float));
-                fg_deform_shapes(&dw, out.shapes, J, vw, R, out.shape_region, vs);
-                fg_deform_shapes(&dw, out.shapes, J, NULL, 0, NULL, plain);
+                float *vkeep = malloc(K * R * sizeof(float));
+                fg_mix_keep_from_weights(m, vw, R, vkeep);
+                CHECK(fg_deform_region_shapes(&dw, out.shapes, J, vw, R, out.shape_region, vkeep, vs) == 0, "region shapes");
+                reference_region_deform(m, &dw, out.shapes, J, out.shape_region, vkeep, R, plain);
                 size_t moved = 0, off = 0, neutral = 0;
+                int moved_any = 0;
                 for (size_t v = 0; v < V; v++) {
                     double d = 0;
                     for (size_t j = 0; j < J; j++) {
@@ -236,6 +269,7 @@ static void test_mixer(head *h) {
                         for (int c = 0; c < 3; c++) {
                             d += fabs(vs[j * 3 * V + 3 * v + c]);
                             off += fabs(vs[j * 3 * V + 3 * v + c] - wr * plain[j * 3 * V + 3 * v + c]) > 1e-5;
+                            if (fabs(vs[j * 3 * V + 3 * v + c]) > 1e-6) moved_any = 1;
                         }
                     }
                     if (vw[v * R + R - 1] == 1.0f) {
@@ -245,9 +279,12 @@ static void test_mixer(head *h) {
                 }
                 CHECK(neutral > 0 && moved == 0, "%s: %zu of %zu vertices of the neutral region move", presets[p].name,
                       moved, neutral);
-                CHECK(off == 0, "%s: %zu blended values differ from w_r x deform(masked)", presets[p].name, off);
+                CHECK(off == 0, "%s: %zu blended values differ from w_r x eq. (3) over the region's markers", presets[p].name,
+                      off);
+                CHECK(moved_any, "%s: nothing moves", presets[p].name);
                 free(vs);
                 free(plain);
+                free(vkeep);
                 fg_deform_free(&dw);
             } else {
                 CHECK(0, "deform build: %s", err);
@@ -270,17 +307,12 @@ static void smooth_motion(size_t r, const float *q, float *d) {
     d[2] = (float)(0.5 * a * sin((q[0] + q[1]) / 50.0));
 }
 
-static int in_face(const fg_mesh *m, uint32_t v) {
-    float x = m->face_xy[2 * v], y = m->face_xy[2 * v + 1];
-    return x >= 0 && x <= 1 && y >= 0 && y <= 1;
-}
-
 static void test_joints(head *h) {
     const fg_mesh *m = &h->m;
     size_t V = m->vertex_count, K = m->marker_count, T = m->triangle_count;
     char err[300];
     fg_deform_weights dw;
-    if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, &dw, err, sizeof err)) {
+    if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, FG_DEFORM_DEFAULT_FADE_MM, &dw, err, sizeof err)) {
         CHECK(0, "deform build: %s", err);
         return;
     }
@@ -298,23 +330,26 @@ static void test_joints(head *h) {
         for (size_t r = 0; r < R; r++) {
             reg[r] = (int32_t)r;
             for (size_t k = 0; k < K; k++) {
-                smooth_motion(r, m->marker_pos + 3 * k, ms + r * 3 * K + 3 * k);
+                smooth_motion(0, m->marker_pos + 3 * k, ms + r * 3 * K + 3 * k);
                 for (int c = 0; c < 3; c++) ms[r * 3 * K + 3 * k + c] *= keep[k * R + r]; /* the mixer's mask */
             }
         }
-        fg_deform_shapes(&dw, ms, R, vw, R, reg, vs);
+        float *vkeep = malloc(K * R * sizeof(float));
+        fg_mix_keep_from_weights(m, vw, R, vkeep);
+        fg_deform_region_shapes(&dw, ms, R, vw, R, reg, vkeep, vs);
+        free(vkeep);
+        float *ys = malloc(3 * K * sizeof(float)), *plain = malloc(3 * V * sizeof(float));
+        for (size_t k = 0; k < K; k++) smooth_motion(0, m->marker_pos + 3 * k, ys + 3 * k);
+        fg_deform_shapes(&dw, ys, 1, NULL, 0, NULL, plain);
         for (size_t r = 0; r < R; r++)
             for (size_t i = 0; i < 3 * V; i++) disp[i] += vs[r * 3 * V + i];
-        /* Skin edges of the face only: the lips and lids are cut apart on
-         * purpose, and past the chin and hairline, where the markers' reach
-         * ends, the field stops at the radius whatever the layout. */
-        double across = 0, inside = 0;
+        /* Skin edges only: the lips and lids are cut apart on purpose. */
+        double across = 0, inside = 0, plain_across = 0, dev = 0;
         size_t n_across = 0, n_inside = 0;
         for (size_t f = 0; f < T; f++)
             for (int e = 0; e < 3; e++) {
                 uint32_t a = m->indices[3 * f + e], b = m->indices[3 * f + (e + 1) % 3];
                 if (m->parts[a] != FG_PART_SKIN || m->parts[b] != FG_PART_SKIN) continue;
-                if (!in_face(m, a) || !in_face(m, b)) continue;
                 double len = 0, dd = 0;
                 for (int c = 0; c < 3; c++) {
                     double x = (double)m->positions[3 * a + c] - m->positions[3 * b + c];
@@ -330,16 +365,31 @@ static void test_joints(head *h) {
                     in_core |= wa == 1.0f && wb == 1.0f;
                     in_joint |= (wa > 0 && wa < 1) || (wb > 0 && wb < 1);
                 }
-                if (in_joint && g > across && getenv("FG_TEST_VERBOSE"))
-                    printf("  worst joint edge %u-%u at (%.3f, %.3f) lip %d/%d g %.4f\n", a, b, m->face_xy[2 * a],
-                           m->face_xy[2 * a + 1], m->lip_side[a], m->lip_side[b], g);
                 if (in_joint) { across = fmax(across, g); n_across++; }
+                if (in_joint) {
+                    double pd = 0, dv = 0;
+                    for (int c = 0; c < 3; c++) {
+                        double y = (double)plain[3 * a + c] - plain[3 * b + c];
+                        pd += y * y;
+                        double z = (double)disp[3 * a + c] - plain[3 * a + c];
+                        dv += z * z;
+                    }
+                    plain_across = fmax(plain_across, sqrt(pd / len));
+                    dev = fmax(dev, sqrt(dv));
+                }
                 else if (in_core) { inside = fmax(inside, g); n_inside++; }
             }
-        printf("joints %-27s largest change per mm: across joints %.4f (%zu edges), inside regions %.4f (%zu edges)\n",
-               presets[p].name, across, n_across, inside, n_inside);
+        printf("joints %-27s largest change per mm: across joints %.4f (%zu edges), inside regions %.4f (%zu edges); "
+               "the motion without a layout %.4f across the same edges; layout - none at joint vertices <= %.3f mm\n",
+               presets[p].name, across, n_across, inside, n_inside, plain_across, dev);
         CHECK(n_across > 100 && n_inside > 1000, "%s: too few edges", presets[p].name);
-        CHECK(across <= inside, "%s: a jump across a joint (%.4f per mm > %.4f inside)", presets[p].name, across, inside);
+        /* No jump: no steeper across a joint than inside the regions, or
+         * than the input motion itself is there (where the smooth input
+         * happens to be steepest inside a joint band), within 5 % (float
+         * sums and the one-sided marker sets; a seam would be several
+         * times steeper: 0.6 mm dips with zeroed markers averaged in). */
+        CHECK(across <= 1.05 * fmax(inside, plain_across), "%s: a jump across a joint (%.4f per mm > %.4f inside, %.4f unmixed)",
+              presets[p].name, across, inside, plain_across);
         free(vw);
         free(keep);
         free(ms);

@@ -3,6 +3,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define FG_DIAG_MAX_PATH 200
+#define FG_DIAG_MAX_MSG 600
+
 char *fg_vstrfmt(const char *fmt, va_list ap) {
     va_list cp;
     va_copy(cp, ap);
@@ -30,6 +33,21 @@ char *fg_strdup(const char *s) {
     return r;
 }
 
+/* One line of bounded length: a message quoting a huge value (a plugin's
+ * "unknown voice <1 MB>") or a long JSON path must not flood the terminal.
+ * Cuts at a character boundary; newlines become spaces. */
+static char *one_line(char *s, size_t max) {
+    if (!s) return NULL;
+    for (char *c = s; *c; c++)
+        if (*c == '\n' || *c == '\r') *c = ' ';
+    size_t n = strlen(s);
+    if (n <= max) return s;
+    size_t cut = max;
+    while (cut > 0 && ((unsigned char)s[cut] & 0xC0) == 0x80) cut--;
+    memcpy(s + cut, "...", 4);
+    return s;
+}
+
 void fg_diags_vadd(fg_diags *d, const char *file, int line, int col,
                    const char *path, const char *fmt, va_list ap) {
     if (d->count == d->cap) {
@@ -43,8 +61,8 @@ void fg_diags_vadd(fg_diags *d, const char *file, int line, int col,
     e->file = fg_strdup(file);
     e->line = line;
     e->col = col;
-    e->path = (path && *path) ? fg_strdup(path) : NULL;
-    e->msg = fg_vstrfmt(fmt, ap);
+    e->path = (path && *path) ? one_line(fg_strdup(path), FG_DIAG_MAX_PATH) : NULL;
+    e->msg = one_line(fg_vstrfmt(fmt, ap), FG_DIAG_MAX_MSG);
     if (!e->msg) e->msg = fg_strdup("(out of memory)");
     d->count++;
 }

@@ -10,8 +10,10 @@
 #include <string.h>
 #include <unistd.h>
 
-/* Largest graph file read (a graph is small; this bounds hostile input). */
-#define FG_GRAPH_MAX_BYTES (64u << 20)
+/* Largest graph file read.  A graph is small (the biggest shipped one is a
+ * few KB; 1 MiB holds a curve of ~150,000 keys); the bound keeps hostile
+ * input from costing seconds and hundreds of MB to index. */
+#define FG_GRAPH_MAX_BYTES (1u << 20)
 
 typedef struct override {
     char *path;      /* JSON path whose value (and below) was edited        */
@@ -217,7 +219,9 @@ char *fg_graph_got(const fg_graph *g, const char *path, const cJSON *item) {
     for (char *s = raw; *s; s++)
         if (*s == '\n' || *s == '\r' || *s == '\t') *s = ' ';
     if (strlen(raw) > MAX) {
-        char *t = fg_strfmt("%.*s...%s", MAX - 4, raw, raw[0] == '"' ? "\"" : "");
+        int cut = MAX - 4;
+        while (cut > 0 && ((unsigned char)raw[cut] & 0xC0) == 0x80) cut--; /* whole characters */
+        char *t = fg_strfmt("%.*s...%s", cut, raw, raw[0] == '"' ? "\"" : "");
         free(raw);
         return t;
     }

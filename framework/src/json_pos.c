@@ -21,6 +21,14 @@ typedef struct parser {
 static uint64_t hash_str(const char *s) {
     uint64_t h = 1469598103934665603ull;
     for (; *s; s++) h = (h ^ (unsigned char)*s) * 1099511628211ull;
+    /* FNV's low bits (the table index) mix poorly for paths that differ
+     * only in array digits ("keys[123][1]"): clusters made linear probing
+     * quadratic on big arrays.  Finish with a 64-bit avalanche. */
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ull;
+    h ^= h >> 33;
     return h;
 }
 
@@ -100,7 +108,8 @@ static int path_push(parser *p, const char *seg, size_t n, int index) {
  * is a duplicate (then *first is its first occurrence) or on OOM. */
 static long record(parser *p, int line, int col, int kline, int kcol, const fg_jpos_entry **first) {
     fg_jpos *jp = p->jp;
-    const fg_jpos_entry *old = lookup(jp, p->path);
+    /* An array element ([i], kline 0) is new by construction. */
+    const fg_jpos_entry *old = kline ? lookup(jp, p->path) : NULL;
     if (old) {
         *first = old;
         return -1;
@@ -181,6 +190,25 @@ static size_t utf8_put(char *o, unsigned cp) {
     o[2] = (char)(0x80 | ((cp >> 6) & 63)); o[3] = (char)(0x80 | (cp & 63)); return 4;
 }
 
+/* Length of the well-formed UTF-8 sequence at s[0..n) (2-4 bytes; no
+ * overlong forms, no surrogates, nothing past U+10FFFF), or 0. */
+static size_t utf8_seq(const unsigned char *s, size_t n) {
+    unsigned c = s[0];
+    size_t len;
+    unsigned cp, min;
+    if (c >= 0xC2 && c <= 0xDF) { len = 2; cp = c & 0x1F; min = 0x80; }
+    else if (c >= 0xE0 && c <= 0xEF) { len = 3; cp = c & 0x0F; min = 0x800; }
+    else if (c >= 0xF0 && c <= 0xF4) { len = 4; cp = c & 0x07; min = 0x10000; }
+    else return 0;
+    if (n < len) return 0;
+    for (size_t k = 1; k < len; k++) {
+        if ((s[k] & 0xC0) != 0x80) return 0;
+        cp = (cp << 6) | (s[k] & 0x3F);
+    }
+    if (cp < min || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
+    return len;
+}
+
 /* Parse a string at p->i (which is '"').  If out is non-NULL the decoded
  * text is returned there (malloc'ed, NUL-terminated, *out_len bytes). */
 static int parse_string(parser *p, char **out, size_t *out_len) {
@@ -198,6 +226,20 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
             char *nb = realloc(buf, cap);
             if (!nb) { fail(p, "out of memory%s", ""); goto bad; }
             buf = nb;
+        }
+        if (c >= 0x80) {
+            size_t len = utf8_seq((const unsigned char *)p->s + p->i, p->len - p->i);
+            if (!len) {
+                char what[48];
+                snprintf(what, sizeof what, "invalid UTF-8 in string (byte 0x%02x)", c);
+                fail(p, "%s (graph files are UTF-8)", what);
+                goto bad;
+            }
+            for (size_t k = 0; k < len; k++) {
+                if (out) buf[n++] = p->s[p->i];
+                advance(p);
+            }
+            continue;
         }
         if (c != '\\') {
             if (out) buf[n++] = (char)c;
@@ -218,7 +260,14 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
         advance(p);
         unsigned cp;
         if (read_hex4(p, &cp)) { fail(p, "invalid \\u escape in string%s", ""); goto bad; }
-        if (cp >= 0xD800 && cp < 0xDC00 && p->i + 1 < p->len && p->s[p->i] == '\\' && p->s[p->i + 1] == 'u') {
+        /* cJSON stops a string at NUL: a value would silently lose its tail. */
+        if (cp == 0) { fail(p, "\\u0000 (NUL) is not allowed in strings%s", ""); goto bad; }
+        if (cp >= 0xDC00 && cp <= 0xDFFF) { fail(p, "lone low surrogate (\\uDC00-\\uDFFF) in string%s", ""); goto bad; }
+        if (cp >= 0xD800 && cp < 0xDC00) {
+            if (!(p->i + 1 < p->len && p->s[p->i] == '\\' && p->s[p->i + 1] == 'u')) {
+                fail(p, "high surrogate not followed by a low surrogate \\uDC00-\\uDFFF%s", "");
+                goto bad;
+            }
             advance(p);
             advance(p);
             unsigned lo;
@@ -286,6 +335,9 @@ static int parse_object(parser *p, int depth, int recording) {
         int rec = recording;
         if (recording) {
             int r = path_push(p, key, klen, -1);
+            /* The editor's "ui" section: its position is enough (the runner
+             * ignores what is inside, which may be large). */
+            if (depth == 0 && strcmp(key, "ui") == 0) rec = 2;
             free(key);
             if (r) { fail(p, "out of memory%s", ""); return -1; }
         }
@@ -293,7 +345,7 @@ static int parse_object(parser *p, int depth, int recording) {
         if (p->i >= p->len || p->s[p->i] != ':') { fail(p, "expected ':' after object key%s", ""); return -1; }
         advance(p);
         skip_ws(p);
-        if (rec) {
+        if (rec == 1) {
             const fg_jpos_entry *first = lookup(p->jp, p->path);
             if (first) {
                 add_dup(p, kline, kcol, first);
@@ -339,10 +391,10 @@ static int parse_value(parser *p, int depth, int recording, int kline, int kcol)
         const fg_jpos_entry *first = NULL;
         idx = record(p, p->line, p->col, kline, kcol, &first);
     }
-    int r;
+    int r, children = recording == 1; /* 2: this value only */
     char c = p->s[p->i];
-    if (c == '{') r = parse_object(p, depth, recording);
-    else if (c == '[') r = parse_array(p, depth, recording);
+    if (c == '{') r = parse_object(p, depth, children);
+    else if (c == '[') r = parse_array(p, depth, children);
     else if (c == '"') r = parse_string(p, NULL, NULL);
     else if (c == '-' || is_digit(c)) r = parse_number(p);
     else if ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z')) {
@@ -361,7 +413,7 @@ static int parse_value(parser *p, int depth, int recording, int kline, int kcol)
         r = 0;
     } else {
         char what[16];
-        if ((unsigned char)c < 0x20 || c == 0x7f) snprintf(what, sizeof what, "byte 0x%02x", (unsigned char)c);
+        if ((unsigned char)c < 0x20 || (unsigned char)c >= 0x7f) snprintf(what, sizeof what, "byte 0x%02x", (unsigned char)c);
         else snprintf(what, sizeof what, "'%c'", c);
         fail(p, "unexpected %s (expected a value)", what);
         return -1;
@@ -377,7 +429,17 @@ int fg_jpos_build(fg_jpos *jp, const char *text, size_t len,
     memset(jp, 0, sizeof *jp);
     parser p = {.jp = jp, .s = text, .len = len, .line = 1, .col = 1, .err = err, .err_size = err_size};
     err[0] = 0;
-    if (len >= 3 && memcmp(text, "\xEF\xBB\xBF", 3) == 0) p.i = 3; /* UTF-8 BOM */
+    /* Strict RFC 8259 text, as the schema tools read it: no byte order mark,
+     * no UTF-16/32. */
+    if (len >= 3 && memcmp(text, "\xEF\xBB\xBF", 3) == 0) {
+        fail(&p, "the file starts with a byte order mark (save it as UTF-8 without BOM)%s", "");
+        goto done;
+    }
+    if (len >= 2 && ((unsigned char)text[0] == 0xFF || (unsigned char)text[0] == 0xFE ||
+                     (len >= 4 && (!text[0] || !text[1])))) {
+        fail(&p, "the file looks like UTF-16 or UTF-32 (graph files are UTF-8)%s", "");
+        goto done;
+    }
     if (path_push(&p, "", 0, -1)) { fail(&p, "out of memory%s", ""); goto done; }
     skip_ws(&p);
     if (p.i >= len) { fail(&p, "empty file (expected a JSON object)%s", ""); goto done; }

@@ -594,9 +594,16 @@ fg_plan *fg_plan_build(const fg_graph *g, const fg_registry *r, const fg_plan_op
             free(why);
         }
         free(tpath);
-        if (pn->type) {
-            node_params(&c, pn, vn, npath);
-            if (vn->ports_ok) node_inputs(&c, pn, vn, npath);
+        if (pn->type) node_params(&c, pn, vn, npath);
+        if (pn->type && vn->ports_ok) {
+            node_inputs(&c, pn, vn, npath);
+        } else {
+            /* Ports unknown (bad params or type): the shape of "inputs" can
+             * still be checked. */
+            const cJSON *in = cJSON_GetObjectItemCaseSensitive(vn->json, "inputs");
+            char *ipath = in && !cJSON_IsObject(in) ? fg_strfmt("%s.inputs", npath) : NULL;
+            if (ipath) diag_got(&c, ipath, in, "expected an object of inputs {\"port\": \"node.port\"}, got %s");
+            free(ipath);
         }
         free(npath);
     }

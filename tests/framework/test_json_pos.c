@@ -18,6 +18,26 @@ static void expect_error(const char *text, int line, int col, const char *msg) {
     fg_jpos_free(&jp);
 }
 
+/* Every strict prefix of a valid text is a syntax error with a position
+ * inside the text (and the full text is not). */
+static void every_prefix_fails(const char *text) {
+    size_t n = strlen(text);
+    for (size_t k = 0; k < n; k++) {
+        fg_jpos jp;
+        int l = 0, c = 0;
+        char err[200];
+        int rc = fg_jpos_build(&jp, text, k, &l, &c, err, sizeof err);
+        if (rc != -1 || l < 1 || c < 1 || !err[0]) {
+            fprintf(stderr, "prefix of %zu bytes of %s: rc %d at %d:%d '%s'\n", k, text, rc, l, c, err);
+            fg_test_failures++;
+        }
+        fg_jpos_free(&jp);
+    }
+    fg_jpos jp;
+    CHECK(fg_jpos_build(&jp, text, n, NULL, NULL, NULL, 0) == 0);
+    fg_jpos_free(&jp);
+}
+
 int main(void) {
     const char *t = "{\n  \"nodes\": {\n    \"mix\": {\"params\": {\"joint\": \"wide\", \"pos\": [1, [2, 3]]}},\n"
                     "    \"h\\u00e9\": 1\n  }\n}";
@@ -84,5 +104,31 @@ int main(void) {
     CHECK(strcmp(err, "nesting deeper than 1000 levels") == 0 && c == 1002);
     fg_jpos_free(&jp);
     free(deep);
+    /* Strict text: UTF-8 only, no BOM, no NUL, no lone surrogates. */
+    expect_error("\xEF\xBB\xBF{}", 1, 1, "the file starts with a byte order mark (save it as UTF-8 without BOM)");
+    expect_error("\xFF\xFE{\0}\0", 1, 1, "the file looks like UTF-16 or UTF-32 (graph files are UTF-8)");
+    expect_error("{\"a\": \"x\xFFy\"}", 1, 9, "invalid UTF-8 in string (byte 0xff) (graph files are UTF-8)");
+    expect_error("{\"a\": \"\xC0\xAF\"}", 1, 8, "invalid UTF-8 in string (byte 0xc0) (graph files are UTF-8)");
+    expect_error("{\"a\": \"\xED\xA0\x80\"}", 1, 8, "invalid UTF-8 in string (byte 0xed) (graph files are UTF-8)");
+    expect_error("{\"a\": \"\xF4\x90\x80\x80\"}", 1, 8, "invalid UTF-8 in string (byte 0xf4) (graph files are UTF-8)");
+    expect_error("{\"a\": \"\xE2\x82\"}", 1, 8, "invalid UTF-8 in string (byte 0xe2) (graph files are UTF-8)");
+    expect_error("{\"k\xC3\x28\": 1}", 1, 4, "invalid UTF-8 in string (byte 0xc3) (graph files are UTF-8)");
+    expect_error("{\"a\": \xC3\xA9}", 1, 7, "unexpected byte 0xc3 (expected a value)");
+    expect_error("{\"a\": \"x\\u0000y\"}", 1, 15, "\\u0000 (NUL) is not allowed in strings");
+    expect_error("{\"a\": \"\\ud83d\"}", 1, 14, "high surrogate not followed by a low surrogate \\uDC00-\\uDFFF");
+    expect_error("{\"a\": \"\\ude00\"}", 1, 14, "lone low surrogate (\\uDC00-\\uDFFF) in string");
+    expect_error("{\"a\": \"\\ud83d\\u0041\"}", 1, 20, "invalid surrogate pair in string");
+    {
+        /* Good UTF-8 of every length and a surrogate pair are fine; columns
+         * count characters. */
+        const char *u = "{\"a\": \"\xC3\xA9\xE2\x80\x94\xF0\x9F\x98\x80\\ud83d\\ude00\", \"b\": 1}";
+        CHECK(fg_jpos_build(&jp, u, strlen(u), &l, &c, err, sizeof err) == 0);
+        e = fg_jpos_find(&jp, "b");
+        CHECK(e && e->line == 1 && e->col == 31);
+        fg_jpos_free(&jp);
+    }
+    every_prefix_fails("{\"facegraph\": 1, \"name\": \"caf\xC3\xA9 \xF0\x9F\x98\x80 \\\"q\\\" \\u00e9\\ud83d\\ude00\", "
+                       "\"nodes\": {\"a\": {\"type\": \"t.x/1\", \"params\": {\"v\": -1.5e-3, \"w\": [true, false, null, 0, "
+                       "{}, []]}}}, \"ui\": {\"pos\": [1E+2, 0.25]}}");
     TEST_DONE();
 }

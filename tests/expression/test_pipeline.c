@@ -153,6 +153,35 @@ static void run(int timing, const char *dir) {
     CHECK(worst_corr > 0.9, "pure expression correlation %.3f", worst_corr);
     CHECK(worst_corr5 > 0.9, "5-PC reconstruction correlation %.3f", worst_corr5);
     CHECK(head_rms < sqrt(noise_se), "head residual %.3f mm above the marker noise %.3f mm", head_rms, sqrt(noise_se));
+    /* The emotions read clearly and plausibly: the average displacement
+     * (the PCA mean) at the key markers, in mm on the subject's left,
+     * against real facial motion (a broad smile moves the lip corners
+     * 5-10 mm up and out, AU4 lowers the brows 4-8 mm...). */
+    if (timing == FG_ESIM_TIMING_RATE) {
+        static const struct { int e; const char *marker; int axis; double lo, hi; } want[] = {
+            {1, "mouth_corner_l", 0, 3, 8},   {1, "mouth_corner_l", 1, 3, 8},     /* happy: AU12 up and out */
+            {1, "cheek_l_3", 1, -1, 3},                                           /* AU6 cheek raise      */
+            {2, "brow_l_1", 1, 1.5, 6},       {2, "mouth_corner_l", 1, -8, -3},   /* sad: AU1, AU15       */
+            {3, "brow_l_1", 1, -8, -3},       {3, "brow_l_1", 0, -5, -1.5},       /* angry: AU4 down, in  */
+            {4, "eyelid_upper_l_1", 1, 1.5, 5}, {4, "mouth_corner_l", 0, 2, 8},   /* fear: AU5, AU20      */
+            {5, "brow_l_1", 1, 3, 9},         {5, "chin_c_2", 1, -10, -3},        /* surprised: AU1+2, 26 */
+            {6, "nose_l_2", 1, 1.5, 5},       {6, "upper_lip_l_1", 1, 1.5, 5},    /* disgusted: AU9       */
+        };
+        for (size_t w = 0; w < sizeof want / sizeof want[0]; w++) {
+            fg_edb_model mdl;
+            REQUIRE(fg_edb_get_model(db, want[w].e, &mdl, &err) == 0, "%s", err.msg);
+            int k = -1;
+            for (size_t q = 0; q < K; q++) if (strcmp(m.names[q], want[w].marker) == 0) k = (int)q;
+            REQUIRE(k >= 0, "no marker %s", want[w].marker);
+            double v = mdl.mean[3 * k + want[w].axis];
+            printf("%-9s %-16s %c %+6.2f mm (expected %g..%g)\n", fg_emotion_names[want[w].e], want[w].marker,
+                   "xyz"[want[w].axis], v, want[w].lo, want[w].hi);
+            CHECK(v >= want[w].lo && v <= want[w].hi, "%s: %s %c moves %.2f mm on average, expected %g..%g",
+                  fg_emotion_names[want[w].e], want[w].marker, "xyz"[want[w].axis], v, want[w].lo, want[w].hi);
+            CHECK(mdl.covered > 0.75, "%s: 5 PCs cover %.1f %%", fg_emotion_names[want[w].e], 100 * mdl.covered);
+            fg_edb_model_free(&mdl);
+        }
+    }
     fg_edb_takes_free(takes, n);
     fg_edb_markers_free(&m);
     free(ref); free(fields); free(stable);

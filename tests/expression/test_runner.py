@@ -172,7 +172,10 @@ if p.returncode == 0:
         check(all(P[i * 6 + 4] == 1 and P[i * 6 + 3] == 0 for i in range(1, pshape[0])), "tolerance 0: all fallbacks")
     check(p.returncode == 0, "tolerance 0 runs", p)
 
-check(digest(db) == before, "reading the database never modifies it (bytes and mtime)")
+for cmd in ("info", "check"):
+    p = run("db", cmd, db)
+    check(p.returncode == 0, f"db {cmd} after sampling", p)
+check(digest(db) == before, "reading the database (sampler, db info, db check) never modifies it (bytes and mtime)")
 
 
 # ---- bad input: a clear message naming the node and the file, never a crash ----

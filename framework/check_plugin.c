@@ -262,6 +262,25 @@ static void check_node_desc(ck_report *r, const fg_node_desc *d, size_t idx, cha
     }
 }
 
+/* "1", "0.1.0", "2.0.0-rc1": dotted numbers, an optional -suffix of
+ * [0-9A-Za-z.-] (semantic versioning's shape, without build metadata). */
+static int version_well_formed(const char *v) {
+    const char *p = v;
+    for (;;) {
+        if (*p < '0' || *p > '9') return 0;
+        while (*p >= '0' && *p <= '9') p++;
+        if (*p != '.') break;
+        p++;
+    }
+    if (*p == '-') {
+        if (!p[1]) return 0;
+        for (p++; *p; p++)
+            if (!((*p >= '0' && *p <= '9') || (*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') || *p == '.' || *p == '-'))
+                return 0;
+    }
+    return *p == 0;
+}
+
 static void check_entry(ck_report *r, const fg_plugin_entry *e, const char *file) {
     char subj[512];
     snprintf(subj, sizeof subj, "%s", file);
@@ -275,9 +294,16 @@ static void check_entry(ck_report *r, const fg_plugin_entry *e, const char *file
     }
     PASS(r, subj, "exports %s, ABI %u.%u (host %d.%d)", FG_PLUGIN_ENTRY_SYMBOL, e->abi_major, e->abi_minor,
          FG_ABI_MAJOR, FG_ABI_MINOR);
+    if (e->abi_minor > FG_ABI_MINOR)
+        WARN(r, subj, "built with SDK %u.%u, newer than this host (%d.%d): it must check h->struct_size before "
+             "using a host service this host lacks", e->abi_major, e->abi_minor, FG_ABI_MAJOR, FG_ABI_MINOR);
     if (!fg_is_type_id(e->id)) FAIL(r, subj, "malformed plugin id \"%s\" (expected lowercase dotted)", str_or(e->id, "(null)"));
     else PASS(r, subj, "plugin id \"%s\"", e->id);
     if (!e->version || !*e->version) FAIL(r, subj, "no version string");
+    else if (!version_well_formed(e->version))
+        FAIL(r, subj, "malformed plugin version \"%s\" (expected dotted numbers such as \"1.2.0\", optionally "
+             "with a -suffix)", e->version);
+    else PASS(r, subj, "plugin version \"%s\"", e->version);
     if (!e->description || !*e->description) WARN(r, subj, "no description");
     if (e->node_count == 0 && e->command_count == 0) WARN(r, subj, "declares no nodes and no commands");
     if (e->node_count && !e->nodes) { FAIL(r, subj, "node_count %zu but nodes is NULL", e->node_count); return; }

@@ -14,6 +14,7 @@ set(fg_tp_good                 0 "^PASS test.sum/1: ports\\(\\) for the defaults
                                  "0 failed, 0 warnings: OK$")
 set(fg_tp_bad_id               1 "^FAIL nodes\\[0\\]: malformed node type id \"Test.Bad-Id\""
                                  "^FAIL .*: the runner refuses it: .*malformed node type id")
+set(fg_tp_bad_version          1 "^FAIL .*fg_test_bad_version.so: malformed plugin version \"v1.0\"")
 set(fg_tp_default_out_of_range 1 "^FAIL test.sum/1: param scale: default 5 lies outside \\[0, 1\\]")
 set(fg_tp_unknown_port_type    1 "^FAIL test.sum/1: output port frames: unknown buffer type 42")
 set(fg_tp_forgets_output       1 "^FAIL test.sum/1: process\\(\\) returned FG_OK but did not set output frames")
@@ -28,7 +29,7 @@ set(fg_tp_ports_at_max         1 "^PASS test.sum/1: ports\\(\\) for inputs=1: 1 
 set(fg_tp_process_at_max       1 "^PASS test.sum/1: ports\\(\\) for inputs=1: 1 inputs, 2 outputs. process\\(\\) on generated inputs set every output"
                                  "^FAIL test.sum/1: (crashed with signal|exited with status).* during: create\\(\\) and process\\(\\) for inputs=4")
 
-foreach(v good bad_id default_out_of_range unknown_port_type forgets_output unreported_error
+foreach(v good bad_id bad_version default_out_of_range unknown_port_type forgets_output unreported_error
           crash leak prints nondeterministic ports_at_max process_at_max)
   facegraph_add_plugin(fg_test_${v} SOURCES test_plugin.c)
   string(TOUPPER ${v} V)

@@ -19,6 +19,12 @@
 #define TP_NODE_ID "test.sum"
 #endif
 
+#if defined(TP_BAD_VERSION)
+#define TP_PLUGIN_VERSION "v1.0"
+#else
+#define TP_PLUGIN_VERSION "1.0.0"
+#endif
+
 #if defined(TP_DEFAULT_OUT_OF_RANGE)
 #define TP_SCALE_DEFAULT "5"
 #else
@@ -167,4 +173,4 @@ static const fg_node_desc node = {
 };
 
 static const fg_node_desc *const nodes[] = {&node};
-FG_PLUGIN("test.plugin", "1.0.0", "check-plugin test plugin", nodes, 1, NULL, 0);
+FG_PLUGIN("test.plugin", TP_PLUGIN_VERSION, "check-plugin test plugin", nodes, 1, NULL, 0);

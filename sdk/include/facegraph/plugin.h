@@ -520,7 +520,8 @@ typedef struct fg_plugin_entry {
     uint32_t abi_major;        /* FG_ABI_MAJOR the plugin was built with     */
     uint32_t abi_minor;
     const char *id;            /* plugin id, e.g. "fg.speech"                */
-    const char *version;       /* plugin version string, e.g. "0.1.0"        */
+    const char *version;       /* plugin version: dotted numbers, optionally
+                                  with a -suffix: "0.1.0", "2.0.0-rc1"       */
     const char *description;
     size_t node_count;
     const fg_node_desc *const *nodes;

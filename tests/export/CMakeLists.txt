@@ -38,8 +38,10 @@ file(MAKE_DIRECTORY ${VIDEO_DIR})
 add_test(NAME export.video_mp4
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_video.py
                  $<TARGET_FILE:test_export_video_gen> ${VIDEO_DIR})
-add_test(NAME export.video_no_ffmpeg COMMAND test_export_video_gen noffmpeg ${VIDEO_DIR})
-add_test(NAME export.video_errors COMMAND test_export_video_gen errors ${VIDEO_DIR})
+# Each in its own folder: every mode starts by removing its clip.mp4.
+file(MAKE_DIRECTORY ${VIDEO_DIR}/no_ffmpeg ${VIDEO_DIR}/errors)
+add_test(NAME export.video_no_ffmpeg COMMAND test_export_video_gen noffmpeg ${VIDEO_DIR}/no_ffmpeg)
+add_test(NAME export.video_errors COMMAND test_export_video_gen errors ${VIDEO_DIR}/errors)
 set_tests_properties(export.video_mp4 export.video_errors PROPERTIES RESOURCE_LOCK export_video)
 
 # End to end through the runner: espeak → visemes → default head → deformer →

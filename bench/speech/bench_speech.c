@@ -6,8 +6,9 @@
  * 1. In process, "ours" is what a graph fg.tts.espeak/1 → fg.viseme.spline/1
  *    does, through the functions the nodes call: validation synthesizes the
  *    line (espeak-ng in a fresh child process) and keeps it, process()
- *    copies it out, the spline node builds the viseme model when created
- *    and places the knots and evaluates the spline at 100 fps.  The
+ *    copies it out, the spline node loads the viseme model (computed at
+ *    build time) when created, places the knots and evaluates the spline
+ *    at 100 fps.  The
  *    baseline runs `espeak-ng -v VOICE -s RATE -p PITCH -w FILE TEXT` as a
  *    new process.  Both sides must produce the same samples.
  * 2. With --runner: the `facegraph run` process on that two-node graph
@@ -120,8 +121,8 @@ static int run_ours(const char *text, const char *voice, int rate, int pitch, do
     fg_utterance_free(&kept);
     if (rc != 0) return -1;
     double t2 = now_s(), c2 = cpu_s();
-    /* fg.viseme.spline/1: create() builds the model, process() the track. */
-    if (fg_viseme_model_default(&m, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return -1; }
+    /* fg.viseme.spline/1: create() loads the model, process() the track. */
+    if (fg_viseme_model_prebuilt(&m, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return -1; }
     double t3 = now_s(), c3 = cpu_s();
     size_t frames = (size_t)floor(u->duration * fps + 1e-9) + 1;
     fg_viseme_knot *k = malloc(FG_VISEME_KNOTS_MAX(u->count) * sizeof *k);
@@ -251,7 +252,7 @@ int main(int argc, char **argv) {
         report("text -> phonemes + audio + α (the nodes)", v[OW], v[OC], runs);
         report("  synthesis (validate, child process)", v[SY], v[CSY], runs);
         report("  copy into the output buffers (process)", v[CP], v[CCP], runs);
-        report("  viseme model (create, PCA)", v[MO], v[CMO], runs);
+        report("  viseme model (create, prebuilt)", v[MO], v[CMO], runs);
         printf("  knots + spline (process)                   wall %8.2f ms\n", 1e3 * median(v[SP], runs));
         printf("ratio nodes / CLI: wall %.3f, cpu %.3f (target <= 1.2)\n", ow / bw, ocpu / bcpu);
         if (runner) {

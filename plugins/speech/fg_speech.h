@@ -85,6 +85,11 @@ int fg_utterance_push(fg_utterance *u, const char *symbol, double start, double 
  * merge neighbouring pauses.  Tolerance for float noise: 0.5 ms. */
 int fg_utterance_finish(fg_utterance *u, double T, const char *where, char *err, size_t errlen);
 
+/* The default viseme model (fg_viseme_model_default) as the build computed
+ * it: the same numbers, without the database and PCA at run time.  Free
+ * with fg_viseme_model_free.  Returns 0, or -1 (out of memory). */
+int fg_viseme_model_prebuilt(fg_viseme_model *m, char *err, size_t errlen);
+
 /* Deep copy (phonemes, symbols, samples).  Returns 0/-1 (dst left empty). */
 int fg_utterance_copy(const fg_utterance *src, fg_utterance *dst);
 

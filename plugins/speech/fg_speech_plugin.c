@@ -329,7 +329,7 @@ static int spline_create(const fg_params *p, void **inst, const fg_host *h) {
     char err[256];
     fg_viseme_model *m = h->alloc(h, sizeof *m);
     if (!m) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
-    if (fg_viseme_model_default(m, err, sizeof err) != 0) {
+    if (fg_viseme_model_prebuilt(m, err, sizeof err) != 0) {
         h->free(h, m);
         h->error(h, NULL, "%s", err);
         return FG_EINTERNAL;

@@ -146,6 +146,21 @@ static void test_model(void) {
     CHECK(memcmp(m2.basis, model.basis, model.dim * FG_VISEME_PARAMS * sizeof(float)) == 0);
     CHECK(memcmp(m2.alpha, model.alpha, sizeof model.alpha) == 0);
     fg_viseme_model_free(&m2);
+    /* The table the build generated is this model (the nodes use it). */
+    fg_viseme_model pb;
+    CHECK(fg_viseme_model_prebuilt(&pb, err, sizeof err) == 0);
+    CHECK(pb.dim == model.dim && pb.marker_count == model.marker_count && pb.samples == model.samples);
+    if (pb.dim == model.dim) {
+        double worst = 0;
+        for (size_t j = 0; j < model.dim; j++) worst = fmax(worst, fabs(pb.mean[j] - model.mean[j]));
+        for (size_t j = 0; j < model.dim * FG_VISEME_PARAMS; j++) worst = fmax(worst, fabs(pb.basis[j] - model.basis[j]));
+        for (int v = 0; v < FG_VIS_COUNT; v++)
+            for (int c = 0; c < FG_VISEME_PARAMS; c++) worst = fmax(worst, fabs(pb.alpha[v][c] - model.alpha[v][c]));
+        printf("prebuilt model vs built now: largest difference %.3g\n", worst);
+        CHECK(worst < 1e-5);
+        CHECK_NEAR(pb.covered, model.covered, 1e-9);
+    }
+    fg_viseme_model_free(&pb);
     free(d);
     free(ref);
 }

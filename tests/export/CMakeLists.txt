@@ -79,3 +79,12 @@ add_test(NAME export.e2e_short_clips
          COMMAND ${E2E} short_clips ${FG_RUNNER} ${EXPORT_TEST_DIR}/e2e_short
                  ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_BINARY_DIR}/npm)
 set_tests_properties(export.e2e_short_clips PROPERTIES TIMEOUT 300)
+
+# scripts/contact-sheet.sh (the one command for the paper's figures) runs
+# with this build's runner and writes a 4×3 sheet of 400×450 tiles.
+add_test(NAME export.contact_sheet
+         COMMAND ${Python3_EXECUTABLE} -c
+                 "import subprocess, sys; out = sys.argv[2]; subprocess.run(['bash', sys.argv[1], out], check=True); d = open(out, 'rb').read(24); assert d[:8] == b'\\x89PNG\\r\\n\\x1a\\n', d; wh = (int.from_bytes(d[16:20], 'big'), int.from_bytes(d[20:24], 'big')); print(out, wh); assert wh == (1600, 1350), wh"
+                 ${PROJECT_SOURCE_DIR}/scripts/contact-sheet.sh ${EXPORT_TEST_DIR}/contact-sheet.png)
+set_tests_properties(export.contact_sheet PROPERTIES ENVIRONMENT "FACEGRAPH=$<TARGET_FILE:facegraph>"
+                     TIMEOUT 300)

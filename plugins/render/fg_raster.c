@@ -9,6 +9,7 @@
  * a box filter.  Only the rectangle touched by the head is cleared and
  * resolved; the rest of the image is a precomputed background.  Everything
  * is single-threaded and fixed-order, so pixels are reproducible. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "fg_raster.h"
 
 #include <errno.h>
@@ -17,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <stb_image_write.h>
 
@@ -25,16 +27,33 @@
 #define SUB_ONE (1 << SUB_BITS)
 #define SRGB_LUT_SIZE 4096
 #define CLAMP_PX 400000.0f         /* keeps edge products far below 2^63 */
+/* Lowest vertex colour (of 0..255).  Colours are interpolated in 16.16 fixed
+ * point from gradients rounded to 2^-17; at a covered sample (inside the
+ * triangle, so a convex mix of the vertices) the accumulated rounding is at
+ * most (1 + rows + columns) * 2^-17 <= 0.25 for 2 × 8192 samples a side.
+ * With vertex colours in [LIT_MIN, 255] every covered sample lies in
+ * [0, 256): the pixel loop needs no clamping. */
+#define LIT_MIN 0.3f
 
 struct fg_raster {
     int w, h, ss, sw, sh;          /* image size, samples per side, sample grid */
     fg_raster_opts o;
     float key[3], fill[3];         /* unit light directions, camera space */
-    uint32_t *color;               /* sw × sh packed 0x00BBGGRR samples */
-    float *depth;                  /* sw × sh inverse view depth, 0 = empty */
+    /* sw × sh samples: the bits of the inverse view depth (a positive float,
+     * so its bits order like the value; 0 = empty) in the high half and the
+     * packed 0x00BBGGRR colour in the low half.  One word per sample keeps a
+     * triangle's row in one cache line, and the depth test is a branch-free
+     * max (ties, which the fill rule makes rare, go to the larger colour). */
+    uint64_t *sample;              /* one tile: TILE_W × TILE_H samples */
+    int ntx, nty;                  /* tiles across and down */
+    uint32_t *bin_start;           /* ntx × nty + 1: each tile's triangles in bin_tri */
+    uint32_t *bin_fill;            /* ntx × nty scratch */
+    uint32_t *bin_tri;             /* triangle ids, in triangle order per tile */
+    size_t bin_cap;
+    uint16_t *tri_tiles;           /* T × 4: tile range tx0, ty0, tx1, ty1 (inclusive) */
+    uint8_t *tri_kind;             /* T: 0 not drawn, 1 front face, 2 back face seen through the mouth */
     uint32_t *bg_row;              /* background sample colour per sample row */
     uint8_t *bg_rgb;               /* resolved background image, w × h × 3 */
-    int dx0, dy0, dx1, dy1;        /* sample rect drawn last frame, [x0,x1) */
     float srgb[SRGB_LUT_SIZE + 1]; /* linear [0,1] -> sRGB [0,255] */
 
     /* mesh */
@@ -56,8 +75,17 @@ struct fg_raster {
     int64_t *fx, *fy;              /* V fixed-point sample coordinates */
     float *iz;                     /* V inverse view depth */
 
+    fg_raster_timing timing;       /* phases of the last draw */
     char err[FG_RASTER_ERR_LEN];
 };
+
+static double mono_now(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+void fg_raster_last_timing(const fg_raster *r, fg_raster_timing *t) { *t = r->timing; }
 
 static void set_err(char *dst, size_t n, const char *fmt, ...) {
     if (!dst || n == 0) return;
@@ -92,6 +120,12 @@ void fg_raster_opts_default(fg_raster_opts *o) {
     o->shininess = 24.0f;
 }
 
+static uint32_t float_bits(float f) {
+    uint32_t u;
+    memcpy(&u, &f, sizeof u);
+    return u;
+}
+
 static int finite3(const float *v) { return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]); }
 
 static int normalize3(float *v) {
@@ -110,23 +144,38 @@ static uint32_t pack_srgb(const float c[3]) {
     return p;
 }
 
-/* Resolve samples of rows [y0,y1) × [x0,x1) (pixel coordinates) into rgb. */
-static void resolve_rect(const fg_raster *r, uint8_t *rgb, int x0, int x1, int y0, int y1) {
+/* Tiles: the image is drawn a tile of samples at a time (clear, triangles,
+ * resolve), so the samples stay in the core's cache; a frame's memory
+ * traffic is little more than writing the output image. */
+#define TILE_W 128
+#define TILE_H 64
+
+/* The sample rectangle [*x0,*x1) × [*y0,*y1) of tile (tx, ty). */
+static void tile_rect(const fg_raster *r, int tx, int ty, int *x0, int *y0, int *x1, int *y1) {
+    *x0 = tx * TILE_W; *y0 = ty * TILE_H;
+    *x1 = *x0 + TILE_W < r->sw ? *x0 + TILE_W : r->sw;
+    *y1 = *y0 + TILE_H < r->sh ? *y0 + TILE_H : r->sh;
+}
+
+/* Resolve the tile whose samples start at (sx0, sy0) into rgb: pixel rows
+ * [y0,y1) × [x0,x1). */
+static void resolve_tile(const fg_raster *r, uint8_t *rgb, int sx0, int sy0, int x0, int x1, int y0, int y1) {
     for (int y = y0; y < y1; y++) {
         uint8_t *o = rgb + ((size_t)y * r->w + x0) * 3;
         if (r->ss == 1) {
-            const uint32_t *s = r->color + (size_t)y * r->sw + x0;
+            const uint64_t *s = r->sample + (size_t)(y - sy0) * TILE_W + (x0 - sx0);
             for (int x = x0; x < x1; x++, s++, o += 3) {
                 o[0] = (uint8_t)(*s); o[1] = (uint8_t)(*s >> 8); o[2] = (uint8_t)(*s >> 16);
             }
             continue;
         }
-        const uint32_t *s0 = r->color + (size_t)(2 * y) * r->sw + 2 * x0;
-        const uint32_t *s1 = s0 + r->sw;
+        const uint64_t *s0 = r->sample + (size_t)(2 * y - sy0) * TILE_W + (2 * x0 - sx0);
+        const uint64_t *s1 = s0 + TILE_W;
         for (int x = x0; x < x1; x++, s0 += 2, s1 += 2, o += 3) {
             /* Sum R and B in separate 16-bit lanes and G on its own: no carries. */
-            uint32_t rb = (s0[0] & 0xFF00FFu) + (s0[1] & 0xFF00FFu) + (s1[0] & 0xFF00FFu) + (s1[1] & 0xFF00FFu);
-            uint32_t g = (s0[0] & 0xFF00u) + (s0[1] & 0xFF00u) + (s1[0] & 0xFF00u) + (s1[1] & 0xFF00u);
+            const uint32_t a = (uint32_t)s0[0], b = (uint32_t)s0[1], c = (uint32_t)s1[0], d = (uint32_t)s1[1];
+            uint32_t rb = (a & 0xFF00FFu) + (b & 0xFF00FFu) + (c & 0xFF00FFu) + (d & 0xFF00FFu);
+            uint32_t g = (a & 0xFF00u) + (b & 0xFF00u) + (c & 0xFF00u) + (d & 0xFF00u);
             o[0] = (uint8_t)(((rb & 0x3FFu) + 2) >> 2);
             o[1] = (uint8_t)((((g >> 8) & 0x3FFu) + 2) >> 2);
             o[2] = (uint8_t)((((rb >> 16) & 0x3FFu) + 2) >> 2);
@@ -134,14 +183,18 @@ static void resolve_rect(const fg_raster *r, uint8_t *rgb, int x0, int x1, int y
     }
 }
 
-static void clear_rect(fg_raster *r, int x0, int y0, int x1, int y1) {
+/* Background into the tile buffer for sample rows [y0,y1), x0..x1. */
+static void clear_tile(fg_raster *r, int x0, int y0, int x1, int y1) {
     for (int y = y0; y < y1; y++) {
-        uint32_t *c = r->color + (size_t)y * r->sw;
-        float *d = r->depth + (size_t)y * r->sw;
-        uint32_t bg = r->bg_row[y];
-        for (int x = x0; x < x1; x++) c[x] = bg;
-        memset(d + x0, 0, (size_t)(x1 - x0) * sizeof *d);
+        uint64_t *c = r->sample + (size_t)(y - y0) * TILE_W;
+        const uint64_t bg = r->bg_row[y]; /* depth 0: empty */
+        for (int x = 0; x < x1 - x0; x++) c[x] = bg;
     }
+}
+
+/* Resolve tile (tx, ty) of the current sample buffer into rgb. */
+static void resolve_whole_tile(const fg_raster *r, uint8_t *rgb, int x0, int y0, int x1, int y1) {
+    resolve_tile(r, rgb, x0, y0, x0 / r->ss, x1 / r->ss, y0 / r->ss, y1 / r->ss);
 }
 
 fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
@@ -181,11 +234,15 @@ fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
     memcpy(r->key, key, sizeof key);
     memcpy(r->fill, fill, sizeof fill);
     size_t ns = (size_t)r->sw * (size_t)r->sh;
-    r->color = malloc(ns * sizeof *r->color);
-    r->depth = malloc(ns * sizeof *r->depth);
+    (void)ns;
+    r->ntx = (r->sw + TILE_W - 1) / TILE_W;
+    r->nty = (r->sh + TILE_H - 1) / TILE_H;
+    r->sample = malloc((size_t)TILE_W * TILE_H * sizeof *r->sample);
+    r->bin_start = malloc(((size_t)r->ntx * r->nty + 1) * sizeof *r->bin_start);
+    r->bin_fill = malloc((size_t)r->ntx * r->nty * sizeof *r->bin_fill);
     r->bg_row = malloc((size_t)r->sh * sizeof *r->bg_row);
     r->bg_rgb = malloc((size_t)width * height * 3);
-    if (!r->color || !r->depth || !r->bg_row || !r->bg_rgb) goto nomem;
+    if (!r->sample || !r->bin_start || !r->bin_fill || !r->bg_row || !r->bg_rgb) goto nomem;
     for (int i = 0; i <= SRGB_LUT_SIZE; i++) {
         double l = (double)i / SRGB_LUT_SIZE;
         double s = l <= 0.0031308 ? 12.92 * l : 1.055 * pow(l, 1.0 / 2.4) - 0.055;
@@ -196,8 +253,13 @@ fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
         for (int k = 0; k < 3; k++) c[k] = o.background_top[k] + t * (o.background_bottom[k] - o.background_top[k]);
         r->bg_row[y] = pack_srgb(c);
     }
-    clear_rect(r, 0, 0, r->sw, r->sh);
-    resolve_rect(r, r->bg_rgb, 0, width, 0, height);
+    for (int ty = 0; ty < r->nty; ty++)
+        for (int tx = 0; tx < r->ntx; tx++) {
+            int x0, y0, x1, y1;
+            tile_rect(r, tx, ty, &x0, &y0, &x1, &y1);
+            clear_tile(r, x0, y0, x1, y1);
+            resolve_whole_tile(r, r->bg_rgb, x0, y0, x1, y1);
+        }
     return r;
 nomem:
     fg_raster_destroy(r);
@@ -209,6 +271,8 @@ static void free_mesh(fg_raster *r) {
     free(r->idx); free(r->parts); free(r->albedo_mesh); free(r->albedo); free(r->rest);
     free(r->weld); r->weld = NULL;
     free(r->pc); free(r->nrm); free(r->lit); free(r->fx); free(r->fy); free(r->iz);
+    free(r->tri_tiles); free(r->tri_kind); free(r->bin_tri);
+    r->tri_tiles = NULL; r->tri_kind = NULL; r->bin_tri = NULL; r->bin_cap = 0;
     r->idx = NULL; r->parts = NULL; r->albedo_mesh = r->albedo = r->rest = NULL;
     r->pc = r->nrm = r->lit = r->iz = NULL; r->fx = r->fy = NULL;
     r->nv = r->nt = 0;
@@ -217,7 +281,7 @@ static void free_mesh(fg_raster *r) {
 void fg_raster_destroy(fg_raster *r) {
     if (!r) return;
     free_mesh(r);
-    free(r->color); free(r->depth); free(r->bg_row); free(r->bg_rgb);
+    free(r->sample); free(r->bin_start); free(r->bin_fill); free(r->bg_row); free(r->bg_rgb);
     free(r);
 }
 
@@ -347,7 +411,11 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
     r->fy = malloc(nv * sizeof(int64_t));
     r->iz = malloc(nv * sizeof(float));
     r->weld = malloc(nv * sizeof(uint32_t));
-    if (!r->weld || !r->idx || !r->parts || !r->albedo_mesh || !r->albedo || !r->rest || !r->pc || !r->nrm ||
+    r->tri_tiles = malloc(nt * 4 * sizeof *r->tri_tiles);
+    r->tri_kind = malloc(nt);
+    r->bin_cap = 2 * nt; /* grows in a frame that needs more (large triangles) */
+    r->bin_tri = malloc(r->bin_cap * sizeof *r->bin_tri);
+    if (!r->tri_tiles || !r->tri_kind || !r->bin_tri || !r->weld || !r->idx || !r->parts || !r->albedo_mesh || !r->albedo || !r->rest || !r->pc || !r->nrm ||
         !r->lit || !r->fx || !r->fy || !r->iz) {
         free_mesh(r);
         RERR(r, "out of memory for a mesh of %zu vertices", nv);
@@ -424,11 +492,44 @@ int fg_raster_frame_camera(const fg_raster *r, fg_camera *cam) {
     return FG_OK;
 }
 
+/* floor(a / b) for b > 0 and |a|, |b| < 2^52: a floating-point quotient
+ * (cheaper than an integer division), corrected to the exact result. */
+static int64_t floor_div(int64_t a, int64_t b) {
+    int64_t q = (int64_t)((double)a / (double)b);
+    while (q * b > a) q--;
+    while ((q + 1) * b <= a) q++;
+    return q;
+}
+
+/* An edge's covered-span bound walked down the rows (see draw_tri). */
+typedef struct edge_walk { int64_t n, rem, t, q, m, c; } edge_walk;
+
+/* Sample bounds of the triangle (inclusive), clipped to the image; returns
+ * 0 if it covers no sample centre's bounding box. */
+static int tri_bounds(const fg_raster *r, int ia, int ib, int ic, int64_t b[4]) {
+    const int64_t x0 = r->fx[ia], y0 = r->fy[ia], x1 = r->fx[ib], y1 = r->fy[ib];
+    const int64_t x2 = r->fx[ic], y2 = r->fy[ic];
+    int64_t minx = x0 < x1 ? (x0 < x2 ? x0 : x2) : (x1 < x2 ? x1 : x2);
+    int64_t maxx = x0 > x1 ? (x0 > x2 ? x0 : x2) : (x1 > x2 ? x1 : x2);
+    int64_t miny = y0 < y1 ? (y0 < y2 ? y0 : y2) : (y1 < y2 ? y1 : y2);
+    int64_t maxy = y0 > y1 ? (y0 > y2 ? y0 : y2) : (y1 > y2 ? y1 : y2);
+    b[0] = (minx - SUB_ONE / 2 + SUB_ONE - 1) >> SUB_BITS;
+    b[2] = (maxx - SUB_ONE / 2) >> SUB_BITS;
+    b[1] = (miny - SUB_ONE / 2 + SUB_ONE - 1) >> SUB_BITS;
+    b[3] = (maxy - SUB_ONE / 2) >> SUB_BITS;
+    if (b[0] < 0) b[0] = 0;
+    if (b[1] < 0) b[1] = 0;
+    if (b[2] > r->sw - 1) b[2] = r->sw - 1;
+    if (b[3] > r->sh - 1) b[3] = r->sh - 1;
+    return b[0] <= b[2] && b[1] <= b[3];
+}
+
 /* Rasterize one triangle whose fixed-point vertices a,b,c have positive
- * area in sample space (x right, y down).  col = per-vertex sRGB*256 (NULL:
+ * area in sample space (x right, y down) into the tile buffer, whose
+ * samples are [tx0,tx1) × [ty0,ty1).  col = per-vertex sRGB*256 (NULL:
  * flat colour `flat`). */
-static void draw_tri(fg_raster *r, int ia, int ib, int ic, const float *ca, const float *cb,
-                     const float *cc, uint32_t flat, int flat_only, int64_t area) {
+static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, int ib, int ic, const float *ca,
+                     const float *cb, const float *cc, uint32_t flat, int flat_only, int64_t area) {
     const int64_t x0 = r->fx[ia], y0 = r->fy[ia], x1 = r->fx[ib], y1 = r->fy[ib];
     const int64_t x2 = r->fx[ic], y2 = r->fy[ic];
     /* Pixel range whose sample centres (px*16+8) may lie inside. */
@@ -440,10 +541,10 @@ static void draw_tri(fg_raster *r, int ia, int ib, int ic, const float *ca, cons
     int64_t px1 = (maxx - SUB_ONE / 2) >> SUB_BITS;
     int64_t py0 = (miny - SUB_ONE / 2 + SUB_ONE - 1) >> SUB_BITS;
     int64_t py1 = (maxy - SUB_ONE / 2) >> SUB_BITS;
-    if (px0 < 0) px0 = 0;
-    if (py0 < 0) py0 = 0;
-    if (px1 > r->sw - 1) px1 = r->sw - 1;
-    if (py1 > r->sh - 1) py1 = r->sh - 1;
+    if (px0 < tx0) px0 = tx0;
+    if (py0 < ty0) py0 = ty0;
+    if (px1 > tx1 - 1) px1 = tx1 - 1;
+    if (py1 > ty1 - 1) py1 = ty1 - 1;
     if (px0 > px1 || py0 > py1) return;
 
     /* Edge k is opposite vertex k: e0 = b->c, e1 = c->a, e2 = a->b. */
@@ -482,55 +583,88 @@ static void draw_tri(fg_raster *r, int ia, int ib, int ic, const float *ca, cons
             c0[k] = (uint32_t)(int32_t)lrint(v0 * 65536.0);
         }
 
+    /* Each row's covered span, exactly, kept incrementally: for an edge
+     * whose function grows along x ("left" edge) the first sample n with
+     * e + t·n >= 0, for one that shrinks ("right") the last n with
+     * e - t·n >= 0 (t = |stepx|), each with its remainder in [0, t).  A row
+     * step adds stepy to e: q·t + m with m in [0, t), so n moves by q and
+     * the remainder by m, with at most one carry.  Integer only, so the
+     * top-left fill rule holds exactly, and no division per row. */
     const int64_t width = px1 - px0;
+    /* At most two edges of each kind and one horizontal; absent ones are
+     * stand-ins that never bind (kept in scalars so they stay in registers). */
+    edge_walk L[2], R[2];
+    int64_t hz = 0, hz_dy = 0;
+    int nl = 0, nr = 0;
+    for (int k = 0; k < 3; k++) {
+        const int64_t sxk = stepx[k];
+        if (sxk == 0) { hz = row[k]; hz_dy = stepy[k]; continue; }
+        const int64_t t = sxk < 0 ? -sxk : sxk, e = row[k];
+        /* left: n = ceil(-e/t) = -floor(e/t); right: n = floor(e/t) */
+        const int64_t q = floor_div(e, t), qs = floor_div(stepy[k], t);
+        edge_walk *w = sxk > 0 ? &L[nl++] : &R[nr++];
+        w->n = sxk > 0 ? -q : q;
+        w->rem = e - t * q;
+        w->t = t;
+        w->q = sxk > 0 ? -qs : qs; /* n moves by this per row, plus the carry */
+        w->m = stepy[k] - qs * t;
+        w->c = sxk > 0 ? 1 : -1; /* the carry moves left bounds down one, right bounds up one */
+    }
+    for (; nl < 2; nl++) L[nl] = (edge_walk){INT64_MIN / 4, 0, 1, 0, 0, 0};
+    for (; nr < 2; nr++) R[nr] = (edge_walk){INT64_MAX / 4, 0, 1, 0, 0, 0};
+    int64_t l0n = L[0].n, l0r = L[0].rem, l1n = L[1].n, l1r = L[1].rem;
+    int64_t r0n = R[0].n, r0r = R[0].rem, r1n = R[1].n, r1r = R[1].rem;
+    double zrow = z0;
+    uint32_t crow0[3] = {c0[0], c0[1], c0[2]};
+/* One row step of an edge: remainder += m, n += q, and the carry (taken
+ * at irregular rows, so computed without a branch) moves n by c. */
+#define EDGE_STEP(n, rem, w)                                          \
+    do {                                                              \
+        const int64_t rm_ = (rem) + (w).m, cy_ = -(int64_t)(rm_ >= (w).t); \
+        (rem) = rm_ - ((w).t & cy_);                                  \
+        (n) += (w).q - ((w).c & cy_);                                 \
+    } while (0)
     for (int64_t y = py0; y <= py1; y++) {
-        /* The covered span of this row, exactly: for each edge the first or
-         * last step n where row + stepx*n >= 0 (integer division, no
-         * rounding, so the fill rule holds). */
-        int64_t lo = 0, hi = width;
-        for (int k = 0; k < 3; k++) {
-            const int64_t e = row[k], s = stepx[k];
-            if (s > 0) {
-                if (e < 0) { int64_t n = (-e + s - 1) / s; if (n > lo) lo = n; }
-            } else if (s < 0) {
-                if (e < 0) { hi = -1; break; }
-                int64_t n = e / -s;
-                if (n < hi) hi = n;
-            } else if (e < 0) {
-                hi = -1;
-                break;
-            }
-        }
-        const int64_t n = y - py0;
-        row[0] += stepy[0]; row[1] += stepy[1]; row[2] += stepy[2];
+        int64_t lo = l0n > l1n ? l0n : l1n, hi = r0n < r1n ? r0n : r1n;
+        lo = lo > 0 ? lo : 0;
+        hi = hi < width ? hi : width;
+        if (hz < 0) hi = -1;
+        EDGE_STEP(l0n, l0r, L[0]);
+        EDGE_STEP(l1n, l1r, L[1]);
+        EDGE_STEP(r0n, r0r, R[0]);
+        EDGE_STEP(r1n, r1r, R[1]);
+        hz += hz_dy;
+        const double zr = zrow;
+        const uint32_t rr = crow0[0], rg = crow0[1], rb = crow0[2];
+        zrow += zdy;
+        crow0[0] += cdy[0]; crow0[1] += cdy[1]; crow0[2] += cdy[2];
         if (lo > hi) continue;
-        float z = (float)(z0 + zdy * (double)n + zdx * (double)lo);
-        uint32_t *crow = r->color + (size_t)y * r->sw + px0;
-        float *drow = r->depth + (size_t)y * r->sw + px0;
+        float z = (float)(zr + zdx * (double)lo);
+        uint64_t *srow = r->sample + (size_t)(y - ty0) * TILE_W + (px0 - tx0);
         if (flat_only) {
-            for (int64_t x = lo; x <= hi; x++, z += fzdx)
-                if (z > drow[x]) { drow[x] = z; crow[x] = flat; }
+            for (int64_t x = lo; x <= hi; x++, z += fzdx) {
+                const uint64_t v = (uint64_t)float_bits(z) << 32 | flat;
+                srow[x] = v > srow[x] ? v : srow[x];
+            }
             continue;
         }
-        uint32_t cr = c0[0] + cdy[0] * (uint32_t)n + cdx[0] * (uint32_t)lo;
-        uint32_t cg = c0[1] + cdy[1] * (uint32_t)n + cdx[1] * (uint32_t)lo;
-        uint32_t cbl = c0[2] + cdy[2] * (uint32_t)n + cdx[2] * (uint32_t)lo;
+        uint32_t cr = rr + cdx[0] * (uint32_t)lo;
+        uint32_t cg = rg + cdx[1] * (uint32_t)lo;
+        uint32_t cbl = rb + cdx[2] * (uint32_t)lo;
         for (int64_t x = lo; x <= hi; x++) {
-            if (z > drow[x]) {
-                int32_t vr = (int32_t)cr >> 16, vg = (int32_t)cg >> 16, vb = (int32_t)cbl >> 16;
-                vr = vr < 0 ? 0 : vr > 255 ? 255 : vr;
-                vg = vg < 0 ? 0 : vg > 255 ? 255 : vg;
-                vb = vb < 0 ? 0 : vb > 255 ? 255 : vb;
-                drow[x] = z;
-                crow[x] = (uint32_t)vr | (uint32_t)vg << 8 | (uint32_t)vb << 16;
-            }
+            /* In range without clamping: see LIT_MIN. */
+            const uint32_t col = (cr >> 16 & 0xFFu) | (cg >> 8 & 0xFF00u) | (cbl & 0xFF0000u);
+            const uint64_t v = (uint64_t)float_bits(z) << 32 | col;
+            srow[x] = v > srow[x] ? v : srow[x];
             z += fzdx;
             cr += cdx[0]; cg += cdx[1]; cbl += cdx[2];
         }
     }
 }
+#undef EDGE_STEP
 
 int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t *rgb) {
+    const double t_start = mono_now();
     r->err[0] = 0;
     if (!r->nv) { RERR(r, "no mesh set"); return FG_EINVAL; }
     if (!pos || !cam || !rgb) { RERR(r, "missing positions, camera or output image"); return FG_EINVAL; }
@@ -584,6 +718,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         }
     }
 
+    const double t_xf = mono_now();
     /* Smooth normals from the deformed positions (area weighted). */
     memset(r->nrm, 0, nv * 3 * sizeof(float));
     for (size_t t = 0; t < r->nt; t++) {
@@ -608,6 +743,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         }
     }
 
+    const double t_nrm = mono_now();
     /* Lighting per vertex, then projection. */
     const float focal = (float)r->sh * 0.5f / tanf(fov * 0.5f * FG_PI_F / 180.0f);
     const float cx = (float)r->sw * 0.5f, cy = (float)r->sh * 0.5f;
@@ -639,14 +775,16 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
             for (int k = 0; k < 3; k++) hk[k] = r->key[k] + v[k];
             if (!normalize3(hk)) {
                 float nh = n[0] * hk[0] + n[1] * hk[1] + n[2] * hk[2];
-                if (nh > 0) spec = onset * spec_k * o->key_intensity * powf(nh, shin);
+                /* nh^shin < 2e-5 below 0.5 for shin >= 16: skip the powf. */
+                if (nh > 0 && (nh >= 0.5f || shin < 16.0f)) spec = onset * spec_k * o->key_intensity * powf(nh, shin);
             }
         }
         const float shade = (o->ambient + o->key_intensity * dk + o->fill_intensity * df) * occl;
         for (int k = 0; k < 3; k++) {
             float l = r->albedo[3 * i + k] * shade + spec;
             l = l < 0 ? 0 : l > 1 ? 1 : l;
-            r->lit[3 * i + k] = r->srgb[(int)(l * SRGB_LUT_SIZE + 0.5f)];
+            const float v = r->srgb[(int)(l * SRGB_LUT_SIZE + 0.5f)];
+            r->lit[3 * i + k] = v < LIT_MIN ? LIT_MIN : v;
         }
         const float zv = -p[2];
         float sxf = cx + focal * p[0] / zv, syf = cy - focal * p[1] / zv;
@@ -657,72 +795,106 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         r->iz[i] = 1.0f / zv;
     }
 
-    /* Screen rectangles: everything drawn, and the mouth (where back faces
-     * may show through the opening). */
-    int64_t bx0 = INT64_MAX, by0 = INT64_MAX, bx1 = INT64_MIN, by1 = INT64_MIN;
+    /* The mouth's screen rectangle (where back faces may show through the
+     * opening of a mesh that is not closed). */
     int64_t mx0 = INT64_MAX, my0 = INT64_MAX, mx1 = INT64_MIN, my1 = INT64_MIN;
-    for (size_t i = 0; i < nv; i++) {
-        const int64_t x = r->fx[i], y = r->fy[i];
-        if (x < bx0) bx0 = x;
-        if (x > bx1) bx1 = x;
-        if (y < by0) by0 = y;
-        if (y > by1) by1 = y;
-        const int p = r->parts[i];
-        if (p == FG_PART_LIP || p == FG_PART_MOUTH_INSIDE || p == FG_PART_TEETH) {
-            if (x < mx0) mx0 = x;
-            if (x > mx1) mx1 = x;
-            if (y < my0) my0 = y;
-            if (y > my1) my1 = y;
-        }
-    }
-    clear_rect(r, r->dx0, r->dy0, r->dx1, r->dy1);
-    {
-        int64_t x0 = (bx0 >> SUB_BITS) - 1, y0 = (by0 >> SUB_BITS) - 1;
-        int64_t x1 = (bx1 >> SUB_BITS) + 2, y1 = (by1 >> SUB_BITS) + 2;
-        /* Whole pixels only, so the resolve covers every touched sample. */
-        x0 -= x0 % r->ss; y0 -= y0 % r->ss;
-        r->dx0 = (int)(x0 < 0 ? 0 : x0 > r->sw ? r->sw : x0);
-        r->dy0 = (int)(y0 < 0 ? 0 : y0 > r->sh ? r->sh : y0);
-        r->dx1 = (int)(x1 < r->dx0 ? r->dx0 : x1 > r->sw ? r->sw : x1);
-        r->dy1 = (int)(y1 < r->dy0 ? r->dy0 : y1 > r->sh ? r->sh : y1);
-    }
-
-    const uint32_t dark = 0x0A0C1Au; /* back faces seen through an opening */
-    for (size_t t = 0; t < r->nt; t++) {
-        int a = (int)r->idx[3 * t], b = (int)r->idx[3 * t + 1], c = (int)r->idx[3 * t + 2];
-        int64_t area = (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
-        if (area == 0) continue;
-        if (area < 0) {
-            /* Counter-clockwise in the model = clockwise on a y-down screen: front. */
-            draw_tri(r, a, c, b, r->lit + 3 * a, r->lit + 3 * c, r->lit + 3 * b, 0, 0, -area);
-        } else if (!r->closed) {
-            if (r->has_mouth) {
-                int64_t tx0 = r->fx[a], tx1 = r->fx[a], ty0 = r->fy[a], ty1 = r->fy[a];
-                const int o2[2] = {b, c};
-                for (int k = 0; k < 2; k++) {
-                    if (r->fx[o2[k]] < tx0) tx0 = r->fx[o2[k]];
-                    if (r->fx[o2[k]] > tx1) tx1 = r->fx[o2[k]];
-                    if (r->fy[o2[k]] < ty0) ty0 = r->fy[o2[k]];
-                    if (r->fy[o2[k]] > ty1) ty1 = r->fy[o2[k]];
-                }
-                if (tx1 < mx0 || tx0 > mx1 || ty1 < my0 || ty0 > my1) continue;
+    if (!r->closed && r->has_mouth)
+        for (size_t i = 0; i < nv; i++) {
+            const int p = r->parts[i];
+            if (p == FG_PART_LIP || p == FG_PART_MOUTH_INSIDE || p == FG_PART_TEETH) {
+                const int64_t x = r->fx[i], y = r->fy[i];
+                if (x < mx0) mx0 = x;
+                if (x > mx1) mx1 = x;
+                if (y < my0) my0 = y;
+                if (y > my1) my1 = y;
             }
-            draw_tri(r, a, b, c, NULL, NULL, NULL, dark, 1, area);
         }
-    }
+    const double t_shade = mono_now();
 
-    /* Resolve: background outside the drawn rectangle. */
-    const int ox0 = r->dx0 / r->ss, oy0 = r->dy0 / r->ss;
-    const int ox1 = (r->dx1 + r->ss - 1) / r->ss, oy1 = (r->dy1 + r->ss - 1) / r->ss;
-    const size_t row_bytes = (size_t)r->w * 3;
-    for (int y = 0; y < r->h; y++) {
-        uint8_t *dst = rgb + (size_t)y * row_bytes;
-        const uint8_t *bg = r->bg_rgb + (size_t)y * row_bytes;
-        if (y < oy0 || y >= oy1 || ox0 >= ox1) { memcpy(dst, bg, row_bytes); continue; }
-        memcpy(dst, bg, (size_t)ox0 * 3);
-        memcpy(dst + (size_t)ox1 * 3, bg + (size_t)ox1 * 3, (size_t)(r->w - ox1) * 3);
+    /* Bin: which triangles each tile draws, in triangle order. */
+    const size_t ntiles = (size_t)r->ntx * (size_t)r->nty;
+    memset(r->bin_start, 0, (ntiles + 1) * sizeof *r->bin_start);
+    size_t entries = 0;
+    for (size_t t = 0; t < r->nt; t++) {
+        const int a = (int)r->idx[3 * t], b = (int)r->idx[3 * t + 1], c = (int)r->idx[3 * t + 2];
+        const int64_t area = (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
+        int64_t bb[4];
+        uint8_t kind = 0;
+        /* Counter-clockwise in the model = clockwise on a y-down screen: front. */
+        if (area < 0) kind = 1;
+        else if (area > 0 && !r->closed) kind = 2;
+        if (kind && !tri_bounds(r, a, b, c, bb)) kind = 0;
+        if (kind == 2 && r->has_mouth &&
+            ((bb[2] << SUB_BITS) + 2 * SUB_ONE < mx0 || (bb[0] << SUB_BITS) > mx1 + 2 * SUB_ONE ||
+             (bb[3] << SUB_BITS) + 2 * SUB_ONE < my0 || (bb[1] << SUB_BITS) > my1 + 2 * SUB_ONE))
+            kind = 0; /* a back face far from the mouth cannot show */
+        r->tri_kind[t] = kind;
+        if (!kind) continue;
+        uint16_t *tt = r->tri_tiles + 4 * t;
+        tt[0] = (uint16_t)(bb[0] / TILE_W); tt[1] = (uint16_t)(bb[1] / TILE_H);
+        tt[2] = (uint16_t)(bb[2] / TILE_W); tt[3] = (uint16_t)(bb[3] / TILE_H);
+        for (int ty = tt[1]; ty <= tt[3]; ty++)
+            for (int tx = tt[0]; tx <= tt[2]; tx++) r->bin_start[(size_t)ty * r->ntx + tx + 1]++;
+        entries += (size_t)(tt[2] - tt[0] + 1) * (size_t)(tt[3] - tt[1] + 1);
     }
-    if (ox0 < ox1 && oy0 < oy1) resolve_rect(r, rgb, ox0, ox1, oy0, oy1);
+    if (entries > r->bin_cap) {
+        uint32_t *nb = realloc(r->bin_tri, entries * sizeof *nb);
+        if (!nb) { RERR(r, "out of memory for %zu tile entries", entries); return FG_ENOMEM; }
+        r->bin_tri = nb;
+        r->bin_cap = entries;
+    }
+    for (size_t i = 0; i < ntiles; i++) {
+        r->bin_start[i + 1] += r->bin_start[i];
+        r->bin_fill[i] = r->bin_start[i];
+    }
+    for (size_t t = 0; t < r->nt; t++) {
+        if (!r->tri_kind[t]) continue;
+        const uint16_t *tt = r->tri_tiles + 4 * t;
+        for (int ty = tt[1]; ty <= tt[3]; ty++)
+            for (int tx = tt[0]; tx <= tt[2]; tx++) r->bin_tri[r->bin_fill[(size_t)ty * r->ntx + tx]++] = (uint32_t)t;
+    }
+    const double t_bin = mono_now();
+
+    /* Tiles: background, triangles, resolve; an empty tile is background. */
+    const uint32_t dark = 0x0A0C1Au; /* back faces seen through an opening */
+    double t_resolve = 0.0;
+    for (int ty = 0; ty < r->nty; ty++)
+        for (int tx = 0; tx < r->ntx; tx++) {
+            const size_t tile = (size_t)ty * r->ntx + tx;
+            int x0, y0, x1, y1;
+            tile_rect(r, tx, ty, &x0, &y0, &x1, &y1);
+            const uint32_t *list = r->bin_tri + r->bin_start[tile], n = r->bin_start[tile + 1] - r->bin_start[tile];
+            if (!n) {
+                const double q = mono_now();
+                const size_t bytes = (size_t)(x1 - x0) / (size_t)r->ss * 3;
+                for (int y = y0 / r->ss; y < y1 / r->ss; y++) {
+                    const size_t off = ((size_t)y * r->w + (size_t)(x0 / r->ss)) * 3;
+                    memcpy(rgb + off, r->bg_rgb + off, bytes);
+                }
+                t_resolve += mono_now() - q;
+                continue;
+            }
+            clear_tile(r, x0, y0, x1, y1);
+            for (uint32_t k = 0; k < n; k++) {
+                const size_t t = list[k];
+                const int a = (int)r->idx[3 * t], b = (int)r->idx[3 * t + 1], c = (int)r->idx[3 * t + 2];
+                const int64_t area = (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
+                if (r->tri_kind[t] == 1)
+                    draw_tri(r, x0, y0, x1, y1, a, c, b, r->lit + 3 * a, r->lit + 3 * c, r->lit + 3 * b, 0, 0, -area);
+                else
+                    draw_tri(r, x0, y0, x1, y1, a, b, c, NULL, NULL, NULL, dark, 1, area);
+            }
+            const double q = mono_now();
+            resolve_whole_tile(r, rgb, x0, y0, x1, y1);
+            t_resolve += mono_now() - q;
+        }
+    const double t_end = mono_now();
+    r->timing.transform = t_xf - t_start;
+    r->timing.normals = t_nrm - t_xf;
+    r->timing.shade = t_shade - t_nrm;
+    r->timing.bin = t_bin - t_shade;
+    r->timing.raster = t_end - t_bin - t_resolve;
+    r->timing.resolve = t_resolve;
     return FG_OK;
 }
 

@@ -69,8 +69,9 @@ void fg_raster_opts_default(fg_raster_opts *o);
 
 /* A renderer for width × height images (1..FG_RASTER_MAX_SIDE each).
  * opts NULL = defaults.  Returns NULL and writes err (if non-NULL) on bad
- * sizes, bad options or no memory.  All memory is allocated here and in
- * fg_raster_set_mesh; drawing allocates nothing. */
+ * sizes, bad options or no memory.  Memory is allocated here and in
+ * fg_raster_set_mesh; drawing allocates only when a frame's triangles need
+ * more tile entries than any frame before (very large triangles). */
 fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
                             char err[FG_RASTER_ERR_LEN]);
 void fg_raster_destroy(fg_raster *r); /* NULL ok */
@@ -103,6 +104,18 @@ int fg_raster_frame_camera(const fg_raster *r, fg_camera *cam);
  * close to the mesh, a bad camera (non-finite values, fov outside (0,170)). */
 int fg_raster_draw(fg_raster *r, const float *positions, const fg_camera *cam,
                    uint8_t *rgb_out);
+
+/* Where the last fg_raster_draw spent its time (seconds, monotonic clock),
+ * for benchmarks and profiling; the sum is the whole call. */
+typedef struct fg_raster_timing {
+    double transform;  /* checks and camera-space positions           */
+    double normals;    /* smooth normals from the deformed positions  */
+    double shade;      /* per-vertex lighting and projection          */
+    double bin;        /* triangles sorted into screen tiles          */
+    double raster;     /* per tile: background and triangles into samples */
+    double resolve;    /* per tile: samples -> output pixels          */
+} fg_raster_timing;
+void fg_raster_last_timing(const fg_raster *r, fg_raster_timing *t);
 
 /* Vertex positions of a vertex-space motion at one frame:
  *     out = base + sum_j weights[frame][j] * shapes[j]

@@ -20,6 +20,10 @@
 /* Progress sink: shown by the runner on a terminal, by the editor in its
  * status bar.  fraction in [0, 1]. */
 typedef void (*fg_progress_fn)(void *user, const char *node_id, double fraction);
+/* Log sink: a message a plugin logged (already formatted, no newline).
+ * Without one, messages go to stderr as "node: message".  The runner uses
+ * it to keep its progress bar intact around log lines. */
+typedef void (*fg_log_fn)(void *user, const char *node_id, int level, const char *message);
 
 typedef struct fg_host_open_output {
     char *path;  /* final path */
@@ -51,6 +55,8 @@ typedef struct fg_host_ctx {
     char *cache_dir;
     fg_progress_fn progress_fn;
     void *progress_user;
+    fg_log_fn log_fn;           /* NULL: stderr                              */
+    void *log_user;
     /* While `tracking`, memory from alloc/strdup is remembered so that a
      * port list (ports() callback) can be freed with everything in it. */
     int tracking;

@@ -51,6 +51,8 @@ void fg_runtime_free(fg_runtime *rt); /* NULL ok */
 
 /* Lowest log level shown to the user (FG_LOG_WARN for --quiet). */
 void fg_runtime_set_log_level(fg_runtime *rt, int level);
+/* Where plugins' log messages go (default: stderr, "node: message"). */
+void fg_runtime_set_log(fg_runtime *rt, fg_log_fn fn, void *user);
 /* Progress of long nodes, and a call after each node finishes. */
 void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn,
                              void (*node_done)(void *user, const fg_node_report *r), void *user);

@@ -74,9 +74,16 @@ typedef struct run_opts {
     int allow_outside, report, quiet;
 } run_opts;
 
+/* The progress bar: one line on a terminal's stderr, redrawn at most ten
+ * times a second, erased when the node finishes; log lines are printed
+ * above it.  Nothing at all when stderr is not a terminal (logs, CI). */
 typedef struct progress_state {
     int tty;
-    double last;
+    int shown;          /* a bar is on the line now */
+    double last;        /* when it was drawn */
+    double start;       /* when the current node's bar started */
+    char node[64];
+    double fraction;
 } progress_state;
 
 static double now_s(void) {
@@ -85,22 +92,49 @@ static double now_s(void) {
     return ts.tv_sec + ts.tv_nsec / 1e9;
 }
 
+static void draw_bar(progress_state *ps) {
+    int w = 30, fill = (int)(ps->fraction * w + 0.5);
+    fprintf(stderr, "\r\033[K%s [%.*s%*s] %3d%%  %.1f s", ps->node, fill, "##############################", w - fill,
+            "", (int)(ps->fraction * 100 + 0.5), now_s() - ps->start);
+    fflush(stderr);
+    ps->shown = 1;
+}
+
+static void erase_bar(progress_state *ps) {
+    if (!ps->shown) return;
+    fputs("\r\033[K", stderr);
+    fflush(stderr);
+    ps->shown = 0;
+}
+
 static void on_progress(void *user, const char *node, double f) {
     progress_state *ps = user;
     if (!ps->tty) return;
     double t = now_s();
-    if (t - ps->last < 0.1 && f < 1) return; /* redraw at most 10 times a second */
+    if (strncmp(ps->node, node, sizeof ps->node - 1) != 0) {
+        snprintf(ps->node, sizeof ps->node, "%s", node);
+        ps->start = t;
+        ps->last = 0;
+    }
+    ps->fraction = f;
+    if (t - ps->last < 0.1 && f < 1) return;
     ps->last = t;
-    int w = 30, fill = (int)(f * w + 0.5);
-    fprintf(stderr, "\r\033[K%s [%.*s%*s] %3d%%", node, fill, "##############################", w - fill, "",
-            (int)(f * 100 + 0.5));
-    fflush(stderr);
+    draw_bar(ps);
+}
+
+static void on_log(void *user, const char *node, int level, const char *msg) {
+    progress_state *ps = user;
+    int had_bar = ps->shown;
+    erase_bar(ps);
+    fprintf(stderr, "%s: %s%s\n", node, level >= FG_LOG_WARN ? "warning: " : "", msg);
+    if (had_bar) draw_bar(ps);
 }
 
 static void on_node_done(void *user, const fg_node_report *r) {
     progress_state *ps = user;
     (void)r;
-    if (ps->tty) fputs("\r\033[K", stderr);
+    erase_bar(ps);
+    ps->node[0] = 0;
 }
 
 static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) {
@@ -176,6 +210,7 @@ static int cmd_run(int argc, char **argv, int execute) {
     if (!rt) goto done;
     progress_state ps = {.tty = !o.quiet && isatty(2)};
     fg_runtime_set_progress(rt, on_progress, on_node_done, &ps);
+    fg_runtime_set_log(rt, on_log, &ps);
     fg_runtime_set_log_level(rt, o.quiet ? FG_LOG_WARN : FG_LOG_INFO);
     fg_host_install_sigint();
     int rc = fg_runtime_evaluate(rt, p, &d);
@@ -419,8 +454,15 @@ static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, co
     h.allow_outside = 1; /* paths on a command line are the user's own choice */
     fg_host_install_sigint();
     (void)r;
+    /* Long commands (building a database) show the same progress bar. */
+    progress_state ps = {.tty = isatty(2)};
+    h.progress_fn = on_progress;
+    h.progress_user = &ps;
+    h.log_fn = on_log;
+    h.log_user = &ps;
     fg_host_begin_call(&h);
     int code = c->main(argc, argv, &h.host);
+    erase_bar(&ps);
     if (h.error) fprintf(stderr, "facegraph %s: %s\n", c->name, h.error);
     fg_host_cleanup(&h);
     return code;

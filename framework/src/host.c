@@ -108,7 +108,8 @@ static void h_log(const fg_host *h, int level, const char *fmt, ...) {
     va_start(ap, fmt);
     char *msg = fg_vstrfmt(fmt, ap);
     va_end(ap);
-    fprintf(stderr, "%s: %s%s\n", c->node_id, level >= FG_LOG_WARN ? "warning: " : "", msg ? msg : fmt);
+    if (c->log_fn) c->log_fn(c->log_user, c->node_id, level, msg ? msg : fmt);
+    else fprintf(stderr, "%s: %s%s\n", c->node_id, level >= FG_LOG_WARN ? "warning: " : "", msg ? msg : fmt);
     free(msg);
 }
 

@@ -23,6 +23,8 @@ struct fg_runtime {
     fg_run_report report;
     int log_level;
     fg_progress_fn progress;
+    fg_log_fn log_fn;
+    void *log_user;
     void (*node_done)(void *, const fg_node_report *);
     void *user;
 };
@@ -70,6 +72,11 @@ void fg_runtime_free(fg_runtime *rt) {
 }
 
 void fg_runtime_set_log_level(fg_runtime *rt, int level) { rt->log_level = level; }
+
+void fg_runtime_set_log(fg_runtime *rt, fg_log_fn fn, void *user) {
+    rt->log_fn = fn;
+    rt->log_user = user;
+}
 
 void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done)(void *, const fg_node_report *),
                              void *user) {
@@ -277,6 +284,8 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             h.log_level = rt->log_level;
             h.progress_fn = rt->progress;
             h.progress_user = rt->user;
+            h.log_fn = rt->log_fn;
+            h.log_user = rt->log_user;
             char *msg = NULL;
             int status;
             if (run_once(&h, pn->type, &pn->params, inputs, pn->output_count, pn->outputs, out, &msg, &status)) {

@@ -64,4 +64,44 @@ check(p.returncode == 2 and p.stderr == "facegraph testcmd: usage: facegraph tes
 
 p = run(o, "check-plugin")
 check(p.returncode != 0, "check-plugin without a file fails", p)
+# Progress: a real bar with a percentage on a terminal, log lines printed
+# above it (never glued to it), erased when the node ends; --quiet and a
+# non-terminal stderr get no bar at all.
+import pty, re, subprocess, time
+slow = write_graph(o, "slow.json", {"facegraph": 1, "nodes": {"work": {"type": "test.slow",
+                                                                        "params": {"steps": 20, "ms": 25}}}})
+
+
+def on_tty(*argv):
+    pid, fd = pty.fork()
+    if pid == 0:
+        os.chdir(o.work)
+        os.environ.update(env)
+        os.execv(o.runner, [o.runner] + list(argv))
+    data = b""
+    while True:
+        try:
+            chunk = os.read(fd, 4096)
+        except OSError:
+            break
+        if not chunk:
+            break
+        data += chunk
+    _, status = os.waitpid(pid, 0)
+    return os.waitstatus_to_exitcode(status), data.decode("utf-8")
+
+
+rc, tty = on_tty("run", slow, "--out", "out")
+bars = re.findall(r"\r\x1b\[Kwork \[(#*) *\] +(\d+)%  \d+\.\d s", tty)
+check(rc == 0 and len(bars) >= 2, f"a progress bar on a terminal: {tty!r}")
+check(bars and bars[-1][1] == "100" and len(bars[-1][0]) == 30, f"the bar reaches 100 %: {bars[-1:]}")
+check(all(int(a[1]) <= int(b[1]) for a, b in zip(bars, bars[1:])), "the percentage only grows")
+check("\r\x1b[Kwork: half way\r\n" in tty, f"a log line erases the bar and has its own line: {tty!r}")
+check(re.search(r"\r\x1b\[Kfacegraph: .*slow\.json: 1 nodes, 1 ran", tty) is not None,
+      f"the bar is erased before the summary: {tty!r}")
+rc, tty = on_tty("run", slow, "--out", "out", "--quiet")
+check(rc == 0 and tty == "", f"--quiet: no bar, no log, no summary on a terminal: {tty!r}")
+p = run(o, "run", slow, "--out", "out", env=env)
+check(p.returncode == 0 and "\r" not in p.stderr and "\x1b" not in p.stderr and "%" not in p.stderr
+      and "work: half way\n" in p.stderr, f"stderr not a terminal: log lines only, no bar: {p.stderr!r}")
 done()

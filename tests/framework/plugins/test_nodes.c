@@ -1,10 +1,12 @@
 /* fg.test: small node types for the framework's own tests.  Each exists to
  * exercise one runtime behaviour; none is useful outside the tests. */
+#define _POSIX_C_SOURCE 200809L /* nanosleep */
 #include <facegraph/plugin.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 /* ---- test.source: a track of frames × channels, data[f][c] = value + f */
 static const char *const mode_labels[] = {"flat", "ramp", NULL};
@@ -265,8 +267,35 @@ static const fg_node_desc phones_node = {
     sizeof(fg_node_desc), "test.phones", 1, 0, "Phonemes", "test", "Fixed phonemes and a motion.",
     0, NULL, 0, NULL, 2, ph_out, NULL, NULL, NULL, phones_process, NULL};
 
+/* ---- test.slow: long work — progress over `steps` steps of `ms` each,
+ * one log line half way (the runner's progress bar must survive it) */
+static const fg_param_desc slow_params[] = {
+    {sizeof(fg_param_desc), "steps", FG_PARAM_INT, 0, "20", 1, 1000, NULL, "Progress steps.", NULL},
+    {sizeof(fg_param_desc), "ms", FG_PARAM_INT, 0, "20", 0, 1000, "ms", "Time per step.", NULL},
+};
+
+static int slow_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                        const fg_host *h) {
+    (void)inst;
+    (void)in;
+    (void)out;
+    int steps = (int)fg_param(p, "steps")->i, ms = (int)fg_param(p, "ms")->i;
+    for (int i = 1; i <= steps; i++) {
+        struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+        nanosleep(&ts, NULL);
+        if (i == steps / 2) h->log(h, FG_LOG_INFO, "half way");
+        if (h->progress(h, (double)i / steps)) return FG_ECANCELED;
+    }
+    return FG_OK;
+}
+
+static const fg_node_desc slow_node = {
+    sizeof(fg_node_desc), "test.slow", 1, 0, "Slow", "test", "Takes its time, reporting progress.",
+    2, slow_params, 0, NULL, 0, NULL, NULL, NULL, NULL, slow_process, NULL};
+
 static const fg_node_desc *const nodes[] = {&source_node, &scale_node, &fail_node, &cancel_node,
-                                            &writer_node, &mix_node, &badout_node, &phones_node};
+                                            &writer_node, &mix_node, &badout_node, &phones_node,
+                                            &slow_node};
 
 /* ---- `facegraph testcmd ARGS...`: echoes its args; exit 2 without any */
 static int testcmd_main(int argc, char **argv, const fg_host *h) {
@@ -283,4 +312,4 @@ static const fg_command_desc testcmd = {sizeof(fg_command_desc), "testcmd", "Ech
                                         testcmd_main};
 static const fg_command_desc *const commands[] = {&testcmd};
 
-FG_PLUGIN("fg.test", "1.0.0", "Node types for the framework tests", nodes, 8, commands, 1);
+FG_PLUGIN("fg.test", "1.0.0", "Node types for the framework tests", nodes, sizeof nodes / sizeof *nodes, commands, 1);

@@ -159,7 +159,10 @@ static int build_motion(const fg_mesh *m, const fg_layout_tree *t, const fg_moti
     out->dim = 3 * V;
     float *shapes = arena_alloc(a, J * 3 * V * sizeof(float)), *weights = arena_alloc(a, F * J * sizeof(float));
     if (!shapes || !weights) return -1;
-    fg_deform_shapes(dw, mixed.shapes, Je, vw, R, mixed.shape_region, shapes);
+    float *vkeep = arena_alloc(a, K * R * sizeof(float));
+    if (!vkeep) return -1;
+    fg_mix_keep_from_weights(m, vw, R, vkeep);
+    if (fg_deform_region_shapes(dw, mixed.shapes, Je, vw, R, mixed.shape_region, vkeep, shapes)) return -1;
     fg_deform_shapes(dw, speech->shapes, Js, NULL, 0, NULL, shapes + Je * 3 * V);
     for (size_t f = 0; f < F; f++) {
         memcpy(weights + f * J, mixed.weights + f * Je, Je * sizeof(float));

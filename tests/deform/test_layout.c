@@ -395,6 +395,8 @@ static void test_joints(head *h) {
         free(ms);
         free(vs);
         free(disp);
+        free(ys);
+        free(plain);
     }
     fg_deform_free(&dw);
 }

@@ -88,11 +88,6 @@ static int mixer_ports(const fg_params *params, fg_port_list *out, const fg_host
     return FG_OK;
 }
 
-static int mixer_validate(const fg_params *params, const fg_host *h) {
-    fg_layout_tree t;
-    return parse_layout(params, &t, h);
-}
-
 static int mixer_create(const fg_params *params, void **instance, const fg_host *h) {
     fg_layout_tree *t = h->alloc(h, sizeof *t);
     if (!t) return FG_ENOMEM;
@@ -114,7 +109,7 @@ static const char *const *region_names(const fg_layout_tree *t, fg_buffer *b, co
     return names;
 }
 
-static int mixer_process(void *instance, const fg_params *params, const fg_buffer *const *inputs,
+static int mixer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs,
                          fg_buffer **outputs, const fg_host *h) {
     (void)params;
     const fg_layout_tree *t = instance;
@@ -154,7 +149,7 @@ static int mixer_process(void *instance, const fg_params *params, const fg_buffe
     buf_alloc ba = {h, &mo->header};
     int rc = fg_mix_motion(t, mesh, mf->data, in, mo, alloc_in_buffer, &ba, err, sizeof err);
     if (rc) {
-        h->error(h, NULL, "%s", err);
+        if (rc != FG_ENOMEM) h->error(h, NULL, "%s", err); /* mixer_process names ENOMEM */
         return rc;
     }
 
@@ -165,6 +160,15 @@ static int mixer_process(void *instance, const fg_params *params, const fg_buffe
     if (!lo->nodes || !lo->region_names) return FG_ENOMEM;
     memcpy(lo->nodes, t->nodes, t->node_count * sizeof *lo->nodes);
     return FG_OK;
+}
+
+/* Every allocation failure above returns FG_ENOMEM without a message: say it
+ * once here. */
+static int mixer_process(void *instance, const fg_params *params, const fg_buffer *const *inputs,
+                         fg_buffer **outputs, const fg_host *h) {
+    int rc = mixer_run(instance, params, inputs, outputs, h);
+    if (rc == FG_ENOMEM) h->error(h, NULL, "out of memory");
+    return rc;
 }
 
 static const fg_node_desc mixer_node = {
@@ -180,8 +184,7 @@ static const fg_node_desc mixer_node = {
     .params = mixer_params,
     .output_count = sizeof mixer_outputs / sizeof mixer_outputs[0],
     .outputs = mixer_outputs,
-    .ports = mixer_ports,
-    .validate = mixer_validate,
+    .ports = mixer_ports, /* parses and checks the layout: no validate(), or its errors would show twice */
     .create = mixer_create,
     .process = mixer_process,
     .destroy = mixer_destroy,
@@ -316,7 +319,7 @@ static int check_motion(const fg_motion *q, const char *port, size_t D, const fg
     return FG_OK;
 }
 
-static int deformer_process(void *instance, const fg_params *params, const fg_buffer *const *inputs,
+static int deformer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs,
                             fg_buffer **outputs, const fg_host *h) {
     deformer_state *s = instance;
     const fg_mesh *mesh = (const fg_mesh *)inputs[0];
@@ -367,7 +370,7 @@ static int deformer_process(void *instance, const fg_params *params, const fg_bu
         s->have = 0;
         int rc = fg_deform_build(mesh, c, p, radius, fade, &s->w, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "%s", err);
+            if (rc != FG_ENOMEM) h->error(h, NULL, "%s", err); /* deformer_process names ENOMEM */
             return rc;
         }
         s->have = 1;
@@ -424,6 +427,13 @@ static int deformer_process(void *instance, const fg_params *params, const fg_bu
     out->shape_names = names;
     out->shape_region = reg;
     return FG_OK;
+}
+
+static int deformer_process(void *instance, const fg_params *params, const fg_buffer *const *inputs,
+                            fg_buffer **outputs, const fg_host *h) {
+    int rc = deformer_run(instance, params, inputs, outputs, h);
+    if (rc == FG_ENOMEM) h->error(h, NULL, "out of memory");
+    return rc;
 }
 
 static const fg_node_desc deformer_node = {

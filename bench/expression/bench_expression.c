@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -24,6 +25,16 @@ static double now_ms(void) {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
+
+/* CPU seconds of this process and its finished children (the TTS runs in
+ * child processes): on a shared machine the wall time alone says little. */
+static double cpu_s(void) {
+    struct rusage a, b;
+    getrusage(RUSAGE_SELF, &a);
+    getrusage(RUSAGE_CHILDREN, &b);
+    return a.ru_utime.tv_sec + a.ru_stime.tv_sec + b.ru_utime.tv_sec + b.ru_stime.tv_sec +
+           (a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec + b.ru_stime.tv_usec) / 1e6;
 }
 
 static int cmp_d(const void *a, const void *b) {
@@ -94,16 +105,17 @@ int main(int argc, char **argv) {
         fg_esim_opts o;
         fg_esim_defaults(&o);
         o.sentences = sentences;
-        double t0 = now_ms();
+        double t0 = now_ms(), c0 = cpu_s();
         if (fg_esim_run(path, &o, &err)) { fprintf(stderr, "simulate: %s\n", err.msg); return 1; }
-        double t1 = now_ms();
+        double t1 = now_ms(), c1 = cpu_s();
         fg_ebuild_report rep;
         if (fg_ebuild_run(path, NULL, &rep, &err)) { fprintf(stderr, "build: %s\n", err.msg); remove(path); return 1; }
-        double t2 = now_ms();
+        double t2 = now_ms(), c2 = cpu_s();
         printf("session: 7 emotions x %zu sentences (%zu frames of happy)\n", sentences, rep.frames[1]);
-        printf("db simulate          %9.1f s\n", (t1 - t0) / 1e3);
-        printf("db build             %9.1f s\n", (t2 - t1) / 1e3);
-        printf("simulate + build     %9.1f s   (target at 539 sentences: < 120 s)\n", (t2 - t0) / 1e3);
+        printf("db simulate          %9.1f s wall %9.1f s CPU\n", (t1 - t0) / 1e3, c1 - c0);
+        printf("db build             %9.1f s wall %9.1f s CPU\n", (t2 - t1) / 1e3, c2 - c1);
+        printf("simulate + build     %9.1f s wall %9.1f s CPU   (target at 539 sentences: < 120 s wall)\n",
+               (t2 - t0) / 1e3, c2 - c0);
         printf("PCA variance (5 PCs):");
         for (int e = 1; e < FG_EMOTION_COUNT; e++) printf(" %s %.1f %%", fg_emotion_names[e], 100 * rep.covered[e]);
         printf("\n");

@@ -3,6 +3,7 @@
 
 #include <facegraph/plugin.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -192,7 +193,7 @@ typedef struct sim_ctx {
 } sim_ctx;
 
 /* Record one take of sentence `s` in emotion `e`. */
-static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, const char *text,
+static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utterance *spoken,
                        const fg_utterance *neutral, const float *neutral_alpha_fine, size_t fine_n,
                        fg_eerr *err) {
     const fg_esim_opts *o = c->o;
@@ -215,9 +216,8 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, const c
         wa = 0.6 * (fg_rng_uniform(&r) - 0.5);
         wk = 1 + (int)fg_rng_below(&r, 3);
     } else if (e != 0) {
-        char msg[256];
-        rc = fg_espeak_synth(text, voice, fg_esim_rates[e], 50, &u, msg, sizeof msg);
-        if (rc) { fg_eerr_set(err, "sentence %zu (%s): %s", s + 1, fg_emotion_names[e], msg); goto done; }
+        u = *spoken; /* the take's own synthesis: owned from here */
+        memset(spoken, 0, sizeof *spoken);
         T = u.duration;
     } else {
         T = T0;
@@ -332,6 +332,36 @@ done:
     return rc;
 }
 
+/* The utterances of one sentence in every emotion's speaking rate,
+ * synthesized by two threads (each TTS call is its own process, so they
+ * run side by side and results do not depend on the split). */
+typedef struct synth_job {
+    const char *text;
+    int want[FG_EMOTION_COUNT];
+    fg_utterance u[FG_EMOTION_COUNT];
+    int rc[FG_EMOTION_COUNT];
+    char msg[FG_EMOTION_COUNT][256];
+    int first;
+} synth_job;
+
+static void *synth_worker(void *arg) {
+    synth_job *j = arg;
+    for (int e = j->first; e < FG_EMOTION_COUNT; e += 2)
+        if (j->want[e]) j->rc[e] = fg_espeak_synth(j->text, voice, fg_esim_rates[e], 50, &j->u[e], j->msg[e], 256);
+    return NULL;
+}
+
+static void synth_sentence(synth_job *j) {
+    memset(j->u, 0, sizeof j->u);
+    memset(j->rc, 0, sizeof j->rc);
+    pthread_t th;
+    j->first = 1; /* the second thread takes the odd emotions */
+    int threaded = pthread_create(&th, NULL, synth_worker, j) == 0;
+    for (int e = 0; e < FG_EMOTION_COUNT; e += threaded ? 2 : 1)
+        if (j->want[e]) j->rc[e] = fg_espeak_synth(j->text, voice, fg_esim_rates[e], 50, &j->u[e], j->msg[e], 256);
+    if (threaded) pthread_join(th, NULL);
+}
+
 int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
     sim_ctx c;
     memset(&c, 0, sizeof c);
@@ -388,21 +418,41 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
     if (!rc) rc = fg_edb_put_markers(c.db, &c.m, err);
     if (rc) goto done;
     for (size_t s = 0; s < o->sentences; s++) {
-        fg_utterance u0;
-        memset(&u0, 0, sizeof u0);
-        rc = fg_espeak_synth(sentences[s], voice, fg_esim_rates[0], 50, &u0, msg, sizeof msg);
-        if (rc) { fg_eerr_set(err, "sentence %zu: %s", s + 1, msg); goto done; }
+        synth_job job;
+        memset(&job, 0, sizeof job);
+        job.text = sentences[s];
+        for (int e = 0; e < FG_EMOTION_COUNT; e++)
+            job.want[e] = e == 0 || (o->timing == FG_ESIM_TIMING_RATE && (!o->emotions || (o->emotions & (1u << e))));
+        synth_sentence(&job);
+        for (int e = 0; e < FG_EMOTION_COUNT && !rc; e++)
+            if (job.want[e] && job.rc[e]) {
+                rc = job.rc[e];
+                fg_eerr_set(err, "sentence %zu (%s): %s", s + 1, fg_emotion_names[e], job.msg[e]);
+            }
+        fg_utterance u0 = job.u[0];
+        memset(&job.u[0], 0, sizeof job.u[0]);
+        if (rc) {
+            for (int e = 0; e < FG_EMOTION_COUNT; e++) fg_utterance_free(&job.u[e]);
+            fg_utterance_free(&u0);
+            goto done;
+        }
         /* The neutral α on a fine grid, for warped takes. */
         size_t fine_n = (size_t)ceil(u0.duration * 1000.0) + 2;
         free(fine);
         fine = malloc(fine_n * FG_VISEME_PARAMS * sizeof *fine);
         if (!fine || speech_alpha(&u0, &c.vm, 1000.0, fine_n, fine)) {
+            for (int e = 0; e < FG_EMOTION_COUNT; e++) fg_utterance_free(&job.u[e]);
             fg_utterance_free(&u0);
             rc = fine ? FG_EINTERNAL : FG_ENOMEM;
             goto done;
         }
         char *phs = malloc(u0.count * 25 + 1);
-        if (!phs) { fg_utterance_free(&u0); rc = FG_ENOMEM; goto done; }
+        if (!phs) {
+            for (int e = 0; e < FG_EMOTION_COUNT; e++) fg_utterance_free(&job.u[e]);
+            fg_utterance_free(&u0);
+            rc = FG_ENOMEM;
+            goto done;
+        }
         phs[0] = 0;
         for (size_t p = 0; p < u0.count; p++) {
             if (u0.phonemes[p].cls == FG_PH_PAUSE) continue;
@@ -414,8 +464,9 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
         free(phs);
         for (int e = 0; !rc && e < FG_EMOTION_COUNT; e++) {
             if (o->emotions && !(o->emotions & (1u << e)) && e != 0) continue;
-            rc = record_take(&c, sid, s, e, sentences[s], &u0, fine, fine_n, err);
+            rc = record_take(&c, sid, s, e, &job.u[e], &u0, fine, fine_n, err);
         }
+        for (int e = 0; e < FG_EMOTION_COUNT; e++) fg_utterance_free(&job.u[e]);
         fg_utterance_free(&u0);
         if (rc) goto done;
         if ((s + 1) % 25 == 0 && s + 1 < o->sentences) {

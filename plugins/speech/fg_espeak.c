@@ -277,6 +277,36 @@ static int only_space(const char *s) {
     return 1;
 }
 
+/* espeak-ng reports an empty-named (pause) phoneme at some word
+ * boundaries between two vowels ("mainly in", "absolutely amazing") while
+ * its audio goes on voicing from one to the other.  Drawn as a pause, the
+ * mouth would shut for a few frames in mid-speech.  A pause between two
+ * spoken phonemes whose audio is not silent is therefore split between its
+ * neighbours.  espeak-ng's real pauses are digital silence. */
+#define VOICED_PAUSE_RMS 0.01
+static void drop_voiced_pauses(fg_utterance *u) {
+    size_t w = 0;
+    for (size_t i = 0; i < u->count; i++) {
+        fg_phoneme *p = &u->phonemes[i];
+        if (p->cls == FG_PH_PAUSE && w > 0 && i + 1 < u->count && u->phonemes[w - 1].cls != FG_PH_PAUSE &&
+            u->phonemes[i + 1].cls != FG_PH_PAUSE) {
+            size_t a = (size_t)lround(p->start * u->sample_rate), b = (size_t)lround(p->end * u->sample_rate);
+            if (b > u->sample_count) b = u->sample_count;
+            double e = 0;
+            for (size_t k = a; k < b; k++) e += (double)u->samples[k] * u->samples[k];
+            if (b > a && sqrt(e / (double)(b - a)) > VOICED_PAUSE_RMS) {
+                double mid = 0.5 * (p->start + p->end);
+                u->phonemes[w - 1].end = mid;
+                u->phonemes[i + 1].start = mid;
+                free((char *)p->symbol);
+                continue;
+            }
+        }
+        u->phonemes[w++] = *p;
+    }
+    u->count = w;
+}
+
 int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
                     fg_utterance *out, char *err, size_t errlen) {
     memset(out, 0, sizeof *out);
@@ -346,6 +376,7 @@ int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch
         rc = FG_EINVAL;
         goto done;
     }
+    drop_voiced_pauses(out);
     rc = fg_utterance_finish(out, T, "espeak-ng", err, errlen);
 done:
     free(pcm);

@@ -12,7 +12,8 @@ usage: check_graphs.py RUNNER REPO_DIR WORKDIR
 3. The deformer does not wash out expressions: for a sampled expression the
    vertex under each marker moves about as much as the marker, on the
    default head and on the MediaPipe face.
-4. A missing mesh or binding file is refused (exit 2) naming the param."""
+4. A missing mesh or binding file is refused (exit 2) naming the param.
+5. NaN or inconsistent deformer params are refused (exit 2) naming the param."""
 import json, math, os, shutil, subprocess, sys
 
 runner, repo, work = sys.argv[1:4]
@@ -159,6 +160,14 @@ for k, bad in (("file", "no_such_head.glb"), ("binding", "no_such_binding.json")
     r = run(mp_path, os.path.join(work, "bad"), "--set", "head.%s=%s" % (k, bad))
     check(r.returncode == 2, "missing %s: exit %d" % (k, r.returncode))
     check("head.params.%s" % k in r.stderr and bad in r.stderr, "missing %s: message %r" % (k, r.stderr.strip()))
+
+# ---- 5. bad deformer params ----------------------------------------------
+for setting, where, text in (("deform.p=nan", "nodes.deform.params.p", "got \"nan\""),
+                             ("deform.fade=60", "nodes.deform.params.fade", "fade 60 mm is wider than the radius 48 mm"),
+                             ("deform.radius=-1", "nodes.deform.params.radius", "-1")):
+    r = run(mp_path, os.path.join(work, "bad"), "--set", setting)
+    check(r.returncode == 2, "--set %s: exit %d" % (setting, r.returncode))
+    check(where in r.stderr and text in r.stderr, "--set %s: message %r" % (setting, r.stderr.strip()))
 
 if fails:
     print("%d check(s) failed" % len(fails), file=sys.stderr)

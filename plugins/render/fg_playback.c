@@ -42,6 +42,7 @@ typedef struct player {
     SDL_Texture *tex;
     SDL_AudioDeviceID dev;
     int latency;          /* device buffer in samples: queued, not yet heard */
+    int64_t given;        /* samples the device had taken when the clock was last read */
     int32_t rate;         /* audio sample rate */
     audio_feed feed;
     fg_raster *raster;
@@ -85,6 +86,7 @@ static double clock_now(player *p, int64_t *samples_out) {
         }
         if (heard < p->feed.seek_base) heard = p->feed.seek_base;
         if (heard > p->feed.clip) heard = p->feed.clip;
+        p->given = p->feed.pos;
         SDL_UnlockAudioDevice(p->dev);
         if (samples_out) *samples_out = heard;
         return (double)heard / (double)p->rate;
@@ -161,22 +163,104 @@ static int draw_picture(player *p, size_t f, char *err, size_t err_len) {
     return FG_OK;
 }
 
+/* A 5×7 pixel font for the transport read-out (digits and the few
+ * characters it uses): no font file needed, the same pixels everywhere. */
+static const char font_chars[] = "0123456789/.:sLOP";
+static const uint8_t font_rows[][7] = {
+    {14, 17, 19, 21, 25, 17, 14}, {4, 12, 4, 4, 4, 4, 14},   {14, 17, 1, 2, 4, 8, 31},
+    {30, 1, 1, 14, 1, 1, 30},     {2, 6, 10, 18, 31, 2, 2},  {31, 16, 30, 1, 1, 17, 14},
+    {6, 8, 16, 30, 17, 17, 14},   {31, 1, 2, 4, 8, 8, 8},    {14, 17, 17, 14, 17, 17, 14},
+    {14, 17, 17, 15, 1, 2, 12},   {1, 2, 2, 4, 8, 8, 16},    {0, 0, 0, 0, 0, 12, 12},
+    {0, 12, 12, 0, 12, 12, 0},    {0, 0, 15, 16, 14, 1, 30}, {16, 16, 16, 16, 16, 16, 31},
+    {14, 17, 17, 17, 17, 17, 14}, {30, 17, 17, 30, 16, 16, 16},
+};
+#define GLYPH_ADVANCE 6
+
+static int text_width(const char *t) { return (int)strlen(t) * GLYPH_ADVANCE - 1; }
+
+/* Draw t with its top-left corner at (x, y) in the current draw colour. */
+static void draw_text(SDL_Renderer *ren, int x, int y, const char *t) {
+    SDL_Rect px[5 * 7];
+    for (; *t; t++, x += GLYPH_ADVANCE) {
+        const char *c = strchr(font_chars, *t);
+        if (*t == ' ' || !c) continue;
+        const uint8_t *g = font_rows[c - font_chars];
+        int n = 0;
+        for (int r = 0; r < 7; r++)
+            for (int b = 0; b < 5; b++)
+                if (g[r] >> (4 - b) & 1) px[n++] = (SDL_Rect){x + b, y + r, 1, 1};
+        SDL_RenderFillRects(ren, px, n);
+    }
+}
+
+/* The read-out's widest form for a clip: it fixes the timeline's extent,
+ * so the bar does not move as the digits change.  Empty when a window
+ * `width` wide has no room for it. */
+static void layout_text(int width, size_t frames, double duration, char *out, size_t n) {
+    snprintf(out, n, "%zu/%zu %.2f/%.2fs LOOP", frames, frames, duration, duration);
+    if (text_width(out) + 8 > width / 2) out[0] = 0;
+}
+
+/* The read-out right of the timeline: "frame/frames t/duration s", and
+ * LOOP when looping. */
+static void status_text(const player *p, char *out, size_t n) {
+    char layout[64];
+    layout_text(p->cfg->width, p->frames, p->duration, layout, sizeof layout);
+    if (!layout[0]) { out[0] = 0; return; }
+    snprintf(out, n, "%zu/%zu %.2f/%.2fs%s", p->shown, p->frames, ((double)p->shown + 0.5) / p->fps, p->duration,
+             p->loop ? " LOOP" : "");
+}
+
+void fg_playback_timeline(int width, size_t frames, double duration, int *x0, int *x1) {
+    char layout[64];
+    layout_text(width, frames, duration, layout, sizeof layout);
+    const int right = layout[0] ? text_width(layout) + 12 : 6;
+    *x0 = FG_PLAYBACK_BAR_HEIGHT; /* the play/pause icon sits left of it */
+    *x1 = width - right > *x0 + 8 ? width - right : *x0 + 8;
+}
+
 static void compose(player *p) {
-    const int w = p->cfg->width, h = p->cfg->height;
+    const int w = p->cfg->width, h = p->cfg->height, bh = FG_PLAYBACK_BAR_HEIGHT;
     SDL_SetRenderDrawColor(p->ren, 0, 0, 0, 255);
     SDL_RenderClear(p->ren);
     SDL_Rect pic = {0, 0, w, h};
     SDL_RenderCopy(p->ren, p->tex, NULL, &pic);
-    SDL_Rect bar = {0, h, w, FG_PLAYBACK_BAR_HEIGHT};
+    SDL_Rect bar = {0, h, w, bh};
     SDL_SetRenderDrawColor(p->ren, 38, 40, 46, 255);
     SDL_RenderFillRect(p->ren, &bar);
-    double frac = p->frames > 1 ? (double)p->shown / (double)(p->frames - 1) : 0.0;
-    SDL_Rect done = {0, h + 8, (int)lround(frac * w), FG_PLAYBACK_BAR_HEIGHT - 16};
-    SDL_SetRenderDrawColor(p->ren, p->loop ? 90 : 70, p->playing ? 150 : 110, 200, 255);
-    SDL_RenderFillRect(p->ren, &done);
-    SDL_Rect head = {(int)lround(frac * (w - 3)), h + 2, 3, FG_PLAYBACK_BAR_HEIGHT - 4};
+    char status[64];
+    status_text(p, status, sizeof status);
+    int x0, x1;
+    fg_playback_timeline(w, p->frames, p->duration, &x0, &x1);
+    /* Play state: a triangle while playing, two bars while paused. */
     SDL_SetRenderDrawColor(p->ren, 230, 230, 230, 255);
+    const int iy = h + 6, ih = bh - 12;
+    if (p->playing) {
+        for (int r = 0; r < ih; r++) {
+            const int half = ih / 2, len = r <= half ? r : ih - 1 - r;
+            SDL_Rect ln = {8, iy + r, 1 + len, 1};
+            SDL_RenderFillRect(p->ren, &ln);
+        }
+    } else {
+        SDL_Rect b1 = {7, iy, 3, ih}, b2 = {13, iy, 3, ih};
+        SDL_RenderFillRect(p->ren, &b1);
+        SDL_RenderFillRect(p->ren, &b2);
+    }
+    /* Timeline: track, the played part, and the play head. */
+    const double frac = p->frames > 1 ? (double)p->shown / (double)(p->frames - 1) : 0.0;
+    SDL_Rect track = {x0, h + bh / 2 - 2, x1 - x0, 4};
+    SDL_SetRenderDrawColor(p->ren, 70, 74, 84, 255);
+    SDL_RenderFillRect(p->ren, &track);
+    SDL_Rect done = {x0, h + bh / 2 - 2, (int)lround(frac * (x1 - x0)), 4};
+    SDL_SetRenderDrawColor(p->ren, 90, p->playing ? 160 : 120, 220, 255);
+    SDL_RenderFillRect(p->ren, &done);
+    SDL_Rect head = {x0 + (int)lround(frac * (x1 - x0 - 1)) - 1, h + 4, 3, bh - 8};
+    SDL_SetRenderDrawColor(p->ren, 240, 240, 240, 255);
     SDL_RenderFillRect(p->ren, &head);
+    if (status[0]) {
+        SDL_SetRenderDrawColor(p->ren, 210, 214, 222, 255);
+        draw_text(p->ren, x1 + 8, h + (bh - 7) / 2, status);
+    }
 }
 
 static int save_screenshot(player *p, char *err, size_t err_len) {
@@ -197,7 +281,9 @@ static int save_screenshot(player *p, char *err, size_t err_len) {
 }
 
 static void scrub_to(player *p, int x) {
-    double frac = p->cfg->width > 1 ? (double)x / (double)(p->cfg->width - 1) : 0.0;
+    int x0, x1;
+    fg_playback_timeline(p->cfg->width, p->frames, p->duration, &x0, &x1);
+    double frac = x1 - x0 > 1 ? (double)(x - x0) / (double)(x1 - x0 - 1) : 0.0;
     frac = frac < 0 ? 0 : frac > 1 ? 1 : frac;
     size_t f = (size_t)lround(frac * (double)(p->frames - 1));
     seek_frame(p, f);
@@ -243,6 +329,13 @@ static int handle_event(player *p, const SDL_Event *e) {
         break;
     case SDL_MOUSEBUTTONDOWN:
         if (e->button.button == SDL_BUTTON_LEFT && e->button.y >= h) {
+            int x0, x1;
+            fg_playback_timeline(p->cfg->width, p->frames, p->duration, &x0, &x1);
+            if (e->button.x < x0 - 2) { /* the play/pause icon */
+                set_playing(p, !p->playing);
+                say(p, "%s at frame %zu", p->playing ? "play" : "pause", frame_at(p, clock_now(p, NULL)));
+                break;
+            }
             p->scrubbing = 1;
             scrub_to(p, e->button.x);
             say(p, "scrub to frame %zu", frame_at(p, clock_now(p, NULL)));
@@ -393,6 +486,8 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         p.st.fps = p.fps;
         p.st.clock = t;
         p.st.audio_samples = p.dev ? samples : -1;
+        p.st.audio_given = p.dev ? p.given : -1;
+        p.st.audio_latency = p.latency;
         p.st.sample_rate = p.dev ? au->sample_rate : 0;
         p.st.playing = p.playing;
         p.st.loop = p.loop;

@@ -6,7 +6,9 @@
  * Without audio a wall clock stands in.  Keys: space play/pause, left/right
  * one frame back/forward (pauses), Home to the start, L toggles looping,
  * Esc or closing the window quits; clicking or dragging on the timeline bar
- * under the picture scrubs.  The picture comes from fg_raster through a
+ * under the picture scrubs.  The bar shows the play state (triangle or two
+ * bars), the timeline with the play head, and "frame/frames t/duration s"
+ * (plus LOOP) when the window is wide enough.  The picture comes from fg_raster through a
  * streaming texture on SDL's software renderer, so its pixels are the
  * renderer's exactly.  With no display, SDL's offscreen video driver is
  * used (and SDL_AUDIODRIVER=dummy or disk works for sound). */
@@ -26,6 +28,10 @@ typedef struct fg_playback_state {
     double fps;
     double clock;            /* seconds on the master clock                  */
     int64_t audio_samples;   /* audio position (samples heard), -1: no audio */
+    int64_t audio_given;     /* samples the audio device had taken when the clock was
+                                read (-1: no audio); what has been heard lies within
+                                audio_latency below it */
+    int audio_latency;       /* the device's buffer, samples                 */
     int32_t sample_rate;     /* 0: no audio                                  */
     int playing, loop;
     uint64_t frames_drawn;   /* pictures rendered so far                     */
@@ -52,6 +58,12 @@ typedef struct fg_playback_config {
      * end), e.g. host->log. */
     void (*log)(void *user, const char *line);
 } fg_playback_config;
+
+/* The timeline's horizontal extent [*x0, *x1) in a window `width` wide
+ * playing a clip of `frames` frames lasting `duration` seconds: left of it
+ * the play/pause icon, right of it room for the frame and time read-out.
+ * Clicking at x0 + f·(x1 − x0 − 1) seeks to the fraction f of the clip. */
+void fg_playback_timeline(int width, size_t frames, double duration, int *x0, int *x1);
 
 /* Open the window and run until the user quits, max_seconds pass or tick
  * asks to stop.  *final (if non-NULL) gets the last state.  Returns FG_OK or

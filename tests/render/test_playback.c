@@ -27,7 +27,7 @@ static int failures;
         }                                                                  \
     } while (0)
 
-enum { W = 160, H = 120, FRAMES = 300 };
+enum { W = 320, H = 240, FRAMES = 300 };
 
 typedef struct script {
     int phase;
@@ -36,7 +36,7 @@ typedef struct script {
     int64_t paused_samples;
     size_t resume_frame;
     int64_t resume_samples;
-    int ticks, agree_checked, max_skew;
+    int ticks, agree_checked, max_skew, max_device_skew;
     int saw_audio;
 } script;
 
@@ -48,13 +48,18 @@ static void key(SDL_Keycode k) {
     SDL_PushEvent(&e);
 }
 
-static void click_bar(int x) {
+/* Click at the fraction f of the timeline (as the window lays it out). */
+static void click_timeline(double f) {
+    int x0, x1;
+    fg_playback_timeline(W, FRAMES, FRAMES / 100.0, &x0, &x1);
+    const int x = x0 + (int)lround(f * (x1 - x0 - 1));
     SDL_Event e;
     SDL_zero(e);
     e.type = SDL_MOUSEBUTTONDOWN;
     e.button.button = SDL_BUTTON_LEFT;
     e.button.x = x;
     e.button.y = H + FG_PLAYBACK_BAR_HEIGHT / 2;
+    printf("render.playback: click on the timeline [%d, %d) at x = %d (%.2f of the clip)\n", x0, x1, x, f);
     SDL_PushEvent(&e);
     e.type = SDL_MOUSEBUTTONUP;
     SDL_PushEvent(&e);
@@ -75,6 +80,15 @@ static int tick(void *user, const fg_playback_state *st) {
         if (af > (double)(st->frames - 1)) af = (double)(st->frames - 1);
         int skew = (int)fabs(af - (double)st->frame);
         if (skew > s->max_skew) s->max_skew = skew;
+        /* And against what the device has taken: the sound being heard is
+         * at most one device buffer behind that. */
+        double lo = floor((double)(st->audio_given - st->audio_latency) / st->sample_rate * st->fps);
+        double hi = floor((double)st->audio_given / st->sample_rate * st->fps);
+        if (hi > (double)(st->frames - 1)) hi = (double)(st->frames - 1);
+        if (lo > hi) lo = hi;
+        int dskew = (double)st->frame < lo ? (int)(lo - (double)st->frame)
+                    : (double)st->frame > hi ? (int)((double)st->frame - hi) : 0;
+        if (dskew > s->max_device_skew) s->max_device_skew = dskew;
         s->agree_checked++;
     }
     const double in = st->wall - s->phase_start;
@@ -112,7 +126,7 @@ static int tick(void *user, const fg_playback_state *st) {
     case 4:
         if (in > 0.05) {
             CHECK(st->frame + 1 == s->paused_frame, "two left arrows: frame %zu, want %zu", st->frame, s->paused_frame - 1);
-            click_bar((W - 1) * 3 / 4); /* scrub to 3/4 of the clip */
+            click_timeline(0.75); /* scrub to 3/4 of the clip */
             next(s, st);
         }
         break;
@@ -207,8 +221,11 @@ int main(int argc, char **argv) {
     CHECK(st.frames_drawn >= 60, "only %llu pictures drawn in about 1 s of playing", (unsigned long long)st.frames_drawn);
     CHECK(s.saw_audio, "no audio clock (the dummy audio device did not open)");
     CHECK(s.max_skew <= 1, "frame shown and audio position differ by %d frames", s.max_skew);
-    printf("render.playback: %d ticks, %d audio/frame checks, largest skew %d frame(s), %llu pictures drawn\n", s.ticks,
-           s.agree_checked, s.max_skew, (unsigned long long)st.frames_drawn);
+    CHECK(s.max_device_skew <= 1, "frame shown is %d frames outside the audio the device has taken",
+          s.max_device_skew);
+    printf("render.playback: %d ticks, %d audio/frame checks, largest skew %d frame(s) (%d against the device), %llu "
+           "pictures drawn\n", s.ticks, s.agree_checked, s.max_skew, s.max_device_skew,
+           (unsigned long long)st.frames_drawn);
     /* The screenshot is the window: picture plus timeline bar. */
     int w, h, n;
     uint8_t *px = stbi_load(argv[1], &w, &h, &n, 3);
@@ -217,6 +234,21 @@ int main(int argc, char **argv) {
         const uint8_t *centre = px + 3 * ((H / 2) * W + W / 2);
         CHECK(centre[0] > 60 && centre[0] > centre[2], "screenshot centre is %u,%u,%u, not the lit sphere", centre[0],
               centre[1], centre[2]);
+        /* The bar: the play icon (still playing after Home), the play head at
+         * the start of the timeline, and the frame/time read-out. */
+        int x0, x1, icon = 0, text = 0, head = 0;
+        fg_playback_timeline(W, FRAMES, FRAMES / 100.0, &x0, &x1);
+        for (int y = H; y < H + FG_PLAYBACK_BAR_HEIGHT; y++)
+            for (int x = 0; x < W; x++) {
+                const uint8_t *q = px + 3 * (y * W + x);
+                const int bright = q[0] > 180 && q[1] > 180 && q[2] > 180;
+                icon += bright && x < x0;
+                head += bright && x >= x0 && x < x0 + 12;
+                text += bright && x > x1;
+            }
+        CHECK(icon >= 20, "no play icon in the bar (%d bright pixels)", icon);
+        CHECK(head >= 10, "no play head at the start of the timeline (%d bright pixels)", head);
+        CHECK(text >= 60, "no frame/time read-out in the bar (%d bright pixels)", text);
         stbi_image_free(px);
     }
 

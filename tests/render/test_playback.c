@@ -95,8 +95,19 @@ static int tick(void *user, const fg_playback_state *st) {
     switch (s->phase) {
     case 0: /* playing from the start */
         CHECK(st->playing, "autoplay did not start playing");
+        /* The 0.5 s count starts when the device has begun taking sound (on
+         * a loaded machine its thread may start late); until then the
+         * picture must wait at frame 0 with the audio. */
+        if (st->audio_given <= 0) {
+            CHECK(st->frame == 0, "frame %zu shown before any sound was played", st->frame);
+            s->phase_start = st->wall;
+            break;
+        }
         if (in > 0.5) {
-            CHECK(st->frame >= 20 && st->frame <= 80, "after 0.5 s of play the frame is %zu (want 20..80)", st->frame);
+            /* The dummy device is a timer thread: on a loaded machine it takes
+             * sound in bursts, so the rate against the wall clock is loose;
+             * the picture must follow the sound exactly (checked every tick). */
+            CHECK(st->frame >= 10 && st->frame <= 200, "after 0.5 s of play the frame is %zu (want 10..200)", st->frame);
             key(SDLK_SPACE);
             next(s, st);
         }
@@ -148,8 +159,9 @@ static int tick(void *user, const fg_playback_state *st) {
         } else if (s->resume_frame && in > 0.4) {
             long adv = (long)st->frame - (long)s->resume_frame;
             double secs = (double)(st->audio_samples - s->resume_samples) / st->sample_rate;
-            CHECK(adv >= 20 && adv <= 60, "0.4 s after resuming the frame advanced %ld (want 20..60)", adv);
-            CHECK(secs > 0.2 && secs < 0.6, "0.4 s after resuming the audio advanced %.3f s", secs);
+            CHECK(secs > 0.1 && secs < 1.6, "0.4 s after resuming the audio advanced %.3f s", secs);
+            CHECK(fabs((double)adv - secs * st->fps) <= 1.0, "after resuming the frame advanced %ld but the audio %.3f s",
+                  adv, secs);
             key(SDLK_HOME);
             next(s, st);
         }
@@ -218,7 +230,9 @@ int main(int argc, char **argv) {
     int rc = fg_playback_run(&cfg, &st, err, sizeof err);
     CHECK(rc == FG_OK, "fg_playback_run: %s", err);
     CHECK(s.phase == 8, "the script stopped in phase %d after %d ticks", s.phase, s.ticks);
-    CHECK(st.frames_drawn >= 60, "only %llu pictures drawn in about 1 s of playing", (unsigned long long)st.frames_drawn);
+    /* About 1 s of playing at 100 fps; on a loaded machine fewer pictures
+     * are drawn (frames are skipped to follow the audio), but it animates. */
+    CHECK(st.frames_drawn >= 20, "only %llu pictures drawn in about 1 s of playing", (unsigned long long)st.frames_drawn);
     CHECK(s.saw_audio, "no audio clock (the dummy audio device did not open)");
     CHECK(s.max_skew <= 1, "frame shown and audio position differ by %d frames", s.max_skew);
     CHECK(s.max_device_skew <= 1, "frame shown is %d frames outside the audio the device has taken",

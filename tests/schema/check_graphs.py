@@ -12,7 +12,8 @@ usage: check_graphs.py SCHEMA GRAPHS_DIR SAMPLES_DIR [DOCS_DIR]
  - every SAMPLES_DIR/bad/*.json must be rejected, with the error at the JSON
    path listed in SAMPLES_DIR/bad/expect.txt ("file  path  keyword");
  - every ```json block of DOCS_DIR/**/*.md that holds a graph (an object
-   with a "facegraph" key) must validate too: the docs show real graphs.
+   with a "facegraph" key) must validate too: the docs show real graphs
+   (fragments such as one node are skipped).
 Prints one line per file; exits 1 on any failure.
 """
 import json
@@ -70,9 +71,10 @@ def main():
             try:
                 doc = json.loads(body, object_pairs_hook=no_duplicates)
             except ValueError as e:
-                print(f"FAIL {p}: a ```json block that is not valid JSON: {e}")
-                failures += 1
-                continue
+                if '"facegraph"' in body:  # meant as a whole graph
+                    print(f"FAIL {p}: a graph in a ```json block that is not valid JSON: {e}")
+                    failures += 1
+                continue  # otherwise a fragment ("head": {...})
             if not (isinstance(doc, dict) and "facegraph" in doc):
                 continue  # a fragment, not a graph
         else:

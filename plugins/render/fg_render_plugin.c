@@ -46,6 +46,15 @@ static int read_look(const fg_params *ps, fg_camera *cam, fg_raster_opts *o, con
     return FG_OK;
 }
 
+/* Where a rasterizer error points: its camera messages (they start with
+ * "camera", see fg_raster_draw) are about the camera params. */
+static const char *raster_error_path(const char *msg) {
+    if (strncmp(msg, "camera fov", 10) == 0) return "params.fov";
+    if (strncmp(msg, "camera pitch", 12) == 0) return "params.pitch";
+    if (strncmp(msg, "camera", 6) == 0) return "params.distance";
+    return NULL;
+}
+
 /* Inputs the host hands over are typed, but check what the renderer
  * depends on so a wrong wire is a message, not a crash. */
 static int check_inputs(const fg_mesh *mesh, const fg_motion *mo, const fg_host *h) {
@@ -196,7 +205,7 @@ static int frames_process(void *inst, const fg_params *ps, const fg_buffer *cons
             goto done;
         }
         if (fg_raster_draw(r, pos, &cam, rgb)) {
-            h->error(h, NULL, "frame %zu: %s", f, fg_raster_error(r));
+            h->error(h, raster_error_path(fg_raster_error(r)), "frame %zu: %s", f, fg_raster_error(r));
             rc = FG_EINVAL;
             goto done;
         }
@@ -309,7 +318,7 @@ static int playback_process(void *inst, const fg_params *ps, const fg_buffer *co
     fg_playback_state st;
     rc = fg_playback_run(&c, &st, err, sizeof err);
     if (rc) {
-        h->error(h, NULL, "%s", err);
+        h->error(h, raster_error_path(err), "%s", err);
         if (tmp) h->output_abort(h, shot);
         return rc;
     }

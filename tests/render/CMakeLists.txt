@@ -20,3 +20,10 @@ add_executable(test_playback test_playback.c)
 target_link_libraries(test_playback PRIVATE fg_playback_core fg_test_mesh SDL2::SDL2 m)
 add_test(NAME render.playback COMMAND test_playback ${CMAKE_CURRENT_BINARY_DIR}/playback_screenshot.png)
 set_tests_properties(render.playback PROPERTIES TIMEOUT 60)
+
+# Bad input through the runner: a camera inside the head is refused with a
+# message saying so, and no frame is written.
+add_test(NAME render.camera_inside
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_expect_error.sh $<TARGET_FILE:facegraph>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/graphs/camera_inside.json ${CMAKE_CURRENT_BINARY_DIR}/camera_inside 1
+                 "camera is inside or too close to the mesh")

@@ -51,10 +51,10 @@ static const knot midline[] = {
     {82.6, 44.8}, {95, 37}, {108, 24}, {118, 6}, {126, -20}};
 /* Half-width of the face (y -> x) and the depth it falls at that width. */
 static const knot half_w[] = {
-    {-104, 18}, {-97, 26}, {-88, 38}, {-78, 50}, {-66, 59}, {-55, 65}, {-40, 72}, {-20, 76},
+    {-104, 20}, {-97, 30}, {-88, 43}, {-78, 54}, {-66, 62}, {-55, 67}, {-40, 73}, {-20, 76},
     {0, 78}, {20, 78}, {40, 77}, {60, 75}, {80, 72}, {100, 68}, {126, 58}};
 static const knot fall[] = {
-    {-104, 45}, {-97, 42}, {-88, 52}, {-78, 68}, {-66, 80}, {-55, 88}, {-40, 98}, {-20, 104},
+    {-104, 45}, {-97, 42}, {-88, 50}, {-78, 64}, {-66, 78}, {-55, 88}, {-40, 98}, {-20, 104},
     {0, 106}, {20, 104}, {40, 96}, {60, 88}, {80, 82}, {100, 76}, {126, 70}};
 #define NK(a) ((int)(sizeof(a) / sizeof(a[0])))
 
@@ -150,6 +150,10 @@ static double lips_z(double x, double y, double z, double mouth_lon) {
 /* Height field of the face solid: z of its front surface at (x, y), or a
  * very negative number outside the face outline.  z is the current depth
  * on the ray, used only for the mouth's angular parameter. */
+#define JAW_CHIN_Y (-103.0)
+#define JAW_CHIN_Z 33.0
+#define JAW_SLOPE 0.55
+
 static double face_h(double x, double y, double z, double mouth_lon) {
     double ax = fabs(x);
     double w = spline(half_w, NK(half_w), y);
@@ -161,6 +165,7 @@ static double face_h(double x, double y, double z, double mouth_lon) {
     base += 2.0 * gauss2(ax, y, 0, 50, 14, 10);
     base -= 7.0 * gauss2(ax, y, 31, 25, 17, 13);
     base += 6.0 * gauss2(ax, y, 50, 8, 17, 13);
+    base += 3.5 * gauss2(ax, y, 62, 6, 15, 13); /* zygomatic arch: wider cheekbones */
     base += 2.5 * gauss2(ax, y, 38, 0, 14, 10);
     base -= 3.0 * gauss2(ax, y, 64, 46, 12, 20);
     base += 2.5 * gauss2(ax, y, 0, -80, 15, 10);
@@ -183,12 +188,27 @@ static double face_h(double x, double y, double z, double mouth_lon) {
     return base;
 }
 
+/* Lower border of the mandible seen from the side: the height below which
+ * the face solid ends, as a function of depth.  Flat under the chin, then
+ * rising back to the jaw angle (gonion, about y -73 at z -22); softplus
+ * joins the two so the border is smooth. */
+static double jaw_border_y(double z) {
+    double s = (JAW_CHIN_Z - z) / 6.0;
+    double sp = s > 30 ? s : log1p(exp(s));
+    return JAW_CHIN_Y + JAW_SLOPE * 6.0 * sp;
+}
+
 static int inside_face(const double p[3], double mouth_lon) {
     /* Bounding ellipsoid keeps the face solid in front of the ears and
      * above the throat. */
     double bx = p[0] / 80.0, by = (p[1] + 5.0) / 128.0, bz = (p[2] + 8.0) / 82.0;
     if (bx * bx + by * by + bz * bz >= 1) return 0;
-    return p[2] < face_h(p[0], p[1], p[2], mouth_lon);
+    /* Below the mandible's border the face recedes steeply (about 8 mm
+     * back per mm down), rounded over ~2.5 mm: an implicit, smooth jaw
+     * line rather than a cut (a cut leaves a crease the grid steps over). */
+    double e = (jaw_border_y(p[2]) - p[1]) / 2.5;
+    double under = e > 30 ? e : log1p(exp(e));
+    return p[2] < face_h(p[0], p[1], p[2], mouth_lon) - 20.0 * under;
 }
 
 void fg_head_shape_origin(const double d[3], double o[3]) {
@@ -197,16 +217,20 @@ void fg_head_shape_origin(const double d[3], double o[3]) {
     o[2] = FG_HEAD_CENTER_Z;
 }
 
-/* First exit distance of a ray from its origin out of the face solid. */
+/* Exit distance of a ray out of the face solid: the first exit after the
+ * ray is inside (a ray from low on the axis starts below the jaw border
+ * and enters the face solid on its way to the chin). */
 static double face_radius(const double d[3], double mouth_lon) {
     double c[3];
     fg_head_shape_origin(d, c);
-    double lo = 0, hi = -1;
-    for (double r = 2; r < 260; r += 2) {
+    double lo = -1, hi = -1;
+    for (double r = 0; r < 260; r += 2) {
         double p[3] = {c[0] + r * d[0], c[1] + r * d[1], c[2] + r * d[2]};
-        if (!inside_face(p, mouth_lon)) { hi = r; break; }
-        lo = r;
+        int in = inside_face(p, mouth_lon);
+        if (in) lo = r;
+        else if (lo >= 0) { hi = r; break; }
     }
+    if (lo < 0) return 0;
     if (hi < 0) return 260;
     for (int it = 0; it < 30; it++) {
         double m = 0.5 * (lo + hi);
@@ -216,25 +240,32 @@ static double face_radius(const double d[3], double mouth_lon) {
     return 0.5 * (lo + hi);
 }
 
-/* Exit distance from an axis-aligned ellipsoid containing the origin o. */
-static double ellipsoid_exit(const double o[3], const double d[3], const double c[3], const double a[3]) {
-    double A = 0, B = 0, C = -1;
-    for (int k = 0; k < 3; k++) {
-        double ok = (o[k] - c[k]) / a[k], dk = d[k] / a[k];
-        A += dk * dk;
-        B += 2 * ok * dk;
-        C += ok * ok;
-    }
-    return (-B + sqrt(B * B - 4 * A * C)) / (2 * A);
+/* The cranium: horizontal sections are ellipses; above its centre the
+ * vertical profile is a superellipse (exponent CRANIUM_N > 2), so the skull
+ * top is broad and flat rather than an egg's point.  Widest at the
+ * parietal height, as a head is, not at the cheeks. */
+#define CRANIUM_N 2.6
+static double cranium_f(const double p[3]) {
+    const double cy = 36, cz = -44;
+    /* The front is flatter (the face covers it). */
+    double dx = p[0] / 76.5, dz = (p[2] - cz) / (p[2] > cz ? 86.0 : 96.0);
+    double dy = (p[1] - cy) / (p[1] > cy ? 98.0 : 122.0);
+    double h = dx * dx + dz * dz;
+    if (p[1] > cy) return pow(h, 0.5 * CRANIUM_N) + pow(fabs(dy), CRANIUM_N) - 1;
+    return h + dy * dy - 1;
 }
 
 static double cranium_radius(const double d[3]) {
     double o[3];
     fg_head_shape_origin(d, o);
-    double c[3] = {0, 28, -42};
-    /* The front of the cranium is flatter (the face covers it). */
-    double a[3] = {77, 104, d[2] > 0 ? 84 : 97};
-    return ellipsoid_exit(o, d, c, a);
+    /* Bisect the single exit of the convex solid; a steep downward ray
+     * starting below it gives 0, and the neck takes over. */
+    double lo = 0, hi = 400;
+    for (int it = 0; it < 60; it++) {
+        double m = 0.5 * (lo + hi), p[3] = {o[0] + m * d[0], o[1] + m * d[1], o[2] + m * d[2]};
+        if (cranium_f(p) < 0) lo = m; else hi = m;
+    }
+    return 0.5 * (lo + hi);
 }
 
 /* Smooth maximum (log-sum-exp) with blending width k mm. */
@@ -246,7 +277,7 @@ static double smax(double a, double b, double k) {
 static double neck_radius(const double d[3]) {
     double o[3];
     fg_head_shape_origin(d, o);
-    const double cz = -38, rx = 52, rz = 45, ybot = -150, ytop = 0;
+    const double cz = -46, rx = 48, rz = 43, ybot = -150, ytop = 0;
     double A = (d[0] / rx) * (d[0] / rx) + (d[2] / rz) * (d[2] / rz);
     double ox = o[0] / rx, oz = (o[2] - cz) / rz;
     double B = 2 * (ox * d[0] / rx + oz * d[2] / rz), C = ox * ox + oz * oz - 1;
@@ -260,7 +291,11 @@ static double neck_radius(const double d[3]) {
 
 double fg_head_shape_radius(const double d[3], double mouth_lon) {
     double r = smax(cranium_radius(d), neck_radius(d), 5.0);
-    return smax(r, face_radius(d, mouth_lon), 2.5);
+    /* Under the jaw the face solid's border meets the neck at an angle
+     * that crosses grid rows: a wider blend there rounds the crease into a
+     * jaw line instead of a sawtooth. */
+    double k = 2.5 + 7.5 * smoothstep(-0.25, -0.6, d[1]);
+    return smax(r, face_radius(d, mouth_lon), k);
 }
 
 double fg_head_shape_brow(const double p[3]) {

@@ -2,10 +2,11 @@
  *
  * The skin is a function of direction: along every ray (origin below) the
  * skin lies at one distance, fg_head_shape_radius().  That distance
- * is a smooth union of three solids — the cranium (an ellipsoid), the neck
- * (an elliptic cylinder) and the face (the region behind a height field
- * z = h(x, y) of sums of smooth bumps, ridges and dents placed on the
- * MediaPipe canonical face x10 landmarks).  The centre lies at the height
+ * is a smooth union of three solids — the cranium (ellipsoidal, with a
+ * superelliptic, broad top), the neck (an elliptic cylinder) and the face
+ * (the region behind a height field z = h(x, y) of sums of smooth bumps,
+ * ridges and dents placed on the MediaPipe canonical face x10 landmarks,
+ * receding steeply below the mandible's lower border: the jaw line).  The centre lies at the height
  * of the closed lips, so the mouth line is the grid's equator.
  * Capture space: mm, +x the subject's left, +y up, +z out of the face. */
 #ifndef FG_HEAD_SHAPE_H

@@ -37,10 +37,10 @@
 
 extern char **environ;
 
-/* About 10 s at 175 words/min with espeak-ng's en-us voice. */
+/* 10.0 s at 175 words/min with espeak-ng's en-us voice (+ a 50 ms lead-in). */
 static const char *line_10s =
     "My mother made a map of Maine, but Bob lost it by the pier. Where are you going? "
-    "We will meet at the big blue boat at nine, and then we can talk about the weather.";
+    "We will meet at the big blue boat at nine, and then we can talk about the weather for a little while.";
 static const char *line_short = "Papa bought a mop.";
 
 static double now_s(void) {

@@ -148,6 +148,53 @@ int main(int argc, char **argv) {
     printf("  indexed search     %9.2f ms   (target: < 20 ms)\n", mi);
     printf("  exhaustive search  %9.2f ms\n", me);
     printf("  ratio exhaustive/indexed %.1fx, outputs %s\n", me / mi, identical ? "identical" : "DIFFER");
+    /* The candidate search alone: both samplers built once from the same
+     * sequences, then only fg_sampler_run timed. */
+    {
+        fg_edb *db;
+        fg_edb_coeffs *ct = NULL;
+        size_t nct = 0;
+        float *block = NULL;
+        if (fg_edb_open(path, 1, &db, &err) || fg_edb_get_emotion_coeffs(db, 1, &ct, &nct, &block, &err)) {
+            fprintf(stderr, "sampler: %s\n", err.msg);
+            return 1;
+        }
+        fg_edb_close(db);
+        fg_sampler_take *st = calloc(nct, sizeof *st);
+        for (size_t i = 0; i < nct; i++) st[i] = (fg_sampler_take){ct[i].take_id, ct[i].frames, ct[i].coeffs};
+        fg_sampler *si, *se;
+        fg_sampler_opts oi = {30, 5, 0.1, 1, FG_SEARCH_INDEXED}, oe = oi;
+        oe.search = FG_SEARCH_EXHAUSTIVE;
+        if (!st || fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oi, &si, &err) ||
+            fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oe, &se, &err)) {
+            fprintf(stderr, "sampler: %s\n", err.msg);
+            return 1;
+        }
+        size_t np, fallbacks = 0, patches = 0;
+        for (size_t r = 0; r < runs; r++) {
+            fg_sampler_patch *pl;
+            double t0 = now_ms();
+            fg_sampler_run(si, frames, a, &pl, &np, &err);
+            double t1 = now_ms();
+            for (size_t q = 1; q < np; q++) fallbacks += (size_t)pl[q].fallback;
+            patches += np - 1;
+            free(pl);
+            fg_sampler_run(se, frames, b, &pl, &np, &err);
+            double t2 = now_ms();
+            free(pl);
+            ti[r] = t1 - t0;
+            te[r] = t2 - t1;
+            identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
+        }
+        double si_ms = median(ti, runs), se_ms = median(te, runs);
+        printf("candidate search only (10 s, %zu patches per run, %.0f %% fallbacks):\n", np,
+               patches ? 100.0 * (double)fallbacks / (double)patches : 0.0);
+        printf("  indexed            %9.2f ms\n  exhaustive         %9.2f ms\n  ratio %.1fx, outputs %s\n", si_ms,
+               se_ms, se_ms / si_ms, identical ? "identical" : "DIFFER");
+        fg_sampler_destroy(si);
+        fg_sampler_destroy(se);
+        free(st); free(ct); free(block);
+    }
     free(a); free(b); free(ti); free(te);
     if (!dbarg) remove(path);
     return identical ? 0 : 1;

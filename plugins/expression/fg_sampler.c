@@ -15,6 +15,9 @@ struct fg_sampler {
      * frame: bucket b holds items[bstart[b] .. bstart[b+1]). */
     size_t nb;
     uint32_t *bstart, *items;
+    float *items_k2;             /* second key of items[i], ascending within
+                                    each bucket: first coefficient of the
+                                    candidate's last boundary frame         */
     float *bmin, *bmax;          /* exact key range of each bucket          */
     float key_lo;
     double inv_w;
@@ -28,6 +31,13 @@ static size_t bucket_of(const fg_sampler *s, double key) {
     if (!(b > 0)) return 0;
     if (b >= (double)(s->nb - 1)) return s->nb - 1;
     return (size_t)b;
+}
+
+typedef struct key2_item { float k2; uint32_t id; } key2_item;
+static int cmp_key2(const void *a, const void *b) {
+    const key2_item *x = a, *y = b;
+    if (x->k2 != y->k2) return x->k2 < y->k2 ? -1 : 1;
+    return x->id < y->id ? -1 : x->id > y->id;
 }
 
 int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
@@ -67,12 +77,13 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     s->cand_start = malloc(n * sizeof *s->cand_start);
     s->cand_win = malloc(n * sizeof *s->cand_win);
     s->items = malloc(n * sizeof *s->items);
+    s->items_k2 = malloc(n * sizeof *s->items_k2);
     s->matches = malloc(n * sizeof *s->matches);
     s->bstart = calloc(s->nb + 1, sizeof *s->bstart);
     s->bmin = malloc(s->nb * sizeof *s->bmin);
     s->bmax = malloc(s->nb * sizeof *s->bmax);
     s->query = malloc(opts->boundary * dims * sizeof *s->query);
-    if (!s->cand_take || !s->cand_start || !s->cand_win || !s->items || !s->matches || !s->bstart ||
+    if (!s->cand_take || !s->cand_start || !s->cand_win || !s->items || !s->items_k2 || !s->matches || !s->bstart ||
         !s->bmin || !s->bmax || !s->query) {
         fg_sampler_destroy(s);
         return FG_ENOMEM;
@@ -111,13 +122,25 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
         if (k > s->bmax[b]) s->bmax[b] = k;
     }
     free(fill);
+    /* Within a bucket, order by the second key so a search can cut the
+     * bucket to the slice whose second term still fits the budget. */
+    size_t B1 = (opts->boundary - 1) * dims;
+    key2_item *tmp = malloc(n * sizeof *tmp);
+    if (!tmp) { fg_sampler_destroy(s); return FG_ENOMEM; }
+    for (size_t b = 0; b < s->nb; b++) {
+        size_t lo = s->bstart[b], m = s->bstart[b + 1] - lo;
+        for (size_t j = 0; j < m; j++) tmp[j] = (key2_item){s->cand_win[s->items[lo + j]][B1], s->items[lo + j]};
+        qsort(tmp, m, sizeof *tmp, cmp_key2);
+        for (size_t j = 0; j < m; j++) { s->items[lo + j] = tmp[j].id; s->items_k2[lo + j] = tmp[j].k2; }
+    }
+    free(tmp);
     *out = s;
     return FG_OK;
 }
 
 void fg_sampler_destroy(fg_sampler *s) {
     if (!s) return;
-    free(s->cand_take); free(s->cand_start); free(s->cand_win); free(s->items);
+    free(s->cand_take); free(s->cand_start); free(s->cand_win); free(s->items); free(s->items_k2);
     free(s->matches); free(s->bstart); free(s->bmin); free(s->bmax); free(s->query);
     free(s);
 }
@@ -166,7 +189,7 @@ static void search_all(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best
  * first term of the distance, so a bucket whose whole key range is at
  * least that far cannot hold a match (pass 1) or a closer one (pass 2). */
 static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best, double *best_d) {
-    double q0 = s->query[0];
+    double q0 = s->query[0], q2 = s->query[(s->o.boundary - 1) * s->dims];
     size_t b0 = bucket_of(s, q0), m = 0;
     double bd = INFINITY;
     uint32_t bi = UINT32_MAX;
@@ -180,7 +203,25 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                 double gap = q0 < s->bmin[b] ? s->bmin[b] - q0 : q0 > s->bmax[b] ? q0 - s->bmax[b] : 0;
                 double g2 = gap * gap;
                 if (pass == 0 ? g2 >= thr : g2 > bd) break;
-                for (uint32_t j = s->bstart[b]; j < s->bstart[b + 1]; j++) {
+                /* The second key's term must fit in what the first left
+                 * (a hair wider, for rounding): binary-search that slice. */
+                double r = sqrt((pass == 0 ? thr : bd) - g2) * (1 + 1e-9) + 1e-12;
+                uint32_t j0 = s->bstart[b], j1 = s->bstart[b + 1];
+                if (isfinite(r) && s->o.boundary > 1) {
+                    uint32_t lo = j0, hi = j1;
+                    while (lo < hi) {
+                        uint32_t mid = lo + (hi - lo) / 2;
+                        if ((double)s->items_k2[mid] < q2 - r) lo = mid + 1; else hi = mid;
+                    }
+                    j0 = lo;
+                    hi = j1;
+                    while (lo < hi) {
+                        uint32_t mid = lo + (hi - lo) / 2;
+                        if ((double)s->items_k2[mid] <= q2 + r) lo = mid + 1; else hi = mid;
+                    }
+                    j1 = lo;
+                }
+                for (uint32_t j = j0; j < j1; j++) {
                     uint32_t i = s->items[j];
                     if (pass == 0) {
                         double d = dist(s, s->cand_win[i], thr, 1);

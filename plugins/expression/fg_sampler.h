@@ -10,9 +10,14 @@
  * patch after the first adds patch − boundary frames.
  *
  * Two searches give identical results: an exhaustive scan, and the
- * default indexed search (a 1-D bucket grid over the first boundary
- * frame's first coefficient, which bounds the full distance from below,
- * plus early abandoning once a partial distance exceeds the bound). */
+ * default indexed search: a bucket grid over the first coefficient of the
+ * candidate's first boundary frame, each bucket sorted by the first
+ * coefficient of its last boundary frame.  Those two squared differences
+ * are terms of the full distance, so they bound it from below: a search
+ * walks buckets outward from the query while the first term fits under
+ * the threshold, binary-searches each bucket for the slice whose second
+ * term still fits, and abandons a candidate's distance early once the
+ * partial sum exceeds the bound. */
 #ifndef FG_SAMPLER_H
 #define FG_SAMPLER_H
 #include <stddef.h>

@@ -8,9 +8,12 @@
  * Without it (fade = 0, the paper's hard threshold) a vertex just inside
  * the reach of a single marker moves fully with it and its neighbour just
  * outside does not: on a whole head the skin tears along that line (under
- * the jaw while speaking, across the scalp).  Within the face every vertex
- * has a marker much closer than radius − fade, so there eq. (3) holds.  (C cancels in eq. 3; it is
- * kept because W itself is part of the output for inspection.)
+ * the jaw while speaking, across the scalp).  Where the markers are (any
+ * vertex within 12 mm of one) eq. (3) holds exactly; the band lies on the
+ * skull, the neck and the sides of the head (tests/deform/test_deform.c
+ * checks it on both heads).  C cancels in
+ * eq. (3); it is kept because W itself is part of the output for
+ * inspection.
  *
  * r_k,i is measured along the surface: Dijkstra over mesh edges, from the
  * marker's bound point.  Seeds are the marker's vertex and its neighbours,

@@ -291,6 +291,36 @@ static mouth_result open_mouth(const fg_mesh *m) {
     return res;
 }
 
+/* The fade stays out of the area the markers cover: every reached vertex
+ * with a used marker within 12 mm (straight line) follows eq. (3) exactly
+ * (phi = 1); the band lies beyond, on the skull, the neck and the sides. */
+static void test_fade_outside_markers(const fg_mesh *m, const char *what) {
+    const double s = m->mesh_scale;
+    fg_deform_weights w;
+    char err[300];
+    if (fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * s, FG_DEFORM_DEFAULT_RADIUS_MM * s,
+                        FG_DEFORM_DEFAULT_FADE_MM * s, &w, err, sizeof err)) {
+        CHECK(0, "%s fade build: %s", what, err);
+        return;
+    }
+    size_t near = 0, faded = 0, band = 0, unreached = 0;
+    for (size_t v = 0; v < m->vertex_count; v++) {
+        band += w.phi[v] > 0 && w.phi[v] < 1;
+        unreached += w.row[v + 1] == w.row[v];
+        double dmin = INFINITY;
+        for (size_t k = 0; k < m->marker_count; k++)
+            if (!m->marker_lost[k]) dmin = fmin(dmin, dist3(m->positions + 3 * v, m->marker_pos + 3 * k));
+        /* separate components (eyeballs, teeth, ears) are never reached */
+        if (dmin > 12.0 * s || w.row[v + 1] == w.row[v]) continue;
+        near++;
+        faded += w.phi[v] < 1;
+    }
+    printf("%s: %zu of %zu vertices within 12 mm of a marker faded; %zu in the fade band, %zu unreached (of %zu)\n",
+           what, faded, near, band, unreached, m->vertex_count);
+    CHECK(near > 100 && faded == 0, "%s: %zu vertices near markers are faded", what, faded);
+    fg_deform_free(&w);
+}
+
 static void test_mouth(const fg_mesh *m, const char *what) {
     mouth_result r = open_mouth(m);
     printf("%s mouth: lower lip mid %.3f mm down, upper lip mid %.4f mm, worst central upper-lip vertex %.4f mm, "
@@ -315,6 +345,7 @@ int main(int argc, char **argv) {
     if (bind_files(g_glb, g_bind, &m, &a, err, sizeof err) == 0) {
         test_mediapipe_weights(&m);
         test_mouth(&m, "mediapipe");
+        test_fade_outside_markers(&m, "mediapipe");
         /* Without the cut (topology alone, the mouth is closed) the upper
          * lip is dragged down: the binding's contour is what opens it. */
         fg_mesh uncut = m;
@@ -332,6 +363,7 @@ int main(int argc, char **argv) {
     fg_mesh dh;
     if (default_head(&hm, &dh) == 0) {
         test_mouth(&dh, "default head");
+        test_fade_outside_markers(&dh, "default head");
         default_head_free(&hm, &dh);
     } else {
         CHECK(0, "could not build the default head");

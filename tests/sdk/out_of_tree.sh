@@ -19,7 +19,7 @@
 set -euo pipefail
 build=$1 src=$2 work=$3 cc=$4 srcplug=$5
 fail() { echo "sdk.out_of_tree: FAIL: $*" >&2; exit 1; }
-step() { echo "== $*"; }
+step() { echo "== [${SECONDS}s] $*"; }
 rm -rf "$work"
 mkdir -p "$work"
 prefix=$work/prefix
@@ -140,4 +140,4 @@ cmake -S "$work/oot-src" -B "$work/oot-build" -DFACEGRAPH_INSTALL_TO_FACEGRAPH=O
 cmake --install "$work/oot-build" >/dev/null || fail "cmake --install oot_motion"
 [ -f "$prefix/lib/facegraph/plugins/oot_motion.so" ] || fail "oot_motion.so is not in $prefix/lib/facegraph/plugins"
 (cd / && env -u FACEGRAPH_PLUGIN_PATH "$prefix/bin/facegraph" validate "$graph") || fail "the installed plugin is not found without FACEGRAPH_PLUGIN_PATH"
-echo "sdk.out_of_tree: OK"
+echo "sdk.out_of_tree: OK (${SECONDS}s)"

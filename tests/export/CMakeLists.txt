@@ -86,5 +86,7 @@ add_test(NAME export.contact_sheet
          COMMAND ${Python3_EXECUTABLE} -c
                  "import subprocess, sys; out = sys.argv[2]; subprocess.run(['bash', sys.argv[1], out], check=True); d = open(out, 'rb').read(24); assert d[:8] == b'\\x89PNG\\r\\n\\x1a\\n', d; wh = (int.from_bytes(d[16:20], 'big'), int.from_bytes(d[20:24], 'big')); print(out, wh); assert wh == (1600, 1350), wh"
                  ${PROJECT_SOURCE_DIR}/scripts/contact-sheet.sh ${EXPORT_TEST_DIR}/contact-sheet.png)
+# A script check: the renders themselves are under the sanitizers elsewhere.
 set_tests_properties(export.contact_sheet PROPERTIES ENVIRONMENT "FACEGRAPH=$<TARGET_FILE:facegraph>"
+                     LABELS no_sanitize
                      TIMEOUT 300)

@@ -21,7 +21,7 @@ check_e2e.py no_ffmpeg RUNNER GRAPH WORK
 check_e2e.py bad_camera RUNNER GRAPH WORK
     a camera inside the head: a clear error, no MP4.
 check_e2e.py short_clips RUNNER WORK VALIDATOR_SH NPM_DIR
-    a zero-length recorded line: exit 1, an error naming the node and the
+    a zero-length recorded line: exit 1 or 2, an error naming the node and the
     empty audio, no output file; a line shorter than one frame: every
     exporter writes a one-frame clip (MP4 1 frame, glTF valid, WAV).
 check_e2e.py bad_out RUNNER GRAPH WORK
@@ -263,7 +263,11 @@ def short_clips(runner, work, validator, npm_dir):
         return f"{work}/{stem}_graph.json"
 
     out = f"{work}/empty_out"
-    p = run(runner, line("empty", 0, []), out, expect=1)
+    p = subprocess.run([runner, "run", line("empty", 0, []), "--out", out, "--quiet"],
+                       capture_output=True, text=True)
+    # Invalid input (2) when the source checks its file while validating,
+    # a run-time failure (1) when only on reading it: either, never a crash.
+    assert p.returncode in (1, 2), (p.returncode, p.stderr)
     assert "speech" in p.stderr and "no samples" in p.stderr, p.stderr
     assert not any(os.path.exists(f"{out}/{f}") for f in ("clip.wav", "clip.glb", "clip.mp4"))
     print("zero-length:", [l for l in p.stderr.splitlines() if "no samples" in l][0])

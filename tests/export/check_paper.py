@@ -9,7 +9,8 @@ For every graphs/paper/fig*.json:
    neutral), following intensity nodes back to the sampler;
  - every figure says the same sentence and renders the same frame with the
    same camera (one moment for the contact sheet);
- - run (the renders replaced by probes): the mixer's region called "left"
+ - run (all figures in one graph, renders and deformers left out, probes
+   added): the mixer's region called "left"
    covers the SUBJECT's left (+x of the mesh: the left mouth corner and eye
    corner), "upper" the eyes and forehead, "lower" the mouth and chin; a
    neutral region gets no expression motion, an emotional one does.
@@ -102,29 +103,57 @@ def static_checks(name, g, first):
     return moment, mix_id
 
 
-def run_checks(runner, name, g, mix_id, work):
-    """Run the figure with probes instead of the render; check the regions."""
-    g = json.loads(json.dumps(g))
-    for k in list(by_type(g, "fg.render.frames/")):
-        del g["nodes"][k]
-    head = next(k for k, n in g["nodes"].items() if n["type"].startswith("fg.head."))
-    probes = {"mesh": f"{head}.mesh", "weights": f"{mix_id}.weights", "motion": f"{mix_id}.motion"}
-    for p, src in probes.items():
-        g["nodes"][f"probe_{p}"] = {"type": "fg.probe/1", "inputs": {"in": src},
-                                     "params": {"path": f"probe/{p}"}}
-    out = f"{work}/{name}"
-    shutil.rmtree(out, ignore_errors=True)
-    os.makedirs(out)
-    gpath = f"{out}/graph.json"
-    json.dump(g, open(gpath, "w"), indent=1)
-    p = subprocess.run([runner, "run", gpath, "--out", out, "--quiet"], capture_output=True,
+def merged_graph(figs):
+    """One graph holding every figure's mixer and what feeds it (the renders
+    and deformers left out), identical nodes shared — the sentence, the head
+    and equal samplers run once — with probes of each mixer and the head."""
+    nodes, key_of = {}, {}
+
+    def add(name, g, nid, ids):
+        if nid in ids:
+            return ids[nid]
+        n = g["nodes"][nid]
+        inputs = {}
+        for port, src in sorted(n.get("inputs", {}).items()):
+            up, out = src.split(".", 1)
+            inputs[port] = f"{add(name, g, up, ids)}.{out}"
+        node = {"type": n["type"], "params": n.get("params", {}), "inputs": inputs}
+        key = json.dumps(node, sort_keys=True)
+        if key not in key_of:
+            key_of[key] = f"{name}_{nid}"
+            nodes[key_of[key]] = node
+        ids[nid] = key_of[key]
+        return ids[nid]
+
+    for name, g, mix_id in figs:
+        ids = {}
+        mix = add(name, g, mix_id, ids)
+        head = g["nodes"][mix_id]["inputs"]["mesh"].split(".")[0]
+        for p, src in {"mesh": f"{ids[head]}.mesh", "weights": f"{mix}.weights",
+                       "motion": f"{mix}.motion"}.items():
+            nodes[f"probe_{name}_{p}"] = {"type": "fg.probe/1", "inputs": {"in": src},
+                                          "params": {"path": f"probe/{name}/{p}"}}
+    return {"facegraph": 1, "name": "check_paper.py: every figure's regions", "nodes": nodes}
+
+
+def run_all(runner, figs, work):
+    """Run the merged graph once; False if it failed."""
+    shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(work)
+    gpath = f"{work}/figures.json"
+    json.dump(merged_graph(figs), open(gpath, "w"), indent=1)
+    p = subprocess.run([runner, "run", gpath, "--out", work, "--quiet"], capture_output=True,
                        text=True)
-    if not check(p.returncode == 0, f"{name}: run failed ({p.returncode}): {p.stderr.strip()}"):
-        return
-    mesh = json.load(open(f"{out}/probe/mesh.json"))
-    pos, _ = npy.load(f"{out}/probe/mesh.positions.npy")
-    wj = json.load(open(f"{out}/probe/weights.json"))
-    w, (V, R) = npy.load(f"{out}/probe/weights.npy")
+    return check(p.returncode == 0, f"{gpath}: run failed ({p.returncode}): {p.stderr.strip()}")
+
+
+def run_checks(name, work):
+    """The regions of one figure, from the merged run's probes."""
+    out = f"{work}/probe/{name}"
+    mesh = json.load(open(f"{out}/mesh.json"))
+    pos, _ = npy.load(f"{out}/mesh.positions.npy")
+    wj = json.load(open(f"{out}/weights.json"))
+    w, (V, R) = npy.load(f"{out}/weights.npy")
     names = wj["names"]
     fv = mesh["feature_vertex"]
     # +x is the subject's left (plugin.h): the left features must be there.
@@ -138,10 +167,10 @@ def run_checks(runner, name, g, mix_id, work):
         for f in OWNS[region]:
             check(abs(w[fv[f] * R + r] - 1) < 1e-6,
                   f"{name}: region {region!r} has weight {w[fv[f] * R + r]:.3f} at feature {f}")
-    mj = json.load(open(f"{out}/probe/motion.json"))
-    shapes, shp = npy.load(f"{out}/probe/motion.shapes.npy")
-    reg, _ = npy.load(f"{out}/probe/motion.shape_region.npy") if os.path.exists(
-        f"{out}/probe/motion.shape_region.npy") else ([], None)
+    mj = json.load(open(f"{out}/motion.json"))
+    shapes, shp = npy.load(f"{out}/motion.shapes.npy")
+    reg, _ = npy.load(f"{out}/motion.shape_region.npy") if os.path.exists(
+        f"{out}/motion.shape_region.npy") else ([], None)
     J = mj.get("shape_count", shp[0])
     D = shp[1] if len(shp) > 1 else 0
     for region, want in regions.items():
@@ -165,7 +194,7 @@ def main():
     want = ["fig4"] + sorted(EXPECT)
     check(figs == want, f"graphs/paper holds {figs}, expected {want}")
     os.makedirs(work, exist_ok=True)
-    first = None
+    first, runs = None, []
     for name in figs:
         path = f"{paper}/{name}.json"
         p = subprocess.run([runner, "validate", path], capture_output=True, text=True)
@@ -175,7 +204,10 @@ def main():
         moment, mix_id = static_checks(name, g, first)
         first = first or moment
         if mix_id:
-            run_checks(runner, name, g, mix_id, work)
+            runs.append((name, g, mix_id))
+    if runs and run_all(runner, runs, work):
+        for name, _, _ in runs:
+            run_checks(name, work)
     if failures:
         sys.exit(f"{len(failures)} check(s) failed")
     print(f"ok: {len(figs)} figure graphs validate and encode the paper's captions "

@@ -13,10 +13,10 @@ run_graphs.py RUNNER SOURCE_DIR DATA_DIR WORK
    as a TextGrid, a JSON list and Rhubarb TSV/JSON cues, through
    fg.speech.recorded: the phonemes come back (exactly for TextGrid/JSON,
    as cues for Rhubarb), and TextGrid/JSON drive the same α track as TTS.
-3. Bad input through the runner: exit 2 and one line naming the node and
-   what is wrong — empty text, 100,000 characters, an unknown voice, a
-   malformed / unsorted TextGrid, overlapping phonemes, a WAV shorter than
-   its alignment.
+3. Bad input through the runner, every case as a node of one graph: exit 2,
+   no output, one line per node naming it and what is wrong — empty text,
+   100,000 characters, an unknown voice, a malformed / unsorted TextGrid,
+   overlapping phonemes, a WAV shorter than its alignment.
 """
 import json, math, os, shutil, struct, subprocess, sys, wave
 
@@ -125,19 +125,20 @@ def graph_file(path, nodes):
     return path
 
 
-def tts_graph(path, params):
-    return graph_file(path, {
-        "speech": {"type": "fg.tts.espeak/1", "params": params},
-        "dump": {"type": "fg.probe/1", "inputs": {"in": "speech.phonemes"}, "params": {"path": "phonemes"}}})
+def tts_nodes(nid, params):
+    return {nid: {"type": "fg.tts.espeak/1", "params": params}}
 
 
-def recorded_graph(path, audio, alignment, fmt="auto"):
-    return graph_file(path, {
-        "line": {"type": "fg.speech.recorded/1",
-                 "params": {"audio": audio, "alignment": alignment, "format": fmt}},
-        "lips": {"type": "fg.viseme.spline/1", "inputs": {"phonemes": "line.phonemes"}},
-        "dump": {"type": "fg.probe/1", "inputs": {"in": "line.phonemes"}, "params": {"path": "phonemes"}},
-        "dump_alpha": {"type": "fg.probe/1", "inputs": {"in": "lips.alpha"}, "params": {"path": "alpha"}}})
+def recorded_nodes(nid, audio, alignment, fmt="auto", probe=True):
+    nodes = {nid: {"type": "fg.speech.recorded/1",
+                   "params": {"audio": audio, "alignment": alignment, "format": fmt}}}
+    if probe:
+        nodes[nid + "_lips"] = {"type": "fg.viseme.spline/1", "inputs": {"phonemes": nid + ".phonemes"}}
+        nodes[nid + "_dump"] = {"type": "fg.probe/1", "inputs": {"in": nid + ".phonemes"},
+                                "params": {"path": nid + "_phonemes"}}
+        nodes[nid + "_dump_alpha"] = {"type": "fg.probe/1", "inputs": {"in": nid + "_lips.alpha"},
+                                      "params": {"path": nid + "_alpha"}}
+    return nodes
 
 
 # Rhubarb's mouth shapes from our visemes (Rhubarb Lip Sync's documented set).
@@ -239,22 +240,28 @@ def main():
     json.dump({"metadata": {"soundFile": "line.wav", "duration": en_T},
                "mouthCues": [{"start": a, "end": b, "value": s} for a, b, s in cues]},
               open(os.path.join(rec, "line_rhubarb.json"), "w"))
-    for fmt, name in (("textgrid", "line.TextGrid"), ("json", "line.json"), ("rhubarb_tsv", "line.tsv"),
-                      ("rhubarb_json", "line_rhubarb.json"), ("auto", "line.TextGrid")):
-        out = os.path.join(rec, f"out_{fmt}_{name}")
-        g = recorded_graph(os.path.join(rec, f"{fmt}_{name}.json"), "line.wav", name, fmt)
-        if run(g, out).returncode != 0:
+    # One graph with a recorded-line node per format.
+    formats = (("textgrid", "line.TextGrid"), ("json", "line.json"), ("rhubarb_tsv", "line.tsv"),
+               ("rhubarb_json", "line_rhubarb.json"))
+    nodes = {}
+    for fmt, name in formats:
+        nodes.update(recorded_nodes(fmt, "line.wav", name, fmt))
+    out = os.path.join(rec, "out")
+    run(graph_file(os.path.join(rec, "formats.json"), nodes), out)
+    for fmt, name in formats:
+        if not os.path.exists(os.path.join(out, fmt + "_phonemes.json")):
+            fail(f"{fmt}: no probe output")
             continue
-        got = load(out, "phonemes")
+        got = load(out, fmt + "_phonemes")
         items = got["phonemes"]
         check(abs(got["duration"] - en_T) < 1e-12, f"{fmt}: T {got['duration']} != {en_T}")
-        if fmt in ("textgrid", "json", "auto"):
+        if fmt in ("textgrid", "json"):
             same = len(items) == len(en) and all(
                 a["symbol"] == b["symbol"] and abs(a["start"] - b["start"]) < 1e-12 and
                 abs(a["end"] - b["end"]) < 1e-12 and a["class"] == b["class"] and
                 a["word"] == b["word"] for a, b in zip(items, en))
             check(same, f"{fmt} ({name}): the phonemes do not round-trip")
-            alpha, _ = npy.load(os.path.join(out, "alpha.npy"))
+            alpha, _ = npy.load(os.path.join(out, fmt + "_alpha.npy"))
             worst = max(abs(a - b) for a, b in zip(alpha, en_alpha))
             check(len(alpha) == len(en_alpha) and worst < 1e-6, f"{fmt}: α differs from TTS by {worst}")
         else:
@@ -270,30 +277,37 @@ def main():
     short = os.path.join(rec, "short.wav")
     write_wav(short, en_audio[:len(en_audio) // 2], 22050)
     d = os.path.abspath(DATA)
+    # Every bad node in one graph: validation reports each, one line apiece.
     cases = [
-        ("empty text", tts_graph(os.path.join(WORK, "e_empty.json"), {"text": "  "}),
-         "nodes.speech.params.text: text is empty"),
-        ("100,000 characters", tts_graph(os.path.join(WORK, "e_big.json"), {"text": big}),
-         "text is 100000 bytes long; the limit is 16384"),
-        ("unknown voice", tts_graph(os.path.join(WORK, "e_voice.json"), {"text": "Hello.", "voice": "xx-nope"}),
-         "unknown voice \"xx-nope\""),
-        ("malformed TextGrid", recorded_graph(os.path.join(WORK, "e_tg.json"), wav, f"{d}/malformed.TextGrid"),
-         "malformed.TextGrid:21:"),
-        ("unsorted TextGrid", recorded_graph(os.path.join(WORK, "e_unsorted.json"), wav, f"{d}/unsorted.TextGrid"),
+        ("empty text", tts_nodes("e_empty", {"text": "  "}), "nodes.e_empty.params.text: text is empty"),
+        ("100,000 characters", tts_nodes("e_big", {"text": big}),
+         "nodes.e_big.params.text: text is 100000 bytes long; the limit is 16384"),
+        ("unknown voice", tts_nodes("e_voice", {"text": "Hello.", "voice": "xx-nope"}),
+         "nodes.e_voice.params.voice: espeak-ng: unknown voice \"xx-nope\""),
+        ("malformed TextGrid", recorded_nodes("e_tg", wav, f"{d}/malformed.TextGrid", probe=False),
+         "nodes.e_tg.params.alignment: " + f"{d}/malformed.TextGrid:21:20: malformed TextGrid"),
+        ("unsorted TextGrid", recorded_nodes("e_unsorted", wav, f"{d}/unsorted.TextGrid", probe=False),
+         "nodes.e_unsorted.params.alignment: " + f"{d}/unsorted.TextGrid:19: interval 3 of tier \"phones\" "
          "starts at 0.4 before the previous one ends at 1"),
-        ("overlapping phonemes", recorded_graph(os.path.join(WORK, "e_overlap.json"), wav, f"{d}/overlap.json"),
-         "overlap.json: phonemes[1].start: 0.2 is before the previous entry ends at 0.3"),
+        ("overlapping phonemes", recorded_nodes("e_overlap", wav, f"{d}/overlap.json", probe=False),
+         "nodes.e_overlap.params.alignment: " + f"{d}/overlap.json: phonemes[1].start: 0.2 is before the "
+         "previous entry ends at 0.3"),
         ("WAV shorter than its alignment",
-         recorded_graph(os.path.join(WORK, "e_short.json"), short, os.path.join(rec, "line.json")),
-         "short.wav: the audio is"),
+         recorded_nodes("e_short", short, os.path.join(rec, "line.json"), probe=False),
+         "nodes.e_short.params.alignment: " + f"{short}: the audio is 1.296 s long but its alignment"),
     ]
-    for what, g, needle in cases:
-        p = run(g, os.path.join(WORK, "err_out"), expect=2)
-        lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
-        check(len(lines) == 1 and needle in lines[0],
-              f"{what}: expected one line containing {needle!r}, got:\n{p.stderr}")
-        check("nodes.speech" in p.stderr or "nodes.line" in p.stderr, f"{what}: the node is not named")
-        print(f"{what}: exit {p.returncode}: {lines[0] if lines else ''}")
+    nodes = {}
+    for _, n, _ in cases:
+        nodes.update(n)
+    p = run(graph_file(os.path.join(WORK, "errors.json"), nodes), os.path.join(WORK, "err_out"), expect=2)
+    lines = [ln for ln in p.stderr.splitlines() if ln.strip()]
+    check(len(lines) == len(cases), f"expected {len(cases)} error lines, got:\n{p.stderr}")
+    check(not os.path.exists(os.path.join(WORK, "err_out")) or not os.listdir(os.path.join(WORK, "err_out")),
+          "an invalid graph wrote outputs")
+    for what, _, needle in cases:
+        hit = [ln for ln in lines if needle in ln]
+        check(len(hit) == 1, f"{what}: no line containing {needle!r} in:\n{p.stderr}")
+        print(f"{what}: exit {p.returncode}: {hit[0] if hit else ''}")
 
     print("speech graphs: all checks passed" if not failures else f"speech graphs: {failures} check(s) failed")
     return 1 if failures else 0

@@ -130,10 +130,11 @@ static void bench(const char *name, const fg_mesh *m, int aa, size_t frames, int
         base[run] = median(frame_ph, (int)frames);
     }
     const double mc = median(cpu, runs), mw = median(wall, runs), mb = median(base, runs);
-    printf("%-24s V=%6zu T=%6zu aa=%d: CPU %6.3f ms/frame = %6.1f fps (%.2f× the 100 fps target) | wall %6.3f ms = "
-           "%6.1f fps | baseline clear+write %.3f ms, render = %.1f× baseline [check %u]\n",
-           name, m->vertex_count, m->triangle_count, aa, 1e3 * mc, 1.0 / mc, (1.0 / mc) / 100.0, 1e3 * mw, 1.0 / mw,
-           1e3 * mb, mc / mb, check & 0xff);
+    const double best = cpu[0]; /* sorted by median(): the least disturbed run */
+    printf("%-24s V=%6zu T=%6zu aa=%d: CPU %6.3f ms/frame = %6.1f fps (%.2f× the 100 fps target; best run %.1f fps) | "
+           "wall %6.3f ms = %6.1f fps | baseline clear+write %.3f ms, render = %.1f× baseline [check %u]\n",
+           name, m->vertex_count, m->triangle_count, aa, 1e3 * mc, 1.0 / mc, (1.0 / mc) / 100.0, 1.0 / best, 1e3 * mw,
+           1.0 / mw, 1e3 * mb, mc / mb, check & 0xff);
     printf("%-24s   phases (median wall ms):", "");
     for (int k = 0; k < PHASES; k++) printf(" %s %.3f", phase_names[k], 1e3 * median(ph + (size_t)k * runs, runs));
     printf("\n");

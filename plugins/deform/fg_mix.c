@@ -21,12 +21,13 @@ int fg_mix_fields(const fg_layout_tree *t, const fg_mesh *m, float *vertex_w, fl
         else fg_face_coords(&frame, m->positions + 3 * v, 1, xy);
         fg_layout_weights(t, xy[0], xy[1], vertex_w + v * R);
     }
-    float w[FG_LAYOUT_MAX_REGIONS];
-    for (size_t k = 0; k < K; k++) {
-        fg_face_coords(&frame, m->marker_pos + 3 * k, 1, xy);
-        fg_layout_weights(t, xy[0], xy[1], w);
-        for (size_t r = 0; r < R; r++) marker_keep[k * R + r] = w[r] > 0 ? 1.0f : 0.0f;
-    }
+    for (size_t k = 0; k < K; k++)
+        if (m->marker_vertex[k] >= V) {
+            snprintf(err, err_size, "mesh \"%s\": marker %zu is bound to vertex %u, out of range (%zu vertices)",
+                     m->name ? m->name : "", k, m->marker_vertex[k], V);
+            return FG_EINVAL;
+        }
+    fg_mix_keep_from_weights(m, vertex_w, R, marker_keep);
     return FG_OK;
 }
 

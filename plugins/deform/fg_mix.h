@@ -4,8 +4,9 @@
  * coordinates (eq. 4–5, nested splits multiply); per-marker keep flags:
  * a marker keeps its motion in region r's input iff its weight for r is
  * > 0 (inside the region or in one of its joints — the paper's rule), else
- * it is zeroed.  Marker face coordinates come from the bound marker
- * positions in the frame of the mesh's feature points.
+ * it is zeroed.  A marker's weight is that of the vertex it is bound to,
+ * so the deformer, which sees only the per-vertex weights, applies the
+ * same flags (fg_mix_keep_from_weights).
  *
  * The mixed motion concatenates the shapes of every connected region
  * (masked), with shape_region = the region index and names
@@ -25,11 +26,10 @@ typedef void *(*fg_mix_alloc_fn)(void *ctx, size_t bytes); /* zeroed */
 int fg_mix_fields(const fg_layout_tree *t, const fg_mesh *m, float *vertex_w, float *marker_keep,
                   char *err, size_t err_size);
 
-/* Which markers take part in deforming region r's shapes
- * (fg_deform_region_shapes): those whose bound vertex has weight > 0 for
- * r — the region and its joints, as the mixer keeps them.  The deformer
- * sees only the per-vertex weights, so it reads the rule off them.
- * keep: K × R. */
+/* The keep flags from per-vertex weights: marker k is kept for region r
+ * iff its bound vertex has weight > 0 for r.  The mixer's masks, and the
+ * markers that take part in deforming region r's shapes
+ * (fg_deform_region_shapes).  keep: K × R. */
 void fg_mix_keep_from_weights(const fg_mesh *m, const float *vertex_w, size_t R, float *keep);
 
 /* in[r]: region r's marker motion or NULL (neutral).  Fills out's fields

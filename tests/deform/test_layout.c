@@ -3,7 +3,7 @@
  *     multiplied along the tree): partition of unity, exactly 1 and 0 away
  *     from joints, linear across them;
  *  2. the mixer's fields on the default head: unity at every vertex, marker
- *     masks = "weight > 0" (the paper's rule), masked markers get zero motion,
+ *     masks = "weight > 0" at the bound vertex (the paper's rule), masked markers get zero motion,
  *     a neutral (unconnected) region contributes nothing;
  *  3. a smooth motion in every region, masked, deformed and blended: the
  *     largest change between neighbouring vertices across a joint is no
@@ -192,15 +192,25 @@ static void test_mixer(head *h) {
             bad_sum += fabs(s - 1) > 1e-6;
         }
         for (size_t k = 0; k < K; k++) {
-            float xy[2];
             double e[4];
-            fg_face_coords(&h->frame, m->marker_pos + 3 * k, 1, xy);
+            const float *xy = m->face_xy + 2 * (size_t)m->marker_vertex[k]; /* the marker's bound vertex */
             expected(p, xy[0], xy[1], e);
             for (size_t r = 0; r < R; r++) bad_keep += keep[k * R + r] != (e[r] > 0 ? 1.0f : 0.0f);
         }
         CHECK(bad_sum == 0, "%s: region weights do not sum to 1 at %zu of %zu vertices", presets[p].name, bad_sum, V);
         CHECK(bad_w == 0, "%s: %zu vertex weights differ from eq. (4)-(5)", presets[p].name, bad_w);
         CHECK(bad_keep == 0, "%s: %zu marker masks differ from \"weight > 0\"", presets[p].name, bad_keep);
+        /* The deformer reads the same rule off the weights at the markers'
+         * bound vertices: it agrees with the mixer's masks. */
+        {
+            float *vk = malloc(K * R * sizeof(float));
+            fg_mix_keep_from_weights(m, vw, R, vk);
+            size_t differ = 0;
+            for (size_t i = 0; i < K * R; i++) differ += vk[i] != keep[i];
+            CHECK(differ == 0, "%s: %zu marker flags from the bound vertices differ from the mixer's masks",
+                  presets[p].name, differ);
+            free(vk);
+        }
         for (size_t r = 0; r < R; r++)
             CHECK(inside[r] > V / 20, "%s: region %s has only %zu vertices of weight 1", presets[p].name,
                   t.region_names[r], inside[r]);

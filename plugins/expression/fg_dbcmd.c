@@ -82,7 +82,8 @@ int fg_dbcmd_default_db(const fg_host *h, char *path, size_t len, fg_eerr *err) 
 static void usage(FILE *f) {
     fprintf(f,
             "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
-            "       facegraph db import --db FILE [--fps F] TAKE...   (TAKE = EMOTION:SENTENCE:FILE[:ALIGNMENT])\n"
+            "       facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
+            "           TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
             "       facegraph db build FILE\n"
             "       facegraph db info FILE\n"
             "       facegraph db check FILE\n");

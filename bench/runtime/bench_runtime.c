@@ -15,9 +15,14 @@
  *      runtime adds: scheduling, cache keys, output checks, the report.
  *      Target: overhead < 2 % of the direct chain.
  *
- * usage: bench_runtime [--runs N] [--tiny] [--graph FILE] [--runner PATH]
- *   --tiny  a one-word sentence, the coarsest head, one rendered frame
- *           (checks that the benchmark works; the figures mean little). */
+ *   3. The same comparison on a long chain of cheap real stages (speech,
+ *      sampler, then --chain N intensity curves): the runtime's absolute
+ *      cost per node, in microseconds.
+ *
+ * usage: bench_runtime [--runs N] [--tiny] [--chain N] [--graph FILE] [--runner PATH]
+ *   --tiny  a one-word sentence, the coarsest head, one rendered frame, a
+ *           chain of 20 (checks that it works; the figures mean little).
+ *   --chain N  length of the cheap chain (default 200; 0 skips it). */
 #define _XOPEN_SOURCE 700 /* nftw */
 #define _DEFAULT_SOURCE   /* wait4 */
 #include "fg_buffer.h"
@@ -252,7 +257,28 @@ static int same_outputs(const fg_plan *p, const fg_runtime *rt, const direct_nod
     return 1;
 }
 
-static int bench_overhead(const char *graph, const char *out, int runs, int tiny) {
+/* A long chain of cheap real stages: speech -> sampler -> N intensity
+ * curves, each scaling the previous one's motion.  Each curve does a few
+ * tens of microseconds of work, so the runtime's own cost per node shows
+ * up clearly against it. */
+static char *chain_graph(int n, int tiny) {
+    size_t cap = 512 + (size_t)n * 160;
+    char *t = malloc(cap);
+    if (!t) return NULL;
+    int k = snprintf(t, cap, "{\"facegraph\": 1, \"nodes\": {"
+                             "\"speech\": {\"type\": \"fg.tts.espeak/1\", \"params\": {\"text\": \"%s\"}},"
+                             "\"c0\": {\"type\": \"fg.expression.sampler/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}}",
+                     tiny ? "Hi." : "Well, I really did not expect to see you here.");
+    for (int i = 1; i <= n; i++)
+        k += snprintf(t + k, cap - (size_t)k,
+                      ", \"c%d\": {\"type\": \"fg.intensity.curve/1\", \"inputs\": {\"motion\": \"c%d.motion\"}, "
+                      "\"params\": {\"curve\": {\"generator\": \"ease_in_out\", \"from\": 0.5, \"to\": 1}}}",
+                      i, i - 1);
+    snprintf(t + k, cap - (size_t)k, "}}");
+    return t;
+}
+
+static int bench_overhead(const char *graph, const char *out, int runs, int tiny, int chain) {
     int code = 1;
     fg_diags d = {0};
     fg_registry *r = fg_registry_new();
@@ -269,10 +295,13 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
     double t0 = now_ms();
     fg_registry_load_default(r);
     double t1 = now_ms();
-    g = fg_graph_load_file(graph, &d);
+    char *text = chain ? chain_graph(chain, tiny) : NULL;
+    if (chain && !text) goto done;
+    g = chain ? fg_graph_load_text("chain", NULL, text, strlen(text), &d) : fg_graph_load_file(graph, &d);
+    free(text);
     if (!g) goto done;
     double t2 = now_ms();
-    if (tiny) {
+    if (tiny && !chain) {
         static const char *const sets[] = {"speech.text=Hi.", "head.detail=1", "frames.frames=0"};
         for (size_t i = 0; i < sizeof sets / sizeof *sets; i++) fg_graph_apply_set(g, r, sets[i], &d);
         if (d.count) goto done;
@@ -341,9 +370,10 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
     double nd_min = minimum(td, runs), nr_min = minimum(tr, runs), cd_min = minimum(cd, runs), cr_min = minimum(cr, runs);
     double md = median(td, runs), mr = median(tr, runs), mdiff = median(diff, runs);
     double mcd = median(cd, runs), mcr = median(cr, runs), mcdiff = median(cdiff, runs);
-    printf("overhead: %zu nodes (%s), caching off, %d runs\n", nodes, tiny ? "tiny sizes" : "full sizes", runs);
+    printf("overhead: %s%zu nodes (%s), caching off, %d runs\n", chain ? "chain: " : "", nodes,
+           chain ? "speech, sampler, then intensity curves" : tiny ? "tiny sizes" : "full sizes", runs);
     printf("overhead: %-10s %-26s %12s %12s\n", "node", "type", "direct ms", "runtime ms");
-    for (size_t n = 0; n < nodes; n++)
+    for (size_t n = 0; n < nodes && n < 10; n++)
         printf("overhead: %-10s %-26s %12.3f %12.3f\n", p->nodes[n].id, p->nodes[n].type->full_id,
                median(nd + n * (size_t)runs, runs), median(nr + n * (size_t)runs, runs));
     printf("overhead: wall: direct-call chain median %.2f ms; runtime median %.2f ms; ratio %.4f; "
@@ -355,7 +385,7 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
     printf("overhead: fastest runs: wall direct %.2f ms, runtime %.2f ms (%+.2f %%); cpu direct %.2f ms, runtime "
            "%.2f ms (%+.2f %%)\n", nd_min, nr_min, 100 * (nr_min - nd_min) / nd_min, cd_min, cr_min,
            100 * (cr_min - cd_min) / cd_min);
-    printf("overhead: target < 2 %%: wall %s, cpu %s\n", 100 * mdiff / md < 2 ? "PASS" : "FAIL",
+    if (!chain) printf("overhead: target < 2 %%: wall %s, cpu %s\n", 100 * mdiff / md < 2 ? "PASS" : "FAIL",
            100 * mcdiff / mcd < 2 ? "PASS" : "FAIL");
     code = 0;
 done:
@@ -390,15 +420,16 @@ static int remove_entry(const char *path, const struct stat *sb, int flag, struc
 }
 
 int main(int argc, char **argv) {
-    int runs = 11, tiny = 0;
+    int runs = 11, tiny = 0, chain = 200;
     const char *graph = FG_BENCH_GRAPH, *runner = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = atoi(argv[++i]);
         else if (strcmp(argv[i], "--tiny") == 0) tiny = 1;
+        else if (strcmp(argv[i], "--chain") == 0 && i + 1 < argc) chain = atoi(argv[++i]);
         else if (strcmp(argv[i], "--graph") == 0 && i + 1 < argc) graph = argv[++i];
         else if (strcmp(argv[i], "--runner") == 0 && i + 1 < argc) runner = argv[++i];
         else {
-            fprintf(stderr, "usage: bench_runtime [--runs N] [--tiny] [--graph FILE] [--runner PATH]\n");
+            fprintf(stderr, "usage: bench_runtime [--runs N] [--tiny] [--chain N] [--graph FILE] [--runner PATH]\n");
             return 2;
         }
     }
@@ -423,7 +454,8 @@ int main(int argc, char **argv) {
         return 1;
     }
     int rc = bench_validate(runner, graph, out, runs);
-    if (!rc) rc = bench_overhead(graph, out, runs, tiny);
+    if (!rc) rc = bench_overhead(graph, out, runs, tiny, 0);
+    if (!rc && chain > 0) rc = bench_overhead(graph, out, runs, tiny, tiny ? 20 : chain);
     if (nftw(out, remove_entry, 16, FTW_DEPTH | FTW_PHYS)) /* what the renderer wrote */
         fprintf(stderr, "bench_runtime: could not remove %s\n", out);
     return rc;

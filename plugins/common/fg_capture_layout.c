@@ -119,8 +119,8 @@ static const fg_capture_marker sites[FG_CAPTURE_MARKER_COUNT] = {
 /* BEGIN GENERATED FEATURES */
 static const float features[FG_FP_COUNT][3] = {
     {-44.4732f, 26.0909f, 33.0699f}, /* right eye outer */
-    {-18.9657f, 25.9932f, 40.6436f}, /* right eye inner */
-    {18.9657f, 25.9932f, 40.6436f}, /* left eye inner */
+    {-18.8067f, 25.6157f, 40.0510f}, /* right eye inner */
+    {18.8067f, 25.6157f, 40.0510f}, /* left eye inner */
     {44.4732f, 26.0909f, 33.0699f}, /* left eye outer */
     {0.0000f, -5.5460f, 73.9993f}, /* nose tip */
     {-26.2845f, -42.6000f, 44.7600f}, /* right mouth corner */

@@ -247,8 +247,11 @@ static double face_radius(const double d[3], double mouth_lon) {
 #define CRANIUM_N 2.6
 static double cranium_f(const double p[3]) {
     const double cy = 36, cz = -44;
-    /* The front is flatter (the face covers it). */
-    double dx = p[0] / 76.5, dz = (p[2] - cz) / (p[2] > cz ? 86.0 : 96.0);
+    /* The front is flatter (the face covers it), and set back at the inner
+     * eye corners: otherwise the cranium fills the medial end of each eye
+     * opening in front of the eyeball. */
+    double az = p[2] > cz ? 86.0 - 8.0 * gauss2(fabs(p[0]), p[1], FG_HEAD_EYE_X - 9.0, FG_HEAD_EYE_Y - 1.0, 8, 5) : 96.0;
+    double dx = p[0] / 76.5, dz = (p[2] - cz) / az;
     double dy = (p[1] - cy) / (p[1] > cy ? 98.0 : 122.0);
     double h = dx * dx + dz * dz;
     if (p[1] > cy) return pow(h, 0.5 * CRANIUM_N) + pow(fabs(dy), CRANIUM_N) - 1;

@@ -35,6 +35,10 @@ typedef struct fg_registry fg_registry;
 
 fg_registry *fg_registry_new(void);
 void fg_registry_free(fg_registry *r);  /* dlcloses everything; NULL ok */
+/* For a process about to exit: fg_registry_free then frees the registry
+ * but leaves the libraries loaded (unmapping them and joining their
+ * threads, e.g. OpenBLAS's, costs the runner ~10-20 ms at every start). */
+void fg_registry_keep_loaded(fg_registry *r);
 
 /* Load one plugin file.  Returns 0 when loaded; otherwise -1, records a
  * refusal and, if reason is non-NULL, sets *reason to a borrowed string

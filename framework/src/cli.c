@@ -56,6 +56,7 @@ static void usage(FILE *f, const fg_registry *r) {
 static fg_registry *load_plugins(int warn) {
     fg_registry *r = fg_registry_new();
     if (!r) return NULL;
+    fg_registry_keep_loaded(r); /* the runner exits right after */
     fg_registry_load_default(r);
     for (size_t i = 0; warn && i < fg_registry_refusal_count(r); i++) {
         const fg_refusal *x = fg_registry_refusal(r, i);

@@ -26,6 +26,7 @@ struct fg_registry {
     size_t refusal_count, refusal_cap;
     char **seen; /* real paths of files already tried */
     size_t seen_count, seen_cap;
+    int keep_loaded; /* fg_registry_free leaves the libraries mapped */
 };
 
 static int grow(void **arr, size_t *cap, size_t count, size_t elem) {
@@ -40,12 +41,14 @@ static int grow(void **arr, size_t *cap, size_t count, size_t elem) {
 
 fg_registry *fg_registry_new(void) { return calloc(1, sizeof(fg_registry)); }
 
+void fg_registry_keep_loaded(fg_registry *r) { r->keep_loaded = 1; }
+
 void fg_registry_free(fg_registry *r) {
     if (!r) return;
     for (size_t i = 0; i < r->type_count; i++) free(r->types[i].full_id);
     for (size_t i = 0; i < r->plugin_count; i++) {
         fg_plugin *p = r->plugins[i];
-        if (p->handle) dlclose(p->handle);
+        if (p->handle && !r->keep_loaded) dlclose(p->handle);
         free(p->file);
         free(p->dir);
         free(p);

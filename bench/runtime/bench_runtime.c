@@ -313,7 +313,7 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
     printf("in-process (once): loading the plugins %.2f ms, reading the graph %.2f ms, validating it %.2f ms\n",
            t1 - t0, t2 - t1, t3 - t2);
     /* Which validate callbacks cost: build the plan again, per node type. */
-    for (size_t n = 0; n < p->node_count; n++) {
+    for (size_t n = 0; n < p->node_count && n < 10; n++) {
         const fg_node_desc *nd0 = p->nodes[n].type->desc;
         if (!nd0->validate) continue;
         fg_host_ctx h;

@@ -901,8 +901,10 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
 int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size_t frame,
                           float *out, char *err, size_t err_len) {
     const size_t d = 3 * nv;
-    memcpy(out, base, d * sizeof(float));
-    if (!m) return FG_OK;
+    if (!m) {
+        memcpy(out, base, d * sizeof(float));
+        return FG_OK;
+    }
     if (m->space != FG_SPACE_VERTICES) {
         set_err(err, err_len, "motion is in marker space; the renderer needs a vertex-space motion "
                 "(connect the deformer's output)");
@@ -921,6 +923,7 @@ int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size
         set_err(err, err_len, "motion has %zu shapes but no shape or weight data", m->shape_count);
         return FG_EINVAL;
     }
+    memcpy(out, base, d * sizeof(float)); /* only once the sizes are known to agree */
     const float *w = m->weights + frame * m->shape_count;
     for (size_t j = 0; j < m->shape_count; j++) {
         const float wj = w[j];

@@ -184,6 +184,10 @@ int main(int argc, char **argv) {
     if (argc != 2) { fprintf(stderr, "usage: test_playback SCREENSHOT.png\n"); return 2; }
     setenv("SDL_VIDEODRIVER", "offscreen", 1);
     setenv("SDL_AUDIODRIVER", "dummy", 1);
+    /* The offscreen driver loads the system's EGL (Mesa), which leaks at
+     * exit under LeakSanitizer; the window draws with SDL's software
+     * renderer and needs no EGL, so none is loaded. */
+    setenv("SDL_VIDEO_EGL_DRIVER", "libfacegraph-no-egl.so", 1);
     const float c[3] = {0, 0, 0};
     fg_mesh *m = fg_test_mesh_sphere(60, c, 24, 48);
     /* A 3 s clip: the sphere squashes and stretches. */

@@ -31,13 +31,21 @@ int fg_video_find_program(const char *name, char *out, size_t out_size) {
     return -1;
 }
 
-/* ---- the pipe writer thread: double-buffered frames -------------------- */
+/* ---- the pipe writer thread: a ring of frames --------------------------- */
+
+/* Frames the renderer may run ahead of ffmpeg.  x264 takes its input in
+ * bursts (lookahead, frame threads): with only two buffers the renderer
+ * idles while ffmpeg is busy and ffmpeg then waits for the renderer. */
+#define RING 8
+/* ... but no more than this much memory for them (at least two frames). */
+#define RING_BYTES ((size_t)64 << 20)
 
 typedef struct pipe_writer {
     int fd;
     size_t frame_bytes;
-    uint8_t *buf[2];
-    int full[2];        /* buffer holds a frame not yet written            */
+    size_t ring;        /* buffers in use, 2..RING                         */
+    uint8_t *buf[RING];
+    int full[RING];     /* buffer holds a frame not yet written            */
     int done;           /* producer finished (or gave up)                  */
     int err;            /* errno of a failed write; EPIPE: ffmpeg quit     */
     pthread_mutex_t mu;
@@ -65,7 +73,7 @@ static void *writer_main(void *arg) {
     sigemptyset(&set);
     sigaddset(&set, SIGPIPE);
     pthread_sigmask(SIG_BLOCK, &set, NULL);
-    for (size_t i = 0;; i ^= 1) {
+    for (size_t i = 0;; i = (i + 1) % pw->ring) {
         pthread_mutex_lock(&pw->mu);
         while (!pw->full[i] && !pw->done) pthread_cond_wait(&pw->cv, &pw->mu);
         int have = pw->full[i];
@@ -150,13 +158,15 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
     char *wav = malloc(plen), *log = malloc(plen);
     pipe_writer pw = {.fd = -1};
     pw.frame_bytes = (size_t)o->width * (size_t)o->height * 3;
-    pw.buf[0] = malloc(pw.frame_bytes);
-    pw.buf[1] = malloc(pw.frame_bytes);
+    pw.ring = RING_BYTES / pw.frame_bytes;
+    pw.ring = pw.ring < 2 ? 2 : pw.ring > RING ? RING : pw.ring;
+    int have_bufs = 1;
+    for (size_t b = 0; b < pw.ring; b++) have_bufs &= (pw.buf[b] = malloc(pw.frame_bytes)) != NULL;
     int fds[2] = {-1, -1};
     pid_t pid = -1;
     int thread_started = 0, have_wav = 0;
     pthread_t th;
-    if (!wav || !log || !pw.buf[0] || !pw.buf[1]) {
+    if (!wav || !log || !have_bufs) {
         snprintf(err, err_size, "%s: out of memory for %dx%d frames", path, o->width, o->height);
         rc = FG_VIDEO_EIO;
         goto done;
@@ -219,7 +229,7 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
     thread_started = 1;
 
     for (size_t f = 0; f < o->frames; f++) {
-        size_t i = f & 1;
+        size_t i = f % pw.ring;
         pthread_mutex_lock(&pw.mu);
         while (pw.full[i] && !pw.done) pthread_cond_wait(&pw.cv, &pw.mu);
         int dead = pw.done;
@@ -279,7 +289,6 @@ done:
     if (log) unlink(log);
     free(wav);
     free(log);
-    free(pw.buf[0]);
-    free(pw.buf[1]);
+    for (size_t b = 0; b < RING; b++) free(pw.buf[b]);
     return rc;
 }

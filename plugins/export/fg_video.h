@@ -3,8 +3,9 @@
  * temporary WAV and is encoded as AAC).
  *
  * Frames are produced by a callback on the calling thread while a second
- * thread writes the previous frame into ffmpeg's pipe, so rendering and
- * encoding overlap: the whole costs about max(render, encode), not the sum. */
+ * thread writes finished frames into ffmpeg's pipe from a ring of up to 8
+ * (64 MB at most), so rendering and encoding overlap and the renderer can
+ * run ahead while x264 takes frames in bursts. */
 #ifndef FG_VIDEO_H
 #define FG_VIDEO_H
 #include <stddef.h>

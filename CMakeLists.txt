@@ -44,6 +44,44 @@ add_subdirectory(plugins)
 if(EXISTS ${PROJECT_SOURCE_DIR}/editor/CMakeLists.txt)
   add_subdirectory(editor)
 endif()
+# The read-only shared folder beside the project (../shared: the MediaPipe face
+# that tests read to prove facegraph works on a mesh it did not make). A checkout
+# somewhere else finds it beside the repository it was cloned from, or is told
+# with -DFG_SHARED_DIR=... or the FG_SHARED_DIR environment variable.
+set(fg_shared_probe assets/mediapipe-canonical-face)
+if(NOT FG_SHARED_DIR)
+  # Candidates: the environment, beside this checkout or any folder above it,
+  # beside the local repository this one was cloned from.
+  set(fg_shared_candidates "$ENV{FG_SHARED_DIR}")
+  set(fg_dir ${PROJECT_SOURCE_DIR})
+  foreach(fg_level RANGE 4)
+    list(APPEND fg_shared_candidates ${fg_dir}/../shared)
+    get_filename_component(fg_dir ${fg_dir}/.. ABSOLUTE)
+  endforeach()
+  find_package(Git QUIET)
+  if(GIT_FOUND)
+    execute_process(COMMAND ${GIT_EXECUTABLE} -C ${PROJECT_SOURCE_DIR} remote get-url origin
+                    OUTPUT_VARIABLE fg_origin OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+    string(REGEX REPLACE "^file://" "" fg_origin "${fg_origin}")
+    if(fg_origin MATCHES "^/")
+      list(APPEND fg_shared_candidates ${fg_origin}/../shared)
+    endif()
+  endif()
+  set(fg_shared_found "")
+  foreach(c ${fg_shared_candidates})
+    if(NOT fg_shared_found AND c AND EXISTS ${c}/${fg_shared_probe})
+      get_filename_component(fg_shared_found ${c} ABSOLUTE)
+    endif()
+  endforeach()
+  if(NOT fg_shared_found)
+    get_filename_component(fg_shared_found ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+    message(WARNING "no ${fg_shared_probe} found beside this checkout or its origin: the tests "
+                    "on the MediaPipe face will fail; pass -DFG_SHARED_DIR=<the shared folder>")
+  endif()
+  set(FG_SHARED_DIR ${fg_shared_found} CACHE PATH "The shared folder holding ${fg_shared_probe}")
+endif()
+message(STATUS "shared assets: ${FG_SHARED_DIR}")
+
 if(FG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -7,6 +7,6 @@ if(TARGET fg_common AND EXISTS ${PROJECT_SOURCE_DIR}/plugins/common/fg_head.c)
   target_compile_definitions(bench_render PRIVATE FG_BENCH_HAVE_HEAD=1)
 endif()
 # Only that the benchmark runs (2 frames, 1 run); no timing is checked.
-get_filename_component(FG_BENCH_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+set(FG_BENCH_SHARED_DIR ${FG_SHARED_DIR})
 add_test(NAME bench.render.smoke COMMAND bench_render ${FG_BENCH_SHARED_DIR} 2 1)
 set_tests_properties(bench.render.smoke PROPERTIES LABELS no_sanitize)

@@ -42,7 +42,8 @@ static char *one_line(char *s, size_t max) {
         if (*c == '\n' || *c == '\r') *c = ' ';
     size_t n = strlen(s);
     if (n <= max) return s;
-    size_t cut = max;
+    /* Room for "..." and the NUL inside the n + 1 bytes we have. */
+    size_t cut = max > 3 ? max - 3 : 0;
     while (cut > 0 && ((unsigned char)s[cut] & 0xC0) == 0x80) cut--;
     memcpy(s + cut, "...", 4);
     return s;

@@ -24,4 +24,4 @@ add_test(NAME deform.layout COMMAND test_deform_layout)
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME deform.graphs
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_graphs.py ${FG_RUNNER} ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/graphs_out)
+                 ${CMAKE_CURRENT_BINARY_DIR}/graphs_out ${FG_SHARED_DIR})

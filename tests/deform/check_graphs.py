@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The face stages through the runner (stdlib only).
 
-usage: check_graphs.py RUNNER REPO_DIR WORKDIR
+usage: check_graphs.py RUNNER REPO_DIR WORKDIR [SHARED_DIR]
 
 1. graphs/mediapipe/demo_mediapipe.json is graphs/demo.json with only the
    head node swapped (fg.head.gltf/1 + binding); it runs end to end with its
@@ -17,6 +17,7 @@ usage: check_graphs.py RUNNER REPO_DIR WORKDIR
 import json, math, os, shutil, subprocess, sys
 
 runner, repo, work = sys.argv[1:4]
+shared = sys.argv[4] if len(sys.argv) > 4 else None
 sys.path.insert(0, os.path.join(repo, "tests", "export"))
 import npy  # noqa: E402  (stdlib .npy reader shared by the runner tests)
 
@@ -47,7 +48,13 @@ for nid, node in demo["nodes"].items():
         check(mp["nodes"].get(nid) == node, "node %s differs from graphs/demo.json" % nid)
 head = mp["nodes"]["head"]
 check(head["type"] == "fg.head.gltf/1", "head is %s" % head["type"])
-r = run(mp_path, os.path.join(work, "full"), "--set", "video.width=160", "--set", "video.height=90")
+# The graph expects the repository beside ../shared; a checkout elsewhere
+# points the mesh at SHARED_DIR instead (--set paths resolve against the cwd).
+mesh_set = []
+if shared and not os.path.exists(os.path.join(os.path.dirname(mp_path), head["params"]["file"])):
+    mesh_abs = os.path.join(shared, "assets", "mediapipe-canonical-face", os.path.basename(head["params"]["file"]))
+    mesh_set = ["--set", "head.file=" + mesh_abs]
+r = run(mp_path, os.path.join(work, "full"), "--set", "video.width=160", "--set", "video.height=90", *mesh_set)
 check(r.returncode == 0, "demo_mediapipe.json failed (%d): %s" % (r.returncode, r.stderr))
 for f in ("demo.glb", "demo.wav", "demo_regions.png"):
     check(os.path.getsize(os.path.join(work, "full", f)) > 1000, "demo_mediapipe.json: %s missing" % f)
@@ -57,6 +64,8 @@ base = os.path.dirname(mp_path)
 probe = json.loads(json.dumps(mp))
 for k in ("file", "binding"):  # the documented rule: relative to the graph file
     probe["nodes"]["head"]["params"][k] = os.path.normpath(os.path.join(base, head["params"][k]))
+if mesh_set:
+    probe["nodes"]["head"]["params"]["file"] = mesh_set[1].split("=", 1)[1]
 for nid in ("wav", "gltf", "cues", "regions", "video"):
     del probe["nodes"][nid]
 probes = {"pmesh": ("head.mesh", "mesh"), "pmotion": ("deform.motion", "vmo"), "pweights": ("mix.weights", "regw")}
@@ -165,7 +174,7 @@ for k, bad in (("file", "no_such_head.glb"), ("binding", "no_such_binding.json")
 for setting, where, text in (("deform.p=nan", "nodes.deform.params.p", "got \"nan\""),
                              ("deform.fade=60", "nodes.deform.params.fade", "fade 60 mm is wider than the radius 48 mm"),
                              ("deform.radius=-1", "nodes.deform.params.radius", "-1")):
-    r = run(mp_path, os.path.join(work, "bad"), "--set", setting)
+    r = run(mp_path, os.path.join(work, "bad"), "--set", setting, *mesh_set)
     check(r.returncode == 2, "--set %s: exit %d" % (setting, r.returncode))
     check(where in r.stderr and text in r.stderr, "--set %s: message %r" % (setting, r.stderr.strip()))
 

@@ -351,12 +351,21 @@ static void *synth_worker(void *arg) {
     return NULL;
 }
 
+/* Each TTS call forks.  glibc's malloc is fork-safe while another thread
+ * allocates; AddressSanitizer's allocator is not (a child forked while the
+ * other thread holds its lock hangs), so sanitizer builds use one thread. */
+#if defined(__SANITIZE_ADDRESS__)
+#define SYNTH_THREADS 1
+#else
+#define SYNTH_THREADS 2
+#endif
+
 static void synth_sentence(synth_job *j) {
     memset(j->u, 0, sizeof j->u);
     memset(j->rc, 0, sizeof j->rc);
     pthread_t th;
     j->first = 1; /* the second thread takes the odd emotions */
-    int threaded = pthread_create(&th, NULL, synth_worker, j) == 0;
+    int threaded = SYNTH_THREADS > 1 && pthread_create(&th, NULL, synth_worker, j) == 0;
     for (int e = 0; e < FG_EMOTION_COUNT; e += threaded ? 2 : 1)
         if (j->want[e]) j->rc[e] = fg_espeak_synth(j->text, voice, fg_esim_rates[e], 50, &j->u[e], j->msg[e], 256);
     if (threaded) pthread_join(th, NULL);

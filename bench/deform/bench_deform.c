@@ -34,6 +34,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include "../bench_stats.h"
 
 #define REGIONS 3
 #define PCS 6     /* 5 PCA components + the mean shape (weight 1) */
@@ -58,16 +59,6 @@ static stopwatch sw_start(void) {
 static void sw_stop(stopwatch s, double *wall, double *cpu) {
     *wall = clock_s(CLOCK_MONOTONIC) - s.wall;
     *cpu = clock_s(CLOCK_THREAD_CPUTIME_ID) - s.cpu;
-}
-
-static int cmp_d(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n) {
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* Deterministic xorshift in [-1, 1). */
@@ -229,8 +220,8 @@ int main(int argc, char **argv) {
         return 1;
     }
     size_t entries = dw.row[V];
-    double ma = median(ta, (int)runs) * 1e3, mc = median(tc, (int)runs) * 1e3;
-    double mac = median(ca, (int)runs) * 1e3, mcc = median(cc, (int)runs) * 1e3;
+    double ma = bench_median(ta, (int)runs) * 1e3, mc = bench_median(tc, (int)runs) * 1e3;
+    double mac = bench_median(ca, (int)runs) * 1e3, mcc = bench_median(cc, (int)runs) * 1e3;
     printf("(a) build the vertex motion (%zu shapes, %.1f markers per vertex), median wall / CPU:\n", vm.shape_count,
            (double)entries / V);
     printf("    deformer weights built:  %8.2f / %8.2f ms   target < 20 ms (CPU): %s, %.2fx the target\n", ma, mac,
@@ -266,8 +257,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "bench_deform: evaluation differs from the motion (%g vs %g)\n", out[0], ref);
         return 1;
     }
-    double me = median(te, (int)runs) * 1e3, mg = median(tg, (int)runs) * 1e3;
-    double mec = median(ce, (int)runs) * 1e3, mgc = median(cg, (int)runs) * 1e3;
+    double me = bench_median(te, (int)runs) * 1e3, mg = bench_median(tg, (int)runs) * 1e3;
+    double mec = bench_median(ce, (int)runs) * 1e3, mgc = bench_median(cg, (int)runs) * 1e3;
     double gflop = 2.0 * (double)F * (double)J * (double)D * 1e-9;
     printf("(b) evaluate %zu frames x %zu shapes x %zu values (%.2f GFLOP), median wall / CPU:\n", F, J, D, gflop);
     printf("    fg_motion_eval (rest + weights x shapes): %8.2f / %8.2f ms (%.1f GFLOP/s CPU)\n", me, mec,

@@ -29,6 +29,7 @@
 
 #ifdef FG_BENCH_HAVE_HEAD
 #include "fg_head.h"
+#include "../bench_stats.h"
 static fg_head_mesh head;
 #endif
 
@@ -88,16 +89,6 @@ static double cpu(void) {
                            b.ru_stime.tv_usec);
 }
 
-static int cmp(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n) {
-    qsort(v, (size_t)n, sizeof *v, cmp);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 static int bench_gltf(int runs) {
     test_scene s;
     scene_make(&s, 26, 1000); /* 26 shapes, the first zero: 25 targets */
@@ -125,7 +116,7 @@ static int bench_gltf(int runs) {
         b[i] = now() - t0;
         free(buf);
     }
-    double mt = median(t, runs), mb = median(b, runs);
+    double mt = bench_median(t, runs), mb = bench_median(b, runs);
     printf("gltf: %s, %zu vertices, %zu targets, %zu frames, %.1f MB .glb\n", s.mesh.name,
            s.mesh.vertex_count,
            fg_gltf_export_target_count(&s.motion), s.motion.frames, bytes / 1e6);
@@ -193,8 +184,8 @@ static int bench_mp4(int runs, size_t frames) {
         full[i] = now() - t0;
         full_cpu[i] = cpu() - c0;
     }
-    double mf = median(full, runs), mb = median(base, runs), ratio = mf / mb;
-    double mfc = median(full_cpu, runs), mbc = median(base_cpu, runs);
+    double mf = bench_median(full, runs), mb = bench_median(base, runs), ratio = mf / mb;
+    double mfc = bench_median(full_cpu, runs), mbc = bench_median(base_cpu, runs);
     printf("mp4: %s, %zu frames 1280x720, preset medium crf 18; render alone %.2f ms/frame "
            "(%.0f fps)\n", s.mesh.name, frames, 1e3 * render_only, 1.0 / render_only);
     printf("mp4: render+encode median %.2f s, ffmpeg alone on pre-rendered frames %.2f s "

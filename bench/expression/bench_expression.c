@@ -20,6 +20,7 @@
 #include "fg_edb.h"
 #include "fg_esim.h"
 #include "fg_sampler.h"
+#include "../bench_stats.h"
 
 static double now_ms(void) {
     struct timespec ts;
@@ -35,15 +36,6 @@ static double cpu_s(void) {
     getrusage(RUSAGE_CHILDREN, &b);
     return a.ru_utime.tv_sec + a.ru_stime.tv_sec + b.ru_utime.tv_sec + b.ru_stime.tv_sec +
            (a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec + b.ru_stime.tv_usec) / 1e6;
-}
-
-static int cmp_d(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-static double median(double *v, size_t n) {
-    qsort(v, n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* The sampler node's work without the host: open read-only, read the
@@ -143,7 +135,7 @@ int main(int argc, char **argv) {
         te[r] = t2 - t1;
         identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
     }
-    double mi = median(ti, runs), me = median(te, runs);
+    double mi = bench_median(ti, runs), me = bench_median(te, runs);
     printf("sampler: open + 10 s of happy, %zu candidate patches, median of %zu runs\n", cand, runs);
     printf("  indexed search     %9.2f ms   (target: < 20 ms)\n", mi);
     printf("  exhaustive search  %9.2f ms\n", me);
@@ -186,7 +178,7 @@ int main(int argc, char **argv) {
             te[r] = t2 - t1;
             identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
         }
-        double si_ms = median(ti, runs), se_ms = median(te, runs);
+        double si_ms = bench_median(ti, runs), se_ms = bench_median(te, runs);
         printf("candidate search only (10 s, %zu patches per run, %.0f %% fallbacks):\n", np,
                patches ? 100.0 * (double)fallbacks / (double)patches : 0.0);
         printf("  indexed            %9.2f ms\n  exhaustive         %9.2f ms\n  ratio %.1fx, outputs %s\n", si_ms,

@@ -22,22 +22,13 @@
 #include <time.h>
 #ifdef FG_BENCH_HAVE_HEAD
 #include "fg_head.h"
+#include "../bench_stats.h"
 #endif
 
 static double clock_s(clockid_t id) {
     struct timespec t;
     clock_gettime(id, &t);
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp_d(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n) {
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* A two-shape vertex motion that opens the lower part of the face: jaw
@@ -127,16 +118,16 @@ static void bench(const char *name, const fg_mesh *m, int aa, size_t frames, int
         wall[run] = (clock_s(CLOCK_MONOTONIC) - w0) / (double)frames;
         for (int k = 0; k < PHASES; k++) ph[(size_t)k * runs + run] = phase_sum[k] / (double)frames;
         for (size_t f = 0; f < frames; f++) frame_ph[f] = baseline_frame(bcol, bdep, samples, copy, rgb, &check);
-        base[run] = median(frame_ph, (int)frames);
+        base[run] = bench_median(frame_ph, (int)frames);
     }
-    const double mc = median(cpu, runs), mw = median(wall, runs), mb = median(base, runs);
-    const double best = cpu[0]; /* sorted by median(): the least disturbed run */
+    const double mc = bench_median(cpu, runs), mw = bench_median(wall, runs), mb = bench_median(base, runs);
+    const double best = cpu[0]; /* sorted by bench_median(): the least disturbed run */
     printf("%-24s V=%6zu T=%6zu aa=%d: CPU %6.3f ms/frame = %6.1f fps (%.2f× the 100 fps target; best run %.1f fps) | "
            "wall %6.3f ms = %6.1f fps | baseline clear+write %.3f ms, render = %.1f× baseline [check %u]\n",
            name, m->vertex_count, m->triangle_count, aa, 1e3 * mc, 1.0 / mc, (1.0 / mc) / 100.0, 1.0 / best, 1e3 * mw,
            1.0 / mw, 1e3 * mb, mc / mb, check & 0xff);
     printf("%-24s   phases (median wall ms):", "");
-    for (int k = 0; k < PHASES; k++) printf(" %s %.3f", phase_names[k], 1e3 * median(ph + (size_t)k * runs, runs));
+    for (int k = 0; k < PHASES; k++) printf(" %s %.3f", phase_names[k], 1e3 * bench_median(ph + (size_t)k * runs, runs));
     printf("\n");
     fflush(stdout);
     free(mo.shapes); free(mo.weights); free(pos); free(rgb); free(copy); free(bcol); free(bdep);

@@ -44,6 +44,7 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#include "../bench_stats.h"
 
 extern char **environ;
 
@@ -65,21 +66,10 @@ static double cpu_ms(void) {
     return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
 }
 
-static int cmp(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 static double minimum(const double *v, int n) {
     double m = v[0];
     for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
     return m;
-}
-
-/* Median of v[0..n) (sorts v). */
-static double median(double *v, int n) {
-    qsort(v, (size_t)n, sizeof *v, cmp);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* ---- 1. process time of the runner --------------------------------- */
@@ -141,8 +131,8 @@ static int bench_validate(const char *runner, const char *graph, const char *out
             }
     double w[3], u[3];
     for (int k = 0; k < 3; k++) {
-        w[k] = median(c[k].wall, runs);
-        u[k] = median(c[k].cpu, runs);
+        w[k] = bench_median(c[k].wall, runs);
+        u[k] = bench_median(c[k].cpu, runs);
         printf("validate: %-52s median %7.2f ms wall, %7.2f ms cpu (%d runs)\n", c[k].what, w[k], u[k], runs);
         free(c[k].wall);
         free(c[k].cpu);
@@ -368,14 +358,14 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
     /* Noise on a shared machine only adds time: the fastest runs are a
      * second, steadier estimate. */
     double nd_min = minimum(td, runs), nr_min = minimum(tr, runs), cd_min = minimum(cd, runs), cr_min = minimum(cr, runs);
-    double md = median(td, runs), mr = median(tr, runs), mdiff = median(diff, runs);
-    double mcd = median(cd, runs), mcr = median(cr, runs), mcdiff = median(cdiff, runs);
+    double md = bench_median(td, runs), mr = bench_median(tr, runs), mdiff = bench_median(diff, runs);
+    double mcd = bench_median(cd, runs), mcr = bench_median(cr, runs), mcdiff = bench_median(cdiff, runs);
     printf("overhead: %s%zu nodes (%s), caching off, %d runs\n", chain ? "chain: " : "", nodes,
            chain ? "speech, sampler, then intensity curves" : tiny ? "tiny sizes" : "full sizes", runs);
     printf("overhead: %-10s %-26s %12s %12s\n", "node", "type", "direct ms", "runtime ms");
     for (size_t n = 0; n < nodes && n < 10; n++)
         printf("overhead: %-10s %-26s %12.3f %12.3f\n", p->nodes[n].id, p->nodes[n].type->full_id,
-               median(nd + n * (size_t)runs, runs), median(nr + n * (size_t)runs, runs));
+               bench_median(nd + n * (size_t)runs, runs), bench_median(nr + n * (size_t)runs, runs));
     printf("overhead: wall: direct-call chain median %.2f ms; runtime median %.2f ms; ratio %.4f; "
            "runtime - direct (median of paired runs) %.3f ms = %.2f %%, %.1f us per node\n",
            md, mr, mr / md, mdiff, 100 * mdiff / md, 1e3 * mdiff / (double)nodes);

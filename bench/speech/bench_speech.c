@@ -34,6 +34,7 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+#include "../bench_stats.h"
 
 extern char **environ;
 
@@ -57,16 +58,6 @@ static double cpu_s(void) {
     getrusage(RUSAGE_CHILDREN, &b);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec + (double)(b.ru_utime.tv_sec + b.ru_stime.tv_sec) +
            1e-6 * (double)(b.ru_utime.tv_usec + b.ru_stime.tv_usec);
-}
-
-static int cmp_double(const void *a, const void *b) {
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n) {
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 /* Run argv (stdout to /dev/null) to its exit; wall seconds, CPU seconds in
@@ -188,7 +179,7 @@ static int write_graph(const char *path, const char *text, const char *voice) {
 }
 
 static void report(const char *what, double *wall, double *cpu, int runs) {
-    printf("%-44s wall %8.1f ms   cpu %8.1f ms\n", what, 1e3 * median(wall, runs), 1e3 * median(cpu, runs));
+    printf("%-44s wall %8.1f ms   cpu %8.1f ms\n", what, 1e3 * bench_median(wall, runs), 1e3 * bench_median(cpu, runs));
 }
 
 int main(int argc, char **argv) {
@@ -246,19 +237,19 @@ int main(int argc, char **argv) {
     if (rc == 0) {
         printf("line: %.2f s of speech, %zu phonemes, α %zu frames × %d at 100 fps; %d runs each, alternating\n",
                T, phonemes, frames, FG_VISEME_PARAMS, runs);
-        double bw = median(v[BW], runs), bcpu = median(v[BC], runs);
-        double ow = median(v[OW], runs), ocpu = median(v[OC], runs);
+        double bw = bench_median(v[BW], runs), bcpu = bench_median(v[BC], runs);
+        double ow = bench_median(v[OW], runs), ocpu = bench_median(v[OC], runs);
         report("espeak-ng -w (CLI alone)", v[BW], v[BC], runs);
         report("text -> phonemes + audio + α (the nodes)", v[OW], v[OC], runs);
         report("  synthesis (validate, child process)", v[SY], v[CSY], runs);
         report("  copy into the output buffers (process)", v[CP], v[CCP], runs);
         report("  viseme model (create, prebuilt)", v[MO], v[CMO], runs);
-        printf("  knots + spline (process)                   wall %8.2f ms\n", 1e3 * median(v[SP], runs));
+        printf("  knots + spline (process)                   wall %8.2f ms\n", 1e3 * bench_median(v[SP], runs));
         printf("ratio nodes / CLI: wall %.3f, cpu %.3f (target <= 1.2)\n", ow / bw, ocpu / bcpu);
         if (runner) {
             report("facegraph run (the two-node graph)", v[RW], v[RC], runs);
             printf("ratio runner / CLI: wall %.3f, cpu %.3f (start-up and plugin loading included)\n",
-                   median(v[RW], runs) / bw, median(v[RC], runs) / bcpu);
+                   bench_median(v[RW], runs) / bw, bench_median(v[RC], runs) / bcpu);
         }
     }
     for (int i = 0; i < NS; i++) free(v[i]);

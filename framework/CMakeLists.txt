@@ -4,7 +4,7 @@
 find_package(cJSON CONFIG REQUIRED)
 
 add_library(fg_framework STATIC
-  src/error.c src/json_pos.c src/registry.c src/buffer.c src/host.c
+  src/error.c src/json_pos.c src/registry.c src/plugin_index.c src/buffer.c src/host.c
   src/graph.c src/params.c src/validate.c src/hash.c src/runtime.c)
 target_include_directories(fg_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(fg_framework PUBLIC facegraph::sdk cjson ${CMAKE_DL_LIBS} m)

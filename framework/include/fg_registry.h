@@ -6,6 +6,14 @@
  * <dir of the running executable>/../lib/facegraph/plugins — never from a
  * path named in a graph.  A plugin that cannot be used is refused with a
  * reason and the others still load.
+ *
+ * A start need not open every plugin: fg_registry_scan_default reads the
+ * plugin index (fg_plugin_index.h) and stats each plugin file; a file the
+ * index describes unchanged is only dlopened when a type or command it
+ * provides is first asked for (fg_registry_find, fg_registry_command).
+ * New or changed files are opened and checked at once, and the index is
+ * rewritten.  Refusals are the same as with every file opened: in search
+ * order, the first file to declare a type keeps it.
  */
 #ifndef FG_REGISTRY_H
 #define FG_REGISTRY_H
@@ -18,6 +26,7 @@ typedef struct fg_plugin {
     char *dir;               /* its directory: the plugin's resource dir   */
     void *handle;            /* dlopen handle                              */
     const fg_plugin_entry *entry;
+    double open_ms;          /* wall time its dlopen took                  */
 } fg_plugin;
 
 typedef struct fg_node_type {
@@ -47,13 +56,37 @@ void fg_registry_keep_loaded(fg_registry *r);
 int fg_registry_load_file(fg_registry *r, const char *path, const char **reason);
 /* Load every *.so in dir, in name order.  A missing dir is not an error. */
 void fg_registry_load_dir(fg_registry *r, const char *dir);
-/* The standard search: FACEGRAPH_PLUGIN_PATH, install dir, exe-relative. */
+/* The standard search: FACEGRAPH_PLUGIN_PATH, install dir, exe-relative,
+ * with the index in the cache dir (fg_registry_index_path).  Files the
+ * index describes are left unloaded until first use; without a writable
+ * cache dir every file is loaded now. */
+void fg_registry_scan_default(fg_registry *r);
+/* The same over given dirs, with the index file index_path (NULL: no index,
+ * every file is loaded now, like fg_registry_load_dir). */
+void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const char *index_path);
+/* Load every file a scan left unloaded (`facegraph plugins`, help, an
+ * editor's palette: whatever lists everything). */
+void fg_registry_load_all(fg_registry *r);
+/* fg_registry_scan_default, then fg_registry_load_all. */
 void fg_registry_load_default(fg_registry *r);
+/* <cache dir>/plugin-index-1.json, malloc'ed. */
+char *fg_registry_index_path(void);
+
+typedef struct fg_registry_stats {
+    size_t files;        /* plugin files considered                         */
+    size_t from_index;   /* of these, described by the index (not opened)   */
+    size_t opened;       /* dlopen calls so far (at the scan or on first use) */
+    size_t index_writes; /* times the index file was rewritten              */
+    double scan_ms;      /* wall time of the scans                          */
+} fg_registry_stats;
+void fg_registry_get_stats(const fg_registry *r, fg_registry_stats *s);
 /* The directories fg_registry_load_default searches, in order (for help
  * and `facegraph plugins`); fills up to max entries, returns the count.
  * Strings are malloc'ed; the caller frees them. */
 size_t fg_registry_search_dirs(char **dirs, size_t max);
 
+/* What is loaded now (after a scan, files not used yet are not listed:
+ * call fg_registry_load_all first to list everything). */
 size_t fg_registry_plugin_count(const fg_registry *r);
 const fg_plugin *fg_registry_plugin(const fg_registry *r, size_t i);
 size_t fg_registry_type_count(const fg_registry *r);
@@ -63,10 +96,15 @@ const fg_refusal *fg_registry_refusal(const fg_registry *r, size_t i);
 
 /* Find a type by "id/major" or by "id" (the highest major loaded).  NULL
  * if none; then if why is non-NULL it receives a one-line explanation
- * (malloc'ed) such as: unknown node type "x" or: malformed type "a/b". */
+ * (malloc'ed) such as: unknown node type "x" or: malformed type "a/b".
+ * It loads the files that provide the type if the scan left them unloaded
+ * (so the registry changes behind the const pointer: not thread-safe).
+ * Types found stay at the same address while the registry lives. */
 const fg_node_type *fg_registry_find(const fg_registry *r, const char *type, char **why);
 
-/* A plugin command by name (`facegraph db`), and which plugin has it. */
+/* A plugin command by name (`facegraph db`), and which plugin has it;
+ * loads its file on first use, as fg_registry_find.  The count and _at
+ * list the loaded plugins' commands only. */
 const fg_command_desc *fg_registry_command(const fg_registry *r, const char *name,
                                            const fg_plugin **owner);
 size_t fg_registry_command_count(const fg_registry *r);

@@ -53,11 +53,14 @@ static void usage(FILE *f, const fg_registry *r) {
             FG_INSTALL_PLUGIN_DIR);
 }
 
-static fg_registry *load_plugins(int warn) {
+/* all: open every plugin file (listings); otherwise the plugin index lets
+ * a graph open only the files whose types it uses. */
+static fg_registry *load_plugins(int warn, int all) {
     fg_registry *r = fg_registry_new();
     if (!r) return NULL;
     fg_registry_keep_loaded(r); /* the runner exits right after */
-    fg_registry_load_default(r);
+    if (all) fg_registry_load_default(r);
+    else fg_registry_scan_default(r);
     for (size_t i = 0; warn && i < fg_registry_refusal_count(r); i++) {
         const fg_refusal *x = fg_registry_refusal(r, i);
         fprintf(stderr, "facegraph: warning: plugin %s refused: %s\n", x->file, x->reason);
@@ -193,7 +196,7 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_runtime *rt = NULL;
     fg_diags d = {0};
     if (parse_run_args(argc, argv, &o, execute)) goto done;
-    r = load_plugins(!o.quiet);
+    r = load_plugins(!o.quiet, 0);
     if (!r) goto done;
     g = fg_graph_load_file(o.graph, &d);
     if (!g) goto done;
@@ -304,7 +307,7 @@ static int cmd_plugins(int argc, char **argv) {
             return FG_EXIT_INVALID;
         }
     }
-    fg_registry *r = load_plugins(0);
+    fg_registry *r = load_plugins(0, 1);
     if (!r) return FG_EXIT_RUNTIME;
     char *dirs[64];
     size_t nd = fg_registry_search_dirs(dirs, 64);
@@ -403,7 +406,7 @@ static int cmd_inspect(int argc, char **argv) {
         fprintf(stderr, "facegraph inspect: missing TYPE (usage: facegraph inspect TYPE [--json])\n");
         return FG_EXIT_INVALID;
     }
-    fg_registry *r = load_plugins(0);
+    fg_registry *r = load_plugins(0, 0);
     if (!r) return FG_EXIT_RUNTIME;
     char *why = NULL;
     const fg_node_type *t = fg_registry_find(r, type, &why);
@@ -492,9 +495,10 @@ int fg_cli_main(int argc, char **argv) {
         return FG_EXIT_RUNTIME;
 #endif
     }
-    fg_registry *r = load_plugins(0);
+    int help = strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0;
+    fg_registry *r = load_plugins(0, help); /* help lists every plugin command */
     int code;
-    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
+    if (help) {
         usage(stdout, r);
         code = FG_EXIT_OK;
     } else {

@@ -1,32 +1,71 @@
 #define _GNU_SOURCE
 #include "fg_registry.h"
 #include "fg_error.h"
+#include "fg_host.h"
+#include "fg_plugin_index.h"
 
 #include <dirent.h>
 #include <dlfcn.h>
+#include <errno.h>
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #ifndef FG_INSTALL_PLUGIN_DIR
 #define FG_INSTALL_PLUGIN_DIR "/usr/local/lib/facegraph/plugins"
 #endif
+#ifndef FG_VERSION
+#define FG_VERSION "0.0.0"
+#endif
+
+/* Bump when the checks below change what they accept or how they word a
+ * refusal: an index written under other rules is then ignored. */
+#define FG_REGISTRY_RULES 1
+/* Entries kept in the index for files outside the current search path
+ * (other build trees, other FACEGRAPH_PLUGIN_PATHs), at most. */
+#define FG_INDEX_MAX_ENTRIES 256
 
 /* Names the CLI uses itself: a plugin command may not shadow them. */
 static const char *const builtin_commands[] = {
     "run", "validate", "plugins", "inspect", "check-plugin", "help", "version", NULL};
 
-struct fg_registry {
-    fg_plugin **plugins;
-    size_t plugin_count, plugin_cap;
+/* A loaded plugin and the node types it owns (stable addresses: plans keep
+ * pointers to them while more plugins load). */
+typedef struct loaded_plugin {
+    fg_plugin pub; /* first: a fg_plugin * is a loaded_plugin * */
     fg_node_type *types;
+    size_t type_count;
+    size_t ord;    /* position of its file in the scan */
+} loaded_plugin;
+
+enum { PF_PENDING, PF_LOADED, PF_REFUSED };
+
+/* Every plugin file the registry has considered, in search order. */
+typedef struct pfile {
+    char *path;           /* as found (dir/name): what messages show */
+    fg_index_entry facts; /* facts.file is the real path */
+    int state;
+    int cacheable;        /* facts belong in the index (not a dlopen failure) */
+    int refused_late;     /* refused on first use, after the start's warnings */
+    loaded_plugin *plugin;
+} pfile;
+
+struct fg_registry {
+    pfile **files;
+    size_t file_count, file_cap;
+    fg_plugin **plugins;         /* loaded, in file order */
+    size_t plugin_count, plugin_cap;
+    fg_node_type **types;        /* of the loaded plugins, in file order */
     size_t type_count, type_cap;
     fg_refusal *refusals;
     size_t refusal_count, refusal_cap;
-    char **seen; /* real paths of files already tried */
-    size_t seen_count, seen_cap;
     int keep_loaded; /* fg_registry_free leaves the libraries mapped */
+    char *index_path;            /* NULL: no index, every file is opened */
+    fg_plugin_index index;       /* as read at the scan */
+    int index_dirty;
+    fg_registry_stats stats;
 };
 
 static int grow(void **arr, size_t *cap, size_t count, size_t elem) {
@@ -39,29 +78,42 @@ static int grow(void **arr, size_t *cap, size_t count, size_t elem) {
     return 0;
 }
 
+static double now_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
+}
+
 fg_registry *fg_registry_new(void) { return calloc(1, sizeof(fg_registry)); }
 
 void fg_registry_keep_loaded(fg_registry *r) { r->keep_loaded = 1; }
 
 void fg_registry_free(fg_registry *r) {
     if (!r) return;
-    for (size_t i = 0; i < r->type_count; i++) free(r->types[i].full_id);
     for (size_t i = 0; i < r->plugin_count; i++) {
-        fg_plugin *p = r->plugins[i];
-        if (p->handle && !r->keep_loaded) dlclose(p->handle);
-        free(p->file);
-        free(p->dir);
+        loaded_plugin *p = (loaded_plugin *)r->plugins[i];
+        if (p->pub.handle && !r->keep_loaded) dlclose(p->pub.handle);
+        for (size_t t = 0; t < p->type_count; t++) free(p->types[t].full_id);
+        free(p->types);
+        free(p->pub.file);
+        free(p->pub.dir);
         free(p);
+    }
+    for (size_t i = 0; i < r->file_count; i++) {
+        free(r->files[i]->path);
+        fg_index_entry_clear(&r->files[i]->facts);
+        free(r->files[i]);
     }
     for (size_t i = 0; i < r->refusal_count; i++) {
         free(r->refusals[i].file);
         free(r->refusals[i].reason);
     }
-    for (size_t i = 0; i < r->seen_count; i++) free(r->seen[i]);
+    fg_plugin_index_free(&r->index);
+    free(r->index_path);
+    free(r->files);
     free(r->plugins);
     free(r->types);
     free(r->refusals);
-    free(r->seen);
     free(r);
 }
 
@@ -172,109 +224,328 @@ static char *check_node(const fg_node_desc *d, size_t idx) {
     return why;
 }
 
-static const fg_node_type *find_exact(const fg_registry *r, const char *id, uint32_t major) {
-    for (size_t i = 0; i < r->type_count; i++)
-        if (r->types[i].desc->version_major == major && strcmp(r->types[i].desc->id, id) == 0)
-            return &r->types[i];
-    return NULL;
-}
+/* ---- what a file declares by itself --------------------------------- */
 
-/* Everything a plugin declares must be usable before any of it is. */
-static char *check_entry(const fg_registry *r, const fg_plugin_entry *e) {
-    if (e->struct_size < sizeof(fg_plugin_entry))
-        return fg_strfmt("entry struct_size %u is smaller than fg_plugin_entry (%zu)", e->struct_size,
-                         sizeof(fg_plugin_entry));
-    if (e->abi_major != FG_ABI_MAJOR)
-        return fg_strfmt("built for ABI %u (this host speaks ABI %d)", e->abi_major, FG_ABI_MAJOR);
-    if (!fg_is_type_id(e->id)) return fg_strfmt("malformed plugin id \"%s\"", e->id ? e->id : "(null)");
-    if (e->node_count && !e->nodes) return fg_strfmt("node_count is %zu but nodes is NULL", e->node_count);
-    if (e->command_count && !e->commands)
-        return fg_strfmt("command_count is %zu but commands is NULL", e->command_count);
+/* The checks that depend on the file alone, in the order a load runs them.
+ * Fills f->types and f->commands with what passed before the first
+ * failure, f->refused with that failure. */
+static void self_check(const fg_plugin_entry *e, fg_index_entry *f) {
+    if (e->struct_size < sizeof(fg_plugin_entry)) {
+        f->refused = fg_strfmt("entry struct_size %u is smaller than fg_plugin_entry (%zu)", e->struct_size,
+                               sizeof(fg_plugin_entry));
+        return;
+    }
+    if (e->abi_major != FG_ABI_MAJOR) {
+        f->refused = fg_strfmt("built for ABI %u (this host speaks ABI %d)", e->abi_major, FG_ABI_MAJOR);
+        return;
+    }
+    if (!fg_is_type_id(e->id)) {
+        f->refused = fg_strfmt("malformed plugin id \"%s\"", e->id ? e->id : "(null)");
+        return;
+    }
+    f->plugin = fg_strdup(e->id);
+    if (e->node_count && !e->nodes) {
+        f->refused = fg_strfmt("node_count is %zu but nodes is NULL", e->node_count);
+        return;
+    }
+    if (e->command_count && !e->commands) {
+        f->refused = fg_strfmt("command_count is %zu but commands is NULL", e->command_count);
+        return;
+    }
     for (size_t i = 0; i < e->node_count; i++) {
-        char *why = check_node(e->nodes[i], i);
-        if (why) return why;
+        if ((f->refused = check_node(e->nodes[i], i))) return;
         const fg_node_desc *d = e->nodes[i];
         for (size_t j = 0; j < i; j++)
-            if (e->nodes[j]->version_major == d->version_major && strcmp(e->nodes[j]->id, d->id) == 0)
-                return fg_strfmt("node type %s/%u declared twice", d->id, d->version_major);
-        const fg_node_type *old = find_exact(r, d->id, d->version_major);
-        if (old)
-            return fg_strfmt("duplicate node type %s/%u: already provided by %s", d->id, d->version_major,
-                             old->plugin->file);
+            if (e->nodes[j]->version_major == d->version_major && strcmp(e->nodes[j]->id, d->id) == 0) {
+                f->refused = fg_strfmt("node type %s/%u declared twice", d->id, d->version_major);
+                return;
+            }
+        char *full = fg_strfmt("%s/%u", d->id, d->version_major);
+        if (!full || fg_index_list_add(&f->types, &f->type_count, full)) {
+            free(full);
+            f->refused = fg_strdup("out of memory");
+            return;
+        }
+        free(full);
     }
     for (size_t i = 0; i < e->command_count; i++) {
         const fg_command_desc *c = e->commands[i];
-        if (!c || c->struct_size < sizeof(fg_command_desc) || !c->main)
-            return fg_strfmt("commands[%zu]: NULL, too small or without main", i);
-        if (!fg_is_ident(c->name)) return fg_strfmt("commands[%zu]: malformed command name", i);
+        if (!c || c->struct_size < sizeof(fg_command_desc) || !c->main) {
+            f->refused = fg_strfmt("commands[%zu]: NULL, too small or without main", i);
+            return;
+        }
+        if (!fg_is_ident(c->name)) {
+            f->refused = fg_strfmt("commands[%zu]: malformed command name", i);
+            return;
+        }
         for (const char *const *b = builtin_commands; *b; b++)
-            if (strcmp(*b, c->name) == 0) return fg_strfmt("command \"%s\" would shadow a built-in command", c->name);
-        const fg_plugin *owner;
-        if (fg_registry_command(r, c->name, &owner))
-            return fg_strfmt("duplicate command \"%s\": already provided by %s", c->name, owner->file);
+            if (strcmp(*b, c->name) == 0) {
+                f->refused = fg_strfmt("command \"%s\" would shadow a built-in command", c->name);
+                return;
+            }
+        if (fg_index_list_add(&f->commands, &f->command_count, c->name)) {
+            f->refused = fg_strdup("out of memory");
+            return;
+        }
     }
-    return NULL;
 }
 
-int fg_registry_load_file(fg_registry *r, const char *path, const char **reason) {
-    char real[PATH_MAX];
-    if (!realpath(path, real)) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
-    for (size_t i = 0; i < r->seen_count; i++)
-        if (strcmp(r->seen[i], real) == 0) return 0;
-    if (grow((void **)&r->seen, &r->seen_cap, r->seen_count, sizeof *r->seen) == 0)
-        if ((r->seen[r->seen_count] = fg_strdup(real))) r->seen_count++;
-
+/* dlopen a file and check it by itself.  Returns the handle when the file
+ * passed (the caller still checks it against the other files), else NULL
+ * with f->refused set.  *cacheable is 0 when the library did not load: the
+ * cause may lie outside the file (a missing dependency), so the next start
+ * tries again. */
+static void *open_and_check(fg_registry *r, const char *path, fg_index_entry *f, int *cacheable,
+                            const fg_plugin_entry **entry, double *ms) {
+    *cacheable = 1;
+    *entry = NULL;
+    double t0 = now_ms();
     dlerror();
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    *ms = now_ms() - t0;
+    r->stats.opened++;
     if (!h) {
         const char *e = dlerror();
-        return refuse(r, path, fg_strfmt("cannot load: %s", e ? e : "unknown dlopen error"), reason);
+        f->refused = fg_strfmt("cannot load: %s", e ? e : "unknown dlopen error");
+        *cacheable = 0;
+        return NULL;
     }
     const fg_plugin_entry *e = dlsym(h, FG_PLUGIN_ENTRY_SYMBOL);
     if (!e) {
         /* Tell an ABI mismatch apart from a library that is no plugin. */
-        for (int v = 2; v <= 9; v++) {
+        for (int v = 2; v <= 9 && !f->refused; v++) {
             char sym[32];
             snprintf(sym, sizeof sym, "facegraph_plugin_v%d", v);
-            if (dlsym(h, sym)) {
-                dlclose(h);
-                return refuse(r, path, fg_strfmt("built for ABI %d (no %s; this host speaks ABI %d)", v,
-                                                 FG_PLUGIN_ENTRY_SYMBOL, FG_ABI_MAJOR), reason);
-            }
+            if (dlsym(h, sym))
+                f->refused = fg_strfmt("built for ABI %d (no %s; this host speaks ABI %d)", v, FG_PLUGIN_ENTRY_SYMBOL,
+                                       FG_ABI_MAJOR);
         }
+        if (!f->refused) f->refused = fg_strfmt("not a facegraph plugin: no %s symbol", FG_PLUGIN_ENTRY_SYMBOL);
+    } else {
+        self_check(e, f);
+    }
+    if (f->refused) {
         dlclose(h);
-        return refuse(r, path, fg_strfmt("not a facegraph plugin: no %s symbol", FG_PLUGIN_ENTRY_SYMBOL), reason);
+        return NULL;
     }
-    char *why = check_entry(r, e);
-    if (why) {
-        dlclose(h);
-        return refuse(r, path, why, reason);
-    }
-    fg_plugin *p = calloc(1, sizeof *p);
-    if (!p || grow((void **)&r->plugins, &r->plugin_cap, r->plugin_count, sizeof *r->plugins)) goto oom;
-    p->file = fg_strdup(path);
-    char *slash = strrchr(real, '/');
-    p->dir = slash ? fg_strfmt("%.*s", (int)(slash - real), real) : fg_strdup(".");
-    p->handle = h;
-    p->entry = e;
-    if (!p->file || !p->dir) goto oom;
-    for (size_t i = 0; i < e->node_count; i++) {
-        if (grow((void **)&r->types, &r->type_cap, r->type_count, sizeof *r->types)) goto oom_types;
-        fg_node_type *t = &r->types[r->type_count];
-        t->desc = e->nodes[i];
-        t->plugin = p;
-        t->full_id = fg_strfmt("%s/%u", t->desc->id, t->desc->version_major);
-        if (!t->full_id) goto oom_types;
-        r->type_count++;
-    }
-    r->plugins[r->plugin_count++] = p;
+    *entry = e;
+    return h;
+}
+
+/* ---- a file against the others -------------------------------------- */
+
+static int in_list(char **list, size_t n, const char *s) {
+    for (size_t i = 0; i < n; i++)
+        if (strcmp(list[i], s) == 0) return 1;
     return 0;
-oom_types:
-    while (r->type_count && r->types[r->type_count - 1].plugin == p) free(r->types[--r->type_count].full_id);
+}
+
+/* The first file before or beside self that is in use and declares s. */
+static const pfile *provider(const fg_registry *r, const pfile *self, const char *s, int command) {
+    for (size_t i = 0; i < r->file_count; i++) {
+        const pfile *o = r->files[i];
+        if (o == self || o->state == PF_REFUSED) continue;
+        if (command ? in_list(o->facts.commands, o->facts.command_count, s)
+                    : in_list(o->facts.types, o->facts.type_count, s))
+            return o;
+    }
+    return NULL;
+}
+
+/* Why f cannot be used beside the files already in use (or its own
+ * reason); NULL if it can.  Same order and wording as loading it. */
+static char *conflicts(const fg_registry *r, const pfile *self) {
+    const fg_index_entry *f = &self->facts;
+    for (size_t i = 0; i < f->type_count; i++) {
+        const pfile *o = provider(r, self, f->types[i], 0);
+        if (o) return fg_strfmt("duplicate node type %s: already provided by %s", f->types[i], o->path);
+    }
+    for (size_t i = 0; i < f->command_count; i++) {
+        const pfile *o = provider(r, self, f->commands[i], 1);
+        if (o) return fg_strfmt("duplicate command \"%s\": already provided by %s", f->commands[i], o->path);
+    }
+    return f->refused ? fg_strdup(f->refused) : NULL;
+}
+
+static void rebuild_types(fg_registry *r) {
+    r->type_count = 0;
+    for (size_t i = 0; i < r->plugin_count; i++) {
+        loaded_plugin *p = (loaded_plugin *)r->plugins[i];
+        for (size_t t = 0; t < p->type_count; t++) {
+            if (grow((void **)&r->types, &r->type_cap, r->type_count, sizeof *r->types)) return;
+            r->types[r->type_count++] = &p->types[t];
+        }
+    }
+}
+
+/* Make a checked, opened file a loaded plugin, in file order. */
+static int add_loaded(fg_registry *r, pfile *pf, size_t ord, void *h, const fg_plugin_entry *e, double ms) {
+    loaded_plugin *p = calloc(1, sizeof *p);
+    if (!p || grow((void **)&r->plugins, &r->plugin_cap, r->plugin_count, sizeof *r->plugins)) goto oom;
+    const char *real = pf->facts.file;
+    const char *slash = strrchr(real, '/');
+    p->pub.file = fg_strdup(pf->path);
+    p->pub.dir = slash ? fg_strfmt("%.*s", (int)(slash - real), real) : fg_strdup(".");
+    p->pub.handle = h;
+    p->pub.entry = e;
+    p->pub.open_ms = ms;
+    p->ord = ord;
+    p->types = calloc(e->node_count ? e->node_count : 1, sizeof *p->types);
+    if (!p->pub.file || !p->pub.dir || !p->types) goto oom;
+    for (size_t i = 0; i < e->node_count; i++) {
+        fg_node_type *t = &p->types[p->type_count];
+        t->desc = e->nodes[i];
+        t->plugin = &p->pub;
+        if (!(t->full_id = fg_strfmt("%s/%u", t->desc->id, t->desc->version_major))) goto oom;
+        p->type_count++;
+    }
+    size_t at = r->plugin_count;
+    while (at > 0 && ((loaded_plugin *)r->plugins[at - 1])->ord > ord) at--;
+    memmove(r->plugins + at + 1, r->plugins + at, (r->plugin_count - at) * sizeof *r->plugins);
+    r->plugins[at] = &p->pub;
+    r->plugin_count++;
+    pf->plugin = p;
+    pf->state = PF_LOADED;
+    rebuild_types(r);
+    return 0;
 oom:
-    if (p) { free(p->file); free(p->dir); free(p); }
+    if (p) {
+        for (size_t t = 0; t < p->type_count; t++) free(p->types[t].full_id);
+        free(p->types);
+        free(p->pub.file);
+        free(p->pub.dir);
+        free(p);
+    }
     dlclose(h);
-    return refuse(r, path, fg_strfmt("out of memory"), reason);
+    pf->state = PF_REFUSED;
+    return refuse(r, pf->path, fg_strdup("out of memory"), NULL);
+}
+
+/* Decide about a file whose facts are known: refuse it, load it (when it
+ * was opened) or leave it for its first use. */
+static int settle(fg_registry *r, pfile *pf, size_t ord, void *h, const fg_plugin_entry *e, double ms,
+                  const char **reason) {
+    char *why = conflicts(r, pf);
+    if (why) {
+        pf->state = PF_REFUSED;
+        if (h) dlclose(h);
+        return refuse(r, pf->path, why, reason);
+    }
+    if (h) return add_loaded(r, pf, ord, h, e, ms);
+    pf->state = PF_PENDING;
+    return 0;
+}
+
+static size_t ord_of(const fg_registry *r, const pfile *pf) {
+    for (size_t i = 0; i < r->file_count; i++)
+        if (r->files[i] == pf) return i;
+    return r->file_count;
+}
+
+/* ---- the index file ------------------------------------------------- */
+
+static const char *host_key(void) {
+    static char key[256];
+    if (!key[0])
+        snprintf(key, sizeof key, "facegraph %s; abi %d.%d; rules %d; sizes %zu %zu %zu %zu %zu; types %d; params %d",
+                 FG_VERSION, FG_ABI_MAJOR, FG_ABI_MINOR, FG_REGISTRY_RULES, sizeof(fg_plugin_entry),
+                 sizeof(fg_node_desc), sizeof(fg_param_desc), sizeof(fg_port_desc), sizeof(fg_command_desc),
+                 (int)FG_TYPE_COUNT_, (int)FG_PARAM_LAYOUT);
+    return key;
+}
+
+/* Write what this registry knows, plus the entries read for files outside
+ * its search path that are still there unchanged. */
+static void save_index(fg_registry *r) {
+    if (!r->index_path || !r->index_dirty) return;
+    fg_plugin_index out = {0};
+    int bad = 0;
+    for (size_t i = 0; !bad && i < r->file_count; i++)
+        if (r->files[i]->cacheable) bad = fg_plugin_index_add(&out, &r->files[i]->facts);
+    for (size_t i = 0; !bad && i < r->index.count && out.count < FG_INDEX_MAX_ENTRIES; i++) {
+        const fg_index_entry *e = &r->index.entries[i];
+        fg_file_id now;
+        if (fg_plugin_index_find(&out, e->file) || fg_file_id_of(e->file, &now) || !fg_file_id_equal(&now, &e->id))
+            continue;
+        bad = fg_plugin_index_add(&out, e);
+    }
+    if (!bad && fg_plugin_index_write(&out, r->index_path, host_key()) == 0) r->stats.index_writes++;
+    r->index_dirty = 0;
+    fg_plugin_index_free(&out);
+}
+
+char *fg_registry_index_path(void) {
+    char *dir = fg_host_cache_dir_path();
+    char *p = dir ? fg_strfmt("%s/plugin-index-1.json", dir) : NULL;
+    free(dir);
+    return p;
+}
+
+/* ---- loading -------------------------------------------------------- */
+
+static int consider(fg_registry *r, const char *path, const char **reason) {
+    char real[PATH_MAX];
+    if (!realpath(path, real)) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
+    for (size_t i = 0; i < r->file_count; i++)
+        if (strcmp(r->files[i]->facts.file, real) == 0) return 0;
+    pfile *pf = calloc(1, sizeof *pf);
+    if (!pf || grow((void **)&r->files, &r->file_cap, r->file_count, sizeof *r->files) ||
+        !(pf->path = fg_strdup(path)) || !(pf->facts.file = fg_strdup(real))) {
+        if (pf) { free(pf->path); free(pf); }
+        return refuse(r, path, fg_strfmt("out of memory"), reason);
+    }
+    size_t ord = r->file_count;
+    r->files[r->file_count++] = pf;
+    r->stats.files++;
+    int have_id = fg_file_id_of(real, &pf->facts.id) == 0;
+    const fg_index_entry *known = r->index_path && have_id ? fg_plugin_index_find(&r->index, real) : NULL;
+    if (known && fg_file_id_equal(&known->id, &pf->facts.id)) {
+        fg_file_id id = pf->facts.id;
+        fg_index_entry_clear(&pf->facts);
+        if (fg_index_entry_copy(&pf->facts, known) == 0) {
+            pf->facts.id = id;
+            pf->cacheable = 1;
+            r->stats.from_index++;
+            return settle(r, pf, ord, NULL, NULL, 0, reason);
+        }
+        if (!(pf->facts.file = fg_strdup(real))) return refuse(r, path, fg_strfmt("out of memory"), reason);
+        pf->facts.id = id;
+    }
+    const fg_plugin_entry *e;
+    double ms;
+    void *h = open_and_check(r, path, &pf->facts, &pf->cacheable, &e, &ms);
+    if (!have_id) pf->cacheable = 0;
+    if (pf->cacheable && r->index_path) r->index_dirty = 1;
+    return settle(r, pf, ord, h, e, ms, reason);
+}
+
+/* First use of a file the index described: open it now.  If it no longer
+ * matches what the index said (changed since the scan), the index is
+ * corrected. */
+static void load_pending(fg_registry *r, pfile *pf) {
+    fg_index_entry now = {0};
+    now.file = fg_strdup(pf->facts.file);
+    if (!now.file || fg_file_id_of(now.file, &now.id)) now.id = pf->facts.id;
+    int cacheable;
+    const fg_plugin_entry *e;
+    double ms;
+    void *h = open_and_check(r, pf->path, &now, &cacheable, &e, &ms);
+    if (!now.file || !fg_index_entry_same_facts(&now, &pf->facts) || !fg_file_id_equal(&now.id, &pf->facts.id)) {
+        if (now.file) {
+            fg_index_entry_clear(&pf->facts);
+            pf->facts = now;
+            memset(&now, 0, sizeof now);
+        }
+        pf->cacheable = cacheable;
+        r->index_dirty = 1; /* the file's entry changed or (not cacheable) goes */
+    }
+    fg_index_entry_clear(&now);
+    if (settle(r, pf, ord_of(r, pf), h, e, ms, NULL)) pf->refused_late = 1;
+    save_index(r);
+}
+
+int fg_registry_load_file(fg_registry *r, const char *path, const char **reason) {
+    return consider(r, path, reason);
 }
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
@@ -295,12 +566,49 @@ void fg_registry_load_dir(fg_registry *r, const char *dir) {
     if (n) qsort(names, n, sizeof *names, cmp_str); /* same order on every machine */
     for (size_t i = 0; i < n; i++) {
         char *path = fg_strfmt("%s/%s", dir, names[i]);
-        if (path) fg_registry_load_file(r, path, NULL);
+        if (path) consider(r, path, NULL);
         free(path);
         free(names[i]);
     }
     free(names);
 }
+
+void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const char *index_path) {
+    double t0 = now_ms();
+    if (index_path && !r->index_path && (r->index_path = fg_strdup(index_path))) {
+        /* Missing, corrupt or from other rules: start from nothing and
+         * write a good one. */
+        if (fg_plugin_index_read(&r->index, index_path, host_key())) r->index_dirty = 1;
+    }
+    for (size_t i = 0; i < n; i++)
+        if (dirs[i]) fg_registry_load_dir(r, dirs[i]);
+    save_index(r);
+    r->stats.scan_ms += now_ms() - t0;
+}
+
+void fg_registry_scan_default(fg_registry *r) {
+    char *dirs[64];
+    size_t n = fg_registry_search_dirs(dirs, 64);
+    /* No writable cache dir: no index, every file is opened now. */
+    char *cache = fg_host_cache_dir_path();
+    char *index = cache && fg_mkdirs(cache) == 0 && access(cache, W_OK) == 0 ? fg_registry_index_path() : NULL;
+    fg_registry_scan_dirs(r, dirs, n, index);
+    free(index);
+    free(cache);
+    for (size_t i = 0; i < n; i++) free(dirs[i]);
+}
+
+void fg_registry_load_all(fg_registry *r) {
+    for (size_t i = 0; i < r->file_count; i++)
+        if (r->files[i]->state == PF_PENDING) load_pending(r, r->files[i]);
+}
+
+void fg_registry_load_default(fg_registry *r) {
+    fg_registry_scan_default(r);
+    fg_registry_load_all(r);
+}
+
+void fg_registry_get_stats(const fg_registry *r, fg_registry_stats *s) { *s = r->stats; }
 
 size_t fg_registry_search_dirs(char **dirs, size_t max) {
     size_t n = 0;
@@ -336,23 +644,46 @@ size_t fg_registry_search_dirs(char **dirs, size_t max) {
     return n;
 }
 
-void fg_registry_load_default(fg_registry *r) {
-    char *dirs[64];
-    size_t n = fg_registry_search_dirs(dirs, 64);
-    for (size_t i = 0; i < n; i++) {
-        if (dirs[i]) fg_registry_load_dir(r, dirs[i]);
-        free(dirs[i]);
-    }
-}
 
 size_t fg_registry_plugin_count(const fg_registry *r) { return r->plugin_count; }
 const fg_plugin *fg_registry_plugin(const fg_registry *r, size_t i) { return r->plugins[i]; }
 size_t fg_registry_type_count(const fg_registry *r) { return r->type_count; }
-const fg_node_type *fg_registry_type(const fg_registry *r, size_t i) { return &r->types[i]; }
+const fg_node_type *fg_registry_type(const fg_registry *r, size_t i) { return r->types[i]; }
 size_t fg_registry_refusal_count(const fg_registry *r) { return r->refusal_count; }
 const fg_refusal *fg_registry_refusal(const fg_registry *r, size_t i) { return &r->refusals[i]; }
 
-const fg_node_type *fg_registry_find(const fg_registry *r, const char *type, char **why) {
+/* Does "id/major" name id (and major, when major > 0)? */
+static int names_type(const char *full, const char *id, long major) {
+    size_t n = strlen(id);
+    if (strncmp(full, id, n) != 0 || full[n] != '/') return 0;
+    return major <= 0 || strtol(full + n + 1, NULL, 10) == major;
+}
+
+/* Open the files not loaded yet that declare id (and major). */
+static void load_providers(fg_registry *r, const char *id, long major) {
+    for (size_t i = 0; i < r->file_count; i++) {
+        pfile *pf = r->files[i];
+        if (pf->state != PF_PENDING) continue;
+        for (size_t t = 0; t < pf->facts.type_count; t++)
+            if (names_type(pf->facts.types[t], id, major)) {
+                load_pending(r, pf);
+                break;
+            }
+    }
+}
+
+/* A file that declares id, found unusable only when it was first used. */
+static const pfile *refused_late(const fg_registry *r, const char *id) {
+    for (size_t i = 0; i < r->file_count; i++) {
+        const pfile *pf = r->files[i];
+        for (size_t t = 0; pf->refused_late && t < pf->facts.type_count; t++)
+            if (names_type(pf->facts.types[t], id, -1)) return pf;
+    }
+    return NULL;
+}
+
+const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, char **why) {
+    fg_registry *r = (fg_registry *)cr; /* loading on first use is invisible to the caller */
     if (why) *why = NULL;
     if (!type) return NULL;
     const char *slash = strchr(type, '/');
@@ -375,9 +706,10 @@ const fg_node_type *fg_registry_find(const fg_registry *r, const char *type, cha
         if (why) *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
         return NULL;
     }
+    load_providers(r, id, major);
     const fg_node_type *best = NULL;
     for (size_t i = 0; i < r->type_count; i++) {
-        const fg_node_type *t = &r->types[i];
+        const fg_node_type *t = r->types[i];
         if (strcmp(t->desc->id, id) != 0) continue;
         if (major > 0 ? t->desc->version_major == (uint32_t)major
                       : (!best || t->desc->version_major > best->desc->version_major))
@@ -385,20 +717,27 @@ const fg_node_type *fg_registry_find(const fg_registry *r, const char *type, cha
     }
     if (best || !why) return best;
     /* Say which versions exist, or suggest a near name. */
+    if (major > 0) load_providers(r, id, -1);
     char have[256] = "";
     for (size_t i = 0; i < r->type_count; i++)
-        if (strcmp(r->types[i].desc->id, id) == 0 && strlen(have) + strlen(r->types[i].full_id) + 3 < sizeof have) {
+        if (strcmp(r->types[i]->desc->id, id) == 0 && strlen(have) + strlen(r->types[i]->full_id) + 3 < sizeof have) {
             if (*have) strcat(have, ", ");
-            strcat(have, r->types[i].full_id);
+            strcat(have, r->types[i]->full_id);
         }
+    const pfile *late = refused_late(r, id);
     if (*have)
         *why = fg_strfmt("unknown node type \"%s\" (loaded: %s)", type, have);
-    else
+    else if (late) {
+        const char *reason = "refused";
+        for (size_t i = 0; i < r->refusal_count; i++)
+            if (strcmp(r->refusals[i].file, late->path) == 0) reason = r->refusals[i].reason;
+        *why = fg_strfmt("unknown node type \"%s\" (its plugin %s was refused: %s)", type, late->path, reason);
+    } else
         *why = fg_strfmt("unknown node type \"%s\" (see `facegraph plugins`)", type);
     return NULL;
 }
 
-const fg_command_desc *fg_registry_command(const fg_registry *r, const char *name, const fg_plugin **owner) {
+static const fg_command_desc *loaded_command(const fg_registry *r, const char *name, const fg_plugin **owner) {
     for (size_t i = 0; i < r->plugin_count; i++) {
         const fg_plugin_entry *e = r->plugins[i]->entry;
         for (size_t c = 0; c < e->command_count; c++)
@@ -408,6 +747,19 @@ const fg_command_desc *fg_registry_command(const fg_registry *r, const char *nam
             }
     }
     return NULL;
+}
+
+const fg_command_desc *fg_registry_command(const fg_registry *cr, const char *name, const fg_plugin **owner) {
+    fg_registry *r = (fg_registry *)cr; /* as fg_registry_find */
+    const fg_command_desc *c = loaded_command(r, name, owner);
+    for (size_t i = 0; !c && i < r->file_count; i++) {
+        pfile *pf = r->files[i];
+        if (pf->state == PF_PENDING && in_list(pf->facts.commands, pf->facts.command_count, name)) {
+            load_pending(r, pf);
+            c = loaded_command(r, name, owner);
+        }
+    }
+    return c;
 }
 
 size_t fg_registry_command_count(const fg_registry *r) {

@@ -3,11 +3,21 @@
  * Phone timings come from the Segment relation (each item's "end"); the
  * phone names are Flite's US English phoneset (ARPAbet-like, "pau" for
  * silence), mapped to IPA.  Flite's voice registration and lexicon are
- * global, so calls are serialised. */
+ * global, so calls are serialised.
+ *
+ * Flite's statistical voices place their phone boundaries ahead of their
+ * own audio: the boundaries come from the duration model, the sound from
+ * spectral frames trained on automatically aligned speech, and the two
+ * disagree by a roughly constant amount per voice (measured over 18 lines:
+ * slt 10-30 ms, rms 5-15 ms, awb and the diphone kal voices 0-10 ms).  The
+ * audio is what the viewer hears, so the phones are moved onto it: every
+ * inner boundary is shifted by the one lag (within ±50 ms, 1 ms steps)
+ * that best lines the vowels up with the audio's loudness. */
 #include "fg_speech.h"
 
 #include <flite/flite.h>
 #include <ctype.h>
+#include <math.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +38,65 @@ static int flite_ready;
 static pthread_mutex_t flite_mutex = PTHREAD_MUTEX_INITIALIZER;
 
 const char *const *fg_flite_voices(void) { return voice_names; }
+
+/* The lag (seconds, positive: the audio comes later) between the vowels
+ * and the audio's RMS envelope (±10 ms), by Pearson correlation at 1 ms
+ * steps within ±RETIME_MAX_MS. */
+#define RETIME_MAX_MS 50
+static double vowel_audio_lag(const fg_utterance *u) {
+    const double step = 0.001;
+    size_t n = (size_t)floor(u->duration / step);
+    if (n < 4 * RETIME_MAX_MS || u->sample_rate <= 0) return 0;
+    double *ind = calloc(n, sizeof *ind), *env = malloc(n * sizeof *env),
+           *sq = malloc((u->sample_count + 1) * sizeof *sq);
+    double lag = 0;
+    if (!ind || !env || !sq) goto done;
+    sq[0] = 0;
+    for (size_t i = 0; i < u->sample_count; i++) sq[i + 1] = sq[i] + (double)u->samples[i] * u->samples[i];
+    long half = lround(0.010 * u->sample_rate);
+    for (size_t f = 0; f < n; f++) {
+        long c = lround((double)f * step * u->sample_rate), lo = c - half, hi = c + half;
+        if (lo < 0) lo = 0;
+        if (hi > (long)u->sample_count) hi = (long)u->sample_count;
+        env[f] = hi > lo ? sqrt((sq[hi] - sq[lo]) / (double)(hi - lo)) : 0;
+    }
+    for (size_t i = 0; i < u->count; i++) {
+        const fg_phoneme *p = &u->phonemes[i];
+        if (p->cls != FG_PH_VOWEL && p->cls != FG_PH_DIPHTHONG) continue;
+        for (size_t f = (size_t)ceil(p->start / step); f < n && (double)f * step < p->end; f++) ind[f] = 1;
+    }
+    double best = -2;
+    for (int k = -RETIME_MAX_MS; k <= RETIME_MAX_MS; k++) {
+        /* correlation of ind[f] with env[f + k] over the frames both have */
+        double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+        size_t m = 0;
+        for (size_t f = k < 0 ? (size_t)-k : 0; f < n && (long)f + k < (long)n; f++) {
+            double a = ind[f], b = env[f + k];
+            sx += a; sy += b; sxx += a * a; syy += b * b; sxy += a * b;
+            m++;
+        }
+        double vx = sxx - sx * sx / (double)m, vy = syy - sy * sy / (double)m;
+        if (vx <= 0 || vy <= 0) continue;
+        double r = (sxy - sx * sy / (double)m) / sqrt(vx * vy);
+        if (r > best) { best = r; lag = k * step; }
+    }
+done:
+    free(ind);
+    free(env);
+    free(sq);
+    return lag;
+}
+
+/* Move every inner boundary by d seconds, kept inside [0, T] and in order. */
+static void retime(fg_utterance *u, double d) {
+    for (size_t i = 1; i < u->count; i++) {
+        double b = u->phonemes[i].start + d;
+        if (b < u->phonemes[i - 1].start) b = u->phonemes[i - 1].start;
+        if (b > u->duration) b = u->duration;
+        u->phonemes[i - 1].end = u->phonemes[i].start = b;
+    }
+    if (u->count) u->phonemes[u->count - 1].end = u->duration;
+}
 
 int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen) {
     memset(out, 0, sizeof *out);
@@ -114,6 +183,7 @@ unlock:
         }
         snprintf(out->language, sizeof out->language, "en-us");
         rc = fg_utterance_finish(out, T, "flite", err, errlen);
+        if (rc == FG_OK) retime(out, vowel_audio_lag(out));
     }
     if (rc != FG_OK) fg_utterance_free(out);
     return rc;

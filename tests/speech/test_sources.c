@@ -518,13 +518,16 @@ static double corr_at(const double *x, const double *y, size_t n, int lag) {
  * envelope (RMS over ±10 ms at each frame).  Mouth closed (near the pause
  * gap) at the middle of /p b m/ and of pauses, open at vowels; the lag of
  * best correlation is the lip-sync offset (positive: the audio comes after
- * the mouth).  Also: espeak-ng's phoneme times are on the audio's clock —
- * the pauses it reports are the silent stretches of the audio. */
-static void lipsync_line(const char *text, const char *voice, const fg_viseme_model *m, double *lag_out) {
+ * the mouth).  Also: the phoneme times are on the audio's clock — the
+ * pauses reported are the quiet stretches of the audio.  Flite's phones are
+ * re-timed onto its audio (fg_flite.c); its bound is |lag| <= 40 ms. */
+static void lipsync_line(int flite, const char *text, const char *voice, const fg_viseme_model *m,
+                         double *lag_out) {
     fg_utterance u;
     char err[512];
     *lag_out = NAN;
-    int rc = fg_espeak_synth(text, voice, 175, 50, &u, err, sizeof err);
+    int rc = flite ? fg_flite_synth(text, voice, &u, err, sizeof err)
+                   : fg_espeak_synth(text, voice, 175, 50, &u, err, sizeof err);
     CHECK(rc == 0);
     if (rc) { fprintf(stderr, "%s\n", err); return; }
     const double fps = 100;
@@ -595,12 +598,14 @@ static void lipsync_line(const char *text, const char *voice, const fg_viseme_mo
            "open vowels >= %.2f mm  pause audio rms <= %.5f  \"%s\"\n",
            voice, u.duration, *lag_out, corr_at(gap, env, frames, 0), rbest, closed_max, pause_max, open_min,
            pause_rms, text);
-    CHECK(fabs(*lag_out) <= 30.0);
+    CHECK(fabs(*lag_out) <= (flite ? 40.0 : 30.0));
     CHECK(corr_at(gap, env, frames, 0) > 0.3);
     CHECK(closed_max < 1.0);
     CHECK(pause_max < 1.0);
     CHECK(open_min > 6.0);
-    CHECK(pause_rms < 0.003);
+    /* espeak-ng's pauses are digital silence; Flite's carry its noise floor
+     * and the edges of its re-timed phones (vowels: RMS 0.1-0.3). */
+    CHECK(pause_rms < (flite ? 0.02 : 0.003));
     free(k);
     free(a);
     free(gap);
@@ -609,29 +614,39 @@ static void lipsync_line(const char *text, const char *voice, const fg_viseme_mo
 }
 
 static void test_lipsync(void) {
-    static const struct { const char *voice, *text; } lines[] = {
-        {"en-us", "Papa bought a mop, and the boy is home."},
-        {"en-us", "My mother made a map of Maine, but Bob lost it by the pier."},
-        {"en-us", "Where are you going? We will meet at the big blue boat at nine."},
-        {"en", "Please pass the butter; I am famished."},
+    static const struct { int flite; const char *voice, *text; } lines[] = {
+        {0, "en-us", "Papa bought a mop, and the boy is home."},
+        {0, "en-us", "My mother made a map of Maine, but Bob lost it by the pier."},
+        {0, "en-us", "Where are you going? We will meet at the big blue boat at nine."},
+        {0, "en", "Please pass the butter; I am famished."},
         /* vowel to vowel across words: espeak-ng's voiced "pause" */
-        {"en-us", "The rain in Spain stays mainly in the plain."},
-        {"en-us", "Absolutely amazing. I am amazed."},
-        {"en-us", "Bring me the big black bag from the bedroom."},
-        {"de", "Guten Tag! Wie geht es dir? Mir geht es sehr gut."},
+        {0, "en-us", "The rain in Spain stays mainly in the plain."},
+        {0, "en-us", "Absolutely amazing. I am amazed."},
+        {0, "en-us", "Bring me the big black bag from the bedroom."},
+        {0, "de", "Guten Tag! Wie geht es dir? Mir geht es sehr gut."},
+        /* Flite: every voice, the same kind of lines */
+        {1, "slt", "Papa bought a mop, and the boy is home."},
+        {1, "slt", "My mother made a map of Maine, but Bob lost it by the pier."},
+        {1, "slt", "Where are you going? We will meet at the big blue boat at nine."},
+        {1, "rms", "Bring me the big black bag from the bedroom."},
+        {1, "awb", "Please pass the butter; I am famished."},
+        {1, "kal16", "Absolutely amazing. I am amazed."},
+        {1, "kal", "My mother made a map of Maine, but Bob lost it by the pier."},
     };
     fg_viseme_model m;
     char err[256];
     CHECK(fg_viseme_model_default(&m, err, sizeof err) == 0);
-    double sum = 0;
-    int n = 0;
+    double sum[2] = {0, 0};
+    int n[2] = {0, 0};
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
         double lag;
-        lipsync_line(lines[i].text, lines[i].voice, &m, &lag);
-        if (isfinite(lag)) { sum += lag; n++; }
+        lipsync_line(lines[i].flite, lines[i].text, lines[i].voice, &m, &lag);
+        if (isfinite(lag)) { sum[lines[i].flite] += lag; n[lines[i].flite]++; }
     }
-    printf("mean lag %+.1f ms over %d lines\n", n ? sum / n : NAN, n);
-    CHECK(n > 0 && fabs(sum / n) <= 20.0);
+    for (int e = 0; e < 2; e++) {
+        printf("%s: mean lag %+.1f ms over %d lines\n", e ? "flite" : "espeak-ng", n[e] ? sum[e] / n[e] : NAN, n[e]);
+        CHECK(n[e] > 0 && fabs(sum[e] / n[e]) <= 20.0);
+    }
     fg_viseme_model_free(&m);
 }
 

@@ -56,7 +56,7 @@ add_test(NAME sdk.check_plugin.not_a_plugin
 # with a required input file cannot be run on generated data).  Plugins
 # whose nodes render or encode video take ~30 s per check (never two at
 # once), and minutes under the sanitizers, whose build their own tests cover.
-set(fg_check_plugin_slow fg_render fg_export)
+set(fg_check_plugin_slow fg_render fg_playback fg_export)
 get_property(fg_builtin_plugins GLOBAL PROPERTY FG_BUILTIN_PLUGINS)
 foreach(p ${fg_builtin_plugins})
   add_test(NAME sdk.check_plugin.builtin.${p}

@@ -1,0 +1,36 @@
+/* fg_render_node — what the two render plugins' nodes share: the camera
+ * and look params, reading them, checking the mesh and motion inputs.
+ * fg.render.frames/1 (fg_render.so) and fg.playback/1 (fg_playback.so)
+ * live in separate plugin files so that rendering frames does not load
+ * SDL2. */
+#ifndef FG_RENDER_NODE_H
+#define FG_RENDER_NODE_H
+#include <facegraph/plugin.h>
+
+#include "fg_raster.h"
+
+#define FG_RENDER_P(id, type, def, lo, hi, unit, doc) {sizeof(fg_param_desc), id, type, 0, def, lo, hi, unit, doc, NULL}
+
+#define FG_RENDER_CAMERA_PARAMS                                                                                    \
+    FG_RENDER_P("yaw", FG_PARAM_FLOAT, "0", -180, 180, "deg",                                                      \
+      "Camera turn about the vertical axis; positive looks from the subject's left. 0 = front view."),             \
+    FG_RENDER_P("pitch", FG_PARAM_FLOAT, "0", -89, 89, "deg", "Camera elevation; positive looks down from above."), \
+    FG_RENDER_P("distance", FG_PARAM_FLOAT, "0", 0, 1e9, "model units",                                            \
+      "Camera distance from the head's centre; 0 frames the head automatically."),                                 \
+    FG_RENDER_P("fov", FG_PARAM_FLOAT, "25", 1, 120, "deg", "Vertical field of view."),                            \
+    FG_RENDER_P("background", FG_PARAM_STRING, "\"gradient\"", 1, 0, NULL,                                         \
+      "\"gradient\", a solid \"#rrggbb\" or a vertical gradient \"#rrggbb,#rrggbb\" (top, bottom)."),              \
+    FG_RENDER_P("antialias", FG_PARAM_BOOL, "true", 1, 0, NULL, "2×2 supersampled edges (off: one sample per pixel).")
+
+/* Read the camera and look params.  Returns FG_OK or FG_EINVAL with the
+ * error reported. */
+int fg_render_read_look(const fg_params *ps, fg_camera *cam, fg_raster_opts *o, const fg_host *h);
+/* Where a rasterizer error points (a param path), or NULL. */
+const char *fg_render_error_path(const char *msg);
+/* Check the mesh (and the motion, if connected) the renderer depends on. */
+int fg_render_check_inputs(const fg_mesh *mesh, const fg_motion *mo, const fg_host *h);
+/* Nodes without instance state. */
+int fg_render_no_create(const fg_params *ps, void **inst, const fg_host *h);
+void fg_render_no_destroy(void *inst, const fg_host *h);
+
+#endif

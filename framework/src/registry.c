@@ -48,7 +48,6 @@ typedef struct pfile {
     fg_index_entry facts; /* facts.file is the real path */
     int state;
     int cacheable;        /* facts belong in the index (not a dlopen failure) */
-    int refused_late;     /* refused on first use, after the start's warnings */
     loaded_plugin *plugin;
 } pfile;
 
@@ -540,7 +539,7 @@ static void load_pending(fg_registry *r, pfile *pf) {
         r->index_dirty = 1; /* the file's entry changed or (not cacheable) goes */
     }
     fg_index_entry_clear(&now);
-    if (settle(r, pf, ord_of(r, pf), h, e, ms, NULL)) pf->refused_late = 1;
+    settle(r, pf, ord_of(r, pf), h, e, ms, NULL);
     save_index(r);
 }
 
@@ -659,27 +658,22 @@ static int names_type(const char *full, const char *id, long major) {
     return major <= 0 || strtol(full + n + 1, NULL, 10) == major;
 }
 
-/* Open the files not loaded yet that declare id (and major). */
-static void load_providers(fg_registry *r, const char *id, long major) {
+/* Open the files not loaded yet that declare id (and major).  Returns the
+ * first of them that turned out unusable (changed since it was indexed),
+ * if any: its refusal comes after the start's warnings. */
+static const pfile *load_providers(fg_registry *r, const char *id, long major) {
+    const pfile *late = NULL;
     for (size_t i = 0; i < r->file_count; i++) {
         pfile *pf = r->files[i];
         if (pf->state != PF_PENDING) continue;
         for (size_t t = 0; t < pf->facts.type_count; t++)
             if (names_type(pf->facts.types[t], id, major)) {
                 load_pending(r, pf);
+                if (pf->state == PF_REFUSED && !late) late = pf;
                 break;
             }
     }
-}
-
-/* A file that declares id, found unusable only when it was first used. */
-static const pfile *refused_late(const fg_registry *r, const char *id) {
-    for (size_t i = 0; i < r->file_count; i++) {
-        const pfile *pf = r->files[i];
-        for (size_t t = 0; pf->refused_late && t < pf->facts.type_count; t++)
-            if (names_type(pf->facts.types[t], id, -1)) return pf;
-    }
-    return NULL;
+    return late;
 }
 
 const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, char **why) {
@@ -706,7 +700,7 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
         if (why) *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
         return NULL;
     }
-    load_providers(r, id, major);
+    const pfile *late = load_providers(r, id, major);
     const fg_node_type *best = NULL;
     for (size_t i = 0; i < r->type_count; i++) {
         const fg_node_type *t = r->types[i];
@@ -717,14 +711,16 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
     }
     if (best || !why) return best;
     /* Say which versions exist, or suggest a near name. */
-    if (major > 0) load_providers(r, id, -1);
+    if (major > 0) {
+        const pfile *other = load_providers(r, id, -1);
+        if (!late) late = other;
+    }
     char have[256] = "";
     for (size_t i = 0; i < r->type_count; i++)
         if (strcmp(r->types[i]->desc->id, id) == 0 && strlen(have) + strlen(r->types[i]->full_id) + 3 < sizeof have) {
             if (*have) strcat(have, ", ");
             strcat(have, r->types[i]->full_id);
         }
-    const pfile *late = refused_late(r, id);
     if (*have)
         *why = fg_strfmt("unknown node type \"%s\" (loaded: %s)", type, have);
     else if (late) {

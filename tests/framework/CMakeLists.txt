@@ -52,6 +52,22 @@ foreach(t plugin_faults outputs probe cli malformed)
   set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60)
 endforeach()
 
+# The plugin index: a plugin that counts its loads, built good and bad, in a
+# dir of its own (the test copies them to touch and replace them).
+set(FG_COUNTED_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/counted_plugins)
+fg_test_plugin(fg_counted ${FG_COUNTED_PLUGIN_DIR} plugins/load_counter.c)
+fg_test_plugin(fg_counted_bad ${FG_COUNTED_PLUGIN_DIR} plugins/load_counter.c)
+target_compile_definitions(fg_counted_bad PRIVATE FG_COUNTED_BAD_ABI=1)
+add_dependencies(fg_framework_test_plugins fg_counted fg_counted_bad)
+add_test(NAME framework.plugin_index
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin_index.py
+    --runner $<TARGET_FILE:facegraph> --source ${PROJECT_SOURCE_DIR}
+    --work ${CMAKE_CURRENT_BINARY_DIR}/plugin_index-work
+    --plugins ${FG_PLUGIN_BUILD_DIR} --test-plugins ${FG_TEST_PLUGIN_DIR}
+    --bad-plugins ${FG_BAD_PLUGIN_DIR})
+set_tests_properties(framework.plugin_index PROPERTIES TIMEOUT 60
+  ENVIRONMENT "${FG_TEST_ENV};FG_COUNTED_DIR=${FG_COUNTED_PLUGIN_DIR}")
+
 # C tests against the library: JSON positions, runtime cache, host services.
 foreach(t json_pos runtime_cache host)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)

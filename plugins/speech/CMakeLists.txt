@@ -1,7 +1,14 @@
-# fg_speech: TTS sources (espeak-ng, Flite), recorded lines, viseme spline.
-# The logic lives in fg_speech_core (static, PIC) so the unit tests and the
-# expression plugin's simulated capture session link the same code.
-pkg_check_modules(FG_ESPEAK REQUIRED IMPORTED_TARGET espeak-ng)
+# The speech plugins: fg_speech (fg.tts.espeak, fg.viseme.spline), fg_flite
+# (fg.tts.flite) and fg_recorded (fg.speech.recorded), one file per set of
+# libraries, so that a graph loads only what it uses.  The logic lives in
+# static, PIC libraries that the unit tests and the expression plugin's
+# simulated capture session link too:
+#   fg_speech_core      utterances, espeak-ng (dlopen()ed on first use: only
+#                       its header here), alignment files, the prebuilt
+#                       viseme model, what the source nodes share
+#   fg_speech_flite     Flite and its voices
+#   fg_speech_recorded  recorded audio (libsndfile)
+pkg_check_modules(FG_ESPEAK REQUIRED espeak-ng)
 pkg_check_modules(FG_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 find_package(cJSON CONFIG REQUIRED)
 find_package(Threads REQUIRED)
@@ -20,12 +27,29 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
   COMMENT "Building the default viseme model table" VERBATIM)
 
 add_library(fg_speech_core STATIC
-  fg_utterance.c fg_espeak.c fg_flite.c fg_align.c fg_viseme_prebuilt.c
-  ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
+  fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_espeak_voices.c fg_align.c fg_viseme_prebuilt.c
+  fg_speech_nodes.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
 target_include_directories(fg_speech_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
 target_link_libraries(fg_speech_core PUBLIC fg_common facegraph::sdk
-  PRIVATE PkgConfig::FG_ESPEAK PkgConfig::FG_SNDFILE cjson ${fg_flite_libs} Threads::Threads m)
+  PRIVATE cjson Threads::Threads ${CMAKE_DL_LIBS} m)
 set_target_properties(fg_speech_core PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 
+add_library(fg_speech_flite STATIC fg_flite.c)
+target_include_directories(fg_speech_flite PRIVATE ${FG_FLITE_INCLUDE})
+target_link_libraries(fg_speech_flite PUBLIC fg_speech_core PRIVATE ${fg_flite_libs} Threads::Threads m)
+set_target_properties(fg_speech_flite PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
+
+add_library(fg_speech_recorded STATIC fg_recorded.c)
+target_link_libraries(fg_speech_recorded PUBLIC fg_speech_core PRIVATE PkgConfig::FG_SNDFILE)
+set_target_properties(fg_speech_recorded PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
+
 facegraph_add_plugin(fg_speech SOURCES fg_speech_plugin.c LIBRARIES fg_speech_core)
+facegraph_add_plugin(fg_flite SOURCES fg_flite_plugin.c LIBRARIES fg_speech_flite)
+facegraph_add_plugin(fg_recorded SOURCES fg_recorded_plugin.c LIBRARIES fg_speech_recorded)
+# fg_common links OpenBLAS/LAPACK for the code that needs them (building
+# the viseme model, binding); a plugin that uses none of it must not load
+# them (OpenBLAS alone starts its threads at load).
+foreach(p fg_speech fg_flite fg_recorded)
+  target_link_options(${p} PRIVATE LINKER:--as-needed)
+endforeach()

@@ -11,15 +11,21 @@
  * deadline and kills a child that overruns.  Calls are therefore
  * independent and may run in parallel.
  *
+ * The library itself is loaded on first use (fg_espeak_lib.h), in the
+ * parent, before the first fork, so every child starts with it mapped.
+ *
  * Timing: each phoneme event carries its start sample; the next event's
  * start is its end; the audio's end closes the last one.  Pauses arrive as
  * empty names; fg_utterance_finish merges and pads them. */
 #define _POSIX_C_SOURCE 200809L
 #include "fg_speech.h"
 
-#include <espeak-ng/speak_lib.h>
+#include "fg_espeak_lib.h"
+#include "fg_espeak_voices.h"
+
 #include <ctype.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <poll.h>
 #include <signal.h>
@@ -114,30 +120,32 @@ static int write_all(int fd, const void *buf, size_t n) {
     return 0;
 }
 
-/* In the child: synthesize (text NULL: only check the voice) and reply. */
-static void child_main(int fd, const char *text, const char *voice, int rate, int pitch) {
+/* In the child: synthesize (text NULL: only check the voice) and reply:
+ * the reply, the events, then the samples (the parent sizes the audio from
+ * the reply and the events before the samples arrive). */
+static void child_main(int fd, const fg_espeak_api *es, const char *text, const char *voice, int rate, int pitch) {
     collect c;
     memset(&c, 0, sizeof c);
     child_collect = &c;
     reply r;
     memset(&r, 0, sizeof r);
     r.magic = MAGIC;
-    int sr = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
+    int sr = es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
                                espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA |
                                    espeakINITIALIZE_DONT_EXIT);
     if (sr <= 0) {
         r.rc = FG_EINTERNAL;
         snprintf(r.err, sizeof r.err, "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
-    } else if (espeak_SetVoiceByName(voice) != EE_OK) {
+    } else if (es->SetVoiceByName(voice) != EE_OK) {
         r.rc = FG_EINVAL;
         snprintf(r.err, sizeof r.err, "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
                  "`espeak-ng --voices` lists them)", voice);
     } else if (text) {
-        espeak_SetSynthCallback(on_synth);
-        espeak_SetParameter(espeakRATE, rate, 0);
-        espeak_SetParameter(espeakPITCH, pitch, 0);
-        if (espeak_Synth(text, strlen(text) + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8 | espeakENDPAUSE, NULL, NULL) != EE_OK ||
-            espeak_Synchronize() != EE_OK) {
+        es->SetSynthCallback(on_synth);
+        es->SetParameter(espeakRATE, rate, 0);
+        es->SetParameter(espeakPITCH, pitch, 0);
+        if (es->Synth(text, strlen(text) + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8 | espeakENDPAUSE, NULL, NULL) != EE_OK ||
+            es->Synchronize() != EE_OK) {
             if (!c.failed) {
                 r.rc = FG_EINTERNAL;
                 snprintf(r.err, sizeof r.err, "espeak-ng: synthesis failed");
@@ -155,9 +163,8 @@ static void child_main(int fd, const char *text, const char *voice, int rate, in
         r.nevents = c.nev;
     }
     uint32_t trailer = TRAILER;
-    int bad = write_all(fd, &r, sizeof r) ||
-              (r.nsamples && write_all(fd, c.pcm, c.n * sizeof *c.pcm)) ||
-              (r.nevents && write_all(fd, c.evs, c.nev * sizeof *c.evs)) || write_all(fd, &trailer, sizeof trailer);
+    int bad = write_all(fd, &r, sizeof r) || (r.nevents && write_all(fd, c.evs, c.nev * sizeof *c.evs)) ||
+              (r.nsamples && write_all(fd, c.pcm, c.n * sizeof *c.pcm)) || write_all(fd, &trailer, sizeof trailer);
     _exit(bad ? 1 : 0);
 }
 
@@ -187,15 +194,12 @@ static int read_all(int fd, void *buf, size_t n, double deadline) {
     return 0;
 }
 
-/* Run one request in a child.  On success *pcm / *evs are malloc'd. */
-static int run_child(const char *text, const char *voice, int rate, int pitch, reply *r, int16_t **pcm, ev **evs,
-                     char *err, size_t errlen) {
-    *pcm = NULL;
-    *evs = NULL;
+/* Start a child running body(fd, arg) with a pipe back; *rfd reads it. */
+static pid_t start_child(void (*body)(int fd, void *arg), void *arg, int *rfd, char *err, size_t errlen) {
     int fds[2];
     if (pipe(fds) != 0) {
         snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
-        return FG_EINTERNAL;
+        return -1;
     }
     fflush(NULL); /* the child must not inherit half-written stdio buffers */
     pid_t pid = fork();
@@ -203,38 +207,105 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
         close(fds[0]);
         close(fds[1]);
         snprintf(err, errlen, "espeak-ng: cannot start the synthesis process: %s", strerror(errno));
-        return FG_EINTERNAL;
+        return -1;
     }
     if (pid == 0) {
         close(fds[0]);
-        child_main(fds[1], text, voice, rate, pitch);
+        body(fds[1], arg);
+        _exit(1);
     }
     close(fds[1]);
+    *rfd = fds[0];
+    return pid;
+}
+
+/* Close the pipe, stop the child if it overran (st == -2) and reap it;
+ * *status gets its wait status. */
+static void end_child(pid_t pid, int fd, int st, int *status) {
+    if (st == -2) kill(pid, SIGKILL);
+    close(fd);
+    *status = 0;
+    while (waitpid(pid, status, 0) < 0 && errno == EINTR) {}
+}
+
+typedef struct synth_req { const fg_espeak_api *es; const char *text, *voice; int rate, pitch; } synth_req;
+
+static void synth_body(int fd, void *arg) {
+    synth_req *q = arg;
+    child_main(fd, q->es, q->text, q->voice, q->rate, q->pitch);
+}
+
+/* Silence put first (samples) when espeak-ng starts speaking at sample 0. */
+static size_t lead_in(const ev *evs, size_t nev, int sample_rate) {
+    if (nev == 0 || evs[0].sample != 0) return 0;
+    char name[sizeof evs[0].name];
+    memcpy(name, evs[0].name, sizeof name);
+    name[sizeof name - 1] = 0;
+    fg_ipa_info in;
+    fg_ipa_classify(name, &in);
+    return in.cls == FG_PH_PAUSE ? 0 : (size_t)lround(LEAD_IN_S * sample_rate);
+}
+
+typedef struct audio_out {
+    fg_sample_alloc_fn alloc; /* NULL: malloc */
+    void *ctx;
+    float *samples;           /* lead + n samples */
+    size_t lead, n;
+} audio_out;
+
+/* Read the 16-bit samples straight into floats at a->samples + a->lead. */
+static int read_samples(int fd, audio_out *a, double deadline) {
+    int16_t chunk[8192];
+    for (size_t done = 0; done < a->n;) {
+        size_t k = a->n - done < 8192 ? a->n - done : 8192;
+        int st = read_all(fd, chunk, k * sizeof *chunk, deadline);
+        if (st) return st;
+        float *o = a->samples + a->lead + done;
+        for (size_t i = 0; i < k; i++) o[i] = (float)chunk[i] * (1.0f / 32768.0f);
+        done += k;
+    }
+    return 0;
+}
+
+/* Run one request in a child.  With a (synthesis): *evs malloc'd, the
+ * audio in a->samples (from a->alloc, or malloc'd). */
+static int run_child(const char *text, const char *voice, int rate, int pitch, reply *r, ev **evs, audio_out *a,
+                     char *err, size_t errlen) {
+    *evs = NULL;
+    const fg_espeak_api *es = fg_espeak_lib(err, errlen);
+    if (!es) return FG_EINTERNAL;
+    synth_req q = {es, text, voice, rate, pitch};
+    int fd;
+    pid_t pid = start_child(synth_body, &q, &fd, err, errlen);
+    if (pid < 0) return FG_EINTERNAL;
     /* espeak-ng runs far faster than real time: allow 10 s plus 5 ms per
      * byte of text (a full 16 KB line: ~90 s). */
     double deadline = now_s() + 10.0 + 0.005 * (double)(text ? strlen(text) : 0);
-    int rc = FG_OK, st = read_all(fds[0], r, sizeof *r, deadline);
+    int rc = FG_OK, st = read_all(fd, r, sizeof *r, deadline);
     uint32_t trailer = 0;
     if (st == 0 && r->magic != MAGIC) st = -1;
     if (st == 0 && r->rc == 0) {
         if (r->nsamples > MAX_SAMPLES || r->nevents > MAX_SAMPLES) st = -1;
-        else {
-            *pcm = malloc((size_t)(r->nsamples ? r->nsamples : 1) * sizeof **pcm);
-            *evs = malloc((size_t)(r->nevents ? r->nevents : 1) * sizeof **evs);
-            if (!*pcm || !*evs) {
+        else if (!(*evs = malloc((size_t)(r->nevents ? r->nevents : 1) * sizeof **evs))) {
+            snprintf(err, errlen, "espeak-ng: out of memory");
+            rc = FG_ENOMEM;
+        } else if ((st = read_all(fd, *evs, (size_t)r->nevents * sizeof **evs, deadline)) == 0 && a) {
+            a->n = (size_t)r->nsamples;
+            a->lead = lead_in(*evs, (size_t)r->nevents, r->sample_rate);
+            size_t total = a->lead + a->n;
+            a->samples = a->alloc ? a->alloc(a->ctx, total) : malloc((total ? total : 1) * sizeof *a->samples);
+            if (!a->samples) {
                 snprintf(err, errlen, "espeak-ng: out of memory");
                 rc = FG_ENOMEM;
             } else {
-                st = read_all(fds[0], *pcm, (size_t)r->nsamples * sizeof **pcm, deadline);
-                if (st == 0) st = read_all(fds[0], *evs, (size_t)r->nevents * sizeof **evs, deadline);
+                for (size_t i = 0; i < a->lead; i++) a->samples[i] = 0.0f;
+                st = read_samples(fd, a, deadline);
             }
         }
     }
-    if (rc == FG_OK && st == 0) st = read_all(fds[0], &trailer, sizeof trailer, deadline);
-    if (st == -2) kill(pid, SIGKILL);
-    close(fds[0]);
-    int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    if (rc == FG_OK && st == 0) st = read_all(fd, &trailer, sizeof trailer, deadline);
+    int status;
+    end_child(pid, fd, st, &status);
     if (rc == FG_OK) {
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
@@ -249,26 +320,138 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
         }
     }
     if (rc != FG_OK) {
-        free(*pcm);
         free(*evs);
-        *pcm = NULL;
         *evs = NULL;
+        if (a && !a->alloc) free(a->samples);
+        if (a) a->samples = NULL;
     }
     return rc;
 }
 
 int fg_espeak_check_voice(const char *voice, char *err, size_t errlen) {
     reply r;
-    int16_t *pcm;
     ev *evs;
     if (!voice || !*voice) {
         snprintf(err, errlen, "espeak-ng: the voice is empty (e.g. \"en-us\")");
         return FG_EINVAL;
     }
-    int rc = run_child(NULL, voice, 0, 0, &r, &pcm, &evs, err, errlen);
-    free(pcm);
+    int rc = run_child(NULL, voice, 0, 0, &r, &evs, NULL, err, errlen);
     free(evs);
     return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* Listing the voices (for fg_espeak_voices.c)                         */
+
+typedef struct listed { char *id, *name, *langs; int priority; } listed;
+
+/* espeak-ng's own order for its internal list: primary language, its
+ * priority, then the name. */
+static int listed_cmp(const void *pa, const void *pb) {
+    const listed *a = pa, *b = pb;
+    int c = strcmp(a->langs, b->langs);
+    if (c) return c;
+    if (a->priority != b->priority) return a->priority - b->priority;
+    return strcmp(a->name, b->name);
+}
+
+static int add_listed(listed **v, size_t *n, size_t *cap, const espeak_VOICE *const *vs) {
+    for (; vs && *vs; vs++) {
+        const espeak_VOICE *x = *vs;
+        int dup = 0;
+        for (size_t i = 0; i < *n && !dup; i++) dup = strcmp((*v)[i].id, x->identifier) == 0;
+        if (dup) continue;
+        if (*n == *cap) {
+            size_t nc = *cap ? 2 * *cap : 256;
+            listed *p = realloc(*v, nc * sizeof *p);
+            if (!p) return -1;
+            *v = p;
+            *cap = nc;
+        }
+        listed *e = &(*v)[(*n)++];
+        e->id = strdup(x->identifier);
+        e->name = strdup(x->name ? x->name : x->identifier);
+        e->langs = strdup(x->languages ? x->languages + 1 : "");
+        e->priority = x->languages ? x->languages[0] : 0;
+        if (!e->id || !e->name || !e->langs) return -1;
+    }
+    return 0;
+}
+
+/* In the child: every voice file espeak-ng knows (its list of languages,
+ * its variants, its MBROLA voices: the list SetVoiceByName searches), in
+ * its order, each with whether SetVoiceByName loads it; as text lines
+ * "version V", "data PATH", then "voice LOADABLE\tIDENTIFIER\tNAME". */
+static void list_body(int fd, void *arg) {
+    const fg_espeak_api *es = arg;
+    int devnull = open("/dev/null", O_WRONLY);
+    if (devnull >= 0) dup2(devnull, 2); /* espeak-ng complains about MBROLA voices it cannot load */
+    FILE *out = fdopen(fd, "w");
+    if (!out) _exit(1);
+    if (es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL, espeakINITIALIZE_DONT_EXIT) <= 0) _exit(3);
+    const char *data = NULL, *version = es->Info(&data);
+    listed *v = NULL;
+    size_t n = 0, cap = 0;
+    espeak_VOICE variants, mbrola;
+    memset(&variants, 0, sizeof variants);
+    memset(&mbrola, 0, sizeof mbrola);
+    variants.languages = "variant";
+    mbrola.languages = "mb";
+    /* Each call frees the previous list: copy out before the next. */
+    if (add_listed(&v, &n, &cap, es->ListVoices(NULL)) || add_listed(&v, &n, &cap, es->ListVoices(&variants)) ||
+        add_listed(&v, &n, &cap, es->ListVoices(&mbrola)))
+        _exit(1);
+    qsort(v, n, sizeof *v, listed_cmp);
+    fprintf(out, "version %s\ndata %s\n", version ? version : "", data ? data : "");
+    for (size_t i = 0; i < n; i++) {
+        if (strpbrk(v[i].id, "\t\n") || strpbrk(v[i].name, "\t\n")) continue;
+        fprintf(out, "voice %d\t%s\t%s\n", es->SetVoiceByName(v[i].id) == EE_OK, v[i].id, v[i].name);
+    }
+    fprintf(out, "end\n");
+    _exit(fclose(out) == 0 ? 0 : 1);
+}
+
+char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
+    const fg_espeak_api *es = fg_espeak_lib(err, errlen);
+    if (!es) return NULL;
+    *lib_path = es->path;
+    int fd;
+    pid_t pid = start_child(list_body, (void *)es, &fd, err, errlen);
+    if (pid < 0) return NULL;
+    double deadline = now_s() + 30.0;
+    size_t n = 0, cap = 1 << 16;
+    char *text = malloc(cap);
+    int st = text ? 0 : -1;
+    while (st == 0) {
+        if (n + 1 == cap) {
+            char *p = cap < ((size_t)1 << 24) ? realloc(text, cap * 2) : NULL;
+            if (!p) { st = -1; break; }
+            text = p;
+            cap *= 2;
+        }
+        struct pollfd pfd = {fd, POLLIN, 0};
+        double left = deadline - now_s();
+        int pr = left > 0 ? poll(&pfd, 1, (int)(left * 1000) + 1) : 0;
+        if (pr < 0 && errno == EINTR) continue;
+        if (pr <= 0) { st = pr == 0 ? -2 : -1; break; }
+        ssize_t got = read(fd, text + n, cap - 1 - n);
+        if (got < 0 && errno == EINTR) continue;
+        if (got < 0) st = -1;
+        else if (got == 0) break;
+        else n += (size_t)got;
+    }
+    int status;
+    end_child(pid, fd, st, &status);
+    if (text) text[n] = 0;
+    if (st != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || n < 4 || strcmp(text + n - 4, "end\n") != 0) {
+        snprintf(err, errlen, "espeak-ng: listing its voices failed (%s)",
+                 st == -2 ? "timed out" : WIFEXITED(status) && WEXITSTATUS(status) == 3
+                                              ? "the library could not be initialised: is espeak-ng-data installed?"
+                                              : "the listing process failed");
+        free(text);
+        return NULL;
+    }
+    return text;
 }
 
 static int only_space(const char *s) {
@@ -309,6 +492,11 @@ static void drop_voiced_pauses(fg_utterance *u) {
 
 int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
                     fg_utterance *out, char *err, size_t errlen) {
+    return fg_espeak_synth_into(text, voice, rate_wpm, pitch, NULL, NULL, out, err, errlen);
+}
+
+int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int pitch, fg_sample_alloc_fn alloc,
+                         void *alloc_ctx, fg_utterance *out, char *err, size_t errlen) {
     memset(out, 0, sizeof *out);
     if (!text || only_space(text)) {
         snprintf(err, errlen, "espeak-ng: text is empty: give the line to speak");
@@ -327,30 +515,21 @@ int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch
         return FG_EINVAL;
     }
     reply r;
-    int16_t *pcm;
     ev *evs;
-    int rc = run_child(text, voice, rate_wpm, pitch, &r, &pcm, &evs, err, errlen);
-    if (rc != FG_OK) return rc;
-    size_t n = (size_t)r.nsamples, nev = (size_t)r.nevents;
     /* Speech starts from a pause (paper §IV: the mouth is neutral at t = 0
      * and opens ahead of the sound).  espeak-ng begins a line that starts
      * with a vowel or a nasal at sample 0, so such a line gets a lead-in
      * silence of LEAD_IN_S; otherwise the audio is espeak-ng's own, sample
      * for sample what `espeak-ng -w` writes. */
-    size_t lead = 0;
-    if (nev > 0 && evs[0].sample == 0) {
-        fg_ipa_info in;
-        evs[0].name[sizeof evs[0].name - 1] = 0;
-        fg_ipa_classify(evs[0].name, &in);
-        if (in.cls != FG_PH_PAUSE) lead = (size_t)lround(LEAD_IN_S * r.sample_rate);
-    }
+    audio_out a = {alloc, alloc_ctx, NULL, 0, 0};
+    int rc = run_child(text, voice, rate_wpm, pitch, &r, &evs, &a, err, errlen);
+    if (rc != FG_OK) return rc;
+    size_t n = a.n, lead = a.lead, nev = (size_t)r.nevents;
     snprintf(out->language, sizeof out->language, "%s", voice);
     out->sample_rate = r.sample_rate;
     out->sample_count = n + lead;
-    out->samples = malloc((n + lead ? n + lead : 1) * sizeof *out->samples);
-    if (!out->samples) { snprintf(err, errlen, "espeak-ng: out of memory"); rc = FG_ENOMEM; goto done; }
-    for (size_t i = 0; i < lead; i++) out->samples[i] = 0.0f;
-    for (size_t i = 0; i < n; i++) out->samples[lead + i] = (float)pcm[i] * (1.0f / 32768.0f);
+    out->samples = a.samples;
+    out->samples_borrowed = alloc != NULL;
     double sr = out->sample_rate, T = (double)(n + lead) / sr;
     int spoken = 0;
     if (lead && fg_utterance_push(out, "", 0.0, lead / sr, -1) != 0) {
@@ -360,11 +539,11 @@ int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch
     }
     for (size_t i = 0; i < nev; i++) {
         evs[i].name[sizeof evs[i].name - 1] = 0;
-        size_t a = (size_t)evs[i].sample, b = i + 1 < nev ? (size_t)evs[i + 1].sample : n;
-        if (a > n) a = n;
-        if (b > n) b = n;
-        if (b < a) b = a;
-        if (fg_utterance_push(out, evs[i].name, (double)(a + lead) / sr, (double)(b + lead) / sr, evs[i].word) != 0) {
+        size_t s0 = (size_t)evs[i].sample, s1 = i + 1 < nev ? (size_t)evs[i + 1].sample : n;
+        if (s0 > n) s0 = n;
+        if (s1 > n) s1 = n;
+        if (s1 < s0) s1 = s0;
+        if (fg_utterance_push(out, evs[i].name, (double)(s0 + lead) / sr, (double)(s1 + lead) / sr, evs[i].word) != 0) {
             snprintf(err, errlen, "espeak-ng: out of memory");
             rc = FG_ENOMEM;
             goto done;
@@ -379,7 +558,6 @@ int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch
     drop_voiced_pauses(out);
     rc = fg_utterance_finish(out, T, "espeak-ng", err, errlen);
 done:
-    free(pcm);
     free(evs);
     if (rc != FG_OK) fg_utterance_free(out);
     return rc;

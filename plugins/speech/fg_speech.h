@@ -28,7 +28,13 @@ typedef struct fg_utterance {
     size_t sample_count;
     float *samples;       /* mono, [-1, 1]                               */
     char language[32];    /* voice / language, "" if unknown             */
+    int samples_borrowed; /* 1: samples belong to the caller's allocator
+                           * (fg_espeak_synth_into): not freed here      */
 } fg_utterance;
+
+/* Memory for `count` samples, e.g. inside a host output buffer; NULL on
+ * failure. */
+typedef float *(*fg_sample_alloc_fn)(void *ctx, size_t count);
 
 typedef void (*fg_speech_warn_fn)(void *ctx, const char *msg);
 
@@ -43,8 +49,22 @@ typedef void (*fg_speech_warn_fn)(void *ctx, const char *msg);
 int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
                     fg_utterance *out, char *err, size_t errlen);
 
-/* 0 if espeak-ng knows `voice`, else FG_EINVAL with a message. */
+/* The same, with the samples written straight into memory from
+ * alloc(alloc_ctx, count) (out->samples_borrowed = 1): a node synthesizes
+ * into its output buffer without a copy.  alloc NULL: malloc. */
+int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int pitch, fg_sample_alloc_fn alloc,
+                         void *alloc_ctx, fg_utterance *out, char *err, size_t errlen);
+
+/* 0 if espeak-ng knows `voice`, else FG_EINVAL with a message.  Asks
+ * espeak-ng itself (loads the library, runs a child process). */
 int fg_espeak_check_voice(const char *voice, char *err, size_t errlen);
+
+/* The same answer without loading espeak-ng (fg_espeak_voices.c): from a
+ * list of espeak-ng's voices kept in cache_dir ("" or NULL: in memory
+ * only), made once through espeak-ng and remade when its data or library
+ * change.  0, FG_EINVAL (unknown voice), or another negative code when
+ * the list could not be made (espeak-ng missing). */
+int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, size_t errlen);
 
 /* Same with Flite; voice one of fg_flite_voices(). */
 int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen);
@@ -65,6 +85,11 @@ typedef enum fg_align_format {
  * Only phonemes are filled (no audio); duration = the alignment's end. */
 int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out,
                       fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
+
+/* The parsing behind both: T is the audio's length (Rhubarb TSV cues need
+ * it), or -1 without audio.  Phonemes as read, not yet finished. */
+int fg_alignment_parse(const char *path, int format, const char *tier, double T, fg_utterance *out,
+                       fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
 
 /* Read a WAV/FLAC (anything libsndfile reads), mixed down to mono float.
  * Fills only the audio fields of `out`: zero it first. */

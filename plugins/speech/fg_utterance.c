@@ -64,7 +64,7 @@ void fg_utterance_free(fg_utterance *u) {
     if (!u) return;
     for (size_t i = 0; i < u->count; i++) free((char *)u->phonemes[i].symbol);
     free(u->phonemes);
-    free(u->samples);
+    if (!u->samples_borrowed) free(u->samples);
     memset(u, 0, sizeof *u);
 }
 

@@ -11,7 +11,8 @@ foreach(t ipa model knots spline)
 endforeach()
 
 add_executable(test_speech_sources test_sources.c)
-target_link_libraries(test_speech_sources PRIVATE fg_speech_core fg_common PkgConfig::FG_TEST_SNDFILE)
+target_link_libraries(test_speech_sources PRIVATE fg_speech_flite fg_speech_recorded fg_speech_core fg_common
+  PkgConfig::FG_TEST_SNDFILE)
 foreach(t espeak_determinism espeak_coverage espeak_errors espeak_second_language flite
           recorded_roundtrip recorded_fixtures recorded_errors mouth_opening lipsync)
   add_test(NAME speech.${t} COMMAND test_speech_sources ${t} ${CMAKE_CURRENT_SOURCE_DIR}/data ${SPEECH_WORK})

@@ -1,0 +1,36 @@
+/* fg_espeak_lib — libespeak-ng, loaded on first use.
+ *
+ * Linking libespeak-ng pulls in libpcaudio and through it PulseAudio, ALSA,
+ * D-Bus and X11 client libraries: ~8 ms of dynamic loading at every start
+ * of every program that links the speech plugin, even to validate a graph
+ * or to list node types.  So the plugin does not link it; the first
+ * synthesis (or voice listing) dlopen()s it and looks up the few functions
+ * used (SDL loads its audio backends the same way).
+ *
+ * FG_ESPEAK_LIBRARY names another file to load (tests use it to check the
+ * error when the library is missing). */
+#ifndef FG_ESPEAK_LIB_H
+#define FG_ESPEAK_LIB_H
+#include <espeak-ng/speak_lib.h>
+#include <stddef.h>
+
+typedef struct fg_espeak_api {
+    int (*Initialize)(espeak_AUDIO_OUTPUT output, int buflength, const char *path, int options);
+    espeak_ERROR (*SetVoiceByName)(const char *name);
+    void (*SetSynthCallback)(t_espeak_callback *cb);
+    espeak_ERROR (*SetParameter)(espeak_PARAMETER parameter, int value, int relative);
+    espeak_ERROR (*Synth)(const void *text, size_t size, unsigned int position, espeak_POSITION_TYPE position_type,
+                          unsigned int end_position, unsigned int flags, unsigned int *unique_identifier,
+                          void *user_data);
+    espeak_ERROR (*Synchronize)(void);
+    const espeak_VOICE **(*ListVoices)(espeak_VOICE *voice_spec);
+    const char *(*Info)(const char **path_data);
+    char path[512]; /* the file loaded (resolved by the dynamic loader) */
+} fg_espeak_api;
+
+/* The library's functions, loading it on the first call (thread-safe; the
+ * library stays loaded).  NULL with a one-line message in err (naming the
+ * file and how to install it) if it cannot be loaded. */
+const fg_espeak_api *fg_espeak_lib(char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,316 @@
+/* fg_espeak_voices — is a voice name one espeak-ng accepts?  Answered
+ * without loading espeak-ng, so that validating a graph stays cheap.
+ *
+ * What espeak_SetVoiceByName(name) accepts (espeak-ng 1.51, voices.c; the
+ * tests compare this with espeak-ng itself on a list of names):
+ *  1. name is cut at 59 bytes; a "+variant" suffix is removed (an unknown
+ *     variant is ignored, not refused); ASCII letters are lowercased.
+ *     An empty name is refused.
+ *  2. A voice file: DATA/voices/NAME if that is a non-empty regular file,
+ *     else DATA/lang/NAME, taken if it opens for reading (NAME cut at 39
+ *     bytes; a directory opens too, so "gmw" is accepted).
+ *  3. Else espeak-ng's voice list (languages, variants, MBROLA voices):
+ *     the first voice whose name is NAME (ignoring case), else the last
+ *     whose identifier is NAME ("gmw/en-US"), else the last whose
+ *     identifier ends in "/NAME" ("en-us"); accepted if that voice loads
+ *     (MBROLA voices load only with MBROLA installed).
+ * The list (step 3) is the only part that needs espeak-ng: it is made
+ * once by espeak-ng itself (espeak_ListVoices, and SetVoiceByName on each
+ * entry to know whether it loads) and kept in the host's cache dir, with
+ * the identity (device, inode, size, mtime) of the data directory, its
+ * voices/ and lang/ folders, its phontab and the library file, and the
+ * library's version.  A different identity remakes it.  The data
+ * directory is keyed by what espeak-ng looks at to find it:
+ * $ESPEAK_DATA_PATH, $HOME/espeak-ng-data, then its built-in path. */
+#define _POSIX_C_SOURCE 200809L
+#include "fg_espeak_voices.h"
+#include "fg_speech.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define CACHE_MAGIC "facegraph espeak-ng voices 1"
+
+typedef struct voice_entry { int loadable; const char *id, *name; } voice_entry;
+
+typedef struct voice_list {
+    char *text;          /* owns every string below */
+    char key[1024];
+    const char *data;    /* espeak-ng-data directory */
+    size_t count;
+    voice_entry *v;
+} voice_list;
+
+static pthread_mutex_t list_lock = PTHREAD_MUTEX_INITIALIZER;
+static voice_list *kept; /* this process's list, for the current key */
+
+static void list_free(voice_list *l) {
+    if (!l) return;
+    free(l->text);
+    free(l->v);
+    free(l);
+}
+
+__attribute__((destructor)) static void kept_free(void) {
+    list_free(kept);
+    kept = NULL;
+}
+
+static int is_dir(const char *path) {
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+/* What decides which data directory and library espeak-ng would use. */
+static void make_key(char *key, size_t n) {
+    const char *env = getenv("ESPEAK_DATA_PATH"), *home = getenv("HOME"), *lib = getenv("FG_ESPEAK_LIBRARY");
+    char hd[600] = "";
+    if (home && *home) {
+        snprintf(hd, sizeof hd, "%s/espeak-ng-data", home);
+        if (!is_dir(hd)) hd[0] = 0;
+    }
+    snprintf(key, n, "ESPEAK_DATA_PATH=%s;home=%s;lib=%s", env ? env : "", hd, lib ? lib : "");
+}
+
+static uint64_t fnv1a(const char *s) {
+    uint64_t h = 1469598103934665603ull;
+    for (; *s; s++) h = (h ^ (unsigned char)*s) * 1099511628211ull;
+    return h;
+}
+
+/* "stat DEV INO SIZE MTIME_S MTIME_NS PATH\n" (zeros if it does not exist). */
+static int stat_line(char *out, size_t n, const char *path) {
+    struct stat st;
+    memset(&st, 0, sizeof st);
+    if (stat(path, &st) != 0) memset(&st, 0, sizeof st);
+    return snprintf(out, n, "stat %llu %llu %lld %lld %ld %s\n", (unsigned long long)st.st_dev,
+                    (unsigned long long)st.st_ino, (long long)st.st_size, (long long)st.st_mtim.tv_sec,
+                    (long)st.st_mtim.tv_nsec, path);
+}
+
+/* Parse the cached text in place.  check: compare every stat line with the
+ * file system now.  Returns the list, or NULL (malformed, other key, stale). */
+static voice_list *parse(char *text, const char *key, int check) {
+    voice_list *l = calloc(1, sizeof *l);
+    if (!l) return NULL;
+    l->text = text;
+    size_t cap = 0;
+    int ended = 0, line_no = 0;
+    for (char *line = text, *next; line && *line && !ended; line = next) {
+        next = strchr(line, '\n');
+        if (!next) goto bad;
+        *next++ = 0;
+        line_no++;
+        if (line_no == 1) {
+            if (strcmp(line, CACHE_MAGIC) != 0) goto bad;
+        } else if (!strncmp(line, "key ", 4)) {
+            if (strcmp(line + 4, key) != 0) goto bad;
+            snprintf(l->key, sizeof l->key, "%s", key);
+        } else if (!strncmp(line, "stat ", 5)) {
+            int off = 0;
+            unsigned long long dev, ino;
+            long long size, sec;
+            long nsec;
+            if (sscanf(line + 5, "%llu %llu %lld %lld %ld %n", &dev, &ino, &size, &sec, &nsec, &off) != 5 || !off)
+                goto bad;
+            if (check) {
+                char now[1200], was[1200];
+                stat_line(now, sizeof now, line + 5 + off);
+                snprintf(was, sizeof was, "%s\n", line);
+                if (strcmp(now, was) != 0) goto bad;
+            }
+        } else if (!strncmp(line, "version ", 8)) {
+        } else if (!strncmp(line, "data ", 5)) {
+            l->data = line + 5;
+        } else if (!strncmp(line, "voice ", 6)) {
+            char *id = strchr(line, '\t'), *name = id ? strchr(id + 1, '\t') : NULL;
+            if (!name) goto bad;
+            *id++ = 0;
+            *name++ = 0;
+            if (l->count == cap) {
+                size_t nc = cap ? 2 * cap : 256;
+                voice_entry *p = realloc(l->v, nc * sizeof *p);
+                if (!p) goto bad;
+                l->v = p;
+                cap = nc;
+            }
+            l->v[l->count++] = (voice_entry){atoi(line + 6) == 1, id, name};
+        } else if (!strcmp(line, "end")) {
+            ended = 1;
+        } else {
+            goto bad;
+        }
+    }
+    if (!ended || !l->data || !*l->data || !l->key[0]) goto bad;
+    return l;
+bad:
+    l->text = NULL; /* the caller still owns it */
+    list_free(l);
+    return NULL;
+}
+
+static char *read_file(const char *path) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    char *buf = NULL;
+    if (fseek(f, 0, SEEK_END) == 0) {
+        long n = ftell(f);
+        if (n > 0 && n < (1L << 24) && fseek(f, 0, SEEK_SET) == 0 && (buf = malloc((size_t)n + 1))) {
+            if (fread(buf, 1, (size_t)n, f) != (size_t)n) { free(buf); buf = NULL; }
+            else buf[n] = 0;
+        }
+    }
+    fclose(f);
+    return buf;
+}
+
+/* Ask espeak-ng; the text with its header and identity lines, or NULL. */
+static char *build(const char *key, char *err, size_t errlen) {
+    const char *lib = NULL;
+    char *listing = fg_espeak_list_voices(&lib, err, errlen);
+    if (!listing) return NULL;
+    const char *d = strstr(listing, "\ndata ");
+    char data[600] = "";
+    if (d) {
+        d += 6;
+        size_t n = strcspn(d, "\n");
+        snprintf(data, sizeof data, "%.*s", (int)(n < 599 ? n : 599), d);
+    }
+    char head[6000], sub[700];
+    int k = snprintf(head, sizeof head, CACHE_MAGIC "\nkey %s\n", key);
+    k += stat_line(head + k, sizeof head - (size_t)k, data);
+    snprintf(sub, sizeof sub, "%s/voices", data);
+    k += stat_line(head + k, sizeof head - (size_t)k, sub);
+    snprintf(sub, sizeof sub, "%s/lang", data);
+    k += stat_line(head + k, sizeof head - (size_t)k, sub);
+    snprintf(sub, sizeof sub, "%s/phontab", data);
+    k += stat_line(head + k, sizeof head - (size_t)k, sub);
+    k += stat_line(head + k, sizeof head - (size_t)k, lib);
+    if (k <= 0 || (size_t)k >= sizeof head) {
+        free(listing);
+        snprintf(err, errlen, "espeak-ng: its data path is too long");
+        return NULL;
+    }
+    size_t hn = (size_t)k, ln = strlen(listing);
+    char *all = malloc(hn + ln + 1);
+    if (!all) {
+        free(listing);
+        snprintf(err, errlen, "espeak-ng: out of memory");
+        return NULL;
+    }
+    memcpy(all, head, hn);
+    memcpy(all + hn, listing, ln + 1);
+    free(listing);
+    return all;
+}
+
+/* Write text to path atomically (temporary file + rename); failures are
+ * ignored: the cache only saves time. */
+static void store(const char *path, const char *text) {
+    char tmp[1100];
+    snprintf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid());
+    FILE *f = fopen(tmp, "wb");
+    if (!f) return;
+    int ok = fputs(text, f) >= 0;
+    ok = fclose(f) == 0 && ok;
+    if (!ok || rename(tmp, path) != 0) remove(tmp);
+}
+
+/* The list for the current key (kept, or from the cache file, or made). */
+static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
+    char key[1024];
+    make_key(key, sizeof key);
+    if (kept && strcmp(kept->key, key) == 0) return kept;
+    char path[1100] = "";
+    if (cache_dir && *cache_dir)
+        snprintf(path, sizeof path, "%s/espeak-voices-%016llx.txt", cache_dir, (unsigned long long)fnv1a(key));
+    voice_list *l = NULL;
+    char *text = path[0] ? read_file(path) : NULL;
+    if (text && !(l = parse(text, key, 1))) free(text);
+    if (!l) {
+        if (!(text = build(key, err, errlen))) return NULL;
+        if (path[0]) store(path, text);
+        if (!(l = parse(text, key, 0))) {
+            free(text);
+            snprintf(err, errlen, "espeak-ng: its voice list could not be read");
+            return NULL;
+        }
+    }
+    list_free(kept);
+    kept = l;
+    return l;
+}
+
+/* espeak-ng's fixed-size copies: at most cap - 1 bytes of src. */
+static void copy_cut(char *dst, size_t cap, const char *src) {
+    size_t n = strnlen(src, cap - 1);
+    memcpy(dst, src, n);
+    dst[n] = 0;
+}
+
+/* Step 2: a file espeak-ng would open as the voice. */
+static int voice_file(const voice_list *l, const char *name) {
+    char v[40], path[1200];
+    copy_cut(v, sizeof v, name);
+    struct stat st;
+    snprintf(path, sizeof path, "%s/voices/%s", l->data, v);
+    if (stat(path, &st) != 0 || S_ISDIR(st.st_mode) || st.st_size <= 0) snprintf(path, sizeof path, "%s/lang/%s", l->data, v);
+    int fd = open(path, O_RDONLY);
+    if (fd < 0) return 0;
+    close(fd);
+    /* An MBROLA voice file opens, but the voice does not load without MBROLA. */
+    const char *rel = path + strlen(l->data) + 1;
+    if (!strncmp(rel, "voices/", 7))
+        for (size_t i = 0; i < l->count; i++)
+            if (strcmp(l->v[i].id, rel + 7) == 0) return l->v[i].loadable;
+    return 1;
+}
+
+/* Step 3: espeak-ng's SelectVoiceByName, then whether that voice loads. */
+static int voice_listed(const voice_list *l, const char *name2) {
+    char name[40], last[42];
+    copy_cut(name, sizeof name, name2);
+    snprintf(last, sizeof last, "/%s", name);
+    size_t last_len = strlen(last);
+    long by_name = -1, by_id = -1, by_tail = -1;
+    for (size_t i = 0; i < l->count && by_name < 0; i++) {
+        const char *id = l->v[i].id;
+        size_t n = strlen(id);
+        if (strcasecmp(name, l->v[i].name) == 0) by_name = (long)i;
+        else if (strcasecmp(name, id) == 0) by_id = (long)i;
+        else if (n >= last_len && strcasecmp(last, id + n - last_len) == 0) by_tail = (long)i;
+    }
+    long pick = by_name >= 0 ? by_name : by_id >= 0 ? by_id : by_tail;
+    return pick >= 0 && l->v[pick].loadable;
+}
+
+int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, size_t errlen) {
+    if (!voice || !*voice) {
+        snprintf(err, errlen, "espeak-ng: the voice is empty (e.g. \"en-us\")");
+        return FG_EINVAL;
+    }
+    char name[60];
+    copy_cut(name, sizeof name, voice);
+    char *plus = strchr(name, '+');
+    if (plus) *plus = 0;
+    for (char *c = name; *c; c++)
+        if (*c >= 'A' && *c <= 'Z') *c = (char)(*c - 'A' + 'a');
+    pthread_mutex_lock(&list_lock);
+    int rc = FG_OK;
+    voice_list *l = get_list(cache_dir, err, errlen);
+    if (!l) rc = FG_EINTERNAL;
+    else if (!name[0] || !(voice_file(l, name) || voice_listed(l, name))) rc = FG_EINVAL;
+    pthread_mutex_unlock(&list_lock);
+    if (rc == FG_EINVAL)
+        snprintf(err, errlen, "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
+                 "`espeak-ng --voices` lists them)", voice);
+    return rc;
+}

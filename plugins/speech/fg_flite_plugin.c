@@ -1,0 +1,43 @@
+/* fg_flite plugin: fg.tts.flite/1 → phonemes, audio.  Its own plugin file:
+ * Flite and its five voices are ~30 MB of libraries that a graph speaking
+ * with espeak-ng should not have to load. */
+#include <facegraph/plugin.h>
+
+#include "fg_speech_nodes.h"
+
+#include <stdio.h>
+
+/* ------------------------------------------------------------------ */
+/* fg.tts.flite/1                                                      */
+
+static const char *const flite_voice_labels[] = {"slt", "kal", "kal16", "rms", "awb", NULL};
+static const fg_param_desc flite_params[] = {
+    {sizeof(fg_param_desc), "text", FG_PARAM_STRING, 1, NULL, 1, 0, NULL, "The line to speak (English).", NULL},
+    {sizeof(fg_param_desc), "voice", FG_PARAM_ENUM, 0, "\"slt\"", 1, 0, NULL,
+     "Flite voice: slt (female), kal, kal16, rms, awb (male).", flite_voice_labels},
+};
+
+static int flite_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)inst;
+    (void)in;
+    char err[512];
+    fg_utterance u;
+    const char *text = fg_param(p, "text")->s;
+    int rc = fg_flite_synth(text, fg_param(p, "voice")->s, &u, err, sizeof err);
+    if (rc != FG_OK) {
+        h->error(h, NULL, "%s", err);
+        return rc;
+    }
+    rc = fg_speech_emit_utterance(&u, text, out, h);
+    fg_utterance_free(&u);
+    return rc;
+}
+
+static const fg_node_desc flite_node = {
+    sizeof(fg_node_desc), "fg.tts.flite", 1, 0, "Flite TTS", "speech",
+    "Text to speech with Flite's US English voices: timed phonemes (mapped to IPA) and audio.",
+    2, flite_params, 0, NULL, 2, fg_speech_source_outputs, NULL, fg_speech_check_text, NULL, flite_process, NULL};
+
+static const fg_node_desc *const nodes[] = {&flite_node};
+FG_PLUGIN("fg.flite", "1.0.0", "Flite text to speech (US English voices)", nodes, 1, NULL, 0);

@@ -1,0 +1,81 @@
+/* fg_recorded — a recorded line's audio (libsndfile: WAV, FLAC, anything
+ * it reads, mixed to mono) and the line as audio plus alignment. */
+#include "fg_speech.h"
+
+#include <sndfile.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+    return code;
+}
+
+int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen) {
+    SF_INFO info;
+    memset(&info, 0, sizeof info);
+    SNDFILE *sf = sf_open(path, SFM_READ, &info);
+    if (!sf) return fail(err, errlen, FG_EIO, "%s: cannot read audio: %s", path, sf_strerror(NULL));
+    int rc = FG_OK;
+    float *buf = NULL;
+    if (info.channels < 1 || info.samplerate <= 0 || info.frames <= 0) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: audio has no samples", path);
+        goto done;
+    }
+    if ((uint64_t)info.frames * (uint64_t)info.channels > (1ull << 31)) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: audio too long (%lld frames)", path, (long long)info.frames);
+        goto done;
+    }
+    size_t frames = (size_t)info.frames, ch = (size_t)info.channels;
+    buf = malloc(frames * ch * sizeof *buf);
+    out->samples = malloc(frames * sizeof *out->samples);
+    if (!buf || !out->samples) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); goto done; }
+    sf_count_t got = sf_readf_float(sf, buf, info.frames);
+    if (got <= 0) { rc = fail(err, errlen, FG_EIO, "%s: audio data could not be read (truncated?)", path); goto done; }
+    frames = (size_t)got; /* a truncated file: what is really there */
+    for (size_t i = 0; i < frames; i++) {
+        float acc = 0;
+        for (size_t c = 0; c < ch; c++) acc += buf[i * ch + c];
+        out->samples[i] = acc / (float)ch;
+    }
+    out->sample_count = frames;
+    out->sample_rate = info.samplerate;
+done:
+    free(buf);
+    sf_close(sf);
+    if (rc != FG_OK) { free(out->samples); out->samples = NULL; out->sample_count = 0; }
+    return rc;
+}
+
+int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier,
+                     fg_utterance *out, fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen) {
+    memset(out, 0, sizeof *out);
+    int rc = fg_audio_read(audio_path, out, err, errlen);
+    if (rc != 0) return rc;
+    double T = (double)out->sample_count / out->sample_rate;
+    rc = fg_alignment_parse(align_path, format, tier, T, out, warn, warn_ctx, err, errlen);
+    if (rc != 0) goto done;
+    double end = out->count ? out->phonemes[out->count - 1].end : 0;
+    for (size_t i = 0; i < out->count; i++)
+        if (out->phonemes[i].end > end) end = out->phonemes[i].end;
+    if (end > T + 0.02) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: the audio is %.3f s long but its alignment %s ends at %.3f s "
+                  "(wrong file, or a truncated recording?)", audio_path, T, align_path, end);
+        goto done;
+    }
+    /* Rounding in the alignment (up to 20 ms past the audio): clip to T. */
+    for (size_t i = 0; i < out->count; i++) {
+        if (out->phonemes[i].start > T) out->phonemes[i].start = T;
+        if (out->phonemes[i].end > T) out->phonemes[i].end = T;
+    }
+    rc = fg_utterance_finish(out, T, align_path, err, errlen);
+done:
+    if (rc != 0) fg_utterance_free(out);
+    return rc;
+}

@@ -21,7 +21,7 @@
  * means "one core", the wall time also counts waiting for it.
  *
  * usage: bench_deform [frames] [runs]      (default 1000 frames, 9 runs) */
-#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#define _GNU_SOURCE /* clock_gettime, RUSAGE_THREAD */
 #include "default_head_mesh.h"
 #include "fg_deform.h"
 #include "fg_layout.h"
@@ -33,6 +33,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 #include "../bench_stats.h"
 
@@ -124,22 +125,77 @@ static void arena_free(arena *a) {
     a->n = 0;
 }
 
+/* CPU time and page faults per phase of one run of (a), to see where the
+ * time goes. */
+enum {
+    PH_FIELDS, /* mixer: per-vertex region weights and marker masks          */
+    PH_MIX,    /* mixer: the masked marker-space motion                      */
+    PH_BUILD,  /* deformer build: FG_DEFORM_PHASES sub-phases from here      */
+    PH_ALLOC = PH_BUILD + FG_DEFORM_PHASES, /* the output motion's buffers   */
+    PH_REGION, /* region shapes (renormalised per region, times w_r)         */
+    PH_SPEECH, /* speech shapes                                              */
+    PH_WCOPY,  /* weights over time into the output                          */
+    PH_FREE,   /* freeing the previous run's buffers (and weights)           */
+    PH_COUNT
+};
+static const char *const phase_name[PH_COUNT] = {
+    "mixer fields", "mixer motion", "build: check", "build: graph", "build: distances", "build: W eq. (2)",
+    "build: normalise", "build: frees", "output alloc", "region shapes", "speech shapes", "weights copy", "frees",
+};
+
+typedef struct phases {
+    double cpu[PH_COUNT];
+    long faults[PH_COUNT];
+} phases;
+
+typedef struct mark {
+    double cpu;
+    long faults;
+} mark;
+
+static mark mark_now(void) {
+    struct rusage ru;
+    mark k = {clock_s(CLOCK_THREAD_CPUTIME_ID), getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_minflt : 0};
+    return k;
+}
+
+/* Books the time since *k to phase p and restarts *k. */
+static void lap(phases *ph, int p, mark *k) {
+    mark now = mark_now();
+    ph->cpu[p] += now.cpu - k->cpu;
+    ph->faults[p] += now.faults - k->faults;
+    *k = now;
+}
+
 /* One run of (a).  build: 1 = build the deformer's weights too.  Fills
- * *out (vertex space) with shapes and weights from the arena. */
+ * *out (vertex space) with shapes and weights from the arena, and *ph. */
 static int build_motion(const fg_mesh *m, const fg_layout_tree *t, const fg_motion *const *regions,
-                        const fg_motion *speech, fg_deform_weights *dw, int build, arena *a, fg_motion *out) {
+                        const fg_motion *speech, fg_deform_weights *dw, int build, arena *a, fg_motion *out,
+                        phases *ph) {
     size_t V = m->vertex_count, K = m->marker_count, R = t->region_count;
     char err[300];
+    mark k = mark_now();
     float *vw = arena_alloc(a, V * R * sizeof(float)), *keep = arena_alloc(a, K * R * sizeof(float));
     if (!vw || !keep || fg_mix_fields(t, m, vw, keep, err, sizeof err)) return -1;
+    lap(ph, PH_FIELDS, &k);
     fg_motion mixed;
     memset(&mixed, 0, sizeof mixed);
     if (fg_mix_motion(t, m, keep, regions, &mixed, arena_alloc, a, err, sizeof err)) return -1;
-    if (build && fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * m->mesh_scale,
-                                 FG_DEFORM_DEFAULT_RADIUS_MM * m->mesh_scale,
-                                 FG_DEFORM_DEFAULT_FADE_MM * m->mesh_scale, dw, err, sizeof err)) {
-        fprintf(stderr, "bench_deform: %s\n", err);
-        return -1;
+    lap(ph, PH_MIX, &k);
+    if (build) {
+        fg_deform_build_times bt;
+        memset(&bt, 0, sizeof bt);
+        if (fg_deform_build_timed(m, 1.0, FG_DEFORM_DEFAULT_P_MM * m->mesh_scale,
+                                  FG_DEFORM_DEFAULT_RADIUS_MM * m->mesh_scale,
+                                  FG_DEFORM_DEFAULT_FADE_MM * m->mesh_scale, dw, err, sizeof err, &bt)) {
+            fprintf(stderr, "bench_deform: %s\n", err);
+            return -1;
+        }
+        for (int i = 0; i < FG_DEFORM_PHASES; i++) {
+            ph->cpu[PH_BUILD + i] = bt.cpu[i];
+            ph->faults[PH_BUILD + i] = bt.faults[i];
+        }
+        k = mark_now();
     }
     size_t Je = mixed.shape_count, Js = speech->shape_count, J = Je + Js, F = mixed.frames;
     memset(out, 0, sizeof *out);
@@ -152,16 +208,37 @@ static int build_motion(const fg_mesh *m, const fg_layout_tree *t, const fg_moti
     if (!shapes || !weights) return -1;
     float *vkeep = arena_alloc(a, K * R * sizeof(float));
     if (!vkeep) return -1;
+    lap(ph, PH_ALLOC, &k);
     fg_mix_keep_from_weights(m, vw, R, vkeep);
     if (fg_deform_region_shapes(dw, mixed.shapes, Je, vw, R, mixed.shape_region, vkeep, shapes)) return -1;
+    lap(ph, PH_REGION, &k);
     fg_deform_shapes(dw, speech->shapes, Js, NULL, 0, NULL, shapes + Je * 3 * V);
+    lap(ph, PH_SPEECH, &k);
     for (size_t f = 0; f < F; f++) {
         memcpy(weights + f * J, mixed.weights + f * Je, Je * sizeof(float));
         memcpy(weights + f * J + Je, speech->weights + f * Js, Js * sizeof(float));
     }
+    lap(ph, PH_WCOPY, &k);
     out->shapes = shapes;
     out->weights = weights;
     return 0;
+}
+
+/* Median CPU milliseconds and page faults of each phase over `runs`. */
+static void print_phases(const char *title, const phases *ph, long runs, int build) {
+    double *col = malloc((size_t)runs * sizeof *col), total = 0;
+    printf("    %s, median per phase:      CPU ms   page faults\n", title);
+    for (int p = 0; p < PH_COUNT; p++) {
+        if (!build && p >= PH_BUILD && p < PH_BUILD + FG_DEFORM_PHASES) continue;
+        for (long i = 0; i < runs; i++) col[i] = ph[i].cpu[p];
+        double md = bench_median(col, (size_t)runs) * 1e3;
+        for (long i = 0; i < runs; i++) col[i] = (double)ph[i].faults[p];
+        double mf = bench_median(col, (size_t)runs);
+        total += md;
+        printf("      %-18s %15.2f %10.0f\n", phase_name[p], md, mf);
+    }
+    printf("      %-18s %15.2f\n", "(sum of medians)", total);
+    free(col);
 }
 
 int main(int argc, char **argv) {
@@ -202,17 +279,24 @@ int main(int argc, char **argv) {
     arena a = {0};
     fg_motion vm;
     int rc = 0;
+    phases *pa = calloc((size_t)runs, sizeof *pa), *pc = calloc((size_t)runs, sizeof *pc);
     for (long i = 0; i < runs && !rc; i++) {
+        /* The frees are timed apart: the plugin's previous output is freed
+         * by the host, its old weights when the mesh changes. */
+        mark k = mark_now();
         fg_deform_free(&dw);
         arena_free(&a);
+        lap(&pa[i], PH_FREE, &k);
         stopwatch w = sw_start();
-        rc = build_motion(&m, &t, in, &speech, &dw, 1, &a, &vm);
+        rc = build_motion(&m, &t, in, &speech, &dw, 1, &a, &vm, &pa[i]);
         sw_stop(w, &ta[i], &ca[i]);
     }
     for (long i = 0; i < runs && !rc; i++) {
+        mark k = mark_now();
         arena_free(&a);
+        lap(&pc[i], PH_FREE, &k);
         stopwatch w = sw_start();
-        rc = build_motion(&m, &t, in, &speech, &dw, 0, &a, &vm);
+        rc = build_motion(&m, &t, in, &speech, &dw, 0, &a, &vm, &pc[i]);
         sw_stop(w, &tc[i], &cc[i]);
     }
     if (rc) {
@@ -220,6 +304,7 @@ int main(int argc, char **argv) {
         return 1;
     }
     size_t entries = dw.row[V];
+    double ta0 = ta[0] * 1e3, ca0 = ca[0] * 1e3; /* before the medians sort them */
     double ma = bench_median(ta, (int)runs) * 1e3, mc = bench_median(tc, (int)runs) * 1e3;
     double mac = bench_median(ca, (int)runs) * 1e3, mcc = bench_median(cc, (int)runs) * 1e3;
     printf("(a) build the vertex motion (%zu shapes, %.1f markers per vertex), median wall / CPU:\n", vm.shape_count,
@@ -228,6 +313,17 @@ int main(int argc, char **argv) {
            mac < 20 ? "met" : "NOT met", mac / 20);
     printf("    deformer weights cached: %8.2f / %8.2f ms   target < 20 ms (CPU): %s, %.2fx the target\n", mc, mcc,
            mcc < 20 ? "met" : "NOT met", mcc / 20);
+    /* Run 0 is the process's first: all its memory fresh from the kernel,
+     * as in a one-shot `facegraph run`.  Each first touch of a page costs a
+     * fault, and on a virtual machine a fault can cost 10 us. */
+    long faults0 = 0;
+    for (int p = 0; p < PH_COUNT; p++) faults0 += pa[0].faults[p];
+    printf("    first run (fresh process memory): %8.2f / %8.2f ms, %ld page faults (%.0f of them the output shapes)\n",
+           ta0, ca0, faults0, (double)(pa[0].faults[PH_REGION] + pa[0].faults[PH_SPEECH]));
+    print_phases("weights built", pa, runs, 1);
+    print_phases("weights cached", pc, runs, 0);
+    free(pa);
+    free(pc);
 
     /* (b) */
     size_t J = vm.shape_count, D = vm.dim;
@@ -238,7 +334,9 @@ int main(int argc, char **argv) {
         fprintf(stderr, "bench_deform: out of memory for %zu x %zu floats\n", F, D);
         return 1;
     }
-    memset(out, 0, F * D * sizeof(float)); /* touch the pages before timing */
+    /* Touch the pages before timing (a zero fill after malloc may be
+     * turned into calloc by the compiler, which touches nothing). */
+    memset(out, 1, F * D * sizeof(float));
     for (long i = 0; i < runs; i++) {
         /* interleaved, so both sides see the same machine */
         stopwatch w = sw_start();

@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L /* clock_gettime for the phase times */
 #include "fg_deform.h"
 
 #include <math.h>
@@ -5,6 +6,32 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
+#include <time.h>
+
+/* Phase timing (only with a times record): CPU time of this thread and
+ * minor page faults, from the previous mark to now. */
+typedef struct mark {
+    struct timespec cpu;
+    long faults;
+} mark;
+
+static void mark_now(mark *k) {
+    struct rusage ru;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &k->cpu);
+    k->faults = getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_minflt : 0;
+}
+
+static void lap(fg_deform_build_times *times, int phase, mark *k) {
+    if (!times) return;
+    mark now;
+    mark_now(&now);
+    times->cpu[phase] += (double)(now.cpu.tv_sec - k->cpu.tv_sec) + 1e-9 * (double)(now.cpu.tv_nsec - k->cpu.tv_nsec);
+    times->faults[phase] += now.faults - k->faults;
+    *k = now;
+}
+
+#define LAP(phase) lap(times, FG_DEFORM_PHASE_##phase, &t0)
 
 static int fail(char *err, size_t n, int code, const char *fmt, ...) {
     if (err && n) {
@@ -16,74 +43,103 @@ static int fail(char *err, size_t n, int code, const char *fmt, ...) {
     return code;
 }
 
-/* Vertex graph as CSR, without cut edges; each undirected edge in both
- * directions, duplicates (shared by two triangles) removed.  Built in
- * linear time from the triangles: per-vertex lists are short (about 6), so
- * duplicates and cuts are found by scanning them. */
+/* The surface as a vertex graph (CSR): each vertex's distinct neighbours
+ * and the straight-line length to each, without the edges that may not be
+ * crossed (cut edges, and edges joining lip side 1 to side 2).  Built from
+ * the vertex -> incident corner lists (corner = 3 t + c): a vertex's
+ * neighbours are the other two corners of its triangles, gathered and
+ * de-duplicated vertex by vertex.  (On a virtual machine the first touch
+ * of a fresh page can cost 10 us, more than building the graph: keep the
+ * arrays few and at their exact size.) */
 typedef struct graph {
-    size_t *start;
-    uint32_t *adj;
-    float *len;
+    uint32_t *start; /* V + 1 */
+    uint32_t *adj;   /* start[V] */
+    float *len;      /* start[V] */
 } graph;
 
-/* Removes b from a's list (marks it UINT32_MAX). */
-static void drop_neighbour(graph *g, uint32_t a, uint32_t b) {
-    for (size_t s = g->start[a]; s < g->start[a + 1]; s++)
-        if (g->adj[s] == b) g->adj[s] = UINT32_MAX;
+static int crosses_lips(const fg_mesh *m, uint32_t a, uint32_t b) {
+    return m->lip_side && (m->lip_side[a] | m->lip_side[b]) == 3;
 }
 
 static int build_graph(const fg_mesh *m, graph *g) {
     size_t V = m->vertex_count, T = m->triangle_count;
-    g->start = calloc(V + 1, sizeof *g->start);
-    g->adj = malloc((6 * T + 1) * sizeof *g->adj);
-    g->len = malloc((6 * T + 1) * sizeof *g->len);
-    size_t *fill = malloc((V + 1) * sizeof *fill);
-    if (!g->start || !g->adj || !g->len || !fill) {
-        free(fill);
-        return FG_ENOMEM;
-    }
-    /* Count, then place every directed half of every triangle edge. */
-    for (size_t t = 0; t < T; t++)
-        for (int e = 0; e < 3; e++) {
-            uint32_t a = m->indices[3 * t + e], b = m->indices[3 * t + (e + 1) % 3];
-            if (a == b || (m->lip_side && (m->lip_side[a] | m->lip_side[b]) == 3)) continue;
-            g->start[a + 1]++;
-            g->start[b + 1]++;
-        }
-    for (size_t v = 0; v < V; v++) g->start[v + 1] += g->start[v];
-    memcpy(fill, g->start, (V + 1) * sizeof *fill);
-    for (size_t t = 0; t < T; t++)
-        for (int e = 0; e < 3; e++) {
-            uint32_t a = m->indices[3 * t + e], b = m->indices[3 * t + (e + 1) % 3];
-            if (a == b || (m->lip_side && (m->lip_side[a] | m->lip_side[b]) == 3)) continue;
-            g->adj[fill[a]++] = b;
-            g->adj[fill[b]++] = a;
-        }
-    for (size_t i = 0; i < m->cut_edge_count; i++) {
-        uint32_t a = m->cut_edges[2 * i], b = m->cut_edges[2 * i + 1];
-        drop_neighbour(g, a, b);
-        drop_neighbour(g, b, a);
-    }
-    /* Compact: drop removed entries and repeats, keep first occurrences. */
-    size_t w = 0;
+    const uint32_t *ix = m->indices;
+    int rc = FG_ENOMEM;
+    uint32_t *cstart = calloc(V + 1, sizeof *cstart), *corner = malloc((3 * T + 1) * sizeof *corner), *cand = NULL;
+    uint8_t *blocked = malloc(T + 1); /* per triangle, bit c: edge corner c -> c + 1 */
+    g->start = malloc((V + 1) * sizeof *g->start);
+    if (!cstart || !corner || !blocked || !g->start) goto done;
+    for (size_t i = 0; i < 3 * T; i++) cstart[ix[i] + 1]++;
+    uint32_t most = 0;
     for (size_t v = 0; v < V; v++) {
-        size_t s0 = g->start[v], s1 = g->start[v + 1], row = w;
-        for (size_t s = s0; s < s1; s++) {
-            uint32_t u = g->adj[s];
-            if (u == UINT32_MAX) continue;
-            size_t q = row;
-            while (q < w && g->adj[q] != u) q++;
-            if (q < w) continue;
-            const float *pa = m->positions + 3 * v, *pb = m->positions + 3 * u;
-            double dx = (double)pa[0] - pb[0], dy = (double)pa[1] - pb[1], dz = (double)pa[2] - pb[2];
-            g->adj[w] = u;
-            g->len[w++] = (float)sqrt(dx * dx + dy * dy + dz * dz);
-        }
-        g->start[v] = row;
+        if (cstart[v + 1] > most) most = cstart[v + 1];
+        cstart[v + 1] += cstart[v];
     }
-    g->start[V] = w;
-    free(fill);
-    return FG_OK;
+    /* cstart[v] is v's insertion cursor, then shifted back. */
+    for (size_t i = 0; i < 3 * T; i++) corner[cstart[ix[i]]++] = (uint32_t)i;
+    for (size_t v = V; v > 0; v--) cstart[v] = cstart[v - 1];
+    cstart[0] = 0;
+    for (size_t t = 0; t < T; t++) {
+        uint8_t bits = 0;
+        for (int c = 0; c < 3; c++)
+            if (crosses_lips(m, ix[3 * t + c], ix[3 * t + (c + 1) % 3])) bits |= (uint8_t)(1u << c);
+        blocked[t] = bits;
+    }
+    for (size_t e = 0; e < m->cut_edge_count; e++) { /* blocked in every triangle that has it */
+        uint32_t a = m->cut_edges[2 * e], b = m->cut_edges[2 * e + 1];
+        for (uint32_t s = cstart[a]; s < cstart[a + 1]; s++) {
+            uint32_t t = corner[s] / 3, c = corner[s] % 3;
+            if (ix[3 * t + (c + 1) % 3] == b) blocked[t] |= (uint8_t)(1u << c);
+            if (ix[3 * t + (c + 2) % 3] == b) blocked[t] |= (uint8_t)(1u << ((c + 2) % 3));
+        }
+    }
+    cand = malloc((2 * (size_t)most + 1) * sizeof *cand);
+    if (!cand) goto done;
+    /* Two passes over the vertices, counting then writing, so the edge
+     * arrays are allocated at their exact size. */
+    for (int pass = 0; pass < 2; pass++) {
+        uint32_t w = 0;
+        for (size_t v = 0; v < V; v++) {
+            size_t n = 0;
+            for (uint32_t s = cstart[v]; s < cstart[v + 1]; s++) {
+                uint32_t t = corner[s] / 3, c = corner[s] % 3;
+                uint32_t next = ix[3 * t + (c + 1) % 3], prev = ix[3 * t + (c + 2) % 3];
+                if (next != v && !(blocked[t] >> c & 1)) cand[n++] = next;
+                if (prev != v && !(blocked[t] >> ((c + 2) % 3) & 1)) cand[n++] = prev;
+            }
+            /* keep the first occurrence of each neighbour, in order */
+            size_t u0 = 0;
+            for (size_t i = 0; i < n; i++) {
+                size_t q = 0;
+                while (q < u0 && cand[q] != cand[i]) q++;
+                if (q == u0) cand[u0++] = cand[i];
+            }
+            g->start[v] = w;
+            if (pass) {
+                const float *pv = m->positions + 3 * v;
+                for (size_t i = 0; i < u0; i++) {
+                    const float *pu = m->positions + 3 * (size_t)cand[i];
+                    double dx = (double)pv[0] - pu[0], dy = (double)pv[1] - pu[1], dz = (double)pv[2] - pu[2];
+                    g->adj[w + i] = cand[i];
+                    g->len[w + i] = (float)sqrt(dx * dx + dy * dy + dz * dz);
+                }
+            }
+            w += (uint32_t)u0;
+        }
+        g->start[V] = w;
+        if (!pass) {
+            g->adj = malloc(((size_t)w + 1) * sizeof *g->adj);
+            g->len = malloc(((size_t)w + 1) * sizeof *g->len);
+            if (!g->adj || !g->len) goto done;
+        }
+    }
+    rc = FG_OK;
+done:
+    free(cstart);
+    free(corner);
+    free(blocked);
+    free(cand);
+    return rc;
 }
 
 static void graph_free(graph *g) {
@@ -92,7 +148,8 @@ static void graph_free(graph *g) {
     free(g->len);
 }
 
-/* Binary min-heap of (distance, vertex) with lazy deletion. */
+/* 4-ary min-heap of (distance, vertex) with lazy deletion: shallower than
+ * a binary heap, and a node's children share a cache line. */
 typedef struct heap_item {
     double d;
     uint32_t v;
@@ -113,7 +170,7 @@ static int heap_push(heap *h, double d, uint32_t v) {
     }
     size_t i = h->n++;
     while (i > 0) {
-        size_t p = (i - 1) / 2;
+        size_t p = (i - 1) / 4;
         if (h->a[p].d <= d) break;
         h->a[i] = h->a[p];
         i = p;
@@ -125,17 +182,19 @@ static int heap_push(heap *h, double d, uint32_t v) {
 
 static heap_item heap_pop(heap *h) {
     heap_item top = h->a[0], last = h->a[--h->n];
-    size_t i = 0;
+    size_t i = 0, n = h->n;
     for (;;) {
-        size_t l = 2 * i + 1, r = l + 1, s = i;
+        size_t c0 = 4 * i + 1, s = i;
         double sd = last.d;
-        if (l < h->n && h->a[l].d < sd) { s = l; sd = h->a[l].d; }
-        if (r < h->n && h->a[r].d < sd) s = r;
+        if (c0 >= n) break;
+        size_t c1 = c0 + 4 < n ? c0 + 4 : n;
+        for (size_t c = c0; c < c1; c++)
+            if (h->a[c].d < sd) { s = c; sd = h->a[c].d; }
         if (s == i) break;
         h->a[i] = h->a[s];
         i = s;
     }
-    if (h->n) h->a[i] = last;
+    if (n) h->a[i] = last;
     return top;
 }
 
@@ -154,13 +213,69 @@ static int marker_side(const fg_mesh *m, size_t k) {
     return m->lip_side ? m->lip_side[m->marker_vertex[k]] : 0;
 }
 
-typedef struct entry {
-    uint32_t v, k;
+/* φ: 1 inside radius - fade, smoothly 0 at the radius (header). */
+static double fade_factor(double r, double radius, double fade) {
+    if (!(fade > 0) || r <= radius - fade) return 1.0;
+    double t = fmin(1.0, (r - (radius - fade)) / fade);
+    return 1.0 - t * t * (3.0 - 2.0 * t);
+}
+
+/* One vertex a marker reaches, at surface distance r. */
+typedef struct reach {
+    uint32_t v;
     float r;
-} entry;
+} reach;
+
+/* Dijkstra from marker k's bound point over `g`, up to `radius`.  dist[]
+ * is INFINITY everywhere on entry; the reached vertices are appended to
+ * touched[*nt...] with their distance left in dist[] (the caller resets
+ * them).  Returns FG_OK or FG_ENOMEM. */
+static int reach_marker(const fg_mesh *m, const graph *g, size_t k, double radius, double *dist, uint32_t *touched,
+                        size_t *nt, heap *h) {
+    const float *mp = m->marker_pos + 3 * k;
+    const uint8_t *ls = m->lip_side;
+    uint32_t mv = m->marker_vertex[k];
+    int side = ls ? marker_side(m, k) : 0;
+    h->n = 0;
+    /* Seeds: the bound vertex and its (unblocked) neighbours. */
+    for (uint32_t s = g->start[mv], s1 = g->start[mv + 1]; s <= s1; s++) {
+        uint32_t v = s == s1 ? mv : g->adj[s];
+        if (side && ls[v] && ls[v] != side) continue;
+        const float *q = m->positions + 3 * (size_t)v;
+        double d = sqrt(((double)q[0] - mp[0]) * ((double)q[0] - mp[0]) + ((double)q[1] - mp[1]) * ((double)q[1] - mp[1]) +
+                        ((double)q[2] - mp[2]) * ((double)q[2] - mp[2]));
+        if (d > radius || d >= dist[v]) continue;
+        if (dist[v] == INFINITY) touched[(*nt)++] = v;
+        dist[v] = d;
+        if (heap_push(h, d, v)) return FG_ENOMEM;
+    }
+    while (h->n) {
+        heap_item it = heap_pop(h);
+        if (it.d > dist[it.v]) continue; /* stale */
+        if (!relays(m, it.v)) continue;
+        for (uint32_t s = g->start[it.v], s1 = g->start[it.v + 1]; s < s1; s++) {
+            uint32_t u = g->adj[s];
+            double nd = it.d + g->len[s];
+            if (nd > radius || nd >= dist[u]) continue;
+            if (side && ls[u] && ls[u] != side) continue;
+            if (dist[u] == INFINITY) touched[(*nt)++] = u;
+            dist[u] = nd;
+            if (heap_push(h, nd, u)) return FG_ENOMEM;
+        }
+    }
+    return FG_OK;
+}
 
 int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
                     char *err, size_t err_size) {
+    return fg_deform_build_timed(m, c, p, radius, fade, out, err, err_size, NULL);
+}
+
+int fg_deform_build_timed(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
+                          char *err, size_t err_size, fg_deform_build_times *times) {
+    mark t0;
+    memset(&t0, 0, sizeof t0);
+    if (times) mark_now(&t0);
     memset(out, 0, sizeof *out);
     size_t V = m->vertex_count, K = m->marker_count;
     if (!(c > 0) || !isfinite(c)) return fail(err, err_size, FG_EINVAL, "c must be a finite number > 0, got %g", c);
@@ -170,6 +285,9 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double 
     if (!(fade >= 0 && fade <= radius))
         return fail(err, err_size, FG_EINVAL, "fade must lie in [0, radius %g], got %g", radius, fade);
     if (!V || !m->positions || !m->indices) return fail(err, err_size, FG_EINVAL, "the mesh has no vertices");
+    if (V >= UINT32_MAX || m->triangle_count >= UINT32_MAX / 3)
+        return fail(err, err_size, FG_EINVAL, "the mesh is too large (%zu vertices, %zu triangles)", V,
+                    m->triangle_count);
     if (K && (!m->marker_pos || !m->marker_vertex))
         return fail(err, err_size, FG_EINVAL, "the mesh has no marker binding");
     for (size_t k = 0; k < K; k++)
@@ -183,104 +301,87 @@ int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double 
 
     graph g = {0};
     heap h = {0};
-    double *dist = NULL, *rmin = NULL; /* rmin: distance to the nearest marker, for φ */
+    double *dist = NULL;
     uint32_t *touched = NULL;
-    entry *ent = NULL;
+    size_t *seg = NULL; /* K + 1: marker k's reaches are ent[seg[k] .. seg[k+1]) */
+    reach *ent = NULL;
     size_t nent = 0, cap = 0;
+    LAP(CHECK);
     int rc = build_graph(m, &g);
+    LAP(GRAPH);
     if (rc) goto done;
     rc = FG_ENOMEM;
     dist = malloc(V * sizeof *dist);
-    rmin = malloc(V * sizeof *rmin);
     touched = malloc(V * sizeof *touched);
-    if (!dist || !rmin || !touched) goto done;
-    for (size_t v = 0; v < V; v++) dist[v] = rmin[v] = INFINITY;
+    seg = calloc(K + 1, sizeof *seg);
+    /* Room for 8 markers per vertex (the default head needs about 5);
+     * grows by doubling. */
+    cap = 8 * V;
+    ent = malloc(cap * sizeof *ent);
+    out->row = calloc(V + 1, sizeof *out->row);
+    out->phi = calloc(V, sizeof *out->phi);
+    if (!dist || !touched || !seg || !ent || !out->row || !out->phi) goto done;
+    for (size_t v = 0; v < V; v++) dist[v] = INFINITY;
 
     for (size_t k = 0; k < K; k++) {
+        seg[k] = nent;
         if (m->marker_lost && m->marker_lost[k]) continue;
         size_t nt = 0;
-        const float *mp = m->marker_pos + 3 * k;
-        uint32_t mv = m->marker_vertex[k];
-        int side = marker_side(m, k);
-        h.n = 0;
-        /* Seeds: the bound vertex and its (unblocked) neighbours. */
-        for (size_t s = g.start[mv], s1 = g.start[mv + 1]; s <= s1; s++) {
-            uint32_t v = s == s1 ? mv : g.adj[s];
-            if (side && m->lip_side && m->lip_side[v] && m->lip_side[v] != side) continue;
-            const float *q = m->positions + 3 * v;
-            double d = sqrt(((double)q[0] - mp[0]) * ((double)q[0] - mp[0]) + ((double)q[1] - mp[1]) * ((double)q[1] - mp[1]) +
-                            ((double)q[2] - mp[2]) * ((double)q[2] - mp[2]));
-            if (d > radius || d >= dist[v]) continue;
-            if (dist[v] == INFINITY) touched[nt++] = v;
-            dist[v] = d;
-            if (heap_push(&h, d, v)) goto done;
-        }
-        while (h.n) {
-            heap_item it = heap_pop(&h);
-            if (it.d > dist[it.v]) continue; /* stale */
-            if (!relays(m, it.v)) continue;
-            for (size_t s = g.start[it.v]; s < g.start[it.v + 1]; s++) {
-                uint32_t u = g.adj[s];
-                double nd = it.d + g.len[s];
-                if (nd > radius || nd >= dist[u]) continue;
-                if (side && m->lip_side && m->lip_side[u] && m->lip_side[u] != side) continue;
-                if (dist[u] == INFINITY) touched[nt++] = u;
-                dist[u] = nd;
-                if (heap_push(&h, nd, u)) goto done;
-            }
+        if (reach_marker(m, &g, k, radius, dist, touched, &nt, &h)) goto done;
+        if (nent + nt >= UINT32_MAX) { /* rows index entries with 32 bits */
+            rc = fail(err, err_size, FG_EINVAL, "too many (vertex, marker) weights: lower the radius");
+            goto done;
         }
         if (nent + nt > cap) {
-            size_t nc = cap ? 2 * cap : 4096;
+            size_t nc = 2 * cap;
             while (nc < nent + nt) nc *= 2;
-            entry *ne = realloc(ent, nc * sizeof *ne);
+            reach *ne = realloc(ent, nc * sizeof *ne);
             if (!ne) goto done;
             ent = ne;
             cap = nc;
         }
         for (size_t i = 0; i < nt; i++) {
             uint32_t v = touched[i];
-            if (dist[v] < rmin[v]) rmin[v] = dist[v];
             ent[nent].v = v;
-            ent[nent].k = (uint32_t)k;
-            ent[nent].r = (float)dist[v];
-            nent++;
+            ent[nent++].r = (float)dist[v];
+            out->row[v + 1]++;
+            /* φ falls with the nearest marker's distance, so φ(r_min) is
+             * the largest φ(r) over the markers; kept from the exact r,
+             * not the float one, so that a tiny φ keeps its digits. */
+            float phi = (float)fade_factor(dist[v], radius, fade);
+            if (phi > out->phi[v]) out->phi[v] = phi;
             dist[v] = INFINITY;
         }
     }
+    seg[K] = nent;
+    LAP(DISTANCES);
 
     /* Transpose the per-marker lists into per-vertex rows (markers stay in
-     * ascending order within a row because they were visited in order). */
-    out->row = calloc(V + 1, sizeof *out->row);
+     * ascending order within a row because they were visited in order);
+     * row[v] serves as v's insertion cursor, then is shifted back. */
     out->col = malloc((nent + 1) * sizeof *out->col);
-    out->w = malloc((nent + 1) * sizeof *out->w);
     out->raw = malloc((nent + 1) * sizeof *out->raw);
     out->dist = malloc((nent + 1) * sizeof *out->dist);
-    out->phi = malloc(V * sizeof *out->phi);
-    if (!out->row || !out->col || !out->w || !out->raw || !out->dist || !out->phi) goto done;
-    for (size_t i = 0; i < nent; i++) out->row[ent[i].v + 1]++;
+    out->w = malloc((nent + 1) * sizeof *out->w);
+    if (!out->col || !out->raw || !out->dist || !out->w) goto done;
     for (size_t v = 0; v < V; v++) out->row[v + 1] += out->row[v];
-    size_t *fill = malloc((V + 1) * sizeof *fill);
-    if (!fill) goto done;
-    memcpy(fill, out->row, (V + 1) * sizeof *fill);
-    for (size_t i = 0; i < nent; i++) {
-        size_t at = fill[ent[i].v]++;
-        out->col[at] = ent[i].k;
-        out->dist[at] = ent[i].r;
-        out->raw[at] = c * exp(-(double)ent[i].r / p); /* eq. (2) */
-    }
-    free(fill);
+    for (size_t k = 0; k < K; k++)
+        for (size_t i = seg[k]; i < seg[k + 1]; i++) {
+            uint32_t at = out->row[ent[i].v]++;
+            out->col[at] = (uint32_t)k;
+            out->dist[at] = ent[i].r;
+            out->raw[at] = (float)(c * exp(-(double)ent[i].r / p)); /* eq. (2) */
+        }
+    for (size_t v = V; v > 0; v--) out->row[v] = out->row[v - 1];
+    out->row[0] = 0;
+    LAP(WEIGHTS);
     for (size_t v = 0; v < V; v++) {
         double sum = 0;
-        for (size_t i = out->row[v]; i < out->row[v + 1]; i++) sum += out->raw[i];
-        /* φ: 1 inside radius - fade, smoothly 0 at the radius (header). */
-        double phi = 1.0;
-        if (fade > 0 && rmin[v] > radius - fade) {
-            double t = fmin(1.0, (rmin[v] - (radius - fade)) / fade);
-            phi = 1.0 - t * t * (3.0 - 2.0 * t);
-        }
-        out->phi[v] = (float)phi;
-        for (size_t i = out->row[v]; i < out->row[v + 1]; i++) out->w[i] = (float)(phi * out->raw[i] / sum);
+        for (uint32_t i = out->row[v]; i < out->row[v + 1]; i++) sum += out->raw[i];
+        double f = sum > 0 ? out->phi[v] / sum : 0.0;
+        for (uint32_t i = out->row[v]; i < out->row[v + 1]; i++) out->w[i] = (float)(f * out->raw[i]);
     }
+    LAP(NORMALISE);
     double s = m->capture_scale;
     for (int i = 0; i < 9; i++) out->lin[i] = (float)(s * m->capture_rotation[i]);
     out->vertex_count = V;
@@ -296,9 +397,10 @@ done:
     graph_free(&g);
     free(h.a);
     free(dist);
-    free(rmin);
     free(touched);
+    free(seg);
     free(ent);
+    LAP(FREES);
     return rc;
 }
 

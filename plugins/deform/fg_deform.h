@@ -54,10 +54,10 @@
 
 typedef struct fg_deform_weights {
     size_t vertex_count, marker_count;
-    size_t *row;       /* V + 1 offsets into col/w/raw/dist                  */
+    uint32_t *row;     /* V + 1 offsets into col/w/raw/dist                  */
     uint32_t *col;     /* marker index of each entry                         */
     float *w;          /* φ_i · W_k,i / Σ_k W_k,i                            */
-    double *raw;       /* W_k,i = C·exp(−r/p)                                */
+    float *raw;        /* W_k,i = C·exp(−r/p)                                */
     float *dist;       /* r_k,i in model units                               */
     float *phi;        /* V: the fade φ_i                                     */
     float lin[9];      /* s·R, row-major: capture displacement → model       */
@@ -68,6 +68,27 @@ typedef struct fg_deform_weights {
  * model units.  Returns FG_OK, FG_EINVAL (message in err) or FG_ENOMEM. */
 int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
                     char *err, size_t err_size);
+
+/* Where one build spends its time, for the benchmark: CPU seconds of this
+ * thread and page faults (of the process) per phase.  On a virtual machine
+ * a fault on fresh memory can cost more than the arithmetic. */
+enum {
+    FG_DEFORM_PHASE_CHECK,     /* validating the mesh and params             */
+    FG_DEFORM_PHASE_GRAPH,     /* the vertex graph without blocked edges     */
+    FG_DEFORM_PHASE_DISTANCES, /* surface distances (Dijkstra per marker)    */
+    FG_DEFORM_PHASE_WEIGHTS,   /* per-vertex rows: W of eq. (2)              */
+    FG_DEFORM_PHASE_NORMALISE, /* W / sum W times phi                        */
+    FG_DEFORM_PHASE_FREES,     /* releasing the scratch buffers              */
+    FG_DEFORM_PHASES
+};
+typedef struct fg_deform_build_times {
+    double cpu[FG_DEFORM_PHASES];
+    long faults[FG_DEFORM_PHASES];
+} fg_deform_build_times;
+
+/* fg_deform_build, adding each phase's CPU time to *times (if non-NULL). */
+int fg_deform_build_timed(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
+                          char *err, size_t err_size, fg_deform_build_times *times);
 
 void fg_deform_free(fg_deform_weights *w);
 

@@ -93,7 +93,7 @@ static void test_strip(void) {
                 }
         }
         CHECK(found == w.row[i + 1] - w.row[i], "strip vertex %d: %zu of %zu entries expected", i, found,
-              w.row[i + 1] - w.row[i]);
+              (size_t)(w.row[i + 1] - w.row[i]));
         double d[3] = {0, 0, 0}, phi = fade_factor(rmin, radius, fade);
         faded += phi > 0 && phi < 1;
         if (sw > 0)

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_cli.h"
 #include "fg_buffer.h"
+#include "fg_default_ports.h"
 #include "fg_error.h"
 #include "fg_graph.h"
 #include "fg_host.h"
@@ -284,8 +285,16 @@ static cJSON *type_json(const fg_node_type *t) {
         cJSON_AddItemToArray(params, po);
     }
     cJSON_AddBoolToObject(o, "dynamic_ports", d->ports != NULL);
-    cJSON_AddItemToObject(o, "inputs", ports_json(d->inputs, d->input_count, 1));
-    cJSON_AddItemToObject(o, "outputs", ports_json(d->outputs, d->output_count, 0));
+    /* Ports that depend on params: those of the default params. */
+    fg_default_ports dp;
+    char *why = NULL;
+    int have = fg_default_ports_get(t, &dp, &why) == 0;
+    cJSON_AddItemToObject(o, "inputs", ports_json(have ? dp.inputs : d->inputs, have ? dp.input_count : d->input_count, 1));
+    cJSON_AddItemToObject(o, "outputs",
+                          ports_json(have ? dp.outputs : d->outputs, have ? dp.output_count : d->output_count, 0));
+    if (why) cJSON_AddStringToObject(o, "ports_unknown", why);
+    if (have) fg_default_ports_free(&dp);
+    free(why);
     return o;
 }
 
@@ -361,13 +370,19 @@ static int cmd_plugins(int argc, char **argv) {
                 printf("      params:");
                 for (size_t k = 0; k < d->param_count; k++)
                     printf(" %s:%s", fg_desc_param(d, k)->id, param_type(fg_desc_param(d, k)->type));
+                fg_default_ports dp;
+                char *pwhy = NULL;
+                int have = fg_default_ports_get(ty, &dp, &pwhy) == 0;
+                const fg_port_desc *in = have ? dp.inputs : d->inputs, *out = have ? dp.outputs : d->outputs;
+                size_t nin = have ? dp.input_count : d->input_count, nout = have ? dp.output_count : d->output_count;
                 printf("%s\n      inputs:", d->param_count ? "" : " none");
-                for (size_t k = 0; k < d->input_count; k++)
-                    printf(" %s:%s", fg_desc_input(d, k)->id, fg_type_name(fg_desc_input(d, k)->type));
-                printf("%s%s\n      outputs:", d->input_count ? "" : " none", d->ports ? " (depend on params)" : "");
-                for (size_t k = 0; k < d->output_count; k++)
-                    printf(" %s:%s", fg_desc_output(d, k)->id, fg_type_name(fg_desc_output(d, k)->type));
-                printf("%s\n", d->output_count ? "" : " none");
+                for (size_t k = 0; k < nin; k++) printf(" %s:%s", fg_port_at(in, k)->id, fg_type_name(fg_port_at(in, k)->type));
+                printf("%s%s\n      outputs:", nin ? "" : " none", d->ports ? " (with the default params; depend on params)" : "");
+                for (size_t k = 0; k < nout; k++)
+                    printf(" %s:%s", fg_port_at(out, k)->id, fg_type_name(fg_port_at(out, k)->type));
+                printf("%s\n", nout ? "" : " none");
+                if (have) fg_default_ports_free(&dp);
+                free(pwhy);
             }
             for (size_t c = 0; c < p->entry->command_count; c++)
                 printf("    command %-20s %s\n", p->entry->commands[c]->name,
@@ -442,9 +457,19 @@ static int cmd_inspect(int argc, char **argv) {
             if (p->doc) printf("      %s\n", p->doc);
         }
         printf("\n");
-        if (d->ports) printf("(ports depend on the params; shown: the declared defaults)\n");
-        print_ports("inputs", d->inputs, d->input_count, 1);
-        print_ports("outputs", d->outputs, d->output_count, 0);
+        fg_default_ports dp;
+        char *pwhy = NULL;
+        if (fg_default_ports_get(t, &dp, &pwhy) == 0) {
+            if (d->ports) printf("(ports depend on the params; shown: those of the default params)\n");
+            print_ports("inputs", dp.inputs, dp.input_count, 1);
+            print_ports("outputs", dp.outputs, dp.output_count, 0);
+            fg_default_ports_free(&dp);
+        } else {
+            printf("(ports depend on the params; %s; shown: the declared ones)\n", pwhy);
+            print_ports("inputs", d->inputs, d->input_count, 1);
+            print_ports("outputs", d->outputs, d->output_count, 0);
+        }
+        free(pwhy);
     }
     free(why);
     fg_registry_free(r);

@@ -1,4 +1,5 @@
 #define _POSIX_C_SOURCE 200809L
+#include "fg_default_ports.h"
 #include "fg_graph.h"
 #include "fg_hash.h"
 #include "fg_host.h"
@@ -648,4 +649,91 @@ void fg_plan_free(fg_plan *p) {
     free(p->order);
     free(p->out_dir);
     free(p);
+}
+
+/* ---- ports for the default params (facegraph inspect) --------------- */
+
+int fg_default_ports_get(const fg_node_type *t, fg_default_ports *dp, char **why) {
+    const fg_node_desc *nd = t->desc;
+    memset(dp, 0, sizeof *dp);
+    *why = NULL;
+    if (!nd->ports) {
+        dp->inputs = nd->inputs;
+        dp->outputs = nd->outputs;
+        dp->input_count = nd->input_count;
+        dp->output_count = nd->output_count;
+        return 0;
+    }
+    size_t n = nd->param_count;
+    fg_param_value *values = calloc(n ? n : 1, sizeof *values);
+    char **strings = calloc(n ? n : 1, sizeof *strings);
+    char *cwd = getcwd(NULL, 0);
+    char *out = cwd ? fg_path_join_normalize(cwd, "out") : NULL;
+    int rc = -1;
+    if (!values || !strings || !cwd || !out) {
+        *why = fg_strdup("out of memory");
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const fg_param_desc *pd = fg_desc_param(nd, i);
+        if (pd->required) {
+            *why = fg_strfmt("they depend on the required param \"%s\"", pd->id);
+            goto done;
+        }
+        cJSON *deflt = cJSON_Parse(pd->default_json);
+        char *bad = NULL;
+        int perr = !deflt || fg_param_parse(pd, deflt, pd->default_json, cwd, out, 1, &values[i], &strings[i], &bad);
+        cJSON_Delete(deflt);
+        if (perr) {
+            *why = fg_strfmt("the default of param \"%s\" is invalid: %s (plugin bug)", pd->id, bad ? bad : "not JSON");
+            free(bad);
+            goto done;
+        }
+    }
+    fg_params params = {n, values, nd->params};
+    fg_host_ctx h;
+    fg_host_init(&h, "inspect", t->full_id, t->plugin, 0);
+    h.log_level = FG_LOG_WARN;
+    fg_port_list list = {0};
+    fg_host_begin_call(&h);
+    h.tracking = 1;
+    int prc = nd->ports(&params, &list, &h.host);
+    h.tracking = 0;
+    dp->mem = h.tracked;
+    dp->mem_count = h.tracked_count;
+    h.tracked = NULL;
+    h.tracked_count = h.tracked_cap = 0;
+    fg_plan_port *ins = NULL, *outs = NULL;
+    const char *bad = NULL;
+    if (prc != FG_OK)
+        *why = fg_strfmt("ports() failed for the default params: %s", h.error ? h.error : "no message");
+    else if ((list.input_count && (!list.inputs || list.inputs[0].struct_size < sizeof(fg_port_desc))) ||
+             (list.output_count && (!list.outputs || list.outputs[0].struct_size < sizeof(fg_port_desc))))
+        bad = "a NULL or too small port array";
+    else if (copy_ports(&ins, list.inputs, list.input_count) || copy_ports(&outs, list.outputs, list.output_count))
+        *why = fg_strdup("out of memory");
+    else if (!(bad = check_port_list(ins, list.input_count, 1)) && !(bad = check_port_list(outs, list.output_count, 0))) {
+        dp->inputs = list.inputs;
+        dp->outputs = list.outputs;
+        dp->input_count = list.input_count;
+        dp->output_count = list.output_count;
+        rc = 0;
+    }
+    if (bad) *why = fg_strfmt("ports() returned %s (plugin bug)", bad);
+    free(ins);
+    free(outs);
+    fg_host_cleanup(&h);
+    if (rc) fg_default_ports_free(dp);
+done:
+    for (size_t i = 0; strings && i < n; i++) free(strings[i]);
+    free(strings);
+    free(values);
+    free(cwd);
+    free(out);
+    return rc;
+}
+
+void fg_default_ports_free(fg_default_ports *dp) {
+    fg_host_free_tracked(dp->mem, dp->mem_count);
+    memset(dp, 0, sizeof *dp);
 }

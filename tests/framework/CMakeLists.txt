@@ -39,7 +39,7 @@ foreach(g ${fg_golden})
 endforeach()
 
 # Script tests: plugin faults, atomic outputs, probe .npy files, CLI.
-foreach(t plugin_faults outputs probe cli malformed)
+foreach(t plugin_faults outputs probe cli malformed inspect)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
     continue()
   endif()
@@ -69,7 +69,7 @@ set_tests_properties(framework.plugin_index PROPERTIES TIMEOUT 60
   ENVIRONMENT "${FG_TEST_ENV};FG_COUNTED_DIR=${FG_COUNTED_PLUGIN_DIR}")
 
 # C tests against the library: JSON positions, runtime cache, host services.
-foreach(t json_pos runtime_cache host)
+foreach(t json_pos runtime_cache host node_cache)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)
     continue()
   endif()

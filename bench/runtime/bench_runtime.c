@@ -6,7 +6,10 @@
  *      deformer, renderer — plus the default head that feeds them a mesh):
  *      the wall time of the `facegraph validate` process, exec to exit.
  *      Baseline: `facegraph --version` (exec and dynamic linking only).
- *      Target: < 20 ms.
+ *      Target: < 20 ms.  Also with the plugin index removed before each
+ *      run (a cold start: every plugin file is opened and indexed), and a
+ *      breakdown of one start in this process: registry scan, reading the
+ *      graph, each plugin's dlopen, each node's ports()/validate().
  *   2. The runtime's cost per node: the same plan evaluated by the runtime
  *      with caching off (cache cleared before each evaluation) and by a
  *      direct-call chain that dlopens each plugin itself and calls the
@@ -31,6 +34,7 @@
 #include "fg_host.h"
 #include "fg_registry.h"
 #include "fg_runtime.h"
+#include "fg_validate_timer.h"
 
 #include <dlfcn.h>
 #include <fcntl.h>
@@ -99,7 +103,10 @@ typedef struct timed_cmd {
     const char *what;
     char *const *argv;
     double *wall, *cpu;
+    int cold; /* remove the plugin index before each run */
 } timed_cmd;
+
+#define NCMD 4
 
 static int bench_validate(const char *runner, const char *graph, const char *out, int runs) {
     char empty[PATH_MAX];
@@ -109,28 +116,38 @@ static int bench_validate(const char *runner, const char *graph, const char *out
     char *vargv[] = {(char *)runner, "validate", (char *)graph, "--out", (char *)out, "--quiet", NULL};
     char *eargv[] = {(char *)runner, "validate", empty, "--out", (char *)out, "--quiet", NULL};
     char *bargv[] = {(char *)runner, "--version", NULL};
-    timed_cmd c[3] = {{"facegraph --version (exec, dynamic linking)", bargv, NULL, NULL},
-                      {"validate of an empty graph (+ loading every plugin)", eargv, NULL, NULL},
-                      {"validate of the seven-stage graph", vargv, NULL, NULL}};
+    timed_cmd c[NCMD] = {{"facegraph --version (exec, dynamic linking)", bargv, NULL, NULL, 0},
+                         {"validate of an empty graph (+ scanning the plugins)", eargv, NULL, NULL, 0},
+                         {"validate of the seven-stage graph", vargv, NULL, NULL, 0},
+                         {"the same, plugin index removed first (cold)", vargv, NULL, NULL, 1}};
+    char *index = fg_registry_index_path();
+    if (!index) return 1;
     double cpu;
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < NCMD; k++) {
         c[k].wall = calloc((size_t)runs, sizeof(double));
         c[k].cpu = calloc((size_t)runs, sizeof(double));
-        if (!c[k].wall || !c[k].cpu) return 1;
+        if (!c[k].wall || !c[k].cpu) {
+            free(index);
+            return 1;
+        }
         if (time_process(c[k].argv, 0, &cpu) < 0) { /* warm the page cache; checks the graph is valid */
             fprintf(stderr, "bench_runtime: %s %s %s failed (run it by hand to see why)\n", runner, c[k].argv[1],
                     c[k].argv[2] ? c[k].argv[2] : "");
+            free(index);
             return 1;
         }
     }
     for (int i = 0; i < runs; i++)
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < NCMD; k++) {
+            if (c[k].cold) remove(index);
             if ((c[k].wall[i] = time_process(c[k].argv, 0, &c[k].cpu[i])) < 0) {
                 fprintf(stderr, "bench_runtime: a runner process failed\n");
+                free(index);
                 return 1;
             }
-    double w[3], u[3];
-    for (int k = 0; k < 3; k++) {
+        }
+    double w[NCMD], u[NCMD];
+    for (int k = 0; k < NCMD; k++) {
         w[k] = bench_median(c[k].wall, runs);
         u[k] = bench_median(c[k].cpu, runs);
         printf("validate: %-52s median %7.2f ms wall, %7.2f ms cpu (%d runs)\n", c[k].what, w[k], u[k], runs);
@@ -138,10 +155,87 @@ static int bench_validate(const char *runner, const char *graph, const char *out
         free(c[k].cpu);
     }
     printf("validate: start + load + validate of %s: %.2f ms wall (target < 20 ms: %s), %.2f ms cpu; "
-           "ratio to --version %.2f; loading plugins %.2f ms cpu, the graph itself %.2f ms cpu\n",
+           "ratio to --version %.2f; scanning the plugins %.2f ms cpu, the graph itself (its plugins, validation) %.2f ms cpu\n",
            graph, w[2], w[2] < 20 ? "PASS" : "FAIL", u[2], w[2] / w[0], u[1] - u[0], u[2] - u[1]);
+    printf("validate: cold plugin index (%s removed): %.2f ms wall, %.2f ms cpu; warm %.2f ms wall\n", index, w[3],
+           u[3], w[2]);
+    free(index);
     remove(empty);
     return 0;
+}
+
+/* ---- 1b. where a start's time goes (in this process) ---------------- */
+
+typedef struct node_time {
+    char id[32], type[40];
+    double ms;
+} node_time;
+
+typedef struct node_times {
+    node_time t[64];
+    int n;
+} node_times;
+
+static void on_validate(void *user, const char *id, const char *type, double ms) {
+    node_times *nt = user;
+    if (nt->n >= 64) return;
+    node_time *t = &nt->t[nt->n++];
+    snprintf(t->id, sizeof t->id, "%s", id);
+    snprintf(t->type, sizeof t->type, "%s", type);
+    t->ms = ms;
+}
+
+/* The same steps as `facegraph validate`, timed one by one: the registry's
+ * scan with the index the runs above left, reading the graph, then its
+ * validation split into the dlopen of each plugin it uses, each node's own
+ * ports()/validate() (first call) and what remains, the framework's part.
+ * Must run before anything else in this process loads a plugin. */
+static int bench_breakdown(const char *graph, const char *out) {
+    fg_diags d = {0};
+    node_times nt = {.n = 0};
+    fg_registry *r = fg_registry_new();
+    if (!r) return 1;
+    fg_registry_keep_loaded(r); /* the overhead part loads them all again */
+    double t0 = now_ms();
+    fg_registry_scan_default(r);
+    double t1 = now_ms();
+    fg_registry_stats st;
+    fg_registry_get_stats(r, &st);
+    fg_graph *g = fg_graph_load_file(graph, &d);
+    double t2 = now_ms();
+    fg_plan_opts po = {.out_dir = out};
+    fg_plan_set_validate_timer(on_validate, &nt);
+    fg_plan *p = g ? fg_plan_build(g, r, &po, &d) : NULL;
+    fg_plan_set_validate_timer(NULL, NULL);
+    double t3 = now_ms();
+    int code = p ? 0 : 1;
+    if (p) {
+        printf("breakdown: registry scan %.2f ms (%zu plugin files: %zu described by the index, %zu opened)\n",
+               t1 - t0, st.files, st.from_index, st.opened);
+        printf("breakdown: reading the graph (JSON, positions) %.2f ms\n", t2 - t1);
+        double dl = 0, nodes = 0;
+        for (size_t i = 0; i < fg_registry_plugin_count(r); i++) {
+            const fg_plugin *pl = fg_registry_plugin(r, i);
+            const char *base = strrchr(pl->file, '/');
+            printf("breakdown:   dlopen %-24s %7.2f ms\n", base ? base + 1 : pl->file, pl->open_ms);
+            dl += pl->open_ms;
+        }
+        for (int i = 0; i < nt.n; i++) {
+            printf("breakdown:   node %-10s %-26s ports() + validate() %7.2f ms\n", nt.t[i].id, nt.t[i].type,
+                   nt.t[i].ms);
+            nodes += nt.t[i].ms;
+        }
+        printf("breakdown: validating the graph %.2f ms = dlopen of %zu plugins %.2f + the nodes' own checks %.2f + "
+               "the framework %.2f\n", t3 - t2, fg_registry_plugin_count(r), dl, nodes, t3 - t2 - dl - nodes);
+        printf("breakdown: in this process %.2f ms in all (a runner adds exec, its own linking and exit: "
+               "see --version above)\n", t3 - t0);
+    }
+    fg_diags_print(&d, stderr);
+    fg_diags_free(&d);
+    fg_plan_free(p);
+    fg_graph_free(g);
+    fg_registry_free(r);
+    return code;
 }
 
 /* ---- 2. runtime vs direct calls ------------------------------------ */
@@ -444,6 +538,7 @@ int main(int argc, char **argv) {
         return 1;
     }
     int rc = bench_validate(runner, graph, out, runs);
+    if (!rc) rc = bench_breakdown(graph, out);
     if (!rc) rc = bench_overhead(graph, out, runs, tiny, 0);
     if (!rc && chain > 0) rc = bench_overhead(graph, out, runs, tiny, tiny ? 20 : chain);
     if (nftw(out, remove_entry, 16, FTW_DEPTH | FTW_PHYS)) /* what the renderer wrote */

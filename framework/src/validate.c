@@ -3,10 +3,12 @@
 #include "fg_graph.h"
 #include "fg_hash.h"
 #include "fg_host.h"
+#include "fg_validate_timer.h"
 
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 static const char *const top_keys[] = {"facegraph", "name", "description", "seed", "nodes", "ui", NULL};
@@ -140,6 +142,20 @@ static const char *check_port_list(const fg_plan_port *p, size_t n, int input) {
     return NULL;
 }
 
+static fg_validate_timer_fn validate_timer;
+static void *validate_timer_user;
+
+void fg_plan_set_validate_timer(fg_validate_timer_fn fn, void *user) {
+    validate_timer = fn;
+    validate_timer_user = user;
+}
+
+static double clock_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
+}
+
 static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath) {
     const fg_node_desc *nd = pn->type->desc;
     const cJSON *params = cJSON_GetObjectItemCaseSensitive(vn->json, "params");
@@ -213,6 +229,7 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         return;
     }
     /* Params are good: ask the node for its ports and its own checks. */
+    double t0 = validate_timer ? clock_ms() : 0;
     fg_host_ctx h;
     fg_host_init(&h, pn->id, pn->type->full_id, pn->type->plugin, c->p->seed);
     h.log_level = FG_LOG_WARN;
@@ -257,6 +274,7 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         if (nd->validate(&pn->params, &h.host) != FG_OK) callback_error(c, &h, npath, "validate()");
     }
     fg_host_cleanup(&h);
+    if (validate_timer) validate_timer(validate_timer_user, pn->id, pn->type->full_id, clock_ms() - t0);
     free(ppath);
 }
 

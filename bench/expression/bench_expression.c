@@ -38,36 +38,73 @@ static double cpu_s(void) {
            (a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec + b.ru_stime.tv_usec) / 1e6;
 }
 
+/* Phases of one sampler evaluation (ms). */
+enum { PH_OPEN, PH_READ, PH_INDEX, PH_SEARCH, PH_OUTPUT, PH_COUNT };
+static const char *const phase_names[PH_COUNT] = {"open (schema, meta, model)", "read (one sampler row)",
+                                                  "index (stored order, checked)", "search + cross-fade",
+                                                  "output (basis x coefficients)"};
+
 /* The sampler node's work without the host: open read-only, read the
- * emotion's coefficient sequences, index them, synthesize `frames`. */
-static int sample_once(const char *path, int emotion, int search, size_t frames, uint64_t seed, float *out,
-                       size_t *candidates, fg_eerr *err) {
+ * emotion's model and sampler row, index (from the stored order, or by
+ * sorting when `sort`), synthesize `frames`, and expand the coefficients
+ * into marker space as a consumer of the motion would. */
+static int sample_once(const char *path, int emotion, int search, int sort, size_t frames, uint64_t seed,
+                       float *out, size_t *candidates, double ph[PH_COUNT], fg_eerr *err) {
+    double t0 = now_ms();
     fg_edb *db;
     int rc = fg_edb_open(path, 1, &db, err);
     if (rc) return rc;
     fg_edb_model mdl;
-    fg_edb_coeffs *ct = NULL;
-    size_t nct = 0;
-    float *block = NULL;
+    fg_edb_sampler sx;
     fg_sampler_take *st = NULL;
     fg_sampler *s = NULL;
     fg_sampler_patch *pl = NULL;
+    float *pos = NULL;
     size_t np;
+    char fps[32];
     memset(&mdl, 0, sizeof mdl);
-    if ((rc = fg_edb_get_model(db, emotion, &mdl, err)) ||
-        (rc = fg_edb_get_emotion_coeffs(db, emotion, &ct, &nct, &block, err)))
+    memset(&sx, 0, sizeof sx);
+    if ((rc = fg_edb_get_meta(db, "fps", fps, sizeof fps, err)) || (rc = fg_edb_get_model(db, emotion, &mdl, err)))
         goto done;
-    st = calloc(nct ? nct : 1, sizeof *st);
+    double t1 = now_ms();
+    if ((rc = fg_edb_get_sampler(db, emotion, &sx, err))) goto done;
+    fg_edb_close(db);
+    db = NULL;
+    double t2 = now_ms();
+    st = calloc(sx.take_count + 1, sizeof *st);
     if (!st) { rc = FG_ENOMEM; goto done; }
-    for (size_t i = 0; i < nct; i++) st[i] = (fg_sampler_take){ct[i].take_id, ct[i].frames, ct[i].coeffs};
-    fg_sampler_opts o = {30, 5, 0.1, seed, search};
-    if ((rc = fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &o, &s, err))) goto done;
+    for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
+        st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
+    fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, seed, search};
+    rc = sort ? fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &o, &s, err)
+              : fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s, err);
+    if (rc) goto done;
     *candidates = fg_sampler_candidates(s);
-    rc = fg_sampler_run(s, frames, out, &pl, &np, err);
+    double t3 = now_ms();
+    if ((rc = fg_sampler_run(s, frames, out, &pl, &np, err))) goto done;
+    double t4 = now_ms();
+    /* What the mixer downstream does with it: mean + coefficients x basis. */
+    size_t D = mdl.dims;
+    pos = malloc(frames * D * sizeof *pos);
+    if (!pos) { rc = FG_ENOMEM; goto done; }
+    for (size_t f = 0; f < frames; f++) {
+        float *x = pos + f * D;
+        memcpy(x, mdl.mean, D * sizeof *x);
+        for (size_t k = 0; k < FG_EDB_PCA_DIMS; k++) {
+            float c = out[f * FG_EDB_PCA_DIMS + k];
+            const float *b = mdl.basis + k * D;
+            for (size_t d = 0; d < D; d++) x[d] += c * b[d];
+        }
+    }
+    double t5 = now_ms();
+    double v[PH_COUNT] = {t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4};
+    memcpy(ph, v, sizeof v);
 done:
+    free(pos);
     free(pl);
     fg_sampler_destroy(s);
-    free(st); free(ct); free(block);
+    free(st);
+    fg_edb_sampler_free(&sx);
     fg_edb_model_free(&mdl);
     fg_edb_close(db);
     return rc;
@@ -115,47 +152,63 @@ int main(int argc, char **argv) {
     /* 10 s of happy at the database's 100 fps. */
     const size_t frames = 1001;
     float *a = malloc(frames * FG_EDB_PCA_DIMS * sizeof *a), *b = malloc(frames * FG_EDB_PCA_DIMS * sizeof *b);
-    double *ti = malloc(runs * sizeof *ti), *te = malloc(runs * sizeof *te);
-    if (!a || !b || !ti || !te) return 1;
+    double *ti = malloc(runs * sizeof *ti), *te = malloc(runs * sizeof *te), *ts = malloc(runs * sizeof *ts);
+    double *phr = malloc(runs * PH_COUNT * sizeof *phr), *col = malloc(runs * sizeof *col);
+    if (!a || !b || !ti || !te || !ts || !phr || !col) return 1;
     size_t cand = 0;
     int identical = 1;
-    /* One warm-up each (page cache), then alternate so load drifts hit both. */
-    if (sample_once(path, 1, FG_SEARCH_INDEXED, frames, 1, a, &cand, &err) ||
-        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, frames, 1, b, &cand, &err)) {
+    double ph[PH_COUNT], pe[PH_COUNT], ps[PH_COUNT];
+    /* One warm-up each (page cache), then alternate so load drifts hit all. */
+    if (sample_once(path, 1, FG_SEARCH_INDEXED, 0, frames, 1, a, &cand, ph, &err) ||
+        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, 0, frames, 1, b, &cand, pe, &err)) {
         fprintf(stderr, "sampler: %s\n", err.msg);
         return 1;
     }
+    double c0 = cpu_s();
     for (size_t r = 0; r < runs; r++) {
         double t0 = now_ms();
-        sample_once(path, 1, FG_SEARCH_INDEXED, frames, 100 + r, a, &cand, &err);
+        sample_once(path, 1, FG_SEARCH_INDEXED, 0, frames, 100 + r, a, &cand, ph, &err);
         double t1 = now_ms();
-        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, frames, 100 + r, b, &cand, &err);
+        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, 0, frames, 100 + r, b, &cand, pe, &err);
         double t2 = now_ms();
+        identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
+        sample_once(path, 1, FG_SEARCH_INDEXED, 1, frames, 100 + r, b, &cand, ps, &err);
+        double t3 = now_ms();
+        identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
         ti[r] = t1 - t0;
         te[r] = t2 - t1;
-        identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
+        ts[r] = t3 - t2;
+        memcpy(phr + r * PH_COUNT, ph, sizeof ph);
     }
-    double mi = bench_median(ti, runs), me = bench_median(te, runs);
+    double cpu_run = (cpu_s() - c0) / (double)runs * 1e3;
+    double mi = bench_median(ti, runs), me = bench_median(te, runs), ms = bench_median(ts, runs);
     printf("sampler: open + 10 s of happy, %zu candidate patches, median of %zu runs\n", cand, runs);
-    printf("  indexed search     %9.2f ms   (target: < 20 ms)\n", mi);
-    printf("  exhaustive search  %9.2f ms\n", me);
-    printf("  ratio exhaustive/indexed %.1fx, outputs %s\n", me / mi, identical ? "identical" : "DIFFER");
+    for (int k = 0; k < PH_COUNT; k++) {
+        for (size_t r = 0; r < runs; r++) col[r] = phr[r * PH_COUNT + k];
+        printf("  %-30s %8.2f ms\n", phase_names[k], bench_median(col, runs));
+    }
+    printf("  indexed search, total          %8.2f ms   (target: < 20 ms)\n", mi);
+    printf("  same, index sorted at open     %8.2f ms   (no stored order)\n", ms);
+    printf("  exhaustive search, total       %8.2f ms\n", me);
+    printf("  ratio exhaustive/indexed %.1fx, outputs %s; CPU %.1f ms per round of the three\n", me / mi,
+           identical ? "identical" : "DIFFER", cpu_run);
     /* The candidate search alone: both samplers built once from the same
      * sequences, then only fg_sampler_run timed. */
     {
         fg_edb *db;
-        fg_edb_coeffs *ct = NULL;
-        size_t nct = 0;
-        float *block = NULL;
-        if (fg_edb_open(path, 1, &db, &err) || fg_edb_get_emotion_coeffs(db, 1, &ct, &nct, &block, &err)) {
+        fg_edb_sampler sx;
+        if (fg_edb_open(path, 1, &db, &err) || fg_edb_get_sampler(db, 1, &sx, &err)) {
             fprintf(stderr, "sampler: %s\n", err.msg);
             return 1;
         }
         fg_edb_close(db);
-        fg_sampler_take *st = calloc(nct, sizeof *st);
-        for (size_t i = 0; i < nct; i++) st[i] = (fg_sampler_take){ct[i].take_id, ct[i].frames, ct[i].coeffs};
+        size_t nct = sx.take_count;
+        fg_sampler_take *st = calloc(nct + 1, sizeof *st);
+        for (size_t i = 0, off = 0; st && i < nct; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
+            st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
         fg_sampler *si, *se;
-        fg_sampler_opts oi = {30, 5, 0.1, 1, FG_SEARCH_INDEXED}, oe = oi;
+        fg_sampler_opts oi = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 1, FG_SEARCH_INDEXED},
+                        oe = oi;
         oe.search = FG_SEARCH_EXHAUSTIVE;
         if (!st || fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oi, &si, &err) ||
             fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oe, &se, &err)) {
@@ -185,8 +238,10 @@ int main(int argc, char **argv) {
                se_ms, se_ms / si_ms, identical ? "identical" : "DIFFER");
         fg_sampler_destroy(si);
         fg_sampler_destroy(se);
-        free(st); free(ct); free(block);
+        free(st);
+        fg_edb_sampler_free(&sx);
     }
+    free(ts); free(phr); free(col);
     free(a); free(b); free(ti); free(te);
     if (!dbarg) remove(path);
     return identical ? 0 : 1;

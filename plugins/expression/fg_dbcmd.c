@@ -56,24 +56,17 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     return rc;
 }
 
-int fg_dbcmd_default_db(const fg_host *h, char *path, size_t len, fg_eerr *err) {
-    const char *dir = h && h->cache_dir ? h->cache_dir(h) : NULL;
-    if (!dir || !dir[0]) {
-        fg_eerr_set(err, "no cache directory for the default expression database; set the 'database' param");
-        return FG_EIO;
-    }
-    snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
-    struct stat sb;
-    if (stat(path, &sb) == 0) return FG_OK;
+int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
     if (h && h->log)
         h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)",
                path, FG_DEFAULT_DB_SENTENCES);
     int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h,
                                      err);
     /* Older recipes' databases are stale: nothing reads them any more. */
+    const char *slash = strrchr(path, '/');
     for (int v = 1; rc == FG_OK && v < FG_DEFAULT_DB_VERSION; v++) {
         char old[1200];
-        snprintf(old, sizeof old, "%s/default-%d.db", dir, v);
+        snprintf(old, sizeof old, "%.*sdefault-%d.db", slash ? (int)(slash - path + 1) : 0, path, v);
         if (remove(old) == 0 && h && h->log) h->log(h, FG_LOG_INFO, "removed the stale default database %s", old);
     }
     return rc;

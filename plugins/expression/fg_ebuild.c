@@ -10,6 +10,7 @@
 
 #include "fg_au.h"
 #include "fg_linalg.h"
+#include "fg_sampler.h"
 
 static void logf_(const fg_ebuild_opts *o, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -253,6 +254,57 @@ static double take_duration(const fg_edb_take *t) {
     return T;
 }
 
+/* The sampler's row for emotion e: the coefficient sequences just written
+ * (takes with a neutral take of their sentence, in id order, `coef` holds
+ * them concatenated) and the candidate order of the sampler's index for
+ * the default patch and boundary, so opening the sampler needs no sort. */
+static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t n, float *coef, size_t rows,
+                             fg_eerr *err) {
+    fg_edb_sampler x;
+    memset(&x, 0, sizeof x);
+    x.emotion = e;
+    x.patch = FG_SAMPLER_DEFAULT_PATCH;
+    x.boundary = FG_SAMPLER_DEFAULT_BOUNDARY;
+    x.take_ids = malloc((n + 1) * sizeof *x.take_ids);
+    x.take_frames = malloc((n + 1) * sizeof *x.take_frames);
+    fg_sampler_take *st = malloc((n + 1) * sizeof *st);
+    int rc = FG_OK;
+    if (!x.take_ids || !x.take_frames || !st) rc = FG_ENOMEM;
+    size_t r = 0;
+    for (size_t i = 0; !rc && i < n; i++) {
+        if (takes[i].emotion != e) continue;
+        size_t ni = n;
+        for (size_t j = 0; j < n; j++)
+            if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) { ni = j; break; }
+        if (ni == n) continue;
+        x.take_ids[x.take_count] = takes[i].id;
+        x.take_frames[x.take_count] = takes[ni].frames;
+        st[x.take_count] = (fg_sampler_take){takes[i].id, takes[ni].frames, coef + r * FG_EDB_PCA_DIMS};
+        x.take_count++;
+        r += takes[ni].frames;
+    }
+    x.frames = rows;
+    x.coeffs = coef;
+    fg_sampler *s = NULL;
+    if (!rc) {
+        fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED};
+        fg_eerr ig = {{0}};
+        int src = fg_sampler_create(st, x.take_count, FG_EDB_PCA_DIMS, &so, &s, &ig);
+        if (src == FG_ENOMEM) rc = src;
+        /* No take as long as a patch: an empty order; the sampler reports it. */
+        if (!src) {
+            x.candidates = fg_sampler_candidates(s);
+            x.order = (uint32_t *)fg_sampler_order(s);
+        }
+    }
+    if (!rc) rc = fg_edb_put_sampler(db, &x, err);
+    fg_sampler_destroy(s);
+    free(x.take_ids);
+    free(x.take_frames);
+    free(st);
+    return rc;
+}
+
 int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err) {
     fg_edb *db = NULL;
     fg_edb_markers m;
@@ -437,6 +489,7 @@ int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *r
                                        coef + r * FG_EDB_PCA_DIMS, err);
                 r += takes[ni].frames;
             }
+            if (!rc) rc = put_sampler_index(db, e, takes, n, coef, rows, err);
             rep->frames[e] = rows;
             rep->covered[e] = mdl.covered;
             char key[64], val[64];

@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L /* strdup, stat */
 #include "fg_edb.h"
+#include "fg_sampler.h"
 
 #include <facegraph/plugin.h>
 #include <math.h>
@@ -25,6 +26,13 @@ struct fg_edb {
     char path[1024];
 };
 
+/* Added in schema version 2 (a version-1 database gains it on upgrade). */
+#define SAMPLER_SQL                                                                              \
+    "CREATE TABLE sampler(emotion INTEGER PRIMARY KEY, patch INTEGER NOT NULL,"                  \
+    " boundary INTEGER NOT NULL, take_count INTEGER NOT NULL, frames INTEGER NOT NULL,"          \
+    " candidates INTEGER NOT NULL, takes BLOB NOT NULL, coeffs BLOB NOT NULL,"                   \
+    " candidate_order BLOB NOT NULL);"
+
 static const char *const schema_sql =
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
     "CREATE TABLE markers(idx INTEGER PRIMARY KEY, name TEXT NOT NULL, grp INTEGER NOT NULL,"
@@ -48,11 +56,12 @@ static const char *const schema_sql =
     " components INTEGER NOT NULL, mean BLOB NOT NULL, basis BLOB NOT NULL,"
     " variance BLOB NOT NULL, total REAL NOT NULL, covered REAL NOT NULL, samples INTEGER NOT NULL);"
     "CREATE TABLE coeffs(take_id INTEGER PRIMARY KEY REFERENCES takes(id), frames INTEGER NOT NULL,"
-    " dims INTEGER NOT NULL, data BLOB NOT NULL);";
+    " dims INTEGER NOT NULL, data BLOB NOT NULL);"
+    SAMPLER_SQL;
 
 static const char *const required_tables[] = {"meta", "markers", "sentences", "takes",
                                               "alignments", "raw_frames", "sim_truth",
-                                              "reference", "pure", "models", "coeffs", NULL};
+                                              "reference", "pure", "models", "coeffs", "sampler", NULL};
 
 static int sql_fail(fg_edb *db, fg_eerr *err, const char *what) {
     fg_eerr_set(err, "%s: %s: %s", db->path, what, sqlite3_errmsg(db->sql));
@@ -141,27 +150,52 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     }
     int version = sqlite3_column_int(st, 0);
     sqlite3_finalize(st);
+    /* One pass over the schema instead of a query per table. */
+    unsigned have = 0;
+    if (sqlite3_prepare_v2(db->sql, "SELECT name FROM sqlite_master WHERE type='table'", -1, &st, NULL) !=
+        SQLITE_OK) {
+        fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+        goto fail;
+    }
+    int s;
+    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+        const char *name = (const char *)sqlite3_column_text(st, 0);
+        for (int i = 0; name && required_tables[i]; i++)
+            if (strcmp(name, required_tables[i]) == 0) have |= 1u << i;
+    }
+    sqlite3_finalize(st);
+    if (s != SQLITE_DONE) {
+        fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+        goto fail;
+    }
     for (int i = 0; required_tables[i]; i++) {
-        char q[128];
-        snprintf(q, sizeof q, "SELECT 1 FROM sqlite_master WHERE type='table' AND name='%s'",
-                 required_tables[i]);
-        if (sqlite3_prepare_v2(db->sql, q, -1, &st, NULL) != SQLITE_OK) {
-            fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
-            goto fail;
-        }
-        int found = sqlite3_step(st) == SQLITE_ROW;
-        sqlite3_finalize(st);
-        if (!found) {
-            fg_eerr_set(err, "%s: not a facegraph expression database (no table '%s')", path,
-                        required_tables[i]);
-            goto fail;
-        }
+        /* Version 1 had no sampler table: reported as its version below. */
+        if (have & (1u << i) || (strcmp(required_tables[i], "sampler") == 0 && version == 1)) continue;
+        fg_eerr_set(err, "%s: not a facegraph expression database (no table '%s')", path, required_tables[i]);
+        goto fail;
     }
     char app[64];
     fg_eerr tmp = {{0}};
     if (fg_edb_get_meta(db, "app", app, sizeof app, &tmp) || strcmp(app, FG_EDB_APP) != 0) {
         fg_eerr_set(err, "%s: not a facegraph expression database (meta.app is not '%s')", path,
                     FG_EDB_APP);
+        goto fail;
+    }
+    if (version == 1 && !readonly) {
+        /* Upgrade in place: the new table starts empty, so the database
+         * reads as not built for sampling until `db build` fills it. */
+        char q[512];
+        snprintf(q, sizeof q, "BEGIN IMMEDIATE; %s DELETE FROM meta WHERE key LIKE 'build.%%';"
+                 " PRAGMA user_version=%d; COMMIT;", SAMPLER_SQL, FG_EDB_SCHEMA_VERSION);
+        if (exec(db, q, err)) {
+            fg_edb_rollback(db);
+            goto fail;
+        }
+        version = FG_EDB_SCHEMA_VERSION;
+    }
+    if (version == 1) {
+        fg_eerr_set(err, "%s: schema version 1, made by an older facegraph (this one reads version %d):"
+                    " rebuild it with 'facegraph db build %s'", path, FG_EDB_SCHEMA_VERSION, path);
         goto fail;
     }
     if (version != FG_EDB_SCHEMA_VERSION) {
@@ -721,7 +755,7 @@ done:
 
 int fg_edb_clear_processed(fg_edb *db, fg_eerr *err) {
     return exec(db, "DELETE FROM reference; DELETE FROM pure; DELETE FROM models; DELETE FROM coeffs;"
-                    " DELETE FROM meta WHERE key LIKE 'build.%';",
+                    " DELETE FROM sampler; DELETE FROM meta WHERE key LIKE 'build.%';",
                 err);
 }
 
@@ -734,6 +768,206 @@ int fg_edb_is_built(fg_edb *db) {
                 sqlite3_column_int(st, 1) > 0;
     sqlite3_finalize(st);
     return built;
+}
+
+/* ---- the sampler's index (schema 2) ---- */
+
+void fg_edb_sampler_free(fg_edb_sampler *x) {
+    free(x->take_ids);
+    free(x->take_frames);
+    free(x->coeffs); /* and the order inside the same block */
+    memset(x, 0, sizeof *x);
+}
+
+int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
+    int64_t *tk = malloc((2 * x->take_count + 1) * sizeof *tk);
+    if (!tk) return FG_ENOMEM;
+    for (size_t i = 0; i < x->take_count; i++) {
+        tk[2 * i] = x->take_ids[i];
+        tk[2 * i + 1] = (int64_t)x->take_frames[i];
+    }
+    sqlite3_stmt *st;
+    if (prepare(db, "INSERT OR REPLACE INTO sampler VALUES(?,?,?,?,?,?,?,?,?)", &st, err)) {
+        free(tk);
+        return FG_EIO;
+    }
+    sqlite3_bind_int(st, 1, x->emotion);
+    sqlite3_bind_int64(st, 2, (sqlite3_int64)x->patch);
+    sqlite3_bind_int64(st, 3, (sqlite3_int64)x->boundary);
+    sqlite3_bind_int64(st, 4, (sqlite3_int64)x->take_count);
+    sqlite3_bind_int64(st, 5, (sqlite3_int64)x->frames);
+    sqlite3_bind_int64(st, 6, (sqlite3_int64)x->candidates);
+    /* zeroblob-free: a NULL pointer with 0 bytes would bind NULL. */
+    static const char none[1];
+    sqlite3_bind_blob64(st, 7, x->take_count ? (const void *)tk : none, x->take_count * 16, SQLITE_STATIC);
+    sqlite3_bind_blob64(st, 8, x->frames ? (const void *)x->coeffs : none,
+                        x->frames * FG_EDB_PCA_DIMS * sizeof(float), SQLITE_STATIC);
+    sqlite3_bind_blob64(st, 9, x->candidates ? (const void *)x->order : none,
+                        x->candidates * sizeof(uint32_t), SQLITE_STATIC);
+    int rc = step_done(db, st, err, "writing the sampler index");
+    free(tk);
+    return rc;
+}
+
+/* Read a whole blob column of one sampler row into `dst` (or, when dst is
+ * NULL, a new malloc'd *out): incremental blob I/O, no intermediate copy
+ * of a multi-megabyte value. */
+static int read_sampler_blob(fg_edb *db, int emotion, const char *col, size_t bytes, void *dst, void **out,
+                             fg_eerr *err) {
+    sqlite3_blob *b = NULL;
+    if (out) *out = NULL;
+    if (sqlite3_blob_open(db->sql, "main", "sampler", col, emotion, 0, &b) != SQLITE_OK) {
+        fg_eerr_set(err, "%s: sampler index of '%s': cannot read %s: %s", db->path, fg_emotion_names[emotion], col,
+                    sqlite3_errmsg(db->sql));
+        sqlite3_blob_close(b);
+        return FG_EINVAL;
+    }
+    int rc = FG_OK;
+    if ((size_t)sqlite3_blob_bytes(b) != bytes) {
+        fg_eerr_set(err, "%s: sampler index of '%s': %s has %d bytes, expected %zu", db->path,
+                    fg_emotion_names[emotion], col, sqlite3_blob_bytes(b), bytes);
+        rc = FG_EINVAL;
+    } else if (!dst && !(dst = *out = malloc(bytes + 1))) {
+        rc = FG_ENOMEM;
+    } else if (bytes && sqlite3_blob_read(b, dst, (int)bytes, 0) != SQLITE_OK) {
+        fg_eerr_set(err, "%s: sampler index of '%s': reading %s: %s", db->path, fg_emotion_names[emotion], col,
+                    sqlite3_errmsg(db->sql));
+        rc = FG_EIO;
+    }
+    sqlite3_blob_close(b);
+    if (rc && out) { free(*out); *out = NULL; }
+    return rc;
+}
+
+/* Finite floats, branch-free so the loop vectorizes (exponent all ones =
+ * inf or NaN). */
+static int floats_finite(const float *v, size_t n) {
+    uint32_t bad = 0;
+    for (size_t i = 0; i < n; i++) {
+        uint32_t u;
+        memcpy(&u, v + i, sizeof u);
+        bad |= (uint32_t)((u & 0x7f800000u) == 0x7f800000u);
+    }
+    return !bad;
+}
+
+int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err) {
+    memset(x, 0, sizeof *x);
+    x->emotion = emotion;
+    sqlite3_stmt *st;
+    if (prepare(db, "SELECT patch, boundary, take_count, frames, candidates FROM sampler WHERE emotion = ?", &st,
+                err))
+        return FG_EIO;
+    sqlite3_bind_int(st, 1, emotion);
+    int s = sqlite3_step(st);
+    sqlite3_int64 v[5] = {0};
+    for (int c = 0; c < 5 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
+    sqlite3_finalize(st);
+    if (s != SQLITE_ROW) {
+        if (s != SQLITE_DONE) return sql_fail(db, err, "reading the sampler index");
+        fg_eerr_set(err, "%s: has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'",
+                    db->path, fg_emotion_names[emotion], db->path);
+        return FG_EINVAL;
+    }
+    if (v[0] < 2 || v[0] > 100000 || v[1] < 1 || v[1] >= v[0] || v[2] < 0 || v[2] > 10000000 || v[3] < 0 ||
+        v[3] > 100000000 || v[4] < 0 || v[4] > v[3]) {
+        fg_eerr_set(err, "%s: sampler index of '%s' has bad sizes (patch %lld, boundary %lld, %lld takes, %lld frames,"
+                    " %lld candidates)", db->path, fg_emotion_names[emotion], (long long)v[0], (long long)v[1],
+                    (long long)v[2], (long long)v[3], (long long)v[4]);
+        return FG_EINVAL;
+    }
+    x->patch = (size_t)v[0];
+    x->boundary = (size_t)v[1];
+    x->take_count = (size_t)v[2];
+    x->frames = (size_t)v[3];
+    x->candidates = (size_t)v[4];
+    int64_t *tk = NULL;
+    size_t cbytes = x->frames * FG_EDB_PCA_DIMS * sizeof(float), obytes = x->candidates * sizeof(uint32_t);
+    /* The overflow pages are read once: a few cache slots, reused, fault
+     * in far less memory than the default 2 MB cache would. */
+    sqlite3_exec(db->sql, "PRAGMA cache_size=8", NULL, NULL, NULL);
+    int rc = read_sampler_blob(db, emotion, "takes", x->take_count * 16, NULL, (void **)&tk, err);
+    /* Coefficients and order share one block (x->coeffs owns it). */
+    if (!rc && !(x->coeffs = fg_big_alloc(cbytes + obytes + 1))) rc = FG_ENOMEM;
+    if (!rc) {
+        x->order = (uint32_t *)(void *)((char *)x->coeffs + cbytes);
+        rc = read_sampler_blob(db, emotion, "coeffs", cbytes, x->coeffs, NULL, err);
+    }
+    if (!rc) rc = read_sampler_blob(db, emotion, "candidate_order", obytes, x->order, NULL, err);
+    sqlite3_exec(db->sql, "PRAGMA cache_size=-2000", NULL, NULL, NULL);
+    if (!rc) {
+        x->take_ids = malloc((x->take_count + 1) * sizeof *x->take_ids);
+        x->take_frames = malloc((x->take_count + 1) * sizeof *x->take_frames);
+        if (!x->take_ids || !x->take_frames) rc = FG_ENOMEM;
+    }
+    size_t sum = 0;
+    for (size_t i = 0; !rc && i < x->take_count; i++) {
+        x->take_ids[i] = tk[2 * i];
+        int64_t f = tk[2 * i + 1];
+        if (f < 0 || (size_t)f > x->frames - sum || (i && tk[2 * i] <= tk[2 * i - 2])) {
+            fg_eerr_set(err, "%s: sampler index of '%s': take %zu has bad id or frames", db->path,
+                        fg_emotion_names[emotion], i);
+            rc = FG_EINVAL;
+            break;
+        }
+        x->take_frames[i] = (size_t)f;
+        sum += (size_t)f;
+    }
+    if (!rc && sum != x->frames) {
+        fg_eerr_set(err, "%s: sampler index of '%s': takes hold %zu frames, the row says %zu", db->path,
+                    fg_emotion_names[emotion], sum, x->frames);
+        rc = FG_EINVAL;
+    }
+    if (!rc && !floats_finite(x->coeffs, x->frames * FG_EDB_PCA_DIMS)) {
+        fg_eerr_set(err, "%s: sampler index of '%s' holds non-finite coefficients", db->path,
+                    fg_emotion_names[emotion]);
+        rc = FG_EINVAL;
+    }
+    free(tk);
+    if (rc) fg_edb_sampler_free(x);
+    return rc;
+}
+
+int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err) {
+    fg_edb *db;
+    *models = *samplers = 0;
+    int rc = fg_edb_open(path, 1, &db, err);
+    if (rc) return rc;
+    sqlite3_stmt *bt;
+    if (prepare(db, "SELECT (SELECT count(*) FROM reference), (SELECT count(*) FROM models)", &bt, err)) {
+        fg_edb_close(db);
+        return FG_EINVAL;
+    }
+    int s0 = sqlite3_step(bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 &&
+                                       sqlite3_column_int(bt, 1) > 0;
+    sqlite3_finalize(bt);
+    if (s0 != SQLITE_ROW) {
+        fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+        fg_edb_close(db);
+        return FG_EINVAL;
+    }
+    if (!built) {
+        fg_eerr_set(err, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
+        fg_edb_close(db);
+        return FG_EINVAL;
+    }
+    static const char *const q[2] = {"SELECT emotion FROM models", "SELECT emotion FROM sampler"};
+    for (int k = 0; k < 2 && !rc; k++) {
+        sqlite3_stmt *st;
+        if (prepare(db, q[k], &st, err)) { rc = FG_EINVAL; break; }
+        int s;
+        while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+            int e = k == 0 ? fg_emotion_index((const char *)sqlite3_column_text(st, 0)) : sqlite3_column_int(st, 0);
+            if (e > 0 && e < FG_EMOTION_COUNT) *(k == 0 ? models : samplers) |= 1u << e;
+        }
+        sqlite3_finalize(st);
+        if (s != SQLITE_DONE) {
+            fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+            rc = FG_EINVAL;
+        }
+    }
+    fg_edb_close(db);
+    return rc;
 }
 
 /* ---- check ---- */
@@ -796,6 +1030,70 @@ static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char 
             problem(c, "%s: take %lld holds non-finite values", table, (long long)id);
     }
     sqlite3_finalize(st);
+}
+
+/* Every sampler row agrees with the coefficient table and holds exactly
+ * the order a fresh index would have; every model has its row. */
+static void check_sampler(fg_edb *db, check_ctx *c) {
+    sqlite3_stmt *st;
+    unsigned rows = 0;
+    if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM sampler ORDER BY emotion", -1, &st, NULL) != SQLITE_OK) {
+        problem(c, "sampler: cannot query: %s", sqlite3_errmsg(db->sql));
+        return;
+    }
+    while (sqlite3_step(st) == SQLITE_ROW) {
+        sqlite3_int64 e = sqlite3_column_int64(st, 0);
+        if (e < 1 || e >= FG_EMOTION_COUNT) problem(c, "sampler: row for unknown emotion %lld", (long long)e);
+        else rows |= 1u << e;
+    }
+    sqlite3_finalize(st);
+    for (int e = 1; e < FG_EMOTION_COUNT; e++) {
+        if (!(rows & (1u << e))) continue;
+        fg_edb_sampler x;
+        fg_eerr e2 = {{0}};
+        if (fg_edb_get_sampler(db, e, &x, &e2)) { problem(c, "sampler: %s", e2.msg); continue; }
+        fg_edb_coeffs *ct = NULL;
+        size_t nct = 0;
+        float *block = NULL;
+        fg_sampler_take *tk = calloc(x.take_count + 1, sizeof *tk);
+        if (!tk || fg_edb_get_emotion_coeffs(db, e, &ct, &nct, &block, &e2)) {
+            problem(c, "sampler '%s': cannot compare with the coefficients: %s", fg_emotion_names[e],
+                    e2.msg[0] ? e2.msg : "out of memory");
+        } else {
+            int same = nct == x.take_count;
+            size_t off = 0;
+            for (size_t i = 0; same && i < nct; i++) {
+                same = ct[i].take_id == x.take_ids[i] && ct[i].frames == x.take_frames[i] &&
+                       memcmp(ct[i].coeffs, x.coeffs + off, ct[i].frames * FG_EDB_PCA_DIMS * sizeof(float)) == 0;
+                tk[i] = (fg_sampler_take){x.take_ids[i], x.take_frames[i], x.coeffs + off};
+                off += x.take_frames[i] * FG_EDB_PCA_DIMS;
+            }
+            if (!same) {
+                problem(c, "sampler '%s': takes or coefficients differ from the coeffs table", fg_emotion_names[e]);
+            } else {
+                fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED};
+                fg_sampler *s = NULL;
+                int rc = x.candidates ? fg_sampler_create_ordered(tk, nct, FG_EDB_PCA_DIMS, &so, x.order,
+                                                                  x.candidates, &s, &e2)
+                                      : fg_sampler_create(tk, nct, FG_EDB_PCA_DIMS, &so, &s, &e2);
+                if (x.candidates && rc) problem(c, "sampler '%s': %s", fg_emotion_names[e], e2.msg);
+                else if (!x.candidates && !rc)
+                    problem(c, "sampler '%s': no stored candidate order for %zu candidates", fg_emotion_names[e],
+                            fg_sampler_candidates(s));
+                fg_sampler_destroy(s);
+            }
+        }
+        free(tk); free(ct); free(block);
+        fg_edb_sampler_free(&x);
+    }
+    if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
+        while (sqlite3_step(st) == SQLITE_ROW) {
+            int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
+            if (e > 0 && !(rows & (1u << e)))
+                problem(c, "model '%s' has no sampler index; rebuild with 'facegraph db build'", fg_emotion_names[e]);
+        }
+        sqlite3_finalize(st);
+    }
 }
 
 int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err) {
@@ -874,6 +1172,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
         }
         sqlite3_finalize(st);
     }
+    check_sampler(db, &c);
     if (sqlite3_prepare_v2(db->sql, "SELECT length(data) FROM reference", -1, &st, NULL) == SQLITE_OK) {
         if (sqlite3_step(st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
             problem(&c, "reference frame has %lld bytes, expected %zu",

@@ -15,8 +15,21 @@
  *   models(emotion, dims, components, mean, basis, variance, total, covered,
  *          samples)               PCA per emotion (float32 / float64 blobs)
  *   coeffs(take_id, frames, dims, data)      PCA coefficients per take
+ *   sampler(emotion, patch, boundary, take_count, frames, candidates,
+ *           takes, coeffs, candidate_order)  (schema 2) what the sampler
+ *                                 needs in one row per emotion (emotion is
+ *                                 the fg_emotion_index, so the row is its
+ *                                 rowid): the emotion's takes (int64 id,
+ *                                 int64 frames pairs), their coefficients
+ *                                 concatenated in take-id order, and the
+ *                                 candidate order of fg_sampler's index for
+ *                                 patch/boundary (empty if no take is long
+ *                                 enough): reading it is three blob reads
+ *                                 and an O(n) check instead of a sort.
  * The schema version is PRAGMA user_version (FG_EDB_SCHEMA_VERSION) and
- * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY. */
+ * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY; a
+ * version-1 file is refused by readers ("rebuild with facegraph db build")
+ * and upgraded in place (empty sampler table) when opened for writing. */
 #ifndef FG_EDB_H
 #define FG_EDB_H
 #include <stddef.h>
@@ -24,7 +37,7 @@
 
 #include "fg_eutil.h"
 
-#define FG_EDB_SCHEMA_VERSION 1
+#define FG_EDB_SCHEMA_VERSION 2
 #define FG_EDB_APP "facegraph.expression"
 #define FG_EDB_PCA_DIMS 5
 
@@ -134,6 +147,29 @@ int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err);
 /* FG_EINVAL with a message naming the emotion if it has no model. */
 int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err);
 void fg_edb_model_free(fg_edb_model *m);
+
+/* The sampler's row for an emotion (see the schema above). */
+typedef struct fg_edb_sampler {
+    int emotion;
+    size_t patch, boundary;  /* the options candidate_order was made for   */
+    size_t take_count;
+    int64_t *take_ids;       /* ascending                                   */
+    size_t *take_frames;
+    size_t frames;           /* sum of take_frames                          */
+    float *coeffs;           /* frames × FG_EDB_PCA_DIMS, all finite        */
+    size_t candidates;       /* 0: no stored order                          */
+    uint32_t *order;         /* in the same block as coeffs (freed with it) */
+} fg_edb_sampler;
+int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err);
+/* Sizes, take list and finiteness checked; the order is checked by
+ * fg_sampler_create_ordered.  FG_EINVAL naming the emotion if absent. */
+int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err);
+void fg_edb_sampler_free(fg_edb_sampler *x);
+
+/* Cheap check for a node's validate(): opens read-only, verifies what
+ * fg_edb_open does and that the file is built; bit e of *models is set
+ * for every emotion with a PCA model, of *samplers with a sampler index. */
+int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err);
 
 /* Remove everything `db build` derives (so build can run again). */
 int fg_edb_clear_processed(fg_edb *db, fg_eerr *err);

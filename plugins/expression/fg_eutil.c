@@ -1,8 +1,11 @@
+#define _DEFAULT_SOURCE /* madvise */
 #include "fg_eutil.h"
 
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 void fg_eerr_set(fg_eerr *e, const char *fmt, ...) {
     if (!e || e->msg[0]) return;
@@ -20,4 +23,18 @@ int fg_emotion_index(const char *name) {
     for (int i = 0; i < FG_EMOTION_COUNT; i++)
         if (strcmp(name, fg_emotion_names[i]) == 0) return i;
     return -1;
+}
+
+void *fg_big_alloc(size_t bytes) {
+    const size_t huge = (size_t)2 << 20;
+    if (bytes < huge / 2) return malloc(bytes ? bytes : 1);
+    /* Whole, aligned 2 MiB pages: a partial one would fall back to 4 KiB
+     * pages and their faults. */
+    size_t rounded = (bytes + huge - 1) & ~(huge - 1);
+    void *p = NULL;
+    if (rounded < bytes || posix_memalign(&p, huge, rounded) != 0) return NULL;
+#ifdef MADV_HUGEPAGE
+    madvise(p, rounded, MADV_HUGEPAGE); /* advice only: failure is harmless */
+#endif
+    return p;
 }

@@ -22,6 +22,13 @@ extern const char *const fg_emotion_names[FG_EMOTION_COUNT + 1];
 /* Index of an emotion name, or -1. */
 int fg_emotion_index(const char *name);
 
+/* Memory for a large array that is filled once and read at once (the
+ * sampler's coefficients and index): from about 1 MiB up it is whole 2 MiB
+ * pages advised as transparent huge pages, because first-touch page faults
+ * of 4 KiB pages were most of the sampler's open time (a fault per 4 KiB
+ * costs more than reading the data).  Release with free(). */
+void *fg_big_alloc(size_t bytes);
+
 /* Progress callback used by long core work: returns non-zero to cancel. */
 typedef int (*fg_progress_fn)(void *ctx, double fraction);
 

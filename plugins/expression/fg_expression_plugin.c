@@ -1,5 +1,7 @@
-/* The expression plugin: fg.expression.sampler/1, fg.intensity.curve/1 and
- * the `facegraph db` command.  The logic is in fg_expression_core. */
+/* The expression plugin: fg.expression.sampler/1 and fg.intensity.curve/1.
+ * It links only SQLite and cJSON, so loading it is cheap; `facegraph db`
+ * and the simulation behind the default database are in
+ * fg_expression_db.so (fg_expression_db_plugin.c). */
 #define _POSIX_C_SOURCE 200809L /* stat */
 #include <facegraph/plugin.h>
 #include <math.h>
@@ -9,7 +11,7 @@
 #include <sys/stat.h>
 
 #include "fg_curve.h"
-#include "fg_dbcmd.h"
+#include "fg_default_db.h"
 #include "fg_edb.h"
 #include "fg_sampler.h"
 
@@ -46,11 +48,46 @@ static const fg_port_desc sampler_outputs[] = {
      "Debug: one row per patch: out_start, take_id, src_start, matches, fallback, distance (RMS ratio)."},
 };
 
+/* An empty param (or a directory) means the default database. */
+static int uses_default(const char *dbp) {
+    struct stat sb;
+    return !dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode));
+}
+
+/* Before anything runs: the database opens read-only with this schema, is
+ * built and has the emotion (a few small queries; the arrays are read in
+ * process()).  The default database is checked once it exists; until then
+ * process() makes it. */
 static int sampler_validate(const fg_params *p, const fg_host *h) {
     int64_t P = fg_param(p, "patch_frames")->i, B = fg_param(p, "boundary_frames")->i;
     if (B >= P) {
         h->error(h, "params.boundary_frames", "boundary_frames (%lld) must be below patch_frames (%lld)",
                  (long long)B, (long long)P);
+        return FG_EINVAL;
+    }
+    const char *dbp = fg_param(p, "database")->s;
+    char path[1200];
+    fg_eerr err = {{0}};
+    if (uses_default(dbp)) {
+        struct stat sb;
+        if (fg_default_db_path(h, path, sizeof path, &err) || stat(path, &sb) != 0) return FG_OK;
+    } else {
+        snprintf(path, sizeof path, "%s", dbp);
+    }
+    unsigned models, samplers;
+    if (fg_edb_probe(path, &models, &samplers, &err)) {
+        h->error(h, "params.database", "%s", err.msg);
+        return FG_EINVAL;
+    }
+    int e = (int)fg_param(p, "emotion")->i;
+    if (e > 0 && !(models & (1u << e))) {
+        h->error(h, "params.emotion", "%s has no PCA model for emotion '%s' (no such takes, or not built)", path,
+                 emotion_labels[e]);
+        return FG_EINVAL;
+    }
+    if (e > 0 && !(samplers & (1u << e))) {
+        h->error(h, "params.emotion", "%s has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'",
+                 path, emotion_labels[e], path);
         return FG_EINVAL;
     }
     return FG_OK;
@@ -82,10 +119,9 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     const char *dbp = fg_param(p, "database")->s;
     char path[1200];
     fg_eerr err = {{0}};
-    struct stat sb;
     int rc;
-    if (!dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode))) {
-        if ((rc = fg_dbcmd_default_db(h, path, sizeof path, &err))) {
+    if (uses_default(dbp)) {
+        if ((rc = fg_default_db_ensure(h, (const void *)&sampler_params, path, sizeof path, &err))) {
             h->error(h, NULL, "default database: %s", err.msg);
             return rc;
         }
@@ -98,9 +134,9 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     fg_edb *db = NULL;
     fg_edb_model mdl;
     memset(&mdl, 0, sizeof mdl);
-    fg_edb_coeffs *ct = NULL;
-    size_t nct = 0;
-    float *block = NULL, *syn = NULL;
+    fg_edb_sampler sx;
+    memset(&sx, 0, sizeof sx);
+    float *syn = NULL;
     fg_sampler_take *st = NULL;
     fg_sampler *s = NULL;
     fg_sampler_patch *pl = NULL;
@@ -126,17 +162,23 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     if (emotion != 0) {
         if ((rc = fg_edb_get_model(db, emotion, &mdl, &err))) goto fail;
         D = mdl.dims;
-        if ((rc = fg_edb_get_emotion_coeffs(db, emotion, &ct, &nct, &block, &err))) goto fail;
-        if (nct == 0) {
+        if ((rc = fg_edb_get_sampler(db, emotion, &sx, &err))) goto fail;
+        if (sx.take_count == 0) {
             fg_eerr_set(&err, "%s: no coefficient sequences for '%s'", path, emotion_labels[emotion]);
             rc = FG_EINVAL;
             goto fail;
         }
-        st = calloc(nct, sizeof *st);
+        st = calloc(sx.take_count, sizeof *st);
         syn = malloc(Fdb * K5 * sizeof *syn);
         if (!st || !syn) { rc = FG_ENOMEM; goto fail; }
-        for (size_t i = 0; i < nct; i++) st[i] = (fg_sampler_take){ct[i].take_id, ct[i].frames, ct[i].coeffs};
-        if ((rc = fg_sampler_create(st, nct, K5, &so, &s, &err))) {
+        for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * K5)
+            st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
+        /* The stored order serves the patch and boundary it was made for. */
+        if (sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary)
+            rc = fg_sampler_create_ordered(st, sx.take_count, K5, &so, sx.order, sx.candidates, &s, &err);
+        else
+            rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, &err);
+        if (rc) {
             char m2[sizeof err.msg];
             memcpy(m2, err.msg, sizeof m2);
             snprintf(err.msg, sizeof err.msg, "%.400s: emotion '%s': %.500s", path, emotion_labels[emotion], m2);
@@ -217,14 +259,16 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         h->log(h, FG_LOG_DEBUG, "%s: %zu frames from %zu patches of %zu candidates", emotion_labels[emotion], F, np,
                fg_sampler_candidates(s));
     fg_sampler_destroy(s);
-    free(pl); free(syn); free(st); free(ct); free(block);
+    free(pl); free(syn); free(st);
+    fg_edb_sampler_free(&sx);
     fg_edb_model_free(&mdl);
     return FG_OK;
 fail:
     if (rc != FG_ENOMEM || err.msg[0]) h->error(h, NULL, "%s", err.msg[0] ? err.msg : "failed");
     else h->error(h, NULL, "out of memory");
     fg_sampler_destroy(s);
-    free(pl); free(syn); free(st); free(ct); free(block);
+    free(pl); free(syn); free(st);
+    fg_edb_sampler_free(&sx);
     fg_edb_model_free(&mdl);
     fg_edb_close(db);
     return rc ? rc : FG_ENOMEM;
@@ -342,10 +386,5 @@ static const fg_node_desc curve_node = {
 
 static const fg_node_desc *const nodes[] = {&sampler_node, &curve_node};
 
-static const fg_command_desc db_command = {
-    sizeof(fg_command_desc), "db",
-    "expression capture database: simulate, import, build, info, check", fg_dbcmd_main};
-static const fg_command_desc *const commands[] = {&db_command};
-
-FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: capture database, patch sampler, intensity curve",
-          nodes, 2, commands, 1);
+FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: patch sampler and intensity curve",
+          nodes, 2, NULL, 0);

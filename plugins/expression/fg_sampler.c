@@ -9,21 +9,28 @@ struct fg_sampler {
     fg_sampler_opts o;
     size_t dims, count;          /* candidates                               */
     const fg_sampler_take *takes;
-    uint32_t *cand_take, *cand_start;
+    size_t take_count;
+    uint32_t *take_first;        /* first candidate of each take (count + 1;
+                                    a take too short for a patch has none) */
     const float **cand_win;      /* first frame of each candidate            */
     /* Bucket grid over key = first coefficient of the candidate's first
      * frame: bucket b holds items[bstart[b] .. bstart[b+1]). */
     size_t nb;
-    uint32_t *bstart, *items;
-    float *items_k2;             /* second key of items[i], ascending within
-                                    each bucket: first coefficient of the
-                                    candidate's last boundary frame         */
+    uint32_t *bstart;
+    const uint32_t *items;       /* candidate ids in index order (owned, or
+                                    the caller's stored order)              */
+    /* Four terms of each item's distance, in index order so a search reads
+     * them sequentially: coefficients 1 and 2 of the first (k1, k3) and of
+     * the last (k2, k4) boundary frame.  k2 ascends within each bucket. */
+    float *k1, *k2, *k3, *k4;
     float *bmin, *bmax;          /* exact key range of each bucket          */
     float key_lo;
     double inv_w;
     /* Scratch. */
-    uint32_t *matches;
+    uint32_t *matches;           /* separate: only its used head is touched */
     double *query;
+    uint32_t *own_items;         /* room for items when they are made here */
+    void *arena;                 /* every other array lives in this block   */
 };
 
 static size_t bucket_of(const fg_sampler *s, double key) {
@@ -40,8 +47,11 @@ static int cmp_key2(const void *a, const void *b) {
     return x->id < y->id ? -1 : x->id > y->id;
 }
 
-int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
-                      const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err) {
+/* Everything but the order inside the buckets: candidates, key range,
+ * bucket bounds and each bucket's exact key range.  `fill` (nb entries)
+ * comes back holding each bucket's size. */
+static int index_common(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
+                        fg_sampler **out, fg_eerr *err) {
     *out = NULL;
     if (opts->boundary < 1 || opts->boundary >= opts->patch) {
         fg_eerr_set(err, "boundary_frames (%zu) must be at least 1 and below patch_frames (%zu)",
@@ -73,28 +83,35 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     s->count = n;
     s->takes = takes;
     s->nb = n / 8 + 1;
-    s->cand_take = malloc(n * sizeof *s->cand_take);
-    s->cand_start = malloc(n * sizeof *s->cand_start);
-    s->cand_win = malloc(n * sizeof *s->cand_win);
-    s->items = malloc(n * sizeof *s->items);
-    s->items_k2 = malloc(n * sizeof *s->items_k2);
+    /* One block for the arrays (see fg_big_alloc: few page faults). */
+    size_t nb = s->nb, BD = opts->boundary * dims;
+    size_t bytes = n * sizeof(const float *) + BD * sizeof(double) +
+                   (5 * n + 3 * nb + 1 + count + 1) * sizeof(uint32_t) + 64;
+    char *a = s->arena = fg_big_alloc(bytes);
     s->matches = malloc(n * sizeof *s->matches);
-    s->bstart = calloc(s->nb + 1, sizeof *s->bstart);
-    s->bmin = malloc(s->nb * sizeof *s->bmin);
-    s->bmax = malloc(s->nb * sizeof *s->bmax);
-    s->query = malloc(opts->boundary * dims * sizeof *s->query);
-    if (!s->cand_take || !s->cand_start || !s->cand_win || !s->items || !s->items_k2 || !s->matches || !s->bstart ||
-        !s->bmin || !s->bmax || !s->query) {
+    if (!a || !s->matches) {
         fg_sampler_destroy(s);
         return FG_ENOMEM;
     }
+    s->cand_win = (const float **)(void *)a;   a += n * sizeof(const float *);
+    s->query = (double *)(void *)a;            a += BD * sizeof(double);
+    s->bstart = (uint32_t *)(void *)a;         a += (nb + 1) * sizeof(uint32_t);
+    s->take_first = (uint32_t *)(void *)a;     a += (count + 1) * sizeof(uint32_t);
+    s->k1 = (float *)(void *)a;                a += n * sizeof(float);
+    s->k2 = (float *)(void *)a;                a += n * sizeof(float);
+    s->k3 = (float *)(void *)a;                a += n * sizeof(float);
+    s->k4 = (float *)(void *)a;                a += n * sizeof(float);
+    s->bmin = (float *)(void *)a;              a += nb * sizeof(float);
+    s->bmax = (float *)(void *)a;              a += nb * sizeof(float);
+    s->own_items = (uint32_t *)(void *)a;      /* n entries, if not borrowed */
+    s->take_count = count;
+    memset(s->bstart, 0, (nb + 1) * sizeof *s->bstart);
     size_t c = 0;
     float lo = INFINITY, hi = -INFINITY;
     for (size_t t = 0; t < count; t++) {
+        s->take_first[t] = (uint32_t)c;
         if (takes[t].frames < opts->patch) continue;
         for (size_t f = 0; f + opts->patch <= takes[t].frames; f++, c++) {
-            s->cand_take[c] = (uint32_t)t;
-            s->cand_start[c] = (uint32_t)f;
             s->cand_win[c] = takes[t].coeffs + f * dims;
             float k = s->cand_win[c][0];
             if (!isfinite(k)) {
@@ -106,20 +123,47 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
             if (k > hi) hi = k;
         }
     }
+    s->take_first[count] = (uint32_t)c;
     s->key_lo = lo;
     s->inv_w = hi > lo ? (double)s->nb / ((double)hi - (double)lo) : 0;
-    /* Counting sort of candidates into buckets (stable: ids ascend). */
-    for (size_t i = 0; i < n; i++) s->bstart[bucket_of(s, s->cand_win[i][0]) + 1]++;
-    for (size_t b = 0; b < s->nb; b++) s->bstart[b + 1] += s->bstart[b];
-    uint32_t *fill = calloc(s->nb, sizeof *fill);
-    if (!fill) { fg_sampler_destroy(s); return FG_ENOMEM; }
     for (size_t b = 0; b < s->nb; b++) { s->bmin[b] = INFINITY; s->bmax[b] = -INFINITY; }
     for (size_t i = 0; i < n; i++) {
         float k = s->cand_win[i][0];
         size_t b = bucket_of(s, k);
-        s->items[s->bstart[b] + fill[b]++] = (uint32_t)i;
+        s->bstart[b + 1]++;
         if (k < s->bmin[b]) s->bmin[b] = k;
         if (k > s->bmax[b]) s->bmax[b] = k;
+    }
+    for (size_t b = 0; b < s->nb; b++) s->bstart[b + 1] += s->bstart[b];
+    *out = s;
+    return FG_OK;
+}
+
+/* The key arrays in index order, once items is final. */
+static void fill_keys(fg_sampler *s) {
+    size_t B1 = (s->o.boundary - 1) * s->dims, two = s->dims > 1;
+    for (size_t j = 0; j < s->count; j++) {
+        const float *w = s->cand_win[s->items[j]];
+        s->k1[j] = w[0];
+        s->k2[j] = w[B1];
+        s->k3[j] = two ? w[1] : 0;
+        s->k4[j] = two ? w[B1 + 1] : 0;
+    }
+}
+
+int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
+                      const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err) {
+    fg_sampler *s;
+    int rc = index_common(takes, count, dims, opts, &s, err);
+    if (rc) return rc;
+    size_t n = s->count;
+    uint32_t *items = s->own_items;
+    /* Counting sort of candidates into buckets (stable: ids ascend). */
+    uint32_t *fill = calloc(s->nb, sizeof *fill);
+    if (!fill) { fg_sampler_destroy(s); return FG_ENOMEM; }
+    for (size_t i = 0; i < n; i++) {
+        size_t b = bucket_of(s, s->cand_win[i][0]);
+        items[s->bstart[b] + fill[b]++] = (uint32_t)i;
     }
     free(fill);
     /* Within a bucket, order by the second key so a search can cut the
@@ -129,19 +173,70 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     if (!tmp) { fg_sampler_destroy(s); return FG_ENOMEM; }
     for (size_t b = 0; b < s->nb; b++) {
         size_t lo = s->bstart[b], m = s->bstart[b + 1] - lo;
-        for (size_t j = 0; j < m; j++) tmp[j] = (key2_item){s->cand_win[s->items[lo + j]][B1], s->items[lo + j]};
-        qsort(tmp, m, sizeof *tmp, cmp_key2);
-        for (size_t j = 0; j < m; j++) { s->items[lo + j] = tmp[j].id; s->items_k2[lo + j] = tmp[j].k2; }
+        for (size_t j = 0; j < m; j++) tmp[j] = (key2_item){s->cand_win[items[lo + j]][B1], items[lo + j]};
+        if (m > 1) qsort(tmp, m, sizeof *tmp, cmp_key2);
+        for (size_t j = 0; j < m; j++) items[lo + j] = tmp[j].id;
     }
     free(tmp);
+    s->items = items;
+    fill_keys(s);
     *out = s;
     return FG_OK;
 }
 
+int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims,
+                              const fg_sampler_opts *opts, const uint32_t *order, size_t order_count,
+                              fg_sampler **out, fg_eerr *err) {
+    fg_sampler *s;
+    int rc = index_common(takes, count, dims, opts, &s, err);
+    if (rc) return rc;
+    size_t n = s->count, B1 = (opts->boundary - 1) * dims, two = dims > 1;
+    if (order_count != n) {
+        fg_eerr_set(err, "stored candidate order has %zu entries for %zu candidates", order_count, n);
+        fg_sampler_destroy(s);
+        return FG_EINVAL;
+    }
+    /* Trust nothing: each entry a distinct candidate, in the bucket its key
+     * puts it in, (second key, id) strictly ascending within the bucket —
+     * exactly the order fg_sampler_create makes, so results are the same. */
+    uint8_t *seen = calloc(n / 8 + 1, 1);
+    if (!seen) { fg_sampler_destroy(s); return FG_ENOMEM; }
+    size_t bad = n;
+    for (size_t b = 0; b < s->nb && bad == n; b++) {
+        float p2 = 0;
+        for (size_t j = s->bstart[b]; j < s->bstart[b + 1]; j++) {
+            uint32_t i = order[j];
+            if (i >= n || (seen[i >> 3] >> (i & 7) & 1)) { bad = j; break; }
+            const float *w = s->cand_win[i];
+            if (bucket_of(s, w[0]) != b) { bad = j; break; }
+            seen[i >> 3] |= (uint8_t)(1u << (i & 7));
+            float k2 = w[B1];
+            if (j > s->bstart[b] && !(p2 < k2 || (p2 == k2 && order[j - 1] < i))) { bad = j; break; }
+            p2 = k2;
+            /* The keys, in the same pass (fill_keys' work). */
+            s->k1[j] = w[0];
+            s->k2[j] = k2;
+            s->k3[j] = two ? w[1] : 0;
+            s->k4[j] = two ? w[B1 + 1] : 0;
+        }
+    }
+    free(seen);
+    if (bad != n) {
+        fg_eerr_set(err, "stored candidate order is wrong at entry %zu (not the order of these coefficients)", bad);
+        fg_sampler_destroy(s);
+        return FG_EINVAL;
+    }
+    s->items = order;
+    *out = s;
+    return FG_OK;
+}
+
+const uint32_t *fg_sampler_order(const fg_sampler *s) { return s->items; }
+
 void fg_sampler_destroy(fg_sampler *s) {
     if (!s) return;
-    free(s->cand_take); free(s->cand_start); free(s->cand_win); free(s->items); free(s->items_k2);
-    free(s->matches); free(s->bstart); free(s->bmin); free(s->bmax); free(s->query);
+    free(s->arena);
+    free(s->matches);
     free(s);
 }
 
@@ -189,7 +284,12 @@ static void search_all(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best
  * first term of the distance, so a bucket whose whole key range is at
  * least that far cannot hold a match (pass 1) or a closer one (pass 2). */
 static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best, double *best_d) {
-    double q0 = s->query[0], q2 = s->query[(s->o.boundary - 1) * s->dims];
+    size_t B1 = (s->o.boundary - 1) * s->dims;
+    int has2 = s->dims > 1;
+    double q0 = s->query[0], q2 = s->query[B1], q1 = has2 ? s->query[1] : 0, q3 = has2 ? s->query[B1 + 1] : 0;
+    /* 0/1 weights: with one dimension there is no second coefficient, with
+     * one boundary frame the last frame is the first (counted once). */
+    double two = has2, last = s->o.boundary > 1;
     size_t b0 = bucket_of(s, q0), m = 0;
     double bd = INFINITY;
     uint32_t bi = UINT32_MAX;
@@ -211,17 +311,29 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                     uint32_t lo = j0, hi = j1;
                     while (lo < hi) {
                         uint32_t mid = lo + (hi - lo) / 2;
-                        if ((double)s->items_k2[mid] < q2 - r) lo = mid + 1; else hi = mid;
+                        if ((double)s->k2[mid] < q2 - r) lo = mid + 1; else hi = mid;
                     }
                     j0 = lo;
                     hi = j1;
                     while (lo < hi) {
                         uint32_t mid = lo + (hi - lo) / 2;
-                        if ((double)s->items_k2[mid] <= q2 + r) lo = mid + 1; else hi = mid;
+                        if ((double)s->k2[mid] <= q2 + r) lo = mid + 1; else hi = mid;
                     }
                     j1 = lo;
                 }
+                double lim = pass == 0 ? thr : bd;
                 for (uint32_t j = j0; j < j1; j++) {
+                    /* Four of the distance's terms, added in the order the
+                     * full sum adds them: never above it (rounding is
+                     * monotone), so a candidate they exclude is excluded. */
+                    double e = (double)s->k1[j] - q0, lb = e * e;
+                    e = (double)s->k3[j] - q1;
+                    lb += e * e * two;
+                    e = (double)s->k2[j] - q2;
+                    lb += e * e * last;
+                    e = (double)s->k4[j] - q3;
+                    lb += e * e * (two * last);
+                    if (pass == 0 ? lb >= lim : lb > lim) continue;
                     uint32_t i = s->items[j];
                     if (pass == 0) {
                         double d = dist(s, s->cand_win[i], thr, 1);
@@ -231,7 +343,7 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                         }
                     } else {
                         double d = dist(s, s->cand_win[i], bd, 0);
-                        if (d < bd || (d == bd && i < bi)) { bd = d; bi = i; }
+                        if (d < bd || (d == bd && i < bi)) { bd = d; bi = i; lim = bd; }
                     }
                 }
             }
@@ -241,6 +353,18 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
     *nmatch = m;
     *best = bi;
     *best_d = bd;
+}
+
+/* The take of candidate c (binary search over take_first) and its start. */
+static size_t take_of(const fg_sampler *s, uint32_t c, size_t *start) {
+    size_t lo = 0, hi = s->take_count; /* last t with take_first[t] <= c, among takes with candidates */
+    while (hi - lo > 1) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (s->take_first[mid] <= c) lo = mid; else hi = mid;
+    }
+    while (s->take_first[lo + 1] <= c) lo++; /* skip takes with no candidate */
+    *start = c - s->take_first[lo];
+    return lo;
 }
 
 int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches,
@@ -257,8 +381,8 @@ int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **
     uint32_t c = (uint32_t)fg_rng_below(&rng, s->count);
     size_t len = P < frames ? P : frames;
     memcpy(out, s->cand_win[c], len * D * sizeof *out);
-    pl[np++] = (fg_sampler_patch){0, s->cand_take[c], s->takes[s->cand_take[c]].id, s->cand_start[c],
-                                  s->count, 0, 0};
+    size_t src, t = take_of(s, c, &src);
+    pl[np++] = (fg_sampler_patch){0, t, s->takes[t].id, src, s->count, 0, 0};
     while (len < frames) {
         double qq = 0;
         for (size_t i = 0; i < B * D; i++) {
@@ -285,9 +409,8 @@ int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **
         size_t add = P - B;
         if (len + add > frames) add = frames - len;
         memcpy(out + len * D, w + B * D, add * D * sizeof *out);
-        pl[np++] = (fg_sampler_patch){start, s->cand_take[c], s->takes[s->cand_take[c]].id,
-                                      s->cand_start[c], nm, nm == 0,
-                                      qq > 0 ? sqrt(d / qq) : -1};
+        t = take_of(s, c, &src);
+        pl[np++] = (fg_sampler_patch){start, t, s->takes[t].id, src, nm, nm == 0, qq > 0 ? sqrt(d / qq) : -1};
         len += add;
     }
     *patches = pl;

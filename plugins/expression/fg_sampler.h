@@ -25,6 +25,11 @@
 
 #include "fg_eutil.h"
 
+/* The paper's patch and boundary (DESIGN §2.4): `db build` stores the
+ * index for these. */
+#define FG_SAMPLER_DEFAULT_PATCH 30
+#define FG_SAMPLER_DEFAULT_BOUNDARY 5
+
 typedef struct fg_sampler_take {
     int64_t id;            /* the database take id (reported in patches)  */
     size_t frames;
@@ -59,6 +64,15 @@ typedef struct fg_sampler fg_sampler;
  * no take is long enough).  The takes' arrays must outlive the sampler. */
 int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
                       const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err);
+/* The same sampler from an order stored by `db build` (the candidates of
+ * each bucket, as fg_sampler_order gives them): no sorting, only an O(n)
+ * check that the order is exactly the one fg_sampler_create would make
+ * (FG_EINVAL naming the first wrong entry otherwise). */
+int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims,
+                              const fg_sampler_opts *opts, const uint32_t *order, size_t order_count,
+                              fg_sampler **out, fg_eerr *err);
+/* The candidate order of the index: fg_sampler_candidates() entries. */
+const uint32_t *fg_sampler_order(const fg_sampler *s);
 void fg_sampler_destroy(fg_sampler *s);
 /* Candidate patches indexed. */
 size_t fg_sampler_candidates(const fg_sampler *s);

@@ -3,7 +3,7 @@
 set(fg_expr_unit curve sampler pipeline)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
-  target_link_libraries(test_expr_${t} PRIVATE fg_expression_core)
+  target_link_libraries(test_expr_${t} PRIVATE fg_expression_db_core)
   add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()

@@ -179,13 +179,21 @@ check(digest(db) == before, "reading the database (sampler, db info, db check) n
 
 
 # ---- bad input: a clear message naming the node and the file, never a crash ----
-# The database is opened when the node runs, so the runner reports these as
-# a stage failure (exit 1); what the graph itself gets wrong is caught by
-# validation before anything runs (exit 2).
-def expect_error(name, dbpath, needle, **kw):
-    p = run("run", sampler_graph(name + ".json", dbpath, **kw), "--out", "err-" + name, "--quiet")
-    check(p.returncode == 1 and needle in p.stderr and "node 'expr' (fg.expression.sampler/1)" in p.stderr,
-          f"{name}: exit 1 with '{needle}'", p)
+# The sampler's validate() opens the database read-only, so what is wrong
+# with the file (missing, not SQLite, damaged, another schema, not built,
+# without the emotion) is invalid input: exit 2 before anything runs, one
+# line naming the graph position and the param.  What only reading the
+# arrays shows is a stage failure (exit 1).
+def expect_error(name, dbpath, needle, code=1, param="database", **kw):
+    g = sampler_graph(name + ".json", dbpath, **kw)
+    p = run("run", g, "--out", "err-" + name, "--quiet")
+    where = f"nodes.expr.params.{param}: " if code == 2 else "node 'expr' (fg.expression.sampler/1)"
+    check(p.returncode == code and needle in p.stderr and where in p.stderr, f"{name}: exit {code} with '{needle}'", p)
+    if code == 2:
+        check(len(p.stderr.strip().splitlines()) == 1 and p.stderr.startswith(g + ":"),
+              f"{name}: one line starting with the graph file's position", p)
+        p2 = run("validate", g)
+        check(p2.returncode == 2 and needle in p2.stderr and where in p2.stderr, f"{name}: validate exits 2", p2)
     check(not os.path.exists(os.path.join(o.work, "err-" + name, "motion.weights.npy")), f"{name}: no output", p)
     check("Sanitizer" not in p.stderr and "Segmentation" not in p.stderr, f"{name}: no crash", p)
 
@@ -221,17 +229,63 @@ unbuilt = os.path.join(o.work, "unbuilt.db")
 p = run("db", "simulate", "--out", unbuilt, "--sentences", "2", "--no-build")
 check(p.returncode == 0 and "built:    no" in p.stdout, "simulate --no-build", p)
 
+# A database from before the sampler's stored index (schema 1): refused by
+# readers with the way out, upgraded and rebuilt by `db build`.
+old1 = os.path.join(o.work, "schema1.db")
+shutil.copy(db, old1)
+c = sqlite3.connect(old1)
+c.execute("DROP TABLE sampler")
+c.execute("PRAGMA user_version = 1")
+c.commit()
+c.close()
+noidx = os.path.join(o.work, "noindex.db")
+shutil.copy(db, noidx)
+c = sqlite3.connect(noidx)
+c.execute("DELETE FROM sampler WHERE emotion = 1")
+c.commit()
+c.close()
+badorder = os.path.join(o.work, "badorder.db")
+shutil.copy(db, badorder)
+c = sqlite3.connect(badorder)
+blob = bytearray(c.execute("SELECT candidate_order FROM sampler WHERE emotion = 1").fetchone()[0])
+blob[40:44], blob[80:84] = blob[80:84], blob[40:44]  # two entries swapped
+c.execute("UPDATE sampler SET candidate_order = ? WHERE emotion = 1", (bytes(blob),))
+c.commit()
+c.close()
+
 for name, path, needle in [("corrupt", corrupt, "corrupt.db"), ("truncated", trunc, "truncated.db"),
                            ("garbage", garbage, "not a readable SQLite database"),
                            ("other", other, "not a facegraph expression database (no table 'meta')"),
-                           ("future", future, "schema version 7, this facegraph reads version 1"),
+                           ("future", future, "schema version 7, this facegraph reads version 2"),
+                           ("schema1", old1, "schema version 1, made by an older facegraph (this one reads version 2):"
+                                             " rebuild it with 'facegraph db build"),
                            ("unbuilt", unbuilt, "not built (no PCA models); run 'facegraph db build")]:
-    expect_error(name, path, needle)
+    expect_error(name, path, needle, code=2)
+expect_error("noindex", noidx, "has no sampler index for emotion 'happy'; rebuild it with 'facegraph db build",
+             code=2, param="emotion")
+expect_error("badorder", badorder, "stored candidate order is wrong at entry")
+p = run("db", "check", badorder)
+check(p.returncode == 2 and "sampler 'happy': stored candidate order is wrong" in p.stderr, "db check finds a bad order", p)
+p = run("db", "check", noidx)
+check(p.returncode == 2 and "model 'happy' has no sampler index" in p.stderr, "db check finds a missing index", p)
+# Another patch or boundary than the stored index's: indexed at open, same rules.
+p = run("run", sampler_graph("p20.json", db, extra={"patch_frames": 20, "boundary_frames": 4}), "--out", "o8", "--quiet")
+if p.returncode == 0:
+    pshape, P, _ = npy(os.path.join(o.work, "o8", "patches.npy"))
+    check(all(int(P[i * 6]) == (0 if i == 0 else 16 * i) for i in range(pshape[0])), "patch 20 / boundary 4 seams")
+check(p.returncode == 0, "patch 20 / boundary 4 runs", p)
+p = run("db", "build", old1)
+check(p.returncode == 0 and "built:    yes" in p.stdout, "db build upgrades a schema-1 database", p)
+p = run("db", "check", old1)
+check(p.returncode == 0, "the upgraded database checks", p)
+p = run("run", sampler_graph("upgraded.json", old1), "--out", "o9", "--quiet")
+check(p.returncode == 0 and open(os.path.join(o.work, "o9", "motion.weights.npy"), "rb").read() == wbytes,
+      "the upgraded database samples the same motion", p)
 # A database path that does not exist is caught when the graph is validated.
 p = run("run", sampler_graph("missing.json", os.path.join(o.work, "nope.db")), "--out", "err-missing", "--quiet")
 check(p.returncode == 2 and "nodes.expr.params.database: cannot read" in p.stderr and "nope.db" in p.stderr,
       "missing database: exit 2 naming the param", p)
-expect_error("nosad", nosad, "has no PCA model for emotion 'sad'", emotion="sad")
+expect_error("nosad", nosad, "has no PCA model for emotion 'sad'", code=2, param="emotion", emotion="sad")
 expect_error("short", db, "no take is as long as one patch (5000 frames", extra={"patch_frames": 5000, "boundary_frames": 5})
 p = run("run", sampler_graph("badenum.json", db, emotion="joyful"), "--out", "err-enum", "--quiet")
 check(p.returncode == 2 and "joyful" in p.stderr and "happy" in p.stderr, "unknown emotion", p)

@@ -1,0 +1,47 @@
+#define _GNU_SOURCE /* dladdr */
+#include "fg_default_db.h"
+
+#include <dlfcn.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
+    const char *dir = h && h->cache_dir ? h->cache_dir(h) : NULL;
+    if (!dir || !dir[0]) {
+        fg_eerr_set(err, "no cache directory for the default expression database; set the 'database' param");
+        return FG_EIO;
+    }
+    snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
+    return FG_OK;
+}
+
+int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err) {
+    int rc = fg_default_db_path(h, path, len, err);
+    struct stat sb;
+    if (rc || stat(path, &sb) == 0) return rc;
+    Dl_info info;
+    char lib[1200];
+    if (!dladdr(self, &info) || !info.dli_fname) {
+        fg_eerr_set(err, "cannot find this plugin's own file to locate %s", FG_DEFAULT_DB_PLUGIN_FILE);
+        return FG_EIO;
+    }
+    const char *slash = strrchr(info.dli_fname, '/');
+    snprintf(lib, sizeof lib, "%.*s%s", slash ? (int)(slash - info.dli_fname + 1) : 0, info.dli_fname,
+             FG_DEFAULT_DB_PLUGIN_FILE);
+    /* Stays loaded: the host may load the same file for `facegraph db`. */
+    void *dl = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
+    if (!dl) {
+        const char *e = dlerror();
+        fg_eerr_set(err, "the default database is made by %s: %s (install it, or set the 'database' param)", lib,
+                    e ? e : "cannot load");
+        return FG_EIO;
+    }
+    fg_default_db_maker make;
+    *(void **)&make = dlsym(dl, FG_DEFAULT_DB_MAKER_SYMBOL);
+    if (!make) {
+        fg_eerr_set(err, "%s has no %s", lib, FG_DEFAULT_DB_MAKER_SYMBOL);
+        return FG_EIO;
+    }
+    return make(h, path, err->msg, sizeof err->msg);
+}

@@ -4,11 +4,13 @@
  *   bench_speech [--runs N] [--short] [--text TEXT] [--runner PATH]
  *
  * 1. In process, "ours" is what a graph fg.tts.espeak/1 → fg.viseme.spline/1
- *    does, through the functions the nodes call: validation synthesizes the
- *    line (espeak-ng in a fresh child process) and keeps it, process()
- *    copies it out, the spline node loads the viseme model (computed at
- *    build time) when created, places the knots and evaluates the spline
- *    at 100 fps.  The
+ *    does, through the functions the nodes call: process() synthesizes the
+ *    line (espeak-ng in a fresh child process) straight into its audio
+ *    buffer (zeroed fresh memory, as the host's buffer_alloc gives) and
+ *    copies the phonemes out, the spline node loads the viseme model
+ *    (computed at build time) when created, places the knots and
+ *    evaluates the spline at 100 fps.  Validation synthesizes nothing (it
+ *    checks the voice against a cached list: well under 1 ms).  The
  *    baseline runs `espeak-ng -v VOICE -s RATE -p PITCH -w FILE TEXT` as a
  *    new process.  Both sides must produce the same samples.
  * 2. With --runner: the `facegraph run` process on that two-node graph
@@ -97,19 +99,47 @@ static double run_cli(const char *text, const char *voice, int rate, int pitch, 
 
 typedef struct ours_times { double total, cpu, synth, copy, model, spline, csynth, ccopy, cmodel; } ours_times;
 
-/* Ours: what the two nodes do.  Keeps the utterance in *u (caller frees). */
+/* The host's buffer_alloc: zeroed memory of its own. */
+static float *fresh_alloc(void *ctx, size_t n) {
+    (void)ctx;
+    return calloc(n ? n : 1, sizeof(float));
+}
+
+/* The phonemes into memory of their own, as the node copies them into its
+ * phonemes buffer. */
+static int copy_phonemes(const fg_utterance *u) {
+    fg_phoneme *p = calloc(u->count ? u->count : 1, sizeof *p);
+    if (!p) return -1;
+    int rc = 0;
+    for (size_t i = 0; i < u->count; i++) {
+        size_t n = strlen(u->phonemes[i].symbol) + 1;
+        char *s = malloc(n);
+        if (!s) { rc = -1; break; }
+        memcpy(s, u->phonemes[i].symbol, n);
+        p[i] = u->phonemes[i];
+        p[i].symbol = s;
+    }
+    for (size_t i = 0; i < u->count; i++)
+        if (p[i].symbol != u->phonemes[i].symbol) free((char *)p[i].symbol);
+    free(p);
+    return rc;
+}
+
+/* Ours: what the two nodes do.  Keeps the utterance in *u (caller frees
+ * it and u->samples). */
 static int run_ours(const char *text, const char *voice, int rate, int pitch, double fps, ours_times *t,
                     fg_utterance *u, size_t *frames_out) {
     char err[512];
     fg_viseme_model m;
-    fg_utterance kept;
     double c0 = cpu_s(), t0 = now_s();
-    /* fg.tts.espeak/1: validate() synthesizes and keeps the line ... */
-    if (fg_espeak_synth(text, voice, rate, pitch, &kept, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return -1; }
+    /* fg.tts.espeak/1: process() synthesizes into its audio buffer ... */
+    if (fg_espeak_synth_into(text, voice, rate, pitch, fresh_alloc, NULL, u, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return -1;
+    }
     double t1 = now_s(), c1 = cpu_s();
-    /* ... process() copies it into its output buffers. */
-    int rc = fg_utterance_copy(&kept, u);
-    fg_utterance_free(&kept);
+    /* ... and copies the phonemes into its phonemes buffer. */
+    int rc = copy_phonemes(u);
     if (rc != 0) return -1;
     double t2 = now_s(), c2 = cpu_s();
     /* fg.viseme.spline/1: create() loads the model, process() the track. */
@@ -178,6 +208,21 @@ static int write_graph(const char *path, const char *text, const char *voice) {
     return fclose(f);
 }
 
+/* 1 if the runner has --no-cache (node outputs kept between runs would
+ * make every run after the first a cache hit, not a synthesis). */
+static int runner_has_no_cache(const char *runner) {
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "'%s' --help 2>&1", runner);
+    FILE *p = popen(cmd, "r");
+    if (!p) return 0;
+    char line[512];
+    int found = 0;
+    while (fgets(line, sizeof line, p))
+        if (strstr(line, "--no-cache")) found = 1;
+    pclose(p);
+    return found;
+}
+
 static void report(const char *what, double *wall, double *cpu, int runs) {
     printf("%-44s wall %8.1f ms   cpu %8.1f ms\n", what, 1e3 * bench_median(wall, runs), 1e3 * bench_median(cpu, runs));
 }
@@ -202,6 +247,7 @@ int main(int argc, char **argv) {
     snprintf(wav, sizeof wav, "%s/cli.wav", dir);
     snprintf(graph, sizeof graph, "%s/line.json", dir);
     snprintf(out, sizeof out, "%s/out", dir);
+    int no_cache = runner && runner_has_no_cache(runner);
     if (runner && write_graph(graph, text, voice) != 0) { fprintf(stderr, "bench_speech: cannot write %s\n", graph); return 1; }
     enum { BW, BC, OW, OC, SY, CP, MO, SP, RW, RC, CSY, CCP, CMO, NS };
     double *v[NS];
@@ -219,10 +265,12 @@ int main(int argc, char **argv) {
         if (r < 0 && !same_audio(wav, &u)) rc = 1;
         T = u.duration;
         phonemes = u.count;
+        float *samples = u.samples;
         fg_utterance_free(&u);
+        free(samples);
         double rcpu = 0, rw = 0;
         if (runner) {
-            char *rargv[] = {(char *)runner, "run", graph, "--out", out, "--quiet", NULL};
+            char *rargv[] = {(char *)runner, "run", graph, "--out", out, "--quiet", no_cache ? "--no-cache" : NULL, NULL};
             if ((rw = run_process(rargv, &rcpu)) < 0) { rc = 1; break; }
         }
         if (r < 0) continue;
@@ -241,8 +289,8 @@ int main(int argc, char **argv) {
         double ow = bench_median(v[OW], runs), ocpu = bench_median(v[OC], runs);
         report("espeak-ng -w (CLI alone)", v[BW], v[BC], runs);
         report("text -> phonemes + audio + α (the nodes)", v[OW], v[OC], runs);
-        report("  synthesis (validate, child process)", v[SY], v[CSY], runs);
-        report("  copy into the output buffers (process)", v[CP], v[CCP], runs);
+        report("  synthesis into the audio buffer (process)", v[SY], v[CSY], runs);
+        report("  phonemes into their buffer (process)", v[CP], v[CCP], runs);
         report("  viseme model (create, prebuilt)", v[MO], v[CMO], runs);
         printf("  knots + spline (process)                   wall %8.2f ms\n", 1e3 * bench_median(v[SP], runs));
         printf("ratio nodes / CLI: wall %.3f, cpu %.3f (target <= 1.2)\n", ow / bw, ocpu / bcpu);

@@ -17,7 +17,7 @@
  * Timing: each phoneme event carries its start sample; the next event's
  * start is its end; the audio's end closes the last one.  Pauses arrive as
  * empty names; fg_utterance_finish merges and pads them. */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* F_SETPIPE_SZ */
 #include "fg_speech.h"
 
 #include "fg_espeak_lib.h"
@@ -201,6 +201,10 @@ static pid_t start_child(void (*body)(int fd, void *arg), void *arg, int *rfd, c
         snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
         return -1;
     }
+    /* A pipe that holds a whole line's samples (~440 KB for 10 s): the
+     * child writes them at once instead of waking the parent every 64 KB.
+     * Best effort: the system may cap pipe sizes lower. */
+    (void)fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
     fflush(NULL); /* the child must not inherit half-written stdio buffers */
     pid_t pid = fork();
     if (pid < 0) {

@@ -17,6 +17,11 @@ run_graphs.py RUNNER SOURCE_DIR DATA_DIR WORK
    no output, one line per node naming it and what is wrong — empty text,
    100,000 characters, an unknown voice, a malformed / unsorted TextGrid,
    overlapping phonemes, a WAV shorter than its alignment.
+4. The voice check without espeak-ng: `facegraph validate` with a fresh
+   cache dir makes espeak-ng's voice list once; later validations read it
+   (and, with strace, are seen not to open libespeak-ng); a damaged list is
+   made again.  What only synthesis finds fails the run (exit 1, naming the
+   node): a line with nothing to speak, libespeak-ng missing.
 """
 import json, math, os, shutil, struct, subprocess, sys, wave
 
@@ -308,6 +313,48 @@ def main():
         hit = [ln for ln in lines if needle in ln]
         check(len(hit) == 1, f"{what}: no line containing {needle!r} in:\n{p.stderr}")
         print(f"{what}: exit {p.returncode}: {hit[0] if hit else ''}")
+
+    # 4. Validation without espeak-ng; what fails only at run time.
+    cache = os.path.join(WORK, "cache")
+    shutil.rmtree(cache, ignore_errors=True)
+    env = dict(os.environ, FACEGRAPH_CACHE_DIR=cache)
+    bad_voice = graph_file(os.path.join(WORK, "bad_voice.json"), tts_nodes("s", {"text": "Hi.", "voice": "xx-nope"}))
+
+    def validate(graph, expect, what, prefix=()):
+        p = subprocess.run([*prefix, RUNNER, "validate", graph], capture_output=True, text=True, env=env, timeout=60)
+        check(p.returncode == expect, f"{what}: validate exit {p.returncode}, expected {expect}:\n{p.stderr}")
+        return p
+
+    validate(en_graph, 0, "first validation (makes the voice list)")
+    lists = [f for f in os.listdir(cache) if f.startswith("espeak-voices-")] if os.path.isdir(cache) else []
+    check(len(lists) == 1, f"no espeak-ng voice list in {cache}: {lists}")
+    p = validate(bad_voice, 2, "unknown voice, list cached")
+    check("nodes.s.params.voice: espeak-ng: unknown voice \"xx-nope\"" in p.stderr, f"unknown voice: {p.stderr}")
+    if shutil.which("strace"):
+        trace = os.path.join(WORK, "validate.strace")
+        validate(en_graph, 0, "validation under strace", ("strace", "-f", "-qq", "-e", "trace=openat", "-o", trace))
+        opened = open(trace, encoding="utf-8", errors="replace").read()
+        check("libespeak-ng" not in opened, "validation opened libespeak-ng although the voice list is cached")
+        check("fg_flite.so" not in opened and "fg_recorded.so" not in opened,
+              "validating an espeak-ng graph loaded the Flite or recorded-line plugin")
+    if lists:
+        with open(os.path.join(cache, lists[0]), "w") as f:
+            f.write("facegraph espeak-ng voices 1\nkey damaged\n")
+        validate(bad_voice, 2, "unknown voice, damaged list")
+        validate(en_graph, 0, "known voice, damaged list")
+        check("key damaged" not in open(os.path.join(cache, lists[0])).read(), "the damaged voice list was not remade")
+    mute = graph_file(os.path.join(WORK, "mute.json"), tts_nodes("mute", {"text": "..."}))
+    p = subprocess.run([RUNNER, "run", mute, "--out", os.path.join(WORK, "mute_out"), "--quiet"],
+                       capture_output=True, text=True, env=env, timeout=60)
+    check(p.returncode == 1 and "mute" in p.stderr and "nothing to speak" in p.stderr,
+          f"a line with nothing to speak: exit {p.returncode}, expected 1:\n{p.stderr}")
+    print(f"nothing to speak: exit {p.returncode}: {p.stderr.strip()}")
+    nolib = dict(env, FG_ESPEAK_LIBRARY="libfg-no-such-espeak.so.1")
+    p = subprocess.run([RUNNER, "run", en_graph, "--out", os.path.join(WORK, "nolib_out"), "--quiet"],
+                       capture_output=True, text=True, env=nolib, timeout=60)
+    check(p.returncode == 1 and "speech" in p.stderr and "cannot load libfg-no-such-espeak.so.1" in p.stderr,
+          f"espeak-ng missing: exit {p.returncode}, expected 1:\n{p.stderr}")
+    print(f"espeak-ng missing: exit {p.returncode}: {p.stderr.strip()}")
 
     print("speech graphs: all checks passed" if not failures else f"speech graphs: {failures} check(s) failed")
     return 1 if failures else 0

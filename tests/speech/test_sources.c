@@ -5,9 +5,15 @@
 #include "fg_speech.h"
 #include "test_util.h"
 
+#include "fg_espeak_lib.h"
+
+#include <dirent.h>
 #include <sndfile.h>
 #include <stdlib.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 static const char *data_dir, *work_dir;
 static int words_known = 1; /* Rhubarb cues carry no words */
@@ -140,6 +146,151 @@ static void test_espeak_errors(void) {
     /* After errors the engine still works. */
     CHECK(fg_espeak_synth("Hi.", "en-us", 175, 50, &u, err, sizeof err) == 0);
     fg_utterance_free(&u);
+}
+
+static char *dupstr(const char *s) {
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+/* espeak-ng's own answer for each name: one child runs SetVoiceByName on
+ * every name and writes '1' (accepted) or '0' per name. */
+static char *espeak_accepts(const char *const *names, size_t n) {
+    char err[512];
+    const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
+    CHECK(es != NULL);
+    if (!es) { fprintf(stderr, "%s\n", err); return NULL; }
+    int fds[2];
+    if (pipe(fds) != 0) return NULL;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fds[0]);
+        FILE *null = freopen("/dev/null", "w", stderr); /* espeak-ng's complaints */
+        (void)null;
+        es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL, espeakINITIALIZE_DONT_EXIT);
+        for (size_t i = 0; i < n; i++) {
+            char c = es->SetVoiceByName(names[i]) == EE_OK ? '1' : '0';
+            if (write(fds[1], &c, 1) != 1) _exit(1);
+        }
+        _exit(0);
+    }
+    close(fds[1]);
+    char *got = calloc(n + 1, 1);
+    size_t k = 0;
+    while (got && k < n) {
+        ssize_t r = read(fds[0], got + k, n - k);
+        if (r <= 0) break;
+        k += (size_t)r;
+    }
+    close(fds[0]);
+    int st;
+    waitpid(pid, &st, 0);
+    if (k != n) fprintf(stderr, "espeak-ng stopped after %zu of %zu names (status %d), at \"%s\"\n", k, n, st,
+                        k < n ? names[k] : "");
+    CHECK(k == n);
+    return got;
+}
+
+/* The voice list cached in dir (espeak-voices-*.txt), or NULL. */
+static char *cached_list(const char *dir) {
+    DIR *d = opendir(dir);
+    if (!d) return NULL;
+    char *text = NULL;
+    for (struct dirent *e; !text && (e = readdir(d));) {
+        if (strncmp(e->d_name, "espeak-voices-", 14) != 0) continue;
+        FILE *f = fopen(path_in(dir, e->d_name), "rb");
+        if (!f) continue;
+        text = calloc(1 << 20, 1);
+        if (text && fread(text, 1, (1 << 20) - 1, f) == 0) { free(text); text = NULL; }
+        fclose(f);
+    }
+    closedir(d);
+    return text;
+}
+
+/* fg_espeak_voice_known (no espeak-ng: the cached list and the data
+ * files) against espeak_SetVoiceByName itself, on tricky names and on the
+ * name, identifier and last identifier part of every voice espeak-ng
+ * lists, as written and in upper case, with and without a variant. */
+static void test_espeak_voices(void) {
+    char dir[1024], err[512];
+    snprintf(dir, sizeof dir, "%s/voice_cache", work_dir);
+    mkdir(dir, 0755);
+    char *old = cached_list(dir);
+    if (old) { /* start from nothing: the list is made, then read */
+        DIR *d = opendir(dir);
+        for (struct dirent *e; d && (e = readdir(d));)
+            if (e->d_name[0] != '.') remove(path_in(dir, e->d_name));
+        if (d) closedir(d);
+        free(old);
+    }
+    static const char *const tricky[] = {
+        "en-us", "EN-US", "en", "de", "es", "fr", "es-419", "en-gb-x-rp", "gmw/en-US", "gmw/en-us", "GMW/EN-US",
+        "en-us+f3", "En-Us+F3", "en-us+nonexistent", "en-us+", "en-us+++", "gmw/en-us+f3", "en+klatt",
+        "English (America)", "German", "english", "f3", "Alex", "!v/f3", "!v/Alex", "!v/alex", "!v", "mb",
+        "mb/mb-en1", "mb-en1", "gmw", "gmw/", "aav", ".", "..", "../phontab", "voices", "lang", "lang/gmw/en-US",
+        "../lang/gmw/en-US", "xx-nope", "xx-notavoice", "zz", "x", "nyc", "en-US-nyc", "en-us ", "  en", "+f3",
+        "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", "en-us\xc3\xa9", "\xc3\x89N-US"};
+    size_t nt = sizeof tricky / sizeof tricky[0];
+    CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
+    char *list = cached_list(dir);
+    CHECK(list != NULL);
+    CHECK(list && strncmp(list, "facegraph espeak-ng voices 1\n", 29) == 0);
+    /* Names from the list. */
+    size_t cap = nt + 4096, n = 0;
+    char **names = calloc(cap, sizeof *names);
+    for (size_t i = 0; i < nt; i++) names[n++] = dupstr(tricky[i]);
+    size_t voices = 0;
+    for (char *line = list; line && *line && n + 8 < cap; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+        if (strncmp(line, "voice ", 6) != 0) continue;
+        char *id = strchr(line, '\t'), *name = id ? strchr(id + 1, '\t') : NULL, *end = name ? strchr(name, '\n') : NULL;
+        if (!end) continue;
+        voices++;
+        char a[256], b[256];
+        snprintf(a, sizeof a, "%.*s", (int)(name - id - 1), id + 1);
+        snprintf(b, sizeof b, "%.*s", (int)(end - name - 1), name + 1);
+        const char *slash = strrchr(a, '/');
+        const char *forms[] = {a, b, slash ? slash + 1 : a};
+        for (int f = 0; f < 3; f++) {
+            char up[300], var[300];
+            snprintf(up, sizeof up, "%s", forms[f]);
+            for (char *c = up; *c; c++)
+                if (*c >= 'a' && *c <= 'z') *c = (char)(*c - 'a' + 'A');
+            snprintf(var, sizeof var, "%s+m3", forms[f]);
+            names[n++] = dupstr(forms[f]);
+            names[n++] = dupstr(up);
+            if (voices % 4 == 0) names[n++] = dupstr(var);
+        }
+    }
+    printf("voices listed: %zu; names compared: %zu\n", voices, n);
+    CHECK(voices > 100);
+    char *want = espeak_accepts((const char *const *)names, n);
+    size_t agree = 0, accepted = 0;
+    for (size_t i = 0; want && i < n; i++) {
+        int ours = fg_espeak_voice_known(names[i], dir, err, sizeof err);
+        CHECK(ours == FG_OK || ours == FG_EINVAL);
+        int theirs = want[i] == '1';
+        accepted += theirs;
+        if ((ours == FG_OK) == theirs) agree++;
+        else fprintf(stderr, "voice \"%s\": espeak-ng %s it, we %s it\n", names[i], theirs ? "accepts" : "refuses",
+                     ours == FG_OK ? "accept" : "refuse");
+        if (ours == FG_EINVAL) CHECK_CONTAINS(err, "unknown voice");
+    }
+    printf("espeak-ng accepts %zu of them; we agree on %zu of %zu\n", accepted, agree, n);
+    CHECK(want && agree == n);
+    CHECK(accepted > n / 2 && accepted < n);
+    /* A few through fg_espeak_check_voice (a fresh espeak-ng per call). */
+    for (size_t i = 0; i < nt; i += 7) {
+        int a = fg_espeak_check_voice(tricky[i], err, sizeof err), b = fg_espeak_voice_known(tricky[i], dir, err, sizeof err);
+        if ((a == FG_OK) != (b == FG_OK)) { fprintf(stderr, "check_voice disagrees on \"%s\"\n", tricky[i]); test_failures++; }
+    }
+    for (size_t i = 0; i < n; i++) free(names[i]);
+    free(names);
+    free(want);
+    free(list);
 }
 
 static void test_second_language(void) {
@@ -662,6 +813,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "espeak_coverage")) test_espeak_coverage();
     else if (!strcmp(t, "espeak_errors")) test_espeak_errors();
     else if (!strcmp(t, "espeak_second_language")) test_second_language();
+    else if (!strcmp(t, "espeak_voices")) test_espeak_voices();
     else if (!strcmp(t, "flite")) test_flite();
     else if (!strcmp(t, "recorded_roundtrip")) test_recorded_roundtrip();
     else if (!strcmp(t, "recorded_fixtures")) test_recorded_fixtures();

@@ -6,7 +6,7 @@ pkgs=(
   libcjson-dev libopenblas-dev liblapacke-dev
   libsdl2-dev libsdl2-ttf-dev libtinygltf-dev
   libespeak-ng-dev espeak-ng-data espeak-ng flite1-dev
-  libsqlite3-dev libsndfile1-dev libstb-dev
+  libsqlite3-dev libsndfile1-dev libstb-dev zlib1g-dev
   ffmpeg xvfb fonts-dejavu-core
   clang-14 libclang-rt-14-dev
   python3 python3-jsonschema

@@ -12,6 +12,19 @@
  *   ... edit the graph, rebuild the plan ...
  *   fg_runtime_evaluate(rt, plan2, &diags);   // only dirty nodes run
  *   fg_runtime_free(rt);
+ *
+ * The key also covers what the params only name: the plugin file that
+ * computes the node (path, inode, size, stamps, plugin version) and each
+ * input file of a PATH param (fg_hash_file_identity), so a rebuilt plugin
+ * or an edited WAV makes its node and everything downstream dirty.
+ *
+ * With a disk cache (fg_runtime_set_disk_cache; the runner's default) a
+ * node missing from memory is looked up on disk before it runs, and what
+ * it computed is written there, so a new process reuses what an earlier
+ * one computed.  Only nodes whose effect is their outputs go to disk:
+ * nodes with an OUTPUT param or without outputs (exporters, probes,
+ * renderers, playback) always run.  A node loaded from disk shows again
+ * the warnings it logged when it ran.
  */
 #ifndef FG_RUNTIME_H
 #define FG_RUNTIME_H
@@ -29,12 +42,20 @@ typedef enum fg_node_status {
     FG_NODE_FAILED = 3
 } fg_node_status;
 
+/* Where a cached node's outputs came from. */
+typedef enum fg_cache_source {
+    FG_CACHED_NONE = 0,
+    FG_CACHED_MEMORY = 1,  /* an earlier evaluation of this runtime      */
+    FG_CACHED_DISK = 2     /* the disk cache (an earlier process)        */
+} fg_cache_source;
+
 typedef struct fg_node_report {
     const char *id;       /* borrowed from the plan                        */
     const char *type;     /* "fg.viseme.spline/1"                          */
     int status;           /* fg_node_status                                */
     double ms;            /* wall time of create+process+destroy           */
     size_t bytes;         /* size of its outputs                           */
+    int cached_from;      /* fg_cache_source when status is FG_NODE_CACHED */
 } fg_node_report;
 
 typedef struct fg_run_report {
@@ -42,6 +63,7 @@ typedef struct fg_run_report {
     size_t count;
     size_t ran, cached, failed;
     double total_ms;
+    size_t cached_disk;    /* of `cached`, how many came from disk         */
 } fg_run_report;
 
 typedef struct fg_runtime fg_runtime;
@@ -56,6 +78,12 @@ void fg_runtime_set_log(fg_runtime *rt, fg_log_fn fn, void *user);
 /* Progress of long nodes, and a call after each node finishes. */
 void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn,
                              void (*node_done)(void *user, const fg_node_report *r), void *user);
+
+/* Keep node outputs in dir too (see above), at most max_bytes of files
+ * after each evaluation that wrote some (least recently used go first).
+ * dir NULL or max_bytes 0: memory only (the default).  Returns 0, or -1
+ * on OOM. */
+int fg_runtime_set_disk_cache(fg_runtime *rt, const char *dir, uint64_t max_bytes);
 
 /* Evaluate every node of plan in topological order.  Returns 0; or -1 when
  * a node failed or was cancelled, with one diagnostic:

@@ -5,6 +5,7 @@
 #include "fg_error.h"
 #include "fg_graph.h"
 #include "fg_host.h"
+#include "fg_node_cache.h"
 #include "fg_registry.h"
 #include "fg_runtime.h"
 
@@ -34,6 +35,8 @@ static void usage(FILE *f, const fg_registry *r) {
             "commands:\n"
             "  run GRAPH [--out DIR] [--set node.param=value]... [--allow-outside-out]\n"
             "            [--report] [--quiet]      validate and evaluate a graph\n"
+            "            [--no-cache] [--cache-dir DIR]  node outputs are reused from the\n"
+            "                                      disk cache (~/.cache/facegraph/nodes)\n"
             "  validate GRAPH [--set ...] [--out DIR] [--allow-outside-out]\n"
             "                                      check a graph, run nothing\n"
             "  plugins [--json]                    what loaded, and what did not and why\n"
@@ -77,6 +80,8 @@ typedef struct run_opts {
     const char **sets;
     size_t set_count;
     int allow_outside, report, quiet;
+    const char *cache_dir; /* --cache-dir: the node cache's directory */
+    int no_cache;          /* --no-cache: memory only for this run     */
 } run_opts;
 
 /* The progress bar: one line on a terminal's stderr, redrawn at most ten
@@ -162,6 +167,15 @@ static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) 
         } else if (strcmp(a, "--allow-outside-out") == 0) o->allow_outside = 1;
         else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) o->quiet = 1;
         else if (allow_report && strcmp(a, "--report") == 0) o->report = 1;
+        else if (allow_report && strcmp(a, "--no-cache") == 0) o->no_cache = 1;
+        else if (allow_report && strncmp(a, "--cache-dir=", 12) == 0) o->cache_dir = a + 12;
+        else if (allow_report && strcmp(a, "--cache-dir") == 0) {
+            if (i + 1 >= argc) {
+                fprintf(stderr, "facegraph %s: %s needs a value\n", argv[0], a);
+                return -1;
+            }
+            o->cache_dir = argv[++i];
+        }
         else if (a[0] == '-' && a[1]) {
             fprintf(stderr, "facegraph %s: unknown option %s (see facegraph --help)\n", argv[0], a);
             return -1;
@@ -179,13 +193,15 @@ static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) 
 }
 
 static void print_report(const fg_run_report *rep) {
-    printf("%-20s %-28s %-7s %10s %12s\n", "node", "type", "status", "ms", "bytes");
+    printf("%-20s %-28s %-15s %10s %12s\n", "node", "type", "status", "ms", "bytes");
     static const char *const st[] = {"-", "ran", "cached", "FAILED"};
     for (size_t i = 0; i < rep->count; i++) {
         const fg_node_report *n = &rep->nodes[i];
-        printf("%-20s %-28s %-7s %10.2f %12zu\n", n->id, n->type, st[n->status & 3], n->ms, n->bytes);
+        const char *s = n->status != FG_NODE_CACHED ? st[n->status & 3]
+                        : n->cached_from == FG_CACHED_DISK ? "cached (disk)" : "cached (memory)";
+        printf("%-20s %-28s %-15s %10.2f %12zu\n", n->id, n->type, s, n->ms, n->bytes);
     }
-    printf("%-20s %-28s %-7s %10.2f\n", "total", "", "", rep->total_ms);
+    printf("%-20s %-28s %-15s %10.2f\n", "total", "", "", rep->total_ms);
 }
 
 static int cmd_run(int argc, char **argv, int execute) {
@@ -213,6 +229,18 @@ static int cmd_run(int argc, char **argv, int execute) {
     }
     rt = fg_runtime_new();
     if (!rt) goto done;
+    if (!o.no_cache) {
+        uint64_t max;
+        if (fg_node_cache_env_max(&max)) {
+            fprintf(stderr, "facegraph run: FACEGRAPH_CACHE_MAX: expected a size such as 2G, 500M or 0, got \"%s\"\n",
+                    getenv("FACEGRAPH_CACHE_MAX"));
+            goto done;
+        }
+        char *dir = o.cache_dir ? fg_strdup(o.cache_dir) : fg_node_cache_default_dir();
+        int bad = !dir || fg_runtime_set_disk_cache(rt, dir, max);
+        free(dir);
+        if (bad) goto done;
+    }
     progress_state ps = {.tty = !o.quiet && isatty(2)};
     fg_runtime_set_progress(rt, on_progress, on_node_done, &ps);
     fg_runtime_set_log(rt, on_log, &ps);

@@ -1,6 +1,9 @@
+#define _POSIX_C_SOURCE 200809L
 #include "fg_hash.h"
 
 #include <string.h>
+#include <sys/stat.h>
+#include <time.h>
 
 void fg_hash_init(fg_hasher *s) { s->h = 1469598103934665603ull; }
 
@@ -39,4 +42,26 @@ uint64_t fg_hash_final(const fg_hasher *s) {
     z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
+}
+
+int fg_hash_file_identity(fg_hasher *s, const char *path) {
+    struct stat st;
+    fg_hash_str(s, path);
+    if (!path || stat(path, &st) != 0) {
+        fg_hash_u64(s, UINT64_MAX);
+        return 0;
+    }
+    fg_hash_u64(s, (uint64_t)st.st_dev);
+    fg_hash_u64(s, (uint64_t)st.st_ino);
+    fg_hash_u64(s, (uint64_t)st.st_mode);
+    fg_hash_u64(s, (uint64_t)st.st_size);
+    fg_hash_u64(s, (uint64_t)st.st_mtim.tv_sec);
+    fg_hash_u64(s, (uint64_t)st.st_mtim.tv_nsec);
+    fg_hash_u64(s, (uint64_t)st.st_ctim.tv_sec);
+    fg_hash_u64(s, (uint64_t)st.st_ctim.tv_nsec);
+    struct timespec now;
+    clock_gettime(CLOCK_REALTIME, &now);
+    double m = (double)st.st_mtim.tv_sec + st.st_mtim.tv_nsec * 1e-9;
+    double c = (double)st.st_ctim.tv_sec + st.st_ctim.tv_nsec * 1e-9;
+    return (m > c ? m : c) + FG_FILE_SETTLE_SECONDS >= (double)now.tv_sec + now.tv_nsec * 1e-9;
 }

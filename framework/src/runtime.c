@@ -2,7 +2,9 @@
 #include "fg_runtime.h"
 #include "fg_buffer.h"
 #include "fg_hash.h"
+#include "fg_node_cache.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -15,6 +17,9 @@ typedef struct cache_entry {
     char **ports;        /* output port ids, copied */
     uint64_t *hashes;    /* per output: hash(key, port index) */
     int fresh;           /* touched by the current evaluation */
+    /* Computed from a file too fresh to be known by its stamps (or from
+     * such a node's outputs): kept in memory, never written to disk. */
+    int unsettled;
 } cache_entry;
 
 struct fg_runtime {
@@ -27,7 +32,13 @@ struct fg_runtime {
     void *log_user;
     void (*node_done)(void *, const fg_node_report *);
     void *user;
+    fg_node_cache *disk;  /* NULL: memory only */
+    int disk_warned;      /* a failed write was reported (once is enough) */
 };
+
+/* Bump when what the key covers changes meaning, so old disk entries are
+ * never mistaken for new ones. */
+#define KEY_SCHEME "fg.node-key/2"
 
 static double now_ms(void) {
     struct timespec ts;
@@ -66,6 +77,7 @@ void fg_runtime_clear_cache(fg_runtime *rt) {
 void fg_runtime_free(fg_runtime *rt) {
     if (!rt) return;
     fg_runtime_clear_cache(rt);
+    fg_node_cache_free(rt->disk);
     free(rt->cache);
     free(rt->report.nodes);
     free(rt);
@@ -86,6 +98,89 @@ void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done
 }
 
 const fg_run_report *fg_runtime_report(const fg_runtime *rt) { return &rt->report; }
+
+int fg_runtime_set_disk_cache(fg_runtime *rt, const char *dir, uint64_t max_bytes) {
+    fg_node_cache_free(rt->disk);
+    rt->disk = NULL;
+    if (!dir || !*dir || !max_bytes) return 0;
+    rt->disk = fg_node_cache_new(dir, max_bytes);
+    return rt->disk ? 0 : -1;
+}
+
+/* A plugin log line to where the runtime's logs go. */
+static void emit(const fg_runtime *rt, const char *node, int level, const char *msg) {
+    if (level < rt->log_level) return;
+    if (rt->log_fn) rt->log_fn(rt->log_user, node, level, msg);
+    else fprintf(stderr, "%s: %s%s\n", node, level >= FG_LOG_WARN ? "warning: " : "", msg);
+}
+
+/* While a disk-cached node runs, its warnings are kept to be stored with
+ * its outputs (and shown as usual). */
+typedef struct log_capture {
+    const fg_runtime *rt;
+    fg_node_warnings warnings;
+    int lost; /* out of memory: do not store a partial record */
+} log_capture;
+
+static void capture_log(void *user, const char *node, int level, const char *msg) {
+    log_capture *c = user;
+    if (level >= FG_LOG_WARN && fg_node_warnings_add(&c->warnings, msg)) c->lost = 1;
+    emit(c->rt, node, level, msg);
+}
+
+/* Outputs that are the node's whole effect may come from disk; a node with
+ * an OUTPUT param or no outputs exists for what it writes, so it runs. */
+static int disk_cacheable(const fg_plan_node *pn) {
+    if (!pn->output_count) return 0;
+    for (size_t i = 0; i < pn->params.count; i++)
+        if (pn->values[i].type == FG_PARAM_OUTPUT) return 0;
+    return 1;
+}
+
+/* What the params only name, for the key: the plugin that computes the
+ * node and the input files of its PATH params.  One stat per plugin per
+ * evaluation (memo), one per PATH param. */
+typedef struct plugin_memo {
+    const fg_plugin *plugin;
+    uint64_t hash;
+    int unsettled;
+} plugin_memo;
+
+static uint64_t plugin_identity(const fg_plugin *p, int *unsettled) {
+    fg_hasher h;
+    fg_hash_init(&h);
+    *unsettled = 0;
+    if (p) {
+        *unsettled = fg_hash_file_identity(&h, p->file);
+        fg_hash_str(&h, p->entry->id);
+        fg_hash_str(&h, p->entry->version);
+        fg_hash_u64(&h, p->entry->abi_major);
+        fg_hash_u64(&h, p->entry->abi_minor);
+    }
+    return fg_hash_final(&h);
+}
+
+/* *unsettled: a file was changed too recently for its stamps to be
+ * trusted (fg_hash_file_identity), so the outputs stay off the disk. */
+static uint64_t node_identity(const fg_plan_node *pn, plugin_memo *memo, size_t *memo_count, int *unsettled) {
+    fg_hasher h;
+    fg_hash_init(&h);
+    fg_hash_str(&h, KEY_SCHEME);
+    size_t m = 0;
+    while (m < *memo_count && memo[m].plugin != pn->type->plugin) m++;
+    if (m == *memo_count) {
+        memo[m].plugin = pn->type->plugin;
+        memo[m].hash = plugin_identity(pn->type->plugin, &memo[m].unsettled);
+        (*memo_count)++;
+    }
+    fg_hash_u64(&h, memo[m].hash);
+    *unsettled = memo[m].unsettled;
+    for (size_t i = 0; i < pn->params.count; i++) {
+        const fg_param_value *v = &pn->values[i];
+        if (v->type == FG_PARAM_PATH && v->s && *v->s && fg_hash_file_identity(&h, v->s)) *unsettled = 1;
+    }
+    return fg_hash_final(&h);
+}
 
 static cache_entry *find_entry(const fg_runtime *rt, const char *id) {
     for (size_t i = 0; i < rt->cache_count; i++)
@@ -211,6 +306,41 @@ int fg_runtime_run_node(const fg_node_type *type, const fg_params *params, const
     return status;
 }
 
+/* Make out[] (pn->output_count buffers) the entry's outputs under key.
+ * Returns 0; or -1 on OOM, with the outputs freed and the entry empty. */
+static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_buffer **out) {
+    e->outputs = out;
+    e->count = pn->output_count;
+    e->ports = calloc(e->count ? e->count : 1, sizeof *e->ports);
+    e->hashes = calloc(e->count ? e->count : 1, sizeof *e->hashes);
+    int ok = e->ports && e->hashes;
+    for (size_t o = 0; ok && o < e->count; o++) {
+        e->ports[o] = fg_strdup(pn->outputs[o].id);
+        if (!e->ports[o]) ok = 0;
+        fg_hasher ho;
+        fg_hash_init(&ho);
+        fg_hash_u64(&ho, key);
+        fg_hash_u64(&ho, o);
+        e->hashes[o] = fg_hash_final(&ho);
+    }
+    if (!ok) {
+        /* Cannot cache it: drop it rather than half-keep it. */
+        for (size_t o = 0; o < e->count; o++) fg_buffer_free(e->outputs[o]);
+        if (e->ports)
+            for (size_t o = 0; o < e->count; o++) free(e->ports[o]);
+        free(e->outputs);
+        free(e->ports);
+        free(e->hashes);
+        e->outputs = NULL;
+        e->ports = NULL;
+        e->hashes = NULL;
+        e->count = 0;
+        return -1;
+    }
+    e->key = key;
+    return 0;
+}
+
 int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
     fg_run_report *rep = &rt->report;
     free(rep->nodes);
@@ -226,7 +356,11 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
     int result = 0;
     /* Per node in plan order: the cache entry its outputs live in. */
     long *entries = calloc(plan->node_count ? plan->node_count : 1, sizeof *entries);
-    if (!entries) {
+    plugin_memo *memo = calloc(plan->node_count ? plan->node_count : 1, sizeof *memo);
+    size_t memo_count = 0;
+    if (!entries || !memo) {
+        free(entries);
+        free(memo);
         fg_diags_add(d, NULL, 0, 0, NULL, "out of memory");
         return -1;
     }
@@ -243,10 +377,13 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             continue;
         }
         double t0 = now_ms();
-        /* Key: params hash plus every input's output hash. */
+        /* Key: params hash, the plugin and input files, and every input's
+         * output hash. */
         fg_hasher hs;
         fg_hash_init(&hs);
         fg_hash_u64(&hs, pn->param_hash);
+        int unsettled;
+        fg_hash_u64(&hs, node_identity(pn, memo, &memo_count, &unsettled));
         const fg_buffer **inputs = calloc(pn->input_count ? pn->input_count : 1, sizeof *inputs);
         fg_buffer **out = calloc(pn->output_count ? pn->output_count : 1, sizeof *out);
         long ei = get_entry(rt, pn->id);
@@ -265,6 +402,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
                 continue;
             }
             const cache_entry *se = &rt->cache[entries[s]];
+            if (se->unsettled) unsettled = 1;
             inputs[i] = se->outputs[pn->src_port[i]];
             fg_hash_u64(&hs, se->hashes[pn->src_port[i]]);
         }
@@ -272,11 +410,38 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         int reuse = e->outputs && e->key == key && e->count == pn->output_count;
         for (size_t o = 0; reuse && o < e->count; o++)
             if (strcmp(e->ports[o], pn->outputs[o].id) != 0) reuse = 0;
+        int on_disk = rt->disk && disk_cacheable(pn);
+        fg_node_warnings stored = {0};
+        char why[256] = "";
+        if (!reuse) entry_clear(e);
+        int loaded = !reuse && on_disk &&
+                     fg_node_cache_load(rt->disk, key, pn->output_count, pn->outputs, out, &stored, why, sizeof why) == 0;
         if (reuse) {
             r->status = FG_NODE_CACHED;
+            r->cached_from = FG_CACHED_MEMORY;
             rep->cached++;
+        } else if (loaded) {
+            int taken = entry_take(e, key, pn, out);
+            out = NULL;
+            if (taken) {
+                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
+                r->status = FG_NODE_FAILED;
+                rep->failed++;
+                result = -1;
+            } else {
+                for (size_t w = 0; w < stored.count; w++) emit(rt, pn->id, FG_LOG_WARN, stored.items[w]);
+                r->status = FG_NODE_CACHED;
+                r->cached_from = FG_CACHED_DISK;
+                rep->cached++;
+                rep->cached_disk++;
+            }
         } else {
-            entry_clear(e);
+            if (on_disk && why[0]) {
+                /* A refused file is replaced below; say why only when asked. */
+                char *m = fg_strfmt("node cache entry %016llx refused: %s", (unsigned long long)key, why);
+                emit(rt, pn->id, FG_LOG_DEBUG, m ? m : why);
+                free(m);
+            }
             fg_host_ctx h;
             fg_host_init(&h, pn->id, pn->type->full_id, pn->type->plugin, plan->seed);
             h.out_dir = plan->out_dir;
@@ -286,6 +451,13 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             h.progress_user = rt->user;
             h.log_fn = rt->log_fn;
             h.log_user = rt->log_user;
+            log_capture cap = {rt, {0}, 0};
+            if (on_disk) {
+                /* Warnings are kept whatever the user sees now. */
+                h.log_fn = capture_log;
+                h.log_user = &cap;
+                if (h.log_level > FG_LOG_WARN) h.log_level = FG_LOG_WARN;
+            }
             char *msg = NULL;
             int status;
             if (run_once(&h, pn->type, &pn->params, inputs, pn->output_count, pn->outputs, out, &msg, &status)) {
@@ -293,45 +465,33 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
                 r->status = FG_NODE_FAILED;
                 rep->failed++;
                 result = -1;
-            } else {
-                e->outputs = out;
+            } else if (entry_take(e, key, pn, out)) {
                 out = NULL;
-                e->count = pn->output_count;
-                e->ports = calloc(e->count ? e->count : 1, sizeof *e->ports);
-                e->hashes = calloc(e->count ? e->count : 1, sizeof *e->hashes);
-                for (size_t o = 0; e->ports && e->hashes && o < e->count; o++) {
-                    e->ports[o] = fg_strdup(pn->outputs[o].id);
-                    fg_hasher ho;
-                    fg_hash_init(&ho);
-                    fg_hash_u64(&ho, key);
-                    fg_hash_u64(&ho, o);
-                    e->hashes[o] = fg_hash_final(&ho);
-                }
-                if (!e->ports || !e->hashes) {
-                    /* Cannot cache it: drop it rather than half-keep it. */
-                    for (size_t o = 0; o < e->count; o++) fg_buffer_free(e->outputs[o]);
-                    if (e->ports)
-                        for (size_t o = 0; o < e->count; o++) free(e->ports[o]);
-                    free(e->outputs);
-                    free(e->ports);
-                    free(e->hashes);
-                    e->outputs = NULL;
-                    e->ports = NULL;
-                    e->hashes = NULL;
-                    e->count = 0;
-                    fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
-                    r->status = FG_NODE_FAILED;
-                    result = -1;
-                } else {
-                    e->key = key;
-                    r->status = FG_NODE_RAN;
-                    rep->ran++;
+                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
+                r->status = FG_NODE_FAILED;
+                result = -1;
+            } else {
+                out = NULL;
+                r->status = FG_NODE_RAN;
+                rep->ran++;
+                if (on_disk && !cap.lost && !unsettled &&
+                    fg_node_cache_store(rt->disk, key, pn->output_count, pn->outputs, e->outputs, &cap.warnings, why,
+                                        sizeof why) &&
+                    !rt->disk_warned) {
+                    /* The run goes on without it; once is enough to know. */
+                    char *m = fg_strfmt("not kept in the node cache: %s", why);
+                    emit(rt, pn->id, FG_LOG_WARN, m ? m : why);
+                    free(m);
+                    rt->disk_warned = 1;
                 }
             }
+            fg_node_warnings_free(&cap.warnings);
             free(msg);
             fg_host_cleanup(&h);
         }
+        fg_node_warnings_free(&stored);
         e->fresh = 1;
+        e->unsettled = reuse ? e->unsettled || unsettled : unsettled; /* sticky until recomputed */
         entries[n] = ei;
         for (size_t o = 0; o < e->count; o++) r->bytes += fg_buffer_bytes(e->outputs[o]);
         free(out);
@@ -339,6 +499,10 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         r->ms = now_ms() - t0;
         if (rt->node_done) rt->node_done(rt->user, r);
     }
+    free(memo);
+    /* Keep the directory inside its budget, once per evaluation that
+     * added to it. */
+    if (rt->disk && fg_node_cache_written(rt->disk)) fg_node_cache_evict(rt->disk);
     rep->total_ms = now_ms() - t_start;
     /* Nodes gone from the graph: free their outputs. */
     for (size_t i = 0; i < rt->cache_count;) {

@@ -11,6 +11,9 @@ def args():
     o = ap.parse_args()
     shutil.rmtree(o.work, ignore_errors=True)
     os.makedirs(o.work)
+    # A cache dir of its own, empty at the start: node outputs another test
+    # or an earlier run left on disk would turn "ran" into "cached".
+    os.environ["FACEGRAPH_CACHE_DIR"] = os.path.join(o.work, "cache")
     return o
 
 

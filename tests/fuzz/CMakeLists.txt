@@ -55,7 +55,7 @@ add_custom_command(OUTPUT ${fg_fuzz_bin}
           ${fg_fuzz_inc} "-DFG_INSTALL_PLUGIN_DIR=\"/nonexistent\"" "-DFG_VERSION=\"fuzz\""
           "-DFG_FUZZ_PLUGIN_DEFAULT=\"${fg_fuzz_plugin}\""
           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_graph.c ${fg_fuzz_fw_sources}
-          -lcjson -ldl -lm -o ${fg_fuzz_bin}
+          -lcjson -lz -ldl -lm -o ${fg_fuzz_bin}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_graph.c ${fg_fuzz_fw_sources} ${fg_fuzz_fw_headers}
           ${PROJECT_SOURCE_DIR}/sdk/include/facegraph/plugin.h
   COMMENT "Building the graph fuzzer (clang-14, libFuzzer + ASan + UBSan)" VERBATIM)

@@ -14,7 +14,8 @@ static const fg_param_desc source_params[] = {
     {sizeof(fg_param_desc), "frames", FG_PARAM_INT, 0, "4", 0, 1000000, "frames", "Frames.", NULL},
     {sizeof(fg_param_desc), "channels", FG_PARAM_INT, 0, "2", 1, 64, NULL, "Channels.", NULL},
     {sizeof(fg_param_desc), "value", FG_PARAM_FLOAT, 0, "0.5", -1000, 1000, NULL, "Offset.", NULL},
-    {sizeof(fg_param_desc), "label", FG_PARAM_STRING, 0, "\"x\"", 1, 0, NULL, "Unused label.", NULL},
+    {sizeof(fg_param_desc), "label", FG_PARAM_STRING, 0, "\"x\"", 1, 0, NULL,
+     "A label; \"warn:TEXT\" logs TEXT as a warning.", NULL},
     {sizeof(fg_param_desc), "noise", FG_PARAM_BOOL, 0, "false", 1, 0, NULL, "Add host->random noise.", NULL},
     {sizeof(fg_param_desc), "mode", FG_PARAM_ENUM, 0, "\"ramp\"", 1, 0, NULL, "Unused enum.", mode_labels},
     {sizeof(fg_param_desc), "file", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL, "Unused input file.", NULL},
@@ -26,6 +27,8 @@ static int source_process(void *inst, const fg_params *p, const fg_buffer *const
     (void)inst;
     (void)in;
     size_t frames = (size_t)fg_param(p, "frames")->i, ch = (size_t)fg_param(p, "channels")->i;
+    const char *label = fg_param(p, "label")->s;
+    if (strncmp(label, "warn:", 5) == 0) h->log(h, FG_LOG_WARN, "%s", label + 5);
     fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
     if (!t) return FG_ENOMEM;
     t->fps = 100;

@@ -1,0 +1,75 @@
+/*
+ * fg_node_cache.h — node outputs kept on disk between runner processes.
+ *
+ * One file per node key in one directory (default: the cache dir of
+ * fg_host_cache_dir_path() + "/nodes"), named <key as 16 hex digits>.fgn:
+ *   "FGNC"  u32 format  u64 key  u32 output count  u32 warning count
+ *   warnings (strings)   per output: port id (string) and its blob
+ *   (fg_buffer_io.h)   u32 CRC-32 of everything before it
+ * Written to a temporary file in the same directory and renamed, so a
+ * reader sees a whole file or none, and runners racing on one key just
+ * both compute it (the last rename wins; both files are right).
+ *
+ * Reading validates everything (sizes, checksums, port ids and types,
+ * fg_buffer_check): any mismatch is a miss, and the caller recomputes and
+ * overwrites.  A hit refreshes the file's mtime, which is what eviction
+ * goes by: after a run that wrote files, the least recently used ones are
+ * removed until the directory fits its budget.
+ */
+#ifndef FG_NODE_CACHE_H
+#define FG_NODE_CACHE_H
+
+#include <facegraph/plugin.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fg_graph.h"
+
+#define FG_NODE_CACHE_FORMAT 1
+/* Default budget of the directory: 2 GiB. */
+#define FG_NODE_CACHE_DEFAULT_MAX ((uint64_t)2 << 30)
+
+typedef struct fg_node_cache fg_node_cache;
+
+/* A cache in dir (created when first written), holding at most max_bytes
+ * after each eviction.  NULL on OOM. */
+fg_node_cache *fg_node_cache_new(const char *dir, uint64_t max_bytes);
+void fg_node_cache_free(fg_node_cache *c); /* NULL ok */
+const char *fg_node_cache_dir(const fg_node_cache *c);
+
+/* The warnings a node logged when it ran, kept with its outputs so a hit
+ * shows them again. */
+typedef struct fg_node_warnings {
+    char **items;
+    size_t count, cap;
+} fg_node_warnings;
+int fg_node_warnings_add(fg_node_warnings *w, const char *msg);
+void fg_node_warnings_free(fg_node_warnings *w);
+
+/* Outputs stored under key.  On a hit returns 0 with out[0..n) set (new
+ * buffers, the caller's) and *warnings filled; on a miss -1 (out zeroed;
+ * if why is given, the reason a file that was there was refused). */
+int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports, fg_buffer **out,
+                       fg_node_warnings *warnings, char *why, size_t why_size);
+/* Store outputs under key.  Returns 0, or -1 with a reason (the run goes
+ * on without it). */
+int fg_node_cache_store(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports,
+                        fg_buffer *const *out, const fg_node_warnings *warnings, char *why, size_t why_size);
+/* Bytes written by store since the last evict. */
+uint64_t fg_node_cache_written(const fg_node_cache *c);
+/* Remove least recently used files until the directory holds at most the
+ * budget, and temporary files abandoned more than an hour ago.  Returns
+ * the bytes the directory holds afterwards. */
+uint64_t fg_node_cache_evict(fg_node_cache *c);
+
+/* The runner's defaults: <fg_host_cache_dir_path()>/nodes (malloc'ed),
+ * and the budget from $FACEGRAPH_CACHE_MAX (a size, 0: no disk cache) or
+ * FG_NODE_CACHE_DEFAULT_MAX; -1 if the variable is not a size. */
+char *fg_node_cache_default_dir(void);
+int fg_node_cache_env_max(uint64_t *bytes);
+
+/* A size such as "2G", "500M", "64k", "1048576" or "0" (binary units).
+ * Returns 0, or -1 if s is not one. */
+int fg_node_cache_parse_size(const char *s, uint64_t *bytes);
+
+#endif

@@ -1,0 +1,347 @@
+#define _POSIX_C_SOURCE 200809L
+#include "fg_node_cache.h"
+#include "fg_buffer.h"
+#include "fg_buffer_io.h"
+#include "fg_error.h"
+#include "fg_host.h"
+
+#include <ctype.h>
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+struct fg_node_cache {
+    char *dir;
+    uint64_t max_bytes;
+    uint64_t written;
+    unsigned tmp_counter;
+    int dir_made;
+};
+
+fg_node_cache *fg_node_cache_new(const char *dir, uint64_t max_bytes) {
+    fg_node_cache *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->dir = fg_strdup(dir);
+    if (!c->dir) {
+        free(c);
+        return NULL;
+    }
+    c->max_bytes = max_bytes;
+    return c;
+}
+
+void fg_node_cache_free(fg_node_cache *c) {
+    if (!c) return;
+    free(c->dir);
+    free(c);
+}
+
+const char *fg_node_cache_dir(const fg_node_cache *c) { return c->dir; }
+
+uint64_t fg_node_cache_written(const fg_node_cache *c) { return c->written; }
+
+int fg_node_warnings_add(fg_node_warnings *w, const char *msg) {
+    if (w->count == w->cap) {
+        size_t cap = w->cap ? w->cap * 2 : 4;
+        char **n = realloc(w->items, cap * sizeof *n);
+        if (!n) return -1;
+        w->items = n;
+        w->cap = cap;
+    }
+    char *s = fg_strdup(msg);
+    if (!s) return -1;
+    w->items[w->count++] = s;
+    return 0;
+}
+
+void fg_node_warnings_free(fg_node_warnings *w) {
+    for (size_t i = 0; i < w->count; i++) free(w->items[i]);
+    free(w->items);
+    memset(w, 0, sizeof *w);
+}
+
+static char *entry_path(const fg_node_cache *c, uint64_t key) {
+    return fg_strfmt("%s/%016llx.fgn", c->dir, (unsigned long long)key);
+}
+
+/* The whole file in memory (cache files are read once, whole). */
+static unsigned char *read_all(const char *path, size_t *len, int *missing) {
+    *missing = 0;
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        *missing = errno == ENOENT;
+        return NULL;
+    }
+    struct stat st;
+    unsigned char *data = NULL;
+    if (fstat(fd, &st) || !S_ISREG(st.st_mode) || st.st_size <= 0 || (uint64_t)st.st_size > FG_BUFFER_MAX_ALLOC)
+        goto done;
+    size_t n = (size_t)st.st_size, got = 0;
+    data = malloc(n);
+    while (data && got < n) {
+        ssize_t k = read(fd, data + got, n - got);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += (size_t)k;
+    }
+    if (data && got != n) {
+        free(data);
+        data = NULL;
+    }
+    *len = n;
+done:
+    close(fd);
+    return data;
+}
+
+#define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto miss; } while (0)
+
+int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports, fg_buffer **out,
+                       fg_node_warnings *warnings, char *why_arg, size_t why_size_arg) {
+    char why_local[8];
+    char *why = why_arg ? why_arg : why_local;
+    size_t why_size = why_arg ? why_size_arg : sizeof why_local;
+    why[0] = 0;
+    memset(out, 0, n * sizeof *out);
+    char *path = entry_path(c, key);
+    size_t len = 0;
+    int missing = 0;
+    unsigned char *data = path ? read_all(path, &len, &missing) : NULL;
+    char *port = NULL;
+    if (!data) {
+        if (!missing) REFUSE("cannot read %s", path ? path : "the cache file");
+        goto miss;
+    }
+    if (len < 4 || (uint32_t)(data[len - 4] | data[len - 3] << 8 | data[len - 2] << 16 | (uint32_t)data[len - 1] << 24) !=
+                       fg_crc32(data, len - 4))
+        REFUSE("checksum mismatch");
+    fg_reader r = {data, len - 4, 0};
+    unsigned char magic[4];
+    uint32_t format, count, nwarn;
+    uint64_t k;
+    if (fg_read_bytes(&r, magic, 4) || fg_read_u32(&r, &format) || fg_read_u64(&r, &k) || fg_read_u32(&r, &count) ||
+        fg_read_u32(&r, &nwarn))
+        REFUSE("truncated header");
+    if (memcmp(magic, "FGNC", 4) != 0) REFUSE("not a node cache file");
+    if (format != FG_NODE_CACHE_FORMAT) REFUSE("format %u, this build reads %d", format, FG_NODE_CACHE_FORMAT);
+    if (k != key) REFUSE("holds key %016llx", (unsigned long long)k);
+    if (count != n) REFUSE("%u outputs, the node has %zu", count, n);
+    if (nwarn > r.left / 8) REFUSE("bad warning count %u", nwarn);
+    for (uint32_t i = 0; i < nwarn; i++) {
+        char *w;
+        if (fg_read_str_alloc(&r, &w, 1 << 16)) REFUSE("truncated warnings");
+        int bad = !w || fg_node_warnings_add(warnings, w);
+        free(w);
+        if (bad) REFUSE("bad warning %u", i);
+    }
+    for (size_t o = 0; o < n; o++) {
+        if (fg_read_str_alloc(&r, &port, 256) || !port) REFUSE("truncated at output %zu", o);
+        if (strcmp(port, ports[o].id) != 0) REFUSE("output %zu is \"%s\", the node's is \"%s\"", o, port, ports[o].id);
+        free(port);
+        port = NULL;
+        size_t used = 0;
+        char bad[200];
+        out[o] = fg_buffer_deserialize(r.p, r.left, &used, bad, sizeof bad);
+        if (!out[o]) REFUSE("output \"%s\": %s", ports[o].id, bad);
+        if ((int)out[o]->type != ports[o].type)
+            REFUSE("output \"%s\" is %s, the port is %s", ports[o].id, fg_type_name((int)out[o]->type),
+                   fg_type_name(ports[o].type));
+        r.p += used;
+        r.left -= used;
+    }
+    if (r.left) REFUSE("%zu bytes left over", r.left);
+    free(data);
+    /* Recently used: what eviction goes by (atime is often not kept). */
+    utimensat(AT_FDCWD, path, NULL, 0);
+    free(path);
+    return 0;
+miss:
+    free(port);
+    free(data);
+    free(path);
+    for (size_t o = 0; o < n; o++) {
+        fg_buffer_free(out[o]);
+        out[o] = NULL;
+    }
+    fg_node_warnings_free(warnings);
+    return -1;
+}
+
+#undef REFUSE
+#define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto done; } while (0)
+
+int fg_node_cache_store(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports,
+                        fg_buffer *const *out, const fg_node_warnings *warnings, char *why, size_t why_size) {
+    fg_bytes b = {0};
+    char *path = NULL, *tmp = NULL;
+    int fd = -1, rc = -1;
+    fg_bytes_put(&b, "FGNC", 4);
+    fg_bytes_u32(&b, FG_NODE_CACHE_FORMAT);
+    fg_bytes_u64(&b, key);
+    fg_bytes_u32(&b, (uint32_t)n);
+    fg_bytes_u32(&b, (uint32_t)warnings->count);
+    for (size_t i = 0; i < warnings->count; i++) fg_bytes_str(&b, warnings->items[i]);
+    for (size_t o = 0; o < n; o++) {
+        fg_bytes_str(&b, ports[o].id);
+        if (fg_buffer_serialize(out[o], &b)) REFUSE("cannot serialize output \"%s\"", ports[o].id);
+    }
+    if (!b.failed) fg_bytes_u32(&b, fg_crc32(b.data, b.len));
+    if (b.failed) REFUSE("out of memory");
+    if (b.len > c->max_bytes) REFUSE("%zu bytes is more than the cache's budget", b.len);
+    if (!c->dir_made) {
+        if (fg_mkdirs(c->dir)) REFUSE("cannot create %s: %s", c->dir, strerror(errno));
+        c->dir_made = 1;
+    }
+    path = entry_path(c, key);
+    tmp = fg_strfmt("%s/.%016llx.%ld.%u.tmp", c->dir, (unsigned long long)key, (long)getpid(), c->tmp_counter++);
+    if (!path || !tmp) REFUSE("out of memory");
+    fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) REFUSE("cannot create %s: %s", tmp, strerror(errno));
+    for (size_t done = 0; done < b.len;) {
+        ssize_t k = write(fd, b.data + done, b.len - done);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) REFUSE("cannot write %s: %s", tmp, k < 0 ? strerror(errno) : "no space");
+        done += (size_t)k;
+    }
+    int cr = close(fd);
+    fd = -1;
+    if (cr) REFUSE("cannot write %s: %s", tmp, strerror(errno));
+    if (rename(tmp, path)) REFUSE("cannot rename %s into place: %s", tmp, strerror(errno));
+    c->written += b.len;
+    rc = 0;
+done:
+    if (fd >= 0) close(fd);
+    if (rc && tmp) unlink(tmp);
+    free(tmp);
+    free(path);
+    fg_bytes_free(&b);
+    return rc;
+}
+
+typedef struct file_info {
+    char *name;
+    uint64_t size;
+    struct timespec used;
+} file_info;
+
+static int older_first(const void *a, const void *b) {
+    const file_info *x = a, *y = b;
+    if (x->used.tv_sec != y->used.tv_sec) return x->used.tv_sec < y->used.tv_sec ? -1 : 1;
+    if (x->used.tv_nsec != y->used.tv_nsec) return x->used.tv_nsec < y->used.tv_nsec ? -1 : 1;
+    return strcmp(x->name, y->name);
+}
+
+static int is_entry_name(const char *s) {
+    for (int i = 0; i < 16; i++)
+        if (!isxdigit((unsigned char)s[i])) return 0;
+    return strcmp(s + 16, ".fgn") == 0;
+}
+
+/* ".<16 hex>.<pid>.<n>.tmp", as store names them. */
+static int is_tmp_name(const char *s) {
+    size_t n = strlen(s);
+    if (s[0] != '.' || n < 22 || s[17] != '.' || strcmp(s + n - 4, ".tmp") != 0) return 0;
+    for (int i = 1; i <= 16; i++)
+        if (!isxdigit((unsigned char)s[i])) return 0;
+    return 1;
+}
+
+uint64_t fg_node_cache_evict(fg_node_cache *c) {
+    c->written = 0;
+    DIR *d = opendir(c->dir);
+    if (!d) return 0;
+    file_info *files = NULL;
+    size_t count = 0, cap = 0;
+    uint64_t total = 0;
+    time_t now = time(NULL);
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        int entry = is_entry_name(e->d_name), tmp = !entry && is_tmp_name(e->d_name);
+        if (!entry && !tmp) continue;
+        char *path = fg_strfmt("%s/%s", c->dir, e->d_name);
+        struct stat st;
+        if (!path || lstat(path, &st) || !S_ISREG(st.st_mode)) {
+            free(path);
+            continue;
+        }
+        if (tmp) {
+            /* A writer that died between create and rename. */
+            if (st.st_mtim.tv_sec + 3600 < now) unlink(path);
+            free(path);
+            continue;
+        }
+        if (count == cap) {
+            size_t nc = cap ? cap * 2 : 64;
+            file_info *nf = realloc(files, nc * sizeof *nf);
+            if (!nf) {
+                free(path);
+                break;
+            }
+            files = nf;
+            cap = nc;
+        }
+        files[count].name = path;
+        files[count].size = (uint64_t)st.st_size;
+        files[count].used = st.st_mtim;
+        count++;
+        total += (uint64_t)st.st_size;
+    }
+    closedir(d);
+    if (total > c->max_bytes) {
+        qsort(files, count, sizeof *files, older_first);
+        for (size_t i = 0; i < count && total > c->max_bytes; i++)
+            if (unlink(files[i].name) == 0 || errno == ENOENT) total -= files[i].size;
+    }
+    for (size_t i = 0; i < count; i++) free(files[i].name);
+    free(files);
+    return total;
+}
+
+int fg_node_cache_parse_size(const char *s, uint64_t *bytes) {
+    if (!s || !isdigit((unsigned char)s[0])) return -1;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno) return -1;
+    int shift = 0;
+    switch (tolower((unsigned char)*end)) {
+    case 'k': shift = 10; break;
+    case 'm': shift = 20; break;
+    case 'g': shift = 30; break;
+    case 't': shift = 40; break;
+    default: break;
+    }
+    if (shift) {
+        end++;
+        if (*end == 'i') end++;
+        if (*end == 'B' || *end == 'b') end++;
+    } else if (*end == 'B' || *end == 'b') {
+        end++;
+    }
+    if (*end) return -1;
+    if (shift && v > (UINT64_MAX >> shift)) return -1;
+    *bytes = (uint64_t)v << shift;
+    return 0;
+}
+
+char *fg_node_cache_default_dir(void) {
+    char *base = fg_host_cache_dir_path();
+    char *dir = base ? fg_strfmt("%s/nodes", base) : NULL;
+    free(base);
+    return dir;
+}
+
+int fg_node_cache_env_max(uint64_t *bytes) {
+    const char *e = getenv("FACEGRAPH_CACHE_MAX");
+    if (!e || !*e) {
+        *bytes = FG_NODE_CACHE_DEFAULT_MAX;
+        return 0;
+    }
+    return fg_node_cache_parse_size(e, bytes);
+}

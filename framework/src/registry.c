@@ -482,11 +482,27 @@ char *fg_registry_index_path(void) {
 
 /* ---- loading -------------------------------------------------------- */
 
-static int consider(fg_registry *r, const char *path, const char **reason) {
-    char real[PATH_MAX];
-    if (!realpath(path, real)) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
-    for (size_t i = 0; i < r->file_count; i++)
-        if (strcmp(r->files[i]->facts.file, real) == 0) return 0;
+static void load_pending(fg_registry *r, pfile *pf);
+
+/* by_name: fg_registry_load_file (load it now, even if a scan left it for
+ * later); else a dir scan. */
+static int consider(fg_registry *r, const char *path, const char *known_real, const char **reason, int by_name) {
+    char buf[PATH_MAX];
+    const char *real = known_real;
+    if (!real && !(real = realpath(path, buf))) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
+    for (size_t i = 0; i < r->file_count; i++) {
+        pfile *seen = r->files[i];
+        if (strcmp(seen->facts.file, real) != 0) continue;
+        if (seen->state != PF_PENDING || !by_name) return 0; /* one entry per file */
+        load_pending(r, seen);
+        if (seen->state == PF_LOADED) return 0;
+        for (size_t k = r->refusal_count; reason && k-- > 0;)
+            if (strcmp(r->refusals[k].file, seen->path) == 0) {
+                *reason = r->refusals[k].reason;
+                break;
+            }
+        return -1;
+    }
     pfile *pf = calloc(1, sizeof *pf);
     if (!pf || grow((void **)&r->files, &r->file_cap, r->file_count, sizeof *r->files) ||
         !(pf->path = fg_strdup(path)) || !(pf->facts.file = fg_strdup(real))) {
@@ -544,10 +560,14 @@ static void load_pending(fg_registry *r, pfile *pf) {
 }
 
 int fg_registry_load_file(fg_registry *r, const char *path, const char **reason) {
-    return consider(r, path, reason);
+    return consider(r, path, NULL, reason, 1);
 }
 
-static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+/* By name, ignoring the regular-file mark. */
+static int cmp_names(const void *a, const void *b) {
+    const char *x = *(char *const *)a, *y = *(char *const *)b;
+    return strcmp(x + (x[0] == '/'), y + (y[0] == '/'));
+}
 
 void fg_registry_load_dir(fg_registry *r, const char *dir) {
     DIR *d = opendir(dir);
@@ -559,14 +579,22 @@ void fg_registry_load_dir(fg_registry *r, const char *dir) {
         size_t len = strlen(de->d_name);
         if (len < 4 || strcmp(de->d_name + len - 3, ".so") != 0 || de->d_name[0] == '.') continue;
         if (grow((void **)&names, &cap, n, sizeof *names)) break;
-        if ((names[n] = fg_strdup(de->d_name))) n++;
+        /* A leading '/' marks a regular file (not a link): its real path is
+         * the dir's real path plus its name, no realpath() per file. */
+        if ((names[n] = fg_strfmt("%s%s", de->d_type == DT_REG ? "/" : "", de->d_name))) n++;
     }
     closedir(d);
-    if (n) qsort(names, n, sizeof *names, cmp_str); /* same order on every machine */
+    if (n) qsort(names, n, sizeof *names, cmp_names); /* same order on every machine */
+    char realdir[PATH_MAX];
+    int have_realdir = realpath(dir, realdir) != NULL;
     for (size_t i = 0; i < n; i++) {
-        char *path = fg_strfmt("%s/%s", dir, names[i]);
-        if (path) consider(r, path, NULL);
+        int plain = names[i][0] == '/';
+        const char *name = names[i] + plain;
+        char *path = fg_strfmt("%s/%s", dir, name);
+        char *real = plain && have_realdir ? fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name) : NULL;
+        if (path) consider(r, path, real, NULL, 0);
         free(path);
+        free(real);
         free(names[i]);
     }
     free(names);

@@ -143,8 +143,8 @@ static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
 }
 
 /* Mouth bag ellipsoid. */
-static const double BAG_C[3] = {0, -44, 17}, BAG_A[3] = {26, 17, 26};
-#define BAG_BETA0 (PI / 6)
+static const double BAG_C[3] = {0, FG_HEAD_CENTER_Y, 17}, BAG_A[3] = {26, 17, 26};
+#define BAG_BETA0 (PI / 4)
 
 static void bag_point(double beta, double gamma, double out[3]) {
     out[0] = BAG_C[0] + BAG_A[0] * sin(beta) * cos(gamma);
@@ -258,7 +258,7 @@ static void build_mouth(builder *b, const grid *g, uint32_t **rim_up, uint32_t *
                 const float *p0f = &b->pos[3 * ring[m]];
                 double p0[3] = {p0f[0], p0f[1], p0f[2]};
                 bag_point(BAG_BETA0, gam, p2);
-                double p1[3] = {0.5 * (p0[0] + p2[0]), p0[1], p2[2]};
+                double p1[3] = {0.5 * (p0[0] + p2[0]), 0.5 * (p0[1] + p2[1]), p0[2]};
                 for (int c = 0; c < 3; c++)
                     q[c] = (1 - tau) * (1 - tau) * p0[c] + 2 * tau * (1 - tau) * p1[c] + tau * tau * p2[c];
             } else {
@@ -287,8 +287,16 @@ static void build_mouth(builder *b, const grid *g, uint32_t **rim_up, uint32_t *
                 int m1 = (m + 1) % L;
                 uint32_t a0 = ring[(size_t)k * L + m], a1 = ring[(size_t)k * L + m1];
                 uint32_t b0 = ring[(size_t)(k + 1) * L + m], b1 = ring[(size_t)(k + 1) * L + m1];
-                add_tri(b, a1, a0, b0);
-                add_tri(b, a1, b0, b1);
+                /* Beside a corner the sheet twists (the lips part there):
+                 * split those quads on the other diagonal, which keeps
+                 * both halves facing the cavity. */
+                if (k == 0 && (m == n - 1 || m == L - 1)) {
+                    add_tri(b, a0, b0, b1);
+                    add_tri(b, a0, b1, a1);
+                } else {
+                    add_tri(b, a1, a0, b0);
+                    add_tri(b, a1, b0, b1);
+                }
             }
         }
         for (int m = 0; m < L; m++)

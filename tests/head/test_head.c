@@ -408,6 +408,56 @@ static void test_parts(const fg_head_mesh *m) {
     }
 }
 
+/* The inner lips and the mouth bag do not fold: two mouth triangles that
+ * share an edge face no more than 90 degrees apart (a fold shows as a fin
+ * or a dark crease when the mouth opens).  Exempt are the pairs where the
+ * upper and the lower inner lip meet at a corner: in the closed pose they
+ * touch, face to face. */
+static int lip_sides(const fg_head_mesh *m, size_t t) {
+    int s = 0;
+    for (int k = 0; k < 3; k++) s |= m->lip_side[m->indices[3 * t + k]];
+    return s;
+}
+
+static size_t mouth_folds(const fg_head_mesh *m) {
+    size_t n = 0, folds = 0;
+    edge *e = malloc(m->triangle_count * 3 * sizeof *e);
+    for (size_t t = m->skin_triangle_count; t < m->triangle_count; t++) {
+        int mouth = 1;
+        for (int k = 0; k < 3; k++) {
+            int p = m->parts[m->indices[3 * t + k]];
+            mouth &= p == FG_PART_LIP || p == FG_PART_MOUTH_INSIDE;
+        }
+        if (!mouth) continue;
+        for (int k = 0; k < 3; k++) {
+            uint32_t a = m->indices[3 * t + k], b = m->indices[3 * t + (k + 1) % 3];
+            e[n].a = a < b ? a : b;
+            e[n].b = a < b ? b : a;
+            e[n].dir = (int)t; /* sorts the two uses of an edge next to each other */
+            n++;
+        }
+    }
+    qsort(e, n, sizeof *e, edge_cmp);
+    for (size_t i = 0; i + 1 < n; i++) {
+        if (e[i].a != e[i + 1].a || e[i].b != e[i + 1].b) continue;
+        size_t t[2] = {(size_t)e[i].dir, (size_t)e[i + 1].dir};
+        int s0 = lip_sides(m, t[0]), s1 = lip_sides(m, t[1]);
+        if ((s0 == 1 && s1 == 2) || (s0 == 2 && s1 == 1)) continue;
+        double nr[2][3];
+        for (int j = 0; j < 2; j++) {
+            const float *p = &m->positions[3 * m->indices[3 * t[j]]], *q = &m->positions[3 * m->indices[3 * t[j] + 1]],
+                        *r = &m->positions[3 * m->indices[3 * t[j] + 2]];
+            double u[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]}, v[3] = {r[0] - p[0], r[1] - p[1], r[2] - p[2]};
+            nr[j][0] = u[1] * v[2] - u[2] * v[1];
+            nr[j][1] = u[2] * v[0] - u[0] * v[2];
+            nr[j][2] = u[0] * v[1] - u[1] * v[0];
+        }
+        folds += nr[0][0] * nr[1][0] + nr[0][1] * nr[1][1] + nr[0][2] * nr[1][2] < 0;
+    }
+    free(e);
+    return folds;
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) { fprintf(stderr, "usage: %s MEDIAPIPE.obj\n", argv[0]); return 2; }
     fg_head_mesh m;
@@ -428,6 +478,7 @@ int main(int argc, char **argv) {
     test_markers(&m);
     test_features(&m, argv[1]);
     test_mouth(&m);
+    CHECK(mouth_folds(&m) == 0, "%zu folds in the inner lips and mouth bag", mouth_folds(&m));
     test_eyelid_cut(&m);
     test_face_xy(&m);
     test_parts(&m);
@@ -437,6 +488,7 @@ int main(int argc, char **argv) {
         fg_head_mesh h;
         CHECK(fg_head_build(d, &h) == 0, "detail %d", d);
         test_closed(&h);
+        CHECK(mouth_folds(&h) == 0, "detail %d: %zu folds in the inner lips and mouth bag", d, mouth_folds(&h));
         printf("detail %d: %zu vertices\n", d, h.vertex_count);
         fg_head_free(&h);
     }

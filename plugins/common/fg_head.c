@@ -142,7 +142,10 @@ static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
     set_color(b, i, c[0], c[1], c[2]);
 }
 
-/* Mouth bag ellipsoid. */
+/* Mouth bag ellipsoid, centred on the lips' contact line.  Its opening (the
+ * ring at BAG_BETA0 from the front) is about 0.7 of the mouth's width, lies
+ * behind the front teeth (z 35.4) and spans more than their height, so the
+ * inner lips run above and below the teeth into it. */
 static const double BAG_C[3] = {0, FG_HEAD_CENTER_Y, 17}, BAG_A[3] = {26, 17, 26};
 #define BAG_BETA0 (PI / 4)
 
@@ -252,8 +255,10 @@ static void build_mouth(builder *b, const grid *g, uint32_t **rim_up, uint32_t *
             double gam = sd[m] > 0 ? acos(t[m]) : (sd[m] < 0 ? -acos(t[m]) : (t[m] < 0 ? PI : 0));
             double q[3];
             if (k <= K) {
-                /* Quadratic Bezier from the slit back to the bag opening:
-                 * first straight back (the lips touch), then apart. */
+                /* Quadratic Bezier from the slit to the bag opening: the
+                 * lips part at once, and the sheet arrives heading back,
+                 * so it turns into the bag by less than 90 degrees (a
+                 * flat arrival folded back at the corners). */
                 double p2[3], tau = (double)k / K;
                 const float *p0f = &b->pos[3 * ring[m]];
                 double p0[3] = {p0f[0], p0f[1], p0f[2]};

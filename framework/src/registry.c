@@ -514,17 +514,15 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
     r->stats.files++;
     int have_id = fg_file_id_of(real, &pf->facts.id) == 0;
     const fg_index_entry *known = r->index_path && have_id ? fg_plugin_index_find(&r->index, real) : NULL;
-    if (known && fg_file_id_equal(&known->id, &pf->facts.id)) {
-        fg_file_id id = pf->facts.id;
+    /* Described by the index, unchanged: no dlopen now.  (If copying the
+     * entry fails, the file is opened as if new.) */
+    fg_index_entry copy;
+    if (known && fg_file_id_equal(&known->id, &pf->facts.id) && fg_index_entry_copy(&copy, known) == 0) {
         fg_index_entry_clear(&pf->facts);
-        if (fg_index_entry_copy(&pf->facts, known) == 0) {
-            pf->facts.id = id;
-            pf->cacheable = 1;
-            r->stats.from_index++;
-            return settle(r, pf, ord, NULL, NULL, 0, reason);
-        }
-        if (!(pf->facts.file = fg_strdup(real))) return refuse(r, path, fg_strfmt("out of memory"), reason);
-        pf->facts.id = id;
+        pf->facts = copy;
+        pf->cacheable = 1;
+        r->stats.from_index++;
+        return settle(r, pf, ord, NULL, NULL, 0, reason);
     }
     const fg_plugin_entry *e;
     double ms;

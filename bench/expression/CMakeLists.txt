@@ -4,6 +4,7 @@ if(TARGET fg_expression_db_core)
   add_executable(bench_expression bench_expression.c)
   target_link_libraries(bench_expression PRIVATE fg_expression_db_core)
   # Only that it runs, at a tiny size (no time thresholds on a shared machine).
-  add_test(NAME bench.expression.smoke COMMAND bench_expression --sentences 2 --runs 1 --work ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME bench.expression.smoke COMMAND bench_expression --sentences 2 --runs 1 --work ${CMAKE_CURRENT_BINARY_DIR}
+           --plugins $<TARGET_FILE_DIR:fg_expression>)
   set_tests_properties(bench.expression.smoke PROPERTIES LABELS no_sanitize TIMEOUT 120)
 endif()

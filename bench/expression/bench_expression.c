@@ -2,17 +2,27 @@
  * 539 sentences, on a 2-core machine):
  *   1. `db simulate` + `db build` of the session: under 2 minutes;
  *   2. the sampler opening the database and synthesizing 10 s of one
- *      emotion: under 20 ms (median of several runs);
+ *      emotion: under 20 ms (median of several runs), by phase: open,
+ *      read, index, search, output;
  *   3. the sampler's candidate search: the indexed search against a plain
- *      exhaustive scan in the same run (medians, ratio; outputs identical).
+ *      exhaustive scan in the same run (medians, ratio; outputs identical);
+ *   4. the validate() probe, and (with --plugins DIR) the dlopen of the two
+ *      expression plugin files.
+ * Each evaluation in 2 and 4 runs in a fresh child process, as the node
+ * does in `facegraph run` (a warm process would reuse memory it has
+ * already faulted in, and on this kind of machine first-touch page faults
+ * are a large part of the cost).  Wall and CPU time are both printed.
  * Usage: bench_expression [--sentences N] [--runs R] [--work DIR] [--db FILE]
+ *                         [--plugins DIR]
  * (--db reuses an existing built database and skips step 1). */
 #define _POSIX_C_SOURCE 200809L
+#include <dlfcn.h>
 #include <facegraph/plugin.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -40,9 +50,14 @@ static double cpu_s(void) {
 
 /* Phases of one sampler evaluation (ms). */
 enum { PH_OPEN, PH_READ, PH_INDEX, PH_SEARCH, PH_OUTPUT, PH_COUNT };
+static double cpu_ms(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
 static const char *const phase_names[PH_COUNT] = {"open (schema, meta, model)", "read (one sampler row)",
                                                   "index (stored order, checked)", "search + cross-fade",
-                                                  "output (basis x coefficients)"};
+                                                  "output (shapes, weights)"};
 
 /* The sampler node's work without the host: open read-only, read the
  * emotion's model and sampler row, index (from the stored order, or by
@@ -83,18 +98,17 @@ static int sample_once(const char *path, int emotion, int search, int sort, size
     double t3 = now_ms();
     if ((rc = fg_sampler_run(s, frames, out, &pl, &np, err))) goto done;
     double t4 = now_ms();
-    /* What the mixer downstream does with it: mean + coefficients x basis. */
-    size_t D = mdl.dims;
-    pos = malloc(frames * D * sizeof *pos);
+    /* What the node hands on: the basis and mean as shapes, the
+     * coefficients (and the mean's weight 1) as weights. */
+    size_t D = mdl.dims, J = FG_EDB_PCA_DIMS + 1;
+    pos = malloc((J * D + frames * J) * sizeof *pos);
     if (!pos) { rc = FG_ENOMEM; goto done; }
+    memcpy(pos, mdl.basis, FG_EDB_PCA_DIMS * D * sizeof *pos);
+    memcpy(pos + FG_EDB_PCA_DIMS * D, mdl.mean, D * sizeof *pos);
+    float *wts = pos + J * D;
     for (size_t f = 0; f < frames; f++) {
-        float *x = pos + f * D;
-        memcpy(x, mdl.mean, D * sizeof *x);
-        for (size_t k = 0; k < FG_EDB_PCA_DIMS; k++) {
-            float c = out[f * FG_EDB_PCA_DIMS + k];
-            const float *b = mdl.basis + k * D;
-            for (size_t d = 0; d < D; d++) x[d] += c * b[d];
-        }
+        memcpy(wts + f * J, out + f * FG_EDB_PCA_DIMS, FG_EDB_PCA_DIMS * sizeof *wts);
+        wts[f * J + FG_EDB_PCA_DIMS] = 1.0f;
     }
     double t5 = now_ms();
     double v[PH_COUNT] = {t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4};
@@ -110,16 +124,99 @@ done:
     return rc;
 }
 
+/* One evaluation in a fresh child; the child sends its phases, CPU time,
+ * candidate count and output back through a pipe. */
+typedef struct child_result { double ph[PH_COUNT], wall, cpu; size_t candidates; int rc; } child_result;
+static int sample_fresh(const char *path, int search, int sort, size_t frames, uint64_t seed, float *out,
+                        child_result *res) {
+    int fd[2];
+    if (pipe(fd)) return -1;
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        close(fd[0]);
+        child_result r;
+        memset(&r, 0, sizeof r);
+        fg_eerr err = {{0}};
+        double w0 = now_ms(), c0 = cpu_ms();
+        r.rc = sample_once(path, 1, search, sort, frames, seed, out, &r.candidates, r.ph, &err);
+        r.wall = now_ms() - w0;
+        r.cpu = cpu_ms() - c0;
+        if (r.rc) fprintf(stderr, "sampler: %s\n", err.msg);
+        ssize_t ok = write(fd[1], &r, sizeof r) == (ssize_t)sizeof r &&
+                     write(fd[1], out, frames * FG_EDB_PCA_DIMS * sizeof *out) ==
+                         (ssize_t)(frames * FG_EDB_PCA_DIMS * sizeof *out);
+        _exit(ok ? 0 : 1);
+    }
+    close(fd[1]);
+    size_t want = sizeof *res, got = 0;
+    char *dst = (char *)res;
+    int rc = 0;
+    for (int part = 0; part < 2 && !rc; part++) {
+        got = 0;
+        while (got < want) {
+            ssize_t k = read(fd[0], dst + got, want - got);
+            if (k <= 0) { rc = -1; break; }
+            got += (size_t)k;
+        }
+        dst = (char *)out;
+        want = frames * FG_EDB_PCA_DIMS * sizeof *out;
+    }
+    close(fd[0]);
+    int st;
+    waitpid(pid, &st, 0);
+    return rc ? rc : res->rc;
+}
+
+/* Median wall and CPU time of `what` in fresh children. */
+typedef struct probe_arg { const char *path; const char *lib; } probe_arg;
+static void time_fresh(size_t runs, int (*what)(const probe_arg *), const probe_arg *a, double *wall, double *cpu) {
+    double *w = malloc(runs * sizeof *w), *c = malloc(runs * sizeof *c);
+    size_t n = 0;
+    for (size_t r = 0; w && c && r < runs; r++) {
+        int fd[2];
+        if (pipe(fd)) break;
+        fflush(stdout);
+        pid_t pid = fork();
+        if (pid < 0) { close(fd[0]); close(fd[1]); break; }
+        if (pid == 0) {
+            close(fd[0]);
+            double v[2], w0 = now_ms(), c0 = cpu_ms();
+            int rc = what(a);
+            v[0] = now_ms() - w0;
+            v[1] = cpu_ms() - c0;
+            _exit(!rc && write(fd[1], v, sizeof v) == (ssize_t)sizeof v ? 0 : 1);
+        }
+        close(fd[1]);
+        double v[2];
+        if (read(fd[0], v, sizeof v) == (ssize_t)sizeof v) { w[n] = v[0]; c[n] = v[1]; n++; }
+        close(fd[0]);
+        waitpid(pid, NULL, 0);
+    }
+    *wall = n ? bench_median(w, n) : -1;
+    *cpu = n ? bench_median(c, n) : -1;
+    free(w);
+    free(c);
+}
+static int do_probe(const probe_arg *a) {
+    unsigned m, s;
+    fg_eerr err = {{0}};
+    return fg_edb_probe(a->path, &m, &s, &err);
+}
+static int do_dlopen(const probe_arg *a) { return dlopen(a->lib, RTLD_NOW | RTLD_LOCAL) ? 0 : -1; }
+
 int main(int argc, char **argv) {
     size_t sentences = 539, runs = 7;
-    const char *work = "/tmp", *dbarg = NULL;
+    const char *work = "/tmp", *dbarg = NULL, *plugins = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--sentences") == 0 && i + 1 < argc) sentences = (size_t)atol(argv[++i]);
         else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = (size_t)atol(argv[++i]);
         else if (strcmp(argv[i], "--work") == 0 && i + 1 < argc) work = argv[++i];
         else if (strcmp(argv[i], "--db") == 0 && i + 1 < argc) dbarg = argv[++i];
+        else if (strcmp(argv[i], "--plugins") == 0 && i + 1 < argc) plugins = argv[++i];
         else {
-            fprintf(stderr, "usage: %s [--sentences N] [--runs R] [--work DIR] [--db FILE]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--sentences N] [--runs R] [--work DIR] [--db FILE] [--plugins DIR]\n", argv[0]);
             return 2;
         }
     }
@@ -154,44 +251,54 @@ int main(int argc, char **argv) {
     float *a = malloc(frames * FG_EDB_PCA_DIMS * sizeof *a), *b = malloc(frames * FG_EDB_PCA_DIMS * sizeof *b);
     double *ti = malloc(runs * sizeof *ti), *te = malloc(runs * sizeof *te), *ts = malloc(runs * sizeof *ts);
     double *phr = malloc(runs * PH_COUNT * sizeof *phr), *col = malloc(runs * sizeof *col);
-    if (!a || !b || !ti || !te || !ts || !phr || !col) return 1;
+    double *ci = malloc(runs * sizeof *ci), *ce = malloc(runs * sizeof *ce), *cs = malloc(runs * sizeof *cs);
+    if (!a || !b || !ti || !te || !ts || !phr || !col || !ci || !ce || !cs) return 1;
     size_t cand = 0;
     int identical = 1;
-    double ph[PH_COUNT], pe[PH_COUNT], ps[PH_COUNT];
-    /* One warm-up each (page cache), then alternate so load drifts hit all. */
-    if (sample_once(path, 1, FG_SEARCH_INDEXED, 0, frames, 1, a, &cand, ph, &err) ||
-        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, 0, frames, 1, b, &cand, pe, &err)) {
-        fprintf(stderr, "sampler: %s\n", err.msg);
+    child_result ri, re, rs;
+    /* One warm-up (page cache), then alternate so load drifts hit all three. */
+    if (sample_fresh(path, FG_SEARCH_INDEXED, 0, frames, 1, a, &ri)) {
+        fprintf(stderr, "sampler: the evaluation failed\n");
         return 1;
     }
-    double c0 = cpu_s();
     for (size_t r = 0; r < runs; r++) {
-        double t0 = now_ms();
-        sample_once(path, 1, FG_SEARCH_INDEXED, 0, frames, 100 + r, a, &cand, ph, &err);
-        double t1 = now_ms();
-        sample_once(path, 1, FG_SEARCH_EXHAUSTIVE, 0, frames, 100 + r, b, &cand, pe, &err);
-        double t2 = now_ms();
+        if (sample_fresh(path, FG_SEARCH_INDEXED, 0, frames, 100 + r, a, &ri) ||
+            sample_fresh(path, FG_SEARCH_EXHAUSTIVE, 0, frames, 100 + r, b, &re)) return 1;
         identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
-        sample_once(path, 1, FG_SEARCH_INDEXED, 1, frames, 100 + r, b, &cand, ps, &err);
-        double t3 = now_ms();
+        if (sample_fresh(path, FG_SEARCH_INDEXED, 1, frames, 100 + r, b, &rs)) return 1;
         identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
-        ti[r] = t1 - t0;
-        te[r] = t2 - t1;
-        ts[r] = t3 - t2;
-        memcpy(phr + r * PH_COUNT, ph, sizeof ph);
+        ti[r] = ri.wall; ci[r] = ri.cpu;
+        te[r] = re.wall; ce[r] = re.cpu;
+        ts[r] = rs.wall; cs[r] = rs.cpu;
+        memcpy(phr + r * PH_COUNT, ri.ph, sizeof ri.ph);
+        cand = ri.candidates;
     }
-    double cpu_run = (cpu_s() - c0) / (double)runs * 1e3;
     double mi = bench_median(ti, runs), me = bench_median(te, runs), ms = bench_median(ts, runs);
-    printf("sampler: open + 10 s of happy, %zu candidate patches, median of %zu runs\n", cand, runs);
+    double mci = bench_median(ci, runs), mce = bench_median(ce, runs), mcs = bench_median(cs, runs);
+    printf("sampler: open + 10 s of happy, %zu candidate patches, median of %zu fresh processes\n", cand, runs);
     for (int k = 0; k < PH_COUNT; k++) {
         for (size_t r = 0; r < runs; r++) col[r] = phr[r * PH_COUNT + k];
         printf("  %-30s %8.2f ms\n", phase_names[k], bench_median(col, runs));
     }
-    printf("  indexed search, total          %8.2f ms   (target: < 20 ms)\n", mi);
-    printf("  same, index sorted at open     %8.2f ms   (no stored order)\n", ms);
-    printf("  exhaustive search, total       %8.2f ms\n", me);
-    printf("  ratio exhaustive/indexed %.1fx, outputs %s; CPU %.1f ms per round of the three\n", me / mi,
-           identical ? "identical" : "DIFFER", cpu_run);
+    printf("  indexed search, total          %8.2f ms wall %8.2f ms CPU   (target: < 20 ms)\n", mi, mci);
+    printf("  same, index sorted at open     %8.2f ms wall %8.2f ms CPU   (no stored order)\n", ms, mcs);
+    printf("  exhaustive search, total       %8.2f ms wall %8.2f ms CPU\n", me, mce);
+    printf("  ratio exhaustive/indexed %.1fx wall, %.1fx CPU, outputs %s\n", me / mi, mce / mci,
+           identical ? "identical" : "DIFFER");
+    {
+        probe_arg pa = {path, NULL};
+        double w, c;
+        time_fresh(runs, do_probe, &pa, &w, &c);
+        printf("validate probe (open read-only, schema, built, emotions): %.2f ms wall %.2f ms CPU\n", w, c);
+        for (int k = 0; plugins && k < 2; k++) {
+            char lib[1200];
+            snprintf(lib, sizeof lib, "%s/%s", plugins, k == 0 ? "fg_expression.so" : "fg_expression_db.so");
+            pa.lib = lib;
+            time_fresh(runs, do_dlopen, &pa, &w, &c);
+            printf("dlopen %-22s %8.2f ms wall %8.2f ms CPU\n", k == 0 ? "fg_expression.so" : "fg_expression_db.so",
+                   w, c);
+        }
+    }
     /* The candidate search alone: both samplers built once from the same
      * sequences, then only fg_sampler_run timed. */
     {
@@ -241,7 +348,7 @@ int main(int argc, char **argv) {
         free(st);
         fg_edb_sampler_free(&sx);
     }
-    free(ts); free(phr); free(col);
+    free(ts); free(phr); free(col); free(ci); free(ce); free(cs);
     free(a); free(b); free(ti); free(te);
     if (!dbarg) remove(path);
     return identical ? 0 : 1;

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+enum { FG_SAMPLER_KEY_DIMS = 3, FG_SAMPLER_KEYS_MAX = 2 * FG_SAMPLER_KEY_DIMS };
+
 struct fg_sampler {
     fg_sampler_opts o;
     size_t dims, count;          /* candidates                               */
@@ -19,10 +21,15 @@ struct fg_sampler {
     uint32_t *bstart;
     const uint32_t *items;       /* candidate ids in index order (owned, or
                                     the caller's stored order)              */
-    /* Four terms of each item's distance, in index order so a search reads
-     * them sequentially: coefficients 1 and 2 of the first (k1, k3) and of
-     * the last (k2, k4) boundary frame.  k2 ascends within each bucket. */
-    float *k1, *k2, *k3, *k4;
+    /* Some terms of each item's distance, the window positions kpos[]
+     * (ascending: the full sum's order), stored per item in index order so
+     * a search reads them sequentially: keys[j * nkeys + k].  They include
+     * the bucket key (position 0) and the second key (position kb2 in the
+     * list: the first coefficient of the last boundary frame), which
+     * ascends within each bucket. */
+    size_t nkeys, kb2;
+    size_t kpos[FG_SAMPLER_KEYS_MAX];
+    float *keys;
     float *bmin, *bmax;          /* exact key range of each bucket          */
     float key_lo;
     double inv_w;
@@ -83,10 +90,20 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     s->count = n;
     s->takes = takes;
     s->nb = n / 8 + 1;
+    /* The key terms: the first FG_SAMPLER_KEY_DIMS coefficients of the first
+     * and the last boundary frame (the leading PCs carry most variance). */
+    size_t B = opts->boundary, nk = 0, kd = dims < FG_SAMPLER_KEY_DIMS ? dims : FG_SAMPLER_KEY_DIMS;
+    for (size_t d = 0; d < kd; d++) s->kpos[nk++] = d;
+    s->kb2 = 0;
+    if (B > 1) {
+        s->kb2 = nk;
+        for (size_t d = 0; d < kd; d++) s->kpos[nk++] = (B - 1) * dims + d;
+    }
+    s->nkeys = nk;
     /* One block for the arrays (see fg_big_alloc: few page faults). */
     size_t nb = s->nb, BD = opts->boundary * dims;
     size_t bytes = n * sizeof(const float *) + BD * sizeof(double) +
-                   (5 * n + 3 * nb + 1 + count + 1) * sizeof(uint32_t) + 64;
+                   (nk * n + n + 3 * nb + 1 + count + 1) * sizeof(uint32_t) + 64;
     char *a = s->arena = fg_big_alloc(bytes);
     s->matches = malloc(n * sizeof *s->matches);
     if (!a || !s->matches) {
@@ -97,10 +114,7 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     s->query = (double *)(void *)a;            a += BD * sizeof(double);
     s->bstart = (uint32_t *)(void *)a;         a += (nb + 1) * sizeof(uint32_t);
     s->take_first = (uint32_t *)(void *)a;     a += (count + 1) * sizeof(uint32_t);
-    s->k1 = (float *)(void *)a;                a += n * sizeof(float);
-    s->k2 = (float *)(void *)a;                a += n * sizeof(float);
-    s->k3 = (float *)(void *)a;                a += n * sizeof(float);
-    s->k4 = (float *)(void *)a;                a += n * sizeof(float);
+    s->keys = (float *)(void *)a;              a += nk * n * sizeof(float);
     s->bmin = (float *)(void *)a;              a += nb * sizeof(float);
     s->bmax = (float *)(void *)a;              a += nb * sizeof(float);
     s->own_items = (uint32_t *)(void *)a;      /* n entries, if not borrowed */
@@ -139,17 +153,12 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     return FG_OK;
 }
 
-/* The key arrays in index order, once items is final. */
-static void fill_keys(fg_sampler *s) {
-    size_t B1 = (s->o.boundary - 1) * s->dims, two = s->dims > 1;
-    for (size_t j = 0; j < s->count; j++) {
-        const float *w = s->cand_win[s->items[j]];
-        s->k1[j] = w[0];
-        s->k2[j] = w[B1];
-        s->k3[j] = two ? w[1] : 0;
-        s->k4[j] = two ? w[B1 + 1] : 0;
-    }
+/* The key terms of item j (candidate window w). */
+static void put_keys(fg_sampler *s, size_t j, const float *w) {
+    float *k = s->keys + j * s->nkeys;
+    for (size_t q = 0; q < s->nkeys; q++) k[q] = w[s->kpos[q]];
 }
+static float key2(const fg_sampler *s, size_t j) { return s->keys[j * s->nkeys + s->kb2]; }
 
 int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
                       const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err) {
@@ -179,7 +188,7 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     }
     free(tmp);
     s->items = items;
-    fill_keys(s);
+    for (size_t j = 0; j < n; j++) put_keys(s, j, s->cand_win[items[j]]);
     *out = s;
     return FG_OK;
 }
@@ -190,7 +199,7 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
     fg_sampler *s;
     int rc = index_common(takes, count, dims, opts, &s, err);
     if (rc) return rc;
-    size_t n = s->count, B1 = (opts->boundary - 1) * dims, two = dims > 1;
+    size_t n = s->count, B1 = (opts->boundary - 1) * dims;
     if (order_count != n) {
         fg_eerr_set(err, "stored candidate order has %zu entries for %zu candidates", order_count, n);
         fg_sampler_destroy(s);
@@ -213,11 +222,7 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
             float k2 = w[B1];
             if (j > s->bstart[b] && !(p2 < k2 || (p2 == k2 && order[j - 1] < i))) { bad = j; break; }
             p2 = k2;
-            /* The keys, in the same pass (fill_keys' work). */
-            s->k1[j] = w[0];
-            s->k2[j] = k2;
-            s->k3[j] = two ? w[1] : 0;
-            s->k4[j] = two ? w[B1 + 1] : 0;
+            put_keys(s, j, w); /* in the same pass: one visit per window */
         }
     }
     free(seen);
@@ -284,12 +289,9 @@ static void search_all(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best
  * first term of the distance, so a bucket whose whole key range is at
  * least that far cannot hold a match (pass 1) or a closer one (pass 2). */
 static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best, double *best_d) {
-    size_t B1 = (s->o.boundary - 1) * s->dims;
-    int has2 = s->dims > 1;
-    double q0 = s->query[0], q2 = s->query[B1], q1 = has2 ? s->query[1] : 0, q3 = has2 ? s->query[B1 + 1] : 0;
-    /* 0/1 weights: with one dimension there is no second coefficient, with
-     * one boundary frame the last frame is the first (counted once). */
-    double two = has2, last = s->o.boundary > 1;
+    size_t B1 = (s->o.boundary - 1) * s->dims, K = s->nkeys;
+    double q0 = s->query[0], q2 = s->query[B1], qk[FG_SAMPLER_KEYS_MAX];
+    for (size_t k = 0; k < K; k++) qk[k] = s->query[s->kpos[k]];
     size_t b0 = bucket_of(s, q0), m = 0;
     double bd = INFINITY;
     uint32_t bi = UINT32_MAX;
@@ -311,28 +313,27 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                     uint32_t lo = j0, hi = j1;
                     while (lo < hi) {
                         uint32_t mid = lo + (hi - lo) / 2;
-                        if ((double)s->k2[mid] < q2 - r) lo = mid + 1; else hi = mid;
+                        if ((double)key2(s, mid) < q2 - r) lo = mid + 1; else hi = mid;
                     }
                     j0 = lo;
                     hi = j1;
                     while (lo < hi) {
                         uint32_t mid = lo + (hi - lo) / 2;
-                        if ((double)s->k2[mid] <= q2 + r) lo = mid + 1; else hi = mid;
+                        if ((double)key2(s, mid) <= q2 + r) lo = mid + 1; else hi = mid;
                     }
                     j1 = lo;
                 }
                 double lim = pass == 0 ? thr : bd;
                 for (uint32_t j = j0; j < j1; j++) {
-                    /* Four of the distance's terms, added in the order the
+                    /* Some of the distance's terms, added in the order the
                      * full sum adds them: never above it (rounding is
                      * monotone), so a candidate they exclude is excluded. */
-                    double e = (double)s->k1[j] - q0, lb = e * e;
-                    e = (double)s->k3[j] - q1;
-                    lb += e * e * two;
-                    e = (double)s->k2[j] - q2;
-                    lb += e * e * last;
-                    e = (double)s->k4[j] - q3;
-                    lb += e * e * (two * last);
+                    const float *kj = s->keys + (size_t)j * K;
+                    double lb = 0;
+                    for (size_t k = 0; k < K; k++) {
+                        double e = (double)kj[k] - qk[k];
+                        lb += e * e;
+                    }
                     if (pass == 0 ? lb >= lim : lb > lim) continue;
                     uint32_t i = s->items[j];
                     if (pass == 0) {

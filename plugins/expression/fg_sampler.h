@@ -16,8 +16,14 @@
  * are terms of the full distance, so they bound it from below: a search
  * walks buckets outward from the query while the first term fits under
  * the threshold, binary-searches each bucket for the slice whose second
- * term still fits, and abandons a candidate's distance early once the
- * partial sum exceeds the bound. */
+ * term still fits, then bounds each candidate of the slice by six terms
+ * (the first three coefficients of the first and the last boundary frame,
+ * kept in index order so they are read sequentially) summed in the full
+ * sum's order — never above the full distance — and computes the full
+ * distance, abandoned once above the bound, only for those that pass.
+ *
+ * The index can be built (fg_sampler_create: a sort) or taken from an
+ * order `db build` stored (fg_sampler_create_ordered: checked in O(n)). */
 #ifndef FG_SAMPLER_H
 #define FG_SAMPLER_H
 #include <stddef.h>
@@ -67,7 +73,8 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
 /* The same sampler from an order stored by `db build` (the candidates of
  * each bucket, as fg_sampler_order gives them): no sorting, only an O(n)
  * check that the order is exactly the one fg_sampler_create would make
- * (FG_EINVAL naming the first wrong entry otherwise). */
+ * (FG_EINVAL naming the first wrong entry otherwise).  `order` is used in
+ * place: like the takes' arrays it must outlive the sampler. */
 int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims,
                               const fg_sampler_opts *opts, const uint32_t *order, size_t order_count,
                               fg_sampler **out, fg_eerr *err);

@@ -382,6 +382,21 @@ static int add_listed(listed **v, size_t *n, size_t *cap, const espeak_VOICE *co
     return 0;
 }
 
+/* 1 if an executable `prog` is on PATH (as execvp would find it). */
+static int on_path(const char *prog) {
+    const char *path = getenv("PATH");
+    if (!path) path = "/bin:/usr/bin";
+    while (*path) {
+        size_t n = strcspn(path, ":");
+        char full[4200];
+        snprintf(full, sizeof full, "%.*s/%s", (int)(n ? n : 1), n ? path : ".", prog);
+        if (access(full, X_OK) == 0) return 1;
+        path += n;
+        if (*path == ':') path++;
+    }
+    return 0;
+}
+
 /* In the child: every voice file espeak-ng knows (its list of languages,
  * its variants, its MBROLA voices: the list SetVoiceByName searches), in
  * its order, each with whether SetVoiceByName loads it; as text lines
@@ -407,9 +422,15 @@ static void list_body(int fd, void *arg) {
         _exit(1);
     qsort(v, n, sizeof *v, listed_cmp);
     fprintf(out, "version %s\ndata %s\n", version ? version : "", data ? data : "");
+    /* An MBROLA voice loads only if espeak-ng can run the mbrola program
+     * (it looks for it on PATH): without one, asking espeak-ng would start
+     * it twice per voice in vain (~3 s for the 35 voices). */
+    int have_mbrola = on_path("mbrola");
     for (size_t i = 0; i < n; i++) {
         if (strpbrk(v[i].id, "\t\n") || strpbrk(v[i].name, "\t\n")) continue;
-        fprintf(out, "voice %d\t%s\t%s\n", es->SetVoiceByName(v[i].id) == EE_OK, v[i].id, v[i].name);
+        int mb = strncmp(v[i].id, "mb/", 3) == 0;
+        int loads = mb && !have_mbrola ? 0 : es->SetVoiceByName(v[i].id) == EE_OK;
+        fprintf(out, "voice %d\t%s\t%s\n", loads, v[i].id, v[i].name);
     }
     fprintf(out, "end\n");
     _exit(fclose(out) == 0 ? 0 : 1);

@@ -332,7 +332,10 @@ def main():
     check("nodes.s.params.voice: espeak-ng: unknown voice \"xx-nope\"" in p.stderr, f"unknown voice: {p.stderr}")
     if shutil.which("strace"):
         trace = os.path.join(WORK, "validate.strace")
+        saved = env.get("ASAN_OPTIONS")  # LeakSanitizer cannot run under ptrace
+        env["ASAN_OPTIONS"] = (saved + ":" if saved else "") + "detect_leaks=0"
         validate(en_graph, 0, "validation under strace", ("strace", "-f", "-qq", "-e", "trace=openat", "-o", trace))
+        env.pop("ASAN_OPTIONS") if saved is None else env.update(ASAN_OPTIONS=saved)
         opened = open(trace, encoding="utf-8", errors="replace").read()
         check("libespeak-ng" not in opened, "validation opened libespeak-ng although the voice list is cached")
         check("fg_flite.so" not in opened and "fg_recorded.so" not in opened,

@@ -18,14 +18,15 @@
  * once by espeak-ng itself (espeak_ListVoices, and SetVoiceByName on each
  * entry to know whether it loads) and kept in the host's cache dir, with
  * the identity (device, inode, size, mtime) of the data directory, its
- * voices/ and lang/ folders, its phontab and the library file, and the
- * library's version.  A different identity remakes it.  The data
+ * phontab, the library file, and the voices/ and lang/ folders and the
+ * folders in them (adding a voice file changes its folder's mtime).  A different identity remakes it.  The data
  * directory is keyed by what espeak-ng looks at to find it:
  * $ESPEAK_DATA_PATH, $HOME/espeak-ng-data, then its built-in path. */
 #define _POSIX_C_SOURCE 200809L
 #include "fg_espeak_voices.h"
 #include "fg_speech.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
@@ -184,17 +185,28 @@ static char *build(const char *key, char *err, size_t errlen) {
         size_t n = strcspn(d, "\n");
         snprintf(data, sizeof data, "%.*s", (int)(n < 599 ? n : 599), d);
     }
-    char head[6000], sub[700];
+    char head[32768], sub[700];
     int k = snprintf(head, sizeof head, CACHE_MAGIC "\nkey %s\n", key);
     k += stat_line(head + k, sizeof head - (size_t)k, data);
-    snprintf(sub, sizeof sub, "%s/voices", data);
-    k += stat_line(head + k, sizeof head - (size_t)k, sub);
-    snprintf(sub, sizeof sub, "%s/lang", data);
-    k += stat_line(head + k, sizeof head - (size_t)k, sub);
     snprintf(sub, sizeof sub, "%s/phontab", data);
     k += stat_line(head + k, sizeof head - (size_t)k, sub);
     k += stat_line(head + k, sizeof head - (size_t)k, lib);
-    if (k <= 0 || (size_t)k >= sizeof head) {
+    /* voices/, lang/ and the folders in them: a voice file added or
+     * removed changes its folder's mtime. */
+    static const char *const tops[] = {"voices", "lang"};
+    for (int t = 0; t < 2 && k > 0 && (size_t)k < sizeof head - 1200; t++) {
+        snprintf(sub, sizeof sub, "%s/%s", data, tops[t]);
+        k += stat_line(head + k, sizeof head - (size_t)k, sub);
+        DIR *d = opendir(sub);
+        for (struct dirent *e; d && (e = readdir(d)) && (size_t)k < sizeof head - 1200;) {
+            char p[1000];
+            if (e->d_name[0] == '.') continue;
+            snprintf(p, sizeof p, "%s/%s", sub, e->d_name);
+            if (is_dir(p)) k += stat_line(head + k, sizeof head - (size_t)k, p);
+        }
+        if (d) closedir(d);
+    }
+    if (k <= 0 || (size_t)k >= sizeof head - 1200) {
         free(listing);
         snprintf(err, errlen, "espeak-ng: its data path is too long");
         return NULL;

@@ -140,6 +140,9 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
         goto fail;
     }
     sqlite3_busy_timeout(db->sql, 2000);
+    /* Readers touch few pages, most once (the sampler's blobs): a small
+     * page cache is reused instead of faulting in 2 MB of fresh memory. */
+    if (readonly) sqlite3_exec(db->sql, "PRAGMA cache_size=8", NULL, NULL, NULL);
     sqlite3_stmt *st = NULL;
     /* The first read is where a non-database or a damaged header shows. */
     if (sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL) != SQLITE_OK ||
@@ -883,9 +886,6 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     x->candidates = (size_t)v[4];
     int64_t *tk = NULL;
     size_t cbytes = x->frames * FG_EDB_PCA_DIMS * sizeof(float), obytes = x->candidates * sizeof(uint32_t);
-    /* The overflow pages are read once: a few cache slots, reused, fault
-     * in far less memory than the default 2 MB cache would. */
-    sqlite3_exec(db->sql, "PRAGMA cache_size=8", NULL, NULL, NULL);
     int rc = read_sampler_blob(db, emotion, "takes", x->take_count * 16, NULL, (void **)&tk, err);
     /* Coefficients and order share one block (x->coeffs owns it). */
     if (!rc && !(x->coeffs = fg_big_alloc(cbytes + obytes + 1))) rc = FG_ENOMEM;
@@ -894,7 +894,6 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
         rc = read_sampler_blob(db, emotion, "coeffs", cbytes, x->coeffs, NULL, err);
     }
     if (!rc) rc = read_sampler_blob(db, emotion, "candidate_order", obytes, x->order, NULL, err);
-    sqlite3_exec(db->sql, "PRAGMA cache_size=-2000", NULL, NULL, NULL);
     if (!rc) {
         x->take_ids = malloc((x->take_count + 1) * sizeof *x->take_ids);
         x->take_frames = malloc((x->take_count + 1) * sizeof *x->take_frames);

@@ -33,6 +33,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -57,8 +58,10 @@ typedef struct reply {
 } reply;
 
 typedef struct collect {
-    int16_t *pcm;
-    size_t n, cap;
+    int audio_fd;     /* samples go here as they come (non-blocking) ... */
+    unsigned char *held; /* ... and what the pipe could not take waits here */
+    size_t nheld, cap; /* bytes held, capacity */
+    size_t n;         /* samples in all */
     ev *evs;
     size_t nev, evcap;
     int word;   /* current 0-based word index */
@@ -72,16 +75,25 @@ static int on_synth(short *wav, int numsamples, espeak_EVENT *events) {
     if (c->failed) return 1;
     if (numsamples > 0 && wav) {
         if (c->n + (size_t)numsamples > MAX_SAMPLES) { c->failed = 2; return 1; }
-        if (c->n + (size_t)numsamples > c->cap) {
-            size_t ncap = c->cap ? c->cap : 65536;
-            while (ncap < c->n + (size_t)numsamples) ncap *= 2;
-            int16_t *p = realloc(c->pcm, ncap * sizeof *p);
-            if (!p) { c->failed = 1; return 1; }
-            c->pcm = p;
-            c->cap = ncap;
-        }
-        memcpy(c->pcm + c->n, wav, (size_t)numsamples * sizeof *wav);
         c->n += (size_t)numsamples;
+        const unsigned char *b = (const unsigned char *)wav;
+        size_t k = (size_t)numsamples * sizeof *wav;
+        if (c->nheld == 0) { /* nothing waiting: straight into the pipe */
+            ssize_t w = write(c->audio_fd, b, k);
+            if (w > 0) { b += w; k -= (size_t)w; }
+        }
+        if (k) {
+            if (c->nheld + k > c->cap) {
+                size_t ncap = c->cap ? c->cap : 131072;
+                while (ncap < c->nheld + k) ncap *= 2;
+                unsigned char *p = realloc(c->held, ncap);
+                if (!p) { c->failed = 1; return 1; }
+                c->held = p;
+                c->cap = ncap;
+            }
+            memcpy(c->held + c->nheld, b, k);
+            c->nheld += k;
+        }
     }
     for (espeak_EVENT *e = events; e && e->type != espeakEVENT_LIST_TERMINATED; e++) {
         if (e->type == espeakEVENT_WORD) {
@@ -120,12 +132,18 @@ static int write_all(int fd, const void *buf, size_t n) {
     return 0;
 }
 
-/* In the child: synthesize (text NULL: only check the voice) and reply:
- * the reply, the events, then the samples (the parent sizes the audio from
- * the reply and the events before the samples arrive). */
-static void child_main(int fd, const fg_espeak_api *es, const char *text, const char *voice, int rate, int pitch) {
+/* In the child: synthesize (text NULL: only check the voice) and reply.
+ * The samples stream into audio_fd while espeak-ng makes them (its pipe
+ * holds ~1 MB: most lines never wait in this process's memory); the reply
+ * and the events go to fd once synthesis is done, then what is left of the
+ * samples and the trailer to audio_fd.  The parent reads the reply and the
+ * events first, sizes the audio, then reads the samples. */
+static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char *text, const char *voice, int rate,
+                       int pitch) {
     collect c;
     memset(&c, 0, sizeof c);
+    c.audio_fd = audio_fd;
+    if (audio_fd >= 0) (void)fcntl(audio_fd, F_SETFL, fcntl(audio_fd, F_GETFL) | O_NONBLOCK);
     child_collect = &c;
     reply r;
     memset(&r, 0, sizeof r);
@@ -163,8 +181,14 @@ static void child_main(int fd, const fg_espeak_api *es, const char *text, const 
         r.nevents = c.nev;
     }
     uint32_t trailer = TRAILER;
-    int bad = write_all(fd, &r, sizeof r) || (r.nevents && write_all(fd, c.evs, c.nev * sizeof *c.evs)) ||
-              (r.nsamples && write_all(fd, c.pcm, c.n * sizeof *c.pcm)) || write_all(fd, &trailer, sizeof trailer);
+    int bad = write_all(fd, &r, sizeof r) || (r.nevents && write_all(fd, c.evs, c.nev * sizeof *c.evs));
+    if (!bad && audio_fd >= 0) {
+        (void)fcntl(audio_fd, F_SETFL, fcntl(audio_fd, F_GETFL) & ~O_NONBLOCK);
+        bad = (r.nsamples && c.nheld && write_all(audio_fd, c.held, c.nheld)) ||
+              write_all(audio_fd, &trailer, sizeof trailer);
+    } else if (!bad) {
+        bad = write_all(fd, &trailer, sizeof trailer);
+    }
     _exit(bad ? 1 : 0);
 }
 
@@ -194,31 +218,40 @@ static int read_all(int fd, void *buf, size_t n, double deadline) {
     return 0;
 }
 
-/* Start a child running body(fd, arg) with a pipe back; *rfd reads it. */
-static pid_t start_child(void (*body)(int fd, void *arg), void *arg, int *rfd, char *err, size_t errlen) {
-    int fds[2];
-    if (pipe(fds) != 0) {
+/* Start a child running body(fd, audio_fd, arg) with a pipe back (*rfd
+ * reads it) and, if rafd, a second one for the samples (*rafd). */
+static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *arg, int *rfd, int *rafd, char *err,
+                         size_t errlen) {
+    int fds[2], afds[2] = {-1, -1};
+    if (pipe(fds) != 0 || (rafd && pipe(afds) != 0)) {
         snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
+        if (afds[0] < 0 && fds[0] >= 0 && rafd) { close(fds[0]); close(fds[1]); }
         return -1;
     }
-    /* A pipe that holds a whole line's samples (~440 KB for 10 s): the
-     * child writes them at once instead of waking the parent every 64 KB.
-     * Best effort: the system may cap pipe sizes lower. */
-    (void)fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
+    /* A samples pipe that holds a whole line (~440 KB for 10 s), so the
+     * child never keeps them itself.  Best effort: the system may cap pipe
+     * sizes lower; the child then holds the rest. */
+    if (rafd) (void)fcntl(afds[1], F_SETPIPE_SZ, 1 << 20);
     fflush(NULL); /* the child must not inherit half-written stdio buffers */
     pid_t pid = fork();
     if (pid < 0) {
         close(fds[0]);
         close(fds[1]);
+        if (rafd) { close(afds[0]); close(afds[1]); }
         snprintf(err, errlen, "espeak-ng: cannot start the synthesis process: %s", strerror(errno));
         return -1;
     }
     if (pid == 0) {
         close(fds[0]);
-        body(fds[1], arg);
+        if (rafd) close(afds[0]);
+        body(fds[1], afds[1], arg);
         _exit(1);
     }
     close(fds[1]);
+    if (rafd) {
+        close(afds[1]);
+        *rafd = afds[0];
+    }
     *rfd = fds[0];
     return pid;
 }
@@ -234,9 +267,9 @@ static void end_child(pid_t pid, int fd, int st, int *status) {
 
 typedef struct synth_req { const fg_espeak_api *es; const char *text, *voice; int rate, pitch; } synth_req;
 
-static void synth_body(int fd, void *arg) {
+static void synth_body(int fd, int audio_fd, void *arg) {
     synth_req *q = arg;
-    child_main(fd, q->es, q->text, q->voice, q->rate, q->pitch);
+    child_main(fd, audio_fd, q->es, q->text, q->voice, q->rate, q->pitch);
 }
 
 /* Silence put first (samples) when espeak-ng starts speaking at sample 0. */
@@ -257,9 +290,26 @@ typedef struct audio_out {
     size_t lead, n;
 } audio_out;
 
+/* Map the pages of [p, p + bytes) in one call rather than one fault per
+ * page (a fresh output buffer: on a virtual machine each fault is costly;
+ * for 10 s of audio this halves the cost of filling it).  Best effort. */
+static void prefault(void *p, size_t bytes) {
+#ifdef MADV_POPULATE_WRITE
+    long pg = sysconf(_SC_PAGESIZE);
+    if (pg <= 0) return;
+    uintptr_t a = ((uintptr_t)p + (uintptr_t)pg - 1) & ~((uintptr_t)pg - 1);
+    uintptr_t b = ((uintptr_t)p + bytes) & ~((uintptr_t)pg - 1);
+    if (b > a) (void)madvise((void *)a, b - a, MADV_POPULATE_WRITE);
+#else
+    (void)p;
+    (void)bytes;
+#endif
+}
+
 /* Read the 16-bit samples straight into floats at a->samples + a->lead. */
 static int read_samples(int fd, audio_out *a, double deadline) {
     int16_t chunk[8192];
+    prefault(a->samples + a->lead, a->n * sizeof *a->samples);
     for (size_t done = 0; done < a->n;) {
         size_t k = a->n - done < 8192 ? a->n - done : 8192;
         int st = read_all(fd, chunk, k * sizeof *chunk, deadline);
@@ -279,8 +329,8 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
     const fg_espeak_api *es = fg_espeak_lib(err, errlen);
     if (!es) return FG_EINTERNAL;
     synth_req q = {es, text, voice, rate, pitch};
-    int fd;
-    pid_t pid = start_child(synth_body, &q, &fd, err, errlen);
+    int fd, afd = -1;
+    pid_t pid = start_child(synth_body, &q, &fd, a ? &afd : NULL, err, errlen);
     if (pid < 0) return FG_EINTERNAL;
     /* espeak-ng runs far faster than real time: allow 10 s plus 5 ms per
      * byte of text (a full 16 KB line: ~90 s). */
@@ -303,17 +353,22 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
                 rc = FG_ENOMEM;
             } else {
                 for (size_t i = 0; i < a->lead; i++) a->samples[i] = 0.0f;
-                st = read_samples(fd, a, deadline);
+                st = read_samples(afd, a, deadline);
             }
         }
     }
-    if (rc == FG_OK && st == 0) st = read_all(fd, &trailer, sizeof trailer, deadline);
+    int refused = st == 0 && r->rc != 0; /* the child's own message; nothing more to read */
+    if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
+    if (afd >= 0) close(afd);
     int status;
     end_child(pid, fd, st, &status);
     if (rc == FG_OK) {
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
             rc = FG_EINVAL;
+        } else if (refused) {
+            snprintf(err, errlen, "%s", r->err);
+            rc = r->rc;
         } else if (st != 0 || trailer != TRAILER) {
             snprintf(err, errlen, "espeak-ng: the synthesis process failed (%s %d)",
                      WIFSIGNALED(status) ? "signal" : "exit", WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
@@ -401,7 +456,8 @@ static int on_path(const char *prog) {
  * its variants, its MBROLA voices: the list SetVoiceByName searches), in
  * its order, each with whether SetVoiceByName loads it; as text lines
  * "version V", "data PATH", then "voice LOADABLE\tIDENTIFIER\tNAME". */
-static void list_body(int fd, void *arg) {
+static void list_body(int fd, int audio_fd, void *arg) {
+    (void)audio_fd;
     const fg_espeak_api *es = arg;
     int devnull = open("/dev/null", O_WRONLY);
     if (devnull >= 0) dup2(devnull, 2); /* espeak-ng complains about MBROLA voices it cannot load */
@@ -441,7 +497,7 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
     if (!es) return NULL;
     *lib_path = es->path;
     int fd;
-    pid_t pid = start_child(list_body, (void *)es, &fd, err, errlen);
+    pid_t pid = start_child(list_body, (void *)es, &fd, NULL, err, errlen);
     if (pid < 0) return NULL;
     double deadline = now_s() + 30.0;
     size_t n = 0, cap = 1 << 16;

@@ -80,6 +80,44 @@ static void test_espeak_determinism(void) {
     fg_utterance_free(&c);
 }
 
+/* A line longer than the samples pipe holds (~23 s): the samples the
+ * child keeps while the parent waits arrive too, in order, exactly what
+ * `espeak-ng -w` writes. */
+static void test_espeak_long_line(void) {
+    char text[4096] = "";
+    for (int i = 0; i < 12; i++)
+        strcat(text, "We will meet at the big blue boat at nine, and then we can talk about the weather. ");
+    fg_utterance u;
+    char err[512], wav[1100], cmd[6000];
+    CHECK(fg_espeak_synth(text, "en-us", 175, 50, &u, err, sizeof err) == 0);
+    printf("long line: %.1f s, %zu samples, %zu phonemes\n", u.duration, u.sample_count, u.count);
+    CHECK(u.duration > 30.0);
+    check_coverage(&u, "espeak long line");
+    snprintf(wav, sizeof wav, "%s/long_cli.wav", work_dir);
+    snprintf(cmd, sizeof cmd, "espeak-ng -v en-us -s 175 -p 50 -w '%s' '%s'", wav, text);
+    CHECK(system(cmd) == 0);
+    SF_INFO info;
+    memset(&info, 0, sizeof info);
+    SNDFILE *f = sf_open(wav, SFM_READ, &info);
+    CHECK(f != NULL);
+    if (f) {
+        size_t n = (size_t)info.frames;
+        short *pcm = malloc((n ? n : 1) * sizeof *pcm);
+        CHECK(pcm && sf_readf_short(f, pcm, info.frames) == info.frames);
+        sf_close(f);
+        /* espeak-ng starts "We" at sample 0: ours has 50 ms of silence first */
+        size_t lead = (size_t)lround(0.05 * u.sample_rate);
+        CHECK(n + lead == u.sample_count);
+        size_t bad = 0;
+        for (size_t i = 0; i < lead && i < u.sample_count; i++) bad += u.samples[i] != 0.0f;
+        for (size_t i = 0; pcm && i < n && lead + i < u.sample_count; i++)
+            bad += lroundf(u.samples[lead + i] * 32768.0f) != pcm[i];
+        CHECK(bad == 0);
+        free(pcm);
+    }
+    fg_utterance_free(&u);
+}
+
 static void test_espeak_coverage(void) {
     fg_utterance u;
     char err[512];
@@ -821,6 +859,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "espeak_errors")) test_espeak_errors();
     else if (!strcmp(t, "espeak_second_language")) test_second_language();
     else if (!strcmp(t, "espeak_voices")) test_espeak_voices();
+    else if (!strcmp(t, "espeak_long_line")) test_espeak_long_line();
     else if (!strcmp(t, "flite")) test_flite();
     else if (!strcmp(t, "recorded_roundtrip")) test_recorded_roundtrip();
     else if (!strcmp(t, "recorded_fixtures")) test_recorded_fixtures();

@@ -339,7 +339,8 @@ static int in_list(char **list, size_t n, const char *s) {
     return 0;
 }
 
-/* The first file before or beside self that is in use and declares s. */
+/* The first file other than self in use (loaded, or left for its first
+ * use) that declares s. */
 static const pfile *provider(const fg_registry *r, const pfile *self, const char *s, int command) {
     for (size_t i = 0; i < r->file_count; i++) {
         const pfile *o = r->files[i];

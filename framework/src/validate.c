@@ -317,9 +317,36 @@ done:
     free(ipath);
 }
 
+typedef struct id_index {
+    const char *id;
+    int node;
+} id_index;
+
+static int cmp_id_index(const void *a, const void *b) {
+    return strcmp(((const id_index *)a)->id, ((const id_index *)b)->id);
+}
+
+/* Node ids sorted, so each link finds its source in log n (ids are unique
+ * in the plan: repeated keys never became nodes). */
+static int find_sorted(const id_index *ix, size_t n, const fg_plan *p, const char *id) {
+    if (!ix) return fg_plan_find(p, id);
+    id_index key = {id, -1};
+    const id_index *hit = bsearch(&key, ix, n, sizeof *ix, cmp_id_index);
+    return hit ? hit->node : -1;
+}
+
 /* Second pass, once every node is known: resolve links, check types. */
 static void resolve_links(vctx *c) {
     fg_plan *p = c->p;
+    id_index *ix = malloc((p->node_count ? p->node_count : 1) * sizeof *ix);
+    for (size_t n = 0; ix && n < p->node_count; n++) {
+        ix[n] = (id_index){p->nodes[n].id, (int)n};
+        if (!ix[n].id) { /* out of memory earlier: search the slow way */
+            free(ix);
+            ix = NULL;
+        }
+    }
+    if (ix) qsort(ix, p->node_count, sizeof *ix, cmp_id_index);
     for (size_t n = 0; n < p->node_count; n++) {
         fg_plan_node *pn = &p->nodes[n];
         vnode *vn = &c->v[n];
@@ -343,7 +370,7 @@ static void resolve_links(vctx *c) {
                 free(path);
                 continue;
             }
-            int src = fg_plan_find(p, l->node);
+            int src = find_sorted(ix, p->node_count, p, l->node);
             if (src < 0) {
                 fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\"", l->node);
             } else if (c->v[src].ports_ok) {
@@ -368,6 +395,7 @@ static void resolve_links(vctx *c) {
             free(path);
         }
     }
+    free(ix);
 }
 
 /* The cycle found by walking sources: cyc[j+1] feeds cyc[j].  Report it in
@@ -404,19 +432,36 @@ static void order_nodes(vctx *c) {
     int *state = calloc(n ? n : 1, sizeof *state); /* 0 pending, 1 ordered, 2 seen on a walk */
     long *pos = malloc((n ? n : 1) * sizeof *pos);
     size_t *walk = malloc((n ? n : 1) * sizeof *walk);
-    p->order = malloc((n ? n : 1) * sizeof *p->order);
-    if (!indeg || !state || !pos || !walk || !p->order) goto done;
+    /* Each node's consumers, one entry per link, in document order (of the
+     * consumer, then of its inputs): the order a scan of all nodes would
+     * meet them in, without the scan. */
+    size_t *first = calloc(n + 1, sizeof *first);
+    size_t links = 0;
     for (size_t i = 0; i < n; i++)
         for (size_t k = 0; p->nodes[i].src_node && k < p->nodes[i].input_count; k++)
-            if (p->nodes[i].src_node[k] >= 0) indeg[i]++;
+            if (p->nodes[i].src_node[k] >= 0) links++;
+    size_t *consumer = malloc((links ? links : 1) * sizeof *consumer);
+    p->order = malloc((n ? n : 1) * sizeof *p->order);
+    if (!indeg || !state || !pos || !walk || !first || !consumer || !p->order) goto done;
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = 0; p->nodes[i].src_node && k < p->nodes[i].input_count; k++)
+            if (p->nodes[i].src_node[k] >= 0) {
+                indeg[i]++;
+                first[p->nodes[i].src_node[k] + 1]++;
+            }
+    for (size_t u = 0; u < n; u++) first[u + 1] += first[u];
+    for (size_t i = 0; i < n; i++) /* pos as a fill cursor per source, for now */
+        pos[i] = (long)first[i];
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = 0; p->nodes[i].src_node && k < p->nodes[i].input_count; k++)
+            if (p->nodes[i].src_node[k] >= 0) consumer[pos[p->nodes[i].src_node[k]]++] = i;
     size_t head = 0, tail = 0;
     for (size_t i = 0; i < n; i++)
         if (!indeg[i]) p->order[tail++] = i, state[i] = 1;
     while (head < tail) {
         size_t u = p->order[head++];
-        for (size_t i = 0; i < n; i++)
-            for (size_t k = 0; p->nodes[i].src_node && k < p->nodes[i].input_count; k++)
-                if (p->nodes[i].src_node[k] == (int)u && --indeg[i] == 0) p->order[tail++] = i, state[i] = 1;
+        for (size_t e = first[u]; e < first[u + 1]; e++)
+            if (--indeg[consumer[e]] == 0) p->order[tail++] = consumer[e], state[consumer[e]] = 1;
     }
     for (size_t i = 0; i < n; i++) pos[i] = -1;
     for (size_t start = 0; start < n; start++) {
@@ -446,6 +491,8 @@ done:
     free(state);
     free(pos);
     free(walk);
+    free(first);
+    free(consumer);
 }
 
 int fg_plan_find(const fg_plan *p, const char *id) {

@@ -223,9 +223,14 @@ static int read_all(int fd, void *buf, size_t n, double deadline) {
 static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *arg, int *rfd, int *rafd, char *err,
                          size_t errlen) {
     int fds[2], afds[2] = {-1, -1};
-    if (pipe(fds) != 0 || (rafd && pipe(afds) != 0)) {
+    if (pipe(fds) != 0) {
         snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
-        if (afds[0] < 0 && fds[0] >= 0 && rafd) { close(fds[0]); close(fds[1]); }
+        return -1;
+    }
+    if (rafd && pipe(afds) != 0) {
+        snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
+        close(fds[0]);
+        close(fds[1]);
         return -1;
     }
     /* A samples pipe that holds a whole line (~440 KB for 10 s), so the

@@ -52,8 +52,9 @@ int fg_read_u64(fg_reader *r, uint64_t *v);
  * *s is NULL and 0 is returned).  Strings above max_len fail. */
 int fg_read_str_alloc(fg_reader *r, char **s, size_t max_len);
 
-/* CRC-32 (zlib's) of n bytes. */
+/* CRC-32 (zlib's) of n bytes; _update continues one (start from 0). */
 uint32_t fg_crc32(const void *p, size_t n);
+uint32_t fg_crc32_update(uint32_t crc, const void *p, size_t n);
 
 /* Append b serialized.  Returns 0, or -1 for an unknown type or OOM. */
 int fg_buffer_serialize(const fg_buffer *b, fg_bytes *out);

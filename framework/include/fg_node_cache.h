@@ -5,7 +5,8 @@
  * fg_host_cache_dir_path() + "/nodes"), named <key as 16 hex digits>.fgn:
  *   "FGNC"  u32 format  u64 key  u32 output count  u32 warning count
  *   warnings (strings)   per output: port id (string) and its blob
- *   (fg_buffer_io.h)   u32 CRC-32 of everything before it
+ *   (fg_buffer_io.h)   u32 CRC-32 of everything before it but the blobs,
+ *   which carry their own (so each byte is checked once)
  * Written to a temporary file in the same directory and renamed, so a
  * reader sees a whole file or none, and runners racing on one key just
  * both compute it (the last rename wins; both files are right).

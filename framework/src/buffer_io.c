@@ -154,8 +154,10 @@ int fg_read_str_alloc(fg_reader *r, char **s, size_t max_len) {
     return 0;
 }
 
-uint32_t fg_crc32(const void *p, size_t n) {
-    uLong c = crc32(0L, Z_NULL, 0);
+uint32_t fg_crc32(const void *p, size_t n) { return fg_crc32_update(0, p, n); }
+
+uint32_t fg_crc32_update(uint32_t crc, const void *p, size_t n) {
+    uLong c = crc;
     const unsigned char *b = p;
     while (n) { /* zlib takes a uInt length */
         uInt k = n > 0x40000000u ? 0x40000000u : (uInt)n;
@@ -548,7 +550,7 @@ fg_buffer *fg_buffer_deserialize(const unsigned char *data, size_t len, size_t *
     if (version != x.b->version) MISS("%s version %u, this build has %u", fg_type_name((int)type), version, x.b->version);
     if (ssize != fg_buffer_struct_size((int)type))
         MISS("%s struct size %u, this build has %zu", fg_type_name((int)type), ssize, fg_buffer_struct_size((int)type));
-    if (plen > r.left || r.left - plen < 4) MISS("truncated: %llu payload bytes declared, %zu left",
+    if (plen > r.left || r.left - plen < 4) MISS("truncated: %llu payload and 4 checksum bytes declared, %zu left",
                                                  (unsigned long long)plen, r.left);
     const unsigned char *crc_at = data + HEADER_BYTES + plen;
     crc = (uint32_t)le_load(crc_at, 4);

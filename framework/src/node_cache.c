@@ -118,9 +118,7 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_p
         if (!missing) REFUSE("cannot read %s", path ? path : "the cache file");
         goto miss;
     }
-    if (len < 4 || (uint32_t)(data[len - 4] | data[len - 3] << 8 | data[len - 2] << 16 | (uint32_t)data[len - 1] << 24) !=
-                       fg_crc32(data, len - 4))
-        REFUSE("checksum mismatch");
+    if (len < 4) REFUSE("truncated header");
     fg_reader r = {data, len - 4, 0};
     unsigned char magic[4];
     uint32_t format, count, nwarn;
@@ -140,8 +138,11 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_p
         free(w);
         if (bad) REFUSE("bad warning %u", i);
     }
+    uint32_t crc = fg_crc32(data, (size_t)(r.p - data));
     for (size_t o = 0; o < n; o++) {
+        const unsigned char *at = r.p;
         if (fg_read_str_alloc(&r, &port, 256) || !port) REFUSE("truncated at output %zu", o);
+        crc = fg_crc32_update(crc, at, (size_t)(r.p - at));
         if (strcmp(port, ports[o].id) != 0) REFUSE("output %zu is \"%s\", the node's is \"%s\"", o, port, ports[o].id);
         free(port);
         port = NULL;
@@ -156,6 +157,8 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_p
         r.left -= used;
     }
     if (r.left) REFUSE("%zu bytes left over", r.left);
+    if (crc != (uint32_t)(data[len - 4] | data[len - 3] << 8 | data[len - 2] << 16 | (uint32_t)data[len - 1] << 24))
+        REFUSE("checksum mismatch");
     free(data);
     /* Recently used: what eviction goes by (atime is often not kept). */
     utimensat(AT_FDCWD, path, NULL, 0);
@@ -187,11 +190,14 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_
     fg_bytes_u32(&b, (uint32_t)n);
     fg_bytes_u32(&b, (uint32_t)warnings->count);
     for (size_t i = 0; i < warnings->count; i++) fg_bytes_str(&b, warnings->items[i]);
-    for (size_t o = 0; o < n; o++) {
+    uint32_t crc = b.failed ? 0 : fg_crc32(b.data, b.len);
+    for (size_t o = 0; o < n && !b.failed; o++) {
+        size_t at = b.len;
         fg_bytes_str(&b, ports[o].id);
+        if (!b.failed) crc = fg_crc32_update(crc, b.data + at, b.len - at);
         if (fg_buffer_serialize(out[o], &b)) REFUSE("cannot serialize output \"%s\"", ports[o].id);
     }
-    if (!b.failed) fg_bytes_u32(&b, fg_crc32(b.data, b.len));
+    fg_bytes_u32(&b, crc);
     if (b.failed) REFUSE("out of memory");
     if (b.len > c->max_bytes) REFUSE("%zu bytes is more than the cache's budget", b.len);
     if (!c->dir_made) {

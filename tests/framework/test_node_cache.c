@@ -433,9 +433,12 @@ static void test_directory(void) {
         fclose(f);
     }
     CHECK(accepted == 0);
+    CHECK(truncate(p42, size - 1) == 0);
+    CHECK(fg_node_cache_load(c, 42, 2, ports2, in, &got, why, sizeof why) == -1 &&
+          strcmp(why, "output \"words\": truncated: 31 payload and 4 checksum bytes declared, 34 left") == 0);
     CHECK(truncate(p42, size / 2) == 0);
     CHECK(fg_node_cache_load(c, 42, 2, ports2, in, &got, why, sizeof why) == -1 &&
-          strcmp(why, "checksum mismatch") == 0);
+          strcmp(why, "output \"motion\": truncated: 202 payload and 4 checksum bytes declared, 89 left") == 0);
     CHECK(truncate(p42, 0) == 0);
     CHECK(fg_node_cache_load(c, 42, 2, ports2, in, &got, why, sizeof why) == -1);
     CHECK(fg_node_cache_store(c, 42, 2, ports2, outs, &w, why, sizeof why) == 0 && file_size(p42) == size);

@@ -43,10 +43,10 @@ static const fg_capture_marker sites[FG_CAPTURE_MARKER_COUNT] = {
     {"brow_r_4", FG_MG_BROW, 0, {-44.00f, 51.00f, 37.718f}},
     {"brow_l_5", FG_MG_BROW, 0, {54.00f, 45.00f, 26.492f}},
     {"brow_r_5", FG_MG_BROW, 0, {-54.00f, 45.00f, 26.492f}},
-    {"eyelid_upper_l_1", FG_MG_EYELID, 0, {31.00f, 33.00f, 35.276f}},
-    {"eyelid_upper_r_1", FG_MG_EYELID, 0, {-31.00f, 33.00f, 35.276f}},
-    {"eyelid_upper_l_2", FG_MG_EYELID, 1, {39.00f, 32.00f, 32.582f}},
-    {"eyelid_upper_r_2", FG_MG_EYELID, 1, {-39.00f, 32.00f, 32.582f}},
+    {"eyelid_upper_l_1", FG_MG_EYELID, 0, {31.00f, 33.00f, 36.114f}},
+    {"eyelid_upper_r_1", FG_MG_EYELID, 0, {-31.00f, 33.00f, 36.114f}},
+    {"eyelid_upper_l_2", FG_MG_EYELID, 1, {39.00f, 32.00f, 32.012f}},
+    {"eyelid_upper_r_2", FG_MG_EYELID, 1, {-39.00f, 32.00f, 32.012f}},
     {"eyelid_lower_l_1", FG_MG_EYELID, 0, {31.00f, 19.00f, 40.007f}},
     {"eyelid_lower_r_1", FG_MG_EYELID, 0, {-31.00f, 19.00f, 40.007f}},
     {"eyelid_lower_l_2", FG_MG_EYELID, 1, {40.00f, 20.00f, 36.873f}},
@@ -118,10 +118,10 @@ static const fg_capture_marker sites[FG_CAPTURE_MARKER_COUNT] = {
 
 /* BEGIN GENERATED FEATURES */
 static const float features[FG_FP_COUNT][3] = {
-    {-44.4732f, 26.0909f, 33.0699f}, /* right eye outer */
+    {-44.3863f, 26.2720f, 32.9467f}, /* right eye outer */
     {-18.8067f, 25.6157f, 40.0510f}, /* right eye inner */
     {18.8067f, 25.6157f, 40.0510f}, /* left eye inner */
-    {44.4732f, 26.0909f, 33.0699f}, /* left eye outer */
+    {44.3863f, 26.2720f, 32.9467f}, /* left eye outer */
     {0.0000f, -5.5460f, 73.9993f}, /* nose tip */
     {-26.2845f, -42.6000f, 44.7600f}, /* right mouth corner */
     {26.2845f, -42.6000f, 44.7600f}, /* left mouth corner */

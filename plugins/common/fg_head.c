@@ -114,13 +114,19 @@ static void set_color(builder *b, uint32_t i, double r, double g, double bl) {
     b->col[3 * i] = (float)r; b->col[3 * i + 1] = (float)g; b->col[3 * i + 2] = (float)bl;
 }
 
+/* Smoothstep of x clamped to [0, 1]. */
+static double smoothstep_c(double x) {
+    x = x < 0 ? 0 : (x > 1 ? 1 : x);
+    return x * x * (3 - 2 * x);
+}
+
 static void mix(double *c, const double *o, double w) {
     for (int k = 0; k < 3; k++) c[k] = c[k] * (1 - w) + o[k] * w;
 }
 
 static const double SKIN[3] = {0.62, 0.40, 0.30}, LIP[3] = {0.50, 0.19, 0.17}, BROW[3] = {0.11, 0.065, 0.04},
                     LID[3] = {0.58, 0.365, 0.28}, NOSTRIL[3] = {0.16, 0.07, 0.05},
-                    MOUTH[3] = {0.20, 0.035, 0.035}, TEETH[3] = {0.80, 0.77, 0.66};
+                    MOUTH[3] = {0.20, 0.035, 0.035}, TEETH[3] = {0.80, 0.77, 0.66}, LASH[3] = {0.16, 0.09, 0.07};
 
 /* Part and colour of a skin grid vertex from where it lies. */
 static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
@@ -132,7 +138,15 @@ static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
     double lip = fg_head_shape_lip(p, mouth_lon, &lip_side);
     if (lid > 0) mix(c, LID, lid);
     if (lid > 0.5) part = FG_PART_EYELID;
-    if (p[2] > 10 && fg_head_shape_eye_sd(p) < 0) mix(c, MOUTH, 0.8); /* lid skin hidden under the eyeball */
+    if (p[2] > 10) {
+        /* The lid margin darkens smoothly toward the opening (a lash line);
+         * deep under the eyeball the hidden lid skin is dark.  Both ramps
+         * span several grid cells: a colour step at the rim, which the
+         * eyeball cuts across cell by cell, showed as a dark sawtooth. */
+        double sd = fg_head_shape_eye_sd(p);
+        if (sd < 2.5) mix(c, LASH, 0.45 * (1 - smoothstep_c((sd + 1.0) / 3.5)));
+        if (sd < -2.0) mix(c, MOUTH, 0.8);
+    }
     if (brow > 0) mix(c, BROW, 0.85 * brow);
     if (brow > 0.5) part = FG_PART_BROW;
     if (nos > 0) mix(c, NOSTRIL, 0.8 * nos);
@@ -179,6 +193,46 @@ static void skin_point(double lat, double lon, double mouth_lon, double p[3]) {
     for (int c = 0; c < 3; c++) p[c] = o[c] + r * d[c];
 }
 
+/* Eye rims.  Inside the opening the lid skin dives behind the eyeball
+ * within about a millimetre, less than a grid cell, so where the eyeball
+ * cuts the skin depends on how each cell straddles the opening: the lid
+ * edge came out as a stair-step.  Along every column, of the two rows on
+ * either side of a rim, the vertex nearer the rim is moved along its
+ * column onto it (bisection in latitude), so the edge runs through grid
+ * vertices and follows the opening's curve. */
+static void snap_eye_rims(builder *b, const grid *g) {
+    for (int i = 0; i < g->nlon; i++) {
+        double lon = dir_lon(g, i);
+        /* Signs from the unmoved grid: a vertex moved onto one rim must
+         * not be taken for a crossing of the next pair. */
+        int moved_row = -1;
+        double pa[3], pb[3];
+        skin_point(g->lat[1], lon, g->mouth_lon, pa);
+        for (int j = 1; j + 1 < g->nlat; j++, memcpy(pa, pb, sizeof pa)) {
+            skin_point(g->lat[j + 1], lon, g->mouth_lon, pb);
+            if (pa[2] < 10 || pb[2] < 10) continue;
+            double sa = fg_head_shape_eye_sd(pa), sb = fg_head_shape_eye_sd(pb);
+            if ((sa < 0) == (sb < 0)) continue;
+            int row = fabs(sa) < fabs(sb) ? j : j + 1;
+            if (row == moved_row) row = row == j ? j + 1 : j; /* each vertex moves once */
+            double lo = g->lat[j], hi = g->lat[j + 1], slo = sa, q[3];
+            for (int it = 0; it < 40; it++) {
+                double mid = 0.5 * (lo + hi);
+                skin_point(mid, lon, g->mouth_lon, q);
+                double sm = fg_head_shape_eye_sd(q);
+                if ((sm < 0) == (slo < 0)) { lo = mid; slo = sm; }
+                else hi = mid;
+            }
+            /* the outside end of the bracket: the moved vertex stays on
+             * the lid, not under the eyeball */
+            skin_point(slo < 0 ? hi : lo, lon, g->mouth_lon, q);
+            uint32_t v = gvid(g, row, i, 0);
+            for (int c = 0; c < 3; c++) b->pos[3 * v + c] = (float)q[c];
+            moved_row = row;
+        }
+    }
+}
+
 static void build_skin(builder *b, grid *g) {
     double pole[3];
     skin_point(-0.5 * PI, 0, g->mouth_lon, pole);
@@ -194,6 +248,7 @@ static void build_skin(builder *b, grid *g) {
     }
     skin_point(0.5 * PI, 0, g->mouth_lon, pole);
     g->top = add_vertex(b, pole, FG_PART_SKIN);
+    if (!b->oom) snap_eye_rims(b, g);
     /* The lower rim of the mouth: copies of the slit vertices between the
      * corners (same positions, the lower lip's side). */
     g->dup0 = b->nv;

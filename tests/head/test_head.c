@@ -458,6 +458,31 @@ static size_t mouth_folds(const fg_head_mesh *m) {
     return folds;
 }
 
+/* The lid edge follows the eye opening's curve: along every grid column,
+ * of two neighbouring skin vertices on either side of a rim one lies on
+ * the rim (a stair-step edge, where the eyeball cut the cells wherever they
+ * straddled it, is what this prevents).  Skin grid vertex (row j, column
+ * i) is 1 + (j - 1) * grid_lon + i. */
+static void test_eye_rims(const fg_head_mesh *m) {
+    size_t crossings = 0, off_rim = 0;
+    for (int i = 0; i < m->grid_lon; i++)
+        for (int j = 1; j + 1 < m->grid_lat; j++) {
+            const float *a = &m->positions[3 * (1 + (size_t)(j - 1) * m->grid_lon + i)];
+            const float *b = &m->positions[3 * (1 + (size_t)j * m->grid_lon + i)];
+            double pa[3] = {a[0], a[1], a[2]}, pb[3] = {b[0], b[1], b[2]};
+            if (pa[2] < 10 || pb[2] < 10) continue;
+            double sa = fg_head_shape_eye_sd(pa), sb = fg_head_shape_eye_sd(pb);
+            if ((sa < 0) == (sb < 0)) continue;
+            crossings++;
+            off_rim += fmin(fabs(sa), fabs(sb)) > 0.01;
+        }
+    printf("eye rims: %zu column crossings, %zu without a vertex on the rim\n", crossings, off_rim);
+    /* Two columns, one at each upper inner corner, are let off: there the
+     * lid surface itself jumps across the rim (from 1.4 mm inside to 0.5 mm
+     * outside the opening), so no vertex can lie on it. */
+    CHECK(crossings > 40 && off_rim <= 2, "%zu of %zu rim crossings have no vertex on the rim", off_rim, crossings);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) { fprintf(stderr, "usage: %s MEDIAPIPE.obj\n", argv[0]); return 2; }
     fg_head_mesh m;
@@ -480,6 +505,7 @@ int main(int argc, char **argv) {
     test_mouth(&m);
     CHECK(mouth_folds(&m) == 0, "%zu folds in the inner lips and mouth bag", mouth_folds(&m));
     test_eyelid_cut(&m);
+    test_eye_rims(&m);
     test_face_xy(&m);
     test_parts(&m);
     fg_head_free(&m);

@@ -6,17 +6,16 @@
  *      read, index, search, output;
  *   3. the sampler's candidate search: the indexed search against a plain
  *      exhaustive scan in the same run (medians, ratio; outputs identical);
- *   4. the validate() probe, and (with --plugins DIR) the dlopen of the two
- *      expression plugin files.
- * Each evaluation in 2 and 4 runs in a fresh child process, as the node
- * does in `facegraph run` (a warm process would reuse memory it has
- * already faulted in, and on this kind of machine first-touch page faults
- * are a large part of the cost).  Wall and CPU time are both printed.
+ *   4. the validate() probe (bench_plugin_load times the plugin files'
+ *      dlopen: this program links the simulation's libraries).
+ * Each evaluation in 2 and 4 runs in a fresh process (this program
+ * re-executed), as the node does in `facegraph run`: a warm process would
+ * reuse memory it has already faulted in, and on this kind of machine
+ * first-touch page faults are a large part of the cost.  Wall and CPU time
+ * are both printed.
  * Usage: bench_expression [--sentences N] [--runs R] [--work DIR] [--db FILE]
- *                         [--plugins DIR]
  * (--db reuses an existing built database and skips step 1). */
 #define _POSIX_C_SOURCE 200809L
-#include <dlfcn.h>
 #include <facegraph/plugin.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,7 +51,8 @@ static double cpu_s(void) {
 enum { PH_OPEN, PH_READ, PH_INDEX, PH_SEARCH, PH_OUTPUT, PH_COUNT };
 static double cpu_ms(void) {
     struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    /* This thread only: the BLAS the program links may keep threads. */
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 static const char *const phase_names[PH_COUNT] = {"open (schema, meta, model)", "read (one sampler row)",
@@ -135,19 +135,17 @@ static int sample_fresh(const char *path, int search, int sort, size_t frames, u
     pid_t pid = fork();
     if (pid < 0) return -1;
     if (pid == 0) {
+        /* A new program image: nothing inherited from this process's heap. */
         close(fd[0]);
-        child_result r;
-        memset(&r, 0, sizeof r);
-        fg_eerr err = {{0}};
-        double w0 = now_ms(), c0 = cpu_ms();
-        r.rc = sample_once(path, 1, search, sort, frames, seed, out, &r.candidates, r.ph, &err);
-        r.wall = now_ms() - w0;
-        r.cpu = cpu_ms() - c0;
-        if (r.rc) fprintf(stderr, "sampler: %s\n", err.msg);
-        ssize_t ok = write(fd[1], &r, sizeof r) == (ssize_t)sizeof r &&
-                     write(fd[1], out, frames * FG_EDB_PCA_DIMS * sizeof *out) ==
-                         (ssize_t)(frames * FG_EDB_PCA_DIMS * sizeof *out);
-        _exit(ok ? 0 : 1);
+        char a[6][32];
+        snprintf(a[0], sizeof a[0], "%d", search);
+        snprintf(a[1], sizeof a[1], "%d", sort);
+        snprintf(a[2], sizeof a[2], "%zu", frames);
+        snprintf(a[3], sizeof a[3], "%llu", (unsigned long long)seed);
+        snprintf(a[4], sizeof a[4], "%d", fd[1]);
+        execl("/proc/self/exe", "bench_expression", "--child-sample", path, a[0], a[1], a[2], a[3], a[4],
+              (char *)NULL);
+        _exit(127);
     }
     close(fd[1]);
     size_t want = sizeof *res, got = 0;
@@ -169,9 +167,36 @@ static int sample_fresh(const char *path, int search, int sort, size_t frames, u
     return rc ? rc : res->rc;
 }
 
-/* Median wall and CPU time of `what` in fresh children. */
-typedef struct probe_arg { const char *path; const char *lib; } probe_arg;
-static void time_fresh(size_t runs, int (*what)(const probe_arg *), const probe_arg *a, double *wall, double *cpu) {
+/* The child's side of sample_fresh (argv after --child-sample). */
+static int child_sample(char **a) {
+    const char *path = a[0];
+    int search = atoi(a[1]), sort = atoi(a[2]), fd = atoi(a[5]);
+    size_t frames = (size_t)atol(a[3]);
+    uint64_t seed = (uint64_t)strtoull(a[4], NULL, 10);
+    float *out = malloc(frames * FG_EDB_PCA_DIMS * sizeof *out);
+    child_result r;
+    memset(&r, 0, sizeof r);
+    fg_eerr err = {{0}};
+    double w0 = now_ms(), c0 = cpu_ms();
+    r.rc = out ? sample_once(path, 1, search, sort, frames, seed, out, &r.candidates, r.ph, &err) : FG_ENOMEM;
+    r.wall = now_ms() - w0;
+    r.cpu = cpu_ms() - c0;
+    if (r.rc) fprintf(stderr, "sampler: %s\n", err.msg);
+    int ok = write(fd, &r, sizeof r) == (ssize_t)sizeof r && out &&
+             write(fd, out, frames * FG_EDB_PCA_DIMS * sizeof *out) == (ssize_t)(frames * FG_EDB_PCA_DIMS * sizeof *out);
+    return ok ? 0 : 1;
+}
+
+/* What the validate probe and the loader cost (timed in fresh processes). */
+typedef struct probe_arg { const char *path; } probe_arg;
+static int do_probe(const probe_arg *a) {
+    unsigned m, s;
+    fg_eerr err = {{0}};
+    return fg_edb_probe(a->path, &m, &s, &err);
+}
+
+/* Median wall and CPU time of the validate probe in fresh processes. */
+static void time_fresh(size_t runs, const probe_arg *a, double *wall, double *cpu) {
     double *w = malloc(runs * sizeof *w), *c = malloc(runs * sizeof *c);
     size_t n = 0;
     for (size_t r = 0; w && c && r < runs; r++) {
@@ -182,11 +207,10 @@ static void time_fresh(size_t runs, int (*what)(const probe_arg *), const probe_
         if (pid < 0) { close(fd[0]); close(fd[1]); break; }
         if (pid == 0) {
             close(fd[0]);
-            double v[2], w0 = now_ms(), c0 = cpu_ms();
-            int rc = what(a);
-            v[0] = now_ms() - w0;
-            v[1] = cpu_ms() - c0;
-            _exit(!rc && write(fd[1], v, sizeof v) == (ssize_t)sizeof v ? 0 : 1);
+            char f[32];
+            snprintf(f, sizeof f, "%d", fd[1]);
+            execl("/proc/self/exe", "bench_expression", "--child-time", "probe", a->path, f, (char *)NULL);
+            _exit(127);
         }
         close(fd[1]);
         double v[2];
@@ -199,24 +223,31 @@ static void time_fresh(size_t runs, int (*what)(const probe_arg *), const probe_
     free(w);
     free(c);
 }
-static int do_probe(const probe_arg *a) {
-    unsigned m, s;
-    fg_eerr err = {{0}};
-    return fg_edb_probe(a->path, &m, &s, &err);
+/* The child's side of time_fresh (argv after --child-time). */
+static int child_time(char **a) {
+    probe_arg pa = {a[1]};
+    int fd = atoi(a[2]);
+    double v[2], w0 = now_ms(), c0 = cpu_ms();
+    int rc = strcmp(a[0], "probe") == 0 ? do_probe(&pa) : -1;
+    v[0] = now_ms() - w0;
+    v[1] = cpu_ms() - c0;
+    return !rc && write(fd, v, sizeof v) == (ssize_t)sizeof v ? 0 : 1;
 }
-static int do_dlopen(const probe_arg *a) { return dlopen(a->lib, RTLD_NOW | RTLD_LOCAL) ? 0 : -1; }
 
 int main(int argc, char **argv) {
+    /* Children inherit it: no idle BLAS threads beside the one timed. */
+    setenv("OPENBLAS_NUM_THREADS", "1", 0);
+    if (argc == 8 && strcmp(argv[1], "--child-sample") == 0) return child_sample(argv + 2);
+    if (argc == 5 && strcmp(argv[1], "--child-time") == 0) return child_time(argv + 2);
     size_t sentences = 539, runs = 7;
-    const char *work = "/tmp", *dbarg = NULL, *plugins = NULL;
+    const char *work = "/tmp", *dbarg = NULL;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--sentences") == 0 && i + 1 < argc) sentences = (size_t)atol(argv[++i]);
         else if (strcmp(argv[i], "--runs") == 0 && i + 1 < argc) runs = (size_t)atol(argv[++i]);
         else if (strcmp(argv[i], "--work") == 0 && i + 1 < argc) work = argv[++i];
         else if (strcmp(argv[i], "--db") == 0 && i + 1 < argc) dbarg = argv[++i];
-        else if (strcmp(argv[i], "--plugins") == 0 && i + 1 < argc) plugins = argv[++i];
         else {
-            fprintf(stderr, "usage: %s [--sentences N] [--runs R] [--work DIR] [--db FILE] [--plugins DIR]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--sentences N] [--runs R] [--work DIR] [--db FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -286,18 +317,10 @@ int main(int argc, char **argv) {
     printf("  ratio exhaustive/indexed %.1fx wall, %.1fx CPU, outputs %s\n", me / mi, mce / mci,
            identical ? "identical" : "DIFFER");
     {
-        probe_arg pa = {path, NULL};
+        probe_arg pa = {path};
         double w, c;
-        time_fresh(runs, do_probe, &pa, &w, &c);
+        time_fresh(runs, &pa, &w, &c);
         printf("validate probe (open read-only, schema, built, emotions): %.2f ms wall %.2f ms CPU\n", w, c);
-        for (int k = 0; plugins && k < 2; k++) {
-            char lib[1200];
-            snprintf(lib, sizeof lib, "%s/%s", plugins, k == 0 ? "fg_expression.so" : "fg_expression_db.so");
-            pa.lib = lib;
-            time_fresh(runs, do_dlopen, &pa, &w, &c);
-            printf("dlopen %-22s %8.2f ms wall %8.2f ms CPU\n", k == 0 ? "fg_expression.so" : "fg_expression_db.so",
-                   w, c);
-        }
     }
     /* The candidate search alone: both samplers built once from the same
      * sequences, then only fg_sampler_run timed. */

@@ -141,7 +141,13 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     s->key_lo = lo;
     s->inv_w = hi > lo ? (double)s->nb / ((double)hi - (double)lo) : 0;
     for (size_t b = 0; b < s->nb; b++) { s->bmin[b] = INFINITY; s->bmax[b] = -INFINITY; }
-    for (size_t i = 0; i < n; i++) {
+    *out = s;
+    return FG_OK;
+}
+
+/* Bucket sizes and key ranges by a pass over the candidates. */
+static void count_buckets(fg_sampler *s) {
+    for (size_t i = 0; i < s->count; i++) {
         float k = s->cand_win[i][0];
         size_t b = bucket_of(s, k);
         s->bstart[b + 1]++;
@@ -149,8 +155,6 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
         if (k > s->bmax[b]) s->bmax[b] = k;
     }
     for (size_t b = 0; b < s->nb; b++) s->bstart[b + 1] += s->bstart[b];
-    *out = s;
-    return FG_OK;
 }
 
 /* The key terms of item j (candidate window w). */
@@ -167,6 +171,7 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     if (rc) return rc;
     size_t n = s->count;
     uint32_t *items = s->own_items;
+    count_buckets(s);
     /* Counting sort of candidates into buckets (stable: ids ascend). */
     uint32_t *fill = calloc(s->nb, sizeof *fill);
     if (!fill) { fg_sampler_destroy(s); return FG_ENOMEM; }
@@ -205,26 +210,30 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
         fg_sampler_destroy(s);
         return FG_EINVAL;
     }
-    /* Trust nothing: each entry a distinct candidate, in the bucket its key
-     * puts it in, (second key, id) strictly ascending within the bucket —
-     * exactly the order fg_sampler_create makes, so results are the same. */
+    /* Trust nothing: each entry a distinct candidate, the entries' buckets
+     * non-decreasing, (second key, id) strictly ascending within a bucket.
+     * With n distinct entries that is exactly the order fg_sampler_create
+     * makes, so results are the same; bucket bounds and key ranges come
+     * from the same pass. */
     uint8_t *seen = calloc(n / 8 + 1, 1);
     if (!seen) { fg_sampler_destroy(s); return FG_ENOMEM; }
-    size_t bad = n;
-    for (size_t b = 0; b < s->nb && bad == n; b++) {
-        float p2 = 0;
-        for (size_t j = s->bstart[b]; j < s->bstart[b + 1]; j++) {
-            uint32_t i = order[j];
-            if (i >= n || (seen[i >> 3] >> (i & 7) & 1)) { bad = j; break; }
-            const float *w = s->cand_win[i];
-            if (bucket_of(s, w[0]) != b) { bad = j; break; }
-            seen[i >> 3] |= (uint8_t)(1u << (i & 7));
-            float k2 = w[B1];
-            if (j > s->bstart[b] && !(p2 < k2 || (p2 == k2 && order[j - 1] < i))) { bad = j; break; }
-            p2 = k2;
-            put_keys(s, j, w); /* in the same pass: one visit per window */
-        }
+    size_t bad = n, cur = 0;
+    float p2 = 0;
+    for (size_t j = 0; j < n; j++) {
+        uint32_t i = order[j];
+        if (i >= n || (seen[i >> 3] >> (i & 7) & 1)) { bad = j; break; }
+        seen[i >> 3] |= (uint8_t)(1u << (i & 7));
+        const float *w = s->cand_win[i];
+        float k = w[0], k2 = w[B1];
+        size_t b = bucket_of(s, k);
+        if (b < cur || (j > 0 && b == cur && !(p2 < k2 || (p2 == k2 && order[j - 1] < i)))) { bad = j; break; }
+        while (cur < b) s->bstart[++cur] = (uint32_t)j; /* buckets cur+1 .. b start here */
+        p2 = k2;
+        if (k < s->bmin[b]) s->bmin[b] = k;
+        if (k > s->bmax[b]) s->bmax[b] = k;
+        put_keys(s, j, w); /* in the same pass: one visit per window */
     }
+    while (cur < s->nb) s->bstart[++cur] = (uint32_t)n;
     free(seen);
     if (bad != n) {
         fg_eerr_set(err, "stored candidate order is wrong at entry %zu (not the order of these coefficients)", bad);

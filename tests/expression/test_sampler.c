@@ -1,7 +1,8 @@
 /* Patch sampler on synthetic coefficient takes: patch length, boundary and
  * tolerance exactly as specified (checked by re-deriving every patch from
  * the debug records), no patch across takes, determinism, the fallback,
- * and the indexed search agreeing with the exhaustive one. */
+ * the indexed search agreeing with the exhaustive one, and an index from a
+ * stored order giving the same output (a tampered order refused). */
 #include <facegraph/plugin.h>
 #include <string.h>
 
@@ -167,9 +168,65 @@ int main(void) {
     CHECK(np2 == 1, "7 frames: %zu patches", np2);
     free(pl2);
 
-    /* Errors. */
+    /* A stored order (what `db build` keeps): the same output as a fresh
+     * index, for both the paper's sizes and others, with one and with
+     * many dimensions; a tampered order is refused. */
     fg_sampler *s;
     fg_eerr err = {{0}};
+    fg_sampler_opts oo[3] = {{30, 5, 0.1, 42, FG_SEARCH_INDEXED}, {12, 1, 0.3, 3, FG_SEARCH_INDEXED},
+                             {30, 5, 0.1, 7, FG_SEARCH_INDEXED}};
+    for (int k = 0; k < 3; k++) {
+        size_t dims = k == 2 ? 1 : D; /* k == 2: the first coefficient alone, as a 1-D sequence */
+        fg_sampler_take tk[NT];
+        float *one[NT];
+        for (int t = 0; t < NT; t++) {
+            one[t] = malloc(takes[t].frames * sizeof *one[t]);
+            for (size_t f = 0; f < takes[t].frames; f++) one[t][f] = data[t][f * D];
+            tk[t] = takes[t];
+            if (dims == 1) tk[t].coeffs = one[t];
+        }
+        fg_sampler *fresh, *stored;
+        REQUIRE(fg_sampler_create(tk, NT, dims, &oo[k], &fresh, &err) == 0, "%s", err.msg);
+        size_t n = fg_sampler_candidates(fresh);
+        uint32_t *order = malloc(n * sizeof *order);
+        memcpy(order, fg_sampler_order(fresh), n * sizeof *order);
+        REQUIRE(fg_sampler_create_ordered(tk, NT, dims, &oo[k], order, n, &stored, &err) == 0, "%s", err.msg);
+        fg_sampler_patch *pa, *pb;
+        size_t na, nb;
+        float *oa = malloc(frames * dims * sizeof *oa), *ob = malloc(frames * dims * sizeof *ob);
+        REQUIRE(fg_sampler_run(fresh, frames, oa, &pa, &na, &err) == 0 &&
+                fg_sampler_run(stored, frames, ob, &pb, &nb, &err) == 0, "%s", err.msg);
+        CHECK(na == nb && memcmp(oa, ob, frames * dims * sizeof *oa) == 0 && memcmp(pa, pb, na * sizeof *pa) == 0,
+              "case %d: stored order gives other output", k);
+        fg_sampler_opts ex = oo[k];
+        ex.search = FG_SEARCH_EXHAUSTIVE;
+        fg_sampler *exh;
+        REQUIRE(fg_sampler_create(tk, NT, dims, &ex, &exh, &err) == 0, "%s", err.msg);
+        free(pb);
+        REQUIRE(fg_sampler_run(exh, frames, ob, &pb, &nb, &err) == 0, "%s", err.msg);
+        CHECK(na == nb && memcmp(oa, ob, frames * dims * sizeof *oa) == 0, "case %d: indexed and exhaustive differ", k);
+        fg_sampler_destroy(exh);
+        fg_sampler_destroy(stored);
+        /* Two entries swapped, an entry out of range, a duplicate, too short. */
+        for (int bad = 0; bad < 4; bad++) {
+            uint32_t *o2 = malloc(n * sizeof *o2);
+            memcpy(o2, order, n * sizeof *o2);
+            size_t at = n / 3;
+            if (bad == 0) { uint32_t t = o2[at]; o2[at] = o2[at + 1]; o2[at + 1] = t; }
+            if (bad == 1) o2[at] = (uint32_t)n;
+            if (bad == 2) o2[at + 1] = o2[at];
+            fg_eerr e3 = {{0}};
+            int rc = fg_sampler_create_ordered(tk, NT, dims, &oo[k], o2, bad == 3 ? n - 1 : n, &stored, &e3);
+            CHECK(rc == FG_EINVAL && strstr(e3.msg, bad == 3 ? "entries for" : "stored candidate order is wrong at entry"),
+                  "case %d, tampered order %d: rc %d '%s'", k, bad, rc, e3.msg);
+            free(o2);
+        }
+        fg_sampler_destroy(fresh);
+        free(order); free(pa); free(pb); free(oa); free(ob);
+        for (int t = 0; t < NT; t++) free(one[t]);
+    }
+
+    /* Errors. */
     CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, &err) == FG_EINVAL, "short take accepted");
     CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s", err.msg);
     fg_eerr err2 = {{0}};

@@ -469,6 +469,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
                 out = NULL;
                 fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
                 r->status = FG_NODE_FAILED;
+                rep->failed++;
                 result = -1;
             } else {
                 out = NULL;

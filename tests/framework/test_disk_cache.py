@@ -164,6 +164,11 @@ check(p.returncode == 2 and p.stderr.endswith(
 none = os.path.join(o.work, "no-cache")
 p, rows = run_report("out7", "--cache-dir", none, e={"FACEGRAPH_CACHE_MAX": "0"})
 check(rows == RAN_ALL and not os.path.exists(none), f"FACEGRAPH_CACHE_MAX=0: no disk cache: {rows}", p)
+blocked = os.path.join(o.work, "a-file")
+open(blocked, "w").close()
+p, rows = run_report("out7", "--cache-dir", os.path.join(blocked, "nodes"))
+check(rows == RAN_ALL and p.stderr.count("not kept in the node cache: cannot create") == 1
+      and "Not a directory" in p.stderr, f"an unusable cache dir: one warning, the run goes on: {rows}", p)
 one = max(os.path.getsize(f) for f in entries(other))
 small = os.path.join(o.work, "small-cache")
 for v in (1.5, 2.5, 3.5):

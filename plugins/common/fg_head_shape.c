@@ -167,6 +167,7 @@ static double face_h(double x, double y, double z, double mouth_lon) {
     base += 6.0 * gauss2(ax, y, 50, 8, 17, 13);
     base += 3.5 * gauss2(ax, y, 62, 6, 15, 13); /* zygomatic arch: wider cheekbones */
     base += 2.5 * gauss2(ax, y, 38, 0, 14, 10);
+    base += 3.0 * gauss2(ax, y, 54, -5, 30, 13); /* fills the trough below the cheekbones */
     base -= 3.0 * gauss2(ax, y, 64, 46, 12, 20);
     base += 2.5 * gauss2(ax, y, 0, -80, 15, 10);
     base -= 2.0 * gauss2(ax, y, 0, -62, 18, 5);

@@ -5,6 +5,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#if defined(__GNUC__)
+#define PREFETCH(p) __builtin_prefetch(p)
+#else
+#define PREFETCH(p) ((void)(p))
+#endif
+
 enum { FG_SAMPLER_KEY_DIMS = 3, FG_SAMPLER_KEYS_MAX = 2 * FG_SAMPLER_KEY_DIMS };
 
 struct fg_sampler {
@@ -220,6 +226,14 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
     size_t bad = n, cur = 0;
     float p2 = 0;
     for (size_t j = 0; j < n; j++) {
+        /* The order visits windows at random: fetch ahead (the pointer
+         * 16 entries on, the window 8 on) so the misses overlap. */
+        if (j + 16 < n && order[j + 16] < n) PREFETCH(&s->cand_win[order[j + 16]]);
+        if (j + 8 < n && order[j + 8] < n) {
+            const float *ahead = s->cand_win[order[j + 8]];
+            PREFETCH(ahead);
+            PREFETCH(ahead + B1);
+        }
         uint32_t i = order[j];
         if (i >= n || (seen[i >> 3] >> (i & 7) & 1)) { bad = j; break; }
         seen[i >> 3] |= (uint8_t)(1u << (i & 7));

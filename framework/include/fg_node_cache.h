@@ -3,8 +3,8 @@
  *
  * One file per node key in one directory (default: the cache dir of
  * fg_host_cache_dir_path() + "/nodes"), named <key as 16 hex digits>.fgn:
- *   "FGNC"  u32 format  u64 key  u32 output count  u32 warning count
- *   warnings (strings)   per output: port id (string) and its blob
+ *   "FGNC"  u32 format  u64 key  node type ("fg.tts.espeak/1", string)
+ *   u32 output count  u32 warning count  warnings (strings)   per output: port id (string) and its blob
  *   (fg_buffer_io.h)   u32 CRC-32 of everything before it but the blobs,
  *   which carry their own (so each byte is checked once)
  * Written to a temporary file in the same directory and renamed, so a
@@ -47,14 +47,14 @@ typedef struct fg_node_warnings {
 int fg_node_warnings_add(fg_node_warnings *w, const char *msg);
 void fg_node_warnings_free(fg_node_warnings *w);
 
-/* Outputs stored under key.  On a hit returns 0 with out[0..n) set (new
+/* Outputs of a node of `type` (its full id) stored under key.  On a hit returns 0 with out[0..n) set (new
  * buffers, the caller's) and *warnings filled; on a miss -1 (out zeroed;
  * if why is given, the reason a file that was there was refused). */
-int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports, fg_buffer **out,
-                       fg_node_warnings *warnings, char *why, size_t why_size);
+int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
+                       fg_buffer **out, fg_node_warnings *warnings, char *why, size_t why_size);
 /* Store outputs under key.  Returns 0, or -1 with a reason (the run goes
  * on without it). */
-int fg_node_cache_store(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports,
+int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
                         fg_buffer *const *out, const fg_node_warnings *warnings, char *why, size_t why_size);
 /* Bytes written by store since the last evict. */
 uint64_t fg_node_cache_written(const fg_node_cache *c);

@@ -102,8 +102,8 @@ done:
 
 #define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto miss; } while (0)
 
-int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports, fg_buffer **out,
-                       fg_node_warnings *warnings, char *why_arg, size_t why_size_arg) {
+int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
+                       fg_buffer **out, fg_node_warnings *warnings, char *why_arg, size_t why_size_arg) {
     char why_local[8];
     char *why = why_arg ? why_arg : why_local;
     size_t why_size = why_arg ? why_size_arg : sizeof why_local;
@@ -113,7 +113,7 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_p
     size_t len = 0;
     int missing = 0;
     unsigned char *data = path ? read_all(path, &len, &missing) : NULL;
-    char *port = NULL;
+    char *port = NULL, *stored_type = NULL;
     if (!data) {
         if (!missing) REFUSE("cannot read %s", path ? path : "the cache file");
         goto miss;
@@ -123,12 +123,15 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_p
     unsigned char magic[4];
     uint32_t format, count, nwarn;
     uint64_t k;
-    if (fg_read_bytes(&r, magic, 4) || fg_read_u32(&r, &format) || fg_read_u64(&r, &k) || fg_read_u32(&r, &count) ||
-        fg_read_u32(&r, &nwarn))
-        REFUSE("truncated header");
+    if (fg_read_bytes(&r, magic, 4) || fg_read_u32(&r, &format)) REFUSE("truncated header");
     if (memcmp(magic, "FGNC", 4) != 0) REFUSE("not a node cache file");
     if (format != FG_NODE_CACHE_FORMAT) REFUSE("format %u, this build reads %d", format, FG_NODE_CACHE_FORMAT);
+    if (fg_read_u64(&r, &k) || fg_read_str_alloc(&r, &stored_type, 256) || fg_read_u32(&r, &count) ||
+        fg_read_u32(&r, &nwarn))
+        REFUSE("truncated header");
     if (k != key) REFUSE("holds key %016llx", (unsigned long long)k);
+    if (!stored_type || strcmp(stored_type, type) != 0)
+        REFUSE("holds a %s node's outputs, not %s's", stored_type ? stored_type : "(no type)", type);
     if (count != n) REFUSE("%u outputs, the node has %zu", count, n);
     if (nwarn > r.left / 8) REFUSE("bad warning count %u", nwarn);
     for (uint32_t i = 0; i < nwarn; i++) {
@@ -160,12 +163,14 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_p
     if (crc != (uint32_t)(data[len - 4] | data[len - 3] << 8 | data[len - 2] << 16 | (uint32_t)data[len - 1] << 24))
         REFUSE("checksum mismatch");
     free(data);
+    free(stored_type);
     /* Recently used: what eviction goes by (atime is often not kept). */
     utimensat(AT_FDCWD, path, NULL, 0);
     free(path);
     return 0;
 miss:
     free(port);
+    free(stored_type);
     free(data);
     free(path);
     for (size_t o = 0; o < n; o++) {
@@ -179,7 +184,7 @@ miss:
 #undef REFUSE
 #define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto done; } while (0)
 
-int fg_node_cache_store(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_port *ports,
+int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
                         fg_buffer *const *out, const fg_node_warnings *warnings, char *why, size_t why_size) {
     fg_bytes b = {0};
     char *path = NULL, *tmp = NULL;
@@ -187,6 +192,7 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, size_t n, const fg_plan_
     fg_bytes_put(&b, "FGNC", 4);
     fg_bytes_u32(&b, FG_NODE_CACHE_FORMAT);
     fg_bytes_u64(&b, key);
+    fg_bytes_str(&b, type);
     fg_bytes_u32(&b, (uint32_t)n);
     fg_bytes_u32(&b, (uint32_t)warnings->count);
     for (size_t i = 0; i < warnings->count; i++) fg_bytes_str(&b, warnings->items[i]);

@@ -415,7 +415,8 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         char why[256] = "";
         if (!reuse) entry_clear(e);
         int loaded = !reuse && on_disk &&
-                     fg_node_cache_load(rt->disk, key, pn->output_count, pn->outputs, out, &stored, why, sizeof why) == 0;
+                     fg_node_cache_load(rt->disk, key, pn->type->full_id, pn->output_count, pn->outputs, out, &stored,
+                                        why, sizeof why) == 0;
         if (reuse) {
             r->status = FG_NODE_CACHED;
             r->cached_from = FG_CACHED_MEMORY;
@@ -476,8 +477,8 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
                 r->status = FG_NODE_RAN;
                 rep->ran++;
                 if (on_disk && !cap.lost && !unsettled &&
-                    fg_node_cache_store(rt->disk, key, pn->output_count, pn->outputs, e->outputs, &cap.warnings, why,
-                                        sizeof why) &&
+                    fg_node_cache_store(rt->disk, key, pn->type->full_id, pn->output_count, pn->outputs, e->outputs,
+                                        &cap.warnings, why, sizeof why) &&
                     !rt->disk_warned) {
                     /* The run goes on without it; once is enough to know. */
                     char *m = fg_strfmt("not kept in the node cache: %s", why);

@@ -53,7 +53,9 @@ typedef struct fg_node_report {
     const char *id;       /* borrowed from the plan                        */
     const char *type;     /* "fg.viseme.spline/1"                          */
     int status;           /* fg_node_status                                */
-    double ms;            /* wall time of create+process+destroy           */
+    double ms;            /* wall time of create+process+destroy (and of
+                             writing the outputs to the disk cache), or of
+                             loading them from there                       */
     size_t bytes;         /* size of its outputs                           */
     int cached_from;      /* fg_cache_source when status is FG_NODE_CACHED */
 } fg_node_report;

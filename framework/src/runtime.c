@@ -36,8 +36,10 @@ struct fg_runtime {
     int disk_warned;      /* a failed write was reported (once is enough) */
 };
 
-/* Bump when what the key covers changes meaning, so old disk entries are
- * never mistaken for new ones. */
+/* Bump when what the key covers changes meaning, or when a host service
+ * a node's outputs may depend on changes its results (host->random's
+ * stream, buffer_alloc's zeroing), so entries an older runner left on
+ * disk are never mistaken for this one's. */
 #define KEY_SCHEME "fg.node-key/2"
 
 static double now_ms(void) {

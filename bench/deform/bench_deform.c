@@ -10,7 +10,11 @@
  *     the marker positions, smooth weights over time.  Reported with the
  *     weights built (first run of a graph) and with them cached (the
  *     deformer keeps them while the mesh and params are unchanged, e.g. in
- *     the editor).  Target: under 20 ms for 10 s at 100 fps.
+ *     the editor).  Target: under 20 ms for 10 s at 100 fps.  Each
+ *     phase's median CPU time and page faults are listed (on a virtual
+ *     machine the first touch of a fresh page can cost ~10 us), and the
+ *     process's first run apart: all its memory fresh, as in a one-shot
+ *     `facegraph run`.
  * (b) Evaluating every frame's vertex positions from that motion
  *     (fg_motion_eval: base + weights x shapes) against one OpenBLAS sgemm
  *     of the same size (frames x shapes x 3*vertices).  Target: at least

@@ -204,28 +204,46 @@ static void snap_eye_rims(builder *b, const grid *g) {
     for (int i = 0; i < g->nlon; i++) {
         double lon = dir_lon(g, i);
         /* Signs from the unmoved grid: a vertex moved onto one rim must
-         * not be taken for a crossing of the next pair. */
+         * not be taken for a crossing of the next pair.  pa, pb: rows j,
+         * j + 1 as placed (row j + 1 is read before anything in this pair
+         * moves). */
         int moved_row = -1;
         double pa[3], pb[3];
-        skin_point(g->lat[1], lon, g->mouth_lon, pa);
+        uint32_t v1 = gvid(g, 1, i, 0);
+        for (int c = 0; c < 3; c++) pa[c] = b->pos[3 * v1 + c];
         for (int j = 1; j + 1 < g->nlat; j++, memcpy(pa, pb, sizeof pa)) {
-            skin_point(g->lat[j + 1], lon, g->mouth_lon, pb);
+            uint32_t vb = gvid(g, j + 1, i, 0);
+            for (int c = 0; c < 3; c++) pb[c] = b->pos[3 * vb + c];
             if (pa[2] < 10 || pb[2] < 10) continue;
             double sa = fg_head_shape_eye_sd(pa), sb = fg_head_shape_eye_sd(pb);
             if ((sa < 0) == (sb < 0)) continue;
             int row = fabs(sa) < fabs(sb) ? j : j + 1;
             if (row == moved_row) row = row == j ? j + 1 : j; /* each vertex moves once */
-            double lo = g->lat[j], hi = g->lat[j + 1], slo = sa, q[3];
-            for (int it = 0; it < 40; it++) {
-                double mid = 0.5 * (lo + hi);
+            /* Root of sd along the column: false position with the
+             * Illinois rule (a few skin evaluations; each costs a ray
+             * march).  Where the surface jumps across the rim instead, the
+             * vertex goes to the jump's outer end: on the lid, not under
+             * the eyeball. */
+            double lo = g->lat[j], hi = g->lat[j + 1], slo = sa, shi = sb, q[3], out_lat = NAN;
+            int side = 0;
+            for (int it = 0; it < 24 && fabs(hi - lo) > 1e-9; it++) {
+                double mid = (lo * shi - hi * slo) / (shi - slo);
+                if (!(mid > lo && mid < hi)) mid = 0.5 * (lo + hi);
                 skin_point(mid, lon, g->mouth_lon, q);
                 double sm = fg_head_shape_eye_sd(q);
-                if ((sm < 0) == (slo < 0)) { lo = mid; slo = sm; }
-                else hi = mid;
+                if ((sm < 0) == (slo < 0)) {
+                    lo = mid; slo = sm;
+                    if (side == -1) shi *= 0.5;
+                    side = -1;
+                } else {
+                    hi = mid; shi = sm;
+                    if (side == 1) slo *= 0.5;
+                    side = 1;
+                }
+                if (fabs(sm) < 1e-4) { out_lat = mid; break; } /* on the rim within 0.1 um */
             }
-            /* the outside end of the bracket: the moved vertex stays on
-             * the lid, not under the eyeball */
-            skin_point(slo < 0 ? hi : lo, lon, g->mouth_lon, q);
+            if (isnan(out_lat)) out_lat = slo < 0 ? hi : lo; /* a jump, not a root: its outer end */
+            skin_point(out_lat, lon, g->mouth_lon, q);
             uint32_t v = gvid(g, row, i, 0);
             for (int c = 0; c < 3; c++) b->pos[3 * v + c] = (float)q[c];
             moved_row = row;

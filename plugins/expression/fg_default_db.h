@@ -20,8 +20,9 @@
  *   2: clearly performed emotions (intensity 60-100 % of a near-apex take),
  *      realistic AU amplitudes, 0.1 mm marker noise, 9 Hz noise filter,
  *      monotone cubic time warp.
- *   3: schema 2 (the sampler's stored index). */
-#define FG_DEFAULT_DB_VERSION 3
+ *   3: schema 2 (the sampler's stored index), grid of 8 per bucket;
+ *   4: the same with 256 per bucket (a version-3 order no longer checks). */
+#define FG_DEFAULT_DB_VERSION 4
 #define FG_DEFAULT_DB_SENTENCES 40
 #define FG_DEFAULT_DB_SEED 1
 

@@ -265,6 +265,7 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
     x.emotion = e;
     x.patch = FG_SAMPLER_DEFAULT_PATCH;
     x.boundary = FG_SAMPLER_DEFAULT_BOUNDARY;
+    x.bucket_items = FG_SAMPLER_BUCKET_ITEMS;
     x.take_ids = malloc((n + 1) * sizeof *x.take_ids);
     x.take_frames = malloc((n + 1) * sizeof *x.take_frames);
     fg_sampler_take *st = malloc((n + 1) * sizeof *st);

@@ -30,8 +30,8 @@ struct fg_edb {
 #define SAMPLER_SQL                                                                              \
     "CREATE TABLE sampler(emotion INTEGER PRIMARY KEY, patch INTEGER NOT NULL,"                  \
     " boundary INTEGER NOT NULL, take_count INTEGER NOT NULL, frames INTEGER NOT NULL,"          \
-    " candidates INTEGER NOT NULL, takes BLOB NOT NULL, coeffs BLOB NOT NULL,"                   \
-    " candidate_order BLOB NOT NULL);"
+    " candidates INTEGER NOT NULL, bucket_items INTEGER NOT NULL, takes BLOB NOT NULL,"          \
+    " coeffs BLOB NOT NULL, candidate_order BLOB NOT NULL);"
 
 static const char *const schema_sql =
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
@@ -790,7 +790,7 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
         tk[2 * i + 1] = (int64_t)x->take_frames[i];
     }
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO sampler VALUES(?,?,?,?,?,?,?,?,?)", &st, err)) {
+    if (prepare(db, "INSERT OR REPLACE INTO sampler VALUES(?,?,?,?,?,?,?,?,?,?)", &st, err)) {
         free(tk);
         return FG_EIO;
     }
@@ -800,12 +800,13 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
     sqlite3_bind_int64(st, 4, (sqlite3_int64)x->take_count);
     sqlite3_bind_int64(st, 5, (sqlite3_int64)x->frames);
     sqlite3_bind_int64(st, 6, (sqlite3_int64)x->candidates);
-    /* zeroblob-free: a NULL pointer with 0 bytes would bind NULL. */
+    sqlite3_bind_int64(st, 7, (sqlite3_int64)x->bucket_items);
+    /* A NULL pointer with 0 bytes would bind NULL, not an empty blob. */
     static const char none[1];
-    sqlite3_bind_blob64(st, 7, x->take_count ? (const void *)tk : none, x->take_count * 16, SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 8, x->frames ? (const void *)x->coeffs : none,
+    sqlite3_bind_blob64(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, SQLITE_STATIC);
+    sqlite3_bind_blob64(st, 9, x->frames ? (const void *)x->coeffs : none,
                         x->frames * FG_EDB_PCA_DIMS * sizeof(float), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 9, x->candidates ? (const void *)x->order : none,
+    sqlite3_bind_blob64(st, 10, x->candidates ? (const void *)x->order : none,
                         x->candidates * sizeof(uint32_t), SQLITE_STATIC);
     int rc = step_done(db, st, err, "writing the sampler index");
     free(tk);
@@ -858,13 +859,14 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     memset(x, 0, sizeof *x);
     x->emotion = emotion;
     sqlite3_stmt *st;
-    if (prepare(db, "SELECT patch, boundary, take_count, frames, candidates FROM sampler WHERE emotion = ?", &st,
+    if (prepare(db, "SELECT patch, boundary, take_count, frames, candidates, bucket_items FROM sampler"
+                    " WHERE emotion = ?", &st,
                 err))
         return FG_EIO;
     sqlite3_bind_int(st, 1, emotion);
     int s = sqlite3_step(st);
-    sqlite3_int64 v[5] = {0};
-    for (int c = 0; c < 5 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
+    sqlite3_int64 v[6] = {0};
+    for (int c = 0; c < 6 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
     sqlite3_finalize(st);
     if (s != SQLITE_ROW) {
         if (s != SQLITE_DONE) return sql_fail(db, err, "reading the sampler index");
@@ -873,7 +875,7 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
         return FG_EINVAL;
     }
     if (v[0] < 2 || v[0] > 100000 || v[1] < 1 || v[1] >= v[0] || v[2] < 0 || v[2] > 10000000 || v[3] < 0 ||
-        v[3] > 100000000 || v[4] < 0 || v[4] > v[3]) {
+        v[3] > 100000000 || v[4] < 0 || v[4] > v[3] || v[5] < 1 || v[5] > 1000000) {
         fg_eerr_set(err, "%s: sampler index of '%s' has bad sizes (patch %lld, boundary %lld, %lld takes, %lld frames,"
                     " %lld candidates)", db->path, fg_emotion_names[emotion], (long long)v[0], (long long)v[1],
                     (long long)v[2], (long long)v[3], (long long)v[4]);
@@ -884,6 +886,7 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     x->take_count = (size_t)v[2];
     x->frames = (size_t)v[3];
     x->candidates = (size_t)v[4];
+    x->bucket_items = (size_t)v[5];
     int64_t *tk = NULL;
     size_t cbytes = x->frames * FG_EDB_PCA_DIMS * sizeof(float), obytes = x->candidates * sizeof(uint32_t);
     int rc = read_sampler_blob(db, emotion, "takes", x->take_count * 16, NULL, (void **)&tk, err);
@@ -1069,6 +1072,10 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
             }
             if (!same) {
                 problem(c, "sampler '%s': takes or coefficients differ from the coeffs table", fg_emotion_names[e]);
+            } else if (x.bucket_items != FG_SAMPLER_BUCKET_ITEMS) {
+                problem(c, "sampler '%s': order made for %zu candidates per bucket, this facegraph uses %d"
+                        " (it samples correctly but sorts at every open; rebuild with 'facegraph db build')",
+                        fg_emotion_names[e], x.bucket_items, FG_SAMPLER_BUCKET_ITEMS);
             } else {
                 fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED};
                 fg_sampler *s = NULL;

@@ -16,16 +16,17 @@
  *          samples)               PCA per emotion (float32 / float64 blobs)
  *   coeffs(take_id, frames, dims, data)      PCA coefficients per take
  *   sampler(emotion, patch, boundary, take_count, frames, candidates,
- *           takes, coeffs, candidate_order)  (schema 2) what the sampler
+ *           bucket_items, takes, coeffs, candidate_order)  (schema 2) what the sampler
  *                                 needs in one row per emotion (emotion is
  *                                 the fg_emotion_index, so the row is its
  *                                 rowid): the emotion's takes (int64 id,
  *                                 int64 frames pairs), their coefficients
  *                                 concatenated in take-id order, and the
  *                                 candidate order of fg_sampler's index for
- *                                 patch/boundary (empty if no take is long
- *                                 enough): reading it is three blob reads
- *                                 and an O(n) check instead of a sort.
+ *                                 patch/boundary and its grid (bucket_items;
+ *                                 empty if no take is long enough): reading
+ *                                 it is three blob reads and an O(n) check
+ *                                 instead of a sort.
  * The schema version is PRAGMA user_version (FG_EDB_SCHEMA_VERSION) and
  * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY; a
  * version-1 file is refused by readers ("rebuild with facegraph db build")
@@ -152,6 +153,7 @@ void fg_edb_model_free(fg_edb_model *m);
 typedef struct fg_edb_sampler {
     int emotion;
     size_t patch, boundary;  /* the options candidate_order was made for   */
+    size_t bucket_items;     /* and its grid (FG_SAMPLER_BUCKET_ITEMS)      */
     size_t take_count;
     int64_t *take_ids;       /* ascending                                   */
     size_t *take_frames;

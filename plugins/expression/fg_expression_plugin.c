@@ -173,8 +173,10 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         if (!st || !syn) { rc = FG_ENOMEM; goto fail; }
         for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * K5)
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
-        /* The stored order serves the patch and boundary it was made for. */
-        if (sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary)
+        /* The stored order serves the patch, boundary and grid it was made
+         * for; otherwise the index is built here (same result, slower). */
+        if (sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
+            sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS)
             rc = fg_sampler_create_ordered(st, sx.take_count, K5, &so, sx.order, sx.candidates, &s, &err);
         else
             rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, &err);

@@ -95,7 +95,7 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     s->dims = dims;
     s->count = n;
     s->takes = takes;
-    s->nb = n / 8 + 1;
+    s->nb = n / FG_SAMPLER_BUCKET_ITEMS + 1;
     /* The key terms: the first FG_SAMPLER_KEY_DIMS coefficients of the first
      * and the last boundary frame (the leading PCs carry most variance). */
     size_t B = opts->boundary, nk = 0, kd = dims < FG_SAMPLER_KEY_DIMS ? dims : FG_SAMPLER_KEY_DIMS;

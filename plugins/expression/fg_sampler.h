@@ -35,6 +35,10 @@
  * index for these. */
 #define FG_SAMPLER_DEFAULT_PATCH 30
 #define FG_SAMPLER_DEFAULT_BOUNDARY 5
+/* Candidates per bucket of the index grid, on average (n / this + 1
+ * buckets): a stored order is only valid for the grid it was made for.
+ * Wide buckets cost a longer bisection but far fewer bucket visits. */
+#define FG_SAMPLER_BUCKET_ITEMS 256
 
 typedef struct fg_sampler_take {
     int64_t id;            /* the database take id (reported in patches)  */

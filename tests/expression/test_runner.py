@@ -268,6 +268,19 @@ p = run("db", "check", badorder)
 check(p.returncode == 2 and "sampler 'happy': stored candidate order is wrong" in p.stderr, "db check finds a bad order", p)
 p = run("db", "check", noidx)
 check(p.returncode == 2 and "model 'happy' has no sampler index" in p.stderr, "db check finds a missing index", p)
+# An order made for another index grid (an older facegraph): indexed at
+# open instead, the same motion; db check says so.
+othergrid = os.path.join(o.work, "othergrid.db")
+shutil.copy(db, othergrid)
+c = sqlite3.connect(othergrid)
+c.execute("UPDATE sampler SET bucket_items = 8")
+c.commit()
+c.close()
+p = run("run", sampler_graph("othergrid.json", othergrid), "--out", "o10", "--quiet")
+check(p.returncode == 0 and open(os.path.join(o.work, "o10", "motion.weights.npy"), "rb").read() == wbytes,
+      "an order for another grid: indexed at open, the same motion", p)
+p = run("db", "check", othergrid)
+check(p.returncode == 2 and "order made for 8 candidates per bucket" in p.stderr, "db check names the other grid", p)
 # Another patch or boundary than the stored index's: indexed at open, same rules.
 p = run("run", sampler_graph("p20.json", db, extra={"patch_frames": 20, "boundary_frames": 4}), "--out", "o8", "--quiet")
 if p.returncode == 0:

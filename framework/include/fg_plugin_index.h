@@ -3,12 +3,13 @@
  * identity, so a start of the runner need not dlopen a file it has seen.
  *
  * The index is a JSON file in the cache dir (plugin-index-1.json): one
- * entry per plugin file — its real path, size, mtime (with nanoseconds),
- * inode and device, the node types ("id/major") and command names it
- * declares, or the reason it was refused.  An entry is only trusted while
- * the file's identity still matches; an index written by a host with other
- * rules (ABI, struct sizes, checks) is ignored as a whole, and so is one
- * that does not parse.  It is a cache: losing it costs time, never results.
+ * entry per plugin file — its real path, size, mtime and ctime (with
+ * nanoseconds), inode and device, the node types ("id/major") and command
+ * names it declares, or the reason it was refused, and a checksum of all
+ * that.  An entry is only trusted while the file's identity still matches
+ * and its checksum is right; an index written by a host with other rules
+ * (ABI, struct sizes, checks) is ignored as a whole, and so is one that
+ * does not parse.  It is a cache: losing it costs time, never results.
  */
 #ifndef FG_PLUGIN_INDEX_H
 #define FG_PLUGIN_INDEX_H
@@ -18,8 +19,8 @@
 
 typedef struct fg_file_id {
     uint64_t size, ino, dev;
-    int64_t mtime_s;
-    int64_t mtime_ns;
+    int64_t mtime_s, mtime_ns;
+    int64_t ctime_s, ctime_ns; /* a file edited with its mtime put back */
 } fg_file_id;
 
 /* stat() the file (following links).  0 ok, -1 with errno. */

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_plugin_index.h"
 #include "fg_error.h"
+#include "fg_hash.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -23,12 +24,30 @@ int fg_file_id_of(const char *path, fg_file_id *id) {
     id->dev = (uint64_t)st.st_dev;
     id->mtime_s = (int64_t)st.st_mtim.tv_sec;
     id->mtime_ns = (int64_t)st.st_mtim.tv_nsec;
+    id->ctime_s = (int64_t)st.st_ctim.tv_sec;
+    id->ctime_ns = (int64_t)st.st_ctim.tv_nsec;
     return 0;
 }
 
 int fg_file_id_equal(const fg_file_id *a, const fg_file_id *b) {
     return a->size == b->size && a->ino == b->ino && a->dev == b->dev && a->mtime_s == b->mtime_s &&
-           a->mtime_ns == b->mtime_ns;
+           a->mtime_ns == b->mtime_ns && a->ctime_s == b->ctime_s && a->ctime_ns == b->ctime_ns;
+}
+
+/* The checksum an entry is stored with: a damaged entry that still parses
+ * (a type id cut short, a digit changed) is dropped, not believed. */
+static char *entry_sum(const fg_index_entry *e) {
+    fg_hasher h;
+    fg_hash_init(&h);
+    fg_hash_str(&h, e->file);
+    const uint64_t nums[] = {e->id.size, e->id.ino, e->id.dev, (uint64_t)e->id.mtime_s, (uint64_t)e->id.mtime_ns,
+                             (uint64_t)e->id.ctime_s, (uint64_t)e->id.ctime_ns, e->type_count, e->command_count};
+    for (size_t i = 0; i < sizeof nums / sizeof *nums; i++) fg_hash_u64(&h, nums[i]);
+    fg_hash_str(&h, e->plugin ? e->plugin : "");
+    fg_hash_str(&h, e->refused ? e->refused : "");
+    for (size_t i = 0; i < e->type_count; i++) fg_hash_str(&h, e->types[i]);
+    for (size_t i = 0; i < e->command_count; i++) fg_hash_str(&h, e->commands[i]);
+    return fg_strfmt("%016llx", (unsigned long long)fg_hash_final(&h));
 }
 
 int fg_index_list_add(char ***list, size_t *count, const char *s) {
@@ -154,19 +173,28 @@ static int get_opt_string(const cJSON *o, const char *key, char **out) {
 static int read_entry(const cJSON *o, fg_index_entry *e) {
     memset(e, 0, sizeof *e);
     const cJSON *file = cJSON_GetObjectItemCaseSensitive(o, "file");
-    uint64_t ms, mns;
-    if (!cJSON_IsObject(o) || !cJSON_IsString(file) || file->valuestring[0] != '/' ||
+    const cJSON *sum = cJSON_GetObjectItemCaseSensitive(o, "sum");
+    uint64_t ms, mns, cs, cns;
+    char *want = NULL;
+    if (!cJSON_IsObject(o) || !cJSON_IsString(file) || file->valuestring[0] != '/' || !cJSON_IsString(sum) ||
         get_u64(o, "size", &e->id.size) || get_u64(o, "ino", &e->id.ino) || get_u64(o, "dev", &e->id.dev) ||
         get_u64(o, "mtime", &ms) || get_u64(o, "mtime_ns", &mns) || mns >= 1000000000u ||
+        get_u64(o, "ctime", &cs) || get_u64(o, "ctime_ns", &cns) || cns >= 1000000000u ||
         !(e->file = fg_strdup(file->valuestring)) || get_opt_string(o, "plugin", &e->plugin) ||
         get_opt_string(o, "refused", &e->refused) || get_strings(o, "types", &e->types, &e->type_count) ||
-        get_strings(o, "commands", &e->commands, &e->command_count)) {
-        fg_index_entry_clear(e);
-        return -1;
-    }
+        get_strings(o, "commands", &e->commands, &e->command_count))
+        goto bad;
     e->id.mtime_s = (int64_t)ms;
     e->id.mtime_ns = (int64_t)mns;
+    e->id.ctime_s = (int64_t)cs;
+    e->id.ctime_ns = (int64_t)cns;
+    if (!(want = entry_sum(e)) || strcmp(want, sum->valuestring) != 0) goto bad;
+    free(want);
     return 0;
+bad:
+    free(want);
+    fg_index_entry_clear(e);
+    return -1;
 }
 
 int fg_plugin_index_read(fg_plugin_index *ix, const char *path, const char *host_key) {
@@ -214,12 +242,17 @@ static char *index_text(const fg_plugin_index *ix, const char *host_key) {
         cJSON_AddNumberToObject(o, "size", (double)e->id.size);
         cJSON_AddNumberToObject(o, "mtime", (double)e->id.mtime_s);
         cJSON_AddNumberToObject(o, "mtime_ns", (double)e->id.mtime_ns);
+        cJSON_AddNumberToObject(o, "ctime", (double)e->id.ctime_s);
+        cJSON_AddNumberToObject(o, "ctime_ns", (double)e->id.ctime_ns);
         cJSON_AddNumberToObject(o, "ino", (double)e->id.ino);
         cJSON_AddNumberToObject(o, "dev", (double)e->id.dev);
         if (e->plugin) cJSON_AddStringToObject(o, "plugin", e->plugin);
         cJSON_AddItemToObject(o, "types", strings_json(e->types, e->type_count));
         cJSON_AddItemToObject(o, "commands", strings_json(e->commands, e->command_count));
         if (e->refused) cJSON_AddStringToObject(o, "refused", e->refused);
+        char *sum = entry_sum(e);
+        if (sum) cJSON_AddStringToObject(o, "sum", sum);
+        free(sum);
         cJSON_AddItemToArray(files, o);
     }
     char *s = files ? cJSON_Print(root) : NULL;

@@ -111,9 +111,7 @@ shutil.copy2(os.path.join(built, "fg_counted.so"), counted)
 p = run(o, "validate", uses, env=env)
 check(p.returncode == 0, "the good file again is accepted again", p)
 
-# Changed behind the index's back (same size, mtime and inode put back):
-# the index is trusted at start, but the file's real contents win on first
-# use and the index is corrected.
+# Changed in place with its size and mtime put back: the ctime still tells.
 good = open(os.path.join(built, "fg_counted.so"), "rb").read()
 badbin = open(os.path.join(built, "fg_counted_bad.so"), "rb").read()
 if len(good) == len(badbin):
@@ -122,10 +120,24 @@ if len(good) == len(badbin):
         f.write(badbin)
     os.utime(counted, ns=(st.st_atime_ns, st.st_mtime_ns))
     p = run(o, "validate", uses, env=env)
-    check(p.returncode == 2 and "its plugin " in p.stderr and "was refused: built for ABI 2" in p.stderr,
-          "a file changed in place is refused on first use", p)
+    check(p.returncode == 2 and "fg_counted.so refused: built for ABI 2" in p.stderr,
+          "a file changed in place (mtime put back) is opened again and refused", p)
     check((entry(counted) or {}).get("refused", "").startswith("built for ABI 2"), "... and the index corrected")
     shutil.copy2(os.path.join(built, "fg_counted.so"), counted)
+
+# An entry damaged so that it still parses (its type renamed): its checksum
+# no longer matches, so the file is opened and indexed again.
+p = run(o, "validate", uses, env=env)
+ix = index_json()
+for e in ix["files"]:
+    if e["file"] == os.path.realpath(counted):
+        e["types"] = ["test.countee/1"]
+with open(index, "w") as f:
+    json.dump(ix, f)
+n = loads()
+p = run(o, "validate", uses, env=env)
+check(p.returncode == 0 and loads() == n + 1 and entry(counted)["types"] == ["test.counted/1"],
+      "a damaged entry is not believed", p)
 
 # A corrupt or truncated index is ignored and rebuilt.
 text = open(index).read()

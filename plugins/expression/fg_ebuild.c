@@ -306,7 +306,19 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
     return rc;
 }
 
+static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err);
+
 int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err) {
+    /* The LAPACK work is on small matrices (D x D, D = 3 x markers): BLAS
+     * threads only spin (sched_yield) against this one for the cores. */
+    int threads = openblas_get_num_threads();
+    openblas_set_num_threads(1);
+    int rc = build_run(path, o, rep, err);
+    openblas_set_num_threads(threads);
+    return rc;
+}
+
+static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err) {
     fg_edb *db = NULL;
     fg_edb_markers m;
     memset(&m, 0, sizeof m);

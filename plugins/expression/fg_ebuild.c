@@ -325,7 +325,8 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     memset(rep, 0, sizeof *rep);
     fg_edb_take *takes = NULL;
     size_t n = 0;
-    float **aligned = NULL, *pure = NULL, *ref = NULL;
+    float **aligned = NULL, *pure = NULL, *ref = NULL, *frames_block = NULL;
+    size_t *frames_at = NULL;
     uint8_t *stable = NULL;
     double *kn = NULL, *kt = NULL;
     int rc = fg_edb_open(path, 0, &db, err), in_tx = 0;
@@ -335,7 +336,12 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     stable = calloc(K, 1);
     ref = malloc(D * sizeof *ref);
     aligned = calloc(n + 1, sizeof *aligned);
-    if (!stable || !ref || !aligned) { rc = FG_ENOMEM; goto done; }
+    frames_at = calloc(n + 1, sizeof *frames_at);
+    if (!stable || !ref || !aligned || !frames_at) { rc = FG_ENOMEM; goto done; }
+    /* Every take's frames in one block (all are aligned before any is
+     * warped): huge pages instead of a page fault per 4 KiB of capture. */
+    for (size_t i = 0; i < n; i++) frames_at[i + 1] = frames_at[i] + takes[i].frames * D;
+    if (!(frames_block = fg_big_alloc((frames_at[n] + 1) * sizeof *frames_block))) { rc = FG_ENOMEM; goto done; }
     fg_au_stable_markers(m.pos, m.groups, m.lost, K, stable);
     for (size_t i = 0; i < n; i++)
         if (takes[i].markers != K) {
@@ -352,9 +358,12 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     for (int pass = 0; pass < 2 && best_take < 0; pass++) {
         for (size_t i = 0; i < n; i++) {
             if (takes[i].emotion != 0) continue;
-            if (!aligned[i] &&
-                (rc = fg_edb_get_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, &aligned[i], err)))
-                goto done;
+            if (!aligned[i]) {
+                if ((rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D,
+                                                frames_block + frames_at[i], err)))
+                    goto done;
+                aligned[i] = frames_block + frames_at[i];
+            }
             for (size_t f = 0; f < takes[i].frames; f++) {
                 if (pass == 0) {
                     double t = (double)f / takes[i].fps;
@@ -387,8 +396,9 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     logf_(o, "reference: take %lld frame %zu (lip gap %.2f mm)", (long long)best_take, best_frame, best);
     /* 2. Align every take. */
     for (size_t i = 0; i < n; i++) {
-        float *raw = aligned[i];
-        if (!raw && (rc = fg_edb_get_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, &raw, err)))
+        float *raw = frames_block + frames_at[i];
+        if (!aligned[i] &&
+            (rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, raw, err)))
             goto done;
         char where[1400];
         snprintf(where, sizeof where, "%.1000s: take %lld (%s)", path, (long long)takes[i].id, takes[i].source);
@@ -533,7 +543,8 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     in_tx = 0;
 done:
     if (in_tx) fg_edb_rollback(db);
-    for (size_t i = 0; aligned && i < n; i++) free(aligned[i]);
+    free(frames_block);
+    free(frames_at);
     free(aligned); free(pure); free(ref); free(stable); free(kn); free(kt);
     fg_edb_takes_free(takes, n);
     fg_edb_markers_free(&m);

@@ -526,6 +526,33 @@ int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t 
     return get_blob(db, q, take_id, count, (void **)out, sizeof(float), table, 0, err);
 }
 
+int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst,
+                          fg_eerr *err) {
+    if (strcmp(table, "raw_frames") && strcmp(table, "pure")) {
+        fg_eerr_set(err, "internal: unknown blob table '%s'", table);
+        return FG_EINTERNAL;
+    }
+    sqlite3_blob *b = NULL;
+    if (sqlite3_blob_open(db->sql, "main", table, "data", take_id, 0, &b) != SQLITE_OK) {
+        fg_eerr_set(err, "%s: take %lld has no %s (%s)", db->path, (long long)take_id, table, sqlite3_errmsg(db->sql));
+        sqlite3_blob_close(b);
+        return FG_EINVAL;
+    }
+    int rc = FG_OK;
+    size_t bytes = count * sizeof(float);
+    if ((size_t)sqlite3_blob_bytes(b) != bytes) {
+        fg_eerr_set(err, "%s: %s of take %lld has %d bytes, expected %zu", db->path, table, (long long)take_id,
+                    sqlite3_blob_bytes(b), bytes);
+        rc = FG_EINVAL;
+    } else if (bytes && sqlite3_blob_read(b, dst, (int)bytes, 0) != SQLITE_OK) {
+        fg_eerr_set(err, "%s: reading %s of take %lld: %s", db->path, table, (long long)take_id,
+                    sqlite3_errmsg(db->sql));
+        rc = FG_EIO;
+    }
+    sqlite3_blob_close(b);
+    return rc;
+}
+
 int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block,
                               fg_eerr *err) {
     sqlite3_stmt *st;

@@ -117,6 +117,10 @@ void fg_edb_takes_free(fg_edb_take *takes, size_t n);
  * coeffs; `count` the number of floats expected (size is checked). */
 int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count,
                          float **out, fg_eerr *err);
+/* The same into dst (count floats), one incremental blob read: no copy,
+ * no allocation (raw_frames or pure). */
+int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst,
+                          fg_eerr *err);
 /* Coefficient sequences of every take of an emotion (ordered by take id):
  * one malloc'd block; takes[i].coeffs points into *block. */
 typedef struct fg_edb_coeffs {

@@ -101,17 +101,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "bench_node_cache: --runs must be in [1, 1000]\n");
         return 2;
     }
-    /* The runner sits next to this program (build/bin). */
-    char self[PATH_MAX], runner_buf[PATH_MAX + 16];
-    if (!runner) {
-        ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-        if (n <= 0) return 1;
-        self[n] = 0;
-        char *slash = strrchr(self, '/');
-        if (slash) *slash = 0;
-        snprintf(runner_buf, sizeof runner_buf, "%s/facegraph", self);
-        runner = runner_buf;
-    }
+    char runner_buf[PATH_MAX + 16];
+    if (!runner && !(runner = bench_runner_beside_self(runner_buf, sizeof runner_buf))) return 1;
     char tmp[] = "/tmp/fg_bench_node_cache.XXXXXX";
     if (!mkdtemp(tmp)) {
         perror("bench_node_cache: mkdtemp");

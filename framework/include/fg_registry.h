@@ -27,6 +27,10 @@ typedef struct fg_plugin {
     void *handle;            /* dlopen handle                              */
     const fg_plugin_entry *entry;
     double open_ms;          /* wall time its dlopen took                  */
+    /* The file's identity (fg_hash_file_identity) taken just before its
+     * dlopen: what the code in memory was loaded from, for cache keys. */
+    uint64_t load_identity;
+    int load_unsettled;      /* the file had changed within FG_FILE_SETTLE_SECONDS */
 } fg_plugin;
 
 typedef struct fg_node_type {

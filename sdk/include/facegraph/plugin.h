@@ -47,7 +47,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 0
+#define FG_ABI_MINOR 1
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -450,7 +450,22 @@ struct fg_host {
     const char *(*output_begin)(const fg_host *h, const char *path);
     int (*output_commit)(const fg_host *h, const char *path);
     void (*output_abort)(const fg_host *h, const char *path);
+
+    /* ABI 1.1.  This node's outputs also depend on a file that no PATH
+     * param names: a library or data it loads, a glTF's external buffers, a
+     * database in the cache dir.  The host then reuses a cached output only
+     * while that file is unchanged.  Call it from process(), once per file
+     * (a missing file may be named too: its appearing counts as a change).
+     * `path` is borrowed for the call.  Returns FG_OK, or FG_ENOMEM, after
+     * which the host keeps nothing of this node's outputs across runs.
+     * A host older than 1.1 lacks it: check FG_HOST_HAS(h, depends_on_file). */
+    int (*depends_on_file)(const fg_host *h, const char *path);
 };
+
+/* 1 if the host h provides the service `member` (a field added in a later
+ * minor ABI version and set). */
+#define FG_HOST_HAS(h, member)                                                                    \
+    ((h)->struct_size >= offsetof(fg_host, member) + sizeof((h)->member) && (h)->member != NULL)
 
 /* ---------------------------------------------------------------------- */
 /* Node descriptors                                                        */

@@ -218,6 +218,23 @@ static int read_all(int fd, void *buf, size_t n, double deadline) {
     return 0;
 }
 
+/* In a fresh child: close every descriptor from 3 up except a and b
+ * (b may be -1). */
+static void close_others(int a, int b) {
+    int lo = a < b ? a : b, hi = a < b ? b : a;
+    if (lo < 0) lo = hi, hi = -1;
+    unsigned from = 3;
+    if (lo >= 3) {
+        if ((unsigned)lo > from) (void)close_range(from, (unsigned)lo - 1, 0);
+        from = (unsigned)lo + 1;
+    }
+    if (hi >= 3) {
+        if ((unsigned)hi > from) (void)close_range(from, (unsigned)hi - 1, 0);
+        from = (unsigned)hi + 1;
+    }
+    (void)close_range(from, ~0U, 0);
+}
+
 /* Start a child running body(fd, audio_fd, arg) with a pipe back (*rfd
  * reads it) and, if rafd, a second one for the samples (*rafd). */
 static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *arg, int *rfd, int *rafd, char *err,
@@ -247,8 +264,11 @@ static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *ar
         return -1;
     }
     if (pid == 0) {
-        close(fds[0]);
-        if (rafd) close(afds[0]);
+        /* Keep only stdio and this child's write ends: a descriptor of
+         * another call's pipe, inherited because that call runs in another
+         * thread, would keep its pipe open after its own child dies (no EOF
+         * for its reader) and could leave that child blocked in write. */
+        close_others(fds[1], afds[1]);
         body(fds[1], afds[1], arg);
         _exit(1);
     }
@@ -261,10 +281,11 @@ static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *ar
     return pid;
 }
 
-/* Close the pipe, stop the child if it overran (st == -2) and reap it;
- * *status gets its wait status. */
-static void end_child(pid_t pid, int fd, int st, int *status) {
-    if (st == -2) kill(pid, SIGKILL);
+/* Close the pipe, stop the child unless it sent everything (stop: it
+ * overran, failed, or the parent gave up reading: a child left running
+ * could block in write forever) and reap it; *status gets its wait status. */
+static void end_child(pid_t pid, int fd, int stop, int *status) {
+    if (stop) kill(pid, SIGKILL);
     close(fd);
     *status = 0;
     while (waitpid(pid, status, 0) < 0 && errno == EINTR) {}
@@ -366,7 +387,7 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
     if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
     if (afd >= 0) close(afd);
     int status;
-    end_child(pid, fd, st, &status);
+    end_child(pid, fd, st != 0 || rc != FG_OK, &status);
     if (rc == FG_OK) {
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
@@ -442,18 +463,21 @@ static int add_listed(listed **v, size_t *n, size_t *cap, const espeak_VOICE *co
     return 0;
 }
 
-/* 1 if an executable `prog` is on PATH (as execvp would find it). */
-static int on_path(const char *prog) {
+int fg_espeak_find_program(const char *prog, char *out, size_t n) {
     const char *path = getenv("PATH");
     if (!path) path = "/bin:/usr/bin";
     while (*path) {
-        size_t n = strcspn(path, ":");
+        size_t k = strcspn(path, ":");
         char full[4200];
-        snprintf(full, sizeof full, "%.*s/%s", (int)(n ? n : 1), n ? path : ".", prog);
-        if (access(full, X_OK) == 0) return 1;
-        path += n;
+        snprintf(full, sizeof full, "%.*s/%s", (int)(k ? k : 1), k ? path : ".", prog);
+        if (access(full, X_OK) == 0) {
+            if (out && n) snprintf(out, n, "%s", full);
+            return 1;
+        }
+        path += k;
         if (*path == ':') path++;
     }
+    if (out && n) out[0] = 0;
     return 0;
 }
 
@@ -486,7 +510,7 @@ static void list_body(int fd, int audio_fd, void *arg) {
     /* An MBROLA voice loads only if espeak-ng can run the mbrola program
      * (it looks for it on PATH): without one, asking espeak-ng would start
      * it twice per voice in vain (~3 s for the 35 voices). */
-    int have_mbrola = on_path("mbrola");
+    int have_mbrola = fg_espeak_find_program("mbrola", NULL, 0);
     for (size_t i = 0; i < n; i++) {
         if (strpbrk(v[i].id, "\t\n") || strpbrk(v[i].name, "\t\n")) continue;
         int mb = strncmp(v[i].id, "mb/", 3) == 0;
@@ -527,7 +551,7 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
         else n += (size_t)got;
     }
     int status;
-    end_child(pid, fd, st, &status);
+    end_child(pid, fd, st != 0, &status);
     if (text) text[n] = 0;
     if (st != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || n < 4 || strcmp(text + n - 4, "end\n") != 0) {
         snprintf(err, errlen, "espeak-ng: listing its voices failed (%s)",

@@ -19,10 +19,16 @@
  * entry to know whether it loads) and kept in the host's cache dir, with
  * the identity (device, inode, size, mtime) of the data directory, its
  * phontab, the library file, and the voices/ and lang/ folders and the
- * folders in them (adding a voice file changes its folder's mtime).  A different identity remakes it.  The data
- * directory is keyed by what espeak-ng looks at to find it:
- * $ESPEAK_DATA_PATH, $HOME/espeak-ng-data, then its built-in path. */
+ * folders in them (adding a voice file changes its folder's mtime), and of
+ * what decides whether MBROLA voices load: the mbrola program espeak-ng
+ * would run (found on PATH) and the folders it takes MBROLA voice data
+ * from (DATA/mbrola, /usr/share/mbrola).  A different identity remakes it.
+ * The data directory is keyed by what espeak-ng looks at to find it:
+ * $ESPEAK_DATA_PATH, $HOME/espeak-ng-data, then its built-in path; the key
+ * also names the mbrola program's path.  A process that keeps the list
+ * (an editor) re-checks the identities at most once a second. */
 #define _POSIX_C_SOURCE 200809L
+#include "fg_espeak_lib.h"
 #include "fg_espeak_voices.h"
 #include "fg_speech.h"
 
@@ -36,9 +42,14 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
-#define CACHE_MAGIC "facegraph espeak-ng voices 1"
+#define CACHE_MAGIC "facegraph espeak-ng voices 2"
+/* Where espeak-ng 1.51 looks for MBROLA voice data besides DATA/mbrola. */
+#define MBROLA_SHARE "/usr/share/mbrola"
+/* How often a kept list's identities are compared with the file system. */
+#define RECHECK_S 1.0
 
 typedef struct voice_entry { int loadable; const char *id, *name; } voice_entry;
 
@@ -48,6 +59,9 @@ typedef struct voice_list {
     const char *data;    /* espeak-ng-data directory */
     size_t count;
     voice_entry *v;
+    const char **stats;  /* its "stat ..." lines */
+    size_t nstats;
+    double checked_at;   /* when they were last compared (monotonic s) */
 } voice_list;
 
 static pthread_mutex_t list_lock = PTHREAD_MUTEX_INITIALIZER;
@@ -57,6 +71,7 @@ static void list_free(voice_list *l) {
     if (!l) return;
     free(l->text);
     free(l->v);
+    free(l->stats);
     free(l);
 }
 
@@ -78,7 +93,15 @@ static void make_key(char *key, size_t n) {
         snprintf(hd, sizeof hd, "%s/espeak-ng-data", home);
         if (!is_dir(hd)) hd[0] = 0;
     }
-    snprintf(key, n, "ESPEAK_DATA_PATH=%s;home=%s;lib=%s", env ? env : "", hd, lib ? lib : "");
+    char mbrola[512];
+    fg_espeak_find_program("mbrola", mbrola, sizeof mbrola);
+    snprintf(key, n, "ESPEAK_DATA_PATH=%s;home=%s;lib=%s;mbrola=%s", env ? env : "", hd, lib ? lib : "", mbrola);
+}
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static uint64_t fnv1a(const char *s) {
@@ -97,13 +120,26 @@ static int stat_line(char *out, size_t n, const char *path) {
                     (long)st.st_mtim.tv_nsec, path);
 }
 
+/* 1 if a "stat ..." line (without its newline) still describes its file. */
+static int stat_fresh(const char *line) {
+    int off = 0;
+    unsigned long long dev, ino;
+    long long size, sec;
+    long nsec;
+    if (sscanf(line + 5, "%llu %llu %lld %lld %ld %n", &dev, &ino, &size, &sec, &nsec, &off) != 5 || !off) return 0;
+    char now[1200], was[1200];
+    stat_line(now, sizeof now, line + 5 + off);
+    snprintf(was, sizeof was, "%s\n", line);
+    return strcmp(now, was) == 0;
+}
+
 /* Parse the cached text in place.  check: compare every stat line with the
  * file system now.  Returns the list, or NULL (malformed, other key, stale). */
 static voice_list *parse(char *text, const char *key, int check) {
     voice_list *l = calloc(1, sizeof *l);
     if (!l) return NULL;
     l->text = text;
-    size_t cap = 0;
+    size_t cap = 0, stats_cap = 0;
     int ended = 0, line_no = 0;
     for (char *line = text, *next; line && *line && !ended; line = next) {
         next = strchr(line, '\n');
@@ -122,12 +158,15 @@ static voice_list *parse(char *text, const char *key, int check) {
             long nsec;
             if (sscanf(line + 5, "%llu %llu %lld %lld %ld %n", &dev, &ino, &size, &sec, &nsec, &off) != 5 || !off)
                 goto bad;
-            if (check) {
-                char now[1200], was[1200];
-                stat_line(now, sizeof now, line + 5 + off);
-                snprintf(was, sizeof was, "%s\n", line);
-                if (strcmp(now, was) != 0) goto bad;
+            if (check && !stat_fresh(line)) goto bad;
+            if (l->nstats == stats_cap) {
+                size_t nc = stats_cap ? 2 * stats_cap : 64;
+                const char **p = realloc(l->stats, nc * sizeof *p);
+                if (!p) goto bad;
+                l->stats = p;
+                stats_cap = nc;
             }
+            l->stats[l->nstats++] = line;
         } else if (!strncmp(line, "version ", 8)) {
         } else if (!strncmp(line, "data ", 5)) {
             l->data = line + 5;
@@ -151,6 +190,7 @@ static voice_list *parse(char *text, const char *key, int check) {
         }
     }
     if (!ended || !l->data || !*l->data || !l->key[0]) goto bad;
+    l->checked_at = now_s();
     return l;
 bad:
     l->text = NULL; /* the caller still owns it */
@@ -191,11 +231,15 @@ static char *build(const char *key, char *err, size_t errlen) {
     snprintf(sub, sizeof sub, "%s/phontab", data);
     k += stat_line(head + k, sizeof head - (size_t)k, sub);
     k += stat_line(head + k, sizeof head - (size_t)k, lib);
-    /* voices/, lang/ and the folders in them: a voice file added or
-     * removed changes its folder's mtime. */
-    static const char *const tops[] = {"voices", "lang"};
-    for (int t = 0; t < 2 && k > 0 && (size_t)k < sizeof head - 1200; t++) {
-        snprintf(sub, sizeof sub, "%s/%s", data, tops[t]);
+    char mbrola[512];
+    if (fg_espeak_find_program("mbrola", mbrola, sizeof mbrola))
+        k += stat_line(head + k, sizeof head - (size_t)k, mbrola);
+    /* voices/, lang/, the MBROLA voice data folders and the folders in
+     * them: a voice file added or removed changes its folder's mtime. */
+    static const char *const tops[] = {"voices", "lang", "mbrola", MBROLA_SHARE};
+    for (int t = 0; t < 4 && k > 0 && (size_t)k < sizeof head - 1200; t++) {
+        if (tops[t][0] == '/') snprintf(sub, sizeof sub, "%s", tops[t]);
+        else snprintf(sub, sizeof sub, "%s/%s", data, tops[t]);
         k += stat_line(head + k, sizeof head - (size_t)k, sub);
         DIR *d = opendir(sub);
         for (struct dirent *e; d && (e = readdir(d)) && (size_t)k < sizeof head - 1200;) {
@@ -240,7 +284,14 @@ static void store(const char *path, const char *text) {
 static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     char key[1024];
     make_key(key, sizeof key);
-    if (kept && strcmp(kept->key, key) == 0) return kept;
+    if (kept && strcmp(kept->key, key) == 0) {
+        double t = now_s();
+        if (t - kept->checked_at < RECHECK_S) return kept;
+        int fresh = 1;
+        for (size_t i = 0; i < kept->nstats && fresh; i++) fresh = stat_fresh(kept->stats[i]);
+        kept->checked_at = t;
+        if (fresh) return kept;
+    }
     char path[1100] = "";
     if (cache_dir && *cache_dir)
         snprintf(path, sizeof path, "%s/espeak-voices-%016llx.txt", cache_dir, (unsigned long long)fnv1a(key));
@@ -268,16 +319,25 @@ static void copy_cut(char *dst, size_t cap, const char *src) {
     dst[n] = 0;
 }
 
-/* Step 2: a file espeak-ng would open as the voice. */
-static int voice_file(const voice_list *l, const char *name) {
-    char v[40], path[1200];
+/* Step 2: the file espeak-ng would open as the voice (path, PATH_CAP
+ * bytes), or 0. */
+#define PATH_CAP 1200
+static int voice_file_path(const voice_list *l, const char *name, char *path) {
+    char v[40];
     copy_cut(v, sizeof v, name);
     struct stat st;
-    snprintf(path, sizeof path, "%s/voices/%s", l->data, v);
-    if (stat(path, &st) != 0 || S_ISDIR(st.st_mode) || st.st_size <= 0) snprintf(path, sizeof path, "%s/lang/%s", l->data, v);
+    snprintf(path, PATH_CAP, "%s/voices/%s", l->data, v);
+    if (stat(path, &st) != 0 || S_ISDIR(st.st_mode) || st.st_size <= 0) snprintf(path, PATH_CAP, "%s/lang/%s", l->data, v);
     int fd = open(path, O_RDONLY);
     if (fd < 0) return 0;
     close(fd);
+    return 1;
+}
+
+/* Step 2, and whether that voice loads. */
+static int voice_file(const voice_list *l, const char *name) {
+    char path[PATH_CAP];
+    if (!voice_file_path(l, name, path)) return 0;
     /* An MBROLA voice file opens, but the voice does not load without MBROLA. */
     const char *rel = path + strlen(l->data) + 1;
     if (!strncmp(rel, "voices/", 7))
@@ -286,8 +346,8 @@ static int voice_file(const voice_list *l, const char *name) {
     return 1;
 }
 
-/* Step 3: espeak-ng's SelectVoiceByName, then whether that voice loads. */
-static int voice_listed(const voice_list *l, const char *name2) {
+/* Step 3: espeak-ng's SelectVoiceByName: the entry picked, or -1. */
+static long voice_pick(const voice_list *l, const char *name2) {
     char name[40], last[42];
     copy_cut(name, sizeof name, name2);
     snprintf(last, sizeof last, "/%s", name);
@@ -300,8 +360,72 @@ static int voice_listed(const voice_list *l, const char *name2) {
         else if (strcasecmp(name, id) == 0) by_id = (long)i;
         else if (n >= last_len && strcasecmp(last, id + n - last_len) == 0) by_tail = (long)i;
     }
-    long pick = by_name >= 0 ? by_name : by_id >= 0 ? by_id : by_tail;
+    return by_name >= 0 ? by_name : by_id >= 0 ? by_id : by_tail;
+}
+
+/* Step 3, and whether that voice loads. */
+static int voice_listed(const voice_list *l, const char *name) {
+    long pick = voice_pick(l, name);
     return pick >= 0 && l->v[pick].loadable;
+}
+
+/* The name as SetVoiceByName compares it (step 1) into name[60]; the
+ * variant after '+' (or "") into variant[40]. */
+static void normalize(const char *voice, char *name, char *variant) {
+    copy_cut(name, 60, voice);
+    variant[0] = 0;
+    char *plus = strchr(name, '+');
+    if (plus) {
+        copy_cut(variant, 40, plus + 1);
+        *plus = 0;
+    }
+    for (char *c = name; *c; c++)
+        if (*c >= 'A' && *c <= 'Z') *c = (char)(*c - 'A' + 'a');
+}
+
+/* Call fn on path if it is a regular file. */
+static void report_file(const char *path, void (*fn)(void *ctx, const char *path), void *ctx) {
+    struct stat st;
+    if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) fn(ctx, path);
+}
+
+int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(void *ctx, const char *path),
+                          void *ctx) {
+    if (!voice || !*voice) return FG_EINVAL;
+    char name[60], variant[40], err[256];
+    normalize(voice, name, variant);
+    pthread_mutex_lock(&list_lock);
+    voice_list *l = get_list(cache_dir, err, sizeof err);
+    if (!l) {
+        pthread_mutex_unlock(&list_lock);
+        return FG_EINTERNAL;
+    }
+    char path[PATH_CAP];
+    const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
+    if (es && es->path[0]) fn(ctx, es->path);
+    static const char *const tables[] = {"phontab", "phondata", "phonindex", "intonations"};
+    for (int i = 0; i < 4; i++) {
+        snprintf(path, sizeof path, "%s/%s", l->data, tables[i]);
+        report_file(path, fn, ctx);
+    }
+    int found = name[0] && voice_file_path(l, name, path);
+    if (!found && name[0]) {
+        long pick = voice_pick(l, name);
+        if (pick >= 0) {
+            struct stat st;
+            snprintf(path, sizeof path, "%s/voices/%s", l->data, l->v[pick].id);
+            if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+                snprintf(path, sizeof path, "%s/lang/%s", l->data, l->v[pick].id);
+            found = 1;
+        }
+    }
+    if (found) report_file(path, fn, ctx);
+    if (variant[0] && !strchr(variant, '/')) {
+        snprintf(path, sizeof path, "%s/voices/!v/%s", l->data, variant);
+        report_file(path, fn, ctx);
+    }
+    pthread_mutex_unlock(&list_lock);
+    return FG_OK;
 }
 
 int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, size_t errlen) {
@@ -309,12 +433,8 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
         snprintf(err, errlen, "espeak-ng: the voice is empty (e.g. \"en-us\")");
         return FG_EINVAL;
     }
-    char name[60];
-    copy_cut(name, sizeof name, voice);
-    char *plus = strchr(name, '+');
-    if (plus) *plus = 0;
-    for (char *c = name; *c; c++)
-        if (*c >= 'A' && *c <= 'Z') *c = (char)(*c - 'A' + 'a');
+    char name[60], variant[40];
+    normalize(voice, name, variant);
     pthread_mutex_lock(&list_lock);
     int rc = FG_OK;
     voice_list *l = get_list(cache_dir, err, errlen);

@@ -10,4 +10,8 @@
  * library file loaded.  Returns malloc'd text, or NULL with err set. */
 char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen);
 
+/* 1 if an executable `prog` is on PATH (as execvp would find it), its
+ * path in out (n bytes; "" if not found; out may be NULL). */
+int fg_espeak_find_program(const char *prog, char *out, size_t n);
+
 #endif

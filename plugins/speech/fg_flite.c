@@ -12,11 +12,15 @@
  * slt 10-30 ms, rms 5-15 ms, awb and the diphone kal voices 0-10 ms).  The
  * audio is what the viewer hears, so the phones are moved onto it: every
  * inner boundary is shifted by the one lag (within ±50 ms, 1 ms steps)
- * that best lines the vowels up with the audio's loudness. */
+ * that best lines the vowels up with the audio's loudness, before the
+ * phones are finished into an utterance, no phone (nor the leading pause)
+ * made shorter than 20 ms by the move. */
+#define _GNU_SOURCE /* dladdr */
 #include "fg_speech.h"
 
 #include <flite/flite.h>
 #include <ctype.h>
+#include <dlfcn.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -38,6 +42,25 @@ static int flite_ready;
 static pthread_mutex_t flite_mutex = PTHREAD_MUTEX_INITIALIZER;
 
 const char *const *fg_flite_voices(void) { return voice_names; }
+
+/* The shared library file holding function f (by the dynamic loader). */
+static void report_library_of(void (*f)(void), void (*fn)(void *ctx, const char *path), void *ctx) {
+    void *any;
+    Dl_info info;
+    memcpy(&any, &f, sizeof any); /* ISO C has no function-to-object pointer cast */
+    if (dladdr(any, &info) && info.dli_fname && info.dli_fname[0] == '/') fn(ctx, info.dli_fname);
+}
+
+int fg_flite_voice_files(const char *voice, void (*fn)(void *ctx, const char *path), void *ctx) {
+    if (!voice || !*voice) voice = "slt";
+    for (int i = 0; voice_names[i]; i++) {
+        if (strcmp(voice_names[i], voice) != 0) continue;
+        report_library_of((void (*)(void))voice_reg[i], fn, ctx); /* libflite_cmu_us_VOICE */
+        report_library_of((void (*)(void))flite_init, fn, ctx);  /* libflite */
+        return FG_OK;
+    }
+    return FG_EINVAL;
+}
 
 /* The lag (seconds, positive: the audio comes later) between the vowels
  * and the audio's RMS envelope (±10 ms), by Pearson correlation at 1 ms
@@ -87,15 +110,40 @@ done:
     return lag;
 }
 
-/* Move every inner boundary by d seconds, kept inside [0, T] and in order. */
-static void retime(fg_utterance *u, double d) {
-    for (size_t i = 1; i < u->count; i++) {
-        double b = u->phonemes[i].start + d;
-        if (b < u->phonemes[i - 1].start) b = u->phonemes[i - 1].start;
-        if (b > u->duration) b = u->duration;
-        u->phonemes[i - 1].end = u->phonemes[i].start = b;
+/* Shortest a phone is made by the move (or its own length if shorter):
+ * moving every boundary by one lag must not squeeze a phone, the leading
+ * pause (the mouth is neutral at t = 0, paper §IV) or the last one out. */
+#define RETIME_KEEP_S 0.020
+
+void fg_flite_retime(fg_utterance *u, double d) {
+    size_t n = u->count;
+    if (n < 2) return;
+    double *b = malloc((n + 1) * sizeof *b), *keep = malloc(n * sizeof *keep);
+    if (!b || !keep) goto done;
+    for (size_t i = 0; i < n; i++) {
+        double len = u->phonemes[i].end - u->phonemes[i].start;
+        keep[i] = len < RETIME_KEEP_S ? (len > 0 ? len : 0) : RETIME_KEEP_S;
     }
-    if (u->count) u->phonemes[u->count - 1].end = u->duration;
+    b[0] = u->phonemes[0].start;
+    b[n] = u->phonemes[n - 1].end;
+    /* Forward: shifted, and each phone at least its keep after the one
+     * before; backward: each at least its keep before the end.  Both hold
+     * after the two passes (the keeps sum to no more than the span). */
+    for (size_t i = 1; i < n; i++) {
+        double x = u->phonemes[i].start + d, lo = b[i - 1] + keep[i - 1];
+        b[i] = x < lo ? lo : x;
+    }
+    for (size_t i = n - 1; i >= 1; i--) {
+        double hi = b[i + 1] - keep[i];
+        if (b[i] > hi) b[i] = hi;
+    }
+    for (size_t i = 0; i < n; i++) {
+        u->phonemes[i].start = b[i];
+        u->phonemes[i].end = b[i + 1];
+    }
+done:
+    free(b);
+    free(keep);
 }
 
 int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen) {
@@ -182,8 +230,11 @@ unlock:
             if (out->phonemes[i].end > T) out->phonemes[i].end = T;
         }
         snprintf(out->language, sizeof out->language, "en-us");
+        /* Flite's own phones are moved, then made an utterance: pauses the
+         * move leaves side by side are merged, the ends padded. */
+        out->duration = T;
+        fg_flite_retime(out, vowel_audio_lag(out));
         rc = fg_utterance_finish(out, T, "flite", err, errlen);
-        if (rc == FG_OK) retime(out, vowel_audio_lag(out));
     }
     if (rc != FG_OK) fg_utterance_free(out);
     return rc;

@@ -17,6 +17,13 @@ static const fg_param_desc flite_params[] = {
      "Flite voice: slt (female), kal, kal16, rms, awb (male).", flite_voice_labels},
 };
 
+/* The linked Flite libraries are files the output depends on that neither
+ * a parameter nor this plugin's own file names. */
+static void note_file(void *ctx, const char *path) {
+    const fg_host *h = ctx;
+    if (h->depends_on_file(h, path) != FG_OK) h->log(h, FG_LOG_DEBUG, "cannot track %s", path);
+}
+
 static int flite_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                          const fg_host *h) {
     (void)inst;
@@ -29,6 +36,7 @@ static int flite_process(void *inst, const fg_params *p, const fg_buffer *const 
         h->error(h, NULL, "%s", err);
         return rc;
     }
+    if (FG_HOST_HAS(h, depends_on_file)) (void)fg_flite_voice_files(fg_param(p, "voice")->s, note_file, (void *)h);
     rc = fg_speech_emit_utterance(&u, text, out, h);
     fg_utterance_free(&u);
     return rc;

@@ -66,8 +66,23 @@ int fg_espeak_check_voice(const char *voice, char *err, size_t errlen);
  * the list could not be made (espeak-ng missing). */
 int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, size_t errlen);
 
+/* Call fn(ctx, path) for each file that synthesis with `voice` reads and
+ * no parameter names: the libespeak-ng file (loaded if it was not yet),
+ * espeak-ng-data's phoneme tables, the voice file and its variant's file.  Uses the voice list (cache_dir as for
+ * fg_espeak_voice_known).  0, or a negative code (nothing called). */
+int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(void *ctx, const char *path),
+                          void *ctx);
+
 /* Same with Flite; voice one of fg_flite_voices(). */
 int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen);
+/* Call fn(ctx, path) for the library files (linked, found by the dynamic
+ * loader) that synthesis with the Flite `voice` runs: the voice's and
+ * libflite's.  0, or FG_EINVAL for an unknown voice. */
+int fg_flite_voice_files(const char *voice, void (*fn)(void *ctx, const char *path), void *ctx);
+/* Move every inner boundary of Flite's phones (contiguous, as pushed) by
+ * lag seconds, keeping the ends and each phone at least 20 ms long (or its
+ * own length, if shorter).  Part of fg_flite_synth; exposed for tests. */
+void fg_flite_retime(fg_utterance *u, double lag);
 /* NULL-terminated list of the Flite voice names built in. */
 const char *const *fg_flite_voices(void);
 

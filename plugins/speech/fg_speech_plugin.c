@@ -46,6 +46,13 @@ static int espeak_validate(const fg_params *p, const fg_host *h) {
     return FG_OK;
 }
 
+/* A file the output depends on that no parameter names: the host then
+ * re-runs the node when it changes (hosts before ABI 1.1 cannot). */
+static void note_file(void *ctx, const char *path) {
+    const fg_host *h = ctx;
+    if (h->depends_on_file(h, path) != FG_OK) h->log(h, FG_LOG_DEBUG, "cannot track %s", path);
+}
+
 /* The samples go straight into the audio output buffer. */
 typedef struct audio_sink { const fg_host *h; fg_audio *au; } audio_sink;
 
@@ -70,6 +77,9 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
         h->error(h, NULL, "%s", err);
         return rc;
     }
+    if (FG_HOST_HAS(h, depends_on_file) &&
+        fg_espeak_voice_files(fg_param(p, "voice")->s, h->cache_dir(h), note_file, (void *)h) != FG_OK)
+        h->log(h, FG_LOG_DEBUG, "the voice's files are not known: not tracked");
     sink.au->sample_rate = u.sample_rate;
     sink.au->count = u.sample_count;
     sink.au->samples = u.samples;

@@ -1,6 +1,7 @@
 /* Speech sources: espeak-ng (determinism, coverage, errors, a second
  * language), Flite, recorded lines (every alignment format round-trips;
  * fixtures; errors with file:line), and mouth opening on a probed line. */
+#define _POSIX_C_SOURCE 200809L /* pipe, poll, pthreads, nanosleep */
 #include "fg_capture_layout.h"
 #include "fg_speech.h"
 #include "test_util.h"
@@ -8,6 +9,8 @@
 #include "fg_espeak_lib.h"
 
 #include <dirent.h>
+#include <poll.h>
+#include <pthread.h>
 #include <sndfile.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -19,7 +22,7 @@ static const char *data_dir, *work_dir;
 static int words_known = 1; /* Rhubarb cues carry no words */
 
 static char *path_in(const char *dir, const char *name) {
-    static char buf[4][1024];
+    static char buf[4][1536];
     static int k;
     k = (k + 1) % 4;
     snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
@@ -116,6 +119,59 @@ static void test_espeak_long_line(void) {
         free(pcm);
     }
     fg_utterance_free(&u);
+}
+
+/* A synthesis child must hold no descriptor but its own pipes: one it
+ * inherited from another thread's pipe (db simulate synthesizes two lines
+ * at once) would keep that pipe open after its own child died.  Here the
+ * "other pipe" is the test's: its write end is closed while a long line is
+ * being synthesized, and its reader must see EOF at once, not when the
+ * synthesis child exits. */
+typedef struct long_synth { const char *text; volatile int done; int rc; } long_synth;
+
+static void *long_synth_run(void *arg) {
+    long_synth *q = arg;
+    fg_utterance u;
+    char err[512];
+    q->rc = fg_espeak_synth(q->text, "en-us", 175, 50, &u, err, sizeof err);
+    if (q->rc == 0) fg_utterance_free(&u);
+    else fprintf(stderr, "long line: %s\n", err);
+    q->done = 1;
+    return NULL;
+}
+
+static void test_espeak_concurrent_forks(void) {
+    fg_utterance u;
+    char err[512];
+    CHECK(fg_espeak_synth("Hi.", "en-us", 175, 50, &u, err, sizeof err) == 0); /* the library loaded */
+    fg_utterance_free(&u);
+    static char text[12000];
+    text[0] = 0;
+    for (int i = 0; i < 60; i++) strcat(text, "We will meet at the big blue boat at nine, and then we can talk. ");
+    int inconclusive = 0;
+    for (int round = 0; round < 3; round++) {
+        int p[2];
+        CHECK(pipe(p) == 0);
+        long_synth q = {text, 0, -1};
+        pthread_t th;
+        CHECK(pthread_create(&th, NULL, long_synth_run, &q) == 0);
+        struct timespec nap = {0, 150 * 1000000L}; /* the synthesis child has forked by then */
+        nanosleep(&nap, NULL);
+        close(p[1]);
+        struct pollfd pfd = {p[0], POLLIN, 0};
+        int pr = poll(&pfd, 1, 300);
+        char c;
+        int eof = pr == 1 && read(p[0], &c, 1) == 0;
+        int busy = !q.done; /* the child was still running: EOF came from closing, not its exit */
+        pthread_join(th, NULL);
+        close(p[0]);
+        CHECK(q.rc == 0);
+        if (!busy) { inconclusive++; continue; }
+        if (!eof) fprintf(stderr, "round %d: the synthesis child kept the test's pipe open\n", round);
+        CHECK(eof);
+    }
+    printf("concurrent forks: %d of 3 rounds finished too soon to tell\n", inconclusive);
+    CHECK(inconclusive < 3);
 }
 
 static void test_espeak_coverage(void) {
@@ -276,7 +332,7 @@ static void test_espeak_voices(void) {
     CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
     char *list = cached_list(dir);
     CHECK(list != NULL);
-    CHECK(list && strncmp(list, "facegraph espeak-ng voices 1\n", 29) == 0);
+    CHECK(list && strncmp(list, "facegraph espeak-ng voices 2\n", 29) == 0);
     /* Names from the list. */
     size_t cap = nt + 4096, n = 0;
     char **names = calloc(cap, sizeof *names);
@@ -338,6 +394,106 @@ static void test_espeak_voices(void) {
     free(list);
 }
 
+/* Number of cached voice lists in dir. */
+static int count_lists(const char *dir) {
+    DIR *d = opendir(dir);
+    int n = 0;
+    for (struct dirent *e; d && (e = readdir(d));) n += strncmp(e->d_name, "espeak-voices-", 14) == 0;
+    if (d) closedir(d);
+    return n;
+}
+
+static int write_script(const char *path, const char *body) {
+    FILE *f = fopen(path, "w");
+    if (!f) return -1;
+    fprintf(f, "#!/bin/sh\n%s\n", body);
+    return fclose(f) || chmod(path, 0755);
+}
+
+typedef struct seen_files { char all[8192]; int n; } seen_files;
+static void on_file(void *ctx, const char *path) {
+    seen_files *s = ctx;
+    size_t k = strlen(s->all);
+    snprintf(s->all + k, sizeof s->all - k, "%s\n", path);
+    s->n++;
+}
+
+/* Whether MBROLA voices load depends on a `mbrola` program on PATH: one
+ * appearing (here a stand-in that fails, so the voices still do not load)
+ * must make a new list; one changing must remake it, in a process that
+ * keeps its list too, once a second has passed.  And the files synthesis
+ * reads that no parameter names. */
+static void test_espeak_voice_cache_key(void) {
+    char dir[1024], bin[1024], prog[1100], err[512], path[9000];
+    snprintf(dir, sizeof dir, "%s/voice_cache_key", work_dir);
+    snprintf(bin, sizeof bin, "%s/fake_bin", work_dir);
+    mkdir(dir, 0755);
+    mkdir(bin, 0755);
+    DIR *d = opendir(dir);
+    for (struct dirent *e; d && (e = readdir(d));)
+        if (e->d_name[0] != '.') remove(path_in(dir, e->d_name));
+    if (d) closedir(d);
+    snprintf(prog, sizeof prog, "%s/mbrola", bin);
+    remove(prog);
+    CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
+    CHECK(fg_espeak_voice_known("mb-en1", dir, err, sizeof err) == FG_EINVAL);
+    CHECK(count_lists(dir) == 1);
+    const char *old_path = getenv("PATH");
+    snprintf(path, sizeof path, "%s:%s", bin, old_path ? old_path : "/usr/bin:/bin");
+    CHECK(write_script(prog, "exit 1") == 0);
+    setenv("PATH", path, 1);
+    CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
+    CHECK(fg_espeak_voice_known("mb-en1", dir, err, sizeof err) == FG_EINVAL);
+    CHECK(count_lists(dir) == 2); /* mbrola on PATH: another key */
+    /* the same program changed: the kept list is re-checked after a second */
+    CHECK(write_script(prog, "# another mbrola\nexit 1") == 0);
+    struct timespec nap = {1, 100 * 1000000L};
+    nanosleep(&nap, NULL);
+    CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
+    CHECK(count_lists(dir) == 2);
+    struct stat st;
+    char want[1300];
+    CHECK(stat(prog, &st) == 0);
+    snprintf(want, sizeof want, "stat %llu %llu %lld %lld %ld %s\n", (unsigned long long)st.st_dev,
+             (unsigned long long)st.st_ino, (long long)st.st_size, (long long)st.st_mtim.tv_sec,
+             (long)st.st_mtim.tv_nsec, prog);
+    int remade = 0;
+    d = opendir(dir);
+    for (struct dirent *e; d && (e = readdir(d));) {
+        if (strncmp(e->d_name, "espeak-voices-", 14) != 0) continue;
+        FILE *f = fopen(path_in(dir, e->d_name), "rb");
+        char buf[16384] = "";
+        if (f) {
+            size_t k = fread(buf, 1, sizeof buf - 1, f);
+            buf[k] = 0;
+            fclose(f);
+        }
+        remade |= strstr(buf, want) != NULL;
+    }
+    if (d) closedir(d);
+    if (!remade) fprintf(stderr, "no list has the changed program's identity: %s", want);
+    CHECK(remade);
+    setenv("PATH", old_path ? old_path : "/usr/bin:/bin", 1);
+    remove(prog);
+
+    seen_files s;
+    memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("en-us+f3", dir, on_file, &s) == FG_OK);
+    printf("files of en-us+f3:\n%s", s.all);
+    CHECK(strstr(s.all, "libespeak-ng.so") != NULL);
+    CHECK(strstr(s.all, "/phontab\n") != NULL);
+    CHECK(strstr(s.all, "/lang/gmw/en-US\n") != NULL);
+    CHECK(strstr(s.all, "/voices/!v/f3\n") != NULL);
+    memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("de", dir, on_file, &s) == FG_OK);
+    CHECK(strstr(s.all, "/lang/gmw/de\n") != NULL);
+    memset(&s, 0, sizeof s);
+    CHECK(fg_flite_voice_files("kal", on_file, &s) == FG_OK);
+    printf("files of flite kal:\n%s", s.all);
+    CHECK(s.n == 2 && strstr(s.all, "libflite_cmu_us_kal.so") && strstr(s.all, "libflite.so"));
+    CHECK(fg_flite_voice_files("nobody", on_file, &s) == FG_EINVAL);
+}
+
 static void test_second_language(void) {
     struct { const char *voice, *text; const char *must[3]; } langs[] = {
         {"de", "Guten Tag, wie geht es dir? Schön.", {"ʃ", "øː", "eː"}},
@@ -394,6 +550,71 @@ static void test_flite(void) {
     CHECK(fg_flite_synth("  ", "slt", &v, err, sizeof err) == FG_EINVAL);
     CHECK_CONTAINS(err, "text is empty");
     fg_utterance_free(&u);
+}
+
+/* Flite's phones moved onto its audio (fg_flite.c) must still be a proper
+ * utterance: speech starts after a pause at t = 0 and no phone shrinks to
+ * nothing.  Short lines and lines that start or end at once are the ones
+ * where moving every boundary by one lag can squeeze a phone out. */
+static void test_flite_retime(void) {
+    static const char *const texts[] = {"Hi.", "Oh!", "A.", "Papa bought a mop, and the boy is home.",
+                                        "Absolutely amazing. I am amazed.", "Eat it.", "Mm, I see.",
+                                        "Bring me the big black bag from the bedroom."};
+    const char *const *voices = fg_flite_voices();
+    char err[512];
+    int lines = 0;
+    for (size_t v = 0; voices[v]; v++) {
+        for (size_t t = 0; t < sizeof texts / sizeof texts[0]; t++) {
+            fg_utterance u;
+            if (fg_flite_synth(texts[t], voices[v], &u, err, sizeof err) != 0) {
+                fprintf(stderr, "flite %s \"%s\": %s\n", voices[v], texts[t], err);
+                test_failures++;
+                continue;
+            }
+            lines++;
+            check_coverage(&u, "flite retime");
+            int bad = u.count < 3 || u.phonemes[0].cls != FG_PH_PAUSE || u.phonemes[0].end < 0.005 ||
+                      u.phonemes[u.count - 1].cls != FG_PH_PAUSE;
+            for (size_t i = 0; i < u.count; i++) bad |= !(u.phonemes[i].end - u.phonemes[i].start >= 0.001);
+            if (bad) {
+                fprintf(stderr, "flite %s \"%s\": a phone of no length or no leading pause:\n", voices[v], texts[t]);
+                dump(&u);
+                test_failures++;
+            }
+            fg_utterance_free(&u);
+        }
+    }
+    CHECK(lines == 5 * (int)(sizeof texts / sizeof texts[0]));
+
+    /* The move itself at the largest lags, on phones with a short leading
+     * and a short last pause: shifting every boundary by ±50 ms and
+     * clamping would leave the leading pause (lag < 0) or the last phones
+     * (lag > 0) with no length. */
+    for (int sign = -1; sign <= 1; sign += 2) {
+        fg_utterance u;
+        memset(&u, 0, sizeof u);
+        static const struct { const char *s; double a, b; } ph[] = {
+            {"", 0, 0.03}, {"m", 0.03, 0.10}, {"a", 0.10, 0.30}, {"p", 0.30, 0.315}, {"", 0.315, 0.35}};
+        for (size_t i = 0; i < 5; i++) CHECK(fg_utterance_push(&u, ph[i].s, ph[i].a, ph[i].b, 0) == 0);
+        u.duration = 0.35;
+        fg_flite_retime(&u, sign * 0.050);
+        CHECK(fg_utterance_finish(&u, 0.35, "retime", err, sizeof err) == 0);
+        check_coverage(&u, "retime");
+        CHECK(u.count == 5);
+        CHECK(u.phonemes[0].cls == FG_PH_PAUSE && u.phonemes[0].end >= 0.020 - 1e-12);
+        for (size_t i = 0; i < u.count; i++) {
+            double keep = ph[i].b - ph[i].a < 0.020 ? ph[i].b - ph[i].a : 0.020;
+            if (!(u.phonemes[i].end - u.phonemes[i].start >= keep - 1e-12)) {
+                fprintf(stderr, "retime %+d: phone %zu is %.4f s long, below %.4f s\n", sign, i,
+                        u.phonemes[i].end - u.phonemes[i].start, keep);
+                test_failures++;
+            }
+        }
+        /* away from the ends, the lag itself */
+        if (sign < 0) CHECK_NEAR(u.phonemes[2].start, 0.05, 1e-9);
+        else CHECK_NEAR(u.phonemes[2].start, 0.15, 1e-9);
+        fg_utterance_free(&u);
+    }
 }
 
 /* ---- recorded lines ------------------------------------------------ */
@@ -859,8 +1080,11 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "espeak_errors")) test_espeak_errors();
     else if (!strcmp(t, "espeak_second_language")) test_second_language();
     else if (!strcmp(t, "espeak_voices")) test_espeak_voices();
+    else if (!strcmp(t, "espeak_voice_cache_key")) test_espeak_voice_cache_key();
     else if (!strcmp(t, "espeak_long_line")) test_espeak_long_line();
+    else if (!strcmp(t, "espeak_concurrent_forks")) test_espeak_concurrent_forks();
     else if (!strcmp(t, "flite")) test_flite();
+    else if (!strcmp(t, "flite_retime")) test_flite_retime();
     else if (!strcmp(t, "recorded_roundtrip")) test_recorded_roundtrip();
     else if (!strcmp(t, "recorded_fixtures")) test_recorded_fixtures();
     else if (!strcmp(t, "recorded_errors")) test_recorded_errors();

@@ -360,26 +360,37 @@ int fg_deform_build_timed(const fg_mesh *m, double c, double p, double radius, d
      * ascending order within a row because they were visited in order);
      * row[v] serves as v's insertion cursor, then is shifted back. */
     out->col = malloc((nent + 1) * sizeof *out->col);
-    out->raw = malloc((nent + 1) * sizeof *out->raw);
+    out->rel = malloc((nent + 1) * sizeof *out->rel);
     out->dist = malloc((nent + 1) * sizeof *out->dist);
     out->w = malloc((nent + 1) * sizeof *out->w);
-    if (!out->col || !out->raw || !out->dist || !out->w) goto done;
+    if (!out->col || !out->rel || !out->dist || !out->w) goto done;
     for (size_t v = 0; v < V; v++) out->row[v + 1] += out->row[v];
     for (size_t k = 0; k < K; k++)
         for (size_t i = seg[k]; i < seg[k + 1]; i++) {
             uint32_t at = out->row[ent[i].v]++;
             out->col[at] = (uint32_t)k;
             out->dist[at] = ent[i].r;
-            out->raw[at] = (float)(c * exp(-(double)ent[i].r / p)); /* eq. (2) */
         }
     for (size_t v = V; v > 0; v--) out->row[v] = out->row[v - 1];
     out->row[0] = 0;
+    /* Eq. (2) divided by the row's largest W, C·exp(−r_min/p): both cancel
+     * in eq. (3), and C·exp(−r/p) itself is 0 in float once r/p passes ~103
+     * (~82 with C = 1e-9), subnormal with few digits from ~87, which left a
+     * reached vertex with coarse weights or none at all.  Shifted, the
+     * nearest marker weighs 1, and a weight loses digits only when it is
+     * below 2^-126 of it (r − r_min > 87 p), where it is negligible. */
+    for (size_t v = 0; v < V; v++) {
+        uint32_t r0 = out->row[v], r1 = out->row[v + 1];
+        float rmin = INFINITY;
+        for (uint32_t i = r0; i < r1; i++) rmin = fminf(rmin, out->dist[i]);
+        for (uint32_t i = r0; i < r1; i++) out->rel[i] = (float)exp(-((double)out->dist[i] - rmin) / p);
+    }
     LAP(WEIGHTS);
     for (size_t v = 0; v < V; v++) {
         double sum = 0;
-        for (uint32_t i = out->row[v]; i < out->row[v + 1]; i++) sum += out->raw[i];
+        for (uint32_t i = out->row[v]; i < out->row[v + 1]; i++) sum += out->rel[i];
         double f = sum > 0 ? out->phi[v] / sum : 0.0;
-        for (uint32_t i = out->row[v]; i < out->row[v + 1]; i++) out->w[i] = (float)(f * out->raw[i]);
+        for (uint32_t i = out->row[v]; i < out->row[v + 1]; i++) out->w[i] = (float)(f * out->rel[i]);
     }
     LAP(NORMALISE);
     double s = m->capture_scale;
@@ -409,7 +420,7 @@ void fg_deform_free(fg_deform_weights *w) {
     free(w->row);
     free(w->col);
     free(w->w);
-    free(w->raw);
+    free(w->rel);
     free(w->dist);
     free(w->phi);
     memset(w, 0, sizeof *w);
@@ -463,11 +474,31 @@ int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shap
     for (size_t v = 0; v < V; v++) {
         size_t r0 = w->row[v], r1 = w->row[v + 1];
         for (size_t c = 0; c < channels; c++) {
+            float *wc = wr + c * longest;
             double sum = 0;
-            for (size_t i = r0; i < r1; i++) sum += w->raw[i] * marker_keep[(size_t)w->col[i] * channels + c];
+            float top = -1; /* the nearest kept marker's rel; -1: none kept */
+            for (size_t i = r0; i < r1; i++) {
+                float keep = marker_keep[(size_t)w->col[i] * channels + c];
+                wc[i - r0] = w->rel[i] * keep;
+                sum += wc[i - r0];
+                if (keep > 0 && w->rel[i] > top) top = w->rel[i];
+            }
+            if (top >= 0 && top < 0x1p-100f) {
+                /* The kept markers are all much further than the row's
+                 * nearest (> 69 p): their rel lost its digits or
+                 * underflowed, so shift eq. (2) by their own nearest. */
+                float rmin = INFINITY;
+                for (size_t i = r0; i < r1; i++)
+                    if (marker_keep[(size_t)w->col[i] * channels + c] > 0) rmin = fminf(rmin, w->dist[i]);
+                sum = 0;
+                for (size_t i = r0; i < r1; i++) {
+                    float keep = marker_keep[(size_t)w->col[i] * channels + c];
+                    wc[i - r0] = keep > 0 ? (float)(keep * exp(-((double)w->dist[i] - rmin) / w->p)) : 0.0f;
+                    sum += wc[i - r0];
+                }
+            }
             double f = sum > 0 ? w->phi[v] / sum : 0.0;
-            for (size_t i = r0; i < r1; i++)
-                wr[c * longest + (i - r0)] = (float)(f * w->raw[i] * marker_keep[(size_t)w->col[i] * channels + c]);
+            for (size_t i = r0; i < r1; i++) wc[i - r0] = (float)(f * wc[i - r0]);
         }
         for (size_t j = 0; j < n; j++) {
             const float *wt = w->w + r0;

@@ -12,8 +12,10 @@
  * vertex within 12 mm of one) eq. (3) holds exactly; the band lies on the
  * skull, the neck and the sides of the head (tests/deform/test_deform.c
  * checks it on both heads).  C cancels in
- * eq. (3); it is kept because W itself is part of the output for
- * inspection.
+ * eq. (3), and so does a factor common to a vertex's row: the weights keep
+ * W_k,i / max_k W_k,i = exp(−(r_k,i − r_min,i)/p), which cannot underflow
+ * for the nearest markers however large r/p is (C·exp(−r/p) in float is 0
+ * beyond r/p ≈ 103, and a vertex whose weights are all 0 would not move).
  *
  * r_k,i is measured along the surface: Dijkstra over mesh edges, from the
  * marker's bound point.  Seeds are the marker's vertex and its neighbours,
@@ -54,10 +56,10 @@
 
 typedef struct fg_deform_weights {
     size_t vertex_count, marker_count;
-    uint32_t *row;     /* V + 1 offsets into col/w/raw/dist                  */
+    uint32_t *row;     /* V + 1 offsets into col/w/rel/dist                  */
     uint32_t *col;     /* marker index of each entry                         */
     float *w;          /* φ_i · W_k,i / Σ_k W_k,i                            */
-    float *raw;        /* W_k,i = C·exp(−r/p)                                */
+    float *rel;        /* W_k,i / max_k W_k,i = exp(−(r − r_min,i)/p), <= 1 */
     float *dist;       /* r_k,i in model units                               */
     float *phi;        /* V: the fade φ_i                                     */
     float lin[9];      /* s·R, row-major: capture displacement → model       */

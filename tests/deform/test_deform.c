@@ -77,11 +77,12 @@ static void test_strip(void) {
     for (int i = 0; i < N; i++) {
         double sw = 0, acc[3] = {0, 0, 0}, rmin = INFINITY;
         size_t found = 0;
+        for (int k = 0; k < K; k++)
+            if (!lost[k] && abs(i - at[k]) * h <= radius) rmin = fmin(rmin, abs(i - at[k]) * h);
         for (int k = 0; k < K; k++) {
             double r = abs(i - at[k]) * h;
             if (lost[k] || r > radius) continue;
-            rmin = fmin(rmin, r);
-            double W = C * exp(-r / p); /* eq. (2) */
+            double W = C * exp(-r / p), Wmax = C * exp(-rmin / p); /* eq. (2) */
             sw += W;
             for (int c = 0; c < 3; c++) acc[c] += W * y[3 * k + c];
             /* the library's entry for (i, k) */
@@ -89,7 +90,8 @@ static void test_strip(void) {
                 if (w.col[e] == (uint32_t)k) {
                     found++;
                     CHECK(rel_close(w.dist[e], r, 1e-6, 1e-9), "strip r(%d,%d) = %g, expected %g", i, k, w.dist[e], r);
-                    CHECK(rel_close(w.raw[e], W, 1e-6, 0), "strip W(%d,%d) = %g, expected %g", i, k, w.raw[e], W);
+                    CHECK(rel_close(w.rel[e], W / Wmax, 1e-6, 0), "strip W/Wmax(%d,%d) = %g, expected %g", i, k,
+                          w.rel[e], W / Wmax);
                 }
         }
         CHECK(found == w.row[i + 1] - w.row[i], "strip vertex %d: %zu of %zu entries expected", i, found,
@@ -125,6 +127,112 @@ static void test_strip(void) {
               strcmp(err, "fade must lie in [0, radius 30], got 31") == 0,
           "fade > radius: \"%s\"", err);
     fg_deform_free(&w);
+}
+
+/* ---- 1b. far reach: r/p far beyond float's exp range ----------------- */
+
+/* A strip 200 long, p = 1, radius 200, no fade: C·exp(-r/p) is below
+ * float's smallest value beyond r ≈ 103 (≈ 82 with C = 1e-9), yet every
+ * vertex within the radius must follow eq. (3) — with full precision,
+ * since only the ratios of the W matter.  Markers at x = 0 and 2.5
+ * (region 0) and x = 105 (region 1): region 0's markers are the only
+ * ones its shape may use, though they lie 105 further than the row's
+ * nearest marker at the far end. */
+static void test_far_reach(void) {
+    enum { N = 81, K = 3 };
+    const double h = 2.5, p = 1.0, radius = 200.0;
+    float pos[2 * N * 3];
+    uint32_t idx[(N - 1) * 6];
+    for (int i = 0; i < N; i++) {
+        float *b = pos + 3 * i, *t = pos + 3 * (N + i);
+        b[0] = (float)(i * h); b[1] = 0; b[2] = 0;
+        t[0] = (float)(i * h); t[1] = (float)h; t[2] = 0;
+    }
+    for (int i = 0; i + 1 < N; i++) {
+        uint32_t *q = idx + 6 * i;
+        q[0] = (uint32_t)i; q[1] = (uint32_t)i + 1; q[2] = (uint32_t)(N + i + 1);
+        q[3] = (uint32_t)i; q[4] = (uint32_t)(N + i + 1); q[5] = (uint32_t)(N + i);
+    }
+    const int at[K] = {0, 1, 42};
+    float mpos[3 * K];
+    uint32_t mvert[K];
+    uint8_t lost[K] = {0, 0, 0};
+    for (int k = 0; k < K; k++) {
+        mvert[k] = (uint32_t)at[k];
+        memcpy(mpos + 3 * k, pos + 3 * at[k], 3 * sizeof(float));
+    }
+    fg_mesh m;
+    memset(&m, 0, sizeof m);
+    m.vertex_count = 2 * N;
+    m.positions = pos;
+    m.triangle_count = (N - 1) * 2;
+    m.indices = idx;
+    m.marker_count = K;
+    m.marker_pos = mpos;
+    m.marker_vertex = mvert;
+    m.marker_lost = lost;
+    m.capture_scale = 1;
+    m.capture_rotation[0] = m.capture_rotation[4] = m.capture_rotation[8] = 1;
+    const float y[3 * K] = {1, -2, 0.5f, 3, 1, -1, -4, 2, 7};
+    const float keep[K * 2] = {1, 0, 1, 0, 0, 1}; /* K x 2 regions */
+    const int32_t region[3] = {0, 1, -1};
+    const double cs[2] = {1.0, 1e-9};
+    for (int ci = 0; ci < 2; ci++)
+        for (int with_far = 0; with_far < 2; with_far++) {
+            const double C = cs[ci];
+            lost[2] = (uint8_t)!with_far; /* first x = 0 and 2.5 alone: every W of a far vertex underflows */
+            fg_deform_weights w;
+            char err[300];
+            int rc = fg_deform_build(&m, C, p, radius, 0.0, &w, err, sizeof err);
+            CHECK(rc == 0, "far reach build: %s", err);
+            if (rc) continue;
+            float out[3 * 3 * 2 * N];
+            fg_deform_shapes(&w, y, 1, NULL, 0, NULL, out);
+            float rout[3 * 3 * 2 * N];
+            float y3[3 * 3 * K]; /* the same marker shape for each of the 3 region shapes */
+            for (int j = 0; j < 3; j++) memcpy(y3 + j * 3 * K, y, sizeof y);
+            CHECK(fg_deform_region_shapes(&w, y3, 3, NULL, 2, region, keep, rout) == FG_OK, "far reach: region shapes");
+            for (int i = 0; i < N; i++) {
+                double r[K], sw = 0, acc[3] = {0, 0, 0}, rsw[2] = {0, 0}, racc[2][3] = {{0}};
+                size_t n = 0;
+                for (int k = 0; k < K; k++) {
+                    r[k] = abs(i - at[k]) * h;
+                    if (lost[k] || r[k] > radius) continue;
+                    double W = C * exp(-r[k] / p); /* eq. (2): in double, far from underflow here */
+                    int g = keep[2 * k] > 0 ? 0 : 1;
+                    sw += W;
+                    rsw[g] += W;
+                    for (int c = 0; c < 3; c++) acc[c] += W * y[3 * k + c], racc[g][c] += W * y[3 * k + c];
+                    n++;
+                }
+                CHECK(n == w.row[i + 1] - w.row[i], "far reach: vertex %d has %u entries, expected %zu", i,
+                      w.row[i + 1] - w.row[i], n);
+                CHECK(w.phi[i] == (n ? 1.0f : 0.0f), "far reach: phi(%d) = %g", i, w.phi[i]);
+                double wsum = 0;
+                for (uint32_t e = w.row[i]; e < w.row[i + 1]; e++) {
+                    int k = (int)w.col[e];
+                    double expect = C * exp(-r[k] / p) / sw;
+                    wsum += w.w[e];
+                    /* w is a float in [0, 1]: a weight below 1e-30 of the row's sum is 0 or subnormal */
+                    CHECK(rel_close(w.w[e], expect, 1e-6, 1e-30), "far reach (C %g, %d markers): w(%d,%d) = %g, expected %g",
+                          C, 2 + with_far, i, k, w.w[e], expect);
+                }
+                if (n) CHECK(fabs(wsum - 1) < 1e-6, "far reach: weights of vertex %d (x = %g) sum to %g", i, i * h, wsum);
+                for (int c = 0; c < 3; c++) {
+                    double d = sw > 0 ? acc[c] / sw : 0;
+                    CHECK(rel_close(out[3 * i + c], d, 1e-6, 1e-7), "far reach (C %g): delta[%d][%d] = %.9g, expected %.9g",
+                          C, i, c, out[3 * i + c], d);
+                    for (int j = 0; j < 3; j++) {
+                        double dj = region[j] < 0 ? d : rsw[region[j]] > 0 ? racc[region[j]][c] / rsw[region[j]] : 0;
+                        float got = rout[j * 3 * 2 * N + 3 * i + c];
+                        CHECK(rel_close(got, dj, 1e-6, 1e-7),
+                              "far reach (C %g, %d markers): region %d delta[%d][%d] = %.9g, expected %.9g", C,
+                              2 + with_far, region[j], i, c, got, dj);
+                    }
+                }
+            }
+            fg_deform_free(&w);
+        }
 }
 
 /* ---- 2. MediaPipe: an independent Dijkstra --------------------------- */
@@ -209,10 +317,10 @@ static void test_mediapipe_weights(const fg_mesh *m) {
     for (size_t v = 0; v < V; v++) {
         double sw = 0, acc[3] = {0, 0, 0}, rmin = INFINITY;
         size_t n = 0;
+        for (size_t k = 0; k < K; k++) rmin = fmin(rmin, r[k * V + v]);
         for (size_t k = 0; k < K; k++) {
             if (r[k * V + v] == INFINITY) continue;
-            rmin = fmin(rmin, r[k * V + v]);
-            double W = C * exp(-r[k * V + v] / p);
+            double W = C * exp(-r[k * V + v] / p), Wmax = C * exp(-rmin / p);
             sw += W;
             for (int c = 0; c < 3; c++) acc[c] += W * y[3 * k + c];
             n++;
@@ -220,7 +328,7 @@ static void test_mediapipe_weights(const fg_mesh *m) {
             for (size_t e = w.row[v]; e < w.row[v + 1]; e++)
                 if (w.col[e] == k) {
                     hit = 1;
-                    worst_w = fmax(worst_w, fabs(w.raw[e] - W) / W);
+                    worst_w = fmax(worst_w, fabs(w.rel[e] - W / Wmax) / (W / Wmax));
                 }
             mismatched += !hit;
         }
@@ -237,7 +345,7 @@ static void test_mediapipe_weights(const fg_mesh *m) {
         if (sw == 0) CHECK(out[3 * v] == 0 && out[3 * v + 1] == 0 && out[3 * v + 2] == 0, "unreached vertex %zu moves", v);
     }
     CHECK(mismatched == 0, "%zu (vertex, marker) pairs differ from the reference Dijkstra", mismatched);
-    CHECK(worst_w <= 1e-6, "W differs from C exp(-r/p) by %g relative", worst_w);
+    CHECK(worst_w <= 1e-6, "W / max W differs from exp(-(r - r_min)/p) by %g relative", worst_w);
     CHECK(worst_d <= 1e-6, "delta differs from eq. (3) by %g relative", worst_d);
     /* Only the far rim of the face lies beyond 48 mm of every marker. */
     CHECK(reached * 100 >= V * 98, "%zu of %zu vertices reached by a marker", reached, V);
@@ -339,6 +447,7 @@ int main(int argc, char **argv) {
     snprintf(g_glb, sizeof g_glb, "%s/canonical_face_model.glb", argv[1]);
     snprintf(g_bind, sizeof g_bind, "%s/canonical_face_model.binding.json", argv[2]);
     test_strip();
+    test_far_reach();
     arena a = {0};
     fg_mesh m;
     char err[600];

@@ -142,7 +142,8 @@ static void *plain_alloc(void *ctx, size_t n) { return arena_alloc(ctx, n); }
 
 /* Region j's shape at every vertex: phi(r_min) x sum over kept markers of
  * W y / sum of their W, D's linear part applied (capture = model here, so
- * the identity); without regions, over all markers.  W and r are the
+ * the identity); without regions, over all markers.  W (as the library's
+ * rel, W over the row's largest W: the factor cancels) and r are the
  * library's (checked against an independent Dijkstra in test_deform.c). */
 static void reference_region_deform(const fg_mesh *m, const fg_deform_weights *dw, const float *shapes, size_t J,
                                     const int32_t *region, const float *keep, size_t R, float *out) {
@@ -160,8 +161,8 @@ static void reference_region_deform(const fg_mesh *m, const fg_deform_weights *d
             for (size_t i = dw->row[v]; i < dw->row[v + 1]; i++) {
                 uint32_t k = dw->col[i];
                 if (region[j] >= 0 && !keep[k * R + (size_t)region[j]]) continue;
-                sw += dw->raw[i];
-                for (int c = 0; c < 3; c++) acc[c] += dw->raw[i] * shapes[j * 3 * K + 3 * k + c];
+                sw += dw->rel[i];
+                for (int c = 0; c < 3; c++) acc[c] += dw->rel[i] * shapes[j * 3 * K + 3 * k + c];
             }
             for (int c = 0; c < 3; c++) out[j * 3 * V + 3 * v + c] = sw > 0 ? (float)(phi * acc[c] / sw) : 0.0f;
         }

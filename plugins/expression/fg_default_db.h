@@ -21,8 +21,9 @@
  *      realistic AU amplitudes, 0.1 mm marker noise, 9 Hz noise filter,
  *      monotone cubic time warp.
  *   3: schema 2 (the sampler's stored index), grid of 8 per bucket;
- *   4: the same with 256 per bucket (a version-3 order no longer checks). */
-#define FG_DEFAULT_DB_VERSION 4
+ *   4: the same with 256 per bucket (a version-3 order no longer checks);
+ *   5: schema 3 (version 4's file is schema 2, which readers now refuse). */
+#define FG_DEFAULT_DB_VERSION 5
 #define FG_DEFAULT_DB_SENTENCES 40
 #define FG_DEFAULT_DB_SEED 1
 

@@ -26,7 +26,8 @@ struct fg_edb {
     char path[1024];
 };
 
-/* Added in schema version 2 (a version-1 database gains it on upgrade). */
+/* Added in schema version 2, bucket_items in 3 (an older database gets it
+ * anew, empty, on upgrade). */
 #define SAMPLER_SQL                                                                              \
     "CREATE TABLE sampler(emotion INTEGER PRIMARY KEY, patch INTEGER NOT NULL,"                  \
     " boundary INTEGER NOT NULL, take_count INTEGER NOT NULL, frames INTEGER NOT NULL,"          \
@@ -184,21 +185,23 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
                     FG_EDB_APP);
         goto fail;
     }
-    if (version == 1 && !readonly) {
-        /* Upgrade in place: the new table starts empty, so the database
+    if (version >= 1 && version < FG_EDB_SCHEMA_VERSION && !readonly) {
+        /* Upgrade in place: only the sampler table changed (1: none; 2:
+         * with or without bucket_items).  It starts empty, so the database
          * reads as not built for sampling until `db build` fills it. */
-        char q[512];
-        snprintf(q, sizeof q, "BEGIN IMMEDIATE; %s DELETE FROM meta WHERE key LIKE 'build.%%';"
-                 " PRAGMA user_version=%d; COMMIT;", SAMPLER_SQL, FG_EDB_SCHEMA_VERSION);
+        char q[640];
+        snprintf(q, sizeof q, "BEGIN IMMEDIATE; DROP TABLE IF EXISTS sampler; %s"
+                 " DELETE FROM meta WHERE key LIKE 'build.%%'; PRAGMA user_version=%d; COMMIT;",
+                 SAMPLER_SQL, FG_EDB_SCHEMA_VERSION);
         if (exec(db, q, err)) {
             fg_edb_rollback(db);
             goto fail;
         }
         version = FG_EDB_SCHEMA_VERSION;
     }
-    if (version == 1) {
-        fg_eerr_set(err, "%s: schema version 1, made by an older facegraph (this one reads version %d):"
-                    " rebuild it with 'facegraph db build %s'", path, FG_EDB_SCHEMA_VERSION, path);
+    if (version >= 1 && version < FG_EDB_SCHEMA_VERSION) {
+        fg_eerr_set(err, "%s: schema version %d, made by an older facegraph (this one reads version %d):"
+                    " rebuild it with 'facegraph db build %s'", path, version, FG_EDB_SCHEMA_VERSION, path);
         goto fail;
     }
     if (version != FG_EDB_SCHEMA_VERSION) {
@@ -800,7 +803,7 @@ int fg_edb_is_built(fg_edb *db) {
     return built;
 }
 
-/* ---- the sampler's index (schema 2) ---- */
+/* ---- the sampler's index (schema 3) ---- */
 
 void fg_edb_sampler_free(fg_edb_sampler *x) {
     free(x->take_ids);
@@ -886,14 +889,17 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     memset(x, 0, sizeof *x);
     x->emotion = emotion;
     sqlite3_stmt *st;
-    if (prepare(db, "SELECT patch, boundary, take_count, frames, candidates, bucket_items FROM sampler"
-                    " WHERE emotion = ?", &st,
+    /* The blobs' lengths come with the sizes: nothing is allocated for
+     * the row's counts until the blobs are known to hold exactly that
+     * much (a damaged row could otherwise ask for gigabytes). */
+    if (prepare(db, "SELECT patch, boundary, take_count, frames, candidates, bucket_items, length(takes),"
+                    " length(coeffs), length(candidate_order) FROM sampler WHERE emotion = ?", &st,
                 err))
         return FG_EIO;
     sqlite3_bind_int(st, 1, emotion);
     int s = sqlite3_step(st);
-    sqlite3_int64 v[6] = {0};
-    for (int c = 0; c < 6 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
+    sqlite3_int64 v[9] = {0};
+    for (int c = 0; c < 9 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
     sqlite3_finalize(st);
     if (s != SQLITE_ROW) {
         if (s != SQLITE_DONE) return sql_fail(db, err, "reading the sampler index");
@@ -915,8 +921,18 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     x->candidates = (size_t)v[4];
     x->bucket_items = (size_t)v[5];
     int64_t *tk = NULL;
-    size_t cbytes = x->frames * FG_EDB_PCA_DIMS * sizeof(float), obytes = x->candidates * sizeof(uint32_t);
-    int rc = read_sampler_blob(db, emotion, "takes", x->take_count * 16, NULL, (void **)&tk, err);
+    size_t tbytes = x->take_count * 16, cbytes = x->frames * FG_EDB_PCA_DIMS * sizeof(float),
+           obytes = x->candidates * sizeof(uint32_t);
+    static const char *const col[3] = {"takes", "coeffs", "candidate_order"};
+    const size_t want[3] = {tbytes, cbytes, obytes};
+    for (int c = 0; c < 3; c++)
+        if ((size_t)v[6 + c] != want[c] || v[6 + c] < 0) {
+            fg_eerr_set(err, "%s: sampler index of '%s': %s has %lld bytes, expected %zu", db->path,
+                        fg_emotion_names[emotion], col[c], (long long)v[6 + c], want[c]);
+            fg_edb_sampler_free(x);
+            return FG_EINVAL;
+        }
+    int rc = read_sampler_blob(db, emotion, "takes", tbytes, NULL, (void **)&tk, err);
     /* Coefficients and order share one block (x->coeffs owns it). */
     if (!rc && !(x->coeffs = fg_big_alloc(cbytes + obytes + 1))) rc = FG_ENOMEM;
     if (!rc) {

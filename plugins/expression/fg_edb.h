@@ -16,7 +16,8 @@
  *          samples)               PCA per emotion (float32 / float64 blobs)
  *   coeffs(take_id, frames, dims, data)      PCA coefficients per take
  *   sampler(emotion, patch, boundary, take_count, frames, candidates,
- *           bucket_items, takes, coeffs, candidate_order)  (schema 2) what the sampler
+ *           bucket_items, takes, coeffs, candidate_order)  (schema 2; bucket_items
+ *           since 3) what the sampler
  *                                 needs in one row per emotion (emotion is
  *                                 the fg_emotion_index, so the row is its
  *                                 rowid): the emotion's takes (int64 id,
@@ -28,9 +29,11 @@
  *                                 it is three blob reads and an O(n) check
  *                                 instead of a sort.
  * The schema version is PRAGMA user_version (FG_EDB_SCHEMA_VERSION) and
- * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY; a
- * version-1 file is refused by readers ("rebuild with facegraph db build")
- * and upgraded in place (empty sampler table) when opened for writing. */
+ * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY; an
+ * older file (version 1: no sampler table, 2: one without bucket_items, or
+ * with it but unversioned) is refused by readers ("rebuild it with
+ * 'facegraph db build FILE'") and upgraded in place when opened for
+ * writing (the sampler table made anew, empty; build.* meta removed). */
 #ifndef FG_EDB_H
 #define FG_EDB_H
 #include <stddef.h>
@@ -38,7 +41,7 @@
 
 #include "fg_eutil.h"
 
-#define FG_EDB_SCHEMA_VERSION 2
+#define FG_EDB_SCHEMA_VERSION 3
 #define FG_EDB_APP "facegraph.expression"
 #define FG_EDB_PCA_DIMS 5
 

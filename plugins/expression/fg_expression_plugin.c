@@ -125,6 +125,10 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
             h->error(h, NULL, "default database: %s", err.msg);
             return rc;
         }
+        /* No PATH param names this file: tell the host, so an output it
+         * keeps is reused only while the file is unchanged.  FG_ENOMEM
+         * only makes the host keep nothing: not an error here. */
+        if (FG_HOST_HAS(h, depends_on_file)) (void)h->depends_on_file(h, path);
     } else {
         snprintf(path, sizeof path, "%s", dbp);
     }

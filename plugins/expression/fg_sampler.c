@@ -1,6 +1,7 @@
 #include "fg_sampler.h"
 
 #include <facegraph/plugin.h>
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -328,9 +329,14 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                 double gap = q0 < s->bmin[b] ? s->bmin[b] - q0 : q0 > s->bmax[b] ? q0 - s->bmax[b] : 0;
                 double g2 = gap * gap;
                 if (pass == 0 ? g2 >= thr : g2 > bd) break;
-                /* The second key's term must fit in what the first left
-                 * (a hair wider, for rounding): binary-search that slice. */
-                double r = sqrt((pass == 0 ? thr : bd) - g2) * (1 + 1e-9) + 1e-12;
+                /* The second key's term must fit in what the first left:
+                 * binary-search that slice.  The full sum's rounding error
+                 * scales with the bound, not with what is left of it (at a
+                 * near-tie that is 0), so the slack is 64 ulps of the
+                 * bound; the factor covers sqrt and the bisection's
+                 * subtractions. */
+                double lim0 = pass == 0 ? thr : bd;
+                double r = sqrt(fmax(0, lim0 - g2 + 64 * DBL_EPSILON * lim0)) * (1 + 1e-9);
                 uint32_t j0 = s->bstart[b], j1 = s->bstart[b + 1];
                 if (isfinite(r) && s->o.boundary > 1) {
                     uint32_t lo = j0, hi = j1;

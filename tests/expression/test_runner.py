@@ -238,6 +238,28 @@ c.execute("DROP TABLE sampler")
 c.execute("PRAGMA user_version = 1")
 c.commit()
 c.close()
+# Schema 2 as first released (3bd3a7c): a sampler table without
+# bucket_items.  Readers refuse it the same way (not a raw SQL error at
+# process()); `db build` makes the table anew.
+old2 = os.path.join(o.work, "schema2.db")
+shutil.copy(db, old2)
+c = sqlite3.connect(old2)
+c.execute("DROP TABLE sampler")
+c.execute("CREATE TABLE sampler(emotion INTEGER PRIMARY KEY, patch INTEGER NOT NULL, boundary INTEGER NOT NULL,"
+          " take_count INTEGER NOT NULL, frames INTEGER NOT NULL, candidates INTEGER NOT NULL, takes BLOB NOT NULL,"
+          " coeffs BLOB NOT NULL, candidate_order BLOB NOT NULL)")
+c.execute("PRAGMA user_version = 2")
+c.commit()
+c.close()
+# A damaged sampler row claiming 1e8 frames: refused from the blobs'
+# lengths before anything is allocated for it (under a 1 GiB address-space
+# limit where the sanitizers allow one, else ASan's allocation cap).
+huge = os.path.join(o.work, "hugerow.db")
+shutil.copy(db, huge)
+c = sqlite3.connect(huge)
+c.execute("UPDATE sampler SET frames = 100000000 WHERE emotion = 1")
+c.commit()
+c.close()
 noidx = os.path.join(o.work, "noindex.db")
 shutil.copy(db, noidx)
 c = sqlite3.connect(noidx)
@@ -256,14 +278,30 @@ c.close()
 for name, path, needle in [("corrupt", corrupt, "corrupt.db"), ("truncated", trunc, "truncated.db"),
                            ("garbage", garbage, "not a readable SQLite database"),
                            ("other", other, "not a facegraph expression database (no table 'meta')"),
-                           ("future", future, "schema version 7, this facegraph reads version 2"),
-                           ("schema1", old1, "schema version 1, made by an older facegraph (this one reads version 2):"
+                           ("future", future, "schema version 7, this facegraph reads version 3"),
+                           ("schema1", old1, "schema version 1, made by an older facegraph (this one reads version 3):"
+                                             " rebuild it with 'facegraph db build"),
+                           ("schema2", old2, "schema version 2, made by an older facegraph (this one reads version 3):"
                                              " rebuild it with 'facegraph db build"),
                            ("unbuilt", unbuilt, "not built (no PCA models); run 'facegraph db build")]:
     expect_error(name, path, needle, code=2)
 expect_error("noindex", noidx, "has no sampler index for emotion 'happy'; rebuild it with 'facegraph db build",
              code=2, param="emotion")
 expect_error("badorder", badorder, "stored candidate order is wrong at entry")
+sanitized = b"libasan" in open(o.runner, "rb").read()
+
+
+def limit_memory():
+    import resource
+    resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))
+
+
+henv = dict(ENV, ASAN_OPTIONS=os.environ.get("ASAN_OPTIONS", "") + ":allocator_may_return_null=1:max_allocation_size_mb=1024")
+p = subprocess.run([o.runner, "run", sampler_graph("hugerow.json", huge), "--out", "err-huge", "--quiet", "--no-cache"],
+                   capture_output=True, text=True, env=henv, cwd=o.work, timeout=170,
+                   preexec_fn=None if sanitized else limit_memory)
+check(p.returncode == 1 and "sampler index of 'happy': coeffs has" in p.stderr and "expected 2000000000" in p.stderr,
+      "a sampler row claiming 1e8 frames: refused by its blob's length, no huge allocation", p)
 p = run("db", "check", badorder)
 check(p.returncode == 2 and "sampler 'happy': stored candidate order is wrong" in p.stderr, "db check finds a bad order", p)
 p = run("db", "check", noidx)
@@ -287,13 +325,19 @@ if p.returncode == 0:
     pshape, P, _ = npy(os.path.join(o.work, "o8", "patches.npy"))
     check(all(int(P[i * 6]) == (0 if i == 0 else 16 * i) for i in range(pshape[0])), "patch 20 / boundary 4 seams")
 check(p.returncode == 0, "patch 20 / boundary 4 runs", p)
-p = run("db", "build", old1)
-check(p.returncode == 0 and "built:    yes" in p.stdout, "db build upgrades a schema-1 database", p)
-p = run("db", "check", old1)
-check(p.returncode == 0, "the upgraded database checks", p)
-p = run("run", sampler_graph("upgraded.json", old1), "--out", "o9", "--quiet")
-check(p.returncode == 0 and open(os.path.join(o.work, "o9", "motion.weights.npy"), "rb").read() == wbytes,
-      "the upgraded database samples the same motion", p)
+for v, path in ((1, old1), (2, old2)):
+    p = run("db", "build", path)
+    check(p.returncode == 0 and "built:    yes" in p.stdout, f"db build upgrades a schema-{v} database", p)
+    p = run("db", "check", path)
+    check(p.returncode == 0, f"the upgraded schema-{v} database checks", p)
+    p = run("run", sampler_graph(f"upgraded{v}.json", path), "--out", f"o9-{v}", "--quiet")
+    check(p.returncode == 0 and open(os.path.join(o.work, f"o9-{v}", "motion.weights.npy"), "rb").read() == wbytes,
+          f"the upgraded schema-{v} database samples the same motion", p)
+    c = sqlite3.connect(path)
+    ver = c.execute("PRAGMA user_version").fetchone()[0]
+    cols = [r[1] for r in c.execute("PRAGMA table_info(sampler)")]
+    c.close()
+    check(ver == 3 and "bucket_items" in cols, f"schema-{v} upgraded to 3 (version {ver}, columns {cols})")
 # A database path that does not exist is caught when the graph is validated.
 p = run("run", sampler_graph("missing.json", os.path.join(o.work, "nope.db")), "--out", "err-missing", "--quiet")
 check(p.returncode == 2 and "nodes.expr.params.database: cannot read" in p.stderr and "nope.db" in p.stderr,
@@ -315,6 +359,33 @@ for name, path in [("corrupt", corrupt), ("truncated", trunc), ("garbage", garba
     check(p.returncode == 2 and p.stderr.strip(), f"db check {name}: exit 2", p)
     p = run("db", "info", path)
     check(p.returncode == 2 and p.stderr.strip(), f"db info {name}: exit 2", p)
+
+# ---- the default database's file is a dependency of the sampler's output ----
+# No PATH param names it, so the sampler names it to the host: a cached
+# output is reused only while the file is unchanged.  (A small database
+# stands in for it: made under the default's name, nothing is simulated.)
+cache = os.path.join(o.work, "cache")
+os.makedirs(cache, exist_ok=True)
+dflt = os.path.join(cache, "default-5.db")
+other_db = os.path.join(o.work, "seed6.db")
+p = run("db", "simulate", "--out", other_db, "--sentences", "3", "--seed", "6")
+check(p.returncode == 0, "db simulate --seed 6", p)
+p = run("run", sampler_graph("seed6.json", other_db), "--out", "o11", "--quiet")
+check(p.returncode == 0, "the seed-6 database samples", p)
+w6 = open(os.path.join(o.work, "o11", "motion.weights.npy"), "rb").read() if p.returncode == 0 else None
+shutil.copy(db, dflt + ".tmp")
+os.replace(dflt + ".tmp", dflt)
+gd = sampler_graph("dflt.json", "")
+for k in range(2):
+    p = run("run", gd, "--out", f"od{k}", "--quiet")
+    check(p.returncode == 0 and open(os.path.join(o.work, f"od{k}", "motion.weights.npy"), "rb").read() == wbytes,
+          f"the default database (run {k + 1}) samples as the file it is", p)
+shutil.copy(other_db, dflt + ".tmp")
+os.replace(dflt + ".tmp", dflt)
+p = run("run", gd, "--out", "od2", "--quiet")
+check(p.returncode == 0 and w6 is not None and open(os.path.join(o.work, "od2", "motion.weights.npy"), "rb").read() == w6,
+      "the default database replaced: the sampler runs again on the new file (no stale cached output)", p)
+os.remove(dflt)
 
 # ---- the default database: built on first use, reused after ----
 if o.default_db:

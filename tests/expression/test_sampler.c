@@ -226,6 +226,43 @@ int main(void) {
         for (int t = 0; t < NT; t++) free(one[t]);
     }
 
+    /* A near-tie across buckets (fallback pass, query all zero): candidate 0
+     * at key -1000 with a second term of 2.5e-11 sums to exactly 1e6 (below
+     * half an ulp of 1e6), the same as candidate 1 at +1000, whose bucket
+     * the search visits first.  The exhaustive rule takes the lowest index
+     * (0): the slice of candidate 0's bucket must keep a second key 5e-6
+     * from the query although 1e6 - g2 is 0. */
+    {
+        enum { NTIE = 302, PT = 4 };
+        static float tie[NTIE][PT];
+        fg_sampler_take tk[NTIE];
+        for (int t = 0; t < NTIE; t++) {
+            /* frames 2 and 3 are zero: every query after the first patch is 0 */
+            tie[t][0] = t == 0 ? -1000.0f : t == 1 ? 1000.0f : (t % 2 ? 2000.0f : -2000.0f);
+            tie[t][1] = t == 0 ? 5e-6f : 0.0f;
+            tk[t] = (fg_sampler_take){t, PT, tie[t]};
+        }
+        fg_sampler_opts to = {PT, 2, 0.1, 7, FG_SEARCH_INDEXED};
+        float ta[10], tb[10];
+        fg_sampler_patch *pa, *pb;
+        size_t na, nb;
+        for (int mode = 0; mode < 2; mode++) {
+            to.search = mode ? FG_SEARCH_EXHAUSTIVE : FG_SEARCH_INDEXED;
+            REQUIRE(fg_sampler_create(tk, NTIE, 1, &to, &s, &err) == 0, "%s", err.msg);
+            REQUIRE(fg_sampler_run(s, 10, mode ? tb : ta, mode ? &pb : &pa, mode ? &nb : &na, &err) == 0, "%s",
+                    err.msg);
+            fg_sampler_destroy(s);
+        }
+        CHECK(na == 4 && nb == 4 && pb[1].take == 0 && pb[1].fallback && pb[1].distance == -1,
+              "tie: exhaustive took take %zu", nb > 1 ? pb[1].take : 99);
+        for (size_t i = 1; i < na && i < nb; i++)
+            CHECK(pa[i].take == pb[i].take, "tie: patch %zu from take %zu indexed, %zu exhaustive", i, pa[i].take,
+                  pb[i].take);
+        CHECK(memcmp(ta, tb, sizeof ta) == 0, "tie: indexed and exhaustive outputs differ");
+        free(pa);
+        free(pb);
+    }
+
     /* Errors. */
     CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, &err) == FG_EINVAL, "short take accepted");
     CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s", err.msg);

@@ -2,11 +2,14 @@
  * fg_plugin_index.h — what each plugin file provides, remembered by file
  * identity, so a start of the runner need not dlopen a file it has seen.
  *
- * The index is a JSON file in the cache dir (plugin-index-1.json): one
+ * The index is a JSON file in the cache dir (plugin-index-2.json): one
  * entry per plugin file — its real path, size, mtime and ctime (with
  * nanoseconds), inode and device, the node types ("id/major") and command
  * names it declares, or the reason it was refused, and a checksum of all
- * that.  An entry is only trusted while the file's identity still matches
+ * that.  The identity numbers are decimal strings (JSON numbers are
+ * doubles: inodes above 2^53, as on overlayfs, would not round-trip).  A
+ * file changed within FG_FILE_SETTLE_SECONDS is not entered (fg_hash.h).
+ * An entry is only trusted while the file's identity still matches
  * and its checksum is right; an index written by a host with other rules
  * (ABI, struct sizes, checks) is ignored as a whole, and so is one that
  * does not parse.  It is a cache: losing it costs time, never results.

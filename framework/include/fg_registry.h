@@ -13,7 +13,12 @@
  * provides is first asked for (fg_registry_find, fg_registry_command).
  * New or changed files are opened and checked at once, and the index is
  * rewritten.  Refusals are the same as with every file opened: in search
- * order, the first file to declare a type keeps it.
+ * order, the first file to declare a type keeps it.  One difference: an
+ * indexed file that no longer loads when first used (a dependency gone,
+ * the file replaced) held its types at the scan, so a later file that
+ * declares one was refused as a duplicate; it is then un-refused (its
+ * refusal leaves the list) and loaded on use, unless it also clashes
+ * with a file loaded meanwhile.  The start's warnings already named it.
  */
 #ifndef FG_REGISTRY_H
 #define FG_REGISTRY_H
@@ -73,7 +78,7 @@ void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const ch
 void fg_registry_load_all(fg_registry *r);
 /* fg_registry_scan_default, then fg_registry_load_all. */
 void fg_registry_load_default(fg_registry *r);
-/* <cache dir>/plugin-index-1.json, malloc'ed. */
+/* <cache dir>/plugin-index-2.json, malloc'ed. */
 char *fg_registry_index_path(void);
 
 typedef struct fg_registry_stats {

@@ -5,6 +5,7 @@
 
 #include <cjson/cJSON.h>
 #include <errno.h>
+#include <inttypes.h>
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,7 +14,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#define INDEX_FORMAT 1
+/* 2: file identities as decimal strings (format 1 had JSON numbers,
+ * which round inodes and devices above 2^53, e.g. overlayfs xino ones). */
+#define INDEX_FORMAT 2
 #define INDEX_MAX_BYTES (4 << 20) /* far above any real index: a bigger file is not ours */
 
 int fg_file_id_of(const char *path, fg_file_id *id) {
@@ -142,13 +145,18 @@ static char *slurp(const char *path, size_t *len) {
     return buf;
 }
 
-/* A JSON number that is a whole number within [0, 2^53]. */
+/* A decimal string of a whole number in [0, 2^64): digits only, no sign,
+ * no leading zeros (one spelling per value, as written). */
 static int get_u64(const cJSON *o, const char *key, uint64_t *v) {
     const cJSON *n = cJSON_GetObjectItemCaseSensitive(o, key);
-    if (!cJSON_IsNumber(n) || !(n->valuedouble >= 0 && n->valuedouble <= 9007199254740992.0) ||
-        n->valuedouble != (double)(uint64_t)n->valuedouble)
-        return -1;
-    *v = (uint64_t)n->valuedouble;
+    if (!cJSON_IsString(n)) return -1;
+    const char *s = n->valuestring;
+    size_t len = strlen(s);
+    if (len == 0 || len > 20 || (s[0] == '0' && len > 1) || strspn(s, "0123456789") != len) return -1;
+    errno = 0;
+    unsigned long long x = strtoull(s, NULL, 10);
+    if (errno == ERANGE) return -1;
+    *v = (uint64_t)x;
     return 0;
 }
 
@@ -230,6 +238,13 @@ static cJSON *strings_json(char **list, size_t n) {
     return a;
 }
 
+/* As a decimal string: exact for every 64-bit value. */
+static void add_u64(cJSON *o, const char *key, uint64_t v) {
+    char buf[24];
+    snprintf(buf, sizeof buf, "%" PRIu64, v);
+    cJSON_AddStringToObject(o, key, buf);
+}
+
 static char *index_text(const fg_plugin_index *ix, const char *host_key) {
     cJSON *root = cJSON_CreateObject();
     cJSON_AddNumberToObject(root, "facegraph_plugin_index", INDEX_FORMAT);
@@ -239,13 +254,13 @@ static char *index_text(const fg_plugin_index *ix, const char *host_key) {
         const fg_index_entry *e = &ix->entries[i];
         cJSON *o = cJSON_CreateObject();
         cJSON_AddStringToObject(o, "file", e->file);
-        cJSON_AddNumberToObject(o, "size", (double)e->id.size);
-        cJSON_AddNumberToObject(o, "mtime", (double)e->id.mtime_s);
-        cJSON_AddNumberToObject(o, "mtime_ns", (double)e->id.mtime_ns);
-        cJSON_AddNumberToObject(o, "ctime", (double)e->id.ctime_s);
-        cJSON_AddNumberToObject(o, "ctime_ns", (double)e->id.ctime_ns);
-        cJSON_AddNumberToObject(o, "ino", (double)e->id.ino);
-        cJSON_AddNumberToObject(o, "dev", (double)e->id.dev);
+        add_u64(o, "size", e->id.size);
+        add_u64(o, "mtime", (uint64_t)e->id.mtime_s);
+        add_u64(o, "mtime_ns", (uint64_t)e->id.mtime_ns);
+        add_u64(o, "ctime", (uint64_t)e->id.ctime_s);
+        add_u64(o, "ctime_ns", (uint64_t)e->id.ctime_ns);
+        add_u64(o, "ino", e->id.ino);
+        add_u64(o, "dev", e->id.dev);
         if (e->plugin) cJSON_AddStringToObject(o, "plugin", e->plugin);
         cJSON_AddItemToObject(o, "types", strings_json(e->types, e->type_count));
         cJSON_AddItemToObject(o, "commands", strings_json(e->commands, e->command_count));

@@ -1,6 +1,7 @@
 #define _GNU_SOURCE
 #include "fg_registry.h"
 #include "fg_error.h"
+#include "fg_hash.h"
 #include "fg_host.h"
 #include "fg_plugin_index.h"
 
@@ -49,6 +50,8 @@ typedef struct pfile {
     int state;
     int cacheable;        /* facts belong in the index (not a dlopen failure) */
     loaded_plugin *plugin;
+    uint64_t load_identity; /* taken before its last dlopen (fg_plugin) */
+    int load_unsettled;
 } pfile;
 
 struct fg_registry {
@@ -60,6 +63,10 @@ struct fg_registry {
     size_t type_count, type_cap;
     fg_refusal *refusals;
     size_t refusal_count, refusal_cap;
+    /* Refusals withdrawn (reopen_claims): kept, since load_file lent out
+     * their reasons for the registry's lifetime. */
+    fg_refusal *withdrawn;
+    size_t withdrawn_count, withdrawn_cap;
     int keep_loaded; /* fg_registry_free leaves the libraries mapped */
     char *index_path;            /* NULL: no index, every file is opened */
     fg_plugin_index index;       /* as read at the scan */
@@ -107,6 +114,11 @@ void fg_registry_free(fg_registry *r) {
         free(r->refusals[i].file);
         free(r->refusals[i].reason);
     }
+    for (size_t i = 0; i < r->withdrawn_count; i++) {
+        free(r->withdrawn[i].file);
+        free(r->withdrawn[i].reason);
+    }
+    free(r->withdrawn);
     fg_plugin_index_free(&r->index);
     free(r->index_path);
     free(r->files);
@@ -150,16 +162,19 @@ const fg_port_desc *fg_port_at(const fg_port_desc *a, size_t i) {
 const fg_port_desc *fg_desc_input(const fg_node_desc *d, size_t i) { return fg_port_at(d->inputs, i); }
 const fg_port_desc *fg_desc_output(const fg_node_desc *d, size_t i) { return fg_port_at(d->outputs, i); }
 
+/* Record a refusal (takes reason).  Out of memory, nothing is recorded
+ * (a refusal never has a NULL file or reason: lookups strcmp them). */
 static int refuse(fg_registry *r, const char *file, char *reason, const char **out) {
-    if (!reason) reason = fg_strdup("refused (out of memory)");
-    if (grow((void **)&r->refusals, &r->refusal_cap, r->refusal_count, sizeof *r->refusals) == 0) {
-        r->refusals[r->refusal_count].file = fg_strdup(file);
+    char *f = reason ? fg_strdup(file) : NULL;
+    if (f && grow((void **)&r->refusals, &r->refusal_cap, r->refusal_count, sizeof *r->refusals) == 0) {
+        r->refusals[r->refusal_count].file = f;
         r->refusals[r->refusal_count].reason = reason;
         if (out) *out = reason;
         r->refusal_count++;
     } else {
+        free(f);
         free(reason);
-        if (out) *out = "out of memory";
+        if (out) *out = "refused (out of memory)";
     }
     return -1;
 }
@@ -294,10 +309,18 @@ static void self_check(const fg_plugin_entry *e, fg_index_entry *f) {
  * with f->refused set.  *cacheable is 0 when the library did not load: the
  * cause may lie outside the file (a missing dependency), so the next start
  * tries again. */
-static void *open_and_check(fg_registry *r, const char *path, fg_index_entry *f, int *cacheable,
+static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_index_entry *f, int *cacheable,
                             const fg_plugin_entry **entry, double *ms) {
     *cacheable = 1;
     *entry = NULL;
+    /* What the code about to be mapped was loaded from; a file changed
+     * within the clock's resolution may change again unseen, so its facts
+     * stay out of the index. */
+    fg_hasher hs;
+    fg_hash_init(&hs);
+    pf->load_unsettled = fg_hash_file_identity(&hs, path);
+    pf->load_identity = fg_hash_final(&hs);
+    if (pf->load_unsettled) *cacheable = 0;
     double t0 = now_ms();
     dlerror();
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
@@ -389,6 +412,8 @@ static int add_loaded(fg_registry *r, pfile *pf, size_t ord, void *h, const fg_p
     p->pub.handle = h;
     p->pub.entry = e;
     p->pub.open_ms = ms;
+    p->pub.load_identity = pf->load_identity;
+    p->pub.load_unsettled = pf->load_unsettled;
     p->ord = ord;
     p->types = calloc(e->node_count ? e->node_count : 1, sizeof *p->types);
     if (!p->pub.file || !p->pub.dir || !p->types) goto oom;
@@ -476,7 +501,7 @@ static void save_index(fg_registry *r) {
 
 char *fg_registry_index_path(void) {
     char *dir = fg_host_cache_dir_path();
-    char *p = dir ? fg_strfmt("%s/plugin-index-1.json", dir) : NULL;
+    char *p = dir ? fg_strfmt("%s/plugin-index-2.json", dir) : NULL;
     free(dir);
     return p;
 }
@@ -497,6 +522,7 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
         if (seen->state != PF_PENDING || !by_name) return 0; /* one entry per file */
         load_pending(r, seen);
         if (seen->state == PF_LOADED) return 0;
+        if (reason) *reason = "refused (out of memory)"; /* unless a refusal is recorded */
         for (size_t k = r->refusal_count; reason && k-- > 0;)
             if (strcmp(r->refusals[k].file, seen->path) == 0) {
                 *reason = r->refusals[k].reason;
@@ -527,10 +553,44 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
     }
     const fg_plugin_entry *e;
     double ms;
-    void *h = open_and_check(r, path, &pf->facts, &pf->cacheable, &e, &ms);
+    void *h = open_and_check(r, pf, path, &pf->facts, &pf->cacheable, &e, &ms);
     if (!have_id) pf->cacheable = 0;
     if (pf->cacheable && r->index_path) r->index_dirty = 1;
     return settle(r, pf, ord, h, e, ms, reason);
+}
+
+/* A file the scan left for its first use turned out unusable, so its
+ * types and commands are free again: a file refused only because it
+ * declared one of them first (no reason of its own) is left for its
+ * first use instead, as it would have loaded had every file been opened
+ * at the scan.  Files already loaded keep what they have: a file that
+ * also clashes with one of them stays refused. */
+static void reopen_claims(fg_registry *r) {
+    for (size_t i = 0; i < r->file_count; i++) {
+        pfile *o = r->files[i];
+        if (o->state != PF_REFUSED || o->facts.refused || o->plugin) continue;
+        char *why = conflicts(r, o);
+        if (why) {
+            free(why);
+            continue;
+        }
+        size_t need = r->withdrawn_count + r->refusal_count;
+        if (need > r->withdrawn_cap) { /* room first: out of memory, it stays refused */
+            fg_refusal *n = realloc(r->withdrawn, need * sizeof *n);
+            if (!n) continue;
+            r->withdrawn = n;
+            r->withdrawn_cap = need;
+        }
+        size_t keep = 0;
+        for (size_t k = 0; k < r->refusal_count; k++) {
+            if (strcmp(r->refusals[k].file, o->path) != 0)
+                r->refusals[keep++] = r->refusals[k];
+            else
+                r->withdrawn[r->withdrawn_count++] = r->refusals[k];
+        }
+        r->refusal_count = keep;
+        o->state = PF_PENDING;
+    }
 }
 
 /* First use of a file the index described: open it now.  If it no longer
@@ -543,8 +603,8 @@ static void load_pending(fg_registry *r, pfile *pf) {
     int cacheable;
     const fg_plugin_entry *e;
     double ms;
-    void *h = open_and_check(r, pf->path, &now, &cacheable, &e, &ms);
-    if (!now.file || !fg_index_entry_same_facts(&now, &pf->facts) || !fg_file_id_equal(&now.id, &pf->facts.id)) {
+    void *h = open_and_check(r, pf, pf->path, &now, &cacheable, &e, &ms);
+    if (!cacheable || !now.file || !fg_index_entry_same_facts(&now, &pf->facts) || !fg_file_id_equal(&now.id, &pf->facts.id)) {
         if (now.file) {
             fg_index_entry_clear(&pf->facts);
             pf->facts = now;
@@ -555,6 +615,7 @@ static void load_pending(fg_registry *r, pfile *pf) {
     }
     fg_index_entry_clear(&now);
     settle(r, pf, ord_of(r, pf), h, e, ms, NULL);
+    if (pf->state == PF_REFUSED) reopen_claims(r);
     save_index(r);
 }
 

@@ -4,8 +4,17 @@
 fg_counted.so notes each load in $FG_TEST_LOAD_LOG; fg_counted_bad.so (the
 same, built for ABI 2) too, before it is refused.  Counting those lines
 shows which runs dlopened which file."""
-import json, os, shutil
+import json, os, shutil, time
 from fwtest import *
+
+SETTLE = 2  # FG_FILE_SETTLE_SECONDS: a file changed more recently is not indexed
+
+
+def settle(*paths):
+    """Wait until the files are older than the settle time."""
+    newest = max(max(os.stat(p).st_mtime, os.stat(p).st_ctime) for p in paths)
+    time.sleep(max(0.0, newest + SETTLE + 0.2 - time.time()))
+
 
 o = args()
 built = os.environ["FG_COUNTED_DIR"]
@@ -14,9 +23,10 @@ os.makedirs(plugdir)
 for f in ("fg_counted.so", "fg_counted_bad.so"):
     shutil.copy2(os.path.join(built, f), plugdir)
 counted = os.path.join(plugdir, "fg_counted.so")
+countedbad = os.path.join(plugdir, "fg_counted_bad.so")
 log = os.path.join(o.work, "loads.log")
 cache = os.path.join(o.work, "cache")
-index = os.path.join(cache, "plugin-index-1.json")
+index = os.path.join(cache, "plugin-index-2.json")
 env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}:{plugdir}", "FACEGRAPH_CACHE_DIR": cache,
        "FG_TEST_LOAD_LOG": log}
 
@@ -45,7 +55,14 @@ uses = write_graph(o, "uses.json", {"facegraph": 1, "nodes": {
     "src": {"type": "test.source"},
     "c": {"type": "test.counted", "inputs": {"in": "src.out"}}}})
 
-# First start: no index yet; every file is opened once and indexed.
+# A file changed within the settle time is opened but not indexed (the
+# clock's tick may hide a second write): every start opens it again.
+p = run(o, "validate", plain, env=env)
+check(p.returncode == 0 and entry(counted) is None, "a just-written file is not indexed", p)
+os.remove(log)
+
+# First start once settled: every file is opened once and indexed.
+settle(counted, countedbad)
 p = run(o, "validate", plain, env=env)
 check(p.returncode == 0, "validate with no index", p)
 check(os.path.exists(index), "the index is written on the first start")
@@ -54,7 +71,8 @@ check(loads() == 1 and loads("fg_counted_bad") == 1, f"first start opens each ne
 e = entry(counted)
 st = os.stat(counted)
 check(e is not None and e["types"] == ["test.counted/1"] and e["commands"] == ["counted"]
-      and e["size"] == st.st_size and e["mtime_ns"] == st.st_mtime_ns % 10**9 and e["ino"] == st.st_ino,
+      and e["size"] == str(st.st_size) and e["mtime_ns"] == str(st.st_mtime_ns % 10**9)
+      and e["ino"] == str(st.st_ino),
       f"the index names the file's identity, types and commands: {e}")
 bad = entry(os.path.join(plugdir, "fg_counted_bad.so"))
 check(bad is not None and bad.get("refused") == "built for ABI 2 (this host speaks ABI 1)",
@@ -94,16 +112,18 @@ check(p.returncode == 0 and "counted" in p.stdout and "Say hello" in p.stdout, "
 # A touched file is opened again and re-indexed, once.
 n = loads()
 os.utime(counted, ns=(st.st_atime_ns, st.st_mtime_ns + 1_000_000_123))
+settle(counted)
 p = run(o, "validate", plain, env=env)
 check(p.returncode == 0 and loads() == n + 1, "a touched plugin is opened again", p)
 e = entry(counted)
-check(e is not None and e["mtime_ns"] == os.stat(counted).st_mtime_ns % 10**9, f"... and re-indexed: {e}")
+check(e is not None and e["mtime_ns"] == str(os.stat(counted).st_mtime_ns % 10**9), f"... and re-indexed: {e}")
 p = run(o, "validate", plain, env=env)
 check(loads() == n + 1, "... once")
 
 # A file replaced by one that must be refused: refused at start, from then on
 # from the index; its type is gone.
 shutil.copy(os.path.join(built, "fg_counted_bad.so"), counted)
+settle(counted)
 p = run(o, "validate", uses, env=env)
 check(p.returncode == 2 and 'nodes.c.type: unknown node type "test.counted"' in p.stderr
       and "fg_counted.so refused: built for ABI 2" in p.stderr, "a replaced, now bad file is refused", p)
@@ -119,11 +139,13 @@ if len(good) == len(badbin):
     with open(counted, "r+b") as f:
         f.write(badbin)
     os.utime(counted, ns=(st.st_atime_ns, st.st_mtime_ns))
+    settle(counted)
     p = run(o, "validate", uses, env=env)
     check(p.returncode == 2 and "fg_counted.so refused: built for ABI 2" in p.stderr,
           "a file changed in place (mtime put back) is opened again and refused", p)
     check((entry(counted) or {}).get("refused", "").startswith("built for ABI 2"), "... and the index corrected")
     shutil.copy2(os.path.join(built, "fg_counted.so"), counted)
+settle(counted)
 
 # An entry damaged so that it still parses (its type renamed): its checksum
 # no longer matches, so the file is opened and indexed again.
@@ -141,8 +163,8 @@ check(p.returncode == 0 and loads() == n + 1 and entry(counted)["types"] == ["te
 
 # A corrupt or truncated index is ignored and rebuilt.
 text = open(index).read()
-for bad_text in (text[: len(text) // 2], "garbage", "", '{"facegraph_plugin_index": 1, "host": 5, "files": 3}',
-                 json.dumps({"facegraph_plugin_index": 1, "host": index_json()["host"],
+for bad_text in (text[: len(text) // 2], "garbage", "", '{"facegraph_plugin_index": 2, "host": 5, "files": 3}',
+                 json.dumps({"facegraph_plugin_index": 2, "host": index_json()["host"],
                              "files": [{"file": 5}, "x", {"file": os.path.realpath(counted), "size": "big"}, None]})):
     with open(index, "w") as f:
         f.write(bad_text)

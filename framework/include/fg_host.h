@@ -30,6 +30,35 @@ typedef struct fg_host_open_output {
     char *tmp;   /* temporary path in the same directory */
 } fg_host_open_output;
 
+/* Files a node's outputs depend on beyond its PATH params, as the node
+ * named them through depends_on_file (ABI 1.1): each with its
+ * fg_hash_file_identity when named.  A cached output is reused only while
+ * every one of them still has that identity. */
+typedef struct fg_file_dep {
+    char *path;         /* absolute, normalised */
+    uint64_t identity;
+} fg_file_dep;
+
+typedef struct fg_file_deps {
+    fg_file_dep *items;
+    size_t count, cap;
+    int unsettled;      /* one had changed within FG_FILE_SETTLE_SECONDS */
+    int lost;           /* out of memory: the list is incomplete */
+} fg_file_deps;
+
+/* Add path (normalised against the working dir) with its identity now;
+ * a path already there is kept once.  Returns 0, or -1 on OOM (lost set). */
+int fg_file_deps_add(fg_file_deps *d, const char *path);
+/* Add a (path, identity) pair as stored; 0 or -1 on OOM. */
+int fg_file_deps_push(fg_file_deps *d, const char *path, uint64_t identity);
+/* The first dependency whose file no longer has its recorded identity
+ * (rewritten, touched, removed or created), or NULL. */
+const char *fg_file_deps_changed(const fg_file_deps *d);
+/* A hash of the list (paths and identities), 0 for none: part of what
+ * downstream nodes key on. */
+uint64_t fg_file_deps_hash(const fg_file_deps *d);
+void fg_file_deps_free(fg_file_deps *d);
+
 typedef struct fg_host_ctx {
     fg_host host;               /* first member: plugins get &ctx->host      */
     const char *node_id;        /* borrowed: prefix of every message         */
@@ -62,6 +91,9 @@ typedef struct fg_host_ctx {
     int tracking;
     void **tracked;
     size_t tracked_count, tracked_cap;
+    /* What the node named with depends_on_file (kept across its calls;
+     * the runtime takes it after process()). */
+    fg_file_deps deps;
 } fg_host_ctx;
 
 /* Set cancel (e.g. from SIGINT); every progress() call then returns 1. */

@@ -4,16 +4,20 @@
  * One file per node key in one directory (default: the cache dir of
  * fg_host_cache_dir_path() + "/nodes"), named <key as 16 hex digits>.fgn:
  *   "FGNC"  u32 format  u64 key  node type ("fg.tts.espeak/1", string)
- *   u32 output count  u32 warning count  warnings (strings)   per output: port id (string) and its blob
- *   (fg_buffer_io.h)   u32 CRC-32 of everything before it but the blobs,
- *   which carry their own (so each byte is checked once)
+ *   u32 output count  u32 warning count  warnings (strings)
+ *   u32 file count  per file the node named with depends_on_file: its path
+ *   (string) and u64 identity (fg_file_deps)
+ *   per output: port id (string) and its blob (fg_buffer_io.h)
+ *   u32 CRC-32 of everything before it but the blobs, which carry their
+ *   own (so each byte is checked once)
  * Written to a temporary file in the same directory and renamed, so a
  * reader sees a whole file or none, and runners racing on one key just
  * both compute it (the last rename wins; both files are right).
  *
  * Reading validates everything (sizes, checksums, port ids and types,
- * fg_buffer_check): any mismatch is a miss, and the caller recomputes and
- * overwrites.  A hit refreshes the file's mtime, which is what eviction
+ * fg_buffer_check), and each listed file is stat'ed again: any mismatch,
+ * or a file changed (or gone, or now present), is a miss, and the caller
+ * recomputes and overwrites.  A hit refreshes the file's mtime, which is what eviction
  * goes by: after a run that wrote files, the least recently used ones are
  * removed until the directory fits its budget.
  */
@@ -25,8 +29,9 @@
 #include <stdint.h>
 
 #include "fg_graph.h"
+#include "fg_host.h"
 
-#define FG_NODE_CACHE_FORMAT 1
+#define FG_NODE_CACHE_FORMAT 2
 /* Default budget of the directory: 2 GiB. */
 #define FG_NODE_CACHE_DEFAULT_MAX ((uint64_t)2 << 30)
 
@@ -48,14 +53,19 @@ int fg_node_warnings_add(fg_node_warnings *w, const char *msg);
 void fg_node_warnings_free(fg_node_warnings *w);
 
 /* Outputs of a node of `type` (its full id) stored under key.  On a hit returns 0 with out[0..n) set (new
- * buffers, the caller's) and *warnings filled; on a miss -1 (out zeroed;
- * if why is given, the reason a file that was there was refused). */
+ * buffers, the caller's), *warnings filled and *deps (empty before) the
+ * files they depend on, all verified unchanged; on a miss -1 (out zeroed,
+ * warnings and deps emptied; if why is given, the reason a file that was
+ * there was refused). */
 int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                       fg_buffer **out, fg_node_warnings *warnings, char *why, size_t why_size);
-/* Store outputs under key.  Returns 0, or -1 with a reason (the run goes
- * on without it). */
+                       fg_buffer **out, fg_node_warnings *warnings, fg_file_deps *deps, char *why,
+                       size_t why_size);
+/* Store outputs under key, with the files they depend on (the caller
+ * stores nothing for an unsettled or incomplete list).  Returns 0, or -1
+ * with a reason (the run goes on without it). */
 int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                        fg_buffer *const *out, const fg_node_warnings *warnings, char *why, size_t why_size);
+                        fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps,
+                        char *why, size_t why_size);
 /* Bytes written by store since the last evict. */
 uint64_t fg_node_cache_written(const fg_node_cache *c);
 /* Remove least recently used files until the directory holds at most the

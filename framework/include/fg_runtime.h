@@ -14,9 +14,14 @@
  *   fg_runtime_free(rt);
  *
  * The key also covers what the params only name: the plugin file that
- * computes the node (path, inode, size, stamps, plugin version) and each
- * input file of a PATH param (fg_hash_file_identity), so a rebuilt plugin
- * or an edited WAV makes its node and everything downstream dirty.
+ * computes the node (path, and the inode, size and stamps it had when its
+ * code was loaded; plugin version) and each input file of a PATH param
+ * (fg_hash_file_identity), so a rebuilt plugin or an edited WAV makes its
+ * node and everything downstream dirty.  Files a node reads that no param
+ * names (a library's data, a glTF's .bin) it declares with
+ * host->depends_on_file: its outputs are reused only while those files
+ * keep the identity they had when it ran, and that identity is part of
+ * what downstream nodes key on, so they rerun too.
  *
  * With a disk cache (fg_runtime_set_disk_cache; the runner's default) a
  * node missing from memory is looked up on disk before it runs, and what
@@ -24,7 +29,11 @@
  * one computed.  Only nodes whose effect is their outputs go to disk:
  * nodes with an OUTPUT param or without outputs (exporters, probes,
  * renderers, playback) always run.  A node loaded from disk shows again
- * the warnings it logged when it ran.
+ * the warnings it logged when it ran.  Nothing goes to disk that was
+ * computed from a file changed within FG_FILE_SETTLE_SECONDS (a PATH
+ * input, a depends_on_file file, the plugin), from a plugin whose file
+ * changed after it was loaded, from a file list cut short by OOM, or from
+ * the outputs of such a node: those stay in memory only.
  */
 #ifndef FG_RUNTIME_H
 #define FG_RUNTIME_H

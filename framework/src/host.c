@@ -2,6 +2,7 @@
 #include "fg_host.h"
 #include "fg_buffer.h"
 #include "fg_error.h"
+#include "fg_hash.h"
 
 #include <errno.h>
 #include <stdarg.h>
@@ -318,6 +319,74 @@ static void h_output_abort(const fg_host *h, const char *path) {
     drop_open(c, (size_t)i);
 }
 
+/* ---- file dependencies ---------------------------------------------- */
+
+static uint64_t file_identity(const char *path, int *unsettled) {
+    fg_hasher h;
+    fg_hash_init(&h);
+    int u = fg_hash_file_identity(&h, path);
+    if (unsettled) *unsettled = u;
+    return fg_hash_final(&h);
+}
+
+int fg_file_deps_push(fg_file_deps *d, const char *path, uint64_t identity) {
+    if (grow((void **)&d->items, &d->cap, d->count, sizeof *d->items)) return -1;
+    char *copy = fg_strdup(path);
+    if (!copy) return -1;
+    d->items[d->count++] = (fg_file_dep){copy, identity};
+    return 0;
+}
+
+int fg_file_deps_add(fg_file_deps *d, const char *path) {
+    char *cwd = path[0] == '/' ? NULL : getcwd(NULL, 0);
+    char *norm = fg_path_join_normalize(cwd ? cwd : "/", path);
+    free(cwd);
+    int rc = -1;
+    if (norm) {
+        rc = 0;
+        size_t i = 0;
+        while (i < d->count && strcmp(d->items[i].path, norm) != 0) i++;
+        if (i == d->count) {
+            int unsettled;
+            uint64_t id = file_identity(norm, &unsettled);
+            rc = fg_file_deps_push(d, norm, id);
+            if (!rc && unsettled) d->unsettled = 1;
+        }
+    }
+    free(norm);
+    if (rc) d->lost = 1;
+    return rc;
+}
+
+const char *fg_file_deps_changed(const fg_file_deps *d) {
+    for (size_t i = 0; i < d->count; i++)
+        if (file_identity(d->items[i].path, NULL) != d->items[i].identity) return d->items[i].path;
+    return NULL;
+}
+
+uint64_t fg_file_deps_hash(const fg_file_deps *d) {
+    if (!d->count) return 0;
+    fg_hasher h;
+    fg_hash_init(&h);
+    for (size_t i = 0; i < d->count; i++) {
+        fg_hash_str(&h, d->items[i].path);
+        fg_hash_u64(&h, d->items[i].identity);
+    }
+    return fg_hash_final(&h);
+}
+
+void fg_file_deps_free(fg_file_deps *d) {
+    for (size_t i = 0; i < d->count; i++) free(d->items[i].path);
+    free(d->items);
+    memset(d, 0, sizeof *d);
+}
+
+static int h_depends_on_file(const fg_host *h, const char *path) {
+    /* An empty name is no file: nothing to watch. */
+    if (!path || !*path) return FG_OK;
+    return fg_file_deps_add(&ctx_of(h)->deps, path) ? FG_ENOMEM : FG_OK;
+}
+
 /* ---- lifecycle ------------------------------------------------------ */
 
 uint64_t fg_host_node_seed(uint64_t graph_seed, const char *node_id) {
@@ -349,6 +418,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.output_begin = h_output_begin;
     c->host.output_commit = h_output_commit;
     c->host.output_abort = h_output_abort;
+    c->host.depends_on_file = h_depends_on_file;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
     c->plugin = plugin;
@@ -388,6 +458,7 @@ void fg_host_cleanup(fg_host_ctx *c) {
     free(c->error_path);
     free(c->cache_dir);
     fg_host_free_tracked(c->tracked, c->tracked_count);
+    fg_file_deps_free(&c->deps);
     c->tracked = NULL;
     c->tracked_count = c->tracked_cap = 0;
     c->made = NULL;

@@ -103,7 +103,8 @@ done:
 #define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto miss; } while (0)
 
 int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                       fg_buffer **out, fg_node_warnings *warnings, char *why_arg, size_t why_size_arg) {
+                       fg_buffer **out, fg_node_warnings *warnings, fg_file_deps *deps, char *why_arg,
+                       size_t why_size_arg) {
     char why_local[8];
     char *why = why_arg ? why_arg : why_local;
     size_t why_size = why_arg ? why_size_arg : sizeof why_local;
@@ -141,6 +142,16 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t 
         free(w);
         if (bad) REFUSE("bad warning %u", i);
     }
+    uint32_t ndeps;
+    if (fg_read_u32(&r, &ndeps) || ndeps > r.left / 12) REFUSE("truncated file list");
+    for (uint32_t i = 0; i < ndeps; i++) {
+        char *f;
+        uint64_t id;
+        if (fg_read_str_alloc(&r, &f, 1 << 16) || fg_read_u64(&r, &id)) REFUSE("truncated file list");
+        int bad = !f || fg_file_deps_push(deps, f, id);
+        free(f);
+        if (bad) REFUSE("bad file %u", i);
+    }
     uint32_t crc = fg_crc32(data, (size_t)(r.p - data));
     for (size_t o = 0; o < n; o++) {
         const unsigned char *at = r.p;
@@ -162,6 +173,9 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t 
     if (r.left) REFUSE("%zu bytes left over", r.left);
     if (crc != (uint32_t)(data[len - 4] | data[len - 3] << 8 | data[len - 2] << 16 | (uint32_t)data[len - 1] << 24))
         REFUSE("checksum mismatch");
+    /* The outputs hold only while every file the node read is as it was. */
+    const char *changed = fg_file_deps_changed(deps);
+    if (changed) REFUSE("%s changed since", changed);
     free(data);
     free(stored_type);
     /* Recently used: what eviction goes by (atime is often not kept). */
@@ -178,6 +192,7 @@ miss:
         out[o] = NULL;
     }
     fg_node_warnings_free(warnings);
+    fg_file_deps_free(deps);
     return -1;
 }
 
@@ -185,7 +200,8 @@ miss:
 #define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto done; } while (0)
 
 int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                        fg_buffer *const *out, const fg_node_warnings *warnings, char *why, size_t why_size) {
+                        fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps,
+                        char *why, size_t why_size) {
     fg_bytes b = {0};
     char *path = NULL, *tmp = NULL;
     int fd = -1, rc = -1;
@@ -196,6 +212,11 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
     fg_bytes_u32(&b, (uint32_t)n);
     fg_bytes_u32(&b, (uint32_t)warnings->count);
     for (size_t i = 0; i < warnings->count; i++) fg_bytes_str(&b, warnings->items[i]);
+    fg_bytes_u32(&b, (uint32_t)deps->count);
+    for (size_t i = 0; i < deps->count; i++) {
+        fg_bytes_str(&b, deps->items[i].path);
+        fg_bytes_u64(&b, deps->items[i].identity);
+    }
     uint32_t crc = b.failed ? 0 : fg_crc32(b.data, b.len);
     for (size_t o = 0; o < n && !b.failed; o++) {
         size_t at = b.len;

@@ -20,6 +20,10 @@ typedef struct cache_entry {
     /* Computed from a file too fresh to be known by its stamps (or from
      * such a node's outputs): kept in memory, never written to disk. */
     int unsettled;
+    /* Files the node named with depends_on_file: the outputs are reused
+     * only while these are unchanged, and their identities are part of
+     * the hashes downstream nodes key on. */
+    fg_file_deps deps;
 } cache_entry;
 
 struct fg_runtime {
@@ -62,6 +66,7 @@ static void entry_clear(cache_entry *e) {
     free(e->outputs);
     free(e->ports);
     free(e->hashes);
+    fg_file_deps_free(&e->deps);
     e->outputs = NULL;
     e->ports = NULL;
     e->hashes = NULL;
@@ -140,8 +145,9 @@ static int disk_cacheable(const fg_plan_node *pn) {
 }
 
 /* What the params only name, for the key: the plugin that computes the
- * node and the input files of its PATH params.  One stat per plugin per
- * evaluation (memo), one per PATH param. */
+ * node (the identity its file had when it was loaded: the code in memory,
+ * whatever the file is now) and the input files of its PATH params.  One
+ * stat per PATH param. */
 typedef struct plugin_memo {
     const fg_plugin *plugin;
     uint64_t hash;
@@ -153,13 +159,26 @@ static uint64_t plugin_identity(const fg_plugin *p, int *unsettled) {
     fg_hash_init(&h);
     *unsettled = 0;
     if (p) {
-        *unsettled = fg_hash_file_identity(&h, p->file);
+        fg_hash_str(&h, p->file);
+        fg_hash_u64(&h, p->load_identity);
+        *unsettled = p->load_unsettled;
         fg_hash_str(&h, p->entry->id);
         fg_hash_str(&h, p->entry->version);
         fg_hash_u64(&h, p->entry->abi_major);
         fg_hash_u64(&h, p->entry->abi_minor);
     }
     return fg_hash_final(&h);
+}
+
+/* 1 if the plugin's file is still the one its code was loaded from (a
+ * plugin rebuilt while we ran must not have its outputs stored under the
+ * old code's key). */
+static int plugin_unchanged(const fg_plugin *p) {
+    if (!p) return 1;
+    fg_hasher h;
+    fg_hash_init(&h);
+    fg_hash_file_identity(&h, p->file);
+    return fg_hash_final(&h) == p->load_identity;
 }
 
 /* *unsettled: a file was changed too recently for its stamps to be
@@ -308,9 +327,13 @@ int fg_runtime_run_node(const fg_node_type *type, const fg_params *params, const
     return status;
 }
 
-/* Make out[] (pn->output_count buffers) the entry's outputs under key.
- * Returns 0; or -1 on OOM, with the outputs freed and the entry empty. */
-static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_buffer **out) {
+/* Make out[] (pn->output_count buffers) the entry's outputs under key,
+ * computed from the files in *deps (moved into the entry).  Returns 0; or
+ * -1 on OOM, with the outputs freed and the entry empty. */
+static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_buffer **out, fg_file_deps *deps) {
+    e->deps = *deps;
+    memset(deps, 0, sizeof *deps);
+    uint64_t deps_hash = fg_file_deps_hash(&e->deps);
     e->outputs = out;
     e->count = pn->output_count;
     e->ports = calloc(e->count ? e->count : 1, sizeof *e->ports);
@@ -322,6 +345,7 @@ static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_b
         fg_hasher ho;
         fg_hash_init(&ho);
         fg_hash_u64(&ho, key);
+        fg_hash_u64(&ho, deps_hash);
         fg_hash_u64(&ho, o);
         e->hashes[o] = fg_hash_final(&ho);
     }
@@ -333,6 +357,7 @@ static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_b
         free(e->outputs);
         free(e->ports);
         free(e->hashes);
+        fg_file_deps_free(&e->deps);
         e->outputs = NULL;
         e->ports = NULL;
         e->hashes = NULL;
@@ -412,19 +437,21 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         int reuse = e->outputs && e->key == key && e->count == pn->output_count;
         for (size_t o = 0; reuse && o < e->count; o++)
             if (strcmp(e->ports[o], pn->outputs[o].id) != 0) reuse = 0;
+        if (reuse && fg_file_deps_changed(&e->deps)) reuse = 0; /* a file it read was changed */
         int on_disk = rt->disk && disk_cacheable(pn);
         fg_node_warnings stored = {0};
+        fg_file_deps deps = {0};
         char why[256] = "";
         if (!reuse) entry_clear(e);
         int loaded = !reuse && on_disk &&
                      fg_node_cache_load(rt->disk, key, pn->type->full_id, pn->output_count, pn->outputs, out, &stored,
-                                        why, sizeof why) == 0;
+                                        &deps, why, sizeof why) == 0;
         if (reuse) {
             r->status = FG_NODE_CACHED;
             r->cached_from = FG_CACHED_MEMORY;
             rep->cached++;
         } else if (loaded) {
-            int taken = entry_take(e, key, pn, out);
+            int taken = entry_take(e, key, pn, out, &deps);
             out = NULL;
             if (taken) {
                 fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
@@ -463,12 +490,15 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             }
             char *msg = NULL;
             int status;
-            if (run_once(&h, pn->type, &pn->params, inputs, pn->output_count, pn->outputs, out, &msg, &status)) {
+            int failed = run_once(&h, pn->type, &pn->params, inputs, pn->output_count, pn->outputs, out, &msg, &status);
+            deps = h.deps; /* what it named while it ran: the entry's now */
+            memset(&h.deps, 0, sizeof h.deps);
+            if (failed) {
                 fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): %s", pn->id, pn->type->full_id, msg ? msg : "failed");
                 r->status = FG_NODE_FAILED;
                 rep->failed++;
                 result = -1;
-            } else if (entry_take(e, key, pn, out)) {
+            } else if (entry_take(e, key, pn, out, &deps)) {
                 out = NULL;
                 fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
                 r->status = FG_NODE_FAILED;
@@ -478,9 +508,16 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
                 out = NULL;
                 r->status = FG_NODE_RAN;
                 rep->ran++;
+                /* Not for the disk: a file named with depends_on_file was
+                 * too fresh, the list is incomplete (OOM), one changed while
+                 * the node ran, or the plugin's file is no longer the code
+                 * that ran.  What follows such a node stays off it too. */
+                if (rt->disk && (e->deps.unsettled || e->deps.lost || fg_file_deps_changed(&e->deps) ||
+                                 !plugin_unchanged(pn->type->plugin)))
+                    unsettled = 1;
                 if (on_disk && !cap.lost && !unsettled &&
                     fg_node_cache_store(rt->disk, key, pn->type->full_id, pn->output_count, pn->outputs, e->outputs,
-                                        &cap.warnings, why, sizeof why) &&
+                                        &cap.warnings, &e->deps, why, sizeof why) &&
                     !rt->disk_warned) {
                     /* The run goes on without it; once is enough to know. */
                     char *m = fg_strfmt("not kept in the node cache: %s", why);
@@ -494,6 +531,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             fg_host_cleanup(&h);
         }
         fg_node_warnings_free(&stored);
+        fg_file_deps_free(&deps);
         e->fresh = 1;
         e->unsettled = reuse ? e->unsettled || unsettled : unsettled; /* sticky until recomputed */
         entries[n] = ei;

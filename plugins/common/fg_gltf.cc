@@ -213,9 +213,54 @@ void read_file(const char *path, tinygltf::Model *model) {
     }
 }
 
+int hex_digit(int c) {
+    return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+}
+
+// A URI's file name as tinygltf opens it: %XX decoded, joined to the
+// glTF's directory.
+std::string uri_file(const char *gltf_path, const std::string &uri) {
+    std::string name;
+    for (size_t i = 0; i < uri.size(); i++) {
+        int hi, lo;
+        if (uri[i] == '%' && i + 2 < uri.size() && (hi = hex_digit(uri[i + 1])) >= 0 && (lo = hex_digit(uri[i + 2])) >= 0) {
+            name += (char)(hi * 16 + lo);
+            i += 2;
+        } else {
+            name += uri[i];
+        }
+    }
+    const char *slash = strrchr(gltf_path, '/');
+    if (!slash) return name;
+    return std::string(gltf_path, (size_t)(slash - gltf_path)) + "/" + name;
+}
+
+// Every external buffer and image of the model, once each.
+void list_files(const char *path, const tinygltf::Model &m, fg_gltf_mesh *out) {
+    std::vector<std::string> files;
+    auto add = [&](const std::string &uri) {
+        if (uri.empty() || uri.compare(0, 5, "data:") == 0) return;
+        std::string f = uri_file(path, uri);
+        for (const std::string &g : files)
+            if (g == f) return;
+        files.push_back(f);
+    };
+    for (const tinygltf::Buffer &b : m.buffers) add(b.uri);
+    for (const tinygltf::Image &im : m.images) add(im.uri);
+    if (files.empty()) return;
+    out->files = (char **)calloc(files.size(), sizeof *out->files);
+    if (!out->files) fail(FG_ENOMEM, "out of memory");
+    for (const std::string &f : files) {
+        char *c = strdup(f.c_str());
+        if (!c) fail(FG_ENOMEM, "out of memory");
+        out->files[out->file_count++] = c;
+    }
+}
+
 void load(const char *path, fg_gltf_mesh *out) {
     tinygltf::Model m;
     read_file(path, &m);
+    list_files(path, m, out);
     if (m.meshes.empty()) fail(FG_EINVAL, "the file has no mesh");
 
     int mesh = -1, node = -1;
@@ -392,6 +437,8 @@ extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
     free(m->normals);
     free(m->uvs);
     free(m->indices);
+    for (size_t i = 0; i < m->file_count; i++) free(m->files[i]);
+    free(m->files);
     memset(m, 0, sizeof *m);
 }
 

@@ -31,6 +31,11 @@ typedef struct fg_gltf_mesh {
     size_t triangle_count;
     uint32_t *indices;     /* T × 3                                          */
     char name[128];        /* mesh name, or the file's base name             */
+    /* The other files the glTF references (external buffers and images,
+     * not data: URIs), each as read: the glTF's directory joined with the
+     * decoded URI.  A cache must watch them as well as the file itself. */
+    size_t file_count;
+    char **files;
 } fg_gltf_mesh;
 
 /* Read `path` into *out (zeroed first).  Returns 0; or a negative FG_E*

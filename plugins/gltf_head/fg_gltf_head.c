@@ -83,6 +83,11 @@ static int process(void *instance, const fg_params *prm, const fg_buffer *const 
         h->error(h, "params.file", "%s", err);
         return rc;
     }
+    /* Its external buffers and images are inputs too, though no param
+     * names them.  (Out of memory there, the host just keeps nothing of
+     * this run: no reason to fail.) */
+    for (size_t i = 0; i < gm.file_count && FG_HOST_HAS(h, depends_on_file); i++)
+        h->depends_on_file(h, gm.files[i]);
     char *text = read_text(bpath, err, sizeof err);
     if (!text) {
         fg_gltf_mesh_free(&gm);

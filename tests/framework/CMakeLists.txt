@@ -39,7 +39,7 @@ foreach(g ${fg_golden})
 endforeach()
 
 # Script tests: plugin faults, atomic outputs, probe .npy files, CLI.
-foreach(t plugin_faults outputs probe cli malformed inspect disk_cache)
+foreach(t plugin_faults outputs probe cli malformed inspect disk_cache disk_cache_deps)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
     continue()
   endif()
@@ -51,6 +51,9 @@ foreach(t plugin_faults outputs probe cli malformed inspect disk_cache)
       --bad-plugins ${FG_BAD_PLUGIN_DIR})
   set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60)
 endforeach()
+# Its glTF part reads the MediaPipe face from the shared folder.
+set_tests_properties(framework.disk_cache_deps PROPERTIES ENVIRONMENT
+  "${FG_TEST_ENV};FG_MEDIAPIPE_DIR=${FG_SHARED_DIR}/assets/mediapipe-canonical-face")
 
 # The plugin index: a plugin that counts its loads, built good and bad, in a
 # dir of its own (the test copies them to touch and replace them).

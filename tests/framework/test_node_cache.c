@@ -384,37 +384,39 @@ static void test_directory(void) {
     fg_node_cache *c = fg_node_cache_new(dir, FG_NODE_CACHE_DEFAULT_MAX);
     fg_buffer *outs[2] = {make(FG_TYPE_MOTION, 1), make(FG_TYPE_TEXT, 1)};
     fg_node_warnings w = {0}, got = {0};
+    fg_file_deps wd = {0}, gotd = {0};
     fg_node_warnings_add(&w, "clipped 3 samples");
     fg_node_warnings_add(&w, "");
     char why[256];
     fg_buffer *in[2];
     /* A miss on an empty (even absent) directory, with no complaint. */
-    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == -1 && why[0] == 0 && !in[0]);
-    CHECK(fg_node_cache_store(c, 42, T, 2, ports2, outs, &w, why, sizeof why) == 0);
+    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 && why[0] == 0 && !in[0]);
+    CHECK(fg_node_cache_store(c, 42, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
     CHECK(fg_node_cache_written(c) == (uint64_t)file_size("node-cache-test/nodes/000000000000002a.fgn"));
-    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == 0);
+    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
     CHECK(in[0] && in[1] && same(in[0], outs[0]) && same(in[1], outs[1]));
     CHECK(got.count == 2 && strcmp(got.items[0], "clipped 3 samples") == 0 && strcmp(got.items[1], "") == 0);
     fg_buffer_free(in[0]);
     fg_buffer_free(in[1]);
     fg_node_warnings_free(&got);
+    fg_file_deps_free(&gotd);
     /* The node's ports changed (another version of the plugin): refused. */
     const fg_plan_port renamed[] = {{"motion", FG_TYPE_MOTION, 0}, {"text", FG_TYPE_TEXT, 0}};
-    CHECK(fg_node_cache_load(c, 42, T, 2, renamed, in, &got, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_load(c, 42, T, 2, renamed, in, &got, &gotd, why, sizeof why) == -1 &&
           strcmp(why, "output 1 is \"words\", the node's is \"text\"") == 0 && !in[0] && !in[1]);
     const fg_plan_port retyped[] = {{"motion", FG_TYPE_TRACK, 0}, {"words", FG_TYPE_TEXT, 0}};
-    CHECK(fg_node_cache_load(c, 42, T, 2, retyped, in, &got, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_load(c, 42, T, 2, retyped, in, &got, &gotd, why, sizeof why) == -1 &&
           strcmp(why, "output \"motion\" is fg.motion/1, the port is fg.track/1") == 0);
-    CHECK(fg_node_cache_load(c, 42, T, 1, ports2, in, &got, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_load(c, 42, T, 1, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
           strcmp(why, "2 outputs, the node has 1") == 0);
     /* Another node type under the same key (a collision of 64-bit keys,
      * however unlikely): refused. */
-    CHECK(fg_node_cache_load(c, 42, "test.other/1", 2, ports2, in, &got, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_load(c, 42, "test.other/1", 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
           strcmp(why, "holds a test.pair/1 node's outputs, not test.other/1's") == 0);
     /* A file renamed to another key is not that key's. */
     char *p42 = entry(dir, 42), *p43 = entry(dir, 43);
     CHECK(copy_file(p42, p43) == 0);
-    CHECK(fg_node_cache_load(c, 43, T, 2, ports2, in, &got, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_load(c, 43, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
           strcmp(why, "holds key 000000000000002a") == 0);
     /* Damage anywhere, or a cut, is a miss; storing again repairs it. */
     long size = file_size(p42);
@@ -426,11 +428,12 @@ static void test_directory(void) {
         fseek(f, i, SEEK_SET);
         fputc(ch ^ 0x01, f);
         fclose(f);
-        if (fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == 0) {
+        if (fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0) {
             accepted++;
             fg_buffer_free(in[0]);
             fg_buffer_free(in[1]);
             fg_node_warnings_free(&got);
+    fg_file_deps_free(&gotd);
         }
         f = fopen(p42, "r+b");
         fseek(f, i, SEEK_SET);
@@ -439,18 +442,64 @@ static void test_directory(void) {
     }
     CHECK(accepted == 0);
     CHECK(truncate(p42, size - 1) == 0);
-    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
           strcmp(why, "output \"words\": truncated: 31 payload and 4 checksum bytes declared, 34 left") == 0);
     CHECK(truncate(p42, size / 2) == 0);
-    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == -1 &&
-          strcmp(why, "output \"motion\": truncated: 202 payload and 4 checksum bytes declared, 80 left") == 0);
+    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
+          strcmp(why, "output \"motion\": truncated: 202 payload and 4 checksum bytes declared, 78 left") == 0);
     CHECK(truncate(p42, 0) == 0);
-    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == -1);
-    CHECK(fg_node_cache_store(c, 42, T, 2, ports2, outs, &w, why, sizeof why) == 0 && file_size(p42) == size);
-    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, why, sizeof why) == 0);
+    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1);
+    CHECK(fg_node_cache_store(c, 42, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0 && file_size(p42) == size);
+    CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
     fg_buffer_free(in[0]);
     fg_buffer_free(in[1]);
     fg_node_warnings_free(&got);
+    fg_file_deps_free(&gotd);
+
+    /* The files a node depends on are kept with its outputs and stat'ed
+     * again on load: changed, removed or (named while missing) created,
+     * the entry is refused. */
+    {
+        const char *dep = "node-cache-test/lib.dat", *absent = "node-cache-test/absent.dat";
+        FILE *f = fopen(dep, "w");
+        fputs("one", f);
+        fclose(f);
+        fg_file_deps d = {0};
+        CHECK(fg_file_deps_add(&d, dep) == 0 && fg_file_deps_add(&d, absent) == 0 && fg_file_deps_add(&d, dep) == 0);
+        CHECK(d.count == 2 && d.items[0].path[0] == '/' && strstr(d.items[0].path, "/node-cache-test/lib.dat"));
+        CHECK(fg_node_cache_store(c, 44, T, 2, ports2, outs, &w, &d, why, sizeof why) == 0);
+        CHECK(fg_node_cache_load(c, 44, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
+        CHECK(gotd.count == 2 && strcmp(gotd.items[1].path, d.items[1].path) == 0 &&
+              gotd.items[0].identity == d.items[0].identity && fg_file_deps_hash(&gotd) == fg_file_deps_hash(&d));
+        fg_buffer_free(in[0]);
+        fg_buffer_free(in[1]);
+        fg_node_warnings_free(&got);
+        fg_file_deps_free(&gotd);
+        f = fopen(dep, "w");
+        fputs("two!", f);
+        fclose(f);
+        CHECK(fg_node_cache_load(c, 44, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
+              strstr(why, "/node-cache-test/lib.dat changed since") && !in[0] && gotd.count == 0 && got.count == 0);
+        fg_file_deps_free(&d);
+        CHECK(fg_file_deps_add(&d, dep) == 0 && fg_file_deps_add(&d, absent) == 0);
+        CHECK(fg_node_cache_store(c, 44, T, 2, ports2, outs, &w, &d, why, sizeof why) == 0);
+        fclose(fopen(absent, "w"));
+        CHECK(fg_node_cache_load(c, 44, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
+              strstr(why, "/node-cache-test/absent.dat changed since"));
+        unlink(absent);
+        CHECK(fg_node_cache_load(c, 44, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
+        fg_buffer_free(in[0]);
+        fg_buffer_free(in[1]);
+        fg_node_warnings_free(&got);
+        fg_file_deps_free(&gotd);
+        unlink(dep);
+        CHECK(fg_node_cache_load(c, 44, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
+              strstr(why, "/node-cache-test/lib.dat changed since"));
+        fg_file_deps_free(&d);
+        char *p44 = entry(dir, 44);
+        unlink(p44);
+        free(p44);
+    }
 
     /* Eviction: least recently used first, down to the budget; a hit
      * counts as a use. */
@@ -458,16 +507,17 @@ static void test_directory(void) {
     fg_node_cache_free(c);
     unlink(p43);
     c = fg_node_cache_new(dir, (uint64_t)size * 2);
-    for (uint64_t k = 1; k <= 3; k++) CHECK(fg_node_cache_store(c, k, T, 2, ports2, outs, &w, why, sizeof why) == 0);
+    for (uint64_t k = 1; k <= 3; k++) CHECK(fg_node_cache_store(c, k, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
     char *p1 = entry(dir, 1), *p2 = entry(dir, 2), *p3 = entry(dir, 3);
     set_mtime(p42, 1000);
     set_mtime(p1, 2000);
     set_mtime(p2, 3000);
     set_mtime(p3, 4000);
-    CHECK(fg_node_cache_load(c, 1, T, 2, ports2, in, &got, why, sizeof why) == 0); /* 1 is now the newest */
+    CHECK(fg_node_cache_load(c, 1, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0); /* 1 is now the newest */
     fg_buffer_free(in[0]);
     fg_buffer_free(in[1]);
     fg_node_warnings_free(&got);
+    fg_file_deps_free(&gotd);
     /* An abandoned temporary file goes; a fresh one (a writer at work) stays. */
     const char *old_tmp = "node-cache-test/nodes/.000000000000002a.1.0.tmp";
     const char *new_tmp = "node-cache-test/nodes/.000000000000002a.2.0.tmp";
@@ -484,16 +534,17 @@ static void test_directory(void) {
     /* An entry bigger than the whole budget is not written at all. */
     fg_node_cache_free(c);
     c = fg_node_cache_new(dir, 100);
-    CHECK(fg_node_cache_store(c, 7, T, 2, ports2, outs, &w, why, sizeof why) == -1 && strstr(why, "budget") != NULL);
+    CHECK(fg_node_cache_store(c, 7, T, 2, ports2, outs, &w, &wd, why, sizeof why) == -1 && strstr(why, "budget") != NULL);
     fg_node_cache_free(c);
     /* A directory that cannot be made: the reason, no crash. */
     fclose(fopen("node-cache-test/file", "w"));
     c = fg_node_cache_new("node-cache-test/file/nodes", FG_NODE_CACHE_DEFAULT_MAX);
-    CHECK(fg_node_cache_store(c, 7, T, 2, ports2, outs, &w, why, sizeof why) == -1 &&
+    CHECK(fg_node_cache_store(c, 7, T, 2, ports2, outs, &w, &wd, why, sizeof why) == -1 &&
           strstr(why, "cannot create node-cache-test/file/nodes") != NULL);
     fg_node_cache_free(c);
     free(p1), free(p2), free(p3), free(p42), free(p43);
     fg_node_warnings_free(&w);
+    fg_file_deps_free(&wd);
     fg_buffer_free(outs[0]);
     fg_buffer_free(outs[1]);
 }

@@ -296,9 +296,45 @@ static const fg_node_desc slow_node = {
     sizeof(fg_node_desc), "test.slow", 1, 0, "Slow", "test", "Takes its time, reporting progress.",
     2, slow_params, 0, NULL, 0, NULL, NULL, NULL, NULL, slow_process, NULL};
 
+/* ---- test.reader: a track of the bytes of a file its STRING param names
+ * (as a plugin's data file would be: no PATH param, so the host learns of
+ * it through depends_on_file).  A missing file gives an empty track. */
+static const fg_param_desc reader_params[] = {
+    {sizeof(fg_param_desc), "data", FG_PARAM_STRING, 0, "\"\"", 1, 0, NULL, "The file read.", NULL},
+};
+
+static int reader_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                          const fg_host *h) {
+    (void)inst;
+    (void)in;
+    const char *path = fg_param(p, "data")->s;
+    if (FG_HOST_HAS(h, depends_on_file)) h->depends_on_file(h, path);
+    unsigned char bytes[256];
+    size_t n = 0;
+    FILE *f = fopen(path, "rb");
+    if (f) {
+        n = fread(bytes, 1, sizeof bytes, f);
+        fclose(f);
+    }
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!t) return FG_ENOMEM;
+    t->fps = 100;
+    t->frames = n;
+    t->channels = 1;
+    t->data = h->buffer_alloc(h, &t->header, (n ? n : 1) * sizeof(float));
+    if (!t->data) return FG_ENOMEM;
+    for (size_t i = 0; i < n; i++) t->data[i] = bytes[i];
+    out[0] = &t->header;
+    return FG_OK;
+}
+
+static const fg_node_desc reader_node = {
+    sizeof(fg_node_desc), "test.reader", 1, 0, "Reader", "test", "Reads a file no PATH param names.",
+    1, reader_params, 0, NULL, 1, track_out, NULL, NULL, NULL, reader_process, NULL};
+
 static const fg_node_desc *const nodes[] = {&source_node, &scale_node, &fail_node, &cancel_node,
                                             &writer_node, &mix_node, &badout_node, &phones_node,
-                                            &slow_node};
+                                            &slow_node, &reader_node};
 
 /* ---- `facegraph testcmd ARGS...`: echoes its args; exit 2 without any */
 static int testcmd_main(int argc, char **argv, const fg_host *h) {

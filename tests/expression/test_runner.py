@@ -367,23 +367,33 @@ for name, path in [("corrupt", corrupt), ("truncated", trunc), ("garbage", garba
 cache = os.path.join(o.work, "cache")
 os.makedirs(cache, exist_ok=True)
 dflt = os.path.join(cache, "default-5.db")
-other_db = os.path.join(o.work, "seed6.db")
-p = run("db", "simulate", "--out", other_db, "--sentences", "3", "--seed", "6")
-check(p.returncode == 0, "db simulate --seed 6", p)
-p = run("run", sampler_graph("seed6.json", other_db), "--out", "o11", "--quiet")
-check(p.returncode == 0, "the seed-6 database samples", p)
-w6 = open(os.path.join(o.work, "o11", "motion.weights.npy"), "rb").read() if p.returncode == 0 else None
+# Another file: the same database with the happy mean shape moved 1 mm.
+other_db = os.path.join(o.work, "moved.db")
+shutil.copy(db, other_db)
+c = sqlite3.connect(other_db)
+mean = c.execute("SELECT mean FROM models WHERE emotion = 'happy'").fetchone()[0]
+c.execute("UPDATE models SET mean = ? WHERE emotion = 'happy'",
+          (struct.pack("<%df" % (len(mean) // 4), *[v + 1 for v in struct.unpack("<%df" % (len(mean) // 4), mean)]),))
+c.commit()
+c.close()
+def shapes(out):
+    path = os.path.join(o.work, out, "motion.shapes.npy")
+    return open(path, "rb").read() if os.path.exists(path) else None
+p = run("run", sampler_graph("moved.json", other_db), "--out", "o11", "--quiet")
+check(p.returncode == 0, "the moved database samples", p)
+s0 = shapes("o1")
+s6 = shapes("o11")
+check(s6 is not None and s6 != s0, "the moved mean changes the shapes")
 shutil.copy(db, dflt + ".tmp")
 os.replace(dflt + ".tmp", dflt)
 gd = sampler_graph("dflt.json", "")
 for k in range(2):
     p = run("run", gd, "--out", f"od{k}", "--quiet")
-    check(p.returncode == 0 and open(os.path.join(o.work, f"od{k}", "motion.weights.npy"), "rb").read() == wbytes,
-          f"the default database (run {k + 1}) samples as the file it is", p)
+    check(p.returncode == 0 and shapes(f"od{k}") == s0, f"the default database (run {k + 1}) samples as the file it is", p)
 shutil.copy(other_db, dflt + ".tmp")
 os.replace(dflt + ".tmp", dflt)
 p = run("run", gd, "--out", "od2", "--quiet")
-check(p.returncode == 0 and w6 is not None and open(os.path.join(o.work, "od2", "motion.weights.npy"), "rb").read() == w6,
+check(p.returncode == 0 and s6 is not None and shapes("od2") == s6,
       "the default database replaced: the sampler runs again on the new file (no stale cached output)", p)
 os.remove(dflt)
 

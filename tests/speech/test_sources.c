@@ -445,24 +445,54 @@ static void test_espeak_voice_cache_key(void) {
     CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
     CHECK(fg_espeak_voice_known("mb-en1", dir, err, sizeof err) == FG_EINVAL);
     CHECK(count_lists(dir) == 2); /* mbrola on PATH: another key */
-    /* the same program changed: the kept list is re-checked after a second */
-    CHECK(write_script(prog, "# another mbrola\nexit 1") == 0);
+    setenv("PATH", old_path ? old_path : "/usr/bin:/bin", 1);
+    remove(prog);
+    CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
+
+    /* A data directory of links to espeak-ng's own: DATA/mbrola appearing
+     * changes what loads; the kept list is re-checked after a second. */
+    seen_files s;
+    memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("en-us", dir, on_file, &s) == FG_OK);
+    char *ph = strstr(s.all, "/phontab\n"), real[1024] = "", data[1100], mb[1200];
+    char *line = ph;
+    while (line && line > s.all && line[-1] != '\n') line--;
+    if (ph && line) snprintf(real, sizeof real, "%.*s", (int)(ph - line), line);
+    CHECK(real[0] == '/');
+    snprintf(data, sizeof data, "%s/espeak_data_links", work_dir);
+    snprintf(mb, sizeof mb, "%s/mbrola", data);
+    rmdir(mb);
+    mkdir(data, 0755);
+    d = opendir(real);
+    for (struct dirent *e; d && (e = readdir(d));) {
+        if (e->d_name[0] == '.') continue;
+        char from[1400];
+        snprintf(from, sizeof from, "%s/%s", real, e->d_name);
+        (void)symlink(from, path_in(data, e->d_name));
+    }
+    if (d) closedir(d);
+    const char *old_data = getenv("ESPEAK_DATA_PATH");
+    setenv("ESPEAK_DATA_PATH", data, 1);
+    CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
+    CHECK(count_lists(dir) == 3);
+    CHECK(mkdir(mb, 0755) == 0);
+    struct stat st;
+    char want[1300];
+    CHECK(stat(mb, &st) == 0);
+    snprintf(want, sizeof want, "stat %llu %llu %lld %lld %ld %s\n", (unsigned long long)st.st_dev,
+             (unsigned long long)st.st_ino, (long long)st.st_size, (long long)st.st_mtim.tv_sec,
+             (long)st.st_mtim.tv_nsec, mb);
     struct timespec nap = {1, 100 * 1000000L};
     nanosleep(&nap, NULL);
     CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
-    CHECK(count_lists(dir) == 2);
-    struct stat st;
-    char want[1300];
-    CHECK(stat(prog, &st) == 0);
-    snprintf(want, sizeof want, "stat %llu %llu %lld %lld %ld %s\n", (unsigned long long)st.st_dev,
-             (unsigned long long)st.st_ino, (long long)st.st_size, (long long)st.st_mtim.tv_sec,
-             (long)st.st_mtim.tv_nsec, prog);
+    CHECK(count_lists(dir) == 3);
     int remade = 0;
     d = opendir(dir);
     for (struct dirent *e; d && (e = readdir(d));) {
         if (strncmp(e->d_name, "espeak-voices-", 14) != 0) continue;
         FILE *f = fopen(path_in(dir, e->d_name), "rb");
-        char buf[16384] = "";
+        static char buf[1 << 16];
+        buf[0] = 0;
         if (f) {
             size_t k = fread(buf, 1, sizeof buf - 1, f);
             buf[k] = 0;
@@ -471,12 +501,13 @@ static void test_espeak_voice_cache_key(void) {
         remade |= strstr(buf, want) != NULL;
     }
     if (d) closedir(d);
-    if (!remade) fprintf(stderr, "no list has the changed program's identity: %s", want);
+    if (!remade) fprintf(stderr, "no list has the new mbrola folder's identity: %s", want);
     CHECK(remade);
-    setenv("PATH", old_path ? old_path : "/usr/bin:/bin", 1);
-    remove(prog);
+    if (old_data) setenv("ESPEAK_DATA_PATH", old_data, 1);
+    else unsetenv("ESPEAK_DATA_PATH");
 
-    seen_files s;
+
+
     memset(&s, 0, sizeof s);
     CHECK(fg_espeak_voice_files("en-us+f3", dir, on_file, &s) == FG_OK);
     printf("files of en-us+f3:\n%s", s.all);

@@ -60,8 +60,8 @@ fg_runtime *fg_runtime_new(void) {
 
 static void entry_clear(cache_entry *e) {
     for (size_t i = 0; i < e->count; i++) {
-        fg_buffer_free(e->outputs[i]);
-        free(e->ports[i]);
+        if (e->outputs) fg_buffer_free(e->outputs[i]);
+        if (e->ports) free(e->ports[i]);
     }
     free(e->outputs);
     free(e->ports);
@@ -350,18 +350,7 @@ static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_b
         e->hashes[o] = fg_hash_final(&ho);
     }
     if (!ok) {
-        /* Cannot cache it: drop it rather than half-keep it. */
-        for (size_t o = 0; o < e->count; o++) fg_buffer_free(e->outputs[o]);
-        if (e->ports)
-            for (size_t o = 0; o < e->count; o++) free(e->ports[o]);
-        free(e->outputs);
-        free(e->ports);
-        free(e->hashes);
-        fg_file_deps_free(&e->deps);
-        e->outputs = NULL;
-        e->ports = NULL;
-        e->hashes = NULL;
-        e->count = 0;
+        entry_clear(e); /* cannot cache it: drop it rather than half-keep it */
         return -1;
     }
     e->key = key;

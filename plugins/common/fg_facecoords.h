@@ -1,4 +1,4 @@
-/* fg_facecoords — normalised face coordinates from feature points (DESIGN §2.6).
+/* fg_facecoords — normalised face coordinates from feature points (docs/architecture.md §3.1).
  *
  * x runs from the subject's right (0) to left (1) with the midline at 0.5 and
  * the outer eye corners at about 0.25 / 0.75; y runs from the chin (0) to the

@@ -1,4 +1,4 @@
-/* fg_layout — region layouts in face coordinates (DESIGN §2.6, paper §V.C).
+/* fg_layout — region layouts in face coordinates (paper §V.C; docs/architecture.md §3.1).
  *
  * A layout is a preset name or a split tree, as JSON:
  *   "left_right" | "upper_lower" | "left_middle_right" | "upper_middle_lower"

@@ -1,5 +1,5 @@
 /* fg_au — FACS action units as smooth displacement fields over the capture
- * markers, and the emotion prototypes built from them (DESIGN §2.3).
+ * markers, and the emotion prototypes built from them (paper §II; docs/architecture.md §6).
  *
  * Each AU has a left and a right half (channel 2·au + side, side 0 = the
  * subject's left, x > 0), so an expression can be slightly asymmetric.  A

@@ -1,4 +1,4 @@
-/* fg_curve — the changing-expression (intensity) curve, DESIGN §2.5.
+/* fg_curve — the changing-expression (intensity) curve, paper §V.A (end).
  *
  * JSON forms (the FG_PARAM_CURVE value):
  *   {"keys": [[t, v], ...], "interp": "step" | "linear" | "monotone"}

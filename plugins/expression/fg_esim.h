@@ -1,4 +1,4 @@
-/* fg_esim — the simulated capture session (DESIGN §2.3).
+/* fg_esim — the simulated capture session (paper §II; docs/architecture.md §6).
  *
  * An actress wearing the 103 capture markers (fg_capture_layout.h) reads N
  * phoneme-balanced sentences (fg_vocab.h) in 7 emotions at 100 fps.  Per

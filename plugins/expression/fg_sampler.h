@@ -1,4 +1,4 @@
-/* fg_sampler — patch-based sampling of expression motion (DESIGN §2.4,
+/* fg_sampler — patch-based sampling of expression motion (paper §V.A,
  * after Liang et al. 2001) in an emotion's PCA coefficient space.
  *
  * A patch is `patch` consecutive frames of one take.  The last `boundary`
@@ -31,7 +31,7 @@
 
 #include "fg_eutil.h"
 
-/* The paper's patch and boundary (DESIGN §2.4): `db build` stores the
+/* The paper's patch and boundary (§V.A): `db build` stores the
  * index for these. */
 #define FG_SAMPLER_DEFAULT_PATCH 30
 #define FG_SAMPLER_DEFAULT_BOUNDARY 5

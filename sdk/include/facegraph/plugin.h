@@ -24,7 +24,7 @@
  *    nodes may run on different threads, so keep no mutable globals.
  *  - Status: functions return FG_OK (0) or a negative FG_E* code.
  *
- * Data on wires (DESIGN §3.2) is a small closed set of typed buffers
+ * Data on wires (docs/architecture.md §3) is a small closed set of typed buffers
  * (fg_text, fg_phonemes, fg_audio, fg_track, fg_field, fg_markers, fg_mesh,
  * fg_layout, fg_motion).  Each starts with an fg_buffer header carrying its
  * type and version.  Buffers are created by the host (host->buffer_new) and
@@ -219,7 +219,7 @@ typedef struct fg_mesh {
     uint8_t *parts;        /* V fg_part or NULL (all skin)                   */
     size_t triangle_count;
     uint32_t *indices;     /* T × 3, counter-clockwise seen from outside     */
-    /* Face coordinates (DESIGN §2.6) per vertex: x from the subject's right
+    /* Face coordinates (docs/architecture.md §3.1) per vertex: x from the subject's right
      * (0) to left (1), y from chin (0) to forehead (1), from the feature
      * points of the neutral face. */
     float *face_xy;        /* V × 2                                          */

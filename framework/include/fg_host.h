@@ -26,8 +26,13 @@ typedef void (*fg_progress_fn)(void *user, const char *node_id, double fraction)
 typedef void (*fg_log_fn)(void *user, const char *node_id, int level, const char *message);
 
 typedef struct fg_host_open_output {
-    char *path;  /* final path */
-    char *tmp;   /* temporary path in the same directory */
+    char *path;      /* final path as named (absolute, normalised)          */
+    char *tmp;       /* physical path of the temporary file                 */
+    char *root;      /* physical folder the link-free walk starts from      */
+    char *rel_dir;   /* the output's folder below root ("" for root)        */
+    char *name;      /* final file name                                     */
+    char *tmp_name;  /* temporary file name, in the same folder             */
+    void *tracked;   /* fg_fs_track_temp handle: removed on a signal        */
 } fg_host_open_output;
 
 /* Files a node's outputs depend on beyond its PATH params, as the node
@@ -98,8 +103,9 @@ typedef struct fg_host_ctx {
 
 /* Set cancel (e.g. from SIGINT); every progress() call then returns 1. */
 extern volatile sig_atomic_t fg_cancel_requested;
-/* Install a SIGINT handler that sets fg_cancel_requested (a second ^C
- * kills the process the usual way). */
+/* Install SIGINT and SIGTERM handlers: a first SIGINT sets
+ * fg_cancel_requested; SIGTERM or a second SIGINT removes the temporary
+ * files of open outputs and exits 128 + the signal (130, 143). */
 void fg_host_install_sigint(void);
 
 /* Initialise ctx for a node (strings are borrowed and must outlive ctx). */

@@ -3,6 +3,7 @@
 #include "fg_buffer.h"
 #include "fg_default_ports.h"
 #include "fg_error.h"
+#include "fg_fs.h"
 #include "fg_graph.h"
 #include "fg_host.h"
 #include "fg_node_cache.h"
@@ -10,6 +11,7 @@
 #include "fg_runtime.h"
 
 #include <cjson/cJSON.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -204,6 +206,9 @@ static void print_report(const fg_run_report *rep) {
     printf("%-20s %-28s %-15s %10.2f\n", "total", "", "", rep->total_ms);
 }
 
+/* How deep below --out stale temporary files are looked for. */
+#define STALE_SWEEP_DEPTH 8
+
 static int cmd_run(int argc, char **argv, int execute) {
     run_opts o;
     int code = FG_EXIT_INVALID;
@@ -246,13 +251,15 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_runtime_set_log(rt, on_log, &ps);
     fg_runtime_set_log_level(rt, o.quiet ? FG_LOG_WARN : FG_LOG_INFO);
     fg_host_install_sigint();
+    /* Temporary files of runs that were killed: their processes are gone. */
+    fg_fs_sweep_stale_temps(p->out_dir, STALE_SWEEP_DEPTH);
     int rc = fg_runtime_evaluate(rt, p, &d);
     const fg_run_report *rep = fg_runtime_report(rt);
     if (o.report) print_report(rep);
     if (!o.quiet)
         fprintf(stderr, "facegraph: %s: %zu nodes, %zu ran, %zu cached%s, %.1f ms\n", o.graph, rep->count, rep->ran,
                 rep->cached, rc ? ", FAILED" : "", rep->total_ms);
-    code = rc ? FG_EXIT_RUNTIME : FG_EXIT_OK;
+    code = fg_cancel_requested ? 128 + SIGINT : rc ? FG_EXIT_RUNTIME : FG_EXIT_OK;
 done:
     fg_diags_print(&d, stderr);
     fg_diags_free(&d);

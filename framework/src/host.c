@@ -1,10 +1,12 @@
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* O_DIRECTORY, realpath */
 #include "fg_host.h"
 #include "fg_buffer.h"
 #include "fg_error.h"
+#include "fg_fs.h"
 #include "fg_hash.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,13 +16,28 @@
 
 volatile sig_atomic_t fg_cancel_requested = 0;
 
-static void on_sigint(int sig) {
-    (void)sig;
-    fg_cancel_requested = 1;
-    signal(SIGINT, SIG_DFL); /* a second ^C stops at once */
+/* The first ^C asks the nodes to stop (progress() returns 1) and lets the
+ * runner clean up; SIGTERM or a second ^C stops at once, removing the
+ * temporary files of the outputs still open.  Children (ffmpeg) die with
+ * the runner through their parent-death signal. */
+static void on_stop_signal(int sig) {
+    if (sig == SIGINT && !fg_cancel_requested) {
+        fg_cancel_requested = 1;
+        return;
+    }
+    fg_fs_remove_live_temps();
+    _exit(128 + sig);
 }
 
-void fg_host_install_sigint(void) { signal(SIGINT, on_sigint); }
+void fg_host_install_sigint(void) {
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
 
 static fg_host_ctx *ctx_of(const fg_host *h) { return (fg_host_ctx *)h; }
 
@@ -229,16 +246,77 @@ static const char *h_cache_dir(const fg_host *h) {
     return c->cache_dir;
 }
 
-static const char *h_output_begin(const fg_host *h, const char *path) {
-    fg_host_ctx *c = ctx_of(h);
+/* Where an output's folder is walked from: the output folder or the cache
+ * dir it lies under (the user's own, so links leading to it count), or its
+ * parent when outputs may go anywhere.  Sets the open entry's root (made
+ * and resolved physically), rel_dir and name. */
+static int locate_output(fg_host_ctx *c, fg_host_open_output *o) {
+    const char *base = NULL;
+    if (c->out_dir && fg_path_is_under(o->path, c->out_dir)) base = c->out_dir;
+    else if (c->cache_dir && fg_path_is_under(o->path, c->cache_dir)) base = c->cache_dir;
+    const char *slash = strrchr(o->path, '/');
+    char *base_copy = base ? fg_strdup(base) : fg_strfmt("%.*s", (int)(slash - o->path), o->path);
+    if (!base_copy) return -1;
+    size_t skip = strlen(base_copy);
+    while (o->path[skip] == '/') skip++;
+    const char *rel = o->path + skip;
+    const char *last = strrchr(rel, '/');
+    o->rel_dir = last ? fg_strfmt("%.*s", (int)(last - rel), rel) : fg_strdup("");
+    o->name = fg_strdup(last ? last + 1 : rel);
+    int rc = -1;
+    if (o->rel_dir && o->name) {
+        if (*base_copy && fg_mkdirs(base_copy)) {
+            fg_host_set_error(c, NULL, "cannot create folder %s: %s", base_copy, strerror(errno));
+        } else if (!(o->root = realpath(*base_copy ? base_copy : "/", NULL))) {
+            fg_host_set_error(c, NULL, "cannot resolve folder %s: %s", base_copy, strerror(errno));
+        } else {
+            rc = 0;
+        }
+    }
+    free(base_copy);
+    return rc;
+}
+
+/* The output's folder, walked from its root without following a link;
+ * made on the way when `create`.  A descriptor, or -1 with the error set. */
+static int open_output_dir(fg_host_ctx *c, const fg_host_open_output *o, int create) {
+    int root = open(o->root, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    int fd = root < 0 ? -1 : fg_fs_open_dir_below(root, o->rel_dir, create);
+    int e = errno;
+    if (root >= 0) close(root);
+    if (fd < 0) {
+        if (e == ELOOP)
+            fg_host_set_error(c, NULL, "output %s: a folder on its way (%s/%s) is a symbolic link; outputs do not "
+                              "follow links", o->path, o->root, o->rel_dir);
+        else
+            fg_host_set_error(c, NULL, "cannot create folder %s/%s: %s", o->root, o->rel_dir, strerror(e));
+    }
+    return fd;
+}
+
+static void open_output_free(fg_host_open_output *o) {
+    fg_fs_forget_temp(o->tracked);
+    free(o->path);
+    free(o->tmp);
+    free(o->root);
+    free(o->rel_dir);
+    free(o->name);
+    free(o->tmp_name);
+    memset(o, 0, sizeof *o);
+}
+
+/* Begin an output: check where it goes, create its temporary file (a new
+ * file of our own, never a link) and remember it.  Returns the descriptor
+ * of the temporary file, or -1 with the error set. */
+static int begin_output(fg_host_ctx *c, const char *path) {
     if (!path || !*path) {
         fg_host_set_error(c, NULL, "output_begin: empty output path");
-        return NULL;
+        return -1;
     }
     char *cwd = getcwd(NULL, 0);
     char *norm = fg_path_join_normalize(cwd ? cwd : "/", path);
     free(cwd);
-    if (!norm) return NULL;
+    if (!norm) return -1;
     if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
     int allowed = c->allow_outside || (c->out_dir && fg_path_is_under(norm, c->out_dir)) ||
                   (c->cache_dir && fg_path_is_under(norm, c->cache_dir));
@@ -246,36 +324,51 @@ static const char *h_output_begin(const fg_host *h, const char *path) {
         fg_host_set_error(c, NULL, "output %s is outside the output folder %s (use --allow-outside-out)", norm,
                           c->out_dir ? c->out_dir : "(none)");
         free(norm);
-        return NULL;
+        return -1;
     }
     for (size_t i = 0; i < c->open_count; i++)
         if (strcmp(c->open[i].path, norm) == 0) {
             fg_host_set_error(c, NULL, "output %s is already open", norm);
             free(norm);
-            return NULL;
+            return -1;
         }
-    char *slash = strrchr(norm, '/');
-    char *dir = fg_strfmt("%.*s", (int)(slash - norm), norm);
-    if (!dir || (*dir && fg_mkdirs(dir))) {
-        fg_host_set_error(c, NULL, "cannot create folder %s: %s", dir ? dir : "?", strerror(errno));
-        free(dir);
+    if (grow((void **)&c->open, &c->open_cap, c->open_count, sizeof *c->open)) {
         free(norm);
-        return NULL;
+        return -1;
     }
-    static unsigned long counter; /* only makes names unique within a process */
-    char *tmp = fg_strfmt("%s/.%s.tmp-%ld-%lu", dir, slash + 1, (long)getpid(), ++counter);
-    free(dir);
-    if (!tmp || grow((void **)&c->open, &c->open_cap, c->open_count, sizeof *c->open)) {
-        free(tmp);
-        free(norm);
-        return NULL;
+    fg_host_open_output o = {.path = norm};
+    int dfd = -1, fd = -1;
+    if (locate_output(c, &o) || (dfd = open_output_dir(c, &o, 1)) < 0) goto fail;
+    fd = fg_fs_create_temp(dfd, o.name, &o.tmp_name);
+    if (fd < 0) {
+        fg_host_set_error(c, NULL, "cannot create a temporary file for %s: %s", o.path, strerror(errno));
+        goto fail;
     }
-    c->open[c->open_count].path = norm;
-    c->open[c->open_count].tmp = tmp;
-    c->open_count++;
-    /* Keep the caller's spelling of path for commit/abort lookups too. */
-    return tmp;
+    o.tmp = *o.rel_dir ? fg_strfmt("%s/%s/%s", strcmp(o.root, "/") ? o.root : "", o.rel_dir, o.tmp_name)
+                       : fg_strfmt("%s/%s", strcmp(o.root, "/") ? o.root : "", o.tmp_name);
+    if (!o.tmp || !(o.tracked = fg_fs_track_temp(o.tmp))) {
+        unlinkat(dfd, o.tmp_name, 0);
+        goto fail;
+    }
+    close(dfd);
+    c->open[c->open_count++] = o;
+    return fd;
+fail:
+    if (fd >= 0) close(fd);
+    if (dfd >= 0) close(dfd);
+    open_output_free(&o);
+    return -1;
 }
+
+static const char *h_output_begin(const fg_host *h, const char *path) {
+    fg_host_ctx *c = ctx_of(h);
+    int fd = begin_output(c, path);
+    if (fd < 0) return NULL;
+    close(fd); /* the plugin opens the path itself: it is our new file */
+    return c->open[c->open_count - 1].tmp;
+}
+
+static int h_output_open(const fg_host *h, const char *path) { return begin_output(ctx_of(h), path); }
 
 static long find_open(fg_host_ctx *c, const char *path) {
     char *cwd = getcwd(NULL, 0);
@@ -288,9 +381,15 @@ static long find_open(fg_host_ctx *c, const char *path) {
     return found;
 }
 
-static void drop_open(fg_host_ctx *c, size_t i) {
-    free(c->open[i].path);
-    free(c->open[i].tmp);
+/* Remove an open output's temporary file and forget the output. */
+static void discard_open(fg_host_ctx *c, size_t i) {
+    fg_host_open_output *o = &c->open[i];
+    int dfd = open_output_dir(c, o, 0);
+    if (dfd >= 0) {
+        unlinkat(dfd, o->tmp_name, 0);
+        close(dfd);
+    }
+    open_output_free(o);
     c->open[i] = c->open[--c->open_count];
 }
 
@@ -301,22 +400,32 @@ static int h_output_commit(const fg_host *h, const char *path) {
         fg_host_set_error(c, NULL, "output_commit: %s was not begun", path ? path : "(null)");
         return FG_EINVAL;
     }
-    if (rename(c->open[i].tmp, c->open[i].path)) {
-        fg_host_set_error(c, NULL, "cannot write %s: %s", c->open[i].path, strerror(errno));
-        unlink(c->open[i].tmp);
-        drop_open(c, (size_t)i);
+    fg_host_open_output *o = &c->open[i];
+    /* Walk to the folder again: a link put in its way since begin must not
+     * redirect the rename. */
+    int dfd = open_output_dir(c, o, 0);
+    if (dfd < 0) {
+        discard_open(c, (size_t)i);
         return FG_EIO;
     }
-    drop_open(c, (size_t)i);
+    int rc = renameat(dfd, o->tmp_name, dfd, o->name);
+    int e = errno;
+    if (rc) unlinkat(dfd, o->tmp_name, 0);
+    close(dfd);
+    if (rc) {
+        fg_host_set_error(c, NULL, "cannot write %s: %s", o->path, strerror(e));
+        discard_open(c, (size_t)i);
+        return FG_EIO;
+    }
+    open_output_free(o);
+    c->open[i] = c->open[--c->open_count];
     return FG_OK;
 }
 
 static void h_output_abort(const fg_host *h, const char *path) {
     fg_host_ctx *c = ctx_of(h);
     long i = find_open(c, path);
-    if (i < 0) return;
-    unlink(c->open[i].tmp);
-    drop_open(c, (size_t)i);
+    if (i >= 0) discard_open(c, (size_t)i);
 }
 
 /* ---- file dependencies ---------------------------------------------- */
@@ -418,6 +527,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.output_begin = h_output_begin;
     c->host.output_commit = h_output_commit;
     c->host.output_abort = h_output_abort;
+    c->host.output_open = h_output_open;
     c->host.depends_on_file = h_depends_on_file;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
@@ -437,10 +547,7 @@ void fg_host_begin_call(fg_host_ctx *c) {
 void fg_host_end_call(fg_host_ctx *c, int ok, fg_buffer *const *keep, size_t keep_count) {
     if (ok && c->open_count)
         h_log(&c->host, FG_LOG_WARN, "%zu output(s) left open were discarded (call output_commit)", c->open_count);
-    while (c->open_count) {
-        unlink(c->open[c->open_count - 1].tmp);
-        drop_open(c, c->open_count - 1);
-    }
+    while (c->open_count) discard_open(c, c->open_count - 1);
     for (size_t i = 0; i < c->made_count; i++) {
         int kept = 0;
         for (size_t k = 0; k < keep_count; k++)

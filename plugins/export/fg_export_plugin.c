@@ -17,9 +17,12 @@
 #include "fg_wav.h"
 #include <fg_raster.h>
 
+#include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define P(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
 #define IN(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
@@ -36,6 +39,30 @@ static int expect(const fg_host *h, const fg_buffer *b, int type, const char *po
     h->error(h, NULL, "input '%s': expected %s, got %s", port, fg_type_name(type),
              b ? (fg_type_name((int)b->type) ? fg_type_name((int)b->type) : "?") : "nothing");
     return FG_EINVAL;
+}
+
+/* Begin the output `path` and return its temporary file open for writing
+ * (O_RDWR when the host only gives a path: libsndfile reads back), or -1
+ * with the error reported. */
+static int output_fd(const fg_host *h, const char *path) {
+    if (FG_HOST_HAS(h, output_open)) return h->output_open(h, path);
+    const char *tmp = h->output_begin(h, path);
+    if (!tmp) return -1;
+    int fd = open(tmp, O_RDWR | O_TRUNC | O_CLOEXEC);
+    if (fd < 0) {
+        h->error(h, NULL, "%s: cannot open its temporary file: %s", path, strerror(errno));
+        h->output_abort(h, path);
+    }
+    return fd;
+}
+
+/* Close an output's descriptor; a failed close (a delayed write error) is
+ * reported and the output aborted.  Returns FG_OK or FG_EIO. */
+static int output_close(const fg_host *h, const char *path, int fd) {
+    if (close(fd) == 0) return FG_OK;
+    h->error(h, NULL, "%s: write error: %s", path, strerror(errno));
+    h->output_abort(h, path);
+    return FG_EIO;
 }
 
 /* The exporters keep no state between calls: a NULL instance. */
@@ -72,15 +99,17 @@ static int wav_process(void *inst, const fg_params *params, const fg_buffer *con
         h->error(h, NULL, "input 'audio' has no samples (zero-length clip); not writing %s", path);
         return FG_EINVAL;
     }
-    const char *tmp = h->output_begin(h, path);
-    if (!tmp) return FG_EIO;
+    int fd = output_fd(h, path);
+    if (fd < 0) return FG_EIO;
     char err[512];
-    if (fg_wav_write(tmp, a->samples, a->count, a->sample_rate,
-                     (fg_wav_encoding)fg_param(params, "encoding")->i, err, sizeof err) != 0) {
-        h->error(h, NULL, "%s: %s", path, err);
+    if (fg_wav_write_fd(fd, path, a->samples, a->count, a->sample_rate,
+                        (fg_wav_encoding)fg_param(params, "encoding")->i, err, sizeof err) != 0) {
+        close(fd);
+        h->error(h, NULL, "%s", err);
         h->output_abort(h, path);
         return FG_EIO;
     }
+    if (output_close(h, path, fd)) return FG_EIO;
     return h->output_commit(h, path);
 }
 
@@ -243,18 +272,18 @@ static int video_process(void *inst, const fg_params *p, const fg_buffer *const 
         o.audio_count = audio->count;
         o.audio_rate = audio->sample_rate;
     }
-    const char *tmp = h->output_begin(h, path);
-    if (!tmp) { rc = FG_EIO; goto done; }
-    int vr = fg_video_encode(tmp, &o, video_frame, &v, video_progress, (void *)h, err, sizeof err);
+    int fd = output_fd(h, path);
+    if (fd < 0) { rc = FG_EIO; goto done; }
+    int vr = fg_video_encode_fd(fd, path, &o, video_frame, &v, video_progress, (void *)h, err, sizeof err);
     if (vr != FG_VIDEO_OK) {
-        /* Messages name the temporary file; name the real one instead. */
-        const char *msg = strncmp(err, tmp, strlen(tmp)) == 0 ? err + strlen(tmp) + 2 : err;
-        h->error(h, NULL, "%s: %s", path, msg);
+        close(fd);
+        h->error(h, NULL, "%s", err);
         h->output_abort(h, path);
         rc = vr == FG_VIDEO_ECANCELED ? FG_ECANCELED : vr == FG_VIDEO_EFRAME ? FG_EINVAL : FG_EIO;
         goto done;
     }
-    rc = h->output_commit(h, path);
+    rc = output_close(h, path, fd);
+    if (rc == FG_OK) rc = h->output_commit(h, path);
 done:
     fg_raster_destroy(v.r);
     free(v.pos);
@@ -446,14 +475,16 @@ static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const
         h->error(h, "params.out", "path too long");
         return FG_EINVAL;
     }
-    const char *tmp = h->output_begin(h, path);
-    if (!tmp) return FG_EIO;
-    FILE *f = fopen(tmp, "w");
+    int fd = output_fd(h, path);
+    if (fd < 0) return FG_EIO;
+    FILE *f = fdopen(fd, "w");
     if (!f) {
-        h->error(h, NULL, "%s: cannot create the file", path);
+        close(fd);
+        h->error(h, NULL, "%s: cannot create the file: %s", path, strerror(errno));
         h->output_abort(h, path);
         return FG_EIO;
     }
+    errno = 0; /* a failed write leaves its errno for the message */
     int rc = kind == CUE_TSV    ? fg_cues_write_tsv(f, cues, n)
              : kind == CUE_JSON ? fg_cues_write_json(f, cues, n, ph->duration,
                                                      fg_param(p, "sound_file")->s)
@@ -461,7 +492,7 @@ static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const
                                                     cols, ncols);
     if (fclose(f) != 0) rc = -1;
     if (rc != 0) {
-        h->error(h, NULL, "%s: write error", path);
+        h->error(h, NULL, "%s: write error%s%s", path, errno ? ": " : "", errno ? strerror(errno) : "");
         h->output_abort(h, path);
         return FG_EIO;
     }

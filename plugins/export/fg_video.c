@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -93,29 +94,54 @@ static void *writer_main(void *arg) {
     return NULL;
 }
 
-/* The last non-empty line of ffmpeg's log, for the error message. */
-static void log_tail(const char *log_path, char *out, size_t out_size) {
+/* The last non-empty line of ffmpeg's log (its stderr, an unnamed file). */
+static void log_tail(int log_fd, char *out, size_t out_size) {
     out[0] = 0;
-    FILE *f = fopen(log_path, "r");
-    if (!f) return;
-    char line[512];
-    while (fgets(line, sizeof line, f)) {
-        size_t n = strlen(line);
-        while (n && (line[n - 1] == '\n' || line[n - 1] == '\r' || line[n - 1] == ' ')) line[--n] = 0;
-        if (n) snprintf(out, out_size, "%s", line);
-    }
-    fclose(f);
+    char buf[4096];
+    off_t end = log_fd >= 0 ? lseek(log_fd, 0, SEEK_END) : -1;
+    if (end <= 0) return;
+    off_t from = end > (off_t)sizeof buf - 1 ? end - (off_t)sizeof buf + 1 : 0;
+    ssize_t n = pread(log_fd, buf, (size_t)(end - from), from);
+    if (n <= 0) return;
+    buf[n] = 0;
+    while (n > 0 && (buf[n - 1] == '\n' || buf[n - 1] == '\r' || buf[n - 1] == ' ')) buf[--n] = 0;
+    const char *line = strrchr(buf, '\n');
+    line = line ? line + 1 : buf;
+    size_t len = strlen(line) < out_size - 1 ? strlen(line) : out_size - 1;
+    memcpy(out, line, len);
+    out[len] = 0;
 }
 
-static pid_t spawn_ffmpeg(const char *exe, char *const argv[], int in_fd, const char *log_path) {
+/* A scratch file with no name (O_TMPFILE, else a name removed at once) in
+ * $TMPDIR: a kill, even -9, leaves nothing of it behind.  ffmpeg reaches
+ * it as /proc/self/fd/N. */
+static int scratch_file(void) {
+    const char *dir = getenv("TMPDIR");
+    if (!dir || !*dir) dir = "/tmp";
+    int fd = open(dir, O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
+    if (fd >= 0 || (errno != EOPNOTSUPP && errno != EISDIR && errno != EINVAL)) return fd;
+    char name[PATH_MAX];
+    if ((size_t)snprintf(name, sizeof name, "%s/.fg-video-XXXXXX", dir) >= sizeof name) return -1;
+    fd = mkostemp(name, O_CLOEXEC);
+    if (fd >= 0) unlink(name);
+    return fd;
+}
+
+static pid_t spawn_ffmpeg(const char *exe, char *const argv[], int in_fd, int log_fd, const int *keep,
+                          size_t keep_count) {
+    pid_t parent = getpid();
     pid_t pid = fork();
     if (pid != 0) return pid; /* parent, or -1 */
-    /* Child: only async-signal-safe calls until exec. */
-    int log = open(log_path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+    /* Child: only async-signal-safe calls until exec.  It dies with the
+     * runner, however the runner ends. */
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != parent) _exit(126);
     int devnull = open("/dev/null", O_WRONLY | O_CLOEXEC);
-    if (dup2(in_fd, 0) < 0 || (log >= 0 && dup2(log, 2) < 0) ||
+    if (dup2(in_fd, 0) < 0 || (log_fd >= 0 && dup2(log_fd, 2) < 0) ||
         (devnull >= 0 && dup2(devnull, 1) < 0))
         _exit(126);
+    for (size_t i = 0; i < keep_count; i++)
+        if (keep[i] >= 0 && fcntl(keep[i], F_SETFD, 0) < 0) _exit(126);
     execv(exe, argv);
     _exit(127);
 }
@@ -123,6 +149,23 @@ static pid_t spawn_ffmpeg(const char *exe, char *const argv[], int in_fd, const 
 int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
                     void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
                     char *err, size_t err_size) {
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        snprintf(err, err_size, "%s: cannot create the file: %s", path, strerror(errno));
+        return FG_VIDEO_EIO;
+    }
+    int rc = fg_video_encode_fd(fd, path, o, frame, frame_ctx, progress, progress_ctx, err, err_size);
+    if (close(fd) != 0 && rc == FG_VIDEO_OK) {
+        snprintf(err, err_size, "%s: cannot write the file: %s", path, strerror(errno));
+        rc = FG_VIDEO_EIO;
+    }
+    if (rc != FG_VIDEO_OK) unlink(path); /* no empty or half-written MP4 */
+    return rc;
+}
+
+int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
+                       void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
+                       char *err, size_t err_size) {
     if (o->frames == 0) {
         snprintf(err, err_size, "%s: the motion has no frames (zero-length clip)", path);
         return FG_VIDEO_EINVAL;
@@ -144,18 +187,10 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
         return FG_VIDEO_ENOFFMPEG;
     }
 
-    /* Fail early and plainly on an unwritable destination (ffmpeg's own
-     * message would come only after the first frames). */
-    int probe = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    if (probe < 0) {
-        snprintf(err, err_size, "%s: cannot create the file: %s", path, strerror(errno));
-        return FG_VIDEO_EIO;
-    }
-    close(probe);
-
     int rc = FG_VIDEO_OK;
-    size_t plen = strlen(path) + 8;
-    char *wav = malloc(plen), *log = malloc(plen);
+    int wav_fd = -1, log_fd = scratch_file();
+    char wav[64], out[64];
+    snprintf(out, sizeof out, "file:/proc/self/fd/%d", out_fd);
     pipe_writer pw = {.fd = -1};
     pw.frame_bytes = (size_t)o->width * (size_t)o->height * 3;
     pw.ring = RING_BYTES / pw.frame_bytes;
@@ -166,19 +201,28 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
     pid_t pid = -1;
     int thread_started = 0, have_wav = 0;
     pthread_t th;
-    if (!wav || !log || !have_bufs) {
+    if (!have_bufs) {
         snprintf(err, err_size, "%s: out of memory for %dx%d frames", path, o->width, o->height);
         rc = FG_VIDEO_EIO;
         goto done;
     }
-    snprintf(wav, plen, "%s.wav", path);
-    snprintf(log, plen, "%s.log", path);
+    if (log_fd < 0) {
+        snprintf(err, err_size, "%s: cannot create a scratch file for ffmpeg's log: %s", path, strerror(errno));
+        rc = FG_VIDEO_EIO;
+        goto done;
+    }
     if (o->audio && o->audio_count > 0) {
-        if (fg_wav_write(wav, o->audio, o->audio_count, o->audio_rate, FG_WAV_FLOAT, err,
-                         err_size) != 0) {
+        if ((wav_fd = scratch_file()) < 0) {
+            snprintf(err, err_size, "%s: cannot create a scratch file for the audio: %s", path, strerror(errno));
             rc = FG_VIDEO_EIO;
             goto done;
         }
+        if (fg_wav_write_fd(wav_fd, path, o->audio, o->audio_count, o->audio_rate, FG_WAV_FLOAT, err,
+                            err_size) != 0) {
+            rc = FG_VIDEO_EIO;
+            goto done;
+        }
+        snprintf(wav, sizeof wav, "file:/proc/self/fd/%d", wav_fd);
         have_wav = 1;
     }
 
@@ -200,7 +244,7 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
         const char *au[] = {"-map", "1:a:0", "-c:a", "aac", "-b:a", "128k"};
         for (size_t i = 0; i < sizeof au / sizeof *au; i++) argv[a++] = au[i];
     }
-    const char *tail[] = {"-movflags", "+faststart", "-f", "mp4", path, NULL};
+    const char *tail[] = {"-movflags", "+faststart", "-f", "mp4", out, NULL};
     for (size_t i = 0; i < sizeof tail / sizeof *tail; i++) argv[a++] = tail[i];
 
     if (pipe2(fds, O_CLOEXEC) != 0) {
@@ -210,7 +254,8 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
     }
     /* A bigger pipe lets one frame's write finish while ffmpeg is busy. */
     (void)fcntl(fds[1], F_SETPIPE_SZ, 1 << 20);
-    pid = spawn_ffmpeg(exe, (char *const *)argv, fds[0], log);
+    const int keep[] = {out_fd, wav_fd};
+    pid = spawn_ffmpeg(exe, (char *const *)argv, fds[0], log_fd, keep, 2);
     close(fds[0]);
     fds[0] = -1;
     if (pid < 0) {
@@ -267,7 +312,7 @@ stop:
         int ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
         if (rc == FG_VIDEO_OK && (!ok || pw.err)) {
             char last[400];
-            log_tail(log, last, sizeof last);
+            log_tail(log_fd, last, sizeof last);
             if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
                 snprintf(last, sizeof last, "could not execute %.300s", exe);
             snprintf(err, err_size, "%s: ffmpeg failed (%s%d): %s", path,
@@ -285,10 +330,8 @@ stop:
 done:
     if (fds[0] >= 0) close(fds[0]);
     if (fds[1] >= 0) close(fds[1]);
-    if (have_wav) unlink(wav);
-    if (log) unlink(log);
-    free(wav);
-    free(log);
+    if (wav_fd >= 0) close(wav_fd);
+    if (log_fd >= 0) close(log_fd);
     for (size_t b = 0; b < RING; b++) free(pw.buf[b]);
     return rc;
 }

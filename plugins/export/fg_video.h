@@ -1,6 +1,6 @@
 /* fg_video — encode rendered frames to MP4 by piping rgb24 into the ffmpeg
  * command-line program (libx264, yuv420p; the audio, if any, goes through a
- * temporary WAV and is encoded as AAC).
+ * scratch WAV and is encoded as AAC).
  *
  * Frames are produced by a callback on the calling thread while a second
  * thread writes finished frames into ffmpeg's pipe from a ring of up to 8
@@ -36,14 +36,22 @@ enum { FG_VIDEO_OK = 0, FG_VIDEO_EINVAL = -1, FG_VIDEO_ENOFFMPEG = -2, FG_VIDEO_
  * or -1 when it is not there (or PATH is unset). */
 int fg_video_find_program(const char *name, char *out, size_t out_size);
 
-/* Encode opts->frames frames to `path` (an MP4 is written there directly;
- * temporaries `<path>.wav` and `<path>.log` are removed).  Returns
- * FG_VIDEO_OK or a negative code with a message in err:
+/* Encode opts->frames frames into the open regular file out_fd (ffmpeg
+ * reaches it as /proc/self/fd/N; the descriptor is not closed); `path`
+ * names it in messages.  The audio and ffmpeg's log go to unnamed scratch
+ * files in $TMPDIR, so nothing else is created.  ffmpeg dies with the
+ * calling process.  Returns FG_VIDEO_OK or a negative code with a message
+ * in err:
  *   FG_VIDEO_ENOFFMPEG  ffmpeg is not on PATH,
  *   FG_VIDEO_EINVAL     bad options,
  *   FG_VIDEO_EIO        ffmpeg failed (its last error line is quoted),
  *   FG_VIDEO_EFRAME     the frame callback failed (its message),
  *   FG_VIDEO_ECANCELED  progress asked to stop. */
+int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
+                       void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
+                       char *err, size_t err_size);
+/* The same into `path`, created or truncated (atomic placement is the
+ * caller's business). */
 int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
                     void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
                     char *err, size_t err_size);

@@ -132,6 +132,10 @@ int fg_raster_paint_field(const fg_field *field, size_t vertex_count, float *out
 /* The palette colour of region i (linear RGB), cycling after 8. */
 void fg_raster_palette(size_t i, float rgb[3]);
 
+/* Write an 8-bit RGB PNG to the open descriptor fd (not closed); every
+ * write is checked (a full disk is FG_EIO).  `name` is for messages. */
+int fg_raster_write_png_fd(int fd, const char *name, int width, int height, const uint8_t *rgb,
+                           char *err, size_t err_len);
 /* Write an 8-bit RGB PNG to `path` exactly (callers that need atomicity pass
  * the temporary path of host->output_begin, or use the _atomic variant). */
 int fg_raster_write_png(const char *path, int width, int height, const uint8_t *rgb,

@@ -1,7 +1,34 @@
+#define _POSIX_C_SOURCE 200809L
 #include "fg_render_node.h"
 #include "fg_render_args.h"
 
+#include <errno.h>
+#include <stdio.h>
 #include <string.h>
+#include <unistd.h>
+
+int fg_render_write_png_output(const fg_host *h, const char *path, int w, int ht, const uint8_t *rgb) {
+    char err[512];
+    int rc;
+    if (FG_HOST_HAS(h, output_open)) {
+        int fd = h->output_open(h, path);
+        if (fd < 0) return FG_EIO;
+        rc = fg_raster_write_png_fd(fd, path, w, ht, rgb, err, sizeof err);
+        if (close(fd) != 0 && rc == FG_OK) {
+            snprintf(err, sizeof err, "%s: cannot write PNG: %s", path, strerror(errno));
+            rc = FG_EIO;
+        }
+    } else {
+        const char *tmp = h->output_begin(h, path);
+        if (!tmp) return FG_EIO;
+        rc = fg_raster_write_png(tmp, w, ht, rgb, err, sizeof err);
+    }
+    if (rc != FG_OK) {
+        h->error(h, NULL, "%s", err);
+        h->output_abort(h, path);
+    }
+    return rc;
+}
 
 /* Read the shared camera and look params.  Returns FG_OK or FG_EINVAL with
  * the error reported. */

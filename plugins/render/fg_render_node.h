@@ -29,6 +29,11 @@ int fg_render_read_look(const fg_params *ps, fg_camera *cam, fg_raster_opts *o, 
 const char *fg_render_error_path(const char *msg);
 /* Check the mesh (and the motion, if connected) the renderer depends on. */
 int fg_render_check_inputs(const fg_mesh *mesh, const fg_motion *mo, const fg_host *h);
+/* Begin the output `path` and write the image into its temporary file,
+ * checking every write and the close; the output is then left open for
+ * output_commit.  Returns FG_OK, or an error reported with the output
+ * aborted. */
+int fg_render_write_png_output(const fg_host *h, const char *path, int width, int height, const uint8_t *rgb);
 /* Nodes without instance state. */
 int fg_render_no_create(const fg_params *ps, void **inst, const fg_host *h);
 void fg_render_no_destroy(void *inst, const fg_host *h);

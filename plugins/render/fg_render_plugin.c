@@ -129,13 +129,8 @@ static int frames_process(void *inst, const fg_params *ps, const fg_buffer *cons
         }
         paths[i] = frame_path(h, out, single >= 0 ? -1 : (long long)f);
         if (!paths[i]) { rc = FG_ENOMEM; h->error(h, NULL, "out of memory"); goto done; }
-        const char *tmp = h->output_begin(h, paths[i]);
-        if (!tmp) { rc = FG_EIO; goto done; }
+        if ((rc = fg_render_write_png_output(h, paths[i], w, hh, rgb))) goto done;
         opened = i + 1;
-        if ((rc = fg_raster_write_png(tmp, w, hh, rgb, err, sizeof err))) {
-            h->error(h, NULL, "%s", err);
-            goto done;
-        }
         if (h->progress(h, (double)(i + 1) / (double)count)) { rc = FG_ECANCELED; goto done; }
     }
     for (size_t i = 0; i < count; i++)

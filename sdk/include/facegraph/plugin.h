@@ -47,7 +47,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 1
+#define FG_ABI_MINOR 2
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -446,7 +446,10 @@ struct fg_host {
      * output_abort (delete).  `path` is an OUTPUT param's value.  Returns
      * the temporary path (borrowed until commit/abort) or NULL with the
      * error already reported.  The host also aborts every output a failed
-     * process() left open. */
+     * process() left open.  The temporary file already exists (a new file
+     * of the host's, never a link): open it for writing, with O_TRUNC if
+     * need be, and check every write and the close.  From ABI 1.2 prefer
+     * output_open, which hands over the open descriptor. */
     const char *(*output_begin)(const fg_host *h, const char *path);
     int (*output_commit)(const fg_host *h, const char *path);
     void (*output_abort)(const fg_host *h, const char *path);
@@ -460,6 +463,15 @@ struct fg_host {
      * which the host keeps nothing of this node's outputs across runs.
      * A host older than 1.1 lacks it: check FG_HOST_HAS(h, depends_on_file). */
     int (*depends_on_file)(const fg_host *h, const char *path);
+
+    /* ABI 1.2.  output_begin that returns the temporary file open for
+     * writing (O_WRONLY|O_CLOEXEC) instead of its path, so no path is
+     * opened again: give the descriptor to the writer (libsndfile's
+     * sf_open_fd, fdopen, a write callback).  The plugin owns it: close it,
+     * checking close's result, before output_commit or output_abort, which
+     * take `path` as for output_begin.  -1 with the error reported.
+     * A host older than 1.2 lacks it: check FG_HOST_HAS(h, output_open). */
+    int (*output_open)(const fg_host *h, const char *path);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

@@ -112,6 +112,11 @@ typedef struct fg_plan {
     int allow_outside_out;
 } fg_plan;
 
+/* Refuse outputs that would overwrite the graph file, a file a PATH param
+ * reads, or another node's output: one diagnostic per clash, naming both
+ * nodes and params and the path. */
+void fg_plan_check_output_clashes(const fg_graph *g, const fg_plan *p, fg_diags *d);
+
 typedef struct fg_plan_opts {
     const char *out_dir;         /* default "out", relative to the cwd    */
     int allow_outside_out;

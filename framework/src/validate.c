@@ -673,6 +673,7 @@ fg_plan *fg_plan_build(const fg_graph *g, const fg_registry *r, const fg_plan_op
         }
         free(npath);
     }
+    fg_plan_check_output_clashes(g, p, d);
     resolve_links(&c);
     order_nodes(&c);
     for (size_t i = 0; i < p->node_count; i++)

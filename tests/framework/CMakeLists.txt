@@ -39,7 +39,7 @@ foreach(g ${fg_golden})
 endforeach()
 
 # Script tests: plugin faults, atomic outputs, probe .npy files, CLI.
-foreach(t plugin_faults outputs probe cli malformed inspect disk_cache disk_cache_deps)
+foreach(t plugin_faults outputs outputs_safety probe cli malformed inspect disk_cache disk_cache_deps)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
     continue()
   endif()

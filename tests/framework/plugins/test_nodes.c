@@ -121,6 +121,8 @@ static const fg_node_desc cancel_node = {
 static const fg_param_desc writer_params[] = {
     {sizeof(fg_param_desc), "path", FG_PARAM_OUTPUT, 1, NULL, 1, 0, NULL, "Output file.", NULL},
     {sizeof(fg_param_desc), "fail", FG_PARAM_BOOL, 0, "false", 1, 0, NULL, "Fail after writing half.", NULL},
+    {sizeof(fg_param_desc), "hold_ms", FG_PARAM_INT, 0, "0", 0, 60000, "ms",
+     "Keep the output open this long before committing it (a run to interrupt).", NULL},
 };
 
 static int writer_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
@@ -142,12 +144,20 @@ static int writer_process(void *inst, const fg_params *p, const fg_buffer *const
         h->error(h, NULL, "failed after writing half of %s", path);
         return FG_EIO; /* leaves the output open: the host must remove it */
     }
+    for (int64_t left = fg_param(p, "hold_ms")->i; left > 0; left -= 10) {
+        struct timespec ts = {0, 10 * 1000000L};
+        nanosleep(&ts, NULL);
+        if (h->progress(h, 0.5)) {
+            h->error(h, NULL, "cancelled while holding %s", path);
+            return FG_ECANCELED;
+        }
+    }
     return h->output_commit(h, path);
 }
 
 static const fg_node_desc writer_node = {
     sizeof(fg_node_desc), "test.writer", 1, 0, "Writer", "test", "Writes a file.",
-    2, writer_params, 1, track_in_opt, 0, NULL, NULL, NULL, NULL, writer_process, NULL};
+    3, writer_params, 1, track_in_opt, 0, NULL, NULL, NULL, NULL, writer_process, NULL};
 
 /* ---- test.mix: ports from a param, and its own validate() */
 static const fg_param_desc mix_params[] = {

@@ -1,9 +1,11 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_graph.h"
+#include "fg_fs.h"
 #include "fg_host.h"
 #include "fg_json_pos.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -391,18 +393,50 @@ char *fg_graph_to_text(const fg_graph *g) {
     return t;
 }
 
+/* Write all of text to fd; 0 or -1 with errno. */
+static int write_all(int fd, const char *text, size_t len) {
+    while (len > 0) {
+        ssize_t w = write(fd, text, len);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) {
+            if (w == 0) errno = EIO;
+            return -1;
+        }
+        text += w;
+        len -= (size_t)w;
+    }
+    return 0;
+}
+
 int fg_graph_save(const fg_graph *g, const char *path, fg_diags *d) {
     char *text = fg_graph_to_text(g);
-    char *tmp = fg_strfmt("%s.tmp-%ld", path, (long)getpid());
-    FILE *f = text && tmp ? fopen(tmp, "wb") : NULL;
-    int ok = f && fputs(text, f) >= 0;
-    if (f && fclose(f)) ok = 0;
-    if (ok && rename(tmp, path)) ok = 0;
-    if (!ok) {
-        fg_diags_add(d, path, 0, 0, NULL, "cannot write graph: %s", strerror(errno));
-        if (tmp) unlink(tmp);
+    const char *slash = strrchr(path, '/');
+    char *dir = slash ? fg_strfmt("%.*s", (int)(slash - path), path) : fg_strdup(".");
+    const char *name = slash ? slash + 1 : path;
+    int dfd = -1, fd = -1, ok = 0;
+    char *tmp = NULL;
+    if (!text || !dir) {
+        errno = ENOMEM;
+    } else if ((dfd = open(*dir ? dir : "/", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) >= 0 &&
+               (fd = fg_fs_create_temp(dfd, name, &tmp)) >= 0) {
+        /* The graph is the user's work: on disk before it replaces the old one. */
+        ok = write_all(fd, text, strlen(text)) == 0 && fsync(fd) == 0;
+        int e = errno;
+        if (close(fd) != 0 && ok) {
+            ok = 0;
+            e = errno;
+        }
+        if (ok && renameat(dfd, tmp, dfd, name) != 0) {
+            ok = 0;
+            e = errno;
+        }
+        if (!ok) unlinkat(dfd, tmp, 0);
+        errno = e;
     }
+    if (!ok) fg_diags_add(d, path, 0, 0, NULL, "cannot write graph: %s", strerror(errno));
+    if (dfd >= 0) close(dfd);
     free(text);
+    free(dir);
     free(tmp);
     return ok ? 0 : -1;
 }

@@ -251,8 +251,12 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_runtime_set_log(rt, on_log, &ps);
     fg_runtime_set_log_level(rt, o.quiet ? FG_LOG_WARN : FG_LOG_INFO);
     fg_host_install_sigint();
-    /* Temporary files of runs that were killed: their processes are gone. */
+    /* Temporary files of runs that were killed: their processes are gone.
+     * Outputs a plugin writes into the cache dir are named the same way. */
     fg_fs_sweep_stale_temps(p->out_dir, STALE_SWEEP_DEPTH);
+    char *cache_root = fg_host_cache_dir_path();
+    if (cache_root) fg_fs_sweep_stale_temps(cache_root, 0);
+    free(cache_root);
     int rc = fg_runtime_evaluate(rt, p, &d);
     const fg_run_report *rep = fg_runtime_report(rt);
     if (o.report) print_report(rep);

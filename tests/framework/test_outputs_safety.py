@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
 """Outputs under hostile conditions: a full disk, planted symbolic links,
 kills, outputs that clash with inputs or with each other."""
-import glob, os, signal, subprocess, time
+import os, shutil, signal, subprocess, time
 from fwtest import *
 
 o = args()
-env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}"}
+scratch = os.path.join(o.work, "scratch")  # ffmpeg's WAV and log: nameless files here
+os.makedirs(scratch)
+env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}", "TMPDIR": scratch}
+have_ffmpeg = shutil.which("ffmpeg") is not None
 full_env = dict(os.environ, **env)
 
 
@@ -37,6 +40,23 @@ def wait_for_temp(d, timeout=20):
     return False
 
 
+def video_nodes(text, width, height, preset):
+    return {"speech": {"type": "fg.tts.espeak/1", "params": {"text": text}},
+            "lips": {"type": "fg.viseme.spline/1", "inputs": {"phonemes": "speech.phonemes"}},
+            "head": {"type": "fg.head.default/1"},
+            "deform": {"type": "fg.face.deformer/1", "inputs": {"mesh": "head.mesh", "speech": "lips.motion"}},
+            "video": {"type": "fg.export.video/1",
+                      "inputs": {"mesh": "head.mesh", "motion": "deform.motion", "audio": "speech.audio"},
+                      "params": {"out": "clip.mp4", "width": width, "height": height, "preset": preset}}}
+
+
+def children(pid):
+    try:
+        return [int(c) for c in open(f"/proc/{pid}/task/{pid}/children").read().split()]
+    except OSError:
+        return []
+
+
 # ---- a full disk fails the node and keeps the previous good file ------
 full = os.path.join(o.work, "full")
 os.makedirs(full)
@@ -54,7 +74,9 @@ else:
             "type": "fg.export.wav/1", "inputs": {"audio": "speech.audio"}, "params": {"out": "speech.wav"}}}})
         gc = write_graph(o, "cues.json", {"facegraph": 1, "nodes": {"speech": speech, "cues": {
             "type": "fg.export.cues/1", "inputs": {"phonemes": "speech.phonemes"}, "params": {"out": "cues"}}}})
-        for graph in (g, gw, gc):
+        gv = write_graph(o, "video.json", {"facegraph": 1, "nodes": video_nodes("Hello.", 64, 48, "ultrafast")})
+        graphs = (g, gw, gc, gv) if have_ffmpeg else (g, gw, gc)
+        for graph in graphs:
             p = run(o, "run", graph, "--out", full, "--quiet", "--no-cache", env=env)
             check(p.returncode == 0, f"{os.path.basename(graph)}: first run fits", p)
         good = {f: open(os.path.join(full, f), "rb").read() for f in files_under(full)}
@@ -68,9 +90,12 @@ else:
         os.close(fd)
         cases = [(g, "--set=still.width=400", "still.png"), (gw, "--set=speech.text=Hello there, my good friend.", "speech.wav"),
                  (gc, "--set=speech.text=Hello there, my good friend.", "cues.tsv")]
+        if have_ffmpeg:
+            cases.append((gv, "--set=video.width=320", "clip.mp4"))
         for graph, change, name in cases:
             p = run(o, "run", graph, "--out", full, "--quiet", "--no-cache", change, env=env)
-            check(p.returncode == 1 and "No space left on device" in p.stderr,
+            check(p.returncode == 1 and ("No space left on device" in p.stderr or
+                                         (name == "clip.mp4" and "ffmpeg failed" in p.stderr)),
                   f"{name}: a full disk fails the node with a clear message", p)
         check(all(open(os.path.join(full, f), "rb").read() == b for f, b in good.items()),
               "the previous good files are kept")
@@ -139,6 +164,32 @@ check(temps_under(out) == live_tmp and live_tmp, f"the dead run's file is swept,
 live.send_signal(signal.SIGTERM)
 live.wait(timeout=20)
 check(temps_under(out) == [], f"nothing left at the end: {temps_under(out)}")
+
+# SIGTERM during a video: no MP4 temporary, no WAV or log, no ffmpeg left.
+if have_ffmpeg:
+    out = os.path.join(o.work, "o-video")
+    g = write_graph(o, "longvideo.json", {"facegraph": 1, "nodes": video_nodes(
+        "Well, I really did not expect to see you here today, after all these years away.", 1280, 720, "slow")})
+    pr = start("run", g, "--out", out, "--quiet", "--no-cache")
+    ffmpeg = []
+    end = time.time() + 40
+    while time.time() < end and not ffmpeg and pr.poll() is None:
+        ffmpeg = children(pr.pid)
+        time.sleep(0.05)
+    check(ffmpeg != [], "the video run starts ffmpeg")
+    time.sleep(0.5)
+    pr.send_signal(signal.SIGTERM)
+    try:
+        pr.wait(timeout=20)
+    except subprocess.TimeoutExpired:
+        pr.kill()
+    check(pr.returncode == 143, f"video: SIGTERM exits 143, got {pr.returncode}")
+    end = time.time() + 10
+    while time.time() < end and any(os.path.exists(f"/proc/{c}") for c in ffmpeg):
+        time.sleep(0.05)
+    check(not any(os.path.exists(f"/proc/{c}") for c in ffmpeg), "ffmpeg dies with the runner")
+    check(files_under(out) == [] and os.listdir(scratch) == [],
+          f"video: nothing left: {files_under(out)} {os.listdir(scratch)}")
 
 # ---- outputs that clash with inputs or with each other ----------------
 g = write_graph(o, "clash.json", {"facegraph": 1, "nodes": {

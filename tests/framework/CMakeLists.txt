@@ -85,3 +85,5 @@ foreach(t json_pos runtime_cache host node_cache registry_index fs)
   set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# Real runs of the renderer, the exporters and ffmpeg: slower under the sanitizers.
+set_tests_properties(framework.outputs_safety PROPERTIES TIMEOUT 150)

@@ -74,8 +74,11 @@ else:
             "type": "fg.export.wav/1", "inputs": {"audio": "speech.audio"}, "params": {"out": "speech.wav"}}}})
         gc = write_graph(o, "cues.json", {"facegraph": 1, "nodes": {"speech": speech, "cues": {
             "type": "fg.export.cues/1", "inputs": {"phonemes": "speech.phonemes"}, "params": {"out": "cues"}}}})
+        gg = write_graph(o, "gltf.json", {"facegraph": 1, "nodes": {"head": head, "gltf": {
+            "type": "fg.export.gltf/1", "inputs": {"mesh": "head.mesh"}, "params": {"out": "head.gltf"}}}})
         gv = write_graph(o, "video.json", {"facegraph": 1, "nodes": video_nodes("Hello.", 64, 48, "ultrafast")})
         graphs = (g, gw, gc, gv) if have_ffmpeg else (g, gw, gc)
+        # glTF only for the full case: the head is bigger than the disk.
         for graph in graphs:
             p = run(o, "run", graph, "--out", full, "--quiet", "--no-cache", env=env)
             check(p.returncode == 0, f"{os.path.basename(graph)}: first run fits", p)
@@ -92,6 +95,7 @@ else:
                  (gc, "--set=speech.text=Hello there, my good friend.", "cues.tsv")]
         if have_ffmpeg:
             cases.append((gv, "--set=video.width=320", "clip.mp4"))
+        cases.append((gg, "--set=gltf.units=model", "head.gltf"))
         for graph, change, name in cases:
             p = run(o, "run", graph, "--out", full, "--quiet", "--no-cache", change, env=env)
             check(p.returncode == 1 and ("No space left on device" in p.stderr or

@@ -321,6 +321,14 @@ static void test_mediapipe(void) {
     fg_test_mesh_free(m);
 }
 
+/* stb's PNG writer drops write errors: a full disk must still fail. */
+static void test_png_full_disk(void) {
+    uint8_t rgb[16 * 16 * 3] = {0};
+    char err[256] = "";
+    CHECK(fg_raster_write_png("/dev/full", 16, 16, rgb, err, sizeof err) == FG_EIO, "a full disk passed");
+    CHECK(strstr(err, "/dev/full") && strstr(err, "No space left on device"), "message: %s", err);
+}
+
 int main(int argc, char **argv) {
     if (argc != 3) { fprintf(stderr, "usage: test_raster SHARED_DIR GOLDEN_DIR\n"); return 2; }
     g_shared = argv[1];
@@ -333,6 +341,7 @@ int main(int argc, char **argv) {
     test_errors();
     test_eval_motion();
     test_mediapipe();
+    test_png_full_disk();
     if (failures) { fprintf(stderr, "%d check(s) failed\n", failures); return 1; }
     printf("render.raster: all checks passed\n");
     return 0;

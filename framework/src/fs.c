@@ -113,9 +113,13 @@ static size_t sweep_fd(int dfd, int depth) {
     struct dirent *e;
     while ((e = readdir(d))) {
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+        long pid;
+        /* Only folders and temporary names need a stat: an output folder
+         * may hold thousands of frames. */
+        int maybe_dir = e->d_type == DT_DIR || e->d_type == DT_UNKNOWN;
+        if (!(maybe_dir && depth > 0) && !fg_fs_temp_name_pid(e->d_name, &pid)) continue;
         struct stat st;
         if (fstatat(dirfd(d), e->d_name, &st, AT_SYMLINK_NOFOLLOW)) continue;
-        long pid;
         if (S_ISDIR(st.st_mode) && depth > 0) {
             int sub = openat(dirfd(d), e->d_name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
             if (sub >= 0) removed += sweep_fd(sub, depth - 1);

@@ -34,7 +34,8 @@ int fg_fs_temp_name_pid(const char *name, long *pid);
 /* Remove the temporary files of processes that no longer run from `dir`
  * and (up to `depth` levels of) its subdirectories, never following a
  * link.  Only regular files of this user whose name fg_fs_temp_name_pid
- * accepts and whose process is gone are removed.  Returns how many. */
+ * accepts, made on this host (a tag in the random part) by a process that
+ * is gone, are removed.  Returns how many. */
 size_t fg_fs_sweep_stale_temps(const char *dir, int depth);
 
 /* Remember `path` (absolute) as a live temporary file that

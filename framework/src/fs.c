@@ -66,11 +66,22 @@ static uint64_t random_u64(void) {
            (uint64_t)(uintptr_t)&ts ^ (atomic_fetch_add(&counter, 1) * 0x9e3779b97f4a7c15ull);
 }
 
+/* The machine a pid belongs to, in the first 4 of the random digits: a
+ * folder shared with another host (or a container with pids of its own)
+ * never has that host's live files taken for a dead local process's. */
+static unsigned host_tag(void) {
+    char host[256] = "";
+    gethostname(host, sizeof host - 1);
+    uint32_t h = 2166136261u;
+    for (const char *c = host; *c; c++) h = (h ^ (unsigned char)*c) * 16777619u;
+    return (h ^ (h >> 16)) & 0xffffu;
+}
+
 int fg_fs_create_temp(int dirfd, const char *name, char **tmp_name) {
     *tmp_name = NULL;
     for (int attempt = 0; attempt < 16; attempt++) {
-        char *t = fg_strfmt(".%.*s" TEMP_TAG "%ld-%016llx", NAME_KEEP, name, (long)getpid(),
-                            (unsigned long long)random_u64());
+        char *t = fg_strfmt(".%.*s" TEMP_TAG "%ld-%04x%012llx", NAME_KEEP, name, (long)getpid(), host_tag(),
+                            (unsigned long long)(random_u64() & 0xffffffffffffull));
         if (!t) { errno = ENOMEM; return -1; }
         int fd = openat(dirfd, t, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (fd >= 0) {
@@ -83,6 +94,14 @@ int fg_fs_create_temp(int dirfd, const char *name, char **tmp_name) {
         if (e != EEXIST) return -1;
     }
     return -1;
+}
+
+/* The host tag of a name fg_fs_temp_name_pid accepted. */
+static unsigned name_host_tag(const char *name) {
+    const char *hex = name + strlen(name) - RANDOM_HEX;
+    unsigned tag = 0;
+    for (int i = 0; i < 4; i++) tag = tag * 16 + (unsigned)(hex[i] <= '9' ? hex[i] - '0' : hex[i] - 'a' + 10);
+    return tag;
 }
 
 int fg_fs_temp_name_pid(const char *name, long *pid) {
@@ -124,7 +143,8 @@ static size_t sweep_fd(int dfd, int depth) {
             int sub = openat(dirfd(d), e->d_name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
             if (sub >= 0) removed += sweep_fd(sub, depth - 1);
         } else if (S_ISREG(st.st_mode) && st.st_uid == geteuid() && fg_fs_temp_name_pid(e->d_name, &pid) &&
-                   process_gone(pid) && unlinkat(dirfd(d), e->d_name, 0) == 0) {
+                   name_host_tag(e->d_name) == host_tag() && process_gone(pid) &&
+                   unlinkat(dirfd(d), e->d_name, 0) == 0) {
             removed++;
         }
     }

@@ -45,11 +45,27 @@ static char *get(const char *name) {
     return buf;
 }
 
-static long dead_pid(void) {
+/* Make a temporary file for `name` in `dir` from a process that then
+ * exits: what a killed run leaves.  Returns its name (malloc'ed). */
+static char *temp_of_dead_process(const char *dir, const char *name) {
+    int pfd[2];
+    if (pipe(pfd)) return NULL;
     pid_t pid = fork();
-    if (pid == 0) _exit(0);
+    if (pid == 0) {
+        int dfd = open(dir, O_RDONLY | O_DIRECTORY);
+        char *t = NULL;
+        if (dfd >= 0 && fg_fs_create_temp(dfd, name, &t) >= 0) {
+            ssize_t w = write(pfd[1], t, strlen(t));
+            (void)w;
+        }
+        _exit(0);
+    }
+    close(pfd[1]);
+    char buf[512] = "";
+    ssize_t n = read(pfd[0], buf, sizeof buf - 1);
+    close(pfd[0]);
     waitpid(pid, NULL, 0);
-    return (long)pid;
+    return n > 0 ? fg_strdup(buf) : NULL;
 }
 
 static fg_graph *small_graph(void) {
@@ -130,30 +146,35 @@ static void test_temp_names(void) {
 }
 
 static void test_sweep(void) {
-    char *dir = at("sweep");
+    char *dir = at("sweep"), *deep = at("sweep/deep"), *other = at("elsewhere"), *link = at("sweep/link");
     mkdir(dir, 0755);
-    long gone = dead_pid();
-    char *stale = fg_strfmt(".a.txt.tmp-%ld-0123456789abcdef", gone);
-    char *live = fg_strfmt(".b.txt.tmp-%ld-0123456789abcdef", (long)getpid());
-    char *p1 = fg_strfmt("sweep/%s", stale), *p2 = fg_strfmt("sweep/%s", live);
-    char *p3 = fg_strfmt("sweep/deep/%s", stale);
-    char *sub = at("sweep/deep");
-    mkdir(sub, 0755);
-    put(p1, "x");
-    put(p2, "x");
-    put(p3, "x");
-    put("sweep/.c.txt.tmp-1-xyz", "not ours");
-    /* A linked folder is not entered. */
-    char *other = at("elsewhere"), *link = at("sweep/link");
+    mkdir(deep, 0755);
     mkdir(other, 0755);
-    char *p4 = fg_strfmt("elsewhere/%s", stale);
-    put(p4, "x");
-    CHECK(symlink(other, link) == 0);
+    char *stale = temp_of_dead_process(dir, "a.txt"), *stale_deep = temp_of_dead_process(deep, "a.txt");
+    char *behind_link = temp_of_dead_process(other, "a.txt");
+    CHECK(stale && stale_deep && behind_link);
+    CHECK(symlink(other, link) == 0); /* a linked folder is not entered */
+    int dfd = open(dir, O_RDONLY | O_DIRECTORY);
+    char *live = NULL;
+    int fd = fg_fs_create_temp(dfd, "b.txt", &live);
+    CHECK(fd >= 0);
+    /* The same dead pid, made on another host: its tag differs. */
+    char *foreign = fg_strdup(stale ? stale : "x");
+    char *tag = foreign + strlen(foreign) - 16;
+    tag[0] = tag[0] == 'f' ? '0' : 'f';
+    char *pf = fg_strfmt("sweep/%s", foreign);
+    put(pf, "x");
+    put("sweep/.c.txt.tmp-1-xyz", "not a temporary name");
     CHECK(fg_fs_sweep_stale_temps(dir, 4) == 2);
-    CHECK(!exists(p1) && !exists(p3));
-    CHECK(exists(p2) && exists("sweep/.c.txt.tmp-1-xyz") && exists(p4));
-    free(stale); free(live); free(p1); free(p2); free(p3); free(p4);
-    free(sub); free(other); free(link); free(dir);
+    char *p1 = fg_strfmt("sweep/%s", stale ? stale : "?"), *p2 = fg_strfmt("sweep/deep/%s", stale_deep ? stale_deep : "?");
+    char *p3 = fg_strfmt("elsewhere/%s", behind_link ? behind_link : "?"), *p4 = fg_strfmt("sweep/%s", live ? live : "?");
+    CHECK(!exists(p1) && !exists(p2));
+    CHECK(exists(p3) && exists(p4) && exists(pf) && exists("sweep/.c.txt.tmp-1-xyz"));
+    if (fd >= 0) close(fd);
+    close(dfd);
+    free(stale); free(stale_deep); free(behind_link); free(live); free(foreign);
+    free(p1); free(p2); free(p3); free(p4); free(pf);
+    free(dir); free(deep); free(other); free(link);
 }
 
 static void test_open_dir_below_refuses_links(void) {

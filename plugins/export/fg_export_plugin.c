@@ -42,13 +42,13 @@ static int expect(const fg_host *h, const fg_buffer *b, int type, const char *po
 }
 
 /* Begin the output `path` and return its temporary file open for writing
- * (O_RDWR when the host only gives a path: libsndfile reads back), or -1
- * with the error reported. */
+ * (opened here when an older host only gives its path), or -1 with the
+ * error reported. */
 static int output_fd(const fg_host *h, const char *path) {
     if (FG_HOST_HAS(h, output_open)) return h->output_open(h, path);
     const char *tmp = h->output_begin(h, path);
     if (!tmp) return -1;
-    int fd = open(tmp, O_RDWR | O_TRUNC | O_CLOEXEC);
+    int fd = open(tmp, O_WRONLY | O_TRUNC | O_CLOEXEC);
     if (fd < 0) {
         h->error(h, NULL, "%s: cannot open its temporary file: %s", path, strerror(errno));
         h->output_abort(h, path);

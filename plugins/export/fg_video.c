@@ -94,7 +94,9 @@ static void *writer_main(void *arg) {
     return NULL;
 }
 
-/* The last non-empty line of ffmpeg's log (its stderr, an unnamed file). */
+/* The last non-empty line of ffmpeg's log (its stderr, an unnamed file),
+ * or the line naming a full disk when there is one: ffmpeg's last line
+ * then only says that the output could not be set up. */
 static void log_tail(int log_fd, char *out, size_t out_size) {
     out[0] = 0;
     char buf[4096];
@@ -107,7 +109,13 @@ static void log_tail(int log_fd, char *out, size_t out_size) {
     while (n > 0 && (buf[n - 1] == '\n' || buf[n - 1] == '\r' || buf[n - 1] == ' ')) buf[--n] = 0;
     const char *line = strrchr(buf, '\n');
     line = line ? line + 1 : buf;
-    size_t len = strlen(line) < out_size - 1 ? strlen(line) : out_size - 1;
+    const char *full = strstr(buf, strerror(ENOSPC));
+    if (full) {
+        while (full > buf && full[-1] != '\n') full--;
+        line = full;
+    }
+    size_t len = strcspn(line, "\r\n");
+    len = len < out_size - 1 ? len : out_size - 1;
     memcpy(out, line, len);
     out[len] = 0;
 }

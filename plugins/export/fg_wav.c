@@ -47,7 +47,7 @@ int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count
 
 int fg_wav_write(const char *path, const float *samples, size_t count, int rate,
                  fg_wav_encoding enc, char *err, size_t errlen) {
-    int fd = open(path, O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd < 0) {
         snprintf(err, errlen, "%s: cannot create WAV file: %s", path, strerror(errno));
         return -1;

@@ -98,8 +98,7 @@ else:
         cases.append((gg, "--set=gltf.units=model", "head.gltf"))
         for graph, change, name in cases:
             p = run(o, "run", graph, "--out", full, "--quiet", "--no-cache", change, env=env)
-            check(p.returncode == 1 and ("No space left on device" in p.stderr or
-                                         (name == "clip.mp4" and "ffmpeg failed" in p.stderr)),
+            check(p.returncode == 1 and "No space left on device" in p.stderr and name in p.stderr,
                   f"{name}: a full disk fails the node with a clear message", p)
         check(all(open(os.path.join(full, f), "rb").read() == b for f, b in good.items()),
               "the previous good files are kept")

@@ -39,7 +39,7 @@ foreach(g ${fg_golden})
 endforeach()
 
 # Script tests: plugin faults, atomic outputs, probe .npy files, CLI.
-foreach(t plugin_faults outputs probe cli malformed inspect disk_cache disk_cache_deps)
+foreach(t plugin_faults outputs outputs_safety probe cli malformed inspect disk_cache disk_cache_deps)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
     continue()
   endif()
@@ -72,7 +72,7 @@ set_tests_properties(framework.plugin_index PROPERTIES TIMEOUT 60
   ENVIRONMENT "${FG_TEST_ENV};FG_COUNTED_DIR=${FG_COUNTED_PLUGIN_DIR}")
 
 # C tests against the library: JSON positions, runtime cache, host services.
-foreach(t json_pos runtime_cache host node_cache registry_index)
+foreach(t json_pos runtime_cache host node_cache registry_index fs)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)
     continue()
   endif()
@@ -85,3 +85,5 @@ foreach(t json_pos runtime_cache host node_cache registry_index)
   set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+# Real runs of the renderer, the exporters and ffmpeg: slower under the sanitizers.
+set_tests_properties(framework.outputs_safety PROPERTIES TIMEOUT 150)

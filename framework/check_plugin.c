@@ -1565,6 +1565,15 @@ int fg_check_plugin_main(int argc, char **argv) {
     }
     printf("check-plugin %s\n", file);
 
+    /* 0. Loaded in a child first: a constructor that crashes, hangs or
+     *    exits is reported, not fatal. */
+    char *probe_why = fg_registry_probe_file(file);
+    if (probe_why) {
+        FAIL(&r, file, "cannot load: %s", probe_why);
+        free(probe_why);
+        goto summary;
+    }
+
     /* 1. Our own look at the entry, so every descriptor problem is listed
      *    even when the registry refuses the file at the first one. */
     dlerror();

@@ -63,6 +63,11 @@ void fg_registry_keep_loaded(fg_registry *r);
  * (valid while the registry lives).  A file already seen (same real path)
  * returns 0 without loading it twice. */
 int fg_registry_load_file(fg_registry *r, const char *path, const char **reason);
+/* Load path in a child process only (fg_plugin_probe.h), as a scan does
+ * for a new file.  NULL when the child read it (whether or not the file
+ * would be accepted); else why not, malloc'ed: "crashed with SIGSEGV
+ * while loading", ... */
+char *fg_registry_probe_file(const char *path);
 /* Load every *.so in dir, in name order.  A missing dir is not an error. */
 void fg_registry_load_dir(fg_registry *r, const char *dir);
 /* The standard search: FACEGRAPH_PLUGIN_PATH, install dir, exe-relative,
@@ -84,7 +89,8 @@ char *fg_registry_index_path(void);
 typedef struct fg_registry_stats {
     size_t files;        /* plugin files considered                         */
     size_t from_index;   /* of these, described by the index (not opened)   */
-    size_t opened;       /* dlopen calls so far (at the scan or on first use) */
+    size_t opened;       /* dlopen calls here so far (at the scan or on first use) */
+    size_t probed;       /* files read in a child process (new or changed)  */
     size_t index_writes; /* times the index file was rewritten              */
     double scan_ms;      /* wall time of the scans                          */
 } fg_registry_stats;

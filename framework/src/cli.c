@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_cli.h"
 #include "fg_buffer.h"
+#include "fg_crash_guard.h"
 #include "fg_default_ports.h"
 #include "fg_error.h"
 #include "fg_graph.h"
@@ -518,7 +519,9 @@ static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, co
     h.log_fn = on_log;
     h.log_user = &ps;
     fg_host_begin_call(&h);
+    fg_plugin_call outer = fg_plugin_call_enter_host(&h, "command", "main");
     int code = c->main(argc, argv, &h.host);
+    fg_plugin_call_leave(outer);
     erase_bar(&ps);
     if (h.error) fprintf(stderr, "facegraph %s: %s\n", c->name, h.error);
     fg_host_cleanup(&h);

@@ -4,6 +4,8 @@
 #include "fg_hash.h"
 #include "fg_host.h"
 #include "fg_plugin_index.h"
+#include "fg_plugin_probe.h"
+#include "fg_crash_guard.h"
 
 #include <dirent.h>
 #include <dlfcn.h>
@@ -309,27 +311,17 @@ static void self_check(const fg_plugin_entry *e, fg_index_entry *f) {
  * with f->refused set.  *cacheable is 0 when the library did not load: the
  * cause may lie outside the file (a missing dependency), so the next start
  * tries again. */
-static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_index_entry *f, int *cacheable,
-                            const fg_plugin_entry **entry, double *ms) {
-    *cacheable = 1;
+static void *load_checked(const char *shown, const char *path, fg_index_entry *f, int *cacheable,
+                          const fg_plugin_entry **entry) {
     *entry = NULL;
-    /* What the code about to be mapped was loaded from; a file changed
-     * within the clock's resolution may change again unseen, so its facts
-     * stay out of the index. */
-    fg_hasher hs;
-    fg_hash_init(&hs);
-    pf->load_unsettled = fg_hash_file_identity(&hs, path);
-    pf->load_identity = fg_hash_final(&hs);
-    if (pf->load_unsettled) *cacheable = 0;
-    double t0 = now_ms();
+    fg_plugin_call outer = fg_plugin_call_enter_load(shown); /* its constructors run now */
     dlerror();
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    *ms = now_ms() - t0;
-    r->stats.opened++;
     if (!h) {
         const char *e = dlerror();
         f->refused = fg_strfmt("cannot load: %s", e ? e : "unknown dlopen error");
         *cacheable = 0;
+        fg_plugin_call_leave(outer);
         return NULL;
     }
     const fg_plugin_entry *e = dlsym(h, FG_PLUGIN_ENTRY_SYMBOL);
@@ -348,10 +340,73 @@ static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_inde
     }
     if (f->refused) {
         dlclose(h);
-        return NULL;
+        h = NULL;
+    } else {
+        *entry = e;
     }
-    *entry = e;
+    fg_plugin_call_leave(outer);
     return h;
+}
+
+/* What the probe child runs (fg_plugin_probe.h): the child exits next, so
+ * the library stays mapped. */
+static void probe_read(const char *path, fg_index_entry *f, int *cacheable) {
+    const fg_plugin_entry *e;
+    load_checked(path, path, f, cacheable, &e);
+}
+
+char *fg_registry_probe_file(const char *path) {
+    fg_index_entry f = {0};
+    int cacheable;
+    char *why = NULL;
+    if (fg_plugin_probe(path, probe_read, &f, &cacheable)) why = fg_strdup(f.refused ? f.refused : "cannot probe");
+    fg_index_entry_clear(&f);
+    return why;
+}
+
+/* Take the identity of the file about to be read: a file changed within
+ * the clock's resolution may change again unseen, so its facts stay out
+ * of the index. */
+static void take_load_identity(pfile *pf, const char *path, int *cacheable) {
+    fg_hasher hs;
+    fg_hash_init(&hs);
+    pf->load_unsettled = fg_hash_file_identity(&hs, path);
+    pf->load_identity = fg_hash_final(&hs);
+    if (pf->load_unsettled) *cacheable = 0;
+}
+
+/* dlopen a file in this process and check it by itself (load_checked),
+ * noting what the code about to be mapped was loaded from. */
+static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_index_entry *f, int *cacheable,
+                            const fg_plugin_entry **entry, double *ms) {
+    *cacheable = 1;
+    take_load_identity(pf, path, cacheable);
+    double t0 = now_ms();
+    void *h = load_checked(pf->path, path, f, cacheable, entry);
+    *ms = now_ms() - t0;
+    r->stats.opened++;
+    return h;
+}
+
+/* Forget what a file declares, keeping which file it is. */
+static void clear_facts(fg_index_entry *f) {
+    fg_index_entry keep = {.file = f->file, .id = f->id};
+    f->file = NULL;
+    fg_index_entry_clear(f);
+    *f = keep;
+}
+
+/* Read a new or changed file's facts in a child process: a file whose
+ * constructor crashes, hangs or exits is refused for that, and the
+ * runner goes on.  Returns 0 when the file may be opened here. */
+static int probe_file(fg_registry *r, pfile *pf, const char *path) {
+    int cacheable = 1;
+    take_load_identity(pf, path, &cacheable);
+    int probe_cacheable;
+    int rc = fg_plugin_probe(path, probe_read, &pf->facts, &probe_cacheable);
+    r->stats.probed++;
+    pf->cacheable = cacheable && probe_cacheable;
+    return rc == 0 && !pf->facts.refused ? 0 : -1;
 }
 
 /* ---- a file against the others -------------------------------------- */
@@ -551,8 +606,17 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
         r->stats.from_index++;
         return settle(r, pf, ord, NULL, NULL, 0, reason);
     }
+    /* New or changed: read in a child first.  With an index, that is all
+     * a scan needs (the file is opened here on first use, as an indexed
+     * one); a file asked for by name, or a scan without an index, opens
+     * it now. */
+    int usable = probe_file(r, pf, path) == 0;
+    if (!have_id) pf->cacheable = 0;
+    if (pf->cacheable && r->index_path) r->index_dirty = 1;
+    if (!usable || (r->index_path && !by_name)) return settle(r, pf, ord, NULL, NULL, 0, reason);
     const fg_plugin_entry *e;
     double ms;
+    clear_facts(&pf->facts); /* this process reads them again */
     void *h = open_and_check(r, pf, path, &pf->facts, &pf->cacheable, &e, &ms);
     if (!have_id) pf->cacheable = 0;
     if (pf->cacheable && r->index_path) r->index_dirty = 1;

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_runtime.h"
 #include "fg_buffer.h"
+#include "fg_crash_guard.h"
 #include "fg_hash.h"
 #include "fg_node_cache.h"
 
@@ -274,11 +275,17 @@ static int run_once(fg_host_ctx *h, const fg_node_type *t, const fg_params *para
     int rc = FG_OK;
     *msg = NULL;
     fg_host_begin_call(h);
-    if (d->create) rc = d->create(params, &inst, &h->host);
+    if (d->create) {
+        fg_plugin_call outer = fg_plugin_call_enter_host(h, "node", "create");
+        rc = d->create(params, &inst, &h->host);
+        fg_plugin_call_leave(outer);
+    }
     if (rc == FG_OK) {
         fg_host_end_call(h, 1, NULL, 0);
         fg_host_begin_call(h);
+        fg_plugin_call outer = fg_plugin_call_enter_host(h, "node", "process");
         rc = d->process(inst, params, inputs, out, &h->host);
+        fg_plugin_call_leave(outer);
         if (rc == FG_OK) {
             *msg = check_outputs(h, ports, out, nout);
             if (*msg) rc = FG_EINTERNAL;
@@ -290,7 +297,9 @@ static int run_once(fg_host_ctx *h, const fg_node_type *t, const fg_params *para
             /* destroy's own errors are not the user's concern; keep process's */
             char *keep = h->error;
             h->error = NULL;
+            outer = fg_plugin_call_enter_host(h, "node", "destroy");
             d->destroy(inst, &h->host);
+            fg_plugin_call_leave(outer);
             free(h->error);
             h->error = keep;
         }

@@ -1,4 +1,5 @@
 #define _POSIX_C_SOURCE 200809L
+#include "fg_crash_guard.h"
 #include "fg_default_ports.h"
 #include "fg_graph.h"
 #include "fg_hash.h"
@@ -237,7 +238,9 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         fg_port_list list = {0};
         fg_host_begin_call(&h);
         h.tracking = 1;
+        fg_plugin_call outer = fg_plugin_call_enter_host(&h, "node", "ports");
         int rc = nd->ports(&pn->params, &list, &h.host);
+        fg_plugin_call_leave(outer);
         h.tracking = 0;
         pn->port_mem = h.tracked;
         pn->port_mem_count = h.tracked_count;
@@ -271,7 +274,10 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
     }
     if (nd->validate) {
         fg_host_begin_call(&h);
-        if (nd->validate(&pn->params, &h.host) != FG_OK) callback_error(c, &h, npath, "validate()");
+        fg_plugin_call outer = fg_plugin_call_enter_host(&h, "node", "validate");
+        int rc = nd->validate(&pn->params, &h.host);
+        fg_plugin_call_leave(outer);
+        if (rc != FG_OK) callback_error(c, &h, npath, "validate()");
     }
     fg_host_cleanup(&h);
     if (validate_timer) validate_timer(validate_timer_user, pn->id, pn->type->full_id, clock_ms() - t0);
@@ -762,7 +768,9 @@ int fg_default_ports_get(const fg_node_type *t, fg_default_ports *dp, char **why
     fg_port_list list = {0};
     fg_host_begin_call(&h);
     h.tracking = 1;
+    fg_plugin_call outer = fg_plugin_call_enter(t->plugin ? t->plugin->file : NULL, "node type", t->full_id, "ports", &h);
     int prc = nd->ports(&params, &list, &h.host);
+    fg_plugin_call_leave(outer);
     h.tracking = 0;
     dp->mem = h.tracked;
     dp->mem_count = h.tracked_count;

@@ -85,3 +85,23 @@ foreach(t json_pos runtime_cache host node_cache registry_index)
   set_tests_properties(framework.${t} PROPERTIES ENVIRONMENT "${FG_TEST_ENV}" TIMEOUT 60
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
 endforeach()
+
+# Plugins that crash, abort, hang or exit() in their constructor or a
+# callback, in a dir of their own (the test copies the ones each case needs).
+set(FG_CRASH_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/crash_plugins)
+foreach(fault segv exit hang)
+  string(TOUPPER ${fault} FAULT)
+  fg_test_plugin(fg_ctor_${fault} ${FG_CRASH_PLUGIN_DIR} plugins/ctor_fault.c)
+  target_compile_definitions(fg_ctor_${fault} PRIVATE CTOR_FAULT_${FAULT}=1)
+  add_dependencies(fg_framework_test_plugins fg_ctor_${fault})
+endforeach()
+fg_test_plugin(fg_crashy ${FG_CRASH_PLUGIN_DIR} plugins/crashy_nodes.c)
+add_dependencies(fg_framework_test_plugins fg_crashy)
+add_test(NAME framework.plugin_crashes
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_plugin_crashes.py
+    --runner $<TARGET_FILE:facegraph> --source ${PROJECT_SOURCE_DIR}
+    --work ${CMAKE_CURRENT_BINARY_DIR}/plugin_crashes-work
+    --plugins ${FG_PLUGIN_BUILD_DIR} --test-plugins ${FG_TEST_PLUGIN_DIR}
+    --bad-plugins ${FG_BAD_PLUGIN_DIR})
+set_tests_properties(framework.plugin_crashes PROPERTIES TIMEOUT 120
+  ENVIRONMENT "${FG_TEST_ENV};FG_CRASH_DIR=${FG_CRASH_PLUGIN_DIR}")

@@ -148,7 +148,8 @@ if len(good) == len(badbin):
 settle(counted)
 
 # An entry damaged so that it still parses (its type renamed): its checksum
-# no longer matches, so the file is opened and indexed again.
+# no longer matches, so the file is read again (in the probe child) and
+# indexed again, then opened here for the graph that uses it.
 p = run(o, "validate", uses, env=env)
 ix = index_json()
 for e in ix["files"]:
@@ -158,7 +159,7 @@ with open(index, "w") as f:
     json.dump(ix, f)
 n = loads()
 p = run(o, "validate", uses, env=env)
-check(p.returncode == 0 and loads() == n + 1 and entry(counted)["types"] == ["test.counted/1"],
+check(p.returncode == 0 and loads() == n + 2 and entry(counted)["types"] == ["test.counted/1"],
       "a damaged entry is not believed", p)
 
 # A corrupt or truncated index is ignored and rebuilt.
@@ -185,7 +186,8 @@ with open(index, "w") as f:
 p = run(o, "validate", plain, env=env)
 check(p.returncode == 0 and loads() == n + 1 and index_json()["host"] != ix["host"], "another host's index is ignored", p)
 
-# No writable cache dir: everything is opened at every start, still works.
+# No writable cache dir: everything is read at every start, still works (a
+# file is read in the probe child, then opened here if it passed).
 blocker = os.path.join(o.work, "not-a-dir")
 open(blocker, "w").close()
 env_ro = dict(env, FACEGRAPH_CACHE_DIR=os.path.join(blocker, "cache"))
@@ -193,7 +195,7 @@ n, nb = loads(), loads("fg_counted_bad")
 for i in range(2):
     p = run(o, "validate", plain, env=env_ro)
     check(p.returncode == 0, "validate without a cache dir", p)
-check(loads() == n + 2 and loads("fg_counted_bad") == nb + 2, "without a cache dir every start opens every file")
+check(loads() == n + 4 and loads("fg_counted_bad") == nb + 2, "without a cache dir every start opens every file")
 p = run(o, "run", uses, "--out", "out", env=env_ro)
 check(p.returncode == 0 and "fg_counted_bad.so refused: built for ABI 2" in p.stderr, "and refuses as before", p)
 

@@ -123,18 +123,22 @@ int main(void) {
     wait_settled(FG_TEST_PLUGIN_DIR);
     big_identities();
 
-    /* Cold: every file opened and kept loaded, the index written once. */
+    /* Cold: every file read in a probe child, none opened here, the index
+     * written once; then everything opens on demand. */
     fg_registry *r;
     fg_registry_stats st = scan(&r, index);
-    CHECK(st.files >= 3 && st.opened == st.files && st.from_index == 0 && st.index_writes == 1);
-    CHECK(fg_registry_plugin_count(r) == st.files);
+    CHECK(st.files >= 3 && st.probed == st.files && st.opened == 0 && st.from_index == 0 && st.index_writes == 1);
+    CHECK(fg_registry_plugin_count(r) == 0);
     CHECK(access(index, R_OK) == 0);
-    CHECK(identities_match(r)); /* eager loads */
+    fg_registry_load_all(r);
+    fg_registry_get_stats(r, &st);
+    CHECK(st.opened == st.files && fg_registry_plugin_count(r) == st.files && st.index_writes == 1);
+    CHECK(identities_match(r)); /* loads after a probe */
     fg_registry_free(r);
 
     /* Warm: nothing opened until asked for. */
     st = scan(&r, index);
-    CHECK(st.opened == 0 && st.from_index == st.files && st.index_writes == 0);
+    CHECK(st.opened == 0 && st.probed == 0 && st.from_index == st.files && st.index_writes == 0);
     CHECK(fg_registry_plugin_count(r) == 0 && fg_registry_type_count(r) == 0);
     const fg_node_type *src = fg_registry_find(r, "test.source", NULL);
     CHECK(src && strcmp(src->full_id, "test.source/1") == 0);
@@ -180,9 +184,9 @@ int main(void) {
     CHECK(identities_match(r)); /* load_file */
     fg_registry_free(r);
 
-    /* No index: the scan opens everything. */
+    /* No index: the scan reads everything in a child, then opens it. */
     st = scan(&r, NULL);
-    CHECK(st.opened == st.files && fg_registry_plugin_count(r) == st.files);
+    CHECK(st.probed == st.files && st.opened == st.files && fg_registry_plugin_count(r) == st.files);
     fg_registry_free(r);
     unlink(index);
 
@@ -195,19 +199,22 @@ int main(void) {
     snprintf(from, sizeof from, "%s/fg_test_nodes.so", FG_TEST_PLUGIN_DIR);
     unlink(dupindex);
     CHECK(copy_file(from, a) == 0 && copy_file(from, b) == 0);
-    /* Just written: loaded, marked unsettled, and kept out of the index. */
+    /* Just written: probed, loaded when used, marked unsettled, and kept
+     * out of the index. */
     st = scan_one(&r, dup, dupindex);
-    CHECK(st.files == 2 && st.opened == 2 && fg_registry_plugin_count(r) == 1 && fg_registry_refusal_count(r) == 1);
+    CHECK(st.files == 2 && st.probed == 2 && st.opened == 0 && fg_registry_refusal_count(r) == 1);
+    fg_registry_load_all(r);
     CHECK(fg_registry_plugin_count(r) == 1 && fg_registry_plugin(r, 0)->load_unsettled == 1);
     CHECK(identities_match(r));
     fg_registry_free(r);
     st = scan_one(&r, dup, dupindex);
-    CHECK(st.from_index == 0 && st.opened == 2);
+    CHECK(st.from_index == 0 && st.probed == 2);
     fg_registry_free(r);
     /* Settled: indexed once, then described by the index. */
     wait_settled(dup);
     st = scan_one(&r, dup, dupindex);
-    CHECK(st.from_index == 0 && st.opened == 2 && st.index_writes == 1);
+    CHECK(st.from_index == 0 && st.probed == 2 && st.index_writes == 1);
+    fg_registry_load_all(r);
     CHECK(fg_registry_plugin_count(r) == 1 && fg_registry_plugin(r, 0)->load_unsettled == 0);
     fg_registry_free(r);
     st = scan_one(&r, dup, dupindex);

@@ -96,9 +96,12 @@ typedef struct fg_registry_stats {
 } fg_registry_stats;
 void fg_registry_get_stats(const fg_registry *r, fg_registry_stats *s);
 /* The directories fg_registry_load_default searches, in order (for help
- * and `facegraph plugins`); fills up to max entries, returns the count.
- * Strings are malloc'ed; the caller frees them. */
-size_t fg_registry_search_dirs(char **dirs, size_t max);
+ * and `facegraph plugins`): every entry of FACEGRAPH_PLUGIN_PATH, however
+ * many, then the two built-in dirs.  A malloc'ed array of *count
+ * malloc'ed strings (an entry may be NULL when memory ran out); free it
+ * with fg_registry_search_dirs_free. */
+char **fg_registry_search_dirs(size_t *count);
+void fg_registry_search_dirs_free(char **dirs, size_t count);
 
 /* What is loaded now (after a scan, files not used yet are not listed:
  * call fg_registry_load_all first to list everything). */

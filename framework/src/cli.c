@@ -347,8 +347,8 @@ static int cmd_plugins(int argc, char **argv) {
     }
     fg_registry *r = load_plugins(0, 1);
     if (!r) return FG_EXIT_RUNTIME;
-    char *dirs[64];
-    size_t nd = fg_registry_search_dirs(dirs, 64);
+    size_t nd;
+    char **dirs = fg_registry_search_dirs(&nd);
     int code = FG_EXIT_OK;
     if (json) {
         cJSON *root = cJSON_CreateObject();
@@ -421,7 +421,7 @@ static int cmd_plugins(int argc, char **argv) {
         for (size_t i = 0; i < fg_registry_refusal_count(r); i++)
             printf("  %s: %s\n", fg_registry_refusal(r, i)->file, fg_registry_refusal(r, i)->reason);
     }
-    for (size_t i = 0; i < nd; i++) free(dirs[i]);
+    fg_registry_search_dirs_free(dirs, nd);
     fg_registry_free(r);
     return code;
 }

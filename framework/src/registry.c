@@ -738,15 +738,15 @@ void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const ch
 }
 
 void fg_registry_scan_default(fg_registry *r) {
-    char *dirs[64];
-    size_t n = fg_registry_search_dirs(dirs, 64);
+    size_t n;
+    char **dirs = fg_registry_search_dirs(&n);
     /* No writable cache dir: no index, every file is opened now. */
     char *cache = fg_host_cache_dir_path();
     char *index = cache && fg_mkdirs(cache) == 0 && access(cache, W_OK) == 0 ? fg_registry_index_path() : NULL;
     fg_registry_scan_dirs(r, dirs, n, index);
     free(index);
     free(cache);
-    for (size_t i = 0; i < n; i++) free(dirs[i]);
+    fg_registry_search_dirs_free(dirs, n);
 }
 
 void fg_registry_load_all(fg_registry *r) {
@@ -761,40 +761,57 @@ void fg_registry_load_default(fg_registry *r) {
 
 void fg_registry_get_stats(const fg_registry *r, fg_registry_stats *s) { *s = r->stats; }
 
-size_t fg_registry_search_dirs(char **dirs, size_t max) {
-    size_t n = 0;
-    const char *env = getenv("FACEGRAPH_PLUGIN_PATH");
-    if (env) {
-        const char *s = env;
-        while (*s && n < max) {
-            const char *c = strchr(s, ':');
-            size_t len = c ? (size_t)(c - s) : strlen(s);
-            if (len) dirs[n++] = fg_strfmt("%.*s", (int)len, s);
-            if (!c) break;
-            s = c + 1;
-        }
+/* Append s (taken) to *dirs; NULL s (out of memory) is kept as a NULL
+ * entry, which the scan skips. */
+static int add_dir(char ***dirs, size_t *n, size_t *cap, char *s) {
+    if (grow((void **)dirs, cap, *n, sizeof **dirs)) {
+        free(s);
+        return -1;
     }
-    if (n < max) dirs[n++] = fg_strdup(FG_INSTALL_PLUGIN_DIR);
-    char exe[PATH_MAX];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len > 0 && n < max) {
-        exe[len] = 0;
-        char *slash = strrchr(exe, '/');
-        if (slash) {
-            *slash = 0;
-            char *rel = fg_strfmt("%s/../lib/facegraph/plugins", exe);
-            char real[PATH_MAX];
-            if (rel && realpath(rel, real)) {
-                dirs[n++] = fg_strdup(real);
-                free(rel);
-            } else {
-                dirs[n++] = rel;
-            }
-        }
-    }
-    return n;
+    (*dirs)[(*n)++] = s;
+    return 0;
 }
 
+/* The directory next to the running executable: ../lib/facegraph/plugins. */
+static char *exe_relative_dir(void) {
+    char exe[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0) return NULL;
+    exe[len] = 0;
+    char *slash = strrchr(exe, '/');
+    if (!slash) return NULL;
+    *slash = 0;
+    char *rel = fg_strfmt("%s/../lib/facegraph/plugins", exe);
+    char real[PATH_MAX];
+    if (rel && realpath(rel, real)) {
+        free(rel);
+        return fg_strdup(real);
+    }
+    return rel;
+}
+
+char **fg_registry_search_dirs(size_t *count) {
+    char **dirs = NULL;
+    size_t n = 0, cap = 0;
+    const char *env = getenv("FACEGRAPH_PLUGIN_PATH");
+    for (const char *s = env; s && *s;) {
+        const char *c = strchr(s, ':');
+        size_t len = c ? (size_t)(c - s) : strlen(s);
+        if (len && add_dir(&dirs, &n, &cap, fg_strfmt("%.*s", (int)len, s))) break;
+        if (!c) break;
+        s = c + 1;
+    }
+    add_dir(&dirs, &n, &cap, fg_strdup(FG_INSTALL_PLUGIN_DIR));
+    char *rel = exe_relative_dir();
+    if (rel) add_dir(&dirs, &n, &cap, rel);
+    *count = n;
+    return dirs;
+}
+
+void fg_registry_search_dirs_free(char **dirs, size_t count) {
+    for (size_t i = 0; i < count; i++) free(dirs[i]);
+    free(dirs);
+}
 
 size_t fg_registry_plugin_count(const fg_registry *r) { return r->plugin_count; }
 const fg_plugin *fg_registry_plugin(const fg_registry *r, size_t i) { return r->plugins[i]; }
@@ -834,14 +851,10 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
     if (!type) return NULL;
     const char *slash = strchr(type, '/');
     size_t idlen = slash ? (size_t)(slash - type) : strlen(type);
-    char id[256];
+    /* As long as the graph has it: a plugin may declare any length. */
+    char *id = fg_strfmt("%.*s", (int)(idlen < INT_MAX ? idlen : INT_MAX), type);
     long major = -1;
-    int ok = idlen > 0 && idlen < sizeof id;
-    if (ok) {
-        memcpy(id, type, idlen);
-        id[idlen] = 0;
-        ok = fg_is_type_id(id);
-    }
+    int ok = id && idlen > 0 && fg_is_type_id(id);
     if (ok && slash) {
         char *end;
         const char *num = slash + 1;
@@ -849,7 +862,11 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
         ok = major > 0 && major < 1000000 && *end == 0;
     }
     if (!ok) {
-        if (why) *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
+        if (why && id)
+            *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
+        else if (why)
+            *why = fg_strdup("out of memory");
+        free(id);
         return NULL;
     }
     const pfile *late = load_providers(r, id, major);
@@ -861,19 +878,24 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
                       : (!best || t->desc->version_major > best->desc->version_major))
             best = t;
     }
-    if (best || !why) return best;
+    if (best || !why) {
+        free(id);
+        return best;
+    }
     /* Say which versions exist, or suggest a near name. */
     if (major > 0) {
         const pfile *other = load_providers(r, id, -1);
         if (!late) late = other;
     }
-    char have[256] = "";
+    char *have = NULL; /* every version loaded, however many */
     for (size_t i = 0; i < r->type_count; i++)
-        if (strcmp(r->types[i]->desc->id, id) == 0 && strlen(have) + strlen(r->types[i]->full_id) + 3 < sizeof have) {
-            if (*have) strcat(have, ", ");
-            strcat(have, r->types[i]->full_id);
+        if (strcmp(r->types[i]->desc->id, id) == 0) {
+            char *more = have ? fg_strfmt("%s, %s", have, r->types[i]->full_id) : fg_strdup(r->types[i]->full_id);
+            free(have);
+            have = more;
         }
-    if (*have)
+    free(id);
+    if (have)
         *why = fg_strfmt("unknown node type \"%s\" (loaded: %s)", type, have);
     else if (late) {
         const char *reason = "refused";
@@ -882,6 +904,7 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
         *why = fg_strfmt("unknown node type \"%s\" (its plugin %s was refused: %s)", type, late->path, reason);
     } else
         *why = fg_strfmt("unknown node type \"%s\" (see `facegraph plugins`)", type);
+    free(have);
     return NULL;
 }
 

@@ -156,4 +156,21 @@ check(p.returncode == 70 and "called exit(0) during command crashcmd main()" in 
 p = run_bounded(o, "run", boom("none", "process"), "--out", "out", env=envc)
 check(p.returncode == 0, "the same node without a fault runs", p)
 
+# ---- no fixed-size buffers for outside data in the registry
+longid = "test.long_" + "x" * 290
+g = write_graph(o, "long.json", {"facegraph": 1, "nodes": {"n": {"type": longid}}})
+p = run_bounded(o, "validate", g, env=envc)
+check(p.returncode == 0, "a 300-character type id a plugin declares is found", p)
+g = write_graph(o, "long2.json", {"facegraph": 1, "nodes": {"n": {"type": longid + "/2"}}})
+p = run_bounded(o, "validate", g, env=envc)
+check(p.returncode == 2 and "(loaded: test.long_xxx" in p.stderr, "... and named when another version is asked for", p)
+
+# ---- FACEGRAPH_PLUGIN_PATH with many entries keeps the built-in dirs
+many = [os.path.join(o.work, f"nowhere{i}") for i in range(99)] + [o.test_plugins]
+p = run_bounded(o, "plugins", "--json", env={"FACEGRAPH_PLUGIN_PATH": ":".join(many)})
+info = as_json(p)
+ids = {pl["id"] for pl in info.get("plugins", [])}
+sp = info.get("search_path", [])
+check(len(sp) == 102 and sp[:100] == many, f"100 entries and the two built-in dirs are searched: {len(sp)}", p)
+check({"fg.probe", "fg.test"} <= ids, f"the built-in dirs and the 100th entry still load: {sorted(ids)}", p)
 done()

@@ -88,7 +88,17 @@ static const fg_node_desc crash_node = {
     sizeof(fg_node_desc), "test.crash", 1, 0, "Crash", "test", "Goes wrong in the callback named.",
     3, crash_params, 0, NULL, 1, crash_out, crash_ports, crash_validate, crash_create, crash_process,
     crash_destroy};
-static const fg_node_desc *const nodes[] = {&crash_node};
+/* A type id longer than any fixed buffer a host might keep (300 chars). */
+static int long_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                        const fg_host *h) {
+    (void)inst; (void)p; (void)in; (void)out;
+    h->error(h, NULL, "not meant to run");
+    return FG_EINTERNAL;
+}
+static const fg_node_desc long_node = {
+    sizeof(fg_node_desc), "test.long_xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx", 1, 0, "Long id", "test",
+    "A node type with a 300-character id.", 0, NULL, 0, NULL, 1, crash_out, NULL, NULL, NULL, long_process, NULL};
+static const fg_node_desc *const nodes[] = {&crash_node, &long_node};
 
 /* `facegraph crashcmd HOW` */
 static int crashcmd_main(int argc, char **argv, const fg_host *h) {
@@ -100,4 +110,4 @@ static const fg_command_desc crashcmd = {sizeof(fg_command_desc), "crashcmd", "G
                                          crashcmd_main};
 static const fg_command_desc *const commands[] = {&crashcmd};
 
-FG_PLUGIN("fg.crashy", "1.0.0", "Node types that crash, for the crash guard tests", nodes, 1, commands, 1);
+FG_PLUGIN("fg.crashy", "1.0.0", "Node types that crash, for the crash guard tests", nodes, 2, commands, 1);

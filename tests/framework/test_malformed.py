@@ -47,8 +47,9 @@ one_line("deep_objects.json", '{"facegraph": 1, "nodes": {}, "ui": ' + '{"a":' *
          r"deep_objects\.json:1:\d+: malformed JSON: nesting deeper than 1000 levels$")
 
 # Huge values quoted in messages stay short; the line is still one line.
+# (A type id has no length limit: plugins may declare long ones.)
 one_line("long_type.json", json.dumps({"facegraph": 1, "nodes": {"a": {"type": "t" * 200000}}}),
-         r"long_type\.json:1:\d+: nodes\.a\.type: malformed node type \"t+\.\.\.$")
+         r"long_type\.json:1:\d+: nodes\.a\.type: unknown node type \"t+\.\.\.$")
 one_line("long_id.json", json.dumps({"facegraph": 1, "nodes": {"9" * 100000: {"type": "test.source"}}}),
          r"long_id\.json:1:27: nodes\.9+\.\.\.: malformed node id")
 one_line("long_label.json", json.dumps({"facegraph": 1, "nodes": {"a": {"type": "test.source",

@@ -48,7 +48,7 @@ static double probe_timeout_s(void) {
     return s && *s && *end == 0 && t > 0 && t <= 600 ? t : PROBE_DEFAULT_TIMEOUT_S;
 }
 
-static void run_child(const char *path, fg_probe_read_fn read_facts, int fd, double timeout) {
+__attribute__((noreturn)) static void run_child(const char *path, fg_probe_read_fn read_facts, int fd, double timeout) {
     probe_fd = fd;
     fg_crash_guard_quiet();
     signal(SIGINT, SIG_DFL); /* the parent decides about ^C and kills */
@@ -90,10 +90,11 @@ static int read_report(int fd, char **buf, size_t *len, double timeout) {
         if (r < 0 && errno == EINTR) continue;
         if (r <= 0) continue; /* the deadline is checked above */
         if (*len + 4096 > cap) {
-            if (cap >= PROBE_MAX_REPORT) return 0;
-            char *n = realloc(*buf, cap = cap ? 2 * cap : 8192);
-            if (!n) return 0;
+            size_t nc = cap ? 2 * cap : 8192;
+            char *n = nc <= PROBE_MAX_REPORT ? realloc(*buf, nc) : NULL;
+            if (!n) return 0; /* the report is then incomplete: a failure */
             *buf = n;
+            cap = nc;
         }
         ssize_t got = read(fd, *buf + *len, cap - *len - 1);
         if (got < 0 && errno == EINTR) continue;

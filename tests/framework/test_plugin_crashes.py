@@ -12,6 +12,8 @@ from fwtest import *
 o = args()
 crash = os.environ["FG_CRASH_DIR"]
 log = os.path.join(o.work, "loads.log")
+# Under ASan its own handlers must leave the crash signals to the runner's.
+ASAN = "detect_leaks=1:handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0:handle_abort=0"
 
 
 def plugin_dir(name, *files):
@@ -64,7 +66,8 @@ plain = write_graph(o, "plain.json", {"facegraph": 1, "nodes": {
 # ---- constructors that go wrong: refused with the reason, the rest works
 ctor = plugin_dir("ctor", "fg_ctor_segv.so", "fg_ctor_exit.so", "fg_ctor_hang.so")
 env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}:{ctor}", "FG_TEST_LOAD_LOG": log,
-       "FACEGRAPH_PLUGIN_PROBE_TIMEOUT": "1", "FACEGRAPH_CACHE_DIR": os.path.join(o.work, "cache-ctor")}
+       "FACEGRAPH_PLUGIN_PROBE_TIMEOUT": "1", "FACEGRAPH_CACHE_DIR": os.path.join(o.work, "cache-ctor"),
+       "ASAN_OPTIONS": ASAN}
 settle(ctor)
 want = {"fg_ctor_segv.so": "crashed with SIGSEGV while loading",
         "fg_ctor_exit.so": "called exit(0) while loading",
@@ -118,7 +121,7 @@ crashy = plugin_dir("crashy", "fg_crashy.so")
 so = os.path.join(crashy, "fg_crashy.so")
 envc = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}:{crashy}",
         "FACEGRAPH_CACHE_DIR": os.path.join(o.work, "cache-crashy"),
-        "ASAN_OPTIONS": "detect_leaks=0:handle_abort=0:handle_segv=0:handle_sigfpe=0:allow_user_segv_handler=1"}
+        "ASAN_OPTIONS": ASAN}
 
 
 def boom(how, during, **params):

@@ -11,8 +11,27 @@
 static const char *const how_labels[] = {"none", "segv", "abort", "exit", "fpe", NULL};
 static const char *const during_labels[] = {"process", "create", "destroy", "validate", "ports", NULL};
 
+/* Under the sanitizers a null write is caught before it faults (UBSan) or
+ * reported by ASan's own handler: raise the signal itself there. */
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define FG_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define FG_TEST_SANITIZED 1
+#endif
+
+__attribute__((unused)) static void segfault(void) {
+#ifdef FG_TEST_SANITIZED
+    raise(SIGSEGV);
+#else
+    *(volatile int *)0 = 1;
+#endif
+}
+
 static void go_wrong(const char *how) {
-    if (strcmp(how, "segv") == 0) *(volatile int *)0 = 1;
+    if (strcmp(how, "segv") == 0) segfault();
     if (strcmp(how, "abort") == 0) abort();
     if (strcmp(how, "exit") == 0) exit(0);
     if (strcmp(how, "fpe") == 0) raise(SIGFPE);

@@ -6,6 +6,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <facegraph/plugin.h>
 
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <unistd.h>
@@ -23,6 +24,25 @@
 #error "define CTOR_FAULT_SEGV, CTOR_FAULT_EXIT or CTOR_FAULT_HANG"
 #endif
 
+/* Under the sanitizers a null write is caught before it faults (UBSan) or
+ * reported by ASan's own handler: raise the signal itself there. */
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(undefined_behavior_sanitizer)
+#define FG_TEST_SANITIZED 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define FG_TEST_SANITIZED 1
+#endif
+
+__attribute__((unused)) static void segfault(void) {
+#ifdef FG_TEST_SANITIZED
+    raise(SIGSEGV);
+#else
+    *(volatile int *)0 = 1;
+#endif
+}
+
 __attribute__((constructor)) static void go_wrong(void) {
     const char *log = getenv("FG_TEST_LOAD_LOG");
     FILE *f = log && *log ? fopen(log, "a") : NULL;
@@ -31,7 +51,7 @@ __attribute__((constructor)) static void go_wrong(void) {
         fclose(f);
     }
 #if defined(CTOR_FAULT_SEGV)
-    *(volatile int *)0 = 1;
+    segfault();
 #elif defined(CTOR_FAULT_EXIT)
     exit(0);
 #else

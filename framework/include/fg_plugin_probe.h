@@ -28,4 +28,12 @@ typedef void (*fg_probe_read_fn)(const char *path, fg_index_entry *f, int *cache
  * belongs in the index (0 when no child could be started). */
 int fg_plugin_probe(const char *path, fg_probe_read_fn read_facts, fg_index_entry *f, int *cacheable);
 
+/* The same in two steps, so that several files are read at once: start
+ * the child, then collect its result as fg_plugin_probe returns it (a
+ * probe that could not start, or NULL, is reported by finish).  Every
+ * started probe must be finished. */
+typedef struct fg_probe fg_probe;
+fg_probe *fg_plugin_probe_start(const char *path, fg_probe_read_fn read_facts);
+int fg_plugin_probe_finish(fg_probe *p, fg_index_entry *f, int *cacheable);
+
 #endif

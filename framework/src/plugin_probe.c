@@ -77,18 +77,21 @@ static double now_s(void) {
 
 static int has_end(const char *buf, size_t len);
 
-/* Read the child's report until its end record, EOF or the deadline.
+/* Read the child's report until its end record, EOF or the deadline
+ * (CLOCK_MONOTONIC seconds).
  * Returns 1 if the deadline passed first. */
-static int read_report(int fd, char **buf, size_t *len, double timeout) {
+static int read_report(int fd, char **buf, size_t *len, double deadline) {
     size_t cap = 0;
-    double deadline = now_s() + timeout;
     for (;;) {
+        /* What is already there counts even past the deadline: probes run
+         * side by side, and one that ended in time is read after another
+         * that hung. */
         double left = deadline - now_s();
-        if (left <= 0) return 1;
         struct pollfd p = {fd, POLLIN, 0};
-        int r = poll(&p, 1, (int)(left * 1000) + 1);
+        int r = poll(&p, 1, left > 0 ? (int)(left * 1000) + 1 : 0);
         if (r < 0 && errno == EINTR) continue;
-        if (r <= 0) continue; /* the deadline is checked above */
+        if (r == 0 && left <= 0) return 1;
+        if (r <= 0) continue;
         if (*len + 4096 > cap) {
             size_t nc = cap ? 2 * cap : 8192;
             char *n = nc <= PROBE_MAX_REPORT ? realloc(*buf, nc) : NULL;
@@ -184,38 +187,69 @@ static char *failure(int status, int timed_out, int exit_status, double timeout)
     return fg_strdup("stopped while loading");
 }
 
-int fg_plugin_probe(const char *path, fg_probe_read_fn read_facts, fg_index_entry *f, int *cacheable) {
+struct fg_probe {
+    pid_t pid;
+    int fd;           /* the read end of the child's report */
+    double deadline;  /* CLOCK_MONOTONIC seconds */
+    double timeout;
+    char *failed;     /* could not start: why */
+};
+
+fg_probe *fg_plugin_probe_start(const char *path, fg_probe_read_fn read_facts) {
+    fg_probe *p = calloc(1, sizeof *p);
+    if (!p) return NULL;
+    p->pid = -1;
+    p->fd = -1;
+    p->timeout = probe_timeout_s();
     int fds[2];
-    double timeout = probe_timeout_s();
-    *cacheable = 0;
     if (pipe2(fds, O_CLOEXEC)) {
-        f->refused = fg_strfmt("cannot probe: pipe: %s", strerror(errno));
-        return -1;
+        p->failed = fg_strfmt("cannot probe: pipe: %s", strerror(errno));
+        return p;
     }
     fflush(stdout); /* what is buffered must not be written twice */
     fflush(stderr);
-    pid_t pid = fork();
-    if (pid < 0) {
-        f->refused = fg_strfmt("cannot probe: fork: %s", strerror(errno));
+    p->deadline = now_s() + p->timeout;
+    p->pid = fork();
+    if (p->pid < 0) {
+        p->failed = fg_strfmt("cannot probe: fork: %s", strerror(errno));
         close(fds[0]);
         close(fds[1]);
-        return -1;
+        return p;
     }
-    if (pid == 0) {
+    if (p->pid == 0) {
         close(fds[0]);
-        run_child(path, read_facts, fds[1], timeout);
+        run_child(path, read_facts, fds[1], p->timeout);
     }
     close(fds[1]);
+    p->fd = fds[0];
+    return p;
+}
+
+int fg_plugin_probe_finish(fg_probe *p, fg_index_entry *f, int *cacheable) {
+    *cacheable = 0;
+    if (!p || p->failed) {
+        f->refused = p ? p->failed : fg_strdup("cannot probe: out of memory");
+        free(p);
+        return -1;
+    }
     char *buf = NULL;
     size_t len = 0;
-    int timed_out = read_report(fds[0], &buf, &len, timeout);
-    close(fds[0]);
-    if (timed_out) kill(pid, SIGKILL);
+    int timed_out = read_report(p->fd, &buf, &len, p->deadline);
+    close(p->fd);
     int status = 0;
-    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
+    /* A child that ended while something it started holds the pipe open
+     * did not hang: its own status counts. */
+    if (timed_out && waitpid(p->pid, &status, WNOHANG) == p->pid) {
+        timed_out = 0;
+    } else {
+        if (timed_out) kill(p->pid, SIGKILL);
+        while (waitpid(p->pid, &status, 0) < 0 && errno == EINTR) {}
+    }
     report r = {f, 1, -1};
     int whole = buf ? walk(buf, len, take, &r) : 0;
     free(buf);
+    double timeout = p->timeout;
+    free(p);
     if (!timed_out && whole == 1 && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
         *cacheable = r.cacheable;
         return 0;
@@ -224,4 +258,8 @@ int fg_plugin_probe(const char *path, fg_probe_read_fn read_facts, fg_index_entr
     f->refused = failure(status, timed_out, r.exit_status, timeout);
     *cacheable = 1; /* the file's own doing: not tried again until it changes */
     return -1;
+}
+
+int fg_plugin_probe(const char *path, fg_probe_read_fn read_facts, fg_index_entry *f, int *cacheable) {
+    return fg_plugin_probe_finish(fg_plugin_probe_start(path, read_facts), f, cacheable);
 }

@@ -26,6 +26,8 @@
 /* Bump when the checks below change what they accept or how they word a
  * refusal: an index written under other rules is then ignored. */
 #define FG_REGISTRY_RULES 1
+/* Plugin files a dir scan reads in child processes at the same time. */
+#define PROBES_AT_ONCE 4
 /* Entries kept in the index for files outside the current search path
  * (other build trees, other FACEGRAPH_PLUGIN_PATHs), at most. */
 #define FG_INDEX_MAX_ENTRIES 256
@@ -398,12 +400,16 @@ static void clear_facts(fg_index_entry *f) {
 
 /* Read a new or changed file's facts in a child process: a file whose
  * constructor crashes, hangs or exits is refused for that, and the
- * runner goes on.  Returns 0 when the file may be opened here. */
-static int probe_file(fg_registry *r, pfile *pf, const char *path) {
+ * runner goes on.  *started is a probe of it already running (a dir
+ * scan starts several at once), or NULL; it is used up.  Returns 0 when
+ * the file may be opened here. */
+static int probe_file(fg_registry *r, pfile *pf, const char *path, fg_probe **started) {
     int cacheable = 1;
     take_load_identity(pf, path, &cacheable);
     int probe_cacheable;
-    int rc = fg_plugin_probe(path, probe_read, &pf->facts, &probe_cacheable);
+    fg_probe *p = *started ? *started : fg_plugin_probe_start(path, probe_read);
+    *started = NULL;
+    int rc = fg_plugin_probe_finish(p, &pf->facts, &probe_cacheable);
     r->stats.probed++;
     pf->cacheable = cacheable && probe_cacheable;
     return rc == 0 && !pf->facts.refused ? 0 : -1;
@@ -565,9 +571,24 @@ char *fg_registry_index_path(void) {
 
 static void load_pending(fg_registry *r, pfile *pf);
 
+/* The index describes the file at real path, as it is now. */
+static int indexed_unchanged(const fg_registry *r, const char *real) {
+    fg_file_id id;
+    const fg_index_entry *known = r->index_path ? fg_plugin_index_find(&r->index, real) : NULL;
+    return known && fg_file_id_of(real, &id) == 0 && fg_file_id_equal(&known->id, &id);
+}
+
+static int seen_file(const fg_registry *r, const char *real) {
+    for (size_t i = 0; i < r->file_count; i++)
+        if (strcmp(r->files[i]->facts.file, real) == 0) return 1;
+    return 0;
+}
+
 /* by_name: fg_registry_load_file (load it now, even if a scan left it for
- * later); else a dir scan. */
-static int consider(fg_registry *r, const char *path, const char *known_real, const char **reason, int by_name) {
+ * later); else a dir scan.  *started: a probe of the file already
+ * running, or NULL; used up when the file needs it. */
+static int consider(fg_registry *r, const char *path, const char *known_real, const char **reason, int by_name,
+                    fg_probe **started) {
     char buf[PATH_MAX];
     const char *real = known_real;
     if (!real && !(real = realpath(path, buf))) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
@@ -610,7 +631,7 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
      * a scan needs (the file is opened here on first use, as an indexed
      * one); a file asked for by name, or a scan without an index, opens
      * it now. */
-    int usable = probe_file(r, pf, path) == 0;
+    int usable = probe_file(r, pf, path, started) == 0;
     if (!have_id) pf->cacheable = 0;
     if (pf->cacheable && r->index_path) r->index_dirty = 1;
     if (!usable || (r->index_path && !by_name)) return settle(r, pf, ord, NULL, NULL, 0, reason);
@@ -684,7 +705,8 @@ static void load_pending(fg_registry *r, pfile *pf) {
 }
 
 int fg_registry_load_file(fg_registry *r, const char *path, const char **reason) {
-    return consider(r, path, NULL, reason, 1);
+    fg_probe *none = NULL;
+    return consider(r, path, NULL, reason, 1, &none);
 }
 
 /* By name, ignoring the regular-file mark. */
@@ -711,16 +733,42 @@ void fg_registry_load_dir(fg_registry *r, const char *dir) {
     if (n) qsort(names, n, sizeof *names, cmp_names); /* same order on every machine */
     char realdir[PATH_MAX];
     int have_realdir = realpath(dir, realdir) != NULL;
-    for (size_t i = 0; i < n; i++) {
+    /* Each file's path as found and its real path (NULL: not found). */
+    char **paths = calloc(n ? n : 1, sizeof *paths), **reals = calloc(n ? n : 1, sizeof *reals);
+    fg_probe **probes = calloc(n ? n : 1, sizeof *probes);
+    for (size_t i = 0; paths && reals && probes && i < n; i++) {
         int plain = names[i][0] == '/';
         const char *name = names[i] + plain;
-        char *path = fg_strfmt("%s/%s", dir, name);
-        char *real = plain && have_realdir ? fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name) : NULL;
-        if (path) consider(r, path, real, NULL, 0);
-        free(path);
-        free(real);
+        paths[i] = fg_strfmt("%s/%s", dir, name);
+        if (plain && have_realdir)
+            reals[i] = fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name);
+        else if (paths[i])
+            reals[i] = realpath(paths[i], NULL);
+    }
+    /* New and changed files are read in child processes, a few at once:
+     * the scan waits for the slowest of them rather than for their sum. */
+    size_t started = 0;
+    for (size_t i = 0; paths && reals && probes && i < n; i++) {
+        for (; started < n && started < i + PROBES_AT_ONCE; started++)
+            if (paths[started] && reals[started] && !seen_file(r, reals[started]) &&
+                !indexed_unchanged(r, reals[started]))
+                probes[started] = fg_plugin_probe_start(paths[started], probe_read);
+        if (paths[i]) consider(r, paths[i], reals[i], NULL, 0, &probes[i]);
+        if (probes[i]) { /* not needed after all (a second link to a file read just now) */
+            fg_index_entry scratch = {0};
+            int c;
+            fg_plugin_probe_finish(probes[i], &scratch, &c);
+            fg_index_entry_clear(&scratch);
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (paths) free(paths[i]);
+        if (reals) free(reals[i]);
         free(names[i]);
     }
+    free(paths);
+    free(reals);
+    free(probes);
     free(names);
 }
 

@@ -47,6 +47,10 @@ fg_plugin_call fg_plugin_call_enter_host(struct fg_host_ctx *host, const char *s
 /* The same for a dlopen of file (its constructors run). */
 fg_plugin_call fg_plugin_call_enter_load(const char *file);
 void fg_plugin_call_leave(fg_plugin_call previous);
+/* Forget the call in progress: for code that ends the process for a
+ * reason of its own while plugin code runs (a SIGTERM handler calling
+ * exit()), which must not be reported as the plugin's exit(). */
+void fg_plugin_call_clear(void);
 
 /* Install the signal handlers (on an alternate stack) and the exit hook.
  * Once per process, early in main. */

@@ -38,6 +38,8 @@ void fg_plugin_call_leave(fg_plugin_call previous) {
     active = 1;
 }
 
+void fg_plugin_call_clear(void) { active = 0; }
+
 /* ---- the message, built with async-signal-safe code only ------------- */
 
 typedef struct line {

@@ -135,6 +135,10 @@ for how, (sig, name) in sigs.items():
     check(p.returncode == -sig, f"{how} in process() still dies by {name} (status 128+{int(sig)})", p)
     check(f"facegraph: plugin {so} crashed with {name} during node boom process()" in p.stderr,
           f"{how} in process() names the file, the node and the callback", p)
+p = run_bounded(o, "run", boom("overflow", "process"), "--out", "out", env=envc)
+check(p.returncode == -signal.SIGSEGV and
+      f"facegraph: plugin {so} crashed with SIGSEGV during node boom process()" in p.stderr,
+      "a stack overflow is named too (the handler has a stack of its own)", p)
 for during in ("create", "destroy", "validate", "ports"):
     p = run_bounded(o, "run", boom("segv", during), "--out", "out", env=envc)
     check(p.returncode == -signal.SIGSEGV and

@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const how_labels[] = {"none", "segv", "abort", "exit", "fpe", NULL};
+static const char *const how_labels[] = {"none", "segv", "abort", "exit", "fpe", "overflow", NULL};
 static const char *const during_labels[] = {"process", "create", "destroy", "validate", "ports", NULL};
 
 /* Under the sanitizers a null write is caught before it faults (UBSan) or
@@ -30,7 +30,17 @@ __attribute__((unused)) static void segfault(void) {
 #endif
 }
 
+/* Recursion without end: the stack overflows into its guard page, so the
+ * crash handler must run on a stack of its own. */
+static int overflow(volatile int depth) {
+    volatile char pad[1024];
+    pad[0] = (char)depth;
+    if (depth < 0) return 0; /* never: keeps the compiler from calling it infinite */
+    return overflow(depth + 1) + pad[0];
+}
+
 static void go_wrong(const char *how) {
+    if (strcmp(how, "overflow") == 0) overflow(0);
     if (strcmp(how, "segv") == 0) segfault();
     if (strcmp(how, "abort") == 0) abort();
     if (strcmp(how, "exit") == 0) exit(0);

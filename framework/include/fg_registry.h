@@ -68,7 +68,9 @@ int fg_registry_load_file(fg_registry *r, const char *path, const char **reason)
  * would be accepted); else why not, malloc'ed: "crashed with SIGSEGV
  * while loading", ... */
 char *fg_registry_probe_file(const char *path);
-/* Load every *.so in dir, in name order.  A missing dir is not an error. */
+/* Load every *.so in dir, in name order (each new file read in a child
+ * first; with an index from an earlier scan, left for its first use).
+ * A missing dir is not an error. */
 void fg_registry_load_dir(fg_registry *r, const char *dir);
 /* The standard search: FACEGRAPH_PLUGIN_PATH, install dir, exe-relative,
  * with the index in the cache dir (fg_registry_index_path).  Files the

@@ -627,14 +627,13 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
         r->stats.from_index++;
         return settle(r, pf, ord, NULL, NULL, 0, reason);
     }
-    /* New or changed: read in a child first.  With an index, that is all
-     * a scan needs (the file is opened here on first use, as an indexed
-     * one); a file asked for by name, or a scan without an index, opens
-     * it now. */
+    /* New or changed: read in a child first.  That is all a scan needs
+     * (the file is opened here on first use, as an indexed one, or at the
+     * end of a scan without an index); a file asked for by name opens now. */
     int usable = probe_file(r, pf, path, started) == 0;
     if (!have_id) pf->cacheable = 0;
     if (pf->cacheable && r->index_path) r->index_dirty = 1;
-    if (!usable || (r->index_path && !by_name)) return settle(r, pf, ord, NULL, NULL, 0, reason);
+    if (!usable || !by_name) return settle(r, pf, ord, NULL, NULL, 0, reason);
     const fg_plugin_entry *e;
     double ms;
     clear_facts(&pf->facts); /* this process reads them again */
@@ -715,7 +714,9 @@ static int cmp_names(const void *a, const void *b) {
     return strcmp(x + (x[0] == '/'), y + (y[0] == '/'));
 }
 
-void fg_registry_load_dir(fg_registry *r, const char *dir) {
+/* Consider every *.so in dir, in name order; the files to open are left
+ * pending. */
+static void scan_dir(fg_registry *r, const char *dir) {
     DIR *d = opendir(dir);
     if (!d) return;
     char **names = NULL;
@@ -772,6 +773,18 @@ void fg_registry_load_dir(fg_registry *r, const char *dir) {
     free(names);
 }
 
+/* Without an index every file is opened at the scan, but only once all
+ * are probed: no probe forks a process that runs plugin code already
+ * (threads a plugin started, locks they hold). */
+static void open_unindexed(fg_registry *r) {
+    if (!r->index_path) fg_registry_load_all(r);
+}
+
+void fg_registry_load_dir(fg_registry *r, const char *dir) {
+    scan_dir(r, dir);
+    open_unindexed(r);
+}
+
 void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const char *index_path) {
     double t0 = now_ms();
     if (index_path && !r->index_path && (r->index_path = fg_strdup(index_path))) {
@@ -780,7 +793,8 @@ void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const ch
         if (fg_plugin_index_read(&r->index, index_path, host_key())) r->index_dirty = 1;
     }
     for (size_t i = 0; i < n; i++)
-        if (dirs[i]) fg_registry_load_dir(r, dirs[i]);
+        if (dirs[i]) scan_dir(r, dirs[i]);
+    open_unindexed(r);
     save_index(r);
     r->stats.scan_ms += now_ms() - t0;
 }

@@ -4,6 +4,7 @@
 #include "fg_registry.h"
 
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,7 +21,9 @@ fg_plugin_call fg_plugin_call_enter(const char *file, const char *subject, const
                                     struct fg_host_ctx *host) {
     fg_plugin_call previous = active ? current : (fg_plugin_call){0};
     active = 0;
+    atomic_signal_fence(memory_order_seq_cst); /* the handlers see whole records only */
     current = (fg_plugin_call){file ? file : "(unknown file)", subject, name ? name : "", callback, host};
+    atomic_signal_fence(memory_order_seq_cst);
     active = 1;
     return previous;
 }
@@ -34,7 +37,9 @@ fg_plugin_call fg_plugin_call_enter_load(const char *file) { return fg_plugin_ca
 void fg_plugin_call_leave(fg_plugin_call previous) {
     active = 0;
     if (!previous.file) return;
+    atomic_signal_fence(memory_order_seq_cst);
     current = previous;
+    atomic_signal_fence(memory_order_seq_cst);
     active = 1;
 }
 

@@ -63,7 +63,14 @@ void fg_registry_keep_loaded(fg_registry *r);
  * (valid while the registry lives).  A file already seen (same real path)
  * returns 0 without loading it twice. */
 int fg_registry_load_file(fg_registry *r, const char *path, const char **reason);
-/* Load every *.so in dir, in name order.  A missing dir is not an error. */
+/* Load path in a child process only (fg_plugin_probe.h), as a scan does
+ * for a new file.  NULL when the child read it (whether or not the file
+ * would be accepted); else why not, malloc'ed: "crashed with SIGSEGV
+ * while loading", ... */
+char *fg_registry_probe_file(const char *path);
+/* Load every *.so in dir, in name order (each new file read in a child
+ * first; with an index from an earlier scan, left for its first use).
+ * A missing dir is not an error. */
 void fg_registry_load_dir(fg_registry *r, const char *dir);
 /* The standard search: FACEGRAPH_PLUGIN_PATH, install dir, exe-relative,
  * with the index in the cache dir (fg_registry_index_path).  Files the
@@ -84,15 +91,19 @@ char *fg_registry_index_path(void);
 typedef struct fg_registry_stats {
     size_t files;        /* plugin files considered                         */
     size_t from_index;   /* of these, described by the index (not opened)   */
-    size_t opened;       /* dlopen calls so far (at the scan or on first use) */
+    size_t opened;       /* dlopen calls here so far (at the scan or on first use) */
+    size_t probed;       /* files read in a child process (new or changed)  */
     size_t index_writes; /* times the index file was rewritten              */
     double scan_ms;      /* wall time of the scans                          */
 } fg_registry_stats;
 void fg_registry_get_stats(const fg_registry *r, fg_registry_stats *s);
 /* The directories fg_registry_load_default searches, in order (for help
- * and `facegraph plugins`); fills up to max entries, returns the count.
- * Strings are malloc'ed; the caller frees them. */
-size_t fg_registry_search_dirs(char **dirs, size_t max);
+ * and `facegraph plugins`): every entry of FACEGRAPH_PLUGIN_PATH, however
+ * many, then the two built-in dirs.  A malloc'ed array of *count
+ * malloc'ed strings (an entry may be NULL when memory ran out); free it
+ * with fg_registry_search_dirs_free. */
+char **fg_registry_search_dirs(size_t *count);
+void fg_registry_search_dirs_free(char **dirs, size_t count);
 
 /* What is loaded now (after a scan, files not used yet are not listed:
  * call fg_registry_load_all first to list everything). */

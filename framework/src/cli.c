@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_cli.h"
 #include "fg_buffer.h"
+#include "fg_crash_guard.h"
 #include "fg_default_ports.h"
 #include "fg_error.h"
 #include "fg_fs.h"
@@ -357,8 +358,8 @@ static int cmd_plugins(int argc, char **argv) {
     }
     fg_registry *r = load_plugins(0, 1);
     if (!r) return FG_EXIT_RUNTIME;
-    char *dirs[64];
-    size_t nd = fg_registry_search_dirs(dirs, 64);
+    size_t nd;
+    char **dirs = fg_registry_search_dirs(&nd);
     int code = FG_EXIT_OK;
     if (json) {
         cJSON *root = cJSON_CreateObject();
@@ -431,7 +432,7 @@ static int cmd_plugins(int argc, char **argv) {
         for (size_t i = 0; i < fg_registry_refusal_count(r); i++)
             printf("  %s: %s\n", fg_registry_refusal(r, i)->file, fg_registry_refusal(r, i)->reason);
     }
-    for (size_t i = 0; i < nd; i++) free(dirs[i]);
+    fg_registry_search_dirs_free(dirs, nd);
     fg_registry_free(r);
     return code;
 }
@@ -529,7 +530,9 @@ static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, co
     h.log_fn = on_log;
     h.log_user = &ps;
     fg_host_begin_call(&h);
+    fg_plugin_call outer = fg_plugin_call_enter_host(&h, "command", "main");
     int code = c->main(argc, argv, &h.host);
+    fg_plugin_call_leave(outer);
     erase_bar(&ps);
     if (h.error) fprintf(stderr, "facegraph %s: %s\n", c->name, h.error);
     fg_host_cleanup(&h);

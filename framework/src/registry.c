@@ -4,6 +4,8 @@
 #include "fg_hash.h"
 #include "fg_host.h"
 #include "fg_plugin_index.h"
+#include "fg_plugin_probe.h"
+#include "fg_crash_guard.h"
 
 #include <dirent.h>
 #include <dlfcn.h>
@@ -24,6 +26,8 @@
 /* Bump when the checks below change what they accept or how they word a
  * refusal: an index written under other rules is then ignored. */
 #define FG_REGISTRY_RULES 1
+/* Plugin files a dir scan reads in child processes at the same time. */
+#define PROBES_AT_ONCE 4
 /* Entries kept in the index for files outside the current search path
  * (other build trees, other FACEGRAPH_PLUGIN_PATHs), at most. */
 #define FG_INDEX_MAX_ENTRIES 256
@@ -309,27 +313,17 @@ static void self_check(const fg_plugin_entry *e, fg_index_entry *f) {
  * with f->refused set.  *cacheable is 0 when the library did not load: the
  * cause may lie outside the file (a missing dependency), so the next start
  * tries again. */
-static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_index_entry *f, int *cacheable,
-                            const fg_plugin_entry **entry, double *ms) {
-    *cacheable = 1;
+static void *load_checked(const char *shown, const char *path, fg_index_entry *f, int *cacheable,
+                          const fg_plugin_entry **entry) {
     *entry = NULL;
-    /* What the code about to be mapped was loaded from; a file changed
-     * within the clock's resolution may change again unseen, so its facts
-     * stay out of the index. */
-    fg_hasher hs;
-    fg_hash_init(&hs);
-    pf->load_unsettled = fg_hash_file_identity(&hs, path);
-    pf->load_identity = fg_hash_final(&hs);
-    if (pf->load_unsettled) *cacheable = 0;
-    double t0 = now_ms();
+    fg_plugin_call outer = fg_plugin_call_enter_load(shown); /* its constructors run now */
     dlerror();
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
-    *ms = now_ms() - t0;
-    r->stats.opened++;
     if (!h) {
         const char *e = dlerror();
         f->refused = fg_strfmt("cannot load: %s", e ? e : "unknown dlopen error");
         *cacheable = 0;
+        fg_plugin_call_leave(outer);
         return NULL;
     }
     const fg_plugin_entry *e = dlsym(h, FG_PLUGIN_ENTRY_SYMBOL);
@@ -348,10 +342,77 @@ static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_inde
     }
     if (f->refused) {
         dlclose(h);
-        return NULL;
+        h = NULL;
+    } else {
+        *entry = e;
     }
-    *entry = e;
+    fg_plugin_call_leave(outer);
     return h;
+}
+
+/* What the probe child runs (fg_plugin_probe.h): the child exits next, so
+ * the library stays mapped. */
+static void probe_read(const char *path, fg_index_entry *f, int *cacheable) {
+    const fg_plugin_entry *e;
+    load_checked(path, path, f, cacheable, &e);
+}
+
+char *fg_registry_probe_file(const char *path) {
+    fg_index_entry f = {0};
+    int cacheable;
+    char *why = NULL;
+    if (fg_plugin_probe(path, probe_read, &f, &cacheable)) why = fg_strdup(f.refused ? f.refused : "cannot probe");
+    fg_index_entry_clear(&f);
+    return why;
+}
+
+/* Take the identity of the file about to be read: a file changed within
+ * the clock's resolution may change again unseen, so its facts stay out
+ * of the index. */
+static void take_load_identity(pfile *pf, const char *path, int *cacheable) {
+    fg_hasher hs;
+    fg_hash_init(&hs);
+    pf->load_unsettled = fg_hash_file_identity(&hs, path);
+    pf->load_identity = fg_hash_final(&hs);
+    if (pf->load_unsettled) *cacheable = 0;
+}
+
+/* dlopen a file in this process and check it by itself (load_checked),
+ * noting what the code about to be mapped was loaded from. */
+static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_index_entry *f, int *cacheable,
+                            const fg_plugin_entry **entry, double *ms) {
+    *cacheable = 1;
+    take_load_identity(pf, path, cacheable);
+    double t0 = now_ms();
+    void *h = load_checked(pf->path, path, f, cacheable, entry);
+    *ms = now_ms() - t0;
+    r->stats.opened++;
+    return h;
+}
+
+/* Forget what a file declares, keeping which file it is. */
+static void clear_facts(fg_index_entry *f) {
+    fg_index_entry keep = {.file = f->file, .id = f->id};
+    f->file = NULL;
+    fg_index_entry_clear(f);
+    *f = keep;
+}
+
+/* Read a new or changed file's facts in a child process: a file whose
+ * constructor crashes, hangs or exits is refused for that, and the
+ * runner goes on.  *started is a probe of it already running (a dir
+ * scan starts several at once), or NULL; it is used up.  Returns 0 when
+ * the file may be opened here. */
+static int probe_file(fg_registry *r, pfile *pf, const char *path, fg_probe **started) {
+    int cacheable = 1;
+    take_load_identity(pf, path, &cacheable);
+    int probe_cacheable;
+    fg_probe *p = *started ? *started : fg_plugin_probe_start(path, probe_read);
+    *started = NULL;
+    int rc = fg_plugin_probe_finish(p, &pf->facts, &probe_cacheable);
+    r->stats.probed++;
+    pf->cacheable = cacheable && probe_cacheable;
+    return rc == 0 && !pf->facts.refused ? 0 : -1;
 }
 
 /* ---- a file against the others -------------------------------------- */
@@ -510,9 +571,24 @@ char *fg_registry_index_path(void) {
 
 static void load_pending(fg_registry *r, pfile *pf);
 
+/* The index describes the file at real path, as it is now. */
+static int indexed_unchanged(const fg_registry *r, const char *real) {
+    fg_file_id id;
+    const fg_index_entry *known = r->index_path ? fg_plugin_index_find(&r->index, real) : NULL;
+    return known && fg_file_id_of(real, &id) == 0 && fg_file_id_equal(&known->id, &id);
+}
+
+static int seen_file(const fg_registry *r, const char *real) {
+    for (size_t i = 0; i < r->file_count; i++)
+        if (strcmp(r->files[i]->facts.file, real) == 0) return 1;
+    return 0;
+}
+
 /* by_name: fg_registry_load_file (load it now, even if a scan left it for
- * later); else a dir scan. */
-static int consider(fg_registry *r, const char *path, const char *known_real, const char **reason, int by_name) {
+ * later); else a dir scan.  *started: a probe of the file already
+ * running, or NULL; used up when the file needs it. */
+static int consider(fg_registry *r, const char *path, const char *known_real, const char **reason, int by_name,
+                    fg_probe **started) {
     char buf[PATH_MAX];
     const char *real = known_real;
     if (!real && !(real = realpath(path, buf))) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
@@ -551,8 +627,16 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
         r->stats.from_index++;
         return settle(r, pf, ord, NULL, NULL, 0, reason);
     }
+    /* New or changed: read in a child first.  That is all a scan needs
+     * (the file is opened here on first use, as an indexed one, or at the
+     * end of a scan without an index); a file asked for by name opens now. */
+    int usable = probe_file(r, pf, path, started) == 0;
+    if (!have_id) pf->cacheable = 0;
+    if (pf->cacheable && r->index_path) r->index_dirty = 1;
+    if (!usable || !by_name) return settle(r, pf, ord, NULL, NULL, 0, reason);
     const fg_plugin_entry *e;
     double ms;
+    clear_facts(&pf->facts); /* this process reads them again */
     void *h = open_and_check(r, pf, path, &pf->facts, &pf->cacheable, &e, &ms);
     if (!have_id) pf->cacheable = 0;
     if (pf->cacheable && r->index_path) r->index_dirty = 1;
@@ -620,7 +704,8 @@ static void load_pending(fg_registry *r, pfile *pf) {
 }
 
 int fg_registry_load_file(fg_registry *r, const char *path, const char **reason) {
-    return consider(r, path, NULL, reason, 1);
+    fg_probe *none = NULL;
+    return consider(r, path, NULL, reason, 1, &none);
 }
 
 /* By name, ignoring the regular-file mark. */
@@ -629,7 +714,9 @@ static int cmp_names(const void *a, const void *b) {
     return strcmp(x + (x[0] == '/'), y + (y[0] == '/'));
 }
 
-void fg_registry_load_dir(fg_registry *r, const char *dir) {
+/* Consider every *.so in dir, in name order; the files to open are left
+ * pending. */
+static void scan_dir(fg_registry *r, const char *dir) {
     DIR *d = opendir(dir);
     if (!d) return;
     char **names = NULL;
@@ -647,17 +734,55 @@ void fg_registry_load_dir(fg_registry *r, const char *dir) {
     if (n) qsort(names, n, sizeof *names, cmp_names); /* same order on every machine */
     char realdir[PATH_MAX];
     int have_realdir = realpath(dir, realdir) != NULL;
-    for (size_t i = 0; i < n; i++) {
+    /* Each file's path as found and its real path (NULL: not found). */
+    char **paths = calloc(n ? n : 1, sizeof *paths), **reals = calloc(n ? n : 1, sizeof *reals);
+    fg_probe **probes = calloc(n ? n : 1, sizeof *probes);
+    for (size_t i = 0; paths && reals && probes && i < n; i++) {
         int plain = names[i][0] == '/';
         const char *name = names[i] + plain;
-        char *path = fg_strfmt("%s/%s", dir, name);
-        char *real = plain && have_realdir ? fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name) : NULL;
-        if (path) consider(r, path, real, NULL, 0);
-        free(path);
-        free(real);
+        paths[i] = fg_strfmt("%s/%s", dir, name);
+        if (plain && have_realdir)
+            reals[i] = fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name);
+        else if (paths[i])
+            reals[i] = realpath(paths[i], NULL);
+    }
+    /* New and changed files are read in child processes, a few at once:
+     * the scan waits for the slowest of them rather than for their sum. */
+    size_t started = 0;
+    for (size_t i = 0; paths && reals && probes && i < n; i++) {
+        for (; started < n && started < i + PROBES_AT_ONCE; started++)
+            if (paths[started] && reals[started] && !seen_file(r, reals[started]) &&
+                !indexed_unchanged(r, reals[started]))
+                probes[started] = fg_plugin_probe_start(paths[started], probe_read);
+        if (paths[i]) consider(r, paths[i], reals[i], NULL, 0, &probes[i]);
+        if (probes[i]) { /* not needed after all (a second link to a file read just now) */
+            fg_index_entry scratch = {0};
+            int c;
+            fg_plugin_probe_finish(probes[i], &scratch, &c);
+            fg_index_entry_clear(&scratch);
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        if (paths) free(paths[i]);
+        if (reals) free(reals[i]);
         free(names[i]);
     }
+    free(paths);
+    free(reals);
+    free(probes);
     free(names);
+}
+
+/* Without an index every file is opened at the scan, but only once all
+ * are probed: no probe forks a process that runs plugin code already
+ * (threads a plugin started, locks they hold). */
+static void open_unindexed(fg_registry *r) {
+    if (!r->index_path) fg_registry_load_all(r);
+}
+
+void fg_registry_load_dir(fg_registry *r, const char *dir) {
+    scan_dir(r, dir);
+    open_unindexed(r);
 }
 
 void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const char *index_path) {
@@ -668,21 +793,22 @@ void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const ch
         if (fg_plugin_index_read(&r->index, index_path, host_key())) r->index_dirty = 1;
     }
     for (size_t i = 0; i < n; i++)
-        if (dirs[i]) fg_registry_load_dir(r, dirs[i]);
+        if (dirs[i]) scan_dir(r, dirs[i]);
+    open_unindexed(r);
     save_index(r);
     r->stats.scan_ms += now_ms() - t0;
 }
 
 void fg_registry_scan_default(fg_registry *r) {
-    char *dirs[64];
-    size_t n = fg_registry_search_dirs(dirs, 64);
+    size_t n;
+    char **dirs = fg_registry_search_dirs(&n);
     /* No writable cache dir: no index, every file is opened now. */
     char *cache = fg_host_cache_dir_path();
     char *index = cache && fg_mkdirs(cache) == 0 && access(cache, W_OK) == 0 ? fg_registry_index_path() : NULL;
     fg_registry_scan_dirs(r, dirs, n, index);
     free(index);
     free(cache);
-    for (size_t i = 0; i < n; i++) free(dirs[i]);
+    fg_registry_search_dirs_free(dirs, n);
 }
 
 void fg_registry_load_all(fg_registry *r) {
@@ -697,40 +823,57 @@ void fg_registry_load_default(fg_registry *r) {
 
 void fg_registry_get_stats(const fg_registry *r, fg_registry_stats *s) { *s = r->stats; }
 
-size_t fg_registry_search_dirs(char **dirs, size_t max) {
-    size_t n = 0;
-    const char *env = getenv("FACEGRAPH_PLUGIN_PATH");
-    if (env) {
-        const char *s = env;
-        while (*s && n < max) {
-            const char *c = strchr(s, ':');
-            size_t len = c ? (size_t)(c - s) : strlen(s);
-            if (len) dirs[n++] = fg_strfmt("%.*s", (int)len, s);
-            if (!c) break;
-            s = c + 1;
-        }
+/* Append s (taken) to *dirs; NULL s (out of memory) is kept as a NULL
+ * entry, which the scan skips. */
+static int add_dir(char ***dirs, size_t *n, size_t *cap, char *s) {
+    if (grow((void **)dirs, cap, *n, sizeof **dirs)) {
+        free(s);
+        return -1;
     }
-    if (n < max) dirs[n++] = fg_strdup(FG_INSTALL_PLUGIN_DIR);
-    char exe[PATH_MAX];
-    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
-    if (len > 0 && n < max) {
-        exe[len] = 0;
-        char *slash = strrchr(exe, '/');
-        if (slash) {
-            *slash = 0;
-            char *rel = fg_strfmt("%s/../lib/facegraph/plugins", exe);
-            char real[PATH_MAX];
-            if (rel && realpath(rel, real)) {
-                dirs[n++] = fg_strdup(real);
-                free(rel);
-            } else {
-                dirs[n++] = rel;
-            }
-        }
-    }
-    return n;
+    (*dirs)[(*n)++] = s;
+    return 0;
 }
 
+/* The directory next to the running executable: ../lib/facegraph/plugins. */
+static char *exe_relative_dir(void) {
+    char exe[PATH_MAX];
+    ssize_t len = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (len <= 0) return NULL;
+    exe[len] = 0;
+    char *slash = strrchr(exe, '/');
+    if (!slash) return NULL;
+    *slash = 0;
+    char *rel = fg_strfmt("%s/../lib/facegraph/plugins", exe);
+    char real[PATH_MAX];
+    if (rel && realpath(rel, real)) {
+        free(rel);
+        return fg_strdup(real);
+    }
+    return rel;
+}
+
+char **fg_registry_search_dirs(size_t *count) {
+    char **dirs = NULL;
+    size_t n = 0, cap = 0;
+    const char *env = getenv("FACEGRAPH_PLUGIN_PATH");
+    for (const char *s = env; s && *s;) {
+        const char *c = strchr(s, ':');
+        size_t len = c ? (size_t)(c - s) : strlen(s);
+        if (len && add_dir(&dirs, &n, &cap, fg_strfmt("%.*s", (int)len, s))) break;
+        if (!c) break;
+        s = c + 1;
+    }
+    add_dir(&dirs, &n, &cap, fg_strdup(FG_INSTALL_PLUGIN_DIR));
+    char *rel = exe_relative_dir();
+    if (rel) add_dir(&dirs, &n, &cap, rel);
+    *count = n;
+    return dirs;
+}
+
+void fg_registry_search_dirs_free(char **dirs, size_t count) {
+    for (size_t i = 0; i < count; i++) free(dirs[i]);
+    free(dirs);
+}
 
 size_t fg_registry_plugin_count(const fg_registry *r) { return r->plugin_count; }
 const fg_plugin *fg_registry_plugin(const fg_registry *r, size_t i) { return r->plugins[i]; }
@@ -770,14 +913,10 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
     if (!type) return NULL;
     const char *slash = strchr(type, '/');
     size_t idlen = slash ? (size_t)(slash - type) : strlen(type);
-    char id[256];
+    /* As long as the graph has it: a plugin may declare any length. */
+    char *id = fg_strfmt("%.*s", (int)(idlen < INT_MAX ? idlen : INT_MAX), type);
     long major = -1;
-    int ok = idlen > 0 && idlen < sizeof id;
-    if (ok) {
-        memcpy(id, type, idlen);
-        id[idlen] = 0;
-        ok = fg_is_type_id(id);
-    }
+    int ok = id && idlen > 0 && fg_is_type_id(id);
     if (ok && slash) {
         char *end;
         const char *num = slash + 1;
@@ -785,7 +924,11 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
         ok = major > 0 && major < 1000000 && *end == 0;
     }
     if (!ok) {
-        if (why) *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
+        if (why && id)
+            *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
+        else if (why)
+            *why = fg_strdup("out of memory");
+        free(id);
         return NULL;
     }
     const pfile *late = load_providers(r, id, major);
@@ -797,19 +940,24 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
                       : (!best || t->desc->version_major > best->desc->version_major))
             best = t;
     }
-    if (best || !why) return best;
+    if (best || !why) {
+        free(id);
+        return best;
+    }
     /* Say which versions exist, or suggest a near name. */
     if (major > 0) {
         const pfile *other = load_providers(r, id, -1);
         if (!late) late = other;
     }
-    char have[256] = "";
+    char *have = NULL; /* every version loaded, however many */
     for (size_t i = 0; i < r->type_count; i++)
-        if (strcmp(r->types[i]->desc->id, id) == 0 && strlen(have) + strlen(r->types[i]->full_id) + 3 < sizeof have) {
-            if (*have) strcat(have, ", ");
-            strcat(have, r->types[i]->full_id);
+        if (strcmp(r->types[i]->desc->id, id) == 0) {
+            char *more = have ? fg_strfmt("%s, %s", have, r->types[i]->full_id) : fg_strdup(r->types[i]->full_id);
+            free(have);
+            have = more;
         }
-    if (*have)
+    free(id);
+    if (have)
         *why = fg_strfmt("unknown node type \"%s\" (loaded: %s)", type, have);
     else if (late) {
         const char *reason = "refused";
@@ -818,6 +966,7 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
         *why = fg_strfmt("unknown node type \"%s\" (its plugin %s was refused: %s)", type, late->path, reason);
     } else
         *why = fg_strfmt("unknown node type \"%s\" (see `facegraph plugins`)", type);
+    free(have);
     return NULL;
 }
 

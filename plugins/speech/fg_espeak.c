@@ -132,6 +132,14 @@ static int write_all(int fd, const void *buf, size_t n) {
     return 0;
 }
 
+/* In the child, once espeak-ng knows its data directory: 1 (message in
+ * err) if the voice's files lead outside its voice folders. */
+static int voice_outside(const fg_espeak_api *es, const char *voice, char *err, size_t errlen) {
+    const char *data = NULL;
+    es->Info(&data);
+    return fg_espeak_voice_inside(data, voice, err, errlen) != FG_OK;
+}
+
 /* In the child: synthesize (text NULL: only check the voice) and reply.
  * The samples stream into audio_fd while espeak-ng makes them (its pipe
  * holds ~1 MB: most lines never wait in this process's memory); the reply
@@ -154,6 +162,8 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
     if (sr <= 0) {
         r.rc = FG_EINTERNAL;
         snprintf(r.err, sizeof r.err, "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
+    } else if (voice_outside(es, voice, r.err, sizeof r.err)) {
+        r.rc = FG_EINVAL;
     } else if (es->SetVoiceByName(voice) != EE_OK) {
         r.rc = FG_EINVAL;
         snprintf(r.err, sizeof r.err, "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
@@ -352,6 +362,7 @@ static int read_samples(int fd, audio_out *a, double deadline) {
 static int run_child(const char *text, const char *voice, int rate, int pitch, reply *r, ev **evs, audio_out *a,
                      char *err, size_t errlen) {
     *evs = NULL;
+    if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
     const fg_espeak_api *es = fg_espeak_lib(err, errlen);
     if (!es) return FG_EINTERNAL;
     synth_req q = {es, text, voice, rate, pitch};

@@ -28,6 +28,7 @@
  * also names the mbrola program's path.  A process that keeps the list
  * (an editor) re-checks the identities at most once a second. */
 #define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "fg_espeak_lib.h"
 #include "fg_espeak_voices.h"
 #include "fg_speech.h"
@@ -383,22 +384,140 @@ static void normalize(const char *voice, char *name, char *variant) {
         if (*c >= 'A' && *c <= 'Z') *c = (char)(*c - 'A' + 'a');
 }
 
+/* ---- Voice names that stay where voices live ----------------------- */
+
+#define VOICE_MAX 59      /* SetVoiceByName keeps 59 bytes of the name */
+#define VOICE_NAME_MAX 39 /* and opens the voice file with at most 39 of them */
+#define VARIANT_MAX 36    /* "!v/" + the variant must fit its 40-byte buffer */
+
+int fg_espeak_voice_name_ok(const char *voice, char *err, size_t errlen) {
+    size_t len = strlen(voice);
+    const char *plus = strchr(voice, '+');
+    size_t name_len = plus ? (size_t)(plus - voice) : len;
+    const char *why = NULL;
+    for (const char *c = voice; *c && !why; c++)
+        if ((unsigned char)*c < 0x20 || *c == 0x7f) why = "has a control character";
+    if (!why && len > VOICE_MAX) why = "is longer than 59 bytes";
+    if (!why && name_len > VOICE_NAME_MAX) why = "has a name longer than 39 bytes";
+    if (!why && plus && strlen(plus + 1) > VARIANT_MAX) why = "has a variant longer than 36 bytes";
+    /* Each part of a voice file's name ("gmw/en-US") is a plain name: no
+     * "..", no hidden file, no absolute path. */
+    for (size_t i = 0; i < name_len && !why; i++) {
+        int starts = i == 0 || voice[i - 1] == '/';
+        if (starts && voice[i] == '/') why = i ? "has an empty part" : "starts with '/'";
+        else if (starts && voice[i] == '.') why = "has a part that starts with '.'";
+    }
+    if (!why && name_len && voice[name_len - 1] == '/') why = "has an empty part";
+    if (!why && plus && strchr(plus + 1, '/')) why = "has a '/' in its variant";
+    if (!why && plus && plus[1] == '.') why = "has a variant that starts with '.'";
+    if (!why) return FG_OK;
+    if (!strcmp(why, "has a control character"))
+        snprintf(err, errlen, "espeak-ng: the voice %s", why);
+    else
+        snprintf(err, errlen, "espeak-ng: voice \"%s\" %s (give a voice or language, a voice file like gmw/en-US, "
+                 "and optionally +variant)", voice, why);
+    return FG_EINVAL;
+}
+
+/* The file LoadVoice opens for name ("NAME" or "!v/VARIANT"): DATA/voices/NAME
+ * if that is a non-empty regular file, else DATA/lang/NAME; its top folder
+ * (DATA/voices or DATA/lang, with "/!v" for a variant) into top. */
+static void load_voice_path(const char *data, const char *name, char *path, size_t n, char *top, size_t tn) {
+    struct stat st;
+    const char *sub = strncmp(name, "!v/", 3) == 0 ? "/!v" : "";
+    snprintf(path, n, "%s/voices/%s", data, name);
+    snprintf(top, tn, "%s/voices%s", data, sub);
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode) || st.st_size <= 0) {
+        snprintf(path, n, "%s/lang/%s", data, name);
+        snprintf(top, tn, "%s/lang%s", data, sub);
+    }
+}
+
+/* FG_OK if path does not exist or resolves (symlinks followed) to a file
+ * below the physical place of top. */
+static int resolves_below(const char *path, const char *top) {
+    struct stat st;
+    if (lstat(path, &st) != 0 && errno == ENOENT) return FG_OK;
+    char *rp = realpath(path, NULL), *rt = realpath(top, NULL);
+    size_t k = rt ? strlen(rt) : 0;
+    int ok = rp && rt && strncmp(rp, rt, k) == 0 && rp[k] == '/';
+    free(rp);
+    free(rt);
+    return ok ? FG_OK : FG_EINVAL;
+}
+
+int fg_espeak_voice_inside(const char *data, const char *voice, char *err, size_t errlen) {
+    if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
+    if (!data || !*data) return FG_OK; /* espeak-ng has no data: it opens nothing */
+    char name[60], variant[40], file[PATH_CAP], top[PATH_CAP];
+    normalize(voice, name, variant);
+    int bad = 0;
+    if (name[0]) {
+        load_voice_path(data, name, file, sizeof file, top, sizeof top);
+        bad = resolves_below(file, top) != FG_OK;
+    }
+    /* A variant that starts with a digit is a number (m1.., f1..). */
+    if (!bad && variant[0] && !(variant[0] >= '0' && variant[0] <= '9')) {
+        char v[48];
+        snprintf(v, sizeof v, "!v/%s", variant);
+        load_voice_path(data, v, file, sizeof file, top, sizeof top);
+        bad = resolves_below(file, top) != FG_OK;
+    }
+    if (!bad) return FG_OK;
+    snprintf(err, errlen, "espeak-ng: voice \"%s\" names %s, which leads outside %s", voice, file, top);
+    return FG_EINVAL;
+}
+
 /* Call fn on path if it is a regular file. */
 static void report_file(const char *path, void (*fn)(void *ctx, const char *path), void *ctx) {
     struct stat st;
     if (stat(path, &st) == 0 && S_ISREG(st.st_mode)) fn(ctx, path);
 }
 
+/* Every DATA/<lang>_dict: a line may switch to another language's
+ * dictionary for the words its own marks as foreign. */
+static void report_dictionaries(const char *data, void (*fn)(void *ctx, const char *path), void *ctx) {
+    DIR *d = opendir(data);
+    for (struct dirent *e; d && (e = readdir(d));) {
+        size_t n = strlen(e->d_name);
+        if (e->d_name[0] == '.' || n <= 5 || strcmp(e->d_name + n - 5, "_dict") != 0) continue;
+        char path[PATH_CAP];
+        snprintf(path, sizeof path, "%s/%s", data, e->d_name);
+        report_file(path, fn, ctx);
+    }
+    if (d) closedir(d);
+}
+
+/* Without $ESPEAK_DATA_PATH, espeak-ng takes $HOME/espeak-ng-data when it
+ * exists: its appearing changes the data. */
+static void report_home_data(void (*fn)(void *ctx, const char *path), void *ctx) {
+    const char *env = getenv("ESPEAK_DATA_PATH"), *home = getenv("HOME");
+    if (env || !home || !*home) return;
+    char path[PATH_CAP];
+    snprintf(path, sizeof path, "%s/espeak-ng-data", home);
+    fn(ctx, path);
+}
+
+void fg_espeak_voice_env(const char *voice, void (*fn)(void *ctx, const char *name), void *ctx) {
+    static const char *const always[] = {"ESPEAK_DATA_PATH", "HOME", "FG_ESPEAK_LIBRARY"};
+    for (int i = 0; i < 3; i++) fn(ctx, always[i]);
+    /* espeak-ng runs the mbrola program it finds on PATH for MBROLA voices;
+     * their names and files all hold "mb" (mb-en1, mb/mb-en1,
+     * english-mb-en1): naming PATH for a few others costs nothing. */
+    if (voice && strstr(voice, "mb")) fn(ctx, "PATH");
+}
+
 int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(void *ctx, const char *path),
                           void *ctx) {
     if (!voice || !*voice) return FG_EINVAL;
-    char name[60], variant[40], err[256];
+    char name[60], variant[40], err[512];
+    if (fg_espeak_voice_name_ok(voice, err, sizeof err) != FG_OK) return FG_EINVAL;
     normalize(voice, name, variant);
     pthread_mutex_lock(&list_lock);
     voice_list *l = get_list(cache_dir, err, sizeof err);
-    if (!l) {
+    if (!l || fg_espeak_voice_inside(l->data, voice, err, sizeof err) != FG_OK) {
         pthread_mutex_unlock(&list_lock);
-        return FG_EINTERNAL;
+        return l ? FG_EINVAL : FG_EINTERNAL;
     }
     char path[PATH_CAP];
     const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
@@ -408,6 +527,8 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
         snprintf(path, sizeof path, "%s/%s", l->data, tables[i]);
         report_file(path, fn, ctx);
     }
+    report_dictionaries(l->data, fn, ctx);
+    report_home_data(fn, ctx);
     int found = name[0] && voice_file_path(l, name, path);
     if (!found && name[0]) {
         long pick = voice_pick(l, name);
@@ -420,8 +541,11 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
         }
     }
     if (found) report_file(path, fn, ctx);
-    if (variant[0] && !strchr(variant, '/')) {
-        snprintf(path, sizeof path, "%s/voices/!v/%s", l->data, variant);
+    if (found && strstr(path, "/voices/mb/") && fg_espeak_find_program("mbrola", path, sizeof path)) fn(ctx, path);
+    if (variant[0] && !(variant[0] >= '0' && variant[0] <= '9')) {
+        char v[48], top[PATH_CAP];
+        snprintf(v, sizeof v, "!v/%s", variant);
+        load_voice_path(l->data, v, path, sizeof path, top, sizeof top);
         report_file(path, fn, ctx);
     }
     pthread_mutex_unlock(&list_lock);
@@ -433,15 +557,17 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
         snprintf(err, errlen, "espeak-ng: the voice is empty (e.g. \"en-us\")");
         return FG_EINVAL;
     }
+    if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
     char name[60], variant[40];
     normalize(voice, name, variant);
     pthread_mutex_lock(&list_lock);
-    int rc = FG_OK;
+    int rc = FG_OK, outside = 0;
     voice_list *l = get_list(cache_dir, err, errlen);
     if (!l) rc = FG_EINTERNAL;
+    else if ((outside = fg_espeak_voice_inside(l->data, voice, err, errlen) != FG_OK)) rc = FG_EINVAL;
     else if (!name[0] || !(voice_file(l, name) || voice_listed(l, name))) rc = FG_EINVAL;
     pthread_mutex_unlock(&list_lock);
-    if (rc == FG_EINVAL)
+    if (rc == FG_EINVAL && !outside)
         snprintf(err, errlen, "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
                  "`espeak-ng --voices` lists them)", voice);
     return rc;

@@ -14,4 +14,17 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen);
  * path in out (n bytes; "" if not found; out may be NULL). */
 int fg_espeak_find_program(const char *prog, char *out, size_t n);
 
+/* FG_OK if voice is a voice name that cannot name a file outside where
+ * voices live: at most 59 bytes, a name of at most 39 whose '/'-separated
+ * parts are not empty and do not start with '.', and an optional
+ * "+variant" of at most 36 bytes without '/' or a leading '.'.  Else
+ * FG_EINVAL with a one-line message. */
+int fg_espeak_voice_name_ok(const char *voice, char *err, size_t errlen);
+
+/* The same, and the files espeak-ng would open for the voice and its
+ * variant in the data directory `data` resolve (symlinks followed) below
+ * DATA/voices or DATA/lang (DATA/voices/!v or DATA/lang/!v for the
+ * variant).  FG_OK or FG_EINVAL with a message. */
+int fg_espeak_voice_inside(const char *data, const char *voice, char *err, size_t errlen);
+
 #endif

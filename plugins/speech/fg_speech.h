@@ -68,10 +68,18 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
 
 /* Call fn(ctx, path) for each file that synthesis with `voice` reads and
  * no parameter names: the libespeak-ng file (loaded if it was not yet),
- * espeak-ng-data's phoneme tables, the voice file and its variant's file.  Uses the voice list (cache_dir as for
- * fg_espeak_voice_known).  0, or a negative code (nothing called). */
+ * espeak-ng-data's phoneme tables and dictionaries, the voice file and
+ * its variant's file ($HOME/espeak-ng-data too, which may not exist).
+ * Uses the voice list (cache_dir as for fg_espeak_voice_known).  0, or a
+ * negative code (nothing called; FG_EINVAL for a voice name that would
+ * lead outside the data's voice folders). */
 int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(void *ctx, const char *path),
                           void *ctx);
+
+/* Call fn(ctx, name) for each environment variable synthesis with
+ * `voice` depends on (where espeak-ng's data and library are; PATH for
+ * MBROLA voices). */
+void fg_espeak_voice_env(const char *voice, void (*fn)(void *ctx, const char *name), void *ctx);
 
 /* Same with Flite; voice one of fg_flite_voices(). */
 int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen);

@@ -7,6 +7,7 @@
 #include "test_util.h"
 
 #include "fg_espeak_lib.h"
+#include "fg_espeak_voices.h"
 
 #include <dirent.h>
 #include <poll.h>
@@ -369,18 +370,26 @@ static void test_espeak_voices(void) {
     printf("voices listed: %zu; names compared: %zu\n", voices, n);
     CHECK(voices > 100);
     char *want = espeak_accepts((const char *const *)names, n);
-    size_t agree = 0, accepted = 0;
+    size_t agree = 0, accepted = 0, strict = 0;
     for (size_t i = 0; want && i < n; i++) {
         int ours = fg_espeak_voice_known(names[i], dir, err, sizeof err);
         CHECK(ours == FG_OK || ours == FG_EINVAL);
-        int theirs = want[i] == '1';
+        /* Names that could lead out of the voice folders ("..", "gmw/",
+         * over-long) are refused whatever espeak-ng would do with them. */
+        char why[512];
+        int plain = fg_espeak_voice_name_ok(names[i], why, sizeof why) == FG_OK;
+        int theirs = want[i] == '1' && plain;
+        strict += want[i] == '1' && !plain;
         accepted += theirs;
         if ((ours == FG_OK) == theirs) agree++;
         else fprintf(stderr, "voice \"%s\": espeak-ng %s it, we %s it\n", names[i], theirs ? "accepts" : "refuses",
                      ours == FG_OK ? "accept" : "refuse");
-        if (ours == FG_EINVAL) CHECK_CONTAINS(err, "unknown voice");
+        if (ours == FG_EINVAL && plain) CHECK_CONTAINS(err, "unknown voice");
+        if (ours == FG_EINVAL && !plain) CHECK(strcmp(err, why) == 0);
     }
-    printf("espeak-ng accepts %zu of them; we agree on %zu of %zu\n", accepted, agree, n);
+    printf("espeak-ng accepts %zu of them (and %zu we refuse by name); we agree on %zu of %zu\n", accepted, strict,
+           agree, n);
+    CHECK(strict >= 4); /* "..", "../phontab", "../lang/gmw/en-US", "gmw/" at least */
     CHECK(want && agree == n);
     CHECK(accepted > n / 3 && accepted < n);
     /* A few through fg_espeak_check_voice (a fresh espeak-ng per call). */
@@ -523,6 +532,101 @@ static void test_espeak_voice_cache_key(void) {
     printf("files of flite kal:\n%s", s.all);
     CHECK(s.n == 2 && strstr(s.all, "libflite_cmu_us_kal.so") && strstr(s.all, "libflite.so"));
     CHECK(fg_flite_voice_files("nobody", on_file, &s) == FG_EINVAL);
+}
+
+/* A data directory whose voices/!v folder is real (a copy of f3, and
+ * "evil", a link to /etc/passwd), as are voices/ (with "evil" too) and
+ * the rest links to espeak-ng's own data.  Returns its path. */
+static const char *outside_data(const char *real) {
+    static char data[1100];
+    char vdir[1200], vvdir[1300], from[1400];
+    snprintf(data, sizeof data, "%s/espeak_data_outside", work_dir);
+    snprintf(vdir, sizeof vdir, "%s/voices", data);
+    snprintf(vvdir, sizeof vvdir, "%s/!v", vdir);
+    mkdir(data, 0755);
+    mkdir(vdir, 0755);
+    mkdir(vvdir, 0755);
+    DIR *d = opendir(real);
+    for (struct dirent *e; d && (e = readdir(d));) {
+        if (e->d_name[0] == '.' || !strcmp(e->d_name, "voices")) continue;
+        snprintf(from, sizeof from, "%s/%s", real, e->d_name);
+        (void)symlink(from, path_in(data, e->d_name));
+    }
+    if (d) closedir(d);
+    snprintf(from, sizeof from, "%s/voices/mb", real);
+    (void)symlink(from, path_in(vdir, "mb"));
+    (void)symlink("/etc/passwd", path_in(vvdir, "evil"));
+    (void)symlink("/etc/passwd", path_in(vdir, "evil"));
+    snprintf(from, sizeof from, "%s/voices/!v/f3", real);
+    FILE *in = fopen(from, "rb"), *out = fopen(path_in(vvdir, "f3"), "wb");
+    char buf[4096];
+    for (size_t k; in && out && (k = fread(buf, 1, sizeof buf, in)) > 0;) CHECK(fwrite(buf, 1, k, out) == k);
+    CHECK(in && out);
+    if (in) fclose(in);
+    if (out) CHECK(fclose(out) == 0);
+    return data;
+}
+
+/* A voice param names a file only inside espeak-ng's voice folders: ".."
+ * (in the name or after "+") and links that lead elsewhere are refused by
+ * validation (fg_espeak_voice_known), by fg_espeak_check_voice and by
+ * synthesis itself, before espeak-ng opens them (it would echo the file's
+ * lines to stderr). */
+static void test_espeak_voice_outside(void) {
+    char dir[1024], err[512];
+    snprintf(dir, sizeof dir, "%s/voice_outside", work_dir);
+    mkdir(dir, 0755);
+    fg_utterance u;
+    static const char *const climbing[] = {"en+../../../../../../../../etc/passwd", "../../../../../../../etc/passwd",
+                                           "en-us+../phontab", "gmw/../../../../../../etc/passwd", "/etc/passwd",
+                                           "en+.hidden", "en+!v/../../../../../etc/passwd"};
+    for (size_t i = 0; i < sizeof climbing / sizeof climbing[0]; i++) {
+        CHECK(fg_espeak_voice_known(climbing[i], dir, err, sizeof err) == FG_EINVAL);
+        CHECK_CONTAINS(err, climbing[i]);
+        CHECK(fg_espeak_check_voice(climbing[i], err, sizeof err) == FG_EINVAL);
+        CHECK(fg_espeak_synth("Hi.", climbing[i], 175, 50, &u, err, sizeof err) == FG_EINVAL);
+        CHECK_CONTAINS(err, "(give a voice or language, a voice file like gmw/en-US, and optionally +variant)");
+    }
+    CHECK(fg_espeak_synth("Hi.", "en+../../../../../../../../etc/passwd", 175, 50, &u, err, sizeof err) == FG_EINVAL);
+    CHECK(strcmp(err, "espeak-ng: voice \"en+../../../../../../../../etc/passwd\" has a '/' in its variant (give a "
+                      "voice or language, a voice file like gmw/en-US, and optionally +variant)") == 0);
+    CHECK(fg_espeak_voice_known("en-us+aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", dir, err, sizeof err) ==
+          FG_EINVAL);
+    CHECK_CONTAINS(err, "has a variant longer than 36 bytes");
+    CHECK(fg_espeak_voice_known("en-us\n", dir, err, sizeof err) == FG_EINVAL);
+    CHECK(strcmp(err, "espeak-ng: the voice has a control character") == 0);
+
+    /* Links in the voice folders that lead outside them. */
+    seen_files s;
+    memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("en-us", dir, on_file, &s) == FG_OK);
+    char *ph = strstr(s.all, "/phontab\n"), real[1024] = "";
+    char *line = ph;
+    while (line && line > s.all && line[-1] != '\n') line--;
+    if (ph && line) snprintf(real, sizeof real, "%.*s", (int)(ph - line), line);
+    CHECK(real[0] == '/');
+    const char *data = outside_data(real);
+    const char *old_data = getenv("ESPEAK_DATA_PATH");
+    setenv("ESPEAK_DATA_PATH", data, 1);
+    CHECK(fg_espeak_voice_known("en-us+f3", dir, err, sizeof err) == FG_OK);
+    CHECK(fg_espeak_synth("Hi.", "en-us+f3", 175, 50, &u, err, sizeof err) == FG_OK);
+    fg_utterance_free(&u);
+    static const char *const linked[] = {"en+evil", "evil", "EVIL+f3"};
+    for (size_t i = 0; i < 3; i++) {
+        char want[2600];
+        snprintf(want, sizeof want, "espeak-ng: voice \"%s\" names %s/voices/%s, which leads outside %s/voices%s",
+                 linked[i], data, i ? "evil" : "!v/evil", data, i ? "" : "/!v");
+        CHECK(fg_espeak_voice_known(linked[i], dir, err, sizeof err) == FG_EINVAL);
+        CHECK(strcmp(err, want) == 0);
+        if (strcmp(err, want)) fprintf(stderr, "got  %s\nwant %s\n", err, want);
+        CHECK(fg_espeak_check_voice(linked[i], err, sizeof err) == FG_EINVAL);
+        CHECK(strcmp(err, want) == 0);
+        CHECK(fg_espeak_synth("Hi.", linked[i], 175, 50, &u, err, sizeof err) == FG_EINVAL);
+        CHECK(strcmp(err, want) == 0);
+        CHECK(fg_espeak_voice_files(linked[i], dir, on_file, &s) == FG_EINVAL);
+    }
+    if (old_data) setenv("ESPEAK_DATA_PATH", old_data, 1);
+    else unsetenv("ESPEAK_DATA_PATH");
 }
 
 static void test_second_language(void) {
@@ -1112,6 +1216,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "espeak_second_language")) test_second_language();
     else if (!strcmp(t, "espeak_voices")) test_espeak_voices();
     else if (!strcmp(t, "espeak_voice_cache_key")) test_espeak_voice_cache_key();
+    else if (!strcmp(t, "espeak_voice_outside")) test_espeak_voice_outside();
     else if (!strcmp(t, "espeak_long_line")) test_espeak_long_line();
     else if (!strcmp(t, "espeak_concurrent_forks")) test_espeak_concurrent_forks();
     else if (!strcmp(t, "flite")) test_flite();

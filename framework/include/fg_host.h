@@ -35,7 +35,7 @@ typedef struct fg_host_open_output {
  * fg_hash_file_identity when named.  A cached output is reused only while
  * every one of them still has that identity. */
 typedef struct fg_file_dep {
-    char *path;         /* absolute, normalised */
+    char *path;         /* absolute, normalised; "$NAME": an environment variable */
     uint64_t identity;
 } fg_file_dep;
 
@@ -49,6 +49,9 @@ typedef struct fg_file_deps {
 /* Add path (normalised against the working dir) with its identity now;
  * a path already there is kept once.  Returns 0, or -1 on OOM (lost set). */
 int fg_file_deps_add(fg_file_deps *d, const char *path);
+/* Add the environment variable name (depends_on_env, ABI 1.2) with its
+ * value now, as the dependency "$NAME"; kept once.  0, or -1 on OOM. */
+int fg_file_deps_add_env(fg_file_deps *d, const char *name);
 /* Add a (path, identity) pair as stored; 0 or -1 on OOM. */
 int fg_file_deps_push(fg_file_deps *d, const char *path, uint64_t identity);
 /* The first dependency whose file no longer has its recorded identity

@@ -5,8 +5,9 @@
  * fg_host_cache_dir_path() + "/nodes"), named <key as 16 hex digits>.fgn:
  *   "FGNC"  u32 format  u64 key  node type ("fg.tts.espeak/1", string)
  *   u32 output count  u32 warning count  warnings (strings)
- *   u32 file count  per file the node named with depends_on_file: its path
- *   (string) and u64 identity (fg_file_deps)
+ *   u32 file count  per file the node named with depends_on_file (or
+ *   "$NAME", a variable named with depends_on_env): its path (string) and
+ *   u64 identity (fg_file_deps)
  *   per output: port id (string) and its blob (fg_buffer_io.h)
  *   u32 CRC-32 of everything before it but the blobs, which carry their
  *   own (so each byte is checked once)

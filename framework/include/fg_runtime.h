@@ -21,7 +21,9 @@
  * names (a library's data, a glTF's .bin) it declares with
  * host->depends_on_file: its outputs are reused only while those files
  * keep the identity they had when it ran, and that identity is part of
- * what downstream nodes key on, so they rerun too.
+ * what downstream nodes key on, so they rerun too.  Environment variables
+ * it reads (where a library finds its data) it declares with
+ * host->depends_on_env, and they count the same way.
  *
  * With a disk cache (fg_runtime_set_disk_cache; the runner's default) a
  * node missing from memory is looked up on disk before it runs, and what

@@ -358,9 +358,36 @@ int fg_file_deps_add(fg_file_deps *d, const char *path) {
     return rc;
 }
 
+/* An environment variable's identity: whether it is set, and its value. */
+static uint64_t env_identity(const char *name) {
+    const char *v = getenv(name);
+    fg_hasher h;
+    fg_hash_init(&h);
+    fg_hash_str(&h, "env");
+    fg_hash_u64(&h, v != NULL);
+    fg_hash_str(&h, v ? v : "");
+    return fg_hash_final(&h);
+}
+
+/* A dependency's identity now: "$NAME" is a variable, anything else a file. */
+static uint64_t dep_identity(const char *dep) {
+    return dep[0] == '$' ? env_identity(dep + 1) : file_identity(dep, NULL);
+}
+
+int fg_file_deps_add_env(fg_file_deps *d, const char *name) {
+    char *dep = fg_strfmt("$%s", name);
+    int rc = dep ? 0 : -1;
+    size_t i = 0;
+    while (dep && i < d->count && strcmp(d->items[i].path, dep) != 0) i++;
+    if (dep && i == d->count) rc = fg_file_deps_push(d, dep, env_identity(name));
+    free(dep);
+    if (rc) d->lost = 1;
+    return rc;
+}
+
 const char *fg_file_deps_changed(const fg_file_deps *d) {
     for (size_t i = 0; i < d->count; i++)
-        if (file_identity(d->items[i].path, NULL) != d->items[i].identity) return d->items[i].path;
+        if (dep_identity(d->items[i].path) != d->items[i].identity) return d->items[i].path;
     return NULL;
 }
 
@@ -385,6 +412,14 @@ static int h_depends_on_file(const fg_host *h, const char *path) {
     /* An empty name is no file: nothing to watch. */
     if (!path || !*path) return FG_OK;
     return fg_file_deps_add(&ctx_of(h)->deps, path) ? FG_ENOMEM : FG_OK;
+}
+
+static int h_depends_on_env(const fg_host *h, const char *name) {
+    if (!name || !*name || strchr(name, '=')) {
+        ctx_of(h)->deps.lost = 1; /* not a variable: what it stands for cannot be watched */
+        return FG_EINVAL;
+    }
+    return fg_file_deps_add_env(&ctx_of(h)->deps, name) ? FG_ENOMEM : FG_OK;
 }
 
 /* ---- lifecycle ------------------------------------------------------ */
@@ -419,6 +454,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.output_commit = h_output_commit;
     c->host.output_abort = h_output_abort;
     c->host.depends_on_file = h_depends_on_file;
+    c->host.depends_on_env = h_depends_on_env;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
     c->plugin = plugin;

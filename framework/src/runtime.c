@@ -20,7 +20,8 @@ typedef struct cache_entry {
     /* Computed from a file too fresh to be known by its stamps (or from
      * such a node's outputs): kept in memory, never written to disk. */
     int unsettled;
-    /* Files the node named with depends_on_file: the outputs are reused
+    /* Files (and "$NAME" environment variables) the node named with
+     * depends_on_file (depends_on_env): the outputs are reused
      * only while these are unchanged, and their identities are part of
      * the hashes downstream nodes key on. */
     fg_file_deps deps;

@@ -53,6 +53,13 @@ static void note_file(void *ctx, const char *path) {
     if (h->depends_on_file(h, path) != FG_OK) h->log(h, FG_LOG_DEBUG, "cannot track %s", path);
 }
 
+/* An environment variable the output depends on (hosts before ABI 1.2
+ * cannot track them). */
+static void note_env(void *ctx, const char *name) {
+    const fg_host *h = ctx;
+    if (h->depends_on_env(h, name) != FG_OK) h->log(h, FG_LOG_DEBUG, "cannot track $%s", name);
+}
+
 /* The samples go straight into the audio output buffer. */
 typedef struct audio_sink { const fg_host *h; fg_audio *au; } audio_sink;
 
@@ -80,6 +87,7 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
     if (FG_HOST_HAS(h, depends_on_file) &&
         fg_espeak_voice_files(fg_param(p, "voice")->s, h->cache_dir(h), note_file, (void *)h) != FG_OK)
         h->log(h, FG_LOG_DEBUG, "the voice's files are not known: not tracked");
+    if (FG_HOST_HAS(h, depends_on_env)) fg_espeak_voice_env(fg_param(p, "voice")->s, note_env, (void *)h);
     sink.au->sample_rate = u.sample_rate;
     sink.au->count = u.sample_count;
     sink.au->samples = u.samples;

@@ -2,8 +2,9 @@
 """The disk cache and the files a node reads that no PATH param names
 (host->depends_on_file): unchanged, the node comes from the cache; rewritten,
 touched, removed or created, it reruns, and so does what follows it.  And
-fg.head.gltf/1 names a .gltf's external buffer and image that way."""
-import glob, json, os, re, struct, time
+fg.head.gltf/1 names a .gltf's external buffer and image that way; fg.tts.espeak/1
+its dictionaries and, through host->depends_on_env, $ESPEAK_DATA_PATH."""
+import glob, json, os, re, shutil, struct, subprocess, time
 from fwtest import *
 
 o = args()
@@ -130,4 +131,44 @@ else:
     os.remove(bin_)
     p, rows = run_report(gh, "h4", expect=None)
     check("face data.bin" in p.stderr, "the .bin removed: the head fails naming it, not served from disk", p)
+
+# 3. espeak-ng reads files and environment no param names: its dictionaries
+#    (<lang>_dict) and the data directory $ESPEAK_DATA_PATH picks.  A private
+#    copy of its data with en_dict replaced (by de_dict: other phonemes).
+ver = subprocess.run(["espeak-ng", "--version"], capture_output=True, text=True) if shutil.which("espeak-ng") else None
+real = ver.stdout.split("Data at:")[-1].strip() if ver and "Data at:" in ver.stdout else ""
+if not os.path.isdir(real):
+    print("note: no espeak-ng data directory: espeak part not run")
+else:
+    data_a, data_b = os.path.join(o.work, "espeak-a"), os.path.join(o.work, "espeak-b")
+    shutil.copytree(real, data_a, symlinks=True)
+    shutil.copytree(real, data_b, symlinks=True)
+    shutil.copyfile(os.path.join(real, "de_dict"), os.path.join(data_b, "en_dict"))
+    ge = write_graph(o, "espeak.json", {"facegraph": 1, "nodes": {
+        "tts": {"type": "fg.tts.espeak", "params": {"text": "Hello world, this is a test.", "voice": "en-us"}},
+        "dump": {"type": "fg.probe", "inputs": {"in": "tts.phonemes"}, "params": {"path": "ph"}}}})
+    SPOKE = {"tts": "ran", "dump": "ran"}
+    FROM_DISK = {"tts": DISK, "dump": "ran"}
+
+    def speak(out, data):
+        env["ESPEAK_DATA_PATH"] = data
+        p, rows = run_report(ge, out)
+        return p, rows, open(os.path.join(o.work, out, "ph.json")).read()
+
+    settle(*(os.path.join(d, n) for d in (data_a, data_b) for n in ("en_dict", "phontab", "voices")))
+    p, rows, first = speak("e1", data_a)
+    check(rows == SPOKE, f"espeak, first run: {rows}", p)
+    p, rows, again = speak("e2", data_a)
+    check(rows == FROM_DISK and again == first, f"espeak, same data: from disk: {rows}", p)
+    p, rows, other = speak("e3", data_b)
+    check(rows == SPOKE, f"$ESPEAK_DATA_PATH names another data directory: espeak reruns: {rows}", p)
+    check(other != first, "another data directory (another en_dict): other phonemes")
+    shutil.copyfile(os.path.join(real, "de_dict"), os.path.join(data_a, "en_dict"))
+    settle(os.path.join(data_a, "en_dict"))
+    p, rows, changed = speak("e4", data_a)
+    check(rows == SPOKE, f"en_dict changed: espeak reruns: {rows}", p)
+    check(changed != first and changed == other, "en_dict changed: the new dictionary's phonemes")
+    p, rows, _ = speak("e5", data_a)
+    check(rows == FROM_DISK, f"en_dict unchanged since: from disk: {rows}", p)
+    del env["ESPEAK_DATA_PATH"]
 done()

@@ -501,6 +501,47 @@ static void test_directory(void) {
         free(p44);
     }
 
+    /* Environment variables a node named (depends_on_env) are kept the
+     * same way, as "$NAME", and compared on load: set, changed or unset
+     * since, the entry is refused. */
+    {
+        unsetenv("FG_TEST_DEP_VAR");
+        fg_file_deps d = {0};
+        CHECK(fg_file_deps_add_env(&d, "FG_TEST_DEP_VAR") == 0 && fg_file_deps_add_env(&d, "FG_TEST_DEP_VAR") == 0);
+        CHECK(d.count == 1 && strcmp(d.items[0].path, "$FG_TEST_DEP_VAR") == 0 && !fg_file_deps_changed(&d));
+        uint64_t unset_hash = fg_file_deps_hash(&d);
+        CHECK(fg_node_cache_store(c, 45, T, 2, ports2, outs, &w, &d, why, sizeof why) == 0);
+        CHECK(fg_node_cache_load(c, 45, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
+        CHECK(gotd.count == 1 && fg_file_deps_hash(&gotd) == unset_hash);
+        fg_buffer_free(in[0]);
+        fg_buffer_free(in[1]);
+        fg_node_warnings_free(&got);
+        fg_file_deps_free(&gotd);
+        setenv("FG_TEST_DEP_VAR", "", 1); /* set, even empty, is not unset */
+        CHECK(fg_node_cache_load(c, 45, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
+              strcmp(why, "$FG_TEST_DEP_VAR changed since") == 0);
+        CHECK(fg_file_deps_changed(&d) != NULL);
+        fg_file_deps_free(&d);
+        setenv("FG_TEST_DEP_VAR", "/data/one", 1);
+        CHECK(fg_file_deps_add_env(&d, "FG_TEST_DEP_VAR") == 0 && fg_file_deps_hash(&d) != unset_hash);
+        CHECK(fg_node_cache_store(c, 45, T, 2, ports2, outs, &w, &d, why, sizeof why) == 0);
+        setenv("FG_TEST_DEP_VAR", "/data/two", 1);
+        CHECK(fg_node_cache_load(c, 45, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 &&
+              strcmp(why, "$FG_TEST_DEP_VAR changed since") == 0);
+        setenv("FG_TEST_DEP_VAR", "/data/one", 1);
+        CHECK(fg_node_cache_load(c, 45, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
+        fg_buffer_free(in[0]);
+        fg_buffer_free(in[1]);
+        fg_node_warnings_free(&got);
+        fg_file_deps_free(&gotd);
+        unsetenv("FG_TEST_DEP_VAR");
+        CHECK(fg_node_cache_load(c, 45, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1);
+        fg_file_deps_free(&d);
+        char *p45 = entry(dir, 45);
+        unlink(p45);
+        free(p45);
+    }
+
     /* Eviction: least recently used first, down to the budget; a hit
      * counts as a use. */
     fg_node_cache_evict(c);

@@ -47,7 +47,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 1
+#define FG_ABI_MINOR 2
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -460,6 +460,16 @@ struct fg_host {
      * which the host keeps nothing of this node's outputs across runs.
      * A host older than 1.1 lacks it: check FG_HOST_HAS(h, depends_on_file). */
     int (*depends_on_file)(const fg_host *h, const char *path);
+
+    /* ABI 1.2.  (output_open, the other service of 1.2, goes just above.) */
+    /* This node's outputs also depend on the environment variable `name`
+     * (e.g. one that tells a library where its data is): the host reuses a
+     * cached output only while the variable is as it was (set or not, and
+     * its value).  Call it from process(), once per variable.  Returns
+     * FG_OK; FG_EINVAL for a name that is empty or holds '='; FG_ENOMEM,
+     * after which the host keeps nothing of this node's outputs across
+     * runs.  Check FG_HOST_HAS(h, depends_on_env). */
+    int (*depends_on_env)(const fg_host *h, const char *name);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

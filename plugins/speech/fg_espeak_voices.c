@@ -433,11 +433,25 @@ static void load_voice_path(const char *data, const char *name, char *path, size
     }
 }
 
+/* The voice file espeak-ng's ExtractVoiceVariantName makes of a variant
+ * into out[48]: "!v/NAME", or for a number N "!v/mN" (N < 10) or
+ * "!v/f(N-10)"; "" for none (0). */
+static void variant_file(const char *variant, char *out) {
+    out[0] = 0;
+    if (!(variant[0] >= '0' && variant[0] <= '9')) {
+        if (variant[0]) snprintf(out, 48, "!v/%s", variant);
+        return;
+    }
+    long n = strtol(variant, NULL, 10);
+    if (n > 0 && n < 10) snprintf(out, 48, "!v/m%ld", n);
+    else if (n >= 10) snprintf(out, 48, "!v/f%ld", n - 10);
+}
+
 /* FG_OK if path does not exist or resolves (symlinks followed) to a file
  * below the physical place of top. */
 static int resolves_below(const char *path, const char *top) {
     struct stat st;
-    if (lstat(path, &st) != 0 && errno == ENOENT) return FG_OK;
+    if (lstat(path, &st) != 0 && (errno == ENOENT || errno == ENOTDIR)) return FG_OK;
     char *rp = realpath(path, NULL), *rt = realpath(top, NULL);
     size_t k = rt ? strlen(rt) : 0;
     int ok = rp && rt && strncmp(rp, rt, k) == 0 && rp[k] == '/';
@@ -456,10 +470,9 @@ int fg_espeak_voice_inside(const char *data, const char *voice, char *err, size_
         load_voice_path(data, name, file, sizeof file, top, sizeof top);
         bad = resolves_below(file, top) != FG_OK;
     }
-    /* A variant that starts with a digit is a number (m1.., f1..). */
-    if (!bad && variant[0] && !(variant[0] >= '0' && variant[0] <= '9')) {
-        char v[48];
-        snprintf(v, sizeof v, "!v/%s", variant);
+    char v[48];
+    variant_file(variant, v);
+    if (!bad && v[0]) {
         load_voice_path(data, v, file, sizeof file, top, sizeof top);
         bad = resolves_below(file, top) != FG_OK;
     }
@@ -542,9 +555,9 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
     }
     if (found) report_file(path, fn, ctx);
     if (found && strstr(path, "/voices/mb/") && fg_espeak_find_program("mbrola", path, sizeof path)) fn(ctx, path);
-    if (variant[0] && !(variant[0] >= '0' && variant[0] <= '9')) {
-        char v[48], top[PATH_CAP];
-        snprintf(v, sizeof v, "!v/%s", variant);
+    char v[48], top[PATH_CAP];
+    variant_file(variant, v);
+    if (v[0]) {
         load_voice_path(l->data, v, path, sizeof path, top, sizeof top);
         report_file(path, fn, ctx);
     }

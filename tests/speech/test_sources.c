@@ -419,7 +419,7 @@ static int write_script(const char *path, const char *body) {
     return fclose(f) || chmod(path, 0755);
 }
 
-typedef struct seen_files { char all[8192]; int n; } seen_files;
+typedef struct seen_files { char all[32768]; int n; } seen_files;
 static void on_file(void *ctx, const char *path) {
     seen_files *s = ctx;
     size_t k = strlen(s->all);
@@ -519,10 +519,14 @@ static void test_espeak_voice_cache_key(void) {
 
     memset(&s, 0, sizeof s);
     CHECK(fg_espeak_voice_files("en-us+f3", dir, on_file, &s) == FG_OK);
-    printf("files of en-us+f3:\n%s", s.all);
+    printf("files of en-us+f3: %d\n", s.n);
     CHECK(strstr(s.all, "libespeak-ng.so") != NULL);
     CHECK(strstr(s.all, "/phontab\n") != NULL);
     CHECK(strstr(s.all, "/lang/gmw/en-US\n") != NULL);
+    CHECK(strstr(s.all, "/voices/!v/f3\n") != NULL);
+    CHECK(strstr(s.all, "/en_dict\n") != NULL && strstr(s.all, "/de_dict\n") != NULL);
+    memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("en-us+13", dir, on_file, &s) == FG_OK); /* a number: espeak-ng's !v/f3 */
     CHECK(strstr(s.all, "/voices/!v/f3\n") != NULL);
     memset(&s, 0, sizeof s);
     CHECK(fg_espeak_voice_files("de", dir, on_file, &s) == FG_OK);

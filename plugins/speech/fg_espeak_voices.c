@@ -511,6 +511,30 @@ static void report_home_data(void (*fn)(void *ctx, const char *path), void *ctx)
     fn(ctx, path);
 }
 
+/* An MBROLA voice: the mbrola program and what its voice file's
+ * "mbrola VOICE PHTRANS" line makes espeak-ng read: the voice data from
+ * DATA/mbrola/VOICE, else MBROLA_SHARE/VOICE, else MBROLA_SHARE/VOICE/VOICE
+ * (all three named: one appearing changes which is read), and
+ * DATA/mbrola_ph/PHTRANS. */
+static void report_mbrola(const char *data, const char *voice_file, void (*fn)(void *ctx, const char *path),
+                          void *ctx) {
+    char path[PATH_CAP], line[256], mb[64] = "", ph[64] = "";
+    if (fg_espeak_find_program("mbrola", path, sizeof path)) fn(ctx, path);
+    FILE *f = fopen(voice_file, "r");
+    while (f && !mb[0] && fgets(line, sizeof line, f))
+        if (sscanf(line, " mbrola %63s %63s", mb, ph) != 2 || strchr(mb, '/') || strchr(ph, '/')) mb[0] = 0;
+    if (f) fclose(f);
+    if (!mb[0]) return;
+    snprintf(path, sizeof path, "%s/mbrola/%s", data, mb);
+    fn(ctx, path);
+    snprintf(path, sizeof path, "%s/%s", MBROLA_SHARE, mb);
+    fn(ctx, path);
+    snprintf(path, sizeof path, "%s/%s/%s", MBROLA_SHARE, mb, mb);
+    fn(ctx, path);
+    snprintf(path, sizeof path, "%s/mbrola_ph/%s", data, ph);
+    fn(ctx, path);
+}
+
 void fg_espeak_voice_env(const char *voice, void (*fn)(void *ctx, const char *name), void *ctx) {
     static const char *const always[] = {"ESPEAK_DATA_PATH", "HOME", "FG_ESPEAK_LIBRARY"};
     for (int i = 0; i < 3; i++) fn(ctx, always[i]);
@@ -554,7 +578,7 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
         }
     }
     if (found) report_file(path, fn, ctx);
-    if (found && strstr(path, "/voices/mb/") && fg_espeak_find_program("mbrola", path, sizeof path)) fn(ctx, path);
+    if (found && strstr(path, "/voices/mb/")) report_mbrola(l->data, path, fn, ctx);
     char v[48], top[PATH_CAP];
     variant_file(variant, v);
     if (v[0]) {

@@ -69,7 +69,9 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
 /* Call fn(ctx, path) for each file that synthesis with `voice` reads and
  * no parameter names: the libespeak-ng file (loaded if it was not yet),
  * espeak-ng-data's phoneme tables and dictionaries, the voice file and
- * its variant's file ($HOME/espeak-ng-data too, which may not exist).
+ * its variant's file, for an MBROLA voice the mbrola program and its
+ * voice data ($HOME/espeak-ng-data too, and paths that may not exist
+ * whose appearing would change what is read).
  * Uses the voice list (cache_dir as for fg_espeak_voice_known).  0, or a
  * negative code (nothing called; FG_EINVAL for a voice name that would
  * lead outside the data's voice folders). */

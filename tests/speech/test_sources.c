@@ -529,6 +529,11 @@ static void test_espeak_voice_cache_key(void) {
     CHECK(fg_espeak_voice_files("en-us+13", dir, on_file, &s) == FG_OK); /* a number: espeak-ng's !v/f3 */
     CHECK(strstr(s.all, "/voices/!v/f3\n") != NULL);
     memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("mb-en1", dir, on_file, &s) == FG_OK); /* what it would read with MBROLA */
+    CHECK(strstr(s.all, "/voices/mb/mb-en1\n") && strstr(s.all, "/mbrola/en1\n") &&
+          strstr(s.all, "/usr/share/mbrola/en1\n") && strstr(s.all, "/usr/share/mbrola/en1/en1\n") &&
+          strstr(s.all, "/mbrola_ph/en1_phtrans\n"));
+    memset(&s, 0, sizeof s);
     CHECK(fg_espeak_voice_files("de", dir, on_file, &s) == FG_OK);
     CHECK(strstr(s.all, "/lang/gmw/de\n") != NULL);
     memset(&s, 0, sizeof s);

@@ -15,7 +15,8 @@ run_graphs.py RUNNER SOURCE_DIR DATA_DIR WORK
    as cues for Rhubarb), and TextGrid/JSON drive the same α track as TTS.
 3. Bad input through the runner, every case as a node of one graph: exit 2,
    no output, one line per node naming it and what is wrong — empty text,
-   100,000 characters, an unknown voice, a malformed / unsorted TextGrid,
+   100,000 characters, an unknown voice, a voice or variant with "..", a
+   malformed / unsorted TextGrid,
    overlapping phonemes, a WAV shorter than its alignment.
 4. The voice check without espeak-ng: `facegraph validate` with a fresh
    cache dir makes espeak-ng's voice list once; later validations read it
@@ -289,6 +290,10 @@ def main():
          "nodes.e_big.params.text: text is 100000 bytes long; the limit is 16384"),
         ("unknown voice", tts_nodes("e_voice", {"text": "Hello.", "voice": "xx-nope"}),
          "nodes.e_voice.params.voice: espeak-ng: unknown voice \"xx-nope\""),
+        ("a variant that climbs out of the data", tts_nodes("e_climb", {"text": "Hi.", "voice": "en+" + "../" * 8 + "etc/passwd"}),
+         "nodes.e_climb.params.voice: espeak-ng: voice \"en+../../../../../../../../etc/passwd\" has a '/' in its variant"),
+        ("a voice that climbs out of the data", tts_nodes("e_up", {"text": "Hi.", "voice": "../" * 8 + "etc/passwd"}),
+         "nodes.e_up.params.voice: espeak-ng: voice \"../../../../../../../../etc/passwd\" has a part that starts with '.'"),
         ("malformed TextGrid", recorded_nodes("e_tg", wav, f"{d}/malformed.TextGrid", probe=False),
          "nodes.e_tg.params.alignment: " + f"{d}/malformed.TextGrid:21:20: malformed TextGrid"),
         ("unsorted TextGrid", recorded_nodes("e_unsorted", wav, f"{d}/unsorted.TextGrid", probe=False),
@@ -309,6 +314,7 @@ def main():
     check(len(lines) == len(cases), f"expected {len(cases)} error lines, got:\n{p.stderr}")
     check(not os.path.exists(os.path.join(WORK, "err_out")) or not os.listdir(os.path.join(WORK, "err_out")),
           "an invalid graph wrote outputs")
+    check("root:" not in p.stderr, f"a voice param made espeak-ng print /etc/passwd:\n{p.stderr}")
     for what, _, needle in cases:
         hit = [ln for ln in lines if needle in ln]
         check(len(hit) == 1, f"{what}: no line containing {needle!r} in:\n{p.stderr}")

@@ -270,12 +270,20 @@ static char *build(const char *key, char *err, size_t errlen) {
 }
 
 /* Write text to path atomically (temporary file + rename); failures are
- * ignored: the cache only saves time. */
+ * ignored: the cache only saves time.  The temporary file has a name no
+ * one can guess and is created new (mkstemp: O_EXCL), so nothing planted
+ * in the cache dir is written through. */
 static void store(const char *path, const char *text) {
     char tmp[1100];
-    snprintf(tmp, sizeof tmp, "%s.%ld.tmp", path, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    if (!f) return;
+    snprintf(tmp, sizeof tmp, "%s.tmp-XXXXXX", path);
+    int fd = mkstemp(tmp);
+    if (fd < 0) return;
+    FILE *f = fdopen(fd, "wb");
+    if (!f) {
+        close(fd);
+        remove(tmp);
+        return;
+    }
     int ok = fputs(text, f) >= 0;
     ok = fclose(f) == 0 && ok;
     if (!ok || rename(tmp, path) != 0) remove(tmp);

@@ -638,6 +638,69 @@ static void test_espeak_voice_outside(void) {
     else unsetenv("ESPEAK_DATA_PATH");
 }
 
+/* The voice list is written to the cache dir through a temporary file
+ * that nothing planted there can stand in for: a link at the name the
+ * list's temporary file used to have (LIST.PID.tmp) is left alone, and
+ * the file it points to is not written. */
+static void test_espeak_voice_store(void) {
+    char a[1024], b[1024], victim[1100], err[512];
+    snprintf(a, sizeof a, "%s/voice_store_a", work_dir);
+    snprintf(b, sizeof b, "%s/voice_store_b", work_dir);
+    snprintf(victim, sizeof victim, "%s/voice_store_victim", work_dir);
+    const char *dirs[] = {a, b};
+    for (int i = 0; i < 2; i++) {
+        mkdir(dirs[i], 0755);
+        DIR *d = opendir(dirs[i]);
+        for (struct dirent *e; d && (e = readdir(d));)
+            if (e->d_name[0] != '.') remove(path_in(dirs[i], e->d_name));
+        if (d) closedir(d);
+    }
+    FILE *f = fopen(victim, "w");
+    CHECK(f && fputs("precious\n", f) >= 0 && fclose(f) == 0);
+    /* A private data dir (links to espeak-ng's own) that can be touched. */
+    seen_files s;
+    memset(&s, 0, sizeof s);
+    CHECK(fg_espeak_voice_files("en-us", a, on_file, &s) == FG_OK);
+    char *ph = strstr(s.all, "/phontab\n"), real[1024] = "";
+    char *line = ph;
+    while (line && line > s.all && line[-1] != '\n') line--;
+    if (ph && line) snprintf(real, sizeof real, "%.*s", (int)(ph - line), line);
+    const char *data = outside_data(real);
+    const char *old_data = getenv("ESPEAK_DATA_PATH");
+    setenv("ESPEAK_DATA_PATH", data, 1);
+    DIR *d = opendir(a);
+    for (struct dirent *e; d && (e = readdir(d));)
+        if (e->d_name[0] != '.') remove(path_in(a, e->d_name));
+    if (d) closedir(d);
+    CHECK(fg_espeak_voice_known("en-us", a, err, sizeof err) == FG_OK); /* the only list in a */
+    char name[512] = "", planted[1700];
+    d = opendir(a);
+    for (struct dirent *e; d && (e = readdir(d));)
+        if (!strncmp(e->d_name, "espeak-voices-", 14)) snprintf(name, sizeof name, "%s", e->d_name);
+    if (d) closedir(d);
+    CHECK(name[0] != 0);
+    snprintf(planted, sizeof planted, "%s/%s.%ld.tmp", b, name, (long)getpid());
+    CHECK(symlink(victim, planted) == 0);
+    /* The data dir changes: after a second the list is made again, into b. */
+    struct timespec nap = {1, 100 * 1000000L};
+    nanosleep(&nap, NULL);
+    char touched[1200];
+    snprintf(touched, sizeof touched, "%s/new-file", data);
+    fclose(fopen(touched, "w"));
+    CHECK(fg_espeak_voice_known("en-us", b, err, sizeof err) == FG_OK);
+    char buf[64] = "";
+    f = fopen(victim, "r");
+    CHECK(f && fgets(buf, sizeof buf, f));
+    if (f) fclose(f);
+    CHECK(strcmp(buf, "precious\n") == 0);
+    struct stat st;
+    CHECK(lstat(path_in(b, name), &st) == 0 && S_ISREG(st.st_mode));
+    CHECK(lstat(planted, &st) == 0 && S_ISLNK(st.st_mode));
+    remove(touched);
+    if (old_data) setenv("ESPEAK_DATA_PATH", old_data, 1);
+    else unsetenv("ESPEAK_DATA_PATH");
+}
+
 static void test_second_language(void) {
     struct { const char *voice, *text; const char *must[3]; } langs[] = {
         {"de", "Guten Tag, wie geht es dir? Schön.", {"ʃ", "øː", "eː"}},
@@ -1226,6 +1289,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "espeak_voices")) test_espeak_voices();
     else if (!strcmp(t, "espeak_voice_cache_key")) test_espeak_voice_cache_key();
     else if (!strcmp(t, "espeak_voice_outside")) test_espeak_voice_outside();
+    else if (!strcmp(t, "espeak_voice_store")) test_espeak_voice_store();
     else if (!strcmp(t, "espeak_long_line")) test_espeak_long_line();
     else if (!strcmp(t, "espeak_concurrent_forks")) test_espeak_concurrent_forks();
     else if (!strcmp(t, "flite")) test_flite();

@@ -269,6 +269,21 @@ static char *build(const char *key, char *err, size_t errlen) {
     return all;
 }
 
+/* Temporary voice lists that a killed writer left in dir over an hour ago
+ * (a writer at work renames its own within seconds). */
+static void remove_stale_tmp(const char *dir) {
+    DIR *d = opendir(dir);
+    time_t now = time(NULL);
+    for (struct dirent *e; d && (e = readdir(d));) {
+        if (strncmp(e->d_name, "espeak-voices-", 14) != 0 || !strstr(e->d_name, ".tmp")) continue;
+        char p[1100];
+        struct stat st;
+        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
+        if (lstat(p, &st) == 0 && S_ISREG(st.st_mode) && st.st_mtime + 3600 < now) unlink(p);
+    }
+    if (d) closedir(d);
+}
+
 /* Write text to path atomically (temporary file + rename); failures are
  * ignored: the cache only saves time.  The temporary file has a name no
  * one can guess and is created new (mkstemp: O_EXCL), so nothing planted
@@ -309,7 +324,10 @@ static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     if (text && !(l = parse(text, key, 1))) free(text);
     if (!l) {
         if (!(text = build(key, err, errlen))) return NULL;
-        if (path[0]) store(path, text);
+        if (path[0]) {
+            remove_stale_tmp(cache_dir);
+            store(path, text);
+        }
         if (!(l = parse(text, key, 0))) {
             free(text);
             snprintf(err, errlen, "espeak-ng: its voice list could not be read");

@@ -10,6 +10,7 @@
 #include "fg_espeak_voices.h"
 
 #include <dirent.h>
+#include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
 #include <sndfile.h>
@@ -641,7 +642,8 @@ static void test_espeak_voice_outside(void) {
 /* The voice list is written to the cache dir through a temporary file
  * that nothing planted there can stand in for: a link at the name the
  * list's temporary file used to have (LIST.PID.tmp) is left alone, and
- * the file it points to is not written. */
+ * the file it points to is not written.  Temporary lists left by a killed
+ * writer over an hour ago are removed. */
 static void test_espeak_voice_store(void) {
     char a[1024], b[1024], victim[1100], err[512];
     snprintf(a, sizeof a, "%s/voice_store_a", work_dir);
@@ -681,6 +683,15 @@ static void test_espeak_voice_store(void) {
     CHECK(name[0] != 0);
     snprintf(planted, sizeof planted, "%s/%s.%ld.tmp", b, name, (long)getpid());
     CHECK(symlink(victim, planted) == 0);
+    /* Temporary lists a killed writer left: an old one goes when a list
+     * is made, a fresh one (a writer at work) stays. */
+    char stale[1700], fresh[1700];
+    snprintf(stale, sizeof stale, "%s/%s.tmp-AbC123", b, name);
+    snprintf(fresh, sizeof fresh, "%s/%s.tmp-XyZ789", b, name);
+    fclose(fopen(stale, "w"));
+    fclose(fopen(fresh, "w"));
+    struct timespec old_times[2] = {{time(NULL) - 7200, 0}, {time(NULL) - 7200, 0}};
+    CHECK(utimensat(AT_FDCWD, stale, old_times, 0) == 0);
     /* The data dir changes: after a second the list is made again, into b. */
     struct timespec nap = {1, 100 * 1000000L};
     nanosleep(&nap, NULL);
@@ -696,6 +707,7 @@ static void test_espeak_voice_store(void) {
     struct stat st;
     CHECK(lstat(path_in(b, name), &st) == 0 && S_ISREG(st.st_mode));
     CHECK(lstat(planted, &st) == 0 && S_ISLNK(st.st_mode));
+    CHECK(lstat(stale, &st) != 0 && lstat(fresh, &st) == 0);
     remove(touched);
     if (old_data) setenv("ESPEAK_DATA_PATH", old_data, 1);
     else unsetenv("ESPEAK_DATA_PATH");

@@ -527,11 +527,11 @@ static void report_dictionaries(const char *data, void (*fn)(void *ctx, const ch
     if (d) closedir(d);
 }
 
-/* Without $ESPEAK_DATA_PATH, espeak-ng takes $HOME/espeak-ng-data when it
- * exists: its appearing changes the data. */
+/* Unless $ESPEAK_DATA_PATH names a directory, espeak-ng takes
+ * $HOME/espeak-ng-data when it exists: its appearing changes the data. */
 static void report_home_data(void (*fn)(void *ctx, const char *path), void *ctx) {
-    const char *env = getenv("ESPEAK_DATA_PATH"), *home = getenv("HOME");
-    if (env || !home || !*home) return;
+    const char *home = getenv("HOME");
+    if (!home || !*home) return;
     char path[PATH_CAP];
     snprintf(path, sizeof path, "%s/espeak-ng-data", home);
     fn(ctx, path);

@@ -472,6 +472,15 @@ struct fg_host {
      * take `path` as for output_begin.  -1 with the error reported.
      * A host older than 1.2 lacks it: check FG_HOST_HAS(h, output_open). */
     int (*output_open)(const fg_host *h, const char *path);
+
+    /* ABI 1.2.  This node's outputs also depend on the environment
+     * variable `name` (e.g. one that tells a library where its data is):
+     * the host reuses a cached output only while the variable is as it was
+     * (set or not, and its value).  Call it from process(), once per
+     * variable.  Returns FG_OK; FG_EINVAL for a name that is empty or holds
+     * '='; FG_ENOMEM, after which the host keeps nothing of this node's
+     * outputs across runs.  Check FG_HOST_HAS(h, depends_on_env). */
+    int (*depends_on_env)(const fg_host *h, const char *name);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

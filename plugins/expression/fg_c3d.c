@@ -140,22 +140,26 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     }
     fclose(f);
     if (rc) { free(buf); return rc; }
+    rc = fg_c3d_parse(buf, n, path, out, err);
+    free(buf);
+    return rc;
+}
+
+int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, fg_eerr *err) {
+    memset(out, 0, sizeof *out);
     rd r = {buf, n, PROC_INTEL};
     if (n < 512 || buf[1] != 0x50) {
         fg_eerr_set(err, "%s: not a C3D file (no 0x50 key in the header)", path);
-        free(buf);
         return FG_EINVAL;
     }
     size_t pstart = ((size_t)buf[0] - 1) * 512;
     if (buf[0] < 1 || !in_range(&r, pstart, 4)) {
         fg_eerr_set(err, "%s: truncated C3D file (parameter block %u is past the end)", path, buf[0]);
-        free(buf);
         return FG_EINVAL;
     }
     r.proc = buf[pstart + 3];
     if (r.proc != PROC_INTEL && r.proc != PROC_DEC && r.proc != PROC_MIPS) {
         fg_eerr_set(err, "%s: unknown C3D processor type %d (84 Intel, 85 DEC, 86 MIPS)", path, r.proc);
-        free(buf);
         return FG_EINVAL;
     }
     long points = i16(&r, 2), analog = (uint16_t)i16(&r, 4), first = (uint16_t)i16(&r, 6),
@@ -176,28 +180,23 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
         else if (strcmp(u, "cm") == 0) unit = 10;
         else if (strcmp(u, "mm") != 0 && u[0]) {
             fg_eerr_set(err, "%s: POINT:UNITS '%s' (expected mm, cm or m)", path, u);
-            free(buf);
-            return FG_EINVAL;
+                return FG_EINVAL;
         }
     }
     if (points <= 0 || points > 100000) {
         fg_eerr_set(err, "%s: %ld 3-D points (POINT:USED)", path, points);
-        free(buf);
         return FG_EINVAL;
     }
     if (!(rate > 0 && rate <= 100000)) {
         fg_eerr_set(err, "%s: frame rate %g (POINT:RATE)", path, rate);
-        free(buf);
         return FG_EINVAL;
     }
     if (last < first || first < 1) {
         fg_eerr_set(err, "%s: frames %ld..%ld in the header", path, first, last);
-        free(buf);
         return FG_EINVAL;
     }
     if (!(isfinite(scale) && scale != 0)) {
         fg_eerr_set(err, "%s: point scale %g", path, scale);
-        free(buf);
         return FG_EINVAL;
     }
     size_t frames = (size_t)(last - first + 1), P = (size_t)points;
@@ -207,12 +206,11 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     if (data_block < 1 || !in_range(&r, dstart, 0) || (r.n - dstart) / per_frame < frames) {
         fg_eerr_set(err, "%s: truncated C3D file: %zu frames of %zu points need %zu bytes from block %ld, the file has %zu",
                     path, frames, P, frames * per_frame, data_block, r.n > dstart ? r.n - dstart : 0);
-        free(buf);
         return FG_EINVAL;
     }
     out->labels = calloc(P, sizeof *out->labels);
     out->xyz = malloc(frames * P * 3 * sizeof *out->xyz);
-    if (!out->labels || !out->xyz) { fg_c3d_free(out); free(buf); return FG_ENOMEM; }
+    if (!out->labels || !out->xyz) { fg_c3d_free(out); return FG_ENOMEM; }
     /* Labels: POINT:LABELS, then LABELS2, LABELS3... for more points. */
     size_t got = 0;
     for (int li = 1; got < P && li < 100; li++) {
@@ -245,6 +243,5 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     out->points = P;
     out->frames = frames;
     out->rate = rate;
-    free(buf);
     return FG_OK;
 }

@@ -27,6 +27,8 @@ typedef struct fg_c3d {
 } fg_c3d;
 
 int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err);
+/* The same on a file's bytes already in memory; `path` names it in errors. */
+int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, fg_eerr *err);
 void fg_c3d_free(fg_c3d *c);
 
 #endif

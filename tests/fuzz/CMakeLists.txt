@@ -1,14 +1,21 @@
-# tests/fuzz: a libFuzzer target over the graph loader and validator, built
-# with clang-14 by custom commands (the main build's compiler and flags are
-# untouched) and run for a bounded time by ctest.  Only when clang-14 and
-# its libFuzzer runtime (libclang-rt-14-dev) are present.
+# tests/fuzz: libFuzzer targets, built with clang-14 by custom commands (the
+# main build's compiler and flags are untouched) and run for a bounded time
+# by ctest through run_fuzz.sh.  Only when clang-14 and its libFuzzer
+# runtime (libclang-rt-14-dev) are present.
+#
+#   fuzz.graph_loader   the graph loader and validator (fuzz_graph.c)
+#   readers_*.cmake     readers of outside data, one file per area, each
+#                       adding its targets with fg_add_reader_fuzzer()
+#                       (a fuzz target: tests/fuzz/fuzz_<name>.c defining
+#                       LLVMFuzzerTestOneInput; seeds: tests/fuzz/seeds/<name>/;
+#                       inputs that once failed: tests/fuzz/regressions/<name>/)
 find_program(FG_CLANG14 NAMES clang-14)
 if(NOT FG_CLANG14)
-  message(STATUS "tests/fuzz: clang-14 not found: fuzz.graph_loader skipped (scripts/install-deps.sh installs it)")
+  message(STATUS "tests/fuzz: clang-14 not found: the fuzz.* tests are skipped (scripts/install-deps.sh installs it)")
   return()
 endif()
 # clang-14 without libclang-rt-14-dev cannot link -fsanitize=fuzzer: probe
-# once, so a machine without the runtime skips the target instead of
+# once, so a machine without the runtime skips the targets instead of
 # failing the build.
 if(NOT DEFINED FG_CLANG14_LIBFUZZER)
   set(probe_dir ${CMAKE_CURRENT_BINARY_DIR}/probe)
@@ -26,12 +33,85 @@ if(NOT DEFINED FG_CLANG14_LIBFUZZER)
 endif()
 if(NOT FG_CLANG14_LIBFUZZER)
   message(STATUS "tests/fuzz: ${FG_CLANG14} cannot link -fsanitize=fuzzer (libclang-rt-14-dev missing?): "
-                 "fuzz.graph_loader skipped (scripts/install-deps.sh installs it)")
+                 "the fuzz.* tests are skipped (scripts/install-deps.sh installs it)")
   return()
 endif()
 find_package(cJSON CONFIG REQUIRED)
 
-# The framework minus the CLI: the loader, validator, registry and host.
+# FG_FUZZ_SECONDS: how long each fuzz.* test fuzzes.  The targets are
+# sanitized already, so the ASan build of the suite skips them
+# (no_sanitize); each test's TIMEOUT leaves 45 s more for running the seeds
+# on a slow, shared machine (run_fuzz.sh caps the whole run below that).
+set(FG_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz.* test fuzzes")
+math(EXPR fg_fuzz_timeout "${FG_FUZZ_SECONDS} + 45")
+set(fg_fuzz_runner ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh)
+set(fg_fuzz_cflags -std=c11 -O1 -g -fno-omit-frame-pointer
+    -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+
+# fg_add_reader_fuzzer(NAME name SOURCES file.c...
+#                      [INCLUDES dir...] [DEFINES NAME=VALUE...] [LIBS -lfoo...]
+#                      [SEEDS dir...] [DICT file] [MAX_LEN bytes])
+# Builds fuzz_<name> from SOURCES (the fuzz target first, then the reader's
+# own .c files, relative paths from the repository root) with clang-14,
+# libFuzzer, ASan and UBSan, and adds the ctest `fuzz.<name>`: run_fuzz.sh
+# fuzzes it for FG_FUZZ_SECONDS from the files in SEEDS (committed seeds
+# under tests/fuzz/seeds/<name>/; tests/fuzz/regressions/<name>/, the inputs
+# that once failed, is always added when it exists) and fails on any crash,
+# leak, timeout or out-of-memory.  The SDK headers are always on the
+# include path; the headers of every INCLUDES dir rebuild the target.
+function(fg_add_reader_fuzzer)
+  cmake_parse_arguments(F "" "NAME;DICT;MAX_LEN" "SOURCES;INCLUDES;DEFINES;LIBS;SEEDS" ${ARGN})
+  if(NOT F_NAME OR NOT F_SOURCES)
+    message(FATAL_ERROR "fg_add_reader_fuzzer: NAME and SOURCES are required")
+  endif()
+  set(bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${F_NAME})
+  set(srcs "")
+  foreach(s ${F_SOURCES})
+    if(NOT IS_ABSOLUTE ${s})
+      set(s ${PROJECT_SOURCE_DIR}/${s})
+    endif()
+    list(APPEND srcs ${s})
+  endforeach()
+  set(flags -I${PROJECT_SOURCE_DIR}/sdk/include)
+  set(deps ${srcs} ${PROJECT_SOURCE_DIR}/sdk/include/facegraph/plugin.h)
+  foreach(dir ${F_INCLUDES})
+    if(NOT IS_ABSOLUTE ${dir})
+      set(dir ${PROJECT_SOURCE_DIR}/${dir})
+    endif()
+    list(APPEND flags -I${dir})
+    file(GLOB headers ${dir}/*.h)
+    list(APPEND deps ${headers})
+  endforeach()
+  foreach(d ${F_DEFINES})
+    list(APPEND flags -D${d})
+  endforeach()
+  add_custom_command(OUTPUT ${bin}
+    COMMAND ${FG_CLANG14} ${fg_fuzz_cflags} ${flags} ${srcs} ${F_LIBS} -o ${bin}
+    DEPENDS ${deps}
+    COMMENT "Building fuzz_${F_NAME} (clang-14, libFuzzer + ASan + UBSan)" VERBATIM)
+  add_custom_target(fg_fuzz_${F_NAME} ALL DEPENDS ${bin})
+
+  set(args ${F_NAME} ${bin} ${CMAKE_CURRENT_BINARY_DIR}/run_${F_NAME} ${FG_FUZZ_SECONDS})
+  foreach(dir ${F_SEEDS})
+    if(NOT IS_ABSOLUTE ${dir})
+      set(dir ${PROJECT_SOURCE_DIR}/${dir})
+    endif()
+    list(APPEND args --seeds ${dir})
+  endforeach()
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${F_NAME})
+    list(APPEND args --seeds ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${F_NAME})
+  endif()
+  if(F_DICT)
+    list(APPEND args --dict ${F_DICT})
+  endif()
+  if(F_MAX_LEN)
+    list(APPEND args --max-len ${F_MAX_LEN})
+  endif()
+  add_test(NAME fuzz.${F_NAME} COMMAND ${fg_fuzz_runner} ${args})
+  set_tests_properties(fuzz.${F_NAME} PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT ${fg_fuzz_timeout})
+endfunction()
+
+# ---- the graph loader: the framework minus the CLI, with fake node types ----
 file(GLOB fg_fuzz_fw_sources ${PROJECT_SOURCE_DIR}/framework/src/*.c)
 list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/(main|cli)\\.c$")
 file(GLOB fg_fuzz_fw_headers ${PROJECT_SOURCE_DIR}/framework/include/*.h)
@@ -50,8 +130,7 @@ add_custom_command(OUTPUT ${fg_fuzz_plugin}
   DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_nodes.c ${PROJECT_SOURCE_DIR}/sdk/include/facegraph/plugin.h
   COMMENT "Building fuzz_nodes.so (clang-14)" VERBATIM)
 add_custom_command(OUTPUT ${fg_fuzz_bin}
-  COMMAND ${FG_CLANG14} -std=c11 -O1 -g -fno-omit-frame-pointer
-          -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
+  COMMAND ${FG_CLANG14} ${fg_fuzz_cflags}
           ${fg_fuzz_inc} "-DFG_INSTALL_PLUGIN_DIR=\"/nonexistent\"" "-DFG_VERSION=\"fuzz\""
           "-DFG_FUZZ_PLUGIN_DEFAULT=\"${fg_fuzz_plugin}\""
           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_graph.c ${fg_fuzz_fw_sources}
@@ -61,12 +140,16 @@ add_custom_command(OUTPUT ${fg_fuzz_bin}
   COMMENT "Building the graph fuzzer (clang-14, libFuzzer + ASan + UBSan)" VERBATIM)
 add_custom_target(fg_fuzz_graph ALL DEPENDS ${fg_fuzz_bin} ${fg_fuzz_plugin})
 
-# FG_FUZZ_SECONDS: how long ctest fuzzes (default 30 s).  The target is
-# sanitized already, so the ASan build of the suite skips it (no_sanitize).
-# The ctest TIMEOUT bounds the whole test (seeds + fuzzing + a slow, shared
-# machine) to 60 s.
-set(FG_FUZZ_SECONDS 30 CACHE STRING "Seconds the fuzz.graph_loader test fuzzes (keep <= 45: the test times out at 60 s)")
+# Seeds: every graph file of the repo, good and bad on purpose (the graph
+# regressions are .json files under tests/fuzz/regressions/).
 add_test(NAME fuzz.graph_loader
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fg_fuzz_bin} ${fg_fuzz_plugin} ${PROJECT_SOURCE_DIR}
-          ${fg_fuzz_dir}/run ${FG_FUZZ_SECONDS})
-set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT 60)
+  COMMAND ${fg_fuzz_runner} graph_loader ${fg_fuzz_bin} ${fg_fuzz_dir}/run ${FG_FUZZ_SECONDS}
+          --glob "*.json" --seeds ${PROJECT_SOURCE_DIR}/graphs --seeds ${PROJECT_SOURCE_DIR}/tests
+          --dict ${CMAKE_CURRENT_SOURCE_DIR}/graph.dict --max-len 65536 --env FG_FUZZ_PLUGIN=${fg_fuzz_plugin})
+set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT ${fg_fuzz_timeout})
+
+# ---- readers of outside data: one file per area, each optional, so an
+# area's targets come and go with its own file and nothing here changes ----
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_capture.cmake OPTIONAL) # C3D, CSV marker tracks
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_speech.cmake OPTIONAL)  # WAV, TextGrid, cues, glTF + binding
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_db.cmake OPTIONAL)      # the SQLite database

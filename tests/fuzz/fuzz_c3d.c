@@ -1,0 +1,24 @@
+/*
+ * fuzz_c3d.c — libFuzzer target over the C3D marker reader (fg_c3d_parse):
+ * the input is a whole C3D file.  Any crash, leak or sanitizer report is a
+ * failure, and so is an accepted file that breaks the reader's promises
+ * (at least one point and two frames, a sane rate, every sample NaN or a
+ * finite coordinate).
+ */
+#include "fg_c3d.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
+    fg_c3d c;
+    fg_eerr err = {{0}};
+    if (fg_c3d_parse(data, size, "fuzz.c3d", &c, &err) == 0) {
+        if (c.points == 0 || c.frames < 2 || !(c.rate > 0)) abort();
+        for (size_t i = 0; i < c.points * c.frames * 3; i++)
+            if (!isnan(c.xyz[i]) && !isfinite(c.xyz[i])) abort();
+    }
+    fg_c3d_free(&c);
+    return 0;
+}

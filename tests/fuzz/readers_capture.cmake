@@ -1,0 +1,8 @@
+# Capture readers of `facegraph db import` (plugins/expression): C3D files
+# and CSV marker tracks.  Seeds: tests/fuzz/seeds/<name>/.
+fg_add_reader_fuzzer(NAME c3d
+  SOURCES tests/fuzz/fuzz_c3d.c plugins/expression/fg_c3d.c plugins/expression/fg_eutil.c
+  INCLUDES plugins/expression
+  LIBS -lm
+  SEEDS tests/fuzz/seeds/c3d
+  MAX_LEN 16384)

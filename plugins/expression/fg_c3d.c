@@ -1,5 +1,7 @@
 #include "fg_c3d.h"
 
+#include "fg_tracks.h"
+
 #include <facegraph/plugin.h>
 #include <errno.h>
 #include <math.h>
@@ -62,10 +64,10 @@ static int find_param(const rd *r, size_t start, const char *group, const char *
     for (int pass = 0; pass < 2; pass++) {
         size_t off = start + 4;
         while (in_range(r, off, 2)) {
-            int nlen = abs((int8_t)r->b[off]);
+            int nlen = abs((int8_t)r->b[off]); /* negative: locked; -128 is 128 characters */
             int id = (int8_t)r->b[off + 1];
             if (nlen == 0 || !in_range(r, off + 2, (size_t)nlen + 2)) break;
-            char nm[128];
+            char nm[128 + 1];
             memcpy(nm, r->b + off + 2, (size_t)nlen);
             nm[nlen] = 0;
             upper(nm);
@@ -107,6 +109,59 @@ static double param_num(const rd *r, const param *p, size_t i) {
     case 4: return f32(r, p->data + 4 * i);
     default: return NAN;
     }
+}
+
+/* GROUP:NAME's first value, which must be a whole number in lo..hi:
+ * 1 found (in *v), 0 absent, -1 bad (error set). */
+static int param_int(const rd *r, size_t start, const char *path, const char *group, const char *name, long lo,
+                     long hi, long *v, fg_eerr *err) {
+    param p;
+    int found = find_param(r, start, group, name, &p);
+    if (found == 0) return 0;
+    double x = found == 1 ? param_num(r, &p, 0) : NAN;
+    if (!(x >= (double)lo && x <= (double)hi && x == floor(x))) {
+        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a whole number in %ld..%ld)", path, group, name, x, lo, hi);
+        return -1;
+    }
+    *v = (long)x;
+    return 1;
+}
+
+/* GROUP:NAME's first value as a finite number: 1 found, 0 absent, -1 bad. */
+static int param_real(const rd *r, size_t start, const char *path, const char *group, const char *name, double *v,
+                      fg_eerr *err) {
+    param p;
+    int found = find_param(r, start, group, name, &p);
+    if (found == 0) return 0;
+    double x = found == 1 ? param_num(r, &p, 0) : NAN;
+    if (!isfinite(x)) {
+        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a finite number)", path, group, name, x);
+        return -1;
+    }
+    *v = x;
+    return 1;
+}
+
+/* One point sample at `o` (x, y, z, residual words) into d[3] in mm,
+ * scaled by `s`.  A negative residual is the C3D "invalid point" flag and
+ * a NaN coordinate a gap: both give NaN.  A sample no capture makes (a
+ * residual that is not a number, an infinite coordinate or one beyond
+ * FG_TRACKS_MAX_MM) returns -1 with the reason in `why`. */
+static int read_sample(const rd *r, size_t o, int is_float, double s, float d[3], char *why, size_t why_len) {
+    double v[4];
+    for (int c = 0; c < 4; c++) v[c] = is_float ? f32(r, o + (size_t)c * 4) : i16(r, o + (size_t)c * 2);
+    if (isnan(v[3])) {
+        snprintf(why, why_len, "the residual word is not a number");
+        return -1;
+    }
+    int missing = v[3] < 0 || isnan(v[0]) || isnan(v[1]) || isnan(v[2]);
+    for (int c = 0; c < 3 && !missing; c++)
+        if (!(fabs(v[c] * s) <= FG_TRACKS_MAX_MM)) {
+            snprintf(why, why_len, "%c = %g mm is outside +-%g mm", 'x' + c, v[c] * s, FG_TRACKS_MAX_MM);
+            return -1;
+        }
+    for (int c = 0; c < 3; c++) d[c] = missing ? NAN : (float)(v[c] * s);
+    return 0;
 }
 
 void fg_c3d_free(fg_c3d *c) {
@@ -166,10 +221,11 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
          last = (uint16_t)i16(&r, 8), data_block = (uint16_t)i16(&r, 16);
     double scale = f32(&r, 12), rate = f32(&r, 20);
     param p;
-    if (find_param(&r, pstart, "POINT", "USED", &p) == 1) points = (long)param_num(&r, &p, 0);
-    if (find_param(&r, pstart, "POINT", "SCALE", &p) == 1) scale = param_num(&r, &p, 0);
-    if (find_param(&r, pstart, "POINT", "RATE", &p) == 1) rate = param_num(&r, &p, 0);
-    if (find_param(&r, pstart, "POINT", "DATA_START", &p) == 1) data_block = (long)(uint16_t)param_num(&r, &p, 0);
+    if (param_int(&r, pstart, path, "POINT", "USED", 1, 100000, &points, err) < 0 ||
+        param_real(&r, pstart, path, "POINT", "SCALE", &scale, err) < 0 ||
+        param_real(&r, pstart, path, "POINT", "RATE", &rate, err) < 0 ||
+        param_int(&r, pstart, path, "POINT", "DATA_START", 1, 65535, &data_block, err) < 0)
+        return FG_EINVAL;
     double unit = 1;
     if (find_param(&r, pstart, "POINT", "UNITS", &p) == 1 && p.type == -1) {
         char u[8] = {0};
@@ -187,14 +243,11 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
         fg_eerr_set(err, "%s: %ld 3-D points (POINT:USED)", path, points);
         return FG_EINVAL;
     }
-    if (!(rate > 0 && rate <= 100000)) {
-        fg_eerr_set(err, "%s: frame rate %g (POINT:RATE)", path, rate);
-        return FG_EINVAL;
-    }
     if (last < first || first < 1) {
         fg_eerr_set(err, "%s: frames %ld..%ld in the header", path, first, last);
         return FG_EINVAL;
     }
+    if (fg_tracks_check_timing(path, (size_t)(last - first + 1), rate, err)) return FG_EINVAL;
     if (!(isfinite(scale) && scale != 0)) {
         fg_eerr_set(err, "%s: point scale %g", path, scale);
         return FG_EINVAL;
@@ -232,12 +285,12 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
     for (size_t fr = 0; fr < frames; fr++) {
         size_t base = dstart + fr * per_frame;
         for (size_t k = 0; k < P; k++) {
-            size_t o = base + 4 * k * word;
-            double v[4];
-            for (int c = 0; c < 4; c++) v[c] = is_float ? f32(&r, o + (size_t)c * 4) : i16(&r, o + (size_t)c * 2);
-            float *d = out->xyz + (fr * P + k) * 3;
-            int invalid = v[3] < 0 || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]);
-            for (int c = 0; c < 3; c++) d[c] = invalid ? NAN : (float)(v[c] * s);
+            char why[96];
+            if (read_sample(&r, base + 4 * k * word, is_float, s, out->xyz + (fr * P + k) * 3, why, sizeof why)) {
+                fg_eerr_set(err, "%s: frame %zu, marker '%s': %s", path, fr + 1, out->labels[k], why);
+                fg_c3d_free(out);
+                return FG_EINVAL;
+            }
         }
     }
     out->points = P;

@@ -9,175 +9,15 @@
 #include <strings.h>
 #include <sys/stat.h>
 
-#include "fg_c3d.h"
 #include "fg_capture_layout.h"
 #include "fg_edb.h"
 #include "fg_esim.h"
 #include "fg_speech.h"
-
-/* Marker tracks as read from a file, before mapping to the layout. */
-typedef struct tracks {
-    size_t points, frames;
-    double rate;
-    char (*labels)[32];
-    float *xyz; /* frames × points × 3 mm, NaN = missing */
-} tracks;
-
-static void tracks_free(tracks *t) {
-    free(t->labels);
-    free(t->xyz);
-    memset(t, 0, sizeof *t);
-}
+#include "fg_tracks.h"
 
 static int ends_with(const char *s, const char *suf) {
     size_t a = strlen(s), b = strlen(suf);
     return a >= b && strcasecmp(s + a - b, suf) == 0;
-}
-
-/* ---- CSV: header time,<name>_x,<name>_y,<name>_z,... (frame optional) ---- */
-
-static char *next_cell(char **p) {
-    char *s = *p;
-    if (!s) return NULL;
-    char *c = strchr(s, ',');
-    if (c) { *c = 0; *p = c + 1; } else *p = NULL;
-    while (*s == ' ' || *s == '\t') s++;
-    size_t n = strlen(s);
-    while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r' || s[n - 1] == '\n')) s[--n] = 0;
-    return s;
-}
-
-static int read_csv(const char *path, tracks *t, fg_eerr *err) {
-    memset(t, 0, sizeof *t);
-    FILE *f = fopen(path, "r");
-    if (!f) { fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno)); return FG_EINVAL; }
-    char *line = NULL;
-    size_t lcap = 0;
-    ssize_t len;
-    int rc = FG_EINVAL, tcol = -1;
-    size_t ncol = 0, lineno = 1;
-    int *col_pt = NULL, *col_ax = NULL; /* per column: point index, axis (-1 = not a coordinate) */
-    double *times = NULL;
-    size_t fcap = 0;
-    if ((len = getline(&line, &lcap, f)) <= 0) { fg_eerr_set(err, "%s:1: empty file (expected a header)", path); goto done; }
-    {
-        char *p = line, *cell;
-        size_t cap = 0;
-        while ((cell = next_cell(&p)) != NULL) {
-            if (ncol == cap) {
-                cap = cap ? 2 * cap : 64;
-                int *a = realloc(col_pt, cap * sizeof *a), *b = a ? realloc(col_ax, cap * sizeof *b) : NULL;
-                if (!a || !b) { if (a) col_pt = a; rc = FG_ENOMEM; goto done; }
-                col_pt = a;
-                col_ax = b;
-            }
-            col_pt[ncol] = -1;
-            col_ax[ncol] = -1;
-            size_t n = strlen(cell);
-            if (strcasecmp(cell, "time") == 0) tcol = (int)ncol;
-            else if (n > 2 && cell[n - 2] == '_' && strchr("xyzXYZ", cell[n - 1])) {
-                int ax = (cell[n - 1] | 0x20) - 'x';
-                cell[n - 2] = 0;
-                size_t k = 0;
-                while (k < t->points && strcmp(t->labels[k], cell) != 0) k++;
-                if (k == t->points) {
-                    char (*g)[32] = realloc(t->labels, (t->points + 1) * sizeof *g);
-                    if (!g) { rc = FG_ENOMEM; goto done; }
-                    t->labels = g;
-                    snprintf(t->labels[t->points++], 32, "%.31s", cell);
-                }
-                col_pt[ncol] = (int)k;
-                col_ax[ncol] = ax;
-            }
-            ncol++;
-        }
-    }
-    if (tcol < 0) { fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path); goto done; }
-    if (t->points == 0) { fg_eerr_set(err, "%s:1: no marker columns (<name>_x, <name>_y, <name>_z)", path); goto done; }
-    while ((len = getline(&line, &lcap, f)) > 0) {
-        lineno++;
-        char *p = line;
-        if (strspn(line, " \t\r\n") == (size_t)len) continue;
-        if (t->frames == fcap) {
-            fcap = fcap ? 2 * fcap : 1024;
-            float *g = realloc(t->xyz, fcap * t->points * 3 * sizeof *g);
-            if (!g) { rc = FG_ENOMEM; goto done; }
-            t->xyz = g;
-            double *h = realloc(times, fcap * sizeof *h);
-            if (!h) { rc = FG_ENOMEM; goto done; }
-            times = h;
-        }
-        float *row = t->xyz + t->frames * t->points * 3;
-        for (size_t i = 0; i < t->points * 3; i++) row[i] = NAN;
-        size_t c = 0;
-        char *cell;
-        while ((cell = next_cell(&p)) != NULL && c < ncol) {
-            if (c == (size_t)tcol || col_pt[c] >= 0) {
-                double v = NAN;
-                if (cell[0] && strcasecmp(cell, "nan") != 0) {
-                    char *end;
-                    errno = 0;
-                    v = strtod(cell, &end);
-                    if (*end || errno || !isfinite(v)) {
-                        fg_eerr_set(err, "%s:%zu: column %zu: expected a number, got '%.40s'", path, lineno, c + 1, cell);
-                        goto done;
-                    }
-                }
-                if (c == (size_t)tcol) {
-                    if (!isfinite(v)) { fg_eerr_set(err, "%s:%zu: no time", path, lineno); goto done; }
-                    times[t->frames] = v;
-                } else {
-                    row[3 * col_pt[c] + col_ax[c]] = (float)v;
-                }
-            }
-            c++;
-        }
-        if (c != ncol) {
-            fg_eerr_set(err, "%s:%zu: %zu cells, the header has %zu", path, lineno, c + (cell ? 1 : 0), ncol);
-            goto done;
-        }
-        if (t->frames && times[t->frames] <= times[t->frames - 1]) {
-            fg_eerr_set(err, "%s:%zu: time %g is not after the previous row's %g", path, lineno, times[t->frames],
-                        times[t->frames - 1]);
-            goto done;
-        }
-        t->frames++;
-    }
-    if (t->frames < 2) { fg_eerr_set(err, "%s: %zu data rows (need at least 2)", path, t->frames); goto done; }
-    t->rate = (double)(t->frames - 1) / (times[t->frames - 1] - times[0]);
-    /* Capture systems sample uniformly: a row off its slot by more than a
-     * quarter frame means dropped or duplicated frames. */
-    for (size_t i = 0; i < t->frames; i++) {
-        double slot = (times[i] - times[0]) * t->rate;
-        if (fabs(slot - (double)i) > 0.25) {
-            fg_eerr_set(err, "%s: row %zu (time %g): not uniformly sampled at %.4g fps (dropped frames?)", path, i + 2,
-                        times[i], t->rate);
-            goto done;
-        }
-    }
-    rc = FG_OK;
-done:
-    if (rc) tracks_free(t);
-    free(line); free(col_pt); free(col_ax); free(times);
-    fclose(f);
-    return rc;
-}
-
-static int read_tracks(const char *path, tracks *t, fg_eerr *err) {
-    if (ends_with(path, ".c3d")) {
-        fg_c3d c;
-        int rc = fg_c3d_read(path, &c, err);
-        if (rc) return rc;
-        t->points = c.points;
-        t->frames = c.frames;
-        t->rate = c.rate;
-        t->labels = c.labels;
-        t->xyz = c.xyz;
-        return FG_OK;
-    }
-    if (ends_with(path, ".csv")) return read_csv(path, t, err);
-    fg_eerr_set(err, "%s: unknown marker file type (expected .c3d or .csv)", path);
-    return FG_EINVAL;
 }
 
 /* ---- one take ---- */
@@ -289,8 +129,8 @@ static int find_sentence(fg_edb *db, const char *text, const char *phs, int64_t 
 
 static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const take_spec *s, const fg_host *h,
                        fg_eerr *err) {
-    tracks t;
-    int rc = read_tracks(s->markers, &t, err);
+    fg_tracks t;
+    int rc = fg_tracks_read(s->markers, &t, err);
     if (rc) return rc;
     size_t K = m->count;
     int *col = malloc(K * sizeof *col);
@@ -311,6 +151,14 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
             rc = FG_EINVAL;
             goto done;
         }
+        /* Two points that both name a layout marker: either could be it. */
+        for (size_t i = 0; col[k] >= 0 && i < t.points; i++)
+            if (i != (size_t)col[k] && strcasecmp(t.labels[i], m->names[k]) == 0) {
+                fg_eerr_set(err, "%s: marker '%s' is there twice (points %d '%s' and %zu '%s')", s->markers,
+                            m->names[k], col[k] + 1, t.labels[col[k]], i + 1, t.labels[i]);
+                rc = FG_EINVAL;
+                goto done;
+            }
     }
     /* Gaps are not invented: a missing sample of a used marker is an error. */
     for (size_t f = 0; f < t.frames; f++)
@@ -328,6 +176,12 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
     /* Resample onto the database rate (linear: capture rates are high). */
     double T = (double)(t.frames - 1) / t.rate;
     size_t F = (size_t)floor(T * fps + 1e-6) + 1;
+    if (F < 2) {
+        fg_eerr_set(err, "%s: %zu frames at %g fps last %.4f s: less than 2 frames at the database's %g fps",
+                    s->markers, t.frames, t.rate, T, fps);
+        rc = FG_EINVAL;
+        goto done;
+    }
     raw = malloc(F * K * 3 * sizeof *raw);
     if (!raw) { rc = FG_ENOMEM; goto done; }
     for (size_t f = 0; f < F; f++) {
@@ -361,7 +215,7 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
 done:
     free(take.phones);
     free(phs); free(raw); free(col);
-    tracks_free(&t);
+    fg_tracks_free(&t);
     return rc;
 }
 

@@ -35,8 +35,9 @@ def run(*argv):
 
 
 # ---- a minimal C3D writer (c3d.org layout: header block, parameters, data) ----
-def c3d_bytes(labels, frames, rate, use_float=True, proc=84, units="mm", residual=None, scale=None):
-    """frames: list of frames, each a list of (x, y, z) or None (invalid)."""
+def c3d_bytes(labels, frames, rate, use_float=True, proc=84, units="mm", residual=None, scale=None, extra=b""):
+    """frames: list of frames, each a list of (x, y, z) or None (invalid);
+    extra: raw parameter records put first in the POINT group."""
     be = proc == 86
     e = ">" if be else "<"
     P = len(labels)
@@ -64,6 +65,7 @@ def c3d_bytes(labels, frames, rate, use_float=True, proc=84, units="mm", residua
     lab_len = max(len(l) for l in labels)
     lab = b"".join(l.ljust(lab_len).encode() for l in labels)
     params += group("POINT", 1)
+    params += extra
     params += param("USED", 1, 2, [], struct.pack(e + "h", P))
     params += param("SCALE", 1, 4, [], fpack(scale))
     params += param("RATE", 1, 4, [], fpack(rate))
@@ -306,6 +308,97 @@ p = run("db", "import", "--db", os.path.join(W, "batch.db"), f"neutral:{t0['text
 check(p.returncode == 0, "import one take", p)
 bad_import("batch", [f"happy:{t0['text']}:{good_mk}", f"sad:x:{os.path.join(W, 'nan.c3d')}"], "nan.c3d: frame 8",
            db=os.path.join(W, "batch.db"))
+# Memory bugs of the C3D reader.  A name length byte of 0x80 (-128: a locked
+# parameter of 128 characters) is legal and read like any other.
+body = struct.pack("bb", 2, 0) + struct.pack("<h", 1) + b"\x00"
+mk = os.path.join(W, "name128.c3d")
+open(mk, "wb").write(c3d_bytes(used_labels, fr, 100.0, extra=bytes([0x80, 1]) + b"N" * 128 +
+                               struct.pack("<h", len(body) + 2) + body))
+p = run("db", "import", "--db", os.path.join(W, "name128.db"), f"neutral:x:{mk}")
+check(p.returncode == 0 and "Sanitizer" not in p.stderr, "a C3D parameter name of 128 characters (length byte 0x80)", p)
+# A one-frame take (it was resampled from past its end) and one too short
+# for two frames at the database's rate.
+mk = os.path.join(W, "oneframe.c3d")
+open(mk, "wb").write(c3d_bytes(used_labels, fr[:1], 100.0))
+bad_import("c3d-one-frame", [f"neutral:x:{mk}"], "oneframe.c3d: 1 frame(s): a take needs at least 2")
+mk = os.path.join(W, "oneframe.csv")
+write_csv(mk, used_labels, fr[:1], 100.0)
+bad_import("csv-one-frame", [f"neutral:x:{mk}"], "oneframe.csv: 1 data row(s) (a take needs at least 2)")
+mk = os.path.join(W, "blink.c3d")
+open(mk, "wb").write(c3d_bytes(used_labels, fr[:2], 1000.0))
+bad_import("c3d-blink", [f"neutral:x:{mk}"], "blink.c3d: 2 frames at 1000 fps last 0.0010 s: less than 2 frames at "
+           "the database's 100 fps")
+# Samples no capture makes are refused where they are read (frame and
+# marker), even on a marker the layout does not use; a NaN coordinate is a
+# gap, as is a negative residual.
+for name, val in (("inf", float("inf")), ("huge", 1e30), ("far", 1.5e5)):
+    mk = os.path.join(W, f"{name}.c3d")
+    frb = [list(f) + [(1.0, 2.0, 3.0)] for f in fr]
+    frb[4][2] = (1.0, val, 3.0)
+    frb[6][-1] = (val, 2.0, 3.0)
+    open(mk, "wb").write(c3d_bytes(used_labels + ["EXTRA"], frb, 100.0, scale=-1.0))
+    bad_import(f"c3d-{name}", [f"neutral:x:{mk}"], f"{name}.c3d: frame 5, marker '{used_labels[2]}': y = {val:g} mm "
+               "is outside +-100000 mm")
+    frb[4][2] = fr[4][2]
+    open(mk, "wb").write(c3d_bytes(used_labels + ["EXTRA"], frb, 100.0, scale=-1.0))
+    bad_import(f"c3d-{name}-unused", [f"neutral:x:{mk}"], f"{name}.c3d: frame 7, marker 'EXTRA': x = {val:g} mm")
+mk = os.path.join(W, "scale.c3d")
+open(mk, "wb").write(c3d_bytes(used_labels, fr, 100.0, use_float=False, scale=0.01)
+                     .replace(struct.pack("<f", 0.01), struct.pack("<f", 1e30)))
+bad_import("c3d-int-scale", [f"neutral:x:{mk}"], "scale.c3d: frame 1, marker ")
+mk = os.path.join(W, "nanres.c3d")
+open(mk, "wb").write(c3d_bytes(used_labels, fr, 100.0, residual=lambda f, p: float("nan") if (f, p) == (2, 4) else 0.5))
+bad_import("c3d-nan-residual", [f"neutral:x:{mk}"], f"nanres.c3d: frame 3, marker '{used_labels[4]}': the residual "
+           "word is not a number")
+for name, rate, needle in (("slow", 5.0, "5 frames per second (expected 10..10000)"),
+                           ("fast", 50000.0, "50000 frames per second (expected 10..10000)")):
+    mk = os.path.join(W, f"{name}.c3d")
+    open(mk, "wb").write(c3d_bytes(used_labels, fr, rate))
+    bad_import(f"c3d-rate-{name}", [f"neutral:x:{mk}"], f"{name}.c3d: {needle}")
+# The same in CSV (file:row: column), and cells that would shift the
+# columns after them.
+for name, cell, needle in (("inf", "inf", "'inf' is not a finite number"), ("nan-sign", "-nan", "'-nan' is not a finite number"),
+                           ("huge", "1e30", "coordinate 1e+30 mm is outside +-100000 mm"),
+                           ("overflow", "1e999", "'1e999' is not a finite number")):
+    mk = os.path.join(W, f"{name}.csv")
+    write_csv(mk, used_labels, fr[:20], 100.0)
+    lines = open(mk).read().splitlines()
+    cells = lines[5].split(",")
+    cells[7] = cell
+    lines[5] = ",".join(cells)
+    open(mk, "w").write("\n".join(lines) + "\n")
+    bad_import(f"csv-{name}", [f"neutral:x:{mk}"], f"{name}.csv:6: column 8: {needle}")
+mk = os.path.join(W, "extra.csv")
+write_csv(mk, used_labels, fr[:20], 100.0)
+lines = open(mk).read().splitlines()
+ncol = len(lines[0].split(","))
+cells = lines[6].split(",")
+cells.insert(9, cells[9])  # a stray cell: every later one moves a column right
+lines[6] = ",".join(cells)
+open(mk, "w").write("\n".join(lines) + "\n")
+bad_import("csv-extra-cell", [f"neutral:x:{mk}"], f"extra.csv:7: column {ncol + 1}: an extra cell '{cells[-1]}' "
+           f"(the header has {ncol} columns)")
+cells = lines[6].split(",")[:ncol - 1]
+lines[6] = ",".join(cells)
+open(mk, "w").write("\n".join(lines) + "\n")
+bad_import("csv-short-row", [f"neutral:x:{mk}"], f"extra.csv:7: column {ncol}: missing (the row has {ncol - 1} cells")
+mk = os.path.join(W, "dup.csv")
+write_csv(mk, used_labels, fr[:20], 100.0)
+lines = open(mk).read().splitlines()
+hdr = lines[0].split(",")
+hdr[5] = hdr[2]
+lines[0] = ",".join(hdr)
+open(mk, "w").write("\n".join(lines) + "\n")
+bad_import("csv-dup-column", [f"neutral:x:{mk}"], f"dup.csv:1: column 6: '{hdr[2]}' repeats column 3")
+mk = os.path.join(W, "noaxis.csv")
+write_csv(mk, used_labels, fr[:20], 100.0)
+lines = [",".join(c for i, c in enumerate(l.split(",")) if i != 4) for l in open(mk).read().splitlines()]
+open(mk, "w").write("\n".join(lines) + "\n")
+bad_import("csv-no-axis", [f"neutral:x:{mk}"], f"noaxis.csv:1: marker '{used_labels[0]}' has no '{used_labels[0]}_z' column")
+mk = os.path.join(W, "twice.csv")
+write_csv(mk, used_labels + [used_labels[3].upper()], [f + [f[3]] for f in fr[:20]], 100.0)
+bad_import("csv-marker-twice", [f"neutral:x:{mk}"], f"twice.csv: marker '{used_labels[3]}' is there twice")
+
 # Takes shorter than one patch import fine; the sampler says why it cannot use them.
 short = os.path.join(W, "short.db")
 mk = os.path.join(W, "short.c3d")

@@ -52,7 +52,8 @@ set(fg_fuzz_cflags -std=c11 -O1 -g -fno-omit-frame-pointer
 #                      [INCLUDES dir...] [DEFINES NAME=VALUE...] [LIBS -lfoo...]
 #                      [SEEDS dir...] [DICT file] [MAX_LEN bytes])
 # Builds fuzz_<name> from SOURCES (the fuzz target first, then the reader's
-# own .c files, relative paths from the repository root) with clang-14,
+# own .c files; relative paths, here and in INCLUDES, SEEDS and DICT, are
+# from the repository root) with clang-14,
 # libFuzzer, ASan and UBSan, and adds the ctest `fuzz.<name>`: run_fuzz.sh
 # fuzzes it for FG_FUZZ_SECONDS from the files in SEEDS (committed seeds
 # under tests/fuzz/seeds/<name>/; tests/fuzz/regressions/<name>/, the inputs
@@ -102,6 +103,9 @@ function(fg_add_reader_fuzzer)
     list(APPEND args --seeds ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${F_NAME})
   endif()
   if(F_DICT)
+    if(NOT IS_ABSOLUTE ${F_DICT})
+      set(F_DICT ${PROJECT_SOURCE_DIR}/${F_DICT})
+    endif()
     list(APPEND args --dict ${F_DICT})
   endif()
   if(F_MAX_LEN)

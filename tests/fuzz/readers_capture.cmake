@@ -1,7 +1,9 @@
 # Capture readers of `facegraph db import` (plugins/expression): C3D files
-# and CSV marker tracks.  Seeds: tests/fuzz/seeds/<name>/.
+# and CSV marker tracks.  Seeds: tests/fuzz/seeds/<name>/ (remade by
+# seeds/make_capture_seeds.py).
 fg_add_reader_fuzzer(NAME c3d
-  SOURCES tests/fuzz/fuzz_c3d.c plugins/expression/fg_c3d.c plugins/expression/fg_eutil.c
+  SOURCES tests/fuzz/fuzz_c3d.c plugins/expression/fg_c3d.c plugins/expression/fg_tracks.c
+          plugins/expression/fg_eutil.c
   INCLUDES plugins/expression
   LIBS -lm
   SEEDS tests/fuzz/seeds/c3d

@@ -1,0 +1,280 @@
+#define _POSIX_C_SOURCE 200809L /* getline, strcasecmp */
+#include "fg_tracks.h"
+
+#include <facegraph/plugin.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "fg_c3d.h"
+
+void fg_tracks_free(fg_tracks *t) {
+    free(t->labels);
+    free(t->xyz);
+    memset(t, 0, sizeof *t);
+}
+
+int fg_tracks_check_timing(const char *path, size_t frames, double rate, fg_eerr *err) {
+    if (frames < FG_TRACKS_MIN_FRAMES) {
+        fg_eerr_set(err, "%s: %zu frame(s): a take needs at least %d", path, frames, FG_TRACKS_MIN_FRAMES);
+        return FG_EINVAL;
+    }
+    if (!(rate >= FG_TRACKS_MIN_RATE && rate <= FG_TRACKS_MAX_RATE)) {
+        fg_eerr_set(err, "%s: %.6g frames per second (expected %g..%g)", path, rate, FG_TRACKS_MIN_RATE,
+                    FG_TRACKS_MAX_RATE);
+        return FG_EINVAL;
+    }
+    double seconds = (double)(frames - 1) / rate;
+    if (seconds > FG_TRACKS_MAX_SECONDS) {
+        fg_eerr_set(err, "%s: a %.1f s take (%zu frames at %g fps): at most %g s", path, seconds, frames, rate,
+                    FG_TRACKS_MAX_SECONDS);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+/* ---- CSV ---- */
+
+/* The next comma-separated cell of *p, trimmed; NULL after the last. */
+static char *next_cell(char **p) {
+    char *s = *p;
+    if (!s) return NULL;
+    char *c = strchr(s, ',');
+    if (c) { *c = 0; *p = c + 1; } else *p = NULL;
+    while (*s == ' ' || *s == '\t') s++;
+    size_t n = strlen(s);
+    while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r' || s[n - 1] == '\n')) s[--n] = 0;
+    return s;
+}
+
+/* What each column holds. */
+typedef struct csv_cols {
+    size_t count;
+    int time;     /* column index of `time`                         */
+    int *point;   /* per column: the point index, or -1             */
+    int *axis;    /* per column: 0 x, 1 y, 2 z                      */
+} csv_cols;
+
+static int add_point(fg_tracks *t, const char *name) {
+    char (*g)[32] = realloc(t->labels, (t->points + 1) * sizeof *g);
+    if (!g) return FG_ENOMEM;
+    t->labels = g;
+    snprintf(t->labels[t->points++], 32, "%s", name);
+    return FG_OK;
+}
+
+static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, fg_eerr *err) {
+    char *p = line, *cell;
+    size_t cap = 0;
+    h->time = -1;
+    while ((cell = next_cell(&p)) != NULL) {
+        size_t col = h->count + 1, n = strlen(cell);
+        if (h->count == cap) {
+            cap = cap ? 2 * cap : 64;
+            int *a = realloc(h->point, cap * sizeof *a);
+            if (!a) return FG_ENOMEM;
+            h->point = a;
+            int *b = realloc(h->axis, cap * sizeof *b);
+            if (!b) return FG_ENOMEM;
+            h->axis = b;
+        }
+        h->point[h->count] = h->axis[h->count] = -1;
+        if (strcasecmp(cell, "time") == 0) {
+            if (h->time >= 0) {
+                fg_eerr_set(err, "%s:1: column %zu: a second 'time' column (the first is column %d)", path, col,
+                            h->time + 1);
+                return FG_EINVAL;
+            }
+            h->time = (int)h->count;
+        } else if (n > 2 && cell[n - 2] == '_' && strchr("xyzXYZ", cell[n - 1])) {
+            int ax = (cell[n - 1] | 0x20) - 'x';
+            cell[n - 2] = 0;
+            if (n - 2 > 31) {
+                fg_eerr_set(err, "%s:1: column %zu: marker name '%.40s...' is longer than 31 characters", path, col,
+                            cell);
+                return FG_EINVAL;
+            }
+            size_t k = 0;
+            while (k < t->points && strcmp(t->labels[k], cell) != 0) k++;
+            if (k == t->points && add_point(t, cell)) return FG_ENOMEM;
+            for (size_t c = 0; c < h->count; c++)
+                if (h->point[c] == (int)k && h->axis[c] == ax) {
+                    fg_eerr_set(err, "%s:1: column %zu: '%s_%c' repeats column %zu", path, col, cell, 'x' + ax, c + 1);
+                    return FG_EINVAL;
+                }
+            h->point[h->count] = (int)k;
+            h->axis[h->count] = ax;
+        }
+        h->count++;
+    }
+    if (h->time < 0) { fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path); return FG_EINVAL; }
+    if (t->points == 0) {
+        fg_eerr_set(err, "%s:1: no marker columns (<name>_x, <name>_y, <name>_z)", path);
+        return FG_EINVAL;
+    }
+    /* A marker needs all three axes: a missing one would read as a gap in
+     * every frame, far from where the header went wrong. */
+    for (size_t k = 0; k < t->points; k++) {
+        int have = 0;
+        for (size_t c = 0; c < h->count; c++)
+            if (h->point[c] == (int)k) have |= 1 << h->axis[c];
+        for (int ax = 0; ax < 3; ax++)
+            if (!(have & (1 << ax))) {
+                fg_eerr_set(err, "%s:1: marker '%s' has no '%s_%c' column", path, t->labels[k], t->labels[k], 'x' + ax);
+                return FG_EINVAL;
+            }
+    }
+    return FG_OK;
+}
+
+/* One number cell: NAN when empty or `nan` (a missing sample); an error
+ * for anything else that is not a finite number. */
+static int read_number(const char *cell, const char *path, size_t row, size_t col, double *v, fg_eerr *err) {
+    *v = NAN;
+    if (!cell[0] || strcasecmp(cell, "nan") == 0) return FG_OK;
+    char *end;
+    errno = 0;
+    double x = strtod(cell, &end);
+    if (*end || end == cell) {
+        fg_eerr_set(err, "%s:%zu: column %zu: expected a number, got '%.40s'", path, row, col, cell);
+        return FG_EINVAL;
+    }
+    if (errno == ERANGE || !isfinite(x)) {
+        fg_eerr_set(err, "%s:%zu: column %zu: '%.40s' is not a finite number", path, row, col, cell);
+        return FG_EINVAL;
+    }
+    *v = x;
+    return FG_OK;
+}
+
+/* One data row into `xyz` (points × 3) and `*time`. */
+static int read_row(char *line, const char *path, size_t row, const csv_cols *h, size_t points, float *xyz,
+                    double *time, fg_eerr *err) {
+    for (size_t i = 0; i < points * 3; i++) xyz[i] = NAN;
+    char *p = line, *cell;
+    size_t c = 0;
+    while ((cell = next_cell(&p)) != NULL) {
+        if (c == h->count) {
+            fg_eerr_set(err, "%s:%zu: column %zu: an extra cell '%.40s' (the header has %zu columns)", path, row, c + 1,
+                        cell, h->count);
+            return FG_EINVAL;
+        }
+        if (c == (size_t)h->time || h->point[c] >= 0) {
+            double v;
+            if (read_number(cell, path, row, c + 1, &v, err)) return FG_EINVAL;
+            if (c == (size_t)h->time) {
+                if (isnan(v)) { fg_eerr_set(err, "%s:%zu: column %zu: no time", path, row, c + 1); return FG_EINVAL; }
+                *time = v;
+            } else {
+                if (fabs(v) > FG_TRACKS_MAX_MM) {
+                    fg_eerr_set(err, "%s:%zu: column %zu: coordinate %g mm is outside +-%g mm", path, row, c + 1, v,
+                                FG_TRACKS_MAX_MM);
+                    return FG_EINVAL;
+                }
+                xyz[3 * h->point[c] + h->axis[c]] = (float)v;
+            }
+        }
+        c++;
+    }
+    if (c != h->count) {
+        fg_eerr_set(err, "%s:%zu: column %zu: missing (the row has %zu cells, the header %zu)", path, row, c + 1, c,
+                    h->count);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, fg_eerr *err) {
+    memset(t, 0, sizeof *t);
+    char *line = NULL;
+    size_t lcap = 0, row = 1, fcap = 0;
+    ssize_t len;
+    csv_cols h = {0};
+    double *times = NULL;
+    int rc = FG_EINVAL;
+    if ((len = getline(&line, &lcap, f)) <= 0) { fg_eerr_set(err, "%s:1: empty file (expected a header)", path); goto done; }
+    if (strlen(line) != (size_t)len) { fg_eerr_set(err, "%s:1: a NUL byte (not a text file)", path); goto done; }
+    if ((rc = read_header(line, path, &h, t, err))) goto done;
+    rc = FG_EINVAL;
+    while ((len = getline(&line, &lcap, f)) > 0) {
+        row++;
+        if (strlen(line) != (size_t)len) { fg_eerr_set(err, "%s:%zu: a NUL byte (not a text file)", path, row); goto done; }
+        if (strspn(line, " \t\r\n") == (size_t)len) continue;
+        if (t->frames == FG_TRACKS_MAX_FRAMES) {
+            fg_eerr_set(err, "%s:%zu: more than %zu data rows", path, row, FG_TRACKS_MAX_FRAMES);
+            goto done;
+        }
+        if (t->frames == fcap) {
+            fcap = fcap ? 2 * fcap : 64;
+            float *g = realloc(t->xyz, fcap * t->points * 3 * sizeof *g);
+            if (!g) { rc = FG_ENOMEM; goto done; }
+            t->xyz = g;
+            double *tg = realloc(times, fcap * sizeof *tg);
+            if (!tg) { rc = FG_ENOMEM; goto done; }
+            times = tg;
+        }
+        if (read_row(line, path, row, &h, t->points, t->xyz + t->frames * t->points * 3, &times[t->frames], err))
+            goto done;
+        if (t->frames && times[t->frames] <= times[t->frames - 1]) {
+            fg_eerr_set(err, "%s:%zu: column %d: time %g is not after the previous row's %g", path, row, h.time + 1,
+                        times[t->frames], times[t->frames - 1]);
+            goto done;
+        }
+        t->frames++;
+    }
+    if (ferror(f)) { fg_eerr_set(err, "%s: read error: %s", path, strerror(errno)); goto done; }
+    if (t->frames < FG_TRACKS_MIN_FRAMES) {
+        fg_eerr_set(err, "%s: %zu data row(s) (a take needs at least %d)", path, t->frames, FG_TRACKS_MIN_FRAMES);
+        goto done;
+    }
+    t->rate = (double)(t->frames - 1) / (times[t->frames - 1] - times[0]);
+    if (fg_tracks_check_timing(path, t->frames, t->rate, err)) goto done;
+    /* Capture systems sample uniformly: a row off its slot by more than a
+     * quarter frame means dropped or duplicated frames. */
+    for (size_t i = 0; i < t->frames; i++) {
+        double slot = (times[i] - times[0]) * t->rate;
+        if (fabs(slot - (double)i) > 0.25) {
+            fg_eerr_set(err, "%s: row %zu (time %g): not uniformly sampled at %.4g fps (dropped frames?)", path, i + 2,
+                        times[i], t->rate);
+            goto done;
+        }
+    }
+    rc = FG_OK;
+done:
+    if (rc) fg_tracks_free(t);
+    free(line); free(h.point); free(h.axis); free(times);
+    return rc;
+}
+
+/* ---- either format ---- */
+
+static int ends_with(const char *s, const char *suf) {
+    size_t a = strlen(s), b = strlen(suf);
+    return a >= b && strcasecmp(s + a - b, suf) == 0;
+}
+
+int fg_tracks_read(const char *path, fg_tracks *t, fg_eerr *err) {
+    memset(t, 0, sizeof *t);
+    if (ends_with(path, ".c3d")) {
+        fg_c3d c;
+        int rc = fg_c3d_read(path, &c, err);
+        if (rc) return rc;
+        t->points = c.points;
+        t->frames = c.frames;
+        t->rate = c.rate;
+        t->labels = c.labels;
+        t->xyz = c.xyz;
+        return FG_OK;
+    }
+    if (ends_with(path, ".csv")) {
+        FILE *f = fopen(path, "r");
+        if (!f) { fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno)); return FG_EINVAL; }
+        int rc = fg_tracks_read_csv(f, path, t, err);
+        fclose(f);
+        return rc;
+    }
+    fg_eerr_set(err, "%s: unknown marker file type (expected .c3d or .csv)", path);
+    return FG_EINVAL;
+}

@@ -8,3 +8,11 @@ fg_add_reader_fuzzer(NAME c3d
   LIBS -lm
   SEEDS tests/fuzz/seeds/c3d
   MAX_LEN 16384)
+fg_add_reader_fuzzer(NAME csv
+  SOURCES tests/fuzz/fuzz_csv.c plugins/expression/fg_tracks.c plugins/expression/fg_c3d.c
+          plugins/expression/fg_eutil.c
+  INCLUDES plugins/expression
+  LIBS -lm
+  SEEDS tests/fuzz/seeds/csv
+  DICT tests/fuzz/csv.dict
+  MAX_LEN 8192)

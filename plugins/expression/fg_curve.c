@@ -13,6 +13,13 @@
  *   pulse:       p0 low, p1 high, p2 period, p3 duty, p4 ramp
  *   random_walk: p0 mean, p1 sigma, p2 step, p3 min, p4 max, p5 tau */
 
+/* Times (key times, starts, durations, periods, steps) stay within
+ * FG_CURVE_MAX_SECONDS of zero and keys at least FG_CURVE_MIN_GAP apart:
+ * wider spans overflow the Hermite terms (h * m) to infinity and NaN, and
+ * closer keys their slopes. */
+#define FG_CURVE_MAX_SECONDS 1e6
+#define FG_CURVE_MIN_GAP 1e-6
+
 static int set_path(char *buf, size_t len, const char *fmt, size_t a, size_t b) {
     snprintf(buf, len, fmt, a, b);
     return FG_EINVAL;
@@ -147,6 +154,11 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_e
         }
         t[i] = cJSON_GetArrayItem(k, 0)->valuedouble;
         v[i] = cJSON_GetArrayItem(k, 1)->valuedouble;
+        if (fabs(t[i]) > FG_CURVE_MAX_SECONDS) {
+            set_path(path, plen, "keys[%zu][0]", i, 0);
+            fg_eerr_set(err, "key time %g s is outside [%g, %g]", t[i], -FG_CURVE_MAX_SECONDS, FG_CURVE_MAX_SECONDS);
+            goto done;
+        }
         if (v[i] < 0 || v[i] > 1) {
             set_path(path, plen, "keys[%zu][1]", i, 0);
             fg_eerr_set(err, "intensity must be in [0, 1], got %g", v[i]);
@@ -155,6 +167,11 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_e
         if (i > 0 && !(t[i] > t[i - 1])) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
             fg_eerr_set(err, "key times must increase strictly (%g after %g)", t[i], t[i - 1]);
+            goto done;
+        }
+        if (i > 0 && t[i] - t[i - 1] < FG_CURVE_MIN_GAP) {
+            set_path(path, plen, "keys[%zu][0]", i, 0);
+            fg_eerr_set(err, "key times must be at least %g s apart (%g after %g)", FG_CURVE_MIN_GAP, t[i], t[i - 1]);
             goto done;
         }
     }
@@ -207,8 +224,8 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_ee
         if (check_keys_only(root, allowed, path, plen, err) ||
             num_field(root, "from", 0, 0, 1, &p[0], path, plen, err) ||
             num_field(root, "to", 1, 0, 1, &p[1], path, plen, err) ||
-            num_field(root, "start", 0, 0, -1, &p[2], path, plen, err) ||
-            num_field(root, "duration", 1, 0, -1, &p[3], path, plen, err))
+            num_field(root, "start", 0, 0, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err) ||
+            num_field(root, "duration", 1, 0, FG_CURVE_MAX_SECONDS, &p[3], path, plen, err))
             goto done;
     } else if (strcmp(g, "pulse") == 0) {
         static const char *const allowed[] = {"generator", "low", "high", "period", "duty", "ramp", NULL};
@@ -216,9 +233,9 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_ee
         if (check_keys_only(root, allowed, path, plen, err) ||
             num_field(root, "low", 0, 0, 1, &p[0], path, plen, err) ||
             num_field(root, "high", 1, 0, 1, &p[1], path, plen, err) ||
-            num_field(root, "period", 2, 1e-3, -1, &p[2], path, plen, err) ||
+            num_field(root, "period", 2, 1e-3, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err) ||
             num_field(root, "duty", 0.5, 0, 1, &p[3], path, plen, err) ||
-            num_field(root, "ramp", 0.2, 0, -1, &p[4], path, plen, err))
+            num_field(root, "ramp", 0.2, 0, FG_CURVE_MAX_SECONDS, &p[4], path, plen, err))
             goto done;
     } else if (strcmp(g, "random_walk") == 0) {
         static const char *const allowed[] = {"generator", "seed", "mean", "sigma", "step",
@@ -229,10 +246,10 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_ee
             num_field(root, "seed", 1, 0, 9007199254740992.0, &seed, path, plen, err) ||
             num_field(root, "mean", 0.6, 0, 1, &p[0], path, plen, err) ||
             num_field(root, "sigma", 0.25, 0, 1, &p[1], path, plen, err) ||
-            num_field(root, "step", 0.5, 0.01, -1, &p[2], path, plen, err) ||
+            num_field(root, "step", 0.5, 0.01, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err) ||
             num_field(root, "min", 0, 0, 1, &p[3], path, plen, err) ||
             num_field(root, "max", 1, 0, 1, &p[4], path, plen, err) ||
-            num_field(root, "tau", 1.5, 0.01, -1, &p[5], path, plen, err))
+            num_field(root, "tau", 1.5, 0.01, FG_CURVE_MAX_SECONDS, &p[5], path, plen, err))
             goto done;
         if (p[3] > p[4]) {
             snprintf(path, plen, "min");

@@ -12,7 +12,10 @@
  *   {"generator": "random_walk", "seed": 1, "mean": 0.6, "sigma": 0.25,
  *                                "step": 0.5, "min": 0, "max": 1}
  *       a seeded mean-reverting walk with a knot every `step` seconds,
- *       interpolated monotone-cubically (smooth, inside [min, max]). */
+ *       interpolated monotone-cubically (smooth, inside [min, max]).
+ * Every number is finite; times (key times, start, duration, period, ramp,
+ * step, tau) lie within 1e6 s of zero and keys at least 1e-6 s apart, so
+ * the curve is defined (in [0, 1]) everywhere. */
 #ifndef FG_CURVE_H
 #define FG_CURVE_H
 #include <stddef.h>

@@ -59,6 +59,9 @@ int main(void) {
     /* Through JSON, generators too. */
     int range_fail = 0;
     range_check("{\"keys\": [[0, 0], [0.5, 1], [1, 0.2], [1.1, 1]], \"interp\": \"monotone\"}", 3, &range_fail);
+    /* The widest span and the closest keys allowed stay finite. */
+    range_check("{\"keys\": [[-1e6, 0], [-999999.99999, 1], [1e6, 0.5]], \"interp\": \"monotone\"}", 3, &range_fail);
+    range_check("{\"keys\": [[0, 0], [1e-6, 1], [2e-6, 0], [1e6, 1]], \"interp\": \"monotone\"}", 3, &range_fail);
     range_check("{\"generator\": \"constant\", \"value\": 0.25}", 3, &range_fail);
     range_check("{\"generator\": \"ease_in_out\", \"from\": 1, \"to\": 0, \"start\": 0.5, \"duration\": 1}", 3, &range_fail);
     range_check("{\"generator\": \"pulse\", \"low\": 0.1, \"high\": 0.9, \"period\": 0.7, \"duty\": 0.3, \"ramp\": 0.1}", 5, &range_fail);
@@ -116,6 +119,12 @@ int main(void) {
         {"{\"generator\": \"sine\"}", "generator", "unknown generator 'sine' (expected constant, ease_in_out, pulse, random_walk)"},
         {"{\"generator\": \"constant\", \"valu\": 1}", "valu", "unknown key 'valu'"},
         {"[1, 2", "", "not valid JSON"},
+        /* Spans that overflowed the interpolation to NaN, and their kin. */
+        {"{\"keys\": [[-1e308, 0], [1e308, 1]], \"interp\": \"monotone\"}", "keys[0][0]",
+         "key time -1e+308 s is outside [-1e+06, 1e+06]"},
+        {"{\"keys\": [[0, 0], [1e-320, 1]]}", "keys[1][0]", "key times must be at least 1e-06 s apart (9.99989e-321 after 0)"},
+        {"{\"generator\": \"ease_in_out\", \"start\": 1e308}", "start", "expected a number in [0, 1e+06], got 1e+308"},
+        {"{\"generator\": \"random_walk\", \"tau\": 1e300}", "tau", "expected a number in [0.01, 1e+06], got 1e+300"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         fg_eerr e = {{0}};

@@ -299,7 +299,13 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
         if ((rc = fg_edb_get_markers(db, &m, err))) goto done;
         char buf[32];
         if ((rc = fg_edb_get_meta(db, "fps", buf, sizeof buf, err))) goto done;
-        double have = atof(buf);
+        char *end;
+        double have = strtod(buf, &end);
+        if (end == buf || *end || !(have >= 10 && have <= 1000)) {
+            fg_eerr_set(err, "%s: bad fps '%s' in the database's meta (expected 10..1000)", dbp, buf);
+            rc = FG_EINVAL;
+            goto done;
+        }
         if (fps != 0 && fabs(fps - have) > 1e-9) {
             fg_eerr_set(err, "%s: the database runs at %g fps; --fps %g differs (takes are resampled to the database's rate)",
                         dbp, have, fps);

@@ -399,6 +399,17 @@ mk = os.path.join(W, "twice.csv")
 write_csv(mk, used_labels + [used_labels[3].upper()], [f + [f[3]] for f in fr[:20]], 100.0)
 bad_import("csv-marker-twice", [f"neutral:x:{mk}"], f"twice.csv: marker '{used_labels[3]}' is there twice")
 
+# A database whose rate is not a sane number (NaN sized the resampled take).
+for bad_fps in ("nan", "1e9", "100x"):
+    dbp = os.path.join(W, "badfps.db")
+    shutil.copy(os.path.join(W, "batch.db"), dbp)
+    con = sqlite3.connect(dbp)
+    con.execute("UPDATE meta SET value = ? WHERE key = 'fps'", (bad_fps,))
+    con.commit()
+    con.close()
+    bad_import(f"db-fps-{bad_fps}", [f"neutral:x:{good_mk}"], f"badfps.db: bad fps '{bad_fps}' in the database's meta",
+               db=dbp)
+
 # Takes shorter than one patch import fine; the sampler says why it cannot use them.
 short = os.path.join(W, "short.db")
 mk = os.path.join(W, "short.c3d")

@@ -15,6 +15,10 @@
  * layout flags it lost (or --lost names it when the database is created);
  * a missing (NaN, C3D invalid-residual) sample of a used marker is an
  * error naming file, marker and frame — gaps are not silently invented.
+ * Samples and rates outside the bounds of fg_tracks.h (coordinates within
+ * ±1e5 mm, 10..10000 fps, 2 frames to 120 s; CSV rows exactly as wide as
+ * the header) are refused where they are read; a take must also give at
+ * least 2 frames at the database's rate.
  * The file is created if missing; every take is added in one transaction
  * (a failure adds none), and a previous build is cleared as stale. */
 #ifndef FG_EIMPORT_H

@@ -16,3 +16,12 @@ fg_add_reader_fuzzer(NAME csv
   SEEDS tests/fuzz/seeds/csv
   DICT tests/fuzz/csv.dict
   MAX_LEN 8192)
+
+# The intensity curve's JSON (an fg.intensity.curve param of a graph file).
+fg_add_reader_fuzzer(NAME curve
+  SOURCES tests/fuzz/fuzz_curve.c plugins/expression/fg_curve.c plugins/expression/fg_eutil.c
+  INCLUDES plugins/expression
+  LIBS -lcjson -lm
+  SEEDS tests/fuzz/seeds/curve
+  DICT tests/fuzz/curve.dict
+  MAX_LEN 4096)

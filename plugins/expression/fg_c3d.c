@@ -53,6 +53,12 @@ typedef struct param {
     size_t count;        /* elements                          */
 } param;
 
+/* Text from the file goes into one-line messages: no control bytes. */
+static void printable(char *s) {
+    for (; *s; s++)
+        if ((unsigned char)*s < 0x20 || *s == 0x7f) *s = '?';
+}
+
 static void upper(char *s) {
     for (; *s; s++)
         if (*s >= 'a' && *s <= 'z') *s = (char)(*s - 'a' + 'A');
@@ -232,6 +238,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
         size_t len = p.count < 7 ? p.count : 7;
         memcpy(u, buf + p.data, len);
         for (int i = (int)len - 1; i >= 0 && (u[i] == ' ' || u[i] == 0); i--) u[i] = 0;
+        printable(u);
         if (strcmp(u, "m") == 0) unit = 1000;
         else if (strcmp(u, "cm") == 0) unit = 10;
         else if (strcmp(u, "mm") != 0 && u[0]) {
@@ -278,6 +285,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
             out->labels[got][L] = 0;
             for (int i = (int)L - 1; i >= 0 && (out->labels[got][i] == ' ' || out->labels[got][i] == 0); i--)
                 out->labels[got][i] = 0;
+            printable(out->labels[got]);
         }
     }
     for (; got < P; got++) snprintf(out->labels[got], sizeof out->labels[got], "unlabelled_%zu", got + 1);

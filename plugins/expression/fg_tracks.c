@@ -37,6 +37,16 @@ int fg_tracks_check_timing(const char *path, size_t frames, double rate, fg_eerr
 
 /* ---- CSV ---- */
 
+/* A cell as quoted in a one-line message: at most 40 bytes, no control
+ * bytes. */
+static const char *shown(const char *cell, char out[44]) {
+    size_t n = 0;
+    for (; cell[n] && n < 40; n++) out[n] = (unsigned char)cell[n] < 0x20 || cell[n] == 0x7f ? '?' : cell[n];
+    if (cell[n]) { memcpy(out + n, "...", 3); n += 3; }
+    out[n] = 0;
+    return out;
+}
+
 /* The next comma-separated cell of *p, trimmed; NULL after the last. */
 static char *next_cell(char **p) {
     char *s = *p;
@@ -71,6 +81,8 @@ static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, 
     h->time = -1;
     while ((cell = next_cell(&p)) != NULL) {
         size_t col = h->count + 1, n = strlen(cell);
+        for (char *q = cell; *q; q++) /* names go into one-line messages */
+            if ((unsigned char)*q < 0x20 || *q == 0x7f) *q = '?';
         if (h->count == cap) {
             cap = cap ? 2 * cap : 64;
             int *a = realloc(h->point, cap * sizeof *a);
@@ -138,11 +150,13 @@ static int read_number(const char *cell, const char *path, size_t row, size_t co
     errno = 0;
     double x = strtod(cell, &end);
     if (*end || end == cell) {
-        fg_eerr_set(err, "%s:%zu: column %zu: expected a number, got '%.40s'", path, row, col, cell);
+        char buf[44];
+        fg_eerr_set(err, "%s:%zu: column %zu: expected a number, got '%s'", path, row, col, shown(cell, buf));
         return FG_EINVAL;
     }
     if (errno == ERANGE || !isfinite(x)) {
-        fg_eerr_set(err, "%s:%zu: column %zu: '%.40s' is not a finite number", path, row, col, cell);
+        char buf[44];
+        fg_eerr_set(err, "%s:%zu: column %zu: '%s' is not a finite number", path, row, col, shown(cell, buf));
         return FG_EINVAL;
     }
     *v = x;
@@ -157,8 +171,9 @@ static int read_row(char *line, const char *path, size_t row, const csv_cols *h,
     size_t c = 0;
     while ((cell = next_cell(&p)) != NULL) {
         if (c == h->count) {
-            fg_eerr_set(err, "%s:%zu: column %zu: an extra cell '%.40s' (the header has %zu columns)", path, row, c + 1,
-                        cell, h->count);
+            char buf[44];
+            fg_eerr_set(err, "%s:%zu: column %zu: an extra cell '%s' (the header has %zu columns)", path, row, c + 1,
+                        shown(cell, buf), h->count);
             return FG_EINVAL;
         }
         if (c == (size_t)h->time || h->point[c] >= 0) {

@@ -399,6 +399,21 @@ mk = os.path.join(W, "twice.csv")
 write_csv(mk, used_labels + [used_labels[3].upper()], [f + [f[3]] for f in fr[:20]], 100.0)
 bad_import("csv-marker-twice", [f"neutral:x:{mk}"], f"twice.csv: marker '{used_labels[3]}' is there twice")
 
+# Text from the file is quoted without control bytes (one-line messages).
+mk = os.path.join(W, "ctl.c3d")
+frb = [list(f) + [(1.0, 2.0, 3.0)] for f in fr]
+frb[6][-1] = (1e30, 2.0, 3.0)
+open(mk, "wb").write(c3d_bytes(used_labels + ["EX\nTRA\x1b"], frb, 100.0))
+bad_import("c3d-control-label", [f"neutral:x:{mk}"], "ctl.c3d: frame 7, marker 'EX?TRA?': x = 1e+30 mm")
+mk = os.path.join(W, "ctl.csv")
+write_csv(mk, used_labels, fr[:20], 100.0)
+lines = open(mk).read().splitlines()
+cells = lines[3].split(",")
+cells[4] = "1\x1b[2J\r2"
+lines[3] = ",".join(cells)
+open(mk, "w", newline="").write("\n".join(lines) + "\n")
+bad_import("csv-control-cell", [f"neutral:x:{mk}"], "ctl.csv:4: column 5: expected a number, got '1?[2J?2'")
+
 # A database whose rate is not a sane number (NaN sized the resampled take).
 for bad_fps in ("nan", "1e9", "100x"):
     dbp = os.path.join(W, "badfps.db")

@@ -36,17 +36,18 @@ static void monotone_tangents(const double *t, const double *v, double *m, size_
         else if (i + 1 == n) m[i] = dl;
         else m[i] = (dl * dr <= 0) ? 0 : (dl + dr) / 2;
     }
+    /* The limit |(m_i, m_i+1)| <= 3 |d| is applied without dividing by d:
+     * m / d overflows to infinity for a tiny (subnormal) secant slope d,
+     * and the tangents then became NaN. */
     for (size_t i = 0; i + 1 < n; i++) {
         double d = (v[i + 1] - v[i]) / (t[i + 1] - t[i]);
         if (d == 0) { m[i] = m[i + 1] = 0; continue; }
-        double a = m[i] / d, b = m[i + 1] / d;
-        if (a < 0) { m[i] = 0; a = 0; }
-        if (b < 0) { m[i + 1] = 0; b = 0; }
-        double s = a * a + b * b;
-        if (s > 9) {
-            double tau = 3 / sqrt(s);
-            m[i] = tau * a * d;
-            m[i + 1] = tau * b * d;
+        if (m[i] != 0 && (m[i] < 0) != (d < 0)) m[i] = 0;
+        if (m[i + 1] != 0 && (m[i + 1] < 0) != (d < 0)) m[i + 1] = 0;
+        double r = hypot(m[i], m[i + 1]), lim = 3 * fabs(d);
+        if (r > lim) {
+            m[i] *= lim / r;
+            m[i + 1] *= lim / r;
         }
     }
 }

@@ -62,6 +62,8 @@ int main(void) {
     /* The widest span and the closest keys allowed stay finite. */
     range_check("{\"keys\": [[-1e6, 0], [-999999.99999, 1], [1e6, 0.5]], \"interp\": \"monotone\"}", 3, &range_fail);
     range_check("{\"keys\": [[0, 0], [1e-6, 1], [2e-6, 0], [1e6, 1]], \"interp\": \"monotone\"}", 3, &range_fail);
+    /* A subnormal value: its tiny secant slopes overflowed the limiter. */
+    range_check("{\"keys\": [[0, 0], [0.7, 11e-320], [1, 0.2], [1.1, 1]], \"interp\": \"monotone\"}", 3, &range_fail);
     range_check("{\"generator\": \"constant\", \"value\": 0.25}", 3, &range_fail);
     range_check("{\"generator\": \"ease_in_out\", \"from\": 1, \"to\": 0, \"start\": 0.5, \"duration\": 1}", 3, &range_fail);
     range_check("{\"generator\": \"pulse\", \"low\": 0.1, \"high\": 0.9, \"period\": 0.7, \"duty\": 0.3, \"ramp\": 0.1}", 5, &range_fail);

@@ -3,7 +3,7 @@
  * the input is a whole C3D file.  Any crash, leak or sanitizer report is a
  * failure, and so is an accepted file that breaks the reader's promises
  * (fg_tracks.h: enough frames, a rate and duration in bounds, every sample
- * NaN or a coordinate within the bounds).
+ * NaN or a coordinate within the bounds, labels without control bytes).
  */
 #include "fg_c3d.h"
 #include "fg_tracks.h"
@@ -21,6 +21,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
             abort();
         for (size_t i = 0; i < c.points * c.frames * 3; i++)
             if (!isnan(c.xyz[i]) && !(fabsf(c.xyz[i]) <= FG_TRACKS_MAX_MM)) abort();
+        for (size_t k = 0; k < c.points; k++) /* labels reach one-line messages */
+            for (const char *q = c.labels[k]; *q; q++)
+                if ((unsigned char)*q < 0x20 || *q == 0x7f) abort();
     }
     fg_c3d_free(&c);
     return 0;

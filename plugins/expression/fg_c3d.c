@@ -243,7 +243,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
         else if (strcmp(u, "cm") == 0) unit = 10;
         else if (strcmp(u, "mm") != 0 && u[0]) {
             fg_eerr_set(err, "%s: POINT:UNITS '%s' (expected mm, cm or m)", path, u);
-                return FG_EINVAL;
+            return FG_EINVAL;
         }
     }
     if (points <= 0 || points > 100000) {

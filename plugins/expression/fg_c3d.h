@@ -6,12 +6,15 @@
  * POINT:SCALE, POINT:UNITS, POINT:DATA_START, ANALOG:USED/RATE to skip the
  * analog samples) and the 3-D data, integer (scaled) or float, from
  * Intel, DEC or MIPS processors.  A sample whose residual word is negative
- * (the C3D "invalid point" flag) comes back as NaN.  Units: metres and
- * centimetres are converted to millimetres.
+ * (the C3D "invalid point" flag) or with a NaN coordinate comes back as
+ * NaN.  Units: metres and centimetres are converted to millimetres.
  *
  * Every offset and count is checked against the file size: a truncated or
  * corrupted file gives an error naming the file and what was wrong, never
- * a read past the buffer. */
+ * a read past the buffer.  The take must keep to the bounds of fg_tracks.h
+ * (rate, frames, duration; a valid sample's coordinates, else an error
+ * naming the frame and marker); POINT:USED and POINT:DATA_START must be
+ * whole numbers in range. */
 #ifndef FG_C3D_H
 #define FG_C3D_H
 #include <stddef.h>

@@ -3,7 +3,6 @@
 #include "fg_tracks.h"
 
 #include <facegraph/plugin.h>
-#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -179,11 +178,8 @@ void fg_c3d_free(fg_c3d *c) {
 
 int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno));
-        return FG_EINVAL;
-    }
+    FILE *f = fg_tracks_open(path, err);
+    if (!f) return FG_EINVAL;
     unsigned char *buf = NULL;
     size_t n = 0, cap = 0;
     int rc = FG_OK;

@@ -3,10 +3,13 @@
 
 #include <facegraph/plugin.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "fg_c3d.h"
 
@@ -33,6 +36,27 @@ int fg_tracks_check_timing(const char *path, size_t frames, double rate, fg_eerr
         return FG_EINVAL;
     }
     return FG_OK;
+}
+
+FILE *fg_tracks_open(const char *path, fg_eerr *err) {
+    /* O_NONBLOCK: opening a FIFO must not wait for a writer. */
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    struct stat st;
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        fg_eerr_set(err, "%s: not a regular file", path);
+        close(fd);
+        return NULL;
+    }
+    FILE *f = fdopen(fd, "rb");
+    if (!f) {
+        fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno));
+        close(fd);
+    }
+    return f;
 }
 
 /* ---- CSV ---- */
@@ -284,8 +308,8 @@ int fg_tracks_read(const char *path, fg_tracks *t, fg_eerr *err) {
         return FG_OK;
     }
     if (ends_with(path, ".csv")) {
-        FILE *f = fopen(path, "r");
-        if (!f) { fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno)); return FG_EINVAL; }
+        FILE *f = fg_tracks_open(path, err);
+        if (!f) return FG_EINVAL;
         int rc = fg_tracks_read_csv(f, path, t, err);
         fclose(f);
         return rc;

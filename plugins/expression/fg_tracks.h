@@ -38,6 +38,9 @@ typedef struct fg_tracks {
     float *xyz;         /* frames × points × 3 mm, NaN = missing */
 } fg_tracks;
 
+/* Open a capture file for reading: a regular file only (a FIFO or device
+ * would hang or never end), with the error set otherwise. */
+FILE *fg_tracks_open(const char *path, fg_eerr *err);
 /* Read a .c3d or .csv file (by its extension). */
 int fg_tracks_read(const char *path, fg_tracks *t, fg_eerr *err);
 /* Read a CSV track from an open stream; `path` names it in errors. */

@@ -414,6 +414,16 @@ lines[3] = ",".join(cells)
 open(mk, "w", newline="").write("\n".join(lines) + "\n")
 bad_import("csv-control-cell", [f"neutral:x:{mk}"], "ctl.csv:4: column 5: expected a number, got '1?[2J?2'")
 
+# Capture files are regular files: a FIFO would block the import forever.
+for ext in ("c3d", "csv"):
+    mk = os.path.join(W, f"fifo.{ext}")
+    os.mkfifo(mk)
+    bad_import(f"{ext}-fifo", [f"neutral:x:{mk}"], f"fifo.{ext}: not a regular file")
+    os.remove(mk)
+mk = os.path.join(W, "dir.csv")
+os.mkdir(mk)
+bad_import("csv-directory", [f"neutral:x:{mk}"], "dir.csv: not a regular file")
+
 # A database whose rate is not a sane number (NaN sized the resampled take).
 for bad_fps in ("nan", "1e9", "100x"):
     dbp = os.path.join(W, "badfps.db")

@@ -223,7 +223,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
          last = (uint16_t)i16(&r, 8), data_block = (uint16_t)i16(&r, 16);
     double scale = f32(&r, 12), rate = f32(&r, 20);
     param p;
-    if (param_int(&r, pstart, path, "POINT", "USED", 1, 100000, &points, err) < 0 ||
+    if (param_int(&r, pstart, path, "POINT", "USED", 1, FG_TRACKS_MAX_POINTS, &points, err) < 0 ||
         param_real(&r, pstart, path, "POINT", "SCALE", &scale, err) < 0 ||
         param_real(&r, pstart, path, "POINT", "RATE", &rate, err) < 0 ||
         param_int(&r, pstart, path, "POINT", "DATA_START", 1, 65535, &data_block, err) < 0)
@@ -242,7 +242,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
             return FG_EINVAL;
         }
     }
-    if (points <= 0 || points > 100000) {
+    if (points <= 0 || points > FG_TRACKS_MAX_POINTS) {
         fg_eerr_set(err, "%s: %ld 3-D points (POINT:USED)", path, points);
         return FG_EINVAL;
     }

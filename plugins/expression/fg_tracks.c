@@ -91,17 +91,65 @@ typedef struct csv_cols {
     int *axis;    /* per column: 0 x, 1 y, 2 z                      */
 } csv_cols;
 
-static int add_point(fg_tracks *t, const char *name) {
-    char (*g)[32] = realloc(t->labels, (t->points + 1) * sizeof *g);
-    if (!g) return FG_ENOMEM;
-    t->labels = g;
-    snprintf(t->labels[t->points++], 32, "%s", name);
+/* A marker column of the header: <name>_<axis>. */
+typedef struct marker_col {
+    const char *name; /* into the header line */
+    int axis;
+    size_t col;
+} marker_col;
+
+static int marker_col_cmp(const void *a, const void *b) {
+    const marker_col *x = a, *y = b;
+    int c = strcmp(x->name, y->name);
+    if (c) return c;
+    if (x->axis != y->axis) return x->axis - y->axis;
+    return x->col < y->col ? -1 : x->col > y->col;
+}
+
+/* Points from the marker columns, sorted by name so that a name's columns
+ * are adjacent (n log n in the header's width): each name needs its x, y
+ * and z once. */
+static int header_points(marker_col *mc, size_t n, const char *path, csv_cols *h, fg_tracks *t, fg_eerr *err) {
+    qsort(mc, n, sizeof *mc, marker_col_cmp);
+    size_t names = 0;
+    for (size_t i = 0; i < n; i++) names += i == 0 || strcmp(mc[i].name, mc[i - 1].name) != 0;
+    if (names > FG_TRACKS_MAX_POINTS) {
+        fg_eerr_set(err, "%s:1: %zu markers (at most %d)", path, names, FG_TRACKS_MAX_POINTS);
+        return FG_EINVAL;
+    }
+    t->labels = calloc(names ? names : 1, sizeof *t->labels);
+    if (!t->labels) return FG_ENOMEM;
+    for (size_t i = 0; i < n;) {
+        size_t j = i;
+        while (j < n && strcmp(mc[j].name, mc[i].name) == 0) j++;
+        for (size_t q = i + 1; q < j; q++)
+            if (mc[q].axis == mc[q - 1].axis) {
+                fg_eerr_set(err, "%s:1: column %zu: '%s_%c' repeats column %zu", path, mc[q].col + 1, mc[q].name,
+                            'x' + mc[q].axis, mc[q - 1].col + 1);
+                return FG_EINVAL;
+            }
+        for (int ax = 0; ax < 3; ax++)
+            if (i + (size_t)ax >= j || mc[i + (size_t)ax].axis != ax) {
+                /* A missing axis would read as a gap in every frame, far
+                 * from where the header went wrong. */
+                fg_eerr_set(err, "%s:1: marker '%s' has no '%s_%c' column", path, mc[i].name, mc[i].name, 'x' + ax);
+                return FG_EINVAL;
+            }
+        for (size_t q = i; q < j; q++) {
+            h->point[mc[q].col] = (int)t->points;
+            h->axis[mc[q].col] = mc[q].axis;
+        }
+        snprintf(t->labels[t->points++], sizeof t->labels[0], "%s", mc[i].name);
+        i = j;
+    }
     return FG_OK;
 }
 
 static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, fg_eerr *err) {
     char *p = line, *cell;
-    size_t cap = 0;
+    size_t cap = 0, nmc = 0;
+    marker_col *mc = NULL;
+    int rc = FG_EINVAL;
     h->time = -1;
     while ((cell = next_cell(&p)) != NULL) {
         size_t col = h->count + 1, n = strlen(cell);
@@ -110,18 +158,21 @@ static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, 
         if (h->count == cap) {
             cap = cap ? 2 * cap : 64;
             int *a = realloc(h->point, cap * sizeof *a);
-            if (!a) return FG_ENOMEM;
+            if (!a) { rc = FG_ENOMEM; goto done; }
             h->point = a;
             int *b = realloc(h->axis, cap * sizeof *b);
-            if (!b) return FG_ENOMEM;
+            if (!b) { rc = FG_ENOMEM; goto done; }
             h->axis = b;
+            marker_col *m = realloc(mc, cap * sizeof *m);
+            if (!m) { rc = FG_ENOMEM; goto done; }
+            mc = m;
         }
         h->point[h->count] = h->axis[h->count] = -1;
         if (strcasecmp(cell, "time") == 0) {
             if (h->time >= 0) {
                 fg_eerr_set(err, "%s:1: column %zu: a second 'time' column (the first is column %d)", path, col,
                             h->time + 1);
-                return FG_EINVAL;
+                goto done;
             }
             h->time = (int)h->count;
         } else if (n > 2 && cell[n - 2] == '_' && strchr("xyzXYZ", cell[n - 1])) {
@@ -130,39 +181,21 @@ static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, 
             if (n - 2 > 31) {
                 fg_eerr_set(err, "%s:1: column %zu: marker name '%.40s...' is longer than 31 characters", path, col,
                             cell);
-                return FG_EINVAL;
+                goto done;
             }
-            size_t k = 0;
-            while (k < t->points && strcmp(t->labels[k], cell) != 0) k++;
-            if (k == t->points && add_point(t, cell)) return FG_ENOMEM;
-            for (size_t c = 0; c < h->count; c++)
-                if (h->point[c] == (int)k && h->axis[c] == ax) {
-                    fg_eerr_set(err, "%s:1: column %zu: '%s_%c' repeats column %zu", path, col, cell, 'x' + ax, c + 1);
-                    return FG_EINVAL;
-                }
-            h->point[h->count] = (int)k;
-            h->axis[h->count] = ax;
+            mc[nmc++] = (marker_col){cell, ax, h->count};
         }
         h->count++;
     }
-    if (h->time < 0) { fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path); return FG_EINVAL; }
-    if (t->points == 0) {
+    if (h->time < 0) { fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path); goto done; }
+    if (nmc == 0) {
         fg_eerr_set(err, "%s:1: no marker columns (<name>_x, <name>_y, <name>_z)", path);
-        return FG_EINVAL;
+        goto done;
     }
-    /* A marker needs all three axes: a missing one would read as a gap in
-     * every frame, far from where the header went wrong. */
-    for (size_t k = 0; k < t->points; k++) {
-        int have = 0;
-        for (size_t c = 0; c < h->count; c++)
-            if (h->point[c] == (int)k) have |= 1 << h->axis[c];
-        for (int ax = 0; ax < 3; ax++)
-            if (!(have & (1 << ax))) {
-                fg_eerr_set(err, "%s:1: marker '%s' has no '%s_%c' column", path, t->labels[k], t->labels[k], 'x' + ax);
-                return FG_EINVAL;
-            }
-    }
-    return FG_OK;
+    rc = header_points(mc, nmc, path, h, t, err);
+done:
+    free(mc);
+    return rc;
 }
 
 /* One number cell: NAN when empty or `nan` (a missing sample); an error

@@ -26,6 +26,7 @@
 #define FG_TRACKS_MAX_MM 1e5
 #define FG_TRACKS_MIN_RATE 10.0
 #define FG_TRACKS_MAX_RATE 10000.0
+#define FG_TRACKS_MAX_POINTS 100000 /* markers, as C3D's POINT:USED */
 #define FG_TRACKS_MIN_FRAMES 2
 #define FG_TRACKS_MAX_SECONDS 120.0
 /* The most frames a take within the bounds can have. */

@@ -8,7 +8,7 @@ Then bad input: missing markers, NaN and invalid-residual samples,
 truncated and non-C3D files, bad CSV cells, bad take specs, takes shorter
 than one patch — each a clear error naming the file, and a failed import
 adds nothing."""
-import argparse, hashlib, json, math, os, shutil, sqlite3, struct, subprocess, sys
+import argparse, hashlib, json, math, os, shutil, sqlite3, struct, subprocess, sys, time
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--runner", required=True)
@@ -423,6 +423,18 @@ for ext in ("c3d", "csv"):
 mk = os.path.join(W, "dir.csv")
 os.mkdir(mk)
 bad_import("csv-directory", [f"neutral:x:{mk}"], "dir.csv: not a regular file")
+
+# A wide header is read in n log n (its columns were matched pairwise).
+mk = os.path.join(W, "wide.csv")
+nw = 60000
+with open(mk, "w") as f:
+    f.write("time," + ",".join(f"m{i}_{a}" for i in range(nw) for a in "xyz") + "\n")
+    for r in range(2):
+        f.write(f"{r / 100}," + ",".join(["1"] * (3 * nw)) + "\n")
+t_wide = time.monotonic()
+bad_import("csv-wide", [f"neutral:x:{mk}"], f"wide.csv: no marker '{names[0]}'")
+t_wide = time.monotonic() - t_wide
+check(t_wide < 20, f"a {3 * nw}-column CSV refused in {t_wide:.1f} s (at most 20)")
 
 # A database whose rate is not a sane number (NaN sized the resampled take).
 for bad_fps in ("nan", "1e9", "100x"):

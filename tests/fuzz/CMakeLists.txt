@@ -47,49 +47,76 @@ math(EXPR fg_fuzz_timeout "${FG_FUZZ_SECONDS} + 45")
 set(fg_fuzz_runner ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh)
 set(fg_fuzz_cflags -std=c11 -O1 -g -fno-omit-frame-pointer
     -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+# The readers' objects: instrumented for libFuzzer, linked with its main.
+set(fg_fuzz_compile_flags -O1 -g -fno-omit-frame-pointer
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+set(fg_fuzz_link_flags -fsanitize=fuzzer,address,undefined)
+find_program(FG_CLANGXX14 NAMES clang++-14)
 
-# fg_add_reader_fuzzer(NAME name SOURCES file.c...
-#                      [INCLUDES dir...] [DEFINES NAME=VALUE...] [LIBS -lfoo...]
-#                      [SEEDS dir...] [DICT file] [MAX_LEN bytes])
+# fg_add_reader_fuzzer(NAME name SOURCES file.c|file.cc...
+#                      [INCLUDES dir...] [DEFINES NAME=VALUE...] [FLAGS flag...]
+#                      [LIBS -lfoo...] [SEEDS dir...] [DICT file] [MAX_LEN bytes])
 # Builds fuzz_<name> from SOURCES (the fuzz target first, then the reader's
-# own .c files; relative paths, here and in INCLUDES, SEEDS and DICT, are
-# from the repository root) with clang-14,
-# libFuzzer, ASan and UBSan, and adds the ctest `fuzz.<name>`: run_fuzz.sh
-# fuzzes it for FG_FUZZ_SECONDS from the files in SEEDS (committed seeds
-# under tests/fuzz/seeds/<name>/; tests/fuzz/regressions/<name>/, the inputs
-# that once failed, is always added when it exists) and fails on any crash,
-# leak, timeout or out-of-memory.  The SDK headers are always on the
-# include path; the headers of every INCLUDES dir rebuild the target.
+# own files; relative paths, here and in INCLUDES, SEEDS and DICT, are from
+# the repository root) with clang-14 / clang++-14 (.c as C11, .cc/.cpp as
+# C++17, each to its own object), libFuzzer, ASan and UBSan, and adds the
+# ctest `fuzz.<name>`: run_fuzz.sh fuzzes it for FG_FUZZ_SECONDS from the
+# files in SEEDS (committed seeds under tests/fuzz/seeds/<name>/;
+# tests/fuzz/regressions/<name>/, the inputs that once failed, is always
+# added when it exists) and fails on any crash, leak, timeout or
+# out-of-memory.  The SDK headers are always on the include path; the
+# headers of every INCLUDES dir rebuild the target.
 function(fg_add_reader_fuzzer)
-  cmake_parse_arguments(F "" "NAME;DICT;MAX_LEN" "SOURCES;INCLUDES;DEFINES;LIBS;SEEDS" ${ARGN})
+  cmake_parse_arguments(F "" "NAME;DICT;MAX_LEN" "SOURCES;INCLUDES;DEFINES;FLAGS;LIBS;SEEDS" ${ARGN})
   if(NOT F_NAME OR NOT F_SOURCES)
     message(FATAL_ERROR "fg_add_reader_fuzzer: NAME and SOURCES are required")
   endif()
   set(bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${F_NAME})
-  set(srcs "")
-  foreach(s ${F_SOURCES})
-    if(NOT IS_ABSOLUTE ${s})
-      set(s ${PROJECT_SOURCE_DIR}/${s})
-    endif()
-    list(APPEND srcs ${s})
-  endforeach()
-  set(flags -I${PROJECT_SOURCE_DIR}/sdk/include)
-  set(deps ${srcs} ${PROJECT_SOURCE_DIR}/sdk/include/facegraph/plugin.h)
+  set(obj_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${F_NAME}.objs)
+  set(flags -I${PROJECT_SOURCE_DIR}/sdk/include ${F_FLAGS})
+  set(headers ${PROJECT_SOURCE_DIR}/sdk/include/facegraph/plugin.h)
   foreach(dir ${F_INCLUDES})
     if(NOT IS_ABSOLUTE ${dir})
       set(dir ${PROJECT_SOURCE_DIR}/${dir})
     endif()
     list(APPEND flags -I${dir})
-    file(GLOB headers ${dir}/*.h)
-    list(APPEND deps ${headers})
+    file(GLOB dir_headers ${dir}/*.h ${dir}/*.hpp)
+    list(APPEND headers ${dir_headers})
   endforeach()
   foreach(d ${F_DEFINES})
     list(APPEND flags -D${d})
   endforeach()
+  set(objs "")
+  set(linker ${FG_CLANG14})
+  set(i 0)
+  foreach(src ${F_SOURCES})
+    if(NOT IS_ABSOLUTE ${src})
+      set(src ${PROJECT_SOURCE_DIR}/${src})
+    endif()
+    get_filename_component(base ${src} NAME)
+    set(obj ${obj_dir}/${i}-${base}.o)
+    if(src MATCHES "\\.(cc|cpp|cxx)$")
+      if(NOT FG_CLANGXX14)
+        message(STATUS "tests/fuzz: clang++-14 not found: fuzz.${F_NAME} skipped")
+        return()
+      endif()
+      set(compiler ${FG_CLANGXX14} -std=c++17)
+      set(linker ${FG_CLANGXX14})
+    else()
+      set(compiler ${FG_CLANG14} -std=c11)
+    endif()
+    add_custom_command(OUTPUT ${obj}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${obj_dir}
+      COMMAND ${compiler} ${fg_fuzz_compile_flags} ${flags} -c ${src} -o ${obj}
+      DEPENDS ${src} ${headers}
+      COMMENT "fuzz_${F_NAME}: compiling ${base} (clang-14, ASan + UBSan)" VERBATIM)
+    list(APPEND objs ${obj})
+    math(EXPR i "${i} + 1")
+  endforeach()
   add_custom_command(OUTPUT ${bin}
-    COMMAND ${FG_CLANG14} ${fg_fuzz_cflags} ${flags} ${srcs} ${F_LIBS} -o ${bin}
-    DEPENDS ${deps}
-    COMMENT "Building fuzz_${F_NAME} (clang-14, libFuzzer + ASan + UBSan)" VERBATIM)
+    COMMAND ${linker} ${fg_fuzz_link_flags} ${objs} ${F_LIBS} -o ${bin}
+    DEPENDS ${objs}
+    COMMENT "Linking fuzz_${F_NAME} (libFuzzer + ASan + UBSan)" VERBATIM)
   add_custom_target(fg_fuzz_${F_NAME} ALL DEPENDS ${bin})
 
   set(args ${F_NAME} ${bin} ${CMAKE_CURRENT_BINARY_DIR}/run_${F_NAME} ${FG_FUZZ_SECONDS})

@@ -335,6 +335,8 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
     in_tx = 0;
     if (!rc) printf("%s: imported %zu take(s); run 'facegraph db build %s' to process them\n", dbp, nt, dbp);
 done:
+    /* Out-of-memory paths set no message; the first one set wins. */
+    if (rc == FG_ENOMEM) fg_eerr_set(err, "db import: out of memory");
     if (in_tx) fg_edb_rollback(db);
     fg_edb_close(db);
     if (rc && created) remove(dbp);

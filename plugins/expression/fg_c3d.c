@@ -1,7 +1,8 @@
 #include "fg_c3d.h"
 
+#include "fg_tracks.h"
+
 #include <facegraph/plugin.h>
-#include <errno.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -51,6 +52,12 @@ typedef struct param {
     size_t count;        /* elements                          */
 } param;
 
+/* Text from the file goes into one-line messages: no control bytes. */
+static void printable(char *s) {
+    for (; *s; s++)
+        if ((unsigned char)*s < 0x20 || *s == 0x7f) *s = '?';
+}
+
 static void upper(char *s) {
     for (; *s; s++)
         if (*s >= 'a' && *s <= 'z') *s = (char)(*s - 'a' + 'A');
@@ -62,10 +69,10 @@ static int find_param(const rd *r, size_t start, const char *group, const char *
     for (int pass = 0; pass < 2; pass++) {
         size_t off = start + 4;
         while (in_range(r, off, 2)) {
-            int nlen = abs((int8_t)r->b[off]);
+            int nlen = abs((int8_t)r->b[off]); /* negative: locked; -128 is 128 characters */
             int id = (int8_t)r->b[off + 1];
             if (nlen == 0 || !in_range(r, off + 2, (size_t)nlen + 2)) break;
-            char nm[128];
+            char nm[128 + 1];
             memcpy(nm, r->b + off + 2, (size_t)nlen);
             nm[nlen] = 0;
             upper(nm);
@@ -109,6 +116,59 @@ static double param_num(const rd *r, const param *p, size_t i) {
     }
 }
 
+/* GROUP:NAME's first value, which must be a whole number in lo..hi:
+ * 1 found (in *v), 0 absent, -1 bad (error set). */
+static int param_int(const rd *r, size_t start, const char *path, const char *group, const char *name, long lo,
+                     long hi, long *v, fg_eerr *err) {
+    param p;
+    int found = find_param(r, start, group, name, &p);
+    if (found == 0) return 0;
+    double x = found == 1 ? param_num(r, &p, 0) : NAN;
+    if (!(x >= (double)lo && x <= (double)hi && x == floor(x))) {
+        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a whole number in %ld..%ld)", path, group, name, x, lo, hi);
+        return -1;
+    }
+    *v = (long)x;
+    return 1;
+}
+
+/* GROUP:NAME's first value as a finite number: 1 found, 0 absent, -1 bad. */
+static int param_real(const rd *r, size_t start, const char *path, const char *group, const char *name, double *v,
+                      fg_eerr *err) {
+    param p;
+    int found = find_param(r, start, group, name, &p);
+    if (found == 0) return 0;
+    double x = found == 1 ? param_num(r, &p, 0) : NAN;
+    if (!isfinite(x)) {
+        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a finite number)", path, group, name, x);
+        return -1;
+    }
+    *v = x;
+    return 1;
+}
+
+/* One point sample at `o` (x, y, z, residual words) into d[3] in mm,
+ * scaled by `s`.  A negative residual is the C3D "invalid point" flag and
+ * a NaN coordinate a gap: both give NaN.  A sample no capture makes (a
+ * residual that is not a number, an infinite coordinate or one beyond
+ * FG_TRACKS_MAX_MM) returns -1 with the reason in `why`. */
+static int read_sample(const rd *r, size_t o, int is_float, double s, float d[3], char *why, size_t why_len) {
+    double v[4];
+    for (int c = 0; c < 4; c++) v[c] = is_float ? f32(r, o + (size_t)c * 4) : i16(r, o + (size_t)c * 2);
+    if (isnan(v[3])) {
+        snprintf(why, why_len, "the residual word is not a number");
+        return -1;
+    }
+    int missing = v[3] < 0 || isnan(v[0]) || isnan(v[1]) || isnan(v[2]);
+    for (int c = 0; c < 3 && !missing; c++)
+        if (!(fabs(v[c] * s) <= FG_TRACKS_MAX_MM)) {
+            snprintf(why, why_len, "%c = %g mm is outside +-%g mm", 'x' + c, v[c] * s, FG_TRACKS_MAX_MM);
+            return -1;
+        }
+    for (int c = 0; c < 3; c++) d[c] = missing ? NAN : (float)(v[c] * s);
+    return 0;
+}
+
 void fg_c3d_free(fg_c3d *c) {
     if (!c) return;
     free(c->labels);
@@ -118,11 +178,8 @@ void fg_c3d_free(fg_c3d *c) {
 
 int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     memset(out, 0, sizeof *out);
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        fg_eerr_set(err, "%s: cannot open: %s", path, strerror(errno));
-        return FG_EINVAL;
-    }
+    FILE *f = fg_tracks_open(path, err);
+    if (!f) return FG_EINVAL;
     unsigned char *buf = NULL;
     size_t n = 0, cap = 0;
     int rc = FG_OK;
@@ -140,64 +197,62 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     }
     fclose(f);
     if (rc) { free(buf); return rc; }
+    rc = fg_c3d_parse(buf, n, path, out, err);
+    free(buf);
+    return rc;
+}
+
+int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, fg_eerr *err) {
+    memset(out, 0, sizeof *out);
     rd r = {buf, n, PROC_INTEL};
     if (n < 512 || buf[1] != 0x50) {
         fg_eerr_set(err, "%s: not a C3D file (no 0x50 key in the header)", path);
-        free(buf);
         return FG_EINVAL;
     }
     size_t pstart = ((size_t)buf[0] - 1) * 512;
     if (buf[0] < 1 || !in_range(&r, pstart, 4)) {
         fg_eerr_set(err, "%s: truncated C3D file (parameter block %u is past the end)", path, buf[0]);
-        free(buf);
         return FG_EINVAL;
     }
     r.proc = buf[pstart + 3];
     if (r.proc != PROC_INTEL && r.proc != PROC_DEC && r.proc != PROC_MIPS) {
         fg_eerr_set(err, "%s: unknown C3D processor type %d (84 Intel, 85 DEC, 86 MIPS)", path, r.proc);
-        free(buf);
         return FG_EINVAL;
     }
     long points = i16(&r, 2), analog = (uint16_t)i16(&r, 4), first = (uint16_t)i16(&r, 6),
          last = (uint16_t)i16(&r, 8), data_block = (uint16_t)i16(&r, 16);
     double scale = f32(&r, 12), rate = f32(&r, 20);
     param p;
-    if (find_param(&r, pstart, "POINT", "USED", &p) == 1) points = (long)param_num(&r, &p, 0);
-    if (find_param(&r, pstart, "POINT", "SCALE", &p) == 1) scale = param_num(&r, &p, 0);
-    if (find_param(&r, pstart, "POINT", "RATE", &p) == 1) rate = param_num(&r, &p, 0);
-    if (find_param(&r, pstart, "POINT", "DATA_START", &p) == 1) data_block = (long)(uint16_t)param_num(&r, &p, 0);
+    if (param_int(&r, pstart, path, "POINT", "USED", 1, FG_TRACKS_MAX_POINTS, &points, err) < 0 ||
+        param_real(&r, pstart, path, "POINT", "SCALE", &scale, err) < 0 ||
+        param_real(&r, pstart, path, "POINT", "RATE", &rate, err) < 0 ||
+        param_int(&r, pstart, path, "POINT", "DATA_START", 1, 65535, &data_block, err) < 0)
+        return FG_EINVAL;
     double unit = 1;
     if (find_param(&r, pstart, "POINT", "UNITS", &p) == 1 && p.type == -1) {
         char u[8] = {0};
         size_t len = p.count < 7 ? p.count : 7;
         memcpy(u, buf + p.data, len);
         for (int i = (int)len - 1; i >= 0 && (u[i] == ' ' || u[i] == 0); i--) u[i] = 0;
+        printable(u);
         if (strcmp(u, "m") == 0) unit = 1000;
         else if (strcmp(u, "cm") == 0) unit = 10;
         else if (strcmp(u, "mm") != 0 && u[0]) {
             fg_eerr_set(err, "%s: POINT:UNITS '%s' (expected mm, cm or m)", path, u);
-            free(buf);
             return FG_EINVAL;
         }
     }
-    if (points <= 0 || points > 100000) {
+    if (points <= 0 || points > FG_TRACKS_MAX_POINTS) {
         fg_eerr_set(err, "%s: %ld 3-D points (POINT:USED)", path, points);
-        free(buf);
-        return FG_EINVAL;
-    }
-    if (!(rate > 0 && rate <= 100000)) {
-        fg_eerr_set(err, "%s: frame rate %g (POINT:RATE)", path, rate);
-        free(buf);
         return FG_EINVAL;
     }
     if (last < first || first < 1) {
         fg_eerr_set(err, "%s: frames %ld..%ld in the header", path, first, last);
-        free(buf);
         return FG_EINVAL;
     }
+    if (fg_tracks_check_timing(path, (size_t)(last - first + 1), rate, err)) return FG_EINVAL;
     if (!(isfinite(scale) && scale != 0)) {
         fg_eerr_set(err, "%s: point scale %g", path, scale);
-        free(buf);
         return FG_EINVAL;
     }
     size_t frames = (size_t)(last - first + 1), P = (size_t)points;
@@ -207,12 +262,11 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     if (data_block < 1 || !in_range(&r, dstart, 0) || (r.n - dstart) / per_frame < frames) {
         fg_eerr_set(err, "%s: truncated C3D file: %zu frames of %zu points need %zu bytes from block %ld, the file has %zu",
                     path, frames, P, frames * per_frame, data_block, r.n > dstart ? r.n - dstart : 0);
-        free(buf);
         return FG_EINVAL;
     }
     out->labels = calloc(P, sizeof *out->labels);
     out->xyz = malloc(frames * P * 3 * sizeof *out->xyz);
-    if (!out->labels || !out->xyz) { fg_c3d_free(out); free(buf); return FG_ENOMEM; }
+    if (!out->labels || !out->xyz) { fg_c3d_free(out); return FG_ENOMEM; }
     /* Labels: POINT:LABELS, then LABELS2, LABELS3... for more points. */
     size_t got = 0;
     for (int li = 1; got < P && li < 100; li++) {
@@ -227,6 +281,7 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
             out->labels[got][L] = 0;
             for (int i = (int)L - 1; i >= 0 && (out->labels[got][i] == ' ' || out->labels[got][i] == 0); i--)
                 out->labels[got][i] = 0;
+            printable(out->labels[got]);
         }
     }
     for (; got < P; got++) snprintf(out->labels[got], sizeof out->labels[got], "unlabelled_%zu", got + 1);
@@ -234,17 +289,16 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     for (size_t fr = 0; fr < frames; fr++) {
         size_t base = dstart + fr * per_frame;
         for (size_t k = 0; k < P; k++) {
-            size_t o = base + 4 * k * word;
-            double v[4];
-            for (int c = 0; c < 4; c++) v[c] = is_float ? f32(&r, o + (size_t)c * 4) : i16(&r, o + (size_t)c * 2);
-            float *d = out->xyz + (fr * P + k) * 3;
-            int invalid = v[3] < 0 || !isfinite(v[0]) || !isfinite(v[1]) || !isfinite(v[2]);
-            for (int c = 0; c < 3; c++) d[c] = invalid ? NAN : (float)(v[c] * s);
+            char why[96];
+            if (read_sample(&r, base + 4 * k * word, is_float, s, out->xyz + (fr * P + k) * 3, why, sizeof why)) {
+                fg_eerr_set(err, "%s: frame %zu, marker '%s': %s", path, fr + 1, out->labels[k], why);
+                fg_c3d_free(out);
+                return FG_EINVAL;
+            }
         }
     }
     out->points = P;
     out->frames = frames;
     out->rate = rate;
-    free(buf);
     return FG_OK;
 }

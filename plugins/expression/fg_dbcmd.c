@@ -42,7 +42,7 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     o.log = log_fn;
     int rc = fg_esim_run(tmp, &o, err);
     if (!rc && build) {
-        fg_ebuild_opts bo = {prog_fn, &p, log_fn};
+        fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
         prog p2 = {h, 0.8, 0.2};
         bo.progress_ctx = &p2;
@@ -190,7 +190,7 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
             return 0;
         }
         prog p = {h, 0, 1};
-        fg_ebuild_opts bo = {prog_fn, &p, log_fn};
+        fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
         rc = fg_ebuild_run(path, &bo, &rep, &err);
         if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }

@@ -331,6 +331,11 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     double *kn = NULL, *kt = NULL;
     int rc = fg_edb_open(path, 0, &db, err), in_tx = 0;
     if (rc) return rc;
+    /* One write transaction from the listing of the takes to the commit:
+     * an import cannot add a take the build would not see, and the file
+     * is marked built from exactly what was read. */
+    if ((rc = fg_edb_begin(db, err))) goto done;
+    in_tx = 1;
     if ((rc = fg_edb_get_markers(db, &m, err)) || (rc = fg_edb_list_takes(db, -1, &takes, &n, err))) goto done;
     size_t K = m.count, D = 3 * K;
     stable = calloc(K, 1);
@@ -412,8 +417,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
             goto done;
         }
     }
-    if ((rc = fg_edb_begin(db, err))) goto done;
-    in_tx = 1;
+    if (o && o->before_write && (rc = o->before_write(o->progress_ctx, path, err))) goto done;
     if ((rc = fg_edb_clear_processed(db, err)) ||
         (rc = fg_edb_put_reference(db, best_take, best_frame, ref, K, err)))
         goto done;
@@ -538,6 +542,9 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         char val[64];
         snprintf(val, sizeof val, "%lld %zu", (long long)best_take, best_frame);
         rc = fg_edb_set_meta(db, "build.reference", val, err);
+        char fp[160];
+        if (!rc) rc = fg_edb_takes_fingerprint(db, fp, sizeof fp, err);
+        if (!rc) rc = fg_edb_set_meta(db, "build.takes", fp, err);
     }
     if (!rc) rc = fg_edb_commit(db, err);
     in_tx = 0;

@@ -37,6 +37,9 @@ typedef struct fg_ebuild_opts {
     fg_progress_fn progress;
     void *progress_ctx;
     void (*log)(void *ctx, const char *msg);
+    /* Tests only: called (with progress_ctx) once every take is read,
+     * before anything is written; non-zero aborts the build. */
+    int (*before_write)(void *ctx, const char *path, fg_eerr *err);
 } fg_ebuild_opts;
 
 int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err);

@@ -124,6 +124,59 @@ int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
     return FG_OK;
 }
 
+/* A process killed while writing (kill -9, a crash, power loss) leaves a
+ * hot journal that a read-only connection cannot roll back.  Rolling it
+ * back is what SQLite does for the next writer: a read-write connection
+ * reads once and closes.  FG_OK if the journal is gone. */
+static int roll_back_hot_journal(const char *path, fg_eerr *err) {
+    sqlite3 *rw = NULL;
+    int rc = sqlite3_open_v2(path, &rw, SQLITE_OPEN_READWRITE, NULL);
+    if (rc == SQLITE_OK) {
+        sqlite3_busy_timeout(rw, 2000);
+        rc = sqlite3_exec(rw, "PRAGMA user_version", NULL, NULL, NULL);
+    }
+    if (rc != SQLITE_OK)
+        fg_eerr_set(err, "%s: an interrupted write (a killed 'db build' or 'db import') left the journal %s-journal,"
+                    " which cannot be rolled back here (%s); run 'facegraph db build %s' where the file is writable",
+                    path, path, rw ? sqlite3_errmsg(rw) : "out of memory", path);
+    sqlite3_close(rw);
+    return rc == SQLITE_OK ? FG_OK : FG_EIO;
+}
+
+/* Open the connection and read the schema version (the first read: where
+ * a non-database, a damaged header or a hot journal shows). */
+static int open_and_read_version(fg_edb *db, int readonly, int *version, fg_eerr *err) {
+    int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+    for (int attempt = 0;; attempt++) {
+        if (sqlite3_open_v2(db->path, &db->sql, flags, NULL) != SQLITE_OK) {
+            sql_fail(db, err, "cannot open");
+            return FG_EINVAL;
+        }
+        sqlite3_busy_timeout(db->sql, 2000);
+        sqlite3_stmt *st = NULL;
+        int s = sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL);
+        if (s == SQLITE_OK && (s = sqlite3_step(st)) == SQLITE_ROW) {
+            *version = sqlite3_column_int(st, 0);
+            sqlite3_finalize(st);
+            return FG_OK;
+        }
+        sqlite3_finalize(st);
+        int ext = sqlite3_extended_errcode(db->sql);
+        if (ext == SQLITE_READONLY_ROLLBACK && attempt == 0) {
+            sqlite3_close(db->sql);
+            db->sql = NULL;
+            if (roll_back_hot_journal(db->path, err)) return FG_EIO;
+            continue;
+        }
+        if ((ext & 0xff) == SQLITE_BUSY)
+            fg_eerr_set(err, "%s: locked by another process for longer than 2 s (%s)", db->path,
+                        sqlite3_errmsg(db->sql));
+        else
+            fg_eerr_set(err, "%s: not a readable SQLite database (%s)", db->path, sqlite3_errmsg(db->sql));
+        return FG_EINVAL;
+    }
+}
+
 int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     *out = NULL;
     struct stat sb;
@@ -134,26 +187,17 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     fg_edb *db = calloc(1, sizeof *db);
     if (!db) return FG_ENOMEM;
     snprintf(db->path, sizeof db->path, "%s", path);
-    int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
-    int rc = FG_EINVAL;
-    if (sqlite3_open_v2(path, &db->sql, flags, NULL) != SQLITE_OK) {
-        sql_fail(db, err, "cannot open");
-        goto fail;
-    }
-    sqlite3_busy_timeout(db->sql, 2000);
+    int version = 0, rc = open_and_read_version(db, readonly, &version, err);
+    if (rc) goto fail;
+    rc = FG_EINVAL;
     /* Readers touch few pages, most once (the sampler's blobs): a small
      * page cache is reused instead of faulting in 2 MB of fresh memory. */
     if (readonly) sqlite3_exec(db->sql, "PRAGMA cache_size=8", NULL, NULL, NULL);
+    /* Writers keep the file in rollback-journal mode (a file another tool
+     * switched to WAL is switched back, its -wal checkpointed): one file
+     * plus a journal that only exists while a write is in progress. */
+    if (!readonly && exec(db, "PRAGMA journal_mode=DELETE", err)) goto fail;
     sqlite3_stmt *st = NULL;
-    /* The first read is where a non-database or a damaged header shows. */
-    if (sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL) != SQLITE_OK ||
-        sqlite3_step(st) != SQLITE_ROW) {
-        fg_eerr_set(err, "%s: not a readable SQLite database (%s)", path, sqlite3_errmsg(db->sql));
-        sqlite3_finalize(st);
-        goto fail;
-    }
-    int version = sqlite3_column_int(st, 0);
-    sqlite3_finalize(st);
     /* One pass over the schema instead of a query per table. */
     unsigned have = 0;
     if (sqlite3_prepare_v2(db->sql, "SELECT name FROM sqlite_master WHERE type='table'", -1, &st, NULL) !=
@@ -222,7 +266,13 @@ void fg_edb_close(fg_edb *db) {
     free(db);
 }
 
-int fg_edb_begin(fg_edb *db, fg_eerr *err) { return exec(db, "BEGIN IMMEDIATE;", err); }
+int fg_edb_begin(fg_edb *db, fg_eerr *err) {
+    int rc = exec(db, "BEGIN IMMEDIATE;", err);
+    if (rc && (sqlite3_errcode(db->sql) & 0xff) == SQLITE_BUSY)
+        fg_eerr_set(err, "%s: another process is writing it (a 'db build' or 'db import'); try again when it is done",
+                    db->path);
+    return rc;
+}
 int fg_edb_commit(fg_edb *db, fg_eerr *err) { return exec(db, "COMMIT;", err); }
 void fg_edb_rollback(fg_edb *db) { sqlite3_exec(db->sql, "ROLLBACK;", NULL, NULL, NULL); }
 
@@ -803,6 +853,51 @@ int fg_edb_is_built(fg_edb *db) {
     return built;
 }
 
+/* ---- what a build was made from ---- */
+
+static uint64_t fnv1a(uint64_t h, const void *data, size_t n) {
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "SELECT id, emotion, sentence_id, fps, frames, markers FROM takes ORDER BY id", &st, err))
+        return FG_EIO;
+    uint64_t h = 14695981039346656037ull, count = 0, frames = 0;
+    sqlite3_int64 max_id = 0;
+    int s;
+    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+        char row[256];
+        const unsigned char *emo = sqlite3_column_text(st, 1);
+        int n = snprintf(row, sizeof row, "%lld %.32s %lld %.17g %lld %lld\n", (long long)sqlite3_column_int64(st, 0),
+                         emo ? (const char *)emo : "", (long long)sqlite3_column_int64(st, 2),
+                         sqlite3_column_double(st, 3), (long long)sqlite3_column_int64(st, 4),
+                         (long long)sqlite3_column_int64(st, 5));
+        h = fnv1a(h, row, (size_t)n < sizeof row ? (size_t)n : sizeof row - 1);
+        count++;
+        frames += (uint64_t)sqlite3_column_int64(st, 4);
+        max_id = sqlite3_column_int64(st, 0);
+    }
+    sqlite3_finalize(st);
+    if (s != SQLITE_DONE) return sql_fail(db, err, "reading takes");
+    snprintf(buf, len, "%llu takes, last id %lld, %llu frames, hash %016llx", (unsigned long long)count,
+             (long long)max_id, (unsigned long long)frames, (unsigned long long)h);
+    return FG_OK;
+}
+
+int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err) {
+    char built[160], now[160];
+    fg_eerr none = {{0}};
+    if (fg_edb_get_meta(db, "build.takes", built, sizeof built, &none)) return FG_OK;
+    int rc = fg_edb_takes_fingerprint(db, now, sizeof now, err);
+    if (rc || strcmp(built, now) == 0) return rc;
+    fg_eerr_set(err, "%s: built from other takes than it holds (built from %s; holds %s): the takes changed"
+                " after the build; rebuild it with 'facegraph db build %s'", db->path, built, now, db->path);
+    return FG_EINVAL;
+}
+
 /* ---- the sampler's index (schema 3) ---- */
 
 void fg_edb_sampler_free(fg_edb_sampler *x) {
@@ -996,6 +1091,10 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         fg_edb_close(db);
         return FG_EINVAL;
     }
+    if ((rc = fg_edb_check_built_takes(db, err))) {
+        fg_edb_close(db);
+        return rc;
+    }
     static const char *const q[2] = {"SELECT emotion FROM models", "SELECT emotion FROM sampler"};
     for (int k = 0; k < 2 && !rc; k++) {
         sqlite3_stmt *st;
@@ -1145,6 +1244,32 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
     }
 }
 
+/* A built file holds derived data for exactly its takes: the record of
+ * what the build read matches, and every expressive take with a neutral
+ * take of its sentence has its coefficients. */
+static void check_built_from(fg_edb *db, check_ctx *c) {
+    if (!fg_edb_is_built(db)) return;
+    char fp[160];
+    fg_eerr e = {{0}};
+    if (fg_edb_get_meta(db, "build.takes", fp, sizeof fp, &e))
+        problem(c, "built without a record of its takes (by an older facegraph); rebuild with 'facegraph db build'");
+    else if (fg_edb_check_built_takes(db, &e))
+        problem(c, "%s", e.msg + (strncmp(e.msg, c->path, strlen(c->path)) ? 0 : strlen(c->path) + 2));
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db->sql, "SELECT t.id, t.emotion FROM takes t WHERE t.emotion <> 'neutral'"
+                                    " AND EXISTS (SELECT 1 FROM takes n WHERE n.emotion = 'neutral'"
+                                    " AND n.sentence_id = t.sentence_id)"
+                                    " AND NOT EXISTS (SELECT 1 FROM coeffs k WHERE k.take_id = t.id) ORDER BY t.id",
+                           -1, &st, NULL) != SQLITE_OK) {
+        problem(c, "takes: cannot query: %s", sqlite3_errmsg(db->sql));
+        return;
+    }
+    while (sqlite3_step(st) == SQLITE_ROW)
+        problem(c, "take %lld (%s) is not in the build (no coefficients): it was added after 'db build'; rebuild",
+                (long long)sqlite3_column_int64(st, 0), (const char *)sqlite3_column_text(st, 1));
+    sqlite3_finalize(st);
+}
+
 int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err) {
     fg_edb *db;
     int rc = fg_edb_open(path, 1, &db, err);
@@ -1222,6 +1347,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
         sqlite3_finalize(st);
     }
     check_sampler(db, &c);
+    check_built_from(db, &c);
     if (sqlite3_prepare_v2(db->sql, "SELECT length(data) FROM reference", -1, &st, NULL) == SQLITE_OK) {
         if (sqlite3_step(st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
             problem(&c, "reference frame has %lld bytes, expected %zu",

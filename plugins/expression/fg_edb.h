@@ -180,6 +180,15 @@ void fg_edb_sampler_free(fg_edb_sampler *x);
  * for every emotion with a PCA model, of *samplers with a sampler index. */
 int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err);
 
+/* What a build is made from, as one line: the takes' count, largest id,
+ * frame total and a hash of every take row (id, emotion, sentence, fps,
+ * frames, markers).  `db build` stores it as meta build.takes. */
+int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err);
+/* FG_OK if the file's derived tables were built from exactly the takes it
+ * holds now (a file built before the record existed passes); FG_EINVAL
+ * naming both fingerprints and how to rebuild otherwise. */
+int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err);
+
 /* Remove everything `db build` derives (so build can run again). */
 int fg_edb_clear_processed(fg_edb *db, fg_eerr *err);
 /* 1 if the database has been built (has a reference frame and models). */

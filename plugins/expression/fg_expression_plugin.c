@@ -159,6 +159,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         rc = FG_EINVAL;
         goto fail;
     }
+    if ((rc = fg_edb_check_built_takes(db, &err))) goto fail;
     double fps = fg_param(p, "fps")->f > 0 ? fg_param(p, "fps")->f : dbfps;
     size_t F = (size_t)floor(T * fps) + 1, Fdb = (size_t)floor(T * dbfps) + 1;
     const size_t K5 = FG_EDB_PCA_DIMS, J = K5 + 1;

@@ -1,0 +1,173 @@
+/* The database against concurrent writers and killed writers:
+ *   - a take added while `db build` is between reading the takes and
+ *     writing what it derives from them is refused (the build holds the
+ *     write lock), or, if it got in, `db check` says the build misses it;
+ *   - a take added after a build (behind the importer's back) makes
+ *     `db check` fail naming the mismatch, and the sampler's probe refuse;
+ *   - a hot journal left by a writer killed mid-write (kill -9) is rolled
+ *     back by the next reader: the data reads as before the write. */
+#define _POSIX_C_SOURCE 200809L
+#include <facegraph/plugin.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <stdint.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "fg_ebuild.h"
+#include "fg_edb.h"
+#include "fg_esim.h"
+#include "fg_etest.h"
+
+typedef struct lines { char text[8192]; int count; } lines;
+static void collect(void *ctx, const char *l) {
+    lines *c = ctx;
+    size_t n = strlen(c->text);
+    snprintf(c->text + n, sizeof c->text - n, "%s\n", l);
+    c->count++;
+}
+
+/* Copy the first happy take (row, alignment, raw frames) as a new take,
+ * the way an import adds one, through a connection of its own.  Returns
+ * the SQLite result of the transaction (SQLITE_BUSY if a writer holds the
+ * lock); *id receives the new take's id. */
+static int add_take(const char *path, int busy_ms, int64_t *id) {
+    sqlite3 *c;
+    *id = -1;
+    if (sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) != SQLITE_OK) return SQLITE_CANTOPEN;
+    sqlite3_busy_timeout(c, busy_ms);
+    int rc = sqlite3_exec(c, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+    if (rc == SQLITE_OK)
+        rc = sqlite3_exec(c, "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
+                             " SELECT emotion, sentence_id, fps, frames, markers, 'added' FROM takes"
+                             " WHERE emotion = 'happy' ORDER BY id LIMIT 1", NULL, NULL, NULL);
+    if (rc == SQLITE_OK) {
+        *id = sqlite3_last_insert_rowid(c);
+        char q[512];
+        snprintf(q, sizeof q,
+                 "INSERT INTO alignments SELECT %lld, idx, symbol, t0, t1, cls FROM alignments WHERE take_id ="
+                 " (SELECT min(id) FROM takes WHERE emotion = 'happy');"
+                 "INSERT INTO raw_frames SELECT %lld, data FROM raw_frames WHERE take_id ="
+                 " (SELECT min(id) FROM takes WHERE emotion = 'happy'); COMMIT",
+                 (long long)*id, (long long)*id);
+        rc = sqlite3_exec(c, q, NULL, NULL, NULL);
+    }
+    if (rc != SQLITE_OK) sqlite3_exec(c, "ROLLBACK", NULL, NULL, NULL);
+    sqlite3_close(c);
+    return rc;
+}
+
+typedef struct race { int tried, rc; int64_t id; } race;
+static int add_during_build(void *ctx, const char *path, fg_eerr *err) {
+    (void)err;
+    race *r = ctx;
+    r->tried = 1;
+    r->rc = add_take(path, 0, &r->id);
+    return FG_OK;
+}
+
+static void make_db(const char *path) {
+    remove(path);
+    fg_esim_opts o;
+    fg_esim_defaults(&o);
+    o.sentences = 2;
+    o.seed = 5;
+    fg_eerr err = {{0}};
+    REQUIRE(fg_esim_run(path, &o, &err) == 0, "simulate: %s", err.msg);
+}
+
+static void test_take_added_during_build(const char *dir) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/race.db", dir);
+    make_db(path);
+    race r = {0, 0, -1};
+    fg_ebuild_opts bo = {NULL, &r, NULL, add_during_build};
+    fg_ebuild_report rep;
+    fg_eerr err = {{0}};
+    REQUIRE(fg_ebuild_run(path, &bo, &rep, &err) == 0, "build: %s", err.msg);
+    CHECK(r.tried, "the hook ran");
+    lines out = {{0}, 0};
+    int problems = fg_edb_check(path, collect, &out, &err);
+    /* Either the take was kept out until the build committed, or check
+     * must see that the build misses it: never a clean check of a build
+     * that lacks a take. */
+    CHECK(r.rc == SQLITE_BUSY, "a take added while the build reads was not refused (sqlite %d)", r.rc);
+    if (r.rc == SQLITE_OK)
+        CHECK(problems > 0, "check says ok though the build misses take %lld", (long long)r.id);
+    else
+        CHECK(problems == 0, "check after a clean build: %s", out.text);
+}
+
+static void test_take_added_after_build(const char *dir) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/after.db", dir);
+    make_db(path);
+    fg_ebuild_report rep;
+    fg_eerr err = {{0}};
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build: %s", err.msg);
+    lines out = {{0}, 0};
+    CHECK(fg_edb_check(path, collect, &out, &err) == 0, "fresh build: %s", out.text);
+    int64_t id;
+    REQUIRE(add_take(path, 2000, &id) == SQLITE_OK, "adding a take");
+    memset(&out, 0, sizeof out);
+    int problems = fg_edb_check(path, collect, &out, &err);
+    CHECK(problems > 0, "check says ok after a take was added behind the build");
+    CHECK(strstr(out.text, "built from other takes") != NULL, "check names the fingerprint mismatch: %s", out.text);
+    char want[64];
+    snprintf(want, sizeof want, "take %lld (happy) is not in the build", (long long)id);
+    CHECK(strstr(out.text, want) != NULL, "check names the missing take: %s", out.text);
+    unsigned models, samplers;
+    memset(&err, 0, sizeof err);
+    CHECK(fg_edb_probe(path, &models, &samplers, &err) == FG_EINVAL && strstr(err.msg, "facegraph db build"),
+          "the sampler's probe refuses a stale build: '%s'", err.msg);
+    /* A rebuild includes it. */
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "rebuild: %s", err.msg);
+    memset(&out, 0, sizeof out);
+    CHECK(fg_edb_check(path, collect, &out, &err) == 0, "after the rebuild: %s", out.text);
+}
+
+/* A writer killed mid-transaction, after its changes spilled to the file. */
+static void test_hot_journal(const char *dir) {
+    char path[512], journal[600];
+    snprintf(path, sizeof path, "%s/hot.db", dir);
+    snprintf(journal, sizeof journal, "%s-journal", path);
+    make_db(path);
+    fg_ebuild_report rep;
+    fg_eerr err = {{0}};
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build: %s", err.msg);
+    pid_t pid = fork();
+    REQUIRE(pid >= 0, "fork");
+    if (pid == 0) {
+        sqlite3 *c;
+        if (sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) != SQLITE_OK) _exit(3);
+        sqlite3_exec(c, "PRAGMA cache_size=2; BEGIN; DELETE FROM models;"
+                        " UPDATE raw_frames SET data = zeroblob(length(data));", NULL, NULL, NULL);
+        kill(getpid(), SIGKILL);
+        _exit(4);
+    }
+    int status;
+    waitpid(pid, &status, 0);
+    REQUIRE(WIFSIGNALED(status), "the writer was killed");
+    struct stat sb;
+    REQUIRE(stat(journal, &sb) == 0 && sb.st_size > 0, "the killed writer left a journal");
+    fg_edb *db = NULL;
+    memset(&err, 0, sizeof err);
+    CHECK(fg_edb_open(path, 1, &db, &err) == 0, "a reader opens it: %s", err.msg);
+    if (db) {
+        CHECK(fg_edb_is_built(db), "the data reads as before the killed write");
+        fg_edb_close(db);
+    }
+    CHECK(stat(journal, &sb) != 0, "the journal was rolled back");
+    lines out = {{0}, 0};
+    CHECK(fg_edb_check(path, collect, &out, &err) == 0, "check after recovery: %s %s", out.text, err.msg);
+}
+
+int main(int argc, char **argv) {
+    const char *dir = argc > 1 ? argv[1] : ".";
+    test_take_added_during_build(dir);
+    test_take_added_after_build(dir);
+    test_hot_journal(dir);
+    TEST_DONE();
+}

@@ -11,7 +11,7 @@ endforeach()
 # End to end through the runner (db commands, sampler, intensity, bad input)
 # and the importer (C3D and CSV fixtures written by the test itself).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
-foreach(t runner import)
+foreach(t runner import dbprocs)
   add_test(NAME expression.${t}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py --runner ${FG_RUNNER}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/${t}_work --plugins $<TARGET_FILE_DIR:fg_expression>)

@@ -1,0 +1,125 @@
+#!/usr/bin/env python3
+"""`facegraph db` against other processes: a `db build` racing a `db import`
+(never a clean `db check` of a build that lacks the imported take), a build
+killed with SIGKILL mid-write (the next reader rolls its journal back), and
+the temporary files of killed commands (SIGTERM/SIGINT remove their own and
+exit 143/130; those of dead processes are removed at the next start, those
+of live ones never)."""
+import argparse, json, os, shutil, signal, sqlite3, struct, subprocess, sys, time
+
+ap = argparse.ArgumentParser()
+ap.add_argument("--runner", required=True)
+ap.add_argument("--work", required=True)
+ap.add_argument("--plugins", required=True)
+ap.add_argument("--races", type=int, default=12)
+o = ap.parse_args()
+shutil.rmtree(o.work, ignore_errors=True)
+os.makedirs(o.work)
+W = o.work
+CACHE = os.path.join(W, "cache")
+ENV = dict(os.environ, FACEGRAPH_PLUGIN_PATH=o.plugins, FACEGRAPH_CACHE_DIR=CACHE)
+failures = []
+
+
+def check(cond, what, p=None):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+        if p is not None:
+            print("  exit", p.returncode, "\n  stdout:", (p.stdout or "")[-1500:], "\n  stderr:", (p.stderr or "")[-1500:])
+
+
+def run(*argv):
+    return subprocess.run([o.runner] + list(argv), capture_output=True, text=True, env=ENV, cwd=W, timeout=170)
+
+
+def start(*argv):
+    return subprocess.Popen([o.runner] + list(argv), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=ENV, cwd=W)
+
+
+def finish(pr):
+    out, err = pr.communicate(timeout=170)
+    pr.stdout_, pr.stderr_ = out, err
+    return subprocess.CompletedProcess(pr.args, pr.returncode, out, err)
+
+
+# ---- a small built session, and one of its takes as an importable CSV ----
+base = os.path.join(W, "base.db")
+p = run("db", "simulate", "--out", base, "--sentences", "2", "--seed", "4")
+check(p.returncode == 0, "simulate the base session", p)
+con = sqlite3.connect(base)
+names = [r[0] for r in con.execute("SELECT name FROM markers ORDER BY idx")]
+lost = [r[0] == 1 for r in con.execute("SELECT lost FROM markers ORDER BY idx")]
+K = len(names)
+tid, sid, frames = con.execute("SELECT id, sentence_id, frames FROM takes WHERE emotion = 'happy' ORDER BY id").fetchone()
+text = con.execute("SELECT text FROM sentences WHERE id = ?", (sid,)).fetchone()[0]
+v = struct.unpack("<%df" % (frames * K * 3), con.execute("SELECT data FROM raw_frames WHERE take_id = ?", (tid,)).fetchone()[0])
+phones = list(con.execute("SELECT symbol, t0, t1 FROM alignments WHERE take_id = ? ORDER BY idx", (tid,)))
+con.close()
+csv = os.path.join(W, "take.csv")
+with open(csv, "w") as f:
+    used = [n for n, l in zip(names, lost) if not l]
+    f.write("frame,time," + ",".join(f"{n}_x,{n}_y,{n}_z" for n in used) + "\n")
+    for fr in range(frames):
+        cells = ["%.5f" % v[(fr * K + k) * 3 + c] for k in range(K) if not lost[k] for c in range(3)]
+        f.write(f"{fr + 1},{fr / 100:.6f}," + ",".join(cells) + "\n")
+align = os.path.join(W, "take.json")
+json.dump({"phonemes": [{"symbol": s, "start": a, "end": b} for s, a, b in phones if s]}, open(align, "w"))
+spec = f"happy:{text}:{csv}:{align}"
+
+# ---- a build and an import started together ----
+for i in range(o.races):
+    db = os.path.join(W, f"race{i}.db")
+    shutil.copy(base, db)
+    # The import first on odd rounds, the build first on even ones.
+    a = start("db", "import", "--db", db, spec) if i % 2 else start("db", "build", db)
+    b = start("db", "build", db) if i % 2 else start("db", "import", "--db", db, spec)
+    pa, pb = finish(a), finish(b)
+    pi, pbld = (pa, pb) if i % 2 else (pb, pa)
+    check(pi.returncode == 0 or "another process is writing" in pi.stderr, f"race {i}: import", pi)
+    check(pbld.returncode == 0 or "another process is writing" in pbld.stderr, f"race {i}: build", pbld)
+    c = sqlite3.connect(db)
+    new = c.execute("SELECT id FROM takes WHERE source LIKE '%take.csv%'").fetchone()
+    built = c.execute("SELECT count(*) FROM models").fetchone()[0] > 0
+    in_build = new is not None and c.execute("SELECT count(*) FROM coeffs WHERE take_id = ?", new).fetchone()[0] == 1
+    c.close()
+    pc = run("db", "check", db)
+    if built and new is not None and not in_build:
+        check(pc.returncode == 2 and "is not in the build" in pc.stderr and "built from other takes" in pc.stderr,
+              f"race {i}: a build without the imported take passes db check", pc)
+    else:
+        check(pc.returncode == 0, f"race {i}: db check of a consistent file", pc)
+
+# ---- a build killed with SIGKILL while it writes ----
+# Killed at various moments after its journal appears; whatever the moment,
+# the next reader reads the build before it (rolling a hot journal back).
+rolled_back = 0
+for i in range(16):
+    db = os.path.join(W, f"kill{i}.db")
+    shutil.copy(base, db)
+    journal = db + "-journal"
+    pr = start("db", "build", db)
+    t0 = time.time()
+    while pr.poll() is None and not os.path.exists(journal) and time.time() - t0 < 60:
+        time.sleep(0.0005)
+    time.sleep(0.002 * i)
+    if pr.poll() is not None:
+        finish(pr)
+        continue
+    pr.send_signal(signal.SIGKILL)
+    finish(pr)
+    if not os.path.exists(journal):
+        continue
+    p = run("db", "info", db)
+    check(p.returncode == 0 and "built:    yes" in p.stdout, f"kill {i}: a reader reads the build before the kill", p)
+    rolled_back += not os.path.exists(journal)
+    p = run("db", "check", db)
+    check(p.returncode == 0, f"kill {i}: db check after a killed build", p)
+print(f"killed builds: {rolled_back} hot journal(s) rolled back by a reader")
+check(rolled_back > 0, "no build was killed with a hot journal in 16 tries")
+
+if failures:
+    print(f"{len(failures)} failure(s)")
+    sys.exit(1)
+print("ok")

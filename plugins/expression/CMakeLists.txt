@@ -11,7 +11,7 @@ find_package(SQLite3 REQUIRED)
 find_package(cJSON CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
-add_library(fg_expression_core STATIC fg_eutil.c fg_edb.c fg_curve.c fg_sampler.c fg_default_db.c)
+add_library(fg_expression_core STATIC fg_eutil.c fg_edb.c fg_curve.c fg_sampler.c fg_default_db.c fg_etmp.c)
 target_include_directories(fg_expression_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_expression_core PUBLIC facegraph::sdk SQLite::SQLite3 cjson m ${CMAKE_DL_LIBS})
 set_target_properties(fg_expression_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)

@@ -2,6 +2,7 @@
 #include "fg_dbcmd.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,13 +13,33 @@
 #include "fg_edb.h"
 #include "fg_eimport.h"
 #include "fg_esim.h"
+#include "fg_etmp.h"
 
 static int exit_code(int rc) { return rc == FG_OK ? 0 : rc == FG_EINVAL ? 2 : 1; }
 
 typedef struct prog { const fg_host *h; double lo, span; } prog;
 static int prog_fn(void *ctx, double f) {
     prog *p = ctx;
+    if (fg_etmp_signal_caught()) return 1;
     return p->h && p->h->progress ? p->h->progress(p->h, p->lo + p->span * f) : 0;
+}
+
+/* The directory and base name of a path (into dir). */
+static const char *split_path(const char *path, char *dir, size_t len) {
+    const char *slash = strrchr(path, '/');
+    if (!slash) snprintf(dir, len, ".");
+    else snprintf(dir, len, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+    return slash ? slash + 1 : path;
+}
+
+/* Work cancelled by SIGINT/SIGTERM: the message, and the exit code the
+ * shell reports for that signal. */
+static int interrupted(int rc, fg_eerr *err) {
+    int sig = fg_etmp_signal_caught();
+    if (rc != FG_ECANCELED || !sig) return 0;
+    memset(err->msg, 0, sizeof err->msg);
+    fg_eerr_set(err, "interrupted by %s: stopped and removed what it had written", sig == SIGINT ? "SIGINT" : "SIGTERM");
+    return 128 + sig;
 }
 static void log_fn(void *ctx, const char *msg) {
     prog *p = ctx;
@@ -27,10 +48,14 @@ static void log_fn(void *ctx, const char *msg) {
 
 int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build,
                             const fg_host *h, fg_eerr *err) {
-    char tmp[1200];
-    static int counter;
-    snprintf(tmp, sizeof tmp, "%s.tmp-%ld-%d", path, (long)getpid(), ++counter);
-    remove(tmp);
+    char tmp[1200], dir[1200], journal[1300];
+    int rc = fg_etmp_name(path, tmp, sizeof tmp, err);
+    if (rc) return rc;
+    snprintf(journal, sizeof journal, "%s-journal", tmp);
+    /* What a killed run of this command left beside the same file. */
+    char prefix[1300];
+    snprintf(prefix, sizeof prefix, "%s.tmp-", split_path(path, dir, sizeof dir));
+    fg_etmp_sweep(dir, prefix);
     fg_esim_opts o;
     fg_esim_defaults(&o);
     o.sentences = sentences;
@@ -40,7 +65,8 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     o.progress = prog_fn;
     o.progress_ctx = &p;
     o.log = log_fn;
-    int rc = fg_esim_run(tmp, &o, err);
+    fg_etmp_signals_begin();
+    rc = fg_esim_run(tmp, &o, err);
     if (!rc && build) {
         fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
@@ -52,7 +78,11 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
         fg_eerr_set(err, "%s: cannot rename into place: %s", path, strerror(errno));
         rc = FG_EIO;
     }
-    if (rc) remove(tmp);
+    if (rc) {
+        remove(tmp);
+        remove(journal);
+    }
+    fg_etmp_signals_end();
     return rc;
 }
 
@@ -60,8 +90,15 @@ int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
     if (h && h->log)
         h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)",
                path, FG_DEFAULT_DB_SENTENCES);
+    char dir[1200];
+    split_path(path, dir, sizeof dir);
+    fg_etmp_sweep(dir, "default-");
     int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h,
                                      err);
+    /* Its file removed, a signal nobody else handles does what it would
+     * have done; otherwise the host's handler has seen it: the node fails. */
+    int sig = fg_etmp_signal_caught();
+    if (rc == FG_ECANCELED && sig && fg_etmp_signal_was_default(sig)) raise(sig);
     /* Older recipes' databases are stale: nothing reads them any more. */
     const char *slash = strrchr(path, '/');
     for (int v = 1; rc == FG_OK && v < FG_DEFAULT_DB_VERSION; v++) {
@@ -175,7 +212,8 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         struct stat sb;
         if (stat(out, &sb) == 0) { h->error(h, NULL, "%s: already exists (remove it first)", out); return 2; }
         rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, &err);
-        if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+        int code = interrupted(rc, &err);
+        if (rc) { h->error(h, NULL, "db simulate: %s", err.msg); return code ? code : exit_code(rc); }
         return cmd_info(out, h);
     }
     if (strcmp(sub, "build") == 0 || strcmp(sub, "info") == 0 || strcmp(sub, "check") == 0) {
@@ -192,8 +230,11 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         prog p = {h, 0, 1};
         fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
+        fg_etmp_signals_begin();
         rc = fg_ebuild_run(path, &bo, &rep, &err);
-        if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+        fg_etmp_signals_end();
+        int code = interrupted(rc, &err);
+        if (rc) { h->error(h, NULL, "%s%s", code ? "db build: " : "", err.msg); return code ? code : exit_code(rc); }
         return cmd_info(path, h);
     }
     if (strcmp(sub, "import") == 0) {

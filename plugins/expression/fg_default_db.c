@@ -2,9 +2,12 @@
 #include "fg_default_db.h"
 
 #include <dlfcn.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
+
+#include "fg_etmp.h"
 
 int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
     const char *dir = h && h->cache_dir ? h->cache_dir(h) : NULL;
@@ -18,6 +21,9 @@ int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
 
 int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err) {
     int rc = fg_default_db_path(h, path, len, err);
+    /* Once per process: the temporary files of makers that were killed. */
+    static atomic_int swept;
+    if (!rc && !atomic_exchange(&swept, 1)) fg_etmp_sweep(h->cache_dir(h), "default-");
     struct stat sb;
     if (rc || stat(path, &sb) == 0) return rc;
     Dl_info info;

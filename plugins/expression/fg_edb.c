@@ -10,6 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 static int all_finite_f(const void *blob, size_t count) {
     const unsigned char *p = blob;
@@ -95,17 +98,24 @@ const char *fg_edb_path(const fg_edb *db) { return db->path; }
 
 int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
     *out = NULL;
-    struct stat sb;
-    if (stat(path, &sb) == 0) {
-        fg_eerr_set(err, "%s: already exists", path);
-        return FG_EINVAL;
+    /* Created here, exclusively and not through a symlink, so nobody can
+     * have planted the file (or a link elsewhere) at the name. */
+    int fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        fg_eerr_set(err, "%s: %s", path, errno == EEXIST ? "already exists" : strerror(errno));
+        return errno == EEXIST ? FG_EINVAL : FG_EIO;
     }
+    close(fd);
     fg_edb *db = calloc(1, sizeof *db);
-    if (!db) return FG_ENOMEM;
+    if (!db) {
+        remove(path);
+        return FG_ENOMEM;
+    }
     snprintf(db->path, sizeof db->path, "%s", path);
-    if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) != SQLITE_OK) {
+    if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW, NULL) != SQLITE_OK) {
         int rc = sql_fail(db, err, "cannot create");
         fg_edb_close(db);
+        remove(path);
         return rc;
     }
     char pragma[64];
@@ -267,11 +277,12 @@ void fg_edb_close(fg_edb *db) {
 }
 
 int fg_edb_begin(fg_edb *db, fg_eerr *err) {
-    int rc = exec(db, "BEGIN IMMEDIATE;", err);
-    if (rc && (sqlite3_errcode(db->sql) & 0xff) == SQLITE_BUSY)
+    int s = sqlite3_exec(db->sql, "BEGIN IMMEDIATE;", NULL, NULL, NULL);
+    if (s == SQLITE_OK) return FG_OK;
+    if ((s & 0xff) == SQLITE_BUSY)
         fg_eerr_set(err, "%s: another process is writing it (a 'db build' or 'db import'); try again when it is done",
                     db->path);
-    return rc;
+    return sql_fail(db, err, "cannot start a write");
 }
 int fg_edb_commit(fg_edb *db, fg_eerr *err) { return exec(db, "COMMIT;", err); }
 void fg_edb_rollback(fg_edb *db) { sqlite3_exec(db->sql, "ROLLBACK;", NULL, NULL, NULL); }

@@ -5,7 +5,7 @@ killed with SIGKILL mid-write (the next reader rolls its journal back), and
 the temporary files of killed commands (SIGTERM/SIGINT remove their own and
 exit 143/130; those of dead processes are removed at the next start, those
 of live ones never)."""
-import argparse, json, os, shutil, signal, sqlite3, struct, subprocess, sys, time
+import argparse, json, os, re, shutil, signal, sqlite3, struct, subprocess, sys, time
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--runner", required=True)
@@ -118,6 +118,99 @@ for i in range(16):
     check(p.returncode == 0, f"kill {i}: db check after a killed build", p)
 print(f"killed builds: {rolled_back} hot journal(s) rolled back by a reader")
 check(rolled_back > 0, "no build was killed with a hot journal in 16 tries")
+
+# ---- SIGTERM / SIGINT: the command removes its temporary file ----
+def temps(d, prefix):
+    return sorted(n for n in os.listdir(d) if n.startswith(prefix) and ".tmp-" in n)
+
+
+def wait_for_temp(pr, d, prefix, timeout=60):
+    t0 = time.time()
+    while pr.poll() is None and not temps(d, prefix) and time.time() - t0 < timeout:
+        time.sleep(0.002)
+    return bool(temps(d, prefix))
+
+
+for sig, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
+    out = os.path.join(W, f"sig{code}.db")
+    pr = start("db", "simulate", "--out", out, "--sentences", "6")
+    seen = wait_for_temp(pr, W, f"sig{code}.db")
+    check(seen, f"db simulate writes a temporary file first ({sig.name})")
+    names = temps(W, f"sig{code}.db")
+    check(all(re.fullmatch(r"sig%d\.db\.tmp-%d-[0-9a-f]{16}(-journal)?" % (code, pr.pid), n) for n in names),
+          f"temporary names carry the pid and 16 random hex digits: {names}")
+    time.sleep(0.3)
+    pr.send_signal(sig)
+    p = finish(pr)
+    check(p.returncode == code and "interrupted by " + sig.name in p.stderr,
+          f"db simulate stopped by {sig.name} exits {code}", p)
+    check(not temps(W, f"sig{code}.db") and not os.path.exists(out),
+          f"db simulate stopped by {sig.name} leaves nothing: {temps(W, f'sig{code}.db')}")
+
+db = os.path.join(W, "term-build.db")
+shutil.copy(base, db)
+pr = start("db", "build", db)
+t0 = time.time()
+while pr.poll() is None and not os.path.exists(db + "-journal") and time.time() - t0 < 60:
+    time.sleep(0.0005)
+pr.send_signal(signal.SIGTERM)
+p = finish(pr)
+check(p.returncode in (0, 143), "db build under SIGTERM: done or exit 143", p)
+check(not os.path.exists(db + "-journal"), "db build under SIGTERM rolled back (no journal left)")
+p = run("db", "check", db)
+check(p.returncode == 0, "db check after a build stopped by SIGTERM", p)
+
+# ---- leftovers of dead processes are removed at the next start ----
+dead = subprocess.Popen(["true"])
+dead.wait()
+live = os.getpid()
+out = os.path.join(W, "sweep.db")
+stale = [f"sweep.db.tmp-{dead.pid}-0123456789abcdef", f"sweep.db.tmp-{dead.pid}-0123456789abcdef-journal",
+         f"sweep.db.tmp-{dead.pid}-7"]
+kept = [f"sweep.db.tmp-{live}-fedcba9876543210", "sweep.db.tmp-notapid", f"sweepx.db.tmp-{dead.pid}-00"]
+for n in stale + kept:
+    open(os.path.join(W, n), "w").write("x")
+os.symlink("/etc/hostname", os.path.join(W, f"sweep.db.tmp-{dead.pid}-abcdef"))
+kept.append(f"sweep.db.tmp-{dead.pid}-abcdef")
+p = run("db", "simulate", "--out", out, "--sentences", "1", "--no-build")
+check(p.returncode == 0, "db simulate beside stale temporary files", p)
+left = temps(W, "sweep")
+check(all(n not in left for n in stale), f"temporary files of a dead process removed: {left}")
+check(all(n in left for n in kept), f"a live process's file, other names and a symlink kept: {left}")
+
+# The default database's leftovers in the cache dir, at the next use.
+os.makedirs(CACHE, exist_ok=True)
+shutil.copy(base, os.path.join(CACHE, "default-5.db"))
+stale = [f"default-5.db.tmp-{dead.pid}-1-journal", f"default-4.db.tmp-{dead.pid}-0011223344556677"]
+kept = [f"default-5.db.tmp-{live}-8899aabbccddeeff"]
+for n in stale + kept:
+    open(os.path.join(CACHE, n), "w").write("x")
+g = os.path.join(W, "default.json")
+json.dump({"facegraph": 1, "name": "default", "nodes": {
+    "speech": {"type": "fg.tts.espeak/1", "params": {"text": "Hello there."}},
+    "expr": {"type": "fg.expression.sampler/1", "inputs": {"phonemes": "speech.phonemes"},
+             "params": {"emotion": "happy"}},
+    "dump": {"type": "fg.probe/1", "inputs": {"in": "expr.motion"}, "params": {"path": "motion"}}}}, open(g, "w"))
+p = run("run", g, "--out", os.path.join(W, "out-default"), "--no-cache")
+check(p.returncode == 0, "a graph on the default database", p)
+left = temps(CACHE, "default-")
+check(all(n not in left for n in stale) and all(n in left for n in kept),
+      f"default database: dead makers' files removed, a live one's kept: {left}")
+
+# SIGTERM while a graph makes the default database: its temporary file goes.
+cache2 = os.path.join(W, "cache2")
+os.makedirs(cache2)
+pr = subprocess.Popen([o.runner, "run", g, "--out", os.path.join(W, "out-term"), "--no-cache"],
+                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=W,
+                      env=dict(ENV, FACEGRAPH_CACHE_DIR=cache2))
+seen = wait_for_temp(pr, cache2, "default-", timeout=120)
+check(seen, "the default database is made in a temporary file")
+time.sleep(0.5)
+pr.send_signal(signal.SIGTERM)
+p = finish(pr)
+check(p.returncode in (-signal.SIGTERM, 143, 1), "the runner stopped by SIGTERM", p)
+check(not temps(cache2, "default-") and not os.path.exists(os.path.join(cache2, "default-5.db")),
+      f"SIGTERM while making the default database leaves nothing: {temps(cache2, 'default-')}")
 
 if failures:
     print(f"{len(failures)} failure(s)")

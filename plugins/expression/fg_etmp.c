@@ -1,0 +1,134 @@
+#define _GNU_SOURCE /* getrandom, fstatat flags */
+#include "fg_etmp.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <facegraph/plugin.h>
+#include <fcntl.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+int fg_etmp_name(const char *dest, char *tmp, size_t len, fg_eerr *err) {
+    uint64_t r = 0;
+    if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r) {
+        fg_eerr_set(err, "%s: no random bytes for a temporary name: %s", dest, strerror(errno));
+        return FG_EIO;
+    }
+    if ((size_t)snprintf(tmp, len, "%s.tmp-%ld-%016llx", dest, (long)getpid(), (unsigned long long)r) >= len) {
+        fg_eerr_set(err, "%s: path too long", dest);
+        return FG_EINVAL;
+    }
+    return FG_OK;
+}
+
+/* The pid of a temporary file's name after `prefix`: "...tmp-PID-HEX"
+ * with an optional SQLite suffix; 0 if the name is not one. */
+static long temp_pid(const char *name, const char *prefix) {
+    size_t pl = strlen(prefix);
+    if (strncmp(name, prefix, pl) != 0) return 0;
+    const char *t = strstr(name, ".tmp-");
+    if (!t || t + 5 < name + pl) return 0;
+    char *end;
+    errno = 0;
+    long pid = strtol(t + 5, &end, 10);
+    if (errno || end == t + 5 || pid <= 0 || *end != '-') return 0;
+    const char *h = end + 1, *p = h;
+    while ((*p >= '0' && *p <= '9') || (*p >= 'a' && *p <= 'f')) p++;
+    if (p == h) return 0;
+    if (*p && strcmp(p, "-journal") && strcmp(p, "-wal") && strcmp(p, "-shm")) return 0;
+    return pid;
+}
+
+static int process_is_dead(long pid) {
+    return pid != (long)getpid() && kill((pid_t)pid, 0) == -1 && errno == ESRCH;
+}
+
+size_t fg_etmp_sweep(const char *dir, const char *prefix) {
+    int dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dfd < 0) return 0;
+    DIR *d = fdopendir(dfd);
+    if (!d) { close(dfd); return 0; }
+    size_t removed = 0;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        long pid = temp_pid(e->d_name, prefix);
+        struct stat sb;
+        /* Only regular files: a symlink or a directory at such a name was
+         * not made by us. */
+        if (!pid || fstatat(dfd, e->d_name, &sb, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(sb.st_mode)) continue;
+        if (process_is_dead(pid) && unlinkat(dfd, e->d_name, 0) == 0) removed++;
+    }
+    closedir(d);
+    return removed;
+}
+
+/* ---- signals ---- */
+
+static pthread_mutex_t sig_lock = PTHREAD_MUTEX_INITIALIZER;
+static int sig_depth;
+static struct sigaction sig_old[2];
+static const int sig_nums[2] = {SIGINT, SIGTERM};
+static volatile sig_atomic_t sig_caught;
+
+static void on_signal(int sig) {
+    sig_caught = sig;
+    for (int i = 0; i < 2; i++) {
+        if (sig_nums[i] != sig) continue;
+        const struct sigaction *o = &sig_old[i];
+        if (o->sa_flags & SA_SIGINFO) {
+            if (o->sa_sigaction) o->sa_sigaction(sig, NULL, NULL);
+        } else if (o->sa_handler != SIG_DFL && o->sa_handler != SIG_IGN) {
+            o->sa_handler(sig);
+        }
+    }
+}
+
+void fg_etmp_signals_begin(void) {
+    pthread_mutex_lock(&sig_lock);
+    if (sig_depth++ == 0) {
+        sig_caught = 0;
+        struct sigaction sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        for (int i = 0; i < 2; i++) {
+            sigaction(sig_nums[i], NULL, &sig_old[i]);
+            /* An ignored signal (nohup) stays ignored. */
+            if (!(sig_old[i].sa_flags & SA_SIGINFO) && sig_old[i].sa_handler == SIG_IGN) continue;
+            sigaction(sig_nums[i], &sa, NULL);
+        }
+    }
+    pthread_mutex_unlock(&sig_lock);
+}
+
+int fg_etmp_signal_caught(void) { return sig_caught; }
+
+int fg_etmp_signals_end(void) {
+    pthread_mutex_lock(&sig_lock);
+    if (sig_depth > 0 && --sig_depth == 0) {
+        for (int i = 0; i < 2; i++) {
+            struct sigaction cur;
+            /* Not ours any more: the replaced handler changed it (e.g. a
+             * first ^C that makes the second one stop at once). */
+            if (sigaction(sig_nums[i], NULL, &cur) == 0 && !(cur.sa_flags & SA_SIGINFO) &&
+                cur.sa_handler == on_signal)
+                sigaction(sig_nums[i], &sig_old[i], NULL);
+        }
+    }
+    int caught = sig_caught;
+    pthread_mutex_unlock(&sig_lock);
+    return caught;
+}
+
+int fg_etmp_signal_was_default(int sig) {
+    for (int i = 0; i < 2; i++)
+        if (sig_nums[i] == sig) return !(sig_old[i].sa_flags & SA_SIGINFO) && sig_old[i].sa_handler == SIG_DFL;
+    return 0;
+}

@@ -27,7 +27,43 @@ static int all_finite_f(const void *blob, size_t count) {
 struct fg_edb {
     sqlite3 *sql;
     char path[1024];
+    /* Work allowed on this connection, in thousands of SQLite VM steps: a
+     * damaged b-tree can make a scan loop forever, so the work is bounded
+     * by the file's size (budget_exceeded says why a query stopped). */
+    uint64_t budget, spent;
+    /* Rows read on this connection: a damaged file can also make a scan
+     * start over and over, each time too short for the step budget, but
+     * no reading of an intact file yields a row per 4 bytes of it (a row
+     * takes more than that, and each table is read a few times at most). */
+    uint64_t rows, row_cap;
 };
+
+/* Generous for any reading or building of an intact file (measured: a
+ * check of the 40-sentence default database takes under 1 step per byte). */
+#define WORK_STEPS_PER_BYTE 16
+#define WORK_STEPS_FIXED 2000000ull
+
+static int over_budget(void *ctx) {
+    fg_edb *db = ctx;
+    return ++db->spent > db->budget;
+}
+
+static void bound_work(fg_edb *db, uint64_t file_bytes) {
+    db->budget = (file_bytes * WORK_STEPS_PER_BYTE + WORK_STEPS_FIXED) / 1000;
+    db->row_cap = file_bytes / 4 + 10000;
+    sqlite3_progress_handler(db->sql, 1000, over_budget, db);
+}
+
+static int budget_exceeded(const fg_edb *db) { return db->spent > db->budget; }
+
+/* sqlite3_step within the bounds (SQLITE_INTERRUPT past them). */
+static int step(fg_edb *db, sqlite3_stmt *st) {
+    if (++db->rows > db->row_cap) {
+        db->spent = db->budget + 1;
+        return SQLITE_INTERRUPT;
+    }
+    return sqlite3_step(st);
+}
 
 /* Added in schema version 2, bucket_items in 3 (an older database gets it
  * anew, empty, on upgrade). */
@@ -68,6 +104,10 @@ static const char *const required_tables[] = {"meta", "markers", "sentences", "t
                                               "reference", "pure", "models", "coeffs", "sampler", NULL};
 
 static int sql_fail(fg_edb *db, fg_eerr *err, const char *what) {
+    if (budget_exceeded(db)) {
+        fg_eerr_set(err, "%s: %s: damaged database (reading it does not end: a table loops)", db->path, what);
+        return FG_EINVAL;
+    }
     fg_eerr_set(err, "%s: %s: %s", db->path, what, sqlite3_errmsg(db->sql));
     return FG_EIO;
 }
@@ -89,7 +129,7 @@ static int prepare(fg_edb *db, const char *sql, sqlite3_stmt **st, fg_eerr *err)
 
 /* Step a statement that returns no rows, then finalize it. */
 static int step_done(fg_edb *db, sqlite3_stmt *st, fg_eerr *err, const char *what) {
-    int rc = sqlite3_step(st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
+    int rc = step(db, st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
     sqlite3_finalize(st);
     return rc;
 }
@@ -118,6 +158,8 @@ int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
         remove(path);
         return rc;
     }
+    /* A new file grows as it is written: the bound only guards reads. */
+    bound_work(db, UINT64_MAX / (2 * WORK_STEPS_PER_BYTE));
     char pragma[64];
     snprintf(pragma, sizeof pragma, "PRAGMA user_version=%d;", FG_EDB_SCHEMA_VERSION);
     int rc = exec(db, "PRAGMA page_size=16384; PRAGMA synchronous=NORMAL; BEGIN;", err);
@@ -155,7 +197,7 @@ static int roll_back_hot_journal(const char *path, fg_eerr *err) {
 
 /* Open the connection and read the schema version (the first read: where
  * a non-database, a damaged header or a hot journal shows). */
-static int open_and_read_version(fg_edb *db, int readonly, int *version, fg_eerr *err) {
+static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, int *version, fg_eerr *err) {
     int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
     for (int attempt = 0;; attempt++) {
         if (sqlite3_open_v2(db->path, &db->sql, flags, NULL) != SQLITE_OK) {
@@ -163,9 +205,10 @@ static int open_and_read_version(fg_edb *db, int readonly, int *version, fg_eerr
             return FG_EINVAL;
         }
         sqlite3_busy_timeout(db->sql, 2000);
+        bound_work(db, file_bytes);
         sqlite3_stmt *st = NULL;
         int s = sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL);
-        if (s == SQLITE_OK && (s = sqlite3_step(st)) == SQLITE_ROW) {
+        if (s == SQLITE_OK && (s = step(db, st)) == SQLITE_ROW) {
             *version = sqlite3_column_int(st, 0);
             sqlite3_finalize(st);
             return FG_OK;
@@ -197,7 +240,7 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     fg_edb *db = calloc(1, sizeof *db);
     if (!db) return FG_ENOMEM;
     snprintf(db->path, sizeof db->path, "%s", path);
-    int version = 0, rc = open_and_read_version(db, readonly, &version, err);
+    int version = 0, rc = open_and_read_version(db, readonly, (uint64_t)sb.st_size, &version, err);
     if (rc) goto fail;
     rc = FG_EINVAL;
     /* Readers touch few pages, most once (the sampler's blobs): a small
@@ -216,7 +259,7 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
         goto fail;
     }
     int s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         const char *name = (const char *)sqlite3_column_text(st, 0);
         for (int i = 0; name && required_tables[i]; i++)
             if (strcmp(name, required_tables[i]) == 0) have |= 1u << i;
@@ -300,7 +343,7 @@ int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr 
     if (prepare(db, "SELECT value FROM meta WHERE key = ?", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
     int rc = FG_OK;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    if (step(db, st) == SQLITE_ROW) {
         const unsigned char *v = sqlite3_column_text(st, 0);
         snprintf(buf, len, "%s", v ? (const char *)v : "");
     } else {
@@ -343,7 +386,7 @@ int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err) {
         sqlite3_bind_int(st, 3, m->groups[i]);
         sqlite3_bind_int(st, 4, m->lost[i]);
         for (int c = 0; c < 3; c++) sqlite3_bind_double(st, 5 + c, m->pos[3 * i + c]);
-        if (sqlite3_step(st) != SQLITE_DONE) {
+        if (step(db, st) != SQLITE_DONE) {
             sqlite3_finalize(st);
             return sql_fail(db, err, "writing markers");
         }
@@ -359,7 +402,7 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
     sqlite3_stmt *st;
     memset(m, 0, sizeof *m);
     if (prepare(db, "SELECT count(*), coalesce(max(idx), -1) FROM markers", &st, err)) return FG_EIO;
-    sqlite3_step(st);
+    step(db, st);
     sqlite3_int64 n = sqlite3_column_int64(st, 0), mx = sqlite3_column_int64(st, 1);
     sqlite3_finalize(st);
     if (n <= 0 || mx != n - 1) {
@@ -372,7 +415,7 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
         return FG_EIO;
     }
     size_t i = 0;
-    while (sqlite3_step(st) == SQLITE_ROW && i < m->count) {
+    while (step(db, st) == SQLITE_ROW && i < m->count) {
         const unsigned char *name = sqlite3_column_text(st, 1);
         snprintf(m->names[i], sizeof m->names[i], "%s", name ? (const char *)name : "");
         int g = sqlite3_column_int(st, 2);
@@ -400,7 +443,7 @@ int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err
     *id = -1;
     if (prepare(db, "SELECT id FROM sentences WHERE text = ? ORDER BY id LIMIT 1", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
-    if (sqlite3_step(st) == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
+    if (step(db, st) == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
     sqlite3_finalize(st);
     return FG_OK;
 }
@@ -411,7 +454,7 @@ int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
     if (prepare(db, "SELECT text FROM sentences WHERE id = ?", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, id);
     int rc = FG_OK;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    if (step(db, st) == SQLITE_ROW) {
         const char *t = (const char *)sqlite3_column_text(st, 0);
         *text = strdup(t ? t : "");
         if (!*text) rc = FG_ENOMEM;
@@ -448,7 +491,7 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
         sqlite3_bind_double(st, 4, t->phones[i].start);
         sqlite3_bind_double(st, 5, t->phones[i].end);
         sqlite3_bind_int(st, 6, t->phones[i].cls);
-        if (sqlite3_step(st) != SQLITE_DONE) {
+        if (step(db, st) != SQLITE_DONE) {
             sqlite3_finalize(st);
             return sql_fail(db, err, "writing alignment");
         }
@@ -487,7 +530,7 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
     size_t cap = 0, count = 0;
     fg_edb_take *arr = NULL;
     int rc = FG_OK, s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         if (count == cap) {
             cap = cap ? 2 * cap : 64;
             fg_edb_take *grown = realloc(arr, cap * sizeof *arr);
@@ -517,7 +560,7 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
         t->markers = (size_t)markers;
         sqlite3_bind_int64(ph, 1, t->id);
         size_t pcap = 0;
-        while (sqlite3_step(ph) == SQLITE_ROW) {
+        while (step(db, ph) == SQLITE_ROW) {
             if (t->phone_count == pcap) {
                 pcap = pcap ? 2 * pcap : 32;
                 fg_edb_phone *g = realloc(t->phones, pcap * sizeof *g);
@@ -554,7 +597,7 @@ static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void 
     if (prepare(db, sql, &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, id);
     int rc = FG_OK;
-    int s = sqlite3_step(st);
+    int s = step(db, st);
     if (s == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL) {
         const void *b = sqlite3_column_blob(st, 0);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 0);
@@ -632,7 +675,7 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
     float *blk = NULL;
     size_t *offs = NULL;
     int rc = FG_OK, s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         sqlite3_int64 id = sqlite3_column_int64(st, 0), fr = sqlite3_column_int64(st, 1),
                       dims = sqlite3_column_int64(st, 2);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 3);
@@ -744,7 +787,7 @@ int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos
     sqlite3_stmt *st;
     if (prepare(db, "SELECT take_id, frame, data FROM reference WHERE id = 1", &st, err)) return FG_EIO;
     int rc = FG_OK;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    if (step(db, st) == SQLITE_ROW) {
         *take_id = sqlite3_column_int64(st, 0);
         *frame = (size_t)sqlite3_column_int64(st, 1);
         const void *b = sqlite3_column_blob(st, 2);
@@ -797,7 +840,7 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
     int rc = FG_OK;
-    if (sqlite3_step(st) != SQLITE_ROW) {
+    if (step(db, st) != SQLITE_ROW) {
         fg_eerr_set(err, "%s: has no PCA model for emotion '%s' (no such takes, or not built)",
                     db->path, fg_emotion_names[emotion]);
         rc = FG_EINVAL;
@@ -858,7 +901,7 @@ int fg_edb_is_built(fg_edb *db) {
     if (sqlite3_prepare_v2(db->sql, "SELECT (SELECT count(*) FROM reference),"
                                     " (SELECT count(*) FROM models)", -1, &st, NULL) != SQLITE_OK)
         return 0;
-    int built = sqlite3_step(st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 &&
+    int built = step(db, st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 &&
                 sqlite3_column_int(st, 1) > 0;
     sqlite3_finalize(st);
     return built;
@@ -879,7 +922,7 @@ int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err) {
     uint64_t h = 14695981039346656037ull, count = 0, frames = 0;
     sqlite3_int64 max_id = 0;
     int s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         char row[256];
         const unsigned char *emo = sqlite3_column_text(st, 1);
         int n = snprintf(row, sizeof row, "%lld %.32s %lld %.17g %lld %lld\n", (long long)sqlite3_column_int64(st, 0),
@@ -1003,7 +1046,7 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
                 err))
         return FG_EIO;
     sqlite3_bind_int(st, 1, emotion);
-    int s = sqlite3_step(st);
+    int s = step(db, st);
     sqlite3_int64 v[9] = {0};
     for (int c = 0; c < 9 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
     sqlite3_finalize(st);
@@ -1089,7 +1132,7 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         fg_edb_close(db);
         return FG_EINVAL;
     }
-    int s0 = sqlite3_step(bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 &&
+    int s0 = step(db, bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 &&
                                        sqlite3_column_int(bt, 1) > 0;
     sqlite3_finalize(bt);
     if (s0 != SQLITE_ROW) {
@@ -1111,7 +1154,7 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         sqlite3_stmt *st;
         if (prepare(db, q[k], &st, err)) { rc = FG_EINVAL; break; }
         int s;
-        while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+        while ((s = step(db, st)) == SQLITE_ROW) {
             int e = k == 0 ? fg_emotion_index((const char *)sqlite3_column_text(st, 0)) : sqlite3_column_int(st, 0);
             if (e > 0 && e < FG_EMOTION_COUNT) *(k == 0 ? models : samplers) |= 1u << e;
         }
@@ -1126,6 +1169,8 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
 }
 
 /* ---- check ---- */
+
+#define MAX_PROBLEMS_SHOWN 100
 
 typedef struct check_ctx {
     void (*out)(void *, const char *);
@@ -1146,8 +1191,9 @@ static void problem(check_ctx *c, const char *fmt, ...) {
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     snprintf(line, sizeof line, "%s: %s", c->path, msg);
-    c->problems++;
-    if (c->out) c->out(c->ctx, line);
+    /* A damaged file can repeat one problem without end: the first ones
+     * say what is wrong. */
+    if (++c->problems <= MAX_PROBLEMS_SHOWN && c->out) c->out(c->ctx, line);
 }
 
 static int all_finite(const void *blob, size_t count) {
@@ -1168,7 +1214,7 @@ static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char 
         problem(c, "%s: cannot query: %s", table, sqlite3_errmsg(db->sql));
         return;
     }
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    while (step(db, st) == SQLITE_ROW) {
         sqlite3_int64 id = sqlite3_column_int64(st, 0);
         if (sqlite3_column_type(st, 1) == SQLITE_NULL) {
             problem(c, "%s: take %lld does not exist", table, (long long)id);
@@ -1196,7 +1242,7 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         problem(c, "sampler: cannot query: %s", sqlite3_errmsg(db->sql));
         return;
     }
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    while (step(db, st) == SQLITE_ROW) {
         sqlite3_int64 e = sqlite3_column_int64(st, 0);
         if (e < 1 || e >= FG_EMOTION_COUNT) problem(c, "sampler: row for unknown emotion %lld", (long long)e);
         else rows |= 1u << e;
@@ -1246,7 +1292,7 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         fg_edb_sampler_free(&x);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
+        while (step(db, st) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             if (e > 0 && !(rows & (1u << e)))
                 problem(c, "model '%s' has no sampler index; rebuild with 'facegraph db build'", fg_emotion_names[e]);
@@ -1275,7 +1321,7 @@ static void check_built_from(fg_edb *db, check_ctx *c) {
         problem(c, "takes: cannot query: %s", sqlite3_errmsg(db->sql));
         return;
     }
-    while (sqlite3_step(st) == SQLITE_ROW)
+    while (step(db, st) == SQLITE_ROW)
         problem(c, "take %lld (%s) is not in the build (no coefficients): it was added after 'db build'; rebuild",
                 (long long)sqlite3_column_int64(st, 0), (const char *)sqlite3_column_text(st, 1));
     sqlite3_finalize(st);
@@ -1288,7 +1334,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     check_ctx c = {out, ctx, path, 0};
     sqlite3_stmt *st;
     if (sqlite3_prepare_v2(db->sql, "PRAGMA integrity_check", -1, &st, NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
+        while (step(db, st) == SQLITE_ROW) {
             const char *r = (const char *)sqlite3_column_text(st, 0);
             if (r && strcmp(r, "ok") != 0) problem(&c, "integrity: %s", r);
         }
@@ -1337,12 +1383,12 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     if (sqlite3_prepare_v2(db->sql, "SELECT t.id FROM takes t LEFT JOIN raw_frames r"
                                     " ON r.take_id = t.id WHERE r.take_id IS NULL", -1, &st,
                            NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW)
+        while (step(db, st) == SQLITE_ROW)
             problem(&c, "take %lld has no raw frames", (long long)sqlite3_column_int64(st, 0));
         sqlite3_finalize(st);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
+        while (step(db, st) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             fg_edb_model mdl;
             fg_eerr e2 = {{0}};
@@ -1359,8 +1405,19 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     }
     check_sampler(db, &c);
     check_built_from(db, &c);
+    char line[1200];
+    if (c.problems > MAX_PROBLEMS_SHOWN && out) {
+        snprintf(line, sizeof line, "%s: (%d more problems not shown)", path, c.problems - MAX_PROBLEMS_SHOWN);
+        out(ctx, line);
+    }
+    if (budget_exceeded(db)) {
+        c.problems++;
+        snprintf(line, sizeof line, "%s: damaged database: reading it does not end (a table loops); checking stopped",
+                 path);
+        if (out) out(ctx, line);
+    }
     if (sqlite3_prepare_v2(db->sql, "SELECT length(data) FROM reference", -1, &st, NULL) == SQLITE_OK) {
-        if (sqlite3_step(st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
+        if (step(db, st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
             problem(&c, "reference frame has %lld bytes, expected %zu",
                     (long long)sqlite3_column_int64(st, 0), K * 12);
         sqlite3_finalize(st);

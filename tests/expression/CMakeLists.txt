@@ -4,7 +4,7 @@ set(fg_expr_unit curve sampler pipeline dbsafety)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
   target_link_libraries(test_expr_${t} PRIVATE fg_expression_db_core)
-  add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()
 
@@ -17,3 +17,8 @@ foreach(t runner import dbprocs)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/${t}_work --plugins $<TARGET_FILE_DIR:fg_expression>)
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180)
 endforeach()
+
+# The database fuzzer's seed (tests/fuzz/seeds/db/tiny.db is its output):
+# built, not run; `make_db_seed FILE` remakes it.
+add_executable(make_db_seed make_db_seed.c)
+target_link_libraries(make_db_seed PRIVATE fg_expression_db_core)

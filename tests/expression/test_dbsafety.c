@@ -21,7 +21,7 @@
 #include "fg_esim.h"
 #include "fg_etest.h"
 
-typedef struct lines { char text[8192]; int count; } lines;
+typedef struct lines { char text[65536]; int count; } lines;
 static void collect(void *ctx, const char *l) {
     lines *c = ctx;
     size_t n = strlen(c->text);
@@ -164,10 +164,29 @@ static void test_hot_journal(const char *dir) {
     CHECK(fg_edb_check(path, collect, &out, &err) == 0, "check after recovery: %s %s", out.text, err.msg);
 }
 
+/* Files the fuzzer found (tests/fuzz/regressions/db): each reads to an
+ * end, as problems and errors. */
+static void test_fuzz_regressions(const char *src) {
+    char path[1024];
+    snprintf(path, sizeof path, "%s/tests/fuzz/regressions/db/scan_restarts_forever.db", src);
+    struct stat sb;
+    REQUIRE(stat(path, &sb) == 0, "%s is missing", path);
+    /* A damaged b-tree on which a scan of the models starts over forever:
+     * bounded by the file's size, and said so. */
+    lines out = {{0}, 0};
+    fg_eerr err = {{0}};
+    int problems = fg_edb_check(path, collect, &out, &err);
+    CHECK(problems > 0 && strstr(out.text, "reading it does not end") != NULL, "check of a looping file: %d, %s",
+          problems, out.text);
+    CHECK(out.count <= 102, "a looping file prints %d lines", out.count);
+}
+
 int main(int argc, char **argv) {
     const char *dir = argc > 1 ? argv[1] : ".";
+    const char *src = argc > 2 ? argv[2] : "../..";
     test_take_added_during_build(dir);
     test_take_added_after_build(dir);
     test_hot_journal(dir);
+    test_fuzz_regressions(src);
     TEST_DONE();
 }

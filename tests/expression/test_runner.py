@@ -219,12 +219,15 @@ c.close()
 nosad = os.path.join(o.work, "nosad.db")
 shutil.copy(db, nosad)
 c = sqlite3.connect(nosad)
-c.execute("DELETE FROM coeffs WHERE take_id IN (SELECT id FROM takes WHERE emotion = 'sad')")
-c.execute("DELETE FROM pure WHERE take_id IN (SELECT id FROM takes WHERE emotion = 'sad')")
-c.execute("DELETE FROM models WHERE emotion = 'sad'")
+# Without its sad takes, then rebuilt: a build records the takes it read,
+# and one whose takes were deleted afterwards is refused as stale.
+for table in ("alignments", "raw_frames", "sim_truth"):
+    c.execute(f"DELETE FROM {table} WHERE take_id IN (SELECT id FROM takes WHERE emotion = 'sad')")
 c.execute("DELETE FROM takes WHERE emotion = 'sad'")
 c.commit()
 c.close()
+p = run("db", "build", nosad)
+check(p.returncode == 0, "build a database without sad takes", p)
 unbuilt = os.path.join(o.work, "unbuilt.db")
 p = run("db", "simulate", "--out", unbuilt, "--sentences", "2", "--no-build")
 check(p.returncode == 0 and "built:    no" in p.stdout, "simulate --no-build", p)

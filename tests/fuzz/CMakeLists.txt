@@ -70,3 +70,4 @@ add_test(NAME fuzz.graph_loader
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fg_fuzz_bin} ${fg_fuzz_plugin} ${PROJECT_SOURCE_DIR}
           ${fg_fuzz_dir}/run ${FG_FUZZ_SECONDS})
 set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT 60)
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_db.cmake OPTIONAL)      # the SQLite database

@@ -546,8 +546,8 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         if (!rc) rc = fg_edb_takes_fingerprint(db, fp, sizeof fp, err);
         if (!rc) rc = fg_edb_set_meta(db, "build.takes", fp, err);
     }
-    if (!rc) rc = fg_edb_commit(db, err);
-    in_tx = 0;
+    /* A failed commit (a full disk) is rolled back: nothing half-built. */
+    if (!rc && !(rc = fg_edb_commit(db, err))) in_tx = 0;
 done:
     if (in_tx) fg_edb_rollback(db);
     free(frames_block);

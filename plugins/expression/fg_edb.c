@@ -99,6 +99,10 @@ static const char *const schema_sql =
     " dims INTEGER NOT NULL, data BLOB NOT NULL);"
     SAMPLER_SQL;
 
+/* Bounds of what a file may say, checked before anything is allocated
+ * for it (as in fg_edb_list_takes). */
+#define MAX_MARKERS 100000
+
 static const char *const required_tables[] = {"meta", "markers", "sentences", "takes",
                                               "alignments", "raw_frames", "sim_truth",
                                               "reference", "pure", "models", "coeffs", "sampler", NULL};
@@ -132,6 +136,22 @@ static int step_done(fg_edb *db, sqlite3_stmt *st, fg_eerr *err, const char *wha
     int rc = step(db, st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
     sqlite3_finalize(st);
     return rc;
+}
+
+/* Bind a blob, noting a failure (a value over SQLite's size limit) that
+ * would otherwise store NULL or fail later with a misleading message. */
+static void bind_blob(sqlite3_stmt *st, int col, const void *data, uint64_t bytes, int *bad) {
+    if (sqlite3_bind_blob64(st, col, data, bytes, SQLITE_STATIC) != SQLITE_OK) *bad = 1;
+}
+
+/* step_done for a statement whose binds may have failed. */
+static int step_bound(fg_edb *db, sqlite3_stmt *st, int bad, fg_eerr *err, const char *what) {
+    if (bad) {
+        fg_eerr_set(err, "%s: %s: a value is too large for the database", db->path, what);
+        sqlite3_finalize(st);
+        return FG_EIO;
+    }
+    return step_done(db, st, err, what);
 }
 
 const char *fg_edb_path(const fg_edb *db) { return db->path; }
@@ -342,10 +362,12 @@ int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr 
     sqlite3_stmt *st;
     if (prepare(db, "SELECT value FROM meta WHERE key = ?", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
-    int rc = FG_OK;
-    if (step(db, st) == SQLITE_ROW) {
+    int rc = FG_OK, s = step(db, st);
+    if (s == SQLITE_ROW) {
         const unsigned char *v = sqlite3_column_text(st, 0);
         snprintf(buf, len, "%s", v ? (const char *)v : "");
+    } else if (s != SQLITE_DONE) {
+        rc = sql_fail(db, err, "reading meta");
     } else {
         fg_eerr_set(err, "%s: meta has no '%s'", db->path, key);
         rc = FG_EINVAL;
@@ -402,9 +424,17 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
     sqlite3_stmt *st;
     memset(m, 0, sizeof *m);
     if (prepare(db, "SELECT count(*), coalesce(max(idx), -1) FROM markers", &st, err)) return FG_EIO;
-    step(db, st);
+    if (step(db, st) != SQLITE_ROW) {
+        int rc = sql_fail(db, err, "reading markers");
+        sqlite3_finalize(st);
+        return rc;
+    }
     sqlite3_int64 n = sqlite3_column_int64(st, 0), mx = sqlite3_column_int64(st, 1);
     sqlite3_finalize(st);
+    if (n > MAX_MARKERS) {
+        fg_eerr_set(err, "%s: markers table has %lld rows (at most %d)", db->path, (long long)n, MAX_MARKERS);
+        return FG_EINVAL;
+    }
     if (n <= 0 || mx != n - 1) {
         fg_eerr_set(err, "%s: markers table is empty or has gaps (%lld rows)", db->path, (long long)n);
         return FG_EINVAL;
@@ -415,7 +445,8 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
         return FG_EIO;
     }
     size_t i = 0;
-    while (step(db, st) == SQLITE_ROW && i < m->count) {
+    int s;
+    while (i < m->count && (s = step(db, st)) == SQLITE_ROW) {
         const unsigned char *name = sqlite3_column_text(st, 1);
         snprintf(m->names[i], sizeof m->names[i], "%s", name ? (const char *)name : "");
         int g = sqlite3_column_int(st, 2);
@@ -424,8 +455,11 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
         for (int c = 0; c < 3; c++) m->pos[3 * i + c] = (float)sqlite3_column_double(st, 4 + c);
         i++;
     }
+    /* All rows or none: a read error must not pass as a shorter layout. */
+    int rc = i == m->count ? FG_OK : sql_fail(db, err, "reading markers");
     sqlite3_finalize(st);
-    return FG_OK;
+    if (rc) fg_edb_markers_free(m);
+    return rc;
 }
 
 int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err) {
@@ -443,9 +477,11 @@ int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err
     *id = -1;
     if (prepare(db, "SELECT id FROM sentences WHERE text = ? ORDER BY id LIMIT 1", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
-    if (step(db, st) == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
+    int s = step(db, st), rc = FG_OK;
+    if (s == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
+    else if (s != SQLITE_DONE) rc = sql_fail(db, err, "reading sentences");
     sqlite3_finalize(st);
-    return FG_OK;
+    return rc;
 }
 
 int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
@@ -467,6 +503,7 @@ int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
 }
 
 int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (t->emotion < 0 || t->emotion >= FG_EMOTION_COUNT) {
         fg_eerr_set(err, "%s: take with unknown emotion %d", db->path, t->emotion);
@@ -500,9 +537,9 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
     sqlite3_finalize(st);
     if (prepare(db, "INSERT INTO raw_frames VALUES(?, ?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, t->id);
-    sqlite3_bind_blob64(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)),
-                        SQLITE_STATIC);
-    return step_done(db, st, err, "writing raw frames");
+    bind_blob(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)),
+                        &bad);
+    return step_bound(db, st, bad, err, "writing raw frames");
 }
 
 void fg_edb_takes_free(fg_edb_take *takes, size_t n) {
@@ -560,7 +597,8 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
         t->markers = (size_t)markers;
         sqlite3_bind_int64(ph, 1, t->id);
         size_t pcap = 0;
-        while (step(db, ph) == SQLITE_ROW) {
+        int ps;
+        while ((ps = step(db, ph)) == SQLITE_ROW) {
             if (t->phone_count == pcap) {
                 pcap = pcap ? 2 * pcap : 32;
                 fg_edb_phone *g = realloc(t->phones, pcap * sizeof *g);
@@ -574,6 +612,7 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
             p->end = sqlite3_column_double(ph, 2);
             p->cls = sqlite3_column_int(ph, 3);
         }
+        if (!rc && ps != SQLITE_DONE) rc = sql_fail(db, err, "reading alignments");
         sqlite3_reset(ph);
         if (rc) break;
     }
@@ -728,35 +767,38 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
 
 int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
                     fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO pure VALUES(?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
-    sqlite3_bind_blob64(st, 3, data, (sqlite3_uint64)(count * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing pure expression");
+    bind_blob(st, 3, data, (sqlite3_uint64)(count * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing pure expression");
 }
 
 int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,
                       fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO coeffs VALUES(?,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)dims);
-    sqlite3_bind_blob64(st, 4, data, (sqlite3_uint64)(frames * dims * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing coefficients");
+    bind_blob(st, 4, data, (sqlite3_uint64)(frames * dims * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing coefficients");
 }
 
 int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map,
                      const float *au, size_t au_count, const float *head, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO sim_truth VALUES(?,?,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
-    sqlite3_bind_blob64(st, 2, time_map, (sqlite3_uint64)(frames * sizeof(double)), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 3, au, (sqlite3_uint64)(frames * au_count * sizeof(float)), SQLITE_STATIC);
+    bind_blob(st, 2, time_map, (sqlite3_uint64)(frames * sizeof(double)), &bad);
+    bind_blob(st, 3, au, (sqlite3_uint64)(frames * au_count * sizeof(float)), &bad);
     sqlite3_bind_int64(st, 4, (sqlite3_int64)au_count);
-    sqlite3_bind_blob64(st, 5, head, (sqlite3_uint64)(frames * 12 * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing simulation truth");
+    bind_blob(st, 5, head, (sqlite3_uint64)(frames * 12 * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing simulation truth");
 }
 
 int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map,
@@ -774,12 +816,13 @@ int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count
 
 int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos,
                          size_t markers, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO reference VALUES(1,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frame);
-    sqlite3_bind_blob64(st, 3, pos, (sqlite3_uint64)(markers * 3 * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing reference frame");
+    bind_blob(st, 3, pos, (sqlite3_uint64)(markers * 3 * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing reference frame");
 }
 
 int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers,
@@ -809,20 +852,21 @@ int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos
 }
 
 int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO models VALUES(?,?,?,?,?,?,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[m->emotion], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)m->dims);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)m->components);
-    sqlite3_bind_blob64(st, 4, m->mean, (sqlite3_uint64)(m->dims * sizeof(float)), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)),
-                        SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)),
-                        SQLITE_STATIC);
+    bind_blob(st, 4, m->mean, (sqlite3_uint64)(m->dims * sizeof(float)), &bad);
+    bind_blob(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)),
+                        &bad);
+    bind_blob(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)),
+                        &bad);
     sqlite3_bind_double(st, 7, m->total);
     sqlite3_bind_double(st, 8, m->covered);
     sqlite3_bind_int64(st, 9, (sqlite3_int64)m->samples);
-    return step_done(db, st, err, "writing PCA model");
+    return step_bound(db, st, bad, err, "writing PCA model");
 }
 
 void fg_edb_model_free(fg_edb_model *m) {
@@ -962,6 +1006,7 @@ void fg_edb_sampler_free(fg_edb_sampler *x) {
 }
 
 int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
+    int bad = 0;
     int64_t *tk = malloc((2 * x->take_count + 1) * sizeof *tk);
     if (!tk) return FG_ENOMEM;
     for (size_t i = 0; i < x->take_count; i++) {
@@ -982,12 +1027,12 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
     sqlite3_bind_int64(st, 7, (sqlite3_int64)x->bucket_items);
     /* A NULL pointer with 0 bytes would bind NULL, not an empty blob. */
     static const char none[1];
-    sqlite3_bind_blob64(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 9, x->frames ? (const void *)x->coeffs : none,
-                        x->frames * FG_EDB_PCA_DIMS * sizeof(float), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 10, x->candidates ? (const void *)x->order : none,
-                        x->candidates * sizeof(uint32_t), SQLITE_STATIC);
-    int rc = step_done(db, st, err, "writing the sampler index");
+    bind_blob(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, &bad);
+    bind_blob(st, 9, x->frames ? (const void *)x->coeffs : none,
+                        x->frames * FG_EDB_PCA_DIMS * sizeof(float), &bad);
+    bind_blob(st, 10, x->candidates ? (const void *)x->order : none,
+                        x->candidates * sizeof(uint32_t), &bad);
+    int rc = step_bound(db, st, bad, err, "writing the sampler index");
     free(tk);
     return rc;
 }
@@ -1214,22 +1259,26 @@ static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char 
         problem(c, "%s: cannot query: %s", table, sqlite3_errmsg(db->sql));
         return;
     }
-    while (step(db, st) == SQLITE_ROW) {
+    int s;
+    while ((s = step(db, st)) == SQLITE_ROW) {
         sqlite3_int64 id = sqlite3_column_int64(st, 0);
         if (sqlite3_column_type(st, 1) == SQLITE_NULL) {
             problem(c, "%s: take %lld does not exist", table, (long long)id);
             continue;
         }
+        /* The expected count is the file's own product of sizes: compared
+         * by division, so a huge one cannot wrap onto the blob's size. */
         sqlite3_int64 expect = sqlite3_column_int64(st, 1);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 2);
-        if (expect < 0 || bytes != (size_t)expect * sizeof(float)) {
-            problem(c, "%s: take %lld has %zu bytes, expected %lld", table, (long long)id, bytes,
-                    (long long)(expect * 4));
+        if (expect < 0 || bytes % sizeof(float) || bytes / sizeof(float) != (uint64_t)expect) {
+            problem(c, "%s: take %lld has %zu bytes, expected %lld floats of 4 bytes", table, (long long)id, bytes,
+                    (long long)expect);
             continue;
         }
         if (must_be_finite && !all_finite(sqlite3_column_blob(st, 2), (size_t)expect))
             problem(c, "%s: take %lld holds non-finite values", table, (long long)id);
     }
+    if (s != SQLITE_DONE && !budget_exceeded(db)) problem(c, "%s: reading stopped: %s", table, sqlite3_errmsg(db->sql));
     sqlite3_finalize(st);
 }
 

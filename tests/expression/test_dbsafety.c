@@ -181,6 +181,33 @@ static void test_fuzz_regressions(const char *src) {
     CHECK(out.count <= 102, "a looping file prints %d lines", out.count);
 }
 
+/* Sizes stored in the file multiply to a count of floats: one whose byte
+ * count wraps around onto the blob's real size (2^62 + 200 floats of 4
+ * bytes "are" 800 bytes) must not be read as that many floats. */
+static void test_wrapping_sizes(const char *dir, const char *src) {
+    char seed[1024], path[512];
+    snprintf(seed, sizeof seed, "%s/tests/fuzz/seeds/db/tiny.db", src);
+    snprintf(path, sizeof path, "%s/wrap.db", dir);
+    FILE *in = fopen(seed, "rb"), *out = fopen(path, "wb");
+    REQUIRE(in && out, "copy %s", seed);
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, in)) > 0) REQUIRE(fwrite(buf, 1, n, out) == n, "write %s", path);
+    fclose(in);
+    REQUIRE(fclose(out) == 0, "close %s", path);
+    sqlite3 *c;
+    REQUIRE(sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) == SQLITE_OK, "open %s", path);
+    REQUIRE(sqlite3_exec(c, "UPDATE coeffs SET frames = 4611686018427387904 + length(data) / 4, dims = 1"
+                            " WHERE take_id = (SELECT min(take_id) FROM coeffs)", NULL, NULL, NULL) == SQLITE_OK,
+            "%s", sqlite3_errmsg(c));
+    sqlite3_close(c);
+    lines l = {{0}, 0};
+    fg_eerr err = {{0}};
+    int problems = fg_edb_check(path, collect, &l, &err);
+    CHECK(problems > 0 && strstr(l.text, "coeffs: take") && strstr(l.text, "bytes, expected"),
+          "check names the bad coefficient size: %d %s", problems, l.text);
+}
+
 int main(int argc, char **argv) {
     const char *dir = argc > 1 ? argv[1] : ".";
     const char *src = argc > 2 ? argv[2] : "../..";
@@ -188,5 +215,6 @@ int main(int argc, char **argv) {
     test_take_added_after_build(dir);
     test_hot_journal(dir);
     test_fuzz_regressions(src);
+    test_wrapping_sizes(dir, src);
     TEST_DONE();
 }

@@ -212,6 +212,34 @@ check(p.returncode in (-signal.SIGTERM, 143, 1), "the runner stopped by SIGTERM"
 check(not temps(cache2, "default-") and not os.path.exists(os.path.join(cache2, "default-5.db")),
       f"SIGTERM while making the default database leaves nothing: {temps(cache2, 'default-')}")
 
+# ---- a full disk (a file size limit: writes fail with EFBIG) ----
+import resource
+
+
+def limited(limit):
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
+    return apply
+
+
+out = os.path.join(W, "full.db")
+p = subprocess.run([o.runner, "db", "simulate", "--out", out, "--sentences", "3"], capture_output=True, text=True,
+                   env=ENV, cwd=W, timeout=170, preexec_fn=limited(1 << 20))
+check(p.returncode != 0 and "full.db" in p.stderr, "db simulate on a full disk fails naming the file", p)
+check(not os.path.exists(out) and not temps(W, "full.db"), f"a full disk leaves nothing: {temps(W, 'full.db')}")
+unbuilt = os.path.join(W, "full-build.db")
+p = run("db", "simulate", "--out", unbuilt, "--sentences", "2", "--no-build")
+check(p.returncode == 0, "simulate an unbuilt database", p)
+size = os.path.getsize(unbuilt)
+p = subprocess.run([o.runner, "db", "build", unbuilt], capture_output=True, text=True, env=ENV, cwd=W, timeout=170,
+                   preexec_fn=limited(size + (64 << 10)))
+check(p.returncode != 0 and "full-build.db" in p.stderr, "db build on a full disk fails naming the file", p)
+p = run("db", "info", unbuilt)
+check(p.returncode == 0 and "built:    no" in p.stdout, "a build that hit a full disk leaves the file unbuilt", p)
+p = run("db", "check", unbuilt)
+check(p.returncode == 0, "db check after a build that hit a full disk", p)
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)

@@ -208,6 +208,35 @@ static void test_wrapping_sizes(const char *dir, const char *src) {
           "check names the bad coefficient size: %d %s", problems, l.text);
 }
 
+/* A file another tool switched to WAL mode: readers read it, and a
+ * writer (db build) switches it back to a rollback journal. */
+static void test_wal_file(const char *dir, const char *src) {
+    char seed[1024], path[512];
+    snprintf(seed, sizeof seed, "%s/tests/fuzz/seeds/db/tiny.db", src);
+    snprintf(path, sizeof path, "%s/wal.db", dir);
+    remove(path);
+    sqlite3 *c;
+    REQUIRE(sqlite3_open_v2(seed, &c, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK, "open %s", seed);
+    char q[700];
+    snprintf(q, sizeof q, "VACUUM INTO '%s'", path);
+    REQUIRE(sqlite3_exec(c, q, NULL, NULL, NULL) == SQLITE_OK, "%s", sqlite3_errmsg(c));
+    sqlite3_close(c);
+    REQUIRE(sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) == SQLITE_OK, "open %s", path);
+    REQUIRE(sqlite3_exec(c, "PRAGMA journal_mode=WAL", NULL, NULL, NULL) == SQLITE_OK, "%s", sqlite3_errmsg(c));
+    sqlite3_close(c);
+    lines l = {{0}, 0};
+    fg_eerr err = {{0}};
+    CHECK(fg_edb_check(path, collect, &l, &err) == 0, "a WAL-mode file reads: %s %s", l.text, err.msg);
+    fg_ebuild_report rep;
+    memset(&err, 0, sizeof err);
+    CHECK(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build of a WAL-mode file: %s", err.msg);
+    FILE *f = fopen(path, "rb");
+    unsigned char hdr[20] = {0};
+    REQUIRE(f && fread(hdr, 1, sizeof hdr, f) == sizeof hdr, "read the header");
+    fclose(f);
+    CHECK(hdr[18] == 1 && hdr[19] == 1, "the build left the file in rollback-journal mode (%d %d)", hdr[18], hdr[19]);
+}
+
 int main(int argc, char **argv) {
     const char *dir = argc > 1 ? argv[1] : ".";
     const char *src = argc > 2 ? argv[2] : "../..";
@@ -216,5 +245,6 @@ int main(int argc, char **argv) {
     test_hot_journal(dir);
     test_fuzz_regressions(src);
     test_wrapping_sizes(dir, src);
+    test_wal_file(dir, src);
     TEST_DONE();
 }

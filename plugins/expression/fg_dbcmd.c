@@ -176,6 +176,12 @@ static int cmd_info(const char *path, const fg_host *h) {
     fg_edb_takes_free(takes, n);
     fg_edb_markers_free(&m);
     fg_edb_close(db);
+    /* A report that could not be written (a full disk under stdout) is a
+     * failure, not a success. */
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        h->error(h, NULL, "%s: writing the report: %s", path, strerror(errno));
+        return 1;
+    }
     return 0;
 }
 
@@ -225,6 +231,10 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
             if (rc < 0) { h->error(h, NULL, "%s", err.msg); return 2; }
             if (rc > 0) { h->error(h, NULL, "%s: %d problem(s) found", path, rc); return 2; }
             printf("%s: ok\n", path);
+            if (fflush(stdout) != 0 || ferror(stdout)) {
+                h->error(h, NULL, "%s: writing the report: %s", path, strerror(errno));
+                return 1;
+            }
             return 0;
         }
         prog p = {h, 0, 1};

@@ -240,6 +240,13 @@ check(p.returncode == 0 and "built:    no" in p.stdout, "a build that hit a full
 p = run("db", "check", unbuilt)
 check(p.returncode == 0, "db check after a build that hit a full disk", p)
 
+# The reports of db info and db check written to a full device.
+for sub in ("info", "check"):
+    with open("/dev/full", "w") as full:
+        p = subprocess.run([o.runner, "db", sub, base], stdout=full, stderr=subprocess.PIPE, text=True, env=ENV,
+                           cwd=W, timeout=170)
+    check(p.returncode == 1 and "writing the report" in p.stderr, f"db {sub} to a full disk fails", p)
+
 if failures:
     print(f"{len(failures)} failure(s)")
     sys.exit(1)

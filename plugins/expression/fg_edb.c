@@ -257,6 +257,11 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
         fg_eerr_set(err, "%s: no such database file", path);
         return FG_EINVAL;
     }
+    /* SQLite's open of a FIFO waits for a writer forever. */
+    if (!S_ISREG(sb.st_mode)) {
+        fg_eerr_set(err, "%s: not a regular file", path);
+        return FG_EINVAL;
+    }
     fg_edb *db = calloc(1, sizeof *db);
     if (!db) return FG_ENOMEM;
     snprintf(db->path, sizeof db->path, "%s", path);

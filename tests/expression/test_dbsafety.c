@@ -237,6 +237,24 @@ static void test_wal_file(const char *dir, const char *src) {
     CHECK(hdr[18] == 1 && hdr[19] == 1, "the build left the file in rollback-journal mode (%d %d)", hdr[18], hdr[19]);
 }
 
+/* A FIFO (or a directory) where the database should be: refused at once. */
+static void test_not_regular(const char *dir) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/fifo.db", dir);
+    remove(path);
+    REQUIRE(mkfifo(path, 0600) == 0, "mkfifo %s", path);
+    fg_edb *db = NULL;
+    fg_eerr err = {{0}};
+    CHECK(fg_edb_open(path, 1, &db, &err) == FG_EINVAL && strstr(err.msg, "not a regular file"),
+          "a FIFO as the database: '%s'", err.msg);
+    fg_edb_close(db);
+    memset(&err, 0, sizeof err);
+    CHECK(fg_edb_open(dir, 1, &db, &err) == FG_EINVAL && strstr(err.msg, "not a regular file"),
+          "a directory as the database: '%s'", err.msg);
+    fg_edb_close(db);
+    remove(path);
+}
+
 int main(int argc, char **argv) {
     const char *dir = argc > 1 ? argv[1] : ".";
     const char *src = argc > 2 ? argv[2] : "../..";
@@ -246,5 +264,6 @@ int main(int argc, char **argv) {
     test_fuzz_regressions(src);
     test_wrapping_sizes(dir, src);
     test_wal_file(dir, src);
+    test_not_regular(dir);
     TEST_DONE();
 }

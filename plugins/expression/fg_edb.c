@@ -1172,6 +1172,13 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     return rc;
 }
 
+/* The models and sampler tables hold one row per emotion: a scan that
+ * yields many more is going round a damaged b-tree. */
+#define MAX_EMOTION_ROWS (4 * FG_EMOTION_COUNT)
+static int step_per_emotion(fg_edb *db, sqlite3_stmt *st, int *rows) {
+    return ++*rows > MAX_EMOTION_ROWS ? SQLITE_CORRUPT : step(db, st);
+}
+
 int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err) {
     fg_edb *db;
     *models = *samplers = 0;
@@ -1203,8 +1210,8 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
     for (int k = 0; k < 2 && !rc; k++) {
         sqlite3_stmt *st;
         if (prepare(db, q[k], &st, err)) { rc = FG_EINVAL; break; }
-        int s;
-        while ((s = step(db, st)) == SQLITE_ROW) {
+        int s, n = 0;
+        while ((s = step_per_emotion(db, st, &n)) == SQLITE_ROW) {
             int e = k == 0 ? fg_emotion_index((const char *)sqlite3_column_text(st, 0)) : sqlite3_column_int(st, 0);
             if (e > 0 && e < FG_EMOTION_COUNT) *(k == 0 ? models : samplers) |= 1u << e;
         }
@@ -1296,12 +1303,14 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         problem(c, "sampler: cannot query: %s", sqlite3_errmsg(db->sql));
         return;
     }
-    while (step(db, st) == SQLITE_ROW) {
+    int n = 0;
+    while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
         sqlite3_int64 e = sqlite3_column_int64(st, 0);
         if (e < 1 || e >= FG_EMOTION_COUNT) problem(c, "sampler: row for unknown emotion %lld", (long long)e);
         else rows |= 1u << e;
     }
     sqlite3_finalize(st);
+    if (n > MAX_EMOTION_ROWS) problem(c, "sampler: more rows than emotions (a damaged table)");
     for (int e = 1; e < FG_EMOTION_COUNT; e++) {
         if (!(rows & (1u << e))) continue;
         fg_edb_sampler x;
@@ -1346,7 +1355,8 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         fg_edb_sampler_free(&x);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
-        while (step(db, st) == SQLITE_ROW) {
+        n = 0;
+        while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             if (e > 0 && !(rows & (1u << e)))
                 problem(c, "model '%s' has no sampler index; rebuild with 'facegraph db build'", fg_emotion_names[e]);
@@ -1442,7 +1452,8 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
         sqlite3_finalize(st);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
-        while (step(db, st) == SQLITE_ROW) {
+        int n = 0;
+        while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             fg_edb_model mdl;
             fg_eerr e2 = {{0}};
@@ -1456,6 +1467,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
             }
         }
         sqlite3_finalize(st);
+        if (n > MAX_EMOTION_ROWS) problem(&c, "models: more rows than emotions (a damaged table)");
     }
     check_sampler(db, &c);
     check_built_from(db, &c);

@@ -14,6 +14,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "fg_ebuild.h"
@@ -167,18 +168,26 @@ static void test_hot_journal(const char *dir) {
 /* Files the fuzzer found (tests/fuzz/regressions/db): each reads to an
  * end, as problems and errors. */
 static void test_fuzz_regressions(const char *src) {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/tests/fuzz/regressions/db/scan_restarts_forever.db", src);
-    struct stat sb;
-    REQUIRE(stat(path, &sb) == 0, "%s is missing", path);
-    /* A damaged b-tree on which a scan of the models starts over forever:
-     * bounded by the file's size, and said so. */
-    lines out = {{0}, 0};
-    fg_eerr err = {{0}};
-    int problems = fg_edb_check(path, collect, &out, &err);
-    CHECK(problems > 0 && strstr(out.text, "reading it does not end") != NULL, "check of a looping file: %d, %s",
-          problems, out.text);
-    CHECK(out.count <= 102, "a looping file prints %d lines", out.count);
+    /* Damaged b-trees on which a scan of the models starts over forever
+     * (hung, then took seconds): stopped, and said so. */
+    static const char *const files[] = {"scan_restarts_forever.db", "models_scan_restarts.db"};
+    for (int i = 0; i < 2; i++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/tests/fuzz/regressions/db/%s", src, files[i]);
+        struct stat sb;
+        REQUIRE(stat(path, &sb) == 0, "%s is missing", path);
+        lines out = {{0}, 0};
+        fg_eerr err = {{0}};
+        struct timespec t0, t1;
+        clock_gettime(CLOCK_MONOTONIC, &t0);
+        int problems = fg_edb_check(path, collect, &out, &err);
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        double ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) / 1e6;
+        CHECK(problems > 0 && strstr(out.text, "more rows than emotions") != NULL, "check of %s: %d, %s", files[i],
+              problems, out.text);
+        CHECK(out.count <= 102, "%s prints %d lines", files[i], out.count);
+        CHECK(ms < 2000, "%s: check took %.0f ms", files[i], ms);
+    }
 }
 
 /* Sizes stored in the file multiply to a count of floats: one whose byte

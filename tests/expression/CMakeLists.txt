@@ -17,6 +17,8 @@ foreach(t runner import dbprocs)
                    --work ${CMAKE_CURRENT_BINARY_DIR}/${t}_work --plugins $<TARGET_FILE_DIR:fg_expression>)
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180)
 endforeach()
+# Real processes racing, killed and signalled: slow under the sanitizers.
+set_tests_properties(expression.dbprocs PROPERTIES TIMEOUT 300)
 
 # The database fuzzer's seed (tests/fuzz/seeds/db/tiny.db is its output):
 # built, not run; `make_db_seed FILE` remakes it.

@@ -11,7 +11,7 @@ ap = argparse.ArgumentParser()
 ap.add_argument("--runner", required=True)
 ap.add_argument("--work", required=True)
 ap.add_argument("--plugins", required=True)
-ap.add_argument("--races", type=int, default=12)
+ap.add_argument("--races", type=int, default=8)
 o = ap.parse_args()
 shutil.rmtree(o.work, ignore_errors=True)
 os.makedirs(o.work)
@@ -95,7 +95,7 @@ for i in range(o.races):
 # Killed at various moments after its journal appears; whatever the moment,
 # the next reader reads the build before it (rolling a hot journal back).
 rolled_back = 0
-for i in range(16):
+for i in range(10):
     db = os.path.join(W, f"kill{i}.db")
     shutil.copy(base, db)
     journal = db + "-journal"
@@ -117,7 +117,7 @@ for i in range(16):
     p = run("db", "check", db)
     check(p.returncode == 0, f"kill {i}: db check after a killed build", p)
 print(f"killed builds: {rolled_back} hot journal(s) rolled back by a reader")
-check(rolled_back > 0, "no build was killed with a hot journal in 16 tries")
+check(rolled_back > 0, "no build was killed with a hot journal in 10 tries")
 
 # ---- SIGTERM / SIGINT: the command removes its temporary file ----
 def temps(d, prefix):

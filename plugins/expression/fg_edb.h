@@ -1,7 +1,9 @@
 /* fg_edb — the expression capture database (SQLite).
  *
  * One file holds a capture session and what `db build` derives from it:
- *   meta(key, value)              app id, fps, seed, source, build stats
+ *   meta(key, value)              app id, fps, seed, source, build stats;
+ *                                 build.takes: the takes the build read
+ *                                 (fg_edb_takes_fingerprint)
  *   markers(idx, name, grp, lost, x, y, z)   the capture layout (mm)
  *   sentences(id, text, phonemes)            phonemes: space-separated IPA
  *   takes(id, emotion, sentence_id, fps, frames, markers, source)
@@ -29,7 +31,10 @@
  *                                 it is three blob reads and an O(n) check
  *                                 instead of a sort.
  * The schema version is PRAGMA user_version (FG_EDB_SCHEMA_VERSION) and
- * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY; an
+ * meta.app = FG_EDB_APP.  Only regular files are opened; every connection's
+ * work is bounded by the file's size (a damaged b-tree can loop); a hot
+ * journal left by a killed writer is rolled back by the next reader.
+ * Readers open with SQLITE_OPEN_READONLY; an
  * older file (version 1: no sampler table, 2: one without bucket_items, or
  * with it but unversioned) is refused by readers ("rebuild it with
  * 'facegraph db build FILE'") and upgraded in place when opened for

@@ -77,18 +77,22 @@ static struct sigaction sig_old[2];
 static const int sig_nums[2] = {SIGINT, SIGTERM};
 static volatile sig_atomic_t sig_caught;
 
-static void on_signal(int sig) {
+/* Installed with SA_SIGINFO, so a replaced handler that wants the
+ * signal's details gets them. */
+static void on_signal(int sig, siginfo_t *info, void *uctx) {
     sig_caught = sig;
     for (int i = 0; i < 2; i++) {
         if (sig_nums[i] != sig) continue;
         const struct sigaction *o = &sig_old[i];
         if (o->sa_flags & SA_SIGINFO) {
-            if (o->sa_sigaction) o->sa_sigaction(sig, NULL, NULL);
+            if (o->sa_sigaction) o->sa_sigaction(sig, info, uctx);
         } else if (o->sa_handler != SIG_DFL && o->sa_handler != SIG_IGN) {
             o->sa_handler(sig);
         }
     }
 }
+
+static int is_ours(const struct sigaction *a) { return (a->sa_flags & SA_SIGINFO) && a->sa_sigaction == on_signal; }
 
 void fg_etmp_signals_begin(void) {
     pthread_mutex_lock(&sig_lock);
@@ -96,7 +100,8 @@ void fg_etmp_signals_begin(void) {
         sig_caught = 0;
         struct sigaction sa;
         memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
+        sa.sa_sigaction = on_signal;
+        sa.sa_flags = SA_SIGINFO;
         sigemptyset(&sa.sa_mask);
         for (int i = 0; i < 2; i++) {
             sigaction(sig_nums[i], NULL, &sig_old[i]);
@@ -117,9 +122,7 @@ int fg_etmp_signals_end(void) {
             struct sigaction cur;
             /* Not ours any more: the replaced handler changed it (e.g. a
              * first ^C that makes the second one stop at once). */
-            if (sigaction(sig_nums[i], NULL, &cur) == 0 && !(cur.sa_flags & SA_SIGINFO) &&
-                cur.sa_handler == on_signal)
-                sigaction(sig_nums[i], &sig_old[i], NULL);
+            if (sigaction(sig_nums[i], NULL, &cur) == 0 && is_ours(&cur)) sigaction(sig_nums[i], &sig_old[i], NULL);
         }
     }
     int caught = sig_caught;

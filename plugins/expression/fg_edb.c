@@ -10,6 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 static int all_finite_f(const void *blob, size_t count) {
     const unsigned char *p = blob;
@@ -24,7 +27,43 @@ static int all_finite_f(const void *blob, size_t count) {
 struct fg_edb {
     sqlite3 *sql;
     char path[1024];
+    /* Work allowed on this connection, in thousands of SQLite VM steps: a
+     * damaged b-tree can make a scan loop forever, so the work is bounded
+     * by the file's size (budget_exceeded says why a query stopped). */
+    uint64_t budget, spent;
+    /* Rows read on this connection: a damaged file can also make a scan
+     * start over and over, each time too short for the step budget, but
+     * no reading of an intact file yields a row per 4 bytes of it (a row
+     * takes more than that, and each table is read a few times at most). */
+    uint64_t rows, row_cap;
 };
+
+/* Generous for any reading or building of an intact file (measured: a
+ * check of the 40-sentence default database takes under 1 step per byte). */
+#define WORK_STEPS_PER_BYTE 16
+#define WORK_STEPS_FIXED 2000000ull
+
+static int over_budget(void *ctx) {
+    fg_edb *db = ctx;
+    return ++db->spent > db->budget;
+}
+
+static void bound_work(fg_edb *db, uint64_t file_bytes) {
+    db->budget = (file_bytes * WORK_STEPS_PER_BYTE + WORK_STEPS_FIXED) / 1000;
+    db->row_cap = file_bytes / 4 + 10000;
+    sqlite3_progress_handler(db->sql, 1000, over_budget, db);
+}
+
+static int budget_exceeded(const fg_edb *db) { return db->spent > db->budget; }
+
+/* sqlite3_step within the bounds (SQLITE_INTERRUPT past them). */
+static int step(fg_edb *db, sqlite3_stmt *st) {
+    if (++db->rows > db->row_cap) {
+        db->spent = db->budget + 1;
+        return SQLITE_INTERRUPT;
+    }
+    return sqlite3_step(st);
+}
 
 /* Added in schema version 2, bucket_items in 3 (an older database gets it
  * anew, empty, on upgrade). */
@@ -60,11 +99,19 @@ static const char *const schema_sql =
     " dims INTEGER NOT NULL, data BLOB NOT NULL);"
     SAMPLER_SQL;
 
+/* Bounds of what a file may say, checked before anything is allocated
+ * for it (as in fg_edb_list_takes). */
+#define MAX_MARKERS 100000
+
 static const char *const required_tables[] = {"meta", "markers", "sentences", "takes",
                                               "alignments", "raw_frames", "sim_truth",
                                               "reference", "pure", "models", "coeffs", "sampler", NULL};
 
 static int sql_fail(fg_edb *db, fg_eerr *err, const char *what) {
+    if (budget_exceeded(db)) {
+        fg_eerr_set(err, "%s: %s: damaged database (reading it does not end: a table loops)", db->path, what);
+        return FG_EINVAL;
+    }
     fg_eerr_set(err, "%s: %s: %s", db->path, what, sqlite3_errmsg(db->sql));
     return FG_EIO;
 }
@@ -86,28 +133,53 @@ static int prepare(fg_edb *db, const char *sql, sqlite3_stmt **st, fg_eerr *err)
 
 /* Step a statement that returns no rows, then finalize it. */
 static int step_done(fg_edb *db, sqlite3_stmt *st, fg_eerr *err, const char *what) {
-    int rc = sqlite3_step(st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
+    int rc = step(db, st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
     sqlite3_finalize(st);
     return rc;
+}
+
+/* Bind a blob, noting a failure (a value over SQLite's size limit) that
+ * would otherwise store NULL or fail later with a misleading message. */
+static void bind_blob(sqlite3_stmt *st, int col, const void *data, uint64_t bytes, int *bad) {
+    if (sqlite3_bind_blob64(st, col, data, bytes, SQLITE_STATIC) != SQLITE_OK) *bad = 1;
+}
+
+/* step_done for a statement whose binds may have failed. */
+static int step_bound(fg_edb *db, sqlite3_stmt *st, int bad, fg_eerr *err, const char *what) {
+    if (bad) {
+        fg_eerr_set(err, "%s: %s: a value is too large for the database", db->path, what);
+        sqlite3_finalize(st);
+        return FG_EIO;
+    }
+    return step_done(db, st, err, what);
 }
 
 const char *fg_edb_path(const fg_edb *db) { return db->path; }
 
 int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
     *out = NULL;
-    struct stat sb;
-    if (stat(path, &sb) == 0) {
-        fg_eerr_set(err, "%s: already exists", path);
-        return FG_EINVAL;
+    /* Created here, exclusively and not through a symlink, so nobody can
+     * have planted the file (or a link elsewhere) at the name. */
+    int fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        fg_eerr_set(err, "%s: %s", path, errno == EEXIST ? "already exists" : strerror(errno));
+        return errno == EEXIST ? FG_EINVAL : FG_EIO;
     }
+    close(fd);
     fg_edb *db = calloc(1, sizeof *db);
-    if (!db) return FG_ENOMEM;
+    if (!db) {
+        remove(path);
+        return FG_ENOMEM;
+    }
     snprintf(db->path, sizeof db->path, "%s", path);
-    if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) != SQLITE_OK) {
+    if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW, NULL) != SQLITE_OK) {
         int rc = sql_fail(db, err, "cannot create");
         fg_edb_close(db);
+        remove(path);
         return rc;
     }
+    /* A new file grows as it is written: the bound only guards reads. */
+    bound_work(db, UINT64_MAX / (2 * WORK_STEPS_PER_BYTE));
     char pragma[64];
     snprintf(pragma, sizeof pragma, "PRAGMA user_version=%d;", FG_EDB_SCHEMA_VERSION);
     int rc = exec(db, "PRAGMA page_size=16384; PRAGMA synchronous=NORMAL; BEGIN;", err);
@@ -124,6 +196,60 @@ int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
     return FG_OK;
 }
 
+/* A process killed while writing (kill -9, a crash, power loss) leaves a
+ * hot journal that a read-only connection cannot roll back.  Rolling it
+ * back is what SQLite does for the next writer: a read-write connection
+ * reads once and closes.  FG_OK if the journal is gone. */
+static int roll_back_hot_journal(const char *path, fg_eerr *err) {
+    sqlite3 *rw = NULL;
+    int rc = sqlite3_open_v2(path, &rw, SQLITE_OPEN_READWRITE, NULL);
+    if (rc == SQLITE_OK) {
+        sqlite3_busy_timeout(rw, 2000);
+        rc = sqlite3_exec(rw, "PRAGMA user_version", NULL, NULL, NULL);
+    }
+    if (rc != SQLITE_OK)
+        fg_eerr_set(err, "%s: an interrupted write (a killed 'db build' or 'db import') left the journal %s-journal,"
+                    " which cannot be rolled back here (%s); run 'facegraph db build %s' where the file is writable",
+                    path, path, rw ? sqlite3_errmsg(rw) : "out of memory", path);
+    sqlite3_close(rw);
+    return rc == SQLITE_OK ? FG_OK : FG_EIO;
+}
+
+/* Open the connection and read the schema version (the first read: where
+ * a non-database, a damaged header or a hot journal shows). */
+static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, int *version, fg_eerr *err) {
+    int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
+    for (int attempt = 0;; attempt++) {
+        if (sqlite3_open_v2(db->path, &db->sql, flags, NULL) != SQLITE_OK) {
+            sql_fail(db, err, "cannot open");
+            return FG_EINVAL;
+        }
+        sqlite3_busy_timeout(db->sql, 2000);
+        bound_work(db, file_bytes);
+        sqlite3_stmt *st = NULL;
+        int s = sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL);
+        if (s == SQLITE_OK && (s = step(db, st)) == SQLITE_ROW) {
+            *version = sqlite3_column_int(st, 0);
+            sqlite3_finalize(st);
+            return FG_OK;
+        }
+        sqlite3_finalize(st);
+        int ext = sqlite3_extended_errcode(db->sql);
+        if (ext == SQLITE_READONLY_ROLLBACK && attempt == 0) {
+            sqlite3_close(db->sql);
+            db->sql = NULL;
+            if (roll_back_hot_journal(db->path, err)) return FG_EIO;
+            continue;
+        }
+        if ((ext & 0xff) == SQLITE_BUSY)
+            fg_eerr_set(err, "%s: locked by another process for longer than 2 s (%s)", db->path,
+                        sqlite3_errmsg(db->sql));
+        else
+            fg_eerr_set(err, "%s: not a readable SQLite database (%s)", db->path, sqlite3_errmsg(db->sql));
+        return FG_EINVAL;
+    }
+}
+
 int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     *out = NULL;
     struct stat sb;
@@ -131,29 +257,25 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
         fg_eerr_set(err, "%s: no such database file", path);
         return FG_EINVAL;
     }
+    /* SQLite's open of a FIFO waits for a writer forever. */
+    if (!S_ISREG(sb.st_mode)) {
+        fg_eerr_set(err, "%s: not a regular file", path);
+        return FG_EINVAL;
+    }
     fg_edb *db = calloc(1, sizeof *db);
     if (!db) return FG_ENOMEM;
     snprintf(db->path, sizeof db->path, "%s", path);
-    int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
-    int rc = FG_EINVAL;
-    if (sqlite3_open_v2(path, &db->sql, flags, NULL) != SQLITE_OK) {
-        sql_fail(db, err, "cannot open");
-        goto fail;
-    }
-    sqlite3_busy_timeout(db->sql, 2000);
+    int version = 0, rc = open_and_read_version(db, readonly, (uint64_t)sb.st_size, &version, err);
+    if (rc) goto fail;
+    rc = FG_EINVAL;
     /* Readers touch few pages, most once (the sampler's blobs): a small
      * page cache is reused instead of faulting in 2 MB of fresh memory. */
     if (readonly) sqlite3_exec(db->sql, "PRAGMA cache_size=8", NULL, NULL, NULL);
+    /* Writers keep the file in rollback-journal mode (a file another tool
+     * switched to WAL is switched back, its -wal checkpointed): one file
+     * plus a journal that only exists while a write is in progress. */
+    if (!readonly && exec(db, "PRAGMA journal_mode=DELETE", err)) goto fail;
     sqlite3_stmt *st = NULL;
-    /* The first read is where a non-database or a damaged header shows. */
-    if (sqlite3_prepare_v2(db->sql, "PRAGMA user_version", -1, &st, NULL) != SQLITE_OK ||
-        sqlite3_step(st) != SQLITE_ROW) {
-        fg_eerr_set(err, "%s: not a readable SQLite database (%s)", path, sqlite3_errmsg(db->sql));
-        sqlite3_finalize(st);
-        goto fail;
-    }
-    int version = sqlite3_column_int(st, 0);
-    sqlite3_finalize(st);
     /* One pass over the schema instead of a query per table. */
     unsigned have = 0;
     if (sqlite3_prepare_v2(db->sql, "SELECT name FROM sqlite_master WHERE type='table'", -1, &st, NULL) !=
@@ -162,7 +284,7 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
         goto fail;
     }
     int s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         const char *name = (const char *)sqlite3_column_text(st, 0);
         for (int i = 0; name && required_tables[i]; i++)
             if (strcmp(name, required_tables[i]) == 0) have |= 1u << i;
@@ -222,7 +344,14 @@ void fg_edb_close(fg_edb *db) {
     free(db);
 }
 
-int fg_edb_begin(fg_edb *db, fg_eerr *err) { return exec(db, "BEGIN IMMEDIATE;", err); }
+int fg_edb_begin(fg_edb *db, fg_eerr *err) {
+    int s = sqlite3_exec(db->sql, "BEGIN IMMEDIATE;", NULL, NULL, NULL);
+    if (s == SQLITE_OK) return FG_OK;
+    if ((s & 0xff) == SQLITE_BUSY)
+        fg_eerr_set(err, "%s: another process is writing it (a 'db build' or 'db import'); try again when it is done",
+                    db->path);
+    return sql_fail(db, err, "cannot start a write");
+}
 int fg_edb_commit(fg_edb *db, fg_eerr *err) { return exec(db, "COMMIT;", err); }
 void fg_edb_rollback(fg_edb *db) { sqlite3_exec(db->sql, "ROLLBACK;", NULL, NULL, NULL); }
 
@@ -238,10 +367,12 @@ int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr 
     sqlite3_stmt *st;
     if (prepare(db, "SELECT value FROM meta WHERE key = ?", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
-    int rc = FG_OK;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    int rc = FG_OK, s = step(db, st);
+    if (s == SQLITE_ROW) {
         const unsigned char *v = sqlite3_column_text(st, 0);
         snprintf(buf, len, "%s", v ? (const char *)v : "");
+    } else if (s != SQLITE_DONE) {
+        rc = sql_fail(db, err, "reading meta");
     } else {
         fg_eerr_set(err, "%s: meta has no '%s'", db->path, key);
         rc = FG_EINVAL;
@@ -282,7 +413,7 @@ int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err) {
         sqlite3_bind_int(st, 3, m->groups[i]);
         sqlite3_bind_int(st, 4, m->lost[i]);
         for (int c = 0; c < 3; c++) sqlite3_bind_double(st, 5 + c, m->pos[3 * i + c]);
-        if (sqlite3_step(st) != SQLITE_DONE) {
+        if (step(db, st) != SQLITE_DONE) {
             sqlite3_finalize(st);
             return sql_fail(db, err, "writing markers");
         }
@@ -298,9 +429,17 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
     sqlite3_stmt *st;
     memset(m, 0, sizeof *m);
     if (prepare(db, "SELECT count(*), coalesce(max(idx), -1) FROM markers", &st, err)) return FG_EIO;
-    sqlite3_step(st);
+    if (step(db, st) != SQLITE_ROW) {
+        int rc = sql_fail(db, err, "reading markers");
+        sqlite3_finalize(st);
+        return rc;
+    }
     sqlite3_int64 n = sqlite3_column_int64(st, 0), mx = sqlite3_column_int64(st, 1);
     sqlite3_finalize(st);
+    if (n > MAX_MARKERS) {
+        fg_eerr_set(err, "%s: markers table has %lld rows (at most %d)", db->path, (long long)n, MAX_MARKERS);
+        return FG_EINVAL;
+    }
     if (n <= 0 || mx != n - 1) {
         fg_eerr_set(err, "%s: markers table is empty or has gaps (%lld rows)", db->path, (long long)n);
         return FG_EINVAL;
@@ -311,7 +450,8 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
         return FG_EIO;
     }
     size_t i = 0;
-    while (sqlite3_step(st) == SQLITE_ROW && i < m->count) {
+    int s;
+    while (i < m->count && (s = step(db, st)) == SQLITE_ROW) {
         const unsigned char *name = sqlite3_column_text(st, 1);
         snprintf(m->names[i], sizeof m->names[i], "%s", name ? (const char *)name : "");
         int g = sqlite3_column_int(st, 2);
@@ -320,8 +460,11 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
         for (int c = 0; c < 3; c++) m->pos[3 * i + c] = (float)sqlite3_column_double(st, 4 + c);
         i++;
     }
+    /* All rows or none: a read error must not pass as a shorter layout. */
+    int rc = i == m->count ? FG_OK : sql_fail(db, err, "reading markers");
     sqlite3_finalize(st);
-    return FG_OK;
+    if (rc) fg_edb_markers_free(m);
+    return rc;
 }
 
 int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err) {
@@ -339,9 +482,11 @@ int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err
     *id = -1;
     if (prepare(db, "SELECT id FROM sentences WHERE text = ? ORDER BY id LIMIT 1", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
-    if (sqlite3_step(st) == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
+    int s = step(db, st), rc = FG_OK;
+    if (s == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
+    else if (s != SQLITE_DONE) rc = sql_fail(db, err, "reading sentences");
     sqlite3_finalize(st);
-    return FG_OK;
+    return rc;
 }
 
 int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
@@ -350,7 +495,7 @@ int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
     if (prepare(db, "SELECT text FROM sentences WHERE id = ?", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, id);
     int rc = FG_OK;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    if (step(db, st) == SQLITE_ROW) {
         const char *t = (const char *)sqlite3_column_text(st, 0);
         *text = strdup(t ? t : "");
         if (!*text) rc = FG_ENOMEM;
@@ -363,6 +508,7 @@ int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
 }
 
 int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (t->emotion < 0 || t->emotion >= FG_EMOTION_COUNT) {
         fg_eerr_set(err, "%s: take with unknown emotion %d", db->path, t->emotion);
@@ -387,7 +533,7 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
         sqlite3_bind_double(st, 4, t->phones[i].start);
         sqlite3_bind_double(st, 5, t->phones[i].end);
         sqlite3_bind_int(st, 6, t->phones[i].cls);
-        if (sqlite3_step(st) != SQLITE_DONE) {
+        if (step(db, st) != SQLITE_DONE) {
             sqlite3_finalize(st);
             return sql_fail(db, err, "writing alignment");
         }
@@ -396,9 +542,9 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
     sqlite3_finalize(st);
     if (prepare(db, "INSERT INTO raw_frames VALUES(?, ?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, t->id);
-    sqlite3_bind_blob64(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)),
-                        SQLITE_STATIC);
-    return step_done(db, st, err, "writing raw frames");
+    bind_blob(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)),
+                        &bad);
+    return step_bound(db, st, bad, err, "writing raw frames");
 }
 
 void fg_edb_takes_free(fg_edb_take *takes, size_t n) {
@@ -426,7 +572,7 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
     size_t cap = 0, count = 0;
     fg_edb_take *arr = NULL;
     int rc = FG_OK, s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         if (count == cap) {
             cap = cap ? 2 * cap : 64;
             fg_edb_take *grown = realloc(arr, cap * sizeof *arr);
@@ -456,7 +602,8 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
         t->markers = (size_t)markers;
         sqlite3_bind_int64(ph, 1, t->id);
         size_t pcap = 0;
-        while (sqlite3_step(ph) == SQLITE_ROW) {
+        int ps;
+        while ((ps = step(db, ph)) == SQLITE_ROW) {
             if (t->phone_count == pcap) {
                 pcap = pcap ? 2 * pcap : 32;
                 fg_edb_phone *g = realloc(t->phones, pcap * sizeof *g);
@@ -470,6 +617,7 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
             p->end = sqlite3_column_double(ph, 2);
             p->cls = sqlite3_column_int(ph, 3);
         }
+        if (!rc && ps != SQLITE_DONE) rc = sql_fail(db, err, "reading alignments");
         sqlite3_reset(ph);
         if (rc) break;
     }
@@ -493,7 +641,7 @@ static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void 
     if (prepare(db, sql, &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, id);
     int rc = FG_OK;
-    int s = sqlite3_step(st);
+    int s = step(db, st);
     if (s == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL) {
         const void *b = sqlite3_column_blob(st, 0);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 0);
@@ -571,7 +719,7 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
     float *blk = NULL;
     size_t *offs = NULL;
     int rc = FG_OK, s;
-    while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+    while ((s = step(db, st)) == SQLITE_ROW) {
         sqlite3_int64 id = sqlite3_column_int64(st, 0), fr = sqlite3_column_int64(st, 1),
                       dims = sqlite3_column_int64(st, 2);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 3);
@@ -624,35 +772,38 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
 
 int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
                     fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO pure VALUES(?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
-    sqlite3_bind_blob64(st, 3, data, (sqlite3_uint64)(count * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing pure expression");
+    bind_blob(st, 3, data, (sqlite3_uint64)(count * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing pure expression");
 }
 
 int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,
                       fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO coeffs VALUES(?,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)dims);
-    sqlite3_bind_blob64(st, 4, data, (sqlite3_uint64)(frames * dims * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing coefficients");
+    bind_blob(st, 4, data, (sqlite3_uint64)(frames * dims * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing coefficients");
 }
 
 int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map,
                      const float *au, size_t au_count, const float *head, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO sim_truth VALUES(?,?,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
-    sqlite3_bind_blob64(st, 2, time_map, (sqlite3_uint64)(frames * sizeof(double)), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 3, au, (sqlite3_uint64)(frames * au_count * sizeof(float)), SQLITE_STATIC);
+    bind_blob(st, 2, time_map, (sqlite3_uint64)(frames * sizeof(double)), &bad);
+    bind_blob(st, 3, au, (sqlite3_uint64)(frames * au_count * sizeof(float)), &bad);
     sqlite3_bind_int64(st, 4, (sqlite3_int64)au_count);
-    sqlite3_bind_blob64(st, 5, head, (sqlite3_uint64)(frames * 12 * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing simulation truth");
+    bind_blob(st, 5, head, (sqlite3_uint64)(frames * 12 * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing simulation truth");
 }
 
 int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map,
@@ -670,12 +821,13 @@ int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count
 
 int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos,
                          size_t markers, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO reference VALUES(1,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frame);
-    sqlite3_bind_blob64(st, 3, pos, (sqlite3_uint64)(markers * 3 * sizeof(float)), SQLITE_STATIC);
-    return step_done(db, st, err, "writing reference frame");
+    bind_blob(st, 3, pos, (sqlite3_uint64)(markers * 3 * sizeof(float)), &bad);
+    return step_bound(db, st, bad, err, "writing reference frame");
 }
 
 int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers,
@@ -683,7 +835,7 @@ int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos
     sqlite3_stmt *st;
     if (prepare(db, "SELECT take_id, frame, data FROM reference WHERE id = 1", &st, err)) return FG_EIO;
     int rc = FG_OK;
-    if (sqlite3_step(st) == SQLITE_ROW) {
+    if (step(db, st) == SQLITE_ROW) {
         *take_id = sqlite3_column_int64(st, 0);
         *frame = (size_t)sqlite3_column_int64(st, 1);
         const void *b = sqlite3_column_blob(st, 2);
@@ -705,20 +857,21 @@ int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos
 }
 
 int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err) {
+    int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO models VALUES(?,?,?,?,?,?,?,?,?)", &st, err)) return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[m->emotion], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)m->dims);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)m->components);
-    sqlite3_bind_blob64(st, 4, m->mean, (sqlite3_uint64)(m->dims * sizeof(float)), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)),
-                        SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)),
-                        SQLITE_STATIC);
+    bind_blob(st, 4, m->mean, (sqlite3_uint64)(m->dims * sizeof(float)), &bad);
+    bind_blob(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)),
+                        &bad);
+    bind_blob(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)),
+                        &bad);
     sqlite3_bind_double(st, 7, m->total);
     sqlite3_bind_double(st, 8, m->covered);
     sqlite3_bind_int64(st, 9, (sqlite3_int64)m->samples);
-    return step_done(db, st, err, "writing PCA model");
+    return step_bound(db, st, bad, err, "writing PCA model");
 }
 
 void fg_edb_model_free(fg_edb_model *m) {
@@ -736,7 +889,7 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
     int rc = FG_OK;
-    if (sqlite3_step(st) != SQLITE_ROW) {
+    if (step(db, st) != SQLITE_ROW) {
         fg_eerr_set(err, "%s: has no PCA model for emotion '%s' (no such takes, or not built)",
                     db->path, fg_emotion_names[emotion]);
         rc = FG_EINVAL;
@@ -797,10 +950,55 @@ int fg_edb_is_built(fg_edb *db) {
     if (sqlite3_prepare_v2(db->sql, "SELECT (SELECT count(*) FROM reference),"
                                     " (SELECT count(*) FROM models)", -1, &st, NULL) != SQLITE_OK)
         return 0;
-    int built = sqlite3_step(st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 &&
+    int built = step(db, st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 &&
                 sqlite3_column_int(st, 1) > 0;
     sqlite3_finalize(st);
     return built;
+}
+
+/* ---- what a build was made from ---- */
+
+static uint64_t fnv1a(uint64_t h, const void *data, size_t n) {
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) h = (h ^ p[i]) * 1099511628211ull;
+    return h;
+}
+
+int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err) {
+    sqlite3_stmt *st;
+    if (prepare(db, "SELECT id, emotion, sentence_id, fps, frames, markers FROM takes ORDER BY id", &st, err))
+        return FG_EIO;
+    uint64_t h = 14695981039346656037ull, count = 0, frames = 0;
+    sqlite3_int64 max_id = 0;
+    int s;
+    while ((s = step(db, st)) == SQLITE_ROW) {
+        char row[256];
+        const unsigned char *emo = sqlite3_column_text(st, 1);
+        int n = snprintf(row, sizeof row, "%lld %.32s %lld %.17g %lld %lld\n", (long long)sqlite3_column_int64(st, 0),
+                         emo ? (const char *)emo : "", (long long)sqlite3_column_int64(st, 2),
+                         sqlite3_column_double(st, 3), (long long)sqlite3_column_int64(st, 4),
+                         (long long)sqlite3_column_int64(st, 5));
+        h = fnv1a(h, row, (size_t)n < sizeof row ? (size_t)n : sizeof row - 1);
+        count++;
+        frames += (uint64_t)sqlite3_column_int64(st, 4);
+        max_id = sqlite3_column_int64(st, 0);
+    }
+    sqlite3_finalize(st);
+    if (s != SQLITE_DONE) return sql_fail(db, err, "reading takes");
+    snprintf(buf, len, "%llu takes, last id %lld, %llu frames, hash %016llx", (unsigned long long)count,
+             (long long)max_id, (unsigned long long)frames, (unsigned long long)h);
+    return FG_OK;
+}
+
+int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err) {
+    char built[160], now[160];
+    fg_eerr none = {{0}};
+    if (fg_edb_get_meta(db, "build.takes", built, sizeof built, &none)) return FG_OK;
+    int rc = fg_edb_takes_fingerprint(db, now, sizeof now, err);
+    if (rc || strcmp(built, now) == 0) return rc;
+    fg_eerr_set(err, "%s: built from other takes than it holds (built from %s; holds %s): the takes changed"
+                " after the build; rebuild it with 'facegraph db build %s'", db->path, built, now, db->path);
+    return FG_EINVAL;
 }
 
 /* ---- the sampler's index (schema 3) ---- */
@@ -813,6 +1011,7 @@ void fg_edb_sampler_free(fg_edb_sampler *x) {
 }
 
 int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
+    int bad = 0;
     int64_t *tk = malloc((2 * x->take_count + 1) * sizeof *tk);
     if (!tk) return FG_ENOMEM;
     for (size_t i = 0; i < x->take_count; i++) {
@@ -833,12 +1032,12 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
     sqlite3_bind_int64(st, 7, (sqlite3_int64)x->bucket_items);
     /* A NULL pointer with 0 bytes would bind NULL, not an empty blob. */
     static const char none[1];
-    sqlite3_bind_blob64(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 9, x->frames ? (const void *)x->coeffs : none,
-                        x->frames * FG_EDB_PCA_DIMS * sizeof(float), SQLITE_STATIC);
-    sqlite3_bind_blob64(st, 10, x->candidates ? (const void *)x->order : none,
-                        x->candidates * sizeof(uint32_t), SQLITE_STATIC);
-    int rc = step_done(db, st, err, "writing the sampler index");
+    bind_blob(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, &bad);
+    bind_blob(st, 9, x->frames ? (const void *)x->coeffs : none,
+                        x->frames * FG_EDB_PCA_DIMS * sizeof(float), &bad);
+    bind_blob(st, 10, x->candidates ? (const void *)x->order : none,
+                        x->candidates * sizeof(uint32_t), &bad);
+    int rc = step_bound(db, st, bad, err, "writing the sampler index");
     free(tk);
     return rc;
 }
@@ -897,7 +1096,7 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
                 err))
         return FG_EIO;
     sqlite3_bind_int(st, 1, emotion);
-    int s = sqlite3_step(st);
+    int s = step(db, st);
     sqlite3_int64 v[9] = {0};
     for (int c = 0; c < 9 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
     sqlite3_finalize(st);
@@ -973,6 +1172,13 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     return rc;
 }
 
+/* The models and sampler tables hold one row per emotion: a scan that
+ * yields many more is going round a damaged b-tree. */
+#define MAX_EMOTION_ROWS (4 * FG_EMOTION_COUNT)
+static int step_per_emotion(fg_edb *db, sqlite3_stmt *st, int *rows) {
+    return ++*rows > MAX_EMOTION_ROWS ? SQLITE_CORRUPT : step(db, st);
+}
+
 int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err) {
     fg_edb *db;
     *models = *samplers = 0;
@@ -983,7 +1189,7 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         fg_edb_close(db);
         return FG_EINVAL;
     }
-    int s0 = sqlite3_step(bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 &&
+    int s0 = step(db, bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 &&
                                        sqlite3_column_int(bt, 1) > 0;
     sqlite3_finalize(bt);
     if (s0 != SQLITE_ROW) {
@@ -996,12 +1202,16 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         fg_edb_close(db);
         return FG_EINVAL;
     }
+    if ((rc = fg_edb_check_built_takes(db, err))) {
+        fg_edb_close(db);
+        return rc;
+    }
     static const char *const q[2] = {"SELECT emotion FROM models", "SELECT emotion FROM sampler"};
     for (int k = 0; k < 2 && !rc; k++) {
         sqlite3_stmt *st;
         if (prepare(db, q[k], &st, err)) { rc = FG_EINVAL; break; }
-        int s;
-        while ((s = sqlite3_step(st)) == SQLITE_ROW) {
+        int s, n = 0;
+        while ((s = step_per_emotion(db, st, &n)) == SQLITE_ROW) {
             int e = k == 0 ? fg_emotion_index((const char *)sqlite3_column_text(st, 0)) : sqlite3_column_int(st, 0);
             if (e > 0 && e < FG_EMOTION_COUNT) *(k == 0 ? models : samplers) |= 1u << e;
         }
@@ -1016,6 +1226,8 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
 }
 
 /* ---- check ---- */
+
+#define MAX_PROBLEMS_SHOWN 100
 
 typedef struct check_ctx {
     void (*out)(void *, const char *);
@@ -1036,8 +1248,9 @@ static void problem(check_ctx *c, const char *fmt, ...) {
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     snprintf(line, sizeof line, "%s: %s", c->path, msg);
-    c->problems++;
-    if (c->out) c->out(c->ctx, line);
+    /* A damaged file can repeat one problem without end: the first ones
+     * say what is wrong. */
+    if (++c->problems <= MAX_PROBLEMS_SHOWN && c->out) c->out(c->ctx, line);
 }
 
 static int all_finite(const void *blob, size_t count) {
@@ -1058,22 +1271,26 @@ static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char 
         problem(c, "%s: cannot query: %s", table, sqlite3_errmsg(db->sql));
         return;
     }
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    int s;
+    while ((s = step(db, st)) == SQLITE_ROW) {
         sqlite3_int64 id = sqlite3_column_int64(st, 0);
         if (sqlite3_column_type(st, 1) == SQLITE_NULL) {
             problem(c, "%s: take %lld does not exist", table, (long long)id);
             continue;
         }
+        /* The expected count is the file's own product of sizes: compared
+         * by division, so a huge one cannot wrap onto the blob's size. */
         sqlite3_int64 expect = sqlite3_column_int64(st, 1);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 2);
-        if (expect < 0 || bytes != (size_t)expect * sizeof(float)) {
-            problem(c, "%s: take %lld has %zu bytes, expected %lld", table, (long long)id, bytes,
-                    (long long)(expect * 4));
+        if (expect < 0 || bytes % sizeof(float) || bytes / sizeof(float) != (uint64_t)expect) {
+            problem(c, "%s: take %lld has %zu bytes, expected %lld floats of 4 bytes", table, (long long)id, bytes,
+                    (long long)expect);
             continue;
         }
         if (must_be_finite && !all_finite(sqlite3_column_blob(st, 2), (size_t)expect))
             problem(c, "%s: take %lld holds non-finite values", table, (long long)id);
     }
+    if (s != SQLITE_DONE && !budget_exceeded(db)) problem(c, "%s: reading stopped: %s", table, sqlite3_errmsg(db->sql));
     sqlite3_finalize(st);
 }
 
@@ -1086,12 +1303,14 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         problem(c, "sampler: cannot query: %s", sqlite3_errmsg(db->sql));
         return;
     }
-    while (sqlite3_step(st) == SQLITE_ROW) {
+    int n = 0;
+    while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
         sqlite3_int64 e = sqlite3_column_int64(st, 0);
         if (e < 1 || e >= FG_EMOTION_COUNT) problem(c, "sampler: row for unknown emotion %lld", (long long)e);
         else rows |= 1u << e;
     }
     sqlite3_finalize(st);
+    if (n > MAX_EMOTION_ROWS) problem(c, "sampler: more rows than emotions (a damaged table)");
     for (int e = 1; e < FG_EMOTION_COUNT; e++) {
         if (!(rows & (1u << e))) continue;
         fg_edb_sampler x;
@@ -1136,13 +1355,40 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         fg_edb_sampler_free(&x);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
+        n = 0;
+        while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             if (e > 0 && !(rows & (1u << e)))
                 problem(c, "model '%s' has no sampler index; rebuild with 'facegraph db build'", fg_emotion_names[e]);
         }
         sqlite3_finalize(st);
     }
+}
+
+/* A built file holds derived data for exactly its takes: the record of
+ * what the build read matches, and every expressive take with a neutral
+ * take of its sentence has its coefficients. */
+static void check_built_from(fg_edb *db, check_ctx *c) {
+    if (!fg_edb_is_built(db)) return;
+    char fp[160];
+    fg_eerr e = {{0}};
+    if (fg_edb_get_meta(db, "build.takes", fp, sizeof fp, &e))
+        problem(c, "built without a record of its takes (by an older facegraph); rebuild with 'facegraph db build'");
+    else if (fg_edb_check_built_takes(db, &e))
+        problem(c, "%s", e.msg + (strncmp(e.msg, c->path, strlen(c->path)) ? 0 : strlen(c->path) + 2));
+    sqlite3_stmt *st;
+    if (sqlite3_prepare_v2(db->sql, "SELECT t.id, t.emotion FROM takes t WHERE t.emotion <> 'neutral'"
+                                    " AND EXISTS (SELECT 1 FROM takes n WHERE n.emotion = 'neutral'"
+                                    " AND n.sentence_id = t.sentence_id)"
+                                    " AND NOT EXISTS (SELECT 1 FROM coeffs k WHERE k.take_id = t.id) ORDER BY t.id",
+                           -1, &st, NULL) != SQLITE_OK) {
+        problem(c, "takes: cannot query: %s", sqlite3_errmsg(db->sql));
+        return;
+    }
+    while (step(db, st) == SQLITE_ROW)
+        problem(c, "take %lld (%s) is not in the build (no coefficients): it was added after 'db build'; rebuild",
+                (long long)sqlite3_column_int64(st, 0), (const char *)sqlite3_column_text(st, 1));
+    sqlite3_finalize(st);
 }
 
 int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err) {
@@ -1152,7 +1398,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     check_ctx c = {out, ctx, path, 0};
     sqlite3_stmt *st;
     if (sqlite3_prepare_v2(db->sql, "PRAGMA integrity_check", -1, &st, NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
+        while (step(db, st) == SQLITE_ROW) {
             const char *r = (const char *)sqlite3_column_text(st, 0);
             if (r && strcmp(r, "ok") != 0) problem(&c, "integrity: %s", r);
         }
@@ -1201,12 +1447,13 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     if (sqlite3_prepare_v2(db->sql, "SELECT t.id FROM takes t LEFT JOIN raw_frames r"
                                     " ON r.take_id = t.id WHERE r.take_id IS NULL", -1, &st,
                            NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW)
+        while (step(db, st) == SQLITE_ROW)
             problem(&c, "take %lld has no raw frames", (long long)sqlite3_column_int64(st, 0));
         sqlite3_finalize(st);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
-        while (sqlite3_step(st) == SQLITE_ROW) {
+        int n = 0;
+        while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             fg_edb_model mdl;
             fg_eerr e2 = {{0}};
@@ -1220,10 +1467,23 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
             }
         }
         sqlite3_finalize(st);
+        if (n > MAX_EMOTION_ROWS) problem(&c, "models: more rows than emotions (a damaged table)");
     }
     check_sampler(db, &c);
+    check_built_from(db, &c);
+    char line[1200];
+    if (c.problems > MAX_PROBLEMS_SHOWN && out) {
+        snprintf(line, sizeof line, "%s: (%d more problems not shown)", path, c.problems - MAX_PROBLEMS_SHOWN);
+        out(ctx, line);
+    }
+    if (budget_exceeded(db)) {
+        c.problems++;
+        snprintf(line, sizeof line, "%s: damaged database: reading it does not end (a table loops); checking stopped",
+                 path);
+        if (out) out(ctx, line);
+    }
     if (sqlite3_prepare_v2(db->sql, "SELECT length(data) FROM reference", -1, &st, NULL) == SQLITE_OK) {
-        if (sqlite3_step(st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
+        if (step(db, st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
             problem(&c, "reference frame has %lld bytes, expected %zu",
                     (long long)sqlite3_column_int64(st, 0), K * 12);
         sqlite3_finalize(st);

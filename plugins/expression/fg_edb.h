@@ -1,7 +1,9 @@
 /* fg_edb — the expression capture database (SQLite).
  *
  * One file holds a capture session and what `db build` derives from it:
- *   meta(key, value)              app id, fps, seed, source, build stats
+ *   meta(key, value)              app id, fps, seed, source, build stats;
+ *                                 build.takes: the takes the build read
+ *                                 (fg_edb_takes_fingerprint)
  *   markers(idx, name, grp, lost, x, y, z)   the capture layout (mm)
  *   sentences(id, text, phonemes)            phonemes: space-separated IPA
  *   takes(id, emotion, sentence_id, fps, frames, markers, source)
@@ -29,7 +31,10 @@
  *                                 it is three blob reads and an O(n) check
  *                                 instead of a sort.
  * The schema version is PRAGMA user_version (FG_EDB_SCHEMA_VERSION) and
- * meta.app = FG_EDB_APP.  Readers open with SQLITE_OPEN_READONLY; an
+ * meta.app = FG_EDB_APP.  Only regular files are opened; every connection's
+ * work is bounded by the file's size (a damaged b-tree can loop); a hot
+ * journal left by a killed writer is rolled back by the next reader.
+ * Readers open with SQLITE_OPEN_READONLY; an
  * older file (version 1: no sampler table, 2: one without bucket_items, or
  * with it but unversioned) is refused by readers ("rebuild it with
  * 'facegraph db build FILE'") and upgraded in place when opened for
@@ -179,6 +184,15 @@ void fg_edb_sampler_free(fg_edb_sampler *x);
  * fg_edb_open does and that the file is built; bit e of *models is set
  * for every emotion with a PCA model, of *samplers with a sampler index. */
 int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err);
+
+/* What a build is made from, as one line: the takes' count, largest id,
+ * frame total and a hash of every take row (id, emotion, sentence, fps,
+ * frames, markers).  `db build` stores it as meta build.takes. */
+int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err);
+/* FG_OK if the file's derived tables were built from exactly the takes it
+ * holds now (a file built before the record existed passes); FG_EINVAL
+ * naming both fingerprints and how to rebuild otherwise. */
+int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err);
 
 /* Remove everything `db build` derives (so build can run again). */
 int fg_edb_clear_processed(fg_edb *db, fg_eerr *err);

@@ -1,19 +1,26 @@
 # Expression tests: unit tests on the core library (exact numbers), and
 # end-to-end runs through the runner on small simulated databases.
-set(fg_expr_unit curve sampler pipeline)
+set(fg_expr_unit curve sampler pipeline dbsafety)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
   target_link_libraries(test_expr_${t} PRIVATE fg_expression_db_core)
-  add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()
 
 # End to end through the runner (db commands, sampler, intensity, bad input)
 # and the importer (C3D and CSV fixtures written by the test itself).
 find_package(Python3 COMPONENTS Interpreter REQUIRED)
-foreach(t runner import)
+foreach(t runner import dbprocs)
   add_test(NAME expression.${t}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py --runner ${FG_RUNNER}
                    --work ${CMAKE_CURRENT_BINARY_DIR}/${t}_work --plugins $<TARGET_FILE_DIR:fg_expression>)
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180)
 endforeach()
+# Real processes racing, killed and signalled: slow under the sanitizers.
+set_tests_properties(expression.dbprocs PROPERTIES TIMEOUT 300)
+
+# The database fuzzer's seed (tests/fuzz/seeds/db/tiny.db is its output):
+# built, not run; `make_db_seed FILE` remakes it.
+add_executable(make_db_seed make_db_seed.c)
+target_link_libraries(make_db_seed PRIVATE fg_expression_db_core)

@@ -77,22 +77,18 @@ static struct sigaction sig_old[2];
 static const int sig_nums[2] = {SIGINT, SIGTERM};
 static volatile sig_atomic_t sig_caught;
 
-/* Installed with SA_SIGINFO, so a replaced handler that wants the
- * signal's details gets them. */
-static void on_signal(int sig, siginfo_t *info, void *uctx) {
-    sig_caught = sig;
-    for (int i = 0; i < 2; i++) {
-        if (sig_nums[i] != sig) continue;
-        const struct sigaction *o = &sig_old[i];
-        if (o->sa_flags & SA_SIGINFO) {
-            if (o->sa_sigaction) o->sa_sigaction(sig, info, uctx);
-        } else if (o->sa_handler != SIG_DFL && o->sa_handler != SIG_IGN) {
-            o->sa_handler(sig);
-        }
-    }
+/* Only a flag: the work in progress sees it, cancels and removes its
+ * files.  The handler replaced (the runner's, which exits at once on
+ * SIGTERM) is called only after that, from fg_etmp_signals_end. */
+static void on_signal(int sig) { sig_caught = sig; }
+
+/* 1 if `a` is a handler function (not the default action, not ignore). */
+static int is_function(const struct sigaction *a) {
+    if (a->sa_flags & SA_SIGINFO) return a->sa_sigaction != NULL;
+    return a->sa_handler != SIG_DFL && a->sa_handler != SIG_IGN;
 }
 
-static int is_ours(const struct sigaction *a) { return (a->sa_flags & SA_SIGINFO) && a->sa_sigaction == on_signal; }
+static int is_ours(const struct sigaction *a) { return !(a->sa_flags & SA_SIGINFO) && a->sa_handler == on_signal; }
 
 void fg_etmp_signals_begin(void) {
     pthread_mutex_lock(&sig_lock);
@@ -100,8 +96,7 @@ void fg_etmp_signals_begin(void) {
         sig_caught = 0;
         struct sigaction sa;
         memset(&sa, 0, sizeof sa);
-        sa.sa_sigaction = on_signal;
-        sa.sa_flags = SA_SIGINFO;
+        sa.sa_handler = on_signal;
         sigemptyset(&sa.sa_mask);
         for (int i = 0; i < 2; i++) {
             sigaction(sig_nums[i], NULL, &sig_old[i]);
@@ -117,16 +112,21 @@ int fg_etmp_signal_caught(void) { return sig_caught; }
 
 int fg_etmp_signals_end(void) {
     pthread_mutex_lock(&sig_lock);
+    int forward = 0;
     if (sig_depth > 0 && --sig_depth == 0) {
         for (int i = 0; i < 2; i++) {
             struct sigaction cur;
             /* Not ours any more: the replaced handler changed it (e.g. a
              * first ^C that makes the second one stop at once). */
-            if (sigaction(sig_nums[i], NULL, &cur) == 0 && is_ours(&cur)) sigaction(sig_nums[i], &sig_old[i], NULL);
+            if (sigaction(sig_nums[i], NULL, &cur) != 0 || !is_ours(&cur)) continue;
+            sigaction(sig_nums[i], &sig_old[i], NULL);
+            if (sig_caught == sig_nums[i] && is_function(&sig_old[i])) forward = 1;
         }
     }
     int caught = sig_caught;
     pthread_mutex_unlock(&sig_lock);
+    /* Our files are gone: now the replaced handler does what it does. */
+    if (forward) raise(caught);
     return caught;
 }
 

@@ -6,9 +6,10 @@
  * can plant a file or a symlink at the name in advance; fg_edb_create
  * creates it with O_EXCL | O_NOFOLLOW) and renamed into place.
  *
- * SIGINT and SIGTERM during the write only raise a flag (and call the
- * handler they replaced, if any): the progress callback then cancels the
- * work, the file is removed and the command exits 130 / 143.  A file left
+ * SIGINT and SIGTERM during the write only raise a flag: the progress
+ * callback then cancels the work, the file is removed and the command
+ * exits 130 / 143.  A handler they replaced (the runner's) is called after
+ * that, when fg_etmp_signals_end restores it.  A file left
  * by SIGKILL or a crash is removed by fg_etmp_sweep at the next start,
  * once its process is known to be dead.
  *
@@ -34,7 +35,9 @@ void fg_etmp_signals_begin(void);
 /* The signal caught since the outermost begin, or 0. */
 int fg_etmp_signal_caught(void);
 /* Restore the handlers (those not changed meanwhile by the handler they
- * replaced).  Returns the signal caught, or 0. */
+ * replaced), then raise a caught signal again if its replaced handler is a
+ * function, so that handler runs once our files are removed.  Returns the
+ * signal caught, or 0. */
 int fg_etmp_signals_end(void);
 /* 1 if `sig` was left to its default action when we caught it (so the
  * process should die of it once its files are removed). */

@@ -142,8 +142,10 @@ for sig, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
     time.sleep(0.3)
     pr.send_signal(sig)
     p = finish(pr)
-    check(p.returncode == code and "interrupted by " + sig.name in p.stderr,
-          f"db simulate stopped by {sig.name} exits {code}", p)
+    # SIGTERM ends the runner at once once the database's files are gone
+    # (the runner's own handler); a first ^C lets the command say why.
+    said = sig == signal.SIGTERM or "interrupted by " + sig.name in p.stderr
+    check(p.returncode == code and said, f"db simulate stopped by {sig.name} exits {code}", p)
     check(not temps(W, f"sig{code}.db") and not os.path.exists(out),
           f"db simulate stopped by {sig.name} leaves nothing: {temps(W, f'sig{code}.db')}")
 

@@ -22,8 +22,10 @@
  *      monotone cubic time warp.
  *   3: schema 2 (the sampler's stored index), grid of 8 per bucket;
  *   4: the same with 256 per bucket (a version-3 order no longer checks);
- *   5: schema 3 (version 4's file is schema 2, which readers now refuse). */
-#define FG_DEFAULT_DB_VERSION 5
+ *   5: schema 3 (version 4's file is schema 2, which readers now refuse);
+ *   6: the build record (meta build.takes) that db check and the sampler
+ *      compare with the takes in the file. */
+#define FG_DEFAULT_DB_VERSION 6
 #define FG_DEFAULT_DB_SENTENCES 40
 #define FG_DEFAULT_DB_SEED 1
 

@@ -369,7 +369,7 @@ for name, path in [("corrupt", corrupt), ("truncated", trunc), ("garbage", garba
 # stands in for it: made under the default's name, nothing is simulated.)
 cache = os.path.join(o.work, "cache")
 os.makedirs(cache, exist_ok=True)
-dflt = os.path.join(cache, "default-5.db")
+dflt = os.path.join(cache, "default-6.db")
 # Another file: the same database with the happy mean shape moved 1 mm.
 other_db = os.path.join(o.work, "moved.db")
 shutil.copy(db, other_db)

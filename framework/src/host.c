@@ -239,6 +239,10 @@ static const char *h_resource_dir(const fg_host *h) {
 
 static const char *h_cache_dir(const fg_host *h) {
     fg_host_ctx *c = ctx_of(h);
+    /* What a node reads from the cache dir depends on where it is, so the
+     * variables fg_host_cache_dir_path reads go into the node's key. */
+    static const char *const where[] = {"FACEGRAPH_CACHE_DIR", "XDG_CACHE_HOME", "HOME"};
+    for (size_t i = 0; i < sizeof where / sizeof *where; i++) fg_file_deps_add_env(&c->deps, where[i]);
     if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
     if (!c->cache_dir) return "";
     if (fg_mkdirs(c->cache_dir))

@@ -3,7 +3,7 @@
 sampler (patch rules re-checked from the debug `patches` output against the
 database itself), determinism, the intensity curve, and bad input — each a
 clear error with exit 2, never a crash; reading never modifies the file."""
-import argparse, hashlib, json, math, os, shutil, sqlite3, struct, subprocess, sys
+import argparse, hashlib, json, math, os, shutil, sqlite3, struct, subprocess, sys, time
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--runner", required=True)
@@ -398,6 +398,22 @@ os.replace(dflt + ".tmp", dflt)
 p = run("run", gd, "--out", "od2", "--quiet")
 check(p.returncode == 0 and s6 is not None and shapes("od2") == s6,
       "the default database replaced: the sampler runs again on the new file (no stale cached output)", p)
+# The node cache kept in one place (--cache-dir) while FACEGRAPH_CACHE_DIR
+# moves: the sampler reads another default database, so it runs again.
+nodes = os.path.join(o.work, "nodes")
+elsewhere = os.path.join(o.work, "cache-elsewhere")
+os.makedirs(elsewhere, exist_ok=True)
+shutil.copy(db, dflt)
+shutil.copy(other_db, os.path.join(elsewhere, "default-6.db"))
+settle_at = time.time() + 2.2  # files changed in the last 2 s are not cached on disk
+while time.time() < settle_at:
+    time.sleep(0.1)
+p = run("run", gd, "--out", "oe0", "--quiet", "--cache-dir", nodes)
+check(p.returncode == 0 and shapes("oe0") == s0, "the default database through --cache-dir samples", p)
+p = run("run", gd, "--out", "oe1", "--quiet", "--cache-dir", nodes,
+        env=dict(ENV, FACEGRAPH_CACHE_DIR=elsewhere))
+check(p.returncode == 0 and s6 is not None and shapes("oe1") == s6,
+      "FACEGRAPH_CACHE_DIR moved: the sampler reads the other default database (no stale cached output)", p)
 os.remove(dflt)
 
 # ---- the default database: built on first use, reused after ----

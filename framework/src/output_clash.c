@@ -50,6 +50,12 @@ static void diag_clash(const fg_graph *g, fg_diags *d, const file_use *out, cons
     free(at);
 }
 
+static int by_entry_then_order(const void *x, const void *y) {
+    const file_use *a = *(const file_use *const *)x, *b = *(const file_use *const *)y;
+    int c = strcmp(a->entry, b->entry);
+    return c ? c : (a < b ? -1 : a > b);
+}
+
 void fg_plan_check_output_clashes(const fg_graph *g, const fg_plan *p, fg_diags *d) {
     size_t n = 0;
     for (size_t i = 0; i < p->node_count; i++)
@@ -77,15 +83,28 @@ void fg_plan_check_output_clashes(const fg_graph *g, const fg_plan *p, fg_diags 
         free(norm);
         free(cwd);
     }
-    for (size_t a = 0; a < k; a++) {
+    /* Uses sorted by entry, so each output meets only the uses of its own
+     * entry (n log n in the graph's size); reported in graph order. */
+    const file_use **by_entry = malloc((k ? k : 1) * sizeof *by_entry);
+    for (size_t i = 0; by_entry && i < k; i++) by_entry[i] = &uses[i];
+    if (by_entry) qsort(by_entry, k, sizeof *by_entry, by_entry_then_order);
+    for (size_t a = 0; by_entry && a < k; a++) {
         if (!uses[a].output) continue;
         if (graph && strcmp(uses[a].entry, graph) == 0) diag_clash(g, d, &uses[a], NULL);
-        for (size_t b = 0; b < k; b++) {
+        size_t lo = 0, hi = k; /* the first use whose entry is not below a's */
+        while (lo < hi) {
+            size_t mid = lo + (hi - lo) / 2;
+            if (strcmp(by_entry[mid]->entry, uses[a].entry) < 0) lo = mid + 1;
+            else hi = mid;
+        }
+        for (size_t i = lo; i < k && strcmp(by_entry[i]->entry, uses[a].entry) == 0; i++) {
+            size_t b = (size_t)(by_entry[i] - uses);
             /* Each pair of outputs once: at the later one. */
-            if (b == a || (uses[b].output && b > a) || strcmp(uses[a].entry, uses[b].entry) != 0) continue;
+            if (b == a || (uses[b].output && b > a)) continue;
             diag_clash(g, d, &uses[a], &uses[b]);
         }
     }
+    free(by_entry);
     for (size_t i = 0; i < k; i++) free(uses[i].entry);
     free(uses);
     free(graph);

@@ -2,6 +2,7 @@
 
 #include "fg_capture_layout.h"
 #include "fg_facecoords.h"
+#include "fg_intervals.h"
 #include "fg_linalg.h"
 
 #include <cjson/cJSON.h>
@@ -18,6 +19,17 @@ const char *const fg_feature_names[FG_FP_COUNT] = {
     "lower_lip_inner", "chin", "forehead"};
 
 #define MAX_EYELIDS 4
+/* An inner lip or eyelid contour has tens of vertices; a longer one is not
+ * a contour (and would only cost time). */
+#define MAX_CONTOUR 4096
+/* Contour membership flags of a vertex: two bits (any, interior) per
+ * contour, upper lip, lower lip, then the eyelid pairs. */
+#define C_UPPER_LIP 0
+#define C_LOWER_LIP 1
+#define C_LID_UPPER(l) (2 + 2 * (l))
+#define C_LID_LOWER(l) (3 + 2 * (l))
+#define IN_ANY(c) (1u << (2 * (c)))
+#define IN_INTERIOR(c) (2u << (2 * (c)))
 
 typedef struct contour {
     uint32_t *v;
@@ -31,6 +43,11 @@ typedef struct binding {
     size_t lid_count;
 } binding;
 
+typedef struct by_x {
+    float x;
+    uint32_t v;
+} by_x;
+
 typedef struct ctx {
     const fg_bind_input *in;
     const char *file;
@@ -38,6 +55,7 @@ typedef struct ctx {
     char *err;
     size_t err_size;
     double tolerance;
+    by_x *sorted; /* the vertices by x, built for the first position given */
 } ctx;
 
 static int fail(ctx *c, const char *where, const char *fmt, ...) {
@@ -51,6 +69,44 @@ static int fail(ctx *c, const char *where, const char *fmt, ...) {
         else snprintf(c->err, c->err_size, "%s: %s", c->file, msg);
     }
     return FG_EINVAL;
+}
+
+static double dist2(const float *q, const double p[3]) {
+    return (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+}
+
+static int cmp_by_x(const void *pa, const void *pb) {
+    const by_x *a = pa, *b = pb;
+    return a->x < b->x ? -1 : a->x > b->x ? 1 : (a->v > b->v) - (a->v < b->v);
+}
+
+static int sort_by_x(ctx *c) {
+    size_t V = c->in->vertex_count;
+    c->sorted = malloc((V ? V : 1) * sizeof *c->sorted);
+    if (!c->sorted) return -1;
+    for (size_t v = 0; v < V; v++) c->sorted[v] = (by_x){c->in->positions[3 * v], (uint32_t)v};
+    qsort(c->sorted, V, sizeof *c->sorted, cmp_by_x);
+    return 0;
+}
+
+/* The nearest vertex to p (lowest index on ties) among those within the
+ * tolerance: only the slab |x - p.x| <= tolerance can hold one, so a
+ * binary search and a scan of the slab replace a pass over every vertex. */
+static int nearest_in_slab(const ctx *c, const double p[3], double *best, size_t *bi) {
+    size_t V = c->in->vertex_count, a = 0, b = V;
+    double tol = c->tolerance, x0 = p[0] - tol * (1 + 1e-9);
+    while (a < b) {
+        size_t mid = a + (b - a) / 2;
+        if (c->sorted[mid].x < x0) a = mid + 1;
+        else b = mid;
+    }
+    *best = DBL_MAX;
+    for (size_t i = a; i < V && c->sorted[i].x <= p[0] + tol * (1 + 1e-9); i++) {
+        uint32_t v = c->sorted[i].v;
+        double d = dist2(c->in->positions + 3 * (size_t)v, p);
+        if (d < *best || (d == *best && v < *bi)) { *best = d; *bi = v; }
+    }
+    return *best <= DBL_MAX / 2 && sqrt(*best) <= tol;
 }
 
 /* A vertex given by index or by position (nearest vertex within tolerance). */
@@ -72,18 +128,20 @@ static int parse_vertex(ctx *c, const cJSON *j, const char *where, uint32_t *out
                 return fail(c, where, "position must be three finite numbers [x, y, z]");
             p[i] = e->valuedouble;
         }
+        if (!c->sorted && sort_by_x(c)) return fail(c, where, "out of memory");
         double best = DBL_MAX;
         size_t bi = 0;
-        for (size_t v = 0; v < V; v++) {
-            const float *q = c->in->positions + 3 * v;
-            double d = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
+        if (nearest_in_slab(c, p, &best, &bi)) {
+            *out = (uint32_t)bi;
+            return FG_OK;
+        }
+        best = DBL_MAX;
+        for (size_t v = 0; v < V; v++) { /* only to name the nearest in the message */
+            double d = dist2(c->in->positions + 3 * v, p);
             if (d < best) { best = d; bi = v; }
         }
-        if (sqrt(best) > c->tolerance)
-            return fail(c, where, "no vertex within %g of [%g, %g, %g] (nearest is vertex %zu at distance %g)",
-                        c->tolerance, p[0], p[1], p[2], bi, sqrt(best));
-        *out = (uint32_t)bi;
-        return FG_OK;
+        return fail(c, where, "no vertex within %g of [%g, %g, %g] (nearest is vertex %zu at distance %g)",
+                    c->tolerance, p[0], p[1], p[2], bi, sqrt(best));
     }
     return fail(c, where, "expected a vertex index or a position [x, y, z]");
 }
@@ -92,6 +150,7 @@ static int parse_contour(ctx *c, const cJSON *j, const char *where, contour *out
     if (!cJSON_IsArray(j)) return fail(c, where, "expected an array of vertices, corner to corner");
     int n = cJSON_GetArraySize(j);
     if (n < 3) return fail(c, where, "a contour needs at least 3 vertices (corner, middle, corner), got %d", n);
+    if (n > MAX_CONTOUR) return fail(c, where, "%d vertices: a contour has at most %d", n, MAX_CONTOUR);
     out->v = calloc((size_t)n, sizeof *out->v);
     if (!out->v) return fail(c, where, "out of memory");
     out->n = (size_t)n;
@@ -244,24 +303,49 @@ static void closest_on_triangle(const double p[3], const double a[3], const doub
 #undef DOT
 }
 
-/* y of a polyline (in face xy) at x: piecewise linear, clamped at its ends. */
-static double poly_y(const float *xy, const contour *k, double x) {
-    for (size_t i = 0; i + 1 < k->n; i++) {
+/* y[v] = the polyline k (in face xy) at each vertex's x: piecewise linear
+ * on the first segment (in contour order) whose x range holds it, clamped
+ * at its ends.  The segments are matched to all vertices at once
+ * (fg_first_covering), not searched per vertex.  0, or -1 out of memory. */
+static int poly_y_all(const float *xy, size_t V, const contour *k, double *y) {
+    size_t ns = k->n - 1;
+    double *lo = malloc(ns * sizeof *lo), *hi = malloc(ns * sizeof *hi), *x = malloc(V * sizeof *x);
+    size_t *seg = malloc(V * sizeof *seg);
+    int rc = -1;
+    if (!lo || !hi || !x || !seg) goto done;
+    for (size_t i = 0; i < ns; i++) {
         double x0 = xy[2 * k->v[i]], x1 = xy[2 * k->v[i + 1]];
-        double lo = x0 < x1 ? x0 : x1, hi = x0 < x1 ? x1 : x0;
-        if (x >= lo && x <= hi) {
-            double y0 = xy[2 * k->v[i] + 1], y1 = xy[2 * k->v[i + 1] + 1];
-            return hi > lo ? y0 + (y1 - y0) * (x - x0) / (x1 - x0) : 0.5 * (y0 + y1);
-        }
+        lo[i] = x0 < x1 ? x0 : x1;
+        hi[i] = x0 < x1 ? x1 : x0;
     }
+    for (size_t v = 0; v < V; v++) x[v] = xy[2 * v];
+    if (fg_first_covering(lo, hi, ns, 1, x, V, seg)) goto done;
     double xa = xy[2 * k->v[0]], xb = xy[2 * k->v[k->n - 1]];
-    return fabs(x - xa) < fabs(x - xb) ? xy[2 * k->v[0] + 1] : xy[2 * k->v[k->n - 1] + 1];
+    for (size_t v = 0; v < V; v++) {
+        size_t i = seg[v];
+        if (i == FG_NO_INTERVAL) {
+            y[v] = fabs(x[v] - xa) < fabs(x[v] - xb) ? xy[2 * k->v[0] + 1] : xy[2 * k->v[k->n - 1] + 1];
+            continue;
+        }
+        double x0 = xy[2 * k->v[i]], x1 = xy[2 * k->v[i + 1]];
+        double y0 = xy[2 * k->v[i] + 1], y1 = xy[2 * k->v[i + 1] + 1];
+        y[v] = hi[i] > lo[i] ? y0 + (y1 - y0) * (x[v] - x0) / (x1 - x0) : 0.5 * (y0 + y1);
+    }
+    rc = 0;
+done:
+    free(lo);
+    free(hi);
+    free(x);
+    free(seg);
+    return rc;
 }
 
-static int in_contour(const contour *k, uint32_t v, int interior_only) {
-    for (size_t i = interior_only ? 1 : 0; i < (interior_only ? k->n - 1 : k->n); i++)
-        if (k->v[i] == v) return 1;
-    return 0;
+/* Mark the vertices of contour k (index c) in the per-vertex flags. */
+static void mark_contour(uint32_t *flags, const contour *k, int c) {
+    for (size_t i = 0; i < k->n; i++) {
+        flags[k->v[i]] |= IN_ANY(c);
+        if (i > 0 && i + 1 < k->n) flags[k->v[i]] |= IN_INTERIOR(c);
+    }
 }
 
 int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *binding_text, fg_mesh *out,
@@ -277,11 +361,13 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     double diag = V ? sqrt((bb_hi[0] - bb_lo[0]) * (bb_hi[0] - bb_lo[0]) + (bb_hi[1] - bb_lo[1]) * (bb_hi[1] - bb_lo[1]) +
                            (bb_hi[2] - bb_lo[2]) * (bb_hi[2] - bb_lo[2]))
                      : 0;
-    ctx c = {in, binding_path ? binding_path : "binding", binding_text, err, err_size, 1e-3 * diag};
+    ctx c = {in, binding_path ? binding_path : "binding", binding_text, err, err_size, 1e-3 * diag, NULL};
     if (!binding_text) return fail(&c, "", "no binding text");
     if (V == 0 || T == 0) return fail(&c, "", "the mesh has no triangles");
     binding b;
     memset(&b, 0, sizeof b);
+    uint32_t *flags = NULL;
+    double *y_upper = NULL, *y_lower = NULL;
     int rc = parse_binding(&c, &b);
     if (rc) goto done;
 
@@ -364,8 +450,30 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     out->mesh_scale = (float)s;
     fg_face_coords(&frame, pos, V, xy);
 
-    /* Lip sides and cut edges from the contours. */
+    /* Which contours each vertex lies on, and the lip contours' y at each
+     * vertex's x: computed once, each in about linear time. */
+    flags = calloc(V, sizeof *flags);
+    if (!flags) { fail(&c, "", "out of memory"); goto done; }
+    mark_contour(flags, &b.upper_lip, C_UPPER_LIP);
+    mark_contour(flags, &b.lower_lip, C_LOWER_LIP);
+    for (size_t l = 0; l < b.lid_count; l++) {
+        mark_contour(flags, &b.lid_upper[l], C_LID_UPPER(l));
+        mark_contour(flags, &b.lid_lower[l], C_LID_LOWER(l));
+    }
+    uint32_t any_lid = 0;
+    for (size_t l = 0; l < b.lid_count; l++) any_lid |= IN_ANY(C_LID_UPPER(l)) | IN_ANY(C_LID_LOWER(l));
     int have_lips = b.upper_lip.n > 0;
+    if (have_lips) {
+        y_upper = malloc(V * sizeof *y_upper);
+        y_lower = malloc(V * sizeof *y_lower);
+        if (!y_upper || !y_lower || poly_y_all(xy, V, &b.upper_lip, y_upper) ||
+            poly_y_all(xy, V, &b.lower_lip, y_lower)) {
+            fail(&c, "", "out of memory");
+            goto done;
+        }
+    }
+
+    /* Lip sides and cut edges from the contours. */
     double mx_lo = 0, mx_hi = 0;
     if (have_lips) {
         mx_lo = DBL_MAX;
@@ -381,11 +489,11 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
         double band = 0.5 * (mx_hi - mx_lo);
         for (size_t v = 0; v < V; v++) {
             double x = xy[2 * v], y = xy[2 * v + 1];
-            if (in_contour(&b.upper_lip, (uint32_t)v, 1)) { side[v] = 1; continue; }
-            if (in_contour(&b.lower_lip, (uint32_t)v, 1)) { side[v] = 2; continue; }
-            if (in_contour(&b.upper_lip, (uint32_t)v, 0) || in_contour(&b.lower_lip, (uint32_t)v, 0)) continue;
+            if (flags[v] & IN_INTERIOR(C_UPPER_LIP)) { side[v] = 1; continue; }
+            if (flags[v] & IN_INTERIOR(C_LOWER_LIP)) { side[v] = 2; continue; }
+            if (flags[v] & (IN_ANY(C_UPPER_LIP) | IN_ANY(C_LOWER_LIP))) continue;
             if (!(x > mx_lo && x < mx_hi)) continue;
-            double ymid = 0.5 * (poly_y(xy, &b.upper_lip, x) + poly_y(xy, &b.lower_lip, x));
+            double ymid = 0.5 * (y_upper[v] + y_lower[v]);
             if (fabs(y - ymid) > band) continue;
             side[v] = y > ymid ? 1 : 2;
         }
@@ -400,9 +508,10 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
                 uint32_t a = in->indices[3 * t + e], bb = in->indices[3 * t + (e + 1) % 3];
                 if (a > bb) continue; /* count an edge from its lower end only... */
                 int cut = (side[a] | side[bb]) == 3;
-                for (size_t l = 0; !cut && l < b.lid_count; l++)
-                    cut = (in_contour(&b.lid_upper[l], a, 1) && in_contour(&b.lid_lower[l], bb, 1)) ||
-                          (in_contour(&b.lid_upper[l], bb, 1) && in_contour(&b.lid_lower[l], a, 1));
+                for (size_t l = 0; !cut && l < b.lid_count; l++) {
+                    uint32_t up = IN_INTERIOR(C_LID_UPPER(l)), lo = IN_INTERIOR(C_LID_LOWER(l));
+                    cut = ((flags[a] & up) && (flags[bb] & lo)) || ((flags[bb] & up) && (flags[a] & lo));
+                }
                 if (!cut) continue;
                 if (pass) { cuts[2 * ncut] = a; cuts[2 * ncut + 1] = bb; }
                 ncut++;
@@ -425,13 +534,11 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
         parts[v] = FG_PART_SKIN;
         double x = xy[2 * v], y = xy[2 * v + 1];
         if (have_lips && x >= mx_lo && x <= mx_hi) {
-            double ymid = 0.5 * (poly_y(xy, &b.upper_lip, x) + poly_y(xy, &b.lower_lip, x));
-            double half = fabs(poly_y(xy, &b.upper_lip, x) - poly_y(xy, &b.lower_lip, x)) * 0.5;
+            double ymid = 0.5 * (y_upper[v] + y_lower[v]);
+            double half = fabs(y_upper[v] - y_lower[v]) * 0.5;
             if (fabs(y - ymid) <= half + lip_band && nrm[3 * v + 2] > 0) parts[v] = FG_PART_LIP;
         }
-        for (size_t l = 0; l < b.lid_count; l++)
-            if (in_contour(&b.lid_upper[l], (uint32_t)v, 0) || in_contour(&b.lid_lower[l], (uint32_t)v, 0))
-                parts[v] = FG_PART_EYELID;
+        if (flags[v] & any_lid) parts[v] = FG_PART_EYELID;
         static const float skin[3] = {0.80f, 0.53f, 0.42f}, lip[3] = {0.55f, 0.22f, 0.20f};
         memcpy(col + 3 * v, parts[v] == FG_PART_LIP ? lip : skin, sizeof skin);
     }
@@ -512,5 +619,9 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
 #undef ALLOC
 done:
     binding_free(&b);
+    free(c.sorted);
+    free(flags);
+    free(y_upper);
+    free(y_lower);
     return rc;
 }

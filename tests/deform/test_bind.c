@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L
 /* fg_bind on the MediaPipe face: D, feature points, marker binding, lip
  * sides and cuts; the index binding (.glb) and the position binding
  * (.assimp.glb, other vertex order) give the same bound head; malformed
@@ -7,6 +8,7 @@
 #include "fg_capture_layout.h"
 
 #include <cjson/cJSON.h>
+#include <time.h>
 
 static char g_glb[512], g_assimp[512], g_bind_index[512], g_bind_pos[512];
 
@@ -167,6 +169,60 @@ static void test_errors(void) {
     }
 }
 
+static double now_s(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+/* The index binding with every contour `len` entries long (its own
+ * vertices repeated). */
+static char *long_contours(int len) {
+    char *text = slurp(g_bind_index);
+    cJSON *j = cJSON_Parse(text);
+    free(text);
+    cJSON *lids = cJSON_GetObjectItem(j, "eyelids");
+    cJSON *k[6] = {cJSON_GetObjectItem(j, "upper_inner_lip"), cJSON_GetObjectItem(j, "lower_inner_lip"),
+                   cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 0), "upper"),
+                   cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 0), "lower"),
+                   cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 1), "upper"),
+                   cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 1), "lower")};
+    for (int c = 0; c < 6; c++) {
+        int n = cJSON_GetArraySize(k[c]);
+        for (int i = n; i < len; i++)
+            cJSON_AddItemToArray(k[c], cJSON_CreateNumber(cJSON_GetArrayItem(k[c], i % n)->valuedouble));
+    }
+    char *out = cJSON_PrintUnformatted(j);
+    cJSON_Delete(j);
+    return out;
+}
+
+/* A 600 KB binding of 100k-vertex contours once took ~25 s (every vertex
+ * and edge searched every contour): it is refused at once; contours at the
+ * limit bind in well under a second. */
+static void test_big_binding(void) {
+    char err[600] = "";
+    arena a = {0};
+    fg_mesh m;
+    char *text = long_contours(100000);
+    double t0 = now_s();
+    int rc = bind_text(g_glb, "big.json", text, &m, &a, err, sizeof err);
+    double dt = now_s() - t0;
+    CHECK(rc == FG_EINVAL && strstr(err, "big.json: upper_inner_lip: 100000 vertices: a contour has at most 4096"),
+          "rc %d: %s", rc, err);
+    CHECK(dt < 5, "a binding of %zu bytes took %.1f s", strlen(text), dt);
+    free(text);
+    arena_free(&a);
+    text = long_contours(4096);
+    t0 = now_s();
+    rc = bind_text(g_glb, "big.json", text, &m, &a, err, sizeof err);
+    dt = now_s() - t0;
+    CHECK(rc == FG_OK, "rc %d: %s", rc, err);
+    CHECK(dt < 5, "contours of 4096 vertices took %.1f s", dt);
+    free(text);
+    arena_free(&a);
+}
+
 int main(int argc, char **argv) {
     if (argc < 3) {
         fprintf(stderr, "usage: %s MEDIAPIPE_ASSET_DIR BINDING_DIR\n", argv[0]);
@@ -178,6 +234,7 @@ int main(int argc, char **argv) {
     snprintf(g_bind_pos, sizeof g_bind_pos, "%s/canonical_face_model.assimp.binding.json", argv[2]);
     test_mediapipe();
     test_errors();
+    test_big_binding();
     if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
     else printf("bind: all checks passed\n");
     return g_failures != 0;

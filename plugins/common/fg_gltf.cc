@@ -2,6 +2,8 @@
 // fg_gltf.h.  No exception or C++ type crosses that interface.
 #include "fg_gltf.h"
 
+#include <cjson/cJSON.h>
+#include <facegraph/fg_file.h>
 #include <facegraph/plugin.h>
 #include <tiny_gltf.h>  // implementation lives in libtinygltf.so
 
@@ -15,8 +17,10 @@
 #include <cstring>
 #include <deque>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -86,20 +90,69 @@ Mat4 node_local(const tinygltf::Node &n) {
     return mul(t, mul(r, s));
 }
 
-// Depth-first search for the first node with a mesh; fills its world matrix.
-bool find_mesh_node(const tinygltf::Model &m, int node, const Mat4 &parent, int depth, int *mesh,
-                    Mat4 *world, int *node_out) {
-    if (node < 0 || node >= (int)m.nodes.size() || depth > 64) return false;
-    const tinygltf::Node &n = m.nodes[node];
-    Mat4 w = mul(parent, node_local(n));
-    if (n.mesh >= 0 && n.mesh < (int)m.meshes.size()) {
-        *mesh = n.mesh;
-        *world = w;
-        *node_out = node;
-        return true;
+// The node hierarchy must be a forest: every child index valid, no node
+// with two parents (shared children make the walk exponential), no cycle,
+// and a scene's roots are nodes without a parent.
+void check_forest(const tinygltf::Model &m) {
+    const int n = (int)m.nodes.size();
+    std::vector<int> parent(n, -1);
+    for (int p = 0; p < n; p++)
+        for (size_t k = 0; k < m.nodes[p].children.size(); k++) {
+            int c = m.nodes[p].children[k];
+            if (c < 0 || c >= n) fail(FG_EINVAL, "nodes[%d].children[%zu]: node %d does not exist", p, k, c);
+            if (parent[c] >= 0)
+                fail(FG_EINVAL, "nodes[%d] is a child of both nodes[%d] and nodes[%d] (the node hierarchy must be a tree)",
+                     c, parent[c], p);
+            parent[c] = p;
+        }
+    // With one parent at most, a node is in a cycle exactly when no
+    // parentless node reaches it.
+    std::vector<char> reached(n, 0);
+    std::vector<int> stack;
+    for (int r = 0; r < n; r++) {
+        if (parent[r] >= 0) continue;
+        stack.push_back(r);
+        while (!stack.empty()) {
+            int v = stack.back();
+            stack.pop_back();
+            reached[v] = 1;
+            for (int c : m.nodes[v].children) stack.push_back(c);
+        }
     }
-    for (int c : n.children)
-        if (find_mesh_node(m, c, w, depth + 1, mesh, world, node_out)) return true;
+    for (int v = 0; v < n; v++)
+        if (!reached[v]) fail(FG_EINVAL, "nodes[%d]: the node hierarchy has a cycle (through nodes[%d])", v, parent[v]);
+    std::vector<size_t> listed_in(n, SIZE_MAX);  // the scene that lists a root
+    for (size_t s = 0; s < m.scenes.size(); s++)
+        for (size_t k = 0; k < m.scenes[s].nodes.size(); k++) {
+            int r = m.scenes[s].nodes[k];
+            if (r < 0 || r >= n) fail(FG_EINVAL, "scenes[%zu].nodes[%zu]: node %d does not exist", s, k, r);
+            if (parent[r] >= 0)
+                fail(FG_EINVAL, "scenes[%zu].nodes[%zu]: nodes[%d] is a root of the scene but a child of nodes[%d]", s,
+                     k, r, parent[r]);
+            if (listed_in[r] == s) fail(FG_EINVAL, "scenes[%zu].nodes[%zu]: nodes[%d] is listed twice", s, k, r);
+            listed_in[r] = s;
+        }
+}
+
+// Depth-first (children in order) from `root`, for the first node with a
+// mesh; fills its world matrix.  Iterative, each node once: the hierarchy
+// is a forest (check_forest).
+bool find_mesh_node(const tinygltf::Model &m, int root, int *mesh, Mat4 *world, int *node_out) {
+    std::vector<std::pair<int, Mat4>> stack;
+    stack.push_back({root, identity()});
+    while (!stack.empty()) {
+        int node = stack.back().first;
+        const tinygltf::Node &n = m.nodes[node];
+        Mat4 w = mul(stack.back().second, node_local(n));
+        stack.pop_back();
+        if (n.mesh >= 0 && n.mesh < (int)m.meshes.size()) {
+            *mesh = n.mesh;
+            *world = w;
+            *node_out = node;
+            return true;
+        }
+        for (size_t k = n.children.size(); k-- > 0;) stack.push_back({n.children[k], w});
+    }
     return false;
 }
 
@@ -191,20 +244,165 @@ uint32_t read_index(const View &v, size_t i) {
     }
 }
 
+// Bounds on what a head file may make us read: the .gltf/.glb itself, and
+// all its buffers together.
+const size_t kMaxFileBytes = (size_t)256 << 20;
+const size_t kMaxBufferBytes = (size_t)512 << 20;
+
+struct FileId {
+    dev_t dev;
+    ino_t ino;
+    bool operator<(const FileId &o) const { return dev != o.dev ? dev < o.dev : ino < o.ino; }
+};
+
+// What the JSON declares, read before tinygltf loads anything: the files
+// its buffers name (by identity, with their byteLength).  Only those are
+// ever read; an image file is not (images are not used for geometry).
+struct Declared {
+    std::map<FileId, size_t> buffer_files;
+};
+
+// The whole file, a regular one only (a FIFO would block), bounded.
+std::vector<unsigned char> read_whole(const char *path, size_t max_bytes) {
+    const char *why = nullptr;
+    off_t size = 0;
+    int fd = fg_file_open_read(path, &why, &size);
+    if (fd < 0) fail(FG_EIO, "cannot open: %s", why);
+    if ((uint64_t)size > max_bytes) {
+        close(fd);
+        fail(FG_EINVAL, "%lld bytes: larger than the %zu MB a head file may be", (long long)size, max_bytes >> 20);
+    }
+    std::vector<unsigned char> data((size_t)size);
+    size_t got = 0;
+    while (got < data.size()) {
+        ssize_t k = read(fd, data.data() + got, data.size() - got);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += (size_t)k;
+    }
+    close(fd);
+    if (got != data.size()) fail(FG_EIO, "read error (the file changed while read?)");
+    return data;
+}
+
+std::string base_dir(const char *path) {
+    const char *slash = strrchr(path, '/');
+    return slash ? std::string(path, (size_t)(slash - path)) : std::string();
+}
+
+// The JSON of a .gltf, or the JSON chunk of a .glb (empty if malformed:
+// tinygltf then says what is wrong).
+std::string json_text(const std::vector<unsigned char> &data, bool glb) {
+    if (!glb) return std::string(data.begin(), data.end());
+    if (data.size() < 20 || memcmp(data.data() + 16, "JSON", 4) != 0) return std::string();
+    uint32_t len = (uint32_t)data[12] | (uint32_t)data[13] << 8 | (uint32_t)data[14] << 16 | (uint32_t)data[15] << 24;
+    if (len > data.size() - 20) return std::string();
+    return std::string(data.begin() + 20, data.begin() + 20 + len);
+}
+
+std::string uri_file(const char *gltf_path, const std::string &uri);
+
+// The buffers' declared sizes, checked against what exists before any of
+// them is read: at most one buffer in the .glb's BIN chunk and no larger
+// than the file, no more than kMaxBufferBytes in all.
+Declared declared_buffers(const char *path, const std::string &json, size_t file_size) {
+    Declared d;
+    cJSON *j = cJSON_ParseWithLength(json.data(), json.size());
+    struct Free {
+        cJSON *j;
+        ~Free() { cJSON_Delete(j); }
+    } free_j{j};
+    const cJSON *bufs = cJSON_GetObjectItemCaseSensitive(j, "buffers");
+    if (!cJSON_IsArray(bufs)) return d;
+    double total = 0;
+    int in_bin = -1, i = -1;
+    const cJSON *b;
+    cJSON_ArrayForEach(b, bufs) {
+        i++;
+        const cJSON *bl = cJSON_GetObjectItemCaseSensitive(b, "byteLength");
+        if (!cJSON_IsNumber(bl) || !(bl->valuedouble >= 0)) continue;  // tinygltf says what is wrong
+        double len = bl->valuedouble;
+        if ((total += len) > (double)kMaxBufferBytes)
+            fail(FG_EINVAL, "buffers: %.0f bytes or more in all: larger than the %zu MB a head may have", total,
+                 kMaxBufferBytes >> 20);
+        const cJSON *u = cJSON_GetObjectItemCaseSensitive(b, "uri");
+        std::string uri = cJSON_IsString(u) ? u->valuestring : "";
+        if (uri.empty()) {
+            if (in_bin >= 0) fail(FG_EINVAL, "buffers[%d]: only one buffer can be the BIN chunk (buffers[%d] is)", i, in_bin);
+            if (len > (double)file_size) fail(FG_EINVAL, "buffers[%d]: byteLength %.0f is larger than the file", i, len);
+            in_bin = i;
+            continue;
+        }
+        if (uri.compare(0, 5, "data:") == 0) {
+            if (len > (double)uri.size()) fail(FG_EINVAL, "buffers[%d]: byteLength %.0f is larger than its data URI", i, len);
+            continue;
+        }
+        struct stat st;
+        std::string f = uri_file(path, uri);
+        if (stat(f.c_str(), &st) != 0) fail(FG_EIO, "buffers[%d]: cannot open %s: %s", i, f.c_str(), strerror(errno));
+        if (!S_ISREG(st.st_mode)) fail(FG_EIO, "buffers[%d]: %s: not a regular file", i, f.c_str());
+        if ((double)st.st_size != len)
+            fail(FG_EINVAL, "buffers[%d]: %s has %lld bytes, byteLength says %.0f", i, f.c_str(), (long long)st.st_size, len);
+        d.buffer_files[FileId{st.st_dev, st.st_ino}] = (size_t)len;
+    }
+    return d;
+}
+
+// tinygltf's file access, narrowed: no path expansion, existence by
+// stat() (its own test opens the file, and a FIFO blocks), and only the
+// declared buffer files are read, each whole, regular files only.
+bool fs_exists(const std::string &path, void *) {
+    struct stat st;
+    return stat(path.c_str(), &st) == 0;
+}
+
+std::string fs_expand(const std::string &path, void *) { return path; }
+
+bool fs_read(std::vector<unsigned char> *out, std::string *err, const std::string &path, void *user) {
+    const Declared *d = static_cast<const Declared *>(user);
+    const char *why = nullptr;
+    off_t size = 0;
+    int fd = fg_file_open_read(path.c_str(), &why, &size);
+    if (fd < 0) {
+        if (err) *err = why;
+        return false;
+    }
+    struct stat st;
+    auto it = fstat(fd, &st) == 0 ? d->buffer_files.find(FileId{st.st_dev, st.st_ino}) : d->buffer_files.end();
+    if (it == d->buffer_files.end() || it->second != (size_t)size) {
+        close(fd);
+        if (err) *err = "not read (only the buffers are, and images are not used)";
+        return false;
+    }
+    out->resize((size_t)size);
+    size_t got = 0;
+    while (got < out->size()) {
+        ssize_t k = read(fd, out->data() + got, out->size() - got);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) break;
+        got += (size_t)k;
+    }
+    close(fd);
+    if (got != out->size()) {
+        if (err) *err = "read error";
+        return false;
+    }
+    return true;
+}
+
 void read_file(const char *path, tinygltf::Model *model) {
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skip_image, nullptr);
-    std::string err, warn;
+    std::vector<unsigned char> data = read_whole(path, kMaxFileBytes);
     size_t n = strlen(path);
     bool glb = n >= 4 && (strcmp(path + n - 4, ".glb") == 0 || strcmp(path + n - 4, ".GLB") == 0);
-    FILE *f = fopen(path, "rb");
-    if (!f) fail(FG_EIO, "cannot open: %s", strerror(errno));
-    unsigned char magic[4] = {0, 0, 0, 0};
-    size_t got = fread(magic, 1, 4, f);
-    fclose(f);
-    if (got == 4 && memcmp(magic, "glTF", 4) == 0) glb = true;
-    bool ok = glb ? loader.LoadBinaryFromFile(model, &err, &warn, path)
-                  : loader.LoadASCIIFromFile(model, &err, &warn, path);
+    if (data.size() >= 4 && memcmp(data.data(), "glTF", 4) == 0) glb = true;
+    if (data.empty()) fail(FG_EINVAL, "not a readable glTF 2.0 file: the file is empty");
+    Declared declared = declared_buffers(path, json_text(data, glb), data.size());
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skip_image, nullptr);
+    loader.SetFsCallbacks(tinygltf::FsCallbacks{fs_exists, fs_expand, fs_read, nullptr, &declared});
+    std::string err, warn, dir = base_dir(path);
+    bool ok = glb ? loader.LoadBinaryFromMemory(model, &err, &warn, data.data(), (unsigned)data.size(), dir)
+                  : loader.LoadASCIIFromString(model, &err, &warn, (const char *)data.data(), (unsigned)data.size(), dir);
     if (!ok) {
         while (!err.empty() && (err.back() == '\n' || err.back() == '\r')) err.pop_back();
         for (char &c : err)
@@ -260,6 +458,7 @@ void list_files(const char *path, const tinygltf::Model &m, fg_gltf_mesh *out) {
 void load(const char *path, fg_gltf_mesh *out) {
     tinygltf::Model m;
     read_file(path, &m);
+    check_forest(m);
     list_files(path, m, out);
     if (m.meshes.empty()) fail(FG_EINVAL, "the file has no mesh");
 
@@ -268,7 +467,7 @@ void load(const char *path, fg_gltf_mesh *out) {
     int scene = m.defaultScene >= 0 && m.defaultScene < (int)m.scenes.size() ? m.defaultScene : 0;
     if (!m.scenes.empty()) {
         for (int root : m.scenes[scene].nodes)
-            if (find_mesh_node(m, root, identity(), 0, &mesh, &world, &node)) break;
+            if (find_mesh_node(m, root, &mesh, &world, &node)) break;
     }
     if (mesh < 0) { mesh = 0; world = identity(); }
 

@@ -1,9 +1,14 @@
+#define _POSIX_C_SOURCE 200809L
 /* fg_gltf reader: both MediaPipe files (different vertex orders, extensions)
  * give the same surface; crafted files check transforms, index types,
  * strips, and every refusal with its message. */
 #include "test_util.h"
 
 #include <stdint.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 static const char *g_dir; /* the shared MediaPipe asset folder */
@@ -202,6 +207,118 @@ static void test_crafted(void) {
     expect_error("/nonexistent/head.glb", FG_EIO, "cannot open", "missing file");
 }
 
+/* A one-triangle glTF (buffer in a data URI) with `nodes`, `scenes` and
+ * `more` (extra top-level members, after a comma) spliced in. */
+static const char *write_gltf(const char *path, const char *nodes, const char *scenes, const char *more) {
+    static const float tri[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    char data[64];
+    b64((const unsigned char *)tri, sizeof tri, data);
+    FILE *f = fopen(path, "w");
+    fprintf(f,
+            "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":%s,\"nodes\":%s,"
+            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+            "\"buffers\":[{\"byteLength\":36,\"uri\":\"data:application/octet-stream;base64,%s\"}],"
+            "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36}],"
+            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"}]%s%s}",
+            scenes, nodes, data, more ? "," : "", more ? more : "");
+    fclose(f);
+    return path;
+}
+
+static double now_s(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+/* Peak RSS (MB) of a child process that reads `path`. */
+static double read_rss_mb(const char *path) {
+    int fds[2];
+    if (pipe(fds)) return -1;
+    pid_t pid = fork();
+    if (pid == 0) {
+        fg_gltf_mesh m;
+        char err[600];
+        if (fg_gltf_read(path, &m, err, sizeof err) == 0) fg_gltf_mesh_free(&m);
+        else fprintf(stderr, "%s\n", err);
+        struct rusage ru;
+        getrusage(RUSAGE_SELF, &ru);
+        double mb = ru.ru_maxrss / 1024.0;
+        if (write(fds[1], &mb, sizeof mb) != sizeof mb) _exit(1);
+        _exit(0);
+    }
+    close(fds[1]);
+    double mb = -1;
+    if (read(fds[0], &mb, sizeof mb) != sizeof mb) mb = -1;
+    close(fds[0]);
+    waitpid(pid, NULL, 0);
+    return mb;
+}
+
+/* Hostile files end quickly with a clear error (an alarm fails the test
+ * where they would hang); unused images are never read. */
+static void test_hostile(const char *dir) {
+    char path[512], fifo[512], big[512];
+    snprintf(path, sizeof path, "%s/h.gltf", dir);
+    alarm(30);
+    /* Each node lists the next one twice: 2^40 paths through 41 nodes
+     * without a mesh before the root that has one. */
+    char nodes[2048] = "[", *w = nodes + 1;
+    for (int i = 0; i < 40; i++) w += sprintf(w, "{\"children\":[%d,%d]},", i + 1, i + 1);
+    strcpy(w, "{},{\"mesh\":0}]");
+    double t0 = now_s();
+    expect_error(write_gltf(path, nodes, "[{\"nodes\":[0,41]}]", NULL), FG_EINVAL,
+                 "nodes[1] is a child of both nodes[0] and nodes[0] (the node hierarchy must be a tree)", "shared children");
+    CHECK(now_s() - t0 < 5, "shared children took %.1f s", now_s() - t0);
+    expect_error(write_gltf(path, "[{\"mesh\":0},{\"children\":[2]},{\"children\":[1]}]", "[{\"nodes\":[0]}]", NULL),
+                 FG_EINVAL, "the node hierarchy has a cycle", "cycle");
+    expect_error(write_gltf(path, "[{\"children\":[1]},{\"mesh\":0}]", "[{\"nodes\":[0,1]}]", NULL), FG_EINVAL,
+                 "scenes[0].nodes[1]: nodes[1] is a root of the scene but a child of nodes[0]", "root with a parent");
+    expect_error(write_gltf(path, "[{\"children\":[7]}]", "[{\"nodes\":[0]}]", NULL), FG_EINVAL,
+                 "nodes[0].children[0]: node 7 does not exist", "missing child");
+    expect_error(write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0,0]}]", NULL), FG_EINVAL,
+                 "scenes[0].nodes[1]: nodes[0] is listed twice", "root twice");
+    /* A deep chain is walked without recursion and the mesh found. */
+    static char chain[1 << 20];
+    w = chain + sprintf(chain, "[");
+    for (int i = 0; i < 20000; i++) w += sprintf(w, "{\"children\":[%d]},", i + 1);
+    strcpy(w, "{\"mesh\":0}]");
+    fg_gltf_mesh m;
+    char err[600];
+    CHECK(fg_gltf_read(write_gltf(path, chain, "[{\"nodes\":[0]}]", NULL), &m, err, sizeof err) == 0, "chain: %s", err);
+    CHECK(m.triangle_count == 1, "chain: %zu triangles", m.triangle_count);
+    fg_gltf_mesh_free(&m);
+
+    /* FIFOs where the file or its buffer should be. */
+    snprintf(fifo, sizeof fifo, "%s/fifo.bin", dir);
+    CHECK(mkfifo(fifo, 0600) == 0, "mkfifo %s", fifo);
+    expect_error(fifo, FG_EIO, "cannot open: not a regular file", "FIFO as the glTF");
+    write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0]}]", NULL);
+    FILE *f = fopen(path, "w");
+    fputs("{\"asset\":{\"version\":\"2.0\"},\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"buffers\":[{\"byteLength\":36,\"uri\":\"fifo.bin\"}]}", f);
+    fclose(f);
+    expect_error(path, FG_EIO, "buffers[0]: ", "FIFO as a buffer");
+    expect_error(path, FG_EIO, "fifo.bin: not a regular file", "FIFO as a buffer");
+
+    /* A 1 GiB (sparse) image the reader does not use: never read. */
+    snprintf(big, sizeof big, "%s/big.png", dir);
+    f = fopen(big, "w");
+    fclose(f);
+    CHECK(truncate(big, (off_t)1 << 30) == 0, "truncate %s", big);
+    write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0]}]", "\"images\":[{\"uri\":\"big.png\"}]");
+    double mb = read_rss_mb(path);
+    CHECK(mb > 0 && mb < 200, "reading a glTF with a 1 GiB image: peak RSS %.0f MB", mb);
+    CHECK(fg_gltf_read(path, &m, err, sizeof err) == 0, "with an unused image: %s", err);
+    CHECK(m.file_count == 1 && strstr(m.files[0], "big.png"), "the image is still named as a dependency");
+    fg_gltf_mesh_free(&m);
+    alarm(0);
+    unlink(big);
+    unlink(fifo);
+    unlink(path);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s MEDIAPIPE_ASSET_DIR\n", argv[0]);
@@ -211,6 +328,10 @@ int main(int argc, char **argv) {
     snprintf(g_tmp, sizeof g_tmp, "/tmp/fg_test_gltf_%d.gltf", (int)getpid());
     test_mediapipe();
     test_crafted();
+    char dir[] = "/tmp/fg_test_gltf_XXXXXX";
+    CHECK(mkdtemp(dir) != NULL, "mkdtemp");
+    test_hostile(dir);
+    rmdir(dir);
     unlink(g_tmp);
     if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
     else printf("gltf: all checks passed\n");

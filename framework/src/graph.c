@@ -4,6 +4,7 @@
 #include "fg_json_pos.h"
 
 #include <errno.h>
+#include <facegraph/fg_file.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -80,9 +81,10 @@ oom:
 }
 
 fg_graph *fg_graph_load_file(const char *path, fg_diags *d) {
-    FILE *f = fopen(path, "rb");
+    const char *why = NULL;
+    FILE *f = fg_file_fopen_read(path, &why);
     if (!f) {
-        fg_diags_add(d, path, 0, 0, NULL, "cannot open graph file: %s", strerror(errno));
+        fg_diags_add(d, path, 0, 0, NULL, "cannot open graph file: %s", why);
         return NULL;
     }
     char *buf = NULL;

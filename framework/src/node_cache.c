@@ -6,6 +6,7 @@
 #include "fg_host.h"
 
 #include <ctype.h>
+#include <facegraph/fg_file.h>
 #include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
@@ -73,7 +74,7 @@ static char *entry_path(const fg_node_cache *c, uint64_t key) {
 /* The whole file in memory (cache files are read once, whole). */
 static unsigned char *read_all(const char *path, size_t *len, int *missing) {
     *missing = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    int fd = fg_file_open_read(path, NULL, NULL);
     if (fd < 0) {
         *missing = errno == ENOENT;
         return NULL;

@@ -4,6 +4,7 @@
 #include "fg_hash.h"
 
 #include <cjson/cJSON.h>
+#include <facegraph/fg_file.h>
 #include <errno.h>
 #include <inttypes.h>
 #include <fcntl.h>
@@ -132,7 +133,7 @@ void fg_plugin_index_free(fg_plugin_index *ix) {
 /* ---- reading -------------------------------------------------------- */
 
 static char *slurp(const char *path, size_t *len) {
-    FILE *f = fopen(path, "rb");
+    FILE *f = fg_file_fopen_read(path, NULL);
     if (!f) return NULL;
     char *buf = NULL;
     struct stat st;

@@ -1,6 +1,8 @@
 /* fg.head.gltf/1 — any head from glTF 2.0 plus a binding file (fg_bind.h,
  * docs/binding.md): feature points, D (eq. 1), the marker binding and the
  * cuts that let a closed mouth open. */
+#define _POSIX_C_SOURCE 200809L
+#include <facegraph/fg_file.h>
 #include <facegraph/plugin.h>
 
 #include "fg_bind.h"
@@ -39,9 +41,10 @@ static void *alloc_in_buffer(void *ctx, size_t bytes) {
 
 /* The whole binding file as a NUL-terminated string (malloc'd). */
 static char *read_text(const char *path, char *err, size_t n) {
-    FILE *f = fopen(path, "rb");
+    const char *why = NULL;
+    FILE *f = fg_file_fopen_read(path, &why);
     if (!f) {
-        snprintf(err, n, "%s: cannot open: %s", path, strerror(errno));
+        snprintf(err, n, "%s: cannot open: %s", path, why);
         return NULL;
     }
     size_t cap = 4096, len = 0;
@@ -69,6 +72,25 @@ static char *read_text(const char *path, char *err, size_t n) {
     fclose(f);
     if (buf) buf[len] = 0;
     return buf;
+}
+
+/* Read both files before anything runs, so that a bad head is invalid
+ * input (exit 2) naming the param, not a failure half-way through a run. */
+static int validate(const fg_params *prm, const fg_host *h) {
+    char err[600];
+    fg_gltf_mesh gm;
+    if (fg_gltf_read(fg_param(prm, "file")->s, &gm, err, sizeof err) != 0) {
+        h->error(h, "params.file", "%s", err);
+        return FG_EINVAL;
+    }
+    fg_gltf_mesh_free(&gm);
+    char *text = read_text(fg_param(prm, "binding")->s, err, sizeof err);
+    if (!text) {
+        h->error(h, "params.binding", "%s", err);
+        return FG_EINVAL;
+    }
+    free(text);
+    return FG_OK;
 }
 
 static int process(void *instance, const fg_params *prm, const fg_buffer *const *inputs, fg_buffer **outs,
@@ -123,6 +145,7 @@ static const fg_node_desc node = {
     .params = params,
     .output_count = 1,
     .outputs = outputs,
+    .validate = validate,
     .process = process,
 };
 

@@ -25,3 +25,10 @@ find_package(Python3 COMPONENTS Interpreter REQUIRED)
 add_test(NAME deform.graphs
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_graphs.py ${FG_RUNNER} ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/graphs_out ${FG_SHARED_DIR})
+
+# Hostile head files and FIFOs in place of inputs and cache files: refused
+# at once, never a hang.
+add_test(NAME deform.hostile
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_hostile.py ${FG_RUNNER} ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/hostile_out ${FG_SHARED_DIR})
+set_tests_properties(deform.hostile PROPERTIES TIMEOUT 300)

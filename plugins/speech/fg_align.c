@@ -1,9 +1,12 @@
 /* fg_align — alignment files of recorded lines (Praat TextGrid long/short
  * text format, a JSON phoneme list, Rhubarb Lip Sync TSV and JSON mouth
  * cues).  The audio side (libsndfile) is fg_recorded.c. */
+#define _POSIX_C_SOURCE 200809L
+#include "fg_intervals.h"
 #include "fg_speech.h"
 
 #include <cjson/cJSON.h>
+#include <facegraph/fg_file.h>
 #include <ctype.h>
 #include <errno.h>
 #include <math.h>
@@ -25,8 +28,9 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
 /* Whole file into a NUL-terminated buffer; UTF-16 (what Praat writes for
  * non-ASCII labels) is converted to UTF-8, a UTF-8 BOM dropped. */
 static char *slurp(const char *path, size_t *len_out, char *err, size_t errlen) {
-    FILE *f = fopen(path, "rb");
-    if (!f) { fail(err, errlen, 0, "%s: cannot open: %s", path, strerror(errno)); return NULL; }
+    const char *why = NULL;
+    FILE *f = fg_file_fopen_read(path, &why);
+    if (!f) { fail(err, errlen, 0, "%s: cannot open: %s", path, why); return NULL; }
     size_t cap = 65536, n = 0;
     char *buf = malloc(cap);
     while (buf) {
@@ -239,12 +243,46 @@ static int name_ends(const char *name, const char *suffix) {
     return 1;
 }
 
+/* For each phone, the index among the non-pause words of the first word
+ * interval (in file order) holding the phone's midpoint; -1 for none or a
+ * pause.  One sorted sweep (fg_first_covering), not a search per phone.
+ * 0, or -1 out of memory. */
+static int word_of_phones(const tier *ph, const tier *wd, int **out) {
+    size_t P = ph->n, W = wd->n;
+    double *mid = malloc((P ? P : 1) * sizeof *mid), *lo = malloc((W ? W : 1) * sizeof *lo),
+           *hi = malloc((W ? W : 1) * sizeof *hi);
+    size_t *first = malloc((P ? P : 1) * sizeof *first);
+    int *index = malloc((W ? W : 1) * sizeof *index); /* word number, -1: a pause */
+    *out = malloc((P ? P : 1) * sizeof **out);
+    int rc = -1;
+    if (!mid || !lo || !hi || !first || !index || !*out) goto done;
+    int wi = 0;
+    for (size_t q = 0; q < W; q++) {
+        char wb[64];
+        lo[q] = wd->iv[q].a;
+        hi[q] = wd->iv[q].b;
+        index[q] = *label_symbol(wd->iv[q].label, wb, sizeof wb) ? wi++ : -1;
+    }
+    for (size_t j = 0; j < P; j++) mid[j] = 0.5 * (ph->iv[j].a + ph->iv[j].b);
+    if (fg_first_covering(lo, hi, W, 0, mid, P, first)) goto done;
+    for (size_t j = 0; j < P; j++) (*out)[j] = first[j] == FG_NO_INTERVAL ? -1 : index[first[j]];
+    rc = 0;
+done:
+    free(mid);
+    free(lo);
+    free(hi);
+    free(first);
+    free(index);
+    return rc;
+}
+
 static int read_textgrid(const char *path, const char *text, const char *want_tier, fg_utterance *out,
                          warner *wn, char *err, size_t errlen) {
     lexer lx = {text, 0, 1, 1, path};
     tok t;
     tier *tiers = NULL;
     size_t ntiers = 0;
+    int *word_of = NULL;
     int rc = -1;
     if (expect(&lx, 's', "file type \"ooTextFile\"", &t, err, errlen)) return FG_EINVAL;
     int ok = strcmp(t.str, "ooTextFile") == 0;
@@ -335,22 +373,18 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
     for (size_t k = 0; k < ntiers && !wd; k++)
         if (tiers[k].is_interval && &tiers[k] != ph && (name_ends(tiers[k].name, "words") || name_ends(tiers[k].name, "word")))
             wd = &tiers[k];
+    if (wd && word_of_phones(ph, wd, &word_of)) { fail(err, errlen, 0, "%s: out of memory", path); goto done; }
     for (size_t j = 0; j < ph->n; j++) {
         interval *iv = &ph->iv[j];
         char buf[64];
         const char *sym = label_symbol(iv->label, buf, sizeof buf);
-        int word = -1;
-        if (wd && *sym) {
-            double mid = 0.5 * (iv->a + iv->b);
-            int wi = 0;
-            for (size_t q = 0; q < wd->n; q++) {
-                char wb[64];
-                int pause = !*label_symbol(wd->iv[q].label, wb, sizeof wb);
-                if (mid >= wd->iv[q].a && mid < wd->iv[q].b) { word = pause ? -1 : wi; break; }
-                if (!pause) wi++;
-            }
-        }
+        int word = wd && *sym ? word_of[j] : -1;
         if (*sym) check_symbol(wn, sym, path, iv->line);
+        if (iv->a < -5e-4) {
+            fail(err, errlen, 0, "%s:%d: interval %zu of tier \"%s\" starts at %g, before the audio", path, iv->line,
+                 j + 1, ph->name, iv->a);
+            goto done;
+        }
         if (j > 0 && iv->a < ph->iv[j - 1].b - 5e-4) {
             fail(err, errlen, 0, "%s:%d: interval %zu of tier \"%s\" starts at %g before the previous one ends at %g "
                  "(overlapping or unsorted)", path, iv->line, j + 1, ph->name, iv->a, ph->iv[j - 1].b);
@@ -362,6 +396,7 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
     if (grid_xmax > out->duration) out->duration = grid_xmax;
     rc = 0;
 done:
+    free(word_of);
     tiers_free(tiers, ntiers);
     return rc == 0 ? 0 : FG_EINVAL;
 }
@@ -444,6 +479,11 @@ static int read_json(const char *path, const char *text, int rhubarb, fg_utteran
                  path, key, i, st->valuedouble, out->phonemes[out->count - 1].end);
             goto done;
         }
+        if (!(st->valuedouble >= -5e-4) || !isfinite(en->valuedouble)) {
+            fail(err, errlen, 0, "%s: %s[%d]: times %g..%g are not valid (negative or not finite)", path, key, i,
+                 st->valuedouble, en->valuedouble);
+            goto done;
+        }
         if (en->valuedouble < st->valuedouble) {
             fail(err, errlen, 0, "%s: %s[%d].end: %g is before its start %g", path, key, i, en->valuedouble, st->valuedouble);
             goto done;
@@ -486,6 +526,7 @@ static int read_rhubarb_tsv(const char *path, char *text, double T, fg_utterance
         while (*end == '\t' || *end == ' ') end++;
         const char *s = rhubarb_symbol(end);
         if (!s) return fail(err, errlen, FG_EINVAL, "%s:%d: unknown Rhubarb mouth shape \"%.20s\" (A-H or X)", path, line, end);
+        if (t < 0) return fail(err, errlen, FG_EINVAL, "%s:%d: cue at %g s is before the audio starts", path, line, t);
         if (t < prev) return fail(err, errlen, FG_EINVAL, "%s:%d: cue at %g s comes before the previous one at %g s (unsorted)", path, line, t, prev);
         if (out->count) out->phonemes[out->count - 1].end = t;
         if (fg_utterance_push(out, s, t, t, -1) != 0) return fail(err, errlen, FG_ENOMEM, "%s: out of memory", path);

@@ -1,7 +1,10 @@
 /* fg_recorded — a recorded line's audio (libsndfile: WAV, FLAC, anything
  * it reads, mixed to mono) and the line as audio plus alignment. */
+#define _POSIX_C_SOURCE 200809L
 #include "fg_speech.h"
 
+#include <facegraph/fg_file.h>
+#include <math.h>
 #include <sndfile.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -17,19 +20,37 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
     return code;
 }
 
+/* What a recorded line can be: speech sample rates, up to an hour, and
+ * samples no louder than 40 dB over full scale (a float file may exceed
+ * 1.0 a little; 1e30 is a broken file, not a recording). */
+#define MIN_RATE 8000
+#define MAX_RATE 192000
+#define MAX_SECONDS 3600
+#define MAX_SAMPLE 100.0f
+
 int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen) {
     SF_INFO info;
     memset(&info, 0, sizeof info);
-    SNDFILE *sf = sf_open(path, SFM_READ, &info);
+    const char *why = NULL;
+    int fd = fg_file_open_read(path, &why, NULL);
+    if (fd < 0) return fail(err, errlen, FG_EIO, "%s: cannot read audio: %s", path, why);
+    SNDFILE *sf = sf_open_fd(fd, SFM_READ, &info, 1);
     if (!sf) return fail(err, errlen, FG_EIO, "%s: cannot read audio: %s", path, sf_strerror(NULL));
     int rc = FG_OK;
     float *buf = NULL;
-    if (info.channels < 1 || info.samplerate <= 0 || info.frames <= 0) {
+    if (info.channels < 1 || info.frames <= 0) {
         rc = fail(err, errlen, FG_EINVAL, "%s: audio has no samples", path);
         goto done;
     }
-    if ((uint64_t)info.frames * (uint64_t)info.channels > (1ull << 31)) {
-        rc = fail(err, errlen, FG_EINVAL, "%s: audio too long (%lld frames)", path, (long long)info.frames);
+    if (info.samplerate < MIN_RATE || info.samplerate > MAX_RATE) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: sample rate %d Hz is outside %d..%d Hz", path, info.samplerate,
+                  MIN_RATE, MAX_RATE);
+        goto done;
+    }
+    if (info.frames > (sf_count_t)MAX_SECONDS * info.samplerate ||
+        (uint64_t)info.frames * (uint64_t)info.channels > (1ull << 31)) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: audio too long (%lld frames at %d Hz; a line is at most %d s)", path,
+                  (long long)info.frames, info.samplerate, MAX_SECONDS);
         goto done;
     }
     size_t frames = (size_t)info.frames, ch = (size_t)info.channels;
@@ -41,7 +62,15 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
     frames = (size_t)got; /* a truncated file: what is really there */
     for (size_t i = 0; i < frames; i++) {
         float acc = 0;
-        for (size_t c = 0; c < ch; c++) acc += buf[i * ch + c];
+        for (size_t c = 0; c < ch; c++) {
+            float x = buf[i * ch + c];
+            if (!(fabsf(x) <= MAX_SAMPLE)) { /* NaN too */
+                rc = fail(err, errlen, FG_EINVAL, "%s: sample %zu (channel %zu) is %g: not a finite sample in [-%g, %g]",
+                          path, i, c + 1, (double)x, (double)MAX_SAMPLE, (double)MAX_SAMPLE);
+                goto done;
+            }
+            acc += x;
+        }
         out->samples[i] = acc / (float)ch;
     }
     out->sample_count = frames;

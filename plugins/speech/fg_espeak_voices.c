@@ -33,6 +33,7 @@
 #include "fg_speech.h"
 
 #include <dirent.h>
+#include <facegraph/fg_file.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
@@ -199,7 +200,7 @@ bad:
 }
 
 static char *read_file(const char *path) {
-    FILE *f = fopen(path, "rb");
+    FILE *f = fg_file_fopen_read(path, NULL);
     if (!f) return NULL;
     char *buf = NULL;
     if (fseek(f, 0, SEEK_END) == 0) {

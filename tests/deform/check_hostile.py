@@ -6,7 +6,8 @@ usage: check_hostile.py RUNNER REPO_DIR WORKDIR SHARED_DIR
 1. A glTF whose nodes share children (an exponential walk) is refused by
    `validate` and by `run` at once (exit 2), naming the file and the nodes.
 2. A FIFO in place of the head file, its binding or a glTF buffer, and of
-   the graph file, the plugin index or a node-cache entry, ends every
+   the graph file, the plugin index, a node-cache entry or espeak-ng's
+   cached voice list, ends every
    command quickly with a clear error (or, for the caches, a miss): no
    command blocks waiting for a writer."""
 import base64, glob, json, os, shutil, struct, subprocess, sys
@@ -94,10 +95,16 @@ expect_refusal("FIFO as the graph", ["validate", fifo], "not a regular file")
 g = graph(head, binding)
 r = runner_cmd("run", g, "--out", out)
 check(r is not None and r.returncode == 0, "a good run: %s" % (r and r.stderr))
+speech = os.path.join(work, "speech.json")
+json.dump({"facegraph": 1, "nodes": {"s": {"type": "fg.tts.espeak/1", "params": {"text": "hi", "voice": "en"}}}},
+          open(speech, "w"))
+r = runner_cmd("validate", speech)
+check(r is not None and r.returncode == 0, "validate an espeak graph: %s" % (r and r.stderr))
 entries = glob.glob(os.path.join(cache, "**", "*.fgn"), recursive=True)
 index = os.path.join(cache, "plugin-index-2.json")
-check(entries and os.path.exists(index), "no cache entries or plugin index in %s" % cache)
-for p in entries + [index]:
+voices = glob.glob(os.path.join(cache, "**", "espeak-voices-*.txt"), recursive=True)
+check(entries and os.path.exists(index) and voices, "no cache entries, plugin index or voice list in %s" % cache)
+for p in entries + [index] + voices:
     os.unlink(p)
     os.mkfifo(p)
 r = runner_cmd("run", g, "--out", out)
@@ -105,6 +112,12 @@ check(r is not None, "run with FIFOs in the cache: still running after %d s" % T
 check(r is None or r.returncode == 0, "run with FIFOs in the cache: exit %s: %s" % (r and r.returncode, r and r.stderr))
 r = runner_cmd("plugins")
 check(r is not None and r.returncode == 0, "plugins with a FIFO index: %s" % (r and r.returncode))
+for p in voices:
+    if os.path.lexists(p):
+        os.unlink(p)
+    os.mkfifo(p)
+r = runner_cmd("validate", speech)
+check(r is not None and r.returncode == 0, "validate with a FIFO voice list: %s" % (r and r.stderr))
 
 if fails:
     print("%d check(s) failed" % len(fails), file=sys.stderr)

@@ -13,7 +13,8 @@
 static const char *const format_labels[] = {"auto", "textgrid", "json", "rhubarb_tsv", "rhubarb_json", NULL};
 static const fg_param_desc recorded_params[] = {
     {sizeof(fg_param_desc), "audio", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
-     "The recorded line: WAV, FLAC or anything libsndfile reads (mixed to mono).", NULL},
+     "The recorded line: WAV, FLAC or anything libsndfile reads (mixed to mono), 8-192 kHz, at most "
+     "an hour; NaN, infinite or absurd samples (beyond 100) are refused.", NULL},
     {sizeof(fg_param_desc), "alignment", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
      "Its phoneme alignment: Praat TextGrid (Montreal Forced Aligner), JSON "
      "{\"phonemes\":[{\"symbol\",\"start\",\"end\"}]}, or Rhubarb Lip Sync TSV/JSON cues.", NULL},

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <algorithm>
 #include <deque>
 #include <fstream>
 #include <map>
@@ -305,6 +306,17 @@ std::string uri_file(const char *gltf_path, const std::string &uri);
 // The buffers' declared sizes, checked against what exists before any of
 // them is read: at most one buffer in the .glb's BIN chunk and no larger
 // than the file, no more than kMaxBufferBytes in all.
+// A key given twice: cJSON keeps the first, tinygltf's parser the last,
+// so the checks below would not see what tinygltf loads.
+void refuse_duplicate_keys(const cJSON *obj, const char *where) {
+    std::vector<const char *> keys;
+    for (const cJSON *k = obj ? obj->child : nullptr; k; k = k->next)
+        if (k->string) keys.push_back(k->string);
+    std::sort(keys.begin(), keys.end(), [](const char *a, const char *b) { return strcmp(a, b) < 0; });
+    for (size_t i = 1; i < keys.size(); i++)
+        if (strcmp(keys[i - 1], keys[i]) == 0) fail(FG_EINVAL, "%s: the key \"%s\" appears twice", where, keys[i]);
+}
+
 Declared declared_buffers(const char *path, const std::string &json, size_t file_size) {
     Declared d;
     cJSON *j = cJSON_ParseWithLength(json.data(), json.size());
@@ -312,6 +324,7 @@ Declared declared_buffers(const char *path, const std::string &json, size_t file
         cJSON *j;
         ~Free() { cJSON_Delete(j); }
     } free_j{j};
+    if (cJSON_IsObject(j)) refuse_duplicate_keys(j, "the top-level object");
     const cJSON *bufs = cJSON_GetObjectItemCaseSensitive(j, "buffers");
     if (!cJSON_IsArray(bufs)) return d;
     double total = 0;
@@ -319,6 +332,9 @@ Declared declared_buffers(const char *path, const std::string &json, size_t file
     const cJSON *b;
     cJSON_ArrayForEach(b, bufs) {
         i++;
+        char where[32];
+        snprintf(where, sizeof where, "buffers[%d]", i);
+        if (cJSON_IsObject(b)) refuse_duplicate_keys(b, where);
         const cJSON *bl = cJSON_GetObjectItemCaseSensitive(b, "byteLength");
         if (!cJSON_IsNumber(bl) || !(bl->valuedouble >= 0)) continue;  // tinygltf says what is wrong
         double len = bl->valuedouble;

@@ -278,6 +278,9 @@ static void test_hostile(const char *dir) {
                  "nodes[0].children[0]: node 7 does not exist", "missing child");
     expect_error(write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0,0]}]", NULL), FG_EINVAL,
                  "scenes[0].nodes[1]: nodes[0] is listed twice", "root twice");
+    /* A key twice (cJSON would check the first, tinygltf load the last). */
+    expect_error(write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0]}]", "\"buffers\":[{\"byteLength\":36}]"),
+                 FG_EINVAL, "the top-level object: the key \"buffers\" appears twice", "buffers twice");
     /* A deep chain is walked without recursion and the mesh found. */
     static char chain[1 << 20];
     w = chain + sprintf(chain, "[");

@@ -291,14 +291,24 @@ std::string base_dir(const char *path) {
     return slash ? std::string(path, (size_t)(slash - path)) : std::string();
 }
 
-// The JSON of a .gltf, or the JSON chunk of a .glb (empty if malformed:
-// tinygltf then says what is wrong).
+// The JSON of a .gltf, or the JSON chunk of a .glb.
 std::string json_text(const std::vector<unsigned char> &data, bool glb) {
     if (!glb) return std::string(data.begin(), data.end());
-    if (data.size() < 20 || memcmp(data.data() + 16, "JSON", 4) != 0) return std::string();
+    if (data.size() < 20 || memcmp(data.data() + 16, "JSON", 4) != 0)
+        fail(FG_EINVAL, "not a readable glTF 2.0 file: no JSON chunk after the GLB header");
     uint32_t len = (uint32_t)data[12] | (uint32_t)data[13] << 8 | (uint32_t)data[14] << 16 | (uint32_t)data[15] << 24;
-    if (len > data.size() - 20) return std::string();
+    if (len > data.size() - 20) fail(FG_EINVAL, "not a readable glTF 2.0 file: the JSON chunk runs past the end");
     return std::string(data.begin() + 20, data.begin() + 20 + len);
+}
+
+// Line and column of byte `at` of `text`.
+void line_col(const std::string &text, size_t at, int *line, int *col) {
+    *line = 1;
+    *col = 1;
+    for (size_t i = 0; i < at && i < text.size(); i++) {
+        if (text[i] == '\n') { ++*line; *col = 1; }
+        else ++*col;
+    }
 }
 
 std::string uri_file(const char *gltf_path, const std::string &uri);
@@ -319,7 +329,16 @@ void refuse_duplicate_keys(const cJSON *obj, const char *where) {
 
 Declared declared_buffers(const char *path, const std::string &json, size_t file_size) {
     Declared d;
+    // Malformed or deeply nested JSON is refused here: tinygltf's parser
+    // recurses without a limit (200k nested arrays overflow the stack).
     cJSON *j = cJSON_ParseWithLength(json.data(), json.size());
+    if (!j) {
+        const char *at = cJSON_GetErrorPtr();
+        int line = 0, col = 0;
+        line_col(json, at && at >= json.data() ? (size_t)(at - json.data()) : 0, &line, &col);
+        fail(FG_EINVAL, "not a readable glTF 2.0 file: malformed JSON, or nested deeper than %d levels, at %d:%d",
+             CJSON_NESTING_LIMIT, line, col);
+    }
     struct Free {
         cJSON *j;
         ~Free() { cJSON_Delete(j); }

@@ -281,6 +281,14 @@ static void test_hostile(const char *dir) {
     /* A key twice (cJSON would check the first, tinygltf load the last). */
     expect_error(write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0]}]", "\"buffers\":[{\"byteLength\":36}]"),
                  FG_EINVAL, "the top-level object: the key \"buffers\" appears twice", "buffers twice");
+    /* 200k nested arrays overflowed tinygltf's recursive parser. */
+    FILE *deep = fopen(path, "w");
+    fputs("{\"asset\":{\"version\":\"2.0\"},\"extras\":", deep);
+    for (int i = 0; i < 200000; i++) fputc('[', deep);
+    for (int i = 0; i < 200000; i++) fputc(']', deep);
+    fputs("}", deep);
+    fclose(deep);
+    expect_error(path, FG_EINVAL, "malformed JSON, or nested deeper than 1000 levels, at 1:", "deep nesting");
     /* A deep chain is walked without recursion and the mesh found. */
     static char chain[1 << 20];
     w = chain + sprintf(chain, "[");

@@ -155,9 +155,10 @@ static int parse_contour(ctx *c, const cJSON *j, const char *where, contour *out
     if (!out->v) return fail(c, where, "out of memory");
     out->n = (size_t)n;
     char sub[160];
-    for (int i = 0; i < n; i++) {
+    int i = 0;
+    for (const cJSON *e = j->child; e; e = e->next, i++) { /* not GetArrayItem: a walk from the head each time */
         snprintf(sub, sizeof sub, "%s[%d]", where, i);
-        int rc = parse_vertex(c, cJSON_GetArrayItem(j, i), sub, &out->v[i]);
+        int rc = parse_vertex(c, e, sub, &out->v[i]);
         if (rc) return rc;
     }
     return FG_OK;

@@ -279,6 +279,7 @@ done:
 static int read_textgrid(const char *path, const char *text, const char *want_tier, fg_utterance *out,
                          warner *wn, char *err, size_t errlen) {
     lexer lx = {text, 0, 1, 1, path};
+    size_t text_len = strlen(text);
     tok t;
     tier *tiers = NULL;
     size_t ntiers = 0;
@@ -323,6 +324,13 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
             goto done;
         if (t.num < 0 || t.num > 1e7 || t.num != floor(t.num)) {
             fail(err, errlen, 0, "%s:%d:%d: malformed TextGrid: bad interval count %g", path, t.line, t.col, t.num);
+            goto done;
+        }
+        /* Each interval takes at least 4 bytes ("0 \"\"" and a separator):
+         * a count the rest of the file cannot hold allocates nothing. */
+        if (t.num > (double)(text_len - lx.i) / 4) {
+            fail(err, errlen, 0, "%s:%d:%d: malformed TextGrid: %.0f intervals do not fit in the rest of the file", path,
+                 t.line, t.col, t.num);
             goto done;
         }
         size_t n = (size_t)t.num;

@@ -190,6 +190,21 @@ static void test_negative_times(void) {
     }
 }
 
+/* A claimed interval count the file cannot hold: refused before any
+ * allocation (it was calloc'ed first: 10M intervals from 100 bytes). */
+static void test_textgrid_count(void) {
+    const char *p = path_in("count.TextGrid");
+    FILE *f = fopen(p, "w");
+    fputs("File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n0\n1\n<exists>\n1\n\"IntervalTier\"\n"
+          "\"phones\"\n0\n1\n9999999\n0\n1\n\"a\"\n", f);
+    fclose(f);
+    fg_utterance u;
+    char err[768] = "";
+    CHECK(fg_alignment_read(p, FG_ALIGN_AUTO, NULL, &u, NULL, NULL, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "count.TextGrid:11:1: malformed TextGrid: 9999999 intervals do not fit in the rest of the file");
+    printf("  error: %s\n", err);
+}
+
 int main(int argc, char **argv) {
     if (argc < 3) {
         fprintf(stderr, "usage: %s TEST WORK_DIR\n", argv[0]);
@@ -201,6 +216,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "fifo")) test_fifo();
     else if (!strcmp(t, "textgrid_big")) test_textgrid_big();
     else if (!strcmp(t, "negative_times")) test_negative_times();
+    else if (!strcmp(t, "textgrid_count")) test_textgrid_count();
     else { fprintf(stderr, "unknown test %s\n", t); return 2; }
     return test_finish(t);
 }

@@ -19,6 +19,7 @@
 #include <deque>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -471,12 +472,11 @@ std::string uri_file(const char *gltf_path, const std::string &uri) {
 // Every external buffer and image of the model, once each.
 void list_files(const char *path, const tinygltf::Model &m, fg_gltf_mesh *out) {
     std::vector<std::string> files;
+    std::set<std::string> seen;  // a search of `files` per URI was quadratic
     auto add = [&](const std::string &uri) {
         if (uri.empty() || uri.compare(0, 5, "data:") == 0) return;
         std::string f = uri_file(path, uri);
-        for (const std::string &g : files)
-            if (g == f) return;
-        files.push_back(f);
+        if (seen.insert(f).second) files.push_back(f);
     };
     for (const tinygltf::Buffer &b : m.buffers) add(b.uri);
     for (const tinygltf::Image &im : m.images) add(im.uri);

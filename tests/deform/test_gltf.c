@@ -258,7 +258,8 @@ static double read_rss_mb(const char *path) {
 /* Hostile files end quickly with a clear error (an alarm fails the test
  * where they would hang); unused images are never read. */
 static void test_hostile(const char *dir) {
-    char path[512], fifo[512], big[512];
+    char path[512], fifo[512], big[512], err[600];
+    fg_gltf_mesh m;
     snprintf(path, sizeof path, "%s/h.gltf", dir);
     alarm(30);
     /* Each node lists the next one twice: 2^40 paths through 41 nodes
@@ -289,13 +290,23 @@ static void test_hostile(const char *dir) {
     fputs("}", deep);
     fclose(deep);
     expect_error(path, FG_EINVAL, "malformed JSON, or nested deeper than 1000 levels, at 1:", "deep nesting");
+    /* 100k external images: listed (as dependencies) in n log n, not n^2
+     * (CPU time: the machine may be busy). */
+    static char images[4 << 20];
+    w = images + sprintf(images, "\"images\":[");
+    for (int i = 0; i < 100000; i++) w += sprintf(w, "%s{\"uri\":\"i%d.png\"}", i ? "," : "", i);
+    strcpy(w, "]");
+    write_gltf(path, "[{\"mesh\":0}]", "[{\"nodes\":[0]}]", images);
+    clock_t c0 = clock();
+    CHECK(fg_gltf_read(path, &m, err, sizeof err) == 0, "100k images: %s", err);
+    double cpu = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    CHECK(m.file_count == 100000 && cpu < 4, "100k images: %zu files listed in %.1f s of CPU", m.file_count, cpu);
+    fg_gltf_mesh_free(&m);
     /* A deep chain is walked without recursion and the mesh found. */
     static char chain[1 << 20];
     w = chain + sprintf(chain, "[");
     for (int i = 0; i < 20000; i++) w += sprintf(w, "{\"children\":[%d]},", i + 1);
     strcpy(w, "{\"mesh\":0}]");
-    fg_gltf_mesh m;
-    char err[600];
     CHECK(fg_gltf_read(write_gltf(path, chain, "[{\"nodes\":[0]}]", NULL), &m, err, sizeof err) == 0, "chain: %s", err);
     CHECK(m.triangle_count == 1, "chain: %zu triangles", m.triangle_count);
     fg_gltf_mesh_free(&m);

@@ -324,6 +324,28 @@ static void test_hostile(const char *dir) {
     expect_error(path, FG_EIO, "buffers[0]: ", "FIFO as a buffer");
     expect_error(path, FG_EIO, "fifo.bin: not a regular file", "FIFO as a buffer");
 
+    /* Buffer sizes are checked against the files before reading. */
+    char bin[512];
+    snprintf(bin, sizeof bin, "%s/small.bin", dir);
+    f = fopen(bin, "w");
+    fwrite(quad, 1, 36, f);
+    fclose(f);
+    f = fopen(path, "w");
+    fputs("{\"asset\":{\"version\":\"2.0\"},\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"buffers\":[{\"byteLength\":1000000,\"uri\":\"small.bin\"}]}", f);
+    fclose(f);
+    expect_error(path, FG_EINVAL, "buffers[0]: ", "byteLength against the file");
+    expect_error(path, FG_EINVAL, "small.bin has 36 bytes, byteLength says 1000000", "byteLength against the file");
+    f = fopen(path, "w");
+    fputs("{\"asset\":{\"version\":\"2.0\"},\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+          "\"buffers\":[{\"byteLength\":36,\"uri\":\"small.bin\"},{\"byteLength\":600000000,\"uri\":\"small.bin\"}]}",
+          f);
+    fclose(f);
+    expect_error(path, FG_EINVAL, "buffers: 600000036 bytes or more in all: larger than the 512 MB a head may have",
+                 "buffers in all");
+    unlink(bin);
+
     /* A 1 GiB (sparse) image the reader does not use: never read. */
     snprintf(big, sizeof big, "%s/big.png", dir);
     f = fopen(big, "w");

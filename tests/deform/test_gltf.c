@@ -5,7 +5,6 @@
 #include "test_util.h"
 
 #include <stdint.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -231,28 +230,37 @@ static double now_s(void) {
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
-/* Peak RSS (MB) of a child process that reads `path`. */
+/* Peak RSS (MB) of reading `path`, in a process of its own (this one
+ * run again with --rss), as VmHWM: getrusage's peak would include this
+ * process's, which the child had before exec. */
+static void rss_mode(const char *path) {
+    fg_gltf_mesh m;
+    char err[600], line[256];
+    if (fg_gltf_read(path, &m, err, sizeof err) == 0) fg_gltf_mesh_free(&m);
+    else fprintf(stderr, "%s\n", err);
+    FILE *f = fopen("/proc/self/status", "r");
+    long kb = -1;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %ld kB", &kb) == 1) break;
+    if (f) fclose(f);
+    printf("%.1f\n", kb / 1024.0);
+}
+
 static double read_rss_mb(const char *path) {
     int fds[2];
     if (pipe(fds)) return -1;
     pid_t pid = fork();
     if (pid == 0) {
-        fg_gltf_mesh m;
-        char err[600];
-        if (fg_gltf_read(path, &m, err, sizeof err) == 0) fg_gltf_mesh_free(&m);
-        else fprintf(stderr, "%s\n", err);
-        struct rusage ru;
-        getrusage(RUSAGE_SELF, &ru);
-        double mb = ru.ru_maxrss / 1024.0;
-        if (write(fds[1], &mb, sizeof mb) != sizeof mb) _exit(1);
-        _exit(0);
+        dup2(fds[1], 1);
+        execl("/proc/self/exe", "test_deform_gltf", "--rss", path, (char *)NULL);
+        _exit(127);
     }
     close(fds[1]);
-    double mb = -1;
-    if (read(fds[0], &mb, sizeof mb) != sizeof mb) mb = -1;
+    char buf[64] = "";
+    ssize_t n = read(fds[0], buf, sizeof buf - 1);
     close(fds[0]);
     waitpid(pid, NULL, 0);
-    return mb;
+    return n > 0 ? atof(buf) : -1;
 }
 
 /* Hostile files end quickly with a clear error (an alarm fails the test
@@ -367,6 +375,10 @@ int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s MEDIAPIPE_ASSET_DIR\n", argv[0]);
         return 2;
+    }
+    if (argc == 3 && strcmp(argv[1], "--rss") == 0) {
+        rss_mode(argv[2]);
+        return 0;
     }
     g_dir = argv[1];
     snprintf(g_tmp, sizeof g_tmp, "/tmp/fg_test_gltf_%d.gltf", (int)getpid());

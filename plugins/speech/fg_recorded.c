@@ -53,26 +53,43 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
                   (long long)info.frames, info.samplerate, MAX_SECONDS);
         goto done;
     }
-    size_t frames = (size_t)info.frames, ch = (size_t)info.channels;
-    buf = malloc(frames * ch * sizeof *buf);
-    out->samples = malloc(frames * sizeof *out->samples);
-    if (!buf || !out->samples) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); goto done; }
-    sf_count_t got = sf_readf_float(sf, buf, info.frames);
-    if (got <= 0) { rc = fail(err, errlen, FG_EIO, "%s: audio data could not be read (truncated?)", path); goto done; }
-    frames = (size_t)got; /* a truncated file: what is really there */
-    for (size_t i = 0; i < frames; i++) {
-        float acc = 0;
-        for (size_t c = 0; c < ch; c++) {
-            float x = buf[i * ch + c];
-            if (!(fabsf(x) <= MAX_SAMPLE)) { /* NaN too */
-                rc = fail(err, errlen, FG_EINVAL, "%s: sample %zu (channel %zu) is %g: not a finite sample in [-%g, %g]",
-                          path, i, c + 1, (double)x, (double)MAX_SAMPLE, (double)MAX_SAMPLE);
-                goto done;
-            }
-            acc += x;
+    /* Read in blocks, growing the output with what is really there: a
+     * header may claim more frames than the file holds (FLAC, a
+     * truncated WAV), and that claim must not size an allocation. */
+    size_t want = (size_t)info.frames, ch = (size_t)info.channels, frames = 0, cap = 0;
+    enum { BLOCK = 65536 };
+    buf = malloc(BLOCK * ch * sizeof *buf);
+    if (!buf) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); goto done; }
+    while (frames < want) {
+        sf_count_t got = sf_readf_float(sf, buf, (sf_count_t)(want - frames < BLOCK ? want - frames : BLOCK));
+        if (got <= 0) break;
+        if (frames + (size_t)got > cap) {
+            size_t ncap = cap ? 2 * cap : BLOCK;
+            while (ncap < frames + (size_t)got) ncap *= 2;
+            if (ncap > want) ncap = want;
+            float *ns = realloc(out->samples, ncap * sizeof *ns);
+            if (!ns) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); goto done; }
+            out->samples = ns;
+            cap = ncap;
         }
-        out->samples[i] = acc / (float)ch;
+        for (size_t i = 0; i < (size_t)got; i++) {
+            float acc = 0;
+            for (size_t c = 0; c < ch; c++) {
+                float x = buf[i * ch + c];
+                if (!(fabsf(x) <= MAX_SAMPLE)) { /* NaN too */
+                    rc = fail(err, errlen, FG_EINVAL,
+                              "%s: sample %zu (channel %zu) is %g: not a finite sample in [-%g, %g]", path,
+                              frames + i, c + 1, (double)x, (double)MAX_SAMPLE, (double)MAX_SAMPLE);
+                    goto done;
+                }
+                acc += x;
+            }
+            out->samples[frames + i] = acc / (float)ch;
+        }
+        frames += (size_t)got;
     }
+    /* A truncated file: what is really there, if anything. */
+    if (frames == 0) { rc = fail(err, errlen, FG_EIO, "%s: audio data could not be read (truncated?)", path); goto done; }
     out->sample_count = frames;
     out->sample_rate = info.samplerate;
 done:

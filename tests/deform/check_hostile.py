@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Hostile head files and special files through the runner (stdlib only).
+"""Hostile head files, special files and bad audio through the runner
+(stdlib only).
 
 usage: check_hostile.py RUNNER REPO_DIR WORKDIR SHARED_DIR
 
@@ -7,9 +8,11 @@ usage: check_hostile.py RUNNER REPO_DIR WORKDIR SHARED_DIR
    `validate` and by `run` at once (exit 2), naming the file and the nodes.
 2. A FIFO in place of the head file, its binding or a glTF buffer, and of
    the graph file, the plugin index, a node-cache entry or espeak-ng's
-   cached voice list, ends every
-   command quickly with a clear error (or, for the caches, a miss): no
-   command blocks waiting for a writer."""
+   cached voice list, ends every command quickly with a clear error (or,
+   for the caches, a miss): no command blocks waiting for a writer.
+3. A recorded line whose WAV holds a NaN sample or claims 2^31-1 Hz is
+   invalid input at `validate` (exit 2) naming the param and the sample,
+   not a late ffmpeg failure."""
 import base64, glob, json, os, shutil, struct, subprocess, sys
 
 runner, repo, work, shared = [os.path.abspath(a) for a in sys.argv[1:5]]
@@ -118,6 +121,25 @@ for p in voices:
     os.mkfifo(p)
 r = runner_cmd("validate", speech)
 check(r is not None and r.returncode == 0, "validate with a FIFO voice list: %s" % (r and r.stderr))
+
+# ---- 3. bad audio -----------------------------------------------------------
+def wav(tag, rate, bits, data):
+    fmt = struct.pack("<HHIIHH", tag, 1, rate, (rate * bits // 8) & 0xffffffff, bits // 8, bits)
+    body = b"WAVEfmt " + struct.pack("<I", 16) + fmt + b"data" + struct.pack("<I", len(data)) + data
+    return b"RIFF" + struct.pack("<I", len(body)) + body
+
+
+cues = os.path.join(work, "line.json")
+json.dump({"phonemes": [{"symbol": "a", "start": 0, "end": 0.001}]}, open(cues, "w"))
+for name, data, needle in (
+        ("nan.wav", wav(3, 16000, 32, struct.pack("<4f", 0.1, float("nan"), 0, 0) * 100), "sample 1 (channel 1) is nan"),
+        ("rate.wav", wav(1, 2147483647, 16, b"\0\0" * 400), "sample rate 2147483647 Hz is outside 8000..192000 Hz")):
+    audio = os.path.join(work, name)
+    open(audio, "wb").write(data)
+    g = os.path.join(work, "line_%s.json" % name)
+    json.dump({"facegraph": 1, "nodes": {"line": {"type": "fg.speech.recorded/1",
+                                                   "params": {"audio": audio, "alignment": cues}}}}, open(g, "w"))
+    expect_refusal("recorded line %s" % name, ["validate", g], "line.params.audio", needle)
 
 if fails:
     print("%d check(s) failed" % len(fails), file=sys.stderr)

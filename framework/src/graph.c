@@ -5,6 +5,7 @@
 #include "fg_json_pos.h"
 
 #include <errno.h>
+#include <facegraph/fg_file.h>
 #include <fcntl.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -82,9 +83,10 @@ oom:
 }
 
 fg_graph *fg_graph_load_file(const char *path, fg_diags *d) {
-    FILE *f = fopen(path, "rb");
+    const char *why = NULL;
+    FILE *f = fg_file_fopen_read(path, &why);
     if (!f) {
-        fg_diags_add(d, path, 0, 0, NULL, "cannot open graph file: %s", strerror(errno));
+        fg_diags_add(d, path, 0, 0, NULL, "cannot open graph file: %s", why);
         return NULL;
     }
     char *buf = NULL;

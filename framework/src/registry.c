@@ -13,6 +13,7 @@
 #include <limits.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -587,11 +588,19 @@ static int seen_file(const fg_registry *r, const char *real) {
 /* by_name: fg_registry_load_file (load it now, even if a scan left it for
  * later); else a dir scan.  *started: a probe of the file already
  * running, or NULL; used up when the file needs it. */
+static int is_regular_file(const char *path) {
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode);
+}
+
 static int consider(fg_registry *r, const char *path, const char *known_real, const char **reason, int by_name,
                     fg_probe **started) {
     char buf[PATH_MAX];
     const char *real = known_real;
     if (!real && !(real = realpath(path, buf))) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
+    /* dlopen of a FIFO waits for a writer forever; a device or folder is
+     * no plugin either. */
+    if (!is_regular_file(real)) return refuse(r, path, fg_strfmt("cannot load: not a regular file"), reason);
     for (size_t i = 0; i < r->file_count; i++) {
         pfile *seen = r->files[i];
         if (strcmp(seen->facts.file, real) != 0) continue;
@@ -752,7 +761,7 @@ static void scan_dir(fg_registry *r, const char *dir) {
     for (size_t i = 0; paths && reals && probes && i < n; i++) {
         for (; started < n && started < i + PROBES_AT_ONCE; started++)
             if (paths[started] && reals[started] && !seen_file(r, reals[started]) &&
-                !indexed_unchanged(r, reals[started]))
+                is_regular_file(reals[started]) && !indexed_unchanged(r, reals[started]))
                 probes[started] = fg_plugin_probe_start(paths[started], probe_read);
         if (paths[i]) consider(r, paths[i], reals[i], NULL, 0, &probes[i]);
         if (probes[i]) { /* not needed after all (a second link to a file read just now) */

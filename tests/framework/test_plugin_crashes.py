@@ -180,4 +180,19 @@ ids = {pl["id"] for pl in info.get("plugins", [])}
 sp = info.get("search_path", [])
 check(len(sp) == 102 and sp[:100] == many, f"100 entries and the two built-in dirs are searched: {len(sp)}", p)
 check({"fg.probe", "fg.test"} <= ids, f"the built-in dirs and the 100th entry still load: {sorted(ids)}", p)
+# ---- a FIFO named like a plugin is refused, not waited on by dlopen
+fifo_dir = os.path.join(o.work, "fifo")
+os.makedirs(fifo_dir)
+os.mkfifo(os.path.join(fifo_dir, "fg_pipe.so"))
+envf = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{fifo_dir}", "FACEGRAPH_CACHE_DIR": os.path.join(o.work, "cache-fifo")}
+try:
+    p = subprocess.run([o.runner, "plugins", "--json"], capture_output=True, text=True, timeout=15,
+                       env=dict(os.environ, **envf), cwd=o.work)
+except subprocess.TimeoutExpired:
+    p = Hung()
+info = as_json(p)
+refused = {os.path.basename(r["file"]): r["reason"] for r in info.get("refused", [])}
+check(p.returncode == 0 and refused.get("fg_pipe.so") == "cannot load: not a regular file",
+      f"a FIFO in a plugin dir is refused as not a regular file: {refused.get('fg_pipe.so')!r}", p)
+check("fg.probe" in {pl["id"] for pl in info.get("plugins", [])}, "... and the other plugins load", p)
 done()

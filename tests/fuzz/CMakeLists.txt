@@ -179,8 +179,7 @@ add_test(NAME fuzz.graph_loader
           --dict ${CMAKE_CURRENT_SOURCE_DIR}/graph.dict --max-len 65536 --env FG_FUZZ_PLUGIN=${fg_fuzz_plugin})
 set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT ${fg_fuzz_timeout})
 
-# ---- readers of outside data: one file per area, each optional, so an
-# area's targets come and go with its own file and nothing here changes ----
-include(${CMAKE_CURRENT_SOURCE_DIR}/readers_capture.cmake OPTIONAL) # C3D, CSV marker tracks
-include(${CMAKE_CURRENT_SOURCE_DIR}/readers_speech.cmake OPTIONAL)  # WAV, TextGrid, cues, glTF + binding
-include(${CMAKE_CURRENT_SOURCE_DIR}/readers_db.cmake OPTIONAL)      # the SQLite database
+# ---- readers of outside data: one file per area ----
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_capture.cmake) # C3D, CSV marker tracks
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_speech.cmake)  # WAV, TextGrid, cues, glTF + binding
+include(${CMAKE_CURRENT_SOURCE_DIR}/readers_db.cmake)      # the SQLite database

@@ -44,34 +44,11 @@ fg_add_reader_fuzzer(NAME binding
   SEEDS tests/fuzz/seeds/binding graphs/mediapipe
   MAX_LEN 32768)
 
-# The glTF reader is C++ (tinygltf): built here rather than by
-# fg_add_reader_fuzzer, whose flags are C's; run the same way.
-find_program(FG_CLANGXX14 NAMES clang++-14)
-if(FG_CLANGXX14)
-  set(gltf_dir ${CMAKE_CURRENT_BINARY_DIR}/gltf_objs)
-  file(MAKE_DIRECTORY ${gltf_dir})
-  set(gltf_bin ${CMAKE_CURRENT_BINARY_DIR}/fuzz_gltf)
-  set(gltf_san -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -O1 -g)
-  set(gltf_inc -I${PROJECT_SOURCE_DIR}/sdk/include -I${PROJECT_SOURCE_DIR}/plugins/common)
-  add_custom_command(OUTPUT ${gltf_bin}
-    COMMAND ${FG_CLANGXX14} -std=c++17 ${gltf_san} -fsanitize=fuzzer-no-link ${gltf_inc}
-            -c ${PROJECT_SOURCE_DIR}/plugins/common/fg_gltf.cc -o ${gltf_dir}/fg_gltf.o
-    COMMAND ${FG_CLANG14} -std=c11 ${gltf_san} -fsanitize=fuzzer-no-link ${gltf_inc}
-            -c ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf.c -o ${gltf_dir}/fuzz_gltf.o
-    COMMAND ${FG_CLANGXX14} ${gltf_san} -fsanitize=fuzzer ${gltf_dir}/fuzz_gltf.o ${gltf_dir}/fg_gltf.o
-            -ltinygltf -lcjson -o ${gltf_bin}
-    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf.c ${PROJECT_SOURCE_DIR}/plugins/common/fg_gltf.cc
-            ${PROJECT_SOURCE_DIR}/plugins/common/fg_gltf.h ${PROJECT_SOURCE_DIR}/sdk/include/facegraph/fg_file.h
-    COMMENT "Building fuzz_gltf (clang++-14, libFuzzer + ASan + UBSan)" VERBATIM)
-  add_custom_target(fg_fuzz_gltf ALL DEPENDS ${gltf_bin})
-  set(gltf_args --seeds ${CMAKE_CURRENT_SOURCE_DIR}/seeds/gltf --dict ${CMAKE_CURRENT_SOURCE_DIR}/gltf.dict
-      --max-len 16384)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/gltf)
-    list(APPEND gltf_args --seeds ${CMAKE_CURRENT_SOURCE_DIR}/regressions/gltf)
-  endif()
-  add_test(NAME fuzz.gltf
-    COMMAND ${fg_fuzz_runner} gltf ${gltf_bin} ${CMAKE_CURRENT_BINARY_DIR}/run_gltf ${FG_FUZZ_SECONDS} ${gltf_args})
-  set_tests_properties(fuzz.gltf PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT ${fg_fuzz_timeout})
-else()
-  message(STATUS "tests/fuzz: clang++-14 not found: fuzz.gltf skipped")
-endif()
+# The glTF reader is C++ (tinygltf): the harness compiles it with clang++-14.
+fg_add_reader_fuzzer(NAME gltf
+  SOURCES tests/fuzz/fuzz_gltf.c plugins/common/fg_gltf.cc
+  INCLUDES plugins/common
+  LIBS -ltinygltf -lcjson
+  SEEDS tests/fuzz/seeds/gltf
+  DICT tests/fuzz/gltf.dict
+  MAX_LEN 16384)

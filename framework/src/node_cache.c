@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_node_cache.h"
+#include "fg_fs.h"
 #include "fg_buffer.h"
 #include "fg_buffer_io.h"
 #include "fg_error.h"
@@ -205,6 +206,7 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
                         char *why, size_t why_size) {
     fg_bytes b = {0};
     char *path = NULL, *tmp = NULL;
+    void *tracked = NULL; /* removed by the runner's SIGTERM handler while it exists */
     int fd = -1, rc = -1;
     fg_bytes_put(&b, "FGNC", 4);
     fg_bytes_u32(&b, FG_NODE_CACHE_FORMAT);
@@ -237,6 +239,7 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
     if (!path || !tmp) REFUSE("out of memory");
     fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0) REFUSE("cannot create %s: %s", tmp, strerror(errno));
+    tracked = fg_fs_track_temp(tmp);
     for (size_t done = 0; done < b.len;) {
         ssize_t k = write(fd, b.data + done, b.len - done);
         if (k < 0 && errno == EINTR) continue;
@@ -252,6 +255,7 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
 done:
     if (fd >= 0) close(fd);
     if (rc && tmp) unlink(tmp);
+    fg_fs_forget_temp(tracked);
     free(tmp);
     free(path);
     fg_bytes_free(&b);

@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_plugin_index.h"
+#include "fg_fs.h"
 #include "fg_error.h"
 #include "fg_hash.h"
 
@@ -288,6 +289,7 @@ int fg_plugin_index_write(const fg_plugin_index *ix, const char *path, const cha
     int rc = -1;
     int fd = tmp ? open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644) : -1;
     if (fd >= 0) {
+        void *tracked = fg_fs_track_temp(tmp); /* removed by the runner's SIGTERM handler */
         size_t len = strlen(text), off = 0;
         while (off < len) {
             ssize_t w = write(fd, text + off, len - off);
@@ -298,6 +300,7 @@ int fg_plugin_index_write(const fg_plugin_index *ix, const char *path, const cha
         int ok = off == len && write(fd, "\n", 1) == 1;
         if (close(fd) == 0 && ok && rename(tmp, path) == 0) rc = 0;
         if (rc) unlink(tmp);
+        fg_fs_forget_temp(tracked);
     }
     free(tmp);
     cJSON_free(text);

@@ -314,6 +314,25 @@ void line_col(const std::string &text, size_t at, int *line, int *col) {
 
 std::string uri_file(const char *gltf_path, const std::string &uri);
 
+// 1 if `file` (an existing file) lies, links resolved, in the folder of
+// the glTF file or below it.  A head file is untrusted input: a buffer uri
+// of "../../.." must not read another file into the mesh data.
+bool beside_gltf(const char *gltf_path, const std::string &file) {
+    const char *slash = strrchr(gltf_path, '/');
+    std::string dir = slash ? std::string(gltf_path, (size_t)(slash - gltf_path)) : std::string(".");
+    char *rdir = realpath(dir.empty() ? "/" : dir.c_str(), nullptr);
+    char *rfile = realpath(file.c_str(), nullptr);
+    bool inside = false;
+    if (rdir && rfile) {
+        size_t n = strlen(rdir);
+        if (n == 1) n = 0;  // the root folder: every file is below it
+        inside = strncmp(rfile, rdir, n) == 0 && rfile[n] == '/';
+    }
+    free(rdir);
+    free(rfile);
+    return inside;
+}
+
 // The buffers' declared sizes, checked against what exists before any of
 // them is read: at most one buffer in the .glb's BIN chunk and no larger
 // than the file, no more than kMaxBufferBytes in all.
@@ -377,6 +396,9 @@ Declared declared_buffers(const char *path, const std::string &json, size_t file
         std::string f = uri_file(path, uri);
         if (stat(f.c_str(), &st) != 0) fail(FG_EIO, "buffers[%d]: cannot open %s: %s", i, f.c_str(), strerror(errno));
         if (!S_ISREG(st.st_mode)) fail(FG_EIO, "buffers[%d]: %s: not a regular file", i, f.c_str());
+        if (!beside_gltf(path, f))
+            fail(FG_EINVAL, "buffers[%d]: uri \"%s\" reaches %s, outside the glTF file's folder: a buffer must lie in "
+                 "that folder or below it", i, uri.c_str(), f.c_str());
         if ((double)st.st_size != len)
             fail(FG_EINVAL, "buffers[%d]: %s has %lld bytes, byteLength says %.0f", i, f.c_str(), (long long)st.st_size, len);
         d.buffer_files[FileId{st.st_dev, st.st_ino}] = (size_t)len;

@@ -82,6 +82,25 @@ for cmd in ("validate", "run"):
     expect_refusal("shared children (%s)" % cmd, [cmd, g, *extra], "head.params.file", "shared.gltf",
                    "nodes[1] is a child of both nodes[0] and nodes[0]")
 
+# ---- 1b. a buffer uri that climbs out of the glTF's folder ------------------
+tri = struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0)
+secret_dir = os.path.join(work, "secret")
+os.makedirs(secret_dir)
+open(os.path.join(secret_dir, "s.bin"), "wb").write(tri)
+heads = os.path.join(work, "heads")
+os.makedirs(heads)
+open(os.path.join(heads, "own.bin"), "wb").write(tri)
+os.symlink(os.path.join(secret_dir, "s.bin"), os.path.join(heads, "link.bin"))
+for what, uri in (("a ../ uri", "../secret/s.bin"), ("a %2e%2e uri", "%2e%2e/secret/s.bin"),
+                  ("a link out", "link.bin")):
+    g = graph(gltf(os.path.join(heads, "escape.gltf"), [{"mesh": 0}], [0], uri), binding)
+    expect_refusal("glTF buffer by %s" % what, ["validate", g], "head.params.file", "buffers[0]",
+                   "outside the glTF file's folder")
+g = graph(gltf(os.path.join(heads, "own.gltf"), [{"mesh": 0}], [0], "own.bin"), binding)
+r = runner_cmd("validate", g)
+check(r is not None and "outside the glTF file's folder" not in r.stderr,
+      "a buffer beside the glTF is read: %s" % (r and r.stderr.strip()))
+
 # ---- 2. FIFOs --------------------------------------------------------------
 fifo = os.path.join(work, "fifo")
 os.mkfifo(fifo)

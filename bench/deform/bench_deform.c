@@ -1,5 +1,5 @@
 /* bench_deform: the face stages on the default head, medians of repeated
- * runs, each against its target (issue 3) and, for evaluation, against a
+ * runs, each against its target and, for evaluation, against a
  * baseline measured in the same run.
  *
  * (a) Building the vertex-space motion of a three-region clip: the mixer's

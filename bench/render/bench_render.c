@@ -1,5 +1,5 @@
 /* bench_render: frames per second of fg_raster at 1280×720 on one core,
- * medians of repeated runs, against the 100 fps target of issue 6 and a
+ * medians of repeated runs, against the 100 fps target and a
  * baseline measured in the same run: clearing a supersampled colour + depth
  * buffer of the same size and writing the 1280×720 RGB frame (the memory
  * traffic every frame needs even with nothing to draw).

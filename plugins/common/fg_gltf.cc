@@ -699,8 +699,7 @@ extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
 }
 
 // ======================================================================
-// WRITER (reserved for the export engineer: mesh + morph targets +
-// animation).  Append the implementation below this line.
+// WRITER: mesh + morph targets + animation.
 // ======================================================================
 
 namespace {

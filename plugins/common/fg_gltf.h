@@ -48,8 +48,7 @@ int fg_gltf_read(const char *path, fg_gltf_mesh *out, char *err, size_t err_size
 void fg_gltf_mesh_free(fg_gltf_mesh *m);
 
 /* ==================================================================== */
-/* WRITER (reserved for the export engineer: mesh + morph targets +      */
-/* animation).  Append declarations below this line.                    */
+/* WRITER: mesh + morph targets + animation.                            */
 /* ==================================================================== */
 
 /* Writer: one mesh with morph targets and an animation of their weights.

@@ -1,4 +1,4 @@
-/* fg_head — the generated default head (issue 3, "Default head").
+/* fg_head — the generated default head.
  *
  * A closed, deterministic triangle mesh in capture space (mm; +x the
  * subject's left, +y up, +z out of the face), so the capture -> model map

@@ -19,7 +19,7 @@ set_target_properties(fg_expression_core PROPERTIES C_VISIBILITY_PRESET hidden P
 add_library(fg_expression_db_core STATIC fg_au.c fg_vocab.c fg_esim.c fg_ebuild.c fg_c3d.c fg_tracks.c fg_eimport.c
             fg_dbcmd.c)
 target_link_libraries(fg_expression_db_core PUBLIC fg_expression_core fg_common Threads::Threads m)
-# The simulated actress speaks through the speech engineer's TTS core.
+# The simulated actress speaks through the speech plugin's TTS core.
 if(TARGET fg_speech_core OR EXISTS ${PROJECT_SOURCE_DIR}/plugins/speech/CMakeLists.txt)
   target_link_libraries(fg_expression_db_core PUBLIC fg_speech_core)
   target_include_directories(fg_expression_db_core PUBLIC ${PROJECT_SOURCE_DIR}/plugins/speech)

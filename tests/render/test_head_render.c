@@ -39,8 +39,8 @@ static void mouth_pixels(const uint8_t *img, int x0, int y0, int x1, int y1, int
         }
 }
 
-/* FNV-1a over the mesh data the renderer reads: when the head engineer
- * changes the head, the goldens must be looked at and remade, and the
+/* FNV-1a over the mesh data the renderer reads: when the head
+ * generator changes, the goldens must be looked at and remade, and the
  * failure should say so rather than look like a renderer bug. */
 static uint64_t fnv(uint64_t h, const void *p, size_t n) {
     const unsigned char *b = p;

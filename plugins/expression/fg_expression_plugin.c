@@ -148,8 +148,9 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     char fbuf[32];
     if ((rc = fg_edb_open(path, 1, &db, &err))) goto fail;
     if ((rc = fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, &err))) goto fail;
-    double dbfps = atof(fbuf);
-    if (!(dbfps > 0 && dbfps <= 10000)) {
+    char *fend = NULL;
+    double dbfps = strtod(fbuf, &fend);
+    if (fend == fbuf || *fend || !(dbfps > 0 && dbfps <= 10000)) {
         fg_eerr_set(&err, "%s: bad fps '%s' in meta", path, fbuf);
         rc = FG_EINVAL;
         goto fail;

@@ -277,6 +277,12 @@ blob[40:44], blob[80:84] = blob[80:84], blob[40:44]  # two entries swapped
 c.execute("UPDATE sampler SET candidate_order = ? WHERE emotion = 1", (bytes(blob),))
 c.commit()
 c.close()
+badfps = os.path.join(o.work, "badfps.db")
+shutil.copy(db, badfps)
+c = sqlite3.connect(badfps)
+c.execute("UPDATE meta SET value = '100x' WHERE key = 'fps'")
+c.commit()
+c.close()
 
 for name, path, needle in [("corrupt", corrupt, "corrupt.db"), ("truncated", trunc, "truncated.db"),
                            ("garbage", garbage, "not a readable SQLite database"),
@@ -291,6 +297,7 @@ for name, path, needle in [("corrupt", corrupt, "corrupt.db"), ("truncated", tru
 expect_error("noindex", noidx, "has no sampler index for emotion 'happy'; rebuild it with 'facegraph db build",
              code=2, param="emotion")
 expect_error("badorder", badorder, "stored candidate order is wrong at entry")
+expect_error("badfps", badfps, "bad fps '100x' in meta")
 sanitized = b"libasan" in open(o.runner, "rb").read()
 
 

@@ -17,6 +17,7 @@
  * (--db reuses an existing built database and skips step 1). */
 #define _POSIX_C_SOURCE 200809L
 #include <facegraph/plugin.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -90,7 +91,8 @@ static int sample_once(const char *path, int emotion, int search, int sort, size
     if (!st) { rc = FG_ENOMEM; goto done; }
     for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
         st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
-    fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, seed, search};
+    fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, seed, search,
+                         (size_t)lround(FG_SAMPLER_RECENT_SECONDS * atof(fps))};
     rc = sort ? fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &o, &s, err)
               : fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s, err);
     if (rc) goto done;
@@ -327,7 +329,9 @@ int main(int argc, char **argv) {
     {
         fg_edb *db;
         fg_edb_sampler sx;
-        if (fg_edb_open(path, 1, &db, &err) || fg_edb_get_sampler(db, 1, &sx, &err)) {
+        char fps[32];
+        if (fg_edb_open(path, 1, &db, &err) || fg_edb_get_meta(db, "fps", fps, sizeof fps, &err) ||
+            fg_edb_get_sampler(db, 1, &sx, &err)) {
             fprintf(stderr, "sampler: %s\n", err.msg);
             return 1;
         }
@@ -337,7 +341,8 @@ int main(int argc, char **argv) {
         for (size_t i = 0, off = 0; st && i < nct; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
         fg_sampler *si, *se;
-        fg_sampler_opts oi = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 1, FG_SEARCH_INDEXED},
+        fg_sampler_opts oi = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 1, FG_SEARCH_INDEXED,
+                              (size_t)lround(FG_SAMPLER_RECENT_SECONDS * atof(fps))},
                         oe = oi;
         oe.search = FG_SEARCH_EXHAUSTIVE;
         if (!st || fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oi, &si, &err) ||

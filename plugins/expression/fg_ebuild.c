@@ -288,7 +288,7 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
     x.coeffs = coef;
     fg_sampler *s = NULL;
     if (!rc) {
-        fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED};
+        fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED, 0};
         fg_eerr ig = {{0}};
         int src = fg_sampler_create(st, x.take_count, FG_EDB_PCA_DIMS, &so, &s, &ig);
         if (src == FG_ENOMEM) rc = src;

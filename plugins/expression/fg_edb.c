@@ -1339,7 +1339,7 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
                         " (it samples correctly but sorts at every open; rebuild with 'facegraph db build')",
                         fg_emotion_names[e], x.bucket_items, FG_SAMPLER_BUCKET_ITEMS);
             } else {
-                fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED};
+                fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED, 0};
                 fg_sampler *s = NULL;
                 int rc = x.candidates ? fg_sampler_create_ordered(tk, nct, FG_EDB_PCA_DIMS, &so, x.order,
                                                                   x.candidates, &s, &e2)

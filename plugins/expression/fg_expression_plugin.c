@@ -134,7 +134,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     }
     int emotion = (int)fg_param(p, "emotion")->i;
     fg_sampler_opts so = {(size_t)fg_param(p, "patch_frames")->i, (size_t)fg_param(p, "boundary_frames")->i,
-                          fg_param(p, "tolerance")->f, (uint64_t)fg_param(p, "seed")->i, FG_SEARCH_INDEXED};
+                          fg_param(p, "tolerance")->f, (uint64_t)fg_param(p, "seed")->i, FG_SEARCH_INDEXED, 0};
     fg_edb *db = NULL;
     fg_edb_model mdl;
     memset(&mdl, 0, sizeof mdl);
@@ -162,6 +162,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     }
     if ((rc = fg_edb_check_built_takes(db, &err))) goto fail;
     double fps = fg_param(p, "fps")->f > 0 ? fg_param(p, "fps")->f : dbfps;
+    so.recent = (size_t)lround(FG_SAMPLER_RECENT_SECONDS * dbfps);
     size_t F = (size_t)floor(T * fps) + 1, Fdb = (size_t)floor(T * dbfps) + 1;
     const size_t K5 = FG_EDB_PCA_DIMS, J = K5 + 1;
     size_t D;
@@ -263,9 +264,13 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         row[4] = (float)pl[i].fallback;
         row[5] = (float)pl[i].distance;
     }
-    if (np && h->log)
+    if (np && h->log) {
+        size_t fallbacks = 0;
+        for (size_t i = 0; i < np; i++) fallbacks += (size_t)pl[i].fallback;
         h->log(h, FG_LOG_DEBUG, "%s: %zu frames from %zu patches of %zu candidates", emotion_labels[emotion], F, np,
                fg_sampler_candidates(s));
+        h->log(h, FG_LOG_INFO, "%s: fallback used %zu of %zu patches", emotion_labels[emotion], fallbacks, np);
+    }
     fg_sampler_destroy(s);
     free(pl); free(syn); free(st);
     fg_edb_sampler_free(&sx);

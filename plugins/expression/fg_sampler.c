@@ -42,6 +42,10 @@ struct fg_sampler {
     double inv_w;
     /* Scratch. */
     uint32_t *matches;           /* separate: only its used head is touched */
+    /* Per candidate: 1 + the output frame of the last patch that excluded
+     * it (0: never), and the output length of the current search. */
+    uint32_t *used_at;
+    size_t now;
     double *query;
     uint32_t *own_items;         /* room for items when they are made here */
     void *arena;                 /* every other array lives in this block   */
@@ -113,7 +117,8 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
                    (nk * n + n + 3 * nb + 1 + count + 1) * sizeof(uint32_t) + 64;
     char *a = s->arena = fg_big_alloc(bytes);
     s->matches = malloc(n * sizeof *s->matches);
-    if (!a || !s->matches) {
+    s->used_at = malloc(n * sizeof *s->used_at);
+    if (!a || !s->matches || !s->used_at) {
         fg_sampler_destroy(s);
         return FG_ENOMEM;
     }
@@ -266,6 +271,7 @@ void fg_sampler_destroy(fg_sampler *s) {
     if (!s) return;
     free(s->arena);
     free(s->matches);
+    free(s->used_at);
     free(s);
 }
 
@@ -289,6 +295,13 @@ static double dist(const fg_sampler *s, const float *w, double bound, int inclus
     return acc;
 }
 
+/* A candidate used, or a take neighbour of one used, `recent` frames ago
+ * or less. */
+static int excluded(const fg_sampler *s, uint32_t c) {
+    uint32_t u = s->used_at[c];
+    return u != 0 && s->now - (u - 1) < s->o.recent; /* stamps are never ahead of now */
+}
+
 static int cmp_u32(const void *a, const void *b) {
     uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
     return x < y ? -1 : x > y;
@@ -298,8 +311,9 @@ static int cmp_u32(const void *a, const void *b) {
 static void search_all(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best, double *best_d) {
     size_t m = 0;
     double bd = INFINITY;
-    uint32_t bi = 0;
+    uint32_t bi = UINT32_MAX;
     for (size_t i = 0; i < s->count; i++) {
+        if (excluded(s, (uint32_t)i)) continue;
         double d = dist(s, s->cand_win[i], INFINITY, 0);
         if (d < thr) s->matches[m++] = (uint32_t)i;
         if (d < bd) { bd = d; bi = (uint32_t)i; }
@@ -365,6 +379,7 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                     }
                     if (pass == 0 ? lb >= lim : lb > lim) continue;
                     uint32_t i = s->items[j];
+                    if (excluded(s, i)) continue;
                     if (pass == 0) {
                         double d = dist(s, s->cand_win[i], thr, 1);
                         if (d < thr) {
@@ -397,6 +412,43 @@ static size_t take_of(const fg_sampler *s, uint32_t c, size_t *start) {
     return lo;
 }
 
+static void search(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best, double *best_d) {
+    if (s->o.search == FG_SEARCH_EXHAUSTIVE) search_all(s, thr, nmatch, best, best_d);
+    else search_indexed(s, thr, nmatch, best, best_d);
+}
+
+/* Exclude candidate c, used at output frame `at`, and its take
+ * neighbours: those whose frames after the boundary zone overlap c's. */
+static void mark_used(fg_sampler *s, uint32_t c, size_t at) {
+    size_t P = s->o.patch, B = s->o.boundary, start, t = take_of(s, c, &start);
+    size_t first = s->take_first[t], last = s->take_first[t + 1] - 1; /* candidates of take t */
+    size_t lo = start + 1 > P ? first + start + 1 - P : first, hi = c + (P - B) - 1;
+    if (hi > last) hi = last;
+    for (size_t i = lo; i <= hi; i++) s->used_at[i] = (uint32_t)(at + 1);
+}
+
+/* Every candidate excluded: the least recently used, lowest index on ties. */
+static uint32_t least_recent(const fg_sampler *s) {
+    uint32_t bi = 0;
+    for (uint32_t i = 1; i < s->count; i++)
+        if (s->used_at[i] < s->used_at[bi]) bi = i;
+    return bi;
+}
+
+/* The next patch: a uniform choice among the matches; without any, among
+ * the near-best (fallback). */
+static uint32_t choose(fg_sampler *s, fg_rng *rng, double thr, size_t *nmatch) {
+    uint32_t best;
+    double bd;
+    search(s, thr, nmatch, &best, &bd);
+    if (*nmatch) return s->matches[fg_rng_below(rng, *nmatch)];
+    if (best == UINT32_MAX) return least_recent(s);
+    if (!(bd > 0) || s->o.recent == 0) return best; /* recent 0: the paper's rule alone */
+    size_t near;
+    search(s, FG_SAMPLER_NEAR * FG_SAMPLER_NEAR * bd, &near, &best, &bd);
+    return near ? s->matches[fg_rng_below(rng, near)] : best;
+}
+
 int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches,
                    size_t *patch_count, fg_eerr *err) {
     size_t P = s->o.patch, B = s->o.boundary, D = s->dims;
@@ -405,10 +457,16 @@ int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **
     *patches = NULL;
     *patch_count = 0;
     if (!pl) return FG_ENOMEM;
-    (void)err;
+    if (frames >= UINT32_MAX) { /* the exclusion stamps are 32-bit */
+        free(pl);
+        fg_eerr_set(err, "%zu output frames: too many", frames);
+        return FG_EINVAL;
+    }
     fg_rng rng;
     fg_rng_seed(&rng, s->o.seed);
     uint32_t c = (uint32_t)fg_rng_below(&rng, s->count);
+    memset(s->used_at, 0, s->count * sizeof *s->used_at);
+    mark_used(s, c, 0);
     size_t len = P < frames ? P : frames;
     memcpy(out, s->cand_win[c], len * D * sizeof *out);
     size_t src, t = take_of(s, c, &src);
@@ -420,15 +478,12 @@ int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **
             qq += s->query[i] * s->query[i];
         }
         double thr = s->o.tolerance * s->o.tolerance * qq;
-        size_t nm;
-        uint32_t best;
-        double best_d;
-        if (s->o.search == FG_SEARCH_EXHAUSTIVE) search_all(s, thr, &nm, &best, &best_d);
-        else search_indexed(s, thr, &nm, &best, &best_d);
-        c = nm ? s->matches[fg_rng_below(&rng, nm)] : best;
-        double d = nm ? dist(s, s->cand_win[c], INFINITY, 0) : best_d;
+        size_t nm, start = len - B;
+        s->now = len;
+        c = choose(s, &rng, thr, &nm);
+        mark_used(s, c, start);
+        double d = dist(s, s->cand_win[c], INFINITY, 0);
         const float *w = s->cand_win[c];
-        size_t start = len - B;
         for (size_t k = 0; k < B; k++) {
             double a = (double)(k + 1) / (double)(B + 1); /* linear cross-fade */
             for (size_t j = 0; j < D; j++) {

@@ -5,9 +5,21 @@
  * output frames are the query; a candidate patch matches when the RMS
  * distance of its first `boundary` frames to the query is below
  * tolerance × RMS of the query (squared: sum d² < ε²·sum q²).  One match is
- * chosen uniformly (seeded); with none, the closest candidate (lowest
- * index on ties).  The boundary zone is cross-faded linearly, so every
- * patch after the first adds patch − boundary frames.
+ * chosen uniformly (seeded).  The boundary zone is cross-faded linearly, so
+ * every patch after the first adds patch − boundary frames.
+ *
+ * So that no stretch of output repeats, a patch and its take neighbours
+ * are excluded from the search for `recent` output frames after its use:
+ * every candidate of the same take whose new frames (those after its
+ * boundary zone) overlap the used patch's frames, i.e. whose start lies
+ * in (start − patch, start + patch − boundary) — the take's own
+ * continuation stays allowed.  With no match among the others (the
+ * fallback), one is chosen uniformly (seeded) among those whose distance
+ * is under FG_SAMPLER_NEAR times the closest's (the closest alone when
+ * that distance is 0); when every candidate is excluded, the least
+ * recently used (lowest index on ties).  recent = 0 is the paper's rule
+ * alone: no exclusion, and the fallback is the closest candidate (lowest
+ * index on ties), which can cycle.
  *
  * Two searches give identical results: an exhaustive scan, and the
  * default indexed search: a bucket grid over the first coefficient of the
@@ -39,6 +51,10 @@
  * buckets): a stored order is only valid for the grid it was made for.
  * Wide buckets cost a longer bisection but far fewer bucket visits. */
 #define FG_SAMPLER_BUCKET_ITEMS 256
+/* How long a used patch stays excluded (the node's `recent`: this many
+ * seconds of output), and the fallback's "near-best" RMS ratio. */
+#define FG_SAMPLER_RECENT_SECONDS 3.0
+#define FG_SAMPLER_NEAR 1.25
 
 typedef struct fg_sampler_take {
     int64_t id;            /* the database take id (reported in patches)  */
@@ -54,6 +70,8 @@ typedef struct fg_sampler_opts {
     double tolerance;      /* 0.1                                         */
     uint64_t seed;
     int search;            /* fg_sampler_search                           */
+    size_t recent;         /* output frames a used patch stays excluded
+                              (0: no exclusion)                           */
 } fg_sampler_opts;
 
 typedef struct fg_sampler_patch {
@@ -63,7 +81,8 @@ typedef struct fg_sampler_patch {
     int64_t take_id;
     size_t src_start;      /* first frame of the patch in the take        */
     size_t matches;        /* candidates under the tolerance              */
-    int fallback;          /* 1: none matched, the closest was taken      */
+    int fallback;          /* 1: none matched: near-best (or least
+                              recently used) taken                        */
     double distance;       /* RMS distance / RMS of the query (0 first,
                               -1 when the query is all zero)             */
 } fg_sampler_patch;

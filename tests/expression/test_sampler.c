@@ -36,6 +36,18 @@ static double dist2(const float *a, const float *b, size_t n) {
     return s;
 }
 
+/* 1 + the output frame of the last patch before patch i that excludes
+ * candidate (take tk, start st): same take, new frames overlapping. */
+static size_t stamp_of(const fg_sampler_opts *o, const fg_sampler_patch *pl, size_t i, size_t tk, size_t st) {
+    size_t P = o->patch, B = o->boundary, u = 0;
+    for (size_t j = 0; j < i; j++)
+        if (pl[j].take == tk && st + P > pl[j].src_start && st + B < pl[j].src_start + P) u = pl[j].out_start + 1;
+    return u;
+}
+
+static size_t n_takes = NT; /* takes the sampler gets (a prefix of the array) */
+static size_t all_excluded_seen; /* patches verified with every candidate excluded */
+
 /* Re-derive the output from the patch records and check every rule. */
 static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const float *out, size_t frames,
                    const fg_sampler_patch *pl, size_t np) {
@@ -60,17 +72,27 @@ static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const
         double qq = 0;
         for (size_t j = 0; j < B * D; j++) qq += (double)q[j] * q[j];
         double thr = o->tolerance * o->tolerance * qq, best = INFINITY;
-        size_t matches = 0;
-        for (size_t tk = 0; tk < NT; tk++)
+        size_t matches = 0, now = start + B, oldest = SIZE_MAX;
+        for (size_t tk = 0; tk < n_takes; tk++)
             for (size_t s = 0; s + P <= takes[tk].frames; s++) {
+                size_t u = stamp_of(o, pl, i, tk, s);
+                if (u < oldest) oldest = u;
+                if (u && now - (u - 1) < o->recent) continue; /* excluded */
                 double d = dist2(takes[tk].coeffs + s * D, q, B * D);
                 if (d < thr) matches++;
                 if (d < best) best = d;
             }
         double dchosen = dist2(src, q, B * D);
+        size_t uchosen = stamp_of(o, pl, i, pl[i].take, pl[i].src_start);
+        int chosen_free = !(uchosen && now - (uchosen - 1) < o->recent);
         CHECK(pl[i].matches == matches, "patch %zu: %zu matches reported, %zu by brute force", i, pl[i].matches, matches);
-        if (matches) CHECK(!pl[i].fallback && dchosen < thr, "patch %zu: chosen is not a match", i);
-        else CHECK(pl[i].fallback && dchosen == best, "patch %zu: fallback is not the closest", i);
+        all_excluded_seen += best == INFINITY;
+        if (matches) CHECK(!pl[i].fallback && chosen_free && dchosen < thr, "patch %zu: chosen is not a match", i);
+        else if (best == INFINITY) CHECK(pl[i].fallback && uchosen == oldest, "patch %zu: not the least recently used", i);
+        else if (best == 0 || o->recent == 0)
+            CHECK(pl[i].fallback && chosen_free && dchosen == best, "patch %zu: fallback is not the closest", i);
+        else CHECK(pl[i].fallback && chosen_free && dchosen < FG_SAMPLER_NEAR * FG_SAMPLER_NEAR * best,
+                   "patch %zu: fallback %g is not near the closest %g", i, dchosen, best);
         CHECK(fabs(pl[i].distance - sqrt(dchosen / qq)) < 1e-9, "distance field");
         for (size_t k = 0; k < B; k++) {
             double a = (double)(k + 1) / (double)(B + 1);
@@ -90,7 +112,7 @@ static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const
 static size_t run(fg_sampler_take *takes, fg_sampler_opts *o, size_t frames, float *out, fg_sampler_patch **pl) {
     fg_sampler *s;
     fg_eerr err = {{0}};
-    REQUIRE(fg_sampler_create(takes, NT, D, o, &s, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_sampler_create(takes, n_takes, D, o, &s, &err) == 0, "%s", err.msg);
     size_t np;
     REQUIRE(fg_sampler_run(s, frames, out, pl, &np, &err) == 0, "%s", err.msg);
     fg_sampler_destroy(s);
@@ -108,7 +130,8 @@ int main(void) {
         takes[t] = (fg_sampler_take){1000 + t, n, data[t]};
         for (size_t f = 1; f < n; f++) maxstep_db = fmax(maxstep_db, sqrt(dist2(data[t] + f * D, data[t] + (f - 1) * D, D)));
     }
-    fg_sampler_opts o = {30, 5, 0.1, 42, FG_SEARCH_INDEXED};
+    /* The exclusion window of 3 s at 100 fps. */
+    fg_sampler_opts o = {30, 5, 0.1, 42, FG_SEARCH_INDEXED, 300};
     size_t frames = 1001;
     float *out = malloc(frames * D * sizeof *out), *out2 = malloc(frames * D * sizeof *out2);
     fg_sampler_patch *pl, *pl2;
@@ -148,19 +171,46 @@ int main(void) {
     CHECK(memcmp(out, out2, frames * D * sizeof *out) == 0, "same seed, different output");
     free(pl2);
 
-    /* Tolerance 0: nothing can match, every patch is the closest one. */
+    /* Tolerance 0: nothing can match, every patch is a fallback; without
+     * the exclusion, the closest one (the paper's rule alone). */
     o.tolerance = 0;
     np2 = run(takes, &o, frames, out2, &pl2);
     verify(takes, &o, out2, frames, pl2, np2);
     for (size_t i = 1; i < np2; i++) CHECK(pl2[i].fallback == 1 && pl2[i].matches == 0, "patch %zu not a fallback", i);
     free(pl2);
+    o.recent = 0;
+    np2 = run(takes, &o, frames, out2, &pl2);
+    verify(takes, &o, out2, frames, pl2, np2);
+    free(pl2);
+    /* Everything excluded (three takes, 384 candidates, and a window
+     * longer than the output, which uses 120 patches): the least recently
+     * used, the same for both searches. */
+    o.tolerance = 0.1;
+    o.recent = 100000;
+    n_takes = 3;
+    {
+        size_t fl = 3001;
+        float *la = malloc(fl * D * sizeof *la), *lb = malloc(fl * D * sizeof *lb);
+        fg_sampler_patch *pa, *pb;
+        size_t na = run(takes, &o, fl, la, &pa);
+        verify(takes, &o, la, fl, pa, na);
+        o.search = FG_SEARCH_EXHAUSTIVE;
+        size_t nb = run(takes, &o, fl, lb, &pb);
+        o.search = FG_SEARCH_INDEXED;
+        CHECK(na == nb && memcmp(la, lb, fl * D * sizeof *la) == 0 && memcmp(pa, pb, na * sizeof *pa) == 0,
+              "everything excluded: searches differ");
+        CHECK(all_excluded_seen > 0, "no patch had every candidate excluded");
+        n_takes = NT;
+        free(pa); free(pb); free(la); free(lb);
+    }
+    o.recent = 300;
     /* A huge tolerance: everything matches. */
     o.tolerance = 1e6;
     np2 = run(takes, &o, frames, out2, &pl2);
     verify(takes, &o, out2, frames, pl2, np2);
     free(pl2);
     /* Other patch / boundary sizes, and outputs shorter than one patch. */
-    fg_sampler_opts o2 = {12, 3, 0.2, 9, FG_SEARCH_INDEXED};
+    fg_sampler_opts o2 = {12, 3, 0.2, 9, FG_SEARCH_INDEXED, 120};
     np2 = run(takes, &o2, 500, out2, &pl2);
     verify(takes, &o2, out2, 500, pl2, np2);
     free(pl2);
@@ -173,8 +223,8 @@ int main(void) {
      * many dimensions; a tampered order is refused. */
     fg_sampler *s;
     fg_eerr err = {{0}};
-    fg_sampler_opts oo[3] = {{30, 5, 0.1, 42, FG_SEARCH_INDEXED}, {12, 1, 0.3, 3, FG_SEARCH_INDEXED},
-                             {30, 5, 0.1, 7, FG_SEARCH_INDEXED}};
+    fg_sampler_opts oo[3] = {{30, 5, 0.1, 42, FG_SEARCH_INDEXED, 300}, {12, 1, 0.3, 3, FG_SEARCH_INDEXED, 0},
+                             {30, 5, 0.1, 7, FG_SEARCH_INDEXED, 300}};
     for (int k = 0; k < 3; k++) {
         size_t dims = k == 2 ? 1 : D; /* k == 2: the first coefficient alone, as a 1-D sequence */
         fg_sampler_take tk[NT];
@@ -242,7 +292,7 @@ int main(void) {
             tie[t][1] = t == 0 ? 5e-6f : 0.0f;
             tk[t] = (fg_sampler_take){t, PT, tie[t]};
         }
-        fg_sampler_opts to = {PT, 2, 0.1, 7, FG_SEARCH_INDEXED};
+        fg_sampler_opts to = {PT, 2, 0.1, 7, FG_SEARCH_INDEXED, 0};
         float ta[10], tb[10];
         fg_sampler_patch *pa, *pb;
         size_t na, nb;
@@ -267,7 +317,7 @@ int main(void) {
     CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, &err) == FG_EINVAL, "short take accepted");
     CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s", err.msg);
     fg_eerr err2 = {{0}};
-    fg_sampler_opts bad = {30, 30, 0.1, 1, 0};
+    fg_sampler_opts bad = {30, 30, 0.1, 1, 0, 0};
     CHECK(fg_sampler_create(takes, NT, D, &bad, &s, &err2) == FG_EINVAL, "boundary == patch accepted");
     CHECK(strstr(err2.msg, "boundary_frames (30) must be at least 1 and below patch_frames (30)") != NULL, "%s", err2.msg);
     free(pl);

@@ -72,7 +72,7 @@ static void sample_emotion(fg_edb *db, int emotion) {
     if (st) {
         for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
-        fg_sampler_opts so = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 7, FG_SEARCH_INDEXED};
+        fg_sampler_opts so = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 7, FG_SEARCH_INDEXED, 0};
         fg_sampler *s = NULL;
         int rc = sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
                          sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS

@@ -13,9 +13,10 @@
  * every candidate of the same take whose new frames (those after its
  * boundary zone) overlap the used patch's frames, i.e. whose start lies
  * in (start − patch, start + patch − boundary) — the take's own
- * continuation stays allowed.  With no match among the others (the
- * fallback), one is chosen uniformly (seeded) among those whose distance
- * is under FG_SAMPLER_NEAR times the closest's (the closest alone when
+ * continuation stays allowed (the node excludes for
+ * FG_SAMPLER_RECENT_SECONDS of output).  With no match among the others (the
+ * fallback), one is chosen uniformly (seeded) among those whose RMS
+ * distance is under FG_SAMPLER_NEAR times the closest's (the closest alone when
  * that distance is 0); when every candidate is excluded, the least
  * recently used (lowest index on ties).  recent = 0 is the paper's rule
  * alone: no exclusion, and the fallback is the closest candidate (lowest
@@ -80,7 +81,8 @@ typedef struct fg_sampler_patch {
     size_t take;           /* index into the takes array                  */
     int64_t take_id;
     size_t src_start;      /* first frame of the patch in the take        */
-    size_t matches;        /* candidates under the tolerance              */
+    size_t matches;        /* candidates under the tolerance (excluded
+                              ones not counted)                           */
     int fallback;          /* 1: none matched: near-best (or least
                               recently used) taken                        */
     double distance;       /* RMS distance / RMS of the query (0 first,

@@ -80,7 +80,8 @@ int main(int argc, char **argv) {
     char fbuf[32];
     REQUIRE(fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, &err) == 0, "%s", err.msg);
     double fps = atof(fbuf);
-    size_t frames = (size_t)(SECONDS * fps) + 1, cycling = 0, runs = 0, fallbacks = 0, patches = 0;
+    size_t frames = (size_t)(SECONDS * fps) + 1, cycling = 0, runs = 0, fallbacks = 0, patches = 0, seams = 0;
+    double seam = 0; /* boundary RMS distance / RMS of the query, summed */
     float *out = malloc(frames * FG_EDB_PCA_DIMS * sizeof *out);
     for (int e = 1; e < FG_EMOTION_COUNT; e++) {
         fg_edb_sampler sx;
@@ -98,7 +99,10 @@ int main(int argc, char **argv) {
             fg_sampler_patch *pl;
             size_t np;
             REQUIRE(fg_sampler_run(s, frames, out, &pl, &np, &err) == 0, "%s", err.msg);
-            for (size_t i = 1; i < np; i++) fallbacks += (size_t)pl[i].fallback;
+            for (size_t i = 1; i < np; i++) {
+                fallbacks += (size_t)pl[i].fallback;
+                if (pl[i].distance >= 0) { seam += pl[i].distance; seams++; }
+            }
             patches += np - 1;
             size_t p, n = longest_cycle(out, frames, FG_EDB_PCA_DIMS, &p);
             if (n >= MIN_STRETCH) {
@@ -115,8 +119,8 @@ int main(int argc, char **argv) {
     }
     fg_edb_close(db);
     free(out);
-    printf("%zu of %zu runs of %d s cycle; fallback used %zu of %zu patches\n", cycling, runs, SECONDS, fallbacks,
-           patches);
+    printf("%zu of %zu runs of %d s cycle; fallback used %zu of %zu patches; mean boundary distance %.4f\n", cycling,
+           runs, SECONDS, fallbacks, patches, seams ? seam / (double)seams : 0);
     CHECK(cycling == 0, "%zu of %zu runs cycle", cycling, runs);
     TEST_DONE();
 }

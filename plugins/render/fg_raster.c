@@ -494,10 +494,19 @@ int fg_raster_frame_camera(const fg_raster *r, fg_camera *cam) {
     return FG_OK;
 }
 
-/* floor(a / b) for b > 0 and |a|, |b| < 2^52: a floating-point quotient
- * (cheaper than an integer division), corrected to the exact result. */
-static int64_t floor_div(int64_t a, int64_t b) {
-    int64_t q = (int64_t)((double)a / (double)b);
+/* lrint(x) in the default rounding mode, without a library call: adding
+ * and removing 1.5 * 2^52 leaves x rounded to an integer, ties to even. */
+static int64_t round_to_int(double x) {
+    const double shifter = 6755399441055744.0; /* 1.5 * 2^52 */
+    if (!(fabs(x) < 2251799813685248.0)) return (int64_t)llrint(x); /* 2^51 and beyond, NaN */
+    return (int64_t)((x + shifter) - shifter);
+}
+
+/* floor(a / b) for b > 0 and |a|, |b| < 2^52, given inv_b ~ 1 / b: a
+ * floating-point estimate (cheaper than an integer division), corrected to
+ * the exact result. */
+static int64_t floor_div(int64_t a, int64_t b, double inv_b) {
+    int64_t q = (int64_t)((double)a * inv_b);
     while (q * b > a) q--;
     while ((q + 1) * b <= a) q++;
     return q;
@@ -580,9 +589,9 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
             double dx = (ca[k] * (double)stepx[0] + cb[k] * (double)stepx[1] + cc[k] * (double)stepx[2]) * inv_area;
             double dy = (ca[k] * (double)stepy[0] + cb[k] * (double)stepy[1] + cc[k] * (double)stepy[2]) * inv_area;
             double v0 = (ca[k] * wstart[0] + cb[k] * wstart[1] + cc[k] * wstart[2]) * inv_area;
-            cdx[k] = (uint32_t)(int32_t)lrint(dx * 65536.0);
-            cdy[k] = (uint32_t)(int32_t)lrint(dy * 65536.0);
-            c0[k] = (uint32_t)(int32_t)lrint(v0 * 65536.0);
+            cdx[k] = (uint32_t)(int32_t)round_to_int(dx * 65536.0);
+            cdy[k] = (uint32_t)(int32_t)round_to_int(dy * 65536.0);
+            c0[k] = (uint32_t)(int32_t)round_to_int(v0 * 65536.0);
         }
 
     /* Each row's covered span, exactly, kept incrementally: for an edge
@@ -603,7 +612,8 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
         if (sxk == 0) { hz = row[k]; hz_dy = stepy[k]; continue; }
         const int64_t t = sxk < 0 ? -sxk : sxk, e = row[k];
         /* left: n = ceil(-e/t) = -floor(e/t); right: n = floor(e/t) */
-        const int64_t q = floor_div(e, t), qs = floor_div(stepy[k], t);
+        const double inv_t = 1.0 / (double)t;
+        const int64_t q = floor_div(e, t, inv_t), qs = floor_div(stepy[k], t, inv_t);
         edge_walk *w = sxk > 0 ? &L[nl++] : &R[nr++];
         w->n = sxk > 0 ? -q : q;
         w->rem = e - t * q;
@@ -792,8 +802,9 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         float sxf = cx + focal * p[0] / zv, syf = cy - focal * p[1] / zv;
         sxf = sxf < -CLAMP_PX ? -CLAMP_PX : sxf > CLAMP_PX ? CLAMP_PX : sxf;
         syf = syf < -CLAMP_PX ? -CLAMP_PX : syf > CLAMP_PX ? CLAMP_PX : syf;
-        r->fx[i] = (int64_t)lrintf(sxf * SUB_ONE);
-        r->fy[i] = (int64_t)lrintf(syf * SUB_ONE);
+        const float sx_fixed = sxf * SUB_ONE, sy_fixed = syf * SUB_ONE;
+        r->fx[i] = round_to_int(sx_fixed);
+        r->fy[i] = round_to_int(sy_fixed);
         r->iz[i] = 1.0f / zv;
     }
 

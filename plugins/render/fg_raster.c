@@ -911,6 +911,19 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
     return FG_OK;
 }
 
+/* out += ws[0] * s[0] + ... + ws[n-1] * s[n-1], n = 1..4, added in that order. */
+static void add_shapes(float *restrict out, size_t d, const float *const s[4], const float ws[4], int n) {
+    const float *restrict s0 = s[0], *restrict s1 = s[n > 1 ? 1 : 0], *restrict s2 = s[n > 2 ? 2 : 0],
+                          *restrict s3 = s[n > 3 ? 3 : 0];
+    const float w0 = ws[0], w1 = ws[1], w2 = ws[2], w3 = ws[3];
+    switch (n) {
+    case 1: for (size_t k = 0; k < d; k++) out[k] += w0 * s0[k]; break;
+    case 2: for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k]; break;
+    case 3: for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k] + w2 * s2[k]; break;
+    default: for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k] + w2 * s2[k] + w3 * s3[k]; break;
+    }
+}
+
 int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size_t frame,
                           float *out, char *err, size_t err_len) {
     const size_t d = 3 * nv;
@@ -938,11 +951,21 @@ int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size
     }
     memcpy(out, base, d * sizeof(float)); /* only once the sizes are known to agree */
     const float *w = m->weights + frame * m->shape_count;
-    for (size_t j = 0; j < m->shape_count; j++) {
-        const float wj = w[j];
-        if (wj == 0.0f) continue; /* region / viseme shapes are often idle */
-        const float *s = m->shapes + j * d;
-        for (size_t k = 0; k < d; k++) out[k] += wj * s[k];
+    /* Up to four shapes per pass over the output, so it is read and
+     * written a quarter as often (each value still adds its shapes in
+     * order, so the sums are those of one pass per shape). */
+    const float *s[4] = {NULL, NULL, NULL, NULL};
+    float ws[4] = {0, 0, 0, 0};
+    int ns = 0;
+    for (size_t j = 0; j <= m->shape_count; j++) {
+        if (j < m->shape_count && w[j] != 0.0f) { /* region / viseme shapes are often idle */
+            s[ns] = m->shapes + j * d;
+            ws[ns++] = w[j];
+        }
+        if (ns == 4 || (j == m->shape_count && ns > 0)) {
+            add_shapes(out, d, s, ws, ns);
+            ns = 0;
+        }
     }
     return FG_OK;
 }

@@ -287,6 +287,33 @@ static void test_eval_motion(void) {
     CHECK(fg_raster_eval_motion(NULL, base, 2, 0, out, err, sizeof err) == FG_OK && out[5] == 6, "NULL motion");
 }
 
+/* Many shapes, some idle: each value is base + w_0 s_0 + w_1 s_1 + ...
+ * summed in shape order, exactly as one pass per shape would. */
+static void test_eval_motion_many_shapes(void) {
+    enum { V = 5, D = 3 * V, J = 11 };
+    float base[D], shapes[J * D], weights[J], out[D];
+    for (int k = 0; k < D; k++) base[k] = 0.1f * (float)k - 0.7f;
+    for (int i = 0; i < J * D; i++) shapes[i] = (float)((i * 37) % 23) / 7.0f - 1.5f;
+    for (int j = 0; j < J; j++) weights[j] = j % 3 == 1 ? 0.0f : 0.3f * (float)j - 1.1f;
+    fg_motion m;
+    memset(&m, 0, sizeof m);
+    m.space = FG_SPACE_VERTICES;
+    m.fps = 100;
+    m.frames = 1;
+    m.shape_count = J;
+    m.dim = D;
+    m.shapes = shapes;
+    m.weights = weights;
+    char err[200] = "";
+    CHECK(fg_raster_eval_motion(&m, base, V, 0, out, err, sizeof err) == FG_OK, "%s", err);
+    for (int k = 0; k < D; k++) {
+        volatile float want = base[k]; /* volatile: one rounding per step */
+        for (int j = 0; j < J; j++)
+            if (weights[j] != 0.0f) want = want + weights[j] * shapes[j * D + k];
+        CHECK(out[k] == want, "out[%d]=%.9g want %.9g", k, (double)out[k], (double)want);
+    }
+}
+
 /* The MediaPipe face: determinism across instances, and goldens. */
 static void test_mediapipe(void) {
     char path[1024];
@@ -340,6 +367,7 @@ int main(int argc, char **argv) {
     test_antialias();
     test_errors();
     test_eval_motion();
+    test_eval_motion_many_shapes();
     test_mediapipe();
     test_png_full_disk();
     if (failures) { fprintf(stderr, "%d check(s) failed\n", failures); return 1; }

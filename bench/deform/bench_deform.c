@@ -15,10 +15,11 @@
  *     machine the first touch of a fresh page can cost ~10 us), and the
  *     process's first run apart: all its memory fresh, as in a one-shot
  *     `facegraph run`.
- * (b) Evaluating every frame's vertex positions from that motion
- *     (fg_motion_eval: base + weights x shapes) against one OpenBLAS sgemm
- *     of the same size (frames x shapes x 3*vertices).  Target: at least
- *     0.5x the sgemm's speed.
+ * (b) Evaluating every frame's vertex positions from that motion, frame
+ *     by frame as the renderer, player and exporters do it
+ *     (fg_raster_eval_motion: base + weights x shapes), against one
+ *     OpenBLAS sgemm of the same size (frames x shapes x 3*vertices).
+ *     Target: at least 0.5x the sgemm's speed.
  *
  * One thread (OpenBLAS too).  Times are reported twice: wall clock and the
  * thread's CPU time; on a shared machine the CPU time is the figure that
@@ -30,7 +31,7 @@
 #include "fg_deform.h"
 #include "fg_layout.h"
 #include "fg_mix.h"
-#include "fg_motion_eval.h"
+#include "fg_raster.h"
 
 #include <cblas.h>
 #include <math.h>
@@ -229,6 +230,18 @@ static int build_motion(const fg_mesh *m, const fg_layout_tree *t, const fg_moti
 }
 
 /* Median CPU milliseconds and page faults of each phase over `runs`. */
+/* Every frame's positions into out (F rows of 3V), one call per frame as
+ * the renderer, player and exporters make them. */
+static int eval_frames(const fg_motion *vm, const float *base, size_t V, size_t F, float *out) {
+    char err[256];
+    for (size_t f = 0; f < F; f++)
+        if (fg_raster_eval_motion(vm, base, V, f, out + f * 3 * V, err, sizeof err)) {
+            fprintf(stderr, "bench_deform: frame %zu: %s\n", f, err);
+            return 1;
+        }
+    return 0;
+}
+
 static void print_phases(const char *title, const phases *ph, long runs, int build) {
     double *col = malloc((size_t)runs * sizeof *col), total = 0;
     printf("    %s, median per phase:      CPU ms   page faults\n", title);
@@ -344,7 +357,7 @@ int main(int argc, char **argv) {
     for (long i = 0; i < runs; i++) {
         /* interleaved, so both sides see the same machine */
         stopwatch w = sw_start();
-        fg_motion_eval(&vm, m.positions, 0, F, out);
+        if (eval_frames(&vm, m.positions, V, F, out)) return 1;
         sw_stop(w, &te[i], &ce[i]);
         w = sw_start();
         cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)F, (int)D, (int)J, 1.0f, vm.weights, (int)J,
@@ -352,18 +365,19 @@ int main(int argc, char **argv) {
         sw_stop(w, &tg[i], &cg[i]);
     }
     /* A spot check that the evaluation is the motion: frame F/2, vertex 0. */
-    fg_motion_eval(&vm, m.positions, F / 2, 1, out);
+    if (eval_frames(&vm, m.positions, V, F, out)) return 1;
+    const float *mid = out + (F / 2) * D;
     double ref = m.positions[0];
     for (size_t j = 0; j < J; j++) ref += (double)vm.weights[(F / 2) * J + j] * vm.shapes[j * D];
-    if (fabs(ref - out[0]) > 1e-3 * (1 + fabs(ref))) {
-        fprintf(stderr, "bench_deform: evaluation differs from the motion (%g vs %g)\n", out[0], ref);
+    if (fabs(ref - mid[0]) > 1e-3 * (1 + fabs(ref))) {
+        fprintf(stderr, "bench_deform: evaluation differs from the motion (%g vs %g)\n", mid[0], ref);
         return 1;
     }
     double me = bench_median(te, (int)runs) * 1e3, mg = bench_median(tg, (int)runs) * 1e3;
     double mec = bench_median(ce, (int)runs) * 1e3, mgc = bench_median(cg, (int)runs) * 1e3;
     double gflop = 2.0 * (double)F * (double)J * (double)D * 1e-9;
     printf("(b) evaluate %zu frames x %zu shapes x %zu values (%.2f GFLOP), median wall / CPU:\n", F, J, D, gflop);
-    printf("    fg_motion_eval (rest + weights x shapes): %8.2f / %8.2f ms (%.1f GFLOP/s CPU)\n", me, mec,
+    printf("    fg_raster_eval_motion, frame by frame:    %8.2f / %8.2f ms (%.1f GFLOP/s CPU)\n", me, mec,
            gflop / (mec * 1e-3));
     printf("    one OpenBLAS sgemm of the same size:      %8.2f / %8.2f ms (%.1f GFLOP/s CPU)\n", mg, mgc,
            gflop / (mgc * 1e-3));

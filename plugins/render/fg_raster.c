@@ -150,7 +150,8 @@ static uint32_t pack_srgb(const float c[3]) {
  * resolve), so the samples stay in the core's cache; a frame's memory
  * traffic is little more than writing the output image. */
 #define TILE_W 128
-#define TILE_H 64
+#define TILE_H 128 /* 128 KiB of samples: fits a core's L2; fewer triangles
+                    * cross a tile edge (and are set up twice) than at 64 */
 
 /* The sample rectangle [*x0,*x1) × [*y0,*y1) of tile (tx, ty). */
 static void tile_rect(const fg_raster *r, int tx, int ty, int *x0, int *y0, int *x1, int *y1) {

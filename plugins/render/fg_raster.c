@@ -536,6 +536,107 @@ static int tri_bounds(const fg_raster *r, int ia, int ib, int ic, int64_t b[4]) 
     return b[0] <= b[2] && b[1] <= b[3];
 }
 
+/* An edge's span bound at a row whose edge value is e: for an edge whose
+ * function grows along x ("left" edge) the first sample n with
+ * e + t·n >= 0, for one that shrinks ("right") the last n with
+ * e - t·n >= 0 (t = |stepx|), each with its remainder in [0, t).  A row
+ * step adds stepy to e: q·t + m with m in [0, t), so n moves by q and the
+ * remainder by m, with at most one carry.  Integer only, so the top-left
+ * fill rule holds exactly, and no division per row. */
+static edge_walk edge_start(int64_t e, int64_t stepx, int64_t stepy) {
+    const int64_t t = stepx < 0 ? -stepx : stepx;
+    /* left: n = ceil(-e/t) = -floor(e/t); right: n = floor(e/t) */
+    const double inv_t = 1.0 / (double)t;
+    const int64_t q = floor_div(e, t, inv_t), qs = floor_div(stepy, t, inv_t);
+    edge_walk w;
+    w.n = stepx > 0 ? -q : q;
+    w.rem = e - t * q;
+    w.t = t;
+    w.q = stepx > 0 ? -qs : qs; /* n moves by this per row, plus the carry */
+    w.m = stepy - qs * t;
+    w.c = stepx > 0 ? 1 : -1;   /* the carry moves left bounds down one, right bounds up one */
+    return w;
+}
+
+/* A triangle's interpolation constants for its rows. */
+typedef struct span_planes {
+    double zdx, zdy;       /* inverse depth per sample across and down */
+    float fzdx;
+    uint32_t cdx[3], cdy[3]; /* 16.16 colour per sample across and down */
+    uint32_t flat;         /* the colour when flat_only */
+    int flat_only;
+    int64_t width;         /* last sample of the clipped bounding box, from its first */
+    int64_t hz_dy;         /* the horizontal edge's change per row (0: none) */
+} span_planes;
+
+/* What carries from one run of rows to the next: the row's inverse depth
+ * and colour at the box's first sample, and the horizontal edge's value. */
+typedef struct row_state {
+    double z;
+    uint32_t c[3];
+    int64_t hz;
+} row_state;
+
+/* Draw n rows, the first at rows (the bounding box's first sample), each
+ * between the left edge lw and the right edge rw.  lw, rw and st are left
+ * at the row after the last (the next run goes on from there). */
+static void draw_rows(const span_planes *sp, uint64_t *rows, int64_t n, edge_walk *lw, edge_walk *rw, row_state *st) {
+    /* Locals, so that stores to the samples need not reload them. */
+    const double zdx = sp->zdx, zdy = sp->zdy;
+    const float fzdx = sp->fzdx;
+    const uint32_t cdx0 = sp->cdx[0], cdx1 = sp->cdx[1], cdx2 = sp->cdx[2];
+    const uint32_t cdy0 = sp->cdy[0], cdy1 = sp->cdy[1], cdy2 = sp->cdy[2], flat = sp->flat;
+    const int flat_only = sp->flat_only;
+    const int64_t width = sp->width, hz_dy = sp->hz_dy;
+    const int64_t lq = lw->q, lm = lw->m, lt = lw->t, lc = lw->c, rq = rw->q, rm = rw->m, rt = rw->t, rc = rw->c;
+    int64_t ln = lw->n, lr = lw->rem, rn = rw->n, rr = rw->rem, hz = st->hz;
+    double zrow = st->z;
+    uint32_t crow0 = st->c[0], crow1 = st->c[1], crow2 = st->c[2];
+/* One row step of an edge: remainder += m, n += q, and the carry (taken
+ * at irregular rows, so computed without a branch) moves n by c. */
+#define EDGE_STEP(n, rem, q, m, t, c)                                  \
+    do {                                                              \
+        const int64_t rm_ = (rem) + (m), cy_ = -(int64_t)(rm_ >= (t)); \
+        (rem) = rm_ - ((t) & cy_);                                    \
+        (n) += (q) - ((c) & cy_);                                     \
+    } while (0)
+    for (int64_t i = 0; i < n; i++, rows += TILE_W) {
+        int64_t lo = ln > 0 ? ln : 0, hi = rn < width ? rn : width;
+        if (hz < 0) hi = -1;
+        EDGE_STEP(ln, lr, lq, lm, lt, lc);
+        EDGE_STEP(rn, rr, rq, rm, rt, rc);
+        hz += hz_dy;
+        const double zr = zrow;
+        const uint32_t cr0 = crow0, cg0 = crow1, cb0 = crow2;
+        zrow += zdy;
+        crow0 += cdy0; crow1 += cdy1; crow2 += cdy2;
+        if (lo > hi) continue;
+        float z = (float)(zr + zdx * (double)lo);
+        uint64_t *srow = rows;
+        if (flat_only) {
+            for (int64_t x = lo; x <= hi; x++, z += fzdx) {
+                const uint64_t v = (uint64_t)float_bits(z) << 32 | flat;
+                srow[x] = v > srow[x] ? v : srow[x];
+            }
+            continue;
+        }
+        uint32_t cr = cr0 + cdx0 * (uint32_t)lo;
+        uint32_t cg = cg0 + cdx1 * (uint32_t)lo;
+        uint32_t cbl = cb0 + cdx2 * (uint32_t)lo;
+        for (int64_t x = lo; x <= hi; x++) {
+            /* In range without clamping: see LIT_MIN. */
+            const uint32_t col = (cr >> 16 & 0xFFu) | (cg >> 8 & 0xFF00u) | (cbl & 0xFF0000u);
+            const uint64_t v = (uint64_t)float_bits(z) << 32 | col;
+            srow[x] = v > srow[x] ? v : srow[x];
+            z += fzdx;
+            cr += cdx0; cg += cdx1; cbl += cdx2;
+        }
+    }
+#undef EDGE_STEP
+    lw->n = ln; lw->rem = lr; rw->n = rn; rw->rem = rr;
+    st->z = zrow; st->c[0] = crow0; st->c[1] = crow1; st->c[2] = crow2; st->hz = hz;
+}
+
 /* Rasterize one triangle whose fixed-point vertices a,b,c have positive
  * area in sample space (x right, y down) into the tile buffer, whose
  * samples are [tx0,tx1) × [ty0,ty1).  col = per-vertex sRGB*256 (NULL:
@@ -595,86 +696,47 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
             c0[k] = (uint32_t)(int32_t)round_to_int(v0 * 65536.0);
         }
 
-    /* Each row's covered span, exactly, kept incrementally: for an edge
-     * whose function grows along x ("left" edge) the first sample n with
-     * e + t·n >= 0, for one that shrinks ("right") the last n with
-     * e - t·n >= 0 (t = |stepx|), each with its remainder in [0, t).  A row
-     * step adds stepy to e: q·t + m with m in [0, t), so n moves by q and
-     * the remainder by m, with at most one carry.  Integer only, so the
-     * top-left fill rule holds exactly, and no division per row. */
-    const int64_t width = px1 - px0;
-    /* At most two edges of each kind and one horizontal; absent ones are
-     * stand-ins that never bind (kept in scalars so they stay in registers). */
-    edge_walk L[2], R[2];
-    int64_t hz = 0, hz_dy = 0;
-    int nl = 0, nr = 0;
+    /* Each row's covered span, exactly, kept incrementally: see draw_rows.
+     * A triangle has one horizontal edge and one edge of each kind, or two
+     * edges of one kind; those two meet at the middle vertex, and above it
+     * the upper one binds, below it the lower one (the triangle is convex,
+     * and at the vertex's own row both give the same bound), so each row
+     * walks just one left and one right edge. */
+    int kl[2], kr[2], nl = 0, nr = 0;
+    row_state st = {z0, {c0[0], c0[1], c0[2]}, 0};
+    span_planes sp = {zdx, zdy, fzdx, {cdx[0], cdx[1], cdx[2]}, {cdy[0], cdy[1], cdy[2]}, flat, flat_only,
+                      px1 - px0, 0};
     for (int k = 0; k < 3; k++) {
-        const int64_t sxk = stepx[k];
-        if (sxk == 0) { hz = row[k]; hz_dy = stepy[k]; continue; }
-        const int64_t t = sxk < 0 ? -sxk : sxk, e = row[k];
-        /* left: n = ceil(-e/t) = -floor(e/t); right: n = floor(e/t) */
-        const double inv_t = 1.0 / (double)t;
-        const int64_t q = floor_div(e, t, inv_t), qs = floor_div(stepy[k], t, inv_t);
-        edge_walk *w = sxk > 0 ? &L[nl++] : &R[nr++];
-        w->n = sxk > 0 ? -q : q;
-        w->rem = e - t * q;
-        w->t = t;
-        w->q = sxk > 0 ? -qs : qs; /* n moves by this per row, plus the carry */
-        w->m = stepy[k] - qs * t;
-        w->c = sxk > 0 ? 1 : -1; /* the carry moves left bounds down one, right bounds up one */
+        if (stepx[k] == 0) { st.hz = row[k]; sp.hz_dy = stepy[k]; }
+        else if (stepx[k] > 0) kl[nl++] = k;
+        else kr[nr++] = k;
     }
-    for (; nl < 2; nl++) L[nl] = (edge_walk){INT64_MIN / 4, 0, 1, 0, 0, 0};
-    for (; nr < 2; nr++) R[nr] = (edge_walk){INT64_MAX / 4, 0, 1, 0, 0, 0};
-    int64_t l0n = L[0].n, l0r = L[0].rem, l1n = L[1].n, l1r = L[1].rem;
-    int64_t r0n = R[0].n, r0r = R[0].rem, r1n = R[1].n, r1r = R[1].rem;
-    double zrow = z0;
-    uint32_t crow0[3] = {c0[0], c0[1], c0[2]};
-/* One row step of an edge: remainder += m, n += q, and the carry (taken
- * at irregular rows, so computed without a branch) moves n by c. */
-#define EDGE_STEP(n, rem, w)                                          \
-    do {                                                              \
-        const int64_t rm_ = (rem) + (w).m, cy_ = -(int64_t)(rm_ >= (w).t); \
-        (rem) = rm_ - ((w).t & cy_);                                  \
-        (n) += (w).q - ((w).c & cy_);                                 \
-    } while (0)
-    for (int64_t y = py0; y <= py1; y++) {
-        int64_t lo = l0n > l1n ? l0n : l1n, hi = r0n < r1n ? r0n : r1n;
-        lo = lo > 0 ? lo : 0;
-        hi = hi < width ? hi : width;
-        if (hz < 0) hi = -1;
-        EDGE_STEP(l0n, l0r, L[0]);
-        EDGE_STEP(l1n, l1r, L[1]);
-        EDGE_STEP(r0n, r0r, R[0]);
-        EDGE_STEP(r1n, r1r, R[1]);
-        hz += hz_dy;
-        const double zr = zrow;
-        const uint32_t rr = crow0[0], rg = crow0[1], rb = crow0[2];
-        zrow += zdy;
-        crow0[0] += cdy[0]; crow0[1] += cdy[1]; crow0[2] += cdy[2];
-        if (lo > hi) continue;
-        float z = (float)(zr + zdx * (double)lo);
-        uint64_t *srow = r->sample + (size_t)(y - ty0) * TILE_W + (px0 - tx0);
-        if (flat_only) {
-            for (int64_t x = lo; x <= hi; x++, z += fzdx) {
-                const uint64_t v = (uint64_t)float_bits(z) << 32 | flat;
-                srow[x] = v > srow[x] ? v : srow[x];
-            }
-            continue;
-        }
-        uint32_t cr = rr + cdx[0] * (uint32_t)lo;
-        uint32_t cg = rg + cdx[1] * (uint32_t)lo;
-        uint32_t cbl = rb + cdx[2] * (uint32_t)lo;
-        for (int64_t x = lo; x <= hi; x++) {
-            /* In range without clamping: see LIT_MIN. */
-            const uint32_t col = (cr >> 16 & 0xFFu) | (cg >> 8 & 0xFF00u) | (cbl & 0xFF0000u);
-            const uint64_t v = (uint64_t)float_bits(z) << 32 | col;
-            srow[x] = v > srow[x] ? v : srow[x];
-            z += fzdx;
-            cr += cdx[0]; cg += cdx[1]; cbl += cdx[2];
-        }
+    if (nl == 0 || nr == 0) return; /* no area (callers draw only triangles with some) */
+    uint64_t *rows = r->sample + (size_t)(py0 - ty0) * TILE_W + (px0 - tx0);
+    if (nl == 1 && nr == 1) { /* and a horizontal edge */
+        edge_walk lw = edge_start(row[kl[0]], stepx[kl[0]], stepy[kl[0]]);
+        edge_walk rw = edge_start(row[kr[0]], stepx[kr[0]], stepy[kr[0]]);
+        draw_rows(&sp, rows, py1 - py0 + 1, &lw, &rw, &st);
+        return;
+    }
+    const int *pair = nl == 2 ? kl : kr, single = nl == 2 ? kr[0] : kl[0];
+    const int64_t vy[3] = {y0, y1, y2};
+    const int mid = 3 - pair[0] - pair[1];          /* the vertex the pair shares */
+    /* Edge pair[0] joins the middle vertex and vertex pair[1]. */
+    const int upper = vy[pair[1]] < vy[mid] ? pair[0] : pair[1], lower = pair[0] + pair[1] - upper;
+    int64_t split = (vy[mid] - SUB_ONE / 2 + SUB_ONE - 1) >> SUB_BITS; /* first row at or below it */
+    split = split < py0 ? py0 : split > py1 + 1 ? py1 + 1 : split;
+    edge_walk one = edge_start(row[single], stepx[single], stepy[single]), two;
+    if (split > py0) {
+        two = edge_start(row[upper], stepx[upper], stepy[upper]);
+        draw_rows(&sp, rows, split - py0, nl == 2 ? &two : &one, nl == 2 ? &one : &two, &st);
+    }
+    if (split <= py1) {
+        two = edge_start(row[lower] + stepy[lower] * (split - py0), stepx[lower], stepy[lower]);
+        draw_rows(&sp, rows + (size_t)(split - py0) * TILE_W, py1 - split + 1, nl == 2 ? &two : &one,
+                  nl == 2 ? &one : &two, &st);
     }
 }
-#undef EDGE_STEP
 
 int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t *rgb) {
     const double t_start = mono_now();

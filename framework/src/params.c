@@ -1,10 +1,12 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_graph.h"
 #include "fg_host.h"
+#include "fg_suggest.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <unistd.h>
 
 /* Integers beyond 2^53 do not survive a trip through JSON doubles. */
@@ -37,6 +39,23 @@ static int number_value(const fg_param_desc *d, const cJSON *item, const char *g
     }
     free(range);
     return ok ? 0 : -1;
+}
+
+/* The label a value names: itself, else the one label equal to it case
+ * ignored, else the one label it is a prefix of (case ignored).  -1 when
+ * none or more than one fit. */
+static int64_t enum_match(const fg_param_desc *d, const char *s) {
+    int64_t folded = -1, prefixed = -1;
+    int folded_n = 0, prefixed_n = 0;
+    size_t n = strlen(s);
+    for (int64_t k = 0; d->enum_labels[k]; k++) {
+        const char *l = d->enum_labels[k];
+        if (strcmp(l, s) == 0) return k;
+        if (strcasecmp(l, s) == 0) { folded = k; folded_n++; }
+        else if (n && strncasecmp(l, s, n) == 0) { prefixed = k; prefixed_n++; }
+    }
+    if (folded_n) return folded_n == 1 ? folded : -1;
+    return prefixed_n == 1 ? prefixed : -1;
 }
 
 static char *enum_list(const fg_param_desc *d) {
@@ -77,20 +96,25 @@ int fg_param_parse(const fg_param_desc *d, const cJSON *item, const char *got, c
         if (number_value(d, item, got, 0, &x, why)) return -1;
         v->f = x;
         return 0;
-    case FG_PARAM_ENUM:
-        if (cJSON_IsString(item))
-            for (int64_t k = 0; d->enum_labels[k]; k++)
-                if (strcmp(d->enum_labels[k], item->valuestring) == 0) {
-                    v->i = k;
-                    v->s = d->enum_labels[k];
-                    return 0;
-                }
-        {
-            char *list = enum_list(d);
-            *why = fg_strfmt("expected one of %s, got %s", list ? list : "?", got);
-            free(list);
+    case FG_PARAM_ENUM: {
+        int64_t k = cJSON_IsString(item) ? enum_match(d, item->valuestring) : -1;
+        if (k >= 0) {
+            v->i = k;
+            v->s = d->enum_labels[k];
+            return 0;
         }
+        fg_nearest near;
+        fg_nearest_init(&near, cJSON_IsString(item) ? item->valuestring : "");
+        for (const char *const *l = d->enum_labels; *l; l++) fg_nearest_offer(&near, *l);
+        char *list = enum_list(d);
+        if (fg_nearest_get(&near))
+            *why = fg_strfmt("expected one of %s, got %s (did you mean \"%s\"?)", list ? list : "?", got,
+                             fg_nearest_get(&near));
+        else
+            *why = fg_strfmt("expected one of %s, got %s", list ? list : "?", got);
+        free(list);
         return -1;
+    }
     case FG_PARAM_STRING:
         if (!cJSON_IsString(item)) {
             *why = fg_strfmt("expected string, got %s", got);

@@ -1,5 +1,6 @@
 #define _GNU_SOURCE
 #include "fg_registry.h"
+#include "fg_suggest.h"
 #include "fg_error.h"
 #include "fg_hash.h"
 #include "fg_host.h"
@@ -916,6 +917,37 @@ static const pfile *load_providers(fg_registry *r, const char *id, long major) {
     return late;
 }
 
+/* Offers one declared type to a "did you mean": with its version when the
+ * misspelled type had one, else its id alone. */
+static void offer_type(fg_nearest *n, const char *full, int versioned, char *buf, size_t len) {
+    const char *slash = strchr(full, '/');
+    if (versioned || !slash) {
+        fg_nearest_offer(n, full);
+        return;
+    }
+    snprintf(buf, len, "%.*s", (int)(slash - full), full);
+    const char *before = n->best;
+    fg_nearest_offer(n, buf);
+    if (n->best != before) n->best = full; /* buf is reused: keep the stable full id */
+}
+
+/* The declared node type nearest to a misspelled one (every file the scan
+ * found, opened or not), allocated; NULL when none is close. */
+static char *nearest_type(const fg_registry *r, const char *type, int versioned) {
+    fg_nearest n;
+    fg_nearest_init(&n, type);
+    char buf[256];
+    for (size_t i = 0; i < r->type_count; i++) offer_type(&n, r->types[i]->full_id, versioned, buf, sizeof buf);
+    for (size_t i = 0; i < r->file_count; i++)
+        for (size_t t = 0; r->files[i]->state != PF_REFUSED && t < r->files[i]->facts.type_count; t++)
+            offer_type(&n, r->files[i]->facts.types[t], versioned, buf, sizeof buf);
+    const char *best = fg_nearest_get(&n);
+    if (!best) return NULL;
+    if (versioned) return fg_strdup(best);
+    const char *slash = strchr(best, '/');
+    return fg_strfmt("%.*s", slash ? (int)(slash - best) : (int)strlen(best), best);
+}
+
 const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, char **why) {
     fg_registry *r = (fg_registry *)cr; /* loading on first use is invisible to the caller */
     if (why) *why = NULL;
@@ -973,8 +1005,12 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
         for (size_t i = 0; i < r->refusal_count; i++)
             if (strcmp(r->refusals[i].file, late->path) == 0) reason = r->refusals[i].reason;
         *why = fg_strfmt("unknown node type \"%s\" (its plugin %s was refused: %s)", type, late->path, reason);
-    } else
-        *why = fg_strfmt("unknown node type \"%s\" (see `facegraph plugins`)", type);
+    } else {
+        char *near = nearest_type(r, type, slash != NULL);
+        if (near) *why = fg_strfmt("unknown node type \"%s\" (did you mean \"%s\"?)", type, near);
+        else *why = fg_strfmt("unknown node type \"%s\" (see `facegraph plugins`)", type);
+        free(near);
+    }
     free(have);
     return NULL;
 }

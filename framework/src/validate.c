@@ -2,6 +2,7 @@
 #include "fg_crash_guard.h"
 #include "fg_default_ports.h"
 #include "fg_graph.h"
+#include "fg_suggest.h"
 #include "fg_hash.h"
 #include "fg_host.h"
 #include "fg_validate_timer.h"
@@ -171,13 +172,21 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
     cJSON_ArrayForEach(it, params) {
         if (repeated_key(c, it)) continue;
         int known = 0;
-        for (size_t i = 0; i < nd->param_count; i++)
+        fg_nearest near;
+        fg_nearest_init(&near, it->string);
+        for (size_t i = 0; i < nd->param_count; i++) {
             if (strcmp(fg_desc_param(nd, i)->id, it->string) == 0) known = 1;
+            fg_nearest_offer(&near, fg_desc_param(nd, i)->id);
+        }
         if (!known) {
             char *path = fg_strfmt("%s.%s", ppath, it->string);
             char *names = param_names(nd);
-            fg_graph_diag(c->g, c->d, path, 1, "unknown param \"%s\" of %s (params: %s)", it->string,
-                          pn->type->full_id, names ? names : "?");
+            if (fg_nearest_get(&near))
+                fg_graph_diag(c->g, c->d, path, 1, "unknown param \"%s\" of %s (did you mean \"%s\"?)", it->string,
+                              pn->type->full_id, fg_nearest_get(&near));
+            else
+                fg_graph_diag(c->g, c->d, path, 1, "unknown param \"%s\" of %s (params: %s)", it->string,
+                              pn->type->full_id, names ? names : "?");
             free(names);
             free(path);
         }
@@ -299,9 +308,16 @@ static void node_inputs(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         if (repeated_key(c, it)) continue;
         char *path = fg_strfmt("%s.%s", ipath, it->string);
         long k = -1;
-        for (size_t i = 0; i < pn->input_count; i++)
+        fg_nearest near;
+        fg_nearest_init(&near, it->string);
+        for (size_t i = 0; i < pn->input_count; i++) {
             if (strcmp(pn->inputs[i].id, it->string) == 0) k = (long)i;
-        if (k < 0) {
+            fg_nearest_offer(&near, pn->inputs[i].id);
+        }
+        if (k < 0 && fg_nearest_get(&near)) {
+            fg_graph_diag(c->g, c->d, path, 1, "unknown input \"%s\" of %s (did you mean \"%s\"?)", it->string,
+                          pn->type->full_id, fg_nearest_get(&near));
+        } else if (k < 0) {
             char *names = port_names(pn->inputs, pn->input_count);
             fg_graph_diag(c->g, c->d, path, 1, "unknown input \"%s\" of %s (inputs: %s)", it->string,
                           pn->type->full_id, names ? names : "?");
@@ -378,13 +394,27 @@ static void resolve_links(vctx *c) {
             }
             int src = find_sorted(ix, p->node_count, p, l->node);
             if (src < 0) {
-                fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\"", l->node);
+                fg_nearest near;
+                fg_nearest_init(&near, l->node);
+                for (size_t n = 0; n < p->node_count; n++) fg_nearest_offer(&near, p->nodes[n].id);
+                if (fg_nearest_get(&near))
+                    fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\" (did you mean \"%s\"?)", l->node,
+                                  fg_nearest_get(&near));
+                else
+                    fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\"", l->node);
             } else if (c->v[src].ports_ok) {
                 fg_plan_node *sn = &p->nodes[src];
                 long k = -1;
-                for (size_t o = 0; o < sn->output_count; o++)
+                fg_nearest near;
+                fg_nearest_init(&near, l->port);
+                for (size_t o = 0; o < sn->output_count; o++) {
                     if (strcmp(sn->outputs[o].id, l->port) == 0) k = (long)o;
-                if (k < 0) {
+                    fg_nearest_offer(&near, sn->outputs[o].id);
+                }
+                if (k < 0 && fg_nearest_get(&near)) {
+                    fg_graph_diag(c->g, c->d, path, 0, "node \"%s\" (%s) has no output \"%s\" (did you mean \"%s\"?)",
+                                  sn->id, sn->type->full_id, l->port, fg_nearest_get(&near));
+                } else if (k < 0) {
                     char *names = port_names(sn->outputs, sn->output_count);
                     fg_graph_diag(c->g, c->d, path, 0, "node \"%s\" (%s) has no output \"%s\" (outputs: %s)", sn->id,
                                   sn->type->full_id, l->port, names ? names : "?");

@@ -16,7 +16,7 @@ target_compile_definitions(fg_framework PUBLIC
   FG_INSTALL_PLUGIN_DIR="${FG_INSTALL_PLUGIN_DIR}"
   FG_VERSION="${PROJECT_VERSION}")
 
-add_executable(facegraph src/main.c src/cli.c)
+add_executable(facegraph src/main.c src/cli.c src/cache_cmd.c)
 target_link_libraries(facegraph PRIVATE fg_framework)
 # check-plugin is written separately (framework/check_plugin.c); link it in
 # once it exists.

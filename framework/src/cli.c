@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_cli.h"
 #include "fg_buffer.h"
+#include "fg_cache_cmd.h"
 #include "fg_crash_guard.h"
 #include "fg_default_ports.h"
 #include "fg_error.h"
@@ -44,7 +45,8 @@ static void usage(FILE *f, const fg_registry *r) {
             "                                      check a graph, run nothing\n"
             "  plugins [--json]                    what loaded, and what did not and why\n"
             "  inspect TYPE [--json]               a node type's params and ports\n"
-            "  check-plugin FILE.so                check a plugin against the ABI\n");
+            "  check-plugin FILE.so                check a plugin against the ABI\n"
+            "  cache info | clear [--nodes|--all]  sizes of facegraph's cache files; remove them\n");
     size_t nc = r ? fg_registry_command_count(r) : 0;
     for (size_t i = 0; i < nc; i++) {
         const fg_plugin *owner;
@@ -54,11 +56,56 @@ static void usage(FILE *f, const fg_registry *r) {
     fprintf(f,
             "  --help, --version\n"
             "\n"
+            "facegraph COMMAND --help says a command's arguments.\n"
             "Outputs go under --out (default out/).  Plugins load from $FACEGRAPH_PLUGIN_PATH,\n"
             "then %s, then <bindir>/../lib/facegraph/plugins.\n"
             "Exit codes: 0 ok, 1 a stage failed at run time, 2 invalid input.\n",
             FG_INSTALL_PLUGIN_DIR);
 }
+
+static const char run_help[] =
+    "usage: facegraph run GRAPH [options]\n"
+    "Validate a graph, then evaluate it.\n"
+    "\n"
+    "options:\n"
+    "  --out DIR                outputs go under DIR (default out/)\n"
+    "  --set NODE.PARAM=VALUE   override a param; repeatable\n"
+    "  --allow-outside-out      let outputs name paths outside --out\n"
+    "  --report                 print each node's status, time and bytes\n"
+    "  --quiet, -q              no progress bar, log lines or summary\n"
+    "  --no-cache               keep node outputs in memory only\n"
+    "  --cache-dir DIR          the node cache's directory (default ~/.cache/facegraph/nodes)\n"
+    "  --help, -h               this help\n";
+
+static const char validate_help[] =
+    "usage: facegraph validate GRAPH [options]\n"
+    "Check a graph (types, params, links, outputs); run nothing.\n"
+    "\n"
+    "options:\n"
+    "  --out DIR                where outputs would go (default out/)\n"
+    "  --set NODE.PARAM=VALUE   override a param; repeatable\n"
+    "  --allow-outside-out      let outputs name paths outside --out\n"
+    "  --quiet, -q              no \"ok\" line\n"
+    "  --help, -h               this help\n";
+
+static const char plugins_help[] =
+    "usage: facegraph plugins [--json]\n"
+    "List the plugin search path, what loaded (node types, commands) and what was refused and why.\n"
+    "\n"
+    "options:\n"
+    "  --json                   the same as JSON\n"
+    "  --help, -h               this help\n";
+
+static const char inspect_help[] =
+    "usage: facegraph inspect TYPE [--json]\n"
+    "Show a node type's params (types, defaults, ranges, enum values) and ports.\n"
+    "TYPE is an id (fg.viseme.spline) or an id and major version (fg.viseme.spline/1).\n"
+    "\n"
+    "options:\n"
+    "  --json                   the same as JSON\n"
+    "  --help, -h               this help\n";
+
+static int is_help(const char *a) { return strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0; }
 
 /* all: open every plugin file (listings); otherwise the plugin index lets
  * a graph open only the files whose types it uses. */
@@ -157,6 +204,10 @@ static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) 
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *val = NULL;
+        if (is_help(a)) {
+            fputs(allow_report ? run_help : validate_help, stdout);
+            return 1;
+        }
         if (strncmp(a, "--out=", 6) == 0) o->out = a + 6;
         else if (strncmp(a, "--set=", 6) == 0) o->sets[o->set_count++] = a + 6;
         else if (strcmp(a, "--out") == 0 || strcmp(a, "--set") == 0) {
@@ -218,7 +269,9 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_plan *p = NULL;
     fg_runtime *rt = NULL;
     fg_diags d = {0};
-    if (parse_run_args(argc, argv, &o, execute)) goto done;
+    int parsed = parse_run_args(argc, argv, &o, execute);
+    if (parsed > 0) code = FG_EXIT_OK; /* --help */
+    if (parsed) goto done;
     r = load_plugins(!o.quiet, 0);
     if (!r) goto done;
     g = fg_graph_load_file(o.graph, &d);
@@ -350,6 +403,10 @@ static int print_json(cJSON *root) {
 static int cmd_plugins(int argc, char **argv) {
     int json = 0;
     for (int i = 1; i < argc; i++) {
+        if (is_help(argv[i])) {
+            fputs(plugins_help, stdout);
+            return FG_EXIT_OK;
+        }
         if (strcmp(argv[i], "--json") == 0) json = 1;
         else {
             fprintf(stderr, "facegraph plugins: unknown argument %s (usage: facegraph plugins [--json])\n", argv[i]);
@@ -450,6 +507,10 @@ static int cmd_inspect(int argc, char **argv) {
     const char *type = NULL;
     int json = 0;
     for (int i = 1; i < argc; i++) {
+        if (is_help(argv[i])) {
+            fputs(inspect_help, stdout);
+            return FG_EXIT_OK;
+        }
         if (strcmp(argv[i], "--json") == 0) json = 1;
         else if (!type && argv[i][0] != '-') type = argv[i];
         else {
@@ -541,7 +602,9 @@ static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, co
 
 int fg_cli_main(int argc, char **argv) {
     if (argc < 2) {
-        usage(stderr, NULL);
+        fg_registry *r = load_plugins(0, 1); /* the usage lists every plugin command */
+        usage(stderr, r);
+        fg_registry_free(r);
         return FG_EXIT_INVALID;
     }
     const char *cmd = argv[1];
@@ -554,6 +617,7 @@ int fg_cli_main(int argc, char **argv) {
     if (strcmp(cmd, "validate") == 0) return cmd_run(argc - 1, argv + 1, 0);
     if (strcmp(cmd, "plugins") == 0) return cmd_plugins(argc - 1, argv + 1);
     if (strcmp(cmd, "inspect") == 0) return cmd_inspect(argc - 1, argv + 1);
+    if (strcmp(cmd, "cache") == 0) return fg_cache_cmd_main(argc - 1, argv + 1);
     if (strcmp(cmd, "check-plugin") == 0) {
 #ifdef FG_HAVE_CHECK_PLUGIN
         return fg_check_plugin_main(argc - 1, argv + 1);

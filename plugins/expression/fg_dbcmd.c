@@ -116,7 +116,8 @@ static void usage(FILE *f) {
             "           TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
             "       facegraph db build FILE\n"
             "       facegraph db info FILE\n"
-            "       facegraph db check FILE\n");
+            "       facegraph db check FILE\n"
+            "facegraph db SUBCOMMAND --help says what each does.\n");
 }
 
 static int parse_size(const char *s, size_t lo, size_t hi, size_t *out) {
@@ -185,11 +186,55 @@ static int cmd_info(const char *path, const fg_host *h) {
     return 0;
 }
 
+/* Each subcommand's help: its arguments and what it does. */
+static const struct { const char *name, *text; } sub_help[] = {
+    {"simulate",
+     "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
+     "Make a synthetic capture database: TTS-timed sentences in 7 emotions, then build it.\n"
+     "\n"
+     "options:\n"
+     "  --out FILE               the new database (must not exist)\n"
+     "  --sentences N            sentences per emotion, 1..100000 (default 40)\n"
+     "  --seed S                 random seed (default 1)\n"
+     "  --timing rate|warp       how takes differ in timing (default rate)\n"
+     "  --no-build               import only; run 'facegraph db build' later\n"},
+    {"import",
+     "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
+     "Add recorded takes to a database (created if missing).\n"
+     "  TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
+     "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, disgusted\n"
+     "\n"
+     "options:\n"
+     "  --db FILE                the database\n"
+     "  --fps F                  the database's frame rate, 10..1000, when it is created\n"
+     "  --lost NAME,...          markers lost in the whole session, when it is created\n"},
+    {"build", "usage: facegraph db build FILE\n"
+              "Align the takes of a database and fit its expression models, in place.\n"},
+    {"info", "usage: facegraph db info FILE\n"
+             "Print a database's markers, takes per emotion and models.\n"},
+    {"check", "usage: facegraph db check FILE\n"
+              "Check a database's integrity and contents; exit 2 on any problem.\n"},
+};
+
+/* `db SUB --help` anywhere after SUB: that subcommand's help on stdout. */
+static int sub_help_asked(int argc, char **argv) {
+    for (size_t k = 0; k < sizeof sub_help / sizeof *sub_help; k++) {
+        if (strcmp(argv[1], sub_help[k].name) != 0) continue;
+        for (int i = 2; i < argc; i++)
+            if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+                fputs(sub_help[k].text, stdout);
+                return 1;
+            }
+    }
+    return 0;
+}
+
 int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
     }
+    if (sub_help_asked(argc, argv)) return 0;
     const char *sub = argv[1];
     fg_eerr err = {{0}};
     int rc;

@@ -62,6 +62,79 @@ p = run(o, "testcmd", env=env)
 check(p.returncode == 2 and p.stderr == "facegraph testcmd: usage: facegraph testcmd WORD...\n",
       "plugin command's error and exit code", p)
 
+# --help on every command: its own usage on stdout, exit 0, nothing run.
+for cmd in ("run", "validate", "plugins", "inspect", "cache"):
+    p = run(o, cmd, "--help", env=env)
+    check(p.returncode == 0 and p.stdout.startswith(f"usage: facegraph {cmd} ") and p.stderr == "",
+          f"{cmd} --help", p)
+p = run(o, "run", "g.json", "-h", env=env)
+check(p.returncode == 0 and p.stdout.startswith("usage: facegraph run GRAPH") and "--cache-dir DIR" in p.stdout,
+      "run GRAPH -h: the help, the graph not run", p)
+for sub, first in (("simulate", "usage: facegraph db simulate --out FILE"), ("import", "usage: facegraph db import --db FILE"),
+                   ("build", "usage: facegraph db build FILE\n"), ("info", "usage: facegraph db info FILE\n"),
+                   ("check", "usage: facegraph db check FILE\n")):
+    p = run(o, "db", sub, "--help", env=env)
+    check(p.returncode == 0 and p.stdout.startswith(first) and p.stderr == "", f"db {sub} --help", p)
+# The bare usage lists the plugin commands too.
+p = run(o, env=env)
+check(p.returncode == 2 and "\n  db " in p.stderr and "(fg.expression.db)" in p.stderr and "testcmd" in p.stderr
+      and "\n  cache info" in p.stderr, "bare usage lists every command", p)
+# Enum values: case ignored, then a unique prefix; an ambiguous or far one is refused.
+for value in ("RAMP", "Flat", "fl", "r"):
+    p = run(o, "validate", g, "--set", f"src.mode={value}", env=env)
+    check(p.returncode == 0, f"enum value {value!r} accepted", p)
+p = run(o, "validate", g, "--set", "src.mode=rmp", env=env)
+check(p.returncode == 2 and p.stderr == '--set src.mode=rmp: nodes.src.params.mode: expected one of "flat", "ramp", '
+      'got "rmp" (did you mean "ramp"?)\n', "enum near miss", p)
+p = run(o, "validate", g, "--set", "src.mode=", env=env)
+check(p.returncode == 2 and 'got ""\n' in p.stderr, "an empty enum value is no prefix", p)
+p = run(o, "inspect", "test.sourse", env=env)
+check(p.returncode == 2 and p.stderr == 'facegraph inspect: unknown node type "test.sourse" (did you mean "test.source"?)\n',
+      "inspect: did you mean", p)
+
+# cache info / clear: facegraph's own files only, links neither followed nor removed.
+import shutil
+cd = os.path.join(o.work, "cli-cache")
+shutil.rmtree(cd, ignore_errors=True)
+os.makedirs(os.path.join(cd, "nodes"))
+outside = os.path.join(o.work, "cli-cache-outside")
+os.makedirs(outside, exist_ok=True)
+def put(rel, size):
+    with open(os.path.join(cd, rel) if not rel.startswith("/") else rel, "wb") as f:
+        f.write(b"x" * size)
+put("nodes/0123456789abcdef.fgn", 3000)
+put("nodes/.0123456789abcdef.77.0.tmp", 10)
+put("nodes/notes.txt", 5)
+put("default-6.db", 2048)
+put("plugin-index-2.json", 3)
+put("espeak-voices-0011.txt", 2)
+put("notes.txt", 4)
+put(os.path.join(outside, "0000000000000000.fgn"), 7)
+os.symlink(os.path.join(outside, "0000000000000000.fgn"), os.path.join(cd, "nodes", "1111111111111111.fgn"))
+os.symlink(outside, os.path.join(cd, "nodes", "linked"))
+p = run(o, "cache", "info", "--cache-dir", cd)
+check(p.returncode == 0 and p.stdout == f"cache dir: {cd}\n"
+      "node cache             2.9 KiB  2 files\n"
+      "plugin index               3 B  1 file\n"
+      "default databases      2.0 KiB  1 file\n"
+      "voice lists                2 B  1 file\n"
+      "total                  4.9 KiB  5 files\n", "cache info", p)
+p = run(o, "cache", "clear", env={"FACEGRAPH_CACHE_DIR": cd})
+check(p.returncode == 0 and p.stdout.endswith("removed                2.9 KiB  2 files\n"), "cache clear: the node cache", p)
+left = sorted(os.listdir(cd)) + sorted(os.listdir(os.path.join(cd, "nodes")))
+check(left == ["default-6.db", "espeak-voices-0011.txt", "nodes", "notes.txt", "plugin-index-2.json",
+               "1111111111111111.fgn", "linked", "notes.txt"], f"cache clear --nodes left the rest: {left}")
+p = run(o, "cache", "clear", "--all", "--cache-dir", cd)
+left = sorted(os.listdir(cd)) + sorted(os.listdir(os.path.join(cd, "nodes")))
+check(p.returncode == 0 and p.stdout.endswith("removed                2.0 KiB  3 files\n")
+      and left == ["nodes", "notes.txt", "1111111111111111.fgn", "linked", "notes.txt"]
+      and os.listdir(outside) == ["0000000000000000.fgn"], f"cache clear --all: ours only {left}", p)
+p = run(o, "cache", "clear", "--nodes", "--all")
+check(p.returncode == 2 and p.stderr == "facegraph cache: --nodes and --all exclude each other\n", "cache: exclusive flags", p)
+p = run(o, "cache", "frob")
+check(p.returncode == 2 and p.stderr == 'facegraph cache: unknown subcommand "frob" '
+      '(usage: facegraph cache info|clear [--nodes|--all])\n', "cache: unknown subcommand", p)
+
 p = run(o, "check-plugin")
 check(p.returncode != 0, "check-plugin without a file fails", p)
 # Progress: a real bar with a percentage on a terminal, log lines printed

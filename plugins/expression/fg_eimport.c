@@ -37,7 +37,7 @@ static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
     char *c1 = strchr(s->copy, ':'), *cl = strrchr(s->copy, ':');
     if (!c1 || c1 == cl) goto bad;
     *c1 = 0;
-    s->emotion = fg_emotion_index(s->copy);
+    s->emotion = fg_emotion_lookup(s->copy);
     if (s->emotion < 0) {
         fg_eerr_set(err, "db import: take '%.200s': unknown emotion '%s' (neutral, happy, sad, angry, fear, surprised, disgusted)",
                     arg, s->copy);

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/mman.h>
 
 void fg_eerr_set(fg_eerr *e, const char *fmt, ...) {
@@ -23,6 +24,18 @@ int fg_emotion_index(const char *name) {
     for (int i = 0; i < FG_EMOTION_COUNT; i++)
         if (strcmp(name, fg_emotion_names[i]) == 0) return i;
     return -1;
+}
+
+int fg_emotion_lookup(const char *name) {
+    if (!name || !name[0]) return -1;
+    int exact = fg_emotion_index(name);
+    if (exact >= 0) return exact;
+    int found = -1, count = 0;
+    for (int i = 0; i < FG_EMOTION_COUNT; i++)
+        if (strcasecmp(name, fg_emotion_names[i]) == 0) return i;
+    for (int i = 0; i < FG_EMOTION_COUNT; i++)
+        if (strncasecmp(name, fg_emotion_names[i], strlen(name)) == 0) { found = i; count++; }
+    return count == 1 ? found : -1;
 }
 
 void *fg_big_alloc(size_t bytes) {

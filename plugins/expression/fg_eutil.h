@@ -21,6 +21,9 @@ enum { FG_EMOTION_COUNT = 7 };
 extern const char *const fg_emotion_names[FG_EMOTION_COUNT + 1];
 /* Index of an emotion name, or -1. */
 int fg_emotion_index(const char *name);
+/* An emotion a person typed: its name, case ignored, or a unique prefix
+ * ("Disgust" is disgusted).  -1 when none or several fit. */
+int fg_emotion_lookup(const char *name);
 
 /* Memory for a large array that is filled once and read at once (the
  * sampler's coefficients and index): from about 1 MiB up it is whole 2 MiB

@@ -300,6 +300,14 @@ open(mk, "w").write("\n".join(fixed) + "\n")
 bad_import("csv-gap", [f"neutral:x:{mk}"], "not uniformly sampled")
 # Take specs and options.
 bad_import("emotion", [f"joyful:x:{good_mk}"], "unknown emotion 'joyful'")
+bad_import("ambiguous", [f"s:x:{good_mk}"], "unknown emotion 's'")  # sad or surprised
+# An emotion as people type it: case ignored, or a unique prefix.
+p = run("db", "import", "--db", os.path.join(W, "typed.db"), f"Disgust:{t0['text']}:{good_mk}",
+        f"HAPPY:{t0['text']}:{good_mk}")
+check(p.returncode == 0, "import 'Disgust' and 'HAPPY'", p)
+p = run("db", "info", os.path.join(W, "typed.db"))
+rows = {l.split()[0]: l.split()[1] for l in p.stdout.splitlines()[7:]}
+check(rows.get("disgusted") == "1" and rows.get("happy") == "1", f"imported as disgusted and happy: {rows}", p)
 bad_import("spec", [good_mk], "expected EMOTION:SENTENCE:MARKERS")
 bad_import("type", [f"happy:x:{os.path.join(W, 'take0.TextGrid')}x"], "unknown marker file type")
 bad_import("lostname", [f"happy:x:{good_mk}"], "--lost: no marker 'nose_q_9'", extra=["--lost", "nose_q_9"])

@@ -12,7 +12,7 @@ target_compile_options(fg_raster PRIVATE $<$<NOT:$<CONFIG:Debug>>:-O3>)
 find_package(SDL2 CONFIG REQUIRED)
 add_library(fg_playback_core STATIC fg_playback.c)
 target_include_directories(fg_playback_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fg_playback_core PUBLIC fg_raster PRIVATE SDL2::SDL2 m)
+target_link_libraries(fg_playback_core PUBLIC fg_raster PRIVATE SDL2::SDL2 ${CMAKE_DL_LIBS} m)
 set_target_properties(fg_playback_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 
 # Two plugin files, so that a graph that renders frames never loads SDL2

@@ -2,6 +2,7 @@
 #include "fg_playback.h"
 
 #include <SDL.h>
+#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -355,6 +356,31 @@ static int handle_event(player *p, const SDL_Event *e) {
     return 0;
 }
 
+/* alsa-lib prints every failure of a missing sound card on stderr (eight
+ * lines) through its error handler; SDL loads it at run time, so its
+ * handler is set the same way: the one-line notice below says it all. */
+typedef void (*alsa_error_handler)(const char *file, int line, const char *fn, int err, const char *fmt, ...);
+static void alsa_quiet(const char *file, int line, const char *fn, int err, const char *fmt, ...) {
+    (void)file, (void)line, (void)fn, (void)err, (void)fmt;
+}
+/* Sets alsa-lib's error handler (NULL: its default) while its library is
+ * held open; returns the handle to give to alsa_release.  */
+static void *alsa_set_handler(void *lib, alsa_error_handler h) {
+    if (!lib) lib = dlopen("libasound.so.2", RTLD_NOW | RTLD_LOCAL);
+    if (!lib) return NULL; /* no ALSA: nothing to silence */
+    int (*set)(alsa_error_handler) = (int (*)(alsa_error_handler))dlsym(lib, "snd_lib_error_set_handler");
+    if (set) set(h);
+    return lib;
+}
+
+/* The default handler back (ours goes with this plugin), then SDL's own
+ * reference is the one that keeps the library loaded. */
+static void alsa_release(void *lib) {
+    if (!lib) return;
+    alsa_set_handler(lib, NULL);
+    dlclose(lib);
+}
+
 static int open_video(char *err, size_t err_len) {
     if (SDL_InitSubSystem(SDL_INIT_VIDEO) == 0) return 0;
     /* No display and no driver asked for: fall back to the offscreen driver. */
@@ -429,6 +455,7 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         goto done_sdl;
     }
     if (au) {
+        void *alsa = alsa_set_handler(NULL, alsa_quiet);
         if (SDL_InitSubSystem(SDL_INIT_AUDIO) == 0) {
             SDL_AudioSpec want, have;
             SDL_zero(want);
@@ -446,7 +473,8 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
             p.dev = SDL_OpenAudioDevice(NULL, 0, &want, &have, 0); /* SDL converts to the device's format */
             if (p.dev) { p.latency = have.samples; p.rate = au->sample_rate; }
         }
-        if (!p.dev) say(&p, "no audio device (%s): playing without sound on the wall clock", SDL_GetError());
+        if (!p.dev) say(&p, "no audio device: playing silently (%s)", SDL_GetError());
+        alsa_release(alsa);
     }
 
     /* Nobody can close an offscreen window: without a time limit it closes

@@ -27,3 +27,9 @@ add_test(NAME render.camera_inside
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_expect_error.sh $<TARGET_FILE:facegraph>
                  ${CMAKE_CURRENT_SOURCE_DIR}/graphs/camera_inside.json ${CMAKE_CURRENT_BINARY_DIR}/camera_inside 1
                  "camera is inside or too close to the mesh")
+
+# Playback without a usable sound card: one line, no alsa-lib noise.
+add_test(NAME render.playback_no_audio
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_playback_no_audio.sh $<TARGET_FILE:facegraph>
+                 ${CMAKE_CURRENT_BINARY_DIR}/playback_no_audio)
+set_tests_properties(render.playback_no_audio PROPERTIES TIMEOUT 60)

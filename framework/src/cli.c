@@ -11,6 +11,7 @@
 #include "fg_node_cache.h"
 #include "fg_registry.h"
 #include "fg_runtime.h"
+#include "fg_suggest.h"
 
 #include <cjson/cJSON.h>
 #include <signal.h>
@@ -231,7 +232,16 @@ static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) 
             o->cache_dir = argv[++i];
         }
         else if (a[0] == '-' && a[1]) {
-            fprintf(stderr, "facegraph %s: unknown option %s (see facegraph --help)\n", argv[0], a);
+            static const char *const common[] = {"--out", "--set", "--allow-outside-out", "--quiet", "--help", NULL};
+            static const char *const run_only[] = {"--report", "--no-cache", "--cache-dir", NULL};
+            fg_nearest near;
+            fg_nearest_init(&near, a);
+            for (const char *const *k = common; *k; k++) fg_nearest_offer(&near, *k);
+            for (const char *const *k = run_only; allow_report && *k; k++) fg_nearest_offer(&near, *k);
+            if (fg_nearest_get(&near))
+                fprintf(stderr, "facegraph %s: unknown option %s (did you mean %s?)\n", argv[0], a, fg_nearest_get(&near));
+            else
+                fprintf(stderr, "facegraph %s: unknown option %s (see facegraph %s --help)\n", argv[0], a, argv[0]);
             return -1;
         } else if (!o->graph) o->graph = a;
         else {
@@ -600,6 +610,21 @@ static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, co
     return code;
 }
 
+static void unknown_command(const char *cmd) {
+    static const char *const builtin[] = {"run", "validate", "plugins", "inspect", "check-plugin", "cache", "version"};
+    fg_registry *r = load_plugins(0, 1); /* every plugin command, not just the indexed match */
+    fg_nearest near;
+    fg_nearest_init(&near, cmd);
+    for (size_t i = 0; i < sizeof builtin / sizeof *builtin; i++) fg_nearest_offer(&near, builtin[i]);
+    for (size_t i = 0; r && i < fg_registry_command_count(r); i++)
+        fg_nearest_offer(&near, fg_registry_command_at(r, i, NULL)->name);
+    if (fg_nearest_get(&near))
+        fprintf(stderr, "facegraph: unknown command \"%s\" (did you mean \"%s\"?)\n", cmd, fg_nearest_get(&near));
+    else
+        fprintf(stderr, "facegraph: unknown command \"%s\" (see facegraph --help)\n", cmd);
+    fg_registry_free(r);
+}
+
 int fg_cli_main(int argc, char **argv) {
     if (argc < 2) {
         fg_registry *r = load_plugins(0, 1); /* the usage lists every plugin command */
@@ -638,7 +663,7 @@ int fg_cli_main(int argc, char **argv) {
         if (c) {
             code = cmd_plugin_command(r, c, owner, argc - 1, argv + 1);
         } else {
-            fprintf(stderr, "facegraph: unknown command \"%s\" (see facegraph --help)\n", cmd);
+            unknown_command(cmd);
             code = FG_EXIT_INVALID;
         }
     }

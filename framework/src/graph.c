@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_graph.h"
+#include "fg_suggest.h"
 #include "fg_fs.h"
 #include "fg_host.h"
 #include "fg_json_pos.h"
@@ -263,12 +264,26 @@ static cJSON *child_obj(cJSON *parent, const char *key) {
     return c;
 }
 
+/* "no node X in the graph", with the node id nearest to X if one is close. */
+static void no_node(const fg_graph *g, const char *where, const char *node, fg_diags *d) {
+    fg_nearest near;
+    fg_nearest_init(&near, node);
+    cJSON *nodes = cJSON_GetObjectItemCaseSensitive(g->doc, "nodes");
+    const cJSON *it;
+    if (cJSON_IsObject(nodes)) cJSON_ArrayForEach(it, nodes) fg_nearest_offer(&near, it->string);
+    if (fg_nearest_get(&near))
+        fg_diags_add(d, where, 0, 0, NULL, "no node \"%s\" in the graph (did you mean \"%s\"?)", node,
+                     fg_nearest_get(&near));
+    else
+        fg_diags_add(d, where, 0, 0, NULL, "no node \"%s\" in the graph", node);
+}
+
 int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *value, const char *origin,
                        fg_diags *d) {
     cJSON *n = node_obj(g, node);
     const char *where = origin ? origin : g->name;
     if (!cJSON_IsObject(n)) {
-        fg_diags_add(d, where, 0, 0, NULL, "no node \"%s\" in the graph", node);
+        no_node(g, where, node, d);
         cJSON_Delete(value);
         return -1;
     }
@@ -371,7 +386,7 @@ int fg_graph_remove_node(fg_graph *g, const char *id) {
 int fg_graph_connect(fg_graph *g, const char *node, const char *port, const char *src, fg_diags *d) {
     cJSON *n = node_obj(g, node);
     if (!cJSON_IsObject(n)) {
-        fg_diags_add(d, g->name, 0, 0, NULL, "no node \"%s\" in the graph", node);
+        no_node(g, g->name, node, d);
         return -1;
     }
     cJSON *inputs = child_obj(n, "inputs");

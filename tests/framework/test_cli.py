@@ -135,6 +135,17 @@ p = run(o, "cache", "frob")
 check(p.returncode == 2 and p.stderr == 'facegraph cache: unknown subcommand "frob" '
       '(usage: facegraph cache info|clear [--nodes|--all])\n', "cache: unknown subcommand", p)
 
+# Near misses on the command line: commands (plugin ones too), options, --set nodes.
+for argv, want in ((["valdate", "x"], 'facegraph: unknown command "valdate" (did you mean "validate"?)\n'),
+                   (["testcm"], 'facegraph: unknown command "testcm" (did you mean "testcmd"?)\n'),
+                   (["run", "x.json", "--reprot"], "facegraph run: unknown option --reprot (did you mean --report?)\n"),
+                   (["validate", "x.json", "--reprot"],
+                    "facegraph validate: unknown option --reprot (see facegraph validate --help)\n"),
+                   (["validate", g, "--set", "srcc.frames=2"],
+                    '--set srcc.frames=2: no node "srcc" in the graph (did you mean "src"?)\n')):
+    p = run(o, *argv, env=env)
+    check(p.returncode == 2 and p.stderr == want, f"near miss: {argv}", p)
+
 p = run(o, "check-plugin")
 check(p.returncode != 0, "check-plugin without a file fails", p)
 # Progress: a real bar with a percentage on a terminal, log lines printed

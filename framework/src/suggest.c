@@ -3,16 +3,25 @@
 #include <ctype.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 /* Longer words than this are not compared: nobody misspells a paragraph. */
 #define SUGGEST_MAX_LEN 256
 
 static size_t min3(size_t a, size_t b, size_t c) { return a < b ? (a < c ? a : c) : (b < c ? b : c); }
 
-/* One digit for another names another thing (r0, r1), it is no slip. */
-static size_t swap_cost(char x, char y) {
-    if (tolower((unsigned char)x) == tolower((unsigned char)y)) return 0;
-    return isdigit((unsigned char)x) && isdigit((unsigned char)y) ? 2 : 1;
+static size_t swap_cost(char x, char y) { return tolower((unsigned char)x) == tolower((unsigned char)y) ? 0 : 1; }
+
+/* Names that differ only in their numbers (r0 and r1, motion0 and motion2)
+ * are other things of a series, not slips. */
+static int only_numbers_differ(const char *a, const char *b) {
+    if (strcasecmp(a, b) == 0) return 0;
+    for (;;) {
+        while (isdigit((unsigned char)*a)) a++;
+        while (isdigit((unsigned char)*b)) b++;
+        if (!*a || !*b) return !*a && !*b;
+        if (tolower((unsigned char)*a++) != tolower((unsigned char)*b++)) return 0;
+    }
 }
 
 size_t fg_edit_distance(const char *a, const char *b, size_t limit) {
@@ -50,7 +59,7 @@ void fg_nearest_init(fg_nearest *n, const char *word) {
 }
 
 void fg_nearest_offer(fg_nearest *n, const char *candidate) {
-    if (!candidate || strlen(n->word) < SUGGEST_MIN_LEN) return;
+    if (!candidate || strlen(n->word) < SUGGEST_MIN_LEN || only_numbers_differ(n->word, candidate)) return;
     size_t d = fg_edit_distance(n->word, candidate, slip_limit(n->word));
     if (d <= slip_limit(n->word) && d < n->best_distance) {
         n->best = candidate;

@@ -72,7 +72,7 @@ set_tests_properties(framework.plugin_index PROPERTIES TIMEOUT 60
   ENVIRONMENT "${FG_TEST_ENV};FG_COUNTED_DIR=${FG_COUNTED_PLUGIN_DIR}")
 
 # C tests against the library: JSON positions, runtime cache, host services.
-foreach(t json_pos runtime_cache host node_cache registry_index fs)
+foreach(t json_pos runtime_cache host node_cache registry_index fs suggest)
   if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.c)
     continue()
   endif()

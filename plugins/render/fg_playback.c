@@ -363,22 +363,15 @@ typedef void (*alsa_error_handler)(const char *file, int line, const char *fn, i
 static void alsa_quiet(const char *file, int line, const char *fn, int err, const char *fmt, ...) {
     (void)file, (void)line, (void)fn, (void)err, (void)fmt;
 }
-/* Sets alsa-lib's error handler (NULL: its default) while its library is
- * held open; returns the handle to give to alsa_release.  */
-static void *alsa_set_handler(void *lib, alsa_error_handler h) {
+/* Sets alsa-lib's error handler (NULL: its default).  The library stays
+ * loaded once opened: SDL unloads it when no device opens, and alsa-lib's
+ * cached configuration must stay reachable (not a leak) until exit. */
+static void alsa_set_handler(alsa_error_handler h) {
+    static void *lib;
     if (!lib) lib = dlopen("libasound.so.2", RTLD_NOW | RTLD_LOCAL);
-    if (!lib) return NULL; /* no ALSA: nothing to silence */
+    if (!lib) return; /* no ALSA: nothing to silence */
     int (*set)(alsa_error_handler) = (int (*)(alsa_error_handler))dlsym(lib, "snd_lib_error_set_handler");
     if (set) set(h);
-    return lib;
-}
-
-/* The default handler back (ours goes with this plugin), then SDL's own
- * reference is the one that keeps the library loaded. */
-static void alsa_release(void *lib) {
-    if (!lib) return;
-    alsa_set_handler(lib, NULL);
-    dlclose(lib);
 }
 
 static int open_video(char *err, size_t err_len) {
@@ -455,7 +448,7 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         goto done_sdl;
     }
     if (au) {
-        void *alsa = alsa_set_handler(NULL, alsa_quiet);
+        alsa_set_handler(alsa_quiet);
         if (SDL_InitSubSystem(SDL_INIT_AUDIO) == 0) {
             SDL_AudioSpec want, have;
             SDL_zero(want);
@@ -474,7 +467,7 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
             if (p.dev) { p.latency = have.samples; p.rate = au->sample_rate; }
         }
         if (!p.dev) say(&p, "no audio device: playing silently (%s)", SDL_GetError());
-        alsa_release(alsa);
+        alsa_set_handler(NULL); /* ours goes with this plugin */
     }
 
     /* Nobody can close an offscreen window: without a time limit it closes

@@ -2,6 +2,7 @@
 #include "fg_playback.h"
 
 #include <SDL.h>
+#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -355,6 +356,24 @@ static int handle_event(player *p, const SDL_Event *e) {
     return 0;
 }
 
+/* alsa-lib prints every failure of a missing sound card on stderr (eight
+ * lines) through its error handler; SDL loads it at run time, so its
+ * handler is set the same way: the one-line notice below says it all. */
+typedef void (*alsa_error_handler)(const char *file, int line, const char *fn, int err, const char *fmt, ...);
+static void alsa_quiet(const char *file, int line, const char *fn, int err, const char *fmt, ...) {
+    (void)file, (void)line, (void)fn, (void)err, (void)fmt;
+}
+/* Sets alsa-lib's error handler (NULL: its default).  The library stays
+ * loaded once opened: SDL unloads it when no device opens, and alsa-lib's
+ * cached configuration must stay reachable (not a leak) until exit. */
+static void alsa_set_handler(alsa_error_handler h) {
+    static void *lib;
+    if (!lib) lib = dlopen("libasound.so.2", RTLD_NOW | RTLD_LOCAL);
+    if (!lib) return; /* no ALSA: nothing to silence */
+    int (*set)(alsa_error_handler) = (int (*)(alsa_error_handler))dlsym(lib, "snd_lib_error_set_handler");
+    if (set) set(h);
+}
+
 static int open_video(char *err, size_t err_len) {
     if (SDL_InitSubSystem(SDL_INIT_VIDEO) == 0) return 0;
     /* No display and no driver asked for: fall back to the offscreen driver. */
@@ -429,6 +448,7 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         goto done_sdl;
     }
     if (au) {
+        alsa_set_handler(alsa_quiet);
         if (SDL_InitSubSystem(SDL_INIT_AUDIO) == 0) {
             SDL_AudioSpec want, have;
             SDL_zero(want);
@@ -446,7 +466,8 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
             p.dev = SDL_OpenAudioDevice(NULL, 0, &want, &have, 0); /* SDL converts to the device's format */
             if (p.dev) { p.latency = have.samples; p.rate = au->sample_rate; }
         }
-        if (!p.dev) say(&p, "no audio device (%s): playing without sound on the wall clock", SDL_GetError());
+        if (!p.dev) say(&p, "no audio device: playing silently (%s)", SDL_GetError());
+        alsa_set_handler(NULL); /* ours goes with this plugin */
     }
 
     /* Nobody can close an offscreen window: without a time limit it closes

@@ -52,6 +52,10 @@ void fg_plugin_call_leave(fg_plugin_call previous);
  * exit()), which must not be reported as the plugin's exit(). */
 void fg_plugin_call_clear(void);
 
+/* "SIGSEGV" and the like for the signals a plugin dies of, NULL for
+ * others; async-signal-safe. */
+const char *fg_signal_name(int sig);
+
 /* Install the signal handlers (on an alternate stack) and the exit hook.
  * Once per process, early in main. */
 void fg_crash_guard_install(void);

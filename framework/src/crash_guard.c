@@ -73,14 +73,16 @@ static void put_call(line *l, const fg_plugin_call *c) {
     put(l, "()");
 }
 
-static const char *signal_name(int sig) {
+const char *fg_signal_name(int sig) {
     switch (sig) {
     case SIGSEGV: return "SIGSEGV";
     case SIGBUS: return "SIGBUS";
     case SIGFPE: return "SIGFPE";
     case SIGILL: return "SIGILL";
     case SIGABRT: return "SIGABRT";
-    default: return "a signal";
+    case SIGKILL: return "SIGKILL";
+    case SIGALRM: return "SIGALRM";
+    default: return NULL;
     }
 }
 
@@ -101,7 +103,8 @@ static void on_crash(int sig) {
         put(&l, "facegraph: plugin ");
         put(&l, current.file);
         put(&l, " crashed with ");
-        put(&l, signal_name(sig));
+        const char *name = fg_signal_name(sig);
+        put(&l, name ? name : "a signal");
         put(&l, " ");
         put_call(&l, &current);
         put(&l, "\n");

@@ -153,19 +153,6 @@ static int take(void *arg, char tag, const char *s, size_t n) {
     return bad;
 }
 
-static const char *signal_name(int sig) {
-    switch (sig) {
-    case SIGSEGV: return "SIGSEGV";
-    case SIGBUS: return "SIGBUS";
-    case SIGFPE: return "SIGFPE";
-    case SIGILL: return "SIGILL";
-    case SIGABRT: return "SIGABRT";
-    case SIGKILL: return "SIGKILL";
-    case SIGALRM: return "SIGALRM";
-    default: return NULL;
-    }
-}
-
 /* Forget what a failed child managed to say: only its failure counts. */
 static void drop_facts(fg_index_entry *f) {
     fg_index_entry keep = {.file = f->file, .id = f->id};
@@ -179,7 +166,7 @@ static char *failure(int status, int timed_out, int exit_status, double timeout)
         return fg_strfmt("did not finish loading within %g s (killed)", timeout);
     if (exit_status >= 0) return fg_strfmt("called exit(%d) while loading", exit_status);
     if (WIFSIGNALED(status)) {
-        const char *name = signal_name(WTERMSIG(status));
+        const char *name = fg_signal_name(WTERMSIG(status));
         return name ? fg_strfmt("crashed with %s while loading", name)
                     : fg_strfmt("killed by signal %d while loading", WTERMSIG(status));
     }

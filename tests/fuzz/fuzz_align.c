@@ -16,15 +16,7 @@
 #include <string.h>
 #include <unistd.h>
 
-static const char *input_file(const uint8_t *data, size_t size) {
-    static char path[64];
-    if (!path[0]) snprintf(path, sizeof path, "/tmp/fuzz_align_%d.txt", (int)getpid());
-    FILE *f = fopen(path, "wb");
-    if (!f) abort();
-    if (size && fwrite(data, 1, size, f) != size) abort();
-    fclose(f);
-    return path;
-}
+#include "fuzz_input.h"
 
 static void check(const fg_utterance *u) {
     double t = 0;
@@ -39,7 +31,7 @@ static void check(const fg_utterance *u) {
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     static const int formats[] = {FG_FUZZ_FORMAT, FG_FUZZ_FORMAT2};
-    const char *path = input_file(data, size);
+    const char *path = fg_fuzz_input_file("input.txt", data, size);
     for (int k = 0; k < 2; k++) {
         if (k && formats[1] == formats[0]) break;
         fg_utterance u;

@@ -15,25 +15,13 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "fuzz_input.h"
+
 /* Each input is written to one file in a directory of its own (external
  * URIs resolve there). */
-static const char *input_file(const uint8_t *data, size_t size) {
-    static char path[96];
-    if (!path[0]) {
-        char dir[64];
-        snprintf(dir, sizeof dir, "/tmp/fuzz_gltf_%d", (int)getpid());
-        mkdir(dir, 0700);
-        snprintf(path, sizeof path, "%s/head.gltf", dir);
-    }
-    FILE *f = fopen(path, "wb");
-    if (!f) abort();
-    if (size && fwrite(data, 1, size, f) != size) abort();
-    fclose(f);
-    return path;
-}
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-    const char *path = input_file(data, size);
+    const char *path = fg_fuzz_input_file("head.gltf", data, size);
     fg_gltf_mesh m;
     char err[600] = "";
     int rc = fg_gltf_read(path, &m, err, sizeof err);

@@ -15,19 +15,10 @@
 #include <string.h>
 #include <unistd.h>
 
-/* The reader takes a path: each input is written to one temp file. */
-static const char *input_file(const uint8_t *data, size_t size) {
-    static char path[64];
-    if (!path[0]) snprintf(path, sizeof path, "/tmp/fuzz_wav_%d.wav", (int)getpid());
-    FILE *f = fopen(path, "wb");
-    if (!f) abort();
-    if (size && fwrite(data, 1, size, f) != size) abort();
-    fclose(f);
-    return path;
-}
+#include "fuzz_input.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
-    const char *path = input_file(data, size);
+    const char *path = fg_fuzz_input_file("input.wav", data, size);
     fg_utterance u;
     memset(&u, 0, sizeof u);
     char err[768];

@@ -35,6 +35,8 @@ add_subdirectory(sdk)
 add_subdirectory(framework)
 add_subdirectory(tools/check-plugin)
 add_subdirectory(lib/raster)
+add_subdirectory(lib/layout)
+add_subdirectory(lib/curve)
 add_subdirectory(plugins)
 
 # ---- Installation ----

@@ -9,9 +9,9 @@ target_include_directories(fg_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_common PUBLIC facegraph::sdk PkgConfig::FG_LAPACKE PkgConfig::FG_OPENBLAS m)
 set_target_properties(fg_common PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 
-# fg_layout.c and fg_bind.c (in fg_common) parse JSON.
+# fg_bind.c parses JSON; the mixer's layouts are lib/layout.
 find_package(cJSON CONFIG REQUIRED)
-target_link_libraries(fg_common PUBLIC cjson)
+target_link_libraries(fg_common PUBLIC cjson fg_layout)
 
 # fg_gltf: the one C++ file, tinygltf behind a C interface (fg_gltf.h).
 find_package(TinyGLTF CONFIG REQUIRED)

@@ -316,7 +316,7 @@ static const fg_port_desc curve_outputs[] = {
 static int curve_validate(const fg_params *p, const fg_host *h) {
     fg_curve c;
     char path[64], full[96];
-    fg_eerr err = {{0}};
+    fg_curve_err err = {{0}};
     int rc = fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, &err);
     fg_curve_free(&c);
     if (rc) {
@@ -360,7 +360,7 @@ static int curve_process(void *inst, const fg_params *p, const fg_buffer *const 
     if (control && check_control(control, mi, h)) return FG_EINVAL;
     fg_curve c;
     char path[64];
-    fg_eerr err = {{0}};
+    fg_curve_err err = {{0}};
     if (fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, &err)) {
         h->error(h, NULL, "curve: %s", err.msg);
         return FG_EINVAL;

@@ -8,7 +8,7 @@
 static void range_check(const char *json, double T, int *failures_out) {
     fg_curve c;
     char path[64];
-    fg_eerr err = {{0}};
+    fg_curve_err err = {{0}};
     int rc = fg_curve_parse(json, &c, path, sizeof path, &err);
     CHECK(rc == 0, "%s: %s at %s", json, err.msg, path);
     if (rc) return;
@@ -77,7 +77,7 @@ int main(void) {
     /* Generator values at known points. */
     fg_curve c;
     char path[64];
-    fg_eerr err = {{0}};
+    fg_curve_err err = {{0}};
     /* Animators exaggerate: intensity goes up to 2 (keys and generators). */
     REQUIRE(fg_curve_parse("{\"keys\": [[0, 0], [1, 2]], \"interp\": \"monotone\"}", &c, path, sizeof path,
                            &err) == 0, "keys up to 2: %s", err.msg);
@@ -138,7 +138,7 @@ int main(void) {
         {"{\"generator\": \"random_walk\", \"tau\": 1e300}", "tau", "expected a number in [0.01, 1e+06], got 1e+300"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        fg_eerr e = {{0}};
+        fg_curve_err e = {{0}};
         int rc = fg_curve_parse(bad[i].json, &c, path, sizeof path, &e);
         CHECK(rc != 0, "accepted %s", bad[i].json);
         CHECK(strcmp(path, bad[i].path) == 0, "%s: path '%s'", bad[i].json, path);
@@ -146,7 +146,7 @@ int main(void) {
         fg_curve_free(&c);
     }
     /* NaN can't be written in JSON; cJSON rejects it as not valid JSON. */
-    fg_eerr e = {{0}};
+    fg_curve_err e = {{0}};
     CHECK(fg_curve_parse("{\"keys\": [[0, NaN]]}", &c, path, sizeof path, &e) != 0, "NaN accepted");
     TEST_DONE();
 }

@@ -19,8 +19,8 @@ fg_add_reader_fuzzer(NAME csv
 
 # The intensity curve's JSON (an fg.intensity.curve param of a graph file).
 fg_add_reader_fuzzer(NAME curve
-  SOURCES tests/fuzz/fuzz_curve.c plugins/expression/fg_curve.c plugins/expression/fg_eutil.c
-  INCLUDES plugins/expression
+  SOURCES tests/fuzz/fuzz_curve.c lib/curve/fg_curve.c
+  INCLUDES lib/curve
   LIBS -lcjson -lm
   SEEDS tests/fuzz/seeds/curve
   DICT tests/fuzz/curve.dict

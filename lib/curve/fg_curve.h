@@ -22,7 +22,6 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "fg_eutil.h"
 
 /* Highest intensity a curve may reach: 1 plays the expression as captured,
  * 2 doubles its displacement. */
@@ -32,6 +31,11 @@ typedef enum fg_curve_kind {
     FG_CURVE_KEYS = 0, FG_CURVE_CONSTANT, FG_CURVE_EASE, FG_CURVE_PULSE, FG_CURVE_RANDOM_WALK
 } fg_curve_kind;
 typedef enum fg_curve_interp { FG_INTERP_STEP = 0, FG_INTERP_LINEAR, FG_INTERP_MONOTONE } fg_curve_interp;
+
+/* Why a curve was refused. */
+typedef struct fg_curve_err {
+    char msg[512];
+} fg_curve_err;
 
 typedef struct fg_curve {
     int kind;
@@ -44,7 +48,7 @@ typedef struct fg_curve {
 
 /* Parse and validate.  Errors carry a JSON path relative to the curve
  * value ("keys[2][1]") in *path_out (static or into path_buf). */
-int fg_curve_parse(const char *json, fg_curve *c, char *path_buf, size_t path_len, fg_eerr *err);
+int fg_curve_parse(const char *json, fg_curve *c, char *path_buf, size_t path_len, fg_curve_err *err);
 /* Prepare a random walk for [0, duration] (no-op for other kinds). */
 int fg_curve_prepare(fg_curve *c, double duration);
 double fg_curve_eval(const fg_curve *c, double t);

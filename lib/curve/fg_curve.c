@@ -3,9 +3,19 @@
 #include <cjson/cJSON.h>
 #include <facegraph/plugin.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* First error wins, like host->error. */
+__attribute__((format(printf, 2, 3))) static void curve_err(fg_curve_err *e, const char *fmt, ...) {
+    if (!e || e->msg[0]) return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    va_end(ap);
+}
 
 /* Generator params in c->p:
  *   constant:    p0 value
@@ -77,20 +87,20 @@ void fg_curve_free(fg_curve *c) {
 
 /* Optional number field in [lo, hi] (hi < lo: no upper bound). */
 static int num_field(const cJSON *o, const char *key, double def, double lo, double hi, double *out,
-                     char *path, size_t plen, fg_eerr *err) {
+                     char *path, size_t plen, fg_curve_err *err) {
     const cJSON *it = cJSON_GetObjectItemCaseSensitive(o, key);
     *out = def;
     if (!it) return FG_OK;
     if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
         snprintf(path, plen, "%s", key);
-        fg_eerr_set(err, "expected a number, got %s", cJSON_IsString(it) ? "a string" : "another type");
+        curve_err(err, "expected a number, got %s", cJSON_IsString(it) ? "a string" : "another type");
         return FG_EINVAL;
     }
     double v = it->valuedouble;
     if (v < lo || (hi >= lo && v > hi)) {
         snprintf(path, plen, "%s", key);
-        if (hi >= lo) fg_eerr_set(err, "expected a number in [%g, %g], got %g", lo, hi, v);
-        else fg_eerr_set(err, "expected a number >= %g, got %g", lo, v);
+        if (hi >= lo) curve_err(err, "expected a number in [%g, %g], got %g", lo, hi, v);
+        else curve_err(err, "expected a number >= %g, got %g", lo, v);
         return FG_EINVAL;
     }
     *out = v;
@@ -98,20 +108,20 @@ static int num_field(const cJSON *o, const char *key, double def, double lo, dou
 }
 
 static int check_keys_only(const cJSON *o, const char *const *allowed, char *path, size_t plen,
-                           fg_eerr *err) {
+                           fg_curve_err *err) {
     for (const cJSON *it = o->child; it; it = it->next) {
         int ok = 0;
         for (int i = 0; allowed[i]; i++) ok |= strcmp(it->string, allowed[i]) == 0;
         if (!ok) {
             snprintf(path, plen, "%s", it->string);
-            fg_eerr_set(err, "unknown key '%s'", it->string);
+            curve_err(err, "unknown key '%s'", it->string);
             return FG_EINVAL;
         }
     }
     return FG_OK;
 }
 
-static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_eerr *err) {
+static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_curve_err *err) {
     static const char *const allowed[] = {"keys", "interp", NULL};
     if (check_keys_only(o, allowed, path, plen, err)) return FG_EINVAL;
     const cJSON *keys = cJSON_GetObjectItemCaseSensitive(o, "keys");
@@ -124,13 +134,13 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_e
         else if (s && strcmp(s, "monotone") == 0) mode = FG_INTERP_MONOTONE;
         else {
             snprintf(path, plen, "interp");
-            fg_eerr_set(err, "expected \"step\", \"linear\" or \"monotone\"");
+            curve_err(err, "expected \"step\", \"linear\" or \"monotone\"");
             return FG_EINVAL;
         }
     }
     if (!cJSON_IsArray(keys) || cJSON_GetArraySize(keys) < 1) {
         snprintf(path, plen, "keys");
-        fg_eerr_set(err, "expected a non-empty array of [t, v] pairs");
+        curve_err(err, "expected a non-empty array of [t, v] pairs");
         return FG_EINVAL;
     }
     size_t n = (size_t)cJSON_GetArraySize(keys);
@@ -142,14 +152,14 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_e
     for (const cJSON *k = keys->child; k; k = k->next, i++) {
         if (!cJSON_IsArray(k) || cJSON_GetArraySize(k) != 2) {
             set_path(path, plen, "keys[%zu]", i, 0);
-            fg_eerr_set(err, "expected a [t, v] pair");
+            curve_err(err, "expected a [t, v] pair");
             goto done;
         }
         for (int j = 0; j < 2; j++) {
             const cJSON *x = cJSON_GetArrayItem(k, j);
             if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
                 set_path(path, plen, "keys[%zu][%zu]", i, (size_t)j);
-                fg_eerr_set(err, "expected a finite number");
+                curve_err(err, "expected a finite number");
                 goto done;
             }
         }
@@ -157,22 +167,22 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_e
         v[i] = cJSON_GetArrayItem(k, 1)->valuedouble;
         if (fabs(t[i]) > FG_CURVE_MAX_SECONDS) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
-            fg_eerr_set(err, "key time %g s is outside [%g, %g]", t[i], -FG_CURVE_MAX_SECONDS, FG_CURVE_MAX_SECONDS);
+            curve_err(err, "key time %g s is outside [%g, %g]", t[i], -FG_CURVE_MAX_SECONDS, FG_CURVE_MAX_SECONDS);
             goto done;
         }
         if (v[i] < 0 || v[i] > FG_CURVE_MAX_INTENSITY) {
             set_path(path, plen, "keys[%zu][1]", i, 0);
-            fg_eerr_set(err, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, v[i]);
+            curve_err(err, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, v[i]);
             goto done;
         }
         if (i > 0 && !(t[i] > t[i - 1])) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
-            fg_eerr_set(err, "key times must increase strictly (%g after %g)", t[i], t[i - 1]);
+            curve_err(err, "key times must increase strictly (%g after %g)", t[i], t[i - 1]);
             goto done;
         }
         if (i > 0 && t[i] - t[i - 1] < FG_CURVE_MIN_GAP) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
-            fg_eerr_set(err, "key times must be at least %g s apart (%g after %g)", FG_CURVE_MIN_GAP, t[i], t[i - 1]);
+            curve_err(err, "key times must be at least %g s apart (%g after %g)", FG_CURVE_MIN_GAP, t[i], t[i - 1]);
             goto done;
         }
     }
@@ -183,18 +193,18 @@ done:
     return rc;
 }
 
-int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_eerr *err) {
+int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_curve_err *err) {
     memset(c, 0, sizeof *c);
     path[0] = 0;
     cJSON *root = cJSON_Parse(json ? json : "");
     int rc = FG_EINVAL;
     if (!root) {
-        fg_eerr_set(err, "not valid JSON");
+        curve_err(err, "not valid JSON");
         return FG_EINVAL;
     }
     if (cJSON_IsNumber(root)) { /* a bare number is a constant */
         if (!isfinite(root->valuedouble) || root->valuedouble < 0 || root->valuedouble > FG_CURVE_MAX_INTENSITY) {
-            fg_eerr_set(err, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, root->valuedouble);
+            curve_err(err, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, root->valuedouble);
             goto done;
         }
         c->kind = FG_CURVE_CONSTANT;
@@ -203,7 +213,7 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_ee
         goto done;
     }
     if (!cJSON_IsObject(root)) {
-        fg_eerr_set(err, "expected an object with \"keys\" or \"generator\"");
+        curve_err(err, "expected an object with \"keys\" or \"generator\"");
         goto done;
     }
     const cJSON *gen = cJSON_GetObjectItemCaseSensitive(root, "generator");
@@ -254,18 +264,18 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_ee
             goto done;
         if (p[3] > p[4]) {
             snprintf(path, plen, "min");
-            fg_eerr_set(err, "min (%g) is above max (%g)", p[3], p[4]);
+            curve_err(err, "min (%g) is above max (%g)", p[3], p[4]);
             goto done;
         }
         if (p[0] < p[3] || p[0] > p[4]) {
             snprintf(path, plen, "mean");
-            fg_eerr_set(err, "mean (%g) must lie in [min, max] = [%g, %g]", p[0], p[3], p[4]);
+            curve_err(err, "mean (%g) must lie in [min, max] = [%g, %g]", p[0], p[3], p[4]);
             goto done;
         }
         c->seed = (uint64_t)seed;
     } else {
         snprintf(path, plen, "generator");
-        fg_eerr_set(err, "unknown generator '%s' (expected constant, ease_in_out, pulse, random_walk)", g);
+        curve_err(err, "unknown generator '%s' (expected constant, ease_in_out, pulse, random_walk)", g);
         goto done;
     }
     rc = FG_OK;

@@ -293,7 +293,7 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
     if (!s) { rc = fail(err, errlen, FG_EIO, "%s: %s", o->where, why); goto done; }
     size_t frames = n / 160 + 1;
     if (!with_text) {
-        if ((rc = fg_sphinx_phones(s, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
+        if ((rc = fg_sphinx_phones(s, FG_SPHINX_RECOGNIZE, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
             fail(err, errlen, rc, "%s: %s", o->where, why);
             goto done;
         }
@@ -314,10 +314,10 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
         fail(err, errlen, rc, "%s: the transcript does not match the audio: %s", o->where, why);
         goto done;
     }
-    /* Free recognition after the alignment: its search computes only the
-     * context-independent phones' senones, and an alignment after it in
-     * the same decoder came out wrong (Flite lines, 100+ ms off). */
-    if ((rc = fg_sphinx_phones(s, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
+    /* The yardstick runs in a decoder of its own: its search computes only
+     * the context-independent phones' senones, and an alignment after it
+     * in the same decoder came out wrong (Flite lines, 100+ ms off). */
+    if ((rc = fg_sphinx_phones(s, FG_SPHINX_YARDSTICK, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
         fail(err, errlen, rc, "%s: %s", o->where, why);
         goto done;
     }

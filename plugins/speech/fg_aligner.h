@@ -17,9 +17,9 @@
 typedef enum fg_align_method { FG_ALIGN_METHOD_AUTO = 0, FG_ALIGN_METHOD_SPHINX, FG_ALIGN_METHOD_DTW } fg_align_method;
 
 /* Alignments scoring below this are refused (see fg_align_audio): matching
- * transcripts scored 0.88-1 in the tests (10 dB SNR noise included),
- * another recording's 0.17-0.18, one with four of nine words wrong 0.67;
- * most wrong ones find no path at all. */
+ * transcripts scored 0.81-1 in the tests (10 dB SNR noise included, the
+ * lowest an espeak-ng line at 230 words/min), another recording's 0.21,
+ * one with four of nine words wrong 0.67; most wrong ones find no path. */
 #define FG_ALIGN_MIN_CONFIDENCE 0.7
 
 /* A DTW alignment scoring below this is warned about (see fg_align_audio). */

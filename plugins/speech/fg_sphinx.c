@@ -60,42 +60,71 @@ static const char *phone_word(int id, char word[8]) {
 /* ------------------------------------------------------------------ */
 /* Decoder                                                             */
 
+/* The forced alignment's decoder, and free phone recognition's two
+ * (made when first needed; see fg_sphinx_phones). */
 struct fg_sphinx {
     ps_decoder_t *ps;
     cmd_ln_t *config;
-    int has_allphone;
+    ps_decoder_t *free_ps[2];
+    cmd_ln_t *free_config[2];
 };
 
 void fg_sphinx_free(fg_sphinx *s) {
     if (!s) return;
     if (s->ps) ps_free(s->ps);
     if (s->config) cmd_ln_free_r(s->config);
+    for (int m = 0; m < 2; m++) {
+        if (s->free_ps[m]) ps_free(s->free_ps[m]);
+        if (s->free_config[m]) cmd_ln_free_r(s->free_config[m]);
+    }
     free(s);
 }
 
-fg_sphinx *fg_sphinx_new(char *err, size_t errlen) {
+static void model_path(char *hmm, size_t cap) { snprintf(hmm, cap, "%s/en-us/en-us", FG_SPHINX_MODEL_DIR); }
+
+/* A decoder of the US English model scoring every `ds`-th frame (the
+ * frames between reuse its scores); NULL if the model does not load. */
+static ps_decoder_t *decoder_new(cmd_ln_t **config, const char *ds) {
     char hmm[1024];
-    snprintf(hmm, sizeof hmm, "%s/en-us/en-us", FG_SPHINX_MODEL_DIR);
+    model_path(hmm, sizeof hmm);
+    *config = cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam",
+                          "1e-80", "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2",
+                          "-silprob", "0.1", "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no",
+                          "-ds", ds, NULL);
+    if (!*config) return NULL;
+    return ps_init(*config);
+}
+
+static int bad_model(char *err, size_t errlen) {
+    char hmm[1024];
+    model_path(hmm, sizeof hmm);
+    return fail(err, errlen, FG_EIO, "cannot load the PocketSphinx US English model from %s (package pocketsphinx-en-us)",
+                hmm);
+}
+
+fg_sphinx *fg_sphinx_new(char *err, size_t errlen) {
     err_set_logfp(NULL); /* PocketSphinx logs a page per decoder otherwise */
     fg_sphinx *s = calloc(1, sizeof *s);
     if (!s) { fail(err, errlen, FG_ENOMEM, "out of memory"); return NULL; }
-    s->config = cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam",
-                            "1e-80", "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2",
-                            "-silprob", "0.1", "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no", NULL);
-    if (!s->config) goto bad_model;
-    s->ps = ps_init(s->config);
-    if (!s->ps) goto bad_model;
+    s->ps = decoder_new(&s->config, "1");
+    if (!s->ps) goto bad;
     /* The dictionary: each phone a one-phone word of its own name. */
     for (size_t i = 0; i < N_PHONES; i++) {
         char word[8];
-        if (ps_add_word(s->ps, phone_word((int)i, word), arpabet[i], i + 1 == N_PHONES) < 0) goto bad_model;
+        if (ps_add_word(s->ps, phone_word((int)i, word), arpabet[i], i + 1 == N_PHONES) < 0) goto bad;
     }
     return s;
-bad_model:
-    fail(err, errlen, FG_EIO, "cannot load the PocketSphinx US English model from %s (package pocketsphinx-en-us)", hmm);
+bad:
+    bad_model(err, errlen);
     fg_sphinx_free(s);
     return NULL;
 }
+
+/* The yardstick scores every other frame: half the acoustic model's cost,
+ * and it refused the same wrong transcripts as recognition scoring every
+ * frame with the language model (every third frame let one with four of
+ * nine words wrong through). */
+#define YARDSTICK_DS "2"
 
 /* Beams of the forced alignment: a forced alignment has few paths, and
  * losing the right one means no alignment at all (1e-60 lost one on a
@@ -103,25 +132,25 @@ bad_model:
 #define FORCED_BEAM 1e-80
 
 /* A search takes its beams from the configuration when it is made. */
-static void set_beams(fg_sphinx *s, double beam, double pbeam, double wbeam) {
-    cmd_ln_set_float_r(s->config, "-beam", beam);
-    cmd_ln_set_float_r(s->config, "-pbeam", pbeam);
-    cmd_ln_set_float_r(s->config, "-wbeam", wbeam);
+static void set_beams(cmd_ln_t *c, double beam, double pbeam, double wbeam) {
+    cmd_ln_set_float_r(c, "-beam", beam);
+    cmd_ln_set_float_r(c, "-pbeam", pbeam);
+    cmd_ln_set_float_r(c, "-wbeam", wbeam);
 }
 
 /* A decoded segment: phone id (-1: silence or noise), frames [sf, ef]. */
-static int decode(fg_sphinx *s, const char *search, const short *pcm, size_t n, fg_sphinx_seg **segs,
+static int decode(ps_decoder_t *ps, const char *search, const short *pcm, size_t n, fg_sphinx_seg **segs,
                   size_t *nsegs, double *ascr_total, char *err, size_t errlen) {
     *segs = NULL;
     *nsegs = 0;
     *ascr_total = 0;
-    if (ps_set_search(s->ps, search) < 0) return fail(err, errlen, FG_EINVAL, "PocketSphinx: no search %s", search);
-    if (ps_start_utt(s->ps) < 0 || ps_process_raw(s->ps, pcm, n, FALSE, TRUE) < 0 || ps_end_utt(s->ps) < 0)
+    if (ps_set_search(ps, search) < 0) return fail(err, errlen, FG_EINVAL, "PocketSphinx: no search %s", search);
+    if (ps_start_utt(ps) < 0 || ps_process_raw(ps, pcm, n, FALSE, TRUE) < 0 || ps_end_utt(ps) < 0)
         return fail(err, errlen, FG_EINVAL, "PocketSphinx could not decode the audio");
     size_t cap = 64;
     fg_sphinx_seg *v = malloc(cap * sizeof *v);
     if (!v) return fail(err, errlen, FG_ENOMEM, "out of memory");
-    for (ps_seg_t *it = ps_seg_iter(s->ps); it; it = ps_seg_next(it)) {
+    for (ps_seg_t *it = ps_seg_iter(ps); it; it = ps_seg_next(it)) {
         const char *w = ps_seg_word(it);
         int sf, ef;
         ps_seg_frames(it, &sf, &ef);
@@ -140,7 +169,7 @@ static int decode(fg_sphinx *s, const char *search, const short *pcm, size_t n, 
         v[*nsegs].phone = fg_sphinx_phone_id(w);
         v[*nsegs].sf = sf;
         v[*nsegs].ef = ef;
-        v[*nsegs].ascr = logmath_log_to_ln(ps_get_logmath(s->ps), ascr);
+        v[*nsegs].ascr = logmath_log_to_ln(ps_get_logmath(ps), ascr);
         *ascr_total += v[*nsegs].ascr;
         (*nsegs)++;
     }
@@ -172,12 +201,12 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
     free(wid);
     /* The search keeps its own reference to the grammar (and drops the one
      * set before under that name). */
-    set_beams(s, beam > 0 ? beam : FORCED_BEAM, beam > 0 ? beam : FORCED_BEAM, beam > 0 ? beam : FORCED_BEAM);
+    double b = beam > 0 ? beam : FORCED_BEAM;
+    set_beams(s->config, b, b, b);
     int set = ps_set_fsg(s->ps, "fg_align", fsg);
-    set_beams(s, FORCED_BEAM, FORCED_BEAM, FORCED_BEAM);
     fsg_model_free(fsg);
     if (set < 0) return fail(err, errlen, FG_EINVAL, "PocketSphinx refused the transcript's grammar");
-    int rc = decode(s, "fg_align", pcm, n, segs, nsegs, ascr, err, errlen);
+    int rc = decode(s->ps, "fg_align", pcm, n, segs, nsegs, ascr, err, errlen);
     if (rc == 0 && !ps_get_hyp(s->ps, NULL)) {
         free(*segs);
         *segs = NULL;
@@ -186,21 +215,22 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
     return rc;
 }
 
-int fg_sphinx_phones(fg_sphinx *s, const short *pcm, size_t n, fg_sphinx_seg **segs, size_t *nsegs, double *ascr,
-                     char *err, size_t errlen) {
-    if (!s->has_allphone) {
+int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, size_t n, fg_sphinx_seg **segs,
+                     size_t *nsegs, double *ascr, char *err, size_t errlen) {
+    int m = mode == FG_SPHINX_YARDSTICK;
+    if (!s->free_ps[m]) {
         char lm[1024];
         snprintf(lm, sizeof lm, "%s/en-us/en-us-phone.lm.bin", FG_SPHINX_MODEL_DIR);
+        s->free_ps[m] = decoder_new(&s->free_config[m], m ? YARDSTICK_DS : "1");
+        if (!s->free_ps[m]) return bad_model(err, errlen);
         /* Free recognition may prune as PocketSphinx does by default (it
          * has no one path to keep), at a fraction of the cost. */
-        set_beams(s, 1e-48, 1e-48, 7e-29);
-        int rc = ps_set_allphone_file(s->ps, "fg_phones", lm);
-        set_beams(s, FORCED_BEAM, FORCED_BEAM, FORCED_BEAM);
+        set_beams(s->free_config[m], 1e-48, 1e-48, 7e-29);
+        int rc = m ? ps_set_allphone(s->free_ps[m], "fg_phones", NULL) : ps_set_allphone_file(s->free_ps[m], "fg_phones", lm);
         if (rc < 0)
             return fail(err, errlen, FG_EIO, "cannot load the PocketSphinx phone model %s (package pocketsphinx-en-us)", lm);
-        s->has_allphone = 1;
     }
-    return decode(s, "fg_phones", pcm, n, segs, nsegs, ascr, err, errlen);
+    return decode(s->free_ps[m], "fg_phones", pcm, n, segs, nsegs, ascr, err, errlen);
 }
 
 /* ------------------------------------------------------------------ */

@@ -21,9 +21,14 @@ void fg_sphinx_free(fg_sphinx *s);
 int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones, size_t nphones, double skip_prob,
                     double beam, fg_sphinx_seg **segs, size_t *nsegs, double *ascr, char *err, size_t errlen);
 
-/* Free phone recognition (all-phone search with the phone language model). */
-int fg_sphinx_phones(fg_sphinx *s, const short *pcm, size_t n, fg_sphinx_seg **segs, size_t *nsegs,
-                     double *ascr, char *err, size_t errlen);
+/* Free phone recognition (all-phone search), in one of two decoders:
+ * RECOGNIZE, the phones of audio alone (every frame scored, with the
+ * phone language model); YARDSTICK, the best acoustic score any phones
+ * reach, which an alignment's confidence is measured against (every other
+ * frame scored, no language model: 40 % of the cost). */
+typedef enum fg_sphinx_free_mode { FG_SPHINX_RECOGNIZE, FG_SPHINX_YARDSTICK } fg_sphinx_free_mode;
+int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, size_t n, fg_sphinx_seg **segs,
+                     size_t *nsegs, double *ascr, char *err, size_t errlen);
 
 /* ARPAbet name (any case, no stress digit) ↔ phone id. */
 int fg_sphinx_phone_id(const char *name);

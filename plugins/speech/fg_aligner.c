@@ -143,6 +143,39 @@ static double *log_energy(const short *pcm, size_t n, size_t *count) {
     return e;
 }
 
+/* A /p/ or /b/'s release: the burst (and a /p/'s aspiration) after the
+ * closure belongs to the plosive, and the lips part only after it; the
+ * steepest change, where the boundary was put, is the burst's onset.
+ * The boundary after a /p b/ moves on to where the energy comes within
+ * RELEASE_DB of the next phone's (its mean over the middle half), at most
+ * RELEASE_REACH or a quarter of that phone on.  These bursts were most of
+ * the p/b/m the mesh showed open with the transcript (closed 90 -> 96 %,
+ * vowels open 92 -> 90 %; boundary median 6.6 -> 7.0 ms, p95 39.6 -> 41.1
+ * ms).  Done for /t d k g/ as well it cost 1.3 ms of median. */
+#define RELEASE_REACH 0.025
+#define RELEASE_DB 3.0
+
+static int is_bilabial_plosive(const char *sym) { return strcmp(sym, "p") == 0 || strcmp(sym, "b") == 0; }
+
+static void hold_releases(fg_utterance *u, const double *e, size_t m) {
+    const double drop = RELEASE_DB * log(10.0) / 10.0; /* dB of power, in ln units */
+    for (size_t i = 0; i + 1 < u->count; i++) {
+        fg_phoneme *a = &u->phonemes[i], *b = &u->phonemes[i + 1];
+        if (a->cls == FG_PH_PAUSE || b->cls == FG_PH_PAUSE || !is_bilabial_plosive(a->symbol)) continue;
+        double len = b->end - b->start;
+        long q0 = lround((b->start + 0.25 * len) * 1000), q1 = lround((b->start + 0.75 * len) * 1000);
+        if (q1 >= (long)m) q1 = (long)m - 1;
+        if (q0 > q1) continue;
+        double level = 0;
+        for (long k = q0; k <= q1; k++) level += e[k];
+        level /= (double)(q1 - q0 + 1);
+        double hi = b->start + (RELEASE_REACH < 0.25 * len ? RELEASE_REACH : 0.25 * len);
+        long k = lround(b->start * 1000), k1 = lround(hi * 1000);
+        while (k < k1 && k < (long)m && e[k] < level - drop) k++;
+        if (k / 1000.0 > b->start) a->end = b->start = k / 1000.0;
+    }
+}
+
 static void refine_boundaries(fg_utterance *u, const short *pcm, size_t n) {
     size_t m;
     double *e = log_energy(pcm, n, &m);
@@ -165,6 +198,7 @@ static void refine_boundaries(fg_utterance *u, const short *pcm, size_t n) {
         }
         if (at >= 0) a->end = b->start = at / 1000.0;
     }
+    hold_releases(u, e, m);
     free(e);
 }
 

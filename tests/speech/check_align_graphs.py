@@ -10,10 +10,10 @@ usage: check_align_graphs.py RUNNER REPO_DIR WORKDIR
    deforms the head with the viseme spline.  At each truth phoneme's
    midpoint the inner-lip gap at the mouth's midline must be closed
    (< 1 mm) for p/b/m and open (> 25 % of the line's largest) for vowels.
-   The TTS's own phonemes reach 100 % of both; required here what the
-   aligner reaches today, as a floor: vowels >= 88 %, p/b/m >= 80 % with
-   the transcript, vowels >= 85 %, p/b/m >= 50 % from the audio alone
-   (the aim: 90 % with the transcript, 70 % alone).
+   The TTS's own phonemes reach 100 % of both; required here: vowels
+   >= 88 %, p/b/m >= 90 % with the transcript (90 % and 96 % reached), and
+   what the aligner reaches today from the audio alone, as a floor:
+   vowels >= 85 %, p/b/m >= 55 % (the aim: 70 %).
 2. graphs/recorded/*.json run and write their glTF, WAV and cues; NAME.txt
    beside NAME.wav is its transcript; FLAC and OGG copies in stereo at
    44.1 kHz align as the WAV does.
@@ -123,6 +123,9 @@ for i, (tts, params, text) in enumerate(LINES):
             for p, g in zip(bilabials, ba):
                 if g >= 1.0:
                     print("  open p/b/m: %s %.3f-%.3f gap %.2f mm" % (p["symbol"], p["start"], p["end"], g))
+            for p, g in zip(vowels, va):
+                if g <= 0.25 * largest:
+                    print("  closed vowel: %s %.3f-%.3f gap %.2f mm" % (p["symbol"], p["start"], p["end"], g))
         t = tally[mode]
         t[0] += sum(g > 0.25 * largest for g in va)
         t[1] += len(va)
@@ -132,7 +135,7 @@ for i, (tts, params, text) in enumerate(LINES):
               % (tts, params.get("voice"), mode, sum(g > 0.25 * largest for g in va), len(va),
                  sum(g < 1.0 for g in ba), len(ba), largest))
 
-for mode, need_v, need_b in (("tts", 1.0, 1.0), ("transcript", 0.88, 0.88), ("alone", 0.85, 0.55)):
+for mode, need_v, need_b in (("tts", 1.0, 1.0), ("transcript", 0.88, 0.90), ("alone", 0.85, 0.55)):
     vo, vn, bc, bn = tally[mode]
     print("%s: vowels open %.0f %% (%d/%d), p/b/m closed %.0f %% (%d/%d)"
           % (mode, 100.0 * vo / max(vn, 1), vo, vn, 100.0 * bc / max(bn, 1), bc, bn))

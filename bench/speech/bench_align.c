@@ -16,10 +16,12 @@
  * factors and ratios.  Everything runs on one core (no threads). */
 #define _DEFAULT_SOURCE
 #define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* nftw */
 #include "fg_aligner.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <sndfile.h>
 #include <spawn.h>
 #include <stdio.h>
@@ -46,6 +48,18 @@ static const char *text_60s =
     "need a small plastic snake and a big toy frog for the kids. She can scoop these things into three red bags, "
     "and we will go meet her Wednesday at the train station.";
 static const char *text_short = "Papa bought a mop, and the boy is home.";
+
+/* The run's folder (WAVs, graph, outputs): removed at exit. */
+static char work_dir[] = "/tmp/bench_align_XXXXXX";
+
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw) {
+    (void)st;
+    (void)flag;
+    (void)ftw;
+    return remove(path);
+}
+
+static void remove_work_dir(void) { nftw(work_dir, remove_entry, 8, FTW_DEPTH | FTW_PHYS); }
 
 static double now_s(void) {
     struct timespec ts;
@@ -168,8 +182,9 @@ int main(int argc, char **argv) {
     if (runs < 1 || runs > 100) runs = 5;
     if (runner && !*runner) runner = bench_runner_beside_self(runner_buf, sizeof runner_buf);
     const char *text = shortline ? text_short : text_60s;
-    char dir[] = "/tmp/bench_align_XXXXXX";
-    if (!mkdtemp(dir)) { perror("mkdtemp"); return 1; }
+    if (!mkdtemp(work_dir)) { perror("mkdtemp"); return 1; }
+    atexit(remove_work_dir);
+    const char *dir = work_dir;
     char wav[256], wav16[256], graph[256], out[256];
     snprintf(wav, sizeof wav, "%s/line.wav", dir);
     snprintf(wav16, sizeof wav16, "%s/line16k.wav", dir);

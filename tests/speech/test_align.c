@@ -306,6 +306,48 @@ static void test_recordings(void) {
         }
 }
 
+/* DTW on a human voice (the LibriVox recordings, English: DTW works for
+ * any language): its phone boundaries against PocketSphinx's alignment of
+ * the same recording (matched as the tests against a truth are; word
+ * numbers differ, espeak-ng reads "to be" as one word). */
+static void test_dtw_recordings(void) {
+    static const struct { const char *file, *text; } recs[] = {
+        {"sense_and_sensibility_01_austen_64kb-0870.wav",
+         "and mister john dashwood had then leisure to consider how much there might be prudently in his power to do for them"},
+        {"sense_and_sensibility_01_austen_64kb-0880.wav", "he was not an ill disposed young man"},
+        {"sense_and_sensibility_01_austen_64kb-0890.wav",
+         "unless to be rather cold hearted and rather selfish is to be ill disposed"},
+    };
+    double *e = malloc(CAP * sizeof *e);
+    size_t n = 0;
+    for (size_t i = 0; i < sizeof recs / sizeof *recs; i++) {
+        char path[1024], err[1024];
+        snprintf(path, sizeof path, "/usr/share/pocketsphinx/test/data/librivox/%s", recs[i].file);
+        fg_utterance by[2];
+        fg_align_report rep[2];
+        for (int m = 0; m < 2; m++) {
+            memset(&by[m], 0, sizeof by[m]);
+            CHECK(fg_audio_read(path, &by[m], err, sizeof err) == 0);
+            fg_align_opts o = {recs[i].text, "en-us", m ? FG_ALIGN_METHOD_DTW : FG_ALIGN_METHOD_SPHINX,
+                               FG_ALIGN_MIN_CONFIDENCE, recs[i].file};
+            int rc = fg_align_audio(&by[m], &o, &rep[m], NULL, NULL, err, sizeof err);
+            if (rc) printf("  error: %s\n", err);
+            CHECK(rc == 0);
+        }
+        size_t before = n;
+        n += boundary_errors(&by[0], &by[1], e + n, CAP - n);
+        printf("  %s: %zu boundaries, DTW %.1f ms from PocketSphinx (median), confidence %.2f\n", recs[i].file,
+               n - before, 1e3 * quantile(e + before, n - before, 0.5), rep[1].confidence);
+        fg_utterance_free(&by[0]);
+        fg_utterance_free(&by[1]);
+    }
+    double med, p95;
+    report("DTW vs PocketSphinx on LibriVox", e, n, &med, &p95);
+    CHECK(n >= 60);
+    CHECK(med <= 0.040);
+    free(e);
+}
+
 /* What must be refused, naming the input. */
 static void test_errors(void) {
     fg_utterance truth, u;
@@ -410,6 +452,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "english")) test_english();
     else if (!strcmp(t, "dtw")) test_dtw();
     else if (!strcmp(t, "recordings")) test_recordings();
+    else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
     else { fprintf(stderr, "unknown test %s\n", t); return 2; }
     return test_finish(t);

@@ -30,9 +30,11 @@
 
 /* A window is confident when the alignment loses less than this many nats
  * per frame to free phone recognition (which may pick any phone).
- * Measured on Debian's LibriVox recordings: their own transcripts lose
- * 0.0-2.6 per window (0.6-1.0 over the line), another line's transcript
- * 1.8-6.9 (3.2-4.1 over the line). */
+ * Measured on Debian's LibriVox recordings against recognition with the
+ * phone language model: their own transcripts lose 0.0-2.6 per window
+ * (0.6-1.0 over the line), another line's transcript 1.8-6.9 (3.2-4.1
+ * over the line).  The cheaper yardstick (fg_sphinx_phones) refuses and
+ * accepts the same lines in the tests. */
 #define CONF_NATS_PER_FRAME 2.5
 
 /* PocketSphinx reports segment scores with its senone scores' 10-bit

@@ -882,13 +882,13 @@ struct Writer {
     }
 
     // A morph target's VEC3 floats: sparse (the vertices it moves, as
-    // indices and values) when that is under 3/4 of the dense size, else
-    // dense.  min/max cover every vertex, the unmoved ones' zeros too.
+    // indices and values) when fg_gltf_sparse_pays, else dense.  min/max
+    // cover every vertex, the unmoved ones' zeros too.
     int target_floats(const float *data, size_t count, bool bounds) {
         std::vector<uint32_t> idx;
         for (size_t i = 0; i < count; i++)
             if (data[3 * i] != 0 || data[3 * i + 1] != 0 || data[3 * i + 2] != 0) idx.push_back((uint32_t)i);
-        if (idx.empty() || idx.size() * 16 * 4 >= count * 12 * 3)
+        if (!fg_gltf_sparse_pays(idx.size(), count))
             return floats(data, count, 3, TINYGLTF_TYPE_VEC3, bounds, TINYGLTF_TARGET_ARRAY_BUFFER);
         owned.emplace_back(3 * idx.size());
         std::vector<float> &val = owned.back();
@@ -896,6 +896,22 @@ struct Writer {
             for (int c = 0; c < 3; c++) val[3 * k + c] = data[3 * idx[k] + c];
         owned_idx.push_back(std::move(idx));
         const std::vector<uint32_t> &ix = owned_idx.back();
+        return sparse_floats(ix.data(), val.data(), ix.size(), count, bounds);
+    }
+
+    // The same from a target given sparse: its arrays are written as they
+    // are, or spread out dense when a sparse accessor would not pay.
+    int target_floats(const fg_gltf_sparse &t, size_t count, bool bounds) {
+        if (fg_gltf_sparse_pays(t.count, count)) return sparse_floats(t.indices, t.values, t.count, count, bounds);
+        owned.emplace_back(3 * count, 0.0f);
+        std::vector<float> &d = owned.back();
+        for (size_t k = 0; k < t.count; k++)
+            for (int c = 0; c < 3; c++) d[3 * t.indices[k] + c] = t.values[3 * k + c];
+        return floats(d.data(), count, 3, TINYGLTF_TYPE_VEC3, bounds, TINYGLTF_TARGET_ARRAY_BUFFER);
+    }
+
+    // A sparse VEC3 accessor of `count` elements, n of them given.
+    int sparse_floats(const uint32_t *ix, const float *val, size_t n, size_t count, bool bounds) {
         tinygltf::Accessor a;
         a.bufferView = -1;
         a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
@@ -903,7 +919,7 @@ struct Writer {
         a.type = TINYGLTF_TYPE_VEC3;
         if (bounds) {
             double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-            for (size_t k = 0; k < ix.size(); k++)
+            for (size_t k = 0; k < n; k++)
                 for (int c = 0; c < 3; c++) {
                     lo[c] = std::min(lo[c], (double)val[3 * k + c]);
                     hi[c] = std::max(hi[c], (double)val[3 * k + c]);
@@ -912,11 +928,11 @@ struct Writer {
             a.maxValues.assign(hi, hi + 3);
         }
         a.sparse.isSparse = true;
-        a.sparse.count = (int)ix.size();
-        a.sparse.indices.bufferView = view(ix.data(), ix.size() * sizeof(uint32_t), 0);
+        a.sparse.count = (int)n;
+        a.sparse.indices.bufferView = view(ix, n * sizeof(uint32_t), 0);
         a.sparse.indices.byteOffset = 0;
         a.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        a.sparse.values.bufferView = view(val.data(), val.size() * sizeof(float), 0);
+        a.sparse.values.bufferView = view(val, 3 * n * sizeof(float), 0);
         a.sparse.values.byteOffset = 0;
         m.accessors.push_back(a);
         return (int)m.accessors.size() - 1;
@@ -933,6 +949,38 @@ struct Writer {
 void check_finite(const float *p, size_t n, const char *what) {
     for (size_t i = 0; i < n; i++)
         if (!std::isfinite(p[i])) fail(FG_EINVAL, "%s[%zu] is not finite", what, i);
+}
+
+// Target j's positions (normals: its normal deltas) as given: dense, or
+// sparse, or neither (NULL both).
+void target_of(const fg_gltf_scene *s, size_t j, bool normal, const float **dense, const fg_gltf_sparse **sparse) {
+    const float *const *d = normal ? s->target_normals : s->targets;
+    const fg_gltf_sparse *sp = normal ? s->sparse_normals : s->sparse_targets;
+    *dense = d ? d[j] : nullptr;
+    *sparse = !*dense && sp ? &sp[j] : nullptr;
+}
+
+// A target's values are finite, and a sparse one's indices increasing
+// vertex numbers (as a sparse accessor requires); messages index the
+// dense V × 3 array either way.
+void check_target(const fg_gltf_scene *s, size_t j, bool normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    char what[48];
+    snprintf(what, sizeof what, "%s[%zu]", normal ? "target_normals" : "targets", j);
+    const size_t V = s->vertex_count;
+    if (dense) return check_finite(dense, 3 * V, what);
+    if (!sp) return;
+    if (sp->count && (!sp->indices || !sp->values)) fail(FG_EINVAL, "%s: sparse without data", what);
+    for (size_t k = 0; k < sp->count; k++) {
+        const uint32_t v = sp->indices[k];
+        if (v >= V || (k && v <= sp->indices[k - 1]))
+            fail(FG_EINVAL, "%s: sparse index %zu (vertex %u) is not increasing below %zu", what, k, v, V);
+        for (int c = 0; c < 3; c++)
+            if (!std::isfinite(sp->values[3 * k + c]))
+                fail(FG_EINVAL, "%s[%zu] is not finite", what, 3 * (size_t)v + c);
+    }
 }
 
 // The node's rotation and translation, one LINEAR key per frame on the
@@ -970,18 +1018,16 @@ void build(const fg_gltf_scene *s, Writer &w) {
     if (s->pose_rotation && (s->frames == 0 || !(s->fps > 0) || !std::isfinite(s->fps)))
         fail(FG_EINVAL, "a head pose needs frames at a positive frame rate");
     if (J) {
-        if (!s->targets || !s->weights) fail(FG_EINVAL, "morph targets without data");
+        if ((!s->targets && !s->sparse_targets) || !s->weights) fail(FG_EINVAL, "morph targets without data");
         if (s->frames == 0) fail(FG_EINVAL, "the motion has no frames (zero-length clip)");
         if (!(s->fps > 0) || !std::isfinite(s->fps)) fail(FG_EINVAL, "bad frame rate %g", s->fps);
         for (size_t j = 0; j < J; j++) {
-            if (!s->targets[j]) fail(FG_EINVAL, "morph target %zu has no data", j);
-            char what[48];
-            snprintf(what, sizeof what, "targets[%zu]", j);
-            check_finite(s->targets[j], 3 * V, what);
-            if (s->target_normals && s->target_normals[j]) {
-                snprintf(what, sizeof what, "target_normals[%zu]", j);
-                check_finite(s->target_normals[j], 3 * V, what);
-            }
+            const float *dense;
+            const fg_gltf_sparse *sp;
+            target_of(s, j, false, &dense, &sp);
+            if (!dense && !sp) fail(FG_EINVAL, "morph target %zu has no data", j);
+            check_target(s, j, false);
+            check_target(s, j, true);
         }
         check_finite(s->weights, s->frames * J, "weights");
     }
@@ -1046,9 +1092,13 @@ void build(const fg_gltf_scene *s, Writer &w) {
     tinygltf::Value::Array names;
     for (size_t j = 0; j < J; j++) {
         std::map<std::string, int> t;
-        t["POSITION"] = w.target_floats(s->targets[j], V, true);
-        if (s->normals && s->target_normals && s->target_normals[j])
-            t["NORMAL"] = w.target_floats(s->target_normals[j], V, false);
+        const float *dense;
+        const fg_gltf_sparse *sp;
+        target_of(s, j, false, &dense, &sp);
+        t["POSITION"] = dense ? w.target_floats(dense, V, true) : w.target_floats(*sp, V, true);
+        target_of(s, j, true, &dense, &sp);
+        if (s->normals && (dense || sp))
+            t["NORMAL"] = dense ? w.target_floats(dense, V, false) : w.target_floats(*sp, V, false);
         prim.targets.push_back(t);
         char fallback[32];
         snprintf(fallback, sizeof fallback, "target%zu", j);
@@ -1147,6 +1197,10 @@ void write_glb(const Writer &w, std::ostream &out) {
 }
 
 } // namespace
+
+extern "C" int fg_gltf_sparse_pays(size_t moved, size_t vertex_count) {
+    return moved > 0 && moved * 16 * 4 < vertex_count * 12 * 3;
+}
 
 extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
                              size_t err_size) {

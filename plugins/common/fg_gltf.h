@@ -74,9 +74,23 @@ void fg_gltf_mesh_free(fg_gltf_mesh *m);
  * vertex v at frame f in any glTF viewer is
  *     positions[v] + sum_j weights[f*J + j] * targets[j][3v ..]
  * (LINEAR sampler, one keyframe per frame at time f / fps).  Targets carry
- * POSITION displacements and, when given, NORMAL deltas; a target that moves
- * under half the vertices is written as a sparse accessor (those vertices'
- * indices and values only). */
+ * POSITION displacements and, when given, NORMAL deltas; a target whose
+ * moved vertices make fg_gltf_sparse_pays true is written as a sparse
+ * accessor (those vertices' indices and values only).  A target may come in
+ * dense (V × 3) or already sparse (fg_gltf_sparse): the file is the same. */
+
+/* The vertices a target moves (any component non-zero), in increasing
+ * order, and their values; every other vertex is zero. */
+typedef struct fg_gltf_sparse {
+    size_t count;
+    const uint32_t *indices;   /* count, strictly increasing, < V            */
+    const float *values;       /* count × 3                                  */
+} fg_gltf_sparse;
+
+/* 1 if a target moving `moved` of `vertex_count` vertices is written
+ * sparse (indices and values under 3/4 of the dense bytes), 0: dense. */
+int fg_gltf_sparse_pays(size_t moved, size_t vertex_count);
+
 typedef struct fg_gltf_scene {
     const char *name;          /* mesh and node name, or NULL                */
     size_t vertex_count;
@@ -99,6 +113,10 @@ typedef struct fg_gltf_scene {
      * fps — the node's rotation and translation channels, LINEAR. */
     const float *pose_rotation;    /* F × 4                                 */
     const float *pose_translation; /* F × 3                                 */
+    /* Targets given sparse: where targets (target_normals) or its entry j
+     * is NULL, sparse_targets[j] (sparse_normals[j]) holds target j. */
+    const fg_gltf_sparse *sparse_targets; /* J or NULL                      */
+    const fg_gltf_sparse *sparse_normals; /* J or NULL                      */
 } fg_gltf_scene;
 
 /* Write `scene` to `path`: binary glTF (.glb) if `binary`, else .gltf with

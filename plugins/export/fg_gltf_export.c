@@ -64,7 +64,8 @@ static size_t split_parts(const fg_motion *m, split_part *parts) {
 size_t fg_gltf_export_target_count(const fg_motion *m) { return split_parts(m, NULL); }
 
 /* The rest mesh's normals, kept to give each target its normal deltas
- * cheaply: only the triangles a target moves change their normals. */
+ * cheaply: only the triangles around the vertices a target moves change
+ * their normals, found through each vertex's triangle list. */
 typedef struct rest_normals {
     size_t V, T;
     const float *pos;
@@ -72,8 +73,14 @@ typedef struct rest_normals {
     float *face;   /* T × 3 unnormalised (area-weighted) face normals */
     double *sum;   /* V × 3 their sums per vertex                      */
     float *unit;   /* V × 3 the sums normalised (+z where they vanish)  */
-    double *diff;  /* V × 3 scratch: a target's change of sum          */
-    uint8_t *moved, *touched; /* V scratch flags                        */
+    uint32_t *adj_start, *adj; /* triangles of vertex v, increasing:
+                                  adj[adj_start[v] .. adj_start[v + 1]) */
+    /* Scratch for one target: */
+    uint32_t stamp;             /* the target's number (1, 2, ...)       */
+    uint32_t *tri_stamp;        /* T: stamp of the target that moved it  */
+    uint32_t *vert_stamp;       /* V: stamp of the target that touched it */
+    float *moved_face;          /* T × 3: face normal of the moved triangle */
+    uint32_t *touched;          /* V: vertices of moved triangles         */
 } rest_normals;
 
 static void face_normal(const float *a, const float *b, const float *c, float n[3]) {
@@ -94,9 +101,25 @@ static void rest_normals_free(rest_normals *r) {
     free(r->face);
     free(r->sum);
     free(r->unit);
-    free(r->diff);
-    free(r->moved);
+    free(r->adj_start);
+    free(r->adj);
+    free(r->tri_stamp);
+    free(r->vert_stamp);
+    free(r->moved_face);
     free(r->touched);
+}
+
+/* Each vertex's triangles in increasing order (a triangle naming a vertex
+ * twice is listed twice, as the per-triangle sums count it). */
+static void build_adjacency(rest_normals *r) {
+    for (size_t i = 0; i < 3 * r->T; i++) r->adj_start[r->idx[i] + 1]++;
+    for (size_t v = 0; v < r->V; v++) r->adj_start[v + 1] += r->adj_start[v];
+    memset(r->vert_stamp, 0, r->V * sizeof *r->vert_stamp); /* as fill positions */
+    for (size_t i = 0; i < 3 * r->T; i++) {
+        uint32_t v = r->idx[i];
+        r->adj[r->adj_start[v] + r->vert_stamp[v]++] = (uint32_t)(i / 3);
+    }
+    memset(r->vert_stamp, 0, r->V * sizeof *r->vert_stamp);
 }
 
 static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
@@ -105,10 +128,14 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     r->face = malloc((T ? 3 * T : 1) * sizeof *r->face);
     r->sum = calloc(3 * V, sizeof *r->sum);
     r->unit = malloc(3 * V * sizeof *r->unit);
-    r->diff = calloc(3 * V, sizeof *r->diff);
-    r->moved = calloc(V, 1);
-    r->touched = calloc(V, 1);
-    if (!r->face || !r->sum || !r->unit || !r->diff || !r->moved || !r->touched) {
+    r->adj_start = calloc(V + 1, sizeof *r->adj_start);
+    r->adj = malloc((T ? 3 * T : 1) * sizeof *r->adj);
+    r->tri_stamp = calloc(T ? T : 1, sizeof *r->tri_stamp);
+    r->vert_stamp = calloc(V, sizeof *r->vert_stamp);
+    r->moved_face = malloc((T ? 3 * T : 1) * sizeof *r->moved_face);
+    r->touched = malloc(V * sizeof *r->touched);
+    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp ||
+        !r->moved_face || !r->touched) {
         rest_normals_free(r);
         return FG_ENOMEM;
     }
@@ -119,55 +146,125 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
             for (int c = 0; c < 3; c++) r->sum[3 * tri[k] + c] += r->face[3 * t + c];
     }
     for (size_t v = 0; v < V; v++) unit_of(r->sum + 3 * v, r->unit + 3 * v);
+    build_adjacency(r);
     return FG_OK;
 }
 
-/* out (V × 3, zeroed) = normals of rest + disp minus the rest normals;
- * only vertices of triangles that disp moves are computed. */
-static void normal_deltas(rest_normals *r, const float *disp, float *out) {
-    for (size_t v = 0; v < r->V; v++)
-        r->moved[v] = disp[3 * v] != 0 || disp[3 * v + 1] != 0 || disp[3 * v + 2] != 0;
-    for (size_t t = 0; t < r->T; t++) {
-        const uint32_t *tri = r->idx + 3 * t;
-        if (!r->moved[tri[0]] && !r->moved[tri[1]] && !r->moved[tri[2]]) continue;
-        float p[3][3], n[3];
-        for (int k = 0; k < 3; k++)
-            for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
-        face_normal(p[0], p[1], p[2], n);
-        for (int k = 0; k < 3; k++) {
-            r->touched[tri[k]] = 1;
-            for (int c = 0; c < 3; c++) r->diff[3 * tri[k] + c] += (double)n[c] - r->face[3 * t + c];
+static int by_index(const void *a, const void *b) {
+    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* The normals of rest + disp minus the rest normals, at the vertices of the
+ * triangles that the `moved` vertices (disp non-zero there) belong to:
+ * out (V × 3, zero elsewhere and left so) gets them, and *touched lists
+ * those vertices in increasing order (their count returned).  The sums run
+ * over each vertex's triangles in increasing order, as a pass over all
+ * triangles would add them. */
+static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *moved, size_t n_moved, float *out) {
+    const uint32_t stamp = ++r->stamp;
+    size_t n = 0;
+    for (size_t i = 0; i < n_moved; i++)
+        for (uint32_t a = r->adj_start[moved[i]]; a < r->adj_start[moved[i] + 1]; a++) {
+            const uint32_t t = r->adj[a], *tri = r->idx + 3 * t;
+            if (r->tri_stamp[t] == stamp) continue;
+            r->tri_stamp[t] = stamp;
+            float p[3][3];
+            for (int k = 0; k < 3; k++)
+                for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
+            face_normal(p[0], p[1], p[2], r->moved_face + 3 * t);
+            for (int k = 0; k < 3; k++)
+                if (r->vert_stamp[tri[k]] != stamp) {
+                    r->vert_stamp[tri[k]] = stamp;
+                    r->touched[n++] = tri[k];
+                }
         }
-    }
-    for (size_t v = 0; v < r->V; v++) {
-        if (!r->touched[v]) continue;
-        double s[3];
+    qsort(r->touched, n, sizeof *r->touched, by_index);
+    for (size_t i = 0; i < n; i++) {
+        const uint32_t v = r->touched[i];
+        double diff[3] = {0, 0, 0}, s[3];
+        for (uint32_t a = r->adj_start[v]; a < r->adj_start[v + 1]; a++) {
+            const uint32_t t = r->adj[a];
+            if (r->tri_stamp[t] != stamp) continue;
+            for (int c = 0; c < 3; c++) diff[c] += (double)r->moved_face[3 * t + c] - r->face[3 * t + c];
+        }
         float u[3];
-        for (int c = 0; c < 3; c++) s[c] = r->sum[3 * v + c] + r->diff[3 * v + c], r->diff[3 * v + c] = 0;
+        for (int c = 0; c < 3; c++) s[c] = r->sum[3 * v + c] + diff[c];
         unit_of(s, u);
         for (int c = 0; c < 3; c++) out[3 * v + c] = u[c] - r->unit[3 * v + c];
-        r->touched[v] = 0;
     }
+    return n;
+}
+
+/* One target's V × 3 values as the writer takes them: dense where a sparse
+ * accessor would not pay, else the vertices that are non-zero. */
+typedef struct target_field {
+    float *dense;       /* V × 3, or NULL                */
+    uint32_t *indices;  /* count, increasing             */
+    float *values;      /* count × 3                     */
+    size_t count;
+} target_field;
+
+static void target_field_free(target_field *f) {
+    free(f->dense);
+    free(f->indices);
+    free(f->values);
+}
+
+static int nonzero_at(const float *x, uint32_t v) {
+    return x[3 * v] != 0 || x[3 * v + 1] != 0 || x[3 * v + 2] != 0;
+}
+
+/* Keep `all` (V × 3): the candidates (increasing; NULL: every vertex) where
+ * it is non-zero, or the whole array.  nz (V) is scratch, filled with the
+ * non-zero vertices; their count is returned in *n_nonzero.  0 or FG_ENOMEM. */
+static int target_field_take(const float *all, size_t V, const uint32_t *cand, size_t n_cand, uint32_t *nz,
+                             size_t *n_nonzero, target_field *f) {
+    size_t n = 0;
+    for (size_t i = 0; i < (cand ? n_cand : V); i++) {
+        uint32_t v = cand ? cand[i] : (uint32_t)i;
+        if (nonzero_at(all, v)) nz[n++] = v;
+    }
+    *n_nonzero = n;
+    if (!fg_gltf_sparse_pays(n, V)) {
+        if (!(f->dense = malloc(3 * V * sizeof *f->dense))) return FG_ENOMEM;
+        memcpy(f->dense, all, 3 * V * sizeof *f->dense);
+        return FG_OK;
+    }
+    f->indices = malloc(n * sizeof *f->indices);
+    f->values = malloc(3 * n * sizeof *f->values);
+    if (!f->indices || !f->values) return FG_ENOMEM;
+    f->count = n;
+    memcpy(f->indices, nz, n * sizeof *nz);
+    for (size_t k = 0; k < n; k++)
+        for (int c = 0; c < 3; c++) f->values[3 * k + c] = all[3 * nz[k] + c];
+    return FG_OK;
 }
 
 /* The export's targets, weights, names and normal deltas, all owned. */
 typedef struct split_targets {
     size_t count, frames;
-    float *displacements; /* K × 3V */
-    float *normal_deltas; /* K × 3V: normal of (rest + target) − rest normal */
+    target_field *pos;    /* K: the displacements                         */
+    target_field *nrm;    /* K: normal of (rest + target) − rest normal   */
     float *weights;       /* F × K, each in [0, 1] */
     char **names;         /* K: "<shape name>+" / "<shape name>-" */
-    const float **targets, **normals; /* K pointers into the arrays above */
+    /* What the scene points at: K each, into the fields above. */
+    const float **targets, **normals;
+    fg_gltf_sparse *sparse_targets, *sparse_normals;
 } split_targets;
 
 static void split_targets_free(split_targets *s) {
     for (size_t k = 0; s->names && k < s->count; k++) free(s->names[k]);
+    for (size_t k = 0; s->pos && k < s->count; k++) target_field_free(&s->pos[k]);
+    for (size_t k = 0; s->nrm && k < s->count; k++) target_field_free(&s->nrm[k]);
     free(s->names);
-    free(s->displacements);
-    free(s->normal_deltas);
+    free(s->pos);
+    free(s->nrm);
     free(s->weights);
     free(s->targets);
     free(s->normals);
+    free(s->sparse_targets);
+    free(s->sparse_normals);
     memset(s, 0, sizeof *s);
 }
 
@@ -184,19 +281,40 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
     else snprintf(buf, size, "shape%zu%s", p->shape, suffix);
 }
 
+/* Scratch for filling parts: one target's dense displacement and normal
+ * deltas (kept zero between targets), and vertex lists. */
+typedef struct part_scratch {
+    float *disp, *nrm;  /* V × 3 each */
+    uint32_t *moved, *nz; /* V each   */
+} part_scratch;
+
 /* Fill the target of part p: displacement, weight column, normal delta. */
-static void fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest,
-                      split_targets *s) {
-    const size_t D = m->dim, J = m->shape_count, K = s->count;
+static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
+                     split_targets *s) {
+    const size_t D = m->dim, J = m->shape_count, K = s->count, V = D / 3;
     const float *shape = m->shapes + p->shape * D;
-    float *disp = s->displacements + k * D;
-    for (size_t d = 0; d < D; d++) disp[d] = (float)(p->scale * shape[d]);
+    for (size_t d = 0; d < D; d++) x->disp[d] = (float)(p->scale * shape[d]);
     for (size_t f = 0; f < m->frames; f++) {
         double w = m->weights[f * J + p->shape] * (p->sign ? p->sign : 1);
         double part = w > 0 ? w / fabs(p->scale) : 0;
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
-    normal_deltas(rest, disp, s->normal_deltas + k * D);
+    size_t n_moved, n_nrm;
+    if (target_field_take(x->disp, V, NULL, 0, x->moved, &n_moved, &s->pos[k])) return FG_ENOMEM;
+    size_t n_touched = normal_deltas(rest, x->disp, x->moved, n_moved, x->nrm);
+    int rc = target_field_take(x->nrm, V, rest->touched, n_touched, x->nz, &n_nrm, &s->nrm[k]);
+    for (size_t i = 0; i < n_touched; i++)
+        for (int c = 0; c < 3; c++) x->nrm[3 * rest->touched[i] + c] = 0;
+    return rc;
+}
+
+/* What the scene reads of target k. */
+static void point_scene_at(split_targets *s, size_t k) {
+    const target_field *pf = &s->pos[k], *nf = &s->nrm[k];
+    s->targets[k] = pf->dense;
+    s->normals[k] = nf->dense;
+    s->sparse_targets[k] = (fg_gltf_sparse){pf->count, pf->indices, pf->values};
+    s->sparse_normals[k] = (fg_gltf_sparse){nf->count, nf->indices, nf->values};
 }
 
 static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_targets *s) {
@@ -206,17 +324,21 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     split_part *parts = malloc(K * sizeof *parts);
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
+    part_scratch x = {malloc(D * sizeof *x.disp), calloc(D, sizeof *x.nrm), malloc(D / 3 * sizeof *x.moved),
+                      malloc(D / 3 * sizeof *x.nz)};
     s->count = K;
     s->frames = F;
-    s->displacements = malloc(K * D * sizeof *s->displacements);
-    s->normal_deltas = calloc(K * D, sizeof *s->normal_deltas);
+    s->pos = calloc(K, sizeof *s->pos);
+    s->nrm = calloc(K, sizeof *s->nrm);
     s->weights = malloc(F * K * sizeof *s->weights);
     s->names = calloc(K, sizeof *s->names);
     s->targets = malloc(K * sizeof *s->targets);
     s->normals = malloc(K * sizeof *s->normals);
+    s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
+    s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!parts || !have_rest || !s->displacements || !s->normal_deltas ||
-        !s->weights || !s->names || !s->targets || !s->normals) {
+    if (!parts || !have_rest || !x.disp || !x.nrm || !x.moved || !x.nz || !s->pos || !s->nrm || !s->weights ||
+        !s->names || !s->targets || !s->normals || !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
     }
@@ -224,13 +346,18 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     for (size_t k = 0; k < K; k++) {
         char name[160];
         part_name(m, &parts[k], name, sizeof name);
-        if (!(s->names[k] = copy_string(name))) { rc = FG_ENOMEM; goto done; }
-        fill_part(m, &parts[k], k, &rest, s);
-        s->targets[k] = s->displacements + k * D;
-        s->normals[k] = s->normal_deltas + k * D;
+        if (!(s->names[k] = copy_string(name)) || fill_part(m, &parts[k], k, &rest, &x, s)) {
+            rc = FG_ENOMEM;
+            goto done;
+        }
+        point_scene_at(s, k);
     }
 done:
     free(parts);
+    free(x.disp);
+    free(x.nrm);
+    free(x.moved);
+    free(x.nz);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
     return rc;
@@ -324,6 +451,8 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
         s.target_count = t.count;
         s.targets = t.targets;
         s.target_normals = t.normals;
+        s.sparse_targets = t.sparse_targets;
+        s.sparse_normals = t.sparse_normals;
         s.weights = t.weights;
         s.target_names = (const char *const *)t.names;
         s.frames = motion->frames;

@@ -6,7 +6,104 @@
 
 #include "fg_gltf_export.h"
 
+#include <fg_gltf.h>
 #include <unistd.h>
+
+static unsigned char *slurp(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    CHECK(f);
+    fseek(f, 0, SEEK_END);
+    *n = (size_t)ftell(f);
+    fseek(f, 0, SEEK_SET);
+    unsigned char *d = malloc(*n ? *n : 1);
+    CHECK(d && fread(d, 1, *n, f) == *n);
+    fclose(f);
+    return d;
+}
+
+static void write_expect(const test_scene *s, const char *path) {
+    FILE *f = fopen(path, "w");
+    CHECK(f);
+    const size_t frames[] = {0, 1, 37, 100, 149};
+    float *pos = malloc(s->motion.dim * sizeof *pos);
+    fprintf(f, "{\"fps\": %.17g, \"frames\": %zu, \"targets\": [\"shape1+\", \"shape1-\", "
+               "\"shape2+\", \"shape2-\", \"shape3+\", \"shape3-\", \"shape4+\", \"shape4-\"], "
+               "\"positions\": {", s->motion.fps, s->motion.frames);
+    for (size_t i = 0; i < sizeof frames / sizeof *frames; i++) {
+        test_scene_positions(s, frames[i], pos);
+        fprintf(f, "%s\"%zu\": [", i ? ", " : "", frames[i]);
+        for (size_t d = 0; d < s->motion.dim; d++) fprintf(f, "%s%.9g", d ? "," : "", pos[d]);
+        fprintf(f, "]");
+    }
+    fprintf(f, "}}\n");
+    fclose(f);
+    free(pos);
+}
+
+/* Each bump cut to its cap (zero where under a quarter of its height), so
+ * every target moves a few vertices and is written sparse. */
+static void make_local(test_scene *s) {
+    const size_t D = s->motion.dim;
+    for (size_t j = 0; j < s->motion.shape_count; j++) {
+        float *sh = s->motion.shapes + j * D;
+        for (size_t v = 0; v < D / 3; v++) {
+            double l = sqrt((double)sh[3 * v] * sh[3 * v] + (double)sh[3 * v + 1] * sh[3 * v + 1] +
+                            (double)sh[3 * v + 2] * sh[3 * v + 2]);
+            if (l < 1.5) sh[3 * v] = sh[3 * v + 1] = sh[3 * v + 2] = 0;
+        }
+    }
+}
+
+/* The writer makes the same file of a target given dense or sparse: a
+ * local target (sparse in the file) and a dense one (dense in the file),
+ * each given both ways; a sparse target whose indices do not increase is
+ * refused. */
+static void check_sparse_input(const test_scene *local, const test_scene *s, const char *dir) {
+    const size_t V = s->mesh.vertex_count, D = 3 * V;
+    const float *dense[2] = {local->motion.shapes + 1 * D, s->motion.shapes + 2 * D};
+    uint32_t *idx[2];
+    float *val[2];
+    fg_gltf_sparse sp[2];
+    for (int k = 0; k < 2; k++) {
+        idx[k] = malloc(V * sizeof **idx);
+        val[k] = malloc(D * sizeof **val);
+        size_t n = 0;
+        for (size_t v = 0; v < V; v++)
+            if (dense[k][3 * v] != 0 || dense[k][3 * v + 1] != 0 || dense[k][3 * v + 2] != 0) {
+                idx[k][n] = (uint32_t)v;
+                memcpy(val[k] + 3 * n++, dense[k] + 3 * v, 3 * sizeof(float));
+            }
+        sp[k] = (fg_gltf_sparse){n, idx[k], val[k]};
+    }
+    CHECK(fg_gltf_sparse_pays(sp[0].count, V) && !fg_gltf_sparse_pays(sp[1].count, V));
+    const float w[2 * 3] = {0, 0, 0.5f, 0.25f, 1, 1};
+    fg_gltf_scene sc = {.name = "sparse", .vertex_count = V, .positions = s->mesh.positions,
+                        .normals = s->mesh.normals, .triangle_count = s->mesh.triangle_count,
+                        .indices = s->mesh.indices, .target_count = 2, .targets = dense,
+                        .target_normals = dense, .frames = 3, .fps = 30, .weights = w};
+    char a[1024], b[1024], err[512];
+    snprintf(a, sizeof a, "%s/given_dense.glb", dir);
+    snprintf(b, sizeof b, "%s/given_sparse.glb", dir);
+    CHECK(fg_gltf_write(&sc, a, 1, err, sizeof err) == 0);
+    sc.targets = NULL;
+    sc.target_normals = NULL;
+    sc.sparse_targets = sp;
+    sc.sparse_normals = sp;
+    CHECK(fg_gltf_write(&sc, b, 1, err, sizeof err) == 0);
+    size_t na, nb;
+    unsigned char *da = slurp(a, &na), *db = slurp(b, &nb);
+    CHECK(na == nb && memcmp(da, db, na) == 0);
+    free(da);
+    free(db);
+    idx[0][1] = idx[0][0];
+    CHECK(fg_gltf_write(&sc, b, 1, err, sizeof err) == FG_EINVAL);
+    CHECK(strstr(err, "targets[0]: sparse index 1") != NULL);
+    idx[0][1] = idx[0][0] + 1;
+    val[0][4] = NAN;
+    CHECK(fg_gltf_write(&sc, b, 1, err, sizeof err) == FG_EINVAL);
+    CHECK(strstr(err, "not finite") != NULL);
+    for (int k = 0; k < 2; k++) free(idx[k]), free(val[k]);
+}
 
 int main(int argc, char **argv) {
     if (argc < 2) { fprintf(stderr, "usage: %s DIR\n", argv[0]); return 2; }
@@ -24,22 +121,20 @@ int main(int argc, char **argv) {
     CHECK(fg_gltf_export_target_count(&s.motion) == 8);
 
     snprintf(path, sizeof path, "%s/expect.json", dir);
-    FILE *f = fopen(path, "w");
-    CHECK(f);
-    const size_t frames[] = {0, 1, 37, 100, 149};
-    float *pos = malloc(s.motion.dim * sizeof *pos);
-    fprintf(f, "{\"fps\": %.17g, \"frames\": %zu, \"targets\": [\"shape1+\", \"shape1-\", "
-               "\"shape2+\", \"shape2-\", \"shape3+\", \"shape3-\", \"shape4+\", \"shape4-\"], "
-               "\"positions\": {", s.motion.fps, s.motion.frames);
-    for (size_t i = 0; i < sizeof frames / sizeof *frames; i++) {
-        test_scene_positions(&s, frames[i], pos);
-        fprintf(f, "%s\"%zu\": [", i ? ", " : "", frames[i]);
-        for (size_t d = 0; d < s.motion.dim; d++) fprintf(f, "%s%.9g", d ? "," : "", pos[d]);
-        fprintf(f, "]");
-    }
-    fprintf(f, "}}\n");
-    fclose(f);
-    free(pos);
+    write_expect(&s, path);
+
+    /* Local bumps: sparse targets, and the writer's sparse input. */
+    test_scene local;
+    test_scene_make(&local, 12, 16, 5, 150, 100.0);
+    make_local(&local);
+    check_sparse_input(&local, &s, dir);
+    o.binary = 1;
+    snprintf(path, sizeof path, "%s/local.glb", dir);
+    CHECK(fg_gltf_export(&local.mesh, &local.motion, path, &o, err, sizeof err) == FG_OK);
+    snprintf(path, sizeof path, "%s/expect_local.json", dir);
+    write_expect(&local, path);
+    test_scene_free(&local);
+    o.binary = 0;
 
     /* Errors name the problem and write nothing. */
     snprintf(path, sizeof path, "%s/bad.glb", dir);

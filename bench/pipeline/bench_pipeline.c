@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -34,6 +35,10 @@ static double now_ms(void) {
     return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
+/* CPU ms (user + system) of the last timed_run's process and its children:
+ * on a machine shared with other work, steadier than wall time. */
+static double last_cpu_ms;
+
 /* Run argv to completion with stdout/stderr to /dev/null; wall ms, or -1. */
 static double timed_run(char *const argv[]) {
     posix_spawn_file_actions_t fa;
@@ -46,8 +51,11 @@ static double timed_run(char *const argv[]) {
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) return -1;
     int st;
-    if (waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) return -1;
-    return now_ms() - t0;
+    struct rusage ru;
+    if (wait4(pid, &st, 0, &ru) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0) return -1;
+    double wall = now_ms() - t0;
+    last_cpu_ms = (ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) * 1e3 + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e3;
+    return wall;
 }
 
 static const char *const lines[] = {
@@ -71,18 +79,20 @@ static const char *const lines[] = {
 #define LINE_COUNT (sizeof lines / sizeof *lines)
 
 static int run_pipeline(const char *runner, const char *graph, const char *cache, const char *out,
-                        const char *text, double *ms) {
+                        const char *text, double *ms, double *cpu) {
     char set[512];
     snprintf(set, sizeof set, "speech.text=%s", text);
     char *argv[] = {(char *)runner, "run", (char *)graph, "--quiet", "--out", (char *)out,
                     "--cache-dir", (char *)cache, "--set", set, "--skip", "video", NULL};
     *ms = timed_run(argv);
+    if (cpu) *cpu = last_cpu_ms;
     return *ms < 0 ? -1 : 0;
 }
 
-static int run_espeak(const char *text, const char *wav, double *ms) {
+static int run_espeak(const char *text, const char *wav, double *ms, double *cpu) {
     char *argv[] = {"espeak-ng", "-w", (char *)wav, (char *)text, NULL};
     *ms = timed_run(argv);
+    *cpu = last_cpu_ms;
     return *ms < 0 ? -1 : 0;
 }
 
@@ -109,14 +119,15 @@ int main(int argc, char **argv) {
 
     double ms;
     for (size_t i = 0; i < 2; i++) /* warm: the database, the head, earlier lines */
-        if (run_pipeline(runner, graph, cache, out, lines[i], &ms)) {
+        if (run_pipeline(runner, graph, cache, out, lines[i], &ms, NULL)) {
             fprintf(stderr, "bench_pipeline: %s run %s failed (see /tmp/bench_pipeline.err)\n", runner, graph);
             return 1;
         }
     double *fg = malloc(runs * sizeof *fg), *es = malloc(runs * sizeof *es);
+    double *fg_cpu = malloc(runs * sizeof *fg_cpu), *es_cpu = malloc(runs * sizeof *es_cpu);
     for (int r = 0; r < runs; r++) {
         const char *text = lines[2 + r];
-        if (run_espeak(text, wav, &es[r]) || run_pipeline(runner, graph, cache, out, text, &fg[r])) {
+        if (run_espeak(text, wav, &es[r], &es_cpu[r]) || run_pipeline(runner, graph, cache, out, text, &fg[r], &fg_cpu[r])) {
             fprintf(stderr, "bench_pipeline: run %d failed (see /tmp/bench_pipeline.err)\n", r);
             return 1;
         }
@@ -124,8 +135,13 @@ int main(int argc, char **argv) {
     double mf = bench_median(fg, runs), me = bench_median(es, runs);
     printf("pipeline: text -> glTF + WAV, new line, warm cache: median %.1f ms; espeak-ng -w: "
            "median %.1f ms; ratio %.2f (target <= 1.5) over %d lines\n", mf, me, mf / me, runs);
+    double cf = bench_median(fg_cpu, runs), ce = bench_median(es_cpu, runs);
+    printf("pipeline: CPU time (user + system, with child processes): median %.1f ms; espeak-ng -w: "
+           "median %.1f ms; ratio %.2f\n", cf, ce, cf / ce);
     free(fg);
     free(es);
+    free(fg_cpu);
+    free(es_cpu);
 
     if (video) {
         /* About 10 s of speech; the video at its default 30 fps. */
@@ -136,7 +152,7 @@ int main(int argc, char **argv) {
         snprintf(set, sizeof set, "speech.text=%s", text);
         char *va[] = {runner, "run", (char *)graph, "--quiet", "--out", out, "--cache-dir", (char *)cache,
                       "--set", set, NULL};
-        if (run_pipeline(runner, graph, cache, out, text, &ms)) return 1; /* all but the video */
+        if (run_pipeline(runner, graph, cache, out, text, &ms, NULL)) return 1; /* all but the video */
         double t = timed_run(va);
         if (t < 0) {
             fprintf(stderr, "bench_pipeline: the video run failed (see /tmp/bench_pipeline.err)\n");

@@ -20,7 +20,10 @@
  * or a file changed (or gone, or now present), is a miss, and the caller
  * recomputes and overwrites.  A hit refreshes the file's mtime, which is what eviction
  * goes by: after a run that wrote files, the least recently used ones are
- * removed until the directory fits its budget.
+ * removed until the directory fits its budget.  The directory's total is
+ * kept in a note (.usage) so that a run adding a little stats no entry: it
+ * is scanned when the note says the budget is reached, is missing or
+ * damaged, or is an hour old.
  */
 #ifndef FG_NODE_CACHE_H
 #define FG_NODE_CACHE_H
@@ -71,7 +74,8 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
 uint64_t fg_node_cache_written(const fg_node_cache *c);
 /* Remove least recently used files until the directory holds at most the
  * budget, and temporary files abandoned more than an hour ago.  Returns
- * the bytes the directory holds afterwards. */
+ * the bytes the directory holds afterwards (the note's estimate when no
+ * scan was needed). */
 uint64_t fg_node_cache_evict(fg_node_cache *c);
 
 /* The runner's defaults: <fg_host_cache_dir_path()>/nodes (malloc'ed),

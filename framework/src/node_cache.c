@@ -290,14 +290,59 @@ static int is_tmp_name(const char *s) {
     return 1;
 }
 
+/* The directory's total as the last evict left it, and when the last full
+ * scan was, kept in a note beside the entries: a run that adds less than
+ * the budget has left then skips the scan (a stat of every entry, which
+ * grows with the cache).  The note is an estimate (concurrent runners may
+ * each add to the same old total, an overwritten entry counts twice), so
+ * the directory is scanned again, and the note corrected, when it is
+ * missing or damaged, when the estimate reaches the budget, and an hour
+ * after the last scan (which also clears abandoned temporary files). */
+#define USAGE_NOTE ".usage"
+#define USAGE_NOTE_BYTES 42 /* "%020llu %020llu\n" */
+#define RESCAN_SECONDS 3600
+
+static int read_usage(const fg_node_cache *c, uint64_t *total, uint64_t *scanned) {
+    char *path = fg_strfmt("%s/" USAGE_NOTE, c->dir), buf[USAGE_NOTE_BYTES + 1];
+    int fd = path ? open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC) : -1;
+    free(path);
+    if (fd < 0) return -1;
+    ssize_t n = read(fd, buf, sizeof buf);
+    close(fd);
+    if (n != USAGE_NOTE_BYTES || buf[20] != ' ' || buf[41] != '\n') return -1;
+    for (int i = 0; i < 41; i++)
+        if (i != 20 && !isdigit((unsigned char)buf[i])) return -1;
+    buf[20] = buf[41] = 0;
+    *total = strtoull(buf, NULL, 10);
+    *scanned = strtoull(buf + 21, NULL, 10);
+    return 0;
+}
+
+/* Best effort: without the note the next evict scans. */
+static void write_usage(const fg_node_cache *c, uint64_t total, uint64_t scanned) {
+    char *path = fg_strfmt("%s/" USAGE_NOTE, c->dir), buf[USAGE_NOTE_BYTES + 1];
+    int fd = path ? open(path, O_WRONLY | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644) : -1;
+    free(path);
+    if (fd < 0) return;
+    snprintf(buf, sizeof buf, "%020llu %020llu\n", (unsigned long long)total, (unsigned long long)scanned);
+    if (pwrite(fd, buf, USAGE_NOTE_BYTES, 0) != USAGE_NOTE_BYTES) { /* a torn note reads as damaged */ }
+    close(fd);
+}
+
 uint64_t fg_node_cache_evict(fg_node_cache *c) {
+    uint64_t written = c->written, noted, scanned;
     c->written = 0;
+    time_t now = time(NULL);
+    if (read_usage(c, &noted, &scanned) == 0 && scanned <= (uint64_t)now && (uint64_t)now - scanned < RESCAN_SECONDS &&
+        noted <= c->max_bytes && written <= c->max_bytes - noted) {
+        write_usage(c, noted + written, scanned);
+        return noted + written;
+    }
     DIR *d = opendir(c->dir);
     if (!d) return 0;
     file_info *files = NULL;
     size_t count = 0, cap = 0;
     uint64_t total = 0;
-    time_t now = time(NULL);
     struct dirent *e;
     while ((e = readdir(d))) {
         int entry = is_entry_name(e->d_name), tmp = !entry && is_tmp_name(e->d_name);
@@ -338,6 +383,7 @@ uint64_t fg_node_cache_evict(fg_node_cache *c) {
     }
     for (size_t i = 0; i < count; i++) free(files[i].name);
     free(files);
+    write_usage(c, total, (uint64_t)now);
     return total;
 }
 

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "fg_buffer.h"
@@ -613,10 +614,64 @@ static void test_sizes(void) {
     free(d);
 }
 
+static void write_note(const char *path, unsigned long long total, unsigned long long scanned) {
+    FILE *f = fopen(path, "w");
+    CHECK(f);
+    fprintf(f, "%020llu %020llu\n", total, scanned);
+    fclose(f);
+}
+
+/* Eviction keeps the directory's total in a note, so a run that adds a
+ * little does not stat every entry: the note is trusted while the budget
+ * holds and its scan is recent; a note that says the budget is reached, a
+ * damaged one and an old one make a full scan, which corrects it. */
+static void test_usage_note(void) {
+    const char *dir = "node-cache-usage/nodes", *note = "node-cache-usage/nodes/.usage";
+    system("rm -rf node-cache-usage");
+    fg_buffer *outs[2] = {make(FG_TYPE_MOTION, 1), make(FG_TYPE_TEXT, 1)};
+    fg_node_warnings w = {0};
+    fg_file_deps wd = {0};
+    char why[256];
+    fg_node_cache *c = fg_node_cache_new(dir, (uint64_t)1 << 30);
+    CHECK(fg_node_cache_store(c, 1, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    char *p1 = entry(dir, 1);
+    const uint64_t size = (uint64_t)file_size(p1);
+    CHECK(fg_node_cache_evict(c) == size); /* no note yet: a scan */
+    CHECK(file_size(note) == 42);
+    /* A recent note is trusted: its total plus what was written. */
+    write_note(note, 1000, (unsigned long long)time(NULL));
+    CHECK(fg_node_cache_store(c, 2, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    CHECK(fg_node_cache_evict(c) == 1000 + size);
+    /* An old scan, a damaged note, a total over the budget: scanned again. */
+    const unsigned long long old = (unsigned long long)time(NULL) - 7200;
+    write_note(note, 1000, old);
+    CHECK(fg_node_cache_store(c, 3, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    CHECK(fg_node_cache_evict(c) == 3 * size);
+    FILE *f = fopen(note, "w");
+    fputs("garbage\n", f);
+    fclose(f);
+    CHECK(fg_node_cache_store(c, 4, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    CHECK(fg_node_cache_evict(c) == 4 * size);
+    fg_node_cache_free(c);
+    c = fg_node_cache_new(dir, 3 * size);
+    write_note(note, 0, (unsigned long long)time(NULL)); /* says empty; holds 4 */
+    CHECK(fg_node_cache_store(c, 1, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    CHECK(fg_node_cache_evict(c) == size); /* trusted: 0 + one entry */
+    write_note(note, 3 * size, (unsigned long long)time(NULL));
+    CHECK(fg_node_cache_store(c, 1, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    CHECK(fg_node_cache_evict(c) == 3 * size); /* over the budget: scanned, one evicted */
+    fg_node_cache_free(c);
+    free(p1);
+    fg_buffer_free(outs[0]);
+    fg_buffer_free(outs[1]);
+    system("rm -rf node-cache-usage");
+}
+
 int main(void) {
     test_round_trips();
     test_checked_content();
     test_directory();
+    test_usage_note();
     test_sizes();
     TEST_DONE();
 }

@@ -26,5 +26,7 @@ install(TARGETS facegraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 add_library(fg_batch STATIC
   src/batch_manifest.c src/batch_row.c src/batch_record.c src/batch_run.c)
-target_link_libraries(fg_batch PUBLIC fg_framework PkgConfig::LIBCRYPTO)
+# A worker hashes a row's outputs on a second thread while the next row runs.
+find_package(Threads REQUIRED)
+target_link_libraries(fg_batch PUBLIC fg_framework PkgConfig::LIBCRYPTO Threads::Threads)
 target_link_libraries(facegraph PRIVATE fg_batch)

@@ -36,7 +36,9 @@ typedef struct fg_batch_record {
     double build_ms;       /* building (and validating) its plan         */
     double eval_ms;        /* evaluating the graph                       */
     double cpu_ms;         /* the CPU time that took (with children)     */
-    double overhead_ms;    /* the batch's own: hashing, the record       */
+    double overhead_ms;    /* the batch's own besides hashing            */
+    double hash_ms;        /* hashing the outputs, writing the record    */
+    double hash_cpu_ms;    /* the CPU time that took (its own thread)    */
     long worker;           /* pid                                        */
 } fg_batch_record;
 

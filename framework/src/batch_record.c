@@ -173,6 +173,8 @@ static cJSON *record_json(const fg_batch_record *rec) {
     cJSON_AddNumberToObject(o, "eval_ms", rec->eval_ms);
     cJSON_AddNumberToObject(o, "cpu_ms", rec->cpu_ms);
     cJSON_AddNumberToObject(o, "overhead_ms", rec->overhead_ms);
+    cJSON_AddNumberToObject(o, "hash_ms", rec->hash_ms);
+    cJSON_AddNumberToObject(o, "hash_cpu_ms", rec->hash_cpu_ms);
     cJSON_AddNumberToObject(o, "worker", (double)rec->worker);
     return o;
 }
@@ -281,6 +283,8 @@ int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *
     rec->eval_ms = num_of(o, "eval_ms");
     rec->cpu_ms = num_of(o, "cpu_ms");
     rec->overhead_ms = num_of(o, "overhead_ms");
+    rec->hash_ms = num_of(o, "hash_ms");
+    rec->hash_cpu_ms = num_of(o, "hash_cpu_ms");
     rec->worker = (long)num_of(o, "worker");
     const cJSON *outs = cJSON_GetObjectItemCaseSensitive(o, "outputs"), *f;
     size_t n = cJSON_IsArray(outs) ? (size_t)cJSON_GetArraySize(outs) : 0;

@@ -16,8 +16,10 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
+#include <pthread.h>
 #include <sched.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -345,15 +347,171 @@ static const char *failed_node(const fg_runtime *rt) {
     return NULL;
 }
 
-/* Run one row and leave its record.  The reply's status word. */
-static const char *worker_row(batch_ctx *c, fg_runtime *rt, fg_batch_row *row, fg_batch_record *rec) {
+/* ---- the worker's finisher ------------------------------------------- */
+
+/* A row whose graph has run, waiting for its outputs to be hashed and its
+ * record written.  That is done by a second thread while the next row
+ * evaluates: hashing a row's few MB of outputs costs a few percent of the
+ * row, and reading them back right after writing them needs no core the
+ * graph is using. */
+typedef struct finish_job {
+    long idx;
+    fg_batch_record rec;
+    char *out_dir; /* the outputs to hash; NULL when the row failed */
+} finish_job;
+
+typedef struct finisher {
+    batch_ctx *c;
+    pthread_t thread;
+    clockid_t cpu_clock;
+    pthread_mutex_t lock;
+    pthread_cond_t changed;
+    finish_job job;
+    int has_job, closing;
+    char hold_id[160]; /* fault injection for the tests, see finisher_start */
+    long hold_ms;
+} finisher;
+
+/* One reply line, in one write(): the two threads' lines never mix. */
+static void send_reply(const char *fmt, ...) {
+    char line[256];
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    if (n <= 0 || (size_t)n >= sizeof line) return;
+    for (int off = 0; off < n;) {
+        ssize_t k = write(RESULT_FD, line + off, (size_t)(n - off));
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) return; /* the parent is gone */
+        off += (int)k;
+    }
+}
+
+static double thread_cpu_s(clockid_t clock) {
+    struct timespec ts;
+    if (clock_gettime(clock, &ts)) return 0;
+    return ts.tv_sec + ts.tv_nsec / 1e9;
+}
+
+/* Hash the row's outputs, write its record, send the final reply. */
+static void finish_row(finisher *f, finish_job *job) {
+    batch_ctx *c = f->c;
+    fg_batch_record *rec = &job->rec;
+    fg_batch_row *row = &c->m.rows[job->idx];
+    double t0 = now_s(), c0 = thread_cpu_s(f->cpu_clock);
+    if (f->hold_ms > 0 && row->id && strcmp(row->id, f->hold_id) == 0)
+        nanosleep(&(struct timespec){f->hold_ms / 1000, (f->hold_ms % 1000) * 1000000}, NULL);
+    char *why = NULL;
+    if (job->out_dir && fg_batch_collect_outputs(job->out_dir, rec, &why)) {
+        free(rec->reason);
+        rec->reason = fg_strdup("runtime");
+        fg_batch_row_fail(&c->m, row, NULL, "%s", why);
+    } else if (job->out_dir) {
+        rec->done = 1;
+    }
+    free(why);
+    why = NULL;
+    if (!rec->done && !rec->error) rec->error = fg_strdup(row->error);
+    rec->finished = wall_s();
+    rec->hash_ms = (now_s() - t0) * 1000;
+    rec->hash_cpu_ms = (thread_cpu_s(f->cpu_clock) - c0) * 1000;
+    const char *status = rec->done ? "done" : "failed";
+    if (fg_batch_record_write(c->out_root, rec, &why)) {
+        fprintf(stderr, "facegraph batch: %s\n", why);
+        free(why);
+        status = "failed";
+    }
+    rec->hash_ms = (now_s() - t0) * 1000;
+    rec->hash_cpu_ms = (thread_cpu_s(f->cpu_clock) - c0) * 1000;
+    send_reply("%ld %s %.3f %.3f %.3f %.3f %.3f %s\n", job->idx, status, rec->build_ms, rec->eval_ms, rec->cpu_ms,
+               rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
+}
+
+static void *finisher_main(void *arg) {
+    finisher *f = arg;
+    pthread_mutex_lock(&f->lock);
+    for (;;) {
+        while (!f->has_job && !f->closing) pthread_cond_wait(&f->changed, &f->lock);
+        if (!f->has_job) break;
+        pthread_mutex_unlock(&f->lock);
+        finish_row(f, &f->job);
+        fg_batch_record_free(&f->job.rec);
+        free(f->job.out_dir);
+        pthread_mutex_lock(&f->lock);
+        f->has_job = 0; /* only now: the parent holds one finishing row per worker */
+        pthread_cond_broadcast(&f->changed);
+    }
+    pthread_mutex_unlock(&f->lock);
+    return NULL;
+}
+
+static int finisher_start(finisher *f, batch_ctx *c) {
+    memset(f, 0, sizeof *f);
+    f->c = c;
+    /* FACEGRAPH_BATCH_TEST_HOLD=ID:MS holds row ID for MS ms between its
+     * evaluation and its hashing, so the tests can kill or crash a worker
+     * with a row in that state. */
+    const char *hold = getenv("FACEGRAPH_BATCH_TEST_HOLD"), *colon = hold ? strrchr(hold, ':') : NULL;
+    if (colon && (size_t)(colon - hold) < sizeof f->hold_id && parse_long(colon + 1, 0, 600000, &f->hold_ms) == 0)
+        memcpy(f->hold_id, hold, (size_t)(colon - hold));
+    else
+        f->hold_ms = 0;
+    pthread_mutex_init(&f->lock, NULL);
+    pthread_cond_init(&f->changed, NULL);
+    sigset_t all, old;
+    sigfillset(&all);
+    pthread_sigmask(SIG_BLOCK, &all, &old); /* signals go to the main thread */
+    int rc = pthread_create(&f->thread, NULL, finisher_main, f);
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
+    if (rc) {
+        fprintf(stderr, "facegraph batch: cannot start the worker's finishing thread: %s\n", strerror(rc));
+        pthread_cond_destroy(&f->changed);
+        pthread_mutex_destroy(&f->lock);
+        return -1;
+    }
+    if (pthread_getcpuclockid(f->thread, &f->cpu_clock)) f->cpu_clock = CLOCK_THREAD_CPUTIME_ID;
+    return 0;
+}
+
+/* Wait until the finisher is free, then give it the job (owned from now). */
+static void finisher_hand(finisher *f, finish_job *job) {
+    pthread_mutex_lock(&f->lock);
+    while (f->has_job) pthread_cond_wait(&f->changed, &f->lock);
+    f->job = *job;
+    f->has_job = 1;
+    pthread_cond_broadcast(&f->changed);
+    pthread_mutex_unlock(&f->lock);
+}
+
+/* The finisher's CPU seconds so far: taken out of a row's evaluation. */
+static double finisher_cpu_s(const finisher *f) { return thread_cpu_s(f->cpu_clock); }
+
+/* Finish the row it holds, then stop. */
+static void finisher_stop(finisher *f) {
+    pthread_mutex_lock(&f->lock);
+    f->closing = 1;
+    pthread_cond_broadcast(&f->changed);
+    pthread_mutex_unlock(&f->lock);
+    pthread_join(f->thread, NULL);
+    pthread_cond_destroy(&f->changed);
+    pthread_mutex_destroy(&f->lock);
+}
+
+/* ---- the worker's rows ------------------------------------------------- */
+
+/* Build and evaluate one row, then hand it to the finisher.  0, or -1
+ * when interrupted (no record: the row is redone). */
+static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
+    fg_batch_row *row = &c->m.rows[idx];
     double t0 = now_s();
+    finish_job job = {.idx = idx};
+    fg_batch_record *rec = &job.rec;
     rec->id = fg_strdup(row->id);
     rec->row = row->index + 1;
     rec->started = wall_s();
     rec->worker = (long)getpid();
     fg_batch_row_plan rp;
-    char *why = NULL;
     int built = fg_batch_row_build(&c->t, c->r, &c->m, row, c->out_root, &rp);
     rec->build_ms = (now_s() - t0) * 1000;
     if (built) {
@@ -366,68 +524,61 @@ static const char *worker_row(batch_ctx *c, fg_runtime *rt, fg_batch_row *row, f
         fg_runtime_set_log(rt, worker_on_log, &wl);
         fg_runtime_set_log_level(rt, FG_LOG_WARN);
         fg_diags d = {0};
-        double e0 = now_s(), c0 = cpu_s();
+        double e0 = now_s(), c0 = cpu_s(), h0 = finisher_cpu_s(f);
         int rc = fg_runtime_evaluate(rt, rp.plan, &d);
         rec->eval_ms = (now_s() - e0) * 1000;
-        rec->cpu_ms = (cpu_s() - c0) * 1000;
+        /* The process's CPU, less what the finisher spent meanwhile on
+         * the previous row. */
+        rec->cpu_ms = (cpu_s() - c0 - (finisher_cpu_s(f) - h0)) * 1000;
         if (fg_cancel_requested) {
             fg_diags_free(&d);
             fg_batch_row_plan_free(&rp);
-            return NULL; /* interrupted: no record, the row is redone */
+            fg_batch_record_free(rec);
+            return -1;
         }
         if (rc) {
             rec->reason = fg_strdup("runtime");
             fg_batch_row_fail(&c->m, row, cell_of_node(c, row, failed_node(rt)), "%s",
                               d.count ? d.items[0].msg : "the graph failed");
-        } else if (fg_batch_collect_outputs(rp.out_dir, rec, &why)) {
-            rec->reason = fg_strdup("runtime");
-            fg_batch_row_fail(&c->m, row, NULL, "%s", why);
         } else {
-            rec->done = 1;
+            /* Every output is in place: the runtime renamed each one as
+             * its node finished. */
+            job.out_dir = rp.out_dir;
+            rp.out_dir = NULL;
         }
         fg_diags_free(&d);
         fg_batch_row_plan_free(&rp);
     }
-    if (!rec->done) rec->error = fg_strdup(row->error);
-    rec->finished = wall_s();
-    rec->overhead_ms = (now_s() - t0) * 1000 - rec->build_ms - rec->eval_ms; /* the record's own write aside */
-    free(why);
-    if (fg_batch_record_write(c->out_root, rec, &why)) {
-        fprintf(stderr, "facegraph batch: %s\n", why);
-        free(why);
-        return "failed";
-    }
-    rec->overhead_ms = (now_s() - t0) * 1000 - rec->build_ms - rec->eval_ms;
-    return rec->done ? "done" : "failed";
+    if (!job.out_dir) rec->error = fg_strdup(row->error);
+    double build_ms = rec->build_ms, eval_ms = rec->eval_ms;
+    rec->overhead_ms = (now_s() - t0) * 1000 - build_ms - eval_ms;
+    finisher_hand(f, &job); /* the record is the finisher's from here */
+    /* This thread's own time besides the graph, with any wait for the
+     * finisher: in the reply that frees this worker for its next row.
+     * The finisher's reply says how the row ended. */
+    send_reply("%ld evaluated %.3f\n", idx, (now_s() - t0) * 1000 - build_ms - eval_ms);
+    return 0;
 }
 
-/* Rows by index on stdin, one reply a line on RESULT_FD:
- * "INDEX STATUS BUILD_MS EVAL_MS OVERHEAD_MS CPU_MS REASON". */
+/* Rows by index on stdin.  Two replies a row on RESULT_FD: "INDEX
+ * evaluated OVERHEAD_MS" once its graph has run (send the next row), then
+ * "INDEX STATUS BUILD_MS EVAL_MS CPU_MS HASH_MS HASH_CPU_MS REASON" once
+ * its record is written. */
 static int worker_main(batch_ctx *c) {
     fg_host_install_sigint();
     fg_runtime *rt = NULL;
-    if (open_runtime(c, &rt)) {
+    finisher f;
+    if (open_runtime(c, &rt) || finisher_start(&f, c)) {
         fg_runtime_free(rt);
         return FG_EXIT_RUNTIME;
     }
-    FILE *replies = fdopen(RESULT_FD, "w");
     char line[64];
-    while (replies && fgets(line, sizeof line, stdin)) {
+    while (fgets(line, sizeof line, stdin)) {
         long idx;
         line[strcspn(line, "\n")] = 0;
-        if (parse_long(line, 0, (long)c->m.count - 1, &idx)) break;
-        fg_batch_record rec = {0};
-        const char *status = worker_row(c, rt, &c->m.rows[idx], &rec);
-        if (!status) {
-            fg_batch_record_free(&rec);
-            break;
-        }
-        fprintf(replies, "%ld %s %.3f %.3f %.3f %.3f %s\n", idx, status, rec.build_ms, rec.eval_ms, rec.overhead_ms,
-                rec.cpu_ms, rec.reason ? rec.reason : "-");
-        fflush(replies);
-        fg_batch_record_free(&rec);
+        if (parse_long(line, 0, (long)c->m.count - 1, &idx) || worker_row(c, rt, &f, idx)) break;
     }
-    if (replies) fclose(replies);
+    finisher_stop(&f);
     fg_runtime_free(rt);
     return fg_cancel_requested ? 128 + SIGINT : FG_EXIT_OK;
 }
@@ -438,7 +589,8 @@ typedef struct worker {
     pid_t pid;
     int to_fd;     /* its stdin                          */
     FILE *from;    /* its replies                        */
-    long row;      /* the row it holds, or -1            */
+    long row;      /* the row it evaluates, or -1        */
+    long finishing; /* the row it hashes and records, or -1 */
 } worker;
 
 static volatile sig_atomic_t stop_signal;
@@ -485,7 +637,7 @@ static int spawn_worker(int argc, char **argv, worker *w) {
     w->pid = pid;
     w->to_fd = to[1];
     w->from = fdopen(from[0], "r");
-    w->row = -1;
+    w->row = w->finishing = -1;
     return w->from ? 0 : -1;
 }
 
@@ -515,7 +667,7 @@ enum { ROW_OTHER_SHARD, ROW_QUEUED, ROW_SKIPPED, ROW_DONE, ROW_FAILED };
 typedef struct batch_tally {
     size_t selected, done, skipped, failed;
     size_t invalid, runtime, crashed;
-    double build_ms, eval_ms, overhead_ms, cpu_ms, validate_ms, resume_ms;
+    double build_ms, eval_ms, overhead_ms, cpu_ms, hash_ms, hash_cpu_ms, validate_ms, resume_ms;
     int *state;        /* per row */
     char **reason;     /* per row: failed */
     double *row_ms;    /* per row: eval   */
@@ -568,13 +720,14 @@ static void print_failure(progress *p, const char *msg) {
     fprintf(stderr, "%s\n", msg);
 }
 
-/* The record of a row whose worker died with it. */
-static void record_crash(batch_ctx *c, batch_tally *t, progress *p, size_t row, int status) {
+/* The record of a row whose worker died with it (running it, or a second
+ * time while finishing it). */
+static void record_crash(batch_ctx *c, batch_tally *t, progress *p, size_t row, int status, const char *doing) {
     fg_batch_row *r = &c->m.rows[row];
     char sig[64];
     if (WIFSIGNALED(status)) snprintf(sig, sizeof sig, "crashed with %s", fg_signal_name(WTERMSIG(status)));
     else snprintf(sig, sizeof sig, "exited with status %d", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
-    fg_batch_row_fail(&c->m, r, NULL, "the worker running the row %s (the other rows go on)", sig);
+    fg_batch_row_fail(&c->m, r, NULL, "the worker %s the row %s (the other rows go on)", doing, sig);
     fg_batch_record rec = {.id = r->id, .row = row + 1, .reason = "crashed", .error = r->error,
                            .key = fg_batch_row_key(&c->t, &c->m, r), .started = wall_s(), .finished = wall_s()};
     char *why = NULL;
@@ -588,28 +741,36 @@ static void record_crash(batch_ctx *c, batch_tally *t, progress *p, size_t row, 
     print_failure(p, r->error);
 }
 
-/* A worker's reply: tally it, print a failure. */
-static void take_reply(batch_ctx *c, batch_tally *t, progress *p, const char *line) {
-    long idx;
+enum { REPLY_BAD, REPLY_EVALUATED, REPLY_FINAL };
+
+/* A worker's reply: tally it, print a failure.  *idx gets its row. */
+static int take_reply(batch_ctx *c, batch_tally *t, progress *p, const char *line, long *idx) {
     char status[16], reason[32];
-    double build_ms, eval_ms, overhead_ms, cpu_ms;
-    if (sscanf(line, "%ld %15s %lf %lf %lf %lf %31s", &idx, status, &build_ms, &eval_ms, &overhead_ms, &cpu_ms,
-               reason) != 7 ||
-        idx < 0 || (size_t)idx >= c->m.count)
-        return;
+    double build_ms, eval_ms, cpu_ms, hash_ms, hash_cpu_ms, overhead_ms;
+    if (sscanf(line, "%ld %15s", idx, status) != 2 || *idx < 0 || (size_t)*idx >= c->m.count) return REPLY_BAD;
+    if (strcmp(status, "evaluated") == 0) {
+        if (sscanf(line, "%*d %*s %lf", &overhead_ms) != 1) return REPLY_BAD;
+        t->overhead_ms += overhead_ms;
+        return REPLY_EVALUATED;
+    }
+    if (sscanf(line, "%*d %*s %lf %lf %lf %lf %lf %31s", &build_ms, &eval_ms, &cpu_ms, &hash_ms, &hash_cpu_ms,
+               reason) != 6)
+        return REPLY_BAD;
     t->build_ms += build_ms;
     t->eval_ms += eval_ms;
     t->cpu_ms += cpu_ms;
-    t->overhead_ms += overhead_ms;
-    t->row_ms[idx] = eval_ms;
+    t->hash_ms += hash_ms;
+    t->hash_cpu_ms += hash_cpu_ms;
+    t->row_ms[*idx] = eval_ms;
+    p->finished++;
     if (strcmp(status, "done") == 0) {
         t->done++;
-        t->state[idx] = ROW_DONE;
-        return;
+        t->state[*idx] = ROW_DONE;
+        return REPLY_FINAL;
     }
-    count_failure(t, (size_t)idx, reason);
+    count_failure(t, (size_t)*idx, reason);
     /* The worker's message is in its record: keep it for the summary. */
-    fg_batch_row *row = &c->m.rows[idx];
+    fg_batch_row *row = &c->m.rows[*idx];
     fg_batch_record rec;
     if (!row->error && fg_batch_record_read(c->out_root, row->id, &rec) == 0) {
         row->error = rec.error;
@@ -619,84 +780,144 @@ static void take_reply(batch_ctx *c, batch_tally *t, progress *p, const char *li
     if (!row->error) fg_batch_row_fail(&c->m, row, NULL, "failed (its record %s/%s.json is unreadable)",
                                        FG_BATCH_RECORDS_DIR, row->id);
     print_failure(p, row->error);
+    return REPLY_FINAL;
 }
 
-/* Start a worker and give it the next row.  0, or -1 (said). */
-static int start_worker(int argc, char **argv, worker *w, const long *queue, size_t queued, size_t *next,
-                        size_t *busy) {
-    if (spawn_worker(argc, argv, w)) {
-        fprintf(stderr, "facegraph batch: cannot start a worker: %s\n", strerror(errno));
-        return -1;
+/* The workers and the rows still to give them. */
+typedef struct pool {
+    batch_ctx *c;
+    batch_tally *t;
+    progress *p;
+    int argc;
+    char **argv;
+    const long *queue;
+    size_t queued, next;
+    long *again;         /* rows lost with a worker while being finished: run again */
+    size_t again_count;
+    unsigned char *lost; /* per row: how often that happened */
+    worker *ws;
+    size_t nw;
+    size_t busy;         /* rows given whose final reply is still to come */
+    int released;        /* the first row has run: every worker takes rows */
+} pool;
+
+static int pool_has_rows(const pool *pl) { return pl->again_count > 0 || pl->next < pl->queued; }
+
+/* Give an idle worker the next row.  Until the first row has run only one
+ * worker has one: what that row makes once for every row (the default
+ * database, the head in the node cache) is then there for the others,
+ * instead of each making its own at the same time. */
+static void feed(pool *pl, worker *w) {
+    if (!w->pid || w->row >= 0 || !pool_has_rows(pl) || (!pl->released && pl->busy > 0)) return;
+    /* A row run again after its worker died while finishing it is
+     * finished alone: no other row's crash can take it down again. */
+    if (w->finishing >= 0 && pl->lost[w->finishing]) return;
+    long row = pl->again_count ? pl->again[pl->again_count - 1] : pl->queue[pl->next];
+    if (give_row(w, row)) return; /* gone: its reply pipe says so */
+    if (pl->again_count) pl->again_count--;
+    else pl->next++;
+    pl->busy++;
+}
+
+static void feed_all(pool *pl) {
+    for (size_t i = 0; i < pl->nw; i++) feed(pl, &pl->ws[i]);
+}
+
+/* 0, or -1 (said). */
+static int pool_spawn(pool *pl, worker *w) {
+    if (spawn_worker(pl->argc, pl->argv, w) == 0) return 0;
+    fprintf(stderr, "facegraph batch: cannot start a worker: %s\n", strerror(errno));
+    return -1;
+}
+
+/* A worker is gone.  The row it ran is recorded as crashed; the row it
+ * was finishing (evaluated, outputs in place, no record yet) did not make
+ * it crash and runs again, on another worker; only if that one dies with
+ * it too, finishing nothing else, is it recorded as crashed. */
+static void worker_died(pool *pl, worker *w) {
+    int status = 0;
+    long row = w->row, finishing = w->finishing;
+    close_worker(w, &status);
+    pl->released = 1;
+    if (stop_signal) return;
+    if (row >= 0) {
+        record_crash(pl->c, pl->t, pl->p, (size_t)row, status, "running");
+        pl->p->finished++;
+        pl->busy--;
     }
-    if (*next < queued && give_row(w, queue[*next]) == 0) ++*next, ++*busy;
-    return 0;
+    if (finishing >= 0) {
+        pl->busy--;
+        if (pl->lost[finishing]++ == 0) pl->again[pl->again_count++] = finishing;
+        else {
+            record_crash(pl->c, pl->t, pl->p, (size_t)finishing, status, "finishing");
+            pl->p->finished++;
+        }
+    }
+}
+
+/* A line from worker w, or its end. */
+static void worker_said(pool *pl, worker *w) {
+    char line[256];
+    long idx;
+    if (!fgets(line, sizeof line, w->from)) {
+        worker_died(pl, w);
+        return;
+    }
+    switch (take_reply(pl->c, pl->t, pl->p, line, &idx)) {
+    case REPLY_EVALUATED:
+        if (w->row == idx) w->finishing = idx, w->row = -1;
+        pl->released = 1;
+        break;
+    case REPLY_FINAL:
+        if (w->finishing == idx) w->finishing = -1;
+        else if (w->row == idx) w->row = -1; /* cannot happen: evaluated comes first */
+        pl->busy--;
+        break;
+    default:
+        break;
+    }
 }
 
 /* Run the queued rows on up to `jobs` workers.  0, or -1 when no worker
  * could be started. */
 static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size_t queued, batch_tally *t,
                     progress *p) {
-    size_t nw = (size_t)c->o.jobs < queued ? (size_t)c->o.jobs : queued, next = 0, busy = 0;
-    worker *ws = calloc(nw ? nw : 1, sizeof *ws);
-    struct pollfd *pf = calloc(nw ? nw : 1, sizeof *pf);
-    int rc = 0;
-    if (!ws || !pf) rc = -1;
-    /* One worker first: what its first row makes once for every row (the
-     * default database, the head in the node cache) is then there for
-     * the others, instead of each making its own at the same time. */
-    size_t started = 0;
-    while (!rc && started < (nw ? 1 : 0)) rc = start_worker(argc, argv, &ws[started++], queue, queued, &next, &busy);
-    while (!rc && busy > 0 && !stop_signal) {
-        if (started < nw && p->finished > 0) {
-            while (!rc && started < nw && next < queued)
-                rc = start_worker(argc, argv, &ws[started++], queue, queued, &next, &busy);
-            started = nw;
-            continue;
-        }
-        for (size_t i = 0; i < nw; i++) pf[i] = (struct pollfd){ws[i].from ? fileno(ws[i].from) : -1, POLLIN, 0};
-        int n = poll(pf, nw, p->tty ? 100 : -1);
+    pool pl = {.c = c, .t = t, .p = p, .argc = argc, .argv = argv, .queue = queue, .queued = queued};
+    pl.nw = (size_t)c->o.jobs < queued ? (size_t)c->o.jobs : queued;
+    pl.ws = calloc(pl.nw ? pl.nw : 1, sizeof *pl.ws);
+    pl.again = calloc(queued ? queued : 1, sizeof *pl.again);
+    pl.lost = calloc(c->m.count ? c->m.count : 1, 1);
+    struct pollfd *pf = calloc(pl.nw ? pl.nw : 1, sizeof *pf);
+    int rc = !pl.ws || !pl.again || !pl.lost || !pf ? -1 : 0;
+    /* Every worker starts at once: loading the plugins and the template
+     * overlaps the first row even while the others wait for it. */
+    for (size_t i = 0; !rc && i < pl.nw; i++) rc = pool_spawn(&pl, &pl.ws[i]);
+    if (!rc) feed_all(&pl);
+    while (!rc && (pl.busy > 0 || pool_has_rows(&pl)) && !stop_signal) {
+        for (size_t i = 0; i < pl.nw; i++)
+            pf[i] = (struct pollfd){pl.ws[i].from ? fileno(pl.ws[i].from) : -1, POLLIN, 0};
+        int n = poll(pf, pl.nw, p->tty ? 100 : -1);
         progress_draw(p, t, 0);
         if (n < 0 && errno == EINTR) continue;
-        for (size_t i = 0; n > 0 && i < nw; i++) {
+        for (size_t i = 0; n > 0 && i < pl.nw; i++) {
             if (!(pf[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-            worker *w = &ws[i];
-            char line[256];
-            if (fgets(line, sizeof line, w->from)) {
-                take_reply(c, t, p, line);
-                p->finished++;
-                busy--;
-                w->row = -1;
-                if (next < queued && give_row(w, queue[next]) == 0) next++, busy++;
-                progress_draw(p, t, 1);
-                continue;
-            }
-            /* The worker is gone: its row failed, a new worker goes on. */
-            int status = 0;
-            long row = w->row;
-            close_worker(w, &status);
-            if (row >= 0 && !stop_signal) {
-                record_crash(c, t, p, (size_t)row, status);
-                p->finished++;
-                busy--;
-            }
-            if (next < queued) {
-                if (spawn_worker(argc, argv, w)) {
-                    fprintf(stderr, "facegraph batch: cannot start a worker: %s\n", strerror(errno));
-                    rc = -1;
-                } else if (give_row(w, queue[next]) == 0) {
-                    next++, busy++;
-                }
-            }
+            worker *w = &pl.ws[i];
+            worker_said(&pl, w);
+            /* A dead worker is replaced while rows are left for it. */
+            if (!w->pid && pool_has_rows(&pl) && !stop_signal) rc = pool_spawn(&pl, w);
             progress_draw(p, t, 1);
         }
+        if (!rc) feed_all(&pl);
     }
-    for (size_t i = 0; ws && i < nw; i++) {
-        if (!ws[i].pid) continue;
-        if (stop_signal) kill(ws[i].pid, SIGTERM);
+    for (size_t i = 0; pl.ws && i < pl.nw; i++) {
+        if (!pl.ws[i].pid) continue;
+        if (stop_signal) kill(pl.ws[i].pid, SIGTERM);
         int status;
-        close_worker(&ws[i], &status);
+        close_worker(&pl.ws[i], &status);
     }
-    free(ws);
+    free(pl.ws);
+    free(pl.again);
+    free(pl.lost);
     free(pf);
     return rc;
 }
@@ -731,6 +952,8 @@ static cJSON *summary_json(const batch_ctx *c, const batch_tally *t, long k, lon
     cJSON_AddNumberToObject(ms, "rows_eval", t->eval_ms);
     cJSON_AddNumberToObject(ms, "rows_overhead", t->overhead_ms);
     cJSON_AddNumberToObject(ms, "rows_eval_cpu", t->cpu_ms);
+    cJSON_AddNumberToObject(ms, "rows_hash", t->hash_ms);
+    cJSON_AddNumberToObject(ms, "rows_hash_cpu", t->hash_cpu_ms);
     cJSON *fails = cJSON_AddArrayToObject(o, "failures");
     for (size_t i = 0; i < c->m.count; i++) {
         if (t->state[i] != ROW_FAILED) continue;

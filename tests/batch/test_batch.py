@@ -189,6 +189,82 @@ def case_kill_resume(runner, work):
     print("ok: SIGKILL after %d rows, re-run did the other %d, none twice, no partial file" % (len(before), 10 - len(before)))
 
 
+def wait_for(what, cond, timeout=60):
+    t0 = time.time()
+    while time.time() - t0 < timeout:
+        if cond():
+            return
+        time.sleep(0.02)
+    fail("timed out waiting for " + what)
+
+
+def case_kill_hashing(runner, work):
+    """A worker hashes a row's outputs and writes its record while the next
+    row runs.  Killed with a row evaluated but not yet hashed, the batch
+    leaves no record for it, and the re-run runs it again (and the row
+    that was running), skipping the rows recorded before."""
+    d = fresh(work, "kill_hashing")
+    m = os.path.join(d, "lines.csv")
+    rows = [("h%02d" % i, WORDS[i]) for i in range(6)]
+    write_csv(m, rows)
+    out = os.path.join(d, "out")
+    rec_dir = os.path.join(out, ".records")
+    e = dict(os.environ)
+    e["FACEGRAPH_BATCH_TEST_HOLD"] = "h02:30000"  # h02 waits 30 s between evaluation and hashing
+    p = subprocess.Popen([runner, "batch", m, "--graph", TEXT_T, "--out", out, "--jobs", "1", "--no-cache"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=e, start_new_session=True)
+    # h03 runs only once h02 is evaluated; its glTF is its last output.
+    wait_for("h03's outputs", lambda: os.path.exists(os.path.join(out, "h03", "line.glb")))
+    os.killpg(p.pid, signal.SIGKILL)  # the batch and its worker at once, as a node's loss would
+    p.wait()
+    recorded = sorted(os.path.basename(f) for f in glob.glob(os.path.join(rec_dir, "*.json")))
+    check(recorded == ["h00.json", "h01.json"], "records at the kill: %s" % recorded)
+    files = sorted(n for n in os.listdir(os.path.join(out, "h02")) if not n.startswith("."))
+    check(files == sorted(os.listdir(os.path.join(out, "h00"))), "h02's outputs were not all in place: %s" % files)
+    before = {n: open(os.path.join(rec_dir, n)).read() for n in recorded}
+    s = summary(batch(runner, m, "--graph", TEXT_T, "--out", out, "--jobs", "1", check_rc=0))
+    check(s["skipped"] == 2 and s["done"] == 4, "re-run after a kill while hashing: %s" % s)
+    for name, text in before.items():
+        check(open(os.path.join(rec_dir, name)).read() == text, "%s was done twice" % name)
+    check(not temps(out), "partial files left: %s" % temps(out))
+    ref = os.path.join(d, "ref")
+    batch(runner, m, "--graph", TEXT_T, "--out", ref, "--jobs", "2", check_rc=0)
+    same_tree(ref, out, "killed while hashing and resumed vs one run")
+    print("ok: killed with a row evaluated but not hashed: no record; the re-run did it and the later rows only")
+
+
+def case_crash_finishing(runner, work):
+    """A worker that crashes on a row while it is still hashing the row
+    before: only the crashing row fails; the other runs again elsewhere."""
+    d = fresh(work, "crash_finishing")
+    wav, cues = make_recording(runner, d)
+    rows = [
+        {"id": "ok1", "audio": wav, "alignment": cues},
+        {"id": "crash", "audio": wav, "alignment": cues, "guard.how": "segv"},
+        {"id": "ok2", "audio": wav, "alignment": cues},
+    ]
+    m = os.path.join(d, "lines.jsonl")
+    with open(m, "w") as f:
+        for r in rows:
+            f.write(json.dumps(r) + "\n")
+    out = os.path.join(d, "out")
+    # ok1 is still being finished when "crash" takes its worker down.
+    p = batch(runner, m, "--graph", REC_T, "--out", out, "--jobs", "1", env={"FACEGRAPH_BATCH_TEST_HOLD": "ok1:1500"},
+              check_rc=1)
+    s = summary(p)
+    check(s["done"] == 2 and s["failed_by_reason"] == {"invalid": 0, "runtime": 0, "crashed": 1}, "summary: %s" % s)
+    check([f["id"] for f in s["failures"]] == ["crash"], "failures: %s" % s["failures"])
+    check("lines.jsonl:2: row 2 (id crash): the worker running the row crashed with SIGSEGV" in p.stderr, p.stderr)
+    ok1 = json.load(open(os.path.join(out, ".records", "ok1.json")))
+    crash = json.load(open(os.path.join(out, ".records", "crash.json")))
+    check(ok1["status"] == "done" and ok1["started"] > crash["finished"],
+          "ok1 was not run again after the crash: %s" % ok1)
+    for ok in ("ok1", "ok2"):
+        check(os.path.getsize(os.path.join(out, ok, "line.glb")) > 1000, "%s has no glTF" % ok)
+    check(not temps(out), "partial files left: %s" % temps(out))
+    print("ok: a crash while the row before is being hashed fails the crashing row alone")
+
+
 def make_recording(runner, d):
     """A recorded line (WAV + Rhubarb cues) made by a text batch."""
     m = os.path.join(d, "seed.csv")

@@ -40,7 +40,7 @@ static double children_cpu(void) {
 }
 
 typedef struct run_result {
-    double wall, eval_ms, overhead_ms, cpu_ms, eval_only_ms, tree_cpu;
+    double wall, eval_ms, overhead_ms, cpu_ms, eval_only_ms, tree_cpu, hash_ms, hash_cpu_ms;
     int done, skipped, failed;
 } run_result;
 
@@ -101,6 +101,11 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     r->overhead_ms = cJSON_GetObjectItem(ms, "rows_overhead")->valuedouble +
                      cJSON_GetObjectItem(ms, "validate")->valuedouble +
                      cJSON_GetObjectItem(ms, "resume_check")->valuedouble;
+    /* Hashing the outputs and writing the records: on each worker's second
+     * thread, beside the next row, so counted apart, in CPU. */
+    const cJSON *h = cJSON_GetObjectItem(ms, "rows_hash"), *hc = cJSON_GetObjectItem(ms, "rows_hash_cpu");
+    r->hash_ms = h ? h->valuedouble : 0;
+    r->hash_cpu_ms = hc ? hc->valuedouble : 0;
     cJSON_Delete(s);
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
 }
@@ -225,10 +230,12 @@ int main(int argc, char **argv) {
            sysconf(_SC_NPROCESSORS_ONLN));
     double *tp1 = calloc((size_t)runs, sizeof *tp1), *tp2 = calloc((size_t)runs, sizeof *tp2),
            *ratio = calloc((size_t)runs, sizeof *ratio), *ovh = calloc((size_t)runs, sizeof *ovh),
-           *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio);
+           *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio),
+           *hash_pct = calloc((size_t)runs, sizeof *hash_pct), *cores1 = calloc((size_t)runs, sizeof *cores1),
+           *cores2 = calloc((size_t)runs, sizeof *cores2);
     for (int k = 0; k < runs; k++) {
         double wall[3] = {0}, cpu[3] = {0}, ev[3] = {0}, tree[3] = {0};
-        double eval = 0, over = 0;
+        double eval = 0, over = 0, hash_cpu = 0, rows_cpu = 0, hash_wall = 0;
         for (int j = 1; j <= 2; j++) {
             char out[4200];
             snprintf(out, sizeof out, "%s/out_jobs%d", work, j);
@@ -246,6 +253,9 @@ int main(int argc, char **argv) {
             ev[j] = a.eval_only_ms + b.eval_only_ms;
             eval += a.eval_ms + b.eval_ms;
             over += a.overhead_ms + b.overhead_ms;
+            hash_cpu += a.hash_cpu_ms + b.hash_cpu_ms;
+            hash_wall += a.hash_ms + b.hash_ms;
+            rows_cpu += a.cpu_ms + b.cpu_ms;
             if (j == 2) {
                 /* Everything done: the re-run only checks. */
                 run_result c, d;
@@ -262,23 +272,33 @@ int main(int argc, char **argv) {
         tp2[k] = (double)(2 * half) / wall[2];
         ratio[k] = tp2[k] / tp1[k];
         ovh[k] = 100.0 * over / eval;
-        printf("  run %d: --jobs 1 %.1f s (%.2f rows/s), --jobs 2 %.1f s (%.2f rows/s), ratio %.2fx, overhead %.2f%%, "
-               "re-run %.2f s\n",
-               k + 1, wall[1], tp1[k], wall[2], tp2[k], ratio[k], ovh[k], rerun[k]);
+        hash_pct[k] = 100.0 * hash_cpu / rows_cpu;
+        cpu_ratio[k] = tree[2] / tree[1];
+        cores1[k] = tree[1] / wall[1];
+        cores2[k] = tree[2] / wall[2];
+        printf("  run %d: --jobs 1 %.1f s (%.2f rows/s), --jobs 2 %.1f s (%.2f rows/s), speed-up %.2fx with %.2fx the "
+               "CPU time, overhead %.2f%%, re-run %.2f s\n",
+               k + 1, wall[1], tp1[k], wall[2], tp2[k], ratio[k], cpu_ratio[k], ovh[k], rerun[k]);
+        printf("         hashing and records (the workers' second thread): %.2f ms CPU a row, %.2f%% of the rows' CPU, "
+               "%.2f ms wall a row beside the next row\n",
+               hash_cpu / (4.0 * half), hash_pct[k], hash_wall / (4.0 * half));
         /* A row that gets less than a core of CPU was waiting for one: on a
          * machine other work keeps busy, --jobs 2 cannot double anything. */
         printf("         CPU a row had while it ran: --jobs 1 %.0f%% of a core, --jobs 2 %.0f%% (per worker); "
                "CPU of the whole batch: --jobs 1 %.1f s, --jobs 2 %.1f s (%.2fx), cores it got: %.2f, %.2f\n",
                100 * cpu[1] / ev[1], 100 * cpu[2] / ev[2], tree[1], tree[2], tree[2] / tree[1], tree[1] / wall[1],
                tree[2] / wall[2]);
-        cpu_ratio[k] = tree[2] / tree[1];
     }
-    printf("median: --jobs 1 %.2f rows/s, --jobs 2 %.2f rows/s, ratio %.2fx (target >= 1.8x)\n",
-           bench_median(tp1, (size_t)runs), bench_median(tp2, (size_t)runs), bench_median(ratio, (size_t)runs));
-    printf("median: --jobs 2 needs %.2fx the CPU of --jobs 1 for the same rows (where 2 cores are free, the "
-           "throughput ratio is 2 / that)\n",
-           bench_median(cpu_ratio, (size_t)runs));
-    printf("median: batch overhead %.2f%% of the summed per-row time (target < 5%%)\n", bench_median(ovh, (size_t)runs));
+    /* Read together: a speed-up below 2 with a CPU-time ratio near 1 and
+     * fewer than 2 cores got is the machine's limit, not the batch's. */
+    printf("median: --jobs 1 %.2f rows/s, --jobs 2 %.2f rows/s, speed-up %.2fx (target >= 1.8x) with %.2fx the CPU "
+           "time of --jobs 1 and %.2f vs %.2f cores got (where 2 cores are free, the speed-up is near 2 / %.2f)\n",
+           bench_median(tp1, (size_t)runs), bench_median(tp2, (size_t)runs), bench_median(ratio, (size_t)runs),
+           bench_median(cpu_ratio, (size_t)runs), bench_median(cores2, (size_t)runs),
+           bench_median(cores1, (size_t)runs), bench_median(cpu_ratio, (size_t)runs));
+    printf("median: batch overhead %.2f%% of the summed per-row time (target < 5%%); hashing and records beside the "
+           "next row: %.2f%% of the rows' CPU\n",
+           bench_median(ovh, (size_t)runs), bench_median(hash_pct, (size_t)runs));
     printf("median: re-run of %zu done rows %.2f s (target < 2 s)\n", 2 * half, bench_median(rerun, (size_t)runs));
     /* Linux gives each session (autogroup) one share of a busy machine,
      * however many processes it runs: more workers then get no more CPU. */
@@ -289,6 +309,7 @@ int main(int argc, char **argv) {
         printf("note: load %.1f on %ld cores with sched_autogroup on: this session gets one share of the machine "
                "whatever --jobs is, so the wall-clock ratio here says little\n",
                load[0], sysconf(_SC_NPROCESSORS_ONLN));
-    free(tp1), free(tp2), free(ratio), free(ovh), free(rerun), free(cpu_ratio);
+    free(tp1), free(tp2), free(ratio), free(ovh), free(rerun), free(cpu_ratio), free(hash_pct), free(cores1),
+        free(cores2);
     return 0;
 }

@@ -73,6 +73,8 @@ uint64_t fg_node_cache_written(const fg_node_cache *c);
  * budget, and temporary files abandoned more than an hour ago.  Returns
  * the bytes the directory holds afterwards. */
 uint64_t fg_node_cache_evict(fg_node_cache *c);
+/* 1 when dir holds at least one entry (it has been used), else 0. */
+int fg_node_cache_dir_used(const char *dir);
 
 /* The runner's defaults: <fg_host_cache_dir_path()>/nodes (malloc'ed),
  * and the budget from $FACEGRAPH_CACHE_MAX (a size, 0: no disk cache) or

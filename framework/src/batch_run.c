@@ -588,7 +588,9 @@ static int worker_main(batch_ctx *c) {
 typedef struct worker {
     pid_t pid;
     int to_fd;     /* its stdin                          */
-    FILE *from;    /* its replies                        */
+    int from_fd;   /* its replies, or -1                 */
+    char got[512]; /* what it said past the last whole line */
+    size_t got_len;
     long row;      /* the row it evaluates, or -1        */
     long finishing; /* the row it hashes and records, or -1 */
 } worker;
@@ -636,16 +638,16 @@ static int spawn_worker(int argc, char **argv, worker *w) {
     close(from[1]);
     w->pid = pid;
     w->to_fd = to[1];
-    w->from = fdopen(from[0], "r");
+    w->from_fd = from[0];
+    w->got_len = 0;
     w->row = w->finishing = -1;
-    return w->from ? 0 : -1;
+    return 0;
 }
 
 static void close_worker(worker *w, int *status) {
     if (w->to_fd >= 0) close(w->to_fd);
-    if (w->from) fclose(w->from);
-    w->to_fd = -1;
-    w->from = NULL;
+    if (w->from_fd >= 0) close(w->from_fd);
+    w->to_fd = w->from_fd = -1;
     while (waitpid(w->pid, status, 0) < 0 && errno == EINTR) {}
     w->pid = 0;
 }
@@ -803,10 +805,11 @@ typedef struct pool {
 
 static int pool_has_rows(const pool *pl) { return pl->again_count > 0 || pl->next < pl->queued; }
 
-/* Give an idle worker the next row.  Until the first row has run only one
- * worker has one: what that row makes once for every row (the default
- * database, the head in the node cache) is then there for the others,
- * instead of each making its own at the same time. */
+/* Give an idle worker the next row.  Until the first row has run on a
+ * node cache never used, only one worker has one: what that row makes
+ * once for every row (the default database, the head in the node cache)
+ * is then there for the others, instead of each making its own at the
+ * same time. */
 static void feed(pool *pl, worker *w) {
     if (!w->pid || w->row >= 0 || !pool_has_rows(pl) || (!pl->released && pl->busy > 0)) return;
     /* A row run again after its worker died while finishing it is
@@ -855,14 +858,8 @@ static void worker_died(pool *pl, worker *w) {
     }
 }
 
-/* A line from worker w, or its end. */
-static void worker_said(pool *pl, worker *w) {
-    char line[256];
+static void take_line(pool *pl, worker *w, const char *line) {
     long idx;
-    if (!fgets(line, sizeof line, w->from)) {
-        worker_died(pl, w);
-        return;
-    }
     switch (take_reply(pl->c, pl->t, pl->p, line, &idx)) {
     case REPLY_EVALUATED:
         if (w->row == idx) w->finishing = idx, w->row = -1;
@@ -878,6 +875,28 @@ static void worker_said(pool *pl, worker *w) {
     }
 }
 
+/* What worker w said (every whole line: a row's two replies can come in
+ * one read), or its end. */
+static void worker_said(pool *pl, worker *w) {
+    ssize_t n = read(w->from_fd, w->got + w->got_len, sizeof w->got - 1 - w->got_len);
+    if (n < 0 && errno == EINTR) return;
+    if (n <= 0) {
+        worker_died(pl, w);
+        return;
+    }
+    w->got_len += (size_t)n;
+    w->got[w->got_len] = 0;
+    char *line = w->got, *nl;
+    while ((nl = strchr(line, '\n'))) {
+        *nl = 0;
+        take_line(pl, w, line);
+        line = nl + 1;
+    }
+    w->got_len -= (size_t)(line - w->got);
+    memmove(w->got, line, w->got_len);
+    if (w->got_len == sizeof w->got - 1) w->got_len = 0; /* no line is that long: not one of ours */
+}
+
 /* Run the queued rows on up to `jobs` workers.  0, or -1 when no worker
  * could be started. */
 static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size_t queued, batch_tally *t,
@@ -889,13 +908,18 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
     pl.lost = calloc(c->m.count ? c->m.count : 1, 1);
     struct pollfd *pf = calloc(pl.nw ? pl.nw : 1, sizeof *pf);
     int rc = !pl.ws || !pl.again || !pl.lost || !pf ? -1 : 0;
+    /* A used cache most likely holds what the first row would make: then
+     * holding the others back would only serialise their warming up. */
+    char *cache = c->o.no_cache ? NULL : c->o.cache_dir ? fg_strdup(c->o.cache_dir) : fg_node_cache_default_dir();
+    pl.released = cache && fg_node_cache_dir_used(cache);
+    free(cache);
     /* Every worker starts at once: loading the plugins and the template
      * overlaps the first row even while the others wait for it. */
     for (size_t i = 0; !rc && i < pl.nw; i++) rc = pool_spawn(&pl, &pl.ws[i]);
     if (!rc) feed_all(&pl);
     while (!rc && (pl.busy > 0 || pool_has_rows(&pl)) && !stop_signal) {
         for (size_t i = 0; i < pl.nw; i++)
-            pf[i] = (struct pollfd){pl.ws[i].from ? fileno(pl.ws[i].from) : -1, POLLIN, 0};
+            pf[i] = (struct pollfd){pl.ws[i].pid ? pl.ws[i].from_fd : -1, POLLIN, 0};
         int n = poll(pf, pl.nw, p->tty ? 100 : -1);
         progress_draw(p, t, 0);
         if (n < 0 && errno == EINTR) continue;

@@ -290,6 +290,16 @@ static int is_tmp_name(const char *s) {
     return 1;
 }
 
+int fg_node_cache_dir_used(const char *dir) {
+    DIR *d = opendir(dir);
+    if (!d) return 0;
+    struct dirent *e;
+    int used = 0;
+    while (!used && (e = readdir(d))) used = is_entry_name(e->d_name);
+    closedir(d);
+    return used;
+}
+
 uint64_t fg_node_cache_evict(fg_node_cache *c) {
     c->written = 0;
     DIR *d = opendir(c->dir);

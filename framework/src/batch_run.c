@@ -399,9 +399,9 @@ static void finish_row(finisher *f, finish_job *job) {
     batch_ctx *c = f->c;
     fg_batch_record *rec = &job->rec;
     fg_batch_row *row = &c->m.rows[job->idx];
-    double t0 = now_s(), c0 = thread_cpu_s(f->cpu_clock);
     if (f->hold_ms > 0 && row->id && strcmp(row->id, f->hold_id) == 0)
         nanosleep(&(struct timespec){f->hold_ms / 1000, (f->hold_ms % 1000) * 1000000}, NULL);
+    double t0 = now_s(), c0 = thread_cpu_s(f->cpu_clock);
     char *why = NULL;
     if (job->out_dir && fg_batch_collect_outputs(job->out_dir, rec, &why)) {
         free(rec->reason);
@@ -414,6 +414,7 @@ static void finish_row(finisher *f, finish_job *job) {
     why = NULL;
     if (!rec->done && !rec->error) rec->error = fg_strdup(row->error);
     rec->finished = wall_s();
+    /* The record holds the times before its own write; the reply after. */
     rec->hash_ms = (now_s() - t0) * 1000;
     rec->hash_cpu_ms = (thread_cpu_s(f->cpu_clock) - c0) * 1000;
     const char *status = rec->done ? "done" : "failed";

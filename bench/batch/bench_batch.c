@@ -41,6 +41,7 @@ static double children_cpu(void) {
 
 typedef struct run_result {
     double wall, eval_ms, overhead_ms, cpu_ms, eval_only_ms, tree_cpu, hash_ms, hash_cpu_ms;
+    double critical_cpu; /* the parent's CPU and its busiest worker's: the wall time on free cores */
     int done, skipped, failed;
 } run_result;
 
@@ -106,6 +107,8 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     const cJSON *h = cJSON_GetObjectItem(ms, "rows_hash"), *hc = cJSON_GetObjectItem(ms, "rows_hash_cpu");
     r->hash_ms = h ? h->valuedouble : 0;
     r->hash_cpu_ms = hc ? hc->valuedouble : 0;
+    const cJSON *wc = cJSON_GetObjectItem(ms, "workers_cpu"), *bc = cJSON_GetObjectItem(ms, "busiest_worker_cpu");
+    r->critical_cpu = r->tree_cpu - (wc && bc ? (wc->valuedouble - bc->valuedouble) / 1000 : 0);
     cJSON_Delete(s);
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
 }
@@ -211,6 +214,7 @@ int main(int argc, char **argv) {
         snprintf(one_m, sizeof one_m, "%s/one.csv", work);
         snprintf(one_out, sizeof one_out, "%s/one-out", work);
         rm_rf(seed_cache);
+        rm_rf(one_out); /* else its row, done by an earlier bench, is skipped and warms nothing */
         f = fopen(one_m, "w");
         if (!f) return 1;
         fprintf(f, "id,text\nwarm,Hello.\n");
@@ -232,9 +236,9 @@ int main(int argc, char **argv) {
            *ratio = calloc((size_t)runs, sizeof *ratio), *ovh = calloc((size_t)runs, sizeof *ovh),
            *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio),
            *hash_pct = calloc((size_t)runs, sizeof *hash_pct), *cores1 = calloc((size_t)runs, sizeof *cores1),
-           *cores2 = calloc((size_t)runs, sizeof *cores2);
+           *cores2 = calloc((size_t)runs, sizeof *cores2), *projected = calloc((size_t)runs, sizeof *projected);
     for (int k = 0; k < runs; k++) {
-        double wall[3] = {0}, cpu[3] = {0}, ev[3] = {0}, tree[3] = {0};
+        double wall[3] = {0}, cpu[3] = {0}, ev[3] = {0}, tree[3] = {0}, crit[3] = {0};
         double eval = 0, over = 0, hash_cpu = 0, rows_cpu = 0, hash_wall = 0;
         for (int j = 1; j <= 2; j++) {
             char out[4200];
@@ -249,6 +253,7 @@ int main(int argc, char **argv) {
             }
             wall[j] = a.wall + b.wall;
             tree[j] = a.tree_cpu + b.tree_cpu;
+            crit[j] = a.critical_cpu + b.critical_cpu;
             cpu[j] = a.cpu_ms + b.cpu_ms;
             ev[j] = a.eval_only_ms + b.eval_only_ms;
             eval += a.eval_ms + b.eval_ms;
@@ -276,6 +281,7 @@ int main(int argc, char **argv) {
         cpu_ratio[k] = tree[2] / tree[1];
         cores1[k] = tree[1] / wall[1];
         cores2[k] = tree[2] / wall[2];
+        projected[k] = crit[1] / crit[2];
         printf("  run %d: --jobs 1 %.1f s (%.2f rows/s), --jobs 2 %.1f s (%.2f rows/s), speed-up %.2fx with %.2fx the "
                "CPU time, overhead %.2f%%, re-run %.2f s\n",
                k + 1, wall[1], tp1[k], wall[2], tp2[k], ratio[k], cpu_ratio[k], ovh[k], rerun[k]);
@@ -288,6 +294,9 @@ int main(int argc, char **argv) {
                "CPU of the whole batch: --jobs 1 %.1f s, --jobs 2 %.1f s (%.2fx), cores it got: %.2f, %.2f\n",
                100 * cpu[1] / ev[1], 100 * cpu[2] / ev[2], tree[1], tree[2], tree[2] / tree[1], tree[1] / wall[1],
                tree[2] / wall[2]);
+        printf("         the parent's and the busiest worker's CPU: --jobs 1 %.1f s, --jobs 2 %.1f s: on 2 free cores "
+               "a speed-up of %.2fx\n",
+               crit[1], crit[2], projected[k]);
     }
     /* Read together: a speed-up below 2 with a CPU-time ratio near 1 and
      * fewer than 2 cores got is the machine's limit, not the batch's. */
@@ -296,6 +305,8 @@ int main(int argc, char **argv) {
            bench_median(tp1, (size_t)runs), bench_median(tp2, (size_t)runs), bench_median(ratio, (size_t)runs),
            bench_median(cpu_ratio, (size_t)runs), bench_median(cores2, (size_t)runs),
            bench_median(cores1, (size_t)runs), bench_median(cpu_ratio, (size_t)runs));
+    printf("median: --jobs 2 speed-up on 2 free cores, from the busiest worker's CPU time: %.2fx\n",
+           bench_median(projected, (size_t)runs));
     printf("median: batch overhead %.2f%% of the summed per-row time (target < 5%%); hashing and records beside the "
            "next row: %.2f%% of the rows' CPU\n",
            bench_median(ovh, (size_t)runs), bench_median(hash_pct, (size_t)runs));
@@ -310,6 +321,6 @@ int main(int argc, char **argv) {
                "whatever --jobs is, so the wall-clock ratio here says little\n",
                load[0], sysconf(_SC_NPROCESSORS_ONLN));
     free(tp1), free(tp2), free(ratio), free(ovh), free(rerun), free(cpu_ratio), free(hash_pct), free(cores1),
-        free(cores2);
+        free(cores2), free(projected);
     return 0;
 }

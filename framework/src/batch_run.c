@@ -350,10 +350,10 @@ static const char *failed_node(const fg_runtime *rt) {
 /* ---- the worker's finisher ------------------------------------------- */
 
 /* A row whose graph has run, waiting for its outputs to be hashed and its
- * record written.  That is done by a second thread while the next row
- * evaluates: hashing a row's few MB of outputs costs a few percent of the
- * row, and reading them back right after writing them needs no core the
- * graph is using. */
+ * record written.  A second thread does that while the next row
+ * evaluates: SHA-256 of a row's few MB of outputs costs a few percent of
+ * the row, and there it delays no row (where a core is free, it costs no
+ * time at all). */
 typedef struct finish_job {
     long idx;
     fg_batch_record rec;
@@ -372,7 +372,8 @@ typedef struct finisher {
     long hold_ms;
 } finisher;
 
-/* One reply line, in one write(): the two threads' lines never mix. */
+/* One reply line in one write(), shorter than PIPE_BUF so that the pipe
+ * takes it whole: the two threads' lines never mix. */
 static void send_reply(const char *fmt, ...) {
     char line[256];
     va_list ap;
@@ -594,6 +595,7 @@ typedef struct worker {
     size_t got_len;
     long row;      /* the row it evaluates, or -1        */
     long finishing; /* the row it hashes and records, or -1 */
+    double cpu_s;  /* CPU of the processes this slot has run, children too */
 } worker;
 
 static volatile sig_atomic_t stop_signal;
@@ -649,7 +651,11 @@ static void close_worker(worker *w, int *status) {
     if (w->to_fd >= 0) close(w->to_fd);
     if (w->from_fd >= 0) close(w->from_fd);
     w->to_fd = w->from_fd = -1;
-    while (waitpid(w->pid, status, 0) < 0 && errno == EINTR) {}
+    struct rusage ru;
+    pid_t got;
+    while ((got = wait4(w->pid, status, 0, &ru)) < 0 && errno == EINTR) {}
+    if (got == w->pid)
+        w->cpu_s += ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
     w->pid = 0;
 }
 
@@ -671,6 +677,7 @@ typedef struct batch_tally {
     size_t selected, done, skipped, failed;
     size_t invalid, runtime, crashed;
     double build_ms, eval_ms, overhead_ms, cpu_ms, hash_ms, hash_cpu_ms, validate_ms, resume_ms;
+    double workers_cpu_s, busiest_worker_cpu_s; /* what the pool's processes used */
     int *state;        /* per row */
     char **reason;     /* per row: failed */
     double *row_ms;    /* per row: eval   */
@@ -935,10 +942,15 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
         if (!rc) feed_all(&pl);
     }
     for (size_t i = 0; pl.ws && i < pl.nw; i++) {
-        if (!pl.ws[i].pid) continue;
-        if (stop_signal) kill(pl.ws[i].pid, SIGTERM);
-        int status;
-        close_worker(&pl.ws[i], &status);
+        if (pl.ws[i].pid) {
+            if (stop_signal) kill(pl.ws[i].pid, SIGTERM);
+            int status;
+            close_worker(&pl.ws[i], &status);
+        }
+        /* On free cores the pool takes about as long as its busiest
+         * worker's CPU: how a loaded machine's figures can be read. */
+        t->workers_cpu_s += pl.ws[i].cpu_s;
+        if (pl.ws[i].cpu_s > t->busiest_worker_cpu_s) t->busiest_worker_cpu_s = pl.ws[i].cpu_s;
     }
     free(pl.ws);
     free(pl.again);
@@ -979,6 +991,8 @@ static cJSON *summary_json(const batch_ctx *c, const batch_tally *t, long k, lon
     cJSON_AddNumberToObject(ms, "rows_eval_cpu", t->cpu_ms);
     cJSON_AddNumberToObject(ms, "rows_hash", t->hash_ms);
     cJSON_AddNumberToObject(ms, "rows_hash_cpu", t->hash_cpu_ms);
+    cJSON_AddNumberToObject(ms, "workers_cpu", t->workers_cpu_s * 1000);
+    cJSON_AddNumberToObject(ms, "busiest_worker_cpu", t->busiest_worker_cpu_s * 1000);
     cJSON *fails = cJSON_AddArrayToObject(o, "failures");
     for (size_t i = 0; i < c->m.count; i++) {
         if (t->state[i] != ROW_FAILED) continue;

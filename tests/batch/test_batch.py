@@ -230,6 +230,25 @@ def case_kill_hashing(runner, work):
     ref = os.path.join(d, "ref")
     batch(runner, m, "--graph", TEXT_T, "--out", ref, "--jobs", "2", check_rc=0)
     same_tree(ref, out, "killed while hashing and resumed vs one run")
+    # A row's two replies in one read: the parent, stopped while the last
+    # row runs, finds both in the pipe and must take both (else it waits
+    # forever for the second).
+    out2 = os.path.join(d, "stopped")
+    p = subprocess.Popen([runner, "batch", m, "--graph", TEXT_T, "--out", out2, "--jobs", "1", "--no-cache"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    recs = os.path.join(out2, ".records")
+    wait_for("the fifth record", lambda: os.path.exists(os.path.join(recs, "h04.json")))
+    p.send_signal(signal.SIGSTOP)
+    wait_for("the last record", lambda: os.path.exists(os.path.join(recs, "h05.json")))
+    time.sleep(0.5)  # its reply follows the record
+    p.send_signal(signal.SIGCONT)
+    try:
+        stdout, stderr = p.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.communicate()
+        fail("the batch hung after its parent was stopped with replies waiting")
+    check(p.returncode == 0 and json.loads(stdout)["done"] == 6, "stopped parent: exit %d\n%s" % (p.returncode, stderr))
     print("ok: killed with a row evaluated but not hashed: no record; the re-run did it and the later rows only")
 
 

@@ -8,6 +8,7 @@
 #ifndef FG_BATCH_RECORD_H
 #define FG_BATCH_RECORD_H
 
+#include <pthread.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -43,6 +44,13 @@ typedef struct fg_batch_record {
 } fg_batch_record;
 
 void fg_batch_record_free(fg_batch_record *rec);
+
+/* The calling thread holds gate and lets go of it while it reads and
+ * hashes a file's bytes (which allocates nothing and takes no lock); NULL:
+ * no gate.  A thread that hashes beside another that forks holds the gate
+ * elsewhere, and the forking side takes it first (pthread_atfork), so no
+ * child starts with a lock, such as the allocator's, held by the hasher. */
+void fg_batch_hash_gate(pthread_mutex_t *gate);
 
 /* SHA-256 of a regular file (not followed if a link), and its stamps
  * (o->path is left alone).  0, or -1 with errno. */

@@ -400,8 +400,6 @@ static void finish_row(finisher *f, finish_job *job) {
     batch_ctx *c = f->c;
     fg_batch_record *rec = &job->rec;
     fg_batch_row *row = &c->m.rows[job->idx];
-    if (f->hold_ms > 0 && row->id && strcmp(row->id, f->hold_id) == 0)
-        nanosleep(&(struct timespec){f->hold_ms / 1000, (f->hold_ms % 1000) * 1000000}, NULL);
     double t0 = now_s(), c0 = thread_cpu_s(f->cpu_clock);
     char *why = NULL;
     if (job->out_dir && fg_batch_collect_outputs(job->out_dir, rec, &why)) {
@@ -430,16 +428,29 @@ static void finish_row(finisher *f, finish_job *job) {
                rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
 }
 
+/* Held by the finisher while it works, but for the hashing itself (see
+ * fg_batch_hash_gate), and by a thread that forks (plugins start
+ * espeak-ng's synthesis so), for the fork. */
+static pthread_mutex_t fork_gate = PTHREAD_MUTEX_INITIALIZER;
+static void fork_gate_lock(void) { pthread_mutex_lock(&fork_gate); }
+static void fork_gate_unlock(void) { pthread_mutex_unlock(&fork_gate); }
+
 static void *finisher_main(void *arg) {
     finisher *f = arg;
+    fg_batch_hash_gate(&fork_gate);
     pthread_mutex_lock(&f->lock);
     for (;;) {
         while (!f->has_job && !f->closing) pthread_cond_wait(&f->changed, &f->lock);
         if (!f->has_job) break;
         pthread_mutex_unlock(&f->lock);
+        const char *id = f->c->m.rows[f->job.idx].id;
+        if (f->hold_ms > 0 && id && strcmp(id, f->hold_id) == 0)
+            nanosleep(&(struct timespec){f->hold_ms / 1000, (f->hold_ms % 1000) * 1000000}, NULL);
+        fork_gate_lock();
         finish_row(f, &f->job);
         fg_batch_record_free(&f->job.rec);
         free(f->job.out_dir);
+        fork_gate_unlock();
         pthread_mutex_lock(&f->lock);
         f->has_job = 0; /* only now: the parent holds one finishing row per worker */
         pthread_cond_broadcast(&f->changed);
@@ -461,6 +472,11 @@ static int finisher_start(finisher *f, batch_ctx *c) {
         f->hold_ms = 0;
     pthread_mutex_init(&f->lock, NULL);
     pthread_cond_init(&f->changed, NULL);
+    /* A fork waits for the finisher to be between allocations: a child
+     * of an allocator without fork handlers (ASan's) would otherwise find
+     * its lock held for good. */
+    static int atfork_done;
+    if (!atfork_done++ && pthread_atfork(fork_gate_lock, fork_gate_unlock, fork_gate_unlock)) atfork_done = 0;
     sigset_t all, old;
     sigfillset(&all);
     pthread_sigmask(SIG_BLOCK, &all, &old); /* signals go to the main thread */

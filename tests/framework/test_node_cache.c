@@ -391,7 +391,9 @@ static void test_directory(void) {
     fg_buffer *in[2];
     /* A miss on an empty (even absent) directory, with no complaint. */
     CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == -1 && why[0] == 0 && !in[0]);
+    CHECK(!fg_node_cache_dir_used(dir));
     CHECK(fg_node_cache_store(c, 42, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    CHECK(fg_node_cache_dir_used(dir)); /* a batch's workers then start their rows at once */
     CHECK(fg_node_cache_written(c) == (uint64_t)file_size("node-cache-test/nodes/000000000000002a.fgn"));
     CHECK(fg_node_cache_load(c, 42, T, 2, ports2, in, &got, &gotd, why, sizeof why) == 0);
     CHECK(in[0] && in[1] && same(in[0], outs[0]) && same(in[1], outs[1]));

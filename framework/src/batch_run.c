@@ -949,12 +949,14 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
         if (n < 0 && errno == EINTR) continue;
         for (size_t i = 0; n > 0 && i < pl.nw; i++) {
             if (!(pf[i].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-            worker *w = &pl.ws[i];
-            worker_said(&pl, w);
-            /* A dead worker is replaced while rows are left for it. */
-            if (!w->pid && pool_has_rows(&pl) && !stop_signal) rc = pool_spawn(&pl, w);
+            worker_said(&pl, &pl.ws[i]);
             progress_draw(p, t, 1);
         }
+        /* A dead worker is replaced while rows are left that it can take
+         * now (every death then costs a row: a worker that cannot start
+         * does not start again and again). */
+        for (size_t i = 0; !rc && pl.released && i < pl.nw; i++)
+            if (!pl.ws[i].pid && pool_has_rows(&pl) && !stop_signal) rc = pool_spawn(&pl, &pl.ws[i]);
         if (!rc) feed_all(&pl);
     }
     for (size_t i = 0; pl.ws && i < pl.nw; i++) {

@@ -31,6 +31,10 @@ void fg_batch_record_free(fg_batch_record *rec) {
 
 /* ---- hashing -------------------------------------------------------- */
 
+static __thread pthread_mutex_t *hash_gate;
+
+void fg_batch_hash_gate(pthread_mutex_t *gate) { hash_gate = gate; }
+
 /* libcrypto's SHA-256 uses the CPU's SHA instructions where there are
  * some: 3x nettle's speed here. */
 static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
@@ -43,6 +47,7 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
     static __thread unsigned char buf[1 << 16];
     uint64_t total = 0;
     int rc = 0;
+    if (hash_gate) pthread_mutex_unlock(hash_gate);
     for (;;) {
         ssize_t n = read(fd, buf, sizeof buf);
         if (n < 0 && errno == EINTR) continue;
@@ -51,6 +56,9 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
         EVP_DigestUpdate(ctx, buf, (size_t)n);
         total += (uint64_t)n;
     }
+    int e = errno;
+    if (hash_gate) pthread_mutex_lock(hash_gate);
+    errno = e;
     unsigned char digest[EVP_MAX_MD_SIZE];
     unsigned int len = 0;
     if (rc == 0 && (!EVP_DigestFinal_ex(ctx, digest, &len) || len != 32)) rc = -1, errno = EIO;
@@ -173,6 +181,8 @@ static cJSON *record_json(const fg_batch_record *rec) {
     cJSON_AddNumberToObject(o, "eval_ms", rec->eval_ms);
     cJSON_AddNumberToObject(o, "cpu_ms", rec->cpu_ms);
     cJSON_AddNumberToObject(o, "overhead_ms", rec->overhead_ms);
+    cJSON_AddNumberToObject(o, "hash_ms", rec->hash_ms);
+    cJSON_AddNumberToObject(o, "hash_cpu_ms", rec->hash_cpu_ms);
     cJSON_AddNumberToObject(o, "worker", (double)rec->worker);
     return o;
 }
@@ -281,6 +291,8 @@ int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *
     rec->eval_ms = num_of(o, "eval_ms");
     rec->cpu_ms = num_of(o, "cpu_ms");
     rec->overhead_ms = num_of(o, "overhead_ms");
+    rec->hash_ms = num_of(o, "hash_ms");
+    rec->hash_cpu_ms = num_of(o, "hash_cpu_ms");
     rec->worker = (long)num_of(o, "worker");
     const cJSON *outs = cJSON_GetObjectItemCaseSensitive(o, "outputs"), *f;
     size_t n = cJSON_IsArray(outs) ? (size_t)cJSON_GetArraySize(outs) : 0;

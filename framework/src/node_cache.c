@@ -329,6 +329,16 @@ static void write_usage(const fg_node_cache *c, uint64_t total, uint64_t scanned
     close(fd);
 }
 
+int fg_node_cache_dir_used(const char *dir) {
+    DIR *d = opendir(dir);
+    if (!d) return 0;
+    struct dirent *e;
+    int used = 0;
+    while (!used && (e = readdir(d))) used = is_entry_name(e->d_name);
+    closedir(d);
+    return used;
+}
+
 uint64_t fg_node_cache_evict(fg_node_cache *c) {
     uint64_t written = c->written, noted, scanned;
     c->written = 0;

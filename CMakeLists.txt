@@ -38,6 +38,7 @@ add_subdirectory(lib/raster)
 add_subdirectory(lib/layout)
 add_subdirectory(lib/curve)
 add_subdirectory(plugins)
+add_subdirectory(editor)
 
 # ---- Installation ----
 # `cmake --install build --prefix P` gives P/bin/facegraph, the plugins in

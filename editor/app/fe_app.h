@@ -10,17 +10,20 @@
  * The panels owned by other modules are called by the app each frame as
  *   fe_params_panel(app, rect), fe_curve_panel(app, rect),
  *   fe_layout_panel(app, rect), fe_preview_panel(app, rect)
- * with the rectangle (window pixels) they may draw in; they read and edit
+ * with the rectangle (an fe_rect of fe_draw.h, drawable pixels) they may
+ * draw in; they read and edit
  * app->doc (through app->history for undo) and app->selection.
  */
 #ifndef FE_APP_H
 #define FE_APP_H
 
-#include <SDL2/SDL.h>
+#include <SDL.h>
 #include <stddef.h>
 #include <stdint.h>
 
 #include "fe_canvas_view.h"
+#include "fe_draw.h"
+#include "fg_error.h"
 #include "fg_registry.h"
 
 struct fe_ui;
@@ -33,11 +36,6 @@ struct fe_eval_result;
 struct fe_preview;   /* owned by the preview module       */
 struct fe_panels;    /* state the side panels keep, theirs */
 struct fe_canvas;    /* the canvas's interaction state     */
-
-/* A rectangle of the window in pixels (what a panel may draw in). */
-typedef struct fe_app_rect {
-    int x, y, w, h;
-} fe_app_rect;
 
 typedef struct fe_app {
     SDL_Window *window;
@@ -65,6 +63,10 @@ typedef struct fe_app {
     struct fe_panels *panels;
     struct fe_canvas *canvas;
     fe_canvas_view view;
+
+    /* Problems shown in the error list (open errors, validation, failed
+     * nodes); a click on one with a node in its path frames that node. */
+    fg_diags errors;
 
     /* One line under the canvas: the last message (open errors, a refused
      * wire, "saved"), until status_until (SDL_GetTicks ms). */

@@ -18,7 +18,9 @@
 
 #include "fg_curve.h"
 
-#define FE_CURVE_MIN_GAP 1e-6
+/* Key times are kept on a 1e-6 s grid, at least two steps apart: lib/curve
+ * needs 1e-6 s, and two steps survive the rounding of t / 1e6. */
+#define FE_CURVE_MIN_GAP 2e-6
 /* Most keys a generator is turned into (fe_curve_to_keys). */
 #define FE_CURVE_MAX_SAMPLED_KEYS 64
 

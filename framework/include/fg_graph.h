@@ -54,10 +54,16 @@ int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *
  * the param's type (text for strings/paths/enums, JSON otherwise), and a
  * relative PATH value is relative to the current directory. */
 int fg_graph_apply_set(fg_graph *g, const fg_registry *r, const char *assignment, fg_diags *d);
+/* Remove a param so its default applies; -1 when it was not set. */
+int fg_graph_unset_param(fg_graph *g, const char *node, const char *param);
 int fg_graph_add_node(fg_graph *g, const char *id, const char *type, fg_diags *d);
 int fg_graph_remove_node(fg_graph *g, const char *id); /* and links to it */
 /* Connect node.port to "src.port"; src NULL disconnects. */
 int fg_graph_connect(fg_graph *g, const char *node, const char *port, const char *src, fg_diags *d);
+/* The "ui" object, mutable: the editor's state, which the runner ignores
+ * (made, empty, when the document has none; NULL when "ui" is not an
+ * object or memory ran out). */
+cJSON *fg_graph_ui(fg_graph *g);
 /* The document as formatted JSON text (malloc'ed). */
 char *fg_graph_to_text(const fg_graph *g);
 /* Write the document atomically (temp file + rename). */

@@ -122,6 +122,11 @@ const fg_refusal *fg_registry_refusal(const fg_registry *r, size_t i);
  * Types found stay at the same address while the registry lives. */
 const fg_node_type *fg_registry_find(const fg_registry *r, const char *type, char **why);
 
+/* The plugin file the index read at the scan says declares type ("id/major"
+ * or "id"), whether or not it loads now (it may be gone); NULL if none.
+ * For messages about a type that is not loaded. */
+const char *fg_registry_indexed_file(const fg_registry *r, const char *type);
+
 /* A plugin command by name (`facegraph db`), and which plugin has it;
  * loads its file on first use, as fg_registry_find.  The count and _at
  * list the loaded plugins' commands only. */

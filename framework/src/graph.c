@@ -305,6 +305,16 @@ int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *
     return 0;
 }
 
+int fg_graph_unset_param(fg_graph *g, const char *node, const char *param) {
+    cJSON *params = cJSON_GetObjectItemCaseSensitive(node_obj(g, node), "params");
+    if (!cJSON_IsObject(params) || !cJSON_GetObjectItemCaseSensitive(params, param)) return -1;
+    cJSON_DeleteItemFromObjectCaseSensitive(params, param);
+    char *path = fg_strfmt("nodes.%s.params.%s", node, param);
+    add_override(g, path ? path : "", NULL, NULL);
+    free(path);
+    return 0;
+}
+
 /* The param descriptor a node's type declares, if the type is loaded. */
 static const fg_param_desc *find_param(const fg_graph *g, const fg_registry *r, const char *node, const char *param) {
     cJSON *n = node_obj(g, node);
@@ -401,6 +411,8 @@ int fg_graph_connect(fg_graph *g, const char *node, const char *port, const char
     free(path);
     return 0;
 }
+
+cJSON *fg_graph_ui(fg_graph *g) { return child_obj(g->doc, "ui"); }
 
 char *fg_graph_to_text(const fg_graph *g) {
     char *s = cJSON_Print(g->doc);

@@ -946,6 +946,20 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
     return NULL;
 }
 
+const char *fg_registry_indexed_file(const fg_registry *r, const char *type) {
+    if (!type) return NULL;
+    size_t idlen = strcspn(type, "/");
+    for (size_t i = 0; i < r->index.count; i++) {
+        const fg_index_entry *e = &r->index.entries[i];
+        for (size_t k = 0; k < e->type_count; k++) {
+            const char *t = e->types[k];
+            int same = type[idlen] ? strcmp(t, type) == 0 : strncmp(t, type, idlen) == 0 && t[idlen] == '/';
+            if (same) return e->file;
+        }
+    }
+    return NULL;
+}
+
 static const fg_command_desc *loaded_command(const fg_registry *r, const char *name, const fg_plugin **owner) {
     for (size_t i = 0; i < r->plugin_count; i++) {
         const fg_plugin_entry *e = r->plugins[i]->entry;

@@ -1,0 +1,576 @@
+#include "fe_draw.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fe_ui_internal.h"
+#include "fe_utf8.h"
+
+enum { MAX_CURVE_POINTS = 128 };
+static const float PI = 3.14159265358979f;
+
+fe_rect fe_rect_intersect(fe_rect a, fe_rect b)
+{
+    float x0 = fmaxf(a.x, b.x), y0 = fmaxf(a.y, b.y);
+    float x1 = fminf(a.x + a.w, b.x + b.w), y1 = fminf(a.y + a.h, b.y + b.h);
+    fe_rect r = {x0, y0, fmaxf(0, x1 - x0), fmaxf(0, y1 - y0)};
+    return r;
+}
+
+/* ---- Draw lists ---- */
+
+static bool grow(void **data, int *capacity, int need, size_t item)
+{
+    if (need <= *capacity)
+        return true;
+    int capacity2 = *capacity ? *capacity : 1024;
+    while (capacity2 < need)
+        capacity2 *= 2;
+    void *grown = realloc(*data, (size_t)capacity2 * item);
+    if (!grown)
+        return false;
+    *data = grown;
+    *capacity = capacity2;
+    return true;
+}
+
+static SDL_Rect clip_pixels(const fe_ui *ui)
+{
+    fe_rect c = ui->clips[ui->clip_depth - 1];
+    SDL_Rect r = {(int)floorf(c.x), (int)floorf(c.y), (int)ceilf(c.x + c.w) - (int)floorf(c.x),
+                  (int)ceilf(c.y + c.h) - (int)floorf(c.y)};
+    return r;
+}
+
+static bool clip_is_empty(const fe_ui *ui)
+{
+    fe_rect c = ui->clips[ui->clip_depth - 1];
+    return c.w <= 0 || c.h <= 0;
+}
+
+/* Whether a shape with these bounds can show inside the clip. */
+static bool visible(const fe_ui *ui, float x0, float y0, float x1, float y1)
+{
+    fe_rect c = ui->clips[ui->clip_depth - 1];
+    return !(x1 < c.x || y1 < c.y || x0 > c.x + c.w || y0 > c.y + c.h) && c.w > 0 && c.h > 0;
+}
+
+/* Reserves vertices and indices in the current batch (a new batch when the
+ * texture or clip differs).  Returns the first vertex's number within the
+ * batch, or -1 when out of memory; *v and *ix point at the reserved room. */
+static int reserve(fe_ui *ui, SDL_Texture *texture, int nv, int ni, SDL_Vertex **v, int **ix)
+{
+    fe_layer *L = &ui->layers[ui->layer];
+    SDL_Rect clip = clip_pixels(ui);
+    fe_batch *b = L->batch_count ? &L->batches[L->batch_count - 1] : NULL;
+    if (!b || b->texture != texture || memcmp(&b->clip, &clip, sizeof clip) != 0) {
+        if (!grow((void **)&L->batches, &L->batch_capacity, L->batch_count + 1, sizeof *b))
+            return -1;
+        b = &L->batches[L->batch_count++];
+        b->texture = texture;
+        b->clip = clip;
+        b->first_vertex = L->vertex_count;
+        b->vertex_count = 0;
+        b->first_index = L->index_count;
+        b->index_count = 0;
+    }
+    if (!grow((void **)&L->vertices, &L->vertex_capacity, L->vertex_count + nv, sizeof **v) ||
+        !grow((void **)&L->indices, &L->index_capacity, L->index_count + ni, sizeof **ix))
+        return -1;
+    *v = &L->vertices[L->vertex_count];
+    *ix = &L->indices[L->index_count];
+    int base = b->vertex_count;
+    L->vertex_count += nv;
+    L->index_count += ni;
+    b->vertex_count += nv;
+    b->index_count += ni;
+    return base;
+}
+
+static SDL_Vertex vertex(float x, float y, fe_color c, float u, float v)
+{
+    SDL_Vertex out = {{x, y}, {c.r, c.g, c.b, c.a}, {u, v}};
+    return out;
+}
+
+static void quad(fe_ui *ui, SDL_Texture *t, const float p[8], fe_color c, float u0, float v0,
+                 float u1, float v1)
+{
+    SDL_Vertex *v;
+    int *ix;
+    int base = reserve(ui, t, 4, 6, &v, &ix);
+    if (base < 0)
+        return;
+    v[0] = vertex(p[0], p[1], c, u0, v0);
+    v[1] = vertex(p[2], p[3], c, u1, v0);
+    v[2] = vertex(p[4], p[5], c, u1, v1);
+    v[3] = vertex(p[6], p[7], c, u0, v1);
+    const int order[6] = {0, 1, 2, 0, 2, 3};
+    for (int i = 0; i < 6; i++)
+        ix[i] = base + order[i];
+}
+
+static void axis_quad(fe_ui *ui, SDL_Texture *t, float x0, float y0, float x1, float y1,
+                      fe_color c, float u0, float v0, float u1, float v1)
+{
+    const float p[8] = {x0, y0, x1, y0, x1, y1, x0, y1};
+    quad(ui, t, p, c, u0, v0, u1, v1);
+}
+
+void fe_draw_reset(fe_ui *ui)
+{
+    for (int i = 0; i < FE_LAYER_COUNT; i++) {
+        ui->layers[i].vertex_count = 0;
+        ui->layers[i].index_count = 0;
+        ui->layers[i].batch_count = 0;
+    }
+    ui->layer = FE_LAYER_BASE;
+    ui->clip_depth = 1;
+    ui->clips[0] = fe_rect_make(0, 0, (float)ui->width, (float)ui->height);
+}
+
+void fe_draw_flush(fe_ui *ui)
+{
+    SDL_Renderer *r = ui->renderer;
+    SDL_SetRenderDrawBlendMode(r, SDL_BLENDMODE_BLEND);
+    for (int l = 0; l < FE_LAYER_COUNT; l++) {
+        fe_layer *L = &ui->layers[l];
+        for (int i = 0; i < L->batch_count; i++) {
+            fe_batch *b = &L->batches[i];
+            SDL_RenderSetClipRect(r, &b->clip);
+            SDL_RenderGeometry(r, b->texture, L->vertices + b->first_vertex, b->vertex_count,
+                               L->indices + b->first_index, b->index_count);
+        }
+    }
+    SDL_RenderSetClipRect(r, NULL);
+}
+
+void fe_draw_free(fe_ui *ui)
+{
+    for (int i = 0; i < FE_LAYER_COUNT; i++) {
+        free(ui->layers[i].vertices);
+        free(ui->layers[i].indices);
+        free(ui->layers[i].batches);
+        memset(&ui->layers[i], 0, sizeof ui->layers[i]);
+    }
+}
+
+/* ---- Shapes ---- */
+
+void fe_draw_rect(fe_ui *ui, fe_rect r, fe_color c)
+{
+    if (r.w <= 0 || r.h <= 0 || c.a == 0 || !visible(ui, r.x, r.y, r.x + r.w, r.y + r.h))
+        return;
+    axis_quad(ui, NULL, r.x, r.y, r.x + r.w, r.y + r.h, c, 0, 0, 0, 0);
+}
+
+void fe_draw_rect_outline(fe_ui *ui, fe_rect r, float t, fe_color c)
+{
+    if (t <= 0)
+        return;
+    if (2 * t >= r.w || 2 * t >= r.h) {
+        fe_draw_rect(ui, r, c);
+        return;
+    }
+    fe_draw_rect(ui, fe_rect_make(r.x, r.y, r.w, t), c);
+    fe_draw_rect(ui, fe_rect_make(r.x, r.y + r.h - t, r.w, t), c);
+    fe_draw_rect(ui, fe_rect_make(r.x, r.y + t, t, r.h - 2 * t), c);
+    fe_draw_rect(ui, fe_rect_make(r.x + r.w - t, r.y + t, t, r.h - 2 * t), c);
+}
+
+/* Segments for a quarter circle of this radius: smooth, not wasteful. */
+static int arc_segments(float radius)
+{
+    int n = (int)(radius * 0.5f) + 2;
+    return n < 2 ? 2 : n > 16 ? 16 : n;
+}
+
+/* The outline of a rounded rectangle as points (at most 4 * 17). */
+static int rounded_points(fe_rect r, float radius, float *xy)
+{
+    radius = fminf(radius, fminf(r.w, r.h) * 0.5f);
+    if (radius < 0.5f) {
+        const float p[8] = {r.x, r.y, r.x + r.w, r.y, r.x + r.w, r.y + r.h, r.x, r.y + r.h};
+        memcpy(xy, p, sizeof p);
+        return 4;
+    }
+    int seg = arc_segments(radius), n = 0;
+    const float cx[4] = {r.x + r.w - radius, r.x + r.w - radius, r.x + radius, r.x + radius};
+    const float cy[4] = {r.y + radius, r.y + r.h - radius, r.y + r.h - radius, r.y + radius};
+    for (int corner = 0; corner < 4; corner++) {
+        float a0 = -(PI / 2) + corner * (PI / 2);
+        for (int i = 0; i <= seg; i++) {
+            float a = a0 + (PI / 2) * (float)i / (float)seg;
+            xy[2 * n] = cx[corner] + cosf(a) * radius;
+            xy[2 * n + 1] = cy[corner] + sinf(a) * radius;
+            n++;
+        }
+    }
+    return n;
+}
+
+/* A filled convex polygon (a fan from its first point). */
+static void convex_fill(fe_ui *ui, const float *xy, int n, fe_color c)
+{
+    if (n < 3)
+        return;
+    SDL_Vertex *v;
+    int *ix;
+    int base = reserve(ui, NULL, n, (n - 2) * 3, &v, &ix);
+    if (base < 0)
+        return;
+    for (int i = 0; i < n; i++)
+        v[i] = vertex(xy[2 * i], xy[2 * i + 1], c, 0, 0);
+    for (int i = 0; i < n - 2; i++) {
+        ix[3 * i] = base;
+        ix[3 * i + 1] = base + i + 1;
+        ix[3 * i + 2] = base + i + 2;
+    }
+}
+
+void fe_draw_rounded_rect(fe_ui *ui, fe_rect r, float radius, fe_color c)
+{
+    if (r.w <= 0 || r.h <= 0 || c.a == 0 || !visible(ui, r.x, r.y, r.x + r.w, r.y + r.h))
+        return;
+    if (radius < 0.5f) {
+        fe_draw_rect(ui, r, c);
+        return;
+    }
+    float xy[2 * 4 * 17];
+    int n = rounded_points(r, radius, xy);
+    convex_fill(ui, xy, n, c);
+}
+
+/* A thick polyline with mitred joins (closed: the last point joins the
+ * first). */
+static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, fe_color c,
+                           bool closed)
+{
+    if (n < 2 || c.a == 0 || clip_is_empty(ui))
+        return;
+    int segments = closed ? n : n - 1;
+    SDL_Vertex *v;
+    int *ix;
+    int base = reserve(ui, NULL, 2 * n, 6 * segments, &v, &ix);
+    if (base < 0)
+        return;
+    float h = thickness * 0.5f;
+    for (int i = 0; i < n; i++) {
+        int prev = i > 0 ? i - 1 : closed ? n - 1 : i;
+        int next = i < n - 1 ? i + 1 : closed ? 0 : i;
+        /* Normals of the segments either side, averaged into a miter. */
+        float nx = 0, ny = 0;
+        for (int side = 0; side < 2; side++) {
+            int a = side == 0 ? prev : i, b = side == 0 ? i : next;
+            float dx = xy[2 * b] - xy[2 * a], dy = xy[2 * b + 1] - xy[2 * a + 1];
+            float len = sqrtf(dx * dx + dy * dy);
+            if (len > 1e-6f) {
+                nx += -dy / len;
+                ny += dx / len;
+            }
+        }
+        float len = sqrtf(nx * nx + ny * ny);
+        if (len < 1e-6f) {
+            nx = 0;
+            ny = 1;
+            len = 1;
+        }
+        nx /= len;
+        ny /= len;
+        /* Scale so the band keeps its width at the join, within limits. */
+        float dx = xy[2 * next] - xy[2 * i], dy = xy[2 * next + 1] - xy[2 * i + 1];
+        if (next == i) {
+            dx = xy[2 * i] - xy[2 * prev];
+            dy = xy[2 * i + 1] - xy[2 * prev + 1];
+        }
+        float dl = sqrtf(dx * dx + dy * dy);
+        float miter = 1;
+        if (dl > 1e-6f) {
+            float cosang = fabsf(nx * (-dy / dl) + ny * (dx / dl));
+            miter = cosang > 0.25f ? 1.0f / cosang : 4.0f;
+        }
+        float ox = nx * h * miter, oy = ny * h * miter;
+        v[2 * i] = vertex(xy[2 * i] + ox, xy[2 * i + 1] + oy, c, 0, 0);
+        v[2 * i + 1] = vertex(xy[2 * i] - ox, xy[2 * i + 1] - oy, c, 0, 0);
+    }
+    for (int s = 0; s < segments; s++) {
+        int a = s, b = (s + 1) % n;
+        int *q = ix + 6 * s;
+        q[0] = base + 2 * a;
+        q[1] = base + 2 * b;
+        q[2] = base + 2 * b + 1;
+        q[3] = base + 2 * a;
+        q[4] = base + 2 * b + 1;
+        q[5] = base + 2 * a + 1;
+    }
+}
+
+void fe_draw_rounded_rect_outline(fe_ui *ui, fe_rect r, float radius, float thickness,
+                                  fe_color c)
+{
+    if (r.w <= 0 || r.h <= 0 || !visible(ui, r.x, r.y, r.x + r.w, r.y + r.h))
+        return;
+    if (radius < 0.5f) {
+        fe_draw_rect_outline(ui, r, thickness, c);
+        return;
+    }
+    /* Stroke centred half a thickness inside, so it stays within r. */
+    float h = thickness * 0.5f;
+    fe_rect inner = {r.x + h, r.y + h, r.w - thickness, r.h - thickness};
+    float xy[2 * 4 * 17];
+    int n = rounded_points(inner, fmaxf(0, radius - h), xy);
+    thick_polyline(ui, xy, n, thickness, c, true);
+}
+
+void fe_draw_line(fe_ui *ui, float x0, float y0, float x1, float y1, float thickness, fe_color c)
+{
+    float h = thickness;
+    if (!visible(ui, fminf(x0, x1) - h, fminf(y0, y1) - h, fmaxf(x0, x1) + h, fmaxf(y0, y1) + h))
+        return;
+    const float xy[4] = {x0, y0, x1, y1};
+    thick_polyline(ui, xy, 2, thickness, c, false);
+}
+
+void fe_draw_polyline(fe_ui *ui, const float *xy, int n, float thickness, fe_color c)
+{
+    thick_polyline(ui, xy, n, thickness, c, false);
+}
+
+void fe_draw_bezier(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2,
+                    float x3, float y3, float thickness, fe_color c)
+{
+    float minx = fminf(fminf(x0, x1), fminf(x2, x3)) - thickness;
+    float maxx = fmaxf(fmaxf(x0, x1), fmaxf(x2, x3)) + thickness;
+    float miny = fminf(fminf(y0, y1), fminf(y2, y3)) - thickness;
+    float maxy = fmaxf(fmaxf(y0, y1), fmaxf(y2, y3)) + thickness;
+    if (!visible(ui, minx, miny, maxx, maxy))
+        return;
+    /* About one segment per 10 pixels of the control polygon. */
+    float poly = hypotf(x1 - x0, y1 - y0) + hypotf(x2 - x1, y2 - y1) + hypotf(x3 - x2, y3 - y2);
+    int n = (int)(poly / 10.0f) + 2;
+    if (n < 8)
+        n = 8;
+    if (n > MAX_CURVE_POINTS)
+        n = MAX_CURVE_POINTS;
+    float xy[2 * MAX_CURVE_POINTS];
+    for (int i = 0; i < n; i++) {
+        float t = (float)i / (float)(n - 1), u = 1 - t;
+        float b0 = u * u * u, b1 = 3 * u * u * t, b2 = 3 * u * t * t, b3 = t * t * t;
+        xy[2 * i] = b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3;
+        xy[2 * i + 1] = b0 * y0 + b1 * y1 + b2 * y2 + b3 * y3;
+    }
+    thick_polyline(ui, xy, n, thickness, c, false);
+}
+
+static int circle_points(float cx, float cy, float radius, float *xy)
+{
+    int n = 4 * arc_segments(radius);
+    for (int i = 0; i < n; i++) {
+        float a = 2 * PI * (float)i / (float)n;
+        xy[2 * i] = cx + cosf(a) * radius;
+        xy[2 * i + 1] = cy + sinf(a) * radius;
+    }
+    return n;
+}
+
+void fe_draw_circle(fe_ui *ui, float cx, float cy, float radius, fe_color c)
+{
+    if (radius <= 0 || !visible(ui, cx - radius, cy - radius, cx + radius, cy + radius))
+        return;
+    float xy[2 * 64];
+    int n = circle_points(cx, cy, radius, xy);
+    convex_fill(ui, xy, n, c);
+}
+
+void fe_draw_circle_outline(fe_ui *ui, float cx, float cy, float radius, float thickness,
+                            fe_color c)
+{
+    if (radius <= 0 || !visible(ui, cx - radius, cy - radius, cx + radius, cy + radius))
+        return;
+    float xy[2 * 64];
+    int n = circle_points(cx, cy, radius - thickness * 0.5f, xy);
+    thick_polyline(ui, xy, n, thickness, c, true);
+}
+
+void fe_draw_triangle(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2,
+                      fe_color c)
+{
+    if (clip_is_empty(ui))
+        return;
+    const float xy[6] = {x0, y0, x1, y1, x2, y2};
+    convex_fill(ui, xy, 3, c);
+}
+
+/* ---- Text ---- */
+
+static float text_run(fe_ui *ui, fe_font *font, float x, float y, int px, const char *text,
+                      size_t len, fe_color c, bool draw)
+{
+    if (draw) {
+        x = roundf(x);
+        y = roundf(y);
+        int line = fe_font_height(font, px);
+        if (clip_is_empty(ui) || !visible(ui, x, y, 1e9f, y + (float)line))
+            draw = false;
+    }
+    float pen = 0;
+    uint32_t prev = 0;
+    fe_rect clip = ui->clips[ui->clip_depth - 1];
+    for (size_t i = 0; i < len && text[i];) {
+        uint32_t cp = fe_utf8_next(text, len, &i);
+        if (prev)
+            pen += (float)fe_font_kerning(font, px, prev, cp);
+        const fe_glyph *g = fe_font_glyph(font, px, cp, draw);
+        if (!g)
+            break;
+        if (draw && g->texture) {
+            float gx = x + pen + (float)g->x, gy = y + (float)g->y;
+            if (gx > clip.x + clip.w)
+                draw = false; /* the rest is clipped away; keep measuring */
+            else if (gx + (float)g->w >= clip.x)
+                axis_quad(ui, g->texture, gx, gy, gx + (float)g->w, gy + (float)g->h, c, g->u0,
+                          g->v0, g->u1, g->v1);
+        }
+        pen += (float)g->advance;
+        prev = cp;
+    }
+    return pen;
+}
+
+float fe_draw_text_n(fe_ui *ui, float x, float y, int px, const char *text, size_t len,
+                     fe_color c)
+{
+    return text_run(ui, ui->font, x, y, px, text, len, c, c.a != 0);
+}
+
+float fe_draw_text(fe_ui *ui, float x, float y, int px, const char *text, fe_color c)
+{
+    return fe_draw_text_n(ui, x, y, px, text, strlen(text), c);
+}
+
+float fe_draw_text_mono(fe_ui *ui, float x, float y, int px, const char *text, fe_color c)
+{
+    return text_run(ui, ui->mono, x, y, px, text, strlen(text), c, c.a != 0);
+}
+
+float fe_text_width_n(fe_ui *ui, int px, const char *text, size_t len)
+{
+    fe_color none = {0, 0, 0, 0};
+    return text_run(ui, ui->font, 0, 0, px, text, len, none, false);
+}
+
+float fe_text_width(fe_ui *ui, int px, const char *text)
+{
+    return fe_text_width_n(ui, px, text, strlen(text));
+}
+
+float fe_text_width_mono(fe_ui *ui, int px, const char *text)
+{
+    fe_color none = {0, 0, 0, 0};
+    return text_run(ui, ui->mono, 0, 0, px, text, strlen(text), none, false);
+}
+
+float fe_text_height(fe_ui *ui, int px)
+{
+    return (float)fe_font_height(ui->font, px);
+}
+
+size_t fe_text_index_at(fe_ui *ui, int px, const char *text, float x)
+{
+    size_t len = strlen(text), i = 0;
+    float pen = 0;
+    uint32_t prev = 0;
+    while (i < len) {
+        size_t start = i;
+        uint32_t cp = fe_utf8_next(text, len, &i);
+        if (prev)
+            pen += (float)fe_font_kerning(ui->font, px, prev, cp);
+        const fe_glyph *g = fe_font_glyph(ui->font, px, cp, false);
+        float advance = g ? (float)g->advance : 0;
+        if (x < pen + advance * 0.5f)
+            return start;
+        pen += advance;
+        prev = cp;
+    }
+    return len;
+}
+
+/* ---- Clipping ---- */
+
+void fe_draw_push_clip(fe_ui *ui, fe_rect r)
+{
+    fe_rect top = ui->clips[ui->clip_depth - 1];
+    if (ui->clip_depth < FE_MAX_CLIPS)
+        ui->clip_depth++;
+    ui->clips[ui->clip_depth - 1] = fe_rect_intersect(top, r);
+}
+
+void fe_draw_pop_clip(fe_ui *ui)
+{
+    if (ui->clip_depth > 1)
+        ui->clip_depth--;
+}
+
+fe_rect fe_draw_clip(fe_ui *ui)
+{
+    return ui->clips[ui->clip_depth - 1];
+}
+
+/* ---- Images ---- */
+
+struct fe_image {
+    SDL_Texture *texture;
+    int width, height;
+};
+
+fe_image *fe_image_new(fe_ui *ui, int width, int height)
+{
+    if (width <= 0 || height <= 0)
+        return NULL;
+    fe_image *img = calloc(1, sizeof *img);
+    if (!img)
+        return NULL;
+    img->texture = SDL_CreateTexture(ui->renderer, SDL_PIXELFORMAT_RGBA32,
+                                     SDL_TEXTUREACCESS_STREAMING, width, height);
+    if (!img->texture) {
+        free(img);
+        return NULL;
+    }
+    SDL_SetTextureBlendMode(img->texture, SDL_BLENDMODE_BLEND);
+    img->width = width;
+    img->height = height;
+    return img;
+}
+
+bool fe_image_update(fe_image *img, const uint8_t *rgba, int width, int height, int stride)
+{
+    if (!img || width != img->width || height != img->height || stride < width * 4)
+        return false;
+    return SDL_UpdateTexture(img->texture, NULL, rgba, stride) == 0;
+}
+
+int fe_image_width(const fe_image *img)
+{
+    return img ? img->width : 0;
+}
+
+int fe_image_height(const fe_image *img)
+{
+    return img ? img->height : 0;
+}
+
+void fe_image_free(fe_image *img)
+{
+    if (!img)
+        return;
+    SDL_DestroyTexture(img->texture);
+    free(img);
+}
+
+void fe_draw_image(fe_ui *ui, fe_image *img, fe_rect r, fe_color tint)
+{
+    if (!img || r.w <= 0 || r.h <= 0 || !visible(ui, r.x, r.y, r.x + r.w, r.y + r.h))
+        return;
+    axis_quad(ui, img->texture, r.x, r.y, r.x + r.w, r.y + r.h, tint, 0, 0, 1, 1);
+}

@@ -34,7 +34,7 @@ fe_doc *fe_doc_new(const fg_registry *reg) {
 /* Check what fe_doc needs of a loaded graph: an object with the format
  * version this editor reads, "nodes" an object of objects, "ui" an object.
  * Each problem is one located diagnostic. */
-static int check_graph(const fg_graph *g, fg_diags *d) {
+int fe_doc_check_graph(const fg_graph *g, fg_diags *d) {
     const cJSON *doc = fg_graph_json(g);
     size_t before = d ? d->count : 0;
     fg_diags scratch = {0};
@@ -105,7 +105,7 @@ static int check_graph(const fg_graph *g, fg_diags *d) {
 fe_doc *fe_doc_open(const fg_registry *reg, const char *path, fg_diags *d) {
     fg_graph *g = fg_graph_load_file(path, d);
     if (!g) return NULL;
-    if (check_graph(g, d)) {
+    if (fe_doc_check_graph(g, d)) {
         fg_graph_free(g);
         return NULL;
     }
@@ -161,7 +161,7 @@ int fe_doc_set_text(fe_doc *doc, const char *text, fg_diags *d) {
 int fe_doc_set_text_named(fe_doc *doc, const char *name, const char *text, fg_diags *d) {
     fg_graph *g = fg_graph_load_text(name, fg_graph_dir(doc->g), text, strlen(text), d);
     if (!g) return -1;
-    if (check_graph(g, d)) {
+    if (fe_doc_check_graph(g, d)) {
         fg_graph_free(g);
         return -1;
     }

@@ -59,6 +59,9 @@ const fe_port *fe_doc_find_port(const fe_port *ports, size_t n, const char *id);
  * text has no dot or an empty half. */
 int fe_split_source(const char *src, char **node, char **port);
 
+/* What fe_doc needs of a loaded graph (object, format version, "nodes",
+ * "ui"); -1 with located diagnostics. */
+int fe_doc_check_graph(const fg_graph *g, fg_diags *d);
 /* fe_doc_set_text with `name` in the messages (a recovery file). */
 int fe_doc_set_text_named(fe_doc *doc, const char *name, const char *text, fg_diags *d);
 

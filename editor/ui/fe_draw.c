@@ -506,6 +506,13 @@ void fe_draw_push_clip(fe_ui *ui, fe_rect r)
     ui->clips[ui->clip_depth - 1] = fe_rect_intersect(top, r);
 }
 
+void fe_draw_push_clip_absolute(fe_ui *ui, fe_rect r)
+{
+    if (ui->clip_depth < FE_MAX_CLIPS)
+        ui->clip_depth++;
+    ui->clips[ui->clip_depth - 1] = r;
+}
+
 void fe_draw_pop_clip(fe_ui *ui)
 {
     if (ui->clip_depth > 1)

@@ -346,6 +346,7 @@ void fe_ui_begin(fe_ui *ui, int width, int height)
     ui->id_depth = 0;
     ui->hot = 0;
     ui->active_seen = false;
+    ui->focus_seen = false;
     ui->last_id = 0;
     ui->last_rect = fe_rect_make(0, 0, 0, 0);
 
@@ -361,6 +362,7 @@ void fe_ui_begin(fe_ui *ui, int width, int height)
     ui->focus_next = ui->focus_prev = false;
     ui->first_focusable = ui->prev_focusable = ui->last_focusable = 0;
     ui->focus_taken_this_frame = false;
+    ui->tab_from = ui->focus;
     for (int i = 0; i < ui->input_count; i++)
         if (!ui->input[i].is_text && ui->input[i].key == SDLK_TAB && ui->focus) {
             if (ui->input[i].mods & KMOD_SHIFT)
@@ -395,10 +397,15 @@ void fe_ui_end(fe_ui *ui)
         ui->active = 0;
     /* Tab past the last field wraps to the first, Shift+Tab before the
      * first to the last. */
-    if (ui->focus_next && !ui->focus_taken_this_frame && ui->first_focusable)
+    if (ui->focus_next && !ui->focus_taken_this_frame && ui->first_focusable &&
+        ui->focus == ui->tab_from)
         fe_ui_set_focus(ui, ui->first_focusable);
-    if (ui->focus_prev && !ui->focus_taken_this_frame && ui->last_focusable)
+    if (ui->focus_prev && !ui->focus_taken_this_frame && ui->last_focusable &&
+        ui->focus == ui->tab_from)
         fe_ui_set_focus(ui, ui->last_focusable);
+    /* A focused field that was not drawn this frame is gone. */
+    if (ui->focus && !ui->focus_seen)
+        fe_ui_set_focus(ui, 0);
     if (ui->hot != ui->hover_id) {
         ui->hover_id = ui->hot;
         ui->hover_since = ui->time;
@@ -494,9 +501,38 @@ void fe_ui_set_active(fe_ui *ui, fe_id id)
 
 void fe_ui_set_focus(fe_ui *ui, fe_id id)
 {
+    if (ui->focus == id)
+        return;
+    if (ui->focus)
+        ui->blurred_id = ui->focus;
     ui->focus = id;
+    ui->edit_id = 0; /* the new field sets up its caret when next drawn */
+    ui->entry_id = 0;
+    ui->composition[0] = '\0';
     if (id)
         SDL_StartTextInput();
+}
+
+bool fe_ui_focus_order(fe_ui *ui, fe_id id)
+{
+    bool taken = false;
+    if (!ui->first_focusable)
+        ui->first_focusable = id;
+    if (!ui->focus_taken_this_frame && ui->tab_from) {
+        if (ui->focus_next && ui->prev_focusable == ui->tab_from && id != ui->tab_from)
+            taken = true;
+        if (ui->focus_prev && id == ui->tab_from && ui->prev_focusable) {
+            fe_ui_set_focus(ui, ui->prev_focusable);
+            ui->focus_taken_this_frame = true;
+        }
+    }
+    if (taken) {
+        fe_ui_set_focus(ui, id);
+        ui->focus_taken_this_frame = true;
+    }
+    ui->prev_focusable = id;
+    ui->last_focusable = id;
+    return taken;
 }
 
 /* The interaction of an item with the left mouse button. */

@@ -6,7 +6,16 @@
 #include "fe_text_field.h"
 #include "fe_ui.h"
 
-enum { FE_LAYER_BASE, FE_LAYER_POPUP, FE_LAYER_MODAL, FE_LAYER_TOOLTIP, FE_LAYER_COUNT };
+/* Drawn in this order; a popup's background goes below its items because
+ * its size is known only after them. */
+enum {
+    FE_LAYER_BASE,
+    FE_LAYER_POPUP_BG,
+    FE_LAYER_POPUP,
+    FE_LAYER_MODAL,
+    FE_LAYER_TOOLTIP,
+    FE_LAYER_COUNT
+};
 
 enum {
     FE_MAX_IDS = 32,
@@ -92,7 +101,7 @@ struct fe_ui {
     fe_id id_stack[FE_MAX_IDS];
     int id_depth;
     fe_id hot, hot_next, active, focus;
-    bool active_is_widget, active_seen;
+    bool active_is_widget, active_seen, focus_seen;
     fe_id last_id;
     fe_rect last_rect;
     fe_id hover_id;
@@ -123,19 +132,25 @@ struct fe_ui {
     /* text editing: the field (or typed number) whose state is held */
     fe_id edit_id;
     fe_text_edit edit;
+    float edit_scroll;        /* pixels the text is shifted left to show the caret */
+    fe_id blurred_id;         /* lost the focus; reports ENDED when next drawn */
+    fe_id entry_id;           /* a number or slider in typed entry */
+    fe_id tab_from;           /* the focus when the frame began */
     bool focus_next, focus_prev; /* Tab / Shift+Tab seen this frame */
     fe_id first_focusable, prev_focusable, last_focusable;
     bool focus_taken_this_frame;
     double caret_time;
     char entry[FE_ENTRY_CAP]; /* typed entry of a number or slider */
     bool drag_began;          /* the active drag reported BEGAN */
+    bool drag_moved;          /* a number drag passed the threshold */
     double drag_start_value;
     float drag_start_x;
 
     /* popups and the modal */
     fe_id popup_id;
     bool popup_opening;       /* opened this frame: ignore this frame's click */
-    float popup_x, popup_y;
+    float popup_x, popup_y, popup_w;
+    int saved_layer, saved_clip_depth;
     bool in_popup;
     fe_layout popup_layout;
     fe_layout saved_layout;   /* the layout a popup interrupted */
@@ -153,6 +168,19 @@ unsigned fe_ui_widget_interact(fe_ui *ui, fe_id id, fe_rect r);
 size_t fe_ui_label_length(const char *label);
 /* Draws len bytes of text vertically centred in r (and centred across it). */
 void fe_ui_text_in(fe_ui *ui, fe_rect r, const char *text, size_t len, fe_color c, bool centre);
+/* Replaces the clip (not intersected) until fe_draw_pop_clip: popups and
+ * the modal are not clipped by the panel they were opened from. */
+void fe_draw_push_clip_absolute(fe_ui *ui, fe_rect r);
+/* Lines of text wrapped to max_w pixels: fills starts/lengths (at most
+ * max_lines) and returns the count. */
+int fe_ui_wrap(fe_ui *ui, int px, const char *text, float max_w, size_t *starts, size_t *lengths,
+               int max_lines);
+/* Opens the popup id at (x, y) with a width in pixels (0: its own). */
+void fe_ui_open_popup_id(fe_ui *ui, fe_id id, float x, float y, float w);
+bool fe_ui_popup_begin_id(fe_ui *ui, fe_id id, float width_px);
+/* Registers a keyboard-focusable item in Tab order; true when Tab moved
+ * the focus to it this frame. */
+bool fe_ui_focus_order(fe_ui *ui, fe_id id);
 /* Resets the draw lists for a new frame / sends them to the renderer. */
 void fe_draw_reset(fe_ui *ui);
 void fe_draw_flush(fe_ui *ui);

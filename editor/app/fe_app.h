@@ -36,6 +36,8 @@ struct fe_eval_result;
 struct fe_preview;   /* owned by the preview module       */
 struct fe_panels;    /* state the side panels keep, theirs */
 struct fe_canvas;    /* the canvas's interaction state     */
+struct fe_palette;   /* the add-node search palette         */
+struct fe_files;     /* open/save prompts, recent files     */
 
 typedef struct fe_app {
     SDL_Window *window;
@@ -52,7 +54,7 @@ typedef struct fe_app {
     struct fe_eval *eval;
     /* The newest finished evaluation (owned by the evaluator; NULL until
      * the first one) and the document revision last submitted. */
-    const struct fe_eval_result *result;
+    struct fe_eval_result *result;
     uint64_t submitted_revision;
 
     /* The node the side panels show: the last one clicked or added
@@ -62,11 +64,18 @@ typedef struct fe_app {
     struct fe_preview *preview;
     struct fe_panels *panels;
     struct fe_canvas *canvas;
+    struct fe_palette *palette;
+    struct fe_files *files;
+    int help_open;                /* the F1 overlay                       */
+    int show_minimap;
     fe_canvas_view view;
 
     /* Problems shown in the error list (open errors, validation, failed
      * nodes); a click on one with a node in its path frames that node. */
     fg_diags errors;
+    fg_diags open_errors;         /* what opening the file said           */
+    uint64_t validated_revision;  /* graph revision errors were made for  */
+    struct fe_eval_result *listed_result; /* the result errors list      */
 
     /* One line under the canvas: the last message (open errors, a refused
      * wire, "saved"), until status_until (SDL_GetTicks ms). */

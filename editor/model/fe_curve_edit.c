@@ -311,6 +311,14 @@ static void summarize(const fg_curve *c, curve_summary *s) {
 
 static int add_num(cJSON *o, const char *key, double v) { return cJSON_AddNumberToObject(o, key, round6(v)) != NULL; }
 
+/* Set in place, so the keys keep their order in the file. */
+static void set_num(cJSON *o, const char *key, double v) {
+    cJSON *it = cJSON_GetObjectItemCaseSensitive(o, key);
+    if (cJSON_IsNumber(it)) cJSON_SetNumberValue(it, round6(v));
+    else if (!it) add_num(o, key, v);
+    else cJSON_ReplaceItemInObjectCaseSensitive(o, key, cJSON_CreateNumber(round6(v)));
+}
+
 static cJSON *generator_json(const char *gen, const curve_summary *s) {
     cJSON *o = cJSON_CreateObject();
     if (!o || !cJSON_AddStringToObject(o, "generator", gen)) goto fail;
@@ -457,8 +465,7 @@ cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, doubl
     if (!isfinite(value)) value = pd->def;
     value = clampd(value, pd->min, pd->max);
     if (strcmp(param, "seed") == 0) value = floor(value);
-    cJSON_DeleteItemFromObjectCaseSensitive(out, param);
-    add_num(out, param, value);
+    set_num(out, param, value);
     if (strcmp(gen, "random_walk") == 0) {
         /* Keep min <= mean <= max by moving the others, never the one set. */
         double lo = cJSON_IsNumber(cJSON_GetObjectItem(out, "min")) ? cJSON_GetObjectItem(out, "min")->valuedouble : 0;
@@ -475,9 +482,7 @@ cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, doubl
         const char *names[3] = {"min", "max", "mean"};
         double vals[3] = {lo, hi, mean};
         for (int i = 0; i < 3; i++) {
-            cJSON *it = cJSON_GetObjectItemCaseSensitive(out, names[i]);
-            if (it) cJSON_SetNumberValue(it, round6(vals[i]));
-            else add_num(out, names[i], vals[i]);
+            set_num(out, names[i], vals[i]);
         }
     }
     return checked(out, why, why_size);

@@ -1,6 +1,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fe_recovery.h"
 #include "fe_doc_internal.h"
+#include "fg_fs.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -55,6 +56,11 @@ static int make_parent_dirs(const char *file) {
 
 char *fe_recovery_find(const char *graph_path) {
     char *p = fe_recovery_path(graph_path);
+    /* A session killed while writing left a temporary file: sweep it. */
+    char *slash = p ? strrchr(p, '/') : NULL;
+    char *dir = slash ? fg_strfmt("%.*s", (int)(slash - p + (slash == p)), p) : fg_strdup(".");
+    if (dir) fg_fs_sweep_stale_temps(dir, 0);
+    free(dir);
     struct stat st;
     if (p && stat(p, &st) == 0 && S_ISREG(st.st_mode)) return p;
     free(p);

@@ -1,1 +1,18 @@
-# tests/editor/model
+# tests/editor/model: the document, undo/redo, selection, copy/paste,
+# recovery and dirty tracking, headless, against the built plugins.
+set(FE_MODEL_TEST_ENV
+  "FACEGRAPH_PLUGIN_PATH=${FG_PLUGIN_BUILD_DIR}"
+  "FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
+  "XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/state"
+  "ASAN_OPTIONS=detect_leaks=1")
+foreach(t doc_undo doc_files doc_dirty recovery)
+  add_executable(test_editor_model_${t} test_${t}.c)
+  target_link_libraries(test_editor_model_${t} PRIVATE fe_model)
+  target_include_directories(test_editor_model_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${PROJECT_SOURCE_DIR}/tests/framework)
+  target_compile_definitions(test_editor_model_${t} PRIVATE
+    FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}" FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}" FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/${t}-work")
+  add_test(NAME editor.model.${t} COMMAND test_editor_model_${t})
+  set_tests_properties(editor.model.${t} PROPERTIES ENVIRONMENT "${FE_MODEL_TEST_ENV}" TIMEOUT 120)
+endforeach()

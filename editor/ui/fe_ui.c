@@ -39,7 +39,7 @@ static fe_ui_style default_style(void)
         .caret = {240, 240, 240, 255},
         .popup = {32, 32, 35, 250},
         .overlay = {0, 0, 0, 120},
-        .tooltip = {20, 20, 22, 240},
+        .tooltip = {20, 20, 22, 255},
     };
     return s;
 }
@@ -506,6 +506,7 @@ void fe_ui_set_focus(fe_ui *ui, fe_id id)
     if (ui->focus)
         ui->blurred_id = ui->focus;
     ui->focus = id;
+    ui->focus_seen = true; /* given this frame: alive until next frame's draw */
     ui->edit_id = 0; /* the new field sets up its caret when next drawn */
     ui->entry_id = 0;
     ui->composition[0] = '\0';

@@ -167,6 +167,7 @@ unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap)
             fe_ui_set_focus(ui, id);
             if (ui->blurred_id == id)
                 ui->blurred_id = 0;
+            result |= FE_UI_BEGAN;
         }
         take_edit(ui, id, buf, false);
     } else if (ui->focus == id && !(f & FE_UI_HOVERED) &&
@@ -338,6 +339,7 @@ unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, do
     if (wants_entry(ui, f)) {
         ui->active = 0;
         start_entry(ui, id, *value);
+        f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
     if (ui->entry_id == id && ui->focus == id) {
@@ -391,6 +393,7 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
     if (wants_entry(ui, f)) {
         ui->active = 0;
         start_entry(ui, id, *value);
+        f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
     if (ui->entry_id == id && ui->focus == id) {

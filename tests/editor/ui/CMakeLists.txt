@@ -1,1 +1,17 @@
-# tests/editor/ui
+# tests/editor/ui: the widget layer under SDL's offscreen video driver, driven
+# by real SDL events pushed into SDL's queue.
+add_library(fe_ui_harness STATIC ui_harness.c)
+target_link_libraries(fe_ui_harness PUBLIC fe_ui)
+target_include_directories(fe_ui_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(test_ui_widgets test_ui_widgets.c)
+target_link_libraries(test_ui_widgets PRIVATE fe_ui_harness m)
+
+# Under ASan: fontconfig is not used (SDL2_ttf opens the font file itself),
+# but SDL's offscreen driver leaves a few allocations of its own at exit;
+# lsan.supp names them.
+set(fe_ui_test_env "SDL_VIDEODRIVER=offscreen;SDL_AUDIODRIVER=dummy;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+foreach(case text_field slider number dropdown hot_active render text_scale modal tooltip scroll misc)
+  add_test(NAME editor.ui.${case} COMMAND test_ui_widgets ${case})
+  set_tests_properties(editor.ui.${case} PROPERTIES TIMEOUT 60 ENVIRONMENT "${fe_ui_test_env}")
+endforeach()

@@ -117,7 +117,7 @@ fe_doc *fe_doc_open(const fg_registry *reg, const char *path, fg_diags *d) {
     }
     doc->g = g;
     doc->path = fg_strdup(path);
-    if (!fe_doc_has_positions(doc)) fe_doc_auto_layout(doc);
+    fe_doc_place_unpositioned(doc);
     /* A layout made for a file without positions is not a change. */
     doc->saved_text = fg_graph_to_text(doc->g);
     if (!doc->path || !doc->saved_text) {
@@ -178,33 +178,43 @@ int fe_doc_save(fe_doc *doc, const char *path, fg_diags *d) {
         fg_diags_add(d, "untitled", 0, 0, NULL, "the document has no file yet: save it as a file");
         return -1;
     }
-    if (fg_graph_save(doc->g, path, d)) return -1;
+    char *new_path = fg_strdup(path); /* path may be doc->path itself */
     char *text = fg_graph_to_text(doc->g);
+    if (!new_path || !text) {
+        fg_diags_add(d, path, 0, 0, NULL, "out of memory");
+        free(new_path);
+        free(text);
+        return -1;
+    }
+    if (fg_graph_save(doc->g, new_path, d)) {
+        free(new_path);
+        free(text);
+        return -1;
+    }
     char *old_path = doc->path;
-    int moved = !old_path || strcmp(old_path, path) != 0;
-    if (moved) {
-        /* Reload under the new name and folder: messages name the new
-         * file and relative PATH params resolve beside it. */
-        char *new_path = fg_strdup(path);
-        fg_graph *g = text && new_path ? fg_graph_load_file(path, NULL) : NULL;
+    if (!old_path || strcmp(old_path, new_path) != 0) {
+        /* Saved elsewhere: reload under the new name and folder, so
+         * messages name the new file and relative PATH params resolve
+         * beside it. */
+        const char *slash = strrchr(new_path, '/');
+        char *dir = slash ? fg_strfmt("%.*s", (int)(slash - new_path + (slash == new_path)), new_path) : fg_strdup(".");
+        fg_graph *g = dir ? fg_graph_load_text(new_path, dir, text, strlen(text), NULL) : NULL;
+        free(dir);
         if (g) {
             fg_graph_free(doc->g);
             doc->g = g;
-            doc->path = new_path;
-            fe_doc_touch(doc, 0);
-        } else {
-            free(new_path);
-            old_path = NULL;
         }
-    }
-    if (text) {
-        free(doc->saved_text);
-        doc->saved_text = text;
-        doc->mod_rev = 0;
+        fe_recovery_remove(old_path); /* NULL: the untitled one */
+        doc->path = new_path;
+        free(old_path);
+        fe_doc_touch(doc, 0);
+    } else {
+        free(new_path);
     }
     fe_recovery_remove(doc->path);
-    if (moved) fe_recovery_remove(old_path);
-    if (moved && old_path) free(old_path);
+    free(doc->saved_text);
+    doc->saved_text = text;
+    doc->mod_rev = 0;
     return 0;
 }
 

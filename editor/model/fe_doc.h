@@ -46,7 +46,8 @@ fe_doc *fe_doc_new(const fg_registry *reg);
  * JSON path) for a file that cannot be read, malformed JSON, a missing or
  * future "facegraph" version, or "nodes" that is not an object of nodes.
  * Unknown node types open as placeholders.  A file without positions gets
- * an automatic layout (the doc is not marked modified by it). */
+ * an automatic layout; in a file where only some nodes have one, the
+ * others go in a column to the right (the doc is not marked modified). */
 fe_doc *fe_doc_open(const fg_registry *reg, const char *path, fg_diags *d);
 void fe_doc_free(fe_doc *doc);
 

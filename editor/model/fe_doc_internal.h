@@ -59,6 +59,9 @@ const fe_port *fe_doc_find_port(const fe_port *ports, size_t n, const char *id);
  * text has no dot or an empty half. */
 int fe_split_source(const char *src, char **node, char **port);
 
+/* Positions for nodes that have none: the automatic layout when no node
+ * has one, else a column right of the nodes that have. */
+void fe_doc_place_unpositioned(fe_doc *doc);
 /* What fe_doc needs of a loaded graph (object, format version, "nodes",
  * "ui"); -1 with located diagnostics. */
 int fe_doc_check_graph(const fg_graph *g, fg_diags *d);

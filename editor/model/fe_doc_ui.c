@@ -229,6 +229,44 @@ int fe_doc_has_positions(const fe_doc *doc) {
     return 1;
 }
 
+void fe_doc_place_unpositioned(fe_doc *doc) {
+    size_t n = fe_doc_node_count(doc), placed = 0;
+    double right = -INFINITY, top = INFINITY;
+    for (size_t i = 0; i < n; i++) {
+        double x, y, w, h;
+        const char *id = fe_doc_node_id(doc, i);
+        if (fe_doc_node_pos(doc, id, &x, &y)) continue;
+        fe_doc_node_size(doc, id, &w, &h);
+        if (x + w > right) right = x + w;
+        if (y < top) top = y;
+        placed++;
+    }
+    if (placed == n) return;
+    if (placed == 0) {
+        fe_doc_auto_layout(doc);
+        return;
+    }
+    /* Keep the layout the file has: the others go in a column to its
+     * right, clear of every box. */
+    char **missing = calloc(n - placed, sizeof *missing);
+    size_t m = 0;
+    for (size_t i = 0; missing && i < n; i++) {
+        double x, y;
+        const char *id = fe_doc_node_id(doc, i);
+        if (fe_doc_node_pos(doc, id, &x, &y)) missing[m++] = fg_strdup(id);
+    }
+    double y = top;
+    for (size_t k = 0; k < m; k++) {
+        if (!missing[k]) continue;
+        double w, h;
+        fe_doc_node_size(doc, missing[k], &w, &h);
+        fe_doc_set_node_pos(doc, missing[k], right + FE_NODE_GAP_X, y);
+        y += h + FE_NODE_GAP_Y;
+        free(missing[k]);
+    }
+    free(missing);
+}
+
 static size_t index_of(const fe_doc *doc, const char *id, size_t n) {
     for (size_t i = 0; i < n; i++)
         if (strcmp(fe_doc_node_id(doc, i), id) == 0) return i;

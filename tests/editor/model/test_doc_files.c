@@ -323,6 +323,24 @@ static void auto_layout(fg_registry *r) {
     fe_doc_free(doc);
 }
 
+/* A file where one node has no position: the others stay put. */
+static void partly_positioned(fg_registry *r) {
+    fe_doc *doc = open_text(r, "partly.json",
+                            "{\"facegraph\": 1, \"nodes\": {\n"
+                            "  \"speech\": {\"type\": \"fg.tts.espeak/1\"},\n"
+                            "  \"lips\": {\"type\": \"fg.viseme.spline/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}},\n"
+                            "  \"head\": {\"type\": \"fg.head.default/1\"}},\n"
+                            " \"ui\": {\"nodes\": {\"speech\": {\"pos\": [500, 100]}, \"lips\": {\"pos\": [100, 400]}}}}\n");
+    CHECK(doc != NULL);
+    if (!doc) return;
+    double x, y;
+    CHECK(fe_doc_node_pos(doc, "speech", &x, &y) == 0 && x == 500 && y == 100);
+    CHECK(fe_doc_node_pos(doc, "lips", &x, &y) == 0 && x == 100 && y == 400);
+    CHECK(fe_doc_node_pos(doc, "head", &x, &y) == 0 && x >= 500 + FE_NODE_WIDTH);
+    CHECK(!fe_doc_modified(doc));
+    fe_doc_free(doc);
+}
+
 int main(void) {
     mkdir(WORK, 0755);
     fg_registry *r = test_registry();
@@ -332,6 +350,7 @@ int main(void) {
     bad_files(r);
     ports_follow_params(r);
     auto_layout(r);
+    partly_positioned(r);
     fg_registry_free(r);
     missing_plugin_file();
     TEST_DONE();

@@ -37,6 +37,7 @@ add_subdirectory(tools/check-plugin)
 add_subdirectory(lib/raster)
 add_subdirectory(lib/layout)
 add_subdirectory(lib/curve)
+add_subdirectory(lib/playback)
 add_subdirectory(plugins)
 add_subdirectory(editor)
 

@@ -1,58 +1,25 @@
 /* fg_playback — see fg_playback.h. */
 #include "fg_playback.h"
+#include "fg_audio_clock.h"
 
 #include <SDL.h>
-#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-/* Shared with the audio thread; touched by the main thread only under
- * SDL_LockAudioDevice. */
-typedef struct audio_feed {
-    const float *samples;
-    int64_t count;        /* audio samples                                  */
-    int64_t clip;         /* clip length in samples (>= count: silence pads) */
-    int64_t pos;          /* next sample handed to the device               */
-    int64_t seek_base;    /* position of the last seek                      */
-    uint64_t fed_at;      /* performance counter when the device last took data */
-    int loop;
-} audio_feed;
-
-static void SDLCALL feed_audio(void *user, Uint8 *stream, int len) {
-    audio_feed *a = user;
-    float *out = (float *)(void *)stream;
-    const int n = len / (int)sizeof(float);
-    for (int i = 0; i < n; i++) {
-        if (a->pos >= a->clip) {
-            if (a->loop) a->pos = a->seek_base = 0;
-            else { out[i] = 0.0f; continue; } /* hold at the end */
-        }
-        out[i] = a->pos < a->count ? a->samples[a->pos] : 0.0f;
-        a->pos++;
-    }
-    a->fed_at = SDL_GetPerformanceCounter();
-}
-
 typedef struct player {
     const fg_playback_config *cfg;
     SDL_Window *win;
     SDL_Renderer *ren;
     SDL_Texture *tex;
-    SDL_AudioDeviceID dev;
-    int latency;          /* device buffer in samples: queued, not yet heard */
-    int64_t given;        /* samples the device had taken when the clock was last read */
-    int32_t rate;         /* audio sample rate */
-    audio_feed feed;
+    fg_audio_clock *clock; /* the master clock: the audio heard, else the wall clock */
     fg_raster *raster;
     float *pos;
     uint8_t *rgb;
     size_t frames, shown;
     double fps, duration; /* clip length in seconds */
-    double wall_clock;    /* master clock without audio */
-    uint64_t t_last;      /* performance counter of the last clock update */
     int playing, loop, scrubbing, have_shown;
     fg_playback_state st;
     uint64_t t_open;
@@ -73,32 +40,7 @@ static double perf_seconds(uint64_t a, uint64_t b) {
 }
 
 /* Seconds on the master clock. */
-static double clock_now(player *p, int64_t *samples_out) {
-    if (p->dev) {
-        SDL_LockAudioDevice(p->dev);
-        /* The device takes a buffer at a time; between takes, advance by the
-         * wall clock (never past what it was given), so the picture moves
-         * every frame rather than in buffer-sized jumps. */
-        int64_t heard = p->feed.pos;
-        if (p->playing) {
-            double since = perf_seconds(p->feed.fed_at, SDL_GetPerformanceCounter());
-            int64_t ahead = (int64_t)(since * p->rate);
-            heard -= p->latency - (ahead < p->latency ? ahead : p->latency);
-        }
-        if (heard < p->feed.seek_base) heard = p->feed.seek_base;
-        if (heard > p->feed.clip) heard = p->feed.clip;
-        p->given = p->feed.pos;
-        SDL_UnlockAudioDevice(p->dev);
-        if (samples_out) *samples_out = heard;
-        return (double)heard / (double)p->rate;
-    }
-    uint64_t now = SDL_GetPerformanceCounter();
-    if (p->playing) p->wall_clock += perf_seconds(p->t_last, now);
-    p->t_last = now;
-    if (p->wall_clock > p->duration) p->wall_clock = p->duration;
-    if (samples_out) *samples_out = -1;
-    return p->wall_clock;
-}
+static double clock_now(player *p, int64_t *samples_out) { return fg_audio_clock_now(p->clock, samples_out); }
 
 static size_t frame_at(const player *p, double t) {
     double f = floor(t * p->fps + 1e-9);
@@ -107,44 +49,15 @@ static size_t frame_at(const player *p, double t) {
     return (size_t)f;
 }
 
-static void seek(player *p, double t) {
-    if (t < 0) t = 0;
-    if (t > p->duration) t = p->duration;
-    if (p->dev) {
-        SDL_LockAudioDevice(p->dev);
-        p->feed.pos = p->feed.seek_base = (int64_t)llround(t * p->rate);
-        p->feed.fed_at = SDL_GetPerformanceCounter();
-        SDL_UnlockAudioDevice(p->dev);
-    } else {
-        p->wall_clock = t;
-        p->t_last = SDL_GetPerformanceCounter();
-    }
-}
+static void seek(player *p, double t) { fg_audio_clock_seek(p->clock, t); }
 
 /* The middle of frame f, so floor(t·fps) is f despite rounding. */
 static void seek_frame(player *p, size_t f) { seek(p, ((double)f + 0.5) / p->fps); }
 
 static void set_playing(player *p, int on) {
-    if (on && !p->playing) {
-        double t = clock_now(p, NULL);
-        if (t >= p->duration - 0.5 / p->fps) seek(p, 0); /* play again from the start */
-        if (p->dev) {
-            SDL_LockAudioDevice(p->dev);
-            p->feed.fed_at = SDL_GetPerformanceCounter();
-            SDL_UnlockAudioDevice(p->dev);
-        }
-    }
-    if (!on) {
-        /* Freeze where we are: what has been heard stays the position. */
-        double t = clock_now(p, NULL);
-        p->playing = 0;
-        if (p->dev) SDL_PauseAudioDevice(p->dev, 1);
-        seek(p, t);
-        return;
-    }
-    p->t_last = SDL_GetPerformanceCounter();
-    p->playing = 1;
-    if (p->dev) SDL_PauseAudioDevice(p->dev, 0);
+    if (on && !p->playing && clock_now(p, NULL) >= p->duration - 0.5 / p->fps) seek(p, 0); /* play again from the start */
+    fg_audio_clock_play(p->clock, on);
+    p->playing = on;
 }
 
 static int draw_picture(player *p, size_t f, char *err, size_t err_len) {
@@ -323,7 +236,7 @@ static int handle_event(player *p, const SDL_Event *e) {
             break;
         case SDLK_l:
             p->loop = !p->loop;
-            if (p->dev) { SDL_LockAudioDevice(p->dev); p->feed.loop = p->loop; SDL_UnlockAudioDevice(p->dev); }
+            fg_audio_clock_set_loop(p->clock, p->loop);
             say(p, "loop %s", p->loop ? "on" : "off");
             break;
         default: break;
@@ -355,24 +268,6 @@ static int handle_event(player *p, const SDL_Event *e) {
     default: break;
     }
     return 0;
-}
-
-/* alsa-lib prints every failure of a missing sound card on stderr (eight
- * lines) through its error handler; SDL loads it at run time, so its
- * handler is set the same way: the one-line notice below says it all. */
-typedef void (*alsa_error_handler)(const char *file, int line, const char *fn, int err, const char *fmt, ...);
-static void alsa_quiet(const char *file, int line, const char *fn, int err, const char *fmt, ...) {
-    (void)file, (void)line, (void)fn, (void)err, (void)fmt;
-}
-/* Sets alsa-lib's error handler (NULL: its default).  The library stays
- * loaded once opened: SDL unloads it when no device opens, and alsa-lib's
- * cached configuration must stay reachable (not a leak) until exit. */
-static void alsa_set_handler(alsa_error_handler h) {
-    static void *lib;
-    if (!lib) lib = dlopen("libasound.so.2", RTLD_NOW | RTLD_LOCAL);
-    if (!lib) return; /* no ALSA: nothing to silence */
-    int (*set)(alsa_error_handler) = (int (*)(alsa_error_handler))dlsym(lib, "snd_lib_error_set_handler");
-    if (set) set(h);
 }
 
 static int open_video(char *err, size_t err_len) {
@@ -448,28 +343,15 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         rc = FG_EIO;
         goto done_sdl;
     }
-    if (au) {
-        alsa_set_handler(alsa_quiet);
-        if (SDL_InitSubSystem(SDL_INIT_AUDIO) == 0) {
-            SDL_AudioSpec want, have;
-            SDL_zero(want);
-            want.freq = au->sample_rate;
-            want.format = AUDIO_F32SYS;
-            want.channels = 1;
-            want.samples = 1024;
-            want.callback = feed_audio;
-            want.userdata = &p.feed;
-            p.feed.samples = au->samples;
-            p.feed.count = (int64_t)au->count;
-            p.feed.clip = (int64_t)llround(p.duration * au->sample_rate);
-            if (p.feed.clip < p.feed.count) p.feed.clip = p.feed.count;
-            p.feed.loop = p.loop;
-            p.dev = SDL_OpenAudioDevice(NULL, 0, &want, &have, 0); /* SDL converts to the device's format */
-            if (p.dev) { p.latency = have.samples; p.rate = au->sample_rate; }
-        }
-        if (!p.dev) say(&p, "no audio device: playing silently (%s)", SDL_GetError());
-        alsa_set_handler(NULL); /* ours goes with this plugin */
+    char why[256];
+    p.clock = fg_audio_clock_new(au, p.duration, p.loop, why, sizeof why);
+    if (!p.clock) {
+        snprintf(err, err_len, "out of memory");
+        rc = FG_ENOMEM;
+        goto done_sdl;
     }
+    const int sound = fg_audio_clock_has_device(p.clock);
+    if (au && !sound) say(&p, "no audio device: playing silently (%s)", why);
 
     /* Nobody can close an offscreen window: without a time limit it closes
      * at the end of the clip (played once even when looping). */
@@ -477,10 +359,10 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
     const int unattended = cfg->max_seconds <= 0 && !cfg->tick && vd && (!strcmp(vd, "offscreen") || !strcmp(vd, "dummy"));
     if (unattended) say(&p, "no display (%s video driver): closing at the end of the clip", vd);
 
-    p.t_open = p.t_last = SDL_GetPerformanceCounter();
+    p.t_open = SDL_GetPerformanceCounter();
     if (cfg->autoplay) set_playing(&p, 1);
     say(&p, "%zu frames at %g fps, %.3f s, audio %s, %s", p.frames, p.fps, p.duration,
-        p.dev ? "on" : "off", p.playing ? "playing" : "paused");
+        sound ? "on" : "off", p.playing ? "playing" : "paused");
 
     for (;;) {
         SDL_Event e;
@@ -507,10 +389,10 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         p.st.frames = p.frames;
         p.st.fps = p.fps;
         p.st.clock = t;
-        p.st.audio_samples = p.dev ? samples : -1;
-        p.st.audio_given = p.dev ? p.given : -1;
-        p.st.audio_latency = p.latency;
-        p.st.sample_rate = p.dev ? au->sample_rate : 0;
+        p.st.audio_samples = sound ? samples : -1;
+        p.st.audio_given = sound ? fg_audio_clock_given(p.clock) : -1;
+        p.st.audio_latency = fg_audio_clock_latency(p.clock);
+        p.st.sample_rate = sound ? au->sample_rate : 0;
         p.st.playing = p.playing;
         p.st.loop = p.loop;
         p.st.wall = perf_seconds(p.t_open, SDL_GetPerformanceCounter());
@@ -524,11 +406,11 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         (unsigned long long)p.st.frames_drawn);
     if (final) *final = p.st;
 done_sdl:
-    if (p.dev) SDL_CloseAudioDevice(p.dev);
+    fg_audio_clock_free(p.clock);
     if (p.tex) SDL_DestroyTexture(p.tex);
     if (p.ren) SDL_DestroyRenderer(p.ren);
     if (p.win) SDL_DestroyWindow(p.win);
-    SDL_QuitSubSystem(SDL_INIT_VIDEO | SDL_INIT_AUDIO);
+    SDL_QuitSubSystem(SDL_INIT_VIDEO);
 done_raster:
     free(p.pos);
     free(p.rgb);

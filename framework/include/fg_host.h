@@ -12,6 +12,7 @@
 
 #include <facegraph/plugin.h>
 #include <signal.h>
+#include <stdatomic.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -92,6 +93,10 @@ typedef struct fg_host_ctx {
     char *cache_dir;
     fg_progress_fn progress_fn;
     void *progress_user;
+    /* The runtime's own stop request (fg_runtime_cancel), or NULL; and
+     * whether progress() told this node to stop (set by progress()). */
+    const atomic_int *cancel;
+    int cancel_seen;
     fg_log_fn log_fn;           /* NULL: stderr                              */
     void *log_user;
     /* While `tracking`, memory from alloc/strdup is remembered so that a
@@ -104,7 +109,8 @@ typedef struct fg_host_ctx {
     fg_file_deps deps;
 } fg_host_ctx;
 
-/* Set cancel (e.g. from SIGINT); every progress() call then returns 1. */
+/* Set cancel (e.g. from SIGINT); every progress() call then returns 1
+ * (as it does while the node's runtime is cancelled: ctx->cancel). */
 extern volatile sig_atomic_t fg_cancel_requested;
 /* Install SIGINT and SIGTERM handlers: a first SIGINT sets
  * fg_cancel_requested; SIGTERM or a second SIGINT removes the temporary

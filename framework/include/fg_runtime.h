@@ -103,6 +103,13 @@ int fg_runtime_set_disk_cache(fg_runtime *rt, const char *dir, uint64_t max_byte
  *   node 'lips' (fg.viseme.spline/1): <the plugin's message>
  * The plan must stay alive until the next evaluate or free. */
 int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d);
+/* Ask the evaluation in progress on rt to stop (thread-safe: any thread,
+ * any time).  No further node starts, progress() returns 1 to the one
+ * running, and fg_runtime_evaluate returns -1 with the diagnostic
+ *   node 'lips' (fg.viseme.spline/1): cancelled
+ * (or "cancelled before node ..."), keeping only the nodes that completed.
+ * Each fg_runtime_evaluate starts uncancelled. */
+void fg_runtime_cancel(fg_runtime *rt);
 /* The report of the last evaluation. */
 const fg_run_report *fg_runtime_report(const fg_runtime *rt);
 /* An output of the last evaluation (NULL if the node did not run). */

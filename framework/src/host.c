@@ -227,7 +227,8 @@ static char *h_buffer_strdup(const fg_host *h, fg_buffer *b, const char *s) {
 static int h_progress(const fg_host *h, double fraction) {
     fg_host_ctx *c = ctx_of(h);
     if (c->progress_fn) c->progress_fn(c->progress_user, c->node_id, fraction < 0 ? 0 : fraction > 1 ? 1 : fraction);
-    return fg_cancel_requested ? 1 : 0;
+    if (fg_cancel_requested || (c->cancel && atomic_load(c->cancel))) c->cancel_seen = 1;
+    return c->cancel_seen;
 }
 
 static uint64_t h_random(const fg_host *h) { return fg_rng_next(&ctx_of(h)->rng); }

@@ -5,6 +5,7 @@
 #include "fg_hash.h"
 #include "fg_node_cache.h"
 
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +41,7 @@ struct fg_runtime {
     void *user;
     fg_node_cache *disk;  /* NULL: memory only */
     int disk_warned;      /* a failed write was reported (once is enough) */
+    atomic_int cancel;    /* fg_runtime_cancel: stop the evaluation in progress */
 };
 
 /* Bump when what the key covers changes meaning, or when a host service
@@ -107,6 +109,10 @@ void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done
 }
 
 const fg_run_report *fg_runtime_report(const fg_runtime *rt) { return &rt->report; }
+
+void fg_runtime_cancel(fg_runtime *rt) { atomic_store(&rt->cancel, 1); }
+
+static int cancelled(fg_runtime *rt) { return fg_cancel_requested || atomic_load(&rt->cancel); }
 
 int fg_runtime_set_disk_cache(fg_runtime *rt, const char *dir, uint64_t max_bytes) {
     fg_node_cache_free(rt->disk);
@@ -377,6 +383,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         return -1;
     }
     rep->count = plan->node_count;
+    atomic_store(&rt->cancel, 0); /* a cancel stops one evaluation, not the next */
     for (size_t i = 0; i < rt->cache_count; i++) rt->cache[i].fresh = 0;
     double t_start = now_ms();
     int result = 0;
@@ -397,7 +404,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         r->id = pn->id;
         r->type = pn->type->full_id;
         if (result) continue;
-        if (fg_cancel_requested) {
+        if (cancelled(rt)) {
             fg_diags_add(d, NULL, 0, 0, NULL, "cancelled before node '%s' (%s)", pn->id, pn->type->full_id);
             result = -1;
             continue;
@@ -478,6 +485,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             h.log_level = rt->log_level;
             h.progress_fn = rt->progress;
             h.progress_user = rt->user;
+            h.cancel = &rt->cancel;
             h.log_fn = rt->log_fn;
             h.log_user = rt->log_user;
             log_capture cap = {rt, {0}, 0};
@@ -492,7 +500,21 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             int failed = run_once(&h, pn->type, &pn->params, inputs, pn->output_count, pn->outputs, out, &msg, &status);
             deps = h.deps; /* what it named while it ran: the entry's now */
             memset(&h.deps, 0, sizeof h.deps);
-            if (failed) {
+            if (!failed && h.cancel_seen) {
+                /* Told to stop, it returned FG_OK anyway: its outputs may
+                 * be partial, so they are neither kept nor passed on. */
+                for (size_t i = 0; i < pn->output_count; i++) fg_buffer_free(out[i]);
+                memset(out, 0, pn->output_count * sizeof *out);
+                free(msg);
+                msg = fg_strdup("cancelled");
+                failed = -1;
+                status = FG_ECANCELED;
+            }
+            if (failed && status == FG_ECANCELED && atomic_load(&rt->cancel)) {
+                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): cancelled", pn->id, pn->type->full_id);
+                r->status = FG_NODE_PENDING;
+                result = -1;
+            } else if (failed) {
                 fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): %s", pn->id, pn->type->full_id, msg ? msg : "failed");
                 r->status = FG_NODE_FAILED;
                 rep->failed++;

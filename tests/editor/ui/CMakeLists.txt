@@ -7,10 +7,9 @@ target_include_directories(fe_ui_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(test_ui_widgets test_ui_widgets.c)
 target_link_libraries(test_ui_widgets PRIVATE fe_ui_harness m)
 
-# Under ASan: fontconfig is not used (SDL2_ttf opens the font file itself),
-# but SDL's offscreen driver leaves a few allocations of its own at exit;
-# lsan.supp names them.
-set(fe_ui_test_env "SDL_VIDEODRIVER=offscreen;SDL_AUDIODRIVER=dummy;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
+# Clean under ASan with no suppressions: SDL2_ttf opens the font file itself
+# (no fontconfig), and the harness keeps SDL from loading Mesa's EGL.
+set(fe_ui_test_env "SDL_VIDEODRIVER=offscreen;SDL_AUDIODRIVER=dummy")
 foreach(case text_field slider number dropdown hot_active render text_scale modal tooltip scroll misc)
   add_test(NAME editor.ui.${case} COMMAND test_ui_widgets ${case})
   set_tests_properties(editor.ui.${case} PROPERTIES TIMEOUT 60 ENVIRONMENT "${fe_ui_test_env}")

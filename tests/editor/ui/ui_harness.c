@@ -10,6 +10,9 @@ bool harness_open(ui_harness *h, int width, int height)
 {
     memset(h, 0, sizeof *h);
     SDL_setenv("SDL_VIDEODRIVER", "offscreen", 0);
+    /* The software renderer draws into the window's own surface: no GL
+     * texture behind it, so Mesa's EGL is never loaded (it leaks at exit). */
+    SDL_SetHint(SDL_HINT_FRAMEBUFFER_ACCELERATION, "0");
     if (SDL_Init(SDL_INIT_VIDEO) != 0) {
         fprintf(stderr, "SDL_Init: %s\n", SDL_GetError());
         return false;

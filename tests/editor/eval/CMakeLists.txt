@@ -1,1 +1,19 @@
-# tests/editor/eval
+# tests/editor/eval: cancellation, coalescing, dirty re-runs, failures,
+# and the files the editor writes against `facegraph run`'s.
+set(FE_EVAL_TEST_ENV
+  "FACEGRAPH_PLUGIN_PATH=${FG_PLUGIN_BUILD_DIR}"
+  "FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
+  "ASAN_OPTIONS=detect_leaks=1")
+set(FE_EVAL_TEST_PLUGIN_DIR ${PROJECT_BINARY_DIR}/tests/framework/plugins)
+foreach(t cancel)
+  add_executable(test_editor_eval_${t} test_${t}.c)
+  target_link_libraries(test_editor_eval_${t} PRIVATE fe_eval)
+  target_include_directories(test_editor_eval_${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+  target_compile_definitions(test_editor_eval_${t} PRIVATE
+    FG_TEST_PLUGIN_DIR="${FE_EVAL_TEST_PLUGIN_DIR}" FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}"
+    FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/${t}-work"
+    FG_RUNNER="$<TARGET_FILE:facegraph>")
+  add_dependencies(test_editor_eval_${t} fg_test_nodes facegraph)
+  add_test(NAME editor.eval.${t} COMMAND test_editor_eval_${t})
+  set_tests_properties(editor.eval.${t} PROPERTIES ENVIRONMENT "${FE_EVAL_TEST_ENV}" TIMEOUT 120)
+endforeach()

@@ -166,6 +166,7 @@ int fe_doc_set_text_named(fe_doc *doc, const char *name, const char *text, fg_di
         return -1;
     }
     int graph_changed = graph_part_differs(fg_graph_json(doc->g), fg_graph_json(g));
+    fe_doc_cache_clear(doc); /* it points into the old tree */
     fg_graph_free(doc->g);
     doc->g = g;
     fe_doc_touch(doc, graph_changed);
@@ -201,6 +202,7 @@ int fe_doc_save(fe_doc *doc, const char *path, fg_diags *d) {
         fg_graph *g = dir ? fg_graph_load_text(new_path, dir, text, strlen(text), NULL) : NULL;
         free(dir);
         if (g) {
+            fe_doc_cache_clear(doc);
             fg_graph_free(doc->g);
             doc->g = g;
         }

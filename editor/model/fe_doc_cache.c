@@ -195,10 +195,12 @@ static void build(fe_doc *doc) {
 
 const fe_doc_cache_t *fe_doc_cache(const fe_doc *cdoc) {
     fe_doc *doc = (fe_doc *)cdoc; /* a cache: rebuilt behind the const */
-    if (doc->cache_rev != doc->revision) {
+    /* Positions and the rest of "ui" change no port or wire: a drag does
+     * not rebuild it.  Replacing the JSON tree clears it (fe_doc_cache_clear). */
+    if (doc->cache_rev != doc->graph_revision) {
         fe_doc_cache_clear(doc);
         build(doc);
-        doc->cache_rev = doc->revision;
+        doc->cache_rev = doc->graph_revision;
     }
     return &doc->cache;
 }

@@ -38,7 +38,7 @@ struct fe_doc {
     uint64_t mod_rev;             /* revision `modified` was computed at    */
     int modified;
     char *mod_text;
-    uint64_t cache_rev;           /* revision `cache` was built at          */
+    uint64_t cache_rev;           /* graph revision `cache` was built at    */
     fe_doc_cache_t cache;
 };
 

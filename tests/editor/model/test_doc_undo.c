@@ -128,6 +128,25 @@ static const command commands[] = {
 /* In this order each command also applies after all those before it. */
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
+/* Read every node, port and wire (under ASan: nothing points into a
+ * replaced document). */
+static size_t walk(const fe_doc *doc) {
+    size_t sum = 0;
+    for (size_t i = 0; i < fe_doc_node_count(doc); i++) {
+        const char *id = fe_doc_node_id(doc, i);
+        const fe_port *p;
+        size_t n = fe_doc_inputs(doc, id, &p);
+        for (size_t k = 0; k < n; k++) sum += strlen(p[k].id);
+        sum += strlen(id) + fe_doc_outputs(doc, id, &p);
+    }
+    for (size_t i = 0; i < fe_doc_wire_count(doc); i++) {
+        fe_wire w;
+        fe_doc_wire(doc, i, &w);
+        sum += strlen(w.node) + strlen(w.port) + strlen(w.src_node) + strlen(w.src_port);
+    }
+    return sum;
+}
+
 static fe_doc *open_demo(fg_registry *r) {
     fg_diags d = {0};
     fe_doc *doc = fe_doc_open(r, FG_SOURCE_DIR "/graphs/demo.json", &d);
@@ -143,6 +162,7 @@ static void one_by_one(fg_registry *r) {
         CHECK(doc && h);
         if (!doc || !h) return;
         char *before = fe_doc_text(doc);
+        size_t walked = walk(doc);
         uint64_t rev = fe_doc_revision(doc);
         fe_history_begin(h, doc, commands[i].name);
         int rc = commands[i].run(doc);
@@ -160,6 +180,7 @@ static void one_by_one(fg_registry *r) {
         char *undone = fe_doc_text(doc);
         if (strcmp(undone, before) != 0) fprintf(stderr, "undo of \"%s\" differs\n", commands[i].name);
         CHECK(strcmp(undone, before) == 0);
+        CHECK(walk(doc) == walked);
         CHECK(!fe_doc_modified(doc));
         CHECK(fe_history_can_redo(h) && !fe_history_can_undo(h));
 

@@ -165,6 +165,10 @@ static const override *override_of(const fg_graph *g, const char *path) {
 }
 
 static int add_override(fg_graph *g, const char *path, const char *origin, const char *base_dir) {
+    /* The editor sets the same value many times (a slider drag): one
+     * entry per edited path keeps lookups short. */
+    for (size_t i = 0; !origin && !base_dir && i < g->ovr_count; i++)
+        if (!g->ovr[i].origin && !g->ovr[i].base_dir && strcmp(g->ovr[i].path, path) == 0) return 0;
     if (g->ovr_count == g->ovr_cap) {
         size_t cap = g->ovr_cap ? g->ovr_cap * 2 : 8;
         override *n = realloc(g->ovr, cap * sizeof *n);

@@ -16,3 +16,12 @@ foreach(t doc_undo doc_files doc_dirty recovery)
   add_test(NAME editor.model.${t} COMMAND test_editor_model_${t})
   set_tests_properties(editor.model.${t} PROPERTIES ENVIRONMENT "${FE_MODEL_TEST_ENV}" TIMEOUT 120)
 endforeach()
+
+# What the model saved is a graph the schema accepts (ui section included).
+set(FE_SAVED ${CMAKE_CURRENT_BINARY_DIR}/doc_files-work)
+add_test(NAME editor.model.saved_schema
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_saved_schema.py
+          ${PROJECT_SOURCE_DIR}/graphs/facegraph.schema.json
+          ${FE_SAVED}/demo.json ${FE_SAVED}/ui.json ${FE_SAVED}/mystery.json ${FE_SAVED}/dangling.json)
+set_tests_properties(editor.model.doc_files PROPERTIES FIXTURES_SETUP fe_model_saved)
+set_tests_properties(editor.model.saved_schema PROPERTIES FIXTURES_REQUIRED fe_model_saved TIMEOUT 60)

@@ -5,7 +5,7 @@ set(FE_EVAL_TEST_ENV
   "FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
   "ASAN_OPTIONS=detect_leaks=1")
 set(FE_EVAL_TEST_PLUGIN_DIR ${PROJECT_BINARY_DIR}/tests/framework/plugins)
-foreach(t cancel)
+foreach(t cancel demo)
   add_executable(test_editor_eval_${t} test_${t}.c)
   target_link_libraries(test_editor_eval_${t} PRIVATE fe_eval)
   target_include_directories(test_editor_eval_${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
@@ -17,3 +17,5 @@ foreach(t cancel)
   add_test(NAME editor.eval.${t} COMMAND test_editor_eval_${t})
   set_tests_properties(editor.eval.${t} PROPERTIES ENVIRONMENT "${FE_EVAL_TEST_ENV}" TIMEOUT 120)
 endforeach()
+# The demo graph runs the real plugins, ffmpeg included, and the runner twice.
+set_tests_properties(editor.eval.demo PROPERTIES TIMEOUT 300)

@@ -77,7 +77,7 @@ static char *missing_reason(const fe_doc *doc, const char *type) {
     const char *file = fg_registry_indexed_file(doc->reg, type);
     char *r;
     if (file && (!why || !strstr(why, file)))
-        r = fg_strfmt("%s; its plugin file %s is missing or does not load", why ? why : "not loaded", file);
+        r = fg_strfmt("node type \"%s\" is not loaded: its plugin file %s is missing or does not load", type, file);
     else
         r = fg_strfmt("%s", why ? why : "not loaded");
     free(why);

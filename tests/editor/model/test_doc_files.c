@@ -341,6 +341,39 @@ static void partly_positioned(fg_registry *r) {
     fe_doc_free(doc);
 }
 
+/* Every graph of graphs/errors: it opens (and a save round-trips), or it
+ * is refused with diagnostics that name the file. */
+static void error_graphs(fg_registry *r) {
+    FILE *ls = popen("ls " FG_SOURCE_DIR "/graphs/errors/*.json", "r");
+    char line[4096];
+    int opened = 0, refused = 0;
+    while (ls && fgets(line, sizeof line, ls)) {
+        line[strcspn(line, "\n")] = 0;
+        fg_diags d = {0};
+        fe_doc *doc = fe_doc_open(r, line, &d);
+        if (doc) {
+            opened++;
+            char *a = fe_doc_text(doc);
+            CHECK(fe_doc_save(doc, WORK "/errors-copy.json", &d) == 0);
+            fe_doc *b = fe_doc_open(r, WORK "/errors-copy.json", &d);
+            char *t = b ? fe_doc_text(b) : NULL;
+            CHECK(t && strcmp(a, t) == 0);
+            free(a);
+            free(t);
+            fe_doc_free(b);
+        } else {
+            refused++;
+            CHECK(d.count > 0);
+            for (size_t i = 0; i < d.count; i++) CHECK(d.items[i].file && strcmp(d.items[i].file, line) == 0);
+        }
+        fe_doc_free(doc);
+        fg_diags_free(&d);
+    }
+    if (ls) pclose(ls);
+    fprintf(stderr, "graphs/errors: %d open, %d refused\n", opened, refused);
+    CHECK(opened > 10 && refused > 10);
+}
+
 int main(void) {
     mkdir(WORK, 0755);
     fg_registry *r = test_registry();
@@ -351,6 +384,7 @@ int main(void) {
     ports_follow_params(r);
     auto_layout(r);
     partly_positioned(r);
+    error_graphs(r);
     fg_registry_free(r);
     missing_plugin_file();
     TEST_DONE();

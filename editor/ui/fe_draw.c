@@ -59,16 +59,21 @@ static bool visible(const fe_ui *ui, float x0, float y0, float x1, float y1)
 /* Reserves vertices and indices in the current batch (a new batch when the
  * texture or clip differs).  Returns the first vertex's number within the
  * batch, or -1 when out of memory; *v and *ix point at the reserved room. */
-static int reserve(fe_ui *ui, SDL_Texture *texture, int nv, int ni, SDL_Vertex **v, int **ix)
+static int reserve(fe_ui *ui, SDL_Texture *texture, bool opaque, int nv, int ni, SDL_Vertex **v,
+                   int **ix)
 {
     fe_layer *L = &ui->layers[ui->layer];
     SDL_Rect clip = clip_pixels(ui);
     fe_batch *b = L->batch_count ? &L->batches[L->batch_count - 1] : NULL;
-    if (!b || b->texture != texture || memcmp(&b->clip, &clip, sizeof clip) != 0) {
+    opaque = opaque && !texture;
+    if (!b || b->is_rects || b->texture != texture || b->opaque != opaque ||
+        memcmp(&b->clip, &clip, sizeof clip) != 0) {
         if (!grow((void **)&L->batches, &L->batch_capacity, L->batch_count + 1, sizeof *b))
             return -1;
         b = &L->batches[L->batch_count++];
+        memset(b, 0, sizeof *b);
         b->texture = texture;
+        b->opaque = opaque;
         b->clip = clip;
         b->first_vertex = L->vertex_count;
         b->vertex_count = 0;
@@ -99,7 +104,7 @@ static void quad(fe_ui *ui, SDL_Texture *t, const float p[8], fe_color c, float 
 {
     SDL_Vertex *v;
     int *ix;
-    int base = reserve(ui, t, 4, 6, &v, &ix);
+    int base = reserve(ui, t, c.a == 255, 4, 6, &v, &ix);
     if (base < 0)
         return;
     v[0] = vertex(p[0], p[1], c, u0, v0);
@@ -111,9 +116,46 @@ static void quad(fe_ui *ui, SDL_Texture *t, const float p[8], fe_color c, float 
         ix[i] = base + order[i];
 }
 
+/* A solid axis-aligned rect, snapped to whole pixels.  These go to
+ * SDL_RenderFillRects (a row fill in the software renderer, many times
+ * faster than the same rect as two triangles), batched by colour. */
+static void solid_rect(fe_ui *ui, float x0, float y0, float x1, float y1, fe_color c)
+{
+    x0 = roundf(x0);
+    y0 = roundf(y0);
+    x1 = roundf(x1);
+    y1 = roundf(y1);
+    if (x1 <= x0 || y1 <= y0)
+        return;
+    fe_layer *L = &ui->layers[ui->layer];
+    SDL_Rect clip = clip_pixels(ui);
+    fe_batch *b = L->batch_count ? &L->batches[L->batch_count - 1] : NULL;
+    if (!b || !b->is_rects || memcmp(&b->color, &c, sizeof c) != 0 ||
+        memcmp(&b->clip, &clip, sizeof clip) != 0) {
+        if (!grow((void **)&L->batches, &L->batch_capacity, L->batch_count + 1, sizeof *b))
+            return;
+        b = &L->batches[L->batch_count++];
+        memset(b, 0, sizeof *b);
+        b->is_rects = true;
+        b->color = c;
+        b->opaque = c.a == 255;
+        b->clip = clip;
+        b->first_rect = L->rect_count;
+    }
+    if (!grow((void **)&L->rects, &L->rect_capacity, L->rect_count + 1, sizeof *L->rects))
+        return;
+    SDL_FRect r = {x0, y0, x1 - x0, y1 - y0};
+    L->rects[L->rect_count++] = r;
+    b->rect_count++;
+}
+
 static void axis_quad(fe_ui *ui, SDL_Texture *t, float x0, float y0, float x1, float y1,
                       fe_color c, float u0, float v0, float u1, float v1)
 {
+    if (!t) {
+        solid_rect(ui, x0, y0, x1, y1, c);
+        return;
+    }
     const float p[8] = {x0, y0, x1, y0, x1, y1, x0, y1};
     quad(ui, t, p, c, u0, v0, u1, v1);
 }
@@ -124,6 +166,7 @@ void fe_draw_reset(fe_ui *ui)
         ui->layers[i].vertex_count = 0;
         ui->layers[i].index_count = 0;
         ui->layers[i].batch_count = 0;
+        ui->layers[i].rect_count = 0;
     }
     ui->layer = FE_LAYER_BASE;
     ui->clip_depth = 1;
@@ -133,17 +176,25 @@ void fe_draw_reset(fe_ui *ui)
 void fe_draw_flush(fe_ui *ui)
 {
     SDL_Renderer *r = ui->renderer;
-    SDL_SetRenderDrawBlendMode(r, SDL_BLENDMODE_BLEND);
     for (int l = 0; l < FE_LAYER_COUNT; l++) {
         fe_layer *L = &ui->layers[l];
         for (int i = 0; i < L->batch_count; i++) {
             fe_batch *b = &L->batches[i];
             SDL_RenderSetClipRect(r, &b->clip);
+            /* Opaque shapes skip blending: the software renderer fills
+             * them much faster. */
+            SDL_SetRenderDrawBlendMode(r, b->opaque ? SDL_BLENDMODE_NONE : SDL_BLENDMODE_BLEND);
+            if (b->is_rects) {
+                SDL_SetRenderDrawColor(r, b->color.r, b->color.g, b->color.b, b->color.a);
+                SDL_RenderFillRectsF(r, L->rects + b->first_rect, b->rect_count);
+                continue;
+            }
             SDL_RenderGeometry(r, b->texture, L->vertices + b->first_vertex, b->vertex_count,
                                L->indices + b->first_index, b->index_count);
         }
     }
     SDL_RenderSetClipRect(r, NULL);
+    SDL_SetRenderDrawBlendMode(r, SDL_BLENDMODE_BLEND);
 }
 
 void fe_draw_free(fe_ui *ui)
@@ -152,6 +203,7 @@ void fe_draw_free(fe_ui *ui)
         free(ui->layers[i].vertices);
         free(ui->layers[i].indices);
         free(ui->layers[i].batches);
+        free(ui->layers[i].rects);
         memset(&ui->layers[i], 0, sizeof ui->layers[i]);
     }
 }
@@ -186,30 +238,6 @@ static int arc_segments(float radius)
     return n < 2 ? 2 : n > 16 ? 16 : n;
 }
 
-/* The outline of a rounded rectangle as points (at most 4 * 17). */
-static int rounded_points(fe_rect r, float radius, float *xy)
-{
-    radius = fminf(radius, fminf(r.w, r.h) * 0.5f);
-    if (radius < 0.5f) {
-        const float p[8] = {r.x, r.y, r.x + r.w, r.y, r.x + r.w, r.y + r.h, r.x, r.y + r.h};
-        memcpy(xy, p, sizeof p);
-        return 4;
-    }
-    int seg = arc_segments(radius), n = 0;
-    const float cx[4] = {r.x + r.w - radius, r.x + r.w - radius, r.x + radius, r.x + radius};
-    const float cy[4] = {r.y + radius, r.y + r.h - radius, r.y + r.h - radius, r.y + radius};
-    for (int corner = 0; corner < 4; corner++) {
-        float a0 = -(PI / 2) + corner * (PI / 2);
-        for (int i = 0; i <= seg; i++) {
-            float a = a0 + (PI / 2) * (float)i / (float)seg;
-            xy[2 * n] = cx[corner] + cosf(a) * radius;
-            xy[2 * n + 1] = cy[corner] + sinf(a) * radius;
-            n++;
-        }
-    }
-    return n;
-}
-
 /* A filled convex polygon (a fan from its first point). */
 static void convex_fill(fe_ui *ui, const float *xy, int n, fe_color c)
 {
@@ -217,7 +245,7 @@ static void convex_fill(fe_ui *ui, const float *xy, int n, fe_color c)
         return;
     SDL_Vertex *v;
     int *ix;
-    int base = reserve(ui, NULL, n, (n - 2) * 3, &v, &ix);
+    int base = reserve(ui, NULL, c.a == 255, n, (n - 2) * 3, &v, &ix);
     if (base < 0)
         return;
     for (int i = 0; i < n; i++)
@@ -229,17 +257,73 @@ static void convex_fill(fe_ui *ui, const float *xy, int n, fe_color c)
     }
 }
 
+/* A quarter disc: a fan from the corner's centre over the arc starting at
+ * angle a0 (radians), a quarter turn. */
+static void corner_fan(fe_ui *ui, float cx, float cy, float radius, float a0, fe_color c)
+{
+    int seg = arc_segments(radius);
+    float xy[2 * 18];
+    xy[0] = cx;
+    xy[1] = cy;
+    for (int i = 0; i <= seg; i++) {
+        float a = a0 + (PI / 2) * (float)i / (float)seg;
+        xy[2 * (i + 1)] = cx + cosf(a) * radius;
+        xy[2 * (i + 1) + 1] = cy + sinf(a) * radius;
+    }
+    convex_fill(ui, xy, seg + 2, c);
+}
+
+/* Rounded rectangles are drawn as three axis-aligned bands and four corner
+ * fans: SDL's software renderer draws an axis-aligned quad as a fast rect
+ * fill, while a triangle is filled pixel by pixel, so only the corners pay
+ * for it.  Edges are snapped to whole pixels so bands neither overlap nor
+ * leave gaps (which would show on translucent colours). */
 void fe_draw_rounded_rect(fe_ui *ui, fe_rect r, float radius, fe_color c)
 {
     if (r.w <= 0 || r.h <= 0 || c.a == 0 || !visible(ui, r.x, r.y, r.x + r.w, r.y + r.h))
         return;
-    if (radius < 0.5f) {
+    float x0 = roundf(r.x), y0 = roundf(r.y), x1 = roundf(r.x + r.w), y1 = roundf(r.y + r.h);
+    float rad = roundf(fminf(radius, fminf(x1 - x0, y1 - y0) * 0.5f));
+    if (rad < 1) {
         fe_draw_rect(ui, r, c);
         return;
     }
-    float xy[2 * 4 * 17];
-    int n = rounded_points(r, radius, xy);
-    convex_fill(ui, xy, n, c);
+    axis_quad(ui, NULL, x0 + rad, y0, x1 - rad, y1, c, 0, 0, 0, 0);
+    if (y1 - y0 > 2 * rad) {
+        axis_quad(ui, NULL, x0, y0 + rad, x0 + rad, y1 - rad, c, 0, 0, 0, 0);
+        axis_quad(ui, NULL, x1 - rad, y0 + rad, x1, y1 - rad, c, 0, 0, 0, 0);
+    }
+    corner_fan(ui, x1 - rad, y0 + rad, rad, -PI / 2, c);
+    corner_fan(ui, x1 - rad, y1 - rad, rad, 0, c);
+    corner_fan(ui, x0 + rad, y1 - rad, rad, PI / 2, c);
+    corner_fan(ui, x0 + rad, y0 + rad, rad, PI, c);
+}
+
+void fe_draw_drop_shadow(fe_ui *ui, fe_rect r, float radius, float dx, float dy, fe_color c)
+{
+    dx = roundf(fmaxf(0, dx));
+    dy = roundf(fmaxf(0, dy));
+    if ((dx < 1 && dy < 1) || c.a == 0)
+        return;
+    float x0 = roundf(r.x), y0 = roundf(r.y), x1 = roundf(r.x + r.w), y1 = roundf(r.y + r.h);
+    float rad = roundf(fminf(fmaxf(radius, 0), fminf(x1 - x0, y1 - y0) * 0.5f));
+    if (!visible(ui, x0, y0, x1 + dx, y1 + dy))
+        return;
+    /* The right strip, from below r's corner down to above the shadow's
+     * own rounded corner, and the bottom strip left of that corner. */
+    if (dx >= 1)
+        solid_rect(ui, x1, y0 + dy + rad, x1 + dx, y1 + dy - rad, c);
+    if (dy >= 1)
+        solid_rect(ui, x0 + dx + rad, y1, x1 + dx - rad, y1 + dy, c);
+    if (rad >= 1) {
+        corner_fan(ui, x1 + dx - rad, y1 + dy - rad, rad, 0, c);
+        if (dx >= 1)
+            corner_fan(ui, x1 + dx - rad, y0 + dy + rad, rad, -PI / 2, c);
+        if (dy >= 1)
+            corner_fan(ui, x0 + dx + rad, y1 + dy - rad, rad, PI / 2, c);
+    } else {
+        solid_rect(ui, x1, y1, x1 + dx, y1 + dy, c);
+    }
 }
 
 /* A thick polyline with mitred joins (closed: the last point joins the
@@ -252,7 +336,7 @@ static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, f
     int segments = closed ? n : n - 1;
     SDL_Vertex *v;
     int *ix;
-    int base = reserve(ui, NULL, 2 * n, 6 * segments, &v, &ix);
+    int base = reserve(ui, NULL, c.a == 255, 2 * n, 6 * segments, &v, &ix);
     if (base < 0)
         return;
     float h = thickness * 0.5f;
@@ -306,21 +390,42 @@ static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, f
     }
 }
 
+/* A quarter ring for an outline corner. */
+static void corner_arc(fe_ui *ui, float cx, float cy, float radius, float a0, float thickness,
+                       fe_color c)
+{
+    int seg = arc_segments(radius);
+    float xy[2 * 17];
+    for (int i = 0; i <= seg; i++) {
+        float a = a0 + (PI / 2) * (float)i / (float)seg;
+        xy[2 * i] = cx + cosf(a) * radius;
+        xy[2 * i + 1] = cy + sinf(a) * radius;
+    }
+    thick_polyline(ui, xy, seg + 1, thickness, c, false);
+}
+
+/* Straight edges as rects, corners as quarter rings, all inside r. */
 void fe_draw_rounded_rect_outline(fe_ui *ui, fe_rect r, float radius, float thickness,
                                   fe_color c)
 {
     if (r.w <= 0 || r.h <= 0 || !visible(ui, r.x, r.y, r.x + r.w, r.y + r.h))
         return;
-    if (radius < 0.5f) {
-        fe_draw_rect_outline(ui, r, thickness, c);
+    float x0 = roundf(r.x), y0 = roundf(r.y), x1 = roundf(r.x + r.w), y1 = roundf(r.y + r.h);
+    float rad = roundf(fminf(radius, fminf(x1 - x0, y1 - y0) * 0.5f));
+    if (rad < 1 || thickness >= rad) {
+        fe_draw_rect_outline(ui, fe_rect_make(x0, y0, x1 - x0, y1 - y0), thickness, c);
         return;
     }
-    /* Stroke centred half a thickness inside, so it stays within r. */
-    float h = thickness * 0.5f;
-    fe_rect inner = {r.x + h, r.y + h, r.w - thickness, r.h - thickness};
-    float xy[2 * 4 * 17];
-    int n = rounded_points(inner, fmaxf(0, radius - h), xy);
-    thick_polyline(ui, xy, n, thickness, c, true);
+    float t = thickness;
+    axis_quad(ui, NULL, x0 + rad, y0, x1 - rad, y0 + t, c, 0, 0, 0, 0);
+    axis_quad(ui, NULL, x0 + rad, y1 - t, x1 - rad, y1, c, 0, 0, 0, 0);
+    axis_quad(ui, NULL, x0, y0 + rad, x0 + t, y1 - rad, c, 0, 0, 0, 0);
+    axis_quad(ui, NULL, x1 - t, y0 + rad, x1, y1 - rad, c, 0, 0, 0, 0);
+    float mid = rad - t * 0.5f;
+    corner_arc(ui, x1 - rad, y0 + rad, mid, -PI / 2, t, c);
+    corner_arc(ui, x1 - rad, y1 - rad, mid, 0, t, c);
+    corner_arc(ui, x0 + rad, y1 - rad, mid, PI / 2, t, c);
+    corner_arc(ui, x0 + rad, y0 + rad, mid, PI, t, c);
 }
 
 void fe_draw_line(fe_ui *ui, float x0, float y0, float x1, float y1, float thickness, fe_color c)

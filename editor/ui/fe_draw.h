@@ -62,6 +62,11 @@ void fe_draw_circle_outline(fe_ui *ui, float cx, float cy, float radius, float t
 void fe_draw_triangle(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2,
                       fe_color c);
 
+/* The shadow of a (rounded) rect r cast by (dx, dy) >= 0 pixels: only the
+ * part r does not cover is drawn, since large translucent fills are the
+ * software renderer's slowest operation (draw r itself after this). */
+void fe_draw_drop_shadow(fe_ui *ui, fe_rect r, float radius, float dx, float dy, fe_color c);
+
 /* ---- Text (UTF-8; size in pixels, rasterised at that size and cached) ---- */
 
 /* Draws text with its top-left at (x, y); returns the advance width. */

@@ -28,9 +28,14 @@ enum {
     FE_ENTRY_CAP = 128,
 };
 
-/* Triangles with one texture (or none) under one clip rect. */
+/* One draw call: triangles with one texture (or none), or solid rects of
+ * one colour, under one clip rect. */
 typedef struct fe_batch {
+    bool is_rects;   /* solid rects of one colour (SDL_RenderFillRects) */
+    fe_color color;  /* of the rects */
+    int first_rect, rect_count;
     SDL_Texture *texture;
+    bool opaque; /* no texture and every colour opaque: drawn without blending */
     SDL_Rect clip;
     int first_vertex, vertex_count;
     int first_index, index_count;
@@ -43,6 +48,8 @@ typedef struct fe_layer {
     int index_count, index_capacity;
     fe_batch *batches;
     int batch_count, batch_capacity;
+    SDL_FRect *rects;
+    int rect_count, rect_capacity;
 } fe_layer;
 
 /* A key or a piece of typed text, in the order they came. */

@@ -14,3 +14,16 @@ foreach(case text_field slider number dropdown hot_active render text_scale moda
   add_test(NAME editor.ui.${case} COMMAND test_ui_widgets ${case})
   set_tests_properties(editor.ui.${case} PROPERTIES TIMEOUT 60 ENVIRONMENT "${fe_ui_test_env}")
 endforeach()
+
+# A canvas-like frame (30 nodes, 40 wires, a panel) at 1920x1080 with the
+# software renderer must stay well under 16 ms; under the sanitizers it
+# only reports.
+add_executable(test_ui_speed test_ui_speed.c)
+target_link_libraries(test_ui_speed PRIVATE fe_ui_harness m)
+if(FG_SANITIZE)
+  set(fe_ui_speed_limit 0)
+else()
+  set(fe_ui_speed_limit 10)
+endif()
+add_test(NAME editor.ui.draw_speed COMMAND test_ui_speed ${fe_ui_speed_limit})
+set_tests_properties(editor.ui.draw_speed PROPERTIES TIMEOUT 60 ENVIRONMENT "${fe_ui_test_env}")

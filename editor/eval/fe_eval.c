@@ -17,6 +17,52 @@
 
 #define PLAYBACK_TYPE "fg.playback"
 
+/* A copied buffer that consecutive results share while the node that
+ * made it is reused from memory (the head's mesh, the audio): copied once,
+ * not after every edit. */
+typedef struct shared_buf {
+    atomic_int refs;
+    fg_buffer *copy;
+} shared_buf;
+
+static shared_buf *shared_new(fg_buffer *copy) {
+    shared_buf *s = copy ? malloc(sizeof *s) : NULL;
+    if (!s) {
+        fg_buffer_free(copy);
+        return NULL;
+    }
+    atomic_init(&s->refs, 1);
+    s->copy = copy;
+    return s;
+}
+
+static shared_buf *shared_ref(shared_buf *s) {
+    if (s) atomic_fetch_add(&s->refs, 1);
+    return s;
+}
+
+static void shared_unref(shared_buf *s) {
+    if (s && atomic_fetch_sub(&s->refs, 1) == 1) {
+        fg_buffer_free(s->copy);
+        free(s);
+    }
+}
+
+/* The preview's buffers, each copied from one runtime output. */
+enum { SLOT_MESH, SLOT_MOTION, SLOT_AUDIO, SLOT_POSE, SLOT_PHONEMES, SLOT_WEIGHTS, SLOTS };
+
+/* What the last result copied: the runtime's buffer and the copy. */
+typedef struct slot_memo {
+    const fg_buffer *src;
+    shared_buf *held;
+} slot_memo;
+
+/* The public result and the copies it holds. */
+typedef struct result_priv {
+    fe_eval_result pub;
+    shared_buf *held[SLOTS];
+} result_priv;
+
 /* A submission waiting for the worker. */
 typedef struct job {
     char *text;
@@ -46,6 +92,7 @@ struct fe_eval {
     /* The newest finished result not yet polled (one reference). */
     fe_eval_result *newest;
     fe_eval_stats stats;
+    slot_memo memo[SLOTS]; /* worker only */
 };
 
 static double now_ms(void) {
@@ -62,14 +109,8 @@ static void job_clear(job *j) {
 
 /* ---- results -------------------------------------------------------- */
 
-void fe_preview_data_clear(fe_preview_data *p) {
-    if (!p) return;
-    fg_buffer_free((fg_buffer *)p->mesh);
-    fg_buffer_free((fg_buffer *)p->motion);
-    fg_buffer_free((fg_buffer *)p->audio);
-    fg_buffer_free((fg_buffer *)p->pose);
-    fg_buffer_free((fg_buffer *)p->phonemes);
-    fg_buffer_free((fg_buffer *)p->weights);
+/* The region tracks (the buffers belong to the shared copies). */
+static void regions_clear(fe_preview_data *p) {
     free(p->motion_node);
     for (size_t i = 0; i < p->region_count; i++) {
         free(p->regions[i].region);
@@ -77,7 +118,6 @@ void fe_preview_data_clear(fe_preview_data *p) {
         free(p->regions[i].values);
     }
     free(p->regions);
-    memset(p, 0, sizeof *p);
 }
 
 static void result_free(fe_eval_result *r) {
@@ -89,7 +129,9 @@ static void result_free(fe_eval_result *r) {
     }
     free(r->nodes);
     fg_diags_free(&r->diags);
-    fe_preview_data_clear(&r->preview);
+    regions_clear(&r->preview);
+    result_priv *rp = (result_priv *)r;
+    for (int i = 0; i < SLOTS; i++) shared_unref(rp->held[i]);
     free(r);
 }
 
@@ -224,8 +266,33 @@ static void take_report(fe_eval_result *r, const fg_run_report *rep) {
 
 /* ---- the preview's data ---------------------------------------------- */
 
+/* A motion copied field by field: one memcpy per array instead of the
+ * serialised round trip (a deformer's motion is tens of megabytes). */
+static fg_buffer *copy_motion(const fg_motion *m) {
+    fg_motion *c = (fg_motion *)fg_buffer_new(FG_TYPE_MOTION);
+    if (!c) return NULL;
+    fg_buffer header = c->header;
+    *c = *m;
+    c->header = header;
+    size_t nshapes = m->shape_count * m->dim, nweights = m->frames * m->shape_count;
+    c->shapes = m->shapes ? fg_buffer_alloc(&c->header, nshapes * sizeof *c->shapes) : NULL;
+    c->weights = m->weights ? fg_buffer_alloc(&c->header, nweights * sizeof *c->weights) : NULL;
+    c->shape_region = m->shape_region ? fg_buffer_alloc(&c->header, m->shape_count * sizeof *c->shape_region) : NULL;
+    c->shape_names = NULL;
+    if ((m->shapes && nshapes && !c->shapes) || (m->weights && nweights && !c->weights) ||
+        (m->shape_region && m->shape_count && !c->shape_region)) {
+        fg_buffer_free(&c->header);
+        return NULL;
+    }
+    if (c->shapes && nshapes) memcpy(c->shapes, m->shapes, nshapes * sizeof *c->shapes);
+    if (c->weights && nweights) memcpy(c->weights, m->weights, nweights * sizeof *c->weights);
+    if (c->shape_region && m->shape_count) memcpy(c->shape_region, m->shape_region, m->shape_count * sizeof *c->shape_region);
+    return &c->header;
+}
+
 static fg_buffer *copy_buffer(const fg_buffer *b) {
     if (!b) return NULL;
+    if (b->type == FG_TYPE_MOTION) return copy_motion((const fg_motion *)b);
     fg_bytes bytes = {0};
     fg_buffer *copy = NULL;
     if (fg_buffer_serialize(b, &bytes) == 0 && !bytes.failed) {
@@ -243,15 +310,6 @@ static int input_index(const fg_plan_node *pn, const char *port) {
     for (size_t i = 0; i < pn->input_count; i++)
         if (strcmp(pn->inputs[i].id, port) == 0) return (int)i;
     return -1;
-}
-
-/* The buffer feeding pn's input `port` in the last evaluation. */
-static const fg_buffer *input_buffer(const fg_runtime *rt, const fg_plan *p, const fg_plan_node *pn,
-                                     const char *port) {
-    int i = input_index(pn, port);
-    if (i < 0 || pn->src_node[i] < 0) return NULL;
-    const fg_plan_node *src = &p->nodes[pn->src_node[i]];
-    return fg_runtime_output(rt, src->id, src->outputs[pn->src_port[i]].id);
 }
 
 static const fg_plan_node *input_node(const fg_plan *p, const fg_plan_node *pn, const char *port) {
@@ -276,29 +334,60 @@ static const fg_plan_node *shown_deformer(const fg_plan *full) {
     return last;
 }
 
-/* The first output of `type` in evaluation order, or the one a consumer
- * of kind `consumer` reads on `port`. */
-static const fg_buffer *find_output(const fg_runtime *rt, const fg_plan *p, int type) {
+/* A node's output port, named. */
+typedef struct port_ref {
+    const char *node, *port;
+} port_ref;
+
+static port_ref input_source(const fg_plan *p, const fg_plan_node *pn, const char *port) {
+    int i = input_index(pn, port);
+    if (i < 0 || pn->src_node[i] < 0) return (port_ref){0};
+    const fg_plan_node *src = &p->nodes[pn->src_node[i]];
+    return (port_ref){src->id, src->outputs[pn->src_port[i]].id};
+}
+
+/* The first output of `type` in evaluation order. */
+static port_ref find_output(const fg_plan *p, int type) {
     for (size_t k = 0; k < p->node_count; k++) {
         const fg_plan_node *pn = &p->nodes[p->order[k]];
         for (size_t o = 0; o < pn->output_count; o++)
-            if (pn->outputs[o].type == type) {
-                const fg_buffer *b = fg_runtime_output(rt, pn->id, pn->outputs[o].id);
-                if (b) return b;
-            }
+            if (pn->outputs[o].type == type) return (port_ref){pn->id, pn->outputs[o].id};
     }
-    return NULL;
+    return (port_ref){0};
 }
 
-static const fg_buffer *find_pose(const fg_runtime *rt, const fg_plan *p) {
+static port_ref find_pose(const fg_plan *p) {
     for (size_t k = 0; k < p->node_count; k++) {
         const fg_plan_node *pn = &p->nodes[p->order[k]];
-        if (type_is(pn, "fg.life.head")) {
-            const fg_buffer *b = fg_runtime_output(rt, pn->id, "pose");
-            if (b) return b;
-        }
+        if (type_is(pn, "fg.life.head")) return (port_ref){pn->id, "pose"};
     }
-    return NULL;
+    return (port_ref){0};
+}
+
+/* 1 if node's outputs were reused from memory in the last evaluation (so
+ * the buffers are the ones an earlier result copied). */
+static int reused_from_memory(const fg_runtime *rt, const char *node) {
+    const fg_run_report *rep = fg_runtime_report(rt);
+    for (size_t i = 0; i < rep->count; i++)
+        if (strcmp(rep->nodes[i].id, node) == 0)
+            return rep->nodes[i].status == FG_NODE_CACHED && rep->nodes[i].cached_from == FG_CACHED_MEMORY;
+    return 0;
+}
+
+/* The copy of `ref`'s buffer for the result's slot: the previous result's
+ * when the node was reused from memory, else a fresh copy. */
+static fg_buffer *take_slot(fe_eval *ev, result_priv *rp, int slot, port_ref ref) {
+    if (!ref.node) return NULL;
+    const fg_buffer *b = fg_runtime_output(ev->rt, ref.node, ref.port);
+    if (!b) return NULL;
+    slot_memo *m = &ev->memo[slot];
+    if (!(m->held && m->src == b && reused_from_memory(ev->rt, ref.node))) {
+        shared_unref(m->held);
+        m->src = b;
+        m->held = shared_new(copy_buffer(b));
+    }
+    rp->held[slot] = shared_ref(m->held);
+    return rp->held[slot] ? rp->held[slot]->copy : NULL;
 }
 
 /* Each mixer region fed by an intensity-curve node: its `curve` track. */
@@ -330,22 +419,27 @@ static void copy_regions(fe_preview_data *pv, const fg_runtime *rt, const fg_pla
     }
 }
 
-static void copy_preview(fe_preview_data *pv, const fg_runtime *rt, const fg_plan *p) {
+static void copy_preview(fe_eval *ev, result_priv *rp, const fg_plan *p) {
+    fe_preview_data *pv = &rp->pub.preview;
+    const fg_runtime *rt = ev->rt;
     const fg_plan_node *def = shown_deformer(p);
+    port_ref mesh = {0}, phonemes = {0};
     if (def) {
-        pv->motion = (fg_motion *)copy_buffer(fg_runtime_output(rt, def->id, "motion"));
+        pv->motion = (fg_motion *)take_slot(ev, rp, SLOT_MOTION, (port_ref){def->id, "motion"});
         pv->motion_node = pv->motion ? fg_strdup(def->id) : NULL;
-        pv->mesh = (fg_mesh *)copy_buffer(input_buffer(rt, p, def, "mesh"));
-        pv->phonemes = (fg_phonemes *)copy_buffer(input_buffer(rt, p, def, "phonemes"));
+        mesh = input_source(p, def, "mesh");
+        phonemes = input_source(p, def, "phonemes");
     }
-    if (!pv->mesh) pv->mesh = (fg_mesh *)copy_buffer(find_output(rt, p, FG_TYPE_MESH));
-    if (!pv->phonemes) pv->phonemes = (fg_phonemes *)copy_buffer(find_output(rt, p, FG_TYPE_PHONEMES));
-    pv->audio = (fg_audio *)copy_buffer(find_output(rt, p, FG_TYPE_AUDIO));
-    pv->pose = (fg_track *)copy_buffer(find_pose(rt, p));
+    if (!mesh.node) mesh = find_output(p, FG_TYPE_MESH);
+    if (!phonemes.node) phonemes = find_output(p, FG_TYPE_PHONEMES);
+    pv->mesh = (fg_mesh *)take_slot(ev, rp, SLOT_MESH, mesh);
+    pv->phonemes = (fg_phonemes *)take_slot(ev, rp, SLOT_PHONEMES, phonemes);
+    pv->audio = (fg_audio *)take_slot(ev, rp, SLOT_AUDIO, find_output(p, FG_TYPE_AUDIO));
+    pv->pose = (fg_track *)take_slot(ev, rp, SLOT_POSE, find_pose(p));
     for (size_t k = 0; k < p->node_count; k++) {
         const fg_plan_node *pn = &p->nodes[p->order[k]];
         if (!type_is(pn, "fg.face.mixer")) continue;
-        if (!pv->weights) pv->weights = (fg_field *)copy_buffer(fg_runtime_output(rt, pn->id, "weights"));
+        if (!pv->weights) pv->weights = (fg_field *)take_slot(ev, rp, SLOT_WEIGHTS, (port_ref){pn->id, "weights"});
         if (!pv->region_count) {
             free(pv->regions);
             pv->regions = NULL;
@@ -388,8 +482,9 @@ static int was_cancelled(const fg_diags *d) {
 
 /* Evaluate one submission; returns the result (one reference). */
 static fe_eval_result *evaluate(fe_eval *ev, const job *j, size_t *ran) {
-    fe_eval_result *r = calloc(1, sizeof *r);
-    if (!r) return NULL;
+    result_priv *rp = calloc(1, sizeof *rp);
+    if (!rp) return NULL;
+    fe_eval_result *r = &rp->pub;
     r->refs_ = 1;
     r->revision = j->revision;
     r->playhead = j->playhead;
@@ -408,7 +503,7 @@ static fe_eval_result *evaluate(fe_eval *ev, const job *j, size_t *ran) {
         r->ok = rc == 0;
         const fg_run_report *rep = fg_runtime_report(ev->rt);
         r->cancelled = rc != 0 && rep->failed == 0 && was_cancelled(&r->diags);
-        if (!r->cancelled) copy_preview(&r->preview, ev->rt, p);
+        if (!r->cancelled) copy_preview(ev, rp, p);
         *ran = rep->ran;
     }
     attach_diags(r);
@@ -547,6 +642,7 @@ void fe_eval_free(fe_eval *ev) {
     pthread_mutex_unlock(&ev->mu);
     pthread_join(ev->thread, NULL);
     job_clear(&ev->pending);
+    for (int i = 0; i < SLOTS; i++) shared_unref(ev->memo[i].held);
     fe_eval_result_release(ev->newest);
     fg_diags_free(&ev->outputs_diags);
     free(ev->last_text);

@@ -63,8 +63,10 @@ typedef struct fe_region_track {
     float *values;       /* frames values                                     */
 } fe_region_track;
 
-/* What the preview draws, copied out of the runtime.  Any pointer may be
- * NULL when the graph does not have it (or it failed). */
+/* What the preview draws, copied out of the runtime and owned by the
+ * result (results in a row share a copy while its node was not re-run:
+ * read-only).  Any pointer may be NULL when the graph does not have it
+ * (or it failed). */
 typedef struct fe_preview_data {
     fg_mesh *mesh;           /* the head (fg_buffer_free'd with the result)   */
     fg_motion *motion;       /* the deformed motion (vertex space)            */
@@ -140,8 +142,5 @@ typedef struct fe_eval_stats {
     size_t last_ran;
 } fe_eval_stats;
 void fe_eval_get_stats(fe_eval *ev, fe_eval_stats *s);
-
-/* Free what fe_preview_data holds (not the struct). */
-void fe_preview_data_clear(fe_preview_data *p);
 
 #endif

@@ -15,7 +15,7 @@
 
 #define FE_FONT_SANS "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
 #define FE_FONT_MONO "/usr/share/fonts/truetype/dejavu/DejaVuSansMono.ttf"
-enum { FE_FONT_SIZES_KEPT = 24 };
+enum { FE_FONT_SIZES_KEPT = 24 }; /* per font; a zoom sweep touches many */
 
 static fe_ui_style default_style(void)
 {
@@ -140,6 +140,14 @@ double fe_ui_time(const fe_ui *ui)
 fe_ui_style *fe_ui_style_get(fe_ui *ui)
 {
     return &ui->style;
+}
+
+void fe_ui_text_cache_stats(const fe_ui *ui, int *sizes_alive, int *textures_made)
+{
+    if (sizes_alive)
+        *sizes_alive = fe_font_sizes_alive(ui->font) + fe_font_sizes_alive(ui->mono);
+    if (textures_made)
+        *textures_made = fe_font_textures_made(ui->font) + fe_font_textures_made(ui->mono);
 }
 
 /* ---- Input ---- */

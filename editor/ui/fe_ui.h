@@ -75,6 +75,10 @@ typedef struct fe_ui_style {
 
 fe_ui_style *fe_ui_style_get(fe_ui *ui);
 
+/* The glyph cache: pixel sizes alive (bounded, least recently used ones
+ * dropped at fe_ui_begin) and atlas textures made so far (both fonts). */
+void fe_ui_text_cache_stats(const fe_ui *ui, int *sizes_alive, int *textures_made);
+
 /* ---- Ids ---- */
 fe_id fe_ui_id(fe_ui *ui, const char *str);
 fe_id fe_ui_id_int(fe_ui *ui, int n);

@@ -228,16 +228,17 @@ static double clamp_value(double v, double lo, double hi)
 
 /* The typed entry of a number: returns the flags of a committed value. */
 static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, double lo, double hi,
-                            unsigned f)
+                            unsigned f, bool keys)
 {
     unsigned result = 0;
     ui->focus_seen = true;
     float pad = fe_ui_px(ui, ui->style.padding);
     fe_text_clamp(&ui->edit, ui->entry);
     mouse_select(ui, id, f, fe_rect_make(r.x + pad, r.y, r.w - 2 * pad, r.h), ui->entry);
-    bool commit = false, leave = false;
-    if (keys_allowed(ui)) {
+    bool commit = false, leave = false, tab = false;
+    if (keys && keys_allowed(ui)) {
         edit_outcome out = apply_input(ui, ui->entry, sizeof ui->entry);
+        tab = out.tab;
         commit = out.submit || out.tab;
         leave = commit || out.cancel;
     }
@@ -258,7 +259,10 @@ static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, doubl
     }
     if (leave) {
         ui->entry_id = 0;
-        fe_ui_set_focus(ui, 0);
+        ui->edit_id = 0;
+        /* On Tab the focus stays until the next item takes it. */
+        if (!tab)
+            fe_ui_set_focus(ui, 0);
         ui->blurred_id = 0;
     }
     return result;
@@ -331,19 +335,21 @@ unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, do
 {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
-    fe_ui_focus_order(ui, id);
+    bool tabbed_in = fe_ui_focus_order(ui, id);
     unsigned result = 0;
     if (ui->blurred_id == id)
         ui->blurred_id = 0;
     unsigned f = fe_ui_widget_interact(ui, id, r);
-    if (wants_entry(ui, f)) {
+    if (tabbed_in || (ui->focus == id && ui->entry_id != id && ui->edit_id != id)) {
+        start_entry(ui, id, *value); /* Tab into a number types it */
+    } else if (wants_entry(ui, f)) {
         ui->active = 0;
         start_entry(ui, id, *value);
         f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
     if (ui->entry_id == id && ui->focus == id) {
-        result |= typed_entry(ui, id, r, value, lo, hi, f);
+        result |= typed_entry(ui, id, r, value, lo, hi, f, !tabbed_in);
         fe_draw_rounded_rect(ui, r, radius, ui->style.panel_border);
         fe_draw_rounded_rect_outline(ui, r, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
         if (ui->entry_id == id)
@@ -385,19 +391,21 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
 {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
-    fe_ui_focus_order(ui, id);
+    bool tabbed_in = fe_ui_focus_order(ui, id);
     unsigned result = 0;
     if (ui->blurred_id == id)
         ui->blurred_id = 0;
     unsigned f = fe_ui_widget_interact(ui, id, r);
-    if (wants_entry(ui, f)) {
+    if (tabbed_in || (ui->focus == id && ui->entry_id != id && ui->edit_id != id)) {
+        start_entry(ui, id, *value); /* Tab into a number types it */
+    } else if (wants_entry(ui, f)) {
         ui->active = 0;
         start_entry(ui, id, *value);
         f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
     if (ui->entry_id == id && ui->focus == id) {
-        result |= typed_entry(ui, id, r, value, lo, hi, f);
+        result |= typed_entry(ui, id, r, value, lo, hi, f, !tabbed_in);
         fe_draw_rounded_rect(ui, r, radius, ui->style.panel_border);
         fe_draw_rounded_rect_outline(ui, r, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
         if (ui->entry_id == id)

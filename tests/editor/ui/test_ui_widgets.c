@@ -748,6 +748,119 @@ static void case_misc(ui_harness *h)
     CHECK(fe_ui_font_px(h->ui) == (int)lroundf(2 * st->font_size));
 }
 
+/* ---- Tab order through a text field, a number and a slider ---- */
+
+typedef struct tab_ctx {
+    char name[32];
+    double number, slider;
+    fe_rect field;
+} tab_ctx;
+
+static void tab_frame(fe_ui *ui, void *ctx)
+{
+    tab_ctx *t = ctx;
+    fe_ui_text_field(ui, "Name##t", t->name, sizeof t->name);
+    t->field = fe_ui_last_rect(ui);
+    fe_ui_number(ui, "Count##t", &t->number, 0, 100, 1, "%.0f");
+    fe_ui_slider(ui, "Gain##t", &t->slider, 0, 10, "%.2f");
+}
+
+static void case_tab_order(ui_harness *h)
+{
+    tab_ctx t = {.number = 1, .slider = 1};
+    harness_frame(h, tab_frame, &t);
+    click(h, cx(t.field), cy(t.field), tab_frame, &t);
+    push_text(h, "jaw");
+    harness_frame(h, tab_frame, &t);
+    /* Tab into the number: typed entry with its value selected. */
+    push_key(h, SDLK_TAB);
+    harness_frame(h, tab_frame, &t);
+    harness_frame(h, tab_frame, &t);
+    CHECK(fe_ui_focus_id(h->ui) == fe_ui_id(h->ui, "Count##t"));
+    push_text(h, "7");
+    harness_frame(h, tab_frame, &t);
+    /* Tab commits it and moves on to the slider. */
+    push_key(h, SDLK_TAB);
+    harness_frame(h, tab_frame, &t);
+    harness_frame(h, tab_frame, &t);
+    CHECK(t.number == 7);
+    CHECK(fe_ui_focus_id(h->ui) == fe_ui_id(h->ui, "Gain##t"));
+    push_text(h, "2.5");
+    push_key(h, SDLK_RETURN);
+    harness_frame(h, tab_frame, &t);
+    CHECK(t.slider == 2.5);
+    CHECK(fe_ui_focus_id(h->ui) == 0);
+    CHECK_STR(t.name, "jaw");
+    /* Shift+Tab from the first wraps to the last. */
+    click(h, cx(t.field), cy(t.field), tab_frame, &t);
+    push_mod(h, KMOD_LSHIFT, true);
+    push_key(h, SDLK_TAB);
+    push_mod(h, KMOD_LSHIFT, false);
+    harness_frame(h, tab_frame, &t);
+    harness_frame(h, tab_frame, &t);
+    CHECK(fe_ui_focus_id(h->ui) == fe_ui_id(h->ui, "Gain##t"));
+}
+
+/* ---- The glyph cache: bounded, no textures per frame, crisp sizes ---- */
+
+static int text_px;
+
+static void text_frame(fe_ui *ui, void *ctx)
+{
+    (void)ctx;
+    fe_draw_text(ui, 20, 20, text_px, "Hello Grüße 0123", fe_rgba(255, 255, 255, 255));
+}
+
+/* Partly covered pixels across a row (edge blur) and the lit rows' span. */
+static void stem_profile(ui_harness *h, int row, int x0, int x1, int *partial)
+{
+    *partial = 0;
+    for (int x = x0; x < x1; x++) {
+        uint8_t px[3];
+        read_pixel(h, x, row, px);
+        int v = px[1] - 20; /* the clear colour's green is 20 */
+        if (v > 40 && v < 195)
+            (*partial)++;
+    }
+}
+
+static void case_text_cache(ui_harness *h)
+{
+    int sizes, made, made_before;
+    text_px = 14;
+    harness_frame(h, text_frame, NULL);
+    fe_ui_text_cache_stats(h->ui, NULL, &made_before);
+    for (int i = 0; i < 20; i++)
+        harness_frame(h, text_frame, NULL);
+    fe_ui_text_cache_stats(h->ui, &sizes, &made);
+    CHECK(made == made_before); /* redrawing the same text makes no texture */
+
+    /* A zoom sweep over 80 sizes keeps a bounded number alive. */
+    for (int px = 6; px < 86; px++) {
+        text_px = px;
+        harness_frame(h, text_frame, NULL);
+    }
+    harness_frame(h, NULL, NULL);
+    fe_ui_text_cache_stats(h->ui, &sizes, &made);
+    printf("after a sweep of 80 sizes: %d sizes alive, %d atlas textures made\n", sizes, made);
+    CHECK(sizes <= 2 * 24);
+    CHECK(made < 200);
+
+    /* Rasterised at the size drawn: the stems of "H" at 64 px have edges
+     * about one pixel wide, as at 16 px (a scaled-up bitmap would blur them
+     * over the scale factor). */
+    int partial_small, partial_big;
+    text_px = 16;
+    harness_frame(h, text_frame, NULL);
+    stem_profile(h, 20 + (int)(fe_text_height(h->ui, 16) * 0.5f), 20, 32, &partial_small);
+    text_px = 64;
+    harness_frame(h, text_frame, NULL);
+    stem_profile(h, 20 + (int)(fe_text_height(h->ui, 64) * 0.5f), 20, 68, &partial_big);
+    printf("partly covered pixels across H: %d at 16 px, %d at 64 px\n", partial_small,
+           partial_big);
+    CHECK(partial_big <= 6);
+}
+
 int main(int argc, char **argv)
 {
     if (argc != 2) {
@@ -762,6 +875,7 @@ int main(int argc, char **argv)
         {"dropdown", case_dropdown},     {"hot_active", case_hot_active}, {"render", case_render},
         {"text_scale", case_text_scale}, {"modal", case_modal},       {"tooltip", case_tooltip},
         {"scroll", case_scroll},         {"misc", case_misc},
+        {"tab_order", case_tab_order},   {"text_cache", case_text_cache},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         if (strcmp(argv[1], cases[i].name) != 0)

@@ -10,6 +10,7 @@
 #include "fe_params_panel.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
+#include "fe_ui_internal.h" /* fe_ui_widget_interact: an item inside a panel */
 #ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
 #endif
@@ -188,7 +189,7 @@ static void face_input(fe_app *app, const char *mixer, const fg_layout_tree *t, 
     fe_ui *ui = app->ui;
     struct fe_panels *ps = app->panels;
     char why[256] = "";
-    unsigned f = fe_ui_item(ui, fe_ui_id(ui, "layout_face"), ps->face);
+    unsigned f = fe_ui_widget_interact(ui, fe_ui_id(ui, "layout_face"), ps->face);
     float mx, my;
     fe_ui_mouse(ui, &mx, &my);
     if ((f & FE_UI_PRESSED) && fe_ui_mouse_pressed(ui, FE_MOUSE_LEFT)) {
@@ -351,7 +352,12 @@ void fe_layout_panel(fe_app *app, fe_rect r) {
     fe_ui_push_id(ui, mixer);
     presets(app, mixer);
     fe_ui_width w = fe_ui_fill();
-    float side = fminf(r.w / app->scale - 24, 300);
+    /* The face takes what the buttons and one emotion row per region leave. */
+    fe_ui_style *st = fe_ui_style_get(ui);
+    fe_rect last = fe_ui_last_rect(ui);
+    float row = st->item_height + st->spacing;
+    float room = (r.y + r.h - last.y - last.h) / app->scale - row * (float)(t.region_count + 1) - 3 * st->padding;
+    float side = fmaxf(80, fminf(fminf(r.w / app->scale - 24, 300), room));
     fe_ui_row(ui, 1, &w, side);
     fe_rect cell = fe_ui_next_cell(ui);
     float px_side = fminf(cell.w, cell.h);

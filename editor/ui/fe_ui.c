@@ -588,6 +588,11 @@ unsigned fe_ui_widget_interact(fe_ui *ui, fe_id id, fe_rect r)
     return interact(ui, id, r, false);
 }
 
+unsigned fe_ui_panel_item(fe_ui *ui, fe_id id, fe_rect r)
+{
+    return interact(ui, id, r, false);
+}
+
 /* ---- Layout ---- */
 
 fe_layout *fe_ui_layout(fe_ui *ui)

@@ -98,6 +98,10 @@ void fe_ui_set_focus(fe_ui *ui, fe_id id);  /* 0 clears */
  * over r and nothing else holds the mouse, and active while pressed on it.
  * Returns FE_UI_* flags (HOVERED, PRESSED, CLICKED, DRAGGING, RELEASED). */
 unsigned fe_ui_item(fe_ui *ui, fe_id id, fe_rect r);
+/* The same for a custom widget inside a panel (a curve plot, a layout
+ * face): the panel does not block it, popups and modals do, and while it
+ * is active the mouse counts as captured. */
+unsigned fe_ui_panel_item(fe_ui *ui, fe_id id, fe_rect r);
 
 /* ---- Input as the frame sees it ---- */
 enum {

@@ -402,8 +402,8 @@ static void case_dropdown(ui_harness *h)
 
 typedef struct hot_ctx {
     int clicks;
-    fe_rect button, panel;
-    unsigned canvas;
+    fe_rect button, panel, plot;
+    unsigned canvas, plot_flags;
 } hot_ctx;
 
 static void hot_frame(fe_ui *ui, void *ctx)
@@ -416,6 +416,8 @@ static void hot_frame(fe_ui *ui, void *ctx)
     if (fe_ui_button(ui, "OK##hot"))
         c->clicks++;
     c->button = fe_ui_last_rect(ui);
+    c->plot = fe_ui_next_cell(ui);
+    c->plot_flags = fe_ui_panel_item(ui, fe_ui_id(ui, "plot"), c->plot);
     fe_ui_panel_end(ui);
 }
 
@@ -451,6 +453,20 @@ static void case_hot_active(ui_harness *h)
     push_button(h, 50, 50, false, 1);
     harness_frame(h, hot_frame, &c);
     CHECK(c.clicks == 1);
+
+    /* A custom item inside the panel is hovered and dragged like a widget. */
+    push_motion(h, cx(c.plot), cy(c.plot));
+    harness_frame(h, hot_frame, &c);
+    CHECK(c.plot_flags & FE_UI_HOVERED);
+    push_button(h, cx(c.plot), cy(c.plot), true, 1);
+    harness_frame(h, hot_frame, &c);
+    CHECK(c.plot_flags & FE_UI_PRESSED);
+    CHECK(fe_ui_mouse_captured(h->ui));
+    push_button(h, cx(c.plot), cy(c.plot), false, 1);
+    harness_frame(h, hot_frame, &c);
+    CHECK(c.plot_flags & FE_UI_CLICKED);
+    push_motion(h, 50, 50);
+    harness_frame(h, hot_frame, &c);
 
     /* Over the canvas: the canvas item is hot and nothing is captured. */
     harness_frame(h, hot_frame, &c);

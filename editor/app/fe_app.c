@@ -277,7 +277,10 @@ static void handle_event(fe_app *app, const SDL_Event *e, const layout *l) {
         measure(app);
         return;
     }
-    if (fe_files_modal_open(app)) return;
+    if (fe_files_modal_open(app)) {
+        fe_files_modal_key(app, e);
+        return;
+    }
     if (fe_palette_event(app, e) || fe_files_event(app, e)) return;
     if (app->help_open && e->type == SDL_KEYDOWN) {
         if (e->key.keysym.sym == SDLK_ESCAPE || e->key.keysym.sym == SDLK_F1) app->help_open = 0;
@@ -288,7 +291,10 @@ static void handle_event(fe_app *app, const SDL_Event *e, const layout *l) {
         return;
     }
     if (e->type == SDL_KEYDOWN || e->type == SDL_KEYUP) {
-        if (fe_ui_keyboard_captured(app->ui) && !fe_canvas_dragging(app)) return;
+        /* A focused text field of a panel has the keys.  (Not the ui's
+         * whole keyboard capture: it counts the question the app itself
+         * just closed, which would eat the next shortcut.) */
+        if (fe_ui_focus_id(app->ui) != 0 && !fe_canvas_dragging(app)) return;
         if (fe_canvas_event(app, e)) return;
         fe_keys_event(app, e);
     }
@@ -403,6 +409,12 @@ static void draw(fe_app *app, const layout *l) {
     fe_help_draw(app);
     fe_files_modal(app);
     fe_ui_end(app->ui);
+}
+
+void fe_app_draw(fe_app *app) {
+    layout l = compute_layout(app);
+    apply_layout(app, &l);
+    draw(app, &l);
 }
 
 int fe_app_frame(fe_app *app) {

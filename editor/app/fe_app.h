@@ -96,6 +96,9 @@ fe_app *fe_app_new(int argc, char **argv, char *err, size_t err_size);
  * while the editor runs, 0 once it is to exit (quit confirmed). */
 int fe_app_frame(fe_app *app);
 void fe_app_free(fe_app *app);
+/* Draw the window into the renderer without presenting it (screenshots
+ * read it back with SDL_RenderReadPixels). */
+void fe_app_draw(fe_app *app);
 
 /* Show msg in the status line for `seconds` (printf-style). */
 void fe_app_status(fe_app *app, double seconds, const char *fmt, ...) __attribute__((format(printf, 3, 4)));

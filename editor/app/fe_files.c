@@ -30,6 +30,7 @@ struct fe_files {
     enum fe_files_action pending;   /* the question up, FE_ACT_NONE: none   */
     char *pending_path;
     char *recovery_path;            /* FE_ACT_RESTORE: the file offered     */
+    int discard_pressed;            /* D pressed while the question is up   */
 };
 
 /* ---- recent files -------------------------------------------------- */
@@ -278,27 +279,41 @@ static void restore(fe_app *app) {
     fe_files_update_title(app);
 }
 
+/* D answers "Discard" (the buttons answer clicks, Enter and Escape). */
+static int discard_key(fe_app *app) {
+    int pressed = app->files->discard_pressed;
+    app->files->discard_pressed = 0;
+    return pressed;
+}
+
+void fe_files_modal_key(fe_app *app, const SDL_Event *e) {
+    if (app->files->pending != FE_ACT_NONE && e->type == SDL_KEYDOWN && e->key.keysym.sym == SDLK_d)
+        app->files->discard_pressed = 1;
+}
+
 void fe_files_modal(fe_app *app) {
     struct fe_files *f = app->files;
     if (f->pending == FE_ACT_NONE) return;
     char message[1400];
     int answer;
     if (f->pending == FE_ACT_RESTORE) {
-        static const char *const buttons[] = {"Restore", "Discard"};
+        static const char *const buttons[] = {"Restore", "Discard (D)"};
         snprintf(message, sizeof message,
                  "The last session did not quit cleanly. Its unsaved changes were kept in\n%s\nRestore them?",
                  f->recovery_path);
         answer = fe_ui_modal(app->ui, "Restore unsaved changes?", message, buttons, 2);
+        if (discard_key(app)) answer = 1;
         if (answer < 0) return;
         f->pending = FE_ACT_NONE;
         if (answer == 0) restore(app);
         else fe_recovery_remove(fe_doc_path(app->doc));
         return;
     }
-    static const char *const buttons[] = {"Save", "Discard", "Cancel"};
+    static const char *const buttons[] = {"Save", "Discard (D)", "Cancel"};
     const char *path = fe_doc_path(app->doc);
     snprintf(message, sizeof message, "%s has unsaved changes. Save them first?", path ? path : "The untitled graph");
     answer = fe_ui_modal(app->ui, "Unsaved changes", message, buttons, 3);
+    if (discard_key(app)) answer = 1;
     if (answer < 0) return;
     enum fe_files_action action = f->pending;
     f->pending = FE_ACT_NONE;
@@ -389,6 +404,9 @@ int fe_files_event(fe_app *app, const SDL_Event *e) {
     case SDL_KEYDOWN:
         switch (e->key.keysym.sym) {
         case SDLK_ESCAPE: f->prompt = PROMPT_NONE; break;
+        case SDLK_u:
+            if (e->key.keysym.mod & KMOD_CTRL) f->typed[0] = 0; /* as in a shell */
+            break;
         case SDLK_RETURN:
         case SDLK_KP_ENTER: prompt_submit(app); break;
         case SDLK_TAB: {
@@ -443,8 +461,8 @@ void fe_files_draw(fe_app *app) {
     fe_draw_rounded_rect(app->ui, r, 6 * s, fe_rgba(28, 30, 36, 250));
     fe_draw_rounded_rect_outline(app->ui, r, 6 * s, 1, fe_rgba(90, 110, 160, 255));
     fe_draw_text(app->ui, r.x + 10 * s, r.y + 6 * s, px,
-                 f->prompt == PROMPT_OPEN ? "Open graph (Tab completes, Enter opens, Esc cancels)"
-                                          : "Save as (Tab completes, Enter saves, Esc cancels)",
+                 f->prompt == PROMPT_OPEN ? "Open graph (Tab completes, Ctrl+U clears, Enter opens, Esc cancels)"
+                                          : "Save as (Tab completes, Ctrl+U clears, Enter saves, Esc cancels)",
                  fe_rgba(170, 174, 182, 255));
     fe_rect field = fe_rect_make(r.x + 8 * s, r.y + 26 * s, r.w - 16 * s, 24 * s);
     fe_draw_rounded_rect(app->ui, field, 3 * s, fe_rgba(18, 19, 23, 255));

@@ -33,6 +33,8 @@ enum fe_files_action { FE_ACT_NONE, FE_ACT_QUIT, FE_ACT_OPEN, FE_ACT_NEW, FE_ACT
 void fe_files_request(fe_app *app, enum fe_files_action action, const char *path);
 /* 1 while a question (modal) is up: the rest of the window takes no input. */
 int fe_files_modal_open(const fe_app *app);
+/* Keys while the question is up (D: Discard). */
+void fe_files_modal_key(fe_app *app, const SDL_Event *e);
 /* Called every frame: shows the question and acts on the answer. */
 void fe_files_modal(fe_app *app);
 /* After opening, offer a recovery file left for the document, if any. */

@@ -1,5 +1,32 @@
 # tests/editor/app: the canvas's geometry, and scripted runs of the
 # editor's window with real SDL events (offscreen video driver).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(FE_TEST_STB REQUIRED IMPORTED_TARGET stb)
+
 add_executable(test_fe_canvas_view test_canvas_view.c)
 target_link_libraries(test_fe_canvas_view PRIVATE fe_app m)
 add_test(NAME editor.app.canvas_view COMMAND test_fe_canvas_view)
+
+# The harness the scripted tests (also the panels' ones) link.
+add_library(fe_test_driver STATIC fe_test_driver.c fe_test_demo.c)
+target_include_directories(fe_test_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fe_test_driver PUBLIC fe_app PkgConfig::FE_TEST_STB m)
+
+set(FE_APP_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(FE_APP_GOLDEN ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+function(fe_app_test name)
+  add_executable(test_fe_${name} test_${name}.c)
+  target_link_libraries(test_fe_${name} PRIVATE fe_test_driver)
+  add_test(NAME editor.app.${name} COMMAND test_fe_${name} ${ARGN})
+  set_tests_properties(editor.app.${name} PROPERTIES TIMEOUT 120
+    ENVIRONMENT "SDL_VIDEODRIVER=offscreen;SDL_RENDER_DRIVER=software;SDL_AUDIODRIVER=dummy")
+endfunction()
+
+fe_app_test(build_demo ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/build_demo
+  ${FG_PLUGIN_BUILD_DIR} ${FE_APP_GOLDEN})
+
+# edits
+# The param, curve and layout panels driven by real mouse events.
+fe_app_test(edits_panels ${FE_APP_TEST_DIR}/edits_panels ${FG_PLUGIN_BUILD_DIR})
+# end edits
+fe_app_test(files ${FE_APP_TEST_DIR}/files ${FG_PLUGIN_BUILD_DIR})

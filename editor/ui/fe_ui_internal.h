@@ -162,6 +162,7 @@ struct fe_ui {
     fe_layout popup_layout;
     fe_layout saved_layout;   /* the layout a popup interrupted */
     bool in_modal;
+    fe_id dropdown_closing;   /* pressed while its list was open */
 };
 
 /* The layout in use (the popup's, the innermost panel's or the root). */

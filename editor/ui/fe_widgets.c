@@ -358,6 +358,8 @@ unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, do
         ui->last_rect = r;
         return result;
     }
+    if (f & FE_UI_PRESSED)
+        ui->drag_began = false; /* a new gesture */
     if (ui->active == id && hi > lo && r.w > 0) {
         double v;
         if (ui->mods & KMOD_SHIFT) {
@@ -417,6 +419,7 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
     if (step <= 0)
         step = 0.01;
     if (f & FE_UI_PRESSED) {
+        ui->drag_began = false; /* a new gesture */
         ui->drag_start_x = ui->mouse_x;
         ui->drag_start_value = *value;
         ui->drag_moved = false;
@@ -467,12 +470,18 @@ bool fe_ui_dropdown(fe_ui *ui, const char *label, int *index, const char *const 
     fe_rect r = fe_ui_next_cell(ui);
     unsigned f = fe_ui_widget_interact(ui, id, r);
     fe_id popup = id ^ 0x5bd1e995u;
+    /* A press on the field while its list is open closes the list (as a
+     * click outside it); the release must not open it again. */
+    if ((f & FE_UI_PRESSED) && ui->popup_id == popup)
+        ui->dropdown_closing = id;
     if (f & FE_UI_CLICKED) {
-        if (ui->popup_id == popup)
+        if (ui->dropdown_closing == id)
             fe_ui_close_popup(ui);
         else
             fe_ui_open_popup_id(ui, popup, r.x, r.y + r.h, r.w);
     }
+    if (f & FE_UI_RELEASED)
+        ui->dropdown_closing = 0;
     float radius = fe_ui_px(ui, ui->style.rounding);
     fe_draw_rounded_rect(ui, r, radius, item_color(ui, id));
     const char *current = (*index >= 0 && *index < n) ? items[*index] : "";

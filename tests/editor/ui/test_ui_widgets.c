@@ -390,6 +390,13 @@ static void case_dropdown(ui_harness *h)
     harness_frame(h, dropdown_frame, &d);
     CHECK(!fe_ui_keyboard_captured(h->ui)); /* closed */
 
+    /* A second click on the field closes its list. */
+    click(h, cx(d.rect), cy(d.rect), dropdown_frame, &d);
+    CHECK(fe_ui_keyboard_captured(h->ui));
+    click(h, cx(d.rect), cy(d.rect), dropdown_frame, &d);
+    harness_frame(h, dropdown_frame, &d);
+    CHECK(!fe_ui_keyboard_captured(h->ui));
+
     /* Opened again and dismissed by a click outside: no change. */
     click(h, cx(d.rect), cy(d.rect), dropdown_frame, &d);
     click(h, h->width - 5, h->height - 5, dropdown_frame, &d);

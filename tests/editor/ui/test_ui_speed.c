@@ -16,6 +16,7 @@ enum { NODES = 30, WIRES = 40, FRAMES = 40 };
 
 typedef struct scene {
     float zoom;
+    float panel_x, panel_w, height;
     double gain;
     bool loop;
     char name[64];
@@ -63,7 +64,7 @@ static void scene_frame(fe_ui *ui, void *ctx)
         if (i == 4)
             fe_draw_rounded_rect_outline(ui, r, 6 * z, 2, fe_rgba(255, 180, 60, 255));
     }
-    fe_ui_panel_begin(ui, "params", fe_rect_make(1520, 0, 400, 1080), 0);
+    fe_ui_panel_begin(ui, "params", fe_rect_make(s->panel_x, 0, s->panel_w, s->height), 0);
     fe_ui_heading(ui, "Parameters");
     for (int i = 0; i < 12; i++) {
         fe_ui_push_id_int(ui, i);
@@ -121,36 +122,54 @@ static void time_frames(ui_harness *h, scene *s, double *cpu_ms, double *wall_ms
     *wall_ms = median(wall, FRAMES);
 }
 
-int main(int argc, char **argv)
+/* Runs the scene at one window size and UI scale; returns the worst CPU
+ * median over the zooms, or -1 when the window cannot be made. */
+static double run_size(int width, int height, float scale, const float *zooms, int nzooms)
 {
-    double limit = argc > 1 ? atof(argv[1]) : 0;
     ui_harness h;
-    if (!harness_open(&h, 1920, 1080)) {
+    if (!harness_open(&h, width, height)) {
         harness_close(&h);
-        return 1;
+        return -1;
     }
-    scene s = {.zoom = 1, .gain = 3, .loop = true};
+    fe_ui_set_scale(h.ui, scale);
+    scene s = {.gain = 3, .loop = true};
+    s.panel_w = 400 * scale;
+    s.panel_x = (float)width - s.panel_w;
+    s.height = (float)height;
     snprintf(s.name, sizeof s.name, "jaw");
-    const float zooms[] = {1.0f, 0.6f, 1.7f};
     double worst = 0;
-    for (int i = 0; i < 3; i++) {
+    for (int i = 0; i < nzooms; i++) {
         s.zoom = zooms[i];
         double cpu, wall;
         time_frames(&h, &s, &cpu, &wall);
-        printf("zoom %.1f: median %.2f ms CPU, %.2f ms wall per frame (%d nodes, %d wires, "
-               "1920x1080, software renderer)\n",
-               zooms[i], cpu, wall, NODES, WIRES);
+        printf("%dx%d, scale %.0f, zoom %.1f: median %.2f ms CPU, %.2f ms wall per frame "
+               "(%d nodes, %d wires, software renderer)\n",
+               width, height, scale, zooms[i], cpu, wall, NODES, WIRES);
         worst = fmax(worst, cpu);
     }
     const char *shot = getenv("FE_UI_SCREENSHOT");
-    if (shot) {
+    if (shot && width == 1920) {
         s.zoom = 1;
         harness_frame(&h, scene_frame, &s);
         harness_screenshot(&h, shot);
     }
     harness_close(&h);
-    if (limit > 0 && worst > limit) {
-        fprintf(stderr, "editor.ui.draw_speed: median %.2f ms is over %.1f ms\n", worst, limit);
+    return worst;
+}
+
+int main(int argc, char **argv)
+{
+    double limit = argc > 1 ? atof(argv[1]) : 0;
+    const float zooms[] = {1.0f, 0.6f, 1.7f};
+    double full_hd = run_size(1920, 1080, 1, zooms, 3);
+    /* A 4K screen at scale 2: the same graph, twice the pixels each way. */
+    const float zooms_4k[] = {2.0f};
+    double uhd = run_size(3840, 2160, 2, zooms_4k, 1);
+    if (full_hd < 0 || uhd < 0)
+        return 1;
+    if (limit > 0 && full_hd > limit) {
+        fprintf(stderr, "editor.ui.draw_speed: median %.2f ms at 1920x1080 is over %.1f ms\n",
+                full_hd, limit);
         return 1;
     }
     return 0;

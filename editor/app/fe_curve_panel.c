@@ -232,9 +232,17 @@ void fe_curve_panel(fe_app *app, fe_rect r) {
     fe_ui_heading(ui, "Intensity curve");
     if (!curve) {
         fe_ui_label_dim(ui, why[0] ? why : "Select an intensity curve node.");
+        if (ps && ps->drag_key >= 0) { /* the node went away mid-drag */
+            fe_history_end(app->history, app->doc);
+            ps->drag_key = -1;
+        }
         if (ps) ps->plot = fe_rect_make(0, 0, 0, 0);
         fe_ui_panel_end(ui);
         return;
+    }
+    if (strcmp(ps->curve_node, node) != 0) {
+        snprintf(ps->curve_node, sizeof ps->curve_node, "%s", node);
+        ps->selected_key = -1;
     }
     fe_ui_push_id(ui, node);
     double duration = plot_duration(app, curve);

@@ -344,6 +344,10 @@ void fe_layout_panel(fe_app *app, fe_rect r) {
     if (!lay || fe_layout_read(lay, &t, why, sizeof why)) {
         fe_ui_label_dim(ui, why[0] ? why : "Select a region mixer node.");
         cJSON_Delete(lay);
+        if (ps && ps->drag_split >= 0) { /* the node went away mid-drag */
+            fe_history_end(app->history, app->doc);
+            ps->drag_split = -1;
+        }
         if (ps) ps->face = fe_rect_make(0, 0, 0, 0);
         fe_ui_panel_end(ui);
         return;

@@ -35,6 +35,7 @@ struct fe_panels {
     int completion_param;             /* the path field they are for, -1  */
 
     /* curve */
+    char curve_node[FE_ID_MAX];       /* the node the key selection is of */
     fe_rect plot;                     /* the last plot drawn              */
     double plot_t1, plot_v1;          /* its axes: [0, t1] x [0, v1]      */
     int drag_key, selected_key;       /* -1: none                         */

@@ -93,7 +93,17 @@ struct fe_eval {
     fe_eval_result *newest;
     fe_eval_stats stats;
     slot_memo memo[SLOTS]; /* worker only */
+    /* The playhead's first look: the same graph at FAST_FPS in a runtime
+     * of its own (memory only), evaluated before the whole clip once it
+     * has been evaluated there (warm). */
+    fg_runtime *fast;
+    slot_memo fast_memo[SLOTS];
+    int fast_warm;
 };
+
+/* The first look's rate: a quarter of the usual 100 fps (the deformer's
+ * time grows with the frames), one of the rates a graph may run at. */
+#define FAST_FPS 25
 
 static double now_ms(void) {
     struct timespec ts;
@@ -374,14 +384,20 @@ static int reused_from_memory(const fg_runtime *rt, const char *node) {
     return 0;
 }
 
+/* A runtime and what the last result taken from it copied. */
+typedef struct pass {
+    fg_runtime *rt;
+    slot_memo *memo;
+} pass;
+
 /* The copy of `ref`'s buffer for the result's slot: the previous result's
  * when the node was reused from memory, else a fresh copy. */
-static fg_buffer *take_slot(fe_eval *ev, result_priv *rp, int slot, port_ref ref) {
+static fg_buffer *take_slot(const pass *ps, result_priv *rp, int slot, port_ref ref) {
     if (!ref.node) return NULL;
-    const fg_buffer *b = fg_runtime_output(ev->rt, ref.node, ref.port);
+    const fg_buffer *b = fg_runtime_output(ps->rt, ref.node, ref.port);
     if (!b) return NULL;
-    slot_memo *m = &ev->memo[slot];
-    if (!(m->held && m->src == b && reused_from_memory(ev->rt, ref.node))) {
+    slot_memo *m = &ps->memo[slot];
+    if (!(m->held && m->src == b && reused_from_memory(ps->rt, ref.node))) {
         shared_unref(m->held);
         m->src = b;
         m->held = shared_new(copy_buffer(b));
@@ -419,7 +435,7 @@ static void copy_regions(fe_preview_data *pv, const fg_runtime *rt, const fg_pla
     }
 }
 
-static void copy_preview(fe_eval *ev, result_priv *rp, const fg_plan *p) {
+static void copy_preview(const pass *ev, result_priv *rp, const fg_plan *p) {
     fe_preview_data *pv = &rp->pub.preview;
     const fg_runtime *rt = ev->rt;
     const fg_plan_node *def = shown_deformer(p);
@@ -454,6 +470,11 @@ static void copy_preview(fe_eval *ev, result_priv *rp, const fg_plan *p) {
 
 /* ---- evaluating ------------------------------------------------------ */
 
+static void cancel_all(fe_eval *ev) {
+    fg_runtime_cancel(ev->rt);
+    if (ev->fast) fg_runtime_cancel(ev->fast);
+}
+
 /* After each node: a newer submission waiting stops this evaluation. */
 static void on_node_done(void *user, const fg_node_report *r) {
     (void)r;
@@ -461,7 +482,7 @@ static void on_node_done(void *user, const fg_node_report *r) {
     pthread_mutex_lock(&ev->mu);
     int stop = ev->has_job || ev->quit;
     pthread_mutex_unlock(&ev->mu);
-    if (stop) fg_runtime_cancel(ev->rt);
+    if (stop) cancel_all(ev);
 }
 
 static fg_graph *load(const char *text, const char *base_dir, fg_diags *d) {
@@ -478,6 +499,56 @@ static int was_cancelled(const fg_diags *d) {
         if (n > t && strcmp(m + n - t, tail) == 0) return 1;
     }
     return 0;
+}
+
+static int newer_waiting(fe_eval *ev) {
+    pthread_mutex_lock(&ev->mu);
+    int waiting = ev->has_job || ev->quit;
+    pthread_mutex_unlock(&ev->mu);
+    return waiting;
+}
+
+/* Evaluate g at FAST_FPS in the first look's runtime; with rp, copy the
+ * preview's data into it.  0, or -1 (cancelled, or the graph does not
+ * run at that rate, e.g. a node sets its own fps). */
+static int fast_pass(fe_eval *ev, const fg_graph *g, result_priv *rp) {
+    fg_diags d = {0};
+    fg_plan *p = fg_plan_build(g, ev->reg, &(fg_plan_opts){.fps = FAST_FPS}, &d);
+    int rc = p ? fg_runtime_evaluate(ev->fast, p, &d) : -1;
+    if (rc == 0 && rp) copy_preview(&(pass){ev->fast, ev->fast_memo}, rp, p);
+    fg_plan_free(p);
+    fg_diags_free(&d);
+    return rc;
+}
+
+/* The frame under the playhead first: a result at FAST_FPS handed to
+ * poll before the whole clip is evaluated.  Returns its time since the
+ * submission, or -1 when there is none. */
+static double first_look(fe_eval *ev, const fg_graph *g, const job *j) {
+    result_priv *rp = calloc(1, sizeof *rp);
+    if (!rp) return -1;
+    fe_eval_result *r = &rp->pub;
+    r->refs_ = 1;
+    r->revision = j->revision;
+    r->playhead = j->playhead;
+    r->partial = 1;
+    r->ok = 1;
+    if (fast_pass(ev, g, rp) != 0) {
+        fe_eval_result_release(r);
+        return -1;
+    }
+    r->ms = r->first_frame_ms = now_ms() - j->submitted_ms;
+    double ms = r->ms;
+    pthread_mutex_lock(&ev->mu);
+    if (ev->has_job || ev->quit) {
+        fe_eval_result_release(r);
+    } else {
+        fe_eval_result_release(ev->newest);
+        ev->newest = r;
+        pthread_cond_broadcast(&ev->finished);
+    }
+    pthread_mutex_unlock(&ev->mu);
+    return ms;
 }
 
 /* Evaluate one submission; returns the result (one reference). */
@@ -497,22 +568,28 @@ static fe_eval_result *evaluate(fe_eval *ev, const job *j, size_t *ran) {
         list_nodes(r, g, skipped, skipped_count);
         p = fg_plan_build(g, ev->reg, &(fg_plan_opts){0}, &r->diags);
     }
+    if (p && ev->fast_warm) {
+        r->first_frame_ms = first_look(ev, g, j);
+        if (r->first_frame_ms < 0) ev->fast_warm = 0;
+    }
     if (p) {
         int rc = fg_runtime_evaluate(ev->rt, p, &r->diags);
         take_report(r, fg_runtime_report(ev->rt));
         r->ok = rc == 0;
         const fg_run_report *rep = fg_runtime_report(ev->rt);
         r->cancelled = rc != 0 && rep->failed == 0 && was_cancelled(&r->diags);
-        if (!r->cancelled) copy_preview(ev, rp, p);
+        if (!r->cancelled) copy_preview(&(pass){ev->rt, ev->memo}, rp, p);
         *ran = rep->ran;
     }
+    r->ms = now_ms() - j->submitted_ms;
+    if (r->first_frame_ms <= 0) r->first_frame_ms = r->ms;
+    /* The first look's runtime learns the graph while the user looks. */
+    if (p && r->ok && ev->fast && !ev->fast_warm && !newer_waiting(ev)) ev->fast_warm = fast_pass(ev, g, NULL) == 0;
     attach_diags(r);
     for (size_t i = 0; i < skipped_count; i++) free(skipped[i]);
     free(skipped);
     fg_plan_free(p);
     fg_graph_free(g);
-    r->ms = now_ms() - j->submitted_ms;
-    r->first_frame_ms = r->ms;
     return r;
 }
 
@@ -619,6 +696,12 @@ fe_eval *fe_eval_new(const fg_registry *reg, const fe_eval_opts *opts) {
     fg_runtime_set_log(ev->rt, quiet_log, NULL);
     fg_runtime_set_log_level(ev->rt, FG_LOG_WARN);
     fg_runtime_set_progress(ev->rt, NULL, on_node_done, ev);
+    ev->fast = fg_runtime_new();
+    if (ev->fast) {
+        fg_runtime_set_log(ev->fast, quiet_log, NULL);
+        fg_runtime_set_log_level(ev->fast, FG_LOG_WARN);
+        fg_runtime_set_progress(ev->fast, NULL, on_node_done, ev);
+    }
     pthread_mutex_init(&ev->mu, NULL);
     pthread_cond_init(&ev->work, NULL);
     pthread_cond_init(&ev->finished, NULL);
@@ -637,12 +720,16 @@ void fe_eval_free(fe_eval *ev) {
     if (!ev) return;
     pthread_mutex_lock(&ev->mu);
     ev->quit = 1;
-    if (ev->busy) fg_runtime_cancel(ev->rt);
+    if (ev->busy) cancel_all(ev);
     pthread_cond_broadcast(&ev->work);
     pthread_mutex_unlock(&ev->mu);
     pthread_join(ev->thread, NULL);
     job_clear(&ev->pending);
-    for (int i = 0; i < SLOTS; i++) shared_unref(ev->memo[i].held);
+    for (int i = 0; i < SLOTS; i++) {
+        shared_unref(ev->memo[i].held);
+        shared_unref(ev->fast_memo[i].held);
+    }
+    fg_runtime_free(ev->fast);
     fe_eval_result_release(ev->newest);
     fg_diags_free(&ev->outputs_diags);
     free(ev->last_text);
@@ -666,7 +753,7 @@ int fe_eval_submit(fe_eval *ev, const char *doc_text, const char *base_dir, uint
     job_clear(&ev->pending); /* coalesce: only the newest waits */
     ev->pending = j;
     ev->has_job = 1;
-    if (ev->busy) fg_runtime_cancel(ev->rt);
+    if (ev->busy) cancel_all(ev);
     pthread_cond_broadcast(&ev->work);
     pthread_mutex_unlock(&ev->mu);
     return 0;
@@ -692,7 +779,7 @@ fe_eval_result *fe_eval_wait(fe_eval *ev, uint64_t revision, int timeout_ms) {
     pthread_mutex_lock(&ev->mu);
     fe_eval_result *r = NULL;
     for (;;) {
-        if (ev->newest && ev->newest->revision >= revision) {
+        if (ev->newest && ev->newest->revision >= revision && !ev->newest->partial) {
             r = ev->newest;
             ev->newest = NULL;
             break;

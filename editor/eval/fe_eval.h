@@ -86,12 +86,17 @@ typedef struct fe_eval_result {
     double playhead;         /* the playhead it was submitted with            */
     int ok;                  /* 1: every node ran or came from a cache        */
     int cancelled;           /* 1: a newer submission stopped it (not returned by poll) */
+    /* 1: the first look — the preview's data at 25 fps, handed out before
+     * the whole clip at the graph's rate (which follows with the same
+     * revision); node states and diagnostics come with that one. */
+    int partial;
     fe_node_result *nodes;   /* in document order                             */
     size_t node_count;
     fg_diags diags;          /* everything said: load, plan (located), runtime */
     fe_preview_data preview;
     double ms;               /* submit → result ready                         */
-    double first_frame_ms;   /* submit → the playhead frame was drawable      */
+    double first_frame_ms;   /* submit → the playhead frame was drawable (the
+                                first look's result, else this one)          */
     int refs_;               /* private                                       */
 } fe_eval_result;
 
@@ -120,8 +125,9 @@ int fe_eval_submit(fe_eval *ev, const char *doc_text, const char *base_dir, uint
 /* The newest finished result not yet returned, or NULL (never blocks).
  * The caller owns one reference: fe_eval_result_release it. */
 fe_eval_result *fe_eval_poll(fe_eval *ev);
-/* Wait up to timeout_ms for a finished result with revision >= revision
- * (for tests and the benchmark); returns it as fe_eval_poll does, or NULL. */
+/* Wait up to timeout_ms for a finished, complete (not partial) result
+ * with revision >= revision (for tests and the benchmark); returns it as
+ * fe_eval_poll does, or NULL. */
 fe_eval_result *fe_eval_wait(fe_eval *ev, uint64_t revision, int timeout_ms);
 void fe_eval_result_retain(fe_eval_result *r);
 void fe_eval_result_release(fe_eval_result *r); /* NULL ok */

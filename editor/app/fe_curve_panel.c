@@ -10,7 +10,6 @@
 #include "fe_params_panel.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
-#include "fe_ui_internal.h" /* fe_ui_widget_interact: an item inside a panel */
 #ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
 #endif
@@ -182,7 +181,7 @@ static void plot_input(fe_app *app, const char *node, const cJSON *curve) {
     fe_ui *ui = app->ui;
     struct fe_panels *ps = app->panels;
     char why[256] = "";
-    unsigned f = fe_ui_widget_interact(ui, fe_ui_id(ui, "curve_plot"), ps->plot);
+    unsigned f = fe_ui_panel_item(ui, fe_ui_id(ui, "curve_plot"), ps->plot);
     float mx, my;
     fe_ui_mouse(ui, &mx, &my);
     int keyed = fe_curve_kind(curve, NULL, 0) == FG_CURVE_KEYS;

@@ -10,7 +10,6 @@
 #include "fe_params_panel.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
-#include "fe_ui_internal.h" /* fe_ui_widget_interact: an item inside a panel */
 #ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
 #endif
@@ -189,7 +188,7 @@ static void face_input(fe_app *app, const char *mixer, const fg_layout_tree *t, 
     fe_ui *ui = app->ui;
     struct fe_panels *ps = app->panels;
     char why[256] = "";
-    unsigned f = fe_ui_widget_interact(ui, fe_ui_id(ui, "layout_face"), ps->face);
+    unsigned f = fe_ui_panel_item(ui, fe_ui_id(ui, "layout_face"), ps->face);
     float mx, my;
     fe_ui_mouse(ui, &mx, &my);
     if ((f & FE_UI_PRESSED) && fe_ui_mouse_pressed(ui, FE_MOUSE_LEFT)) {

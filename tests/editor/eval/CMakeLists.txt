@@ -19,3 +19,15 @@ foreach(t cancel demo)
 endforeach()
 # The demo graph runs the real plugins, ffmpeg included, and the runner twice.
 set_tests_properties(editor.eval.demo PROPERTIES TIMEOUT 300)
+# The preview's picture and clock, without a window (it lives in fe_app).
+if(TARGET fe_app)
+  add_executable(test_editor_eval_preview test_preview.c)
+  target_link_libraries(test_editor_eval_preview PRIVATE fe_app)
+  target_include_directories(test_editor_eval_preview PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+  target_compile_definitions(test_editor_eval_preview PRIVATE
+    FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}" FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/preview")
+  add_test(NAME editor.eval.preview COMMAND test_editor_eval_preview)
+  set_tests_properties(editor.eval.preview PROPERTIES TIMEOUT 120
+    ENVIRONMENT "${FE_EVAL_TEST_ENV};SDL_AUDIODRIVER=dummy;SDL_VIDEODRIVER=offscreen")
+endif()

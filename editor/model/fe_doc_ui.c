@@ -324,6 +324,14 @@ int fe_doc_auto_layout(fe_doc *doc) {
     size_t layers = 0;
     for (size_t i = 0; i < n; i++)
         if (layer[i] + 1 > layers) layers = layer[i] + 1;
+    /* Nodes that feed nothing (exporters, players) go in the last column,
+     * where the graph's results are read. */
+    for (size_t i = 0; i < n; i++) {
+        const fe_port *p;
+        int feeds = 0;
+        for (size_t k = 0; k < links && !feeds; k++) feeds = src[k] == i;
+        if (!feeds && fe_doc_outputs(doc, ids[i], &p) == 0 && layer[i] > 0) layer[i] = layers - 1;
+    }
     double x = 0;
     for (size_t l = 0; l < layers; l++) {
         size_t m = 0;

@@ -160,6 +160,16 @@ static void axis_quad(fe_ui *ui, SDL_Texture *t, float x0, float y0, float x1, f
     quad(ui, t, p, c, u0, v0, u1, v1);
 }
 
+void fe_draw_set_antialias(fe_ui *ui, bool on)
+{
+    ui->antialias = on;
+}
+
+bool fe_draw_antialias(const fe_ui *ui)
+{
+    return ui->antialias;
+}
+
 void fe_draw_reset(fe_ui *ui)
 {
     for (int i = 0; i < FE_LAYER_COUNT; i++) {
@@ -326,24 +336,13 @@ void fe_draw_drop_shadow(fe_ui *ui, fe_rect r, float radius, float dx, float dy,
     }
 }
 
-/* A thick polyline with mitred joins (closed: the last point joins the
- * first). */
-static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, fe_color c,
-                           bool closed)
+/* Unit normals at each point, averaged over the segments either side and
+ * lengthened so a band keeps its width at a join (within limits). */
+static void polyline_normals(const float *xy, int n, bool closed, float *out)
 {
-    if (n < 2 || c.a == 0 || clip_is_empty(ui))
-        return;
-    int segments = closed ? n : n - 1;
-    SDL_Vertex *v;
-    int *ix;
-    int base = reserve(ui, NULL, c.a == 255, 2 * n, 6 * segments, &v, &ix);
-    if (base < 0)
-        return;
-    float h = thickness * 0.5f;
     for (int i = 0; i < n; i++) {
         int prev = i > 0 ? i - 1 : closed ? n - 1 : i;
         int next = i < n - 1 ? i + 1 : closed ? 0 : i;
-        /* Normals of the segments either side, averaged into a miter. */
         float nx = 0, ny = 0;
         for (int side = 0; side < 2; side++) {
             int a = side == 0 ? prev : i, b = side == 0 ? i : next;
@@ -362,7 +361,6 @@ static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, f
         }
         nx /= len;
         ny /= len;
-        /* Scale so the band keeps its width at the join, within limits. */
         float dx = xy[2 * next] - xy[2 * i], dy = xy[2 * next + 1] - xy[2 * i + 1];
         if (next == i) {
             dx = xy[2 * i] - xy[2 * prev];
@@ -374,20 +372,75 @@ static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, f
             float cosang = fabsf(nx * (-dy / dl) + ny * (dx / dl));
             miter = cosang > 0.25f ? 1.0f / cosang : 4.0f;
         }
-        float ox = nx * h * miter, oy = ny * h * miter;
-        v[2 * i] = vertex(xy[2 * i] + ox, xy[2 * i + 1] + oy, c, 0, 0);
-        v[2 * i + 1] = vertex(xy[2 * i] - ox, xy[2 * i + 1] - oy, c, 0, 0);
+        out[2 * i] = nx * miter;
+        out[2 * i + 1] = ny * miter;
+    }
+}
+
+/* The band between offsets a and b along the normals, coloured ca at a
+ * and cb at b. */
+static void polyline_strip(fe_ui *ui, const float *xy, const float *normals, int n, bool closed,
+                           float a, float b, fe_color ca, fe_color cb)
+{
+    int segments = closed ? n : n - 1;
+    SDL_Vertex *v;
+    int *ix;
+    int base = reserve(ui, NULL, ca.a == 255 && cb.a == 255, 2 * n, 6 * segments, &v, &ix);
+    if (base < 0)
+        return;
+    for (int i = 0; i < n; i++) {
+        float nx = normals[2 * i], ny = normals[2 * i + 1];
+        v[2 * i] = vertex(xy[2 * i] + nx * a, xy[2 * i + 1] + ny * a, ca, 0, 0);
+        v[2 * i + 1] = vertex(xy[2 * i] + nx * b, xy[2 * i + 1] + ny * b, cb, 0, 0);
     }
     for (int s = 0; s < segments; s++) {
-        int a = s, b = (s + 1) % n;
-        int *q = ix + 6 * s;
-        q[0] = base + 2 * a;
-        q[1] = base + 2 * b;
-        q[2] = base + 2 * b + 1;
-        q[3] = base + 2 * a;
-        q[4] = base + 2 * b + 1;
-        q[5] = base + 2 * a + 1;
+        int p = s, q = (s + 1) % n;
+        int *t = ix + 6 * s;
+        t[0] = base + 2 * p;
+        t[1] = base + 2 * q;
+        t[2] = base + 2 * q + 1;
+        t[3] = base + 2 * p;
+        t[4] = base + 2 * q + 1;
+        t[5] = base + 2 * p + 1;
     }
+}
+
+/* A thick polyline with mitred joins (closed: the last point joins the
+ * first).  Antialiased: an opaque core one pixel narrower than the line
+ * and a one-pixel fringe either side fading to transparent. */
+static void polyline_band(fe_ui *ui, const float *xy, int n, float thickness, fe_color c,
+                          bool closed, bool antialias)
+{
+    if (n < 2 || c.a == 0 || clip_is_empty(ui))
+        return;
+    float stack_normals[2 * (MAX_CURVE_POINTS + 1)];
+    float *normals = n <= MAX_CURVE_POINTS + 1 ? stack_normals : malloc(sizeof(float) * 2 * (size_t)n);
+    if (!normals)
+        return;
+    polyline_normals(xy, n, closed, normals);
+    float h = thickness * 0.5f;
+    if (!antialias) {
+        polyline_strip(ui, xy, normals, n, closed, h, -h, c, c);
+    } else {
+        float core = fmaxf(h - 0.5f, 0);
+        fe_color edge = c;
+        edge.a = 0;
+        fe_color inner = c;
+        if (thickness < 1)
+            inner.a = (uint8_t)((float)c.a * thickness);
+        if (core > 0)
+            polyline_strip(ui, xy, normals, n, closed, core, -core, c, c);
+        polyline_strip(ui, xy, normals, n, closed, core + 1, core, edge, inner);
+        polyline_strip(ui, xy, normals, n, closed, -core, -core - 1, inner, edge);
+    }
+    if (normals != stack_normals)
+        free(normals);
+}
+
+static void thick_polyline(fe_ui *ui, const float *xy, int n, float thickness, fe_color c,
+                           bool closed)
+{
+    polyline_band(ui, xy, n, thickness, c, closed, false);
 }
 
 /* A quarter ring for an outline corner. */
@@ -434,12 +487,21 @@ void fe_draw_line(fe_ui *ui, float x0, float y0, float x1, float y1, float thick
     if (!visible(ui, fminf(x0, x1) - h, fminf(y0, y1) - h, fmaxf(x0, x1) + h, fmaxf(y0, y1) + h))
         return;
     const float xy[4] = {x0, y0, x1, y1};
-    thick_polyline(ui, xy, 2, thickness, c, false);
+    /* Axis-aligned lines are exact rects; others are antialiased. */
+    if (x0 == x1 || y0 == y1) {
+        float h = thickness * 0.5f;
+        if (x0 == x1)
+            solid_rect(ui, x0 - h, fminf(y0, y1), x0 + h, fmaxf(y0, y1), c);
+        else
+            solid_rect(ui, fminf(x0, x1), y0 - h, fmaxf(x0, x1), y0 + h, c);
+        return;
+    }
+    polyline_band(ui, xy, 2, thickness, c, false, ui->antialias);
 }
 
 void fe_draw_polyline(fe_ui *ui, const float *xy, int n, float thickness, fe_color c)
 {
-    thick_polyline(ui, xy, n, thickness, c, false);
+    polyline_band(ui, xy, n, thickness, c, false, ui->antialias);
 }
 
 void fe_draw_bezier(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2,
@@ -451,11 +513,14 @@ void fe_draw_bezier(fe_ui *ui, float x0, float y0, float x1, float y1, float x2,
     float maxy = fmaxf(fmaxf(y0, y1), fmaxf(y2, y3)) + thickness;
     if (!visible(ui, minx, miny, maxx, maxy))
         return;
-    /* About one segment per 10 pixels of the control polygon. */
-    float poly = hypotf(x1 - x0, y1 - y0) + hypotf(x2 - x1, y2 - y1) + hypotf(x3 - x2, y3 - y2);
-    int n = (int)(poly / 10.0f) + 2;
-    if (n < 8)
-        n = 8;
+    /* Enough segments that the chords stay within about a third of a
+     * pixel of the curve: the count grows with the square root of the
+     * control polygon's bend (its second differences). */
+    float ddx = fmaxf(fabsf(x0 - 2 * x1 + x2), fabsf(x1 - 2 * x2 + x3));
+    float ddy = fmaxf(fabsf(y0 - 2 * y1 + y2), fabsf(y1 - 2 * y2 + y3));
+    int n = (int)ceilf(sqrtf(sqrtf(ddx * ddx + ddy * ddy) * 0.75f / 0.35f)) + 1;
+    if (n < 4)
+        n = 4;
     if (n > MAX_CURVE_POINTS)
         n = MAX_CURVE_POINTS;
     float xy[2 * MAX_CURVE_POINTS];
@@ -465,7 +530,7 @@ void fe_draw_bezier(fe_ui *ui, float x0, float y0, float x1, float y1, float x2,
         xy[2 * i] = b0 * x0 + b1 * x1 + b2 * x2 + b3 * x3;
         xy[2 * i + 1] = b0 * y0 + b1 * y1 + b2 * y2 + b3 * y3;
     }
-    thick_polyline(ui, xy, n, thickness, c, false);
+    polyline_band(ui, xy, n, thickness, c, false, ui->antialias);
 }
 
 static int circle_points(float cx, float cy, float radius, float *xy)

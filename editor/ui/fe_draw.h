@@ -44,6 +44,14 @@ static inline bool fe_rect_contains(fe_rect r, float x, float y)
 fe_rect fe_rect_intersect(fe_rect a, fe_rect b);
 
 /* ---- Shapes ---- */
+
+/* Antialiased lines, polylines and Bézier wires (a one-pixel fringe).  On
+ * by default with an accelerated renderer; off with SDL's software
+ * renderer, which blends each fringe triangle slowly (it roughly doubles
+ * the cost of a canvas frame there). */
+void fe_draw_set_antialias(fe_ui *ui, bool on);
+bool fe_draw_antialias(const fe_ui *ui);
+
 void fe_draw_rect(fe_ui *ui, fe_rect r, fe_color c);
 void fe_draw_rect_outline(fe_ui *ui, fe_rect r, float thickness, fe_color c);
 void fe_draw_rounded_rect(fe_ui *ui, fe_rect r, float radius, fe_color c);

@@ -68,6 +68,9 @@ fe_ui *fe_ui_new(SDL_Renderer *renderer, float scale)
         return NULL;
     }
     ui->style = default_style();
+    SDL_RendererInfo info;
+    ui->antialias = SDL_GetRendererInfo(renderer, &info) == 0 &&
+                    !(info.flags & SDL_RENDERER_SOFTWARE);
     ui->start_ticks = SDL_GetTicks64();
     ui->pixel_ratio = 1;
     ui->scale = 1;
@@ -792,11 +795,16 @@ void fe_ui_text_in(fe_ui *ui, fe_rect r, const char *text, size_t len, fe_color 
 {
     int px = fe_ui_font_px(ui);
     float h = fe_text_height(ui, px);
-    float x = r.x;
-    if (centre)
-        x = r.x + (r.w - fe_text_width_n(ui, px, text, len)) * 0.5f;
+    float w = fe_text_width_n(ui, px, text, len);
+    float x = centre ? r.x + (r.w - w) * 0.5f : r.x;
+    float y = r.y + (r.h - h) * 0.5f;
+    /* Clip only text that overflows: a clip change starts a new draw call. */
+    if (w <= r.w && h <= r.h + 2) {
+        fe_draw_text_n(ui, x, y, px, text, len, c);
+        return;
+    }
     fe_draw_push_clip(ui, r);
-    fe_draw_text_n(ui, x, r.y + (r.h - h) * 0.5f, px, text, len, c);
+    fe_draw_text_n(ui, x, y, px, text, len, c);
     fe_draw_pop_clip(ui);
 }
 

@@ -99,6 +99,7 @@ struct fe_ui {
     uint64_t frame;
 
     /* drawing */
+    bool antialias; /* lines and wires */
     fe_layer layers[FE_LAYER_COUNT];
     int layer;
     fe_rect clips[FE_MAX_CLIPS];

@@ -11,7 +11,7 @@ target_link_libraries(test_ui_widgets PRIVATE fe_ui_harness m)
 # (no fontconfig), and the harness keeps SDL from loading Mesa's EGL.
 set(fe_ui_test_env "SDL_VIDEODRIVER=offscreen;SDL_AUDIODRIVER=dummy")
 foreach(case text_field slider number dropdown hot_active render text_scale modal tooltip scroll misc
-             tab_order text_cache)
+             tab_order text_cache antialias)
   add_test(NAME editor.ui.${case} COMMAND test_ui_widgets ${case})
   set_tests_properties(editor.ui.${case} PROPERTIES TIMEOUT 60 ENVIRONMENT "${fe_ui_test_env}")
 endforeach()

@@ -124,7 +124,8 @@ static void time_frames(ui_harness *h, scene *s, double *cpu_ms, double *wall_ms
 
 /* Runs the scene at one window size and UI scale; returns the worst CPU
  * median over the zooms, or -1 when the window cannot be made. */
-static double run_size(int width, int height, float scale, const float *zooms, int nzooms)
+static double run_size(int width, int height, float scale, const float *zooms, int nzooms,
+                       bool antialias)
 {
     ui_harness h;
     if (!harness_open(&h, width, height)) {
@@ -132,6 +133,7 @@ static double run_size(int width, int height, float scale, const float *zooms, i
         return -1;
     }
     fe_ui_set_scale(h.ui, scale);
+    fe_draw_set_antialias(h.ui, antialias);
     scene s = {.gain = 3, .loop = true};
     s.panel_w = 400 * scale;
     s.panel_x = (float)width - s.panel_w;
@@ -142,13 +144,14 @@ static double run_size(int width, int height, float scale, const float *zooms, i
         s.zoom = zooms[i];
         double cpu, wall;
         time_frames(&h, &s, &cpu, &wall);
-        printf("%dx%d, scale %.0f, zoom %.1f: median %.2f ms CPU, %.2f ms wall per frame "
+        printf("%dx%d, scale %.0f, zoom %.1f%s: median %.2f ms CPU, %.2f ms wall per frame "
                "(%d nodes, %d wires, software renderer)\n",
-               width, height, scale, zooms[i], cpu, wall, NODES, WIRES);
+               width, height, scale, zooms[i], antialias ? ", antialiased" : "", cpu, wall,
+               NODES, WIRES);
         worst = fmax(worst, cpu);
     }
     const char *shot = getenv("FE_UI_SCREENSHOT");
-    if (shot && width == 1920) {
+    if (shot && width == 1920 && !antialias) {
         s.zoom = 1;
         harness_frame(&h, scene_frame, &s);
         harness_screenshot(&h, shot);
@@ -161,10 +164,11 @@ int main(int argc, char **argv)
 {
     double limit = argc > 1 ? atof(argv[1]) : 0;
     const float zooms[] = {1.0f, 0.6f, 1.7f};
-    double full_hd = run_size(1920, 1080, 1, zooms, 3);
+    double full_hd = run_size(1920, 1080, 1, zooms, 3, false);
+    run_size(1920, 1080, 1, zooms, 1, true); /* what antialiased wires cost */
     /* A 4K screen at scale 2: the same graph, twice the pixels each way. */
     const float zooms_4k[] = {2.0f};
-    double uhd = run_size(3840, 2160, 2, zooms_4k, 1);
+    double uhd = run_size(3840, 2160, 2, zooms_4k, 1, false);
     if (full_hd < 0 || uhd < 0)
         return 1;
     if (limit > 0 && full_hd > limit) {

@@ -542,6 +542,43 @@ static void case_render(ui_harness *h)
 
 }
 
+/* ---- Antialiased wires: a fringe of partly covered pixels ---- */
+
+static void wire_frame(fe_ui *ui, void *ctx)
+{
+    (void)ctx;
+    fe_draw_bezier(ui, 20, 20, 200, 20, 100, 200, 300, 200, 3, fe_rgba(250, 250, 250, 255));
+}
+
+/* Pixels along the wire's rows that are neither the clear colour nor the
+ * wire's: the fringe. */
+static int fringe_pixels(ui_harness *h)
+{
+    int partial = 0;
+    for (int y = 10; y < 210; y += 3)
+        for (int x = 10; x < 310; x++) {
+            uint8_t px[3];
+            read_pixel(h, x, y, px);
+            if (px[1] > 30 && px[1] < 240)
+                partial++;
+        }
+    return partial;
+}
+
+static void case_antialias(ui_harness *h)
+{
+    /* The software renderer starts without it (it is slow there). */
+    CHECK(!fe_draw_antialias(h->ui));
+    harness_frame(h, wire_frame, NULL);
+    int aliased = fringe_pixels(h);
+    fe_draw_set_antialias(h->ui, true);
+    harness_frame(h, wire_frame, NULL);
+    int smooth = fringe_pixels(h);
+    printf("fringe pixels: %d aliased, %d antialiased\n", aliased, smooth);
+    CHECK(aliased == 0);
+    CHECK(smooth > 60);
+}
+
 /* ---- Text measured at two sizes ---- */
 
 static void case_text_scale(ui_harness *h)
@@ -899,6 +936,7 @@ int main(int argc, char **argv)
         {"text_scale", case_text_scale}, {"modal", case_modal},       {"tooltip", case_tooltip},
         {"scroll", case_scroll},         {"misc", case_misc},
         {"tab_order", case_tab_order},   {"text_cache", case_text_cache},
+        {"antialias", case_antialias},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         if (strcmp(argv[1], cases[i].name) != 0)

@@ -217,6 +217,15 @@ void fe_ui_event(fe_ui *ui, const SDL_Event *e)
         snprintf(ui->composition, sizeof ui->composition, "%s", e->edit.text);
         break;
     case SDL_WINDOWEVENT:
+        if (e->window.event == SDL_WINDOWEVENT_FOCUS_LOST) {
+            /* Releases and key-ups that happen elsewhere never arrive. */
+            for (int b = 0; b < 4; b++)
+                if (ui->mouse_down[b]) {
+                    ui->mouse_down[b] = false;
+                    ui->mouse_released[b] = true;
+                }
+            ui->mods = KMOD_NONE;
+        }
         if (e->window.event == SDL_WINDOWEVENT_SIZE_CHANGED ||
             e->window.event == SDL_WINDOWEVENT_DISPLAY_CHANGED ||
             e->window.event == SDL_WINDOWEVENT_RESIZED)

@@ -268,6 +268,21 @@ static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, doubl
     return result;
 }
 
+/* A number in typed entry: edits, then draws it like a focused field. */
+static unsigned entry_field(fe_ui *ui, fe_id id, fe_rect r, double *value, double lo, double hi,
+                            unsigned f, bool keys)
+{
+    unsigned result = typed_entry(ui, id, r, value, lo, hi, f, keys);
+    float radius = fe_ui_px(ui, ui->style.rounding);
+    fe_draw_rounded_rect(ui, r, radius, ui->style.panel_border);
+    fe_draw_rounded_rect_outline(ui, r, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
+    if (ui->entry_id == id)
+        draw_edit(ui, r, ui->entry, true);
+    ui->last_id = id;
+    ui->last_rect = r;
+    return result;
+}
+
 static void start_entry(fe_ui *ui, fe_id id, double value)
 {
     fe_ui_set_focus(ui, id);
@@ -348,16 +363,8 @@ unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, do
         f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
-    if (ui->entry_id == id && ui->focus == id) {
-        result |= typed_entry(ui, id, r, value, lo, hi, f, !tabbed_in);
-        fe_draw_rounded_rect(ui, r, radius, ui->style.panel_border);
-        fe_draw_rounded_rect_outline(ui, r, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
-        if (ui->entry_id == id)
-            draw_edit(ui, r, ui->entry, true);
-        ui->last_id = id;
-        ui->last_rect = r;
-        return result;
-    }
+    if (ui->entry_id == id && ui->focus == id)
+        return result | entry_field(ui, id, r, value, lo, hi, f, !tabbed_in);
     if (f & FE_UI_PRESSED)
         ui->drag_began = false; /* a new gesture */
     if (ui->active == id && hi > lo && r.w > 0) {
@@ -406,16 +413,8 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
         f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
-    if (ui->entry_id == id && ui->focus == id) {
-        result |= typed_entry(ui, id, r, value, lo, hi, f, !tabbed_in);
-        fe_draw_rounded_rect(ui, r, radius, ui->style.panel_border);
-        fe_draw_rounded_rect_outline(ui, r, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
-        if (ui->entry_id == id)
-            draw_edit(ui, r, ui->entry, true);
-        ui->last_id = id;
-        ui->last_rect = r;
-        return result;
-    }
+    if (ui->entry_id == id && ui->focus == id)
+        return result | entry_field(ui, id, r, value, lo, hi, f, !tabbed_in);
     if (step <= 0)
         step = 0.01;
     if (f & FE_UI_PRESSED) {

@@ -252,6 +252,24 @@ static void case_slider(ui_harness *h)
     CHECK(fabs(s.value - expect) < 0.05);
     CHECK(s.began == 2 && s.ended == 2);
 
+    /* The window losing focus mid-drag ends the drag (the release goes
+     * elsewhere). */
+    s.began = s.ended = 0;
+    push_motion(h, x25, y);
+    harness_frame(h, slider_frame, &s);
+    push_button(h, x25, y, true, 1);
+    harness_frame(h, slider_frame, &s);
+    push_motion(h, x75, y);
+    harness_frame(h, slider_frame, &s);
+    SDL_Event lost = {0};
+    lost.type = SDL_WINDOWEVENT;
+    lost.window.windowID = SDL_GetWindowID(h->window);
+    lost.window.event = SDL_WINDOWEVENT_FOCUS_LOST;
+    SDL_PushEvent(&lost);
+    harness_frame(h, slider_frame, &s);
+    CHECK(s.began == 1 && s.ended == 1);
+    CHECK(fe_ui_active_id(h->ui) == 0);
+
     /* A press and release that change nothing make no undo step. */
     int xv = (int)(r.x + r.w * (float)(s.value / 10.0));
     (void)xv;

@@ -54,6 +54,22 @@ size_t fe_params_path_complete(const char *base_dir, const char *typed, char (*o
     return n;
 }
 
+int fe_params_panel_control(const fe_app *app, const char *id, float *x, float *y, float *x0, float *x1) {
+    const struct fe_panels *ps = app->panels;
+    const char *node = ps ? fe_selection_active(app->selection) : NULL;
+    const fg_node_type *type = node ? fe_doc_node_type(app->doc, node) : NULL;
+    for (size_t i = 0; type && i < type->desc->param_count && i < FE_PANEL_MAX_PARAMS; i++) {
+        fe_rect r = ps->param_box[i];
+        if (strcmp(fg_desc_param(type->desc, i)->id, id) || r.w <= 0) continue;
+        *x = (r.x + r.w / 2) / app->scale;
+        *y = (r.y + r.h / 2) / app->scale;
+        if (x0) *x0 = r.x / app->scale;
+        if (x1) *x1 = (r.x + r.w) / app->scale;
+        return 0;
+    }
+    return -1;
+}
+
 /* The param's current value: the node's, or the descriptor's default. */
 static cJSON *param_value(const fe_doc *doc, const char *node, const fg_param_desc *p) {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(doc, node), p->id);
@@ -184,6 +200,7 @@ void fe_params_panel(fe_app *app, fe_rect r) {
     fe_ui *ui = app->ui;
     struct fe_panels *ps = fe_panels_get(app);
     fe_ui_panel_begin(ui, "params_panel", r, 0);
+    if (ps) memset(ps->param_box, 0, sizeof ps->param_box);
     const char *node = app->selection ? fe_selection_active(app->selection) : NULL;
     if (!ps || !node || !fe_doc_has_node(app->doc, node)) {
         fe_ui_heading(ui, "Params");
@@ -228,6 +245,7 @@ void fe_params_panel(fe_app *app, fe_rect r) {
         case FG_PARAM_OUTPUT: text_widget(app, node, i, p, label); break;
         default: json_summary(app, node, p, label); break;
         }
+        ps->param_box[i] = fe_ui_last_rect(ui);
     }
     fe_ui_pop_id(ui);
     fe_ui_panel_end(ui);

@@ -33,6 +33,7 @@ struct fe_panels {
     char completions[FE_PANEL_COMPLETIONS][256];
     size_t completion_count;
     int completion_param;             /* the path field they are for, -1  */
+    fe_rect param_box[FE_PANEL_MAX_PARAMS]; /* each param's widget        */
 
     /* curve */
     char curve_node[FE_ID_MAX];       /* the node the key selection is of */
@@ -53,6 +54,10 @@ struct fe_panels {
 };
 
 void fe_params_panel(fe_app *app, fe_rect r);
+/* For scripted tests: the centre of param `id`'s widget in the last frame
+ * drawn, in window points, and its left and right ends (*x0, *x1 may be
+ * NULL).  0, or -1 when it is not shown. */
+int fe_params_panel_control(const fe_app *app, const char *id, float *x, float *y, float *x0, float *x1);
 /* app->panels, made on first use (NULL on OOM). */
 struct fe_panels *fe_panels_get(fe_app *app);
 void fe_panels_free(struct fe_panels *p); /* NULL ok */

@@ -19,7 +19,7 @@
 #include "fe_params_panel.h"
 #include "fe_selection.h"
 #include "fe_test_driver.h"
-#include "fe_ui_internal.h"
+#include "fe_ui_internal.h" /* the open dropdown list's rectangle */
 
 static const char *const LR_GRAPH =
     "{\"facegraph\": 1, \"nodes\": {\n"
@@ -120,6 +120,10 @@ static void test_layout(fe_app *app, const char *work) {
     char *undone = fe_doc_text(app->doc);
     FE_CHECK(!strcmp(undone, start));
     for (int i = 0; i < 3; i++) fe_test_key(app, SDLK_z, KMOD_CTRL | KMOD_SHIFT);
+    /* The widgets read the modifiers from key events: let go of Ctrl+Shift,
+     * or the next slider press would start a typed entry. */
+    fe_test_key(app, SDLK_LCTRL, KMOD_NONE);
+    FE_CHECK(app->ui->mods == KMOD_NONE);
     char *redone = fe_doc_text(app->doc);
     FE_CHECK(!strcmp(redone, end));
     free(start), free(end), free(undone), free(redone);
@@ -163,6 +167,30 @@ static void test_curve(fe_app *app, const char *work) {
     FE_CHECK(fe_history_undo_count(app->history) == steps0 + 3);
 }
 
+/* A slider drag is one undo step; so is a dropdown pick. */
+static void test_params(fe_app *app, const char *work) {
+    select_node(app, "right_sad");
+    char png[4096];
+    snprintf(png, sizeof png, "%s/params_panel.png", work);
+    FE_CHECK(fe_test_screenshot(app, png) == 0);
+    size_t steps0 = fe_history_undo_count(app->history);
+    float x, y, x0, x1;
+    FE_CHECK(fe_params_panel_control(app, "tolerance", &x, &y, &x0, &x1) == 0);
+    fe_test_drag(app, (fe_vec2){x0 + 2, y}, (fe_vec2){x0 + (x1 - x0) * 0.25f, y}, SDL_BUTTON_LEFT, KMOD_NONE);
+    fe_test_frames(app, 1);
+    const cJSON *tol = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "right_sad"), "tolerance");
+    if (!cJSON_IsNumber(tol) || tol->valuedouble <= 15 || tol->valuedouble >= 35)
+        fprintf(stderr, "tolerance %g after a drag over [%g, %g] at y %g\n", cJSON_IsNumber(tol) ? tol->valuedouble : -1.0, x0, x1, y);
+    FE_CHECK(cJSON_IsNumber(tol) && tol->valuedouble > 15 && tol->valuedouble < 35);
+    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+    /* emotion: neutral, happy, sad, angry, fear, ... */
+    FE_CHECK(fe_params_panel_control(app, "emotion", &x, &y, NULL, NULL) == 0);
+    pick(app, (fe_vec2){x, y}, 4);
+    const cJSON *e = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "right_sad"), "emotion");
+    FE_CHECK(cJSON_IsString(e) && !strcmp(e->valuestring, "fear"));
+    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 2);
+}
+
 int main(int argc, char **argv) {
     if (argc != 3) {
         fprintf(stderr, "usage: %s WORK_DIR PLUGIN_DIR\n", argv[0]);
@@ -188,6 +216,7 @@ int main(int argc, char **argv) {
     fe_app *app = fe_test_open(path, 1600, 1200, 0, NULL);
     test_layout(app, work);
     test_curve(app, work);
+    test_params(app, work);
     fe_app_free(app);
     remove(recovery);
     if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);

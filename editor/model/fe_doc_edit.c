@@ -204,6 +204,10 @@ int fe_doc_disconnect(fe_doc *doc, const char *node, const char *port) {
 /* ---- params ------------------------------------------------------ */
 
 int fe_doc_set_param(fe_doc *doc, const char *node, const char *param, cJSON *value) {
+    if (!node || !param) {
+        cJSON_Delete(value);
+        return -1;
+    }
     const fg_node_type *t = fe_doc_node_type(doc, node);
     int known = !t;
     for (size_t i = 0; t && i < t->desc->param_count; i++)

@@ -5,7 +5,7 @@ set(FE_MODEL_TEST_ENV
   "FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache"
   "XDG_STATE_HOME=${CMAKE_CURRENT_BINARY_DIR}/state"
   "ASAN_OPTIONS=detect_leaks=1")
-foreach(t doc_undo doc_files doc_dirty recovery clipboard)
+foreach(t doc_undo doc_files doc_dirty recovery clipboard doc_random)
   add_executable(test_editor_model_${t} test_${t}.c)
   target_link_libraries(test_editor_model_${t} PRIVATE fe_model)
   target_include_directories(test_editor_model_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}

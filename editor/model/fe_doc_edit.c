@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define FE_PASTE_MAX_BYTES (4u << 20)
+
 static int is_id_char(char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-';
 }
@@ -384,7 +386,14 @@ char *fe_doc_copy(const fe_doc *doc, const char *const *ids, size_t n) {
 
 int fe_doc_paste(fe_doc *doc, const char *text, double x, double y, fe_selection *created, fg_diags *d) {
     if (!text) return -1;
-    fg_graph *g = fg_graph_load_text("clipboard", fg_graph_dir(doc->g), text, strlen(text), d);
+    /* Whatever was copied last, maybe not a graph: bound the work. */
+    size_t len = strlen(text);
+    if (len > FE_PASTE_MAX_BYTES) {
+        fg_diags_add(d, "clipboard", 0, 0, NULL, "the clipboard holds %zu bytes, more than a graph (%u MiB at most)",
+                     len, FE_PASTE_MAX_BYTES >> 20);
+        return -1;
+    }
+    fg_graph *g = fg_graph_load_text("clipboard", fg_graph_dir(doc->g), text, len, d);
     if (!g) return -1;
     int rc = -1;
     if (fe_doc_check_graph(g, d) == 0) {

@@ -87,6 +87,31 @@ static void paste_a_file(fg_registry *r) {
     fe_doc_free(doc);
 }
 
+/* Clipboard text that is not a graph: refused, nothing changed. */
+static void not_a_graph(fg_registry *r) {
+    fe_doc *doc = fe_doc_new(r);
+    char *before = fe_doc_text(doc);
+    fg_diags d = {0};
+    CHECK(fe_doc_paste(doc, "just some words", 0, 0, NULL, &d) == -1);
+    CHECK(fe_doc_paste(doc, "{\"facegraph\": 1, \"nodes\": {}}", 0, 0, NULL, &d) == -1);
+    size_t big = (5u << 20);
+    char *huge = malloc(big + 1);
+    memset(huge, ' ', big);
+    huge[big] = 0;
+    CHECK(fe_doc_paste(doc, huge, 0, 0, NULL, &d) == -1);
+    char *msg = test_diags_text(&d);
+    CHECK(strstr(msg, "clipboard:1:1: malformed JSON") && strstr(msg, "no nodes to paste") &&
+          strstr(msg, "more than a graph"));
+    char *after = fe_doc_text(doc);
+    CHECK(strcmp(before, after) == 0);
+    free(msg);
+    free(huge);
+    free(before);
+    free(after);
+    fg_diags_free(&d);
+    fe_doc_free(doc);
+}
+
 static void selection(fg_registry *r) {
     fe_selection *s = fe_selection_new();
     CHECK(fe_selection_count(s) == 0 && fe_selection_active(s) == NULL);
@@ -137,6 +162,7 @@ int main(void) {
     fg_registry *r = test_registry();
     between_documents(r);
     paste_a_file(r);
+    not_a_graph(r);
     selection(r);
     fg_registry_free(r);
     TEST_DONE();

@@ -36,6 +36,51 @@ static void check_ran(const fg_run_report *rep, const char *const *ran, size_t n
     CHECK(rep->ran == n_ran && rep->cached == n_cached && rep->failed == 0);
 }
 
+#include <time.h>
+
+static double now_ms(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
+}
+
+/* Fastest of five plan builds, in ms. */
+static double plan_ms(const fe_doc *doc) {
+    double best = 1e9;
+    for (int k = 0; k < 5; k++) {
+        fg_diags d = {0};
+        fg_plan_opts o = {.out_dir = FE_TEST_WORK "/out"};
+        double t0 = now_ms();
+        fg_plan *p = fg_plan_build(fe_doc_graph(doc), fe_doc_registry(doc), &o, &d);
+        double t = now_ms() - t0;
+        CHECK(p != NULL);
+        if (t < best) best = t;
+        fg_plan_free(p);
+        fg_diags_free(&d);
+    }
+    return best;
+}
+
+/* A long session of slider drags (each frame of a drag is an edit) must
+ * not slow the plan build that follows every edit. */
+static void long_session(fg_registry *r) {
+    fg_diags d = {0};
+    fe_doc *doc = fe_doc_open(r, FG_SOURCE_DIR "/graphs/demo.json", &d);
+    fg_diags_free(&d);
+    if (!doc) return;
+    double fresh = plan_ms(doc);
+    for (int i = 0; i < 20000; i++) {
+        char buf[128];
+        snprintf(buf, sizeof buf, "{\"keys\": [[0, 0.4], [0.8, %g], [2.0, 1]], \"interp\": \"monotone\"}",
+                 0.5 + i * 1e-5);
+        fe_doc_set_param(doc, "lower_left_curve", "curve", cJSON_Parse(buf));
+    }
+    double later = plan_ms(doc);
+    fprintf(stderr, "plan build: %.2f ms fresh, %.2f ms after 20000 edits\n", fresh, later);
+    CHECK(later < fresh * 5 + 3);
+    fe_doc_free(doc);
+}
+
 int main(void) {
     fg_registry *r = test_registry();
     fg_diags d = {0};
@@ -81,6 +126,7 @@ int main(void) {
     CHECK(evaluate(doc, rt, &plan) == 0);
     check_ran(fg_runtime_report(rt), ran, 3, cached, 4);
 
+    long_session(r);
     fe_history_free(h);
     fg_plan_free(plan);
     fg_runtime_free(rt);

@@ -363,12 +363,16 @@ static void draw_status(fe_app *app, fe_rect r) {
     fe_draw_text(app->ui, r.x + r.w - rw - 8 * s, ty, px, right, fe_rgba(150, 154, 162, 255));
 }
 
+#if !defined(FE_HAVE_PREVIEW) || !defined(FE_HAVE_PARAMS_PANEL) || !defined(FE_HAVE_CURVE_PANEL) || \
+    !defined(FE_HAVE_LAYOUT_PANEL)
+/* Where a panel goes whose module is not built in. */
 static void draw_empty_panel(fe_app *app, fe_rect r, const char *what) {
     fe_draw_rect(app->ui, r, fe_rgba(30, 31, 36, 255));
     fe_draw_rect_outline(app->ui, r, 1, fe_rgba(50, 52, 60, 255));
     fe_draw_text(app->ui, r.x + 10 * app->scale, r.y + 8 * app->scale, fe_ui_font_px(app->ui), what,
                  fe_rgba(110, 114, 122, 255));
 }
+#endif
 
 static void draw_side(fe_app *app, const layout *l) {
 #ifdef FE_HAVE_PREVIEW

@@ -425,8 +425,14 @@ static void draw_frames(fe_app *app) {
     }
 }
 
+/* A wire between two world points, shaped in world units so it looks the
+ * same at every zoom. */
 static void draw_curve(fe_app *app, fe_vec2 a, fe_vec2 b, fe_color col, float thickness) {
     fe_wire_curve w = fe_wire_make(a, b);
+    w.p0 = fe_view_to_screen(&app->view, w.p0);
+    w.p1 = fe_view_to_screen(&app->view, w.p1);
+    w.p2 = fe_view_to_screen(&app->view, w.p2);
+    w.p3 = fe_view_to_screen(&app->view, w.p3);
     fe_draw_bezier(app->ui, w.p0.x, w.p0.y, w.p1.x, w.p1.y, w.p2.x, w.p2.y, w.p3.x, w.p3.y, thickness, col);
 }
 
@@ -457,10 +463,9 @@ static void draw_wires(fe_app *app) {
     float thick = 2.5f * app->view.zoom;
     if (thick < 1.5f) thick = 1.5f;
     for (size_t i = 0; fe_doc_wire(app->doc, i, &w) == 0; i++) {
-        fe_vec2 b = fe_view_to_screen(&app->view, input_end(app->doc, w.node, w.port));
+        fe_vec2 b = input_end(app->doc, w.node, w.port);
         int type = 0, k = fe_doc_has_node(app->doc, w.src_node) ? output_index(app->doc, w.src_node, w.src_port, &type) : -1;
-        fe_vec2 a = k >= 0 ? fe_view_to_screen(&app->view, fe_node_output_pos(app->doc, w.src_node, (size_t)k))
-                           : (fe_vec2){b.x - 60 * app->view.zoom, b.y};
+        fe_vec2 a = k >= 0 ? fe_node_output_pos(app->doc, w.src_node, (size_t)k) : (fe_vec2){b.x - 60, b.y};
         fe_color col = w.dangling || k < 0 ? fe_rgba(230, 40, 40, 255) : fe_port_color(type);
         draw_curve(app, a, b, col, thick);
     }
@@ -471,9 +476,9 @@ static fe_vec2 wire_fixed_end(const fe_app *app) {
     int type;
     if (c->wire_from_output) {
         int k = output_index(app->doc, c->wire_node, c->wire_port, &type);
-        return fe_view_to_screen(&app->view, fe_node_output_pos(app->doc, c->wire_node, k < 0 ? 0 : (size_t)k));
+        return fe_node_output_pos(app->doc, c->wire_node, k < 0 ? 0 : (size_t)k);
     }
-    return fe_view_to_screen(&app->view, input_end(app->doc, c->wire_node, c->wire_port));
+    return input_end(app->doc, c->wire_node, c->wire_port);
 }
 
 static void draw_drag(fe_app *app) {
@@ -483,10 +488,10 @@ static void draw_drag(fe_app *app) {
         fe_draw_rect(app->ui, fe_rect_make(b.x, b.y, b.w, b.h), fe_rgba(120, 160, 255, 40));
         fe_draw_rect_outline(app->ui, fe_rect_make(b.x, b.y, b.w, b.h), 1, fe_rgba(120, 160, 255, 200));
     } else if (c->mode == DRAG_WIRE && fe_doc_has_node(app->doc, c->wire_node)) {
-        fe_vec2 fixed = wire_fixed_end(app);
+        fe_vec2 fixed = wire_fixed_end(app), mouse = fe_view_to_world(&app->view, c->mouse);
         fe_color col = fe_port_color(c->wire_type);
-        if (c->wire_from_output) draw_curve(app, fixed, c->mouse, col, 2.5f * app->scale);
-        else draw_curve(app, c->mouse, fixed, col, 2.5f * app->scale);
+        if (c->wire_from_output) draw_curve(app, fixed, mouse, col, 2.5f * app->scale);
+        else draw_curve(app, mouse, fixed, col, 2.5f * app->scale);
     }
 }
 

@@ -104,8 +104,10 @@ fe_vec2 fe_snap2(fe_vec2 p, float grid) {
 
 fe_wire_curve fe_wire_make(fe_vec2 a, fe_vec2 b) {
     /* Pull half the horizontal distance, at least 30 units, so a wire that
-     * runs backwards still loops out of its port instead of kinking. */
+     * runs backwards still loops out of its port instead of kinking; a
+     * backward pull is capped so long ones do not swing far off. */
     float pull = fabsf(b.x - a.x) * 0.5f;
+    if (b.x < a.x && pull > 120) pull = 120;
     if (pull < 30) pull = 30;
     return (fe_wire_curve){a, {a.x + pull, a.y}, {b.x - pull, b.y}, b};
 }

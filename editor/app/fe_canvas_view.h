@@ -68,7 +68,7 @@ fe_vec2 fe_snap2(fe_vec2 p, float grid);
 
 /* A wire from an output port at `a` to an input port at `b`: a cubic
  * Bézier leaving a to the right and entering b from the left, with
- * control points whose pull grows with the distance. */
+ * control points whose pull grows with the distance (world units). */
 typedef struct fe_wire_curve {
     fe_vec2 p0, p1, p2, p3;
 } fe_wire_curve;

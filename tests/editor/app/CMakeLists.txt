@@ -18,8 +18,8 @@ function(fe_app_test name)
   add_executable(test_fe_${name} test_${name}.c)
   target_link_libraries(test_fe_${name} PRIVATE fe_test_driver)
   add_test(NAME editor.app.${name} COMMAND test_fe_${name} ${ARGN})
-  set_tests_properties(editor.app.${name} PROPERTIES TIMEOUT 120
-    ENVIRONMENT "SDL_VIDEODRIVER=offscreen;SDL_RENDER_DRIVER=software;SDL_AUDIODRIVER=dummy")
+  set_tests_properties(editor.app.${name} PROPERTIES TIMEOUT 90
+    ENVIRONMENT "SDL_VIDEODRIVER=offscreen;SDL_RENDER_DRIVER=software;SDL_FRAMEBUFFER_ACCELERATION=0;SDL_AUDIODRIVER=dummy")
 endfunction()
 
 fe_app_test(build_demo ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/build_demo
@@ -30,3 +30,4 @@ fe_app_test(build_demo ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}
 fe_app_test(edits_panels ${FE_APP_TEST_DIR}/edits_panels ${FG_PLUGIN_BUILD_DIR})
 # end edits
 fe_app_test(files ${FE_APP_TEST_DIR}/files ${FG_PLUGIN_BUILD_DIR})
+fe_app_test(edit ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/edit ${FG_PLUGIN_BUILD_DIR})

@@ -14,7 +14,9 @@
 
 #include "fe_doc.h"
 #include "fe_node_draw.h"
+#include "fe_minimap.h"
 #include "fe_selection.h"
+#include <math.h>
 
 int fe_test_failures;
 
@@ -30,6 +32,7 @@ void fe_test_env(const char *work_dir, const char *plugin_dir) {
     mkdir(work_dir, 0755);
     if (!getenv("SDL_VIDEODRIVER")) setenv("SDL_VIDEODRIVER", "offscreen", 1);
     setenv("SDL_RENDER_DRIVER", "software", 0);
+    setenv("SDL_FRAMEBUFFER_ACCELERATION", "0", 0); /* no GL behind the window surface */
     setenv("SDL_AUDIODRIVER", "dummy", 0);
     snprintf(buf, sizeof buf, "%s/config", work_dir);
     mkdir(buf, 0755);
@@ -92,6 +95,30 @@ static fe_vec2 port(const fe_app *app, const char *id, const char *name, int out
 
 fe_vec2 fe_test_input(const fe_app *app, const char *id, const char *name) { return port(app, id, name, 0); }
 fe_vec2 fe_test_output(const fe_app *app, const char *id, const char *name) { return port(app, id, name, 1); }
+
+static int empty_at(const fe_app *app, fe_vec2 w) {
+    fe_vec2 px = {w.x * app->scale, w.y * app->scale};
+    fe_rect m = fe_minimap_rect(app);
+    if (!fe_box_contains(app->view.screen, px) || fe_rect_contains(m, px.x, px.y)) return 0;
+    fe_vec2 world = fe_view_to_world(&app->view, px);
+    for (size_t i = 0; i < fe_doc_node_count(app->doc); i++) {
+        fe_box b = fe_node_box(app->doc, fe_doc_node_id(app->doc, i));
+        float pad = 24 / app->view.zoom; /* clear of ports and status lines */
+        if (fe_box_contains((fe_box){b.x - pad, b.y - pad, b.w + 2 * pad, b.h + 3 * pad}, world)) return 0;
+    }
+    return 1;
+}
+
+fe_vec2 fe_test_empty_spot(const fe_app *app, fe_vec2 near) {
+    for (float r = 0; r < 2000; r += 8)
+        for (int k = 0; k < 16; k++) {
+            float a = (float)k * 0.3927f;
+            fe_vec2 p = {near.x + r * cosf(a), near.y + r * sinf(a)};
+            if (empty_at(app, p)) return p;
+        }
+    die("no empty canvas near %s", "the point");
+    return near;
+}
 
 static Uint32 window_id(const fe_app *app) { return SDL_GetWindowID(app->window); }
 
@@ -222,18 +249,23 @@ void fe_test_connect(fe_app *app, const char *src, const char *out_port, const c
     fe_test_drag(app, fe_test_output(app, src, out_port), fe_test_input(app, dst, in_port), SDL_BUTTON_LEFT, KMOD_NONE);
 }
 
-int fe_test_screenshot(fe_app *app, const char *path) {
+static int screenshot(fe_app *app, const char *path, int canvas_only) {
     fe_app_draw(app);
-    int w = app->width, h = app->height;
-    unsigned char *rgba = malloc((size_t)w * (size_t)h * 4);
+    SDL_Rect r = {0, 0, app->width, app->height};
+    if (canvas_only)
+        r = (SDL_Rect){(int)app->view.screen.x, (int)app->view.screen.y, (int)app->view.screen.w, (int)app->view.screen.h};
+    unsigned char *rgba = malloc((size_t)r.w * (size_t)r.h * 4);
     if (!rgba) return -1;
-    int rc = SDL_RenderReadPixels(app->renderer, NULL, SDL_PIXELFORMAT_ABGR8888, rgba, w * 4);
-    if (rc == 0) rc = stbi_write_png(path, w, h, 4, rgba, w * 4) ? 0 : -1;
+    int rc = SDL_RenderReadPixels(app->renderer, &r, SDL_PIXELFORMAT_ABGR8888, rgba, r.w * 4);
+    if (rc == 0) rc = stbi_write_png(path, r.w, r.h, 4, rgba, r.w * 4) ? 0 : -1;
     else fprintf(stderr, "fe_test: SDL_RenderReadPixels: %s\n", SDL_GetError());
     free(rgba);
     SDL_RenderPresent(app->renderer);
     return rc;
 }
+
+int fe_test_screenshot(fe_app *app, const char *path) { return screenshot(app, path, 0); }
+int fe_test_screenshot_canvas(fe_app *app, const char *path) { return screenshot(app, path, 1); }
 
 static int copy_file(const char *from, const char *to) {
     char *text = NULL;

@@ -37,6 +37,10 @@ fe_vec2 fe_test_node_title(const fe_app *app, const char *id);
 fe_vec2 fe_test_input(const fe_app *app, const char *id, const char *port);
 fe_vec2 fe_test_output(const fe_app *app, const char *id, const char *port);
 
+/* A window point on empty canvas (no node, no port, not the minimap)
+ * nearest to `near`; aborts when there is none. */
+fe_vec2 fe_test_empty_spot(const fe_app *app, fe_vec2 near);
+
 /* Input.  mods are held during the gesture (SDL_SetModState). */
 void fe_test_move(fe_app *app, fe_vec2 at);
 void fe_test_click(fe_app *app, fe_vec2 at, int button, SDL_Keymod mods);
@@ -54,6 +58,9 @@ void fe_test_connect(fe_app *app, const char *src, const char *out_port, const c
 
 /* Draw the window and write it to path as PNG; 0 or -1. */
 int fe_test_screenshot(fe_app *app, const char *path);
+/* The same for the canvas area only (goldens of the canvas do not change
+ * with the side panels). */
+int fe_test_screenshot_canvas(fe_app *app, const char *path);
 /* Compare two PNGs: passes (0) when they have one size and at most
  * max_bad_fraction of the pixels differ by more than tolerance in a
  * channel; else 1 with a reason in msg (-1 when one cannot be read).

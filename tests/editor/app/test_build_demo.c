@@ -29,7 +29,7 @@ int main(int argc, char **argv) {
 
     snprintf(png, sizeof png, "%s/demo_built.png", work);
     snprintf(path, sizeof path, "%s/demo_built.png", golden);
-    FE_CHECK(fe_test_screenshot(app, png) == 0);
+    FE_CHECK(fe_test_screenshot_canvas(app, png) == 0);
     int cmp = fe_test_png_compare(png, path, 24, 0.01, msg, sizeof msg);
     if (cmp) fprintf(stderr, "%s\n", msg);
     FE_CHECK(cmp == 0);

@@ -106,6 +106,8 @@ static void test_wire(void) {
     CHECK(fe_wire_distance(&c, (fe_vec2){200, 0}) > 40);
     fe_wire_curve back = fe_wire_make((fe_vec2){100, 0}, (fe_vec2){100, 50});
     CHECK(back.p1.x >= 130 && back.p2.x <= 70); /* loops out even when vertical */
+    fe_wire_curve far_back = fe_wire_make((fe_vec2){1000, 0}, (fe_vec2){0, 0});
+    CHECK(NEAR(far_back.p1.x, 1120) && NEAR(far_back.p2.x, -120)); /* capped backwards */
     fe_vec2 pts[5];
     fe_wire_sample(&c, pts, 5);
     CHECK(NEAR(pts[0].x, 0) && NEAR(pts[4].x, 200) && NEAR(pts[2].x, 100));

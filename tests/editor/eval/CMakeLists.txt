@@ -31,3 +31,14 @@ if(TARGET fe_app)
   set_tests_properties(editor.eval.preview PROPERTIES TIMEOUT 120
     ENVIRONMENT "${FE_EVAL_TEST_ENV};SDL_AUDIODRIVER=dummy;SDL_VIDEODRIVER=offscreen")
 endif()
+# The panel in the editor's real window, driven by SDL events (the app's
+# test harness, fe_test_driver).
+if(TARGET fe_app AND EXISTS ${PROJECT_SOURCE_DIR}/tests/editor/app/fe_test_driver.c)
+  add_executable(test_editor_eval_preview_ui test_preview_ui.c)
+  target_link_libraries(test_editor_eval_preview_ui PRIVATE fe_test_driver)
+  target_include_directories(test_editor_eval_preview_ui PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+  add_test(NAME editor.eval.preview_ui COMMAND test_editor_eval_preview_ui ${PROJECT_SOURCE_DIR}/graphs/demo.json
+    ${CMAKE_CURRENT_BINARY_DIR}/preview_ui ${FG_PLUGIN_BUILD_DIR})
+  set_tests_properties(editor.eval.preview_ui PROPERTIES TIMEOUT 300
+    ENVIRONMENT "SDL_VIDEODRIVER=offscreen;SDL_RENDER_DRIVER=software;SDL_FRAMEBUFFER_ACCELERATION=0;SDL_AUDIODRIVER=dummy")
+endif()

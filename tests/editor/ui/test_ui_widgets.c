@@ -171,6 +171,27 @@ static void case_text_field(ui_harness *h)
     CHECK(fe_ui_focus_id(h->ui) == 0);
     CHECK(f.seen_b & FE_UI_ENDED);
 
+    /* A mouse drag across the field selects; a double click selects all. */
+    click(h, cx(f.rect_a), cy(f.rect_a), fields_frame, &f);
+    push_motion(h, (int)f.rect_a.x + 2, cy(f.rect_a));
+    harness_frame(h, fields_frame, &f);
+    push_button(h, (int)f.rect_a.x + 2, cy(f.rect_a), true, 1);
+    harness_frame(h, fields_frame, &f);
+    push_motion(h, (int)(f.rect_a.x + f.rect_a.w) - 4, cy(f.rect_a));
+    harness_frame(h, fields_frame, &f);
+    push_button(h, (int)(f.rect_a.x + f.rect_a.w) - 4, cy(f.rect_a), false, 1);
+    harness_frame(h, fields_frame, &f);
+    type(h, "Z", &f);
+    CHECK_STR(f.a, "Z");
+    push_button(h, cx(f.rect_a), cy(f.rect_a), true, 2);
+    harness_frame(h, fields_frame, &f);
+    push_button(h, cx(f.rect_a), cy(f.rect_a), false, 2);
+    harness_frame(h, fields_frame, &f);
+    type(h, "ok", &f);
+    CHECK_STR(f.a, "ok");
+    key(h, SDLK_ESCAPE, &f);
+    CHECK(fe_ui_focus_id(h->ui) == 0);
+
     /* IME composition is shown but not inserted until committed. */
     click(h, cx(f.rect_b), cy(f.rect_b), fields_frame, &f);
     key(h, SDLK_END, &f);

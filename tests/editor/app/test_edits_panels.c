@@ -217,6 +217,9 @@ int main(int argc, char **argv) {
     test_layout(app, work);
     test_curve(app, work);
     test_params(app, work);
+    /* The panels' state is this module's to free (NULL is fine for fe_app_free). */
+    fe_panels_free(app->panels);
+    app->panels = NULL;
     fe_app_free(app);
     remove(recovery);
     if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);

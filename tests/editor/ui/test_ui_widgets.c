@@ -789,6 +789,24 @@ static void case_scroll(ui_harness *h)
     float last_bottom = s.first.y + item * 30;
     CHECK(last_bottom >= s.panel.y + s.panel.h - item);
     CHECK(last_bottom <= s.panel.y + s.panel.h + item);
+
+    /* Dragging the scrollbar up to the top scrolls back to the start. */
+    float bar = fe_ui_style_get(h->ui)->scrollbar * fe_ui_scale(h->ui);
+    int bx = (int)(s.panel.x + s.panel.w - bar * 0.5f);
+    int by = (int)(s.panel.y + s.panel.h - 4);
+    push_motion(h, bx, by);
+    harness_frame(h, scroll_frame, &s);
+    push_button(h, bx, by, true, 1);
+    harness_frame(h, scroll_frame, &s);
+    CHECK(fe_ui_mouse_captured(h->ui));
+    for (int i = 1; i <= 10; i++) {
+        push_motion(h, bx, by - (int)s.panel.h * i / 10);
+        harness_frame(h, scroll_frame, &s);
+    }
+    push_button(h, bx, (int)s.panel.y, false, 1);
+    harness_frame(h, scroll_frame, &s);
+    harness_frame(h, scroll_frame, &s);
+    CHECK(fabsf(s.first.y - y0) < 1);
 }
 
 /* ---- Checkbox, popup menu, HiDPI scale ---- */

@@ -10,6 +10,9 @@
 #include "fe_selection.h"
 #include "fe_ui.h"
 #include "fg_graph.h"
+#ifdef FE_HAVE_FE_EVAL
+#include "fe_eval.h"
+#endif
 
 #define ROWS_SHOWN 5
 
@@ -20,15 +23,35 @@ static void copy_diags(fg_diags *to, const fg_diags *from) {
     }
 }
 
+/* The nodes the newest evaluation of this document failed on. */
+static void add_failed_nodes(fe_app *app) {
+#ifdef FE_HAVE_FE_EVAL
+    const fe_eval_result *r = app->result;
+    if (!r || r->revision != fe_doc_graph_revision(app->doc)) return;
+    for (size_t i = 0; i < r->node_count; i++) {
+        const fe_node_result *n = &r->nodes[i];
+        if (n->state != FE_NODE_FAILED) continue;
+        char path[300];
+        snprintf(path, sizeof path, "nodes.%s", n->id);
+        fg_diags_add(&app->errors, fe_doc_path(app->doc), 0, 0, n->error_path ? n->error_path : path, "%s",
+                     n->error ? n->error : "failed without a message");
+    }
+#else
+    (void)app;
+#endif
+}
+
 void fe_errors_update(fe_app *app) {
     uint64_t rev = fe_doc_graph_revision(app->doc);
-    if (rev == app->validated_revision) return;
+    if (rev == app->validated_revision && app->result == app->listed_result) return;
     app->validated_revision = rev;
+    app->listed_result = app->result;
     fg_diags_clear(&app->errors);
     copy_diags(&app->errors, &app->open_errors);
     fg_plan_opts opts = {0};
     fg_plan *plan = fg_plan_build(fe_doc_graph(app->doc), app->reg, &opts, &app->errors);
     fg_plan_free(plan);
+    if (plan) add_failed_nodes(app);
 }
 
 int fe_errors_path_node(const char *path, char *buf, size_t size) {
@@ -49,7 +72,19 @@ int fe_errors_node_status(const fe_app *app, const char *id, fe_node_status *out
         *out = (fe_node_status){FE_SHOW_FAILED, 0, d->msg};
         return 1;
     }
+#ifdef FE_HAVE_FE_EVAL
+    const fe_node_result *n = app->result ? fe_eval_result_node(app->result, id) : NULL;
+    if (!n) return 0;
+    switch (n->state) {
+    case FE_NODE_RAN: *out = (fe_node_status){FE_SHOW_RAN, n->ms, NULL}; return 1;
+    case FE_NODE_CACHED_MEMORY: *out = (fe_node_status){FE_SHOW_CACHED_MEMORY, n->ms, NULL}; return 1;
+    case FE_NODE_CACHED_DISK: *out = (fe_node_status){FE_SHOW_CACHED_DISK, n->ms, NULL}; return 1;
+    case FE_NODE_FAILED: *out = (fe_node_status){FE_SHOW_FAILED, n->ms, n->error}; return 1;
+    default: return 0;
+    }
+#else
     return 0;
+#endif
 }
 
 static float row_h(const fe_app *app) { return 20 * app->scale; }

@@ -132,6 +132,8 @@ void fe_node_draw(fe_app *app, const char *id, int selected, const fe_node_statu
     /* Below the box: the type (or what is missing), the status, a failure. */
     char line[256];
     float y = r.y + r.h + 3 * z;
+    /* Kept to the node's width (the error list has the whole message). */
+    fe_draw_push_clip(app->ui, fe_rect_make(r.x, y, r.w, 3 * fe_text_height(app->ui, small_px) + 4 * z));
     const char *type = fe_doc_node_type_id(app->doc, id);
     fe_draw_text(app->ui, r.x, y, small_px, missing ? missing : type ? type : "?",
                  missing ? fe_rgba(230, 170, 80, 255) : fe_rgba(140, 144, 152, 255));
@@ -145,4 +147,5 @@ void fe_node_draw(fe_app *app, const char *id, int selected, const fe_node_statu
         if (status->message)
             fe_draw_text(app->ui, r.x, y, small_px, status->message, fe_rgba(255, 110, 110, 255));
     }
+    fe_draw_pop_clip(app->ui);
 }

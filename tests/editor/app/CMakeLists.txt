@@ -24,10 +24,17 @@ endfunction()
 
 fe_app_test(build_demo ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/build_demo
   ${FG_PLUGIN_BUILD_DIR} ${FE_APP_GOLDEN})
+fe_app_test(files ${FE_APP_TEST_DIR}/files ${FG_PLUGIN_BUILD_DIR})
+fe_app_test(edit ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/edit ${FG_PLUGIN_BUILD_DIR})
+fe_app_test(bad_input ${FE_APP_TEST_DIR}/bad_input ${FG_PLUGIN_BUILD_DIR}
+  ${FE_APP_TEST_DIR}/bad_input/placeholder.png)
+# A failing stage comes from the framework tests' test.fail node.
+fe_app_test(failing_stage ${FE_APP_TEST_DIR}/failing_stage
+  "${FG_PLUGIN_BUILD_DIR}:${PROJECT_BINARY_DIR}/tests/framework/plugins"
+  ${FE_APP_TEST_DIR}/failing_stage/failed_node.png)
+add_dependencies(test_fe_failing_stage fg_test_nodes)
 
 # edits
 # The param, curve and layout panels driven by real mouse events.
 fe_app_test(edits_panels ${FE_APP_TEST_DIR}/edits_panels ${FG_PLUGIN_BUILD_DIR})
 # end edits
-fe_app_test(files ${FE_APP_TEST_DIR}/files ${FG_PLUGIN_BUILD_DIR})
-fe_app_test(edit ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/edit ${FG_PLUGIN_BUILD_DIR})

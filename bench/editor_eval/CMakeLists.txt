@@ -4,7 +4,7 @@
 # the same graph measured in the same run.
 # Run: build/bin/bench_editor_eval [--runs N] [--base-runs N]
 add_executable(bench_editor_eval bench_editor_eval.c)
-target_link_libraries(bench_editor_eval PRIVATE fe_eval fg_raster)
+target_link_libraries(bench_editor_eval PRIVATE fe_eval fg_raster m)
 target_compile_definitions(bench_editor_eval PRIVATE FG_BENCH_DEMO="${PROJECT_SOURCE_DIR}/graphs/demo.json")
 add_dependencies(bench_editor_eval facegraph)
 

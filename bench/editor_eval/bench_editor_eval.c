@@ -13,6 +13,7 @@
  * Run: build/bin/bench_editor_eval [--runs N] [--base-runs N]
  */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -83,6 +84,32 @@ static int draw_playhead(const fe_eval_result *r, fg_raster *ras, float *pos, ui
     return 0;
 }
 
+/* Largest vertex distance (mm) between the first look's frame under the
+ * playhead and the whole clip's. */
+static double frame_difference(const fe_eval_result *look, const fe_eval_result *full) {
+    const fe_preview_data *a = &look->preview, *b = &full->preview;
+    if (!a->mesh || !a->motion || !b->mesh || !b->motion) return -1;
+    size_t V = b->mesh->vertex_count;
+    float *pa = malloc(V * 3 * sizeof *pa), *pb = malloc(V * 3 * sizeof *pb);
+    char err[256];
+    size_t fa = (size_t)llround(look->playhead * a->motion->fps), fb = (size_t)llround(full->playhead * b->motion->fps);
+    double worst = -1;
+    if (pa && pb && fa < a->motion->frames && fb < b->motion->frames &&
+        !fg_raster_eval_motion(a->motion, a->mesh->positions, V, fa, pa, err, sizeof err) &&
+        !fg_raster_eval_motion(b->motion, b->mesh->positions, V, fb, pb, err, sizeof err)) {
+        worst = 0;
+        for (size_t v = 0; v < V; v++) {
+            double dx = pa[3 * v] - pb[3 * v], dy = pa[3 * v + 1] - pb[3 * v + 1], dz = pa[3 * v + 2] - pb[3 * v + 2];
+            double d = sqrt(dx * dx + dy * dy + dz * dz);
+            if (d > worst) worst = d;
+        }
+        worst /= b->mesh->mesh_scale > 0 ? b->mesh->mesh_scale : 1;
+    }
+    free(pa);
+    free(pb);
+    return worst;
+}
+
 static double run_process(const char *cmd) {
     double t0 = now_ms();
     int rc = system(cmd);
@@ -138,6 +165,8 @@ int main(int argc, char **argv) {
     double *deform = calloc((size_t)runs, sizeof *deform), *raster = calloc((size_t)runs, sizeof *raster);
     double *nodes = calloc((size_t)runs, sizeof *nodes), *firsts = calloc((size_t)runs, sizeof *firsts);
     unsigned salt = (unsigned)time(NULL);
+    double max_diff = 0;
+    int looks = 0;
     for (int i = 0; i < runs; i++) {
         /* A value no earlier run left in the disk cache. */
         double v = 0.5 + (double)((salt + (unsigned)i * 7919u) % 100000u) / 250000.0;
@@ -145,8 +174,26 @@ int main(int argc, char **argv) {
         double t0 = now_ms();
         fe_eval_submit(ev, text, dir, (uint64_t)i + 2, 4.0);
         free(text);
-        r = fe_eval_wait(ev, (uint64_t)i + 2, 60000);
+        /* Take the first look as the preview would (poll), then the clip. */
+        fe_eval_result *look = NULL;
+        r = NULL;
+        while (!r && now_ms() - t0 < 60000) {
+            fe_eval_result *got = fe_eval_poll(ev);
+            if (got && got->partial && !look) look = got;
+            else if (got && !got->partial && got->revision == (uint64_t)i + 2) r = got;
+            else fe_eval_result_release(got);
+            if (!r) {
+                struct timespec ts = {0, 1000000L};
+                nanosleep(&ts, NULL);
+            }
+        }
         if (!r || !r->ok) return 1;
+        if (look) {
+            double diff = frame_difference(look, r);
+            if (diff > max_diff) max_diff = diff;
+            looks++;
+        }
+        fe_eval_result_release(look);
         b[i] = now_ms() - t0;
         double first = r->first_frame_ms;
         if (!pos) pos = malloc(r->preview.mesh->vertex_count * 3 * sizeof *pos);
@@ -183,6 +230,8 @@ int main(int argc, char **argv) {
     printf("  medians of %d runs (baseline: %d fresh runs)\n", runs, base_runs);
     printf("  (a) submit -> playhead frame drawn   %8.1f ms   target < 100 ms   %s\n", ma, ma < 100 ? "ok" : "MISSED");
     printf("      of which: the first look at 25 fps %.1f ms, one %dx%d frame %.1f ms\n", mf, PREVIEW_W, PREVIEW_H, mr);
+    printf("      the first look's face at the playhead vs the whole clip's: at most %.3f mm apart (%d looks)\n",
+           max_diff, looks);
     printf("  (b) submit -> whole clip evaluated   %8.1f ms\n", mb);
     printf("      of which: the first look %.1f, nodes at 100 fps %.1f (deform %.1f, with its disk-cache write),"
            " copy-out %.1f ms\n", mf, mn, md, mb - mn - mf);

@@ -16,7 +16,7 @@
 
 /* The face square shows face coordinates [-MARGIN, 1 + MARGIN]: the head
  * reaches a little past the feature points that span [0, 1]. */
-#define MARGIN 0.2
+#define MARGIN 0.3
 
 static const fe_color region_colors[] = {
     {230, 110, 90, 255}, {90, 160, 230, 255}, {120, 200, 110, 255}, {230, 190, 80, 255},

@@ -37,7 +37,7 @@ static fe_ui_style default_style(void)
         .accent = {72, 132, 210, 255},
         .selection = {60, 110, 175, 160},
         .caret = {240, 240, 240, 255},
-        .popup = {32, 32, 35, 250},
+        .popup = {32, 32, 35, 255},
         .overlay = {0, 0, 0, 120},
         .tooltip = {20, 20, 22, 255},
     };

@@ -455,7 +455,10 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
     }
     char text[64];
     format_value(text, sizeof text, fmt, *value);
-    draw_number_text(ui, r, label, text);
+    /* The text keeps clear of the arrows, shown or not, so it never jumps. */
+    float inset = a + pad;
+    draw_number_text(ui, fe_rect_make(r.x + inset, r.y, fmaxf(0, r.w - 2 * inset), r.h), label,
+                     text);
     ui->last_id = id;
     ui->last_rect = r;
     return result;

@@ -14,6 +14,7 @@
 
 #include "fe_doc.h"
 #include "fe_node_draw.h"
+#include "fe_recovery.h"
 #include "fe_minimap.h"
 #include "fe_selection.h"
 #include <math.h>
@@ -317,6 +318,14 @@ int fe_test_png_compare(const char *actual, const char *golden, int tolerance, d
     stbi_image_free(a);
     stbi_image_free(g);
     return rc;
+}
+
+void fe_test_write_graph(const char *path, const char *text) {
+    FILE *f = fopen(path, "w");
+    if (!f || fputs(text, f) < 0 || fclose(f) != 0) die("cannot write %s", path);
+    char *recovery = fe_recovery_path(path);
+    if (recovery) remove(recovery);
+    free(recovery);
 }
 
 char *fe_test_read_file(const char *path) {

@@ -77,6 +77,9 @@ extern int fe_test_failures;
             fe_test_failures++;                                                            \
         }                                                                                  \
     } while (0)
+/* Write a graph file for a test and remove an autosave an earlier run
+ * left beside it (which the editor would offer to restore). */
+void fe_test_write_graph(const char *path, const char *text);
 /* Read a whole file (malloc'ed, NUL-terminated) or NULL. */
 char *fe_test_read_file(const char *path);
 

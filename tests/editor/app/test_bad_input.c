@@ -13,14 +13,6 @@
 #include "fe_errors_panel.h"
 #include "fe_test_driver.h"
 
-static void write_file(const char *path, const char *text) {
-    FILE *f = fopen(path, "w");
-    if (!f || fputs(text, f) < 0 || fclose(f) != 0) {
-        fprintf(stderr, "cannot write %s\n", path);
-        exit(1);
-    }
-}
-
 static int errors_mention(const fe_app *app, const char *what) {
     for (size_t i = 0; i < app->errors.count; i++) {
         char *line = fg_diag_format(&app->errors.items[i]);
@@ -54,12 +46,12 @@ int main(int argc, char **argv) {
     fe_test_env(work, argv[2]);
 
     snprintf(path, sizeof path, "%s/malformed.json", work);
-    write_file(path, "{\"facegraph\": 1,\n \"nodes\": {\"a\": {\"type\": \"fg.head.default/1\",}}\n");
+    fe_test_write_graph(path, "{\"facegraph\": 1,\n \"nodes\": {\"a\": {\"type\": \"fg.head.default/1\",}}\n");
     snprintf(where, sizeof where, "malformed.json:2:");
     check_refused(path, "malformed.json", where);
 
     snprintf(path, sizeof path, "%s/future.json", work);
-    write_file(path, "{\"facegraph\": 2, \"nodes\": {}}\n");
+    fe_test_write_graph(path, "{\"facegraph\": 2, \"nodes\": {}}\n");
     check_refused(path, "future.json", "facegraph");
 
     /* Unknown types: a placeholder between two known nodes. */
@@ -71,7 +63,7 @@ int main(int argc, char **argv) {
         "            \"params\": {\"strength\": 0.7, \"style\": {\"mood\": \"wry\"}}},\n"
         " \"lips\": {\"type\": \"fg.viseme.spline/1\", \"inputs\": {\"phonemes\": \"magic.phonemes\"}}\n"
         "}, \"ui\": {\"kept\": [1, 2, 3]}}\n";
-    write_file(path, graph);
+    fe_test_write_graph(path, graph);
     fe_app *app = fe_test_open(path, 1280, 720, 0, NULL);
     fprintf(stderr, "unknown.json: status \"%s\"\n", app->status);
     FE_CHECK(fe_doc_node_count(app->doc) == 3);

@@ -12,11 +12,6 @@
 #include "fe_selection.h"
 #include "fe_test_driver.h"
 
-static void write_file(const char *path, const char *text) {
-    FILE *f = fopen(path, "w");
-    if (!f || fputs(text, f) < 0 || fclose(f) != 0) exit(1);
-}
-
 /* Frames until the evaluation of the current graph is in (or 30 s). */
 static int wait_result(fe_app *app) {
     for (int i = 0; i < 3000; i++) {
@@ -35,7 +30,7 @@ int main(int argc, char **argv) {
     char path[4096];
     fe_test_env(argv[1], argv[2]);
     snprintf(path, sizeof path, "%s/failing.json", argv[1]);
-    write_file(path, "{\"facegraph\": 1, \"nodes\": {\n"
+    fe_test_write_graph(path, "{\"facegraph\": 1, \"nodes\": {\n"
                      " \"src\": {\"type\": \"test.source/1\"},\n"
                      " \"boom\": {\"type\": \"test.fail/1\", \"inputs\": {\"in\": \"src.out\"},"
                      " \"params\": {\"message\": \"the stage exploded\"}},\n"

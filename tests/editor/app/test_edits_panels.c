@@ -191,6 +191,46 @@ static void test_params(fe_app *app, const char *work) {
     FE_CHECK(fe_history_undo_count(app->history) == steps0 + 2);
 }
 
+/* Typed text is set on Enter, one step; a path field lists the typed folder. */
+static void test_text(fe_app *app, const char *work) {
+    select_node(app, "speech");
+    size_t steps0 = fe_history_undo_count(app->history);
+    float x, y;
+    FE_CHECK(fe_params_panel_control(app, "text", &x, &y, NULL, NULL) == 0);
+    fe_test_click(app, (fe_vec2){x, y}, SDL_BUTTON_LEFT, KMOD_NONE);
+    fe_test_key(app, SDLK_END, KMOD_NONE);
+    fe_test_type(app, " Bye.");
+    FE_CHECK(fe_history_undo_count(app->history) == steps0); /* not while typing */
+    fe_test_key(app, SDLK_RETURN, KMOD_NONE);
+    fe_test_frames(app, 1);
+    const cJSON *t = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "speech"), "text");
+    FE_CHECK(cJSON_IsString(t) && !strcmp(t->valuestring, "Hello there. Bye."));
+    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+
+    char dir[4200], file[4300];
+    snprintf(dir, sizeof dir, "%s/takes", work);
+    mkdir(dir, 0755);
+    const char *names[] = {"line_b.wav", "line_a.wav", "other.wav"};
+    for (int i = 0; i < 3; i++) {
+        snprintf(file, sizeof file, "%s/%s", dir, names[i]);
+        FILE *f = fopen(file, "w");
+        if (f) fclose(f);
+    }
+    snprintf(file, sizeof file, "%s/takes/more", work);
+    mkdir(file, 0755);
+    char out[8][256];
+    size_t n = fe_params_path_complete(work, "takes/li", out, 8);
+    FE_CHECK(n == 2 && !strcmp(out[0], "takes/line_a.wav") && !strcmp(out[1], "takes/line_b.wav"));
+    n = fe_params_path_complete(work, "tak", out, 8);
+    FE_CHECK(n == 1 && !strcmp(out[0], "takes/"));
+    n = fe_params_path_complete("/nowhere", "takes/mo", out, 8);
+    FE_CHECK(n == 0);
+    snprintf(file, sizeof file, "%s/takes/mo", work);
+    n = fe_params_path_complete(NULL, file, out, 8);
+    snprintf(file, sizeof file, "%s/takes/more/", work);
+    FE_CHECK(n == 1 && !strcmp(out[0], file));
+}
+
 int main(int argc, char **argv) {
     if (argc != 3) {
         fprintf(stderr, "usage: %s WORK_DIR PLUGIN_DIR\n", argv[0]);
@@ -217,6 +257,7 @@ int main(int argc, char **argv) {
     test_layout(app, work);
     test_curve(app, work);
     test_params(app, work);
+    test_text(app, work);
     /* The panels' state is this module's to free (NULL is fine for fe_app_free). */
     fe_panels_free(app->panels);
     app->panels = NULL;

@@ -33,6 +33,7 @@ fe_app_test(failing_stage ${FE_APP_TEST_DIR}/failing_stage
   "${FG_PLUGIN_BUILD_DIR}:${PROJECT_BINARY_DIR}/tests/framework/plugins"
   ${FE_APP_TEST_DIR}/failing_stage/failed_node.png)
 add_dependencies(test_fe_failing_stage fg_test_nodes)
+fe_app_test(recovery ${FE_APP_TEST_DIR}/recovery ${FG_PLUGIN_BUILD_DIR})
 
 # edits
 # The param, curve and layout panels driven by real mouse events.

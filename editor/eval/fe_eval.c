@@ -88,6 +88,7 @@ struct fe_eval {
     /* fe_eval_run_outputs: request and answer. */
     const char *outputs_dir;
     int outputs_requested, outputs_done, outputs_rc;
+    int exporting;           /* fe_eval_run_outputs' evaluation runs */
     fg_diags outputs_diags;
     /* The newest finished result not yet polled (one reference). */
     fe_eval_result *newest;
@@ -480,7 +481,7 @@ static void on_node_done(void *user, const fg_node_report *r) {
     (void)r;
     fe_eval *ev = user;
     pthread_mutex_lock(&ev->mu);
-    int stop = ev->has_job || ev->quit;
+    int stop = (ev->has_job && !ev->exporting) || ev->quit; /* writing the files is finished first */
     pthread_mutex_unlock(&ev->mu);
     if (stop) cancel_all(ev);
 }
@@ -622,10 +623,12 @@ static void *worker(void *arg) {
         if (ev->outputs_requested) {
             ev->outputs_requested = 0;
             const char *dir = ev->outputs_dir;
+            ev->exporting = 1;
             pthread_mutex_unlock(&ev->mu);
             fg_diags d = {0};
             int rc = run_outputs(ev, dir, &d);
             pthread_mutex_lock(&ev->mu);
+            ev->exporting = 0;
             ev->outputs_rc = rc;
             ev->outputs_diags = d;
             ev->outputs_done = 1;

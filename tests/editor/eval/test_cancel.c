@@ -50,6 +50,14 @@ static char *graph_text(int value, int steps) {
     return s;
 }
 
+static void *submit_later(void *ev) {
+    sleep_ms(100);
+    char *text = graph_text(3, 5);
+    fe_eval_submit(ev, text, NULL, 3, 0);
+    free(text);
+    return NULL;
+}
+
 /* The runtime alone: cancelled in the middle of `slow`. */
 static void runtime_cancel(const fg_registry *reg) {
     char *text = graph_text(1, 100); /* 2 s unless cancelled */
@@ -177,6 +185,42 @@ static void failures(const fg_registry *reg) {
     fe_eval_free(ev);
 }
 
+/* Writing the files is not cancelled by an edit made meanwhile; the edit
+ * is evaluated after it. */
+static void outputs_not_cancelled(const fg_registry *reg) {
+    fe_eval *ev = fe_eval_new(reg, &(fe_eval_opts){.no_disk_cache = 1});
+    if (!ev) return;
+    const char *text =
+        "{\"facegraph\": 1, \"nodes\": {\n"
+        "  \"src\": {\"type\": \"test.source\"},\n"
+        "  \"w\": {\"type\": \"test.writer\", \"inputs\": {\"in\": \"src.out\"},"
+        " \"params\": {\"path\": \"w.txt\", \"hold_ms\": 400}},\n"
+        "  \"w2\": {\"type\": \"test.writer\", \"inputs\": {\"in\": \"src.out\"}, \"params\": {\"path\": \"w2.txt\"}}\n"
+        "}}\n";
+    fe_eval_submit(ev, text, NULL, 2, 0);
+    fe_eval_result *r = fe_eval_wait(ev, 2, 10000);
+    CHECK(r && r->ok && fe_eval_result_node(r, "w") && fe_eval_result_node(r, "w")->state == FE_NODE_SKIPPED);
+    fe_eval_result_release(r);
+    pthread_t t;
+    fg_diags d = {0};
+    if (system("rm -rf " FE_TEST_WORK)) return;
+    pthread_create(&t, NULL, submit_later, ev);
+    CHECK(fe_eval_run_outputs(ev, FE_TEST_WORK "/outputs", &d) == 0);
+    fg_diags_print(&d, stderr);
+    pthread_join(t, NULL);
+    FILE *f = fopen(FE_TEST_WORK "/outputs/w.txt", "r");
+    CHECK(f != NULL);
+    if (f) fclose(f);
+    f = fopen(FE_TEST_WORK "/outputs/w2.txt", "r");
+    CHECK(f != NULL);
+    if (f) fclose(f);
+    r = fe_eval_wait(ev, 3, 10000);
+    CHECK(r && r->ok && r->revision == 3);
+    fe_eval_result_release(r);
+    fg_diags_free(&d);
+    fe_eval_free(ev);
+}
+
 int main(void) {
     fg_registry *reg = fg_registry_new();
     fg_registry_load_dir(reg, FG_TEST_PLUGIN_DIR);
@@ -184,6 +228,7 @@ int main(void) {
     runtime_cancel(reg);
     coalescing(reg);
     failures(reg);
+    outputs_not_cancelled(reg);
     fg_registry_free(reg);
     TEST_DONE();
 }

@@ -220,9 +220,9 @@ static void message_node(const char *msg, char *id, size_t size) {
 
 /* Per-node entries, in document order, from the graph text (so a plan
  * that fails still lists every node). */
-static void list_nodes(fe_eval_result *r, const fg_graph *g, char **skipped, size_t skipped_count) {
+static void list_nodes(fe_eval_result *r, const fg_graph *g) {
     const cJSON *nodes = cJSON_GetObjectItemCaseSensitive(fg_graph_json(g), "nodes");
-    size_t n = (size_t)cJSON_GetArraySize(nodes) + skipped_count;
+    size_t n = (size_t)cJSON_GetArraySize(nodes);
     r->nodes = calloc(n ? n : 1, sizeof *r->nodes);
     if (!r->nodes) return;
     const cJSON *node;
@@ -232,13 +232,6 @@ static void list_nodes(fe_eval_result *r, const fg_graph *g, char **skipped, siz
         fe_node_result *nr = &r->nodes[r->node_count++];
         nr->id = fg_strdup(node->string);
         nr->type = fg_strdup(cJSON_IsString(type) ? type->valuestring : "");
-    }
-    for (size_t i = 0; i < skipped_count; i++) {
-        if (!skipped[i]) continue;
-        fe_node_result *nr = &r->nodes[r->node_count++];
-        nr->id = fg_strdup(skipped[i]);
-        nr->type = fg_strdup("");
-        nr->state = FE_NODE_SKIPPED;
     }
 }
 
@@ -565,8 +558,12 @@ static fe_eval_result *evaluate(fe_eval *ev, const job *j, size_t *ran) {
     fg_graph *g = load(j->text, j->base_dir, &r->diags);
     fg_plan *p = NULL;
     if (g) {
+        list_nodes(r, g);
         drop_nodes(g, ev->reg, 0, &skipped, &skipped_count);
-        list_nodes(r, g, skipped, skipped_count);
+        for (size_t i = 0; i < skipped_count; i++) {
+            fe_node_result *nr = skipped[i] ? (fe_node_result *)fe_eval_result_node(r, skipped[i]) : NULL;
+            if (nr) nr->state = FE_NODE_SKIPPED;
+        }
         p = fg_plan_build(g, ev->reg, &(fg_plan_opts){0}, &r->diags);
     }
     if (p && ev->fast_warm) {

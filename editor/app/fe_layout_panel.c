@@ -195,6 +195,7 @@ static void face_input(fe_app *app, const char *mixer, const fg_layout_tree *t, 
         int joint = 0, n = split_at(app, t, g, mx, my, &joint);
         if (n >= 0) {
             ps->drag_split = n, ps->drag_joint = joint;
+            snprintf(ps->layout_node, sizeof ps->layout_node, "%s", mixer);
             fe_history_begin(app->history, app->doc, joint ? "Change joint" : "Move split");
         } else {
             float w[FG_LAYOUT_MAX_REGIONS] = {0};

@@ -196,9 +196,30 @@ static void json_summary(fe_app *app, const char *node, const fg_param_desc *p, 
                                                        : "Edit it in the region layout panel below.");
 }
 
+/* A drag in the curve or layout panel whose node stopped being shown
+ * (deleted, undone away, another node made active) never sees its
+ * release there: close its undo step here, where a panel is always drawn. */
+static void end_orphan_drags(fe_app *app, struct fe_panels *ps, const char *active) {
+    if (ps->drag_key >= 0 && (!active || strcmp(active, ps->curve_node) || !fe_doc_has_node(app->doc, active))) {
+        fe_history_end(app->history, app->doc);
+        ps->drag_key = -1;
+    }
+    if (ps->drag_split >= 0 && (!active || strcmp(active, ps->layout_node) || !fe_doc_has_node(app->doc, active))) {
+        fe_history_end(app->history, app->doc);
+        ps->drag_split = -1;
+    }
+    if (ps->slider_gesture > 0 && (!active || strcmp(active, ps->node) || !fe_doc_has_node(app->doc, active))) {
+        while (ps->slider_gesture > 0) {
+            fe_history_end(app->history, app->doc);
+            ps->slider_gesture--;
+        }
+    }
+}
+
 void fe_params_panel(fe_app *app, fe_rect r) {
     fe_ui *ui = app->ui;
     struct fe_panels *ps = fe_panels_get(app);
+    if (ps) end_orphan_drags(app, ps, app->selection ? fe_selection_active(app->selection) : NULL);
     fe_ui_panel_begin(ui, "params_panel", r, 0);
     if (ps) memset(ps->param_box, 0, sizeof ps->param_box);
     const char *node = app->selection ? fe_selection_active(app->selection) : NULL;

@@ -43,6 +43,7 @@ struct fe_panels {
     fe_rect kind_box, interp_box;     /* the dropdowns                    */
 
     /* layout */
+    char layout_node[FE_ID_MAX];      /* the mixer the drag is on         */
     fe_rect face;                     /* the face square drawn            */
     int drag_split, drag_joint;       /* split dragged (-1), its band edge */
     char region[FG_LAYOUT_NAME_MAX];  /* the selected region              */

@@ -136,6 +136,38 @@ static void keys_of(fe_app *app, double *t, double *v, size_t *n) {
     cJSON_Delete(c);
 }
 
+static void press(fe_app *app, fe_vec2 at, int down) {
+    SDL_Event e = {0};
+    e.button.type = down ? SDL_MOUSEBUTTONDOWN : SDL_MOUSEBUTTONUP;
+    e.button.windowID = SDL_GetWindowID(app->window);
+    e.button.button = SDL_BUTTON_LEFT;
+    e.button.state = down ? SDL_PRESSED : SDL_RELEASED;
+    e.button.clicks = 1;
+    e.button.x = (int)(at.x + 0.5f);
+    e.button.y = (int)(at.y + 0.5f);
+    SDL_PushEvent(&e);
+    fe_app_frame(app);
+}
+
+/* The node goes away in the middle of a key drag: the drag's undo step
+ * closes, and undoing it brings the node back. */
+static void test_curve_vanishes(fe_app *app) {
+    float kx, ky;
+    FE_CHECK(fe_curve_panel_key_point(app, 1, &kx, &ky) == 0);
+    fe_test_move(app, (fe_vec2){kx, ky});
+    press(app, (fe_vec2){kx, ky}, 1);
+    fe_test_move(app, (fe_vec2){kx + 10, ky - 10});
+    FE_CHECK(fe_history_in_gesture(app->history));
+    const char *gone[] = {"left_curve"};
+    FE_CHECK(fe_doc_remove_nodes(app->doc, gone, 1) == 0);
+    fe_test_move(app, (fe_vec2){kx + 20, ky - 20});
+    FE_CHECK(!fe_history_in_gesture(app->history));
+    press(app, (fe_vec2){kx + 20, ky - 20}, 0);
+    fe_test_frames(app, 1);
+    FE_CHECK(fe_history_undo(app->history, app->doc) == 0);
+    FE_CHECK(fe_doc_has_node(app->doc, "left_curve"));
+}
+
 static void test_curve(fe_app *app, const char *work) {
     select_node(app, "left_curve");
     size_t steps0 = fe_history_undo_count(app->history), n = 0;
@@ -165,6 +197,7 @@ static void test_curve(fe_app *app, const char *work) {
     keys_of(app, t, v, &n);
     FE_CHECK(n == 2);
     FE_CHECK(fe_history_undo_count(app->history) == steps0 + 3);
+    test_curve_vanishes(app);
 }
 
 /* A slider drag is one undo step; so is a dropdown pick. */

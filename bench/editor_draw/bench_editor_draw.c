@@ -17,12 +17,14 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "../bench_stats.h"
 #include "fe_app.h"
 #include "fe_canvas.h"
 #include "fe_doc.h"
 #include "fe_files.h"
+#include "fe_recovery.h"
 #include "fe_selection.h"
 
 static double clock_s(clockid_t id) {
@@ -77,13 +79,33 @@ int main(int argc, char **argv) {
     setenv("SDL_FRAMEBUFFER_ACCELERATION", "0", 1);
     setenv("SDL_AUDIODRIVER", "dummy", 0);
     setenv("FACEGRAPH_PLUGIN_PATH", argv[2], 1);
-    char *args[] = {"facegraph-editor", "--size", "1920x1080", "--no-eval", "--hidden", argv[1], NULL};
+    /* The graph is loaded as an untitled document, so its autosave goes to
+     * a temporary state folder, not beside the source tree's graph. */
+    char state[] = "/tmp/bench_editor_draw.XXXXXX";
+    if (!mkdtemp(state)) {
+        perror("mkdtemp");
+        return 1;
+    }
+    setenv("XDG_STATE_HOME", state, 1);
+    char *args[] = {"facegraph-editor", "--size", "1920x1080", "--no-eval", "--hidden", NULL};
     char err[512];
-    fe_app *app = fe_app_new(6, args, err, sizeof err);
+    fe_app *app = fe_app_new(5, args, err, sizeof err);
     if (!app) {
         fprintf(stderr, "bench_editor_draw: %s\n", err);
         return 1;
     }
+    FILE *in = fopen(argv[1], "rb");
+    char text[1 << 16];
+    size_t len = in ? fread(text, 1, sizeof text - 1, in) : 0;
+    if (in) fclose(in);
+    text[len] = 0;
+    fg_diags d = {0};
+    if (!len || fe_doc_set_text(app->doc, text, &d) != 0) {
+        fprintf(stderr, "bench_editor_draw: cannot load %s\n", argv[1]);
+        return 1;
+    }
+    fg_diags_free(&d);
+    if (!fe_doc_has_positions(app->doc)) fe_doc_auto_layout(app->doc);
     make_30_nodes(app);
     size_t nodes = fe_doc_node_count(app->doc), wires = fe_doc_wire_count(app->doc);
     char *graph_text = fe_doc_text(app->doc);
@@ -112,6 +134,7 @@ int main(int argc, char **argv) {
     printf("  empty canvas baseline: %7.1f fps wall, %7.1f fps cpu\n", ew, ec);
     printf("  graph frame / empty frame: %.2fx the time (cpu)\n", ec / gc);
     app->doc = graph;
+    fe_recovery_quit(app->recovery, graph);
     fe_doc_free(empty);
     free(graph_text);
     free(g_wall);
@@ -119,5 +142,9 @@ int main(int argc, char **argv) {
     free(e_wall);
     free(e_cpu);
     fe_app_free(app);
+    char sub[sizeof state + 16];
+    snprintf(sub, sizeof sub, "%s/facegraph", state);
+    rmdir(sub);
+    rmdir(state);
     return 0;
 }

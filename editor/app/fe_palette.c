@@ -75,15 +75,16 @@ static int contains(const char *hay, const char *needle, size_t n) {
     return 0;
 }
 
-/* Every word of the filter is in the id, name, category or doc. */
-static int matches_filter(const fg_node_type *t, const char *filter) {
+/* Every word of the filter is in the id or name (names_only), or also in
+ * the category or doc. */
+static int matches_filter(const fg_node_type *t, const char *filter, int names_only) {
     const char *s = filter;
     while (*s) {
         while (*s == ' ') s++;
         size_t n = strcspn(s, " ");
         if (!n) break;
-        if (!contains(t->full_id, s, n) && !contains(t->desc->name, s, n) && !contains(t->desc->category, s, n) &&
-            !contains(t->desc->doc, s, n))
+        int in_name = contains(t->full_id, s, n) || contains(t->desc->name, s, n);
+        if (!in_name && (names_only || (!contains(t->desc->category, s, n) && !contains(t->desc->doc, s, n))))
             return 0;
         s += n;
     }
@@ -107,10 +108,16 @@ static int matches_wire(const struct fe_palette *p, const fg_node_type *t) {
     return 0;
 }
 
+/* Types whose id or name matches come first, then those whose doc does. */
 static void refilter(struct fe_palette *p) {
     p->match_count = 0;
-    for (size_t i = 0; i < p->all_count; i++)
-        if (matches_wire(p, p->all[i].type) && matches_filter(p->all[i].type, p->filter)) p->match[p->match_count++] = i;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t i = 0; i < p->all_count; i++) {
+            const fg_node_type *t = p->all[i].type;
+            int by_name = matches_filter(t, p->filter, 1);
+            if (matches_wire(p, t) && (pass == 0 ? by_name : !by_name && matches_filter(t, p->filter, 0)))
+                p->match[p->match_count++] = i;
+        }
     p->chosen = 0;
     p->scroll = 0;
 }

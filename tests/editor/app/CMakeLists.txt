@@ -34,6 +34,8 @@ fe_app_test(failing_stage ${FE_APP_TEST_DIR}/failing_stage
   ${FE_APP_TEST_DIR}/failing_stage/failed_node.png)
 add_dependencies(test_fe_failing_stage fg_test_nodes)
 fe_app_test(recovery ${FE_APP_TEST_DIR}/recovery ${FG_PLUGIN_BUILD_DIR})
+fe_app_test(screens ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/screens
+  ${FG_PLUGIN_BUILD_DIR} ${FE_APP_GOLDEN})
 
 # edits
 # The param, curve and layout panels driven by real mouse events.

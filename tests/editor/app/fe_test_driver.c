@@ -328,6 +328,16 @@ void fe_test_write_graph(const char *path, const char *text) {
     free(recovery);
 }
 
+char *fe_test_copy_graph(const char *graph, const char *dir) {
+    char *text = fe_test_read_file(graph);
+    const char *slash = strrchr(graph, '/');
+    char *copy = fg_strfmt("%s/%s", dir, slash ? slash + 1 : graph);
+    if (!text || !copy) die("cannot read %s", graph);
+    fe_test_write_graph(copy, text);
+    free(text);
+    return copy;
+}
+
 char *fe_test_read_file(const char *path) {
     FILE *f = fopen(path, "rb");
     if (!f) return NULL;

@@ -80,6 +80,10 @@ extern int fe_test_failures;
 /* Write a graph file for a test and remove an autosave an earlier run
  * left beside it (which the editor would offer to restore). */
 void fe_test_write_graph(const char *path, const char *text);
+/* Copy a graph of the source tree into dir (an edited graph autosaves
+ * beside itself: never in the source tree); returns the copy's path,
+ * malloc'ed. */
+char *fe_test_copy_graph(const char *graph, const char *dir);
 /* Read a whole file (malloc'ed, NUL-terminated) or NULL. */
 char *fe_test_read_file(const char *path);
 

@@ -213,7 +213,8 @@ int main(int argc, char **argv) {
         return 2;
     }
     fe_test_env(argv[2], argv[3]);
-    fe_app *app = fe_test_open(argv[1], 1280, 720, 0, NULL);
+    char *demo = fe_test_copy_graph(argv[1], argv[2]);
+    fe_app *app = fe_test_open(demo, 1280, 720, 0, NULL);
     fe_test_key(app, SDLK_m, KMOD_NONE); /* the minimap off: it covers a corner of the graph */
     FE_CHECK(!app->show_minimap);
     char *start = fe_doc_text(app->doc);
@@ -237,6 +238,7 @@ int main(int argc, char **argv) {
     FE_CHECK(!strcmp(redone, end));
     fprintf(stderr, "%zu steps undone and redone\n", steps);
     fe_app_free(app);
+    free(demo);
     free(start);
     free(end);
     free(undone);

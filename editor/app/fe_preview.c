@@ -20,6 +20,7 @@ struct fe_preview {
     int playing, loop;
     fg_audio_clock *clock;     /* while playing (or paused after playing)   */
     const fg_audio *clock_audio; /* the samples the clock borrows           */
+    fe_eval_result *clock_owner; /* retained: the result those samples are in */
     /* The picture: rendered when the frame, the result or the size change. */
     fg_raster *raster;
     const fg_mesh *raster_mesh;
@@ -46,6 +47,16 @@ static void close_clock(fe_preview *p) {
     fg_audio_clock_free(p->clock);
     p->clock = NULL;
     p->clock_audio = NULL;
+    fe_eval_result_release(p->clock_owner);
+    p->clock_owner = NULL;
+}
+
+/* 1 if two clips sound the same (an edit of the face keeps the audio:
+ * the clock plays on without a gap). */
+static int same_audio(const fg_audio *a, const fg_audio *b) {
+    if (a == b) return 1;
+    if (!a || !b || a->count != b->count || a->sample_rate != b->sample_rate) return 0;
+    return a->count == 0 || memcmp(a->samples, b->samples, a->count * sizeof *a->samples) == 0;
 }
 
 void fe_preview_free(fe_preview *p) {
@@ -82,12 +93,15 @@ double fe_preview_playhead(const fe_preview *p) {
 static void sync_clock(fe_preview *p) {
     const fe_preview_data *d = data_of(p);
     const fg_audio *au = d ? d->audio : NULL;
-    if (p->clock && p->clock_audio == au && fabs(fg_audio_clock_duration(p->clock) - duration_of(p)) < 1e-9) return;
+    if (p->clock && same_audio(p->clock_audio, au) && fabs(fg_audio_clock_duration(p->clock) - duration_of(p)) < 1e-9)
+        return;
     double t = fe_preview_playhead(p);
     close_clock(p);
     if (!p->playing) return; /* opened on the next play */
     p->clock = fg_audio_clock_new(au, duration_of(p), p->loop, NULL, 0);
     p->clock_audio = au;
+    p->clock_owner = p->shown;
+    fe_eval_result_retain(p->clock_owner);
     if (!p->clock) {
         p->playing = 0;
         return;

@@ -153,6 +153,7 @@ static void press(fe_app *app, fe_vec2 at, int down) {
  * closes, and undoing it brings the node back. */
 static void test_curve_vanishes(fe_app *app) {
     float kx, ky;
+    fe_test_frames(app, 2); /* the list just closed lets go of the mouse */
     FE_CHECK(fe_curve_panel_key_point(app, 1, &kx, &ky) == 0);
     fe_test_move(app, (fe_vec2){kx, ky});
     press(app, (fe_vec2){kx, ky}, 1);
@@ -197,6 +198,26 @@ static void test_curve(fe_app *app, const char *work) {
     keys_of(app, t, v, &n);
     FE_CHECK(n == 2);
     FE_CHECK(fe_history_undo_count(app->history) == steps0 + 3);
+
+    /* keys -> pulse -> keys through the "form" dropdown, then the interp. */
+    fe_rect kb = app->panels->kind_box;
+    fe_vec2 form = {(kb.x + kb.w / 2) / app->scale, (kb.y + kb.h / 2) / app->scale};
+    pick(app, form, 3);
+    cJSON *c = fe_curve_doc_get(app->doc, "left_curve", NULL, 0);
+    FE_CHECK(fe_curve_kind(c, NULL, 0) == FG_CURVE_PULSE);
+    cJSON_Delete(c);
+    pick(app, form, 0);
+    c = fe_curve_doc_get(app->doc, "left_curve", NULL, 0);
+    FE_CHECK(fe_curve_kind(c, NULL, 0) == FG_CURVE_KEYS && fe_curve_key_count(c) >= 2);
+    cJSON_Delete(c);
+    fe_rect ib = app->panels->interp_box;
+    pick(app, (fe_vec2){(ib.x + ib.w / 2) / app->scale, (ib.y + ib.h / 2) / app->scale}, 2);
+    c = fe_curve_doc_get(app->doc, "left_curve", NULL, 0);
+    const cJSON *interp = cJSON_GetObjectItemCaseSensitive(c, "interp");
+    FE_CHECK(cJSON_IsString(interp) && !strcmp(interp->valuestring, "monotone"));
+    cJSON_Delete(c);
+    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 6);
+    for (int i = 0; i < 3; i++) FE_CHECK(fe_history_undo(app->history, app->doc) == 0);
     test_curve_vanishes(app);
 }
 

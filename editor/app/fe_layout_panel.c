@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L /* strdup */
 #include "fe_layout_panel.h"
 
 #include <math.h>
@@ -6,6 +7,7 @@
 #include <string.h>
 
 #include "fe_history.h"
+#include "fg_raster.h"
 #include "fe_layout_edit.h"
 #include "fe_params_panel.h"
 #include "fe_selection.h"
@@ -79,26 +81,88 @@ static fe_color blend(const fg_layout_tree *t, double fx, double fy, float shade
                    (uint8_t)fminf(255, c[2] * shade), 255);
 }
 
-/* The evaluated head, front-on in face coordinates, each triangle coloured
- * by the weights at its centre and shaded by its facing.  0 when drawn. */
-static int draw_head(fe_app *app, const fg_layout_tree *t) {
+static float to_linear(uint8_t c) { return powf(c / 255.0f, 2.2f); }
+
+/* Draw the evaluated head with lib/raster, front-on and aligned with face
+ * coordinates: each vertex is placed at its face (x, y), scaled to model
+ * units, keeping its depth, and seen by a nearly orthographic camera, so
+ * the split lines drawn over it in face coordinates fall where the
+ * weights change.  Vertices are painted with their regions' colours.
+ * Redrawn only when the mesh, the layout or the size changes.  0 when
+ * drawn. */
+static int draw_head(fe_app *app, const fg_layout_tree *t, const char *layout_text) {
 #ifdef FE_HAVE_FE_EVAL
     const fg_mesh *m = app->result ? app->result->preview.mesh : NULL;
-    if (!m || !m->face_xy || !m->indices || !m->normals) return -1;
     struct fe_panels *ps = app->panels;
-    for (size_t i = 0; i < m->triangle_count; i++) {
-        const uint32_t *tri = &m->indices[3 * i];
-        if (tri[0] >= m->vertex_count || tri[1] >= m->vertex_count || tri[2] >= m->vertex_count) continue;
-        float nz = (m->normals[3 * tri[0] + 2] + m->normals[3 * tri[1] + 2] + m->normals[3 * tri[2] + 2]) / 3;
-        if (nz <= 0.05f) continue; /* seen from behind or edge-on */
-        const float *a = &m->face_xy[2 * tri[0]], *b = &m->face_xy[2 * tri[1]], *c = &m->face_xy[2 * tri[2]];
-        double cx = (a[0] + b[0] + c[0]) / 3.0, cy = (a[1] + b[1] + c[1]) / 3.0;
-        fe_draw_triangle(app->ui, face_x(ps, a[0]), face_y(ps, a[1]), face_x(ps, b[0]), face_y(ps, b[1]),
-                         face_x(ps, c[0]), face_y(ps, c[1]), blend(t, cx, cy, 0.35f + 0.65f * nz));
+    if (!m || !m->face_xy || !m->positions || m->vertex_count == 0) return -1;
+    int side = (int)fminf(ps->face.w, 1024);
+    if (side < 16) return -1;
+    int fresh = ps->head_mesh != (const void *)m || ps->head_side != side || !ps->head_layout ||
+                strcmp(ps->head_layout, layout_text) != 0;
+    if (fresh) {
+        size_t V = m->vertex_count;
+        float *pos = malloc(V * 3 * sizeof *pos), *albedo = malloc(V * 3 * sizeof *albedo);
+        uint8_t *rgb = malloc((size_t)side * side * 3), *rgba = malloc((size_t)side * side * 4);
+        int ok = pos && albedo && rgb && rgba;
+        /* Face units to model units: the head's height over its face height. */
+        float ylo = INFINITY, yhi = -INFINITY, flo = INFINITY, fhi = -INFINITY, zsum = 0;
+        for (size_t v = 0; ok && v < V; v++) {
+            ylo = fminf(ylo, m->positions[3 * v + 1]), yhi = fmaxf(yhi, m->positions[3 * v + 1]);
+            flo = fminf(flo, m->face_xy[2 * v + 1]), fhi = fmaxf(fhi, m->face_xy[2 * v + 1]);
+            zsum += m->positions[3 * v + 2];
+        }
+        float S = fhi > flo ? (yhi - ylo) / (fhi - flo) : 1;
+        for (size_t v = 0; ok && v < V; v++) {
+            pos[3 * v] = m->face_xy[2 * v] * S;
+            pos[3 * v + 1] = m->face_xy[2 * v + 1] * S;
+            pos[3 * v + 2] = m->positions[3 * v + 2];
+            float w[FG_LAYOUT_MAX_REGIONS] = {0};
+            double fx = m->face_xy[2 * v], fy = m->face_xy[2 * v + 1];
+            fg_layout_weights(t, fx < 0 ? 0 : fx > 1 ? 1 : fx, fy < 0 ? 0 : fy > 1 ? 1 : fy, w);
+            float c[3] = {0, 0, 0};
+            for (size_t r = 0; r < t->region_count; r++) {
+                fe_color rc = region_colors[r % NCOLORS];
+                c[0] += w[r] * to_linear(rc.r), c[1] += w[r] * to_linear(rc.g), c[2] += w[r] * to_linear(rc.b);
+            }
+            memcpy(&albedo[3 * v], c, sizeof c);
+        }
+        if (ok && (ps->head_mesh != (const void *)m || ps->head_side != side || !ps->raster)) {
+            fg_raster_destroy(ps->raster);
+            fe_image_free(ps->head_image);
+            ps->head_image = NULL;
+            fg_raster_opts o;
+            fg_raster_opts_default(&o);
+            for (int k = 0; k < 3; k++) o.background_top[k] = o.background_bottom[k] = (k == 2 ? 28 : 22) / 255.0f;
+            ps->raster = fg_raster_create(side, side, &o, NULL);
+            ok = ps->raster && fg_raster_set_mesh(ps->raster, m) == FG_OK;
+            ps->head_image = ok ? fe_image_new(app->ui, side, side) : NULL;
+            ok = ok && ps->head_image;
+        }
+        fg_camera cam = fg_camera_default();
+        cam.auto_frame = 0;
+        cam.fov_deg = 2;
+        cam.target[0] = cam.target[1] = 0.5f * S;
+        cam.target[2] = zsum / (float)V;
+        cam.distance = (float)((1 + 2 * MARGIN) * S / 2 / tan(1.0 * 3.14159265358979 / 180));
+        ok = ok && fg_raster_set_albedo(ps->raster, albedo) == FG_OK &&
+             fg_raster_draw(ps->raster, pos, &cam, rgb) == FG_OK;
+        for (size_t i = 0; ok && i < (size_t)side * side; i++) {
+            memcpy(&rgba[4 * i], &rgb[3 * i], 3);
+            rgba[4 * i + 3] = 255;
+        }
+        ok = ok && fe_image_update(ps->head_image, rgba, side, side, side * 4);
+        free(pos), free(albedo), free(rgb), free(rgba);
+        free(ps->head_layout);
+        ps->head_layout = ok ? strdup(layout_text) : NULL;
+        ps->head_mesh = ok ? (const void *)m : NULL;
+        ps->head_side = ok ? side : 0;
+        if (!ok) return -1;
     }
+    fe_draw_image(app->ui, ps->head_image, fe_rect_make(ps->face.x, ps->face.y, (float)side, (float)side),
+                  fe_rgba(255, 255, 255, 255));
     return 0;
 #else
-    (void)app, (void)t;
+    (void)app, (void)t, (void)layout_text;
     return -1;
 #endif
 }
@@ -372,10 +436,12 @@ void fe_layout_panel(fe_app *app, fe_rect r) {
     /* Draw what the input left in the document. */
     lay = fe_layout_doc_get(app->doc, mixer, why, sizeof why);
     if (lay && fe_layout_read(lay, &t, why, sizeof why) == 0) fe_layout_geometry(&t, g);
+    char *lay_text = lay ? cJSON_PrintUnformatted(lay) : NULL;
     cJSON_Delete(lay);
     fe_draw_rect(ui, ps->face, fe_rgba(22, 23, 28, 255));
     fe_draw_push_clip(ui, ps->face);
-    if (draw_head(app, &t)) draw_regions_outline(app, &t);
+    if (!lay_text || draw_head(app, &t, lay_text)) draw_regions_outline(app, &t);
+    free(lay_text);
     draw_splits(app, &t, g);
     fe_draw_pop_clip(ui);
     fe_ui_tooltip(ui, "Click a region to select it; drag a split line to move it, a band edge to change its joint.");

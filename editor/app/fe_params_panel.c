@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "fe_history.h"
+#include "fg_raster.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
 
@@ -24,7 +25,13 @@ struct fe_panels *fe_panels_get(fe_app *app) {
     return app->panels;
 }
 
-void fe_panels_free(struct fe_panels *p) { free(p); }
+void fe_panels_free(struct fe_panels *p) {
+    if (!p) return;
+    fg_raster_destroy(p->raster);
+    fe_image_free(p->head_image);
+    free(p->head_layout);
+    free(p);
+}
 
 static int cmp_names(const void *a, const void *b) { return strcmp((const char *)a, (const char *)b); }
 

@@ -52,6 +52,13 @@ struct fe_panels {
     size_t emotion_count;
     char emotion_region[FG_LAYOUT_MAX_REGIONS][FG_LAYOUT_NAME_MAX];
     fe_rect emotion_box[FG_LAYOUT_MAX_REGIONS];
+    /* The head as lib/raster drew it, redrawn when the mesh, the layout
+     * or the size changes. */
+    struct fg_raster *raster;
+    struct fe_image *head_image;
+    const void *head_mesh;            /* the mesh it was drawn from       */
+    char *head_layout;                /* the layout text it was drawn for */
+    int head_side;                    /* its size in pixels               */
 };
 
 void fe_params_panel(fe_app *app, fe_rect r);

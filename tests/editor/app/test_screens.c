@@ -69,6 +69,14 @@ int main(int argc, char **argv) {
     fe_app_free(app);
     app = fe_test_open(demo, 2560, 1440, 0, hidpi);
     FE_CHECK(app->scale == 2);
+    /* Window events re-measure the density: the scale asked for stays. */
+    SDL_Event shown = {0};
+    shown.window.type = SDL_WINDOWEVENT;
+    shown.window.event = SDL_WINDOWEVENT_SIZE_CHANGED;
+    shown.window.windowID = SDL_GetWindowID(app->window);
+    SDL_PushEvent(&shown);
+    fe_test_frames(app, 2);
+    FE_CHECK(app->scale == 2);
     FE_CHECK(fe_ui_font_px(app->ui) == 2 * font_1x);
     fprintf(stderr, "zoom at 1x %.3f, at 2x %.3f; 100 units = %.1f px at 1x\n", zoom_1x, app->view.zoom, box_1x.w);
     char *id = fe_test_add_node(app, fe_test_empty_spot(app, (fe_vec2){300, 300}), "fg.head.default/1");

@@ -126,9 +126,7 @@ static void measure(fe_app *app) {
     int ww, wh;
     SDL_GetWindowSize(app->window, &ww, &wh);
     SDL_GetRendererOutputSize(app->renderer, &app->width, &app->height);
-    /* The widget layer re-measures on window events: a --ui-scale stays. */
-    if (app->ui && app->forced_scale > 0) fe_ui_set_scale(app->ui, app->forced_scale);
-    else if (app->ui) fe_ui_update_scale(app->ui);
+    if (app->ui) fe_ui_update_scale(app->ui); /* keeps a --ui-scale */
     app->scale = app->ui ? fe_ui_scale(app->ui) : (ww > 0 ? (float)app->width / (float)ww : 1);
 }
 
@@ -151,7 +149,6 @@ static int make_parts(fe_app *app, const options *o, char *err, size_t err_size)
         snprintf(err, err_size, "cannot start the widget layer: %s", SDL_GetError());
         return -1;
     }
-    app->forced_scale = o->ui_scale;
     if (o->ui_scale > 0) fe_ui_set_scale(app->ui, o->ui_scale);
     else fe_ui_update_scale(app->ui);
     SDL_GetRendererOutputSize(app->renderer, &app->width, &app->height);

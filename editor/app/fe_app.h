@@ -44,7 +44,6 @@ typedef struct fe_app {
     SDL_Renderer *renderer;
     struct fe_ui *ui;
     float scale;                  /* drawable pixels per window point     */
-    float forced_scale;           /* --ui-scale, 0: measured              */
     int width, height;            /* drawable size in pixels              */
 
     fg_registry *reg;

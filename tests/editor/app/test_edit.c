@@ -205,6 +205,14 @@ static void test_view(fe_app *app) {
     fe_test_click(app, fe_test_node_title(app, "mix"), SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_key(app, SDLK_h, KMOD_NONE);
     FE_CHECK(fe_doc_node_collapsed(app->doc, "mix") && fe_node_box(app->doc, "mix").h == (float)FE_NODE_HEADER);
+    /* Ctrl+G puts a comment frame around the selection. */
+    size_t frames = fe_doc_frame_count(app->doc);
+    fe_test_click(app, fe_test_node_title(app, "blink"), SDL_BUTTON_LEFT, KMOD_SHIFT);
+    fe_test_key(app, SDLK_g, KMOD_CTRL);
+    fe_frame f;
+    FE_CHECK(fe_doc_frame_count(app->doc) == frames + 1 && fe_doc_frame(app->doc, frames, &f) == 0);
+    fe_box blink = fe_node_box(app->doc, "blink");
+    FE_CHECK(f.x <= blink.x && f.y <= blink.y && f.x + f.w >= blink.x + blink.w && f.y + f.h >= blink.y + blink.h);
 }
 
 int main(int argc, char **argv) {

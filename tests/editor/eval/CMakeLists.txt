@@ -38,7 +38,7 @@ if(TARGET fe_app AND EXISTS ${PROJECT_SOURCE_DIR}/tests/editor/app/fe_test_drive
   target_link_libraries(test_editor_eval_preview_ui PRIVATE fe_test_driver)
   target_include_directories(test_editor_eval_preview_ui PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
   add_test(NAME editor.eval.preview_ui COMMAND test_editor_eval_preview_ui ${PROJECT_SOURCE_DIR}/graphs/demo.json
-    ${CMAKE_CURRENT_BINARY_DIR}/preview_ui ${FG_PLUGIN_BUILD_DIR})
-  set_tests_properties(editor.eval.preview_ui PROPERTIES TIMEOUT 300
+    ${CMAKE_CURRENT_BINARY_DIR}/preview_ui ${FG_PLUGIN_BUILD_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cache)
+  set_tests_properties(editor.eval.preview_ui PROPERTIES TIMEOUT 400
     ENVIRONMENT "SDL_VIDEODRIVER=offscreen;SDL_RENDER_DRIVER=software;SDL_FRAMEBUFFER_ACCELERATION=0;SDL_AUDIODRIVER=dummy")
 endif()

@@ -1,6 +1,7 @@
 /* The preview panel in the editor's real window (offscreen driver): the
  * demo's face appears once evaluated, Space plays and pauses on the audio
  * clock, Right steps a frame, and a press on the time ruler scrubs. */
+#define _POSIX_C_SOURCE 200809L /* setenv */
 #include <stdlib.h>
 
 #include "fe_eval.h"
@@ -9,12 +10,15 @@
 #include "test_check.h"
 
 int main(int argc, char **argv) {
-    if (argc < 4) return 2;
+    if (argc < 5) return 2;
     const char *graph = argv[1], *work = argv[2], *plugins = argv[3];
     fe_test_env(work, plugins);
+    /* The eval tests' cache: the expression database is built once. */
+    setenv("FACEGRAPH_CACHE_DIR", argv[4], 1);
     fe_app *app = fe_test_open(graph, 1280, 720, 1, NULL);
     /* Until the whole clip is in (the first evaluation builds what it needs). */
-    for (int i = 0; i < 3000 && !(app->result && !app->result->partial); i++) {
+    Uint32 start = SDL_GetTicks();
+    while (!(app->result && !app->result->partial) && SDL_GetTicks() - start < 240000) {
         fe_test_frames(app, 1);
         SDL_Delay(30);
     }

@@ -112,7 +112,8 @@ static layout compute_layout(const fe_app *app) {
     l.preview = fe_rect_make(canvas_w, 0, side_w, preview_h);
     float rest = main_h - preview_h;
     int split = side_is_curve_or_layout(app, "fg.intensity.curve") || side_is_curve_or_layout(app, "fg.face.mixer");
-    float params_h = split ? rest * 0.45f : rest;
+    /* The curve and layout editors need room more than the param list. */
+    float params_h = split ? rest * 0.35f : rest;
     l.params = fe_rect_make(canvas_w, preview_h, side_w, params_h);
     l.lower = fe_rect_make(canvas_w, preview_h + params_h, side_w, rest - params_h);
     return l;
@@ -223,6 +224,9 @@ void fe_app_free(fe_app *app) {
     fe_eval_result_release(app->result);
 #endif
     free(app->active_node);
+#ifdef FE_HAVE_PARAMS_PANEL
+    fe_panels_free(app->panels); /* holds a texture: before the renderer goes */
+#endif
     fe_palette_free(app->palette);
     fe_files_free(app->files);
     fe_canvas_free(app->canvas);

@@ -201,22 +201,29 @@ void fe_test_wheel(fe_app *app, fe_vec2 at, int steps) {
     fe_app_frame(app);
 }
 
-void fe_test_key(fe_app *app, SDL_Keycode key, SDL_Keymod mods) {
+static void push_key(fe_app *app, int down, SDL_Keycode key, SDL_Keymod mods) {
     SDL_Event e = {0};
-    SDL_SetModState(mods);
-    e.key.type = SDL_KEYDOWN;
+    e.key.type = down ? SDL_KEYDOWN : SDL_KEYUP;
     e.key.windowID = window_id(app);
-    e.key.state = SDL_PRESSED;
+    e.key.state = down ? SDL_PRESSED : SDL_RELEASED;
     e.key.keysym.sym = key;
     e.key.keysym.scancode = SDL_GetScancodeFromKey(key);
     e.key.keysym.mod = (Uint16)mods;
     push(&e);
+}
+
+/* The key with mods held, then the modifier keys let go (so whoever
+ * tracks modifiers from key events sees them released). */
+void fe_test_key(fe_app *app, SDL_Keycode key, SDL_Keymod mods) {
+    SDL_SetModState(mods);
+    push_key(app, 1, key, mods);
     fe_app_frame(app);
-    e.key.type = SDL_KEYUP;
-    e.key.state = SDL_RELEASED;
-    push(&e);
-    fe_app_frame(app);
+    push_key(app, 0, key, mods);
+    if (mods & KMOD_CTRL) push_key(app, 0, SDLK_LCTRL, KMOD_NONE);
+    if (mods & KMOD_SHIFT) push_key(app, 0, SDLK_LSHIFT, KMOD_NONE);
+    if (mods & KMOD_ALT) push_key(app, 0, SDLK_LALT, KMOD_NONE);
     SDL_SetModState(KMOD_NONE);
+    fe_app_frame(app);
 }
 
 /* An SDL_TEXTINPUT event holds at most 31 bytes: longer text comes as

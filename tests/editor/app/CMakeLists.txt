@@ -36,6 +36,8 @@ add_dependencies(test_fe_failing_stage fg_test_nodes)
 fe_app_test(recovery ${FE_APP_TEST_DIR}/recovery ${FG_PLUGIN_BUILD_DIR})
 fe_app_test(screens ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/screens
   ${FG_PLUGIN_BUILD_DIR} ${FE_APP_GOLDEN})
+fe_app_test(clipboard_x11 ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/clipboard_x11
+  ${FG_PLUGIN_BUILD_DIR})
 # The pictures of docs/editor.md (not a test): see that file.
 add_executable(make_docs_shots make_docs_shots.c)
 target_link_libraries(make_docs_shots PRIVATE fe_test_driver)

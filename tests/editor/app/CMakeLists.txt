@@ -38,6 +38,8 @@ fe_app_test(screens ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/sc
   ${FG_PLUGIN_BUILD_DIR} ${FE_APP_GOLDEN})
 fe_app_test(clipboard_x11 ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_DIR}/clipboard_x11
   ${FG_PLUGIN_BUILD_DIR})
+set_tests_properties(editor.app.clipboard_x11 PROPERTIES ENVIRONMENT
+  "SDL_AUDIODRIVER=dummy;ASAN_OPTIONS=fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_x11.supp")
 # The pictures of docs/editor.md (not a test): see that file.
 add_executable(make_docs_shots make_docs_shots.c)
 target_link_libraries(make_docs_shots PRIVATE fe_test_driver)

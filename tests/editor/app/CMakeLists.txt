@@ -40,6 +40,11 @@ fe_app_test(clipboard_x11 ${PROJECT_SOURCE_DIR}/graphs/demo.json ${FE_APP_TEST_D
   ${FG_PLUGIN_BUILD_DIR})
 set_tests_properties(editor.app.clipboard_x11 PROPERTIES ENVIRONMENT
   "SDL_AUDIODRIVER=dummy;ASAN_OPTIONS=fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_x11.supp")
+# The command line: --help, and a bad option refused with a reason.
+add_test(NAME editor.app.cli_help COMMAND facegraph-editor --help)
+set_tests_properties(editor.app.cli_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: facegraph-editor")
+add_test(NAME editor.app.cli_bad_size COMMAND facegraph-editor --size 10x10)
+set_tests_properties(editor.app.cli_bad_size PROPERTIES WILL_FAIL TRUE)
 # The pictures of docs/editor.md (not a test): see that file.
 add_executable(make_docs_shots make_docs_shots.c)
 target_link_libraries(make_docs_shots PRIVATE fe_test_driver)

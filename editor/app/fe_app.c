@@ -19,21 +19,11 @@
 #include "fe_recovery.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
-#ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
-#endif
-#ifdef FE_HAVE_PREVIEW
 #include "fe_preview.h"
-#endif
-#ifdef FE_HAVE_PARAMS_PANEL
 #include "fe_params_panel.h"
-#endif
-#ifdef FE_HAVE_CURVE_PANEL
 #include "fe_curve_panel.h"
-#endif
-#ifdef FE_HAVE_LAYOUT_PANEL
 #include "fe_layout_panel.h"
-#endif
 
 typedef struct options {
     int width, height, hidden, no_eval;
@@ -172,12 +162,8 @@ static int make_parts(fe_app *app, const options *o, char *err, size_t err_size)
         snprintf(err, err_size, "out of memory");
         return -1;
     }
-#ifdef FE_HAVE_FE_EVAL
     if (!o->no_eval) app->eval = fe_eval_new(app->reg, NULL);
-#endif
-#ifdef FE_HAVE_PREVIEW
     app->preview = fe_preview_new(0, 0);
-#endif
     return 0;
 }
 
@@ -216,17 +202,11 @@ fe_app *fe_app_new(int argc, char **argv, char *err, size_t err_size) {
 
 void fe_app_free(fe_app *app) {
     if (!app) return;
-#ifdef FE_HAVE_PREVIEW
     fe_preview_free(app->preview);
-#endif
-#ifdef FE_HAVE_FE_EVAL
     fe_eval_free(app->eval);
     fe_eval_result_release(app->result);
-#endif
     free(app->active_node);
-#ifdef FE_HAVE_PARAMS_PANEL
     fe_panels_free(app->panels); /* holds a texture: before the renderer goes */
-#endif
     fe_palette_free(app->palette);
     fe_files_free(app->files);
     fe_canvas_free(app->canvas);
@@ -307,15 +287,12 @@ static void handle_event(fe_app *app, const SDL_Event *e, const layout *l) {
 /* ---- evaluation and autosave ----------------------------------------- */
 
 static void evaluate(fe_app *app) {
-#ifdef FE_HAVE_FE_EVAL
     if (!app->eval) return;
     uint64_t rev = fe_doc_graph_revision(app->doc);
     if (rev != app->submitted_revision) {
         char *text = fe_doc_text(app->doc);
         double playhead = 0;
-#ifdef FE_HAVE_PREVIEW
         if (app->preview) playhead = fe_preview_playhead(app->preview);
-#endif
         if (text && fe_eval_submit(app->eval, text, fe_doc_dir(app->doc), rev, playhead) == 0) app->submitted_revision = rev;
         free(text);
     }
@@ -323,13 +300,8 @@ static void evaluate(fe_app *app) {
     if (r) {
         fe_eval_result_release(app->result);
         app->result = r;
-#ifdef FE_HAVE_PREVIEW
         if (app->preview) fe_preview_set_result(app->preview, r);
-#endif
     }
-#else
-    (void)app;
-#endif
 }
 
 static void autosave(fe_app *app) {
@@ -352,12 +324,10 @@ static void draw_status(fe_app *app, fe_rect r) {
                           : "F1: shortcuts   Tab: add a node   drag port to port: connect";
     char right[160];
     const char *eval = "";
-#ifdef FE_HAVE_FE_EVAL
     if (app->eval)
         eval = !app->result || app->result->revision != app->submitted_revision ? "   evaluating…"
                : app->result->ok                                             ? "   evaluated"
                                                                              : "   evaluation failed";
-#endif
     snprintf(right, sizeof right, "%zu nodes   zoom %.0f%%%s%s", fe_doc_node_count(app->doc),
              100.0 * app->view.zoom / app->scale, fe_doc_modified(app->doc) ? "   modified" : "", eval);
     float rw = fe_text_width(app->ui, px, right);
@@ -367,41 +337,14 @@ static void draw_status(fe_app *app, fe_rect r) {
     fe_draw_text(app->ui, r.x + r.w - rw - 8 * s, ty, px, right, fe_rgba(150, 154, 162, 255));
 }
 
-#if !defined(FE_HAVE_PREVIEW) || !defined(FE_HAVE_PARAMS_PANEL) || !defined(FE_HAVE_CURVE_PANEL) || \
-    !defined(FE_HAVE_LAYOUT_PANEL)
-/* Where a panel goes whose module is not built in. */
-static void draw_empty_panel(fe_app *app, fe_rect r, const char *what) {
-    fe_draw_rect(app->ui, r, fe_rgba(30, 31, 36, 255));
-    fe_draw_rect_outline(app->ui, r, 1, fe_rgba(50, 52, 60, 255));
-    fe_draw_text(app->ui, r.x + 10 * app->scale, r.y + 8 * app->scale, fe_ui_font_px(app->ui), what,
-                 fe_rgba(110, 114, 122, 255));
-}
-#endif
-
 static void draw_side(fe_app *app, const layout *l) {
-#ifdef FE_HAVE_PREVIEW
     fe_preview_panel(app, l->preview);
-#else
-    draw_empty_panel(app, l->preview, "Preview");
-#endif
-#ifdef FE_HAVE_PARAMS_PANEL
     fe_params_panel(app, l->params);
-#else
-    draw_empty_panel(app, l->params, "Params");
-#endif
     if (l->lower.h <= 0) return;
     if (side_is_curve_or_layout(app, "fg.intensity.curve")) {
-#ifdef FE_HAVE_CURVE_PANEL
         fe_curve_panel(app, l->lower);
-#else
-        draw_empty_panel(app, l->lower, "Intensity curve");
-#endif
     } else {
-#ifdef FE_HAVE_LAYOUT_PANEL
         fe_layout_panel(app, l->lower);
-#else
-        draw_empty_panel(app, l->lower, "Region layout");
-#endif
     }
 }
 

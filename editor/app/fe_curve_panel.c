@@ -10,20 +10,14 @@
 #include "fe_params_panel.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
-#ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
-#endif
 
 static const char *const kinds[] = {"keys", "constant", "ease_in_out", "pulse", "random_walk"};
 static const char *const interps[] = {"step", "linear", "monotone"};
 
 /* Seconds the plot spans: the evaluated clip, else past the last key. */
 static double plot_duration(const fe_app *app, const cJSON *curve) {
-#ifdef FE_HAVE_FE_EVAL
     if (app->result && app->result->preview.duration > 0) return app->result->preview.duration;
-#else
-    (void)app;
-#endif
     double t1 = 3;
     size_t n = fe_curve_key_count(curve);
     double t, v;

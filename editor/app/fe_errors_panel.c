@@ -10,9 +10,7 @@
 #include "fe_selection.h"
 #include "fe_ui.h"
 #include "fg_graph.h"
-#ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
-#endif
 
 #define ROWS_SHOWN 5
 
@@ -25,7 +23,6 @@ static void copy_diags(fg_diags *to, const fg_diags *from) {
 
 /* The nodes the newest evaluation of this document failed on. */
 static void add_failed_nodes(fe_app *app) {
-#ifdef FE_HAVE_FE_EVAL
     const fe_eval_result *r = app->result;
     if (!r || r->revision != fe_doc_graph_revision(app->doc)) return;
     for (size_t i = 0; i < r->node_count; i++) {
@@ -36,9 +33,6 @@ static void add_failed_nodes(fe_app *app) {
         fg_diags_add(&app->errors, fe_doc_path(app->doc), 0, 0, n->error_path ? n->error_path : path, "%s",
                      n->error ? n->error : "failed without a message");
     }
-#else
-    (void)app;
-#endif
 }
 
 void fe_errors_update(fe_app *app) {
@@ -72,7 +66,6 @@ int fe_errors_node_status(const fe_app *app, const char *id, fe_node_status *out
         *out = (fe_node_status){FE_SHOW_FAILED, 0, d->msg};
         return 1;
     }
-#ifdef FE_HAVE_FE_EVAL
     const fe_node_result *n = app->result ? fe_eval_result_node(app->result, id) : NULL;
     if (!n) return 0;
     switch (n->state) {
@@ -82,9 +75,6 @@ int fe_errors_node_status(const fe_app *app, const char *id, fe_node_status *out
     case FE_NODE_FAILED: *out = (fe_node_status){FE_SHOW_FAILED, n->ms, n->error}; return 1;
     default: return 0;
     }
-#else
-    return 0;
-#endif
 }
 
 static float row_h(const fe_app *app) { return 20 * app->scale; }

@@ -11,9 +11,7 @@
 #include "fe_node_draw.h"
 #include "fe_palette.h"
 #include "fe_selection.h"
-#ifdef FE_HAVE_PREVIEW
 #include "fe_preview.h"
-#endif
 
 static const fe_shortcut shortcuts[] = {
     {"Tab, Shift+A", "Add a node (search palette)"},
@@ -179,14 +177,9 @@ void fe_cmd_add_frame(fe_app *app) {
 }
 
 static void preview_key(fe_app *app, SDL_Keycode key) {
-#ifdef FE_HAVE_PREVIEW
     if (!app->preview) return;
     if (key == SDLK_SPACE) fe_preview_toggle_play(app->preview);
     else fe_preview_step(app->preview, key == SDLK_LEFT ? -1 : 1);
-#else
-    (void)app;
-    (void)key;
-#endif
 }
 
 void fe_cmd_play(fe_app *app) { preview_key(app, SDLK_SPACE); }

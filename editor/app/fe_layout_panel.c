@@ -12,9 +12,7 @@
 #include "fe_params_panel.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
-#ifdef FE_HAVE_FE_EVAL
 #include "fe_eval.h"
-#endif
 
 /* The face square shows face coordinates [-MARGIN, 1 + MARGIN]: the head
  * reaches a little past the feature points that span [0, 1]. */
@@ -91,7 +89,6 @@ static float to_linear(uint8_t c) { return powf(c / 255.0f, 2.2f); }
  * Redrawn only when the mesh, the layout or the size changes.  0 when
  * drawn. */
 static int draw_head(fe_app *app, const fg_layout_tree *t, const char *layout_text) {
-#ifdef FE_HAVE_FE_EVAL
     const fg_mesh *m = app->result ? app->result->preview.mesh : NULL;
     struct fe_panels *ps = app->panels;
     if (!m || !m->face_xy || !m->positions || m->vertex_count == 0) return -1;
@@ -161,10 +158,6 @@ static int draw_head(fe_app *app, const fg_layout_tree *t, const char *layout_te
     fe_draw_image(app->ui, ps->head_image, fe_rect_make(ps->face.x, ps->face.y, (float)side, (float)side),
                   fe_rgba(255, 255, 255, 255));
     return 0;
-#else
-    (void)app, (void)t, (void)layout_text;
-    return -1;
-#endif
 }
 
 /* Without a mesh: the regions on a grid and an outline of a face. */

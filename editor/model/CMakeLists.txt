@@ -2,8 +2,6 @@
 find_package(cJSON CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 file(GLOB fe_model_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
-if(fe_model_sources) # TEMPORARY-GUARD: removed when the folder has sources
 add_library(fe_model STATIC ${fe_model_sources})
 target_include_directories(fe_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fe_model PUBLIC fg_framework fg_layout fg_curve cjson Threads::Threads m)
-endif()

@@ -37,7 +37,9 @@ add_subdirectory(tools/check-plugin)
 add_subdirectory(lib/raster)
 add_subdirectory(lib/layout)
 add_subdirectory(lib/curve)
+add_subdirectory(lib/playback)
 add_subdirectory(plugins)
+add_subdirectory(editor)
 
 # ---- Installation ----
 # `cmake --install build --prefix P` gives P/bin/facegraph, the plugins in

@@ -34,6 +34,7 @@ find_package(PkgConfig REQUIRED)
 add_subdirectory(sdk)
 add_subdirectory(framework)
 add_subdirectory(tools/check-plugin)
+add_subdirectory(runner)
 add_subdirectory(lib/raster)
 add_subdirectory(lib/layout)
 add_subdirectory(lib/curve)
@@ -44,7 +45,7 @@ add_subdirectory(plugins)
 # P/lib/facegraph/plugins (facegraph_add_plugin), the SDK header in
 # P/include/facegraph and the packages in P/lib/cmake/facegraph and
 # P/lib/pkgconfig (sdk/CMakeLists.txt); the runner's rule is in
-# framework/CMakeLists.txt.  The example graphs (graphs/ but the error
+# runner/CMakeLists.txt.  The example graphs (graphs/ but the error
 # cases) and the schema go to P/share/facegraph/graphs, the docs and the
 # README to P/share/doc/facegraph.
 install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/graphs

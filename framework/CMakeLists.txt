@@ -1,6 +1,6 @@
 # The framework: a static library (graph loading, validation, plugin
-# registry, host services, runtime with cache) that the runner and the
-# editor link, and the headless runner `facegraph`.
+# registry, host services, runtime with cache) that the runner (runner/)
+# and the editor link.
 find_package(cJSON CONFIG REQUIRED)
 find_package(ZLIB REQUIRED) # crc32 of node cache files
 
@@ -16,15 +16,8 @@ target_compile_definitions(fg_framework PUBLIC
   FG_INSTALL_PLUGIN_DIR="${FG_INSTALL_PLUGIN_DIR}"
   FG_VERSION="${PROJECT_VERSION}")
 
-add_executable(facegraph src/main.c src/cli.c src/cache_cmd.c)
-target_link_libraries(facegraph PRIVATE fg_framework)
-# `facegraph check-plugin`, the plugin conformance checker (tools/check-plugin).
-target_link_libraries(facegraph PRIVATE fg_check_plugin)
-install(TARGETS facegraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-
 # `facegraph batch`: SHA-256 of the row outputs from libcrypto.
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 add_library(fg_batch STATIC
   src/batch_manifest.c src/batch_row.c src/batch_record.c src/batch_run.c)
 target_link_libraries(fg_batch PUBLIC fg_framework PkgConfig::LIBCRYPTO)
-target_link_libraries(facegraph PRIVATE fg_batch)

@@ -3,7 +3,7 @@
 #include "fg_batch_manifest.h"
 #include "fg_batch_record.h"
 #include "fg_batch_row.h"
-#include "fg_cli.h"
+#include "fg_exit.h"
 #include "fg_crash_guard.h"
 #include "fg_fs.h"
 #include "fg_host.h"

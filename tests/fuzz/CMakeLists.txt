@@ -142,9 +142,9 @@ function(fg_add_reader_fuzzer)
   set_tests_properties(fuzz.${F_NAME} PROPERTIES LABELS "no_sanitize;fuzz" TIMEOUT ${fg_fuzz_timeout})
 endfunction()
 
-# ---- the graph loader: the framework minus the CLI, with fake node types ----
+# ---- the graph loader: the framework library, with fake node types ----
 file(GLOB fg_fuzz_fw_sources ${PROJECT_SOURCE_DIR}/framework/src/*.c)
-list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/(main|cli|batch_[a-z]+)\\.c$") # batch: its own library (libcrypto)
+list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/batch_[a-z]+\\.c$") # batch: its own library (libcrypto)
 file(GLOB fg_fuzz_fw_headers ${PROJECT_SOURCE_DIR}/framework/include/*.h)
 set(fg_fuzz_dir ${CMAKE_CURRENT_BINARY_DIR})
 set(fg_fuzz_plugin ${fg_fuzz_dir}/fuzz_nodes.so)

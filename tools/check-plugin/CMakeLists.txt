@@ -1,5 +1,5 @@
 # `facegraph check-plugin FILE.so`, the plugin conformance checker: a
-# library the runner links (cli.c dispatches to fg_check_plugin_main).
+# library the runner links (runner/src/cli.c dispatches to fg_check_plugin_main).
 add_library(fg_check_plugin STATIC
   check_plugin.c ck_report.c ck_descriptors.c ck_linkage.c ck_params.c ck_inputs.c ck_host.c ck_outputs.c
   ck_run.c)

@@ -11,6 +11,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+void fg_render_read_camera(const fg_params *ps, fg_camera *cam) {
+    *cam = fg_camera_default();
+    cam->yaw_deg = (float)fg_param(ps, "yaw")->f;
+    cam->pitch_deg = (float)fg_param(ps, "pitch")->f;
+    cam->distance = (float)fg_param(ps, "distance")->f;
+    cam->fov_deg = (float)fg_param(ps, "fov")->f;
+}
+
 /* A non-negative decimal at *p (advances it); -1 if none. */
 static long long read_index(const char **p) {
     const char *s = *p;

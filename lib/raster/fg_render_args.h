@@ -1,8 +1,31 @@
-/* fg_render_args — parsing of the render nodes' text params (frame
+/* fg_render_args — the params of the nodes that draw the head: the camera
+ * param group and its reader, and the parsing of the text params (frame
  * selections and background colours), kept apart so tests check it. */
 #ifndef FG_RENDER_ARGS_H
 #define FG_RENDER_ARGS_H
+#include <facegraph/plugin.h>
 #include <stddef.h>
+
+/* The camera params, declared once for every node that draws the head
+ * (fg.render.frames/1, fg.playback/1, fg.export.video/1): expand
+ * FG_CAMERA_PARAMS inside an fg_param_desc array, read them with
+ * fg_render_read_camera. */
+#define FG_CAMERA_PARAM(id, def, lo, hi, unit, doc) \
+    {sizeof(fg_param_desc), id, FG_PARAM_FLOAT, 0, def, lo, hi, unit, doc, NULL}
+#define FG_CAMERA_PARAMS                                                                                  \
+    FG_CAMERA_PARAM("yaw", "0", -180, 180, "deg",                                                         \
+                    "Camera turn about the vertical axis; positive looks from the subject's left. "       \
+                    "0 = front view."),                                                                   \
+    FG_CAMERA_PARAM("pitch", "0", -89, 89, "deg", "Camera elevation; positive looks down from above."),   \
+    FG_CAMERA_PARAM("distance", "0", 0, 1e6, "model units",                                               \
+                    "Camera distance from the head's centre; 0 frames the face (chin to forehead fills "  \
+                    "most of the frame height; fg.playback/1 frames the whole head)."),                   \
+    FG_CAMERA_PARAM("fov", "25", 1, 120, "deg", "Vertical field of view.")
+
+/* The camera the FG_CAMERA_PARAMS of ps give: fg_camera_default() with
+ * their yaw, pitch, distance (0: frame automatically) and field of view. */
+struct fg_camera;
+void fg_render_read_camera(const fg_params *ps, struct fg_camera *cam);
 
 /* Frame selection: "all", or comma-separated items, each a frame index N,
  * a range A:B (A included, B excluded, either may be omitted: "10:", ":50")
@@ -25,7 +48,6 @@ int fg_render_parse_background(const char *spec, float top[3], float bottom[3], 
  * width fits when the frame is narrow.  Keeps cam's yaw, pitch and field
  * of view.  Returns 0, or -1 (cam unchanged) when the feature points give
  * no usable face. */
-struct fg_camera;
 struct fg_mesh;
 int fg_render_frame_face(const struct fg_mesh *mesh, int width, int height, struct fg_camera *cam);
 

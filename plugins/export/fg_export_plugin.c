@@ -136,16 +136,7 @@ static const fg_param_desc video_params[] = {
       .unit = "px", .doc = "Frame width; must be even (yuv420p)."),
     P(.id = "height", .type = FG_PARAM_INT, .default_json = "720", .min = 2, .max = 8192,
       .unit = "px", .doc = "Frame height; must be even (yuv420p)."),
-    P(.id = "yaw", .type = FG_PARAM_FLOAT, .default_json = "0", .min = -180, .max = 180,
-      .unit = "deg", .doc = "Camera turn about the vertical axis; positive looks from the "
-                           "subject's left."),
-    P(.id = "pitch", .type = FG_PARAM_FLOAT, .default_json = "0", .min = -89, .max = 89,
-      .unit = "deg", .doc = "Camera elevation; positive looks down from above."),
-    P(.id = "distance", .type = FG_PARAM_FLOAT, .default_json = "0", .min = 0, .max = 1e6,
-      .unit = "model units", .doc = "Camera distance from the head's centre; 0 frames the "
-                                   "face (chin to forehead fills most of the frame height)."),
-    P(.id = "fov", .type = FG_PARAM_FLOAT, .default_json = "25", .min = 1, .max = 120,
-      .unit = "deg", .doc = "Vertical field of view."),
+    FG_CAMERA_PARAMS,
     P(.id = "crf", .type = FG_PARAM_INT, .default_json = "18", .min = 0, .max = 51,
       .doc = "x264 constant rate factor: lower is better quality and bigger files."),
     P(.id = "preset", .type = FG_PARAM_ENUM, .default_json = "\"medium\"", NO_RANGE,
@@ -301,11 +292,8 @@ static int video_process(void *inst, const fg_params *p, const fg_buffer *const 
         rc = FG_EINVAL;
         goto done;
     }
-    v.cam = fg_camera_default();
-    v.cam.yaw_deg = (float)fg_param(p, "yaw")->f;
-    v.cam.pitch_deg = (float)fg_param(p, "pitch")->f;
-    v.cam.fov_deg = (float)fg_param(p, "fov")->f;
-    float dist = (float)fg_param(p, "distance")->f;
+    fg_render_read_camera(p, &v.cam);
+    float dist = v.cam.distance;
     fg_raster_frame_camera(v.r, &v.cam); /* target at the head's centre */
     if (dist > 0) v.cam.distance = dist;
     else fg_render_frame_face(mesh, w, ht, &v.cam); /* by default the face fills the frame */

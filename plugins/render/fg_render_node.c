@@ -33,11 +33,7 @@ int fg_render_write_png_output(const fg_host *h, const char *path, int w, int ht
 /* Read the shared camera and look params.  Returns FG_OK or FG_EINVAL with
  * the error reported. */
 int fg_render_read_look(const fg_params *ps, fg_camera *cam, fg_raster_opts *o, const fg_host *h) {
-    *cam = fg_camera_default();
-    cam->yaw_deg = (float)fg_param(ps, "yaw")->f;
-    cam->pitch_deg = (float)fg_param(ps, "pitch")->f;
-    cam->distance = (float)fg_param(ps, "distance")->f;
-    cam->fov_deg = (float)fg_param(ps, "fov")->f;
+    fg_render_read_camera(ps, cam);
     fg_raster_opts_default(o);
     o->antialias = fg_param(ps, "antialias")->b ? 2 : 1;
     char err[256];

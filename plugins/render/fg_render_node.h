@@ -8,17 +8,13 @@
 #include <facegraph/plugin.h>
 
 #include "fg_raster.h"
+#include "fg_render_args.h"
 
 #define FG_RENDER_P(id, type, def, lo, hi, unit, doc) {sizeof(fg_param_desc), id, type, 0, def, lo, hi, unit, doc, NULL}
 
+/* The camera group (fg_render_args.h) and the look of the picture. */
 #define FG_RENDER_CAMERA_PARAMS                                                                                    \
-    FG_RENDER_P("yaw", FG_PARAM_FLOAT, "0", -180, 180, "deg",                                                      \
-      "Camera turn about the vertical axis; positive looks from the subject's left. 0 = front view."),             \
-    FG_RENDER_P("pitch", FG_PARAM_FLOAT, "0", -89, 89, "deg", "Camera elevation; positive looks down from above."), \
-    FG_RENDER_P("distance", FG_PARAM_FLOAT, "0", 0, 1e9, "model units",                                            \
-      "Camera distance from the head's centre; 0 frames the face (chin to forehead fills most of the frame "      \
-      "height; fg.playback/1 frames the whole head)."),                                 \
-    FG_RENDER_P("fov", FG_PARAM_FLOAT, "25", 1, 120, "deg", "Vertical field of view."),                            \
+    FG_CAMERA_PARAMS,                                                                                              \
     FG_RENDER_P("background", FG_PARAM_STRING, "\"gradient\"", 1, 0, NULL,                                         \
       "\"gradient\", a solid \"#rrggbb\" or a vertical gradient \"#rrggbb,#rrggbb\" (top, bottom)."),              \
     FG_RENDER_P("antialias", FG_PARAM_BOOL, "true", 1, 0, NULL, "2×2 supersampled edges (off: one sample per pixel).")

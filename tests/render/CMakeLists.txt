@@ -42,3 +42,12 @@ add_test(NAME render.playback_no_audio
 # alsa-lib leaks its configuration (some 7 KB) when a device fails to open,
 # with or without facegraph's handler: leak checks are off for this run only.
 set_tests_properties(render.playback_no_audio PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The nodes that draw the head declare one camera param group: loaded
+# through the registry, their yaw, pitch, distance and fov agree.
+add_executable(test_camera_params test_camera_params.c)
+target_link_libraries(test_camera_params PRIVATE fg_framework)
+target_include_directories(test_camera_params PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+target_compile_definitions(test_camera_params PRIVATE FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}")
+add_dependencies(test_camera_params fg_render fg_playback fg_export)
+add_test(NAME render.camera_params COMMAND test_camera_params)

@@ -34,7 +34,7 @@ typedef struct fg_ebuild_report {
 } fg_ebuild_report;
 
 typedef struct fg_ebuild_opts {
-    fg_progress_fn progress;
+    fg_core_progress_fn progress;
     void *progress_ctx;
     void (*log)(void *ctx, const char *msg);
     /* Tests only: called (with progress_ctx) once every take is read,

@@ -33,7 +33,7 @@ typedef struct fg_esim_opts {
     double noise_mm;       /* marker noise σ per axis (0.1 mm)             */
     double fps;            /* 100                                          */
     unsigned emotions;     /* bit mask of emotions to record (0 = all)     */
-    fg_progress_fn progress;
+    fg_core_progress_fn progress;
     void *progress_ctx;
     void (*log)(void *ctx, const char *msg); /* optional                  */
 } fg_esim_opts;

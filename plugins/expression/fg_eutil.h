@@ -32,7 +32,9 @@ int fg_emotion_lookup(const char *name);
  * costs more than reading the data).  Release with free(). */
 void *fg_big_alloc(size_t bytes);
 
-/* Progress callback used by long core work: returns non-zero to cancel. */
-typedef int (*fg_progress_fn)(void *ctx, double fraction);
+/* Progress of long core work (database build, simulation), which the
+ * callback may cancel by returning non-zero; the host's progress is
+ * fg_progress_fn (fg_host.h), which cannot. */
+typedef int (*fg_core_progress_fn)(void *ctx, double fraction);
 
 #endif

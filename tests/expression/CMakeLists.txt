@@ -33,3 +33,9 @@ add_test(NAME expression.amplitudes
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/amplitudes_work)
 # The first run makes the default database (about 30 s here).
 set_tests_properties(expression.amplitudes PROPERTIES TIMEOUT 300)
+
+# The host's and the expression core's progress callbacks in one file.
+add_executable(test_expr_progress_names test_progress_names.c)
+target_link_libraries(test_expr_progress_names PRIVATE fg_framework)
+target_include_directories(test_expr_progress_names PRIVATE ${PROJECT_SOURCE_DIR}/plugins/expression)
+add_test(NAME expression.progress_names COMMAND test_expr_progress_names)

@@ -1,6 +1,6 @@
 # Rendering speed: medians of 1280×720 frames with a moving mouth.
-add_executable(bench_render bench_render.c ${PROJECT_SOURCE_DIR}/tests/render/fg_test_mesh.c)
-target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/tests/render)
+add_executable(bench_render bench_render.c ${PROJECT_SOURCE_DIR}/tests/raster/fg_test_mesh.c)
+target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR}/tests/raster)
 target_link_libraries(bench_render PRIVATE fg_raster m)
 target_link_libraries(bench_render PRIVATE fg_common)
 # Only that the benchmark runs (2 frames, 1 run); no timing is checked.

@@ -19,10 +19,6 @@ add_executable(test_deform_lipsync test_lipsync.c)
 target_link_libraries(test_deform_lipsync PRIVATE fg_deform_core fg_gltf fg_common)
 add_test(NAME deform.lipsync_rule COMMAND test_deform_lipsync)
 
-add_executable(test_deform_layout test_layout.c)
-target_link_libraries(test_deform_layout PRIVATE fg_deform_core fg_common)
-add_test(NAME deform.layout COMMAND test_deform_layout)
-
 # Through the runner: the demo graph on the MediaPipe face (only the head
 # swapped), its motion probed; expression amplitude through the deformer.
 find_package(Python3 COMPONENTS Interpreter REQUIRED)

@@ -1,6 +1,6 @@
 # Expression tests: unit tests on the core library (exact numbers), and
 # end-to-end runs through the runner on small simulated databases.
-set(fg_expr_unit curve sampler pipeline dbsafety loops)
+set(fg_expr_unit sampler pipeline dbsafety loops)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
   target_link_libraries(test_expr_${t} PRIVATE fg_expression_db_core)

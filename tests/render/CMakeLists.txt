@@ -1,13 +1,6 @@
-# Render tests: the rasterizer's numbers, goldens, errors, and the nodes
-# end to end through the runner.
-pkg_check_modules(FG_TEST_STB REQUIRED IMPORTED_TARGET stb)
-add_library(fg_test_mesh STATIC fg_test_mesh.c fg_test_image.c)
-target_link_libraries(fg_test_mesh PUBLIC facegraph::sdk fg_raster PkgConfig::FG_TEST_STB m)
-target_include_directories(fg_test_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-
-add_executable(test_raster test_raster.c)
-target_link_libraries(test_raster PRIVATE fg_raster fg_test_mesh m)
-add_test(NAME render.raster COMMAND test_raster ${FG_SHARED_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+# Render tests: the default head's goldens, the render and playback nodes,
+# errors, and the nodes end to end through the runner.
+# The test meshes and image goldens (fg_test_mesh) are tests/raster's.
 
 # The default head (fg_common's generated head) through the renderer.
 add_executable(test_head_render test_head_render.c)

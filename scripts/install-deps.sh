@@ -10,7 +10,7 @@ pkgs=(
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us pocketsphinx-testdata pocketsphinx
   libssl-dev python3-yaml slurmctld slurmd slurm-client munge
   ffmpeg xvfb fonts-dejavu-core
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev clang-format
   python3 python3-jsonschema
   blender python3-numpy chromium-headless-shell libjs-three
 )

@@ -1,6 +1,6 @@
 # The framework: a static library (graph loading, validation, plugin
-# registry, host services, runtime with cache) that the runner and the
-# editor link, and the headless runner `facegraph`.
+# registry, host services, runtime with cache) that the runner (runner/)
+# and the editor link.
 find_package(cJSON CONFIG REQUIRED)
 find_package(ZLIB REQUIRED) # crc32 of node cache files
 
@@ -16,12 +16,6 @@ target_compile_definitions(fg_framework PUBLIC
   FG_INSTALL_PLUGIN_DIR="${FG_INSTALL_PLUGIN_DIR}"
   FG_VERSION="${PROJECT_VERSION}")
 
-add_executable(facegraph src/main.c src/cli.c src/cache_cmd.c)
-target_link_libraries(facegraph PRIVATE fg_framework)
-# `facegraph check-plugin`, the plugin conformance checker (tools/check-plugin).
-target_link_libraries(facegraph PRIVATE fg_check_plugin)
-install(TARGETS facegraph RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-
 # `facegraph batch`: SHA-256 of the row outputs from libcrypto.
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 add_library(fg_batch STATIC
@@ -29,4 +23,3 @@ add_library(fg_batch STATIC
 # A worker hashes a row's outputs on a second thread while the next row runs.
 find_package(Threads REQUIRED)
 target_link_libraries(fg_batch PUBLIC fg_framework PkgConfig::LIBCRYPTO Threads::Threads)
-target_link_libraries(facegraph PRIVATE fg_batch)

@@ -1,6 +1,6 @@
 # Expression tests: unit tests on the core library (exact numbers), and
 # end-to-end runs through the runner on small simulated databases.
-set(fg_expr_unit curve sampler pipeline dbsafety loops)
+set(fg_expr_unit sampler pipeline dbsafety loops)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
   target_link_libraries(test_expr_${t} PRIVATE fg_expression_db_core)
@@ -33,3 +33,9 @@ add_test(NAME expression.amplitudes
                  ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/amplitudes_work)
 # The first run makes the default database (about 30 s here).
 set_tests_properties(expression.amplitudes PROPERTIES TIMEOUT 300)
+
+# The host's and the expression core's progress callbacks in one file.
+add_executable(test_expr_progress_names test_progress_names.c)
+target_link_libraries(test_expr_progress_names PRIVATE fg_framework)
+target_include_directories(test_expr_progress_names PRIVATE ${PROJECT_SOURCE_DIR}/plugins/expression)
+add_test(NAME expression.progress_names COMMAND test_expr_progress_names)

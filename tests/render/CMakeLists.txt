@@ -1,13 +1,6 @@
-# Render tests: the rasterizer's numbers, goldens, errors, and the nodes
-# end to end through the runner.
-pkg_check_modules(FG_TEST_STB REQUIRED IMPORTED_TARGET stb)
-add_library(fg_test_mesh STATIC fg_test_mesh.c fg_test_image.c)
-target_link_libraries(fg_test_mesh PUBLIC facegraph::sdk fg_raster PkgConfig::FG_TEST_STB m)
-target_include_directories(fg_test_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-
-add_executable(test_raster test_raster.c)
-target_link_libraries(test_raster PRIVATE fg_raster fg_test_mesh m)
-add_test(NAME render.raster COMMAND test_raster ${FG_SHARED_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/golden)
+# Render tests: the default head's goldens, the render and playback nodes,
+# errors, and the nodes end to end through the runner.
+# The test meshes and image goldens (fg_test_mesh) are tests/raster's.
 
 # The default head (fg_common's generated head) through the renderer.
 add_executable(test_head_render test_head_render.c)
@@ -42,3 +35,12 @@ add_test(NAME render.playback_no_audio
 # alsa-lib leaks its configuration (some 7 KB) when a device fails to open,
 # with or without facegraph's handler: leak checks are off for this run only.
 set_tests_properties(render.playback_no_audio PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+
+# The nodes that draw the head declare one camera param group: loaded
+# through the registry, their yaw, pitch, distance and fov agree.
+add_executable(test_camera_params test_camera_params.c)
+target_link_libraries(test_camera_params PRIVATE fg_framework)
+target_include_directories(test_camera_params PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+target_compile_definitions(test_camera_params PRIVATE FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}")
+add_dependencies(test_camera_params fg_render fg_playback fg_export)
+add_test(NAME render.camera_params COMMAND test_camera_params)

@@ -7,12 +7,7 @@ foreach(dir batch blendshape check_plugin curve deform editor export expression 
   add_subdirectory(${dir})
 endforeach()
 
-# The sources against .clang-format (scripts/format.sh --check).  Present but
-# disabled until the tree has been formatted once; then configure with
-# -DFG_FORMAT_CHECK=ON (or make that the default).
-option(FG_FORMAT_CHECK "Enable format.check: the sources match .clang-format" OFF)
+# The sources against .clang-format (scripts/format.sh --check; run
+# scripts/format.sh to reformat).
 add_test(NAME format.check COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
 set_tests_properties(format.check PROPERTIES LABELS format TIMEOUT 120)
-if(NOT FG_FORMAT_CHECK)
-  set_tests_properties(format.check PROPERTIES DISABLED TRUE)
-endif()

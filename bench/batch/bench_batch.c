@@ -53,8 +53,19 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
                      run_result *r) {
     char jobs_s[16];
     snprintf(jobs_s, sizeof jobs_s, "%d", jobs);
-    char *argv[] = {(char *)runner, "batch", (char *)manifest, "--graph", (char *)tmpl, "--out", (char *)out,
-                    "--jobs", jobs_s, "-q", cache_dir ? "--cache-dir" : "--no-cache", (char *)cache_dir, NULL};
+    char *argv[] = {(char *)runner,
+                    "batch",
+                    (char *)manifest,
+                    "--graph",
+                    (char *)tmpl,
+                    "--out",
+                    (char *)out,
+                    "--jobs",
+                    jobs_s,
+                    "-q",
+                    cache_dir ? "--cache-dir" : "--no-cache",
+                    (char *)cache_dir,
+                    NULL};
     int pfd[2];
     if (pipe(pfd)) return -1;
     posix_spawn_file_actions_t fa;
@@ -113,8 +124,9 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
 }
 
-static const char *const subjects[] = {"The old captain", "My sister", "That quiet engineer", "Our new neighbour",
-                                       "The tired courier", "A curious child", "The village baker"};
+static const char *const subjects[] = {"The old captain",   "My sister",         "That quiet engineer",
+                                       "Our new neighbour", "The tired courier", "A curious child",
+                                       "The village baker"};
 static const char *const middles[] = {"walked slowly down to the harbour", "painted the fence behind the barn",
                                       "carried three heavy boxes upstairs", "forgot the keys inside the car",
                                       "listened to the rain on the roof"};
@@ -163,7 +175,8 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--work") == 0 && i + 1 < argc) work = argv[++i];
         else if (strcmp(argv[i], "--warm-head") == 0) warm_head = 1;
         else {
-            fprintf(stderr, "usage: bench_batch [--rows N] [--runs N] [--runner FACEGRAPH] [--work DIR] [--warm-head]\n");
+            fprintf(stderr,
+                    "usage: bench_batch [--rows N] [--runs N] [--runner FACEGRAPH] [--work DIR] [--warm-head]\n");
             return 2;
         }
     }

@@ -69,8 +69,14 @@ static void run(const char *what, size_t F, size_t J, size_t K, size_t D, int ru
     float *B = shapes(J, D), *S = motion_shapes(B, J, K, D), *W = curves(F, K), *w = malloc(F * J * sizeof *w);
     float *out = malloc(F * D * sizeof *out);
     double *ts = malloc(runs * sizeof *ts), *tg = malloc(runs * sizeof *tg);
-    fg_bsolve_problem p = {.shape_count = J, .dim = D, .shapes = B, .in_count = K, .in_shapes = S, .frames = F,
-                           .in_weights = W, .smooth = 0.01};
+    fg_bsolve_problem p = {.shape_count = J,
+                           .dim = D,
+                           .shapes = B,
+                           .in_count = K,
+                           .in_shapes = S,
+                           .frames = F,
+                           .in_weights = W,
+                           .smooth = 0.01};
     fg_bsolve_stats st;
     char err[256];
     for (int r = 0; r < runs; r++) {
@@ -81,8 +87,8 @@ static void run(const char *what, size_t F, size_t J, size_t K, size_t D, int ru
         }
         ts[r] = now_ms() - t0;
         t0 = now_ms();
-        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)F, (int)D, (int)J, 1.0f, w, (int)J, B, (int)D,
-                    0.0f, out, (int)D);
+        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, (int)F, (int)D, (int)J, 1.0f, w, (int)J, B, (int)D, 0.0f,
+                    out, (int)D);
         tg[r] = now_ms() - t0;
     }
     double ms = bench_median(ts, runs), mg = bench_median(tg, runs);
@@ -91,9 +97,16 @@ static void run(const char *what, size_t F, size_t J, size_t K, size_t D, int ru
            what, F, K, J, D, ms, mg, ms / mg, (double)st.iterations / (double)F,
            st.rms_motion > 0 ? 100 * st.rms_residual / st.rms_motion : 0.0);
     if (D > 1000)
-        printf("         target: a 10 s clip (1000 frames) in < 200 ms: %s\n",
-               F < 1000 ? "(not measured at this size)" : ms < 200 ? "met" : "NOT met");
-    free(B); free(S); free(W); free(w); free(out); free(ts); free(tg);
+        printf("         target: a 10 s clip (1000 frames) in < 200 ms: %s\n", F < 1000 ? "(not measured at this size)"
+                                                                               : ms < 200 ? "met"
+                                                                                          : "NOT met");
+    free(B);
+    free(S);
+    free(W);
+    free(w);
+    free(out);
+    free(ts);
+    free(tg);
 }
 
 int main(int argc, char **argv) {

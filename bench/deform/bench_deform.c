@@ -133,19 +133,20 @@ static void arena_free(arena *a) {
 /* CPU time and page faults per phase of one run of (a), to see where the
  * time goes. */
 enum {
-    PH_FIELDS, /* mixer: per-vertex region weights and marker masks          */
-    PH_MIX,    /* mixer: the masked marker-space motion                      */
-    PH_BUILD,  /* deformer build: FG_DEFORM_PHASES sub-phases from here      */
+    PH_FIELDS,                              /* mixer: per-vertex region weights and marker masks          */
+    PH_MIX,                                 /* mixer: the masked marker-space motion                      */
+    PH_BUILD,                               /* deformer build: FG_DEFORM_PHASES sub-phases from here      */
     PH_ALLOC = PH_BUILD + FG_DEFORM_PHASES, /* the output motion's buffers   */
-    PH_REGION, /* region shapes (renormalised per region, times w_r)         */
-    PH_SPEECH, /* speech shapes                                              */
-    PH_WCOPY,  /* weights over time into the output                          */
-    PH_FREE,   /* freeing the previous run's buffers (and weights)           */
+    PH_REGION,                              /* region shapes (renormalised per region, times w_r)         */
+    PH_SPEECH,                              /* speech shapes                                              */
+    PH_WCOPY,                               /* weights over time into the output                          */
+    PH_FREE,                                /* freeing the previous run's buffers (and weights)           */
     PH_COUNT
 };
 static const char *const phase_name[PH_COUNT] = {
-    "mixer fields", "mixer motion", "build: check", "build: graph", "build: distances", "build: W eq. (2)",
-    "build: normalise", "build: frees", "output alloc", "region shapes", "speech shapes", "weights copy", "frees",
+    "mixer fields",     "mixer motion",     "build: check", "build: graph", "build: distances",
+    "build: W eq. (2)", "build: normalise", "build: frees", "output alloc", "region shapes",
+    "speech shapes",    "weights copy",     "frees",
 };
 
 typedef struct phases {
@@ -284,7 +285,8 @@ int main(int argc, char **argv) {
         in[r] = &reg[r];
     }
     printf("bench_deform: default head %zu vertices, %zu markers; %d regions x %d shapes + %d visemes, %zu frames "
-           "at 100 fps, %ld runs\n", V, m.marker_count, REGIONS, PCS, VISEMES, F, runs);
+           "at 100 fps, %ld runs\n",
+           V, m.marker_count, REGIONS, PCS, VISEMES, F, runs);
 
     openblas_set_num_threads(1);
 

@@ -65,7 +65,8 @@ int main(int argc, char **argv) {
         fprintf(stderr, "usage: %s DEMO_GRAPH PLUGIN_DIR [frames] [runs] [cpu]\n", argv[0]);
         return 2;
     }
-    int frames = argc > 3 ? atoi(argv[3]) : 120, runs = argc > 4 ? atoi(argv[4]) : 5, cpu = argc > 5 ? atoi(argv[5]) : 0;
+    int frames = argc > 3 ? atoi(argv[3]) : 120, runs = argc > 4 ? atoi(argv[4]) : 5,
+        cpu = argc > 5 ? atoi(argv[5]) : 0;
     if (frames < 1) frames = 1;
     if (runs < 1) runs = 1;
     cpu_set_t set;

@@ -25,8 +25,9 @@
 #include "fe_eval.h"
 #include "fg_raster.h"
 
-#define LINE "Well, I really did not expect to see you here today, after all these years away from home, " \
-             "but it is wonderful to see you again, my old friend."
+#define LINE                                                                                      \
+    "Well, I really did not expect to see you here today, after all these years away from home, " \
+    "but it is wonderful to see you again, my old friend."
 #define PREVIEW_W 640
 #define PREVIEW_H 360
 
@@ -58,8 +59,8 @@ static char *graph_with_key(const cJSON *demo, double v) {
     cJSON *nodes = cJSON_GetObjectItem(g, "nodes");
     cJSON *speech = cJSON_GetObjectItem(cJSON_GetObjectItem(nodes, "speech"), "params");
     cJSON_ReplaceItemInObject(speech, "text", cJSON_CreateString(LINE));
-    cJSON *curve = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(nodes, "lower_left_curve"), "params"),
-                                       "curve");
+    cJSON *curve =
+        cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(nodes, "lower_left_curve"), "params"), "curve");
     cJSON *key = cJSON_GetArrayItem(cJSON_GetObjectItem(curve, "keys"), 1);
     cJSON_ReplaceItemInArray(key, 1, cJSON_CreateNumber(v));
     char *text = cJSON_Print(g);
@@ -234,11 +235,11 @@ int main(int argc, char **argv) {
            max_diff, looks);
     printf("  (b) submit -> whole clip evaluated   %8.1f ms\n", mb);
     printf("      of which: the first look %.1f, nodes at 100 fps %.1f (deform %.1f, with its disk-cache write),"
-           " copy-out %.1f ms\n", mf, mn, md, mb - mn - mf);
+           " copy-out %.1f ms\n",
+           mf, mn, md, mb - mn - mf);
     printf("  baseline: fresh `facegraph run --no-cache`  %8.1f ms   ratio (b)/baseline %.3f   target < 0.5   %s\n",
            mbase, mb / mbase, mb / mbase < 0.5 ? "ok" : "MISSED");
-    printf("  reference: the same without the file writers %8.1f ms   ratio (b)/that %.3f\n", mbase_nw,
-           mb / mbase_nw);
+    printf("  reference: the same without the file writers %8.1f ms   ratio (b)/that %.3f\n", mbase_nw, mb / mbase_nw);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     if (system(cmd)) return 1;
     fe_eval_free(ev);

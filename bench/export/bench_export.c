@@ -73,8 +73,7 @@ static double cpu(void) {
     getrusage(RUSAGE_SELF, &a);
     getrusage(RUSAGE_CHILDREN, &b);
     return (double)(a.ru_utime.tv_sec + a.ru_stime.tv_sec + b.ru_utime.tv_sec + b.ru_stime.tv_sec) +
-           1e-6 * (double)(a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec +
-                           b.ru_stime.tv_usec);
+           1e-6 * (double)(a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec + b.ru_stime.tv_usec);
 }
 
 static int bench_gltf(int runs) {
@@ -105,12 +104,11 @@ static int bench_gltf(int runs) {
         free(buf);
     }
     double mt = bench_median(t, runs), mb = bench_median(b, runs);
-    printf("gltf: %s, %zu vertices, %zu targets, %zu frames, %.1f MB .glb\n", s.mesh.name,
-           s.mesh.vertex_count,
+    printf("gltf: %s, %zu vertices, %zu targets, %zu frames, %.1f MB .glb\n", s.mesh.name, s.mesh.vertex_count,
            fg_gltf_export_target_count(&s.motion), s.motion.frames, bytes / 1e6);
     printf("gltf: export median %.1f ms over %d runs (target < 50 ms: %s); raw fwrite of the "
-           "same bytes %.1f ms; ratio %.2f\n", 1e3 * mt, runs, mt < 0.050 ? "PASS" : "FAIL",
-           1e3 * mb, mt / mb);
+           "same bytes %.1f ms; ratio %.2f\n",
+           1e3 * mt, runs, mt < 0.050 ? "PASS" : "FAIL", 1e3 * mb, mt / mb);
     unlink(path);
     free(t);
     free(b);
@@ -129,9 +127,12 @@ typedef struct mp4_ctx {
 
 static int render(void *c_, size_t f, uint8_t *rgb, char *err, size_t n) {
     mp4_ctx *c = c_;
-    if (c->pre) { memcpy(rgb, c->pre + f * c->frame_bytes, c->frame_bytes); return 0; }
-    if (fg_raster_eval_motion(&c->s->motion, c->s->mesh.positions, c->s->mesh.vertex_count, f,
-                              c->pos, err, n) != FG_OK ||
+    if (c->pre) {
+        memcpy(rgb, c->pre + f * c->frame_bytes, c->frame_bytes);
+        return 0;
+    }
+    if (fg_raster_eval_motion(&c->s->motion, c->s->mesh.positions, c->s->mesh.vertex_count, f, c->pos, err, n) !=
+            FG_OK ||
         fg_raster_draw(c->r, c->pos, &c->cam, rgb) != FG_OK) {
         snprintf(err, n, "%s", fg_raster_error(c->r));
         return -1;
@@ -149,12 +150,14 @@ static int bench_mp4(int runs, size_t frames) {
     c.cam = fg_camera_default();
     c.pos = malloc(s.motion.dim * sizeof(float));
     uint8_t *pre = malloc(frames * c.frame_bytes);
-    if (!c.r || !c.pos || !pre) { fprintf(stderr, "setup failed\n"); return -1; }
+    if (!c.r || !c.pos || !pre) {
+        fprintf(stderr, "setup failed\n");
+        return -1;
+    }
     double t0 = now();
     for (size_t f = 0; f < frames; f++) render(&c, f, pre + f * c.frame_bytes, err, sizeof err);
     double render_only = (now() - t0) / (double)frames;
-    fg_video_opts o = {.width = 1280, .height = 720, .fps = 100, .frames = frames, .crf = 18,
-                       .preset = "medium"};
+    fg_video_opts o = {.width = 1280, .height = 720, .fps = 100, .frames = frames, .crf = 18, .preset = "medium"};
     const char *path = "/tmp/fg_bench_export.mp4";
     double *full = calloc((size_t)runs, sizeof *full), *base = calloc((size_t)runs, sizeof *base);
     double *full_cpu = calloc((size_t)runs, sizeof *full), *base_cpu = calloc((size_t)runs, sizeof *base);
@@ -175,12 +178,12 @@ static int bench_mp4(int runs, size_t frames) {
     double mf = bench_median(full, runs), mb = bench_median(base, runs), ratio = mf / mb;
     double mfc = bench_median(full_cpu, runs), mbc = bench_median(base_cpu, runs);
     printf("mp4: %s, %zu frames 1280x720, preset medium crf 18; render alone %.2f ms/frame "
-           "(%.0f fps)\n", s.mesh.name, frames, 1e3 * render_only, 1.0 / render_only);
+           "(%.0f fps)\n",
+           s.mesh.name, frames, 1e3 * render_only, 1.0 / render_only);
     printf("mp4: render+encode median %.2f s, ffmpeg alone on pre-rendered frames %.2f s "
-           "(%d runs); ratio %.3f (target <= 1.3: %s)\n", mf, mb, runs, ratio,
-           ratio <= 1.3 ? "PASS" : "FAIL");
-    printf("mp4: CPU time (this process + ffmpeg) median %.2f s vs %.2f s; ratio %.3f\n", mfc, mbc,
-           mfc / mbc);
+           "(%d runs); ratio %.3f (target <= 1.3: %s)\n",
+           mf, mb, runs, ratio, ratio <= 1.3 ? "PASS" : "FAIL");
+    printf("mp4: CPU time (this process + ffmpeg) median %.2f s vs %.2f s; ratio %.3f\n", mfc, mbc, mfc / mbc);
     unlink(path);
     free(full);
     free(base);
@@ -197,14 +200,16 @@ fail:
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) { fprintf(stderr, "usage: %s gltf [RUNS] | mp4 [RUNS] [FRAMES] | smoke\n", argv[0]); return 2; }
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s gltf [RUNS] | mp4 [RUNS] [FRAMES] | smoke\n", argv[0]);
+        return 2;
+    }
     int runs = argc > 2 ? atoi(argv[2]) : 0;
     if (!strcmp(argv[1], "gltf")) return bench_gltf(runs > 0 ? runs : 15) != 0;
     if (!strcmp(argv[1], "smoke")) { /* targets ignored, errors are not */
         int g = bench_gltf(1), m = bench_mp4(1, 4);
         return (g < 0 || m < 0) ? 1 : 0;
     }
-    if (!strcmp(argv[1], "mp4"))
-        return bench_mp4(runs > 0 ? runs : 3, argc > 3 ? (size_t)atol(argv[3]) : 100) != 0;
+    if (!strcmp(argv[1], "mp4")) return bench_mp4(runs > 0 ? runs : 3, argc > 3 ? (size_t)atol(argv[3]) : 100) != 0;
     return 2;
 }

@@ -64,8 +64,8 @@ static const char *const phase_names[PH_COUNT] = {"open (schema, meta, model)", 
  * emotion's model and sampler row, index (from the stored order, or by
  * sorting when `sort`), synthesize `frames`, and expand the coefficients
  * into marker space as a consumer of the motion would. */
-static int sample_once(const char *path, int emotion, int search, int sort, size_t frames, uint64_t seed,
-                       float *out, size_t *candidates, double ph[PH_COUNT], fg_eerr *err) {
+static int sample_once(const char *path, int emotion, int search, int sort, size_t frames, uint64_t seed, float *out,
+                       size_t *candidates, double ph[PH_COUNT], fg_eerr *err) {
     double t0 = now_ms();
     fg_edb *db;
     int rc = fg_edb_open(path, 1, &db, err);
@@ -88,10 +88,17 @@ static int sample_once(const char *path, int emotion, int search, int sort, size
     db = NULL;
     double t2 = now_ms();
     st = calloc(sx.take_count + 1, sizeof *st);
-    if (!st) { rc = FG_ENOMEM; goto done; }
+    if (!st) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
         st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
-    fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, seed, search,
+    fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH,
+                         FG_SAMPLER_DEFAULT_BOUNDARY,
+                         0.1,
+                         seed,
+                         search,
                          (size_t)lround(FG_SAMPLER_RECENT_SECONDS * atof(fps))};
     rc = sort ? fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &o, &s, err)
               : fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s, err);
@@ -104,7 +111,10 @@ static int sample_once(const char *path, int emotion, int search, int sort, size
      * coefficients (and the mean's weight 1) as weights. */
     size_t D = mdl.dims, J = FG_EDB_PCA_DIMS + 1;
     pos = malloc((J * D + frames * J) * sizeof *pos);
-    if (!pos) { rc = FG_ENOMEM; goto done; }
+    if (!pos) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     memcpy(pos, mdl.basis, FG_EDB_PCA_DIMS * D * sizeof *pos);
     memcpy(pos + FG_EDB_PCA_DIMS * D, mdl.mean, D * sizeof *pos);
     float *wts = pos + J * D;
@@ -128,7 +138,11 @@ done:
 
 /* One evaluation in a fresh child; the child sends its phases, CPU time,
  * candidate count and output back through a pipe. */
-typedef struct child_result { double ph[PH_COUNT], wall, cpu; size_t candidates; int rc; } child_result;
+typedef struct child_result {
+    double ph[PH_COUNT], wall, cpu;
+    size_t candidates;
+    int rc;
+} child_result;
 static int sample_fresh(const char *path, int search, int sort, size_t frames, uint64_t seed, float *out,
                         child_result *res) {
     int fd[2];
@@ -145,8 +159,7 @@ static int sample_fresh(const char *path, int search, int sort, size_t frames, u
         snprintf(a[2], sizeof a[2], "%zu", frames);
         snprintf(a[3], sizeof a[3], "%llu", (unsigned long long)seed);
         snprintf(a[4], sizeof a[4], "%d", fd[1]);
-        execl("/proc/self/exe", "bench_expression", "--child-sample", path, a[0], a[1], a[2], a[3], a[4],
-              (char *)NULL);
+        execl("/proc/self/exe", "bench_expression", "--child-sample", path, a[0], a[1], a[2], a[3], a[4], (char *)NULL);
         _exit(127);
     }
     close(fd[1]);
@@ -157,7 +170,10 @@ static int sample_fresh(const char *path, int search, int sort, size_t frames, u
         got = 0;
         while (got < want) {
             ssize_t k = read(fd[0], dst + got, want - got);
-            if (k <= 0) { rc = -1; break; }
+            if (k <= 0) {
+                rc = -1;
+                break;
+            }
             got += (size_t)k;
         }
         dst = (char *)out;
@@ -184,13 +200,16 @@ static int child_sample(char **a) {
     r.wall = now_ms() - w0;
     r.cpu = cpu_ms() - c0;
     if (r.rc) fprintf(stderr, "sampler: %s\n", err.msg);
-    int ok = write(fd, &r, sizeof r) == (ssize_t)sizeof r && out &&
-             write(fd, out, frames * FG_EDB_PCA_DIMS * sizeof *out) == (ssize_t)(frames * FG_EDB_PCA_DIMS * sizeof *out);
+    int ok =
+        write(fd, &r, sizeof r) == (ssize_t)sizeof r && out &&
+        write(fd, out, frames * FG_EDB_PCA_DIMS * sizeof *out) == (ssize_t)(frames * FG_EDB_PCA_DIMS * sizeof *out);
     return ok ? 0 : 1;
 }
 
 /* What the validate probe and the loader cost (timed in fresh processes). */
-typedef struct probe_arg { const char *path; } probe_arg;
+typedef struct probe_arg {
+    const char *path;
+} probe_arg;
 static int do_probe(const probe_arg *a) {
     unsigned m, s;
     fg_eerr err = {{0}};
@@ -206,7 +225,11 @@ static void time_fresh(size_t runs, const probe_arg *a, double *wall, double *cp
         if (pipe(fd)) break;
         fflush(stdout);
         pid_t pid = fork();
-        if (pid < 0) { close(fd[0]); close(fd[1]); break; }
+        if (pid < 0) {
+            close(fd[0]);
+            close(fd[1]);
+            break;
+        }
         if (pid == 0) {
             close(fd[0]);
             char f[32];
@@ -216,7 +239,11 @@ static void time_fresh(size_t runs, const probe_arg *a, double *wall, double *cp
         }
         close(fd[1]);
         double v[2];
-        if (read(fd[0], v, sizeof v) == (ssize_t)sizeof v) { w[n] = v[0]; c[n] = v[1]; n++; }
+        if (read(fd[0], v, sizeof v) == (ssize_t)sizeof v) {
+            w[n] = v[0];
+            c[n] = v[1];
+            n++;
+        }
         close(fd[0]);
         waitpid(pid, NULL, 0);
     }
@@ -253,7 +280,10 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
-    if (sentences < 1 || runs < 1) { fprintf(stderr, "bench_expression: N and R must be positive\n"); return 2; }
+    if (sentences < 1 || runs < 1) {
+        fprintf(stderr, "bench_expression: N and R must be positive\n");
+        return 2;
+    }
     char path[1024];
     fg_eerr err = {{0}};
     if (dbarg) {
@@ -265,10 +295,17 @@ int main(int argc, char **argv) {
         fg_esim_defaults(&o);
         o.sentences = sentences;
         double t0 = now_ms(), c0 = cpu_s();
-        if (fg_esim_run(path, &o, &err)) { fprintf(stderr, "simulate: %s\n", err.msg); return 1; }
+        if (fg_esim_run(path, &o, &err)) {
+            fprintf(stderr, "simulate: %s\n", err.msg);
+            return 1;
+        }
         double t1 = now_ms(), c1 = cpu_s();
         fg_ebuild_report rep;
-        if (fg_ebuild_run(path, NULL, &rep, &err)) { fprintf(stderr, "build: %s\n", err.msg); remove(path); return 1; }
+        if (fg_ebuild_run(path, NULL, &rep, &err)) {
+            fprintf(stderr, "build: %s\n", err.msg);
+            remove(path);
+            return 1;
+        }
         double t2 = now_ms(), c2 = cpu_s();
         printf("session: 7 emotions x %zu sentences (%zu frames of happy)\n", sentences, rep.frames[1]);
         printf("db simulate          %9.1f s wall %9.1f s CPU\n", (t1 - t0) / 1e3, c1 - c0);
@@ -296,13 +333,17 @@ int main(int argc, char **argv) {
     }
     for (size_t r = 0; r < runs; r++) {
         if (sample_fresh(path, FG_SEARCH_INDEXED, 0, frames, 100 + r, a, &ri) ||
-            sample_fresh(path, FG_SEARCH_EXHAUSTIVE, 0, frames, 100 + r, b, &re)) return 1;
+            sample_fresh(path, FG_SEARCH_EXHAUSTIVE, 0, frames, 100 + r, b, &re))
+            return 1;
         identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
         if (sample_fresh(path, FG_SEARCH_INDEXED, 1, frames, 100 + r, b, &rs)) return 1;
         identical &= memcmp(a, b, frames * FG_EDB_PCA_DIMS * sizeof *a) == 0;
-        ti[r] = ri.wall; ci[r] = ri.cpu;
-        te[r] = re.wall; ce[r] = re.cpu;
-        ts[r] = rs.wall; cs[r] = rs.cpu;
+        ti[r] = ri.wall;
+        ci[r] = ri.cpu;
+        te[r] = re.wall;
+        ce[r] = re.cpu;
+        ts[r] = rs.wall;
+        cs[r] = rs.cpu;
         memcpy(phr + r * PH_COUNT, ri.ph, sizeof ri.ph);
         cand = ri.candidates;
     }
@@ -341,7 +382,11 @@ int main(int argc, char **argv) {
         for (size_t i = 0, off = 0; st && i < nct; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
         fg_sampler *si, *se;
-        fg_sampler_opts oi = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 1, FG_SEARCH_INDEXED,
+        fg_sampler_opts oi = {FG_SAMPLER_DEFAULT_PATCH,
+                              FG_SAMPLER_DEFAULT_BOUNDARY,
+                              0.1,
+                              1,
+                              FG_SEARCH_INDEXED,
                               (size_t)lround(FG_SAMPLER_RECENT_SECONDS * atof(fps))},
                         oe = oi;
         oe.search = FG_SEARCH_EXHAUSTIVE;
@@ -376,8 +421,16 @@ int main(int argc, char **argv) {
         free(st);
         fg_edb_sampler_free(&sx);
     }
-    free(ts); free(phr); free(col); free(ci); free(ce); free(cs);
-    free(a); free(b); free(ti); free(te);
+    free(ts);
+    free(phr);
+    free(col);
+    free(ci);
+    free(ce);
+    free(cs);
+    free(a);
+    free(b);
+    free(ti);
+    free(te);
     if (!dbarg) remove(path);
     return identical ? 0 : 1;
 }

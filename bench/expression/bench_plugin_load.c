@@ -25,13 +25,22 @@ int main(int argc, char **argv) {
         double w0 = clock_ms(CLOCK_MONOTONIC), c0 = clock_ms(CLOCK_PROCESS_CPUTIME_ID);
         void *h = dlopen(argv[2], RTLD_NOW | RTLD_LOCAL);
         double v[2] = {clock_ms(CLOCK_MONOTONIC) - w0, clock_ms(CLOCK_PROCESS_CPUTIME_ID) - c0};
-        if (!h) { fprintf(stderr, "%s\n", dlerror()); return 1; }
+        if (!h) {
+            fprintf(stderr, "%s\n", dlerror());
+            return 1;
+        }
         return write(atoi(argv[3]), v, sizeof v) == (ssize_t)sizeof v ? 0 : 1;
     }
     size_t runs = 9;
     int first = 1;
-    if (argc > 2 && strcmp(argv[1], "--runs") == 0) { runs = (size_t)atol(argv[2]); first = 3; }
-    if (first >= argc || runs < 1) { fprintf(stderr, "usage: %s [--runs R] FILE...\n", argv[0]); return 2; }
+    if (argc > 2 && strcmp(argv[1], "--runs") == 0) {
+        runs = (size_t)atol(argv[2]);
+        first = 3;
+    }
+    if (first >= argc || runs < 1) {
+        fprintf(stderr, "usage: %s [--runs R] FILE...\n", argv[0]);
+        return 2;
+    }
     double *w = malloc(runs * sizeof *w), *c = malloc(runs * sizeof *c), base = 0;
     if (!w || !c) return 1;
     for (int f = first; f < argc; f++) {
@@ -50,14 +59,22 @@ int main(int argc, char **argv) {
             }
             close(fd[1]);
             double v[2];
-            if (read(fd[0], v, sizeof v) == (ssize_t)sizeof v) { w[n] = v[0]; c[n] = v[1]; n++; }
+            if (read(fd[0], v, sizeof v) == (ssize_t)sizeof v) {
+                w[n] = v[0];
+                c[n] = v[1];
+                n++;
+            }
             close(fd[0]);
             waitpid(pid, NULL, 0);
         }
-        if (!n) { fprintf(stderr, "%s: does not load\n", argv[f]); return 1; }
+        if (!n) {
+            fprintf(stderr, "%s: does not load\n", argv[f]);
+            return 1;
+        }
         double mw = bench_median(w, n), mc = bench_median(c, n);
         if (f == first) base = mw;
-        printf("dlopen %-40s %8.2f ms wall %8.2f ms CPU  (%.2fx the first)\n", argv[f], mw, mc, base > 0 ? mw / base : 0);
+        printf("dlopen %-40s %8.2f ms wall %8.2f ms CPU  (%.2fx the first)\n", argv[f], mw, mc,
+               base > 0 ? mw / base : 0);
     }
     free(w);
     free(c);

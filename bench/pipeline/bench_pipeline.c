@@ -78,12 +78,12 @@ static const char *const lines[] = {
 };
 #define LINE_COUNT (sizeof lines / sizeof *lines)
 
-static int run_pipeline(const char *runner, const char *graph, const char *cache, const char *out,
-                        const char *text, double *ms, double *cpu) {
+static int run_pipeline(const char *runner, const char *graph, const char *cache, const char *out, const char *text,
+                        double *ms, double *cpu) {
     char set[512];
     snprintf(set, sizeof set, "speech.text=%s", text);
-    char *argv[] = {(char *)runner, "run", (char *)graph, "--quiet", "--out", (char *)out,
-                    "--cache-dir", (char *)cache, "--set", set, "--skip", "video", NULL};
+    char *argv[] = {(char *)runner, "run",   (char *)graph, "--quiet", "--out", (char *)out, "--cache-dir",
+                    (char *)cache,  "--set", set,           "--skip",  "video", NULL};
     *ms = timed_run(argv);
     if (cpu) *cpu = last_cpu_ms;
     return *ms < 0 ? -1 : 0;
@@ -127,17 +127,20 @@ int main(int argc, char **argv) {
     double *fg_cpu = malloc(runs * sizeof *fg_cpu), *es_cpu = malloc(runs * sizeof *es_cpu);
     for (int r = 0; r < runs; r++) {
         const char *text = lines[2 + r];
-        if (run_espeak(text, wav, &es[r], &es_cpu[r]) || run_pipeline(runner, graph, cache, out, text, &fg[r], &fg_cpu[r])) {
+        if (run_espeak(text, wav, &es[r], &es_cpu[r]) ||
+            run_pipeline(runner, graph, cache, out, text, &fg[r], &fg_cpu[r])) {
             fprintf(stderr, "bench_pipeline: run %d failed (see /tmp/bench_pipeline.err)\n", r);
             return 1;
         }
     }
     double mf = bench_median(fg, runs), me = bench_median(es, runs);
     printf("pipeline: text -> glTF + WAV, new line, warm cache: median %.1f ms; espeak-ng -w: "
-           "median %.1f ms; ratio %.2f (target <= 1.5) over %d lines\n", mf, me, mf / me, runs);
+           "median %.1f ms; ratio %.2f (target <= 1.5) over %d lines\n",
+           mf, me, mf / me, runs);
     double cf = bench_median(fg_cpu, runs), ce = bench_median(es_cpu, runs);
     printf("pipeline: CPU time (user + system, with child processes): median %.1f ms; espeak-ng -w: "
-           "median %.1f ms; ratio %.2f\n", cf, ce, cf / ce);
+           "median %.1f ms; ratio %.2f\n",
+           cf, ce, cf / ce);
     free(fg);
     free(es);
     free(fg_cpu);
@@ -150,8 +153,8 @@ int main(int argc, char **argv) {
                            "beautiful colors, a long round arch with its path high above.";
         char set[1024];
         snprintf(set, sizeof set, "speech.text=%s", text);
-        char *va[] = {runner, "run", (char *)graph, "--quiet", "--out", out, "--cache-dir", (char *)cache,
-                      "--set", set, NULL};
+        char *va[] = {runner,        "run",         (char *)graph, "--quiet", "--out", out,
+                      "--cache-dir", (char *)cache, "--set",       set,       NULL};
         if (run_pipeline(runner, graph, cache, out, text, &ms, NULL)) return 1; /* all but the video */
         double t = timed_run(va);
         if (t < 0) {
@@ -168,7 +171,8 @@ int main(int argc, char **argv) {
             fclose(f);
         }
         printf("video: %.1f s line at 30 fps, 1280x720: %.1f ms = %.2f x real time (target <= 2; "
-               "the run also re-exports glTF and WAV)\n", seconds, t, seconds > 0 ? t / 1e3 / seconds : 0);
+               "the run also re-exports glTF and WAV)\n",
+               seconds, t, seconds > 0 ? t / 1e3 / seconds : 0);
     }
     return 0;
 }

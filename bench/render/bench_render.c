@@ -82,7 +82,10 @@ static void bench(const char *name, const fg_mesh *m, int aa, size_t frames, int
     o.antialias = aa;
     char err[FG_RASTER_ERR_LEN];
     fg_raster *r = fg_raster_create(W, H, &o, err);
-    if (!r || fg_raster_set_mesh(r, m)) { fprintf(stderr, "%s: %s\n", name, r ? fg_raster_error(r) : err); exit(1); }
+    if (!r || fg_raster_set_mesh(r, m)) {
+        fprintf(stderr, "%s: %s\n", name, r ? fg_raster_error(r) : err);
+        exit(1);
+    }
     fg_motion mo = make_motion(m, frames);
     float *pos = malloc(mo.dim * sizeof(float));
     const size_t samples = (size_t)W * H * (size_t)(aa * aa);
@@ -105,11 +108,18 @@ static void bench(const char *name, const fg_mesh *m, int aa, size_t frames, int
                 exit(1);
             }
             phase_sum[0] += clock_s(CLOCK_MONOTONIC) - m0;
-            if (fg_raster_draw(r, pos, &cam, rgb)) { fprintf(stderr, "%s: %s\n", name, fg_raster_error(r)); exit(1); }
+            if (fg_raster_draw(r, pos, &cam, rgb)) {
+                fprintf(stderr, "%s: %s\n", name, fg_raster_error(r));
+                exit(1);
+            }
             fg_raster_timing t;
             fg_raster_last_timing(r, &t);
-            phase_sum[1] += t.transform; phase_sum[2] += t.normals; phase_sum[3] += t.shade;
-            phase_sum[4] += t.bin; phase_sum[5] += t.raster; phase_sum[6] += t.resolve;
+            phase_sum[1] += t.transform;
+            phase_sum[2] += t.normals;
+            phase_sum[3] += t.shade;
+            phase_sum[4] += t.bin;
+            phase_sum[5] += t.raster;
+            phase_sum[6] += t.resolve;
             check += rgb[(size_t)(H / 2) * W * 3 + (size_t)W * 3 / 2];
         }
         cpu[run] = (clock_s(CLOCK_THREAD_CPUTIME_ID) - c0) / (double)frames;
@@ -125,16 +135,30 @@ static void bench(const char *name, const fg_mesh *m, int aa, size_t frames, int
            name, m->vertex_count, m->triangle_count, aa, 1e3 * mc, 1.0 / mc, (1.0 / mc) / 100.0, 1.0 / best, 1e3 * mw,
            1.0 / mw, 1e3 * mb, mc / mb, check & 0xff);
     printf("%-24s   phases (median wall ms):", "");
-    for (int k = 0; k < PHASES; k++) printf(" %s %.3f", phase_names[k], 1e3 * bench_median(ph + (size_t)k * runs, runs));
+    for (int k = 0; k < PHASES; k++)
+        printf(" %s %.3f", phase_names[k], 1e3 * bench_median(ph + (size_t)k * runs, runs));
     printf("\n");
     fflush(stdout);
-    free(mo.shapes); free(mo.weights); free(pos); free(rgb); free(copy); free(bcol); free(bdep);
-    free(wall); free(cpu); free(base); free(ph); free(frame_ph);
+    free(mo.shapes);
+    free(mo.weights);
+    free(pos);
+    free(rgb);
+    free(copy);
+    free(bcol);
+    free(bdep);
+    free(wall);
+    free(cpu);
+    free(base);
+    free(ph);
+    free(frame_ph);
     fg_raster_destroy(r);
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) { fprintf(stderr, "usage: bench_render SHARED_DIR [frames] [runs] [cpu]\n"); return 2; }
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_render SHARED_DIR [frames] [runs] [cpu]\n");
+        return 2;
+    }
     size_t frames = argc > 2 ? (size_t)atoi(argv[2]) : 100;
     int runs = argc > 3 ? atoi(argv[3]) : 5;
     if (frames < 1 || runs < 1) return 2;
@@ -156,7 +180,10 @@ int main(int argc, char **argv) {
     printf("bench_render: %d×%d, %zu frames × %d runs, one thread%s%d\n", W, H, frames, runs,
            pinned ? ", pinned to CPU " : ", NOT pinned (sched_setaffinity failed), CPU ", cpu_id);
     fg_head_mesh hm;
-    if (fg_head_build(FG_HEAD_DETAIL_DEFAULT, &hm)) { fprintf(stderr, "fg_head_build failed\n"); return 1; }
+    if (fg_head_build(FG_HEAD_DETAIL_DEFAULT, &hm)) {
+        fprintf(stderr, "fg_head_build failed\n");
+        return 1;
+    }
     fg_mesh head;
     memset(&head, 0, sizeof head);
     head.vertex_count = hm.vertex_count;

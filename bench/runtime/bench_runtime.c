@@ -155,7 +155,8 @@ static int bench_validate(const char *runner, const char *graph, const char *out
         free(c[k].cpu);
     }
     printf("validate: start + load + validate of %s: %.2f ms wall (target < 20 ms: %s), %.2f ms cpu; "
-           "ratio to --version %.2f; scanning the plugins %.2f ms cpu, the graph itself (its plugins, validation) %.2f ms cpu\n",
+           "ratio to --version %.2f; scanning the plugins %.2f ms cpu, the graph itself (its plugins, validation) %.2f "
+           "ms cpu\n",
            graph, w[2], w[2] < 20 ? "PASS" : "FAIL", u[2], w[2] / w[0], u[1] - u[0], u[2] - u[1]);
     printf("validate: cold plugin index (%s removed): %.2f ms wall, %.2f ms cpu; warm %.2f ms wall\n", index, w[3],
            u[3], w[2]);
@@ -210,8 +211,8 @@ static int bench_breakdown(const char *graph, const char *out) {
     double t3 = now_ms();
     int code = p ? 0 : 1;
     if (p) {
-        printf("breakdown: registry scan %.2f ms (%zu plugin files: %zu described by the index, %zu opened)\n",
-               t1 - t0, st.files, st.from_index, st.opened);
+        printf("breakdown: registry scan %.2f ms (%zu plugin files: %zu described by the index, %zu opened)\n", t1 - t0,
+               st.files, st.from_index, st.opened);
         printf("breakdown: reading the graph (JSON, positions) %.2f ms\n", t2 - t1);
         double dl = 0, nodes = 0;
         for (size_t i = 0; i < fg_registry_plugin_count(r); i++) {
@@ -226,9 +227,11 @@ static int bench_breakdown(const char *graph, const char *out) {
             nodes += nt.t[i].ms;
         }
         printf("breakdown: validating the graph %.2f ms = dlopen of %zu plugins %.2f + the nodes' own checks %.2f + "
-               "the framework %.2f\n", t3 - t2, fg_registry_plugin_count(r), dl, nodes, t3 - t2 - dl - nodes);
+               "the framework %.2f\n",
+               t3 - t2, fg_registry_plugin_count(r), dl, nodes, t3 - t2 - dl - nodes);
         printf("breakdown: in this process %.2f ms in all (a runner adds exec, its own linking and exit: "
-               "see --version above)\n", t3 - t0);
+               "see --version above)\n",
+               t3 - t0);
     }
     fg_diags_print(&d, stderr);
     fg_diags_free(&d);
@@ -241,10 +244,10 @@ static int bench_breakdown(const char *graph, const char *out) {
 /* ---- 2. runtime vs direct calls ------------------------------------ */
 
 typedef struct direct_node {
-    void *handle;               /* our own dlopen of the plugin file */
-    const fg_node_desc *desc;   /* found in its entry by id and major */
-    fg_buffer **out;            /* outputs of the current run */
-    double ms;                  /* create + process + destroy, last run */
+    void *handle;             /* our own dlopen of the plugin file */
+    const fg_node_desc *desc; /* found in its entry by id and major */
+    fg_buffer **out;          /* outputs of the current run */
+    double ms;                /* create + process + destroy, last run */
 } direct_node;
 
 static const fg_node_desc *find_desc(const fg_plugin_entry *e, const fg_node_desc *want) {
@@ -349,9 +352,10 @@ static char *chain_graph(int n, int tiny) {
     size_t cap = 512 + (size_t)n * 160;
     char *t = malloc(cap);
     if (!t) return NULL;
-    int k = snprintf(t, cap, "{\"facegraph\": 1, \"nodes\": {"
-                             "\"speech\": {\"type\": \"fg.tts.espeak/1\", \"params\": {\"text\": \"%s\"}},"
-                             "\"c0\": {\"type\": \"fg.expression.sampler/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}}",
+    int k = snprintf(t, cap,
+                     "{\"facegraph\": 1, \"nodes\": {"
+                     "\"speech\": {\"type\": \"fg.tts.espeak/1\", \"params\": {\"text\": \"%s\"}},"
+                     "\"c0\": {\"type\": \"fg.expression.sampler/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}}",
                      tiny ? "Hi." : "Well, I really did not expect to see you here.");
     for (int i = 1; i <= n; i++)
         k += snprintf(t + k, cap - (size_t)k,
@@ -451,11 +455,15 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
     size_t nodes = p->node_count;
     /* Noise on a shared machine only adds time: the fastest runs are a
      * second, steadier estimate. */
-    double nd_min = minimum(td, runs), nr_min = minimum(tr, runs), cd_min = minimum(cd, runs), cr_min = minimum(cr, runs);
+    double nd_min = minimum(td, runs), nr_min = minimum(tr, runs), cd_min = minimum(cd, runs),
+           cr_min = minimum(cr, runs);
     double md = bench_median(td, runs), mr = bench_median(tr, runs), mdiff = bench_median(diff, runs);
     double mcd = bench_median(cd, runs), mcr = bench_median(cr, runs), mcdiff = bench_median(cdiff, runs);
     printf("overhead: %s%zu nodes (%s), caching off, %d runs\n", chain ? "chain: " : "", nodes,
-           chain ? "speech, sampler, then intensity curves" : tiny ? "tiny sizes" : "full sizes", runs);
+           chain  ? "speech, sampler, then intensity curves"
+           : tiny ? "tiny sizes"
+                  : "full sizes",
+           runs);
     printf("overhead: %-10s %-26s %12s %12s\n", "node", "type", "direct ms", "runtime ms");
     for (size_t n = 0; n < nodes && n < 10; n++)
         printf("overhead: %-10s %-26s %12.3f %12.3f\n", p->nodes[n].id, p->nodes[n].type->full_id,
@@ -467,10 +475,11 @@ static int bench_overhead(const char *graph, const char *out, int runs, int tiny
            "runtime - direct (median of paired runs) %.3f ms = %.2f %%, %.1f us per node\n",
            mcd, mcr, mcr / mcd, mcdiff, 100 * mcdiff / mcd, 1e3 * mcdiff / (double)nodes);
     printf("overhead: fastest runs: wall direct %.2f ms, runtime %.2f ms (%+.2f %%); cpu direct %.2f ms, runtime "
-           "%.2f ms (%+.2f %%)\n", nd_min, nr_min, 100 * (nr_min - nd_min) / nd_min, cd_min, cr_min,
-           100 * (cr_min - cd_min) / cd_min);
-    if (!chain) printf("overhead: target < 2 %%: wall %s, cpu %s\n", 100 * mdiff / md < 2 ? "PASS" : "FAIL",
-           100 * mcdiff / mcd < 2 ? "PASS" : "FAIL");
+           "%.2f ms (%+.2f %%)\n",
+           nd_min, nr_min, 100 * (nr_min - nd_min) / nd_min, cd_min, cr_min, 100 * (cr_min - cd_min) / cd_min);
+    if (!chain)
+        printf("overhead: target < 2 %%: wall %s, cpu %s\n", 100 * mdiff / md < 2 ? "PASS" : "FAIL",
+               100 * mcdiff / mcd < 2 ? "PASS" : "FAIL");
     code = 0;
 done:
     fg_diags_print(&d, stderr);

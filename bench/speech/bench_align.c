@@ -92,7 +92,8 @@ static double run_process(char *const *argv, double *cpu) {
     struct rusage ru;
     while (wait4(pid, &st, 0, &ru) < 0 && errno == EINTR) {}
     double t = now_s() - t0;
-    *cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    *cpu =
+        (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
         fprintf(stderr, "bench_align: %s failed (status %d)\n", argv[0], st);
         return -1;
@@ -120,7 +121,8 @@ static double run_ours(const char *wav, const char *text, double *cpu, size_t *p
     char err[1024];
     fg_align_report rep;
     fg_align_opts o = {text, "en-us", FG_ALIGN_METHOD_AUTO, FG_ALIGN_MIN_CONFIDENCE, wav};
-    if (fg_audio_read(wav, &u, err, sizeof err) != 0 || fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err) != 0) {
+    if (fg_audio_read(wav, &u, err, sizeof err) != 0 ||
+        fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err) != 0) {
         fprintf(stderr, "bench_align: %s\n", err);
         fg_utterance_free(&u);
         return -1;
@@ -132,9 +134,18 @@ static double run_ours(const char *wav, const char *text, double *cpu, size_t *p
 }
 
 static double run_baseline(const char *wav16k, double *cpu) {
-    char *argv[] = {"pocketsphinx_continuous", "-infile", (char *)wav16k, "-hmm", FG_SPHINX_MODEL_DIR "/en-us/en-us",
-                    "-lm", FG_SPHINX_MODEL_DIR "/en-us/en-us.lm.bin", "-dict",
-                    FG_SPHINX_MODEL_DIR "/en-us/cmudict-en-us.dict", "-logfn", "/dev/null", NULL};
+    char *argv[] = {"pocketsphinx_continuous",
+                    "-infile",
+                    (char *)wav16k,
+                    "-hmm",
+                    FG_SPHINX_MODEL_DIR "/en-us/en-us",
+                    "-lm",
+                    FG_SPHINX_MODEL_DIR "/en-us/en-us.lm.bin",
+                    "-dict",
+                    FG_SPHINX_MODEL_DIR "/en-us/cmudict-en-us.dict",
+                    "-logfn",
+                    "/dev/null",
+                    NULL};
     return run_process(argv, cpu);
 }
 
@@ -146,11 +157,15 @@ static int write_graph(const char *path, const char *wav, const char *text) {
             " \"speech\": {\"type\": \"fg.speech.align/1\", \"params\": {\"audio\": \"%s\", \"transcript\": \"%s\"}},\n"
             " \"lips\": {\"type\": \"fg.viseme.spline/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}},\n"
             " \"head\": {\"type\": \"fg.head.default/1\"},\n"
-            " \"deform\": {\"type\": \"fg.face.deformer/1\", \"inputs\": {\"mesh\": \"head.mesh\", \"speech\": \"lips.motion\"}},\n"
-            " \"wav\": {\"type\": \"fg.export.wav/1\", \"inputs\": {\"audio\": \"speech.audio\"}, \"params\": {\"out\": \"line.wav\"}},\n"
-            " \"gltf\": {\"type\": \"fg.export.gltf/1\", \"inputs\": {\"mesh\": \"head.mesh\", \"motion\": \"deform.motion\"}, "
+            " \"deform\": {\"type\": \"fg.face.deformer/1\", \"inputs\": {\"mesh\": \"head.mesh\", \"speech\": "
+            "\"lips.motion\"}},\n"
+            " \"wav\": {\"type\": \"fg.export.wav/1\", \"inputs\": {\"audio\": \"speech.audio\"}, \"params\": "
+            "{\"out\": \"line.wav\"}},\n"
+            " \"gltf\": {\"type\": \"fg.export.gltf/1\", \"inputs\": {\"mesh\": \"head.mesh\", \"motion\": "
+            "\"deform.motion\"}, "
             "\"params\": {\"out\": \"line.glb\"}},\n"
-            " \"cues\": {\"type\": \"fg.export.cues/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\", \"alpha\": \"lips.alpha\"}, "
+            " \"cues\": {\"type\": \"fg.export.cues/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\", \"alpha\": "
+            "\"lips.alpha\"}, "
             "\"params\": {\"out\": \"line_cues\"}}}}\n",
             wav, text);
     return fclose(f);
@@ -182,7 +197,10 @@ int main(int argc, char **argv) {
     if (runs < 1 || runs > 100) runs = 5;
     if (runner && !*runner) runner = bench_runner_beside_self(runner_buf, sizeof runner_buf);
     const char *text = shortline ? text_short : text_60s;
-    if (!mkdtemp(work_dir)) { perror("mkdtemp"); return 1; }
+    if (!mkdtemp(work_dir)) {
+        perror("mkdtemp");
+        return 1;
+    }
     atexit(remove_work_dir);
     const char *dir = work_dir;
     char wav[256], wav16[256], graph[256], out[256];
@@ -192,7 +210,10 @@ int main(int argc, char **argv) {
     snprintf(out, sizeof out, "%s/out", dir);
     fg_utterance u;
     char err[512];
-    if (fg_espeak_synth(text, "en-us", 175, 50, &u, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return 1; }
+    if (fg_espeak_synth(text, "en-us", 175, 50, &u, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return 1;
+    }
     short *pcm;
     size_t n16;
     if (write_wav(wav, u.samples, u.sample_count, u.sample_rate) != 0 ||

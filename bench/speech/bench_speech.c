@@ -80,7 +80,8 @@ static double run_process(char *const *argv, double *cpu) {
     struct rusage ru;
     while (wait4(pid, &st, 0, &ru) < 0 && errno == EINTR) {}
     double t = now_s() - t0;
-    *cpu = (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    *cpu =
+        (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) + 1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     if (!WIFEXITED(st) || WEXITSTATUS(st) != 0) {
         fprintf(stderr, "bench_speech: %s failed (status %d)\n", argv[0], st);
         return -1;
@@ -97,7 +98,9 @@ static double run_cli(const char *text, const char *voice, int rate, int pitch, 
     return run_process(argv, cpu);
 }
 
-typedef struct ours_times { double total, cpu, synth, copy, model, spline, csynth, ccopy, cmodel; } ours_times;
+typedef struct ours_times {
+    double total, cpu, synth, copy, model, spline, csynth, ccopy, cmodel;
+} ours_times;
 
 /* The host's buffer_alloc: zeroed memory of its own. */
 static float *fresh_alloc(void *ctx, size_t n) {
@@ -114,7 +117,10 @@ static int copy_phonemes(const fg_utterance *u) {
     for (size_t i = 0; i < u->count; i++) {
         size_t n = strlen(u->phonemes[i].symbol) + 1;
         char *s = malloc(n);
-        if (!s) { rc = -1; break; }
+        if (!s) {
+            rc = -1;
+            break;
+        }
         memcpy(s, u->phonemes[i].symbol, n);
         p[i] = u->phonemes[i];
         p[i].symbol = s;
@@ -143,7 +149,10 @@ static int run_ours(const char *text, const char *voice, int rate, int pitch, do
     if (rc != 0) return -1;
     double t2 = now_s(), c2 = cpu_s();
     /* fg.viseme.spline/1: create() loads the model, process() the track. */
-    if (fg_viseme_model_prebuilt(&m, err, sizeof err) != 0) { fprintf(stderr, "%s\n", err); return -1; }
+    if (fg_viseme_model_prebuilt(&m, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        return -1;
+    }
     double t3 = now_s(), c3 = cpu_s();
     size_t frames = (size_t)floor(u->duration * fps + 1e-9) + 1;
     fg_viseme_knot *k = malloc(FG_VISEME_KNOTS_MAX(u->count) * sizeof *k);
@@ -197,8 +206,10 @@ static int same_audio(const char *wav, const fg_utterance *u) {
 static int write_graph(const char *path, const char *text, const char *voice) {
     FILE *f = fopen(path, "w");
     if (!f) return -1;
-    fprintf(f, "{\"facegraph\": 1, \"nodes\": {\n \"speech\": {\"type\": \"fg.tts.espeak/1\", \"params\": "
-               "{\"voice\": \"%s\", \"rate\": 175, \"pitch\": 50, \"text\": \"", voice);
+    fprintf(f,
+            "{\"facegraph\": 1, \"nodes\": {\n \"speech\": {\"type\": \"fg.tts.espeak/1\", \"params\": "
+            "{\"voice\": \"%s\", \"rate\": 175, \"pitch\": 50, \"text\": \"",
+            voice);
     for (const char *c = text; *c; c++) {
         if (*c == '"' || *c == '\\') fputc('\\', f);
         fputc(*c, f);
@@ -240,15 +251,24 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
-    if (runs < 1 || runs > 1000) { fprintf(stderr, "bench_speech: --runs must be 1..1000\n"); return 2; }
+    if (runs < 1 || runs > 1000) {
+        fprintf(stderr, "bench_speech: --runs must be 1..1000\n");
+        return 2;
+    }
     char dir[] = "/tmp/bench_speech_XXXXXX";
-    if (!mkdtemp(dir)) { perror("bench_speech: mkdtemp"); return 1; }
+    if (!mkdtemp(dir)) {
+        perror("bench_speech: mkdtemp");
+        return 1;
+    }
     char wav[64], graph[64], out[64];
     snprintf(wav, sizeof wav, "%s/cli.wav", dir);
     snprintf(graph, sizeof graph, "%s/line.json", dir);
     snprintf(out, sizeof out, "%s/out", dir);
     int no_cache = runner && runner_has_no_cache(runner);
-    if (runner && write_graph(graph, text, voice) != 0) { fprintf(stderr, "bench_speech: cannot write %s\n", graph); return 1; }
+    if (runner && write_graph(graph, text, voice) != 0) {
+        fprintf(stderr, "bench_speech: cannot write %s\n", graph);
+        return 1;
+    }
     enum { BW, BC, OW, OC, SY, CP, MO, SP, RW, RC, CSY, CCP, CMO, NS };
     double *v[NS];
     for (int i = 0; i < NS; i++)
@@ -261,7 +281,10 @@ int main(int argc, char **argv) {
         double bc, b = run_cli(text, voice, 175, 50, wav, &bc);
         ours_times t;
         fg_utterance u;
-        if (b < 0 || run_ours(text, voice, 175, 50, 100.0, &t, &u, &frames) != 0) { rc = 1; break; }
+        if (b < 0 || run_ours(text, voice, 175, 50, 100.0, &t, &u, &frames) != 0) {
+            rc = 1;
+            break;
+        }
         if (r < 0 && !same_audio(wav, &u)) rc = 1;
         T = u.duration;
         phonemes = u.count;
@@ -270,21 +293,33 @@ int main(int argc, char **argv) {
         free(samples);
         double rcpu = 0, rw = 0;
         if (runner) {
-            char *rargv[] = {(char *)runner, "run", graph, "--out", out, "--quiet", no_cache ? "--no-cache" : NULL, NULL};
-            if ((rw = run_process(rargv, &rcpu)) < 0) { rc = 1; break; }
+            char *rargv[] = {
+                (char *)runner, "run", graph, "--out", out, "--quiet", no_cache ? "--no-cache" : NULL, NULL};
+            if ((rw = run_process(rargv, &rcpu)) < 0) {
+                rc = 1;
+                break;
+            }
         }
         if (r < 0) continue;
-        v[BW][r] = b; v[BC][r] = bc;
-        v[OW][r] = t.total; v[OC][r] = t.cpu;
-        v[SY][r] = t.synth; v[CP][r] = t.copy; v[MO][r] = t.model; v[SP][r] = t.spline;
-        v[RW][r] = rw; v[RC][r] = rcpu;
-        v[CSY][r] = t.csynth; v[CCP][r] = t.ccopy; v[CMO][r] = t.cmodel;
+        v[BW][r] = b;
+        v[BC][r] = bc;
+        v[OW][r] = t.total;
+        v[OC][r] = t.cpu;
+        v[SY][r] = t.synth;
+        v[CP][r] = t.copy;
+        v[MO][r] = t.model;
+        v[SP][r] = t.spline;
+        v[RW][r] = rw;
+        v[RC][r] = rcpu;
+        v[CSY][r] = t.csynth;
+        v[CCP][r] = t.ccopy;
+        v[CMO][r] = t.cmodel;
     }
     remove(wav);
     remove(graph);
     if (rc == 0) {
-        printf("line: %.2f s of speech, %zu phonemes, α %zu frames × %d at 100 fps; %d runs each, alternating\n",
-               T, phonemes, frames, FG_VISEME_PARAMS, runs);
+        printf("line: %.2f s of speech, %zu phonemes, α %zu frames × %d at 100 fps; %d runs each, alternating\n", T,
+               phonemes, frames, FG_VISEME_PARAMS, runs);
         double bw = bench_median(v[BW], runs), bcpu = bench_median(v[BC], runs);
         double ow = bench_median(v[OW], runs), ocpu = bench_median(v[OC], runs);
         report("espeak-ng -w (CLI alone)", v[BW], v[BC], runs);

@@ -251,8 +251,7 @@ static void mouse_event(fe_app *app, const SDL_Event *e, const layout *l) {
 
 static void handle_event(fe_app *app, const SDL_Event *e, const layout *l) {
     fe_ui_event(app->ui, e);
-    if (e->type == SDL_QUIT ||
-        (e->type == SDL_WINDOWEVENT && e->window.event == SDL_WINDOWEVENT_CLOSE)) {
+    if (e->type == SDL_QUIT || (e->type == SDL_WINDOWEVENT && e->window.event == SDL_WINDOWEVENT_CLOSE)) {
         app->quit_requested = 1;
         fe_files_request(app, FE_ACT_QUIT, NULL);
         return;
@@ -293,7 +292,8 @@ static void evaluate(fe_app *app) {
         char *text = fe_doc_text(app->doc);
         double playhead = 0;
         if (app->preview) playhead = fe_preview_playhead(app->preview);
-        if (text && fe_eval_submit(app->eval, text, fe_doc_dir(app->doc), rev, playhead) == 0) app->submitted_revision = rev;
+        if (text && fe_eval_submit(app->eval, text, fe_doc_dir(app->doc), rev, playhead) == 0)
+            app->submitted_revision = rev;
         free(text);
     }
     fe_eval_result *r = fe_eval_poll(app->eval);
@@ -326,8 +326,8 @@ static void draw_status(fe_app *app, fe_rect r) {
     const char *eval = "";
     if (app->eval)
         eval = !app->result || app->result->revision != app->submitted_revision ? "   evaluating…"
-               : app->result->ok                                             ? "   evaluated"
-                                                                             : "   evaluation failed";
+               : app->result->ok                                                ? "   evaluated"
+                                                                                : "   evaluation failed";
     snprintf(right, sizeof right, "%zu nodes   zoom %.0f%%%s%s", fe_doc_node_count(app->doc),
              100.0 * app->view.zoom / app->scale, fe_doc_modified(app->doc) ? "   modified" : "", eval);
     float rw = fe_text_width(app->ui, px, right);

@@ -33,18 +33,18 @@ struct fe_selection;
 struct fe_recovery;
 struct fe_eval;
 struct fe_eval_result;
-struct fe_preview;   /* owned by the preview module       */
-struct fe_panels;    /* state the side panels keep, theirs */
-struct fe_canvas;    /* the canvas's interaction state     */
-struct fe_palette;   /* the add-node search palette         */
-struct fe_files;     /* open/save prompts, recent files     */
+struct fe_preview; /* owned by the preview module       */
+struct fe_panels;  /* state the side panels keep, theirs */
+struct fe_canvas;  /* the canvas's interaction state     */
+struct fe_palette; /* the add-node search palette         */
+struct fe_files;   /* open/save prompts, recent files     */
 
 typedef struct fe_app {
     SDL_Window *window;
     SDL_Renderer *renderer;
     struct fe_ui *ui;
-    float scale;                  /* drawable pixels per window point     */
-    int width, height;            /* drawable size in pixels              */
+    float scale;       /* drawable pixels per window point     */
+    int width, height; /* drawable size in pixels              */
 
     fg_registry *reg;
     struct fe_doc *doc;
@@ -66,15 +66,15 @@ typedef struct fe_app {
     struct fe_canvas *canvas;
     struct fe_palette *palette;
     struct fe_files *files;
-    int help_open;                /* the F1 overlay                       */
+    int help_open; /* the F1 overlay                       */
     int show_minimap;
     fe_canvas_view view;
 
     /* Problems shown in the error list (open errors, validation, failed
      * nodes); a click on one with a node in its path frames that node. */
     fg_diags errors;
-    fg_diags open_errors;         /* what opening the file said           */
-    uint64_t validated_revision;  /* graph revision errors were made for  */
+    fg_diags open_errors;                 /* what opening the file said           */
+    uint64_t validated_revision;          /* graph revision errors were made for  */
     struct fe_eval_result *listed_result; /* the result errors list      */
 
     /* One line under the canvas: the last message (open errors, a refused
@@ -82,8 +82,8 @@ typedef struct fe_app {
     char status[512];
     uint32_t status_until;
 
-    int quit_requested;           /* the window was asked to close        */
-    int done;                     /* fe_app_frame returns 0 from now on   */
+    int quit_requested; /* the window was asked to close        */
+    int done;           /* fe_app_frame returns 0 from now on   */
 } fe_app;
 
 /* Open the editor.  argv as main gets it: [--size WxH] [--no-eval]

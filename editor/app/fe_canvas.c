@@ -18,11 +18,11 @@ enum drag_mode { DRAG_NONE, DRAG_PAN, DRAG_BOX, DRAG_MOVE, DRAG_WIRE };
 
 struct fe_canvas {
     enum drag_mode mode;
-    fe_vec2 mouse;        /* window pixels                                */
-    fe_vec2 press;        /* where the drag started, window pixels        */
+    fe_vec2 mouse; /* window pixels                                */
+    fe_vec2 press; /* where the drag started, window pixels        */
     int space_down;
-    int space_panned;     /* Space was held for a pan: no play on release */
-    int moved;            /* the drag went further than a click           */
+    int space_panned; /* Space was held for a pan: no play on release */
+    int moved;        /* the drag went further than a click           */
     /* DRAG_MOVE: the nodes moved and where each started. */
     char **move_ids;
     fe_vec2 *move_from;
@@ -31,13 +31,15 @@ struct fe_canvas {
     char *wire_node, *wire_port;
     int wire_from_output; /* 1: from an output, looking for an input      */
     int wire_type;
-    int wire_in_gesture;  /* an undo step is open (a wire picked up)       */
+    int wire_in_gesture; /* an undo step is open (a wire picked up)       */
     char message[256];
     fe_vec2 message_at;
     uint32_t message_until;
 };
 
-struct fe_canvas *fe_canvas_new(void) { return calloc(1, sizeof(struct fe_canvas)); }
+struct fe_canvas *fe_canvas_new(void) {
+    return calloc(1, sizeof(struct fe_canvas));
+}
 
 static void clear_move(struct fe_canvas *c) {
     for (size_t i = 0; i < c->move_count; i++) free(c->move_ids[i]);
@@ -120,9 +122,7 @@ static void frame_boxes(fe_app *app, int selected_only) {
 
 void fe_canvas_frame_all(fe_app *app) { frame_boxes(app, 0); }
 
-void fe_canvas_frame_selected(fe_app *app) {
-    frame_boxes(app, fe_selection_count(app->selection) > 0);
-}
+void fe_canvas_frame_selected(fe_app *app) { frame_boxes(app, fe_selection_count(app->selection) > 0); }
 
 /* ---- gestures ------------------------------------------------------ */
 
@@ -348,9 +348,7 @@ static void mouse_motion(fe_app *app, fe_vec2 before) {
     else if (c->mode == DRAG_MOVE) drag_move(app);
 }
 
-static int over_canvas(const fe_app *app, fe_vec2 p) {
-    return fe_box_contains(app->view.screen, p);
-}
+static int over_canvas(const fe_app *app, fe_vec2 p) { return fe_box_contains(app->view.screen, p); }
 
 int fe_canvas_event(fe_app *app, const SDL_Event *e) {
     struct fe_canvas *c = app->canvas;
@@ -421,7 +419,9 @@ static void draw_frames(fe_app *app) {
         fe_draw_rounded_rect(app->ui, r, 6 * app->view.zoom, fe_rgba(70, 90, 70, 90));
         fe_draw_rounded_rect_outline(app->ui, r, 6 * app->view.zoom, 1, fe_rgba(110, 140, 110, 200));
         int px = (int)(16 * app->view.zoom);
-        if (px >= 6 && f.text) fe_draw_text(app->ui, b.x + 8 * app->view.zoom, b.y + 4 * app->view.zoom, px, f.text, fe_rgba(200, 220, 200, 255));
+        if (px >= 6 && f.text)
+            fe_draw_text(app->ui, b.x + 8 * app->view.zoom, b.y + 4 * app->view.zoom, px, f.text,
+                         fe_rgba(200, 220, 200, 255));
     }
 }
 
@@ -464,7 +464,8 @@ static void draw_wires(fe_app *app) {
     if (thick < 1.5f) thick = 1.5f;
     for (size_t i = 0; fe_doc_wire(app->doc, i, &w) == 0; i++) {
         fe_vec2 b = input_end(app->doc, w.node, w.port);
-        int type = 0, k = fe_doc_has_node(app->doc, w.src_node) ? output_index(app->doc, w.src_node, w.src_port, &type) : -1;
+        int type = 0,
+            k = fe_doc_has_node(app->doc, w.src_node) ? output_index(app->doc, w.src_node, w.src_port, &type) : -1;
         fe_vec2 a = k >= 0 ? fe_node_output_pos(app->doc, w.src_node, (size_t)k) : (fe_vec2){b.x - 60, b.y};
         fe_color col = w.dangling || k < 0 ? fe_rgba(230, 40, 40, 255) : fe_port_color(type);
         draw_curve(app, a, b, col, thick);
@@ -499,7 +500,8 @@ static void draw_message(fe_app *app) {
     struct fe_canvas *c = app->canvas;
     if (!c->message[0] || SDL_TICKS_PASSED(SDL_GetTicks(), c->message_until)) return;
     int px = fe_ui_font_px(app->ui);
-    float w = fe_text_width(app->ui, px, c->message) + 12 * app->scale, h = fe_text_height(app->ui, px) + 8 * app->scale;
+    float w = fe_text_width(app->ui, px, c->message) + 12 * app->scale,
+          h = fe_text_height(app->ui, px) + 8 * app->scale;
     float x = c->message_at.x + 14 * app->scale, y = c->message_at.y + 14 * app->scale;
     if (x + w > app->view.screen.x + app->view.screen.w) x = app->view.screen.x + app->view.screen.w - w;
     if (x < app->view.screen.x) x = app->view.screen.x;

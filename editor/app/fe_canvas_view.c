@@ -52,9 +52,7 @@ void fe_view_frame(fe_canvas_view *v, fe_box w, float margin) {
     v->origin.y = w.y + w.h / 2 - v->screen.h / 2 / v->zoom;
 }
 
-int fe_box_contains(fe_box b, fe_vec2 p) {
-    return p.x >= b.x && p.x < b.x + b.w && p.y >= b.y && p.y < b.y + b.h;
-}
+int fe_box_contains(fe_box b, fe_vec2 p) { return p.x >= b.x && p.x < b.x + b.w && p.y >= b.y && p.y < b.y + b.h; }
 
 int fe_box_overlaps(fe_box a, fe_box b) {
     return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
@@ -94,13 +92,9 @@ size_t fe_box_select(const fe_box *boxes, size_t n, fe_box sel, unsigned char *h
     return count;
 }
 
-float fe_snap(float v, float grid) {
-    return grid > 0 ? roundf(v / grid) * grid : v;
-}
+float fe_snap(float v, float grid) { return grid > 0 ? roundf(v / grid) * grid : v; }
 
-fe_vec2 fe_snap2(fe_vec2 p, float grid) {
-    return (fe_vec2){fe_snap(p.x, grid), fe_snap(p.y, grid)};
-}
+fe_vec2 fe_snap2(fe_vec2 p, float grid) { return (fe_vec2){fe_snap(p.x, grid), fe_snap(p.y, grid)}; }
 
 fe_wire_curve fe_wire_make(fe_vec2 a, fe_vec2 b) {
     /* Pull half the horizontal distance, at least 30 units, so a wire that

@@ -25,9 +25,9 @@ typedef struct fe_box {
 } fe_box;
 
 typedef struct fe_canvas_view {
-    fe_vec2 origin;   /* world point at the canvas's top-left           */
-    float zoom;       /* screen pixels per world unit                   */
-    fe_box screen;    /* where the canvas is in the window, in pixels   */
+    fe_vec2 origin; /* world point at the canvas's top-left           */
+    float zoom;     /* screen pixels per world unit                   */
+    fe_box screen;  /* where the canvas is in the window, in pixels   */
 } fe_canvas_view;
 
 /* A view at zoom 1 whose origin is the world's (0, 0). */

@@ -80,8 +80,10 @@ static void header(fe_app *app, const char *node, const cJSON *curve, double dur
     int k = kind < 0 ? 0 : kind;
     if (fe_ui_dropdown(ui, "form", &k, kinds, 5)) {
         fe_history_begin(app->history, app->doc, k ? "Curve generator" : "Curve to keys");
-        report(app, k ? fe_curve_doc_to_generator(app->doc, node, kinds[k], why, sizeof why)
-                      : fe_curve_doc_to_keys(app->doc, node, duration, why, sizeof why), why);
+        report(app,
+               k ? fe_curve_doc_to_generator(app->doc, node, kinds[k], why, sizeof why)
+                 : fe_curve_doc_to_keys(app->doc, node, duration, why, sizeof why),
+               why);
         fe_history_end(app->history, app->doc);
     }
     ps->kind_box = fe_ui_last_rect(ui);
@@ -200,7 +202,8 @@ static void plot_input(fe_app *app, const char *node, const cJSON *curve) {
     if (ps->drag_key >= 0) {
         if (fe_ui_mouse_down(ui, FE_MOUSE_LEFT)) {
             double t = from_x(ps, mx), v = from_y(ps, my);
-            if (fe_curve_doc_move_key(app->doc, node, (size_t)ps->drag_key, t, v, why, sizeof why)) report(app, -1, why);
+            if (fe_curve_doc_move_key(app->doc, node, (size_t)ps->drag_key, t, v, why, sizeof why))
+                report(app, -1, why);
         } else {
             fe_history_end(app->history, app->doc);
             ps->drag_key = -1;

@@ -26,11 +26,11 @@ struct fe_files {
     size_t recent_count;
     enum prompt_kind prompt;
     char typed[1024];
-    int recent_chosen;              /* -1: none                            */
-    enum fe_files_action pending;   /* the question up, FE_ACT_NONE: none   */
+    int recent_chosen;            /* -1: none                            */
+    enum fe_files_action pending; /* the question up, FE_ACT_NONE: none   */
     char *pending_path;
-    char *recovery_path;            /* FE_ACT_RESTORE: the file offered     */
-    int discard_pressed;            /* D pressed while the question is up   */
+    char *recovery_path; /* FE_ACT_RESTORE: the file offered     */
+    int discard_pressed; /* D pressed while the question is up   */
 };
 
 /* ---- recent files -------------------------------------------------- */
@@ -173,14 +173,13 @@ int fe_files_open(fe_app *app, const char *path, int startup) {
     replace_doc(app, doc);
     recent_add(app->files, path);
     size_t missing = 0;
-    for (size_t i = 0; i < fe_doc_node_count(doc); i++) missing += fe_doc_node_missing(doc, fe_doc_node_id(doc, i)) != NULL;
+    for (size_t i = 0; i < fe_doc_node_count(doc); i++)
+        missing += fe_doc_node_missing(doc, fe_doc_node_id(doc, i)) != NULL;
     if (missing)
         fe_app_status(app, 12, "opened %s: %zu node%s of unknown type kept as placeholders (saved unchanged)", path,
                       missing, missing == 1 ? "" : "s");
-    else if (d.count)
-        say_diags(app, "opened with warnings", &d);
-    else
-        fe_app_status(app, 4, "opened %s", path);
+    else if (d.count) say_diags(app, "opened with warnings", &d);
+    else fe_app_status(app, 4, "opened %s", path);
     fg_diags_free(&d);
     fe_files_offer_recovery(app);
     return 0;
@@ -468,15 +467,18 @@ void fe_files_draw(fe_app *app) {
     fe_draw_rounded_rect(app->ui, field, 3 * s, fe_rgba(18, 19, 23, 255));
     fe_draw_push_clip(app->ui, field);
     float tw = fe_text_width(app->ui, px, f->typed), room = field.w - 16 * s;
-    float tx = field.x + 6 * s - (tw > room ? tw - room : 0), ty = field.y + (field.h - fe_text_height(app->ui, px)) / 2;
+    float tx = field.x + 6 * s - (tw > room ? tw - room : 0),
+          ty = field.y + (field.h - fe_text_height(app->ui, px)) / 2;
     fe_draw_text(app->ui, tx, ty, px, f->typed, fe_rgba(240, 240, 245, 255));
-    fe_draw_rect(app->ui, fe_rect_make(tx + tw + 1, ty, 2 * s, fe_text_height(app->ui, px)), fe_rgba(240, 240, 245, 255));
+    fe_draw_rect(app->ui, fe_rect_make(tx + tw + 1, ty, 2 * s, fe_text_height(app->ui, px)),
+                 fe_rgba(240, 240, 245, 255));
     fe_draw_pop_clip(app->ui);
     if (f->prompt != PROMPT_OPEN || !f->recent_count) return;
     fe_draw_text(app->ui, r.x + 10 * s, r.y + 56 * s, px, "Recent files", fe_rgba(170, 174, 182, 255));
     for (size_t i = 0; i < f->recent_count; i++) {
         float y = r.y + (56 + 22 * (float)(i + 1)) * s;
-        if ((int)i == f->recent_chosen) fe_draw_rect(app->ui, fe_rect_make(r.x + 4 * s, y, r.w - 8 * s, 22 * s), fe_rgba(60, 80, 130, 255));
+        if ((int)i == f->recent_chosen)
+            fe_draw_rect(app->ui, fe_rect_make(r.x + 4 * s, y, r.w - 8 * s, 22 * s), fe_rgba(60, 80, 130, 255));
         fe_draw_text(app->ui, r.x + 18 * s, y + 2 * s, px, f->recent[i], fe_rgba(220, 222, 228, 255));
     }
 }

@@ -84,7 +84,8 @@ void fe_cmd_duplicate(fe_app *app) {
         fe_history_begin(app->history, app->doc, "Duplicate");
         if (fe_doc_duplicate(app->doc, (const char *const *)ids, n, created) == 0) {
             fe_selection_clear(app->selection);
-            for (size_t i = 0; i < fe_selection_count(created); i++) fe_selection_add(app->selection, fe_selection_at(created, i));
+            for (size_t i = 0; i < fe_selection_count(created); i++)
+                fe_selection_add(app->selection, fe_selection_at(created, i));
         }
         fe_history_end(app->history, app->doc);
         fe_selection_free(created);
@@ -115,7 +116,8 @@ void fe_cmd_paste(fe_app *app) {
     fe_history_begin(app->history, app->doc, "Paste");
     if (fe_doc_paste(app->doc, text, at.x, at.y, created, &d) == 0) {
         fe_selection_clear(app->selection);
-        for (size_t i = 0; i < fe_selection_count(created); i++) fe_selection_add(app->selection, fe_selection_at(created, i));
+        for (size_t i = 0; i < fe_selection_count(created); i++)
+            fe_selection_add(app->selection, fe_selection_at(created, i));
     } else {
         char *why = d.count ? fg_diag_format(&d.items[0]) : NULL;
         fe_app_status(app, 6, "cannot paste: the clipboard holds no graph (%s)", why ? why : "not JSON");
@@ -150,7 +152,8 @@ void fe_cmd_redo(fe_app *app) {
 
 void fe_cmd_select_all(fe_app *app) {
     fe_selection_clear(app->selection);
-    for (size_t i = 0; i < fe_doc_node_count(app->doc); i++) fe_selection_add(app->selection, fe_doc_node_id(app->doc, i));
+    for (size_t i = 0; i < fe_doc_node_count(app->doc); i++)
+        fe_selection_add(app->selection, fe_doc_node_id(app->doc, i));
 }
 
 void fe_cmd_toggle_collapse(fe_app *app) {

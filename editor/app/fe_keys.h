@@ -10,8 +10,8 @@
 #include "fe_app.h"
 
 typedef struct fe_shortcut {
-    const char *keys;        /* as shown: "Ctrl+Shift+Z"                 */
-    const char *what;        /* "Redo"                                   */
+    const char *keys; /* as shown: "Ctrl+Shift+Z"                 */
+    const char *what; /* "Redo"                                   */
 } fe_shortcut;
 
 /* The table shown by the help overlay (mouse gestures included). */

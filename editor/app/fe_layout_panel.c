@@ -19,7 +19,7 @@
 #define MARGIN 0.3
 
 static const fe_color region_colors[] = {
-    {230, 110, 90, 255}, {90, 160, 230, 255}, {120, 200, 110, 255}, {230, 190, 80, 255},
+    {230, 110, 90, 255},  {90, 160, 230, 255}, {120, 200, 110, 255}, {230, 190, 80, 255},
     {170, 120, 220, 255}, {80, 200, 200, 255}, {230, 130, 190, 255}, {160, 160, 160, 255},
 };
 #define NCOLORS (sizeof region_colors / sizeof region_colors[0])
@@ -33,7 +33,9 @@ static float face_x(const struct fe_panels *ps, double fx) {
 static float face_y(const struct fe_panels *ps, double fy) {
     return ps->face.y + ps->face.h - (float)((fy + MARGIN) / (1 + 2 * MARGIN)) * ps->face.h;
 }
-static double to_fx(const struct fe_panels *ps, float x) { return (x - ps->face.x) / ps->face.w * (1 + 2 * MARGIN) - MARGIN; }
+static double to_fx(const struct fe_panels *ps, float x) {
+    return (x - ps->face.x) / ps->face.w * (1 + 2 * MARGIN) - MARGIN;
+}
 static double to_fy(const struct fe_panels *ps, float y) {
     return (ps->face.y + ps->face.h - y) / ps->face.h * (1 + 2 * MARGIN) - MARGIN;
 }
@@ -194,8 +196,12 @@ static void draw_splits(fe_app *app, const fg_layout_tree *t, const fe_layout_ge
         double vals[3] = {nd->at, nd->at - nd->joint / 2.0, nd->at + nd->joint / 2.0};
         for (int k = 0; k < 3; k++) {
             float th = (k ? 1 : 2) * s;
-            if (y) fe_draw_line(app->ui, face_x(ps, lo), face_y(ps, vals[k]), face_x(ps, hi), face_y(ps, vals[k]), th, k ? edge : line);
-            else fe_draw_line(app->ui, face_x(ps, vals[k]), face_y(ps, lo), face_x(ps, vals[k]), face_y(ps, hi), th, k ? edge : line);
+            if (y)
+                fe_draw_line(app->ui, face_x(ps, lo), face_y(ps, vals[k]), face_x(ps, hi), face_y(ps, vals[k]), th,
+                             k ? edge : line);
+            else
+                fe_draw_line(app->ui, face_x(ps, vals[k]), face_y(ps, lo), face_x(ps, vals[k]), face_y(ps, hi), th,
+                             k ? edge : line);
         }
     }
     int px = fe_ui_font_px(app->ui);
@@ -268,7 +274,8 @@ static void face_input(fe_app *app, const char *mixer, const fg_layout_tree *t, 
         if (fe_ui_mouse_down(ui, FE_MOUSE_LEFT) && (size_t)ps->drag_split < t->node_count) {
             const fg_layout_node *nd = &t->nodes[ps->drag_split];
             double c = nd->kind == FG_LAYOUT_SPLIT_Y ? to_fy(ps, my) : to_fx(ps, mx);
-            int rc = ps->drag_joint ? fe_layout_doc_set_joint(app->doc, mixer, ps->drag_split, 2 * fabs(c - nd->at), why, sizeof why)
+            int rc = ps->drag_joint ? fe_layout_doc_set_joint(app->doc, mixer, ps->drag_split, 2 * fabs(c - nd->at),
+                                                              why, sizeof why)
                                     : fe_layout_doc_set_at(app->doc, mixer, ps->drag_split, c, why, sizeof why);
             report(app, rc, why);
         } else {
@@ -318,8 +325,10 @@ static void buttons(fe_app *app, const char *mixer, const fg_layout_tree *t) {
     if (fe_ui_button(ui, "Merge")) {
         const char *other = have ? sibling_leaf(t, ps->region) : NULL;
         if (!other) {
-            fe_app_status(app, 4, have ? "Region %s has no single region beside it to merge with." :
-                                         "Click a region on the face first, then merge it.", ps->region);
+            fe_app_status(app, 4,
+                          have ? "Region %s has no single region beside it to merge with."
+                               : "Click a region on the face first, then merge it.",
+                          ps->region);
         } else {
             char drop[FG_LAYOUT_NAME_MAX];
             snprintf(drop, sizeof drop, "%s", other);
@@ -349,7 +358,8 @@ static void emotions(fe_app *app, const char *mixer, const fg_layout_tree *t) {
         const char *region = t->region_names[r];
         fe_ui_row(ui, 2, w2, 0);
         fe_rect cell = fe_ui_next_cell(ui);
-        fe_draw_rect(ui, fe_rect_make(cell.x, cell.y + cell.h * 0.25f, cell.h * 0.5f, cell.h * 0.5f), region_colors[r % NCOLORS]);
+        fe_draw_rect(ui, fe_rect_make(cell.x, cell.y + cell.h * 0.25f, cell.h * 0.5f, cell.h * 0.5f),
+                     region_colors[r % NCOLORS]);
         fe_draw_text(ui, cell.x + cell.h * 0.7f, cell.y + (cell.h - fe_text_height(ui, fe_ui_font_px(ui))) / 2,
                      fe_ui_font_px(ui), region, fe_rgba(220, 222, 228, 255));
         const char *current = fe_layout_region_emotion(app->doc, mixer, region);

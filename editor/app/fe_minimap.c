@@ -19,9 +19,11 @@ fe_rect fe_minimap_rect(const fe_app *app) {
 /* The world box the minimap shows: every node and the visible area. */
 static fe_box world_bounds(const fe_app *app) {
     fe_vec2 a = fe_view_to_world(&app->view, (fe_vec2){app->view.screen.x, app->view.screen.y});
-    fe_vec2 b = fe_view_to_world(&app->view, (fe_vec2){app->view.screen.x + app->view.screen.w, app->view.screen.y + app->view.screen.h});
+    fe_vec2 b = fe_view_to_world(
+        &app->view, (fe_vec2){app->view.screen.x + app->view.screen.w, app->view.screen.y + app->view.screen.h});
     fe_box all = fe_box_from_corners(a, b);
-    for (size_t i = 0; i < fe_doc_node_count(app->doc); i++) all = fe_box_union(all, fe_node_box(app->doc, fe_doc_node_id(app->doc, i)));
+    for (size_t i = 0; i < fe_doc_node_count(app->doc); i++)
+        all = fe_box_union(all, fe_node_box(app->doc, fe_doc_node_id(app->doc, i)));
     return all;
 }
 
@@ -46,13 +48,15 @@ void fe_minimap_draw(fe_app *app) {
         const char *id = fe_doc_node_id(app->doc, i);
         fe_box b = fe_node_box(app->doc, id);
         fe_color c = fe_selection_has(app->selection, id) ? fe_rgba(255, 200, 80, 255)
-                     : fe_doc_node_missing(app->doc, id) ? fe_rgba(110, 110, 110, 255)
-                                                         : fe_rgba(90, 120, 180, 255);
-        fe_draw_rect(app->ui, fe_rect_make(ox + b.x * k, oy + b.y * k, b.w * k > 1 ? b.w * k : 1, b.h * k > 1 ? b.h * k : 1), c);
+                     : fe_doc_node_missing(app->doc, id)  ? fe_rgba(110, 110, 110, 255)
+                                                          : fe_rgba(90, 120, 180, 255);
+        fe_draw_rect(app->ui,
+                     fe_rect_make(ox + b.x * k, oy + b.y * k, b.w * k > 1 ? b.w * k : 1, b.h * k > 1 ? b.h * k : 1), c);
     }
     fe_vec2 a = fe_view_to_world(&app->view, (fe_vec2){app->view.screen.x, app->view.screen.y});
     float vw = app->view.screen.w / app->view.zoom, vh = app->view.screen.h / app->view.zoom;
-    fe_draw_rect_outline(app->ui, fe_rect_make(ox + a.x * k, oy + a.y * k, vw * k, vh * k), 1, fe_rgba(230, 230, 240, 255));
+    fe_draw_rect_outline(app->ui, fe_rect_make(ox + a.x * k, oy + a.y * k, vw * k, vh * k), 1,
+                         fe_rgba(230, 230, 240, 255));
 }
 
 static void centre_at(fe_app *app, float x, float y) {

@@ -24,8 +24,7 @@ static fe_vec2 port_pos(const fe_doc *doc, const char *id, size_t i, int output)
 fe_vec2 fe_node_input_pos(const fe_doc *doc, const char *id, size_t i) { return port_pos(doc, id, i, 0); }
 fe_vec2 fe_node_output_pos(const fe_doc *doc, const char *id, size_t i) { return port_pos(doc, id, i, 1); }
 
-int fe_node_port_at(const fe_doc *doc, const char *id, fe_vec2 p, float radius, int *is_output,
-                    size_t *index) {
+int fe_node_port_at(const fe_doc *doc, const char *id, fe_vec2 p, float radius, int *is_output, size_t *index) {
     const fe_port *ports;
     float best = radius * radius;
     int found = 0;
@@ -112,12 +111,10 @@ void fe_node_draw(fe_app *app, const char *id, int selected, const fe_node_statu
 
     fe_draw_rounded_rect(app->ui, r, radius, body);
     fe_draw_rounded_rect(app->ui, fe_rect_make(r.x, r.y, r.w, hh), radius, header);
-    if (failed)
-        fe_draw_rounded_rect_outline(app->ui, r, radius, 3 * z > 2 ? 3 * z : 2, fe_rgba(230, 40, 40, 255));
+    if (failed) fe_draw_rounded_rect_outline(app->ui, r, radius, 3 * z > 2 ? 3 * z : 2, fe_rgba(230, 40, 40, 255));
     else if (selected)
         fe_draw_rounded_rect_outline(app->ui, r, radius, 2 * z > 1.5f ? 2 * z : 1.5f, fe_rgba(255, 200, 80, 255));
-    else
-        fe_draw_rounded_rect_outline(app->ui, r, radius, 1, fe_rgba(20, 20, 24, 255));
+    else fe_draw_rounded_rect_outline(app->ui, r, radius, 1, fe_rgba(20, 20, 24, 255));
 
     int title_px = text_px(app, 14), small_px = text_px(app, 11);
     if (title_px) {
@@ -135,17 +132,20 @@ void fe_node_draw(fe_app *app, const char *id, int selected, const fe_node_statu
     /* Kept to the node's width (the error list has the whole message). */
     fe_draw_push_clip(app->ui, fe_rect_make(r.x, y, r.w, 3 * fe_text_height(app->ui, small_px) + 4 * z));
     const char *type = fe_doc_node_type_id(app->doc, id);
-    fe_draw_text(app->ui, r.x, y, small_px, missing ? missing : type ? type : "?",
+    fe_draw_text(app->ui, r.x, y, small_px,
+                 missing ? missing
+                 : type  ? type
+                         : "?",
                  missing ? fe_rgba(230, 170, 80, 255) : fe_rgba(140, 144, 152, 255));
     y += fe_text_height(app->ui, small_px);
     if (status) {
         status_text(status, line, sizeof line);
         if (line[0]) {
-            fe_draw_text(app->ui, r.x, y, small_px, line, failed ? fe_rgba(255, 90, 90, 255) : fe_rgba(120, 200, 140, 255));
+            fe_draw_text(app->ui, r.x, y, small_px, line,
+                         failed ? fe_rgba(255, 90, 90, 255) : fe_rgba(120, 200, 140, 255));
             y += fe_text_height(app->ui, small_px);
         }
-        if (status->message)
-            fe_draw_text(app->ui, r.x, y, small_px, status->message, fe_rgba(255, 110, 110, 255));
+        if (status->message) fe_draw_text(app->ui, r.x, y, small_px, status->message, fe_rgba(255, 110, 110, 255));
     }
     fe_draw_pop_clip(app->ui);
 }

@@ -11,8 +11,8 @@
 #include "fe_canvas_view.h"
 #include "fe_doc.h"
 
-#define FE_PORT_RADIUS 6.0f   /* world units                             */
-#define FE_GRID 20.0f         /* snap grid, world units                  */
+#define FE_PORT_RADIUS 6.0f /* world units                             */
+#define FE_GRID 20.0f       /* snap grid, world units                  */
 
 /* The node's box in world units (from fe_doc_node_pos/size; a collapsed
  * node is its header only).  A node without a position sits at (0, 0). */
@@ -22,8 +22,7 @@ fe_vec2 fe_node_input_pos(const fe_doc *doc, const char *id, size_t i);
 fe_vec2 fe_node_output_pos(const fe_doc *doc, const char *id, size_t i);
 /* The port of node id within `radius` world units of p: 1 and *is_output,
  * *index set; 0 when none. */
-int fe_node_port_at(const fe_doc *doc, const char *id, fe_vec2 p, float radius, int *is_output,
-                    size_t *index);
+int fe_node_port_at(const fe_doc *doc, const char *id, fe_vec2 p, float radius, int *is_output, size_t *index);
 
 /* The colour of a wire type (fg_type). */
 fe_color fe_port_color(int type);
@@ -32,7 +31,7 @@ fe_color fe_port_color(int type);
 typedef struct fe_node_status {
     enum { FE_SHOW_NONE, FE_SHOW_RAN, FE_SHOW_CACHED_MEMORY, FE_SHOW_CACHED_DISK, FE_SHOW_FAILED } state;
     double ms;
-    const char *message;  /* for FAILED (or a validation problem)        */
+    const char *message; /* for FAILED (or a validation problem)        */
 } fe_node_status;
 
 /* Draw node id with the app's view; selected draws a highlight. */

@@ -20,14 +20,14 @@ typedef struct entry {
 struct fe_palette {
     entry *all;
     size_t all_count;
-    size_t *match;        /* indices into all                          */
+    size_t *match; /* indices into all                          */
     size_t match_count;
     int open;
     char filter[128];
-    size_t chosen;        /* index into match                          */
+    size_t chosen; /* index into match                          */
     size_t scroll;
-    fe_vec2 world;        /* where the new node goes                   */
-    fe_vec2 at;           /* the palette's top-left, window pixels     */
+    fe_vec2 world; /* where the new node goes                   */
+    fe_vec2 at;    /* the palette's top-left, window pixels     */
     /* A wire waiting for the new node (node NULL: none). */
     char *wire_node, *wire_port;
     int wire_from_output, wire_type;
@@ -84,8 +84,7 @@ static int matches_filter(const fg_node_type *t, const char *filter, int names_o
         size_t n = strcspn(s, " ");
         if (!n) break;
         int in_name = contains(t->full_id, s, n) || contains(t->desc->name, s, n);
-        if (!in_name && (names_only || (!contains(t->desc->category, s, n) && !contains(t->desc->doc, s, n))))
-            return 0;
+        if (!in_name && (names_only || (!contains(t->desc->category, s, n) && !contains(t->desc->doc, s, n)))) return 0;
         s += n;
     }
     return 1;
@@ -167,7 +166,8 @@ static void connect_waiting_wire(fe_app *app, const char *id) {
     size_t n = p->wire_from_output ? fe_doc_inputs(app->doc, id, &ports) : fe_doc_outputs(app->doc, id, &ports);
     int best = -1;
     for (size_t i = 0; i < n; i++) {
-        int ok = p->wire_from_output ? port_takes(ports[i].type, p->wire_type) : port_takes(p->wire_type, ports[i].type);
+        int ok =
+            p->wire_from_output ? port_takes(ports[i].type, p->wire_type) : port_takes(p->wire_type, ports[i].type);
         if (!ok) continue;
         if (best < 0) best = (int)i;
         if (!p->wire_from_output || !fe_doc_input_source(app->doc, id, ports[i].id)) {
@@ -256,13 +256,14 @@ int fe_palette_event(fe_app *app, const SDL_Event *e) {
         case SDLK_DOWN: move_choice(p, 1); break;
         case SDLK_PAGEUP: move_choice(p, -ROWS_SHOWN); break;
         case SDLK_PAGEDOWN: move_choice(p, ROWS_SHOWN); break;
-        case SDLK_BACKSPACE: backspace(p->filter); refilter(p); break;
+        case SDLK_BACKSPACE:
+            backspace(p->filter);
+            refilter(p);
+            break;
         default: break;
         }
         return 1; /* no shortcut fires while typing a filter */
-    case SDL_MOUSEWHEEL:
-        move_choice(p, e->wheel.y > 0 ? -3 : 3);
-        return 1;
+    case SDL_MOUSEWHEEL: move_choice(p, e->wheel.y > 0 ? -3 : 3); return 1;
     case SDL_MOUSEBUTTONDOWN: {
         fe_rect r = palette_rect(app);
         float x = (float)e->button.x * app->scale, y = (float)e->button.y * app->scale;
@@ -301,18 +302,22 @@ void fe_palette_draw(fe_app *app) {
     float tx = field.x + 6 * s, ty = field.y + (field.h - fe_text_height(app->ui, px)) / 2;
     if (p->filter[0]) {
         float w = fe_draw_text(app->ui, tx, ty, px, p->filter, fe_rgba(240, 240, 245, 255));
-        fe_draw_rect(app->ui, fe_rect_make(tx + w + 1, ty, 2 * s, fe_text_height(app->ui, px)), fe_rgba(240, 240, 245, 255));
+        fe_draw_rect(app->ui, fe_rect_make(tx + w + 1, ty, 2 * s, fe_text_height(app->ui, px)),
+                     fe_rgba(240, 240, 245, 255));
     } else {
         fe_draw_text(app->ui, tx, ty, px, hint, fe_rgba(120, 124, 132, 255));
     }
     fe_draw_push_clip(app->ui, r);
     if (!p->match_count)
-        fe_draw_text(app->ui, r.x + 12 * s, r.y + head + 8 * s, px, "no node type matches", fe_rgba(200, 140, 120, 255));
+        fe_draw_text(app->ui, r.x + 12 * s, r.y + head + 8 * s, px, "no node type matches",
+                     fe_rgba(200, 140, 120, 255));
     for (size_t k = 0; k < ROWS_SHOWN && p->scroll + k < p->match_count; k++) {
         size_t i = p->scroll + k;
         const fg_node_type *t = p->all[p->match[i]].type;
         float y = r.y + head + (float)k * row_height(app);
-        if (i == p->chosen) fe_draw_rect(app->ui, fe_rect_make(r.x + 2 * s, y, r.w - 4 * s, row_height(app)), fe_rgba(60, 80, 130, 255));
+        if (i == p->chosen)
+            fe_draw_rect(app->ui, fe_rect_make(r.x + 2 * s, y, r.w - 4 * s, row_height(app)),
+                         fe_rgba(60, 80, 130, 255));
         fe_draw_text(app->ui, r.x + 12 * s, y + 2 * s, px, t->full_id, fe_rgba(240, 240, 245, 255));
         const char *doc = t->desc->doc ? t->desc->doc : t->desc->name;
         if (doc) {

@@ -109,9 +109,9 @@ static void number_widget(fe_app *app, const char *node, const fg_param_desc *p,
     cJSON_Delete(v);
     int is_int = p->type == FG_PARAM_INT;
     int ranged = p->min <= p->max && p->max - p->min <= 1e4;
-    unsigned f = ranged ? fe_ui_slider(app->ui, label, &value, p->min, p->max, is_int ? "%.0f" : "%.3g")
-                        : fe_ui_number(app->ui, label, &value, p->min, p->max, is_int ? 1 : 0.01,
-                                       is_int ? "%.0f" : "%.4g");
+    unsigned f =
+        ranged ? fe_ui_slider(app->ui, label, &value, p->min, p->max, is_int ? "%.0f" : "%.3g")
+               : fe_ui_number(app->ui, label, &value, p->min, p->max, is_int ? 1 : 0.01, is_int ? "%.0f" : "%.4g");
     tooltip_for(app->ui, p);
     if (f & FE_UI_BEGAN) {
         char step[128];
@@ -167,7 +167,8 @@ static void text_widget(fe_app *app, const char *node, size_t index, const fg_pa
     tooltip_for(app->ui, p);
     int is_path = p->type == FG_PARAM_PATH || p->type == FG_PARAM_OUTPUT;
     if (is_path && (f & (FE_UI_CHANGED | FE_UI_BEGAN))) {
-        ps->completion_count = fe_params_path_complete(fe_doc_dir(app->doc), buf, ps->completions, FE_PANEL_COMPLETIONS);
+        ps->completion_count =
+            fe_params_path_complete(fe_doc_dir(app->doc), buf, ps->completions, FE_PANEL_COMPLETIONS);
         ps->completion_param = (int)index;
     }
     if (f & (FE_UI_SUBMIT | FE_UI_ENDED)) {
@@ -183,8 +184,8 @@ static void text_widget(fe_app *app, const char *node, size_t index, const fg_pa
             if (fe_ui_button(app->ui, item)) {
                 snprintf(buf, FE_PANEL_TEXT_MAX, "%s", ps->completions[i]);
                 set_param_step(app, node, p, cJSON_CreateString(buf));
-                ps->completion_count = fe_params_path_complete(fe_doc_dir(app->doc), buf, ps->completions,
-                                                        FE_PANEL_COMPLETIONS);
+                ps->completion_count =
+                    fe_params_path_complete(fe_doc_dir(app->doc), buf, ps->completions, FE_PANEL_COMPLETIONS);
             }
         }
     }

@@ -26,27 +26,27 @@
 /* What the panels remember between frames (drawable pixels). */
 struct fe_panels {
     /* params */
-    char node[FE_ID_MAX];             /* the node the text buffers show   */
-    uint64_t text_revision;           /* doc revision they were filled at */
+    char node[FE_ID_MAX];   /* the node the text buffers show   */
+    uint64_t text_revision; /* doc revision they were filled at */
     char text[FE_PANEL_MAX_PARAMS][FE_PANEL_TEXT_MAX];
-    int slider_gesture;               /* a drag's undo step is open       */
+    int slider_gesture; /* a drag's undo step is open       */
     char completions[FE_PANEL_COMPLETIONS][256];
     size_t completion_count;
-    int completion_param;             /* the path field they are for, -1  */
+    int completion_param;                   /* the path field they are for, -1  */
     fe_rect param_box[FE_PANEL_MAX_PARAMS]; /* each param's widget        */
 
     /* curve */
-    char curve_node[FE_ID_MAX];       /* the node the key selection is of */
-    fe_rect plot;                     /* the last plot drawn              */
-    double plot_t1, plot_v1;          /* its axes: [0, t1] x [0, v1]      */
-    int drag_key, selected_key;       /* -1: none                         */
-    fe_rect kind_box, interp_box;     /* the dropdowns                    */
+    char curve_node[FE_ID_MAX];   /* the node the key selection is of */
+    fe_rect plot;                 /* the last plot drawn              */
+    double plot_t1, plot_v1;      /* its axes: [0, t1] x [0, v1]      */
+    int drag_key, selected_key;   /* -1: none                         */
+    fe_rect kind_box, interp_box; /* the dropdowns                    */
 
     /* layout */
-    char layout_node[FE_ID_MAX];      /* the mixer the drag is on         */
-    fe_rect face;                     /* the face square drawn            */
-    int drag_split, drag_joint;       /* split dragged (-1), its band edge */
-    char region[FG_LAYOUT_NAME_MAX];  /* the selected region              */
+    char layout_node[FE_ID_MAX];     /* the mixer the drag is on         */
+    fe_rect face;                    /* the face square drawn            */
+    int drag_split, drag_joint;      /* split dragged (-1), its band edge */
+    char region[FG_LAYOUT_NAME_MAX]; /* the selected region              */
     fe_rect preset_buttons[8];
     fe_rect split_x_button, split_y_button, merge_button;
     size_t emotion_count;
@@ -56,9 +56,9 @@ struct fe_panels {
      * or the size changes. */
     struct fg_raster *raster;
     struct fe_image *head_image;
-    const void *head_mesh;            /* the mesh it was drawn from       */
-    char *head_layout;                /* the layout text it was drawn for */
-    int head_side;                    /* its size in pixels               */
+    const void *head_mesh; /* the mesh it was drawn from       */
+    char *head_layout;     /* the layout text it was drawn for */
+    int head_side;         /* its size in pixels               */
 };
 
 void fe_params_panel(fe_app *app, fe_rect r);

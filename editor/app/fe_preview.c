@@ -15,10 +15,10 @@
 
 struct fe_preview {
     int max_w, max_h;
-    fe_eval_result *shown;     /* retained                                  */
-    double playhead;           /* seconds, while paused                     */
+    fe_eval_result *shown; /* retained                                  */
+    double playhead;       /* seconds, while paused                     */
     int playing, loop;
-    fg_audio_clock *clock;     /* while playing (or paused after playing)   */
+    fg_audio_clock *clock;       /* while playing (or paused after playing)   */
     const fg_audio *clock_audio; /* the samples the clock borrows           */
     fe_eval_result *clock_owner; /* retained: the result those samples are in */
     /* The picture: rendered when the frame, the result or the size change. */
@@ -346,8 +346,8 @@ static void transport(fe_preview *p, fe_ui *ui, fe_rect r, float s) {
     if (fe_ui_checkbox(ui, "Loop", &loop)) fe_preview_set_loop(p, loop);
     const fe_preview_data *d = data_of(p);
     const fg_motion *mo = d ? d->motion : NULL;
-    fe_ui_labelf(ui, "%ld/%zu  %.2f/%.2f s%s", fe_preview_frame(p), mo ? mo->frames : (size_t)0,
-                 fe_preview_playhead(p), duration_of(p), p->shown && p->shown->partial ? "  (first look)" : "");
+    fe_ui_labelf(ui, "%ld/%zu  %.2f/%.2f s%s", fe_preview_frame(p), mo ? mo->frames : (size_t)0, fe_preview_playhead(p),
+                 duration_of(p), p->shown && p->shown->partial ? "  (first look)" : "");
     fe_ui_panel_end(ui);
     (void)s;
 }

@@ -18,8 +18,7 @@ int main(int argc, char **argv) {
         fprintf(stderr, "facegraph-editor: %s\n", err);
         return 2;
     }
-    while (fe_app_frame(app)) {
-    }
+    while (fe_app_frame(app)) {}
     fe_app_free(app);
     return 0;
 }

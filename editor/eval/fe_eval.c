@@ -81,14 +81,14 @@ struct fe_eval {
     pthread_cond_t finished; /* a result or the outputs are ready */
     int has_job;
     job pending;
-    int busy;                /* the worker evaluates (interactive)   */
+    int busy; /* the worker evaluates (interactive)   */
     int quit;
     /* The last document submitted, for fe_eval_run_outputs. */
     char *last_text, *last_base;
     /* fe_eval_run_outputs: request and answer. */
     const char *outputs_dir;
     int outputs_requested, outputs_done, outputs_rc;
-    int exporting;           /* fe_eval_run_outputs' evaluation runs */
+    int exporting; /* fe_eval_run_outputs' evaluation runs */
     fg_diags outputs_diags;
     /* The newest finished result not yet polled (one reference). */
     fe_eval_result *newest;
@@ -262,9 +262,9 @@ static void take_report(fe_eval_result *r, const fg_run_report *rep) {
         nr->ms = nrep->ms;
         nr->state = nrep->status == FG_NODE_RAN      ? FE_NODE_RAN
                     : nrep->status == FG_NODE_FAILED ? FE_NODE_FAILED
-                    : nrep->status == FG_NODE_CACHED ? (nrep->cached_from == FG_CACHED_DISK ? FE_NODE_CACHED_DISK
-                                                                                             : FE_NODE_CACHED_MEMORY)
-                                                     : FE_NODE_PENDING;
+                    : nrep->status == FG_NODE_CACHED
+                        ? (nrep->cached_from == FG_CACHED_DISK ? FE_NODE_CACHED_DISK : FE_NODE_CACHED_MEMORY)
+                        : FE_NODE_PENDING;
     }
 }
 
@@ -290,7 +290,8 @@ static fg_buffer *copy_motion(const fg_motion *m) {
     }
     if (c->shapes && nshapes) memcpy(c->shapes, m->shapes, nshapes * sizeof *c->shapes);
     if (c->weights && nweights) memcpy(c->weights, m->weights, nweights * sizeof *c->weights);
-    if (c->shape_region && m->shape_count) memcpy(c->shape_region, m->shape_region, m->shape_count * sizeof *c->shape_region);
+    if (c->shape_region && m->shape_count)
+        memcpy(c->shape_region, m->shape_region, m->shape_count * sizeof *c->shape_region);
     return &c->header;
 }
 

@@ -36,31 +36,31 @@ typedef struct fe_eval fe_eval;
 
 /* Per node, as the last evaluation left it. */
 typedef enum fe_node_state {
-    FE_NODE_PENDING = 0,       /* not reached (cancelled, or after a failure) */
+    FE_NODE_PENDING = 0, /* not reached (cancelled, or after a failure) */
     FE_NODE_RAN = 1,
     FE_NODE_CACHED_MEMORY = 2, /* reused from an earlier evaluation          */
     FE_NODE_CACHED_DISK = 3,   /* loaded from the disk cache                 */
     FE_NODE_FAILED = 4,
-    FE_NODE_SKIPPED = 5        /* left out of interactive evaluation         */
+    FE_NODE_SKIPPED = 5 /* left out of interactive evaluation         */
 } fe_node_state;
 
 typedef struct fe_node_result {
     char *id;
-    char *type;          /* "fg.viseme.spline/1"                              */
-    int state;           /* fe_node_state                                     */
+    char *type; /* "fg.viseme.spline/1"                              */
+    int state;  /* fe_node_state                                     */
     double ms;
-    char *error;         /* a failed node's message (or a plan diagnostic), or NULL */
-    char *error_path;    /* its JSON path ("nodes.lips.params.x"), or NULL   */
+    char *error;      /* a failed node's message (or a plan diagnostic), or NULL */
+    char *error_path; /* its JSON path ("nodes.lips.params.x"), or NULL   */
 } fe_node_result;
 
 /* One region's intensity over time: the `curve` output of an
  * intensity-curve node feeding the mixer's input of that name. */
 typedef struct fe_region_track {
-    char *region;        /* the mixer input / region name                     */
-    char *node;          /* the intensity-curve node                          */
+    char *region; /* the mixer input / region name                     */
+    char *node;   /* the intensity-curve node                          */
     double fps;
     size_t frames;
-    float *values;       /* frames values                                     */
+    float *values; /* frames values                                     */
 } fe_region_track;
 
 /* What the preview draws, copied out of the runtime and owned by the
@@ -68,36 +68,36 @@ typedef struct fe_region_track {
  * read-only).  Any pointer may be NULL when the graph does not have it
  * (or it failed). */
 typedef struct fe_preview_data {
-    fg_mesh *mesh;           /* the head (fg_buffer_free'd with the result)   */
-    fg_motion *motion;       /* the deformed motion (vertex space)            */
-    char *motion_node;       /* the deformer it came from                     */
+    fg_mesh *mesh;     /* the head (fg_buffer_free'd with the result)   */
+    fg_motion *motion; /* the deformed motion (vertex space)            */
+    char *motion_node; /* the deformer it came from                     */
     fg_audio *audio;
-    fg_track *pose;          /* head pose track (fg.life.head/1 pose), or NULL */
-    fg_phonemes *phonemes;   /* phonemes with word indices                    */
+    fg_track *pose;        /* head pose track (fg.life.head/1 pose), or NULL */
+    fg_phonemes *phonemes; /* phonemes with word indices                    */
     fe_region_track *regions;
     size_t region_count;
-    fg_field *weights;       /* the mixer's per-vertex region weights         */
-    double duration;         /* seconds (phonemes, else audio, else motion)   */
-    double fps;              /* of the motion, 0 without one                  */
+    fg_field *weights; /* the mixer's per-vertex region weights         */
+    double duration;   /* seconds (phonemes, else audio, else motion)   */
+    double fps;        /* of the motion, 0 without one                  */
 } fe_preview_data;
 
 typedef struct fe_eval_result {
-    uint64_t revision;       /* the submission's revision                     */
-    double playhead;         /* the playhead it was submitted with            */
-    int ok;                  /* 1: every node ran or came from a cache        */
-    int cancelled;           /* 1: a newer submission stopped it (not returned by poll) */
+    uint64_t revision; /* the submission's revision                     */
+    double playhead;   /* the playhead it was submitted with            */
+    int ok;            /* 1: every node ran or came from a cache        */
+    int cancelled;     /* 1: a newer submission stopped it (not returned by poll) */
     /* 1: the first look — the preview's data at 25 fps, handed out before
      * the whole clip at the graph's rate (which follows with the same
      * revision); node states and diagnostics come with that one. */
     int partial;
-    fe_node_result *nodes;   /* in document order                             */
+    fe_node_result *nodes; /* in document order                             */
     size_t node_count;
-    fg_diags diags;          /* everything said: load, plan (located), runtime */
+    fg_diags diags; /* everything said: load, plan (located), runtime */
     fe_preview_data preview;
-    double ms;               /* submit → result ready                         */
-    double first_frame_ms;   /* submit → the playhead frame was drawable (the
+    double ms;             /* submit → result ready                         */
+    double first_frame_ms; /* submit → the playhead frame was drawable (the
                                 first look's result, else this one)          */
-    int refs_;               /* private                                       */
+    int refs_;             /* private                                       */
 } fe_eval_result;
 
 typedef struct fe_eval_opts {
@@ -119,8 +119,7 @@ void fe_eval_free(fe_eval *ev);
  * it are resolved, NULL: the working dir) for interactive evaluation.
  * Cancels the evaluation in progress; a still pending submission is
  * replaced.  Returns 0, or -1 on OOM. */
-int fe_eval_submit(fe_eval *ev, const char *doc_text, const char *base_dir, uint64_t revision,
-                   double playhead_seconds);
+int fe_eval_submit(fe_eval *ev, const char *doc_text, const char *base_dir, uint64_t revision, double playhead_seconds);
 
 /* The newest finished result not yet returned, or NULL (never blocks).
  * The caller owns one reference: fe_eval_result_release it. */

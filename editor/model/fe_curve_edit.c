@@ -20,14 +20,19 @@ static const fe_curve_gen_param ease_params[] = {
     {"duration", 1, 0, 1e6, "s"},
 };
 static const fe_curve_gen_param pulse_params[] = {
-    {"low", 0, 0, FG_CURVE_MAX_INTENSITY, NULL},  {"high", 1, 0, FG_CURVE_MAX_INTENSITY, NULL},
-    {"period", 2, 1e-3, 1e6, "s"},                {"duty", 0.5, 0, 1, NULL},
+    {"low", 0, 0, FG_CURVE_MAX_INTENSITY, NULL},
+    {"high", 1, 0, FG_CURVE_MAX_INTENSITY, NULL},
+    {"period", 2, 1e-3, 1e6, "s"},
+    {"duty", 0.5, 0, 1, NULL},
     {"ramp", 0.2, 0, 1e6, "s"},
 };
 static const fe_curve_gen_param walk_params[] = {
-    {"seed", 1, 0, 2147483647.0, NULL},           {"mean", 0.6, 0, FG_CURVE_MAX_INTENSITY, NULL},
-    {"sigma", 0.25, 0, FG_CURVE_MAX_INTENSITY, NULL}, {"step", 0.5, 0.01, 1e6, "s"},
-    {"min", 0, 0, FG_CURVE_MAX_INTENSITY, NULL},  {"max", 1, 0, FG_CURVE_MAX_INTENSITY, NULL},
+    {"seed", 1, 0, 2147483647.0, NULL},
+    {"mean", 0.6, 0, FG_CURVE_MAX_INTENSITY, NULL},
+    {"sigma", 0.25, 0, FG_CURVE_MAX_INTENSITY, NULL},
+    {"step", 0.5, 0.01, 1e6, "s"},
+    {"min", 0, 0, FG_CURVE_MAX_INTENSITY, NULL},
+    {"max", 1, 0, FG_CURVE_MAX_INTENSITY, NULL},
     {"tau", 1.5, 0.01, 1e6, "s"},
 };
 
@@ -303,9 +308,7 @@ static void summarize(const fg_curve *c, curve_summary *s) {
         s->lo = s->v0 = fmin(p[0], p[1]), s->hi = s->v1 = fmax(p[0], p[1]);
         s->mean = p[0] + (p[1] - p[0]) * p[3], s->t1 = p[2];
         break;
-    case FG_CURVE_RANDOM_WALK:
-        s->mean = s->v0 = s->v1 = p[0], s->lo = p[3], s->hi = p[4], s->t1 = p[2];
-        break;
+    case FG_CURVE_RANDOM_WALK: s->mean = s->v0 = s->v1 = p[0], s->lo = p[3], s->hi = p[4], s->t1 = p[2]; break;
     }
 }
 
@@ -429,8 +432,7 @@ done:
     return out;
 }
 
-cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, double value, char *why,
-                                    size_t why_size) {
+cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, double value, char *why, size_t why_size) {
     fg_curve c;
     if (parse_curve(curve, &c, why, why_size)) return NULL;
     fg_curve_free(&c);
@@ -441,7 +443,8 @@ cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, doubl
     cJSON *out;
     if (cJSON_IsNumber(curve)) { /* a bare number is a constant */
         out = cJSON_CreateObject();
-        if (out && (!cJSON_AddStringToObject(out, "generator", "constant") || !add_num(out, "value", curve->valuedouble))) {
+        if (out &&
+            (!cJSON_AddStringToObject(out, "generator", "constant") || !add_num(out, "value", curve->valuedouble))) {
             cJSON_Delete(out);
             out = NULL;
         }
@@ -470,7 +473,8 @@ cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, doubl
         /* Keep min <= mean <= max by moving the others, never the one set. */
         double lo = cJSON_IsNumber(cJSON_GetObjectItem(out, "min")) ? cJSON_GetObjectItem(out, "min")->valuedouble : 0;
         double hi = cJSON_IsNumber(cJSON_GetObjectItem(out, "max")) ? cJSON_GetObjectItem(out, "max")->valuedouble : 1;
-        double mean = cJSON_IsNumber(cJSON_GetObjectItem(out, "mean")) ? cJSON_GetObjectItem(out, "mean")->valuedouble : 0.6;
+        double mean =
+            cJSON_IsNumber(cJSON_GetObjectItem(out, "mean")) ? cJSON_GetObjectItem(out, "mean")->valuedouble : 0.6;
         if (strcmp(param, "min") == 0 && hi < lo) hi = lo;
         if (strcmp(param, "max") == 0 && lo > hi) lo = hi;
         if (strcmp(param, "mean") == 0) {
@@ -481,9 +485,7 @@ cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, doubl
         }
         const char *names[3] = {"min", "max", "mean"};
         double vals[3] = {lo, hi, mean};
-        for (int i = 0; i < 3; i++) {
-            set_num(out, names[i], vals[i]);
-        }
+        for (int i = 0; i < 3; i++) { set_num(out, names[i], vals[i]); }
     }
     return checked(out, why, why_size);
 }
@@ -549,22 +551,21 @@ int fe_curve_doc_set(fe_doc *doc, const char *node, cJSON *new_value, char *why,
 }
 
 /* Read the node's curve, apply an edit, write it back. */
-#define DOC_EDIT(call)                                                                             \
-    do {                                                                                           \
-        cJSON *cur = fe_curve_doc_get(doc, node, why, why_size);                                   \
-        if (!cur) return -1;                                                                       \
-        const cJSON *curve = cur;                                                                  \
-        cJSON *next = (call);                                                                      \
-        cJSON_Delete(cur);                                                                         \
-        return fe_curve_doc_set(doc, node, next, why, why_size);                                   \
+#define DOC_EDIT(call)                                           \
+    do {                                                         \
+        cJSON *cur = fe_curve_doc_get(doc, node, why, why_size); \
+        if (!cur) return -1;                                     \
+        const cJSON *curve = cur;                                \
+        cJSON *next = (call);                                    \
+        cJSON_Delete(cur);                                       \
+        return fe_curve_doc_set(doc, node, next, why, why_size); \
     } while (0)
 
 int fe_curve_doc_add_key(fe_doc *doc, const char *node, double t, double v, size_t *index_out, char *why,
                          size_t why_size) {
     DOC_EDIT(fe_curve_add_key(curve, t, v, index_out, why, why_size));
 }
-int fe_curve_doc_move_key(fe_doc *doc, const char *node, size_t i, double t, double v, char *why,
-                          size_t why_size) {
+int fe_curve_doc_move_key(fe_doc *doc, const char *node, size_t i, double t, double v, char *why, size_t why_size) {
     DOC_EDIT(fe_curve_move_key(curve, i, t, v, why, why_size));
 }
 int fe_curve_doc_remove_key(fe_doc *doc, const char *node, size_t i, char *why, size_t why_size) {
@@ -579,7 +580,7 @@ int fe_curve_doc_to_generator(fe_doc *doc, const char *node, const char *gen, ch
 int fe_curve_doc_to_keys(fe_doc *doc, const char *node, double duration, char *why, size_t why_size) {
     DOC_EDIT(fe_curve_to_keys(curve, duration, why, why_size));
 }
-int fe_curve_doc_set_generator_param(fe_doc *doc, const char *node, const char *param, double value,
-                                     char *why, size_t why_size) {
+int fe_curve_doc_set_generator_param(fe_doc *doc, const char *node, const char *param, double value, char *why,
+                                     size_t why_size) {
     DOC_EDIT(fe_curve_set_generator_param(curve, param, value, why, why_size));
 }

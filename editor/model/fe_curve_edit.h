@@ -29,9 +29,9 @@ typedef struct fe_doc fe_doc;
 /* The generators and their params, for widgets: NULL-terminated. */
 extern const char *const fe_curve_generators[];
 typedef struct fe_curve_gen_param {
-    const char *name;   /* JSON key, e.g. "from"                           */
+    const char *name; /* JSON key, e.g. "from"                           */
     double def, min, max;
-    const char *unit;   /* "s" or NULL                                     */
+    const char *unit; /* "s" or NULL                                     */
 } fe_curve_gen_param;
 /* The params of generator `gen` (count in *n), or NULL for an unknown one. */
 const fe_curve_gen_param *fe_curve_generator_params(const char *gen, size_t *n);
@@ -45,8 +45,7 @@ int fe_curve_key(const cJSON *curve, size_t i, double *t, double *v);
 
 /* Add a key at (t, v); *index_out gets its index.  A key within
  * FE_CURVE_MIN_GAP of an existing one is refused. */
-cJSON *fe_curve_add_key(const cJSON *curve, double t, double v, size_t *index_out, char *why,
-                        size_t why_size);
+cJSON *fe_curve_add_key(const cJSON *curve, double t, double v, size_t *index_out, char *why, size_t why_size);
 /* Move key i to (t, v), kept strictly between its neighbours. */
 cJSON *fe_curve_move_key(const cJSON *curve, size_t i, double t, double v, char *why, size_t why_size);
 /* Remove key i (refused for the last key). */
@@ -63,8 +62,7 @@ cJSON *fe_curve_to_generator(const cJSON *curve, const char *gen, char *why, siz
 cJSON *fe_curve_to_keys(const cJSON *curve, double duration, char *why, size_t why_size);
 /* Set a generator's param (clamped to its range; random walk keeps
  * min <= mean <= max). */
-cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, double value, char *why,
-                                    size_t why_size);
+cJSON *fe_curve_set_generator_param(const cJSON *curve, const char *param, double value, char *why, size_t why_size);
 
 /* Sample the curve at n points evenly over [0, duration] (n >= 2: the
  * first at 0, the last at duration) into out[n], as the node evaluates it.
@@ -82,13 +80,12 @@ int fe_curve_doc_set(fe_doc *doc, const char *node, cJSON *new_value, char *why,
 
 int fe_curve_doc_add_key(fe_doc *doc, const char *node, double t, double v, size_t *index_out, char *why,
                          size_t why_size);
-int fe_curve_doc_move_key(fe_doc *doc, const char *node, size_t i, double t, double v, char *why,
-                          size_t why_size);
+int fe_curve_doc_move_key(fe_doc *doc, const char *node, size_t i, double t, double v, char *why, size_t why_size);
 int fe_curve_doc_remove_key(fe_doc *doc, const char *node, size_t i, char *why, size_t why_size);
 int fe_curve_doc_set_interp(fe_doc *doc, const char *node, const char *interp, char *why, size_t why_size);
 int fe_curve_doc_to_generator(fe_doc *doc, const char *node, const char *gen, char *why, size_t why_size);
 int fe_curve_doc_to_keys(fe_doc *doc, const char *node, double duration, char *why, size_t why_size);
-int fe_curve_doc_set_generator_param(fe_doc *doc, const char *node, const char *param, double value,
-                                     char *why, size_t why_size);
+int fe_curve_doc_set_generator_param(fe_doc *doc, const char *node, const char *param, double value, char *why,
+                                     size_t why_size);
 
 #endif

@@ -64,7 +64,8 @@ int fe_doc_check_graph(const fg_graph *g, fg_diags *d) {
         fg_graph_diag(g, d, "", 0, "missing \"nodes\": {...}");
     } else if (!cJSON_IsObject(nodes)) {
         char *got = fg_graph_got(g, "nodes", nodes);
-        fg_graph_diag(g, d, "nodes", 0, "expected an object of nodes {\"id\": {\"type\": ...}}, got %s", got ? got : "?");
+        fg_graph_diag(g, d, "nodes", 0, "expected an object of nodes {\"id\": {\"type\": ...}}, got %s",
+                      got ? got : "?");
         free(got);
     } else {
         const cJSON *n;
@@ -246,9 +247,7 @@ void fe_doc_touch(fe_doc *doc, int graph_changed) {
 
 /* ---- JSON access --------------------------------------------------- */
 
-cJSON *fe_doc_nodes_json(const fe_doc *doc) {
-    return cJSON_GetObjectItemCaseSensitive(fg_graph_json(doc->g), "nodes");
-}
+cJSON *fe_doc_nodes_json(const fe_doc *doc) { return cJSON_GetObjectItemCaseSensitive(fg_graph_json(doc->g), "nodes"); }
 
 cJSON *fe_doc_node_json(const fe_doc *doc, const char *id) {
     cJSON *nodes = fe_doc_nodes_json(doc);

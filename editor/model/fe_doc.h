@@ -35,8 +35,8 @@ struct fe_selection;
 #define FE_NODE_WIDTH 200.0
 #define FE_NODE_HEADER 28.0
 #define FE_NODE_ROW 22.0
-#define FE_NODE_GAP_X 80.0  /* between layers of the auto layout        */
-#define FE_NODE_GAP_Y 30.0  /* between nodes of one layer               */
+#define FE_NODE_GAP_X 80.0 /* between layers of the auto layout        */
+#define FE_NODE_GAP_Y 30.0 /* between nodes of one layer               */
 
 /* ---- life -------------------------------------------------------- */
 
@@ -61,7 +61,7 @@ int fe_doc_set_text(fe_doc *doc, const char *text, fg_diags *d);
  * untitled doc then fails).  On success the doc takes that path, is no
  * longer modified, and its recovery file is removed. */
 int fe_doc_save(fe_doc *doc, const char *path, fg_diags *d);
-const char *fe_doc_path(const fe_doc *doc);   /* NULL when untitled     */
+const char *fe_doc_path(const fe_doc *doc); /* NULL when untitled     */
 /* Folder relative PATH params resolve against (absolute). */
 const char *fe_doc_dir(const fe_doc *doc);
 /* 1 when the text differs from the one last opened or saved (so undoing
@@ -94,9 +94,9 @@ const char *fe_doc_node_missing(const fe_doc *doc, const char *id);
 
 typedef struct fe_port {
     const char *id;
-    int type;            /* fg_type; FG_TYPE_ANY on a placeholder       */
-    int optional;        /* inputs only                                 */
-    const char *doc;     /* may be NULL                                 */
+    int type;        /* fg_type; FG_TYPE_ANY on a placeholder       */
+    int optional;    /* inputs only                                 */
+    const char *doc; /* may be NULL                                 */
 } fe_port;
 
 /* The node's current ports: from the descriptor, or from the type's
@@ -137,8 +137,8 @@ int fe_doc_remove_nodes(fe_doc *doc, const char *const *ids, size_t n);
 /* node.port <- src_node.src_port.  Refuses (why says why, e.g. "mesh
  * output cannot feed a motion input") unknown nodes or ports, incompatible
  * types, a node feeding itself or a cycle.  A used input is replaced. */
-int fe_doc_connect(fe_doc *doc, const char *node, const char *port, const char *src_node,
-                   const char *src_port, char *why, size_t why_size);
+int fe_doc_connect(fe_doc *doc, const char *node, const char *port, const char *src_node, const char *src_port,
+                   char *why, size_t why_size);
 /* -1 when the input has no wire. */
 int fe_doc_disconnect(fe_doc *doc, const char *node, const char *port);
 /* Set a param (value taken, also on failure).  value NULL removes the
@@ -157,8 +157,7 @@ char *fe_doc_copy(const fe_doc *doc, const char *const *ids, size_t n);
 /* Paste such text with its top-left node at (x, y): ids that clash are
  * renamed (and links among the pasted nodes follow), links to nodes not
  * pasted are dropped.  -1 with a diagnostic for text that is not a graph. */
-int fe_doc_paste(fe_doc *doc, const char *text, double x, double y, struct fe_selection *created,
-                 fg_diags *d);
+int fe_doc_paste(fe_doc *doc, const char *text, double x, double y, struct fe_selection *created, fg_diags *d);
 
 /* ---- "ui": positions, collapsed, view, frames --------------------- */
 
@@ -171,8 +170,8 @@ int fe_doc_set_collapsed(fe_doc *doc, const char *id, int collapsed);
 void fe_doc_node_size(const fe_doc *doc, const char *id, double *w, double *h);
 
 typedef struct fe_view {
-    double x, y;   /* canvas point at the window's top-left              */
-    double zoom;   /* 1 = one canvas unit per point                     */
+    double x, y; /* canvas point at the window's top-left              */
+    double zoom; /* 1 = one canvas unit per point                     */
 } fe_view;
 /* 0 and the saved view, or -1 (and {0, 0, 1}) when the file has none. */
 int fe_doc_view(const fe_doc *doc, fe_view *v);

@@ -78,8 +78,7 @@ static char *missing_reason(const fe_doc *doc, const char *type) {
     char *r;
     if (file && (!why || !strstr(why, file)))
         r = fg_strfmt("node type \"%s\" is not loaded: its plugin file %s is missing or does not load", type, file);
-    else
-        r = fg_strfmt("%s", why ? why : "not loaded");
+    else r = fg_strfmt("%s", why ? why : "not loaded");
     free(why);
     return r;
 }

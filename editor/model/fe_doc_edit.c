@@ -266,8 +266,8 @@ static const char *mapped(const strlist *from, const strlist *to, const char *id
  * they clash, moved by (dx, dy).  Links among them follow the renames;
  * links to other nodes are kept when keep_outside (and the node exists
  * here), else dropped. */
-static int insert_nodes(fe_doc *doc, const cJSON *nodes, const cJSON *ui_nodes, double dx, double dy,
-                        int keep_outside, fe_selection *created) {
+static int insert_nodes(fe_doc *doc, const cJSON *nodes, const cJSON *ui_nodes, double dx, double dy, int keep_outside,
+                        fe_selection *created) {
     strlist olds = {0}, news = {0};
     const cJSON *n;
     int rc = 0;
@@ -277,8 +277,7 @@ static int insert_nodes(fe_doc *doc, const cJSON *nodes, const cJSON *ui_nodes, 
         char id[FE_ID_MAX];
         if (strlen(n->string) < FE_ID_MAX && !fe_doc_has_node(doc, n->string) && !strlist_has(&news, n->string))
             snprintf(id, sizeof id, "%s", n->string);
-        else
-            fresh_id(doc, n->string, &news, id);
+        else fresh_id(doc, n->string, &news, id);
         if (strlist_push(&olds, n->string) || strlist_push(&news, id)) {
             rc = -1;
             goto done;
@@ -301,8 +300,9 @@ static int insert_nodes(fe_doc *doc, const cJSON *nodes, const cJSON *ui_nodes, 
             char *sn = NULL, *sp = NULL;
             if (fe_split_source(it->valuestring, &sn, &sp) == 0) {
                 const char *to = mapped(&olds, &news, sn);
-                char *link = to ? fg_strfmt("%s.%s", to, sp)
-                                : keep_outside && fe_doc_has_node(doc, sn) ? fg_strdup(it->valuestring) : NULL;
+                char *link = to                                         ? fg_strfmt("%s.%s", to, sp)
+                             : keep_outside && fe_doc_has_node(doc, sn) ? fg_strdup(it->valuestring)
+                                                                        : NULL;
                 if (link) fg_graph_connect(doc->g, id, it->string, link, NULL);
                 free(link);
             }
@@ -313,8 +313,8 @@ static int insert_nodes(fe_doc *doc, const cJSON *nodes, const cJSON *ui_nodes, 
         double x, y;
         if (pos_of(ui_nodes, olds.v[i], &x, &y) == 0) fe_doc_set_node_pos(doc, id, x + dx, y + dy);
         else fe_doc_set_node_pos(doc, id, dx + 40.0 * (double)i, dy + 40.0 * (double)i);
-        const cJSON *c = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(ui_nodes, olds.v[i]),
-                                                          "collapsed");
+        const cJSON *c =
+            cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(ui_nodes, olds.v[i]), "collapsed");
         if (cJSON_IsTrue(c)) fe_doc_set_collapsed(doc, id, 1);
         if (created) fe_selection_add(created, id);
     }

@@ -10,11 +10,11 @@
 #include "fg_default_ports.h"
 
 typedef struct fe_node_cache {
-    const char *id;               /* the key in "nodes" (owned by the JSON) */
-    const fg_node_type *type;     /* NULL: placeholder                      */
-    char *missing;                /* why the type is not loaded, or NULL    */
-    char *ports_error;            /* why ports() refused the params, or NULL */
-    fg_default_ports dp;          /* ports() result (type with ports())     */
+    const char *id;           /* the key in "nodes" (owned by the JSON) */
+    const fg_node_type *type; /* NULL: placeholder                      */
+    char *missing;            /* why the type is not loaded, or NULL    */
+    char *ports_error;        /* why ports() refused the params, or NULL */
+    fg_default_ports dp;      /* ports() result (type with ports())     */
     int have_dp;
     fe_port *in, *out;
     size_t n_in, n_out, cap_in, cap_out;
@@ -25,20 +25,20 @@ typedef struct fe_doc_cache_t {
     size_t node_count;
     fe_wire *wires;
     size_t wire_count;
-    char **strings;               /* split "node.port" halves and the like  */
+    char **strings; /* split "node.port" halves and the like  */
     size_t string_count, string_cap;
 } fe_doc_cache_t;
 
 struct fe_doc {
     const fg_registry *reg;
     fg_graph *g;
-    char *path;                   /* NULL: untitled                         */
-    char *saved_text;             /* text at the last open or save          */
+    char *path;       /* NULL: untitled                         */
+    char *saved_text; /* text at the last open or save          */
     uint64_t revision, graph_revision;
-    uint64_t mod_rev;             /* revision `modified` was computed at    */
+    uint64_t mod_rev; /* revision `modified` was computed at    */
     int modified;
     char *mod_text;
-    uint64_t cache_rev;           /* graph revision `cache` was built at    */
+    uint64_t cache_rev; /* graph revision `cache` was built at    */
     fe_doc_cache_t cache;
 };
 

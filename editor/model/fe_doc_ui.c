@@ -37,7 +37,8 @@ static int put(cJSON *obj, const char *key, cJSON *value) {
         cJSON_Delete(value);
         return -1;
     }
-    if (cJSON_GetObjectItemCaseSensitive(obj, key)) return cJSON_ReplaceItemInObjectCaseSensitive(obj, key, value) ? 0 : -1;
+    if (cJSON_GetObjectItemCaseSensitive(obj, key))
+        return cJSON_ReplaceItemInObjectCaseSensitive(obj, key, value) ? 0 : -1;
     return cJSON_AddItemToObject(obj, key, value) ? 0 : -1;
 }
 

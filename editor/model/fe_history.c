@@ -20,10 +20,10 @@ typedef struct stack {
 
 struct fe_history {
     size_t max_steps;
-    stack undo, redo;   /* the top is the end of each array */
+    stack undo, redo; /* the top is the end of each array */
     size_t bytes;
-    int depth;          /* nesting of begin/end                       */
-    char *begin_text;   /* the document at the outermost begin        */
+    int depth;        /* nesting of begin/end                       */
+    char *begin_text; /* the document at the outermost begin        */
     char *begin_label;
 };
 

@@ -114,8 +114,8 @@ static cJSON *tree_json(const fg_layout_tree *t, int n) {
     if (nd->kind == FG_LAYOUT_LEAF) return cJSON_CreateString(t->region_names[nd->region]);
     cJSON *o = cJSON_CreateObject(), *a = tree_json(t, nd->a), *b = tree_json(t, nd->b);
     if (!o || !a || !b || !cJSON_AddStringToObject(o, "split", nd->kind == FG_LAYOUT_SPLIT_Y ? "y" : "x") ||
-        !cJSON_AddNumberToObject(o, "at", round6(nd->at)) ||
-        !cJSON_AddNumberToObject(o, "joint", round6(nd->joint)) || !cJSON_AddItemToObject(o, "a", a)) {
+        !cJSON_AddNumberToObject(o, "at", round6(nd->at)) || !cJSON_AddNumberToObject(o, "joint", round6(nd->joint)) ||
+        !cJSON_AddItemToObject(o, "a", a)) {
         cJSON_Delete(o), cJSON_Delete(a), cJSON_Delete(b);
         return NULL;
     }
@@ -230,8 +230,7 @@ static void new_region_name(const fg_layout_tree *t, const char *region, int axi
 
 /* ---- edits ---------------------------------------------------------- */
 
-cJSON *fe_layout_split(const cJSON *layout, const char *region, int axis, char *new_name, char *why,
-                       size_t why_size) {
+cJSON *fe_layout_split(const cJSON *layout, const char *region, int axis, char *new_name, char *why, size_t why_size) {
     fg_layout_tree t;
     cJSON *root = begin_edit(layout, &t, why, why_size);
     if (!root) return NULL;
@@ -423,8 +422,7 @@ static int type_is(const fe_doc *doc, const char *node, const char *full_id) {
     return strcmp(t, full_id) == 0 || (strlen(t) == n && strncmp(t, full_id, n) == 0);
 }
 
-static const fg_param_desc *param_of_type(const fe_doc *doc, const char *node, int type, char *why,
-                                          size_t why_size) {
+static const fg_param_desc *param_of_type(const fe_doc *doc, const char *node, int type, char *why, size_t why_size) {
     if (!fe_doc_has_node(doc, node)) {
         say(why, why_size, "no node \"%s\"", node ? node : "");
         return NULL;
@@ -542,7 +540,8 @@ const char *fe_layout_region_emotion(const fe_doc *doc, const char *mixer, const
         /* The default, "\"happy\"", is one of the labels: return the label. */
         for (size_t k = 0; strcmp(p->id, "emotion") == 0 && p->enum_labels && p->enum_labels[k]; k++) {
             size_t n = strlen(p->enum_labels[k]);
-            if (p->default_json && strlen(p->default_json) == n + 2 && strncmp(p->default_json + 1, p->enum_labels[k], n) == 0)
+            if (p->default_json && strlen(p->default_json) == n + 2 &&
+                strncmp(p->default_json + 1, p->enum_labels[k], n) == 0)
                 return p->enum_labels[k];
         }
     }
@@ -596,7 +595,9 @@ static int next_seed(const fe_doc *doc) {
     int seed = 0;
     for (size_t i = 0; i < fe_doc_node_count(doc); i++) {
         const char *id = fe_doc_node_id(doc, i);
-        const cJSON *s = type_is(doc, id, SAMPLER_TYPE) ? cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(doc, id), "seed") : NULL;
+        const cJSON *s = type_is(doc, id, SAMPLER_TYPE)
+                             ? cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(doc, id), "seed")
+                             : NULL;
         if (cJSON_IsNumber(s) && s->valuedouble > seed && s->valuedouble < 2147483647.0) seed = (int)s->valuedouble;
     }
     return seed + 1;
@@ -702,8 +703,8 @@ static cJSON *params_copy(const fe_doc *doc, const char *node) {
     return p ? cJSON_Duplicate(p, 1) : NULL;
 }
 
-int fe_layout_doc_split(fe_doc *doc, const char *mixer, const char *region, int axis, char *new_name,
-                        char *why, size_t why_size) {
+int fe_layout_doc_split(fe_doc *doc, const char *mixer, const char *region, int axis, char *new_name, char *why,
+                        size_t why_size) {
     cJSON *cur = fe_layout_doc_get(doc, mixer, why, why_size);
     if (!cur) return -1;
     char name[FG_LAYOUT_NAME_MAX];
@@ -758,8 +759,7 @@ int fe_layout_doc_merge(fe_doc *doc, const char *mixer, const char *keep, const 
     return txn_end(&x, rc);
 }
 
-static int doc_set_number(fe_doc *doc, const char *mixer, int split, double v, int joint, char *why,
-                          size_t why_size) {
+static int doc_set_number(fe_doc *doc, const char *mixer, int split, double v, int joint, char *why, size_t why_size) {
     cJSON *cur = fe_layout_doc_get(doc, mixer, why, why_size);
     if (!cur) return -1;
     cJSON *next = joint ? fe_layout_set_joint(cur, split, v, NULL, why, why_size)
@@ -773,13 +773,11 @@ int fe_layout_doc_set_at(fe_doc *doc, const char *mixer, int split, double at, c
     return doc_set_number(doc, mixer, split, at, 0, why, why_size);
 }
 
-int fe_layout_doc_set_joint(fe_doc *doc, const char *mixer, int split, double joint, char *why,
-                            size_t why_size) {
+int fe_layout_doc_set_joint(fe_doc *doc, const char *mixer, int split, double joint, char *why, size_t why_size) {
     return doc_set_number(doc, mixer, split, joint, 1, why, why_size);
 }
 
-int fe_layout_doc_rename(fe_doc *doc, const char *mixer, const char *from, const char *to, char *why,
-                         size_t why_size) {
+int fe_layout_doc_rename(fe_doc *doc, const char *mixer, const char *from, const char *to, char *why, size_t why_size) {
     cJSON *cur = fe_layout_doc_get(doc, mixer, why, why_size);
     if (!cur) return -1;
     cJSON *next = fe_layout_rename(cur, from, to, why, why_size);

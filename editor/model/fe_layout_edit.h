@@ -58,20 +58,17 @@ cJSON *fe_layout_preset(const char *name, char *why, size_t why_size);
  * core, joint FG_LAYOUT_DEFAULT_JOINT or narrower to fit.  The region keeps
  * its name on the low side (a); the high side (b) gets a new unique name,
  * written to new_name[FG_LAYOUT_NAME_MAX] if given. */
-cJSON *fe_layout_split(const cJSON *layout, const char *region, int axis, char *new_name, char *why,
-                       size_t why_size);
+cJSON *fe_layout_split(const cJSON *layout, const char *region, int axis, char *new_name, char *why, size_t why_size);
 /* Merge two sibling leaves into one region named `keep` (the other name
  * goes).  Refused when they are not the two sides of one split, or when
  * only one region would be left. */
 cJSON *fe_layout_merge(const cJSON *layout, const char *keep, const char *drop, char *why, size_t why_size);
 /* Move split `split`'s `at` (clamped to fe_layout_limits); *at_out gets the
  * value set if given. */
-cJSON *fe_layout_set_at(const cJSON *layout, int split, double at, double *at_out, char *why,
-                        size_t why_size);
+cJSON *fe_layout_set_at(const cJSON *layout, int split, double at, double *at_out, char *why, size_t why_size);
 /* Set split `split`'s joint width (clamped to [FE_LAYOUT_MIN_JOINT, the
  * widest valid]). */
-cJSON *fe_layout_set_joint(const cJSON *layout, int split, double joint, double *joint_out, char *why,
-                           size_t why_size);
+cJSON *fe_layout_set_joint(const cJSON *layout, int split, double joint, double *joint_out, char *why, size_t why_size);
 /* Rename a region (a valid, unused region name). */
 cJSON *fe_layout_rename(const cJSON *layout, const char *from, const char *to, char *why, size_t why_size);
 
@@ -80,15 +77,12 @@ cJSON *fe_layout_rename(const cJSON *layout, const char *from, const char *to, c
 /* The mixer's layout value (its param or the default), caller-owned. */
 cJSON *fe_layout_doc_get(const fe_doc *doc, const char *mixer, char *why, size_t why_size);
 int fe_layout_doc_apply_preset(fe_doc *doc, const char *mixer, const char *preset, char *why, size_t why_size);
-int fe_layout_doc_split(fe_doc *doc, const char *mixer, const char *region, int axis, char *new_name,
-                        char *why, size_t why_size);
-int fe_layout_doc_merge(fe_doc *doc, const char *mixer, const char *keep, const char *drop, char *why,
+int fe_layout_doc_split(fe_doc *doc, const char *mixer, const char *region, int axis, char *new_name, char *why,
                         size_t why_size);
+int fe_layout_doc_merge(fe_doc *doc, const char *mixer, const char *keep, const char *drop, char *why, size_t why_size);
 int fe_layout_doc_set_at(fe_doc *doc, const char *mixer, int split, double at, char *why, size_t why_size);
-int fe_layout_doc_set_joint(fe_doc *doc, const char *mixer, int split, double joint, char *why,
-                            size_t why_size);
-int fe_layout_doc_rename(fe_doc *doc, const char *mixer, const char *from, const char *to, char *why,
-                         size_t why_size);
+int fe_layout_doc_set_joint(fe_doc *doc, const char *mixer, int split, double joint, char *why, size_t why_size);
+int fe_layout_doc_rename(fe_doc *doc, const char *mixer, const char *from, const char *to, char *why, size_t why_size);
 
 /* Feed region `region` of the mixer with `emotion` (an enum label of
  * fg.expression.sampler/1): when its input comes from an

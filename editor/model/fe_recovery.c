@@ -115,7 +115,8 @@ int fe_recovery_write(const fe_doc *doc, fg_diags *d) {
     char *path = fe_recovery_path(fe_doc_path(doc));
     int rc = -1;
     if (!path) fg_diags_add(d, "recovery", 0, 0, NULL, "out of memory");
-    else if (make_parent_dirs(path)) fg_diags_add(d, path, 0, 0, NULL, "cannot make the folder of the recovery file: %s", strerror(errno));
+    else if (make_parent_dirs(path))
+        fg_diags_add(d, path, 0, 0, NULL, "cannot make the folder of the recovery file: %s", strerror(errno));
     else rc = fg_graph_save(fe_doc_graph(doc), path, d); /* atomic: temp file, fsync, rename */
     free(path);
     return rc;
@@ -134,8 +135,8 @@ struct fe_recovery {
     double last_write;
     int wrote_once;
     uint64_t written_rev;
-    int have_file;        /* we wrote a recovery file for written_path  */
-    char *written_path;   /* the graph path it belongs to (NULL: untitled) */
+    int have_file;      /* we wrote a recovery file for written_path  */
+    char *written_path; /* the graph path it belongs to (NULL: untitled) */
     int error_reported;
 };
 

@@ -5,7 +5,7 @@
 #include <string.h>
 
 struct fe_selection {
-    char **ids;   /* in the order added; the last is the active one */
+    char **ids; /* in the order added; the last is the active one */
     size_t count, cap;
 };
 

@@ -23,20 +23,17 @@ typedef struct fe_color {
     uint8_t r, g, b, a;
 } fe_color;
 
-static inline fe_rect fe_rect_make(float x, float y, float w, float h)
-{
+static inline fe_rect fe_rect_make(float x, float y, float w, float h) {
     fe_rect r = {x, y, w, h};
     return r;
 }
 
-static inline fe_color fe_rgba(uint8_t r, uint8_t g, uint8_t b, uint8_t a)
-{
+static inline fe_color fe_rgba(uint8_t r, uint8_t g, uint8_t b, uint8_t a) {
     fe_color c = {r, g, b, a};
     return c;
 }
 
-static inline bool fe_rect_contains(fe_rect r, float x, float y)
-{
+static inline bool fe_rect_contains(fe_rect r, float x, float y) {
     return x >= r.x && y >= r.y && x < r.x + r.w && y < r.y + r.h;
 }
 
@@ -55,20 +52,16 @@ bool fe_draw_antialias(const fe_ui *ui);
 void fe_draw_rect(fe_ui *ui, fe_rect r, fe_color c);
 void fe_draw_rect_outline(fe_ui *ui, fe_rect r, float thickness, fe_color c);
 void fe_draw_rounded_rect(fe_ui *ui, fe_rect r, float radius, fe_color c);
-void fe_draw_rounded_rect_outline(fe_ui *ui, fe_rect r, float radius, float thickness,
-                                  fe_color c);
-void fe_draw_line(fe_ui *ui, float x0, float y0, float x1, float y1, float thickness,
-                  fe_color c);
+void fe_draw_rounded_rect_outline(fe_ui *ui, fe_rect r, float radius, float thickness, fe_color c);
+void fe_draw_line(fe_ui *ui, float x0, float y0, float x1, float y1, float thickness, fe_color c);
 /* A polyline through n points (x, y pairs), joined with no gaps. */
 void fe_draw_polyline(fe_ui *ui, const float *xy, int n, float thickness, fe_color c);
 /* A cubic Bézier from p0 to p3 with control points p1, p2 (a wire). */
-void fe_draw_bezier(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2,
-                    float x3, float y3, float thickness, fe_color c);
+void fe_draw_bezier(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2, float x3, float y3,
+                    float thickness, fe_color c);
 void fe_draw_circle(fe_ui *ui, float cx, float cy, float radius, fe_color c);
-void fe_draw_circle_outline(fe_ui *ui, float cx, float cy, float radius, float thickness,
-                            fe_color c);
-void fe_draw_triangle(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2,
-                      fe_color c);
+void fe_draw_circle_outline(fe_ui *ui, float cx, float cy, float radius, float thickness, fe_color c);
+void fe_draw_triangle(fe_ui *ui, float x0, float y0, float x1, float y1, float x2, float y2, fe_color c);
 
 /* The shadow of a (rounded) rect r cast by (dx, dy) >= 0 pixels: only the
  * part r does not cover is drawn, since large translucent fills are the
@@ -80,11 +73,9 @@ void fe_draw_drop_shadow(fe_ui *ui, fe_rect r, float radius, float dx, float dy,
 /* Draws text with its top-left at (x, y); returns the advance width. */
 float fe_draw_text(fe_ui *ui, float x, float y, int px_size, const char *text, fe_color c);
 /* The same for the first len bytes of text. */
-float fe_draw_text_n(fe_ui *ui, float x, float y, int px_size, const char *text, size_t len,
-                     fe_color c);
+float fe_draw_text_n(fe_ui *ui, float x, float y, int px_size, const char *text, size_t len, fe_color c);
 /* Draws monospaced digits (DejaVu Sans Mono), e.g. for numbers that change. */
-float fe_draw_text_mono(fe_ui *ui, float x, float y, int px_size, const char *text,
-                        fe_color c);
+float fe_draw_text_mono(fe_ui *ui, float x, float y, int px_size, const char *text, fe_color c);
 /* Width of text (or of its first len bytes) at px_size. */
 float fe_text_width(fe_ui *ui, int px_size, const char *text);
 float fe_text_width_n(fe_ui *ui, int px_size, const char *text, size_t len);

@@ -5,8 +5,7 @@
 
 #include "fe_ui_internal.h"
 
-void fe_ui_open_popup_id(fe_ui *ui, fe_id id, float x, float y, float w)
-{
+void fe_ui_open_popup_id(fe_ui *ui, fe_id id, float x, float y, float w) {
     ui->popup_id = id;
     ui->popup_x = x;
     ui->popup_y = y;
@@ -15,57 +14,44 @@ void fe_ui_open_popup_id(fe_ui *ui, fe_id id, float x, float y, float w)
     ui->prev_popup_rect = fe_rect_make(0, 0, 0, 0);
 }
 
-void fe_ui_open_popup(fe_ui *ui, const char *id)
-{
+void fe_ui_open_popup(fe_ui *ui, const char *id) {
     fe_ui_open_popup_id(ui, fe_ui_id(ui, id), ui->mouse_x, ui->mouse_y, 0);
 }
 
-void fe_ui_open_popup_at(fe_ui *ui, const char *id, float x, float y)
-{
+void fe_ui_open_popup_at(fe_ui *ui, const char *id, float x, float y) {
     fe_ui_open_popup_id(ui, fe_ui_id(ui, id), x, y, 0);
 }
 
-bool fe_ui_popup_is_open(fe_ui *ui, const char *id)
-{
-    return ui->popup_id && ui->popup_id == fe_ui_id(ui, id);
-}
+bool fe_ui_popup_is_open(fe_ui *ui, const char *id) { return ui->popup_id && ui->popup_id == fe_ui_id(ui, id); }
 
-void fe_ui_close_popup(fe_ui *ui)
-{
+void fe_ui_close_popup(fe_ui *ui) {
     ui->popup_id = 0;
     ui->popup_rect = fe_rect_make(0, 0, 0, 0);
 }
 
 /* A click outside the popup (not the one that opened it) or Escape. */
-static bool popup_dismissed(fe_ui *ui)
-{
-    if (ui->popup_opening)
-        return false;
-    bool pressed = ui->mouse_pressed[FE_MOUSE_LEFT] || ui->mouse_pressed[FE_MOUSE_RIGHT] ||
-                   ui->mouse_pressed[FE_MOUSE_MIDDLE];
-    if (pressed && !fe_rect_contains(ui->prev_popup_rect, ui->mouse_x, ui->mouse_y))
-        return true;
+static bool popup_dismissed(fe_ui *ui) {
+    if (ui->popup_opening) return false;
+    bool pressed =
+        ui->mouse_pressed[FE_MOUSE_LEFT] || ui->mouse_pressed[FE_MOUSE_RIGHT] || ui->mouse_pressed[FE_MOUSE_MIDDLE];
+    if (pressed && !fe_rect_contains(ui->prev_popup_rect, ui->mouse_x, ui->mouse_y)) return true;
     return fe_ui_key_pressed(ui, SDLK_ESCAPE);
 }
 
-bool fe_ui_popup_begin_id(fe_ui *ui, fe_id id, float width_px)
-{
-    if (!ui->popup_id || ui->popup_id != id || ui->in_popup)
-        return false;
+bool fe_ui_popup_begin_id(fe_ui *ui, fe_id id, float width_px) {
+    if (!ui->popup_id || ui->popup_id != id || ui->in_popup) return false;
     if (popup_dismissed(ui)) {
         fe_ui_close_popup(ui);
         return false;
     }
     float pad = fe_ui_px(ui, ui->style.padding);
     float w = ui->popup_w > 0 ? ui->popup_w : width_px;
-    if (w <= 0)
-        w = fe_ui_px(ui, 200);
+    if (w <= 0) w = fe_ui_px(ui, 200);
     /* Keep it on screen, using last frame's height for the bottom edge. */
     float x = fminf(ui->popup_x, (float)ui->width - w);
     float h = ui->prev_popup_rect.h;
     float y = ui->popup_y;
-    if (h > 0 && y + h > (float)ui->height)
-        y = fmaxf(0, (float)ui->height - h);
+    if (h > 0 && y + h > (float)ui->height) y = fmaxf(0, (float)ui->height - h);
     x = fmaxf(0, x);
 
     ui->in_popup = true;
@@ -89,15 +75,12 @@ bool fe_ui_popup_begin_id(fe_ui *ui, fe_id id, float width_px)
     return true;
 }
 
-bool fe_ui_popup_begin(fe_ui *ui, const char *id, float width_points)
-{
+bool fe_ui_popup_begin(fe_ui *ui, const char *id, float width_points) {
     return fe_ui_popup_begin_id(ui, fe_ui_id(ui, id), fe_ui_px(ui, width_points));
 }
 
-void fe_ui_popup_end(fe_ui *ui)
-{
-    if (!ui->in_popup)
-        return;
+void fe_ui_popup_end(fe_ui *ui) {
+    if (!ui->in_popup) return;
     fe_ui_pop_id(ui);
     float pad = fe_ui_px(ui, ui->style.padding);
     fe_layout *L = &ui->popup_layout;
@@ -109,21 +92,19 @@ void fe_ui_popup_end(fe_ui *ui)
     fe_draw_push_clip_absolute(ui, fe_rect_make(0, 0, (float)ui->width, (float)ui->height));
     fe_color shadow = {0, 0, 0, 70};
     float off = fe_ui_px(ui, 3);
-    fe_draw_rounded_rect(ui, fe_rect_make(box.x + off, box.y + off, box.w, box.h),
-                         fe_ui_px(ui, ui->style.rounding), shadow);
+    fe_draw_rounded_rect(ui, fe_rect_make(box.x + off, box.y + off, box.w, box.h), fe_ui_px(ui, ui->style.rounding),
+                         shadow);
     fe_draw_rounded_rect(ui, box, fe_ui_px(ui, ui->style.rounding), ui->style.popup);
-    fe_draw_rounded_rect_outline(ui, box, fe_ui_px(ui, ui->style.rounding),
-                                 fmaxf(1, fe_ui_px(ui, 1)), ui->style.panel_border);
+    fe_draw_rounded_rect_outline(ui, box, fe_ui_px(ui, ui->style.rounding), fmaxf(1, fe_ui_px(ui, 1)),
+                                 ui->style.panel_border);
     ui->clip_depth = ui->saved_clip_depth;
     ui->layer = ui->saved_layer;
     ui->in_popup = false;
     /* Closed by an item this frame: forget its area so nothing stays blocked. */
-    if (!ui->popup_id)
-        ui->popup_rect = fe_rect_make(0, 0, 0, 0);
+    if (!ui->popup_id) ui->popup_rect = fe_rect_make(0, 0, 0, 0);
 }
 
-bool fe_ui_menu_item(fe_ui *ui, const char *label, const char *shortcut)
-{
+bool fe_ui_menu_item(fe_ui *ui, const char *label, const char *shortcut) {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
     unsigned f = fe_ui_widget_interact(ui, id, r);
@@ -134,20 +115,17 @@ bool fe_ui_menu_item(fe_ui *ui, const char *label, const char *shortcut)
     fe_ui_text_in(ui, inner, label, fe_ui_label_length(label), ui->style.text, false);
     if (shortcut && shortcut[0]) {
         float w = fe_text_width(ui, fe_ui_font_px(ui), shortcut);
-        fe_ui_text_in(ui, fe_rect_make(inner.x + inner.w - w, r.y, w, r.h), shortcut,
-                      strlen(shortcut), ui->style.text_dim, false);
+        fe_ui_text_in(ui, fe_rect_make(inner.x + inner.w - w, r.y, w, r.h), shortcut, strlen(shortcut),
+                      ui->style.text_dim, false);
     }
     bool chosen = (f & FE_UI_CLICKED) != 0;
-    if (chosen && ui->in_popup)
-        fe_ui_close_popup(ui);
+    if (chosen && ui->in_popup) fe_ui_close_popup(ui);
     return chosen;
 }
 
 /* ---- The modal dialog ---- */
 
-int fe_ui_modal(fe_ui *ui, const char *title, const char *message, const char *const *buttons,
-                int n)
-{
+int fe_ui_modal(fe_ui *ui, const char *title, const char *message, const char *const *buttons, int n) {
     ui->modal_shown = true;
     ui->in_modal = true;
     int saved_layer = ui->layer;
@@ -171,8 +149,8 @@ int fe_ui_modal(fe_ui *ui, const char *title, const char *message, const char *c
     fe_draw_rounded_rect_outline(ui, box, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
     fe_draw_text(ui, box.x + pad, box.y + pad, px, title ? title : "", ui->style.accent);
     for (int i = 0; i < lines; i++)
-        fe_draw_text_n(ui, box.x + pad, box.y + pad + line * 1.4f + line * (float)i, px,
-                       message + starts[i], lengths[i], ui->style.text);
+        fe_draw_text_n(ui, box.x + pad, box.y + pad + line * 1.4f + line * (float)i, px, message + starts[i],
+                       lengths[i], ui->style.text);
 
     /* Buttons right-aligned, the first (the default) rightmost-first. */
     int answer = -1;
@@ -192,15 +170,13 @@ int fe_ui_modal(fe_ui *ui, const char *title, const char *message, const char *c
                                       : ui->style.item;
         fe_draw_rounded_rect(ui, b, fe_ui_px(ui, ui->style.rounding), c);
         fe_ui_text_in(ui, b, buttons[i], fe_ui_label_length(buttons[i]), ui->style.text, true);
-        if (f & FE_UI_CLICKED)
-            answer = i;
+        if (f & FE_UI_CLICKED) answer = i;
     }
     fe_ui_pop_id(ui);
     if (answer < 0 && n > 0) {
         for (int i = 0; i < ui->input_count; i++) {
             const fe_input_item *in = &ui->input[i];
-            if (in->is_text)
-                continue;
+            if (in->is_text) continue;
             if (in->key == SDLK_RETURN || in->key == SDLK_KP_ENTER) {
                 answer = 0;
                 break;

@@ -54,7 +54,6 @@ typedef enum fe_text_key_result {
 
 /* Applies an editing key (arrows, Home/End, Backspace/Delete, Ctrl+A/C/X/V,
  * Ctrl+arrows by word).  Enter, Escape and Tab are left to the caller. */
-fe_text_key_result fe_text_key(fe_text_edit *st, char *buf, size_t cap, SDL_Keycode key,
-                               SDL_Keymod mods);
+fe_text_key_result fe_text_key(fe_text_edit *st, char *buf, size_t cap, SDL_Keycode key, SDL_Keymod mods);
 
 #endif

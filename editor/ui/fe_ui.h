@@ -62,15 +62,15 @@ double fe_ui_time(const fe_ui *ui);
 
 /* Colours and sizes (points) of the widgets; change them between frames. */
 typedef struct fe_ui_style {
-    float font_size;      /* points */
-    float item_height;    /* points: a row of widgets */
-    float padding;        /* points: inside widgets and panels */
-    float spacing;        /* points: between widgets */
-    float rounding;       /* points: corner radius */
-    float scrollbar;      /* points: scrollbar width */
-    float tooltip_delay;  /* seconds */
-    fe_color text, text_dim, panel, panel_border, item, item_hot, item_active, accent,
-        selection, caret, popup, overlay, tooltip;
+    float font_size;     /* points */
+    float item_height;   /* points: a row of widgets */
+    float padding;       /* points: inside widgets and panels */
+    float spacing;       /* points: between widgets */
+    float rounding;      /* points: corner radius */
+    float scrollbar;     /* points: scrollbar width */
+    float tooltip_delay; /* seconds */
+    fe_color text, text_dim, panel, panel_border, item, item_hot, item_active, accent, selection, caret, popup, overlay,
+        tooltip;
 } fe_ui_style;
 
 fe_ui_style *fe_ui_style_get(fe_ui *ui);
@@ -109,13 +109,13 @@ enum {
     FE_MOUSE_MIDDLE = 2,
     FE_MOUSE_RIGHT = 3,
 };
-void fe_ui_mouse(const fe_ui *ui, float *x, float *y);   /* drawable pixels */
+void fe_ui_mouse(const fe_ui *ui, float *x, float *y); /* drawable pixels */
 void fe_ui_mouse_delta(const fe_ui *ui, float *dx, float *dy);
 bool fe_ui_mouse_down(const fe_ui *ui, int button);
-bool fe_ui_mouse_pressed(const fe_ui *ui, int button);   /* this frame */
-bool fe_ui_mouse_released(const fe_ui *ui, int button);  /* this frame */
+bool fe_ui_mouse_pressed(const fe_ui *ui, int button);  /* this frame */
+bool fe_ui_mouse_released(const fe_ui *ui, int button); /* this frame */
 bool fe_ui_mouse_double_clicked(const fe_ui *ui, int button);
-float fe_ui_wheel(const fe_ui *ui);                      /* y steps this frame */
+float fe_ui_wheel(const fe_ui *ui); /* y steps this frame */
 SDL_Keymod fe_ui_mods(const fe_ui *ui);
 /* A key pressed this frame (repeats count), by keycode. */
 bool fe_ui_key_pressed(const fe_ui *ui, SDL_Keycode key);
@@ -137,18 +137,15 @@ typedef struct fe_ui_width {
     float value;
 } fe_ui_width;
 
-static inline fe_ui_width fe_ui_fixed(float points)
-{
+static inline fe_ui_width fe_ui_fixed(float points) {
     fe_ui_width w = {FE_UI_FIXED, points};
     return w;
 }
-static inline fe_ui_width fe_ui_frac(float fraction)
-{
+static inline fe_ui_width fe_ui_frac(float fraction) {
     fe_ui_width w = {FE_UI_FRACTION, fraction};
     return w;
 }
-static inline fe_ui_width fe_ui_fill(void)
-{
+static inline fe_ui_width fe_ui_fill(void) {
     fe_ui_width w = {FE_UI_FILL, 1};
     return w;
 }
@@ -204,13 +201,11 @@ bool fe_ui_checkbox(fe_ui *ui, const char *label, bool *value);
  * drags finely, double-click or Ctrl-click types a value.  fmt formats the
  * number ("%.2f").  BEGAN comes with the first change, ENDED on release
  * (or Enter/Escape/leaving a typed entry). */
-unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, double hi,
-                      const char *fmt);
+unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, double hi, const char *fmt);
 /* A number field: drag left/right changes by step per point (Shift: a tenth),
  * double-click or Ctrl-click types a value; clamped to [lo, hi] (lo > hi: no
  * limits). */
-unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, double hi,
-                      double step, const char *fmt);
+unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, double hi, double step, const char *fmt);
 /* A dropdown of n items; *index is the chosen one.  Returns true when the
  * user picked another item. */
 bool fe_ui_dropdown(fe_ui *ui, const char *label, int *index, const char *const *items, int n);
@@ -240,7 +235,6 @@ bool fe_ui_menu_item(fe_ui *ui, const char *label, const char *shortcut);
 /* A modal dialog: called every frame while the question stands.  Blocks
  * the input of everything else.  Returns the index of the button chosen
  * (Enter = 0, Escape = n - 1), or -1 while the user has not answered. */
-int fe_ui_modal(fe_ui *ui, const char *title, const char *message,
-                const char *const *buttons, int n);
+int fe_ui_modal(fe_ui *ui, const char *title, const char *message, const char *const *buttons, int n);
 
 #endif

@@ -8,14 +8,7 @@
 
 /* Drawn in this order; a popup's background goes below its items because
  * its size is known only after them. */
-enum {
-    FE_LAYER_BASE,
-    FE_LAYER_POPUP_BG,
-    FE_LAYER_POPUP,
-    FE_LAYER_MODAL,
-    FE_LAYER_TOOLTIP,
-    FE_LAYER_COUNT
-};
+enum { FE_LAYER_BASE, FE_LAYER_POPUP_BG, FE_LAYER_POPUP, FE_LAYER_MODAL, FE_LAYER_TOOLTIP, FE_LAYER_COUNT };
 
 enum {
     FE_MAX_IDS = 32,
@@ -31,8 +24,8 @@ enum {
 /* One draw call: triangles with one texture (or none), or solid rects of
  * one colour, under one clip rect. */
 typedef struct fe_batch {
-    bool is_rects;   /* solid rects of one colour (SDL_RenderFillRects) */
-    fe_color color;  /* of the rects */
+    bool is_rects;  /* solid rects of one colour (SDL_RenderFillRects) */
+    fe_color color; /* of the rects */
     int first_rect, rect_count;
     SDL_Texture *texture;
     bool opaque; /* no texture and every colour opaque: drawn without blending */
@@ -62,9 +55,9 @@ typedef struct fe_input_item {
 
 /* The layout cursor of the root or of a panel. */
 typedef struct fe_layout {
-    fe_rect body;      /* where widgets go (pixels) */
-    float y;           /* top of the next row */
-    float row_height;  /* pixels */
+    fe_rect body;     /* where widgets go (pixels) */
+    float y;          /* top of the next row */
+    float row_height; /* pixels */
     int columns, column;
     fe_ui_width widths[FE_MAX_COLUMNS];
     float column_x[FE_MAX_COLUMNS], column_w[FE_MAX_COLUMNS];
@@ -89,9 +82,9 @@ typedef struct fe_panel {
 struct fe_ui {
     SDL_Renderer *renderer;
     fe_font *font, *mono;
-    float scale;        /* sizes: pixels per point */
-    bool scale_fixed;   /* set by fe_ui_set_scale, not re-measured */
-    float pixel_ratio;  /* drawable pixels per window point (mouse events) */
+    float scale;       /* sizes: pixels per point */
+    bool scale_fixed;  /* set by fe_ui_set_scale, not re-measured */
+    float pixel_ratio; /* drawable pixels per window point (mouse events) */
     fe_ui_style style;
     int width, height;
     uint64_t start_ticks;
@@ -140,10 +133,10 @@ struct fe_ui {
     /* text editing: the field (or typed number) whose state is held */
     fe_id edit_id;
     fe_text_edit edit;
-    float edit_scroll;        /* pixels the text is shifted left to show the caret */
-    fe_id blurred_id;         /* lost the focus; reports ENDED when next drawn */
-    fe_id entry_id;           /* a number or slider in typed entry */
-    fe_id tab_from;           /* the focus when the frame began */
+    float edit_scroll;           /* pixels the text is shifted left to show the caret */
+    fe_id blurred_id;            /* lost the focus; reports ENDED when next drawn */
+    fe_id entry_id;              /* a number or slider in typed entry */
+    fe_id tab_from;              /* the focus when the frame began */
     bool focus_next, focus_prev; /* Tab / Shift+Tab seen this frame */
     fe_id first_focusable, prev_focusable, last_focusable;
     bool focus_taken_this_frame;
@@ -156,14 +149,14 @@ struct fe_ui {
 
     /* popups and the modal */
     fe_id popup_id;
-    bool popup_opening;       /* opened this frame: ignore this frame's click */
+    bool popup_opening; /* opened this frame: ignore this frame's click */
     float popup_x, popup_y, popup_w;
     int saved_layer, saved_clip_depth;
     bool in_popup;
     fe_layout popup_layout;
-    fe_layout saved_layout;   /* the layout a popup interrupted */
+    fe_layout saved_layout; /* the layout a popup interrupted */
     bool in_modal;
-    fe_id dropdown_closing;   /* pressed while its list was open */
+    fe_id dropdown_closing; /* pressed while its list was open */
 };
 
 /* The layout in use (the popup's, the innermost panel's or the root). */
@@ -182,8 +175,7 @@ void fe_ui_text_in(fe_ui *ui, fe_rect r, const char *text, size_t len, fe_color 
 void fe_draw_push_clip_absolute(fe_ui *ui, fe_rect r);
 /* Lines of text wrapped to max_w pixels: fills starts/lengths (at most
  * max_lines) and returns the count. */
-int fe_ui_wrap(fe_ui *ui, int px, const char *text, float max_w, size_t *starts, size_t *lengths,
-               int max_lines);
+int fe_ui_wrap(fe_ui *ui, int px, const char *text, float max_w, size_t *starts, size_t *lengths, int max_lines);
 /* Opens the popup id at (x, y) with a width in pixels (0: its own). */
 void fe_ui_open_popup_id(fe_ui *ui, fe_id id, float x, float y, float w);
 bool fe_ui_popup_begin_id(fe_ui *ui, fe_id id, float width_px);

@@ -10,22 +10,15 @@
 
 enum { DRAG_THRESHOLD_POINTS = 3 };
 
-static fe_color item_color(const fe_ui *ui, fe_id id)
-{
-    return ui->active == id ? ui->style.item_active
-           : ui->hot == id  ? ui->style.item_hot
-                            : ui->style.item;
+static fe_color item_color(const fe_ui *ui, fe_id id) {
+    return ui->active == id ? ui->style.item_active : ui->hot == id ? ui->style.item_hot : ui->style.item;
 }
 
 /* Whether the keyboard input of this frame may reach a focused item (not
  * while a modal is up, unless the item is in it). */
-static bool keys_allowed(const fe_ui *ui)
-{
-    return !(ui->prev_modal_shown || ui->modal_shown) || ui->in_modal;
-}
+static bool keys_allowed(const fe_ui *ui) { return !(ui->prev_modal_shown || ui->modal_shown) || ui->in_modal; }
 
-static void text_input_rect(fe_ui *ui, fe_rect r)
-{
+static void text_input_rect(fe_ui *ui, fe_rect r) {
     float k = ui->pixel_ratio > 0 ? 1.0f / ui->pixel_ratio : 1;
     SDL_Rect rect = {(int)(r.x * k), (int)(r.y * k), (int)(r.w * k), (int)(r.h * k)};
     SDL_SetTextInputRect(&rect);
@@ -38,30 +31,21 @@ typedef struct edit_outcome {
 } edit_outcome;
 
 /* Applies this frame's keys and text to the focused buffer, in order. */
-static edit_outcome apply_input(fe_ui *ui, char *buf, size_t cap)
-{
+static edit_outcome apply_input(fe_ui *ui, char *buf, size_t cap) {
     edit_outcome out = {false, false, false, false};
     for (int i = 0; i < ui->input_count && !out.submit && !out.cancel && !out.tab; i++) {
         const fe_input_item *in = &ui->input[i];
         if (in->is_text) {
-            if (fe_text_insert(&ui->edit, buf, cap, in->text))
-                out.changed = true;
+            if (fe_text_insert(&ui->edit, buf, cap, in->text)) out.changed = true;
             continue;
         }
         switch (in->key) {
         case SDLK_RETURN:
-        case SDLK_KP_ENTER:
-            out.submit = true;
-            break;
-        case SDLK_ESCAPE:
-            out.cancel = true;
-            break;
-        case SDLK_TAB:
-            out.tab = true;
-            break;
+        case SDLK_KP_ENTER: out.submit = true; break;
+        case SDLK_ESCAPE: out.cancel = true; break;
+        case SDLK_TAB: out.tab = true; break;
         default:
-            if (fe_text_key(&ui->edit, buf, cap, in->key, in->mods) == FE_TEXT_KEY_EDITED)
-                out.changed = true;
+            if (fe_text_key(&ui->edit, buf, cap, in->key, in->mods) == FE_TEXT_KEY_EDITED) out.changed = true;
             break;
         }
         ui->caret_time = ui->time;
@@ -71,17 +55,14 @@ static edit_outcome apply_input(fe_ui *ui, char *buf, size_t cap)
 
 /* Mouse on a focused buffer: click places the caret, drag selects,
  * double click selects all. */
-static void mouse_select(fe_ui *ui, fe_id id, unsigned f, fe_rect text_r, const char *buf)
-{
+static void mouse_select(fe_ui *ui, fe_id id, unsigned f, fe_rect text_r, const char *buf) {
     int px = fe_ui_font_px(ui);
     float local = ui->mouse_x - text_r.x + ui->edit_scroll;
     if (f & FE_UI_PRESSED) {
         size_t at = fe_text_index_at(ui, px, buf, local);
         ui->edit.caret = at;
-        if (!(ui->mods & KMOD_SHIFT))
-            ui->edit.anchor = at;
-        if (ui->mouse_double[FE_MOUSE_LEFT])
-            fe_text_select_all(&ui->edit, buf);
+        if (!(ui->mods & KMOD_SHIFT)) ui->edit.anchor = at;
+        if (ui->mouse_double[FE_MOUSE_LEFT]) fe_text_select_all(&ui->edit, buf);
         ui->caret_time = ui->time;
     } else if ((f & FE_UI_DRAGGING) && ui->active == id && !ui->mouse_double[FE_MOUSE_LEFT]) {
         ui->edit.caret = fe_text_index_at(ui, px, buf, local);
@@ -90,8 +71,7 @@ static void mouse_select(fe_ui *ui, fe_id id, unsigned f, fe_rect text_r, const 
 
 /* Draws the buffer with selection, caret and IME composition, scrolled so
  * the caret shows. */
-static void draw_edit(fe_ui *ui, fe_rect box, const char *buf, bool focused)
-{
+static void draw_edit(fe_ui *ui, fe_rect box, const char *buf, bool focused) {
     int px = fe_ui_font_px(ui);
     float pad = fe_ui_px(ui, ui->style.padding);
     fe_rect text_r = {box.x + pad, box.y, box.w - 2 * pad, box.h};
@@ -99,12 +79,9 @@ static void draw_edit(fe_ui *ui, fe_rect box, const char *buf, bool focused)
     float ty = box.y + (box.h - line) * 0.5f;
     if (focused) {
         float caret_x = fe_text_width_n(ui, px, buf, ui->edit.caret);
-        if (caret_x - ui->edit_scroll > text_r.w - 1)
-            ui->edit_scroll = caret_x - text_r.w + 1;
-        if (caret_x - ui->edit_scroll < 0)
-            ui->edit_scroll = caret_x;
-        if (ui->edit_scroll < 0)
-            ui->edit_scroll = 0;
+        if (caret_x - ui->edit_scroll > text_r.w - 1) ui->edit_scroll = caret_x - text_r.w + 1;
+        if (caret_x - ui->edit_scroll < 0) ui->edit_scroll = caret_x;
+        if (ui->edit_scroll < 0) ui->edit_scroll = 0;
     }
     float scroll = focused ? ui->edit_scroll : 0;
     fe_draw_push_clip(ui, text_r);
@@ -112,8 +89,7 @@ static void draw_edit(fe_ui *ui, fe_rect box, const char *buf, bool focused)
         size_t s0, s1;
         fe_text_selection(&ui->edit, &s0, &s1);
         float x0 = fe_text_width_n(ui, px, buf, s0), x1 = fe_text_width_n(ui, px, buf, s1);
-        fe_draw_rect(ui, fe_rect_make(text_r.x + x0 - scroll, ty, x1 - x0, line),
-                     ui->style.selection);
+        fe_draw_rect(ui, fe_rect_make(text_r.x + x0 - scroll, ty, x1 - x0, line), ui->style.selection);
     }
     float x = text_r.x - scroll;
     if (focused && ui->composition[0]) {
@@ -121,8 +97,7 @@ static void draw_edit(fe_ui *ui, fe_rect box, const char *buf, bool focused)
         size_t caret = ui->edit.caret;
         float before = fe_draw_text_n(ui, x, ty, px, buf, caret, ui->style.text);
         float comp = fe_draw_text(ui, x + before, ty, px, ui->composition, ui->style.accent);
-        fe_draw_rect(ui, fe_rect_make(x + before, ty + line - 2, comp, fmaxf(1, fe_ui_px(ui, 1))),
-                     ui->style.accent);
+        fe_draw_rect(ui, fe_rect_make(x + before, ty + line - 2, comp, fmaxf(1, fe_ui_px(ui, 1))), ui->style.accent);
         fe_draw_text(ui, x + before + comp, ty, px, buf + caret, ui->style.text);
     } else {
         fe_draw_text(ui, x, ty, px, buf, ui->style.text);
@@ -131,28 +106,23 @@ static void draw_edit(fe_ui *ui, fe_rect box, const char *buf, bool focused)
         /* The caret blinks, and shows steadily right after a key. */
         bool on = fmod(ui->time - ui->caret_time, 1.0) < 0.6;
         float cx = text_r.x + fe_text_width_n(ui, px, buf, ui->edit.caret) - scroll;
-        if (on)
-            fe_draw_rect(ui, fe_rect_make(cx, ty, fmaxf(1, fe_ui_px(ui, 1)), line), ui->style.caret);
+        if (on) fe_draw_rect(ui, fe_rect_make(cx, ty, fmaxf(1, fe_ui_px(ui, 1)), line), ui->style.caret);
         text_input_rect(ui, fe_rect_make(cx, ty, 1, line));
     }
     fe_draw_pop_clip(ui);
 }
 
 /* Sets up the edit state the first frame a buffer has the focus. */
-static void take_edit(fe_ui *ui, fe_id id, const char *buf, bool select_all)
-{
-    if (ui->edit_id == id)
-        return;
+static void take_edit(fe_ui *ui, fe_id id, const char *buf, bool select_all) {
+    if (ui->edit_id == id) return;
     ui->edit_id = id;
     ui->edit.caret = ui->edit.anchor = strlen(buf);
-    if (select_all)
-        ui->edit.anchor = 0;
+    if (select_all) ui->edit.anchor = 0;
     ui->edit_scroll = 0;
     ui->caret_time = ui->time;
 }
 
-unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap)
-{
+unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap) {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
     unsigned result = 0;
@@ -165,8 +135,7 @@ unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap)
     if (f & FE_UI_PRESSED) {
         if (ui->focus != id) {
             fe_ui_set_focus(ui, id);
-            if (ui->blurred_id == id)
-                ui->blurred_id = 0;
+            if (ui->blurred_id == id) ui->blurred_id = 0;
             result |= FE_UI_BEGAN;
         }
         take_edit(ui, id, buf, false);
@@ -179,19 +148,15 @@ unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap)
         ui->focus_seen = true;
         bool fresh = ui->edit_id != id;
         take_edit(ui, id, buf, tabbed_in || !(f & FE_UI_PRESSED));
-        if (fresh)
-            result |= FE_UI_BEGAN;
+        if (fresh) result |= FE_UI_BEGAN;
         fe_text_clamp(&ui->edit, buf);
         float pad = fe_ui_px(ui, ui->style.padding);
         mouse_select(ui, id, f, fe_rect_make(r.x + pad, r.y, r.w - 2 * pad, r.h), buf);
         if (keys_allowed(ui) && !tabbed_in) {
             edit_outcome out = apply_input(ui, buf, cap);
-            if (out.changed)
-                result |= FE_UI_CHANGED;
-            if (out.submit)
-                result |= FE_UI_SUBMIT;
-            if (out.submit || out.cancel)
-                fe_ui_set_focus(ui, 0);
+            if (out.changed) result |= FE_UI_CHANGED;
+            if (out.submit) result |= FE_UI_SUBMIT;
+            if (out.submit || out.cancel) fe_ui_set_focus(ui, 0);
         }
     }
     if (ui->blurred_id == id) {
@@ -202,13 +167,12 @@ unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap)
     fe_color bg = focused ? ui->style.panel_border : item_color(ui, id);
     fe_draw_rounded_rect(ui, r, fe_ui_px(ui, ui->style.rounding), bg);
     if (focused)
-        fe_draw_rounded_rect_outline(ui, r, fe_ui_px(ui, ui->style.rounding),
-                                     fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
+        fe_draw_rounded_rect_outline(ui, r, fe_ui_px(ui, ui->style.rounding), fmaxf(1, fe_ui_px(ui, 1)),
+                                     ui->style.accent);
     size_t shown = fe_ui_label_length(label);
     if (!focused && !buf[0] && shown) {
         float pad = fe_ui_px(ui, ui->style.padding);
-        fe_ui_text_in(ui, fe_rect_make(r.x + pad, r.y, r.w - 2 * pad, r.h), label, shown,
-                      ui->style.text_dim, false);
+        fe_ui_text_in(ui, fe_rect_make(r.x + pad, r.y, r.w - 2 * pad, r.h), label, shown, ui->style.text_dim, false);
     } else {
         draw_edit(ui, r, buf, focused);
     }
@@ -219,17 +183,14 @@ unsigned fe_ui_text_field(fe_ui *ui, const char *label, char *buf, size_t cap)
 
 /* ---- Numbers: slider and number field ---- */
 
-static double clamp_value(double v, double lo, double hi)
-{
-    if (lo > hi)
-        return v;
+static double clamp_value(double v, double lo, double hi) {
+    if (lo > hi) return v;
     return v < lo ? lo : v > hi ? hi : v;
 }
 
 /* The typed entry of a number: returns the flags of a committed value. */
-static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, double lo, double hi,
-                            unsigned f, bool keys)
-{
+static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, double lo, double hi, unsigned f,
+                            bool keys) {
     unsigned result = 0;
     ui->focus_seen = true;
     float pad = fe_ui_px(ui, ui->style.padding);
@@ -247,8 +208,7 @@ static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, doubl
     if (commit) {
         char *end = NULL;
         double v = strtod(ui->entry, &end);
-        while (end && (*end == ' '))
-            end++;
+        while (end && (*end == ' ')) end++;
         if (end && end != ui->entry && *end == '\0' && isfinite(v)) {
             v = clamp_value(v, lo, hi);
             if (v != *value) {
@@ -261,30 +221,26 @@ static unsigned typed_entry(fe_ui *ui, fe_id id, fe_rect r, double *value, doubl
         ui->entry_id = 0;
         ui->edit_id = 0;
         /* On Tab the focus stays until the next item takes it. */
-        if (!tab)
-            fe_ui_set_focus(ui, 0);
+        if (!tab) fe_ui_set_focus(ui, 0);
         ui->blurred_id = 0;
     }
     return result;
 }
 
 /* A number in typed entry: edits, then draws it like a focused field. */
-static unsigned entry_field(fe_ui *ui, fe_id id, fe_rect r, double *value, double lo, double hi,
-                            unsigned f, bool keys)
-{
+static unsigned entry_field(fe_ui *ui, fe_id id, fe_rect r, double *value, double lo, double hi, unsigned f,
+                            bool keys) {
     unsigned result = typed_entry(ui, id, r, value, lo, hi, f, keys);
     float radius = fe_ui_px(ui, ui->style.rounding);
     fe_draw_rounded_rect(ui, r, radius, ui->style.panel_border);
     fe_draw_rounded_rect_outline(ui, r, radius, fmaxf(1, fe_ui_px(ui, 1)), ui->style.accent);
-    if (ui->entry_id == id)
-        draw_edit(ui, r, ui->entry, true);
+    if (ui->entry_id == id) draw_edit(ui, r, ui->entry, true);
     ui->last_id = id;
     ui->last_rect = r;
     return result;
 }
 
-static void start_entry(fe_ui *ui, fe_id id, double value)
-{
+static void start_entry(fe_ui *ui, fe_id id, double value) {
     fe_ui_set_focus(ui, id);
     ui->blurred_id = 0;
     ui->entry_id = id;
@@ -293,15 +249,12 @@ static void start_entry(fe_ui *ui, fe_id id, double value)
 }
 
 /* Whether this press asks for typed entry (double click or Ctrl-click). */
-static bool wants_entry(const fe_ui *ui, unsigned f)
-{
-    return (f & FE_UI_PRESSED) &&
-           (ui->mouse_double[FE_MOUSE_LEFT] || (ui->mods & (KMOD_CTRL | KMOD_GUI)));
+static bool wants_entry(const fe_ui *ui, unsigned f) {
+    return (f & FE_UI_PRESSED) && (ui->mouse_double[FE_MOUSE_LEFT] || (ui->mods & (KMOD_CTRL | KMOD_GUI)));
 }
 
 /* The end of a drag: ENDED once when it had BEGAN. */
-static unsigned drag_release(fe_ui *ui, unsigned f)
-{
+static unsigned drag_release(fe_ui *ui, unsigned f) {
     if ((f & FE_UI_RELEASED) && ui->drag_began) {
         ui->drag_began = false;
         return FE_UI_ENDED;
@@ -309,10 +262,8 @@ static unsigned drag_release(fe_ui *ui, unsigned f)
     return 0;
 }
 
-static unsigned drag_change(fe_ui *ui, double *value, double v)
-{
-    if (v == *value)
-        return 0;
+static unsigned drag_change(fe_ui *ui, double *value, double v) {
+    if (v == *value) return 0;
     *value = v;
     unsigned result = FE_UI_CHANGED;
     if (!ui->drag_began) {
@@ -323,8 +274,7 @@ static unsigned drag_change(fe_ui *ui, double *value, double v)
 }
 
 /* Label on the left, value on the right (the value centred without one). */
-static void draw_number_text(fe_ui *ui, fe_rect r, const char *label, const char *text)
-{
+static void draw_number_text(fe_ui *ui, fe_rect r, const char *label, const char *text) {
     float pad = fe_ui_px(ui, ui->style.padding);
     fe_rect inner = {r.x + pad, r.y, r.w - 2 * pad, r.h};
     size_t shown = fe_ui_label_length(label);
@@ -334,26 +284,22 @@ static void draw_number_text(fe_ui *ui, fe_rect r, const char *label, const char
     }
     int px = fe_ui_font_px(ui);
     float w = fe_text_width(ui, px, text);
-    fe_ui_text_in(ui, fe_rect_make(inner.x, inner.y, inner.w - w - pad, inner.h), label, shown,
-                  ui->style.text_dim, false);
-    fe_ui_text_in(ui, fe_rect_make(inner.x + inner.w - w, inner.y, w, inner.h), text,
-                  strlen(text), ui->style.text, false);
+    fe_ui_text_in(ui, fe_rect_make(inner.x, inner.y, inner.w - w - pad, inner.h), label, shown, ui->style.text_dim,
+                  false);
+    fe_ui_text_in(ui, fe_rect_make(inner.x + inner.w - w, inner.y, w, inner.h), text, strlen(text), ui->style.text,
+                  false);
 }
 
-static void format_value(char *buf, size_t n, const char *fmt, double v)
-{
+static void format_value(char *buf, size_t n, const char *fmt, double v) {
     snprintf(buf, n, fmt && fmt[0] ? fmt : "%.3g", v);
 }
 
-unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, double hi,
-                      const char *fmt)
-{
+unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, double hi, const char *fmt) {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
     bool tabbed_in = fe_ui_focus_order(ui, id);
     unsigned result = 0;
-    if (ui->blurred_id == id)
-        ui->blurred_id = 0;
+    if (ui->blurred_id == id) ui->blurred_id = 0;
     unsigned f = fe_ui_widget_interact(ui, id, r);
     if (tabbed_in || (ui->focus == id && ui->entry_id != id && ui->edit_id != id)) {
         start_entry(ui, id, *value); /* Tab into a number types it */
@@ -363,10 +309,8 @@ unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, do
         f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
-    if (ui->entry_id == id && ui->focus == id)
-        return result | entry_field(ui, id, r, value, lo, hi, f, !tabbed_in);
-    if (f & FE_UI_PRESSED)
-        ui->drag_began = false; /* a new gesture */
+    if (ui->entry_id == id && ui->focus == id) return result | entry_field(ui, id, r, value, lo, hi, f, !tabbed_in);
+    if (f & FE_UI_PRESSED) ui->drag_began = false; /* a new gesture */
     if (ui->active == id && hi > lo && r.w > 0) {
         double v;
         if (ui->mods & KMOD_SHIFT) {
@@ -395,15 +339,12 @@ unsigned fe_ui_slider(fe_ui *ui, const char *label, double *value, double lo, do
     return result;
 }
 
-unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, double hi,
-                      double step, const char *fmt)
-{
+unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, double hi, double step, const char *fmt) {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
     bool tabbed_in = fe_ui_focus_order(ui, id);
     unsigned result = 0;
-    if (ui->blurred_id == id)
-        ui->blurred_id = 0;
+    if (ui->blurred_id == id) ui->blurred_id = 0;
     unsigned f = fe_ui_widget_interact(ui, id, r);
     if (tabbed_in || (ui->focus == id && ui->entry_id != id && ui->edit_id != id)) {
         start_entry(ui, id, *value); /* Tab into a number types it */
@@ -413,10 +354,8 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
         f &= ~(unsigned)FE_UI_PRESSED; /* keep the value selected */
     }
     float radius = fe_ui_px(ui, ui->style.rounding);
-    if (ui->entry_id == id && ui->focus == id)
-        return result | entry_field(ui, id, r, value, lo, hi, f, !tabbed_in);
-    if (step <= 0)
-        step = 0.01;
+    if (ui->entry_id == id && ui->focus == id) return result | entry_field(ui, id, r, value, lo, hi, f, !tabbed_in);
+    if (step <= 0) step = 0.01;
     if (f & FE_UI_PRESSED) {
         ui->drag_began = false; /* a new gesture */
         ui->drag_start_x = ui->mouse_x;
@@ -425,8 +364,7 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
     }
     if (ui->active == id && !(f & FE_UI_PRESSED)) {
         float dx = ui->mouse_x - ui->prev_mouse_x;
-        if (!ui->drag_moved &&
-            fabsf(ui->mouse_x - ui->drag_start_x) >= fe_ui_px(ui, DRAG_THRESHOLD_POINTS)) {
+        if (!ui->drag_moved && fabsf(ui->mouse_x - ui->drag_start_x) >= fe_ui_px(ui, DRAG_THRESHOLD_POINTS)) {
             ui->drag_moved = true;
             dx = ui->mouse_x - ui->drag_start_x;
         }
@@ -436,8 +374,7 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
             /* Accumulate unclamped, so dragging back past a limit is exact. */
             ui->drag_start_value += points * step * k;
             double v = ui->drag_start_value;
-            if (step >= 1 && floor(step) == step && !(ui->mods & KMOD_SHIFT))
-                v = round(v / step) * step;
+            if (step >= 1 && floor(step) == step && !(ui->mods & KMOD_SHIFT)) v = round(v / step) * step;
             result |= drag_change(ui, value, clamp_value(v, lo, hi));
         }
     }
@@ -450,15 +387,13 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
     if (ui->hot == id || ui->active == id) {
         float cy = r.y + r.h * 0.5f;
         fe_draw_triangle(ui, r.x + pad, cy, r.x + pad + a, cy - a, r.x + pad + a, cy + a, arrow);
-        fe_draw_triangle(ui, r.x + r.w - pad, cy, r.x + r.w - pad - a, cy + a,
-                         r.x + r.w - pad - a, cy - a, arrow);
+        fe_draw_triangle(ui, r.x + r.w - pad, cy, r.x + r.w - pad - a, cy + a, r.x + r.w - pad - a, cy - a, arrow);
     }
     char text[64];
     format_value(text, sizeof text, fmt, *value);
     /* The text keeps clear of the arrows, shown or not, so it never jumps. */
     float inset = a + pad;
-    draw_number_text(ui, fe_rect_make(r.x + inset, r.y, fmaxf(0, r.w - 2 * inset), r.h), label,
-                     text);
+    draw_number_text(ui, fe_rect_make(r.x + inset, r.y, fmaxf(0, r.w - 2 * inset), r.h), label, text);
     ui->last_id = id;
     ui->last_rect = r;
     return result;
@@ -466,32 +401,26 @@ unsigned fe_ui_number(fe_ui *ui, const char *label, double *value, double lo, do
 
 /* ---- Dropdown ---- */
 
-bool fe_ui_dropdown(fe_ui *ui, const char *label, int *index, const char *const *items, int n)
-{
+bool fe_ui_dropdown(fe_ui *ui, const char *label, int *index, const char *const *items, int n) {
     fe_id id = fe_ui_id(ui, label);
     fe_rect r = fe_ui_next_cell(ui);
     unsigned f = fe_ui_widget_interact(ui, id, r);
     fe_id popup = id ^ 0x5bd1e995u;
     /* A press on the field while its list is open closes the list (as a
      * click outside it); the release must not open it again. */
-    if ((f & FE_UI_PRESSED) && ui->popup_id == popup)
-        ui->dropdown_closing = id;
+    if ((f & FE_UI_PRESSED) && ui->popup_id == popup) ui->dropdown_closing = id;
     if (f & FE_UI_CLICKED) {
-        if (ui->dropdown_closing == id)
-            fe_ui_close_popup(ui);
-        else
-            fe_ui_open_popup_id(ui, popup, r.x, r.y + r.h, r.w);
+        if (ui->dropdown_closing == id) fe_ui_close_popup(ui);
+        else fe_ui_open_popup_id(ui, popup, r.x, r.y + r.h, r.w);
     }
-    if (f & FE_UI_RELEASED)
-        ui->dropdown_closing = 0;
+    if (f & FE_UI_RELEASED) ui->dropdown_closing = 0;
     float radius = fe_ui_px(ui, ui->style.rounding);
     fe_draw_rounded_rect(ui, r, radius, item_color(ui, id));
     const char *current = (*index >= 0 && *index < n) ? items[*index] : "";
     float pad = fe_ui_px(ui, ui->style.padding);
     float a = r.h * 0.16f;
     float ax = r.x + r.w - pad - a, cy = r.y + r.h * 0.5f;
-    fe_draw_triangle(ui, ax - a, cy - a * 0.5f, ax + a, cy - a * 0.5f, ax, cy + a * 0.7f,
-                     ui->style.text_dim);
+    fe_draw_triangle(ui, ax - a, cy - a * 0.5f, ax + a, cy - a * 0.5f, ax, cy + a * 0.7f, ui->style.text_dim);
     draw_number_text(ui, fe_rect_make(r.x, r.y, r.w - 2 * a - pad, r.h), label, current);
     ui->last_id = id;
     ui->last_rect = r;
@@ -515,9 +444,7 @@ bool fe_ui_dropdown(fe_ui *ui, const char *label, int *index, const char *const 
 
 /* ---- Tooltip ---- */
 
-int fe_ui_wrap(fe_ui *ui, int px, const char *text, float max_w, size_t *starts, size_t *lengths,
-               int max_lines)
-{
+int fe_ui_wrap(fe_ui *ui, int px, const char *text, float max_w, size_t *starts, size_t *lengths, int max_lines) {
     int lines = 0;
     size_t len = strlen(text), i = 0;
     while (i < len && lines < max_lines) {
@@ -525,30 +452,25 @@ int fe_ui_wrap(fe_ui *ui, int px, const char *text, float max_w, size_t *starts,
         bool broke = false;
         while (j < len && text[j] != '\n') {
             size_t next = fe_utf8_next_boundary(text, len, j);
-            if (fe_text_width_n(ui, px, text + line_start, next - line_start) > max_w &&
-                j > line_start) {
+            if (fe_text_width_n(ui, px, text + line_start, next - line_start) > max_w && j > line_start) {
                 broke = true;
                 break;
             }
-            if (text[j] == ' ')
-                last_break = j;
+            if (text[j] == ' ') last_break = j;
             j = next;
         }
         size_t end = j;
-        if (broke && last_break > line_start)
-            end = last_break;
+        if (broke && last_break > line_start) end = last_break;
         starts[lines] = line_start;
         lengths[lines] = end - line_start;
         lines++;
         i = end;
-        if (i < len && (text[i] == ' ' || text[i] == '\n'))
-            i++;
+        if (i < len && (text[i] == ' ' || text[i] == '\n')) i++;
     }
     return lines;
 }
 
-void fe_ui_tooltip(fe_ui *ui, const char *text)
-{
+void fe_ui_tooltip(fe_ui *ui, const char *text) {
     if (!ui->last_id || ui->hot != ui->last_id || ui->hover_id != ui->last_id ||
         ui->time - ui->hover_since < ui->style.tooltip_delay || ui->active || !text || !text[0])
         return;
@@ -558,23 +480,20 @@ void fe_ui_tooltip(fe_ui *ui, const char *text)
     size_t starts[16], lengths[16];
     int n = fe_ui_wrap(ui, px, text, max_w, starts, lengths, 16);
     float w = 0, line = fe_text_height(ui, px);
-    for (int i = 0; i < n; i++)
-        w = fmaxf(w, fe_text_width_n(ui, px, text + starts[i], lengths[i]));
+    for (int i = 0; i < n; i++) w = fmaxf(w, fe_text_width_n(ui, px, text + starts[i], lengths[i]));
     fe_rect box = {ui->mouse_x + fe_ui_px(ui, 12), ui->mouse_y + fe_ui_px(ui, 18), w + 2 * pad,
                    line * (float)n + 2 * pad};
-    if (box.x + box.w > (float)ui->width)
-        box.x = (float)ui->width - box.w;
-    if (box.y + box.h > (float)ui->height)
-        box.y = ui->mouse_y - box.h - fe_ui_px(ui, 4);
+    if (box.x + box.w > (float)ui->width) box.x = (float)ui->width - box.w;
+    if (box.y + box.h > (float)ui->height) box.y = ui->mouse_y - box.h - fe_ui_px(ui, 4);
     int layer = ui->layer;
     ui->layer = FE_LAYER_TOOLTIP;
     fe_draw_push_clip_absolute(ui, fe_rect_make(0, 0, (float)ui->width, (float)ui->height));
     fe_draw_rounded_rect(ui, box, fe_ui_px(ui, ui->style.rounding), ui->style.tooltip);
-    fe_draw_rounded_rect_outline(ui, box, fe_ui_px(ui, ui->style.rounding),
-                                 fmaxf(1, fe_ui_px(ui, 1)), ui->style.panel_border);
+    fe_draw_rounded_rect_outline(ui, box, fe_ui_px(ui, ui->style.rounding), fmaxf(1, fe_ui_px(ui, 1)),
+                                 ui->style.panel_border);
     for (int i = 0; i < n; i++)
-        fe_draw_text_n(ui, box.x + pad, box.y + pad + line * (float)i, px, text + starts[i],
-                       lengths[i], ui->style.text);
+        fe_draw_text_n(ui, box.x + pad, box.y + pad + line * (float)i, px, text + starts[i], lengths[i],
+                       ui->style.text);
     fe_draw_pop_clip(ui);
     ui->layer = layer;
 }

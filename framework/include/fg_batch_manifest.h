@@ -23,9 +23,9 @@
 #define FG_BATCH_ID_MAX 128
 
 typedef struct fg_batch_cell {
-    char *key;    /* column name or JSON key                          */
-    char *value;  /* text; never NULL                                 */
-    int line;     /* where the value starts (1-based; 0: unknown)     */
+    char *key;   /* column name or JSON key                          */
+    char *value; /* text; never NULL                                 */
+    int line;    /* where the value starts (1-based; 0: unknown)     */
     int col;
 } fg_batch_cell;
 
@@ -35,16 +35,16 @@ typedef struct fg_batch_row {
     char *id;             /* NULL when the row has none                */
     fg_batch_cell *cells; /* every cell but the id, in column order    */
     size_t cell_count;
-    char *error;          /* the row's first problem, or NULL          */
-    int id_taken;         /* the id is safe and this is its first row:
+    char *error;  /* the row's first problem, or NULL          */
+    int id_taken; /* the id is safe and this is its first row:
                              the row may leave a record under it        */
 } fg_batch_row;
 
 typedef struct fg_batch_manifest {
-    char *path;           /* as the user named it                      */
-    char *dir;            /* absolute: relative paths are from here    */
+    char *path; /* as the user named it                      */
+    char *dir;  /* absolute: relative paths are from here    */
     int is_folder;
-    char **columns;       /* CSV: the header's names, but "id"         */
+    char **columns; /* CSV: the header's names, but "id"         */
     size_t column_count;
     fg_batch_row *rows;
     size_t count;
@@ -60,8 +60,8 @@ const fg_batch_cell *fg_batch_row_cell(const fg_batch_row *row, const char *key)
 /* Give the row its first error (later ones are dropped): printf-style,
  * prefixed "PATH:LINE:COL: row N (id ID)" and ", column KEY" when cell is
  * given. */
-void fg_batch_row_fail(const fg_batch_manifest *m, fg_batch_row *row, const fg_batch_cell *cell, const char *fmt,
-                       ...) __attribute__((format(printf, 4, 5)));
+void fg_batch_row_fail(const fg_batch_manifest *m, fg_batch_row *row, const fg_batch_cell *cell, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
 
 /* NULL when `id` is a safe file name (1..FG_BATCH_ID_MAX of [A-Za-z0-9._-],
  * not starting with '.' or '-'); else why not (static text). */

@@ -16,31 +16,31 @@
 #define FG_BATCH_RECORDS_DIR ".records"
 
 typedef struct fg_batch_output {
-    char *path;            /* relative to the row's folder              */
+    char *path; /* relative to the row's folder              */
     uint64_t bytes;
-    char sha256[65];       /* lowercase hex                              */
-    int64_t mtime_ns;      /* stamps when hashed: unchanged stamps spare */
-    uint64_t inode;        /* a re-run reading every byte again          */
+    char sha256[65];  /* lowercase hex                              */
+    int64_t mtime_ns; /* stamps when hashed: unchanged stamps spare */
+    uint64_t inode;   /* a re-run reading every byte again          */
 } fg_batch_output;
 
 typedef struct fg_batch_record {
     char *id;
-    size_t row;            /* 1-based, as messages count rows           */
-    int done;              /* else failed                               */
-    char *reason;          /* failed: "invalid", "runtime", "crashed"   */
-    char *error;           /* failed: the message                       */
-    uint64_t key;          /* fg_batch_row_key                          */
+    size_t row;   /* 1-based, as messages count rows           */
+    int done;     /* else failed                               */
+    char *reason; /* failed: "invalid", "runtime", "crashed"   */
+    char *error;  /* failed: the message                       */
+    uint64_t key; /* fg_batch_row_key                          */
     uint64_t seed;
     fg_batch_output *outputs;
     size_t output_count;
     double started, finished; /* Unix time, seconds                      */
-    double build_ms;       /* building (and validating) its plan         */
-    double eval_ms;        /* evaluating the graph                       */
-    double cpu_ms;         /* the CPU time that took (with children)     */
-    double overhead_ms;    /* the batch's own besides hashing            */
-    double hash_ms;        /* hashing the outputs, writing the record    */
-    double hash_cpu_ms;    /* the CPU time that took (its own thread)    */
-    long worker;           /* pid                                        */
+    double build_ms;          /* building (and validating) its plan         */
+    double eval_ms;           /* evaluating the graph                       */
+    double cpu_ms;            /* the CPU time that took (with children)     */
+    double overhead_ms;       /* the batch's own besides hashing            */
+    double hash_ms;           /* hashing the outputs, writing the record    */
+    double hash_cpu_ms;       /* the CPU time that took (its own thread)    */
+    long worker;              /* pid                                        */
 } fg_batch_record;
 
 void fg_batch_record_free(fg_batch_record *rec);

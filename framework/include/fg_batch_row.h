@@ -32,14 +32,14 @@
 #include "fg_registry.h"
 
 typedef struct fg_batch_template {
-    char *path;           /* as the user named it                       */
-    char *dir;            /* the folder its PATH params are relative to */
-    char *text;           /* the file's bytes                           */
+    char *path; /* as the user named it                       */
+    char *dir;  /* the folder its PATH params are relative to */
+    char *text; /* the file's bytes                           */
     size_t len;
-    fg_graph *graph;      /* the template as loaded                     */
-    char *tts_node;       /* node ids, or NULL                          */
+    fg_graph *graph; /* the template as loaded                     */
+    char *tts_node;  /* node ids, or NULL                          */
     char *recorded_node;
-    uint64_t hash;        /* of the bytes                               */
+    uint64_t hash; /* of the bytes                               */
 } fg_batch_template;
 
 /* Read and parse the template, find its speech nodes.  0, or -1 with
@@ -54,22 +54,22 @@ char *fg_batch_column_problem(const fg_batch_template *t, const fg_registry *r, 
 typedef struct fg_batch_row_plan {
     fg_graph *graph;
     fg_plan *plan;
-    uint64_t seed;        /* what the node seeds are derived from       */
-    uint64_t key;         /* what the row's result depends on           */
-    char *out_dir;        /* OUT/<id>, absolute                         */
-    char **origins;       /* while building: each cell's --set, for messages */
+    uint64_t seed;  /* what the node seeds are derived from       */
+    uint64_t key;   /* what the row's result depends on           */
+    char *out_dir;  /* OUT/<id>, absolute                         */
+    char **origins; /* while building: each cell's --set, for messages */
 } fg_batch_row_plan;
 
 /* What can be checked without building the plan, cheaply, before any
  * row runs: the id, the columns, each override value against its param's
  * descriptor, the recording's file.  0, or -1 with row->error set. */
-int fg_batch_row_check(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m,
-                       fg_batch_row *row, const char *out_root);
+int fg_batch_row_check(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m, fg_batch_row *row,
+                       const char *out_root);
 
 /* Build and validate the row's plan, the plugins' own checks too.  0,
  * or -1 with row->error set (naming the row and the column at fault). */
-int fg_batch_row_build(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m,
-                       fg_batch_row *row, const char *out_root, fg_batch_row_plan *rp);
+int fg_batch_row_build(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m, fg_batch_row *row,
+                       const char *out_root, fg_batch_row_plan *rp);
 void fg_batch_row_plan_free(fg_batch_row_plan *rp);
 
 /* The key alone (what a result record must match to be reused), without

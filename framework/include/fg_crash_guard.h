@@ -30,17 +30,17 @@ struct fg_host_ctx;
 /* What plugin code runs now.  The strings are borrowed: they must live
  * until the matching fg_plugin_call_leave. */
 typedef struct fg_plugin_call {
-    const char *file;     /* the plugin file, as found                     */
-    const char *subject;  /* "node" or "command"; NULL while loading       */
-    const char *name;     /* the node id or command name                   */
-    const char *callback; /* "process", "main", ...                        */
+    const char *file;         /* the plugin file, as found                     */
+    const char *subject;      /* "node" or "command"; NULL while loading       */
+    const char *name;         /* the node id or command name                   */
+    const char *callback;     /* "process", "main", ...                        */
     struct fg_host_ctx *host; /* its outputs are removed on exit(); or NULL */
 } fg_plugin_call;
 
 /* Record a call about to start; returns the one it interrupts (usually
  * none), to hand back to fg_plugin_call_leave. */
-fg_plugin_call fg_plugin_call_enter(const char *file, const char *subject, const char *name,
-                                    const char *callback, struct fg_host_ctx *host);
+fg_plugin_call fg_plugin_call_enter(const char *file, const char *subject, const char *name, const char *callback,
+                                    struct fg_host_ctx *host);
 /* The same for a callback of the node (or command) a host ctx serves:
  * its plugin file and node id. */
 fg_plugin_call fg_plugin_call_enter_host(struct fg_host_ctx *host, const char *subject, const char *callback);

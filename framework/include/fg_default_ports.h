@@ -9,10 +9,10 @@
 #include "fg_registry.h"
 
 typedef struct fg_default_ports {
-    const fg_port_desc *inputs;  /* read with fg_port_at                     */
+    const fg_port_desc *inputs; /* read with fg_port_at                     */
     const fg_port_desc *outputs;
     size_t input_count, output_count;
-    void **mem;                  /* what ports() allocated (freed with it)    */
+    void **mem; /* what ports() allocated (freed with it)    */
     size_t mem_count;
 } fg_default_ports;
 

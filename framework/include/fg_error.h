@@ -13,10 +13,10 @@
 #include <stdio.h>
 
 typedef struct fg_diag {
-    char *file;  /* graph file as the user named it, or NULL              */
-    int line;    /* 1-based; 0 when unknown                               */
-    int col;     /* 1-based; 0 when unknown                               */
-    char *path;  /* JSON path ("nodes.mix.params.joint") or NULL          */
+    char *file; /* graph file as the user named it, or NULL              */
+    int line;   /* 1-based; 0 when unknown                               */
+    int col;    /* 1-based; 0 when unknown                               */
+    char *path; /* JSON path ("nodes.mix.params.joint") or NULL          */
     char *msg;
 } fg_diag;
 
@@ -27,11 +27,9 @@ typedef struct fg_diags {
 
 /* Append one diagnostic (strings are copied).  Allocation failure drops it
  * silently: there is nothing better to do when out of memory. */
-void fg_diags_add(fg_diags *d, const char *file, int line, int col,
-                  const char *path, const char *fmt, ...)
+void fg_diags_add(fg_diags *d, const char *file, int line, int col, const char *path, const char *fmt, ...)
     __attribute__((format(printf, 6, 7)));
-void fg_diags_vadd(fg_diags *d, const char *file, int line, int col,
-                   const char *path, const char *fmt, va_list ap);
+void fg_diags_vadd(fg_diags *d, const char *file, int line, int col, const char *path, const char *fmt, va_list ap);
 
 /* One diagnostic formatted as a single line (no newline); caller frees. */
 char *fg_diag_format(const fg_diag *d);

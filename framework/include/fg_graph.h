@@ -39,8 +39,8 @@ fg_graph *fg_graph_load_text(const char *name, const char *dir, const char *text
 fg_graph *fg_graph_new(void);
 void fg_graph_free(fg_graph *g);
 
-const char *fg_graph_name(const fg_graph *g);   /* file name as given, or NULL */
-const char *fg_graph_dir(const fg_graph *g);    /* absolute */
+const char *fg_graph_name(const fg_graph *g); /* file name as given, or NULL */
+const char *fg_graph_dir(const fg_graph *g);  /* absolute */
 /* The document.  Reading it is fine; change it through the functions
  * below so locations of edited values are not misreported. */
 const cJSON *fg_graph_json(const fg_graph *g);
@@ -48,8 +48,8 @@ const cJSON *fg_graph_json(const fg_graph *g);
 /* Edits.  Each returns 0, or -1 with a diagnostic.  A value set here is
  * reported in errors with `origin` (e.g. "--set lips.fps=abc") instead of
  * a file position; origin may be NULL. */
-int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *value /* taken */,
-                       const char *origin, fg_diags *d);
+int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *value /* taken */, const char *origin,
+                       fg_diags *d);
 /* `facegraph run --set node.param=value`: the value is read according to
  * the param's type (text for strings/paths/enums, JSON otherwise), and a
  * relative PATH value is relative to the current directory. */
@@ -81,8 +81,7 @@ char *fg_graph_got(const fg_graph *g, const char *path, const cJSON *item);
 const char *fg_graph_base_dir(const fg_graph *g, const char *path);
 /* Duplicate keys found in the text (they make the graph invalid). */
 size_t fg_graph_dup_count(const fg_graph *g);
-void fg_graph_dup(const fg_graph *g, size_t i, const char **path, int *line, int *col, int *first_line,
-                  int *first_col);
+void fg_graph_dup(const fg_graph *g, size_t i, const char **path, int *line, int *col, int *first_line, int *first_col);
 
 /* ---- plans -------------------------------------------------------- */
 
@@ -95,26 +94,26 @@ typedef struct fg_plan_port {
 typedef struct fg_plan_node {
     char *id;
     const fg_node_type *type;
-    fg_params params;            /* values in descriptor order            */
+    fg_params params; /* values in descriptor order            */
     fg_param_value *values;
-    char **strings;              /* owned string of each value (or NULL)  */
+    char **strings; /* owned string of each value (or NULL)  */
     size_t input_count;
     fg_plan_port *inputs;
-    int *src_node;               /* per input: index of the source or -1  */
-    int *src_port;               /* per input: output index in the source */
+    int *src_node; /* per input: index of the source or -1  */
+    int *src_port; /* per input: output index in the source */
     size_t output_count;
     fg_plan_port *outputs;
-    void **port_mem;             /* memory of a ports() result            */
+    void **port_mem; /* memory of a ports() result            */
     size_t port_mem_count;
-    uint64_t param_hash;         /* canonical params + type + id + seed   */
+    uint64_t param_hash; /* canonical params + type + id + seed   */
 } fg_plan_node;
 
 typedef struct fg_plan {
-    fg_plan_node *nodes;         /* in document order                     */
+    fg_plan_node *nodes; /* in document order                     */
     size_t node_count;
-    size_t *order;               /* topological order (indices)           */
+    size_t *order; /* topological order (indices)           */
     uint64_t seed;
-    char *out_dir;               /* absolute, normalised                  */
+    char *out_dir; /* absolute, normalised                  */
     int allow_outside_out;
 } fg_plan;
 
@@ -124,9 +123,9 @@ typedef struct fg_plan {
 void fg_plan_check_output_clashes(const fg_graph *g, const fg_plan *p, fg_diags *d);
 
 typedef struct fg_plan_opts {
-    const char *out_dir;         /* default "out", relative to the cwd    */
+    const char *out_dir; /* default "out", relative to the cwd    */
     int allow_outside_out;
-    double fps;                  /* --fps: the graph's rate (overrides its
+    double fps; /* --fps: the graph's rate (overrides its
                                     "fps"); 0: as the graph says          */
 } fg_plan_opts;
 

@@ -27,13 +27,13 @@ typedef void (*fg_progress_fn)(void *user, const char *node_id, double fraction)
 typedef void (*fg_log_fn)(void *user, const char *node_id, int level, const char *message);
 
 typedef struct fg_host_open_output {
-    char *path;      /* final path as named (absolute, normalised)          */
-    char *tmp;       /* physical path of the temporary file                 */
-    char *root;      /* physical folder the link-free walk starts from      */
-    char *rel_dir;   /* the output's folder below root ("" for root)        */
-    char *name;      /* final file name                                     */
-    char *tmp_name;  /* temporary file name, in the same folder             */
-    void *tracked;   /* fg_fs_track_temp handle: removed on a signal        */
+    char *path;     /* final path as named (absolute, normalised)          */
+    char *tmp;      /* physical path of the temporary file                 */
+    char *root;     /* physical folder the link-free walk starts from      */
+    char *rel_dir;  /* the output's folder below root ("" for root)        */
+    char *name;     /* final file name                                     */
+    char *tmp_name; /* temporary file name, in the same folder             */
+    void *tracked;  /* fg_fs_track_temp handle: removed on a signal        */
 } fg_host_open_output;
 
 /* Files a node's outputs depend on beyond its PATH params, as the node
@@ -41,15 +41,15 @@ typedef struct fg_host_open_output {
  * fg_hash_file_identity when named.  A cached output is reused only while
  * every one of them still has that identity. */
 typedef struct fg_file_dep {
-    char *path;         /* absolute, normalised; "$NAME": an environment variable */
+    char *path; /* absolute, normalised; "$NAME": an environment variable */
     uint64_t identity;
 } fg_file_dep;
 
 typedef struct fg_file_deps {
     fg_file_dep *items;
     size_t count, cap;
-    int unsettled;      /* one had changed within FG_FILE_SETTLE_SECONDS */
-    int lost;           /* out of memory: the list is incomplete */
+    int unsettled; /* one had changed within FG_FILE_SETTLE_SECONDS */
+    int lost;      /* out of memory: the list is incomplete */
 } fg_file_deps;
 
 /* Add path (normalised against the working dir) with its identity now;
@@ -69,14 +69,14 @@ uint64_t fg_file_deps_hash(const fg_file_deps *d);
 void fg_file_deps_free(fg_file_deps *d);
 
 typedef struct fg_host_ctx {
-    fg_host host;               /* first member: plugins get &ctx->host      */
-    const char *node_id;        /* borrowed: prefix of every message         */
-    const char *type_id;        /* "fg.viseme.spline/1", borrowed            */
-    const fg_plugin *plugin;    /* for resource_dir; may be NULL             */
-    int log_level;              /* lowest level printed (FG_LOG_*); 99: none */
+    fg_host host;            /* first member: plugins get &ctx->host      */
+    const char *node_id;     /* borrowed: prefix of every message         */
+    const char *type_id;     /* "fg.viseme.spline/1", borrowed            */
+    const fg_plugin *plugin; /* for resource_dir; may be NULL             */
+    int log_level;           /* lowest level printed (FG_LOG_*); 99: none */
     /* First error of the current call. */
     char *error;
-    char *error_path;           /* json_path given with it, or NULL          */
+    char *error_path; /* json_path given with it, or NULL          */
     /* Random stream: reseeded at each call from (graph seed, node id). */
     uint64_t seed;
     fg_rng rng;
@@ -97,7 +97,7 @@ typedef struct fg_host_ctx {
      * whether progress() told this node to stop (set by progress()). */
     const atomic_int *cancel;
     int cancel_seen;
-    fg_log_fn log_fn;           /* NULL: stderr                              */
+    fg_log_fn log_fn; /* NULL: stderr                              */
     void *log_user;
     /* While `tracking`, memory from alloc/strdup is remembered so that a
      * port list (ports() callback) can be freed with everything in it. */
@@ -118,8 +118,8 @@ extern volatile sig_atomic_t fg_cancel_requested;
 void fg_host_install_sigint(void);
 
 /* Initialise ctx for a node (strings are borrowed and must outlive ctx). */
-void fg_host_init(fg_host_ctx *ctx, const char *node_id, const char *type_id,
-                  const fg_plugin *plugin, uint64_t graph_seed);
+void fg_host_init(fg_host_ctx *ctx, const char *node_id, const char *type_id, const fg_plugin *plugin,
+                  uint64_t graph_seed);
 /* Start a callback: forget the previous error, reseed the random stream. */
 void fg_host_begin_call(fg_host_ctx *ctx);
 /* End a callback.  Aborts every output left open (a success that leaves

@@ -14,24 +14,24 @@
 #include <stddef.h>
 
 typedef struct fg_jpos_entry {
-    char *path;           /* "" for the root                                */
-    int line, col;        /* start of the value, 1-based (col in characters) */
-    int key_line, key_col;/* start of the member's key; 0 if not a member   */
-    size_t start, end;    /* byte range [start, end) of the value text      */
+    char *path;            /* "" for the root                                */
+    int line, col;         /* start of the value, 1-based (col in characters) */
+    int key_line, key_col; /* start of the member's key; 0 if not a member   */
+    size_t start, end;     /* byte range [start, end) of the value text      */
 } fg_jpos_entry;
 
 typedef struct fg_jpos_dup {
-    char *path;           /* path of the repeated member                    */
-    int line, col;        /* the repeated key                               */
+    char *path;                /* path of the repeated member                    */
+    int line, col;             /* the repeated key                               */
     int first_line, first_col; /* the first occurrence's key                */
 } fg_jpos_dup;
 
 typedef struct fg_jpos {
     fg_jpos_entry *entries;
     size_t count, cap;
-    size_t *slots;        /* open-addressing hash of paths: index + 1       */
+    size_t *slots; /* open-addressing hash of paths: index + 1       */
     size_t slot_cap;
-    fg_jpos_dup *dups;    /* duplicate keys, in text order                  */
+    fg_jpos_dup *dups; /* duplicate keys, in text order                  */
     size_t dup_count, dup_cap;
 } fg_jpos;
 
@@ -41,8 +41,7 @@ typedef struct fg_jpos {
 /* Index `text` (len bytes).  Returns 0, or -1 on a syntax error with its
  * 1-based position and a message in err (always NUL-terminated).  The index
  * is usable (possibly partial) in both cases; free it with fg_jpos_free. */
-int fg_jpos_build(fg_jpos *jp, const char *text, size_t len,
-                  int *err_line, int *err_col, char *err, size_t err_size);
+int fg_jpos_build(fg_jpos *jp, const char *text, size_t len, int *err_line, int *err_col, char *err, size_t err_size);
 void fg_jpos_free(fg_jpos *jp);
 
 /* Exact lookup; NULL if the path is not in the text.  A segment ".3" also

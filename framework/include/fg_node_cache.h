@@ -62,14 +62,13 @@ void fg_node_warnings_free(fg_node_warnings *w);
  * warnings and deps emptied; if why is given, the reason a file that was
  * there was refused). */
 int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                       fg_buffer **out, fg_node_warnings *warnings, fg_file_deps *deps, char *why,
-                       size_t why_size);
+                       fg_buffer **out, fg_node_warnings *warnings, fg_file_deps *deps, char *why, size_t why_size);
 /* Store outputs under key, with the files they depend on (the caller
  * stores nothing for an unsettled or incomplete list).  Returns 0, or -1
  * with a reason (the run goes on without it). */
 int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                        fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps,
-                        char *why, size_t why_size);
+                        fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps, char *why,
+                        size_t why_size);
 /* Bytes written by store since the last evict. */
 uint64_t fg_node_cache_written(const fg_node_cache *c);
 /* Remove least recently used files until the directory holds at most the

@@ -35,14 +35,14 @@ int fg_file_id_equal(const fg_file_id *a, const fg_file_id *b);
  * one that failed, so duplicate checks against other files run in the
  * same order as when the file is loaded). */
 typedef struct fg_index_entry {
-    char *file;        /* real path: the key                                  */
+    char *file; /* real path: the key                                  */
     fg_file_id id;
-    char *plugin;      /* plugin id ("fg.render"), NULL if unknown            */
-    char **types;      /* "fg.render.frames/1", in declaration order          */
+    char *plugin; /* plugin id ("fg.render"), NULL if unknown            */
+    char **types; /* "fg.render.frames/1", in declaration order          */
     size_t type_count;
     char **commands;
     size_t command_count;
-    char *refused;     /* the file's own reason for refusal, NULL if none     */
+    char *refused; /* the file's own reason for refusal, NULL if none     */
 } fg_index_entry;
 
 typedef struct fg_plugin_index {

@@ -27,21 +27,21 @@
 #include <stddef.h>
 
 typedef struct fg_plugin {
-    char *file;              /* path of the .so as found                   */
-    char *dir;               /* its directory: the plugin's resource dir   */
-    void *handle;            /* dlopen handle                              */
+    char *file;   /* path of the .so as found                   */
+    char *dir;    /* its directory: the plugin's resource dir   */
+    void *handle; /* dlopen handle                              */
     const fg_plugin_entry *entry;
-    double open_ms;          /* wall time its dlopen took                  */
+    double open_ms; /* wall time its dlopen took                  */
     /* The file's identity (fg_hash_file_identity) taken just before its
      * dlopen: what the code in memory was loaded from, for cache keys. */
     uint64_t load_identity;
-    int load_unsettled;      /* the file had changed within FG_FILE_SETTLE_SECONDS */
+    int load_unsettled; /* the file had changed within FG_FILE_SETTLE_SECONDS */
 } fg_plugin;
 
 typedef struct fg_node_type {
     const fg_node_desc *desc;
     const fg_plugin *plugin;
-    char *full_id;           /* "fg.viseme.spline/1"                       */
+    char *full_id; /* "fg.viseme.spline/1"                       */
 } fg_node_type;
 
 typedef struct fg_refusal {
@@ -52,7 +52,7 @@ typedef struct fg_refusal {
 typedef struct fg_registry fg_registry;
 
 fg_registry *fg_registry_new(void);
-void fg_registry_free(fg_registry *r);  /* dlcloses everything; NULL ok */
+void fg_registry_free(fg_registry *r); /* dlcloses everything; NULL ok */
 /* For a process about to exit: fg_registry_free then frees the registry
  * but leaves the libraries loaded (unmapping them and joining their
  * threads, e.g. OpenBLAS's, costs the runner ~10-20 ms at every start). */
@@ -130,11 +130,9 @@ const char *fg_registry_indexed_file(const fg_registry *r, const char *type);
 /* A plugin command by name (`facegraph db`), and which plugin has it;
  * loads its file on first use, as fg_registry_find.  The count and _at
  * list the loaded plugins' commands only. */
-const fg_command_desc *fg_registry_command(const fg_registry *r, const char *name,
-                                           const fg_plugin **owner);
+const fg_command_desc *fg_registry_command(const fg_registry *r, const char *name, const fg_plugin **owner);
 size_t fg_registry_command_count(const fg_registry *r);
-const fg_command_desc *fg_registry_command_at(const fg_registry *r, size_t i,
-                                              const fg_plugin **owner);
+const fg_command_desc *fg_registry_command_at(const fg_registry *r, size_t i, const fg_plugin **owner);
 
 /* Descriptor arrays are read with the element size the plugin was built
  * with (the first element's struct_size), so a plugin built against a

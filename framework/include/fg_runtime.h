@@ -47,7 +47,7 @@
 #include "fg_host.h"
 
 typedef enum fg_node_status {
-    FG_NODE_PENDING = 0,  /* not reached (an earlier node failed)          */
+    FG_NODE_PENDING = 0, /* not reached (an earlier node failed)          */
     FG_NODE_RAN = 1,
     FG_NODE_CACHED = 2,
     FG_NODE_FAILED = 3
@@ -56,19 +56,19 @@ typedef enum fg_node_status {
 /* Where a cached node's outputs came from. */
 typedef enum fg_cache_source {
     FG_CACHED_NONE = 0,
-    FG_CACHED_MEMORY = 1,  /* an earlier evaluation of this runtime      */
-    FG_CACHED_DISK = 2     /* the disk cache (an earlier process)        */
+    FG_CACHED_MEMORY = 1, /* an earlier evaluation of this runtime      */
+    FG_CACHED_DISK = 2    /* the disk cache (an earlier process)        */
 } fg_cache_source;
 
 typedef struct fg_node_report {
-    const char *id;       /* borrowed from the plan                        */
-    const char *type;     /* "fg.viseme.spline/1"                          */
-    int status;           /* fg_node_status                                */
-    double ms;            /* wall time of create+process+destroy (and of
+    const char *id;   /* borrowed from the plan                        */
+    const char *type; /* "fg.viseme.spline/1"                          */
+    int status;       /* fg_node_status                                */
+    double ms;        /* wall time of create+process+destroy (and of
                              writing the outputs to the disk cache), or of
                              loading them from there                       */
-    size_t bytes;         /* size of its outputs                           */
-    int cached_from;      /* fg_cache_source when status is FG_NODE_CACHED */
+    size_t bytes;     /* size of its outputs                           */
+    int cached_from;  /* fg_cache_source when status is FG_NODE_CACHED */
 } fg_node_report;
 
 typedef struct fg_run_report {
@@ -76,7 +76,7 @@ typedef struct fg_run_report {
     size_t count;
     size_t ran, cached, failed;
     double total_ms;
-    size_t cached_disk;    /* of `cached`, how many came from disk         */
+    size_t cached_disk; /* of `cached`, how many came from disk         */
 } fg_run_report;
 
 typedef struct fg_runtime fg_runtime;
@@ -89,8 +89,8 @@ void fg_runtime_set_log_level(fg_runtime *rt, int level);
 /* Where plugins' log messages go (default: stderr, "node: message"). */
 void fg_runtime_set_log(fg_runtime *rt, fg_log_fn fn, void *user);
 /* Progress of long nodes, and a call after each node finishes. */
-void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn,
-                             void (*node_done)(void *user, const fg_node_report *r), void *user);
+void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done)(void *user, const fg_node_report *r),
+                             void *user);
 
 /* Keep node outputs in dir too (see above), at most max_bytes of files
  * after each evaluation that wrote some (least recently used go first).
@@ -123,7 +123,7 @@ void fg_runtime_clear_cache(fg_runtime *rt);
  * through host->error end up in *error (malloc'ed) and, if given, the
  * json_path in *error_path.  Returns the plugin's status. */
 int fg_runtime_run_node(const fg_node_type *type, const fg_params *params, const fg_buffer *const *inputs,
-                        size_t output_count, const fg_plan_port *outputs, fg_buffer **out,
-                        const char *out_dir, char **error, char **error_path);
+                        size_t output_count, const fg_plan_port *outputs, fg_buffer **out, const char *out_dir,
+                        char **error, char **error_path);
 
 #endif

@@ -20,8 +20,7 @@ const fg_batch_cell *fg_batch_row_cell(const fg_batch_row *row, const char *key)
     return NULL;
 }
 
-void fg_batch_row_fail(const fg_batch_manifest *m, fg_batch_row *row, const fg_batch_cell *cell, const char *fmt,
-                       ...) {
+void fg_batch_row_fail(const fg_batch_manifest *m, fg_batch_row *row, const fg_batch_cell *cell, const char *fmt, ...) {
     if (row->error) return;
     va_list ap;
     va_start(ap, fmt);
@@ -230,7 +229,8 @@ static int load_csv(fg_batch_manifest *m, const char *text, size_t len, fg_diags
     const char *why = NULL;
     int rc = -1, got = csv_record(&c, &head, &head_n, &head_cap, &why);
     if (got <= 0) {
-        fg_diags_add(d, m->path, c.line, c.col, NULL, "%s", got < 0 ? why : "the manifest is empty (expected a header row)");
+        fg_diags_add(d, m->path, c.line, c.col, NULL, "%s",
+                     got < 0 ? why : "the manifest is empty (expected a header row)");
         goto done;
     }
     long id_col = -1;
@@ -238,8 +238,8 @@ static int load_csv(fg_batch_manifest *m, const char *text, size_t len, fg_diags
         if (strcmp(head[i].text, "id") == 0) id_col = (long)i;
         for (size_t j = 0; j < i; j++)
             if (strcmp(head[i].text, head[j].text) == 0) {
-                fg_diags_add(d, m->path, head[i].line, head[i].col, NULL, "column \"%s\" appears twice (first at column %zu)",
-                             head[i].text, j + 1);
+                fg_diags_add(d, m->path, head[i].line, head[i].col, NULL,
+                             "column \"%s\" appears twice (first at column %zu)", head[i].text, j + 1);
                 goto done;
             }
         if (!head[i].text[0]) {
@@ -270,8 +270,7 @@ static int load_csv(fg_batch_manifest *m, const char *text, size_t len, fg_diags
                 f[i].text = NULL;
             }
         }
-        if (n != head_n)
-            fg_batch_row_fail(m, r, NULL, "%zu fields where the header has %zu", n, head_n);
+        if (n != head_n) fg_batch_row_fail(m, r, NULL, "%zu fields where the header has %zu", n, head_n);
         csv_fields_clear(f, n);
     }
     if (got < 0) {
@@ -386,7 +385,8 @@ static int load_folder(fg_batch_manifest *m, fg_diags *d) {
         char *align = r->id ? find_alignment(m->dir, r->id) : NULL;
         add_cell(r, "audio", wav, 0, 0);
         if (align) add_cell(r, "alignment", align, 0, 0);
-        else fg_batch_row_fail(m, r, NULL, "no %s.TextGrid, %s.json or %s.tsv beside %s", r->id, r->id, r->id, names[i]);
+        else
+            fg_batch_row_fail(m, r, NULL, "no %s.TextGrid, %s.json or %s.tsv beside %s", r->id, r->id, r->id, names[i]);
         free(names[i]);
     }
     free(names);
@@ -413,7 +413,8 @@ static void check_ids(fg_batch_manifest *m) {
     for (size_t i = 0; i < m->count; i++) {
         fg_batch_row *r = &m->rows[i];
         const char *why = r->id ? fg_batch_id_problem(r->id) : "no id";
-        if (why) fg_batch_row_fail(m, r, NULL, "%s%s%s%s", why, r->id ? " (\"" : "", r->id ? r->id : "", r->id ? "\")" : "");
+        if (why)
+            fg_batch_row_fail(m, r, NULL, "%s%s%s%s", why, r->id ? " (\"" : "", r->id ? r->id : "", r->id ? "\")" : "");
         else if (by_id) by_id[n++] = r;
     }
     if (!by_id) return;

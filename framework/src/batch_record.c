@@ -51,7 +51,10 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
     for (;;) {
         ssize_t n = read(fd, buf, sizeof buf);
         if (n < 0 && errno == EINTR) continue;
-        if (n < 0) { rc = -1; break; }
+        if (n < 0) {
+            rc = -1;
+            break;
+        }
         if (n == 0) break;
         EVP_DigestUpdate(ctx, buf, (size_t)n);
         total += (uint64_t)n;
@@ -69,7 +72,9 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
     return 0;
 }
 
-static int64_t mtime_ns(const struct stat *st) { return (int64_t)st->st_mtim.tv_sec * 1000000000 + st->st_mtim.tv_nsec; }
+static int64_t mtime_ns(const struct stat *st) {
+    return (int64_t)st->st_mtim.tv_sec * 1000000000 + st->st_mtim.tv_nsec;
+}
 
 int fg_batch_sha256_file(const char *path, fg_batch_output *o) {
     int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
@@ -118,10 +123,16 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs
             continue;
         if (n == cap) {
             char **nn = realloc(names, (cap = cap ? cap * 2 : 32) * sizeof *nn);
-            if (!nn) { rc = -1; break; }
+            if (!nn) {
+                rc = -1;
+                break;
+            }
             names = nn;
         }
-        if (!(names[n] = fg_strdup(e->d_name))) { rc = -1; break; }
+        if (!(names[n] = fg_strdup(e->d_name))) {
+            rc = -1;
+            break;
+        }
         n++;
     }
     closedir(d);
@@ -197,9 +208,11 @@ int fg_batch_record_write(const char *out_root, const fg_batch_record *rec, char
     char *tmp = NULL, *tmp_abs = NULL;
     void *tracked = NULL;
     int dfd = -1, fd = -1, rc = -1;
-    if (!text || !dir || !name) { *why = fg_strdup("out of memory"); goto done; }
-    if (fg_mkdirs(dir) ||
-        (dfd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC)) < 0 ||
+    if (!text || !dir || !name) {
+        *why = fg_strdup("out of memory");
+        goto done;
+    }
+    if (fg_mkdirs(dir) || (dfd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC)) < 0 ||
         (fd = fg_fs_create_temp(dfd, name, &tmp)) < 0) {
         *why = fg_strfmt("cannot write a record in %s: %s", dir, strerror(errno));
         goto done;
@@ -300,7 +313,10 @@ int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *
     int bad = !rec->outputs || !rec->id;
     if (!bad) cJSON_ArrayForEach(f, outs) {
             const char *path = str_of(f, "path"), *sha = str_of(f, "sha256");
-            if (!path || !sha || strlen(sha) != 64) { bad = 1; break; }
+            if (!path || !sha || strlen(sha) != 64) {
+                bad = 1;
+                break;
+            }
             fg_batch_output *out = &rec->outputs[rec->output_count++];
             out->path = fg_strdup(path);
             out->bytes = (uint64_t)num_of(f, "bytes");
@@ -309,7 +325,10 @@ int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *
             long long mt = 0;
             unsigned long long ino = 0;
             if (stamp && sscanf(stamp, "%lld:%llu", &mt, &ino) == 2) out->mtime_ns = mt, out->inode = ino;
-            if (!out->path) { bad = 1; break; }
+            if (!out->path) {
+                bad = 1;
+                break;
+            }
         }
     cJSON_Delete(o);
     if (bad) {

@@ -47,7 +47,10 @@ static char *read_file(const char *path, size_t *len, fg_diags *d) {
         if (n == cap) {
             cap = cap ? cap * 2 : 16384;
             char *nb = cap > TEMPLATE_MAX_BYTES ? NULL : realloc(buf, cap + 1);
-            if (!nb) { bad = 1; break; }
+            if (!nb) {
+                bad = 1;
+                break;
+            }
             buf = nb;
         }
         size_t got = fread(buf + n, 1, cap - n, f);
@@ -84,13 +87,13 @@ int fg_batch_template_load(const char *path, const fg_registry *r, fg_batch_temp
     if (cJSON_IsObject(nodes)) cJSON_ArrayForEach(n, nodes) {
             const fg_node_type *ty = node_type(t->graph, r, n->string);
             char **slot = type_param(ty, "audio") && type_param(ty, "alignment") ? &t->recorded_node
-                          : type_param(ty, "text")                                ? &t->tts_node
-                                                                                   : NULL;
+                          : type_param(ty, "text")                               ? &t->tts_node
+                                                                                 : NULL;
             if (!slot) continue;
             if (*slot) {
                 fg_diags_add(d, path, 0, 0, NULL,
-                             "nodes \"%s\" and \"%s\" both take a %s: a template has one speech source of a kind", *slot,
-                             n->string, slot == &t->tts_node ? "text" : "recording");
+                             "nodes \"%s\" and \"%s\" both take a %s: a template has one speech source of a kind",
+                             *slot, n->string, slot == &t->tts_node ? "text" : "recording");
                 return -1;
             }
             *slot = fg_strdup(n->string);
@@ -152,8 +155,8 @@ char *fg_batch_column_problem(const fg_batch_template *t, const fg_registry *r, 
             fg_nearest_init(&near, dot + 1);
             for (size_t i = 0; i < ty->desc->param_count; i++) fg_nearest_offer(&near, fg_desc_param(ty->desc, i)->id);
             const char *best = fg_nearest_get(&near);
-            why = best ? fg_strfmt("unknown column: %s has no param \"%s\" (did you mean \"%s\"?)", ty->full_id, dot + 1,
-                                   best)
+            why = best ? fg_strfmt("unknown column: %s has no param \"%s\" (did you mean \"%s\"?)", ty->full_id,
+                                   dot + 1, best)
                        : fg_strfmt("unknown column: %s has no param \"%s\"", ty->full_id, dot + 1);
         }
     }
@@ -207,13 +210,19 @@ static char *text_with_seed(const char *s, size_t n, uint64_t seed, size_t *out_
                 end = start;
                 int d = 0;
                 while (end < n) {
-                    if (s[end] == '"') { end = skip_string(s, end, n); continue; }
+                    if (s[end] == '"') {
+                        end = skip_string(s, end, n);
+                        continue;
+                    }
                     if (s[end] == '{' || s[end] == '[') d++;
-                    else if (s[end] == '}' || s[end] == ']') { if (d == 0) break; d--; }
-                    else if (s[end] == ',' && d == 0) break;
+                    else if (s[end] == '}' || s[end] == ']') {
+                        if (d == 0) break;
+                        d--;
+                    } else if (s[end] == ',' && d == 0) break;
                     end++;
                 }
-                while (end > start && (s[end - 1] == ' ' || s[end - 1] == '\t' || s[end - 1] == '\r' || s[end - 1] == '\n'))
+                while (end > start &&
+                       (s[end - 1] == ' ' || s[end - 1] == '\t' || s[end - 1] == '\r' || s[end - 1] == '\n'))
                     end--;
                 found = 1;
             }
@@ -340,8 +349,8 @@ static char *cell_assignment(const fg_batch_template *t, const fg_registry *r, c
         free(node);
         is_file = pd && pd->type == FG_PARAM_PATH;
     }
-    char *value = is_file && c->value[0] && c->value[0] != '/' ? fg_path_join_normalize(m->dir, c->value)
-                                                                 : fg_strdup(c->value);
+    char *value =
+        is_file && c->value[0] && c->value[0] != '/' ? fg_path_join_normalize(m->dir, c->value) : fg_strdup(c->value);
     if (!value) return NULL;
     if (strcmp(c->key, "audio") == 0) {
         struct stat st;
@@ -353,8 +362,8 @@ static char *cell_assignment(const fg_batch_template *t, const fg_registry *r, c
             return NULL;
         }
     }
-    char *a = is_file && !dot ? fg_strfmt("%s.%s=%s", t->recorded_node, c->key, value)
-                              : fg_strfmt("%s=%s", c->key, value);
+    char *a =
+        is_file && !dot ? fg_strfmt("%s.%s=%s", t->recorded_node, c->key, value) : fg_strfmt("%s=%s", c->key, value);
     free(value);
     return a;
 }
@@ -410,8 +419,8 @@ uint64_t fg_batch_row_key(const fg_batch_template *t, const fg_batch_manifest *m
  * applied, every check that needs no plugin to run (columns, override
  * values against their descriptors, the recording's file).  0, or -1 with
  * row->error set and rp freed. */
-static int row_graph(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m,
-                     fg_batch_row *row, const char *out_root, fg_batch_row_plan *rp) {
+static int row_graph(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m, fg_batch_row *row,
+                     const char *out_root, fg_batch_row_plan *rp) {
     memset(rp, 0, sizeof *rp);
     if (row->error) return -1;
     if (!fg_batch_row_cell(row, "text") && !fg_batch_row_cell(row, "audio")) {
@@ -473,8 +482,8 @@ static void free_origins(const fg_batch_row *row, fg_batch_row_plan *rp) {
     rp->origins = NULL;
 }
 
-int fg_batch_row_check(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m,
-                       fg_batch_row *row, const char *out_root) {
+int fg_batch_row_check(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m, fg_batch_row *row,
+                       const char *out_root) {
     fg_batch_row_plan rp;
     if (row_graph(t, r, m, row, out_root, &rp)) return -1;
     free_origins(row, &rp);
@@ -482,8 +491,8 @@ int fg_batch_row_check(const fg_batch_template *t, const fg_registry *r, const f
     return 0;
 }
 
-int fg_batch_row_build(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m,
-                       fg_batch_row *row, const char *out_root, fg_batch_row_plan *rp) {
+int fg_batch_row_build(const fg_batch_template *t, const fg_registry *r, const fg_batch_manifest *m, fg_batch_row *row,
+                       const char *out_root, fg_batch_row_plan *rp) {
     if (row_graph(t, r, m, row, out_root, rp)) return -1;
     fg_diags d = {0};
     fg_plan_opts po = {.out_dir = rp->out_dir};

@@ -114,15 +114,14 @@ static int parse_shard(const char *s, long *k, long *n) {
 }
 
 static int unknown_option(const char *a) {
-    static const char *const known[] = {"--graph", "--out", "--jobs", "--shard", "--shards", "--report", "--quiet",
-                                        "--no-cache", "--cache-dir", "--help", NULL};
+    static const char *const known[] = {"--graph", "--out",      "--jobs",      "--shard", "--shards", "--report",
+                                        "--quiet", "--no-cache", "--cache-dir", "--help",  NULL};
     fg_nearest near;
     fg_nearest_init(&near, a);
     for (const char *const *k = known; *k; k++) fg_nearest_offer(&near, *k);
     if (fg_nearest_get(&near))
         fprintf(stderr, "facegraph batch: unknown option %s (did you mean %s?)\n", a, fg_nearest_get(&near));
-    else
-        fprintf(stderr, "facegraph batch: unknown option %s (see facegraph batch --help)\n", a);
+    else fprintf(stderr, "facegraph batch: unknown option %s (see facegraph batch --help)\n", a);
     return -1;
 }
 
@@ -160,7 +159,8 @@ static int parse_args(int argc, char **argv, batch_opts *o) {
             else if (strcmp(name, "--out") == 0) o->out = val;
             else if (strcmp(name, "--cache-dir") == 0) o->cache_dir = val;
             else if (strcmp(name, "--jobs") == 0 && parse_long(val, 1, 1024, &o->jobs)) {
-                fprintf(stderr, "facegraph batch: --jobs: expected a number of workers in [1, 1024], got \"%s\"\n", val);
+                fprintf(stderr, "facegraph batch: --jobs: expected a number of workers in [1, 1024], got \"%s\"\n",
+                        val);
                 return -1;
             } else if (strcmp(name, "--shard") == 0 && parse_shard(val, &o->shard_k, &o->shard_n)) {
                 fprintf(stderr, "facegraph batch: --shard: expected K/N with 0 <= K < N, got \"%s\"\n", val);
@@ -330,7 +330,7 @@ static int open_runtime(const batch_ctx *c, fg_runtime **out) {
 static const fg_batch_cell *cell_of_node(const batch_ctx *c, const fg_batch_row *row, const char *node) {
     for (size_t i = 0; node && i < row->cell_count; i++) {
         const char *k = row->cells[i].key, *dot = strchr(k, '.');
-        const char *target = dot ? NULL
+        const char *target = dot                                                          ? NULL
                              : strcmp(k, "text") == 0 && !fg_batch_row_cell(row, "audio") ? c->t.tts_node
                              : strcmp(k, "seed") == 0                                     ? NULL
                                                                                           : c->t.recorded_node;
@@ -468,8 +468,7 @@ static int finisher_start(finisher *f, batch_ctx *c) {
     const char *hold = getenv("FACEGRAPH_BATCH_TEST_HOLD"), *colon = hold ? strrchr(hold, ':') : NULL;
     if (colon && (size_t)(colon - hold) < sizeof f->hold_id && parse_long(colon + 1, 0, 600000, &f->hold_ms) == 0)
         memcpy(f->hold_id, hold, (size_t)(colon - hold));
-    else
-        f->hold_ms = 0;
+    else f->hold_ms = 0;
     pthread_mutex_init(&f->lock, NULL);
     pthread_cond_init(&f->changed, NULL);
     /* A fork waits for the finisher to be between allocations: a child
@@ -609,9 +608,9 @@ typedef struct worker {
     int from_fd;   /* its replies, or -1                 */
     char got[512]; /* what it said past the last whole line */
     size_t got_len;
-    long row;      /* the row it evaluates, or -1        */
+    long row;       /* the row it evaluates, or -1        */
     long finishing; /* the row it hashes and records, or -1 */
-    double cpu_s;  /* CPU of the processes this slot has run, children too */
+    double cpu_s;   /* CPU of the processes this slot has run, children too */
 } worker;
 
 static volatile sig_atomic_t stop_signal;
@@ -694,9 +693,9 @@ typedef struct batch_tally {
     size_t invalid, runtime, crashed;
     double build_ms, eval_ms, overhead_ms, cpu_ms, hash_ms, hash_cpu_ms, validate_ms, resume_ms;
     double workers_cpu_s, busiest_worker_cpu_s; /* what the pool's processes used */
-    int *state;        /* per row */
-    char **reason;     /* per row: failed */
-    double *row_ms;    /* per row: eval   */
+    int *state;                                 /* per row */
+    char **reason;                              /* per row: failed */
+    double *row_ms;                             /* per row: eval   */
 } batch_tally;
 
 typedef struct progress {
@@ -754,8 +753,13 @@ static void record_crash(batch_ctx *c, batch_tally *t, progress *p, size_t row, 
     if (WIFSIGNALED(status)) snprintf(sig, sizeof sig, "crashed with %s", fg_signal_name(WTERMSIG(status)));
     else snprintf(sig, sizeof sig, "exited with status %d", WIFEXITED(status) ? WEXITSTATUS(status) : -1);
     fg_batch_row_fail(&c->m, r, NULL, "the worker %s the row %s (the other rows go on)", doing, sig);
-    fg_batch_record rec = {.id = r->id, .row = row + 1, .reason = "crashed", .error = r->error,
-                           .key = fg_batch_row_key(&c->t, &c->m, r), .started = wall_s(), .finished = wall_s()};
+    fg_batch_record rec = {.id = r->id,
+                           .row = row + 1,
+                           .reason = "crashed",
+                           .error = r->error,
+                           .key = fg_batch_row_key(&c->t, &c->m, r),
+                           .started = wall_s(),
+                           .finished = wall_s()};
     char *why = NULL;
     if (fg_batch_record_write(c->out_root, &rec, &why)) print_failure(p, why);
     free(why);
@@ -803,8 +807,9 @@ static int take_reply(batch_ctx *c, batch_tally *t, progress *p, const char *lin
         rec.error = NULL;
         fg_batch_record_free(&rec);
     }
-    if (!row->error) fg_batch_row_fail(&c->m, row, NULL, "failed (its record %s/%s.json is unreadable)",
-                                       FG_BATCH_RECORDS_DIR, row->id);
+    if (!row->error)
+        fg_batch_row_fail(&c->m, row, NULL, "failed (its record %s/%s.json is unreadable)", FG_BATCH_RECORDS_DIR,
+                          row->id);
     print_failure(p, row->error);
     return REPLY_FINAL;
 }
@@ -818,13 +823,13 @@ typedef struct pool {
     char **argv;
     const long *queue;
     size_t queued, next;
-    long *again;         /* rows lost with a worker while being finished: run again */
+    long *again; /* rows lost with a worker while being finished: run again */
     size_t again_count;
     unsigned char *lost; /* per row: how often that happened */
     worker *ws;
     size_t nw;
-    size_t busy;         /* rows given whose final reply is still to come */
-    int released;        /* the first row has run: every worker takes rows */
+    size_t busy;  /* rows given whose final reply is still to come */
+    int released; /* the first row has run: every worker takes rows */
 } pool;
 
 static int pool_has_rows(const pool *pl) { return pl->again_count > 0 || pl->next < pl->queued; }
@@ -894,8 +899,7 @@ static void take_line(pool *pl, worker *w, const char *line) {
         else if (w->row == idx) w->row = -1; /* cannot happen: evaluated comes first */
         pl->busy--;
         break;
-    default:
-        break;
+    default: break;
     }
 }
 
@@ -942,8 +946,7 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
     for (size_t i = 0; !rc && i < pl.nw; i++) rc = pool_spawn(&pl, &pl.ws[i]);
     if (!rc) feed_all(&pl);
     while (!rc && (pl.busy > 0 || pool_has_rows(&pl)) && !stop_signal) {
-        for (size_t i = 0; i < pl.nw; i++)
-            pf[i] = (struct pollfd){pl.ws[i].pid ? pl.ws[i].from_fd : -1, POLLIN, 0};
+        for (size_t i = 0; i < pl.nw; i++) pf[i] = (struct pollfd){pl.ws[i].pid ? pl.ws[i].from_fd : -1, POLLIN, 0};
         int n = poll(pf, pl.nw, p->tty ? 100 : -1);
         progress_draw(p, t, 0);
         if (n < 0 && errno == EINTR) continue;
@@ -1067,8 +1070,13 @@ static void fail_invalid(batch_ctx *c, batch_tally *t, progress *p, size_t i) {
     count_failure(t, i, "invalid");
     print_failure(p, row->error);
     if (!row->id_taken) return; /* no record under an unsafe or another row's id */
-    fg_batch_record rec = {.id = row->id, .row = i + 1, .reason = "invalid", .error = row->error,
-                           .key = fg_batch_row_key(&c->t, &c->m, row), .started = wall_s(), .finished = wall_s()};
+    fg_batch_record rec = {.id = row->id,
+                           .row = i + 1,
+                           .reason = "invalid",
+                           .error = row->error,
+                           .key = fg_batch_row_key(&c->t, &c->m, row),
+                           .started = wall_s(),
+                           .finished = wall_s()};
     char *why = NULL;
     if (fg_batch_record_write(c->out_root, &rec, &why)) print_failure(p, why);
     free(why);
@@ -1132,14 +1140,14 @@ static int parent_main(batch_ctx *c, int argc, char **argv) {
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     sigaction(SIGHUP, &sa, NULL); /* the terminal closed */
-    signal(SIGPIPE, SIG_IGN); /* a dead worker's pipe is noticed on its reply */
+    signal(SIGPIPE, SIG_IGN);     /* a dead worker's pipe is noticed on its reply */
     int pool = queued ? run_pool(c, argc, argv, queue, queued, &t, &p) : 0;
     progress_erase(&p);
     double wall = now_s() - t0;
     if (c->o.report) print_report(c, &t);
     if (!c->o.quiet) {
-        fprintf(stderr, "facegraph batch: %zu rows (shard %ld/%ld): %zu done, %zu skipped, %zu failed", t.selected, k, n,
-                t.done, t.skipped, t.failed);
+        fprintf(stderr, "facegraph batch: %zu rows (shard %ld/%ld): %zu done, %zu skipped, %zu failed", t.selected, k,
+                n, t.done, t.skipped, t.failed);
         if (t.failed) fprintf(stderr, " (%zu invalid, %zu at run time, %zu crashed)", t.invalid, t.runtime, t.crashed);
         fprintf(stderr, ", %.1f s%s\n", wall, stop_signal ? ", interrupted" : "");
     }
@@ -1148,11 +1156,11 @@ static int parent_main(batch_ctx *c, int argc, char **argv) {
     if (text) puts(text);
     cJSON_free(text);
     cJSON_Delete(sum);
-    int code = stop_signal                     ? 128 + stop_signal
-               : pool                          ? FG_EXIT_RUNTIME
+    int code = stop_signal                             ? 128 + stop_signal
+               : pool                                  ? FG_EXIT_RUNTIME
                : t.selected && t.invalid == t.selected ? FG_EXIT_INVALID
-               : t.failed                      ? FG_EXIT_RUNTIME
-                                               : FG_EXIT_OK;
+               : t.failed                              ? FG_EXIT_RUNTIME
+                                                       : FG_EXIT_OK;
     for (size_t i = 0; i < c->m.count; i++) free(t.reason[i]);
     free(t.state), free(t.reason), free(t.row_ms), free(queue);
     return code;

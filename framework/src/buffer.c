@@ -19,9 +19,7 @@ typedef struct block {
     alignas(max_align_t) unsigned char buffer[];
 } block;
 
-static block *block_of(const fg_buffer *b) {
-    return (block *)((char *)b - offsetof(block, buffer));
-}
+static block *block_of(const fg_buffer *b) { return (block *)((char *)b - offsetof(block, buffer)); }
 
 size_t fg_buffer_struct_size(int type) {
     switch (type) {
@@ -89,9 +87,15 @@ static int mul_ok(size_t a, size_t b, size_t *n) {
     return 1;
 }
 
-#define FAIL(...) do { snprintf(why, why_size, __VA_ARGS__); return -1; } while (0)
-#define NEED(ptr, count, what) \
-    do { if ((count) && !(ptr)) FAIL("%s is NULL but %zu elements are declared", what, (size_t)(count)); } while (0)
+#define FAIL(...)                             \
+    do {                                      \
+        snprintf(why, why_size, __VA_ARGS__); \
+        return -1;                            \
+    } while (0)
+#define NEED(ptr, count, what)                                                                          \
+    do {                                                                                                \
+        if ((count) && !(ptr)) FAIL("%s is NULL but %zu elements are declared", what, (size_t)(count)); \
+    } while (0)
 
 static int check_sizes(size_t a, size_t b, size_t *n, char *why, size_t why_size, const char *what) {
     if (!mul_ok(a, b, n) || *n > FG_BUFFER_MAX_ALLOC) FAIL("%s: %zu × %zu is too large", what, a, b);
@@ -156,16 +160,19 @@ int fg_buffer_check(const fg_buffer *b, char *why, size_t why_size) {
         NEED(m->normals, m->vertex_count, "normals");
         NEED(m->indices, m->triangle_count, "indices");
         for (size_t i = 0; i < n; i++)
-            if (m->indices[i] >= m->vertex_count) FAIL("indices[%zu] = %u is out of range (%zu vertices)", i, m->indices[i], m->vertex_count);
+            if (m->indices[i] >= m->vertex_count)
+                FAIL("indices[%zu] = %u is out of range (%zu vertices)", i, m->indices[i], m->vertex_count);
         NEED(m->marker_pos, m->marker_count, "marker_pos");
         if (m->marker_vertex)
             for (size_t i = 0; i < m->marker_count; i++)
-                if (m->marker_vertex[i] >= m->vertex_count) FAIL("marker_vertex[%zu] = %u is out of range", i, m->marker_vertex[i]);
+                if (m->marker_vertex[i] >= m->vertex_count)
+                    FAIL("marker_vertex[%zu] = %u is out of range", i, m->marker_vertex[i]);
         NEED(m->cut_edges, m->cut_edge_count, "cut_edges");
         for (size_t i = 0; i < m->cut_edge_count * 2; i++)
             if (m->cut_edges[i] >= m->vertex_count) FAIL("cut_edges[%zu] = %u is out of range", i, m->cut_edges[i]);
         for (int f = 0; f < FG_FP_COUNT; f++)
-            if (m->vertex_count && m->feature_vertex[f] >= m->vertex_count) FAIL("feature_vertex[%d] is out of range", f);
+            if (m->vertex_count && m->feature_vertex[f] >= m->vertex_count)
+                FAIL("feature_vertex[%d] is out of range", f);
         return 0;
     }
     case FG_TYPE_LAYOUT: {
@@ -175,7 +182,8 @@ int fg_buffer_check(const fg_buffer *b, char *why, size_t why_size) {
         for (size_t i = 0; i < l->node_count; i++) {
             const fg_layout_node *nd = &l->nodes[i];
             if (nd->kind == FG_LAYOUT_LEAF) {
-                if (nd->region < 0 || (size_t)nd->region >= l->region_count) FAIL("layout node %zu: region %d out of range", i, nd->region);
+                if (nd->region < 0 || (size_t)nd->region >= l->region_count)
+                    FAIL("layout node %zu: region %d out of range", i, nd->region);
             } else if (nd->kind == FG_LAYOUT_SPLIT_X || nd->kind == FG_LAYOUT_SPLIT_Y) {
                 if (nd->a < 0 || nd->b < 0 || (size_t)nd->a >= l->node_count || (size_t)nd->b >= l->node_count ||
                     (size_t)nd->a == i || (size_t)nd->b == i)
@@ -199,7 +207,6 @@ int fg_buffer_check(const fg_buffer *b, char *why, size_t why_size) {
         NEED(m->weights, n, "weights");
         return 0;
     }
-    default:
-        FAIL("unknown buffer type %u", b->type);
+    default: FAIL("unknown buffer type %u", b->type);
     }
 }

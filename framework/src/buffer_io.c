@@ -410,8 +410,8 @@ static int read_payload(in *x) {
             if (!p->items) return x->r.failed = 1, -1;
             for (size_t i = 0; i < p->count; i++) {
                 fg_phoneme *ph = &p->items[i];
-                if (get_str(x, &ph->symbol) || get_f64(x, &ph->start) || get_f64(x, &ph->end) ||
-                    get_i32(x, &ph->cls) || get_i32(x, &ph->word))
+                if (get_str(x, &ph->symbol) || get_f64(x, &ph->start) || get_f64(x, &ph->end) || get_i32(x, &ph->cls) ||
+                    get_i32(x, &ph->word))
                     return -1;
             }
         }
@@ -465,8 +465,7 @@ static int read_payload(in *x) {
             if (get_f32(x, &m->capture_rotation[i])) return -1;
         for (int i = 0; i < 3; i++)
             if (get_f32(x, &m->capture_translation[i])) return -1;
-        if (get_f32(x, &m->mesh_scale) || get_size(x, &m->marker_count) || mul(x, m->marker_count, 3, &k3))
-            return -1;
+        if (get_f32(x, &m->mesh_scale) || get_size(x, &m->marker_count) || mul(x, m->marker_count, 3, &k3)) return -1;
         size_t k = m->marker_count;
         if (GET_ARRAY(x, m->marker_pos, k3, float) || GET_ARRAY(x, m->marker_vertex, k, uint32_t) ||
             GET_ARRAY(x, m->marker_lost, k, uint8_t) || GET_ARRAY(x, m->marker_groups, k, uint8_t) ||
@@ -496,9 +495,8 @@ static int read_payload(in *x) {
     case FG_TYPE_MOTION: {
         fg_motion *m = (fg_motion *)buf;
         size_t nw;
-        if (get_i32(x, &m->space) || get_f64(x, &m->fps) || get_size(x, &m->frames) ||
-            get_size(x, &m->shape_count) || get_size(x, &m->dim) || mul(x, m->shape_count, m->dim, &n) ||
-            mul(x, m->frames, m->shape_count, &nw))
+        if (get_i32(x, &m->space) || get_f64(x, &m->fps) || get_size(x, &m->frames) || get_size(x, &m->shape_count) ||
+            get_size(x, &m->dim) || mul(x, m->shape_count, m->dim, &n) || mul(x, m->frames, m->shape_count, &nw))
             return -1;
         return GET_ARRAY(x, m->shapes, n, float) || GET_ARRAY(x, m->weights, nw, float) ||
                        get_strings(x, &m->shape_names, m->shape_count) ||
@@ -532,7 +530,11 @@ int fg_buffer_serialize(const fg_buffer *b, fg_bytes *out) {
     return out->failed ? -1 : 0;
 }
 
-#define MISS(...) do { snprintf(why, why_size, __VA_ARGS__); goto fail; } while (0)
+#define MISS(...)                             \
+    do {                                      \
+        snprintf(why, why_size, __VA_ARGS__); \
+        goto fail;                            \
+    } while (0)
 
 fg_buffer *fg_buffer_deserialize(const unsigned char *data, size_t len, size_t *used, char *why, size_t why_size) {
     fg_reader r = {data, len, 0};
@@ -547,11 +549,12 @@ fg_buffer *fg_buffer_deserialize(const unsigned char *data, size_t len, size_t *
     if (format != FG_BUFFER_IO_FORMAT) MISS("buffer format %u, this build reads %d", format, FG_BUFFER_IO_FORMAT);
     x.b = fg_buffer_new((int)type);
     if (!x.b) MISS("unknown buffer type %u", type);
-    if (version != x.b->version) MISS("%s version %u, this build has %u", fg_type_name((int)type), version, x.b->version);
+    if (version != x.b->version)
+        MISS("%s version %u, this build has %u", fg_type_name((int)type), version, x.b->version);
     if (ssize != fg_buffer_struct_size((int)type))
         MISS("%s struct size %u, this build has %zu", fg_type_name((int)type), ssize, fg_buffer_struct_size((int)type));
-    if (plen > r.left || r.left - plen < 4) MISS("truncated: %llu payload and 4 checksum bytes declared, %zu left",
-                                                 (unsigned long long)plen, r.left);
+    if (plen > r.left || r.left - plen < 4)
+        MISS("truncated: %llu payload and 4 checksum bytes declared, %zu left", (unsigned long long)plen, r.left);
     const unsigned char *crc_at = data + HEADER_BYTES + plen;
     crc = (uint32_t)le_load(crc_at, 4);
     if (crc != fg_crc32(data, HEADER_BYTES + (size_t)plen)) MISS("checksum mismatch");

@@ -32,7 +32,9 @@ fg_plugin_call fg_plugin_call_enter_host(struct fg_host_ctx *host, const char *s
     return fg_plugin_call_enter(host->plugin ? host->plugin->file : NULL, subject, host->node_id, callback, host);
 }
 
-fg_plugin_call fg_plugin_call_enter_load(const char *file) { return fg_plugin_call_enter(file, NULL, NULL, NULL, NULL); }
+fg_plugin_call fg_plugin_call_enter_load(const char *file) {
+    return fg_plugin_call_enter(file, NULL, NULL, NULL, NULL);
+}
 
 void fg_plugin_call_leave(fg_plugin_call previous) {
     active = 0;

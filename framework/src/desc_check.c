@@ -137,8 +137,7 @@ static char *default_problem(const fg_param_desc *p) {
     case FG_PARAM_OUTPUT:
         if (!cJSON_IsString(v)) why = fg_strfmt("default %s is not a JSON string", p->default_json);
         break;
-    default: /* CURVE, LAYOUT: any JSON value */
-        break;
+    default: /* CURVE, LAYOUT: any JSON value */ break;
     }
     cJSON_Delete(v);
     return why;
@@ -184,7 +183,8 @@ static int check_param(walk *w, const fg_node_desc *d, size_t i) {
         say(w, FG_DESC_REFUSE, "param %s: no default and not required", p->id);
         bad = 1;
     } else if (p->default_json) {
-        if (p->required) say(w, FG_DESC_WARN, "param %s is required but has a default (the default is never used)", p->id);
+        if (p->required)
+            say(w, FG_DESC_WARN, "param %s is required but has a default (the default is never used)", p->id);
         char *why = default_problem(p);
         if (why) {
             say(w, FG_DESC_FAIL, "param %s: %s", p->id, why);
@@ -241,7 +241,8 @@ static int check_port_list(walk *w, const char *kind, const fg_port_desc *a, siz
                 p->type == FG_TYPE_ANY ? " (\"any\" is for inputs only)" : "");
             bad = 1;
         }
-        if (!input && p->optional) say(w, FG_DESC_WARN, "output port %s is marked optional (only inputs can be)", p->id);
+        if (!input && p->optional)
+            say(w, FG_DESC_WARN, "output port %s is marked optional (only inputs can be)", p->id);
         if (!p->doc || !*p->doc) say(w, FG_DESC_WARN, "%s port %s has no doc", kind, p->id);
     }
     return bad;
@@ -269,8 +270,9 @@ int fg_desc_check_node(const fg_plugin_entry *e, size_t idx, const fg_desc_sink 
         return -1;
     }
     if (fg_is_type_id(d->id)) snprintf(subject, sizeof subject, "%s/%u", d->id, d->version_major);
-    else say(&w, FG_DESC_REFUSE, "malformed node type id \"%s\" (expected lowercase dotted, e.g. fg.viseme.spline)",
-             str_or(d->id, "(null)"));
+    else
+        say(&w, FG_DESC_REFUSE, "malformed node type id \"%s\" (expected lowercase dotted, e.g. fg.viseme.spline)",
+            str_or(d->id, "(null)"));
     int bad = w.refused;
     if (d->version_major < 1) {
         say(&w, FG_DESC_REFUSE, "version_major is %u (must be >= 1)", d->version_major);

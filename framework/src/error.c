@@ -49,8 +49,7 @@ static char *one_line(char *s, size_t max) {
     return s;
 }
 
-void fg_diags_vadd(fg_diags *d, const char *file, int line, int col,
-                   const char *path, const char *fmt, va_list ap) {
+void fg_diags_vadd(fg_diags *d, const char *file, int line, int col, const char *path, const char *fmt, va_list ap) {
     if (d->count == d->cap) {
         size_t cap = d->cap ? d->cap * 2 : 8;
         fg_diag *items = realloc(d->items, cap * sizeof *items);
@@ -68,8 +67,7 @@ void fg_diags_vadd(fg_diags *d, const char *file, int line, int col,
     d->count++;
 }
 
-void fg_diags_add(fg_diags *d, const char *file, int line, int col,
-                  const char *path, const char *fmt, ...) {
+void fg_diags_add(fg_diags *d, const char *file, int line, int col, const char *path, const char *fmt, ...) {
     va_list ap;
     va_start(ap, fmt);
     fg_diags_vadd(d, file, line, col, path, fmt, ap);
@@ -79,8 +77,7 @@ void fg_diags_add(fg_diags *d, const char *file, int line, int col,
 char *fg_diag_format(const fg_diag *e) {
     char loc[64] = "";
     if (e->line > 0) snprintf(loc, sizeof loc, ":%d:%d", e->line, e->col);
-    return fg_strfmt("%s%s%s%s%s%s", e->file ? e->file : "", loc,
-                     e->file ? ": " : "", e->path ? e->path : "",
+    return fg_strfmt("%s%s%s%s%s%s", e->file ? e->file : "", loc, e->file ? ": " : "", e->path ? e->path : "",
                      e->path ? ": " : "", e->msg ? e->msg : "");
 }
 

@@ -22,11 +22,18 @@ int fg_fs_open_dir_below(int base, const char *rel, int create) {
     int fd = openat(base, ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (fd < 0) return -1;
     char *copy = fg_strdup(rel ? rel : "");
-    if (!copy) { close(fd); errno = ENOMEM; return -1; }
+    if (!copy) {
+        close(fd);
+        errno = ENOMEM;
+        return -1;
+    }
     char *save = NULL;
     for (char *part = strtok_r(copy, "/", &save); part; part = strtok_r(NULL, "/", &save)) {
         if (strcmp(part, ".") == 0) continue;
-        if (strcmp(part, "..") == 0) { errno = EINVAL; goto fail; }
+        if (strcmp(part, "..") == 0) {
+            errno = EINVAL;
+            goto fail;
+        }
         if (create && mkdirat(fd, part, 0777) && errno != EEXIST) goto fail;
         int next = openat(fd, part, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
         if (next < 0) {
@@ -62,8 +69,8 @@ static uint64_t random_u64(void) {
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
     static _Atomic uint64_t counter;
-    return ((uint64_t)ts.tv_nsec << 20) ^ (uint64_t)ts.tv_sec ^ ((uint64_t)getpid() << 40) ^
-           (uint64_t)(uintptr_t)&ts ^ (atomic_fetch_add(&counter, 1) * 0x9e3779b97f4a7c15ull);
+    return ((uint64_t)ts.tv_nsec << 20) ^ (uint64_t)ts.tv_sec ^ ((uint64_t)getpid() << 40) ^ (uint64_t)(uintptr_t)&ts ^
+           (atomic_fetch_add(&counter, 1) * 0x9e3779b97f4a7c15ull);
 }
 
 /* The machine a pid belongs to, in the first 4 of the random digits: a
@@ -82,7 +89,10 @@ int fg_fs_create_temp(int dirfd, const char *name, char **tmp_name) {
     for (int attempt = 0; attempt < 16; attempt++) {
         char *t = fg_strfmt(".%.*s" TEMP_TAG "%ld-%04x%012llx", NAME_KEEP, name, (long)getpid(), host_tag(),
                             (unsigned long long)(random_u64() & 0xffffffffffffull));
-        if (!t) { errno = ENOMEM; return -1; }
+        if (!t) {
+            errno = ENOMEM;
+            return -1;
+        }
         int fd = openat(dirfd, t, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (fd >= 0) {
             *tmp_name = t;
@@ -127,7 +137,10 @@ static int process_gone(long pid) { return kill((pid_t)pid, 0) != 0 && errno == 
 
 static size_t sweep_fd(int dfd, int depth) {
     DIR *d = fdopendir(dfd);
-    if (!d) { close(dfd); return 0; }
+    if (!d) {
+        close(dfd);
+        return 0;
+    }
     size_t removed = 0;
     struct dirent *e;
     while ((e = readdir(d))) {
@@ -177,7 +190,10 @@ void *fg_fs_track_temp(const char *path) {
         if (atomic_compare_exchange_strong(&s->path, &expected, copy)) return s;
     }
     temp_slot *s = malloc(sizeof *s);
-    if (!s) { free(copy); return NULL; }
+    if (!s) {
+        free(copy);
+        return NULL;
+    }
     atomic_init(&s->path, copy);
     s->next = atomic_load(&temp_slots);
     while (!atomic_compare_exchange_weak(&temp_slots, &s->next, s)) {}

@@ -20,16 +20,16 @@
 #define FG_GRAPH_MAX_BYTES (1u << 20)
 
 typedef struct override {
-    char *path;      /* JSON path whose value (and below) was edited        */
-    char *origin;    /* e.g. "--set lips.fps=abc", or NULL                  */
-    char *base_dir;  /* PATH values there are relative to this              */
-    char *raw;       /* the value as the user typed it (--set), or NULL     */
+    char *path;     /* JSON path whose value (and below) was edited        */
+    char *origin;   /* e.g. "--set lips.fps=abc", or NULL                  */
+    char *base_dir; /* PATH values there are relative to this              */
+    char *raw;      /* the value as the user typed it (--set), or NULL     */
 } override;
 
 struct fg_graph {
-    char *name;      /* file as given, or NULL                              */
-    char *dir;       /* absolute                                            */
-    char *text;      /* source text, kept for "got" excerpts                */
+    char *name; /* file as given, or NULL                              */
+    char *dir;  /* absolute                                            */
+    char *text; /* source text, kept for "got" excerpts                */
     size_t text_len;
     cJSON *doc;
     fg_jpos pos;
@@ -278,8 +278,7 @@ static void no_node(const fg_graph *g, const char *where, const char *node, fg_d
     if (fg_nearest_get(&near))
         fg_diags_add(d, where, 0, 0, NULL, "no node \"%s\" in the graph (did you mean \"%s\"?)", node,
                      fg_nearest_get(&near));
-    else
-        fg_diags_add(d, where, 0, 0, NULL, "no node \"%s\" in the graph", node);
+    else fg_diags_add(d, where, 0, 0, NULL, "no node \"%s\" in the graph", node);
 }
 
 int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *value, const char *origin,
@@ -302,10 +301,8 @@ int fg_graph_set_param(fg_graph *g, const char *node, const char *param, cJSON *
     add_override(g, path ? path : "", origin, origin ? cwd : NULL);
     free(cwd);
     free(path);
-    if (cJSON_GetObjectItemCaseSensitive(params, param))
-        cJSON_ReplaceItemInObjectCaseSensitive(params, param, value);
-    else
-        cJSON_AddItemToObject(params, param, value);
+    if (cJSON_GetObjectItemCaseSensitive(params, param)) cJSON_ReplaceItemInObjectCaseSensitive(params, param, value);
+    else cJSON_AddItemToObject(params, param, value);
     return 0;
 }
 
@@ -344,8 +341,8 @@ int fg_graph_apply_set(fg_graph *g, const fg_registry *r, const char *assignment
     char *param = fg_strfmt("%.*s", (int)(eq - dot - 1), dot + 1);
     const char *text = eq + 1;
     const fg_param_desc *pd = node && param ? find_param(g, r, node, param) : NULL;
-    int textual = pd && (pd->type == FG_PARAM_STRING || pd->type == FG_PARAM_PATH ||
-                         pd->type == FG_PARAM_OUTPUT || pd->type == FG_PARAM_ENUM);
+    int textual = pd && (pd->type == FG_PARAM_STRING || pd->type == FG_PARAM_PATH || pd->type == FG_PARAM_OUTPUT ||
+                         pd->type == FG_PARAM_ENUM);
     cJSON *value = NULL;
     if (!textual || text[0] == '"') value = cJSON_Parse(text); /* JSON if it reads as JSON */
     if (textual && value && !cJSON_IsString(value)) {

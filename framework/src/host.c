@@ -58,7 +58,10 @@ char *fg_path_join_normalize(const char *base, const char *path) {
     if (!joined) return NULL;
     size_t n = strlen(joined);
     char *out = malloc(n + 2);
-    if (!out) { free(joined); return NULL; }
+    if (!out) {
+        free(joined);
+        return NULL;
+    }
     size_t k = 0;
     for (char *s = joined; *s;) {
         while (*s == '/') s++;
@@ -96,7 +99,10 @@ int fg_mkdirs(const char *dir) {
         if (*s == '/' || *s == 0) {
             char c = *s;
             *s = 0;
-            if (mkdir(p, 0777) && errno != EEXIST) { free(p); return -1; }
+            if (mkdir(p, 0777) && errno != EEXIST) {
+                free(p);
+                return -1;
+            }
             *s = c;
             if (!c) break;
         }
@@ -177,9 +183,7 @@ static void h_free(const fg_host *h, void *p) {
     free(p);
 }
 
-static char *h_strdup(const fg_host *h, const char *s) {
-    return s ? track(ctx_of(h), fg_strdup(s)) : NULL;
-}
+static char *h_strdup(const fg_host *h, const char *s) { return s ? track(ctx_of(h), fg_strdup(s)) : NULL; }
 
 void fg_host_free_tracked(void **tracked, size_t count) {
     for (size_t i = 0; i < count; i++) free(tracked[i]);
@@ -246,8 +250,7 @@ static const char *h_cache_dir(const fg_host *h) {
     for (size_t i = 0; i < sizeof where / sizeof *where; i++) fg_file_deps_add_env(&c->deps, where[i]);
     if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
     if (!c->cache_dir) return "";
-    if (fg_mkdirs(c->cache_dir))
-        h_log(h, FG_LOG_WARN, "cannot create cache dir %s: %s", c->cache_dir, strerror(errno));
+    if (fg_mkdirs(c->cache_dir)) h_log(h, FG_LOG_WARN, "cannot create cache dir %s: %s", c->cache_dir, strerror(errno));
     return c->cache_dir;
 }
 
@@ -291,10 +294,11 @@ static int open_output_dir(fg_host_ctx *c, const fg_host_open_output *o, int cre
     if (root >= 0) close(root);
     if (fd < 0) {
         if (e == ELOOP)
-            fg_host_set_error(c, NULL, "output %s: a folder on its way (%s/%s) is a symbolic link; outputs do not "
-                              "follow links", o->path, o->root, o->rel_dir);
-        else
-            fg_host_set_error(c, NULL, "cannot create folder %s/%s: %s", o->root, o->rel_dir, strerror(e));
+            fg_host_set_error(c, NULL,
+                              "output %s: a folder on its way (%s/%s) is a symbolic link; outputs do not "
+                              "follow links",
+                              o->path, o->root, o->rel_dir);
+        else fg_host_set_error(c, NULL, "cannot create folder %s/%s: %s", o->root, o->rel_dir, strerror(e));
     }
     return fd;
 }

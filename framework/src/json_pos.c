@@ -10,7 +10,7 @@ typedef struct parser {
     const char *s;
     size_t len, i;
     int line, col;
-    char *path;           /* current path, grown on demand */
+    char *path; /* current path, grown on demand */
     size_t path_len, path_cap;
     int failed;
     int err_line, err_col;
@@ -121,8 +121,7 @@ static long record(parser *p, int line, int col, int kline, int kcol, const fg_j
         jp->entries = e;
         jp->cap = cap;
     }
-    if ((jp->count + 1) * 2 > jp->slot_cap && rehash(jp, jp->slot_cap ? jp->slot_cap * 2 : 128))
-        return -1;
+    if ((jp->count + 1) * 2 > jp->slot_cap && rehash(jp, jp->slot_cap ? jp->slot_cap * 2 : 128)) return -1;
     fg_jpos_entry *e = &jp->entries[jp->count];
     e->path = malloc(p->path_len + 1);
     if (!e->path) return -1;
@@ -180,14 +179,26 @@ static int read_hex4(parser *p, unsigned *out) {
 }
 
 static size_t utf8_put(char *o, unsigned cp) {
-    if (cp < 0x80) { o[0] = (char)cp; return 1; }
-    if (cp < 0x800) { o[0] = (char)(0xC0 | (cp >> 6)); o[1] = (char)(0x80 | (cp & 63)); return 2; }
-    if (cp < 0x10000) {
-        o[0] = (char)(0xE0 | (cp >> 12)); o[1] = (char)(0x80 | ((cp >> 6) & 63));
-        o[2] = (char)(0x80 | (cp & 63)); return 3;
+    if (cp < 0x80) {
+        o[0] = (char)cp;
+        return 1;
     }
-    o[0] = (char)(0xF0 | (cp >> 18)); o[1] = (char)(0x80 | ((cp >> 12) & 63));
-    o[2] = (char)(0x80 | ((cp >> 6) & 63)); o[3] = (char)(0x80 | (cp & 63)); return 4;
+    if (cp < 0x800) {
+        o[0] = (char)(0xC0 | (cp >> 6));
+        o[1] = (char)(0x80 | (cp & 63));
+        return 2;
+    }
+    if (cp < 0x10000) {
+        o[0] = (char)(0xE0 | (cp >> 12));
+        o[1] = (char)(0x80 | ((cp >> 6) & 63));
+        o[2] = (char)(0x80 | (cp & 63));
+        return 3;
+    }
+    o[0] = (char)(0xF0 | (cp >> 18));
+    o[1] = (char)(0x80 | ((cp >> 12) & 63));
+    o[2] = (char)(0x80 | ((cp >> 6) & 63));
+    o[3] = (char)(0x80 | (cp & 63));
+    return 4;
 }
 
 /* Length of the well-formed UTF-8 sequence at s[0..n) (2-4 bytes; no
@@ -196,10 +207,19 @@ static size_t utf8_seq(const unsigned char *s, size_t n) {
     unsigned c = s[0];
     size_t len;
     unsigned cp, min;
-    if (c >= 0xC2 && c <= 0xDF) { len = 2; cp = c & 0x1F; min = 0x80; }
-    else if (c >= 0xE0 && c <= 0xEF) { len = 3; cp = c & 0x0F; min = 0x800; }
-    else if (c >= 0xF0 && c <= 0xF4) { len = 4; cp = c & 0x07; min = 0x10000; }
-    else return 0;
+    if (c >= 0xC2 && c <= 0xDF) {
+        len = 2;
+        cp = c & 0x1F;
+        min = 0x80;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+        len = 3;
+        cp = c & 0x0F;
+        min = 0x800;
+    } else if (c >= 0xF0 && c <= 0xF4) {
+        len = 4;
+        cp = c & 0x07;
+        min = 0x10000;
+    } else return 0;
     if (n < len) return 0;
     for (size_t k = 1; k < len; k++) {
         if ((s[k] & 0xC0) != 0x80) return 0;
@@ -216,15 +236,30 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
     char *buf = NULL;
     size_t n = 0, cap = 0;
     for (;;) {
-        if (p->i >= p->len) { fail(p, "unterminated string%s", ""); goto bad; }
+        if (p->i >= p->len) {
+            fail(p, "unterminated string%s", "");
+            goto bad;
+        }
         unsigned char c = (unsigned char)p->s[p->i];
-        if (c == '"') { advance(p); break; }
-        if (c == '\n') { fail(p, "unterminated string (a line ends inside it)%s", ""); goto bad; }
-        if (c < 0x20) { fail(p, "control character in string (write it as an escape like \\t)%s", ""); goto bad; }
+        if (c == '"') {
+            advance(p);
+            break;
+        }
+        if (c == '\n') {
+            fail(p, "unterminated string (a line ends inside it)%s", "");
+            goto bad;
+        }
+        if (c < 0x20) {
+            fail(p, "control character in string (write it as an escape like \\t)%s", "");
+            goto bad;
+        }
         if (out && n + 8 > cap) {
             cap = cap ? cap * 2 : 32;
             char *nb = realloc(buf, cap);
-            if (!nb) { fail(p, "out of memory%s", ""); goto bad; }
+            if (!nb) {
+                fail(p, "out of memory%s", "");
+                goto bad;
+            }
             buf = nb;
         }
         if (c >= 0x80) {
@@ -247,7 +282,10 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
             continue;
         }
         advance(p);
-        if (p->i >= p->len) { fail(p, "unterminated string%s", ""); goto bad; }
+        if (p->i >= p->len) {
+            fail(p, "unterminated string%s", "");
+            goto bad;
+        }
         char e = p->s[p->i];
         const char *simple = strchr("\"\\/bfnrt", e);
         if (e && simple) {
@@ -256,13 +294,25 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
             advance(p);
             continue;
         }
-        if (e != 'u') { fail(p, "invalid escape in string%s", ""); goto bad; }
+        if (e != 'u') {
+            fail(p, "invalid escape in string%s", "");
+            goto bad;
+        }
         advance(p);
         unsigned cp;
-        if (read_hex4(p, &cp)) { fail(p, "invalid \\u escape in string%s", ""); goto bad; }
+        if (read_hex4(p, &cp)) {
+            fail(p, "invalid \\u escape in string%s", "");
+            goto bad;
+        }
         /* cJSON stops a string at NUL: a value would silently lose its tail. */
-        if (cp == 0) { fail(p, "\\u0000 (NUL) is not allowed in strings%s", ""); goto bad; }
-        if (cp >= 0xDC00 && cp <= 0xDFFF) { fail(p, "lone low surrogate (\\uDC00-\\uDFFF) in string%s", ""); goto bad; }
+        if (cp == 0) {
+            fail(p, "\\u0000 (NUL) is not allowed in strings%s", "");
+            goto bad;
+        }
+        if (cp >= 0xDC00 && cp <= 0xDFFF) {
+            fail(p, "lone low surrogate (\\uDC00-\\uDFFF) in string%s", "");
+            goto bad;
+        }
         if (cp >= 0xD800 && cp < 0xDC00) {
             if (!(p->i + 1 < p->len && p->s[p->i] == '\\' && p->s[p->i + 1] == 'u')) {
                 fail(p, "high surrogate not followed by a low surrogate \\uDC00-\\uDFFF%s", "");
@@ -271,14 +321,20 @@ static int parse_string(parser *p, char **out, size_t *out_len) {
             advance(p);
             advance(p);
             unsigned lo;
-            if (read_hex4(p, &lo) || lo < 0xDC00 || lo > 0xDFFF) { fail(p, "invalid surrogate pair in string%s", ""); goto bad; }
+            if (read_hex4(p, &lo) || lo < 0xDC00 || lo > 0xDFFF) {
+                fail(p, "invalid surrogate pair in string%s", "");
+                goto bad;
+            }
             cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
         }
         if (out) n += utf8_put(buf + n, cp);
     }
     if (out) {
         if (!buf) buf = malloc(1);
-        if (!buf) { fail(p, "out of memory%s", ""); return -1; }
+        if (!buf) {
+            fail(p, "out of memory%s", "");
+            return -1;
+        }
         buf[n] = 0;
         *out = buf;
         if (out_len) *out_len = n;
@@ -297,7 +353,8 @@ static int parse_number(parser *p) {
     if (j < p->len && s[j] == '-') j++;
     if (j >= p->len || !is_digit(s[j])) goto bad;
     if (s[j] == '0') j++;
-    else while (j < p->len && is_digit(s[j])) j++;
+    else
+        while (j < p->len && is_digit(s[j])) j++;
     if (j < p->len && s[j] == '.') {
         j++;
         if (j >= p->len || !is_digit(s[j])) goto bad;
@@ -321,12 +378,24 @@ static int parse_value(parser *p, int depth, int recording, int kline, int kcol)
 static int parse_object(parser *p, int depth, int recording) {
     advance(p); /* { */
     skip_ws(p);
-    if (p->i < p->len && p->s[p->i] == '}') { advance(p); return 0; }
+    if (p->i < p->len && p->s[p->i] == '}') {
+        advance(p);
+        return 0;
+    }
     for (;;) {
         skip_ws(p);
-        if (p->i >= p->len) { fail(p, "unexpected end of file in object%s", ""); return -1; }
-        if (p->s[p->i] == '}') { fail(p, "trailing comma before '}' (JSON allows none)%s", ""); return -1; }
-        if (p->s[p->i] != '"') { fail(p, "expected a string key in object%s", ""); return -1; }
+        if (p->i >= p->len) {
+            fail(p, "unexpected end of file in object%s", "");
+            return -1;
+        }
+        if (p->s[p->i] == '}') {
+            fail(p, "trailing comma before '}' (JSON allows none)%s", "");
+            return -1;
+        }
+        if (p->s[p->i] != '"') {
+            fail(p, "expected a string key in object%s", "");
+            return -1;
+        }
         int kline = p->line, kcol = p->col;
         char *key = NULL;
         size_t klen = 0;
@@ -339,10 +408,16 @@ static int parse_object(parser *p, int depth, int recording) {
              * ignores what is inside, which may be large). */
             if (depth == 0 && strcmp(key, "ui") == 0) rec = 2;
             free(key);
-            if (r) { fail(p, "out of memory%s", ""); return -1; }
+            if (r) {
+                fail(p, "out of memory%s", "");
+                return -1;
+            }
         }
         skip_ws(p);
-        if (p->i >= p->len || p->s[p->i] != ':') { fail(p, "expected ':' after object key%s", ""); return -1; }
+        if (p->i >= p->len || p->s[p->i] != ':') {
+            fail(p, "expected ':' after object key%s", "");
+            return -1;
+        }
         advance(p);
         skip_ws(p);
         if (rec == 1) {
@@ -353,11 +428,23 @@ static int parse_object(parser *p, int depth, int recording) {
             }
         }
         if (parse_value(p, depth + 1, rec, kline, kcol)) return -1;
-        if (recording) { p->path_len = saved; p->path[saved] = 0; }
+        if (recording) {
+            p->path_len = saved;
+            p->path[saved] = 0;
+        }
         skip_ws(p);
-        if (p->i >= p->len) { fail(p, "unexpected end of file in object (missing '}')%s", ""); return -1; }
-        if (p->s[p->i] == ',') { advance(p); continue; }
-        if (p->s[p->i] == '}') { advance(p); return 0; }
+        if (p->i >= p->len) {
+            fail(p, "unexpected end of file in object (missing '}')%s", "");
+            return -1;
+        }
+        if (p->s[p->i] == ',') {
+            advance(p);
+            continue;
+        }
+        if (p->s[p->i] == '}') {
+            advance(p);
+            return 0;
+        }
         fail(p, "expected ',' or '}' after object member%s", "");
         return -1;
     }
@@ -366,26 +453,53 @@ static int parse_object(parser *p, int depth, int recording) {
 static int parse_array(parser *p, int depth, int recording) {
     advance(p); /* [ */
     skip_ws(p);
-    if (p->i < p->len && p->s[p->i] == ']') { advance(p); return 0; }
+    if (p->i < p->len && p->s[p->i] == ']') {
+        advance(p);
+        return 0;
+    }
     for (int idx = 0;; idx++) {
         skip_ws(p);
-        if (idx > 0 && p->i < p->len && p->s[p->i] == ']') { fail(p, "trailing comma before ']' (JSON allows none)%s", ""); return -1; }
+        if (idx > 0 && p->i < p->len && p->s[p->i] == ']') {
+            fail(p, "trailing comma before ']' (JSON allows none)%s", "");
+            return -1;
+        }
         size_t saved = p->path_len;
-        if (recording && path_push(p, NULL, 0, idx)) { fail(p, "out of memory%s", ""); return -1; }
+        if (recording && path_push(p, NULL, 0, idx)) {
+            fail(p, "out of memory%s", "");
+            return -1;
+        }
         if (parse_value(p, depth + 1, recording, 0, 0)) return -1;
-        if (recording) { p->path_len = saved; p->path[saved] = 0; }
+        if (recording) {
+            p->path_len = saved;
+            p->path[saved] = 0;
+        }
         skip_ws(p);
-        if (p->i >= p->len) { fail(p, "unexpected end of file in array (missing ']')%s", ""); return -1; }
-        if (p->s[p->i] == ',') { advance(p); continue; }
-        if (p->s[p->i] == ']') { advance(p); return 0; }
+        if (p->i >= p->len) {
+            fail(p, "unexpected end of file in array (missing ']')%s", "");
+            return -1;
+        }
+        if (p->s[p->i] == ',') {
+            advance(p);
+            continue;
+        }
+        if (p->s[p->i] == ']') {
+            advance(p);
+            return 0;
+        }
         fail(p, "expected ',' or ']' after array element%s", "");
         return -1;
     }
 }
 
 static int parse_value(parser *p, int depth, int recording, int kline, int kcol) {
-    if (depth > FG_JPOS_MAX_DEPTH) { fail(p, "nesting deeper than 1000 levels%s", ""); return -1; }
-    if (p->i >= p->len) { fail(p, "unexpected end of file (expected a value)%s", ""); return -1; }
+    if (depth > FG_JPOS_MAX_DEPTH) {
+        fail(p, "nesting deeper than 1000 levels%s", "");
+        return -1;
+    }
+    if (p->i >= p->len) {
+        fail(p, "unexpected end of file (expected a value)%s", "");
+        return -1;
+    }
     long idx = -1;
     if (recording) {
         const fg_jpos_entry *first = NULL;
@@ -413,7 +527,8 @@ static int parse_value(parser *p, int depth, int recording, int kline, int kcol)
         r = 0;
     } else {
         char what[16];
-        if ((unsigned char)c < 0x20 || (unsigned char)c >= 0x7f) snprintf(what, sizeof what, "byte 0x%02x", (unsigned char)c);
+        if ((unsigned char)c < 0x20 || (unsigned char)c >= 0x7f)
+            snprintf(what, sizeof what, "byte 0x%02x", (unsigned char)c);
         else snprintf(what, sizeof what, "'%c'", c);
         fail(p, "unexpected %s (expected a value)", what);
         return -1;
@@ -422,10 +537,12 @@ static int parse_value(parser *p, int depth, int recording, int kline, int kcol)
     return r;
 }
 
-int fg_jpos_build(fg_jpos *jp, const char *text, size_t len,
-                  int *err_line, int *err_col, char *err, size_t err_size) {
+int fg_jpos_build(fg_jpos *jp, const char *text, size_t len, int *err_line, int *err_col, char *err, size_t err_size) {
     char dummy[8];
-    if (!err || !err_size) { err = dummy; err_size = sizeof dummy; }
+    if (!err || !err_size) {
+        err = dummy;
+        err_size = sizeof dummy;
+    }
     memset(jp, 0, sizeof *jp);
     parser p = {.jp = jp, .s = text, .len = len, .line = 1, .col = 1, .err = err, .err_size = err_size};
     err[0] = 0;
@@ -435,14 +552,20 @@ int fg_jpos_build(fg_jpos *jp, const char *text, size_t len,
         fail(&p, "the file starts with a byte order mark (save it as UTF-8 without BOM)%s", "");
         goto done;
     }
-    if (len >= 2 && ((unsigned char)text[0] == 0xFF || (unsigned char)text[0] == 0xFE ||
-                     (len >= 4 && (!text[0] || !text[1])))) {
+    if (len >= 2 &&
+        ((unsigned char)text[0] == 0xFF || (unsigned char)text[0] == 0xFE || (len >= 4 && (!text[0] || !text[1])))) {
         fail(&p, "the file looks like UTF-16 or UTF-32 (graph files are UTF-8)%s", "");
         goto done;
     }
-    if (path_push(&p, "", 0, -1)) { fail(&p, "out of memory%s", ""); goto done; }
+    if (path_push(&p, "", 0, -1)) {
+        fail(&p, "out of memory%s", "");
+        goto done;
+    }
     skip_ws(&p);
-    if (p.i >= len) { fail(&p, "empty file (expected a JSON object)%s", ""); goto done; }
+    if (p.i >= len) {
+        fail(&p, "empty file (expected a JSON object)%s", "");
+        goto done;
+    }
     if (parse_value(&p, 0, 1, 0, 0)) goto done;
     skip_ws(&p);
     if (p.i < len) fail(&p, "unexpected text after the JSON value%s", "");
@@ -505,10 +628,14 @@ const fg_jpos_entry *fg_jpos_nearest(const fg_jpos *jp, const char *path) {
     if (!buf) return lookup(jp, "");
     for (;;) {
         const fg_jpos_entry *e = lookup(jp, buf);
-        if (e || !*buf) { free(buf); return e; }
+        if (e || !*buf) {
+            free(buf);
+            return e;
+        }
         char *cut = strrchr(buf, '.');
         char *br = strrchr(buf, '[');
         if (br > cut) cut = br;
-        if (cut) *cut = 0; else buf[0] = 0;
+        if (cut) *cut = 0;
+        else buf[0] = 0;
     }
 }

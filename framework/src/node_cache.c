@@ -102,7 +102,11 @@ done:
     return data;
 }
 
-#define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto miss; } while (0)
+#define REFUSE(...)                           \
+    do {                                      \
+        snprintf(why, why_size, __VA_ARGS__); \
+        goto miss;                            \
+    } while (0)
 
 int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
                        fg_buffer **out, fg_node_warnings *warnings, fg_file_deps *deps, char *why_arg,
@@ -199,11 +203,15 @@ miss:
 }
 
 #undef REFUSE
-#define REFUSE(...) do { snprintf(why, why_size, __VA_ARGS__); goto done; } while (0)
+#define REFUSE(...)                           \
+    do {                                      \
+        snprintf(why, why_size, __VA_ARGS__); \
+        goto done;                            \
+    } while (0)
 
 int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
-                        fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps,
-                        char *why, size_t why_size) {
+                        fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps, char *why,
+                        size_t why_size) {
     fg_bytes b = {0};
     char *path = NULL, *tmp = NULL;
     void *tracked = NULL; /* removed by the runner's SIGTERM handler while it exists */
@@ -325,7 +333,8 @@ static void write_usage(const fg_node_cache *c, uint64_t total, uint64_t scanned
     free(path);
     if (fd < 0) return;
     snprintf(buf, sizeof buf, "%020llu %020llu\n", (unsigned long long)total, (unsigned long long)scanned);
-    if (pwrite(fd, buf, USAGE_NOTE_BYTES, 0) != USAGE_NOTE_BYTES) { /* a torn note reads as damaged */ }
+    if (pwrite(fd, buf, USAGE_NOTE_BYTES, 0) != USAGE_NOTE_BYTES) { /* a torn note reads as damaged */
+    }
     close(fd);
 }
 

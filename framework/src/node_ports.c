@@ -38,8 +38,8 @@ static int parse_params(const fg_node_type *t, const cJSON *params, const char *
         if (!item) item = deflt = cJSON_Parse(pd->default_json);
         char *printed = item ? cJSON_PrintUnformatted(item) : NULL;
         char *bad = NULL;
-        int rc = !item || fg_param_parse(pd, item, printed ? printed : "?", base_dir, out_dir, 1, &values[i],
-                                         &strings[i], &bad);
+        int rc = !item ||
+                 fg_param_parse(pd, item, printed ? printed : "?", base_dir, out_dir, 1, &values[i], &strings[i], &bad);
         if (rc) *why = fg_strfmt("param \"%s\": %s", pd->id, bad ? bad : "not valid JSON");
         free(bad);
         cJSON_free(printed);
@@ -74,7 +74,8 @@ int fg_node_ports_get(const fg_node_type *t, const cJSON *params, const char *ba
     fg_port_list list = {0};
     fg_host_begin_call(&h);
     h.tracking = 1;
-    fg_plugin_call outer = fg_plugin_call_enter(t->plugin ? t->plugin->file : NULL, "node type", t->full_id, "ports", &h);
+    fg_plugin_call outer =
+        fg_plugin_call_enter(t->plugin ? t->plugin->file : NULL, "node type", t->full_id, "ports", &h);
     int prc = nd->ports(&fp, &list, &h.host);
     fg_plugin_call_leave(outer);
     h.tracking = 0;

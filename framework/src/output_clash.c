@@ -31,7 +31,7 @@ static char *entry_of(const char *path, int follow_last) {
 
 typedef struct file_use {
     char *entry;
-    const char *path;  /* as resolved by the params: what messages show */
+    const char *path; /* as resolved by the params: what messages show */
     const char *node, *param;
     int output;
 } file_use;
@@ -39,14 +39,13 @@ typedef struct file_use {
 static void diag_clash(const fg_graph *g, fg_diags *d, const file_use *out, const file_use *other) {
     const char *shown = out->path;
     char *at = fg_strfmt("nodes.%s.params.%s", out->node, out->param);
-    if (!other)
-        fg_graph_diag(g, d, at ? at : "", 0, "output %s would overwrite the graph file itself", shown);
+    if (!other) fg_graph_diag(g, d, at ? at : "", 0, "output %s would overwrite the graph file itself", shown);
     else if (other->output)
-        fg_graph_diag(g, d, at ? at : "", 0, "output %s is also written by node '%s' (params.%s)", shown,
-                      other->node, other->param);
+        fg_graph_diag(g, d, at ? at : "", 0, "output %s is also written by node '%s' (params.%s)", shown, other->node,
+                      other->param);
     else
-        fg_graph_diag(g, d, at ? at : "", 0, "output %s would overwrite a file that node '%s' reads (params.%s)",
-                      shown, other->node, other->param);
+        fg_graph_diag(g, d, at ? at : "", 0, "output %s would overwrite a file that node '%s' reads (params.%s)", shown,
+                      other->node, other->param);
     free(at);
 }
 

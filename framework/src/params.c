@@ -29,7 +29,8 @@ static int number_value(const fg_param_desc *d, const cJSON *item, const char *g
         *why = fg_strfmt("expected %s%s, got %s", kind, range ? range : "", got);
     } else if (!isfinite(item->valuedouble)) {
         *why = fg_strfmt("expected a finite %s%s, got %s", kind, range ? range : "", got);
-    } else if (integer && (item->valuedouble != floor(item->valuedouble) || fabs(item->valuedouble) > FG_MAX_EXACT_INT)) {
+    } else if (integer &&
+               (item->valuedouble != floor(item->valuedouble) || fabs(item->valuedouble) > FG_MAX_EXACT_INT)) {
         *why = fg_strfmt("expected %s%s, got %s", kind, range ? range : "", got);
     } else if (has_range(d) && (item->valuedouble < d->min || item->valuedouble > d->max)) {
         *why = fg_strfmt("expected %s%s, got %s", kind, range ? range : "", got);
@@ -51,8 +52,13 @@ static int64_t enum_match(const fg_param_desc *d, const char *s) {
     for (int64_t k = 0; d->enum_labels[k]; k++) {
         const char *l = d->enum_labels[k];
         if (strcmp(l, s) == 0) return k;
-        if (strcasecmp(l, s) == 0) { folded = k; folded_n++; }
-        else if (n && strncasecmp(l, s, n) == 0) { prefixed = k; prefixed_n++; }
+        if (strcasecmp(l, s) == 0) {
+            folded = k;
+            folded_n++;
+        } else if (n && strncasecmp(l, s, n) == 0) {
+            prefixed = k;
+            prefixed_n++;
+        }
     }
     if (folded_n) return folded_n == 1 ? folded : -1;
     return prefixed_n == 1 ? prefixed : -1;
@@ -110,8 +116,7 @@ int fg_param_parse(const fg_param_desc *d, const cJSON *item, const char *got, c
         if (fg_nearest_get(&near))
             *why = fg_strfmt("expected one of %s, got %s (did you mean \"%s\"?)", list ? list : "?", got,
                              fg_nearest_get(&near));
-        else
-            *why = fg_strfmt("expected one of %s, got %s", list ? list : "?", got);
+        else *why = fg_strfmt("expected one of %s, got %s", list ? list : "?", got);
         free(list);
         return -1;
     }
@@ -156,8 +161,11 @@ int fg_param_parse(const fg_param_desc *d, const cJSON *item, const char *got, c
         if (!res) return -1;
         if (!allow_outside && (s[0] == '/' || !fg_path_is_under(res, out_dir))) {
             *why = s[0] == '/'
-                       ? fg_strfmt("output path %s is absolute; outputs go under the output folder %s (use --allow-outside-out to permit)", got, out_dir)
-                       : fg_strfmt("output path %s leaves the output folder %s (use --allow-outside-out to permit)", got, out_dir);
+                       ? fg_strfmt("output path %s is absolute; outputs go under the output folder %s (use "
+                                   "--allow-outside-out to permit)",
+                                   got, out_dir)
+                       : fg_strfmt("output path %s leaves the output folder %s (use --allow-outside-out to permit)",
+                                   got, out_dir);
             free(res);
             return -1;
         }
@@ -178,8 +186,6 @@ int fg_param_parse(const fg_param_desc *d, const cJSON *item, const char *got, c
         v->s = *owned;
         return *owned ? 0 : -1;
     }
-    default:
-        *why = fg_strfmt("unknown param type %d", d->type);
-        return -1;
+    default: *why = fg_strfmt("unknown param type %d", d->type); return -1;
     }
 }

@@ -45,8 +45,15 @@ static char *entry_sum(const fg_index_entry *e) {
     fg_hasher h;
     fg_hash_init(&h);
     fg_hash_str(&h, e->file);
-    const uint64_t nums[] = {e->id.size, e->id.ino, e->id.dev, (uint64_t)e->id.mtime_s, (uint64_t)e->id.mtime_ns,
-                             (uint64_t)e->id.ctime_s, (uint64_t)e->id.ctime_ns, e->type_count, e->command_count};
+    const uint64_t nums[] = {e->id.size,
+                             e->id.ino,
+                             e->id.dev,
+                             (uint64_t)e->id.mtime_s,
+                             (uint64_t)e->id.mtime_ns,
+                             (uint64_t)e->id.ctime_s,
+                             (uint64_t)e->id.ctime_ns,
+                             e->type_count,
+                             e->command_count};
     for (size_t i = 0; i < sizeof nums / sizeof *nums; i++) fg_hash_u64(&h, nums[i]);
     fg_hash_str(&h, e->plugin ? e->plugin : "");
     fg_hash_str(&h, e->refused ? e->refused : "");
@@ -84,7 +91,8 @@ int fg_index_entry_copy(fg_index_entry *dst, const fg_index_entry *src) {
     int bad = (src->file && !(dst->file = fg_strdup(src->file))) ||
               (src->plugin && !(dst->plugin = fg_strdup(src->plugin))) ||
               (src->refused && !(dst->refused = fg_strdup(src->refused)));
-    for (size_t i = 0; !bad && i < src->type_count; i++) bad = fg_index_list_add(&dst->types, &dst->type_count, src->types[i]);
+    for (size_t i = 0; !bad && i < src->type_count; i++)
+        bad = fg_index_list_add(&dst->types, &dst->type_count, src->types[i]);
     for (size_t i = 0; !bad && i < src->command_count; i++)
         bad = fg_index_list_add(&dst->commands, &dst->command_count, src->commands[i]);
     if (bad) fg_index_entry_clear(dst);
@@ -188,10 +196,10 @@ static int read_entry(const cJSON *o, fg_index_entry *e) {
     char *want = NULL;
     if (!cJSON_IsObject(o) || !cJSON_IsString(file) || file->valuestring[0] != '/' || !cJSON_IsString(sum) ||
         get_u64(o, "size", &e->id.size) || get_u64(o, "ino", &e->id.ino) || get_u64(o, "dev", &e->id.dev) ||
-        get_u64(o, "mtime", &ms) || get_u64(o, "mtime_ns", &mns) || mns >= 1000000000u ||
-        get_u64(o, "ctime", &cs) || get_u64(o, "ctime_ns", &cns) || cns >= 1000000000u ||
-        !(e->file = fg_strdup(file->valuestring)) || get_opt_string(o, "plugin", &e->plugin) ||
-        get_opt_string(o, "refused", &e->refused) || get_strings(o, "types", &e->types, &e->type_count) ||
+        get_u64(o, "mtime", &ms) || get_u64(o, "mtime_ns", &mns) || mns >= 1000000000u || get_u64(o, "ctime", &cs) ||
+        get_u64(o, "ctime_ns", &cns) || cns >= 1000000000u || !(e->file = fg_strdup(file->valuestring)) ||
+        get_opt_string(o, "plugin", &e->plugin) || get_opt_string(o, "refused", &e->refused) ||
+        get_strings(o, "types", &e->types, &e->type_count) ||
         get_strings(o, "commands", &e->commands, &e->command_count))
         goto bad;
     e->id.mtime_s = (int64_t)ms;

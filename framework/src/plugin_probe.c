@@ -141,8 +141,16 @@ static int take(void *arg, char tag, const char *s, size_t n) {
     if (!v) return -1;
     int bad = 0;
     switch (tag) {
-    case 'p': free(r->f->plugin); r->f->plugin = v; v = NULL; break;
-    case 'r': free(r->f->refused); r->f->refused = v; v = NULL; break;
+    case 'p':
+        free(r->f->plugin);
+        r->f->plugin = v;
+        v = NULL;
+        break;
+    case 'r':
+        free(r->f->refused);
+        r->f->refused = v;
+        v = NULL;
+        break;
     case 't': bad = fg_index_list_add(&r->f->types, &r->f->type_count, v); break;
     case 'c': bad = fg_index_list_add(&r->f->commands, &r->f->command_count, v); break;
     case 'u': r->cacheable = 0; break;
@@ -176,10 +184,10 @@ static char *failure(int status, int timed_out, int exit_status, double timeout)
 
 struct fg_probe {
     pid_t pid;
-    int fd;           /* the read end of the child's report */
-    double deadline;  /* CLOCK_MONOTONIC seconds */
+    int fd;          /* the read end of the child's report */
+    double deadline; /* CLOCK_MONOTONIC seconds */
     double timeout;
-    char *failed;     /* could not start: why */
+    char *failed; /* could not start: why */
 };
 
 fg_probe *fg_plugin_probe_start(const char *path, fg_probe_read_fn read_facts) {

@@ -36,8 +36,8 @@
 #define FG_INDEX_MAX_ENTRIES 256
 
 /* Names the CLI uses itself: a plugin command may not shadow them. */
-static const char *const builtin_commands[] = {
-    "run", "validate", "plugins", "inspect", "check-plugin", "help", "version", NULL};
+static const char *const builtin_commands[] = {"run",          "validate", "plugins", "inspect",
+                                               "check-plugin", "help",     "version", NULL};
 
 /* A loaded plugin and the node types it owns (stable addresses: plans keep
  * pointers to them while more plugins load). */
@@ -45,7 +45,7 @@ typedef struct loaded_plugin {
     fg_plugin pub; /* first: a fg_plugin * is a loaded_plugin * */
     fg_node_type *types;
     size_t type_count;
-    size_t ord;    /* position of its file in the scan */
+    size_t ord; /* position of its file in the scan */
 } loaded_plugin;
 
 enum { PF_PENDING, PF_LOADED, PF_REFUSED };
@@ -55,7 +55,7 @@ typedef struct pfile {
     char *path;           /* as found (dir/name): what messages show */
     fg_index_entry facts; /* facts.file is the real path */
     int state;
-    int cacheable;        /* facts belong in the index (not a dlopen failure) */
+    int cacheable; /* facts belong in the index (not a dlopen failure) */
     loaded_plugin *plugin;
     uint64_t load_identity; /* taken before its last dlopen (fg_plugin) */
     int load_unsettled;
@@ -64,9 +64,9 @@ typedef struct pfile {
 struct fg_registry {
     pfile **files;
     size_t file_count, file_cap;
-    fg_plugin **plugins;         /* loaded, in file order */
+    fg_plugin **plugins; /* loaded, in file order */
     size_t plugin_count, plugin_cap;
-    fg_node_type **types;        /* of the loaded plugins, in file order */
+    fg_node_type **types; /* of the loaded plugins, in file order */
     size_t type_count, type_cap;
     fg_refusal *refusals;
     size_t refusal_count, refusal_cap;
@@ -74,9 +74,9 @@ struct fg_registry {
      * their reasons for the registry's lifetime. */
     fg_refusal *withdrawn;
     size_t withdrawn_count, withdrawn_cap;
-    int keep_loaded; /* fg_registry_free leaves the libraries mapped */
-    char *index_path;            /* NULL: no index, every file is opened */
-    fg_plugin_index index;       /* as read at the scan */
+    int keep_loaded;       /* fg_registry_free leaves the libraries mapped */
+    char *index_path;      /* NULL: no index, every file is opened */
+    fg_plugin_index index; /* as read at the scan */
     int index_dirty;
     fg_registry_stats stats;
 };
@@ -163,9 +163,7 @@ static const void *stride_at(const void *base, size_t i, size_t min_size) {
 const fg_param_desc *fg_desc_param(const fg_node_desc *d, size_t i) {
     return stride_at(d->params, i, sizeof(fg_param_desc));
 }
-const fg_port_desc *fg_port_at(const fg_port_desc *a, size_t i) {
-    return stride_at(a, i, sizeof(fg_port_desc));
-}
+const fg_port_desc *fg_port_at(const fg_port_desc *a, size_t i) { return stride_at(a, i, sizeof(fg_port_desc)); }
 const fg_port_desc *fg_desc_input(const fg_node_desc *d, size_t i) { return fg_port_at(d->inputs, i); }
 const fg_port_desc *fg_desc_output(const fg_node_desc *d, size_t i) { return fg_port_at(d->outputs, i); }
 
@@ -529,7 +527,8 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
                     fg_probe **started) {
     char buf[PATH_MAX];
     const char *real = known_real;
-    if (!real && !(real = realpath(path, buf))) return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
+    if (!real && !(real = realpath(path, buf)))
+        return refuse(r, path, fg_strfmt("cannot load: file not found"), reason);
     /* dlopen of a FIFO waits for a writer forever; a device or folder is
      * no plugin either. */
     if (!is_regular_file(real)) return refuse(r, path, fg_strfmt("cannot load: not a regular file"), reason);
@@ -550,7 +549,10 @@ static int consider(fg_registry *r, const char *path, const char *known_real, co
     pfile *pf = calloc(1, sizeof *pf);
     if (!pf || grow((void **)&r->files, &r->file_cap, r->file_count, sizeof *r->files) ||
         !(pf->path = fg_strdup(path)) || !(pf->facts.file = fg_strdup(real))) {
-        if (pf) { free(pf->path); free(pf); }
+        if (pf) {
+            free(pf->path);
+            free(pf);
+        }
         return refuse(r, path, fg_strfmt("out of memory"), reason);
     }
     size_t ord = r->file_count;
@@ -608,10 +610,8 @@ static void reopen_claims(fg_registry *r) {
         }
         size_t keep = 0;
         for (size_t k = 0; k < r->refusal_count; k++) {
-            if (strcmp(r->refusals[k].file, o->path) != 0)
-                r->refusals[keep++] = r->refusals[k];
-            else
-                r->withdrawn[r->withdrawn_count++] = r->refusals[k];
+            if (strcmp(r->refusals[k].file, o->path) != 0) r->refusals[keep++] = r->refusals[k];
+            else r->withdrawn[r->withdrawn_count++] = r->refusals[k];
         }
         r->refusal_count = keep;
         o->state = PF_PENDING;
@@ -629,7 +629,8 @@ static void load_pending(fg_registry *r, pfile *pf) {
     const fg_plugin_entry *e;
     double ms;
     void *h = open_and_check(r, pf, pf->path, &now, &cacheable, &e, &ms);
-    if (!cacheable || !now.file || !fg_index_entry_same_facts(&now, &pf->facts) || !fg_file_id_equal(&now.id, &pf->facts.id)) {
+    if (!cacheable || !now.file || !fg_index_entry_same_facts(&now, &pf->facts) ||
+        !fg_file_id_equal(&now.id, &pf->facts.id)) {
         if (now.file) {
             fg_index_entry_clear(&pf->facts);
             pf->facts = now;
@@ -682,18 +683,16 @@ static void scan_dir(fg_registry *r, const char *dir) {
         int plain = names[i][0] == '/';
         const char *name = names[i] + plain;
         paths[i] = fg_strfmt("%s/%s", dir, name);
-        if (plain && have_realdir)
-            reals[i] = fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name);
-        else if (paths[i])
-            reals[i] = realpath(paths[i], NULL);
+        if (plain && have_realdir) reals[i] = fg_strfmt("%s/%s", strcmp(realdir, "/") ? realdir : "", name);
+        else if (paths[i]) reals[i] = realpath(paths[i], NULL);
     }
     /* New and changed files are read in child processes, a few at once:
      * the scan waits for the slowest of them rather than for their sum. */
     size_t started = 0;
     for (size_t i = 0; paths && reals && probes && i < n; i++) {
         for (; started < n && started < i + PROBES_AT_ONCE; started++)
-            if (paths[started] && reals[started] && !seen_file(r, reals[started]) &&
-                is_regular_file(reals[started]) && !indexed_unchanged(r, reals[started]))
+            if (paths[started] && reals[started] && !seen_file(r, reals[started]) && is_regular_file(reals[started]) &&
+                !indexed_unchanged(r, reals[started]))
                 probes[started] = fg_plugin_probe_start(paths[started], probe_read);
         if (paths[i]) consider(r, paths[i], reals[i], NULL, 0, &probes[i]);
         if (probes[i]) { /* not needed after all (a second link to a file read just now) */
@@ -897,9 +896,10 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
     }
     if (!ok) {
         if (why && id)
-            *why = fg_strfmt("malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")", type);
-        else if (why)
-            *why = fg_strdup("out of memory");
+            *why = fg_strfmt(
+                "malformed node type \"%s\" (expected an id like \"fg.viseme.spline\" or \"fg.viseme.spline/1\")",
+                type);
+        else if (why) *why = fg_strdup("out of memory");
         free(id);
         return NULL;
     }
@@ -929,8 +929,7 @@ const fg_node_type *fg_registry_find(const fg_registry *cr, const char *type, ch
             have = more;
         }
     free(id);
-    if (have)
-        *why = fg_strfmt("unknown node type \"%s\" (loaded: %s)", type, have);
+    if (have) *why = fg_strfmt("unknown node type \"%s\" (loaded: %s)", type, have);
     else if (late) {
         const char *reason = "refused";
         for (size_t i = 0; i < r->refusal_count; i++)

@@ -16,9 +16,9 @@ typedef struct cache_entry {
     uint64_t key;
     size_t count;
     fg_buffer **outputs;
-    char **ports;        /* output port ids, copied */
-    uint64_t *hashes;    /* per output: hash(key, port index) */
-    int fresh;           /* touched by the current evaluation */
+    char **ports;     /* output port ids, copied */
+    uint64_t *hashes; /* per output: hash(key, port index) */
+    int fresh;        /* touched by the current evaluation */
     /* Computed from a file too fresh to be known by its stamps (or from
      * such a node's outputs): kept in memory, never written to disk. */
     int unsettled;
@@ -39,9 +39,9 @@ struct fg_runtime {
     void *log_user;
     void (*node_done)(void *, const fg_node_report *);
     void *user;
-    fg_node_cache *disk;  /* NULL: memory only */
-    int disk_warned;      /* a failed write was reported (once is enough) */
-    atomic_int cancel;    /* fg_runtime_cancel: stop the evaluation in progress */
+    fg_node_cache *disk; /* NULL: memory only */
+    int disk_warned;     /* a failed write was reported (once is enough) */
+    atomic_int cancel;   /* fg_runtime_cancel: stop the evaluation in progress */
 };
 
 /* Bump when what the key covers changes meaning, or when a host service
@@ -251,7 +251,8 @@ static char *check_outputs(const fg_host_ctx *h, const fg_plan_port *ports, fg_b
         if (!fg_host_made(h, out[i]))
             return fg_strfmt("output \"%s\" is not a buffer made with buffer_new during this call", ports[i].id);
         for (size_t j = 0; j < i; j++)
-            if (out[j] == out[i]) return fg_strfmt("outputs \"%s\" and \"%s\" are the same buffer", ports[j].id, ports[i].id);
+            if (out[j] == out[i])
+                return fg_strfmt("outputs \"%s\" and \"%s\" are the same buffer", ports[j].id, ports[i].id);
         if ((int)out[i]->type != ports[i].type)
             return fg_strfmt("output \"%s\" is %s, the port declares %s", ports[i].id,
                              fg_type_name((int)out[i]->type) ? fg_type_name((int)out[i]->type) : "an unknown type",
@@ -296,8 +297,7 @@ static int run_once(fg_host_ctx *h, const fg_node_type *t, const fg_params *para
         if (rc == FG_OK) {
             *msg = check_outputs(h, ports, out, nout);
             if (*msg) rc = FG_EINTERNAL;
-            else if (h->error)
-                h->host.log(&h->host, FG_LOG_WARN, "reported an error but returned FG_OK: %s", h->error);
+            else if (h->error) h->host.log(&h->host, FG_LOG_WARN, "reported an error but returned FG_OK: %s", h->error);
         }
         fg_host_end_call(h, rc == FG_OK, rc == FG_OK ? out : NULL, rc == FG_OK ? nout : 0);
         if (d->destroy) {
@@ -318,8 +318,9 @@ static int run_once(fg_host_ctx *h, const fg_node_type *t, const fg_params *para
     if (!*msg) {
         if (rc == FG_ECANCELED) *msg = fg_strdup(h->error ? h->error : "cancelled");
         else if (h->error) *msg = fg_strdup(h->error);
-        else *msg = fg_strfmt("%s failed with %s and no message", inst || !d->create ? "process" : "create",
-                              status_name(rc));
+        else
+            *msg = fg_strfmt("%s failed with %s and no message", inst || !d->create ? "process" : "create",
+                             status_name(rc));
     }
     if (rc != FG_OK) memset(out, 0, nout * sizeof *out); /* already freed by end_call */
     return -1;
@@ -515,7 +516,8 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
                 r->status = FG_NODE_PENDING;
                 result = -1;
             } else if (failed) {
-                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): %s", pn->id, pn->type->full_id, msg ? msg : "failed");
+                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): %s", pn->id, pn->type->full_id,
+                             msg ? msg : "failed");
                 r->status = FG_NODE_FAILED;
                 rep->failed++;
                 result = -1;

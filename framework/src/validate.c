@@ -17,15 +17,15 @@ static const char *const top_keys[] = {"facegraph", "name", "description", "seed
 static const char *const node_keys[] = {"type", "params", "inputs", NULL};
 
 typedef struct link_text {
-    char *node, *port;     /* as written in the graph; NULL if unconnected */
-    int bad;               /* given but malformed (already reported)       */
+    char *node, *port; /* as written in the graph; NULL if unconnected */
+    int bad;           /* given but malformed (already reported)       */
 } link_text;
 
 typedef struct vnode {
     const cJSON *json;
-    int ports_ok;          /* ports known: links into/out of it can be checked */
-    int inputs_bad;        /* "inputs" is not an object (already reported)     */
-    link_text *links;      /* per input port */
+    int ports_ok;     /* ports known: links into/out of it can be checked */
+    int inputs_bad;   /* "inputs" is not an object (already reported)     */
+    link_text *links; /* per input port */
 } vnode;
 
 typedef struct vctx {
@@ -35,7 +35,7 @@ typedef struct vctx {
     fg_plan *p;
     vnode *v;
     int has_dups;
-    double fps;            /* the graph's rate (--fps or "fps"); 0: none   */
+    double fps; /* the graph's rate (--fps or "fps"); 0: none   */
 } vctx;
 
 /* The frame rates a graph (and every exporter) may run at. */
@@ -101,7 +101,8 @@ static const char *param_type_name(int t) {
 static int valid_node_id(const char *s) {
     if (!s || !((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || *s == '_')) return 0;
     for (s++; *s; s++)
-        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') || *s == '_' || *s == '-'))
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') || (*s >= '0' && *s <= '9') || *s == '_' ||
+              *s == '-'))
             return 0;
     return 1;
 }
@@ -246,8 +247,7 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
             else if (deflt)
                 fg_graph_diag(c->g, c->d, npath, 0, "%s: default of param \"%s\" is invalid: %s (plugin bug)",
                               pn->type->full_id, pd->id, why ? why : "out of memory");
-            else
-                fg_graph_diag(c->g, c->d, path, 0, "%s", why ? why : "out of memory");
+            else fg_graph_diag(c->g, c->d, path, 0, "%s", why ? why : "out of memory");
         }
         free(why);
         free(got);
@@ -277,7 +277,8 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         h.tracked_count = h.tracked_cap = 0;
         const char *bad = NULL;
         if (rc == FG_OK) {
-            if ((list.input_count && !list.inputs) || (list.output_count && !list.outputs)) bad = "a port array that is NULL";
+            if ((list.input_count && !list.inputs) || (list.output_count && !list.outputs))
+                bad = "a port array that is NULL";
             else if ((list.input_count && list.inputs[0].struct_size < sizeof(fg_port_desc)) ||
                      (list.output_count && list.outputs[0].struct_size < sizeof(fg_port_desc)))
                 bad = "ports with a too small struct_size";
@@ -339,8 +340,8 @@ static void node_inputs(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
                           pn->type->full_id, fg_nearest_get(&near));
         } else if (k < 0) {
             char *names = port_names(pn->inputs, pn->input_count);
-            fg_graph_diag(c->g, c->d, path, 1, "unknown input \"%s\" of %s (inputs: %s)", it->string,
-                          pn->type->full_id, names ? names : "?");
+            fg_graph_diag(c->g, c->d, path, 1, "unknown input \"%s\" of %s (inputs: %s)", it->string, pn->type->full_id,
+                          names ? names : "?");
             free(names);
         } else {
             const char *s = cJSON_IsString(it) ? it->valuestring : NULL;
@@ -420,8 +421,7 @@ static void resolve_links(vctx *c) {
                 if (fg_nearest_get(&near))
                     fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\" (did you mean \"%s\"?)", l->node,
                                   fg_nearest_get(&near));
-                else
-                    fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\"", l->node);
+                else fg_graph_diag(c->g, c->d, path, 0, "link to unknown node \"%s\"", l->node);
             } else if (c->v[src].ports_ok) {
                 fg_plan_node *sn = &p->nodes[src];
                 long k = -1;
@@ -532,12 +532,12 @@ static void order_nodes(vctx *c) {
             const fg_plan_node *pn = &p->nodes[u];
             for (size_t k = 0; k < pn->input_count && next < 0; k++)
                 if (pn->src_node[k] >= 0 && state[pn->src_node[k]] != 1) next = pn->src_node[k];
-            if (next < 0) break;            /* cannot happen: a pending node has a pending source */
-            if (pos[next] >= 0) {           /* closed a loop on this walk */
+            if (next < 0) break;  /* cannot happen: a pending node has a pending source */
+            if (pos[next] >= 0) { /* closed a loop on this walk */
                 report_cycle(c, walk + pos[next], len - (size_t)pos[next]);
                 break;
             }
-            if (state[next] == 2) break;    /* joins an earlier walk: already reported */
+            if (state[next] == 2) break; /* joins an earlier walk: already reported */
             u = (size_t)next;
         }
         for (size_t k = 0; k < len; k++) pos[walk[k]] = -1;
@@ -562,7 +562,7 @@ static void hash_params(const fg_plan *p, fg_plan_node *pn) {
     fg_hash_init(&h);
     fg_hash_str(&h, pn->type->full_id);
     fg_hash_u64(&h, pn->type->desc->version_minor);
-    fg_hash_str(&h, pn->id);   /* host->random depends on the node id */
+    fg_hash_str(&h, pn->id); /* host->random depends on the node id */
     fg_hash_u64(&h, p->seed);
     for (size_t i = 0; i < pn->params.count; i++) {
         const fg_param_value *v = &pn->values[i];
@@ -610,15 +610,16 @@ static void top_level(vctx *c, const cJSON *doc) {
     cJSON_ArrayForEach(it, doc) {
         if (repeated_key(c, it) || in_list(top_keys, it->string)) continue;
         char *list = join_list(top_keys);
-        fg_graph_diag(c->g, c->d, it->string, 1, "unknown top-level key \"%s\" (expected %s)", it->string, list ? list : "");
+        fg_graph_diag(c->g, c->d, it->string, 1, "unknown top-level key \"%s\" (expected %s)", it->string,
+                      list ? list : "");
         free(list);
     }
     const cJSON *ver = cJSON_GetObjectItemCaseSensitive(doc, "facegraph");
-    if (!ver)
-        fg_graph_diag(c->g, c->d, "", 0, "missing \"facegraph\": %d (the graph format version)", FG_GRAPH_FORMAT);
+    if (!ver) fg_graph_diag(c->g, c->d, "", 0, "missing \"facegraph\": %d (the graph format version)", FG_GRAPH_FORMAT);
     else if (!cJSON_IsNumber(ver) || ver->valuedouble != FG_GRAPH_FORMAT)
-        diag_got(c, "facegraph", ver, cJSON_IsNumber(ver) ? "unsupported graph format version %s (this runner reads 1)"
-                                                          : "expected the format version 1, got %s");
+        diag_got(c, "facegraph", ver,
+                 cJSON_IsNumber(ver) ? "unsupported graph format version %s (this runner reads 1)"
+                                     : "expected the format version 1, got %s");
     const char *strs[] = {"name", "description"};
     for (int k = 0; k < 2; k++) {
         const cJSON *s = cJSON_GetObjectItemCaseSensitive(doc, strs[k]);
@@ -629,16 +630,14 @@ static void top_level(vctx *c, const cJSON *doc) {
         if (!cJSON_IsNumber(seed) || seed->valuedouble < 0 || seed->valuedouble > 9007199254740992.0 ||
             seed->valuedouble != (double)(uint64_t)seed->valuedouble)
             diag_got(c, "seed", seed, "expected integer in [0, 9007199254740992], got %s");
-        else
-            c->p->seed = (uint64_t)seed->valuedouble;
+        else c->p->seed = (uint64_t)seed->valuedouble;
     }
     const cJSON *ui = cJSON_GetObjectItemCaseSensitive(doc, "ui");
     if (ui && !cJSON_IsObject(ui)) diag_got(c, "ui", ui, "expected an object, got %s");
     const cJSON *fps = cJSON_GetObjectItemCaseSensitive(doc, "fps");
     if (fps && !(cJSON_IsNumber(fps) && is_graph_rate(fps->valuedouble)))
         diag_got(c, "fps", fps, "expected a frame rate of 24, 25, 30, 50, 60 or 100, got %s");
-    else if (fps && !(c->fps > 0))
-        c->fps = fps->valuedouble;
+    else if (fps && !(c->fps > 0)) c->fps = fps->valuedouble;
 }
 
 /* The frame rate of a node's timed outputs as far as validation knows it:
@@ -683,8 +682,8 @@ static void check_rates(vctx *c) {
             fg_graph_diag(c->g, c->d, path ? path : "nodes", 0,
                           "input \"%s\" runs at %g fps (from %s.%s) but input \"%s\" at %g fps (from %s.%s): "
                           "give them one rate (the graph's \"fps\" or --fps)",
-                          pn->inputs[k].id, rate[src], b->id, b->outputs[pn->src_port[k]].id, pn->inputs[first].id, shared, a->id,
-                          a->outputs[pn->src_port[first]].id);
+                          pn->inputs[k].id, rate[src], b->id, b->outputs[pn->src_port[k]].id, pn->inputs[first].id,
+                          shared, a->id, a->outputs[pn->src_port[first]].id);
             free(path);
         }
         double own = own_rate(pn);
@@ -743,7 +742,8 @@ fg_plan *fg_plan_build(const fg_graph *g, const fg_registry *r, const fg_plan_op
         char *npath = fg_strfmt("nodes.%s", it->string);
         if (!npath) continue;
         if (!valid_node_id(it->string)) {
-            fg_graph_diag(g, d, npath, 1, "malformed node id \"%s\" (expected letters, digits, '_' or '-', not starting with a digit)",
+            fg_graph_diag(g, d, npath, 1,
+                          "malformed node id \"%s\" (expected letters, digits, '_' or '-', not starting with a digit)",
                           it->string);
             free(npath);
             continue;
@@ -882,7 +882,8 @@ int fg_default_ports_get(const fg_node_type *t, fg_default_ports *dp, char **why
     fg_port_list list = {0};
     fg_host_begin_call(&h);
     h.tracking = 1;
-    fg_plugin_call outer = fg_plugin_call_enter(t->plugin ? t->plugin->file : NULL, "node type", t->full_id, "ports", &h);
+    fg_plugin_call outer =
+        fg_plugin_call_enter(t->plugin ? t->plugin->file : NULL, "node type", t->full_id, "ports", &h);
     int prc = nd->ports(&params, &list, &h.host);
     fg_plugin_call_leave(outer);
     h.tracking = 0;
@@ -892,14 +893,14 @@ int fg_default_ports_get(const fg_node_type *t, fg_default_ports *dp, char **why
     h.tracked_count = h.tracked_cap = 0;
     fg_plan_port *ins = NULL, *outs = NULL;
     const char *bad = NULL;
-    if (prc != FG_OK)
-        *why = fg_strfmt("ports() failed for the default params: %s", h.error ? h.error : "no message");
+    if (prc != FG_OK) *why = fg_strfmt("ports() failed for the default params: %s", h.error ? h.error : "no message");
     else if ((list.input_count && (!list.inputs || list.inputs[0].struct_size < sizeof(fg_port_desc))) ||
              (list.output_count && (!list.outputs || list.outputs[0].struct_size < sizeof(fg_port_desc))))
         bad = "a NULL or too small port array";
     else if (copy_ports(&ins, list.inputs, list.input_count) || copy_ports(&outs, list.outputs, list.output_count))
         *why = fg_strdup("out of memory");
-    else if (!(bad = check_port_list(ins, list.input_count, 1)) && !(bad = check_port_list(outs, list.output_count, 0))) {
+    else if (!(bad = check_port_list(ins, list.input_count, 1)) &&
+             !(bad = check_port_list(outs, list.output_count, 0))) {
         dp->inputs = list.inputs;
         dp->outputs = list.outputs;
         dp->input_count = list.input_count;

@@ -38,7 +38,10 @@ static int set_path(char *buf, size_t len, const char *fmt, size_t a, size_t b) 
 /* Fritsch–Carlson tangents: zero at extrema and flats, limited so each
  * Hermite segment is monotone (hence inside its two key values). */
 static void monotone_tangents(const double *t, const double *v, double *m, size_t n) {
-    if (n < 2) { if (n) m[0] = 0; return; }
+    if (n < 2) {
+        if (n) m[0] = 0;
+        return;
+    }
     for (size_t i = 0; i < n; i++) {
         double dl = i > 0 ? (v[i] - v[i - 1]) / (t[i] - t[i - 1]) : 0;
         double dr = i + 1 < n ? (v[i + 1] - v[i]) / (t[i + 1] - t[i]) : 0;
@@ -51,7 +54,10 @@ static void monotone_tangents(const double *t, const double *v, double *m, size_
      * and the tangents then became NaN. */
     for (size_t i = 0; i + 1 < n; i++) {
         double d = (v[i + 1] - v[i]) / (t[i + 1] - t[i]);
-        if (d == 0) { m[i] = m[i + 1] = 0; continue; }
+        if (d == 0) {
+            m[i] = m[i + 1] = 0;
+            continue;
+        }
         if (m[i] != 0 && (m[i] < 0) != (d < 0)) m[i] = 0;
         if (m[i + 1] != 0 && (m[i + 1] < 0) != (d < 0)) m[i + 1] = 0;
         double r = hypot(m[i], m[i + 1]), lim = 3 * fabs(d);
@@ -70,7 +76,10 @@ int fg_curve_from_keys(fg_curve *c, const double *t, const double *v, size_t n, 
     c->t = malloc((n + 1) * sizeof *c->t);
     c->v = malloc((n + 1) * sizeof *c->v);
     c->m = malloc((n + 1) * sizeof *c->m);
-    if (!c->t || !c->v || !c->m) { fg_curve_free(c); return FG_ENOMEM; }
+    if (!c->t || !c->v || !c->m) {
+        fg_curve_free(c);
+        return FG_ENOMEM;
+    }
     memcpy(c->t, t, n * sizeof *t);
     memcpy(c->v, v, n * sizeof *v);
     monotone_tangents(c->t, c->v, c->m, n);
@@ -86,8 +95,8 @@ void fg_curve_free(fg_curve *c) {
 }
 
 /* Optional number field in [lo, hi] (hi < lo: no upper bound). */
-static int num_field(const cJSON *o, const char *key, double def, double lo, double hi, double *out,
-                     char *path, size_t plen, fg_curve_err *err) {
+static int num_field(const cJSON *o, const char *key, double def, double lo, double hi, double *out, char *path,
+                     size_t plen, fg_curve_err *err) {
     const cJSON *it = cJSON_GetObjectItemCaseSensitive(o, key);
     *out = def;
     if (!it) return FG_OK;
@@ -107,8 +116,7 @@ static int num_field(const cJSON *o, const char *key, double def, double lo, dou
     return FG_OK;
 }
 
-static int check_keys_only(const cJSON *o, const char *const *allowed, char *path, size_t plen,
-                           fg_curve_err *err) {
+static int check_keys_only(const cJSON *o, const char *const *allowed, char *path, size_t plen, fg_curve_err *err) {
     for (const cJSON *it = o->child; it; it = it->next) {
         int ok = 0;
         for (int i = 0; allowed[i]; i++) ok |= strcmp(it->string, allowed[i]) == 0;
@@ -249,8 +257,7 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_cu
             num_field(root, "ramp", 0.2, 0, FG_CURVE_MAX_SECONDS, &p[4], path, plen, err))
             goto done;
     } else if (strcmp(g, "random_walk") == 0) {
-        static const char *const allowed[] = {"generator", "seed", "mean", "sigma", "step",
-                                              "min", "max", "tau", NULL};
+        static const char *const allowed[] = {"generator", "seed", "mean", "sigma", "step", "min", "max", "tau", NULL};
         double seed;
         c->kind = FG_CURVE_RANDOM_WALK;
         if (check_keys_only(root, allowed, path, plen, err) ||
@@ -294,11 +301,16 @@ int fg_curve_prepare(fg_curve *c, double duration) {
     double mean = c->p[0], sigma = c->p[1], step = c->p[2], lo = c->p[3], hi = c->p[4];
     double a = exp(-step / c->p[5]);
     size_t n = (size_t)ceil((duration > 0 ? duration : 0) / step) + 2;
-    free(c->t); free(c->v); free(c->m);
+    free(c->t);
+    free(c->v);
+    free(c->m);
     c->t = malloc(n * sizeof *c->t);
     c->v = malloc(n * sizeof *c->v);
     c->m = malloc(n * sizeof *c->m);
-    if (!c->t || !c->v || !c->m) { fg_curve_free(c); return FG_ENOMEM; }
+    if (!c->t || !c->v || !c->m) {
+        fg_curve_free(c);
+        return FG_ENOMEM;
+    }
     fg_rng r;
     fg_rng_seed(&r, c->seed);
     double x = mean + sigma * gauss(&r);
@@ -332,14 +344,15 @@ static double eval_keys(const fg_curve *c, int interp, double t) {
     size_t lo = 0, hi = n - 1; /* c->t[lo] <= t < c->t[hi] */
     while (hi - lo > 1) {
         size_t mid = (lo + hi) / 2;
-        if (c->t[mid] <= t) lo = mid; else hi = mid;
+        if (c->t[mid] <= t) lo = mid;
+        else hi = mid;
     }
     double h = c->t[hi] - c->t[lo], s = (t - c->t[lo]) / h;
     if (interp == FG_INTERP_STEP) return c->v[lo];
     if (interp == FG_INTERP_LINEAR) return c->v[lo] + s * (c->v[hi] - c->v[lo]);
     double s2 = s * s, s3 = s2 * s;
-    double v = (2 * s3 - 3 * s2 + 1) * c->v[lo] + (s3 - 2 * s2 + s) * h * c->m[lo] +
-               (-2 * s3 + 3 * s2) * c->v[hi] + (s3 - s2) * h * c->m[hi];
+    double v = (2 * s3 - 3 * s2 + 1) * c->v[lo] + (s3 - 2 * s2 + s) * h * c->m[lo] + (-2 * s3 + 3 * s2) * c->v[hi] +
+               (s3 - s2) * h * c->m[hi];
     /* Monotone segments cannot overshoot; the clamp only absorbs rounding. */
     double a = c->v[lo] < c->v[hi] ? c->v[lo] : c->v[hi], b = c->v[lo] < c->v[hi] ? c->v[hi] : c->v[lo];
     return v < a ? a : v > b ? b : v;

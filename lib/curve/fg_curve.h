@@ -28,7 +28,11 @@
 #define FG_CURVE_MAX_INTENSITY 2.0
 
 typedef enum fg_curve_kind {
-    FG_CURVE_KEYS = 0, FG_CURVE_CONSTANT, FG_CURVE_EASE, FG_CURVE_PULSE, FG_CURVE_RANDOM_WALK
+    FG_CURVE_KEYS = 0,
+    FG_CURVE_CONSTANT,
+    FG_CURVE_EASE,
+    FG_CURVE_PULSE,
+    FG_CURVE_RANDOM_WALK
 } fg_curve_kind;
 typedef enum fg_curve_interp { FG_INTERP_STEP = 0, FG_INTERP_LINEAR, FG_INTERP_MONOTONE } fg_curve_interp;
 
@@ -40,9 +44,9 @@ typedef struct fg_curve_err {
 typedef struct fg_curve {
     int kind;
     int interp;
-    size_t count;          /* keys (random_walk: knots made on demand)     */
-    double *t, *v, *m;     /* key times, values, Hermite tangents           */
-    double p[6];           /* generator params (see fg_curve.c)             */
+    size_t count;      /* keys (random_walk: knots made on demand)     */
+    double *t, *v, *m; /* key times, values, Hermite tangents           */
+    double p[6];       /* generator params (see fg_curve.c)             */
     uint64_t seed;
 } fg_curve;
 

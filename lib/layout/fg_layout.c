@@ -7,8 +7,8 @@
 #include <string.h>
 
 const char *const fg_layout_presets[] = {
-    "left_right", "upper_lower", "left_middle_right", "upper_middle_lower",
-    "left_upperright_lowerright", "quadrants", NULL};
+    "left_right", "upper_lower", "left_middle_right", "upper_middle_lower", "left_upperright_lowerright",
+    "quadrants",  NULL};
 
 /* Preset trees.  Heights come from the capture layout's face coordinates:
  * eyes at y ≈ 0.68, nose tip ≈ 0.51, mouth ≈ 0.29 — so upper/lower splits
@@ -57,15 +57,15 @@ static int valid_name(const char *s) {
 }
 
 /* core[axis] = [lo, hi]: where this subtree's ancestors give weight 1. */
-static int parse_node(parse_ctx *c, const cJSON *j, const char *where, double core[2][2], int depth,
-                      int *index) {
+static int parse_node(parse_ctx *c, const cJSON *j, const char *where, double core[2][2], int depth, int *index) {
     fg_layout_tree *t = c->t;
     if (depth > 8) return fail(c, where, "layout nested too deeply (more than 8 levels)");
     if (cJSON_IsString(j)) {
         const char *name = j->valuestring;
         if (!valid_name(name))
-            return fail(c, where, "invalid region name \"%s\": expected [a-z][a-z0-9_]* (at most %d bytes, not \"mesh\")",
-                        name, FG_LAYOUT_NAME_MAX - 1);
+            return fail(c, where,
+                        "invalid region name \"%s\": expected [a-z][a-z0-9_]* (at most %d bytes, not \"mesh\")", name,
+                        FG_LAYOUT_NAME_MAX - 1);
         if (fg_layout_region(t, name) >= 0)
             return fail(c, where, "region \"%s\" appears twice (regions may not overlap)", name);
         if (t->region_count >= FG_LAYOUT_MAX_REGIONS || t->node_count >= FG_LAYOUT_MAX_NODES)
@@ -81,7 +81,8 @@ static int parse_node(parse_ctx *c, const cJSON *j, const char *where, double co
         return FG_OK;
     }
     if (!cJSON_IsObject(j))
-        return fail(c, where, "expected a region name (string) or a split object {\"split\", \"at\", \"joint\", \"a\", \"b\"}");
+        return fail(c, where,
+                    "expected a region name (string) or a split object {\"split\", \"at\", \"joint\", \"a\", \"b\"}");
     char sub[256];
     for (const cJSON *k = j->child; k; k = k->next) {
         if (strcmp(k->string, "split") && strcmp(k->string, "at") && strcmp(k->string, "joint") &&
@@ -104,8 +105,8 @@ static int parse_node(parse_ctx *c, const cJSON *j, const char *where, double co
     double a_at = at->valuedouble;
     if (!(a_at > 0 && a_at < 1)) return fail(c, sub, "\"at\" is %g, outside (0, 1)", a_at);
     if (!(a_at > core[axis][0] && a_at < core[axis][1]))
-        return fail(c, sub, "\"at\" is %g, outside the region it splits (%s from %g to %g)", a_at,
-                    axis ? "y" : "x", core[axis][0], core[axis][1]);
+        return fail(c, sub, "\"at\" is %g, outside the region it splits (%s from %g to %g)", a_at, axis ? "y" : "x",
+                    core[axis][0], core[axis][1]);
     double joint = FG_LAYOUT_DEFAULT_JOINT;
     const cJSON *jj = cJSON_GetObjectItemCaseSensitive(j, "joint");
     snprintf(sub, sizeof sub, "%s.joint", where);
@@ -117,9 +118,8 @@ static int parse_node(parse_ctx *c, const cJSON *j, const char *where, double co
     }
     double s = a_at - joint / 2, e = a_at + joint / 2;
     if (!(s > core[axis][0] && e < core[axis][1]))
-        return fail(c, sub,
-                    "joint %g is wider than the region it splits: [%g, %g] must lie inside %s (%g, %g)",
-                    joint, s, e, axis ? "y" : "x", core[axis][0], core[axis][1]);
+        return fail(c, sub, "joint %g is wider than the region it splits: [%g, %g] must lie inside %s (%g, %g)", joint,
+                    s, e, axis ? "y" : "x", core[axis][0], core[axis][1]);
     if (t->node_count >= FG_LAYOUT_MAX_NODES) return fail(c, where, "too many splits");
     int n = (int)t->node_count++;
     t->nodes[n].kind = axis ? FG_LAYOUT_SPLIT_Y : FG_LAYOUT_SPLIT_X;
@@ -144,8 +144,8 @@ static int parse_node(parse_ctx *c, const cJSON *j, const char *where, double co
     return FG_OK;
 }
 
-int fg_layout_parse(const char *json_text, const char *base, fg_layout_tree *out, char *path,
-                    size_t path_size, char *msg, size_t msg_size) {
+int fg_layout_parse(const char *json_text, const char *base, fg_layout_tree *out, char *path, size_t path_size,
+                    char *msg, size_t msg_size) {
     parse_ctx c = {out, path, path_size, msg, msg_size};
     memset(out, 0, sizeof *out);
     if (!base) base = "layout";
@@ -166,13 +166,15 @@ int fg_layout_parse(const char *json_text, const char *base, fg_layout_tree *out
             goto done;
         }
         tree = cJSON_Parse(preset_json[found]);
-        if (!tree) { rc = fail(&c, base, "out of memory"); goto done; }
+        if (!tree) {
+            rc = fail(&c, base, "out of memory");
+            goto done;
+        }
     }
     double core[2][2] = {{0, 1}, {0, 1}};
     int root = -1;
     rc = parse_node(&c, tree ? tree : j, base, core, 0, &root);
-    if (rc == FG_OK && out->region_count < 2)
-        rc = fail(&c, base, "a layout needs at least one split (two regions)");
+    if (rc == FG_OK && out->region_count < 2) rc = fail(&c, base, "a layout needs at least one split (two regions)");
     if (rc != FG_OK) memset(out, 0, sizeof *out);
 done:
     cJSON_Delete(tree);

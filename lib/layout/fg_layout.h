@@ -39,8 +39,8 @@ extern const char *const fg_layout_presets[];
 /* Parse layout JSON text.  On error returns FG_EINVAL, writes the JSON path
  * of the fault to path ("<base>.b.joint", base e.g. "params.layout") and a
  * message to msg. */
-int fg_layout_parse(const char *json_text, const char *base, fg_layout_tree *out,
-                    char *path, size_t path_size, char *msg, size_t msg_size);
+int fg_layout_parse(const char *json_text, const char *base, fg_layout_tree *out, char *path, size_t path_size,
+                    char *msg, size_t msg_size);
 
 /* Region weights at face coordinates (x, y) into w[region_count]. */
 void fg_layout_weights(const fg_layout_tree *t, double x, double y, float *w);

@@ -12,24 +12,24 @@
  * SDL_LockAudioDevice. */
 typedef struct audio_feed {
     const float *samples;
-    int64_t count;        /* audio samples                                  */
-    int64_t clip;         /* clip length in samples (>= count: silence pads) */
-    int64_t pos;          /* next sample handed to the device               */
-    int64_t seek_base;    /* position of the last seek                      */
-    uint64_t fed_at;      /* performance counter when the device last took data */
+    int64_t count;     /* audio samples                                  */
+    int64_t clip;      /* clip length in samples (>= count: silence pads) */
+    int64_t pos;       /* next sample handed to the device               */
+    int64_t seek_base; /* position of the last seek                      */
+    uint64_t fed_at;   /* performance counter when the device last took data */
     int loop;
 } audio_feed;
 
 struct fg_audio_clock {
     SDL_AudioDeviceID dev;
-    int audio_init;       /* SDL_INIT_AUDIO is ours to quit */
-    int latency;          /* device buffer in samples: queued, not yet heard */
-    int64_t given;        /* samples the device had taken when the clock was last read */
+    int audio_init; /* SDL_INIT_AUDIO is ours to quit */
+    int latency;    /* device buffer in samples: queued, not yet heard */
+    int64_t given;  /* samples the device had taken when the clock was last read */
     int32_t rate;
     audio_feed feed;
     double duration;
-    double wall_clock;    /* the clock without audio */
-    uint64_t t_last;      /* performance counter of the last clock update */
+    double wall_clock; /* the clock without audio */
+    uint64_t t_last;   /* performance counter of the last clock update */
     int playing;
 };
 
@@ -40,7 +40,10 @@ static void SDLCALL feed_audio(void *user, Uint8 *stream, int len) {
     for (int i = 0; i < n; i++) {
         if (a->pos >= a->clip) {
             if (a->loop) a->pos = a->seek_base = 0;
-            else { out[i] = 0.0f; continue; } /* hold at the end */
+            else {
+                out[i] = 0.0f;
+                continue;
+            } /* hold at the end */
         }
         out[i] = a->pos < a->count ? a->samples[a->pos] : 0.0f;
         a->pos++;
@@ -48,9 +51,7 @@ static void SDLCALL feed_audio(void *user, Uint8 *stream, int len) {
     a->fed_at = SDL_GetPerformanceCounter();
 }
 
-static double perf_seconds(uint64_t a, uint64_t b) {
-    return (double)(b - a) / (double)SDL_GetPerformanceFrequency();
-}
+static double perf_seconds(uint64_t a, uint64_t b) { return (double)(b - a) / (double)SDL_GetPerformanceFrequency(); }
 
 /* alsa-lib prints every failure of a missing sound card on stderr (eight
  * lines) through its error handler; SDL loads it at run time, so its

@@ -32,8 +32,7 @@ typedef struct fg_audio_clock fg_audio_clock;
  * clock).  The samples are borrowed and must outlive the clock.  When no
  * device opens, the clock still works on the wall clock and why_silent
  * (if given) says why.  NULL only on OOM. */
-fg_audio_clock *fg_audio_clock_new(const fg_audio *audio, double duration, int loop, char *why_silent,
-                                   size_t why_size);
+fg_audio_clock *fg_audio_clock_new(const fg_audio *audio, double duration, int loop, char *why_silent, size_t why_size);
 void fg_audio_clock_free(fg_audio_clock *c); /* NULL ok; closes the device */
 
 /* Seconds heard; *heard_samples gets the sample position (-1 without a

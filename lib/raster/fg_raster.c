@@ -25,10 +25,10 @@
 #include <stb_image_write.h>
 
 #define FG_PI_F 3.14159265358979f
-#define SUB_BITS 4                 /* 28.4 fixed-point screen coordinates */
+#define SUB_BITS 4 /* 28.4 fixed-point screen coordinates */
 #define SUB_ONE (1 << SUB_BITS)
 #define SRGB_LUT_SIZE 4096
-#define CLAMP_PX 400000.0f         /* keeps edge products far below 2^63 */
+#define CLAMP_PX 400000.0f /* keeps edge products far below 2^63 */
 /* Lowest vertex colour (of 0..255).  Colours are interpolated in 16.16 fixed
  * point from gradients rounded to 2^-17; at a covered sample (inside the
  * triangle, so a convex mix of the vertices) the accumulated rounding is at
@@ -38,19 +38,19 @@
 #define LIT_MIN 0.3f
 
 struct fg_raster {
-    int w, h, ss, sw, sh;          /* image size, samples per side, sample grid */
+    int w, h, ss, sw, sh; /* image size, samples per side, sample grid */
     fg_raster_opts o;
-    float key[3], fill[3];         /* unit light directions, camera space */
+    float key[3], fill[3]; /* unit light directions, camera space */
     /* sw × sh samples: the bits of the inverse view depth (a positive float,
      * so its bits order like the value; 0 = empty) in the high half and the
      * packed 0x00BBGGRR colour in the low half.  One word per sample keeps a
      * triangle's row in one cache line, and the depth test is a branch-free
      * max (ties, which the fill rule makes rare, go to the larger colour). */
-    uint64_t *sample;              /* one tile: TILE_W × TILE_H samples */
-    int ntx, nty;                  /* tiles across and down */
-    uint32_t *bin_start;           /* ntx × nty + 1: each tile's triangles in bin_tri */
-    uint32_t *bin_fill;            /* ntx × nty scratch */
-    uint32_t *bin_tri;             /* triangle ids, in triangle order per tile */
+    uint64_t *sample;    /* one tile: TILE_W × TILE_H samples */
+    int ntx, nty;        /* tiles across and down */
+    uint32_t *bin_start; /* ntx × nty + 1: each tile's triangles in bin_tri */
+    uint32_t *bin_fill;  /* ntx × nty scratch */
+    uint32_t *bin_tri;   /* triangle ids, in triangle order per tile */
     size_t bin_cap;
     uint16_t *tri_tiles;           /* T × 4: tile range tx0, ty0, tx1, ty1 (inclusive) */
     uint8_t *tri_kind;             /* T: 0 not drawn, 1 front face, 2 back face seen through the mouth */
@@ -62,22 +62,22 @@ struct fg_raster {
     size_t nv, nt;
     uint32_t *idx;
     uint8_t *parts;
-    float *albedo_mesh, *albedo;   /* V × 3 linear */
-    float *rest;                   /* V × 3 rest positions */
+    float *albedo_mesh, *albedo; /* V × 3 linear */
+    float *rest;                 /* V × 3 rest positions */
     float bmin[3], bmax[3], radius;
-    int has_mouth;                 /* parts mark lips / mouth inside / teeth */
-    uint32_t *weld;                /* V: first vertex at the same rest position and part */
-    int has_weld;                  /* any vertex welded to another (UV seams) */
-    int closed;                    /* every edge has two triangles: back faces never show */
+    int has_mouth;  /* parts mark lips / mouth inside / teeth */
+    uint32_t *weld; /* V: first vertex at the same rest position and part */
+    int has_weld;   /* any vertex welded to another (UV seams) */
+    int closed;     /* every edge has two triangles: back faces never show */
 
     /* per-frame scratch, sized at set_mesh */
-    float *pc;                     /* V × 3 camera-space positions (z toward viewer) */
-    float *nrm;                    /* V × 3 */
-    float *lit;                    /* V × 3 sRGB 0..255 */
-    int64_t *fx, *fy;              /* V fixed-point sample coordinates */
-    float *iz;                     /* V inverse view depth */
+    float *pc;        /* V × 3 camera-space positions (z toward viewer) */
+    float *nrm;       /* V × 3 */
+    float *lit;       /* V × 3 sRGB 0..255 */
+    int64_t *fx, *fy; /* V fixed-point sample coordinates */
+    float *iz;        /* V inverse view depth */
 
-    fg_raster_timing timing;       /* phases of the last draw */
+    fg_raster_timing timing; /* phases of the last draw */
     char err[FG_RASTER_ERR_LEN];
 };
 
@@ -96,7 +96,7 @@ static void set_err(char *dst, size_t n, const char *fmt, ...) {
     vsnprintf(dst, n, fmt, ap);
     va_end(ap);
 }
-#define RERR(r, ...) set_err((r)->err, sizeof (r)->err, __VA_ARGS__)
+#define RERR(r, ...) set_err((r)->err, sizeof(r)->err, __VA_ARGS__)
 
 fg_camera fg_camera_default(void) {
     fg_camera c;
@@ -133,7 +133,9 @@ static int finite3(const float *v) { return isfinite(v[0]) && isfinite(v[1]) && 
 static int normalize3(float *v) {
     float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     if (!(l > 0.0f)) return -1;
-    v[0] /= l; v[1] /= l; v[2] /= l;
+    v[0] /= l;
+    v[1] /= l;
+    v[2] /= l;
     return 0;
 }
 
@@ -150,12 +152,14 @@ static uint32_t pack_srgb(const float c[3]) {
  * resolve), so the samples stay in the core's cache; a frame's memory
  * traffic is little more than writing the output image. */
 #define TILE_W 128
-#define TILE_H 128 /* 128 KiB of samples: fits a core's L2; fewer triangles
+#define TILE_H \
+    128 /* 128 KiB of samples: fits a core's L2; fewer triangles
                     * cross a tile edge (and are set up twice) than at 64 */
 
 /* The sample rectangle [*x0,*x1) × [*y0,*y1) of tile (tx, ty). */
 static void tile_rect(const fg_raster *r, int tx, int ty, int *x0, int *y0, int *x1, int *y1) {
-    *x0 = tx * TILE_W; *y0 = ty * TILE_H;
+    *x0 = tx * TILE_W;
+    *y0 = ty * TILE_H;
     *x1 = *x0 + TILE_W < r->sw ? *x0 + TILE_W : r->sw;
     *y1 = *y0 + TILE_H < r->sh ? *y0 + TILE_H : r->sh;
 }
@@ -168,7 +172,9 @@ static void resolve_tile(const fg_raster *r, uint8_t *rgb, int sx0, int sy0, int
         if (r->ss == 1) {
             const uint64_t *s = r->sample + (size_t)(y - sy0) * TILE_W + (x0 - sx0);
             for (int x = x0; x < x1; x++, s++, o += 3) {
-                o[0] = (uint8_t)(*s); o[1] = (uint8_t)(*s >> 8); o[2] = (uint8_t)(*s >> 16);
+                o[0] = (uint8_t)(*s);
+                o[1] = (uint8_t)(*s >> 8);
+                o[2] = (uint8_t)(*s >> 16);
             }
             continue;
         }
@@ -200,15 +206,15 @@ static void resolve_whole_tile(const fg_raster *r, uint8_t *rgb, int x0, int y0,
     resolve_tile(r, rgb, x0, y0, x0 / r->ss, x1 / r->ss, y0 / r->ss, y1 / r->ss);
 }
 
-fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
-                            char err[FG_RASTER_ERR_LEN]) {
+fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char err[FG_RASTER_ERR_LEN]) {
     if (width < 1 || height < 1 || width > FG_RASTER_MAX_SIDE || height > FG_RASTER_MAX_SIDE) {
-        set_err(err, FG_RASTER_ERR_LEN, "image size %d×%d is out of range: width and height must be 1..%d",
-                width, height, FG_RASTER_MAX_SIDE);
+        set_err(err, FG_RASTER_ERR_LEN, "image size %d×%d is out of range: width and height must be 1..%d", width,
+                height, FG_RASTER_MAX_SIDE);
         return NULL;
     }
     fg_raster_opts o;
-    if (opts) o = *opts; else fg_raster_opts_default(&o);
+    if (opts) o = *opts;
+    else fg_raster_opts_default(&o);
     if (o.antialias != 1 && o.antialias != 2) {
         set_err(err, FG_RASTER_ERR_LEN, "antialias must be 1 (off) or 2 (2×2 supersampling), got %d", o.antialias);
         return NULL;
@@ -231,8 +237,11 @@ fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
     }
     fg_raster *r = calloc(1, sizeof *r);
     if (!r) goto nomem;
-    r->w = width; r->h = height; r->ss = o.antialias;
-    r->sw = width * r->ss; r->sh = height * r->ss;
+    r->w = width;
+    r->h = height;
+    r->ss = o.antialias;
+    r->sw = width * r->ss;
+    r->sh = height * r->ss;
     r->o = o;
     memcpy(r->key, key, sizeof key);
     memcpy(r->fill, fill, sizeof fill);
@@ -271,20 +280,42 @@ nomem:
 }
 
 static void free_mesh(fg_raster *r) {
-    free(r->idx); free(r->parts); free(r->albedo_mesh); free(r->albedo); free(r->rest);
-    free(r->weld); r->weld = NULL;
-    free(r->pc); free(r->nrm); free(r->lit); free(r->fx); free(r->fy); free(r->iz);
-    free(r->tri_tiles); free(r->tri_kind); free(r->bin_tri);
-    r->tri_tiles = NULL; r->tri_kind = NULL; r->bin_tri = NULL; r->bin_cap = 0;
-    r->idx = NULL; r->parts = NULL; r->albedo_mesh = r->albedo = r->rest = NULL;
-    r->pc = r->nrm = r->lit = r->iz = NULL; r->fx = r->fy = NULL;
+    free(r->idx);
+    free(r->parts);
+    free(r->albedo_mesh);
+    free(r->albedo);
+    free(r->rest);
+    free(r->weld);
+    r->weld = NULL;
+    free(r->pc);
+    free(r->nrm);
+    free(r->lit);
+    free(r->fx);
+    free(r->fy);
+    free(r->iz);
+    free(r->tri_tiles);
+    free(r->tri_kind);
+    free(r->bin_tri);
+    r->tri_tiles = NULL;
+    r->tri_kind = NULL;
+    r->bin_tri = NULL;
+    r->bin_cap = 0;
+    r->idx = NULL;
+    r->parts = NULL;
+    r->albedo_mesh = r->albedo = r->rest = NULL;
+    r->pc = r->nrm = r->lit = r->iz = NULL;
+    r->fx = r->fy = NULL;
     r->nv = r->nt = 0;
 }
 
 void fg_raster_destroy(fg_raster *r) {
     if (!r) return;
     free_mesh(r);
-    free(r->sample); free(r->bin_start); free(r->bin_fill); free(r->bg_row); free(r->bg_rgb);
+    free(r->sample);
+    free(r->bin_start);
+    free(r->bin_fill);
+    free(r->bg_row);
+    free(r->bg_rgb);
     free(r);
 }
 
@@ -309,7 +340,10 @@ static void part_default_color(int part, float c[3]) {
 
 /* Order of vertices for finding duplicates: by rest position, then part,
  * then index (so the result does not depend on qsort's stability). */
-typedef struct weld_key { int64_t p[3]; uint32_t part, i; } weld_key;
+typedef struct weld_key {
+    int64_t p[3];
+    uint32_t part, i;
+} weld_key;
 static int weld_cmp(const void *a_, const void *b_) {
     const weld_key *a = a_, *b = b_;
     for (int k = 0; k < 3; k++)
@@ -366,7 +400,10 @@ static int mesh_is_closed(const fg_raster *r, int *closed) {
     for (size_t i = 0; i < ne;) {
         size_t j = i;
         while (j < ne && e[j] == e[i]) j++;
-        if (j - i != 2) { *closed = 0; break; }
+        if (j - i != 2) {
+            *closed = 0;
+            break;
+        }
         i = j;
     }
     free(e);
@@ -386,8 +423,7 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
     size_t nv = m->vertex_count, nt = m->triangle_count;
     for (size_t t = 0; t < 3 * nt; t++)
         if (m->indices[t] >= nv) {
-            RERR(r, "mesh triangle %zu has vertex index %u out of range (vertex count %zu)",
-                 t / 3, m->indices[t], nv);
+            RERR(r, "mesh triangle %zu has vertex index %u out of range (vertex count %zu)", t / 3, m->indices[t], nv);
             return FG_EINVAL;
         }
     for (size_t i = 0; i < nv; i++)
@@ -418,13 +454,14 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
     r->tri_kind = malloc(nt);
     r->bin_cap = 2 * nt; /* grows in a frame that needs more (large triangles) */
     r->bin_tri = malloc(r->bin_cap * sizeof *r->bin_tri);
-    if (!r->tri_tiles || !r->tri_kind || !r->bin_tri || !r->weld || !r->idx || !r->parts || !r->albedo_mesh || !r->albedo || !r->rest || !r->pc || !r->nrm ||
-        !r->lit || !r->fx || !r->fy || !r->iz) {
+    if (!r->tri_tiles || !r->tri_kind || !r->bin_tri || !r->weld || !r->idx || !r->parts || !r->albedo_mesh ||
+        !r->albedo || !r->rest || !r->pc || !r->nrm || !r->lit || !r->fx || !r->fy || !r->iz) {
         free_mesh(r);
         RERR(r, "out of memory for a mesh of %zu vertices", nv);
         return FG_ENOMEM;
     }
-    r->nv = nv; r->nt = nt;
+    r->nv = nv;
+    r->nt = nt;
     memcpy(r->idx, m->indices, nt * 3 * sizeof *r->idx);
     if (m->parts) memcpy(r->parts, m->parts, nv);
     memcpy(r->rest, m->positions, nv * 3 * sizeof(float));
@@ -434,7 +471,8 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
         if (p == FG_PART_LIP || p == FG_PART_MOUTH_INSIDE || p == FG_PART_TEETH) r->has_mouth = 1;
         float c[3];
         if (m->colors) {
-            for (int k = 0; k < 3; k++) c[k] = m->colors[3 * i + k] < 0 ? 0 : m->colors[3 * i + k] > 1 ? 1 : m->colors[3 * i + k];
+            for (int k = 0; k < 3; k++)
+                c[k] = m->colors[3 * i + k] < 0 ? 0 : m->colors[3 * i + k] > 1 ? 1 : m->colors[3 * i + k];
         } else {
             part_default_color(p, c);
         }
@@ -465,13 +503,19 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
 
 int fg_raster_set_albedo(fg_raster *r, const float *colors) {
     r->err[0] = 0;
-    if (!r->nv) { RERR(r, "no mesh set"); return FG_EINVAL; }
+    if (!r->nv) {
+        RERR(r, "no mesh set");
+        return FG_EINVAL;
+    }
     if (!colors) {
         memcpy(r->albedo, r->albedo_mesh, r->nv * 3 * sizeof(float));
         return FG_OK;
     }
     for (size_t i = 0; i < 3 * r->nv; i++) {
-        if (!isfinite(colors[i])) { RERR(r, "albedo of vertex %zu is not finite", i / 3); return FG_EINVAL; }
+        if (!isfinite(colors[i])) {
+            RERR(r, "albedo of vertex %zu is not finite", i / 3);
+            return FG_EINVAL;
+        }
         r->albedo[i] = colors[i] < 0 ? 0 : colors[i] > 1 ? 1 : colors[i];
     }
     return FG_OK;
@@ -498,7 +542,7 @@ int fg_raster_frame_camera(const fg_raster *r, fg_camera *cam) {
 /* lrint(x) in the default rounding mode, without a library call: adding
  * and removing 1.5 * 2^52 leaves x rounded to an integer, ties to even. */
 static int64_t round_to_int(double x) {
-    const double shifter = 6755399441055744.0; /* 1.5 * 2^52 */
+    const double shifter = 6755399441055744.0;                      /* 1.5 * 2^52 */
     if (!(fabs(x) < 2251799813685248.0)) return (int64_t)llrint(x); /* 2^51 and beyond, NaN */
     return (int64_t)((x + shifter) - shifter);
 }
@@ -514,7 +558,9 @@ static int64_t floor_div(int64_t a, int64_t b, double inv_b) {
 }
 
 /* An edge's covered-span bound walked down the rows (see draw_tri). */
-typedef struct edge_walk { int64_t n, rem, t, q, m, c; } edge_walk;
+typedef struct edge_walk {
+    int64_t n, rem, t, q, m, c;
+} edge_walk;
 
 /* Sample bounds of the triangle (inclusive), clipped to the image; returns
  * 0 if it covers no sample centre's bounding box. */
@@ -554,19 +600,19 @@ static edge_walk edge_start(int64_t e, int64_t stepx, int64_t stepy) {
     w.t = t;
     w.q = stepx > 0 ? -qs : qs; /* n moves by this per row, plus the carry */
     w.m = stepy - qs * t;
-    w.c = stepx > 0 ? 1 : -1;   /* the carry moves left bounds down one, right bounds up one */
+    w.c = stepx > 0 ? 1 : -1; /* the carry moves left bounds down one, right bounds up one */
     return w;
 }
 
 /* A triangle's interpolation constants for its rows. */
 typedef struct span_planes {
-    double zdx, zdy;       /* inverse depth per sample across and down */
+    double zdx, zdy; /* inverse depth per sample across and down */
     float fzdx;
     uint32_t cdx[3], cdy[3]; /* 16.16 colour per sample across and down */
-    uint32_t flat;         /* the colour when flat_only */
+    uint32_t flat;           /* the colour when flat_only */
     int flat_only;
-    int64_t width;         /* last sample of the clipped bounding box, from its first */
-    int64_t hz_dy;         /* the horizontal edge's change per row (0: none) */
+    int64_t width; /* last sample of the clipped bounding box, from its first */
+    int64_t hz_dy; /* the horizontal edge's change per row (0: none) */
 } span_planes;
 
 /* What carries from one run of rows to the next: the row's inverse depth
@@ -595,10 +641,10 @@ static void draw_rows(const span_planes *sp, uint64_t *rows, int64_t n, edge_wal
 /* One row step of an edge: remainder += m, n += q, and the carry (taken
  * at irregular rows, so computed without a branch) moves n by c. */
 #define EDGE_STEP(n, rem, q, m, t, c)                                  \
-    do {                                                              \
+    do {                                                               \
         const int64_t rm_ = (rem) + (m), cy_ = -(int64_t)(rm_ >= (t)); \
-        (rem) = rm_ - ((t) & cy_);                                    \
-        (n) += (q) - ((c) & cy_);                                     \
+        (rem) = rm_ - ((t)&cy_);                                       \
+        (n) += (q) - ((c)&cy_);                                        \
     } while (0)
     for (int64_t i = 0; i < n; i++, rows += TILE_W) {
         int64_t lo = ln > 0 ? ln : 0, hi = rn < width ? rn : width;
@@ -609,7 +655,9 @@ static void draw_rows(const span_planes *sp, uint64_t *rows, int64_t n, edge_wal
         const double zr = zrow;
         const uint32_t cr0 = crow0, cg0 = crow1, cb0 = crow2;
         zrow += zdy;
-        crow0 += cdy0; crow1 += cdy1; crow2 += cdy2;
+        crow0 += cdy0;
+        crow1 += cdy1;
+        crow2 += cdy2;
         if (lo > hi) continue;
         float z = (float)(zr + zdx * (double)lo);
         uint64_t *srow = rows;
@@ -629,12 +677,21 @@ static void draw_rows(const span_planes *sp, uint64_t *rows, int64_t n, edge_wal
             const uint64_t v = (uint64_t)float_bits(z) << 32 | col;
             srow[x] = v > srow[x] ? v : srow[x];
             z += fzdx;
-            cr += cdx0; cg += cdx1; cbl += cdx2;
+            cr += cdx0;
+            cg += cdx1;
+            cbl += cdx2;
         }
     }
 #undef EDGE_STEP
-    lw->n = ln; lw->rem = lr; rw->n = rn; rw->rem = rr;
-    st->z = zrow; st->c[0] = crow0; st->c[1] = crow1; st->c[2] = crow2; st->hz = hz;
+    lw->n = ln;
+    lw->rem = lr;
+    rw->n = rn;
+    rw->rem = rr;
+    st->z = zrow;
+    st->c[0] = crow0;
+    st->c[1] = crow1;
+    st->c[2] = crow2;
+    st->hz = hz;
 }
 
 /* Rasterize one triangle whose fixed-point vertices a,b,c have positive
@@ -704,11 +761,13 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
      * walks just one left and one right edge. */
     int kl[2], kr[2], nl = 0, nr = 0;
     row_state st = {z0, {c0[0], c0[1], c0[2]}, 0};
-    span_planes sp = {zdx, zdy, fzdx, {cdx[0], cdx[1], cdx[2]}, {cdy[0], cdy[1], cdy[2]}, flat, flat_only,
-                      px1 - px0, 0};
+    span_planes sp = {zdx,       zdy,       fzdx, {cdx[0], cdx[1], cdx[2]}, {cdy[0], cdy[1], cdy[2]}, flat,
+                      flat_only, px1 - px0, 0};
     for (int k = 0; k < 3; k++) {
-        if (stepx[k] == 0) { st.hz = row[k]; sp.hz_dy = stepy[k]; }
-        else if (stepx[k] > 0) kl[nl++] = k;
+        if (stepx[k] == 0) {
+            st.hz = row[k];
+            sp.hz_dy = stepy[k];
+        } else if (stepx[k] > 0) kl[nl++] = k;
         else kr[nr++] = k;
     }
     if (nl == 0 || nr == 0) return; /* no area (callers draw only triangles with some) */
@@ -721,7 +780,7 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
     }
     const int *pair = nl == 2 ? kl : kr, single = nl == 2 ? kr[0] : kl[0];
     const int64_t vy[3] = {y0, y1, y2};
-    const int mid = 3 - pair[0] - pair[1];          /* the vertex the pair shares */
+    const int mid = 3 - pair[0] - pair[1]; /* the vertex the pair shares */
     /* Edge pair[0] joins the middle vertex and vertex pair[1]. */
     const int upper = vy[pair[1]] < vy[mid] ? pair[0] : pair[1], lower = pair[0] + pair[1] - upper;
     int64_t split = (vy[mid] - SUB_ONE / 2 + SUB_ONE - 1) >> SUB_BITS; /* first row at or below it */
@@ -741,15 +800,24 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
 int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t *rgb) {
     const double t_start = mono_now();
     r->err[0] = 0;
-    if (!r->nv) { RERR(r, "no mesh set"); return FG_EINVAL; }
-    if (!pos || !cam || !rgb) { RERR(r, "missing positions, camera or output image"); return FG_EINVAL; }
-    if (!isfinite(cam->yaw_deg) || !isfinite(cam->pitch_deg) || !isfinite(cam->distance) ||
-        !isfinite(cam->fov_deg) || !finite3(cam->target)) {
+    if (!r->nv) {
+        RERR(r, "no mesh set");
+        return FG_EINVAL;
+    }
+    if (!pos || !cam || !rgb) {
+        RERR(r, "missing positions, camera or output image");
+        return FG_EINVAL;
+    }
+    if (!isfinite(cam->yaw_deg) || !isfinite(cam->pitch_deg) || !isfinite(cam->distance) || !isfinite(cam->fov_deg) ||
+        !finite3(cam->target)) {
         RERR(r, "camera has a non-finite value");
         return FG_EINVAL;
     }
     float fov = fov_or_default(cam->fov_deg);
-    if (!(fov < 170.0f)) { RERR(r, "camera fov %g° is out of range (0, 170)", (double)fov); return FG_EINVAL; }
+    if (!(fov < 170.0f)) {
+        RERR(r, "camera fov %g° is out of range (0, 170)", (double)fov);
+        return FG_EINVAL;
+    }
     if (cam->pitch_deg <= -89.9f || cam->pitch_deg >= 89.9f) {
         RERR(r, "camera pitch %g° is out of range (-89.9, 89.9)", (double)cam->pitch_deg);
         return FG_EINVAL;
@@ -757,8 +825,8 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
     const size_t nv = r->nv;
     for (size_t i = 0; i < nv; i++)
         if (!finite3(pos + 3 * i)) {
-            RERR(r, "vertex %zu has a non-finite position (%g, %g, %g)", i,
-                 (double)pos[3 * i], (double)pos[3 * i + 1], (double)pos[3 * i + 2]);
+            RERR(r, "vertex %zu has a non-finite position (%g, %g, %g)", i, (double)pos[3 * i], (double)pos[3 * i + 1],
+                 (double)pos[3 * i + 2]);
             return FG_EINVAL;
         }
 
@@ -786,7 +854,8 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         p[1] = d[0] * up[0] + d[1] * up[1] + d[2] * up[2];
         p[2] = d[0] * back[0] + d[1] * back[1] + d[2] * back[2];
         if (-p[2] < near) {
-            RERR(r, "camera is inside or too close to the mesh: vertex %zu is %.4g units in front of the "
+            RERR(r,
+                 "camera is inside or too close to the mesh: vertex %zu is %.4g units in front of the "
                  "camera (needs > %.4g); move the camera back (distance %.4g)",
                  i, (double)-p[2], (double)near, (double)framed.distance);
             return FG_EINVAL;
@@ -802,7 +871,11 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         const float u[3] = {pb[0] - pa[0], pb[1] - pa[1], pb[2] - pa[2]};
         const float v[3] = {pcc[0] - pa[0], pcc[1] - pa[1], pcc[2] - pa[2]};
         const float n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-        for (int k = 0; k < 3; k++) { r->nrm[3 * a + k] += n[k]; r->nrm[3 * b + k] += n[k]; r->nrm[3 * c + k] += n[k]; }
+        for (int k = 0; k < 3; k++) {
+            r->nrm[3 * a + k] += n[k];
+            r->nrm[3 * b + k] += n[k];
+            r->nrm[3 * c + k] += n[k];
+        }
     }
 
     if (r->has_weld) {
@@ -827,7 +900,11 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
     for (size_t i = 0; i < nv; i++) {
         float *n = r->nrm + 3 * i;
         const float *p = r->pc + 3 * i;
-        if (normalize3(n)) { n[0] = 0; n[1] = 0; n[2] = 1; }
+        if (normalize3(n)) {
+            n[0] = 0;
+            n[1] = 0;
+            n[2] = 1;
+        }
         float v[3] = {-p[0], -p[1], -p[2]};
         normalize3(v);
         float dk = n[0] * r->key[0] + n[1] * r->key[1] + n[2] * r->key[2];
@@ -841,10 +918,18 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         df = df > 0 ? df : 0;
         const int part = r->parts[i];
         float occl = 1.0f, spec_k = o->specular, shin = o->shininess;
-        if (part == FG_PART_MOUTH_INSIDE) { occl = 0.28f; spec_k = 0.0f; }
-        else if (part == FG_PART_TEETH) { occl = 0.7f; spec_k *= 0.5f; }
-        else if (part == FG_PART_EYE) { spec_k *= 3.0f; shin *= 4.0f; }
-        else if (part == FG_PART_LIP) { spec_k *= 1.5f; }
+        if (part == FG_PART_MOUTH_INSIDE) {
+            occl = 0.28f;
+            spec_k = 0.0f;
+        } else if (part == FG_PART_TEETH) {
+            occl = 0.7f;
+            spec_k *= 0.5f;
+        } else if (part == FG_PART_EYE) {
+            spec_k *= 3.0f;
+            shin *= 4.0f;
+        } else if (part == FG_PART_LIP) {
+            spec_k *= 1.5f;
+        }
         float spec = 0.0f;
         if (onset > 0 && spec_k > 0) {
             for (int k = 0; k < 3; k++) hk[k] = r->key[k] + v[k];
@@ -893,7 +978,8 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
     size_t entries = 0;
     for (size_t t = 0; t < r->nt; t++) {
         const int a = (int)r->idx[3 * t], b = (int)r->idx[3 * t + 1], c = (int)r->idx[3 * t + 2];
-        const int64_t area = (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
+        const int64_t area =
+            (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
         int64_t bb[4];
         uint8_t kind = 0;
         /* Counter-clockwise in the model = clockwise on a y-down screen: front. */
@@ -907,15 +993,20 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         r->tri_kind[t] = kind;
         if (!kind) continue;
         uint16_t *tt = r->tri_tiles + 4 * t;
-        tt[0] = (uint16_t)(bb[0] / TILE_W); tt[1] = (uint16_t)(bb[1] / TILE_H);
-        tt[2] = (uint16_t)(bb[2] / TILE_W); tt[3] = (uint16_t)(bb[3] / TILE_H);
+        tt[0] = (uint16_t)(bb[0] / TILE_W);
+        tt[1] = (uint16_t)(bb[1] / TILE_H);
+        tt[2] = (uint16_t)(bb[2] / TILE_W);
+        tt[3] = (uint16_t)(bb[3] / TILE_H);
         for (int ty = tt[1]; ty <= tt[3]; ty++)
             for (int tx = tt[0]; tx <= tt[2]; tx++) r->bin_start[(size_t)ty * r->ntx + tx + 1]++;
         entries += (size_t)(tt[2] - tt[0] + 1) * (size_t)(tt[3] - tt[1] + 1);
     }
     if (entries > r->bin_cap) {
         uint32_t *nb = realloc(r->bin_tri, entries * sizeof *nb);
-        if (!nb) { RERR(r, "out of memory for %zu tile entries", entries); return FG_ENOMEM; }
+        if (!nb) {
+            RERR(r, "out of memory for %zu tile entries", entries);
+            return FG_ENOMEM;
+        }
         r->bin_tri = nb;
         r->bin_cap = entries;
     }
@@ -954,11 +1045,11 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
             for (uint32_t k = 0; k < n; k++) {
                 const size_t t = list[k];
                 const int a = (int)r->idx[3 * t], b = (int)r->idx[3 * t + 1], c = (int)r->idx[3 * t + 2];
-                const int64_t area = (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
+                const int64_t area =
+                    (r->fx[b] - r->fx[a]) * (r->fy[c] - r->fy[a]) - (r->fx[c] - r->fx[a]) * (r->fy[b] - r->fy[a]);
                 if (r->tri_kind[t] == 1)
                     draw_tri(r, x0, y0, x1, y1, a, c, b, r->lit + 3 * a, r->lit + 3 * c, r->lit + 3 * b, 0, 0, -area);
-                else
-                    draw_tri(r, x0, y0, x1, y1, a, b, c, NULL, NULL, NULL, dark, 1, area);
+                else draw_tri(r, x0, y0, x1, y1, a, b, c, NULL, NULL, NULL, dark, 1, area);
             }
             const double q = mono_now();
             resolve_whole_tile(r, rgb, x0, y0, x1, y1);
@@ -980,28 +1071,36 @@ static void add_shapes(float *restrict out, size_t d, const float *const s[4], c
                           *restrict s3 = s[n > 3 ? 3 : 0];
     const float w0 = ws[0], w1 = ws[1], w2 = ws[2], w3 = ws[3];
     switch (n) {
-    case 1: for (size_t k = 0; k < d; k++) out[k] += w0 * s0[k]; break;
-    case 2: for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k]; break;
-    case 3: for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k] + w2 * s2[k]; break;
-    default: for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k] + w2 * s2[k] + w3 * s3[k]; break;
+    case 1:
+        for (size_t k = 0; k < d; k++) out[k] += w0 * s0[k];
+        break;
+    case 2:
+        for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k];
+        break;
+    case 3:
+        for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k] + w2 * s2[k];
+        break;
+    default:
+        for (size_t k = 0; k < d; k++) out[k] = out[k] + w0 * s0[k] + w1 * s1[k] + w2 * s2[k] + w3 * s3[k];
+        break;
     }
 }
 
-int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size_t frame,
-                          float *out, char *err, size_t err_len) {
+int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size_t frame, float *out, char *err,
+                          size_t err_len) {
     const size_t d = 3 * nv;
     if (!m) {
         memcpy(out, base, d * sizeof(float));
         return FG_OK;
     }
     if (m->space != FG_SPACE_VERTICES) {
-        set_err(err, err_len, "motion is in marker space; the renderer needs a vertex-space motion "
+        set_err(err, err_len,
+                "motion is in marker space; the renderer needs a vertex-space motion "
                 "(connect the deformer's output)");
         return FG_EINVAL;
     }
     if (m->dim != d) {
-        set_err(err, err_len, "motion has dimension %zu but the mesh has %zu vertices (needs %zu)",
-                m->dim, nv, d);
+        set_err(err, err_len, "motion has dimension %zu but the mesh has %zu vertices (needs %zu)", m->dim, nv, d);
         return FG_EINVAL;
     }
     if (frame >= m->frames) {
@@ -1048,8 +1147,8 @@ int fg_raster_paint_field(const fg_field *f, size_t nv, float *out, char *err, s
         return FG_EINVAL;
     }
     if (f->count != nv || f->channels == 0 || !f->data) {
-        set_err(err, err_len, "paint field has %zu elements × %zu channels but the mesh has %zu vertices",
-                f->count, f->channels, nv);
+        set_err(err, err_len, "paint field has %zu elements × %zu channels but the mesh has %zu vertices", f->count,
+                f->channels, nv);
         return FG_EINVAL;
     }
     for (size_t i = 0; i < nv; i++) {
@@ -1084,7 +1183,10 @@ static void png_sink_write(void *ctx, void *data, int size) {
     while (n > 0 && !s->err) {
         ssize_t w = write(s->fd, p, n);
         if (w < 0 && errno == EINTR) continue;
-        if (w <= 0) { s->err = w < 0 ? errno : EIO; break; }
+        if (w <= 0) {
+            s->err = w < 0 ? errno : EIO;
+            break;
+        }
         p += w;
         n -= (size_t)w;
     }
@@ -1124,7 +1226,10 @@ int fg_raster_write_png(const char *path, int w, int h, const uint8_t *rgb, char
 int fg_raster_write_png_atomic(const char *path, int w, int h, const uint8_t *rgb, char *err, size_t err_len) {
     size_t n = strlen(path) + 5;
     char *tmp = malloc(n);
-    if (!tmp) { set_err(err, err_len, "%s: out of memory", path); return FG_ENOMEM; }
+    if (!tmp) {
+        set_err(err, err_len, "%s: out of memory", path);
+        return FG_ENOMEM;
+    }
     snprintf(tmp, n, "%s.tmp", path);
     int rc = fg_raster_write_png(tmp, w, h, rgb, err, err_len);
     if (rc == FG_OK && rename(tmp, path) != 0) {

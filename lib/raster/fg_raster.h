@@ -38,10 +38,10 @@ typedef struct fg_raster fg_raster;
  * from above, looking down).  yaw = pitch = 0 is the front view. */
 typedef struct fg_camera {
     float yaw_deg, pitch_deg;
-    float distance;   /* model units from target; <= 0: auto (frame the head) */
-    float fov_deg;    /* vertical field of view; <= 0: 25 degrees             */
-    float target[3];  /* looked-at point, used when auto_frame is 0           */
-    int auto_frame;   /* 1: target = centre of the mesh's rest bounds         */
+    float distance;  /* model units from target; <= 0: auto (frame the head) */
+    float fov_deg;   /* vertical field of view; <= 0: 25 degrees             */
+    float target[3]; /* looked-at point, used when auto_frame is 0           */
+    int auto_frame;  /* 1: target = centre of the mesh's rest bounds         */
 } fg_camera;
 
 /* Front view, auto-framed, 25° field of view. */
@@ -59,8 +59,8 @@ typedef struct fg_raster_opts {
     float key_dir[3];
     float fill_dir[3];
     float key_intensity, fill_intensity, ambient; /* linear multipliers */
-    float specular;       /* strength of the key light's highlight on skin  */
-    float shininess;      /* Blinn-Phong exponent                           */
+    float specular;                               /* strength of the key light's highlight on skin  */
+    float shininess;                              /* Blinn-Phong exponent                           */
 } fg_raster_opts;
 
 /* The defaults: dark blue-grey gradient, 2×2 supersampling, key light from
@@ -72,8 +72,7 @@ void fg_raster_opts_default(fg_raster_opts *o);
  * sizes, bad options or no memory.  Memory is allocated here and in
  * fg_raster_set_mesh; drawing allocates only when a frame's triangles need
  * more tile entries than any frame before (very large triangles). */
-fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts,
-                            char err[FG_RASTER_ERR_LEN]);
+fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char err[FG_RASTER_ERR_LEN]);
 void fg_raster_destroy(fg_raster *r); /* NULL ok */
 
 /* The message of the last failed call ("" if none). */
@@ -102,18 +101,17 @@ int fg_raster_frame_camera(const fg_raster *r, fg_camera *cam);
  * units), rgb_out = width × height × 3 bytes, row-major, top row first.
  * Errors: non-finite positions (names the vertex), a camera inside or too
  * close to the mesh, a bad camera (non-finite values, fov outside (0,170)). */
-int fg_raster_draw(fg_raster *r, const float *positions, const fg_camera *cam,
-                   uint8_t *rgb_out);
+int fg_raster_draw(fg_raster *r, const float *positions, const fg_camera *cam, uint8_t *rgb_out);
 
 /* Where the last fg_raster_draw spent its time (seconds, monotonic clock),
  * for benchmarks and profiling; the sum is the whole call. */
 typedef struct fg_raster_timing {
-    double transform;  /* checks and camera-space positions           */
-    double normals;    /* smooth normals from the deformed positions  */
-    double shade;      /* per-vertex lighting and projection          */
-    double bin;        /* triangles sorted into screen tiles          */
-    double raster;     /* per tile: background and triangles into samples */
-    double resolve;    /* per tile: samples -> output pixels          */
+    double transform; /* checks and camera-space positions           */
+    double normals;   /* smooth normals from the deformed positions  */
+    double shade;     /* per-vertex lighting and projection          */
+    double bin;       /* triangles sorted into screen tiles          */
+    double raster;    /* per tile: background and triangles into samples */
+    double resolve;   /* per tile: samples -> output pixels          */
 } fg_raster_timing;
 void fg_raster_last_timing(const fg_raster *r, fg_raster_timing *t);
 
@@ -121,27 +119,24 @@ void fg_raster_last_timing(const fg_raster *r, fg_raster_timing *t);
  *     out = base + sum_j weights[frame][j] * shapes[j]
  * Checks the motion's space, dimension (3 × vertex_count) and frame range;
  * motion NULL copies base.  err may be NULL. */
-int fg_raster_eval_motion(const fg_motion *motion, const float *base, size_t vertex_count,
-                          size_t frame, float *out, char *err, size_t err_len);
+int fg_raster_eval_motion(const fg_motion *motion, const float *base, size_t vertex_count, size_t frame, float *out,
+                          char *err, size_t err_len);
 
 /* Colours for a region-weight field (vertices × regions): each region gets a
  * fixed palette colour and a vertex the weighted mix, so joints show as
  * blends.  out = count × 3 linear RGB.  Returns FG_EINVAL on a bad field. */
-int fg_raster_paint_field(const fg_field *field, size_t vertex_count, float *out,
-                          char *err, size_t err_len);
+int fg_raster_paint_field(const fg_field *field, size_t vertex_count, float *out, char *err, size_t err_len);
 /* The palette colour of region i (linear RGB), cycling after 8. */
 void fg_raster_palette(size_t i, float rgb[3]);
 
 /* Write an 8-bit RGB PNG to the open descriptor fd (not closed); every
  * write is checked (a full disk is FG_EIO).  `name` is for messages. */
-int fg_raster_write_png_fd(int fd, const char *name, int width, int height, const uint8_t *rgb,
-                           char *err, size_t err_len);
+int fg_raster_write_png_fd(int fd, const char *name, int width, int height, const uint8_t *rgb, char *err,
+                           size_t err_len);
 /* Write an 8-bit RGB PNG to `path` exactly (callers that need atomicity pass
  * the temporary path of host->output_begin, or use the _atomic variant). */
-int fg_raster_write_png(const char *path, int width, int height, const uint8_t *rgb,
-                        char *err, size_t err_len);
+int fg_raster_write_png(const char *path, int width, int height, const uint8_t *rgb, char *err, size_t err_len);
 /* Write to "<path>.tmp" then rename over path; no partial file is left. */
-int fg_raster_write_png_atomic(const char *path, int width, int height, const uint8_t *rgb,
-                               char *err, size_t err_len);
+int fg_raster_write_png_atomic(const char *path, int width, int height, const uint8_t *rgb, char *err, size_t err_len);
 
 #endif

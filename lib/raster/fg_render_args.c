@@ -44,8 +44,7 @@ static int push(size_t **out, size_t *count, size_t *cap, size_t v) {
     return 0;
 }
 
-int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t *count,
-                           char *err, size_t err_len) {
+int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t *count, char *err, size_t err_len) {
     size_t cap = 0;
     if (out) *out = NULL;
     if (count) *count = 0;
@@ -58,7 +57,10 @@ int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t 
         return 0;
     }
     const char *p = spec;
-    if (!*p) { snprintf(err, err_len, "empty frame selection (use \"all\", \"N\", \"A:B\" or \"A:B:S\")"); return -1; }
+    if (!*p) {
+        snprintf(err, err_len, "empty frame selection (use \"all\", \"N\", \"A:B\" or \"A:B:S\")");
+        return -1;
+    }
     for (;;) {
         const char *item = p;
         long long a, b = -1, s = 1;
@@ -75,7 +77,8 @@ int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t 
                 p++;
                 s = read_index(&p);
                 if (s <= 0) {
-                    snprintf(err, err_len, "frame selection \"%s\": the step after the second ':' must be a positive integer", spec);
+                    snprintf(err, err_len,
+                             "frame selection \"%s\": the step after the second ':' must be a positive integer", spec);
                     goto fail;
                 }
             }
@@ -95,8 +98,8 @@ int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t 
             } else {
                 long long end = b < 0 ? (long long)total : b;
                 if (end > (long long)total) {
-                    snprintf(err, err_len, "frame selection \"%s\": range end %lld is past the clip's %zu frames",
-                             spec, end, total);
+                    snprintf(err, err_len, "frame selection \"%s\": range end %lld is past the clip's %zu frames", spec,
+                             end, total);
                     goto fail;
                 }
                 if (a >= end) {
@@ -113,13 +116,18 @@ int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t 
     }
     return 0;
 bad:
-    snprintf(err, err_len, "frame selection \"%s\" is not understood at \"%s\" (use \"all\", \"N\", \"A:B\", \"A:B:S\", "
-             "comma-separated)", spec, p);
+    snprintf(err, err_len,
+             "frame selection \"%s\" is not understood at \"%s\" (use \"all\", \"N\", \"A:B\", \"A:B:S\", "
+             "comma-separated)",
+             spec, p);
     goto fail;
 nomem:
     snprintf(err, err_len, "out of memory for the frame selection");
 fail:
-    if (out) { free(*out); *out = NULL; }
+    if (out) {
+        free(*out);
+        *out = NULL;
+    }
     if (count) *count = 0;
     return -1;
 }
@@ -148,14 +156,19 @@ int fg_render_parse_background(const char *spec, float top[3], float bottom[3], 
     }
     const char *p = spec;
     if (read_hex_colour(&p, top)) goto bad;
-    if (*p == 0) { memcpy(bottom, top, 3 * sizeof(float)); return 0; }
+    if (*p == 0) {
+        memcpy(bottom, top, 3 * sizeof(float));
+        return 0;
+    }
     if (*p != ',') goto bad;
     p++;
     if (read_hex_colour(&p, bottom) || *p) goto bad;
     return 0;
 bad:
-    snprintf(err, err_len, "background \"%s\" is not understood: use \"gradient\", \"#rrggbb\" or \"#rrggbb,#rrggbb\" "
-             "(top, bottom)", spec);
+    snprintf(err, err_len,
+             "background \"%s\" is not understood: use \"gradient\", \"#rrggbb\" or \"#rrggbb,#rrggbb\" "
+             "(top, bottom)",
+             spec);
     return -1;
 }
 

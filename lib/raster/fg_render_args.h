@@ -11,16 +11,16 @@
  * FG_CAMERA_PARAMS inside an fg_param_desc array, read them with
  * fg_render_read_camera. */
 #define FG_CAMERA_PARAM(id, def, lo, hi, unit, doc) \
-    {sizeof(fg_param_desc), id, FG_PARAM_FLOAT, 0, def, lo, hi, unit, doc, NULL}
-#define FG_CAMERA_PARAMS                                                                                  \
-    FG_CAMERA_PARAM("yaw", "0", -180, 180, "deg",                                                         \
-                    "Camera turn about the vertical axis; positive looks from the subject's left. "       \
-                    "0 = front view."),                                                                   \
-    FG_CAMERA_PARAM("pitch", "0", -89, 89, "deg", "Camera elevation; positive looks down from above."),   \
-    FG_CAMERA_PARAM("distance", "0", 0, 1e6, "model units",                                               \
-                    "Camera distance from the head's centre; 0 frames the face (chin to forehead fills "  \
-                    "most of the frame height; fg.playback/1 frames the whole head)."),                   \
-    FG_CAMERA_PARAM("fov", "25", 1, 120, "deg", "Vertical field of view.")
+    { sizeof(fg_param_desc), id, FG_PARAM_FLOAT, 0, def, lo, hi, unit, doc, NULL }
+#define FG_CAMERA_PARAMS                                                                                     \
+    FG_CAMERA_PARAM("yaw", "0", -180, 180, "deg",                                                            \
+                    "Camera turn about the vertical axis; positive looks from the subject's left. "          \
+                    "0 = front view."),                                                                      \
+        FG_CAMERA_PARAM("pitch", "0", -89, 89, "deg", "Camera elevation; positive looks down from above."),  \
+        FG_CAMERA_PARAM("distance", "0", 0, 1e6, "model units",                                              \
+                        "Camera distance from the head's centre; 0 frames the face (chin to forehead fills " \
+                        "most of the frame height; fg.playback/1 frames the whole head)."),                  \
+        FG_CAMERA_PARAM("fov", "25", 1, 120, "deg", "Vertical field of view.")
 
 /* The camera the FG_CAMERA_PARAMS of ps give: fg_camera_default() with
  * their yaw, pitch, distance (0: frame automatically) and field of view. */
@@ -33,8 +33,7 @@ void fg_render_read_camera(const fg_params *ps, struct fg_camera *cam);
  * the syntax is checked.  Otherwise *out (malloc'd, caller frees) receives
  * the selected frames in the order written, and every index must be below
  * total.  Returns 0, or -1 with err set. */
-int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t *count,
-                           char *err, size_t err_len);
+int fg_render_parse_frames(const char *spec, size_t total, size_t **out, size_t *count, char *err, size_t err_len);
 
 /* Background: "gradient" (the default dark gradient), "#rrggbb" (solid) or
  * "#rrggbb,#rrggbb" (top, bottom).  Writes sRGB in [0,1].  Returns 0 or -1. */

@@ -25,8 +25,10 @@
 #include <time.h>
 #include <unistd.h>
 
-#define P(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
-#define PORT(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
+#define P(...) \
+    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
+#define PORT(...) \
+    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
 #define NO_RANGE .min = 1, .max = 0
 
 /* At least one element: a zero-length allocation is still a valid pointer. */
@@ -153,41 +155,57 @@ static int solve_process(void *inst, const fg_params *prm, const fg_buffer *cons
                  basis->shape_count, basis->space == FG_SPACE_VERTICES ? "vertex" : "marker");
         return FG_EINVAL;
     }
-    fg_bsolve_problem p = {.shape_count = basis->shape_count, .dim = basis->dim, .shapes = basis->shapes,
-                           .in_count = mo->shape_count, .in_shapes = mo->shapes, .frames = mo->frames,
-                           .in_weights = mo->weights, .smooth = fg_param(prm, "smooth")->f};
+    fg_bsolve_problem p = {.shape_count = basis->shape_count,
+                           .dim = basis->dim,
+                           .shapes = basis->shapes,
+                           .in_count = mo->shape_count,
+                           .in_shapes = mo->shapes,
+                           .frames = mo->frames,
+                           .in_weights = mo->weights,
+                           .smooth = fg_param(prm, "smooth")->f};
     float *own_basis = NULL, *own_motion = NULL, *w = NULL;
     unsigned char *use = NULL;
     int rc = FG_EINVAL;
     if (mo->space == FG_SPACE_MARKERS) {
         if (!mesh) {
-            h->error(h, NULL, "input 'motion' is in marker space: connect 'mesh' (the rig's head, whose marker "
+            h->error(h, NULL,
+                     "input 'motion' is in marker space: connect 'mesh' (the rig's head, whose marker "
                      "binding places the markers on the basis' vertices)");
             return FG_EINVAL;
         }
         if (mesh->vertex_count * 3 != basis->dim || mo->dim != 3 * mesh->marker_count) {
-            h->error(h, NULL, "input 'mesh' has %zu vertices and %zu markers; 'basis' has %zu vertices and "
-                     "'motion' %zu markers: they must be the same head", mesh->vertex_count, mesh->marker_count,
-                     basis->dim / 3, mo->dim / 3);
+            h->error(h, NULL,
+                     "input 'mesh' has %zu vertices and %zu markers; 'basis' has %zu vertices and "
+                     "'motion' %zu markers: they must be the same head",
+                     mesh->vertex_count, mesh->marker_count, basis->dim / 3, mo->dim / 3);
             return FG_EINVAL;
         }
         own_basis = basis_at_markers(basis, mesh, h);
         own_motion = motion_without_lost(mo, mesh, h);
-        if (!own_basis || !own_motion) { rc = FG_ENOMEM; goto done; }
+        if (!own_basis || !own_motion) {
+            rc = FG_ENOMEM;
+            goto done;
+        }
         p.shapes = own_basis;
         p.in_shapes = own_motion;
         p.dim = mo->dim;
     } else if (mo->dim != basis->dim) {
-        h->error(h, NULL, "input 'motion' moves %zu vertices, 'basis' %zu: they must be the same mesh",
-                 mo->dim / 3, basis->dim / 3);
+        h->error(h, NULL, "input 'motion' moves %zu vertices, 'basis' %zu: they must be the same mesh", mo->dim / 3,
+                 basis->dim / 3);
         return FG_EINVAL;
     }
     if (fg_param(prm, "fit")->i == 0) {
-        if (!(use = moved_elements(p.in_shapes, p.in_count, p.dim, h))) { rc = FG_ENOMEM; goto done; }
+        if (!(use = moved_elements(p.in_shapes, p.in_count, p.dim, h))) {
+            rc = FG_ENOMEM;
+            goto done;
+        }
         p.use = use;
     }
     w = h->alloc(h, at_least_1(mo->frames * p.shape_count) * sizeof *w);
-    if (!w) { rc = FG_ENOMEM; goto done; }
+    if (!w) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     char err[256];
     fg_bsolve_stats st;
     double t0 = now_ms();
@@ -212,12 +230,19 @@ done:
 }
 
 static const fg_node_desc solve_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.blendshape.solve", .version_major = 1,
-    .name = "Blendshape solve", .category = "face",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.blendshape.solve",
+    .version_major = 1,
+    .name = "Blendshape solve",
+    .category = "face",
     .doc = "Fits a motion with a rig's own blendshapes, frame by frame: bounded least squares (weights in "
            "[0, 1]) with a small temporal smoothness term.",
-    .param_count = sizeof solve_params / sizeof solve_params[0], .params = solve_params,
-    .input_count = 3, .inputs = solve_inputs, .output_count = 2, .outputs = solve_outputs,
+    .param_count = sizeof solve_params / sizeof solve_params[0],
+    .params = solve_params,
+    .input_count = 3,
+    .inputs = solve_inputs,
+    .output_count = 2,
+    .outputs = solve_outputs,
     .process = solve_process,
 };
 
@@ -268,12 +293,21 @@ static void addf(text *t, const char *fmt, ...) {
         va_start(ap, fmt);
         int n = vsnprintf(t->s ? t->s + t->len : NULL, t->s ? t->cap - t->len : 0, fmt, ap);
         va_end(ap);
-        if (n < 0) { t->failed = 1; return; }
-        if (t->s && t->len + (size_t)n < t->cap) { t->len += (size_t)n; return; }
+        if (n < 0) {
+            t->failed = 1;
+            return;
+        }
+        if (t->s && t->len + (size_t)n < t->cap) {
+            t->len += (size_t)n;
+            return;
+        }
         size_t cap = t->cap ? t->cap * 2 : 4096;
         while (cap < t->len + (size_t)n + 1) cap *= 2;
         char *s = realloc(t->s, cap);
-        if (!s) { t->failed = 1; return; }
+        if (!s) {
+            t->failed = 1;
+            return;
+        }
         t->s = s;
         t->cap = cap;
     }
@@ -299,7 +333,7 @@ static void add_capitalised(text *t, const char *s) {
 /* Live Link Face CSV: Timecode (HH:MM:SS:FF.mmm), BlendShapeCount (61),
  * the 52 ARKit weights, then head and eye rotations (0: not tracked). */
 static void livelink_csv(text *t, const float *arkit, size_t frames, double fps) {
-    static const char *const extra[] = {"HeadYaw", "HeadPitch", "HeadRoll", "LeftEyeYaw", "LeftEyePitch",
+    static const char *const extra[] = {"HeadYaw",     "HeadPitch",   "HeadRoll",      "LeftEyeYaw",  "LeftEyePitch",
                                         "LeftEyeRoll", "RightEyeYaw", "RightEyePitch", "RightEyeRoll"};
     addf(t, "Timecode,BlendShapeCount");
     for (int i = 0; i < FG_ARKIT_COUNT; i++) {
@@ -356,7 +390,10 @@ static size_t viseme_segments(const fg_phonemes *ph, vis_seg *seg) {
  * boundary, so the weights sum to 1 and change smoothly. */
 static void visemes_at(const vis_seg *seg, size_t n, double t, float *w) {
     memset(w, 0, FG_VIS_COUNT * sizeof *w);
-    if (!n) { w[FG_VIS_SIL] = 1; return; }
+    if (!n) {
+        w[FG_VIS_SIL] = 1;
+        return;
+    }
     size_t k = 0;
     while (k + 1 < n && t >= seg[k].end) k++;
     double r = fmin(0.03, 0.5 * (seg[k].end - seg[k].start));
@@ -424,7 +461,8 @@ static void weights_json(text *t, const fg_track *w, const float *arkit, const u
     addf(t, "],\n  \"weights\": [");
     for (size_t f = 0; f < w->frames; f++) {
         addf(t, "%s\n   [", f ? "," : "");
-        for (int i = 0; i < FG_ARKIT_COUNT; i++) addf(t, "%s%.6g", i ? ", " : "", (double)arkit[f * FG_ARKIT_COUNT + i]);
+        for (int i = 0; i < FG_ARKIT_COUNT; i++)
+            addf(t, "%s%.6g", i ? ", " : "", (double)arkit[f * FG_ARKIT_COUNT + i]);
         addf(t, "]");
     }
     addf(t, "]}");
@@ -498,7 +536,8 @@ static int write_text(const fg_host *h, const char *prefix, const char *ext, tex
 
 static int bs_process(void *inst, const fg_params *prm, const fg_buffer *const *in, fg_buffer **outs,
                       const fg_host *h) {
-    (void)inst; (void)outs;
+    (void)inst;
+    (void)outs;
     const fg_track *w = (const fg_track *)in[0];
     int csv, json;
     if (parse_formats(prm, &csv, &json, h)) return FG_EINVAL;
@@ -517,7 +556,10 @@ static int bs_process(void *inst, const fg_params *prm, const fg_buffer *const *
     int rc = FG_OK;
     const fg_phonemes *ph = (const fg_phonemes *)in[1];
     vis_seg *seg = ph ? h->alloc(h, at_least_1(2 * ph->count) * sizeof *seg) : NULL;
-    if (ph && !seg) { h->free(h, arkit); return FG_ENOMEM; }
+    if (ph && !seg) {
+        h->free(h, arkit);
+        return FG_ENOMEM;
+    }
     size_t nseg = ph ? viseme_segments(ph, seg) : 0;
     if (csv) {
         text t = {0};
@@ -540,12 +582,19 @@ static int bs_process(void *inst, const fg_params *prm, const fg_buffer *const *
 }
 
 static const fg_node_desc bs_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.export.blendshapes", .version_major = 1,
-    .name = "Blendshape curves export", .category = "output",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.export.blendshapes",
+    .version_major = 1,
+    .name = "Blendshape curves export",
+    .category = "output",
     .doc = "Writes blendshape weight curves: ARKit 52 in the Live Link Face CSV layout, the Oculus 15 lip "
            "visemes from the phonemes, and JSON.",
-    .param_count = sizeof bs_params / sizeof bs_params[0], .params = bs_params,
-    .input_count = 2, .inputs = bs_inputs, .validate = bs_validate, .process = bs_process,
+    .param_count = sizeof bs_params / sizeof bs_params[0],
+    .params = bs_params,
+    .input_count = 2,
+    .inputs = bs_inputs,
+    .validate = bs_validate,
+    .process = bs_process,
 };
 
 /* ====================================================================== */
@@ -571,8 +620,10 @@ static int rig_validate(const fg_params *p, const fg_host *h) {
     const char *f = fg_param(p, "file")->s;
     size_t n = strlen(f);
     if (n < 4 || (strcmp(f + n - 4, ".glb") && strcmp(f + n - 4, ".GLB"))) {
-        h->error(h, "params.file", "%s: not a .glb (a .gltf's external files would not travel with the output; "
-                 "convert it to .glb first)", f);
+        h->error(h, "params.file",
+                 "%s: not a .glb (a .gltf's external files would not travel with the output; "
+                 "convert it to .glb first)",
+                 f);
         return FG_EINVAL;
     }
     return FG_OK;
@@ -583,8 +634,15 @@ static unsigned char *read_bytes(const char *path, size_t *size, char *err, size
     const char *why = NULL;
     off_t sz = 0;
     int fd = fg_file_open_read(path, &why, &sz);
-    if (fd < 0) { snprintf(err, en, "%s: cannot open: %s", path, why); return NULL; }
-    if (sz > (off_t)512 << 20) { close(fd); snprintf(err, en, "%s: larger than 512 MB", path); return NULL; }
+    if (fd < 0) {
+        snprintf(err, en, "%s: cannot open: %s", path, why);
+        return NULL;
+    }
+    if (sz > (off_t)512 << 20) {
+        close(fd);
+        snprintf(err, en, "%s: larger than 512 MB", path);
+        return NULL;
+    }
     unsigned char *b = malloc(sz ? (size_t)sz : 1);
     size_t got = 0;
     while (b && got < (size_t)sz) {
@@ -627,7 +685,8 @@ static size_t map_to_rig(const fg_track *w, const fg_gltf_mesh *gm, float *rig) 
 
 static int rig_process(void *inst, const fg_params *prm, const fg_buffer *const *in, fg_buffer **outs,
                        const fg_host *h) {
-    (void)inst; (void)outs;
+    (void)inst;
+    (void)outs;
     const fg_track *w = (const fg_track *)in[0];
     const char *file = fg_param(prm, "file")->s, *path = fg_param(prm, "out")->s;
     char err[600];
@@ -650,7 +709,10 @@ static int rig_process(void *inst, const fg_params *prm, const fg_buffer *const 
                  gm.node_index < 0 ? "is not placed at any node of the scene" : "has no morph targets");
         goto done;
     }
-    if (!(rig = h->alloc(h, w->frames * gm.target_count * sizeof *rig))) { rc = FG_ENOMEM; goto done; }
+    if (!(rig = h->alloc(h, w->frames * gm.target_count * sizeof *rig))) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     size_t driven = map_to_rig(w, &gm, rig);
     if (!driven) {
         h->error(h, NULL, "no channel of 'weights' names one of the %zu morph targets of %s (first: \"%s\")",
@@ -667,8 +729,8 @@ static int rig_process(void *inst, const fg_params *prm, const fg_buffer *const 
         h->error(h, "params.file", "%s: %s", file, err);
         goto done;
     }
-    h->log(h, FG_LOG_INFO, "%zu of %zu morph targets of nodes[%d] animated over %zu frames", driven,
-           gm.target_count, gm.node_index, w->frames);
+    h->log(h, FG_LOG_INFO, "%zu of %zu morph targets of nodes[%d] animated over %zu frames", driven, gm.target_count,
+           gm.node_index, w->frames);
     rc = write_output(h, path, glb, glb_size);
 done:
     free(src);
@@ -679,14 +741,21 @@ done:
 }
 
 static const fg_node_desc rig_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.export.rig", .version_major = 1,
-    .name = "Character animation export", .category = "output",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.export.rig",
+    .version_major = 1,
+    .name = "Character animation export",
+    .category = "output",
     .doc = "Writes the user's own character (.glb) back with an animation of its face's morph targets added; "
            "every node, mesh, material, image and skin stays as it was.",
-    .param_count = sizeof rig_params / sizeof rig_params[0], .params = rig_params,
-    .input_count = 1, .inputs = rig_inputs, .validate = rig_validate, .process = rig_process,
+    .param_count = sizeof rig_params / sizeof rig_params[0],
+    .params = rig_params,
+    .input_count = 1,
+    .inputs = rig_inputs,
+    .validate = rig_validate,
+    .process = rig_process,
 };
 
 static const fg_node_desc *const nodes[] = {&solve_node, &bs_node, &rig_node};
-FG_PLUGIN("fg.blendshape", "0.1.0", "Blendshape solve onto a rig's own targets; ARKit curves; character export",
-          nodes, 3, NULL, 0);
+FG_PLUGIN("fg.blendshape", "0.1.0", "Blendshape solve onto a rig's own targets; ARKit curves; character export", nodes,
+          3, NULL, 0);

@@ -44,11 +44,20 @@ static int gram_products(const fg_bsolve_problem *p, double *G, double *C, doubl
     size_t nc = D < CHUNK ? D : CHUNK;
     double *b = malloc(J * nc * sizeof *b), *s = malloc((K ? K : 1) * nc * sizeof *s);
     int rc = 0;
-    if (!b || !s) { rc = fail(err, n, "out of memory"); goto done; }
+    if (!b || !s) {
+        rc = fail(err, n, "out of memory");
+        goto done;
+    }
     for (size_t c0 = 0; c0 < D; c0 += nc) {
         size_t w = D - c0 < nc ? D - c0 : nc;
-        if (chunk_to_double(p->shapes, J, D, c0, w, p->use, b)) { rc = fail(err, n, "the basis has a non-finite value"); goto done; }
-        if (chunk_to_double(p->in_shapes, K, D, c0, w, p->use, s)) { rc = fail(err, n, "the motion has a non-finite shape value"); goto done; }
+        if (chunk_to_double(p->shapes, J, D, c0, w, p->use, b)) {
+            rc = fail(err, n, "the basis has a non-finite value");
+            goto done;
+        }
+        if (chunk_to_double(p->in_shapes, K, D, c0, w, p->use, s)) {
+            rc = fail(err, n, "the motion has a non-finite shape value");
+            goto done;
+        }
         double beta = c0 ? 1.0 : 0.0;
         cblas_dsyrk(CblasRowMajor, CblasUpper, CblasNoTrans, (int)J, (int)w, 1.0, b, (int)w, beta, G, (int)J);
         if (K) {
@@ -103,8 +112,14 @@ static long box_qp(qp *q, const double *b, double *x, signed char *state, double
         for (size_t a = 0; a < nf; a++) {
             size_t i = (size_t)q->freeidx[a];
             double zi = q->rhs[a], d = zi - x[i];
-            if (zi < 0 && d < 0 && -x[i] / d < alpha) { alpha = -x[i] / d; block = (int)a; }
-            if (zi > 1 && d > 0 && (1 - x[i]) / d < alpha) { alpha = (1 - x[i]) / d; block = (int)a; }
+            if (zi < 0 && d < 0 && -x[i] / d < alpha) {
+                alpha = -x[i] / d;
+                block = (int)a;
+            }
+            if (zi > 1 && d > 0 && (1 - x[i]) / d < alpha) {
+                alpha = (1 - x[i]) / d;
+                block = (int)a;
+            }
         }
         for (size_t a = 0; a < nf; a++) {
             size_t i = (size_t)q->freeidx[a];
@@ -125,7 +140,10 @@ static long box_qp(qp *q, const double *b, double *x, signed char *state, double
             double g = -b[j];
             for (size_t k = 0; k < J; k++) g += A[j * J + k] * x[k];
             double pull = state[j] < 0 ? -g : g;
-            if (pull > most) { most = pull; worst = (int)j; }
+            if (pull > most) {
+                most = pull;
+                worst = (int)j;
+            }
         }
         if (worst < 0) return steps + 1;
         state[worst] = 0;
@@ -140,7 +158,8 @@ int fg_bsolve(const fg_bsolve_problem *p, float *weights, fg_bsolve_stats *stats
     if (J > 4096 || K > 65536) return fail(err, err_size, "too many shapes (%zu basis, %zu motion)", J, K);
     if (!(p->smooth >= 0) || !isfinite(p->smooth)) return fail(err, err_size, "smooth %g is not >= 0", p->smooth);
     for (size_t i = 0; i < F * K; i++)
-        if (!isfinite(p->in_weights[i])) return fail(err, err_size, "the motion has a non-finite weight (frame %zu)", i / K);
+        if (!isfinite(p->in_weights[i]))
+            return fail(err, err_size, "the motion has a non-finite weight (frame %zu)", i / K);
     int rc = -1;
     double *G = calloc(J * J, sizeof *G), *C = calloc(J * (K ? K : 1), sizeof *C);
     double *H = calloc((K ? K : 1) * (K ? K : 1), sizeof *H), *A = calloc(J * J, sizeof *A);
@@ -165,10 +184,13 @@ int fg_bsolve(const fg_bsolve_problem *p, float *weights, fg_bsolve_stats *stats
     /* R = W_in C^T: B y_f for every frame. */
     if (F && K) {
         double *wd = malloc(F * K * sizeof *wd);
-        if (!wd) { fail(err, err_size, "out of memory"); goto done; }
+        if (!wd) {
+            fail(err, err_size, "out of memory");
+            goto done;
+        }
         for (size_t i = 0; i < F * K; i++) wd[i] = p->in_weights[i];
-        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)F, (int)J, (int)K, 1.0, wd, (int)K, C, (int)K, 0.0,
-                    R, (int)J);
+        cblas_dgemm(CblasRowMajor, CblasNoTrans, CblasTrans, (int)F, (int)J, (int)K, 1.0, wd, (int)K, C, (int)K, 0.0, R,
+                    (int)J);
         free(wd);
     }
     size_t used = D;
@@ -213,7 +235,17 @@ int fg_bsolve(const fg_bsolve_problem *p, float *weights, fg_bsolve_stats *stats
     }
     rc = 0;
 done:
-    free(G); free(C); free(H); free(A); free(R); free(x); free(win); free(bvec); free(state);
-    free(q.sub); free(q.rhs); free(q.freeidx);
+    free(G);
+    free(C);
+    free(H);
+    free(A);
+    free(R);
+    free(x);
+    free(win);
+    free(bvec);
+    free(state);
+    free(q.sub);
+    free(q.rhs);
+    free(q.freeidx);
     return rc;
 }

@@ -27,12 +27,12 @@ typedef struct fg_bsolve_problem {
 
 typedef struct fg_bsolve_stats {
     /* Over the numbers fitted (D, or those `use` flags): */
-    double rms_motion;        /* sqrt(mean over frames of |y_f|^2 / D)       */
-    double rms_residual;      /* the same for the residual y_f − B^T w_f     */
-    double max_residual;      /* largest per-frame |y_f − B^T w_f| / sqrt(D) */
+    double rms_motion;   /* sqrt(mean over frames of |y_f|^2 / D)       */
+    double rms_residual; /* the same for the residual y_f − B^T w_f     */
+    double max_residual; /* largest per-frame |y_f − B^T w_f| / sqrt(D) */
     size_t max_residual_frame;
-    size_t iterations;        /* active-set steps over all frames            */
-    size_t unconverged;       /* frames that hit the step limit (kept feasible) */
+    size_t iterations;  /* active-set steps over all frames            */
+    size_t unconverged; /* frames that hit the step limit (kept feasible) */
 } fg_bsolve_stats;
 
 /* Solve `p` into weights[F × J] (each in [0, 1]).  Returns 0, or -1 with a

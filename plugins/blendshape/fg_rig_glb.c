@@ -48,7 +48,8 @@ static int split_glb(const unsigned char *s, size_t n, glb_parts *g, char *err, 
     if (get_u32(s + 4) != 2) return fail(err, en, "glTF container version %u, expected 2", get_u32(s + 4));
     if (get_u32(s + 8) != n) return fail(err, en, "the header says %u bytes, the file has %zu", get_u32(s + 8), n);
     size_t jl = get_u32(s + 12);
-    if (get_u32(s + 16) != CHUNK_JSON || jl > n - 20) return fail(err, en, "the first chunk is not a JSON chunk that fits");
+    if (get_u32(s + 16) != CHUNK_JSON || jl > n - 20)
+        return fail(err, en, "the first chunk is not a JSON chunk that fits");
     g->json = (const char *)s + 20;
     g->json_size = jl;
     size_t at = 20 + jl;
@@ -207,7 +208,10 @@ static cJSON *animation_json(const fg_rig_animation *an, int input, int output) 
     cJSON *channels = cJSON_AddArrayToObject(anim, "channels"), *samplers = cJSON_AddArrayToObject(anim, "samplers");
     cJSON *c = cJSON_CreateObject(), *s = cJSON_CreateObject(), *t = cJSON_CreateObject();
     if (!channels || !samplers || !c || !s || !t) {
-        cJSON_Delete(anim); cJSON_Delete(c); cJSON_Delete(s); cJSON_Delete(t);
+        cJSON_Delete(anim);
+        cJSON_Delete(c);
+        cJSON_Delete(s);
+        cJSON_Delete(t);
         return NULL;
     }
     cJSON_AddNumberToObject(c, "sampler", 0);
@@ -260,30 +264,46 @@ static char *spliced_json(const glb_parts *g, const cJSON *root, const fg_rig_an
     char *vtext = views[0] && views[1] ? print_items(views, 2) : NULL;
     char *atext = accs[0] && accs[1] ? print_items(accs, 2) : NULL;
     char *ntext = anim ? cJSON_PrintUnformatted(anim) : NULL;
-    cJSON_Delete(views[0]); cJSON_Delete(views[1]); cJSON_Delete(accs[0]); cJSON_Delete(accs[1]); cJSON_Delete(anim);
+    cJSON_Delete(views[0]);
+    cJSON_Delete(views[1]);
+    cJSON_Delete(accs[0]);
+    cJSON_Delete(accs[1]);
+    cJSON_Delete(anim);
     edit e[4] = {{0}};
     int ne = 0;
     char *out = NULL;
-    if (!vtext || !atext || !ntext) { fail(err, en, "out of memory"); goto done; }
+    if (!vtext || !atext || !ntext) {
+        fail(err, en, "out of memory");
+        goto done;
+    }
     const char *keys[3] = {"bufferViews", "accessors", "animations"};
     const char *texts[3] = {vtext, atext, ntext};
     for (int k = 0; k < 3; k++) {
         size_t vs = 0, ve = 0;
         member(t, root_s, root_e, keys[k], &vs, &ve);
-        if (append_edit(t, vs, ve, root_e, keys[k], texts[k], &e[ne++])) { fail(err, en, "out of memory"); goto done; }
+        if (append_edit(t, vs, ve, root_e, keys[k], texts[k], &e[ne++])) {
+            fail(err, en, "out of memory");
+            goto done;
+        }
     }
     size_t bs = 0, be = 0;
     if (member(t, root_s, root_e, "buffers", &bs, &be)) {
         size_t o = skip_space(t, be, bs + 1), oe = skip_value(t, be, o), ls = 0, le = 0;
         char num[32];
         snprintf(num, sizeof num, "%zu", bin_size);
-        if (!(e[ne].ins = strdup(num))) { fail(err, en, "out of memory"); goto done; }
+        if (!(e[ne].ins = strdup(num))) {
+            fail(err, en, "out of memory");
+            goto done;
+        }
         if (member(t, o, oe, "byteLength", &ls, &le)) {
             e[ne].at = ls;
             e[ne].del = le - ls;
         } else { /* a byteLength is required; add it anyway */
             free(e[ne].ins);
-            if (!(e[ne].ins = malloc(48))) { fail(err, en, "out of memory"); goto done; }
+            if (!(e[ne].ins = malloc(48))) {
+                fail(err, en, "out of memory");
+                goto done;
+            }
             snprintf(e[ne].ins, 48, "\"byteLength\":%zu%s", bin_size, t[skip_space(t, oe, o + 1)] == '}' ? "" : ",");
             e[ne].at = o + 1;
             e[ne].del = 0;
@@ -291,7 +311,10 @@ static char *spliced_json(const glb_parts *g, const cJSON *root, const fg_rig_an
         ne++;
     } else {
         size_t need = 64;
-        if (!(e[ne].ins = malloc(need))) { fail(err, en, "out of memory"); goto done; }
+        if (!(e[ne].ins = malloc(need))) {
+            fail(err, en, "out of memory");
+            goto done;
+        }
         snprintf(e[ne].ins, need, ",\"buffers\":[{\"byteLength\":%zu}]", bin_size);
         e[ne].at = root_e - 1;
         e[ne].del = 0;
@@ -300,11 +323,16 @@ static char *spliced_json(const glb_parts *g, const cJSON *root, const fg_rig_an
     /* Apply in order of position. */
     for (int i = 1; i < ne; i++)
         for (int j = i; j > 0 && e[j].at < e[j - 1].at; j--) {
-            edit x = e[j]; e[j] = e[j - 1]; e[j - 1] = x;
+            edit x = e[j];
+            e[j] = e[j - 1];
+            e[j - 1] = x;
         }
     size_t len = n + 1;
     for (int i = 0; i < ne; i++) len += strlen(e[i].ins);
-    if (!(out = malloc(len))) { fail(err, en, "out of memory"); goto done; }
+    if (!(out = malloc(len))) {
+        fail(err, en, "out of memory");
+        goto done;
+    }
     size_t w = 0, r = 0;
     for (int i = 0; i < ne; i++) {
         memcpy(out + w, t + r, e[i].at - r);
@@ -324,13 +352,13 @@ done:
     return out;
 }
 
-int fg_rig_glb_add_animation(const unsigned char *src, size_t n, const fg_rig_animation *an,
-                             unsigned char **out, size_t *out_size, char *err, size_t en) {
+int fg_rig_glb_add_animation(const unsigned char *src, size_t n, const fg_rig_animation *an, unsigned char **out,
+                             size_t *out_size, char *err, size_t en) {
     *out = NULL;
     *out_size = 0;
     if (!an->frames || !an->target_count || !(an->fps > 0) || !isfinite(an->fps))
-        return fail(err, en, "nothing to animate (%zu frames of %zu weights at %g fps)", an->frames,
-                    an->target_count, an->fps);
+        return fail(err, en, "nothing to animate (%zu frames of %zu weights at %g fps)", an->frames, an->target_count,
+                    an->fps);
     for (size_t i = 0; i < an->frames * an->target_count; i++)
         if (!isfinite(an->weights[i])) return fail(err, en, "weight %zu is not finite", i);
     glb_parts g;
@@ -351,17 +379,29 @@ int fg_rig_glb_add_animation(const unsigned char *src, size_t n, const fg_rig_an
     const char *arrays[4] = {"bufferViews", "accessors", "animations", "buffers"};
     for (int k = 0; k < 4; k++) {
         const cJSON *a = cJSON_GetObjectItemCaseSensitive(root, arrays[k]);
-        if (a && !cJSON_IsArray(a)) { fail(err, en, "%s is not an array", arrays[k]); goto done; }
+        if (a && !cJSON_IsArray(a)) {
+            fail(err, en, "%s is not an array", arrays[k]);
+            goto done;
+        }
     }
     size_t data_at = (g.bin_size + 3) & ~(size_t)3, tbytes = an->frames * 4, wbytes = an->frames * an->target_count * 4;
     size_t bin_size = data_at + tbytes + wbytes;
-    if (bin_size > UINT32_MAX / 2) { fail(err, en, "the result would be larger than a .glb may be"); goto done; }
+    if (bin_size > UINT32_MAX / 2) {
+        fail(err, en, "the result would be larger than a .glb may be");
+        goto done;
+    }
     if (!(text = spliced_json(&g, root, an, data_at, bin_size, err, en))) goto done;
     size_t jl = strlen(text), jpad = (jl + 3) & ~(size_t)3;
     size_t total = 12 + 8 + jpad + 8 + bin_size;
-    if (total > UINT32_MAX) { fail(err, en, "the result would be larger than a .glb may be"); goto done; }
+    if (total > UINT32_MAX) {
+        fail(err, en, "the result would be larger than a .glb may be");
+        goto done;
+    }
     unsigned char *o = calloc(1, total);
-    if (!o) { fail(err, en, "out of memory"); goto done; }
+    if (!o) {
+        fail(err, en, "out of memory");
+        goto done;
+    }
     put_u32(o, GLB_MAGIC);
     put_u32(o + 4, 2);
     put_u32(o + 8, (uint32_t)total);

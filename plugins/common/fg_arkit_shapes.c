@@ -8,13 +8,58 @@
 
 /* Shape indices, in fg_arkit_names order. */
 enum {
-    EYE_BLINK_L, EYE_LOOK_DOWN_L, EYE_LOOK_IN_L, EYE_LOOK_OUT_L, EYE_LOOK_UP_L, EYE_SQUINT_L, EYE_WIDE_L,
-    EYE_BLINK_R, EYE_LOOK_DOWN_R, EYE_LOOK_IN_R, EYE_LOOK_OUT_R, EYE_LOOK_UP_R, EYE_SQUINT_R, EYE_WIDE_R,
-    JAW_FORWARD, JAW_LEFT, JAW_RIGHT, JAW_OPEN, MOUTH_CLOSE, MOUTH_FUNNEL, MOUTH_PUCKER, MOUTH_LEFT,
-    MOUTH_RIGHT, SMILE_L, SMILE_R, FROWN_L, FROWN_R, DIMPLE_L, DIMPLE_R, STRETCH_L, STRETCH_R, ROLL_LOWER,
-    ROLL_UPPER, SHRUG_LOWER, SHRUG_UPPER, PRESS_L, PRESS_R, LOWER_DOWN_L, LOWER_DOWN_R, UPPER_UP_L,
-    UPPER_UP_R, BROW_DOWN_L, BROW_DOWN_R, BROW_INNER_UP, BROW_OUTER_UP_L, BROW_OUTER_UP_R, CHEEK_PUFF,
-    CHEEK_SQUINT_L, CHEEK_SQUINT_R, NOSE_SNEER_L, NOSE_SNEER_R, TONGUE_OUT
+    EYE_BLINK_L,
+    EYE_LOOK_DOWN_L,
+    EYE_LOOK_IN_L,
+    EYE_LOOK_OUT_L,
+    EYE_LOOK_UP_L,
+    EYE_SQUINT_L,
+    EYE_WIDE_L,
+    EYE_BLINK_R,
+    EYE_LOOK_DOWN_R,
+    EYE_LOOK_IN_R,
+    EYE_LOOK_OUT_R,
+    EYE_LOOK_UP_R,
+    EYE_SQUINT_R,
+    EYE_WIDE_R,
+    JAW_FORWARD,
+    JAW_LEFT,
+    JAW_RIGHT,
+    JAW_OPEN,
+    MOUTH_CLOSE,
+    MOUTH_FUNNEL,
+    MOUTH_PUCKER,
+    MOUTH_LEFT,
+    MOUTH_RIGHT,
+    SMILE_L,
+    SMILE_R,
+    FROWN_L,
+    FROWN_R,
+    DIMPLE_L,
+    DIMPLE_R,
+    STRETCH_L,
+    STRETCH_R,
+    ROLL_LOWER,
+    ROLL_UPPER,
+    SHRUG_LOWER,
+    SHRUG_UPPER,
+    PRESS_L,
+    PRESS_R,
+    LOWER_DOWN_L,
+    LOWER_DOWN_R,
+    UPPER_UP_L,
+    UPPER_UP_R,
+    BROW_DOWN_L,
+    BROW_DOWN_R,
+    BROW_INNER_UP,
+    BROW_OUTER_UP_L,
+    BROW_OUTER_UP_R,
+    CHEEK_PUFF,
+    CHEEK_SQUINT_L,
+    CHEEK_SQUINT_R,
+    NOSE_SNEER_L,
+    NOSE_SNEER_R,
+    TONGUE_OUT
 };
 
 #define G(g) (1u << (g))
@@ -65,8 +110,14 @@ static const src sources[] = {
     {SHRUG_UPPER, SHRUG_UPPER, {8, -38, 56}, 12, {0, 2.0f, 1.0f}, G(FG_MG_UPPER_LIP), 0, 0},
     {PRESS_L, PRESS_R, {14, -43, 52}, 10, {0, -1.2f, -0.8f}, G(FG_MG_UPPER_LIP), 0, 0},
     {PRESS_L, PRESS_R, {14, -43, 52}, 10, {0, 1.2f, -0.8f}, G(FG_MG_LOWER_LIP), 0, 0},
-    {LOWER_DOWN_L, LOWER_DOWN_R, {10, -48, 54}, 11, {1.2f, -6.0f, 1.2f},
-     G(FG_MG_LOWER_LIP) | G(FG_MG_MOUTH_CORNER) | G(FG_MG_CHIN), 0, 0},
+    {LOWER_DOWN_L,
+     LOWER_DOWN_R,
+     {10, -48, 54},
+     11,
+     {1.2f, -6.0f, 1.2f},
+     G(FG_MG_LOWER_LIP) | G(FG_MG_MOUTH_CORNER) | G(FG_MG_CHIN),
+     0,
+     0},
     {UPPER_UP_L, UPPER_UP_R, {10, -38, 56}, 11, {0, 5.0f, 0.8f}, G(FG_MG_UPPER_LIP) | G(FG_MG_MOUTH_CORNER), 0, 0},
     /* Brows (AU4, AU1, AU2). */
     {BROW_DOWN_L, BROW_DOWN_R, {20, 51, 52}, 14, {-5.0f, -7.0f, 1.2f}, BROWS, 0, 0},
@@ -133,8 +184,7 @@ static void add_jaw(const float *p, int g, size_t count, size_t i, float *shapes
     }
 }
 
-void fg_arkit_marker_shapes(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
-                            float *shapes) {
+void fg_arkit_marker_shapes(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count, float *shapes) {
     memset(shapes, 0, (size_t)FG_ARKIT_COUNT * count * 3 * sizeof *shapes);
     for (size_t i = 0; i < count; i++) {
         if (lost[i]) continue;

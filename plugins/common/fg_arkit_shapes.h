@@ -26,7 +26,6 @@
 /* shapes: FG_ARKIT_COUNT × count × 3 floats, in fg_arkit_names order, for
  * markers at pos (count × 3) with their groups (fg_marker_group); lost
  * markers get zero. */
-void fg_arkit_marker_shapes(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
-                            float *shapes);
+void fg_arkit_marker_shapes(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count, float *shapes);
 
 #endif

@@ -14,9 +14,8 @@
 #include <string.h>
 
 const char *const fg_feature_names[FG_FP_COUNT] = {
-    "right_eye_outer", "right_eye_inner", "left_eye_inner", "left_eye_outer",
-    "nose_tip", "right_mouth_corner", "left_mouth_corner", "upper_lip_inner",
-    "lower_lip_inner", "chin", "forehead"};
+    "right_eye_outer",   "right_eye_inner", "left_eye_inner",  "left_eye_outer", "nose_tip", "right_mouth_corner",
+    "left_mouth_corner", "upper_lip_inner", "lower_lip_inner", "chin",           "forehead"};
 
 #define MAX_EYELIDS 4
 /* An inner lip or eyelid contour has tens of vertices; a longer one is not
@@ -104,7 +103,10 @@ static int nearest_in_slab(const ctx *c, const double p[3], double *best, size_t
     for (size_t i = a; i < V && c->sorted[i].x <= p[0] + tol * (1 + 1e-9); i++) {
         uint32_t v = c->sorted[i].v;
         double d = dist2(c->in->positions + 3 * (size_t)v, p);
-        if (d < *best || (d == *best && v < *bi)) { *best = d; *bi = v; }
+        if (d < *best || (d == *best && v < *bi)) {
+            *best = d;
+            *bi = v;
+        }
     }
     return *best <= DBL_MAX / 2 && sqrt(*best) <= tol;
 }
@@ -138,7 +140,10 @@ static int parse_vertex(ctx *c, const cJSON *j, const char *where, uint32_t *out
         best = DBL_MAX;
         for (size_t v = 0; v < V; v++) { /* only to name the nearest in the message */
             double d = dist2(c->in->positions + 3 * v, p);
-            if (d < best) { best = d; bi = v; }
+            if (d < best) {
+                best = d;
+                bi = v;
+            }
         }
         return fail(c, where, "no vertex within %g of [%g, %g, %g] (nearest is vertex %zu at distance %g)",
                     c->tolerance, p[0], p[1], p[2], bi, sqrt(best));
@@ -177,8 +182,10 @@ static void line_col(const char *text, const char *at, int *line, int *col) {
     *line = 1;
     *col = 1;
     for (const char *p = text; p < at && *p; p++) {
-        if (*p == '\n') { (*line)++; *col = 1; }
-        else (*col)++;
+        if (*p == '\n') {
+            (*line)++;
+            *col = 1;
+        } else (*col)++;
     }
 }
 
@@ -194,17 +201,31 @@ static int parse_binding(ctx *c, binding *b) {
     }
     int rc = FG_OK;
     char sub[160];
-    if (!cJSON_IsObject(root)) { rc = fail(c, "", "a binding file is a JSON object"); goto done; }
+    if (!cJSON_IsObject(root)) {
+        rc = fail(c, "", "a binding file is a JSON object");
+        goto done;
+    }
     for (const cJSON *k = root->child; k; k = k->next) {
-        static const char *const known[] = {"fg_binding", "mesh", "features", "upper_inner_lip",
+        static const char *const known[] = {"fg_binding",      "mesh",    "features",        "upper_inner_lip",
                                             "lower_inner_lip", "eyelids", "match_tolerance", NULL};
         int ok = 0;
         for (int i = 0; known[i]; i++) ok |= strcmp(k->string, known[i]) == 0;
-        if (!ok) { rc = fail(c, k->string, "unknown key (expected fg_binding, mesh, features, upper_inner_lip, lower_inner_lip, eyelids, match_tolerance)"); goto done; }
+        if (!ok) {
+            rc = fail(c, k->string,
+                      "unknown key (expected fg_binding, mesh, features, upper_inner_lip, lower_inner_lip, eyelids, "
+                      "match_tolerance)");
+            goto done;
+        }
     }
     const cJSON *ver = cJSON_GetObjectItemCaseSensitive(root, "fg_binding");
-    if (!ver) { rc = fail(c, "fg_binding", "missing format version (\"fg_binding\": 1)"); goto done; }
-    if (!cJSON_IsNumber(ver) || ver->valuedouble != 1) { rc = fail(c, "fg_binding", "unsupported version (expected 1)"); goto done; }
+    if (!ver) {
+        rc = fail(c, "fg_binding", "missing format version (\"fg_binding\": 1)");
+        goto done;
+    }
+    if (!cJSON_IsNumber(ver) || ver->valuedouble != 1) {
+        rc = fail(c, "fg_binding", "unsupported version (expected 1)");
+        goto done;
+    }
     const cJSON *tol = cJSON_GetObjectItemCaseSensitive(root, "match_tolerance");
     if (tol) {
         if (!cJSON_IsNumber(tol) || !isfinite(tol->valuedouble) || !(tol->valuedouble > 0)) {
@@ -214,20 +235,35 @@ static int parse_binding(ctx *c, binding *b) {
         c->tolerance = tol->valuedouble;
     }
     const cJSON *mesh = cJSON_GetObjectItemCaseSensitive(root, "mesh");
-    if (mesh && !cJSON_IsString(mesh)) { rc = fail(c, "mesh", "must be a string"); goto done; }
+    if (mesh && !cJSON_IsString(mesh)) {
+        rc = fail(c, "mesh", "must be a string");
+        goto done;
+    }
     const cJSON *feat = cJSON_GetObjectItemCaseSensitive(root, "features");
-    if (!feat) { rc = fail(c, "features", "missing (an object naming the %d feature points)", FG_FP_COUNT); goto done; }
-    if (!cJSON_IsObject(feat)) { rc = fail(c, "features", "must be an object"); goto done; }
+    if (!feat) {
+        rc = fail(c, "features", "missing (an object naming the %d feature points)", FG_FP_COUNT);
+        goto done;
+    }
+    if (!cJSON_IsObject(feat)) {
+        rc = fail(c, "features", "must be an object");
+        goto done;
+    }
     for (const cJSON *k = feat->child; k; k = k->next) {
         int ok = 0;
         for (int i = 0; i < FG_FP_COUNT; i++) ok |= strcmp(k->string, fg_feature_names[i]) == 0;
         snprintf(sub, sizeof sub, "features.%s", k->string);
-        if (!ok) { rc = fail(c, sub, "unknown feature point"); goto done; }
+        if (!ok) {
+            rc = fail(c, sub, "unknown feature point");
+            goto done;
+        }
     }
     for (int i = 0; i < FG_FP_COUNT; i++) {
         snprintf(sub, sizeof sub, "features.%s", fg_feature_names[i]);
         const cJSON *v = cJSON_GetObjectItemCaseSensitive(feat, fg_feature_names[i]);
-        if (!v) { rc = fail(c, sub, "missing feature point"); goto done; }
+        if (!v) {
+            rc = fail(c, sub, "missing feature point");
+            goto done;
+        }
         if ((rc = parse_vertex(c, v, sub, &b->feature[i]))) goto done;
     }
     const cJSON *ul = cJSON_GetObjectItemCaseSensitive(root, "upper_inner_lip");
@@ -242,16 +278,29 @@ static int parse_binding(ctx *c, binding *b) {
     }
     const cJSON *lids = cJSON_GetObjectItemCaseSensitive(root, "eyelids");
     if (lids) {
-        if (!cJSON_IsArray(lids)) { rc = fail(c, "eyelids", "must be an array of {\"upper\": [...], \"lower\": [...]}"); goto done; }
+        if (!cJSON_IsArray(lids)) {
+            rc = fail(c, "eyelids", "must be an array of {\"upper\": [...], \"lower\": [...]}");
+            goto done;
+        }
         int n = cJSON_GetArraySize(lids);
-        if (n > MAX_EYELIDS) { rc = fail(c, "eyelids", "at most %d eyelid pairs", MAX_EYELIDS); goto done; }
+        if (n > MAX_EYELIDS) {
+            rc = fail(c, "eyelids", "at most %d eyelid pairs", MAX_EYELIDS);
+            goto done;
+        }
         for (int i = 0; i < n; i++) {
             const cJSON *e = cJSON_GetArrayItem(lids, i);
             snprintf(sub, sizeof sub, "eyelids[%d]", i);
-            if (!cJSON_IsObject(e)) { rc = fail(c, sub, "expected {\"upper\": [...], \"lower\": [...]}"); goto done; }
-            const cJSON *u = cJSON_GetObjectItemCaseSensitive(e, "upper"), *l = cJSON_GetObjectItemCaseSensitive(e, "lower");
+            if (!cJSON_IsObject(e)) {
+                rc = fail(c, sub, "expected {\"upper\": [...], \"lower\": [...]}");
+                goto done;
+            }
+            const cJSON *u = cJSON_GetObjectItemCaseSensitive(e, "upper"),
+                        *l = cJSON_GetObjectItemCaseSensitive(e, "lower");
             snprintf(sub, sizeof sub, "eyelids[%d].%s", i, u ? "lower" : "upper");
-            if (!u || !l) { rc = fail(c, sub, "missing"); goto done; }
+            if (!u || !l) {
+                rc = fail(c, sub, "missing");
+                goto done;
+            }
             snprintf(sub, sizeof sub, "eyelids[%d].upper", i);
             if ((rc = parse_contour(c, u, sub, &b->lid_upper[i]))) goto done;
             snprintf(sub, sizeof sub, "eyelids[%d].lower", i);
@@ -271,12 +320,20 @@ static void closest_on_triangle(const double p[3], const double a[3], const doub
 #define SUB(r, x, y) r[0] = x[0] - y[0], r[1] = x[1] - y[1], r[2] = x[2] - y[2]
 #define DOT(x, y) (x[0] * y[0] + x[1] * y[1] + x[2] * y[2])
     double ab[3], ac[3], ap[3], bp[3], cp[3];
-    SUB(ab, b, a); SUB(ac, c, a); SUB(ap, p, a);
+    SUB(ab, b, a);
+    SUB(ac, c, a);
+    SUB(ap, p, a);
     double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
-    if (d1 <= 0 && d2 <= 0) { memcpy(out, a, 3 * sizeof(double)); return; }
+    if (d1 <= 0 && d2 <= 0) {
+        memcpy(out, a, 3 * sizeof(double));
+        return;
+    }
     SUB(bp, p, b);
     double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
-    if (d3 >= 0 && d4 <= d3) { memcpy(out, b, 3 * sizeof(double)); return; }
+    if (d3 >= 0 && d4 <= d3) {
+        memcpy(out, b, 3 * sizeof(double));
+        return;
+    }
     double vc = d1 * d4 - d3 * d2;
     if (vc <= 0 && d1 >= 0 && d3 <= 0) {
         double v = d1 / (d1 - d3);
@@ -285,7 +342,10 @@ static void closest_on_triangle(const double p[3], const double a[3], const doub
     }
     SUB(cp, p, c);
     double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
-    if (d6 >= 0 && d5 <= d6) { memcpy(out, c, 3 * sizeof(double)); return; }
+    if (d6 >= 0 && d5 <= d6) {
+        memcpy(out, c, 3 * sizeof(double));
+        return;
+    }
     double vb = d5 * d2 - d1 * d6;
     if (vb <= 0 && d2 >= 0 && d6 <= 0) {
         double w = d2 / (d2 - d6);
@@ -359,9 +419,10 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
             if (x < bb_lo[i]) bb_lo[i] = x;
             if (x > bb_hi[i]) bb_hi[i] = x;
         }
-    double diag = V ? sqrt((bb_hi[0] - bb_lo[0]) * (bb_hi[0] - bb_lo[0]) + (bb_hi[1] - bb_lo[1]) * (bb_hi[1] - bb_lo[1]) +
-                           (bb_hi[2] - bb_lo[2]) * (bb_hi[2] - bb_lo[2]))
-                     : 0;
+    double diag =
+        V ? sqrt((bb_hi[0] - bb_lo[0]) * (bb_hi[0] - bb_lo[0]) + (bb_hi[1] - bb_lo[1]) * (bb_hi[1] - bb_lo[1]) +
+                 (bb_hi[2] - bb_lo[2]) * (bb_hi[2] - bb_lo[2]))
+          : 0;
     ctx c = {in, binding_path ? binding_path : "binding", binding_text, err, err_size, 1e-3 * diag, NULL};
     if (!binding_text) return fail(&c, "", "no binding text");
     if (V == 0 || T == 0) return fail(&c, "", "the mesh has no triangles");
@@ -374,7 +435,13 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
 
     rc = FG_ENOMEM;
     size_t K = FG_CAPTURE_MARKER_COUNT;
-#define ALLOC(p, n) do { if (!((p) = alloc(actx, (n) * sizeof *(p)))) { fail(&c, "", "out of memory"); goto done; } } while (0)
+#define ALLOC(p, n)                                    \
+    do {                                               \
+        if (!((p) = alloc(actx, (n) * sizeof *(p)))) { \
+            fail(&c, "", "out of memory");             \
+            goto done;                                 \
+        }                                              \
+    } while (0)
     float *pos, *nrm, *xy, *col;
     uint8_t *parts, *side;
     ALLOC(pos, 3 * V);
@@ -395,11 +462,15 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
         memcpy(nrm, in->normals, 3 * V * sizeof(float));
     } else {
         double *acc = calloc(3 * V, sizeof(double));
-        if (!acc) { fail(&c, "", "out of memory"); goto done; }
+        if (!acc) {
+            fail(&c, "", "out of memory");
+            goto done;
+        }
         for (size_t t = 0; t < T; t++) {
             const uint32_t *ix = in->indices + 3 * t;
             const float *a = pos + 3 * ix[0], *bq = pos + 3 * ix[1], *cq = pos + 3 * ix[2];
-            double e1[3] = {bq[0] - a[0], bq[1] - a[1], bq[2] - a[2]}, e2[3] = {cq[0] - a[0], cq[1] - a[1], cq[2] - a[2]};
+            double e1[3] = {bq[0] - a[0], bq[1] - a[1], bq[2] - a[2]},
+                   e2[3] = {cq[0] - a[0], cq[1] - a[1], cq[2] - a[2]};
             double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
             for (int k = 0; k < 3; k++)
                 for (int i = 0; i < 3; i++) acc[3 * ix[k] + i] += n[i];
@@ -426,7 +497,8 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     }
     double s, R[9], tr[3];
     if (fg_similarity_fit(src, dst, FG_FP_COUNT, 1, &s, R, tr) != 0 || !(s > 0) || !isfinite(s)) {
-        rc = fail(&c, "features", "the feature points are degenerate (coincident or collinear): no capture-to-model transform");
+        rc = fail(&c, "features",
+                  "the feature points are degenerate (coincident or collinear): no capture-to-model transform");
         goto done;
     }
     fg_face_frame frame;
@@ -440,9 +512,11 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
                      frame.ex[2] * frame.ey[0] - frame.ex[0] * frame.ey[2],
                      frame.ex[0] * frame.ey[1] - frame.ex[1] * frame.ey[0]};
     double nose_out = 0; /* the nose must stick out of the face (right-handed frame) */
-    for (int i = 0; i < 3; i++) nose_out += fwd[i] * (out->feature_pos[FG_FP_NOSE_TIP][i] - out->feature_pos[FG_FP_CHIN][i]);
+    for (int i = 0; i < 3; i++)
+        nose_out += fwd[i] * (out->feature_pos[FG_FP_NOSE_TIP][i] - out->feature_pos[FG_FP_CHIN][i]);
     if (!(nose_out > 0)) {
-        rc = fail(&c, "features", "left and right feature points are swapped (the subject's left is +x in capture space)");
+        rc = fail(&c, "features",
+                  "left and right feature points are swapped (the subject's left is +x in capture space)");
         goto done;
     }
     out->capture_scale = (float)s;
@@ -454,7 +528,10 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     /* Which contours each vertex lies on, and the lip contours' y at each
      * vertex's x: computed once, each in about linear time. */
     flags = calloc(V, sizeof *flags);
-    if (!flags) { fail(&c, "", "out of memory"); goto done; }
+    if (!flags) {
+        fail(&c, "", "out of memory");
+        goto done;
+    }
     mark_contour(flags, &b.upper_lip, C_UPPER_LIP);
     mark_contour(flags, &b.lower_lip, C_LOWER_LIP);
     for (size_t l = 0; l < b.lid_count; l++) {
@@ -490,8 +567,14 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
         double band = 0.5 * (mx_hi - mx_lo);
         for (size_t v = 0; v < V; v++) {
             double x = xy[2 * v], y = xy[2 * v + 1];
-            if (flags[v] & IN_INTERIOR(C_UPPER_LIP)) { side[v] = 1; continue; }
-            if (flags[v] & IN_INTERIOR(C_LOWER_LIP)) { side[v] = 2; continue; }
+            if (flags[v] & IN_INTERIOR(C_UPPER_LIP)) {
+                side[v] = 1;
+                continue;
+            }
+            if (flags[v] & IN_INTERIOR(C_LOWER_LIP)) {
+                side[v] = 2;
+                continue;
+            }
             if (flags[v] & (IN_ANY(C_UPPER_LIP) | IN_ANY(C_LOWER_LIP))) continue;
             if (!(x > mx_lo && x < mx_hi)) continue;
             double ymid = 0.5 * (y_upper[v] + y_lower[v]);
@@ -514,7 +597,10 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
                     cut = ((flags[a] & up) && (flags[bb] & lo)) || ((flags[bb] & up) && (flags[a] & lo));
                 }
                 if (!cut) continue;
-                if (pass) { cuts[2 * ncut] = a; cuts[2 * ncut + 1] = bb; }
+                if (pass) {
+                    cuts[2 * ncut] = a;
+                    cuts[2 * ncut + 1] = bb;
+                }
                 ncut++;
             }
         /* ...edges shared by two triangles appear in one of them as (a<b):
@@ -566,7 +652,11 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
             const uint32_t *ix = in->indices + 3 * t;
             if (avoid && (side[ix[0]] == avoid || side[ix[1]] == avoid || side[ix[2]] == avoid)) continue;
             double a[3], bq[3], cq[3], q[3];
-            for (int i = 0; i < 3; i++) { a[i] = pos[3 * ix[0] + i]; bq[i] = pos[3 * ix[1] + i]; cq[i] = pos[3 * ix[2] + i]; }
+            for (int i = 0; i < 3; i++) {
+                a[i] = pos[3 * ix[0] + i];
+                bq[i] = pos[3 * ix[1] + i];
+                cq[i] = pos[3 * ix[2] + i];
+            }
             closest_on_triangle(p, a, bq, cq, q);
             double d = (q[0] - p[0]) * (q[0] - p[0]) + (q[1] - p[1]) * (q[1] - p[1]) + (q[2] - p[2]) * (q[2] - p[2]);
             /* Ties (a marker over a symmetric crease) go to the
@@ -574,21 +664,32 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
             int better = d < best - tie;
             if (!better && d <= best + tie)
                 better = q[0] < bp[0] || (q[0] == bp[0] && (q[1] < bp[1] || (q[1] == bp[1] && q[2] < bp[2])));
-            if (better) { best = d < best ? d : best; bt = t; memcpy(bp, q, sizeof bp); }
+            if (better) {
+                best = d < best ? d : best;
+                bt = t;
+                memcpy(bp, q, sizeof bp);
+            }
         }
         const uint32_t *ix = in->indices + 3 * bt;
         double bd = DBL_MAX;
         for (int j = 0; j < 3; j++) {
             const float *q = pos + 3 * ix[j];
-            double d = (q[0] - bp[0]) * (q[0] - bp[0]) + (q[1] - bp[1]) * (q[1] - bp[1]) + (q[2] - bp[2]) * (q[2] - bp[2]);
-            if (d < bd) { bd = d; mvert[k] = ix[j]; }
+            double d =
+                (q[0] - bp[0]) * (q[0] - bp[0]) + (q[1] - bp[1]) * (q[1] - bp[1]) + (q[2] - bp[2]) * (q[2] - bp[2]);
+            if (d < bd) {
+                bd = d;
+                mvert[k] = ix[j];
+            }
         }
         for (int i = 0; i < 3; i++) mpos[3 * k + i] = (float)bp[i];
         mlost[k] = (uint8_t)cm[k].lost;
         mgroups[k] = (uint8_t)cm[k].group;
         size_t nl = strlen(cm[k].name) + 1;
         char *nm = alloc(actx, nl);
-        if (!nm) { fail(&c, "", "out of memory"); goto done; }
+        if (!nm) {
+            fail(&c, "", "out of memory");
+            goto done;
+        }
         memcpy(nm, cm[k].name, nl);
         mnames[k] = nm;
     }
@@ -598,7 +699,10 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     memcpy(idx, in->indices, 3 * T * sizeof(uint32_t));
     size_t nl = strlen(in->name ? in->name : "mesh") + 1;
     char *name = alloc(actx, nl);
-    if (!name) { fail(&c, "", "out of memory"); goto done; }
+    if (!name) {
+        fail(&c, "", "out of memory");
+        goto done;
+    }
     memcpy(name, in->name ? in->name : "mesh", nl);
 
     out->vertex_count = V;

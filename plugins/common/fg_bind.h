@@ -41,9 +41,9 @@ typedef void *(*fg_bind_alloc_fn)(void *ctx, size_t bytes);
 
 typedef struct fg_bind_input {
     size_t vertex_count;
-    const float *positions;  /* V × 3                                      */
-    const float *normals;    /* V × 3 or NULL (computed from the faces)    */
-    const float *uvs;        /* V × 2 or NULL                              */
+    const float *positions; /* V × 3                                      */
+    const float *normals;   /* V × 3 or NULL (computed from the faces)    */
+    const float *uvs;       /* V × 2 or NULL                              */
     size_t triangle_count;
     const uint32_t *indices; /* T × 3, already range-checked               */
     const char *name;        /* mesh name                                  */
@@ -53,8 +53,8 @@ typedef struct fg_bind_input {
  * used in messages) and fill every field of *out after the header.
  * Returns FG_OK, or FG_EINVAL / FG_ENOMEM with "<binding_path>:line:col:
  * <json path>: message" or "<binding_path>: <json path>: message" in err. */
-int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *binding_text,
-                 fg_mesh *out, fg_bind_alloc_fn alloc, void *ctx, char *err, size_t err_size);
+int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *binding_text, fg_mesh *out,
+                 fg_bind_alloc_fn alloc, void *ctx, char *err, size_t err_size);
 
 /* Names of fg_feature values as used in binding files. */
 extern const char *const fg_feature_names[FG_FP_COUNT];

@@ -118,17 +118,17 @@ static const fg_capture_marker sites[FG_CAPTURE_MARKER_COUNT] = {
 
 /* BEGIN GENERATED FEATURES */
 static const float features[FG_FP_COUNT][3] = {
-    {-45.0774f, 26.8434f, 33.4496f}, /* right eye outer */
-    {-19.0362f, 25.5762f, 40.3774f}, /* right eye inner */
-    {19.0362f, 25.5762f, 40.3774f}, /* left eye inner */
-    {45.0774f, 26.8434f, 33.4496f}, /* left eye outer */
-    {0.0000f, -3.2355f, 73.9922f}, /* nose tip */
+    {-45.0774f, 26.8434f, 33.4496f},  /* right eye outer */
+    {-19.0362f, 25.5762f, 40.3774f},  /* right eye inner */
+    {19.0362f, 25.5762f, 40.3774f},   /* left eye inner */
+    {45.0774f, 26.8434f, 33.4496f},   /* left eye outer */
+    {0.0000f, -3.2355f, 73.9922f},    /* nose tip */
     {-24.9011f, -42.6000f, 45.3843f}, /* right mouth corner */
-    {24.9011f, -42.6000f, 45.3843f}, /* left mouth corner */
-    {0.0000f, -42.6000f, 54.1354f}, /* upper lip inner */
-    {0.0000f, -42.6000f, 54.1354f}, /* lower lip inner */
-    {0.0000f, -93.9555f, 40.3925f}, /* chin */
-    {0.0000f, 81.0963f, 45.5433f}, /* forehead */
+    {24.9011f, -42.6000f, 45.3843f},  /* left mouth corner */
+    {0.0000f, -42.6000f, 54.1354f},   /* upper lip inner */
+    {0.0000f, -42.6000f, 54.1354f},   /* lower lip inner */
+    {0.0000f, -93.9555f, 40.3925f},   /* chin */
+    {0.0000f, 81.0963f, 45.5433f},    /* forehead */
 };
 /* END GENERATED FEATURES */
 

@@ -31,12 +31,12 @@ extern "C" {
 
 typedef struct fg_gltf_mesh {
     size_t vertex_count;
-    float *positions;      /* V × 3, node transform applied                  */
-    float *normals;        /* V × 3 unit, or NULL if any primitive lacks them */
-    float *uvs;            /* V × 2, or NULL if any primitive lacks them      */
+    float *positions; /* V × 3, node transform applied                  */
+    float *normals;   /* V × 3 unit, or NULL if any primitive lacks them */
+    float *uvs;       /* V × 2, or NULL if any primitive lacks them      */
     size_t triangle_count;
-    uint32_t *indices;     /* T × 3                                          */
-    char name[128];        /* mesh name, or the file's base name             */
+    uint32_t *indices; /* T × 3                                          */
+    char name[128];    /* mesh name, or the file's base name             */
     /* The other files the glTF references (external buffers and images,
      * not data: URIs), each as read: the glTF's directory joined with the
      * decoded URI.  A cache must watch them as well as the file itself. */
@@ -46,7 +46,7 @@ typedef struct fg_gltf_mesh {
      * targets[j·3V]; names "" where the file gives none. */
     size_t target_count;
     float *targets;
-    char **target_names;       /* J strings                                  */
+    char **target_names;        /* J strings                                  */
     int mesh_index, node_index; /* glTF indices of the mesh read and of the
                                    node it was found at (-1: none)           */
 } fg_gltf_mesh;
@@ -83,8 +83,8 @@ void fg_gltf_mesh_free(fg_gltf_mesh *m);
  * order, and their values; every other vertex is zero. */
 typedef struct fg_gltf_sparse {
     size_t count;
-    const uint32_t *indices;   /* count, strictly increasing, < V            */
-    const float *values;       /* count × 3                                  */
+    const uint32_t *indices; /* count, strictly increasing, < V            */
+    const float *values;     /* count × 3                                  */
 } fg_gltf_sparse;
 
 /* 1 if a target moving `moved` of `vertex_count` vertices is written
@@ -92,22 +92,22 @@ typedef struct fg_gltf_sparse {
 int fg_gltf_sparse_pays(size_t moved, size_t vertex_count);
 
 typedef struct fg_gltf_scene {
-    const char *name;          /* mesh and node name, or NULL                */
+    const char *name; /* mesh and node name, or NULL                */
     size_t vertex_count;
-    const float *positions;    /* V × 3                                      */
-    const float *normals;      /* V × 3 or NULL (re-normalised on write)     */
-    const float *uvs;          /* V × 2 or NULL                              */
-    const float *colors;       /* V × 3 linear RGB or NULL (COLOR_0)         */
+    const float *positions; /* V × 3                                      */
+    const float *normals;   /* V × 3 or NULL (re-normalised on write)     */
+    const float *uvs;       /* V × 2 or NULL                              */
+    const float *colors;    /* V × 3 linear RGB or NULL (COLOR_0)         */
     size_t triangle_count;
-    const uint32_t *indices;   /* T × 3                                      */
-    size_t target_count;       /* J (0: a still mesh, no animation)          */
-    const float *const *targets; /* J pointers, each V × 3 displacements     */
-    const char *const *target_names; /* J names or NULL                      */
+    const uint32_t *indices;            /* T × 3                                      */
+    size_t target_count;                /* J (0: a still mesh, no animation)          */
+    const float *const *targets;        /* J pointers, each V × 3 displacements     */
+    const char *const *target_names;    /* J names or NULL                      */
     const float *const *target_normals; /* J pointers (V × 3 normal deltas) or NULL */
-    size_t frames;             /* F >= 1 when J > 0                          */
-    double fps;                /* > 0                                        */
-    const float *weights;      /* F × J                                      */
-    double node_scale;         /* uniform node scale (model units → metres); 0 = 1 */
+    size_t frames;                      /* F >= 1 when J > 0                          */
+    double fps;                         /* > 0                                        */
+    const float *weights;               /* F × J                                      */
+    double node_scale;                  /* uniform node scale (model units → metres); 0 = 1 */
     /* Rigid node animation, or NULL: per frame a unit quaternion (x y z w)
      * and a translation (already in the node's parent units), F frames at
      * fps — the node's rotation and translation channels, LINEAR. */
@@ -123,8 +123,7 @@ typedef struct fg_gltf_scene {
  * the buffer embedded as a data URI.  Returns 0, or FG_EINVAL (inconsistent
  * scene, non-finite values), FG_EIO (cannot write), FG_ENOMEM, with a
  * message naming `path` in err. */
-int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
-                  size_t err_size);
+int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err, size_t err_size);
 
 #ifdef __cplusplus
 }

@@ -33,11 +33,17 @@ static uint32_t add_vertex(builder *b, const double p[3], int part) {
         if (pt) b->part = pt;
         uint8_t *sd = realloc(b->side, cap);
         if (sd) b->side = sd;
-        if (!pos || !col || !pt || !sd) { b->oom = 1; return 0; }
+        if (!pos || !col || !pt || !sd) {
+            b->oom = 1;
+            return 0;
+        }
         b->cap_v = cap;
     }
     size_t i = b->nv++;
-    for (int c = 0; c < 3; c++) { b->pos[3 * i + c] = (float)p[c]; b->col[3 * i + c] = 0; }
+    for (int c = 0; c < 3; c++) {
+        b->pos[3 * i + c] = (float)p[c];
+        b->col[3 * i + c] = 0;
+    }
     b->part[i] = (uint8_t)part;
     b->side[i] = 0;
     return (uint32_t)i;
@@ -47,20 +53,28 @@ static void add_tri(builder *b, uint32_t a, uint32_t c, uint32_t d) {
     if (b->nt == b->cap_t) {
         size_t cap = b->cap_t ? 2 * b->cap_t : 8192;
         uint32_t *t = realloc(b->tri, cap * 3 * sizeof(uint32_t));
-        if (!t) { b->oom = 1; return; }
+        if (!t) {
+            b->oom = 1;
+            return;
+        }
         b->tri = t;
         b->cap_t = cap;
     }
     uint32_t *t = &b->tri[3 * b->nt++];
-    t[0] = a; t[1] = c; t[2] = d;
+    t[0] = a;
+    t[1] = c;
+    t[2] = d;
 }
 
 /* Signed volume of triangles [t0, t1) (positive = outward). */
 static double signed_volume(const builder *b, size_t t0, size_t t1) {
     double v = 0;
     for (size_t t = t0; t < t1; t++) {
-        const float *p = &b->pos[3 * b->tri[3 * t]], *q = &b->pos[3 * b->tri[3 * t + 1]], *r = &b->pos[3 * b->tri[3 * t + 2]];
-        v += (p[0] * (q[1] * r[2] - q[2] * r[1]) - p[1] * (q[0] * r[2] - q[2] * r[0]) + p[2] * (q[0] * r[1] - q[1] * r[0])) / 6.0;
+        const float *p = &b->pos[3 * b->tri[3 * t]], *q = &b->pos[3 * b->tri[3 * t + 1]],
+                    *r = &b->pos[3 * b->tri[3 * t + 2]];
+        v += (p[0] * (q[1] * r[2] - q[2] * r[1]) - p[1] * (q[0] * r[2] - q[2] * r[0]) +
+              p[2] * (q[0] * r[1] - q[1] * r[0])) /
+             6.0;
     }
     return v;
 }
@@ -118,7 +132,9 @@ static void place_nodes(double (*density)(double), double lo, double hi, int n, 
 }
 
 static void set_color(builder *b, uint32_t i, double r, double g, double bl) {
-    b->col[3 * i] = (float)r; b->col[3 * i + 1] = (float)g; b->col[3 * i + 2] = (float)bl;
+    b->col[3 * i] = (float)r;
+    b->col[3 * i + 1] = (float)g;
+    b->col[3 * i + 2] = (float)bl;
 }
 
 /* Smoothstep of x clamped to [0, 1]. */
@@ -132,8 +148,8 @@ static void mix(double *c, const double *o, double w) {
 }
 
 static const double SKIN[3] = {0.62, 0.40, 0.30}, LIP[3] = {0.50, 0.19, 0.17}, BROW[3] = {0.11, 0.065, 0.04},
-                    LID[3] = {0.58, 0.365, 0.28}, NOSTRIL[3] = {0.16, 0.07, 0.05},
-                    MOUTH[3] = {0.20, 0.035, 0.035}, TEETH[3] = {0.80, 0.77, 0.66}, LASH[3] = {0.16, 0.09, 0.07};
+                    LID[3] = {0.58, 0.365, 0.28}, NOSTRIL[3] = {0.16, 0.07, 0.05}, MOUTH[3] = {0.20, 0.035, 0.035},
+                    TEETH[3] = {0.80, 0.77, 0.66}, LASH[3] = {0.16, 0.09, 0.07};
 
 /* Part and colour of a skin grid vertex from where it lies. */
 static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
@@ -158,7 +174,10 @@ static void classify_skin(builder *b, uint32_t i, double mouth_lon) {
     if (brow > 0.5) part = FG_PART_BROW;
     if (nos > 0) mix(c, NOSTRIL, 0.8 * nos);
     if (lip > 0) mix(c, LIP, lip);
-    if (lip >= 0.5) { part = FG_PART_LIP; b->side[i] = (uint8_t)lip_side; }
+    if (lip >= 0.5) {
+        part = FG_PART_LIP;
+        b->side[i] = (uint8_t)lip_side;
+    }
     b->part[i] = (uint8_t)part;
     set_color(b, i, c[0], c[1], c[2]);
 }
@@ -239,15 +258,20 @@ static void snap_eye_rims(builder *b, const grid *g) {
                 skin_point(mid, lon, g->mouth_lon, q);
                 double sm = fg_head_shape_eye_sd(q);
                 if ((sm < 0) == (slo < 0)) {
-                    lo = mid; slo = sm;
+                    lo = mid;
+                    slo = sm;
                     if (side == -1) shi *= 0.5;
                     side = -1;
                 } else {
-                    hi = mid; shi = sm;
+                    hi = mid;
+                    shi = sm;
                     if (side == 1) slo *= 0.5;
                     side = 1;
                 }
-                if (fabs(sm) < 1e-4) { out_lat = mid; break; } /* on the rim within 0.1 um */
+                if (fabs(sm) < 1e-4) {
+                    out_lat = mid;
+                    break;
+                } /* on the rim within 0.1 um */
             }
             int jump = isnan(out_lat);
             if (jump) out_lat = slo < 0 ? hi : lo; /* a jump, not a root: its outer end */
@@ -327,12 +351,23 @@ static void build_skin(builder *b, grid *g) {
             int below = (j + 1 == g->jm);
             uint32_t a = gvid(g, j, i, j == g->jm ? 0 : below), bb = gvid(g, j, i + 1, j == g->jm ? 0 : below);
             uint32_t c = gvid(g, j + 1, i + 1, below), d = gvid(g, j + 1, i, below);
-            if (j == 0) { add_tri(b, a, c, d); continue; }
-            if (j + 1 == g->nlat) { add_tri(b, a, bb, c); continue; }
+            if (j == 0) {
+                add_tri(b, a, c, d);
+                continue;
+            }
+            if (j + 1 == g->nlat) {
+                add_tri(b, a, bb, c);
+                continue;
+            }
             int diag = rim_diagonal(b, a, bb, c, d);
             if (diag < 0) diag = i >= g->ic;
-            if (diag) { add_tri(b, a, bb, c); add_tri(b, a, c, d); }
-            else { add_tri(b, a, bb, d); add_tri(b, bb, c, d); }
+            if (diag) {
+                add_tri(b, a, bb, c);
+                add_tri(b, a, c, d);
+            } else {
+                add_tri(b, a, bb, d);
+                add_tri(b, bb, c, d);
+            }
         }
     }
 }
@@ -346,7 +381,13 @@ static void build_mouth(builder *b, const grid *g, uint32_t **rim_up, uint32_t *
     int *sd = malloc(sizeof(int) * (size_t)L);
     *rim_up = malloc(sizeof(uint32_t) * (size_t)(n + 1));
     *rim_lo = malloc(sizeof(uint32_t) * (size_t)(n + 1));
-    if (!ring || !t || !sd || !*rim_up || !*rim_lo) { b->oom = 1; free(ring); free(t); free(sd); return; }
+    if (!ring || !t || !sd || !*rim_up || !*rim_lo) {
+        b->oom = 1;
+        free(ring);
+        free(t);
+        free(sd);
+        return;
+    }
     *rim_n = (size_t)n + 1;
     for (int m = 0; m < L; m++) {
         int col = m <= n ? g->i0 + m : g->i1 - (m - n);
@@ -418,7 +459,9 @@ static void build_mouth(builder *b, const grid *g, uint32_t **rim_up, uint32_t *
             add_tri(b, ring[(size_t)(K + M) * L + (m + 1) % L], ring[(size_t)(K + M) * L + m], pole);
     }
 done:
-    free(ring); free(t); free(sd);
+    free(ring);
+    free(t);
+    free(sd);
 }
 
 /* A UV sphere eyeball looking along +z, with iris and pupil rings.  The
@@ -435,7 +478,8 @@ static void build_eye(builder *b, double cx) {
         int count = (s == 0 || s == ns - 1) ? 1 : nl;
         for (int l = 0; l < count; l++) {
             double ph = 2 * PI * l / nl;
-            double p[3] = {cx + FG_HEAD_EYEBALL_R * sin(th) * cos(ph), FG_HEAD_EYE_Y + FG_HEAD_EYEBALL_R * sin(th) * sin(ph),
+            double p[3] = {cx + FG_HEAD_EYEBALL_R * sin(th) * cos(ph),
+                           FG_HEAD_EYE_Y + FG_HEAD_EYEBALL_R * sin(th) * sin(ph),
                            FG_HEAD_EYEBALL_Z + FG_HEAD_EYEBALL_R * cos(th)};
             uint32_t v = add_vertex(b, p, FG_PART_EYE);
             if (b->oom) return;
@@ -446,7 +490,7 @@ static void build_eye(builder *b, double cx) {
         }
     }
     /* vertex of stack s (1..ns-2), slice l */
-#define EYE_V(s, l) ((uint32_t)(v0 + 1 + (size_t)((s) - 1) * nl + (size_t)(((l) % nl))))
+#define EYE_V(s, l) ((uint32_t)(v0 + 1 + (size_t)((s)-1) * nl + (size_t)(((l) % nl))))
     uint32_t front = (uint32_t)v0, back = (uint32_t)(v0 + 1 + (size_t)(ns - 2) * nl);
     for (int l = 0; l < nl; l++) add_tri(b, front, EYE_V(1, l), EYE_V(1, l + 1));
     for (int s = 1; s + 2 < ns; s++)
@@ -463,14 +507,18 @@ static void build_eye(builder *b, double cx) {
  * x = w s, z = zf - depth s^2, s in [-1, 1], between heights y0 < y1. */
 static void build_teeth(builder *b, double w, double depth, double zf, double y0, double y1, double thick) {
     enum { NS = 24, NC = 8 };
-    static const double sec[NC][2] = {{0, 0.15}, {0.15, 0}, {0.85, 0}, {1, 0.15}, {1, 0.85}, {0.85, 1}, {0.15, 1}, {0, 0.85}};
+    static const double sec[NC][2] = {{0, 0.15}, {0.15, 0}, {0.85, 0}, {1, 0.15},
+                                      {1, 0.85}, {0.85, 1}, {0.15, 1}, {0, 0.85}};
     size_t t0 = b->nt, v0 = b->nv;
     for (int k = 0; k <= NS; k++) {
         double s = -1 + 2.0 * k / NS;
         double cx = w * s, cz = zf - depth * s * s;
         double tx = w, tz = -2 * depth * s, tl = sqrt(tx * tx + tz * tz);
         double nx = -tz / tl, nz = tx / tl; /* outward (front) normal of the arch */
-        if (nz < 0) { nx = -nx; nz = -nz; }
+        if (nz < 0) {
+            nx = -nx;
+            nz = -nz;
+        }
         for (int c = 0; c < NC; c++) {
             double a = sec[c][0], hgt = sec[c][1];
             double off = -a * thick; /* from the front face back */
@@ -497,7 +545,8 @@ static void build_teeth(builder *b, double w, double depth, double zf, double y0
         set_color(b, ctr, TEETH[0], TEETH[1], TEETH[2]);
         for (int c = 0; c < NC; c++) {
             uint32_t a0 = (uint32_t)(base + c), a1 = (uint32_t)(base + (c + 1) % NC);
-            if (e) add_tri(b, ctr, a1, a0); else add_tri(b, ctr, a0, a1);
+            if (e) add_tri(b, ctr, a1, a0);
+            else add_tri(b, ctr, a0, a1);
         }
     }
     orient_outward(b, t0, b->nt);
@@ -521,13 +570,14 @@ static void build_ear(builder *b, double side) {
                 double bowl = q < 1 ? (1 - q) * (1 - q) : 0;
                 X -= 7.5 * ux * bowl; /* stays in front of the back face (X > -6.5) */
             }
-            double p[3] = {side * (79.0 + X), 10.0 + Y * cos(tilt) + Z * sin(tilt), -44.0 + Z * cos(tilt) - Y * sin(tilt)};
+            double p[3] = {side * (79.0 + X), 10.0 + Y * cos(tilt) + Z * sin(tilt),
+                           -44.0 + Z * cos(tilt) - Y * sin(tilt)};
             uint32_t v = add_vertex(b, p, FG_PART_SKIN);
             if (b->oom) return;
             set_color(b, v, 0.62, 0.385, 0.30);
         }
     }
-#define EAR_V(s, l) ((uint32_t)(v0 + 1 + (size_t)((s) - 1) * NP + (size_t)((l) % NP)))
+#define EAR_V(s, l) ((uint32_t)(v0 + 1 + (size_t)((s)-1) * NP + (size_t)((l) % NP)))
     uint32_t top = (uint32_t)v0, bot = (uint32_t)(v0 + 1 + (size_t)(NT - 1) * NP);
     for (int l = 0; l < NP; l++) add_tri(b, top, EAR_V(1, l), EAR_V(1, l + 1));
     for (int s = 1; s + 1 < NT; s++)
@@ -560,20 +610,44 @@ static void compute_normals(const float *pos, size_t nv, const uint32_t *tri, si
 
 /* Closest point on triangle abc to p (Ericson, Real-Time Collision
  * Detection §5.1.5, written from the description). */
-static void closest_on_triangle(const double p[3], const double a[3], const double b[3], const double c[3], double q[3]) {
+static void closest_on_triangle(const double p[3], const double a[3], const double b[3], const double c[3],
+                                double q[3]) {
     double ab[3], ac[3], ap[3], bp[3], cp[3];
-    for (int k = 0; k < 3; k++) { ab[k] = b[k] - a[k]; ac[k] = c[k] - a[k]; ap[k] = p[k] - a[k]; bp[k] = p[k] - b[k]; cp[k] = p[k] - c[k]; }
+    for (int k = 0; k < 3; k++) {
+        ab[k] = b[k] - a[k];
+        ac[k] = c[k] - a[k];
+        ap[k] = p[k] - a[k];
+        bp[k] = p[k] - b[k];
+        cp[k] = p[k] - c[k];
+    }
 #define DOT(u, v) ((u)[0] * (v)[0] + (u)[1] * (v)[1] + (u)[2] * (v)[2])
     double d1 = DOT(ab, ap), d2 = DOT(ac, ap);
-    if (d1 <= 0 && d2 <= 0) { memcpy(q, a, 3 * sizeof(double)); return; }
+    if (d1 <= 0 && d2 <= 0) {
+        memcpy(q, a, 3 * sizeof(double));
+        return;
+    }
     double d3 = DOT(ab, bp), d4 = DOT(ac, bp);
-    if (d3 >= 0 && d4 <= d3) { memcpy(q, b, 3 * sizeof(double)); return; }
+    if (d3 >= 0 && d4 <= d3) {
+        memcpy(q, b, 3 * sizeof(double));
+        return;
+    }
     double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) { double v = d1 / (d1 - d3); for (int k = 0; k < 3; k++) q[k] = a[k] + v * ab[k]; return; }
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        double v = d1 / (d1 - d3);
+        for (int k = 0; k < 3; k++) q[k] = a[k] + v * ab[k];
+        return;
+    }
     double d5 = DOT(ab, cp), d6 = DOT(ac, cp);
-    if (d6 >= 0 && d5 <= d6) { memcpy(q, c, 3 * sizeof(double)); return; }
+    if (d6 >= 0 && d5 <= d6) {
+        memcpy(q, c, 3 * sizeof(double));
+        return;
+    }
     double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) { double w = d2 / (d2 - d6); for (int k = 0; k < 3; k++) q[k] = a[k] + w * ac[k]; return; }
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        double w = d2 / (d2 - d6);
+        for (int k = 0; k < 3; k++) q[k] = a[k] + w * ac[k];
+        return;
+    }
     double va = d3 * d6 - d5 * d4;
     if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
         double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
@@ -621,7 +695,10 @@ static uint32_t nearest_xy(const builder *b, size_t nskin, double x, double y, d
         const float *p = &b->pos[3 * v];
         if (p[2] <= zmin) continue;
         double d = (p[0] - x) * (p[0] - x) + (p[1] - y) * (p[1] - y);
-        if (d < best) { best = d; bi = (uint32_t)v; }
+        if (d < best) {
+            best = d;
+            bi = (uint32_t)v;
+        }
     }
     return bi;
 }
@@ -638,7 +715,10 @@ static void find_features(const builder *b, const grid *g, size_t nskin, uint32_
     float best = -FLT_MAX;
     for (int j = 1; j < g->nlat; j++) {
         uint32_t v = gvid(g, j, g->ic, 0);
-        if (b->pos[3 * v + 2] > best) { best = b->pos[3 * v + 2]; tip = v; }
+        if (b->pos[3 * v + 2] > best) {
+            best = b->pos[3 * v + 2];
+            tip = v;
+        }
     }
     fv[FG_FP_NOSE_TIP] = tip;
     fv[FG_FP_RIGHT_MOUTH_CORNER] = gvid(g, g->jm, g->i0, 0);
@@ -653,8 +733,14 @@ static void find_features(const builder *b, const grid *g, size_t nskin, uint32_
         uint32_t v = gvid(g, j, g->ic, 0);
         const float *p = &b->pos[3 * v];
         if (p[2] < 20) continue;
-        if (fabs(p[1] + 94.0) < bc) { bc = fabs(p[1] + 94.0); chin = v; }
-        if (fabs(p[1] - 82.6) < bf) { bf = fabs(p[1] - 82.6); fh = v; }
+        if (fabs(p[1] + 94.0) < bc) {
+            bc = fabs(p[1] + 94.0);
+            chin = v;
+        }
+        if (fabs(p[1] - 82.6) < bf) {
+            bf = fabs(p[1] - 82.6);
+            fh = v;
+        }
     }
     fv[FG_FP_CHIN] = chin;
     fv[FG_FP_FOREHEAD] = fh;
@@ -703,7 +789,10 @@ static int build_cuts(const builder *b, const grid *g, size_t tskin, fg_head_mes
     for (size_t i = 0; i < n; i++)
         if (i == 0 || keys[i] != keys[i - 1]) keys[u++] = keys[i];
     out->cut_edges = malloc((u ? u : 1) * 2 * sizeof(uint32_t));
-    if (!out->cut_edges) { free(keys); return -2; }
+    if (!out->cut_edges) {
+        free(keys);
+        return -2;
+    }
     for (size_t i = 0; i < u; i++) {
         out->cut_edges[2 * i] = (uint32_t)(keys[i] >> 32);
         out->cut_edges[2 * i + 1] = (uint32_t)(keys[i] & 0xffffffffu);
@@ -715,9 +804,19 @@ static int build_cuts(const builder *b, const grid *g, size_t tskin, fg_head_mes
 
 void fg_head_free(fg_head_mesh *m) {
     if (!m) return;
-    free(m->positions); free(m->normals); free(m->uvs); free(m->colors); free(m->parts);
-    free(m->lip_side); free(m->face_xy); free(m->indices); free(m->cut_edges);
-    free(m->mouth_upper_rim); free(m->mouth_lower_rim); free(m->marker_pos); free(m->marker_vertex);
+    free(m->positions);
+    free(m->normals);
+    free(m->uvs);
+    free(m->colors);
+    free(m->parts);
+    free(m->lip_side);
+    free(m->face_xy);
+    free(m->indices);
+    free(m->cut_edges);
+    free(m->mouth_upper_rim);
+    free(m->mouth_lower_rim);
+    free(m->marker_pos);
+    free(m->marker_vertex);
     memset(m, 0, sizeof *m);
 }
 
@@ -753,7 +852,10 @@ static int assemble(grid *g, fg_head_mesh *out) {
     out->skin_triangle_count = tskin;
     out->grid_lon = g->nlon;
     out->grid_lat = g->nlat;
-    if (rc) { fg_head_free(out); return rc; }
+    if (rc) {
+        fg_head_free(out);
+        return rc;
+    }
     size_t nv = b.nv;
     out->normals = malloc(nv * 3 * sizeof(float));
     out->uvs = malloc(nv * 2 * sizeof(float));
@@ -761,7 +863,10 @@ static int assemble(grid *g, fg_head_mesh *out) {
     out->marker_count = FG_CAPTURE_MARKER_COUNT;
     out->marker_pos = malloc(FG_CAPTURE_MARKER_COUNT * 3 * sizeof(float));
     out->marker_vertex = malloc(FG_CAPTURE_MARKER_COUNT * sizeof(uint32_t));
-    if (!out->normals || !out->uvs || !out->face_xy || !out->marker_pos || !out->marker_vertex) { fg_head_free(out); return -2; }
+    if (!out->normals || !out->uvs || !out->face_xy || !out->marker_pos || !out->marker_vertex) {
+        fg_head_free(out);
+        return -2;
+    }
     compute_normals(b.pos, nv, b.tri, b.nt, out->normals);
     for (size_t v = 0; v < nv; v++) {
         out->uvs[2 * v] = (float)(0.5 + b.pos[3 * v] / 220.0);
@@ -773,9 +878,15 @@ static int assemble(grid *g, fg_head_mesh *out) {
     fg_face_frame frame;
     float fp[FG_FP_COUNT][3];
     memcpy(fp, out->feature_pos, sizeof fp);
-    if (fg_face_frame_from_features((const float(*)[3])fp, &frame) != 0) { fg_head_free(out); return -2; }
+    if (fg_face_frame_from_features((const float(*)[3])fp, &frame) != 0) {
+        fg_head_free(out);
+        return -2;
+    }
     fg_face_coords(&frame, b.pos, nv, out->face_xy);
-    if (build_cuts(&b, g, tskin, out) != 0) { fg_head_free(out); return -2; }
+    if (build_cuts(&b, g, tskin, out) != 0) {
+        fg_head_free(out);
+        return -2;
+    }
     const fg_capture_marker *site = fg_capture_layout();
     for (int k = 0; k < FG_CAPTURE_MARKER_COUNT; k++) {
         float *q = &out->marker_pos[3 * k];
@@ -786,7 +897,10 @@ static int assemble(grid *g, fg_head_mesh *out) {
             uint32_t v = out->indices[3 * t + c];
             const float *p = &b.pos[3 * v];
             double d = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
-            if (d < bd) { bd = d; best_v = v; }
+            if (d < bd) {
+                bd = d;
+                best_v = v;
+            }
         }
         out->marker_vertex[k] = best_v;
     }
@@ -803,7 +917,11 @@ int fg_head_build(int detail, fg_head_mesh *out) {
     g.ic = g.nlon / 2;
     g.lat = malloc(sizeof(double) * (size_t)(g.nlat + 1));
     g.lon = malloc(sizeof(double) * (size_t)(g.nlon + 1));
-    if (!g.lat || !g.lon) { free(g.lat); free(g.lon); return -2; }
+    if (!g.lat || !g.lon) {
+        free(g.lat);
+        free(g.lon);
+        return -2;
+    }
     /* Each hemisphere on its own, so the middle row is exactly the
      * horizontal through the lips; columns symmetric about the front. */
     place_nodes(density_lat, -0.5 * PI, 0, g.jm, g.lat);

@@ -27,13 +27,13 @@
 
 typedef struct fg_head_mesh {
     size_t vertex_count;
-    float *positions; /* V x 3 */
-    float *normals;   /* V x 3, unit */
-    float *uvs;       /* V x 2: front projection, u = 0.5 + x/220, v = 0.5 + (y - 10)/300 */
-    float *colors;    /* V x 3 linear RGB */
-    uint8_t *parts;   /* V fg_part */
+    float *positions;  /* V x 3 */
+    float *normals;    /* V x 3, unit */
+    float *uvs;        /* V x 2: front projection, u = 0.5 + x/220, v = 0.5 + (y - 10)/300 */
+    float *colors;     /* V x 3 linear RGB */
+    uint8_t *parts;    /* V fg_part */
     uint8_t *lip_side; /* V: 1 upper lip side, 2 lower, 0 neither */
-    float *face_xy;   /* V x 2 */
+    float *face_xy;    /* V x 2 */
     size_t triangle_count;
     uint32_t *indices; /* T x 3, CCW seen from outside */
     /* Vertices [0, skin_vertex_count) are the skin grid (skin, lips, brows,

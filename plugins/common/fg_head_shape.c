@@ -8,7 +8,9 @@
 
 #include <math.h>
 
-typedef struct knot { double t, v; } knot;
+typedef struct knot {
+    double t, v;
+} knot;
 
 /* Catmull-Rom through knots sorted by t; clamped outside. */
 static double spline(const knot *k, int n, double t) {
@@ -44,26 +46,24 @@ static double smoothstep(double a, double b, double x) {
 }
 
 /* Midline depth of the face without nose and lips (y -> z). */
-static const knot midline[] = {
-    {-104, -30}, {-100.5, 12}, {-98, 28}, {-94.5, 40}, {-89, 47.5}, {-80, 51.5}, {-71, 51.0},
-    {-63, 49.0}, {-57, 50.0}, {-50, 52.5}, {-43, 54.0}, {-36, 57.0}, {-28, 59.0}, {-20, 59.5},
-    {-10, 57.5}, {5, 55.0}, {20, 53.0}, {32, 52.0}, {40, 52.8}, {49, 54.2}, {65, 50.3},
-    {82.6, 44.8}, {95, 37}, {108, 24}, {118, 6}, {126, -20}};
+static const knot midline[] = {{-104, -30}, {-100.5, 12}, {-98, 28},   {-94.5, 40},  {-89, 47.5}, {-80, 51.5},
+                               {-71, 51.0}, {-63, 49.0},  {-57, 50.0}, {-50, 52.5},  {-43, 54.0}, {-36, 57.0},
+                               {-28, 59.0}, {-20, 59.5},  {-10, 57.5}, {5, 55.0},    {20, 53.0},  {32, 52.0},
+                               {40, 52.8},  {49, 54.2},   {65, 50.3},  {82.6, 44.8}, {95, 37},    {108, 24},
+                               {118, 6},    {126, -20}};
 /* Half-width of the face (y -> x) and the depth it falls at that width. */
-static const knot half_w[] = {
-    {-104, 20}, {-97, 30}, {-88, 43}, {-78, 54}, {-66, 62}, {-55, 67}, {-40, 73}, {-20, 76},
-    {0, 78}, {20, 78}, {40, 77}, {60, 75}, {80, 72}, {100, 68}, {126, 58}};
-static const knot fall[] = {
-    {-104, 45}, {-97, 42}, {-88, 50}, {-78, 64}, {-66, 78}, {-55, 88}, {-40, 98}, {-20, 104},
-    {0, 106}, {20, 104}, {40, 96}, {60, 88}, {80, 82}, {100, 76}, {126, 70}};
+static const knot half_w[] = {{-104, 20}, {-97, 30}, {-88, 43}, {-78, 54}, {-66, 62}, {-55, 67}, {-40, 73}, {-20, 76},
+                              {0, 78},    {20, 78},  {40, 77},  {60, 75},  {80, 72},  {100, 68}, {126, 58}};
+static const knot fall[] = {{-104, 45}, {-97, 42}, {-88, 50}, {-78, 64}, {-66, 78}, {-55, 88}, {-40, 98}, {-20, 104},
+                            {0, 106},   {20, 104}, {40, 96},  {60, 88},  {80, 82},  {100, 76}, {126, 70}};
 #define NK(a) ((int)(sizeof(a) / sizeof(a[0])))
 
 /* Nose: height above the base along the midline (y -> mm) and half-width. */
-static const knot nose_h[] = {
-    {-23, 0}, {-20.9, 1.5}, {-17.2, 7.5}, {-15, 12.5}, {-11.3, 17.5}, {-6, 20.0}, {-2, 19.6},
-    {3.7, 16.5}, {10.6, 12.0}, {17.3, 8.0}, {24.7, 4.0}, {30, 1.2}, {35, 0}};
-static const knot nose_w[] = {
-    {-23, 9}, {-18, 11}, {-13, 11.5}, {-6, 10.5}, {0, 9.5}, {8, 8.5}, {18, 7.5}, {28, 8}, {35, 9}};
+static const knot nose_h[] = {{-23, 0},    {-20.9, 1.5}, {-17.2, 7.5}, {-15, 12.5},  {-11.3, 17.5},
+                              {-6, 20.0},  {-2, 19.6},   {3.7, 16.5},  {10.6, 12.0}, {17.3, 8.0},
+                              {24.7, 4.0}, {30, 1.2},    {35, 0}};
+static const knot nose_w[] = {{-23, 9}, {-18, 11}, {-13, 11.5}, {-6, 10.5}, {0, 9.5},
+                              {8, 8.5}, {18, 7.5}, {28, 8},     {35, 9}};
 
 /* Eye opening: upper / lower lid heights above / below the eye line at
  * normalised position u in [-1, 1] (u = -1 medial, +1 lateral). */
@@ -73,7 +73,7 @@ static double lid_lower(double u) { return 3.9 * pow(1 - u * u, 0.8) * (1 + 0.08
 double fg_head_shape_eye_sd(const double p[3]) {
     double ax = fabs(p[0]);
     double u = (ax - FG_HEAD_EYE_X) / FG_HEAD_EYE_HALF_W; /* medial < 0 */
-    double v = p[1] - FG_HEAD_EYE_Y - 0.35 * u;          /* outer corner slightly higher */
+    double v = p[1] - FG_HEAD_EYE_Y - 0.35 * u;           /* outer corner slightly higher */
     if (fabs(u) >= 1) {
         double du = (fabs(u) - 1) * FG_HEAD_EYE_HALF_W;
         return sqrt(du * du + v * v);
@@ -142,7 +142,9 @@ static double lips_z(double x, double y, double z, double mouth_lon) {
         } else {
             /* The lower lip's border fades out smoothly (zero slope). */
             double hl = lip_lower_h(at < 1 ? t : 0.999) + 1.5, s = -v / hl;
-            if (s < 1) out += 4.6 * taper * sin(3.14159265 * pow(s, 0.7)) * (1 - s * s * s * s) * (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
+            if (s < 1)
+                out += 4.6 * taper * sin(3.14159265 * pow(s, 0.7)) * (1 - s * s * s * s) *
+                       (s < 0.25 ? 0.55 + 1.8 * s : 1.0);
         }
     }
     /* The corners sink into the cheek (modiolus). */
@@ -267,14 +269,18 @@ static double face_radius(const double d[3], double mouth_lon) {
         double p[3] = {c[0] + r * d[0], c[1] + r * d[1], c[2] + r * d[2]};
         int in = inside_face(p, mouth_lon);
         if (in) lo = r;
-        else if (lo >= 0) { hi = r; break; }
+        else if (lo >= 0) {
+            hi = r;
+            break;
+        }
     }
     if (lo < 0) return 0;
     if (hi < 0) return 260;
     for (int it = 0; it < 30; it++) {
         double m = 0.5 * (lo + hi);
         double p[3] = {c[0] + m * d[0], c[1] + m * d[1], c[2] + m * d[2]};
-        if (inside_face(p, mouth_lon)) lo = m; else hi = m;
+        if (inside_face(p, mouth_lon)) lo = m;
+        else hi = m;
     }
     return 0.5 * (lo + hi);
 }
@@ -289,7 +295,8 @@ static double cranium_f(const double p[3]) {
     /* The front is flatter (the face covers it), and set back at the inner
      * eye corners: otherwise the cranium fills the medial end of each eye
      * opening in front of the eyeball. */
-    double az = p[2] > cz ? 86.0 - 8.0 * gauss2(fabs(p[0]), p[1], FG_HEAD_EYE_X - 9.0, FG_HEAD_EYE_Y - 1.0, 8, 5) : 96.0;
+    double az =
+        p[2] > cz ? 86.0 - 8.0 * gauss2(fabs(p[0]), p[1], FG_HEAD_EYE_X - 9.0, FG_HEAD_EYE_Y - 1.0, 8, 5) : 96.0;
     double dx = p[0] / 76.5, dz = (p[2] - cz) / az;
     double dy = (p[1] - cy) / (p[1] > cy ? 98.0 : 122.0);
     double h = dx * dx + dz * dz;
@@ -305,7 +312,8 @@ static double cranium_radius(const double d[3]) {
     double lo = 0, hi = 400;
     for (int it = 0; it < 60; it++) {
         double m = 0.5 * (lo + hi), p[3] = {o[0] + m * d[0], o[1] + m * d[1], o[2] + m * d[2]};
-        if (cranium_f(p) < 0) lo = m; else hi = m;
+        if (cranium_f(p) < 0) lo = m;
+        else hi = m;
     }
     return 0.5 * (lo + hi);
 }
@@ -326,8 +334,14 @@ static double neck_radius(const double d[3]) {
     double r = 1e9;
     if (A > 1e-12) r = (-B + sqrt(B * B - 4 * A * C)) / (2 * A);
     /* Rounded bottom edge: smooth minimum with the bottom plane. */
-    if (d[1] < -1e-12) { double rb = (ybot - o[1]) / d[1]; r = -smax(-r, -rb, 4.0); }
-    if (d[1] > 1e-12) { double rt = (ytop - o[1]) / d[1]; if (rt < r) r = rt; }
+    if (d[1] < -1e-12) {
+        double rb = (ybot - o[1]) / d[1];
+        r = -smax(-r, -rb, 4.0);
+    }
+    if (d[1] > 1e-12) {
+        double rt = (ytop - o[1]) / d[1];
+        if (rt < r) r = rt;
+    }
     return r;
 }
 
@@ -359,6 +373,4 @@ double fg_head_shape_eyelid(const double p[3]) {
     return 1 - smoothstep(3.0, 7.0, sd);
 }
 
-double fg_head_shape_nostril(const double p[3]) {
-    return gauss2(fabs(p[0]), p[1], 6.2, -17.2, 3.6, 2.2) * (p[2] > 40);
-}
+double fg_head_shape_nostril(const double p[3]) { return gauss2(fabs(p[0]), p[1], 6.2, -17.2, 3.6, 2.2) * (p[2] > 40); }

@@ -17,11 +17,11 @@
 #define FG_HEAD_CENTER_Z (-30.0)
 
 /* Eyes (left eye; the right one is its mirror image, x -> -x). */
-#define FG_HEAD_EYE_X 31.75    /* centre of the eye opening              */
+#define FG_HEAD_EYE_X 31.75 /* centre of the eye opening              */
 #define FG_HEAD_EYE_Y 26.3
 #define FG_HEAD_EYE_HALF_W 12.95 /* corners at x = 18.8 and 44.7          */
 #define FG_HEAD_EYEBALL_R 12.5
-#define FG_HEAD_EYEBALL_Z 26.0   /* eyeball centre depth (front at 38.5)   */
+#define FG_HEAD_EYEBALL_Z 26.0 /* eyeball centre depth (front at 38.5)   */
 /* The lid skin over the opening lies at least this far (mm, along z) in
  * front of the eyeball, so the lids can close over it. */
 #define FG_HEAD_LID_CLEARANCE 1.2
@@ -56,9 +56,9 @@ double fg_head_shape_radius(const double d[3], double mouth_lon);
 /* Vermilion weight 0..1 of a skin point; *side = 1 above the lips'
  * contact line, 2 below (0 away from the mouth). */
 double fg_head_shape_lip(const double p[3], double mouth_lon, int *side);
-double fg_head_shape_brow(const double p[3]);                       /* 0..1 eyebrow hair     */
-double fg_head_shape_eyelid(const double p[3]);                     /* 0..1 eyelid skin      */
-double fg_head_shape_nostril(const double p[3]);                    /* 0..1 nostril darkness */
+double fg_head_shape_brow(const double p[3]);    /* 0..1 eyebrow hair     */
+double fg_head_shape_eyelid(const double p[3]);  /* 0..1 eyelid skin      */
+double fg_head_shape_nostril(const double p[3]); /* 0..1 nostril darkness */
 /* Signed distance-like measure to the eye opening (mm, < 0 inside) of the
  * nearer eye. */
 double fg_head_shape_eye_sd(const double p[3]);

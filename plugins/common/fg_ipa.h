@@ -37,10 +37,10 @@ typedef enum fg_viseme {
 } fg_viseme;
 
 typedef struct fg_ipa_info {
-    int cls;        /* fg_phoneme_class                                 */
-    int viseme[2];  /* [0] for vowel/consonant, both for a diphthong,
+    int cls;       /* fg_phoneme_class                                 */
+    int viseme[2]; /* [0] for vowel/consonant, both for a diphthong,
                        FG_VIS_SIL for pauses, -1 where unused (/h/)     */
-    int known;      /* 0: no letter was recognised (mapped to DD)       */
+    int known;     /* 0: no letter was recognised (mapped to DD)       */
 } fg_ipa_info;
 
 /* Classify one phoneme symbol (UTF-8).  Never fails; see `known`. */

@@ -29,14 +29,14 @@ static const fg_articulation artic[FG_VIS_COUNT] = {
     [FG_VIS_U] = {4.0f, 0, 8.0f, 6.0f, 0.3f, 0, 0},
 };
 
-const fg_articulation *fg_viseme_articulation(int v) {
-    return v >= 0 && v < FG_VIS_COUNT ? &artic[v] : NULL;
-}
+const fg_articulation *fg_viseme_articulation(int v) { return v >= 0 && v < FG_VIS_COUNT ? &artic[v] : NULL; }
 
 static double clampd(double x, double lo, double hi) { return x < lo ? lo : x > hi ? hi : x; }
 
 /* Mouth geometry measured from the layout. */
-typedef struct mouth { double y_mid, z_front, half_width, hinge_y, hinge_z, corner[2][2]; } mouth;
+typedef struct mouth {
+    double y_mid, z_front, half_width, hinge_y, hinge_z, corner[2][2];
+} mouth;
 
 static int measure_mouth(const float *pos, const uint8_t *groups, size_t count, mouth *mo) {
     double ysum = 0, zmax = -1e30, wmin = 1e30, wlip = 0;
@@ -58,7 +58,10 @@ static int measure_mouth(const float *pos, const uint8_t *groups, size_t count, 
     mo->y_mid = ysum / (double)nlip;
     mo->z_front = zmax;
     mo->half_width = wmin < 1e29 ? wmin : wlip + 4.0;
-    if (wmin >= 1e29) { mo->corner[0][0] = mo->half_width; mo->corner[0][1] = mo->y_mid; }
+    if (wmin >= 1e29) {
+        mo->corner[0][0] = mo->half_width;
+        mo->corner[0][1] = mo->y_mid;
+    }
     mo->corner[1][0] = -mo->corner[0][0];
     mo->corner[1][1] = mo->corner[0][1];
     /* The jaw hinge (condyle) sits about 30 mm above the lips and 80 mm
@@ -68,8 +71,8 @@ static int measure_mouth(const float *pos, const uint8_t *groups, size_t count, 
     return 0;
 }
 
-int fg_viseme_displace(const fg_articulation *a, const float *pos, const uint8_t *groups,
-                       const uint8_t *lost, size_t count, float *disp) {
+int fg_viseme_displace(const fg_articulation *a, const float *pos, const uint8_t *groups, const uint8_t *lost,
+                       size_t count, float *disp) {
     mouth mo;
     memset(&mo, 0, sizeof mo);
     if (measure_mouth(pos, groups, count, &mo) != 0) return -1;
@@ -153,8 +156,7 @@ static void put_knot(fg_viseme_knot *out, size_t *n, double t, int vis, const fg
 
 static int vis_ok(int v) { return v >= 0 && v < FG_VIS_COUNT; }
 
-size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme_model *m,
-                       fg_viseme_knot *out) {
+size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme_model *m, fg_viseme_knot *out) {
     size_t nk = 0;
     for (size_t i = 0; i < n; i++) {
         double a = ph[i].start, b = ph[i].end, len = b - a;
@@ -164,8 +166,7 @@ size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme
         int v0 = vis_ok(info.viseme[0]) ? info.viseme[0] : FG_VIS_DD;
         int v1 = vis_ok(info.viseme[1]) ? info.viseme[1] : v0;
         switch (ph[i].cls) {
-        case FG_PH_H:
-            break; /* follows its neighbours */
+        case FG_PH_H: break; /* follows its neighbours */
         case FG_PH_DIPHTHONG:
             put_knot(out, &nk, q1, v0, m);
             put_knot(out, &nk, q3, v1, m);
@@ -181,9 +182,7 @@ size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme
             if (last) put_knot(out, &nk, T, FG_VIS_SIL, m);
             break;
         }
-        default: /* vowel, consonant: the median */
-            put_knot(out, &nk, q2, v0, m);
-            break;
+        default: /* vowel, consonant: the median */ put_knot(out, &nk, q2, v0, m); break;
         }
     }
     /* Stable insertion sort: phonemes are sorted, so this only reorders
@@ -191,7 +190,10 @@ size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme
     for (size_t i = 1; i < nk; i++) {
         fg_viseme_knot k = out[i];
         size_t j = i;
-        while (j > 0 && out[j - 1].t > k.t) { out[j] = out[j - 1]; j--; }
+        while (j > 0 && out[j - 1].t > k.t) {
+            out[j] = out[j - 1];
+            j--;
+        }
         out[j] = k;
     }
     return fg_viseme_knots_merge(out, nk, FG_VISEME_KNOT_EPS);
@@ -217,8 +219,8 @@ size_t fg_viseme_knots_merge(fg_viseme_knot *k, size_t n, double eps) {
     return w;
 }
 
-int fg_viseme_spline_eval(const fg_viseme_knot *k, size_t n, const fg_viseme_model *m,
-                          double fps, size_t frames, float *out) {
+int fg_viseme_spline_eval(const fg_viseme_knot *k, size_t n, const fg_viseme_model *m, double fps, size_t frames,
+                          float *out) {
     enum { P = FG_VISEME_PARAMS };
     if (!(fps > 0) || (n == 0 && !m)) return -1;
     if (n <= 1) {
@@ -230,7 +232,12 @@ int fg_viseme_spline_eval(const fg_viseme_knot *k, size_t n, const fg_viseme_mod
     /* Natural spline: second derivatives M with M0 = Mn-1 = 0, from the
      * tridiagonal system (Thomas algorithm), all P components at once. */
     double *M = calloc(n * P, sizeof *M), *cp = calloc(n, sizeof *cp), *dp = calloc(n * P, sizeof *dp);
-    if (!M || !cp || !dp) { free(M); free(cp); free(dp); return -1; }
+    if (!M || !cp || !dp) {
+        free(M);
+        free(cp);
+        free(dp);
+        return -1;
+    }
     for (size_t i = 1; i + 1 < n; i++) {
         double h0 = k[i].t - k[i - 1].t, h1 = k[i + 1].t - k[i].t;
         double diag = 2.0 * (h0 + h1), sub = h0, sup = h1;

@@ -45,8 +45,8 @@ const fg_articulation *fg_viseme_articulation(int v);
  * layout given by positions (count × 3), groups (fg_marker_group) and lost
  * flags (lost markers get zero).  Returns 0, or -1 if the layout has no lip
  * markers to place the mouth from. */
-int fg_viseme_displace(const fg_articulation *a, const float *pos, const uint8_t *groups,
-                       const uint8_t *lost, size_t count, float *disp);
+int fg_viseme_displace(const fg_articulation *a, const float *pos, const uint8_t *groups, const uint8_t *lost,
+                       size_t count, float *disp);
 
 typedef struct fg_viseme_model {
     size_t marker_count;
@@ -56,14 +56,14 @@ typedef struct fg_viseme_model {
     double alpha[FG_VIS_COUNT][FG_VISEME_PARAMS]; /* per-viseme α          */
     double variance[FG_VISEME_PARAMS];            /* per component         */
     double total_variance;
-    double covered;                               /* fraction in [0, 1]    */
-    size_t samples;                               /* database rows         */
+    double covered; /* fraction in [0, 1]    */
+    size_t samples; /* database rows         */
 } fg_viseme_model;
 
 /* Build the synthetic database on a layout and reduce it by PCA.
  * Deterministic.  Returns 0, or -1 with a message in err. */
-int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t *lost,
-                          size_t count, fg_viseme_model *m, char *err, size_t errlen);
+int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
+                          fg_viseme_model *m, char *err, size_t errlen);
 /* The same on the 103-site capture layout (fg_capture_layout.h). */
 int fg_viseme_model_default(fg_viseme_model *m, char *err, size_t errlen);
 void fg_viseme_model_free(fg_viseme_model *m);
@@ -72,8 +72,8 @@ void fg_viseme_model_free(fg_viseme_model *m);
 void fg_viseme_project(const fg_viseme_model *m, const float *disp, double alpha[FG_VISEME_PARAMS]);
 
 typedef struct fg_viseme_knot {
-    double t;                        /* seconds                          */
-    int viseme;                      /* fg_viseme, -1 after merging two different ones */
+    double t;   /* seconds                          */
+    int viseme; /* fg_viseme, -1 after merging two different ones */
     double alpha[FG_VISEME_PARAMS];
 } fg_viseme_knot;
 
@@ -87,8 +87,7 @@ typedef struct fg_viseme_knot {
  * is both: 0, Q1, Q2, Q3, T).  Then sorts (stable) and merges knots within
  * FG_VISEME_KNOT_EPS (mean time, mean α).  out has room for
  * FG_VISEME_KNOTS_MAX(n); returns the count (0 if no phoneme makes one). */
-size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme_model *m,
-                       fg_viseme_knot *out);
+size_t fg_viseme_knots(const fg_phoneme *ph, size_t n, double T, const fg_viseme_model *m, fg_viseme_knot *out);
 
 /* Merge step alone (k sorted by t); returns the new count. */
 size_t fg_viseme_knots_merge(fg_viseme_knot *k, size_t n, double eps);
@@ -97,7 +96,7 @@ size_t fg_viseme_knots_merge(fg_viseme_knot *k, size_t n, double eps);
  * natural cubic spline through the knots, held outside them; with one knot
  * constant, with none the pause α of `m` (m may be NULL only if n > 0).
  * Returns 0, or -1 on allocation failure / bad arguments. */
-int fg_viseme_spline_eval(const fg_viseme_knot *k, size_t n, const fg_viseme_model *m,
-                          double fps, size_t frames, float *out);
+int fg_viseme_spline_eval(const fg_viseme_knot *k, size_t n, const fg_viseme_model *m, double fps, size_t frames,
+                          float *out);
 
 #endif

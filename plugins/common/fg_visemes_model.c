@@ -55,8 +55,9 @@ static int pca_top(double *data, size_t rows, size_t cols, double *mean, double 
     double trace = 0;
     for (size_t c = 0; c < cols; c++) trace += cov[c * cols + c];
     lapack_int n = (lapack_int)cols;
-    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', n, cov, n, 0, 0, n - K + 1, n, 0, &found, w, z, K,
-                       support) != 0 || found != K)
+    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', n, cov, n, 0, 0, n - K + 1, n, 0, &found, w, z, K, support) !=
+            0 ||
+        found != K)
         goto done;
     for (int q = 0; q < K; q++) { /* eigenvalues ascend: the largest is the last */
         int col = K - 1 - q;
@@ -77,8 +78,8 @@ done:
     return rc;
 }
 
-int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t *lost,
-                          size_t count, fg_viseme_model *m, char *err, size_t errlen) {
+int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
+                          fg_viseme_model *m, char *err, size_t errlen) {
     memset(m, 0, sizeof *m);
     size_t dim = 3 * count, rows = (size_t)FG_VIS_COUNT * FG_VISEME_DB_SAMPLES;
     double *data = malloc(rows * dim * sizeof *data);
@@ -124,7 +125,10 @@ int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t
     active = malloc(dim * sizeof *active);
     cmean = malloc(dim * sizeof *cmean);
     cbasis = malloc(FG_VISEME_PARAMS * dim * sizeof *cbasis);
-    if (!active || !cmean || !cbasis) { snprintf(err, errlen, "viseme model: out of memory"); goto done; }
+    if (!active || !cmean || !cbasis) {
+        snprintf(err, errlen, "viseme model: out of memory");
+        goto done;
+    }
     size_t na = 0;
     for (size_t j = 0; j < dim; j++) {
         int moves = 0;
@@ -149,7 +153,10 @@ int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t
     }
     m->mean = malloc(dim * sizeof *m->mean);
     m->basis = malloc(FG_VISEME_PARAMS * dim * sizeof *m->basis);
-    if (!m->mean || !m->basis) { snprintf(err, errlen, "viseme model: out of memory"); goto done; }
+    if (!m->mean || !m->basis) {
+        snprintf(err, errlen, "viseme model: out of memory");
+        goto done;
+    }
     for (size_t j = 0; j < dim; j++) m->mean[j] = (float)mean[j];
     for (size_t j = 0; j < FG_VISEME_PARAMS * dim; j++) m->basis[j] = (float)basis[j];
     m->marker_count = count;
@@ -186,4 +193,3 @@ int fg_viseme_model_default(fg_viseme_model *m, char *err, size_t errlen) {
     }
     return fg_viseme_model_build(pos, groups, lost, FG_CAPTURE_MARKER_COUNT, m, err, errlen);
 }
-

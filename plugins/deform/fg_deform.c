@@ -189,7 +189,10 @@ static heap_item heap_pop(heap *h) {
         if (c0 >= n) break;
         size_t c1 = c0 + 4 < n ? c0 + 4 : n;
         for (size_t c = c0; c < c1; c++)
-            if (h->a[c].d < sd) { s = c; sd = h->a[c].d; }
+            if (h->a[c].d < sd) {
+                s = c;
+                sd = h->a[c].d;
+            }
         if (s == i) break;
         h->a[i] = h->a[s];
         i = s;
@@ -242,8 +245,9 @@ static int reach_marker(const fg_mesh *m, const graph *g, size_t k, double radiu
         uint32_t v = s == s1 ? mv : g->adj[s];
         if (side && ls[v] && ls[v] != side) continue;
         const float *q = m->positions + 3 * (size_t)v;
-        double d = sqrt(((double)q[0] - mp[0]) * ((double)q[0] - mp[0]) + ((double)q[1] - mp[1]) * ((double)q[1] - mp[1]) +
-                        ((double)q[2] - mp[2]) * ((double)q[2] - mp[2]));
+        double d =
+            sqrt(((double)q[0] - mp[0]) * ((double)q[0] - mp[0]) + ((double)q[1] - mp[1]) * ((double)q[1] - mp[1]) +
+                 ((double)q[2] - mp[2]) * ((double)q[2] - mp[2]));
         if (d > radius || d >= dist[v]) continue;
         if (dist[v] == INFINITY) touched[(*nt)++] = v;
         dist[v] = d;
@@ -266,8 +270,8 @@ static int reach_marker(const fg_mesh *m, const graph *g, size_t k, double radiu
     return FG_OK;
 }
 
-int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
-                    char *err, size_t err_size) {
+int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out, char *err,
+                    size_t err_size) {
     return fg_deform_build_timed(m, c, p, radius, fade, out, err, err_size, NULL);
 }
 
@@ -292,7 +296,8 @@ int fg_deform_build_timed(const fg_mesh *m, double c, double p, double radius, d
         return fail(err, err_size, FG_EINVAL, "the mesh has no marker binding");
     for (size_t k = 0; k < K; k++)
         if (m->marker_vertex[k] >= V)
-            return fail(err, err_size, FG_EINVAL, "marker %zu is bound to vertex %u, out of range", k, m->marker_vertex[k]);
+            return fail(err, err_size, FG_EINVAL, "marker %zu is bound to vertex %u, out of range", k,
+                        m->marker_vertex[k]);
     for (size_t t = 0; t < 3 * m->triangle_count; t++)
         if (m->indices[t] >= V) return fail(err, err_size, FG_EINVAL, "triangle index %u out of range", m->indices[t]);
     for (size_t i = 0; i < 2 * m->cut_edge_count; i++)

@@ -56,20 +56,20 @@
 
 typedef struct fg_deform_weights {
     size_t vertex_count, marker_count;
-    uint32_t *row;     /* V + 1 offsets into col/w/rel/dist                  */
-    uint32_t *col;     /* marker index of each entry                         */
-    float *w;          /* φ_i · W_k,i / Σ_k W_k,i                            */
-    float *rel;        /* W_k,i / max_k W_k,i = exp(−(r − r_min,i)/p), <= 1 */
-    float *dist;       /* r_k,i in model units                               */
-    float *phi;        /* V: the fade φ_i                                     */
-    float lin[9];      /* s·R, row-major: capture displacement → model       */
+    uint32_t *row;             /* V + 1 offsets into col/w/rel/dist                  */
+    uint32_t *col;             /* marker index of each entry                         */
+    float *w;                  /* φ_i · W_k,i / Σ_k W_k,i                            */
+    float *rel;                /* W_k,i / max_k W_k,i = exp(−(r − r_min,i)/p), <= 1 */
+    float *dist;               /* r_k,i in model units                               */
+    float *phi;                /* V: the fade φ_i                                     */
+    float lin[9];              /* s·R, row-major: capture displacement → model       */
     double c, p, radius, fade; /* in model units                             */
 } fg_deform_weights;
 
 /* Build the weights for `m`; c, p, radius, fade (0 <= fade <= radius) in
  * model units.  Returns FG_OK, FG_EINVAL (message in err) or FG_ENOMEM. */
-int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out,
-                    char *err, size_t err_size);
+int fg_deform_build(const fg_mesh *m, double c, double p, double radius, double fade, fg_deform_weights *out, char *err,
+                    size_t err_size);
 
 /* Where one build spends its time, for the benchmark: CPU seconds of this
  * thread and page faults (of the process) per phase.  On a virtual machine
@@ -98,8 +98,8 @@ void fg_deform_free(fg_deform_weights *w);
  * shapes (n × 3V, model units).  If region_w is non-NULL (V × channels)
  * and region[j] >= 0, shape j is multiplied per vertex by
  * region_w[v*channels + region[j]]. */
-void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n,
-                      const float *region_w, size_t channels, const int32_t *region, float *vertex_shapes);
+void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n, const float *region_w,
+                      size_t channels, const int32_t *region, float *vertex_shapes);
 
 /* As fg_deform_shapes, but a shape of region r (region[j] = r >= 0) is
  * deformed from the markers region r keeps only (marker_keep, K ×
@@ -110,8 +110,7 @@ void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, si
  * displacement is computed from its own expression only).  A vertex no
  * kept marker reaches gets 0 for that region.  Shapes with region[j] < 0
  * are deformed as by fg_deform_shapes.  Returns FG_OK or FG_ENOMEM. */
-int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n,
-                            const float *region_w, size_t channels, const int32_t *region,
-                            const float *marker_keep, float *vertex_shapes);
+int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n, const float *region_w,
+                            size_t channels, const int32_t *region, const float *marker_keep, float *vertex_shapes);
 
 #endif

@@ -51,8 +51,8 @@ int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_d
     if (!f) return -1;
     header h;
     fg_deform_weights x = {0};
-    int ok = read_all(f, &h, sizeof h) == 0 && memcmp(h.magic, magic, sizeof magic) == 0 && h.key == key &&
-             h.V == V && h.K == K && h.nnz <= (uint64_t)V * K;
+    int ok = read_all(f, &h, sizeof h) == 0 && memcmp(h.magic, magic, sizeof magic) == 0 && h.key == key && h.V == V &&
+             h.K == K && h.nnz <= (uint64_t)V * K;
     if (ok) {
         size_t nnz = (size_t)h.nnz;
         x.vertex_count = V, x.marker_count = K;
@@ -62,11 +62,10 @@ int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_d
         x.rel = malloc((nnz ? nnz : 1) * sizeof *x.rel);
         x.dist = malloc((nnz ? nnz : 1) * sizeof *x.dist);
         x.phi = malloc((V ? V : 1) * sizeof *x.phi);
-        ok = x.row && x.col && x.w && x.rel && x.dist && x.phi &&
-             !read_all(f, x.row, (V + 1) * sizeof *x.row) && !read_all(f, x.col, nnz * sizeof *x.col) &&
-             !read_all(f, x.w, nnz * sizeof *x.w) && !read_all(f, x.rel, nnz * sizeof *x.rel) &&
-             !read_all(f, x.dist, nnz * sizeof *x.dist) && !read_all(f, x.phi, V * sizeof *x.phi) &&
-             fgetc(f) == EOF && x.row[0] == 0 && x.row[V] == nnz;
+        ok = x.row && x.col && x.w && x.rel && x.dist && x.phi && !read_all(f, x.row, (V + 1) * sizeof *x.row) &&
+             !read_all(f, x.col, nnz * sizeof *x.col) && !read_all(f, x.w, nnz * sizeof *x.w) &&
+             !read_all(f, x.rel, nnz * sizeof *x.rel) && !read_all(f, x.dist, nnz * sizeof *x.dist) &&
+             !read_all(f, x.phi, V * sizeof *x.phi) && fgetc(f) == EOF && x.row[0] == 0 && x.row[V] == nnz;
         for (size_t v = 0; ok && v < V; v++) ok = x.row[v] <= x.row[v + 1];
         for (size_t i = 0; ok && i < nnz; i++) ok = x.col[i] < K;
     }
@@ -86,7 +85,10 @@ int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_d
 static void prune(const char *sub) {
     DIR *d = opendir(sub);
     if (!d) return;
-    struct { char name[64]; double t; } keep[FG_DEFORM_CACHE_KEEP + 1];
+    struct {
+        char name[64];
+        double t;
+    } keep[FG_DEFORM_CACHE_KEEP + 1];
     size_t n = 0;
     struct dirent *e;
     while ((e = readdir(d))) {
@@ -100,7 +102,10 @@ static void prune(const char *sub) {
         double t = (double)st.st_mtim.tv_sec + st.st_mtim.tv_nsec / 1e9;
         size_t at = n;
         while (at > 0 && keep[at - 1].t < t) at--;
-        if (at >= FG_DEFORM_CACHE_KEEP) { unlink(p); continue; }
+        if (at >= FG_DEFORM_CACHE_KEEP) {
+            unlink(p);
+            continue;
+        }
         if (n == FG_DEFORM_CACHE_KEEP) { /* the oldest kept goes */
             char q[4600];
             snprintf(q, sizeof q, "%s/%s", sub, keep[n - 1].name);
@@ -126,8 +131,14 @@ void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weight
     FILE *f = fopen(tmp, "wb");
     if (!f) return;
     size_t V = w->vertex_count, nnz = w->row[V];
-    header h = {.key = key, .V = V, .K = w->marker_count, .nnz = nnz, .c = w->c, .p = w->p,
-                .radius = w->radius, .fade = w->fade};
+    header h = {.key = key,
+                .V = V,
+                .K = w->marker_count,
+                .nnz = nnz,
+                .c = w->c,
+                .p = w->p,
+                .radius = w->radius,
+                .fade = w->fade};
     memcpy(h.magic, magic, sizeof magic);
     memcpy(h.lin, w->lin, sizeof h.lin);
     int ok = fwrite(&h, sizeof h, 1, f) == 1 && fwrite(w->row, sizeof *w->row, V + 1, f) == V + 1 &&

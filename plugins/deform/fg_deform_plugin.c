@@ -17,8 +17,10 @@
 /* Motion layers a deformer can take (layer_1 ... layer_N). */
 #define FG_DEFORM_MAX_LAYERS 16
 
-#define PD(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
-#define PORT(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
+#define PD(...) \
+    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
+#define PORT(...) \
+    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
 
 typedef struct buf_alloc {
     const fg_host *h;
@@ -84,8 +86,9 @@ static int mixer_ports(const fg_params *params, fg_port_list *out, const fg_host
     for (size_t r = 0; r < R; r++) {
         char *id = h->strdup(h, t.region_names[r]);
         if (!id) return FG_ENOMEM;
-        out->inputs[r + 1] = (fg_port_desc)PORT(.id = id, .type = FG_TYPE_MOTION, .optional = 1,
-                                                .doc = "Marker-space expression for this region; unconnected = neutral.");
+        out->inputs[r + 1] =
+            (fg_port_desc)PORT(.id = id, .type = FG_TYPE_MOTION, .optional = 1,
+                               .doc = "Marker-space expression for this region; unconnected = neutral.");
     }
     out->input_count = R + 1;
     memcpy(out->outputs, mixer_outputs, sizeof mixer_outputs);
@@ -114,8 +117,8 @@ static const char *const *region_names(const fg_layout_tree *t, fg_buffer *b, co
     return names;
 }
 
-static int mixer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs,
-                         fg_buffer **outputs, const fg_host *h) {
+static int mixer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
+                     const fg_host *h) {
     (void)params;
     const fg_layout_tree *t = instance;
     const fg_mesh *mesh = (const fg_mesh *)inputs[0];
@@ -169,8 +172,8 @@ static int mixer_run(void *instance, const fg_params *params, const fg_buffer *c
 
 /* Every allocation failure above returns FG_ENOMEM without a message: say it
  * once here. */
-static int mixer_process(void *instance, const fg_params *params, const fg_buffer *const *inputs,
-                         fg_buffer **outputs, const fg_host *h) {
+static int mixer_process(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
+                         const fg_host *h) {
     int rc = mixer_run(instance, params, inputs, outputs, h);
     if (rc == FG_ENOMEM) h->error(h, NULL, "out of memory");
     return rc;
@@ -199,10 +202,12 @@ static const fg_node_desc mixer_node = {
 /* fg.face.deformer/1                                                      */
 
 static const fg_param_desc deformer_params[] = {
-    PD(.id = "radius", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_RADIUS_JSON, .min = 0.1, .max = 10000, .unit = "mm",
+    PD(.id = "radius", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_RADIUS_JSON, .min = 0.1, .max = 10000,
+       .unit = "mm",
        .doc = "A marker moves the vertices within this surface distance (capture millimetres, scaled to the "
               "mesh by its mesh_scale)."),
-    PD(.id = "p", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_P_JSON, .min = 0.01, .max = 10000, .unit = "mm",
+    PD(.id = "p", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_P_JSON, .min = 0.01, .max = 10000,
+       .unit = "mm",
        .doc = "Fall-off of eq. (2), W = C exp(-r/p) (capture millimetres, scaled by mesh_scale; the paper's "
               "p = 64 is in its own model units)."),
     PD(.id = "fade", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_FADE_JSON, .min = 0, .max = 10000,
@@ -214,7 +219,8 @@ static const fg_param_desc deformer_params[] = {
        .doc = "C of eq. (2).  It cancels in eq. (3); kept for the paper's formula."),
     PD(.id = "lipsync", .type = FG_PARAM_BOOL, .default_json = "true", .min = 1, .max = 0,
        .doc = "Lip-sync protection (needs `phonemes`): around p b m, f v and vowels (first to third quartile, "
-              "held across gaps up to 0.25 s, 80 ms ramps) the expression's lip opening - its jaw, upper-lip and lower-lip motion - is taken out, "
+              "held across gaps up to 0.25 s, 80 ms ramps) the expression's lip opening - its jaw, upper-lip and "
+              "lower-lip motion - is taken out, "
               "and a p b m closes the lips, so the visemes show under any expression and intensity; false = the "
               "paper's plain sum."),
     PD(.id = "lip_contact", .type = FG_PARAM_BOOL, .default_json = "true", .min = 1, .max = 0,
@@ -360,9 +366,9 @@ static int deformer_ports(const fg_params *params, fg_port_list *out, const fg_h
         snprintf(id, sizeof id, "layer_%zu", l + 1);
         char *sid = h->strdup(h, id);
         if (!sid) return FG_ENOMEM;
-        out->inputs[FG_DEFORM_STATIC_INPUTS + l] = (fg_port_desc)PORT(
-            .id = sid, .type = FG_TYPE_MOTION, .optional = 1,
-            .doc = "A motion layer added onto the face: marker space (deformed) or vertex space (added as is).");
+        out->inputs[FG_DEFORM_STATIC_INPUTS + l] = (fg_port_desc)
+            PORT(.id = sid, .type = FG_TYPE_MOTION, .optional = 1,
+                 .doc = "A motion layer added onto the face: marker space (deformed) or vertex space (added as is).");
     }
     out->input_count = n;
     memcpy(out->outputs, deformer_outputs, sizeof deformer_outputs);
@@ -453,7 +459,8 @@ static int append_layers(const deformer_state *s, const fg_mesh *mesh, const fg_
             memcpy(weights + f * J + j, q->weights + (f < q->frames ? f : q->frames - 1) * n, n * sizeof(float));
         for (size_t k = 0; k < n; k++) {
             char buf[160];
-            if (q->shape_names && q->shape_names[k]) snprintf(buf, sizeof buf, "layer_%zu.%s", l + 1, q->shape_names[k]);
+            if (q->shape_names && q->shape_names[k])
+                snprintf(buf, sizeof buf, "layer_%zu.%s", l + 1, q->shape_names[k]);
             else snprintf(buf, sizeof buf, "layer_%zu.%zu", l + 1, k);
             if (!(names[j + k] = h->buffer_strdup(h, &out->header, buf))) return FG_ENOMEM;
             reg[j + k] = -1;
@@ -573,9 +580,8 @@ static int protection_shapes(const fg_mesh *mesh, const deformer_state *s, const
 /* Every input shape deformed, then the lip corrections: shapes in the
  * order expression, speech, protection (FG_LIPSYNC_BASES per expression
  * region), contact (upper lip, jaw; only if some frame uses them). */
-static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, const fg_motion *ex,
-                      const fg_motion *sp, const fg_field *wf, int regions, const lips *lp, size_t F,
-                      const fg_host *h) {
+static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, const fg_motion *ex, const fg_motion *sp,
+                      const fg_field *wf, int regions, const lips *lp, size_t F, const fg_host *h) {
     enum { B = FG_LIPSYNC_BASES };
     size_t V = mesh->vertex_count, D = 3 * V, K = mesh->marker_count;
     size_t Je = ex ? ex->shape_count : 0, Js = sp ? sp->shape_count : 0;
@@ -593,7 +599,8 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
     if (keep) fg_mix_keep_from_weights(mesh, wf->data, wf->channels, keep);
     if (Je && (rc = deform_expression(s, ex->shapes, Je, ex->shape_region, wf, keep, out->shapes))) goto done;
     if (Js) fg_deform_shapes(&s->w, sp->shapes, Js, NULL, 0, NULL, out->shapes + Je * D);
-    if (Jp && (rc = protection_shapes(mesh, s, ex, wf, keep, lp, reg, nreg, preg, coef, out->shapes + (Je + Js) * D, h)))
+    if (Jp &&
+        (rc = protection_shapes(mesh, s, ex, wf, keep, lp, reg, nreg, preg, coef, out->shapes + (Je + Js) * D, h)))
         goto done;
     rc = FG_ENOMEM;
     /* Weights over time (expression and speech have one length: checked above). */
@@ -604,7 +611,8 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
         for (size_t p = 0; p < Jp; p++) {
             double acc = 0; /* the region's fitted opening at this frame */
             for (size_t j = 0; j < Je; j++)
-                if (preg[p] == (ex->shape_region ? ex->shape_region[j] : -1)) acc += (double)coef[j * B + p % B] * row[j];
+                if (preg[p] == (ex->shape_region ? ex->shape_region[j] : -1))
+                    acc += (double)coef[j * B + p % B] * row[j];
             row[Je + Js + p] = (float)(lp->guard[f] * acc);
         }
     }
@@ -619,8 +627,10 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
                                      lp->closure, lp->contact, cw, &st);
         double mm = st.deepest / (mesh->mesh_scale > 0 ? mesh->mesh_scale : mesh->capture_scale);
         if (st.crossed)
-            h->log(h, FG_LOG_INFO, "lip contact: the lower lip passed the upper one at %zu of %zu frames (up to %.2f mm), "
-                                   "pushed back to touching", st.crossed, F, mm);
+            h->log(h, FG_LOG_INFO,
+                   "lip contact: the lower lip passed the upper one at %zu of %zu frames (up to %.2f mm), "
+                   "pushed back to touching",
+                   st.crossed, F, mm);
         if (st.closed) h->log(h, FG_LOG_DEBUG, "lipsync: lips closed at %zu p/b/m frames", st.closed);
     }
     size_t J = J0 + (changed ? 2 : 0); /* the contact shapes only if some frame uses them */
@@ -643,8 +653,8 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
             names[j] = shape_name(sp, j - Je, "speech", "", out, h);
         } else if (j < J0) {
             int32_t r = preg[j - Je - Js];
-            const char *rn = r >= 0 && wf && wf->names && (size_t)r < wf->channels && wf->names[r] ? wf->names[r]
-                                                                                                    : "expression";
+            const char *rn =
+                r >= 0 && wf && wf->names && (size_t)r < wf->channels && wf->names[r] ? wf->names[r] : "expression";
             snprintf(buf, sizeof buf, "%s.lipsync.%s", rn, basis_names[(j - Je - Js) % B]);
             names[j] = h->buffer_strdup(h, &out->header, buf);
             oreg[j] = r;
@@ -666,8 +676,8 @@ done:
     return rc;
 }
 
-static int deformer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs,
-                            fg_buffer **outputs, const fg_host *h) {
+static int deformer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
+                        const fg_host *h) {
     deformer_state *s = instance;
     const fg_mesh *mesh = (const fg_mesh *)inputs[0];
     const fg_motion *ex = (const fg_motion *)inputs[1], *sp = (const fg_motion *)inputs[2];
@@ -681,8 +691,10 @@ static int deformer_run(void *instance, const fg_params *params, const fg_buffer
         return FG_EINVAL;
     }
     if (ex && sp && ex->frames != sp->frames) {
-        h->error(h, NULL, "`expression` has %zu frames but `speech` %zu (at %g fps): give both "
-                 "the same clip", ex->frames, sp->frames, sp->fps);
+        h->error(h, NULL,
+                 "`expression` has %zu frames but `speech` %zu (at %g fps): give both "
+                 "the same clip",
+                 ex->frames, sp->frames, sp->fps);
         return FG_EINVAL;
     }
     int regions = 0;
@@ -691,8 +703,9 @@ static int deformer_run(void *instance, const fg_params *params, const fg_buffer
             if (ex->shape_region[j] < 0) continue;
             regions = 1;
             if (!wf) {
-                h->error(h, NULL, "input `expression` has region shapes (from a mixer) but `weights` is not connected: "
-                                  "connect the mixer's `weights`");
+                h->error(h, NULL,
+                         "input `expression` has region shapes (from a mixer) but `weights` is not connected: "
+                         "connect the mixer's `weights`");
                 return FG_EINVAL;
             }
             if ((size_t)ex->shape_region[j] >= wf->channels) {
@@ -702,8 +715,8 @@ static int deformer_run(void *instance, const fg_params *params, const fg_buffer
             }
         }
     if (regions && (wf->domain != FG_FIELD_VERTICES || wf->count != V || !wf->data)) {
-        h->error(h, NULL, "input `weights` must be a per-vertex field of the same mesh (%zu vertices), got %zu %s",
-                 V, wf->count, wf->domain == FG_FIELD_VERTICES ? "vertices" : "markers");
+        h->error(h, NULL, "input `weights` must be a per-vertex field of the same mesh (%zu vertices), got %zu %s", V,
+                 wf->count, wf->domain == FG_FIELD_VERTICES ? "vertices" : "markers");
         return FG_EINVAL;
     }
 
@@ -783,12 +796,14 @@ static const fg_node_desc deformer_node = {
            "a plugin's) add onto the face: marker-space ones deformed the same way, vertex-space ones as they are.  "
            "Two lip rules follow (each a param; both off = the paper's plain sum): "
            "`lipsync` - with `phonemes` connected, over the middle half of every p b m, f v and vowel (held "
-           "across gaps up to 0.25 s, 80 ms smoothstep ramps) each expression shape's lip opening, its least-squares fit by the viseme model's jaw, "
+           "across gaps up to 0.25 s, 80 ms smoothstep ramps) each expression shape's lip opening, its least-squares "
+           "fit by the viseme model's jaw, "
            "upper-lip and lower-lip articulations on the lip and chin markers, is taken out, and a p b m's lips "
            "are closed to touching; the rest of the expression (a smile's corners, the face above the mouth) "
            "stays whole.  `lip_contact` - at frames where the lower inner lip passes the upper one (at the midline "
            "and along the mouth; at the midline only while a p b m closes it), both are pushed back to touching, "
-           "each by the share it moved (upper lip, jaw); other frames are unchanged.  The corrections are extra shapes: `<region>.lipsync.jaw|upper_lip|lower_lip`, "
+           "each by the share it moved (upper lip, jaw); other frames are unchanged.  The corrections are extra "
+           "shapes: `<region>.lipsync.jaw|upper_lip|lower_lip`, "
            "`lips.contact_upper`, `lips.contact_jaw`.",
     .param_count = sizeof deformer_params / sizeof deformer_params[0],
     .params = deformer_params,

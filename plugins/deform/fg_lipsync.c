@@ -121,7 +121,8 @@ static void fit_opening(const fg_mesh *m, const float *bases, const float *y, co
         memcpy(M, A, sizeof M);
         for (int q = 0; q < N; q++) M[q][i] = r[q];
         c[i] = (M[0][0] * (M[1][1] * M[2][2] - M[1][2] * M[2][1]) - M[0][1] * (M[1][0] * M[2][2] - M[1][2] * M[2][0]) +
-                M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) / det;
+                M[0][2] * (M[1][0] * M[2][1] - M[1][1] * M[2][0])) /
+               det;
     }
 }
 
@@ -139,8 +140,8 @@ void fg_lipsync_fit(const fg_mesh *m, const float *bases, const float *shapes, s
     }
 }
 
-void fg_lipsync_region_bases(const fg_mesh *m, const float *bases, int32_t region, const float *keep,
-                             size_t channels, float *out) {
+void fg_lipsync_region_bases(const fg_mesh *m, const float *bases, int32_t region, const float *keep, size_t channels,
+                             float *out) {
     size_t K = m->marker_count;
     const float *kw = region_keep(&region, 0, keep, channels);
     for (size_t e = 0; e < FG_LIPSYNC_BASES * 3 * K; e++)
@@ -150,7 +151,12 @@ void fg_lipsync_region_bases(const fg_mesh *m, const float *bases, int32_t regio
 void fg_lipsync_up(const fg_mesh *m, float up[3]) {
     const float *R = m->capture_rotation;
     double x = R[1], y = R[4], z = R[7], n = sqrt(x * x + y * y + z * z);
-    if (!(n > 0)) { x = 0; y = 1; z = 0; n = 1; }
+    if (!(n > 0)) {
+        x = 0;
+        y = 1;
+        z = 0;
+        n = 1;
+    }
     up[0] = (float)(x / n);
     up[1] = (float)(y / n);
     up[2] = (float)(z / n);
@@ -221,7 +227,10 @@ static pair_state worst_pair(size_t np, const double *rest, const double *du, co
     pair_state w = {0, 0};
     for (size_t p = 0; p < np; p++) {
         double target = rest[p] < 0 ? rest[p] : 0.0, c = target - (rest[p] + du[p] - dl[p]);
-        if (c > w.cross) { w.cross = c; w.worst = p; }
+        if (c > w.cross) {
+            w.cross = c;
+            w.worst = p;
+        }
     }
     return w;
 }
@@ -283,7 +292,8 @@ size_t fg_lipsync_contact(const fg_mesh *m, const uint32_t *pairs, size_t np, co
                 change = ws.cross;
             }
             /* each lip moves by the share of the error its own motion made */
-            double tu = change > 0 ? fmax(0, -du[p]) : fmax(0, du[p]), tl = change > 0 ? fmax(0, dl[p]) : fmax(0, -dl[p]);
+            double tu = change > 0 ? fmax(0, -du[p]) : fmax(0, du[p]),
+                   tl = change > 0 ? fmax(0, dl[p]) : fmax(0, -dl[p]);
             double su = tu + tl > 0 ? tu / (tu + tl) : 0.5;
             if (!(a[p] > 1e-6)) su = 0;
             if (!(b[p] > 1e-6)) su = 1;

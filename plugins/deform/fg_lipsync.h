@@ -79,8 +79,8 @@ void fg_lipsync_fit(const fg_mesh *m, const float *bases, const float *shapes, s
  * region then contributes −Σ_i coef[j][i]·B_i, so a region needs these
  * FG_LIPSYNC_BASES shapes, weighted g(t)·Σ_j coef[j][i]·w_j(t), whatever
  * its number of shapes.  out: FG_LIPSYNC_BASES × 3K. */
-void fg_lipsync_region_bases(const fg_mesh *m, const float *bases, int32_t region, const float *keep,
-                             size_t channels, float *out);
+void fg_lipsync_region_bases(const fg_mesh *m, const float *bases, int32_t region, const float *keep, size_t channels,
+                             float *out);
 
 /* The face's vertical axis in model space (capture +y through R), unit. */
 void fg_lipsync_up(const fg_mesh *m, float up[3]);

@@ -61,15 +61,18 @@ int fg_mix_motion(const fg_layout_tree *t, const fg_mesh *m, const float *marker
             return FG_EINVAL;
         }
         if (first >= 0 && fabs(q->fps - fps) > 1e-9 * fps) {
-            snprintf(err, err_size, "input `%s` runs at %g fps but `%s` at %g fps: resample one of them", port,
-                     q->fps, t->region_names[first], fps);
+            snprintf(err, err_size, "input `%s` runs at %g fps but `%s` at %g fps: resample one of them", port, q->fps,
+                     t->region_names[first], fps);
             return FG_EINVAL;
         }
         if (q->shape_count && q->frames && (!q->shapes || !q->weights)) {
             snprintf(err, err_size, "input `%s`: motion without shape or weight data", port);
             return FG_EINVAL;
         }
-        if (first < 0) { first = (int)r; fps = q->fps; }
+        if (first < 0) {
+            first = (int)r;
+            fps = q->fps;
+        }
         J += q->shape_count;
         if (q->frames > F) F = q->frames;
     }
@@ -99,17 +102,21 @@ int fg_mix_motion(const fg_layout_tree *t, const fg_mesh *m, const float *marker
                 for (int c = 0; c < 3; c++) dst[3 * k + c] = keep * src[3 * k + c];
             }
             char buf[160];
-            if (q->shape_names && q->shape_names[j]) snprintf(buf, sizeof buf, "%s.%s", t->region_names[r], q->shape_names[j]);
+            if (q->shape_names && q->shape_names[j])
+                snprintf(buf, sizeof buf, "%s.%s", t->region_names[r], q->shape_names[j]);
             else snprintf(buf, sizeof buf, "%s.%zu", t->region_names[r], j);
             size_t n = strlen(buf) + 1;
             char *s = alloc(ctx, n);
-            if (!s) { snprintf(err, err_size, "out of memory"); return FG_ENOMEM; }
+            if (!s) {
+                snprintf(err, err_size, "out of memory");
+                return FG_ENOMEM;
+            }
             memcpy(s, buf, n);
             names[j0 + j] = s;
             region[j0 + j] = (int32_t)r;
         }
         for (size_t f = 0; f < F; f++) {
-            if (q->frames == 0) continue; /* no frames: weights stay 0 */
+            if (q->frames == 0) continue;                  /* no frames: weights stay 0 */
             size_t sf = f < q->frames ? f : q->frames - 1; /* hold the last frame */
             memcpy(weights + f * J + j0, q->weights + sf * q->shape_count, q->shape_count * sizeof(float));
         }

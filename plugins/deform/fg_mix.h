@@ -23,8 +23,8 @@ typedef void *(*fg_mix_alloc_fn)(void *ctx, size_t bytes); /* zeroed */
 
 /* vertex_w: V × R weights; marker_keep: K × R flags (1 keep, 0 zeroed).
  * Returns FG_OK or FG_EINVAL (degenerate feature points) with err. */
-int fg_mix_fields(const fg_layout_tree *t, const fg_mesh *m, float *vertex_w, float *marker_keep,
-                  char *err, size_t err_size);
+int fg_mix_fields(const fg_layout_tree *t, const fg_mesh *m, float *vertex_w, float *marker_keep, char *err,
+                  size_t err_size);
 
 /* The keep flags from per-vertex weights: marker k is kept for region r
  * iff its bound vertex has weight > 0 for r.  The mixer's masks, and the
@@ -35,8 +35,7 @@ void fg_mix_keep_from_weights(const fg_mesh *m, const float *vertex_w, size_t R,
 /* in[r]: region r's marker motion or NULL (neutral).  Fills out's fields
  * after the header (space, fps, frames, shapes, weights, names, regions).
  * Errors name the region's input port. */
-int fg_mix_motion(const fg_layout_tree *t, const fg_mesh *m, const float *marker_keep,
-                  const fg_motion *const *in, fg_motion *out, fg_mix_alloc_fn alloc, void *ctx,
-                  char *err, size_t err_size);
+int fg_mix_motion(const fg_layout_tree *t, const fg_mesh *m, const float *marker_keep, const fg_motion *const *in,
+                  fg_motion *out, fg_mix_alloc_fn alloc, void *ctx, char *err, size_t err_size);
 
 #endif

@@ -10,10 +10,16 @@ static uint32_t utf8_next(const char **s) {
     const unsigned char *p = (const unsigned char *)*s;
     uint32_t c = p[0];
     int len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
-    if (len == 0) { *s += 1; return 0xFFFD; }
+    if (len == 0) {
+        *s += 1;
+        return 0xFFFD;
+    }
     if (len > 1) c &= 0xFF >> (len + 1);
     for (int i = 1; i < len; i++) {
-        if ((p[i] & 0xC0) != 0x80) { *s += 1; return 0xFFFD; }
+        if ((p[i] & 0xC0) != 0x80) {
+            *s += 1;
+            return 0xFFFD;
+        }
         c = (c << 6) | (p[i] & 0x3F);
     }
     *s += len;
@@ -23,38 +29,73 @@ static uint32_t utf8_next(const char **s) {
 /* Marks that change no mouth shape: stress, length, joiners, tie bars and
  * combining diacritics. */
 static int is_modifier(uint32_t c) {
-    return c == 0x2C8 || c == 0x2CC || c == 0x2D0 || c == 0x2D1 || c == 0x200D ||
-           c == 0x200C || (c >= 0x300 && c <= 0x36F) || c == '\'' || c == ',' || c == ':' ||
-           c == '-' || c == '_' || c == '^' || c == 0x2B0 || c == 0x2B2 || c == 0x2E0;
+    return c == 0x2C8 || c == 0x2CC || c == 0x2D0 || c == 0x2D1 || c == 0x200D || c == 0x200C ||
+           (c >= 0x300 && c <= 0x36F) || c == '\'' || c == ',' || c == ':' || c == '-' || c == '_' || c == '^' ||
+           c == 0x2B0 || c == 0x2B2 || c == 0x2E0;
 }
 
 /* Shape of a vowel code point, or 0 if c is not a vowel. */
 static char vowel_shape(uint32_t c) {
     switch (c) {
-    case 0x251: case 'a': case 0x252: case 0x276: return 'D';          /* ɑ a ɒ ɶ */
-    case 0xE6: case 0x25B: case 'e': case 0x28C: case 0x259: case 0x250: /* æ ɛ e ʌ ə ɐ */
-        return 'C';
-    case 'i': case 0x26A: case 'y': case 0x268: case 0x28F: return 'B'; /* i ɪ y ɨ ʏ */
-    case 0x254: case 'o': case 0x25C: case 0x25A: case 0x25D: case 0xF8: /* ɔ o ɜ ɚ ɝ ø */
-    case 0x153: case 0x275: case 0x264: case 0x25E: return 'E';         /* œ ɵ ɤ ɞ */
-    case 'u': case 0x28A: case 0x26F: case 0x289: return 'F';           /* u ʊ ɯ ʉ */
+    case 0x251:
+    case 'a':
+    case 0x252:
+    case 0x276: return 'D'; /* ɑ a ɒ ɶ */
+    case 0xE6:
+    case 0x25B:
+    case 'e':
+    case 0x28C:
+    case 0x259:
+    case 0x250: /* æ ɛ e ʌ ə ɐ */ return 'C';
+    case 'i':
+    case 0x26A:
+    case 'y':
+    case 0x268:
+    case 0x28F: return 'B'; /* i ɪ y ɨ ʏ */
+    case 0x254:
+    case 'o':
+    case 0x25C:
+    case 0x25A:
+    case 0x25D:
+    case 0xF8: /* ɔ o ɜ ɚ ɝ ø */
+    case 0x153:
+    case 0x275:
+    case 0x264:
+    case 0x25E: return 'E'; /* œ ɵ ɤ ɞ */
+    case 'u':
+    case 0x28A:
+    case 0x26F:
+    case 0x289: return 'F'; /* u ʊ ɯ ʉ */
     default: return 0;
     }
 }
 
 static char consonant_shape(uint32_t c) {
     switch (c) {
-    case 'p': case 'b': case 'm': return 'A';
-    case 'f': case 'v': case 0x28B: case 0x271: return 'G';              /* ʋ ɱ */
-    case 'l': case 0x26B: case 0x26D: case 0x28E: case 0x26C: case 0x26E: /* ɫ ɭ ʎ ɬ ɮ */
-        return 'H';
-    case 'w': case 0x28D: return 'F';                                    /* ʍ */
+    case 'p':
+    case 'b':
+    case 'm': return 'A';
+    case 'f':
+    case 'v':
+    case 0x28B:
+    case 0x271: return 'G'; /* ʋ ɱ */
+    case 'l':
+    case 0x26B:
+    case 0x26D:
+    case 0x28E:
+    case 0x26C:
+    case 0x26E: /* ɫ ɭ ʎ ɬ ɮ */ return 'H';
+    case 'w':
+    case 0x28D: return 'F'; /* ʍ */
     default: return 'B';
     }
 }
 
 int fg_cues_phoneme_shapes(const char *ipa, int cls, char out[2]) {
-    if (cls == FG_PH_PAUSE || !ipa || !*ipa) { out[0] = 'X'; return 1; }
+    if (cls == FG_PH_PAUSE || !ipa || !*ipa) {
+        out[0] = 'X';
+        return 1;
+    }
     if (cls == FG_PH_H) return 0;
     uint32_t first = 0, last_vowel = 0;
     for (const char *s = ipa; *s;) {
@@ -63,9 +104,15 @@ int fg_cues_phoneme_shapes(const char *ipa, int cls, char out[2]) {
         if (!first) first = c;
         if (vowel_shape(c)) last_vowel = c;
     }
-    if (!first) { out[0] = 'X'; return 1; }
+    if (!first) {
+        out[0] = 'X';
+        return 1;
+    }
     char a = vowel_shape(first);
-    if (!a) { out[0] = consonant_shape(first); return 1; }
+    if (!a) {
+        out[0] = consonant_shape(first);
+        return 1;
+    }
     out[0] = a;
     if (cls == FG_PH_DIPHTHONG && last_vowel && vowel_shape(last_vowel) != a) {
         out[1] = vowel_shape(last_vowel);
@@ -82,13 +129,15 @@ static void push(fg_cue *cues, size_t *n, double s, double e, char shape, double
     e = quantize(e, q);
     if (*n > 0) s = cues[*n - 1].end; /* contiguous after rounding */
     if (e <= s) return;
-    if (*n > 0 && cues[*n - 1].shape == shape) { cues[*n - 1].end = e; return; }
+    if (*n > 0 && cues[*n - 1].shape == shape) {
+        cues[*n - 1].end = e;
+        return;
+    }
     cues[*n] = (fg_cue){s, e, shape};
     (*n)++;
 }
 
-int fg_cues_build(const fg_phonemes *ph, double q, fg_cue **out, size_t *count, char *err,
-                  size_t errlen) {
+int fg_cues_build(const fg_phonemes *ph, double q, fg_cue **out, size_t *count, char *err, size_t errlen) {
     *out = NULL;
     *count = 0;
     if (!ph || ph->count == 0 || !(ph->duration > 0)) {
@@ -97,7 +146,10 @@ int fg_cues_build(const fg_phonemes *ph, double q, fg_cue **out, size_t *count, 
     }
     /* At most two cues per phoneme plus leading and trailing rest. */
     fg_cue *cues = malloc((2 * ph->count + 2) * sizeof *cues);
-    if (!cues) { snprintf(err, errlen, "out of memory"); return -1; }
+    if (!cues) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
     size_t n = 0;
     double prev_end = 0;
     for (size_t i = 0; i < ph->count; i++) {
@@ -107,7 +159,10 @@ int fg_cues_build(const fg_phonemes *ph, double q, fg_cue **out, size_t *count, 
         int k = fg_cues_phoneme_shapes(p->symbol, p->cls, sh);
         for (size_t j = i + 1; k == 0 && j < ph->count; j++) /* /h/: the next shape */
             k = fg_cues_phoneme_shapes(ph->items[j].symbol, ph->items[j].cls, sh) ? 1 : 0;
-        if (k == 0) { sh[0] = n ? cues[n - 1].shape : 'X'; k = 1; }
+        if (k == 0) {
+            sh[0] = n ? cues[n - 1].shape : 'X';
+            k = 1;
+        }
         if (k == 2) {
             double mid = 0.5 * (p->start + p->end);
             push(cues, &n, p->start, mid, sh[0], q);
@@ -132,7 +187,8 @@ char fg_cues_shape_at(const fg_cue *cues, size_t n, double t) {
     size_t lo = 0, hi = n;
     while (lo < hi) { /* first cue with end > t */
         size_t mid = (lo + hi) / 2;
-        if (cues[mid].end > t) hi = mid; else lo = mid + 1;
+        if (cues[mid].end > t) hi = mid;
+        else lo = mid + 1;
     }
     return lo < n && cues[lo].start <= t ? cues[lo].shape : 'X';
 }
@@ -154,14 +210,13 @@ static void json_string(FILE *f, const char *s) {
     fputc('"', f);
 }
 
-int fg_cues_write_json(FILE *f, const fg_cue *cues, size_t n, double duration,
-                       const char *sound_file) {
+int fg_cues_write_json(FILE *f, const fg_cue *cues, size_t n, double duration, const char *sound_file) {
     fprintf(f, "{\n  \"metadata\": {\n    \"soundFile\": ");
     json_string(f, sound_file ? sound_file : "");
     fprintf(f, ",\n    \"duration\": %.2f\n  },\n  \"mouthCues\": [\n", duration);
     for (size_t i = 0; i < n; i++)
-        fprintf(f, "    { \"start\": %.2f, \"end\": %.2f, \"value\": \"%c\" }%s\n", cues[i].start,
-                cues[i].end, cues[i].shape, i + 1 < n ? "," : "");
+        fprintf(f, "    { \"start\": %.2f, \"end\": %.2f, \"value\": \"%c\" }%s\n", cues[i].start, cues[i].end,
+                cues[i].shape, i + 1 < n ? "," : "");
     fprintf(f, "  ]\n}\n");
     return ferror(f) ? -1 : 0;
 }
@@ -169,7 +224,10 @@ int fg_cues_write_json(FILE *f, const fg_cue *cues, size_t n, double duration,
 /* RFC 4180 field: quoted (quotes doubled) when it holds a separator, a
  * quote, a line break or nothing at all. */
 static void csv_string(FILE *f, const char *s) {
-    if (s && *s && !strpbrk(s, ",\"\r\n")) { fputs(s, f); return; }
+    if (s && *s && !strpbrk(s, ",\"\r\n")) {
+        fputs(s, f);
+        return;
+    }
     fputc('"', f);
     for (; s && *s; s++) {
         if (*s == '"') fputc('"', f);
@@ -195,9 +253,8 @@ static const char *phoneme_at(const fg_phonemes *ph, double t) {
     return "";
 }
 
-int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t n,
-                      const fg_track *alpha, double fps, const fg_cues_column *cols,
-                      size_t ncols) {
+int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t n, const fg_track *alpha, double fps,
+                      const fg_cues_column *cols, size_t ncols) {
     size_t frames;
     if (alpha) {
         fps = alpha->fps;
@@ -208,8 +265,10 @@ int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t
     }
     fprintf(f, "frame,time,phoneme,mouth");
     for (size_t c = 0; alpha && c < alpha->channels; c++) {
-        if (alpha->names && alpha->names[c]) { fputc(',', f); csv_string(f, alpha->names[c]); }
-        else fprintf(f, ",alpha%zu", c + 1);
+        if (alpha->names && alpha->names[c]) {
+            fputc(',', f);
+            csv_string(f, alpha->names[c]);
+        } else fprintf(f, ",alpha%zu", c + 1);
     }
     for (size_t k = 0; k < ncols; k++) {
         if (cols[k].emotion) fprintf(f, ",%s.emotion", cols[k].region);

@@ -31,28 +31,25 @@ int fg_cues_phoneme_shapes(const char *ipa, int cls, char out[2]);
  * multiple of `quantum` seconds (0.01 for Rhubarb's files; 0: exact), equal
  * neighbours merged, empty cues dropped.  *out is malloc'd (free it).
  * Returns 0, or -1 (no phonemes, or out of memory) with err set. */
-int fg_cues_build(const fg_phonemes *ph, double quantum, fg_cue **out, size_t *count, char *err,
-                  size_t errlen);
+int fg_cues_build(const fg_phonemes *ph, double quantum, fg_cue **out, size_t *count, char *err, size_t errlen);
 
 /* The shape of the cue list at time t (X outside). */
 char fg_cues_shape_at(const fg_cue *cues, size_t n, double t);
 
 int fg_cues_write_tsv(FILE *f, const fg_cue *cues, size_t n);
-int fg_cues_write_json(FILE *f, const fg_cue *cues, size_t n, double duration,
-                       const char *sound_file);
+int fg_cues_write_json(FILE *f, const fg_cue *cues, size_t n, double duration, const char *sound_file);
 
 /* A labelled track column group for the CSV: values sampled by time. */
 typedef struct fg_cues_column {
-    const fg_track *track;  /* F×C; only channel 0 is used for intensities */
-    const char *region;     /* e.g. "upper" */
-    const char *emotion;    /* e.g. "angry", or NULL */
+    const fg_track *track; /* F×C; only channel 0 is used for intensities */
+    const char *region;    /* e.g. "upper" */
+    const char *emotion;   /* e.g. "angry", or NULL */
 } fg_cues_column;
 
 /* Per-frame CSV: frame,time,phoneme,mouth,<alpha channels>,<region>.emotion,
  * <region>.intensity...  Frames come from `alpha` when given (its fps and
  * frame count), else from fps × duration.  Returns 0 or -1 on a write error. */
-int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t n,
-                      const fg_track *alpha, double fps, const fg_cues_column *cols,
-                      size_t ncols);
+int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t n, const fg_track *alpha, double fps,
+                      const fg_cues_column *cols, size_t ncols);
 
 #endif

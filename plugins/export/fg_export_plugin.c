@@ -27,8 +27,10 @@
 #include <string.h>
 #include <unistd.h>
 
-#define P(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
-#define IN(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
+#define P(...) \
+    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
+#define IN(...) \
+    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
 #define NO_RANGE .min = 1, .max = 0
 
 static int ends_with(const char *s, const char *suffix) {
@@ -70,11 +72,15 @@ static int output_close(const fg_host *h, const char *path, int fd) {
 
 /* The exporters keep no state between calls: a NULL instance. */
 static int stateless_create(const fg_params *params, void **instance, const fg_host *h) {
-    (void)params; (void)h;
+    (void)params;
+    (void)h;
     *instance = NULL;
     return FG_OK;
 }
-static void stateless_destroy(void *instance, const fg_host *h) { (void)instance; (void)h; }
+static void stateless_destroy(void *instance, const fg_host *h) {
+    (void)instance;
+    (void)h;
+}
 
 /* ====================================================================== */
 /* fg.export.wav/1                                                         */
@@ -83,8 +89,7 @@ static const char *const wav_encodings[] = {"pcm16", "float", NULL};
 static const fg_param_desc wav_params[] = {
     P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"speech.wav\"", NO_RANGE,
       .doc = "The WAV file to write (under the run's output folder)."),
-    P(.id = "encoding", .type = FG_PARAM_ENUM, .default_json = "\"pcm16\"", NO_RANGE,
-      .enum_labels = wav_encodings,
+    P(.id = "encoding", .type = FG_PARAM_ENUM, .default_json = "\"pcm16\"", NO_RANGE, .enum_labels = wav_encodings,
       .doc = "pcm16: 16-bit integer samples (every player); float: 32-bit float, "
              "a bit-exact copy of the audio."),
 };
@@ -92,9 +97,10 @@ static const fg_port_desc wav_inputs[] = {
     IN(.id = "audio", .type = FG_TYPE_AUDIO, .doc = "The speech audio."),
 };
 
-static int wav_process(void *inst, const fg_params *params, const fg_buffer *const *in,
-                       fg_buffer **out, const fg_host *h) {
-    (void)inst; (void)out;
+static int wav_process(void *inst, const fg_params *params, const fg_buffer *const *in, fg_buffer **out,
+                       const fg_host *h) {
+    (void)inst;
+    (void)out;
     if (expect(h, in[0], FG_TYPE_AUDIO, "audio")) return FG_EINVAL;
     const fg_audio *a = (const fg_audio *)in[0];
     const char *path = fg_param(params, "out")->s;
@@ -117,30 +123,38 @@ static int wav_process(void *inst, const fg_params *params, const fg_buffer *con
 }
 
 static const fg_node_desc wav_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.export.wav", .version_major = 1,
-    .name = "WAV export", .category = "output",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.export.wav",
+    .version_major = 1,
+    .name = "WAV export",
+    .category = "output",
     .doc = "Writes the speech audio as a mono WAV file.",
-    .param_count = 2, .params = wav_params, .input_count = 1, .inputs = wav_inputs,
-    .create = stateless_create, .process = wav_process, .destroy = stateless_destroy,
+    .param_count = 2,
+    .params = wav_params,
+    .input_count = 1,
+    .inputs = wav_inputs,
+    .create = stateless_create,
+    .process = wav_process,
+    .destroy = stateless_destroy,
 };
 
 /* ====================================================================== */
 /* fg.export.video/1                                                       */
 
 static const char *const presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
-                                      "medium", "slow", "slower", NULL};
+                                      "medium",    "slow",      "slower",   NULL};
 static const fg_param_desc video_params[] = {
     P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"video.mp4\"", NO_RANGE,
       .doc = "The MP4 file to write (H.264 yuv420p, AAC audio)."),
-    P(.id = "width", .type = FG_PARAM_INT, .default_json = "1280", .min = 2, .max = 8192,
-      .unit = "px", .doc = "Frame width; must be even (yuv420p)."),
-    P(.id = "height", .type = FG_PARAM_INT, .default_json = "720", .min = 2, .max = 8192,
-      .unit = "px", .doc = "Frame height; must be even (yuv420p)."),
+    P(.id = "width", .type = FG_PARAM_INT, .default_json = "1280", .min = 2, .max = 8192, .unit = "px",
+      .doc = "Frame width; must be even (yuv420p)."),
+    P(.id = "height", .type = FG_PARAM_INT, .default_json = "720", .min = 2, .max = 8192, .unit = "px",
+      .doc = "Frame height; must be even (yuv420p)."),
     FG_CAMERA_PARAMS,
     P(.id = "crf", .type = FG_PARAM_INT, .default_json = "18", .min = 0, .max = 51,
       .doc = "x264 constant rate factor: lower is better quality and bigger files."),
-    P(.id = "preset", .type = FG_PARAM_ENUM, .default_json = "\"medium\"", NO_RANGE,
-      .enum_labels = presets, .doc = "x264 speed/size trade-off."),
+    P(.id = "preset", .type = FG_PARAM_ENUM, .default_json = "\"medium\"", NO_RANGE, .enum_labels = presets,
+      .doc = "x264 speed/size trade-off."),
     P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "30", .min = 24, .max = 100, .unit = "Hz",
       .doc = "Frame rate of the video: 24, 25, 30, 50, 60 or 100. The motion is resampled "
              "so that every closure and every peak of the mouth's opening still falls on a "
@@ -148,8 +162,7 @@ static const fg_param_desc video_params[] = {
 };
 static const fg_port_desc video_inputs[] = {
     IN(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head mesh."),
-    IN(.id = "motion", .type = FG_TYPE_MOTION,
-       .doc = "Vertex-space motion (fg.face.deformer), resampled to `fps`."),
+    IN(.id = "motion", .type = FG_TYPE_MOTION, .doc = "Vertex-space motion (fg.face.deformer), resampled to `fps`."),
     IN(.id = "audio", .type = FG_TYPE_AUDIO, .optional = 1,
        .doc = "Speech audio to mux in as AAC; unconnected: a silent video."),
     IN(.id = "pose", .type = FG_TYPE_TRACK, .optional = 1,
@@ -168,8 +181,8 @@ static int check_export_rate(const fg_params *p, const fg_host *h, int zero_ok) 
 
 /* The motion at the exporter's `fps` (0: as it is): *use points at `in` or
  * at r's resampled copy. */
-static int export_motion(const fg_host *h, const fg_mesh *mesh, const fg_motion *in, double fps,
-                         fg_resampled *r, const fg_motion **use) {
+static int export_motion(const fg_host *h, const fg_mesh *mesh, const fg_motion *in, double fps, fg_resampled *r,
+                         const fg_motion **use) {
     memset(r, 0, sizeof *r);
     *use = in;
     if (!in || fps == 0 || fps == in->fps) return FG_OK;
@@ -180,22 +193,21 @@ static int export_motion(const fg_host *h, const fg_mesh *mesh, const fg_motion 
         h->error(h, NULL, "out of memory resampling %zu frames to %g fps", in->frames, fps);
         return rc;
     }
-    h->log(h, FG_LOG_DEBUG, "%zu frames at %g fps -> %zu at %g fps; %zu mouth extrema kept on "
-           "frames, %zu without a free frame", in->frames, in->fps, r->motion.frames, fps,
-           r->kept, r->lost);
+    h->log(h, FG_LOG_DEBUG,
+           "%zu frames at %g fps -> %zu at %g fps; %zu mouth extrema kept on "
+           "frames, %zu without a free frame",
+           in->frames, in->fps, r->motion.frames, fps, r->kept, r->lost);
     *use = &r->motion;
     return FG_OK;
 }
 
 static int video_validate(const fg_params *p, const fg_host *h) {
     if (fg_param(p, "width")->i % 2) {
-        h->error(h, "params.width", "must be even for yuv420p video, got %lld",
-                 (long long)fg_param(p, "width")->i);
+        h->error(h, "params.width", "must be even for yuv420p video, got %lld", (long long)fg_param(p, "width")->i);
         return FG_EINVAL;
     }
     if (fg_param(p, "height")->i % 2) {
-        h->error(h, "params.height", "must be even for yuv420p video, got %lld",
-                 (long long)fg_param(p, "height")->i);
+        h->error(h, "params.height", "must be even for yuv420p video, got %lld", (long long)fg_param(p, "height")->i);
         return FG_EINVAL;
     }
     if (!ends_with(fg_param(p, "out")->s, ".mp4")) {
@@ -218,8 +230,7 @@ typedef struct video_ctx {
 
 static int video_frame(void *c, size_t f, uint8_t *rgb, char *err, size_t n) {
     video_ctx *v = c;
-    if (fg_raster_eval_motion(v->motion, v->mesh->positions, v->mesh->vertex_count, f, v->pos,
-                              err, n) != FG_OK)
+    if (fg_raster_eval_motion(v->motion, v->mesh->positions, v->mesh->vertex_count, f, v->pos, err, n) != FG_OK)
         return -1;
     if (v->pose) fg_pose_apply_at(v->pose, &v->pose_ch, (double)f / v->motion->fps, v->pos, v->mesh->vertex_count);
     if (fg_raster_draw(v->r, v->pos, &v->cam, rgb) != FG_OK) {
@@ -237,13 +248,16 @@ static int video_progress(void *c, double x) {
 /* Check the motion fits the mesh before anything is started. */
 static int check_vertex_motion(const fg_host *h, const fg_mesh *mesh, const fg_motion *m) {
     if (m->space != FG_SPACE_VERTICES) {
-        h->error(h, NULL, "input 'motion' is in marker space; connect a vertex-space motion "
-                          "(fg.face.deformer's 'motion')");
+        h->error(h, NULL,
+                 "input 'motion' is in marker space; connect a vertex-space motion "
+                 "(fg.face.deformer's 'motion')");
         return FG_EINVAL;
     }
     if (m->dim != 3 * mesh->vertex_count) {
-        h->error(h, NULL, "input 'motion' has dimension %zu, but the mesh has %zu vertices "
-                          "(expected %zu)", m->dim, mesh->vertex_count, 3 * mesh->vertex_count);
+        h->error(h, NULL,
+                 "input 'motion' has dimension %zu, but the mesh has %zu vertices "
+                 "(expected %zu)",
+                 m->dim, mesh->vertex_count, 3 * mesh->vertex_count);
         return FG_EINVAL;
     }
     if (m->frames == 0) {
@@ -257,11 +271,11 @@ static int check_vertex_motion(const fg_host *h, const fg_mesh *mesh, const fg_m
     return FG_OK;
 }
 
-static int video_process(void *inst, const fg_params *p, const fg_buffer *const *in,
-                         fg_buffer **out, const fg_host *h) {
-    (void)inst; (void)out;
-    if (expect(h, in[0], FG_TYPE_MESH, "mesh") || expect(h, in[1], FG_TYPE_MOTION, "motion"))
-        return FG_EINVAL;
+static int video_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)inst;
+    (void)out;
+    if (expect(h, in[0], FG_TYPE_MESH, "mesh") || expect(h, in[1], FG_TYPE_MOTION, "motion")) return FG_EINVAL;
     if (in[2] && expect(h, in[2], FG_TYPE_AUDIO, "audio")) return FG_EINVAL;
     const fg_mesh *mesh = (const fg_mesh *)in[0];
     const fg_motion *motion = (const fg_motion *)in[1];
@@ -283,10 +297,17 @@ static int video_process(void *inst, const fg_params *p, const fg_buffer *const 
     video_ctx v = {.mesh = mesh, .motion = motion, .h = h, .pose = pose, .pose_ch = pose_ch};
     uint8_t *probe = NULL;
     v.r = fg_raster_create(w, ht, NULL, err);
-    if (!v.r) { h->error(h, NULL, "%s", err); return FG_EINVAL; }
+    if (!v.r) {
+        h->error(h, NULL, "%s", err);
+        return FG_EINVAL;
+    }
     v.pos = malloc(mesh->vertex_count * 3 * sizeof *v.pos);
     probe = malloc((size_t)w * (size_t)ht * 3);
-    if (!v.pos || !probe) { h->error(h, NULL, "out of memory"); rc = FG_ENOMEM; goto done; }
+    if (!v.pos || !probe) {
+        h->error(h, NULL, "out of memory");
+        rc = FG_ENOMEM;
+        goto done;
+    }
     if (fg_raster_set_mesh(v.r, mesh) != FG_OK) {
         h->error(h, NULL, "input 'mesh': %s", fg_raster_error(v.r));
         rc = FG_EINVAL;
@@ -300,20 +321,27 @@ static int video_process(void *inst, const fg_params *p, const fg_buffer *const 
     /* Frame 0 first: a camera inside the head or a broken motion fails
      * here, before ffmpeg is started or any file is opened. */
     if (video_frame(&v, 0, probe, err, sizeof err) != 0) {
-        h->error(h, "params", "%s (camera yaw %g, pitch %g, distance %g)", err, v.cam.yaw_deg,
-                 v.cam.pitch_deg, v.cam.distance);
+        h->error(h, "params", "%s (camera yaw %g, pitch %g, distance %g)", err, v.cam.yaw_deg, v.cam.pitch_deg,
+                 v.cam.distance);
         rc = FG_EINVAL;
         goto done;
     }
-    fg_video_opts o = {.width = w, .height = ht, .fps = motion->fps, .frames = motion->frames,
-                       .crf = (int)fg_param(p, "crf")->i, .preset = fg_param(p, "preset")->s};
+    fg_video_opts o = {.width = w,
+                       .height = ht,
+                       .fps = motion->fps,
+                       .frames = motion->frames,
+                       .crf = (int)fg_param(p, "crf")->i,
+                       .preset = fg_param(p, "preset")->s};
     if (audio && audio->count > 0) {
         o.audio = audio->samples;
         o.audio_count = audio->count;
         o.audio_rate = audio->sample_rate;
     }
     int fd = output_fd(h, path);
-    if (fd < 0) { rc = FG_EIO; goto done; }
+    if (fd < 0) {
+        rc = FG_EIO;
+        goto done;
+    }
     int vr = fg_video_encode_fd(fd, path, &o, video_frame, &v, video_progress, (void *)h, err, sizeof err);
     if (vr != FG_VIDEO_OK) {
         close(fd);
@@ -333,15 +361,22 @@ done:
 }
 
 static const fg_node_desc video_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.export.video", .version_major = 1,
-    .name = "MP4 export", .category = "output",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.export.video",
+    .version_major = 1,
+    .name = "MP4 export",
+    .category = "output",
     .doc = "Renders every frame of the motion with the software renderer and encodes an "
            "MP4 (H.264 + AAC) with the ffmpeg program, which must be on PATH; without it "
            "the node fails with an error naming ffmpeg (the graph's other outputs are "
            "unaffected).",
-    .param_count = sizeof video_params / sizeof *video_params, .params = video_params,
-    .input_count = sizeof video_inputs / sizeof *video_inputs, .inputs = video_inputs,
-    .validate = video_validate, .create = stateless_create, .process = video_process,
+    .param_count = sizeof video_params / sizeof *video_params,
+    .params = video_params,
+    .input_count = sizeof video_inputs / sizeof *video_inputs,
+    .inputs = video_inputs,
+    .validate = video_validate,
+    .create = stateless_create,
+    .process = video_process,
     .destroy = stateless_destroy,
 };
 
@@ -352,8 +387,7 @@ static const char *const gltf_units[] = {"metres", "model", NULL};
 static const fg_param_desc gltf_params[] = {
     P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"face.glb\"", NO_RANGE,
       .doc = "The file to write: .glb (binary) or .gltf (JSON with the data embedded)."),
-    P(.id = "units", .type = FG_PARAM_ENUM, .default_json = "\"metres\"", NO_RANGE,
-      .enum_labels = gltf_units,
+    P(.id = "units", .type = FG_PARAM_ENUM, .default_json = "\"metres\"", NO_RANGE, .enum_labels = gltf_units,
       .doc = "metres: the node is scaled so the head has its real size in viewers (glTF's "
              "unit is the metre); model: no scale. Vertex data is in model units either way."),
     P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "0", .min = 0, .max = 100, .unit = "Hz",
@@ -382,9 +416,9 @@ static int gltf_validate(const fg_params *p, const fg_host *h) {
     return check_export_rate(p, h, 1);
 }
 
-static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *in,
-                        fg_buffer **out, const fg_host *h) {
-    (void)inst; (void)out;
+static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)out;
     if (expect(h, in[0], FG_TYPE_MESH, "mesh")) return FG_EINVAL;
     if (in[1] && expect(h, in[1], FG_TYPE_MOTION, "motion")) return FG_EINVAL;
     const fg_mesh *mesh = (const fg_mesh *)in[0];
@@ -403,9 +437,7 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
     int rc = export_motion(h, mesh, motion, fg_param(p, "fps")->f, &rs, &motion);
     if (rc != FG_OK) return rc;
     const char *path = fg_param(p, "out")->s;
-    fg_gltf_export_opts o = {.binary = ends_with(path, ".glb"),
-                             .metres = fg_param(p, "units")->i == 0,
-                             .pose = pose};
+    fg_gltf_export_opts o = {.binary = ends_with(path, ".glb"), .metres = fg_param(p, "units")->i == 0, .pose = pose};
     const char *tmp = h->output_begin(h, path);
     if (!tmp) {
         fg_resampled_free(&rs);
@@ -418,9 +450,8 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
         h->error(h, NULL, "%s: %s", path, msg);
         h->output_abort(h, path);
     } else {
-        h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu morph targets, %zu frames at %g fps", path,
-               mesh->vertex_count, fg_gltf_export_target_count(motion),
-               motion ? motion->frames : 0, motion ? motion->fps : 0);
+        h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu morph targets, %zu frames at %g fps", path, mesh->vertex_count,
+               fg_gltf_export_target_count(motion), motion ? motion->frames : 0, motion ? motion->fps : 0);
         rc = h->output_commit(h, path);
     }
     fg_resampled_free(&rs);
@@ -428,13 +459,21 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
 }
 
 static const fg_node_desc gltf_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.export.gltf", .version_major = 1,
-    .name = "glTF export", .category = "output",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.export.gltf",
+    .version_major = 1,
+    .name = "glTF export",
+    .category = "output",
     .doc = "Writes the head as glTF 2.0 with one morph target per motion shape and an "
            "animation of the target weights (LINEAR, one key per frame) that reproduces "
            "facegraph's frames exactly in any viewer.",
-    .param_count = sizeof gltf_params / sizeof *gltf_params, .params = gltf_params, .input_count = 3, .inputs = gltf_inputs,
-    .validate = gltf_validate, .create = stateless_create, .process = gltf_process,
+    .param_count = sizeof gltf_params / sizeof *gltf_params,
+    .params = gltf_params,
+    .input_count = 3,
+    .inputs = gltf_inputs,
+    .validate = gltf_validate,
+    .create = stateless_create,
+    .process = gltf_process,
     .destroy = stateless_destroy,
 };
 
@@ -452,9 +491,9 @@ static const fg_param_desc cues_params[] = {
       .doc = "Labels of the intensity_1..4 inputs, comma-separated region:emotion pairs in "
              "input order, e.g. \"upper:angry,lower_left:happy\"; they name the CSV columns "
              "<region>.emotion and <region>.intensity (an unlabelled input: intensity_N)."),
-    P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000,
-      .unit = "Hz", .doc = "CSV frame rate when no alpha track is connected (otherwise the "
-                          "track's own rate and frames are used)."),
+    P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz",
+      .doc = "CSV frame rate when no alpha track is connected (otherwise the "
+             "track's own rate and frames are used)."),
     P(.id = "sound_file", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
       .doc = "Written as metadata.soundFile in the JSON cues."),
 };
@@ -517,8 +556,10 @@ static int cues_parse(const fg_params *p, cues_labels *L, const fg_host *h) {
         if (colon) *colon = 0;
         const char *emo = colon ? colon + 1 : "";
         if (!ident_ok(t) || strlen(t) >= 64 || (colon && (!ident_ok(emo) || strlen(emo) >= 64))) {
-            h->error(h, "params.regions", "entry %zu: expected region or region:emotion in "
-                     "[a-z0-9_], got \"%s%s%s\"", L->n + 1, t, colon ? ":" : "", emo);
+            h->error(h, "params.regions",
+                     "entry %zu: expected region or region:emotion in "
+                     "[a-z0-9_], got \"%s%s%s\"",
+                     L->n + 1, t, colon ? ":" : "", emo);
             return FG_EINVAL;
         }
         snprintf(L->region[L->n], 64, "%s", t);
@@ -535,9 +576,8 @@ static int cues_validate(const fg_params *p, const fg_host *h) {
 
 typedef enum { CUE_TSV, CUE_JSON, CUE_CSV } cue_kind;
 
-static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const fg_phonemes *ph,
-                      const fg_cue *cues, size_t n, const fg_params *p, const fg_track *alpha,
-                      const fg_cues_column *cols, size_t ncols) {
+static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const fg_phonemes *ph, const fg_cue *cues,
+                      size_t n, const fg_params *p, const fg_track *alpha, const fg_cues_column *cols, size_t ncols) {
     static const char *ext[] = {".tsv", ".json", ".csv"};
     char path[4096];
     if ((size_t)snprintf(path, sizeof path, "%s%s", prefix, ext[kind]) >= sizeof path) {
@@ -555,10 +595,8 @@ static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const
     }
     errno = 0; /* a failed write leaves its errno for the message */
     int rc = kind == CUE_TSV    ? fg_cues_write_tsv(f, cues, n)
-             : kind == CUE_JSON ? fg_cues_write_json(f, cues, n, ph->duration,
-                                                     fg_param(p, "sound_file")->s)
-                                : fg_cues_write_csv(f, ph, cues, n, alpha, fg_param(p, "fps")->f,
-                                                    cols, ncols);
+             : kind == CUE_JSON ? fg_cues_write_json(f, cues, n, ph->duration, fg_param(p, "sound_file")->s)
+                                : fg_cues_write_csv(f, ph, cues, n, alpha, fg_param(p, "fps")->f, cols, ncols);
     if (fclose(f) != 0) rc = -1;
     if (rc != 0) {
         h->error(h, NULL, "%s: write error%s%s", path, errno ? ": " : "", errno ? strerror(errno) : "");
@@ -568,17 +606,16 @@ static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const
     return h->output_commit(h, path);
 }
 
-static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *in,
-                        fg_buffer **out, const fg_host *h) {
-    (void)inst; (void)out;
+static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)out;
     if (expect(h, in[0], FG_TYPE_PHONEMES, "phonemes")) return FG_EINVAL;
     const fg_phonemes *ph = (const fg_phonemes *)in[0];
     const fg_track *alpha = (const fg_track *)in[1];
     if (alpha) {
         if (expect(h, in[1], FG_TYPE_TRACK, "alpha")) return FG_EINVAL;
         if (!(alpha->fps > 0) || alpha->frames == 0) {
-            h->error(h, NULL, "input 'alpha' is empty (frames %zu, fps %g)", alpha->frames,
-                     alpha->fps);
+            h->error(h, NULL, "input 'alpha' is empty (frames %zu, fps %g)", alpha->frames, alpha->fps);
             return FG_EINVAL;
         }
     }
@@ -597,8 +634,8 @@ static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *
             L.emotion[i][0] = 0;
         }
         if (t->frames == 0 || t->channels == 0 || !(t->fps > 0)) {
-            h->error(h, NULL, "input '%s' is empty (frames %zu, channels %zu, fps %g)", port,
-                     t->frames, t->channels, t->fps);
+            h->error(h, NULL, "input '%s' is empty (frames %zu, channels %zu, fps %g)", port, t->frames, t->channels,
+                     t->fps);
             return FG_EINVAL;
         }
         cols[ncols++] = (fg_cues_column){t, L.region[i], L.emotion[i][0] ? L.emotion[i] : NULL};
@@ -625,14 +662,21 @@ static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *
 }
 
 static const fg_node_desc cues_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "fg.export.cues", .version_major = 1,
-    .name = "Cue files", .category = "output",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fg.export.cues",
+    .version_major = 1,
+    .name = "Cue files",
+    .category = "output",
     .doc = "Mouth cues in Rhubarb Lip Sync's TSV and JSON formats (shapes A-H and X) from "
            "the phonemes, and a per-frame CSV with the phoneme, mouth shape, viseme "
            "parameters and region intensities.",
-    .param_count = sizeof cues_params / sizeof *cues_params, .params = cues_params,
-    .input_count = sizeof cues_inputs / sizeof *cues_inputs, .inputs = cues_inputs,
-    .validate = cues_validate, .create = stateless_create, .process = cues_process,
+    .param_count = sizeof cues_params / sizeof *cues_params,
+    .params = cues_params,
+    .input_count = sizeof cues_inputs / sizeof *cues_inputs,
+    .inputs = cues_inputs,
+    .validate = cues_validate,
+    .create = stateless_create,
+    .process = cues_process,
     .destroy = stateless_destroy,
 };
 

@@ -16,9 +16,9 @@ static int shape_is_zero(const float *s, size_t d) {
 /* One glTF morph target: a scaled copy of one motion shape and the weight
  * column that goes with it, so that target weight ∈ [0, 1] at every frame. */
 typedef struct split_part {
-    size_t shape;   /* motion shape index                                  */
-    double scale;   /* target = scale × shape; > 0 for "+", < 0 for "-"     */
-    int sign;       /* +1: the positive part of the weight, -1: the negative,
+    size_t shape; /* motion shape index                                  */
+    double scale; /* target = scale × shape; > 0 for "+", < 0 for "-"     */
+    int sign;     /* +1: the positive part of the weight, -1: the negative,
                        0: the shape as it is (its weights already in [0, 1]) */
 } split_part;
 
@@ -70,17 +70,17 @@ typedef struct rest_normals {
     size_t V, T;
     const float *pos;
     const uint32_t *idx;
-    float *face;   /* T × 3 unnormalised (area-weighted) face normals */
-    double *sum;   /* V × 3 their sums per vertex                      */
-    float *unit;   /* V × 3 the sums normalised (+z where they vanish)  */
+    float *face;               /* T × 3 unnormalised (area-weighted) face normals */
+    double *sum;               /* V × 3 their sums per vertex                      */
+    float *unit;               /* V × 3 the sums normalised (+z where they vanish)  */
     uint32_t *adj_start, *adj; /* triangles of vertex v, increasing:
                                   adj[adj_start[v] .. adj_start[v + 1]) */
     /* Scratch for one target: */
-    uint32_t stamp;             /* the target's number (1, 2, ...)       */
-    uint32_t *tri_stamp;        /* T: stamp of the target that moved it  */
-    uint32_t *vert_stamp;       /* V: stamp of the target that touched it */
-    float *moved_face;          /* T × 3: face normal of the moved triangle */
-    uint32_t *touched;          /* V: vertices of moved triangles         */
+    uint32_t stamp;       /* the target's number (1, 2, ...)       */
+    uint32_t *tri_stamp;  /* T: stamp of the target that moved it  */
+    uint32_t *vert_stamp; /* V: stamp of the target that touched it */
+    float *moved_face;    /* T × 3: face normal of the moved triangle */
+    uint32_t *touched;    /* V: vertices of moved triangles         */
 } rest_normals;
 
 static void face_normal(const float *a, const float *b, const float *c, float n[3]) {
@@ -93,7 +93,10 @@ static void face_normal(const float *a, const float *b, const float *c, float n[
 
 static void unit_of(const double s[3], float out[3]) {
     double l = sqrt(s[0] * s[0] + s[1] * s[1] + s[2] * s[2]);
-    if (!(l > 1e-20)) { out[0] = out[1] = 0, out[2] = 1; return; }
+    if (!(l > 1e-20)) {
+        out[0] = out[1] = 0, out[2] = 1;
+        return;
+    }
     for (int c = 0; c < 3; c++) out[c] = (float)(s[c] / l);
 }
 
@@ -199,9 +202,9 @@ static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *
 /* One target's V × 3 values as the writer takes them: dense where a sparse
  * accessor would not pay, else the vertices that are non-zero. */
 typedef struct target_field {
-    float *dense;       /* V × 3, or NULL                */
-    uint32_t *indices;  /* count, increasing             */
-    float *values;      /* count × 3                     */
+    float *dense;      /* V × 3, or NULL                */
+    uint32_t *indices; /* count, increasing             */
+    float *values;     /* count × 3                     */
     size_t count;
 } target_field;
 
@@ -211,9 +214,7 @@ static void target_field_free(target_field *f) {
     free(f->values);
 }
 
-static int nonzero_at(const float *x, uint32_t v) {
-    return x[3 * v] != 0 || x[3 * v + 1] != 0 || x[3 * v + 2] != 0;
-}
+static int nonzero_at(const float *x, uint32_t v) { return x[3 * v] != 0 || x[3 * v + 1] != 0 || x[3 * v + 2] != 0; }
 
 /* Keep `all` (V × 3): the candidates (increasing; NULL: every vertex) where
  * it is non-zero, or the whole array.  nz (V) is scratch, filled with the
@@ -244,10 +245,10 @@ static int target_field_take(const float *all, size_t V, const uint32_t *cand, s
 /* The export's targets, weights, names and normal deltas, all owned. */
 typedef struct split_targets {
     size_t count, frames;
-    target_field *pos;    /* K: the displacements                         */
-    target_field *nrm;    /* K: normal of (rest + target) − rest normal   */
-    float *weights;       /* F × K, each in [0, 1] */
-    char **names;         /* K: "<shape name>+" / "<shape name>-" */
+    target_field *pos; /* K: the displacements                         */
+    target_field *nrm; /* K: normal of (rest + target) − rest normal   */
+    float *weights;    /* F × K, each in [0, 1] */
+    char **names;      /* K: "<shape name>+" / "<shape name>-" */
     /* What the scene points at: K each, into the fields above. */
     const float **targets, **normals;
     fg_gltf_sparse *sparse_targets, *sparse_normals;
@@ -284,7 +285,7 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
 /* Scratch for filling parts: one target's dense displacement and normal
  * deltas (kept zero between targets), and vertex lists. */
 typedef struct part_scratch {
-    float *disp, *nrm;  /* V × 3 each */
+    float *disp, *nrm;    /* V × 3 each */
     uint32_t *moved, *nz; /* V each   */
 } part_scratch;
 
@@ -365,13 +366,16 @@ done:
 
 static int check_motion(const fg_motion *motion, size_t V, char *err, size_t err_size) {
     if (motion->space != FG_SPACE_VERTICES) {
-        snprintf(err, err_size, "input 'motion' is in marker space; connect a vertex-space "
+        snprintf(err, err_size,
+                 "input 'motion' is in marker space; connect a vertex-space "
                  "motion (the output of fg.face.deformer)");
         return FG_EINVAL;
     }
     if (motion->dim != 3 * V) {
-        snprintf(err, err_size, "input 'motion' has dimension %zu but the mesh has %zu vertices "
-                 "(expected %zu)", motion->dim, V, 3 * V);
+        snprintf(err, err_size,
+                 "input 'motion' has dimension %zu but the mesh has %zu vertices "
+                 "(expected %zu)",
+                 motion->dim, V, 3 * V);
         return FG_EINVAL;
     }
     if (motion->frames == 0) {
@@ -417,8 +421,8 @@ static int pose_keys(fg_gltf_scene *s, const fg_track *pose, const fg_motion *mo
     return FG_OK;
 }
 
-int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path,
-                   const fg_gltf_export_opts *o, char *err, size_t err_size) {
+int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
+                   char *err, size_t err_size) {
     const size_t V = mesh->vertex_count;
     int rc = motion ? check_motion(motion, V, err, err_size) : FG_OK;
     if (rc != FG_OK) return rc;
@@ -438,8 +442,7 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
     if (motion && mesh->indices && mesh->positions) {
         for (size_t i = 0; i < 3 * mesh->triangle_count; i++)
             if (mesh->indices[i] >= V) {
-                snprintf(err, err_size, "%s: triangle %zu uses vertex %u of %zu", path, i / 3,
-                         mesh->indices[i], V);
+                snprintf(err, err_size, "%s: triangle %zu uses vertex %u of %zu", path, i / 3, mesh->indices[i], V);
                 return FG_EINVAL;
             }
         if ((rc = split_targets_make(mesh, motion, &t)) != FG_OK) {

@@ -12,8 +12,8 @@
 #include <facegraph/plugin.h>
 
 typedef struct fg_gltf_export_opts {
-    int binary;   /* 1: .glb, 0: .gltf with the buffer embedded            */
-    int metres;   /* 1: node scale turns model units into metres (glTF's
+    int binary;           /* 1: .glb, 0: .gltf with the buffer embedded            */
+    int metres;           /* 1: node scale turns model units into metres (glTF's
                      unit) using mesh_scale; 0: scale 1                    */
     const fg_track *pose; /* rigid head pose (qx qy qz qw tx ty tz) or NULL:
                              the node's rotation and translation animation */
@@ -21,8 +21,8 @@ typedef struct fg_gltf_export_opts {
 
 /* motion may be NULL (a still mesh).  Returns FG_OK or a negative FG_E*
  * code with a message in err (the path or the input at fault). */
-int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path,
-                   const fg_gltf_export_opts *o, char *err, size_t err_size);
+int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
+                   char *err, size_t err_size);
 
 /* How many morph targets the export writes for `motion`. */
 size_t fg_gltf_export_target_count(const fg_motion *motion);

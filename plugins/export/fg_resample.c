@@ -29,8 +29,8 @@ float *fg_resample_mouth_opening(const fg_mesh *mesh, const fg_motion *m) {
         double p[3], q[3];
         vertex_at(mesh, m, f, up, p);
         vertex_at(mesh, m, f, lo, q);
-        a[f] = (float)sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-                           (p[2] - q[2]) * (p[2] - q[2]));
+        a[f] =
+            (float)sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
     }
     return a;
 }
@@ -111,7 +111,10 @@ int fg_resample_motion(const fg_motion *in, const float *opening, double fps, fg
             double x = (double)ex[k].frame / step;
             size_t near = (size_t)lround(x), other = x < (double)near ? near - 1 : near + 1;
             size_t at = near < N && !taken[near] ? near : other < N && !taken[other] ? other : N;
-            if (at == N) { out->lost++; continue; }
+            if (at == N) {
+                out->lost++;
+                continue;
+            }
             taken[at] = 1;
             memcpy(out->motion.weights + at * J, in->weights + ex[k].frame * J, J * sizeof(float));
             out->kept++;

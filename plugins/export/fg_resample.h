@@ -14,9 +14,9 @@
 #include <facegraph/plugin.h>
 
 typedef struct fg_resampled {
-    fg_motion motion;      /* shapes, names, regions: `in`'s; weights owned */
-    size_t kept;           /* extrema moved onto a frame                    */
-    size_t lost;           /* extrema with no free frame near them          */
+    fg_motion motion; /* shapes, names, regions: `in`'s; weights owned */
+    size_t kept;      /* extrema moved onto a frame                    */
+    size_t lost;      /* extrema with no free frame near them          */
 } fg_resampled;
 
 /* Rates an exporter may write. */

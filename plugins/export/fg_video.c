@@ -44,11 +44,11 @@ int fg_video_find_program(const char *name, char *out, size_t out_size) {
 typedef struct pipe_writer {
     int fd;
     size_t frame_bytes;
-    size_t ring;        /* buffers in use, 2..RING                         */
+    size_t ring; /* buffers in use, 2..RING                         */
     uint8_t *buf[RING];
-    int full[RING];     /* buffer holds a frame not yet written            */
-    int done;           /* producer finished (or gave up)                  */
-    int err;            /* errno of a failed write; EPIPE: ffmpeg quit     */
+    int full[RING]; /* buffer holds a frame not yet written            */
+    int done;       /* producer finished (or gave up)                  */
+    int err;        /* errno of a failed write; EPIPE: ffmpeg quit     */
     pthread_mutex_t mu;
     pthread_cond_t cv;
 } pipe_writer;
@@ -83,7 +83,10 @@ static void *writer_main(void *arg) {
         int e = write_all(pw->fd, pw->buf[i], pw->frame_bytes);
         pthread_mutex_lock(&pw->mu);
         pw->full[i] = 0;
-        if (e) { pw->err = e; pw->done = 1; }
+        if (e) {
+            pw->err = e;
+            pw->done = 1;
+        }
         pthread_cond_broadcast(&pw->cv);
         pthread_mutex_unlock(&pw->mu);
         if (e) break;
@@ -145,8 +148,7 @@ static pid_t spawn_ffmpeg(const char *exe, char *const argv[], int in_fd, int lo
     prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != parent) _exit(126);
     int devnull = open("/dev/null", O_WRONLY | O_CLOEXEC);
-    if (dup2(in_fd, 0) < 0 || (log_fd >= 0 && dup2(log_fd, 2) < 0) ||
-        (devnull >= 0 && dup2(devnull, 1) < 0))
+    if (dup2(in_fd, 0) < 0 || (log_fd >= 0 && dup2(log_fd, 2) < 0) || (devnull >= 0 && dup2(devnull, 1) < 0))
         _exit(126);
     for (size_t i = 0; i < keep_count; i++)
         if (keep[i] >= 0 && fcntl(keep[i], F_SETFD, 0) < 0) _exit(126);
@@ -154,9 +156,8 @@ static pid_t spawn_ffmpeg(const char *exe, char *const argv[], int in_fd, int lo
     _exit(127);
 }
 
-int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
-                    void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
-                    char *err, size_t err_size) {
+int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn frame, void *frame_ctx,
+                    fg_video_progress_fn progress, void *progress_ctx, char *err, size_t err_size) {
     int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd < 0) {
         snprintf(err, err_size, "%s: cannot create the file: %s", path, strerror(errno));
@@ -171,16 +172,15 @@ int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn 
     return rc;
 }
 
-int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
-                       void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
-                       char *err, size_t err_size) {
+int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_video_frame_fn frame, void *frame_ctx,
+                       fg_video_progress_fn progress, void *progress_ctx, char *err, size_t err_size) {
     if (o->frames == 0) {
         snprintf(err, err_size, "%s: the motion has no frames (zero-length clip)", path);
         return FG_VIDEO_EINVAL;
     }
     if (o->width < 2 || o->height < 2 || o->width % 2 || o->height % 2) {
-        snprintf(err, err_size, "%s: width and height must be even and >= 2 for yuv420p, got %dx%d",
-                 path, o->width, o->height);
+        snprintf(err, err_size, "%s: width and height must be even and >= 2 for yuv420p, got %dx%d", path, o->width,
+                 o->height);
         return FG_VIDEO_EINVAL;
     }
     if (!(o->fps > 0) || o->fps > 1000) {
@@ -191,7 +191,8 @@ int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_
     if (fg_video_find_program("ffmpeg", exe, sizeof exe) != 0) {
         snprintf(err, err_size,
                  "%s: ffmpeg not found on PATH (it encodes the MP4; install the Debian package "
-                 "'ffmpeg' or put the ffmpeg program on PATH)", path);
+                 "'ffmpeg' or put the ffmpeg program on PATH)",
+                 path);
         return FG_VIDEO_ENOFFMPEG;
     }
 
@@ -225,8 +226,7 @@ int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_
             rc = FG_VIDEO_EIO;
             goto done;
         }
-        if (fg_wav_write_fd(wav_fd, path, o->audio, o->audio_count, o->audio_rate, FG_WAV_FLOAT, err,
-                            err_size) != 0) {
+        if (fg_wav_write_fd(wav_fd, path, o->audio, o->audio_count, o->audio_rate, FG_WAV_FLOAT, err, err_size) != 0) {
             rc = FG_VIDEO_EIO;
             goto done;
         }
@@ -240,13 +240,15 @@ int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_
     snprintf(crf, sizeof crf, "%d", o->crf);
     const char *argv[48];
     int a = 0;
-    const char *head[] = {"ffmpeg", "-hide_banner", "-nostdin", "-loglevel", "error", "-y",
-                          "-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size", size,
-                          "-framerate", fps, "-i", "pipe:0"};
+    const char *head[] = {"ffmpeg",   "-hide_banner", "-nostdin",    "-loglevel", "error",      "-y", "-f", "rawvideo",
+                          "-pix_fmt", "rgb24",        "-video_size", size,        "-framerate", fps,  "-i", "pipe:0"};
     for (size_t i = 0; i < sizeof head / sizeof *head; i++) argv[a++] = head[i];
-    if (have_wav) { argv[a++] = "-i"; argv[a++] = wav; }
-    const char *mid[] = {"-map", "0:v:0", "-c:v", "libx264", "-preset", o->preset ? o->preset : "medium",
-                         "-crf", crf, "-pix_fmt", "yuv420p"};
+    if (have_wav) {
+        argv[a++] = "-i";
+        argv[a++] = wav;
+    }
+    const char *mid[] = {"-map", "0:v:0", "-c:v",     "libx264", "-preset", o->preset ? o->preset : "medium",
+                         "-crf", crf,     "-pix_fmt", "yuv420p"};
     for (size_t i = 0; i < sizeof mid / sizeof *mid; i++) argv[a++] = mid[i];
     if (have_wav) {
         const char *au[] = {"-map", "1:a:0", "-c:a", "aac", "-b:a", "128k"};
@@ -323,10 +325,8 @@ stop:
             log_tail(log_fd, last, sizeof last);
             if (WIFEXITED(status) && WEXITSTATUS(status) == 127)
                 snprintf(last, sizeof last, "could not execute %.300s", exe);
-            snprintf(err, err_size, "%s: ffmpeg failed (%s%d): %s", path,
-                     WIFEXITED(status) ? "exit " : "signal ",
-                     WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status),
-                     last[0] ? last : "no message");
+            snprintf(err, err_size, "%s: ffmpeg failed (%s%d): %s", path, WIFEXITED(status) ? "exit " : "signal ",
+                     WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status), last[0] ? last : "no message");
             rc = FG_VIDEO_EIO;
         }
     }

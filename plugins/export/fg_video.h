@@ -13,24 +13,29 @@
 
 /* Fill rgb (width × height × 3 bytes, top row first) with frame `frame`.
  * Return 0, or non-zero with a message in err. */
-typedef int (*fg_video_frame_fn)(void *ctx, size_t frame, uint8_t *rgb, char *err,
-                                 size_t err_size);
+typedef int (*fg_video_frame_fn)(void *ctx, size_t frame, uint8_t *rgb, char *err, size_t err_size);
 /* Progress in [0,1]; return non-zero to cancel. */
 typedef int (*fg_video_progress_fn)(void *ctx, double fraction);
 
 typedef struct fg_video_opts {
-    int width, height;         /* even, >= 2 (yuv420p)                       */
-    double fps;                /* > 0                                        */
-    size_t frames;             /* >= 1                                       */
-    int crf;                   /* x264 constant rate factor, 0..51           */
-    const char *preset;        /* x264 preset, e.g. "medium"                 */
-    const float *audio;        /* mono samples or NULL                       */
+    int width, height;  /* even, >= 2 (yuv420p)                       */
+    double fps;         /* > 0                                        */
+    size_t frames;      /* >= 1                                       */
+    int crf;            /* x264 constant rate factor, 0..51           */
+    const char *preset; /* x264 preset, e.g. "medium"                 */
+    const float *audio; /* mono samples or NULL                       */
     size_t audio_count;
-    int audio_rate;            /* Hz                                         */
+    int audio_rate; /* Hz                                         */
 } fg_video_opts;
 
-enum { FG_VIDEO_OK = 0, FG_VIDEO_EINVAL = -1, FG_VIDEO_ENOFFMPEG = -2, FG_VIDEO_EIO = -3,
-       FG_VIDEO_ECANCELED = -4, FG_VIDEO_EFRAME = -5 };
+enum {
+    FG_VIDEO_OK = 0,
+    FG_VIDEO_EINVAL = -1,
+    FG_VIDEO_ENOFFMPEG = -2,
+    FG_VIDEO_EIO = -3,
+    FG_VIDEO_ECANCELED = -4,
+    FG_VIDEO_EFRAME = -5
+};
 
 /* Find `name` in $PATH like execvp would; writes the full path.  Returns 0,
  * or -1 when it is not there (or PATH is unset). */
@@ -47,13 +52,11 @@ int fg_video_find_program(const char *name, char *out, size_t out_size);
  *   FG_VIDEO_EIO        ffmpeg failed (its last error line is quoted),
  *   FG_VIDEO_EFRAME     the frame callback failed (its message),
  *   FG_VIDEO_ECANCELED  progress asked to stop. */
-int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
-                       void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
-                       char *err, size_t err_size);
+int fg_video_encode_fd(int out_fd, const char *path, const fg_video_opts *o, fg_video_frame_fn frame, void *frame_ctx,
+                       fg_video_progress_fn progress, void *progress_ctx, char *err, size_t err_size);
 /* The same into `path`, created or truncated (atomic placement is the
  * caller's business). */
-int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn frame,
-                    void *frame_ctx, fg_video_progress_fn progress, void *progress_ctx,
-                    char *err, size_t err_size);
+int fg_video_encode(const char *path, const fg_video_opts *o, fg_video_frame_fn frame, void *frame_ctx,
+                    fg_video_progress_fn progress, void *progress_ctx, char *err, size_t err_size);
 
 #endif

@@ -8,8 +8,8 @@
 #include <string.h>
 #include <unistd.h>
 
-int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate,
-                    fg_wav_encoding enc, char *err, size_t errlen) {
+int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
+                    char *err, size_t errlen) {
     if (rate <= 0) {
         snprintf(err, errlen, "%s: invalid sample rate %d Hz", name, rate);
         return -1;
@@ -33,8 +33,7 @@ int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count
     sf_count_t n = sf_write_float(f, samples, (sf_count_t)count);
     int rc = 0;
     if (n != (sf_count_t)count || sf_error(f) != SF_ERR_NO_ERROR) {
-        snprintf(err, errlen, "%s: short write (%lld of %zu samples): %s", name, (long long)n,
-                 count, sf_strerror(f));
+        snprintf(err, errlen, "%s: short write (%lld of %zu samples): %s", name, (long long)n, count, sf_strerror(f));
         rc = -1;
     }
     /* The header is rewritten at close: its failure is a write error too. */
@@ -45,8 +44,8 @@ int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count
     return rc;
 }
 
-int fg_wav_write(const char *path, const float *samples, size_t count, int rate,
-                 fg_wav_encoding enc, char *err, size_t errlen) {
+int fg_wav_write(const char *path, const float *samples, size_t count, int rate, fg_wav_encoding enc, char *err,
+                 size_t errlen) {
     int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd < 0) {
         snprintf(err, errlen, "%s: cannot create WAV file: %s", path, strerror(errno));

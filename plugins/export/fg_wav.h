@@ -11,12 +11,12 @@ typedef enum fg_wav_encoding {
 /* Write `count` samples at `rate` Hz to `path` (the file is created or
  * truncated; atomic placement is the caller's business).  Returns 0, or -1
  * with a message naming `path` in err[errlen]. */
-int fg_wav_write(const char *path, const float *samples, size_t count, int rate,
-                 fg_wav_encoding enc, char *err, size_t errlen);
+int fg_wav_write(const char *path, const float *samples, size_t count, int rate, fg_wav_encoding enc, char *err,
+                 size_t errlen);
 
 /* The same into the open descriptor fd (not closed; libsndfile seeks back
  * to finish the header, so a regular file).  `name` is for messages. */
-int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate,
-                    fg_wav_encoding enc, char *err, size_t errlen);
+int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
+                    char *err, size_t errlen);
 
 #endif

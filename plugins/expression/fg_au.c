@@ -16,11 +16,11 @@ enum { AU1, AU2, AU4, AU5, AU6, AU7, AU9, AU12, AU15, AU16, AU20, AU23, AU26 };
 /* One Gaussian source of a left AU half (the right half is its mirror). */
 typedef struct au_src {
     int au;
-    float c[3];       /* centre (left side)                             */
-    float sigma;      /* mm                                             */
-    float v[3];       /* displacement at the centre (left side), mm     */
-    unsigned groups;  /* bit mask of fg_marker_group it moves           */
-    int eyelid;       /* eyelid markers: 1 upper only, -1 lower only    */
+    float c[3];      /* centre (left side)                             */
+    float sigma;     /* mm                                             */
+    float v[3];      /* displacement at the centre (left side), mm     */
+    unsigned groups; /* bit mask of fg_marker_group it moves           */
+    int eyelid;      /* eyelid markers: 1 upper only, -1 lower only    */
 } au_src;
 
 static const au_src sources[] = {
@@ -71,13 +71,11 @@ static int is_stable(const float *p, int group) {
     return 0;
 }
 
-void fg_au_stable_markers(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
-                          uint8_t *stable) {
+void fg_au_stable_markers(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count, uint8_t *stable) {
     for (size_t i = 0; i < count; i++) stable[i] = !lost[i] && is_stable(pos + 3 * i, groups[i]);
 }
 
-int fg_au_fields(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
-                 float *fields) {
+int fg_au_fields(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count, float *fields) {
     memset(fields, 0, (size_t)FG_AU_CHANNELS * count * 3 * sizeof *fields);
     for (size_t i = 0; i < count; i++) {
         if (lost[i]) continue;
@@ -114,9 +112,9 @@ int fg_au_fields(const float *pos, const uint8_t *groups, const uint8_t *lost, s
                 f[2] += half * -0.8f;
             }
             /* AU26: the jaw rotates; lips and corners follow partly. */
-            float jw = g == FG_MG_CHIN || g == FG_MG_JAW ? 1.0f
-                       : g == FG_MG_LOWER_LIP            ? 0.9f
-                       : g == FG_MG_MOUTH_CORNER         ? 0.45f
+            float jw = g == FG_MG_CHIN || g == FG_MG_JAW  ? 1.0f
+                       : g == FG_MG_LOWER_LIP             ? 0.9f
+                       : g == FG_MG_MOUTH_CORNER          ? 0.45f
                        : (g == FG_MG_CHEEK && p[1] < -25) ? 0.3f
                                                           : 0.0f;
             if (jw > 0) {
@@ -139,15 +137,41 @@ int fg_au_fields(const float *pos, const uint8_t *groups, const uint8_t *lost, s
 void fg_au_prototype(int emotion, float w[FG_AU_COUNT]) {
     memset(w, 0, FG_AU_COUNT * sizeof *w);
     switch (emotion) {
-    case 1: /* happy 6+12 */ w[AU6] = 0.8f; w[AU12] = 1.0f; break;
+    case 1: /* happy 6+12 */
+        w[AU6] = 0.8f;
+        w[AU12] = 1.0f;
+        break;
     case 2: /* sad 1+4+15: AU4 only draws the raised inner brows together */
-        w[AU1] = 0.75f; w[AU4] = 0.2f; w[AU15] = 1.0f; break;
-    case 3: /* angry 4+5+7+23 */ w[AU4] = 1.0f; w[AU5] = 0.6f; w[AU7] = 0.8f; w[AU23] = 1.0f; break;
+        w[AU1] = 0.75f;
+        w[AU4] = 0.2f;
+        w[AU15] = 1.0f;
+        break;
+    case 3: /* angry 4+5+7+23 */
+        w[AU4] = 1.0f;
+        w[AU5] = 0.6f;
+        w[AU7] = 0.8f;
+        w[AU23] = 1.0f;
+        break;
     case 4: /* fear 1+2+4+5+7+20+26 */
-        w[AU1] = 1.0f; w[AU2] = 0.6f; w[AU4] = 0.3f; w[AU5] = 1.0f; w[AU7] = 0.3f; w[AU20] = 1.0f;
-        w[AU26] = 0.5f; break;
-    case 5: /* surprised 1+2+5+26 */ w[AU1] = 1.0f; w[AU2] = 1.0f; w[AU5] = 0.9f; w[AU26] = 0.8f; break;
-    case 6: /* disgusted 9+15+16 */ w[AU9] = 1.0f; w[AU15] = 0.6f; w[AU16] = 0.8f; break;
+        w[AU1] = 1.0f;
+        w[AU2] = 0.6f;
+        w[AU4] = 0.3f;
+        w[AU5] = 1.0f;
+        w[AU7] = 0.3f;
+        w[AU20] = 1.0f;
+        w[AU26] = 0.5f;
+        break;
+    case 5: /* surprised 1+2+5+26 */
+        w[AU1] = 1.0f;
+        w[AU2] = 1.0f;
+        w[AU5] = 0.9f;
+        w[AU26] = 0.8f;
+        break;
+    case 6: /* disgusted 9+15+16 */
+        w[AU9] = 1.0f;
+        w[AU15] = 0.6f;
+        w[AU16] = 0.8f;
+        break;
     default: break;
     }
 }

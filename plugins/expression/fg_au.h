@@ -21,8 +21,7 @@ extern const int fg_au_numbers[FG_AU_COUNT];
 
 /* Fields: FG_AU_CHANNELS × count × 3 floats (mm at intensity 1); lost
  * markers get zero. */
-int fg_au_fields(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
-                 float *fields);
+int fg_au_fields(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count, float *fields);
 
 /* The prototype of an emotion (fg_emotion_index): weight per AU (0 for the
  * AUs it does not use).  Neutral is all zero. */
@@ -30,7 +29,6 @@ void fg_au_prototype(int emotion, float weights[FG_AU_COUNT]);
 
 /* 1 for the markers the processing aligns on: the forehead and the upper
  * (bony) nose, not lost. */
-void fg_au_stable_markers(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
-                          uint8_t *stable);
+void fg_au_stable_markers(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count, uint8_t *stable);
 
 #endif

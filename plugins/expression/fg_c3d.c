@@ -45,11 +45,11 @@ static float f32(const rd *r, size_t off) {
 
 /* One parameter as found in the file (data borrowed from the buffer). */
 typedef struct param {
-    int type;            /* -1 char, 1 byte, 2 int16, 4 float */
+    int type; /* -1 char, 1 byte, 2 int16, 4 float */
     int ndims;
     size_t dims[7];
-    size_t data;         /* offset of the data                */
-    size_t count;        /* elements                          */
+    size_t data;  /* offset of the data                */
+    size_t count; /* elements                          */
 } param;
 
 /* Text from the file goes into one-line messages: no control bytes. */
@@ -118,14 +118,15 @@ static double param_num(const rd *r, const param *p, size_t i) {
 
 /* GROUP:NAME's first value, which must be a whole number in lo..hi:
  * 1 found (in *v), 0 absent, -1 bad (error set). */
-static int param_int(const rd *r, size_t start, const char *path, const char *group, const char *name, long lo,
-                     long hi, long *v, fg_eerr *err) {
+static int param_int(const rd *r, size_t start, const char *path, const char *group, const char *name, long lo, long hi,
+                     long *v, fg_eerr *err) {
     param p;
     int found = find_param(r, start, group, name, &p);
     if (found == 0) return 0;
     double x = found == 1 ? param_num(r, &p, 0) : NAN;
     if (!(x >= (double)lo && x <= (double)hi && x == floor(x))) {
-        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a whole number in %ld..%ld)", path, group, name, x, lo, hi);
+        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a whole number in %ld..%ld)", path, group, name, x, lo,
+                    hi);
         return -1;
     }
     *v = (long)x;
@@ -185,10 +186,17 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     int rc = FG_OK;
     for (;;) {
         if (n == cap) {
-            if (cap > ((size_t)1 << 31)) { fg_eerr_set(err, "%s: larger than 2 GB", path); rc = FG_EINVAL; break; }
+            if (cap > ((size_t)1 << 31)) {
+                fg_eerr_set(err, "%s: larger than 2 GB", path);
+                rc = FG_EINVAL;
+                break;
+            }
             cap = cap ? 2 * cap : 65536;
             unsigned char *g = realloc(buf, cap);
-            if (!g) { rc = FG_ENOMEM; break; }
+            if (!g) {
+                rc = FG_ENOMEM;
+                break;
+            }
             buf = g;
         }
         size_t got = fread(buf + n, 1, cap - n, f);
@@ -196,7 +204,10 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
         if (got == 0) break;
     }
     fclose(f);
-    if (rc) { free(buf); return rc; }
+    if (rc) {
+        free(buf);
+        return rc;
+    }
     rc = fg_c3d_parse(buf, n, path, out, err);
     free(buf);
     return rc;
@@ -219,8 +230,8 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
         fg_eerr_set(err, "%s: unknown C3D processor type %d (84 Intel, 85 DEC, 86 MIPS)", path, r.proc);
         return FG_EINVAL;
     }
-    long points = i16(&r, 2), analog = (uint16_t)i16(&r, 4), first = (uint16_t)i16(&r, 6),
-         last = (uint16_t)i16(&r, 8), data_block = (uint16_t)i16(&r, 16);
+    long points = i16(&r, 2), analog = (uint16_t)i16(&r, 4), first = (uint16_t)i16(&r, 6), last = (uint16_t)i16(&r, 8),
+         data_block = (uint16_t)i16(&r, 16);
     double scale = f32(&r, 12), rate = f32(&r, 20);
     param p;
     if (param_int(&r, pstart, path, "POINT", "USED", 1, FG_TRACKS_MAX_POINTS, &points, err) < 0 ||
@@ -260,13 +271,17 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
     size_t word = is_float ? 4 : 2, per_frame = (4 * P + (size_t)analog) * word;
     size_t dstart = data_block >= 1 ? ((size_t)data_block - 1) * 512 : 0;
     if (data_block < 1 || !in_range(&r, dstart, 0) || (r.n - dstart) / per_frame < frames) {
-        fg_eerr_set(err, "%s: truncated C3D file: %zu frames of %zu points need %zu bytes from block %ld, the file has %zu",
+        fg_eerr_set(err,
+                    "%s: truncated C3D file: %zu frames of %zu points need %zu bytes from block %ld, the file has %zu",
                     path, frames, P, frames * per_frame, data_block, r.n > dstart ? r.n - dstart : 0);
         return FG_EINVAL;
     }
     out->labels = calloc(P, sizeof *out->labels);
     out->xyz = malloc(frames * P * 3 * sizeof *out->xyz);
-    if (!out->labels || !out->xyz) { fg_c3d_free(out); return FG_ENOMEM; }
+    if (!out->labels || !out->xyz) {
+        fg_c3d_free(out);
+        return FG_ENOMEM;
+    }
     /* Labels: POINT:LABELS, then LABELS2, LABELS3... for more points. */
     size_t got = 0;
     for (int li = 1; got < P && li < 100; li++) {

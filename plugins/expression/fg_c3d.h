@@ -22,11 +22,11 @@
 #include "fg_eutil.h"
 
 typedef struct fg_c3d {
-    size_t points;       /* markers                                       */
+    size_t points; /* markers                                       */
     size_t frames;
-    double rate;         /* frames per second                             */
-    char (*labels)[32];  /* points labels, trimmed                        */
-    float *xyz;          /* frames × points × 3, mm, NaN = invalid sample */
+    double rate;        /* frames per second                             */
+    char (*labels)[32]; /* points labels, trimmed                        */
+    float *xyz;         /* frames × points × 3, mm, NaN = invalid sample */
 } fg_c3d;
 
 int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err);

@@ -17,7 +17,10 @@
 
 static int exit_code(int rc) { return rc == FG_OK ? 0 : rc == FG_EINVAL ? 2 : 1; }
 
-typedef struct prog { const fg_host *h; double lo, span; } prog;
+typedef struct prog {
+    const fg_host *h;
+    double lo, span;
+} prog;
 static int prog_fn(void *ctx, double f) {
     prog *p = ctx;
     if (fg_etmp_signal_caught()) return 1;
@@ -38,7 +41,8 @@ static int interrupted(int rc, fg_eerr *err) {
     int sig = fg_etmp_signal_caught();
     if (rc != FG_ECANCELED || !sig) return 0;
     memset(err->msg, 0, sizeof err->msg);
-    fg_eerr_set(err, "interrupted by %s: stopped and removed what it had written", sig == SIGINT ? "SIGINT" : "SIGTERM");
+    fg_eerr_set(err, "interrupted by %s: stopped and removed what it had written",
+                sig == SIGINT ? "SIGINT" : "SIGTERM");
     return 128 + sig;
 }
 static void log_fn(void *ctx, const char *msg) {
@@ -46,8 +50,8 @@ static void log_fn(void *ctx, const char *msg) {
     if (p->h && p->h->log) p->h->log(p->h, FG_LOG_INFO, "%s", msg);
 }
 
-int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build,
-                            const fg_host *h, fg_eerr *err) {
+int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build, const fg_host *h,
+                            fg_eerr *err) {
     char tmp[1200], dir[1200], journal[1300];
     int rc = fg_etmp_name(path, tmp, sizeof tmp, err);
     if (rc) return rc;
@@ -88,13 +92,12 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
 
 int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
     if (h && h->log)
-        h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)",
-               path, FG_DEFAULT_DB_SENTENCES);
+        h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)", path,
+               FG_DEFAULT_DB_SENTENCES);
     char dir[1200];
     split_path(path, dir, sizeof dir);
     fg_etmp_sweep(dir, "default-");
-    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h,
-                                     err);
+    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h, err);
     /* Its file removed, a signal nobody else handles does what it would
      * have done; otherwise the host's handler has seen it: the node fails. */
     int sig = fg_etmp_signal_caught();
@@ -110,14 +113,13 @@ int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
 }
 
 static void usage(FILE *f) {
-    fprintf(f,
-            "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
-            "       facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
-            "           TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
-            "       facegraph db build FILE\n"
-            "       facegraph db info FILE\n"
-            "       facegraph db check FILE\n"
-            "facegraph db SUBCOMMAND --help says what each does.\n");
+    fprintf(f, "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
+               "       facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
+               "           TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
+               "       facegraph db build FILE\n"
+               "       facegraph db info FILE\n"
+               "       facegraph db check FILE\n"
+               "facegraph db SUBCOMMAND --help says what each does.\n");
 }
 
 static int parse_size(const char *s, size_t lo, size_t hi, size_t *out) {
@@ -138,7 +140,10 @@ static int cmd_info(const char *path, const fg_host *h) {
     fg_edb *db;
     fg_eerr err = {{0}};
     int rc = fg_edb_open(path, 1, &db, &err);
-    if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+    if (rc) {
+        h->error(h, NULL, "%s", err.msg);
+        return exit_code(rc);
+    }
     fg_edb_markers m;
     fg_edb_take *takes = NULL;
     size_t n = 0;
@@ -161,15 +166,19 @@ static int cmd_info(const char *path, const fg_host *h) {
         size_t nt = 0, fr = 0;
         double sec = 0;
         for (size_t i = 0; i < n; i++)
-            if (takes[i].emotion == e) { nt++; fr += takes[i].frames; sec += takes[i].frames / takes[i].fps; }
+            if (takes[i].emotion == e) {
+                nt++;
+                fr += takes[i].frames;
+                sec += takes[i].frames / takes[i].fps;
+            }
         fg_edb_model mdl;
         fg_eerr me = {{0}};
         char pca[160] = "-";
         if (e == 0) snprintf(pca, sizeof pca, "- (reference; pure expression is zero)");
         else if (fg_edb_get_model(db, e, &mdl, &me) == 0) {
             snprintf(pca, sizeof pca, "%.1f %% of the variance (%zu frames; %.3g %.3g %.3g %.3g %.3g mm^2)",
-                     100 * mdl.covered, mdl.samples, mdl.variance[0], mdl.variance[1], mdl.variance[2],
-                     mdl.variance[3], mdl.variance[4]);
+                     100 * mdl.covered, mdl.samples, mdl.variance[0], mdl.variance[1], mdl.variance[2], mdl.variance[3],
+                     mdl.variance[4]);
             fg_edb_model_free(&mdl);
         }
         printf("%-10s %6zu %8zu %8.1f  %s\n", fg_emotion_names[e], nt, fr, sec, pca);
@@ -187,7 +196,9 @@ static int cmd_info(const char *path, const fg_host *h) {
 }
 
 /* Each subcommand's help: its arguments and what it does. */
-static const struct { const char *name, *text; } sub_help[] = {
+static const struct {
+    const char *name, *text;
+} sub_help[] = {
     {"simulate",
      "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
      "Make a synthetic capture database: TTS-timed sentences in 7 emotions, then build it.\n"
@@ -198,16 +209,15 @@ static const struct { const char *name, *text; } sub_help[] = {
      "  --seed S                 random seed (default 1)\n"
      "  --timing rate|warp       how takes differ in timing (default rate)\n"
      "  --no-build               import only; run 'facegraph db build' later\n"},
-    {"import",
-     "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
-     "Add recorded takes to a database (created if missing).\n"
-     "  TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
-     "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, disgusted\n"
-     "\n"
-     "options:\n"
-     "  --db FILE                the database\n"
-     "  --fps F                  the database's frame rate, 10..1000, when it is created\n"
-     "  --lost NAME,...          markers lost in the whole session, when it is created\n"},
+    {"import", "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
+               "Add recorded takes to a database (created if missing).\n"
+               "  TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
+               "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, disgusted\n"
+               "\n"
+               "options:\n"
+               "  --db FILE                the database\n"
+               "  --fps F                  the database's frame rate, 10..1000, when it is created\n"
+               "  --lost NAME,...          markers lost in the whole session, when it is created\n"},
     {"build", "usage: facegraph db build FILE\n"
               "Align the takes of a database and fit its expression models, in place.\n"},
     {"info", "usage: facegraph db info FILE\n"
@@ -244,37 +254,71 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         int timing = FG_ESIM_TIMING_RATE, build = 1;
         for (int i = 2; i < argc; i++) {
             const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-            if (strcmp(a, "--out") == 0 && v) { out = v; i++; }
-            else if (strcmp(a, "--sentences") == 0 && v) {
-                if (parse_size(v, 1, 100000, &n)) { h->error(h, NULL, "db simulate: --sentences: expected 1..100000, got '%s'", v); return 2; }
+            if (strcmp(a, "--out") == 0 && v) {
+                out = v;
+                i++;
+            } else if (strcmp(a, "--sentences") == 0 && v) {
+                if (parse_size(v, 1, 100000, &n)) {
+                    h->error(h, NULL, "db simulate: --sentences: expected 1..100000, got '%s'", v);
+                    return 2;
+                }
                 i++;
             } else if (strcmp(a, "--seed") == 0 && v) {
-                if (parse_size(v, 0, (size_t)-1, &seed)) { h->error(h, NULL, "db simulate: --seed: expected a non-negative integer, got '%s'", v); return 2; }
+                if (parse_size(v, 0, (size_t)-1, &seed)) {
+                    h->error(h, NULL, "db simulate: --seed: expected a non-negative integer, got '%s'", v);
+                    return 2;
+                }
                 i++;
             } else if (strcmp(a, "--timing") == 0 && v) {
                 if (strcmp(v, "rate") == 0) timing = FG_ESIM_TIMING_RATE;
                 else if (strcmp(v, "warp") == 0) timing = FG_ESIM_TIMING_WARP;
-                else { h->error(h, NULL, "db simulate: --timing: expected rate or warp, got '%s'", v); return 2; }
+                else {
+                    h->error(h, NULL, "db simulate: --timing: expected rate or warp, got '%s'", v);
+                    return 2;
+                }
                 i++;
             } else if (strcmp(a, "--no-build") == 0) build = 0;
-            else { h->error(h, NULL, "db simulate: unknown or incomplete option '%s'", a); usage(stderr); return 2; }
+            else {
+                h->error(h, NULL, "db simulate: unknown or incomplete option '%s'", a);
+                usage(stderr);
+                return 2;
+            }
         }
-        if (!out) { h->error(h, NULL, "db simulate: --out FILE is required"); return 2; }
+        if (!out) {
+            h->error(h, NULL, "db simulate: --out FILE is required");
+            return 2;
+        }
         struct stat sb;
-        if (stat(out, &sb) == 0) { h->error(h, NULL, "%s: already exists (remove it first)", out); return 2; }
+        if (stat(out, &sb) == 0) {
+            h->error(h, NULL, "%s: already exists (remove it first)", out);
+            return 2;
+        }
         rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, &err);
         int code = interrupted(rc, &err);
-        if (rc) { h->error(h, NULL, "db simulate: %s", err.msg); return code ? code : exit_code(rc); }
+        if (rc) {
+            h->error(h, NULL, "db simulate: %s", err.msg);
+            return code ? code : exit_code(rc);
+        }
         return cmd_info(out, h);
     }
     if (strcmp(sub, "build") == 0 || strcmp(sub, "info") == 0 || strcmp(sub, "check") == 0) {
-        if (argc != 3) { h->error(h, NULL, "db %s: expected one FILE", sub); usage(stderr); return 2; }
+        if (argc != 3) {
+            h->error(h, NULL, "db %s: expected one FILE", sub);
+            usage(stderr);
+            return 2;
+        }
         const char *path = argv[2];
         if (strcmp(sub, "info") == 0) return cmd_info(path, h);
         if (strcmp(sub, "check") == 0) {
             rc = fg_edb_check(path, print_line, NULL, &err);
-            if (rc < 0) { h->error(h, NULL, "%s", err.msg); return 2; }
-            if (rc > 0) { h->error(h, NULL, "%s: %d problem(s) found", path, rc); return 2; }
+            if (rc < 0) {
+                h->error(h, NULL, "%s", err.msg);
+                return 2;
+            }
+            if (rc > 0) {
+                h->error(h, NULL, "%s: %d problem(s) found", path, rc);
+                return 2;
+            }
             printf("%s: ok\n", path);
             if (fflush(stdout) != 0 || ferror(stdout)) {
                 h->error(h, NULL, "%s: writing the report: %s", path, strerror(errno));
@@ -289,12 +333,18 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         rc = fg_ebuild_run(path, &bo, &rep, &err);
         fg_etmp_signals_end();
         int code = interrupted(rc, &err);
-        if (rc) { h->error(h, NULL, "%s%s", code ? "db build: " : "", err.msg); return code ? code : exit_code(rc); }
+        if (rc) {
+            h->error(h, NULL, "%s%s", code ? "db build: " : "", err.msg);
+            return code ? code : exit_code(rc);
+        }
         return cmd_info(path, h);
     }
     if (strcmp(sub, "import") == 0) {
         rc = fg_eimport_main(argc - 1, argv + 1, h, &err);
-        if (rc) { h->error(h, NULL, "%s", err.msg); return exit_code(rc); }
+        if (rc) {
+            h->error(h, NULL, "%s", err.msg);
+            return exit_code(rc);
+        }
         return 0;
     }
     h->error(h, NULL, "db: unknown subcommand '%s' (simulate, import, build, info, check)", sub);

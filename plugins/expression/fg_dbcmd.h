@@ -19,7 +19,7 @@ int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err);
 
 /* Write a new database atomically: simulate into a temporary file beside
  * `path`, build it, then rename it into place. */
-int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build,
-                            const fg_host *h, fg_eerr *err);
+int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build, const fg_host *h,
+                            fg_eerr *err);
 
 #endif

@@ -28,8 +28,8 @@ static void logf_(const fg_ebuild_opts *o, const char *fmt, ...) {
     o->log(o->progress_ctx, buf);
 }
 
-int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, const uint8_t *stable,
-                    const uint8_t *lost, float *aligned, const char *where, fg_eerr *err) {
+int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, const uint8_t *stable, const uint8_t *lost,
+                    float *aligned, const char *where, fg_eerr *err) {
     size_t ns = 0;
     for (size_t k = 0; k < K; k++) ns += stable[k];
     if (ns < 3) {
@@ -37,10 +37,17 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
         return FG_EINVAL;
     }
     double *src = malloc(ns * 3 * sizeof *src), *dst = malloc(ns * 3 * sizeof *dst);
-    if (!src || !dst) { free(src); free(dst); return FG_ENOMEM; }
+    if (!src || !dst) {
+        free(src);
+        free(dst);
+        return FG_ENOMEM;
+    }
     size_t j = 0;
     for (size_t k = 0; k < K; k++)
-        if (stable[k]) { for (int c = 0; c < 3; c++) dst[3 * j + c] = ref[3 * k + c]; j++; }
+        if (stable[k]) {
+            for (int c = 0; c < 3; c++) dst[3 * j + c] = ref[3 * k + c];
+            j++;
+        }
     int rc = FG_OK;
     for (size_t f = 0; f < F && !rc; f++) {
         const float *fr = raw + f * K * 3;
@@ -56,7 +63,10 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
         if (rc) break;
         j = 0;
         for (size_t k = 0; k < K; k++)
-            if (stable[k]) { for (int c = 0; c < 3; c++) src[3 * j + c] = fr[3 * k + c]; j++; }
+            if (stable[k]) {
+                for (int c = 0; c < 3; c++) src[3 * j + c] = fr[3 * k + c];
+                j++;
+            }
         double s, R[9], t[3];
         if (fg_similarity_fit(src, dst, ns, 1, &s, R, t)) {
             fg_eerr_set(err, "%s: frame %zu: stable markers are degenerate", where, f);
@@ -64,7 +74,10 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
             break;
         }
         for (size_t k = 0; k < K; k++) {
-            if (lost[k]) { out[3 * k] = out[3 * k + 1] = out[3 * k + 2] = 0; continue; }
+            if (lost[k]) {
+                out[3 * k] = out[3 * k + 1] = out[3 * k + 2] = 0;
+                continue;
+            }
             const float *p = fr + 3 * k;
             for (int r = 0; r < 3; r++)
                 out[3 * k + r] = (float)(s * (R[3 * r] * p[0] + R[3 * r + 1] * p[1] + R[3 * r + 2] * p[2]) + t[r]);
@@ -75,13 +88,15 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
     return rc;
 }
 
-size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const fg_edb_phone *take,
-                            size_t nt, double Tt, double *kn, double *kt) {
+size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const fg_edb_phone *take, size_t nt,
+                            double Tt, double *kn, double *kt) {
     /* LCS of the symbol sequences (ties: prefer matching early). */
     size_t W = nt + 1;
     unsigned short *L = calloc((nn + 1) * W, sizeof *L);
     size_t n = 0;
-    kn[n] = 0; kt[n] = 0; n++;
+    kn[n] = 0;
+    kt[n] = 0;
+    n++;
     if (L) {
         for (size_t i = nn; i-- > 0;)
             for (size_t j = nt; j-- > 0;)
@@ -94,9 +109,12 @@ size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const
                 double a[2] = {neu[i].start, neu[i].end}, b[2] = {take[j].start, take[j].end};
                 for (int q = 0; q < 2; q++)
                     if (a[q] > kn[n - 1] + 1e-9 && b[q] > kt[n - 1] + 1e-9 && a[q] < Tn && b[q] < Tt) {
-                        kn[n] = a[q]; kt[n] = b[q]; n++;
+                        kn[n] = a[q];
+                        kt[n] = b[q];
+                        n++;
                     }
-                i++; j++;
+                i++;
+                j++;
             } else if (L[(i + 1) * W + j] >= L[i * W + j + 1]) {
                 i++;
             } else {
@@ -105,7 +123,9 @@ size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const
         }
         free(L);
     }
-    kn[n] = Tn; kt[n] = Tt; n++;
+    kn[n] = Tn;
+    kt[n] = Tt;
+    n++;
     return n;
 }
 
@@ -140,7 +160,8 @@ double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double 
     size_t lo = 0, hi = n - 1;
     while (hi - lo > 1) {
         size_t mid = (lo + hi) / 2;
-        if (kn[mid] <= t) lo = mid; else hi = mid;
+        if (kn[mid] <= t) lo = mid;
+        else hi = mid;
     }
     /* Speaking rate changes smoothly: a monotone cubic Hermite segment
      * through the phoneme boundaries, not a piecewise-linear map whose
@@ -161,8 +182,8 @@ static int smooth_take(float *x, size_t F, size_t D, double fps) {
     if (F < 3) return FG_OK;
     float *tmp = malloc(F * sizeof *tmp);
     if (!tmp) return FG_ENOMEM;
-    static const float w[9] = {1 / 256.f, 8 / 256.f, 28 / 256.f, 56 / 256.f, 70 / 256.f,
-                               56 / 256.f, 28 / 256.f, 8 / 256.f, 1 / 256.f};
+    static const float w[9] = {1 / 256.f,  8 / 256.f,  28 / 256.f, 56 / 256.f, 70 / 256.f,
+                               56 / 256.f, 28 / 256.f, 8 / 256.f,  1 / 256.f};
     /* The taps are in frames of a 100 fps capture: stretch them for other
      * rates so the cut-off stays near 9 Hz (step in frames, >= 1). */
     long step = fps > 150 ? (long)(fps / 100.0 + 0.5) : 1;
@@ -196,18 +217,21 @@ static double mouth_opening(const float *fr, const fg_edb_markers *m) {
         if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) return -1;
         double *acc = g == FG_MG_UPPER_LIP ? u : l;
         for (int c = 0; c < 3; c++) acc[c] += p[c];
-        if (g == FG_MG_UPPER_LIP) nu++; else nl++;
+        if (g == FG_MG_UPPER_LIP) nu++;
+        else nl++;
     }
     if (!nu || !nl) return -1;
     double d = 0;
-    for (int c = 0; c < 3; c++) { double e = u[c] / nu - l[c] / nl; d += e * e; }
+    for (int c = 0; c < 3; c++) {
+        double e = u[c] / nu - l[c] / nl;
+        d += e * e;
+    }
     return sqrt(d);
 }
 
 /* PCA of rows × D floats: covariance by BLAS (dsyrk over row blocks), the
  * top eigenvectors by LAPACK; sign fixed as fg_pca does. */
-static int pca5(const float *X, size_t rows, size_t D, double *mean, double *basis, double *var,
-                double *total) {
+static int pca5(const float *X, size_t rows, size_t D, double *mean, double *basis, double *var, double *total) {
     const size_t blk = 2048, k = FG_EDB_PCA_DIMS;
     double *C = calloc(D * D, sizeof *C), *B = malloc(blk * D * sizeof *B), *w = malloc(D * sizeof *w);
     double *Z = malloc(D * k * sizeof *Z);
@@ -222,21 +246,22 @@ static int pca5(const float *X, size_t rows, size_t D, double *mean, double *bas
         size_t nr = rows - r0 < blk ? rows - r0 : blk;
         for (size_t r = 0; r < nr; r++)
             for (size_t d = 0; d < D; d++) B[r * D + d] = X[(r0 + r) * D + d] - mean[d];
-        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)D, (int)nr, 1.0 / (double)rows, B, (int)D,
-                    1.0, C, (int)D);
+        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)D, (int)nr, 1.0 / (double)rows, B, (int)D, 1.0, C,
+                    (int)D);
     }
     double tot = 0;
     for (size_t d = 0; d < D; d++) tot += C[d * D + d];
     lapack_int m;
     rc = FG_EINTERNAL;
-    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)D, C, (lapack_int)D, 0, 0,
-                       (lapack_int)(D - k + 1), (lapack_int)D, 0, &m, w, Z, (lapack_int)k, isuppz) != 0 ||
+    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)D, C, (lapack_int)D, 0, 0, (lapack_int)(D - k + 1),
+                       (lapack_int)D, 0, &m, w, Z, (lapack_int)k, isuppz) != 0 ||
         m != (lapack_int)k)
         goto done;
     for (size_t q = 0; q < k; q++) {
         size_t col = k - 1 - q; /* ascending → largest first */
         double big = 0;
-        for (size_t i = 0; i < D; i++) if (fabs(Z[i * k + col]) > fabs(big)) big = Z[i * k + col];
+        for (size_t i = 0; i < D; i++)
+            if (fabs(Z[i * k + col]) > fabs(big)) big = Z[i * k + col];
         double sg = big < 0 ? -1 : 1;
         for (size_t i = 0; i < D; i++) basis[q * D + i] = sg * Z[i * k + col];
         var[q] = w[col] > 0 ? w[col] : 0;
@@ -244,7 +269,11 @@ static int pca5(const float *X, size_t rows, size_t D, double *mean, double *bas
     *total = tot;
     rc = FG_OK;
 done:
-    free(C); free(B); free(w); free(Z); free(isuppz);
+    free(C);
+    free(B);
+    free(w);
+    free(Z);
+    free(isuppz);
     return rc;
 }
 
@@ -276,7 +305,10 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
         if (takes[i].emotion != e) continue;
         size_t ni = n;
         for (size_t j = 0; j < n; j++)
-            if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) { ni = j; break; }
+            if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) {
+                ni = j;
+                break;
+            }
         if (ni == n) continue;
         x.take_ids[x.take_count] = takes[i].id;
         x.take_frames[x.take_count] = takes[ni].frames;
@@ -342,11 +374,17 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     ref = malloc(D * sizeof *ref);
     aligned = calloc(n + 1, sizeof *aligned);
     frames_at = calloc(n + 1, sizeof *frames_at);
-    if (!stable || !ref || !aligned || !frames_at) { rc = FG_ENOMEM; goto done; }
+    if (!stable || !ref || !aligned || !frames_at) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     /* Every take's frames in one block (all are aligned before any is
      * warped): huge pages instead of a page fault per 4 KiB of capture. */
     for (size_t i = 0; i < n; i++) frames_at[i + 1] = frames_at[i] + takes[i].frames * D;
-    if (!(frames_block = fg_big_alloc((frames_at[n] + 1) * sizeof *frames_block))) { rc = FG_ENOMEM; goto done; }
+    if (!(frames_block = fg_big_alloc((frames_at[n] + 1) * sizeof *frames_block))) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     fg_au_stable_markers(m.pos, m.groups, m.lost, K, stable);
     for (size_t i = 0; i < n; i++)
         if (takes[i].markers != K) {
@@ -379,7 +417,12 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
                     if (!in_pause) continue;
                 }
                 double op = mouth_opening(aligned[i] + f * D, &m);
-                if (op >= 0 && op < best) { best = op; best_take = takes[i].id; best_frame = f; best_i = i; }
+                if (op >= 0 && op < best) {
+                    best = op;
+                    best_take = takes[i].id;
+                    best_frame = f;
+                    best_i = i;
+                }
             }
         }
     }
@@ -402,8 +445,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     /* 2. Align every take. */
     for (size_t i = 0; i < n; i++) {
         float *raw = frames_block + frames_at[i];
-        if (!aligned[i] &&
-            (rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, raw, err)))
+        if (!aligned[i] && (rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, raw, err)))
             goto done;
         char where[1400];
         snprintf(where, sizeof where, "%.1000s: take %lld (%s)", path, (long long)takes[i].id, takes[i].source);
@@ -418,14 +460,17 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         }
     }
     if (o && o->before_write && (rc = o->before_write(o->progress_ctx, path, err))) goto done;
-    if ((rc = fg_edb_clear_processed(db, err)) ||
-        (rc = fg_edb_put_reference(db, best_take, best_frame, ref, K, err)))
+    if ((rc = fg_edb_clear_processed(db, err)) || (rc = fg_edb_put_reference(db, best_take, best_frame, ref, K, err)))
         goto done;
     size_t maxph = 0;
-    for (size_t i = 0; i < n; i++) if (takes[i].phone_count > maxph) maxph = takes[i].phone_count;
+    for (size_t i = 0; i < n; i++)
+        if (takes[i].phone_count > maxph) maxph = takes[i].phone_count;
     kn = malloc((4 * maxph + 4) * sizeof *kn);
     kt = malloc((4 * maxph + 4) * sizeof *kt);
-    if (!kn || !kt) { rc = FG_ENOMEM; goto done; }
+    if (!kn || !kt) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     /* 3–5 per emotion. */
     for (int e = 1; e < FG_EMOTION_COUNT; e++) {
         size_t rows = 0;
@@ -433,21 +478,33 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
             if (takes[i].emotion != e) continue;
             size_t ni = n;
             for (size_t j = 0; j < n; j++)
-                if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) { ni = j; break; }
-            if (ni == n) { rep->skipped++; continue; }
+                if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) {
+                    ni = j;
+                    break;
+                }
+            if (ni == n) {
+                rep->skipped++;
+                continue;
+            }
             rows += takes[ni].frames;
         }
         if (rows == 0) continue;
         free(pure);
         pure = malloc(rows * D * sizeof *pure);
         size_t *take_of_row = NULL;
-        if (!pure) { rc = FG_ENOMEM; goto done; }
+        if (!pure) {
+            rc = FG_ENOMEM;
+            goto done;
+        }
         size_t r = 0;
         for (size_t i = 0; i < n; i++) {
             if (takes[i].emotion != e) continue;
             size_t ni = n;
             for (size_t j = 0; j < n; j++)
-                if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) { ni = j; break; }
+                if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) {
+                    ni = j;
+                    break;
+                }
             if (ni == n) continue;
             const fg_edb_take *nt = &takes[ni], *et = &takes[i];
             size_t nk = fg_ebuild_time_knots(nt->phones, nt->phone_count, take_duration(nt), et->phones,
@@ -494,7 +551,8 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
                 if (m.lost[(d % D) / 3]) basis[d] = 0;
                 mdl.basis[d] = (float)basis[d];
             }
-            for (size_t d = 0; d < D; d++) if (m.lost[d / 3]) mdl.mean[d] = 0;
+            for (size_t d = 0; d < D; d++)
+                if (m.lost[d / 3]) mdl.mean[d] = 0;
             rc = fg_edb_put_model(db, &mdl, err);
             /* Coefficients per take: c = basis · (x − mean). */
             for (size_t row = 0; !rc && row < rows; row++)
@@ -510,10 +568,13 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
                 if (takes[i].emotion != e) continue;
                 size_t ni = n;
                 for (size_t j = 0; j < n; j++)
-                    if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) { ni = j; break; }
+                    if (takes[j].emotion == 0 && takes[j].sentence_id == takes[i].sentence_id) {
+                        ni = j;
+                        break;
+                    }
                 if (ni == n) continue;
-                rc = fg_edb_put_coeffs(db, takes[i].id, takes[ni].frames, FG_EDB_PCA_DIMS,
-                                       coef + r * FG_EDB_PCA_DIMS, err);
+                rc = fg_edb_put_coeffs(db, takes[i].id, takes[ni].frames, FG_EDB_PCA_DIMS, coef + r * FG_EDB_PCA_DIMS,
+                                       err);
                 r += takes[ni].frames;
             }
             if (!rc) rc = put_sampler_index(db, e, takes, n, coef, rows, err);
@@ -528,7 +589,9 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         } else if (rc == FG_EINTERNAL) {
             fg_eerr_set(err, "%s: PCA of '%s' failed (LAPACK)", path, fg_emotion_names[e]);
         }
-        free(mean); free(basis); free(coef);
+        free(mean);
+        free(basis);
+        free(coef);
         fg_edb_model_free(&mdl);
         if (rc) goto done;
         if (o && o->progress && o->progress(o->progress_ctx, 0.5 + 0.5 * e / (FG_EMOTION_COUNT - 1.0))) {
@@ -552,7 +615,12 @@ done:
     if (in_tx) fg_edb_rollback(db);
     free(frames_block);
     free(frames_at);
-    free(aligned); free(pure); free(ref); free(stable); free(kn); free(kt);
+    free(aligned);
+    free(pure);
+    free(ref);
+    free(stable);
+    free(kn);
+    free(kt);
     fg_edb_takes_free(takes, n);
     fg_edb_markers_free(&m);
     fg_edb_close(db);

@@ -29,8 +29,8 @@ typedef struct fg_ebuild_report {
     double reference_opening_mm;
     size_t takes_used[FG_EMOTION_COUNT];
     size_t frames[FG_EMOTION_COUNT];
-    double covered[FG_EMOTION_COUNT];  /* variance covered by 5 PCs, 0..1  */
-    size_t skipped;                    /* expressive takes with no neutral */
+    double covered[FG_EMOTION_COUNT]; /* variance covered by 5 PCs, 0..1  */
+    size_t skipped;                   /* expressive takes with no neutral */
 } fg_ebuild_report;
 
 typedef struct fg_ebuild_opts {
@@ -48,8 +48,8 @@ int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *r
  * to an expressive take (times τ): matched phoneme boundaries, plus the two
  * ends; strictly increasing in both.  kn/kt need room for 2·(nn + nt) + 2.
  * Returns the knot count. */
-size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const fg_edb_phone *take,
-                            size_t nt, double Tt, double *kn, double *kt);
+size_t fg_ebuild_time_knots(const fg_edb_phone *neu, size_t nn, double Tn, const fg_edb_phone *take, size_t nt,
+                            double Tt, double *kn, double *kt);
 /* Evaluation of the map: monotone cubic Hermite (Fritsch–Carlson) through
  * the knots, so it is monotone and smooth; held past the ends. */
 double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double t);
@@ -57,7 +57,7 @@ double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double 
 /* Align one take's raw frames (F × K × 3, NaN = missing) to `ref` (K × 3)
  * on the stable markers; lost markers come out zero.  FG_EINVAL (with the
  * frame and marker named) on a missing sample of a used marker. */
-int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, const uint8_t *stable,
-                    const uint8_t *lost, float *aligned, const char *where, fg_eerr *err);
+int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, const uint8_t *stable, const uint8_t *lost,
+                    float *aligned, const char *where, fg_eerr *err);
 
 #endif

@@ -67,10 +67,10 @@ static int step(fg_edb *db, sqlite3_stmt *st) {
 
 /* Added in schema version 2, bucket_items in 3 (an older database gets it
  * anew, empty, on upgrade). */
-#define SAMPLER_SQL                                                                              \
-    "CREATE TABLE sampler(emotion INTEGER PRIMARY KEY, patch INTEGER NOT NULL,"                  \
-    " boundary INTEGER NOT NULL, take_count INTEGER NOT NULL, frames INTEGER NOT NULL,"          \
-    " candidates INTEGER NOT NULL, bucket_items INTEGER NOT NULL, takes BLOB NOT NULL,"          \
+#define SAMPLER_SQL                                                                     \
+    "CREATE TABLE sampler(emotion INTEGER PRIMARY KEY, patch INTEGER NOT NULL,"         \
+    " boundary INTEGER NOT NULL, take_count INTEGER NOT NULL, frames INTEGER NOT NULL," \
+    " candidates INTEGER NOT NULL, bucket_items INTEGER NOT NULL, takes BLOB NOT NULL," \
     " coeffs BLOB NOT NULL, candidate_order BLOB NOT NULL);"
 
 static const char *const schema_sql =
@@ -96,16 +96,15 @@ static const char *const schema_sql =
     " components INTEGER NOT NULL, mean BLOB NOT NULL, basis BLOB NOT NULL,"
     " variance BLOB NOT NULL, total REAL NOT NULL, covered REAL NOT NULL, samples INTEGER NOT NULL);"
     "CREATE TABLE coeffs(take_id INTEGER PRIMARY KEY REFERENCES takes(id), frames INTEGER NOT NULL,"
-    " dims INTEGER NOT NULL, data BLOB NOT NULL);"
-    SAMPLER_SQL;
+    " dims INTEGER NOT NULL, data BLOB NOT NULL);" SAMPLER_SQL;
 
 /* Bounds of what a file may say, checked before anything is allocated
  * for it (as in fg_edb_list_takes). */
 #define MAX_MARKERS 100000
 
-static const char *const required_tables[] = {"meta", "markers", "sentences", "takes",
-                                              "alignments", "raw_frames", "sim_truth",
-                                              "reference", "pure", "models", "coeffs", "sampler", NULL};
+static const char *const required_tables[] = {"meta",       "markers",   "sentences", "takes", "alignments",
+                                              "raw_frames", "sim_truth", "reference", "pure",  "models",
+                                              "coeffs",     "sampler",   NULL};
 
 static int sql_fail(fg_edb *db, fg_eerr *err, const char *what) {
     if (budget_exceeded(db)) {
@@ -208,7 +207,8 @@ static int roll_back_hot_journal(const char *path, fg_eerr *err) {
         rc = sqlite3_exec(rw, "PRAGMA user_version", NULL, NULL, NULL);
     }
     if (rc != SQLITE_OK)
-        fg_eerr_set(err, "%s: an interrupted write (a killed 'db build' or 'db import') left the journal %s-journal,"
+        fg_eerr_set(err,
+                    "%s: an interrupted write (a killed 'db build' or 'db import') left the journal %s-journal,"
                     " which cannot be rolled back here (%s); run 'facegraph db build %s' where the file is writable",
                     path, path, rw ? sqlite3_errmsg(rw) : "out of memory", path);
     sqlite3_close(rw);
@@ -244,8 +244,7 @@ static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, 
         if ((ext & 0xff) == SQLITE_BUSY)
             fg_eerr_set(err, "%s: locked by another process for longer than 2 s (%s)", db->path,
                         sqlite3_errmsg(db->sql));
-        else
-            fg_eerr_set(err, "%s: not a readable SQLite database (%s)", db->path, sqlite3_errmsg(db->sql));
+        else fg_eerr_set(err, "%s: not a readable SQLite database (%s)", db->path, sqlite3_errmsg(db->sql));
         return FG_EINVAL;
     }
 }
@@ -278,8 +277,7 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     sqlite3_stmt *st = NULL;
     /* One pass over the schema instead of a query per table. */
     unsigned have = 0;
-    if (sqlite3_prepare_v2(db->sql, "SELECT name FROM sqlite_master WHERE type='table'", -1, &st, NULL) !=
-        SQLITE_OK) {
+    if (sqlite3_prepare_v2(db->sql, "SELECT name FROM sqlite_master WHERE type='table'", -1, &st, NULL) != SQLITE_OK) {
         fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
         goto fail;
     }
@@ -303,8 +301,7 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     char app[64];
     fg_eerr tmp = {{0}};
     if (fg_edb_get_meta(db, "app", app, sizeof app, &tmp) || strcmp(app, FG_EDB_APP) != 0) {
-        fg_eerr_set(err, "%s: not a facegraph expression database (meta.app is not '%s')", path,
-                    FG_EDB_APP);
+        fg_eerr_set(err, "%s: not a facegraph expression database (meta.app is not '%s')", path, FG_EDB_APP);
         goto fail;
     }
     if (version >= 1 && version < FG_EDB_SCHEMA_VERSION && !readonly) {
@@ -312,7 +309,8 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
          * with or without bucket_items).  It starts empty, so the database
          * reads as not built for sampling until `db build` fills it. */
         char q[640];
-        snprintf(q, sizeof q, "BEGIN IMMEDIATE; DROP TABLE IF EXISTS sampler; %s"
+        snprintf(q, sizeof q,
+                 "BEGIN IMMEDIATE; DROP TABLE IF EXISTS sampler; %s"
                  " DELETE FROM meta WHERE key LIKE 'build.%%'; PRAGMA user_version=%d; COMMIT;",
                  SAMPLER_SQL, FG_EDB_SCHEMA_VERSION);
         if (exec(db, q, err)) {
@@ -322,8 +320,10 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
         version = FG_EDB_SCHEMA_VERSION;
     }
     if (version >= 1 && version < FG_EDB_SCHEMA_VERSION) {
-        fg_eerr_set(err, "%s: schema version %d, made by an older facegraph (this one reads version %d):"
-                    " rebuild it with 'facegraph db build %s'", path, version, FG_EDB_SCHEMA_VERSION, path);
+        fg_eerr_set(err,
+                    "%s: schema version %d, made by an older facegraph (this one reads version %d):"
+                    " rebuild it with 'facegraph db build %s'",
+                    path, version, FG_EDB_SCHEMA_VERSION, path);
         goto fail;
     }
     if (version != FG_EDB_SCHEMA_VERSION) {
@@ -514,8 +514,10 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
         fg_eerr_set(err, "%s: take with unknown emotion %d", db->path, t->emotion);
         return FG_EINVAL;
     }
-    if (prepare(db, "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
-                    " VALUES(?,?,?,?,?,?)", &st, err))
+    if (prepare(db,
+                "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
+                " VALUES(?,?,?,?,?,?)",
+                &st, err))
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[t->emotion], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 2, t->sentence_id);
@@ -542,8 +544,7 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
     sqlite3_finalize(st);
     if (prepare(db, "INSERT INTO raw_frames VALUES(?, ?)", &st, err)) return FG_EIO;
     sqlite3_bind_int64(st, 1, t->id);
-    bind_blob(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)),
-                        &bad);
+    bind_blob(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)), &bad);
     return step_bound(db, st, bad, err, "writing raw frames");
 }
 
@@ -557,15 +558,13 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
     sqlite3_stmt *st = NULL, *ph = NULL;
     *takes = NULL;
     *n = 0;
-    const char *q = emotion >= 0
-                        ? "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
-                          " WHERE emotion = ? ORDER BY id"
-                        : "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
-                          " ORDER BY id";
+    const char *q = emotion >= 0 ? "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
+                                   " WHERE emotion = ? ORDER BY id"
+                                 : "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
+                                   " ORDER BY id";
     if (prepare(db, q, &st, err)) return FG_EIO;
     if (emotion >= 0) sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
-    if (prepare(db, "SELECT symbol, t0, t1, cls FROM alignments WHERE take_id = ? ORDER BY idx", &ph,
-                err)) {
+    if (prepare(db, "SELECT symbol, t0, t1, cls FROM alignments WHERE take_id = ? ORDER BY idx", &ph, err)) {
         sqlite3_finalize(st);
         return FG_EIO;
     }
@@ -576,7 +575,10 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
         if (count == cap) {
             cap = cap ? 2 * cap : 64;
             fg_edb_take *grown = realloc(arr, cap * sizeof *arr);
-            if (!grown) { rc = FG_ENOMEM; break; }
+            if (!grown) {
+                rc = FG_ENOMEM;
+                break;
+            }
             arr = grown;
         }
         fg_edb_take *t = &arr[count];
@@ -590,11 +592,10 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
         sqlite3_int64 frames = sqlite3_column_int64(st, 4), markers = sqlite3_column_int64(st, 5);
         const char *src = (const char *)sqlite3_column_text(st, 6);
         snprintf(t->source, sizeof t->source, "%s", src ? src : "");
-        if (t->emotion < 0 || !(t->fps > 0 && t->fps < 10000) || frames < 0 || markers <= 0 ||
-            frames > 100000000 || markers > 100000) {
+        if (t->emotion < 0 || !(t->fps > 0 && t->fps < 10000) || frames < 0 || markers <= 0 || frames > 100000000 ||
+            markers > 100000) {
             fg_eerr_set(err, "%s: take %lld has bad metadata (emotion '%s', fps %g, %lld frames, %lld markers)",
-                        db->path, (long long)t->id, emo ? emo : "", t->fps, (long long)frames,
-                        (long long)markers);
+                        db->path, (long long)t->id, emo ? emo : "", t->fps, (long long)frames, (long long)markers);
             rc = FG_EINVAL;
             break;
         }
@@ -607,7 +608,10 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
             if (t->phone_count == pcap) {
                 pcap = pcap ? 2 * pcap : 32;
                 fg_edb_phone *g = realloc(t->phones, pcap * sizeof *g);
-                if (!g) { rc = FG_ENOMEM; break; }
+                if (!g) {
+                    rc = FG_ENOMEM;
+                    break;
+                }
                 t->phones = g;
             }
             fg_edb_phone *p = &t->phones[t->phone_count++];
@@ -634,8 +638,8 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
 }
 
 /* Read one float32 blob and check its size. */
-static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void **out,
-                    size_t elem, const char *what, int allow_null, fg_eerr *err) {
+static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void **out, size_t elem, const char *what,
+                    int allow_null, fg_eerr *err) {
     sqlite3_stmt *st;
     *out = NULL;
     if (prepare(db, sql, &st, err)) return FG_EIO;
@@ -646,8 +650,8 @@ static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void 
         const void *b = sqlite3_column_blob(st, 0);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 0);
         if (bytes != count * elem || (!b && count)) {
-            fg_eerr_set(err, "%s: %s of take %lld has %zu bytes, expected %zu", db->path, what,
-                        (long long)id, bytes, count * elem);
+            fg_eerr_set(err, "%s: %s of take %lld has %zu bytes, expected %zu", db->path, what, (long long)id, bytes,
+                        count * elem);
             rc = FG_EINVAL;
         } else if (!(*out = malloc(bytes + 1))) {
             rc = FG_ENOMEM;
@@ -666,8 +670,7 @@ static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void 
     return rc;
 }
 
-int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out,
-                         fg_eerr *err) {
+int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out, fg_eerr *err) {
     char q[128];
     if (strcmp(table, "raw_frames") && strcmp(table, "pure") && strcmp(table, "coeffs")) {
         fg_eerr_set(err, "internal: unknown blob table '%s'", table);
@@ -677,8 +680,7 @@ int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t 
     return get_blob(db, q, take_id, count, (void **)out, sizeof(float), table, 0, err);
 }
 
-int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst,
-                          fg_eerr *err) {
+int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst, fg_eerr *err) {
     if (strcmp(table, "raw_frames") && strcmp(table, "pure")) {
         fg_eerr_set(err, "internal: unknown blob table '%s'", table);
         return FG_EINTERNAL;
@@ -704,14 +706,15 @@ int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t
     return rc;
 }
 
-int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block,
-                              fg_eerr *err) {
+int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block, fg_eerr *err) {
     sqlite3_stmt *st;
     *takes = NULL;
     *n = 0;
     *block = NULL;
-    if (prepare(db, "SELECT k.take_id, k.frames, k.dims, k.data FROM coeffs k JOIN takes t ON t.id = k.take_id"
-                    " WHERE t.emotion = ? ORDER BY k.take_id", &st, err))
+    if (prepare(db,
+                "SELECT k.take_id, k.frames, k.dims, k.data FROM coeffs k JOIN takes t ON t.id = k.take_id"
+                " WHERE t.emotion = ? ORDER BY k.take_id",
+                &st, err))
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
     size_t cap = 0, bcap = 0, bn = 0, cnt = 0;
@@ -726,8 +729,8 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
         const void *b = sqlite3_column_blob(st, 3);
         if (dims != FG_EDB_PCA_DIMS || fr < 0 || fr > 100000000 ||
             bytes != (size_t)fr * FG_EDB_PCA_DIMS * sizeof(float) || (fr && !b)) {
-            fg_eerr_set(err, "%s: coefficients of take %lld have a bad size (%lld frames x %lld, %zu bytes)",
-                        db->path, (long long)id, (long long)fr, (long long)dims, bytes);
+            fg_eerr_set(err, "%s: coefficients of take %lld have a bad size (%lld frames x %lld, %zu bytes)", db->path,
+                        (long long)id, (long long)fr, (long long)dims, bytes);
             rc = FG_EINVAL;
             break;
         }
@@ -741,14 +744,20 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
             void *g = realloc(arr, cap * sizeof *arr), *g2 = realloc(offs, cap * sizeof *offs);
             if (g) arr = g;
             if (g2) offs = g2;
-            if (!g || !g2) { rc = FG_ENOMEM; break; }
+            if (!g || !g2) {
+                rc = FG_ENOMEM;
+                break;
+            }
         }
         size_t need = bn + (size_t)fr * FG_EDB_PCA_DIMS;
         if (need > bcap) {
             size_t nc = bcap ? bcap : 65536;
             while (nc < need) nc *= 2;
             float *g = realloc(blk, nc * sizeof *g);
-            if (!g) { rc = FG_ENOMEM; break; }
+            if (!g) {
+                rc = FG_ENOMEM;
+                break;
+            }
             blk = g;
             bcap = nc;
         }
@@ -761,7 +770,12 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
     }
     if (!rc && s != SQLITE_DONE) rc = sql_fail(db, err, "reading coefficients");
     sqlite3_finalize(st);
-    if (rc) { free(arr); free(blk); free(offs); return rc; }
+    if (rc) {
+        free(arr);
+        free(blk);
+        free(offs);
+        return rc;
+    }
     for (size_t i = 0; i < cnt; i++) arr[i].coeffs = blk + offs[i];
     free(offs);
     *takes = arr;
@@ -770,8 +784,7 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
     return FG_OK;
 }
 
-int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
-                    fg_eerr *err) {
+int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count, fg_eerr *err) {
     int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO pure VALUES(?,?,?)", &st, err)) return FG_EIO;
@@ -781,8 +794,7 @@ int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *dat
     return step_bound(db, st, bad, err, "writing pure expression");
 }
 
-int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,
-                      fg_eerr *err) {
+int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data, fg_eerr *err) {
     int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO coeffs VALUES(?,?,?,?)", &st, err)) return FG_EIO;
@@ -793,8 +805,8 @@ int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, c
     return step_bound(db, st, bad, err, "writing coefficients");
 }
 
-int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map,
-                     const float *au, size_t au_count, const float *head, fg_eerr *err) {
+int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map, const float *au,
+                     size_t au_count, const float *head, fg_eerr *err) {
     int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO sim_truth VALUES(?,?,?,?,?)", &st, err)) return FG_EIO;
@@ -806,21 +818,20 @@ int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *t
     return step_bound(db, st, bad, err, "writing simulation truth");
 }
 
-int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map,
-                     float **au, float **head, fg_eerr *err) {
-    int rc = get_blob(db, "SELECT time_map FROM sim_truth WHERE take_id = ?", take_id, frames,
-                      (void **)time_map, sizeof(double), "truth time map", 0, err);
+int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map, float **au,
+                     float **head, fg_eerr *err) {
+    int rc = get_blob(db, "SELECT time_map FROM sim_truth WHERE take_id = ?", take_id, frames, (void **)time_map,
+                      sizeof(double), "truth time map", 0, err);
     if (!rc)
-        rc = get_blob(db, "SELECT au FROM sim_truth WHERE take_id = ?", take_id, frames * au_count,
-                      (void **)au, sizeof(float), "truth action units", 0, err);
+        rc = get_blob(db, "SELECT au FROM sim_truth WHERE take_id = ?", take_id, frames * au_count, (void **)au,
+                      sizeof(float), "truth action units", 0, err);
     if (!rc)
-        rc = get_blob(db, "SELECT head FROM sim_truth WHERE take_id = ?", take_id, frames * 12,
-                      (void **)head, sizeof(float), "truth head motion", 0, err);
+        rc = get_blob(db, "SELECT head FROM sim_truth WHERE take_id = ?", take_id, frames * 12, (void **)head,
+                      sizeof(float), "truth head motion", 0, err);
     return rc;
 }
 
-int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos,
-                         size_t markers, fg_eerr *err) {
+int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos, size_t markers, fg_eerr *err) {
     int bad = 0;
     sqlite3_stmt *st;
     if (prepare(db, "INSERT OR REPLACE INTO reference VALUES(1,?,?,?)", &st, err)) return FG_EIO;
@@ -830,8 +841,7 @@ int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float 
     return step_bound(db, st, bad, err, "writing reference frame");
 }
 
-int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers,
-                         fg_eerr *err) {
+int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers, fg_eerr *err) {
     sqlite3_stmt *st;
     if (prepare(db, "SELECT take_id, frame, data FROM reference WHERE id = 1", &st, err)) return FG_EIO;
     int rc = FG_OK;
@@ -848,8 +858,7 @@ int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos
             memcpy(pos, b, bytes);
         }
     } else {
-        fg_eerr_set(err, "%s: not built (no reference frame); run 'facegraph db build %s'", db->path,
-                    db->path);
+        fg_eerr_set(err, "%s: not built (no reference frame); run 'facegraph db build %s'", db->path, db->path);
         rc = FG_EINVAL;
     }
     sqlite3_finalize(st);
@@ -864,10 +873,8 @@ int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err) {
     sqlite3_bind_int64(st, 2, (sqlite3_int64)m->dims);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)m->components);
     bind_blob(st, 4, m->mean, (sqlite3_uint64)(m->dims * sizeof(float)), &bad);
-    bind_blob(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)),
-                        &bad);
-    bind_blob(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)),
-                        &bad);
+    bind_blob(st, 5, m->basis, (sqlite3_uint64)(m->dims * m->components * sizeof(float)), &bad);
+    bind_blob(st, 6, m->variance, (sqlite3_uint64)(m->components * sizeof(double)), &bad);
     sqlite3_bind_double(st, 7, m->total);
     sqlite3_bind_double(st, 8, m->covered);
     sqlite3_bind_int64(st, 9, (sqlite3_int64)m->samples);
@@ -884,14 +891,16 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
     sqlite3_stmt *st;
     memset(m, 0, sizeof *m);
     m->emotion = emotion;
-    if (prepare(db, "SELECT dims, components, mean, basis, variance, total, covered, samples"
-                    " FROM models WHERE emotion = ?", &st, err))
+    if (prepare(db,
+                "SELECT dims, components, mean, basis, variance, total, covered, samples"
+                " FROM models WHERE emotion = ?",
+                &st, err))
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
     int rc = FG_OK;
     if (step(db, st) != SQLITE_ROW) {
-        fg_eerr_set(err, "%s: has no PCA model for emotion '%s' (no such takes, or not built)",
-                    db->path, fg_emotion_names[emotion]);
+        fg_eerr_set(err, "%s: has no PCA model for emotion '%s' (no such takes, or not built)", db->path,
+                    fg_emotion_names[emotion]);
         rc = FG_EINVAL;
         goto done;
     }
@@ -904,12 +913,14 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
     }
     m->dims = (size_t)dims;
     m->components = (size_t)comps;
-    size_t need[3] = {m->dims * sizeof(float), m->dims * m->components * sizeof(float),
-                      m->components * sizeof(double)};
+    size_t need[3] = {m->dims * sizeof(float), m->dims * m->components * sizeof(float), m->components * sizeof(double)};
     for (int c = 0; c < 3; c++) {
         if ((size_t)sqlite3_column_bytes(st, 2 + c) != need[c] || !sqlite3_column_blob(st, 2 + c)) {
             fg_eerr_set(err, "%s: model '%s' has a %s blob of %d bytes, expected %zu", db->path,
-                        fg_emotion_names[emotion], c == 0 ? "mean" : c == 1 ? "basis" : "variance",
+                        fg_emotion_names[emotion],
+                        c == 0   ? "mean"
+                        : c == 1 ? "basis"
+                                 : "variance",
                         sqlite3_column_bytes(st, 2 + c), need[c]);
             rc = FG_EINVAL;
             goto done;
@@ -917,7 +928,10 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
     }
     m->mean = malloc(need[0]);
     m->basis = malloc(need[1]);
-    if (!m->mean || !m->basis) { rc = FG_ENOMEM; goto done; }
+    if (!m->mean || !m->basis) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     memcpy(m->mean, sqlite3_column_blob(st, 2), need[0]);
     memcpy(m->basis, sqlite3_column_blob(st, 3), need[1]);
     memcpy(m->variance, sqlite3_column_blob(st, 4), need[2]);
@@ -927,8 +941,7 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
     for (size_t i = 0; i < m->dims * (1 + m->components); i++) {
         float v = i < m->dims ? m->mean[i] : m->basis[i - m->dims];
         if (!isfinite(v)) {
-            fg_eerr_set(err, "%s: model '%s' holds a non-finite value", db->path,
-                        fg_emotion_names[emotion]);
+            fg_eerr_set(err, "%s: model '%s' holds a non-finite value", db->path, fg_emotion_names[emotion]);
             rc = FG_EINVAL;
             goto done;
         }
@@ -940,18 +953,20 @@ done:
 }
 
 int fg_edb_clear_processed(fg_edb *db, fg_eerr *err) {
-    return exec(db, "DELETE FROM reference; DELETE FROM pure; DELETE FROM models; DELETE FROM coeffs;"
-                    " DELETE FROM sampler; DELETE FROM meta WHERE key LIKE 'build.%';",
+    return exec(db,
+                "DELETE FROM reference; DELETE FROM pure; DELETE FROM models; DELETE FROM coeffs;"
+                " DELETE FROM sampler; DELETE FROM meta WHERE key LIKE 'build.%';",
                 err);
 }
 
 int fg_edb_is_built(fg_edb *db) {
     sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db->sql, "SELECT (SELECT count(*) FROM reference),"
-                                    " (SELECT count(*) FROM models)", -1, &st, NULL) != SQLITE_OK)
+    if (sqlite3_prepare_v2(db->sql,
+                           "SELECT (SELECT count(*) FROM reference),"
+                           " (SELECT count(*) FROM models)",
+                           -1, &st, NULL) != SQLITE_OK)
         return 0;
-    int built = step(db, st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 &&
-                sqlite3_column_int(st, 1) > 0;
+    int built = step(db, st) == SQLITE_ROW && sqlite3_column_int(st, 0) == 1 && sqlite3_column_int(st, 1) > 0;
     sqlite3_finalize(st);
     return built;
 }
@@ -974,10 +989,10 @@ int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err) {
     while ((s = step(db, st)) == SQLITE_ROW) {
         char row[256];
         const unsigned char *emo = sqlite3_column_text(st, 1);
-        int n = snprintf(row, sizeof row, "%lld %.32s %lld %.17g %lld %lld\n", (long long)sqlite3_column_int64(st, 0),
-                         emo ? (const char *)emo : "", (long long)sqlite3_column_int64(st, 2),
-                         sqlite3_column_double(st, 3), (long long)sqlite3_column_int64(st, 4),
-                         (long long)sqlite3_column_int64(st, 5));
+        int n =
+            snprintf(row, sizeof row, "%lld %.32s %lld %.17g %lld %lld\n", (long long)sqlite3_column_int64(st, 0),
+                     emo ? (const char *)emo : "", (long long)sqlite3_column_int64(st, 2), sqlite3_column_double(st, 3),
+                     (long long)sqlite3_column_int64(st, 4), (long long)sqlite3_column_int64(st, 5));
         h = fnv1a(h, row, (size_t)n < sizeof row ? (size_t)n : sizeof row - 1);
         count++;
         frames += (uint64_t)sqlite3_column_int64(st, 4);
@@ -996,8 +1011,10 @@ int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err) {
     if (fg_edb_get_meta(db, "build.takes", built, sizeof built, &none)) return FG_OK;
     int rc = fg_edb_takes_fingerprint(db, now, sizeof now, err);
     if (rc || strcmp(built, now) == 0) return rc;
-    fg_eerr_set(err, "%s: built from other takes than it holds (built from %s; holds %s): the takes changed"
-                " after the build; rebuild it with 'facegraph db build %s'", db->path, built, now, db->path);
+    fg_eerr_set(err,
+                "%s: built from other takes than it holds (built from %s; holds %s): the takes changed"
+                " after the build; rebuild it with 'facegraph db build %s'",
+                db->path, built, now, db->path);
     return FG_EINVAL;
 }
 
@@ -1033,10 +1050,8 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
     /* A NULL pointer with 0 bytes would bind NULL, not an empty blob. */
     static const char none[1];
     bind_blob(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, &bad);
-    bind_blob(st, 9, x->frames ? (const void *)x->coeffs : none,
-                        x->frames * FG_EDB_PCA_DIMS * sizeof(float), &bad);
-    bind_blob(st, 10, x->candidates ? (const void *)x->order : none,
-                        x->candidates * sizeof(uint32_t), &bad);
+    bind_blob(st, 9, x->frames ? (const void *)x->coeffs : none, x->frames * FG_EDB_PCA_DIMS * sizeof(float), &bad);
+    bind_blob(st, 10, x->candidates ? (const void *)x->order : none, x->candidates * sizeof(uint32_t), &bad);
     int rc = step_bound(db, st, bad, err, "writing the sampler index");
     free(tk);
     return rc;
@@ -1068,7 +1083,10 @@ static int read_sampler_blob(fg_edb *db, int emotion, const char *col, size_t by
         rc = FG_EIO;
     }
     sqlite3_blob_close(b);
-    if (rc && out) { free(*out); *out = NULL; }
+    if (rc && out) {
+        free(*out);
+        *out = NULL;
+    }
     return rc;
 }
 
@@ -1091,9 +1109,10 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     /* The blobs' lengths come with the sizes: nothing is allocated for
      * the row's counts until the blobs are known to hold exactly that
      * much (a damaged row could otherwise ask for gigabytes). */
-    if (prepare(db, "SELECT patch, boundary, take_count, frames, candidates, bucket_items, length(takes),"
-                    " length(coeffs), length(candidate_order) FROM sampler WHERE emotion = ?", &st,
-                err))
+    if (prepare(db,
+                "SELECT patch, boundary, take_count, frames, candidates, bucket_items, length(takes),"
+                " length(coeffs), length(candidate_order) FROM sampler WHERE emotion = ?",
+                &st, err))
         return FG_EIO;
     sqlite3_bind_int(st, 1, emotion);
     int s = step(db, st);
@@ -1102,15 +1121,17 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     sqlite3_finalize(st);
     if (s != SQLITE_ROW) {
         if (s != SQLITE_DONE) return sql_fail(db, err, "reading the sampler index");
-        fg_eerr_set(err, "%s: has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'",
-                    db->path, fg_emotion_names[emotion], db->path);
+        fg_eerr_set(err, "%s: has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'", db->path,
+                    fg_emotion_names[emotion], db->path);
         return FG_EINVAL;
     }
     if (v[0] < 2 || v[0] > 100000 || v[1] < 1 || v[1] >= v[0] || v[2] < 0 || v[2] > 10000000 || v[3] < 0 ||
         v[3] > 100000000 || v[4] < 0 || v[4] > v[3] || v[5] < 1 || v[5] > 1000000) {
-        fg_eerr_set(err, "%s: sampler index of '%s' has bad sizes (patch %lld, boundary %lld, %lld takes, %lld frames,"
-                    " %lld candidates)", db->path, fg_emotion_names[emotion], (long long)v[0], (long long)v[1],
-                    (long long)v[2], (long long)v[3], (long long)v[4]);
+        fg_eerr_set(err,
+                    "%s: sampler index of '%s' has bad sizes (patch %lld, boundary %lld, %lld takes, %lld frames,"
+                    " %lld candidates)",
+                    db->path, fg_emotion_names[emotion], (long long)v[0], (long long)v[1], (long long)v[2],
+                    (long long)v[3], (long long)v[4]);
         return FG_EINVAL;
     }
     x->patch = (size_t)v[0];
@@ -1189,8 +1210,7 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         fg_edb_close(db);
         return FG_EINVAL;
     }
-    int s0 = step(db, bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 &&
-                                       sqlite3_column_int(bt, 1) > 0;
+    int s0 = step(db, bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 && sqlite3_column_int(bt, 1) > 0;
     sqlite3_finalize(bt);
     if (s0 != SQLITE_ROW) {
         fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
@@ -1209,7 +1229,10 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
     static const char *const q[2] = {"SELECT emotion FROM models", "SELECT emotion FROM sampler"};
     for (int k = 0; k < 2 && !rc; k++) {
         sqlite3_stmt *st;
-        if (prepare(db, q[k], &st, err)) { rc = FG_EINVAL; break; }
+        if (prepare(db, q[k], &st, err)) {
+            rc = FG_EINVAL;
+            break;
+        }
         int s, n = 0;
         while ((s = step_per_emotion(db, st, &n)) == SQLITE_ROW) {
             int e = k == 0 ? fg_emotion_index((const char *)sqlite3_column_text(st, 0)) : sqlite3_column_int(st, 0);
@@ -1264,8 +1287,7 @@ static int all_finite(const void *blob, size_t count) {
 }
 
 /* Check every row of a take-keyed blob table against the take's sizes. */
-static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char *sql,
-                        int must_be_finite) {
+static void check_blobs(fg_edb *db, check_ctx *c, const char *table, const char *sql, int must_be_finite) {
     sqlite3_stmt *st;
     if (sqlite3_prepare_v2(db->sql, sql, -1, &st, NULL) != SQLITE_OK) {
         problem(c, "%s: cannot query: %s", table, sqlite3_errmsg(db->sql));
@@ -1315,7 +1337,10 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
         if (!(rows & (1u << e))) continue;
         fg_edb_sampler x;
         fg_eerr e2 = {{0}};
-        if (fg_edb_get_sampler(db, e, &x, &e2)) { problem(c, "sampler: %s", e2.msg); continue; }
+        if (fg_edb_get_sampler(db, e, &x, &e2)) {
+            problem(c, "sampler: %s", e2.msg);
+            continue;
+        }
         fg_edb_coeffs *ct = NULL;
         size_t nct = 0;
         float *block = NULL;
@@ -1335,15 +1360,16 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
             if (!same) {
                 problem(c, "sampler '%s': takes or coefficients differ from the coeffs table", fg_emotion_names[e]);
             } else if (x.bucket_items != FG_SAMPLER_BUCKET_ITEMS) {
-                problem(c, "sampler '%s': order made for %zu candidates per bucket, this facegraph uses %d"
+                problem(c,
+                        "sampler '%s': order made for %zu candidates per bucket, this facegraph uses %d"
                         " (it samples correctly but sorts at every open; rebuild with 'facegraph db build')",
                         fg_emotion_names[e], x.bucket_items, FG_SAMPLER_BUCKET_ITEMS);
             } else {
                 fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED, 0};
                 fg_sampler *s = NULL;
-                int rc = x.candidates ? fg_sampler_create_ordered(tk, nct, FG_EDB_PCA_DIMS, &so, x.order,
-                                                                  x.candidates, &s, &e2)
-                                      : fg_sampler_create(tk, nct, FG_EDB_PCA_DIMS, &so, &s, &e2);
+                int rc = x.candidates
+                             ? fg_sampler_create_ordered(tk, nct, FG_EDB_PCA_DIMS, &so, x.order, x.candidates, &s, &e2)
+                             : fg_sampler_create(tk, nct, FG_EDB_PCA_DIMS, &so, &s, &e2);
                 if (x.candidates && rc) problem(c, "sampler '%s': %s", fg_emotion_names[e], e2.msg);
                 else if (!x.candidates && !rc)
                     problem(c, "sampler '%s': no stored candidate order for %zu candidates", fg_emotion_names[e],
@@ -1351,7 +1377,9 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
                 fg_sampler_destroy(s);
             }
         }
-        free(tk); free(ct); free(block);
+        free(tk);
+        free(ct);
+        free(block);
         fg_edb_sampler_free(&x);
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT emotion FROM models", -1, &st, NULL) == SQLITE_OK) {
@@ -1377,10 +1405,11 @@ static void check_built_from(fg_edb *db, check_ctx *c) {
     else if (fg_edb_check_built_takes(db, &e))
         problem(c, "%s", e.msg + (strncmp(e.msg, c->path, strlen(c->path)) ? 0 : strlen(c->path) + 2));
     sqlite3_stmt *st;
-    if (sqlite3_prepare_v2(db->sql, "SELECT t.id, t.emotion FROM takes t WHERE t.emotion <> 'neutral'"
-                                    " AND EXISTS (SELECT 1 FROM takes n WHERE n.emotion = 'neutral'"
-                                    " AND n.sentence_id = t.sentence_id)"
-                                    " AND NOT EXISTS (SELECT 1 FROM coeffs k WHERE k.take_id = t.id) ORDER BY t.id",
+    if (sqlite3_prepare_v2(db->sql,
+                           "SELECT t.id, t.emotion FROM takes t WHERE t.emotion <> 'neutral'"
+                           " AND EXISTS (SELECT 1 FROM takes n WHERE n.emotion = 'neutral'"
+                           " AND n.sentence_id = t.sentence_id)"
+                           " AND NOT EXISTS (SELECT 1 FROM coeffs k WHERE k.take_id = t.id) ORDER BY t.id",
                            -1, &st, NULL) != SQLITE_OK) {
         problem(c, "takes: cannot query: %s", sqlite3_errmsg(db->sql));
         return;
@@ -1423,30 +1452,33 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     if (fg_edb_list_takes(db, -1, &takes, &n, &terr)) problem(&c, "takes: %s", terr.msg);
     for (size_t i = 0; i < n; i++) {
         if (K && takes[i].markers != K)
-            problem(&c, "take %lld has %zu markers, the layout %zu", (long long)takes[i].id,
-                    takes[i].markers, K);
+            problem(&c, "take %lld has %zu markers, the layout %zu", (long long)takes[i].id, takes[i].markers, K);
         double prev = 0;
         for (size_t p = 0; p < takes[i].phone_count; p++) {
             const fg_edb_phone *ph = &takes[i].phones[p];
             if (!(ph->start >= prev - 1e-9 && ph->end >= ph->start && isfinite(ph->end)))
-                problem(&c, "take %lld: phoneme %zu '%s' has bad times [%g, %g]",
-                        (long long)takes[i].id, p, ph->symbol, ph->start, ph->end);
+                problem(&c, "take %lld: phoneme %zu '%s' has bad times [%g, %g]", (long long)takes[i].id, p, ph->symbol,
+                        ph->start, ph->end);
             prev = ph->end;
         }
     }
     fg_edb_takes_free(takes, n);
     check_blobs(db, &c, "raw_frames",
                 "SELECT r.take_id, t.frames * t.markers * 3, r.data FROM raw_frames r"
-                " LEFT JOIN takes t ON t.id = r.take_id", 0);
+                " LEFT JOIN takes t ON t.id = r.take_id",
+                0);
     check_blobs(db, &c, "pure",
                 "SELECT p.take_id, p.frames * t.markers * 3, p.data FROM pure p"
-                " LEFT JOIN takes t ON t.id = p.take_id", 1);
+                " LEFT JOIN takes t ON t.id = p.take_id",
+                1);
     check_blobs(db, &c, "coeffs",
                 "SELECT k.take_id, k.frames * k.dims, k.data FROM coeffs k"
-                " LEFT JOIN takes t ON t.id = k.take_id", 1);
-    if (sqlite3_prepare_v2(db->sql, "SELECT t.id FROM takes t LEFT JOIN raw_frames r"
-                                    " ON r.take_id = t.id WHERE r.take_id IS NULL", -1, &st,
-                           NULL) == SQLITE_OK) {
+                " LEFT JOIN takes t ON t.id = k.take_id",
+                1);
+    if (sqlite3_prepare_v2(db->sql,
+                           "SELECT t.id FROM takes t LEFT JOIN raw_frames r"
+                           " ON r.take_id = t.id WHERE r.take_id IS NULL",
+                           -1, &st, NULL) == SQLITE_OK) {
         while (step(db, st) == SQLITE_ROW)
             problem(&c, "take %lld has no raw frames", (long long)sqlite3_column_int64(st, 0));
         sqlite3_finalize(st);
@@ -1461,8 +1493,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
             else if (fg_edb_get_model(db, e, &mdl, &e2)) problem(&c, "models: %s", e2.msg);
             else {
                 if (K && mdl.dims != 3 * K)
-                    problem(&c, "model '%s' has %zu dims, expected %zu", fg_emotion_names[e], mdl.dims,
-                            3 * K);
+                    problem(&c, "model '%s' has %zu dims, expected %zu", fg_emotion_names[e], mdl.dims, 3 * K);
                 fg_edb_model_free(&mdl);
             }
         }
@@ -1484,8 +1515,7 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     }
     if (sqlite3_prepare_v2(db->sql, "SELECT length(data) FROM reference", -1, &st, NULL) == SQLITE_OK) {
         if (step(db, st) == SQLITE_ROW && (size_t)sqlite3_column_int64(st, 0) != K * 12)
-            problem(&c, "reference frame has %lld bytes, expected %zu",
-                    (long long)sqlite3_column_int64(st, 0), K * 12);
+            problem(&c, "reference frame has %lld bytes, expected %zu", (long long)sqlite3_column_int64(st, 0), K * 12);
         sqlite3_finalize(st);
     }
     fg_edb_close(db);

@@ -54,21 +54,21 @@ typedef struct fg_edb fg_edb;
 
 typedef struct fg_edb_markers {
     size_t count;
-    float *pos;           /* count × 3 mm                                   */
-    char (*names)[32];    /* count names                                    */
-    uint8_t *groups;      /* fg_marker_group                                */
-    uint8_t *lost;        /* 1 = lost to tracking                           */
+    float *pos;        /* count × 3 mm                                   */
+    char (*names)[32]; /* count names                                    */
+    uint8_t *groups;   /* fg_marker_group                                */
+    uint8_t *lost;     /* 1 = lost to tracking                           */
 } fg_edb_markers;
 
 typedef struct fg_edb_phone {
     char symbol[24];
-    double start, end;    /* seconds in the take                            */
-    int cls;              /* fg_phoneme_class                               */
+    double start, end; /* seconds in the take                            */
+    int cls;           /* fg_phoneme_class                               */
 } fg_edb_phone;
 
 typedef struct fg_edb_take {
     int64_t id;
-    int emotion;          /* fg_emotion_index                               */
+    int emotion; /* fg_emotion_index                               */
     int64_t sentence_id;
     double fps;
     size_t frames, markers;
@@ -79,14 +79,14 @@ typedef struct fg_edb_take {
 
 typedef struct fg_edb_model {
     int emotion;
-    size_t dims;          /* D = 3 × markers                                */
-    size_t components;    /* FG_EDB_PCA_DIMS                                */
-    float *mean;          /* D                                              */
-    float *basis;         /* components × D, orthonormal rows              */
+    size_t dims;       /* D = 3 × markers                                */
+    size_t components; /* FG_EDB_PCA_DIMS                                */
+    float *mean;       /* D                                              */
+    float *basis;      /* components × D, orthonormal rows              */
     double variance[FG_EDB_PCA_DIMS];
-    double total;         /* total variance of the pure expression          */
-    double covered;       /* sum(variance) / total                          */
-    size_t samples;       /* frames the PCA saw                             */
+    double total;   /* total variance of the pure expression          */
+    double covered; /* sum(variance) / total                          */
+    size_t samples; /* frames the PCA saw                             */
 } fg_edb_model;
 
 /* Create a new, empty database at path (which must not exist). */
@@ -123,38 +123,31 @@ void fg_edb_takes_free(fg_edb_take *takes, size_t n);
 
 /* float32 blobs keyed by take id.  `table` is one of raw_frames, pure,
  * coeffs; `count` the number of floats expected (size is checked). */
-int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count,
-                         float **out, fg_eerr *err);
+int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out, fg_eerr *err);
 /* The same into dst (count floats), one incremental blob read: no copy,
  * no allocation (raw_frames or pure). */
-int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst,
-                          fg_eerr *err);
+int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst, fg_eerr *err);
 /* Coefficient sequences of every take of an emotion (ordered by take id):
  * one malloc'd block; takes[i].coeffs points into *block. */
 typedef struct fg_edb_coeffs {
     int64_t take_id;
     size_t frames;
-    const float *coeffs;   /* frames × FG_EDB_PCA_DIMS                     */
+    const float *coeffs; /* frames × FG_EDB_PCA_DIMS                     */
 } fg_edb_coeffs;
-int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block,
-                              fg_eerr *err);
+int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block, fg_eerr *err);
 
-int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count,
-                    fg_eerr *err);
-int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data,
-                      fg_eerr *err);
+int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count, fg_eerr *err);
+int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data, fg_eerr *err);
 /* Simulation ground truth: time_map (frames doubles: neutral-take time of
  * each frame), au (frames × au_count floats), head (frames × 12 floats:
  * row-major R then t).  Any may be NULL on read if absent. */
-int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map,
-                     const float *au, size_t au_count, const float *head, fg_eerr *err);
-int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count,
-                     double **time_map, float **au, float **head, fg_eerr *err);
+int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map, const float *au,
+                     size_t au_count, const float *head, fg_eerr *err);
+int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map, float **au,
+                     float **head, fg_eerr *err);
 
-int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos,
-                         size_t markers, fg_eerr *err);
-int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers,
-                         fg_eerr *err);
+int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos, size_t markers, fg_eerr *err);
+int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers, fg_eerr *err);
 
 int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err);
 /* FG_EINVAL with a message naming the emotion if it has no model. */
@@ -164,15 +157,15 @@ void fg_edb_model_free(fg_edb_model *m);
 /* The sampler's row for an emotion (see the schema above). */
 typedef struct fg_edb_sampler {
     int emotion;
-    size_t patch, boundary;  /* the options candidate_order was made for   */
-    size_t bucket_items;     /* and its grid (FG_SAMPLER_BUCKET_ITEMS)      */
+    size_t patch, boundary; /* the options candidate_order was made for   */
+    size_t bucket_items;    /* and its grid (FG_SAMPLER_BUCKET_ITEMS)      */
     size_t take_count;
-    int64_t *take_ids;       /* ascending                                   */
+    int64_t *take_ids; /* ascending                                   */
     size_t *take_frames;
-    size_t frames;           /* sum of take_frames                          */
-    float *coeffs;           /* frames × FG_EDB_PCA_DIMS, all finite        */
-    size_t candidates;       /* 0: no stored order                          */
-    uint32_t *order;         /* in the same block as coeffs (freed with it) */
+    size_t frames;     /* sum of take_frames                          */
+    float *coeffs;     /* frames × FG_EDB_PCA_DIMS, all finite        */
+    size_t candidates; /* 0: no stored order                          */
+    uint32_t *order;   /* in the same block as coeffs (freed with it) */
 } fg_edb_sampler;
 int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err);
 /* Sizes, take list and finiteness checked; the order is checked by
@@ -203,7 +196,6 @@ int fg_edb_is_built(fg_edb *db);
  * right size and finite where it must be.  Problems are written to `out`
  * one per line (prefixed with the path); returns their number, or a
  * negative code if the file could not be checked at all (err set). */
-int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx,
-                 fg_eerr *err);
+int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err);
 
 #endif

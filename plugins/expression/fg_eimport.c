@@ -39,8 +39,10 @@ static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
     *c1 = 0;
     s->emotion = fg_emotion_lookup(s->copy);
     if (s->emotion < 0) {
-        fg_eerr_set(err, "db import: take '%.200s': unknown emotion '%s' (neutral, happy, sad, angry, fear, surprised, disgusted)",
-                    arg, s->copy);
+        fg_eerr_set(
+            err,
+            "db import: take '%.200s': unknown emotion '%s' (neutral, happy, sad, angry, fear, surprised, disgusted)",
+            arg, s->copy);
         return FG_EINVAL;
     }
     char *last = cl + 1;
@@ -59,7 +61,8 @@ static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
     if (!s->sentence[0] || !s->markers[0]) goto bad;
     return FG_OK;
 bad:
-    fg_eerr_set(err, "db import: take '%.300s': expected EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]", arg);
+    fg_eerr_set(err, "db import: take '%.300s': expected EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]",
+                arg);
     return FG_EINVAL;
 }
 
@@ -78,7 +81,10 @@ static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_ta
     double k = 1;
     if (s->align) {
         rc = fg_alignment_read(s->align, FG_ALIGN_AUTO, NULL, &u, warn_fn, (void *)h, msg, sizeof msg);
-        if (rc) { fg_eerr_set(err, "%s", msg); return FG_EINVAL; }
+        if (rc) {
+            fg_eerr_set(err, "%s", msg);
+            return FG_EINVAL;
+        }
         if (u.duration > T + 0.02) {
             fg_eerr_set(err, "%s: the alignment ends at %.3f s, after the take's %.3f s of markers (%s)", s->align,
                         u.duration, T, s->markers);
@@ -99,12 +105,18 @@ static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_ta
         u.duration = T;
     } else {
         rc = fg_espeak_synth(s->sentence, "en-us", fg_esim_rates[0], 50, &u, msg, sizeof msg);
-        if (rc) { fg_eerr_set(err, "%s: no alignment given, and the TTS failed: %s", s->markers, msg); return rc; }
+        if (rc) {
+            fg_eerr_set(err, "%s: no alignment given, and the TTS failed: %s", s->markers, msg);
+            return rc;
+        }
         k = u.duration > 0 ? T / u.duration : 1;
     }
     take->phones = calloc(u.count + 1, sizeof *take->phones);
     *phs = malloc(u.count * 25 + 1);
-    if (!take->phones || !*phs) { fg_utterance_free(&u); return FG_ENOMEM; }
+    if (!take->phones || !*phs) {
+        fg_utterance_free(&u);
+        return FG_ENOMEM;
+    }
     (*phs)[0] = 0;
     take->phone_count = u.count;
     for (size_t i = 0; i < u.count; i++) {
@@ -138,15 +150,21 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
     char *phs = NULL;
     fg_edb_take take;
     memset(&take, 0, sizeof take);
-    if (!col) { rc = FG_ENOMEM; goto done; }
+    if (!col) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     /* Labels → layout markers (exact name, else case-insensitive). */
     for (size_t k = 0; k < K; k++) {
         col[k] = -1;
-        for (size_t i = 0; i < t.points && col[k] < 0; i++) if (strcmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
-        for (size_t i = 0; i < t.points && col[k] < 0; i++) if (strcasecmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
+        for (size_t i = 0; i < t.points && col[k] < 0; i++)
+            if (strcmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
+        for (size_t i = 0; i < t.points && col[k] < 0; i++)
+            if (strcasecmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
         if (col[k] < 0 && !m->lost[k]) {
-            fg_eerr_set(err, "%s: no marker '%s' (a used marker of the capture layout; if it was lost in the whole "
-                             "session, name it with --lost when creating the database)",
+            fg_eerr_set(err,
+                        "%s: no marker '%s' (a used marker of the capture layout; if it was lost in the whole "
+                        "session, name it with --lost when creating the database)",
                         s->markers, m->names[k]);
             rc = FG_EINVAL;
             goto done;
@@ -166,8 +184,9 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
             if (m->lost[k]) continue;
             const float *p = t.xyz + (f * t.points + (size_t)col[k]) * 3;
             if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
-                fg_eerr_set(err, "%s: frame %zu: marker '%s' has no sample (missing, NaN or flagged invalid); fill "
-                                 "the gap in the capture software first",
+                fg_eerr_set(err,
+                            "%s: frame %zu: marker '%s' has no sample (missing, NaN or flagged invalid); fill "
+                            "the gap in the capture software first",
                             s->markers, f + 1, m->names[k]);
                 rc = FG_EINVAL;
                 goto done;
@@ -183,7 +202,10 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
         goto done;
     }
     raw = malloc(F * K * 3 * sizeof *raw);
-    if (!raw) { rc = FG_ENOMEM; goto done; }
+    if (!raw) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     for (size_t f = 0; f < F; f++) {
         double x = (double)f / fps * t.rate;
         size_t f0 = (size_t)x;
@@ -192,7 +214,10 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
         if (a > 1) a = 1;
         for (size_t k = 0; k < K; k++) {
             float *o = raw + (f * K + k) * 3;
-            if (m->lost[k]) { o[0] = o[1] = o[2] = NAN; continue; }
+            if (m->lost[k]) {
+                o[0] = o[1] = o[2] = NAN;
+                continue;
+            }
             const float *p0 = t.xyz + (f0 * t.points + (size_t)col[k]) * 3, *p1 = p0 + t.points * 3;
             for (int c = 0; c < 3; c++) o[c] = (float)((1 - a) * p0[c] + a * p1[c]);
         }
@@ -214,7 +239,9 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
                s->align ? "" : " (timing from the TTS)");
 done:
     free(take.phones);
-    free(phs); free(raw); free(col);
+    free(phs);
+    free(raw);
+    free(col);
     fg_tracks_free(&t);
     return rc;
 }
@@ -252,9 +279,13 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
     int first_take = argc, rc;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (strcmp(a, "--db") == 0 && v) { dbp = v; i++; }
-        else if (strcmp(a, "--lost") == 0 && v) { lost = v; i++; }
-        else if (strcmp(a, "--fps") == 0 && v) {
+        if (strcmp(a, "--db") == 0 && v) {
+            dbp = v;
+            i++;
+        } else if (strcmp(a, "--lost") == 0 && v) {
+            lost = v;
+            i++;
+        } else if (strcmp(a, "--fps") == 0 && v) {
             char *end;
             fps = strtod(v, &end);
             if (*end || !(fps >= 10 && fps <= 1000)) {
@@ -265,9 +296,15 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
         } else if (a[0] == '-' && a[1] == '-') {
             fg_eerr_set(err, "db import: unknown or incomplete option '%s'", a);
             return FG_EINVAL;
-        } else { first_take = i; break; }
+        } else {
+            first_take = i;
+            break;
+        }
     }
-    if (!dbp) { fg_eerr_set(err, "db import: --db FILE is required"); return FG_EINVAL; }
+    if (!dbp) {
+        fg_eerr_set(err, "db import: --db FILE is required");
+        return FG_EINVAL;
+    }
     if (first_take >= argc) {
         fg_eerr_set(err, "db import: no takes (EMOTION:SENTENCE:MARKERS[:ALIGNMENT] ...)");
         return FG_EINVAL;
@@ -307,8 +344,9 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
             goto done;
         }
         if (fps != 0 && fabs(fps - have) > 1e-9) {
-            fg_eerr_set(err, "%s: the database runs at %g fps; --fps %g differs (takes are resampled to the database's rate)",
-                        dbp, have, fps);
+            fg_eerr_set(
+                err, "%s: the database runs at %g fps; --fps %g differs (takes are resampled to the database's rate)",
+                dbp, have, fps);
             rc = FG_EINVAL;
             goto done;
         }

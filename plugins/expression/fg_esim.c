@@ -33,7 +33,9 @@ static double gauss(fg_rng *r) {
 }
 
 /* A smooth signal in [-1, 1]: three sinusoids with seeded frequencies. */
-typedef struct smooth { double f[3], ph[3]; } smooth;
+typedef struct smooth {
+    double f[3], ph[3];
+} smooth;
 static void smooth_init(smooth *s, fg_rng *r, double fmin, double fmax) {
     for (int k = 0; k < 3; k++) {
         s->f[k] = fmin + (fmax - fmin) * fg_rng_uniform(r);
@@ -49,9 +51,15 @@ static double smooth_at(const smooth *s, double t) {
 static void rot_xyz(double ax, double ay, double az, double R[9]) {
     double cx = cos(ax), sx = sin(ax), cy = cos(ay), sy = sin(ay), cz = cos(az), sz = sin(az);
     /* R = Rz · Ry · Rx */
-    R[0] = cz * cy; R[1] = cz * sy * sx - sz * cx; R[2] = cz * sy * cx + sz * sx;
-    R[3] = sz * cy; R[4] = sz * sy * sx + cz * cx; R[5] = sz * sy * cx - cz * sx;
-    R[6] = -sy;     R[7] = cy * sx;                R[8] = cy * cx;
+    R[0] = cz * cy;
+    R[1] = cz * sy * sx - sz * cx;
+    R[2] = cz * sy * cx + sz * sx;
+    R[3] = sz * cy;
+    R[4] = sz * sy * sx + cz * cx;
+    R[5] = sz * sy * cx - cz * sx;
+    R[6] = -sy;
+    R[7] = cy * sx;
+    R[8] = cy * cx;
 }
 
 void fg_esim_head(uint64_t take_seed, double t, double R[9], double tr[3]) {
@@ -86,7 +94,9 @@ typedef struct word_table {
 
 static void word_table_free(word_table *t) {
     for (size_t i = 0; i < t->n; i++) free(t->syms ? t->syms[i] : NULL);
-    free(t->word); free(t->syms); free(t->count);
+    free(t->word);
+    free(t->syms);
+    free(t->count);
     memset(t, 0, sizeof *t);
 }
 
@@ -113,14 +123,18 @@ static int word_table_fill(word_table *t) {
         memset(&u, 0, sizeof u);
         if (fg_espeak_synth(text, voice, fg_esim_rates[0], 50, &u, msg, sizeof msg)) continue; /* per word later */
         int max_word = -1;
-        for (size_t p = 0; p < u.count; p++) if (u.phonemes[p].word > max_word) max_word = u.phonemes[p].word;
+        for (size_t p = 0; p < u.count; p++)
+            if (u.phonemes[p].word > max_word) max_word = u.phonemes[p].word;
         if (max_word + 1 == (int)m) {
             for (size_t p = 0; p < u.count; p++) {
                 int w = u.phonemes[p].word;
                 if (u.phonemes[p].cls == FG_PH_PAUSE || w < 0) continue;
                 size_t i = b + (size_t)w;
-                char (*g)[24] = realloc(t->syms[i], (t->count[i] + 1) * sizeof *g);
-                if (!g) { fg_utterance_free(&u); return FG_ENOMEM; }
+                char(*g)[24] = realloc(t->syms[i], (t->count[i] + 1) * sizeof *g);
+                if (!g) {
+                    fg_utterance_free(&u);
+                    return FG_ENOMEM;
+                }
                 t->syms[i] = g;
                 snprintf(g[t->count[i]++], 24, "%s", u.phonemes[p].symbol);
             }
@@ -151,7 +165,10 @@ static int phonemize_word(void *ctx, const char *word, char (**syms)[24], size_t
     }
     *syms = calloc(u.count + 1, sizeof **syms);
     *n = 0;
-    if (!*syms) { fg_utterance_free(&u); return FG_ENOMEM; }
+    if (!*syms) {
+        fg_utterance_free(&u);
+        return FG_ENOMEM;
+    }
     for (size_t i = 0; i < u.count; i++)
         if (u.phonemes[i].cls != FG_PH_PAUSE) snprintf((*syms)[(*n)++], 24, "%s", u.phonemes[i].symbol);
     fg_utterance_free(&u);
@@ -159,8 +176,7 @@ static int phonemize_word(void *ctx, const char *word, char (**syms)[24], size_t
 }
 
 /* α of an utterance at `fps` from t = 0 for `frames` frames. */
-static int speech_alpha(const fg_utterance *u, const fg_viseme_model *vm, double fps, size_t frames,
-                        float *alpha) {
+static int speech_alpha(const fg_utterance *u, const fg_viseme_model *vm, double fps, size_t frames, float *alpha) {
     fg_viseme_knot *k = malloc(FG_VISEME_KNOTS_MAX(u->count) * sizeof *k);
     if (!k) return FG_ENOMEM;
     size_t nk = fg_viseme_knots(u->phonemes, u->count, u->duration, vm, k);
@@ -178,7 +194,8 @@ static double warp_g_inv(double v, double a, int k) {
     double lo = 0, hi = 1;
     for (int i = 0; i < 60; i++) {
         double mid = (lo + hi) / 2;
-        if (warp_g(mid, a, k) < v) lo = mid; else hi = mid;
+        if (warp_g(mid, a, k) < v) lo = mid;
+        else hi = mid;
     }
     return (lo + hi) / 2;
 }
@@ -188,14 +205,13 @@ typedef struct sim_ctx {
     fg_edb *db;
     fg_edb_markers m;
     fg_viseme_model vm;
-    float *fields;     /* FG_AU_CHANNELS × K × 3 */
+    float *fields; /* FG_AU_CHANNELS × K × 3 */
     size_t K;
 } sim_ctx;
 
 /* Record one take of sentence `s` in emotion `e`. */
 static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utterance *spoken,
-                       const fg_utterance *neutral, const float *neutral_alpha_fine, size_t fine_n,
-                       fg_eerr *err) {
+                       const fg_utterance *neutral, const float *neutral_alpha_fine, size_t fine_n, fg_eerr *err) {
     const fg_esim_opts *o = c->o;
     size_t K = c->K, D = 3 * K;
     uint64_t take_seed = o->seed * 0x9E3779B97F4A7C15ull ^ ((uint64_t)s * 7 + (uint64_t)e + 1) * 0xBF58476D1CE4E5B9ull;
@@ -229,7 +245,10 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
     head = malloc(F * 12 * sizeof *head);
     tmap = malloc(F * sizeof *tmap);
     take.phones = calloc((u.count ? u.count : neutral->count) + 1, sizeof *take.phones);
-    if (!alpha || !raw || !au || !head || !tmap || !take.phones) { rc = FG_ENOMEM; goto done; }
+    if (!alpha || !raw || !au || !head || !tmap || !take.phones) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     /* Speech timing and motion. */
     if (o->timing == FG_ESIM_TIMING_WARP && e != 0) {
         /* Neutral time of take time τ: m(τ) = T0·g(τ/T). */
@@ -241,9 +260,8 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
             if (i0 >= fine_n - 1) i0 = fine_n - 2;
             double fr = x - (double)i0;
             for (int j = 0; j < FG_VISEME_PARAMS; j++)
-                alpha[f * FG_VISEME_PARAMS + j] =
-                    (float)((1 - fr) * neutral_alpha_fine[i0 * FG_VISEME_PARAMS + j] +
-                            fr * neutral_alpha_fine[(i0 + 1) * FG_VISEME_PARAMS + j]);
+                alpha[f * FG_VISEME_PARAMS + j] = (float)((1 - fr) * neutral_alpha_fine[i0 * FG_VISEME_PARAMS + j] +
+                                                          fr * neutral_alpha_fine[(i0 + 1) * FG_VISEME_PARAMS + j]);
         }
         take.phone_count = neutral->count;
         for (size_t p = 0; p < neutral->count; p++) {
@@ -257,7 +275,10 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
     } else {
         const fg_utterance *src = e == 0 ? neutral : &u;
         rc = speech_alpha(src, &c->vm, o->fps, F, alpha);
-        if (rc) { fg_eerr_set(err, "sentence %zu: viseme spline failed", s + 1); goto done; }
+        if (rc) {
+            fg_eerr_set(err, "sentence %zu: viseme spline failed", s + 1);
+            goto done;
+        }
         take.phone_count = src->count;
         for (size_t p = 0; p < src->count; p++) {
             snprintf(take.phones[p].symbol, sizeof take.phones[p].symbol, "%s", src->phonemes[p].symbol);
@@ -290,7 +311,10 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
     }
     /* Compose: rest + speech + expression, moved by the head, plus noise. */
     float *face = malloc(D * sizeof *face);
-    if (!face) { rc = FG_ENOMEM; goto done; }
+    if (!face) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     for (size_t f = 0; f < F; f++) {
         for (size_t d = 0; d < D; d++) {
             double v = c->m.pos[d] + c->vm.mean[d];
@@ -309,7 +333,10 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
         for (int i = 0; i < 3; i++) head[f * 12 + 9 + i] = (float)tr[i];
         for (size_t k = 0; k < K; k++) {
             float *out = raw + f * D + 3 * k;
-            if (c->m.lost[k]) { out[0] = out[1] = out[2] = NAN; continue; }
+            if (c->m.lost[k]) {
+                out[0] = out[1] = out[2] = NAN;
+                continue;
+            }
             const float *p = face + 3 * k;
             for (int i = 0; i < 3; i++)
                 out[i] = (float)(R[3 * i] * p[0] + R[3 * i + 1] * p[1] + R[3 * i + 2] * p[2] + tr[i] +
@@ -328,7 +355,11 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
 done:
     fg_utterance_free(&u);
     free(take.phones);
-    free(alpha); free(raw); free(au); free(head); free(tmap);
+    free(alpha);
+    free(raw);
+    free(au);
+    free(head);
+    free(tmap);
     return rc;
 }
 
@@ -399,11 +430,17 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
         return FG_EINTERNAL;
     }
     c.fields = malloc((size_t)FG_AU_CHANNELS * c.K * 3 * sizeof *c.fields);
-    if (!c.fields) { rc = FG_ENOMEM; goto done; }
+    if (!c.fields) {
+        rc = FG_ENOMEM;
+        goto done;
+    }
     fg_au_fields(c.m.pos, c.m.groups, c.m.lost, c.K, c.fields);
     size_t cov[2];
     word_table words;
-    if ((rc = word_table_fill(&words))) { word_table_free(&words); goto done; }
+    if ((rc = word_table_fill(&words))) {
+        word_table_free(&words);
+        goto done;
+    }
     rc = fg_vocab_select(o->sentences, o->seed, phonemize_word, &words, &sentences, cov, err);
     word_table_free(&words);
     if (rc) goto done;

@@ -27,12 +27,12 @@ enum { FG_ESIM_TIMING_RATE = 0, FG_ESIM_TIMING_WARP = 1 };
 extern const int fg_esim_rates[FG_EMOTION_COUNT];
 
 typedef struct fg_esim_opts {
-    size_t sentences;      /* N (the paper: 539)                           */
+    size_t sentences; /* N (the paper: 539)                           */
     uint64_t seed;
-    int timing;            /* FG_ESIM_TIMING_*                             */
-    double noise_mm;       /* marker noise σ per axis (0.1 mm)             */
-    double fps;            /* 100                                          */
-    unsigned emotions;     /* bit mask of emotions to record (0 = all)     */
+    int timing;        /* FG_ESIM_TIMING_*                             */
+    double noise_mm;   /* marker noise σ per axis (0.1 mm)             */
+    double fps;        /* 100                                          */
+    unsigned emotions; /* bit mask of emotions to record (0 = all)     */
     fg_core_progress_fn progress;
     void *progress_ctx;
     void (*log)(void *ctx, const char *msg); /* optional                  */

@@ -46,15 +46,16 @@ static long temp_pid(const char *name, const char *prefix) {
     return pid;
 }
 
-static int process_is_dead(long pid) {
-    return pid != (long)getpid() && kill((pid_t)pid, 0) == -1 && errno == ESRCH;
-}
+static int process_is_dead(long pid) { return pid != (long)getpid() && kill((pid_t)pid, 0) == -1 && errno == ESRCH; }
 
 size_t fg_etmp_sweep(const char *dir, const char *prefix) {
     int dfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     if (dfd < 0) return 0;
     DIR *d = fdopendir(dfd);
-    if (!d) { close(dfd); return 0; }
+    if (!d) {
+        close(dfd);
+        return 0;
+    }
     size_t removed = 0;
     struct dirent *e;
     while ((e = readdir(d))) {

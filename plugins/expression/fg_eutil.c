@@ -16,8 +16,8 @@ void fg_eerr_set(fg_eerr *e, const char *fmt, ...) {
     va_end(ap);
 }
 
-const char *const fg_emotion_names[FG_EMOTION_COUNT + 1] = {
-    "neutral", "happy", "sad", "angry", "fear", "surprised", "disgusted", NULL};
+const char *const fg_emotion_names[FG_EMOTION_COUNT + 1] = {"neutral", "happy",     "sad",       "angry",
+                                                            "fear",    "surprised", "disgusted", NULL};
 
 int fg_emotion_index(const char *name) {
     if (!name) return -1;
@@ -34,7 +34,10 @@ int fg_emotion_lookup(const char *name) {
     for (int i = 0; i < FG_EMOTION_COUNT; i++)
         if (strcasecmp(name, fg_emotion_names[i]) == 0) return i;
     for (int i = 0; i < FG_EMOTION_COUNT; i++)
-        if (strncasecmp(name, fg_emotion_names[i], strlen(name)) == 0) { found = i; count++; }
+        if (strncasecmp(name, fg_emotion_names[i], strlen(name)) == 0) {
+            found = i;
+            count++;
+        }
     return count == 1 ? found : -1;
 }
 

@@ -21,9 +21,8 @@ FG_EXPORT int fg_expression_make_default_db(const fg_host *h, const char *path, 
 }
 
 static const fg_command_desc db_command = {
-    sizeof(fg_command_desc), "db",
-    "expression capture database: simulate, import, build, info, check", fg_dbcmd_main};
+    sizeof(fg_command_desc), "db", "expression capture database: simulate, import, build, info, check", fg_dbcmd_main};
 static const fg_command_desc *const commands[] = {&db_command};
 
-FG_PLUGIN("fg.expression.db", "0.1.0", "Expression capture database: simulate, import, build, info, check",
-          NULL, 0, commands, 1);
+FG_PLUGIN("fg.expression.db", "0.1.0", "Expression capture database: simulate, import, build, info, check", NULL, 0,
+          commands, 1);

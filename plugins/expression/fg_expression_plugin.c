@@ -17,12 +17,14 @@
 
 /* ---- fg.expression.sampler ---- */
 
-static const char *const emotion_labels[] = {"neutral", "happy", "sad", "angry", "fear", "surprised",
-                                             "disgusted", NULL};
+static const char *const emotion_labels[] = {"neutral", "happy",     "sad",       "angry",
+                                             "fear",    "surprised", "disgusted", NULL};
 
 static const fg_param_desc sampler_params[] = {
     {sizeof(fg_param_desc), "database", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL,
-     "Expression database (SQLite, from 'facegraph db'); empty = the default database, simulated and built on first use in the cache directory.", NULL},
+     "Expression database (SQLite, from 'facegraph db'); empty = the default database, simulated and built on first "
+     "use in the cache directory.",
+     NULL},
     {sizeof(fg_param_desc), "emotion", FG_PARAM_ENUM, 0, "\"happy\"", 1, 0, NULL,
      "Emotion to synthesize; neutral gives zero expression motion.", emotion_labels},
     {sizeof(fg_param_desc), "seed", FG_PARAM_INT, 0, "1", 0, 2147483647.0, NULL,
@@ -32,14 +34,18 @@ static const fg_param_desc sampler_params[] = {
     {sizeof(fg_param_desc), "boundary_frames", FG_PARAM_INT, 0, "5", 1, 9999, "frames",
      "Boundary zone matched against the motion so far and cross-faded.", NULL},
     {sizeof(fg_param_desc), "tolerance", FG_PARAM_FLOAT, 0, "0.1", 0, 100, NULL,
-     "Relative tolerance: a candidate matches when its boundary RMS distance is below tolerance x the RMS of the output boundary.", NULL},
-    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "0", 0, 1000, "Hz",
-     "Output frame rate; 0 = the database's.", NULL},
+     "Relative tolerance: a candidate matches when its boundary RMS distance is below tolerance x the RMS of the "
+     "output boundary.",
+     NULL},
+    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "0", 0, 1000, "Hz", "Output frame rate; 0 = the database's.",
+     NULL},
 };
 
 static const fg_port_desc sampler_inputs[] = {
-    {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 1, "Speech phonemes: the duration T to fill (connect this or audio)."},
-    {sizeof(fg_port_desc), "audio", FG_TYPE_AUDIO, 1, "Speech audio: the duration T to fill (connect this or phonemes)."},
+    {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 1,
+     "Speech phonemes: the duration T to fill (connect this or audio)."},
+    {sizeof(fg_port_desc), "audio", FG_TYPE_AUDIO, 1,
+     "Speech audio: the duration T to fill (connect this or phonemes)."},
 };
 static const fg_port_desc sampler_outputs[] = {
     {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0,
@@ -61,8 +67,8 @@ static int uses_default(const char *dbp) {
 static int sampler_validate(const fg_params *p, const fg_host *h) {
     int64_t P = fg_param(p, "patch_frames")->i, B = fg_param(p, "boundary_frames")->i;
     if (B >= P) {
-        h->error(h, "params.boundary_frames", "boundary_frames (%lld) must be below patch_frames (%lld)",
-                 (long long)B, (long long)P);
+        h->error(h, "params.boundary_frames", "boundary_frames (%lld) must be below patch_frames (%lld)", (long long)B,
+                 (long long)P);
         return FG_EINVAL;
     }
     const char *dbp = fg_param(p, "database")->s;
@@ -86,19 +92,24 @@ static int sampler_validate(const fg_params *p, const fg_host *h) {
         return FG_EINVAL;
     }
     if (e > 0 && !(samplers & (1u << e))) {
-        h->error(h, "params.emotion", "%s has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'",
-                 path, emotion_labels[e], path);
+        h->error(h, "params.emotion",
+                 "%s has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'", path,
+                 emotion_labels[e], path);
         return FG_EINVAL;
     }
     return FG_OK;
 }
 
 static int sampler_create(const fg_params *p, void **inst, const fg_host *h) {
-    (void)p; (void)h;
+    (void)p;
+    (void)h;
     *inst = NULL;
     return FG_OK;
 }
-static void sampler_destroy(void *inst, const fg_host *h) { (void)inst; (void)h; }
+static void sampler_destroy(void *inst, const fg_host *h) {
+    (void)inst;
+    (void)h;
+}
 
 static const char *const patch_channels[] = {"out_start", "take_id", "src_start", "matches", "fallback", "distance"};
 
@@ -133,8 +144,12 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         snprintf(path, sizeof path, "%s", dbp);
     }
     int emotion = (int)fg_param(p, "emotion")->i;
-    fg_sampler_opts so = {(size_t)fg_param(p, "patch_frames")->i, (size_t)fg_param(p, "boundary_frames")->i,
-                          fg_param(p, "tolerance")->f, (uint64_t)fg_param(p, "seed")->i, FG_SEARCH_INDEXED, 0};
+    fg_sampler_opts so = {(size_t)fg_param(p, "patch_frames")->i,
+                          (size_t)fg_param(p, "boundary_frames")->i,
+                          fg_param(p, "tolerance")->f,
+                          (uint64_t)fg_param(p, "seed")->i,
+                          FG_SEARCH_INDEXED,
+                          0};
     fg_edb *db = NULL;
     fg_edb_model mdl;
     memset(&mdl, 0, sizeof mdl);
@@ -177,7 +192,10 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         }
         st = calloc(sx.take_count, sizeof *st);
         syn = malloc(Fdb * K5 * sizeof *syn);
-        if (!st || !syn) { rc = FG_ENOMEM; goto fail; }
+        if (!st || !syn) {
+            rc = FG_ENOMEM;
+            goto fail;
+        }
         for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * K5)
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
         /* The stored order serves the patch, boundary and grid it was made
@@ -185,8 +203,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         if (sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
             sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS)
             rc = fg_sampler_create_ordered(st, sx.take_count, K5, &so, sx.order, sx.candidates, &s, &err);
-        else
-            rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, &err);
+        else rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, &err);
         if (rc) {
             char m2[sizeof err.msg];
             memcpy(m2, err.msg, sizeof m2);
@@ -205,7 +222,10 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     /* Motion: 5 basis vectors + the mean (weight 1); neutral is all zero. */
     fg_motion *mo = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
     fg_track *tr = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
-    if (!mo || !tr) { rc = FG_ENOMEM; goto fail; }
+    if (!mo || !tr) {
+        rc = FG_ENOMEM;
+        goto fail;
+    }
     out[0] = &mo->header;
     out[1] = &tr->header;
     mo->space = FG_SPACE_MARKERS;
@@ -217,14 +237,20 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     mo->weights = h->buffer_alloc(h, &mo->header, F * J * sizeof(float));
     const char **names = h->buffer_alloc(h, &mo->header, J * sizeof(char *));
     int32_t *reg = h->buffer_alloc(h, &mo->header, J * sizeof(int32_t));
-    if (!mo->shapes || !mo->weights || !names || !reg) { rc = FG_ENOMEM; goto fail; }
+    if (!mo->shapes || !mo->weights || !names || !reg) {
+        rc = FG_ENOMEM;
+        goto fail;
+    }
     for (size_t j = 0; j < J; j++) {
         char nm[48];
         if (j < K5) snprintf(nm, sizeof nm, "%s.pc%zu", emotion_labels[emotion], j + 1);
         else snprintf(nm, sizeof nm, "%s.mean", emotion_labels[emotion]);
         names[j] = h->buffer_strdup(h, &mo->header, nm);
         reg[j] = -1;
-        if (!names[j]) { rc = FG_ENOMEM; goto fail; }
+        if (!names[j]) {
+            rc = FG_ENOMEM;
+            goto fail;
+        }
     }
     mo->shape_names = names;
     mo->shape_region = reg;
@@ -252,7 +278,10 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     tr->channels = 6;
     tr->data = h->buffer_alloc(h, &tr->header, (np ? np : 1) * 6 * sizeof(float));
     const char **cn = h->buffer_alloc(h, &tr->header, 6 * sizeof(char *));
-    if (!tr->data || !cn) { rc = FG_ENOMEM; goto fail; }
+    if (!tr->data || !cn) {
+        rc = FG_ENOMEM;
+        goto fail;
+    }
     for (int c = 0; c < 6; c++) cn[c] = patch_channels[c];
     tr->names = cn;
     for (size_t i = 0; i < np; i++) {
@@ -272,7 +301,9 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         h->log(h, FG_LOG_INFO, "%s: fallback used %zu of %zu patches", emotion_labels[emotion], fallbacks, np);
     }
     fg_sampler_destroy(s);
-    free(pl); free(syn); free(st);
+    free(pl);
+    free(syn);
+    free(st);
     fg_edb_sampler_free(&sx);
     fg_edb_model_free(&mdl);
     return FG_OK;
@@ -280,7 +311,9 @@ fail:
     if (rc != FG_ENOMEM || err.msg[0]) h->error(h, NULL, "%s", err.msg[0] ? err.msg : "failed");
     else h->error(h, NULL, "out of memory");
     fg_sampler_destroy(s);
-    free(pl); free(syn); free(st);
+    free(pl);
+    free(syn);
+    free(st);
     fg_edb_sampler_free(&sx);
     fg_edb_model_free(&mdl);
     fg_edb_close(db);
@@ -288,19 +321,34 @@ fail:
 }
 
 static const fg_node_desc sampler_node = {
-    sizeof(fg_node_desc), "fg.expression.sampler", 1, 0, "Expression sampler", "expression",
+    sizeof(fg_node_desc),
+    "fg.expression.sampler",
+    1,
+    0,
+    "Expression sampler",
+    "expression",
     "Synthesizes non-repeating expression motion of one emotion for the speech duration by patch-based "
     "sampling (Liang et al. 2001) of the capture database's PCA coefficient sequences.",
-    sizeof sampler_params / sizeof sampler_params[0], sampler_params,
-    2, sampler_inputs, 2, sampler_outputs,
-    NULL, sampler_validate, sampler_create, sampler_process, sampler_destroy};
+    sizeof sampler_params / sizeof sampler_params[0],
+    sampler_params,
+    2,
+    sampler_inputs,
+    2,
+    sampler_outputs,
+    NULL,
+    sampler_validate,
+    sampler_create,
+    sampler_process,
+    sampler_destroy};
 
 /* ---- fg.intensity.curve ---- */
 
 static const fg_param_desc curve_params[] = {
     {sizeof(fg_param_desc), "curve", FG_PARAM_CURVE, 0, "{\"generator\": \"constant\", \"value\": 1}", 1, 0, NULL,
-     "Intensity over time in [0, 2] (1 = as captured, 2 = exaggerated): {\"keys\": [[t, v], ...], \"interp\": \"step\"|\"linear\"|\"monotone\"} or "
-     "{\"generator\": \"constant\"|\"ease_in_out\"|\"pulse\"|\"random_walk\", ...}.", NULL},
+     "Intensity over time in [0, 2] (1 = as captured, 2 = exaggerated): {\"keys\": [[t, v], ...], \"interp\": "
+     "\"step\"|\"linear\"|\"monotone\"} or "
+     "{\"generator\": \"constant\"|\"ease_in_out\"|\"pulse\"|\"random_walk\", ...}.",
+     NULL},
 };
 static const fg_port_desc curve_inputs[] = {
     {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0, "Expression motion to scale toward neutral."},
@@ -391,7 +439,8 @@ static int curve_process(void *inst, const fg_params *p, const fg_buffer *const 
     if (mi->shape_names) {
         const char **nm = h->buffer_alloc(h, &mo->header, J * sizeof(char *) + 1);
         if (!nm) goto done;
-        for (size_t j = 0; j < J; j++) nm[j] = mi->shape_names[j] ? h->buffer_strdup(h, &mo->header, mi->shape_names[j]) : NULL;
+        for (size_t j = 0; j < J; j++)
+            nm[j] = mi->shape_names[j] ? h->buffer_strdup(h, &mo->header, mi->shape_names[j]) : NULL;
         mo->shape_names = nm;
     }
     if (mi->shape_region) {
@@ -418,14 +467,27 @@ done:
 }
 
 static const fg_node_desc curve_node = {
-    sizeof(fg_node_desc), "fg.intensity.curve", 1, 0, "Intensity curve", "expression",
+    sizeof(fg_node_desc),
+    "fg.intensity.curve",
+    1,
+    0,
+    "Intensity curve",
+    "expression",
     "The changing-expression curve: scales an expression motion by an intensity in [0, 2] over time "
     "(0 = neutral, 1 = as captured, 2 = twice that, for exaggeration), times a control track's first "
     "channel when one is connected.",
-    1, curve_params, 2, curve_inputs, 2, curve_outputs,
-    NULL, curve_validate, NULL, curve_process, NULL};
+    1,
+    curve_params,
+    2,
+    curve_inputs,
+    2,
+    curve_outputs,
+    NULL,
+    curve_validate,
+    NULL,
+    curve_process,
+    NULL};
 
 static const fg_node_desc *const nodes[] = {&sampler_node, &curve_node};
 
-FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: patch sampler and intensity curve",
-          nodes, 2, NULL, 0);
+FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: patch sampler and intensity curve", nodes, 2, NULL, 0);

@@ -16,17 +16,17 @@ enum { FG_SAMPLER_KEY_DIMS = 3, FG_SAMPLER_KEYS_MAX = 2 * FG_SAMPLER_KEY_DIMS };
 
 struct fg_sampler {
     fg_sampler_opts o;
-    size_t dims, count;          /* candidates                               */
+    size_t dims, count; /* candidates                               */
     const fg_sampler_take *takes;
     size_t take_count;
-    uint32_t *take_first;        /* first candidate of each take (count + 1;
+    uint32_t *take_first;   /* first candidate of each take (count + 1;
                                     a take too short for a patch has none) */
-    const float **cand_win;      /* first frame of each candidate            */
+    const float **cand_win; /* first frame of each candidate            */
     /* Bucket grid over key = first coefficient of the candidate's first
      * frame: bucket b holds items[bstart[b] .. bstart[b+1]). */
     size_t nb;
     uint32_t *bstart;
-    const uint32_t *items;       /* candidate ids in index order (owned, or
+    const uint32_t *items; /* candidate ids in index order (owned, or
                                     the caller's stored order)              */
     /* Some terms of each item's distance, the window positions kpos[]
      * (ascending: the full sum's order), stored per item in index order so
@@ -37,18 +37,18 @@ struct fg_sampler {
     size_t nkeys, kb2;
     size_t kpos[FG_SAMPLER_KEYS_MAX];
     float *keys;
-    float *bmin, *bmax;          /* exact key range of each bucket          */
+    float *bmin, *bmax; /* exact key range of each bucket          */
     float key_lo;
     double inv_w;
     /* Scratch. */
-    uint32_t *matches;           /* separate: only its used head is touched */
+    uint32_t *matches; /* separate: only its used head is touched */
     /* Per candidate: 1 + the output frame of the last patch that excluded
      * it (0: never), and the output length of the current search. */
     uint32_t *used_at;
     size_t now;
     double *query;
-    uint32_t *own_items;         /* room for items when they are made here */
-    void *arena;                 /* every other array lives in this block   */
+    uint32_t *own_items; /* room for items when they are made here */
+    void *arena;         /* every other array lives in this block   */
 };
 
 static size_t bucket_of(const fg_sampler *s, double key) {
@@ -58,7 +58,10 @@ static size_t bucket_of(const fg_sampler *s, double key) {
     return (size_t)b;
 }
 
-typedef struct key2_item { float k2; uint32_t id; } key2_item;
+typedef struct key2_item {
+    float k2;
+    uint32_t id;
+} key2_item;
 static int cmp_key2(const void *a, const void *b) {
     const key2_item *x = a, *y = b;
     if (x->k2 != y->k2) return x->k2 < y->k2 ? -1 : 1;
@@ -72,8 +75,8 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
                         fg_sampler **out, fg_eerr *err) {
     *out = NULL;
     if (opts->boundary < 1 || opts->boundary >= opts->patch) {
-        fg_eerr_set(err, "boundary_frames (%zu) must be at least 1 and below patch_frames (%zu)",
-                    opts->boundary, opts->patch);
+        fg_eerr_set(err, "boundary_frames (%zu) must be at least 1 and below patch_frames (%zu)", opts->boundary,
+                    opts->patch);
         return FG_EINVAL;
     }
     if (dims < 1) {
@@ -86,8 +89,8 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
         if (takes[t].frames >= opts->patch) n += takes[t].frames - opts->patch + 1;
     }
     if (n == 0) {
-        fg_eerr_set(err, "no take is as long as one patch (%zu frames; the longest of %zu takes has %zu)",
-                    opts->patch, count, longest);
+        fg_eerr_set(err, "no take is as long as one patch (%zu frames; the longest of %zu takes has %zu)", opts->patch,
+                    count, longest);
         return FG_EINVAL;
     }
     if (n > UINT32_MAX / 2) {
@@ -113,8 +116,8 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     s->nkeys = nk;
     /* One block for the arrays (see fg_big_alloc: few page faults). */
     size_t nb = s->nb, BD = opts->boundary * dims;
-    size_t bytes = n * sizeof(const float *) + BD * sizeof(double) +
-                   (nk * n + n + 3 * nb + 1 + count + 1) * sizeof(uint32_t) + 64;
+    size_t bytes =
+        n * sizeof(const float *) + BD * sizeof(double) + (nk * n + n + 3 * nb + 1 + count + 1) * sizeof(uint32_t) + 64;
     char *a = s->arena = fg_big_alloc(bytes);
     s->matches = malloc(n * sizeof *s->matches);
     s->used_at = malloc(n * sizeof *s->used_at);
@@ -122,14 +125,21 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
         fg_sampler_destroy(s);
         return FG_ENOMEM;
     }
-    s->cand_win = (const float **)(void *)a;   a += n * sizeof(const float *);
-    s->query = (double *)(void *)a;            a += BD * sizeof(double);
-    s->bstart = (uint32_t *)(void *)a;         a += (nb + 1) * sizeof(uint32_t);
-    s->take_first = (uint32_t *)(void *)a;     a += (count + 1) * sizeof(uint32_t);
-    s->keys = (float *)(void *)a;              a += nk * n * sizeof(float);
-    s->bmin = (float *)(void *)a;              a += nb * sizeof(float);
-    s->bmax = (float *)(void *)a;              a += nb * sizeof(float);
-    s->own_items = (uint32_t *)(void *)a;      /* n entries, if not borrowed */
+    s->cand_win = (const float **)(void *)a;
+    a += n * sizeof(const float *);
+    s->query = (double *)(void *)a;
+    a += BD * sizeof(double);
+    s->bstart = (uint32_t *)(void *)a;
+    a += (nb + 1) * sizeof(uint32_t);
+    s->take_first = (uint32_t *)(void *)a;
+    a += (count + 1) * sizeof(uint32_t);
+    s->keys = (float *)(void *)a;
+    a += nk * n * sizeof(float);
+    s->bmin = (float *)(void *)a;
+    a += nb * sizeof(float);
+    s->bmax = (float *)(void *)a;
+    a += nb * sizeof(float);
+    s->own_items = (uint32_t *)(void *)a; /* n entries, if not borrowed */
     s->take_count = count;
     memset(s->bstart, 0, (nb + 1) * sizeof *s->bstart);
     size_t c = 0;
@@ -152,7 +162,10 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
     s->take_first[count] = (uint32_t)c;
     s->key_lo = lo;
     s->inv_w = hi > lo ? (double)s->nb / ((double)hi - (double)lo) : 0;
-    for (size_t b = 0; b < s->nb; b++) { s->bmin[b] = INFINITY; s->bmax[b] = -INFINITY; }
+    for (size_t b = 0; b < s->nb; b++) {
+        s->bmin[b] = INFINITY;
+        s->bmax[b] = -INFINITY;
+    }
     *out = s;
     return FG_OK;
 }
@@ -176,8 +189,8 @@ static void put_keys(fg_sampler *s, size_t j, const float *w) {
 }
 static float key2(const fg_sampler *s, size_t j) { return s->keys[j * s->nkeys + s->kb2]; }
 
-int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
-                      const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err) {
+int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
+                      fg_sampler **out, fg_eerr *err) {
     fg_sampler *s;
     int rc = index_common(takes, count, dims, opts, &s, err);
     if (rc) return rc;
@@ -186,7 +199,10 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     count_buckets(s);
     /* Counting sort of candidates into buckets (stable: ids ascend). */
     uint32_t *fill = calloc(s->nb, sizeof *fill);
-    if (!fill) { fg_sampler_destroy(s); return FG_ENOMEM; }
+    if (!fill) {
+        fg_sampler_destroy(s);
+        return FG_ENOMEM;
+    }
     for (size_t i = 0; i < n; i++) {
         size_t b = bucket_of(s, s->cand_win[i][0]);
         items[s->bstart[b] + fill[b]++] = (uint32_t)i;
@@ -196,7 +212,10 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
      * bucket to the slice whose second term still fits the budget. */
     size_t B1 = (opts->boundary - 1) * dims;
     key2_item *tmp = malloc(n * sizeof *tmp);
-    if (!tmp) { fg_sampler_destroy(s); return FG_ENOMEM; }
+    if (!tmp) {
+        fg_sampler_destroy(s);
+        return FG_ENOMEM;
+    }
     for (size_t b = 0; b < s->nb; b++) {
         size_t lo = s->bstart[b], m = s->bstart[b + 1] - lo;
         for (size_t j = 0; j < m; j++) tmp[j] = (key2_item){s->cand_win[items[lo + j]][B1], items[lo + j]};
@@ -210,9 +229,8 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
     return FG_OK;
 }
 
-int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims,
-                              const fg_sampler_opts *opts, const uint32_t *order, size_t order_count,
-                              fg_sampler **out, fg_eerr *err) {
+int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
+                              const uint32_t *order, size_t order_count, fg_sampler **out, fg_eerr *err) {
     fg_sampler *s;
     int rc = index_common(takes, count, dims, opts, &s, err);
     if (rc) return rc;
@@ -228,7 +246,10 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
      * makes, so results are the same; bucket bounds and key ranges come
      * from the same pass. */
     uint8_t *seen = calloc(n / 8 + 1, 1);
-    if (!seen) { fg_sampler_destroy(s); return FG_ENOMEM; }
+    if (!seen) {
+        fg_sampler_destroy(s);
+        return FG_ENOMEM;
+    }
     size_t bad = n, cur = 0;
     float p2 = 0;
     for (size_t j = 0; j < n; j++) {
@@ -241,12 +262,18 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
             PREFETCH(ahead + B1);
         }
         uint32_t i = order[j];
-        if (i >= n || (seen[i >> 3] >> (i & 7) & 1)) { bad = j; break; }
+        if (i >= n || (seen[i >> 3] >> (i & 7) & 1)) {
+            bad = j;
+            break;
+        }
         seen[i >> 3] |= (uint8_t)(1u << (i & 7));
         const float *w = s->cand_win[i];
         float k = w[0], k2 = w[B1];
         size_t b = bucket_of(s, k);
-        if (b < cur || (j > 0 && b == cur && !(p2 < k2 || (p2 == k2 && order[j - 1] < i)))) { bad = j; break; }
+        if (b < cur || (j > 0 && b == cur && !(p2 < k2 || (p2 == k2 && order[j - 1] < i)))) {
+            bad = j;
+            break;
+        }
         while (cur < b) s->bstart[++cur] = (uint32_t)j; /* buckets cur+1 .. b start here */
         p2 = k2;
         if (k < s->bmin[b]) s->bmin[b] = k;
@@ -316,7 +343,10 @@ static void search_all(fg_sampler *s, double thr, size_t *nmatch, uint32_t *best
         if (excluded(s, (uint32_t)i)) continue;
         double d = dist(s, s->cand_win[i], INFINITY, 0);
         if (d < thr) s->matches[m++] = (uint32_t)i;
-        if (d < bd) { bd = d; bi = (uint32_t)i; }
+        if (d < bd) {
+            bd = d;
+            bi = (uint32_t)i;
+        }
     }
     *nmatch = m;
     *best = bi;
@@ -336,7 +366,7 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
     for (int pass = 0; pass < 2; pass++) {
         if (pass == 1 && m > 0) break; /* matches found: no fallback needed */
         for (int side = 0; side < 2; side++) {
-            for (size_t step = side; ; step++) {
+            for (size_t step = side;; step++) {
                 if (side == 0 ? step > b0 : b0 + step >= s->nb) break;
                 size_t b = side == 0 ? b0 - step : b0 + step;
                 if (s->bstart[b] == s->bstart[b + 1]) continue;
@@ -356,13 +386,15 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                     uint32_t lo = j0, hi = j1;
                     while (lo < hi) {
                         uint32_t mid = lo + (hi - lo) / 2;
-                        if ((double)key2(s, mid) < q2 - r) lo = mid + 1; else hi = mid;
+                        if ((double)key2(s, mid) < q2 - r) lo = mid + 1;
+                        else hi = mid;
                     }
                     j0 = lo;
                     hi = j1;
                     while (lo < hi) {
                         uint32_t mid = lo + (hi - lo) / 2;
-                        if ((double)key2(s, mid) <= q2 + r) lo = mid + 1; else hi = mid;
+                        if ((double)key2(s, mid) <= q2 + r) lo = mid + 1;
+                        else hi = mid;
                     }
                     j1 = lo;
                 }
@@ -384,11 +416,18 @@ static void search_indexed(fg_sampler *s, double thr, size_t *nmatch, uint32_t *
                         double d = dist(s, s->cand_win[i], thr, 1);
                         if (d < thr) {
                             s->matches[m++] = i;
-                            if (d < bd || (d == bd && i < bi)) { bd = d; bi = i; }
+                            if (d < bd || (d == bd && i < bi)) {
+                                bd = d;
+                                bi = i;
+                            }
                         }
                     } else {
                         double d = dist(s, s->cand_win[i], bd, 0);
-                        if (d < bd || (d == bd && i < bi)) { bd = d; bi = i; lim = bd; }
+                        if (d < bd || (d == bd && i < bi)) {
+                            bd = d;
+                            bi = i;
+                            lim = bd;
+                        }
                     }
                 }
             }
@@ -405,7 +444,8 @@ static size_t take_of(const fg_sampler *s, uint32_t c, size_t *start) {
     size_t lo = 0, hi = s->take_count; /* last t with take_first[t] <= c, among takes with candidates */
     while (hi - lo > 1) {
         size_t mid = lo + (hi - lo) / 2;
-        if (s->take_first[mid] <= c) lo = mid; else hi = mid;
+        if (s->take_first[mid] <= c) lo = mid;
+        else hi = mid;
     }
     while (s->take_first[lo + 1] <= c) lo++; /* skip takes with no candidate */
     *start = c - s->take_first[lo];
@@ -449,8 +489,8 @@ static uint32_t choose(fg_sampler *s, fg_rng *rng, double thr, size_t *nmatch) {
     return near ? s->matches[fg_rng_below(rng, near)] : best;
 }
 
-int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches,
-                   size_t *patch_count, fg_eerr *err) {
+int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches, size_t *patch_count,
+                   fg_eerr *err) {
     size_t P = s->o.patch, B = s->o.boundary, D = s->dims;
     size_t cap = frames / (P - B) + 2, np = 0;
     fg_sampler_patch *pl = calloc(cap, sizeof *pl);

@@ -58,34 +58,34 @@
 #define FG_SAMPLER_NEAR 1.25
 
 typedef struct fg_sampler_take {
-    int64_t id;            /* the database take id (reported in patches)  */
+    int64_t id; /* the database take id (reported in patches)  */
     size_t frames;
-    const float *coeffs;   /* frames × dims, borrowed                     */
+    const float *coeffs; /* frames × dims, borrowed                     */
 } fg_sampler_take;
 
 typedef enum fg_sampler_search { FG_SEARCH_INDEXED = 0, FG_SEARCH_EXHAUSTIVE = 1 } fg_sampler_search;
 
 typedef struct fg_sampler_opts {
-    size_t patch;          /* 30                                          */
-    size_t boundary;       /* 5; 1 <= boundary < patch                    */
-    double tolerance;      /* 0.1                                         */
+    size_t patch;     /* 30                                          */
+    size_t boundary;  /* 5; 1 <= boundary < patch                    */
+    double tolerance; /* 0.1                                         */
     uint64_t seed;
-    int search;            /* fg_sampler_search                           */
-    size_t recent;         /* output frames a used patch stays excluded
+    int search;    /* fg_sampler_search                           */
+    size_t recent; /* output frames a used patch stays excluded
                               (0: no exclusion)                           */
 } fg_sampler_opts;
 
 typedef struct fg_sampler_patch {
-    size_t out_start;      /* output frame where the patch begins (its
+    size_t out_start; /* output frame where the patch begins (its
                               boundary zone included)                     */
-    size_t take;           /* index into the takes array                  */
+    size_t take;      /* index into the takes array                  */
     int64_t take_id;
-    size_t src_start;      /* first frame of the patch in the take        */
-    size_t matches;        /* candidates under the tolerance (excluded
+    size_t src_start; /* first frame of the patch in the take        */
+    size_t matches;   /* candidates under the tolerance (excluded
                               ones not counted)                           */
-    int fallback;          /* 1: none matched: near-best (or least
+    int fallback;     /* 1: none matched: near-best (or least
                               recently used) taken                        */
-    double distance;       /* RMS distance / RMS of the query (0 first,
+    double distance;  /* RMS distance / RMS of the query (0 first,
                               -1 when the query is all zero)             */
 } fg_sampler_patch;
 
@@ -93,16 +93,15 @@ typedef struct fg_sampler fg_sampler;
 
 /* Index the takes (those shorter than one patch are skipped; FG_EINVAL if
  * no take is long enough).  The takes' arrays must outlive the sampler. */
-int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims,
-                      const fg_sampler_opts *opts, fg_sampler **out, fg_eerr *err);
+int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
+                      fg_sampler **out, fg_eerr *err);
 /* The same sampler from an order stored by `db build` (the candidates of
  * each bucket, as fg_sampler_order gives them): no sorting, only an O(n)
  * check that the order is exactly the one fg_sampler_create would make
  * (FG_EINVAL naming the first wrong entry otherwise).  `order` is used in
  * place: like the takes' arrays it must outlive the sampler. */
-int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims,
-                              const fg_sampler_opts *opts, const uint32_t *order, size_t order_count,
-                              fg_sampler **out, fg_eerr *err);
+int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
+                              const uint32_t *order, size_t order_count, fg_sampler **out, fg_eerr *err);
 /* The candidate order of the index: fg_sampler_candidates() entries. */
 const uint32_t *fg_sampler_order(const fg_sampler *s);
 void fg_sampler_destroy(fg_sampler *s);
@@ -111,7 +110,7 @@ size_t fg_sampler_candidates(const fg_sampler *s);
 
 /* Synthesize `frames` frames into out (frames × dims).  *patches (malloc'd)
  * receives one record per patch. */
-int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches,
-                   size_t *patch_count, fg_eerr *err);
+int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches, size_t *patch_count,
+                   fg_eerr *err);
 
 #endif

@@ -66,7 +66,10 @@ FILE *fg_tracks_open(const char *path, fg_eerr *err) {
 static const char *shown(const char *cell, char out[44]) {
     size_t n = 0;
     for (; cell[n] && n < 40; n++) out[n] = (unsigned char)cell[n] < 0x20 || cell[n] == 0x7f ? '?' : cell[n];
-    if (cell[n]) { memcpy(out + n, "...", 3); n += 3; }
+    if (cell[n]) {
+        memcpy(out + n, "...", 3);
+        n += 3;
+    }
     out[n] = 0;
     return out;
 }
@@ -76,7 +79,10 @@ static char *next_cell(char **p) {
     char *s = *p;
     if (!s) return NULL;
     char *c = strchr(s, ',');
-    if (c) { *c = 0; *p = c + 1; } else *p = NULL;
+    if (c) {
+        *c = 0;
+        *p = c + 1;
+    } else *p = NULL;
     while (*s == ' ' || *s == '\t') s++;
     size_t n = strlen(s);
     while (n && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r' || s[n - 1] == '\n')) s[--n] = 0;
@@ -86,9 +92,9 @@ static char *next_cell(char **p) {
 /* What each column holds. */
 typedef struct csv_cols {
     size_t count;
-    int time;     /* column index of `time`                         */
-    int *point;   /* per column: the point index, or -1             */
-    int *axis;    /* per column: 0 x, 1 y, 2 z                      */
+    int time;   /* column index of `time`                         */
+    int *point; /* per column: the point index, or -1             */
+    int *axis;  /* per column: 0 x, 1 y, 2 z                      */
 } csv_cols;
 
 /* A marker column of the header: <name>_<axis>. */
@@ -158,13 +164,22 @@ static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, 
         if (h->count == cap) {
             cap = cap ? 2 * cap : 64;
             int *a = realloc(h->point, cap * sizeof *a);
-            if (!a) { rc = FG_ENOMEM; goto done; }
+            if (!a) {
+                rc = FG_ENOMEM;
+                goto done;
+            }
             h->point = a;
             int *b = realloc(h->axis, cap * sizeof *b);
-            if (!b) { rc = FG_ENOMEM; goto done; }
+            if (!b) {
+                rc = FG_ENOMEM;
+                goto done;
+            }
             h->axis = b;
             marker_col *m = realloc(mc, cap * sizeof *m);
-            if (!m) { rc = FG_ENOMEM; goto done; }
+            if (!m) {
+                rc = FG_ENOMEM;
+                goto done;
+            }
             mc = m;
         }
         h->point[h->count] = h->axis[h->count] = -1;
@@ -187,7 +202,10 @@ static int read_header(char *line, const char *path, csv_cols *h, fg_tracks *t, 
         }
         h->count++;
     }
-    if (h->time < 0) { fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path); goto done; }
+    if (h->time < 0) {
+        fg_eerr_set(err, "%s:1: no 'time' column (seconds) in the header", path);
+        goto done;
+    }
     if (nmc == 0) {
         fg_eerr_set(err, "%s:1: no marker columns (<name>_x, <name>_y, <name>_z)", path);
         goto done;
@@ -237,7 +255,10 @@ static int read_row(char *line, const char *path, size_t row, const csv_cols *h,
             double v;
             if (read_number(cell, path, row, c + 1, &v, err)) return FG_EINVAL;
             if (c == (size_t)h->time) {
-                if (isnan(v)) { fg_eerr_set(err, "%s:%zu: column %zu: no time", path, row, c + 1); return FG_EINVAL; }
+                if (isnan(v)) {
+                    fg_eerr_set(err, "%s:%zu: column %zu: no time", path, row, c + 1);
+                    return FG_EINVAL;
+                }
                 *time = v;
             } else {
                 if (fabs(v) > FG_TRACKS_MAX_MM) {
@@ -266,13 +287,22 @@ int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, fg_eerr *err) {
     csv_cols h = {0};
     double *times = NULL;
     int rc = FG_EINVAL;
-    if ((len = getline(&line, &lcap, f)) <= 0) { fg_eerr_set(err, "%s:1: empty file (expected a header)", path); goto done; }
-    if (strlen(line) != (size_t)len) { fg_eerr_set(err, "%s:1: a NUL byte (not a text file)", path); goto done; }
+    if ((len = getline(&line, &lcap, f)) <= 0) {
+        fg_eerr_set(err, "%s:1: empty file (expected a header)", path);
+        goto done;
+    }
+    if (strlen(line) != (size_t)len) {
+        fg_eerr_set(err, "%s:1: a NUL byte (not a text file)", path);
+        goto done;
+    }
     if ((rc = read_header(line, path, &h, t, err))) goto done;
     rc = FG_EINVAL;
     while ((len = getline(&line, &lcap, f)) > 0) {
         row++;
-        if (strlen(line) != (size_t)len) { fg_eerr_set(err, "%s:%zu: a NUL byte (not a text file)", path, row); goto done; }
+        if (strlen(line) != (size_t)len) {
+            fg_eerr_set(err, "%s:%zu: a NUL byte (not a text file)", path, row);
+            goto done;
+        }
         if (strspn(line, " \t\r\n") == (size_t)len) continue;
         if (t->frames == FG_TRACKS_MAX_FRAMES) {
             fg_eerr_set(err, "%s:%zu: more than %zu data rows", path, row, FG_TRACKS_MAX_FRAMES);
@@ -281,10 +311,16 @@ int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, fg_eerr *err) {
         if (t->frames == fcap) {
             fcap = fcap ? 2 * fcap : 64;
             float *g = realloc(t->xyz, fcap * t->points * 3 * sizeof *g);
-            if (!g) { rc = FG_ENOMEM; goto done; }
+            if (!g) {
+                rc = FG_ENOMEM;
+                goto done;
+            }
             t->xyz = g;
             double *tg = realloc(times, fcap * sizeof *tg);
-            if (!tg) { rc = FG_ENOMEM; goto done; }
+            if (!tg) {
+                rc = FG_ENOMEM;
+                goto done;
+            }
             times = tg;
         }
         if (read_row(line, path, row, &h, t->points, t->xyz + t->frames * t->points * 3, &times[t->frames], err))
@@ -296,7 +332,10 @@ int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, fg_eerr *err) {
         }
         t->frames++;
     }
-    if (ferror(f)) { fg_eerr_set(err, "%s: read error: %s", path, strerror(errno)); goto done; }
+    if (ferror(f)) {
+        fg_eerr_set(err, "%s: read error: %s", path, strerror(errno));
+        goto done;
+    }
     if (t->frames < FG_TRACKS_MIN_FRAMES) {
         fg_eerr_set(err, "%s: %zu data row(s) (a take needs at least %d)", path, t->frames, FG_TRACKS_MIN_FRAMES);
         goto done;
@@ -316,7 +355,10 @@ int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, fg_eerr *err) {
     rc = FG_OK;
 done:
     if (rc) fg_tracks_free(t);
-    free(line); free(h.point); free(h.axis); free(times);
+    free(line);
+    free(h.point);
+    free(h.axis);
+    free(times);
     return rc;
 }
 

@@ -8,31 +8,31 @@
 
 /* The vocabulary: common words chosen to cover English phonemes (θ ð ʃ ʒ
  * tʃ dʒ ŋ, rounded and spread vowels, diphthongs). */
-static const char *const det[] = {"the", "a", "my", "your", "this", "that", "every", "our", "her", "his",
-                                  "one", "each", NULL};
+static const char *const det[] = {"the", "a",   "my",  "your", "this", "that", "every",
+                                  "our", "her", "his", "one",  "each", NULL};
 static const char *const adj[] = {
-    "old", "young", "quiet", "bright", "heavy", "yellow", "tired", "cheerful", "huge", "tiny", "smooth",
-    "rough", "strange", "gentle", "thick", "thin", "wet", "dusty", "golden", "frozen", "noisy", "shy",
-    "brave", "lazy", "royal", "careful", "vivid", "usual", "ancient", "wooden", "purple", "jolly",
-    "clever", "genuine", "awkward", "foggy", "zealous", "bitter", "choosy", "weary", NULL};
+    "old",     "young",   "quiet",  "bright",  "heavy",  "yellow", "tired",   "cheerful", "huge",   "tiny",  "smooth",
+    "rough",   "strange", "gentle", "thick",   "thin",   "wet",    "dusty",   "golden",   "frozen", "noisy", "shy",
+    "brave",   "lazy",    "royal",  "careful", "vivid",  "usual",  "ancient", "wooden",   "purple", "jolly", "clever",
+    "genuine", "awkward", "foggy",  "zealous", "bitter", "choosy", "weary",   NULL};
 static const char *const noun[] = {
-    "sailor", "teacher", "garden", "window", "mountain", "kitchen", "village", "judge", "thumb",
-    "treasure", "measure", "vision", "engine", "orange", "boy", "cow", "house", "mouth", "shoe",
-    "chair", "voice", "church", "bridge", "river", "fish", "wolf", "bottle", "feather", "leather",
-    "father", "mother", "brother", "doctor", "farmer", "singer", "butcher", "picture", "puzzle",
-    "pleasure", "journey", "island", "ocean", "pillow", "hammer", "zebra", "yacht", "kettle",
-    "oyster", "beige coat", "queen", "lawyer", "nephew", NULL};
-static const char *const verb_t[] = {
-    "found", "watched", "pushed", "carried", "painted", "washed", "fixed", "judged", "thanked",
-    "moved", "saw", "caught", "bought", "brought", "showed", "joined", "borrowed", "measured",
-    "visited", "changed", "gave away", "threw", "pulled", "chose", "admired", "enjoyed", NULL};
-static const char *const verb_i[] = {
-    "waited", "smiled", "laughed", "arrived", "vanished", "shouted", "whispered", "sang", "slept",
-    "worked", "jumped", "stayed", "travelled", "argued", "hurried", "wandered", NULL};
-static const char *const prep[] = {"near", "behind", "under", "beside", "through", "with", "without",
-                                   "toward", "above", "beyond", "into", "around", NULL};
-static const char *const adv[] = {"slowly", "quickly", "today", "outside", "again", "often", "yesterday",
-                                  "together", "happily", "enough", "always", "anyway", NULL};
+    "sailor",   "teacher", "garden",   "window",     "mountain", "kitchen", "village", "judge",  "thumb",
+    "treasure", "measure", "vision",   "engine",     "orange",   "boy",     "cow",     "house",  "mouth",
+    "shoe",     "chair",   "voice",    "church",     "bridge",   "river",   "fish",    "wolf",   "bottle",
+    "feather",  "leather", "father",   "mother",     "brother",  "doctor",  "farmer",  "singer", "butcher",
+    "picture",  "puzzle",  "pleasure", "journey",    "island",   "ocean",   "pillow",  "hammer", "zebra",
+    "yacht",    "kettle",  "oyster",   "beige coat", "queen",    "lawyer",  "nephew",  NULL};
+static const char *const verb_t[] = {"found",  "watched", "pushed",   "carried",  "painted", "washed",  "fixed",
+                                     "judged", "thanked", "moved",    "saw",      "caught",  "bought",  "brought",
+                                     "showed", "joined",  "borrowed", "measured", "visited", "changed", "gave away",
+                                     "threw",  "pulled",  "chose",    "admired",  "enjoyed", NULL};
+static const char *const verb_i[] = {"waited",    "smiled", "laughed", "arrived",  "vanished", "shouted",
+                                     "whispered", "sang",   "slept",   "worked",   "jumped",   "stayed",
+                                     "travelled", "argued", "hurried", "wandered", NULL};
+static const char *const prep[] = {"near",   "behind", "under",  "beside", "through", "with", "without",
+                                   "toward", "above",  "beyond", "into",   "around",  NULL};
+static const char *const adv[] = {"slowly",   "quickly", "today",  "outside", "again",  "often", "yesterday",
+                                  "together", "happily", "enough", "always",  "anyway", NULL};
 
 static size_t count_of(const char *const *w) {
     size_t n = 0;
@@ -53,7 +53,9 @@ void fg_vocab_sentence(uint64_t seed, size_t index, char *buf, size_t len) {
     case 1: snprintf(buf, len, "%s %s %s %s %s %s %s.", d1, n1, vi, av, p, d2, n2); break;
     case 2: snprintf(buf, len, "%s %s %s %s %s %s %s.", d1, a1, n1, vt, d2, a2, n2); break;
     case 3: snprintf(buf, len, "%s %s and %s %s %s %s.", d1, n1, d2, n2, vi, av); break;
-    default: snprintf(buf, len, "%s %s %s %s %s %s %s %s.", av, d1, n1, vt, d2, a2, n2, av[0] == 'a' ? "twice" : "again"); break;
+    default:
+        snprintf(buf, len, "%s %s %s %s %s %s %s %s.", av, d1, n1, vt, d2, a2, n2, av[0] == 'a' ? "twice" : "again");
+        break;
     }
     if (buf[0] >= 'a' && buf[0] <= 'z') buf[0] = (char)(buf[0] - 'a' + 'A');
 }
@@ -117,10 +119,10 @@ typedef struct word_ph {
     size_t n;
 } word_ph;
 
-int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx, char ***out,
-                    size_t coverage[2], fg_eerr *err) {
+int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx, char ***out, size_t coverage[2],
+                    fg_eerr *err) {
     size_t pool = 4 * n + 100;
-    char (*cand)[160] = calloc(pool, sizeof *cand);
+    char(*cand)[160] = calloc(pool, sizeof *cand);
     size_t **units = calloc(pool, sizeof *units), *nunits = calloc(pool, sizeof *nunits);
     size_t *nph = calloc(pool, sizeof *nph);
     unsigned char *used = calloc(pool, 1);
@@ -143,12 +145,19 @@ int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx
             while (*w == ' ') w++;
             char *e = w;
             while (*e && *e != ' ' && *e != '.') e++;
-            if (e == w) { if (*e) { w = e + 1; continue; } break; }
+            if (e == w) {
+                if (*e) {
+                    w = e + 1;
+                    continue;
+                }
+                break;
+            }
             char save = *e;
             *e = 0;
             char lower[32];
             snprintf(lower, sizeof lower, "%.31s", w);
-            for (char *q = lower; *q; q++) if (*q >= 'A' && *q <= 'Z') *q = (char)(*q - 'A' + 'a');
+            for (char *q = lower; *q; q++)
+                if (*q >= 'A' && *q <= 'Z') *q = (char)(*q - 'A' + 'a');
             size_t wi = 0;
             while (wi < nwords && strcmp(words[wi].word, lower) != 0) wi++;
             if (wi == nwords) {
@@ -202,7 +211,10 @@ int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx
             double g = 0;
             for (size_t u = 0; u < nunits[c]; u++) g += 1.0 / (1.0 + (double)tab->count[units[c][u]]);
             g /= (double)nph[c];
-            if (g > best) { best = g; bi = c; }
+            if (g > best) {
+                best = g;
+                bi = c;
+            }
         }
         if (best < 0) {
             fg_eerr_set(err, "sentence pool exhausted after %zu sentences", k);
@@ -223,8 +235,16 @@ done:
     fg_vocab_free(sel, n);
     for (size_t c = 0; units && c < pool; c++) free(units[c]);
     for (size_t w = 0; w < nwords; w++) free(words[w].syms);
-    free(words); free(cand); free(units); free(nunits); free(nph); free(used);
-    if (tabp) { free(tabp->key); free(tabp->count); }
+    free(words);
+    free(cand);
+    free(units);
+    free(nunits);
+    free(nph);
+    free(used);
+    if (tabp) {
+        free(tabp->key);
+        free(tabp->count);
+    }
     free(tabp);
     return rc;
 }

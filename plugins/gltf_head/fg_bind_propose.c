@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define GRID 48        /* cells along the longest side of the mesh's box */
+#define GRID 48 /* cells along the longest side of the mesh's box */
 #define ITERATIONS 30
 
 static int fail(char *err, size_t n, const char *fmt, ...) {
@@ -97,7 +97,10 @@ static uint32_t grid_nearest(const grid *g, const float *q, float *d2) {
                     for (size_t s = g->start[k]; s < g->start[k + 1]; s++) {
                         const float *p = g->p + 3 * g->item[s];
                         float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2], d = dx * dx + dy * dy + dz * dz;
-                        if (d < best) { best = d; arg = g->item[s]; }
+                        if (d < best) {
+                            best = d;
+                            arg = g->item[s];
+                        }
                     }
                 }
             }
@@ -133,16 +136,24 @@ static size_t front_vertices(const float *p, size_t V, const uint32_t *tri, size
     float *zb = malloc((size_t)ZRES * ZRES * sizeof *zb);
     float *pos = malloc(V * 3 * sizeof *pos);
     uint32_t *index = malloc(V * sizeof *index);
-    if (!zb || !pos || !index) { free(zb); free(pos); free(index); return 0; }
+    if (!zb || !pos || !index) {
+        free(zb);
+        free(pos);
+        free(index);
+        return 0;
+    }
     for (size_t i = 0; i < (size_t)ZRES * ZRES; i++) zb[i] = -FLT_MAX;
     for (size_t t = 0; t < T; t++) {
-        const float *a = p + 3 * (size_t)tri[3 * t], *b = p + 3 * (size_t)tri[3 * t + 1], *c = p + 3 * (size_t)tri[3 * t + 2];
+        const float *a = p + 3 * (size_t)tri[3 * t], *b = p + 3 * (size_t)tri[3 * t + 1],
+                    *c = p + 3 * (size_t)tri[3 * t + 2];
         float ax = (a[0] - lo[0]) / px, ay = (a[1] - lo[1]) / px, bx = (b[0] - lo[0]) / px, by = (b[1] - lo[1]) / px;
         float cx = (c[0] - lo[0]) / px, cy = (c[1] - lo[1]) / px;
         float area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax);
         if (fabsf(area) < 1e-12f) continue;
-        int x0 = (int)fmaxf(0, floorf(fminf(ax, fminf(bx, cx)))), x1 = (int)fminf(ZRES - 1, ceilf(fmaxf(ax, fmaxf(bx, cx))));
-        int y0 = (int)fmaxf(0, floorf(fminf(ay, fminf(by, cy)))), y1 = (int)fminf(ZRES - 1, ceilf(fmaxf(ay, fmaxf(by, cy))));
+        int x0 = (int)fmaxf(0, floorf(fminf(ax, fminf(bx, cx)))),
+            x1 = (int)fminf(ZRES - 1, ceilf(fmaxf(ax, fmaxf(bx, cx))));
+        int y0 = (int)fmaxf(0, floorf(fminf(ay, fminf(by, cy)))),
+            y1 = (int)fminf(ZRES - 1, ceilf(fmaxf(ay, fmaxf(by, cy))));
         for (int y = y0; y <= y1; y++)
             for (int x = x0; x <= x1; x++) {
                 float wa = ((bx - x) * (cy - y) - (by - y) * (cx - x)) / area;
@@ -177,7 +188,8 @@ static size_t front_vertices(const float *p, size_t V, const uint32_t *tri, size
 }
 
 static void apply(double s, const double R[9], const double t[3], const float *x, float *y) {
-    for (int r = 0; r < 3; r++) y[r] = (float)(s * (R[3 * r] * x[0] + R[3 * r + 1] * x[1] + R[3 * r + 2] * x[2]) + t[r]);
+    for (int r = 0; r < 3; r++)
+        y[r] = (float)(s * (R[3 * r] * x[0] + R[3 * r + 1] * x[1] + R[3 * r + 2] * x[2]) + t[r]);
 }
 
 static int cmp_float(const void *a, const void *b) {
@@ -232,8 +244,8 @@ static void initial_pose(const float *mp, size_t V, const fg_head_mesh *hm, cons
     for (int c = 0; c < 3; c++) t[c] = mp[3 * front + c] - *s * nose[c];
 }
 
-int fg_bind_propose(const float *all, size_t all_count, const uint32_t *tri, size_t T, fg_bind_proposal *out,
-                    char *err, size_t err_size) {
+int fg_bind_propose(const float *all, size_t all_count, const uint32_t *tri, size_t T, fg_bind_proposal *out, char *err,
+                    size_t err_size) {
     memset(out, 0, sizeof *out);
     float *mp = NULL;
     uint32_t *seen = NULL;
@@ -266,7 +278,10 @@ int fg_bind_propose(const float *all, size_t all_count, const uint32_t *tri, siz
     double s, R[9], t[3];
     initial_pose(mp, V, &hm, tp, n, &s, R, t);
     uint32_t *match = malloc(n * sizeof *match);
-    if (!match) { fail(err, err_size, "out of memory"); goto done; }
+    if (!match) {
+        fail(err, err_size, "out of memory");
+        goto done;
+    }
     for (int it = 0; it < ITERATIONS; it++) {
         for (size_t i = 0; i < n; i++) {
             float d2;
@@ -322,7 +337,10 @@ int fg_bind_propose(const float *all, size_t all_count, const uint32_t *tri, siz
         const float *p = mp + 3 * v;
         float dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
         if (fabsf(p[0] - mid_x) > (float)(2.0 * s) || dx * dx + dy * dy + dz * dz > radius * radius) continue;
-        if (p[2] - p[1] > best_chin) { best_chin = p[2] - p[1]; out->vertex[FG_FP_CHIN] = (uint32_t)v; }
+        if (p[2] - p[1] > best_chin) {
+            best_chin = p[2] - p[1];
+            out->vertex[FG_FP_CHIN] = (uint32_t)v;
+        }
     }
     /* Closed lips: the inner lip points may land on one vertex; the lower
      * one is then the nearest seen vertex below the upper one. */
@@ -333,13 +351,17 @@ int fg_bind_propose(const float *all, size_t all_count, const uint32_t *tri, siz
             const float *x = mp + 3 * v;
             /* sideways steps count thrice: stay on the lips' midline */
             float d = 9 * (x[0] - u[0]) * (x[0] - u[0]) + (x[1] - u[1]) * (x[1] - u[1]) + (x[2] - u[2]) * (x[2] - u[2]);
-            if (x[1] < u[1] && d < best) { best = d; out->vertex[FG_FP_LOWER_LIP_INNER] = (uint32_t)v; }
+            if (x[1] < u[1] && d < best) {
+                best = d;
+                out->vertex[FG_FP_LOWER_LIP_INNER] = (uint32_t)v;
+            }
         }
     }
     for (int f = 0; f < FG_FP_COUNT; f++) {
         const float *x = mp + 3 * (size_t)out->vertex[f];
         apply(s, R, t, hm.feature_pos[f], q);
-        out->distance[f] = sqrtf((x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) + (x[2] - q[2]) * (x[2] - q[2]));
+        out->distance[f] =
+            sqrtf((x[0] - q[0]) * (x[0] - q[0]) + (x[1] - q[1]) * (x[1] - q[1]) + (x[2] - q[2]) * (x[2] - q[2]));
         out->vertex[f] = seen[out->vertex[f]];
     }
     rc = 0;
@@ -347,7 +369,12 @@ done:
     free(mp);
     free(seen);
     grid_free(&g);
-    free(tp); free(moved); free(dist); free(sorted); free(src); free(dst);
+    free(tp);
+    free(moved);
+    free(dist);
+    free(sorted);
+    free(src);
+    free(dst);
     fg_head_free(&hm);
     return rc;
 }

@@ -16,7 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PD(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
+#define PD(...) \
+    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
 
 static const fg_param_desc params[] = {
     PD(.id = "file", .type = FG_PARAM_PATH, .required = 1, .min = 1, .max = 0,
@@ -31,9 +32,13 @@ static const fg_param_desc params[] = {
 };
 
 static const fg_port_desc outputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "mesh", .type = FG_TYPE_MESH,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "mesh",
+     .type = FG_TYPE_MESH,
      .doc = "The head with feature points, capture transform D, marker binding, face coordinates, cuts."},
-    {.struct_size = sizeof(fg_port_desc), .id = "targets", .type = FG_TYPE_MOTION,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "targets",
+     .type = FG_TYPE_MOTION,
      .doc = "The face mesh's own morph targets as a vertex-space basis (shapes named as in the file, "
             "no frames): what fg.blendshape.solve/1 solves onto."},
 };
@@ -88,7 +93,12 @@ static char *read_text(const char *path, char *err, size_t n) {
             break;
         }
         char *nb = realloc(buf, cap * 2);
-        if (!nb) { free(buf); buf = NULL; snprintf(err, n, "%s: out of memory", path); break; }
+        if (!nb) {
+            free(buf);
+            buf = NULL;
+            snprintf(err, n, "%s: out of memory", path);
+            break;
+        }
         buf = nb;
         cap *= 2;
     }
@@ -161,8 +171,7 @@ static int process(void *instance, const fg_params *prm, const fg_buffer *const 
     /* Its external buffers and images are inputs too, though no param
      * names them.  (Out of memory there, the host just keeps nothing of
      * this run: no reason to fail.) */
-    for (size_t i = 0; i < gm.file_count && FG_HOST_HAS(h, depends_on_file); i++)
-        h->depends_on_file(h, gm.files[i]);
+    for (size_t i = 0; i < gm.file_count && FG_HOST_HAS(h, depends_on_file); i++) h->depends_on_file(h, gm.files[i]);
     char *text = read_text(bpath, err, sizeof err);
     if (!text) {
         fg_gltf_mesh_free(&gm);
@@ -180,8 +189,9 @@ static int process(void *instance, const fg_params *prm, const fg_buffer *const 
     rc = fg_bind_head(&in, bpath, text, m, alloc_in_buffer, &ba, err, sizeof err);
     if (rc) h->error(h, "params.binding", "%s", err);
     else if ((rc = targets_output(h, &gm, m, &outs[1])) != FG_OK) goto done;
-    else h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu triangles, scale %.4g model units/mm, %zu cut edges",
-                m->name, m->vertex_count, m->triangle_count, (double)m->mesh_scale, m->cut_edge_count);
+    else
+        h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu triangles, scale %.4g model units/mm, %zu cut edges", m->name,
+               m->vertex_count, m->triangle_count, (double)m->mesh_scale, m->cut_edge_count);
 done:
     free(text);
     fg_gltf_mesh_free(&gm);
@@ -238,7 +248,10 @@ static int write_binding(const char *out, const char *mesh_file, const fg_bind_p
     FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
     if (!f) {
         fprintf(stderr, "facegraph bind: %s: cannot create: %s\n", tmp, strerror(errno));
-        if (fd >= 0) { close(fd); unlink(tmp); }
+        if (fd >= 0) {
+            close(fd);
+            unlink(tmp);
+        }
         return 1;
     }
     binding_json(f, mesh_file, p);
@@ -262,7 +275,8 @@ static int check_binding(const fg_gltf_mesh *gm, const char *out, const fg_bind_
     fclose(mem);
     fg_mesh m;
     memset(&m, 0, sizeof m);
-    fg_bind_input in = {gm->vertex_count, gm->positions, gm->normals, gm->uvs, gm->triangle_count, gm->indices, gm->name};
+    fg_bind_input in = {gm->vertex_count,   gm->positions, gm->normals, gm->uvs,
+                        gm->triangle_count, gm->indices,   gm->name};
     void **blocks = NULL;
     int rc = fg_bind_head(&in, out, text, &m, alloc_plain, &blocks, err, sizeof err);
     if (rc) fprintf(stderr, "facegraph bind: warning: the proposal does not bind as it is: %s\n", err);
@@ -279,7 +293,10 @@ static int bind_main(int argc, char **argv, const fg_host *h) {
         return argc >= 2 && (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) ? 0 : 2;
     }
     for (int i = 2; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) { fputs(bind_usage, stdout); return 0; }
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(bind_usage, stdout);
+            return 0;
+        }
         if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
         else if (!strcmp(argv[i], "--mesh") && i + 1 < argc) mesh_name = argv[++i];
         else if (argv[i][0] != '-' && !mesh_file) mesh_file = argv[i];
@@ -289,7 +306,8 @@ static int bind_main(int argc, char **argv, const fg_host *h) {
         }
     }
     if (!mesh_file || !out) {
-        fprintf(stderr, "facegraph bind propose: %s\n%s", !mesh_file ? "no mesh file given" : "no --out given", bind_usage);
+        fprintf(stderr, "facegraph bind propose: %s\n%s", !mesh_file ? "no mesh file given" : "no --out given",
+                bind_usage);
         return 2;
     }
     char err[600];
@@ -321,7 +339,9 @@ static int bind_main(int argc, char **argv, const fg_host *h) {
 }
 
 static const fg_command_desc bind_command = {
-    sizeof(fg_command_desc), "bind", "bind propose MESH --out FILE: a binding file for a new head, to edit",
+    sizeof(fg_command_desc),
+    "bind",
+    "bind propose MESH --out FILE: a binding file for a new head, to edit",
     bind_main,
 };
 static const fg_command_desc *const commands[] = {&bind_command};

@@ -91,8 +91,8 @@ static int fill_mesh(const fg_head_mesh *hm, fg_mesh *m, const fg_host *h) {
     const char **names = h->buffer_alloc(h, b, K * sizeof(char *));
     m->name = h->buffer_strdup(h, b, "default head");
     if (!m->positions || !m->normals || !m->uvs || !m->colors || !m->parts || !m->indices || !m->face_xy ||
-        !m->lip_side || !m->cut_edges || !m->marker_pos || !m->marker_vertex || !m->marker_lost ||
-        !m->marker_groups || !names || !m->name)
+        !m->lip_side || !m->cut_edges || !m->marker_pos || !m->marker_vertex || !m->marker_lost || !m->marker_groups ||
+        !names || !m->name)
         return FG_ENOMEM;
     const fg_capture_marker *site = fg_capture_layout();
     for (size_t k = 0; k < K; k++) {
@@ -105,13 +105,15 @@ static int fill_mesh(const fg_head_mesh *hm, fg_mesh *m, const fg_host *h) {
 }
 
 static int head_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
-    (void)inst; (void)in;
+    (void)inst;
+    (void)in;
     const fg_param_value *dv = fg_param(p, "detail");
     int detail = dv ? (int)dv->i : FG_HEAD_DETAIL_DEFAULT;
     fg_head_mesh hm;
     int rc = fg_head_build(detail, &hm);
     if (rc == -1) {
-        h->error(h, "params.detail", "detail %d is out of range %d..%d", detail, FG_HEAD_DETAIL_MIN, FG_HEAD_DETAIL_MAX);
+        h->error(h, "params.detail", "detail %d is out of range %d..%d", detail, FG_HEAD_DETAIL_MIN,
+                 FG_HEAD_DETAIL_MAX);
         return FG_EINVAL;
     }
     if (rc != 0) {
@@ -136,20 +138,38 @@ static int head_process(void *inst, const fg_params *p, const fg_buffer *const *
 }
 
 static int head_create(const fg_params *p, void **inst, const fg_host *h) {
-    (void)p; (void)h;
+    (void)p;
+    (void)h;
     *inst = NULL;
     return FG_OK;
 }
 
-static void head_destroy(void *inst, const fg_host *h) { (void)inst; (void)h; }
+static void head_destroy(void *inst, const fg_host *h) {
+    (void)inst;
+    (void)h;
+}
 
 static const fg_node_desc head_node = {
-    sizeof(fg_node_desc), "fg.head.default", 1, 0, "Default head", "face",
+    sizeof(fg_node_desc),
+    "fg.head.default",
+    1,
+    0,
+    "Default head",
+    "face",
     "The built-in head, generated (no mesh file): skin, lips with a real mouth opening, mouth bag, teeth, "
     "eyeballs and eyelids, in capture space (millimetres), with its feature points, face coordinates and the "
     "103 capture markers bound to the skin.",
-    sizeof params / sizeof params[0], params, 0, NULL, sizeof outputs / sizeof outputs[0], outputs,
-    NULL, NULL, head_create, head_process, head_destroy};
+    sizeof params / sizeof params[0],
+    params,
+    0,
+    NULL,
+    sizeof outputs / sizeof outputs[0],
+    outputs,
+    NULL,
+    NULL,
+    head_create,
+    head_process,
+    head_destroy};
 
 static const fg_node_desc *const nodes[] = {&head_node};
 

@@ -184,7 +184,8 @@ static const double neck_pivot[3] = {0, -40, -50};
 
 static void matmul3(const double a[9], const double b[9], double out[9]) {
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) out[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
+        for (int j = 0; j < 3; j++)
+            out[3 * i + j] = a[3 * i] * b[j] + a[3 * i + 1] * b[3 + j] + a[3 * i + 2] * b[6 + j];
 }
 
 static void quat_from_matrix(const double r[9], double q[4]) {
@@ -227,7 +228,8 @@ void fg_life_pose(const fg_mesh *m, double pitch, double yaw, double roll, float
     /* Pivot in model space, and t = p − R p so the pivot stays put. */
     double p[3];
     for (int i = 0; i < 3; i++)
-        p[i] = m->capture_scale * (c[3 * i] * neck_pivot[0] + c[3 * i + 1] * neck_pivot[1] + c[3 * i + 2] * neck_pivot[2]) +
+        p[i] = m->capture_scale *
+                   (c[3 * i] * neck_pivot[0] + c[3 * i + 1] * neck_pivot[1] + c[3 * i + 2] * neck_pivot[2]) +
                m->capture_translation[i];
     for (int i = 0; i < 3; i++)
         out[4 + i] = (float)(p[i] - (model[3 * i] * p[0] + model[3 * i + 1] * p[1] + model[3 * i + 2] * p[2]));

@@ -15,9 +15,9 @@
 /* One eye: its opening between the corner feature points and, when the
  * mesh has eyeball vertices (FG_PART_EYE) on that side, its sphere. */
 typedef struct fg_eye {
-    double corner[2][3];   /* medial, lateral corner (capture mm)            */
-    double centre[3];      /* mid-point of the corners                       */
-    double half_width;     /* half the corner distance                       */
+    double corner[2][3]; /* medial, lateral corner (capture mm)            */
+    double centre[3];    /* mid-point of the corners                       */
+    double half_width;   /* half the corner distance                       */
     int has_ball;
     double ball_centre[3]; /* eyeball sphere (capture mm)                    */
     double ball_radius;
@@ -31,7 +31,7 @@ int fg_life_eyes(const fg_mesh *m, fg_eye eyes[2], char *err, size_t err_size);
  * margin above the corner line and the lower one below it, at the middle. */
 typedef struct fg_lid_opts {
     double upper, lower;
-    double lower_share;    /* part of the closure the lower lid makes (0.2)  */
+    double lower_share; /* part of the closure the lower lid makes (0.2)  */
 } fg_lid_opts;
 
 /* Blink shapes: two vertex-space shapes (2 × 3V, model units).  With the
@@ -59,37 +59,37 @@ typedef struct fg_pause {
 } fg_pause;
 
 typedef struct fg_blink_opts {
-    double rate_per_min;   /* mean blinks per minute while speaking          */
-    double duration;       /* seconds, closing + opening                     */
-    double pause_chance;   /* chance of a blink in each pause / phrase end   */
+    double rate_per_min; /* mean blinks per minute while speaking          */
+    double duration;     /* seconds, closing + opening                     */
+    double pause_chance; /* chance of a blink in each pause / phrase end   */
 } fg_blink_opts;
 
 /* Closure of the lids over F frames (out[f] in [0, 1]; exactly 1 at each
  * blink's middle, which falls on a frame).  Returns the number of blinks;
  * writes up to max_mid middle frames into mids. */
-size_t fg_life_blink_curve(const fg_phonemes *ph, double fps, size_t F, const fg_blink_opts *o, fg_rng *rng,
-                           float *out, size_t *mids, size_t max_mid);
+size_t fg_life_blink_curve(const fg_phonemes *ph, double fps, size_t F, const fg_blink_opts *o, fg_rng *rng, float *out,
+                           size_t *mids, size_t max_mid);
 
 typedef struct fg_gaze_opts {
-    double range_deg;      /* largest aversion from the listener             */
-    double fixation;       /* median fixation, seconds                       */
-    double aversion;       /* share of fixations away from the listener      */
+    double range_deg; /* largest aversion from the listener             */
+    double fixation;  /* median fixation, seconds                       */
+    double aversion;  /* share of fixations away from the listener      */
 } fg_gaze_opts;
 
 /* Gaze yaw and pitch (radians) per frame: fixations joined by saccades of
  * the main-sequence duration.  Returns the number of saccades. */
-size_t fg_life_gaze_curve(const fg_phonemes *ph, double fps, size_t F, const fg_gaze_opts *o, fg_rng *rng,
-                          float *yaw, float *pitch);
+size_t fg_life_gaze_curve(const fg_phonemes *ph, double fps, size_t F, const fg_gaze_opts *o, fg_rng *rng, float *yaw,
+                          float *pitch);
 
 typedef struct fg_head_opts {
-    double nod_deg;        /* a stressed syllable's nod                      */
-    double turn_deg;       /* spread of the slow turns                       */
+    double nod_deg;  /* a stressed syllable's nod                      */
+    double turn_deg; /* spread of the slow turns                       */
 } fg_head_opts;
 
 /* Head pitch, yaw, roll (radians) per frame: nods on stressed vowels, turns
  * that change at phrase starts, settling in pauses. */
-void fg_life_head_curve(const fg_phonemes *ph, double fps, size_t F, const fg_head_opts *o, fg_rng *rng,
-                        float *pitch, float *yaw, float *roll);
+void fg_life_head_curve(const fg_phonemes *ph, double fps, size_t F, const fg_head_opts *o, fg_rng *rng, float *pitch,
+                        float *yaw, float *roll);
 
 /* The pose track's channels: the head's rigid transform in model space,
  * x' = R(q) x + t, q a unit quaternion. */

@@ -8,14 +8,16 @@
 #include <stdio.h>
 #include <string.h>
 
-#define PD(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
-#define PORT(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
+#define PD(...) \
+    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
+#define PORT(...) \
+    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
 
-#define SEED_PARAM(def)                                                                                   \
-    PD(.id = "seed", .type = FG_PARAM_INT, .default_json = def, .min = 0, .max = 2147483647,              \
+#define SEED_PARAM(def)                                                                      \
+    PD(.id = "seed", .type = FG_PARAM_INT, .default_json = def, .min = 0, .max = 2147483647, \
        .doc = "Random seed: the same seed gives the same motion, byte for byte.")
-#define FPS_PARAM                                                                                         \
-    PD(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz",     \
+#define FPS_PARAM                                                                                       \
+    PD(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz", \
        .doc = "Frame rate; match the speech motion's (the deformer refuses layers at another rate).")
 
 static const fg_port_desc life_inputs[] = {
@@ -170,19 +172,18 @@ static const fg_param_desc gaze_params[] = {
     FPS_PARAM,
 };
 
-static const char *const gaze_shape_names[] = {"gaze.sin_x", "gaze.sin_y", "gaze.cos_xx", "gaze.cos_yy",
-                                               "gaze.cos_xy"};
+static const char *const gaze_shape_names[] = {"gaze.sin_x", "gaze.sin_y", "gaze.cos_xx", "gaze.cos_yy", "gaze.cos_xy"};
 static const char *const gaze_track_names[] = {"yaw_deg", "pitch_deg"};
 
 static const fg_port_desc gaze_outputs[] = {
     PORT(.id = "motion", .type = FG_TYPE_MOTION,
          .doc = "Vertex-space motion layer: the eyeballs rotate in their sockets (exact rotations, five shapes)."),
-    PORT(.id = "gaze", .type = FG_TYPE_TRACK, .doc = "Gaze direction per frame: yaw_deg (to the subject's left), "
-                                                     "pitch_deg (up)."),
+    PORT(.id = "gaze", .type = FG_TYPE_TRACK,
+         .doc = "Gaze direction per frame: yaw_deg (to the subject's left), "
+                "pitch_deg (up)."),
 };
 
-static int gaze_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
+static int gaze_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     const fg_mesh *mesh = (const fg_mesh *)in[0];
     const fg_phonemes *ph = (const fg_phonemes *)in[1];
@@ -253,8 +254,7 @@ static const fg_port_desc head_outputs[] = {
                 "fg.render.frames, fg.export.video, fg.export.gltf, fg.playback)."),
 };
 
-static int head_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
+static int head_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     const fg_mesh *mesh = (const fg_mesh *)in[0];
     const fg_phonemes *ph = (const fg_phonemes *)in[1];

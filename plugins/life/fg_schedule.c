@@ -54,8 +54,8 @@ static void add_blink(float *out, size_t F, double fps, size_t mid, double durat
 #define MAX_PAUSES 256
 #define MAX_BLINKS 4096
 
-size_t fg_life_blink_curve(const fg_phonemes *ph, double fps, size_t F, const fg_blink_opts *o, fg_rng *rng,
-                           float *out, size_t *mids, size_t max_mid) {
+size_t fg_life_blink_curve(const fg_phonemes *ph, double fps, size_t F, const fg_blink_opts *o, fg_rng *rng, float *out,
+                           size_t *mids, size_t max_mid) {
     memset(out, 0, F * sizeof *out);
     fg_pause ps[MAX_PAUSES];
     size_t np = fg_life_pauses(ph, 0.15, ps, MAX_PAUSES), nb = 0;
@@ -99,8 +99,8 @@ size_t fg_life_blink_curve(const fg_phonemes *ph, double fps, size_t F, const fg
 /* Minimum-jerk profile from 0 to 1. */
 static double min_jerk(double s) { return s <= 0 ? 0 : s >= 1 ? 1 : s * s * s * (10 - 15 * s + 6 * s * s); }
 
-size_t fg_life_gaze_curve(const fg_phonemes *ph, double fps, size_t F, const fg_gaze_opts *o, fg_rng *rng,
-                          float *yaw, float *pitch) {
+size_t fg_life_gaze_curve(const fg_phonemes *ph, double fps, size_t F, const fg_gaze_opts *o, fg_rng *rng, float *yaw,
+                          float *pitch) {
     double T = (double)F / fps, range = o->range_deg * PI / 180;
     double y0 = 0, p0 = 0, t = 0;
     size_t saccades = 0, f = 0;
@@ -144,8 +144,8 @@ size_t fg_life_gaze_curve(const fg_phonemes *ph, double fps, size_t F, const fg_
 /* A nod's response: rises to 1 at tau and decays (critically damped). */
 static double nod_kernel(double t, double tau) { return t <= 0 ? 0 : (t / tau) * exp(1 - t / tau); }
 
-void fg_life_head_curve(const fg_phonemes *ph, double fps, size_t F, const fg_head_opts *o, fg_rng *rng,
-                        float *pitch, float *yaw, float *roll) {
+void fg_life_head_curve(const fg_phonemes *ph, double fps, size_t F, const fg_head_opts *o, fg_rng *rng, float *pitch,
+                        float *yaw, float *roll) {
     double deg = PI / 180;
     memset(pitch, 0, F * sizeof *pitch);
     /* Stress: a vowel longer than 1.3 × the median vowel, or the first vowel

@@ -27,7 +27,8 @@ int fg_npy_write(FILE *f, const char *descr, size_t elem_size, int ndim, const s
     memset(header + len, ' ', pad);
     header[len + pad] = '\n';
     size_t hlen = (size_t)len + pad + 1;
-    unsigned char pre[10] = {0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(hlen & 0xff), (unsigned char)(hlen >> 8)};
+    unsigned char pre[10] = {
+        0x93, 'N', 'U', 'M', 'P', 'Y', 1, 0, (unsigned char)(hlen & 0xff), (unsigned char)(hlen >> 8)};
     if (fwrite(pre, 1, 10, f) != 10 || fwrite(header, 1, hlen, f) != hlen) return -1;
     if (count && data && fwrite(data, elem_size, count, f) != count) return -1;
     return 0;
@@ -94,19 +95,20 @@ size_t fg_probe_arrays(const fg_buffer *b, fg_probe_array *a) {
         add(a, &n, "shape_region", "<i4", 4, m->shape_count, 0, m->shape_region, 0);
         break;
     }
-    default:
-        break;
+    default: break;
     }
     /* A 2-D array with zero columns would print as 1-D: keep it 2-D. */
     for (size_t i = 0; i < n; i++)
-        if (a[i].ndim == 1 && a[i].shape[1] == 0 && (b->type == FG_TYPE_TRACK || b->type == FG_TYPE_FIELD)) a[i].ndim = 2;
+        if (a[i].ndim == 1 && a[i].shape[1] == 0 && (b->type == FG_TYPE_TRACK || b->type == FG_TYPE_FIELD))
+            a[i].ndim = 2;
     return n;
 }
 
 static cJSON *names_json(const char *const *names, size_t n) {
     if (!names) return cJSON_CreateNull();
     cJSON *arr = cJSON_CreateArray();
-    for (size_t i = 0; arr && i < n; i++) cJSON_AddItemToArray(arr, names[i] ? cJSON_CreateString(names[i]) : cJSON_CreateNull());
+    for (size_t i = 0; arr && i < n; i++)
+        cJSON_AddItemToArray(arr, names[i] ? cJSON_CreateString(names[i]) : cJSON_CreateNull());
     return arr;
 }
 
@@ -126,9 +128,7 @@ cJSON *fg_probe_json(const fg_buffer *b) {
     if (!o) return NULL;
     cJSON_AddStringToObject(o, "type", tn);
     switch (b->type) {
-    case FG_TYPE_TEXT:
-        cJSON_AddStringToObject(o, "text", ((const fg_text *)b)->text);
-        break;
+    case FG_TYPE_TEXT: cJSON_AddStringToObject(o, "text", ((const fg_text *)b)->text); break;
     case FG_TYPE_PHONEMES: {
         const fg_phonemes *p = (const fg_phonemes *)b;
         cJSON_AddNumberToObject(o, "duration", p->duration);
@@ -230,14 +230,14 @@ cJSON *fg_probe_json(const fg_buffer *b) {
         cJSON_AddItemToObject(o, "shape_names", names_json(m->shape_names, m->shape_count));
         if (m->shape_region) {
             cJSON *arr = cJSON_AddArrayToObject(o, "shape_region");
-            for (size_t i = 0; i < m->shape_count; i++) cJSON_AddItemToArray(arr, cJSON_CreateNumber(m->shape_region[i]));
+            for (size_t i = 0; i < m->shape_count; i++)
+                cJSON_AddItemToArray(arr, cJSON_CreateNumber(m->shape_region[i]));
         } else {
             cJSON_AddNullToObject(o, "shape_region");
         }
         break;
     }
-    default:
-        break;
+    default: break;
     }
     return o;
 }

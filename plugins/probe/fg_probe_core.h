@@ -16,12 +16,12 @@
 #include <stdio.h>
 
 typedef struct fg_probe_array {
-    const char *name;     /* "shapes"; NULL for the single array of a buffer */
-    const char *descr;    /* NumPy dtype: "<f4", "<u4", "<u1", "<i4"         */
+    const char *name;  /* "shapes"; NULL for the single array of a buffer */
+    const char *descr; /* NumPy dtype: "<f4", "<u4", "<u1", "<i4"         */
     size_t elem_size;
     int ndim;
     size_t shape[2];
-    const void *data;     /* may be NULL when the array is empty             */
+    const void *data; /* may be NULL when the array is empty             */
 } fg_probe_array;
 
 #define FG_PROBE_MAX_ARRAYS 16

@@ -11,7 +11,8 @@
 static const fg_param_desc probe_params[] = {
     {sizeof(fg_param_desc), "path", FG_PARAM_OUTPUT, 1, NULL, 1, 0, NULL,
      "Output path without extension, under --out: writes PATH.json and PATH.npy (one array) or "
-     "PATH.<array>.npy (several).", NULL},
+     "PATH.<array>.npy (several).",
+     NULL},
 };
 
 static const fg_port_desc probe_inputs[] = {
@@ -39,8 +40,8 @@ static int write_file(const fg_host *h, const char *path, const fg_probe_array *
     return h->output_commit(h, path);
 }
 
-static int probe_process(void *instance, const fg_params *params, const fg_buffer *const *inputs,
-                         fg_buffer **outputs, const fg_host *h) {
+static int probe_process(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
+                         const fg_host *h) {
     (void)instance;
     (void)outputs;
     const char *base = fg_param(params, "path")->s;
@@ -61,7 +62,10 @@ static int probe_process(void *instance, const fg_params *params, const fg_buffe
     size_t blen = strlen(base);
     for (size_t i = 0; i < n && rc == FG_OK; i++) {
         char *path = malloc(blen + (arrays[i].name ? strlen(arrays[i].name) : 0) + 8);
-        if (!path) { rc = FG_ENOMEM; break; }
+        if (!path) {
+            rc = FG_ENOMEM;
+            break;
+        }
         if (arrays[i].name) sprintf(path, "%s.%s.npy", base, arrays[i].name);
         else sprintf(path, "%s.npy", base);
         const char *leaf = strrchr(path, '/');

@@ -35,9 +35,7 @@ static void say(const player *p, const char *fmt, ...) {
     p->cfg->log(p->cfg->user, line);
 }
 
-static double perf_seconds(uint64_t a, uint64_t b) {
-    return (double)(b - a) / (double)SDL_GetPerformanceFrequency();
-}
+static double perf_seconds(uint64_t a, uint64_t b) { return (double)(b - a) / (double)SDL_GetPerformanceFrequency(); }
 
 /* Seconds on the master clock. */
 static double clock_now(player *p, int64_t *samples_out) { return fg_audio_clock_now(p->clock, samples_out); }
@@ -55,15 +53,16 @@ static void seek(player *p, double t) { fg_audio_clock_seek(p->clock, t); }
 static void seek_frame(player *p, size_t f) { seek(p, ((double)f + 0.5) / p->fps); }
 
 static void set_playing(player *p, int on) {
-    if (on && !p->playing && clock_now(p, NULL) >= p->duration - 0.5 / p->fps) seek(p, 0); /* play again from the start */
+    if (on && !p->playing && clock_now(p, NULL) >= p->duration - 0.5 / p->fps)
+        seek(p, 0); /* play again from the start */
     fg_audio_clock_play(p->clock, on);
     p->playing = on;
 }
 
 static int draw_picture(player *p, size_t f, char *err, size_t err_len) {
     const fg_playback_config *c = p->cfg;
-    if (fg_raster_eval_motion(c->motion, c->mesh->positions, c->mesh->vertex_count, c->motion ? f : 0, p->pos,
-                              err, err_len))
+    if (fg_raster_eval_motion(c->motion, c->mesh->positions, c->mesh->vertex_count, c->motion ? f : 0, p->pos, err,
+                              err_len))
         return FG_EINVAL;
     if (c->pose) fg_pose_apply(c->pose, &c->pose_ch, c->motion ? f : 0, p->pos, c->mesh->vertex_count);
     if (fg_raster_draw(p->raster, p->pos, &c->camera, p->rgb)) {
@@ -82,11 +81,11 @@ static int draw_picture(player *p, size_t f, char *err, size_t err_len) {
  * characters it uses): no font file needed, the same pixels everywhere. */
 static const char font_chars[] = "0123456789/.:sLOP";
 static const uint8_t font_rows[][7] = {
-    {14, 17, 19, 21, 25, 17, 14}, {4, 12, 4, 4, 4, 4, 14},   {14, 17, 1, 2, 4, 8, 31},
-    {30, 1, 1, 14, 1, 1, 30},     {2, 6, 10, 18, 31, 2, 2},  {31, 16, 30, 1, 1, 17, 14},
-    {6, 8, 16, 30, 17, 17, 14},   {31, 1, 2, 4, 8, 8, 8},    {14, 17, 17, 14, 17, 17, 14},
-    {14, 17, 17, 15, 1, 2, 12},   {1, 2, 2, 4, 8, 8, 16},    {0, 0, 0, 0, 0, 12, 12},
-    {0, 12, 12, 0, 12, 12, 0},    {0, 0, 15, 16, 14, 1, 30}, {16, 16, 16, 16, 16, 16, 31},
+    {14, 17, 19, 21, 25, 17, 14}, {4, 12, 4, 4, 4, 4, 14},      {14, 17, 1, 2, 4, 8, 31},
+    {30, 1, 1, 14, 1, 1, 30},     {2, 6, 10, 18, 31, 2, 2},     {31, 16, 30, 1, 1, 17, 14},
+    {6, 8, 16, 30, 17, 17, 14},   {31, 1, 2, 4, 8, 8, 8},       {14, 17, 17, 14, 17, 17, 14},
+    {14, 17, 17, 15, 1, 2, 12},   {1, 2, 2, 4, 8, 8, 16},       {0, 0, 0, 0, 0, 12, 12},
+    {0, 12, 12, 0, 12, 12, 0},    {0, 0, 15, 16, 14, 1, 30},    {16, 16, 16, 16, 16, 16, 31},
     {14, 17, 17, 17, 17, 17, 14}, {30, 17, 17, 30, 16, 16, 16},
 };
 #define GLYPH_ADVANCE 6
@@ -121,7 +120,10 @@ static void layout_text(int width, size_t frames, double duration, char *out, si
 static void status_text(const player *p, char *out, size_t n) {
     char layout[64];
     layout_text(p->cfg->width, p->frames, p->duration, layout, sizeof layout);
-    if (!layout[0]) { out[0] = 0; return; }
+    if (!layout[0]) {
+        out[0] = 0;
+        return;
+    }
     snprintf(out, n, "%zu/%zu %.2f/%.2fs%s", p->shown, p->frames, ((double)p->shown + 0.5) / p->fps, p->duration,
              p->loop ? " LOOP" : "");
 }
@@ -181,7 +183,10 @@ static void compose(player *p) {
 static int save_screenshot(player *p, char *err, size_t err_len) {
     const int w = p->cfg->width, h = p->cfg->height + FG_PLAYBACK_BAR_HEIGHT;
     uint8_t *px = malloc((size_t)w * h * 3);
-    if (!px) { snprintf(err, err_len, "out of memory for the screenshot"); return FG_ENOMEM; }
+    if (!px) {
+        snprintf(err, err_len, "out of memory for the screenshot");
+        return FG_ENOMEM;
+    }
     compose(p);
     int rc = FG_OK;
     /* Read before presenting: after SDL_RenderPresent the back buffer is undefined. */
@@ -208,8 +213,7 @@ static void scrub_to(player *p, int x) {
 static int handle_event(player *p, const SDL_Event *e) {
     const int h = p->cfg->height;
     switch (e->type) {
-    case SDL_QUIT:
-        return 1;
+    case SDL_QUIT: return 1;
     case SDL_WINDOWEVENT:
         if (e->window.event == SDL_WINDOWEVENT_CLOSE) return 1;
         break;
@@ -284,15 +288,24 @@ static int open_video(char *err, size_t err_len) {
 
 int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, char *err, size_t err_len) {
     err[0] = 0;
-    if (!cfg->mesh) { snprintf(err, err_len, "no mesh to play"); return FG_EINVAL; }
+    if (!cfg->mesh) {
+        snprintf(err, err_len, "no mesh to play");
+        return FG_EINVAL;
+    }
     if (cfg->width < 16 || cfg->height < 16 || cfg->width > 4096 || cfg->height > 4096) {
         snprintf(err, err_len, "window picture size %d×%d is out of range (16..4096)", cfg->width, cfg->height);
         return FG_EINVAL;
     }
     const fg_motion *mo = cfg->motion;
     const fg_audio *au = cfg->audio;
-    if (mo && !(mo->fps > 0 && isfinite(mo->fps))) { snprintf(err, err_len, "motion has a bad frame rate %g", mo->fps); return FG_EINVAL; }
-    if (mo && mo->frames == 0) { snprintf(err, err_len, "motion has no frames (zero-length clip)"); return FG_EINVAL; }
+    if (mo && !(mo->fps > 0 && isfinite(mo->fps))) {
+        snprintf(err, err_len, "motion has a bad frame rate %g", mo->fps);
+        return FG_EINVAL;
+    }
+    if (mo && mo->frames == 0) {
+        snprintf(err, err_len, "motion has no frames (zero-length clip)");
+        return FG_EINVAL;
+    }
     if (au && (au->sample_rate <= 0 || (au->count && !au->samples))) {
         snprintf(err, err_len, "audio has a bad sample rate %d or no samples", (int)au->sample_rate);
         return FG_EINVAL;
@@ -313,7 +326,10 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
 
     char rerr[FG_RASTER_ERR_LEN];
     p.raster = fg_raster_create(cfg->width, cfg->height, &cfg->opts, rerr);
-    if (!p.raster) { snprintf(err, err_len, "%s", rerr); return FG_EINVAL; }
+    if (!p.raster) {
+        snprintf(err, err_len, "%s", rerr);
+        return FG_EINVAL;
+    }
     if (fg_raster_set_mesh(p.raster, cfg->mesh)) {
         snprintf(err, err_len, "%s", fg_raster_error(p.raster));
         fg_raster_destroy(p.raster);
@@ -321,7 +337,11 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
     }
     p.pos = malloc(cfg->mesh->vertex_count * 3 * sizeof(float));
     p.rgb = malloc((size_t)cfg->width * cfg->height * 3);
-    if (!p.pos || !p.rgb) { snprintf(err, err_len, "out of memory"); rc = FG_ENOMEM; goto done_raster; }
+    if (!p.pos || !p.rgb) {
+        snprintf(err, err_len, "out of memory");
+        rc = FG_ENOMEM;
+        goto done_raster;
+    }
     /* Check the motion and camera before any window appears. */
     if (fg_raster_eval_motion(mo, cfg->mesh->positions, cfg->mesh->vertex_count, 0, p.pos, err, err_len)) {
         rc = FG_EINVAL;
@@ -333,11 +353,15 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         goto done_raster;
     }
 
-    if (open_video(err, err_len)) { rc = FG_EIO; goto done_raster; }
+    if (open_video(err, err_len)) {
+        rc = FG_EIO;
+        goto done_raster;
+    }
     p.win = SDL_CreateWindow(cfg->title ? cfg->title : "facegraph", SDL_WINDOWPOS_CENTERED, SDL_WINDOWPOS_CENTERED,
                              cfg->width, cfg->height + FG_PLAYBACK_BAR_HEIGHT, 0);
     if (p.win) p.ren = SDL_CreateRenderer(p.win, -1, SDL_RENDERER_SOFTWARE);
-    if (p.ren) p.tex = SDL_CreateTexture(p.ren, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING, cfg->width, cfg->height);
+    if (p.ren)
+        p.tex = SDL_CreateTexture(p.ren, SDL_PIXELFORMAT_RGB24, SDL_TEXTUREACCESS_STREAMING, cfg->width, cfg->height);
     if (!p.tex) {
         snprintf(err, err_len, "cannot open the playback window: %s", SDL_GetError());
         rc = FG_EIO;
@@ -356,13 +380,14 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
     /* Nobody can close an offscreen window: without a time limit it closes
      * at the end of the clip (played once even when looping). */
     const char *vd = SDL_GetCurrentVideoDriver();
-    const int unattended = cfg->max_seconds <= 0 && !cfg->tick && vd && (!strcmp(vd, "offscreen") || !strcmp(vd, "dummy"));
+    const int unattended =
+        cfg->max_seconds <= 0 && !cfg->tick && vd && (!strcmp(vd, "offscreen") || !strcmp(vd, "dummy"));
     if (unattended) say(&p, "no display (%s video driver): closing at the end of the clip", vd);
 
     p.t_open = SDL_GetPerformanceCounter();
     if (cfg->autoplay) set_playing(&p, 1);
-    say(&p, "%zu frames at %g fps, %.3f s, audio %s, %s", p.frames, p.fps, p.duration,
-        sound ? "on" : "off", p.playing ? "playing" : "paused");
+    say(&p, "%zu frames at %g fps, %.3f s, audio %s, %s", p.frames, p.fps, p.duration, sound ? "on" : "off",
+        p.playing ? "playing" : "paused");
 
     for (;;) {
         SDL_Event e;
@@ -374,8 +399,14 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
         int at_end = 0;
         if (p.playing && t >= p.duration - 1e-9) {
             at_end = 1;
-            if (p.loop && !unattended) { seek(&p, 0); t = 0; say(&p, "loop to frame 0"); }
-            else { set_playing(&p, 0); say(&p, "end of clip at frame %zu", p.frames - 1); }
+            if (p.loop && !unattended) {
+                seek(&p, 0);
+                t = 0;
+                say(&p, "loop to frame 0");
+            } else {
+                set_playing(&p, 0);
+                say(&p, "end of clip at frame %zu", p.frames - 1);
+            }
         }
         size_t f = frame_at(&p, t);
         if (!p.have_shown || f != p.shown) {

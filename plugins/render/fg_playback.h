@@ -24,31 +24,31 @@
 #define FG_PLAYBACK_BAR_HEIGHT 24 /* timeline bar under the picture, pixels */
 
 typedef struct fg_playback_state {
-    size_t frame;            /* frame shown                                  */
-    size_t frames;           /* frames in the clip                           */
+    size_t frame;  /* frame shown                                  */
+    size_t frames; /* frames in the clip                           */
     double fps;
-    double clock;            /* seconds on the master clock                  */
-    int64_t audio_samples;   /* audio position (samples heard), -1: no audio */
-    int64_t audio_given;     /* samples the audio device had taken when the clock was
+    double clock;          /* seconds on the master clock                  */
+    int64_t audio_samples; /* audio position (samples heard), -1: no audio */
+    int64_t audio_given;   /* samples the audio device had taken when the clock was
                                 read (-1: no audio); what has been heard lies within
                                 audio_latency below it */
-    int audio_latency;       /* the device's buffer, samples                 */
-    int32_t sample_rate;     /* 0: no audio                                  */
+    int audio_latency;     /* the device's buffer, samples                 */
+    int32_t sample_rate;   /* 0: no audio                                  */
     int playing, loop;
-    uint64_t frames_drawn;   /* pictures rendered so far                     */
-    double wall;             /* seconds since the window opened              */
+    uint64_t frames_drawn; /* pictures rendered so far                     */
+    double wall;           /* seconds since the window opened              */
 } fg_playback_state;
 
 typedef struct fg_playback_config {
-    const fg_mesh *mesh;        /* required                                    */
-    const fg_motion *motion;    /* vertex-space, or NULL (still face)          */
-    const fg_audio *audio;      /* or NULL                                     */
-    int width, height;          /* picture size; the window adds the bar       */
+    const fg_mesh *mesh;     /* required                                    */
+    const fg_motion *motion; /* vertex-space, or NULL (still face)          */
+    const fg_audio *audio;   /* or NULL                                     */
+    int width, height;       /* picture size; the window adds the bar       */
     fg_camera camera;
     fg_raster_opts opts;
     int autoplay, loop;
-    double max_seconds;         /* > 0: quit after this much wall time         */
-    const char *title;          /* window title or NULL                        */
+    double max_seconds; /* > 0: quit after this much wall time         */
+    const char *title;  /* window title or NULL                        */
     /* Where to save the window's pixels (PNG) on exit, or NULL. */
     const char *screenshot_path;
     /* Called once per loop iteration after the picture is up to date; may

@@ -16,8 +16,9 @@ static const fg_param_desc playback_params[] = {
     FG_RENDER_P("autoplay", FG_PARAM_BOOL, "true", 1, 0, NULL, "Start playing when the window opens."),
     FG_RENDER_P("loop", FG_PARAM_BOOL, "false", 1, 0, NULL, "Start over at the end (key L toggles)."),
     FG_RENDER_P("screenshot", FG_PARAM_OUTPUT, "\"\"", 1, 0, NULL,
-      "Save the window's pixels to this PNG when it closes (\"\" = no screenshot)."),
-    FG_RENDER_P("max_seconds", FG_PARAM_FLOAT, "0", 0, 86400, "s", "Close the window after this long; 0 = when the user quits."),
+                "Save the window's pixels to this PNG when it closes (\"\" = no screenshot)."),
+    FG_RENDER_P("max_seconds", FG_PARAM_FLOAT, "0", 0, 86400, "s",
+                "Close the window after this long; 0 = when the user quits."),
 };
 
 static const fg_port_desc playback_inputs[] = {
@@ -38,7 +39,9 @@ static int playback_validate(const fg_params *ps, const fg_host *h) {
     return FG_OK;
 }
 
-typedef struct playback_log { const fg_host *h; } playback_log;
+typedef struct playback_log {
+    const fg_host *h;
+} playback_log;
 
 static void playback_say(void *user, const char *line) {
     const playback_log *l = user;
@@ -96,13 +99,26 @@ static int playback_process(void *inst, const fg_params *ps, const fg_buffer *co
 }
 
 static const fg_node_desc playback_node = {
-    sizeof(fg_node_desc), "fg.playback", 1, 0, "Playback window", "output",
+    sizeof(fg_node_desc),
+    "fg.playback",
+    1,
+    0,
+    "Playback window",
+    "output",
     "An SDL2 window that shows the head talking with its speech audio, in sync (the audio clock is the master). "
     "Space plays/pauses, left/right step a frame, Home goes to the start, L toggles looping, a click or drag on "
     "the timeline scrubs, Esc closes.  Without a display it runs on SDL's offscreen driver.",
-    sizeof playback_params / sizeof playback_params[0], playback_params,
-    sizeof playback_inputs / sizeof playback_inputs[0], playback_inputs, 0, NULL,
-    NULL, playback_validate, fg_render_no_create, playback_process, fg_render_no_destroy};
+    sizeof playback_params / sizeof playback_params[0],
+    playback_params,
+    sizeof playback_inputs / sizeof playback_inputs[0],
+    playback_inputs,
+    0,
+    NULL,
+    NULL,
+    playback_validate,
+    fg_render_no_create,
+    playback_process,
+    fg_render_no_destroy};
 
 static const fg_node_desc *const nodes[] = {&playback_node};
 FG_PLUGIN("fg.playback", "0.1.0", "Playback window: the head talking with its sound (SDL2)", nodes, 1, NULL, 0);

@@ -63,7 +63,8 @@ int fg_render_check_inputs(const fg_mesh *mesh, const fg_motion *mo, const fg_ho
     }
     if (mo) {
         if (mo->space != FG_SPACE_VERTICES) {
-            h->error(h, NULL, "input motion: it is in marker space; connect a vertex-space motion (the deformer's "
+            h->error(h, NULL,
+                     "input motion: it is in marker space; connect a vertex-space motion (the deformer's "
                      "`motion` output)");
             return FG_EINVAL;
         }

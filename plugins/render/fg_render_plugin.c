@@ -18,14 +18,16 @@
 static const fg_param_desc frames_params[] = {
     {sizeof(fg_param_desc), "out", FG_PARAM_OUTPUT, 1, NULL, 1, 0, NULL,
      "Output path prefix: frames are written as <out>_00000.png, <out>_00001.png, ... (frame numbers of the "
-     "clip), or as <out>.png when `frame` is given.", NULL},
+     "clip), or as <out>.png when `frame` is given.",
+     NULL},
     FG_RENDER_P("width", FG_PARAM_INT, "640", 1, FG_RASTER_MAX_SIDE, "px", "Image width."),
     FG_RENDER_P("height", FG_PARAM_INT, "480", 1, FG_RASTER_MAX_SIDE, "px", "Image height."),
     FG_RENDER_CAMERA_PARAMS,
-    FG_RENDER_P("frames", FG_PARAM_STRING, "\"all\"", 1, 0, NULL,
-      "Which frames: \"all\", \"N\", \"A:B\" (B excluded), \"A:B:S\" (every S-th), or a comma-separated list."),
+    FG_RENDER_P(
+        "frames", FG_PARAM_STRING, "\"all\"", 1, 0, NULL,
+        "Which frames: \"all\", \"N\", \"A:B\" (B excluded), \"A:B:S\" (every S-th), or a comma-separated list."),
     FG_RENDER_P("frame", FG_PARAM_INT, "-1", -1, 1e9, "frames",
-      "Render only this frame, to <out>.png (overrides `frames`); -1 = use `frames`."),
+                "Render only this frame, to <out>.png (overrides `frames`); -1 = use `frames`."),
 };
 
 static const fg_port_desc frames_inputs[] = {
@@ -107,12 +109,24 @@ static int frames_process(void *inst, const fg_params *ps, const fg_buffer *cons
     uint8_t *rgb = NULL;
     char **paths = NULL;
     size_t opened = 0, count = single >= 0 ? 1 : nsel;
-    if (!r) { h->error(h, NULL, "%s", err); rc = FG_EINVAL; goto done; }
-    if (fg_raster_set_mesh(r, mesh)) { h->error(h, NULL, "input mesh: %s", fg_raster_error(r)); rc = FG_EINVAL; goto done; }
+    if (!r) {
+        h->error(h, NULL, "%s", err);
+        rc = FG_EINVAL;
+        goto done;
+    }
+    if (fg_raster_set_mesh(r, mesh)) {
+        h->error(h, NULL, "input mesh: %s", fg_raster_error(r));
+        rc = FG_EINVAL;
+        goto done;
+    }
     if (cam.distance <= 0) fg_render_frame_face(mesh, w, hh, &cam); /* else the head's centre, at that distance */
     if (paint) {
         colors = h->alloc(h, mesh->vertex_count * 3 * sizeof(float));
-        if (!colors) { rc = FG_ENOMEM; h->error(h, NULL, "out of memory"); goto done; }
+        if (!colors) {
+            rc = FG_ENOMEM;
+            h->error(h, NULL, "out of memory");
+            goto done;
+        }
         if (fg_raster_paint_field(paint, mesh->vertex_count, colors, err, sizeof err) ||
             fg_raster_set_albedo(r, colors)) {
             h->error(h, NULL, "input paint: %s", err);
@@ -123,7 +137,11 @@ static int frames_process(void *inst, const fg_params *ps, const fg_buffer *cons
     pos = h->alloc(h, mesh->vertex_count * 3 * sizeof(float));
     rgb = h->alloc(h, (size_t)w * hh * 3);
     paths = h->alloc(h, count * sizeof *paths);
-    if (!pos || !rgb || !paths) { rc = FG_ENOMEM; h->error(h, NULL, "out of memory for %d×%d frames", w, hh); goto done; }
+    if (!pos || !rgb || !paths) {
+        rc = FG_ENOMEM;
+        h->error(h, NULL, "out of memory for %d×%d frames", w, hh);
+        goto done;
+    }
     /* Every frame goes to its temporary file first; all are renamed into
      * place only when all rendered, so a failure leaves none half-done. */
     for (size_t i = 0; i < count; i++) {
@@ -140,10 +158,17 @@ static int frames_process(void *inst, const fg_params *ps, const fg_buffer *cons
             goto done;
         }
         paths[i] = frame_path(h, out, single >= 0 ? -1 : (long long)f);
-        if (!paths[i]) { rc = FG_ENOMEM; h->error(h, NULL, "out of memory"); goto done; }
+        if (!paths[i]) {
+            rc = FG_ENOMEM;
+            h->error(h, NULL, "out of memory");
+            goto done;
+        }
         if ((rc = fg_render_write_png_output(h, paths[i], w, hh, rgb))) goto done;
         opened = i + 1;
-        if (h->progress(h, (double)(i + 1) / (double)count)) { rc = FG_ECANCELED; goto done; }
+        if (h->progress(h, (double)(i + 1) / (double)count)) {
+            rc = FG_ECANCELED;
+            goto done;
+        }
     }
     for (size_t i = 0; i < count; i++)
         if ((rc = h->output_commit(h, paths[i]))) goto done;
@@ -164,13 +189,26 @@ done:
 }
 
 static const fg_node_desc frames_node = {
-    sizeof(fg_node_desc), "fg.render.frames", 1, 0, "Render frames", "output",
+    sizeof(fg_node_desc),
+    "fg.render.frames",
+    1,
+    0,
+    "Render frames",
+    "output",
     "Renders the head, moved by a vertex-space motion, to PNG frames with the software rasterizer "
     "(no GPU): smooth shading, a key and a fill light, 2×2 anti-aliasing, a dark mouth interior; "
     "the camera frames the head by default.  Same inputs give the same bytes.",
-    sizeof frames_params / sizeof frames_params[0], frames_params,
-    sizeof frames_inputs / sizeof frames_inputs[0], frames_inputs, 0, NULL,
-    NULL, frames_validate, fg_render_no_create, frames_process, fg_render_no_destroy};
+    sizeof frames_params / sizeof frames_params[0],
+    frames_params,
+    sizeof frames_inputs / sizeof frames_inputs[0],
+    frames_inputs,
+    0,
+    NULL,
+    NULL,
+    frames_validate,
+    fg_render_no_create,
+    frames_process,
+    fg_render_no_destroy};
 
 static const fg_node_desc *const nodes[] = {&frames_node};
 FG_PLUGIN("fg.render", "0.1.0", "Software renderer: PNG frames", nodes, 1, NULL, 0);

@@ -30,12 +30,18 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
 static char *slurp(const char *path, size_t *len_out, char *err, size_t errlen) {
     const char *why = NULL;
     FILE *f = fg_file_fopen_read(path, &why);
-    if (!f) { fail(err, errlen, 0, "%s: cannot open: %s", path, why); return NULL; }
+    if (!f) {
+        fail(err, errlen, 0, "%s: cannot open: %s", path, why);
+        return NULL;
+    }
     size_t cap = 65536, n = 0;
     char *buf = malloc(cap);
     while (buf) {
         if (n + 1 >= cap) {
-            if (cap > MAX_ALIGN_BYTES) { fail(err, errlen, 0, "%s: larger than 64 MB", path); goto bad; }
+            if (cap > MAX_ALIGN_BYTES) {
+                fail(err, errlen, 0, "%s: larger than 64 MB", path);
+                goto bad;
+            }
             char *nb = realloc(buf, cap * 2);
             if (!nb) break;
             buf = nb;
@@ -45,8 +51,15 @@ static char *slurp(const char *path, size_t *len_out, char *err, size_t errlen) 
         n += got;
         if (got == 0) break;
     }
-    if (!buf) { fail(err, errlen, 0, "%s: out of memory", path); fclose(f); return NULL; }
-    if (ferror(f)) { fail(err, errlen, 0, "%s: read error", path); goto bad; }
+    if (!buf) {
+        fail(err, errlen, 0, "%s: out of memory", path);
+        fclose(f);
+        return NULL;
+    }
+    if (ferror(f)) {
+        fail(err, errlen, 0, "%s: read error", path);
+        goto bad;
+    }
     fclose(f);
     buf[n] = 0;
     unsigned char *u = (unsigned char *)buf;
@@ -54,7 +67,11 @@ static char *slurp(const char *path, size_t *len_out, char *err, size_t errlen) 
         int le = u[0] == 0xFF;
         char *o = malloc(n * 2 + 1);
         size_t w = 0;
-        if (!o) { free(buf); fail(err, errlen, 0, "%s: out of memory", path); return NULL; }
+        if (!o) {
+            free(buf);
+            fail(err, errlen, 0, "%s: out of memory", path);
+            return NULL;
+        }
         for (size_t i = 2; i + 1 < n; i += 2) {
             unsigned cp = le ? (unsigned)(u[i] | u[i + 1] << 8) : (unsigned)(u[i] << 8 | u[i + 1]);
             if (cp >= 0xD800 && cp < 0xDC00 && i + 3 < n) { /* surrogate pair */
@@ -63,13 +80,18 @@ static char *slurp(const char *path, size_t *len_out, char *err, size_t errlen) 
                 i += 2;
             }
             if (cp < 0x80) o[w++] = (char)cp;
-            else if (cp < 0x800) { o[w++] = (char)(0xC0 | cp >> 6); o[w++] = (char)(0x80 | (cp & 0x3F)); }
-            else if (cp < 0x10000) {
-                o[w++] = (char)(0xE0 | cp >> 12); o[w++] = (char)(0x80 | ((cp >> 6) & 0x3F));
+            else if (cp < 0x800) {
+                o[w++] = (char)(0xC0 | cp >> 6);
+                o[w++] = (char)(0x80 | (cp & 0x3F));
+            } else if (cp < 0x10000) {
+                o[w++] = (char)(0xE0 | cp >> 12);
+                o[w++] = (char)(0x80 | ((cp >> 6) & 0x3F));
                 o[w++] = (char)(0x80 | (cp & 0x3F));
             } else {
-                o[w++] = (char)(0xF0 | cp >> 18); o[w++] = (char)(0x80 | ((cp >> 12) & 0x3F));
-                o[w++] = (char)(0x80 | ((cp >> 6) & 0x3F)); o[w++] = (char)(0x80 | (cp & 0x3F));
+                o[w++] = (char)(0xF0 | cp >> 18);
+                o[w++] = (char)(0x80 | ((cp >> 12) & 0x3F));
+                o[w++] = (char)(0x80 | ((cp >> 6) & 0x3F));
+                o[w++] = (char)(0x80 | (cp & 0x3F));
             }
         }
         o[w] = 0;
@@ -80,7 +102,11 @@ static char *slurp(const char *path, size_t *len_out, char *err, size_t errlen) 
         memmove(buf, buf + 3, n - 2);
         n -= 3;
     }
-    if (memchr(buf, 0, n)) { fail(err, errlen, 0, "%s: binary data (NUL bytes) in a text file", path); free(buf); return NULL; }
+    if (memchr(buf, 0, n)) {
+        fail(err, errlen, 0, "%s: binary data (NUL bytes) in a text file", path);
+        free(buf);
+        return NULL;
+    }
     *len_out = n;
     return buf;
 bad:
@@ -108,7 +134,10 @@ static const char *label_symbol(const char *label, char *buf, size_t cap) {
     static const char *const pauses[] = {"", "sil", "sp", "spn", "<sil>", "<sp>", "pau", "_", "#", NULL};
     for (int i = 0; pauses[i]; i++) {
         const char *a = pauses[i], *b = buf;
-        while (*a && tolower((unsigned char)*b) == *a) { a++; b++; }
+        while (*a && tolower((unsigned char)*b) == *a) {
+            a++;
+            b++;
+        }
         if (!*a && !*b) return "";
     }
     const char *ipa = fg_ipa_from_arpabet(buf, 0);
@@ -133,8 +162,7 @@ static void check_symbol(warner *w, const char *sym, const char *path, int line)
     char msg[256];
     if (line > 0)
         snprintf(msg, sizeof msg, "%s:%d: unknown phone \"%s\": treated as a consonant (viseme DD)", path, line, sym);
-    else
-        snprintf(msg, sizeof msg, "%s: unknown phone \"%s\": treated as a consonant (viseme DD)", path, sym);
+    else snprintf(msg, sizeof msg, "%s: unknown phone \"%s\": treated as a consonant (viseme DD)", path, sym);
     w->fn(w->ctx, msg);
 }
 
@@ -143,13 +171,25 @@ static void check_symbol(warner *w, const char *sym, const char *path, int line)
  * numbers, "strings" and <flags> and skips labels (`xmin =`, `item [1]:`,
  * `intervals: size =`), which is all the long format adds. */
 
-typedef struct tok { int kind; double num; char *str; int line, col; } tok; /* kind: 'n' 's' 'f' 0=eof */
+typedef struct tok {
+    int kind;
+    double num;
+    char *str;
+    int line, col;
+} tok; /* kind: 'n' 's' 'f' 0=eof */
 
-typedef struct lexer { const char *s; size_t i; int line, col; const char *path; } lexer;
+typedef struct lexer {
+    const char *s;
+    size_t i;
+    int line, col;
+    const char *path;
+} lexer;
 
 static void lx_adv(lexer *lx) {
-    if (lx->s[lx->i] == '\n') { lx->line++; lx->col = 1; }
-    else lx->col++;
+    if (lx->s[lx->i] == '\n') {
+        lx->line++;
+        lx->col = 1;
+    } else lx->col++;
     lx->i++;
 }
 
@@ -158,9 +198,20 @@ static int lx_next(lexer *lx, tok *t, char *err, size_t errlen) {
     t->str = NULL;
     for (;;) {
         char c = lx->s[lx->i];
-        if (!c) { t->kind = 0; t->line = lx->line; t->col = lx->col; return 0; }
-        if (isspace((unsigned char)c)) { lx_adv(lx); continue; }
-        if (c == '!') { while (lx->s[lx->i] && lx->s[lx->i] != '\n') lx_adv(lx); continue; }
+        if (!c) {
+            t->kind = 0;
+            t->line = lx->line;
+            t->col = lx->col;
+            return 0;
+        }
+        if (isspace((unsigned char)c)) {
+            lx_adv(lx);
+            continue;
+        }
+        if (c == '!') {
+            while (lx->s[lx->i] && lx->s[lx->i] != '\n') lx_adv(lx);
+            continue;
+        }
         t->line = lx->line;
         t->col = lx->col;
         if (c == '"') {
@@ -170,14 +221,25 @@ static int lx_next(lexer *lx, tok *t, char *err, size_t errlen) {
             lx_adv(lx);
             for (;;) {
                 char d = lx->s[lx->i];
-                if (!d) { free(b); return fail(err, errlen, -1, "%s:%d:%d: unterminated string", lx->path, t->line, t->col); }
+                if (!d) {
+                    free(b);
+                    return fail(err, errlen, -1, "%s:%d:%d: unterminated string", lx->path, t->line, t->col);
+                }
                 if (d == '"') {
-                    if (lx->s[lx->i + 1] == '"') { lx_adv(lx); } /* "" is a quote */
-                    else { lx_adv(lx); break; }
+                    if (lx->s[lx->i + 1] == '"') {
+                        lx_adv(lx);
+                    } /* "" is a quote */
+                    else {
+                        lx_adv(lx);
+                        break;
+                    }
                 }
                 if (n + 2 > cap) {
                     char *nb = realloc(b, cap *= 2);
-                    if (!nb) { free(b); return fail(err, errlen, -1, "%s: out of memory", lx->path); }
+                    if (!nb) {
+                        free(b);
+                        return fail(err, errlen, -1, "%s: out of memory", lx->path);
+                    }
                     b = nb;
                 }
                 b[n++] = d;
@@ -191,7 +253,8 @@ static int lx_next(lexer *lx, tok *t, char *err, size_t errlen) {
         if (c == '<') {
             size_t j = lx->i;
             while (lx->s[j] && lx->s[j] != '>' && lx->s[j] != '\n') j++;
-            if (lx->s[j] != '>') return fail(err, errlen, -1, "%s:%d:%d: unterminated <flag>", lx->path, t->line, t->col);
+            if (lx->s[j] != '>')
+                return fail(err, errlen, -1, "%s:%d:%d: unterminated <flag>", lx->path, t->line, t->col);
             while (lx->i <= j) lx_adv(lx);
             t->kind = 'f';
             return 0;
@@ -204,7 +267,10 @@ static int lx_next(lexer *lx, tok *t, char *err, size_t errlen) {
         if (isdigit((unsigned char)c) || c == '-' || c == '+' || c == '.') {
             char *end;
             double v = strtod(lx->s + lx->i, &end);
-            if (end == lx->s + lx->i) { lx_adv(lx); continue; }
+            if (end == lx->s + lx->i) {
+                lx_adv(lx);
+                continue;
+            }
             while (lx->s + lx->i < end) lx_adv(lx);
             t->kind = 'n';
             t->num = v;
@@ -223,15 +289,28 @@ static int expect(lexer *lx, int kind, const char *what, tok *t, char *err, size
             return fail(err, errlen, -1, "%s:%d:%d: %s is not a finite number", lx->path, t->line, t->col, what);
         return 0;
     }
-    const char *found = t->kind == 0 ? "the end of the file" : t->kind == 'n' ? "a number" : t->kind == 's' ? "a string" : "a <flag>";
+    const char *found = t->kind == 0     ? "the end of the file"
+                        : t->kind == 'n' ? "a number"
+                        : t->kind == 's' ? "a string"
+                                         : "a <flag>";
     free(t->str);
     t->str = NULL;
-    return fail(err, errlen, -1, "%s:%d:%d: malformed TextGrid: expected %s (%s), found %s", lx->path, t->line,
-                t->col, kind == 'n' ? "a number" : "a string", what, found);
+    return fail(err, errlen, -1, "%s:%d:%d: malformed TextGrid: expected %s (%s), found %s", lx->path, t->line, t->col,
+                kind == 'n' ? "a number" : "a string", what, found);
 }
 
-typedef struct interval { double a, b; char *label; int line; } interval;
-typedef struct tier { char *name; int is_interval; size_t n; interval *iv; int line; } tier;
+typedef struct interval {
+    double a, b;
+    char *label;
+    int line;
+} interval;
+typedef struct tier {
+    char *name;
+    int is_interval;
+    size_t n;
+    interval *iv;
+    int line;
+} tier;
 
 static void tiers_free(tier *t, size_t n) {
     for (size_t i = 0; i < n; i++) {
@@ -295,23 +374,30 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
     if (expect(&lx, 's', "file type \"ooTextFile\"", &t, err, errlen)) return FG_EINVAL;
     int ok = strcmp(t.str, "ooTextFile") == 0;
     free(t.str);
-    if (!ok) return fail(err, errlen, FG_EINVAL, "%s:%d:%d: not a Praat text file (File type must be \"ooTextFile\")", path, t.line, t.col);
+    if (!ok)
+        return fail(err, errlen, FG_EINVAL, "%s:%d:%d: not a Praat text file (File type must be \"ooTextFile\")", path,
+                    t.line, t.col);
     if (expect(&lx, 's', "object class \"TextGrid\"", &t, err, errlen)) return FG_EINVAL;
     ok = strcmp(t.str, "TextGrid") == 0;
     free(t.str);
-    if (!ok) return fail(err, errlen, FG_EINVAL, "%s:%d:%d: not a TextGrid (Object class must be \"TextGrid\")", path, t.line, t.col);
+    if (!ok)
+        return fail(err, errlen, FG_EINVAL, "%s:%d:%d: not a TextGrid (Object class must be \"TextGrid\")", path,
+                    t.line, t.col);
     if (expect(&lx, 'n', "xmin", &t, err, errlen) || expect(&lx, 'n', "xmax", &t, err, errlen)) return FG_EINVAL;
     double grid_xmax = t.num;
     if (past_audio(grid_xmax, T))
-        return fail(err, errlen, FG_EINVAL, "%s:%d:%d: the TextGrid ends (xmax) at %g s, %.3f s after the audio's end at "
-                    "%.3f s (wrong audio, or a truncated recording?)", path, t.line, t.col, grid_xmax, grid_xmax - T, T);
+        return fail(err, errlen, FG_EINVAL,
+                    "%s:%d:%d: the TextGrid ends (xmax) at %g s, %.3f s after the audio's end at "
+                    "%.3f s (wrong audio, or a truncated recording?)",
+                    path, t.line, t.col, grid_xmax, grid_xmax - T, T);
     if (lx_next(&lx, &t, err, errlen)) return FG_EINVAL;
     if (t.kind == 'f') {
         if (lx_next(&lx, &t, err, errlen)) return FG_EINVAL;
     }
     if (t.kind != 'n' || t.num < 0 || t.num > 1000 || t.num != floor(t.num)) {
         free(t.str);
-        return fail(err, errlen, FG_EINVAL, "%s:%d:%d: malformed TextGrid: expected the tier count", path, t.line, t.col);
+        return fail(err, errlen, FG_EINVAL, "%s:%d:%d: malformed TextGrid: expected the tier count", path, t.line,
+                    t.col);
     }
     ntiers = (size_t)t.num;
     tiers = calloc(ntiers ? ntiers : 1, sizeof *tiers);
@@ -339,13 +425,16 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
         /* Each interval takes at least 4 bytes ("0 \"\"" and a separator):
          * a count the rest of the file cannot hold allocates nothing. */
         if (t.num > (double)(text_len - lx.i) / 4) {
-            fail(err, errlen, 0, "%s:%d:%d: malformed TextGrid: %.0f intervals do not fit in the rest of the file", path,
-                 t.line, t.col, t.num);
+            fail(err, errlen, 0, "%s:%d:%d: malformed TextGrid: %.0f intervals do not fit in the rest of the file",
+                 path, t.line, t.col, t.num);
             goto done;
         }
         size_t n = (size_t)t.num;
         tr->iv = calloc(n ? n : 1, sizeof *tr->iv);
-        if (!tr->iv) { fail(err, errlen, 0, "%s: out of memory", path); goto done; }
+        if (!tr->iv) {
+            fail(err, errlen, 0, "%s: out of memory", path);
+            goto done;
+        }
         for (size_t j = 0; j < n; j++) {
             interval *iv = &tr->iv[j];
             if (expect(&lx, 'n', tr->is_interval ? "interval xmin" : "point time", &t, err, errlen)) goto done;
@@ -359,8 +448,9 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
             iv->label = t.str;
             tr->n = j + 1;
             if (tr->is_interval && iv->b < iv->a) {
-                fail(err, errlen, 0, "%s:%d: malformed TextGrid: interval %zu of tier \"%s\" ends (%g) before it starts (%g)",
-                     path, iv->line, j + 1, tr->name, iv->b, iv->a);
+                fail(err, errlen, 0,
+                     "%s:%d: malformed TextGrid: interval %zu of tier \"%s\" ends (%g) before it starts (%g)", path,
+                     iv->line, j + 1, tr->name, iv->b, iv->a);
                 goto done;
             }
         }
@@ -389,9 +479,13 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
         goto done;
     }
     for (size_t k = 0; k < ntiers && !wd; k++)
-        if (tiers[k].is_interval && &tiers[k] != ph && (name_ends(tiers[k].name, "words") || name_ends(tiers[k].name, "word")))
+        if (tiers[k].is_interval && &tiers[k] != ph &&
+            (name_ends(tiers[k].name, "words") || name_ends(tiers[k].name, "word")))
             wd = &tiers[k];
-    if (wd && word_of_phones(ph, wd, &word_of)) { fail(err, errlen, 0, "%s: out of memory", path); goto done; }
+    if (wd && word_of_phones(ph, wd, &word_of)) {
+        fail(err, errlen, 0, "%s: out of memory", path);
+        goto done;
+    }
     for (size_t j = 0; j < ph->n; j++) {
         interval *iv = &ph->iv[j];
         char buf[64];
@@ -404,17 +498,23 @@ static int read_textgrid(const char *path, const char *text, const char *want_ti
             goto done;
         }
         if (j > 0 && iv->a < ph->iv[j - 1].b - 5e-4) {
-            fail(err, errlen, 0, "%s:%d: interval %zu of tier \"%s\" starts at %g before the previous one ends at %g "
-                 "(overlapping or unsorted)", path, iv->line, j + 1, ph->name, iv->a, ph->iv[j - 1].b);
+            fail(err, errlen, 0,
+                 "%s:%d: interval %zu of tier \"%s\" starts at %g before the previous one ends at %g "
+                 "(overlapping or unsorted)",
+                 path, iv->line, j + 1, ph->name, iv->a, ph->iv[j - 1].b);
             goto done;
         }
         if (past_audio(iv->b, T)) {
-            fail(err, errlen, 0, "%s:%d: interval %zu of tier \"%s\" (\"%s\") ends at %g s, %.3f s after the audio's "
-                 "end at %.3f s (wrong audio, or a truncated recording?)", path, iv->line, j + 1, ph->name, sym, iv->b,
-                 iv->b - T, T);
+            fail(err, errlen, 0,
+                 "%s:%d: interval %zu of tier \"%s\" (\"%s\") ends at %g s, %.3f s after the audio's "
+                 "end at %.3f s (wrong audio, or a truncated recording?)",
+                 path, iv->line, j + 1, ph->name, sym, iv->b, iv->b - T, T);
             goto done;
         }
-        if (fg_utterance_push(out, sym, iv->a, iv->b, word) != 0) { fail(err, errlen, 0, "%s: out of memory", path); goto done; }
+        if (fg_utterance_push(out, sym, iv->a, iv->b, word) != 0) {
+            fail(err, errlen, 0, "%s: out of memory", path);
+            goto done;
+        }
     }
     out->duration = ph->n ? ph->iv[ph->n - 1].b : grid_xmax;
     if (grid_xmax > out->duration) out->duration = grid_xmax;
@@ -432,8 +532,10 @@ static void json_error_pos(const char *text, const char *at, int *line, int *col
     *line = 1;
     *col = 1;
     for (const char *p = text; at && p < at && *p; p++) {
-        if (*p == '\n') { (*line)++; *col = 1; }
-        else (*col)++;
+        if (*p == '\n') {
+            (*line)++;
+            *col = 1;
+        } else (*col)++;
     }
 }
 
@@ -477,13 +579,17 @@ static int read_json(const char *path, const char *text, int rhubarb, double T, 
         const cJSON *st = cJSON_GetObjectItemCaseSensitive(e, "start");
         const cJSON *en = cJSON_GetObjectItemCaseSensitive(e, "end");
         const cJSON *wd = cJSON_GetObjectItemCaseSensitive(e, "word");
-        if (!cJSON_IsObject(e)) { fail(err, errlen, 0, "%s: %s[%d]: expected an object", path, key, i); goto done; }
+        if (!cJSON_IsObject(e)) {
+            fail(err, errlen, 0, "%s: %s[%d]: expected an object", path, key, i);
+            goto done;
+        }
         if (!cJSON_IsString(sym)) {
             fail(err, errlen, 0, "%s: %s[%d].%s: expected a string", path, key, i, rhubarb ? "value" : "symbol");
             goto done;
         }
         if (!cJSON_IsNumber(st) || !cJSON_IsNumber(en)) {
-            fail(err, errlen, 0, "%s: %s[%d].%s: expected a number (seconds)", path, key, i, cJSON_IsNumber(st) ? "end" : "start");
+            fail(err, errlen, 0, "%s: %s[%d].%s: expected a number (seconds)", path, key, i,
+                 cJSON_IsNumber(st) ? "end" : "start");
             goto done;
         }
         char buf[64];
@@ -491,7 +597,8 @@ static int read_json(const char *path, const char *text, int rhubarb, double T, 
         if (rhubarb) {
             s = rhubarb_symbol(sym->valuestring);
             if (!s) {
-                fail(err, errlen, 0, "%s: %s[%d].value: unknown Rhubarb mouth shape \"%s\" (A-H or X)", path, key, i, sym->valuestring);
+                fail(err, errlen, 0, "%s: %s[%d].value: unknown Rhubarb mouth shape \"%s\" (A-H or X)", path, key, i,
+                     sym->valuestring);
                 goto done;
             }
         } else {
@@ -499,8 +606,9 @@ static int read_json(const char *path, const char *text, int rhubarb, double T, 
             if (*s) check_symbol(wn, s, path, 0);
         }
         if (i > 0 && st->valuedouble < out->phonemes[out->count - 1].end - 5e-4) {
-            fail(err, errlen, 0, "%s: %s[%d].start: %g is before the previous entry ends at %g (overlapping or unsorted)",
-                 path, key, i, st->valuedouble, out->phonemes[out->count - 1].end);
+            fail(err, errlen, 0,
+                 "%s: %s[%d].start: %g is before the previous entry ends at %g (overlapping or unsorted)", path, key, i,
+                 st->valuedouble, out->phonemes[out->count - 1].end);
             goto done;
         }
         if (!(st->valuedouble >= -5e-4) || !isfinite(en->valuedouble)) {
@@ -509,12 +617,15 @@ static int read_json(const char *path, const char *text, int rhubarb, double T, 
             goto done;
         }
         if (en->valuedouble < st->valuedouble) {
-            fail(err, errlen, 0, "%s: %s[%d].end: %g is before its start %g", path, key, i, en->valuedouble, st->valuedouble);
+            fail(err, errlen, 0, "%s: %s[%d].end: %g is before its start %g", path, key, i, en->valuedouble,
+                 st->valuedouble);
             goto done;
         }
         if (past_audio(en->valuedouble, T)) {
-            fail(err, errlen, 0, "%s: %s[%d].end: %g s is %.3f s after the audio's end at %.3f s (wrong audio, or a "
-                 "truncated recording?)", path, key, i, en->valuedouble, en->valuedouble - T, T);
+            fail(err, errlen, 0,
+                 "%s: %s[%d].end: %g s is %.3f s after the audio's end at %.3f s (wrong audio, or a "
+                 "truncated recording?)",
+                 path, key, i, en->valuedouble, en->valuedouble - T, T);
             goto done;
         }
         int word = cJSON_IsNumber(wd) ? wd->valueint : (rhubarb ? -1 : 0);
@@ -529,8 +640,10 @@ static int read_json(const char *path, const char *text, int rhubarb, double T, 
     const cJSON *meta = rhubarb ? cJSON_GetObjectItemCaseSensitive(root, "metadata") : root;
     const cJSON *dur = cJSON_GetObjectItemCaseSensitive(meta, "duration");
     if (cJSON_IsNumber(dur) && past_audio(dur->valuedouble, T)) {
-        fail(err, errlen, 0, "%s: %sduration: %g s is %.3f s after the audio's end at %.3f s (wrong audio, or a "
-             "truncated recording?)", path, rhubarb ? "metadata." : "", dur->valuedouble, dur->valuedouble - T, T);
+        fail(err, errlen, 0,
+             "%s: %sduration: %g s is %.3f s after the audio's end at %.3f s (wrong audio, or a "
+             "truncated recording?)",
+             path, rhubarb ? "metadata." : "", dur->valuedouble, dur->valuedouble - T, T);
         goto done;
     }
     if (cJSON_IsNumber(dur) && dur->valuedouble > out->duration) out->duration = dur->valuedouble;
@@ -555,16 +668,23 @@ static int read_rhubarb_tsv(const char *path, char *text, double T, fg_utterance
         char *end;
         double t = strtod(l, &end);
         if (end == l || !isfinite(t) || (*end != '\t' && *end != ' ')) {
-            return fail(err, errlen, FG_EINVAL, "%s:%d: expected \"<seconds>\\t<shape>\", found \"%.40s\"", path, line, l);
+            return fail(err, errlen, FG_EINVAL, "%s:%d: expected \"<seconds>\\t<shape>\", found \"%.40s\"", path, line,
+                        l);
         }
         while (*end == '\t' || *end == ' ') end++;
         const char *s = rhubarb_symbol(end);
-        if (!s) return fail(err, errlen, FG_EINVAL, "%s:%d: unknown Rhubarb mouth shape \"%.20s\" (A-H or X)", path, line, end);
+        if (!s)
+            return fail(err, errlen, FG_EINVAL, "%s:%d: unknown Rhubarb mouth shape \"%.20s\" (A-H or X)", path, line,
+                        end);
         if (t < 0) return fail(err, errlen, FG_EINVAL, "%s:%d: cue at %g s is before the audio starts", path, line, t);
-        if (t < prev) return fail(err, errlen, FG_EINVAL, "%s:%d: cue at %g s comes before the previous one at %g s (unsorted)", path, line, t, prev);
+        if (t < prev)
+            return fail(err, errlen, FG_EINVAL, "%s:%d: cue at %g s comes before the previous one at %g s (unsorted)",
+                        path, line, t, prev);
         if (past_audio(t, T))
-            return fail(err, errlen, FG_EINVAL, "%s:%d: cue at %g s is %.3f s after the audio's end at %.3f s (wrong "
-                        "audio, or a truncated recording?)", path, line, t, t - T, T);
+            return fail(err, errlen, FG_EINVAL,
+                        "%s:%d: cue at %g s is %.3f s after the audio's end at %.3f s (wrong "
+                        "audio, or a truncated recording?)",
+                        path, line, t, t - T, T);
         if (out->count) out->phonemes[out->count - 1].end = t;
         if (fg_utterance_push(out, s, t, t, -1) != 0) return fail(err, errlen, FG_ENOMEM, "%s: out of memory", path);
         prev = t;
@@ -578,7 +698,8 @@ static int read_rhubarb_tsv(const char *path, char *text, double T, fg_utterance
 static int detect_format(const char *path, const char *text) {
     const char *p = text;
     while (isspace((unsigned char)*p)) p++;
-    if (strncmp(p, "File type", 9) == 0 || strstr(path, ".TextGrid") || strstr(path, ".textgrid")) return FG_ALIGN_TEXTGRID;
+    if (strncmp(p, "File type", 9) == 0 || strstr(path, ".TextGrid") || strstr(path, ".textgrid"))
+        return FG_ALIGN_TEXTGRID;
     if (*p == '{' || *p == '[') return strstr(text, "\"mouthCues\"") ? FG_ALIGN_RHUBARB_JSON : FG_ALIGN_JSON;
     if (isdigit((unsigned char)*p)) return FG_ALIGN_RHUBARB_TSV;
     return -1;
@@ -590,7 +711,10 @@ int fg_alignment_parse(const char *path, int format, const char *tier, double T,
     char *text = slurp(path, &len, err, errlen);
     if (!text) return FG_EIO;
     warner *wn = calloc(1, sizeof *wn);
-    if (!wn) { free(text); return fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); }
+    if (!wn) {
+        free(text);
+        return fail(err, errlen, FG_ENOMEM, "%s: out of memory", path);
+    }
     wn->fn = warn;
     wn->ctx = ctx;
     if (format == FG_ALIGN_AUTO) format = detect_format(path, text);
@@ -601,8 +725,10 @@ int fg_alignment_parse(const char *path, int format, const char *tier, double T,
     case FG_ALIGN_RHUBARB_JSON: rc = read_json(path, text, 1, T, out, wn, err, errlen); break;
     case FG_ALIGN_RHUBARB_TSV: rc = read_rhubarb_tsv(path, text, T, out, err, errlen); break;
     default:
-        rc = fail(err, errlen, FG_EINVAL, "%s: cannot tell the alignment format (TextGrid, JSON phonemes, Rhubarb "
-                  "TSV/JSON); set the format param", path);
+        rc = fail(err, errlen, FG_EINVAL,
+                  "%s: cannot tell the alignment format (TextGrid, JSON phonemes, Rhubarb "
+                  "TSV/JSON); set the format param",
+                  path);
     }
     free(wn);
     free(text);
@@ -610,8 +736,8 @@ int fg_alignment_parse(const char *path, int format, const char *tier, double T,
     return rc;
 }
 
-int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out,
-                      fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen) {
+int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out, fg_speech_warn_fn warn,
+                      void *warn_ctx, char *err, size_t errlen) {
     memset(out, 0, sizeof *out);
     int rc = fg_alignment_parse(path, format, tier, -1, out, warn, warn_ctx, err, errlen);
     if (rc == 0) rc = fg_utterance_finish(out, out->duration, path, err, errlen);
@@ -623,7 +749,9 @@ int fg_alignment_read(const char *path, int format, const char *tier, fg_utteran
 void fg_alignment_check_end(const char *where, double end, double T, fg_speech_warn_fn warn, void *warn_ctx) {
     if (!warn || !(T - end > FG_ALIGN_END_GAP)) return;
     char msg[1024];
-    snprintf(msg, sizeof msg, "%s: the alignment ends at %.3f s, %.3f s before the audio's end at %.3f s: the rest is "
-             "drawn as a pause (is it the alignment of this recording?)", where, end, T - end, T);
+    snprintf(msg, sizeof msg,
+             "%s: the alignment ends at %.3f s, %.3f s before the audio's end at %.3f s: the rest is "
+             "drawn as a pause (is it the alignment of this recording?)",
+             where, end, T - end, T);
     warn(warn_ctx, msg);
 }

@@ -17,20 +17,24 @@ static const char *const method_labels[] = {"auto", "pocketsphinx", "dtw", NULL}
 static const fg_param_desc align_params[] = {
     {sizeof(fg_param_desc), "audio", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
      "The recorded line: WAV, FLAC, OGG or anything libsndfile reads, any rate (resampled to 16 kHz for the "
-     "alignment) and channel count (mixed to mono).", NULL},
+     "alignment) and channel count (mixed to mono).",
+     NULL},
     {sizeof(fg_param_desc), "transcript", FG_PARAM_STRING, 0, "\"\"", 1, 0, NULL,
      "The words spoken. Empty: read from transcript_file, else from a .txt file beside the audio (same name), "
-     "else recognize the phones from the audio alone (English only).", NULL},
+     "else recognize the phones from the audio alone (English only).",
+     NULL},
     {sizeof(fg_param_desc), "transcript_file", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL,
      "A UTF-8 text file with the words spoken (used when transcript is empty).", NULL},
     {sizeof(fg_param_desc), "voice", FG_PARAM_STRING, 0, "\"en-us\"", 1, 0, NULL,
      "The language, as an espeak-ng voice (\"en-us\", \"de\", \"es\"): English aligns with PocketSphinx, any "
-     "other language by time warping against espeak-ng's reading of the transcript.", NULL},
+     "other language by time warping against espeak-ng's reading of the transcript.",
+     NULL},
     {sizeof(fg_param_desc), "method", FG_PARAM_ENUM, 0, "\"auto\"", 1, 0, NULL,
      "auto: pocketsphinx for English, dtw otherwise; dtw works for English too.", method_labels},
     {sizeof(fg_param_desc), "min_confidence", FG_PARAM_FLOAT, 0, "0.7", 0, 1, NULL,
      "Refuse an alignment whose confidence (the share of half-second windows that score close to free "
-     "phone recognition of the audio) is lower: a transcript that does not match the audio.", NULL},
+     "phone recognition of the audio) is lower: a transcript that does not match the audio.",
+     NULL},
 };
 
 /* The transcript: the param, the transcript_file, or NAME.txt beside the
@@ -47,7 +51,8 @@ static int find_transcript(const fg_params *p, char **text, char *from, size_t f
     if (!file || !*file) {
         const char *audio = fg_param(p, "audio")->s, *dot = strrchr(audio, '.'), *slash = strrchr(audio, '/');
         size_t stem = dot && (!slash || dot > slash) ? (size_t)(dot - audio) : strlen(audio);
-        if (stem + 5 > sizeof beside || (snprintf(beside, sizeof beside, "%.*s.txt", (int)stem, audio), access(beside, F_OK)))
+        if (stem + 5 > sizeof beside ||
+            (snprintf(beside, sizeof beside, "%.*s.txt", (int)stem, audio), access(beside, F_OK)))
             return FG_OK;
         file = beside;
     }
@@ -85,8 +90,7 @@ static int align_process(void *inst, const fg_params *p, const fg_buffer *const 
         h->error(h, NULL, "%s", err);
         return rc;
     }
-    if (text && strcmp(from, "params.transcript") != 0 && FG_HOST_HAS(h, depends_on_file))
-        h->depends_on_file(h, from);
+    if (text && strcmp(from, "params.transcript") != 0 && FG_HOST_HAS(h, depends_on_file)) h->depends_on_file(h, from);
     fg_utterance u;
     memset(&u, 0, sizeof u);
     if ((rc = fg_audio_read(audio, &u, err, sizeof err)) != FG_OK) {
@@ -114,10 +118,25 @@ static int align_process(void *inst, const fg_params *p, const fg_buffer *const 
 }
 
 static const fg_node_desc align_node = {
-    sizeof(fg_node_desc), "fg.speech.align", 1, 0, "Recorded line, aligned", "speech",
+    sizeof(fg_node_desc),
+    "fg.speech.align",
+    1,
+    0,
+    "Recorded line, aligned",
+    "speech",
     "A recording and its transcript (or the recording alone, English) aligned into timed phonemes, as the same "
     "outputs as a TTS source.",
-    6, align_params, 0, NULL, 2, fg_speech_source_outputs, NULL, align_validate, NULL, align_process, NULL};
+    6,
+    align_params,
+    0,
+    NULL,
+    2,
+    fg_speech_source_outputs,
+    NULL,
+    align_validate,
+    NULL,
+    align_process,
+    NULL};
 
 static const fg_node_desc *const nodes[] = {&align_node};
 FG_PLUGIN("fg.align", "1.0.0", "Recorded lines aligned to their transcript (PocketSphinx, DTW)", nodes, 1, NULL, 0);

@@ -72,12 +72,18 @@ int fg_align_resample16k(const float *x, size_t n, int rate, short **out, size_t
         d.data_out = y;
         d.output_frames = (long)m;
         d.src_ratio = ratio;
-        if (src_simple(&d, SRC_SINC_FASTEST, 1) != 0) { free(y); return FG_ENOMEM; }
+        if (src_simple(&d, SRC_SINC_FASTEST, 1) != 0) {
+            free(y);
+            return FG_ENOMEM;
+        }
         m = (size_t)d.output_frames_gen;
         x = y;
     }
     short *s = malloc((m ? m : 1) * sizeof *s);
-    if (!s) { free(y); return FG_ENOMEM; }
+    if (!s) {
+        free(y);
+        return FG_ENOMEM;
+    }
     for (size_t i = 0; i < m; i++) {
         float v = x[i] * 32767.0f;
         s[i] = (short)(v > 32767.0f ? 32767 : v < -32768.0f ? -32768 : lrintf(v));
@@ -101,7 +107,11 @@ static void frame_scores(const fg_sphinx_seg *s, size_t n, double *ll, size_t fr
 static double confidence(const fg_sphinx_seg *forced, size_t nf, const fg_sphinx_seg *free_, size_t nfree,
                          size_t frames) {
     double *a = calloc(frames ? frames : 1, sizeof *a), *b = calloc(frames ? frames : 1, sizeof *b);
-    if (!a || !b) { free(a); free(b); return 0; }
+    if (!a || !b) {
+        free(a);
+        free(b);
+        return 0;
+    }
     frame_scores(forced, nf, a, frames);
     frame_scores(free_, nfree, b, frames);
     size_t windows = 0, good = 0;
@@ -181,7 +191,7 @@ static void hold_releases(fg_utterance *u, const double *e, size_t m) {
 static void refine_boundaries(fg_utterance *u, const short *pcm, size_t n) {
     size_t m;
     double *e = log_energy(pcm, n, &m);
-    if (!e) return; /* unrefined is still an alignment */
+    if (!e) return;     /* unrefined is still an alignment */
     const int span = 5; /* slope over ±5 ms */
     for (size_t i = 1; i < u->count; i++) {
         fg_phoneme *a = &u->phonemes[i - 1], *b = &u->phonemes[i];
@@ -196,7 +206,10 @@ static void refine_boundaries(fg_utterance *u, const short *pcm, size_t n) {
         long at = -1;
         for (long k = k0; k <= k1; k++) {
             double slope = fabs(e[k + span] - e[k - span]);
-            if (slope > best) { best = slope; at = k; }
+            if (slope > best) {
+                best = slope;
+                at = k;
+            }
         }
         if (at >= 0) a->end = b->start = at / 1000.0;
     }
@@ -219,17 +232,25 @@ static int transcript_phones(const char *text, const fg_align_opts *o, int **cha
     int **prons = calloc(maxw, sizeof *prons), *plen = calloc(maxw, sizeof *plen);
     int rc = FG_ENOMEM;
     *chain = *word_of = NULL;
-    if (!buf || !words || !prons || !plen) { fail(err, errlen, rc, "%s: out of memory", o->where); goto done; }
+    if (!buf || !words || !prons || !plen) {
+        fail(err, errlen, rc, "%s: out of memory", o->where);
+        goto done;
+    }
     *nwords = fg_align_words(text, buf, cap, words, maxw);
-    if (*nwords == 0) { rc = fail(err, errlen, FG_EINVAL, "%s: the transcript has no words", o->where); goto done; }
+    if (*nwords == 0) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: the transcript has no words", o->where);
+        goto done;
+    }
     if ((rc = fg_sphinx_lookup(words, *nwords, prons, plen, err, errlen)) != 0) goto done;
     size_t total = 0, missing = 0;
     for (size_t i = 0; i < *nwords; i++) missing += !prons[i];
     /* Each missing word costs an espeak-ng run (tens of ms): a transcript
      * mostly outside the dictionary is not English text. */
     if (missing > MAX_OOV_WORDS && missing * 2 > *nwords) {
-        rc = fail(err, errlen, FG_EINVAL, "%s: %zu of the transcript's %zu words are not in the CMU dictionary: is it "
-                  "English? (set params.voice to its language)", o->where, missing, *nwords);
+        rc = fail(err, errlen, FG_EINVAL,
+                  "%s: %zu of the transcript's %zu words are not in the CMU dictionary: is it "
+                  "English? (set params.voice to its language)",
+                  o->where, missing, *nwords);
         goto done;
     }
     for (size_t i = 0; i < *nwords; i++) {
@@ -247,7 +268,10 @@ static int transcript_phones(const char *text, const fg_align_opts *o, int **cha
     }
     *chain = malloc((total ? total : 1) * sizeof **chain);
     *word_of = malloc((total ? total : 1) * sizeof **word_of);
-    if (!*chain || !*word_of) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", o->where); goto done; }
+    if (!*chain || !*word_of) {
+        rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", o->where);
+        goto done;
+    }
     *n = 0;
     for (size_t i = 0; i < *nwords; i++)
         for (int k = 0; k < plen[i]; k++) {
@@ -262,7 +286,11 @@ done:
     free(plen);
     free(words);
     free(buf);
-    if (rc != 0) { free(*chain); free(*word_of); *chain = *word_of = NULL; }
+    if (rc != 0) {
+        free(*chain);
+        free(*word_of);
+        *chain = *word_of = NULL;
+    }
     return rc;
 }
 
@@ -271,7 +299,11 @@ static size_t words_found(const fg_sphinx_seg *s, size_t n, const int *chain, co
                           size_t nwords) {
     int *frames = calloc(nwords ? nwords : 1, sizeof *frames), *phones = calloc(nwords ? nwords : 1, sizeof *phones);
     size_t found = 0, k = 0;
-    if (!frames || !phones) { free(frames); free(phones); return 0; }
+    if (!frames || !phones) {
+        free(frames);
+        free(phones);
+        return 0;
+    }
     for (size_t i = 0; i < n; i++) {
         if (s[i].phone < 0) continue;
         while (k + 1 < nchain && chain[k] != s[i].phone) k++;
@@ -322,11 +354,14 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
     char why[512];
     int rc = 0;
     int with_text = o->transcript && *o->transcript;
-    if (with_text && (rc = transcript_phones(o->transcript, o, &chain, &word_of, &nchain, &rep->words, rep, warn,
-                                             wctx, err, errlen)) != 0)
+    if (with_text && (rc = transcript_phones(o->transcript, o, &chain, &word_of, &nchain, &rep->words, rep, warn, wctx,
+                                             err, errlen)) != 0)
         return rc;
     fg_sphinx *s = fg_sphinx_new(why, sizeof why);
-    if (!s) { rc = fail(err, errlen, FG_EIO, "%s: %s", o->where, why); goto done; }
+    if (!s) {
+        rc = fail(err, errlen, FG_EIO, "%s: %s", o->where, why);
+        goto done;
+    }
     size_t frames = n / 160 + 1;
     if (!with_text) {
         if ((rc = fg_sphinx_phones(s, FG_SPHINX_RECOGNIZE, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
@@ -376,18 +411,21 @@ static int voice_is_english(const char *voice) {
            (voice[2] == 0 || voice[2] == '-' || voice[2] == '_');
 }
 
-int fg_align_audio(fg_utterance *u, const fg_align_opts *o, fg_align_report *rep, fg_speech_warn_fn warn,
-                   void *wctx, char *err, size_t errlen) {
+int fg_align_audio(fg_utterance *u, const fg_align_opts *o, fg_align_report *rep, fg_speech_warn_fn warn, void *wctx,
+                   char *err, size_t errlen) {
     memset(rep, 0, sizeof *rep);
     const char *voice = o->voice && *o->voice ? o->voice : "en-us";
     int english = voice_is_english(voice), with_text = o->transcript && *o->transcript;
     int method = o->method != FG_ALIGN_METHOD_AUTO ? o->method : english ? FG_ALIGN_METHOD_SPHINX : FG_ALIGN_METHOD_DTW;
     rep->method = method;
     if (method == FG_ALIGN_METHOD_SPHINX && !english)
-        return fail(err, errlen, FG_EINVAL, "%s: the PocketSphinx method has only an English model, not \"%s\": use "
-                    "method \"dtw\" or \"auto\"", o->where, voice);
+        return fail(err, errlen, FG_EINVAL,
+                    "%s: the PocketSphinx method has only an English model, not \"%s\": use "
+                    "method \"dtw\" or \"auto\"",
+                    o->where, voice);
     if (!with_text && method != FG_ALIGN_METHOD_SPHINX)
-        return fail(err, errlen, FG_EINVAL, "%s: a transcript is needed to align \"%s\" speech (recognition from "
+        return fail(err, errlen, FG_EINVAL,
+                    "%s: a transcript is needed to align \"%s\" speech (recognition from "
                     "the audio alone is English only): set params.transcript or put a .txt beside the audio",
                     o->where, voice);
     if (u->sample_count == 0) return fail(err, errlen, FG_EINVAL, "%s: the audio has no samples", o->where);
@@ -415,13 +453,17 @@ int fg_align_audio(fg_utterance *u, const fg_align_opts *o, fg_align_report *rep
      * another's; espeak-ng's own lines 0.8-1). */
     if (rc == 0 && method == FG_ALIGN_METHOD_DTW && rep->confidence < FG_DTW_WARN_CONFIDENCE && warn) {
         char msg[512];
-        snprintf(msg, sizeof msg, "%s: low alignment confidence %.2f (time warping against espeak-ng): check that "
-                 "the transcript is the text of this recording", o->where, rep->confidence);
+        snprintf(msg, sizeof msg,
+                 "%s: low alignment confidence %.2f (time warping against espeak-ng): check that "
+                 "the transcript is the text of this recording",
+                 o->where, rep->confidence);
         warn(wctx, msg);
     }
     if (rc == 0 && with_text && method == FG_ALIGN_METHOD_SPHINX && rep->confidence < o->min_confidence)
-        rc = fail(err, errlen, FG_EINVAL, "%s: the transcript does not match the audio (alignment confidence %.2f, "
-                  "below %.2f): is it the text of this recording?", o->where, rep->confidence, o->min_confidence);
+        rc = fail(err, errlen, FG_EINVAL,
+                  "%s: the transcript does not match the audio (alignment confidence %.2f, "
+                  "below %.2f): is it the text of this recording?",
+                  o->where, rep->confidence, o->min_confidence);
     if (rc == 0 && !with_text) {
         size_t speech = 0;
         for (size_t i = 0; i < u->count; i++) speech += u->phonemes[i].cls != FG_PH_PAUSE;

@@ -34,11 +34,11 @@ typedef struct fg_align_opts {
 } fg_align_opts;
 
 typedef struct fg_align_report {
-    int method;          /* the method that ran */
-    double confidence;   /* 0..1, see fg_align_audio */
-    size_t words;        /* words in the transcript */
-    size_t words_found;  /* of them, placed on speech (not squeezed into a frame or two) */
-    size_t oov;          /* words pronounced by espeak-ng (not in the CMU dictionary) */
+    int method;         /* the method that ran */
+    double confidence;  /* 0..1, see fg_align_audio */
+    size_t words;       /* words in the transcript */
+    size_t words_found; /* of them, placed on speech (not squeezed into a frame or two) */
+    size_t oov;         /* words pronounced by espeak-ng (not in the CMU dictionary) */
 } fg_align_report;
 
 /* Align u's audio (u->samples, any rate; phonemes empty) and fill its

@@ -70,7 +70,13 @@ static int warp(const float *R, size_t N, const float *S, size_t M, double *map,
     uint8_t *dir = malloc(N * W);
     float *prev = malloc(W * sizeof *prev), *cur = malloc(W * sizeof *cur);
     double *cnt = calloc(M, sizeof *cnt);
-    if (!dir || !prev || !cur || !cnt) { free(dir); free(prev); free(cur); free(cnt); return FG_ENOMEM; }
+    if (!dir || !prev || !cur || !cnt) {
+        free(dir);
+        free(prev);
+        free(cur);
+        free(cnt);
+        return FG_ENOMEM;
+    }
     /* Row i holds j in [c(i) - B, c(i) + B], c(i) = i (M-1)/(N-1). */
     double slope = N > 1 ? (double)(M - 1) / (double)(N - 1) : 0;
     long c_prev = 0;
@@ -85,18 +91,35 @@ static int warp(const float *R, size_t N, const float *S, size_t M, double *map,
             dir[i * W + k] = 0;
             if (j < 0 || j >= (long)M) continue;
             float d = dist(R + i * (NCEP - 1), S + (size_t)j * (NCEP - 1));
-            if (i == 0 && j == 0) { cur[k] = d; continue; }
+            if (i == 0 && j == 0) {
+                cur[k] = d;
+                continue;
+            }
             float best = INFINITY;
             uint8_t how = 0;
-            if (k > 0 && cur[k - 1] < best) { best = cur[k - 1]; how = 1; } /* (i, j-1) */
+            if (k > 0 && cur[k - 1] < best) {
+                best = cur[k - 1];
+                how = 1;
+            } /* (i, j-1) */
             if (i > 0) {
                 long kp = j - (c_prev - (long)B); /* (i-1, j) in the previous row */
-                if (kp >= 0 && kp < (long)W && prev[kp] < best) { best = prev[kp]; how = 2; }
-                if (kp - 1 >= 0 && kp - 1 < (long)W && prev[kp - 1] <= best) { best = prev[kp - 1]; how = 3; }
+                if (kp >= 0 && kp < (long)W && prev[kp] < best) {
+                    best = prev[kp];
+                    how = 2;
+                }
+                if (kp - 1 >= 0 && kp - 1 < (long)W && prev[kp - 1] <= best) {
+                    best = prev[kp - 1];
+                    how = 3;
+                }
             }
-            if (how) { cur[k] = best + d; dir[i * W + k] = how; }
+            if (how) {
+                cur[k] = best + d;
+                dir[i * W + k] = how;
+            }
         }
-        float *t = prev; prev = cur; cur = t;
+        float *t = prev;
+        prev = cur;
+        cur = t;
         c_prev = c;
     }
     /* Back from (N-1, M-1). */
@@ -113,13 +136,18 @@ static int warp(const float *R, size_t N, const float *S, size_t M, double *map,
         uint8_t how = k >= 0 && k < (long)W ? dir[(size_t)i * W + (size_t)k] : 0;
         if (how == 1) j--;
         else if (how == 2) i--;
-        else if (how == 3) { i--; j--; }
-        else break;
+        else if (how == 3) {
+            i--;
+            j--;
+        } else break;
     }
     for (size_t q = 0; q < M; q++) map[q] = cnt[q] ? map[q] / cnt[q] : (q ? map[q - 1] : 0);
     double mean_path = steps ? path / steps : 0, mean_diag = N ? diag / N : 1;
     *conf = mean_diag > 0 ? 1.0 - mean_path / mean_diag : 0;
-    free(dir); free(prev); free(cur); free(cnt);
+    free(dir);
+    free(prev);
+    free(cur);
+    free(cnt);
     return 0;
 }
 
@@ -132,8 +160,8 @@ static double carry(const double *map, size_t M, double t) {
     return (map[j] + f * (map[j + 1] - map[j])) * FRAME;
 }
 
-int fg_dtw_align(fg_utterance *u, const short *pcm, size_t n, const fg_align_opts *o, fg_align_report *rep,
-                 char *err, size_t errlen) {
+int fg_dtw_align(fg_utterance *u, const short *pcm, size_t n, const fg_align_opts *o, fg_align_report *rep, char *err,
+                 size_t errlen) {
     fg_utterance syn;
     char why[512];
     int rc = fg_espeak_synth(o->transcript, o->voice, 175, 50, &syn, why, sizeof why);
@@ -145,7 +173,10 @@ int fg_dtw_align(fg_utterance *u, const short *pcm, size_t n, const fg_align_opt
     if (fg_align_resample16k(syn.samples, syn.sample_count, syn.sample_rate, &spcm, &sn) != 0) goto nomem;
     R = mfcc(pcm, n, &N);
     S = mfcc(spcm, sn, &M);
-    if (!R || !S) { rc = fail(err, errlen, FG_EINVAL, "%s: no spectral features from the audio", o->where); goto done; }
+    if (!R || !S) {
+        rc = fail(err, errlen, FG_EINVAL, "%s: no spectral features from the audio", o->where);
+        goto done;
+    }
     map = malloc(M * sizeof *map);
     if (!map || warp(R, N, S, M, map, &rep->confidence) != 0) goto nomem;
     int last_word = -1;

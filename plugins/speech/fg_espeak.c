@@ -39,14 +39,18 @@
 #include <time.h>
 #include <unistd.h>
 
-#define MAGIC 0x66477350u  /* "PsGf" */
+#define MAGIC 0x66477350u /* "PsGf" */
 #define TRAILER 0x646e4521u
 /* More audio than this (2 h at 22050 Hz) means espeak-ng is looping. */
 #define MAX_SAMPLES ((size_t)22050 * 7200)
 /* Silence put before a line that espeak-ng starts speaking at once. */
 #define LEAD_IN_S 0.05
 
-typedef struct ev { uint64_t sample; int32_t word; char name[36]; } ev;
+typedef struct ev {
+    uint64_t sample;
+    int32_t word;
+    char name[36];
+} ev;
 
 typedef struct reply {
     uint32_t magic;
@@ -58,10 +62,10 @@ typedef struct reply {
 } reply;
 
 typedef struct collect {
-    int audio_fd;     /* samples go here as they come (non-blocking) ... */
+    int audio_fd;        /* samples go here as they come (non-blocking) ... */
     unsigned char *held; /* ... and what the pipe could not take waits here */
-    size_t nheld, cap; /* bytes held, capacity */
-    size_t n;         /* samples in all */
+    size_t nheld, cap;   /* bytes held, capacity */
+    size_t n;            /* samples in all */
     ev *evs;
     size_t nev, evcap;
     int word;   /* current 0-based word index */
@@ -74,20 +78,29 @@ static int on_synth(short *wav, int numsamples, espeak_EVENT *events) {
     collect *c = child_collect;
     if (c->failed) return 1;
     if (numsamples > 0 && wav) {
-        if (c->n + (size_t)numsamples > MAX_SAMPLES) { c->failed = 2; return 1; }
+        if (c->n + (size_t)numsamples > MAX_SAMPLES) {
+            c->failed = 2;
+            return 1;
+        }
         c->n += (size_t)numsamples;
         const unsigned char *b = (const unsigned char *)wav;
         size_t k = (size_t)numsamples * sizeof *wav;
         if (c->nheld == 0) { /* nothing waiting: straight into the pipe */
             ssize_t w = write(c->audio_fd, b, k);
-            if (w > 0) { b += w; k -= (size_t)w; }
+            if (w > 0) {
+                b += w;
+                k -= (size_t)w;
+            }
         }
         if (k) {
             if (c->nheld + k > c->cap) {
                 size_t ncap = c->cap ? c->cap : 131072;
                 while (ncap < c->nheld + k) ncap *= 2;
                 unsigned char *p = realloc(c->held, ncap);
-                if (!p) { c->failed = 1; return 1; }
+                if (!p) {
+                    c->failed = 1;
+                    return 1;
+                }
                 c->held = p;
                 c->cap = ncap;
             }
@@ -102,7 +115,10 @@ static int on_synth(short *wav, int numsamples, espeak_EVENT *events) {
             if (c->nev == c->evcap) {
                 size_t ncap = c->evcap ? 2 * c->evcap : 256;
                 ev *p = realloc(c->evs, ncap * sizeof *p);
-                if (!p) { c->failed = 1; return 1; }
+                if (!p) {
+                    c->failed = 1;
+                    return 1;
+                }
                 c->evs = p;
                 c->evcap = ncap;
             }
@@ -156,9 +172,9 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
     reply r;
     memset(&r, 0, sizeof r);
     r.magic = MAGIC;
-    int sr = es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
-                               espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA |
-                                   espeakINITIALIZE_DONT_EXIT);
+    int sr =
+        es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
+                       espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA | espeakINITIALIZE_DONT_EXIT);
     if (sr <= 0) {
         r.rc = FG_EINTERNAL;
         snprintf(r.err, sizeof r.err, "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
@@ -166,20 +182,26 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
         r.rc = FG_EINVAL;
     } else if (fg_espeak_select_voice(es, voice) != EE_OK) {
         r.rc = FG_EINVAL;
-        snprintf(r.err, sizeof r.err, "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
-                 "`espeak-ng --voices` lists them)", voice);
+        snprintf(r.err, sizeof r.err,
+                 "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
+                 "`espeak-ng --voices` lists them)",
+                 voice);
     } else if (text) {
         es->SetSynthCallback(on_synth);
         es->SetParameter(espeakRATE, rate, 0);
         es->SetParameter(espeakPITCH, pitch, 0);
-        if (es->Synth(text, strlen(text) + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8 | espeakENDPAUSE, NULL, NULL) != EE_OK ||
+        if (es->Synth(text, strlen(text) + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8 | espeakENDPAUSE, NULL, NULL) !=
+                EE_OK ||
             es->Synchronize() != EE_OK) {
             if (!c.failed) {
                 r.rc = FG_EINTERNAL;
                 snprintf(r.err, sizeof r.err, "espeak-ng: synthesis failed");
             }
         }
-        if (c.failed == 1) { r.rc = FG_ENOMEM; snprintf(r.err, sizeof r.err, "espeak-ng: out of memory"); }
+        if (c.failed == 1) {
+            r.rc = FG_ENOMEM;
+            snprintf(r.err, sizeof r.err, "espeak-ng: out of memory");
+        }
         if (c.failed == 2) {
             r.rc = FG_EINVAL;
             snprintf(r.err, sizeof r.err, "espeak-ng: the text gives more than 2 hours of audio; split it");
@@ -269,7 +291,10 @@ static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *ar
     if (pid < 0) {
         close(fds[0]);
         close(fds[1]);
-        if (rafd) { close(afds[0]); close(afds[1]); }
+        if (rafd) {
+            close(afds[0]);
+            close(afds[1]);
+        }
         snprintf(err, errlen, "espeak-ng: cannot start the synthesis process: %s", strerror(errno));
         return -1;
     }
@@ -301,7 +326,11 @@ static void end_child(pid_t pid, int fd, int stop, int *status) {
     while (waitpid(pid, status, 0) < 0 && errno == EINTR) {}
 }
 
-typedef struct synth_req { const fg_espeak_api *es; const char *text, *voice; int rate, pitch; } synth_req;
+typedef struct synth_req {
+    const fg_espeak_api *es;
+    const char *text, *voice;
+    int rate, pitch;
+} synth_req;
 
 static void synth_body(int fd, int audio_fd, void *arg) {
     synth_req *q = arg;
@@ -322,7 +351,7 @@ static size_t lead_in(const ev *evs, size_t nev, int sample_rate) {
 typedef struct audio_out {
     fg_sample_alloc_fn alloc; /* NULL: malloc */
     void *ctx;
-    float *samples;           /* lead + n samples */
+    float *samples; /* lead + n samples */
     size_t lead, n;
 } audio_out;
 
@@ -408,7 +437,8 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
             rc = r->rc;
         } else if (st != 0 || trailer != TRAILER) {
             snprintf(err, errlen, "espeak-ng: the synthesis process failed (%s %d)",
-                     WIFSIGNALED(status) ? "signal" : "exit", WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
+                     WIFSIGNALED(status) ? "signal" : "exit",
+                     WIFSIGNALED(status) ? WTERMSIG(status) : WEXITSTATUS(status));
             rc = FG_EINTERNAL;
         } else if (r->rc != 0) {
             snprintf(err, errlen, "%s", r->err);
@@ -441,7 +471,10 @@ int fg_espeak_check_voice(const char *voice, char *err, size_t errlen) {
 
 /* langs: the first language; all: every language of the voice, as
  * espeak-ng lists them (priority byte, name, NUL; an empty name ends). */
-typedef struct listed { char *id, *name, *langs, *all; int priority, regular; } listed;
+typedef struct listed {
+    char *id, *name, *langs, *all;
+    int priority, regular;
+} listed;
 
 /* espeak-ng's own order for its internal list: primary language, its
  * priority, then the name. */
@@ -585,7 +618,10 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
     while (st == 0) {
         if (n + 1 == cap) {
             char *p = cap < ((size_t)1 << 24) ? realloc(text, cap * 2) : NULL;
-            if (!p) { st = -1; break; }
+            if (!p) {
+                st = -1;
+                break;
+            }
             text = p;
             cap *= 2;
         }
@@ -593,7 +629,10 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
         double left = deadline - now_s();
         int pr = left > 0 ? poll(&pfd, 1, (int)(left * 1000) + 1) : 0;
         if (pr < 0 && errno == EINTR) continue;
-        if (pr <= 0) { st = pr == 0 ? -2 : -1; break; }
+        if (pr <= 0) {
+            st = pr == 0 ? -2 : -1;
+            break;
+        }
         ssize_t got = read(fd, text + n, cap - 1 - n);
         if (got < 0 && errno == EINTR) continue;
         if (got < 0) st = -1;
@@ -605,9 +644,10 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
     if (text) text[n] = 0;
     if (st != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0 || n < 4 || strcmp(text + n - 4, "end\n") != 0) {
         snprintf(err, errlen, "espeak-ng: listing its voices failed (%s)",
-                 st == -2 ? "timed out" : WIFEXITED(status) && WEXITSTATUS(status) == 3
-                                              ? "the library could not be initialised: is espeak-ng-data installed?"
-                                              : "the listing process failed");
+                 st == -2 ? "timed out"
+                 : WIFEXITED(status) && WEXITSTATUS(status) == 3
+                     ? "the library could not be initialised: is espeak-ng-data installed?"
+                     : "the listing process failed");
         free(text);
         return NULL;
     }
@@ -650,8 +690,8 @@ static void drop_voiced_pauses(fg_utterance *u) {
     u->count = w;
 }
 
-int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
-                    fg_utterance *out, char *err, size_t errlen) {
+int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch, fg_utterance *out, char *err,
+                    size_t errlen) {
     return fg_espeak_synth_into(text, voice, rate_wpm, pitch, NULL, NULL, out, err, errlen);
 }
 
@@ -664,14 +704,16 @@ int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int 
     }
     size_t len = strlen(text);
     if (len > FG_SPEECH_MAX_TEXT) {
-        snprintf(err, errlen, "espeak-ng: text is %zu bytes long; the limit is %d (about 12 minutes of "
-                 "speech): split it into several lines", len, FG_SPEECH_MAX_TEXT);
+        snprintf(err, errlen,
+                 "espeak-ng: text is %zu bytes long; the limit is %d (about 12 minutes of "
+                 "speech): split it into several lines",
+                 len, FG_SPEECH_MAX_TEXT);
         return FG_EINVAL;
     }
     if (!voice || !*voice) voice = "en-us";
     if (rate_wpm < 80 || rate_wpm > 450 || pitch < 0 || pitch > 99) {
-        snprintf(err, errlen, "espeak-ng: rate %d (80..450 words/min) or pitch %d (0..99) out of range",
-                 rate_wpm, pitch);
+        snprintf(err, errlen, "espeak-ng: rate %d (80..450 words/min) or pitch %d (0..99) out of range", rate_wpm,
+                 pitch);
         return FG_EINVAL;
     }
     reply r;

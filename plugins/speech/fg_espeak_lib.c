@@ -22,17 +22,18 @@ static void load(void) {
         const char *why = dlerror();
         snprintf(load_error, sizeof load_error,
                  "espeak-ng: cannot load %s (%s); install espeak-ng (scripts/install-deps.sh, Debian package "
-                 "libespeak-ng1)", file, why ? why : "unknown error");
+                 "libespeak-ng1)",
+                 file, why ? why : "unknown error");
         return;
     }
     /* Object pointers to function pointers through memcpy: ISO C has no cast. */
-    static const char *const names[] = {"espeak_Initialize", "espeak_SetVoiceByName", "espeak_SetSynthCallback",
-                                        "espeak_SetParameter", "espeak_Synth", "espeak_Synchronize",
-                                        "espeak_ListVoices", "espeak_Info", "espeak_GetCurrentVoice",
-                                        "espeak_SetVoiceByProperties"};
-    void *slots[] = {&api.Initialize, &api.SetVoiceByName, &api.SetSynthCallback, &api.SetParameter,
-                     &api.Synth, &api.Synchronize, &api.ListVoices, &api.Info, &api.GetCurrentVoice,
-                     &api.SetVoiceByProperties};
+    static const char *const names[] = {
+        "espeak_Initialize",      "espeak_SetVoiceByName",      "espeak_SetSynthCallback", "espeak_SetParameter",
+        "espeak_Synth",           "espeak_Synchronize",         "espeak_ListVoices",       "espeak_Info",
+        "espeak_GetCurrentVoice", "espeak_SetVoiceByProperties"};
+    void *slots[] = {&api.Initialize,      &api.SetVoiceByName,      &api.SetSynthCallback, &api.SetParameter,
+                     &api.Synth,           &api.Synchronize,         &api.ListVoices,       &api.Info,
+                     &api.GetCurrentVoice, &api.SetVoiceByProperties};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         void *sym = dlsym(h, names[i]);
         if (!sym) {

@@ -53,21 +53,26 @@
 /* How often a kept list's identities are compared with the file system. */
 #define RECHECK_S 1.0
 
-typedef struct voice_entry { int loadable; const char *id, *name; } voice_entry;
+typedef struct voice_entry {
+    int loadable;
+    const char *id, *name;
+} voice_entry;
 /* A language espeak-ng takes for a voice ("zh"), and the voice it picks. */
-typedef struct voice_alias { const char *lang, *id; } voice_alias;
+typedef struct voice_alias {
+    const char *lang, *id;
+} voice_alias;
 
 typedef struct voice_list {
-    char *text;          /* owns every string below */
+    char *text; /* owns every string below */
     char key[1024];
-    const char *data;    /* espeak-ng-data directory */
+    const char *data; /* espeak-ng-data directory */
     size_t count;
     voice_entry *v;
     size_t alias_count;
     voice_alias *a;
-    const char **stats;  /* its "stat ..." lines */
+    const char **stats; /* its "stat ..." lines */
     size_t nstats;
-    double checked_at;   /* when they were last compared (monotonic s) */
+    double checked_at; /* when they were last compared (monotonic s) */
 } voice_list;
 
 static pthread_mutex_t list_lock = PTHREAD_MUTEX_INITIALIZER;
@@ -224,8 +229,10 @@ static char *read_file(const char *path) {
     if (fseek(f, 0, SEEK_END) == 0) {
         long n = ftell(f);
         if (n > 0 && n < (1L << 24) && fseek(f, 0, SEEK_SET) == 0 && (buf = malloc((size_t)n + 1))) {
-            if (fread(buf, 1, (size_t)n, f) != (size_t)n) { free(buf); buf = NULL; }
-            else buf[n] = 0;
+            if (fread(buf, 1, (size_t)n, f) != (size_t)n) {
+                free(buf);
+                buf = NULL;
+            } else buf[n] = 0;
         }
     }
     fclose(f);
@@ -372,7 +379,8 @@ static int voice_file_path(const voice_list *l, const char *name, char *path) {
     copy_cut(v, sizeof v, name);
     struct stat st;
     snprintf(path, PATH_CAP, "%s/voices/%s", l->data, v);
-    if (stat(path, &st) != 0 || S_ISDIR(st.st_mode) || st.st_size <= 0) snprintf(path, PATH_CAP, "%s/lang/%s", l->data, v);
+    if (stat(path, &st) != 0 || S_ISDIR(st.st_mode) || st.st_size <= 0)
+        snprintf(path, PATH_CAP, "%s/lang/%s", l->data, v);
     int fd = open(path, O_RDONLY);
     if (fd < 0) return 0;
     close(fd);
@@ -471,11 +479,12 @@ int fg_espeak_voice_name_ok(const char *voice, char *err, size_t errlen) {
     if (!why && plus && strchr(plus + 1, '/')) why = "has a '/' in its variant";
     if (!why && plus && plus[1] == '.') why = "has a variant that starts with '.'";
     if (!why) return FG_OK;
-    if (!strcmp(why, "has a control character"))
-        snprintf(err, errlen, "espeak-ng: the voice %s", why);
+    if (!strcmp(why, "has a control character")) snprintf(err, errlen, "espeak-ng: the voice %s", why);
     else
-        snprintf(err, errlen, "espeak-ng: voice \"%s\" %s (give a voice or language, a voice file like gmw/en-US, "
-                 "and optionally +variant)", voice, why);
+        snprintf(err, errlen,
+                 "espeak-ng: voice \"%s\" %s (give a voice or language, a voice file like gmw/en-US, "
+                 "and optionally +variant)",
+                 voice, why);
     return FG_EINVAL;
 }
 
@@ -667,7 +676,9 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
     else if (!name[0] || !(voice_file(l, name) || voice_listed(l, name) || alias_target(l, name))) rc = FG_EINVAL;
     pthread_mutex_unlock(&list_lock);
     if (rc == FG_EINVAL && !outside)
-        snprintf(err, errlen, "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
-                 "`espeak-ng --voices` lists them)", voice);
+        snprintf(err, errlen,
+                 "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
+                 "`espeak-ng --voices` lists them)",
+                 voice);
     return rc;
 }

@@ -34,9 +34,8 @@ cst_voice *register_cmu_us_rms(const char *voxdir);
 cst_voice *register_cmu_us_awb(const char *voxdir);
 
 static const char *const voice_names[] = {"slt", "kal", "kal16", "rms", "awb", NULL};
-static cst_voice *(*const voice_reg[])(const char *) = {
-    register_cmu_us_slt, register_cmu_us_kal, register_cmu_us_kal16, register_cmu_us_rms,
-    register_cmu_us_awb};
+static cst_voice *(*const voice_reg[])(const char *) = {register_cmu_us_slt, register_cmu_us_kal, register_cmu_us_kal16,
+                                                        register_cmu_us_rms, register_cmu_us_awb};
 static cst_voice *voices[5];
 static int flite_ready;
 static pthread_mutex_t flite_mutex = PTHREAD_MUTEX_INITIALIZER;
@@ -56,7 +55,7 @@ int fg_flite_voice_files(const char *voice, void (*fn)(void *ctx, const char *pa
     for (int i = 0; voice_names[i]; i++) {
         if (strcmp(voice_names[i], voice) != 0) continue;
         report_library_of((void (*)(void))voice_reg[i], fn, ctx); /* libflite_cmu_us_VOICE */
-        report_library_of((void (*)(void))flite_init, fn, ctx);  /* libflite */
+        report_library_of((void (*)(void))flite_init, fn, ctx);   /* libflite */
         return FG_OK;
     }
     return FG_EINVAL;
@@ -95,13 +94,20 @@ static double vowel_audio_lag(const fg_utterance *u) {
         size_t m = 0;
         for (size_t f = k < 0 ? (size_t)-k : 0; f < n && (long)f + k < (long)n; f++) {
             double a = ind[f], b = env[f + k];
-            sx += a; sy += b; sxx += a * a; syy += b * b; sxy += a * b;
+            sx += a;
+            sy += b;
+            sxx += a * a;
+            syy += b * b;
+            sxy += a * b;
             m++;
         }
         double vx = sxx - sx * sx / (double)m, vy = syy - sy * sy / (double)m;
         if (vx <= 0 || vy <= 0) continue;
         double r = (sxy - sx * sy / (double)m) / sqrt(vx * vy);
-        if (r > best) { best = r; lag = k * step; }
+        if (r > best) {
+            best = r;
+            lag = k * step;
+        }
     }
 done:
     free(ind);
@@ -169,7 +175,10 @@ int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char 
     }
     int rc = FG_OK;
     pthread_mutex_lock(&flite_mutex);
-    if (!flite_ready) { flite_init(); flite_ready = 1; }
+    if (!flite_ready) {
+        flite_init();
+        flite_ready = 1;
+    }
     if (!voices[vi]) voices[vi] = voice_reg[vi](NULL);
     /* Flite's voices draw excitation noise from rand(): reseed so the same
      * text gives the same samples (plugins must not rely on rand()). */
@@ -190,7 +199,11 @@ int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char 
     out->sample_rate = sr;
     out->sample_count = (size_t)n;
     out->samples = malloc(((size_t)n + 1) * sizeof *out->samples);
-    if (!out->samples) { rc = FG_ENOMEM; snprintf(err, errlen, "flite: out of memory"); goto unlock; }
+    if (!out->samples) {
+        rc = FG_ENOMEM;
+        snprintf(err, errlen, "flite: out of memory");
+        goto unlock;
+    }
     for (int i = 0; i < n; i++) {
         float acc = 0;
         for (int c = 0; c < ch; c++) acc += w->samples[(size_t)i * (size_t)ch + (size_t)c];
@@ -204,7 +217,10 @@ int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char 
         double end = item_feat_float(s, "end");
         const char *ipa = strcmp(name, "pau") == 0 ? "" : fg_ipa_from_arpabet(name, 1);
         const cst_item *wi = path_to_item(s, "R:SylStructure.parent.parent");
-        if (wi && wi != last_word) { word++; last_word = wi; }
+        if (wi && wi != last_word) {
+            word++;
+            last_word = wi;
+        }
         if (!ipa) ipa = name; /* unknown: kept, drawn as DD by fg_ipa */
         if (end < t) end = t;
         if (fg_utterance_push(out, ipa, t, end, word < 0 ? 0 : word) != 0) {

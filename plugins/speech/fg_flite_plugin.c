@@ -43,9 +43,24 @@ static int flite_process(void *inst, const fg_params *p, const fg_buffer *const 
 }
 
 static const fg_node_desc flite_node = {
-    sizeof(fg_node_desc), "fg.tts.flite", 1, 0, "Flite TTS", "speech",
+    sizeof(fg_node_desc),
+    "fg.tts.flite",
+    1,
+    0,
+    "Flite TTS",
+    "speech",
     "Text to speech with Flite's US English voices: timed phonemes (mapped to IPA) and audio.",
-    2, flite_params, 0, NULL, 2, fg_speech_source_outputs, NULL, fg_speech_check_text, NULL, flite_process, NULL};
+    2,
+    flite_params,
+    0,
+    NULL,
+    2,
+    fg_speech_source_outputs,
+    NULL,
+    fg_speech_check_text,
+    NULL,
+    flite_process,
+    NULL};
 
 static const fg_node_desc *const nodes[] = {&flite_node};
 FG_PLUGIN("fg.flite", "1.0.0", "Flite text to speech (US English voices)", nodes, 1, NULL, 0);

@@ -50,8 +50,8 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
         goto done;
     }
     if (info.samplerate < MIN_RATE || info.samplerate > MAX_RATE) {
-        rc = fail(err, errlen, FG_EINVAL, "%s: sample rate %d Hz is outside %d..%d Hz", path, info.samplerate,
-                  MIN_RATE, MAX_RATE);
+        rc = fail(err, errlen, FG_EINVAL, "%s: sample rate %d Hz is outside %d..%d Hz", path, info.samplerate, MIN_RATE,
+                  MAX_RATE);
         goto done;
     }
     if (info.frames > (sf_count_t)MAX_SECONDS * info.samplerate ||
@@ -66,7 +66,10 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
     size_t want = (size_t)info.frames, ch = (size_t)info.channels, frames = 0, cap = 0;
     enum { BLOCK = 65536 };
     buf = malloc(BLOCK * ch * sizeof *buf);
-    if (!buf) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); goto done; }
+    if (!buf) {
+        rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path);
+        goto done;
+    }
     while (frames < want) {
         sf_count_t got = sf_readf_float(sf, buf, (sf_count_t)(want - frames < BLOCK ? want - frames : BLOCK));
         if (got <= 0) break;
@@ -75,7 +78,10 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
             while (ncap < frames + (size_t)got) ncap *= 2;
             if (ncap > want) ncap = want;
             float *ns = realloc(out->samples, ncap * sizeof *ns);
-            if (!ns) { rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); goto done; }
+            if (!ns) {
+                rc = fail(err, errlen, FG_ENOMEM, "%s: out of memory", path);
+                goto done;
+            }
             out->samples = ns;
             cap = ncap;
         }
@@ -85,8 +91,8 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
                 float x = buf[i * ch + c];
                 if (!(fabsf(x) <= MAX_SAMPLE)) { /* NaN too */
                     rc = fail(err, errlen, FG_EINVAL,
-                              "%s: sample %zu (channel %zu) is %g: not a finite sample in [-%g, %g]", path,
-                              frames + i, c + 1, (double)x, (double)MAX_SAMPLE, (double)MAX_SAMPLE);
+                              "%s: sample %zu (channel %zu) is %g: not a finite sample in [-%g, %g]", path, frames + i,
+                              c + 1, (double)x, (double)MAX_SAMPLE, (double)MAX_SAMPLE);
                     goto done;
                 }
                 acc += x;
@@ -96,18 +102,25 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
         frames += (size_t)got;
     }
     /* A truncated file: what is really there, if anything. */
-    if (frames == 0) { rc = fail(err, errlen, FG_EIO, "%s: audio data could not be read (truncated?)", path); goto done; }
+    if (frames == 0) {
+        rc = fail(err, errlen, FG_EIO, "%s: audio data could not be read (truncated?)", path);
+        goto done;
+    }
     out->sample_count = frames;
     out->sample_rate = info.samplerate;
 done:
     free(buf);
     sf_close(sf);
-    if (rc != FG_OK) { free(out->samples); out->samples = NULL; out->sample_count = 0; }
+    if (rc != FG_OK) {
+        free(out->samples);
+        out->samples = NULL;
+        out->sample_count = 0;
+    }
     return rc;
 }
 
-int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier,
-                     fg_utterance *out, fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen) {
+int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier, fg_utterance *out,
+                     fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen) {
     memset(out, 0, sizeof *out);
     int rc = fg_audio_read(audio_path, out, err, errlen);
     if (rc != 0) return rc;
@@ -119,8 +132,10 @@ int fg_recorded_load(const char *audio_path, const char *align_path, int format,
         if (out->phonemes[i].end > end) end = out->phonemes[i].end;
     if (out->duration > end) end = out->duration; /* a TextGrid's xmax, a JSON duration */
     if (end > T + 0.02) {
-        rc = fail(err, errlen, FG_EINVAL, "%s: the audio is %.3f s long but its alignment %s ends at %.3f s, "
-                  "%.3f s later (wrong file, or a truncated recording?)", audio_path, T, align_path, end, end - T);
+        rc = fail(err, errlen, FG_EINVAL,
+                  "%s: the audio is %.3f s long but its alignment %s ends at %.3f s, "
+                  "%.3f s later (wrong file, or a truncated recording?)",
+                  audio_path, T, align_path, end, end - T);
         goto done;
     }
     fg_alignment_check_end(align_path, end, T, warn, warn_ctx);

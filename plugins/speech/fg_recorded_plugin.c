@@ -14,10 +14,12 @@ static const char *const format_labels[] = {"auto", "textgrid", "json", "rhubarb
 static const fg_param_desc recorded_params[] = {
     {sizeof(fg_param_desc), "audio", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
      "The recorded line: WAV, FLAC or anything libsndfile reads (mixed to mono), 8-192 kHz, at most "
-     "an hour; NaN, infinite or absurd samples (beyond 100) are refused.", NULL},
+     "an hour; NaN, infinite or absurd samples (beyond 100) are refused.",
+     NULL},
     {sizeof(fg_param_desc), "alignment", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
      "Its phoneme alignment: Praat TextGrid (Montreal Forced Aligner), JSON "
-     "{\"phonemes\":[{\"symbol\",\"start\",\"end\"}]}, or Rhubarb Lip Sync TSV/JSON cues.", NULL},
+     "{\"phonemes\":[{\"symbol\",\"start\",\"end\"}]}, or Rhubarb Lip Sync TSV/JSON cues.",
+     NULL},
     {sizeof(fg_param_desc), "format", FG_PARAM_ENUM, 0, "\"auto\"", 1, 0, NULL,
      "Alignment format; auto tells them apart by content.", format_labels},
     {sizeof(fg_param_desc), "tier", FG_PARAM_STRING, 0, "\"\"", 1, 0, NULL,
@@ -52,9 +54,8 @@ static int recorded_process(void *inst, const fg_params *p, const fg_buffer *con
     (void)in;
     char err[768];
     fg_utterance u;
-    int rc = fg_recorded_load(fg_param(p, "audio")->s, fg_param(p, "alignment")->s,
-                              (int)fg_param(p, "format")->i, fg_param(p, "tier")->s, &u, fg_speech_warn_to_host,
-                              (void *)h, err, sizeof err);
+    int rc = fg_recorded_load(fg_param(p, "audio")->s, fg_param(p, "alignment")->s, (int)fg_param(p, "format")->i,
+                              fg_param(p, "tier")->s, &u, fg_speech_warn_to_host, (void *)h, err, sizeof err);
     if (rc != FG_OK) {
         h->error(h, NULL, "%s", err);
         return rc;
@@ -65,9 +66,24 @@ static int recorded_process(void *inst, const fg_params *p, const fg_buffer *con
 }
 
 static const fg_node_desc recorded_node = {
-    sizeof(fg_node_desc), "fg.speech.recorded", 1, 0, "Recorded line", "speech",
+    sizeof(fg_node_desc),
+    "fg.speech.recorded",
+    1,
+    0,
+    "Recorded line",
+    "speech",
     "A voice actor's recording plus its phoneme alignment, as the same outputs as a TTS source.",
-    5, recorded_params, 0, NULL, 2, fg_speech_source_outputs, NULL, recorded_validate, NULL, recorded_process, NULL};
+    5,
+    recorded_params,
+    0,
+    NULL,
+    2,
+    fg_speech_source_outputs,
+    NULL,
+    recorded_validate,
+    NULL,
+    recorded_process,
+    NULL};
 
 static const fg_node_desc *const nodes[] = {&recorded_node};
 FG_PLUGIN("fg.recorded", "1.0.0", "Recorded lines: audio plus its phoneme alignment", nodes, 1, NULL, 0);

@@ -46,8 +46,8 @@ typedef void (*fg_speech_warn_fn)(void *ctx, const char *msg);
  * 50 ms of silence put first when espeak-ng starts speaking at sample 0,
  * so that speech always starts and ends with a pause.
  * Returns 0, or a negative FG_E* code with a message in err. */
-int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch,
-                    fg_utterance *out, char *err, size_t errlen);
+int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch, fg_utterance *out, char *err,
+                    size_t errlen);
 
 /* The same, with the samples written straight into memory from
  * alloc(alloc_ctx, count) (out->samples_borrowed = 1): a node synthesizes
@@ -75,8 +75,7 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
  * Uses the voice list (cache_dir as for fg_espeak_voice_known).  0, or a
  * negative code (nothing called; FG_EINVAL for a voice name that would
  * lead outside the data's voice folders). */
-int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(void *ctx, const char *path),
-                          void *ctx);
+int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(void *ctx, const char *path), void *ctx);
 
 /* Call fn(ctx, name) for each environment variable synthesis with
  * `voice` depends on (where espeak-ng's data and library are; PATH for
@@ -98,7 +97,11 @@ const char *const *fg_flite_voices(void);
 
 /* Alignment formats of a recorded line. */
 typedef enum fg_align_format {
-    FG_ALIGN_AUTO = 0, FG_ALIGN_TEXTGRID, FG_ALIGN_JSON, FG_ALIGN_RHUBARB_TSV, FG_ALIGN_RHUBARB_JSON
+    FG_ALIGN_AUTO = 0,
+    FG_ALIGN_TEXTGRID,
+    FG_ALIGN_JSON,
+    FG_ALIGN_RHUBARB_TSV,
+    FG_ALIGN_RHUBARB_JSON
 } fg_align_format;
 
 /* Read an alignment file into phonemes (sorted, checked: no overlaps, no
@@ -108,8 +111,8 @@ typedef enum fg_align_format {
  * Labels: IPA or (upper-case) ARPAbet; "", "sil", "sp", "spn" = pause;
  * unknown symbols are kept, warned about and drawn as the DD viseme.
  * Only phonemes are filled (no audio); duration = the alignment's end. */
-int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out,
-                      fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
+int fg_alignment_read(const char *path, int format, const char *tier, fg_utterance *out, fg_speech_warn_fn warn,
+                      void *warn_ctx, char *err, size_t errlen);
 
 /* The parsing behind both: T is the audio's length (Rhubarb TSV cues need
  * it; a time more than 20 ms past it is refused at its own line), or -1
@@ -133,9 +136,8 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
  * an alignment ending more than 20 ms past it is an error naming the line
  * and the gap, a shorter one is padded with a pause to T (with a warning
  * when more than FG_ALIGN_END_GAP is left). */
-int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier,
-                     fg_utterance *out, fg_speech_warn_fn warn, void *warn_ctx, char *err,
-                     size_t errlen);
+int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier, fg_utterance *out,
+                     fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
 
 /* Append a phoneme (symbol copied, class from fg_ipa).  Returns 0/-1. */
 int fg_utterance_push(fg_utterance *u, const char *symbol, double start, double end, int word);

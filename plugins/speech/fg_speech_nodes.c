@@ -20,8 +20,10 @@ int fg_speech_check_text(const fg_params *p, const fg_host *h) {
         return FG_EINVAL;
     }
     if (strlen(s) > FG_SPEECH_MAX_TEXT) {
-        h->error(h, "params.text", "text is %zu bytes long; the limit is %d (about 12 minutes of speech): "
-                 "split it into several lines", strlen(s), FG_SPEECH_MAX_TEXT);
+        h->error(h, "params.text",
+                 "text is %zu bytes long; the limit is %d (about 12 minutes of speech): "
+                 "split it into several lines",
+                 strlen(s), FG_SPEECH_MAX_TEXT);
         return FG_EINVAL;
     }
     return FG_OK;

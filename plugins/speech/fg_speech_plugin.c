@@ -24,7 +24,8 @@ static const fg_param_desc espeak_params[] = {
      "The line to speak (UTF-8). Punctuation makes pauses.", NULL},
     {sizeof(fg_param_desc), "voice", FG_PARAM_STRING, 0, "\"en-us\"", 1, 0, NULL,
      "espeak-ng voice or language, e.g. en-us, en, de, es, fr, a file like gmw/en-US, a variant like en-us+f3 "
-     "(`espeak-ng --voices`).", NULL},
+     "(`espeak-ng --voices`).",
+     NULL},
     {sizeof(fg_param_desc), "rate", FG_PARAM_INT, 0, "175", 80, 450, "words/min", "Speaking rate.", NULL},
     {sizeof(fg_param_desc), "pitch", FG_PARAM_INT, 0, "50", 0, 99, NULL, "Base pitch, 0-99.", NULL},
 };
@@ -61,7 +62,10 @@ static void note_env(void *ctx, const char *name) {
 }
 
 /* The samples go straight into the audio output buffer. */
-typedef struct audio_sink { const fg_host *h; fg_audio *au; } audio_sink;
+typedef struct audio_sink {
+    const fg_host *h;
+    fg_audio *au;
+} audio_sink;
 
 static float *sink_alloc(void *ctx, size_t count) {
     audio_sink *s = ctx;
@@ -74,7 +78,10 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
     (void)in;
     const char *text = fg_param(p, "text")->s;
     audio_sink sink = {h, (fg_audio *)h->buffer_new(h, FG_TYPE_AUDIO)};
-    if (!sink.au) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!sink.au) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     out[1] = &sink.au->header;
     char err[512];
     fg_utterance u;
@@ -97,18 +104,33 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
 }
 
 static const fg_node_desc espeak_node = {
-    sizeof(fg_node_desc), "fg.tts.espeak", 1, 0, "espeak-ng TTS", "speech",
+    sizeof(fg_node_desc),
+    "fg.tts.espeak",
+    1,
+    0,
+    "espeak-ng TTS",
+    "speech",
     "Text to speech with espeak-ng: timed IPA phonemes and 22050 Hz audio; 100+ languages. Validation checks "
     "the text's length and the voice (exit 2); what only synthesis finds - text with nothing to speak, a line "
     "that does not finish in time or gives over 2 hours of audio, espeak-ng missing - fails the run (exit 1).",
-    4, espeak_params, 0, NULL, 2, fg_speech_source_outputs, NULL, espeak_validate, NULL, espeak_process, NULL};
+    4,
+    espeak_params,
+    0,
+    NULL,
+    2,
+    fg_speech_source_outputs,
+    NULL,
+    espeak_validate,
+    NULL,
+    espeak_process,
+    NULL};
 
 /* ------------------------------------------------------------------ */
 /* fg.viseme.spline/1                                                  */
 
 static const fg_param_desc spline_params[] = {
-    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "100", 1, 1000, "Hz",
-     "Frame rate of the α track and the motion.", NULL},
+    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "100", 1, 1000, "Hz", "Frame rate of the α track and the motion.",
+     NULL},
 };
 static const fg_port_desc spline_inputs[] = {
     {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 0, "Timed phonemes from a speech source."},
@@ -123,14 +145,17 @@ static int spline_create(const fg_params *p, void **inst, const fg_host *h) {
     (void)p;
     char err[256];
     fg_viseme_model *m = h->alloc(h, sizeof *m);
-    if (!m) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!m) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     if (fg_viseme_model_prebuilt(m, err, sizeof err) != 0) {
         h->free(h, m);
         h->error(h, NULL, "%s", err);
         return FG_EINTERNAL;
     }
-    h->log(h, FG_LOG_DEBUG, "viseme model: %zu samples, 6 parameters cover %.2f %% of the variance",
-           m->samples, 100.0 * m->covered);
+    h->log(h, FG_LOG_DEBUG, "viseme model: %zu samples, 6 parameters cover %.2f %% of the variance", m->samples,
+           100.0 * m->covered);
     *inst = m;
     return FG_OK;
 }
@@ -180,7 +205,8 @@ static void snap_extrema(const fg_viseme_knot *k, size_t nk, double fps, size_t 
             int turn = (v > a && v >= b) || (v < a && v <= b);
             if (!turn) continue;
             /* Prominence against the range of the neighbouring output frames. */
-            size_t f0 = f >= SNAP_FINE * 2 ? f - SNAP_FINE * 2 : 0, f1 = f + SNAP_FINE * 2 < n ? f + SNAP_FINE * 2 : n - 1;
+            size_t f0 = f >= SNAP_FINE * 2 ? f - SNAP_FINE * 2 : 0,
+                   f1 = f + SNAP_FINE * 2 < n ? f + SNAP_FINE * 2 : n - 1;
             float around = v > a ? fminf(fine[f0 * P + (size_t)c], fine[f1 * P + (size_t)c])
                                  : fmaxf(fine[f0 * P + (size_t)c], fine[f1 * P + (size_t)c]);
             if (fabs(v - around) < floor_) continue;
@@ -271,9 +297,23 @@ fail:
 }
 
 static const fg_node_desc spline_node = {
-    sizeof(fg_node_desc), "fg.viseme.spline", 1, 0, "Viseme spline", "speech",
+    sizeof(fg_node_desc),
+    "fg.viseme.spline",
+    1,
+    0,
+    "Viseme spline",
+    "speech",
     "Visual speech (paper §IV): viseme α knots per phoneme, natural cubic spline, as a marker motion.",
-    1, spline_params, 1, spline_inputs, 2, spline_outputs, NULL, NULL, spline_create, spline_process,
+    1,
+    spline_params,
+    1,
+    spline_inputs,
+    2,
+    spline_outputs,
+    NULL,
+    NULL,
+    spline_create,
+    spline_process,
     spline_destroy};
 
 static const fg_node_desc *const nodes[] = {&espeak_node, &spline_node};

@@ -33,15 +33,18 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
 }
 
 /* The en-us model's phones (CMU dictionary, no stress). */
-static const char *const arpabet[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D",  "DH", "EH", "ER", "EY",
-                                      "F",  "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M",  "N",  "NG", "OW", "OY",
-                                      "P",  "R",  "S",  "SH", "T",  "TH", "UH", "UW", "V",  "W",  "Y",  "Z",  "ZH"};
+static const char *const arpabet[] = {"AA", "AE", "AH", "AO", "AW", "AY", "B",  "CH", "D", "DH", "EH", "ER", "EY",
+                                      "F",  "G",  "HH", "IH", "IY", "JH", "K",  "L",  "M", "N",  "NG", "OW", "OY",
+                                      "P",  "R",  "S",  "SH", "T",  "TH", "UH", "UW", "V", "W",  "Y",  "Z",  "ZH"};
 #define N_PHONES (sizeof arpabet / sizeof *arpabet)
 
 int fg_sphinx_phone_id(const char *name) {
     for (size_t i = 0; i < N_PHONES; i++) {
         const char *a = arpabet[i], *b = name;
-        while (*a && toupper((unsigned char)*b) == *a) { a++; b++; }
+        while (*a && toupper((unsigned char)*b) == *a) {
+            a++;
+            b++;
+        }
         if (!*a && !*b) return (int)i;
     }
     return -1;
@@ -87,10 +90,9 @@ static void model_path(char *hmm, size_t cap) { snprintf(hmm, cap, "%s/en-us/en-
 static ps_decoder_t *decoder_new(cmd_ln_t **config, const char *ds) {
     char hmm[1024];
     model_path(hmm, sizeof hmm);
-    *config = cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam",
-                          "1e-80", "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2",
-                          "-silprob", "0.1", "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no",
-                          "-ds", ds, NULL);
+    *config = cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam", "1e-80",
+                          "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2", "-silprob", "0.1",
+                          "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no", "-ds", ds, NULL);
     if (!*config) return NULL;
     return ps_init(*config);
 }
@@ -98,14 +100,17 @@ static ps_decoder_t *decoder_new(cmd_ln_t **config, const char *ds) {
 static int bad_model(char *err, size_t errlen) {
     char hmm[1024];
     model_path(hmm, sizeof hmm);
-    return fail(err, errlen, FG_EIO, "cannot load the PocketSphinx US English model from %s (package pocketsphinx-en-us)",
-                hmm);
+    return fail(err, errlen, FG_EIO,
+                "cannot load the PocketSphinx US English model from %s (package pocketsphinx-en-us)", hmm);
 }
 
 fg_sphinx *fg_sphinx_new(char *err, size_t errlen) {
     err_set_logfp(NULL); /* PocketSphinx logs a page per decoder otherwise */
     fg_sphinx *s = calloc(1, sizeof *s);
-    if (!s) { fail(err, errlen, FG_ENOMEM, "out of memory"); return NULL; }
+    if (!s) {
+        fail(err, errlen, FG_ENOMEM, "out of memory");
+        return NULL;
+    }
     s->ps = decoder_new(&s->config, "1");
     if (!s->ps) goto bad;
     /* The dictionary: each phone a one-phone word of its own name. */
@@ -139,8 +144,8 @@ static void set_beams(cmd_ln_t *c, double beam, double pbeam, double wbeam) {
 }
 
 /* A decoded segment: phone id (-1: silence or noise), frames [sf, ef]. */
-static int decode(ps_decoder_t *ps, const char *search, const short *pcm, size_t n, fg_sphinx_seg **segs,
-                  size_t *nsegs, double *ascr_total, char *err, size_t errlen) {
+static int decode(ps_decoder_t *ps, const char *search, const short *pcm, size_t n, fg_sphinx_seg **segs, size_t *nsegs,
+                  double *ascr_total, char *err, size_t errlen) {
     *segs = NULL;
     *nsegs = 0;
     *ascr_total = 0;
@@ -185,7 +190,10 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
     fsg->start_state = 0;
     fsg->final_state = (int32)nphones;
     int *wid = malloc((nphones ? nphones : 1) * sizeof *wid);
-    if (!wid) { fsg_model_free(fsg); return fail(err, errlen, FG_ENOMEM, "out of memory"); }
+    if (!wid) {
+        fsg_model_free(fsg);
+        return fail(err, errlen, FG_ENOMEM, "out of memory");
+    }
     for (size_t i = 0; i < nphones; i++) {
         char word[8];
         wid[i] = fsg_model_word_add(fsg, phone_word(phones[i], word));
@@ -226,9 +234,11 @@ int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, s
         /* Free recognition may prune as PocketSphinx does by default (it
          * has no one path to keep), at a fraction of the cost. */
         set_beams(s->free_config[m], 1e-48, 1e-48, 7e-29);
-        int rc = m ? ps_set_allphone(s->free_ps[m], "fg_phones", NULL) : ps_set_allphone_file(s->free_ps[m], "fg_phones", lm);
+        int rc = m ? ps_set_allphone(s->free_ps[m], "fg_phones", NULL)
+                   : ps_set_allphone_file(s->free_ps[m], "fg_phones", lm);
         if (rc < 0)
-            return fail(err, errlen, FG_EIO, "cannot load the PocketSphinx phone model %s (package pocketsphinx-en-us)", lm);
+            return fail(err, errlen, FG_EIO, "cannot load the PocketSphinx phone model %s (package pocketsphinx-en-us)",
+                        lm);
     }
     return decode(s->free_ps[m], "fg_phones", pcm, n, segs, nsegs, ascr, err, errlen);
 }
@@ -243,7 +253,10 @@ static unsigned long hash_str(const char *s) {
 }
 
 int fg_sphinx_lookup(char **words, size_t nwords, int **prons, int *pron_len, char *err, size_t errlen) {
-    for (size_t i = 0; i < nwords; i++) { prons[i] = NULL; pron_len[i] = 0; }
+    for (size_t i = 0; i < nwords; i++) {
+        prons[i] = NULL;
+        pron_len[i] = 0;
+    }
     if (nwords == 0) return 0;
     size_t cap = 1;
     while (cap < 2 * nwords) cap *= 2;
@@ -261,7 +274,8 @@ int fg_sphinx_lookup(char **words, size_t nwords, int **prons, int *pron_len, ch
     FILE *f = fg_file_fopen_read(path, &why);
     if (!f) {
         free(slot);
-        return fail(err, errlen, FG_EIO, "%s: cannot read the CMU dictionary: %s (package pocketsphinx-en-us)", path, why);
+        return fail(err, errlen, FG_EIO, "%s: cannot read the CMU dictionary: %s (package pocketsphinx-en-us)", path,
+                    why);
     }
     char line[512];
     int rc = 0;
@@ -280,7 +294,10 @@ int fg_sphinx_lookup(char **words, size_t nwords, int **prons, int *pron_len, ch
         }
         if (k == 0) continue;
         int *p = malloc((size_t)k * sizeof *p);
-        if (!p) { rc = fail(err, errlen, FG_ENOMEM, "out of memory"); break; }
+        if (!p) {
+            rc = fail(err, errlen, FG_ENOMEM, "out of memory");
+            break;
+        }
         memcpy(p, buf, (size_t)k * sizeof *p);
         prons[slot[h]] = p;
         pron_len[slot[h]] = k;
@@ -293,7 +310,10 @@ int fg_sphinx_lookup(char **words, size_t nwords, int **prons, int *pron_len, ch
         for (size_t j = 0; j < i; j++)
             if (prons[j] && strcmp(words[j], words[i]) == 0) {
                 prons[i] = malloc((size_t)pron_len[j] * sizeof(int));
-                if (!prons[i]) { rc = fail(err, errlen, FG_ENOMEM, "out of memory"); break; }
+                if (!prons[i]) {
+                    rc = fail(err, errlen, FG_ENOMEM, "out of memory");
+                    break;
+                }
                 memcpy(prons[i], prons[j], (size_t)pron_len[j] * sizeof(int));
                 pron_len[i] = pron_len[j];
                 break;
@@ -309,17 +329,20 @@ static int ipa_to_arpabet(const char *ipa, int out[2]) {
     fg_ipa_clean(ipa, clean, sizeof clean);
     /* Stress and length marks carry no phone identity here. */
     for (const char *r = clean; *r;) {
-        if (!strncmp(r, "ˈ", 2) || !strncmp(r, "ˌ", 2) || !strncmp(r, "ː", 2)) { r += 2; continue; }
+        if (!strncmp(r, "ˈ", 2) || !strncmp(r, "ˌ", 2) || !strncmp(r, "ː", 2)) {
+            r += 2;
+            continue;
+        }
         *w++ = *r++;
     }
     *w = 0;
     static const char *const extra[][3] = {
-        {"ɐ", "AH", NULL}, {"ɾ", "T", NULL},  {"ᵻ", "IH", NULL}, {"ɜ", "ER", NULL},  {"a", "AA", NULL},
-        {"aɪə", "AY", "ER"}, {"əl", "AH", "L"}, {"o", "OW", NULL}, {"e", "EH", NULL}, {"ɑ", "AA", NULL},
-        {"x", "HH", NULL},  {"r", "R", NULL},  {"ɹ", "R", NULL},  {"i", "IY", NULL},  {"ɪ", "IH", NULL},
-        {"ɚ", "ER", NULL},  {"n̩", "AH", "N"}, {"ɬ", "L", NULL},  {"ɔ", "AO", NULL},  {"ʊ", "UH", NULL},
-        {"iə", "IY", "AH"}, {"eə", "EH", "R"}, {"ʊə", "UH", "R"}, {"ɑɹ", "AA", "R"}, {"ɔɹ", "AO", "R"},
-        {"ɪɹ", "IH", "R"},  {"ɛɹ", "EH", "R"}, {"ʊɹ", "UH", "R"}, {"aɪɚ", "AY", "ER"}, {"aʊ", "AW", NULL},
+        {"ɐ", "AH", NULL},   {"ɾ", "T", NULL},  {"ᵻ", "IH", NULL}, {"ɜ", "ER", NULL},   {"a", "AA", NULL},
+        {"aɪə", "AY", "ER"}, {"əl", "AH", "L"}, {"o", "OW", NULL}, {"e", "EH", NULL},   {"ɑ", "AA", NULL},
+        {"x", "HH", NULL},   {"r", "R", NULL},  {"ɹ", "R", NULL},  {"i", "IY", NULL},   {"ɪ", "IH", NULL},
+        {"ɚ", "ER", NULL},   {"n̩", "AH", "N"},  {"ɬ", "L", NULL},  {"ɔ", "AO", NULL},   {"ʊ", "UH", NULL},
+        {"iə", "IY", "AH"},  {"eə", "EH", "R"}, {"ʊə", "UH", "R"}, {"ɑɹ", "AA", "R"},   {"ɔɹ", "AO", "R"},
+        {"ɪɹ", "IH", "R"},   {"ɛɹ", "EH", "R"}, {"ʊɹ", "UH", "R"}, {"aɪɚ", "AY", "ER"}, {"aʊ", "AW", NULL},
     };
     for (size_t i = 0; i < sizeof extra / sizeof *extra; i++)
         if (strcmp(clean, extra[i][0]) == 0) {
@@ -345,7 +368,10 @@ int fg_sphinx_espeak_pron(const char *word, int **pron, int *len, char *err, siz
     int rc = fg_espeak_synth(word, "en-us", 175, 50, &u, err, errlen);
     if (rc != 0) return rc;
     int *p = malloc((2 * u.count + 1) * sizeof *p), k = 0;
-    if (!p) { fg_utterance_free(&u); return fail(err, errlen, FG_ENOMEM, "out of memory"); }
+    if (!p) {
+        fg_utterance_free(&u);
+        return fail(err, errlen, FG_ENOMEM, "out of memory");
+    }
     for (size_t i = 0; i < u.count; i++) {
         int ph[2];
         if (u.phonemes[i].cls == FG_PH_PAUSE || ipa_to_arpabet(u.phonemes[i].symbol, ph) != 0) continue;
@@ -353,7 +379,10 @@ int fg_sphinx_espeak_pron(const char *word, int **pron, int *len, char *err, siz
         if (ph[1] >= 0) p[k++] = ph[1];
     }
     fg_utterance_free(&u);
-    if (k == 0) { free(p); return 0; }
+    if (k == 0) {
+        free(p);
+        return 0;
+    }
     *pron = p;
     *len = k;
     return 0;

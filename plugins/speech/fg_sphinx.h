@@ -9,7 +9,10 @@ typedef struct fg_sphinx fg_sphinx;
 
 /* One decoded segment: phone id (fg_sphinx_phone_name; -1 for silence or
  * noise), first and last frame, acoustic log-likelihood (natural log). */
-typedef struct fg_sphinx_seg { int phone, sf, ef; double ascr; } fg_sphinx_seg;
+typedef struct fg_sphinx_seg {
+    int phone, sf, ef;
+    double ascr;
+} fg_sphinx_seg;
 
 fg_sphinx *fg_sphinx_new(char *err, size_t errlen);
 void fg_sphinx_free(fg_sphinx *s);

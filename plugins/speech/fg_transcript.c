@@ -44,17 +44,25 @@ int fg_align_read_transcript(const char *path, char **text, char *err, size_t er
     FILE *f = fg_file_fopen_read(path, &why);
     if (!f) return fail(err, errlen, FG_EIO, "%s: cannot read the transcript: %s", path, why);
     char *buf = malloc(FG_SPEECH_MAX_TEXT + 2);
-    if (!buf) { fclose(f); return fail(err, errlen, FG_ENOMEM, "%s: out of memory", path); }
+    if (!buf) {
+        fclose(f);
+        return fail(err, errlen, FG_ENOMEM, "%s: out of memory", path);
+    }
     size_t n = fread(buf, 1, FG_SPEECH_MAX_TEXT + 1, f);
     int bad = ferror(f);
     fclose(f);
     int rc = 0;
     if (bad) rc = fail(err, errlen, FG_EIO, "%s: read error", path);
     else if (n > FG_SPEECH_MAX_TEXT)
-        rc = fail(err, errlen, FG_EINVAL, "%s: the transcript is longer than %d bytes (about 12 minutes of speech): "
-                  "split the line", path, FG_SPEECH_MAX_TEXT);
+        rc = fail(err, errlen, FG_EINVAL,
+                  "%s: the transcript is longer than %d bytes (about 12 minutes of speech): "
+                  "split the line",
+                  path, FG_SPEECH_MAX_TEXT);
     else if (memchr(buf, 0, n)) rc = fail(err, errlen, FG_EINVAL, "%s: binary data (NUL bytes) in a transcript", path);
-    if (rc) { free(buf); return rc; }
+    if (rc) {
+        free(buf);
+        return rc;
+    }
     buf[n] = 0;
     *text = buf;
     return 0;

@@ -79,13 +79,13 @@ int fg_utterance_finish(fg_utterance *u, double T, const char *where, char *err,
     for (size_t i = 0; i < u->count; i++) {
         const fg_phoneme *p = &u->phonemes[i];
         if (!isfinite(p->start) || !isfinite(p->end) || p->start < -TOL) {
-            snprintf(err, errlen, "%s: phoneme %zu (\"%s\"): times %g..%g are not valid", where, i + 1,
-                     p->symbol, p->start, p->end);
+            snprintf(err, errlen, "%s: phoneme %zu (\"%s\"): times %g..%g are not valid", where, i + 1, p->symbol,
+                     p->start, p->end);
             goto fail;
         }
         if (p->end < p->start - TOL) {
-            snprintf(err, errlen, "%s: phoneme %zu (\"%s\") ends at %.4f s before it starts at %.4f s",
-                     where, i + 1, p->symbol, p->end, p->start);
+            snprintf(err, errlen, "%s: phoneme %zu (\"%s\") ends at %.4f s before it starts at %.4f s", where, i + 1,
+                     p->symbol, p->end, p->start);
             goto fail;
         }
         if (p->start < t - TOL) {
@@ -96,8 +96,8 @@ int fg_utterance_finish(fg_utterance *u, double T, const char *where, char *err,
             goto fail;
         }
         if (p->end > T + TOL) {
-            snprintf(err, errlen, "%s: phoneme %zu (\"%s\") ends at %.4f s, after the speech ends at %.4f s",
-                     where, i + 1, p->symbol, p->end, T);
+            snprintf(err, errlen, "%s: phoneme %zu (\"%s\") ends at %.4f s, after the speech ends at %.4f s", where,
+                     i + 1, p->symbol, p->end, T);
             goto fail;
         }
         double s = p->start < t + TOL ? t : p->start; /* snap float noise */

@@ -15,18 +15,17 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-static const char cache_help[] =
-    "usage: facegraph cache info [--cache-dir DIR]\n"
-    "       facegraph cache clear [--nodes|--all] [--cache-dir DIR]\n"
-    "Show the sizes of facegraph's files in the cache dir ($FACEGRAPH_CACHE_DIR, else\n"
-    "$XDG_CACHE_HOME/facegraph, else ~/.cache/facegraph), or remove them.\n"
-    "\n"
-    "options:\n"
-    "  --nodes                  clear the node cache only (the default)\n"
-    "  --all                    clear the node cache, the plugin index, the default\n"
-    "                           databases, the voice lists and the deformer's weights\n"
-    "  --cache-dir DIR          another cache dir\n"
-    "  --help, -h               this help\n";
+static const char cache_help[] = "usage: facegraph cache info [--cache-dir DIR]\n"
+                                 "       facegraph cache clear [--nodes|--all] [--cache-dir DIR]\n"
+                                 "Show the sizes of facegraph's files in the cache dir ($FACEGRAPH_CACHE_DIR, else\n"
+                                 "$XDG_CACHE_HOME/facegraph, else ~/.cache/facegraph), or remove them.\n"
+                                 "\n"
+                                 "options:\n"
+                                 "  --nodes                  clear the node cache only (the default)\n"
+                                 "  --all                    clear the node cache, the plugin index, the default\n"
+                                 "                           databases, the voice lists and the deformer's weights\n"
+                                 "  --cache-dir DIR          another cache dir\n"
+                                 "  --help, -h               this help\n";
 
 /* One kind of file: in the cache dir itself or in a folder below it. */
 typedef struct cache_kind {

@@ -33,23 +33,22 @@ static const char *const type_names[] = {"bool", "int", "float", "enum", "string
 static const char *param_type(int t) { return t >= 0 && t <= FG_PARAM_LAYOUT ? type_names[t] : "?"; }
 
 static void usage(FILE *f, const fg_registry *r) {
-    fprintf(f,
-            "usage: facegraph <command> [args]\n"
-            "\n"
-            "commands:\n"
-            "  run GRAPH [--out DIR] [--set node.param=value]... [--allow-outside-out]\n"
-            "            [--report] [--quiet]      validate and evaluate a graph\n"
-            "            [--no-cache] [--cache-dir DIR]  node outputs are reused from the\n"
-            "                                      disk cache (~/.cache/facegraph/nodes)\n"
-            "            [--fps N] [--skip NODE]   one frame rate for the graph; leave a node out\n"
-            "  validate GRAPH [--set ...] [--out DIR] [--allow-outside-out] [--fps N] [--skip NODE]\n"
-            "                                      check a graph, run nothing\n"
-            "  plugins [--json]                    what loaded, and what did not and why\n"
-            "  inspect TYPE [--json]               a node type's params and ports\n"
-            "  check-plugin FILE.so                check a plugin against the ABI\n"
-            "  cache info | clear [--nodes|--all]  sizes of facegraph's cache files; remove them\n"
-            "  batch MANIFEST --graph TEMPLATE [--out DIR] [--jobs N] [--shard K/N]\n"
-            "                                      one template over many lines (CSV, JSON Lines)\n");
+    fprintf(f, "usage: facegraph <command> [args]\n"
+               "\n"
+               "commands:\n"
+               "  run GRAPH [--out DIR] [--set node.param=value]... [--allow-outside-out]\n"
+               "            [--report] [--quiet]      validate and evaluate a graph\n"
+               "            [--no-cache] [--cache-dir DIR]  node outputs are reused from the\n"
+               "                                      disk cache (~/.cache/facegraph/nodes)\n"
+               "            [--fps N] [--skip NODE]   one frame rate for the graph; leave a node out\n"
+               "  validate GRAPH [--set ...] [--out DIR] [--allow-outside-out] [--fps N] [--skip NODE]\n"
+               "                                      check a graph, run nothing\n"
+               "  plugins [--json]                    what loaded, and what did not and why\n"
+               "  inspect TYPE [--json]               a node type's params and ports\n"
+               "  check-plugin FILE.so                check a plugin against the ABI\n"
+               "  cache info | clear [--nodes|--all]  sizes of facegraph's cache files; remove them\n"
+               "  batch MANIFEST --graph TEMPLATE [--out DIR] [--jobs N] [--shard K/N]\n"
+               "                                      one template over many lines (CSV, JSON Lines)\n");
     size_t nc = r ? fg_registry_command_count(r) : 0;
     for (size_t i = 0; i < nc; i++) {
         const fg_plugin *owner;
@@ -83,18 +82,17 @@ static const char run_help[] =
     "  --cache-dir DIR          the node cache's directory (default ~/.cache/facegraph/nodes)\n"
     "  --help, -h               this help\n";
 
-static const char validate_help[] =
-    "usage: facegraph validate GRAPH [options]\n"
-    "Check a graph (types, params, links, outputs); run nothing.\n"
-    "\n"
-    "options:\n"
-    "  --out DIR                where outputs would go (default out/)\n"
-    "  --set NODE.PARAM=VALUE   override a param; repeatable\n"
-    "  --allow-outside-out      let outputs name paths outside --out\n"
-    "  --fps N                  the graph's frame rate, as for run\n"
-    "  --skip NODE              leave NODE out, as for run; repeatable\n"
-    "  --quiet, -q              no \"ok\" line\n"
-    "  --help, -h               this help\n";
+static const char validate_help[] = "usage: facegraph validate GRAPH [options]\n"
+                                    "Check a graph (types, params, links, outputs); run nothing.\n"
+                                    "\n"
+                                    "options:\n"
+                                    "  --out DIR                where outputs would go (default out/)\n"
+                                    "  --set NODE.PARAM=VALUE   override a param; repeatable\n"
+                                    "  --allow-outside-out      let outputs name paths outside --out\n"
+                                    "  --fps N                  the graph's frame rate, as for run\n"
+                                    "  --skip NODE              leave NODE out, as for run; repeatable\n"
+                                    "  --quiet, -q              no \"ok\" line\n"
+                                    "  --help, -h               this help\n";
 
 static const char plugins_help[] =
     "usage: facegraph plugins [--json]\n"
@@ -104,14 +102,13 @@ static const char plugins_help[] =
     "  --json                   the same as JSON\n"
     "  --help, -h               this help\n";
 
-static const char inspect_help[] =
-    "usage: facegraph inspect TYPE [--json]\n"
-    "Show a node type's params (types, defaults, ranges, enum values) and ports.\n"
-    "TYPE is an id (fg.viseme.spline) or an id and major version (fg.viseme.spline/1).\n"
-    "\n"
-    "options:\n"
-    "  --json                   the same as JSON\n"
-    "  --help, -h               this help\n";
+static const char inspect_help[] = "usage: facegraph inspect TYPE [--json]\n"
+                                   "Show a node type's params (types, defaults, ranges, enum values) and ports.\n"
+                                   "TYPE is an id (fg.viseme.spline) or an id and major version (fg.viseme.spline/1).\n"
+                                   "\n"
+                                   "options:\n"
+                                   "  --json                   the same as JSON\n"
+                                   "  --help, -h               this help\n";
 
 static int is_help(const char *a) { return strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0; }
 
@@ -150,9 +147,9 @@ typedef struct run_opts {
  * above it.  Nothing at all when stderr is not a terminal (logs, CI). */
 typedef struct progress_state {
     int tty;
-    int shown;          /* a bar is on the line now */
-    double last;        /* when it was drawn */
-    double start;       /* when the current node's bar started */
+    int shown;    /* a bar is on the line now */
+    double last;  /* when it was drawn */
+    double start; /* when the current node's bar started */
     char node[64];
     double fraction;
 } progress_state;
@@ -241,8 +238,7 @@ static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) 
             }
             if (a[2] == 'f') o->fps = argv[++i];
             else o->skips[o->skip_count++] = argv[++i];
-        }
-        else if (allow_report && strcmp(a, "--report") == 0) o->report = 1;
+        } else if (allow_report && strcmp(a, "--report") == 0) o->report = 1;
         else if (allow_report && strcmp(a, "--no-cache") == 0) o->no_cache = 1;
         else if (allow_report && strncmp(a, "--cache-dir=", 12) == 0) o->cache_dir = a + 12;
         else if (allow_report && strcmp(a, "--cache-dir") == 0) {
@@ -251,19 +247,18 @@ static int parse_run_args(int argc, char **argv, run_opts *o, int allow_report) 
                 return -1;
             }
             o->cache_dir = argv[++i];
-        }
-        else if (a[0] == '-' && a[1]) {
-            static const char *const common[] = {"--out", "--set", "--allow-outside-out", "--quiet", "--help",
-                                                 "--fps", "--skip", NULL};
+        } else if (a[0] == '-' && a[1]) {
+            static const char *const common[] = {"--out",  "--set", "--allow-outside-out", "--quiet", "--help", "--fps",
+                                                 "--skip", NULL};
             static const char *const run_only[] = {"--report", "--no-cache", "--cache-dir", NULL};
             fg_nearest near;
             fg_nearest_init(&near, a);
             for (const char *const *k = common; *k; k++) fg_nearest_offer(&near, *k);
             for (const char *const *k = run_only; allow_report && *k; k++) fg_nearest_offer(&near, *k);
             if (fg_nearest_get(&near))
-                fprintf(stderr, "facegraph %s: unknown option %s (did you mean %s?)\n", argv[0], a, fg_nearest_get(&near));
-            else
-                fprintf(stderr, "facegraph %s: unknown option %s (see facegraph %s --help)\n", argv[0], a, argv[0]);
+                fprintf(stderr, "facegraph %s: unknown option %s (did you mean %s?)\n", argv[0], a,
+                        fg_nearest_get(&near));
+            else fprintf(stderr, "facegraph %s: unknown option %s (see facegraph %s --help)\n", argv[0], a, argv[0]);
             return -1;
         } else if (!o->graph) o->graph = a;
         else {
@@ -283,8 +278,9 @@ static void print_report(const fg_run_report *rep) {
     static const char *const st[] = {"-", "ran", "cached", "FAILED"};
     for (size_t i = 0; i < rep->count; i++) {
         const fg_node_report *n = &rep->nodes[i];
-        const char *s = n->status != FG_NODE_CACHED ? st[n->status & 3]
-                        : n->cached_from == FG_CACHED_DISK ? "cached (disk)" : "cached (memory)";
+        const char *s = n->status != FG_NODE_CACHED        ? st[n->status & 3]
+                        : n->cached_from == FG_CACHED_DISK ? "cached (disk)"
+                                                           : "cached (memory)";
         printf("%-20s %-28s %-15s %10.2f %12zu\n", n->id, n->type, s, n->ms, n->bytes);
     }
     printf("%-20s %-28s %-15s %10.2f\n", "total", "", "", rep->total_ms);
@@ -438,7 +434,8 @@ static cJSON *type_json(const fg_node_type *t) {
     fg_default_ports dp;
     char *why = NULL;
     int have = fg_default_ports_get(t, &dp, &why) == 0;
-    cJSON_AddItemToObject(o, "inputs", ports_json(have ? dp.inputs : d->inputs, have ? dp.input_count : d->input_count, 1));
+    cJSON_AddItemToObject(o, "inputs",
+                          ports_json(have ? dp.inputs : d->inputs, have ? dp.input_count : d->input_count, 1));
     cJSON_AddItemToObject(o, "outputs",
                           ports_json(have ? dp.outputs : d->outputs, have ? dp.output_count : d->output_count, 0));
     if (why) cJSON_AddStringToObject(o, "ports_unknown", why);
@@ -495,7 +492,8 @@ static int cmd_plugins(int argc, char **argv) {
             for (size_t c = 0; c < p->entry->command_count; c++) {
                 cJSON *co = cJSON_CreateObject();
                 cJSON_AddStringToObject(co, "name", p->entry->commands[c]->name);
-                if (p->entry->commands[c]->summary) cJSON_AddStringToObject(co, "summary", p->entry->commands[c]->summary);
+                if (p->entry->commands[c]->summary)
+                    cJSON_AddStringToObject(co, "summary", p->entry->commands[c]->summary);
                 cJSON_AddItemToArray(cmds, co);
             }
             cJSON_AddItemToArray(pl, o);
@@ -529,8 +527,10 @@ static int cmd_plugins(int argc, char **argv) {
                 const fg_port_desc *in = have ? dp.inputs : d->inputs, *out = have ? dp.outputs : d->outputs;
                 size_t nin = have ? dp.input_count : d->input_count, nout = have ? dp.output_count : d->output_count;
                 printf("%s\n      inputs:", d->param_count ? "" : " none");
-                for (size_t k = 0; k < nin; k++) printf(" %s:%s", fg_port_at(in, k)->id, fg_type_name(fg_port_at(in, k)->type));
-                printf("%s%s\n      outputs:", nin ? "" : " none", d->ports ? " (with the default params; depend on params)" : "");
+                for (size_t k = 0; k < nin; k++)
+                    printf(" %s:%s", fg_port_at(in, k)->id, fg_type_name(fg_port_at(in, k)->type));
+                printf("%s%s\n      outputs:", nin ? "" : " none",
+                       d->ports ? " (with the default params; depend on params)" : "");
                 for (size_t k = 0; k < nout; k++)
                     printf(" %s:%s", fg_port_at(out, k)->id, fg_type_name(fg_port_at(out, k)->type));
                 printf("%s\n", nout ? "" : " none");
@@ -570,7 +570,8 @@ static int cmd_inspect(int argc, char **argv) {
         if (strcmp(argv[i], "--json") == 0) json = 1;
         else if (!type && argv[i][0] != '-') type = argv[i];
         else {
-            fprintf(stderr, "facegraph inspect: unexpected argument %s (usage: facegraph inspect TYPE [--json])\n", argv[i]);
+            fprintf(stderr, "facegraph inspect: unexpected argument %s (usage: facegraph inspect TYPE [--json])\n",
+                    argv[i]);
             return FG_EXIT_INVALID;
         }
     }
@@ -657,7 +658,8 @@ static int cmd_plugin_command(const fg_registry *r, const fg_command_desc *c, co
 }
 
 static void unknown_command(const char *cmd) {
-    static const char *const builtin[] = {"run", "validate", "plugins", "inspect", "check-plugin", "cache", "batch", "version"};
+    static const char *const builtin[] = {"run",          "validate", "plugins", "inspect",
+                                          "check-plugin", "cache",    "batch",   "version"};
     fg_registry *r = load_plugins(0, 1); /* every plugin command, not just the indexed match */
     fg_nearest near;
     fg_nearest_init(&near, cmd);
@@ -666,8 +668,7 @@ static void unknown_command(const char *cmd) {
         fg_nearest_offer(&near, fg_registry_command_at(r, i, NULL)->name);
     if (fg_nearest_get(&near))
         fprintf(stderr, "facegraph: unknown command \"%s\" (did you mean \"%s\"?)\n", cmd, fg_nearest_get(&near));
-    else
-        fprintf(stderr, "facegraph: unknown command \"%s\" (see facegraph --help)\n", cmd);
+    else fprintf(stderr, "facegraph: unknown command \"%s\" (see facegraph --help)\n", cmd);
     fg_registry_free(r);
 }
 

@@ -61,8 +61,7 @@ static int oom(const fg_host *h) {
 }
 
 /* Copy an optional array of n strings into buffer b (NULL stays NULL). */
-static int copy_names(const fg_host *h, fg_buffer *b, const char *const *src,
-                      size_t n, const char *const **dst) {
+static int copy_names(const fg_host *h, fg_buffer *b, const char *const *src, size_t n, const char *const **dst) {
     size_t bytes;
     *dst = NULL;
     if (!src) return FG_OK;
@@ -85,11 +84,19 @@ static int copy_names(const fg_host *h, fg_buffer *b, const char *const *src,
  * (type, range, enum labels) before anything runs, so create() and process()
  * can rely on them.  Order matters: values arrive in this order. */
 static const fg_param_desc gain_params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "gain", .type = FG_PARAM_FLOAT,
-     .default_json = "0.5", .min = 0.0, .max = 10.0,
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "gain",
+     .type = FG_PARAM_FLOAT,
+     .default_json = "0.5",
+     .min = 0.0,
+     .max = 10.0,
      .doc = "Factor applied to every shape's weight in every frame."},
-    {.struct_size = sizeof(fg_param_desc), .id = "keep_constant", .type = FG_PARAM_BOOL,
-     .default_json = "true", .min = 1, .max = 0, /* min > max: no range */
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "keep_constant",
+     .type = FG_PARAM_BOOL,
+     .default_json = "true",
+     .min = 1,
+     .max = 0, /* min > max: no range */
      .doc = "Leave shapes whose weight is exactly 1 in every frame (a constant "
             "offset such as a PCA mean) unscaled."},
 };
@@ -97,11 +104,15 @@ static const fg_param_desc gain_params[] = {
 /* Ports.  Static tables are enough when the ports do not depend on params;
  * otherwise set the descriptor's `ports` callback (see plugin.h). */
 static const fg_port_desc gain_inputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "motion",
+     .type = FG_TYPE_MOTION,
      .doc = "Any motion (marker or vertex space)."},
 };
 static const fg_port_desc gain_outputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "motion",
+     .type = FG_TYPE_MOTION,
      .doc = "The same shapes with scaled weights."},
 };
 
@@ -138,24 +149,21 @@ static int shape_is_constant(const fg_motion *m, size_t j) {
  * must be set for EVERY output port, to a buffer of the port's type, before
  * returning FG_OK.  On error, report and return: the host frees whatever
  * buffers you already made. */
-static int gain_process(void *instance, const fg_params *params,
-                        const fg_buffer *const *inputs, fg_buffer **outputs,
+static int gain_process(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
                         const fg_host *h) {
     (void)params; /* everything we need is in the instance */
     const gain_state *s = instance;
     const fg_motion *in = (const fg_motion *)inputs[0];
     size_t shape_floats, weight_floats;
-    if (!mul_size(in->shape_count, in->dim, &shape_floats) ||
-        !mul_size(in->frames, in->shape_count, &weight_floats) ||
+    if (!mul_size(in->shape_count, in->dim, &shape_floats) || !mul_size(in->frames, in->shape_count, &weight_floats) ||
         !mul_size(shape_floats, sizeof(float), &shape_floats) ||
         !mul_size(weight_floats, sizeof(float), &weight_floats)) {
-        h->error(h, NULL, "input motion is too large (%zu frames, %zu shapes, dim %zu)",
-                 in->frames, in->shape_count, in->dim);
+        h->error(h, NULL, "input motion is too large (%zu frames, %zu shapes, dim %zu)", in->frames, in->shape_count,
+                 in->dim);
         return FG_EINVAL;
     }
     if ((shape_floats && !in->shapes) || (weight_floats && !in->weights)) {
-        h->error(h, NULL, "input motion has %zu shapes over %zu frames but no data",
-                 in->shape_count, in->frames);
+        h->error(h, NULL, "input motion has %zu shapes over %zu frames but no data", in->shape_count, in->frames);
         return FG_EINVAL;
     }
 
@@ -175,8 +183,7 @@ static int gain_process(void *instance, const fg_params *params,
     if (copy_names(h, &out->header, in->shape_names, in->shape_count, &out->shape_names))
         return FG_ENOMEM; /* already reported */
     if (in->shape_region) {
-        int32_t *region = h->buffer_alloc(h, &out->header,
-                                          in->shape_count * sizeof(int32_t) + 1);
+        int32_t *region = h->buffer_alloc(h, &out->header, in->shape_count * sizeof(int32_t) + 1);
         if (!region) return oom(h);
         memcpy(region, in->shape_region, in->shape_count * sizeof(int32_t));
         out->shape_region = region;
@@ -196,24 +203,24 @@ static int gain_process(void *instance, const fg_params *params,
 
 /* destroy(): free the instance.  Called with NULL too (e.g. when create()
  * failed): must then do nothing.  h->free(NULL) is a no-op already. */
-static void gain_destroy(void *instance, const fg_host *h) {
-    h->free(h, instance);
-}
+static void gain_destroy(void *instance, const fg_host *h) { h->free(h, instance); }
 
 static const fg_node_desc gain_node = {
     .struct_size = sizeof(fg_node_desc),
-    .id = "example.gain",        /* lowercase dotted; graphs say "example.gain/1" */
-    .version_major = 1,          /* bump when the output changes for the same input */
+    .id = "example.gain", /* lowercase dotted; graphs say "example.gain/1" */
+    .version_major = 1,   /* bump when the output changes for the same input */
     .version_minor = 0,
     .name = "Motion gain",
     .category = "example",
     .doc = "Scales a motion's weights by a constant factor.",
     .param_count = sizeof gain_params / sizeof gain_params[0],
     .params = gain_params,
-    .input_count = 1, .inputs = gain_inputs,
-    .output_count = 1, .outputs = gain_outputs,
-    .ports = NULL,               /* static ports */
-    .validate = NULL,            /* the host's range check is enough */
+    .input_count = 1,
+    .inputs = gain_inputs,
+    .output_count = 1,
+    .outputs = gain_outputs,
+    .ports = NULL,    /* static ports */
+    .validate = NULL, /* the host's range check is enough */
     .create = gain_create,
     .process = gain_process,
     .destroy = gain_destroy,
@@ -223,16 +230,25 @@ static const fg_node_desc gain_node = {
 /* example.smooth/1                                                        */
 
 static const fg_param_desc smooth_params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "window", .type = FG_PARAM_INT,
-     .default_json = "5", .min = 1, .max = 999, .unit = "frames",
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "window",
+     .type = FG_PARAM_INT,
+     .default_json = "5",
+     .min = 1,
+     .max = 999,
+     .unit = "frames",
      .doc = "Width of the centred moving average; odd, so it has a centre."},
 };
 static const fg_port_desc smooth_inputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "track", .type = FG_TYPE_TRACK,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "track",
+     .type = FG_TYPE_TRACK,
      .doc = "Any track, e.g. viseme parameters or an intensity curve."},
 };
 static const fg_port_desc smooth_outputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "track", .type = FG_TYPE_TRACK,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "track",
+     .type = FG_TYPE_TRACK,
      .doc = "The smoothed track: same fps, frames, channels and names."},
 };
 
@@ -243,8 +259,7 @@ static const fg_port_desc smooth_outputs[] = {
 static int smooth_validate(const fg_params *params, const fg_host *h) {
     int64_t w = fg_param(params, "window")->i;
     if (w % 2 == 0) {
-        h->error(h, "params.window", "expected an odd number of frames, got %lld",
-                 (long long)w);
+        h->error(h, "params.window", "expected an odd number of frames, got %lld", (long long)w);
         return FG_EINVAL;
     }
     return FG_OK;
@@ -253,25 +268,23 @@ static int smooth_validate(const fg_params *params, const fg_host *h) {
 /* A stateless node: create() leaves *instance NULL, process() reads the
  * params it is handed (the same values create() saw). */
 static int smooth_create(const fg_params *params, void **instance, const fg_host *h) {
-    (void)params; (void)h;
+    (void)params;
+    (void)h;
     *instance = NULL;
     return FG_OK;
 }
 
-static int smooth_process(void *instance, const fg_params *params,
-                          const fg_buffer *const *inputs, fg_buffer **outputs,
+static int smooth_process(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
                           const fg_host *h) {
     (void)instance;
     const fg_track *in = (const fg_track *)inputs[0];
     size_t half = (size_t)(fg_param(params, "window")->i / 2), n, bytes;
     if (!mul_size(in->frames, in->channels, &n) || !mul_size(n, sizeof(float), &bytes)) {
-        h->error(h, NULL, "input track is too large (%zu frames × %zu channels)",
-                 in->frames, in->channels);
+        h->error(h, NULL, "input track is too large (%zu frames × %zu channels)", in->frames, in->channels);
         return FG_EINVAL;
     }
     if (n && !in->data) {
-        h->error(h, NULL, "input track has %zu frames × %zu channels but no data",
-                 in->frames, in->channels);
+        h->error(h, NULL, "input track has %zu frames × %zu channels but no data", in->frames, in->channels);
         return FG_EINVAL;
     }
     fg_track *out = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
@@ -282,8 +295,7 @@ static int smooth_process(void *instance, const fg_params *params,
     out->channels = in->channels;
     out->data = h->buffer_alloc(h, &out->header, bytes ? bytes : 1);
     if (!out->data) return oom(h);
-    if (copy_names(h, &out->header, in->names, in->channels, &out->names))
-        return FG_ENOMEM; /* already reported */
+    if (copy_names(h, &out->header, in->names, in->channels, &out->names)) return FG_ENOMEM; /* already reported */
 
     for (size_t f = 0; f < in->frames; f++) {
         /* The window [f-half, f+half], clipped to the clip. */
@@ -300,7 +312,8 @@ static int smooth_process(void *instance, const fg_params *params,
 }
 
 static void smooth_destroy(void *instance, const fg_host *h) {
-    (void)instance; (void)h; /* nothing was allocated */
+    (void)instance;
+    (void)h; /* nothing was allocated */
 }
 
 static const fg_node_desc smooth_node = {
@@ -310,9 +323,12 @@ static const fg_node_desc smooth_node = {
     .name = "Track smoothing",
     .category = "example",
     .doc = "Centred moving average of every channel of a track.",
-    .param_count = 1, .params = smooth_params,
-    .input_count = 1, .inputs = smooth_inputs,
-    .output_count = 1, .outputs = smooth_outputs,
+    .param_count = 1,
+    .params = smooth_params,
+    .input_count = 1,
+    .inputs = smooth_inputs,
+    .output_count = 1,
+    .outputs = smooth_outputs,
     .validate = smooth_validate,
     .create = smooth_create,
     .process = smooth_process,
@@ -327,5 +343,4 @@ static const fg_node_desc *const example_nodes[] = {&gain_node, &smooth_node};
 /* Expands to the one exported symbol, `facegraph_plugin_v1`, carrying the
  * ABI version this file was compiled against.  Plugin id: lowercase dotted;
  * version: your release string.  No commands (see fg_command_desc). */
-FG_PLUGIN("example", "1.0.0", "Example stages: motion gain and track smoothing",
-          example_nodes, 2, NULL, 0);
+FG_PLUGIN("example", "1.0.0", "Example stages: motion gain and track smoothing", example_nodes, 2, NULL, 0);

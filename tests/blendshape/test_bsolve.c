@@ -12,14 +12,14 @@
 #include <time.h>
 
 static int failures;
-#define CHECK(cond, ...)                                                                                           \
-    do {                                                                                                           \
-        if (!(cond)) {                                                                                             \
-            failures++;                                                                                            \
-            fprintf(stderr, "%s:%d: FAIL: ", __FILE__, __LINE__);                                                  \
-            fprintf(stderr, __VA_ARGS__);                                                                          \
-            fputc('\n', stderr);                                                                                   \
-        }                                                                                                          \
+#define CHECK(cond, ...)                                          \
+    do {                                                          \
+        if (!(cond)) {                                            \
+            failures++;                                           \
+            fprintf(stderr, "%s:%d: FAIL: ", __FILE__, __LINE__); \
+            fprintf(stderr, __VA_ARGS__);                         \
+            fputc('\n', stderr);                                  \
+        }                                                         \
     } while (0)
 
 static unsigned long long rng = 88172645463325252ull;
@@ -61,8 +61,8 @@ static float *make_curves(size_t F, size_t J) {
 }
 
 /* The frame f of the motion (K shapes, weights win) minus the fit. */
-static double worst_position_error(const float *basis, const float *w, const float *shapes, const float *win,
-                                   size_t J, size_t K, size_t D, size_t F) {
+static double worst_position_error(const float *basis, const float *w, const float *shapes, const float *win, size_t J,
+                                   size_t K, size_t D, size_t F) {
     double worst = 0;
     for (size_t f = 0; f < F; f += 7)
         for (size_t i = 0; i < D; i++) {
@@ -77,7 +77,8 @@ static double worst_position_error(const float *basis, const float *w, const flo
 static void test_reproduces_basis_motion(void) {
     size_t J = 52, D = 3 * 600, F = 300;
     float *B = make_basis(J, D), *truth = make_curves(F, J), *w = malloc(F * J * sizeof *w);
-    fg_bsolve_problem p = {.shape_count = J, .dim = D, .shapes = B, .in_count = J, .in_shapes = B, .frames = F, .in_weights = truth};
+    fg_bsolve_problem p = {
+        .shape_count = J, .dim = D, .shapes = B, .in_count = J, .in_shapes = B, .frames = F, .in_weights = truth};
     fg_bsolve_stats st;
     char err[256];
     CHECK(fg_bsolve(&p, w, &st, err, sizeof err) == 0, "solve: %s", err);
@@ -85,7 +86,8 @@ static void test_reproduces_basis_motion(void) {
     for (size_t i = 0; i < F * J; i++) werr = fmax(werr, fabs(w[i] - truth[i]));
     double perr = worst_position_error(B, w, B, truth, J, J, D, F);
     printf("basis motion: worst weight error %.3g, worst position error %.3g, residual rms %.3g of %.3g, "
-           "%zu steps\n", werr, perr, st.rms_residual, st.rms_motion, st.iterations);
+           "%zu steps\n",
+           werr, perr, st.rms_residual, st.rms_motion, st.iterations);
     CHECK(werr < 1e-5, "weights come back to %.3g, not 1e-5", werr);
     CHECK(perr < 1e-5, "positions come back to %.3g, not 1e-5", perr);
     CHECK(st.rms_residual < 1e-5 * st.rms_motion, "residual %.3g of %.3g", st.rms_residual, st.rms_motion);
@@ -108,7 +110,8 @@ static void test_bounds(void) {
     size_t J = 20, D = 3 * 200, F = 50;
     float *B = make_basis(J, D), *win = malloc(F * J * sizeof *win), *w = malloc(F * J * sizeof *w);
     for (size_t i = 0; i < F * J; i++) win[i] = (float)(uniform() * 3 - 1); /* in [-1, 2] */
-    fg_bsolve_problem p = {.shape_count = J, .dim = D, .shapes = B, .in_count = J, .in_shapes = B, .frames = F, .in_weights = win};
+    fg_bsolve_problem p = {
+        .shape_count = J, .dim = D, .shapes = B, .in_count = J, .in_shapes = B, .frames = F, .in_weights = win};
     fg_bsolve_stats st;
     char err[256];
     CHECK(fg_bsolve(&p, w, &st, err, sizeof err) == 0, "solve: %s", err);
@@ -143,7 +146,14 @@ static void test_bounds(void) {
 static void test_speed(double limit_ms) {
     size_t J = 52, K = 30, D = 3 * 5000, F = 1000;
     float *B = make_basis(J, D), *S = make_basis(K, D), *win = make_curves(F, K), *w = malloc(F * J * sizeof *w);
-    fg_bsolve_problem p = {.shape_count = J, .dim = D, .shapes = B, .in_count = K, .in_shapes = S, .frames = F, .in_weights = win, .smooth = 0.01};
+    fg_bsolve_problem p = {.shape_count = J,
+                           .dim = D,
+                           .shapes = B,
+                           .in_count = K,
+                           .in_shapes = S,
+                           .frames = F,
+                           .in_weights = win,
+                           .smooth = 0.01};
     fg_bsolve_stats st;
     char err[256];
     double best = 1e30;
@@ -163,7 +173,8 @@ static void test_speed(double limit_ms) {
 
 static void test_bad_input(void) {
     float B[6] = {1, 0, 0, 0, 1, 0}, win[2] = {NAN, 0}, w[4];
-    fg_bsolve_problem p = {.shape_count = 2, .dim = 3, .shapes = B, .in_count = 2, .in_shapes = B, .frames = 1, .in_weights = win};
+    fg_bsolve_problem p = {
+        .shape_count = 2, .dim = 3, .shapes = B, .in_count = 2, .in_shapes = B, .frames = 1, .in_weights = win};
     fg_bsolve_stats st;
     char err[256] = "";
     CHECK(fg_bsolve(&p, w, &st, err, sizeof err) == -1, "NaN weight accepted");

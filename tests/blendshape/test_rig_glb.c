@@ -13,14 +13,14 @@
 #include <string.h>
 
 static int failures;
-#define CHECK(cond, ...)                                                                                           \
-    do {                                                                                                           \
-        if (!(cond)) {                                                                                             \
-            failures++;                                                                                            \
-            fprintf(stderr, "%s:%d: FAIL: ", __FILE__, __LINE__);                                                  \
-            fprintf(stderr, __VA_ARGS__);                                                                          \
-            fputc('\n', stderr);                                                                                   \
-        }                                                                                                          \
+#define CHECK(cond, ...)                                          \
+    do {                                                          \
+        if (!(cond)) {                                            \
+            failures++;                                           \
+            fprintf(stderr, "%s:%d: FAIL: ", __FILE__, __LINE__); \
+            fprintf(stderr, __VA_ARGS__);                         \
+            fputc('\n', stderr);                                  \
+        }                                                         \
     } while (0)
 
 static unsigned char *slurp(const char *path, size_t *n) {
@@ -93,14 +93,18 @@ int main(int argc, char **argv) {
     /* Refusals. */
     an.target_count = 3;
     CHECK(fg_rig_glb_add_animation(src, n, &an, &out, &out_n, err, sizeof err) == -1 &&
-              strstr(err, "has 2 morph targets, the animation 3"), "count mismatch: %s", err);
+              strstr(err, "has 2 morph targets, the animation 3"),
+          "count mismatch: %s", err);
     an.target_count = 2;
     an.node = 5;
     CHECK(fg_rig_glb_add_animation(src, n, &an, &out, &out_n, err, sizeof err) == -1 &&
-              strstr(err, "nodes[5] does not exist"), "missing node: %s", err);
+              strstr(err, "nodes[5] does not exist"),
+          "missing node: %s", err);
     an.node = 0;
-    CHECK(fg_rig_glb_add_animation((const unsigned char *)"{\"asset\":{}}", 12, &an, &out, &out_n, err, sizeof err) == -1 &&
-              strstr(err, "not a .glb"), "not a glb: %s", err);
+    CHECK(fg_rig_glb_add_animation((const unsigned char *)"{\"asset\":{}}", 12, &an, &out, &out_n, err, sizeof err) ==
+                  -1 &&
+              strstr(err, "not a .glb"),
+          "not a glb: %s", err);
     w[0] = NAN;
     CHECK(fg_rig_glb_add_animation(src, n, &an, &out, &out_n, err, sizeof err) == -1 && strstr(err, "not finite"),
           "NaN weight: %s", err);

@@ -12,8 +12,13 @@
 #include <string.h>
 
 static const fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "gain", .type = FG_PARAM_FLOAT, .default_json = "1", .min = 0,
-     .max = 2, .doc = "Factor on the input."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "gain",
+     .type = FG_PARAM_FLOAT,
+     .default_json = "1",
+     .min = 0,
+     .max = 2,
+     .doc = "Factor on the input."},
 };
 static const fg_port_desc inputs[] = {
     {.struct_size = sizeof(fg_port_desc), .id = "in", .type = FG_TYPE_TRACK, .doc = "A track."},
@@ -27,7 +32,7 @@ static const fg_port_desc outputs[] = {
 typedef struct state {
     const float *last_input; /* CB_KEEPS_INPUT: the bug under test */
     float last_value;
-    float *scratch;          /* CB_SCRATCH_ARRAY: the bug under test */
+    float *scratch; /* CB_SCRATCH_ARRAY: the bug under test */
 } state;
 
 static int cb_create(const fg_params *p, void **inst, const fg_host *h) {
@@ -68,8 +73,7 @@ static fg_track *scaled(const fg_track *in, float gain, const fg_host *h) {
     return t;
 }
 
-static int cb_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                      const fg_host *h) {
+static int cb_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     state *s = inst;
     const fg_track *src = (const fg_track *)in[0];
     const float gain = (float)fg_param(p, "gain")->f;

@@ -18,7 +18,10 @@ static void range_check(const char *json, double T, int *failures_out) {
         double v = fg_curve_eval(&c, T * i / 10000.0);
         if (v < lo) lo = v;
         if (v > hi) hi = v;
-        if (!(v >= 0 && v <= 1)) { (*failures_out)++; break; }
+        if (!(v >= 0 && v <= 1)) {
+            (*failures_out)++;
+            break;
+        }
     }
     CHECK(lo >= 0 && hi <= 1, "%s: range [%g, %g]", json, lo, hi);
     fg_curve_free(&c);
@@ -37,7 +40,10 @@ int main(void) {
                   fg_curve_eval(&c, t[k]));
         for (int i = 0; i <= 20000; i++) {
             double x = -0.5 + 3.0 * i / 20000.0, y = fg_curve_eval(&c, x);
-            if (!(y >= 0 && y <= 1)) { CHECK(0, "%s leaves [0,1] at %g: %g", modes[mode], x, y); break; }
+            if (!(y >= 0 && y <= 1)) {
+                CHECK(0, "%s leaves [0,1] at %g: %g", modes[mode], x, y);
+                break;
+            }
         }
         /* Monotone between keys: on [0.7, 2.0] rising, on [0.6, 0.7] falling. */
         if (mode == 2) {
@@ -65,8 +71,11 @@ int main(void) {
     /* A subnormal value: its tiny secant slopes overflowed the limiter. */
     range_check("{\"keys\": [[0, 0], [0.7, 11e-320], [1, 0.2], [1.1, 1]], \"interp\": \"monotone\"}", 3, &range_fail);
     range_check("{\"generator\": \"constant\", \"value\": 0.25}", 3, &range_fail);
-    range_check("{\"generator\": \"ease_in_out\", \"from\": 1, \"to\": 0, \"start\": 0.5, \"duration\": 1}", 3, &range_fail);
-    range_check("{\"generator\": \"pulse\", \"low\": 0.1, \"high\": 0.9, \"period\": 0.7, \"duty\": 0.3, \"ramp\": 0.1}", 5, &range_fail);
+    range_check("{\"generator\": \"ease_in_out\", \"from\": 1, \"to\": 0, \"start\": 0.5, \"duration\": 1}", 3,
+                &range_fail);
+    range_check(
+        "{\"generator\": \"pulse\", \"low\": 0.1, \"high\": 0.9, \"period\": 0.7, \"duty\": 0.3, \"ramp\": 0.1}", 5,
+        &range_fail);
     for (int seed = 0; seed < 20; seed++) {
         char j[160];
         snprintf(j, sizeof j, "{\"generator\": \"random_walk\", \"seed\": %d, \"sigma\": 1, \"step\": 0.1}", seed);
@@ -79,21 +88,23 @@ int main(void) {
     char path[64];
     fg_curve_err err = {{0}};
     /* Animators exaggerate: intensity goes up to 2 (keys and generators). */
-    REQUIRE(fg_curve_parse("{\"keys\": [[0, 0], [1, 2]], \"interp\": \"monotone\"}", &c, path, sizeof path,
-                           &err) == 0, "keys up to 2: %s", err.msg);
+    REQUIRE(fg_curve_parse("{\"keys\": [[0, 0], [1, 2]], \"interp\": \"monotone\"}", &c, path, sizeof path, &err) == 0,
+            "keys up to 2: %s", err.msg);
     CHECK(fg_curve_eval(&c, 1) == 2 && fg_curve_eval(&c, 5) == 2, "keys up to 2: %g", fg_curve_eval(&c, 1));
     fg_curve_free(&c);
     REQUIRE(fg_curve_parse("{\"generator\": \"constant\", \"value\": 2}", &c, path, sizeof path, &err) == 0,
             "constant 2: %s", err.msg);
     CHECK(fg_curve_eval(&c, 0.5) == 2, "constant 2: %g", fg_curve_eval(&c, 0.5));
     fg_curve_free(&c);
-    REQUIRE(fg_curve_parse("{\"generator\": \"ease_in_out\", \"start\": 1, \"duration\": 2}", &c, path,
-                           sizeof path, &err) == 0, "%s", err.msg);
-    CHECK(fg_curve_eval(&c, 0.5) == 0 && fg_curve_eval(&c, 2.0) == 0.5 && fg_curve_eval(&c, 3.5) == 1,
-          "ease: %g %g %g", fg_curve_eval(&c, 0.5), fg_curve_eval(&c, 2.0), fg_curve_eval(&c, 3.5));
+    REQUIRE(fg_curve_parse("{\"generator\": \"ease_in_out\", \"start\": 1, \"duration\": 2}", &c, path, sizeof path,
+                           &err) == 0,
+            "%s", err.msg);
+    CHECK(fg_curve_eval(&c, 0.5) == 0 && fg_curve_eval(&c, 2.0) == 0.5 && fg_curve_eval(&c, 3.5) == 1, "ease: %g %g %g",
+          fg_curve_eval(&c, 0.5), fg_curve_eval(&c, 2.0), fg_curve_eval(&c, 3.5));
     fg_curve_free(&c);
-    REQUIRE(fg_curve_parse("{\"generator\": \"pulse\", \"period\": 2, \"duty\": 0.5, \"ramp\": 0.2}", &c,
-                           path, sizeof path, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_curve_parse("{\"generator\": \"pulse\", \"period\": 2, \"duty\": 0.5, \"ramp\": 0.2}", &c, path,
+                           sizeof path, &err) == 0,
+            "%s", err.msg);
     CHECK(fg_curve_eval(&c, 0) == 0 && fg_curve_eval(&c, 0.5) == 1 && fg_curve_eval(&c, 1.5) == 0 &&
               fg_curve_eval(&c, 2.5) == 1,
           "pulse values");
@@ -117,23 +128,29 @@ int main(void) {
     }
     CHECK(same && differ, "random walk determinism (same %d differ %d)", same, differ);
     CHECK(maxstep < 0.05, "random walk jumps %g per frame", maxstep);
-    fg_curve_free(&a); fg_curve_free(&b); fg_curve_free(&a2);
+    fg_curve_free(&a);
+    fg_curve_free(&b);
+    fg_curve_free(&a2);
 
     /* Bad curves: message and JSON path. */
-    struct { const char *json, *path, *msg; } bad[] = {
+    struct {
+        const char *json, *path, *msg;
+    } bad[] = {
         {"{\"keys\": [[0, 0], [1, 2.5]]}", "keys[1][1]", "intensity must be in [0, 2], got 2.5"},
         {"{\"keys\": [[0, 0], [1, 1], [0.5, 0]]}", "keys[2][0]", "key times must increase strictly (0.5 after 1)"},
         {"{\"keys\": [[0, 0], [1, \"x\"]]}", "keys[1][1]", "expected a finite number"},
         {"{\"keys\": []}", "keys", "expected a non-empty array of [t, v] pairs"},
         {"{\"keys\": [[0, 1]], \"interp\": \"cubic\"}", "interp", "expected \"step\", \"linear\" or \"monotone\""},
         {"{\"generator\": \"pulse\", \"high\": 2.01}", "high", "expected a number in [0, 2], got 2.01"},
-        {"{\"generator\": \"sine\"}", "generator", "unknown generator 'sine' (expected constant, ease_in_out, pulse, random_walk)"},
+        {"{\"generator\": \"sine\"}", "generator",
+         "unknown generator 'sine' (expected constant, ease_in_out, pulse, random_walk)"},
         {"{\"generator\": \"constant\", \"valu\": 1}", "valu", "unknown key 'valu'"},
         {"[1, 2", "", "not valid JSON"},
         /* Spans that overflowed the interpolation to NaN, and their kin. */
         {"{\"keys\": [[-1e308, 0], [1e308, 1]], \"interp\": \"monotone\"}", "keys[0][0]",
          "key time -1e+308 s is outside [-1e+06, 1e+06]"},
-        {"{\"keys\": [[0, 0], [1e-320, 1]]}", "keys[1][0]", "key times must be at least 1e-06 s apart (9.99989e-321 after 0)"},
+        {"{\"keys\": [[0, 0], [1e-320, 1]]}", "keys[1][0]",
+         "key times must be at least 1e-06 s apart (9.99989e-321 after 0)"},
         {"{\"generator\": \"ease_in_out\", \"start\": 1e308}", "start", "expected a number in [0, 1e+06], got 1e+308"},
         {"{\"generator\": \"random_walk\", \"tau\": 1e300}", "tau", "expected a number in [0.01, 1e+06], got 1e+300"},
     };

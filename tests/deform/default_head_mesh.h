@@ -37,7 +37,12 @@ static inline int default_head(fg_head_mesh *hm, fg_mesh *m) {
     m->marker_pos = hm->marker_pos;
     m->marker_vertex = hm->marker_vertex;
     uint8_t *lost = malloc(hm->marker_count), *groups = malloc(hm->marker_count);
-    if (!lost || !groups) { free(lost); free(groups); fg_head_free(hm); return -1; }
+    if (!lost || !groups) {
+        free(lost);
+        free(groups);
+        fg_head_free(hm);
+        return -1;
+    }
     const fg_capture_marker *site = fg_capture_layout();
     for (size_t k = 0; k < hm->marker_count; k++) {
         lost[k] = (uint8_t)site[k].lost;

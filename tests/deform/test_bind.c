@@ -36,8 +36,10 @@ static void check_head(const fg_mesh *m, const char *what) {
         double d = sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
         CHECK(d < 2.0, "marker %s: %g cm from its vertex", m->marker_names[k], d);
         int side = m->lip_side[m->marker_vertex[k]];
-        if (m->marker_groups[k] == FG_MG_UPPER_LIP) CHECK(side != 2, "upper-lip marker %s bound below the mouth", m->marker_names[k]);
-        if (m->marker_groups[k] == FG_MG_LOWER_LIP) CHECK(side != 1, "lower-lip marker %s bound above the mouth", m->marker_names[k]);
+        if (m->marker_groups[k] == FG_MG_UPPER_LIP)
+            CHECK(side != 2, "upper-lip marker %s bound below the mouth", m->marker_names[k]);
+        if (m->marker_groups[k] == FG_MG_LOWER_LIP)
+            CHECK(side != 1, "lower-lip marker %s bound above the mouth", m->marker_names[k]);
     }
     CHECK(lost == FG_CAPTURE_LOST_COUNT, "%s: %d lost markers", what, lost);
     CHECK(m->lip_side != NULL && m->cut_edge_count > 0, "%s: %zu cut edges", what, m->cut_edge_count);
@@ -83,11 +85,16 @@ static void test_mediapipe(void) {
     for (size_t k = 0; k < m1.marker_count; k++) {
         double d = 0;
         for (int c = 0; c < 3; c++) d = fmax(d, fabs(m1.marker_pos[3 * k + c] - m2.marker_pos[3 * k + c]));
-        if (d > 1e-4) printf("  %s group %d: %g (%g %g %g) vs (%g %g %g)\n", m1.marker_names[k], m1.marker_groups[k], d,
-                             m1.marker_pos[3*k], m1.marker_pos[3*k+1], m1.marker_pos[3*k+2], m2.marker_pos[3*k], m2.marker_pos[3*k+1], m2.marker_pos[3*k+2]);
+        if (d > 1e-4)
+            printf("  %s group %d: %g (%g %g %g) vs (%g %g %g)\n", m1.marker_names[k], m1.marker_groups[k], d,
+                   m1.marker_pos[3 * k], m1.marker_pos[3 * k + 1], m1.marker_pos[3 * k + 2], m2.marker_pos[3 * k],
+                   m2.marker_pos[3 * k + 1], m2.marker_pos[3 * k + 2]);
     }
     size_t s1 = 0, s2 = 0;
-    for (size_t v = 0; v < 468; v++) { s1 += m1.lip_side[v] != 0; s2 += m2.lip_side[v] != 0; }
+    for (size_t v = 0; v < 468; v++) {
+        s1 += m1.lip_side[v] != 0;
+        s2 += m2.lip_side[v] != 0;
+    }
     CHECK(s1 == s2 && m1.cut_edge_count == m2.cut_edge_count, "same cuts: %zu/%zu labelled, %zu/%zu cut edges", s1, s2,
           m1.cut_edge_count, m2.cut_edge_count);
     printf("mediapipe: scale %.5f, %zu lip-side vertices, %zu cut edges\n", m1.mesh_scale, s1, m1.cut_edge_count);
@@ -118,14 +125,18 @@ static char *edited(void (*edit)(cJSON *)) {
     return out;
 }
 
-static void e_range(cJSON *j) { cJSON_ReplaceItemInObject(cJSON_GetObjectItem(j, "features"), "chin", cJSON_CreateNumber(9999)); }
+static void e_range(cJSON *j) {
+    cJSON_ReplaceItemInObject(cJSON_GetObjectItem(j, "features"), "chin", cJSON_CreateNumber(9999));
+}
 static void e_missing(cJSON *j) { cJSON_DeleteItemFromObject(cJSON_GetObjectItem(j, "features"), "forehead"); }
 static void e_lower(cJSON *j) { cJSON_DeleteItemFromObject(j, "lower_inner_lip"); }
 static void e_contour(cJSON *j) {
     cJSON_ReplaceItemInArray(cJSON_GetObjectItem(j, "upper_inner_lip"), 2, cJSON_CreateNumber(468));
 }
 static void e_key(cJSON *j) { cJSON_AddStringToObject(j, "colour", "pink"); }
-static void e_frac(cJSON *j) { cJSON_ReplaceItemInObject(cJSON_GetObjectItem(j, "features"), "nose_tip", cJSON_CreateNumber(4.5)); }
+static void e_frac(cJSON *j) {
+    cJSON_ReplaceItemInObject(cJSON_GetObjectItem(j, "features"), "nose_tip", cJSON_CreateNumber(4.5));
+}
 static void e_pos(cJSON *j) {
     double far[3] = {100, 100, 100};
     cJSON_ReplaceItemInObject(cJSON_GetObjectItem(j, "features"), "nose_tip", cJSON_CreateDoubleArray(far, 3));
@@ -140,14 +151,19 @@ static void e_swap(cJSON *j) {
     cJSON_ReplaceItemInObject(f, "left_mouth_corner", cJSON_CreateNumber(61));
 }
 static void e_version(cJSON *j) { cJSON_ReplaceItemInObject(j, "fg_binding", cJSON_CreateNumber(2)); }
-static void e_lid(cJSON *j) { cJSON_DeleteItemFromObject(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "eyelids"), 1), "lower"); }
+static void e_lid(cJSON *j) {
+    cJSON_DeleteItemFromObject(cJSON_GetArrayItem(cJSON_GetObjectItem(j, "eyelids"), 1), "lower");
+}
 
 static void test_errors(void) {
     expect("{\n  \"fg_binding\": 1,\n  \"features\": {\"chin\": 152,, }\n}\n", "b.json:3:29: malformed JSON");
     expect("", "b.json:1:1: malformed JSON");
     expect("[1, 2]", "b.json: a binding file is a JSON object");
     expect("{\"features\": {}}", "b.json: fg_binding: missing format version (\"fg_binding\": 1)");
-    struct { void (*edit)(cJSON *); const char *msg; } cases[] = {
+    struct {
+        void (*edit)(cJSON *);
+        const char *msg;
+    } cases[] = {
         {e_range, "b.json: features.chin: vertex index 9999 out of range (the mesh has 468 vertices)"},
         {e_missing, "b.json: features.forehead: missing feature point"},
         {e_lower, "b.json: lower_inner_lip: missing: give both inner lip contours or neither"},
@@ -182,7 +198,8 @@ static char *long_contours(int len) {
     cJSON *j = cJSON_Parse(text);
     free(text);
     cJSON *lids = cJSON_GetObjectItem(j, "eyelids");
-    cJSON *k[6] = {cJSON_GetObjectItem(j, "upper_inner_lip"), cJSON_GetObjectItem(j, "lower_inner_lip"),
+    cJSON *k[6] = {cJSON_GetObjectItem(j, "upper_inner_lip"),
+                   cJSON_GetObjectItem(j, "lower_inner_lip"),
                    cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 0), "upper"),
                    cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 0), "lower"),
                    cJSON_GetObjectItem(cJSON_GetArrayItem(lids, 1), "upper"),

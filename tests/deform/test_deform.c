@@ -31,13 +31,21 @@ static void test_strip(void) {
     uint32_t idx[(N - 1) * 6];
     for (int i = 0; i < N; i++) {
         float *b = pos + 3 * i, *t = pos + 3 * (N + i);
-        b[0] = (float)(i * h); b[1] = 0; b[2] = 0;
-        t[0] = (float)(i * h); t[1] = (float)h; t[2] = 0;
+        b[0] = (float)(i * h);
+        b[1] = 0;
+        b[2] = 0;
+        t[0] = (float)(i * h);
+        t[1] = (float)h;
+        t[2] = 0;
     }
     for (int i = 0; i + 1 < N; i++) {
         uint32_t *q = idx + 6 * i;
-        q[0] = (uint32_t)i; q[1] = (uint32_t)i + 1; q[2] = (uint32_t)(N + i + 1);
-        q[3] = (uint32_t)i; q[4] = (uint32_t)(N + i + 1); q[5] = (uint32_t)(N + i);
+        q[0] = (uint32_t)i;
+        q[1] = (uint32_t)i + 1;
+        q[2] = (uint32_t)(N + i + 1);
+        q[3] = (uint32_t)i;
+        q[4] = (uint32_t)(N + i + 1);
+        q[5] = (uint32_t)(N + i);
     }
     enum { K = 4 };
     const int at[K] = {3, 10, 17, 30};
@@ -120,7 +128,8 @@ static void test_strip(void) {
     fg_deform_weights hard;
     if (fg_deform_build(&m, C, p, radius, 0.0, &hard, err, sizeof err) == 0) {
         fg_deform_shapes(&hard, y, 1, NULL, 0, NULL, out);
-        CHECK(fabs(out[3 * 29 + 2] - 6.0f) < 1e-5, "strip, no fade: vertex 29 moves %g, expected 2 x 3", out[3 * 29 + 2]);
+        CHECK(fabs(out[3 * 29 + 2] - 6.0f) < 1e-5, "strip, no fade: vertex 29 moves %g, expected 2 x 3",
+              out[3 * 29 + 2]);
         fg_deform_free(&hard);
     }
     CHECK(fg_deform_build(&m, C, p, radius, radius + 1, &hard, err, sizeof err) == FG_EINVAL &&
@@ -145,13 +154,21 @@ static void test_far_reach(void) {
     uint32_t idx[(N - 1) * 6];
     for (int i = 0; i < N; i++) {
         float *b = pos + 3 * i, *t = pos + 3 * (N + i);
-        b[0] = (float)(i * h); b[1] = 0; b[2] = 0;
-        t[0] = (float)(i * h); t[1] = (float)h; t[2] = 0;
+        b[0] = (float)(i * h);
+        b[1] = 0;
+        b[2] = 0;
+        t[0] = (float)(i * h);
+        t[1] = (float)h;
+        t[2] = 0;
     }
     for (int i = 0; i + 1 < N; i++) {
         uint32_t *q = idx + 6 * i;
-        q[0] = (uint32_t)i; q[1] = (uint32_t)i + 1; q[2] = (uint32_t)(N + i + 1);
-        q[3] = (uint32_t)i; q[4] = (uint32_t)(N + i + 1); q[5] = (uint32_t)(N + i);
+        q[0] = (uint32_t)i;
+        q[1] = (uint32_t)i + 1;
+        q[2] = (uint32_t)(N + i + 1);
+        q[3] = (uint32_t)i;
+        q[4] = (uint32_t)(N + i + 1);
+        q[5] = (uint32_t)(N + i);
     }
     const int at[K] = {0, 1, 42};
     float mpos[3 * K];
@@ -214,14 +231,16 @@ static void test_far_reach(void) {
                     double expect = C * exp(-r[k] / p) / sw;
                     wsum += w.w[e];
                     /* w is a float in [0, 1]: a weight below 1e-30 of the row's sum is 0 or subnormal */
-                    CHECK(rel_close(w.w[e], expect, 1e-6, 1e-30), "far reach (C %g, %d markers): w(%d,%d) = %g, expected %g",
-                          C, 2 + with_far, i, k, w.w[e], expect);
+                    CHECK(rel_close(w.w[e], expect, 1e-6, 1e-30),
+                          "far reach (C %g, %d markers): w(%d,%d) = %g, expected %g", C, 2 + with_far, i, k, w.w[e],
+                          expect);
                 }
-                if (n) CHECK(fabs(wsum - 1) < 1e-6, "far reach: weights of vertex %d (x = %g) sum to %g", i, i * h, wsum);
+                if (n)
+                    CHECK(fabs(wsum - 1) < 1e-6, "far reach: weights of vertex %d (x = %g) sum to %g", i, i * h, wsum);
                 for (int c = 0; c < 3; c++) {
                     double d = sw > 0 ? acc[c] / sw : 0;
-                    CHECK(rel_close(out[3 * i + c], d, 1e-6, 1e-7), "far reach (C %g): delta[%d][%d] = %.9g, expected %.9g",
-                          C, i, c, out[3 * i + c], d);
+                    CHECK(rel_close(out[3 * i + c], d, 1e-6, 1e-7),
+                          "far reach (C %g): delta[%d][%d] = %.9g, expected %.9g", C, i, c, out[3 * i + c], d);
                     for (int j = 0; j < 3; j++) {
                         double dj = region[j] < 0 ? d : rsw[region[j]] > 0 ? racc[region[j]][c] / rsw[region[j]] : 0;
                         float got = rout[j * 3 * 2 * N + 3 * i + c];
@@ -270,8 +289,10 @@ static double *reference_distances(const fg_mesh *m, double radius) {
         if (m->marker_lost[k]) continue;
         int g = m->marker_groups[k];
         uint32_t mv = m->marker_vertex[k];
-        int side = g == FG_MG_UPPER_LIP ? 1 : (g == FG_MG_LOWER_LIP || g == FG_MG_CHIN || g == FG_MG_JAW) ? 2
-                 : g == FG_MG_MOUTH_CORNER ? 0 : m->lip_side[mv];
+        int side = g == FG_MG_UPPER_LIP                                          ? 1
+                   : (g == FG_MG_LOWER_LIP || g == FG_MG_CHIN || g == FG_MG_JAW) ? 2
+                   : g == FG_MG_MOUTH_CORNER                                     ? 0
+                                                                                 : m->lip_side[mv];
         for (size_t v = 0; v < V; v++) {
             if (v != mv && len[mv * V + v] == INFINITY) continue;
             if (side && m->lip_side[v] && m->lip_side[v] != side) continue;
@@ -342,7 +363,8 @@ static void test_mediapipe_weights(const fg_mesh *m) {
                     d[i] += fade_factor(rmin, radius, fade) * s * m->capture_rotation[3 * i + c] * acc[c] / sw;
         double norm = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         for (int c = 0; c < 3; c++) worst_d = fmax(worst_d, fabs(out[3 * v + c] - d[c]) / fmax(norm, 1e-12));
-        if (sw == 0) CHECK(out[3 * v] == 0 && out[3 * v + 1] == 0 && out[3 * v + 2] == 0, "unreached vertex %zu moves", v);
+        if (sw == 0)
+            CHECK(out[3 * v] == 0 && out[3 * v + 1] == 0 && out[3 * v + 2] == 0, "unreached vertex %zu moves", v);
     }
     CHECK(mismatched == 0, "%zu (vertex, marker) pairs differ from the reference Dijkstra", mismatched);
     CHECK(worst_w <= 1e-6, "W / max W differs from exp(-(r - r_min)/p) by %g relative", worst_w);
@@ -369,7 +391,8 @@ static mouth_result open_mouth(const fg_mesh *m) {
     fg_deform_weights w;
     char err[300];
     mouth_result res = {0, 0, 0, 0, 0};
-    if (fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * s, FG_DEFORM_DEFAULT_RADIUS_MM * s, FG_DEFORM_DEFAULT_FADE_MM * s, &w, err, sizeof err)) {
+    if (fg_deform_build(m, 1.0, FG_DEFORM_DEFAULT_P_MM * s, FG_DEFORM_DEFAULT_RADIUS_MM * s,
+                        FG_DEFORM_DEFAULT_FADE_MM * s, &w, err, sizeof err)) {
         CHECK(0, "mouth build: %s", err);
         return res;
     }
@@ -380,17 +403,20 @@ static mouth_result open_mouth(const fg_mesh *m) {
     }
     fg_deform_shapes(&w, y, 1, NULL, 0, NULL, out);
     uint32_t up = m->feature_vertex[FG_FP_UPPER_LIP_INNER], lo = m->feature_vertex[FG_FP_LOWER_LIP_INNER];
-    res.upper_mid = sqrt(out[3 * up] * out[3 * up] + out[3 * up + 1] * out[3 * up + 1] + out[3 * up + 2] * out[3 * up + 2]) / s;
+    res.upper_mid =
+        sqrt(out[3 * up] * out[3 * up] + out[3 * up + 1] * out[3 * up + 1] + out[3 * up + 2] * out[3 * up + 2]) / s;
     res.lower_mid = -out[3 * lo + 1] / s;
     res.gap_before = (m->positions[3 * up + 1] - m->positions[3 * lo + 1]) / s;
     res.gap_after = ((m->positions[3 * up + 1] + out[3 * up + 1]) - (m->positions[3 * lo + 1] + out[3 * lo + 1])) / s;
     /* Upper-lip vertices between the corners' inner thirds. */
-    float xl = m->face_xy[2 * m->feature_vertex[FG_FP_RIGHT_MOUTH_CORNER]], xr = m->face_xy[2 * m->feature_vertex[FG_FP_LEFT_MOUTH_CORNER]];
+    float xl = m->face_xy[2 * m->feature_vertex[FG_FP_RIGHT_MOUTH_CORNER]],
+          xr = m->face_xy[2 * m->feature_vertex[FG_FP_LEFT_MOUTH_CORNER]];
     for (size_t v = 0; v < V; v++) {
         if (!m->lip_side || m->lip_side[v] != 1 || m->parts[v] != FG_PART_LIP) continue;
         double fx = (m->face_xy[2 * v] - xl) / (xr - xl);
         if (fx < 1.0 / 3 || fx > 2.0 / 3) continue;
-        double d = sqrt(out[3 * v] * out[3 * v] + out[3 * v + 1] * out[3 * v + 1] + out[3 * v + 2] * out[3 * v + 2]) / s;
+        double d =
+            sqrt(out[3 * v] * out[3 * v] + out[3 * v + 1] * out[3 * v + 1] + out[3 * v + 2] * out[3 * v + 2]) / s;
         res.upper_worst_central = fmax(res.upper_worst_central, d);
     }
     free(y);
@@ -432,7 +458,8 @@ static void test_fade_outside_markers(const fg_mesh *m, const char *what) {
 static void test_mouth(const fg_mesh *m, const char *what) {
     mouth_result r = open_mouth(m);
     printf("%s mouth: lower lip mid %.3f mm down, upper lip mid %.4f mm, worst central upper-lip vertex %.4f mm, "
-           "gap %.3f -> %.3f mm\n", what, r.lower_mid, r.upper_mid, r.upper_worst_central, r.gap_before, r.gap_after);
+           "gap %.3f -> %.3f mm\n",
+           what, r.lower_mid, r.upper_mid, r.upper_worst_central, r.gap_before, r.gap_after);
     CHECK(r.lower_mid > 4.0, "%s: the lower lip follows its markers (%.3f of 5 mm)", what, r.lower_mid);
     CHECK(r.upper_mid < 0.01, "%s: the upper inner lip midpoint moved %.4f mm", what, r.upper_mid);
     CHECK(r.upper_worst_central < 0.05, "%s: a central upper-lip vertex moved %.4f mm", what, r.upper_worst_central);
@@ -461,7 +488,8 @@ int main(int argc, char **argv) {
         uncut.lip_side = calloc(m.vertex_count, 1);
         uncut.cut_edge_count = 0;
         mouth_result r = open_mouth(&uncut);
-        printf("mediapipe without cuts: upper lip mid %.3f mm, gap grows %.3f mm\n", r.upper_mid, r.gap_after - r.gap_before);
+        printf("mediapipe without cuts: upper lip mid %.3f mm, gap grows %.3f mm\n", r.upper_mid,
+               r.gap_after - r.gap_before);
         CHECK(r.upper_mid > 1.0, "control: without cuts the upper lip should be dragged (%.3f mm)", r.upper_mid);
         free((void *)uncut.lip_side);
     } else {

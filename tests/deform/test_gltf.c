@@ -25,8 +25,15 @@ static void canonical_tris(const fg_gltf_mesh *m, const uint32_t *to_ref, uint32
     for (size_t t = 0; t < m->triangle_count; t++) {
         uint32_t a = to_ref[m->indices[3 * t]], b = to_ref[m->indices[3 * t + 1]], c = to_ref[m->indices[3 * t + 2]];
         /* rotate so the smallest comes first, keeping the winding */
-        for (int r = 0; r < 2 && !(a <= b && a <= c); r++) { uint32_t x = a; a = b; b = c; c = x; }
-        out[3 * t] = a; out[3 * t + 1] = b; out[3 * t + 2] = c;
+        for (int r = 0; r < 2 && !(a <= b && a <= c); r++) {
+            uint32_t x = a;
+            a = b;
+            b = c;
+            c = x;
+        }
+        out[3 * t] = a;
+        out[3 * t + 1] = b;
+        out[3 * t + 2] = c;
     }
     qsort(out, m->triangle_count, 3 * sizeof(uint32_t), cmp_tri);
 }
@@ -41,8 +48,10 @@ static void test_mediapipe(void) {
     int rb = fg_gltf_read(p2, &b, err, sizeof err);
     CHECK(rb == 0, "%s", err);
     if (ra || rb) return;
-    CHECK(a.vertex_count == 468 && a.triangle_count == 898, "glb: %zu vertices %zu triangles", a.vertex_count, a.triangle_count);
-    CHECK(b.vertex_count == 468 && b.triangle_count == 898, "assimp: %zu vertices %zu triangles", b.vertex_count, b.triangle_count);
+    CHECK(a.vertex_count == 468 && a.triangle_count == 898, "glb: %zu vertices %zu triangles", a.vertex_count,
+          a.triangle_count);
+    CHECK(b.vertex_count == 468 && b.triangle_count == 898, "assimp: %zu vertices %zu triangles", b.vertex_count,
+          b.triangle_count);
     CHECK(a.uvs && b.uvs, "both files have TEXCOORD_0");
     CHECK(a.normals == NULL, "the MediaPipe glb has no normals");
     /* README landmark facts (cm): nose tip 4 is the largest z, chin 152 lowest y. */
@@ -61,7 +70,10 @@ static void test_mediapipe(void) {
         for (uint32_t j = 0; j < 468; j++) {
             const float *p = b.positions + 3 * i, *q = a.positions + 3 * j;
             double d = fabs(p[0] - q[0]) + fabs(p[1] - q[1]) + fabs(p[2] - q[2]);
-            if (d < best) { best = d; map_b[i] = j; }
+            if (d < best) {
+                best = d;
+                map_b[i] = j;
+            }
         }
         CHECK(best < 1e-5, "assimp vertex %u: nearest OBJ vertex %g away", i, best);
         used[map_b[i]]++;
@@ -73,7 +85,8 @@ static void test_mediapipe(void) {
     canonical_tris(&a, map_a, ta);
     canonical_tris(&b, map_b, tb);
     CHECK(memcmp(ta, tb, 898 * 3 * sizeof(uint32_t)) == 0, "same triangles with the same winding");
-    free(ta); free(tb);
+    free(ta);
+    free(tb);
     fg_gltf_mesh_free(&a);
     fg_gltf_mesh_free(&b);
 }
@@ -108,9 +121,7 @@ static const char *craft(const float *pos, size_t nv, const void *idx, size_t ni
     if (!ib) memset(buf + pb + pad, 0, 4);
     b64(buf, total, data);
     char indices[256] = "";
-    if (ctype)
-        snprintf(indices, sizeof indices,
-                 ",\"indices\":1");
+    if (ctype) snprintf(indices, sizeof indices, ",\"indices\":1");
     snprintf(json, sizeof json,
              "{\"asset\":{\"version\":\"2.0\"},\"extensionsUsed\":[\"FB_ngon_encoding\"],\"scene\":0,"
              "\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0%s}],"
@@ -119,13 +130,14 @@ static const char *craft(const float *pos, size_t nv, const void *idx, size_t ni
              "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":%zu},"
              "{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu}],"
              "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":%zu,\"type\":\"VEC3\"}%s]}",
-             extra_node ? extra_node : "", with_position ? "\"POSITION\":0," : "", indices, prim_extra ? prim_extra : "",
-             total, data, pb, pb + pad, ib ? ib : 4, nv, "");
+             extra_node ? extra_node : "", with_position ? "\"POSITION\":0," : "", indices,
+             prim_extra ? prim_extra : "", total, data, pb, pb + pad, ib ? ib : 4, nv, "");
     if (ctype) {
         /* append the index accessor */
         char *end = strrchr(json, ']');
         char tail[256];
-        snprintf(tail, sizeof tail, ",{\"bufferView\":1,\"componentType\":%d,\"count\":%zu,\"type\":\"SCALAR\"}]}", ctype, ni);
+        snprintf(tail, sizeof tail, ",{\"bufferView\":1,\"componentType\":%d,\"count\":%zu,\"type\":\"SCALAR\"}]}",
+                 ctype, ni);
         strcpy(end, tail);
     }
     FILE *f = fopen(g_tmp, "w");
@@ -160,7 +172,8 @@ static void test_crafted(void) {
         int rc = fg_gltf_read(p, &m, err, sizeof err);
         CHECK(rc == 0, "index type %d: %s", ct[k], err);
         if (rc) continue;
-        CHECK(m.vertex_count == 4 && m.triangle_count == 2, "index type %d: %zu/%zu", ct[k], m.vertex_count, m.triangle_count);
+        CHECK(m.vertex_count == 4 && m.triangle_count == 2, "index type %d: %zu/%zu", ct[k], m.vertex_count,
+              m.triangle_count);
         CHECK(m.positions[3 * 2] == 12.0f && m.positions[3 * 2 + 1] == 2.0f, "transform applied: (%g, %g)",
               m.positions[6], m.positions[7]);
         CHECK(m.indices[3] == 0 && m.indices[4] == 2 && m.indices[5] == 3, "indices kept");
@@ -184,17 +197,19 @@ static void test_crafted(void) {
 
     expect_error(craft(quad, 4, i16, 6, 5123, NULL, ",\"mode\":1", 1), FG_EINVAL,
                  "meshes[0].primitives[0]: mode 1 is not triangles", "lines");
-    expect_error(craft(quad, 4, i16, 6, 5123, NULL, NULL, 0), FG_EINVAL, "meshes[0].primitives[0]: no POSITION attribute",
-                 "no positions");
+    expect_error(craft(quad, 4, i16, 6, 5123, NULL, NULL, 0), FG_EINVAL,
+                 "meshes[0].primitives[0]: no POSITION attribute", "no positions");
     const float nan_pos[] = {0, 0, 0, NAN, 0, 0, 1, 1, 0, 0, 1, 0};
-    expect_error(craft(nan_pos, 4, i16, 6, 5123, NULL, NULL, 1), FG_EINVAL, "POSITION of vertex 1 is not finite", "NaN");
+    expect_error(craft(nan_pos, 4, i16, 6, 5123, NULL, NULL, 1), FG_EINVAL, "POSITION of vertex 1 is not finite",
+                 "NaN");
     uint16_t bad[] = {0, 1, 2, 0, 2, 7};
     expect_error(craft(quad, 4, bad, 6, 5123, NULL, NULL, 1), FG_EINVAL, "index 5 is 7, out of range (4 vertices)",
                  "index out of range");
     uint16_t degenerate[] = {0, 0, 1, 2, 2, 2};
     expect_error(craft(quad, 4, degenerate, 6, 5123, NULL, NULL, 1), FG_EINVAL, "meshes[0]: no triangles",
                  "no triangles");
-    expect_error(craft(quad, 4, i16, 5, 5123, NULL, NULL, 1), FG_EINVAL, "5 indices is not a multiple of 3", "5 indices");
+    expect_error(craft(quad, 4, i16, 5, 5123, NULL, NULL, 1), FG_EINVAL, "5 indices is not a multiple of 3",
+                 "5 indices");
     FILE *f = fopen(g_tmp, "w");
     fputs("{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [", f);
     fclose(f);
@@ -277,7 +292,8 @@ static void test_hostile(const char *dir) {
     strcpy(w, "{},{\"mesh\":0}]");
     double t0 = now_s();
     expect_error(write_gltf(path, nodes, "[{\"nodes\":[0,41]}]", NULL), FG_EINVAL,
-                 "nodes[1] is a child of both nodes[0] and nodes[0] (the node hierarchy must be a tree)", "shared children");
+                 "nodes[1] is a child of both nodes[0] and nodes[0] (the node hierarchy must be a tree)",
+                 "shared children");
     CHECK(now_s() - t0 < 5, "shared children took %.1f s", now_s() - t0);
     expect_error(write_gltf(path, "[{\"mesh\":0},{\"children\":[2]},{\"children\":[1]}]", "[{\"nodes\":[0]}]", NULL),
                  FG_EINVAL, "the node hierarchy has a cycle", "cycle");
@@ -327,7 +343,8 @@ static void test_hostile(const char *dir) {
     FILE *f = fopen(path, "w");
     fputs("{\"asset\":{\"version\":\"2.0\"},\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],"
           "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
-          "\"buffers\":[{\"byteLength\":36,\"uri\":\"fifo.bin\"}]}", f);
+          "\"buffers\":[{\"byteLength\":36,\"uri\":\"fifo.bin\"}]}",
+          f);
     fclose(f);
     expect_error(path, FG_EIO, "buffers[0]: ", "FIFO as a buffer");
     expect_error(path, FG_EIO, "fifo.bin: not a regular file", "FIFO as a buffer");
@@ -341,7 +358,8 @@ static void test_hostile(const char *dir) {
     f = fopen(path, "w");
     fputs("{\"asset\":{\"version\":\"2.0\"},\"nodes\":[{\"mesh\":0}],\"scenes\":[{\"nodes\":[0]}],"
           "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
-          "\"buffers\":[{\"byteLength\":1000000,\"uri\":\"small.bin\"}]}", f);
+          "\"buffers\":[{\"byteLength\":1000000,\"uri\":\"small.bin\"}]}",
+          f);
     fclose(f);
     expect_error(path, FG_EINVAL, "buffers[0]: ", "byteLength against the file");
     expect_error(path, FG_EINVAL, "small.bin has 36 bytes, byteLength says 1000000", "byteLength against the file");

@@ -14,8 +14,9 @@ static fg_phoneme ph(const char *sym, double a, double b, int cls) {
 
 /* pause, b, a, t, long pause at 100 fps */
 static void test_guard(void) {
-    fg_phoneme p[] = {ph("", 0, 0.2, FG_PH_PAUSE), ph("b", 0.2, 0.28, FG_PH_CONSONANT), ph("ɑ", 0.28, 0.45, FG_PH_VOWEL),
-                      ph("s", 0.45, 0.75, FG_PH_CONSONANT), ph("", 0.75, 1.5, FG_PH_PAUSE)};
+    fg_phoneme p[] = {ph("", 0, 0.2, FG_PH_PAUSE), ph("b", 0.2, 0.28, FG_PH_CONSONANT),
+                      ph("ɑ", 0.28, 0.45, FG_PH_VOWEL), ph("s", 0.45, 0.75, FG_PH_CONSONANT),
+                      ph("", 0.75, 1.5, FG_PH_PAUSE)};
     fg_phoneme fv = ph("v", 0, 0.1, FG_PH_CONSONANT), t = ph("t", 0, 0.1, FG_PH_CONSONANT);
     CHECK(fg_lipsync_protects(&fv) && !fg_lipsync_protects(&t) && fg_lipsync_protects(&p[2]), "protected phonemes");
     float g[151], c[151];
@@ -26,13 +27,15 @@ static void test_guard(void) {
     for (int f = 0; f < 150; f++) steepest = fmax(steepest, fabs(g[f + 1] - g[f]));
     CHECK(steepest <= 1.5 / (FG_LIPSYNC_RAMP_S * 100) + 1e-6, "guard jumps by %g in one frame", steepest);
     /* held across a short /k/ between vowels, not across a long /s/ */
-    fg_phoneme q[] = {ph("ɑ", 0, 0.2, FG_PH_VOWEL), ph("k", 0.2, 0.35, FG_PH_CONSONANT), ph("ɑ", 0.35, 0.55, FG_PH_VOWEL),
-                      ph("s", 0.55, 1.0, FG_PH_CONSONANT), ph("ɑ", 1.0, 1.2, FG_PH_VOWEL)};
+    fg_phoneme q[] = {ph("ɑ", 0, 0.2, FG_PH_VOWEL), ph("k", 0.2, 0.35, FG_PH_CONSONANT),
+                      ph("ɑ", 0.35, 0.55, FG_PH_VOWEL), ph("s", 0.55, 1.0, FG_PH_CONSONANT),
+                      ph("ɑ", 1.0, 1.2, FG_PH_VOWEL)};
     float gq[121];
     fg_lipsync_guard(q, 5, 100, 121, gq);
     CHECK(gq[27] == 1.0f && gq[77] == 0.0f, "guard at the /k/ %g, at the /s/ %g", gq[27], gq[77]);
     fg_lipsync_closure(p, 5, 100, 151, c);
-    CHECK(c[24] == 1.0f && c[19] == 0.0f && c[29] == 0.0f && c[36] == 0.0f, "closure %g %g %g %g", c[24], c[19], c[29], c[36]);
+    CHECK(c[24] == 1.0f && c[19] == 0.0f && c[29] == 0.0f && c[36] == 0.0f, "closure %g %g %g %g", c[24], c[19], c[29],
+          c[36]);
     /* At 30 fps a 33 ms /b/ may hold no frame of its middle half: the
      * frame nearest its midpoint shows it. */
     fg_phoneme r[] = {ph("ɑ", 0, 2.271, FG_PH_VOWEL), ph("p", 2.271, 2.304, FG_PH_CONSONANT)};
@@ -41,8 +44,8 @@ static void test_guard(void) {
     CHECK(c30[69] == 1.0f && c30[68] == 0.0f, "closure at 30 fps: %g %g", c30[68], c30[69]);
     /* Times no source should give (NaN, infinite, huge, reversed) touch no
      * frame outside the clip and never fault. */
-    fg_phoneme bad[] = {ph("m", NAN, 0.1, FG_PH_CONSONANT), ph("a", -INFINITY, INFINITY, FG_PH_VOWEL),
-                        ph("b", 1e300, 2e300, FG_PH_CONSONANT), ph("o", 0.5, 0.2, FG_PH_VOWEL),
+    fg_phoneme bad[] = {ph("m", NAN, 0.1, FG_PH_CONSONANT),       ph("a", -INFINITY, INFINITY, FG_PH_VOWEL),
+                        ph("b", 1e300, 2e300, FG_PH_CONSONANT),   ph("o", 0.5, 0.2, FG_PH_VOWEL),
                         ph("p", -1e300, -1e299, FG_PH_CONSONANT), ph(NULL, 0, 1, FG_PH_CONSONANT)};
     float gb[50], cb[50];
     fg_lipsync_guard(bad, 6, 100, 50, gb);

@@ -15,18 +15,19 @@
 
 static int g_failures;
 
-#define CHECK(cond, ...)                                                   \
-    do {                                                                   \
-        if (!(cond)) {                                                     \
-            g_failures++;                                                  \
+#define CHECK(cond, ...)                                                             \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
+            g_failures++;                                                            \
             fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                  \
-            fputc('\n', stderr);                                           \
-        }                                                                  \
+            fprintf(stderr, __VA_ARGS__);                                            \
+            fputc('\n', stderr);                                                     \
+        }                                                                            \
     } while (0)
 
-#define CHECK_NEAR(a, b, tol, what)                                        \
-    CHECK(fabs((double)(a) - (double)(b)) <= (tol), "%s: %.9g vs %.9g (tol %g)", what, (double)(a), (double)(b), (double)(tol))
+#define CHECK_NEAR(a, b, tol, what)                                                                              \
+    CHECK(fabs((double)(a) - (double)(b)) <= (tol), "%s: %.9g vs %.9g (tol %g)", what, (double)(a), (double)(b), \
+          (double)(tol))
 
 /* Relative closeness with an absolute floor for values near zero. */
 static inline int rel_close(double a, double b, double rel, double abs_floor) {
@@ -65,7 +66,10 @@ static inline char *slurp(const char *path) {
     long n = ftell(f);
     fseek(f, 0, SEEK_SET);
     char *s = malloc((size_t)n + 1);
-    if (s && fread(s, 1, (size_t)n, f) != (size_t)n) { free(s); s = NULL; }
+    if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
+        free(s);
+        s = NULL;
+    }
     if (s) s[n] = 0;
     fclose(f);
     return s;
@@ -74,7 +78,7 @@ static inline char *slurp(const char *path) {
 /* glTF file + binding text → bound fg_mesh (arrays in *a).  Returns the
  * fg_bind status; err gets the message. */
 static inline int bind_text(const char *gltf, const char *binding_name, const char *text, fg_mesh *m, arena *a,
-                     char *err, size_t n) {
+                            char *err, size_t n) {
     fg_gltf_mesh g;
     int rc = fg_gltf_read(gltf, &g, err, n);
     if (rc) return rc;
@@ -87,7 +91,10 @@ static inline int bind_text(const char *gltf, const char *binding_name, const ch
 
 static inline int bind_files(const char *gltf, const char *binding, fg_mesh *m, arena *a, char *err, size_t n) {
     char *text = slurp(binding);
-    if (!text) { snprintf(err, n, "cannot read %s", binding); return -3; }
+    if (!text) {
+        snprintf(err, n, "cannot read %s", binding);
+        return -3;
+    }
     int rc = bind_text(gltf, binding, text, m, a, err, n);
     free(text);
     return rc;

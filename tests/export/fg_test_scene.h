@@ -11,12 +11,12 @@
 
 #define FG_TEST_PI 3.14159265358979323846
 
-#define CHECK(cond)                                                                    \
-    do {                                                                               \
-        if (!(cond)) {                                                                 \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);   \
-            exit(1);                                                                   \
-        }                                                                              \
+#define CHECK(cond)                                                                  \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
+            exit(1);                                                                 \
+        }                                                                            \
     } while (0)
 
 typedef struct test_scene {
@@ -122,8 +122,7 @@ static inline void test_scene_positions(const test_scene *s, size_t f, float *ou
     size_t D = s->motion.dim, J = s->motion.shape_count;
     for (size_t d = 0; d < D; d++) {
         double x = s->mesh.positions[d];
-        for (size_t j = 0; j < J; j++)
-            x += (double)s->motion.weights[f * J + j] * s->motion.shapes[j * D + d];
+        for (size_t j = 0; j < J; j++) x += (double)s->motion.weights[f * J + j] * s->motion.shapes[j * D + d];
         out[d] = (float)x;
     }
 }

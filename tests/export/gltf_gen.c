@@ -26,9 +26,11 @@ static void write_expect(const test_scene *s, const char *path) {
     CHECK(f);
     const size_t frames[] = {0, 1, 37, 100, 149};
     float *pos = malloc(s->motion.dim * sizeof *pos);
-    fprintf(f, "{\"fps\": %.17g, \"frames\": %zu, \"targets\": [\"shape1+\", \"shape1-\", "
-               "\"shape2+\", \"shape2-\", \"shape3+\", \"shape3-\", \"shape4+\", \"shape4-\"], "
-               "\"positions\": {", s->motion.fps, s->motion.frames);
+    fprintf(f,
+            "{\"fps\": %.17g, \"frames\": %zu, \"targets\": [\"shape1+\", \"shape1-\", "
+            "\"shape2+\", \"shape2-\", \"shape3+\", \"shape3-\", \"shape4+\", \"shape4-\"], "
+            "\"positions\": {",
+            s->motion.fps, s->motion.frames);
     for (size_t i = 0; i < sizeof frames / sizeof *frames; i++) {
         test_scene_positions(s, frames[i], pos);
         fprintf(f, "%s\"%zu\": [", i ? ", " : "", frames[i]);
@@ -77,10 +79,18 @@ static void check_sparse_input(const test_scene *local, const test_scene *s, con
     }
     CHECK(fg_gltf_sparse_pays(sp[0].count, V) && !fg_gltf_sparse_pays(sp[1].count, V));
     const float w[2 * 3] = {0, 0, 0.5f, 0.25f, 1, 1};
-    fg_gltf_scene sc = {.name = "sparse", .vertex_count = V, .positions = s->mesh.positions,
-                        .normals = s->mesh.normals, .triangle_count = s->mesh.triangle_count,
-                        .indices = s->mesh.indices, .target_count = 2, .targets = dense,
-                        .target_normals = dense, .frames = 3, .fps = 30, .weights = w};
+    fg_gltf_scene sc = {.name = "sparse",
+                        .vertex_count = V,
+                        .positions = s->mesh.positions,
+                        .normals = s->mesh.normals,
+                        .triangle_count = s->mesh.triangle_count,
+                        .indices = s->mesh.indices,
+                        .target_count = 2,
+                        .targets = dense,
+                        .target_normals = dense,
+                        .frames = 3,
+                        .fps = 30,
+                        .weights = w};
     char a[1024], b[1024], err[512];
     snprintf(a, sizeof a, "%s/given_dense.glb", dir);
     snprintf(b, sizeof b, "%s/given_sparse.glb", dir);
@@ -106,7 +116,10 @@ static void check_sparse_input(const test_scene *local, const test_scene *s, con
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) { fprintf(stderr, "usage: %s DIR\n", argv[0]); return 2; }
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s DIR\n", argv[0]);
+        return 2;
+    }
     const char *dir = argv[1];
     test_scene s;
     test_scene_make(&s, 12, 16, 5, 150, 100.0);

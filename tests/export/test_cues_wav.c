@@ -24,19 +24,21 @@ static void test_shapes(void) {
     CHECK(shape1("t", FG_PH_CONSONANT) == 'B');
     CHECK(shape1("s", FG_PH_CONSONANT) == 'B');
     CHECK(shape1("k", FG_PH_CONSONANT) == 'B');
-    CHECK(shape1("t\xca\x83", FG_PH_CONSONANT) == 'B');  /* tʃ */
+    CHECK(shape1("t\xca\x83", FG_PH_CONSONANT) == 'B'); /* tʃ */
     CHECK(shape1("w", FG_PH_CONSONANT) == 'F');
-    CHECK(shape1("i\xcb\x90", FG_PH_VOWEL) == 'B');      /* iː */
-    CHECK(shape1("\xc9\x9b", FG_PH_VOWEL) == 'C');       /* ɛ */
-    CHECK(shape1("\xc3\xa6", FG_PH_VOWEL) == 'C');       /* æ */
-    CHECK(shape1("\xc9\x99", FG_PH_VOWEL) == 'C');       /* ə */
+    CHECK(shape1("i\xcb\x90", FG_PH_VOWEL) == 'B');        /* iː */
+    CHECK(shape1("\xc9\x9b", FG_PH_VOWEL) == 'C');         /* ɛ */
+    CHECK(shape1("\xc3\xa6", FG_PH_VOWEL) == 'C');         /* æ */
+    CHECK(shape1("\xc9\x99", FG_PH_VOWEL) == 'C');         /* ə */
     CHECK(shape1("\xc9\x91\xcb\x90", FG_PH_VOWEL) == 'D'); /* ɑː */
     CHECK(shape1("\xc9\x94\xcb\x90", FG_PH_VOWEL) == 'E'); /* ɔː */
-    CHECK(shape1("\xc9\x9a", FG_PH_VOWEL) == 'E');       /* ɚ */
-    CHECK(shape1("u\xcb\x90", FG_PH_VOWEL) == 'F');      /* uː */
-    CHECK(shape1("\xca\x8a", FG_PH_VOWEL) == 'F');       /* ʊ */
+    CHECK(shape1("\xc9\x9a", FG_PH_VOWEL) == 'E');         /* ɚ */
+    CHECK(shape1("u\xcb\x90", FG_PH_VOWEL) == 'F');        /* uː */
+    CHECK(shape1("\xca\x8a", FG_PH_VOWEL) == 'F');         /* ʊ */
     /* stress marks and U+200D joiners (espeak en-us) change nothing */
-    CHECK(shape1("\xcb\x88\xe2\x80\x8d" "\xc9\x91", FG_PH_VOWEL) == 'D');
+    CHECK(shape1("\xcb\x88\xe2\x80\x8d"
+                 "\xc9\x91",
+                 FG_PH_VOWEL) == 'D');
     CHECK(shape1("", FG_PH_PAUSE) == 'X');
     CHECK(shape1("h", FG_PH_H) == '0');
     char s[2];
@@ -89,10 +91,9 @@ static void test_cues(void) {
     char err[256];
     CHECK(fg_cues_build(&ph, 0.01, &c, &n, err, sizeof err) == 0);
     /* X | h→ə's C, ə C (merged) | l H | oʊ E then F | X | m A | ɑ D | m A | ɑ D | X */
-    const fg_cue want[] = {{0.00, 0.10, 'X'}, {0.10, 0.23, 'C'}, {0.23, 0.30, 'H'},
-                           {0.30, 0.40, 'E'}, {0.40, 0.50, 'F'}, {0.50, 0.60, 'X'},
-                           {0.60, 0.68, 'A'}, {0.68, 0.80, 'D'}, {0.80, 0.87, 'A'},
-                           {0.87, 1.00, 'D'}, {1.00, 1.20, 'X'}};
+    const fg_cue want[] = {{0.00, 0.10, 'X'}, {0.10, 0.23, 'C'}, {0.23, 0.30, 'H'}, {0.30, 0.40, 'E'},
+                           {0.40, 0.50, 'F'}, {0.50, 0.60, 'X'}, {0.60, 0.68, 'A'}, {0.68, 0.80, 'D'},
+                           {0.80, 0.87, 'A'}, {0.87, 1.00, 'D'}, {1.00, 1.20, 'X'}};
     CHECK(n == sizeof want / sizeof *want);
     for (size_t i = 0; i < n; i++) {
         CHECK(c[i].shape == want[i].shape);
@@ -130,18 +131,23 @@ static void test_cues(void) {
 
     /* CSV: alpha at 100 fps, one region intensity at 50 fps (sampled by time). */
     float ad[121 * 2], idata[61];
-    for (int i = 0; i < 121; i++) { ad[2 * i] = (float)i; ad[2 * i + 1] = -(float)i; }
+    for (int i = 0; i < 121; i++) {
+        ad[2 * i] = (float)i;
+        ad[2 * i + 1] = -(float)i;
+    }
     for (int i = 0; i < 61; i++) idata[i] = (float)i / 60.0f;
-    fg_track alpha = {.header = {sizeof alpha, FG_TYPE_TRACK, 1, 0}, .fps = 100, .frames = 121,
-                      .channels = 2, .data = ad};
-    fg_track inten = {.header = {sizeof inten, FG_TYPE_TRACK, 1, 0}, .fps = 50, .frames = 61,
-                      .channels = 1, .data = idata};
+    fg_track alpha = {
+        .header = {sizeof alpha, FG_TYPE_TRACK, 1, 0}, .fps = 100, .frames = 121, .channels = 2, .data = ad};
+    fg_track inten = {
+        .header = {sizeof inten, FG_TYPE_TRACK, 1, 0}, .fps = 50, .frames = 61, .channels = 1, .data = idata};
     fg_cues_column col = {&inten, "upper", "angry"};
     f = tmpfile();
     CHECK(fg_cues_write_csv(f, &ph, c, n, &alpha, 0, &col, 1) == 0);
     s = slurp(f);
-    CHECK(strncmp(s, "frame,time,phoneme,mouth,alpha1,alpha2,upper.emotion,upper.intensity\n"
-                     "0,0.000000,\"\",X,0,-0,angry,0\n", 90) == 0);
+    CHECK(strncmp(s,
+                  "frame,time,phoneme,mouth,alpha1,alpha2,upper.emotion,upper.intensity\n"
+                  "0,0.000000,\"\",X,0,-0,angry,0\n",
+                  90) == 0);
     CHECK(strstr(s, "\n65,0.650000,m,A,65,-65,angry,0.541667\n") != NULL); /* 32.5/60 */
     CHECK(strstr(s, "\n120,1.200000,\"\",X,120,-120,angry,1\n") != NULL);
     int lines = 0;
@@ -180,8 +186,7 @@ static void test_wav(const char *dir) {
     float y[2205];
     CHECK(sf_read_float(f, y, 2205) == 2205);
     sf_close(f);
-    for (int i = 0; i < 2205; i++)
-        CHECK(fabsf(y[i] - (i == 7 ? 1.0f : x[i])) <= 1.0f / 32767.0f);
+    for (int i = 0; i < 2205; i++) CHECK(fabsf(y[i] - (i == 7 ? 1.0f : x[i])) <= 1.0f / 32767.0f);
 
     CHECK(fg_wav_write(path, x, 2205, 48000, FG_WAV_FLOAT, err, sizeof err) == 0);
     f = sf_open(path, SFM_READ, &info);
@@ -198,7 +203,10 @@ static void test_wav(const char *dir) {
 }
 
 int main(int argc, char **argv) {
-    if (argc < 3) { fprintf(stderr, "usage: %s cues|wav DIR\n", argv[0]); return 2; }
+    if (argc < 3) {
+        fprintf(stderr, "usage: %s cues|wav DIR\n", argv[0]);
+        return 2;
+    }
     if (!strcmp(argv[1], "cues")) test_shapes(), test_cues();
     else if (!strcmp(argv[1], "wav")) test_wav(argv[2]);
     else return 2;

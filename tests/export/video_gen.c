@@ -22,9 +22,11 @@ typedef struct ctx {
 
 static int frame(void *c_, size_t f, uint8_t *rgb, char *err, size_t n) {
     ctx *c = c_;
-    if ((long)f == c->fail_at) { snprintf(err, n, "frame %zu: injected failure", f); return -1; }
-    if (fg_raster_eval_motion(&c->s->motion, c->s->mesh.positions, c->s->mesh.vertex_count, f,
-                              c->pos, err, n) != FG_OK)
+    if ((long)f == c->fail_at) {
+        snprintf(err, n, "frame %zu: injected failure", f);
+        return -1;
+    }
+    if (fg_raster_eval_motion(&c->s->motion, c->s->mesh.positions, c->s->mesh.vertex_count, f, c->pos, err, n) != FG_OK)
         return -1;
     if (fg_raster_draw(c->r, c->pos, &c->cam, rgb) != FG_OK) {
         snprintf(err, n, "%s", fg_raster_error(c->r));
@@ -34,7 +36,10 @@ static int frame(void *c_, size_t f, uint8_t *rgb, char *err, size_t n) {
 }
 
 int main(int argc, char **argv) {
-    if (argc < 3) { fprintf(stderr, "usage: %s ok|noffmpeg|errors DIR\n", argv[0]); return 2; }
+    if (argc < 3) {
+        fprintf(stderr, "usage: %s ok|noffmpeg|errors DIR\n", argv[0]);
+        return 2;
+    }
     const char *mode = argv[1], *dir = argv[2];
     test_scene s;
     test_scene_make(&s, 24, 32, 4, 120, 100.0);
@@ -47,8 +52,14 @@ int main(int argc, char **argv) {
     c.pos = malloc(s.motion.dim * sizeof(float));
     float *audio = malloc(26460 * sizeof(float));
     for (int i = 0; i < 26460; i++) audio[i] = (float)(0.3 * sin(i * 0.0628));
-    fg_video_opts o = {.width = 160, .height = 120, .fps = 100, .frames = 120, .crf = 12,
-                       .preset = "ultrafast", .audio = audio, .audio_count = 26460,
+    fg_video_opts o = {.width = 160,
+                       .height = 120,
+                       .fps = 100,
+                       .frames = 120,
+                       .crf = 12,
+                       .preset = "ultrafast",
+                       .audio = audio,
+                       .audio_count = 26460,
                        .audio_rate = 22050};
     snprintf(path, sizeof path, "%s/clip.mp4", dir);
     unlink(path);
@@ -70,8 +81,7 @@ int main(int argc, char **argv) {
         CHECK(access(path, F_OK) != 0);
     } else if (!strcmp(mode, "noffmpeg")) {
         setenv("PATH", "/nonexistent:/usr/local/nothing", 1);
-        CHECK(fg_video_encode(path, &o, frame, &c, NULL, NULL, err, sizeof err) ==
-              FG_VIDEO_ENOFFMPEG);
+        CHECK(fg_video_encode(path, &o, frame, &c, NULL, NULL, err, sizeof err) == FG_VIDEO_ENOFFMPEG);
         printf("%s\n", err);
         CHECK(strstr(err, "ffmpeg not found on PATH") != NULL && strstr(err, path) == err);
         CHECK(access(path, F_OK) != 0);

@@ -16,12 +16,12 @@
 enum { K = 6, FRAMES = 40 };
 
 static const float rest[K][3] = {{-30, 60, 10}, {30, 60, 10}, {0, 75, 5}, {0, -30, 30}, {0, -40, 29}, {0, -70, 20}};
-static const uint8_t groups[K] = {FG_MG_FOREHEAD, FG_MG_FOREHEAD, FG_MG_FOREHEAD, FG_MG_UPPER_LIP, FG_MG_LOWER_LIP,
-                                  FG_MG_CHIN};
+static const uint8_t groups[K] = {FG_MG_FOREHEAD,  FG_MG_FOREHEAD,  FG_MG_FOREHEAD,
+                                  FG_MG_UPPER_LIP, FG_MG_LOWER_LIP, FG_MG_CHIN};
 
 static int put_take(fg_edb *db, int emotion, int64_t sentence, float amount, fg_eerr *err) {
-    static fg_edb_phone phones[3] = {{"", 0.0, 0.1, FG_PH_PAUSE}, {"a", 0.1, 0.25, FG_PH_VOWEL},
-                                     {"b", 0.25, 0.39, FG_PH_CONSONANT}};
+    static fg_edb_phone phones[3] = {
+        {"", 0.0, 0.1, FG_PH_PAUSE}, {"a", 0.1, 0.25, FG_PH_VOWEL}, {"b", 0.25, 0.39, FG_PH_CONSONANT}};
     float raw[FRAMES * K * 3];
     for (int f = 0; f < FRAMES; f++)
         for (int k = 0; k < K; k++)
@@ -63,8 +63,9 @@ int main(int argc, char **argv) {
     }
     if (!(rc = fg_edb_begin(db, &err)) && !(rc = fg_edb_set_meta(db, "fps", "100", &err)) &&
         !(rc = fg_edb_set_meta(db, "source", "imported", &err)) && !(rc = fg_edb_put_markers(db, &m, &err)) &&
-        !(rc = fg_edb_put_sentence(db, "a b", "a b", &sentence, &err)) && !(rc = put_take(db, 0, sentence, 0.5f, &err)) &&
-        !(rc = put_take(db, 1, sentence, 2.0f, &err)) && !(rc = put_take(db, 2, sentence, 1.2f, &err)))
+        !(rc = fg_edb_put_sentence(db, "a b", "a b", &sentence, &err)) &&
+        !(rc = put_take(db, 0, sentence, 0.5f, &err)) && !(rc = put_take(db, 1, sentence, 2.0f, &err)) &&
+        !(rc = put_take(db, 2, sentence, 1.2f, &err)))
         rc = fg_edb_commit(db, &err);
     fg_edb_markers_free(&m);
     fg_edb_close(db);

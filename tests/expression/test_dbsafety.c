@@ -22,7 +22,10 @@
 #include "fg_esim.h"
 #include "fg_etest.h"
 
-typedef struct lines { char text[65536]; int count; } lines;
+typedef struct lines {
+    char text[65536];
+    int count;
+} lines;
 static void collect(void *ctx, const char *l) {
     lines *c = ctx;
     size_t n = strlen(c->text);
@@ -41,9 +44,11 @@ static int add_take(const char *path, int busy_ms, int64_t *id) {
     sqlite3_busy_timeout(c, busy_ms);
     int rc = sqlite3_exec(c, "BEGIN IMMEDIATE", NULL, NULL, NULL);
     if (rc == SQLITE_OK)
-        rc = sqlite3_exec(c, "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
-                             " SELECT emotion, sentence_id, fps, frames, markers, 'added' FROM takes"
-                             " WHERE emotion = 'happy' ORDER BY id LIMIT 1", NULL, NULL, NULL);
+        rc = sqlite3_exec(c,
+                          "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
+                          " SELECT emotion, sentence_id, fps, frames, markers, 'added' FROM takes"
+                          " WHERE emotion = 'happy' ORDER BY id LIMIT 1",
+                          NULL, NULL, NULL);
     if (rc == SQLITE_OK) {
         *id = sqlite3_last_insert_rowid(c);
         char q[512];
@@ -60,7 +65,10 @@ static int add_take(const char *path, int busy_ms, int64_t *id) {
     return rc;
 }
 
-typedef struct race { int tried, rc; int64_t id; } race;
+typedef struct race {
+    int tried, rc;
+    int64_t id;
+} race;
 static int add_during_build(void *ctx, const char *path, fg_eerr *err) {
     (void)err;
     race *r = ctx;
@@ -95,10 +103,8 @@ static void test_take_added_during_build(const char *dir) {
      * must see that the build misses it: never a clean check of a build
      * that lacks a take. */
     CHECK(r.rc == SQLITE_BUSY, "a take added while the build reads was not refused (sqlite %d)", r.rc);
-    if (r.rc == SQLITE_OK)
-        CHECK(problems > 0, "check says ok though the build misses take %lld", (long long)r.id);
-    else
-        CHECK(problems == 0, "check after a clean build: %s", out.text);
+    if (r.rc == SQLITE_OK) CHECK(problems > 0, "check says ok though the build misses take %lld", (long long)r.id);
+    else CHECK(problems == 0, "check after a clean build: %s", out.text);
 }
 
 static void test_take_added_after_build(const char *dir) {
@@ -143,8 +149,10 @@ static void test_hot_journal(const char *dir) {
     if (pid == 0) {
         sqlite3 *c;
         if (sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) != SQLITE_OK) _exit(3);
-        sqlite3_exec(c, "PRAGMA cache_size=2; BEGIN; DELETE FROM models;"
-                        " UPDATE raw_frames SET data = zeroblob(length(data));", NULL, NULL, NULL);
+        sqlite3_exec(c,
+                     "PRAGMA cache_size=2; BEGIN; DELETE FROM models;"
+                     " UPDATE raw_frames SET data = zeroblob(length(data));",
+                     NULL, NULL, NULL);
         kill(getpid(), SIGKILL);
         _exit(4);
     }
@@ -206,8 +214,10 @@ static void test_wrapping_sizes(const char *dir, const char *src) {
     REQUIRE(fclose(out) == 0, "close %s", path);
     sqlite3 *c;
     REQUIRE(sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) == SQLITE_OK, "open %s", path);
-    REQUIRE(sqlite3_exec(c, "UPDATE coeffs SET frames = 4611686018427387904 + length(data) / 4, dims = 1"
-                            " WHERE take_id = (SELECT min(take_id) FROM coeffs)", NULL, NULL, NULL) == SQLITE_OK,
+    REQUIRE(sqlite3_exec(c,
+                         "UPDATE coeffs SET frames = 4611686018427387904 + length(data) / 4, dims = 1"
+                         " WHERE take_id = (SELECT min(take_id) FROM coeffs)",
+                         NULL, NULL, NULL) == SQLITE_OK,
             "%s", sqlite3_errmsg(c));
     sqlite3_close(c);
     lines l = {{0}, 0};

@@ -33,7 +33,10 @@ static size_t longest_cycle(const float *x, size_t frames, size_t dims, size_t *
             size_t j = 0;
             while (j < dims && fabs((double)x[f * dims + j] - x[(f - p) * dims + j]) <= tol) j++;
             run = j == dims ? run + 1 : 0;
-            if (run > longest) { longest = run; *period = p; }
+            if (run > longest) {
+                longest = run;
+                *period = p;
+            }
         }
     }
     return longest;
@@ -45,7 +48,8 @@ static void check_detector(void) {
     enum { F = 1000, DIMS = 3 };
     static float x[F * DIMS];
     for (size_t f = 0; f < F; f++)
-        for (size_t j = 0; j < DIMS; j++) x[f * DIMS + j] = (float)sin(0.0123 * (double)f * (double)(j + 1) + 0.1 * (double)f * 1e-3 * (double)f);
+        for (size_t j = 0; j < DIMS; j++)
+            x[f * DIMS + j] = (float)sin(0.0123 * (double)f * (double)(j + 1) + 0.1 * (double)f * 1e-3 * (double)f);
     size_t p, n = longest_cycle(x, F, DIMS, &p);
     CHECK(n < MIN_STRETCH, "detector: a cycle of %zu frames (period %zu) in a signal without one", n, p);
     for (size_t f = 500; f < 650; f++) memcpy(x + f * DIMS, x + (f - 80) * DIMS, DIMS * sizeof *x);
@@ -91,17 +95,25 @@ int main(int argc, char **argv) {
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
         size_t emotion_cycling = 0;
         for (uint64_t seed = 1; seed <= SEEDS; seed++) {
-            fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, seed, FG_SEARCH_INDEXED,
+            fg_sampler_opts o = {FG_SAMPLER_DEFAULT_PATCH,
+                                 FG_SAMPLER_DEFAULT_BOUNDARY,
+                                 0.1,
+                                 seed,
+                                 FG_SEARCH_INDEXED,
                                  (size_t)lround(FG_SAMPLER_RECENT_SECONDS * fps)};
             fg_sampler *s;
             REQUIRE(fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s,
-                                              &err) == 0, "%s", err.msg);
+                                              &err) == 0,
+                    "%s", err.msg);
             fg_sampler_patch *pl;
             size_t np;
             REQUIRE(fg_sampler_run(s, frames, out, &pl, &np, &err) == 0, "%s", err.msg);
             for (size_t i = 1; i < np; i++) {
                 fallbacks += (size_t)pl[i].fallback;
-                if (pl[i].distance >= 0) { seam += pl[i].distance; seams++; }
+                if (pl[i].distance >= 0) {
+                    seam += pl[i].distance;
+                    seams++;
+                }
             }
             patches += np - 1;
             size_t p, n = longest_cycle(out, frames, FG_EDB_PCA_DIMS, &p);

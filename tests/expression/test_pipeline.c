@@ -22,7 +22,10 @@ static double invert_map(const double *tm, size_t F, double fps, double t) {
     return (double)(F - 1) / fps;
 }
 
-static void line(void *ctx, const char *l) { (void)ctx; fprintf(stderr, "check: %s\n", l); }
+static void line(void *ctx, const char *l) {
+    (void)ctx;
+    fprintf(stderr, "check: %s\n", l);
+}
 
 static void run(int timing, const char *dir) {
     char path[512];
@@ -72,11 +75,17 @@ static void run(int timing, const char *dir) {
         for (size_t f = 0; f < t->frames; f++) {
             const float *R = head + f * 12, *tr = R + 9;
             for (size_t k = 0; k < K; k++) {
-                if (m.lost[k]) { CHECK(raw[f * D + 3 * k] != raw[f * D + 3 * k], "lost marker not NaN"); continue; }
+                if (m.lost[k]) {
+                    CHECK(raw[f * D + 3 * k] != raw[f * D + 3 * k], "lost marker not NaN");
+                    continue;
+                }
                 const float *p = raw + f * D + 3 * k;
                 double q[3], d[3] = {p[0] - tr[0], p[1] - tr[1], p[2] - tr[2]};
                 for (int r = 0; r < 3; r++) q[r] = R[r] * d[0] + R[3 + r] * d[1] + R[6 + r] * d[2];
-                for (int r = 0; r < 3; r++) { double e = al[f * D + 3 * k + r] - q[r]; head_se += e * e; }
+                for (int r = 0; r < 3; r++) {
+                    double e = al[f * D + 3 * k + r] - q[r];
+                    head_se += e * e;
+                }
                 head_n++;
             }
         }
@@ -90,7 +99,8 @@ static void run(int timing, const char *dir) {
             size_t nk = fg_ebuild_time_knots(nt->phones, nt->phone_count, Tn, t->phones, t->phone_count, Tt, kn, kt);
             float *pure, *coef;
             REQUIRE(fg_edb_get_take_blob(db, "pure", t->id, nt->frames * D, &pure, &err) == 0, "%s", err.msg);
-            REQUIRE(fg_edb_get_take_blob(db, "coeffs", t->id, nt->frames * FG_EDB_PCA_DIMS, &coef, &err) == 0, "%s", err.msg);
+            REQUIRE(fg_edb_get_take_blob(db, "coeffs", t->id, nt->frames * FG_EDB_PCA_DIMS, &coef, &err) == 0, "%s",
+                    err.msg);
             fg_edb_model mdl;
             REQUIRE(fg_edb_get_model(db, t->emotion, &mdl, &err) == 0, "%s", err.msg);
             double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, cnt = 0, sz = 0, szz = 0, sxz = 0;
@@ -108,8 +118,9 @@ static void run(int timing, const char *dir) {
                     if (getenv("FG_TEST_VERBOSE")) {
                         size_t q = 0;
                         while (q + 1 < nk && kn[q + 1] < tn) q++;
-                        printf("warp error %.3f frames: take %lld t %.3f s between knots %.3f and %.3f (of %zu; T %.3f)\n",
-                               ef, (long long)t->id, tn, kn[q], q + 1 < nk ? kn[q + 1] : -1.0, nk, Tn);
+                        printf(
+                            "warp error %.3f frames: take %lld t %.3f s between knots %.3f and %.3f (of %zu; T %.3f)\n",
+                            ef, (long long)t->id, tn, kn[q], q + 1 < nk ? kn[q + 1] : -1.0, nk, Tn);
                     }
                 }
                 /* Injected expression at the true take time. */
@@ -124,9 +135,17 @@ static void run(int timing, const char *dir) {
                         v += ((1 - a) * au[f0 * FG_AU_CHANNELS + c] + a * au[(f0 + 1) * FG_AU_CHANNELS + c]) *
                              fields[(size_t)c * D + d];
                     double y = pure[f * D + d], z = mdl.mean[d];
-                    for (int q = 0; q < FG_EDB_PCA_DIMS; q++) z += coef[f * FG_EDB_PCA_DIMS + q] * mdl.basis[(size_t)q * D + d];
-                    sx += v; sy += y; sxx += v * v; syy += y * y; sxy += v * y; cnt++;
-                    sz += z; szz += z * z; sxz += v * z;
+                    for (int q = 0; q < FG_EDB_PCA_DIMS; q++)
+                        z += coef[f * FG_EDB_PCA_DIMS + q] * mdl.basis[(size_t)q * D + d];
+                    sx += v;
+                    sy += y;
+                    sxx += v * v;
+                    syy += y * y;
+                    sxy += v * y;
+                    cnt++;
+                    sz += z;
+                    szz += z * z;
+                    sxz += v * z;
                 }
             }
             double cov = sxy / cnt - sx / cnt * sy / cnt, vx = sxx / cnt - sx / cnt * sx / cnt,
@@ -135,16 +154,22 @@ static void run(int timing, const char *dir) {
             double corr5 = (sxz / cnt - sx / cnt * sz / cnt) / sqrt(vx * (szz / cnt - sz / cnt * sz / cnt));
             if (corr < worst_corr) worst_corr = corr;
             if (corr5 < worst_corr5) worst_corr5 = corr5;
-            if (getenv("FG_TEST_VERBOSE")) printf("take %lld %s corr %.3f (5 PCs %.3f) truth sd %.3f pure sd %.3f\n", (long long)t->id, fg_emotion_names[t->emotion], corr, corr5, sqrt(vx), sqrt(vy));
+            if (getenv("FG_TEST_VERBOSE"))
+                printf("take %lld %s corr %.3f (5 PCs %.3f) truth sd %.3f pure sd %.3f\n", (long long)t->id,
+                       fg_emotion_names[t->emotion], corr, corr5, sqrt(vx), sqrt(vy));
             free(pure);
             free(coef);
             fg_edb_model_free(&mdl);
         }
-        free(raw); free(au); free(head); free(tm);
+        free(raw);
+        free(au);
+        free(head);
+        free(tm);
     }
     noise_se = 3 * o.noise_mm * o.noise_mm;
     double head_rms = sqrt(head_se / (double)head_n);
-    printf("timing %d: worst warp error %.3f frames (%.3f inside the speech), worst correlation %.3f (5-PC reconstruction %.3f), head residual %.3f mm (noise %.3f mm)\n",
+    printf("timing %d: worst warp error %.3f frames (%.3f inside the speech), worst correlation %.3f (5-PC "
+           "reconstruction %.3f), head residual %.3f mm (noise %.3f mm)\n",
            timing, worst_warp, worst_inner, worst_corr, worst_corr5, head_rms, sqrt(noise_se));
     if (timing == FG_ESIM_TIMING_WARP) {
         CHECK(worst_warp < 1.0, "time warp error %.3f frames", worst_warp);
@@ -159,20 +184,26 @@ static void run(int timing, const char *dir) {
      * 5-10 mm up and out, AU4 lowers the brows 4-8 mm, surprise lifts them
      * up to about a centimetre...). */
     if (timing == FG_ESIM_TIMING_RATE) {
-        static const struct { int e; const char *marker; int axis; double lo, hi; } want[] = {
-            {1, "mouth_corner_l", 0, 3, 8},   {1, "mouth_corner_l", 1, 3, 8},     /* happy: AU12 up and out */
+        static const struct {
+            int e;
+            const char *marker;
+            int axis;
+            double lo, hi;
+        } want[] = {
+            {1, "mouth_corner_l", 0, 3, 8},     {1, "mouth_corner_l", 1, 3, 8},   /* happy: AU12 up and out */
             {1, "cheek_l_3", 1, -1, 3},                                           /* AU6 cheek raise      */
-            {2, "brow_l_1", 1, 1.5, 6},       {2, "mouth_corner_l", 1, -8, -3},   /* sad: AU1, AU15       */
-            {3, "brow_l_1", 1, -8, -3},       {3, "brow_l_1", 0, -5, -1.5},       /* angry: AU4 down, in  */
+            {2, "brow_l_1", 1, 1.5, 6},         {2, "mouth_corner_l", 1, -8, -3}, /* sad: AU1, AU15       */
+            {3, "brow_l_1", 1, -8, -3},         {3, "brow_l_1", 0, -5, -1.5},     /* angry: AU4 down, in  */
             {4, "eyelid_upper_l_1", 1, 1.5, 5}, {4, "mouth_corner_l", 0, 2, 8},   /* fear: AU5, AU20      */
-            {5, "brow_l_1", 1, 3, 11},        {5, "chin_c_2", 1, -10, -3},        /* surprised: AU1+2, 26 */
-            {6, "nose_l_2", 1, 1.5, 6},       {6, "upper_lip_l_1", 1, 1.5, 6},    /* disgusted: AU9       */
+            {5, "brow_l_1", 1, 3, 11},          {5, "chin_c_2", 1, -10, -3},      /* surprised: AU1+2, 26 */
+            {6, "nose_l_2", 1, 1.5, 6},         {6, "upper_lip_l_1", 1, 1.5, 6},  /* disgusted: AU9       */
         };
         for (size_t w = 0; w < sizeof want / sizeof want[0]; w++) {
             fg_edb_model mdl;
             REQUIRE(fg_edb_get_model(db, want[w].e, &mdl, &err) == 0, "%s", err.msg);
             int k = -1;
-            for (size_t q = 0; q < K; q++) if (strcmp(m.names[q], want[w].marker) == 0) k = (int)q;
+            for (size_t q = 0; q < K; q++)
+                if (strcmp(m.names[q], want[w].marker) == 0) k = (int)q;
             REQUIRE(k >= 0, "no marker %s", want[w].marker);
             double v = mdl.mean[3 * k + want[w].axis];
             printf("%-9s %-16s %c %+6.2f mm (expected %g..%g)\n", fg_emotion_names[want[w].e], want[w].marker,
@@ -185,7 +216,9 @@ static void run(int timing, const char *dir) {
     }
     fg_edb_takes_free(takes, n);
     fg_edb_markers_free(&m);
-    free(ref); free(fields); free(stable);
+    free(ref);
+    free(fields);
+    free(stable);
     fg_edb_close(db);
     fg_eerr cerr = {{0}};
     int problems = fg_edb_check(path, line, NULL, &cerr);

@@ -19,7 +19,10 @@ static float *make_take(size_t frames, uint64_t seed) {
     double fr[D][3], ph[D][3], amp[D];
     for (int d = 0; d < D; d++) {
         amp[d] = 10.0 / (1 + d);
-        for (int k = 0; k < 3; k++) { fr[d][k] = 0.2 + 1.5 * fg_rng_uniform(&r); ph[d][k] = 6.28 * fg_rng_uniform(&r); }
+        for (int k = 0; k < 3; k++) {
+            fr[d][k] = 0.2 + 1.5 * fg_rng_uniform(&r);
+            ph[d][k] = 6.28 * fg_rng_uniform(&r);
+        }
     }
     for (size_t f = 0; f < frames; f++)
         for (int d = 0; d < D; d++) {
@@ -32,7 +35,10 @@ static float *make_take(size_t frames, uint64_t seed) {
 
 static double dist2(const float *a, const float *b, size_t n) {
     double s = 0;
-    for (size_t i = 0; i < n; i++) { double e = (double)a[i] - b[i]; s += e * e; }
+    for (size_t i = 0; i < n; i++) {
+        double e = (double)a[i] - b[i];
+        s += e * e;
+    }
     return s;
 }
 
@@ -45,7 +51,7 @@ static size_t stamp_of(const fg_sampler_opts *o, const fg_sampler_patch *pl, siz
     return u;
 }
 
-static size_t n_takes = NT; /* takes the sampler gets (a prefix of the array) */
+static size_t n_takes = NT;      /* takes the sampler gets (a prefix of the array) */
 static size_t all_excluded_seen; /* patches verified with every candidate excluded */
 
 /* Re-derive the output from the patch records and check every rule. */
@@ -53,7 +59,8 @@ static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const
                    const fg_sampler_patch *pl, size_t np) {
     size_t P = o->patch, B = o->boundary;
     float *re = calloc(frames * D, sizeof *re);
-    CHECK(np == (frames <= P ? 1 : 1 + (frames - P + (P - B) - 1) / (P - B)), "patch count %zu for %zu frames", np, frames);
+    CHECK(np == (frames <= P ? 1 : 1 + (frames - P + (P - B) - 1) / (P - B)), "patch count %zu for %zu frames", np,
+          frames);
     for (size_t i = 0; i < np; i++) {
         const fg_sampler_take *t = &takes[pl[i].take];
         CHECK(pl[i].take_id == t->id, "take id");
@@ -85,14 +92,17 @@ static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const
         double dchosen = dist2(src, q, B * D);
         size_t uchosen = stamp_of(o, pl, i, pl[i].take, pl[i].src_start);
         int chosen_free = !(uchosen && now - (uchosen - 1) < o->recent);
-        CHECK(pl[i].matches == matches, "patch %zu: %zu matches reported, %zu by brute force", i, pl[i].matches, matches);
+        CHECK(pl[i].matches == matches, "patch %zu: %zu matches reported, %zu by brute force", i, pl[i].matches,
+              matches);
         all_excluded_seen += best == INFINITY;
         if (matches) CHECK(!pl[i].fallback && chosen_free && dchosen < thr, "patch %zu: chosen is not a match", i);
-        else if (best == INFINITY) CHECK(pl[i].fallback && uchosen == oldest, "patch %zu: not the least recently used", i);
+        else if (best == INFINITY)
+            CHECK(pl[i].fallback && uchosen == oldest, "patch %zu: not the least recently used", i);
         else if (best == 0 || o->recent == 0)
             CHECK(pl[i].fallback && chosen_free && dchosen == best, "patch %zu: fallback is not the closest", i);
-        else CHECK(pl[i].fallback && chosen_free && dchosen < FG_SAMPLER_NEAR * FG_SAMPLER_NEAR * best,
-                   "patch %zu: fallback %g is not near the closest %g", i, dchosen, best);
+        else
+            CHECK(pl[i].fallback && chosen_free && dchosen < FG_SAMPLER_NEAR * FG_SAMPLER_NEAR * best,
+                  "patch %zu: fallback %g is not near the closest %g", i, dchosen, best);
         CHECK(fabs(pl[i].distance - sqrt(dchosen / qq)) < 1e-9, "distance field");
         for (size_t k = 0; k < B; k++) {
             double a = (double)(k + 1) / (double)(B + 1);
@@ -128,7 +138,8 @@ int main(void) {
         if (t == 3) n = 20; /* shorter than one patch: never a candidate */
         data[t] = make_take(n, 100 + (uint64_t)t);
         takes[t] = (fg_sampler_take){1000 + t, n, data[t]};
-        for (size_t f = 1; f < n; f++) maxstep_db = fmax(maxstep_db, sqrt(dist2(data[t] + f * D, data[t] + (f - 1) * D, D)));
+        for (size_t f = 1; f < n; f++)
+            maxstep_db = fmax(maxstep_db, sqrt(dist2(data[t] + f * D, data[t] + (f - 1) * D, D)));
     }
     /* The exclusion window of 3 s at 100 fps. */
     fg_sampler_opts o = {30, 5, 0.1, 42, FG_SEARCH_INDEXED, 300};
@@ -138,7 +149,10 @@ int main(void) {
     size_t np = run(takes, &o, frames, out, &pl);
     verify(takes, &o, out, frames, pl, np);
     size_t fallbacks = 0, short_take = 0;
-    for (size_t i = 0; i < np; i++) { fallbacks += (size_t)pl[i].fallback; short_take += pl[i].take == 3; }
+    for (size_t i = 0; i < np; i++) {
+        fallbacks += (size_t)pl[i].fallback;
+        short_take += pl[i].take == 3;
+    }
     CHECK(short_take == 0, "a take shorter than a patch was used");
     printf("%zu patches, %zu fallbacks\n", np, fallbacks);
     /* Seams: no jump larger than the database's own frame-to-frame changes. */
@@ -163,7 +177,9 @@ int main(void) {
         size_t np3 = run(takes, &o, frames, out3, &pl3);
         CHECK(np3 == np2 && memcmp(out3, out2, frames * D * sizeof *out3) == 0, "seed %d: searches differ", (int)seed);
         CHECK(memcmp(out2, out, frames * D * sizeof *out) != 0, "seed %d gives the output of seed 42", (int)seed);
-        free(pl3); free(out3); free(pl2);
+        free(pl3);
+        free(out3);
+        free(pl2);
     }
     o.seed = 42;
     o.search = FG_SEARCH_INDEXED;
@@ -201,7 +217,10 @@ int main(void) {
               "everything excluded: searches differ");
         CHECK(all_excluded_seen > 0, "no patch had every candidate excluded");
         n_takes = NT;
-        free(pa); free(pb); free(la); free(lb);
+        free(pa);
+        free(pb);
+        free(la);
+        free(lb);
     }
     o.recent = 300;
     /* A huge tolerance: everything matches. */
@@ -223,7 +242,8 @@ int main(void) {
      * many dimensions; a tampered order is refused. */
     fg_sampler *s;
     fg_eerr err = {{0}};
-    fg_sampler_opts oo[3] = {{30, 5, 0.1, 42, FG_SEARCH_INDEXED, 300}, {12, 1, 0.3, 3, FG_SEARCH_INDEXED, 0},
+    fg_sampler_opts oo[3] = {{30, 5, 0.1, 42, FG_SEARCH_INDEXED, 300},
+                             {12, 1, 0.3, 3, FG_SEARCH_INDEXED, 0},
                              {30, 5, 0.1, 7, FG_SEARCH_INDEXED, 300}};
     for (int k = 0; k < 3; k++) {
         size_t dims = k == 2 ? 1 : D; /* k == 2: the first coefficient alone, as a 1-D sequence */
@@ -245,7 +265,8 @@ int main(void) {
         size_t na, nb;
         float *oa = malloc(frames * dims * sizeof *oa), *ob = malloc(frames * dims * sizeof *ob);
         REQUIRE(fg_sampler_run(fresh, frames, oa, &pa, &na, &err) == 0 &&
-                fg_sampler_run(stored, frames, ob, &pb, &nb, &err) == 0, "%s", err.msg);
+                    fg_sampler_run(stored, frames, ob, &pb, &nb, &err) == 0,
+                "%s", err.msg);
         CHECK(na == nb && memcmp(oa, ob, frames * dims * sizeof *oa) == 0 && memcmp(pa, pb, na * sizeof *pa) == 0,
               "case %d: stored order gives other output", k);
         fg_sampler_opts ex = oo[k];
@@ -262,17 +283,26 @@ int main(void) {
             uint32_t *o2 = malloc(n * sizeof *o2);
             memcpy(o2, order, n * sizeof *o2);
             size_t at = n / 3;
-            if (bad == 0) { uint32_t t = o2[at]; o2[at] = o2[at + 1]; o2[at + 1] = t; }
+            if (bad == 0) {
+                uint32_t t = o2[at];
+                o2[at] = o2[at + 1];
+                o2[at + 1] = t;
+            }
             if (bad == 1) o2[at] = (uint32_t)n;
             if (bad == 2) o2[at + 1] = o2[at];
             fg_eerr e3 = {{0}};
             int rc = fg_sampler_create_ordered(tk, NT, dims, &oo[k], o2, bad == 3 ? n - 1 : n, &stored, &e3);
-            CHECK(rc == FG_EINVAL && strstr(e3.msg, bad == 3 ? "entries for" : "stored candidate order is wrong at entry"),
+            CHECK(rc == FG_EINVAL &&
+                      strstr(e3.msg, bad == 3 ? "entries for" : "stored candidate order is wrong at entry"),
                   "case %d, tampered order %d: rc %d '%s'", k, bad, rc, e3.msg);
             free(o2);
         }
         fg_sampler_destroy(fresh);
-        free(order); free(pa); free(pb); free(oa); free(ob);
+        free(order);
+        free(pa);
+        free(pb);
+        free(oa);
+        free(ob);
         for (int t = 0; t < NT; t++) free(one[t]);
     }
 
@@ -315,13 +345,16 @@ int main(void) {
 
     /* Errors. */
     CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, &err) == FG_EINVAL, "short take accepted");
-    CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s", err.msg);
+    CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s",
+          err.msg);
     fg_eerr err2 = {{0}};
     fg_sampler_opts bad = {30, 30, 0.1, 1, 0, 0};
     CHECK(fg_sampler_create(takes, NT, D, &bad, &s, &err2) == FG_EINVAL, "boundary == patch accepted");
-    CHECK(strstr(err2.msg, "boundary_frames (30) must be at least 1 and below patch_frames (30)") != NULL, "%s", err2.msg);
+    CHECK(strstr(err2.msg, "boundary_frames (30) must be at least 1 and below patch_frames (30)") != NULL, "%s",
+          err2.msg);
     free(pl);
-    free(out); free(out2);
+    free(out);
+    free(out2);
     for (int t = 0; t < NT; t++) free(data[t]);
     TEST_DONE();
 }

@@ -29,8 +29,13 @@ static int process_ok(void *inst, const fg_params *p, const fg_buffer *const *in
 }
 
 static fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "gain", .type = FG_PARAM_FLOAT, .default_json = "1", .min = 0,
-     .max = 2, .doc = "A factor."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "gain",
+     .type = FG_PARAM_FLOAT,
+     .default_json = "1",
+     .min = 0,
+     .max = 2,
+     .doc = "A factor."},
 };
 static fg_port_desc ports[] = {
     {.struct_size = sizeof(fg_port_desc), .id = "a", .type = FG_TYPE_TRACK, .doc = "A track."},
@@ -38,17 +43,32 @@ static fg_port_desc ports[] = {
 };
 
 static fg_node_desc good_node(void) {
-    return (fg_node_desc){.struct_size = sizeof(fg_node_desc), .id = "test.node", .version_major = 1, .name = "Node",
-                          .category = "test", .doc = "A node.", .param_count = 1, .params = params,
-                          .input_count = 2, .inputs = ports, .output_count = 1, .outputs = ports,
+    return (fg_node_desc){.struct_size = sizeof(fg_node_desc),
+                          .id = "test.node",
+                          .version_major = 1,
+                          .name = "Node",
+                          .category = "test",
+                          .doc = "A node.",
+                          .param_count = 1,
+                          .params = params,
+                          .input_count = 2,
+                          .inputs = ports,
+                          .output_count = 1,
+                          .outputs = ports,
                           .process = process_ok};
 }
 
 /* Walks node d as the only node of a plugin. */
 static tally check_node(const fg_node_desc *d, int stop) {
     const fg_node_desc *nodes[] = {d};
-    fg_plugin_entry e = {.struct_size = sizeof e, .abi_major = FG_ABI_MAJOR, .abi_minor = FG_ABI_MINOR,
-                         .id = "test", .version = "1.0.0", .description = "d", .node_count = 1, .nodes = nodes};
+    fg_plugin_entry e = {.struct_size = sizeof e,
+                         .abi_major = FG_ABI_MAJOR,
+                         .abi_minor = FG_ABI_MINOR,
+                         .id = "test",
+                         .version = "1.0.0",
+                         .description = "d",
+                         .node_count = 1,
+                         .nodes = nodes};
     tally t = {.stop_at_refusal = stop};
     fg_desc_sink sink = {count_finding, &t};
     CHECK(fg_desc_check_entry(&e, &sink) == 0);

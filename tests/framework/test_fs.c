@@ -30,7 +30,10 @@ static int exists(const char *name) {
 static void put(const char *name, const char *text) {
     char *p = at(name);
     FILE *f = fopen(p, "w");
-    if (f) { fputs(text, f); fclose(f); }
+    if (f) {
+        fputs(text, f);
+        fclose(f);
+    }
     free(p);
 }
 
@@ -166,15 +169,28 @@ static void test_sweep(void) {
     put(pf, "x");
     put("sweep/.c.txt.tmp-1-xyz", "not a temporary name");
     CHECK(fg_fs_sweep_stale_temps(dir, 4) == 2);
-    char *p1 = fg_strfmt("sweep/%s", stale ? stale : "?"), *p2 = fg_strfmt("sweep/deep/%s", stale_deep ? stale_deep : "?");
-    char *p3 = fg_strfmt("elsewhere/%s", behind_link ? behind_link : "?"), *p4 = fg_strfmt("sweep/%s", live ? live : "?");
+    char *p1 = fg_strfmt("sweep/%s", stale ? stale : "?"),
+         *p2 = fg_strfmt("sweep/deep/%s", stale_deep ? stale_deep : "?");
+    char *p3 = fg_strfmt("elsewhere/%s", behind_link ? behind_link : "?"),
+         *p4 = fg_strfmt("sweep/%s", live ? live : "?");
     CHECK(!exists(p1) && !exists(p2));
     CHECK(exists(p3) && exists(p4) && exists(pf) && exists("sweep/.c.txt.tmp-1-xyz"));
     if (fd >= 0) close(fd);
     close(dfd);
-    free(stale); free(stale_deep); free(behind_link); free(live); free(foreign);
-    free(p1); free(p2); free(p3); free(p4); free(pf);
-    free(dir); free(deep); free(other); free(link);
+    free(stale);
+    free(stale_deep);
+    free(behind_link);
+    free(live);
+    free(foreign);
+    free(p1);
+    free(p2);
+    free(p3);
+    free(p4);
+    free(pf);
+    free(dir);
+    free(deep);
+    free(other);
+    free(link);
 }
 
 static void test_open_dir_below_refuses_links(void) {
@@ -192,7 +208,9 @@ static void test_open_dir_below_refuses_links(void) {
     CHECK(!exists("tree/real/x"));
     CHECK(fg_fs_open_dir_below(base, "../x", 1) == -1);
     close(base);
-    free(real); free(link); free(tree);
+    free(real);
+    free(link);
+    free(tree);
 }
 
 int main(void) {

@@ -65,10 +65,18 @@ int main(void) {
     /* Aborted, and left open at a failed end of call: both leave nothing. */
     char *t2 = fg_strfmt("%s/sub/two.txt", out), *t3 = fg_strfmt("%s/sub/three.txt", out);
     tmp = h->output_begin(h, t2);
-    if (tmp) { FILE *f = fopen(tmp, "w"); fputs("x", f); fclose(f); }
+    if (tmp) {
+        FILE *f = fopen(tmp, "w");
+        fputs("x", f);
+        fclose(f);
+    }
     h->output_abort(h, t2);
     tmp = h->output_begin(h, t3);
-    if (tmp) { FILE *f = fopen(tmp, "w"); fputs("x", f); fclose(f); }
+    if (tmp) {
+        FILE *f = fopen(tmp, "w");
+        fputs("x", f);
+        fclose(f);
+    }
     CHECK(count_files(sub) == 2);
     fg_host_end_call(&c, 0, NULL, 0);
     CHECK(count_files(sub) == 1 && !exists(t2) && !exists(t3));
@@ -78,7 +86,7 @@ int main(void) {
     CHECK(h->output_begin(h, "/tmp/fg-host-test-outside.txt") == NULL);
     CHECK(c.error && strstr(c.error, "is outside the output folder"));
     fg_host_begin_call(&c);
-    CHECK(c.error == NULL); /* each call starts clean */
+    CHECK(c.error == NULL);                          /* each call starts clean */
     CHECK(h->output_commit(h, target) == FG_EINVAL); /* not begun */
 
     /* Buffers: only buffers of this call can grow; the rest is freed at

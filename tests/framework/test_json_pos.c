@@ -84,7 +84,8 @@ int main(void) {
     expect_error("[1, 2,]", 1, 7, "trailing comma before ']' (JSON allows none)");
     expect_error("{\"a\": 1 \"b\": 2}", 1, 9, "expected ',' or '}' after object member");
     expect_error("{\"a\" 1}", 1, 6, "expected ':' after object key");
-    expect_error("{\n  \"a\": tru\n}", 2, 8, "invalid value 'tru' (JSON literals are true, false and null; quote strings)");
+    expect_error("{\n  \"a\": tru\n}", 2, 8,
+                 "invalid value 'tru' (JSON literals are true, false and null; quote strings)");
     expect_error("{\"a\": 01}", 1, 8, "expected ',' or '}' after object member");
     expect_error("{\"a\": -}", 1, 7, "invalid number");
     expect_error("{\"a\": \"x\\q\"}", 1, 10, "invalid escape in string");
@@ -127,8 +128,9 @@ int main(void) {
         CHECK(e && e->line == 1 && e->col == 31);
         fg_jpos_free(&jp);
     }
-    every_prefix_fails("{\"facegraph\": 1, \"name\": \"caf\xC3\xA9 \xF0\x9F\x98\x80 \\\"q\\\" \\u00e9\\ud83d\\ude00\", "
-                       "\"nodes\": {\"a\": {\"type\": \"t.x/1\", \"params\": {\"v\": -1.5e-3, \"w\": [true, false, null, 0, "
-                       "{}, []]}}}, \"ui\": {\"pos\": [1E+2, 0.25]}}");
+    every_prefix_fails(
+        "{\"facegraph\": 1, \"name\": \"caf\xC3\xA9 \xF0\x9F\x98\x80 \\\"q\\\" \\u00e9\\ud83d\\ude00\", "
+        "\"nodes\": {\"a\": {\"type\": \"t.x/1\", \"params\": {\"v\": -1.5e-3, \"w\": [true, false, null, 0, "
+        "{}, []]}}}, \"ui\": {\"pos\": [1E+2, 0.25]}}");
     TEST_DONE();
 }

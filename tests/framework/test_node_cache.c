@@ -356,9 +356,7 @@ static void test_checked_content(void) {
 static const char *const T = "test.pair/1";
 static const fg_plan_port ports2[] = {{"motion", FG_TYPE_MOTION, 0}, {"words", FG_TYPE_TEXT, 0}};
 
-static char *entry(const char *dir, uint64_t key) {
-    return fg_strfmt("%s/%016llx.fgn", dir, (unsigned long long)key);
-}
+static char *entry(const char *dir, uint64_t key) { return fg_strfmt("%s/%016llx.fgn", dir, (unsigned long long)key); }
 
 static long file_size(const char *path) {
     struct stat st;
@@ -436,7 +434,7 @@ static void test_directory(void) {
             fg_buffer_free(in[0]);
             fg_buffer_free(in[1]);
             fg_node_warnings_free(&got);
-    fg_file_deps_free(&gotd);
+            fg_file_deps_free(&gotd);
         }
         f = fopen(p42, "r+b");
         fseek(f, i, SEEK_SET);
@@ -551,7 +549,8 @@ static void test_directory(void) {
     fg_node_cache_free(c);
     unlink(p43);
     c = fg_node_cache_new(dir, (uint64_t)size * 2);
-    for (uint64_t k = 1; k <= 3; k++) CHECK(fg_node_cache_store(c, k, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
+    for (uint64_t k = 1; k <= 3; k++)
+        CHECK(fg_node_cache_store(c, k, T, 2, ports2, outs, &w, &wd, why, sizeof why) == 0);
     char *p1 = entry(dir, 1), *p2 = entry(dir, 2), *p3 = entry(dir, 3);
     set_mtime(p42, 1000);
     set_mtime(p1, 2000);
@@ -578,7 +577,8 @@ static void test_directory(void) {
     /* An entry bigger than the whole budget is not written at all. */
     fg_node_cache_free(c);
     c = fg_node_cache_new(dir, 100);
-    CHECK(fg_node_cache_store(c, 7, T, 2, ports2, outs, &w, &wd, why, sizeof why) == -1 && strstr(why, "budget") != NULL);
+    CHECK(fg_node_cache_store(c, 7, T, 2, ports2, outs, &w, &wd, why, sizeof why) == -1 &&
+          strstr(why, "budget") != NULL);
     fg_node_cache_free(c);
     /* A directory that cannot be made: the reason, no crash. */
     fclose(fopen("node-cache-test/file", "w"));

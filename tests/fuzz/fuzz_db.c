@@ -74,11 +74,11 @@ static void sample_emotion(fg_edb *db, int emotion) {
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
         fg_sampler_opts so = {FG_SAMPLER_DEFAULT_PATCH, FG_SAMPLER_DEFAULT_BOUNDARY, 0.1, 7, FG_SEARCH_INDEXED, 0};
         fg_sampler *s = NULL;
-        int rc = sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
-                         sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS
-                     ? fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &so, sx.order, sx.candidates,
-                                                 &s, &err)
-                     : fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &so, &s, &err);
+        int rc =
+            sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
+                    sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS
+                ? fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &so, sx.order, sx.candidates, &s, &err)
+                : fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &so, &s, &err);
         if (!rc) {
             float out[80 * FG_EDB_PCA_DIMS];
             fg_sampler_patch *pl = NULL;

@@ -22,7 +22,8 @@
 static fg_registry *registry;
 
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
-    (void)argc; (void)argv;
+    (void)argc;
+    (void)argv;
     const char *plugin = getenv("FG_FUZZ_PLUGIN");
     if (!plugin) plugin = FG_FUZZ_PLUGIN_DEFAULT;
     registry = fg_registry_new();

@@ -5,9 +5,11 @@
  */
 #include <facegraph/plugin.h>
 
-static int noop_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
-    (void)inst; (void)p; (void)in; (void)out;
+static int noop_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)p;
+    (void)in;
+    (void)out;
     h->error(h, NULL, "fuzz nodes do not run");
     return FG_EINVAL;
 }
@@ -24,9 +26,17 @@ static const fg_port_desc src_out[] = {
     {sizeof(fg_port_desc), "mesh", FG_TYPE_MESH, 0, "A mesh."},
 };
 static const fg_node_desc src = {
-    .struct_size = sizeof(fg_node_desc), .id = "fuzz.source", .version_major = 1, .name = "Source",
-    .category = "fuzz", .doc = "Outputs of three types.", .param_count = 2, .params = src_params,
-    .output_count = 3, .outputs = src_out, .process = noop_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fuzz.source",
+    .version_major = 1,
+    .name = "Source",
+    .category = "fuzz",
+    .doc = "Outputs of three types.",
+    .param_count = 2,
+    .params = src_params,
+    .output_count = 3,
+    .outputs = src_out,
+    .process = noop_process,
 };
 
 static const fg_param_desc filt_params[] = {
@@ -45,15 +55,33 @@ static const fg_port_desc filt_in[] = {
 };
 static const fg_port_desc filt_out[] = {{sizeof(fg_port_desc), "out", FG_TYPE_TRACK, 0, "A track."}};
 static const fg_node_desc filt = {
-    .struct_size = sizeof(fg_node_desc), .id = "fuzz.filter", .version_major = 1, .name = "Filter",
-    .category = "fuzz", .doc = "Every param kind.", .param_count = 7, .params = filt_params,
-    .input_count = 3, .inputs = filt_in, .output_count = 1, .outputs = filt_out, .process = noop_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fuzz.filter",
+    .version_major = 1,
+    .name = "Filter",
+    .category = "fuzz",
+    .doc = "Every param kind.",
+    .param_count = 7,
+    .params = filt_params,
+    .input_count = 3,
+    .inputs = filt_in,
+    .output_count = 1,
+    .outputs = filt_out,
+    .process = noop_process,
 };
 /* A second major version of the same id. */
 static const fg_node_desc filt2 = {
-    .struct_size = sizeof(fg_node_desc), .id = "fuzz.filter", .version_major = 2, .name = "Filter 2",
-    .category = "fuzz", .doc = "Version 2.", .input_count = 1, .inputs = filt_in, .output_count = 1,
-    .outputs = filt_out, .process = noop_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fuzz.filter",
+    .version_major = 2,
+    .name = "Filter 2",
+    .category = "fuzz",
+    .doc = "Version 2.",
+    .input_count = 1,
+    .inputs = filt_in,
+    .output_count = 1,
+    .outputs = filt_out,
+    .process = noop_process,
 };
 
 static const char *const dyn_ids[] = {"in0", "in1", "in2", "in3"};
@@ -83,9 +111,17 @@ static const fg_param_desc dyn_params[] = {
     {sizeof(fg_param_desc), "n", FG_PARAM_INT, 0, "2", 1, 4, NULL, "Inputs.", NULL},
 };
 static const fg_node_desc dyn = {
-    .struct_size = sizeof(fg_node_desc), .id = "fuzz.dyn", .version_major = 1, .name = "Dynamic",
-    .category = "fuzz", .doc = "Ports from a param.", .param_count = 1, .params = dyn_params,
-    .ports = dyn_ports, .validate = dyn_validate, .process = noop_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "fuzz.dyn",
+    .version_major = 1,
+    .name = "Dynamic",
+    .category = "fuzz",
+    .doc = "Ports from a param.",
+    .param_count = 1,
+    .params = dyn_params,
+    .ports = dyn_ports,
+    .validate = dyn_validate,
+    .process = noop_process,
 };
 
 static const fg_node_desc *const nodes[] = {&src, &filt, &filt2, &dyn};

@@ -5,8 +5,8 @@
 
 #include <stdio.h>
 
-static const char *group_name[FG_MG_COUNT_] = {"forehead", "brow", "eyelid", "cheek", "nose",
-                                               "upper_lip", "lower_lip", "mouth_corner", "chin", "jaw"};
+static const char *group_name[FG_MG_COUNT_] = {"forehead",  "brow",      "eyelid",       "cheek", "nose",
+                                               "upper_lip", "lower_lip", "mouth_corner", "chin",  "jaw"};
 
 int main(void) {
     const fg_capture_marker *s = fg_capture_layout();

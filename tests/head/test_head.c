@@ -21,7 +21,10 @@ static int failures = 0;
         }                                                                   \
     } while (0)
 
-typedef struct edge { uint32_t a, b; int dir; } edge;
+typedef struct edge {
+    uint32_t a, b;
+    int dir;
+} edge;
 static int edge_cmp(const void *x, const void *y) {
     const edge *p = x, *q = y;
     if (p->a != q->a) return p->a < q->a ? -1 : 1;
@@ -38,7 +41,9 @@ static void test_closed(const fg_head_mesh *m) {
         for (int k = 0; k < 3; k++) {
             uint32_t a = m->indices[3 * t + k], b = m->indices[3 * t + (k + 1) % 3];
             edge *x = &e[3 * t + k];
-            x->a = a < b ? a : b; x->b = a < b ? b : a; x->dir = a < b ? 0 : 1;
+            x->a = a < b ? a : b;
+            x->b = a < b ? b : a;
+            x->dir = a < b ? 0 : 1;
         }
     qsort(e, n, sizeof *e, edge_cmp);
     for (size_t i = 0; i < n;) {
@@ -84,11 +89,15 @@ static void test_components(const fg_head_mesh *m) {
         uint32_t r = find_root(par, m->indices[3 * t]);
         int c = 0;
         while (c < nc && root[c] != r) c++;
-        if (c == nc) { if (nc == 16) break; root[nc++] = r; }
+        if (c == nc) {
+            if (nc == 16) break;
+            root[nc++] = r;
+        }
         const float *p = &m->positions[3 * m->indices[3 * t]], *q = &m->positions[3 * m->indices[3 * t + 1]],
                     *s = &m->positions[3 * m->indices[3 * t + 2]];
         vol[c] += (p[0] * (q[1] * s[2] - q[2] * s[1]) - p[1] * (q[0] * s[2] - q[2] * s[0]) +
-                   p[2] * (q[0] * s[1] - q[1] * s[0])) / 6.0;
+                   p[2] * (q[0] * s[1] - q[1] * s[0])) /
+                  6.0;
     }
     /* skin + inner lips + mouth bag, two eyeballs, two rows of teeth, two ears */
     CHECK(nc == 7, "%d connected components, expected 7", nc);
@@ -173,8 +182,10 @@ static void test_layout(void) {
     CHECK(fg_capture_mirror(-1) == -1 && fg_capture_mirror(FG_CAPTURE_MARKER_COUNT) == -1, "mirror range");
     /* Left sites (x > 0) are named _l. */
     for (int i = 0; i < FG_CAPTURE_MARKER_COUNT; i++) {
-        int named_l = strstr(s[i].name, "_l_") || (strlen(s[i].name) > 2 && !strcmp(s[i].name + strlen(s[i].name) - 2, "_l"));
-        int named_r = strstr(s[i].name, "_r_") || (strlen(s[i].name) > 2 && !strcmp(s[i].name + strlen(s[i].name) - 2, "_r"));
+        int named_l =
+            strstr(s[i].name, "_l_") || (strlen(s[i].name) > 2 && !strcmp(s[i].name + strlen(s[i].name) - 2, "_l"));
+        int named_r =
+            strstr(s[i].name, "_r_") || (strlen(s[i].name) > 2 && !strcmp(s[i].name + strlen(s[i].name) - 2, "_r"));
         if (named_l) CHECK(s[i].pos[0] > 0, "%s should be on the subject's left (+x)", s[i].name);
         if (named_r) CHECK(s[i].pos[0] < 0, "%s should be on the subject's right (-x)", s[i].name);
     }
@@ -199,17 +210,20 @@ static void test_markers(const fg_head_mesh *m) {
         CHECK(v < m->skin_vertex_count, "marker vertex of %s not on the skin", s[k].name);
         /* Grid cells are about 2.5 mm, stretched up to ~2x on the steep
          * upper-lid fold: the nearest vertex is within 5 mm. */
-        CHECK(dist3(&m->positions[3 * v], q) < 5.0, "%s: nearest vertex %.2f mm away", s[k].name, dist3(&m->positions[3 * v], q));
+        CHECK(dist3(&m->positions[3 * v], q) < 5.0, "%s: nearest vertex %.2f mm away", s[k].name,
+              dist3(&m->positions[3 * v], q));
         if (s[k].group == FG_MG_UPPER_LIP || s[k].group == FG_MG_LOWER_LIP) {
             int want = s[k].group == FG_MG_UPPER_LIP ? 1 : 2;
             for (int c = 0; c < 3 && t >= 0; c++) {
                 uint32_t tv = m->indices[3 * t + c];
-                CHECK(m->parts[tv] == FG_PART_LIP && m->lip_side[tv] == want, "%s not on the %s lip (vertex %u part %d side %d)",
-                      s[k].name, want == 1 ? "upper" : "lower", tv, m->parts[tv], m->lip_side[tv]);
+                CHECK(m->parts[tv] == FG_PART_LIP && m->lip_side[tv] == want,
+                      "%s not on the %s lip (vertex %u part %d side %d)", s[k].name, want == 1 ? "upper" : "lower", tv,
+                      m->parts[tv], m->lip_side[tv]);
             }
         }
         if (s[k].group == FG_MG_BROW && k != fg_capture_find("brow_c_1"))
-            CHECK(m->parts[m->marker_vertex[k]] == FG_PART_BROW || m->parts[m->marker_vertex[k]] == FG_PART_SKIN, "brow %s", s[k].name);
+            CHECK(m->parts[m->marker_vertex[k]] == FG_PART_BROW || m->parts[m->marker_vertex[k]] == FG_PART_SKIN,
+                  "brow %s", s[k].name);
     }
     printf("markers: largest distance to the skin %.4f mm\n", worst);
 }
@@ -228,7 +242,12 @@ static void test_features(const fg_head_mesh *m, const char *obj) {
         double x, y, z;
         if (sscanf(line + 2, "%lf %lf %lf", &x, &y, &z) == 3)
             for (int k = 0; k < FG_FP_COUNT; k++)
-                if (lm[k] == vi) { mp[k][0] = 10 * x; mp[k][1] = 10 * y; mp[k][2] = 10 * z; got++; }
+                if (lm[k] == vi) {
+                    mp[k][0] = 10 * x;
+                    mp[k][1] = 10 * y;
+                    mp[k][2] = 10 * z;
+                    got++;
+                }
         vi++;
     }
     fclose(f);
@@ -243,19 +262,21 @@ static void test_features(const fg_head_mesh *m, const char *obj) {
         float a[3] = {(float)mp[k][0], (float)mp[k][1], (float)mp[k][2]};
         double d = dist3(m->feature_pos[k], a);
         direct += d * d;
-        printf("feature %2d: head (%6.1f %6.1f %6.1f)  mediapipe x10 (%6.1f %6.1f %6.1f)  %.1f mm\n", k, m->feature_pos[k][0],
-               m->feature_pos[k][1], m->feature_pos[k][2], a[0], a[1], a[2], d);
+        printf("feature %2d: head (%6.1f %6.1f %6.1f)  mediapipe x10 (%6.1f %6.1f %6.1f)  %.1f mm\n", k,
+               m->feature_pos[k][0], m->feature_pos[k][1], m->feature_pos[k][2], a[0], a[1], a[2], d);
     }
     CHECK(fg_similarity_fit(src, &mp[0][0], FG_FP_COUNT, 1, &s, R, t) == 0, "similarity fit");
     double rms = 0;
     for (int k = 0; k < FG_FP_COUNT; k++) {
         double y[3];
-        for (int r = 0; r < 3; r++) y[r] = s * (R[3 * r] * src[3 * k] + R[3 * r + 1] * src[3 * k + 1] + R[3 * r + 2] * src[3 * k + 2]) + t[r];
+        for (int r = 0; r < 3; r++)
+            y[r] = s * (R[3 * r] * src[3 * k] + R[3 * r + 1] * src[3 * k + 1] + R[3 * r + 2] * src[3 * k + 2]) + t[r];
         for (int c = 0; c < 3; c++) rms += (y[c] - mp[k][c]) * (y[c] - mp[k][c]);
     }
     rms = sqrt(rms / FG_FP_COUNT);
     direct = sqrt(direct / FG_FP_COUNT);
-    printf("feature points vs MediaPipe x10: RMS %.2f mm as placed, %.2f mm after a similarity fit (scale %.3f)\n", direct, rms, s);
+    printf("feature points vs MediaPipe x10: RMS %.2f mm as placed, %.2f mm after a similarity fit (scale %.3f)\n",
+           direct, rms, s);
     /* The face is 177 mm from chin to forehead point; MediaPipe's mouth is
      * 5.5 mm open where ours is closed, which alone gives 2.75 mm at each
      * inner lip point (1.2 mm RMS over 11).  3 mm RMS is < 2% of the face. */
@@ -264,7 +285,10 @@ static void test_features(const fg_head_mesh *m, const char *obj) {
     CHECK(fabs(s - 1) < 0.03, "scale %.3f: the head is not MediaPipe-sized", s);
 }
 
-typedef struct hitem { double d; uint32_t v; } hitem;
+typedef struct hitem {
+    double d;
+    uint32_t v;
+} hitem;
 
 /* Dijkstra along skin edges (vertices of the skin grid only; the mouth bag,
  * eyeballs, teeth and ears are not skin), optionally without the mesh's cut
@@ -297,7 +321,10 @@ static double surface_distance(const fg_head_mesh *m, uint32_t a, uint32_t b, in
         for (;;) { /* sift down */
             size_t l = 2 * i + 1, r = l + 1, sm = i;
             double sd = last.d;
-            if (l < hn && h[l].d < sd) { sm = l; sd = h[l].d; }
+            if (l < hn && h[l].d < sd) {
+                sm = l;
+                sd = h[l].d;
+            }
             if (r < hn && h[r].d < sd) sm = r;
             if (sm == i) break;
             h[i] = h[sm];
@@ -321,12 +348,19 @@ static double surface_distance(const fg_head_mesh *m, uint32_t a, uint32_t b, in
             if (nd >= dist[w]) continue;
             dist[w] = nd;
             size_t j = hn++; /* sift up */
-            while (j > 0 && h[(j - 1) / 2].d > nd) { h[j] = h[(j - 1) / 2]; j = (j - 1) / 2; }
+            while (j > 0 && h[(j - 1) / 2].d > nd) {
+                h[j] = h[(j - 1) / 2];
+                j = (j - 1) / 2;
+            }
             h[j] = (hitem){nd, w};
         }
     }
     double r = dist[b];
-    free(off); free(adj); free(fill); free(dist); free(h);
+    free(off);
+    free(adj);
+    free(fill);
+    free(dist);
+    free(h);
     return r;
 }
 
@@ -372,17 +406,20 @@ static void test_eyelid_cut(const fg_head_mesh *m) {
         uint32_t vu = m->marker_vertex[ku], vl = m->marker_vertex[kl];
         double cut = surface_distance(m, vu, vl, 1), open = surface_distance(m, vu, vl, 0);
         double straight = dist3(&m->positions[3 * vu], &m->positions[3 * vl]);
-        printf("eyelid %s -> %s: straight %.1f mm, skin %.1f mm without the cut, %.1f mm with it\n", pairs[e][0], pairs[e][1],
-               straight, open, cut);
-        CHECK(cut > 2.0 * FG_HEAD_EYE_HALF_W, "%s to %s along the skin with the cut: %.1f mm", pairs[e][0], pairs[e][1], cut);
+        printf("eyelid %s -> %s: straight %.1f mm, skin %.1f mm without the cut, %.1f mm with it\n", pairs[e][0],
+               pairs[e][1], straight, open, cut);
+        CHECK(cut > 2.0 * FG_HEAD_EYE_HALF_W, "%s to %s along the skin with the cut: %.1f mm", pairs[e][0], pairs[e][1],
+              cut);
         CHECK(open < 0.7 * cut, "the cut should matter: %.1f without, %.1f with", open, cut);
     }
 }
 
 static void test_face_xy(const fg_head_mesh *m) {
     const float *xy = m->face_xy;
-    CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_NOSE_TIP]] - 0.5) < 1e-4, "nose tip x %g", xy[2 * m->feature_vertex[FG_FP_NOSE_TIP]]);
-    CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_CHIN] + 1]) < 1e-4, "chin y %g", xy[2 * m->feature_vertex[FG_FP_CHIN] + 1]);
+    CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_NOSE_TIP]] - 0.5) < 1e-4, "nose tip x %g",
+          xy[2 * m->feature_vertex[FG_FP_NOSE_TIP]]);
+    CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_CHIN] + 1]) < 1e-4, "chin y %g",
+          xy[2 * m->feature_vertex[FG_FP_CHIN] + 1]);
     CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_FOREHEAD] + 1] - 1) < 1e-4, "forehead y");
     CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_LEFT_EYE_OUTER]] - 0.75) < 0.01, "left eye outer x");
     CHECK(fabs(xy[2 * m->feature_vertex[FG_FP_RIGHT_EYE_OUTER]] - 0.25) < 0.01, "right eye outer x");
@@ -398,12 +435,13 @@ static void test_parts(const fg_head_mesh *m) {
     size_t count[FG_PART_COUNT_] = {0};
     for (size_t v = 0; v < m->vertex_count; v++) count[m->parts[v]]++;
     for (int p = 0; p < FG_PART_COUNT_; p++) CHECK(count[p] > 0, "no vertex of part %d", p);
-    printf("parts: skin %zu lip %zu brow %zu eye %zu eyelid %zu teeth %zu mouth %zu; cut edges %zu\n", count[0], count[1],
-           count[2], count[3], count[4], count[5], count[6], m->cut_edge_count);
+    printf("parts: skin %zu lip %zu brow %zu eye %zu eyelid %zu teeth %zu mouth %zu; cut edges %zu\n", count[0],
+           count[1], count[2], count[3], count[4], count[5], count[6], m->cut_edge_count);
     CHECK(m->cut_edge_count >= 8, "eyelid cut edges %zu", m->cut_edge_count);
     for (size_t e = 0; e < m->cut_edge_count; e++) {
         const float *p = &m->positions[3 * m->cut_edges[2 * e]];
-        CHECK(m->cut_edges[2 * e] < m->skin_vertex_count && m->cut_edges[2 * e + 1] < m->skin_vertex_count, "cut on skin");
+        CHECK(m->cut_edges[2 * e] < m->skin_vertex_count && m->cut_edges[2 * e + 1] < m->skin_vertex_count,
+              "cut on skin");
         CHECK(fabsf(fabsf(p[0]) - 31.75f) < 14 && fabsf(p[1] - 26.3f) < 5, "cut edge %zu not at an eye", e);
     }
 }
@@ -484,7 +522,10 @@ static void test_eye_rims(const fg_head_mesh *m) {
 }
 
 int main(int argc, char **argv) {
-    if (argc < 2) { fprintf(stderr, "usage: %s MEDIAPIPE.obj\n", argv[0]); return 2; }
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s MEDIAPIPE.obj\n", argv[0]);
+        return 2;
+    }
     fg_head_mesh m;
     CHECK(fg_head_build(0, &m) == -1 && m.vertex_count == 0, "detail 0 refused");
     CHECK(fg_head_build(FG_HEAD_DETAIL_MAX + 1, &m) == -1, "detail too high refused");

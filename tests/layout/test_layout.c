@@ -44,20 +44,39 @@ static const preset_case presets[] = {
 static void expected(int preset, double x, double y, double *w) {
     double rx = ramp(x, 0.5, 0.1), ry = ramp(y, 0.55, 0.1);
     switch (preset) {
-    case 0: w[0] = rx; w[1] = 1 - rx; break;
-    case 1: w[0] = ry; w[1] = 1 - ry; break;
+    case 0:
+        w[0] = rx;
+        w[1] = 1 - rx;
+        break;
+    case 1:
+        w[0] = ry;
+        w[1] = 1 - ry;
+        break;
     case 2: {
         double a = ramp(x, 0.38, 0.08), b = ramp(x, 0.62, 0.08);
-        w[0] = a; w[1] = (1 - a) * b; w[2] = (1 - a) * (1 - b);
+        w[0] = a;
+        w[1] = (1 - a) * b;
+        w[2] = (1 - a) * (1 - b);
         break;
     }
     case 3: {
         double a = ramp(y, 0.42, 0.08), b = ramp(y, 0.6, 0.08);
-        w[0] = a; w[1] = (1 - a) * b; w[2] = (1 - a) * (1 - b);
+        w[0] = a;
+        w[1] = (1 - a) * b;
+        w[2] = (1 - a) * (1 - b);
         break;
     }
-    case 4: w[0] = rx * ry; w[1] = rx * (1 - ry); w[2] = 1 - rx; break;
-    default: w[0] = rx * ry; w[1] = rx * (1 - ry); w[2] = (1 - rx) * ry; w[3] = (1 - rx) * (1 - ry); break;
+    case 4:
+        w[0] = rx * ry;
+        w[1] = rx * (1 - ry);
+        w[2] = 1 - rx;
+        break;
+    default:
+        w[0] = rx * ry;
+        w[1] = rx * (1 - ry);
+        w[2] = (1 - rx) * ry;
+        w[3] = (1 - rx) * (1 - ry);
+        break;
     }
 }
 
@@ -115,12 +134,15 @@ static void test_presets(void) {
     }
     /* Nested splits multiply, at any depth: a user tree, three levels. */
     fg_layout_tree t;
-    if (parse("{\"split\":\"y\",\"at\":0.5,\"joint\":0.2,\"a\":\"chin\",\"b\":{\"split\":\"x\",\"at\":0.3,\"joint\":0.1,"
-              "\"a\":\"r\",\"b\":{\"split\":\"y\",\"at\":0.8,\"joint\":0.06,\"a\":\"mid\",\"b\":\"top\"}}}", &t) == 0) {
+    if (parse(
+            "{\"split\":\"y\",\"at\":0.5,\"joint\":0.2,\"a\":\"chin\",\"b\":{\"split\":\"x\",\"at\":0.3,\"joint\":0.1,"
+            "\"a\":\"r\",\"b\":{\"split\":\"y\",\"at\":0.8,\"joint\":0.06,\"a\":\"mid\",\"b\":\"top\"}}}",
+            &t) == 0) {
         double worst = 0;
         for (int i = 0; i <= 200; i++)
             for (int k = 0; k <= 200; k++) {
-                double x = i / 200.0, y = k / 200.0, a = ramp(y, 0.5, 0.2), b = ramp(x, 0.3, 0.1), c = ramp(y, 0.8, 0.06);
+                double x = i / 200.0, y = k / 200.0, a = ramp(y, 0.5, 0.2), b = ramp(x, 0.3, 0.1),
+                       c = ramp(y, 0.8, 0.06);
                 double e[4] = {a, (1 - a) * b, (1 - a) * (1 - b) * c, (1 - a) * (1 - b) * (1 - c)};
                 float w[FG_LAYOUT_MAX_REGIONS];
                 fg_layout_weights(&t, x, y, w);
@@ -265,13 +287,14 @@ static void test_mixer(head *h) {
              * elsewhere each region's part is its weight times eq. (3) over
              * the markers that region keeps (computed here from W and r). */
             fg_deform_weights dw;
-            if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, FG_DEFORM_DEFAULT_FADE_MM, &dw,
-                                err, sizeof err) == 0) {
+            if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, FG_DEFORM_DEFAULT_FADE_MM,
+                                &dw, err, sizeof err) == 0) {
                 size_t J = out.shape_count;
                 float *vs = malloc(J * 3 * V * sizeof(float)), *plain = malloc(J * 3 * V * sizeof(float));
                 float *vkeep = malloc(K * R * sizeof(float));
                 fg_mix_keep_from_weights(m, vw, R, vkeep);
-                CHECK(fg_deform_region_shapes(&dw, out.shapes, J, vw, R, out.shape_region, vkeep, vs) == 0, "region shapes");
+                CHECK(fg_deform_region_shapes(&dw, out.shapes, J, vw, R, out.shape_region, vkeep, vs) == 0,
+                      "region shapes");
                 reference_region_deform(m, &dw, out.shapes, J, out.shape_region, vkeep, R, plain);
                 size_t moved = 0, off = 0, neutral = 0;
                 int moved_any = 0;
@@ -292,8 +315,8 @@ static void test_mixer(head *h) {
                 }
                 CHECK(neutral > 0 && moved == 0, "%s: %zu of %zu vertices of the neutral region move", presets[p].name,
                       moved, neutral);
-                CHECK(off == 0, "%s: %zu blended values differ from w_r x eq. (3) over the region's markers", presets[p].name,
-                      off);
+                CHECK(off == 0, "%s: %zu blended values differ from w_r x eq. (3) over the region's markers",
+                      presets[p].name, off);
                 CHECK(moved_any, "%s: nothing moves", presets[p].name);
                 free(vs);
                 free(plain);
@@ -325,7 +348,8 @@ static void test_joints(head *h) {
     size_t V = m->vertex_count, K = m->marker_count, T = m->triangle_count;
     char err[300];
     fg_deform_weights dw;
-    if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, FG_DEFORM_DEFAULT_FADE_MM, &dw, err, sizeof err)) {
+    if (fg_deform_build(m, 1, FG_DEFORM_DEFAULT_P_MM, FG_DEFORM_DEFAULT_RADIUS_MM, FG_DEFORM_DEFAULT_FADE_MM, &dw, err,
+                        sizeof err)) {
         CHECK(0, "deform build: %s", err);
         return;
     }
@@ -378,7 +402,10 @@ static void test_joints(head *h) {
                     in_core |= wa == 1.0f && wb == 1.0f;
                     in_joint |= (wa > 0 && wa < 1) || (wb > 0 && wb < 1);
                 }
-                if (in_joint) { across = fmax(across, g); n_across++; }
+                if (in_joint) {
+                    across = fmax(across, g);
+                    n_across++;
+                }
                 if (in_joint) {
                     double pd = 0, dv = 0;
                     for (int c = 0; c < 3; c++) {
@@ -389,8 +416,10 @@ static void test_joints(head *h) {
                     }
                     plain_across = fmax(plain_across, sqrt(pd / len));
                     dev = fmax(dev, sqrt(dv));
+                } else if (in_core) {
+                    inside = fmax(inside, g);
+                    n_inside++;
                 }
-                else if (in_core) { inside = fmax(inside, g); n_inside++; }
             }
         printf("joints %-27s largest change per mm: across joints %.4f (%zu edges), inside regions %.4f (%zu edges); "
                "the motion without a layout %.4f across the same edges; layout - none at joint vertices <= %.3f mm\n",
@@ -401,8 +430,9 @@ static void test_joints(head *h) {
          * happens to be steepest inside a joint band), within 5 % (float
          * sums and the one-sided marker sets; a seam would be several
          * times steeper: 0.6 mm dips with zeroed markers averaged in). */
-        CHECK(across <= 1.05 * fmax(inside, plain_across), "%s: a jump across a joint (%.4f per mm > %.4f inside, %.4f unmixed)",
-              presets[p].name, across, inside, plain_across);
+        CHECK(across <= 1.05 * fmax(inside, plain_across),
+              "%s: a jump across a joint (%.4f per mm > %.4f inside, %.4f unmixed)", presets[p].name, across, inside,
+              plain_across);
         free(vw);
         free(keep);
         free(ms);
@@ -435,8 +465,9 @@ static void test_bad(void) {
                "unknown layout preset \"left\" (expected left_right, upper_lower, left_middle_right, "
                "upper_middle_lower, left_upperright_lowerright, quadrants, or a split object)");
     /* overlapping regions: one name on two leaves */
-    expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"face\",\"b\":{\"split\":\"y\",\"at\":0.5,\"a\":\"face\",\"b\":\"top\"}}",
-               "params.layout.b.a", "region \"face\" appears twice (regions may not overlap)");
+    expect_bad(
+        "{\"split\":\"x\",\"at\":0.5,\"a\":\"face\",\"b\":{\"split\":\"y\",\"at\":0.5,\"a\":\"face\",\"b\":\"top\"}}",
+        "params.layout.b.a", "region \"face\" appears twice (regions may not overlap)");
     /* empty regions */
     expect_bad("{\"split\":\"x\",\"at\":0.5,\"a\":\"\",\"b\":\"left\"}", "params.layout.a",
                "invalid region name \"\": expected [a-z][a-z0-9_]* (at most 31 bytes, not \"mesh\")");
@@ -453,7 +484,8 @@ static void test_bad(void) {
                "joint 1.2 is wider than the region it splits: [-0.1, 1.1] must lie inside x (0, 1)");
     expect_bad("{\"split\":\"x\",\"at\":0.5,\"joint\":0.1,\"a\":{\"split\":\"x\",\"at\":0.4,\"joint\":0.2,\"a\":\"r\","
                "\"b\":\"m\"},\"b\":\"left\"}",
-               "params.layout.a.joint", "joint 0.2 is wider than the region it splits: [0.3, 0.5] must lie inside x (0, 0.45)");
+               "params.layout.a.joint",
+               "joint 0.2 is wider than the region it splits: [0.3, 0.5] must lie inside x (0, 0.45)");
     expect_bad("{\"split\":\"y\",\"at\":0.5,\"joint\":0.1,\"a\":\"low\",\"b\":{\"split\":\"y\",\"at\":0.52,\"a\":\"m\","
                "\"b\":\"top\"}}",
                "params.layout.b.at", "\"at\" is 0.52, outside the region it splits (y from 0.55 to 1)");
@@ -464,7 +496,8 @@ static void test_bad(void) {
                "\"at\" must be a finite number in (0, 1)");
     expect_bad("{\"split\":\"x\",\"at\":0.5,\"joint\":-1e999,\"a\":\"right\",\"b\":\"left\"}", "params.layout.joint",
                "\"joint\" must be a finite number > 0");
-    expect_bad("{\"split\":\"x\",\"at\":NaN,\"a\":\"right\",\"b\":\"left\"}", "params.layout", "layout is not valid JSON");
+    expect_bad("{\"split\":\"x\",\"at\":NaN,\"a\":\"right\",\"b\":\"left\"}", "params.layout",
+               "layout is not valid JSON");
     expect_bad("{\"split\":\"x\",\"at\":\"half\",\"a\":\"right\",\"b\":\"left\"}", "params.layout.at",
                "\"at\" must be a finite number in (0, 1)");
     expect_bad("{\"split\":\"z\",\"at\":0.5,\"a\":\"right\",\"b\":\"left\"}", "params.layout.split",

@@ -21,8 +21,8 @@ int fg_test_image_golden(const char *path, const uint8_t *rgb, int w, int h, cha
     int gw, gh, gc;
     uint8_t *g = stbi_load(path, &gw, &gh, &gc, 3);
     if (!g) {
-        snprintf(msg, msg_len, "%s: cannot read golden (%s); run with FG_UPDATE_GOLDEN=1 to create it",
-                 path, stbi_failure_reason());
+        snprintf(msg, msg_len, "%s: cannot read golden (%s); run with FG_UPDATE_GOLDEN=1 to create it", path,
+                 stbi_failure_reason());
         return 1;
     }
     int rc = 0;
@@ -43,8 +43,8 @@ int fg_test_image_golden(const char *path, const uint8_t *rgb, int w, int h, cha
         }
         double mean = sum / (3.0 * n), frac = (double)bad / n;
         if (frac > 0.002 || mean > 0.5) {
-            snprintf(msg, msg_len, "%s: %.3f%% of pixels differ by more than 8, mean difference %.3f", path,
-                     100 * frac, mean);
+            snprintf(msg, msg_len, "%s: %.3f%% of pixels differ by more than 8, mean difference %.3f", path, 100 * frac,
+                     mean);
             rc = 1;
         }
     }

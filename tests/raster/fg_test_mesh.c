@@ -17,19 +17,29 @@ static fg_mesh *mesh_alloc(size_t nv, size_t nt) {
     m->normals = calloc(nv * 3, sizeof(float));
     m->indices = calloc(nt * 3, sizeof(uint32_t));
     m->mesh_scale = 1.0f;
-    if (!m->positions || !m->normals || !m->indices) { fg_test_mesh_free(m); return NULL; }
+    if (!m->positions || !m->normals || !m->indices) {
+        fg_test_mesh_free(m);
+        return NULL;
+    }
     return m;
 }
 
 void fg_test_mesh_free(fg_mesh *m) {
     if (!m) return;
-    free(m->positions); free(m->normals); free(m->indices); free(m->colors); free(m->parts);
+    free(m->positions);
+    free(m->normals);
+    free(m->indices);
+    free(m->colors);
+    free(m->parts);
     free(m);
 }
 
 fg_mesh *fg_test_mesh_obj(const char *path, float scale) {
     FILE *f = fopen(path, "r");
-    if (!f) { fprintf(stderr, "%s: cannot open\n", path); return NULL; }
+    if (!f) {
+        fprintf(stderr, "%s: cannot open\n", path);
+        return NULL;
+    }
     size_t nv = 0, nt = 0, capv = 1024, capt = 2048, line_no = 0;
     float *v = malloc(capv * 3 * sizeof *v);
     uint32_t *t = malloc(capt * 3 * sizeof *t);
@@ -39,7 +49,12 @@ fg_mesh *fg_test_mesh_obj(const char *path, float scale) {
     while (fgets(line, sizeof line, f)) {
         line_no++;
         if (line[0] == 'v' && line[1] == ' ') {
-            if (nv == capv) { capv *= 2; float *n = realloc(v, capv * 3 * sizeof *v); if (!n) goto done; v = n; }
+            if (nv == capv) {
+                capv *= 2;
+                float *n = realloc(v, capv * 3 * sizeof *v);
+                if (!n) goto done;
+                v = n;
+            }
             if (sscanf(line + 2, "%f %f %f", &v[3 * nv], &v[3 * nv + 1], &v[3 * nv + 2]) != 3) {
                 fprintf(stderr, "%s:%zu: bad vertex\n", path, line_no);
                 goto done;
@@ -52,11 +67,19 @@ fg_mesh *fg_test_mesh_obj(const char *path, float scale) {
             for (int k = 0; k < 3; k++) {
                 char *end;
                 a[k] = strtol(p, &end, 10);
-                if (end == p || a[k] < 1) { fprintf(stderr, "%s:%zu: bad face\n", path, line_no); goto done; }
+                if (end == p || a[k] < 1) {
+                    fprintf(stderr, "%s:%zu: bad face\n", path, line_no);
+                    goto done;
+                }
                 p = end;
                 while (*p && *p != ' ' && *p != '\t') p++; /* skip /uv/normal */
             }
-            if (nt == capt) { capt *= 2; uint32_t *n = realloc(t, capt * 3 * sizeof *t); if (!n) goto done; t = n; }
+            if (nt == capt) {
+                capt *= 2;
+                uint32_t *n = realloc(t, capt * 3 * sizeof *t);
+                if (!n) goto done;
+                t = n;
+            }
             for (int k = 0; k < 3; k++) t[3 * nt + k] = (uint32_t)(a[k] - 1);
             nt++;
         }
@@ -92,8 +115,12 @@ fg_mesh *fg_test_mesh_sphere(float radius, const float c[3], int rings, int segs
             uint32_t a = (uint32_t)(i * (segs + 1) + j), b = a + 1, d = a + (uint32_t)(segs + 1), e = d + 1;
             /* Rows go from the north pole down, columns around +y: (a, d, b)
              * is counter-clockwise seen from outside. */
-            m->indices[k++] = a; m->indices[k++] = d; m->indices[k++] = b;
-            m->indices[k++] = b; m->indices[k++] = d; m->indices[k++] = e;
+            m->indices[k++] = a;
+            m->indices[k++] = d;
+            m->indices[k++] = b;
+            m->indices[k++] = b;
+            m->indices[k++] = d;
+            m->indices[k++] = e;
         }
     return m;
 }
@@ -106,7 +133,10 @@ fg_mesh *fg_test_mesh_quad(float x0, float y0, float x1, float y1, float z, cons
     const uint32_t t[6] = {0, 1, 2, 0, 2, 3};
     memcpy(m->indices, t, sizeof t);
     m->colors = malloc(12 * sizeof(float));
-    if (!m->colors) { fg_test_mesh_free(m); return NULL; }
+    if (!m->colors) {
+        fg_test_mesh_free(m);
+        return NULL;
+    }
     for (int i = 0; i < 4; i++) memcpy(m->colors + 3 * i, rgb, 3 * sizeof(float));
     return m;
 }

@@ -12,14 +12,14 @@
 #include <string.h>
 
 static int failures;
-#define CHECK(cond, ...)                                                   \
-    do {                                                                   \
-        if (!(cond)) {                                                     \
-            failures++;                                                    \
+#define CHECK(cond, ...)                                                    \
+    do {                                                                    \
+        if (!(cond)) {                                                      \
+            failures++;                                                     \
             fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                  \
-            fputc('\n', stderr);                                           \
-        }                                                                  \
+            fprintf(stderr, __VA_ARGS__);                                   \
+            fputc('\n', stderr);                                            \
+        }                                                                   \
     } while (0)
 
 static const char *g_shared, *g_golden;
@@ -31,7 +31,10 @@ static fg_raster *make(int w, int h, int aa, float specular) {
     if (specular >= 0) o.specular = specular;
     char err[FG_RASTER_ERR_LEN];
     fg_raster *r = fg_raster_create(w, h, &o, err);
-    if (!r) { fprintf(stderr, "create: %s\n", err); exit(1); }
+    if (!r) {
+        fprintf(stderr, "create: %s\n", err);
+        exit(1);
+    }
     return r;
 }
 
@@ -111,9 +114,16 @@ static void test_depth_and_cracks(void) {
         memcpy(pos + 12, b->positions, 12 * sizeof(float));
         memcpy(col, a->colors, 12 * sizeof(float));
         memcpy(col + 12, b->colors, 12 * sizeof(float));
-        for (int k = 0; k < 6; k++) { idx[k] = a->indices[k]; idx[6 + k] = b->indices[k] + 4; }
-        m.vertex_count = 8; m.triangle_count = 4;
-        m.positions = pos; m.colors = col; m.indices = idx; m.parts = parts;
+        for (int k = 0; k < 6; k++) {
+            idx[k] = a->indices[k];
+            idx[6 + k] = b->indices[k] + 4;
+        }
+        m.vertex_count = 8;
+        m.triangle_count = 4;
+        m.positions = pos;
+        m.colors = col;
+        m.indices = idx;
+        m.parts = parts;
         CHECK(fg_raster_set_mesh(r, &m) == FG_OK, "%s", fg_raster_error(r));
         fg_camera cam = fg_camera_default();
         cam.auto_frame = 0;
@@ -236,12 +246,12 @@ static void test_errors(void) {
           "camera inside: %s", fg_raster_error(r));
     cam.distance = 0; /* auto */
     cam.fov_deg = 175;
-    CHECK(fg_raster_draw(r, m->positions, &cam, img) == FG_EINVAL && strstr(fg_raster_error(r), "fov"),
-          "fov: %s", fg_raster_error(r));
+    CHECK(fg_raster_draw(r, m->positions, &cam, img) == FG_EINVAL && strstr(fg_raster_error(r), "fov"), "fov: %s",
+          fg_raster_error(r));
     cam.fov_deg = 25;
     cam.pitch_deg = 90;
-    CHECK(fg_raster_draw(r, m->positions, &cam, img) == FG_EINVAL && strstr(fg_raster_error(r), "pitch"),
-          "pitch: %s", fg_raster_error(r));
+    CHECK(fg_raster_draw(r, m->positions, &cam, img) == FG_EINVAL && strstr(fg_raster_error(r), "pitch"), "pitch: %s",
+          fg_raster_error(r));
     cam.pitch_deg = NAN;
     CHECK(fg_raster_draw(r, m->positions, &cam, img) == FG_EINVAL && strstr(fg_raster_error(r), "non-finite"),
           "NaN camera: %s", fg_raster_error(r));
@@ -252,8 +262,8 @@ static void test_errors(void) {
     m->indices[7] = 0;
     fg_mesh empty = *m;
     empty.triangle_count = 0;
-    CHECK(fg_raster_set_mesh(r, &empty) == FG_EINVAL && strstr(fg_raster_error(r), "no triangles"),
-          "empty: %s", fg_raster_error(r));
+    CHECK(fg_raster_set_mesh(r, &empty) == FG_EINVAL && strstr(fg_raster_error(r), "no triangles"), "empty: %s",
+          fg_raster_error(r));
     free(p);
     fg_test_mesh_free(m);
     fg_raster_destroy(r);
@@ -279,11 +289,11 @@ static void test_eval_motion(void) {
     for (int k = 0; k < 6; k++) CHECK(out[k] == want[k], "out[%d]=%g want %g", k, (double)out[k], (double)want[k]);
     CHECK(fg_raster_eval_motion(&m, base, 2, 2, out, err, sizeof err) == FG_EINVAL && strstr(err, "frame 2 is past"),
           "%s", err);
-    CHECK(fg_raster_eval_motion(&m, base, 3, 0, out, err, sizeof err) == FG_EINVAL && strstr(err, "dimension 6"),
-          "%s", err);
+    CHECK(fg_raster_eval_motion(&m, base, 3, 0, out, err, sizeof err) == FG_EINVAL && strstr(err, "dimension 6"), "%s",
+          err);
     m.space = FG_SPACE_MARKERS;
-    CHECK(fg_raster_eval_motion(&m, base, 2, 0, out, err, sizeof err) == FG_EINVAL && strstr(err, "marker space"),
-          "%s", err);
+    CHECK(fg_raster_eval_motion(&m, base, 2, 0, out, err, sizeof err) == FG_EINVAL && strstr(err, "marker space"), "%s",
+          err);
     CHECK(fg_raster_eval_motion(NULL, base, 2, 0, out, err, sizeof err) == FG_OK && out[5] == 6, "NULL motion");
 }
 
@@ -357,7 +367,10 @@ static void test_png_full_disk(void) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 3) { fprintf(stderr, "usage: test_raster SHARED_DIR GOLDEN_DIR\n"); return 2; }
+    if (argc != 3) {
+        fprintf(stderr, "usage: test_raster SHARED_DIR GOLDEN_DIR\n");
+        return 2;
+    }
     g_shared = argv[1];
     g_golden = argv[2];
     test_create_errors();
@@ -370,7 +383,10 @@ int main(int argc, char **argv) {
     test_eval_motion_many_shapes();
     test_mediapipe();
     test_png_full_disk();
-    if (failures) { fprintf(stderr, "%d check(s) failed\n", failures); return 1; }
+    if (failures) {
+        fprintf(stderr, "%d check(s) failed\n", failures);
+        return 1;
+    }
     printf("render.raster: all checks passed\n");
     return 0;
 }

@@ -23,14 +23,14 @@
 #include <string.h>
 
 static int failures;
-#define CHECK(cond, ...)                                                   \
-    do {                                                                   \
-        if (!(cond)) {                                                     \
-            failures++;                                                    \
+#define CHECK(cond, ...)                                                    \
+    do {                                                                    \
+        if (!(cond)) {                                                      \
+            failures++;                                                     \
             fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                  \
-            fputc('\n', stderr);                                           \
-        }                                                                  \
+            fprintf(stderr, __VA_ARGS__);                                   \
+            fputc('\n', stderr);                                            \
+        }                                                                   \
     } while (0)
 
 static const char *out_dir;
@@ -82,8 +82,8 @@ static void check_eyes_centred(const fg_head_mesh *h) {
         for (int k = 0; k < 3; k++) off += (c[e][k] / n[e] - want[k]) * (c[e][k] / n[e] - want[k]);
         off = sqrt(off);
         printf("%s eye: %.0f vertices, centroid %.4f mm from the sphere's centre\n", e ? "left" : "right", n[e], off);
-        CHECK(n[e] > 100 && off < 0.01, "%s eyeball's vertices are centred %.3f mm off its sphere", e ? "left" : "right",
-              off);
+        CHECK(n[e] > 100 && off < 0.01, "%s eyeball's vertices are centred %.3f mm off its sphere",
+              e ? "left" : "right", off);
     }
 }
 
@@ -117,7 +117,11 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
     char err[FG_RASTER_ERR_LEN];
     fg_mesh m = as_mesh(h);
     fg_raster *r = fg_raster_create(W, H, NULL, err);
-    if (!r || fg_raster_set_mesh(r, &m) != FG_OK) { failures++; fg_raster_destroy(r); return; }
+    if (!r || fg_raster_set_mesh(r, &m) != FG_OK) {
+        failures++;
+        fg_raster_destroy(r);
+        return;
+    }
     fg_camera cam = fg_camera_default();
     fg_raster_frame_camera(r, &cam);
     cam.fov_deg = 6; /* both eyes across the frame */
@@ -152,11 +156,17 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
                     if (y + dy >= 0 && y + dy < H && x + dx >= 0 && x + dx < W) open[(y + dy) * W + x + dx] = 1;
         }
     CHECK(opening > 1000, "the eyes show only %d pixels at rest", opening);
-    const struct { const char *name; int axis; double deg; } gazes[] = {
-        {"up", 0, -15}, {"down", 0, 15}, {"left", 1, 15}, {"right", 1, -15}};
+    const struct {
+        const char *name;
+        int axis;
+        double deg;
+    } gazes[] = {{"up", 0, -15}, {"down", 0, 15}, {"left", 1, 15}, {"right", 1, -15}};
     for (size_t g = 0; g < sizeof gazes / sizeof gazes[0]; g++) {
         turn_eyes(h, pos, gazes[g].axis, gazes[g].deg);
-        if (fg_raster_draw(r, pos, &cam, turned)) { failures++; continue; }
+        if (fg_raster_draw(r, pos, &cam, turned)) {
+            failures++;
+            continue;
+        }
         char name[32];
         snprintf(name, sizeof name, "gaze_%s", gazes[g].name);
         save(name, W, H, turned);
@@ -174,7 +184,12 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
         CHECK(outside == 0, "gaze %s: %d pixels outside the eye openings change (the eyeball leaves its socket)",
               gazes[g].name, outside);
     }
-    free(rest); free(turned); free(pos); free(green); free(open); free(gimg);
+    free(rest);
+    free(turned);
+    free(pos);
+    free(green);
+    free(open);
+    free(gimg);
     fg_raster_destroy(r);
 }
 
@@ -197,7 +212,8 @@ static void check_face_framing(const fg_head_mesh *h) {
     fg_mesh m = as_mesh(h);
     fg_camera cam = fg_camera_default();
     CHECK(fg_render_frame_face(&m, W, H, &cam) == 0, "the default head's face cannot be framed");
-    double top = image_row(&cam, h->feature_pos[FG_FP_FOREHEAD], H), bottom = image_row(&cam, h->feature_pos[FG_FP_CHIN], H);
+    double top = image_row(&cam, h->feature_pos[FG_FP_FOREHEAD], H),
+           bottom = image_row(&cam, h->feature_pos[FG_FP_CHIN], H);
     double fill = (bottom - top) / H;
     printf("16:9 default camera: chin to forehead fills %.1f %% of the height (rows %.0f to %.0f of %d)\n", 100 * fill,
            top, bottom, H);
@@ -228,7 +244,9 @@ static void check_face_framing(const fg_head_mesh *h) {
     fg_raster_destroy(r);
 }
 
-static double lum(const uint8_t *rgb, int i) { return 0.299 * rgb[3 * i] + 0.587 * rgb[3 * i + 1] + 0.114 * rgb[3 * i + 2]; }
+static double lum(const uint8_t *rgb, int i) {
+    return 0.299 * rgb[3 * i] + 0.587 * rgb[3 * i + 1] + 0.114 * rgb[3 * i + 2];
+}
 
 /* Mean over the masked pixels of |L - (L above + L below) / 2| with the
  * neighbours k rows away: horizontal bands about 2k pixels wide count, a
@@ -256,8 +274,8 @@ static void check_cheek_banding(const fg_head_mesh *h) {
     uint8_t *rgb = malloc((size_t)W * H * 3), *cimg = malloc((size_t)W * H * 3), *mask = malloc((size_t)W * H);
     for (size_t i = 0; i < V; i++) {
         const float *p = &h->positions[3 * i];
-        int cheek = i < h->skin_vertex_count && p[2] > 0 && p[1] > -45 && p[1] < -2 && fabsf(p[0]) > 38 &&
-                    fabsf(p[0]) < 64;
+        int cheek =
+            i < h->skin_vertex_count && p[2] > 0 && p[1] > -45 && p[1] < -2 && fabsf(p[0]) > 38 && fabsf(p[0]) < 64;
         const float skin[3] = {0.62f, 0.40f, 0.30f};
         for (int k = 0; k < 3; k++) flat[3 * i + k] = h->parts[i] == FG_PART_EYE ? h->colors[3 * i + k] : skin[k];
         code[3 * i] = cheek ? 0 : 1;
@@ -282,7 +300,10 @@ static void check_cheek_banding(const fg_head_mesh *h) {
         ok = ok && fg_raster_set_mesh(r, &m) == FG_OK && fg_raster_draw(r, h->positions, &cam, rgb) == FG_OK;
         m.colors = h->colors;
         fg_raster_destroy(r);
-        if (!ok) { failures++; continue; }
+        if (!ok) {
+            failures++;
+            continue;
+        }
         save(side ? "cheek_right" : "cheek_left", W, H, rgb);
         for (int i = 0; i < W * H; i++) mask[i] = cimg[3 * i + 2] > cimg[3 * i] + 30;
         int n = 0;
@@ -292,7 +313,11 @@ static void check_cheek_banding(const fg_head_mesh *h) {
         CHECK(e < CHEEK_BANDING_MAX, "%s 3/4 view: cheek banding %.3f (limit %.2f)", side ? "right" : "left", e,
               CHEEK_BANDING_MAX);
     }
-    free(flat); free(code); free(rgb); free(cimg); free(mask);
+    free(flat);
+    free(code);
+    free(rgb);
+    free(cimg);
+    free(mask);
 }
 
 /* Mean over the masked pixels of |L - (L left + L right) / 2| with the
@@ -341,8 +366,10 @@ static void check_eye_streaks(const fg_head_mesh *h) {
         code[3 * i + 1] = 0;
         code[3 * i + 2] = in ? 1 : 0;
     }
-    const struct { const char *name; double yaw, x, fov, limit; } views[] = {
-        {"eyes_front", 0, 0, 5.5, 1.3}, {"eyes_left", 35, 30, 3.5, 0.6}, {"eyes_right", -35, -30, 3.5, 0.6}};
+    const struct {
+        const char *name;
+        double yaw, x, fov, limit;
+    } views[] = {{"eyes_front", 0, 0, 5.5, 1.3}, {"eyes_left", 35, 30, 3.5, 0.6}, {"eyes_right", -35, -30, 3.5, 0.6}};
     fg_mesh m = as_mesh(h);
     char err[FG_RASTER_ERR_LEN];
     for (size_t s = 0; s < sizeof views / sizeof views[0]; s++) {
@@ -361,7 +388,10 @@ static void check_eye_streaks(const fg_head_mesh *h) {
         ok = ok && fg_raster_set_mesh(r, &m) == FG_OK && fg_raster_draw(r, h->positions, &cam, rgb) == FG_OK;
         m.colors = h->colors;
         fg_raster_destroy(r);
-        if (!ok) { failures++; continue; }
+        if (!ok) {
+            failures++;
+            continue;
+        }
         save(views[s].name, W, H, rgb);
         for (int i = 0; i < W * H; i++) mask[i] = cimg[3 * i + 2] > cimg[3 * i] + 30;
         int n = 0;
@@ -370,7 +400,11 @@ static void check_eye_streaks(const fg_head_mesh *h) {
         CHECK(n > 5000, "%s: only %d pixels over the eyes", views[s].name, n);
         CHECK(e < views[s].limit, "%s: streaks over the eyes %.3f (limit %.2f)", views[s].name, e, views[s].limit);
     }
-    free(flat); free(code); free(rgb); free(cimg); free(mask);
+    free(flat);
+    free(code);
+    free(rgb);
+    free(cimg);
+    free(mask);
 }
 
 int main(int argc, char **argv) {

@@ -13,14 +13,14 @@
 #include <string.h>
 
 static int failures;
-#define CHECK(cond, ...)                                                   \
-    do {                                                                   \
-        if (!(cond)) {                                                     \
-            failures++;                                                    \
+#define CHECK(cond, ...)                                                    \
+    do {                                                                    \
+        if (!(cond)) {                                                      \
+            failures++;                                                     \
             fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                  \
-            fputc('\n', stderr);                                           \
-        }                                                                  \
+            fprintf(stderr, __VA_ARGS__);                                   \
+            fputc('\n', stderr);                                            \
+        }                                                                   \
     } while (0)
 
 enum { W = 480, H = 360 };
@@ -71,7 +71,8 @@ static int check_fingerprint(const char *dir, const fg_head_mesh *hm) {
     }
     want[strcspn(want, "\n")] = 0;
     if (strcmp(want, got)) {
-        fprintf(stderr, "the default head changed since the goldens were made (mesh fingerprint %s, goldens from %s):\n"
+        fprintf(stderr,
+                "the default head changed since the goldens were made (mesh fingerprint %s, goldens from %s):\n"
                 "look at the new renders (*.actual.png here) and remake the goldens with FG_UPDATE_GOLDEN=1\n",
                 got, want[0] ? want : "none");
         return 1;
@@ -80,9 +81,15 @@ static int check_fingerprint(const char *dir, const fg_head_mesh *hm) {
 }
 
 int main(int argc, char **argv) {
-    if (argc != 2) { fprintf(stderr, "usage: test_head_render GOLDEN_DIR\n"); return 2; }
+    if (argc != 2) {
+        fprintf(stderr, "usage: test_head_render GOLDEN_DIR\n");
+        return 2;
+    }
     fg_head_mesh hm;
-    if (fg_head_build(FG_HEAD_DETAIL_DEFAULT, &hm)) { fprintf(stderr, "fg_head_build failed\n"); return 1; }
+    if (fg_head_build(FG_HEAD_DETAIL_DEFAULT, &hm)) {
+        fprintf(stderr, "fg_head_build failed\n");
+        return 1;
+    }
     CHECK(check_fingerprint(argv[1], &hm) == 0, "head fingerprint");
     fg_mesh m;
     memset(&m, 0, sizeof m);
@@ -118,8 +125,12 @@ int main(int argc, char **argv) {
     for (int v = 0; v < 3; v++) {
         img[v] = malloc((size_t)W * H * 3);
         fg_camera cam = fg_camera_default();
-        if (v == 1) { cam.yaw_deg = 35; cam.pitch_deg = 8; }
-        CHECK(fg_raster_eval_motion(&mo, m.positions, m.vertex_count, v == 2, pos, err, sizeof err) == FG_OK, "%s", err);
+        if (v == 1) {
+            cam.yaw_deg = 35;
+            cam.pitch_deg = 8;
+        }
+        CHECK(fg_raster_eval_motion(&mo, m.positions, m.vertex_count, v == 2, pos, err, sizeof err) == FG_OK, "%s",
+              err);
         CHECK(fg_raster_draw(r, pos, &cam, img[v]) == FG_OK, "%s: %s", names[v], fg_raster_error(r));
         CHECK(fg_raster_draw(r, pos, &cam, again) == FG_OK && memcmp(img[v], again, (size_t)W * H * 3) == 0,
               "%s: two renders differ", names[v]);
@@ -134,8 +145,8 @@ int main(int argc, char **argv) {
     mouth_pixels(img[0], x0, y0, x1, y1, &dark_closed, &teeth_closed);
     mouth_pixels(img[2], x0, y0, x1, y1, &dark_open, &teeth_open);
     CHECK(dark_closed + teeth_closed == 0, "closed mouth shows %d dark and %d teeth pixels", dark_closed, teeth_closed);
-    CHECK(dark_open >= 30 && teeth_open >= 300, "open mouth shows only %d dark and %d teeth pixels (want >= 30, >= 300)",
-          dark_open, teeth_open);
+    CHECK(dark_open >= 30 && teeth_open >= 300,
+          "open mouth shows only %d dark and %d teeth pixels (want >= 30, >= 300)", dark_open, teeth_open);
     /* The upper half (eyes, brows) does not change when only the jaw moves. */
     CHECK(memcmp(img[0], img[2], (size_t)W * (H / 3) * 3) == 0, "opening the jaw changed the top third of the image");
     printf("render.head: mouth box: closed %d dark / %d teeth pixels, open %d / %d\n", dark_closed, teeth_closed,
@@ -146,7 +157,10 @@ int main(int argc, char **argv) {
     free(pos);
     fg_raster_destroy(r);
     fg_head_free(&hm);
-    if (failures) { fprintf(stderr, "%d check(s) failed\n", failures); return 1; }
+    if (failures) {
+        fprintf(stderr, "%d check(s) failed\n", failures);
+        return 1;
+    }
     printf("render.head: all checks passed\n");
     return 0;
 }

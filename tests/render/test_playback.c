@@ -17,14 +17,14 @@
 #include <stb_image.h>
 
 static int failures;
-#define CHECK(cond, ...)                                                   \
-    do {                                                                   \
-        if (!(cond)) {                                                     \
-            failures++;                                                    \
+#define CHECK(cond, ...)                                                    \
+    do {                                                                    \
+        if (!(cond)) {                                                      \
+            failures++;                                                     \
             fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                  \
-            fputc('\n', stderr);                                           \
-        }                                                                  \
+            fprintf(stderr, __VA_ARGS__);                                   \
+            fputc('\n', stderr);                                            \
+        }                                                                   \
     } while (0)
 
 enum { W = 320, H = 240, FRAMES = 300 };
@@ -86,8 +86,9 @@ static int tick(void *user, const fg_playback_state *st) {
         double hi = floor((double)st->audio_given / st->sample_rate * st->fps);
         if (hi > (double)(st->frames - 1)) hi = (double)(st->frames - 1);
         if (lo > hi) lo = hi;
-        int dskew = (double)st->frame < lo ? (int)(lo - (double)st->frame)
-                    : (double)st->frame > hi ? (int)((double)st->frame - hi) : 0;
+        int dskew = (double)st->frame < lo   ? (int)(lo - (double)st->frame)
+                    : (double)st->frame > hi ? (int)((double)st->frame - hi)
+                                             : 0;
         if (dskew > s->max_device_skew) s->max_device_skew = dskew;
         s->agree_checked++;
     }
@@ -107,7 +108,8 @@ static int tick(void *user, const fg_playback_state *st) {
             /* The dummy device is a timer thread: on a loaded machine it takes
              * sound in bursts, so the rate against the wall clock is loose;
              * the picture must follow the sound exactly (checked every tick). */
-            CHECK(st->frame >= 10 && st->frame <= 200, "after 0.5 s of play the frame is %zu (want 10..200)", st->frame);
+            CHECK(st->frame >= 10 && st->frame <= 200, "after 0.5 s of play the frame is %zu (want 10..200)",
+                  st->frame);
             key(SDLK_SPACE);
             next(s, st);
         }
@@ -124,7 +126,10 @@ static int tick(void *user, const fg_playback_state *st) {
         CHECK(st->frame == s->paused_frame, "paused, but the frame moved from %zu to %zu", s->paused_frame, st->frame);
         CHECK(st->audio_samples == s->paused_samples, "paused, but the audio moved from %lld to %lld",
               (long long)s->paused_samples, (long long)st->audio_samples);
-        if (in > 0.3) { key(SDLK_RIGHT); next(s, st); }
+        if (in > 0.3) {
+            key(SDLK_RIGHT);
+            next(s, st);
+        }
         break;
     case 3:
         if (in > 0.05) {
@@ -136,7 +141,8 @@ static int tick(void *user, const fg_playback_state *st) {
         break;
     case 4:
         if (in > 0.05) {
-            CHECK(st->frame + 1 == s->paused_frame, "two left arrows: frame %zu, want %zu", st->frame, s->paused_frame - 1);
+            CHECK(st->frame + 1 == s->paused_frame, "two left arrows: frame %zu, want %zu", st->frame,
+                  s->paused_frame - 1);
             click_timeline(0.75); /* scrub to 3/4 of the clip */
             next(s, st);
         }
@@ -144,7 +150,8 @@ static int tick(void *user, const fg_playback_state *st) {
     case 5:
         if (in > 0.05) {
             size_t want = (size_t)lround(0.75 * (FRAMES - 1));
-            CHECK(st->frame + 1 >= want && st->frame <= want + 1, "scrub to 3/4: frame %zu, want %zu±1", st->frame, want);
+            CHECK(st->frame + 1 >= want && st->frame <= want + 1, "scrub to 3/4: frame %zu, want %zu±1", st->frame,
+                  want);
             CHECK(!st->playing, "scrubbing started playback");
             key(SDLK_SPACE);
             next(s, st);
@@ -160,8 +167,8 @@ static int tick(void *user, const fg_playback_state *st) {
             long adv = (long)st->frame - (long)s->resume_frame;
             double secs = (double)(st->audio_samples - s->resume_samples) / st->sample_rate;
             CHECK(secs > 0.1 && secs < 1.6, "0.4 s after resuming the audio advanced %.3f s", secs);
-            CHECK(fabs((double)adv - secs * st->fps) <= 1.0, "after resuming the frame advanced %ld but the audio %.3f s",
-                  adv, secs);
+            CHECK(fabs((double)adv - secs * st->fps) <= 1.0,
+                  "after resuming the frame advanced %ld but the audio %.3f s", adv, secs);
             key(SDLK_HOME);
             next(s, st);
         }
@@ -173,15 +180,17 @@ static int tick(void *user, const fg_playback_state *st) {
             next(s, st);
         }
         break;
-    default:
-        break;
+    default: break;
     }
     /* A safety net: never hang the test suite. */
     return st->wall > 20.0;
 }
 
 int main(int argc, char **argv) {
-    if (argc != 2) { fprintf(stderr, "usage: test_playback SCREENSHOT.png\n"); return 2; }
+    if (argc != 2) {
+        fprintf(stderr, "usage: test_playback SCREENSHOT.png\n");
+        return 2;
+    }
     setenv("SDL_VIDEODRIVER", "offscreen", 1);
     setenv("SDL_AUDIODRIVER", "dummy", 1);
     /* The offscreen driver loads the system's EGL (Mesa), which leaks at
@@ -236,14 +245,14 @@ int main(int argc, char **argv) {
     CHECK(s.phase == 8, "the script stopped in phase %d after %d ticks", s.phase, s.ticks);
     /* About 1 s of playing at 100 fps; on a loaded machine fewer pictures
      * are drawn (frames are skipped to follow the audio), but it animates. */
-    CHECK(st.frames_drawn >= 20, "only %llu pictures drawn in about 1 s of playing", (unsigned long long)st.frames_drawn);
+    CHECK(st.frames_drawn >= 20, "only %llu pictures drawn in about 1 s of playing",
+          (unsigned long long)st.frames_drawn);
     CHECK(s.saw_audio, "no audio clock (the dummy audio device did not open)");
     CHECK(s.max_skew <= 1, "frame shown and audio position differ by %d frames", s.max_skew);
-    CHECK(s.max_device_skew <= 1, "frame shown is %d frames outside the audio the device has taken",
-          s.max_device_skew);
+    CHECK(s.max_device_skew <= 1, "frame shown is %d frames outside the audio the device has taken", s.max_device_skew);
     printf("render.playback: %d ticks, %d audio/frame checks, largest skew %d frame(s) (%d against the device), %llu "
-           "pictures drawn\n", s.ticks, s.agree_checked, s.max_skew, s.max_device_skew,
-           (unsigned long long)st.frames_drawn);
+           "pictures drawn\n",
+           s.ticks, s.agree_checked, s.max_skew, s.max_device_skew, (unsigned long long)st.frames_drawn);
     /* The screenshot is the window: picture plus timeline bar. */
     int w, h, n;
     uint8_t *px = stbi_load(argv[1], &w, &h, &n, 3);
@@ -281,13 +290,17 @@ int main(int argc, char **argv) {
     bad = mo;
     bad.frames = 0;
     cfg.motion = &bad;
-    CHECK(fg_playback_run(&cfg, NULL, err, sizeof err) == FG_EINVAL && strstr(err, "zero-length"), "no frames: %s", err);
+    CHECK(fg_playback_run(&cfg, NULL, err, sizeof err) == FG_EINVAL && strstr(err, "zero-length"), "no frames: %s",
+          err);
 
     free(shape);
     free(weights);
     free(au.samples);
     fg_test_mesh_free(m);
-    if (failures) { fprintf(stderr, "%d check(s) failed\n", failures); return 1; }
+    if (failures) {
+        fprintf(stderr, "%d check(s) failed\n", failures);
+        return 1;
+    }
     printf("render.playback: all checks passed\n");
     return 0;
 }

@@ -38,10 +38,20 @@
 #endif
 
 static const fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "scale", .type = FG_PARAM_FLOAT,
-     .default_json = TP_SCALE_DEFAULT, .min = 0, .max = 1, .doc = "Factor on the sum."},
-    {.struct_size = sizeof(fg_param_desc), .id = "inputs", .type = FG_PARAM_INT,
-     .default_json = "2", .min = 1, .max = 4, .doc = "Number of track inputs."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "scale",
+     .type = FG_PARAM_FLOAT,
+     .default_json = TP_SCALE_DEFAULT,
+     .min = 0,
+     .max = 1,
+     .doc = "Factor on the sum."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "inputs",
+     .type = FG_PARAM_INT,
+     .default_json = "2",
+     .min = 1,
+     .max = 4,
+     .doc = "Number of track inputs."},
 };
 
 static const fg_port_desc outputs[] = {
@@ -73,7 +83,9 @@ static int tp_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
     return FG_OK;
 }
 
-typedef struct tp_state { float scale; } tp_state;
+typedef struct tp_state {
+    float scale;
+} tp_state;
 
 static int tp_create(const fg_params *p, void **inst, const fg_host *h) {
     tp_state *s = h->alloc(h, sizeof *s);
@@ -90,8 +102,7 @@ static int tp_create(const fg_params *p, void **inst, const fg_host *h) {
 static int calls; /* mutable global state: the bug under test */
 #endif
 
-static int tp_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                      const fg_host *h) {
+static int tp_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     const tp_state *s = inst;
     size_t n = (size_t)fg_param(p, "inputs")->i;
     const fg_track *first = (const fg_track *)in[0];
@@ -151,7 +162,8 @@ oom:
 
 static void tp_destroy(void *inst, const fg_host *h) {
 #if defined(TP_LEAK)
-    (void)inst; (void)h; /* the bug under test: the state is never freed */
+    (void)inst;
+    (void)h; /* the bug under test: the state is never freed */
 #else
     h->free(h, inst);
 #endif

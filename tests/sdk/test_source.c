@@ -10,8 +10,14 @@
 #include <facegraph/plugin.h>
 
 static const fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "frames", .type = FG_PARAM_INT, .default_json = "40",
-     .min = 1, .max = 100000, .unit = "frames", .doc = "Clip length."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "frames",
+     .type = FG_PARAM_INT,
+     .default_json = "40",
+     .min = 1,
+     .max = 100000,
+     .unit = "frames",
+     .doc = "Clip length."},
 };
 static const fg_port_desc outputs[] = {
     {.struct_size = sizeof(fg_port_desc), .id = "track", .type = FG_TYPE_TRACK, .doc = "f and f mod 4."},
@@ -19,14 +25,15 @@ static const fg_port_desc outputs[] = {
 };
 
 static int src_create(const fg_params *p, void **inst, const fg_host *h) {
-    (void)p; (void)h;
+    (void)p;
+    (void)h;
     *inst = NULL;
     return FG_OK;
 }
 
-static int src_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                       const fg_host *h) {
-    (void)inst; (void)in;
+static int src_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)in;
     size_t F = (size_t)fg_param(p, "frames")->i, J = 3, D = 9;
     fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
     fg_motion *m = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
@@ -62,12 +69,25 @@ oom:
     return FG_ENOMEM;
 }
 
-static void src_destroy(void *inst, const fg_host *h) { (void)inst; (void)h; }
+static void src_destroy(void *inst, const fg_host *h) {
+    (void)inst;
+    (void)h;
+}
 
 static const fg_node_desc node = {
-    .struct_size = sizeof(fg_node_desc), .id = "test.source", .version_major = 1, .name = "Test source",
-    .category = "test", .doc = "Known tracks and motions for tests.", .param_count = 1, .params = params,
-    .output_count = 2, .outputs = outputs, .create = src_create, .process = src_process, .destroy = src_destroy,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "test.source",
+    .version_major = 1,
+    .name = "Test source",
+    .category = "test",
+    .doc = "Known tracks and motions for tests.",
+    .param_count = 1,
+    .params = params,
+    .output_count = 2,
+    .outputs = outputs,
+    .create = src_create,
+    .process = src_process,
+    .destroy = src_destroy,
 };
 static const fg_node_desc *const nodes[] = {&node};
 FG_PLUGIN("test.source", "1.0.0", "Test source for the out-of-tree SDK test", nodes, 1, NULL, 0);

@@ -144,14 +144,21 @@ static void add_noise(fg_utterance *u, double snr_db) {
     for (size_t i = 0; i < u->sample_count; i++) {
         double g = 0; /* sum of 12 uniforms - 6: close to a unit normal */
         for (int k = 0; k < 12; k++) {
-            x ^= x << 13; x ^= x >> 7; x ^= x << 17;
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
             g += (double)(x >> 11) / 9007199254740992.0;
         }
         u->samples[i] += (float)(sigma * (g - 6));
     }
 }
 
-typedef struct line { int flite; const char *voice; int rate; const char *text; } line;
+typedef struct line {
+    int flite;
+    const char *voice;
+    int rate;
+    const char *text;
+} line;
 
 static const line english[] = {
     {0, "en-us", 175, "Papa bought a mop, and the boy is home."},
@@ -174,8 +181,8 @@ static int synth(const line *l, fg_utterance *truth) {
 }
 
 /* Align one line; its boundary errors appended to e (n updated). */
-static int align_line(const fg_utterance *truth, const char *text, const char *voice, int method, double snr,
-                      double *e, size_t *n, size_t cap, double *conf) {
+static int align_line(const fg_utterance *truth, const char *text, const char *voice, int method, double snr, double *e,
+                      size_t *n, size_t cap, double *conf) {
     fg_utterance u;
     if (load_as_recording(truth, "line.wav", &u) != 0) return -1;
     if (snr > 0) add_noise(&u, snr);
@@ -201,19 +208,23 @@ static void report(const char *what, double *e, size_t n, double *med, double *p
 /* espeak-ng and Flite lines, with and without the transcript, clean and
  * with noise at 10 dB SNR. */
 static void test_english(void) {
-    double *with = malloc(CAP * sizeof *with), *alone = malloc(CAP * sizeof *alone), *noisy = malloc(CAP * sizeof *noisy);
+    double *with = malloc(CAP * sizeof *with), *alone = malloc(CAP * sizeof *alone),
+           *noisy = malloc(CAP * sizeof *noisy);
     size_t nw = 0, na = 0, nn = 0;
     for (size_t i = 0; i < sizeof english / sizeof *english; i++) {
         fg_utterance truth;
-        if (synth(&english[i], &truth) != 0) { CHECK(0); continue; }
+        if (synth(&english[i], &truth) != 0) {
+            CHECK(0);
+            continue;
+        }
         double conf, conf_noisy;
         size_t before = nw;
         CHECK(align_line(&truth, english[i].text, "en-us", 0, 0, with, &nw, CAP, &conf) == 0);
         double m = quantile(with + before, nw - before, 0.5);
         CHECK(align_line(&truth, NULL, "en-us", 0, 0, alone, &na, CAP, NULL) == 0);
         CHECK(align_line(&truth, english[i].text, "en-us", 0, 10, noisy, &nn, CAP, &conf_noisy) == 0);
-        printf("  %s %-8s %3d: median %.1f ms, confidence %.2f (10 dB SNR: %.2f)\n", english[i].flite ? "flite " : "espeak",
-               english[i].voice, english[i].rate, 1e3 * m, conf, conf_noisy);
+        printf("  %s %-8s %3d: median %.1f ms, confidence %.2f (10 dB SNR: %.2f)\n",
+               english[i].flite ? "flite " : "espeak", english[i].voice, english[i].rate, 1e3 * m, conf, conf_noisy);
         fg_utterance_free(&truth);
     }
     double med, p95;
@@ -264,9 +275,11 @@ static void test_dtw(void) {
 /* Debian's PocketSphinx test recordings (LibriVox, 16 kHz): every word
  * placed on speech, in order, inside the audio; clean and at 10 dB SNR. */
 static void test_recordings(void) {
-    static const struct { const char *file, *text; } recs[] = {
-        {"sense_and_sensibility_01_austen_64kb-0870.wav",
-         "and mister john dashwood had then leisure to consider how much there might be prudently in his power to do for them"},
+    static const struct {
+        const char *file, *text;
+    } recs[] = {
+        {"sense_and_sensibility_01_austen_64kb-0870.wav", "and mister john dashwood had then leisure to consider how "
+                                                          "much there might be prudently in his power to do for them"},
         {"sense_and_sensibility_01_austen_64kb-0880.wav", "he was not an ill disposed young man"},
         {"sense_and_sensibility_01_austen_64kb-0890.wav",
          "unless to be rather cold hearted and rather selfish is to be ill disposed"},
@@ -296,9 +309,8 @@ static void test_recordings(void) {
                 last_end = p->end;
                 last = p->word;
             }
-            printf("  %s%s: %zu of %zu words on speech, speech %.2f..%.2f s of %.2f s, confidence %.2f\n",
-                   recs[i].file, noisy ? " (10 dB SNR)" : "", rep.words_found, rep.words, first_start, last_end, T,
-                   rep.confidence);
+            printf("  %s%s: %zu of %zu words on speech, speech %.2f..%.2f s of %.2f s, confidence %.2f\n", recs[i].file,
+                   noisy ? " (10 dB SNR)" : "", rep.words_found, rep.words, first_start, last_end, T, rep.confidence);
             CHECK(ordered);
             CHECK(rep.words_found * 100 >= rep.words * (noisy ? 75 : 90));
             CHECK(first_start > 0.05 && last_end < T - 0.05);
@@ -311,9 +323,11 @@ static void test_recordings(void) {
  * the same recording (matched as the tests against a truth are; word
  * numbers differ, espeak-ng reads "to be" as one word). */
 static void test_dtw_recordings(void) {
-    static const struct { const char *file, *text; } recs[] = {
-        {"sense_and_sensibility_01_austen_64kb-0870.wav",
-         "and mister john dashwood had then leisure to consider how much there might be prudently in his power to do for them"},
+    static const struct {
+        const char *file, *text;
+    } recs[] = {
+        {"sense_and_sensibility_01_austen_64kb-0870.wav", "and mister john dashwood had then leisure to consider how "
+                                                          "much there might be prudently in his power to do for them"},
         {"sense_and_sensibility_01_austen_64kb-0880.wav", "he was not an ill disposed young man"},
         {"sense_and_sensibility_01_austen_64kb-0890.wav",
          "unless to be rather cold hearted and rather selfish is to be ill disposed"},
@@ -357,7 +371,8 @@ static void test_errors(void) {
     fg_align_report rep;
     /* A transcript of other words. */
     CHECK(load_as_recording(&truth, "wrong.wav", &u) == 0);
-    fg_align_opts o = {"The rain in Spain stays mainly in the plain.", "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "wrong.wav"};
+    fg_align_opts o = {"The rain in Spain stays mainly in the plain.", "en-us", 0, FG_ALIGN_MIN_CONFIDENCE,
+                       "wrong.wav"};
     CHECK(fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err) == FG_EINVAL);
     CHECK_CONTAINS(err, "wrong.wav: the transcript does not match the audio");
     printf("  error: %s\n", err);
@@ -454,6 +469,9 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "recordings")) test_recordings();
     else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
-    else { fprintf(stderr, "unknown test %s\n", t); return 2; }
+    else {
+        fprintf(stderr, "unknown test %s\n", t);
+        return 2;
+    }
     return test_finish(t);
 }

@@ -57,10 +57,18 @@ static void write_pcm_wav(const char *path, uint32_t rate, uint32_t n) {
     FILE *f = fopen(path, "wb");
     uint32_t data = 2 * n, riff = 36 + data, fmt_len = 16, byte_rate = rate * 2u;
     uint16_t pcm = 1, ch = 1, align = 2, bits = 16;
-    fwrite("RIFF", 1, 4, f); fwrite(&riff, 4, 1, f); fwrite("WAVEfmt ", 1, 8, f);
-    fwrite(&fmt_len, 4, 1, f); fwrite(&pcm, 2, 1, f); fwrite(&ch, 2, 1, f); fwrite(&rate, 4, 1, f);
-    fwrite(&byte_rate, 4, 1, f); fwrite(&align, 2, 1, f); fwrite(&bits, 2, 1, f);
-    fwrite("data", 1, 4, f); fwrite(&data, 4, 1, f);
+    fwrite("RIFF", 1, 4, f);
+    fwrite(&riff, 4, 1, f);
+    fwrite("WAVEfmt ", 1, 8, f);
+    fwrite(&fmt_len, 4, 1, f);
+    fwrite(&pcm, 2, 1, f);
+    fwrite(&ch, 2, 1, f);
+    fwrite(&rate, 4, 1, f);
+    fwrite(&byte_rate, 4, 1, f);
+    fwrite(&align, 2, 1, f);
+    fwrite(&bits, 2, 1, f);
+    fwrite("data", 1, 4, f);
+    fwrite(&data, 4, 1, f);
     for (uint32_t i = 0; i < n; i++) fwrite(&(int16_t){0}, 2, 1, f);
     fclose(f);
 }
@@ -168,7 +176,9 @@ static void test_textgrid_big(void) {
 
 /* Times before the audio starts, refused where they are read. */
 static void test_negative_times(void) {
-    struct { const char *name, *text, *msg; } cases[] = {
+    struct {
+        const char *name, *text, *msg;
+    } cases[] = {
         {"neg.tsv", "0.0\tX\n-1.5\tA\n", "neg.tsv:2: cue at -1.5 s is before the audio starts"},
         {"neg.json", "{\"phonemes\":[{\"symbol\":\"a\",\"start\":-2,\"end\":0.5}]}",
          "neg.json: phonemes[0]: times -2..0.5 are not valid (negative or not finite)"},
@@ -200,14 +210,19 @@ static void test_alignment_end(void) {
     snprintf(wav, sizeof wav, "%s", path_in("end.wav"));
     snprintf(long_wav, sizeof long_wav, "%s", path_in("end3.wav"));
     CHECK(write_float_wav(wav, 16000, 16000, 0, 0.0f) == 0); /* 1 s */
-    struct { const char *name, *text, *msg; } past[] = {
-        {"past.tsv", "0.0\tX\n0.5\tA\n1.8\tX\n", "past.tsv:3: cue at 1.8 s is 0.800 s after the audio's end at 1.000 s"},
-        {"past.json", "{\"phonemes\":[{\"symbol\":\"a\",\"start\":0,\"end\":0.5},{\"symbol\":\"m\",\"start\":0.5,\"end\":2.5}]}",
+    struct {
+        const char *name, *text, *msg;
+    } past[] = {
+        {"past.tsv", "0.0\tX\n0.5\tA\n1.8\tX\n",
+         "past.tsv:3: cue at 1.8 s is 0.800 s after the audio's end at 1.000 s"},
+        {"past.json",
+         "{\"phonemes\":[{\"symbol\":\"a\",\"start\":0,\"end\":0.5},{\"symbol\":\"m\",\"start\":0.5,\"end\":2.5}]}",
          "past.json: phonemes[1].end: 2.5 s is 1.500 s after the audio's end at 1.000 s"},
         {"past.TextGrid",
          "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n0\n1\n<exists>\n1\n\"IntervalTier\"\n\"phones\"\n"
          "0\n1\n2\n0\n0.5\n\"a\"\n0.5\n3\n\"m\"\n",
-         "past.TextGrid:15: interval 2 of tier \"phones\" (\"m\") ends at 3 s, 2.000 s after the audio's end at 1.000 s"},
+         "past.TextGrid:15: interval 2 of tier \"phones\" (\"m\") ends at 3 s, 2.000 s after the audio's end at 1.000 "
+         "s"},
         {"xmax.TextGrid",
          "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n0\n4\n<exists>\n1\n\"IntervalTier\"\n\"phones\"\n"
          "0\n1\n1\n0\n0.5\n\"a\"\n",
@@ -231,7 +246,8 @@ static void test_alignment_end(void) {
     fclose(f);
     fg_utterance u;
     char err[768] = "", warned[512] = "";
-    CHECK(fg_recorded_load(long_wav, path_in("short.json"), FG_ALIGN_AUTO, NULL, &u, on_warn, warned, err, sizeof err) == 0);
+    CHECK(fg_recorded_load(long_wav, path_in("short.json"), FG_ALIGN_AUTO, NULL, &u, on_warn, warned, err,
+                           sizeof err) == 0);
     CHECK_CONTAINS(warned, "short.json: the alignment ends at 0.500 s, 2.500 s before the audio's end at 3.000 s");
     printf("  warning: %s\n", warned);
     fg_utterance_free(&u);
@@ -243,12 +259,14 @@ static void test_textgrid_count(void) {
     const char *p = path_in("count.TextGrid");
     FILE *f = fopen(p, "w");
     fputs("File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n0\n1\n<exists>\n1\n\"IntervalTier\"\n"
-          "\"phones\"\n0\n1\n9999999\n0\n1\n\"a\"\n", f);
+          "\"phones\"\n0\n1\n9999999\n0\n1\n\"a\"\n",
+          f);
     fclose(f);
     fg_utterance u;
     char err[768] = "";
     CHECK(fg_alignment_read(p, FG_ALIGN_AUTO, NULL, &u, NULL, NULL, err, sizeof err) == FG_EINVAL);
-    CHECK_CONTAINS(err, "count.TextGrid:11:1: malformed TextGrid: 9999999 intervals do not fit in the rest of the file");
+    CHECK_CONTAINS(err,
+                   "count.TextGrid:11:1: malformed TextGrid: 9999999 intervals do not fit in the rest of the file");
     printf("  error: %s\n", err);
 }
 
@@ -265,6 +283,9 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "negative_times")) test_negative_times();
     else if (!strcmp(t, "textgrid_count")) test_textgrid_count();
     else if (!strcmp(t, "alignment_end")) test_alignment_end();
-    else { fprintf(stderr, "unknown test %s\n", t); return 2; }
+    else {
+        fprintf(stderr, "unknown test %s\n", t);
+        return 2;
+    }
     return test_finish(t);
 }

@@ -55,8 +55,8 @@ static void check_coverage(const fg_utterance *u, const char *what) {
 
 static void dump(const fg_utterance *u) {
     for (size_t i = 0; i < u->count; i++)
-        printf("  %-6s %.4f-%.4f class %d word %d\n", u->phonemes[i].symbol, u->phonemes[i].start,
-               u->phonemes[i].end, u->phonemes[i].cls, u->phonemes[i].word);
+        printf("  %-6s %.4f-%.4f class %d word %d\n", u->phonemes[i].symbol, u->phonemes[i].start, u->phonemes[i].end,
+               u->phonemes[i].cls, u->phonemes[i].word);
 }
 
 static const char *line = "Hello there, how are you? My boat is blue.";
@@ -129,7 +129,11 @@ static void test_espeak_long_line(void) {
  * "other pipe" is the test's: its write end is closed while a long line is
  * being synthesized, and its reader must see EOF at once, not when the
  * synthesis child exits. */
-typedef struct long_synth { const char *text; volatile int done; int rc; } long_synth;
+typedef struct long_synth {
+    const char *text;
+    volatile int done;
+    int rc;
+} long_synth;
 
 static void *long_synth_run(void *arg) {
     long_synth *q = arg;
@@ -168,7 +172,10 @@ static void test_espeak_concurrent_forks(void) {
         pthread_join(th, NULL);
         close(p[0]);
         CHECK(q.rc == 0);
-        if (!busy) { inconclusive++; continue; }
+        if (!busy) {
+            inconclusive++;
+            continue;
+        }
         if (!eof) fprintf(stderr, "round %d: the synthesis child kept the test's pipe open\n", round);
         CHECK(eof);
     }
@@ -192,13 +199,19 @@ static void test_espeak_coverage(void) {
         const fg_phoneme *p = &u.phonemes[i];
         if (p->cls == FG_PH_PAUSE && p->end - p->start > 0.05) mid_pauses++;
         CHECK(!(p->cls == FG_PH_PAUSE && u.phonemes[i - 1].cls == FG_PH_PAUSE)); /* merged */
-        if (p->word > maxword) { CHECK(p->word == maxword + 1 || maxword == -1); maxword = p->word; }
+        if (p->word > maxword) {
+            CHECK(p->word == maxword + 1 || maxword == -1);
+            maxword = p->word;
+        }
         if (p->cls == FG_PH_DIPHTHONG) diph++;
         if (p->cls == FG_PH_H) h++;
         CHECK(strstr(p->symbol, "\xe2\x80\x8d") == NULL); /* U+200D stripped */
         fg_ipa_info in;
         fg_ipa_classify(p->symbol, &in);
-        if (!in.known) { fprintf(stderr, "unknown espeak symbol \"%s\"\n", p->symbol); test_failures++; }
+        if (!in.known) {
+            fprintf(stderr, "unknown espeak symbol \"%s\"\n", p->symbol);
+            test_failures++;
+        }
     }
     CHECK(mid_pauses == 2);
     CHECK(maxword == 8); /* nine words */
@@ -266,7 +279,10 @@ static char *espeak_accepts(const char *const *names, size_t n) {
     char err[512];
     const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
     CHECK(es != NULL);
-    if (!es) { fprintf(stderr, "%s\n", err); return NULL; }
+    if (!es) {
+        fprintf(stderr, "%s\n", err);
+        return NULL;
+    }
     int fds[2];
     if (pipe(fds) != 0) return NULL;
     fflush(NULL);
@@ -293,8 +309,9 @@ static char *espeak_accepts(const char *const *names, size_t n) {
     close(fds[0]);
     int st;
     waitpid(pid, &st, 0);
-    if (k != n) fprintf(stderr, "espeak-ng stopped after %zu of %zu names (status %d), at \"%s\"\n", k, n, st,
-                        k < n ? names[k] : "");
+    if (k != n)
+        fprintf(stderr, "espeak-ng stopped after %zu of %zu names (status %d), at \"%s\"\n", k, n, st,
+                k < n ? names[k] : "");
     CHECK(k == n);
     return got;
 }
@@ -309,7 +326,10 @@ static char *cached_list(const char *dir) {
         FILE *f = fopen(path_in(dir, e->d_name), "rb");
         if (!f) continue;
         text = calloc(1 << 20, 1);
-        if (text && fread(text, 1, (1 << 20) - 1, f) == 0) { free(text); text = NULL; }
+        if (text && fread(text, 1, (1 << 20) - 1, f) == 0) {
+            free(text);
+            text = NULL;
+        }
         fclose(f);
     }
     closedir(d);
@@ -335,13 +355,13 @@ static void test_espeak_voices(void) {
     static const char *const tricky[] = {
         "en-us", "EN-US", "en", "de", "es", "fr", "es-419", "en-gb-x-rp", "gmw/en-US", "gmw/en-us", "GMW/EN-US",
         "en-us+f3", "En-Us+F3", "en-us+nonexistent", "en-us+", "en-us+++", "gmw/en-us+f3", "en+klatt",
-        "English (America)", "German", "english", "f3", "Alex", "!v/f3", "!v/Alex", "!v/alex", "!v", "mb",
-        "mb/mb-en1", "mb-en1", "gmw", "gmw/", "aav", ".", "..", "../phontab", "voices", "lang", "lang/gmw/en-US",
+        "English (America)", "German", "english", "f3", "Alex", "!v/f3", "!v/Alex", "!v/alex", "!v", "mb", "mb/mb-en1",
+        "mb-en1", "gmw", "gmw/", "aav", ".", "..", "../phontab", "voices", "lang", "lang/gmw/en-US",
         "../lang/gmw/en-US", "xx-nope", "xx-notavoice", "zz", "x", "nyc", "en-US-nyc", "en-us ", "  en", "+f3",
         "aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa", "en-us\xc3\xa9", "\xc3\x89N-US",
         /* languages, as `espeak-ng -v` takes them */
-        "zh", "zh-cmn", "ZH-CMN", "zh-yue", "pt-br", "PT-BR", "pt-pt", "en-uk", "en-zz", "pt-zz", "zh-xx",
-        "zh-cmn-xx", "xx-yy", "en-", "-en", "de-ch+f3"};
+        "zh", "zh-cmn", "ZH-CMN", "zh-yue", "pt-br", "PT-BR", "pt-pt", "en-uk", "en-zz", "pt-zz", "zh-xx", "zh-cmn-xx",
+        "xx-yy", "en-", "-en", "de-ch+f3"};
     size_t nt = sizeof tricky / sizeof tricky[0];
     CHECK(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK);
     char *list = cached_list(dir);
@@ -364,7 +384,8 @@ static void test_espeak_voices(void) {
             continue;
         }
         if (strncmp(line, "voice ", 6) != 0) continue;
-        char *id = strchr(line, '\t'), *name = id ? strchr(id + 1, '\t') : NULL, *end = name ? strchr(name, '\n') : NULL;
+        char *id = strchr(line, '\t'), *name = id ? strchr(id + 1, '\t') : NULL,
+             *end = name ? strchr(name, '\n') : NULL;
         if (!end) continue;
         voices++;
         /* MBROLA voices: espeak-ng tries to start mbrola for each; a few */
@@ -405,8 +426,9 @@ static void test_espeak_voices(void) {
         strict += want[i] == '1' && !plain;
         accepted += theirs;
         if ((ours == FG_OK) == theirs) agree++;
-        else fprintf(stderr, "voice \"%s\": espeak-ng %s it, we %s it\n", names[i], theirs ? "accepts" : "refuses",
-                     ours == FG_OK ? "accept" : "refuse");
+        else
+            fprintf(stderr, "voice \"%s\": espeak-ng %s it, we %s it\n", names[i], theirs ? "accepts" : "refuses",
+                    ours == FG_OK ? "accept" : "refuse");
         if (ours == FG_EINVAL && plain) CHECK_CONTAINS(err, "unknown voice");
         if (ours == FG_EINVAL && !plain) CHECK(strcmp(err, why) == 0);
     }
@@ -417,8 +439,12 @@ static void test_espeak_voices(void) {
     CHECK(accepted > n / 3 && accepted < n);
     /* A few through fg_espeak_check_voice (a fresh espeak-ng per call). */
     for (size_t i = 0; i < nt; i += 7) {
-        int a = fg_espeak_check_voice(tricky[i], err, sizeof err), b = fg_espeak_voice_known(tricky[i], dir, err, sizeof err);
-        if ((a == FG_OK) != (b == FG_OK)) { fprintf(stderr, "check_voice disagrees on \"%s\"\n", tricky[i]); test_failures++; }
+        int a = fg_espeak_check_voice(tricky[i], err, sizeof err),
+            b = fg_espeak_voice_known(tricky[i], dir, err, sizeof err);
+        if ((a == FG_OK) != (b == FG_OK)) {
+            fprintf(stderr, "check_voice disagrees on \"%s\"\n", tricky[i]);
+            test_failures++;
+        }
     }
     for (size_t i = 0; i < n; i++) free(names[i]);
     free(names);
@@ -442,7 +468,10 @@ static int write_script(const char *path, const char *body) {
     return fclose(f) || chmod(path, 0755);
 }
 
-typedef struct seen_files { char all[32768]; int n; } seen_files;
+typedef struct seen_files {
+    char all[32768];
+    int n;
+} seen_files;
 static void on_file(void *ctx, const char *path) {
     seen_files *s = ctx;
     size_t k = strlen(s->all);
@@ -539,7 +568,6 @@ static void test_espeak_voice_cache_key(void) {
     else unsetenv("ESPEAK_DATA_PATH");
 
 
-
     memset(&s, 0, sizeof s);
     CHECK(fg_espeak_voice_files("en-us+f3", dir, on_file, &s) == FG_OK);
     printf("files of en-us+f3: %d\n", s.n);
@@ -609,9 +637,13 @@ static void test_espeak_voice_outside(void) {
     snprintf(dir, sizeof dir, "%s/voice_outside", work_dir);
     mkdir(dir, 0755);
     fg_utterance u;
-    static const char *const climbing[] = {"en+../../../../../../../../etc/passwd", "../../../../../../../etc/passwd",
-                                           "en-us+../phontab", "gmw/../../../../../../etc/passwd", "/etc/passwd",
-                                           "en+.hidden", "en+!v/../../../../../etc/passwd"};
+    static const char *const climbing[] = {"en+../../../../../../../../etc/passwd",
+                                           "../../../../../../../etc/passwd",
+                                           "en-us+../phontab",
+                                           "gmw/../../../../../../etc/passwd",
+                                           "/etc/passwd",
+                                           "en+.hidden",
+                                           "en+!v/../../../../../etc/passwd"};
     for (size_t i = 0; i < sizeof climbing / sizeof climbing[0]; i++) {
         CHECK(fg_espeak_voice_known(climbing[i], dir, err, sizeof err) == FG_EINVAL);
         CHECK_CONTAINS(err, climbing[i]);
@@ -736,7 +768,10 @@ static void test_espeak_voice_store(void) {
 }
 
 static void test_second_language(void) {
-    struct { const char *voice, *text; const char *must[3]; } langs[] = {
+    struct {
+        const char *voice, *text;
+        const char *must[3];
+    } langs[] = {
         {"de", "Guten Tag, wie geht es dir? Schön.", {"ʃ", "øː", "eː"}},
         {"es", "Hola, ¿cómo estás? Muy bien.", {"o", "β", "j"}},
     };
@@ -745,7 +780,10 @@ static void test_second_language(void) {
         char err[512];
         int rc = fg_espeak_synth(langs[L].text, langs[L].voice, 175, 50, &u, err, sizeof err);
         CHECK(rc == 0);
-        if (rc) { fprintf(stderr, "%s\n", err); continue; }
+        if (rc) {
+            fprintf(stderr, "%s\n", err);
+            continue;
+        }
         printf("%s:\n", langs[L].voice);
         dump(&u);
         check_coverage(&u, langs[L].voice);
@@ -754,14 +792,20 @@ static void test_second_language(void) {
         for (size_t i = 0; i < u.count; i++) {
             fg_ipa_info in;
             fg_ipa_classify(u.phonemes[i].symbol, &in);
-            if (!in.known) { fprintf(stderr, "%s: unknown symbol \"%s\"\n", langs[L].voice, u.phonemes[i].symbol); test_failures++; }
+            if (!in.known) {
+                fprintf(stderr, "%s: unknown symbol \"%s\"\n", langs[L].voice, u.phonemes[i].symbol);
+                test_failures++;
+            }
             vowels += u.phonemes[i].cls == FG_PH_VOWEL || u.phonemes[i].cls == FG_PH_DIPHTHONG;
         }
         CHECK(vowels >= 8);
         for (int m = 0; m < 3; m++) {
             int found = 0;
             for (size_t i = 0; i < u.count; i++) found |= strcmp(u.phonemes[i].symbol, langs[L].must[m]) == 0;
-            if (!found) { fprintf(stderr, "%s: no \"%s\" phoneme\n", langs[L].voice, langs[L].must[m]); test_failures++; }
+            if (!found) {
+                fprintf(stderr, "%s: no \"%s\" phoneme\n", langs[L].voice, langs[L].must[m]);
+                test_failures++;
+            }
         }
         fg_utterance_free(&u);
     }
@@ -798,8 +842,13 @@ static void test_flite(void) {
  * nothing.  Short lines and lines that start or end at once are the ones
  * where moving every boundary by one lag can squeeze a phone out. */
 static void test_flite_retime(void) {
-    static const char *const texts[] = {"Hi.", "Oh!", "A.", "Papa bought a mop, and the boy is home.",
-                                        "Absolutely amazing. I am amazed.", "Eat it.", "Mm, I see.",
+    static const char *const texts[] = {"Hi.",
+                                        "Oh!",
+                                        "A.",
+                                        "Papa bought a mop, and the boy is home.",
+                                        "Absolutely amazing. I am amazed.",
+                                        "Eat it.",
+                                        "Mm, I see.",
                                         "Bring me the big black bag from the bedroom."};
     const char *const *voices = fg_flite_voices();
     char err[512];
@@ -834,8 +883,10 @@ static void test_flite_retime(void) {
     for (int sign = -1; sign <= 1; sign += 2) {
         fg_utterance u;
         memset(&u, 0, sizeof u);
-        static const struct { const char *s; double a, b; } ph[] = {
-            {"", 0, 0.03}, {"m", 0.03, 0.10}, {"a", 0.10, 0.30}, {"p", 0.30, 0.315}, {"", 0.315, 0.35}};
+        static const struct {
+            const char *s;
+            double a, b;
+        } ph[] = {{"", 0, 0.03}, {"m", 0.03, 0.10}, {"a", 0.10, 0.30}, {"p", 0.30, 0.315}, {"", 0.315, 0.35}};
         for (size_t i = 0; i < 5; i++) CHECK(fg_utterance_push(&u, ph[i].s, ph[i].a, ph[i].b, 0) == 0);
         u.duration = 0.35;
         fg_flite_retime(&u, sign * 0.050);
@@ -879,15 +930,19 @@ static int write_wav(const char *path, double seconds, int sr) {
     return 0;
 }
 
-typedef struct ref { const char *sym; double a, b; int word; } ref;
+typedef struct ref {
+    const char *sym;
+    double a, b;
+    int word;
+} ref;
 /* Symbols are each Rhubarb shape's representative, so all formats carry them. */
-static const ref refs[] = {{"", 0, 0.12, -1},      {"m", 0.12, 0.2, 0},   {"ɑ", 0.2, 0.37, 0},
-                           {"s", 0.37, 0.45, 0},   {"", 0.45, 0.61, -1},  {"f", 0.61, 0.7, 1},
-                           {"u", 0.7, 0.93, 1},    {"l", 0.93, 1.01, 1},  {"ɛ", 1.01, 1.2, 2},
-                           {"ɔ", 1.2, 1.33, 2},    {"", 1.33, 1.5, -1}};
+static const ref refs[] = {{"", 0, 0.12, -1},    {"m", 0.12, 0.2, 0}, {"ɑ", 0.2, 0.37, 0}, {"s", 0.37, 0.45, 0},
+                           {"", 0.45, 0.61, -1}, {"f", 0.61, 0.7, 1}, {"u", 0.7, 0.93, 1}, {"l", 0.93, 1.01, 1},
+                           {"ɛ", 1.01, 1.2, 2},  {"ɔ", 1.2, 1.33, 2}, {"", 1.33, 1.5, -1}};
 #define NREF (sizeof refs / sizeof refs[0])
 static const char *rhubarb_of(const char *s) {
-    const char *m[][2] = {{"", "X"}, {"m", "A"}, {"s", "B"}, {"ɛ", "C"}, {"ɑ", "D"}, {"ɔ", "E"}, {"u", "F"}, {"f", "G"}, {"l", "H"}};
+    const char *m[][2] = {{"", "X"},  {"m", "A"}, {"s", "B"}, {"ɛ", "C"}, {"ɑ", "D"},
+                          {"ɔ", "E"}, {"u", "F"}, {"f", "G"}, {"l", "H"}};
     for (int i = 0; i < 9; i++)
         if (!strcmp(m[i][0], s)) return m[i][1];
     return "?";
@@ -895,23 +950,35 @@ static const char *rhubarb_of(const char *s) {
 
 static void write_alignments(void) {
     FILE *f = fopen(path_in(work_dir, "rt.TextGrid"), "w");
-    fprintf(f, "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\nxmin = 0\nxmax = 1.5\ntiers? <exists>\nsize = 2\nitem []:\n");
-    fprintf(f, "    item [1]:\n        class = \"IntervalTier\"\n        name = \"words\"\n        xmin = 0\n        xmax = 1.5\n        intervals: size = 7\n");
+    fprintf(f, "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\n\nxmin = 0\nxmax = 1.5\ntiers? <exists>\nsize "
+               "= 2\nitem []:\n");
+    fprintf(f, "    item [1]:\n        class = \"IntervalTier\"\n        name = \"words\"\n        xmin = 0\n        "
+               "xmax = 1.5\n        intervals: size = 7\n");
     double w[][2] = {{0, 0.12}, {0.12, 0.45}, {0.45, 0.61}, {0.61, 1.01}, {1.01, 1.33}, {1.33, 1.5}};
     const char *wl[] = {"", "mass", "", "fool", "echo", ""};
     /* (plus one empty interval to test that words count only non-empty ones) */
     fprintf(f, "        intervals [1]:\n            xmin = 0\n            xmax = 0.05\n            text = \"\"\n");
     fprintf(f, "        intervals [2]:\n            xmin = 0.05\n            xmax = 0.12\n            text = \"\"\n");
     for (int i = 1; i < 6; i++)
-        fprintf(f, "        intervals [%d]:\n            xmin = %.17g\n            xmax = %.17g\n            text = \"%s\"\n", i + 2, w[i][0], w[i][1], wl[i]);
-    fprintf(f, "    item [2]:\n        class = \"IntervalTier\"\n        name = \"phones\"\n        xmin = 0\n        xmax = 1.5\n        intervals: size = %zu\n", NREF);
+        fprintf(
+            f,
+            "        intervals [%d]:\n            xmin = %.17g\n            xmax = %.17g\n            text = \"%s\"\n",
+            i + 2, w[i][0], w[i][1], wl[i]);
+    fprintf(f,
+            "    item [2]:\n        class = \"IntervalTier\"\n        name = \"phones\"\n        xmin = 0\n        "
+            "xmax = 1.5\n        intervals: size = %zu\n",
+            NREF);
     for (size_t i = 0; i < NREF; i++)
-        fprintf(f, "        intervals [%zu]:\n            xmin = %.17g\n            xmax = %.17g\n            text = \"%s\"\n", i + 1, refs[i].a, refs[i].b, *refs[i].sym ? refs[i].sym : "sil");
+        fprintf(
+            f,
+            "        intervals [%zu]:\n            xmin = %.17g\n            xmax = %.17g\n            text = \"%s\"\n",
+            i + 1, refs[i].a, refs[i].b, *refs[i].sym ? refs[i].sym : "sil");
     fclose(f);
     f = fopen(path_in(work_dir, "rt.json"), "w");
     fprintf(f, "{\"phonemes\": [\n");
     for (size_t i = 0; i < NREF; i++)
-        fprintf(f, "  {\"symbol\": \"%s\", \"start\": %.17g, \"end\": %.17g, \"word\": %d}%s\n", refs[i].sym, refs[i].a, refs[i].b, refs[i].word, i + 1 < NREF ? "," : "");
+        fprintf(f, "  {\"symbol\": \"%s\", \"start\": %.17g, \"end\": %.17g, \"word\": %d}%s\n", refs[i].sym, refs[i].a,
+                refs[i].b, refs[i].word, i + 1 < NREF ? "," : "");
     fprintf(f, "]}\n");
     fclose(f);
     f = fopen(path_in(work_dir, "rt.tsv"), "w");
@@ -920,7 +987,8 @@ static void write_alignments(void) {
     f = fopen(path_in(work_dir, "rt_rhubarb.json"), "w");
     fprintf(f, "{\"metadata\": {\"soundFile\": \"rt.wav\", \"duration\": 1.5},\n \"mouthCues\": [\n");
     for (size_t i = 0; i < NREF; i++)
-        fprintf(f, "  {\"start\": %.17g, \"end\": %.17g, \"value\": \"%s\"}%s\n", refs[i].a, refs[i].b, rhubarb_of(refs[i].sym), i + 1 < NREF ? "," : "");
+        fprintf(f, "  {\"start\": %.17g, \"end\": %.17g, \"value\": \"%s\"}%s\n", refs[i].a, refs[i].b,
+                rhubarb_of(refs[i].sym), i + 1 < NREF ? "," : "");
     fprintf(f, "]}\n");
     fclose(f);
     /* The TextGrid again in UTF-16LE with a BOM (what Praat writes for IPA). */
@@ -944,13 +1012,16 @@ static void write_alignments(void) {
 
 static void compare_refs(const fg_utterance *u, const char *what, int words) {
     CHECK(u->count == NREF);
-    if (u->count != NREF) { dump(u); return; }
+    if (u->count != NREF) {
+        dump(u);
+        return;
+    }
     for (size_t i = 0; i < NREF; i++) {
         if (strcmp(u->phonemes[i].symbol, refs[i].sym) || fabs(u->phonemes[i].start - refs[i].a) > 1e-12 ||
             fabs(u->phonemes[i].end - refs[i].b) > 1e-12 || (words && u->phonemes[i].word != refs[i].word)) {
-            fprintf(stderr, "%s: phoneme %zu = \"%s\" %.17g-%.17g word %d; expected \"%s\" %.17g-%.17g word %d\n", what, i,
-                    u->phonemes[i].symbol, u->phonemes[i].start, u->phonemes[i].end, u->phonemes[i].word, refs[i].sym,
-                    refs[i].a, refs[i].b, refs[i].word);
+            fprintf(stderr, "%s: phoneme %zu = \"%s\" %.17g-%.17g word %d; expected \"%s\" %.17g-%.17g word %d\n", what,
+                    i, u->phonemes[i].symbol, u->phonemes[i].start, u->phonemes[i].end, u->phonemes[i].word,
+                    refs[i].sym, refs[i].a, refs[i].b, refs[i].word);
             test_failures++;
         }
     }
@@ -961,10 +1032,18 @@ static void test_recorded_roundtrip(void) {
     char err[768];
     CHECK(write_wav(path_in(work_dir, "rt.wav"), 1.5, 16000) == 0);
     write_alignments();
-    struct { const char *file; int fmt, words; } cases[] = {
-        {"rt.TextGrid", FG_ALIGN_TEXTGRID, 1}, {"rt16.TextGrid", FG_ALIGN_AUTO, 1}, {"rt.json", FG_ALIGN_JSON, 1},
-        {"rt.tsv", FG_ALIGN_RHUBARB_TSV, 0}, {"rt_rhubarb.json", FG_ALIGN_RHUBARB_JSON, 0},
-        {"rt.TextGrid", FG_ALIGN_AUTO, 1}, {"rt.json", FG_ALIGN_AUTO, 1}, {"rt.tsv", FG_ALIGN_AUTO, 0},
+    struct {
+        const char *file;
+        int fmt, words;
+    } cases[] = {
+        {"rt.TextGrid", FG_ALIGN_TEXTGRID, 1},
+        {"rt16.TextGrid", FG_ALIGN_AUTO, 1},
+        {"rt.json", FG_ALIGN_JSON, 1},
+        {"rt.tsv", FG_ALIGN_RHUBARB_TSV, 0},
+        {"rt_rhubarb.json", FG_ALIGN_RHUBARB_JSON, 0},
+        {"rt.TextGrid", FG_ALIGN_AUTO, 1},
+        {"rt.json", FG_ALIGN_AUTO, 1},
+        {"rt.tsv", FG_ALIGN_AUTO, 0},
         {"rt_rhubarb.json", FG_ALIGN_AUTO, 0},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -972,7 +1051,10 @@ static void test_recorded_roundtrip(void) {
         int rc = fg_recorded_load(path_in(work_dir, "rt.wav"), path_in(work_dir, cases[i].file), cases[i].fmt, NULL, &u,
                                   NULL, NULL, err, sizeof err);
         CHECK(rc == 0);
-        if (rc) { fprintf(stderr, "%s: %s\n", cases[i].file, err); continue; }
+        if (rc) {
+            fprintf(stderr, "%s: %s\n", cases[i].file, err);
+            continue;
+        }
         words_known = cases[i].words;
         compare_refs(&u, cases[i].file, cases[i].words);
         words_known = 1;
@@ -994,7 +1076,10 @@ static void test_recorded_fixtures(void) {
         int rc = fg_recorded_load(path_in(work_dir, "hello.wav"), path_in(data_dir, files[f]), FG_ALIGN_AUTO, NULL, &u,
                                   NULL, NULL, err, sizeof err);
         CHECK(rc == 0);
-        if (rc) { fprintf(stderr, "%s\n", err); continue; }
+        if (rc) {
+            fprintf(stderr, "%s\n", err);
+            continue;
+        }
         CHECK(u.count == 10);
         for (size_t i = 0; i < u.count && i < 10; i++) {
             CHECK_STR(u.phonemes[i].symbol, expect[i]);
@@ -1022,8 +1107,8 @@ static void test_recorded_fixtures(void) {
     /* IPA labels in a speaker-prefixed tier (MFA multi-speaker output);
      * alignment ends before the audio: padded with a pause. */
     fg_utterance u;
-    CHECK(fg_recorded_load(path_in(work_dir, "hello.wav"), path_in(data_dir, "ipa_speaker.TextGrid"), FG_ALIGN_AUTO, NULL,
-                           &u, NULL, NULL, err, sizeof err) == 0);
+    CHECK(fg_recorded_load(path_in(work_dir, "hello.wav"), path_in(data_dir, "ipa_speaker.TextGrid"), FG_ALIGN_AUTO,
+                           NULL, &u, NULL, NULL, err, sizeof err) == 0);
     CHECK(u.count == 4);
     if (u.count == 4) {
         CHECK_STR(u.phonemes[1].symbol, "øː");
@@ -1032,7 +1117,8 @@ static void test_recorded_fixtures(void) {
     }
     fg_utterance_free(&u);
     /* An alignment alone. */
-    CHECK(fg_alignment_read(path_in(data_dir, "mfa_hello.TextGrid"), FG_ALIGN_AUTO, "phones", &u, NULL, NULL, err, sizeof err) == 0);
+    CHECK(fg_alignment_read(path_in(data_dir, "mfa_hello.TextGrid"), FG_ALIGN_AUTO, "phones", &u, NULL, NULL, err,
+                            sizeof err) == 0);
     CHECK(u.count == 10 && u.duration == 1.2 && u.sample_count == 0);
     fg_utterance_free(&u);
 }
@@ -1045,7 +1131,8 @@ static void on_warn(void *ctx, const char *msg) {
     snprintf(lastwarn, sizeof lastwarn, "%s", msg);
 }
 
-static void expect_error(const char *align, const char *wav, int fmt, const char *tier, const char *msg1, const char *msg2) {
+static void expect_error(const char *align, const char *wav, int fmt, const char *tier, const char *msg1,
+                         const char *msg2) {
     fg_utterance u;
     char err[768] = "";
     int rc = fg_recorded_load(wav, align, fmt, tier, &u, NULL, NULL, err, sizeof err);
@@ -1060,22 +1147,34 @@ static void test_recorded_errors(void) {
     snprintf(wav, sizeof wav, "%s/err.wav", work_dir);
     snprintf(short_wav, sizeof short_wav, "%s/short.wav", work_dir);
     CHECK(write_wav(wav, 1.2, 16000) == 0);
-    expect_error(path_in(data_dir, "malformed.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "malformed.TextGrid:21:", "expected a number (interval xmax), found a string");
-    expect_error(path_in(data_dir, "truncated.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "truncated.TextGrid:18:20: unterminated string", NULL);
-    expect_error(path_in(data_dir, "unsorted.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "unsorted.TextGrid:19: interval 3 of tier \"phones\" starts at 0.4 before the previous one ends at 1", NULL);
-    expect_error(path_in(data_dir, "overlap.json"), wav, FG_ALIGN_AUTO, NULL, "overlap.json: phonemes[1].start: 0.2 is before the previous entry ends at 0.3", NULL);
-    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), wav, FG_ALIGN_AUTO, "nosuchtier", "no interval tier named \"nosuchtier\" (tiers: \"words\", \"phones\")", NULL);
-    expect_error(path_in(data_dir, "no_such_file.TextGrid"), wav, FG_ALIGN_AUTO, NULL, "no_such_file.TextGrid: cannot open", NULL);
-    expect_error(path_in(data_dir, "hello.json"), path_in(data_dir, "hello.json"), FG_ALIGN_AUTO, NULL, "hello.json: cannot read audio", NULL);
-    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), wav, FG_ALIGN_JSON, NULL, "mfa_hello.TextGrid:1:1: malformed JSON", NULL);
+    expect_error(path_in(data_dir, "malformed.TextGrid"), wav, FG_ALIGN_AUTO, NULL,
+                 "malformed.TextGrid:21:", "expected a number (interval xmax), found a string");
+    expect_error(path_in(data_dir, "truncated.TextGrid"), wav, FG_ALIGN_AUTO, NULL,
+                 "truncated.TextGrid:18:20: unterminated string", NULL);
+    expect_error(path_in(data_dir, "unsorted.TextGrid"), wav, FG_ALIGN_AUTO, NULL,
+                 "unsorted.TextGrid:19: interval 3 of tier \"phones\" starts at 0.4 before the previous one ends at 1",
+                 NULL);
+    expect_error(path_in(data_dir, "overlap.json"), wav, FG_ALIGN_AUTO, NULL,
+                 "overlap.json: phonemes[1].start: 0.2 is before the previous entry ends at 0.3", NULL);
+    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), wav, FG_ALIGN_AUTO, "nosuchtier",
+                 "no interval tier named \"nosuchtier\" (tiers: \"words\", \"phones\")", NULL);
+    expect_error(path_in(data_dir, "no_such_file.TextGrid"), wav, FG_ALIGN_AUTO, NULL,
+                 "no_such_file.TextGrid: cannot open", NULL);
+    expect_error(path_in(data_dir, "hello.json"), path_in(data_dir, "hello.json"), FG_ALIGN_AUTO, NULL,
+                 "hello.json: cannot read audio", NULL);
+    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), wav, FG_ALIGN_JSON, NULL,
+                 "mfa_hello.TextGrid:1:1: malformed JSON", NULL);
     /* WAV shorter than its alignment. */
     CHECK(write_wav(short_wav, 0.5, 16000) == 0);
-    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), short_wav, FG_ALIGN_AUTO, NULL, "mfa_hello.TextGrid:5:8: the TextGrid ends (xmax) at 1.2 s, 0.700 s after the audio's end at 0.500 s", NULL);
+    expect_error(path_in(data_dir, "mfa_hello.TextGrid"), short_wav, FG_ALIGN_AUTO, NULL,
+                 "mfa_hello.TextGrid:5:8: the TextGrid ends (xmax) at 1.2 s, 0.700 s after the audio's end at 0.500 s",
+                 NULL);
     /* Unknown symbols: a warning naming the file, drawn as DD. */
     fg_utterance u;
     char err[512];
     nwarn = 0;
-    CHECK(fg_recorded_load(wav, path_in(data_dir, "unknown.json"), FG_ALIGN_AUTO, NULL, &u, on_warn, NULL, err, sizeof err) == 0);
+    CHECK(fg_recorded_load(wav, path_in(data_dir, "unknown.json"), FG_ALIGN_AUTO, NULL, &u, on_warn, NULL, err,
+                           sizeof err) == 0);
     CHECK(nwarn == 1);
     CHECK_CONTAINS(lastwarn, "unknown.json: unknown phone \"☃\": treated as a consonant (viseme DD)");
     CHECK(u.count == 4 && u.phonemes[1].cls == FG_PH_CONSONANT);
@@ -1164,7 +1263,11 @@ static double corr_at(const double *x, const double *y, size_t n, int lag) {
         long g = (long)f + lag;
         if (g < 0 || g >= (long)n) continue;
         double a = x[f], b = y[g];
-        sx += a; sy += b; sxx += a * a; syy += b * b; sxy += a * b;
+        sx += a;
+        sy += b;
+        sxx += a * a;
+        syy += b * b;
+        sxy += a * b;
         k++;
     }
     if (k < 10) return -2;
@@ -1179,15 +1282,17 @@ static double corr_at(const double *x, const double *y, size_t n, int lag) {
  * the mouth).  Also: the phoneme times are on the audio's clock — the
  * pauses reported are the quiet stretches of the audio.  Flite's phones are
  * re-timed onto its audio (fg_flite.c); its bound is |lag| <= 40 ms. */
-static void lipsync_line(int flite, const char *text, const char *voice, const fg_viseme_model *m,
-                         double *lag_out) {
+static void lipsync_line(int flite, const char *text, const char *voice, const fg_viseme_model *m, double *lag_out) {
     fg_utterance u;
     char err[512];
     *lag_out = NAN;
     int rc = flite ? fg_flite_synth(text, voice, &u, err, sizeof err)
                    : fg_espeak_synth(text, voice, 175, 50, &u, err, sizeof err);
     CHECK(rc == 0);
-    if (rc) { fprintf(stderr, "%s\n", err); return; }
+    if (rc) {
+        fprintf(stderr, "%s\n", err);
+        return;
+    }
     const double fps = 100;
     size_t frames = (size_t)floor(u.duration * fps + 1e-9) + 1;
     fg_viseme_knot *k = malloc(FG_VISEME_KNOTS_MAX(u.count) * sizeof *k);
@@ -1223,7 +1328,8 @@ static void lipsync_line(int flite, const char *text, const char *voice, const f
             for (size_t g = f ? f - 1 : 0; g <= f + 1 && g < frames; g++)
                 if (gap[g] - rest < lo) lo = gap[g] - rest;
             if (getenv("LIPSYNC_VERBOSE"))
-                printf("  %s %.3f-%.3f median frame %zu open %.2f min near %.2f\n", p->symbol, p->start, p->end, f, open, lo);
+                printf("  %s %.3f-%.3f median frame %zu open %.2f min near %.2f\n", p->symbol, p->start, p->end, f,
+                       open, lo);
             if (lo > closed_max) closed_max = lo;
         }
         if (p->cls == FG_PH_VOWEL && (in.viseme[0] == FG_VIS_AA || in.viseme[0] == FG_VIS_E) && open < open_min)
@@ -1245,7 +1351,10 @@ static void lipsync_line(int flite, const char *text, const char *voice, const f
     double rbest = -2;
     for (int lag = -30; lag <= 30; lag++) {
         double r = corr_at(gap, env, frames, lag);
-        if (r > rbest) { rbest = r; best = lag; }
+        if (r > rbest) {
+            rbest = r;
+            best = lag;
+        }
     }
     /* Sub-frame peak by a parabola through the best lag and its neighbours. */
     double lag = best, rm = corr_at(gap, env, frames, best - 1), rp = corr_at(gap, env, frames, best + 1);
@@ -1254,8 +1363,8 @@ static void lipsync_line(int flite, const char *text, const char *voice, const f
     *lag_out = 1000.0 * lag / fps;
     printf("%-5s %5.2f s  lag %+6.1f ms  r(0) %.3f  r(best) %.3f  p/b/m <= %.2f mm  pauses <= %.2f mm  "
            "open vowels >= %.2f mm  pause audio rms <= %.5f  \"%s\"\n",
-           voice, u.duration, *lag_out, corr_at(gap, env, frames, 0), rbest, closed_max, pause_max, open_min,
-           pause_rms, text);
+           voice, u.duration, *lag_out, corr_at(gap, env, frames, 0), rbest, closed_max, pause_max, open_min, pause_rms,
+           text);
     CHECK(fabs(*lag_out) <= (flite ? 40.0 : 30.0));
     CHECK(corr_at(gap, env, frames, 0) > 0.3);
     CHECK(closed_max < 1.0);
@@ -1272,7 +1381,10 @@ static void lipsync_line(int flite, const char *text, const char *voice, const f
 }
 
 static void test_lipsync(void) {
-    static const struct { int flite; const char *voice, *text; } lines[] = {
+    static const struct {
+        int flite;
+        const char *voice, *text;
+    } lines[] = {
         {0, "en-us", "Papa bought a mop, and the boy is home."},
         {0, "en-us", "My mother made a map of Maine, but Bob lost it by the pier."},
         {0, "en-us", "Where are you going? We will meet at the big blue boat at nine."},
@@ -1299,7 +1411,10 @@ static void test_lipsync(void) {
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
         double lag;
         lipsync_line(lines[i].flite, lines[i].text, lines[i].voice, &m, &lag);
-        if (isfinite(lag)) { sum[lines[i].flite] += lag; n[lines[i].flite]++; }
+        if (isfinite(lag)) {
+            sum[lines[i].flite] += lag;
+            n[lines[i].flite]++;
+        }
     }
     for (int e = 0; e < 2; e++) {
         printf("%s: mean lag %+.1f ms over %d lines\n", e ? "flite" : "espeak-ng", n[e] ? sum[e] / n[e] : NAN, n[e]);
@@ -1333,6 +1448,9 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "recorded_errors")) test_recorded_errors();
     else if (!strcmp(t, "mouth_opening")) test_mouth_opening();
     else if (!strcmp(t, "lipsync")) test_lipsync();
-    else { fprintf(stderr, "unknown test %s\n", t); return 2; }
+    else {
+        fprintf(stderr, "unknown test %s\n", t);
+        return 2;
+    }
     return test_finish(t);
 }

@@ -123,7 +123,10 @@ static void test_model(void) {
         recon(model.alpha[v], d);
         double worst = 0;
         for (size_t j = 0; j < model.dim; j++) worst = fmax(worst, fabs(d[j] - ref[j]));
-        if (worst > 1.0) { fprintf(stderr, "viseme %s reconstructed with error %.3f mm\n", fg_viseme_name(v), worst); test_failures++; }
+        if (worst > 1.0) {
+            fprintf(stderr, "viseme %s reconstructed with error %.3f mm\n", fg_viseme_name(v), worst);
+            test_failures++;
+        }
     }
     /* Pause = neutral closed mouth: its α reproduces (almost) no motion. */
     recon(model.alpha[FG_VIS_SIL], d);
@@ -136,7 +139,7 @@ static void test_model(void) {
     /* p b m close the lips as at rest, without pressing one past the
      * other (the deformed lips crossed by ~0.7 mm when the upper lip was
      * pressed down too). */
-    double rise_rest = lip_rise((float[3 * FG_CAPTURE_MARKER_COUNT]){0});
+    double rise_rest = lip_rise((float[3 *FG_CAPTURE_MARKER_COUNT]){0});
     printf("PP vertical opening %.2f mm (rest %.2f)\n", rise_pp, rise_rest);
     CHECK(fabs(rise_pp - rise_rest) < 0.25);
     recon(model.alpha[FG_VIS_U], d);
@@ -166,7 +169,8 @@ static void test_model(void) {
     if (pb.dim == model.dim) {
         double worst = 0;
         for (size_t j = 0; j < model.dim; j++) worst = fmax(worst, fabs(pb.mean[j] - model.mean[j]));
-        for (size_t j = 0; j < model.dim * FG_VISEME_PARAMS; j++) worst = fmax(worst, fabs(pb.basis[j] - model.basis[j]));
+        for (size_t j = 0; j < model.dim * FG_VISEME_PARAMS; j++)
+            worst = fmax(worst, fabs(pb.basis[j] - model.basis[j]));
         for (int v = 0; v < FG_VIS_COUNT; v++)
             for (int c = 0; c < FG_VISEME_PARAMS; c++) worst = fmax(worst, fabs(pb.alpha[v][c] - model.alpha[v][c]));
         printf("prebuilt model vs built now: largest difference %.3g\n", worst);
@@ -180,7 +184,10 @@ static void test_model(void) {
 
 /* ---- knots -------------------------------------------------------- */
 
-typedef struct exp_knot { double t; int vis; } exp_knot;
+typedef struct exp_knot {
+    double t;
+    int vis;
+} exp_knot;
 
 static void check_knots(const char *name, const fg_phoneme *ph, size_t n, double T, const exp_knot *e, size_t ne) {
     fg_viseme_knot k[64];
@@ -202,7 +209,8 @@ static void check_knots(const char *name, const fg_phoneme *ph, size_t n, double
     }
 }
 
-#define PH(sym, a, b, cls) {sym, a, b, cls, 0}
+#define PH(sym, a, b, cls) \
+    { sym, a, b, cls, 0 }
 #define N(x) (sizeof(x) / sizeof((x)[0]))
 enum { S = FG_VIS_SIL };
 
@@ -219,8 +227,8 @@ static void test_knots(void) {
     }
     { /* two pauses in a row: the second is a middle pause */
         fg_phoneme p[] = {PH("", 0, 0.2, 0), PH("", 0.2, 0.4, 0), PH("i", 0.4, 0.6, 1), PH("", 0.6, 0.8, 0)};
-        exp_knot e[] = {{0, S}, {0.05, S}, {0.1, S}, {0.25, S}, {0.3, S}, {0.35, S},
-                        {0.5, FG_VIS_I}, {0.7, S}, {0.75, S}, {0.8, S}};
+        exp_knot e[] = {{0, S},    {0.05, S},       {0.1, S}, {0.25, S}, {0.3, S},
+                        {0.35, S}, {0.5, FG_VIS_I}, {0.7, S}, {0.75, S}, {0.8, S}};
         check_knots("two pauses", p, N(p), 0.8, e, N(e));
     }
     { /* middle pause: Q1, Q2, Q3 */
@@ -276,7 +284,8 @@ static void test_knots(void) {
                 CHECK_NEAR(k[1].alpha[c], 0.5 * (model.alpha[FG_VIS_PP][c] + model.alpha[FG_VIS_U][c]), 1e-12);
         }
         /* knots 2 ms apart stay separate */
-        fg_viseme_knot q[3] = {{0.1, 1, {1, 0, 0, 0, 0, 0}}, {0.102, 2, {3, 0, 0, 0, 0, 0}}, {0.1025, 2, {5, 0, 0, 0, 0, 0}}};
+        fg_viseme_knot q[3] = {
+            {0.1, 1, {1, 0, 0, 0, 0, 0}}, {0.102, 2, {3, 0, 0, 0, 0, 0}}, {0.1025, 2, {5, 0, 0, 0, 0, 0}}};
         CHECK(fg_viseme_knots_merge(q, 3, FG_VISEME_KNOT_EPS) == 2);
         CHECK_NEAR(q[1].alpha[0], 4.0, 1e-12);
         CHECK(q[1].viseme == 2);
@@ -292,7 +301,7 @@ static void test_knots(void) {
 
 static void test_spline(void) {
     /* A sentence-like sequence on a 10 ms grid: every knot lands on a frame. */
-    fg_phoneme p[] = {PH("", 0, 0.2, 0),  PH("p", 0.2, 0.28, 3), PH("ɑ", 0.28, 0.44, 1),
+    fg_phoneme p[] = {PH("", 0, 0.2, 0),     PH("p", 0.2, 0.28, 3),  PH("ɑ", 0.28, 0.44, 1),
                       PH("h", 0.44, 0.5, 4), PH("aɪ", 0.5, 0.74, 2), PH("s", 0.74, 0.86, 3),
                       PH("", 0.86, 1.06, 0), PH("u", 1.06, 1.26, 1), PH("", 1.26, 1.5, 0)};
     fg_viseme_knot k[64];
@@ -323,7 +332,8 @@ static void test_spline(void) {
     float b[41 * FG_VISEME_PARAMS];
     CHECK(fg_viseme_spline_eval(lin, 5, &model, 100.0, 41, b) == 0);
     for (int fr = 0; fr <= 40; fr++)
-        for (int c = 0; c < FG_VISEME_PARAMS; c++) CHECK_NEAR(b[fr * FG_VISEME_PARAMS + c], 2.0 + (c + 1) * fr / 100.0, 1e-5);
+        for (int c = 0; c < FG_VISEME_PARAMS; c++)
+            CHECK_NEAR(b[fr * FG_VISEME_PARAMS + c], 2.0 + (c + 1) * fr / 100.0, 1e-5);
 
     /* Known values: natural spline through (0,0) (1,1) (2,0): M1 = -3,
      * S(0.5) = 0.6875.  Held outside: before 0 → 0, after 2 → 0. */
@@ -341,7 +351,8 @@ static void test_spline(void) {
     for (int i = 0; i < 10; i++) CHECK(d[i * FG_VISEME_PARAMS] == 1.0f);
     CHECK(fg_viseme_spline_eval(NULL, 0, &model, 100.0, 10, d) == 0);
     for (int i = 0; i < 10; i++)
-        for (int c = 0; c < FG_VISEME_PARAMS; c++) CHECK(d[i * FG_VISEME_PARAMS + c] == (float)model.alpha[FG_VIS_SIL][c]);
+        for (int c = 0; c < FG_VISEME_PARAMS; c++)
+            CHECK(d[i * FG_VISEME_PARAMS + c] == (float)model.alpha[FG_VIS_SIL][c]);
     CHECK(fg_viseme_spline_eval(NULL, 0, &model, 0.0, 10, d) == -1);
 }
 

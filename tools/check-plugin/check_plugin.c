@@ -47,7 +47,9 @@
 /* Driver: each node in a child process                                    */
 
 static int rm_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw) {
-    (void)sb; (void)flag; (void)ftw;
+    (void)sb;
+    (void)flag;
+    (void)ftw;
     return remove(path);
 }
 
@@ -66,9 +68,17 @@ static void check_node_isolated(ck_report *r, const fg_node_type *t, const char 
     snprintf(out_dir, sizeof out_dir, "%s/out", tmp);
     snprintf(cap_path, sizeof cap_path, "%s/printed.txt", tmp);
     fflush(stdout);
-    if (pipe(pfd) != 0) { FAIL(r, t->full_id, "pipe: %s", strerror(errno)); return; }
+    if (pipe(pfd) != 0) {
+        FAIL(r, t->full_id, "pipe: %s", strerror(errno));
+        return;
+    }
     pid_t pid = fork();
-    if (pid < 0) { FAIL(r, t->full_id, "fork: %s", strerror(errno)); close(pfd[0]); close(pfd[1]); return; }
+    if (pid < 0) {
+        FAIL(r, t->full_id, "fork: %s", strerror(errno));
+        close(pfd[0]);
+        close(pfd[1]);
+        return;
+    }
     if (pid == 0) {
         close(pfd[0]);
         ck_report cr = {0, 0, 0, pfd[1]};
@@ -112,7 +122,9 @@ static void check_node_isolated(ck_report *r, const fg_node_type *t, const char 
         } else last_phase = line;
     int p = 0, f = 0, w = 0;
     if (counts && sscanf(counts, "=%d %d %d", &p, &f, &w) == 3 && WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-        r->pass += p; r->fail += f; r->warn += w;
+        r->pass += p;
+        r->fail += f;
+        r->warn += w;
     } else if (findings) {
         print_tail(cap_path);
     } else if (WIFSIGNALED(status)) {
@@ -123,7 +135,8 @@ static void check_node_isolated(ck_report *r, const fg_node_type *t, const char 
                  last_phase);
         print_tail(cap_path);
     } else {
-        FAIL(r, t->full_id, "exited with status %d during: %s", WIFEXITED(status) ? WEXITSTATUS(status) : -1, last_phase);
+        FAIL(r, t->full_id, "exited with status %d during: %s", WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+             last_phase);
         print_tail(cap_path);
     }
     free(buf);
@@ -132,13 +145,12 @@ static void check_node_isolated(ck_report *r, const fg_node_type *t, const char 
 }
 
 static void usage(FILE *f) {
-    fprintf(f,
-            "usage: facegraph check-plugin FILE.so\n"
-            "Loads one plugin file and checks it against the plugin ABI: descriptors,\n"
-            "param defaults, ports, the libraries it links, and each node created and\n"
-            "run on generated inputs (guarded memory, read-only inputs, allocation-failure\n"
-            "injection, other param values).  One line per check: PASS, FAIL or WARN.\n"
-            "Exit status: 0 no FAIL, 1 a check failed, 2 bad usage.\n");
+    fprintf(f, "usage: facegraph check-plugin FILE.so\n"
+               "Loads one plugin file and checks it against the plugin ABI: descriptors,\n"
+               "param defaults, ports, the libraries it links, and each node created and\n"
+               "run on generated inputs (guarded memory, read-only inputs, allocation-failure\n"
+               "injection, other param values).  One line per check: PASS, FAIL or WARN.\n"
+               "Exit status: 0 no FAIL, 1 a check failed, 2 bad usage.\n");
 }
 
 int fg_check_plugin_main(int argc, char **argv) {
@@ -190,7 +202,11 @@ int fg_check_plugin_main(int argc, char **argv) {
     /* 2. The framework's verdict: what `facegraph run` would do with it. */
     fg_registry *reg = fg_registry_new();
     const char *reason = NULL;
-    if (!reg) { FAIL(&r, file, "out of memory"); dlclose(h); goto summary; }
+    if (!reg) {
+        FAIL(&r, file, "out of memory");
+        dlclose(h);
+        goto summary;
+    }
     if (fg_registry_load_file(reg, file, &reason) != 0) {
         FAIL(&r, file, "the runner refuses it: %s", ck_str_or(reason, "(no reason)"));
     } else {
@@ -200,7 +216,8 @@ int fg_check_plugin_main(int argc, char **argv) {
         if (!mkdtemp(tmp)) {
             FAIL(&r, file, "cannot make a temporary directory: %s", strerror(errno));
         } else {
-            for (size_t i = 0; i < fg_registry_type_count(reg); i++) check_node_isolated(&r, fg_registry_type(reg, i), tmp);
+            for (size_t i = 0; i < fg_registry_type_count(reg); i++)
+                check_node_isolated(&r, fg_registry_type(reg, i), tmp);
             nftw(tmp, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
         }
     }
@@ -210,4 +227,3 @@ summary:
     printf("check-plugin: %d passed, %d failed, %d warnings: %s\n", r.pass, r.fail, r.warn, r.fail ? "FAIL" : "OK");
     return r.fail ? 1 : 0;
 }
-

@@ -22,7 +22,8 @@ static int to_report(void *user, fg_desc_level level, const char *subject, const
 void ck_check_descriptors(ck_report *r, const fg_plugin_entry *e, const char *file) {
     lines l = {r, file};
     fg_desc_sink sink = {to_report, &l};
-    if (fg_desc_check_entry(e, &sink) != 0 && (e->struct_size < sizeof(fg_plugin_entry) || e->abi_major != FG_ABI_MAJOR))
+    if (fg_desc_check_entry(e, &sink) != 0 &&
+        (e->struct_size < sizeof(fg_plugin_entry) || e->abi_major != FG_ABI_MAJOR))
         return; /* the rest of the entry cannot be read */
     for (size_t i = 0; e->nodes && i < e->node_count; i++) fg_desc_check_node(e, i, &sink);
     for (size_t i = 0; e->commands && i < e->command_count; i++) fg_desc_check_command(e, i, &sink);

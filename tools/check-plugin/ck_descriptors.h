@@ -12,7 +12,6 @@
 /* The entry, every node and every command; file names the plugin. */
 void ck_check_descriptors(ck_report *r, const fg_plugin_entry *e, const char *file);
 /* A port list from ports(): 1 if it follows the rules (findings reported). */
-int ck_check_port_list(ck_report *r, const char *subject, const char *kind, const fg_port_desc *a, size_t n,
-                       int input);
+int ck_check_port_list(ck_report *r, const char *subject, const char *kind, const fg_port_desc *a, size_t n, int input);
 
 #endif

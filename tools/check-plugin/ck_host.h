@@ -25,22 +25,22 @@ typedef struct ck_block {
 } ck_block;
 
 typedef struct ck_ctx {
-    fg_host_ctx fw;  /* first member: the plugin's h is &fw.host          */
-    fg_host base;    /* the framework's own services, which we wrap       */
-    ck_report *r;    /* where memory findings go, with subject subj      */
+    fg_host_ctx fw; /* first member: the plugin's h is &fw.host          */
+    fg_host base;   /* the framework's own services, which we wrap       */
+    ck_report *r;   /* where memory findings go, with subject subj      */
     const char *subj;
     const char *with; /* "" or " with param=value": appended to findings */
-    long allocs;     /* allocation requests since the counter was reset   */
-    long fail_at;    /* 1-based request that fails on purpose; 0: none    */
-    int injected;    /* a request was failed on purpose                   */
-    ck_block *live;  /* scratch blocks from alloc/strdup not yet freed    */
+    long allocs;      /* allocation requests since the counter was reset   */
+    long fail_at;     /* 1-based request that fails on purpose; 0: none    */
+    int injected;     /* a request was failed on purpose                   */
+    ck_block *live;   /* scratch blocks from alloc/strdup not yet freed    */
     size_t live_count, live_cap;
-    ck_block *made;  /* buffer_alloc blocks of the current call           */
+    ck_block *made; /* buffer_alloc blocks of the current call           */
     size_t made_count, made_cap;
     void *freed[CK_FREED_RING]; /* scratch pointers freed lately          */
     size_t freed_next;
-    const char *call; /* the callback running, e.g. "process()"          */
-    int in_call;     /* between ck_call_begin and ck_call_end             */
+    const char *call;     /* the callback running, e.g. "process()"          */
+    int in_call;          /* between ck_call_begin and ck_call_end             */
     char pending[4][512]; /* findings made while the plugin's output is captured */
     size_t pending_count;
 } ck_ctx;
@@ -66,10 +66,10 @@ void ck_capture_to(int fd);
 
 typedef struct ck_call {
     int rc;
-    int reported;        /* host->error was called                        */
-    char error[512];     /* its message                                   */
-    char printed[200];   /* what the plugin printed, if anything          */
-    int left_open;       /* outputs begun and not committed               */
+    int reported;      /* host->error was called                        */
+    char error[512];   /* its message                                   */
+    char printed[200]; /* what the plugin printed, if anything          */
+    int left_open;     /* outputs begun and not committed               */
 } ck_call;
 
 /* Bracket one callback named what ("process()"). */

@@ -140,8 +140,9 @@ static void on_fault(int sig, siginfo_t *si, void *uc) {
             append(msg, sizeof msg, (const char *)ck_running_call);
             append(msg, sizeof msg, " used the memory of input ");
             append(msg, sizeof msg, r->port);
-            append(msg, sizeof msg, " after the process() call that received it had returned (an input pointer "
-                                    "kept across calls: inputs live only during that call)");
+            append(msg, sizeof msg,
+                   " after the process() call that received it had returned (an input pointer "
+                   "kept across calls: inputs live only during that call)");
         }
         ck_fatal_finding(guard_fd, msg);
         _exit(3);
@@ -163,8 +164,8 @@ void ck_install_input_guard(int fd) {
 
 /* ---- the generated buffers ---- */
 
-#define GEN_K 103   /* capture markers, as the real layout */
-#define GEN_NX 14   /* mesh grid */
+#define GEN_K 103 /* capture markers, as the real layout */
+#define GEN_NX 14 /* mesh grid */
 #define GEN_NY 16
 #define GEN_FPS 100.0
 #define GEN_FRAMES 100 /* 1 s */
@@ -206,11 +207,17 @@ static fg_buffer *gen_mesh(int empty) {
             double x = A * cos(ph) * sin(th), y = B * sin(ph), z = C * cos(ph) * cos(th);
             double nx = x / (A * A), ny = y / (B * B), nz = z / (C * C), nl = sqrt(nx * nx + ny * ny + nz * nz);
             float *p = &m->positions[3 * v], *n = &m->normals[3 * v];
-            p[0] = (float)x; p[1] = (float)y; p[2] = (float)z;
-            n[0] = (float)(nx / nl); n[1] = (float)(ny / nl); n[2] = (float)(nz / nl);
+            p[0] = (float)x;
+            p[1] = (float)y;
+            p[2] = (float)z;
+            n[0] = (float)(nx / nl);
+            n[1] = (float)(ny / nl);
+            n[2] = (float)(nz / nl);
             m->uvs[2 * v] = m->face_xy[2 * v] = (float)u;
             m->uvs[2 * v + 1] = m->face_xy[2 * v + 1] = (float)w;
-            m->colors[3 * v] = 0.8f; m->colors[3 * v + 1] = 0.6f; m->colors[3 * v + 2] = 0.5f;
+            m->colors[3 * v] = 0.8f;
+            m->colors[3 * v + 1] = 0.6f;
+            m->colors[3 * v + 2] = 0.5f;
             int lip = fabs(u - 0.5) < 0.15 && fabs(w - 0.3) < 0.06;
             m->parts[v] = lip ? FG_PART_LIP : FG_PART_SKIN;
             m->lip_side[v] = lip ? (w >= 0.3 ? 1 : 2) : 0;
@@ -220,7 +227,12 @@ static fg_buffer *gen_mesh(int empty) {
         for (size_t i = 0; i + 1 < GEN_NX; i++) {
             uint32_t a = (uint32_t)(j * GEN_NX + i), b1 = a + 1, c = a + GEN_NX, d = c + 1;
             uint32_t *q = &m->indices[6 * t++];
-            q[0] = a; q[1] = b1; q[2] = d; q[3] = a; q[4] = d; q[5] = c; /* CCW from +z */
+            q[0] = a;
+            q[1] = b1;
+            q[2] = d;
+            q[3] = a;
+            q[4] = d;
+            q[5] = c; /* CCW from +z */
         }
     static const float fxy[FG_FP_COUNT][2] = {{0.25f, 0.62f}, {0.40f, 0.62f}, {0.60f, 0.62f}, {0.75f, 0.62f},
                                               {0.50f, 0.45f}, {0.38f, 0.30f}, {0.62f, 0.30f}, {0.50f, 0.32f},
@@ -251,10 +263,13 @@ static fg_buffer *gen_mesh(int empty) {
 }
 
 static fg_buffer *gen_phonemes(int empty) {
-    static const struct { const char *sym; double end; int cls, word; } ph[] = {
-        {"", 0.10, FG_PH_PAUSE, -1}, {"h", 0.18, FG_PH_H, 0}, {"ɛ", 0.30, FG_PH_VOWEL, 0},
-        {"l", 0.40, FG_PH_CONSONANT, 0}, {"oʊ", 0.62, FG_PH_DIPHTHONG, 0}, {"ð", 0.70, FG_PH_CONSONANT, 1},
-        {"ɛ", 0.80, FG_PH_VOWEL, 1}, {"ɹ", 0.90, FG_PH_CONSONANT, 1}, {"", 1.00, FG_PH_PAUSE, -1}};
+    static const struct {
+        const char *sym;
+        double end;
+        int cls, word;
+    } ph[] = {{"", 0.10, FG_PH_PAUSE, -1},     {"h", 0.18, FG_PH_H, 0},          {"ɛ", 0.30, FG_PH_VOWEL, 0},
+              {"l", 0.40, FG_PH_CONSONANT, 0}, {"oʊ", 0.62, FG_PH_DIPHTHONG, 0}, {"ð", 0.70, FG_PH_CONSONANT, 1},
+              {"ɛ", 0.80, FG_PH_VOWEL, 1},     {"ɹ", 0.90, FG_PH_CONSONANT, 1},  {"", 1.00, FG_PH_PAUSE, -1}};
     fg_phonemes *p = (fg_phonemes *)in_new(FG_TYPE_PHONEMES);
     if (!p || empty) return (fg_buffer *)p;
     size_t n = sizeof ph / sizeof ph[0];
@@ -291,7 +306,8 @@ static fg_buffer *gen_motion(int space, int empty) {
         for (size_t e = 0; e < elems; e++) {
             if (space == FG_SPACE_MARKERS && e % 9 == 8) continue; /* lost markers: zero rows */
             for (size_t c = 0; c < 3; c++)
-                m->shapes[j * m->dim + 3 * e + c] = (float)(0.5 * sin(0.37 * (double)(e + 1) * (double)(j + 1) + (double)c));
+                m->shapes[j * m->dim + 3 * e + c] =
+                    (float)(0.5 * sin(0.37 * (double)(e + 1) * (double)(j + 1) + (double)c));
         }
     for (size_t f = 0; f < GEN_FRAMES; f++)
         for (size_t j = 0; j < J; j++)
@@ -390,10 +406,10 @@ static fg_buffer *gen_input(int type, int variant) {
 }
 
 const char *ck_variant_name(int v) {
-    return v == GEN_A ? "marker-space motions, vertex fields" : v == GEN_B ? "vertex-space motions, marker fields"
-                                                                          : "empty buffers";
+    return v == GEN_A   ? "marker-space motions, vertex fields"
+           : v == GEN_B ? "vertex-space motions, marker fields"
+                        : "empty buffers";
 }
-
 
 
 /* ", optional inputs unconnected" etc., for the report. */
@@ -415,4 +431,3 @@ fg_buffer **ck_make_inputs(const ck_ports *ports, int variant, int conn) {
     }
     return in;
 }
-

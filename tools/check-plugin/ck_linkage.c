@@ -26,11 +26,11 @@
 typedef struct elf_view {
     const unsigned char *data;
     size_t size;
-    const ElfW(Sym) *syms;
+    const ElfW(Sym) * syms;
     size_t sym_count;
     const char *strs; /* the dynamic string table */
     size_t strs_size;
-    const ElfW(Dyn) *dyn;
+    const ElfW(Dyn) * dyn;
     size_t dyn_count;
 } elf_view;
 
@@ -145,7 +145,8 @@ void ck_check_linkage(ck_report *r, const char *file, void *handle) {
     for (size_t k = 0; k < nneeded; k++) dlclose(needed[k]);
     munmap((void *)v.data, v.size);
     if (missing)
-        FAIL(r, file, "under-linked: %zu undefined symbol(s) (%s%s) are defined by none of the libraries it links "
+        FAIL(r, file,
+             "under-linked: %zu undefined symbol(s) (%s%s) are defined by none of the libraries it links "
              "(%s): it loads only where the program happens to provide them; link their library (e.g. -lm for sin)",
              missing, shown, missing > CK_SHOWN_MAX ? ", ..." : "", names[0] ? names : "none");
     else

@@ -137,15 +137,19 @@ static void check_array(void *user, const char *field, const char *counts, const
     const char *out = port_id(f->ports, f->o), *type = fg_type_name((int)b->type);
     const char *in = ck_input_holding(p);
     if (in) {
-        ck_finding(c, "output %s (%s): %s points into input %s (an output must own its arrays: copy them with "
-                   "buffer_alloc)", out, type, field, in);
+        ck_finding(c,
+                   "output %s (%s): %s points into input %s (an output must own its arrays: copy them with "
+                   "buffer_alloc)",
+                   out, type, field, in);
         f->bad = 1;
         return;
     }
     const ck_block *blk = ck_block_holding(c, p);
     if (!blk && ck_scratch_holding(c, p)) {
-        ck_finding(c, "output %s (%s): %s points into a block from host->alloc (freed apart from the buffer: use "
-                   "buffer_alloc)", out, type, field);
+        ck_finding(c,
+                   "output %s (%s): %s points into a block from host->alloc (freed apart from the buffer: use "
+                   "buffer_alloc)",
+                   out, type, field);
         f->bad = 1;
         return;
     }
@@ -167,8 +171,10 @@ static void check_array(void *user, const char *field, const char *counts, const
         if (bytes == SIZE_MAX)
             ck_finding(c, "output %s (%s): %s: its counts (%s) overflow a size", out, type, field, counts);
         else
-            ck_finding(c, "output %s (%s): %s needs %zu bytes for its counts (%s) but its buffer_alloc block holds %zu "
-                       "from there: the counts claim more than was allocated", out, type, field, bytes, counts, room);
+            ck_finding(c,
+                       "output %s (%s): %s needs %zu bytes for its counts (%s) but its buffer_alloc block holds %zu "
+                       "from there: the counts claim more than was allocated",
+                       out, type, field, bytes, counts, room);
         f->bad = 1;
     }
 }
@@ -229,34 +235,49 @@ ck_hash ck_hash_buffer(const fg_buffer *b) {
     case FG_TYPE_TEXT: hstr(&s, ((const fg_text *)b)->text); break;
     case FG_TYPE_PHONEMES: {
         const fg_phonemes *p = (const fg_phonemes *)b;
-        HV(&s, p->duration); HV(&s, p->count);
+        HV(&s, p->duration);
+        HV(&s, p->count);
         for (size_t i = 0; i < p->count; i++) {
             hstr(&s, p->items[i].symbol);
-            HV(&s, p->items[i].start); HV(&s, p->items[i].end); HV(&s, p->items[i].cls); HV(&s, p->items[i].word);
+            HV(&s, p->items[i].start);
+            HV(&s, p->items[i].end);
+            HV(&s, p->items[i].cls);
+            HV(&s, p->items[i].word);
         }
-        hstr(&s, p->text); hstr(&s, p->language);
+        hstr(&s, p->text);
+        hstr(&s, p->language);
         break;
     }
     case FG_TYPE_AUDIO: {
         const fg_audio *a = (const fg_audio *)b;
-        HV(&s, a->sample_rate); HV(&s, a->count); hfloats(&s, a->samples, a->count);
+        HV(&s, a->sample_rate);
+        HV(&s, a->count);
+        hfloats(&s, a->samples, a->count);
         break;
     }
     case FG_TYPE_TRACK: {
         const fg_track *t = (const fg_track *)b;
-        HV(&s, t->fps); HV(&s, t->frames); HV(&s, t->channels);
-        hfloats(&s, t->data, t->frames * t->channels); hnames(&s, t->names, t->channels);
+        HV(&s, t->fps);
+        HV(&s, t->frames);
+        HV(&s, t->channels);
+        hfloats(&s, t->data, t->frames * t->channels);
+        hnames(&s, t->names, t->channels);
         break;
     }
     case FG_TYPE_FIELD: {
         const fg_field *f = (const fg_field *)b;
-        HV(&s, f->domain); HV(&s, f->count); HV(&s, f->channels);
-        hfloats(&s, f->data, f->count * f->channels); hnames(&s, f->names, f->channels);
+        HV(&s, f->domain);
+        HV(&s, f->count);
+        HV(&s, f->channels);
+        hfloats(&s, f->data, f->count * f->channels);
+        hnames(&s, f->names, f->channels);
         break;
     }
     case FG_TYPE_MARKERS: {
         const fg_markers *m = (const fg_markers *)b;
-        HV(&s, m->count); hfloats(&s, m->positions, 3 * m->count); hnames(&s, m->names, m->count);
+        HV(&s, m->count);
+        hfloats(&s, m->positions, 3 * m->count);
+        hnames(&s, m->names, m->count);
         if (m->groups) ck_hash_bytes(&s, m->groups, m->count);
         if (m->lost) ck_hash_bytes(&s, m->lost, m->count);
         break;
@@ -264,16 +285,23 @@ ck_hash ck_hash_buffer(const fg_buffer *b) {
     case FG_TYPE_MESH: {
         const fg_mesh *m = (const fg_mesh *)b;
         size_t V = m->vertex_count;
-        HV(&s, V); HV(&s, m->triangle_count);
-        hfloats(&s, m->positions, 3 * V); hfloats(&s, m->normals, 3 * V);
-        hfloats(&s, m->uvs, 2 * V); hfloats(&s, m->colors, 3 * V); hfloats(&s, m->face_xy, 2 * V);
+        HV(&s, V);
+        HV(&s, m->triangle_count);
+        hfloats(&s, m->positions, 3 * V);
+        hfloats(&s, m->normals, 3 * V);
+        hfloats(&s, m->uvs, 2 * V);
+        hfloats(&s, m->colors, 3 * V);
+        hfloats(&s, m->face_xy, 2 * V);
         if (m->parts) ck_hash_bytes(&s, m->parts, V);
         ck_hash_bytes(&s, m->indices, 3 * m->triangle_count * sizeof(uint32_t));
         ck_hash_bytes(&s, m->feature_vertex, sizeof m->feature_vertex);
         hfloats(&s, &m->feature_pos[0][0], 3 * FG_FP_COUNT);
-        hfloats(&s, &m->capture_scale, 1); hfloats(&s, m->capture_rotation, 9);
-        hfloats(&s, m->capture_translation, 3); hfloats(&s, &m->mesh_scale, 1);
-        HV(&s, m->marker_count); hfloats(&s, m->marker_pos, 3 * m->marker_count);
+        hfloats(&s, &m->capture_scale, 1);
+        hfloats(&s, m->capture_rotation, 9);
+        hfloats(&s, m->capture_translation, 3);
+        hfloats(&s, &m->mesh_scale, 1);
+        HV(&s, m->marker_count);
+        hfloats(&s, m->marker_pos, 3 * m->marker_count);
         if (m->marker_vertex) ck_hash_bytes(&s, m->marker_vertex, m->marker_count * sizeof(uint32_t));
         if (m->marker_lost) ck_hash_bytes(&s, m->marker_lost, m->marker_count);
         hnames(&s, m->marker_names, m->marker_count);
@@ -287,15 +315,25 @@ ck_hash ck_hash_buffer(const fg_buffer *b) {
         HV(&s, l->node_count);
         for (size_t i = 0; i < l->node_count; i++) {
             const fg_layout_node *n = &l->nodes[i];
-            HV(&s, n->kind); hfloats(&s, &n->at, 1); hfloats(&s, &n->joint, 1); HV(&s, n->a); HV(&s, n->b); HV(&s, n->region);
+            HV(&s, n->kind);
+            hfloats(&s, &n->at, 1);
+            hfloats(&s, &n->joint, 1);
+            HV(&s, n->a);
+            HV(&s, n->b);
+            HV(&s, n->region);
         }
         hnames(&s, l->region_names, l->region_count);
         break;
     }
     case FG_TYPE_MOTION: {
         const fg_motion *m = (const fg_motion *)b;
-        HV(&s, m->space); HV(&s, m->fps); HV(&s, m->frames); HV(&s, m->shape_count); HV(&s, m->dim);
-        hfloats(&s, m->shapes, m->shape_count * m->dim); hfloats(&s, m->weights, m->frames * m->shape_count);
+        HV(&s, m->space);
+        HV(&s, m->fps);
+        HV(&s, m->frames);
+        HV(&s, m->shape_count);
+        HV(&s, m->dim);
+        hfloats(&s, m->shapes, m->shape_count * m->dim);
+        hfloats(&s, m->weights, m->frames * m->shape_count);
         hnames(&s, m->shape_names, m->shape_count);
         if (m->shape_region) ck_hash_bytes(&s, m->shape_region, m->shape_count * sizeof(int32_t));
         break;
@@ -304,4 +342,3 @@ ck_hash ck_hash_buffer(const fg_buffer *b) {
     }
     return s;
 }
-

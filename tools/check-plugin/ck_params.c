@@ -29,7 +29,7 @@ static const char *keep(ck_params *cp, char *s) {
  * plugin's dir, OUTPUT defaults under out_dir.  Returns 0, or -1 with a
  * message in why (e.g. a required param: there is nothing to run). */
 int ck_params_with(const fg_node_desc *d, const char *plugin_dir, const char *out_dir, size_t ov_index,
-                       const char *ov_text, ck_params *cp, char *why, size_t n) {
+                   const char *ov_text, ck_params *cp, char *why, size_t n) {
     memset(cp, 0, sizeof *cp);
     size_t count = d->param_count;
     cp->values = calloc(count ? count : 1, sizeof *cp->values);
@@ -72,7 +72,8 @@ int ck_params_with(const fg_node_desc *d, const char *plugin_dir, const char *ou
                 return -1;
             }
             size_t used = strlen(cp->generated);
-            snprintf(cp->generated + used, sizeof cp->generated - used, "%s%s=%s", used ? ", " : " (required: ", p->id, text);
+            snprintf(cp->generated + used, sizeof cp->generated - used, "%s%s=%s", used ? ", " : " (required: ", p->id,
+                     text);
         }
         cJSON *j = cJSON_Parse(text);
         char *owned = NULL, *msg = NULL;
@@ -81,8 +82,10 @@ int ck_params_with(const fg_node_desc *d, const char *plugin_dir, const char *ou
         keep(cp, owned);
         if (rc != 0) {
             snprintf(why, n, "param %s: the runner cannot use the %s %s: %s", p->id,
-                     i == ov_index ? "value" : p->default_json ? "default" : "made-up value", text,
-                     msg ? msg : "does not parse");
+                     i == ov_index     ? "value"
+                     : p->default_json ? "default"
+                                       : "made-up value",
+                     text, msg ? msg : "does not parse");
             free(msg);
             return -1;
         }
@@ -96,7 +99,7 @@ int ck_params_with(const fg_node_desc *d, const char *plugin_dir, const char *ou
 
 /* The values a graph that gives no params would get. */
 int ck_params_from_defaults(const fg_node_desc *d, const char *plugin_dir, const char *out_dir, ck_params *cp,
-                                char *why, size_t n) {
+                            char *why, size_t n) {
     return ck_params_with(d, plugin_dir, out_dir, SIZE_MAX, NULL, cp, why, n);
 }
 
@@ -108,7 +111,8 @@ static void number_text(const fg_param_desc *p, double v, char *out) {
 }
 
 /* Adds text unless it is the default or already listed. */
-static size_t add_value(const fg_param_desc *p, char vals[][CK_PARAM_VALUE_MAX], size_t n, size_t max, const char *text) {
+static size_t add_value(const fg_param_desc *p, char vals[][CK_PARAM_VALUE_MAX], size_t n, size_t max,
+                        const char *text) {
     if (n >= max) return n;
     if (p->default_json) {
         cJSON *a = cJSON_Parse(p->default_json), *b = cJSON_Parse(text);

@@ -24,9 +24,9 @@ typedef struct ck_run {
     ck_call call;
     fg_buffer **outputs; /* nout, owned when rc == FG_OK */
     size_t nout;
-    uint64_t hash;       /* of all outputs                                */
-    uint64_t *hashes;    /* per output                                    */
-    int bad;             /* outputs failed a check (reported)             */
+    uint64_t hash;    /* of all outputs                                */
+    uint64_t *hashes; /* per output                                    */
+    int bad;          /* outputs failed a check (reported)             */
     double seconds;
     long allocs;
 } ck_run;
@@ -61,8 +61,9 @@ static int check_output(ck_report *r, ck_ctx *c, const ck_ports *ports, ck_run *
         return 1;
     }
     if ((int)b->type != p->type) {
-        FAIL(r, subj, "output %s is %s, the port declares %s%s", p->id, ck_str_or(fg_type_name((int)b->type), "(unknown)"),
-             ck_str_or(fg_type_name(p->type), "(unknown)"), c->with);
+        FAIL(r, subj, "output %s is %s, the port declares %s%s", p->id,
+             ck_str_or(fg_type_name((int)b->type), "(unknown)"), ck_str_or(fg_type_name(p->type), "(unknown)"),
+             c->with);
         return 1;
     }
     /* Before anything reads the arrays: they must lie where they may. */
@@ -92,7 +93,10 @@ static void run_process(ck_report *r, ck_ctx *c, const char *subj, const fg_node
     run->nout = ports->nout;
     run->outputs = calloc(ports->nout ? ports->nout : 1, sizeof *run->outputs);
     run->hashes = calloc(ports->nout ? ports->nout : 1, sizeof *run->hashes);
-    if (!run->outputs || !run->hashes) { run->call.rc = FG_ENOMEM; return; }
+    if (!run->outputs || !run->hashes) {
+        run->call.rc = FG_ENOMEM;
+        return;
+    }
     c->allocs = 0;
     double t0 = ck_now_s();
     ck_inputs_seal(inputs, ports->nin);
@@ -105,7 +109,9 @@ static void run_process(ck_report *r, ck_ctx *c, const char *subj, const fg_node
     if (ck_outputs_distinct(c, ports, run->outputs) && ok) run->bad = 1;
     for (size_t o = 0; o < ports->nout; o++)
         if (run->outputs[o] && !fg_host_made(&c->fw, run->outputs[o])) {
-            if (ok) FAIL(r, subj, "output %s is not a buffer made by host->buffer_new in this call", fg_port_at(ports->out, o)->id);
+            if (ok)
+                FAIL(r, subj, "output %s is not a buffer made by host->buffer_new in this call",
+                     fg_port_at(ports->out, o)->id);
             run->outputs[o] = NULL;
             run->bad = 1;
         }
@@ -212,7 +218,8 @@ static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_
         }
     }
     if (leaky) {
-        FAIL(r, subj, "leaks host->alloc blocks after a failed allocation (%ld of %ld cases, first when allocation %ld failed)",
+        FAIL(r, subj,
+             "leaks host->alloc blocks after a failed allocation (%ld of %ld cases, first when allocation %ld failed)",
              leaky, tried, first_leak);
         failed = 1;
     }
@@ -285,7 +292,8 @@ static int run_variation(ck_report *r, ck_ctx *c, const fg_node_desc *d, const c
  * (that is its right); ports(), if any, must succeed or say why and give
  * well-formed lists; then the node is created and run on generated inputs,
  * so that a NaN, a crash or a bad output only some value causes is found. */
-static void check_param_variations(ck_report *r, const fg_node_type *t, const char *out_dir, const ck_default_run *def) {
+static void check_param_variations(ck_report *r, const fg_node_type *t, const char *out_dir,
+                                   const ck_default_run *def) {
     const fg_node_desc *d = t->desc;
     const char *subj = t->full_id;
     const int can_run = def->variant >= 0 && def->seconds <= CK_SLOW_RUN_S;
@@ -384,8 +392,8 @@ typedef struct ck_node_run {
     const ck_params *cp;
     const ck_ports *ports;
     void *inst;
-    size_t optional; /* optional inputs */
-    ck_run first;    /* the first run that process() accepted */
+    size_t optional;   /* optional inputs */
+    ck_run first;      /* the first run that process() accepted */
     int variant, conn; /* its generated inputs; variant -1: none accepted */
 } ck_node_run;
 
@@ -427,8 +435,7 @@ static void first_accepted_run(ck_node_run *n) {
     }
     free(choices);
     if (n->variant >= 0) return;
-    if (ports->nin == 0)
-        FAIL(r, n->subj, "process() failed with the default params and no inputs: %s", refused[0]);
+    if (ports->nin == 0) FAIL(r, n->subj, "process() failed with the default params and no inputs: %s", refused[0]);
     else if (strcmp(refused[0], refused[1]) == 0)
         WARN(r, n->subj, "process() refused every generated input set (%s): not run further", refused[0]);
     else
@@ -468,8 +475,10 @@ static void check_determinism(ck_node_run *n) {
     }
     ck_free_inputs(in, n->ports->nin);
     if (det && slow)
-        PASS(r, n->subj, "deterministic: a second instance gives identical outputs (one run takes %.0f ms: no re-run "
-             "of the same instance)", 1e3 * n->first.seconds);
+        PASS(r, n->subj,
+             "deterministic: a second instance gives identical outputs (one run takes %.0f ms: no re-run "
+             "of the same instance)",
+             1e3 * n->first.seconds);
     else if (det) PASS(r, n->subj, "deterministic: a second run and a second instance give identical outputs");
     else FAIL(r, n->subj, "not deterministic: the same inputs and params gave different outputs: %s", diff);
 }
@@ -482,7 +491,8 @@ static void check_optional_unconnected(ck_node_run *n) {
     run_process(r, n->c, n->subj, n->d, n->inst, n->cp, n->ports, in, &opt, 1);
     ck_free_inputs(in, n->ports->nin);
     ck_judge_call(r, n->subj, "process() with optional inputs unconnected", &opt.call);
-    if (opt.call.rc == FG_OK && !opt.bad) PASS(r, n->subj, "runs with its %zu optional input(s) unconnected", n->optional);
+    if (opt.call.rc == FG_OK && !opt.bad)
+        PASS(r, n->subj, "runs with its %zu optional input(s) unconnected", n->optional);
     else if (opt.call.rc != FG_OK && opt.call.reported && n->conn == CONN_ALL)
         WARN(r, n->subj, "fails with optional inputs unconnected: %s", opt.call.error);
     else if (opt.call.rc != FG_OK && opt.call.reported) /* it already showed it needs some of them */
@@ -512,7 +522,8 @@ static void check_destroy(ck_node_run *n, size_t port_blocks) {
     destroy_instance(c, n->d, n->inst);
     n->inst = NULL;
     if (c->live_count > port_blocks) {
-        FAIL(r, n->subj, "after destroy(), %zu block(s) from host->alloc were never freed", c->live_count - port_blocks);
+        FAIL(r, n->subj, "after destroy(), %zu block(s) from host->alloc were never freed",
+             c->live_count - port_blocks);
         ck_release_live(c, port_blocks);
     } else {
         PASS(r, n->subj, "destroy() freed everything taken from host->alloc");
@@ -558,8 +569,8 @@ void ck_check_node(ck_report *r, const fg_node_type *t, const char *out_dir) {
     ck_phase(r, "create() with the default params");
     int rc;
     c.allocs = 0;
-    ck_node_run n = {.r = r, .c = &c, .d = d, .subj = subj, .cp = &cp, .ports = &ports, .variant = -1,
-                     .conn = CONN_ALL};
+    ck_node_run n = {
+        .r = r, .c = &c, .d = d, .subj = subj, .cp = &cp, .ports = &ports, .variant = -1, .conn = CONN_ALL};
     n.inst = make_instance(r, &c, subj, d, &cp, &rc, 1);
     const long create_allocs = c.allocs; /* with first.allocs: what fault injection walks */
     if (rc != FG_OK) goto out;
@@ -592,4 +603,3 @@ out:
     ck_cleanup(&c);
     ck_params_free(&cp);
 }
-

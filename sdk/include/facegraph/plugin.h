@@ -59,11 +59,11 @@ extern "C" {
 /* Status codes. */
 enum {
     FG_OK = 0,
-    FG_EINVAL = -1,     /* bad input or parameters (user error) */
-    FG_ENOMEM = -2,     /* allocation failed */
-    FG_EIO = -3,        /* file could not be read or written */
-    FG_ECANCELED = -4,  /* host asked to stop (progress returned non-zero) */
-    FG_EINTERNAL = -5   /* a bug or an unexpected library failure */
+    FG_EINVAL = -1,    /* bad input or parameters (user error) */
+    FG_ENOMEM = -2,    /* allocation failed */
+    FG_EIO = -3,       /* file could not be read or written */
+    FG_ECANCELED = -4, /* host asked to stop (progress returned non-zero) */
+    FG_EINTERNAL = -5  /* a bug or an unexpected library failure */
 };
 
 /* ---------------------------------------------------------------------- */
@@ -115,10 +115,10 @@ typedef struct fg_text {
 /* Phoneme classes (paper §IV). */
 typedef enum fg_phoneme_class {
     FG_PH_PAUSE = 0,
-    FG_PH_VOWEL = 1,      /* monophthong: one viseme at the median            */
-    FG_PH_DIPHTHONG = 2,  /* two visemes, at the first and third quartiles    */
-    FG_PH_CONSONANT = 3,  /* one viseme at the median                         */
-    FG_PH_H = 4           /* /h/: no viseme                                   */
+    FG_PH_VOWEL = 1,     /* monophthong: one viseme at the median            */
+    FG_PH_DIPHTHONG = 2, /* two visemes, at the first and third quartiles    */
+    FG_PH_CONSONANT = 3, /* one viseme at the median                         */
+    FG_PH_H = 4          /* /h/: no viseme                                   */
 } fg_phoneme_class;
 
 typedef struct fg_phoneme {
@@ -132,7 +132,7 @@ typedef struct fg_phoneme {
 /* fg.phonemes/1: sorted, non-overlapping, covering [0, duration]. */
 typedef struct fg_phonemes {
     fg_buffer header;
-    double duration;      /* T: the speech duration in seconds (audio length) */
+    double duration; /* T: the speech duration in seconds (audio length) */
     size_t count;
     fg_phoneme *items;    /* count items, owned by the buffer                 */
     const char *text;     /* the text spoken, if known; may be NULL; buffer's */
@@ -166,31 +166,36 @@ typedef struct fg_track {
     double fps;
     size_t frames;
     size_t channels;
-    float *data;                /* frames × channels, row-major            */
-    const char *const *names;   /* channels names or NULL                  */
+    float *data;              /* frames × channels, row-major            */
+    const char *const *names; /* channels names or NULL                  */
 } fg_track;
 
 /* fg.field/1: a value per element (vertex or marker), several channels —
  * e.g. per-vertex region weights (V × R) or per-marker masks (K × R). */
-typedef enum fg_field_domain {
-    FG_FIELD_VERTICES = 0,
-    FG_FIELD_MARKERS = 1
-} fg_field_domain;
+typedef enum fg_field_domain { FG_FIELD_VERTICES = 0, FG_FIELD_MARKERS = 1 } fg_field_domain;
 
 typedef struct fg_field {
     fg_buffer header;
-    int32_t domain;             /* fg_field_domain                         */
-    size_t count;               /* elements                                */
+    int32_t domain; /* fg_field_domain                         */
+    size_t count;   /* elements                                */
     size_t channels;
-    float *data;                /* count × channels, row-major             */
-    const char *const *names;   /* channel names or NULL                   */
+    float *data;              /* count × channels, row-major             */
+    const char *const *names; /* channel names or NULL                   */
 } fg_field;
 
 /* Marker groups of the capture layout. */
 typedef enum fg_marker_group {
-    FG_MG_FOREHEAD = 0, FG_MG_BROW, FG_MG_EYELID, FG_MG_CHEEK, FG_MG_NOSE,
-    FG_MG_UPPER_LIP, FG_MG_LOWER_LIP, FG_MG_MOUTH_CORNER, FG_MG_CHIN,
-    FG_MG_JAW, FG_MG_COUNT_
+    FG_MG_FOREHEAD = 0,
+    FG_MG_BROW,
+    FG_MG_EYELID,
+    FG_MG_CHEEK,
+    FG_MG_NOSE,
+    FG_MG_UPPER_LIP,
+    FG_MG_LOWER_LIP,
+    FG_MG_MOUTH_CORNER,
+    FG_MG_CHIN,
+    FG_MG_JAW,
+    FG_MG_COUNT_
 } fg_marker_group;
 
 /* fg.markers/1: the marker layout in capture space (the actress's markers
@@ -198,25 +203,39 @@ typedef enum fg_marker_group {
  * +x is the subject's left, +y up, +z out of the face. */
 typedef struct fg_markers {
     fg_buffer header;
-    size_t count;               /* all sites, including lost ones (103)    */
-    float *positions;           /* count × 3                               */
-    const char *const *names;   /* count names                             */
-    uint8_t *groups;            /* count fg_marker_group                   */
-    uint8_t *lost;              /* count flags: 1 = lost to tracking       */
+    size_t count;             /* all sites, including lost ones (103)    */
+    float *positions;         /* count × 3                               */
+    const char *const *names; /* count names                             */
+    uint8_t *groups;          /* count fg_marker_group                   */
+    uint8_t *lost;            /* count flags: 1 = lost to tracking       */
 } fg_markers;
 
 /* Feature points that fix face coordinates and the capture→model map. */
 typedef enum fg_feature {
-    FG_FP_RIGHT_EYE_OUTER = 0, FG_FP_RIGHT_EYE_INNER, FG_FP_LEFT_EYE_INNER,
-    FG_FP_LEFT_EYE_OUTER, FG_FP_NOSE_TIP, FG_FP_RIGHT_MOUTH_CORNER,
-    FG_FP_LEFT_MOUTH_CORNER, FG_FP_UPPER_LIP_INNER, FG_FP_LOWER_LIP_INNER,
-    FG_FP_CHIN, FG_FP_FOREHEAD, FG_FP_COUNT
+    FG_FP_RIGHT_EYE_OUTER = 0,
+    FG_FP_RIGHT_EYE_INNER,
+    FG_FP_LEFT_EYE_INNER,
+    FG_FP_LEFT_EYE_OUTER,
+    FG_FP_NOSE_TIP,
+    FG_FP_RIGHT_MOUTH_CORNER,
+    FG_FP_LEFT_MOUTH_CORNER,
+    FG_FP_UPPER_LIP_INNER,
+    FG_FP_LOWER_LIP_INNER,
+    FG_FP_CHIN,
+    FG_FP_FOREHEAD,
+    FG_FP_COUNT
 } fg_feature;
 
 /* Vertex parts, for shading and for the deformer's distance rule. */
 typedef enum fg_part {
-    FG_PART_SKIN = 0, FG_PART_LIP, FG_PART_BROW, FG_PART_EYE, FG_PART_EYELID,
-    FG_PART_TEETH, FG_PART_MOUTH_INSIDE, FG_PART_COUNT_
+    FG_PART_SKIN = 0,
+    FG_PART_LIP,
+    FG_PART_BROW,
+    FG_PART_EYE,
+    FG_PART_EYELID,
+    FG_PART_TEETH,
+    FG_PART_MOUTH_INSIDE,
+    FG_PART_COUNT_
 } fg_part;
 
 /* fg.mesh/1: a triangle mesh with everything the face stages need.
@@ -225,17 +244,17 @@ typedef enum fg_part {
 typedef struct fg_mesh {
     fg_buffer header;
     size_t vertex_count;
-    float *positions;      /* V × 3                                          */
-    float *normals;        /* V × 3, unit length                             */
-    float *uvs;            /* V × 2 or NULL                                  */
-    float *colors;         /* V × 3 linear RGB in [0,1] or NULL              */
-    uint8_t *parts;        /* V fg_part or NULL (all skin)                   */
+    float *positions; /* V × 3                                          */
+    float *normals;   /* V × 3, unit length                             */
+    float *uvs;       /* V × 2 or NULL                                  */
+    float *colors;    /* V × 3 linear RGB in [0,1] or NULL              */
+    uint8_t *parts;   /* V fg_part or NULL (all skin)                   */
     size_t triangle_count;
-    uint32_t *indices;     /* T × 3, counter-clockwise seen from outside     */
+    uint32_t *indices; /* T × 3, counter-clockwise seen from outside     */
     /* Face coordinates (docs/architecture.md §3.1) per vertex: x from the subject's right
      * (0) to left (1), y from chin (0) to forehead (1), from the feature
      * points of the neutral face. */
-    float *face_xy;        /* V × 2                                          */
+    float *face_xy; /* V × 2                                          */
     /* Feature points: a vertex index each, and their positions. */
     uint32_t feature_vertex[FG_FP_COUNT];
     float feature_pos[FG_FP_COUNT][3];
@@ -244,22 +263,22 @@ typedef struct fg_mesh {
     float capture_scale;       /* s                                          */
     float capture_rotation[9]; /* R, row-major                               */
     float capture_translation[3];
-    float mesh_scale;          /* model units per capture millimetre (= s)   */
+    float mesh_scale; /* model units per capture millimetre (= s)   */
     /* Marker binding: every capture marker bound to the surface.          */
-    size_t marker_count;       /* same as the capture layout's count         */
-    float *marker_pos;         /* K × 3 bound positions on the surface       */
-    uint32_t *marker_vertex;   /* K nearest vertex of each bound position    */
-    uint8_t *marker_lost;      /* K flags copied from the layout             */
-    uint8_t *marker_groups;    /* K fg_marker_group                          */
+    size_t marker_count;             /* same as the capture layout's count         */
+    float *marker_pos;               /* K × 3 bound positions on the surface       */
+    uint32_t *marker_vertex;         /* K nearest vertex of each bound position    */
+    uint8_t *marker_lost;            /* K flags copied from the layout             */
+    uint8_t *marker_groups;          /* K fg_marker_group                          */
     const char *const *marker_names; /* K names                              */
     /* Edges a surface distance must not cross (the inner lip contour of a
      * mesh whose mouth is not a hole, the eyelid slits): pairs of vertex
      * indices; and a side label per vertex: 0 none, 1 upper lip side,
      * 2 lower lip side (so a cut can be enforced even through triangles). */
     size_t cut_edge_count;
-    uint32_t *cut_edges;       /* cut_edge_count × 2                         */
-    uint8_t *lip_side;         /* V or NULL                                  */
-    const char *name;          /* e.g. "default head"; owned by the buffer   */
+    uint32_t *cut_edges; /* cut_edge_count × 2                         */
+    uint8_t *lip_side;   /* V or NULL                                  */
+    const char *name;    /* e.g. "default head"; owned by the buffer   */
 } fg_mesh;
 
 /* fg.layout/1: a tree of splits in face coordinates.  Node 0 is the root.
@@ -269,11 +288,11 @@ typedef struct fg_mesh {
 typedef enum fg_layout_kind { FG_LAYOUT_LEAF = 0, FG_LAYOUT_SPLIT_X = 1, FG_LAYOUT_SPLIT_Y = 2 } fg_layout_kind;
 
 typedef struct fg_layout_node {
-    int32_t kind;          /* fg_layout_kind                                 */
-    float at;              /* split position in face coordinates (0..1)      */
-    float joint;           /* joint width in face coordinates                */
-    int32_t a, b;          /* child node indices (splits), -1 for leaves     */
-    int32_t region;        /* region index (leaves), -1 for splits           */
+    int32_t kind;   /* fg_layout_kind                                 */
+    float at;       /* split position in face coordinates (0..1)      */
+    float joint;    /* joint width in face coordinates                */
+    int32_t a, b;   /* child node indices (splits), -1 for leaves     */
+    int32_t region; /* region index (leaves), -1 for splits           */
 } fg_layout_node;
 
 typedef struct fg_layout {
@@ -290,21 +309,21 @@ typedef struct fg_layout {
  * with D = 3 × element count.  A constant offset (e.g. a PCA mean) is a
  * shape whose weight is 1 in every frame. */
 typedef enum fg_motion_space {
-    FG_SPACE_MARKERS = 0,  /* D = 3 × marker count, capture mm              */
-    FG_SPACE_VERTICES = 1  /* D = 3 × vertex count, model units             */
+    FG_SPACE_MARKERS = 0, /* D = 3 × marker count, capture mm              */
+    FG_SPACE_VERTICES = 1 /* D = 3 × vertex count, model units             */
 } fg_motion_space;
 
 typedef struct fg_motion {
     fg_buffer header;
-    int32_t space;             /* fg_motion_space                            */
+    int32_t space; /* fg_motion_space                            */
     double fps;
-    size_t frames;             /* F                                          */
-    size_t shape_count;        /* J                                          */
-    size_t dim;                /* D                                          */
-    float *shapes;             /* J × D                                      */
-    float *weights;            /* F × J                                      */
+    size_t frames;                  /* F                                          */
+    size_t shape_count;             /* J                                          */
+    size_t dim;                     /* D                                          */
+    float *shapes;                  /* J × D                                      */
+    float *weights;                 /* F × J                                      */
     const char *const *shape_names; /* J names (e.g. "happy.pc1") or NULL    */
-    int32_t *shape_region;     /* J region indices (-1: whole face) or NULL  */
+    int32_t *shape_region;          /* J region indices (-1: whole face) or NULL  */
 } fg_motion;
 
 /* ---------------------------------------------------------------------- */
@@ -314,28 +333,28 @@ typedef enum fg_param_type {
     FG_PARAM_BOOL = 0,
     FG_PARAM_INT = 1,
     FG_PARAM_FLOAT = 2,
-    FG_PARAM_ENUM = 3,    /* one of enum_labels; the value is the label      */
+    FG_PARAM_ENUM = 3, /* one of enum_labels; the value is the label      */
     FG_PARAM_STRING = 4,
-    FG_PARAM_PATH = 5,    /* an input file, resolved relative to the graph   */
-    FG_PARAM_OUTPUT = 6,  /* an output path, resolved under the output dir   */
-    FG_PARAM_CURVE = 7,   /* JSON value (keyframes), passed as JSON text     */
-    FG_PARAM_LAYOUT = 8   /* JSON value (preset name or split tree), as text */
+    FG_PARAM_PATH = 5,   /* an input file, resolved relative to the graph   */
+    FG_PARAM_OUTPUT = 6, /* an output path, resolved under the output dir   */
+    FG_PARAM_CURVE = 7,  /* JSON value (keyframes), passed as JSON text     */
+    FG_PARAM_LAYOUT = 8  /* JSON value (preset name or split tree), as text */
 } fg_param_type;
 
 /* Part of a node descriptor: static const data of the plugin (every
  * pointer too), valid while the shared object is loaded. */
 typedef struct fg_param_desc {
     uint32_t struct_size;
-    const char *id;            /* [a-z][a-z0-9_]*, unique in the node        */
-    int32_t type;              /* fg_param_type                              */
-    int32_t required;          /* 1: the graph must give it (no default)     */
+    const char *id;   /* [a-z][a-z0-9_]*, unique in the node        */
+    int32_t type;     /* fg_param_type                              */
+    int32_t required; /* 1: the graph must give it (no default)     */
     /* Default, as JSON text ("0.5", "true", "\"en-us\"", "[...]"); NULL only
      * when required. */
     const char *default_json;
-    double min, max;           /* inclusive range for INT/FLOAT; ignored if
+    double min, max;                /* inclusive range for INT/FLOAT; ignored if
                                   min > max (i.e. set min=1, max=0 for none) */
-    const char *unit;          /* e.g. "s", "Hz", "mm", "frames"; or NULL     */
-    const char *doc;           /* one or two sentences for users             */
+    const char *unit;               /* e.g. "s", "Hz", "mm", "frames"; or NULL     */
+    const char *doc;                /* one or two sentences for users             */
     const char *const *enum_labels; /* NULL-terminated, for ENUM             */
 } fg_param_desc;
 
@@ -343,10 +362,10 @@ typedef struct fg_param_desc {
  * range, an enum label among enum_labels.  `s` is borrowed from the host,
  * valid as long as the fg_params holding it (see fg_params). */
 typedef struct fg_param_value {
-    int32_t type;          /* fg_param_type of the descriptor               */
-    int32_t b;             /* BOOL                                           */
-    int64_t i;             /* INT; ENUM: index into enum_labels              */
-    double f;              /* FLOAT                                          */
+    int32_t type; /* fg_param_type of the descriptor               */
+    int32_t b;    /* BOOL                                           */
+    int64_t i;    /* INT; ENUM: index into enum_labels              */
+    double f;     /* FLOAT                                          */
     /* STRING, ENUM label, PATH (absolute, resolved), OUTPUT (absolute,
      * resolved and checked), CURVE/LAYOUT (compact JSON text). */
     const char *s;
@@ -359,7 +378,7 @@ typedef struct fg_param_value {
 typedef struct fg_params {
     size_t count;
     const fg_param_value *values; /* count values, borrowed                  */
-    const fg_param_desc *descs; /* the node descriptor's params              */
+    const fg_param_desc *descs;   /* the node descriptor's params              */
 } fg_params;
 
 /* ---------------------------------------------------------------------- */
@@ -369,10 +388,10 @@ typedef struct fg_params {
  * is loaded.  In an fg_port_list: see there. */
 typedef struct fg_port_desc {
     uint32_t struct_size;
-    const char *id;            /* [a-z][a-z0-9_]*, unique among the node's
+    const char *id;   /* [a-z][a-z0-9_]*, unique among the node's
                                   inputs and among its outputs               */
-    int32_t type;              /* fg_type (inputs may use FG_TYPE_ANY)       */
-    int32_t optional;          /* inputs only: 1 = may be left unconnected   */
+    int32_t type;     /* fg_type (inputs may use FG_TYPE_ANY)       */
+    int32_t optional; /* inputs only: 1 = may be left unconnected   */
     const char *doc;
 } fg_port_desc;
 
@@ -382,9 +401,9 @@ typedef struct fg_port_desc {
  * plugin keeps no pointer into it. */
 typedef struct fg_port_list {
     size_t input_count;
-    fg_port_desc *inputs;      /* allocated with host->alloc; host frees     */
+    fg_port_desc *inputs; /* allocated with host->alloc; host frees     */
     size_t output_count;
-    fg_port_desc *outputs;     /* allocated with host->alloc; host frees     */
+    fg_port_desc *outputs; /* allocated with host->alloc; host frees     */
     /* Port ids and docs may point into static data or into strings made
      * with host->strdup, which the host frees with the list. */
 } fg_port_list;
@@ -422,9 +441,9 @@ struct fg_host {
      * Owned by the plugin until it calls free (any callback may free what
      * another allocated); only port-list memory is freed by the host.
      * free(NULL) is a no-op.  Requests above 16 GiB return NULL. */
-    void *(*alloc)(const fg_host *h, size_t bytes);     /* zeroed; NULL on failure */
+    void *(*alloc)(const fg_host *h, size_t bytes); /* zeroed; NULL on failure */
     void (*free)(const fg_host *h, void *p);
-    char *(*strdup)(const fg_host *h, const char *s);   /* via alloc          */
+    char *(*strdup)(const fg_host *h, const char *s); /* via alloc          */
 
     /* Buffers: a new zeroed buffer of `type` with its header set, owned by
      * the host from the start; memory inside it comes from buffer_alloc and
@@ -498,7 +517,7 @@ struct fg_host {
 
 /* 1 if the host h provides the service `member` (a field added in a later
  * minor ABI version and set). */
-#define FG_HOST_HAS(h, member)                                                                    \
+#define FG_HOST_HAS(h, member) \
     ((h)->struct_size >= offsetof(fg_host, member) + sizeof((h)->member) && (h)->member != NULL)
 
 /* ---------------------------------------------------------------------- */
@@ -511,10 +530,10 @@ struct fg_node_desc {
      * files name it as "fg.viseme.spline/1" (id/version_major) or without
      * the version. */
     const char *id;
-    uint32_t version_major;    /* bump when outputs change for the same input */
+    uint32_t version_major; /* bump when outputs change for the same input */
     uint32_t version_minor;
-    const char *name;          /* short human name, "Viseme spline"          */
-    const char *category;      /* "speech", "expression", "face", "output"...*/
+    const char *name;     /* short human name, "Viseme spline"          */
+    const char *category; /* "speech", "expression", "face", "output"...*/
     const char *doc;
 
     size_t param_count;
@@ -543,8 +562,7 @@ struct fg_node_desc {
      * for an unconnected optional input); set outputs[o] for every output
      * port to a buffer from h->buffer_new of the port's type.  Sinks (no
      * outputs) write files through h->output_begin/commit. */
-    int (*process)(void *instance, const fg_params *params,
-                   const fg_buffer *const *inputs, fg_buffer **outputs,
+    int (*process)(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
                    const fg_host *h);
 
     /* Free the instance.  destroy(NULL) must be a no-op.  Optional: may be
@@ -558,7 +576,7 @@ struct fg_node_desc {
 typedef struct fg_command_desc {
     uint32_t struct_size;
     const char *name;
-    const char *summary;       /* one line for `facegraph --help`            */
+    const char *summary; /* one line for `facegraph --help`            */
     int (*main)(int argc, char **argv, const fg_host *h);
 } fg_command_desc;
 
@@ -566,10 +584,10 @@ typedef struct fg_command_desc {
  * everything it points to, valid while the shared object is loaded. */
 typedef struct fg_plugin_entry {
     uint32_t struct_size;
-    uint32_t abi_major;        /* FG_ABI_MAJOR the plugin was built with     */
+    uint32_t abi_major; /* FG_ABI_MAJOR the plugin was built with     */
     uint32_t abi_minor;
-    const char *id;            /* plugin id, e.g. "fg.speech"                */
-    const char *version;       /* plugin version: dotted numbers, optionally
+    const char *id;      /* plugin id, e.g. "fg.speech"                */
+    const char *version; /* plugin version: dotted numbers, optionally
                                   with a -suffix: "0.1.0", "2.0.0-rc1"       */
     const char *description;
     size_t node_count;
@@ -580,10 +598,17 @@ typedef struct fg_plugin_entry {
 
 /* Use once per plugin:
  *   FG_PLUGIN("fg.example", "1.0.0", "An example", nodes, 1, NULL, 0);  */
-#define FG_PLUGIN(id_, ver_, desc_, nodes_, ncount_, cmds_, ccount_)        \
-    FG_EXPORT const fg_plugin_entry facegraph_plugin_v1 = {                 \
-        sizeof(fg_plugin_entry), FG_ABI_MAJOR, FG_ABI_MINOR, (id_), (ver_),  \
-        (desc_), (ncount_), (nodes_), (ccount_), (cmds_)}
+#define FG_PLUGIN(id_, ver_, desc_, nodes_, ncount_, cmds_, ccount_)                \
+    FG_EXPORT const fg_plugin_entry facegraph_plugin_v1 = {sizeof(fg_plugin_entry), \
+                                                           FG_ABI_MAJOR,            \
+                                                           FG_ABI_MINOR,            \
+                                                           (id_),                   \
+                                                           (ver_),                  \
+                                                           (desc_),                 \
+                                                           (ncount_),               \
+                                                           (nodes_),                \
+                                                           (ccount_),               \
+                                                           (cmds_)}
 
 /* ---------------------------------------------------------------------- */
 /* Small helpers (header-only, no host needed)                             */
@@ -607,7 +632,9 @@ static inline const char *fg_type_name(int type) {
 
 /* A small deterministic generator (splitmix64) for plugins that take their
  * own seed param: same seed, same stream, on every machine. */
-typedef struct fg_rng { uint64_t state; } fg_rng;
+typedef struct fg_rng {
+    uint64_t state;
+} fg_rng;
 static inline void fg_rng_seed(fg_rng *r, uint64_t seed) { r->state = seed; }
 static inline uint64_t fg_rng_next(fg_rng *r) {
     uint64_t z = (r->state += 0x9E3779B97F4A7C15ull);
@@ -616,9 +643,7 @@ static inline uint64_t fg_rng_next(fg_rng *r) {
     return z ^ (z >> 31);
 }
 /* Uniform double in [0, 1). */
-static inline double fg_rng_uniform(fg_rng *r) {
-    return (double)(fg_rng_next(r) >> 11) * (1.0 / 9007199254740992.0);
-}
+static inline double fg_rng_uniform(fg_rng *r) { return (double)(fg_rng_next(r) >> 11) * (1.0 / 9007199254740992.0); }
 /* Uniform integer in [0, n), n > 0, without modulo bias. */
 static inline uint64_t fg_rng_below(fg_rng *r, uint64_t n) {
     uint64_t limit = UINT64_MAX - UINT64_MAX % n, x;
@@ -630,7 +655,10 @@ static inline uint64_t fg_rng_below(fg_rng *r, uint64_t n) {
 static inline const fg_param_value *fg_param(const fg_params *p, const char *id) {
     for (size_t i = 0; i < p->count; i++) {
         const char *a = p->descs[i].id, *b = id;
-        while (*a && *a == *b) { a++; b++; }
+        while (*a && *a == *b) {
+            a++;
+            b++;
+        }
         if (*a == 0 && *b == 0) return &p->values[i];
     }
     return NULL;

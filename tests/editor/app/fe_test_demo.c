@@ -27,9 +27,7 @@ static const char *mapped(const fe_demo_map *map, const char *demo_id) {
 }
 
 /* Grid cells in world units, for a view zoomed out to fit five columns. */
-static fe_vec2 cell(size_t i) {
-    return (fe_vec2){40 + (float)(i % 5) * 520, 40 + (float)(i / 5) * 380};
-}
+static fe_vec2 cell(size_t i) { return (fe_vec2){40 + (float)(i % 5) * 520, 40 + (float)(i / 5) * 380}; }
 
 static void set_params(fe_app *app, const char *id, const cJSON *params) {
     const cJSON *p;
@@ -121,8 +119,10 @@ int fe_demo_equal(const fe_app *app, const char *graph_path, const fe_demo_map *
         /* No inputs / params and an empty object are the same thing. */
         if (got_inputs && !got_inputs->child && !want_inputs) got_inputs = NULL;
         if (got_params && !got_params->child && !want_params) got_params = NULL;
-        if (differs("types", n->string, cJSON_GetObjectItemCaseSensitive(n, "type"), cJSON_GetObjectItemCaseSensitive(got, "type")) ||
-            differs("params", n->string, want_params, got_params) || differs("inputs", n->string, want_inputs, got_inputs))
+        if (differs("types", n->string, cJSON_GetObjectItemCaseSensitive(n, "type"),
+                    cJSON_GetObjectItemCaseSensitive(got, "type")) ||
+            differs("params", n->string, want_params, got_params) ||
+            differs("inputs", n->string, want_inputs, got_inputs))
             same = 0;
         cJSON_Delete(want_inputs);
     }

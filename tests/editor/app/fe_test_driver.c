@@ -89,7 +89,8 @@ static fe_vec2 port(const fe_app *app, const char *id, const char *name, int out
     size_t n = output ? fe_doc_outputs(app->doc, id, &ports) : fe_doc_inputs(app->doc, id, &ports);
     for (size_t i = 0; i < n; i++)
         if (!strcmp(ports[i].id, name))
-            return fe_test_world_to_window(app, output ? fe_node_output_pos(app->doc, id, i) : fe_node_input_pos(app->doc, id, i));
+            return fe_test_world_to_window(app, output ? fe_node_output_pos(app->doc, id, i)
+                                                       : fe_node_input_pos(app->doc, id, i));
     fprintf(stderr, "fe_test: node %s has no %s port %s\n", id, output ? "output" : "input", name);
     exit(1);
 }
@@ -261,7 +262,8 @@ static int screenshot(fe_app *app, const char *path, int canvas_only) {
     fe_app_draw(app);
     SDL_Rect r = {0, 0, app->width, app->height};
     if (canvas_only)
-        r = (SDL_Rect){(int)app->view.screen.x, (int)app->view.screen.y, (int)app->view.screen.w, (int)app->view.screen.h};
+        r = (SDL_Rect){(int)app->view.screen.x, (int)app->view.screen.y, (int)app->view.screen.w,
+                       (int)app->view.screen.h};
     unsigned char *rgba = malloc((size_t)r.w * (size_t)r.h * 4);
     if (!rgba) return -1;
     int rc = SDL_RenderReadPixels(app->renderer, &r, SDL_PIXELFORMAT_ABGR8888, rgba, r.w * 4);

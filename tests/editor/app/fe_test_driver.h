@@ -70,12 +70,12 @@ int fe_test_png_compare(const char *actual, const char *golden, int tolerance, d
 
 /* Test bookkeeping: CHECK prints and counts failures. */
 extern int fe_test_failures;
-#define FE_CHECK(cond)                                                                     \
-    do {                                                                                   \
-        if (!(cond)) {                                                                     \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);       \
-            fe_test_failures++;                                                            \
-        }                                                                                  \
+#define FE_CHECK(cond)                                                               \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
+            fe_test_failures++;                                                      \
+        }                                                                            \
     } while (0)
 /* Write a graph file for a test and remove an autosave an earlier run
  * left beside it (which the editor would offer to restore). */

@@ -83,7 +83,8 @@ int main(int argc, char **argv) {
     cJSON *orig = cJSON_Parse(graph), *saved = saved_text ? cJSON_Parse(saved_text) : NULL;
     FE_CHECK(saved && cJSON_Compare(cJSON_GetObjectItem(orig, "nodes"), cJSON_GetObjectItem(saved, "nodes"), 1));
     cJSON *ui = cJSON_GetObjectItem(saved, "ui");
-    FE_CHECK(cJSON_Compare(cJSON_GetObjectItem(ui, "kept"), cJSON_GetObjectItem(cJSON_GetObjectItem(orig, "ui"), "kept"), 1));
+    FE_CHECK(cJSON_Compare(cJSON_GetObjectItem(ui, "kept"),
+                           cJSON_GetObjectItem(cJSON_GetObjectItem(orig, "ui"), "kept"), 1));
     cJSON_Delete(orig);
     cJSON_Delete(saved);
     free(saved_text);

@@ -43,7 +43,8 @@ int main(int argc, char **argv) {
     char *undone = fe_doc_text(app->doc);
     FE_CHECK(fe_doc_node_count(app->doc) == 0);
     FE_CHECK(!strcmp(undone, empty));
-    for (size_t i = 0; i < steps; i++) fe_test_key(app, i % 2 ? SDLK_y : SDLK_z, i % 2 ? KMOD_CTRL : KMOD_CTRL | KMOD_SHIFT);
+    for (size_t i = 0; i < steps; i++)
+        fe_test_key(app, i % 2 ? SDLK_y : SDLK_z, i % 2 ? KMOD_CTRL : KMOD_CTRL | KMOD_SHIFT);
     char *redone = fe_doc_text(app->doc);
     FE_CHECK(!strcmp(redone, built));
     fprintf(stderr, "%zu undo steps, undone and redone\n", steps);

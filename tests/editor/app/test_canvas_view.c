@@ -6,12 +6,12 @@
 #include "fe_canvas_view.h"
 
 static int failures;
-#define CHECK(cond)                                                          \
-    do {                                                                     \
-        if (!(cond)) {                                                       \
+#define CHECK(cond)                                                                  \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
             fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            failures++;                                                      \
-        }                                                                    \
+            failures++;                                                              \
+        }                                                                            \
     } while (0)
 #define NEAR(a, b) (fabsf((a) - (b)) < 1e-3f)
 
@@ -100,7 +100,7 @@ static void test_wire(void) {
     fe_wire_curve c = fe_wire_make((fe_vec2){0, 0}, (fe_vec2){200, 100});
     fe_vec2 a = fe_wire_point(&c, 0), b = fe_wire_point(&c, 1), m = fe_wire_point(&c, 0.5f);
     CHECK(NEAR(a.x, 0) && NEAR(a.y, 0) && NEAR(b.x, 200) && NEAR(b.y, 100));
-    CHECK(NEAR(m.x, 100) && NEAR(m.y, 50)); /* symmetric curve */
+    CHECK(NEAR(m.x, 100) && NEAR(m.y, 50));               /* symmetric curve */
     CHECK(c.p1.x > 0 && NEAR(c.p1.y, 0) && c.p2.x < 200); /* leaves right, enters from the left */
     CHECK(fe_wire_distance(&c, m) < 0.5f);
     CHECK(fe_wire_distance(&c, (fe_vec2){200, 0}) > 40);

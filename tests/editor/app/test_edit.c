@@ -155,13 +155,16 @@ static void test_wires(fe_app *app) {
     fe_test_type(app, "viseme");
     fe_test_key(app, SDLK_RETURN, KMOD_NONE);
     const char *added = fe_selection_active(app->selection);
-    FE_CHECK(fe_doc_node_count(app->doc) == n + 1 && added && !strcmp(source(app, added, "phonemes"), "speech.phonemes"));
+    FE_CHECK(fe_doc_node_count(app->doc) == n + 1 && added &&
+             !strcmp(source(app, added, "phonemes"), "speech.phonemes"));
     /* A port that vanishes keeps its wire, dangling: one region left in the mixer. */
     fe_history_begin(app->history, app->doc, "Set layout");
-    fe_doc_set_param(app->doc, "mix", "layout", cJSON_Parse("{\"split\": \"x\", \"at\": 0.5, \"a\": \"left\", \"b\": \"right\"}"));
+    fe_doc_set_param(app->doc, "mix", "layout",
+                     cJSON_Parse("{\"split\": \"x\", \"at\": 0.5, \"a\": \"left\", \"b\": \"right\"}"));
     fe_history_end(app->history, app->doc);
     fe_test_frames(app, 1);
-    FE_CHECK(fe_doc_input_dangling(app->doc, "mix", "lower_left") && fe_doc_input_source(app->doc, "mix", "lower_left"));
+    FE_CHECK(fe_doc_input_dangling(app->doc, "mix", "lower_left") &&
+             fe_doc_input_source(app->doc, "mix", "lower_left"));
 }
 
 static void test_view(fe_app *app) {

@@ -234,7 +234,8 @@ static void test_params(fe_app *app, const char *work) {
     fe_test_frames(app, 1);
     const cJSON *tol = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "right_sad"), "tolerance");
     if (!cJSON_IsNumber(tol) || tol->valuedouble <= 15 || tol->valuedouble >= 35)
-        fprintf(stderr, "tolerance %g after a drag over [%g, %g] at y %g\n", cJSON_IsNumber(tol) ? tol->valuedouble : -1.0, x0, x1, y);
+        fprintf(stderr, "tolerance %g after a drag over [%g, %g] at y %g\n",
+                cJSON_IsNumber(tol) ? tol->valuedouble : -1.0, x0, x1, y);
     FE_CHECK(cJSON_IsNumber(tol) && tol->valuedouble > 15 && tol->valuedouble < 35);
     FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
     /* emotion: neutral, happy, sad, angry, fear, ... */

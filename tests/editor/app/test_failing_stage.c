@@ -31,11 +31,11 @@ int main(int argc, char **argv) {
     fe_test_env(argv[1], argv[2]);
     snprintf(path, sizeof path, "%s/failing.json", argv[1]);
     fe_test_write_graph(path, "{\"facegraph\": 1, \"nodes\": {\n"
-                     " \"src\": {\"type\": \"test.source/1\"},\n"
-                     " \"boom\": {\"type\": \"test.fail/1\", \"inputs\": {\"in\": \"src.out\"},"
-                     " \"params\": {\"message\": \"the stage exploded\"}},\n"
-                     " \"out\": {\"type\": \"test.scale/1\", \"inputs\": {\"in\": \"boom.out\"}}\n"
-                     "}}\n");
+                              " \"src\": {\"type\": \"test.source/1\"},\n"
+                              " \"boom\": {\"type\": \"test.fail/1\", \"inputs\": {\"in\": \"src.out\"},"
+                              " \"params\": {\"message\": \"the stage exploded\"}},\n"
+                              " \"out\": {\"type\": \"test.scale/1\", \"inputs\": {\"in\": \"boom.out\"}}\n"
+                              "}}\n");
     fe_app *app = fe_test_open(path, 1280, 720, 1, NULL);
     FE_CHECK(wait_result(app));
     fe_test_frames(app, 2);
@@ -59,7 +59,8 @@ int main(int argc, char **argv) {
     fe_test_key(app, SDLK_x, KMOD_NONE);
     FE_CHECK(!fe_doc_has_node(app->doc, "boom"));
     fe_test_connect(app, "src", "out", "out", "in");
-    FE_CHECK(fe_doc_input_source(app->doc, "out", "in") && !strcmp(fe_doc_input_source(app->doc, "out", "in"), "src.out"));
+    FE_CHECK(fe_doc_input_source(app->doc, "out", "in") &&
+             !strcmp(fe_doc_input_source(app->doc, "out", "in"), "src.out"));
     FE_CHECK(wait_result(app));
     fe_test_frames(app, 2);
     FE_CHECK(app->result && app->result->ok);

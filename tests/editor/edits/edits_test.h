@@ -26,11 +26,11 @@ static inline char *test_json(cJSON *v) {
     return s ? s : strdup("(null)");
 }
 
-#define CHECK_JSON(value, expected)                                                                \
-    do {                                                                                           \
-        char *got_ = test_json(value);                                                             \
-        CHECK_STR(got_, expected);                                                                 \
-        free(got_);                                                                                \
+#define CHECK_JSON(value, expected)    \
+    do {                               \
+        char *got_ = test_json(value); \
+        CHECK_STR(got_, expected);     \
+        free(got_);                    \
     } while (0)
 
 /* A refusal: NULL and a reason containing `part`. */

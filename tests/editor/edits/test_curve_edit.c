@@ -79,8 +79,9 @@ static void test_generators(void) {
     CHECK_JSON(fe_curve_to_generator(c, "constant", why, sizeof why), "{\"generator\":\"constant\",\"value\":0.75}");
     CHECK_JSON(fe_curve_to_generator(c, "pulse", why, sizeof why),
                "{\"generator\":\"pulse\",\"low\":0.4,\"high\":1,\"period\":2,\"duty\":0.5,\"ramp\":0.2}");
-    CHECK_JSON(fe_curve_to_generator(c, "random_walk", why, sizeof why),
-               "{\"generator\":\"random_walk\",\"seed\":1,\"mean\":0.75,\"sigma\":0.15,\"step\":0.5,\"min\":0.4,\"max\":1}");
+    CHECK_JSON(
+        fe_curve_to_generator(c, "random_walk", why, sizeof why),
+        "{\"generator\":\"random_walk\",\"seed\":1,\"mean\":0.75,\"sigma\":0.15,\"step\":0.5,\"min\":0.4,\"max\":1}");
     CHECK_REFUSED(fe_curve_to_generator(c, "sine", why, sizeof why), why, "unknown generator \"sine\"");
     cJSON_Delete(c);
 
@@ -114,14 +115,18 @@ static void test_generators(void) {
 
     /* Params: clamped to their range; the walk keeps min <= mean <= max. */
     cJSON *w = J(gens[2]);
-    CHECK_JSON(fe_curve_set_generator_param(w, "min", 0.9, why, sizeof why),
-               "{\"generator\":\"random_walk\",\"seed\":4,\"mean\":0.9,\"sigma\":0.2,\"step\":0.5,\"min\":0.9,\"max\":1}");
-    CHECK_JSON(fe_curve_set_generator_param(w, "mean", 1.5, why, sizeof why),
-               "{\"generator\":\"random_walk\",\"seed\":4,\"mean\":1.5,\"sigma\":0.2,\"step\":0.5,\"min\":0.4,\"max\":1.5}");
-    CHECK_JSON(fe_curve_set_generator_param(w, "max", 0.1, why, sizeof why),
-               "{\"generator\":\"random_walk\",\"seed\":4,\"mean\":0.1,\"sigma\":0.2,\"step\":0.5,\"min\":0.1,\"max\":0.1}");
-    CHECK_JSON(fe_curve_set_generator_param(w, "seed", 7.8, why, sizeof why),
-               "{\"generator\":\"random_walk\",\"seed\":7,\"mean\":0.8,\"sigma\":0.2,\"step\":0.5,\"min\":0.4,\"max\":1}");
+    CHECK_JSON(
+        fe_curve_set_generator_param(w, "min", 0.9, why, sizeof why),
+        "{\"generator\":\"random_walk\",\"seed\":4,\"mean\":0.9,\"sigma\":0.2,\"step\":0.5,\"min\":0.9,\"max\":1}");
+    CHECK_JSON(
+        fe_curve_set_generator_param(w, "mean", 1.5, why, sizeof why),
+        "{\"generator\":\"random_walk\",\"seed\":4,\"mean\":1.5,\"sigma\":0.2,\"step\":0.5,\"min\":0.4,\"max\":1.5}");
+    CHECK_JSON(
+        fe_curve_set_generator_param(w, "max", 0.1, why, sizeof why),
+        "{\"generator\":\"random_walk\",\"seed\":4,\"mean\":0.1,\"sigma\":0.2,\"step\":0.5,\"min\":0.1,\"max\":0.1}");
+    CHECK_JSON(
+        fe_curve_set_generator_param(w, "seed", 7.8, why, sizeof why),
+        "{\"generator\":\"random_walk\",\"seed\":7,\"mean\":0.8,\"sigma\":0.2,\"step\":0.5,\"min\":0.4,\"max\":1}");
     CHECK_REFUSED(fe_curve_set_generator_param(w, "period", 1, why, sizeof why), why, "has no param \"period\"");
     cJSON_Delete(w);
     cJSON *p = J(gens[1]);
@@ -169,7 +174,8 @@ static void test_doc(const fg_registry *reg) {
         case 0: rc = fe_curve_doc_add_key(doc, "lower_left_curve", 1.4, 0.3, NULL, why, sizeof why); break;
         case 1:
             /* A drag: many moves, one step. */
-            for (int i = 0; i < 10; i++) rc = fe_curve_doc_move_key(doc, "lower_left_curve", 1, 0.8 + i * 0.05, 1 - i * 0.05, why, sizeof why);
+            for (int i = 0; i < 10; i++)
+                rc = fe_curve_doc_move_key(doc, "lower_left_curve", 1, 0.8 + i * 0.05, 1 - i * 0.05, why, sizeof why);
             break;
         case 2: rc = fe_curve_doc_remove_key(doc, "lower_left_curve", 3, why, sizeof why); break;
         case 3: rc = fe_curve_doc_set_interp(doc, "lower_left_curve", "step", why, sizeof why); break;

@@ -107,10 +107,12 @@ static void test_new_chains(const fg_registry *reg) {
     CHECK_STR(fe_doc_input_source(doc, "mix", "middle"), "middle_curve.motion");
     CHECK_STR(fe_doc_input_source(doc, "middle_curve", "motion"), "middle_surprised.motion");
     CHECK_STR(fe_doc_input_source(doc, "middle_surprised", "phonemes"), "speech.phonemes");
-    CHECK_JSON(cJSON_Duplicate(fe_doc_node_params(doc, "middle_surprised"), 1), "{\"emotion\":\"surprised\",\"seed\":3}");
+    CHECK_JSON(cJSON_Duplicate(fe_doc_node_params(doc, "middle_surprised"), 1),
+               "{\"emotion\":\"surprised\",\"seed\":3}");
     double sx, sy, cx, cy, mx, my;
     if (fe_doc_node_pos(doc, "mix", &mx, &my) == 0) {
-        CHECK(fe_doc_node_pos(doc, "middle_surprised", &sx, &sy) == 0 && fe_doc_node_pos(doc, "middle_curve", &cx, &cy) == 0);
+        CHECK(fe_doc_node_pos(doc, "middle_surprised", &sx, &sy) == 0 &&
+              fe_doc_node_pos(doc, "middle_curve", &cx, &cy) == 0);
         CHECK(sx < cx && cx < mx);
     }
     CHECK(wired_regions(doc, reg) == 3);
@@ -144,10 +146,12 @@ static void test_refusals(const fg_registry *reg) {
     CHECK(strstr(why, "mixer \"mix\" has no region \"nose\"") != NULL);
     CHECK(fe_layout_doc_split(doc, "speech", "left", 0, NULL, why, sizeof why) == -1);
     CHECK(strstr(why, "node \"speech\" (fg.tts.espeak/1) has no layout param") != NULL);
-    CHECK(fe_layout_doc_split(doc, "ghost", "left", 0, NULL, why, sizeof why) == -1 && strstr(why, "no node \"ghost\""));
+    CHECK(fe_layout_doc_split(doc, "ghost", "left", 0, NULL, why, sizeof why) == -1 &&
+          strstr(why, "no node \"ghost\""));
     CHECK(fe_layout_doc_merge(doc, "mix", "left", "right", why, sizeof why) == -1 && strstr(why, "would leave one"));
     CHECK(fe_layout_doc_rename(doc, "mix", "left", "right", why, sizeof why) == -1 && strstr(why, "already exists"));
-    CHECK(fe_layout_doc_apply_preset(doc, "mix", "thirds", why, sizeof why) == -1 && strstr(why, "unknown layout preset"));
+    CHECK(fe_layout_doc_apply_preset(doc, "mix", "thirds", why, sizeof why) == -1 &&
+          strstr(why, "unknown layout preset"));
     char *after = fe_doc_text(doc);
     CHECK_STR(after, before);
     free(before), free(after);

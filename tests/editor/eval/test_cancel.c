@@ -140,11 +140,10 @@ static void coalescing(const fg_registry *reg) {
 static void failures(const fg_registry *reg) {
     fe_eval *ev = fe_eval_new(reg, &(fe_eval_opts){.no_disk_cache = 1});
     if (!ev) return;
-    const char *bad =
-        "{\"facegraph\": 1, \"nodes\": {\n"
-        "  \"src\": {\"type\": \"test.source\"},\n"
-        "  \"boom\": {\"type\": \"test.fail\"}\n"
-        "}}\n";
+    const char *bad = "{\"facegraph\": 1, \"nodes\": {\n"
+                      "  \"src\": {\"type\": \"test.source\"},\n"
+                      "  \"boom\": {\"type\": \"test.fail\"}\n"
+                      "}}\n";
     fe_eval_submit(ev, bad, NULL, 1, 0);
     fe_eval_result *r = fe_eval_wait(ev, 1, 10000);
     CHECK(r && !r->ok);
@@ -156,11 +155,10 @@ static void failures(const fg_registry *reg) {
     CHECK(n && n->state == FE_NODE_RAN && !n->error);
     fe_eval_result_release(r);
 
-    const char *unplannable =
-        "{\"facegraph\": 1, \"nodes\": {\n"
-        "  \"src\": {\"type\": \"test.source\"},\n"
-        "  \"a\": {\"type\": \"test.scale\", \"inputs\": {\"in\": \"nowhere.out\"}}\n"
-        "}}\n";
+    const char *unplannable = "{\"facegraph\": 1, \"nodes\": {\n"
+                              "  \"src\": {\"type\": \"test.source\"},\n"
+                              "  \"a\": {\"type\": \"test.scale\", \"inputs\": {\"in\": \"nowhere.out\"}}\n"
+                              "}}\n";
     fe_eval_submit(ev, unplannable, NULL, 2, 0);
     r = fe_eval_wait(ev, 2, 10000);
     CHECK(r && !r->ok && r->diags.count >= 1);
@@ -169,11 +167,10 @@ static void failures(const fg_registry *reg) {
     if (n && n->error) fprintf(stderr, "plan says: %s\n", n->error);
     fe_eval_result_release(r);
 
-    const char *good =
-        "{\"facegraph\": 1, \"nodes\": {\n"
-        "  \"src\": {\"type\": \"test.source\"},\n"
-        "  \"boom\": {\"type\": \"test.scale\", \"inputs\": {\"in\": \"src.out\"}}\n"
-        "}}\n";
+    const char *good = "{\"facegraph\": 1, \"nodes\": {\n"
+                       "  \"src\": {\"type\": \"test.source\"},\n"
+                       "  \"boom\": {\"type\": \"test.scale\", \"inputs\": {\"in\": \"src.out\"}}\n"
+                       "}}\n";
     fe_eval_submit(ev, good, NULL, 3, 0);
     r = fe_eval_wait(ev, 3, 10000);
     CHECK(r && r->ok && r->diags.count == 0);

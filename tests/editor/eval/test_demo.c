@@ -52,7 +52,8 @@ static int compare_one(const char *path, const struct stat *st, int flag, struct
     char *a = read_file(path, &a_len), *b = read_file(other, &b_len);
     int same = a && b && a_len == b_len && memcmp(a, b, a_len) == 0;
     if (!same) {
-        fprintf(stderr, "differs: %s (%zu bytes) vs %s (%zu bytes)%s\n", path, a_len, other, b_len, b ? "" : " (missing)");
+        fprintf(stderr, "differs: %s (%zu bytes) vs %s (%zu bytes)%s\n", path, a_len, other, b_len,
+                b ? "" : " (missing)");
         differing++;
     }
     compared++;
@@ -89,7 +90,7 @@ int main(void) {
      * computed from files younger than FG_FILE_SETTLE_SECONDS stay off
      * the disk). */
     CHECK(system(FG_RUNNER " run --quiet " WORK "/demo.json --out " WORK "/warm-up --skip video --skip gltf"
-                 " --skip regions --skip cues --skip wav && sleep 3") == 0);
+                           " --skip regions --skip cues --skip wav && sleep 3") == 0);
     CHECK(system(FG_RUNNER " run --quiet " WORK "/demo.json --out " WORK "/first-run") == 0);
     fe_eval *ev = fe_eval_new(reg, NULL);
     CHECK(ev != NULL);
@@ -112,15 +113,15 @@ int main(void) {
     CHECK(pv->mesh && pv->motion && pv->audio && pv->phonemes && pv->pose && pv->weights);
     CHECK(pv->motion_node && strcmp(pv->motion_node, "deform") == 0);
     CHECK(pv->region_count == 3);
-    for (size_t i = 0; i < pv->region_count; i++)
-        CHECK(pv->regions[i].frames == (pv->motion ? pv->motion->frames : 0));
+    for (size_t i = 0; i < pv->region_count; i++) CHECK(pv->regions[i].frames == (pv->motion ? pv->motion->frames : 0));
     CHECK(pv->duration > 2 && pv->fps == 100);
     fe_eval_result_release(r);
 
     /* One intensity key: that curve, the mixer and the deformer re-run. */
     /* A value of this run's own, so no earlier run left it on the disk. */
     char edited[160];
-    snprintf(edited, sizeof edited, "{\"keys\": [[0, 0.4], [0.8, %.6f], [2.0, 1], [3.0, 0.6]], \"interp\": \"monotone\"}",
+    snprintf(edited, sizeof edited,
+             "{\"keys\": [[0, 0.4], [0.8, %.6f], [2.0, 1], [3.0, 0.6]], \"interp\": \"monotone\"}",
              0.5 + (double)(time(NULL) % 100000) / 1e6);
     cJSON *curve = cJSON_Parse(edited);
     CHECK(fe_doc_set_param(doc, "lower_left_curve", "curve", curve) == 0);

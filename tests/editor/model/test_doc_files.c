@@ -135,7 +135,8 @@ static void unknown_type(fg_registry *r) {
     char *saved = test_read(WORK "/mystery.json");
     cJSON *a = cJSON_Parse(mystery_text), *b = cJSON_Parse(saved);
     const cJSON *na = cJSON_GetObjectItemCaseSensitive(a, "nodes"), *nb = cJSON_GetObjectItemCaseSensitive(b, "nodes");
-    CHECK(cJSON_Compare(cJSON_GetObjectItemCaseSensitive(na, "mystery"), cJSON_GetObjectItemCaseSensitive(nb, "mystery"), 1));
+    CHECK(cJSON_Compare(cJSON_GetObjectItemCaseSensitive(na, "mystery"),
+                        cJSON_GetObjectItemCaseSensitive(nb, "mystery"), 1));
     CHECK(cJSON_Compare(cJSON_GetObjectItemCaseSensitive(na, "lips"), cJSON_GetObjectItemCaseSensitive(nb, "lips"), 1));
     cJSON_Delete(a);
     cJSON_Delete(b);
@@ -245,7 +246,8 @@ static void ports_follow_params(fg_registry *r) {
     fe_doc *doc = open_file(r, FG_SOURCE_DIR "/graphs/demo.json");
     fe_history *h = fe_history_new(0);
     if (!doc) return;
-    CHECK(has_input(doc, "mix", "upper") && has_input(doc, "mix", "lower_left") && has_input(doc, "mix", "lower_right"));
+    CHECK(has_input(doc, "mix", "upper") && has_input(doc, "mix", "lower_left") &&
+          has_input(doc, "mix", "lower_right"));
     CHECK(!has_input(doc, "mix", "left"));
     CHECK(!fe_doc_input_dangling(doc, "mix", "upper"));
     fe_history_begin(h, doc, "layout");
@@ -325,12 +327,13 @@ static void auto_layout(fg_registry *r) {
 
 /* A file where one node has no position: the others stay put. */
 static void partly_positioned(fg_registry *r) {
-    fe_doc *doc = open_text(r, "partly.json",
-                            "{\"facegraph\": 1, \"nodes\": {\n"
-                            "  \"speech\": {\"type\": \"fg.tts.espeak/1\"},\n"
-                            "  \"lips\": {\"type\": \"fg.viseme.spline/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}},\n"
-                            "  \"head\": {\"type\": \"fg.head.default/1\"}},\n"
-                            " \"ui\": {\"nodes\": {\"speech\": {\"pos\": [500, 100]}, \"lips\": {\"pos\": [100, 400]}}}}\n");
+    fe_doc *doc =
+        open_text(r, "partly.json",
+                  "{\"facegraph\": 1, \"nodes\": {\n"
+                  "  \"speech\": {\"type\": \"fg.tts.espeak/1\"},\n"
+                  "  \"lips\": {\"type\": \"fg.viseme.spline/1\", \"inputs\": {\"phonemes\": \"speech.phonemes\"}},\n"
+                  "  \"head\": {\"type\": \"fg.head.default/1\"}},\n"
+                  " \"ui\": {\"nodes\": {\"speech\": {\"pos\": [500, 100]}, \"lips\": {\"pos\": [100, 400]}}}}\n");
     CHECK(doc != NULL);
     if (!doc) return;
     double x, y;

@@ -35,7 +35,8 @@ static void random_edit(fe_doc *doc, const fg_registry *r) {
     case 3: {
         if (!a || !b) break;
         size_t ni = fe_doc_inputs(doc, a, &ins), no = fe_doc_outputs(doc, b, &outs);
-        if (ni && no) fe_doc_connect(doc, a, ins[pick((unsigned)ni)].id, b, outs[pick((unsigned)no)].id, why, sizeof why);
+        if (ni && no)
+            fe_doc_connect(doc, a, ins[pick((unsigned)ni)].id, b, outs[pick((unsigned)no)].id, why, sizeof why);
         break;
     }
     case 4: {

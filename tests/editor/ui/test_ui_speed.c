@@ -22,14 +22,12 @@ typedef struct scene {
     char name[64];
 } scene;
 
-static void node_pos(int i, float zoom, float *x, float *y)
-{
+static void node_pos(int i, float zoom, float *x, float *y) {
     *x = 40 + (float)(i % 6) * 240 * zoom;
     *y = 40 + (float)(i / 6) * 200 * zoom;
 }
 
-static void scene_frame(fe_ui *ui, void *ctx)
-{
+static void scene_frame(fe_ui *ui, void *ctx) {
     scene *s = ctx;
     float z = s->zoom;
     int title_px = (int)lroundf(13 * z), label_px = (int)lroundf(11 * z);
@@ -57,12 +55,10 @@ static void scene_frame(fe_ui *ui, void *ctx)
             float py = r.y + (44 + 24 * (float)p) * z;
             fe_draw_circle(ui, r.x, py, 5 * z, fe_rgba(120, 200, 120, 255));
             fe_draw_circle(ui, r.x + r.w, py, 5 * z, fe_rgba(200, 150, 90, 255));
-            fe_draw_text(ui, r.x + 10 * z, py - 7 * z, label_px, p % 2 ? "weights" : "Grüße",
-                         text);
+            fe_draw_text(ui, r.x + 10 * z, py - 7 * z, label_px, p % 2 ? "weights" : "Grüße", text);
         }
         fe_draw_text_mono(ui, r.x + 8 * z, r.y + r.h - 18 * z, label_px, "12.5 ms", text);
-        if (i == 4)
-            fe_draw_rounded_rect_outline(ui, r, 6 * z, 2, fe_rgba(255, 180, 60, 255));
+        if (i == 4) fe_draw_rounded_rect_outline(ui, r, 6 * z, 2, fe_rgba(255, 180, 60, 255));
     }
     fe_ui_panel_begin(ui, "params", fe_rect_make(s->panel_x, 0, s->panel_w, s->height), 0);
     fe_ui_heading(ui, "Parameters");
@@ -81,31 +77,27 @@ static void scene_frame(fe_ui *ui, void *ctx)
     fe_ui_panel_end(ui);
 }
 
-static int compare_double(const void *a, const void *b)
-{
+static int compare_double(const void *a, const void *b) {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
 }
 
 /* CPU time of this thread: the machine is shared, so wall time would
  * count the other processes' turns too. */
-static double thread_ms(void)
-{
+static double thread_ms(void) {
     struct timespec t;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
     return (double)t.tv_sec * 1000.0 + (double)t.tv_nsec / 1e6;
 }
 
-static double median(double *v, int n)
-{
+static double median(double *v, int n) {
     qsort(v, (size_t)n, sizeof v[0], compare_double);
     return v[n / 2];
 }
 
 /* Median CPU and wall milliseconds of a frame (events, draw, render,
  * present). */
-static void time_frames(ui_harness *h, scene *s, double *cpu_ms, double *wall_ms)
-{
+static void time_frames(ui_harness *h, scene *s, double *cpu_ms, double *wall_ms) {
     double cpu[FRAMES], wall[FRAMES];
     for (int i = 0; i < 3; i++) /* warm the glyph atlas */
         harness_frame(h, scene_frame, s);
@@ -124,9 +116,7 @@ static void time_frames(ui_harness *h, scene *s, double *cpu_ms, double *wall_ms
 
 /* Runs the scene at one window size and UI scale; returns the worst CPU
  * median over the zooms, or -1 when the window cannot be made. */
-static double run_size(int width, int height, float scale, const float *zooms, int nzooms,
-                       bool antialias)
-{
+static double run_size(int width, int height, float scale, const float *zooms, int nzooms, bool antialias) {
     ui_harness h;
     if (!harness_open(&h, width, height)) {
         harness_close(&h);
@@ -146,8 +136,7 @@ static double run_size(int width, int height, float scale, const float *zooms, i
         time_frames(&h, &s, &cpu, &wall);
         printf("%dx%d, scale %.0f, zoom %.1f%s: median %.2f ms CPU, %.2f ms wall per frame "
                "(%d nodes, %d wires, software renderer)\n",
-               width, height, scale, zooms[i], antialias ? ", antialiased" : "", cpu, wall,
-               NODES, WIRES);
+               width, height, scale, zooms[i], antialias ? ", antialiased" : "", cpu, wall, NODES, WIRES);
         worst = fmax(worst, cpu);
     }
     const char *shot = getenv("FE_UI_SCREENSHOT");
@@ -160,8 +149,7 @@ static double run_size(int width, int height, float scale, const float *zooms, i
     return worst;
 }
 
-int main(int argc, char **argv)
-{
+int main(int argc, char **argv) {
     double limit = argc > 1 ? atof(argv[1]) : 0;
     const float zooms[] = {1.0f, 0.6f, 1.7f};
     double full_hd = run_size(1920, 1080, 1, zooms, 3, false);
@@ -169,11 +157,9 @@ int main(int argc, char **argv)
     /* A 4K screen at scale 2: the same graph, twice the pixels each way. */
     const float zooms_4k[] = {2.0f};
     double uhd = run_size(3840, 2160, 2, zooms_4k, 1, false);
-    if (full_hd < 0 || uhd < 0)
-        return 1;
+    if (full_hd < 0 || uhd < 0) return 1;
     if (limit > 0 && full_hd > limit) {
-        fprintf(stderr, "editor.ui.draw_speed: median %.2f ms at 1920x1080 is over %.1f ms\n",
-                full_hd, limit);
+        fprintf(stderr, "editor.ui.draw_speed: median %.2f ms at 1920x1080 is over %.1f ms\n", full_hd, limit);
         return 1;
     }
     return 0;

@@ -8,15 +8,9 @@
 #include "fe_text_field.h"
 #include "ui_harness.h"
 
-static int cx(fe_rect r)
-{
-    return (int)(r.x + r.w / 2);
-}
+static int cx(fe_rect r) { return (int)(r.x + r.w / 2); }
 
-static int cy(fe_rect r)
-{
-    return (int)(r.y + r.h / 2);
-}
+static int cy(fe_rect r) { return (int)(r.y + r.h / 2); }
 
 /* ---- Text fields ---- */
 
@@ -27,8 +21,7 @@ typedef struct fields {
     fe_rect rect_a, rect_b, rect_small;
 } fields;
 
-static void fields_frame(fe_ui *ui, void *ctx)
-{
+static void fields_frame(fe_ui *ui, void *ctx) {
     fields *f = ctx;
     f->ra = fe_ui_text_field(ui, "Name##a", f->a, sizeof f->a);
     f->rect_a = fe_ui_last_rect(ui);
@@ -40,28 +33,24 @@ static void fields_frame(fe_ui *ui, void *ctx)
     f->seen_b |= f->rb;
 }
 
-static void key(ui_harness *h, SDL_Keycode k, fields *f)
-{
+static void key(ui_harness *h, SDL_Keycode k, fields *f) {
     push_key(h, k);
     harness_frame(h, fields_frame, f);
 }
 
-static void key_mod(ui_harness *h, SDL_Keymod mod, SDL_Keycode k, fields *f)
-{
+static void key_mod(ui_harness *h, SDL_Keymod mod, SDL_Keycode k, fields *f) {
     push_mod(h, mod, true);
     push_key(h, k);
     push_mod(h, mod, false);
     harness_frame(h, fields_frame, f);
 }
 
-static void type(ui_harness *h, const char *text, fields *f)
-{
+static void type(ui_harness *h, const char *text, fields *f) {
     push_text(h, text);
     harness_frame(h, fields_frame, f);
 }
 
-static void case_text_field(ui_harness *h)
-{
+static void case_text_field(ui_harness *h) {
     fields f;
     memset(&f, 0, sizeof f);
     harness_frame(h, fields_frame, &f);
@@ -96,8 +85,7 @@ static void case_text_field(ui_harness *h)
 
     /* Backspace over the two-byte ß. */
     key(h, SDLK_HOME, &f);
-    for (int i = 0; i < 4; i++)
-        key(h, SDLK_RIGHT, &f);
+    for (int i = 0; i < 4; i++) key(h, SDLK_RIGHT, &f);
     key(h, SDLK_BACKSPACE, &f);
     CHECK_STR(f.a, "Grüe 😀");
 
@@ -215,8 +203,7 @@ typedef struct slider_ctx {
     fe_rect rect;
 } slider_ctx;
 
-static void slider_frame(fe_ui *ui, void *ctx)
-{
+static void slider_frame(fe_ui *ui, void *ctx) {
     slider_ctx *s = ctx;
     fe_ui_width w[2] = {fe_ui_fixed(200), fe_ui_fill()};
     fe_ui_row(ui, 2, w, 0);
@@ -228,8 +215,7 @@ static void slider_frame(fe_ui *ui, void *ctx)
     s->changed += (s->flags & FE_UI_CHANGED) != 0;
 }
 
-static void case_slider(ui_harness *h)
-{
+static void case_slider(ui_harness *h) {
     slider_ctx s = {.value = 5};
     harness_frame(h, slider_frame, &s);
     fe_rect r = s.rect;
@@ -309,8 +295,7 @@ typedef struct number_ctx {
     fe_rect rect;
 } number_ctx;
 
-static void number_frame(fe_ui *ui, void *ctx)
-{
+static void number_frame(fe_ui *ui, void *ctx) {
     number_ctx *n = ctx;
     unsigned f = fe_ui_number(ui, "Frames##n", &n->value, 0, 100, 0.5, "%.2f");
     n->rect = fe_ui_last_rect(ui);
@@ -319,8 +304,7 @@ static void number_frame(fe_ui *ui, void *ctx)
     n->ended += (f & FE_UI_ENDED) != 0;
 }
 
-static void case_number(ui_harness *h)
-{
+static void case_number(ui_harness *h) {
     number_ctx n = {.value = 10};
     harness_frame(h, number_frame, &n);
     int x = cx(n.rect), y = cy(n.rect);
@@ -339,8 +323,7 @@ static void case_number(ui_harness *h)
     push_key(h, SDLK_RETURN);
     harness_frame(h, number_frame, &n);
     CHECK(n.value == 42.5);
-    CHECK((n.seen & (FE_UI_CHANGED | FE_UI_BEGAN | FE_UI_ENDED)) ==
-          (FE_UI_CHANGED | FE_UI_BEGAN | FE_UI_ENDED));
+    CHECK((n.seen & (FE_UI_CHANGED | FE_UI_BEGAN | FE_UI_ENDED)) == (FE_UI_CHANGED | FE_UI_BEGAN | FE_UI_ENDED));
     CHECK(n.began == 1 && n.ended == 1);
     CHECK(!fe_ui_keyboard_captured(h->ui));
 
@@ -351,8 +334,7 @@ static void case_number(ui_harness *h)
     push_text(h, "1000");
     push_key(h, SDLK_RETURN);
     harness_frame(h, number_frame, &n);
-    if (n.value != 100)
-        fprintf(stderr, "value %g after typing 1000\n", n.value);
+    if (n.value != 100) fprintf(stderr, "value %g after typing 1000\n", n.value);
     CHECK(n.value == 100);
     push_mod(h, KMOD_LCTRL, true);
     click(h, x, y, number_frame, &n);
@@ -397,19 +379,16 @@ typedef struct dropdown_ctx {
 
 static const char *const emotions[] = {"neutral", "happy", "sad", "angry"};
 
-static void dropdown_frame(fe_ui *ui, void *ctx)
-{
+static void dropdown_frame(fe_ui *ui, void *ctx) {
     dropdown_ctx *d = ctx;
     fe_ui_width w[1] = {fe_ui_fixed(240)};
     fe_ui_row(ui, 1, w, 0);
-    if (fe_ui_dropdown(ui, "Emotion##e", &d->index, emotions, 4))
-        d->changes++;
+    if (fe_ui_dropdown(ui, "Emotion##e", &d->index, emotions, 4)) d->changes++;
     d->rect = fe_ui_last_rect(ui);
     fe_ui_button(ui, "below##b"); /* a widget under the list: must not react */
 }
 
-static void case_dropdown(ui_harness *h)
-{
+static void case_dropdown(ui_harness *h) {
     dropdown_ctx d = {0};
     harness_frame(h, dropdown_frame, &d);
     click(h, cx(d.rect), cy(d.rect), dropdown_frame, &d);
@@ -452,23 +431,20 @@ typedef struct hot_ctx {
     unsigned canvas, plot_flags;
 } hot_ctx;
 
-static void hot_frame(fe_ui *ui, void *ctx)
-{
+static void hot_frame(fe_ui *ui, void *ctx) {
     hot_ctx *c = ctx;
     /* The canvas first (under everything), then a panel on the right. */
     c->canvas = fe_ui_item(ui, fe_ui_id(ui, "canvas"), fe_rect_make(0, 0, 400, 300));
     c->panel = fe_rect_make(200, 0, 200, 300);
     fe_ui_panel_begin(ui, "side", c->panel, 0);
-    if (fe_ui_button(ui, "OK##hot"))
-        c->clicks++;
+    if (fe_ui_button(ui, "OK##hot")) c->clicks++;
     c->button = fe_ui_last_rect(ui);
     c->plot = fe_ui_next_cell(ui);
     c->plot_flags = fe_ui_panel_item(ui, fe_ui_id(ui, "plot"), c->plot);
     fe_ui_panel_end(ui);
 }
 
-static void case_hot_active(ui_harness *h)
-{
+static void case_hot_active(ui_harness *h) {
     hot_ctx c = {0};
     harness_frame(h, hot_frame, &c);
     fe_ui_push_id(h->ui, "side");
@@ -533,8 +509,7 @@ typedef struct render_ctx {
     fe_rect button;
 } render_ctx;
 
-static void render_frame(fe_ui *ui, void *ctx)
-{
+static void render_frame(fe_ui *ui, void *ctx) {
     render_ctx *r = ctx;
     fe_ui_width w[1] = {fe_ui_fixed(160)};
     fe_ui_row(ui, 1, w, 40);
@@ -542,13 +517,9 @@ static void render_frame(fe_ui *ui, void *ctx)
     r->button = fe_ui_last_rect(ui);
 }
 
-static bool same_rgb(const uint8_t a[3], fe_color c)
-{
-    return a[0] == c.r && a[1] == c.g && a[2] == c.b;
-}
+static bool same_rgb(const uint8_t a[3], fe_color c) { return a[0] == c.r && a[1] == c.g && a[2] == c.b; }
 
-static void case_render(ui_harness *h)
-{
+static void case_render(ui_harness *h) {
     render_ctx r;
     push_motion(h, h->width - 2, h->height - 2);
     harness_frame(h, render_frame, &r);
@@ -578,34 +549,29 @@ static void case_render(ui_harness *h)
     harness_frame(h, render_frame, &r);
     read_pixel(h, (int)r.button.x + 6, cy(r.button), px);
     CHECK(same_rgb(px, st->item_hot));
-
 }
 
 /* ---- Antialiased wires: a fringe of partly covered pixels ---- */
 
-static void wire_frame(fe_ui *ui, void *ctx)
-{
+static void wire_frame(fe_ui *ui, void *ctx) {
     (void)ctx;
     fe_draw_bezier(ui, 20, 20, 200, 20, 100, 200, 300, 200, 3, fe_rgba(250, 250, 250, 255));
 }
 
 /* Pixels along the wire's rows that are neither the clear colour nor the
  * wire's: the fringe. */
-static int fringe_pixels(ui_harness *h)
-{
+static int fringe_pixels(ui_harness *h) {
     int partial = 0;
     for (int y = 10; y < 210; y += 3)
         for (int x = 10; x < 310; x++) {
             uint8_t px[3];
             read_pixel(h, x, y, px);
-            if (px[1] > 30 && px[1] < 240)
-                partial++;
+            if (px[1] > 30 && px[1] < 240) partial++;
         }
     return partial;
 }
 
-static void case_antialias(ui_harness *h)
-{
+static void case_antialias(ui_harness *h) {
     /* The software renderer starts without it (it is slow there). */
     CHECK(!fe_draw_antialias(h->ui));
     harness_frame(h, wire_frame, NULL);
@@ -620,14 +586,12 @@ static void case_antialias(ui_harness *h)
 
 /* ---- Text measured at two sizes ---- */
 
-static void case_text_scale(ui_harness *h)
-{
+static void case_text_scale(ui_harness *h) {
     const char *text = "Intensity curve: Grüße";
     harness_frame(h, NULL, NULL);
     float w12 = fe_text_width(h->ui, 12, text), w48 = fe_text_width(h->ui, 48, text);
     float h12 = fe_text_height(h->ui, 12), h48 = fe_text_height(h->ui, 48);
-    printf("width %.1f at 12 px, %.1f at 48 px (ratio %.3f); height %.0f, %.0f\n", w12, w48,
-           w48 / w12, h12, h48);
+    printf("width %.1f at 12 px, %.1f at 48 px (ratio %.3f); height %.0f, %.0f\n", w12, w48, w48 / w12, h12, h48);
     CHECK(w12 > 50);
     CHECK(w48 / w12 > 3.7f && w48 / w12 < 4.3f);
     CHECK(h48 / h12 > 3.6f && h48 / h12 < 4.4f);
@@ -645,13 +609,11 @@ typedef struct modal_ctx {
     fe_rect below;
 } modal_ctx;
 
-static void modal_frame(fe_ui *ui, void *ctx)
-{
+static void modal_frame(fe_ui *ui, void *ctx) {
     modal_ctx *m = ctx;
     fe_ui_width w[1] = {fe_ui_fill()};
     fe_ui_row(ui, 1, w, 300);
-    if (fe_ui_button(ui, "Under the dialog"))
-        m->below_clicks++;
+    if (fe_ui_button(ui, "Under the dialog")) m->below_clicks++;
     m->below = fe_ui_last_rect(ui);
     if (m->asking) {
         static const char *const buttons[] = {"Save", "Discard", "Cancel"};
@@ -663,8 +625,7 @@ static void modal_frame(fe_ui *ui, void *ctx)
     }
 }
 
-static void case_modal(ui_harness *h)
-{
+static void case_modal(ui_harness *h) {
     modal_ctx m = {.asking = true, .answer = -1};
     harness_frame(h, modal_frame, &m);
     harness_frame(h, modal_frame, &m);
@@ -712,8 +673,7 @@ static void case_modal(ui_harness *h)
 
 /* ---- Tooltip after a hover delay ---- */
 
-static void tooltip_frame(fe_ui *ui, void *ctx)
-{
+static void tooltip_frame(fe_ui *ui, void *ctx) {
     fe_rect *r = ctx;
     fe_ui_width w[1] = {fe_ui_fixed(120)};
     fe_ui_row(ui, 1, w, 0);
@@ -722,8 +682,7 @@ static void tooltip_frame(fe_ui *ui, void *ctx)
     fe_ui_tooltip(ui, "Gain of the region, 0 to 10");
 }
 
-static void case_tooltip(ui_harness *h)
-{
+static void case_tooltip(ui_harness *h) {
     fe_rect r;
     harness_frame(h, tooltip_frame, &r);
     int x = cx(r), y = cy(r);
@@ -739,8 +698,7 @@ static void case_tooltip(ui_harness *h)
     SDL_Delay((Uint32)(st->tooltip_delay * 1000) + 100);
     harness_frame(h, tooltip_frame, &r);
     read_pixel(h, tx, ty, px);
-    if (!same_rgb(px, st->tooltip))
-        fprintf(stderr, "tooltip pixel %d %d %d at %d,%d\n", px[0], px[1], px[2], tx, ty);
+    if (!same_rgb(px, st->tooltip)) fprintf(stderr, "tooltip pixel %d %d %d at %d,%d\n", px[0], px[1], px[2], tx, ty);
     CHECK(same_rgb(px, st->tooltip));
 }
 
@@ -750,23 +708,20 @@ typedef struct scroll_ctx {
     fe_rect first, panel;
 } scroll_ctx;
 
-static void scroll_frame(fe_ui *ui, void *ctx)
-{
+static void scroll_frame(fe_ui *ui, void *ctx) {
     scroll_ctx *s = ctx;
     s->panel = fe_rect_make(20, 20, 200, 150);
     fe_ui_panel_begin(ui, "list", s->panel, 0);
     for (int i = 0; i < 30; i++) {
         fe_ui_push_id_int(ui, i);
         fe_ui_button(ui, "item");
-        if (i == 0)
-            s->first = fe_ui_last_rect(ui);
+        if (i == 0) s->first = fe_ui_last_rect(ui);
         fe_ui_pop_id(ui);
     }
     fe_ui_panel_end(ui);
 }
 
-static void case_scroll(ui_harness *h)
-{
+static void case_scroll(ui_harness *h) {
     scroll_ctx s;
     harness_frame(h, scroll_frame, &s);
     float y0 = s.first.y;
@@ -780,12 +735,10 @@ static void case_scroll(ui_harness *h)
     read_pixel(h, 100, (int)(s.panel.y + s.panel.h) + 2, px);
     CHECK(px[0] == 10 && px[1] == 20 && px[2] == 30);
     /* Scrolled far past the end, it stops at the last item. */
-    for (int i = 0; i < 20; i++)
-        push_wheel(h, 100, 100, -10);
+    for (int i = 0; i < 20; i++) push_wheel(h, 100, 100, -10);
     harness_frame(h, scroll_frame, &s);
     harness_frame(h, scroll_frame, &s);
-    float item = (fe_ui_style_get(h->ui)->item_height + fe_ui_style_get(h->ui)->spacing) *
-                 fe_ui_scale(h->ui);
+    float item = (fe_ui_style_get(h->ui)->item_height + fe_ui_style_get(h->ui)->spacing) * fe_ui_scale(h->ui);
     float last_bottom = s.first.y + item * 30;
     CHECK(last_bottom >= s.panel.y + s.panel.h - item);
     CHECK(last_bottom <= s.panel.y + s.panel.h + item);
@@ -817,24 +770,19 @@ typedef struct misc_ctx {
     fe_rect box;
 } misc_ctx;
 
-static void misc_frame(fe_ui *ui, void *ctx)
-{
+static void misc_frame(fe_ui *ui, void *ctx) {
     misc_ctx *m = ctx;
     fe_ui_checkbox(ui, "Loop##c", &m->flag);
     m->box = fe_ui_last_rect(ui);
-    if (fe_ui_mouse_pressed(ui, FE_MOUSE_RIGHT) && !fe_ui_mouse_captured(ui))
-        fe_ui_open_popup(ui, "ctx");
+    if (fe_ui_mouse_pressed(ui, FE_MOUSE_RIGHT) && !fe_ui_mouse_captured(ui)) fe_ui_open_popup(ui, "ctx");
     if (fe_ui_popup_begin(ui, "ctx", 160)) {
-        if (fe_ui_menu_item(ui, "Duplicate", "Ctrl+D"))
-            m->chosen = 1;
-        if (fe_ui_menu_item(ui, "Delete", "X"))
-            m->chosen = 2;
+        if (fe_ui_menu_item(ui, "Duplicate", "Ctrl+D")) m->chosen = 1;
+        if (fe_ui_menu_item(ui, "Delete", "X")) m->chosen = 2;
         fe_ui_popup_end(ui);
     }
 }
 
-static void case_misc(ui_harness *h)
-{
+static void case_misc(ui_harness *h) {
     misc_ctx m = {0};
     harness_frame(h, misc_frame, &m);
     click(h, (int)m.box.x + 5, cy(m.box), misc_frame, &m);
@@ -852,8 +800,7 @@ static void case_misc(ui_harness *h)
     CHECK(fe_ui_popup_is_open(h->ui, "ctx"));
     const fe_ui_style *st = fe_ui_style_get(h->ui);
     float s = fe_ui_scale(h->ui);
-    int y2 = (int)(200 + st->padding * s * 0.5f + (st->item_height + st->spacing) * s +
-                   st->item_height * s * 0.5f);
+    int y2 = (int)(200 + st->padding * s * 0.5f + (st->item_height + st->spacing) * s + st->item_height * s * 0.5f);
     click(h, 320, y2, misc_frame, &m);
     CHECK(m.chosen == 2);
     CHECK(!fe_ui_popup_is_open(h->ui, "ctx"));
@@ -873,8 +820,7 @@ typedef struct tab_ctx {
     fe_rect field;
 } tab_ctx;
 
-static void tab_frame(fe_ui *ui, void *ctx)
-{
+static void tab_frame(fe_ui *ui, void *ctx) {
     tab_ctx *t = ctx;
     fe_ui_text_field(ui, "Name##t", t->name, sizeof t->name);
     t->field = fe_ui_last_rect(ui);
@@ -882,8 +828,7 @@ static void tab_frame(fe_ui *ui, void *ctx)
     fe_ui_slider(ui, "Gain##t", &t->slider, 0, 10, "%.2f");
 }
 
-static void case_tab_order(ui_harness *h)
-{
+static void case_tab_order(ui_harness *h) {
     tab_ctx t = {.number = 1, .slider = 1};
     harness_frame(h, tab_frame, &t);
     click(h, cx(t.field), cy(t.field), tab_frame, &t);
@@ -922,33 +867,28 @@ static void case_tab_order(ui_harness *h)
 
 static int text_px;
 
-static void text_frame(fe_ui *ui, void *ctx)
-{
+static void text_frame(fe_ui *ui, void *ctx) {
     (void)ctx;
     fe_draw_text(ui, 20, 20, text_px, "Hello Grüße 0123", fe_rgba(255, 255, 255, 255));
 }
 
 /* Partly covered pixels across a row (edge blur) and the lit rows' span. */
-static void stem_profile(ui_harness *h, int row, int x0, int x1, int *partial)
-{
+static void stem_profile(ui_harness *h, int row, int x0, int x1, int *partial) {
     *partial = 0;
     for (int x = x0; x < x1; x++) {
         uint8_t px[3];
         read_pixel(h, x, row, px);
         int v = px[1] - 20; /* the clear colour's green is 20 */
-        if (v > 40 && v < 195)
-            (*partial)++;
+        if (v > 40 && v < 195) (*partial)++;
     }
 }
 
-static void case_text_cache(ui_harness *h)
-{
+static void case_text_cache(ui_harness *h) {
     int sizes, made, made_before;
     text_px = 14;
     harness_frame(h, text_frame, NULL);
     fe_ui_text_cache_stats(h->ui, NULL, &made_before);
-    for (int i = 0; i < 20; i++)
-        harness_frame(h, text_frame, NULL);
+    for (int i = 0; i < 20; i++) harness_frame(h, text_frame, NULL);
     fe_ui_text_cache_stats(h->ui, &sizes, &made);
     CHECK(made == made_before); /* redrawing the same text makes no texture */
 
@@ -973,13 +913,11 @@ static void case_text_cache(ui_harness *h)
     text_px = 64;
     harness_frame(h, text_frame, NULL);
     stem_profile(h, 20 + (int)(fe_text_height(h->ui, 64) * 0.5f), 20, 68, &partial_big);
-    printf("partly covered pixels across H: %d at 16 px, %d at 64 px\n", partial_small,
-           partial_big);
+    printf("partly covered pixels across H: %d at 16 px, %d at 64 px\n", partial_small, partial_big);
     CHECK(partial_big <= 6);
 }
 
-int main(int argc, char **argv)
-{
+int main(int argc, char **argv) {
     if (argc != 2) {
         fprintf(stderr, "usage: %s CASE\n", argv[0]);
         return 2;
@@ -988,16 +926,23 @@ int main(int argc, char **argv)
         const char *name;
         void (*run)(ui_harness *);
     } cases[] = {
-        {"text_field", case_text_field}, {"slider", case_slider},     {"number", case_number},
-        {"dropdown", case_dropdown},     {"hot_active", case_hot_active}, {"render", case_render},
-        {"text_scale", case_text_scale}, {"modal", case_modal},       {"tooltip", case_tooltip},
-        {"scroll", case_scroll},         {"misc", case_misc},
-        {"tab_order", case_tab_order},   {"text_cache", case_text_cache},
+        {"text_field", case_text_field},
+        {"slider", case_slider},
+        {"number", case_number},
+        {"dropdown", case_dropdown},
+        {"hot_active", case_hot_active},
+        {"render", case_render},
+        {"text_scale", case_text_scale},
+        {"modal", case_modal},
+        {"tooltip", case_tooltip},
+        {"scroll", case_scroll},
+        {"misc", case_misc},
+        {"tab_order", case_tab_order},
+        {"text_cache", case_text_cache},
         {"antialias", case_antialias},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        if (strcmp(argv[1], cases[i].name) != 0)
-            continue;
+        if (strcmp(argv[1], cases[i].name) != 0) continue;
         ui_harness h;
         if (!harness_open(&h, 640, 480)) {
             harness_close(&h);
@@ -1005,11 +950,9 @@ int main(int argc, char **argv)
         }
         cases[i].run(&h);
         const char *shot = getenv("FE_UI_SCREENSHOT");
-        if (shot)
-            harness_screenshot(&h, shot);
+        if (shot) harness_screenshot(&h, shot);
         harness_close(&h);
-        if (harness_failures)
-            fprintf(stderr, "editor.ui.%s: %d checks failed\n", argv[1], harness_failures);
+        if (harness_failures) fprintf(stderr, "editor.ui.%s: %d checks failed\n", argv[1], harness_failures);
         return harness_failures ? 1 : 0;
     }
     fprintf(stderr, "%s: no case \"%s\"\n", argv[0], argv[1]);

@@ -47,20 +47,20 @@ void read_pixel(ui_harness *h, int x, int y, uint8_t rgb[3]);
 bool harness_screenshot(ui_harness *h, const char *path);
 
 extern int harness_failures;
-#define CHECK(cond)                                                                    \
-    do {                                                                               \
-        if (!(cond)) {                                                                 \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);    \
-            harness_failures++;                                                        \
-        }                                                                              \
+#define CHECK(cond)                                                                  \
+    do {                                                                             \
+        if (!(cond)) {                                                               \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
+            harness_failures++;                                                      \
+        }                                                                            \
     } while (0)
-#define CHECK_STR(a, b)                                                                   \
-    do {                                                                                  \
-        const char *a_ = (a), *b_ = (b);                                                  \
-        if (strcmp(a_, b_) != 0) {                                                        \
-            fprintf(stderr, "%s:%d: \"%s\" != \"%s\"\n", __FILE__, __LINE__, a_, b_);     \
-            harness_failures++;                                                           \
-        }                                                                                 \
+#define CHECK_STR(a, b)                                                               \
+    do {                                                                              \
+        const char *a_ = (a), *b_ = (b);                                              \
+        if (strcmp(a_, b_) != 0) {                                                    \
+            fprintf(stderr, "%s:%d: \"%s\" != \"%s\"\n", __FILE__, __LINE__, a_, b_); \
+            harness_failures++;                                                       \
+        }                                                                             \
     } while (0)
 
 #endif

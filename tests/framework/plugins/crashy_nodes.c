@@ -53,8 +53,7 @@ static void maybe(const fg_params *p, const char *when) {
 
 static const fg_param_desc crash_params[] = {
     {sizeof(fg_param_desc), "how", FG_PARAM_ENUM, 0, "\"segv\"", 1, 0, NULL, "What goes wrong.", how_labels},
-    {sizeof(fg_param_desc), "during", FG_PARAM_ENUM, 0, "\"process\"", 1, 0, NULL, "In which callback.",
-     during_labels},
+    {sizeof(fg_param_desc), "during", FG_PARAM_ENUM, 0, "\"process\"", 1, 0, NULL, "In which callback.", during_labels},
     {sizeof(fg_param_desc), "path", FG_PARAM_OUTPUT, 0, "\"\"", 1, 0, NULL,
      "An output begun before process() goes wrong (none if empty).", NULL},
 };
@@ -113,20 +112,55 @@ static int crash_process(void *inst, const fg_params *p, const fg_buffer *const 
     return FG_OK;
 }
 
-static const fg_node_desc crash_node = {
-    sizeof(fg_node_desc), "test.crash", 1, 0, "Crash", "test", "Goes wrong in the callback named.",
-    3, crash_params, 0, NULL, 1, crash_out, crash_ports, crash_validate, crash_create, crash_process,
-    crash_destroy};
+static const fg_node_desc crash_node = {sizeof(fg_node_desc),
+                                        "test.crash",
+                                        1,
+                                        0,
+                                        "Crash",
+                                        "test",
+                                        "Goes wrong in the callback named.",
+                                        3,
+                                        crash_params,
+                                        0,
+                                        NULL,
+                                        1,
+                                        crash_out,
+                                        crash_ports,
+                                        crash_validate,
+                                        crash_create,
+                                        crash_process,
+                                        crash_destroy};
 /* A type id longer than any fixed buffer a host might keep (300 chars). */
-static int long_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
-    (void)inst; (void)p; (void)in; (void)out;
+static int long_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)p;
+    (void)in;
+    (void)out;
     h->error(h, NULL, "not meant to run");
     return FG_EINTERNAL;
 }
 static const fg_node_desc long_node = {
-    sizeof(fg_node_desc), "test.long_xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx", 1, 0, "Long id", "test",
-    "A node type with a 300-character id.", 0, NULL, 0, NULL, 1, crash_out, NULL, NULL, NULL, long_process, NULL};
+    sizeof(fg_node_desc),
+    "test.long_"
+    "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
+    "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx"
+    "xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx",
+    1,
+    0,
+    "Long id",
+    "test",
+    "A node type with a 300-character id.",
+    0,
+    NULL,
+    0,
+    NULL,
+    1,
+    crash_out,
+    NULL,
+    NULL,
+    NULL,
+    long_process,
+    NULL};
 static const fg_node_desc *const nodes[] = {&crash_node, &long_node};
 
 /* `facegraph crashcmd HOW` */

@@ -61,14 +61,32 @@ __attribute__((constructor)) static void go_wrong(void) {
 
 static int never_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                          const fg_host *h) {
-    (void)inst; (void)p; (void)in; (void)out;
+    (void)inst;
+    (void)p;
+    (void)in;
+    (void)out;
     h->error(h, NULL, "a plugin whose constructor fails must never run");
     return FG_EINTERNAL;
 }
 
-static const fg_node_desc fault_node = {
-    sizeof(fg_node_desc), FAULT_TYPE, 1, 0, "Constructor fault", "test", "Its file never loads.",
-    0, NULL, 0, NULL, 0, NULL, NULL, NULL, NULL, never_process, NULL};
+static const fg_node_desc fault_node = {sizeof(fg_node_desc),
+                                        FAULT_TYPE,
+                                        1,
+                                        0,
+                                        "Constructor fault",
+                                        "test",
+                                        "Its file never loads.",
+                                        0,
+                                        NULL,
+                                        0,
+                                        NULL,
+                                        0,
+                                        NULL,
+                                        NULL,
+                                        NULL,
+                                        NULL,
+                                        never_process,
+                                        NULL};
 static const fg_node_desc *const nodes[] = {&fault_node};
 
 FG_PLUGIN(FAULT_TYPE, "1.0.0", "a constructor that goes wrong", nodes, 1, NULL, 0);

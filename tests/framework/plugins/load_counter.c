@@ -24,18 +24,39 @@ __attribute__((constructor)) static void note_load(void) {
 
 static int counted_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                            const fg_host *h) {
-    (void)inst; (void)p; (void)in; (void)out; (void)h;
+    (void)inst;
+    (void)p;
+    (void)in;
+    (void)out;
+    (void)h;
     return FG_OK;
 }
 
 static const fg_port_desc in_any[] = {{sizeof(fg_port_desc), "in", FG_TYPE_ANY, 1, "Anything (ignored)."}};
-static const fg_node_desc counted_node = {
-    sizeof(fg_node_desc), "test.counted", 1, 0, "Counted", "test", "Does nothing; its plugin counts its loads.",
-    0, NULL, 1, in_any, 0, NULL, NULL, NULL, NULL, counted_process, NULL};
+static const fg_node_desc counted_node = {sizeof(fg_node_desc),
+                                          "test.counted",
+                                          1,
+                                          0,
+                                          "Counted",
+                                          "test",
+                                          "Does nothing; its plugin counts its loads.",
+                                          0,
+                                          NULL,
+                                          1,
+                                          in_any,
+                                          0,
+                                          NULL,
+                                          NULL,
+                                          NULL,
+                                          NULL,
+                                          counted_process,
+                                          NULL};
 static const fg_node_desc *const nodes[] = {&counted_node};
 
 static int counted_main(int argc, char **argv, const fg_host *h) {
-    (void)argc; (void)argv; (void)h;
+    (void)argc;
+    (void)argv;
+    (void)h;
     printf("counted: hello\n");
     return 0;
 }

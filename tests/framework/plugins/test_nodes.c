@@ -46,9 +46,24 @@ static int source_process(void *inst, const fg_params *p, const fg_buffer *const
     return FG_OK;
 }
 
-static const fg_node_desc source_node = {
-    sizeof(fg_node_desc), "test.source", 1, 0, "Source", "test", "A test track.",
-    7, source_params, 0, NULL, 1, track_out, NULL, NULL, NULL, source_process, NULL};
+static const fg_node_desc source_node = {sizeof(fg_node_desc),
+                                         "test.source",
+                                         1,
+                                         0,
+                                         "Source",
+                                         "test",
+                                         "A test track.",
+                                         7,
+                                         source_params,
+                                         0,
+                                         NULL,
+                                         1,
+                                         track_out,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         source_process,
+                                         NULL};
 
 /* ---- test.scale: out = in × factor; counts its runs in an env-visible file */
 static const fg_param_desc scale_params[] = {
@@ -70,9 +85,24 @@ static int scale_process(void *inst, const fg_params *p, const fg_buffer *const 
     return FG_OK;
 }
 
-static const fg_node_desc scale_node = {
-    sizeof(fg_node_desc), "test.scale", 1, 0, "Scale", "test", "Multiplies a track.",
-    1, scale_params, 1, track_in, 1, track_out, NULL, NULL, NULL, scale_process, NULL};
+static const fg_node_desc scale_node = {sizeof(fg_node_desc),
+                                        "test.scale",
+                                        1,
+                                        0,
+                                        "Scale",
+                                        "test",
+                                        "Multiplies a track.",
+                                        1,
+                                        scale_params,
+                                        1,
+                                        track_in,
+                                        1,
+                                        track_out,
+                                        NULL,
+                                        NULL,
+                                        NULL,
+                                        scale_process,
+                                        NULL};
 
 /* ---- test.fail: always fails with a message naming its param */
 static const fg_param_desc fail_params[] = {
@@ -81,8 +111,7 @@ static const fg_param_desc fail_params[] = {
 };
 static const fg_port_desc track_in_opt[] = {{sizeof(fg_port_desc), "in", FG_TYPE_TRACK, 1, "A track."}};
 
-static int fail_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
+static int fail_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     (void)in;
     /* Make a buffer first: the host must free it after the failure. */
@@ -92,8 +121,8 @@ static int fail_process(void *inst, const fg_params *p, const fg_buffer *const *
 }
 
 static const fg_node_desc fail_node = {
-    sizeof(fg_node_desc), "test.fail", 1, 0, "Fail", "test", "Always fails.",
-    2, fail_params, 1, track_in_opt, 1, track_out, NULL, NULL, NULL, fail_process, NULL};
+    sizeof(fg_node_desc), "test.fail", 1,         0,    "Fail", "test", "Always fails.", 2,   fail_params, 1,
+    track_in_opt,         1,           track_out, NULL, NULL,   NULL,   fail_process,    NULL};
 
 /* ---- test.cancel: asks for cancellation (as ^C would) and honours it */
 static int cancel_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
@@ -113,9 +142,24 @@ static int cancel_process(void *inst, const fg_params *p, const fg_buffer *const
     return FG_EINTERNAL;
 }
 
-static const fg_node_desc cancel_node = {
-    sizeof(fg_node_desc), "test.cancel", 1, 0, "Cancel", "test", "Cancels itself.",
-    0, NULL, 1, track_in_opt, 1, track_out, NULL, NULL, NULL, cancel_process, NULL};
+static const fg_node_desc cancel_node = {sizeof(fg_node_desc),
+                                         "test.cancel",
+                                         1,
+                                         0,
+                                         "Cancel",
+                                         "test",
+                                         "Cancels itself.",
+                                         0,
+                                         NULL,
+                                         1,
+                                         track_in_opt,
+                                         1,
+                                         track_out,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         cancel_process,
+                                         NULL};
 
 /* ---- test.writer: writes PATH; with fail=true fails half way */
 static const fg_param_desc writer_params[] = {
@@ -155,9 +199,24 @@ static int writer_process(void *inst, const fg_params *p, const fg_buffer *const
     return h->output_commit(h, path);
 }
 
-static const fg_node_desc writer_node = {
-    sizeof(fg_node_desc), "test.writer", 1, 0, "Writer", "test", "Writes a file.",
-    3, writer_params, 1, track_in_opt, 0, NULL, NULL, NULL, NULL, writer_process, NULL};
+static const fg_node_desc writer_node = {sizeof(fg_node_desc),
+                                         "test.writer",
+                                         1,
+                                         0,
+                                         "Writer",
+                                         "test",
+                                         "Writes a file.",
+                                         3,
+                                         writer_params,
+                                         1,
+                                         track_in_opt,
+                                         0,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         writer_process,
+                                         NULL};
 
 /* ---- test.mix: ports from a param, and its own validate() */
 static const fg_param_desc mix_params[] = {
@@ -197,8 +256,7 @@ static int mix_validate(const fg_params *p, const fg_host *h) {
     return FG_OK;
 }
 
-static int mix_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                       const fg_host *h) {
+static int mix_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     size_t n = (size_t)fg_param(p, "regions")->i;
     const fg_track *a = (const fg_track *)in[0];
@@ -216,9 +274,24 @@ static int mix_process(void *inst, const fg_params *p, const fg_buffer *const *i
     return FG_OK;
 }
 
-static const fg_node_desc mix_node = {
-    sizeof(fg_node_desc), "test.mix", 1, 0, "Mix", "test", "Sums its region inputs.",
-    2, mix_params, 0, NULL, 1, track_out, mix_ports, mix_validate, NULL, mix_process, NULL};
+static const fg_node_desc mix_node = {sizeof(fg_node_desc),
+                                      "test.mix",
+                                      1,
+                                      0,
+                                      "Mix",
+                                      "test",
+                                      "Sums its region inputs.",
+                                      2,
+                                      mix_params,
+                                      0,
+                                      NULL,
+                                      1,
+                                      track_out,
+                                      mix_ports,
+                                      mix_validate,
+                                      NULL,
+                                      mix_process,
+                                      NULL};
 
 /* ---- test.badout: claims 3 frames but gives no data */
 static int badout_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
@@ -235,9 +308,24 @@ static int badout_process(void *inst, const fg_params *p, const fg_buffer *const
     return FG_OK;
 }
 
-static const fg_node_desc badout_node = {
-    sizeof(fg_node_desc), "test.badout", 1, 0, "Bad output", "test", "Returns an inconsistent track.",
-    0, NULL, 0, NULL, 1, track_out, NULL, NULL, NULL, badout_process, NULL};
+static const fg_node_desc badout_node = {sizeof(fg_node_desc),
+                                         "test.badout",
+                                         1,
+                                         0,
+                                         "Bad output",
+                                         "test",
+                                         "Returns an inconsistent track.",
+                                         0,
+                                         NULL,
+                                         0,
+                                         NULL,
+                                         1,
+                                         track_out,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         badout_process,
+                                         NULL};
 
 /* ---- test.phones / test.text: structured buffers for the probe */
 static const fg_port_desc ph_out[] = {{sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 0, NULL},
@@ -276,9 +364,24 @@ static int phones_process(void *inst, const fg_params *p, const fg_buffer *const
     return FG_OK;
 }
 
-static const fg_node_desc phones_node = {
-    sizeof(fg_node_desc), "test.phones", 1, 0, "Phonemes", "test", "Fixed phonemes and a motion.",
-    0, NULL, 0, NULL, 2, ph_out, NULL, NULL, NULL, phones_process, NULL};
+static const fg_node_desc phones_node = {sizeof(fg_node_desc),
+                                         "test.phones",
+                                         1,
+                                         0,
+                                         "Phonemes",
+                                         "test",
+                                         "Fixed phonemes and a motion.",
+                                         0,
+                                         NULL,
+                                         0,
+                                         NULL,
+                                         2,
+                                         ph_out,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         phones_process,
+                                         NULL};
 
 /* ---- test.slow: long work — progress over `steps` steps of `ms` each,
  * one log line half way (the runner's progress bar must survive it) */
@@ -287,8 +390,7 @@ static const fg_param_desc slow_params[] = {
     {sizeof(fg_param_desc), "ms", FG_PARAM_INT, 0, "20", 0, 1000, "ms", "Time per step.", NULL},
 };
 
-static int slow_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
+static int slow_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     (void)in;
     (void)out;
@@ -302,9 +404,24 @@ static int slow_process(void *inst, const fg_params *p, const fg_buffer *const *
     return FG_OK;
 }
 
-static const fg_node_desc slow_node = {
-    sizeof(fg_node_desc), "test.slow", 1, 0, "Slow", "test", "Takes its time, reporting progress.",
-    2, slow_params, 0, NULL, 0, NULL, NULL, NULL, NULL, slow_process, NULL};
+static const fg_node_desc slow_node = {sizeof(fg_node_desc),
+                                       "test.slow",
+                                       1,
+                                       0,
+                                       "Slow",
+                                       "test",
+                                       "Takes its time, reporting progress.",
+                                       2,
+                                       slow_params,
+                                       0,
+                                       NULL,
+                                       0,
+                                       NULL,
+                                       NULL,
+                                       NULL,
+                                       NULL,
+                                       slow_process,
+                                       NULL};
 
 /* ---- test.reader: a track of the bytes of a file its STRING param names
  * (as a plugin's data file would be: no PATH param, so the host learns of
@@ -338,13 +455,27 @@ static int reader_process(void *inst, const fg_params *p, const fg_buffer *const
     return FG_OK;
 }
 
-static const fg_node_desc reader_node = {
-    sizeof(fg_node_desc), "test.reader", 1, 0, "Reader", "test", "Reads a file no PATH param names.",
-    1, reader_params, 0, NULL, 1, track_out, NULL, NULL, NULL, reader_process, NULL};
+static const fg_node_desc reader_node = {sizeof(fg_node_desc),
+                                         "test.reader",
+                                         1,
+                                         0,
+                                         "Reader",
+                                         "test",
+                                         "Reads a file no PATH param names.",
+                                         1,
+                                         reader_params,
+                                         0,
+                                         NULL,
+                                         1,
+                                         track_out,
+                                         NULL,
+                                         NULL,
+                                         NULL,
+                                         reader_process,
+                                         NULL};
 
-static const fg_node_desc *const nodes[] = {&source_node, &scale_node, &fail_node, &cancel_node,
-                                            &writer_node, &mix_node, &badout_node, &phones_node,
-                                            &slow_node, &reader_node};
+static const fg_node_desc *const nodes[] = {&source_node, &scale_node,  &fail_node,   &cancel_node, &writer_node,
+                                            &mix_node,    &badout_node, &phones_node, &slow_node,   &reader_node};
 
 /* ---- `facegraph testcmd ARGS...`: echoes its args; exit 2 without any */
 static int testcmd_main(int argc, char **argv, const fg_host *h) {

@@ -8,8 +8,10 @@
 #include <math.h>
 #include <string.h>
 
-#define PORT(...) {.struct_size = sizeof(fg_port_desc), __VA_ARGS__}
-#define PD(...) {.struct_size = sizeof(fg_param_desc), __VA_ARGS__}
+#define PORT(...) \
+    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
+#define PD(...) \
+    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
 
 static const fg_param_desc fps_param[] = {
     PD(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz",
@@ -56,10 +58,19 @@ static int blink_process(void *inst, const fg_params *p, const fg_buffer *const 
 }
 
 static const fg_node_desc blink_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "oot.blink", .version_major = 1, .name = "Blink layer",
-    .category = "life", .doc = "Lowers the upper-lid markers once a second: a marker-space motion layer.",
-    .param_count = 1, .params = fps_param, .input_count = 2, .inputs = blink_in,
-    .output_count = 1, .outputs = blink_out, .process = blink_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "oot.blink",
+    .version_major = 1,
+    .name = "Blink layer",
+    .category = "life",
+    .doc = "Lowers the upper-lid markers once a second: a marker-space motion layer.",
+    .param_count = 1,
+    .params = fps_param,
+    .input_count = 2,
+    .inputs = blink_in,
+    .output_count = 1,
+    .outputs = blink_out,
+    .process = blink_process,
 };
 
 /* ---- oot.loudness/1: RMS of the audio per frame, scaled so the loudest frame is 1. */
@@ -67,8 +78,7 @@ static const fg_port_desc loud_in[] = {PORT(.id = "audio", .type = FG_TYPE_AUDIO
 static const fg_port_desc loud_out[] = {PORT(.id = "loudness", .type = FG_TYPE_TRACK, .doc = "0..1 per frame.")};
 static const char *const loud_names[] = {"loudness"};
 
-static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
+static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     const fg_audio *a = (const fg_audio *)in[0];
     double fps = fg_param(p, "fps")->f;
@@ -101,10 +111,19 @@ static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *
 }
 
 static const fg_node_desc loud_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "oot.loudness", .version_major = 1, .name = "Loudness",
-    .category = "speech", .doc = "RMS loudness of the audio per frame, the loudest frame scaled to 1.",
-    .param_count = 1, .params = fps_param, .input_count = 1, .inputs = loud_in,
-    .output_count = 1, .outputs = loud_out, .process = loud_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "oot.loudness",
+    .version_major = 1,
+    .name = "Loudness",
+    .category = "speech",
+    .doc = "RMS loudness of the audio per frame, the loudest frame scaled to 1.",
+    .param_count = 1,
+    .params = fps_param,
+    .input_count = 1,
+    .inputs = loud_in,
+    .output_count = 1,
+    .outputs = loud_out,
+    .process = loud_process,
 };
 
 static const fg_node_desc *const nodes[] = {&blink_node, &loud_node};

@@ -30,16 +30,30 @@ static int mul_size(size_t a, size_t b, size_t *out) {
 
 /* ---------------- oot.motion.stack ---------------- */
 static const fg_param_desc stack_params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "count", .type = FG_PARAM_INT, .default_json = "2",
-     .min = 1, .max = 8, .unit = "inputs", .doc = "How many motion inputs the node has."},
-    {.struct_size = sizeof(fg_param_desc), .id = "gain", .type = FG_PARAM_FLOAT, .default_json = "1",
-     .min = 0, .max = 4, .doc = "Scales every weight."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "count",
+     .type = FG_PARAM_INT,
+     .default_json = "2",
+     .min = 1,
+     .max = 8,
+     .unit = "inputs",
+     .doc = "How many motion inputs the node has."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "gain",
+     .type = FG_PARAM_FLOAT,
+     .default_json = "1",
+     .min = 0,
+     .max = 4,
+     .doc = "Scales every weight."},
 };
 /* The ports for the default params, for `facegraph inspect` only: the host
  * asks stack_ports for a graph's real ports. */
 static const fg_port_desc stack_default_in[] = {
     {.struct_size = sizeof(fg_port_desc), .id = "motion0", .type = FG_TYPE_MOTION, .doc = "A motion to stack."},
-    {.struct_size = sizeof(fg_port_desc), .id = "motion1", .type = FG_TYPE_MOTION, .optional = 1,
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "motion1",
+     .type = FG_TYPE_MOTION,
+     .optional = 1,
      .doc = "A motion to stack."},
 };
 static const fg_port_desc stack_out[] = {
@@ -50,12 +64,18 @@ static int stack_ports(const fg_params *p, fg_port_list *out, const fg_host *h) 
     size_t n = (size_t)fg_param(p, "count")->i;
     out->inputs = h->alloc(h, n * sizeof *out->inputs);
     out->outputs = h->alloc(h, sizeof *out->outputs);
-    if (!out->inputs || !out->outputs) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!out->inputs || !out->outputs) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     for (size_t i = 0; i < n; i++) {
         char id[32];
         snprintf(id, sizeof id, "motion%zu", i);
         char *sid = h->strdup(h, id);
-        if (!sid) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+        if (!sid) {
+            h->error(h, NULL, "out of memory");
+            return FG_ENOMEM;
+        }
         out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), sid, FG_TYPE_MOTION, i > 0, "A motion to stack."};
     }
     out->outputs[0] = stack_out[0];
@@ -75,14 +95,18 @@ static int stack_process(void *inst, const fg_params *p, const fg_buffer *const 
         const fg_motion *m = (const fg_motion *)in[i];
         if (!m) continue;
         if (m->space != first->space || m->dim != first->dim || m->frames != first->frames || m->fps != first->fps) {
-            h->error(h, NULL, "input motion%zu: %zu frames, dim %zu, space %d; motion0 has %zu frames, dim %zu, space %d",
-                     i, m->frames, m->dim, m->space, first->frames, first->dim, first->space);
+            h->error(h, NULL,
+                     "input motion%zu: %zu frames, dim %zu, space %d; motion0 has %zu frames, dim %zu, space %d", i,
+                     m->frames, m->dim, m->space, first->frames, first->dim, first->space);
             return FG_EINVAL;
         }
         J += m->shape_count;
     }
     fg_motion *o = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
-    if (!o) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!o) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     out[0] = &o->header;
     o->space = first->space;
     o->fps = first->fps;
@@ -98,7 +122,10 @@ static int stack_process(void *inst, const fg_params *p, const fg_buffer *const 
     o->shapes = h->buffer_alloc(h, &o->header, (ns ? ns : 1) * sizeof(float));
     o->weights = h->buffer_alloc(h, &o->header, (nw ? nw : 1) * sizeof(float));
     const char **names = h->buffer_alloc(h, &o->header, (J ? J : 1) * sizeof *names);
-    if (!o->shapes || !o->weights || !names) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!o->shapes || !o->weights || !names) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     size_t j0 = 0;
     for (size_t i = 0; i < n; i++) {
         const fg_motion *m = (const fg_motion *)in[i];
@@ -111,7 +138,10 @@ static int stack_process(void *inst, const fg_params *p, const fg_buffer *const 
             char nm[64];
             snprintf(nm, sizeof nm, "in%zu.%s", i, m->shape_names && m->shape_names[j] ? m->shape_names[j] : "shape");
             names[j0 + j] = h->buffer_strdup(h, &o->header, nm);
-            if (!names[j0 + j]) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+            if (!names[j0 + j]) {
+                h->error(h, NULL, "out of memory");
+                return FG_ENOMEM;
+            }
         }
         j0 += m->shape_count;
     }
@@ -120,17 +150,32 @@ static int stack_process(void *inst, const fg_params *p, const fg_buffer *const 
 }
 
 static const fg_node_desc stack_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "oot.motion.stack", .version_major = 1,
-    .name = "Stack motions", .category = "motion",
+    .struct_size = sizeof(fg_node_desc),
+    .id = "oot.motion.stack",
+    .version_major = 1,
+    .name = "Stack motions",
+    .category = "motion",
     .doc = "Puts the shapes of several motions side by side; motion0 is required, the others optional.",
-    .param_count = 2, .params = stack_params, .ports = stack_ports, .process = stack_process,
-    .input_count = 2, .inputs = stack_default_in, .output_count = 1, .outputs = stack_out,
+    .param_count = 2,
+    .params = stack_params,
+    .ports = stack_ports,
+    .process = stack_process,
+    .input_count = 2,
+    .inputs = stack_default_in,
+    .output_count = 1,
+    .outputs = stack_out,
 };
 
 /* ---------------- oot.motion.ease ---------------- */
 static const fg_param_desc ease_params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "tau", .type = FG_PARAM_FLOAT, .default_json = "0.05",
-     .min = 0, .max = 2, .unit = "s", .doc = "Time constant of the low-pass; 0 copies the motion."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "tau",
+     .type = FG_PARAM_FLOAT,
+     .default_json = "0.05",
+     .min = 0,
+     .max = 2,
+     .unit = "s",
+     .doc = "Time constant of the low-pass; 0 copies the motion."},
 };
 static const fg_port_desc ease_in[] = {
     {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Motion to ease."},
@@ -139,25 +184,39 @@ static const fg_port_desc ease_out[] = {
     {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Eased motion."},
 };
 
-static int ease_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                        const fg_host *h) {
+static int ease_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     const fg_motion *m = (const fg_motion *)in[0];
     double tau = fg_param(p, "tau")->f;
     fg_motion *o = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
-    if (!o) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!o) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     out[0] = &o->header;
-    o->space = m->space; o->fps = m->fps; o->frames = m->frames;
-    o->shape_count = m->shape_count; o->dim = m->dim;
+    o->space = m->space;
+    o->fps = m->fps;
+    o->frames = m->frames;
+    o->shape_count = m->shape_count;
+    o->dim = m->dim;
     size_t J = m->shape_count, ns, nw;
-    if (mul_size(J, m->dim, &ns) || mul_size(J, m->frames, &nw)) { h->error(h, NULL, "motion too large"); return FG_EINVAL; }
+    if (mul_size(J, m->dim, &ns) || mul_size(J, m->frames, &nw)) {
+        h->error(h, NULL, "motion too large");
+        return FG_EINVAL;
+    }
     o->shapes = h->buffer_alloc(h, &o->header, (ns ? ns : 1) * sizeof(float));
     o->weights = h->buffer_alloc(h, &o->header, (nw ? nw : 1) * sizeof(float));
-    if (!o->shapes || !o->weights) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+    if (!o->shapes || !o->weights) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
     if (ns) memcpy(o->shapes, m->shapes, ns * sizeof(float));
     if (m->shape_names) {
         const char **names = h->buffer_alloc(h, &o->header, (J ? J : 1) * sizeof *names);
-        if (!names) { h->error(h, NULL, "out of memory"); return FG_ENOMEM; }
+        if (!names) {
+            h->error(h, NULL, "out of memory");
+            return FG_ENOMEM;
+        }
         for (size_t j = 0; j < J; j++)
             if (m->shape_names[j] && !(names[j] = h->buffer_strdup(h, &o->header, m->shape_names[j]))) {
                 h->error(h, NULL, "out of memory");
@@ -172,59 +231,100 @@ static int ease_process(void *inst, const fg_params *p, const fg_buffer *const *
             y += a * (m->weights[f * J + j] - y);
             o->weights[f * J + j] = (float)y;
         }
-        if (h->progress(h, (double)(j + 1) / (double)J)) { h->error(h, NULL, "cancelled"); return FG_ECANCELED; }
+        if (h->progress(h, (double)(j + 1) / (double)J)) {
+            h->error(h, NULL, "cancelled");
+            return FG_ECANCELED;
+        }
     }
     return FG_OK;
 }
 
 static const fg_node_desc ease_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "oot.motion.ease", .version_major = 1,
-    .name = "Ease motion", .category = "motion", .doc = "Low-passes a motion's weights over time.",
-    .param_count = 1, .params = ease_params,
-    .input_count = 1, .inputs = ease_in, .output_count = 1, .outputs = ease_out,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "oot.motion.ease",
+    .version_major = 1,
+    .name = "Ease motion",
+    .category = "motion",
+    .doc = "Low-passes a motion's weights over time.",
+    .param_count = 1,
+    .params = ease_params,
+    .input_count = 1,
+    .inputs = ease_in,
+    .output_count = 1,
+    .outputs = ease_out,
     .process = ease_process,
 };
 
 /* ---------------- oot.motion.csv ---------------- */
 static const fg_param_desc csv_params[] = {
-    {.struct_size = sizeof(fg_param_desc), .id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"weights.csv\"",
-     .min = 1, .max = 0, .doc = "CSV file to write, under the run's output folder; empty: write nothing."},
+    {.struct_size = sizeof(fg_param_desc),
+     .id = "out",
+     .type = FG_PARAM_OUTPUT,
+     .default_json = "\"weights.csv\"",
+     .min = 1,
+     .max = 0,
+     .doc = "CSV file to write, under the run's output folder; empty: write nothing."},
 };
 static const fg_port_desc csv_in[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Motion whose weights to write."},
+    {.struct_size = sizeof(fg_port_desc),
+     .id = "motion",
+     .type = FG_TYPE_MOTION,
+     .doc = "Motion whose weights to write."},
 };
 
-static int csv_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
-                       const fg_host *h) {
-    (void)inst; (void)out;
+static int csv_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)out;
     const fg_motion *m = (const fg_motion *)in[0];
     const char *path = fg_param(p, "out")->s;
     if (!*path) return FG_OK;
     const char *tmp = h->output_begin(h, path);
     if (!tmp) return FG_EIO;
     FILE *f = fopen(tmp, "wb");
-    if (!f) { h->error(h, NULL, "cannot write %s", path); h->output_abort(h, path); return FG_EIO; }
+    if (!f) {
+        h->error(h, NULL, "cannot write %s", path);
+        h->output_abort(h, path);
+        return FG_EIO;
+    }
     size_t J = m->shape_count;
     for (size_t fr = 0; fr < m->frames; fr++) {
         for (size_t j = 0; j < J; j++) fprintf(f, "%s%.9g", j ? "," : "", (double)m->weights[fr * J + j]);
         fputc('\n', f);
     }
-    if (fclose(f) != 0) { h->error(h, NULL, "cannot write %s", path); h->output_abort(h, path); return FG_EIO; }
+    if (fclose(f) != 0) {
+        h->error(h, NULL, "cannot write %s", path);
+        h->output_abort(h, path);
+        return FG_EIO;
+    }
     h->log(h, FG_LOG_INFO, "wrote %zu rows of %zu weights", m->frames, J);
     return h->output_commit(h, path);
 }
 
 static const fg_node_desc csv_node = {
-    .struct_size = sizeof(fg_node_desc), .id = "oot.motion.csv", .version_major = 1,
-    .name = "Motion weights as CSV", .category = "output", .doc = "Writes a motion's weights, one row per frame.",
-    .param_count = 1, .params = csv_params, .input_count = 1, .inputs = csv_in, .process = csv_process,
+    .struct_size = sizeof(fg_node_desc),
+    .id = "oot.motion.csv",
+    .version_major = 1,
+    .name = "Motion weights as CSV",
+    .category = "output",
+    .doc = "Writes a motion's weights, one row per frame.",
+    .param_count = 1,
+    .params = csv_params,
+    .input_count = 1,
+    .inputs = csv_in,
+    .process = csv_process,
 };
 
 /* ---------------- facegraph oot_csv_rows FILE ---------------- */
 static int rows_main(int argc, char **argv, const fg_host *h) {
-    if (argc != 2) { h->error(h, NULL, "usage: facegraph %s FILE.csv", argv[0]); return 2; }
+    if (argc != 2) {
+        h->error(h, NULL, "usage: facegraph %s FILE.csv", argv[0]);
+        return 2;
+    }
     FILE *f = fopen(argv[1], "rb");
-    if (!f) { h->error(h, NULL, "cannot read %s", argv[1]); return 2; }
+    if (!f) {
+        h->error(h, NULL, "cannot read %s", argv[1]);
+        return 2;
+    }
     size_t rows = 0;
     int c;
     while ((c = fgetc(f)) != EOF) rows += c == '\n';
@@ -232,7 +332,8 @@ static int rows_main(int argc, char **argv, const fg_host *h) {
     h->log(h, FG_LOG_INFO, "%s: %zu rows", argv[1], rows);
     return 0;
 }
-static const fg_command_desc rows_cmd = {sizeof(fg_command_desc), "oot_csv_rows", "Count the rows of a CSV file", rows_main};
+static const fg_command_desc rows_cmd = {sizeof(fg_command_desc), "oot_csv_rows", "Count the rows of a CSV file",
+                                         rows_main};
 static const fg_command_desc *const commands[] = {&rows_cmd};
 
 static const fg_node_desc *const nodes[] = {&stack_node, &ease_node, &csv_node};

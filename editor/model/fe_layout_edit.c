@@ -179,6 +179,25 @@ static int leaf_index(const fg_layout_tree *t, const char *region) {
 }
 
 /* Put `with` where f.node is (in root, or as root).  Returns the root. */
+/* The first y at or below `y` where a band [x0, x1] x [y, y + h] meets no
+ * node, so that a new chain never lands on top of another node. */
+static double free_band_y(const fe_doc *doc, double x0, double x1, double y, double h) {
+    for (int moved = 1; moved;) {
+        moved = 0;
+        for (size_t i = 0; i < fe_doc_node_count(doc); i++) {
+            const char *id = fe_doc_node_id(doc, i);
+            double nx = 0, ny = 0, nw = 0, nh = 0;
+            fe_doc_node_pos(doc, id, &nx, &ny);
+            fe_doc_node_size(doc, id, &nw, &nh);
+            if (nx < x1 && nx + nw > x0 && ny < y + h && ny + nh > y) {
+                y = ny + nh + FE_NODE_GAP_Y;
+                moved = 1;
+            }
+        }
+    }
+    return y;
+}
+
 static cJSON *replace_node(cJSON *root, const found_node *f, cJSON *with) {
     if (!f->parent) {
         cJSON_Delete(root);
@@ -657,6 +676,7 @@ static int add_chain(fe_doc *doc, const char *mixer, const char *region, const c
     cJSON_Delete(lay);
     double y = my + (row < 0 ? 0 : row) * (FE_NODE_HEADER + 4 * FE_NODE_ROW + FE_NODE_GAP_Y);
     double x_curve = mx - (FE_NODE_WIDTH + FE_NODE_GAP_X), x_sampler = x_curve - (FE_NODE_WIDTH + FE_NODE_GAP_X);
+    y = free_band_y(doc, x_sampler, x_curve + FE_NODE_WIDTH, y, FE_NODE_HEADER + 4 * FE_NODE_ROW);
     fg_diags d = {0};
     int rc = fe_doc_paste(doc, text, x_sampler, y, NULL, &d);
     free(text);

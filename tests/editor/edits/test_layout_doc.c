@@ -206,6 +206,39 @@ static void test_demo(const fg_registry *reg) {
     fe_doc_free(doc);
 }
 
+/* How many pairs of nodes overlap on the canvas. */
+static int overlapping_pairs(const fe_doc *doc) {
+    int pairs = 0;
+    size_t n = fe_doc_node_count(doc);
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++) {
+            const char *a = fe_doc_node_id(doc, i), *b = fe_doc_node_id(doc, j);
+            double ax = 0, ay = 0, aw = 0, ah = 0, bx = 0, by = 0, bw = 0, bh = 0;
+            fe_doc_node_pos(doc, a, &ax, &ay);
+            fe_doc_node_size(doc, a, &aw, &ah);
+            fe_doc_node_pos(doc, b, &bx, &by);
+            fe_doc_node_size(doc, b, &bw, &bh);
+            if (ax < bx + bw && bx < ax + aw && ay < by + bh && by < ay + ah) pairs++;
+        }
+    return pairs;
+}
+
+/* A split on the demo adds its chain where no node is: the demo's column
+ * left of the mixer is full, so the chain goes below it. */
+static void test_chain_placement(const fg_registry *reg) {
+    fe_doc *doc = test_open(reg, FG_SOURCE_DIR "/graphs/demo.json");
+    CHECK(doc != NULL);
+    if (!doc) return;
+    char why[256] = "";
+    int before = overlapping_pairs(doc);
+    CHECK(fe_layout_doc_split(doc, "mix", "upper", 0, NULL, why, sizeof why) == 0);
+    CHECK(fe_layout_doc_split(doc, "mix", "lower_left", 1, NULL, why, sizeof why) == 0);
+    int after = overlapping_pairs(doc);
+    if (after != before) fprintf(stderr, "overlapping node pairs: %d before the splits, %d after\n", before, after);
+    CHECK(after == before);
+    fe_doc_free(doc);
+}
+
 int main(void) {
     mkdir(FE_TEST_WORK, 0755);
     fg_registry *reg = test_registry();
@@ -213,6 +246,7 @@ int main(void) {
     test_new_chains(reg);
     test_refusals(reg);
     test_demo(reg);
+    test_chain_placement(reg);
     fg_registry_free(reg);
     TEST_DONE();
 }

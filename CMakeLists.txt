@@ -52,9 +52,9 @@ add_subdirectory(editor)
 # README to P/share/doc/facegraph.
 install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/graphs
         PATTERN errors EXCLUDE)
-install(FILES README.md docs/architecture.md docs/binding.md docs/markers.md docs/contact-sheet.png
+install(FILES README.md docs/architecture.md docs/binding.md docs/markers.md docs/editor.md docs/contact-sheet.png
         DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
-install(DIRECTORY docs/pictures DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
+install(DIRECTORY docs/pictures docs/editor DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
 # The read-only shared folder beside the project (../shared: the MediaPipe face
 # that tests read to prove facegraph works on a mesh it did not make). A checkout
 # somewhere else finds it beside the repository it was cloned from, or is told

@@ -22,7 +22,8 @@ for f in "$graphs/demo.json" "$graphs/play.json" "$graphs/facegraph.schema.json"
          "$graphs/paper/fig6a.json" "$graphs/speech/hello_en.json" \
          "$graphs/mediapipe/demo_mediapipe.json" "$graphs/mediapipe/canonical_face_model.binding.json" \
          "$docs/README.md" "$docs/architecture.md" "$docs/binding.md" "$docs/plugin-guide.md" \
-         "$docs/contact-sheet.png" "$docs/pictures/blender_vs_ours.png"; do
+         "$docs/contact-sheet.png" "$docs/pictures/blender_vs_ours.png" "$docs/editor.md" \
+         "$docs/editor/editor.png" "$prefix/bin/facegraph-editor"; do
   [ -f "$f" ] || fail "$f is not installed"
 done
 [ ! -e "$graphs/errors" ] || fail "the error cases must not be installed"

@@ -23,16 +23,19 @@ static const char *check_ports(const fg_port_desc *a, size_t n, int input) {
     return NULL;
 }
 
-/* Parse every param of t from params (defaults for those not set). */
-static int parse_params(const fg_node_type *t, const cJSON *params, const char *base_dir, const char *out_dir,
-                        fg_param_value *values, char **strings, char **why) {
+/* Parse every param of t from params (defaults for those not set).  With
+ * `defaults` the values are the type's defaults alone, and a fault is the
+ * plugin's. */
+static int parse_params(const fg_node_type *t, const cJSON *params, int defaults, const char *base_dir,
+                        const char *out_dir, fg_param_value *values, char **strings, char **why) {
     const fg_node_desc *nd = t->desc;
     for (size_t i = 0; i < nd->param_count; i++) {
         const fg_param_desc *pd = fg_desc_param(nd, i);
         const cJSON *item = cJSON_IsObject(params) ? cJSON_GetObjectItemCaseSensitive(params, pd->id) : NULL;
         cJSON *deflt = NULL;
         if (!item && pd->required) {
-            *why = fg_strfmt("missing required param \"%s\"", pd->id);
+            *why = defaults ? fg_strfmt("they depend on the required param \"%s\"", pd->id)
+                            : fg_strfmt("missing required param \"%s\"", pd->id);
             return -1;
         }
         if (!item) item = deflt = cJSON_Parse(pd->default_json);
@@ -40,7 +43,9 @@ static int parse_params(const fg_node_type *t, const cJSON *params, const char *
         char *bad = NULL;
         int rc = !item ||
                  fg_param_parse(pd, item, printed ? printed : "?", base_dir, out_dir, 1, &values[i], &strings[i], &bad);
-        if (rc) *why = fg_strfmt("param \"%s\": %s", pd->id, bad ? bad : "not valid JSON");
+        if (rc && defaults)
+            *why = fg_strfmt("the default of param \"%s\" is invalid: %s (plugin bug)", pd->id, bad ? bad : "not JSON");
+        else if (rc) *why = fg_strfmt("param \"%s\": %s", pd->id, bad ? bad : "not valid JSON");
         free(bad);
         cJSON_free(printed);
         cJSON_Delete(deflt);
@@ -49,12 +54,19 @@ static int parse_params(const fg_node_type *t, const cJSON *params, const char *
     return 0;
 }
 
-int fg_node_ports_get(const fg_node_type *t, const cJSON *params, const char *base_dir, fg_default_ports *dp,
-                      char **why) {
+/* t's ports for params (the defaults alone with `defaults`). */
+static int node_ports(const fg_node_type *t, const cJSON *params, const char *base_dir, int defaults,
+                      fg_default_ports *dp, char **why) {
     const fg_node_desc *nd = t->desc;
     memset(dp, 0, sizeof *dp);
     *why = NULL;
-    if (!nd->ports) return fg_default_ports_get(t, dp, why);
+    if (!nd->ports) {
+        dp->inputs = nd->inputs;
+        dp->outputs = nd->outputs;
+        dp->input_count = nd->input_count;
+        dp->output_count = nd->output_count;
+        return 0;
+    }
     size_t n = nd->param_count;
     fg_param_value *values = calloc(n ? n : 1, sizeof *values);
     char **strings = calloc(n ? n : 1, sizeof *strings);
@@ -66,10 +78,10 @@ int fg_node_ports_get(const fg_node_type *t, const cJSON *params, const char *ba
         *why = fg_strdup("out of memory");
         goto done;
     }
-    if (parse_params(t, params, base, out, values, strings, why)) goto done;
+    if (parse_params(t, params, defaults, base, out, values, strings, why)) goto done;
     fg_params fp = {n, values, nd->params};
     fg_host_ctx h;
-    fg_host_init(&h, "ports", t->full_id, t->plugin, 0);
+    fg_host_init(&h, defaults ? "inspect" : "ports", t->full_id, t->plugin, 0);
     h.log_level = FG_LOG_WARN;
     fg_port_list list = {0};
     fg_host_begin_call(&h);
@@ -85,7 +97,8 @@ int fg_node_ports_get(const fg_node_type *t, const cJSON *params, const char *ba
     h.tracked_count = h.tracked_cap = 0;
     const char *bad = NULL;
     if (prc != FG_OK) {
-        *why = fg_strdup(h.error ? h.error : "ports() failed without a message");
+        const char *msg = h.error ? h.error : defaults ? "no message" : "ports() failed without a message";
+        *why = defaults ? fg_strfmt("ports() failed for the default params: %s", msg) : fg_strdup(msg);
     } else if ((bad = check_ports(list.inputs, list.input_count, 1)) ||
                (bad = check_ports(list.outputs, list.output_count, 0))) {
         *why = fg_strfmt("ports() returned %s (plugin bug)", bad);
@@ -105,4 +118,18 @@ done:
     free(cwd);
     free(out);
     return rc;
+}
+
+int fg_node_ports_get(const fg_node_type *t, const cJSON *params, const char *base_dir, fg_default_ports *dp,
+                      char **why) {
+    return node_ports(t, params, base_dir, 0, dp, why);
+}
+
+int fg_default_ports_get(const fg_node_type *t, fg_default_ports *dp, char **why) {
+    return node_ports(t, NULL, NULL, 1, dp, why);
+}
+
+void fg_default_ports_free(fg_default_ports *dp) {
+    fg_host_free_tracked(dp->mem, dp->mem_count);
+    memset(dp, 0, sizeof *dp);
 }

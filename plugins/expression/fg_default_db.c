@@ -2,10 +2,13 @@
 #include "fg_default_db.h"
 
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "fg_etmp.h"
 
@@ -19,6 +22,8 @@ int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
     return FG_OK;
 }
 
+static int make_default_db(const fg_host *h, const void *self, const char *path, fg_eerr *err);
+
 int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err) {
     int rc = fg_default_db_path(h, path, len, err);
     /* Once per process: the temporary files of makers that were killed. */
@@ -26,6 +31,23 @@ int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t 
     if (!rc && !atomic_exchange(&swept, 1)) fg_etmp_sweep(h->cache_dir(h), "default-");
     struct stat sb;
     if (rc || stat(path, &sb) == 0) return rc;
+    /* One maker at a time per cache: processes that start together (a
+     * batch, parallel tests) wait for the first one's database instead of
+     * each making one and replacing the file under the others, which would
+     * change its identity and so every cache key computed from it. */
+    char lock_path[1100];
+    snprintf(lock_path, sizeof lock_path, "%s.lock", path);
+    int lock = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
+    if (lock >= 0 && flock(lock, LOCK_EX) != 0) {
+        close(lock);
+        lock = -1;
+    }
+    rc = stat(path, &sb) == 0 ? FG_OK : make_default_db(h, self, path, err);
+    if (lock >= 0) close(lock); /* releases the lock */
+    return rc;
+}
+
+static int make_default_db(const fg_host *h, const void *self, const char *path, fg_eerr *err) {
     Dl_info info;
     char lib[1200];
     if (!dladdr(self, &info) || !info.dli_fname) {

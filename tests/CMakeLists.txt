@@ -1,6 +1,8 @@
 # Each folder under tests/ adds its own tests.  FG_RUNNER is the runner,
 # FG_SOURCE_DIR the repo, FG_SHARED_DIR the read-only ../shared (found by the top level).
 set(FG_RUNNER $<TARGET_FILE:facegraph>)
+# The harness every C test links (fg_test_support).
+add_subdirectory(support)
 # Listed by name, so that a missing folder stops the configure step.
 foreach(dir batch blendshape check_plugin curve deform editor export expression framework fuzz head install layout life raster
             render schema sdk speech)

@@ -3,7 +3,7 @@
 # through fg.head.gltf/1 and fg.export.rig/1, and the ICT FaceKit character
 # is animated by a real speech + expression clip.
 add_executable(test_blendshape_solve test_bsolve.c)
-target_link_libraries(test_blendshape_solve PRIVATE fg_blendshape_core)
+target_link_libraries(test_blendshape_solve PRIVATE fg_test_support fg_blendshape_core)
 # A 10 s clip solves in about 30 ms here; sanitizers make it 30x slower.
 if(FG_SANITIZE)
   add_test(NAME blendshape.solve COMMAND test_blendshape_solve 0)
@@ -12,7 +12,7 @@ else()
 endif()
 
 add_executable(test_blendshape_rig_glb test_rig_glb.c)
-target_link_libraries(test_blendshape_rig_glb PRIVATE fg_blendshape_core fg_gltf)
+target_link_libraries(test_blendshape_rig_glb PRIVATE fg_test_support fg_blendshape_core fg_gltf)
 add_test(NAME blendshape.rig_glb
          COMMAND test_blendshape_rig_glb ${PROJECT_SOURCE_DIR}/tests/fuzz/seeds/gltf/morph_targets.glb
                  ${CMAKE_CURRENT_BINARY_DIR})

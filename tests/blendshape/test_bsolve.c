@@ -11,16 +11,7 @@
 #include <string.h>
 #include <time.h>
 
-static int failures;
-#define CHECK(cond, ...)                                          \
-    do {                                                          \
-        if (!(cond)) {                                            \
-            failures++;                                           \
-            fprintf(stderr, "%s:%d: FAIL: ", __FILE__, __LINE__); \
-            fprintf(stderr, __VA_ARGS__);                         \
-            fputc('\n', stderr);                                  \
-        }                                                         \
-    } while (0)
+#include "fg_check.h"
 
 static unsigned long long rng = 88172645463325252ull;
 static double uniform(void) {
@@ -210,6 +201,5 @@ int main(int argc, char **argv) {
     test_speed(limit_ms);
     test_bad_input();
     test_arkit_names();
-    if (failures) fprintf(stderr, "%d failure(s)\n", failures);
-    return failures ? 1 : 0;
+    TEST_DONE();
 }

@@ -1,5 +1,4 @@
 # lib/curve's own tests: parsing, the generators and evaluation, exact numbers.
 add_executable(test_curve test_curve.c)
-target_link_libraries(test_curve PRIVATE fg_curve m)
-target_include_directories(test_curve PRIVATE ${PROJECT_SOURCE_DIR}/tests/expression) # fg_etest.h
+target_link_libraries(test_curve PRIVATE fg_test_support fg_curve m)
 add_test(NAME curve.curve COMMAND test_curve)

@@ -1,9 +1,10 @@
 /* Intensity curves: every interpolation and generator stays in [0, 1] and
  * hits its keys; bad curves are rejected with a JSON path. */
+#include <math.h>
 #include <string.h>
 
 #include "fg_curve.h"
-#include "fg_etest.h"
+#include "fg_check.h"
 
 static void range_check(const char *json, double T, int *failures_out) {
     fg_curve c;

@@ -252,7 +252,5 @@ int main(int argc, char **argv) {
     test_mediapipe();
     test_errors();
     test_big_binding();
-    if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
-    else printf("bind: all checks passed\n");
-    return g_failures != 0;
+    TEST_DONE();
 }

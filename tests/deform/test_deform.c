@@ -505,7 +505,5 @@ int main(int argc, char **argv) {
     } else {
         CHECK(0, "could not build the default head");
     }
-    if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
-    else printf("deform: all checks passed\n");
-    return g_failures != 0;
+    TEST_DONE();
 }

@@ -407,7 +407,5 @@ int main(int argc, char **argv) {
     test_hostile(dir);
     rmdir(dir);
     unlink(g_tmp);
-    if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
-    else printf("gltf: all checks passed\n");
-    return g_failures != 0;
+    TEST_DONE();
 }

@@ -201,7 +201,5 @@ int main(void) {
     test_contact();
     fg_deform_free(&w);
     default_head_free(&hm, &mesh);
-    if (g_failures) fprintf(stderr, "lipsync: %d check(s) failed\n", g_failures);
-    else printf("lipsync: all checks passed\n");
-    return g_failures != 0;
+    TEST_DONE();
 }

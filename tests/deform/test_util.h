@@ -1,5 +1,5 @@
-/* Shared helpers of the deform tests: checks that count failures, an arena
- * for fg_bind's allocations, and loading a MediaPipe head. */
+/* Shared helpers of the deform tests: an arena for fg_bind's allocations
+ * and loading a MediaPipe head (with fg_check.h's checks). */
 #ifndef FG_DEFORM_TEST_UTIL_H
 #define FG_DEFORM_TEST_UTIL_H
 #include <facegraph/plugin.h>
@@ -7,27 +7,12 @@
 #include "fg_bind.h"
 #include "default_head_mesh.h"
 #include "fg_gltf.h"
+#include "fg_check.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static int g_failures;
-
-#define CHECK(cond, ...)                                                             \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            g_failures++;                                                            \
-            fprintf(stderr, "%s:%d: CHECK(%s) failed: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                            \
-            fputc('\n', stderr);                                                     \
-        }                                                                            \
-    } while (0)
-
-#define CHECK_NEAR(a, b, tol, what)                                                                              \
-    CHECK(fabs((double)(a) - (double)(b)) <= (tol), "%s: %.9g vs %.9g (tol %g)", what, (double)(a), (double)(b), \
-          (double)(tol))
 
 /* Relative closeness with an absolute floor for values near zero. */
 static inline int rel_close(double a, double b, double rel, double abs_floor) {

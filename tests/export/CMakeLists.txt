@@ -5,14 +5,14 @@ file(MAKE_DIRECTORY ${EXPORT_TEST_DIR})
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
 add_executable(test_export_cues_wav test_cues_wav.c)
-target_link_libraries(test_export_cues_wav PRIVATE fg_export_core)
+target_link_libraries(test_export_cues_wav PRIVATE fg_test_support fg_export_core)
 add_test(NAME export.cues COMMAND test_export_cues_wav cues ${EXPORT_TEST_DIR})
 add_test(NAME export.wav COMMAND test_export_cues_wav wav ${EXPORT_TEST_DIR})
 
 # glTF: write (gltf_gen), read back and compare the animation with our own
 # positions (gltf_check.py), and the Khronos validator on both files.
 add_executable(test_export_gltf_gen gltf_gen.c)
-target_link_libraries(test_export_gltf_gen PRIVATE fg_export_core)
+target_link_libraries(test_export_gltf_gen PRIVATE fg_test_support fg_export_core)
 set(GLTF_DIR ${EXPORT_TEST_DIR}/gltf)
 file(MAKE_DIRECTORY ${GLTF_DIR})
 add_test(NAME export.gltf_write COMMAND test_export_gltf_gen ${GLTF_DIR})
@@ -37,7 +37,7 @@ set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOU
 
 # MP4: encode with ffmpeg and check with ffprobe; the error cases.
 add_executable(test_export_video_gen video_gen.c)
-target_link_libraries(test_export_video_gen PRIVATE fg_export_core fg_raster)
+target_link_libraries(test_export_video_gen PRIVATE fg_test_support fg_export_core fg_raster)
 set(VIDEO_DIR ${EXPORT_TEST_DIR}/video)
 file(MAKE_DIRECTORY ${VIDEO_DIR})
 add_test(NAME export.video_mp4

@@ -11,14 +11,6 @@
 
 #define FG_TEST_PI 3.14159265358979323846
 
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            exit(1);                                                                 \
-        }                                                                            \
-    } while (0)
-
 typedef struct test_scene {
     fg_mesh mesh;
     fg_motion motion;

@@ -2,6 +2,10 @@
  * DIR/sphere.gltf, and our own vertex positions at some frames as
  * DIR/expect.json, for gltf_check.py and the validator.  Also checks the
  * writer's errors. */
+/* Each step uses what the one before made: the first failed CHECK ends the
+ * test. */
+#define FG_CHECK_STOP
+#include "fg_check.h"
 #include "fg_test_scene.h"
 
 #include "fg_gltf_export.h"

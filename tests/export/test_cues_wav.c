@@ -1,4 +1,8 @@
 /* Unit tests of fg_cues (Rhubarb mouth cues, CSV) and fg_wav. */
+/* Each step uses what the one before made: the first failed CHECK ends the
+ * test. */
+#define FG_CHECK_STOP
+#include "fg_check.h"
 #include "fg_test_scene.h"
 
 #include "fg_cues.h"

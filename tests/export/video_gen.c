@@ -5,6 +5,10 @@
  *   video_gen noffmpeg DIR    PATH without ffmpeg → a clear error
  *   video_gen errors DIR      unwritable dir, zero-length clip, odd size,
  *                             a failing frame: errors, no file, no hang */
+/* Each step uses what the one before made: the first failed CHECK ends the
+ * test. */
+#define FG_CHECK_STOP
+#include "fg_check.h"
 #include "fg_test_scene.h"
 
 #include "fg_video.h"

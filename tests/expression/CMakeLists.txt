@@ -3,7 +3,7 @@
 set(fg_expr_unit sampler pipeline dbsafety loops)
 foreach(t ${fg_expr_unit})
   add_executable(test_expr_${t} test_${t}.c)
-  target_link_libraries(test_expr_${t} PRIVATE fg_expression_db_core)
+  target_link_libraries(test_expr_${t} PRIVATE fg_test_support fg_expression_db_core)
   add_test(NAME expression.${t} COMMAND test_expr_${t} ${CMAKE_CURRENT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(expression.${t} PROPERTIES TIMEOUT 180 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()
@@ -36,6 +36,6 @@ set_tests_properties(expression.amplitudes PROPERTIES TIMEOUT 300)
 
 # The host's and the expression core's progress callbacks in one file.
 add_executable(test_expr_progress_names test_progress_names.c)
-target_link_libraries(test_expr_progress_names PRIVATE fg_framework)
+target_link_libraries(test_expr_progress_names PRIVATE fg_test_support fg_framework)
 target_include_directories(test_expr_progress_names PRIVATE ${PROJECT_SOURCE_DIR}/plugins/expression)
 add_test(NAME expression.progress_names COMMAND test_expr_progress_names)

@@ -8,6 +8,9 @@
  *     back by the next reader: the data reads as before the write. */
 #define _POSIX_C_SOURCE 200809L
 #include <facegraph/plugin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdint.h>
@@ -20,7 +23,7 @@
 #include "fg_ebuild.h"
 #include "fg_edb.h"
 #include "fg_esim.h"
-#include "fg_etest.h"
+#include "fg_check.h"
 
 typedef struct lines {
     char text[65536];

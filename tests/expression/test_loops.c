@@ -8,13 +8,16 @@
  * session into WORK_DIR, or samples DB (e.g. the default database). */
 #define _POSIX_C_SOURCE 200809L
 #include <facegraph/plugin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <stdint.h>
 #include <string.h>
 
 #include "fg_ebuild.h"
 #include "fg_edb.h"
 #include "fg_esim.h"
-#include "fg_etest.h"
+#include "fg_check.h"
 #include "fg_sampler.h"
 
 enum { MAX_PERIOD = 100, MIN_STRETCH = 100, SEEDS = 10, SECONDS = 60 };

@@ -4,6 +4,9 @@
  * correlated > 0.9 with the injected action-unit motion; then `db check`. */
 #define _POSIX_C_SOURCE 200809L
 #include <facegraph/plugin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <stdint.h>
 #include <string.h>
 #include <unistd.h>
@@ -12,7 +15,7 @@
 #include "fg_ebuild.h"
 #include "fg_edb.h"
 #include "fg_esim.h"
-#include "fg_etest.h"
+#include "fg_check.h"
 
 /* Take time τ whose neutral time is t, from the sampled truth map. */
 static double invert_map(const double *tm, size_t F, double fps, double t) {

@@ -4,8 +4,7 @@
  * compiles if neither declares the other's type. */
 #include "fg_eutil.h"
 #include "fg_host.h"
-
-#include <stdio.h>
+#include "fg_check.h"
 
 static double shown = -1;
 
@@ -26,6 +25,6 @@ int main(void) {
     fg_progress_fn sink = host_progress;
     fg_core_progress_fn core = core_progress;
     int ok = core(&sink, 0.25) == 0 && shown == 0.25 && core(&sink, 0.5) != 0 && shown == 0.5;
-    if (!ok) fprintf(stderr, "progress callbacks: forwarded %g, cancel not seen\n", shown);
-    return ok ? 0 : 1;
+    CHECK(ok, "progress callbacks: forwarded %g, cancel not seen", shown);
+    TEST_DONE();
 }

@@ -4,9 +4,12 @@
  * the indexed search agreeing with the exhaustive one, and an index from a
  * stored order giving the same output (a tampered order refused). */
 #include <facegraph/plugin.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
-#include "fg_etest.h"
+#include "fg_check.h"
 #include "fg_sampler.h"
 
 enum { D = 5, NT = 12 };

@@ -3,7 +3,7 @@
  * checker, and that a sink can stop the walk at the first refusal. */
 #include "fg_desc_check.h"
 
-#include "test_check.h"
+#include "fg_check.h"
 
 #include <stdio.h>
 #include <string.h>

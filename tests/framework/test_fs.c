@@ -5,7 +5,7 @@
 #include "fg_error.h"
 #include "fg_fs.h"
 #include "fg_graph.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 #include <errno.h>
 #include <fcntl.h>

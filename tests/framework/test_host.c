@@ -8,7 +8,7 @@
 #include "fg_buffer.h"
 #include "fg_error.h"
 #include "fg_host.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 static int exists(const char *p) {
     struct stat st;

@@ -3,7 +3,7 @@
 #include <stdlib.h>
 
 #include "fg_json_pos.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 static void expect_error(const char *text, int line, int col, const char *msg) {
     fg_jpos jp;
@@ -13,7 +13,7 @@ static void expect_error(const char *text, int line, int col, const char *msg) {
     CHECK(rc == -1);
     if (l != line || c != col || strcmp(err, msg) != 0) {
         fprintf(stderr, "for %s\n  expected %d:%d %s\n  got      %d:%d %s\n", text, line, col, msg, l, c, err);
-        fg_test_failures++;
+        fg_check_failures++;
     }
     fg_jpos_free(&jp);
 }
@@ -29,7 +29,7 @@ static void every_prefix_fails(const char *text) {
         int rc = fg_jpos_build(&jp, text, k, &l, &c, err, sizeof err);
         if (rc != -1 || l < 1 || c < 1 || !err[0]) {
             fprintf(stderr, "prefix of %zu bytes of %s: rc %d at %d:%d '%s'\n", k, text, rc, l, c, err);
-            fg_test_failures++;
+            fg_check_failures++;
         }
         fg_jpos_free(&jp);
     }

@@ -16,7 +16,7 @@
 #include "fg_error.h"
 #include "fg_host.h"
 #include "fg_node_cache.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 /* ---- building one buffer of each type ---------------------------------- */
 

@@ -7,7 +7,7 @@
 #include "fg_hash.h"
 #include "fg_plugin_index.h"
 #include "fg_registry.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 #include <dirent.h>
 #include <stdint.h>

@@ -6,7 +6,7 @@
 #include "fg_graph.h"
 #include "fg_registry.h"
 #include "fg_runtime.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 static const char *graph_text =
     "{\"facegraph\": 1, \"seed\": 11, \"nodes\": {\n"

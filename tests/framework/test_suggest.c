@@ -1,6 +1,6 @@
 /* "Did you mean": the edit distance and which candidates count as slips. */
 #include "fg_suggest.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 static const char *nearest(const char *word, const char *const *cands) {
     fg_nearest n;

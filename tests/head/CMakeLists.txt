@@ -1,6 +1,6 @@
 # Default head and capture layout tests.
 add_executable(fg_test_head test_head.c)
-target_link_libraries(fg_test_head PRIVATE fg_common m)
+target_link_libraries(fg_test_head PRIVATE fg_test_support fg_common m)
 add_test(NAME head.mesh COMMAND fg_test_head ${FG_SHARED_DIR}/assets/mediapipe-canonical-face/canonical_face_model.obj)
 
 # Developer tools: regenerate the layout table from the head; render checks.

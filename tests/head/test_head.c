@@ -10,16 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures = 0;
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            failures++;                                                     \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-        }                                                                   \
-    } while (0)
+#include "fg_check.h"
 
 typedef struct edge {
     uint32_t a, b;
@@ -559,6 +550,5 @@ int main(int argc, char **argv) {
         printf("detail %d: %zu vertices\n", d, h.vertex_count);
         fg_head_free(&h);
     }
-    if (failures) fprintf(stderr, "%d failures\n", failures);
-    return failures ? 1 : 0;
+    TEST_DONE();
 }

@@ -520,7 +520,5 @@ int main(void) {
         test_joints(&h);
         default_head_free(&h.hm, &h.m);
     }
-    if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);
-    else printf("layout: all checks passed\n");
-    return g_failures != 0;
+    TEST_DONE();
 }

@@ -7,5 +7,5 @@ target_link_libraries(fg_test_mesh PUBLIC facegraph::sdk fg_raster PkgConfig::FG
 target_include_directories(fg_test_mesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(test_raster test_raster.c)
-target_link_libraries(test_raster PRIVATE fg_raster fg_test_mesh m)
+target_link_libraries(test_raster PRIVATE fg_test_support fg_raster fg_test_mesh m)
 add_test(NAME raster.raster COMMAND test_raster ${FG_SHARED_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/golden)

@@ -11,16 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures;
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            failures++;                                                     \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-        }                                                                   \
-    } while (0)
+#include "fg_check.h"
 
 static const char *g_shared, *g_golden;
 
@@ -383,10 +374,5 @@ int main(int argc, char **argv) {
     test_eval_motion_many_shapes();
     test_mediapipe();
     test_png_full_disk();
-    if (failures) {
-        fprintf(stderr, "%d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("render.raster: all checks passed\n");
-    return 0;
+    TEST_DONE();
 }

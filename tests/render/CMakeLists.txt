@@ -4,20 +4,20 @@
 
 # The default head (fg_common's generated head) through the renderer.
 add_executable(test_head_render test_head_render.c)
-target_link_libraries(test_head_render PRIVATE fg_raster fg_test_mesh fg_common m)
+target_link_libraries(test_head_render PRIVATE fg_test_support fg_raster fg_test_mesh fg_common m)
 add_test(NAME render.head COMMAND test_head_render ${CMAKE_CURRENT_SOURCE_DIR}/golden)
 
 # The default head's eyes stay in their sockets when turned, and the default
 # camera frames the face in 16:9.
 add_executable(test_head_eyes test_head_eyes.c)
-target_link_libraries(test_head_eyes PRIVATE fg_raster fg_common m)
+target_link_libraries(test_head_eyes PRIVATE fg_test_support fg_raster fg_common m)
 add_test(NAME render.head_eyes COMMAND test_head_eyes ${CMAKE_CURRENT_BINARY_DIR}/head_eyes)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/head_eyes)
 
 # The playback window under SDL's offscreen video and dummy audio drivers.
 find_package(SDL2 CONFIG REQUIRED)
 add_executable(test_playback test_playback.c)
-target_link_libraries(test_playback PRIVATE fg_playback_core fg_test_mesh SDL2::SDL2 m)
+target_link_libraries(test_playback PRIVATE fg_test_support fg_playback_core fg_test_mesh SDL2::SDL2 m)
 add_test(NAME render.playback COMMAND test_playback ${CMAKE_CURRENT_BINARY_DIR}/playback_screenshot.png)
 set_tests_properties(render.playback PROPERTIES TIMEOUT 60)
 
@@ -39,8 +39,7 @@ set_tests_properties(render.playback_no_audio PROPERTIES TIMEOUT 60 ENVIRONMENT 
 # The nodes that draw the head declare one camera param group: loaded
 # through the registry, their yaw, pitch, distance and fov agree.
 add_executable(test_camera_params test_camera_params.c)
-target_link_libraries(test_camera_params PRIVATE fg_framework)
-target_include_directories(test_camera_params PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+target_link_libraries(test_camera_params PRIVATE fg_framework fg_test_support)
 target_compile_definitions(test_camera_params PRIVATE FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}")
 add_dependencies(test_camera_params fg_render fg_playback fg_export)
 add_test(NAME render.camera_params COMMAND test_camera_params)

@@ -3,7 +3,7 @@
  * registry, as the runner loads them, and their yaw, pitch, distance and
  * fov descriptors must agree field by field with fg.render.frames/1's. */
 #include "fg_registry.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 #include <stdio.h>
 #include <stdlib.h>

@@ -22,16 +22,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures;
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            failures++;                                                     \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-        }                                                                   \
-    } while (0)
+#include "fg_check.h"
 
 static const char *out_dir;
 
@@ -117,8 +108,7 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
     char err[FG_RASTER_ERR_LEN];
     fg_mesh m = as_mesh(h);
     fg_raster *r = fg_raster_create(W, H, NULL, err);
-    if (!r || fg_raster_set_mesh(r, &m) != FG_OK) {
-        failures++;
+    if (!CHECK(r && fg_raster_set_mesh(r, &m) == FG_OK, "the raster: %s", err)) {
         fg_raster_destroy(r);
         return;
     }
@@ -131,7 +121,7 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
     uint8_t *rest = malloc((size_t)W * H * 3), *turned = malloc((size_t)W * H * 3);
     float *pos = malloc(h->vertex_count * 3 * sizeof *pos);
     memcpy(pos, h->positions, h->vertex_count * 3 * sizeof *pos);
-    if (fg_raster_draw(r, pos, &cam, rest)) failures++;
+    CHECK(fg_raster_draw(r, pos, &cam, rest) == FG_OK);
     save("gaze_ahead", W, H, rest);
     /* The eye openings in the image: where the eyeball shows at rest
      * (rendered once more with the eyes painted green), widened by 2
@@ -142,9 +132,9 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
     for (size_t v = 0; v < h->vertex_count; v++)
         if (h->parts[v] == FG_PART_EYE) green[3 * v] = 0, green[3 * v + 1] = 1, green[3 * v + 2] = 0;
     m.colors = green;
-    if (fg_raster_set_mesh(r, &m) != FG_OK || fg_raster_draw(r, pos, &cam, gimg)) failures++;
+    CHECK(fg_raster_set_mesh(r, &m) == FG_OK && fg_raster_draw(r, pos, &cam, gimg) == FG_OK);
     m.colors = h->colors;
-    if (fg_raster_set_mesh(r, &m) != FG_OK) failures++;
+    CHECK(fg_raster_set_mesh(r, &m) == FG_OK);
     int opening = 0;
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
@@ -163,10 +153,7 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
     } gazes[] = {{"up", 0, -15}, {"down", 0, 15}, {"left", 1, 15}, {"right", 1, -15}};
     for (size_t g = 0; g < sizeof gazes / sizeof gazes[0]; g++) {
         turn_eyes(h, pos, gazes[g].axis, gazes[g].deg);
-        if (fg_raster_draw(r, pos, &cam, turned)) {
-            failures++;
-            continue;
-        }
+        if (!CHECK(fg_raster_draw(r, pos, &cam, turned) == FG_OK, "gaze %s", gazes[g].name)) continue;
         char name[32];
         snprintf(name, sizeof name, "gaze_%s", gazes[g].name);
         save(name, W, H, turned);
@@ -223,9 +210,8 @@ static void check_face_framing(const fg_head_mesh *h) {
     char err[FG_RASTER_ERR_LEN];
     fg_raster *r = fg_raster_create(W, H, NULL, err);
     uint8_t *rgb = malloc((size_t)W * H * 3);
-    if (!r || fg_raster_set_mesh(r, &m) != FG_OK || fg_raster_draw(r, h->positions, &cam, rgb) != FG_OK) {
-        failures++;
-    } else {
+    if (CHECK(r && fg_raster_set_mesh(r, &m) == FG_OK && fg_raster_draw(r, h->positions, &cam, rgb) == FG_OK,
+              "the 16:9 render: %s", err)) {
         save("framing_16x9", W, H, rgb);
         int skin_rows = 0;
         for (int y = 0; y < H; y++) {
@@ -300,10 +286,7 @@ static void check_cheek_banding(const fg_head_mesh *h) {
         ok = ok && fg_raster_set_mesh(r, &m) == FG_OK && fg_raster_draw(r, h->positions, &cam, rgb) == FG_OK;
         m.colors = h->colors;
         fg_raster_destroy(r);
-        if (!ok) {
-            failures++;
-            continue;
-        }
+        if (!CHECK(ok, "the %s cheek render", side ? "right" : "left")) continue;
         save(side ? "cheek_right" : "cheek_left", W, H, rgb);
         for (int i = 0; i < W * H; i++) mask[i] = cimg[3 * i + 2] > cimg[3 * i] + 30;
         int n = 0;
@@ -388,10 +371,7 @@ static void check_eye_streaks(const fg_head_mesh *h) {
         ok = ok && fg_raster_set_mesh(r, &m) == FG_OK && fg_raster_draw(r, h->positions, &cam, rgb) == FG_OK;
         m.colors = h->colors;
         fg_raster_destroy(r);
-        if (!ok) {
-            failures++;
-            continue;
-        }
+        if (!CHECK(ok, "the %s render", views[s].name)) continue;
         save(views[s].name, W, H, rgb);
         for (int i = 0; i < W * H; i++) mask[i] = cimg[3 * i + 2] > cimg[3 * i] + 30;
         int n = 0;
@@ -420,6 +400,5 @@ int main(int argc, char **argv) {
     check_cheek_banding(&h);
     check_eye_streaks(&h);
     fg_head_free(&h);
-    if (failures) fprintf(stderr, "%d check(s) failed\n", failures);
-    return failures ? 1 : 0;
+    TEST_DONE();
 }

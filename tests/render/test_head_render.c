@@ -12,16 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int failures;
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            failures++;                                                     \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-        }                                                                   \
-    } while (0)
+#include "fg_check.h"
 
 enum { W = 480, H = 360 };
 
@@ -157,10 +148,5 @@ int main(int argc, char **argv) {
     free(pos);
     fg_raster_destroy(r);
     fg_head_free(&hm);
-    if (failures) {
-        fprintf(stderr, "%d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("render.head: all checks passed\n");
-    return 0;
+    TEST_DONE();
 }

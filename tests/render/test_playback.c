@@ -16,16 +16,7 @@
 
 #include <stb_image.h>
 
-static int failures;
-#define CHECK(cond, ...)                                                    \
-    do {                                                                    \
-        if (!(cond)) {                                                      \
-            failures++;                                                     \
-            fprintf(stderr, "%s:%d: FAIL %s: ", __FILE__, __LINE__, #cond); \
-            fprintf(stderr, __VA_ARGS__);                                   \
-            fputc('\n', stderr);                                            \
-        }                                                                   \
-    } while (0)
+#include "fg_check.h"
 
 enum { W = 320, H = 240, FRAMES = 300 };
 
@@ -297,10 +288,5 @@ int main(int argc, char **argv) {
     free(weights);
     free(au.samples);
     fg_test_mesh_free(m);
-    if (failures) {
-        fprintf(stderr, "%d check(s) failed\n", failures);
-        return 1;
-    }
-    printf("render.playback: all checks passed\n");
-    return 0;
+    TEST_DONE();
 }

@@ -7,7 +7,7 @@
  * usage: test_speech_align TEST WORK_DIR [args] */
 #define _POSIX_C_SOURCE 200809L
 #include "fg_aligner.h"
-#include "test_util.h"
+#include "fg_check.h"
 
 #include <math.h>
 #include <sndfile.h>
@@ -473,5 +473,5 @@ int main(int argc, char **argv) {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;
     }
-    return test_finish(t);
+    TEST_DONE();
 }

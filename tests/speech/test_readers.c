@@ -6,7 +6,7 @@
  * usage: test_speech_readers TEST WORK_DIR */
 #define _POSIX_C_SOURCE 200809L
 #include "fg_speech.h"
-#include "test_util.h"
+#include "fg_check.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -287,5 +287,5 @@ int main(int argc, char **argv) {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;
     }
-    return test_finish(t);
+    TEST_DONE();
 }

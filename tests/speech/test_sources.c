@@ -4,7 +4,7 @@
 #define _POSIX_C_SOURCE 200809L /* pipe, poll, pthreads, nanosleep */
 #include "fg_capture_layout.h"
 #include "fg_speech.h"
-#include "test_util.h"
+#include "fg_check.h"
 
 #include "fg_espeak_lib.h"
 #include "fg_espeak_voices.h"
@@ -13,6 +13,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
+#include <math.h>
 #include <sndfile.h>
 #include <stdlib.h>
 #include <sys/stat.h>
@@ -40,7 +41,7 @@ static void check_coverage(const fg_utterance *u, const char *what) {
         if (u->phonemes[i].start != u->phonemes[i - 1].end || u->phonemes[i].end < u->phonemes[i].start) {
             fprintf(stderr, "%s: phoneme %zu [%g, %g] after [%g, %g]\n", what, i, u->phonemes[i].start,
                     u->phonemes[i].end, u->phonemes[i - 1].start, u->phonemes[i - 1].end);
-            test_failures++;
+            fg_check_failures++;
         }
     }
     CHECK(u->phonemes[u->count - 1].end == u->duration);
@@ -210,7 +211,7 @@ static void test_espeak_coverage(void) {
         fg_ipa_classify(p->symbol, &in);
         if (!in.known) {
             fprintf(stderr, "unknown espeak symbol \"%s\"\n", p->symbol);
-            test_failures++;
+            fg_check_failures++;
         }
     }
     CHECK(mid_pauses == 2);
@@ -443,7 +444,7 @@ static void test_espeak_voices(void) {
             b = fg_espeak_voice_known(tricky[i], dir, err, sizeof err);
         if ((a == FG_OK) != (b == FG_OK)) {
             fprintf(stderr, "check_voice disagrees on \"%s\"\n", tricky[i]);
-            test_failures++;
+            fg_check_failures++;
         }
     }
     for (size_t i = 0; i < n; i++) free(names[i]);
@@ -794,7 +795,7 @@ static void test_second_language(void) {
             fg_ipa_classify(u.phonemes[i].symbol, &in);
             if (!in.known) {
                 fprintf(stderr, "%s: unknown symbol \"%s\"\n", langs[L].voice, u.phonemes[i].symbol);
-                test_failures++;
+                fg_check_failures++;
             }
             vowels += u.phonemes[i].cls == FG_PH_VOWEL || u.phonemes[i].cls == FG_PH_DIPHTHONG;
         }
@@ -804,7 +805,7 @@ static void test_second_language(void) {
             for (size_t i = 0; i < u.count; i++) found |= strcmp(u.phonemes[i].symbol, langs[L].must[m]) == 0;
             if (!found) {
                 fprintf(stderr, "%s: no \"%s\" phoneme\n", langs[L].voice, langs[L].must[m]);
-                test_failures++;
+                fg_check_failures++;
             }
         }
         fg_utterance_free(&u);
@@ -858,7 +859,7 @@ static void test_flite_retime(void) {
             fg_utterance u;
             if (fg_flite_synth(texts[t], voices[v], &u, err, sizeof err) != 0) {
                 fprintf(stderr, "flite %s \"%s\": %s\n", voices[v], texts[t], err);
-                test_failures++;
+                fg_check_failures++;
                 continue;
             }
             lines++;
@@ -869,7 +870,7 @@ static void test_flite_retime(void) {
             if (bad) {
                 fprintf(stderr, "flite %s \"%s\": a phone of no length or no leading pause:\n", voices[v], texts[t]);
                 dump(&u);
-                test_failures++;
+                fg_check_failures++;
             }
             fg_utterance_free(&u);
         }
@@ -899,7 +900,7 @@ static void test_flite_retime(void) {
             if (!(u.phonemes[i].end - u.phonemes[i].start >= keep - 1e-12)) {
                 fprintf(stderr, "retime %+d: phone %zu is %.4f s long, below %.4f s\n", sign, i,
                         u.phonemes[i].end - u.phonemes[i].start, keep);
-                test_failures++;
+                fg_check_failures++;
             }
         }
         /* away from the ends, the lag itself */
@@ -1022,7 +1023,7 @@ static void compare_refs(const fg_utterance *u, const char *what, int words) {
             fprintf(stderr, "%s: phoneme %zu = \"%s\" %.17g-%.17g word %d; expected \"%s\" %.17g-%.17g word %d\n", what,
                     i, u->phonemes[i].symbol, u->phonemes[i].start, u->phonemes[i].end, u->phonemes[i].word,
                     refs[i].sym, refs[i].a, refs[i].b, refs[i].word);
-            test_failures++;
+            fg_check_failures++;
         }
     }
     check_coverage(u, what);
@@ -1452,5 +1453,5 @@ int main(int argc, char **argv) {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;
     }
-    return test_finish(t);
+    TEST_DONE();
 }

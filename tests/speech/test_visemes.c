@@ -2,8 +2,9 @@
  * every class and edge case), knot merging and the natural cubic spline. */
 #include "fg_capture_layout.h"
 #include "fg_speech.h"
-#include "test_util.h"
+#include "fg_check.h"
 
+#include <math.h>
 #include <stdlib.h>
 
 static fg_viseme_model model;
@@ -17,7 +18,7 @@ static void check_ipa(const char *sym, int cls, int v0, int v1) {
         fprintf(stderr, "ipa \"%s\": got class %d visemes %s,%s; expected %d %s,%s\n", sym, in.cls,
                 fg_viseme_name(in.viseme[0]), fg_viseme_name(in.viseme[1]), cls, fg_viseme_name(v0),
                 fg_viseme_name(v1));
-        test_failures++;
+        fg_check_failures++;
     }
 }
 
@@ -125,7 +126,7 @@ static void test_model(void) {
         for (size_t j = 0; j < model.dim; j++) worst = fmax(worst, fabs(d[j] - ref[j]));
         if (worst > 1.0) {
             fprintf(stderr, "viseme %s reconstructed with error %.3f mm\n", fg_viseme_name(v), worst);
-            test_failures++;
+            fg_check_failures++;
         }
     }
     /* Pause = neutral closed mouth: its α reproduces (almost) no motion. */
@@ -205,7 +206,7 @@ static void check_knots(const char *name, const fg_phoneme *ph, size_t n, double
         fprintf(stderr, "\n  expected %zu:", ne);
         for (size_t i = 0; i < ne; i++) fprintf(stderr, " %.4f/%s", e[i].t, fg_viseme_name(e[i].vis));
         fprintf(stderr, "\n");
-        test_failures++;
+        fg_check_failures++;
     }
 }
 
@@ -368,5 +369,5 @@ int main(int argc, char **argv) {
     if (!strcmp(what, "knots") || !strcmp(what, "all")) test_knots();
     if (!strcmp(what, "spline") || !strcmp(what, "all")) test_spline();
     fg_viseme_model_free(&model);
-    return test_finish(what);
+    TEST_DONE();
 }

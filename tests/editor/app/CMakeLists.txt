@@ -4,13 +4,13 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(FE_TEST_STB REQUIRED IMPORTED_TARGET stb)
 
 add_executable(test_fe_canvas_view test_canvas_view.c)
-target_link_libraries(test_fe_canvas_view PRIVATE fe_app m)
+target_link_libraries(test_fe_canvas_view PRIVATE fg_test_support fe_app m)
 add_test(NAME editor.app.canvas_view COMMAND test_fe_canvas_view)
 
 # The harness the scripted tests (also the panels' ones) link.
 add_library(fe_test_driver STATIC fe_test_driver.c fe_test_demo.c)
 target_include_directories(fe_test_driver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fe_test_driver PUBLIC fe_app PkgConfig::FE_TEST_STB m)
+target_link_libraries(fe_test_driver PUBLIC fe_app fg_test_support PkgConfig::FE_TEST_STB m)
 
 set(FE_APP_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/work)
 set(FE_APP_GOLDEN ${CMAKE_CURRENT_SOURCE_DIR}/golden)

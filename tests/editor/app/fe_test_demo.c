@@ -50,7 +50,7 @@ void fe_demo_build(fe_app *app, const char *graph_path, fe_demo_map *map) {
         const char *type = cJSON_GetObjectItemCaseSensitive(n, "type")->valuestring;
         fe_vec2 at = fe_test_world_to_window(app, cell(map->count));
         char *id = fe_test_add_node(app, at, type);
-        FE_CHECK(!strcmp(fe_doc_node_type_id(app->doc, id), type));
+        CHECK(!strcmp(fe_doc_node_type_id(app->doc, id), type));
         map->demo_ids[map->count] = fg_strdup(n->string);
         map->ids[map->count++] = id;
         set_params(app, id, cJSON_GetObjectItemCaseSensitive(n, "params"));

@@ -19,8 +19,6 @@
 #include "fe_selection.h"
 #include <math.h>
 
-int fe_test_failures;
-
 static void die(const char *fmt, const char *arg) {
     fprintf(stderr, "fe_test: ");
     fprintf(stderr, fmt, arg);

@@ -16,6 +16,7 @@
 
 #include "fe_app.h"
 #include "fe_canvas_view.h"
+#include "fg_check.h"
 
 /* Set up the process for a test: offscreen video and software rendering
  * unless SDL_VIDEODRIVER is set, dummy audio, $XDG_CONFIG_HOME and
@@ -68,15 +69,6 @@ int fe_test_screenshot_canvas(fe_app *app, const char *path);
 int fe_test_png_compare(const char *actual, const char *golden, int tolerance, double max_bad_fraction, char *msg,
                         size_t msg_size);
 
-/* Test bookkeeping: CHECK prints and counts failures. */
-extern int fe_test_failures;
-#define FE_CHECK(cond)                                                               \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            fe_test_failures++;                                                      \
-        }                                                                            \
-    } while (0)
 /* Write a graph file for a test and remove an autosave an earlier run
  * left beside it (which the editor would offer to restore). */
 void fe_test_write_graph(const char *path, const char *text);

@@ -27,11 +27,11 @@ static int errors_mention(const fe_app *app, const char *what) {
 static void check_refused(const char *path, const char *what, const char *where) {
     fe_app *app = fe_test_open(path, 1280, 720, 0, NULL);
     fprintf(stderr, "%s: status \"%s\"\n", path, app->status);
-    FE_CHECK(fe_doc_node_count(app->doc) == 0 && !fe_doc_path(app->doc));
-    FE_CHECK(strstr(app->status, "cannot open") && strstr(app->status, what));
-    FE_CHECK(errors_mention(app, where));
+    CHECK(fe_doc_node_count(app->doc) == 0 && !fe_doc_path(app->doc));
+    CHECK(strstr(app->status, "cannot open") && strstr(app->status, what));
+    CHECK(errors_mention(app, where));
     char *id = fe_test_add_node(app, (fe_vec2){200, 200}, "fg.head.default/1");
-    FE_CHECK(fe_doc_node_count(app->doc) == 1);
+    CHECK(fe_doc_node_count(app->doc) == 1);
     free(id);
     fe_app_free(app);
 }
@@ -66,28 +66,27 @@ int main(int argc, char **argv) {
     fe_test_write_graph(path, graph);
     fe_app *app = fe_test_open(path, 1280, 720, 0, NULL);
     fprintf(stderr, "unknown.json: status \"%s\"\n", app->status);
-    FE_CHECK(fe_doc_node_count(app->doc) == 3);
-    FE_CHECK(strstr(app->status, "placeholder"));
+    CHECK(fe_doc_node_count(app->doc) == 3);
+    CHECK(strstr(app->status, "placeholder"));
     const char *missing = fe_doc_node_missing(app->doc, "magic");
-    FE_CHECK(missing && strstr(missing, "fg.vendor.magic"));
-    FE_CHECK(!fe_doc_node_missing(app->doc, "lips"));
+    CHECK(missing && strstr(missing, "fg.vendor.magic"));
+    CHECK(!fe_doc_node_missing(app->doc, "lips"));
     fe_node_status st;
-    FE_CHECK(!fe_errors_node_status(app, "magic", &st)); /* drawn as a placeholder, not as failed */
-    FE_CHECK(fe_test_screenshot(app, argv[3]) == 0);
+    CHECK(!fe_errors_node_status(app, "magic", &st)); /* drawn as a placeholder, not as failed */
+    CHECK(fe_test_screenshot(app, argv[3]) == 0);
     /* An edit elsewhere, then Ctrl+S: the placeholder is saved unchanged. */
     fe_test_drag(app, fe_test_node_title(app, "speech"), (fe_vec2){100, 500}, SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_key(app, SDLK_s, KMOD_CTRL);
-    FE_CHECK(!fe_doc_modified(app->doc));
+    CHECK(!fe_doc_modified(app->doc));
     fe_app_free(app);
     char *saved_text = fe_test_read_file(path);
     cJSON *orig = cJSON_Parse(graph), *saved = saved_text ? cJSON_Parse(saved_text) : NULL;
-    FE_CHECK(saved && cJSON_Compare(cJSON_GetObjectItem(orig, "nodes"), cJSON_GetObjectItem(saved, "nodes"), 1));
+    CHECK(saved && cJSON_Compare(cJSON_GetObjectItem(orig, "nodes"), cJSON_GetObjectItem(saved, "nodes"), 1));
     cJSON *ui = cJSON_GetObjectItem(saved, "ui");
-    FE_CHECK(cJSON_Compare(cJSON_GetObjectItem(ui, "kept"),
-                           cJSON_GetObjectItem(cJSON_GetObjectItem(orig, "ui"), "kept"), 1));
+    CHECK(cJSON_Compare(cJSON_GetObjectItem(ui, "kept"), cJSON_GetObjectItem(cJSON_GetObjectItem(orig, "ui"), "kept"),
+                        1));
     cJSON_Delete(orig);
     cJSON_Delete(saved);
     free(saved_text);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

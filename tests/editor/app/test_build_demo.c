@@ -24,15 +24,15 @@ int main(int argc, char **argv) {
 
     fe_demo_map map;
     fe_demo_build(app, demo, &map);
-    FE_CHECK(fe_demo_equal(app, demo, &map));
+    CHECK(fe_demo_equal(app, demo, &map));
     char *built = fe_doc_text(app->doc);
 
     snprintf(png, sizeof png, "%s/demo_built.png", work);
     snprintf(path, sizeof path, "%s/demo_built.png", golden);
-    FE_CHECK(fe_test_screenshot_canvas(app, png) == 0);
+    CHECK(fe_test_screenshot_canvas(app, png) == 0);
     int cmp = fe_test_png_compare(png, path, 24, 0.01, msg, sizeof msg);
     if (cmp) fprintf(stderr, "%s\n", msg);
-    FE_CHECK(cmp == 0);
+    CHECK(cmp == 0);
 
     /* Undo it all (each node, param set and wire was one step), redo it all. */
     size_t steps = 0;
@@ -41,33 +41,33 @@ int main(int argc, char **argv) {
         steps++;
     }
     char *undone = fe_doc_text(app->doc);
-    FE_CHECK(fe_doc_node_count(app->doc) == 0);
-    FE_CHECK(!strcmp(undone, empty));
+    CHECK(fe_doc_node_count(app->doc) == 0);
+    CHECK(!strcmp(undone, empty));
     for (size_t i = 0; i < steps; i++)
         fe_test_key(app, i % 2 ? SDLK_y : SDLK_z, i % 2 ? KMOD_CTRL : KMOD_CTRL | KMOD_SHIFT);
     char *redone = fe_doc_text(app->doc);
-    FE_CHECK(!strcmp(redone, built));
+    CHECK(!strcmp(redone, built));
     fprintf(stderr, "%zu undo steps, undone and redone\n", steps);
 
     /* Save as through the prompt, then reopen the file. */
     snprintf(path, sizeof path, "%s/built.json", work);
     remove(path);
     fe_test_click(app, (fe_vec2){5, 5}, SDL_BUTTON_LEFT, KMOD_NONE); /* empty canvas: selects nothing */
-    FE_CHECK(fe_selection_count(app->selection) == 0);
+    CHECK(fe_selection_count(app->selection) == 0);
     fe_test_key(app, SDLK_s, KMOD_CTRL | KMOD_SHIFT);
     fe_test_key(app, SDLK_a, KMOD_CTRL); /* the prompt takes keys: no select-all behind it */
-    FE_CHECK(fe_selection_count(app->selection) == 0);
+    CHECK(fe_selection_count(app->selection) == 0);
     fe_test_key(app, SDLK_u, KMOD_CTRL); /* clears the suggested path */
     fe_test_type(app, path);
     fe_test_key(app, SDLK_RETURN, KMOD_NONE);
     fprintf(stderr, "status: %s\n", app->status);
-    FE_CHECK(!fe_doc_modified(app->doc));
-    FE_CHECK(fe_doc_path(app->doc) && !strcmp(fe_doc_path(app->doc), path));
+    CHECK(!fe_doc_modified(app->doc));
+    CHECK(fe_doc_path(app->doc) && !strcmp(fe_doc_path(app->doc), path));
     fe_app_free(app);
 
     app = fe_test_open(path, 1280, 720, 0, NULL);
-    FE_CHECK(fe_doc_node_count(app->doc) == map.count);
-    FE_CHECK(fe_demo_equal(app, demo, &map));
+    CHECK(fe_doc_node_count(app->doc) == map.count);
+    CHECK(fe_demo_equal(app, demo, &map));
     fe_app_free(app);
 
     fe_demo_map_free(&map);
@@ -75,6 +75,5 @@ int main(int argc, char **argv) {
     free(built);
     free(undone);
     free(redone);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

@@ -5,14 +5,7 @@
 
 #include "fe_canvas_view.h"
 
-static int failures;
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            failures++;                                                              \
-        }                                                                            \
-    } while (0)
+#include "fg_check.h"
 #define NEAR(a, b) (fabsf((a) - (b)) < 1e-3f)
 
 static void test_transform_round_trip(void) {
@@ -121,6 +114,5 @@ int main(void) {
     test_hits_and_box_select();
     test_snap();
     test_wire();
-    if (failures) fprintf(stderr, "%d check(s) failed\n", failures);
-    return failures ? 1 : 0;
+    TEST_DONE();
 }

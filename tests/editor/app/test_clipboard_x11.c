@@ -66,21 +66,20 @@ int main(int argc, char **argv) {
     }
     close(fds[1]);
     char byte;
-    FE_CHECK(read(fds[0], &byte, 1) == 1);
+    CHECK(read(fds[0], &byte, 1) == 1);
 
     fe_app *app = fe_test_open(NULL, 1280, 720, 0, NULL);
     fe_test_move(app, (fe_vec2){400, 300});
     fe_test_key(app, SDLK_v, KMOD_CTRL);
     fprintf(stderr, "pasted: %s (%zu nodes)\n", app->status, fe_doc_node_count(app->doc));
-    FE_CHECK(fe_doc_node_count(app->doc) == 1 && fe_doc_has_node(app->doc, "lips"));
+    CHECK(fe_doc_node_count(app->doc) == 1 && fe_doc_has_node(app->doc, "lips"));
     const char *type = fe_doc_node_type_id(app->doc, "lips");
-    FE_CHECK(type && !strcmp(type, "fg.viseme.spline/1"));
+    CHECK(type && !strcmp(type, "fg.viseme.spline/1"));
     fe_app_free(app);
     kill(pid, SIGKILL);
     waitpid(pid, NULL, 0);
     kill(xvfb, SIGTERM);
     waitpid(xvfb, NULL, 0);
     free(demo);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

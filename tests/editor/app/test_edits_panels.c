@@ -39,14 +39,14 @@ static fe_vec2 control(fe_app *app, const char *what) {
     float x = 0, y = 0;
     if (fe_layout_panel_control(app, what, &x, &y)) {
         fprintf(stderr, "layout panel control %s not shown\n", what);
-        fe_test_failures++;
+        fg_check_failures++;
     }
     return (fe_vec2){x, y};
 }
 
 static fe_vec2 face(fe_app *app, double fx, double fy) {
     float x = 0, y = 0;
-    FE_CHECK(fe_layout_panel_face_point(app, fx, fy, &x, &y) == 0);
+    CHECK(fe_layout_panel_face_point(app, fx, fy, &x, &y) == 0);
     return (fe_vec2){x, y};
 }
 
@@ -67,65 +67,65 @@ static void pick(fe_app *app, fe_vec2 at, int index) {
 static void select_node(fe_app *app, const char *id) {
     fe_test_click(app, fe_test_node_title(app, id), SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_frames(app, 2);
-    FE_CHECK(fe_selection_active(app->selection) && !strcmp(fe_selection_active(app->selection), id));
+    CHECK(fe_selection_active(app->selection) && !strcmp(fe_selection_active(app->selection), id));
 }
 
 static void test_layout(fe_app *app, const char *work) {
     char *start = fe_doc_text(app->doc);
     size_t nodes = fe_doc_node_count(app->doc), steps0 = fe_history_undo_count(app->history);
     select_node(app, "mix");
-    FE_CHECK(fe_history_undo_count(app->history) == steps0);
+    CHECK(fe_history_undo_count(app->history) == steps0);
 
     /* Click the left half (the subject's left: x near 1), then Split Y. */
     fe_test_click(app, face(app, 0.8, 0.5), SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_frames(app, 1);
-    FE_CHECK(!strcmp(app->panels->region, "left"));
+    CHECK(!strcmp(app->panels->region, "left"));
     fe_test_click(app, control(app, "split_y"), SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_frames(app, 2);
     cJSON *lay = fe_layout_doc_get(app->doc, "mix", NULL, 0);
     fg_layout_tree t;
-    FE_CHECK(lay && fe_layout_read(lay, &t, NULL, 0) == 0 && t.region_count == 3);
+    CHECK(lay && fe_layout_read(lay, &t, NULL, 0) == 0 && t.region_count == 3);
     cJSON_Delete(lay);
-    FE_CHECK(fg_layout_region(&t, "left_upper") >= 0);
-    FE_CHECK(!strcmp(app->panels->region, "left_upper"));
-    FE_CHECK(fe_doc_node_count(app->doc) == nodes + 2);
-    FE_CHECK(fe_doc_input_source(app->doc, "mix", "left_upper") &&
-             !strcmp(fe_doc_input_source(app->doc, "mix", "left_upper"), "left_upper_curve.motion"));
+    CHECK(fg_layout_region(&t, "left_upper") >= 0);
+    CHECK(!strcmp(app->panels->region, "left_upper"));
+    CHECK(fe_doc_node_count(app->doc) == nodes + 2);
+    CHECK(fe_doc_input_source(app->doc, "mix", "left_upper") &&
+          !strcmp(fe_doc_input_source(app->doc, "mix", "left_upper"), "left_upper_curve.motion"));
 
     char png[4096];
     snprintf(png, sizeof png, "%s/layout_panel.png", work);
-    FE_CHECK(fe_test_screenshot(app, png) == 0);
+    CHECK(fe_test_screenshot(app, png) == 0);
 
     /* The new region's emotion: "(none)", neutral, happy, sad, angry, ... */
     pick(app, control(app, "emotion:left_upper"), 4);
     const char *e = fe_layout_region_emotion(app->doc, "mix", "left_upper");
-    FE_CHECK(e && !strcmp(e, "angry"));
+    CHECK(e && !strcmp(e, "angry"));
     e = fe_layout_region_emotion(app->doc, "mix", "left");
-    FE_CHECK(e && !strcmp(e, "happy"));
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 2);
+    CHECK(e && !strcmp(e, "happy"));
+    CHECK(fe_history_undo_count(app->history) == steps0 + 2);
 
     /* Drag the root split line from x = 0.5 to 0.4: one more step. */
     fe_test_drag(app, face(app, 0.5, 0.3), face(app, 0.4, 0.3), SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_frames(app, 1);
     lay = fe_layout_doc_get(app->doc, "mix", NULL, 0);
     const cJSON *at = cJSON_GetObjectItemCaseSensitive(lay, "at");
-    FE_CHECK(cJSON_IsNumber(at) && fabs(at->valuedouble - 0.4) < 0.01);
+    CHECK(cJSON_IsNumber(at) && fabs(at->valuedouble - 0.4) < 0.01);
     cJSON_Delete(lay);
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 3);
+    CHECK(fe_history_undo_count(app->history) == steps0 + 3);
     char *end = fe_doc_text(app->doc);
 
     /* Undo all (Ctrl+Z over the canvas), redo all. */
     fe_test_move(app, (fe_vec2){20, 300});
     for (int i = 0; i < 3; i++) fe_test_key(app, SDLK_z, KMOD_CTRL);
     char *undone = fe_doc_text(app->doc);
-    FE_CHECK(!strcmp(undone, start));
+    CHECK(!strcmp(undone, start));
     for (int i = 0; i < 3; i++) fe_test_key(app, SDLK_z, KMOD_CTRL | KMOD_SHIFT);
     /* The widgets read the modifiers from key events: let go of Ctrl+Shift,
      * or the next slider press would start a typed entry. */
     fe_test_key(app, SDLK_LCTRL, KMOD_NONE);
-    FE_CHECK(app->ui->mods == KMOD_NONE);
+    CHECK(app->ui->mods == KMOD_NONE);
     char *redone = fe_doc_text(app->doc);
-    FE_CHECK(!strcmp(redone, end));
+    CHECK(!strcmp(redone, end));
     free(start), free(end), free(undone), free(redone);
 }
 
@@ -154,19 +154,19 @@ static void press(fe_app *app, fe_vec2 at, int down) {
 static void test_curve_vanishes(fe_app *app) {
     float kx, ky;
     fe_test_frames(app, 2); /* the list just closed lets go of the mouse */
-    FE_CHECK(fe_curve_panel_key_point(app, 1, &kx, &ky) == 0);
+    CHECK(fe_curve_panel_key_point(app, 1, &kx, &ky) == 0);
     fe_test_move(app, (fe_vec2){kx, ky});
     press(app, (fe_vec2){kx, ky}, 1);
     fe_test_move(app, (fe_vec2){kx + 10, ky - 10});
-    FE_CHECK(fe_history_in_gesture(app->history));
+    CHECK(fe_history_in_gesture(app->history));
     const char *gone[] = {"left_curve"};
-    FE_CHECK(fe_doc_remove_nodes(app->doc, gone, 1) == 0);
+    CHECK(fe_doc_remove_nodes(app->doc, gone, 1) == 0);
     fe_test_move(app, (fe_vec2){kx + 20, ky - 20});
-    FE_CHECK(!fe_history_in_gesture(app->history));
+    CHECK(!fe_history_in_gesture(app->history));
     press(app, (fe_vec2){kx + 20, ky - 20}, 0);
     fe_test_frames(app, 1);
-    FE_CHECK(fe_history_undo(app->history, app->doc) == 0);
-    FE_CHECK(fe_doc_has_node(app->doc, "left_curve"));
+    CHECK(fe_history_undo(app->history, app->doc) == 0);
+    CHECK(fe_doc_has_node(app->doc, "left_curve"));
 }
 
 static void test_curve(fe_app *app, const char *work) {
@@ -174,50 +174,50 @@ static void test_curve(fe_app *app, const char *work) {
     size_t steps0 = fe_history_undo_count(app->history), n = 0;
     double t[8], v[8];
     float kx, ky, tx, ty;
-    FE_CHECK(fe_curve_panel_key_point(app, 1, &kx, &ky) == 0);
-    FE_CHECK(fe_curve_panel_point(app, 1.5, 0.5, &tx, &ty) == 0);
+    CHECK(fe_curve_panel_key_point(app, 1, &kx, &ky) == 0);
+    CHECK(fe_curve_panel_point(app, 1.5, 0.5, &tx, &ty) == 0);
     fe_test_drag(app, (fe_vec2){kx, ky}, (fe_vec2){tx, ty}, SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_frames(app, 1);
     keys_of(app, t, v, &n);
-    FE_CHECK(n == 2 && fabs(t[1] - 1.5) < 0.03 && fabs(v[1] - 0.5) < 0.03);
-    FE_CHECK(t[0] == 0 && v[0] == 0.5);
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+    CHECK(n == 2 && fabs(t[1] - 1.5) < 0.03 && fabs(v[1] - 0.5) < 0.03);
+    CHECK(t[0] == 0 && v[0] == 0.5);
+    CHECK(fe_history_undo_count(app->history) == steps0 + 1);
 
     /* Double-click adds a key, right click removes it. */
-    FE_CHECK(fe_curve_panel_point(app, 2.2, 1.5, &tx, &ty) == 0);
+    CHECK(fe_curve_panel_point(app, 2.2, 1.5, &tx, &ty) == 0);
     fe_test_double_click(app, (fe_vec2){tx, ty});
     fe_test_frames(app, 1);
     keys_of(app, t, v, &n);
-    FE_CHECK(n == 3 && fabs(t[2] - 2.2) < 0.03 && fabs(v[2] - 1.5) < 0.03);
+    CHECK(n == 3 && fabs(t[2] - 2.2) < 0.03 && fabs(v[2] - 1.5) < 0.03);
     char png[4096];
     snprintf(png, sizeof png, "%s/curve_panel.png", work);
-    FE_CHECK(fe_test_screenshot(app, png) == 0);
-    FE_CHECK(fe_curve_panel_key_point(app, 2, &kx, &ky) == 0);
+    CHECK(fe_test_screenshot(app, png) == 0);
+    CHECK(fe_curve_panel_key_point(app, 2, &kx, &ky) == 0);
     fe_test_click(app, (fe_vec2){kx, ky}, SDL_BUTTON_RIGHT, KMOD_NONE);
     fe_test_frames(app, 1);
     keys_of(app, t, v, &n);
-    FE_CHECK(n == 2);
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 3);
+    CHECK(n == 2);
+    CHECK(fe_history_undo_count(app->history) == steps0 + 3);
 
     /* keys -> pulse -> keys through the "form" dropdown, then the interp. */
     fe_rect kb = app->panels->kind_box;
     fe_vec2 form = {(kb.x + kb.w / 2) / app->scale, (kb.y + kb.h / 2) / app->scale};
     pick(app, form, 3);
     cJSON *c = fe_curve_doc_get(app->doc, "left_curve", NULL, 0);
-    FE_CHECK(fe_curve_kind(c, NULL, 0) == FG_CURVE_PULSE);
+    CHECK(fe_curve_kind(c, NULL, 0) == FG_CURVE_PULSE);
     cJSON_Delete(c);
     pick(app, form, 0);
     c = fe_curve_doc_get(app->doc, "left_curve", NULL, 0);
-    FE_CHECK(fe_curve_kind(c, NULL, 0) == FG_CURVE_KEYS && fe_curve_key_count(c) >= 2);
+    CHECK(fe_curve_kind(c, NULL, 0) == FG_CURVE_KEYS && fe_curve_key_count(c) >= 2);
     cJSON_Delete(c);
     fe_rect ib = app->panels->interp_box;
     pick(app, (fe_vec2){(ib.x + ib.w / 2) / app->scale, (ib.y + ib.h / 2) / app->scale}, 2);
     c = fe_curve_doc_get(app->doc, "left_curve", NULL, 0);
     const cJSON *interp = cJSON_GetObjectItemCaseSensitive(c, "interp");
-    FE_CHECK(cJSON_IsString(interp) && !strcmp(interp->valuestring, "monotone"));
+    CHECK(cJSON_IsString(interp) && !strcmp(interp->valuestring, "monotone"));
     cJSON_Delete(c);
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 6);
-    for (int i = 0; i < 3; i++) FE_CHECK(fe_history_undo(app->history, app->doc) == 0);
+    CHECK(fe_history_undo_count(app->history) == steps0 + 6);
+    for (int i = 0; i < 3; i++) CHECK(fe_history_undo(app->history, app->doc) == 0);
     test_curve_vanishes(app);
 }
 
@@ -226,24 +226,24 @@ static void test_params(fe_app *app, const char *work) {
     select_node(app, "right_sad");
     char png[4096];
     snprintf(png, sizeof png, "%s/params_panel.png", work);
-    FE_CHECK(fe_test_screenshot(app, png) == 0);
+    CHECK(fe_test_screenshot(app, png) == 0);
     size_t steps0 = fe_history_undo_count(app->history);
     float x, y, x0, x1;
-    FE_CHECK(fe_params_panel_control(app, "tolerance", &x, &y, &x0, &x1) == 0);
+    CHECK(fe_params_panel_control(app, "tolerance", &x, &y, &x0, &x1) == 0);
     fe_test_drag(app, (fe_vec2){x0 + 2, y}, (fe_vec2){x0 + (x1 - x0) * 0.25f, y}, SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_frames(app, 1);
     const cJSON *tol = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "right_sad"), "tolerance");
     if (!cJSON_IsNumber(tol) || tol->valuedouble <= 15 || tol->valuedouble >= 35)
         fprintf(stderr, "tolerance %g after a drag over [%g, %g] at y %g\n",
                 cJSON_IsNumber(tol) ? tol->valuedouble : -1.0, x0, x1, y);
-    FE_CHECK(cJSON_IsNumber(tol) && tol->valuedouble > 15 && tol->valuedouble < 35);
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+    CHECK(cJSON_IsNumber(tol) && tol->valuedouble > 15 && tol->valuedouble < 35);
+    CHECK(fe_history_undo_count(app->history) == steps0 + 1);
     /* emotion: neutral, happy, sad, angry, fear, ... */
-    FE_CHECK(fe_params_panel_control(app, "emotion", &x, &y, NULL, NULL) == 0);
+    CHECK(fe_params_panel_control(app, "emotion", &x, &y, NULL, NULL) == 0);
     pick(app, (fe_vec2){x, y}, 4);
     const cJSON *e = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "right_sad"), "emotion");
-    FE_CHECK(cJSON_IsString(e) && !strcmp(e->valuestring, "fear"));
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 2);
+    CHECK(cJSON_IsString(e) && !strcmp(e->valuestring, "fear"));
+    CHECK(fe_history_undo_count(app->history) == steps0 + 2);
 }
 
 /* Typed text is set on Enter, one step; a path field lists the typed folder. */
@@ -251,16 +251,16 @@ static void test_text(fe_app *app, const char *work) {
     select_node(app, "speech");
     size_t steps0 = fe_history_undo_count(app->history);
     float x, y;
-    FE_CHECK(fe_params_panel_control(app, "text", &x, &y, NULL, NULL) == 0);
+    CHECK(fe_params_panel_control(app, "text", &x, &y, NULL, NULL) == 0);
     fe_test_click(app, (fe_vec2){x, y}, SDL_BUTTON_LEFT, KMOD_NONE);
     fe_test_key(app, SDLK_END, KMOD_NONE);
     fe_test_type(app, " Bye.");
-    FE_CHECK(fe_history_undo_count(app->history) == steps0); /* not while typing */
+    CHECK(fe_history_undo_count(app->history) == steps0); /* not while typing */
     fe_test_key(app, SDLK_RETURN, KMOD_NONE);
     fe_test_frames(app, 1);
     const cJSON *t = cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "speech"), "text");
-    FE_CHECK(cJSON_IsString(t) && !strcmp(t->valuestring, "Hello there. Bye."));
-    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+    CHECK(cJSON_IsString(t) && !strcmp(t->valuestring, "Hello there. Bye."));
+    CHECK(fe_history_undo_count(app->history) == steps0 + 1);
 
     char dir[4200], file[4300];
     snprintf(dir, sizeof dir, "%s/takes", work);
@@ -275,15 +275,15 @@ static void test_text(fe_app *app, const char *work) {
     mkdir(file, 0755);
     char out[8][256];
     size_t n = fe_params_path_complete(work, "takes/li", out, 8);
-    FE_CHECK(n == 2 && !strcmp(out[0], "takes/line_a.wav") && !strcmp(out[1], "takes/line_b.wav"));
+    CHECK(n == 2 && !strcmp(out[0], "takes/line_a.wav") && !strcmp(out[1], "takes/line_b.wav"));
     n = fe_params_path_complete(work, "tak", out, 8);
-    FE_CHECK(n == 1 && !strcmp(out[0], "takes/"));
+    CHECK(n == 1 && !strcmp(out[0], "takes/"));
     n = fe_params_path_complete("/nowhere", "takes/mo", out, 8);
-    FE_CHECK(n == 0);
+    CHECK(n == 0);
     snprintf(file, sizeof file, "%s/takes/mo", work);
     n = fe_params_path_complete(NULL, file, out, 8);
     snprintf(file, sizeof file, "%s/takes/more/", work);
-    FE_CHECK(n == 1 && !strcmp(out[0], file));
+    CHECK(n == 1 && !strcmp(out[0], file));
 }
 
 int main(int argc, char **argv) {
@@ -318,6 +318,5 @@ int main(int argc, char **argv) {
     app->panels = NULL;
     fe_app_free(app);
     remove(recovery);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

@@ -37,36 +37,34 @@ int main(int argc, char **argv) {
                               " \"out\": {\"type\": \"test.scale/1\", \"inputs\": {\"in\": \"boom.out\"}}\n"
                               "}}\n");
     fe_app *app = fe_test_open(path, 1280, 720, 1, NULL);
-    FE_CHECK(wait_result(app));
+    CHECK(wait_result(app));
     fe_test_frames(app, 2);
     fe_node_status st;
-    FE_CHECK(fe_errors_node_status(app, "boom", &st) && st.state == FE_SHOW_FAILED && st.message &&
-             strstr(st.message, "the stage exploded"));
+    CHECK(fe_errors_node_status(app, "boom", &st) && st.state == FE_SHOW_FAILED && st.message &&
+          strstr(st.message, "the stage exploded"));
     int listed = -1;
     for (size_t i = 0; i < app->errors.count; i++)
         if (strstr(app->errors.items[i].msg, "the stage exploded")) listed = (int)i;
-    FE_CHECK(listed >= 0);
-    FE_CHECK(fe_test_screenshot(app, argv[3]) == 0);
+    CHECK(listed >= 0);
+    CHECK(fe_test_screenshot(app, argv[3]) == 0);
 
     /* A click on the problem in the list selects the node. */
     fe_test_click(app, fe_test_empty_spot(app, (fe_vec2){300, 100}), SDL_BUTTON_LEFT, KMOD_NONE);
     float row = 20 * app->scale;
     float y = ((float)app->view.screen.y + app->view.screen.h + (float)(listed + 1) * row + row / 2) / app->scale;
     fe_test_click(app, (fe_vec2){100, y}, SDL_BUTTON_LEFT, KMOD_NONE);
-    FE_CHECK(fe_selection_count(app->selection) == 1 && fe_selection_has(app->selection, "boom"));
+    CHECK(fe_selection_count(app->selection) == 1 && fe_selection_has(app->selection, "boom"));
 
     /* Still usable: delete it, wire around it, and the graph evaluates. */
     fe_test_key(app, SDLK_x, KMOD_NONE);
-    FE_CHECK(!fe_doc_has_node(app->doc, "boom"));
+    CHECK(!fe_doc_has_node(app->doc, "boom"));
     fe_test_connect(app, "src", "out", "out", "in");
-    FE_CHECK(fe_doc_input_source(app->doc, "out", "in") &&
-             !strcmp(fe_doc_input_source(app->doc, "out", "in"), "src.out"));
-    FE_CHECK(wait_result(app));
+    CHECK(fe_doc_input_source(app->doc, "out", "in") && !strcmp(fe_doc_input_source(app->doc, "out", "in"), "src.out"));
+    CHECK(wait_result(app));
     fe_test_frames(app, 2);
-    FE_CHECK(app->result && app->result->ok);
-    FE_CHECK(fe_errors_node_status(app, "out", &st) && st.state != FE_SHOW_FAILED);
-    FE_CHECK(app->errors.count == 0);
+    CHECK(app->result && app->result->ok);
+    CHECK(fe_errors_node_status(app, "out", &st) && st.state != FE_SHOW_FAILED);
+    CHECK(app->errors.count == 0);
     fe_app_free(app);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

@@ -61,38 +61,37 @@ int main(int argc, char **argv) {
     }
     close(fds[1]);
     char byte;
-    FE_CHECK(read(fds[0], &byte, 1) == 1);
+    CHECK(read(fds[0], &byte, 1) == 1);
     nanosleep(&(struct timespec){0, 300 * 1000 * 1000}, NULL); /* the child makes its last edit */
     kill(pid, SIGKILL);
     int status;
     waitpid(pid, &status, 0);
-    FE_CHECK(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+    CHECK(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
     char *recovery = fe_recovery_find(graph);
-    FE_CHECK(recovery != NULL);
+    CHECK(recovery != NULL);
     char *kept = fe_test_read_file(graph);
-    FE_CHECK(kept && !strcmp(kept, original)); /* the graph file itself untouched */
+    CHECK(kept && !strcmp(kept, original)); /* the graph file itself untouched */
 
     /* Restart: the editor offers the recovery file; Enter restores it. */
     fe_app *app = fe_test_open(graph, 1280, 720, 0, NULL);
-    FE_CHECK(fe_files_modal_open(app));
+    CHECK(fe_files_modal_open(app));
     fe_test_key(app, SDLK_RETURN, KMOD_NONE);
-    FE_CHECK(!fe_files_modal_open(app));
+    CHECK(!fe_files_modal_open(app));
     fprintf(stderr, "restored: %s (%zu nodes)\n", app->status, fe_doc_node_count(app->doc));
-    FE_CHECK(fe_doc_has_node(app->doc, "blink") && fe_doc_has_node(app->doc, "gaze"));
-    FE_CHECK(fe_doc_has_node(app->doc, "speech") && fe_doc_has_node(app->doc, "head"));
-    FE_CHECK(fe_doc_modified(app->doc));
+    CHECK(fe_doc_has_node(app->doc, "blink") && fe_doc_has_node(app->doc, "gaze"));
+    CHECK(fe_doc_has_node(app->doc, "speech") && fe_doc_has_node(app->doc, "head"));
+    CHECK(fe_doc_modified(app->doc));
     /* Saving writes the restored graph and removes the recovery file. */
     fe_test_key(app, SDLK_s, KMOD_CTRL);
-    FE_CHECK(!fe_doc_modified(app->doc));
+    CHECK(!fe_doc_modified(app->doc));
     struct stat st;
-    FE_CHECK(recovery && stat(recovery, &st) != 0);
+    CHECK(recovery && stat(recovery, &st) != 0);
     fe_app_free(app);
     app = fe_test_open(graph, 1280, 720, 0, NULL);
-    FE_CHECK(!fe_files_modal_open(app) && fe_doc_has_node(app->doc, "gaze"));
+    CHECK(!fe_files_modal_open(app) && fe_doc_has_node(app->doc, "gaze"));
     fe_app_free(app);
     free(recovery);
     free(original);
     free(kept);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

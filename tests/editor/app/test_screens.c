@@ -20,10 +20,10 @@ static void shot(fe_app *app, const char *work, const char *golden_dir, const ch
     char png[4096], golden[4096], msg[1024];
     snprintf(png, sizeof png, "%s/%s", work, name);
     snprintf(golden, sizeof golden, "%s/%s", golden_dir, name);
-    FE_CHECK(fe_test_screenshot_canvas(app, png) == 0);
+    CHECK(fe_test_screenshot_canvas(app, png) == 0);
     int rc = fe_test_png_compare(png, golden, 24, 0.01, msg, sizeof msg);
     if (rc) fprintf(stderr, "%s\n", msg);
-    FE_CHECK(rc == 0);
+    CHECK(rc == 0);
 }
 
 int main(int argc, char **argv) {
@@ -39,25 +39,25 @@ int main(int argc, char **argv) {
 
     fe_test_move(app, fe_test_empty_spot(app, (fe_vec2){200, 200}));
     fe_test_key(app, SDLK_a, KMOD_SHIFT);
-    FE_CHECK(fe_palette_is_open(app));
+    CHECK(fe_palette_is_open(app));
     fe_test_type(app, "intensity");
-    FE_CHECK(fe_palette_match_count(app) >= 1 && !strcmp(fe_palette_match(app, 0), "fg.intensity.curve/1"));
+    CHECK(fe_palette_match_count(app) >= 1 && !strcmp(fe_palette_match(app, 0), "fg.intensity.curve/1"));
     shot(app, work, golden, "palette.png");
     fe_test_key(app, SDLK_ESCAPE, KMOD_NONE);
-    FE_CHECK(!fe_palette_is_open(app));
+    CHECK(!fe_palette_is_open(app));
 
     fe_test_key(app, SDLK_F1, KMOD_NONE);
-    FE_CHECK(app->help_open);
+    CHECK(app->help_open);
     shot(app, work, golden, "help.png");
     fe_test_key(app, SDLK_ESCAPE, KMOD_NONE);
-    FE_CHECK(!app->help_open);
+    CHECK(!app->help_open);
 
     /* The minimap: a click there centres the view on that point. */
     fe_rect m = fe_minimap_rect(app);
     fe_vec2 before = app->view.origin;
     fe_test_click(app, (fe_vec2){(m.x + m.w * 0.2f) / app->scale, (m.y + m.h * 0.5f) / app->scale}, SDL_BUTTON_LEFT,
                   KMOD_NONE);
-    FE_CHECK(fabsf(app->view.origin.x - before.x) > 1);
+    CHECK(fabsf(app->view.origin.x - before.x) > 1);
     float zoom_1x = app->view.zoom;
     fe_box box_1x = fe_view_box_to_screen(&app->view, (fe_box){0, 0, 100, 100});
     int font_1x = fe_ui_font_px(app->ui);
@@ -68,7 +68,7 @@ int main(int argc, char **argv) {
     app = fe_test_open(demo, 1280, 720, 0, hidpi);
     fe_app_free(app);
     app = fe_test_open(demo, 2560, 1440, 0, hidpi);
-    FE_CHECK(app->scale == 2);
+    CHECK(app->scale == 2);
     /* Window events re-measure the density: the scale asked for stays. */
     SDL_Event shown = {0};
     shown.window.type = SDL_WINDOWEVENT;
@@ -76,17 +76,16 @@ int main(int argc, char **argv) {
     shown.window.windowID = SDL_GetWindowID(app->window);
     SDL_PushEvent(&shown);
     fe_test_frames(app, 2);
-    FE_CHECK(app->scale == 2);
-    FE_CHECK(fe_ui_font_px(app->ui) == 2 * font_1x);
+    CHECK(app->scale == 2);
+    CHECK(fe_ui_font_px(app->ui) == 2 * font_1x);
     fprintf(stderr, "zoom at 1x %.3f, at 2x %.3f; 100 units = %.1f px at 1x\n", zoom_1x, app->view.zoom, box_1x.w);
     char *id = fe_test_add_node(app, fe_test_empty_spot(app, (fe_vec2){300, 300}), "fg.head.default/1");
-    FE_CHECK(id && !strcmp(fe_doc_node_type_id(app->doc, id), "fg.head.default/1"));
+    CHECK(id && !strcmp(fe_doc_node_type_id(app->doc, id), "fg.head.default/1"));
     free(id);
     char png[4096];
     snprintf(png, sizeof png, "%s/hidpi.png", work);
-    FE_CHECK(fe_test_screenshot(app, png) == 0);
+    CHECK(fe_test_screenshot(app, png) == 0);
     fe_app_free(app);
     free(demo);
-    if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
-    return fe_test_failures ? 1 : 0;
+    TEST_DONE();
 }

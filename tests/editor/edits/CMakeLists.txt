@@ -7,9 +7,8 @@ set(FE_EDITS_TEST_ENV
   "ASAN_OPTIONS=detect_leaks=1")
 foreach(t curve_edit layout_edit layout_doc)
   add_executable(test_editor_edits_${t} test_${t}.c)
-  target_link_libraries(test_editor_edits_${t} PRIVATE fe_model)
-  target_include_directories(test_editor_edits_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-    ${PROJECT_SOURCE_DIR}/tests/framework)
+  target_link_libraries(test_editor_edits_${t} PRIVATE fe_model fg_test_support)
+  target_include_directories(test_editor_edits_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_editor_edits_${t} PRIVATE _POSIX_C_SOURCE=200809L
     FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}" FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/${t}-work")

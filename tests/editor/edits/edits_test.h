@@ -11,7 +11,7 @@
 #include "fe_doc.h"
 #include "fe_history.h"
 #include "fg_graph.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 static inline fg_registry *test_registry(void) {
     fg_registry *r = fg_registry_new();
@@ -34,15 +34,12 @@ static inline char *test_json(cJSON *v) {
     } while (0)
 
 /* A refusal: NULL and a reason containing `part`. */
-#define CHECK_REFUSED(value, why, part)                                                            \
-    do {                                                                                           \
-        cJSON *v_ = (value);                                                                       \
-        CHECK(v_ == NULL);                                                                         \
-        cJSON_Delete(v_);                                                                          \
-        if (!strstr(why, part)) {                                                                  \
-            fprintf(stderr, "%s:%d: reason \"%s\" lacks \"%s\"\n", __FILE__, __LINE__, why, part); \
-            fg_test_failures++;                                                                    \
-        }                                                                                          \
+#define CHECK_REFUSED(value, why, part) \
+    do {                                \
+        cJSON *v_ = (value);            \
+        CHECK(v_ == NULL);              \
+        cJSON_Delete(v_);               \
+        CHECK_CONTAINS(why, part);      \
     } while (0)
 
 static inline cJSON *J(const char *text) {

@@ -7,8 +7,7 @@ set(FE_EVAL_TEST_ENV
 set(FE_EVAL_TEST_PLUGIN_DIR ${PROJECT_BINARY_DIR}/tests/framework/plugins)
 foreach(t cancel demo)
   add_executable(test_editor_eval_${t} test_${t}.c)
-  target_link_libraries(test_editor_eval_${t} PRIVATE fe_eval)
-  target_include_directories(test_editor_eval_${t} PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+  target_link_libraries(test_editor_eval_${t} PRIVATE fe_eval fg_test_support)
   target_compile_definitions(test_editor_eval_${t} PRIVATE
     FG_TEST_PLUGIN_DIR="${FE_EVAL_TEST_PLUGIN_DIR}" FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}"
     FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/${t}-work"
@@ -21,8 +20,7 @@ endforeach()
 set_tests_properties(editor.eval.demo PROPERTIES TIMEOUT 300)
 # The preview's picture and clock, without a window (it lives in fe_app).
 add_executable(test_editor_eval_preview test_preview.c)
-target_link_libraries(test_editor_eval_preview PRIVATE fe_app)
-target_include_directories(test_editor_eval_preview PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
+target_link_libraries(test_editor_eval_preview PRIVATE fe_app fg_test_support)
 target_compile_definitions(test_editor_eval_preview PRIVATE
   FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}" FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/preview")
@@ -33,7 +31,6 @@ set_tests_properties(editor.eval.preview PROPERTIES TIMEOUT 120
 # test harness, fe_test_driver).
 add_executable(test_editor_eval_preview_ui test_preview_ui.c)
 target_link_libraries(test_editor_eval_preview_ui PRIVATE fe_test_driver)
-target_include_directories(test_editor_eval_preview_ui PRIVATE ${PROJECT_SOURCE_DIR}/tests/framework)
 add_test(NAME editor.eval.preview_ui COMMAND test_editor_eval_preview_ui ${PROJECT_SOURCE_DIR}/graphs/demo.json
   ${CMAKE_CURRENT_BINARY_DIR}/preview_ui ${FG_PLUGIN_BUILD_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cache)
 set_tests_properties(editor.eval.preview_ui PROPERTIES TIMEOUT 400

@@ -10,7 +10,7 @@
 #include "fe_eval.h"
 #include "fg_graph.h"
 #include "fg_runtime.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 /* src → a; slow (long, reporting progress); src → b after it. */
 static const char *slow_graph =

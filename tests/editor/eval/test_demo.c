@@ -11,7 +11,7 @@
 
 #include "fe_doc.h"
 #include "fe_eval.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 #define WORK FE_TEST_WORK
 

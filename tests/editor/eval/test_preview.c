@@ -7,7 +7,7 @@
 
 #include "fe_eval.h"
 #include "fe_preview.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 #define W 320
 #define H 180

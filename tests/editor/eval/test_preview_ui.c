@@ -7,7 +7,7 @@
 #include "fe_eval.h"
 #include "fe_preview.h"
 #include "fe_test_driver.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 int main(int argc, char **argv) {
     if (argc < 5) return 2;

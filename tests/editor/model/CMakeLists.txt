@@ -7,9 +7,8 @@ set(FE_MODEL_TEST_ENV
   "ASAN_OPTIONS=detect_leaks=1")
 foreach(t doc_undo doc_files doc_dirty recovery clipboard doc_random)
   add_executable(test_editor_model_${t} test_${t}.c)
-  target_link_libraries(test_editor_model_${t} PRIVATE fe_model)
-  target_include_directories(test_editor_model_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-    ${PROJECT_SOURCE_DIR}/tests/framework)
+  target_link_libraries(test_editor_model_${t} PRIVATE fe_model fg_test_support)
+  target_include_directories(test_editor_model_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_editor_model_${t} PRIVATE
     FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}" FG_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     FE_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}" FE_TEST_WORK="${CMAKE_CURRENT_BINARY_DIR}/${t}-work")

@@ -1,4 +1,4 @@
-/* What the model tests share: checks (tests/framework/test_check.h), the
+/* What the model tests share: checks (tests/support/fg_check.h), the
  * built plugins, and small file helpers. */
 #ifndef FE_MODEL_TEST_H
 #define FE_MODEL_TEST_H
@@ -12,7 +12,7 @@
 #include "fe_history.h"
 #include "fe_recovery.h"
 #include "fe_selection.h"
-#include "test_check.h"
+#include "fg_check.h"
 
 /* The built-in plugins of this build. */
 static inline fg_registry *test_registry(void) {

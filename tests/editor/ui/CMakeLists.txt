@@ -1,7 +1,7 @@
 # tests/editor/ui: the widget layer under SDL's offscreen video driver, driven
 # by real SDL events pushed into SDL's queue.
 add_library(fe_ui_harness STATIC ui_harness.c)
-target_link_libraries(fe_ui_harness PUBLIC fe_ui)
+target_link_libraries(fe_ui_harness PUBLIC fe_ui fg_test_support)
 target_include_directories(fe_ui_harness PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(test_ui_widgets test_ui_widgets.c)

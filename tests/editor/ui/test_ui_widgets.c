@@ -952,8 +952,7 @@ int main(int argc, char **argv) {
         const char *shot = getenv("FE_UI_SCREENSHOT");
         if (shot) harness_screenshot(&h, shot);
         harness_close(&h);
-        if (harness_failures) fprintf(stderr, "editor.ui.%s: %d checks failed\n", argv[1], harness_failures);
-        return harness_failures ? 1 : 0;
+        TEST_DONE();
     }
     fprintf(stderr, "%s: no case \"%s\"\n", argv[0], argv[1]);
     return 2;

@@ -4,8 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-int harness_failures;
-
 bool harness_open(ui_harness *h, int width, int height) {
     memset(h, 0, sizeof *h);
     SDL_setenv("SDL_VIDEODRIVER", "offscreen", 0);
@@ -142,7 +140,7 @@ void read_pixel(ui_harness *h, int x, int y, uint8_t rgb[3]) {
     uint32_t px = 0;
     if (SDL_RenderReadPixels(h->renderer, &r, SDL_PIXELFORMAT_ARGB8888, &px, 4) != 0) {
         fprintf(stderr, "SDL_RenderReadPixels: %s\n", SDL_GetError());
-        harness_failures++;
+        fg_check_failures++;
     }
     rgb[0] = (uint8_t)(px >> 16);
     rgb[1] = (uint8_t)(px >> 8);

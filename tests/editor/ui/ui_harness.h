@@ -9,6 +9,7 @@
 #include <SDL.h>
 
 #include "fe_ui.h"
+#include "fg_check.h"
 
 typedef struct ui_harness {
     SDL_Window *window;
@@ -45,22 +46,5 @@ void read_pixel(ui_harness *h, int x, int y, uint8_t rgb[3]);
 
 /* Saves the last frame as a BMP (for looking at it). */
 bool harness_screenshot(ui_harness *h, const char *path);
-
-extern int harness_failures;
-#define CHECK(cond)                                                                  \
-    do {                                                                             \
-        if (!(cond)) {                                                               \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond); \
-            harness_failures++;                                                      \
-        }                                                                            \
-    } while (0)
-#define CHECK_STR(a, b)                                                               \
-    do {                                                                              \
-        const char *a_ = (a), *b_ = (b);                                              \
-        if (strcmp(a_, b_) != 0) {                                                    \
-            fprintf(stderr, "%s:%d: \"%s\" != \"%s\"\n", __FILE__, __LINE__, a_, b_); \
-            harness_failures++;                                                       \
-        }                                                                             \
-    } while (0)
 
 #endif

@@ -47,11 +47,10 @@ add_subdirectory(editor)
 # P/lib/facegraph/plugins (facegraph_add_plugin), the SDK header in
 # P/include/facegraph and the packages in P/lib/cmake/facegraph and
 # P/lib/pkgconfig (sdk/CMakeLists.txt); the runner's rule is in
-# runner/CMakeLists.txt.  The example graphs (graphs/ but the error
-# cases) and the schema go to P/share/facegraph/graphs, the docs and the
-# README to P/share/doc/facegraph.
-install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/graphs
-        PATTERN errors EXCLUDE)
+# runner/CMakeLists.txt.  The example graphs (graphs/: runnable ones only,
+# each validated once installed) and the schema go to
+# P/share/facegraph/graphs, the docs and the README to P/share/doc/facegraph.
+install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/graphs)
 install(FILES README.md docs/architecture.md docs/binding.md docs/markers.md docs/editor.md docs/contact-sheet.png
         DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
 install(DIRECTORY docs/pictures docs/editor DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)

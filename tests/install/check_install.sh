@@ -2,8 +2,8 @@
 # install.graphs: `cmake --install` ships what the README's commands need.
 # usage: check_install.sh BUILD_DIR WORK_DIR [SHARED_DIR]
 #  1. install into a temporary prefix: the example graphs and their schema
-#     in share/facegraph/graphs (not the error cases), the README and the
-#     docs in share/doc/facegraph;
+#     in share/facegraph/graphs, the README and the docs in
+#     share/doc/facegraph;
 #  2. from an unrelated folder, with no plugin variable, the installed runner
 #     validates every installed graph and runs the installed demo (no video,
 #     30 fps): the glTF and WAV are written;
@@ -26,7 +26,6 @@ for f in "$graphs/demo.json" "$graphs/play.json" "$graphs/facegraph.schema.json"
          "$docs/editor/editor.png" "$prefix/bin/facegraph-editor"; do
   [ -f "$f" ] || fail "$f is not installed"
 done
-[ ! -e "$graphs/errors" ] || fail "the error cases must not be installed"
 
 cd "$work/elsewhere"
 run() { env -u FACEGRAPH_PLUGIN_PATH "$prefix/bin/facegraph" "$@"; }

@@ -1,5 +1,5 @@
-# schema.graphs: every graph under graphs/ (but graphs/errors/, bad on
-# purpose) and the samples in good/ validate against graphs/facegraph.schema.json;
+# schema.graphs: every graph under graphs/ (runnable examples only) and the
+# samples in good/ validate against graphs/facegraph.schema.json;
 # every sample in bad/ is rejected at the expected place; the graphs shown in
 # docs/*.md (```json blocks with a "facegraph" key) validate too.
 # Needs a python3 with jsonschema (Debian: python3-jsonschema, installed by

@@ -5,8 +5,9 @@ usage: check_graphs.py SCHEMA GRAPHS_DIR SAMPLES_DIR [DOCS_DIR]
 
  - the schema itself must be a valid draft 2020-12 schema;
  - every graph file (a JSON object with a "facegraph" or "nodes" key) in
-   GRAPHS_DIR/**/*.json, except the schema and graphs/errors/ (graphs that
-   are wrong on purpose), and SAMPLES_DIR/good/*.json must validate and have
+   GRAPHS_DIR/**/*.json but the schema (graphs/ holds runnable graphs only:
+   the ones wrong on purpose are in tests/framework/errors/), and
+   SAMPLES_DIR/good/*.json must validate and have
    no duplicate keys; other JSON there (data such as a head's binding) is
    listed as skipped;
  - every SAMPLES_DIR/bad/*.json must be rejected, with the error at the JSON
@@ -55,8 +56,7 @@ def main():
     checked = 0
 
     good = [p for p in sorted(graphs_dir.rglob("*.json"))
-            if p.resolve() != schema_path.resolve()
-            and "errors" not in p.relative_to(graphs_dir).parts]
+            if p.resolve() != schema_path.resolve()]
     good += sorted((samples_dir / "good").glob("*.json"))
     docs = []
     if len(sys.argv) > 4:

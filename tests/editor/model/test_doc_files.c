@@ -344,10 +344,10 @@ static void partly_positioned(fg_registry *r) {
     fe_doc_free(doc);
 }
 
-/* Every graph of graphs/errors: it opens (and a save round-trips), or it
+/* Every graph of tests/framework/errors: it opens (and a save round-trips), or it
  * is refused with diagnostics that name the file. */
 static void error_graphs(fg_registry *r) {
-    FILE *ls = popen("ls " FG_SOURCE_DIR "/graphs/errors/*.json", "r");
+    FILE *ls = popen("ls " FG_SOURCE_DIR "/tests/framework/errors/*.json", "r");
     char line[4096];
     int opened = 0, refused = 0;
     while (ls && fgets(line, sizeof line, ls)) {
@@ -373,7 +373,7 @@ static void error_graphs(fg_registry *r) {
         fg_diags_free(&d);
     }
     if (ls) pclose(ls);
-    fprintf(stderr, "graphs/errors: %d open, %d refused\n", opened, refused);
+    fprintf(stderr, "tests/framework/errors: %d open, %d refused\n", opened, refused);
     CHECK(opened > 10 && refused > 10);
 }
 

@@ -1,5 +1,5 @@
-# Deform tests: glTF reading, binding, deformer (eq. 1-3), layouts (eq. 4-5),
-# mixer, and (through the runner) graphs and error messages.
+# Deform tests: glTF reading, binding, deformer (eq. 1-3), the mixer with the
+# layouts (eq. 4-5), and (through the runner) graphs and error messages.
 set(FG_MEDIAPIPE_DIR ${FG_SHARED_DIR}/assets/mediapipe-canonical-face)
 set(FG_DEFORM_BINDINGS ${CMAKE_CURRENT_SOURCE_DIR}/../../graphs/mediapipe)
 
@@ -18,6 +18,13 @@ add_test(NAME deform.weights COMMAND test_deform_weights ${FG_MEDIAPIPE_DIR} ${F
 add_executable(test_deform_lipsync test_lipsync.c)
 target_link_libraries(test_deform_lipsync PRIVATE fg_test_support fg_deform_core fg_gltf fg_common)
 add_test(NAME deform.lipsync_rule COMMAND test_deform_lipsync)
+
+# The mixer (plugins/deform/fg_mix.c) with every layout preset on the
+# default head; the presets' hand-written weights come from tests/layout.
+add_executable(test_deform_mix test_mix.c)
+target_link_libraries(test_deform_mix PRIVATE fg_test_support fg_layout fg_deform_core fg_common)
+target_include_directories(test_deform_mix PRIVATE ${PROJECT_SOURCE_DIR}/tests/layout) # layout_presets.h
+add_test(NAME deform.mix COMMAND test_deform_mix)
 
 # Through the runner: the demo graph on the MediaPipe face (only the head
 # swapped), its motion probed; expression amplitude through the deformer.

@@ -61,7 +61,9 @@ install(DIRECTORY docs/pictures docs/editor DESTINATION ${CMAKE_INSTALL_DATAROOT
 set(fg_shared_probe assets/mediapipe-canonical-face)
 if(NOT FG_SHARED_DIR)
   # Candidates: the environment, beside this checkout or any folder above it,
-  # beside the local repository this one was cloned from.
+  # beside the local repository this one was cloned from.  The EXISTS picks
+  # the first real one; when none is, the warning below says so and the
+  # tests on those faces fail (none is hidden).
   set(fg_shared_candidates "$ENV{FG_SHARED_DIR}")
   set(fg_dir ${PROJECT_SOURCE_DIR})
   foreach(fg_level RANGE 4)

@@ -15,7 +15,8 @@ pkg_check_modules(FG_ESPEAK REQUIRED espeak-ng)
 pkg_check_modules(FG_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(FG_SPHINX REQUIRED pocketsphinx sphinxbase)
 # Debian's pocketsphinx.pc names /usr/include/sphinxbase, which the package
-# does not ship (its headers are under the multiarch include dir).
+# does not ship (its headers are under the multiarch include dir).  The
+# EXISTS drops only that dead path; a missing header still fails the build.
 set(fg_sphinx_includes)
 foreach(d ${FG_SPHINX_INCLUDE_DIRS})
   if(EXISTS ${d})

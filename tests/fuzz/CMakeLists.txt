@@ -7,11 +7,20 @@
 #   readers_*.cmake     readers of outside data, one file per area, each
 #                       adding its targets with fg_add_reader_fuzzer()
 #                       (a fuzz target: tests/fuzz/fuzz_<name>.c defining
-#                       LLVMFuzzerTestOneInput; seeds: tests/fuzz/seeds/<name>/;
-#                       inputs that once failed: tests/fuzz/regressions/<name>/)
+#                       LLVMFuzzerTestOneInput; seeds: tests/fuzz/seeds/<name>/
+#                       and the inputs that once failed,
+#                       tests/fuzz/regressions/<name>/, both named in SEEDS)
+#
+# A fuzz test that cannot be built here is still a test: it reports the
+# reason and ctest counts it skipped (exit 77).
+function(fg_fuzz_skipped name reason)
+  message(STATUS "tests/fuzz: ${reason}")
+  add_test(NAME ${name} COMMAND sh -c "echo \"$0\"; exit 77" "${reason}")
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 LABELS "no_sanitize;fuzz")
+endfunction()
 find_program(FG_CLANG14 NAMES clang-14)
 if(NOT FG_CLANG14)
-  message(STATUS "tests/fuzz: clang-14 not found: the fuzz.* tests are skipped (scripts/install-deps.sh installs it)")
+  fg_fuzz_skipped(fuzz.skipped "clang-14 not found: no fuzz.* test is built (scripts/install-deps.sh installs it)")
   return()
 endif()
 # clang-14 without libclang-rt-14-dev cannot link -fsanitize=fuzzer: probe
@@ -32,8 +41,8 @@ if(NOT DEFINED FG_CLANG14_LIBFUZZER)
   endif()
 endif()
 if(NOT FG_CLANG14_LIBFUZZER)
-  message(STATUS "tests/fuzz: ${FG_CLANG14} cannot link -fsanitize=fuzzer (libclang-rt-14-dev missing?): "
-                 "the fuzz.* tests are skipped (scripts/install-deps.sh installs it)")
+  fg_fuzz_skipped(fuzz.skipped "${FG_CLANG14} cannot link -fsanitize=fuzzer (libclang-rt-14-dev missing?): "
+                                "no fuzz.* test is built (scripts/install-deps.sh installs it)")
   return()
 endif()
 find_package(cJSON CONFIG REQUIRED)
@@ -61,10 +70,10 @@ find_program(FG_CLANGXX14 NAMES clang++-14)
 # the repository root) with clang-14 / clang++-14 (.c as C11, .cc/.cpp as
 # C++17, each to its own object), libFuzzer, ASan and UBSan, and adds the
 # ctest `fuzz.<name>`: run_fuzz.sh fuzzes it for FG_FUZZ_SECONDS from the
-# files in SEEDS (committed seeds under tests/fuzz/seeds/<name>/;
-# tests/fuzz/regressions/<name>/, the inputs that once failed, is always
-# added when it exists) and fails on any crash, leak, timeout or
-# out-of-memory.  The SDK headers are always on the include path; the
+# files in SEEDS (committed seeds under tests/fuzz/seeds/<name>/, the
+# inputs that once failed under tests/fuzz/regressions/<name>/; a SEEDS
+# folder that is missing stops the configure step) and fails on any crash,
+# leak, timeout or out-of-memory.  The SDK headers are always on the include path; the
 # headers of every INCLUDES dir rebuild the target.
 function(fg_add_reader_fuzzer)
   cmake_parse_arguments(F "" "NAME;DICT;MAX_LEN" "SOURCES;INCLUDES;DEFINES;FLAGS;LIBS;SEEDS" ${ARGN})
@@ -97,7 +106,7 @@ function(fg_add_reader_fuzzer)
     set(obj ${obj_dir}/${i}-${base}.o)
     if(src MATCHES "\\.(cc|cpp|cxx)$")
       if(NOT FG_CLANGXX14)
-        message(STATUS "tests/fuzz: clang++-14 not found: fuzz.${F_NAME} skipped")
+        fg_fuzz_skipped(fuzz.${F_NAME} "clang++-14 not found: fuzz.${F_NAME} is not built")
         return()
       endif()
       set(compiler ${FG_CLANGXX14} -std=c++17)
@@ -124,11 +133,12 @@ function(fg_add_reader_fuzzer)
     if(NOT IS_ABSOLUTE ${dir})
       set(dir ${PROJECT_SOURCE_DIR}/${dir})
     endif()
+    if(NOT IS_DIRECTORY ${dir})
+      message(FATAL_ERROR "fuzz.${F_NAME}: no seed folder ${dir}")
+    endif()
     list(APPEND args --seeds ${dir})
+    set_property(GLOBAL APPEND PROPERTY FG_FUZZ_SEED_DIRS ${dir})
   endforeach()
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${F_NAME})
-    list(APPEND args --seeds ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${F_NAME})
-  endif()
   if(F_DICT)
     if(NOT IS_ABSOLUTE ${F_DICT})
       set(F_DICT ${PROJECT_SOURCE_DIR}/${F_DICT})
@@ -183,3 +193,13 @@ set_tests_properties(fuzz.graph_loader PROPERTIES LABELS "no_sanitize;fuzz" TIME
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers_capture.cmake) # C3D, CSV marker tracks
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers_speech.cmake)  # WAV, TextGrid, cues, glTF + binding
 include(${CMAKE_CURRENT_SOURCE_DIR}/readers_db.cmake)      # the SQLite database
+
+# Every folder of inputs that once failed seeds its fuzzer: one no fuzzer
+# names would be silently unused.
+get_property(fg_fuzz_seed_dirs GLOBAL PROPERTY FG_FUZZ_SEED_DIRS)
+file(GLOB fg_fuzz_regressions LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/regressions/*)
+foreach(dir ${fg_fuzz_regressions})
+  if(IS_DIRECTORY ${dir} AND NOT dir IN_LIST fg_fuzz_seed_dirs)
+    message(FATAL_ERROR "tests/fuzz: ${dir} seeds no fuzzer (name it in its fuzzer's SEEDS)")
+  endif()
+endforeach()

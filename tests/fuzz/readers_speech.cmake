@@ -12,14 +12,14 @@ fg_add_reader_fuzzer(NAME wav
   SOURCES tests/fuzz/fuzz_wav.c plugins/speech/fg_recorded.c ${fg_align_sources}
   INCLUDES ${fg_align_includes}
   LIBS -lsndfile -lcjson -lm
-  SEEDS tests/fuzz/seeds/wav
+  SEEDS tests/fuzz/seeds/wav tests/fuzz/regressions/wav
   MAX_LEN 16384)
 fg_add_reader_fuzzer(NAME textgrid
   SOURCES tests/fuzz/fuzz_align.c ${fg_align_sources}
   INCLUDES ${fg_align_includes}
   DEFINES FG_FUZZ_FORMAT=FG_ALIGN_TEXTGRID FG_FUZZ_FORMAT2=FG_ALIGN_TEXTGRID
   LIBS -lcjson -lm
-  SEEDS tests/speech/data tests/fuzz/seeds/textgrid
+  SEEDS tests/speech/data tests/fuzz/seeds/textgrid tests/fuzz/regressions/textgrid
   DICT tests/fuzz/textgrid.dict
   MAX_LEN 8192)
 fg_add_reader_fuzzer(NAME align_json
@@ -41,7 +41,7 @@ fg_add_reader_fuzzer(NAME binding
           plugins/common/fg_facecoords.c plugins/common/fg_linalg.c plugins/common/fg_intervals.c
   INCLUDES plugins/common
   LIBS -lcjson -llapacke -lopenblas -lm
-  SEEDS tests/fuzz/seeds/binding graphs/mediapipe
+  SEEDS tests/fuzz/seeds/binding graphs/mediapipe tests/fuzz/regressions/binding
   MAX_LEN 32768)
 
 # The glTF reader is C++ (tinygltf): the harness compiles it with clang++-14.
@@ -49,7 +49,7 @@ fg_add_reader_fuzzer(NAME gltf
   SOURCES tests/fuzz/fuzz_gltf.c plugins/common/fg_gltf.cc plugins/blendshape/fg_rig_glb.c
   INCLUDES plugins/common plugins/blendshape
   LIBS -ltinygltf -lcjson
-  SEEDS tests/fuzz/seeds/gltf
+  SEEDS tests/fuzz/seeds/gltf tests/fuzz/regressions/gltf
   DICT tests/fuzz/gltf.dict
   MAX_LEN 16384)
 

@@ -47,11 +47,10 @@ add_subdirectory(editor)
 # P/lib/facegraph/plugins (facegraph_add_plugin), the SDK header in
 # P/include/facegraph and the packages in P/lib/cmake/facegraph and
 # P/lib/pkgconfig (sdk/CMakeLists.txt); the runner's rule is in
-# runner/CMakeLists.txt.  The example graphs (graphs/ but the error
-# cases) and the schema go to P/share/facegraph/graphs, the docs and the
-# README to P/share/doc/facegraph.
-install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/graphs
-        PATTERN errors EXCLUDE)
+# runner/CMakeLists.txt.  The example graphs (graphs/: runnable ones only,
+# each validated once installed) and the schema go to
+# P/share/facegraph/graphs, the docs and the README to P/share/doc/facegraph.
+install(DIRECTORY graphs/ DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/facegraph/graphs)
 install(FILES README.md docs/architecture.md docs/binding.md docs/markers.md docs/editor.md docs/contact-sheet.png
         DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
 install(DIRECTORY docs/pictures docs/editor DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/facegraph)
@@ -62,7 +61,9 @@ install(DIRECTORY docs/pictures docs/editor DESTINATION ${CMAKE_INSTALL_DATAROOT
 set(fg_shared_probe assets/mediapipe-canonical-face)
 if(NOT FG_SHARED_DIR)
   # Candidates: the environment, beside this checkout or any folder above it,
-  # beside the local repository this one was cloned from.
+  # beside the local repository this one was cloned from.  The EXISTS picks
+  # the first real one; when none is, the warning below says so and the
+  # tests on those faces fail (none is hidden).
   set(fg_shared_candidates "$ENV{FG_SHARED_DIR}")
   set(fg_dir ${PROJECT_SOURCE_DIR})
   foreach(fg_level RANGE 4)

@@ -26,7 +26,8 @@ set(FG_TEST_ENV
   "ASAN_OPTIONS=detect_leaks=1")
 
 # Golden tests: one per file in tests/framework/golden/ (graph, args,
-# expected exit code and exact stderr).
+# expected exit code and exact stderr); the graphs wrong on purpose they
+# run are in tests/framework/errors/, the others in cases/ (and graphs/).
 file(GLOB fg_golden ${CMAKE_CURRENT_SOURCE_DIR}/golden/*.txt)
 list(SORT fg_golden)
 foreach(g ${fg_golden})

@@ -35,10 +35,12 @@ add_subdirectory(sdk)
 add_subdirectory(framework)
 add_subdirectory(tools/check-plugin)
 add_subdirectory(runner)
-add_subdirectory(lib/raster)
-add_subdirectory(lib/layout)
-add_subdirectory(lib/curve)
-add_subdirectory(lib/playback)
+# The libraries under lib/, which the plugins, the editor and the tests
+# link; each uses only the SDK header and the libraries before it in this
+# list.  Listed by name, so a missing folder stops the configure step.
+foreach(dir numerics layout curve raster playback face gltf speech)
+  add_subdirectory(lib/${dir})
+endforeach()
 add_subdirectory(plugins)
 add_subdirectory(editor)
 

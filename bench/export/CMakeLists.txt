@@ -2,7 +2,7 @@
 # Run: build/bin/bench_export gltf [RUNS]   and   build/bin/bench_export mp4 [RUNS] [FRAMES]
 add_executable(bench_export bench_export.c)
 target_link_libraries(bench_export PRIVATE fg_export_core fg_raster)
-target_link_libraries(bench_export PRIVATE fg_common)
+target_link_libraries(bench_export PRIVATE fg_face)
 # Only that it runs (a tiny size; timings on a shared machine are no test).
 add_test(NAME bench.export.smoke COMMAND bench_export smoke)
 set_tests_properties(bench.export.smoke PROPERTIES LABELS no_sanitize TIMEOUT 120)

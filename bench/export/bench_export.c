@@ -14,7 +14,7 @@
  *   bench_export smoke         both, one run, 4 MP4 frames: checks only that
  *                              they run (ctest bench.export.smoke).
  * Exit status: 0 when the targets are met, 1 when not (or on an error).
- * Without the default head (fg_common not built) a head-sized sphere of
+ * Without the default head (fg_face not built) a head-sized sphere of
  * about as many vertices stands in. */
 #define _POSIX_C_SOURCE 200809L
 #include "../../tests/export/fg_test_scene.h"

@@ -18,6 +18,7 @@
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700 /* nftw */
 #include "fg_aligner.h"
+#include "fg_recorded.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -3,7 +3,7 @@
 find_package(cJSON CONFIG REQUIRED)
 add_library(fg_blendshape_core STATIC fg_bsolve.c fg_rig_glb.c)
 target_include_directories(fg_blendshape_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fg_blendshape_core PUBLIC facegraph::sdk fg_common cjson m)
+target_link_libraries(fg_blendshape_core PUBLIC facegraph::sdk fg_face fg_speech_lib cjson m)
 set_target_properties(fg_blendshape_core PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 
 facegraph_add_plugin(fg_blendshape SOURCES fg_blendshape_plugin.c LIBRARIES fg_blendshape_core fg_gltf)

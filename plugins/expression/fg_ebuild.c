@@ -2,7 +2,6 @@
 
 #include <cblas.h>
 #include <facegraph/plugin.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -227,54 +226,6 @@ static double mouth_opening(const float *fr, const fg_edb_markers *m) {
         d += e * e;
     }
     return sqrt(d);
-}
-
-/* PCA of rows × D floats: covariance by BLAS (dsyrk over row blocks), the
- * top eigenvectors by LAPACK; sign fixed as fg_pca does. */
-static int pca5(const float *X, size_t rows, size_t D, double *mean, double *basis, double *var, double *total) {
-    const size_t blk = 2048, k = FG_EDB_PCA_DIMS;
-    double *C = calloc(D * D, sizeof *C), *B = malloc(blk * D * sizeof *B), *w = malloc(D * sizeof *w);
-    double *Z = malloc(D * k * sizeof *Z);
-    lapack_int *isuppz = malloc(2 * k * sizeof *isuppz);
-    int rc = FG_ENOMEM;
-    if (!C || !B || !w || !Z || !isuppz) goto done;
-    for (size_t d = 0; d < D; d++) mean[d] = 0;
-    for (size_t r = 0; r < rows; r++)
-        for (size_t d = 0; d < D; d++) mean[d] += X[r * D + d];
-    for (size_t d = 0; d < D; d++) mean[d] /= (double)rows;
-    for (size_t r0 = 0; r0 < rows; r0 += blk) {
-        size_t nr = rows - r0 < blk ? rows - r0 : blk;
-        for (size_t r = 0; r < nr; r++)
-            for (size_t d = 0; d < D; d++) B[r * D + d] = X[(r0 + r) * D + d] - mean[d];
-        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (int)D, (int)nr, 1.0 / (double)rows, B, (int)D, 1.0, C,
-                    (int)D);
-    }
-    double tot = 0;
-    for (size_t d = 0; d < D; d++) tot += C[d * D + d];
-    lapack_int m;
-    rc = FG_EINTERNAL;
-    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', (lapack_int)D, C, (lapack_int)D, 0, 0, (lapack_int)(D - k + 1),
-                       (lapack_int)D, 0, &m, w, Z, (lapack_int)k, isuppz) != 0 ||
-        m != (lapack_int)k)
-        goto done;
-    for (size_t q = 0; q < k; q++) {
-        size_t col = k - 1 - q; /* ascending → largest first */
-        double big = 0;
-        for (size_t i = 0; i < D; i++)
-            if (fabs(Z[i * k + col]) > fabs(big)) big = Z[i * k + col];
-        double sg = big < 0 ? -1 : 1;
-        for (size_t i = 0; i < D; i++) basis[q * D + i] = sg * Z[i * k + col];
-        var[q] = w[col] > 0 ? w[col] : 0;
-    }
-    *total = tot;
-    rc = FG_OK;
-done:
-    free(C);
-    free(B);
-    free(w);
-    free(Z);
-    free(isuppz);
-    return rc;
 }
 
 static double take_duration(const fg_edb_take *t) {
@@ -534,7 +485,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         mdl.basis = malloc(FG_EDB_PCA_DIMS * D * sizeof *mdl.basis);
         float *coef = malloc(rows * FG_EDB_PCA_DIMS * sizeof *coef);
         if (!mean || !basis || !mdl.mean || !mdl.basis || !coef) rc = FG_ENOMEM;
-        else rc = pca5(pure, rows, D, mean, basis, mdl.variance, &total);
+        else rc = fg_pca(pure, rows, D, FG_EDB_PCA_DIMS, mean, basis, mdl.variance, &total);
         if (!rc) {
             mdl.emotion = e;
             mdl.dims = D;

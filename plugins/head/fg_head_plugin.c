@@ -1,4 +1,4 @@
-/* fg.head.default/1 — the generated default head (plugins/common/fg_head)
+/* fg.head.default/1 — the generated default head (lib/face/fg_head)
  * as an fg.mesh, and the 103-site capture layout as an fg.markers. */
 #include <facegraph/plugin.h>
 

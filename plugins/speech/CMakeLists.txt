@@ -1,17 +1,15 @@
 # The speech plugins: fg_speech (fg.tts.espeak, fg.viseme.spline), fg_flite
-# (fg.tts.flite) and fg_recorded (fg.speech.recorded), one file per set of
-# libraries, so that a graph loads only what it uses.  The logic lives in
-# static, PIC libraries that the unit tests and the expression plugin's
-# simulated capture session link too:
-#   fg_speech_core      utterances, espeak-ng (dlopen()ed on first use: only
-#                       its header here), alignment files, the prebuilt
-#                       viseme model, what the source nodes share
+# (fg.tts.flite), fg_recorded (fg.speech.recorded) and fg_align
+# (fg.speech.align), one file per set of libraries, so that a graph loads
+# only what it uses.  Utterances, espeak-ng and the viseme model are the
+# fg_speech_lib library (lib/speech); the static, PIC libraries here hold what
+# only these plugins need, linked by the unit tests too:
+#   fg_speech_core      what the source nodes share (fg_speech_nodes.c)
 #   fg_speech_flite     Flite and its voices
 #   fg_speech_recorded  recorded audio (libsndfile)
 #   fg_speech_align     alignment of a recording to its transcript, or phone
 #                       recognition of the audio alone (PocketSphinx, DTW
 #                       on sphinxbase's MFCCs, libsamplerate)
-pkg_check_modules(FG_ESPEAK REQUIRED espeak-ng)
 pkg_check_modules(FG_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(FG_SPHINX REQUIRED pocketsphinx sphinxbase)
 # Debian's pocketsphinx.pc names /usr/include/sphinxbase, which the package
@@ -30,23 +28,9 @@ find_path(FG_FLITE_INCLUDE flite/flite.h REQUIRED)
 set(fg_flite_libs flite_cmu_us_slt flite_cmu_us_kal flite_cmu_us_kal16 flite_cmu_us_rms
     flite_cmu_us_awb flite_usenglish flite_cmulex flite)
 
-# The default viseme model is computed at build time by the same code
-# (fg_viseme_model_default) and compiled in; it is regenerated whenever
-# fg_common changes, since the generator links it.
-add_executable(fg_gen_viseme_table gen_viseme_table.c)
-target_link_libraries(fg_gen_viseme_table PRIVATE fg_common)
-add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
-  COMMAND fg_gen_viseme_table ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
-  DEPENDS fg_gen_viseme_table
-  COMMENT "Building the default viseme model table" VERBATIM)
-
-add_library(fg_speech_core STATIC
-  fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_espeak_voices.c fg_align.c fg_viseme_prebuilt.c
-  fg_speech_nodes.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
-target_include_directories(fg_speech_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
-  PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
-target_link_libraries(fg_speech_core PUBLIC fg_common facegraph::sdk
-  PRIVATE cjson Threads::Threads ${CMAKE_DL_LIBS} m)
+add_library(fg_speech_core STATIC fg_speech_nodes.c)
+target_include_directories(fg_speech_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fg_speech_core PUBLIC fg_speech_lib facegraph::sdk PRIVATE m)
 set_target_properties(fg_speech_core PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 
 add_library(fg_speech_flite STATIC fg_flite.c)
@@ -69,7 +53,7 @@ facegraph_add_plugin(fg_speech SOURCES fg_speech_plugin.c LIBRARIES fg_speech_co
 facegraph_add_plugin(fg_flite SOURCES fg_flite_plugin.c LIBRARIES fg_speech_flite)
 facegraph_add_plugin(fg_recorded SOURCES fg_recorded_plugin.c LIBRARIES fg_speech_recorded)
 facegraph_add_plugin(fg_align SOURCES fg_align_plugin.c LIBRARIES fg_speech_align)
-# fg_common links OpenBLAS/LAPACK for the code that needs them (building
+# fg_linalg links OpenBLAS/LAPACK for the code that needs them (building
 # the viseme model, binding); a plugin that uses none of it must not load
 # them (OpenBLAS alone starts its threads at load).
 foreach(p fg_speech fg_flite fg_recorded fg_align)

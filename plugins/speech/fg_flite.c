@@ -16,7 +16,7 @@
  * phones are finished into an utterance, no phone (nor the leading pause)
  * made shorter than 20 ms by the move. */
 #define _GNU_SOURCE /* dladdr */
-#include "fg_speech.h"
+#include "fg_flite.h"
 
 #include <flite/flite.h>
 #include <ctype.h>

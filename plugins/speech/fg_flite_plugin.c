@@ -4,6 +4,7 @@
 #include <facegraph/plugin.h>
 
 #include "fg_speech_nodes.h"
+#include "fg_flite.h"
 
 #include <stdio.h>
 

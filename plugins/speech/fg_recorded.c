@@ -1,7 +1,7 @@
 /* fg_recorded — a recorded line's audio (libsndfile: WAV, FLAC, anything
  * it reads, mixed to mono) and the line as audio plus alignment. */
 #define _POSIX_C_SOURCE 200809L
-#include "fg_speech.h"
+#include "fg_recorded.h"
 
 #include <facegraph/fg_file.h>
 #include <math.h>

@@ -5,7 +5,7 @@
  * uses. */
 #ifndef FG_SPEECH_NODES_H
 #define FG_SPEECH_NODES_H
-#include "fg_speech.h"
+#include "fg_recorded.h" /* the recorded and aligned sources read audio */
 
 /* phonemes (fg.phonemes/1), audio (fg.audio/1) */
 extern const fg_port_desc fg_speech_source_outputs[2];

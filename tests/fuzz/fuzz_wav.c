@@ -6,7 +6,7 @@
  * every sample finite and within +-100.
  */
 #define _POSIX_C_SOURCE 200809L
-#include "fg_speech.h"
+#include "fg_recorded.h"
 
 #include <math.h>
 #include <stdint.h>

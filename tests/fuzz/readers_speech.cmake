@@ -1,12 +1,12 @@
-# Readers of a recorded line (plugins/speech) and of a glTF head
-# (plugins/common, plugins/gltf_head): the audio (WAV and whatever
+# Readers of a recorded line (plugins/speech, lib/speech) and of a glTF
+# head (lib/gltf, lib/face): the audio (WAV and whatever
 # libsndfile reads), the alignments (TextGrid, JSON phonemes and Rhubarb
 # cues, TSV cues), the glTF file and the binding JSON.  Seeds:
 # tests/fuzz/seeds/<name>/ (remade by seeds/make_reader_seeds.py) and the
 # speech tests' alignment files.
-set(fg_align_sources plugins/speech/fg_align.c plugins/speech/fg_utterance.c plugins/common/fg_ipa.c
-    plugins/common/fg_intervals.c)
-set(fg_align_includes plugins/speech plugins/common)
+set(fg_align_sources plugins/speech/fg_align.c lib/speech/fg_utterance.c lib/speech/fg_ipa.c
+    lib/numerics/fg_intervals.c)
+set(fg_align_includes plugins/speech lib/speech lib/numerics)
 
 fg_add_reader_fuzzer(NAME wav
   SOURCES tests/fuzz/fuzz_wav.c plugins/speech/fg_recorded.c ${fg_align_sources}
@@ -37,17 +37,17 @@ fg_add_reader_fuzzer(NAME cues_tsv
   SEEDS tests/speech/data
   MAX_LEN 4096)
 fg_add_reader_fuzzer(NAME binding
-  SOURCES tests/fuzz/fuzz_bind.c plugins/common/fg_bind.c plugins/common/fg_capture_layout.c
-          plugins/common/fg_facecoords.c plugins/common/fg_linalg.c plugins/common/fg_intervals.c
-  INCLUDES plugins/common
+  SOURCES tests/fuzz/fuzz_bind.c lib/face/fg_bind.c lib/face/fg_capture_layout.c lib/face/fg_facecoords.c
+          lib/numerics/fg_linalg.c lib/numerics/fg_intervals.c
+  INCLUDES lib/face lib/numerics
   LIBS -lcjson -llapacke -lopenblas -lm
   SEEDS tests/fuzz/seeds/binding graphs/mediapipe
   MAX_LEN 32768)
 
 # The glTF reader is C++ (tinygltf): the harness compiles it with clang++-14.
 fg_add_reader_fuzzer(NAME gltf
-  SOURCES tests/fuzz/fuzz_gltf.c plugins/common/fg_gltf.cc plugins/blendshape/fg_rig_glb.c
-  INCLUDES plugins/common plugins/blendshape
+  SOURCES tests/fuzz/fuzz_gltf.c lib/gltf/fg_gltf.cc plugins/blendshape/fg_rig_glb.c
+  INCLUDES lib/gltf plugins/blendshape
   LIBS -ltinygltf -lcjson
   SEEDS tests/fuzz/seeds/gltf
   DICT tests/fuzz/gltf.dict

@@ -1,11 +1,11 @@
 #!/bin/sh
 # Re-project the capture layout onto the default head and rewrite the
-# generated blocks of plugins/common/fg_capture_layout.c.  Run after
+# generated blocks of lib/face/fg_capture_layout.c.  Run after
 # changing the head's shape, then rebuild (twice: the table feeds the
 # head's marker binding) and re-run the head tests.
 # usage: tests/head/regen_layout.sh BUILD_DIR
 set -eu
-src=$(cd "$(dirname "$0")/../.." && pwd)/plugins/common/fg_capture_layout.c
+src=$(cd "$(dirname "$0")/../.." && pwd)/lib/face/fg_capture_layout.c
 tmp=$(mktemp)
 "$1/bin/fg_head_gen_layout" > "$tmp"
 python3 - "$src" "$tmp" <<'PY'

@@ -2,15 +2,15 @@
 # errors, and the nodes end to end through the runner.
 # The test meshes and image goldens (fg_test_mesh) are tests/raster's.
 
-# The default head (fg_common's generated head) through the renderer.
+# The default head (lib/face's generated head) through the renderer.
 add_executable(test_head_render test_head_render.c)
-target_link_libraries(test_head_render PRIVATE fg_raster fg_test_mesh fg_common m)
+target_link_libraries(test_head_render PRIVATE fg_raster fg_test_mesh fg_face m)
 add_test(NAME render.head COMMAND test_head_render ${CMAKE_CURRENT_SOURCE_DIR}/golden)
 
 # The default head's eyes stay in their sockets when turned, and the default
 # camera frames the face in 16:9.
 add_executable(test_head_eyes test_head_eyes.c)
-target_link_libraries(test_head_eyes PRIVATE fg_raster fg_common m)
+target_link_libraries(test_head_eyes PRIVATE fg_raster fg_face m)
 add_test(NAME render.head_eyes COMMAND test_head_eyes ${CMAKE_CURRENT_BINARY_DIR}/head_eyes)
 file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/head_eyes)
 

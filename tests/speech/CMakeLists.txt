@@ -6,14 +6,14 @@ pkg_check_modules(FG_TEST_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 find_package(Threads REQUIRED)
 
 add_executable(test_speech_visemes test_visemes.c)
-target_link_libraries(test_speech_visemes PRIVATE fg_speech_core fg_common)
+target_link_libraries(test_speech_visemes PRIVATE fg_speech_lib fg_face)
 foreach(t ipa model knots spline)
   add_test(NAME speech.${t} COMMAND test_speech_visemes ${t})
 endforeach()
 
 add_executable(test_speech_sources test_sources.c)
 target_include_directories(test_speech_sources PRIVATE ${FG_ESPEAK_INCLUDE_DIRS})
-target_link_libraries(test_speech_sources PRIVATE fg_speech_flite fg_speech_recorded fg_speech_core fg_common
+target_link_libraries(test_speech_sources PRIVATE fg_speech_flite fg_speech_recorded fg_speech_core fg_face
   PkgConfig::FG_TEST_SNDFILE Threads::Threads)
 foreach(t espeak_determinism espeak_long_line espeak_concurrent_forks espeak_coverage espeak_errors espeak_voices espeak_voice_cache_key espeak_voice_outside espeak_voice_store espeak_second_language flite flite_retime
           recorded_roundtrip recorded_fixtures recorded_errors mouth_opening lipsync)
@@ -39,7 +39,7 @@ set_tests_properties(${fg_speech_tests} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_
 # The recorded line's readers against hostile files (timing, NaN and rate
 # checks, FIFOs).
 add_executable(test_speech_readers test_readers.c)
-target_link_libraries(test_speech_readers PRIVATE fg_speech_recorded fg_speech_core fg_common PkgConfig::FG_TEST_SNDFILE m)
+target_link_libraries(test_speech_readers PRIVATE fg_speech_recorded fg_speech_core fg_face PkgConfig::FG_TEST_SNDFILE m)
 foreach(t wav fifo textgrid_big textgrid_count negative_times alignment_end)
   add_test(NAME speech.readers_${t} COMMAND test_speech_readers ${t} ${SPEECH_WORK})
   set_tests_properties(speech.readers_${t} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
@@ -48,7 +48,7 @@ endforeach()
 # Alignment of recordings to their transcript, and phone recognition.
 add_executable(test_speech_align test_align.c)
 target_link_libraries(test_speech_align PRIVATE fg_speech_align fg_speech_flite fg_speech_recorded fg_speech_core
-  fg_common PkgConfig::FG_TEST_SNDFILE m)
+  fg_face PkgConfig::FG_TEST_SNDFILE m)
 if(TARGET facegraph)
   add_test(NAME speech.align_graphs
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_align_graphs.py

@@ -7,6 +7,8 @@
  * usage: test_speech_align TEST WORK_DIR [args] */
 #define _POSIX_C_SOURCE 200809L
 #include "fg_aligner.h"
+#include "fg_flite.h"
+#include "fg_recorded.h"
 #include "test_util.h"
 
 #include <math.h>

@@ -5,7 +5,7 @@
  *
  * usage: test_speech_readers TEST WORK_DIR */
 #define _POSIX_C_SOURCE 200809L
-#include "fg_speech.h"
+#include "fg_recorded.h"
 #include "test_util.h"
 
 #include <dirent.h>

@@ -3,6 +3,8 @@
  * fixtures; errors with file:line), and mouth opening on a probed line. */
 #define _POSIX_C_SOURCE 200809L /* pipe, poll, pthreads, nanosleep */
 #include "fg_capture_layout.h"
+#include "fg_flite.h"
+#include "fg_recorded.h"
 #include "fg_speech.h"
 #include "test_util.h"
 

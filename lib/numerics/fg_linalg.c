@@ -1,55 +1,57 @@
 #include "fg_linalg.h"
 
+#include <cblas.h>
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-int fg_pca(const double *data, size_t rows, size_t cols, size_t k, double *mean, double *basis, double *variance,
+int fg_pca(const float *data, size_t rows, size_t cols, size_t k, double *mean, double *basis, double *variance,
            double *total_variance) {
-    if (!data || rows < 1 || cols < 1 || k < 1 || k > cols) return -1;
-    double *cov = calloc(cols * cols, sizeof *cov);
-    double *w = calloc(cols, sizeof *w);
-    double *row = calloc(cols, sizeof *row);
-    int rc = -1;
-    if (!cov || !w || !row) goto done;
+    if (!data || rows < 1 || cols < 1 || k < 1 || k > cols) return FG_EINVAL;
+    const size_t block = rows < FG_PCA_BLOCK_ROWS ? rows : FG_PCA_BLOCK_ROWS;
+    double *cov = calloc(cols * cols, sizeof *cov), *centred = malloc(block * cols * sizeof *centred);
+    double *w = malloc(cols * sizeof *w), *z = malloc(cols * k * sizeof *z); /* w: dsyevr wants n */
+    lapack_int *support = malloc(2 * k * sizeof *support), found = 0;
+    int rc = FG_ENOMEM;
+    if (!cov || !centred || !w || !z || !support) goto done;
     for (size_t c = 0; c < cols; c++) mean[c] = 0;
     for (size_t r = 0; r < rows; r++)
         for (size_t c = 0; c < cols; c++) mean[c] += data[r * cols + c];
     for (size_t c = 0; c < cols; c++) mean[c] /= (double)rows;
-    /* Covariance (upper triangle), accumulated row by row. */
-    for (size_t r = 0; r < rows; r++) {
-        for (size_t c = 0; c < cols; c++) row[c] = data[r * cols + c] - mean[c];
-        for (size_t i = 0; i < cols; i++) {
-            double ri = row[i];
-            if (ri == 0) continue;
-            double *ci = cov + i * cols;
-            for (size_t j = i; j < cols; j++) ci[j] += ri * row[j];
-        }
+    /* Upper triangle of Xᵀ·X / rows, X centred, one block of rows at a time. */
+    for (size_t r0 = 0; r0 < rows; r0 += block) {
+        size_t n = rows - r0 < block ? rows - r0 : block;
+        for (size_t r = 0; r < n; r++)
+            for (size_t c = 0; c < cols; c++) centred[r * cols + c] = data[(r0 + r) * cols + c] - mean[c];
+        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (blasint)cols, (blasint)n, 1.0 / (double)rows, centred,
+                    (blasint)cols, 1.0, cov, (blasint)cols);
     }
-    for (size_t i = 0; i < cols; i++)
-        for (size_t j = i; j < cols; j++) cov[i * cols + j] /= (double)rows;
-    /* Symmetric eigen-decomposition; eigenvalues ascending, vectors in columns. */
-    if (LAPACKE_dsyev(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)cols, cov, (lapack_int)cols, w) != 0) goto done;
-    double total = 0;
-    for (size_t c = 0; c < cols; c++) total += w[c] > 0 ? w[c] : 0;
+    double trace = 0;
+    for (size_t c = 0; c < cols; c++) trace += cov[c * cols + c];
+    lapack_int n = (lapack_int)cols, top = (lapack_int)k;
+    rc = FG_EINTERNAL;
+    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', n, cov, n, 0, 0, n - top + 1, n, 0, &found, w, z, top,
+                       support) != 0 ||
+        found != top)
+        goto done;
     for (size_t q = 0; q < k; q++) {
-        size_t col = cols - 1 - q;
+        size_t col = k - 1 - q; /* eigenvalues ascend: the largest is the last */
         double big = 0;
-        for (size_t i = 0; i < cols; i++) {
-            double v = cov[i * cols + col];
-            if (fabs(v) > fabs(big)) big = v;
-        }
+        for (size_t i = 0; i < cols; i++)
+            if (fabs(z[i * k + col]) > fabs(big)) big = z[i * k + col];
         double sign = big < 0 ? -1.0 : 1.0;
-        for (size_t i = 0; i < cols; i++) basis[q * cols + i] = sign * cov[i * cols + col];
+        for (size_t i = 0; i < cols; i++) basis[q * cols + i] = sign * z[i * k + col];
         variance[q] = w[col] > 0 ? w[col] : 0;
     }
-    if (total_variance) *total_variance = total;
-    rc = 0;
+    if (total_variance) *total_variance = trace;
+    rc = FG_OK;
 done:
     free(cov);
+    free(centred);
     free(w);
-    free(row);
+    free(z);
+    free(support);
     return rc;
 }
 

@@ -1,6 +1,7 @@
-/* fg_speech — speech sources as plain C (the fg_speech_core library):
- * espeak-ng and Flite synthesis, recorded lines with their alignment, and
- * (through fg_visemes.h) the viseme model, knots and spline.
+/* fg_speech — speech as plain C (the fg_speech library): utterances,
+ * espeak-ng synthesis, alignment files, the prebuilt viseme model, and
+ * (through fg_visemes.h) the viseme model, knots and spline.  Flite and
+ * recorded audio are the speech plugins' (fg_flite.h, fg_recorded.h).
  *
  * An utterance is the phonemes (IPA, start, end, class, word index) that
  * cover [0, T] without gaps or overlaps, T = the audio's length, and the
@@ -82,19 +83,6 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
  * MBROLA voices). */
 void fg_espeak_voice_env(const char *voice, void (*fn)(void *ctx, const char *name), void *ctx);
 
-/* Same with Flite; voice one of fg_flite_voices(). */
-int fg_flite_synth(const char *text, const char *voice, fg_utterance *out, char *err, size_t errlen);
-/* Call fn(ctx, path) for the library files (linked, found by the dynamic
- * loader) that synthesis with the Flite `voice` runs: the voice's and
- * libflite's.  0, or FG_EINVAL for an unknown voice. */
-int fg_flite_voice_files(const char *voice, void (*fn)(void *ctx, const char *path), void *ctx);
-/* Move every inner boundary of Flite's phones (contiguous, as pushed) by
- * lag seconds, keeping the ends and each phone at least 20 ms long (or its
- * own length, if shorter).  Part of fg_flite_synth; exposed for tests. */
-void fg_flite_retime(fg_utterance *u, double lag);
-/* NULL-terminated list of the Flite voice names built in. */
-const char *const *fg_flite_voices(void);
-
 /* Alignment formats of a recorded line. */
 typedef enum fg_align_format {
     FG_ALIGN_AUTO = 0,
@@ -127,17 +115,6 @@ int fg_alignment_parse(const char *path, int format, const char *tier, double T,
 /* Warn (naming `where` and the gap) when an alignment ending at `end`
  * leaves more than FG_ALIGN_END_GAP of the audio (length T) uncovered. */
 void fg_alignment_check_end(const char *where, double end, double T, fg_speech_warn_fn warn, void *warn_ctx);
-
-/* Read a WAV/FLAC (anything libsndfile reads), mixed down to mono float.
- * Fills only the audio fields of `out`: zero it first. */
-int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen);
-
-/* A recorded line: the audio plus its alignment.  T = the audio's length;
- * an alignment ending more than 20 ms past it is an error naming the line
- * and the gap, a shorter one is padded with a pause to T (with a warning
- * when more than FG_ALIGN_END_GAP is left). */
-int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier, fg_utterance *out,
-                     fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
 
 /* Append a phoneme (symbol copied, class from fg_ipa).  Returns 0/-1. */
 int fg_utterance_push(fg_utterance *u, const char *symbol, double start, double end, int word);

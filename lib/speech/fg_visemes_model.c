@@ -5,8 +5,7 @@
 #include "fg_visemes.h"
 
 #include "fg_capture_layout.h"
-#include <cblas.h>
-#include <lapacke.h>
+#include "fg_linalg.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -29,60 +28,11 @@ static void artic_mix(const fg_articulation *a, const fg_articulation *b, double
     for (int i = 0; i < 7; i++) po[i] = (float)(gain * jitter[i] * ((1 - wb) * pa[i] + wb * pb[i]));
 }
 
-/* PCA of data (rows × cols, centred in place): the mean, the top
- * FG_VISEME_PARAMS principal directions (rows of basis, each signed so its
- * largest entry is positive), their variances and the total variance (the
- * covariance's trace).  Only the top eigenpairs are computed (dsyevr): the
- * spline node builds this model every run, next to a TTS engine that takes
- * tens of milliseconds, so the full eigen-decomposition would show. */
-static int pca_top(double *data, size_t rows, size_t cols, double *mean, double *basis, double *variance,
-                   double *total) {
-    enum { K = FG_VISEME_PARAMS };
-    double *cov = malloc(cols * cols * sizeof *cov), *w = malloc(cols * sizeof *w);
-    double *z = malloc(cols * K * sizeof *z);
-    lapack_int *support = malloc(2 * (size_t)K * sizeof *support), found = 0;
-    int rc = -1;
-    if (!cov || !w || !z || !support || cols < K || rows < 1) goto done;
-    for (size_t c = 0; c < cols; c++) mean[c] = 0;
-    for (size_t r = 0; r < rows; r++)
-        for (size_t c = 0; c < cols; c++) mean[c] += data[r * cols + c];
-    for (size_t c = 0; c < cols; c++) mean[c] /= (double)rows;
-    for (size_t r = 0; r < rows; r++)
-        for (size_t c = 0; c < cols; c++) data[r * cols + c] -= mean[c];
-    /* Upper triangle of Xᵀ·X / rows. */
-    cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (blasint)cols, (blasint)rows, 1.0 / (double)rows, data,
-                (blasint)cols, 0.0, cov, (blasint)cols);
-    double trace = 0;
-    for (size_t c = 0; c < cols; c++) trace += cov[c * cols + c];
-    lapack_int n = (lapack_int)cols;
-    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', n, cov, n, 0, 0, n - K + 1, n, 0, &found, w, z, K, support) !=
-            0 ||
-        found != K)
-        goto done;
-    for (int q = 0; q < K; q++) { /* eigenvalues ascend: the largest is the last */
-        int col = K - 1 - q;
-        double big = 0;
-        for (size_t i = 0; i < cols; i++)
-            if (fabs(z[i * K + (size_t)col]) > fabs(big)) big = z[i * K + (size_t)col];
-        double sign = big < 0 ? -1.0 : 1.0;
-        for (size_t i = 0; i < cols; i++) basis[(size_t)q * cols + i] = sign * z[i * K + (size_t)col];
-        variance[q] = w[col] > 0 ? w[col] : 0;
-    }
-    *total = trace;
-    rc = 0;
-done:
-    free(cov);
-    free(w);
-    free(z);
-    free(support);
-    return rc;
-}
-
 int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t *lost, size_t count,
                           fg_viseme_model *m, char *err, size_t errlen) {
     memset(m, 0, sizeof *m);
     size_t dim = 3 * count, rows = (size_t)FG_VIS_COUNT * FG_VISEME_DB_SAMPLES;
-    double *data = malloc(rows * dim * sizeof *data);
+    float *data = malloc(rows * dim * sizeof *data); /* the displacements are floats */
     double *mean = malloc(dim * sizeof *mean), *basis = malloc(FG_VISEME_PARAMS * dim * sizeof *basis);
     float *disp = malloc(dim * sizeof *disp);
     size_t *active = NULL;
@@ -114,7 +64,7 @@ int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t
                 snprintf(err, errlen, "viseme model: the marker layout has no lip markers");
                 goto done;
             }
-            double *row = &data[((size_t)v * FG_VISEME_DB_SAMPLES + (size_t)k) * dim];
+            float *row = &data[((size_t)v * FG_VISEME_DB_SAMPLES + (size_t)k) * dim];
             for (size_t j = 0; j < dim; j++) row[j] = disp[j];
         }
     }
@@ -141,7 +91,7 @@ int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t
     }
     for (size_t r = 0; r < rows; r++) /* in place: row r's compact copy never passes its source */
         for (size_t q = 0; q < na; q++) data[r * na + q] = data[r * dim + active[q]];
-    if (pca_top(data, rows, na, cmean, cbasis, m->variance, &m->total_variance) != 0) {
+    if (fg_pca(data, rows, na, FG_VISEME_PARAMS, cmean, cbasis, m->variance, &m->total_variance) != FG_OK) {
         snprintf(err, errlen, "viseme model: PCA of the %zu×%zu database failed", rows, na);
         goto done;
     }

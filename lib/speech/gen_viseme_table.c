@@ -2,7 +2,7 @@
  * time: the synthetic viseme database on the capture layout and its PCA
  * (fg_viseme_model_default), so the spline node does not redo the same
  * deterministic computation on every run.  The build reruns this whenever
- * fg_common (the layout, the articulations, the PCA) changes.
+ * the viseme model (the layout, the articulations, the PCA) changes.
  *
  *   fg_gen_viseme_table OUT.h */
 #include "fg_visemes.h"

@@ -1,0 +1,34 @@
+# fg_speech_lib (the plugin file fg_speech.so has the name fg_speech): speech
+# as plain C: IPA classes (fg_ipa), the viseme model,
+# knots and spline (fg_visemes), utterances, espeak-ng (dlopen()ed on first
+# use, so only its header is needed here; voices checked without loading
+# it), alignment files and the prebuilt default viseme model.  Static, PIC:
+# linked by the speech plugins, the expression database's simulated
+# capture session, the deformer's lip rules and tests.
+pkg_check_modules(FG_ESPEAK REQUIRED espeak-ng)
+find_package(cJSON CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+# The viseme model on its own, for the generator below: the default model
+# is computed at build time by the same code (fg_viseme_model_default) and
+# compiled in, regenerated whenever that code changes.
+add_library(fg_speech_model OBJECT fg_ipa.c fg_visemes.c fg_visemes_model.c)
+target_include_directories(fg_speech_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fg_speech_model PUBLIC facegraph::sdk fg_face fg_linalg m)
+set_target_properties(fg_speech_model PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
+
+add_executable(fg_gen_viseme_table gen_viseme_table.c)
+target_link_libraries(fg_gen_viseme_table PRIVATE fg_speech_model)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
+  COMMAND fg_gen_viseme_table ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
+  DEPENDS fg_gen_viseme_table
+  COMMENT "Building the default viseme model table" VERBATIM)
+
+# The alignment-file reader (TextGrid, JSON, Rhubarb) is still in
+# plugins/speech/fg_align.c; it belongs to this library.
+add_library(fg_speech_lib STATIC fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_espeak_voices.c fg_viseme_prebuilt.c
+  ${PROJECT_SOURCE_DIR}/plugins/speech/fg_align.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
+target_include_directories(fg_speech_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
+target_link_libraries(fg_speech_lib PUBLIC fg_speech_model PRIVATE cjson Threads::Threads ${CMAKE_DL_LIBS} m)
+set_target_properties(fg_speech_lib PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)

@@ -2,7 +2,7 @@
 # FG_SOURCE_DIR the repo, FG_SHARED_DIR the read-only ../shared (found by the top level).
 set(FG_RUNNER $<TARGET_FILE:facegraph>)
 # Listed by name, so that a missing folder stops the configure step.
-foreach(dir batch blendshape check_plugin curve deform editor export expression framework fuzz head install layout life numerics raster
+foreach(dir batch blendshape check_plugin curve deform editor export expression face framework fuzz gltf head install layout life numerics raster
             render schema sdk speech)
   add_subdirectory(${dir})
 endforeach()

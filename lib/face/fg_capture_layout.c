@@ -1,6 +1,6 @@
 /* fg_capture_layout — the 103 marker sites (see fg_capture_layout.h).
  *
- * The site table is generated (tests/head/regen_layout.sh): each site is
+ * The site table is generated (tests/face/regen_layout.sh): each site is
  * designed as a point of the front view and projected onto the default
  * head's skin, so the positions here are constants and the head test checks
  * that they still lie on the skin.  Do not edit the numbers by hand. */

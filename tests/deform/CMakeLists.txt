@@ -1,15 +1,8 @@
-# Deform tests: glTF reading, binding, deformer (eq. 1-3), layouts (eq. 4-5),
-# mixer, and (through the runner) graphs and error messages.
+# Deform tests: deformer (eq. 1-3), layouts (eq. 4-5), mixer, and (through
+# the runner) graphs and error messages.  glTF reading and binding are
+# tested in tests/gltf and tests/face.
 set(FG_MEDIAPIPE_DIR ${FG_SHARED_DIR}/assets/mediapipe-canonical-face)
 set(FG_DEFORM_BINDINGS ${CMAKE_CURRENT_SOURCE_DIR}/../../graphs/mediapipe)
-
-add_executable(test_deform_gltf test_gltf.c)
-target_link_libraries(test_deform_gltf PRIVATE fg_gltf fg_face)
-add_test(NAME deform.gltf COMMAND test_deform_gltf ${FG_MEDIAPIPE_DIR})
-
-add_executable(test_deform_bind test_bind.c)
-target_link_libraries(test_deform_bind PRIVATE fg_gltf fg_face)
-add_test(NAME deform.bind COMMAND test_deform_bind ${FG_MEDIAPIPE_DIR} ${FG_DEFORM_BINDINGS})
 
 add_executable(test_deform_weights test_deform.c)
 target_link_libraries(test_deform_weights PRIVATE fg_deform_core fg_gltf fg_face)

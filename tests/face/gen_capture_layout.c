@@ -4,7 +4,7 @@
  * Each site keeps its designed front-view position (x, y); its depth
  * becomes the first hit of a ray along -z on the head's skin, so markers lie
  * on the skin (lip sites on the lip rims, not in the mouth).  The feature
- * points are the head's feature vertices.  Use tests/head/regen_layout.sh. */
+ * points are the head's feature vertices.  Use tests/face/regen_layout.sh. */
 #include "fg_capture_layout.h"
 #include "fg_head.h"
 

@@ -3,7 +3,7 @@
 # generated blocks of lib/face/fg_capture_layout.c.  Run after
 # changing the head's shape, then rebuild (twice: the table feeds the
 # head's marker binding) and re-run the head tests.
-# usage: tests/head/regen_layout.sh BUILD_DIR
+# usage: tests/face/regen_layout.sh BUILD_DIR
 set -eu
 src=$(cd "$(dirname "$0")/../.." && pwd)/lib/face/fg_capture_layout.c
 tmp=$(mktemp)

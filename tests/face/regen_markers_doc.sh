@@ -1,7 +1,7 @@
 #!/bin/sh
 # Rewrite the generated table of docs/markers.md from the capture layout.
 # Run after changing lib/face/fg_capture_layout.c (or regen_layout.sh).
-# usage: tests/head/regen_markers_doc.sh BUILD_DIR
+# usage: tests/face/regen_markers_doc.sh BUILD_DIR
 set -eu
 doc=$(cd "$(dirname "$0")/../.." && pwd)/docs/markers.md
 tmp=$(mktemp)

@@ -1,6 +1,6 @@
 /* fg_head_markers_doc: print the table of docs/markers.md from the capture
  * layout, so the documented contract is the code's.  Use
- * tests/head/regen_markers_doc.sh; the head.markers_doc test compares. */
+ * tests/face/regen_markers_doc.sh; the face.markers_doc test compares. */
 #include "fg_capture_layout.h"
 
 #include <stdio.h>

@@ -38,7 +38,7 @@ def main(argv):
                 break
         else:
             print("%s: the table has %d lines, the capture layout %d" % (doc, len(old), len(new)))
-        print("regenerate it with tests/head/regen_markers_doc.sh BUILD_DIR")
+        print("regenerate it with tests/face/regen_markers_doc.sh BUILD_DIR")
         return 1
     print("%s matches the capture layout (%d sites)" % (doc, len(table.splitlines()) - 4))
     return 0

@@ -12,8 +12,8 @@
 /* The command's main: exit 0 ok, 1 run-time failure, 2 bad input. */
 int fg_dbcmd_main(int argc, char **argv, const fg_host *h);
 
-/* Make the default database at `path` (fg_default_db.h: the sampler's
- * plugin file calls this through FG_DEFAULT_DB_MAKER_SYMBOL on first use),
+/* Make the default database at `path` (fg_default_db.h: the sampler
+ * calls this through fg_default_db_ensure on first use),
  * with progress through the host, and remove older versions beside it. */
 int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err);
 

@@ -1,7 +1,6 @@
-#define _GNU_SOURCE /* dladdr */
+#define _GNU_SOURCE /* flock */
 #include "fg_default_db.h"
 
-#include <dlfcn.h>
 #include <fcntl.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -10,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "fg_dbcmd.h"
 #include "fg_etmp.h"
 
 int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
@@ -22,9 +22,7 @@ int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
     return FG_OK;
 }
 
-static int make_default_db(const fg_host *h, const void *self, const char *path, fg_eerr *err);
-
-int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err) {
+int fg_default_db_ensure(const fg_host *h, char *path, size_t len, fg_eerr *err) {
     int rc = fg_default_db_path(h, path, len, err);
     /* Once per process: the temporary files of makers that were killed. */
     static atomic_int swept;
@@ -42,34 +40,7 @@ int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t 
         close(lock);
         lock = -1;
     }
-    rc = stat(path, &sb) == 0 ? FG_OK : make_default_db(h, self, path, err);
+    rc = stat(path, &sb) == 0 ? FG_OK : fg_dbcmd_make_default(h, path, err);
     if (lock >= 0) close(lock); /* releases the lock */
     return rc;
-}
-
-static int make_default_db(const fg_host *h, const void *self, const char *path, fg_eerr *err) {
-    Dl_info info;
-    char lib[1200];
-    if (!dladdr(self, &info) || !info.dli_fname) {
-        fg_eerr_set(err, "cannot find this plugin's own file to locate %s", FG_DEFAULT_DB_PLUGIN_FILE);
-        return FG_EIO;
-    }
-    const char *slash = strrchr(info.dli_fname, '/');
-    snprintf(lib, sizeof lib, "%.*s%s", slash ? (int)(slash - info.dli_fname + 1) : 0, info.dli_fname,
-             FG_DEFAULT_DB_PLUGIN_FILE);
-    /* Stays loaded: the host may load the same file for `facegraph db`. */
-    void *dl = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
-    if (!dl) {
-        const char *e = dlerror();
-        fg_eerr_set(err, "the default database is made by %s: %s (install it, or set the 'database' param)", lib,
-                    e ? e : "cannot load");
-        return FG_EIO;
-    }
-    fg_default_db_maker make;
-    *(void **)&make = dlsym(dl, FG_DEFAULT_DB_MAKER_SYMBOL);
-    if (!make) {
-        fg_eerr_set(err, "%s has no %s", lib, FG_DEFAULT_DB_MAKER_SYMBOL);
-        return FG_EIO;
-    }
-    return make(h, path, err->msg, sizeof err->msg);
 }

@@ -1,10 +1,6 @@
-/* fg_default_db — where the default expression database lives and how the
- * light plugin file gets it made.
- *
- * The sampler (fg_expression.so) links only SQLite; the simulation that
- * makes the default database (TTS, LAPACK) is in fg_expression_db.so, the
- * file that also provides `facegraph db`.  On first use the sampler loads
- * that file from its own directory and calls FG_DEFAULT_DB_MAKER_SYMBOL. */
+/* fg_default_db — where the default expression database lives, and
+ * making it on first use (simulated and built by fg_dbcmd_make_default, in
+ * the same plugin file as the sampler). */
 #ifndef FG_DEFAULT_DB_H
 #define FG_DEFAULT_DB_H
 #include <facegraph/plugin.h>
@@ -32,20 +28,12 @@
 #define FG_DEFAULT_DB_SENTENCES 40
 #define FG_DEFAULT_DB_SEED 1
 
-#define FG_DEFAULT_DB_PLUGIN_FILE "fg_expression_db.so"
-#define FG_DEFAULT_DB_MAKER_SYMBOL "fg_expression_make_default_db"
-/* The maker: simulate and build the default database at `path` (which
- * does not exist) atomically, with progress through the host, and remove
- * older versions beside it.  FG_OK or an error code with errbuf set. */
-typedef int (*fg_default_db_maker)(const fg_host *h, const char *path, char *errbuf, size_t errlen);
-
 /* Path of the default database in the host's cache dir (it may not exist
  * yet). */
 int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err);
 
-/* The default database's path, made first if it does not exist (through
- * the maker in FG_DEFAULT_DB_PLUGIN_FILE beside the file holding
- * `self`, any function or object of the calling plugin). */
-int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err);
+/* The default database's path, made first if it does not exist (one
+ * maker at a time per cache directory; the others wait for its file). */
+int fg_default_db_ensure(const fg_host *h, char *path, size_t len, fg_eerr *err);
 
 #endif

@@ -1,7 +1,6 @@
-/* The expression plugin: fg.expression.sampler/1 and fg.intensity.curve/1.
- * It links only SQLite and cJSON, so loading it is cheap; `facegraph db`
- * and the simulation behind the default database are in
- * fg_expression_db.so (fg_expression_db_plugin.c). */
+/* The expression plugin: fg.expression.sampler/1, fg.intensity.curve/1 and
+ * the command `facegraph db` (simulate, import, build, info, check), whose
+ * simulation also makes the default database on first use. */
 #define _POSIX_C_SOURCE 200809L /* stat */
 #include <facegraph/plugin.h>
 #include <math.h>
@@ -11,6 +10,7 @@
 #include <sys/stat.h>
 
 #include "fg_curve.h"
+#include "fg_dbcmd.h"
 #include "fg_default_db.h"
 #include "fg_edb.h"
 #include "fg_sampler.h"
@@ -132,7 +132,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     fg_eerr err = {{0}};
     int rc;
     if (uses_default(dbp)) {
-        if ((rc = fg_default_db_ensure(h, (const void *)&sampler_params, path, sizeof path, &err))) {
+        if ((rc = fg_default_db_ensure(h, path, sizeof path, &err))) {
             h->error(h, NULL, "default database: %s", err.msg);
             return rc;
         }
@@ -490,4 +490,11 @@ static const fg_node_desc curve_node = {
 
 static const fg_node_desc *const nodes[] = {&sampler_node, &curve_node};
 
-FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: patch sampler and intensity curve", nodes, 2, NULL, 0);
+/* ---- facegraph db ---- */
+
+static const fg_command_desc db_command = {
+    sizeof(fg_command_desc), "db", "expression capture database: simulate, import, build, info, check", fg_dbcmd_main};
+static const fg_command_desc *const commands[] = {&db_command};
+
+FG_PLUGIN("fg.expression", "0.1.0", "Expression motion: patch sampler, intensity curve, capture database", nodes, 2,
+          commands, 1);

@@ -77,7 +77,7 @@ for sub, first in (("simulate", "usage: facegraph db simulate --out FILE"), ("im
     check(p.returncode == 0 and p.stdout.startswith(first) and p.stderr == "", f"db {sub} --help", p)
 # The bare usage lists the plugin commands too.
 p = run(o, env=env)
-check(p.returncode == 2 and "\n  db " in p.stderr and "(fg.expression.db)" in p.stderr and "testcmd" in p.stderr
+check(p.returncode == 2 and "\n  db " in p.stderr and "(fg.expression)" in p.stderr and "testcmd" in p.stderr
       and "\n  cache info" in p.stderr, "bare usage lists every command", p)
 # Enum values: case ignored, then a unique prefix; an ambiguous or far one is refused.
 for value in ("RAMP", "Flat", "fl", "r"):

@@ -4,7 +4,7 @@ set(FG_RUNNER $<TARGET_FILE:facegraph>)
 # The harness every C test links (fg_test_support).
 add_subdirectory(support)
 # Listed by name, so that a missing folder stops the configure step.
-foreach(dir batch blendshape check_plugin curve deform editor export expression framework fuzz head install layout life raster
+foreach(dir batch blendshape check_plugin curve deform editor export expression face framework fuzz gltf head install layout life numerics raster
             render schema sdk speech)
   add_subdirectory(${dir})
 endforeach()

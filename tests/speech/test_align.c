@@ -8,6 +8,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_aligner.h"
 #include "fg_check.h"
+#include "fg_flite.h"
+#include "fg_recorded.h"
 
 #include <math.h>
 #include <sndfile.h>

@@ -5,8 +5,8 @@
  *
  * usage: test_speech_readers TEST WORK_DIR */
 #define _POSIX_C_SOURCE 200809L
-#include "fg_speech.h"
 #include "fg_check.h"
+#include "fg_recorded.h"
 
 #include <dirent.h>
 #include <math.h>

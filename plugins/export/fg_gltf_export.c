@@ -153,11 +153,6 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     return FG_OK;
 }
 
-static int by_index(const void *a, const void *b) {
-    uint32_t x = *(const uint32_t *)a, y = *(const uint32_t *)b;
-    return (x > y) - (x < y);
-}
-
 /* The normals of rest + disp minus the rest normals, at the vertices of the
  * triangles that the `moved` vertices (disp non-zero there) belong to:
  * out (V × 3, zero elsewhere and left so) gets them, and *touched lists
@@ -179,10 +174,13 @@ static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *
             for (int k = 0; k < 3; k++)
                 if (r->vert_stamp[tri[k]] != stamp) {
                     r->vert_stamp[tri[k]] = stamp;
-                    r->touched[n++] = tri[k];
+                    n++;
                 }
         }
-    qsort(r->touched, n, sizeof *r->touched, by_index);
+    /* In increasing order: one pass over the stamps costs less than
+     * sorting the thousands of vertices a target touches. */
+    for (size_t v = 0, k = 0; k < n; v++)
+        if (r->vert_stamp[v] == stamp) r->touched[k++] = (uint32_t)v;
     for (size_t i = 0; i < n; i++) {
         const uint32_t v = r->touched[i];
         double diff[3] = {0, 0, 0}, s[3];

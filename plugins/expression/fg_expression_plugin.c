@@ -5,10 +5,12 @@
 #define _POSIX_C_SOURCE 200809L /* stat */
 #include <facegraph/plugin.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "fg_curve.h"
 #include "fg_default_db.h"
@@ -60,6 +62,51 @@ static int uses_default(const char *dbp) {
     return !dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode));
 }
 
+/* What the last successful probe found, by the file's identity: a graph's
+ * samplers all read the same database, which is then opened once per
+ * process instead of once per node.  A file changed in any way (or too
+ * recently for its stamps to tell) is probed again. */
+static struct {
+    pthread_mutex_t lock;
+    int valid;
+    char path[1200];
+    struct stat sb;
+    unsigned models, samplers;
+} probe_memo = {PTHREAD_MUTEX_INITIALIZER, 0, "", {0}, 0, 0};
+
+static int same_file(const struct stat *a, const struct stat *b) {
+    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec &&
+           a->st_ctim.tv_sec == b->st_ctim.tv_sec && a->st_ctim.tv_nsec == b->st_ctim.tv_nsec;
+}
+
+/* A file whose last change is this close to now may still change within
+ * the same time stamp. */
+#define SETTLED_SECONDS 2
+
+static int probe_once(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err) {
+    struct stat before;
+    int known = stat(path, &before) == 0;
+    pthread_mutex_lock(&probe_memo.lock);
+    int hit = known && probe_memo.valid && strcmp(probe_memo.path, path) == 0 && same_file(&probe_memo.sb, &before);
+    if (hit) *models = probe_memo.models, *samplers = probe_memo.samplers;
+    pthread_mutex_unlock(&probe_memo.lock);
+    if (hit) return FG_OK;
+    int rc = fg_edb_probe(path, models, samplers, err);
+    struct stat after;
+    if (rc || !known || stat(path, &after) != 0 || !same_file(&before, &after) ||
+        after.st_mtim.tv_sec + SETTLED_SECONDS > time(NULL) || strlen(path) >= sizeof probe_memo.path)
+        return rc;
+    pthread_mutex_lock(&probe_memo.lock);
+    snprintf(probe_memo.path, sizeof probe_memo.path, "%s", path);
+    probe_memo.sb = after;
+    probe_memo.models = *models;
+    probe_memo.samplers = *samplers;
+    probe_memo.valid = 1;
+    pthread_mutex_unlock(&probe_memo.lock);
+    return FG_OK;
+}
+
 /* Before anything runs: the database opens read-only with this schema, is
  * built and has the emotion (a few small queries; the arrays are read in
  * process()).  The default database is checked once it exists; until then
@@ -81,7 +128,7 @@ static int sampler_validate(const fg_params *p, const fg_host *h) {
         snprintf(path, sizeof path, "%s", dbp);
     }
     unsigned models, samplers;
-    if (fg_edb_probe(path, &models, &samplers, &err)) {
+    if (probe_once(path, &models, &samplers, &err)) {
         h->error(h, "params.database", "%s", err.msg);
         return FG_EINVAL;
     }

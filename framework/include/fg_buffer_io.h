@@ -32,6 +32,9 @@ typedef struct fg_bytes {
 
 void fg_bytes_free(fg_bytes *b);
 void fg_bytes_put(fg_bytes *b, const void *p, size_t n);
+/* Room for n more bytes in one allocation (a record whose size is about
+ * known is then built without regrowing); sets failed on OOM. */
+void fg_bytes_reserve(fg_bytes *b, size_t n);
 void fg_bytes_u32(fg_bytes *b, uint32_t v);
 void fg_bytes_u64(fg_bytes *b, uint64_t v);
 /* A string as u64 (length + 1, 0 for NULL) and its bytes without the NUL. */

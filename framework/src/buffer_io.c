@@ -29,6 +29,8 @@ fail:
     return -1;
 }
 
+void fg_bytes_reserve(fg_bytes *b, size_t n) { (void)reserve(b, n); }
+
 void fg_bytes_put(fg_bytes *b, const void *p, size_t n) {
     if (!n || reserve(b, n)) return;
     memcpy(b->data + b->len, p, n);

@@ -216,6 +216,11 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
     char *path = NULL, *tmp = NULL;
     void *tracked = NULL; /* removed by the runner's SIGTERM handler while it exists */
     int fd = -1, rc = -1;
+    /* The outputs' own sizes and a little for the headers: a clip-sized
+     * record is built in place instead of being copied as it grows. */
+    size_t estimate = 4096;
+    for (size_t o = 0; o < n; o++) estimate += fg_buffer_bytes(out[o]) + 256;
+    fg_bytes_reserve(&b, estimate);
     fg_bytes_put(&b, "FGNC", 4);
     fg_bytes_u32(&b, FG_NODE_CACHE_FORMAT);
     fg_bytes_u64(&b, key);

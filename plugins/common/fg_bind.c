@@ -627,7 +627,8 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
         }
         if (flags[v] & any_lid) parts[v] = FG_PART_EYELID;
         static const float skin[3] = {0.80f, 0.53f, 0.42f}, lip[3] = {0.55f, 0.22f, 0.20f};
-        memcpy(col + 3 * v, parts[v] == FG_PART_LIP ? lip : skin, sizeof skin);
+        if (in->colors) memcpy(col + 3 * v, in->colors + 3 * v, sizeof skin); /* the character's own */
+        else memcpy(col + 3 * v, parts[v] == FG_PART_LIP ? lip : skin, sizeof skin);
     }
 
     /* Markers: D(c), then the nearest surface point (respecting lip sides). */

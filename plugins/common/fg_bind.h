@@ -47,6 +47,8 @@ typedef struct fg_bind_input {
     size_t triangle_count;
     const uint32_t *indices; /* T × 3, already range-checked               */
     const char *name;        /* mesh name                                  */
+    const float *colors;     /* V × 3 linear RGB, or NULL (skin and lips
+                                coloured by part)                          */
 } fg_bind_input;
 
 /* Parse the binding (binding_text, read from binding_path which is only

@@ -631,11 +631,11 @@ void load(const char *path, const char *mesh_name, fg_gltf_mesh *out) {
     bool flip = det < 0;
 
     const tinygltf::Mesh &me = m.meshes[mesh];
-    std::vector<float> pos, nrm, uv;
+    std::vector<float> pos, nrm, uv, col;
     std::vector<uint32_t> idx;
     std::vector<std::vector<float>> targets;  // per target, V × 3
     size_t ntargets = 0;
-    bool have_n = true, have_uv = true;
+    bool have_n = true, have_uv = true, have_col = true;
     char what[96];
     for (size_t pi = 0; pi < me.primitives.size(); pi++) {
         const tinygltf::Primitive &p = me.primitives[pi];
@@ -703,6 +703,21 @@ void load(const char *path, const char *mesh_name, fg_gltf_mesh *out) {
         } else {
             have_uv = false;
         }
+        auto ic = p.attributes.find("COLOR_0");
+        if (ic != p.attributes.end() && have_col) {
+            // RGB of VEC3 or VEC4 (the alpha is not part of a face's colour).
+            View vc = accessor_view(m, ic->second, what);
+            if ((vc.comps != 3 && vc.comps != 4) || vc.count != nv)
+                fail(FG_EINVAL, "%s: COLOR_0 does not match POSITION (VEC3 or VEC4, one per vertex)", what);
+            for (size_t i = 0; i < nv; i++)
+                for (int c = 0; c < 3; c++) {
+                    double v = read_component(vc, i, c);
+                    if (!std::isfinite(v)) fail(FG_EINVAL, "%s: COLOR_0 of vertex %zu is not finite", what, i);
+                    col.push_back((float)v);
+                }
+        } else {
+            have_col = false;
+        }
 
         std::vector<uint32_t> prim;
         if (p.indices >= 0) {
@@ -749,7 +764,9 @@ void load(const char *path, const char *mesh_name, fg_gltf_mesh *out) {
     out->indices = (uint32_t *)malloc(idx.size() * sizeof(uint32_t));
     if (have_n) out->normals = (float *)malloc(nrm.size() * sizeof(float));
     if (have_uv) out->uvs = (float *)malloc(uv.size() * sizeof(float));
-    if (!out->positions || !out->indices || (have_n && !out->normals) || (have_uv && !out->uvs)) {
+    if (have_col) out->colors = (float *)malloc(col.size() * sizeof(float));
+    if (!out->positions || !out->indices || (have_n && !out->normals) || (have_uv && !out->uvs) ||
+        (have_col && !out->colors)) {
         fg_gltf_mesh_free(out);
         fail(FG_ENOMEM, "out of memory");
     }
@@ -757,6 +774,7 @@ void load(const char *path, const char *mesh_name, fg_gltf_mesh *out) {
     memcpy(out->indices, idx.data(), idx.size() * sizeof(uint32_t));
     if (have_n) memcpy(out->normals, nrm.data(), nrm.size() * sizeof(float));
     if (have_uv) memcpy(out->uvs, uv.data(), uv.size() * sizeof(float));
+    if (have_col) memcpy(out->colors, col.data(), col.size() * sizeof(float));
     out->vertex_count = V;
     out->triangle_count = T;
     if (ntargets) {
@@ -812,6 +830,7 @@ extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
     free(m->positions);
     free(m->normals);
     free(m->uvs);
+    free(m->colors);
     free(m->indices);
     for (size_t i = 0; i < m->file_count; i++) free(m->files[i]);
     free(m->files);

@@ -34,6 +34,8 @@ typedef struct fg_gltf_mesh {
     float *positions; /* V × 3, node transform applied                  */
     float *normals;   /* V × 3 unit, or NULL if any primitive lacks them */
     float *uvs;       /* V × 2, or NULL if any primitive lacks them      */
+    float *colors;    /* V × 3 linear RGB of COLOR_0 (its alpha dropped),
+                         or NULL if any primitive lacks them           */
     size_t triangle_count;
     uint32_t *indices; /* T × 3                                          */
     char name[128];    /* mesh name, or the file's base name             */

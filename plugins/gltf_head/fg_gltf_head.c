@@ -184,7 +184,8 @@ static int process(void *instance, const fg_params *prm, const fg_buffer *const 
         goto done;
     }
     outs[0] = &m->header;
-    fg_bind_input in = {gm.vertex_count, gm.positions, gm.normals, gm.uvs, gm.triangle_count, gm.indices, gm.name};
+    fg_bind_input in = {gm.vertex_count,   gm.positions, gm.normals, gm.uvs,
+                        gm.triangle_count, gm.indices,   gm.name,    gm.colors};
     buf_alloc ba = {h, &m->header};
     rc = fg_bind_head(&in, bpath, text, m, alloc_in_buffer, &ba, err, sizeof err);
     if (rc) h->error(h, "params.binding", "%s", err);
@@ -276,7 +277,7 @@ static int check_binding(const fg_gltf_mesh *gm, const char *out, const fg_bind_
     fg_mesh m;
     memset(&m, 0, sizeof m);
     fg_bind_input in = {gm->vertex_count,   gm->positions, gm->normals, gm->uvs,
-                        gm->triangle_count, gm->indices,   gm->name};
+                        gm->triangle_count, gm->indices,   gm->name,    gm->colors};
     void **blocks = NULL;
     int rc = fg_bind_head(&in, out, text, &m, alloc_plain, &blocks, err, sizeof err);
     if (rc) fprintf(stderr, "facegraph bind: warning: the proposal does not bind as it is: %s\n", err);

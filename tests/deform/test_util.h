@@ -82,7 +82,7 @@ static inline int bind_text(const char *gltf, const char *binding_name, const ch
     fg_gltf_mesh g;
     int rc = fg_gltf_read(gltf, &g, err, n);
     if (rc) return rc;
-    fg_bind_input in = {g.vertex_count, g.positions, g.normals, g.uvs, g.triangle_count, g.indices, g.name};
+    fg_bind_input in = {g.vertex_count, g.positions, g.normals, g.uvs, g.triangle_count, g.indices, g.name, g.colors};
     memset(m, 0, sizeof *m);
     rc = fg_bind_head(&in, binding_name, text, m, arena_alloc, a, err, n);
     fg_gltf_mesh_free(&g);

@@ -65,7 +65,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     memcpy(text, data, size);
     text[size] = 0;
     const size_t V = W * H, T = 2 * (W - 1) * (H - 1);
-    fg_bind_input in = {V, positions, NULL, NULL, T, indices, "fuzz"};
+    fg_bind_input in = {V, positions, NULL, NULL, T, indices, "fuzz", NULL};
     fg_mesh m;
     memset(&m, 0, sizeof m);
     arena a = {NULL, 0, 0};

@@ -24,3 +24,8 @@ target_link_libraries(fg_head_markers_doc PRIVATE fg_common)
 add_test(NAME head.markers_doc
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_markers_doc.py
                  ${CMAKE_SOURCE_DIR}/docs/markers.md --run $<TARGET_FILE:fg_head_markers_doc>)
+
+# A character's COLOR_0 through fg.head.gltf/1 and fg.export.gltf/1.
+add_test(NAME head.gltf_colors
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_gltf_colors.py ${FG_RUNNER}
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/gltf_colors ${FG_SHARED_DIR})

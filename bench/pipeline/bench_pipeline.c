@@ -9,7 +9,7 @@
  *   2. The video of a 10 s line at 30 fps (1280×720, the exporter's
  *      defaults), wall time against the clip's length.  Target ≤ 2×.
  *
- * usage: bench_pipeline [--runs N] [--no-video] [--cache-dir DIR]
+ * usage: bench_pipeline [--runs N (default 20, at most 24)] [--no-video] [--cache-dir DIR]
  * The cache dir (default a fresh one under /tmp) is warmed by two lines
  * first (the default expression database is built there once). */
 #define _DEFAULT_SOURCE
@@ -75,6 +75,16 @@ static const char *const lines[] = {
     "Some have accepted it as a miracle without physical explanation.",
     "To the Hebrews it was a token that there would be no more universal floods.",
     "The Greeks used to imagine that it was a sign from the gods.",
+    "The Norsemen considered the rainbow as a bridge over which the gods passed.",
+    "Others have tried to explain the phenomenon physically.",
+    "Aristotle thought that the rainbow was caused by reflection of the sun's rays.",
+    "Since then physicists have found that it is not reflection, but refraction.",
+    "Many complicated ideas about the rainbow have been formed.",
+    "The difference in the rainbow depends considerably upon the size of the drops.",
+    "The width of the colored band increases as the size of the drops increases.",
+    "The actual primary rainbow observed is said to be the effect of superimposition.",
+    "If the red of the second bow falls upon the green of the first, the result is white.",
+    "A brown dog ran across the wet field toward the old stone barn.",
 };
 #define LINE_COUNT (sizeof lines / sizeof *lines)
 
@@ -97,7 +107,7 @@ static int run_espeak(const char *text, const char *wav, double *ms, double *cpu
 }
 
 int main(int argc, char **argv) {
-    int runs = 10, video = 1;
+    int runs = 20, video = 1;
     const char *cache = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--runs") && i + 1 < argc) runs = atoi(argv[++i]);
@@ -171,8 +181,9 @@ int main(int argc, char **argv) {
             fclose(f);
         }
         printf("video: %.1f s line at 30 fps, 1280x720: %.1f ms = %.2f x real time (target <= 2; "
-               "the run also re-exports glTF and WAV)\n",
-               seconds, t, seconds > 0 ? t / 1e3 / seconds : 0);
+               "the run also re-exports glTF and WAV); CPU time %.1f ms = %.2f x real time\n",
+               seconds, t, seconds > 0 ? t / 1e3 / seconds : 0, last_cpu_ms,
+               seconds > 0 ? last_cpu_ms / 1e3 / seconds : 0);
     }
     return 0;
 }

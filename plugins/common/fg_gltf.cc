@@ -712,7 +712,7 @@ void load(const char *path, const char *mesh_name, fg_gltf_mesh *out) {
             for (size_t i = 0; i < nv; i++)
                 for (int c = 0; c < 3; c++) {
                     double v = read_component(vc, i, c);
-                    if (!std::isfinite(v)) fail(FG_EINVAL, "%s: COLOR_0 of vertex %zu is not finite", what, i);
+                    if (!(v >= 0 && v <= 1)) fail(FG_EINVAL, "%s: COLOR_0 of vertex %zu is not in [0, 1]", what, i);
                     col.push_back((float)v);
                 }
         } else {

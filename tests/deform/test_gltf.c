@@ -239,6 +239,61 @@ static const char *write_gltf(const char *path, const char *nodes, const char *s
     return path;
 }
 
+/* One triangle whose COLOR_0 is accessor `color`: 1 VEC4 normalized
+ * bytes, 2 VEC3 floats, 3 VEC3 floats out of [0, 1], 4 VEC4 bytes for two
+ * vertices only. */
+static const char *write_colored(const char *path, int color) {
+    unsigned char buf[36 + 12 + 36 + 36];
+    const float tri[] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    const unsigned char rgba[] = {255, 0, 0, 255, 0, 51, 0, 255, 0, 0, 255, 128};
+    const float rgb[] = {0.25f, 0.5f, 0.75f, 1, 1, 1, 0, 0, 0}, hot[] = {0, 0, 0, 1.5f, 0, 0, 0, 0, 0};
+    memcpy(buf, tri, 36);
+    memcpy(buf + 36, rgba, 12);
+    memcpy(buf + 48, rgb, 36);
+    memcpy(buf + 84, hot, 36);
+    char data[256];
+    b64(buf, sizeof buf, data);
+    FILE *f = fopen(path, "w");
+    fprintf(f,
+            "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+            "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"COLOR_0\":%d}}]}],"
+            "\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,%s\"}],"
+            "\"bufferViews\":[{\"buffer\":0,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":36,\"byteLength\":12},"
+            "{\"buffer\":0,\"byteOffset\":48,\"byteLength\":36},{\"buffer\":0,\"byteOffset\":84,\"byteLength\":36}],"
+            "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":1,\"componentType\":5121,\"normalized\":true,\"count\":3,\"type\":\"VEC4\"},"
+            "{\"bufferView\":2,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":3,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\"},"
+            "{\"bufferView\":1,\"componentType\":5121,\"normalized\":true,\"count\":2,\"type\":\"VEC4\"}]}",
+            color, sizeof buf, data);
+    fclose(f);
+    return path;
+}
+
+/* COLOR_0 is read as RGB (alpha dropped), from bytes or floats; colours
+ * that do not fit the vertices or [0, 1] are refused. */
+static void test_colors(const char *dir) {
+    char path[512], err[600];
+    snprintf(path, sizeof path, "%s/colored.gltf", dir);
+    fg_gltf_mesh m;
+    CHECK(fg_gltf_read(write_colored(path, 1), &m, err, sizeof err) == 0, "COLOR_0 bytes: %s", err);
+    if (m.colors) {
+        CHECK(m.colors[0] == 1.0f && m.colors[1] == 0 && m.colors[2] == 0, "vertex 0 red: %g %g %g", m.colors[0],
+              m.colors[1], m.colors[2]);
+        CHECK_NEAR(m.colors[3 + 1], 51.0 / 255.0, 1e-7, "vertex 1 green");
+        CHECK(m.colors[6 + 2] == 1.0f, "vertex 2 blue (its alpha 128 dropped)");
+    } else {
+        CHECK(0, "COLOR_0 bytes: no colours read");
+    }
+    fg_gltf_mesh_free(&m);
+    CHECK(fg_gltf_read(write_colored(path, 2), &m, err, sizeof err) == 0, "COLOR_0 floats: %s", err);
+    CHECK(m.colors && m.colors[0] == 0.25f && m.colors[1] == 0.5f && m.colors[2] == 0.75f, "COLOR_0 floats as given");
+    fg_gltf_mesh_free(&m);
+    expect_error(write_colored(path, 3), FG_EINVAL, "COLOR_0 of vertex 1 is not in [0, 1]", "colour above 1");
+    expect_error(write_colored(path, 4), FG_EINVAL, "COLOR_0 does not match POSITION", "colours for 2 of 3 vertices");
+    unlink(path);
+}
+
 static double now_s(void) {
     struct timespec t;
     clock_gettime(CLOCK_MONOTONIC, &t);
@@ -405,6 +460,7 @@ int main(int argc, char **argv) {
     char dir[] = "/tmp/fg_test_gltf_XXXXXX";
     CHECK(mkdtemp(dir) != NULL, "mkdtemp");
     test_hostile(dir);
+    test_colors(dir);
     rmdir(dir);
     unlink(g_tmp);
     if (g_failures) fprintf(stderr, "%d check(s) failed\n", g_failures);

@@ -13,6 +13,8 @@
  * The cache dir (default a fresh one under /tmp) is warmed by two lines
  * first (the default expression database is built there once). */
 #define _DEFAULT_SOURCE
+#define _XOPEN_SOURCE 700 /* nftw */
+#include <ftw.h>
 #include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -106,6 +108,19 @@ static int run_espeak(const char *text, const char *wav, double *ms, double *cpu
     return *ms < 0 ? -1 : 0;
 }
 
+/* The run's folder (outputs, and the node cache unless --cache-dir gave
+ * one): some 150 MB of cache entries, removed when the program ends. */
+static char work_dir[] = "/tmp/bench_pipeline-XXXXXX";
+
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw) {
+    (void)st;
+    (void)flag;
+    (void)ftw;
+    return remove(path) != 0;
+}
+
+static void remove_work_dir(void) { nftw(work_dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS); }
+
 int main(int argc, char **argv) {
     int runs = 20, video = 1;
     const char *cache = NULL;
@@ -119,8 +134,9 @@ int main(int argc, char **argv) {
         }
     }
     if (runs < 1 || (size_t)runs + 2 > LINE_COUNT) runs = (int)LINE_COUNT - 2;
-    char runner[4096], dir[] = "/tmp/bench_pipeline-XXXXXX";
+    char runner[4096], *dir = work_dir;
     if (!bench_runner_beside_self(runner, sizeof runner) || !mkdtemp(dir)) return 1;
+    atexit(remove_work_dir);
     char cache_buf[4200], out[4200], wav[4200];
     if (!cache) snprintf(cache_buf, sizeof cache_buf, "%s/cache", dir), cache = cache_buf;
     snprintf(out, sizeof out, "%s/out", dir);

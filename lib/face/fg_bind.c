@@ -497,8 +497,10 @@ int fg_bind_head(const fg_bind_input *in, const char *binding_path, const char *
     }
     double s, R[9], tr[3];
     if (fg_similarity_fit(src, dst, FG_FP_COUNT, 1, &s, R, tr) != 0 || !(s > 0) || !isfinite(s)) {
-        rc = fail(&c, "features",
-                  "the feature points are degenerate (coincident or collinear): no capture-to-model transform");
+        rc = fg_linalg_error()
+                 ? fail(&c, "features", "%s", fg_linalg_error())
+                 : fail(&c, "features",
+                        "the feature points are degenerate (coincident or collinear): no capture-to-model transform");
         goto done;
     }
     fg_face_frame frame;

@@ -1,7 +1,6 @@
 #include "fg_linalg.h"
+#include "fg_lapack.h"
 
-#include <cblas.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,6 +8,8 @@
 int fg_pca(const float *data, size_t rows, size_t cols, size_t k, double *mean, double *basis, double *variance,
            double *total_variance) {
     if (!data || rows < 1 || cols < 1 || k < 1 || k > cols) return FG_EINVAL;
+    const fg_lapack *la = fg_lapack_get();
+    if (!la) return FG_EINTERNAL;
     const size_t block = rows < FG_PCA_BLOCK_ROWS ? rows : FG_PCA_BLOCK_ROWS;
     double *cov = calloc(cols * cols, sizeof *cov), *centred = malloc(block * cols * sizeof *centred);
     double *w = malloc(cols * sizeof *w), *z = malloc(cols * k * sizeof *z); /* w: dsyevr wants n */
@@ -24,15 +25,15 @@ int fg_pca(const float *data, size_t rows, size_t cols, size_t k, double *mean, 
         size_t n = rows - r0 < block ? rows - r0 : block;
         for (size_t r = 0; r < n; r++)
             for (size_t c = 0; c < cols; c++) centred[r * cols + c] = data[(r0 + r) * cols + c] - mean[c];
-        cblas_dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (blasint)cols, (blasint)n, 1.0 / (double)rows, centred,
-                    (blasint)cols, 1.0, cov, (blasint)cols);
+        la->dsyrk(CblasRowMajor, CblasUpper, CblasTrans, (blasint)cols, (blasint)n, 1.0 / (double)rows, centred,
+                  (blasint)cols, 1.0, cov, (blasint)cols);
     }
     double trace = 0;
     for (size_t c = 0; c < cols; c++) trace += cov[c * cols + c];
     lapack_int n = (lapack_int)cols, top = (lapack_int)k;
     rc = FG_EINTERNAL;
-    if (LAPACKE_dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', n, cov, n, 0, 0, n - top + 1, n, 0, &found, w, z, top,
-                       support) != 0 ||
+    if (la->dsyevr(LAPACK_ROW_MAJOR, 'V', 'I', 'U', n, cov, n, 0, 0, n - top + 1, n, 0, &found, w, z, top, support) !=
+            0 ||
         found != top)
         goto done;
     for (size_t q = 0; q < k; q++) {
@@ -57,7 +58,8 @@ done:
 
 int fg_similarity_fit(const double *src, const double *dst, size_t n, int allow_scale, double *s, double R[9],
                       double t[3]) {
-    if (n < 3) return -1;
+    const fg_lapack *la = fg_lapack_get();
+    if (n < 3 || !la) return -1;
     double ms[3] = {0}, md[3] = {0};
     for (size_t i = 0; i < n; i++)
         for (int c = 0; c < 3; c++) {
@@ -83,7 +85,7 @@ int fg_similarity_fit(const double *src, const double *dst, size_t n, int allow_
     double u[9], vt[9], sv[3], superb[2];
     double work[9];
     memcpy(work, cov, sizeof work);
-    if (LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, work, 3, sv, u, 3, vt, 3, superb) != 0) return -1;
+    if (la->dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', 3, 3, work, 3, sv, u, 3, vt, 3, superb) != 0) return -1;
     if (sv[1] <= 1e-12 * (sv[0] > 0 ? sv[0] : 1)) return -1; /* collinear */
     double det_u =
         u[0] * (u[4] * u[8] - u[5] * u[7]) - u[1] * (u[3] * u[8] - u[5] * u[6]) + u[2] * (u[3] * u[7] - u[4] * u[6]);
@@ -110,3 +112,13 @@ void fg_similarity_apply(float *pts, size_t n, double s, const double R[9], cons
             pts[3 * i + r] = (float)(s * (R[r * 3] * x + R[r * 3 + 1] * y + R[r * 3 + 2] * z) + t[r]);
     }
 }
+
+int fg_linalg_set_threads(int threads) {
+    const fg_lapack *la = fg_lapack_get();
+    if (!la) return -1;
+    int before = la->get_num_threads();
+    la->set_num_threads(threads);
+    return before;
+}
+
+const char *fg_linalg_error(void) { return fg_lapack_error(); }

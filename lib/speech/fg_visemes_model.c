@@ -92,7 +92,8 @@ int fg_viseme_model_build(const float *pos, const uint8_t *groups, const uint8_t
     for (size_t r = 0; r < rows; r++) /* in place: row r's compact copy never passes its source */
         for (size_t q = 0; q < na; q++) data[r * na + q] = data[r * dim + active[q]];
     if (fg_pca(data, rows, na, FG_VISEME_PARAMS, cmean, cbasis, m->variance, &m->total_variance) != FG_OK) {
-        snprintf(err, errlen, "viseme model: PCA of the %zu×%zu database failed", rows, na);
+        snprintf(err, errlen, "viseme model: PCA of the %zu×%zu database failed%s%s", rows, na,
+                 fg_linalg_error() ? ": " : "", fg_linalg_error() ? fg_linalg_error() : "");
         goto done;
     }
     memset(mean, 0, dim * sizeof *mean);

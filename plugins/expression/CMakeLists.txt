@@ -18,11 +18,10 @@ set_target_properties(fg_expression_core PROPERTIES C_VISIBILITY_PRESET hidden P
 
 add_library(fg_expression_db_core STATIC fg_au.c fg_vocab.c fg_esim.c fg_ebuild.c fg_c3d.c fg_tracks.c fg_eimport.c
             fg_dbcmd.c fg_default_db.c)
-# The simulated actress speaks through lib/speech; the processing keeps
-# OpenBLAS to one thread while it runs.
-pkg_check_modules(FG_EXPR_OPENBLAS REQUIRED IMPORTED_TARGET openblas)
+# The simulated actress speaks through lib/speech; the processing runs
+# LAPACK through lib/numerics, which loads it only when a database is built.
 target_link_libraries(fg_expression_db_core PUBLIC fg_expression_core fg_face fg_speech_lib fg_linalg
-                      PkgConfig::FG_EXPR_OPENBLAS Threads::Threads m)
+                      Threads::Threads m)
 set_target_properties(fg_expression_db_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 
 facegraph_add_plugin(fg_expression SOURCES fg_expression_plugin.c LIBRARIES fg_expression_db_core)

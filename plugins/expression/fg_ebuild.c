@@ -1,6 +1,5 @@
 #include "fg_ebuild.h"
 
-#include <cblas.h>
 #include <facegraph/plugin.h>
 #include <math.h>
 #include <stdio.h>
@@ -68,7 +67,8 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
             }
         double s, R[9], t[3];
         if (fg_similarity_fit(src, dst, ns, 1, &s, R, t)) {
-            fg_eerr_set(err, "%s: frame %zu: stable markers are degenerate", where, f);
+            if (fg_linalg_error()) fg_eerr_set(err, "%s: %s", where, fg_linalg_error());
+            else fg_eerr_set(err, "%s: frame %zu: stable markers are degenerate", where, f);
             rc = FG_EINVAL;
             break;
         }
@@ -294,10 +294,9 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
 int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err) {
     /* The LAPACK work is on small matrices (D x D, D = 3 x markers): BLAS
      * threads only spin (sched_yield) against this one for the cores. */
-    int threads = openblas_get_num_threads();
-    openblas_set_num_threads(1);
+    int threads = fg_linalg_set_threads(1);
     int rc = build_run(path, o, rep, err);
-    openblas_set_num_threads(threads);
+    if (threads > 0) fg_linalg_set_threads(threads);
     return rc;
 }
 

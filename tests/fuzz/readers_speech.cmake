@@ -38,9 +38,10 @@ fg_add_reader_fuzzer(NAME cues_tsv
   MAX_LEN 4096)
 fg_add_reader_fuzzer(NAME binding
   SOURCES tests/fuzz/fuzz_bind.c lib/face/fg_bind.c lib/face/fg_capture_layout.c lib/face/fg_facecoords.c
-          lib/numerics/fg_linalg.c lib/numerics/fg_intervals.c
+          lib/numerics/fg_linalg.c lib/numerics/fg_lapack.c lib/numerics/fg_intervals.c
   INCLUDES lib/face lib/numerics
-  LIBS -lcjson -llapacke -lopenblas -lm
+  DEFINES FG_OPENBLAS_SONAME="libopenblas.so.0" FG_LAPACKE_SONAME="liblapacke.so.3"
+  LIBS -lcjson -ldl -lm
   SEEDS tests/fuzz/seeds/binding graphs/mediapipe tests/fuzz/regressions/binding
   MAX_LEN 32768)
 

@@ -159,7 +159,7 @@ int main(int argc, char **argv) {
     size_t frames = r->preview.motion ? r->preview.motion->frames : 0;
     fe_eval_result_release(r);
 
-    fg_raster *ras = fg_raster_create(PREVIEW_W, PREVIEW_H, NULL, NULL);
+    fg_raster *ras = fg_raster_create(PREVIEW_W, PREVIEW_H, NULL, NULL, 0);
     float *pos = NULL;
     uint8_t *rgb = malloc((size_t)PREVIEW_W * PREVIEW_H * 3);
     double *a = calloc((size_t)runs, sizeof *a), *b = calloc((size_t)runs, sizeof *b);

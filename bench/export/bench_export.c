@@ -145,7 +145,7 @@ static int bench_mp4(int runs, size_t frames) {
     scene_make(&s, 26, frames);
     char err[1024];
     mp4_ctx c = {.s = &s, .frame_bytes = 1280 * 720 * 3};
-    c.r = fg_raster_create(1280, 720, NULL, err);
+    c.r = fg_raster_create(1280, 720, NULL, err, sizeof err);
     fg_raster_set_mesh(c.r, &s.mesh);
     c.cam = fg_camera_default();
     c.pos = malloc(s.motion.dim * sizeof(float));

@@ -65,10 +65,10 @@ static const char *const phase_names[PH_COUNT] = {"open (schema, meta, model)", 
  * sorting when `sort`), synthesize `frames`, and expand the coefficients
  * into marker space as a consumer of the motion would. */
 static int sample_once(const char *path, int emotion, int search, int sort, size_t frames, uint64_t seed, float *out,
-                       size_t *candidates, double ph[PH_COUNT], fg_eerr *err) {
+                       size_t *candidates, double ph[PH_COUNT], char *err, size_t err_len) {
     double t0 = now_ms();
     fg_edb *db;
-    int rc = fg_edb_open(path, 1, &db, err);
+    int rc = fg_edb_open(path, 1, &db, err, err_len);
     if (rc) return rc;
     fg_edb_model mdl;
     fg_edb_sampler sx;
@@ -80,10 +80,11 @@ static int sample_once(const char *path, int emotion, int search, int sort, size
     char fps[32];
     memset(&mdl, 0, sizeof mdl);
     memset(&sx, 0, sizeof sx);
-    if ((rc = fg_edb_get_meta(db, "fps", fps, sizeof fps, err)) || (rc = fg_edb_get_model(db, emotion, &mdl, err)))
+    if ((rc = fg_edb_get_meta(db, "fps", fps, sizeof fps, err, err_len)) ||
+        (rc = fg_edb_get_model(db, emotion, &mdl, err, err_len)))
         goto done;
     double t1 = now_ms();
-    if ((rc = fg_edb_get_sampler(db, emotion, &sx, err))) goto done;
+    if ((rc = fg_edb_get_sampler(db, emotion, &sx, err, err_len))) goto done;
     fg_edb_close(db);
     db = NULL;
     double t2 = now_ms();
@@ -100,12 +101,13 @@ static int sample_once(const char *path, int emotion, int search, int sort, size
                          seed,
                          search,
                          (size_t)lround(FG_SAMPLER_RECENT_SECONDS * atof(fps))};
-    rc = sort ? fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &o, &s, err)
-              : fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s, err);
+    rc = sort ? fg_sampler_create(st, sx.take_count, FG_EDB_PCA_DIMS, &o, &s, err, err_len)
+              : fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s, err,
+                                          err_len);
     if (rc) goto done;
     *candidates = fg_sampler_candidates(s);
     double t3 = now_ms();
-    if ((rc = fg_sampler_run(s, frames, out, &pl, &np, err))) goto done;
+    if ((rc = fg_sampler_run(s, frames, out, &pl, &np, err, err_len))) goto done;
     double t4 = now_ms();
     /* What the node hands on: the basis and mean as shapes, the
      * coefficients (and the mean's weight 1) as weights. */
@@ -194,12 +196,13 @@ static int child_sample(char **a) {
     float *out = malloc(frames * FG_EDB_PCA_DIMS * sizeof *out);
     child_result r;
     memset(&r, 0, sizeof r);
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     double w0 = now_ms(), c0 = cpu_ms();
-    r.rc = out ? sample_once(path, 1, search, sort, frames, seed, out, &r.candidates, r.ph, &err) : FG_ENOMEM;
+    r.rc =
+        out ? sample_once(path, 1, search, sort, frames, seed, out, &r.candidates, r.ph, err, sizeof err) : FG_ENOMEM;
     r.wall = now_ms() - w0;
     r.cpu = cpu_ms() - c0;
-    if (r.rc) fprintf(stderr, "sampler: %s\n", err.msg);
+    if (r.rc) fprintf(stderr, "sampler: %s\n", err);
     int ok =
         write(fd, &r, sizeof r) == (ssize_t)sizeof r && out &&
         write(fd, out, frames * FG_EDB_PCA_DIMS * sizeof *out) == (ssize_t)(frames * FG_EDB_PCA_DIMS * sizeof *out);
@@ -212,8 +215,8 @@ typedef struct probe_arg {
 } probe_arg;
 static int do_probe(const probe_arg *a) {
     unsigned m, s;
-    fg_eerr err = {{0}};
-    return fg_edb_probe(a->path, &m, &s, &err);
+    char err[FG_EMSG_LEN] = "";
+    return fg_edb_probe(a->path, &m, &s, err, sizeof err);
 }
 
 /* Median wall and CPU time of the validate probe in fresh processes. */
@@ -285,7 +288,7 @@ int main(int argc, char **argv) {
         return 2;
     }
     char path[1024];
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     if (dbarg) {
         snprintf(path, sizeof path, "%s", dbarg);
     } else {
@@ -295,14 +298,14 @@ int main(int argc, char **argv) {
         fg_esim_defaults(&o);
         o.sentences = sentences;
         double t0 = now_ms(), c0 = cpu_s();
-        if (fg_esim_run(path, &o, &err)) {
-            fprintf(stderr, "simulate: %s\n", err.msg);
+        if (fg_esim_run(path, &o, err, sizeof err)) {
+            fprintf(stderr, "simulate: %s\n", err);
             return 1;
         }
         double t1 = now_ms(), c1 = cpu_s();
         fg_ebuild_report rep;
-        if (fg_ebuild_run(path, NULL, &rep, &err)) {
-            fprintf(stderr, "build: %s\n", err.msg);
+        if (fg_ebuild_run(path, NULL, &rep, err, sizeof err)) {
+            fprintf(stderr, "build: %s\n", err);
             remove(path);
             return 1;
         }
@@ -371,9 +374,10 @@ int main(int argc, char **argv) {
         fg_edb *db;
         fg_edb_sampler sx;
         char fps[32];
-        if (fg_edb_open(path, 1, &db, &err) || fg_edb_get_meta(db, "fps", fps, sizeof fps, &err) ||
-            fg_edb_get_sampler(db, 1, &sx, &err)) {
-            fprintf(stderr, "sampler: %s\n", err.msg);
+        if (fg_edb_open(path, 1, &db, err, sizeof err) ||
+            fg_edb_get_meta(db, "fps", fps, sizeof fps, err, sizeof err) ||
+            fg_edb_get_sampler(db, 1, &sx, err, sizeof err)) {
+            fprintf(stderr, "sampler: %s\n", err);
             return 1;
         }
         fg_edb_close(db);
@@ -390,21 +394,21 @@ int main(int argc, char **argv) {
                               (size_t)lround(FG_SAMPLER_RECENT_SECONDS * atof(fps))},
                         oe = oi;
         oe.search = FG_SEARCH_EXHAUSTIVE;
-        if (!st || fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oi, &si, &err) ||
-            fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oe, &se, &err)) {
-            fprintf(stderr, "sampler: %s\n", err.msg);
+        if (!st || fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oi, &si, err, sizeof err) ||
+            fg_sampler_create(st, nct, FG_EDB_PCA_DIMS, &oe, &se, err, sizeof err)) {
+            fprintf(stderr, "sampler: %s\n", err);
             return 1;
         }
         size_t np, fallbacks = 0, patches = 0;
         for (size_t r = 0; r < runs; r++) {
             fg_sampler_patch *pl;
             double t0 = now_ms();
-            fg_sampler_run(si, frames, a, &pl, &np, &err);
+            fg_sampler_run(si, frames, a, &pl, &np, err, sizeof err);
             double t1 = now_ms();
             for (size_t q = 1; q < np; q++) fallbacks += (size_t)pl[q].fallback;
             patches += np - 1;
             free(pl);
-            fg_sampler_run(se, frames, b, &pl, &np, &err);
+            fg_sampler_run(se, frames, b, &pl, &np, err, sizeof err);
             double t2 = now_ms();
             free(pl);
             ti[r] = t1 - t0;

@@ -81,7 +81,7 @@ static void bench(const char *name, const fg_mesh *m, int aa, size_t frames, int
     fg_raster_opts_default(&o);
     o.antialias = aa;
     char err[FG_RASTER_ERR_LEN];
-    fg_raster *r = fg_raster_create(W, H, &o, err);
+    fg_raster *r = fg_raster_create(W, H, &o, err, sizeof err);
     if (!r || fg_raster_set_mesh(r, m)) {
         fprintf(stderr, "%s: %s\n", name, r ? fg_raster_error(r) : err);
         exit(1);

@@ -132,7 +132,7 @@ static int draw_head(fe_app *app, const fg_layout_tree *t, const char *layout_te
             fg_raster_opts o;
             fg_raster_opts_default(&o);
             for (int k = 0; k < 3; k++) o.background_top[k] = o.background_bottom[k] = (k == 2 ? 28 : 22) / 255.0f;
-            ps->raster = fg_raster_create(side, side, &o, NULL);
+            ps->raster = fg_raster_create(side, side, &o, NULL, 0);
             ok = ps->raster && fg_raster_set_mesh(ps->raster, m) == FG_OK;
             ps->head_image = ok ? fe_image_new(app->ui, side, side) : NULL;
             ok = ok && ps->head_image;

@@ -193,7 +193,7 @@ int fe_preview_render(fe_preview *p, int width, int height, uint8_t *rgb) {
     if (!d || !d->mesh || width < 1 || height < 1) return -1;
     if (!p->raster || fg_raster_width(p->raster) != width || fg_raster_height(p->raster) != height) {
         fg_raster_destroy(p->raster);
-        p->raster = fg_raster_create(width, height, NULL, NULL);
+        p->raster = fg_raster_create(width, height, NULL, NULL, 0);
         p->raster_mesh = NULL;
         if (!p->raster) return -1;
     }

@@ -81,13 +81,13 @@ static int parse_curve(const cJSON *curve, fg_curve *c, char *why, size_t why_si
         return -1;
     }
     char path[64];
-    fg_curve_err err = {{0}};
-    int rc = fg_curve_parse(text, c, path, sizeof path, &err);
+    char err[512] = "";
+    int rc = fg_curve_parse(text, c, path, sizeof path, err, sizeof err);
     free(text);
     if (rc) {
         fg_curve_free(c);
-        if (path[0]) say(why, why_size, "curve.%s: %s", path, err.msg);
-        else say(why, why_size, "curve: %s", err.msg);
+        if (path[0]) say(why, why_size, "curve.%s: %s", path, err);
+        else say(why, why_size, "curve: %s", err);
         return -1;
     }
     return 0;

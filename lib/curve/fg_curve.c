@@ -9,11 +9,11 @@
 #include <string.h>
 
 /* First error wins, like host->error. */
-__attribute__((format(printf, 2, 3))) static void curve_err(fg_curve_err *e, const char *fmt, ...) {
-    if (!e || e->msg[0]) return;
+__attribute__((format(printf, 3, 4))) static void curve_err(char *err, size_t err_len, const char *fmt, ...) {
+    if (!err || !err_len || err[0]) return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    vsnprintf(err, err_len, fmt, ap);
     va_end(ap);
 }
 
@@ -96,42 +96,43 @@ void fg_curve_free(fg_curve *c) {
 
 /* Optional number field in [lo, hi] (hi < lo: no upper bound). */
 static int num_field(const cJSON *o, const char *key, double def, double lo, double hi, double *out, char *path,
-                     size_t plen, fg_curve_err *err) {
+                     size_t plen, char *err, size_t err_len) {
     const cJSON *it = cJSON_GetObjectItemCaseSensitive(o, key);
     *out = def;
     if (!it) return FG_OK;
     if (!cJSON_IsNumber(it) || !isfinite(it->valuedouble)) {
         snprintf(path, plen, "%s", key);
-        curve_err(err, "expected a number, got %s", cJSON_IsString(it) ? "a string" : "another type");
+        curve_err(err, err_len, "expected a number, got %s", cJSON_IsString(it) ? "a string" : "another type");
         return FG_EINVAL;
     }
     double v = it->valuedouble;
     if (v < lo || (hi >= lo && v > hi)) {
         snprintf(path, plen, "%s", key);
-        if (hi >= lo) curve_err(err, "expected a number in [%g, %g], got %g", lo, hi, v);
-        else curve_err(err, "expected a number >= %g, got %g", lo, v);
+        if (hi >= lo) curve_err(err, err_len, "expected a number in [%g, %g], got %g", lo, hi, v);
+        else curve_err(err, err_len, "expected a number >= %g, got %g", lo, v);
         return FG_EINVAL;
     }
     *out = v;
     return FG_OK;
 }
 
-static int check_keys_only(const cJSON *o, const char *const *allowed, char *path, size_t plen, fg_curve_err *err) {
+static int check_keys_only(const cJSON *o, const char *const *allowed, char *path, size_t plen, char *err,
+                           size_t err_len) {
     for (const cJSON *it = o->child; it; it = it->next) {
         int ok = 0;
         for (int i = 0; allowed[i]; i++) ok |= strcmp(it->string, allowed[i]) == 0;
         if (!ok) {
             snprintf(path, plen, "%s", it->string);
-            curve_err(err, "unknown key '%s'", it->string);
+            curve_err(err, err_len, "unknown key '%s'", it->string);
             return FG_EINVAL;
         }
     }
     return FG_OK;
 }
 
-static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_curve_err *err) {
+static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, char *err, size_t err_len) {
     static const char *const allowed[] = {"keys", "interp", NULL};
-    if (check_keys_only(o, allowed, path, plen, err)) return FG_EINVAL;
+    if (check_keys_only(o, allowed, path, plen, err, err_len)) return FG_EINVAL;
     const cJSON *keys = cJSON_GetObjectItemCaseSensitive(o, "keys");
     const cJSON *interp = cJSON_GetObjectItemCaseSensitive(o, "interp");
     int mode = FG_INTERP_LINEAR;
@@ -142,13 +143,13 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_c
         else if (s && strcmp(s, "monotone") == 0) mode = FG_INTERP_MONOTONE;
         else {
             snprintf(path, plen, "interp");
-            curve_err(err, "expected \"step\", \"linear\" or \"monotone\"");
+            curve_err(err, err_len, "expected \"step\", \"linear\" or \"monotone\"");
             return FG_EINVAL;
         }
     }
     if (!cJSON_IsArray(keys) || cJSON_GetArraySize(keys) < 1) {
         snprintf(path, plen, "keys");
-        curve_err(err, "expected a non-empty array of [t, v] pairs");
+        curve_err(err, err_len, "expected a non-empty array of [t, v] pairs");
         return FG_EINVAL;
     }
     size_t n = (size_t)cJSON_GetArraySize(keys);
@@ -160,14 +161,14 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_c
     for (const cJSON *k = keys->child; k; k = k->next, i++) {
         if (!cJSON_IsArray(k) || cJSON_GetArraySize(k) != 2) {
             set_path(path, plen, "keys[%zu]", i, 0);
-            curve_err(err, "expected a [t, v] pair");
+            curve_err(err, err_len, "expected a [t, v] pair");
             goto done;
         }
         for (int j = 0; j < 2; j++) {
             const cJSON *x = cJSON_GetArrayItem(k, j);
             if (!cJSON_IsNumber(x) || !isfinite(x->valuedouble)) {
                 set_path(path, plen, "keys[%zu][%zu]", i, (size_t)j);
-                curve_err(err, "expected a finite number");
+                curve_err(err, err_len, "expected a finite number");
                 goto done;
             }
         }
@@ -175,22 +176,24 @@ static int parse_keys(const cJSON *o, fg_curve *c, char *path, size_t plen, fg_c
         v[i] = cJSON_GetArrayItem(k, 1)->valuedouble;
         if (fabs(t[i]) > FG_CURVE_MAX_SECONDS) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
-            curve_err(err, "key time %g s is outside [%g, %g]", t[i], -FG_CURVE_MAX_SECONDS, FG_CURVE_MAX_SECONDS);
+            curve_err(err, err_len, "key time %g s is outside [%g, %g]", t[i], -FG_CURVE_MAX_SECONDS,
+                      FG_CURVE_MAX_SECONDS);
             goto done;
         }
         if (v[i] < 0 || v[i] > FG_CURVE_MAX_INTENSITY) {
             set_path(path, plen, "keys[%zu][1]", i, 0);
-            curve_err(err, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, v[i]);
+            curve_err(err, err_len, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, v[i]);
             goto done;
         }
         if (i > 0 && !(t[i] > t[i - 1])) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
-            curve_err(err, "key times must increase strictly (%g after %g)", t[i], t[i - 1]);
+            curve_err(err, err_len, "key times must increase strictly (%g after %g)", t[i], t[i - 1]);
             goto done;
         }
         if (i > 0 && t[i] - t[i - 1] < FG_CURVE_MIN_GAP) {
             set_path(path, plen, "keys[%zu][0]", i, 0);
-            curve_err(err, "key times must be at least %g s apart (%g after %g)", FG_CURVE_MIN_GAP, t[i], t[i - 1]);
+            curve_err(err, err_len, "key times must be at least %g s apart (%g after %g)", FG_CURVE_MIN_GAP, t[i],
+                      t[i - 1]);
             goto done;
         }
     }
@@ -201,18 +204,19 @@ done:
     return rc;
 }
 
-int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_curve_err *err) {
+int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, char *err, size_t err_len) {
     memset(c, 0, sizeof *c);
     path[0] = 0;
+    if (err && err_len) err[0] = 0;
     cJSON *root = cJSON_Parse(json ? json : "");
     int rc = FG_EINVAL;
     if (!root) {
-        curve_err(err, "not valid JSON");
+        curve_err(err, err_len, "not valid JSON");
         return FG_EINVAL;
     }
     if (cJSON_IsNumber(root)) { /* a bare number is a constant */
         if (!isfinite(root->valuedouble) || root->valuedouble < 0 || root->valuedouble > FG_CURVE_MAX_INTENSITY) {
-            curve_err(err, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, root->valuedouble);
+            curve_err(err, err_len, "intensity must be in [0, %g], got %g", FG_CURVE_MAX_INTENSITY, root->valuedouble);
             goto done;
         }
         c->kind = FG_CURVE_CONSTANT;
@@ -221,12 +225,12 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_cu
         goto done;
     }
     if (!cJSON_IsObject(root)) {
-        curve_err(err, "expected an object with \"keys\" or \"generator\"");
+        curve_err(err, err_len, "expected an object with \"keys\" or \"generator\"");
         goto done;
     }
     const cJSON *gen = cJSON_GetObjectItemCaseSensitive(root, "generator");
     if (!gen) {
-        rc = parse_keys(root, c, path, plen, err);
+        rc = parse_keys(root, c, path, plen, err, err_len);
         goto done;
     }
     const char *g = cJSON_IsString(gen) ? gen->valuestring : "";
@@ -234,55 +238,55 @@ int fg_curve_parse(const char *json, fg_curve *c, char *path, size_t plen, fg_cu
     if (strcmp(g, "constant") == 0) {
         static const char *const allowed[] = {"generator", "value", NULL};
         c->kind = FG_CURVE_CONSTANT;
-        if (check_keys_only(root, allowed, path, plen, err) ||
-            num_field(root, "value", 1, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err))
+        if (check_keys_only(root, allowed, path, plen, err, err_len) ||
+            num_field(root, "value", 1, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err, err_len))
             goto done;
     } else if (strcmp(g, "ease_in_out") == 0) {
         static const char *const allowed[] = {"generator", "from", "to", "start", "duration", NULL};
         c->kind = FG_CURVE_EASE;
-        if (check_keys_only(root, allowed, path, plen, err) ||
-            num_field(root, "from", 0, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err) ||
-            num_field(root, "to", 1, 0, FG_CURVE_MAX_INTENSITY, &p[1], path, plen, err) ||
-            num_field(root, "start", 0, 0, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err) ||
-            num_field(root, "duration", 1, 0, FG_CURVE_MAX_SECONDS, &p[3], path, plen, err))
+        if (check_keys_only(root, allowed, path, plen, err, err_len) ||
+            num_field(root, "from", 0, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err, err_len) ||
+            num_field(root, "to", 1, 0, FG_CURVE_MAX_INTENSITY, &p[1], path, plen, err, err_len) ||
+            num_field(root, "start", 0, 0, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err, err_len) ||
+            num_field(root, "duration", 1, 0, FG_CURVE_MAX_SECONDS, &p[3], path, plen, err, err_len))
             goto done;
     } else if (strcmp(g, "pulse") == 0) {
         static const char *const allowed[] = {"generator", "low", "high", "period", "duty", "ramp", NULL};
         c->kind = FG_CURVE_PULSE;
-        if (check_keys_only(root, allowed, path, plen, err) ||
-            num_field(root, "low", 0, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err) ||
-            num_field(root, "high", 1, 0, FG_CURVE_MAX_INTENSITY, &p[1], path, plen, err) ||
-            num_field(root, "period", 2, 1e-3, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err) ||
-            num_field(root, "duty", 0.5, 0, 1, &p[3], path, plen, err) ||
-            num_field(root, "ramp", 0.2, 0, FG_CURVE_MAX_SECONDS, &p[4], path, plen, err))
+        if (check_keys_only(root, allowed, path, plen, err, err_len) ||
+            num_field(root, "low", 0, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err, err_len) ||
+            num_field(root, "high", 1, 0, FG_CURVE_MAX_INTENSITY, &p[1], path, plen, err, err_len) ||
+            num_field(root, "period", 2, 1e-3, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err, err_len) ||
+            num_field(root, "duty", 0.5, 0, 1, &p[3], path, plen, err, err_len) ||
+            num_field(root, "ramp", 0.2, 0, FG_CURVE_MAX_SECONDS, &p[4], path, plen, err, err_len))
             goto done;
     } else if (strcmp(g, "random_walk") == 0) {
         static const char *const allowed[] = {"generator", "seed", "mean", "sigma", "step", "min", "max", "tau", NULL};
         double seed;
         c->kind = FG_CURVE_RANDOM_WALK;
-        if (check_keys_only(root, allowed, path, plen, err) ||
-            num_field(root, "seed", 1, 0, 9007199254740992.0, &seed, path, plen, err) ||
-            num_field(root, "mean", 0.6, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err) ||
-            num_field(root, "sigma", 0.25, 0, FG_CURVE_MAX_INTENSITY, &p[1], path, plen, err) ||
-            num_field(root, "step", 0.5, 0.01, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err) ||
-            num_field(root, "min", 0, 0, FG_CURVE_MAX_INTENSITY, &p[3], path, plen, err) ||
-            num_field(root, "max", 1, 0, FG_CURVE_MAX_INTENSITY, &p[4], path, plen, err) ||
-            num_field(root, "tau", 1.5, 0.01, FG_CURVE_MAX_SECONDS, &p[5], path, plen, err))
+        if (check_keys_only(root, allowed, path, plen, err, err_len) ||
+            num_field(root, "seed", 1, 0, 9007199254740992.0, &seed, path, plen, err, err_len) ||
+            num_field(root, "mean", 0.6, 0, FG_CURVE_MAX_INTENSITY, &p[0], path, plen, err, err_len) ||
+            num_field(root, "sigma", 0.25, 0, FG_CURVE_MAX_INTENSITY, &p[1], path, plen, err, err_len) ||
+            num_field(root, "step", 0.5, 0.01, FG_CURVE_MAX_SECONDS, &p[2], path, plen, err, err_len) ||
+            num_field(root, "min", 0, 0, FG_CURVE_MAX_INTENSITY, &p[3], path, plen, err, err_len) ||
+            num_field(root, "max", 1, 0, FG_CURVE_MAX_INTENSITY, &p[4], path, plen, err, err_len) ||
+            num_field(root, "tau", 1.5, 0.01, FG_CURVE_MAX_SECONDS, &p[5], path, plen, err, err_len))
             goto done;
         if (p[3] > p[4]) {
             snprintf(path, plen, "min");
-            curve_err(err, "min (%g) is above max (%g)", p[3], p[4]);
+            curve_err(err, err_len, "min (%g) is above max (%g)", p[3], p[4]);
             goto done;
         }
         if (p[0] < p[3] || p[0] > p[4]) {
             snprintf(path, plen, "mean");
-            curve_err(err, "mean (%g) must lie in [min, max] = [%g, %g]", p[0], p[3], p[4]);
+            curve_err(err, err_len, "mean (%g) must lie in [min, max] = [%g, %g]", p[0], p[3], p[4]);
             goto done;
         }
         c->seed = (uint64_t)seed;
     } else {
         snprintf(path, plen, "generator");
-        curve_err(err, "unknown generator '%s' (expected constant, ease_in_out, pulse, random_walk)", g);
+        curve_err(err, err_len, "unknown generator '%s' (expected constant, ease_in_out, pulse, random_walk)", g);
         goto done;
     }
     rc = FG_OK;

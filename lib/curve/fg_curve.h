@@ -36,11 +36,6 @@ typedef enum fg_curve_kind {
 } fg_curve_kind;
 typedef enum fg_curve_interp { FG_INTERP_STEP = 0, FG_INTERP_LINEAR, FG_INTERP_MONOTONE } fg_curve_interp;
 
-/* Why a curve was refused. */
-typedef struct fg_curve_err {
-    char msg[512];
-} fg_curve_err;
-
 typedef struct fg_curve {
     int kind;
     int interp;
@@ -50,9 +45,11 @@ typedef struct fg_curve {
     uint64_t seed;
 } fg_curve;
 
-/* Parse and validate.  Errors carry a JSON path relative to the curve
- * value ("keys[2][1]") in *path_out (static or into path_buf). */
-int fg_curve_parse(const char *json, fg_curve *c, char *path_buf, size_t path_len, fg_curve_err *err);
+/* Parse and validate.  Returns FG_OK, or FG_EINVAL / FG_ENOMEM with one
+ * line in err (err_len bytes; 512 hold any message) and a JSON path
+ * relative to the curve value ("keys[2][1]", "" for the whole value) in
+ * path_buf. */
+int fg_curve_parse(const char *json, fg_curve *c, char *path_buf, size_t path_len, char *err, size_t err_len);
 /* Prepare a random walk for [0, duration] (no-op for other kinds). */
 int fg_curve_prepare(fg_curve *c, double duration);
 double fg_curve_eval(const fg_curve *c, double t);

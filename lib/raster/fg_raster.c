@@ -42,10 +42,10 @@ struct fg_raster {
     fg_raster_opts o;
     float key[3], fill[3]; /* unit light directions, camera space */
     /* sw × sh samples: the bits of the inverse view depth (a positive float,
-     * so its bits order like the value; 0 = empty) in the high half and the
-     * packed 0x00BBGGRR colour in the low half.  One word per sample keeps a
-     * triangle's row in one cache line, and the depth test is a branch-free
-     * max (ties, which the fill rule makes rare, go to the larger colour). */
+   * so its bits order like the value; 0 = empty) in the high half and the
+   * packed 0x00BBGGRR colour in the low half.  One word per sample keeps a
+   * triangle's row in one cache line, and the depth test is a branch-free
+   * max (ties, which the fill rule makes rare, go to the larger colour). */
     uint64_t *sample;    /* one tile: TILE_W × TILE_H samples */
     int ntx, nty;        /* tiles across and down */
     uint32_t *bin_start; /* ntx × nty + 1: each tile's triangles in bin_tri */
@@ -53,7 +53,8 @@ struct fg_raster {
     uint32_t *bin_tri;   /* triangle ids, in triangle order per tile */
     size_t bin_cap;
     uint16_t *tri_tiles;           /* T × 4: tile range tx0, ty0, tx1, ty1 (inclusive) */
-    uint8_t *tri_kind;             /* T: 0 not drawn, 1 front face, 2 back face seen through the mouth */
+    uint8_t *tri_kind;             /* T: 0 not drawn, 1 front face, 2 back face seen through
+                          the mouth */
     uint32_t *bg_row;              /* background sample colour per sample row */
     uint8_t *bg_rgb;               /* resolved background image, w × h × 3 */
     float srgb[SRGB_LUT_SIZE + 1]; /* linear [0,1] -> sRGB [0,255] */
@@ -153,8 +154,8 @@ static uint32_t pack_srgb(const float c[3]) {
  * traffic is little more than writing the output image. */
 #define TILE_W 128
 #define TILE_H \
-    128 /* 128 KiB of samples: fits a core's L2; fewer triangles
-                    * cross a tile edge (and are set up twice) than at 64 */
+    128 /* 128 KiB of samples: fits a core's L2; fewer triangles                 \
+       * cross a tile edge (and are set up twice) than at 64 */
 
 /* The sample rectangle [*x0,*x1) × [*y0,*y1) of tile (tx, ty). */
 static void tile_rect(const fg_raster *r, int tx, int ty, int *x0, int *y0, int *x1, int *y1) {
@@ -206,33 +207,33 @@ static void resolve_whole_tile(const fg_raster *r, uint8_t *rgb, int x0, int y0,
     resolve_tile(r, rgb, x0, y0, x0 / r->ss, x1 / r->ss, y0 / r->ss, y1 / r->ss);
 }
 
-fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char err[FG_RASTER_ERR_LEN]) {
+fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char *err, size_t err_len) {
     if (width < 1 || height < 1 || width > FG_RASTER_MAX_SIDE || height > FG_RASTER_MAX_SIDE) {
-        set_err(err, FG_RASTER_ERR_LEN, "image size %d×%d is out of range: width and height must be 1..%d", width,
-                height, FG_RASTER_MAX_SIDE);
+        set_err(err, err_len, "image size %d×%d is out of range: width and height must be 1..%d", width, height,
+                FG_RASTER_MAX_SIDE);
         return NULL;
     }
     fg_raster_opts o;
     if (opts) o = *opts;
     else fg_raster_opts_default(&o);
     if (o.antialias != 1 && o.antialias != 2) {
-        set_err(err, FG_RASTER_ERR_LEN, "antialias must be 1 (off) or 2 (2×2 supersampling), got %d", o.antialias);
+        set_err(err, err_len, "antialias must be 1 (off) or 2 (2×2 supersampling), got %d", o.antialias);
         return NULL;
     }
     float key[3] = {o.key_dir[0], o.key_dir[1], o.key_dir[2]};
     float fill[3] = {o.fill_dir[0], o.fill_dir[1], o.fill_dir[2]};
     if (!finite3(key) || !finite3(fill) || normalize3(key) || normalize3(fill)) {
-        set_err(err, FG_RASTER_ERR_LEN, "light directions must be finite and non-zero");
+        set_err(err, err_len, "light directions must be finite and non-zero");
         return NULL;
     }
     const float scal[5] = {o.key_intensity, o.fill_intensity, o.ambient, o.specular, o.shininess};
     for (int k = 0; k < 5; k++)
         if (!isfinite(scal[k]) || scal[k] < 0) {
-            set_err(err, FG_RASTER_ERR_LEN, "light intensities and shininess must be finite and >= 0");
+            set_err(err, err_len, "light intensities and shininess must be finite and >= 0");
             return NULL;
         }
     if (!finite3(o.background_top) || !finite3(o.background_bottom)) {
-        set_err(err, FG_RASTER_ERR_LEN, "background colours must be finite");
+        set_err(err, err_len, "background colours must be finite");
         return NULL;
     }
     fg_raster *r = calloc(1, sizeof *r);
@@ -275,7 +276,7 @@ fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, c
     return r;
 nomem:
     fg_raster_destroy(r);
-    set_err(err, FG_RASTER_ERR_LEN, "out of memory for a %d×%d renderer", width, height);
+    set_err(err, err_len, "out of memory for a %d×%d renderer", width, height);
     return NULL;
 }
 
@@ -359,7 +360,7 @@ static int build_weld(fg_raster *r) {
     if (!k) return FG_ENOMEM;
     for (size_t i = 0; i < r->nv; i++) {
         /* Quantized to a millionth of the mesh size: seams written with
-         * rounding noise (sin 2π != 0) still weld. */
+     * rounding noise (sin 2π != 0) still weld. */
         for (int c = 0; c < 3; c++) k[i].p[c] = (int64_t)llrint((double)r->rest[3 * i + c] / (1e-6 * r->radius));
         k[i].part = r->parts[i];
         k[i].i = (uint32_t)i;
@@ -423,7 +424,10 @@ int fg_raster_set_mesh(fg_raster *r, const fg_mesh *m) {
     size_t nv = m->vertex_count, nt = m->triangle_count;
     for (size_t t = 0; t < 3 * nt; t++)
         if (m->indices[t] >= nv) {
-            RERR(r, "mesh triangle %zu has vertex index %u out of range (vertex count %zu)", t / 3, m->indices[t], nv);
+            RERR(r,
+                 "mesh triangle %zu has vertex index %u out of range (vertex count "
+                 "%zu)",
+                 t / 3, m->indices[t], nv);
             return FG_EINVAL;
         }
     for (size_t i = 0; i < nv; i++)
@@ -741,7 +745,7 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
     double z0 = (za * wstart[0] + zb * wstart[1] + zc * wstart[2]) * inv_area;
     const float fzdx = (float)zdx;
     /* Unsigned so that extrapolation outside the triangle wraps instead of
-     * overflowing; values at covered samples are always in range. */
+   * overflowing; values at covered samples are always in range. */
     uint32_t cdx[3] = {0, 0, 0}, cdy[3] = {0, 0, 0}, c0[3] = {0, 0, 0};
     if (!flat_only)
         for (int k = 0; k < 3; k++) {
@@ -754,11 +758,11 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
         }
 
     /* Each row's covered span, exactly, kept incrementally: see draw_rows.
-     * A triangle has one horizontal edge and one edge of each kind, or two
-     * edges of one kind; those two meet at the middle vertex, and above it
-     * the upper one binds, below it the lower one (the triangle is convex,
-     * and at the vertex's own row both give the same bound), so each row
-     * walks just one left and one right edge. */
+   * A triangle has one horizontal edge and one edge of each kind, or two
+   * edges of one kind; those two meet at the middle vertex, and above it
+   * the upper one binds, below it the lower one (the triangle is convex,
+   * and at the vertex's own row both give the same bound), so each row
+   * walks just one left and one right edge. */
     int kl[2], kr[2], nl = 0, nr = 0;
     row_state st = {z0, {c0[0], c0[1], c0[2]}, 0};
     span_planes sp = {zdx,       zdy,       fzdx, {cdx[0], cdx[1], cdx[2]}, {cdy[0], cdy[1], cdy[2]}, flat,
@@ -855,7 +859,8 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         p[2] = d[0] * back[0] + d[1] * back[1] + d[2] * back[2];
         if (-p[2] < near) {
             RERR(r,
-                 "camera is inside or too close to the mesh: vertex %zu is %.4g units in front of the "
+                 "camera is inside or too close to the mesh: vertex %zu is %.4g "
+                 "units in front of the "
                  "camera (needs > %.4g); move the camera back (distance %.4g)",
                  i, (double)-p[2], (double)near, (double)framed.distance);
             return FG_EINVAL;
@@ -910,7 +915,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         float dk = n[0] * r->key[0] + n[1] * r->key[1] + n[2] * r->key[2];
         float df = n[0] * r->fill[0] + n[1] * r->fill[1] + n[2] * r->fill[2];
         /* Wrapped diffuse (a cheap stand-in for skin's light bleeding) moves
-         * the terminators, whose kinks show as lines, toward the silhouette. */
+     * the terminators, whose kinks show as lines, toward the silhouette. */
         const float onset = dk * 4.0f > 1.0f ? 1.0f : dk * 4.0f; /* fades the highlight in */
         dk = (dk + 0.2f) * (1.0f / 1.2f);
         df = (df + 0.6f) * (1.0f / 1.6f);
@@ -957,7 +962,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
     }
 
     /* The mouth's screen rectangle (where back faces may show through the
-     * opening of a mesh that is not closed). */
+   * opening of a mesh that is not closed). */
     int64_t mx0 = INT64_MAX, my0 = INT64_MAX, mx1 = INT64_MIN, my1 = INT64_MIN;
     if (!r->closed && r->has_mouth)
         for (size_t i = 0; i < nv; i++) {
@@ -1065,7 +1070,8 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
     return FG_OK;
 }
 
-/* out += ws[0] * s[0] + ... + ws[n-1] * s[n-1], n = 1..4, added in that order. */
+/* out += ws[0] * s[0] + ... + ws[n-1] * s[n-1], n = 1..4, added in that order.
+ */
 static void add_shapes(float *restrict out, size_t d, const float *const s[4], const float ws[4], int n) {
     const float *restrict s0 = s[0], *restrict s1 = s[n > 1 ? 1 : 0], *restrict s2 = s[n > 2 ? 2 : 0],
                           *restrict s3 = s[n > 3 ? 3 : 0];
@@ -1114,8 +1120,8 @@ int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size
     memcpy(out, base, d * sizeof(float)); /* only once the sizes are known to agree */
     const float *w = m->weights + frame * m->shape_count;
     /* Up to four shapes per pass over the output, so it is read and
-     * written a quarter as often (each value still adds its shapes in
-     * order, so the sums are those of one pass per shape). */
+   * written a quarter as often (each value still adds its shapes in
+   * order, so the sums are those of one pass per shape). */
     const float *s[4] = {NULL, NULL, NULL, NULL};
     float ws[4] = {0, 0, 0, 0};
     int ns = 0;
@@ -1143,12 +1149,16 @@ void fg_raster_palette(size_t i, float rgb[3]) {
 
 int fg_raster_paint_field(const fg_field *f, size_t nv, float *out, char *err, size_t err_len) {
     if (!f || f->domain != FG_FIELD_VERTICES) {
-        set_err(err, err_len, "paint field must be a per-vertex field (fg.field with domain vertices)");
+        set_err(err, err_len,
+                "paint field must be a per-vertex field (fg.field with domain "
+                "vertices)");
         return FG_EINVAL;
     }
     if (f->count != nv || f->channels == 0 || !f->data) {
-        set_err(err, err_len, "paint field has %zu elements × %zu channels but the mesh has %zu vertices", f->count,
-                f->channels, nv);
+        set_err(err, err_len,
+                "paint field has %zu elements × %zu channels but the mesh has %zu "
+                "vertices",
+                f->count, f->channels, nv);
         return FG_EINVAL;
     }
     for (size_t i = 0; i < nv; i++) {

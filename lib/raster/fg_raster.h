@@ -8,7 +8,7 @@
  * positions, camera and options give the same bytes on every run.
  *
  * Typical use:
- *     fg_raster *r = fg_raster_create(1280, 720, NULL, err);
+ *     fg_raster *r = fg_raster_create(1280, 720, NULL, err, sizeof err);
  *     fg_raster_set_mesh(r, mesh);
  *     fg_camera cam = fg_camera_default();         // front view, auto framed
  *     for each frame f:
@@ -18,7 +18,9 @@
  *
  * Coordinates: model space of the mesh (+y up, the face looks toward +z,
  * +x is the subject's left).  Errors: functions return FG_OK or a negative
- * FG_E* code and leave a message in fg_raster_error(r).
+ * FG_E* code (NULL for a constructor); one that has a renderer leaves its
+ * message in fg_raster_error(r), the others write one line into the
+ * caller's err (err_len bytes).
  */
 #ifndef FG_RASTER_H
 #define FG_RASTER_H
@@ -27,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A buffer this long holds any message of this library. */
 #define FG_RASTER_ERR_LEN 256
 /* Largest image side accepted (keeps every fixed-point product in range). */
 #define FG_RASTER_MAX_SIDE 8192
@@ -49,13 +52,13 @@ fg_camera fg_camera_default(void);
 
 typedef struct fg_raster_opts {
     /* Background: a vertical gradient from top to bottom, sRGB in [0,1]
-     * (set both equal for a solid colour). */
+   * (set both equal for a solid colour). */
     float background_top[3];
     float background_bottom[3];
     /* Samples per pixel side: 1 = no anti-aliasing, 2 = 2×2 supersampling. */
     int antialias;
     /* Light directions in camera space (x right, y up, +z toward the viewer),
-     * pointing from the surface toward the light; need not be unit. */
+   * pointing from the surface toward the light; need not be unit. */
     float key_dir[3];
     float fill_dir[3];
     float key_intensity, fill_intensity, ambient; /* linear multipliers */
@@ -72,7 +75,7 @@ void fg_raster_opts_default(fg_raster_opts *o);
  * sizes, bad options or no memory.  Memory is allocated here and in
  * fg_raster_set_mesh; drawing allocates only when a frame's triangles need
  * more tile entries than any frame before (very large triangles). */
-fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char err[FG_RASTER_ERR_LEN]);
+fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char *err, size_t err_len);
 void fg_raster_destroy(fg_raster *r); /* NULL ok */
 
 /* The message of the last failed call ("" if none). */

@@ -296,7 +296,7 @@ static int video_process(void *inst, const fg_params *p, const fg_buffer *const 
     int w = (int)fg_param(p, "width")->i, ht = (int)fg_param(p, "height")->i;
     video_ctx v = {.mesh = mesh, .motion = motion, .h = h, .pose = pose, .pose_ch = pose_ch};
     uint8_t *probe = NULL;
-    v.r = fg_raster_create(w, ht, NULL, err);
+    v.r = fg_raster_create(w, ht, NULL, err, sizeof err);
     if (!v.r) {
         h->error(h, NULL, "%s", err);
         return FG_EINVAL;

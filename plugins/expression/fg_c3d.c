@@ -119,14 +119,14 @@ static double param_num(const rd *r, const param *p, size_t i) {
 /* GROUP:NAME's first value, which must be a whole number in lo..hi:
  * 1 found (in *v), 0 absent, -1 bad (error set). */
 static int param_int(const rd *r, size_t start, const char *path, const char *group, const char *name, long lo, long hi,
-                     long *v, fg_eerr *err) {
+                     long *v, char *err, size_t err_len) {
     param p;
     int found = find_param(r, start, group, name, &p);
     if (found == 0) return 0;
     double x = found == 1 ? param_num(r, &p, 0) : NAN;
     if (!(x >= (double)lo && x <= (double)hi && x == floor(x))) {
-        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a whole number in %ld..%ld)", path, group, name, x, lo,
-                    hi);
+        fg_eerr_set(err, err_len, "%s: parameter %s:%s is %g (expected a whole number in %ld..%ld)", path, group, name,
+                    x, lo, hi);
         return -1;
     }
     *v = (long)x;
@@ -135,13 +135,13 @@ static int param_int(const rd *r, size_t start, const char *path, const char *gr
 
 /* GROUP:NAME's first value as a finite number: 1 found, 0 absent, -1 bad. */
 static int param_real(const rd *r, size_t start, const char *path, const char *group, const char *name, double *v,
-                      fg_eerr *err) {
+                      char *err, size_t err_len) {
     param p;
     int found = find_param(r, start, group, name, &p);
     if (found == 0) return 0;
     double x = found == 1 ? param_num(r, &p, 0) : NAN;
     if (!isfinite(x)) {
-        fg_eerr_set(err, "%s: parameter %s:%s is %g (expected a finite number)", path, group, name, x);
+        fg_eerr_set(err, err_len, "%s: parameter %s:%s is %g (expected a finite number)", path, group, name, x);
         return -1;
     }
     *v = x;
@@ -177,9 +177,9 @@ void fg_c3d_free(fg_c3d *c) {
     memset(c, 0, sizeof *c);
 }
 
-int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
+int fg_c3d_read(const char *path, fg_c3d *out, char *err, size_t err_len) {
     memset(out, 0, sizeof *out);
-    FILE *f = fg_tracks_open(path, err);
+    FILE *f = fg_tracks_open(path, err, err_len);
     if (!f) return FG_EINVAL;
     unsigned char *buf = NULL;
     size_t n = 0, cap = 0;
@@ -187,7 +187,7 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
     for (;;) {
         if (n == cap) {
             if (cap > ((size_t)1 << 31)) {
-                fg_eerr_set(err, "%s: larger than 2 GB", path);
+                fg_eerr_set(err, err_len, "%s: larger than 2 GB", path);
                 rc = FG_EINVAL;
                 break;
             }
@@ -208,36 +208,36 @@ int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err) {
         free(buf);
         return rc;
     }
-    rc = fg_c3d_parse(buf, n, path, out, err);
+    rc = fg_c3d_parse(buf, n, path, out, err, err_len);
     free(buf);
     return rc;
 }
 
-int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, fg_eerr *err) {
+int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, char *err, size_t err_len) {
     memset(out, 0, sizeof *out);
     rd r = {buf, n, PROC_INTEL};
     if (n < 512 || buf[1] != 0x50) {
-        fg_eerr_set(err, "%s: not a C3D file (no 0x50 key in the header)", path);
+        fg_eerr_set(err, err_len, "%s: not a C3D file (no 0x50 key in the header)", path);
         return FG_EINVAL;
     }
     size_t pstart = ((size_t)buf[0] - 1) * 512;
     if (buf[0] < 1 || !in_range(&r, pstart, 4)) {
-        fg_eerr_set(err, "%s: truncated C3D file (parameter block %u is past the end)", path, buf[0]);
+        fg_eerr_set(err, err_len, "%s: truncated C3D file (parameter block %u is past the end)", path, buf[0]);
         return FG_EINVAL;
     }
     r.proc = buf[pstart + 3];
     if (r.proc != PROC_INTEL && r.proc != PROC_DEC && r.proc != PROC_MIPS) {
-        fg_eerr_set(err, "%s: unknown C3D processor type %d (84 Intel, 85 DEC, 86 MIPS)", path, r.proc);
+        fg_eerr_set(err, err_len, "%s: unknown C3D processor type %d (84 Intel, 85 DEC, 86 MIPS)", path, r.proc);
         return FG_EINVAL;
     }
     long points = i16(&r, 2), analog = (uint16_t)i16(&r, 4), first = (uint16_t)i16(&r, 6), last = (uint16_t)i16(&r, 8),
          data_block = (uint16_t)i16(&r, 16);
     double scale = f32(&r, 12), rate = f32(&r, 20);
     param p;
-    if (param_int(&r, pstart, path, "POINT", "USED", 1, FG_TRACKS_MAX_POINTS, &points, err) < 0 ||
-        param_real(&r, pstart, path, "POINT", "SCALE", &scale, err) < 0 ||
-        param_real(&r, pstart, path, "POINT", "RATE", &rate, err) < 0 ||
-        param_int(&r, pstart, path, "POINT", "DATA_START", 1, 65535, &data_block, err) < 0)
+    if (param_int(&r, pstart, path, "POINT", "USED", 1, FG_TRACKS_MAX_POINTS, &points, err, err_len) < 0 ||
+        param_real(&r, pstart, path, "POINT", "SCALE", &scale, err, err_len) < 0 ||
+        param_real(&r, pstart, path, "POINT", "RATE", &rate, err, err_len) < 0 ||
+        param_int(&r, pstart, path, "POINT", "DATA_START", 1, 65535, &data_block, err, err_len) < 0)
         return FG_EINVAL;
     double unit = 1;
     if (find_param(&r, pstart, "POINT", "UNITS", &p) == 1 && p.type == -1) {
@@ -249,21 +249,21 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
         if (strcmp(u, "m") == 0) unit = 1000;
         else if (strcmp(u, "cm") == 0) unit = 10;
         else if (strcmp(u, "mm") != 0 && u[0]) {
-            fg_eerr_set(err, "%s: POINT:UNITS '%s' (expected mm, cm or m)", path, u);
+            fg_eerr_set(err, err_len, "%s: POINT:UNITS '%s' (expected mm, cm or m)", path, u);
             return FG_EINVAL;
         }
     }
     if (points <= 0 || points > FG_TRACKS_MAX_POINTS) {
-        fg_eerr_set(err, "%s: %ld 3-D points (POINT:USED)", path, points);
+        fg_eerr_set(err, err_len, "%s: %ld 3-D points (POINT:USED)", path, points);
         return FG_EINVAL;
     }
     if (last < first || first < 1) {
-        fg_eerr_set(err, "%s: frames %ld..%ld in the header", path, first, last);
+        fg_eerr_set(err, err_len, "%s: frames %ld..%ld in the header", path, first, last);
         return FG_EINVAL;
     }
-    if (fg_tracks_check_timing(path, (size_t)(last - first + 1), rate, err)) return FG_EINVAL;
+    if (fg_tracks_check_timing(path, (size_t)(last - first + 1), rate, err, err_len)) return FG_EINVAL;
     if (!(isfinite(scale) && scale != 0)) {
-        fg_eerr_set(err, "%s: point scale %g", path, scale);
+        fg_eerr_set(err, err_len, "%s: point scale %g", path, scale);
         return FG_EINVAL;
     }
     size_t frames = (size_t)(last - first + 1), P = (size_t)points;
@@ -271,7 +271,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
     size_t word = is_float ? 4 : 2, per_frame = (4 * P + (size_t)analog) * word;
     size_t dstart = data_block >= 1 ? ((size_t)data_block - 1) * 512 : 0;
     if (data_block < 1 || !in_range(&r, dstart, 0) || (r.n - dstart) / per_frame < frames) {
-        fg_eerr_set(err,
+        fg_eerr_set(err, err_len,
                     "%s: truncated C3D file: %zu frames of %zu points need %zu bytes from block %ld, the file has %zu",
                     path, frames, P, frames * per_frame, data_block, r.n > dstart ? r.n - dstart : 0);
         return FG_EINVAL;
@@ -306,7 +306,7 @@ int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *o
         for (size_t k = 0; k < P; k++) {
             char why[96];
             if (read_sample(&r, base + 4 * k * word, is_float, s, out->xyz + (fr * P + k) * 3, why, sizeof why)) {
-                fg_eerr_set(err, "%s: frame %zu, marker '%s': %s", path, fr + 1, out->labels[k], why);
+                fg_eerr_set(err, err_len, "%s: frame %zu, marker '%s': %s", path, fr + 1, out->labels[k], why);
                 fg_c3d_free(out);
                 return FG_EINVAL;
             }

@@ -29,9 +29,9 @@ typedef struct fg_c3d {
     float *xyz;         /* frames × points × 3, mm, NaN = invalid sample */
 } fg_c3d;
 
-int fg_c3d_read(const char *path, fg_c3d *out, fg_eerr *err);
+int fg_c3d_read(const char *path, fg_c3d *out, char *err, size_t err_len);
 /* The same on a file's bytes already in memory; `path` names it in errors. */
-int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, fg_eerr *err);
+int fg_c3d_parse(const unsigned char *buf, size_t n, const char *path, fg_c3d *out, char *err, size_t err_len);
 void fg_c3d_free(fg_c3d *c);
 
 #endif

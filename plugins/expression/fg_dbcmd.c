@@ -37,11 +37,11 @@ static const char *split_path(const char *path, char *dir, size_t len) {
 
 /* Work cancelled by SIGINT/SIGTERM: the message, and the exit code the
  * shell reports for that signal. */
-static int interrupted(int rc, fg_eerr *err) {
+static int interrupted(int rc, char *err, size_t err_len) {
     int sig = fg_etmp_signal_caught();
     if (rc != FG_ECANCELED || !sig) return 0;
-    memset(err->msg, 0, sizeof err->msg);
-    fg_eerr_set(err, "interrupted by %s: stopped and removed what it had written",
+    memset(err, 0, err_len);
+    fg_eerr_set(err, err_len, "interrupted by %s: stopped and removed what it had written",
                 sig == SIGINT ? "SIGINT" : "SIGTERM");
     return 128 + sig;
 }
@@ -51,9 +51,9 @@ static void log_fn(void *ctx, const char *msg) {
 }
 
 int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build, const fg_host *h,
-                            fg_eerr *err) {
+                            char *err, size_t err_len) {
     char tmp[1200], dir[1200], journal[1300];
-    int rc = fg_etmp_name(path, tmp, sizeof tmp, err);
+    int rc = fg_etmp_name(path, tmp, sizeof tmp, err, err_len);
     if (rc) return rc;
     snprintf(journal, sizeof journal, "%s-journal", tmp);
     /* What a killed run of this command left beside the same file. */
@@ -70,16 +70,16 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     o.progress_ctx = &p;
     o.log = log_fn;
     fg_etmp_signals_begin();
-    rc = fg_esim_run(tmp, &o, err);
+    rc = fg_esim_run(tmp, &o, err, err_len);
     if (!rc && build) {
         fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
         prog p2 = {h, 0.8, 0.2};
         bo.progress_ctx = &p2;
-        rc = fg_ebuild_run(tmp, &bo, &rep, err);
+        rc = fg_ebuild_run(tmp, &bo, &rep, err, err_len);
     }
     if (!rc && rename(tmp, path) != 0) {
-        fg_eerr_set(err, "%s: cannot rename into place: %s", path, strerror(errno));
+        fg_eerr_set(err, err_len, "%s: cannot rename into place: %s", path, strerror(errno));
         rc = FG_EIO;
     }
     if (rc) {
@@ -90,16 +90,19 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     return rc;
 }
 
-int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
+int fg_dbcmd_make_default(const fg_host *h, const char *path, char *err, size_t err_len) {
     if (h && h->log)
-        h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)", path,
-               FG_DEFAULT_DB_SENTENCES);
+        h->log(h, FG_LOG_INFO,
+               "creating the default expression database %s (once: %d sentences x "
+               "7 emotions)",
+               path, FG_DEFAULT_DB_SENTENCES);
     char dir[1200];
     split_path(path, dir, sizeof dir);
     fg_etmp_sweep(dir, "default-");
-    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h, err);
+    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h, err,
+                                     err_len);
     /* Its file removed, a signal nobody else handles does what it would
-     * have done; otherwise the host's handler has seen it: the node fails. */
+   * have done; otherwise the host's handler has seen it: the node fails. */
     int sig = fg_etmp_signal_caught();
     if (rc == FG_ECANCELED && sig && fg_etmp_signal_was_default(sig)) raise(sig);
     /* Older recipes' databases are stale: nothing reads them any more. */
@@ -113,9 +116,12 @@ int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
 }
 
 static void usage(FILE *f) {
-    fprintf(f, "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
-               "       facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
-               "           TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
+    fprintf(f, "usage: facegraph db simulate --out FILE [--sentences N] [--seed "
+               "S] [--timing rate|warp] [--no-build]\n"
+               "       facegraph db import --db FILE [--fps F] [--lost NAME,...] "
+               "TAKE...\n"
+               "           TAKE = "
+               "EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
                "       facegraph db build FILE\n"
                "       facegraph db info FILE\n"
                "       facegraph db check FILE\n"
@@ -138,28 +144,30 @@ static void print_line(void *ctx, const char *line) {
 
 static int cmd_info(const char *path, const fg_host *h) {
     fg_edb *db;
-    fg_eerr err = {{0}};
-    int rc = fg_edb_open(path, 1, &db, &err);
+    char err[FG_EMSG_LEN] = "";
+    int rc = fg_edb_open(path, 1, &db, err, sizeof err);
     if (rc) {
-        h->error(h, NULL, "%s", err.msg);
+        h->error(h, NULL, "%s", err);
         return exit_code(rc);
     }
     fg_edb_markers m;
     fg_edb_take *takes = NULL;
     size_t n = 0;
-    if ((rc = fg_edb_get_markers(db, &m, &err)) || (rc = fg_edb_list_takes(db, -1, &takes, &n, &err))) {
-        h->error(h, NULL, "%s", err.msg);
+    if ((rc = fg_edb_get_markers(db, &m, err, sizeof err)) ||
+        (rc = fg_edb_list_takes(db, -1, &takes, &n, err, sizeof err))) {
+        h->error(h, NULL, "%s", err);
         fg_edb_close(db);
         return exit_code(rc);
     }
     size_t lost = 0;
     for (size_t k = 0; k < m.count; k++) lost += m.lost[k];
     char src[64] = "?", fps[32] = "?";
-    fg_eerr ig = {{0}};
-    fg_edb_get_meta(db, "source", src, sizeof src, &ig);
-    fg_edb_get_meta(db, "fps", fps, sizeof fps, &ig);
-    printf("database: %s\nschema:   %d\nsource:   %s\nfps:      %s\nmarkers:  %zu (%zu lost, %zu used)\n", path,
-           FG_EDB_SCHEMA_VERSION, src, fps, m.count, lost, m.count - lost);
+    char ig[FG_EMSG_LEN] = "";
+    fg_edb_get_meta(db, "source", src, sizeof src, ig, sizeof ig);
+    fg_edb_get_meta(db, "fps", fps, sizeof fps, ig, sizeof ig);
+    printf("database: %s\nschema:   %d\nsource:   %s\nfps:      %s\nmarkers:  "
+           "%zu (%zu lost, %zu used)\n",
+           path, FG_EDB_SCHEMA_VERSION, src, fps, m.count, lost, m.count - lost);
     printf("built:    %s\n", fg_edb_is_built(db) ? "yes" : "no (run 'facegraph db build')");
     printf("%-10s %6s %8s %8s  %s\n", "emotion", "takes", "frames", "seconds", "PCA (5 components)");
     for (int e = 0; e < FG_EMOTION_COUNT; e++) {
@@ -172,10 +180,10 @@ static int cmd_info(const char *path, const fg_host *h) {
                 sec += takes[i].frames / takes[i].fps;
             }
         fg_edb_model mdl;
-        fg_eerr me = {{0}};
+        char me[FG_EMSG_LEN] = "";
         char pca[160] = "-";
         if (e == 0) snprintf(pca, sizeof pca, "- (reference; pure expression is zero)");
-        else if (fg_edb_get_model(db, e, &mdl, &me) == 0) {
+        else if (fg_edb_get_model(db, e, &mdl, me, sizeof me) == 0) {
             snprintf(pca, sizeof pca, "%.1f %% of the variance (%zu frames; %.3g %.3g %.3g %.3g %.3g mm^2)",
                      100 * mdl.covered, mdl.samples, mdl.variance[0], mdl.variance[1], mdl.variance[2], mdl.variance[3],
                      mdl.variance[4]);
@@ -187,7 +195,7 @@ static int cmd_info(const char *path, const fg_host *h) {
     fg_edb_markers_free(&m);
     fg_edb_close(db);
     /* A report that could not be written (a full disk under stdout) is a
-     * failure, not a success. */
+   * failure, not a success. */
     if (fflush(stdout) != 0 || ferror(stdout)) {
         h->error(h, NULL, "%s: writing the report: %s", path, strerror(errno));
         return 1;
@@ -199,27 +207,35 @@ static int cmd_info(const char *path, const fg_host *h) {
 static const struct {
     const char *name, *text;
 } sub_help[] = {
-    {"simulate",
-     "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
-     "Make a synthetic capture database: TTS-timed sentences in 7 emotions, then build it.\n"
-     "\n"
-     "options:\n"
-     "  --out FILE               the new database (must not exist)\n"
-     "  --sentences N            sentences per emotion, 1..100000 (default 40)\n"
-     "  --seed S                 random seed (default 1)\n"
-     "  --timing rate|warp       how takes differ in timing (default rate)\n"
-     "  --no-build               import only; run 'facegraph db build' later\n"},
-    {"import", "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
+    {"simulate", "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] "
+                 "[--timing rate|warp] [--no-build]\n"
+                 "Make a synthetic capture database: TTS-timed sentences in 7 emotions, "
+                 "then build it.\n"
+                 "\n"
+                 "options:\n"
+                 "  --out FILE               the new database (must not exist)\n"
+                 "  --sentences N            sentences per emotion, 1..100000 (default "
+                 "40)\n"
+                 "  --seed S                 random seed (default 1)\n"
+                 "  --timing rate|warp       how takes differ in timing (default rate)\n"
+                 "  --no-build               import only; run 'facegraph db build' "
+                 "later\n"},
+    {"import", "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] "
+               "TAKE...\n"
                "Add recorded takes to a database (created if missing).\n"
                "  TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
-               "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, disgusted\n"
+               "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, "
+               "disgusted\n"
                "\n"
                "options:\n"
                "  --db FILE                the database\n"
-               "  --fps F                  the database's frame rate, 10..1000, when it is created\n"
-               "  --lost NAME,...          markers lost in the whole session, when it is created\n"},
+               "  --fps F                  the database's frame rate, 10..1000, when it "
+               "is created\n"
+               "  --lost NAME,...          markers lost in the whole session, when it is "
+               "created\n"},
     {"build", "usage: facegraph db build FILE\n"
-              "Align the takes of a database and fit its expression models, in place.\n"},
+              "Align the takes of a database and fit its expression models, in "
+              "place.\n"},
     {"info", "usage: facegraph db info FILE\n"
              "Print a database's markers, takes per emotion and models.\n"},
     {"check", "usage: facegraph db check FILE\n"
@@ -246,7 +262,7 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
     }
     if (sub_help_asked(argc, argv)) return 0;
     const char *sub = argv[1];
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     int rc;
     if (strcmp(sub, "simulate") == 0) {
         const char *out = NULL;
@@ -293,10 +309,10 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
             h->error(h, NULL, "%s: already exists (remove it first)", out);
             return 2;
         }
-        rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, &err);
-        int code = interrupted(rc, &err);
+        rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, err, sizeof err);
+        int code = interrupted(rc, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "db simulate: %s", err.msg);
+            h->error(h, NULL, "db simulate: %s", err);
             return code ? code : exit_code(rc);
         }
         return cmd_info(out, h);
@@ -310,9 +326,9 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         const char *path = argv[2];
         if (strcmp(sub, "info") == 0) return cmd_info(path, h);
         if (strcmp(sub, "check") == 0) {
-            rc = fg_edb_check(path, print_line, NULL, &err);
+            rc = fg_edb_check(path, print_line, NULL, err, sizeof err);
             if (rc < 0) {
-                h->error(h, NULL, "%s", err.msg);
+                h->error(h, NULL, "%s", err);
                 return 2;
             }
             if (rc > 0) {
@@ -330,19 +346,19 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
         fg_etmp_signals_begin();
-        rc = fg_ebuild_run(path, &bo, &rep, &err);
+        rc = fg_ebuild_run(path, &bo, &rep, err, sizeof err);
         fg_etmp_signals_end();
-        int code = interrupted(rc, &err);
+        int code = interrupted(rc, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "%s%s", code ? "db build: " : "", err.msg);
+            h->error(h, NULL, "%s%s", code ? "db build: " : "", err);
             return code ? code : exit_code(rc);
         }
         return cmd_info(path, h);
     }
     if (strcmp(sub, "import") == 0) {
-        rc = fg_eimport_main(argc - 1, argv + 1, h, &err);
+        rc = fg_eimport_main(argc - 1, argv + 1, h, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "%s", err.msg);
+            h->error(h, NULL, "%s", err);
             return exit_code(rc);
         }
         return 0;

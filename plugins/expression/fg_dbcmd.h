@@ -15,11 +15,11 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h);
 /* Make the default database at `path` (fg_default_db.h: the sampler's
  * plugin file calls this through FG_DEFAULT_DB_MAKER_SYMBOL on first use),
  * with progress through the host, and remove older versions beside it. */
-int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err);
+int fg_dbcmd_make_default(const fg_host *h, const char *path, char *err, size_t err_len);
 
 /* Write a new database atomically: simulate into a temporary file beside
  * `path`, build it, then rename it into place. */
 int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build, const fg_host *h,
-                            fg_eerr *err);
+                            char *err, size_t err_len);
 
 #endif

@@ -12,20 +12,20 @@
 
 #include "fg_etmp.h"
 
-int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
+int fg_default_db_path(const fg_host *h, char *path, size_t len, char *err, size_t err_len) {
     const char *dir = h && h->cache_dir ? h->cache_dir(h) : NULL;
     if (!dir || !dir[0]) {
-        fg_eerr_set(err, "no cache directory for the default expression database; set the 'database' param");
+        fg_eerr_set(err, err_len, "no cache directory for the default expression database; set the 'database' param");
         return FG_EIO;
     }
     snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
     return FG_OK;
 }
 
-static int make_default_db(const fg_host *h, const void *self, const char *path, fg_eerr *err);
+static int make_default_db(const fg_host *h, const void *self, const char *path, char *err, size_t err_len);
 
-int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err) {
-    int rc = fg_default_db_path(h, path, len, err);
+int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, char *err, size_t err_len) {
+    int rc = fg_default_db_path(h, path, len, err, err_len);
     /* Once per process: the temporary files of makers that were killed. */
     static atomic_int swept;
     if (!rc && !atomic_exchange(&swept, 1)) fg_etmp_sweep(h->cache_dir(h), "default-");
@@ -42,16 +42,16 @@ int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t 
         close(lock);
         lock = -1;
     }
-    rc = stat(path, &sb) == 0 ? FG_OK : make_default_db(h, self, path, err);
+    rc = stat(path, &sb) == 0 ? FG_OK : make_default_db(h, self, path, err, err_len);
     if (lock >= 0) close(lock); /* releases the lock */
     return rc;
 }
 
-static int make_default_db(const fg_host *h, const void *self, const char *path, fg_eerr *err) {
+static int make_default_db(const fg_host *h, const void *self, const char *path, char *err, size_t err_len) {
     Dl_info info;
     char lib[1200];
     if (!dladdr(self, &info) || !info.dli_fname) {
-        fg_eerr_set(err, "cannot find this plugin's own file to locate %s", FG_DEFAULT_DB_PLUGIN_FILE);
+        fg_eerr_set(err, err_len, "cannot find this plugin's own file to locate %s", FG_DEFAULT_DB_PLUGIN_FILE);
         return FG_EIO;
     }
     const char *slash = strrchr(info.dli_fname, '/');
@@ -61,15 +61,15 @@ static int make_default_db(const fg_host *h, const void *self, const char *path,
     void *dl = dlopen(lib, RTLD_NOW | RTLD_LOCAL);
     if (!dl) {
         const char *e = dlerror();
-        fg_eerr_set(err, "the default database is made by %s: %s (install it, or set the 'database' param)", lib,
-                    e ? e : "cannot load");
+        fg_eerr_set(err, err_len, "the default database is made by %s: %s (install it, or set the 'database' param)",
+                    lib, e ? e : "cannot load");
         return FG_EIO;
     }
     fg_default_db_maker make;
     *(void **)&make = dlsym(dl, FG_DEFAULT_DB_MAKER_SYMBOL);
     if (!make) {
-        fg_eerr_set(err, "%s has no %s", lib, FG_DEFAULT_DB_MAKER_SYMBOL);
+        fg_eerr_set(err, err_len, "%s has no %s", lib, FG_DEFAULT_DB_MAKER_SYMBOL);
         return FG_EIO;
     }
-    return make(h, path, err->msg, sizeof err->msg);
+    return make(h, path, err, err_len);
 }

@@ -41,11 +41,11 @@ typedef int (*fg_default_db_maker)(const fg_host *h, const char *path, char *err
 
 /* Path of the default database in the host's cache dir (it may not exist
  * yet). */
-int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err);
+int fg_default_db_path(const fg_host *h, char *path, size_t len, char *err, size_t err_len);
 
 /* The default database's path, made first if it does not exist (through
  * the maker in FG_DEFAULT_DB_PLUGIN_FILE beside the file holding
  * `self`, any function or object of the calling plugin). */
-int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, fg_eerr *err);
+int fg_default_db_ensure(const fg_host *h, const void *self, char *path, size_t len, char *err, size_t err_len);
 
 #endif

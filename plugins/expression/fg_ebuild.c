@@ -29,11 +29,11 @@ static void logf_(const fg_ebuild_opts *o, const char *fmt, ...) {
 }
 
 int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, const uint8_t *stable, const uint8_t *lost,
-                    float *aligned, const char *where, fg_eerr *err) {
+                    float *aligned, const char *where, char *err, size_t err_len) {
     size_t ns = 0;
     for (size_t k = 0; k < K; k++) ns += stable[k];
     if (ns < 3) {
-        fg_eerr_set(err, "%s: only %zu stable markers to align on (need 3)", where, ns);
+        fg_eerr_set(err, err_len, "%s: only %zu stable markers to align on (need 3)", where, ns);
         return FG_EINVAL;
     }
     double *src = malloc(ns * 3 * sizeof *src), *dst = malloc(ns * 3 * sizeof *dst);
@@ -55,7 +55,7 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
         for (size_t k = 0; k < K; k++) {
             if (lost[k]) continue;
             if (!isfinite(fr[3 * k]) || !isfinite(fr[3 * k + 1]) || !isfinite(fr[3 * k + 2])) {
-                fg_eerr_set(err, "%s: frame %zu: marker %zu has no sample (missing or NaN)", where, f, k);
+                fg_eerr_set(err, err_len, "%s: frame %zu: marker %zu has no sample (missing or NaN)", where, f, k);
                 rc = FG_EINVAL;
                 break;
             }
@@ -69,7 +69,7 @@ int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, cons
             }
         double s, R[9], t[3];
         if (fg_similarity_fit(src, dst, ns, 1, &s, R, t)) {
-            fg_eerr_set(err, "%s: frame %zu: stable markers are degenerate", where, f);
+            fg_eerr_set(err, err_len, "%s: frame %zu: stable markers are degenerate", where, f);
             rc = FG_EINVAL;
             break;
         }
@@ -287,8 +287,8 @@ static double take_duration(const fg_edb_take *t) {
  * (takes with a neutral take of their sentence, in id order, `coef` holds
  * them concatenated) and the candidate order of the sampler's index for
  * the default patch and boundary, so opening the sampler needs no sort. */
-static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t n, float *coef, size_t rows,
-                             fg_eerr *err) {
+static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t n, float *coef, size_t rows, char *err,
+                             size_t err_len) {
     fg_edb_sampler x;
     memset(&x, 0, sizeof x);
     x.emotion = e;
@@ -321,8 +321,8 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
     fg_sampler *s = NULL;
     if (!rc) {
         fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED, 0};
-        fg_eerr ig = {{0}};
-        int src = fg_sampler_create(st, x.take_count, FG_EDB_PCA_DIMS, &so, &s, &ig);
+        char ig[FG_EMSG_LEN] = "";
+        int src = fg_sampler_create(st, x.take_count, FG_EDB_PCA_DIMS, &so, &s, ig, sizeof ig);
         if (src == FG_ENOMEM) rc = src;
         /* No take as long as a patch: an empty order; the sampler reports it. */
         if (!src) {
@@ -330,7 +330,7 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
             x.order = (uint32_t *)fg_sampler_order(s);
         }
     }
-    if (!rc) rc = fg_edb_put_sampler(db, &x, err);
+    if (!rc) rc = fg_edb_put_sampler(db, &x, err, err_len);
     fg_sampler_destroy(s);
     free(x.take_ids);
     free(x.take_frames);
@@ -338,19 +338,19 @@ static int put_sampler_index(fg_edb *db, int e, const fg_edb_take *takes, size_t
     return rc;
 }
 
-static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err);
+static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, char *err, size_t err_len);
 
-int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err) {
+int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, char *err, size_t err_len) {
     /* The LAPACK work is on small matrices (D x D, D = 3 x markers): BLAS
      * threads only spin (sched_yield) against this one for the cores. */
     int threads = openblas_get_num_threads();
     openblas_set_num_threads(1);
-    int rc = build_run(path, o, rep, err);
+    int rc = build_run(path, o, rep, err, err_len);
     openblas_set_num_threads(threads);
     return rc;
 }
 
-static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err) {
+static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, char *err, size_t err_len) {
     fg_edb *db = NULL;
     fg_edb_markers m;
     memset(&m, 0, sizeof m);
@@ -361,14 +361,15 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     size_t *frames_at = NULL;
     uint8_t *stable = NULL;
     double *kn = NULL, *kt = NULL;
-    int rc = fg_edb_open(path, 0, &db, err), in_tx = 0;
+    int rc = fg_edb_open(path, 0, &db, err, err_len), in_tx = 0;
     if (rc) return rc;
     /* One write transaction from the listing of the takes to the commit:
      * an import cannot add a take the build would not see, and the file
      * is marked built from exactly what was read. */
-    if ((rc = fg_edb_begin(db, err))) goto done;
+    if ((rc = fg_edb_begin(db, err, err_len))) goto done;
     in_tx = 1;
-    if ((rc = fg_edb_get_markers(db, &m, err)) || (rc = fg_edb_list_takes(db, -1, &takes, &n, err))) goto done;
+    if ((rc = fg_edb_get_markers(db, &m, err, err_len)) || (rc = fg_edb_list_takes(db, -1, &takes, &n, err, err_len)))
+        goto done;
     size_t K = m.count, D = 3 * K;
     stable = calloc(K, 1);
     ref = malloc(D * sizeof *ref);
@@ -388,7 +389,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     fg_au_stable_markers(m.pos, m.groups, m.lost, K, stable);
     for (size_t i = 0; i < n; i++)
         if (takes[i].markers != K) {
-            fg_eerr_set(err, "%s: take %lld has %zu markers, the layout %zu", path, (long long)takes[i].id,
+            fg_eerr_set(err, err_len, "%s: take %lld has %zu markers, the layout %zu", path, (long long)takes[i].id,
                         takes[i].markers, K);
             rc = FG_EINVAL;
             goto done;
@@ -403,7 +404,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
             if (takes[i].emotion != 0) continue;
             if (!aligned[i]) {
                 if ((rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D,
-                                                frames_block + frames_at[i], err)))
+                                                frames_block + frames_at[i], err, err_len)))
                     goto done;
                 aligned[i] = frames_block + frames_at[i];
             }
@@ -427,7 +428,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         }
     }
     if (best_take < 0) {
-        fg_eerr_set(err, "%s: no neutral take with lip markers to choose the reference frame from", path);
+        fg_eerr_set(err, err_len, "%s: no neutral take with lip markers to choose the reference frame from", path);
         rc = FG_EINVAL;
         goto done;
     }
@@ -436,7 +437,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         float *r0 = aligned[best_i] + best_frame * D;
         char where[64];
         snprintf(where, sizeof where, "%s: reference frame", path);
-        if ((rc = fg_ebuild_align(r0, 1, K, m.pos, stable, m.lost, ref, where, err))) goto done;
+        if ((rc = fg_ebuild_align(r0, 1, K, m.pos, stable, m.lost, ref, where, err, err_len))) goto done;
     }
     rep->reference_take = best_take;
     rep->reference_frame = best_frame;
@@ -445,22 +446,24 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     /* 2. Align every take. */
     for (size_t i = 0; i < n; i++) {
         float *raw = frames_block + frames_at[i];
-        if (!aligned[i] && (rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, raw, err)))
+        if (!aligned[i] &&
+            (rc = fg_edb_read_take_blob(db, "raw_frames", takes[i].id, takes[i].frames * D, raw, err, err_len)))
             goto done;
         char where[1400];
         snprintf(where, sizeof where, "%.1000s: take %lld (%s)", path, (long long)takes[i].id, takes[i].source);
-        rc = fg_ebuild_align(raw, takes[i].frames, K, ref, stable, m.lost, raw, where, err);
+        rc = fg_ebuild_align(raw, takes[i].frames, K, ref, stable, m.lost, raw, where, err, err_len);
         aligned[i] = raw;
         if (rc) goto done;
         if ((rc = smooth_take(raw, takes[i].frames, D, takes[i].fps))) goto done;
         if (o && o->progress && o->progress(o->progress_ctx, 0.5 * (double)(i + 1) / (double)n)) {
             rc = FG_ECANCELED;
-            fg_eerr_set(err, "build: cancelled");
+            fg_eerr_set(err, err_len, "build: cancelled");
             goto done;
         }
     }
-    if (o && o->before_write && (rc = o->before_write(o->progress_ctx, path, err))) goto done;
-    if ((rc = fg_edb_clear_processed(db, err)) || (rc = fg_edb_put_reference(db, best_take, best_frame, ref, K, err)))
+    if (o && o->before_write && (rc = o->before_write(o->progress_ctx, path, err, err_len))) goto done;
+    if ((rc = fg_edb_clear_processed(db, err, err_len)) ||
+        (rc = fg_edb_put_reference(db, best_take, best_frame, ref, K, err, err_len)))
         goto done;
     size_t maxph = 0;
     for (size_t i = 0; i < n; i++)
@@ -522,7 +525,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
                 for (size_t d = 0; d < D; d++)
                     P[f * D + d] = m.lost[d / 3] ? 0.0f : (float)((1 - a) * x0[d] + a * x1[d] - nf[d]);
             }
-            if ((rc = fg_edb_put_pure(db, et->id, nt->frames, P, nt->frames * D, err))) goto done;
+            if ((rc = fg_edb_put_pure(db, et->id, nt->frames, P, nt->frames * D, err, err_len))) goto done;
             r += nt->frames;
             rep->takes_used[e]++;
         }
@@ -553,7 +556,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
             }
             for (size_t d = 0; d < D; d++)
                 if (m.lost[d / 3]) mdl.mean[d] = 0;
-            rc = fg_edb_put_model(db, &mdl, err);
+            rc = fg_edb_put_model(db, &mdl, err, err_len);
             /* Coefficients per take: c = basis · (x − mean). */
             for (size_t row = 0; !rc && row < rows; row++)
                 for (int q = 0; q < FG_EDB_PCA_DIMS; q++) {
@@ -574,20 +577,20 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
                     }
                 if (ni == n) continue;
                 rc = fg_edb_put_coeffs(db, takes[i].id, takes[ni].frames, FG_EDB_PCA_DIMS, coef + r * FG_EDB_PCA_DIMS,
-                                       err);
+                                       err, err_len);
                 r += takes[ni].frames;
             }
-            if (!rc) rc = put_sampler_index(db, e, takes, n, coef, rows, err);
+            if (!rc) rc = put_sampler_index(db, e, takes, n, coef, rows, err, err_len);
             rep->frames[e] = rows;
             rep->covered[e] = mdl.covered;
             char key[64], val[64];
             snprintf(key, sizeof key, "build.covered.%s", fg_emotion_names[e]);
             snprintf(val, sizeof val, "%.6f", mdl.covered);
-            if (!rc) rc = fg_edb_set_meta(db, key, val, err);
+            if (!rc) rc = fg_edb_set_meta(db, key, val, err, err_len);
             logf_(o, "%s: %zu takes, %zu frames, 5 PCs cover %.1f %% of the variance", fg_emotion_names[e],
                   rep->takes_used[e], rows, 100 * mdl.covered);
         } else if (rc == FG_EINTERNAL) {
-            fg_eerr_set(err, "%s: PCA of '%s' failed (LAPACK)", path, fg_emotion_names[e]);
+            fg_eerr_set(err, err_len, "%s: PCA of '%s' failed (LAPACK)", path, fg_emotion_names[e]);
         }
         free(mean);
         free(basis);
@@ -596,7 +599,7 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
         if (rc) goto done;
         if (o && o->progress && o->progress(o->progress_ctx, 0.5 + 0.5 * e / (FG_EMOTION_COUNT - 1.0))) {
             rc = FG_ECANCELED;
-            fg_eerr_set(err, "build: cancelled");
+            fg_eerr_set(err, err_len, "build: cancelled");
             goto done;
         }
     }
@@ -604,13 +607,13 @@ static int build_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report
     {
         char val[64];
         snprintf(val, sizeof val, "%lld %zu", (long long)best_take, best_frame);
-        rc = fg_edb_set_meta(db, "build.reference", val, err);
+        rc = fg_edb_set_meta(db, "build.reference", val, err, err_len);
         char fp[160];
-        if (!rc) rc = fg_edb_takes_fingerprint(db, fp, sizeof fp, err);
-        if (!rc) rc = fg_edb_set_meta(db, "build.takes", fp, err);
+        if (!rc) rc = fg_edb_takes_fingerprint(db, fp, sizeof fp, err, err_len);
+        if (!rc) rc = fg_edb_set_meta(db, "build.takes", fp, err, err_len);
     }
     /* A failed commit (a full disk) is rolled back: nothing half-built. */
-    if (!rc && !(rc = fg_edb_commit(db, err))) in_tx = 0;
+    if (!rc && !(rc = fg_edb_commit(db, err, err_len))) in_tx = 0;
 done:
     if (in_tx) fg_edb_rollback(db);
     free(frames_block);

@@ -39,10 +39,10 @@ typedef struct fg_ebuild_opts {
     void (*log)(void *ctx, const char *msg);
     /* Tests only: called (with progress_ctx) once every take is read,
      * before anything is written; non-zero aborts the build. */
-    int (*before_write)(void *ctx, const char *path, fg_eerr *err);
+    int (*before_write)(void *ctx, const char *path, char *err, size_t err_len);
 } fg_ebuild_opts;
 
-int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, fg_eerr *err);
+int fg_ebuild_run(const char *path, const fg_ebuild_opts *o, fg_ebuild_report *rep, char *err, size_t err_len);
 
 /* Knots of the phoneme-by-phoneme time map from a neutral take (times t)
  * to an expressive take (times τ): matched phoneme boundaries, plus the two
@@ -58,6 +58,6 @@ double fg_ebuild_time_eval(const double *kn, const double *kt, size_t n, double 
  * on the stable markers; lost markers come out zero.  FG_EINVAL (with the
  * frame and marker named) on a missing sample of a used marker. */
 int fg_ebuild_align(const float *raw, size_t F, size_t K, const float *ref, const uint8_t *stable, const uint8_t *lost,
-                    float *aligned, const char *where, fg_eerr *err);
+                    float *aligned, const char *where, char *err, size_t err_len);
 
 #endif

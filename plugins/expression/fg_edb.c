@@ -106,33 +106,33 @@ static const char *const required_tables[] = {"meta",       "markers",   "senten
                                               "raw_frames", "sim_truth", "reference", "pure",  "models",
                                               "coeffs",     "sampler",   NULL};
 
-static int sql_fail(fg_edb *db, fg_eerr *err, const char *what) {
+static int sql_fail(fg_edb *db, char *err, size_t err_len, const char *what) {
     if (budget_exceeded(db)) {
-        fg_eerr_set(err, "%s: %s: damaged database (reading it does not end: a table loops)", db->path, what);
+        fg_eerr_set(err, err_len, "%s: %s: damaged database (reading it does not end: a table loops)", db->path, what);
         return FG_EINVAL;
     }
-    fg_eerr_set(err, "%s: %s: %s", db->path, what, sqlite3_errmsg(db->sql));
+    fg_eerr_set(err, err_len, "%s: %s: %s", db->path, what, sqlite3_errmsg(db->sql));
     return FG_EIO;
 }
 
-static int exec(fg_edb *db, const char *sql, fg_eerr *err) {
+static int exec(fg_edb *db, const char *sql, char *err, size_t err_len) {
     char *msg = NULL;
     if (sqlite3_exec(db->sql, sql, NULL, NULL, &msg) != SQLITE_OK) {
-        fg_eerr_set(err, "%s: %s", db->path, msg ? msg : sqlite3_errmsg(db->sql));
+        fg_eerr_set(err, err_len, "%s: %s", db->path, msg ? msg : sqlite3_errmsg(db->sql));
         sqlite3_free(msg);
         return FG_EIO;
     }
     return FG_OK;
 }
 
-static int prepare(fg_edb *db, const char *sql, sqlite3_stmt **st, fg_eerr *err) {
-    if (sqlite3_prepare_v2(db->sql, sql, -1, st, NULL) != SQLITE_OK) return sql_fail(db, err, "query");
+static int prepare(fg_edb *db, const char *sql, sqlite3_stmt **st, char *err, size_t err_len) {
+    if (sqlite3_prepare_v2(db->sql, sql, -1, st, NULL) != SQLITE_OK) return sql_fail(db, err, err_len, "query");
     return FG_OK;
 }
 
 /* Step a statement that returns no rows, then finalize it. */
-static int step_done(fg_edb *db, sqlite3_stmt *st, fg_eerr *err, const char *what) {
-    int rc = step(db, st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, what);
+static int step_done(fg_edb *db, sqlite3_stmt *st, char *err, size_t err_len, const char *what) {
+    int rc = step(db, st) == SQLITE_DONE ? FG_OK : sql_fail(db, err, err_len, what);
     sqlite3_finalize(st);
     return rc;
 }
@@ -144,24 +144,24 @@ static void bind_blob(sqlite3_stmt *st, int col, const void *data, uint64_t byte
 }
 
 /* step_done for a statement whose binds may have failed. */
-static int step_bound(fg_edb *db, sqlite3_stmt *st, int bad, fg_eerr *err, const char *what) {
+static int step_bound(fg_edb *db, sqlite3_stmt *st, int bad, char *err, size_t err_len, const char *what) {
     if (bad) {
-        fg_eerr_set(err, "%s: %s: a value is too large for the database", db->path, what);
+        fg_eerr_set(err, err_len, "%s: %s: a value is too large for the database", db->path, what);
         sqlite3_finalize(st);
         return FG_EIO;
     }
-    return step_done(db, st, err, what);
+    return step_done(db, st, err, err_len, what);
 }
 
 const char *fg_edb_path(const fg_edb *db) { return db->path; }
 
-int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
+int fg_edb_create(const char *path, fg_edb **out, char *err, size_t err_len) {
     *out = NULL;
     /* Created here, exclusively and not through a symlink, so nobody can
      * have planted the file (or a link elsewhere) at the name. */
     int fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
     if (fd < 0) {
-        fg_eerr_set(err, "%s: %s", path, errno == EEXIST ? "already exists" : strerror(errno));
+        fg_eerr_set(err, err_len, "%s: %s", path, errno == EEXIST ? "already exists" : strerror(errno));
         return errno == EEXIST ? FG_EINVAL : FG_EIO;
     }
     close(fd);
@@ -172,7 +172,7 @@ int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
     }
     snprintf(db->path, sizeof db->path, "%s", path);
     if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW, NULL) != SQLITE_OK) {
-        int rc = sql_fail(db, err, "cannot create");
+        int rc = sql_fail(db, err, err_len, "cannot create");
         fg_edb_close(db);
         remove(path);
         return rc;
@@ -181,11 +181,11 @@ int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
     bound_work(db, UINT64_MAX / (2 * WORK_STEPS_PER_BYTE));
     char pragma[64];
     snprintf(pragma, sizeof pragma, "PRAGMA user_version=%d;", FG_EDB_SCHEMA_VERSION);
-    int rc = exec(db, "PRAGMA page_size=16384; PRAGMA synchronous=NORMAL; BEGIN;", err);
-    if (!rc) rc = exec(db, schema_sql, err);
-    if (!rc) rc = exec(db, pragma, err);
-    if (!rc) rc = fg_edb_set_meta(db, "app", FG_EDB_APP, err);
-    if (!rc) rc = exec(db, "COMMIT;", err);
+    int rc = exec(db, "PRAGMA page_size=16384; PRAGMA synchronous=NORMAL; BEGIN;", err, err_len);
+    if (!rc) rc = exec(db, schema_sql, err, err_len);
+    if (!rc) rc = exec(db, pragma, err, err_len);
+    if (!rc) rc = fg_edb_set_meta(db, "app", FG_EDB_APP, err, err_len);
+    if (!rc) rc = exec(db, "COMMIT;", err, err_len);
     if (rc) {
         fg_edb_close(db);
         remove(path);
@@ -199,7 +199,7 @@ int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err) {
  * hot journal that a read-only connection cannot roll back.  Rolling it
  * back is what SQLite does for the next writer: a read-write connection
  * reads once and closes.  FG_OK if the journal is gone. */
-static int roll_back_hot_journal(const char *path, fg_eerr *err) {
+static int roll_back_hot_journal(const char *path, char *err, size_t err_len) {
     sqlite3 *rw = NULL;
     int rc = sqlite3_open_v2(path, &rw, SQLITE_OPEN_READWRITE, NULL);
     if (rc == SQLITE_OK) {
@@ -207,7 +207,7 @@ static int roll_back_hot_journal(const char *path, fg_eerr *err) {
         rc = sqlite3_exec(rw, "PRAGMA user_version", NULL, NULL, NULL);
     }
     if (rc != SQLITE_OK)
-        fg_eerr_set(err,
+        fg_eerr_set(err, err_len,
                     "%s: an interrupted write (a killed 'db build' or 'db import') left the journal %s-journal,"
                     " which cannot be rolled back here (%s); run 'facegraph db build %s' where the file is writable",
                     path, path, rw ? sqlite3_errmsg(rw) : "out of memory", path);
@@ -217,11 +217,12 @@ static int roll_back_hot_journal(const char *path, fg_eerr *err) {
 
 /* Open the connection and read the schema version (the first read: where
  * a non-database, a damaged header or a hot journal shows). */
-static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, int *version, fg_eerr *err) {
+static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, int *version, char *err,
+                                 size_t err_len) {
     int flags = readonly ? SQLITE_OPEN_READONLY : SQLITE_OPEN_READWRITE;
     for (int attempt = 0;; attempt++) {
         if (sqlite3_open_v2(db->path, &db->sql, flags, NULL) != SQLITE_OK) {
-            sql_fail(db, err, "cannot open");
+            sql_fail(db, err, err_len, "cannot open");
             return FG_EINVAL;
         }
         sqlite3_busy_timeout(db->sql, 2000);
@@ -238,33 +239,33 @@ static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, 
         if (ext == SQLITE_READONLY_ROLLBACK && attempt == 0) {
             sqlite3_close(db->sql);
             db->sql = NULL;
-            if (roll_back_hot_journal(db->path, err)) return FG_EIO;
+            if (roll_back_hot_journal(db->path, err, err_len)) return FG_EIO;
             continue;
         }
         if ((ext & 0xff) == SQLITE_BUSY)
-            fg_eerr_set(err, "%s: locked by another process for longer than 2 s (%s)", db->path,
+            fg_eerr_set(err, err_len, "%s: locked by another process for longer than 2 s (%s)", db->path,
                         sqlite3_errmsg(db->sql));
-        else fg_eerr_set(err, "%s: not a readable SQLite database (%s)", db->path, sqlite3_errmsg(db->sql));
+        else fg_eerr_set(err, err_len, "%s: not a readable SQLite database (%s)", db->path, sqlite3_errmsg(db->sql));
         return FG_EINVAL;
     }
 }
 
-int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
+int fg_edb_open(const char *path, int readonly, fg_edb **out, char *err, size_t err_len) {
     *out = NULL;
     struct stat sb;
     if (stat(path, &sb) != 0) {
-        fg_eerr_set(err, "%s: no such database file", path);
+        fg_eerr_set(err, err_len, "%s: no such database file", path);
         return FG_EINVAL;
     }
     /* SQLite's open of a FIFO waits for a writer forever. */
     if (!S_ISREG(sb.st_mode)) {
-        fg_eerr_set(err, "%s: not a regular file", path);
+        fg_eerr_set(err, err_len, "%s: not a regular file", path);
         return FG_EINVAL;
     }
     fg_edb *db = calloc(1, sizeof *db);
     if (!db) return FG_ENOMEM;
     snprintf(db->path, sizeof db->path, "%s", path);
-    int version = 0, rc = open_and_read_version(db, readonly, (uint64_t)sb.st_size, &version, err);
+    int version = 0, rc = open_and_read_version(db, readonly, (uint64_t)sb.st_size, &version, err, err_len);
     if (rc) goto fail;
     rc = FG_EINVAL;
     /* Readers touch few pages, most once (the sampler's blobs): a small
@@ -273,12 +274,12 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     /* Writers keep the file in rollback-journal mode (a file another tool
      * switched to WAL is switched back, its -wal checkpointed): one file
      * plus a journal that only exists while a write is in progress. */
-    if (!readonly && exec(db, "PRAGMA journal_mode=DELETE", err)) goto fail;
+    if (!readonly && exec(db, "PRAGMA journal_mode=DELETE", err, err_len)) goto fail;
     sqlite3_stmt *st = NULL;
     /* One pass over the schema instead of a query per table. */
     unsigned have = 0;
     if (sqlite3_prepare_v2(db->sql, "SELECT name FROM sqlite_master WHERE type='table'", -1, &st, NULL) != SQLITE_OK) {
-        fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+        fg_eerr_set(err, err_len, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
         goto fail;
     }
     int s;
@@ -289,19 +290,19 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
     }
     sqlite3_finalize(st);
     if (s != SQLITE_DONE) {
-        fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+        fg_eerr_set(err, err_len, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
         goto fail;
     }
     for (int i = 0; required_tables[i]; i++) {
         /* Version 1 had no sampler table: reported as its version below. */
         if (have & (1u << i) || (strcmp(required_tables[i], "sampler") == 0 && version == 1)) continue;
-        fg_eerr_set(err, "%s: not a facegraph expression database (no table '%s')", path, required_tables[i]);
+        fg_eerr_set(err, err_len, "%s: not a facegraph expression database (no table '%s')", path, required_tables[i]);
         goto fail;
     }
     char app[64];
-    fg_eerr tmp = {{0}};
-    if (fg_edb_get_meta(db, "app", app, sizeof app, &tmp) || strcmp(app, FG_EDB_APP) != 0) {
-        fg_eerr_set(err, "%s: not a facegraph expression database (meta.app is not '%s')", path, FG_EDB_APP);
+    char tmp[FG_EMSG_LEN] = "";
+    if (fg_edb_get_meta(db, "app", app, sizeof app, tmp, sizeof tmp) || strcmp(app, FG_EDB_APP) != 0) {
+        fg_eerr_set(err, err_len, "%s: not a facegraph expression database (meta.app is not '%s')", path, FG_EDB_APP);
         goto fail;
     }
     if (version >= 1 && version < FG_EDB_SCHEMA_VERSION && !readonly) {
@@ -313,21 +314,21 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err) {
                  "BEGIN IMMEDIATE; DROP TABLE IF EXISTS sampler; %s"
                  " DELETE FROM meta WHERE key LIKE 'build.%%'; PRAGMA user_version=%d; COMMIT;",
                  SAMPLER_SQL, FG_EDB_SCHEMA_VERSION);
-        if (exec(db, q, err)) {
+        if (exec(db, q, err, err_len)) {
             fg_edb_rollback(db);
             goto fail;
         }
         version = FG_EDB_SCHEMA_VERSION;
     }
     if (version >= 1 && version < FG_EDB_SCHEMA_VERSION) {
-        fg_eerr_set(err,
+        fg_eerr_set(err, err_len,
                     "%s: schema version %d, made by an older facegraph (this one reads version %d):"
                     " rebuild it with 'facegraph db build %s'",
                     path, version, FG_EDB_SCHEMA_VERSION, path);
         goto fail;
     }
     if (version != FG_EDB_SCHEMA_VERSION) {
-        fg_eerr_set(err, "%s: schema version %d, this facegraph reads version %d", path, version,
+        fg_eerr_set(err, err_len, "%s: schema version %d, this facegraph reads version %d", path, version,
                     FG_EDB_SCHEMA_VERSION);
         goto fail;
     }
@@ -344,37 +345,38 @@ void fg_edb_close(fg_edb *db) {
     free(db);
 }
 
-int fg_edb_begin(fg_edb *db, fg_eerr *err) {
+int fg_edb_begin(fg_edb *db, char *err, size_t err_len) {
     int s = sqlite3_exec(db->sql, "BEGIN IMMEDIATE;", NULL, NULL, NULL);
     if (s == SQLITE_OK) return FG_OK;
     if ((s & 0xff) == SQLITE_BUSY)
-        fg_eerr_set(err, "%s: another process is writing it (a 'db build' or 'db import'); try again when it is done",
+        fg_eerr_set(err, err_len,
+                    "%s: another process is writing it (a 'db build' or 'db import'); try again when it is done",
                     db->path);
-    return sql_fail(db, err, "cannot start a write");
+    return sql_fail(db, err, err_len, "cannot start a write");
 }
-int fg_edb_commit(fg_edb *db, fg_eerr *err) { return exec(db, "COMMIT;", err); }
+int fg_edb_commit(fg_edb *db, char *err, size_t err_len) { return exec(db, "COMMIT;", err, err_len); }
 void fg_edb_rollback(fg_edb *db) { sqlite3_exec(db->sql, "ROLLBACK;", NULL, NULL, NULL); }
 
-int fg_edb_set_meta(fg_edb *db, const char *key, const char *value, fg_eerr *err) {
+int fg_edb_set_meta(fg_edb *db, const char *key, const char *value, char *err, size_t err_len) {
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
     sqlite3_bind_text(st, 2, value, -1, SQLITE_STATIC);
-    return step_done(db, st, err, "writing meta");
+    return step_done(db, st, err, err_len, "writing meta");
 }
 
-int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr *err) {
+int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, char *err, size_t err_len) {
     sqlite3_stmt *st;
-    if (prepare(db, "SELECT value FROM meta WHERE key = ?", &st, err)) return FG_EIO;
+    if (prepare(db, "SELECT value FROM meta WHERE key = ?", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_text(st, 1, key, -1, SQLITE_STATIC);
     int rc = FG_OK, s = step(db, st);
     if (s == SQLITE_ROW) {
         const unsigned char *v = sqlite3_column_text(st, 0);
         snprintf(buf, len, "%s", v ? (const char *)v : "");
     } else if (s != SQLITE_DONE) {
-        rc = sql_fail(db, err, "reading meta");
+        rc = sql_fail(db, err, err_len, "reading meta");
     } else {
-        fg_eerr_set(err, "%s: meta has no '%s'", db->path, key);
+        fg_eerr_set(err, err_len, "%s: meta has no '%s'", db->path, key);
         rc = FG_EINVAL;
     }
     sqlite3_finalize(st);
@@ -403,10 +405,10 @@ void fg_edb_markers_free(fg_edb_markers *m) {
     memset(m, 0, sizeof *m);
 }
 
-int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err) {
+int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, char *err, size_t err_len) {
     sqlite3_stmt *st;
-    if (exec(db, "DELETE FROM markers;", err)) return FG_EIO;
-    if (prepare(db, "INSERT INTO markers VALUES(?,?,?,?,?,?,?)", &st, err)) return FG_EIO;
+    if (exec(db, "DELETE FROM markers;", err, err_len)) return FG_EIO;
+    if (prepare(db, "INSERT INTO markers VALUES(?,?,?,?,?,?,?)", &st, err, err_len)) return FG_EIO;
     for (size_t i = 0; i < m->count; i++) {
         sqlite3_bind_int64(st, 1, (sqlite3_int64)i);
         sqlite3_bind_text(st, 2, m->names[i], -1, SQLITE_STATIC);
@@ -415,37 +417,37 @@ int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err) {
         for (int c = 0; c < 3; c++) sqlite3_bind_double(st, 5 + c, m->pos[3 * i + c]);
         if (step(db, st) != SQLITE_DONE) {
             sqlite3_finalize(st);
-            return sql_fail(db, err, "writing markers");
+            return sql_fail(db, err, err_len, "writing markers");
         }
         sqlite3_reset(st);
     }
     sqlite3_finalize(st);
     char buf[32];
     snprintf(buf, sizeof buf, "%zu", m->count);
-    return fg_edb_set_meta(db, "marker_count", buf, err);
+    return fg_edb_set_meta(db, "marker_count", buf, err, err_len);
 }
 
-int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
+int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, char *err, size_t err_len) {
     sqlite3_stmt *st;
     memset(m, 0, sizeof *m);
-    if (prepare(db, "SELECT count(*), coalesce(max(idx), -1) FROM markers", &st, err)) return FG_EIO;
+    if (prepare(db, "SELECT count(*), coalesce(max(idx), -1) FROM markers", &st, err, err_len)) return FG_EIO;
     if (step(db, st) != SQLITE_ROW) {
-        int rc = sql_fail(db, err, "reading markers");
+        int rc = sql_fail(db, err, err_len, "reading markers");
         sqlite3_finalize(st);
         return rc;
     }
     sqlite3_int64 n = sqlite3_column_int64(st, 0), mx = sqlite3_column_int64(st, 1);
     sqlite3_finalize(st);
     if (n > MAX_MARKERS) {
-        fg_eerr_set(err, "%s: markers table has %lld rows (at most %d)", db->path, (long long)n, MAX_MARKERS);
+        fg_eerr_set(err, err_len, "%s: markers table has %lld rows (at most %d)", db->path, (long long)n, MAX_MARKERS);
         return FG_EINVAL;
     }
     if (n <= 0 || mx != n - 1) {
-        fg_eerr_set(err, "%s: markers table is empty or has gaps (%lld rows)", db->path, (long long)n);
+        fg_eerr_set(err, err_len, "%s: markers table is empty or has gaps (%lld rows)", db->path, (long long)n);
         return FG_EINVAL;
     }
     if (fg_edb_markers_alloc(m, (size_t)n)) return FG_ENOMEM;
-    if (prepare(db, "SELECT idx, name, grp, lost, x, y, z FROM markers ORDER BY idx", &st, err)) {
+    if (prepare(db, "SELECT idx, name, grp, lost, x, y, z FROM markers ORDER BY idx", &st, err, err_len)) {
         fg_edb_markers_free(m);
         return FG_EIO;
     }
@@ -461,38 +463,38 @@ int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err) {
         i++;
     }
     /* All rows or none: a read error must not pass as a shorter layout. */
-    int rc = i == m->count ? FG_OK : sql_fail(db, err, "reading markers");
+    int rc = i == m->count ? FG_OK : sql_fail(db, err, err_len, "reading markers");
     sqlite3_finalize(st);
     if (rc) fg_edb_markers_free(m);
     return rc;
 }
 
-int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err) {
+int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, char *err, size_t err_len) {
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT INTO sentences(text, phonemes) VALUES(?, ?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT INTO sentences(text, phonemes) VALUES(?, ?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
     sqlite3_bind_text(st, 2, phonemes, -1, SQLITE_STATIC);
-    int rc = step_done(db, st, err, "writing sentence");
+    int rc = step_done(db, st, err, err_len, "writing sentence");
     if (!rc) *id = sqlite3_last_insert_rowid(db->sql);
     return rc;
 }
 
-int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err) {
+int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, char *err, size_t err_len) {
     sqlite3_stmt *st;
     *id = -1;
-    if (prepare(db, "SELECT id FROM sentences WHERE text = ? ORDER BY id LIMIT 1", &st, err)) return FG_EIO;
+    if (prepare(db, "SELECT id FROM sentences WHERE text = ? ORDER BY id LIMIT 1", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_text(st, 1, text, -1, SQLITE_STATIC);
     int s = step(db, st), rc = FG_OK;
     if (s == SQLITE_ROW) *id = sqlite3_column_int64(st, 0);
-    else if (s != SQLITE_DONE) rc = sql_fail(db, err, "reading sentences");
+    else if (s != SQLITE_DONE) rc = sql_fail(db, err, err_len, "reading sentences");
     sqlite3_finalize(st);
     return rc;
 }
 
-int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
+int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, char *err, size_t err_len) {
     sqlite3_stmt *st;
     *text = NULL;
-    if (prepare(db, "SELECT text FROM sentences WHERE id = ?", &st, err)) return FG_EIO;
+    if (prepare(db, "SELECT text FROM sentences WHERE id = ?", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, id);
     int rc = FG_OK;
     if (step(db, st) == SQLITE_ROW) {
@@ -500,24 +502,24 @@ int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err) {
         *text = strdup(t ? t : "");
         if (!*text) rc = FG_ENOMEM;
     } else {
-        fg_eerr_set(err, "%s: no sentence %lld", db->path, (long long)id);
+        fg_eerr_set(err, err_len, "%s: no sentence %lld", db->path, (long long)id);
         rc = FG_EINVAL;
     }
     sqlite3_finalize(st);
     return rc;
 }
 
-int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) {
+int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, char *err, size_t err_len) {
     int bad = 0;
     sqlite3_stmt *st;
     if (t->emotion < 0 || t->emotion >= FG_EMOTION_COUNT) {
-        fg_eerr_set(err, "%s: take with unknown emotion %d", db->path, t->emotion);
+        fg_eerr_set(err, err_len, "%s: take with unknown emotion %d", db->path, t->emotion);
         return FG_EINVAL;
     }
     if (prepare(db,
                 "INSERT INTO takes(emotion, sentence_id, fps, frames, markers, source)"
                 " VALUES(?,?,?,?,?,?)",
-                &st, err))
+                &st, err, err_len))
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[t->emotion], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 2, t->sentence_id);
@@ -525,9 +527,9 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
     sqlite3_bind_int64(st, 4, (sqlite3_int64)t->frames);
     sqlite3_bind_int64(st, 5, (sqlite3_int64)t->markers);
     sqlite3_bind_text(st, 6, t->source, -1, SQLITE_STATIC);
-    if (step_done(db, st, err, "writing take")) return FG_EIO;
+    if (step_done(db, st, err, err_len, "writing take")) return FG_EIO;
     t->id = sqlite3_last_insert_rowid(db->sql);
-    if (prepare(db, "INSERT INTO alignments VALUES(?,?,?,?,?,?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT INTO alignments VALUES(?,?,?,?,?,?)", &st, err, err_len)) return FG_EIO;
     for (size_t i = 0; i < t->phone_count; i++) {
         sqlite3_bind_int64(st, 1, t->id);
         sqlite3_bind_int64(st, 2, (sqlite3_int64)i);
@@ -537,15 +539,15 @@ int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err) 
         sqlite3_bind_int(st, 6, t->phones[i].cls);
         if (step(db, st) != SQLITE_DONE) {
             sqlite3_finalize(st);
-            return sql_fail(db, err, "writing alignment");
+            return sql_fail(db, err, err_len, "writing alignment");
         }
         sqlite3_reset(st);
     }
     sqlite3_finalize(st);
-    if (prepare(db, "INSERT INTO raw_frames VALUES(?, ?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT INTO raw_frames VALUES(?, ?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, t->id);
     bind_blob(st, 2, raw, (sqlite3_uint64)(t->frames * t->markers * 3 * sizeof(float)), &bad);
-    return step_bound(db, st, bad, err, "writing raw frames");
+    return step_bound(db, st, bad, err, err_len, "writing raw frames");
 }
 
 void fg_edb_takes_free(fg_edb_take *takes, size_t n) {
@@ -554,7 +556,7 @@ void fg_edb_takes_free(fg_edb_take *takes, size_t n) {
     free(takes);
 }
 
-int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, fg_eerr *err) {
+int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, char *err, size_t err_len) {
     sqlite3_stmt *st = NULL, *ph = NULL;
     *takes = NULL;
     *n = 0;
@@ -562,9 +564,9 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
                                    " WHERE emotion = ? ORDER BY id"
                                  : "SELECT id, emotion, sentence_id, fps, frames, markers, source FROM takes"
                                    " ORDER BY id";
-    if (prepare(db, q, &st, err)) return FG_EIO;
+    if (prepare(db, q, &st, err, err_len)) return FG_EIO;
     if (emotion >= 0) sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
-    if (prepare(db, "SELECT symbol, t0, t1, cls FROM alignments WHERE take_id = ? ORDER BY idx", &ph, err)) {
+    if (prepare(db, "SELECT symbol, t0, t1, cls FROM alignments WHERE take_id = ? ORDER BY idx", &ph, err, err_len)) {
         sqlite3_finalize(st);
         return FG_EIO;
     }
@@ -594,8 +596,9 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
         snprintf(t->source, sizeof t->source, "%s", src ? src : "");
         if (t->emotion < 0 || !(t->fps > 0 && t->fps < 10000) || frames < 0 || markers <= 0 || frames > 100000000 ||
             markers > 100000) {
-            fg_eerr_set(err, "%s: take %lld has bad metadata (emotion '%s', fps %g, %lld frames, %lld markers)",
-                        db->path, (long long)t->id, emo ? emo : "", t->fps, (long long)frames, (long long)markers);
+            fg_eerr_set(err, err_len,
+                        "%s: take %lld has bad metadata (emotion '%s', fps %g, %lld frames, %lld markers)", db->path,
+                        (long long)t->id, emo ? emo : "", t->fps, (long long)frames, (long long)markers);
             rc = FG_EINVAL;
             break;
         }
@@ -621,11 +624,11 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
             p->end = sqlite3_column_double(ph, 2);
             p->cls = sqlite3_column_int(ph, 3);
         }
-        if (!rc && ps != SQLITE_DONE) rc = sql_fail(db, err, "reading alignments");
+        if (!rc && ps != SQLITE_DONE) rc = sql_fail(db, err, err_len, "reading alignments");
         sqlite3_reset(ph);
         if (rc) break;
     }
-    if (!rc && s != SQLITE_DONE && s != SQLITE_ROW) rc = sql_fail(db, err, "reading takes");
+    if (!rc && s != SQLITE_DONE && s != SQLITE_ROW) rc = sql_fail(db, err, err_len, "reading takes");
     sqlite3_finalize(st);
     sqlite3_finalize(ph);
     if (rc) {
@@ -639,10 +642,10 @@ int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, f
 
 /* Read one float32 blob and check its size. */
 static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void **out, size_t elem, const char *what,
-                    int allow_null, fg_eerr *err) {
+                    int allow_null, char *err, size_t err_len) {
     sqlite3_stmt *st;
     *out = NULL;
-    if (prepare(db, sql, &st, err)) return FG_EIO;
+    if (prepare(db, sql, &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, id);
     int rc = FG_OK;
     int s = step(db, st);
@@ -650,8 +653,8 @@ static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void 
         const void *b = sqlite3_column_blob(st, 0);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 0);
         if (bytes != count * elem || (!b && count)) {
-            fg_eerr_set(err, "%s: %s of take %lld has %zu bytes, expected %zu", db->path, what, (long long)id, bytes,
-                        count * elem);
+            fg_eerr_set(err, err_len, "%s: %s of take %lld has %zu bytes, expected %zu", db->path, what, (long long)id,
+                        bytes, count * elem);
             rc = FG_EINVAL;
         } else if (!(*out = malloc(bytes + 1))) {
             rc = FG_ENOMEM;
@@ -660,45 +663,48 @@ static int get_blob(fg_edb *db, const char *sql, int64_t id, size_t count, void 
         }
     } else if (s == SQLITE_ROW || s == SQLITE_DONE) {
         if (!allow_null) {
-            fg_eerr_set(err, "%s: take %lld has no %s", db->path, (long long)id, what);
+            fg_eerr_set(err, err_len, "%s: take %lld has no %s", db->path, (long long)id, what);
             rc = FG_EINVAL;
         }
     } else {
-        rc = sql_fail(db, err, what);
+        rc = sql_fail(db, err, err_len, what);
     }
     sqlite3_finalize(st);
     return rc;
 }
 
-int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out, fg_eerr *err) {
+int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out, char *err,
+                         size_t err_len) {
     char q[128];
     if (strcmp(table, "raw_frames") && strcmp(table, "pure") && strcmp(table, "coeffs")) {
-        fg_eerr_set(err, "internal: unknown blob table '%s'", table);
+        fg_eerr_set(err, err_len, "internal: unknown blob table '%s'", table);
         return FG_EINTERNAL;
     }
     snprintf(q, sizeof q, "SELECT data FROM %s WHERE take_id = ?", table);
-    return get_blob(db, q, take_id, count, (void **)out, sizeof(float), table, 0, err);
+    return get_blob(db, q, take_id, count, (void **)out, sizeof(float), table, 0, err, err_len);
 }
 
-int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst, fg_eerr *err) {
+int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst, char *err,
+                          size_t err_len) {
     if (strcmp(table, "raw_frames") && strcmp(table, "pure")) {
-        fg_eerr_set(err, "internal: unknown blob table '%s'", table);
+        fg_eerr_set(err, err_len, "internal: unknown blob table '%s'", table);
         return FG_EINTERNAL;
     }
     sqlite3_blob *b = NULL;
     if (sqlite3_blob_open(db->sql, "main", table, "data", take_id, 0, &b) != SQLITE_OK) {
-        fg_eerr_set(err, "%s: take %lld has no %s (%s)", db->path, (long long)take_id, table, sqlite3_errmsg(db->sql));
+        fg_eerr_set(err, err_len, "%s: take %lld has no %s (%s)", db->path, (long long)take_id, table,
+                    sqlite3_errmsg(db->sql));
         sqlite3_blob_close(b);
         return FG_EINVAL;
     }
     int rc = FG_OK;
     size_t bytes = count * sizeof(float);
     if ((size_t)sqlite3_blob_bytes(b) != bytes) {
-        fg_eerr_set(err, "%s: %s of take %lld has %d bytes, expected %zu", db->path, table, (long long)take_id,
+        fg_eerr_set(err, err_len, "%s: %s of take %lld has %d bytes, expected %zu", db->path, table, (long long)take_id,
                     sqlite3_blob_bytes(b), bytes);
         rc = FG_EINVAL;
     } else if (bytes && sqlite3_blob_read(b, dst, (int)bytes, 0) != SQLITE_OK) {
-        fg_eerr_set(err, "%s: reading %s of take %lld: %s", db->path, table, (long long)take_id,
+        fg_eerr_set(err, err_len, "%s: reading %s of take %lld: %s", db->path, table, (long long)take_id,
                     sqlite3_errmsg(db->sql));
         rc = FG_EIO;
     }
@@ -706,7 +712,8 @@ int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t
     return rc;
 }
 
-int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block, fg_eerr *err) {
+int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block, char *err,
+                              size_t err_len) {
     sqlite3_stmt *st;
     *takes = NULL;
     *n = 0;
@@ -714,7 +721,7 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
     if (prepare(db,
                 "SELECT k.take_id, k.frames, k.dims, k.data FROM coeffs k JOIN takes t ON t.id = k.take_id"
                 " WHERE t.emotion = ? ORDER BY k.take_id",
-                &st, err))
+                &st, err, err_len))
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
     size_t cap = 0, bcap = 0, bn = 0, cnt = 0;
@@ -729,13 +736,13 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
         const void *b = sqlite3_column_blob(st, 3);
         if (dims != FG_EDB_PCA_DIMS || fr < 0 || fr > 100000000 ||
             bytes != (size_t)fr * FG_EDB_PCA_DIMS * sizeof(float) || (fr && !b)) {
-            fg_eerr_set(err, "%s: coefficients of take %lld have a bad size (%lld frames x %lld, %zu bytes)", db->path,
-                        (long long)id, (long long)fr, (long long)dims, bytes);
+            fg_eerr_set(err, err_len, "%s: coefficients of take %lld have a bad size (%lld frames x %lld, %zu bytes)",
+                        db->path, (long long)id, (long long)fr, (long long)dims, bytes);
             rc = FG_EINVAL;
             break;
         }
         if (!all_finite_f(b, (size_t)fr * FG_EDB_PCA_DIMS)) {
-            fg_eerr_set(err, "%s: coefficients of take %lld hold non-finite values", db->path, (long long)id);
+            fg_eerr_set(err, err_len, "%s: coefficients of take %lld hold non-finite values", db->path, (long long)id);
             rc = FG_EINVAL;
             break;
         }
@@ -768,7 +775,7 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
         bn = need;
         cnt++;
     }
-    if (!rc && s != SQLITE_DONE) rc = sql_fail(db, err, "reading coefficients");
+    if (!rc && s != SQLITE_DONE) rc = sql_fail(db, err, err_len, "reading coefficients");
     sqlite3_finalize(st);
     if (rc) {
         free(arr);
@@ -784,66 +791,70 @@ int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, si
     return FG_OK;
 }
 
-int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count, fg_eerr *err) {
+int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count, char *err,
+                    size_t err_len) {
     int bad = 0;
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO pure VALUES(?,?,?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT OR REPLACE INTO pure VALUES(?,?,?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
     bind_blob(st, 3, data, (sqlite3_uint64)(count * sizeof(float)), &bad);
-    return step_bound(db, st, bad, err, "writing pure expression");
+    return step_bound(db, st, bad, err, err_len, "writing pure expression");
 }
 
-int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data, fg_eerr *err) {
+int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data, char *err,
+                      size_t err_len) {
     int bad = 0;
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO coeffs VALUES(?,?,?,?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT OR REPLACE INTO coeffs VALUES(?,?,?,?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frames);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)dims);
     bind_blob(st, 4, data, (sqlite3_uint64)(frames * dims * sizeof(float)), &bad);
-    return step_bound(db, st, bad, err, "writing coefficients");
+    return step_bound(db, st, bad, err, err_len, "writing coefficients");
 }
 
 int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map, const float *au,
-                     size_t au_count, const float *head, fg_eerr *err) {
+                     size_t au_count, const float *head, char *err, size_t err_len) {
     int bad = 0;
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO sim_truth VALUES(?,?,?,?,?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT OR REPLACE INTO sim_truth VALUES(?,?,?,?,?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     bind_blob(st, 2, time_map, (sqlite3_uint64)(frames * sizeof(double)), &bad);
     bind_blob(st, 3, au, (sqlite3_uint64)(frames * au_count * sizeof(float)), &bad);
     sqlite3_bind_int64(st, 4, (sqlite3_int64)au_count);
     bind_blob(st, 5, head, (sqlite3_uint64)(frames * 12 * sizeof(float)), &bad);
-    return step_bound(db, st, bad, err, "writing simulation truth");
+    return step_bound(db, st, bad, err, err_len, "writing simulation truth");
 }
 
 int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map, float **au,
-                     float **head, fg_eerr *err) {
+                     float **head, char *err, size_t err_len) {
     int rc = get_blob(db, "SELECT time_map FROM sim_truth WHERE take_id = ?", take_id, frames, (void **)time_map,
-                      sizeof(double), "truth time map", 0, err);
+                      sizeof(double), "truth time map", 0, err, err_len);
     if (!rc)
         rc = get_blob(db, "SELECT au FROM sim_truth WHERE take_id = ?", take_id, frames * au_count, (void **)au,
-                      sizeof(float), "truth action units", 0, err);
+                      sizeof(float), "truth action units", 0, err, err_len);
     if (!rc)
         rc = get_blob(db, "SELECT head FROM sim_truth WHERE take_id = ?", take_id, frames * 12, (void **)head,
-                      sizeof(float), "truth head motion", 0, err);
+                      sizeof(float), "truth head motion", 0, err, err_len);
     return rc;
 }
 
-int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos, size_t markers, fg_eerr *err) {
+int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos, size_t markers, char *err,
+                         size_t err_len) {
     int bad = 0;
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO reference VALUES(1,?,?,?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT OR REPLACE INTO reference VALUES(1,?,?,?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_int64(st, 1, take_id);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)frame);
     bind_blob(st, 3, pos, (sqlite3_uint64)(markers * 3 * sizeof(float)), &bad);
-    return step_bound(db, st, bad, err, "writing reference frame");
+    return step_bound(db, st, bad, err, err_len, "writing reference frame");
 }
 
-int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers, fg_eerr *err) {
+int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers, char *err,
+                         size_t err_len) {
     sqlite3_stmt *st;
-    if (prepare(db, "SELECT take_id, frame, data FROM reference WHERE id = 1", &st, err)) return FG_EIO;
+    if (prepare(db, "SELECT take_id, frame, data FROM reference WHERE id = 1", &st, err, err_len)) return FG_EIO;
     int rc = FG_OK;
     if (step(db, st) == SQLITE_ROW) {
         *take_id = sqlite3_column_int64(st, 0);
@@ -851,24 +862,25 @@ int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos
         const void *b = sqlite3_column_blob(st, 2);
         size_t bytes = (size_t)sqlite3_column_bytes(st, 2);
         if (!b || bytes != markers * 3 * sizeof(float)) {
-            fg_eerr_set(err, "%s: reference frame has %zu bytes, expected %zu", db->path, bytes,
+            fg_eerr_set(err, err_len, "%s: reference frame has %zu bytes, expected %zu", db->path, bytes,
                         markers * 3 * sizeof(float));
             rc = FG_EINVAL;
         } else {
             memcpy(pos, b, bytes);
         }
     } else {
-        fg_eerr_set(err, "%s: not built (no reference frame); run 'facegraph db build %s'", db->path, db->path);
+        fg_eerr_set(err, err_len, "%s: not built (no reference frame); run 'facegraph db build %s'", db->path,
+                    db->path);
         rc = FG_EINVAL;
     }
     sqlite3_finalize(st);
     return rc;
 }
 
-int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err) {
+int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, char *err, size_t err_len) {
     int bad = 0;
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO models VALUES(?,?,?,?,?,?,?,?,?)", &st, err)) return FG_EIO;
+    if (prepare(db, "INSERT OR REPLACE INTO models VALUES(?,?,?,?,?,?,?,?,?)", &st, err, err_len)) return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[m->emotion], -1, SQLITE_STATIC);
     sqlite3_bind_int64(st, 2, (sqlite3_int64)m->dims);
     sqlite3_bind_int64(st, 3, (sqlite3_int64)m->components);
@@ -878,7 +890,7 @@ int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err) {
     sqlite3_bind_double(st, 7, m->total);
     sqlite3_bind_double(st, 8, m->covered);
     sqlite3_bind_int64(st, 9, (sqlite3_int64)m->samples);
-    return step_bound(db, st, bad, err, "writing PCA model");
+    return step_bound(db, st, bad, err, err_len, "writing PCA model");
 }
 
 void fg_edb_model_free(fg_edb_model *m) {
@@ -887,26 +899,26 @@ void fg_edb_model_free(fg_edb_model *m) {
     m->mean = m->basis = NULL;
 }
 
-int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
+int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, char *err, size_t err_len) {
     sqlite3_stmt *st;
     memset(m, 0, sizeof *m);
     m->emotion = emotion;
     if (prepare(db,
                 "SELECT dims, components, mean, basis, variance, total, covered, samples"
                 " FROM models WHERE emotion = ?",
-                &st, err))
+                &st, err, err_len))
         return FG_EIO;
     sqlite3_bind_text(st, 1, fg_emotion_names[emotion], -1, SQLITE_STATIC);
     int rc = FG_OK;
     if (step(db, st) != SQLITE_ROW) {
-        fg_eerr_set(err, "%s: has no PCA model for emotion '%s' (no such takes, or not built)", db->path,
+        fg_eerr_set(err, err_len, "%s: has no PCA model for emotion '%s' (no such takes, or not built)", db->path,
                     fg_emotion_names[emotion]);
         rc = FG_EINVAL;
         goto done;
     }
     sqlite3_int64 dims = sqlite3_column_int64(st, 0), comps = sqlite3_column_int64(st, 1);
     if (dims <= 0 || dims > 300000 || comps != FG_EDB_PCA_DIMS) {
-        fg_eerr_set(err, "%s: model '%s' has bad sizes (dims %lld, components %lld)", db->path,
+        fg_eerr_set(err, err_len, "%s: model '%s' has bad sizes (dims %lld, components %lld)", db->path,
                     fg_emotion_names[emotion], (long long)dims, (long long)comps);
         rc = FG_EINVAL;
         goto done;
@@ -916,7 +928,7 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
     size_t need[3] = {m->dims * sizeof(float), m->dims * m->components * sizeof(float), m->components * sizeof(double)};
     for (int c = 0; c < 3; c++) {
         if ((size_t)sqlite3_column_bytes(st, 2 + c) != need[c] || !sqlite3_column_blob(st, 2 + c)) {
-            fg_eerr_set(err, "%s: model '%s' has a %s blob of %d bytes, expected %zu", db->path,
+            fg_eerr_set(err, err_len, "%s: model '%s' has a %s blob of %d bytes, expected %zu", db->path,
                         fg_emotion_names[emotion],
                         c == 0   ? "mean"
                         : c == 1 ? "basis"
@@ -941,7 +953,7 @@ int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err) {
     for (size_t i = 0; i < m->dims * (1 + m->components); i++) {
         float v = i < m->dims ? m->mean[i] : m->basis[i - m->dims];
         if (!isfinite(v)) {
-            fg_eerr_set(err, "%s: model '%s' holds a non-finite value", db->path, fg_emotion_names[emotion]);
+            fg_eerr_set(err, err_len, "%s: model '%s' holds a non-finite value", db->path, fg_emotion_names[emotion]);
             rc = FG_EINVAL;
             goto done;
         }
@@ -952,11 +964,11 @@ done:
     return rc;
 }
 
-int fg_edb_clear_processed(fg_edb *db, fg_eerr *err) {
+int fg_edb_clear_processed(fg_edb *db, char *err, size_t err_len) {
     return exec(db,
                 "DELETE FROM reference; DELETE FROM pure; DELETE FROM models; DELETE FROM coeffs;"
                 " DELETE FROM sampler; DELETE FROM meta WHERE key LIKE 'build.%';",
-                err);
+                err, err_len);
 }
 
 int fg_edb_is_built(fg_edb *db) {
@@ -979,9 +991,9 @@ static uint64_t fnv1a(uint64_t h, const void *data, size_t n) {
     return h;
 }
 
-int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err) {
+int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, char *err, size_t err_len) {
     sqlite3_stmt *st;
-    if (prepare(db, "SELECT id, emotion, sentence_id, fps, frames, markers FROM takes ORDER BY id", &st, err))
+    if (prepare(db, "SELECT id, emotion, sentence_id, fps, frames, markers FROM takes ORDER BY id", &st, err, err_len))
         return FG_EIO;
     uint64_t h = 14695981039346656037ull, count = 0, frames = 0;
     sqlite3_int64 max_id = 0;
@@ -999,19 +1011,19 @@ int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err) {
         max_id = sqlite3_column_int64(st, 0);
     }
     sqlite3_finalize(st);
-    if (s != SQLITE_DONE) return sql_fail(db, err, "reading takes");
+    if (s != SQLITE_DONE) return sql_fail(db, err, err_len, "reading takes");
     snprintf(buf, len, "%llu takes, last id %lld, %llu frames, hash %016llx", (unsigned long long)count,
              (long long)max_id, (unsigned long long)frames, (unsigned long long)h);
     return FG_OK;
 }
 
-int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err) {
+int fg_edb_check_built_takes(fg_edb *db, char *err, size_t err_len) {
     char built[160], now[160];
-    fg_eerr none = {{0}};
-    if (fg_edb_get_meta(db, "build.takes", built, sizeof built, &none)) return FG_OK;
-    int rc = fg_edb_takes_fingerprint(db, now, sizeof now, err);
+    char none[FG_EMSG_LEN] = "";
+    if (fg_edb_get_meta(db, "build.takes", built, sizeof built, none, sizeof none)) return FG_OK;
+    int rc = fg_edb_takes_fingerprint(db, now, sizeof now, err, err_len);
     if (rc || strcmp(built, now) == 0) return rc;
-    fg_eerr_set(err,
+    fg_eerr_set(err, err_len,
                 "%s: built from other takes than it holds (built from %s; holds %s): the takes changed"
                 " after the build; rebuild it with 'facegraph db build %s'",
                 db->path, built, now, db->path);
@@ -1027,7 +1039,7 @@ void fg_edb_sampler_free(fg_edb_sampler *x) {
     memset(x, 0, sizeof *x);
 }
 
-int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
+int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, char *err, size_t err_len) {
     int bad = 0;
     int64_t *tk = malloc((2 * x->take_count + 1) * sizeof *tk);
     if (!tk) return FG_ENOMEM;
@@ -1036,7 +1048,7 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
         tk[2 * i + 1] = (int64_t)x->take_frames[i];
     }
     sqlite3_stmt *st;
-    if (prepare(db, "INSERT OR REPLACE INTO sampler VALUES(?,?,?,?,?,?,?,?,?,?)", &st, err)) {
+    if (prepare(db, "INSERT OR REPLACE INTO sampler VALUES(?,?,?,?,?,?,?,?,?,?)", &st, err, err_len)) {
         free(tk);
         return FG_EIO;
     }
@@ -1052,7 +1064,7 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
     bind_blob(st, 8, x->take_count ? (const void *)tk : none, x->take_count * 16, &bad);
     bind_blob(st, 9, x->frames ? (const void *)x->coeffs : none, x->frames * FG_EDB_PCA_DIMS * sizeof(float), &bad);
     bind_blob(st, 10, x->candidates ? (const void *)x->order : none, x->candidates * sizeof(uint32_t), &bad);
-    int rc = step_bound(db, st, bad, err, "writing the sampler index");
+    int rc = step_bound(db, st, bad, err, err_len, "writing the sampler index");
     free(tk);
     return rc;
 }
@@ -1060,25 +1072,25 @@ int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err) {
 /* Read a whole blob column of one sampler row into `dst` (or, when dst is
  * NULL, a new malloc'd *out): incremental blob I/O, no intermediate copy
  * of a multi-megabyte value. */
-static int read_sampler_blob(fg_edb *db, int emotion, const char *col, size_t bytes, void *dst, void **out,
-                             fg_eerr *err) {
+static int read_sampler_blob(fg_edb *db, int emotion, const char *col, size_t bytes, void *dst, void **out, char *err,
+                             size_t err_len) {
     sqlite3_blob *b = NULL;
     if (out) *out = NULL;
     if (sqlite3_blob_open(db->sql, "main", "sampler", col, emotion, 0, &b) != SQLITE_OK) {
-        fg_eerr_set(err, "%s: sampler index of '%s': cannot read %s: %s", db->path, fg_emotion_names[emotion], col,
-                    sqlite3_errmsg(db->sql));
+        fg_eerr_set(err, err_len, "%s: sampler index of '%s': cannot read %s: %s", db->path, fg_emotion_names[emotion],
+                    col, sqlite3_errmsg(db->sql));
         sqlite3_blob_close(b);
         return FG_EINVAL;
     }
     int rc = FG_OK;
     if ((size_t)sqlite3_blob_bytes(b) != bytes) {
-        fg_eerr_set(err, "%s: sampler index of '%s': %s has %d bytes, expected %zu", db->path,
+        fg_eerr_set(err, err_len, "%s: sampler index of '%s': %s has %d bytes, expected %zu", db->path,
                     fg_emotion_names[emotion], col, sqlite3_blob_bytes(b), bytes);
         rc = FG_EINVAL;
     } else if (!dst && !(dst = *out = malloc(bytes + 1))) {
         rc = FG_ENOMEM;
     } else if (bytes && sqlite3_blob_read(b, dst, (int)bytes, 0) != SQLITE_OK) {
-        fg_eerr_set(err, "%s: sampler index of '%s': reading %s: %s", db->path, fg_emotion_names[emotion], col,
+        fg_eerr_set(err, err_len, "%s: sampler index of '%s': reading %s: %s", db->path, fg_emotion_names[emotion], col,
                     sqlite3_errmsg(db->sql));
         rc = FG_EIO;
     }
@@ -1102,7 +1114,7 @@ static int floats_finite(const float *v, size_t n) {
     return !bad;
 }
 
-int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err) {
+int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, char *err, size_t err_len) {
     memset(x, 0, sizeof *x);
     x->emotion = emotion;
     sqlite3_stmt *st;
@@ -1112,7 +1124,7 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     if (prepare(db,
                 "SELECT patch, boundary, take_count, frames, candidates, bucket_items, length(takes),"
                 " length(coeffs), length(candidate_order) FROM sampler WHERE emotion = ?",
-                &st, err))
+                &st, err, err_len))
         return FG_EIO;
     sqlite3_bind_int(st, 1, emotion);
     int s = step(db, st);
@@ -1120,14 +1132,14 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     for (int c = 0; c < 9 && s == SQLITE_ROW; c++) v[c] = sqlite3_column_int64(st, c);
     sqlite3_finalize(st);
     if (s != SQLITE_ROW) {
-        if (s != SQLITE_DONE) return sql_fail(db, err, "reading the sampler index");
-        fg_eerr_set(err, "%s: has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'", db->path,
-                    fg_emotion_names[emotion], db->path);
+        if (s != SQLITE_DONE) return sql_fail(db, err, err_len, "reading the sampler index");
+        fg_eerr_set(err, err_len, "%s: has no sampler index for emotion '%s'; rebuild it with 'facegraph db build %s'",
+                    db->path, fg_emotion_names[emotion], db->path);
         return FG_EINVAL;
     }
     if (v[0] < 2 || v[0] > 100000 || v[1] < 1 || v[1] >= v[0] || v[2] < 0 || v[2] > 10000000 || v[3] < 0 ||
         v[3] > 100000000 || v[4] < 0 || v[4] > v[3] || v[5] < 1 || v[5] > 1000000) {
-        fg_eerr_set(err,
+        fg_eerr_set(err, err_len,
                     "%s: sampler index of '%s' has bad sizes (patch %lld, boundary %lld, %lld takes, %lld frames,"
                     " %lld candidates)",
                     db->path, fg_emotion_names[emotion], (long long)v[0], (long long)v[1], (long long)v[2],
@@ -1147,19 +1159,19 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
     const size_t want[3] = {tbytes, cbytes, obytes};
     for (int c = 0; c < 3; c++)
         if ((size_t)v[6 + c] != want[c] || v[6 + c] < 0) {
-            fg_eerr_set(err, "%s: sampler index of '%s': %s has %lld bytes, expected %zu", db->path,
+            fg_eerr_set(err, err_len, "%s: sampler index of '%s': %s has %lld bytes, expected %zu", db->path,
                         fg_emotion_names[emotion], col[c], (long long)v[6 + c], want[c]);
             fg_edb_sampler_free(x);
             return FG_EINVAL;
         }
-    int rc = read_sampler_blob(db, emotion, "takes", tbytes, NULL, (void **)&tk, err);
+    int rc = read_sampler_blob(db, emotion, "takes", tbytes, NULL, (void **)&tk, err, err_len);
     /* Coefficients and order share one block (x->coeffs owns it). */
     if (!rc && !(x->coeffs = fg_big_alloc(cbytes + obytes + 1))) rc = FG_ENOMEM;
     if (!rc) {
         x->order = (uint32_t *)(void *)((char *)x->coeffs + cbytes);
-        rc = read_sampler_blob(db, emotion, "coeffs", cbytes, x->coeffs, NULL, err);
+        rc = read_sampler_blob(db, emotion, "coeffs", cbytes, x->coeffs, NULL, err, err_len);
     }
-    if (!rc) rc = read_sampler_blob(db, emotion, "candidate_order", obytes, x->order, NULL, err);
+    if (!rc) rc = read_sampler_blob(db, emotion, "candidate_order", obytes, x->order, NULL, err, err_len);
     if (!rc) {
         x->take_ids = malloc((x->take_count + 1) * sizeof *x->take_ids);
         x->take_frames = malloc((x->take_count + 1) * sizeof *x->take_frames);
@@ -1170,7 +1182,7 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
         x->take_ids[i] = tk[2 * i];
         int64_t f = tk[2 * i + 1];
         if (f < 0 || (size_t)f > x->frames - sum || (i && tk[2 * i] <= tk[2 * i - 2])) {
-            fg_eerr_set(err, "%s: sampler index of '%s': take %zu has bad id or frames", db->path,
+            fg_eerr_set(err, err_len, "%s: sampler index of '%s': take %zu has bad id or frames", db->path,
                         fg_emotion_names[emotion], i);
             rc = FG_EINVAL;
             break;
@@ -1179,12 +1191,12 @@ int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err)
         sum += (size_t)f;
     }
     if (!rc && sum != x->frames) {
-        fg_eerr_set(err, "%s: sampler index of '%s': takes hold %zu frames, the row says %zu", db->path,
+        fg_eerr_set(err, err_len, "%s: sampler index of '%s': takes hold %zu frames, the row says %zu", db->path,
                     fg_emotion_names[emotion], sum, x->frames);
         rc = FG_EINVAL;
     }
     if (!rc && !floats_finite(x->coeffs, x->frames * FG_EDB_PCA_DIMS)) {
-        fg_eerr_set(err, "%s: sampler index of '%s' holds non-finite coefficients", db->path,
+        fg_eerr_set(err, err_len, "%s: sampler index of '%s' holds non-finite coefficients", db->path,
                     fg_emotion_names[emotion]);
         rc = FG_EINVAL;
     }
@@ -1200,36 +1212,36 @@ static int step_per_emotion(fg_edb *db, sqlite3_stmt *st, int *rows) {
     return ++*rows > MAX_EMOTION_ROWS ? SQLITE_CORRUPT : step(db, st);
 }
 
-int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err) {
+int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, char *err, size_t err_len) {
     fg_edb *db;
     *models = *samplers = 0;
-    int rc = fg_edb_open(path, 1, &db, err);
+    int rc = fg_edb_open(path, 1, &db, err, err_len);
     if (rc) return rc;
     sqlite3_stmt *bt;
-    if (prepare(db, "SELECT (SELECT count(*) FROM reference), (SELECT count(*) FROM models)", &bt, err)) {
+    if (prepare(db, "SELECT (SELECT count(*) FROM reference), (SELECT count(*) FROM models)", &bt, err, err_len)) {
         fg_edb_close(db);
         return FG_EINVAL;
     }
     int s0 = step(db, bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 && sqlite3_column_int(bt, 1) > 0;
     sqlite3_finalize(bt);
     if (s0 != SQLITE_ROW) {
-        fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+        fg_eerr_set(err, err_len, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
         fg_edb_close(db);
         return FG_EINVAL;
     }
     if (!built) {
-        fg_eerr_set(err, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
+        fg_eerr_set(err, err_len, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
         fg_edb_close(db);
         return FG_EINVAL;
     }
-    if ((rc = fg_edb_check_built_takes(db, err))) {
+    if ((rc = fg_edb_check_built_takes(db, err, err_len))) {
         fg_edb_close(db);
         return rc;
     }
     static const char *const q[2] = {"SELECT emotion FROM models", "SELECT emotion FROM sampler"};
     for (int k = 0; k < 2 && !rc; k++) {
         sqlite3_stmt *st;
-        if (prepare(db, q[k], &st, err)) {
+        if (prepare(db, q[k], &st, err, err_len)) {
             rc = FG_EINVAL;
             break;
         }
@@ -1240,7 +1252,7 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr
         }
         sqlite3_finalize(st);
         if (s != SQLITE_DONE) {
-            fg_eerr_set(err, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
+            fg_eerr_set(err, err_len, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
             rc = FG_EINVAL;
         }
     }
@@ -1336,18 +1348,18 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
     for (int e = 1; e < FG_EMOTION_COUNT; e++) {
         if (!(rows & (1u << e))) continue;
         fg_edb_sampler x;
-        fg_eerr e2 = {{0}};
-        if (fg_edb_get_sampler(db, e, &x, &e2)) {
-            problem(c, "sampler: %s", e2.msg);
+        char e2[FG_EMSG_LEN] = "";
+        if (fg_edb_get_sampler(db, e, &x, e2, sizeof e2)) {
+            problem(c, "sampler: %s", e2);
             continue;
         }
         fg_edb_coeffs *ct = NULL;
         size_t nct = 0;
         float *block = NULL;
         fg_sampler_take *tk = calloc(x.take_count + 1, sizeof *tk);
-        if (!tk || fg_edb_get_emotion_coeffs(db, e, &ct, &nct, &block, &e2)) {
+        if (!tk || fg_edb_get_emotion_coeffs(db, e, &ct, &nct, &block, e2, sizeof e2)) {
             problem(c, "sampler '%s': cannot compare with the coefficients: %s", fg_emotion_names[e],
-                    e2.msg[0] ? e2.msg : "out of memory");
+                    e2[0] ? e2 : "out of memory");
         } else {
             int same = nct == x.take_count;
             size_t off = 0;
@@ -1367,10 +1379,10 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
             } else {
                 fg_sampler_opts so = {x.patch, x.boundary, 0.1, 0, FG_SEARCH_INDEXED, 0};
                 fg_sampler *s = NULL;
-                int rc = x.candidates
-                             ? fg_sampler_create_ordered(tk, nct, FG_EDB_PCA_DIMS, &so, x.order, x.candidates, &s, &e2)
-                             : fg_sampler_create(tk, nct, FG_EDB_PCA_DIMS, &so, &s, &e2);
-                if (x.candidates && rc) problem(c, "sampler '%s': %s", fg_emotion_names[e], e2.msg);
+                int rc = x.candidates ? fg_sampler_create_ordered(tk, nct, FG_EDB_PCA_DIMS, &so, x.order, x.candidates,
+                                                                  &s, e2, sizeof e2)
+                                      : fg_sampler_create(tk, nct, FG_EDB_PCA_DIMS, &so, &s, e2, sizeof e2);
+                if (x.candidates && rc) problem(c, "sampler '%s': %s", fg_emotion_names[e], e2);
                 else if (!x.candidates && !rc)
                     problem(c, "sampler '%s': no stored candidate order for %zu candidates", fg_emotion_names[e],
                             fg_sampler_candidates(s));
@@ -1399,11 +1411,11 @@ static void check_sampler(fg_edb *db, check_ctx *c) {
 static void check_built_from(fg_edb *db, check_ctx *c) {
     if (!fg_edb_is_built(db)) return;
     char fp[160];
-    fg_eerr e = {{0}};
-    if (fg_edb_get_meta(db, "build.takes", fp, sizeof fp, &e))
+    char e[FG_EMSG_LEN] = "";
+    if (fg_edb_get_meta(db, "build.takes", fp, sizeof fp, e, sizeof e))
         problem(c, "built without a record of its takes (by an older facegraph); rebuild with 'facegraph db build'");
-    else if (fg_edb_check_built_takes(db, &e))
-        problem(c, "%s", e.msg + (strncmp(e.msg, c->path, strlen(c->path)) ? 0 : strlen(c->path) + 2));
+    else if (fg_edb_check_built_takes(db, e, sizeof e))
+        problem(c, "%s", e + (strncmp(e, c->path, strlen(c->path)) ? 0 : strlen(c->path) + 2));
     sqlite3_stmt *st;
     if (sqlite3_prepare_v2(db->sql,
                            "SELECT t.id, t.emotion FROM takes t WHERE t.emotion <> 'neutral'"
@@ -1420,9 +1432,9 @@ static void check_built_from(fg_edb *db, check_ctx *c) {
     sqlite3_finalize(st);
 }
 
-int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err) {
+int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, char *err, size_t err_len) {
     fg_edb *db;
-    int rc = fg_edb_open(path, 1, &db, err);
+    int rc = fg_edb_open(path, 1, &db, err, err_len);
     if (rc) return rc;
     check_ctx c = {out, ctx, path, 0};
     sqlite3_stmt *st;
@@ -1436,9 +1448,9 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
         problem(&c, "integrity_check failed: %s", sqlite3_errmsg(db->sql));
     }
     fg_edb_markers m;
-    fg_eerr merr = {{0}};
-    if (fg_edb_get_markers(db, &m, &merr)) {
-        problem(&c, "%s", merr.msg + strlen(path) + (strncmp(merr.msg, path, strlen(path)) ? 0 : 2));
+    char merr[FG_EMSG_LEN] = "";
+    if (fg_edb_get_markers(db, &m, merr, sizeof merr)) {
+        problem(&c, "%s", merr + strlen(path) + (strncmp(merr, path, strlen(path)) ? 0 : 2));
         m.count = 0;
     }
     size_t K = m.count;
@@ -1448,8 +1460,8 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
     }
     fg_edb_take *takes = NULL;
     size_t n = 0;
-    fg_eerr terr = {{0}};
-    if (fg_edb_list_takes(db, -1, &takes, &n, &terr)) problem(&c, "takes: %s", terr.msg);
+    char terr[FG_EMSG_LEN] = "";
+    if (fg_edb_list_takes(db, -1, &takes, &n, terr, sizeof terr)) problem(&c, "takes: %s", terr);
     for (size_t i = 0; i < n; i++) {
         if (K && takes[i].markers != K)
             problem(&c, "take %lld has %zu markers, the layout %zu", (long long)takes[i].id, takes[i].markers, K);
@@ -1488,9 +1500,9 @@ int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), voi
         while (step_per_emotion(db, st, &n) == SQLITE_ROW) {
             int e = fg_emotion_index((const char *)sqlite3_column_text(st, 0));
             fg_edb_model mdl;
-            fg_eerr e2 = {{0}};
+            char e2[FG_EMSG_LEN] = "";
             if (e < 0) problem(&c, "models: unknown emotion '%s'", sqlite3_column_text(st, 0));
-            else if (fg_edb_get_model(db, e, &mdl, &e2)) problem(&c, "models: %s", e2.msg);
+            else if (fg_edb_get_model(db, e, &mdl, e2, sizeof e2)) problem(&c, "models: %s", e2);
             else {
                 if (K && mdl.dims != 3 * K)
                     problem(&c, "model '%s' has %zu dims, expected %zu", fg_emotion_names[e], mdl.dims, 3 * K);

@@ -90,43 +90,45 @@ typedef struct fg_edb_model {
 } fg_edb_model;
 
 /* Create a new, empty database at path (which must not exist). */
-int fg_edb_create(const char *path, fg_edb **out, fg_eerr *err);
+int fg_edb_create(const char *path, fg_edb **out, char *err, size_t err_len);
 /* Open an existing database and verify app id and schema version. */
-int fg_edb_open(const char *path, int readonly, fg_edb **out, fg_eerr *err);
+int fg_edb_open(const char *path, int readonly, fg_edb **out, char *err, size_t err_len);
 void fg_edb_close(fg_edb *db);
 const char *fg_edb_path(const fg_edb *db);
 
-int fg_edb_begin(fg_edb *db, fg_eerr *err);
-int fg_edb_commit(fg_edb *db, fg_eerr *err);
+int fg_edb_begin(fg_edb *db, char *err, size_t err_len);
+int fg_edb_commit(fg_edb *db, char *err, size_t err_len);
 void fg_edb_rollback(fg_edb *db);
 
-int fg_edb_set_meta(fg_edb *db, const char *key, const char *value, fg_eerr *err);
+int fg_edb_set_meta(fg_edb *db, const char *key, const char *value, char *err, size_t err_len);
 /* Copies the value into buf; FG_EINVAL if the key is absent. */
-int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, fg_eerr *err);
+int fg_edb_get_meta(fg_edb *db, const char *key, char *buf, size_t len, char *err, size_t err_len);
 
-int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, fg_eerr *err);
-int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, fg_eerr *err);
+int fg_edb_put_markers(fg_edb *db, const fg_edb_markers *m, char *err, size_t err_len);
+int fg_edb_get_markers(fg_edb *db, fg_edb_markers *m, char *err, size_t err_len);
 int fg_edb_markers_alloc(fg_edb_markers *m, size_t count);
 void fg_edb_markers_free(fg_edb_markers *m);
 
-int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, fg_eerr *err);
+int fg_edb_put_sentence(fg_edb *db, const char *text, const char *phonemes, int64_t *id, char *err, size_t err_len);
 /* Id of the sentence with exactly this text, or -1 (*id) if none. */
-int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, fg_eerr *err);
+int fg_edb_find_sentence(fg_edb *db, const char *text, int64_t *id, char *err, size_t err_len);
 /* *text is malloc'd. */
-int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, fg_eerr *err);
+int fg_edb_get_sentence(fg_edb *db, int64_t id, char **text, char *err, size_t err_len);
 
 /* Store a take (row, alignment, raw frames) and set t->id. */
-int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, fg_eerr *err);
+int fg_edb_put_take(fg_edb *db, fg_edb_take *t, const float *raw, char *err, size_t err_len);
 /* All takes in id order, or only one emotion's (emotion >= 0). */
-int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, fg_eerr *err);
+int fg_edb_list_takes(fg_edb *db, int emotion, fg_edb_take **takes, size_t *n, char *err, size_t err_len);
 void fg_edb_takes_free(fg_edb_take *takes, size_t n);
 
 /* float32 blobs keyed by take id.  `table` is one of raw_frames, pure,
  * coeffs; `count` the number of floats expected (size is checked). */
-int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out, fg_eerr *err);
+int fg_edb_get_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float **out, char *err,
+                         size_t err_len);
 /* The same into dst (count floats), one incremental blob read: no copy,
  * no allocation (raw_frames or pure). */
-int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst, fg_eerr *err);
+int fg_edb_read_take_blob(fg_edb *db, const char *table, int64_t take_id, size_t count, float *dst, char *err,
+                          size_t err_len);
 /* Coefficient sequences of every take of an emotion (ordered by take id):
  * one malloc'd block; takes[i].coeffs points into *block. */
 typedef struct fg_edb_coeffs {
@@ -134,24 +136,29 @@ typedef struct fg_edb_coeffs {
     size_t frames;
     const float *coeffs; /* frames × FG_EDB_PCA_DIMS                     */
 } fg_edb_coeffs;
-int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block, fg_eerr *err);
+int fg_edb_get_emotion_coeffs(fg_edb *db, int emotion, fg_edb_coeffs **takes, size_t *n, float **block, char *err,
+                              size_t err_len);
 
-int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count, fg_eerr *err);
-int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data, fg_eerr *err);
+int fg_edb_put_pure(fg_edb *db, int64_t take_id, size_t frames, const float *data, size_t count, char *err,
+                    size_t err_len);
+int fg_edb_put_coeffs(fg_edb *db, int64_t take_id, size_t frames, size_t dims, const float *data, char *err,
+                      size_t err_len);
 /* Simulation ground truth: time_map (frames doubles: neutral-take time of
  * each frame), au (frames × au_count floats), head (frames × 12 floats:
  * row-major R then t).  Any may be NULL on read if absent. */
 int fg_edb_put_truth(fg_edb *db, int64_t take_id, size_t frames, const double *time_map, const float *au,
-                     size_t au_count, const float *head, fg_eerr *err);
+                     size_t au_count, const float *head, char *err, size_t err_len);
 int fg_edb_get_truth(fg_edb *db, int64_t take_id, size_t frames, size_t au_count, double **time_map, float **au,
-                     float **head, fg_eerr *err);
+                     float **head, char *err, size_t err_len);
 
-int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos, size_t markers, fg_eerr *err);
-int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers, fg_eerr *err);
+int fg_edb_put_reference(fg_edb *db, int64_t take_id, size_t frame, const float *pos, size_t markers, char *err,
+                         size_t err_len);
+int fg_edb_get_reference(fg_edb *db, int64_t *take_id, size_t *frame, float *pos, size_t markers, char *err,
+                         size_t err_len);
 
-int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, fg_eerr *err);
+int fg_edb_put_model(fg_edb *db, const fg_edb_model *m, char *err, size_t err_len);
 /* FG_EINVAL with a message naming the emotion if it has no model. */
-int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, fg_eerr *err);
+int fg_edb_get_model(fg_edb *db, int emotion, fg_edb_model *m, char *err, size_t err_len);
 void fg_edb_model_free(fg_edb_model *m);
 
 /* The sampler's row for an emotion (see the schema above). */
@@ -167,28 +174,28 @@ typedef struct fg_edb_sampler {
     size_t candidates; /* 0: no stored order                          */
     uint32_t *order;   /* in the same block as coeffs (freed with it) */
 } fg_edb_sampler;
-int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, fg_eerr *err);
+int fg_edb_put_sampler(fg_edb *db, const fg_edb_sampler *x, char *err, size_t err_len);
 /* Sizes, take list and finiteness checked; the order is checked by
  * fg_sampler_create_ordered.  FG_EINVAL naming the emotion if absent. */
-int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, fg_eerr *err);
+int fg_edb_get_sampler(fg_edb *db, int emotion, fg_edb_sampler *x, char *err, size_t err_len);
 void fg_edb_sampler_free(fg_edb_sampler *x);
 
 /* Cheap check for a node's validate(): opens read-only, verifies what
  * fg_edb_open does and that the file is built; bit e of *models is set
  * for every emotion with a PCA model, of *samplers with a sampler index. */
-int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, fg_eerr *err);
+int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, char *err, size_t err_len);
 
 /* What a build is made from, as one line: the takes' count, largest id,
  * frame total and a hash of every take row (id, emotion, sentence, fps,
  * frames, markers).  `db build` stores it as meta build.takes. */
-int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, fg_eerr *err);
+int fg_edb_takes_fingerprint(fg_edb *db, char *buf, size_t len, char *err, size_t err_len);
 /* FG_OK if the file's derived tables were built from exactly the takes it
  * holds now (a file built before the record existed passes); FG_EINVAL
  * naming both fingerprints and how to rebuild otherwise. */
-int fg_edb_check_built_takes(fg_edb *db, fg_eerr *err);
+int fg_edb_check_built_takes(fg_edb *db, char *err, size_t err_len);
 
 /* Remove everything `db build` derives (so build can run again). */
-int fg_edb_clear_processed(fg_edb *db, fg_eerr *err);
+int fg_edb_clear_processed(fg_edb *db, char *err, size_t err_len);
 /* 1 if the database has been built (has a reference frame and models). */
 int fg_edb_is_built(fg_edb *db);
 
@@ -196,6 +203,6 @@ int fg_edb_is_built(fg_edb *db);
  * right size and finite where it must be.  Problems are written to `out`
  * one per line (prefixed with the path); returns their number, or a
  * negative code if the file could not be checked at all (err set). */
-int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, fg_eerr *err);
+int fg_edb_check(const char *path, void (*out)(void *ctx, const char *line), void *ctx, char *err, size_t err_len);
 
 #endif

@@ -30,7 +30,7 @@ typedef struct take_spec {
 
 /* EMOTION:SENTENCE:MARKERS[:ALIGNMENT], split from both ends so the
  * sentence may itself hold colons. */
-static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
+static int parse_spec(const char *arg, take_spec *s, char *err, size_t err_len) {
     memset(s, 0, sizeof *s);
     s->copy = strdup(arg);
     if (!s->copy) return FG_ENOMEM;
@@ -40,7 +40,7 @@ static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
     s->emotion = fg_emotion_lookup(s->copy);
     if (s->emotion < 0) {
         fg_eerr_set(
-            err,
+            err, err_len,
             "db import: take '%.200s': unknown emotion '%s' (neutral, happy, sad, angry, fear, surprised, disgusted)",
             arg, s->copy);
         return FG_EINVAL;
@@ -61,8 +61,8 @@ static int parse_spec(const char *arg, take_spec *s, fg_eerr *err) {
     if (!s->sentence[0] || !s->markers[0]) goto bad;
     return FG_OK;
 bad:
-    fg_eerr_set(err, "db import: take '%.300s': expected EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]",
-                arg);
+    fg_eerr_set(err, err_len,
+                "db import: take '%.300s': expected EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]", arg);
     return FG_EINVAL;
 }
 
@@ -73,7 +73,8 @@ static void warn_fn(void *ctx, const char *msg) {
 
 /* Phoneme timing of the take: its alignment file, or the sentence through
  * the TTS with the timing stretched onto the take's duration. */
-static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_take *take, char **phs, fg_eerr *err) {
+static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_take *take, char **phs, char *err,
+                       size_t err_len) {
     fg_utterance u;
     memset(&u, 0, sizeof u);
     char msg[512];
@@ -82,19 +83,19 @@ static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_ta
     if (s->align) {
         rc = fg_alignment_read(s->align, FG_ALIGN_AUTO, NULL, &u, warn_fn, (void *)h, msg, sizeof msg);
         if (rc) {
-            fg_eerr_set(err, "%s", msg);
+            fg_eerr_set(err, err_len, "%s", msg);
             return FG_EINVAL;
         }
         if (u.duration > T + 0.02) {
-            fg_eerr_set(err, "%s: the alignment ends at %.3f s, after the take's %.3f s of markers (%s)", s->align,
-                        u.duration, T, s->markers);
+            fg_eerr_set(err, err_len, "%s: the alignment ends at %.3f s, after the take's %.3f s of markers (%s)",
+                        s->align, u.duration, T, s->markers);
             fg_utterance_free(&u);
             return FG_EINVAL;
         }
         /* An alignment may end up to 20 ms past the last marker frame
          * (the audio runs to the end of that frame): clip it there. */
         if (fg_utterance_finish(&u, u.duration > T ? u.duration : T, s->align, msg, sizeof msg)) {
-            fg_eerr_set(err, "%s", msg);
+            fg_eerr_set(err, err_len, "%s", msg);
             fg_utterance_free(&u);
             return FG_EINVAL;
         }
@@ -106,7 +107,7 @@ static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_ta
     } else {
         rc = fg_espeak_synth(s->sentence, "en-us", fg_esim_rates[0], 50, &u, msg, sizeof msg);
         if (rc) {
-            fg_eerr_set(err, "%s: no alignment given, and the TTS failed: %s", s->markers, msg);
+            fg_eerr_set(err, err_len, "%s: no alignment given, and the TTS failed: %s", s->markers, msg);
             return rc;
         }
         k = u.duration > 0 ? T / u.duration : 1;
@@ -132,17 +133,17 @@ static int take_phones(const take_spec *s, double T, const fg_host *h, fg_edb_ta
     return FG_OK;
 }
 
-static int find_sentence(fg_edb *db, const char *text, const char *phs, int64_t *id, fg_eerr *err) {
-    int rc = fg_edb_find_sentence(db, text, id, err);
+static int find_sentence(fg_edb *db, const char *text, const char *phs, int64_t *id, char *err, size_t err_len) {
+    int rc = fg_edb_find_sentence(db, text, id, err, err_len);
     if (rc == FG_OK && *id >= 0) return FG_OK;
     if (rc) return rc;
-    return fg_edb_put_sentence(db, text, phs, id, err);
+    return fg_edb_put_sentence(db, text, phs, id, err, err_len);
 }
 
-static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const take_spec *s, const fg_host *h,
-                       fg_eerr *err) {
+static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const take_spec *s, const fg_host *h, char *err,
+                       size_t err_len) {
     fg_tracks t;
-    int rc = fg_tracks_read(s->markers, &t, err);
+    int rc = fg_tracks_read(s->markers, &t, err, err_len);
     if (rc) return rc;
     size_t K = m->count;
     int *col = malloc(K * sizeof *col);
@@ -162,7 +163,7 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
         for (size_t i = 0; i < t.points && col[k] < 0; i++)
             if (strcasecmp(t.labels[i], m->names[k]) == 0) col[k] = (int)i;
         if (col[k] < 0 && !m->lost[k]) {
-            fg_eerr_set(err,
+            fg_eerr_set(err, err_len,
                         "%s: no marker '%s' (a used marker of the capture layout; if it was lost in the whole "
                         "session, name it with --lost when creating the database)",
                         s->markers, m->names[k]);
@@ -172,7 +173,7 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
         /* Two points that both name a layout marker: either could be it. */
         for (size_t i = 0; col[k] >= 0 && i < t.points; i++)
             if (i != (size_t)col[k] && strcasecmp(t.labels[i], m->names[k]) == 0) {
-                fg_eerr_set(err, "%s: marker '%s' is there twice (points %d '%s' and %zu '%s')", s->markers,
+                fg_eerr_set(err, err_len, "%s: marker '%s' is there twice (points %d '%s' and %zu '%s')", s->markers,
                             m->names[k], col[k] + 1, t.labels[col[k]], i + 1, t.labels[i]);
                 rc = FG_EINVAL;
                 goto done;
@@ -184,7 +185,7 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
             if (m->lost[k]) continue;
             const float *p = t.xyz + (f * t.points + (size_t)col[k]) * 3;
             if (!isfinite(p[0]) || !isfinite(p[1]) || !isfinite(p[2])) {
-                fg_eerr_set(err,
+                fg_eerr_set(err, err_len,
                             "%s: frame %zu: marker '%s' has no sample (missing, NaN or flagged invalid); fill "
                             "the gap in the capture software first",
                             s->markers, f + 1, m->names[k]);
@@ -196,7 +197,7 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
     double T = (double)(t.frames - 1) / t.rate;
     size_t F = (size_t)floor(T * fps + 1e-6) + 1;
     if (F < 2) {
-        fg_eerr_set(err, "%s: %zu frames at %g fps last %.4f s: less than 2 frames at the database's %g fps",
+        fg_eerr_set(err, err_len, "%s: %zu frames at %g fps last %.4f s: less than 2 frames at the database's %g fps",
                     s->markers, t.frames, t.rate, T, fps);
         rc = FG_EINVAL;
         goto done;
@@ -223,16 +224,16 @@ static int import_take(fg_edb *db, const fg_edb_markers *m, double fps, const ta
         }
     }
     T = (double)(F - 1) / fps;
-    if ((rc = take_phones(s, T, h, &take, &phs, err))) goto done;
+    if ((rc = take_phones(s, T, h, &take, &phs, err, err_len))) goto done;
     int64_t sid;
-    if ((rc = find_sentence(db, s->sentence, phs, &sid, err))) goto done;
+    if ((rc = find_sentence(db, s->sentence, phs, &sid, err, err_len))) goto done;
     take.emotion = s->emotion;
     take.sentence_id = sid;
     take.fps = fps;
     take.frames = F;
     take.markers = K;
     snprintf(take.source, sizeof take.source, "%s", s->markers);
-    rc = fg_edb_put_take(db, &take, raw, err);
+    rc = fg_edb_put_take(db, &take, raw, err, err_len);
     if (!rc && h && h->log)
         h->log(h, FG_LOG_INFO, "%s: %s take of \"%.60s\": %zu frames at %g fps -> %zu at %g fps, %zu phonemes%s",
                s->markers, fg_emotion_names[s->emotion], s->sentence, t.frames, t.rate, F, fps, take.phone_count,
@@ -247,7 +248,7 @@ done:
 }
 
 /* Layout markers for a new database, with the extra lost ones named. */
-static int new_markers(const char *lost_list, fg_edb_markers *m, fg_eerr *err) {
+static int new_markers(const char *lost_list, fg_edb_markers *m, char *err, size_t err_len) {
     int rc = fg_edb_markers_alloc(m, FG_CAPTURE_MARKER_COUNT);
     if (rc) return rc;
     const fg_capture_marker *lay = fg_capture_layout();
@@ -263,7 +264,7 @@ static int new_markers(const char *lost_list, fg_edb_markers *m, fg_eerr *err) {
     for (char *n = strtok_r(copy, ",", &save); n; n = strtok_r(NULL, ",", &save)) {
         int k = fg_capture_find(n);
         if (k < 0) {
-            fg_eerr_set(err, "db import: --lost: no marker '%s' in the capture layout", n);
+            fg_eerr_set(err, err_len, "db import: --lost: no marker '%s' in the capture layout", n);
             free(copy);
             return FG_EINVAL;
         }
@@ -273,7 +274,7 @@ static int new_markers(const char *lost_list, fg_edb_markers *m, fg_eerr *err) {
     return FG_OK;
 }
 
-int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
+int fg_eimport_main(int argc, char **argv, const fg_host *h, char *err, size_t err_len) {
     const char *dbp = NULL, *lost = NULL;
     double fps = 0;
     int first_take = argc, rc;
@@ -289,12 +290,12 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
             char *end;
             fps = strtod(v, &end);
             if (*end || !(fps >= 10 && fps <= 1000)) {
-                fg_eerr_set(err, "db import: --fps: expected 10..1000, got '%s'", v);
+                fg_eerr_set(err, err_len, "db import: --fps: expected 10..1000, got '%s'", v);
                 return FG_EINVAL;
             }
             i++;
         } else if (a[0] == '-' && a[1] == '-') {
-            fg_eerr_set(err, "db import: unknown or incomplete option '%s'", a);
+            fg_eerr_set(err, err_len, "db import: unknown or incomplete option '%s'", a);
             return FG_EINVAL;
         } else {
             first_take = i;
@@ -302,11 +303,11 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
         }
     }
     if (!dbp) {
-        fg_eerr_set(err, "db import: --db FILE is required");
+        fg_eerr_set(err, err_len, "db import: --db FILE is required");
         return FG_EINVAL;
     }
     if (first_take >= argc) {
-        fg_eerr_set(err, "db import: no takes (EMOTION:SENTENCE:MARKERS[:ALIGNMENT] ...)");
+        fg_eerr_set(err, err_len, "db import: no takes (EMOTION:SENTENCE:MARKERS[:ALIGNMENT] ...)");
         return FG_EINVAL;
     }
     size_t nt = (size_t)(argc - first_take);
@@ -317,64 +318,67 @@ int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err) {
     memset(&m, 0, sizeof m);
     int created = 0, in_tx = 0;
     for (size_t i = 0; i < nt; i++)
-        if ((rc = parse_spec(argv[first_take + (int)i], &specs[i], err))) goto done;
+        if ((rc = parse_spec(argv[first_take + (int)i], &specs[i], err, err_len))) goto done;
     struct stat sb;
     if (stat(dbp, &sb) != 0) {
-        if ((rc = new_markers(lost, &m, err))) goto done;
+        if ((rc = new_markers(lost, &m, err, err_len))) goto done;
         if (fps == 0) fps = 100;
-        if ((rc = fg_edb_create(dbp, &db, err))) goto done;
+        if ((rc = fg_edb_create(dbp, &db, err, err_len))) goto done;
         created = 1;
-        if ((rc = fg_edb_begin(db, err))) goto done;
+        if ((rc = fg_edb_begin(db, err, err_len))) goto done;
         in_tx = 1;
         char buf[32];
         snprintf(buf, sizeof buf, "%g", fps);
-        if ((rc = fg_edb_set_meta(db, "fps", buf, err)) || (rc = fg_edb_set_meta(db, "source", "imported", err)) ||
-            (rc = fg_edb_put_markers(db, &m, err)))
+        if ((rc = fg_edb_set_meta(db, "fps", buf, err, err_len)) ||
+            (rc = fg_edb_set_meta(db, "source", "imported", err, err_len)) ||
+            (rc = fg_edb_put_markers(db, &m, err, err_len)))
             goto done;
     } else {
-        if ((rc = fg_edb_open(dbp, 0, &db, err))) goto done;
-        if ((rc = fg_edb_get_markers(db, &m, err))) goto done;
+        if ((rc = fg_edb_open(dbp, 0, &db, err, err_len))) goto done;
+        if ((rc = fg_edb_get_markers(db, &m, err, err_len))) goto done;
         char buf[32];
-        if ((rc = fg_edb_get_meta(db, "fps", buf, sizeof buf, err))) goto done;
+        if ((rc = fg_edb_get_meta(db, "fps", buf, sizeof buf, err, err_len))) goto done;
         char *end;
         double have = strtod(buf, &end);
         if (end == buf || *end || !(have >= 10 && have <= 1000)) {
-            fg_eerr_set(err, "%s: bad fps '%s' in the database's meta (expected 10..1000)", dbp, buf);
+            fg_eerr_set(err, err_len, "%s: bad fps '%s' in the database's meta (expected 10..1000)", dbp, buf);
             rc = FG_EINVAL;
             goto done;
         }
         if (fps != 0 && fabs(fps - have) > 1e-9) {
             fg_eerr_set(
-                err, "%s: the database runs at %g fps; --fps %g differs (takes are resampled to the database's rate)",
-                dbp, have, fps);
+                err, err_len,
+                "%s: the database runs at %g fps; --fps %g differs (takes are resampled to the database's rate)", dbp,
+                have, fps);
             rc = FG_EINVAL;
             goto done;
         }
         if (lost) {
-            fg_eerr_set(err, "%s: --lost only applies when creating a database (its marker set is fixed)", dbp);
+            fg_eerr_set(err, err_len, "%s: --lost only applies when creating a database (its marker set is fixed)",
+                        dbp);
             rc = FG_EINVAL;
             goto done;
         }
         fps = have;
-        if ((rc = fg_edb_begin(db, err))) goto done;
+        if ((rc = fg_edb_begin(db, err, err_len))) goto done;
         in_tx = 1;
         /* New takes make any earlier build stale. */
-        if (fg_edb_is_built(db) && (rc = fg_edb_clear_processed(db, err))) goto done;
+        if (fg_edb_is_built(db) && (rc = fg_edb_clear_processed(db, err, err_len))) goto done;
     }
     for (size_t i = 0; i < nt; i++) {
-        if ((rc = import_take(db, &m, fps, &specs[i], h, err))) goto done;
+        if ((rc = import_take(db, &m, fps, &specs[i], h, err, err_len))) goto done;
         if (h && h->progress && h->progress(h, (double)(i + 1) / (double)nt)) {
-            fg_eerr_set(err, "db import: cancelled");
+            fg_eerr_set(err, err_len, "db import: cancelled");
             rc = FG_ECANCELED;
             goto done;
         }
     }
-    rc = fg_edb_commit(db, err);
+    rc = fg_edb_commit(db, err, err_len);
     in_tx = 0;
     if (!rc) printf("%s: imported %zu take(s); run 'facegraph db build %s' to process them\n", dbp, nt, dbp);
 done:
     /* Out-of-memory paths set no message; the first one set wins. */
-    if (rc == FG_ENOMEM) fg_eerr_set(err, "db import: out of memory");
+    if (rc == FG_ENOMEM) fg_eerr_set(err, err_len, "db import: out of memory");
     if (in_tx) fg_edb_rollback(db);
     fg_edb_close(db);
     if (rc && created) remove(dbp);

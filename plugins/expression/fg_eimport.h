@@ -27,6 +27,6 @@
 
 #include "fg_eutil.h"
 
-int fg_eimport_main(int argc, char **argv, const fg_host *h, fg_eerr *err);
+int fg_eimport_main(int argc, char **argv, const fg_host *h, char *err, size_t err_len);
 
 #endif

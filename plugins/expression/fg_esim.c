@@ -145,7 +145,7 @@ static int word_table_fill(word_table *t) {
 }
 
 /* Phonemize one word: from the table, else through the TTS on its own. */
-static int phonemize_word(void *ctx, const char *word, char (**syms)[24], size_t *n, fg_eerr *err) {
+static int phonemize_word(void *ctx, const char *word, char (**syms)[24], size_t *n, char *err, size_t err_len) {
     const word_table *t = ctx;
     for (size_t i = 0; t && i < t->n; i++)
         if (t->count[i] && strcmp(t->word[i], word) == 0) {
@@ -160,7 +160,7 @@ static int phonemize_word(void *ctx, const char *word, char (**syms)[24], size_t
     memset(&u, 0, sizeof u);
     int rc = fg_espeak_synth(word, voice, fg_esim_rates[0], 50, &u, msg, sizeof msg);
     if (rc) {
-        fg_eerr_set(err, "phonemizing '%s': %s", word, msg);
+        fg_eerr_set(err, err_len, "phonemizing '%s': %s", word, msg);
         return rc;
     }
     *syms = calloc(u.count + 1, sizeof **syms);
@@ -211,7 +211,8 @@ typedef struct sim_ctx {
 
 /* Record one take of sentence `s` in emotion `e`. */
 static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utterance *spoken,
-                       const fg_utterance *neutral, const float *neutral_alpha_fine, size_t fine_n, fg_eerr *err) {
+                       const fg_utterance *neutral, const float *neutral_alpha_fine, size_t fine_n, char *err,
+                       size_t err_len) {
     const fg_esim_opts *o = c->o;
     size_t K = c->K, D = 3 * K;
     uint64_t take_seed = o->seed * 0x9E3779B97F4A7C15ull ^ ((uint64_t)s * 7 + (uint64_t)e + 1) * 0xBF58476D1CE4E5B9ull;
@@ -276,7 +277,7 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
         const fg_utterance *src = e == 0 ? neutral : &u;
         rc = speech_alpha(src, &c->vm, o->fps, F, alpha);
         if (rc) {
-            fg_eerr_set(err, "sentence %zu: viseme spline failed", s + 1);
+            fg_eerr_set(err, err_len, "sentence %zu: viseme spline failed", s + 1);
             goto done;
         }
         take.phone_count = src->count;
@@ -350,8 +351,8 @@ static int record_take(sim_ctx *c, int64_t sentence_id, size_t s, int e, fg_utte
     take.frames = F;
     take.markers = K;
     snprintf(take.source, sizeof take.source, "simulated:%s:%zu", fg_emotion_names[e], s + 1);
-    rc = fg_edb_put_take(c->db, &take, raw, err);
-    if (!rc) rc = fg_edb_put_truth(c->db, take.id, F, tmap, au, FG_AU_CHANNELS, head, err);
+    rc = fg_edb_put_take(c->db, &take, raw, err, err_len);
+    if (!rc) rc = fg_edb_put_truth(c->db, take.id, F, tmap, au, FG_AU_CHANNELS, head, err, err_len);
 done:
     fg_utterance_free(&u);
     free(take.phones);
@@ -402,7 +403,7 @@ static void synth_sentence(synth_job *j) {
     if (threaded) pthread_join(th, NULL);
 }
 
-int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
+int fg_esim_run(const char *path, const fg_esim_opts *o, char *err, size_t err_len) {
     sim_ctx c;
     memset(&c, 0, sizeof c);
     c.o = o;
@@ -412,7 +413,7 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
     char msg[256];
     if (o->sentences < 1 || o->sentences > 100000 || !(o->fps >= 10 && o->fps <= 1000) ||
         !(o->noise_mm >= 0 && o->noise_mm <= 10)) {
-        fg_eerr_set(err, "simulate: --sentences must be 1..100000, fps 10..1000, noise 0..10 mm");
+        fg_eerr_set(err, err_len, "simulate: --sentences must be 1..100000, fps 10..1000, noise 0..10 mm");
         return FG_EINVAL;
     }
     c.K = FG_CAPTURE_MARKER_COUNT;
@@ -425,7 +426,7 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
         memcpy(c.m.pos + 3 * k, lay[k].pos, 3 * sizeof(float));
     }
     if (fg_viseme_model_default(&c.vm, msg, sizeof msg)) {
-        fg_eerr_set(err, "viseme model: %s", msg);
+        fg_eerr_set(err, err_len, "viseme model: %s", msg);
         fg_edb_markers_free(&c.m);
         return FG_EINTERNAL;
     }
@@ -441,27 +442,27 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
         word_table_free(&words);
         goto done;
     }
-    rc = fg_vocab_select(o->sentences, o->seed, phonemize_word, &words, &sentences, cov, err);
+    rc = fg_vocab_select(o->sentences, o->seed, phonemize_word, &words, &sentences, cov, err, err_len);
     word_table_free(&words);
     if (rc) goto done;
     if (o->log) {
         snprintf(msg, sizeof msg, "%zu sentences cover %zu phonemes and %zu diphones", o->sentences, cov[0], cov[1]);
         o->log(o->progress_ctx, msg);
     }
-    if ((rc = fg_edb_create(path, &c.db, err))) goto done;
+    if ((rc = fg_edb_create(path, &c.db, err, err_len))) goto done;
     char buf[64];
-    if ((rc = fg_edb_begin(c.db, err))) goto done;
+    if ((rc = fg_edb_begin(c.db, err, err_len))) goto done;
     snprintf(buf, sizeof buf, "%g", o->fps);
-    rc = fg_edb_set_meta(c.db, "fps", buf, err);
+    rc = fg_edb_set_meta(c.db, "fps", buf, err, err_len);
     snprintf(buf, sizeof buf, "%llu", (unsigned long long)o->seed);
-    if (!rc) rc = fg_edb_set_meta(c.db, "sim.seed", buf, err);
-    if (!rc) rc = fg_edb_set_meta(c.db, "source", "simulated", err);
-    if (!rc) rc = fg_edb_set_meta(c.db, "sim.timing", o->timing == FG_ESIM_TIMING_WARP ? "warp" : "rate", err);
+    if (!rc) rc = fg_edb_set_meta(c.db, "sim.seed", buf, err, err_len);
+    if (!rc) rc = fg_edb_set_meta(c.db, "source", "simulated", err, err_len);
+    if (!rc) rc = fg_edb_set_meta(c.db, "sim.timing", o->timing == FG_ESIM_TIMING_WARP ? "warp" : "rate", err, err_len);
     snprintf(buf, sizeof buf, "%g", o->noise_mm);
-    if (!rc) rc = fg_edb_set_meta(c.db, "sim.noise_mm", buf, err);
+    if (!rc) rc = fg_edb_set_meta(c.db, "sim.noise_mm", buf, err, err_len);
     snprintf(buf, sizeof buf, "%zu %zu", cov[0], cov[1]);
-    if (!rc) rc = fg_edb_set_meta(c.db, "sim.coverage", buf, err);
-    if (!rc) rc = fg_edb_put_markers(c.db, &c.m, err);
+    if (!rc) rc = fg_edb_set_meta(c.db, "sim.coverage", buf, err, err_len);
+    if (!rc) rc = fg_edb_put_markers(c.db, &c.m, err, err_len);
     if (rc) goto done;
     for (size_t s = 0; s < o->sentences; s++) {
         synth_job job;
@@ -473,7 +474,7 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
         for (int e = 0; e < FG_EMOTION_COUNT && !rc; e++)
             if (job.want[e] && job.rc[e]) {
                 rc = job.rc[e];
-                fg_eerr_set(err, "sentence %zu (%s): %s", s + 1, fg_emotion_names[e], job.msg[e]);
+                fg_eerr_set(err, err_len, "sentence %zu (%s): %s", s + 1, fg_emotion_names[e], job.msg[e]);
             }
         fg_utterance u0 = job.u[0];
         memset(&job.u[0], 0, sizeof job.u[0]);
@@ -506,25 +507,25 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err) {
             strncat(phs, u0.phonemes[p].symbol, 24);
         }
         int64_t sid;
-        rc = fg_edb_put_sentence(c.db, sentences[s], phs, &sid, err);
+        rc = fg_edb_put_sentence(c.db, sentences[s], phs, &sid, err, err_len);
         free(phs);
         for (int e = 0; !rc && e < FG_EMOTION_COUNT; e++) {
             if (o->emotions && !(o->emotions & (1u << e)) && e != 0) continue;
-            rc = record_take(&c, sid, s, e, &job.u[e], &u0, fine, fine_n, err);
+            rc = record_take(&c, sid, s, e, &job.u[e], &u0, fine, fine_n, err, err_len);
         }
         for (int e = 0; e < FG_EMOTION_COUNT; e++) fg_utterance_free(&job.u[e]);
         fg_utterance_free(&u0);
         if (rc) goto done;
         if ((s + 1) % 25 == 0 && s + 1 < o->sentences) {
-            if ((rc = fg_edb_commit(c.db, err)) || (rc = fg_edb_begin(c.db, err))) goto done;
+            if ((rc = fg_edb_commit(c.db, err, err_len)) || (rc = fg_edb_begin(c.db, err, err_len))) goto done;
         }
         if (o->progress && o->progress(o->progress_ctx, (double)(s + 1) / (double)o->sentences)) {
             rc = FG_ECANCELED;
-            fg_eerr_set(err, "simulate: cancelled");
+            fg_eerr_set(err, err_len, "simulate: cancelled");
             goto done;
         }
     }
-    rc = fg_edb_commit(c.db, err);
+    rc = fg_edb_commit(c.db, err, err_len);
 done:
     if (rc && c.db) fg_edb_rollback(c.db);
     fg_edb_close(c.db);

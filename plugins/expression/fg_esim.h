@@ -42,7 +42,7 @@ void fg_esim_defaults(fg_esim_opts *o);
 
 /* Record a session into a new database file at path (must not exist; on
  * failure nothing is left there). */
-int fg_esim_run(const char *path, const fg_esim_opts *o, fg_eerr *err);
+int fg_esim_run(const char *path, const fg_esim_opts *o, char *err, size_t err_len);
 
 /* Rigid head pose at time t for a take's seed: p' = R p + t (row-major R). */
 void fg_esim_head(uint64_t take_seed, double t, double R[9], double tr[3]);

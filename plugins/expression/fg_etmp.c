@@ -15,14 +15,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-int fg_etmp_name(const char *dest, char *tmp, size_t len, fg_eerr *err) {
+int fg_etmp_name(const char *dest, char *tmp, size_t len, char *err, size_t err_len) {
     uint64_t r = 0;
     if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r) {
-        fg_eerr_set(err, "%s: no random bytes for a temporary name: %s", dest, strerror(errno));
+        fg_eerr_set(err, err_len, "%s: no random bytes for a temporary name: %s", dest, strerror(errno));
         return FG_EIO;
     }
     if ((size_t)snprintf(tmp, len, "%s.tmp-%ld-%016llx", dest, (long)getpid(), (unsigned long long)r) >= len) {
-        fg_eerr_set(err, "%s: path too long", dest);
+        fg_eerr_set(err, err_len, "%s: path too long", dest);
         return FG_EINVAL;
     }
     return FG_OK;
@@ -62,7 +62,7 @@ size_t fg_etmp_sweep(const char *dir, const char *prefix) {
         long pid = temp_pid(e->d_name, prefix);
         struct stat sb;
         /* Only regular files: a symlink or a directory at such a name was
-         * not made by us. */
+     * not made by us. */
         if (!pid || fstatat(dfd, e->d_name, &sb, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(sb.st_mode)) continue;
         if (process_is_dead(pid) && unlinkat(dfd, e->d_name, 0) == 0) removed++;
     }
@@ -118,7 +118,7 @@ int fg_etmp_signals_end(void) {
         for (int i = 0; i < 2; i++) {
             struct sigaction cur;
             /* Not ours any more: the replaced handler changed it (e.g. a
-             * first ^C that makes the second one stop at once). */
+       * first ^C that makes the second one stop at once). */
             if (sigaction(sig_nums[i], NULL, &cur) != 0 || !is_ours(&cur)) continue;
             sigaction(sig_nums[i], &sig_old[i], NULL);
             if (sig_caught == sig_nums[i] && is_function(&sig_old[i])) forward = 1;

@@ -22,7 +22,7 @@
 #include "fg_eutil.h"
 
 /* The name of a new temporary file for `dest` (not created). */
-int fg_etmp_name(const char *dest, char *tmp, size_t len, fg_eerr *err);
+int fg_etmp_name(const char *dest, char *tmp, size_t len, char *err, size_t err_len);
 
 /* Remove the temporary files in `dir` whose name starts with `prefix`
  * (DEST.tmp-PID-RANDOM and the SQLite journals beside them: "DEST.tmp-"

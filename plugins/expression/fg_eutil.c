@@ -8,11 +8,11 @@
 #include <strings.h>
 #include <sys/mman.h>
 
-void fg_eerr_set(fg_eerr *e, const char *fmt, ...) {
-    if (!e || e->msg[0]) return;
+void fg_eerr_set(char *err, size_t err_len, const char *fmt, ...) {
+    if (!err || !err_len || err[0]) return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+    vsnprintf(err, err_len, fmt, ap);
     va_end(ap);
 }
 

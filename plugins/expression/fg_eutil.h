@@ -1,18 +1,19 @@
-/* fg_eutil — small helpers shared by the expression modules: an error
- * message buffer (so plain-C core functions can report where things went
- * wrong without a host) and the emotion names. */
+/* fg_eutil — small helpers shared by the expression modules: the error
+ * setter (core functions report where things went wrong without a host,
+ * one line into the caller's char *err, size_t err_len) and the emotion
+ * names. */
 #ifndef FG_EUTIL_H
 #define FG_EUTIL_H
 #include <stddef.h>
 
-typedef struct fg_eerr {
-    char msg[1024];
-} fg_eerr;
+/* A buffer this long holds any message of the expression core. */
+enum { FG_EMSG_LEN = 1024 };
 
-/* Set the message (first error wins, like host->error). */
-void fg_eerr_set(fg_eerr *e, const char *fmt, ...)
+/* Set the message (first error wins, like host->error: the caller starts
+ * with an empty buffer). */
+void fg_eerr_set(char *err, size_t err_len, const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
+    __attribute__((format(printf, 3, 4)))
 #endif
     ;
 

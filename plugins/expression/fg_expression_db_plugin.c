@@ -14,9 +14,9 @@ FG_EXPORT int fg_expression_make_default_db(const fg_host *h, const char *path, 
 FG_EXPORT int fg_expression_make_default_db(const fg_host *h, const char *path, char *errbuf, size_t errlen) {
     fg_default_db_maker self = fg_expression_make_default_db; /* the type must match the sampler's */
     (void)self;
-    fg_eerr err = {{0}};
-    int rc = fg_dbcmd_make_default(h, path, &err);
-    if (rc && errbuf && errlen) snprintf(errbuf, errlen, "%s", err.msg[0] ? err.msg : "failed");
+    char err[FG_EMSG_LEN] = "";
+    int rc = fg_dbcmd_make_default(h, path, err, sizeof err);
+    if (rc && errbuf && errlen) snprintf(errbuf, errlen, "%s", err[0] ? err : "failed");
     return rc;
 }
 

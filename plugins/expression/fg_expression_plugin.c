@@ -73,16 +73,16 @@ static int sampler_validate(const fg_params *p, const fg_host *h) {
     }
     const char *dbp = fg_param(p, "database")->s;
     char path[1200];
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     if (uses_default(dbp)) {
         struct stat sb;
-        if (fg_default_db_path(h, path, sizeof path, &err) || stat(path, &sb) != 0) return FG_OK;
+        if (fg_default_db_path(h, path, sizeof path, err, sizeof err) || stat(path, &sb) != 0) return FG_OK;
     } else {
         snprintf(path, sizeof path, "%s", dbp);
     }
     unsigned models, samplers;
-    if (fg_edb_probe(path, &models, &samplers, &err)) {
-        h->error(h, "params.database", "%s", err.msg);
+    if (fg_edb_probe(path, &models, &samplers, err, sizeof err)) {
+        h->error(h, "params.database", "%s", err);
         return FG_EINVAL;
     }
     int e = (int)fg_param(p, "emotion")->i;
@@ -129,11 +129,11 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     }
     const char *dbp = fg_param(p, "database")->s;
     char path[1200];
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     int rc;
     if (uses_default(dbp)) {
-        if ((rc = fg_default_db_ensure(h, (const void *)&sampler_params, path, sizeof path, &err))) {
-            h->error(h, NULL, "default database: %s", err.msg);
+        if ((rc = fg_default_db_ensure(h, (const void *)&sampler_params, path, sizeof path, err, sizeof err))) {
+            h->error(h, NULL, "default database: %s", err);
             return rc;
         }
         /* No PATH param names this file: tell the host, so an output it
@@ -161,32 +161,32 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     fg_sampler_patch *pl = NULL;
     size_t np = 0;
     char fbuf[32];
-    if ((rc = fg_edb_open(path, 1, &db, &err))) goto fail;
-    if ((rc = fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, &err))) goto fail;
+    if ((rc = fg_edb_open(path, 1, &db, err, sizeof err))) goto fail;
+    if ((rc = fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, err, sizeof err))) goto fail;
     char *fend = NULL;
     double dbfps = strtod(fbuf, &fend);
     if (fend == fbuf || *fend || !(dbfps > 0 && dbfps <= 10000)) {
-        fg_eerr_set(&err, "%s: bad fps '%s' in meta", path, fbuf);
+        fg_eerr_set(err, sizeof err, "%s: bad fps '%s' in meta", path, fbuf);
         rc = FG_EINVAL;
         goto fail;
     }
     if (!fg_edb_is_built(db)) {
-        fg_eerr_set(&err, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
+        fg_eerr_set(err, sizeof err, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
         rc = FG_EINVAL;
         goto fail;
     }
-    if ((rc = fg_edb_check_built_takes(db, &err))) goto fail;
+    if ((rc = fg_edb_check_built_takes(db, err, sizeof err))) goto fail;
     double fps = fg_param(p, "fps")->f > 0 ? fg_param(p, "fps")->f : dbfps;
     so.recent = (size_t)lround(FG_SAMPLER_RECENT_SECONDS * dbfps);
     size_t F = fg_frame_count(T, fps), Fdb = fg_frame_count(T, dbfps);
     const size_t K5 = FG_EDB_PCA_DIMS, J = K5 + 1;
     size_t D;
     if (emotion != 0) {
-        if ((rc = fg_edb_get_model(db, emotion, &mdl, &err))) goto fail;
+        if ((rc = fg_edb_get_model(db, emotion, &mdl, err, sizeof err))) goto fail;
         D = mdl.dims;
-        if ((rc = fg_edb_get_sampler(db, emotion, &sx, &err))) goto fail;
+        if ((rc = fg_edb_get_sampler(db, emotion, &sx, err, sizeof err))) goto fail;
         if (sx.take_count == 0) {
-            fg_eerr_set(&err, "%s: no coefficient sequences for '%s'", path, emotion_labels[emotion]);
+            fg_eerr_set(err, sizeof err, "%s: no coefficient sequences for '%s'", path, emotion_labels[emotion]);
             rc = FG_EINVAL;
             goto fail;
         }
@@ -202,18 +202,18 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
          * for; otherwise the index is built here (same result, slower). */
         if (sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
             sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS)
-            rc = fg_sampler_create_ordered(st, sx.take_count, K5, &so, sx.order, sx.candidates, &s, &err);
-        else rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, &err);
+            rc = fg_sampler_create_ordered(st, sx.take_count, K5, &so, sx.order, sx.candidates, &s, err, sizeof err);
+        else rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, err, sizeof err);
         if (rc) {
-            char m2[sizeof err.msg];
-            memcpy(m2, err.msg, sizeof m2);
-            snprintf(err.msg, sizeof err.msg, "%.400s: emotion '%s': %.500s", path, emotion_labels[emotion], m2);
+            char m2[sizeof err];
+            memcpy(m2, err, sizeof m2);
+            snprintf(err, sizeof err, "%.400s: emotion '%s': %.500s", path, emotion_labels[emotion], m2);
             goto fail;
         }
-        if ((rc = fg_sampler_run(s, Fdb, syn, &pl, &np, &err))) goto fail;
+        if ((rc = fg_sampler_run(s, Fdb, syn, &pl, &np, err, sizeof err))) goto fail;
     } else {
         fg_edb_markers m;
-        if ((rc = fg_edb_get_markers(db, &m, &err))) goto fail;
+        if ((rc = fg_edb_get_markers(db, &m, err, sizeof err))) goto fail;
         D = 3 * m.count;
         fg_edb_markers_free(&m);
     }
@@ -308,7 +308,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     fg_edb_model_free(&mdl);
     return FG_OK;
 fail:
-    if (rc != FG_ENOMEM || err.msg[0]) h->error(h, NULL, "%s", err.msg[0] ? err.msg : "failed");
+    if (rc != FG_ENOMEM || err[0]) h->error(h, NULL, "%s", err[0] ? err : "failed");
     else h->error(h, NULL, "out of memory");
     fg_sampler_destroy(s);
     free(pl);
@@ -364,13 +364,13 @@ static const fg_port_desc curve_outputs[] = {
 static int curve_validate(const fg_params *p, const fg_host *h) {
     fg_curve c;
     char path[64], full[96];
-    fg_curve_err err = {{0}};
-    int rc = fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, &err);
+    char err[512] = "";
+    int rc = fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, err, sizeof err);
     fg_curve_free(&c);
     if (rc) {
         snprintf(full, sizeof full, path[0] ? "params.curve.%s" : "params.curve", path);
         /* keys[0] reads better as params.curve.keys[0] */
-        h->error(h, full, "%s", err.msg);
+        h->error(h, full, "%s", err);
         return FG_EINVAL;
     }
     return FG_OK;
@@ -408,9 +408,9 @@ static int curve_process(void *inst, const fg_params *p, const fg_buffer *const 
     if (control && check_control(control, mi, h)) return FG_EINVAL;
     fg_curve c;
     char path[64];
-    fg_curve_err err = {{0}};
-    if (fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, &err)) {
-        h->error(h, NULL, "curve: %s", err.msg);
+    char err[512] = "";
+    if (fg_curve_parse(fg_param(p, "curve")->s, &c, path, sizeof path, err, sizeof err)) {
+        h->error(h, NULL, "curve: %s", err);
         return FG_EINVAL;
     }
     double fps = mi->fps > 0 ? mi->fps : 100;

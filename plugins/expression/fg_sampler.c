@@ -72,15 +72,15 @@ static int cmp_key2(const void *a, const void *b) {
  * bucket bounds and each bucket's exact key range.  `fill` (nb entries)
  * comes back holding each bucket's size. */
 static int index_common(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
-                        fg_sampler **out, fg_eerr *err) {
+                        fg_sampler **out, char *err, size_t err_len) {
     *out = NULL;
     if (opts->boundary < 1 || opts->boundary >= opts->patch) {
-        fg_eerr_set(err, "boundary_frames (%zu) must be at least 1 and below patch_frames (%zu)", opts->boundary,
-                    opts->patch);
+        fg_eerr_set(err, err_len, "boundary_frames (%zu) must be at least 1 and below patch_frames (%zu)",
+                    opts->boundary, opts->patch);
         return FG_EINVAL;
     }
     if (dims < 1) {
-        fg_eerr_set(err, "no coefficient dimensions");
+        fg_eerr_set(err, err_len, "no coefficient dimensions");
         return FG_EINVAL;
     }
     size_t n = 0, longest = 0;
@@ -89,12 +89,12 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
         if (takes[t].frames >= opts->patch) n += takes[t].frames - opts->patch + 1;
     }
     if (n == 0) {
-        fg_eerr_set(err, "no take is as long as one patch (%zu frames; the longest of %zu takes has %zu)", opts->patch,
-                    count, longest);
+        fg_eerr_set(err, err_len, "no take is as long as one patch (%zu frames; the longest of %zu takes has %zu)",
+                    opts->patch, count, longest);
         return FG_EINVAL;
     }
     if (n > UINT32_MAX / 2) {
-        fg_eerr_set(err, "too many candidate patches (%zu)", n);
+        fg_eerr_set(err, err_len, "too many candidate patches (%zu)", n);
         return FG_EINVAL;
     }
     fg_sampler *s = calloc(1, sizeof *s);
@@ -151,7 +151,7 @@ static int index_common(const fg_sampler_take *takes, size_t count, size_t dims,
             s->cand_win[c] = takes[t].coeffs + f * dims;
             float k = s->cand_win[c][0];
             if (!isfinite(k)) {
-                fg_eerr_set(err, "take %lld frame %zu: non-finite coefficient", (long long)takes[t].id, f);
+                fg_eerr_set(err, err_len, "take %lld frame %zu: non-finite coefficient", (long long)takes[t].id, f);
                 fg_sampler_destroy(s);
                 return FG_EINVAL;
             }
@@ -190,9 +190,9 @@ static void put_keys(fg_sampler *s, size_t j, const float *w) {
 static float key2(const fg_sampler *s, size_t j) { return s->keys[j * s->nkeys + s->kb2]; }
 
 int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
-                      fg_sampler **out, fg_eerr *err) {
+                      fg_sampler **out, char *err, size_t err_len) {
     fg_sampler *s;
-    int rc = index_common(takes, count, dims, opts, &s, err);
+    int rc = index_common(takes, count, dims, opts, &s, err, err_len);
     if (rc) return rc;
     size_t n = s->count;
     uint32_t *items = s->own_items;
@@ -230,13 +230,13 @@ int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims, c
 }
 
 int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
-                              const uint32_t *order, size_t order_count, fg_sampler **out, fg_eerr *err) {
+                              const uint32_t *order, size_t order_count, fg_sampler **out, char *err, size_t err_len) {
     fg_sampler *s;
-    int rc = index_common(takes, count, dims, opts, &s, err);
+    int rc = index_common(takes, count, dims, opts, &s, err, err_len);
     if (rc) return rc;
     size_t n = s->count, B1 = (opts->boundary - 1) * dims;
     if (order_count != n) {
-        fg_eerr_set(err, "stored candidate order has %zu entries for %zu candidates", order_count, n);
+        fg_eerr_set(err, err_len, "stored candidate order has %zu entries for %zu candidates", order_count, n);
         fg_sampler_destroy(s);
         return FG_EINVAL;
     }
@@ -283,7 +283,8 @@ int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t
     while (cur < s->nb) s->bstart[++cur] = (uint32_t)n;
     free(seen);
     if (bad != n) {
-        fg_eerr_set(err, "stored candidate order is wrong at entry %zu (not the order of these coefficients)", bad);
+        fg_eerr_set(err, err_len, "stored candidate order is wrong at entry %zu (not the order of these coefficients)",
+                    bad);
         fg_sampler_destroy(s);
         return FG_EINVAL;
     }
@@ -489,8 +490,8 @@ static uint32_t choose(fg_sampler *s, fg_rng *rng, double thr, size_t *nmatch) {
     return near ? s->matches[fg_rng_below(rng, near)] : best;
 }
 
-int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches, size_t *patch_count,
-                   fg_eerr *err) {
+int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches, size_t *patch_count, char *err,
+                   size_t err_len) {
     size_t P = s->o.patch, B = s->o.boundary, D = s->dims;
     size_t cap = frames / (P - B) + 2, np = 0;
     fg_sampler_patch *pl = calloc(cap, sizeof *pl);
@@ -499,7 +500,7 @@ int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **
     if (!pl) return FG_ENOMEM;
     if (frames >= UINT32_MAX) { /* the exclusion stamps are 32-bit */
         free(pl);
-        fg_eerr_set(err, "%zu output frames: too many", frames);
+        fg_eerr_set(err, err_len, "%zu output frames: too many", frames);
         return FG_EINVAL;
     }
     fg_rng rng;

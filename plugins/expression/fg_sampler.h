@@ -94,14 +94,14 @@ typedef struct fg_sampler fg_sampler;
 /* Index the takes (those shorter than one patch are skipped; FG_EINVAL if
  * no take is long enough).  The takes' arrays must outlive the sampler. */
 int fg_sampler_create(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
-                      fg_sampler **out, fg_eerr *err);
+                      fg_sampler **out, char *err, size_t err_len);
 /* The same sampler from an order stored by `db build` (the candidates of
  * each bucket, as fg_sampler_order gives them): no sorting, only an O(n)
  * check that the order is exactly the one fg_sampler_create would make
  * (FG_EINVAL naming the first wrong entry otherwise).  `order` is used in
  * place: like the takes' arrays it must outlive the sampler. */
 int fg_sampler_create_ordered(const fg_sampler_take *takes, size_t count, size_t dims, const fg_sampler_opts *opts,
-                              const uint32_t *order, size_t order_count, fg_sampler **out, fg_eerr *err);
+                              const uint32_t *order, size_t order_count, fg_sampler **out, char *err, size_t err_len);
 /* The candidate order of the index: fg_sampler_candidates() entries. */
 const uint32_t *fg_sampler_order(const fg_sampler *s);
 void fg_sampler_destroy(fg_sampler *s);
@@ -110,7 +110,7 @@ size_t fg_sampler_candidates(const fg_sampler *s);
 
 /* Synthesize `frames` frames into out (frames × dims).  *patches (malloc'd)
  * receives one record per patch. */
-int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches, size_t *patch_count,
-                   fg_eerr *err);
+int fg_sampler_run(fg_sampler *s, size_t frames, float *out, fg_sampler_patch **patches, size_t *patch_count, char *err,
+                   size_t err_len);
 
 #endif

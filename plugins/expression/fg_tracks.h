@@ -41,13 +41,13 @@ typedef struct fg_tracks {
 
 /* Open a capture file for reading: a regular file only (a FIFO or device
  * would hang or never end), with the error set otherwise. */
-FILE *fg_tracks_open(const char *path, fg_eerr *err);
+FILE *fg_tracks_open(const char *path, char *err, size_t err_len);
 /* Read a .c3d or .csv file (by its extension). */
-int fg_tracks_read(const char *path, fg_tracks *t, fg_eerr *err);
+int fg_tracks_read(const char *path, fg_tracks *t, char *err, size_t err_len);
 /* Read a CSV track from an open stream; `path` names it in errors. */
-int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, fg_eerr *err);
+int fg_tracks_read_csv(FILE *f, const char *path, fg_tracks *t, char *err, size_t err_len);
 /* The rate and duration bounds, shared by both formats (error names `path`). */
-int fg_tracks_check_timing(const char *path, size_t frames, double rate, fg_eerr *err);
+int fg_tracks_check_timing(const char *path, size_t frames, double rate, char *err, size_t err_len);
 void fg_tracks_free(fg_tracks *t);
 
 #endif

@@ -120,7 +120,7 @@ typedef struct word_ph {
 } word_ph;
 
 int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx, char ***out, size_t coverage[2],
-                    fg_eerr *err) {
+                    char *err, size_t err_len) {
     size_t pool = 4 * n + 100;
     char(*cand)[160] = calloc(pool, sizeof *cand);
     size_t **units = calloc(pool, sizeof *units), *nunits = calloc(pool, sizeof *nunits);
@@ -169,7 +169,7 @@ int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx
                 }
                 memset(&words[nwords], 0, sizeof words[nwords]);
                 snprintf(words[nwords].word, sizeof words[nwords].word, "%s", lower);
-                rc = ph(ctx, lower, &words[nwords].syms, &words[nwords].n, err);
+                rc = ph(ctx, lower, &words[nwords].syms, &words[nwords].n, err, err_len);
                 nwords++;
                 if (rc) goto done;
                 rc = FG_ENOMEM;
@@ -217,7 +217,7 @@ int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx
             }
         }
         if (best < 0) {
-            fg_eerr_set(err, "sentence pool exhausted after %zu sentences", k);
+            fg_eerr_set(err, err_len, "sentence pool exhausted after %zu sentences", k);
             rc = FG_EINTERNAL;
             goto done;
         }

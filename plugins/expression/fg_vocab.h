@@ -11,7 +11,8 @@
 
 /* Phonemes of one word: symbols (each NUL-terminated) into *syms, count in
  * *n; return 0 or a negative code with err set. */
-typedef int (*fg_vocab_phonemize_fn)(void *ctx, const char *word, char (**syms)[24], size_t *n, fg_eerr *err);
+typedef int (*fg_vocab_phonemize_fn)(void *ctx, const char *word, char (**syms)[24], size_t *n, char *err,
+                                     size_t err_len);
 
 /* Candidate sentence `index` for `seed` into buf ("The old sailor ..."). */
 void fg_vocab_sentence(uint64_t seed, size_t index, char *buf, size_t len);
@@ -23,7 +24,7 @@ void fg_vocab_sentence(uint64_t seed, size_t index, char *buf, size_t len);
  * distinct phonemes and diphones covered.  Each vocabulary word used is
  * phonemized once. */
 int fg_vocab_select(size_t n, uint64_t seed, fg_vocab_phonemize_fn ph, void *ctx, char ***out, size_t coverage[2],
-                    fg_eerr *err);
+                    char *err, size_t err_len);
 void fg_vocab_free(char **s, size_t n);
 
 /* Every distinct word the sentences can use (lower case, static strings)

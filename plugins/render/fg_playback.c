@@ -325,7 +325,7 @@ int fg_playback_run(const fg_playback_config *cfg, fg_playback_state *final, cha
     int rc = FG_OK;
 
     char rerr[FG_RASTER_ERR_LEN];
-    p.raster = fg_raster_create(cfg->width, cfg->height, &cfg->opts, rerr);
+    p.raster = fg_raster_create(cfg->width, cfg->height, &cfg->opts, rerr, sizeof rerr);
     if (!p.raster) {
         snprintf(err, err_len, "%s", rerr);
         return FG_EINVAL;

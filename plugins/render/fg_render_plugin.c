@@ -104,7 +104,7 @@ static int frames_process(void *inst, const fg_params *ps, const fg_buffer *cons
         h->error(h, "params.frames", "%s", err);
         return FG_EINVAL;
     }
-    fg_raster *r = fg_raster_create(w, hh, &o, err);
+    fg_raster *r = fg_raster_create(w, hh, &o, err, sizeof err);
     float *pos = NULL, *colors = NULL;
     uint8_t *rgb = NULL;
     char **paths = NULL;

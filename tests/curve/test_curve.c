@@ -8,9 +8,9 @@
 static void range_check(const char *json, double T, int *failures_out) {
     fg_curve c;
     char path[64];
-    fg_curve_err err = {{0}};
-    int rc = fg_curve_parse(json, &c, path, sizeof path, &err);
-    CHECK(rc == 0, "%s: %s at %s", json, err.msg, path);
+    char err[512] = "";
+    int rc = fg_curve_parse(json, &c, path, sizeof path, err, sizeof err);
+    CHECK(rc == 0, "%s: %s at %s", json, err, path);
     if (rc) return;
     fg_curve_prepare(&c, T);
     double lo = 1, hi = 0;
@@ -86,37 +86,42 @@ int main(void) {
     /* Generator values at known points. */
     fg_curve c;
     char path[64];
-    fg_curve_err err = {{0}};
+    char err[512] = "";
     /* Animators exaggerate: intensity goes up to 2 (keys and generators). */
-    REQUIRE(fg_curve_parse("{\"keys\": [[0, 0], [1, 2]], \"interp\": \"monotone\"}", &c, path, sizeof path, &err) == 0,
-            "keys up to 2: %s", err.msg);
+    REQUIRE(fg_curve_parse("{\"keys\": [[0, 0], [1, 2]], \"interp\": \"monotone\"}", &c, path, sizeof path, err,
+                           sizeof err) == 0,
+            "keys up to 2: %s", err);
     CHECK(fg_curve_eval(&c, 1) == 2 && fg_curve_eval(&c, 5) == 2, "keys up to 2: %g", fg_curve_eval(&c, 1));
     fg_curve_free(&c);
-    REQUIRE(fg_curve_parse("{\"generator\": \"constant\", \"value\": 2}", &c, path, sizeof path, &err) == 0,
-            "constant 2: %s", err.msg);
+    REQUIRE(fg_curve_parse("{\"generator\": \"constant\", \"value\": 2}", &c, path, sizeof path, err, sizeof err) == 0,
+            "constant 2: %s", err);
     CHECK(fg_curve_eval(&c, 0.5) == 2, "constant 2: %g", fg_curve_eval(&c, 0.5));
     fg_curve_free(&c);
     REQUIRE(fg_curve_parse("{\"generator\": \"ease_in_out\", \"start\": 1, \"duration\": 2}", &c, path, sizeof path,
-                           &err) == 0,
-            "%s", err.msg);
+                           err, sizeof err) == 0,
+            "%s", err);
     CHECK(fg_curve_eval(&c, 0.5) == 0 && fg_curve_eval(&c, 2.0) == 0.5 && fg_curve_eval(&c, 3.5) == 1, "ease: %g %g %g",
           fg_curve_eval(&c, 0.5), fg_curve_eval(&c, 2.0), fg_curve_eval(&c, 3.5));
     fg_curve_free(&c);
     REQUIRE(fg_curve_parse("{\"generator\": \"pulse\", \"period\": 2, \"duty\": 0.5, \"ramp\": 0.2}", &c, path,
-                           sizeof path, &err) == 0,
-            "%s", err.msg);
+                           sizeof path, err, sizeof err) == 0,
+            "%s", err);
     CHECK(fg_curve_eval(&c, 0) == 0 && fg_curve_eval(&c, 0.5) == 1 && fg_curve_eval(&c, 1.5) == 0 &&
               fg_curve_eval(&c, 2.5) == 1,
           "pulse values");
     fg_curve_free(&c);
     /* Random walk: deterministic per seed, different across seeds, smooth. */
     fg_curve a, b;
-    REQUIRE(fg_curve_parse("{\"generator\": \"random_walk\", \"seed\": 7}", &a, path, sizeof path, &err) == 0, "rw");
-    REQUIRE(fg_curve_parse("{\"generator\": \"random_walk\", \"seed\": 8}", &b, path, sizeof path, &err) == 0, "rw");
+    REQUIRE(fg_curve_parse("{\"generator\": \"random_walk\", \"seed\": 7}", &a, path, sizeof path, err, sizeof err) ==
+                0,
+            "rw");
+    REQUIRE(fg_curve_parse("{\"generator\": \"random_walk\", \"seed\": 8}", &b, path, sizeof path, err, sizeof err) ==
+                0,
+            "rw");
     fg_curve_prepare(&a, 10);
     fg_curve_prepare(&b, 10);
     fg_curve a2;
-    fg_curve_parse("{\"generator\": \"random_walk\", \"seed\": 7}", &a2, path, sizeof path, &err);
+    fg_curve_parse("{\"generator\": \"random_walk\", \"seed\": 7}", &a2, path, sizeof path, err, sizeof err);
     fg_curve_prepare(&a2, 10);
     int same = 1, differ = 0;
     double maxstep = 0;
@@ -155,15 +160,15 @@ int main(void) {
         {"{\"generator\": \"random_walk\", \"tau\": 1e300}", "tau", "expected a number in [0.01, 1e+06], got 1e+300"},
     };
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        fg_curve_err e = {{0}};
-        int rc = fg_curve_parse(bad[i].json, &c, path, sizeof path, &e);
+        char e[512] = "";
+        int rc = fg_curve_parse(bad[i].json, &c, path, sizeof path, e, sizeof e);
         CHECK(rc != 0, "accepted %s", bad[i].json);
         CHECK(strcmp(path, bad[i].path) == 0, "%s: path '%s'", bad[i].json, path);
-        CHECK(strcmp(e.msg, bad[i].msg) == 0, "%s: message '%s'", bad[i].json, e.msg);
+        CHECK(strcmp(e, bad[i].msg) == 0, "%s: message '%s'", bad[i].json, e);
         fg_curve_free(&c);
     }
     /* NaN can't be written in JSON; cJSON rejects it as not valid JSON. */
-    fg_curve_err e = {{0}};
-    CHECK(fg_curve_parse("{\"keys\": [[0, NaN]]}", &c, path, sizeof path, &e) != 0, "NaN accepted");
+    char e[512] = "";
+    CHECK(fg_curve_parse("{\"keys\": [[0, NaN]]}", &c, path, sizeof path, e, sizeof e) != 0, "NaN accepted");
     TEST_DONE();
 }

@@ -45,7 +45,7 @@ int main(int argc, char **argv) {
     test_scene_make(&s, 24, 32, 4, 120, 100.0);
     ctx c = {.s = &s, .fail_at = -1};
     char err[1024], path[1024];
-    c.r = fg_raster_create(160, 120, NULL, err);
+    c.r = fg_raster_create(160, 120, NULL, err, sizeof err);
     CHECK(c.r);
     CHECK(fg_raster_set_mesh(c.r, &s.mesh) == FG_OK);
     c.cam = fg_camera_default();

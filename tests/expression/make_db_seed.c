@@ -19,7 +19,7 @@ static const float rest[K][3] = {{-30, 60, 10}, {30, 60, 10}, {0, 75, 5}, {0, -3
 static const uint8_t groups[K] = {FG_MG_FOREHEAD,  FG_MG_FOREHEAD,  FG_MG_FOREHEAD,
                                   FG_MG_UPPER_LIP, FG_MG_LOWER_LIP, FG_MG_CHIN};
 
-static int put_take(fg_edb *db, int emotion, int64_t sentence, float amount, fg_eerr *err) {
+static int put_take(fg_edb *db, int emotion, int64_t sentence, float amount, char *err, size_t err_len) {
     static fg_edb_phone phones[3] = {
         {"", 0.0, 0.1, FG_PH_PAUSE}, {"a", 0.1, 0.25, FG_PH_VOWEL}, {"b", 0.25, 0.39, FG_PH_CONSONANT}};
     float raw[FRAMES * K * 3];
@@ -39,7 +39,7 @@ static int put_take(fg_edb *db, int emotion, int64_t sentence, float amount, fg_
     snprintf(t.source, sizeof t.source, "seed:%s", fg_emotion_names[emotion]);
     t.phone_count = 3;
     t.phones = phones;
-    return fg_edb_put_take(db, &t, raw, err);
+    return fg_edb_put_take(db, &t, raw, err, err_len);
 }
 
 int main(int argc, char **argv) {
@@ -49,11 +49,11 @@ int main(int argc, char **argv) {
     }
     const char *path = argv[1];
     remove(path);
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     fg_edb *db;
     fg_edb_markers m;
     int64_t sentence;
-    int rc = fg_edb_create(path, &db, &err);
+    int rc = fg_edb_create(path, &db, err, sizeof err);
     if (!rc) rc = fg_edb_markers_alloc(&m, K);
     if (rc) goto fail;
     for (int k = 0; k < K; k++) {
@@ -61,17 +61,19 @@ int main(int argc, char **argv) {
         memcpy(m.pos + 3 * k, rest[k], sizeof rest[k]);
         m.groups[k] = groups[k];
     }
-    if (!(rc = fg_edb_begin(db, &err)) && !(rc = fg_edb_set_meta(db, "fps", "100", &err)) &&
-        !(rc = fg_edb_set_meta(db, "source", "imported", &err)) && !(rc = fg_edb_put_markers(db, &m, &err)) &&
-        !(rc = fg_edb_put_sentence(db, "a b", "a b", &sentence, &err)) &&
-        !(rc = put_take(db, 0, sentence, 0.5f, &err)) && !(rc = put_take(db, 1, sentence, 2.0f, &err)) &&
-        !(rc = put_take(db, 2, sentence, 1.2f, &err)))
-        rc = fg_edb_commit(db, &err);
+    if (!(rc = fg_edb_begin(db, err, sizeof err)) && !(rc = fg_edb_set_meta(db, "fps", "100", err, sizeof err)) &&
+        !(rc = fg_edb_set_meta(db, "source", "imported", err, sizeof err)) &&
+        !(rc = fg_edb_put_markers(db, &m, err, sizeof err)) &&
+        !(rc = fg_edb_put_sentence(db, "a b", "a b", &sentence, err, sizeof err)) &&
+        !(rc = put_take(db, 0, sentence, 0.5f, err, sizeof err)) &&
+        !(rc = put_take(db, 1, sentence, 2.0f, err, sizeof err)) &&
+        !(rc = put_take(db, 2, sentence, 1.2f, err, sizeof err)))
+        rc = fg_edb_commit(db, err, sizeof err);
     fg_edb_markers_free(&m);
     fg_edb_close(db);
     if (rc) goto fail;
     fg_ebuild_report rep;
-    if ((rc = fg_ebuild_run(path, NULL, &rep, &err))) goto fail;
+    if ((rc = fg_ebuild_run(path, NULL, &rep, err, sizeof err))) goto fail;
     sqlite3 *c;
     if (sqlite3_open_v2(path, &c, SQLITE_OPEN_READWRITE, NULL) != SQLITE_OK ||
         sqlite3_exec(c, "PRAGMA page_size=512; VACUUM;", NULL, NULL, NULL) != SQLITE_OK) {
@@ -82,6 +84,6 @@ int main(int argc, char **argv) {
     sqlite3_close(c);
     return 0;
 fail:
-    fprintf(stderr, "make_db_seed: %s\n", err.msg);
+    fprintf(stderr, "make_db_seed: %s\n", err);
     return 1;
 }

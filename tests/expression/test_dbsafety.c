@@ -69,8 +69,9 @@ typedef struct race {
     int tried, rc;
     int64_t id;
 } race;
-static int add_during_build(void *ctx, const char *path, fg_eerr *err) {
+static int add_during_build(void *ctx, const char *path, char *err, size_t err_len) {
     (void)err;
+    (void)err_len;
     race *r = ctx;
     r->tried = 1;
     r->rc = add_take(path, 0, &r->id);
@@ -83,8 +84,8 @@ static void make_db(const char *path) {
     fg_esim_defaults(&o);
     o.sentences = 2;
     o.seed = 5;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_esim_run(path, &o, &err) == 0, "simulate: %s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_esim_run(path, &o, err, sizeof err) == 0, "simulate: %s", err);
 }
 
 static void test_take_added_during_build(const char *dir) {
@@ -94,11 +95,11 @@ static void test_take_added_during_build(const char *dir) {
     race r = {0, 0, -1};
     fg_ebuild_opts bo = {NULL, &r, NULL, add_during_build};
     fg_ebuild_report rep;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_ebuild_run(path, &bo, &rep, &err) == 0, "build: %s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_ebuild_run(path, &bo, &rep, err, sizeof err) == 0, "build: %s", err);
     CHECK(r.tried, "the hook ran");
     lines out = {{0}, 0};
-    int problems = fg_edb_check(path, collect, &out, &err);
+    int problems = fg_edb_check(path, collect, &out, err, sizeof err);
     /* Either the take was kept out until the build committed, or check
      * must see that the build misses it: never a clean check of a build
      * that lacks a take. */
@@ -112,27 +113,27 @@ static void test_take_added_after_build(const char *dir) {
     snprintf(path, sizeof path, "%s/after.db", dir);
     make_db(path);
     fg_ebuild_report rep;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build: %s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, err, sizeof err) == 0, "build: %s", err);
     lines out = {{0}, 0};
-    CHECK(fg_edb_check(path, collect, &out, &err) == 0, "fresh build: %s", out.text);
+    CHECK(fg_edb_check(path, collect, &out, err, sizeof err) == 0, "fresh build: %s", out.text);
     int64_t id;
     REQUIRE(add_take(path, 2000, &id) == SQLITE_OK, "adding a take");
     memset(&out, 0, sizeof out);
-    int problems = fg_edb_check(path, collect, &out, &err);
+    int problems = fg_edb_check(path, collect, &out, err, sizeof err);
     CHECK(problems > 0, "check says ok after a take was added behind the build");
     CHECK(strstr(out.text, "built from other takes") != NULL, "check names the fingerprint mismatch: %s", out.text);
     char want[64];
     snprintf(want, sizeof want, "take %lld (happy) is not in the build", (long long)id);
     CHECK(strstr(out.text, want) != NULL, "check names the missing take: %s", out.text);
     unsigned models, samplers;
-    memset(&err, 0, sizeof err);
-    CHECK(fg_edb_probe(path, &models, &samplers, &err) == FG_EINVAL && strstr(err.msg, "facegraph db build"),
-          "the sampler's probe refuses a stale build: '%s'", err.msg);
+    memset(err, 0, sizeof err);
+    CHECK(fg_edb_probe(path, &models, &samplers, err, sizeof err) == FG_EINVAL && strstr(err, "facegraph db build"),
+          "the sampler's probe refuses a stale build: '%s'", err);
     /* A rebuild includes it. */
-    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "rebuild: %s", err.msg);
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, err, sizeof err) == 0, "rebuild: %s", err);
     memset(&out, 0, sizeof out);
-    CHECK(fg_edb_check(path, collect, &out, &err) == 0, "after the rebuild: %s", out.text);
+    CHECK(fg_edb_check(path, collect, &out, err, sizeof err) == 0, "after the rebuild: %s", out.text);
 }
 
 /* A writer killed mid-transaction, after its changes spilled to the file. */
@@ -142,8 +143,8 @@ static void test_hot_journal(const char *dir) {
     snprintf(journal, sizeof journal, "%s-journal", path);
     make_db(path);
     fg_ebuild_report rep;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build: %s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, err, sizeof err) == 0, "build: %s", err);
     pid_t pid = fork();
     REQUIRE(pid >= 0, "fork");
     if (pid == 0) {
@@ -162,15 +163,15 @@ static void test_hot_journal(const char *dir) {
     struct stat sb;
     REQUIRE(stat(journal, &sb) == 0 && sb.st_size > 0, "the killed writer left a journal");
     fg_edb *db = NULL;
-    memset(&err, 0, sizeof err);
-    CHECK(fg_edb_open(path, 1, &db, &err) == 0, "a reader opens it: %s", err.msg);
+    memset(err, 0, sizeof err);
+    CHECK(fg_edb_open(path, 1, &db, err, sizeof err) == 0, "a reader opens it: %s", err);
     if (db) {
         CHECK(fg_edb_is_built(db), "the data reads as before the killed write");
         fg_edb_close(db);
     }
     CHECK(stat(journal, &sb) != 0, "the journal was rolled back");
     lines out = {{0}, 0};
-    CHECK(fg_edb_check(path, collect, &out, &err) == 0, "check after recovery: %s %s", out.text, err.msg);
+    CHECK(fg_edb_check(path, collect, &out, err, sizeof err) == 0, "check after recovery: %s %s", out.text, err);
 }
 
 /* Files the fuzzer found (tests/fuzz/regressions/db): each reads to an
@@ -185,10 +186,10 @@ static void test_fuzz_regressions(const char *src) {
         struct stat sb;
         REQUIRE(stat(path, &sb) == 0, "%s is missing", path);
         lines out = {{0}, 0};
-        fg_eerr err = {{0}};
+        char err[FG_EMSG_LEN] = "";
         struct timespec t0, t1;
         clock_gettime(CLOCK_MONOTONIC, &t0);
-        int problems = fg_edb_check(path, collect, &out, &err);
+        int problems = fg_edb_check(path, collect, &out, err, sizeof err);
         clock_gettime(CLOCK_MONOTONIC, &t1);
         double ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) / 1e6;
         CHECK(problems > 0 && strstr(out.text, "more rows than emotions") != NULL, "check of %s: %d, %s", files[i],
@@ -221,8 +222,8 @@ static void test_wrapping_sizes(const char *dir, const char *src) {
             "%s", sqlite3_errmsg(c));
     sqlite3_close(c);
     lines l = {{0}, 0};
-    fg_eerr err = {{0}};
-    int problems = fg_edb_check(path, collect, &l, &err);
+    char err[FG_EMSG_LEN] = "";
+    int problems = fg_edb_check(path, collect, &l, err, sizeof err);
     CHECK(problems > 0 && strstr(l.text, "coeffs: take") && strstr(l.text, "bytes, expected"),
           "check names the bad coefficient size: %d %s", problems, l.text);
 }
@@ -244,11 +245,11 @@ static void test_wal_file(const char *dir, const char *src) {
     REQUIRE(sqlite3_exec(c, "PRAGMA journal_mode=WAL", NULL, NULL, NULL) == SQLITE_OK, "%s", sqlite3_errmsg(c));
     sqlite3_close(c);
     lines l = {{0}, 0};
-    fg_eerr err = {{0}};
-    CHECK(fg_edb_check(path, collect, &l, &err) == 0, "a WAL-mode file reads: %s %s", l.text, err.msg);
+    char err[FG_EMSG_LEN] = "";
+    CHECK(fg_edb_check(path, collect, &l, err, sizeof err) == 0, "a WAL-mode file reads: %s %s", l.text, err);
     fg_ebuild_report rep;
-    memset(&err, 0, sizeof err);
-    CHECK(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build of a WAL-mode file: %s", err.msg);
+    memset(err, 0, sizeof err);
+    CHECK(fg_ebuild_run(path, NULL, &rep, err, sizeof err) == 0, "build of a WAL-mode file: %s", err);
     FILE *f = fopen(path, "rb");
     unsigned char hdr[20] = {0};
     REQUIRE(f && fread(hdr, 1, sizeof hdr, f) == sizeof hdr, "read the header");
@@ -263,13 +264,13 @@ static void test_not_regular(const char *dir) {
     remove(path);
     REQUIRE(mkfifo(path, 0600) == 0, "mkfifo %s", path);
     fg_edb *db = NULL;
-    fg_eerr err = {{0}};
-    CHECK(fg_edb_open(path, 1, &db, &err) == FG_EINVAL && strstr(err.msg, "not a regular file"),
-          "a FIFO as the database: '%s'", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    CHECK(fg_edb_open(path, 1, &db, err, sizeof err) == FG_EINVAL && strstr(err, "not a regular file"),
+          "a FIFO as the database: '%s'", err);
     fg_edb_close(db);
-    memset(&err, 0, sizeof err);
-    CHECK(fg_edb_open(dir, 1, &db, &err) == FG_EINVAL && strstr(err.msg, "not a regular file"),
-          "a directory as the database: '%s'", err.msg);
+    memset(err, 0, sizeof err);
+    CHECK(fg_edb_open(dir, 1, &db, err, sizeof err) == FG_EINVAL && strstr(err, "not a regular file"),
+          "a directory as the database: '%s'", err);
     fg_edb_close(db);
     remove(path);
 }

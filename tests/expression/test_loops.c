@@ -63,10 +63,10 @@ static void simulate(const char *path) {
     fg_esim_defaults(&o);
     o.sentences = 8;
     o.seed = 1;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_esim_run(path, &o, &err) == 0, "simulate: %s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_esim_run(path, &o, err, sizeof err) == 0, "simulate: %s", err);
     fg_ebuild_report rep;
-    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build: %s", err.msg);
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, err, sizeof err) == 0, "build: %s", err);
 }
 
 int main(int argc, char **argv) {
@@ -79,17 +79,17 @@ int main(int argc, char **argv) {
         simulate(path);
     }
     fg_edb *db;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_edb_open(path, 1, &db, &err) == 0, "%s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_edb_open(path, 1, &db, err, sizeof err) == 0, "%s", err);
     char fbuf[32];
-    REQUIRE(fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, err, sizeof err) == 0, "%s", err);
     double fps = atof(fbuf);
     size_t frames = (size_t)(SECONDS * fps) + 1, cycling = 0, runs = 0, fallbacks = 0, patches = 0, seams = 0;
     double seam = 0; /* boundary RMS distance / RMS of the query, summed */
     float *out = malloc(frames * FG_EDB_PCA_DIMS * sizeof *out);
     for (int e = 1; e < FG_EMOTION_COUNT; e++) {
         fg_edb_sampler sx;
-        REQUIRE(fg_edb_get_sampler(db, e, &sx, &err) == 0, "%s", err.msg);
+        REQUIRE(fg_edb_get_sampler(db, e, &sx, err, sizeof err) == 0, "%s", err);
         fg_sampler_take *st = calloc(sx.take_count, sizeof *st);
         for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * FG_EDB_PCA_DIMS)
             st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
@@ -102,12 +102,12 @@ int main(int argc, char **argv) {
                                  FG_SEARCH_INDEXED,
                                  (size_t)lround(FG_SAMPLER_RECENT_SECONDS * fps)};
             fg_sampler *s;
-            REQUIRE(fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s,
-                                              &err) == 0,
-                    "%s", err.msg);
+            REQUIRE(fg_sampler_create_ordered(st, sx.take_count, FG_EDB_PCA_DIMS, &o, sx.order, sx.candidates, &s, err,
+                                              sizeof err) == 0,
+                    "%s", err);
             fg_sampler_patch *pl;
             size_t np;
-            REQUIRE(fg_sampler_run(s, frames, out, &pl, &np, &err) == 0, "%s", err.msg);
+            REQUIRE(fg_sampler_run(s, frames, out, &pl, &np, err, sizeof err) == 0, "%s", err);
             for (size_t i = 1; i < np; i++) {
                 fallbacks += (size_t)pl[i].fallback;
                 if (pl[i].distance >= 0) {

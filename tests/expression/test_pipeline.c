@@ -36,29 +36,29 @@ static void run(int timing, const char *dir) {
     o.sentences = 4;
     o.seed = 3;
     o.timing = timing;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_esim_run(path, &o, &err) == 0, "simulate: %s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_esim_run(path, &o, err, sizeof err) == 0, "simulate: %s", err);
     fg_ebuild_report rep;
-    REQUIRE(fg_ebuild_run(path, NULL, &rep, &err) == 0, "build: %s", err.msg);
+    REQUIRE(fg_ebuild_run(path, NULL, &rep, err, sizeof err) == 0, "build: %s", err);
     for (int e = 1; e < FG_EMOTION_COUNT; e++)
         printf("timing %d %-9s covered %.1f %% (%zu takes)\n", timing, fg_emotion_names[e], 100 * rep.covered[e],
                rep.takes_used[e]);
     fg_edb *db;
-    REQUIRE(fg_edb_open(path, 1, &db, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_edb_open(path, 1, &db, err, sizeof err) == 0, "%s", err);
     fg_edb_markers m;
-    REQUIRE(fg_edb_get_markers(db, &m, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_edb_get_markers(db, &m, err, sizeof err) == 0, "%s", err);
     size_t K = m.count, D = 3 * K;
     CHECK(K == 103, "markers %zu", K);
     float *ref = malloc(D * sizeof *ref), *fields = malloc((size_t)FG_AU_CHANNELS * D * sizeof *fields);
     int64_t rt;
     size_t rf;
-    REQUIRE(fg_edb_get_reference(db, &rt, &rf, ref, K, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_edb_get_reference(db, &rt, &rf, ref, K, err, sizeof err) == 0, "%s", err);
     fg_au_fields(m.pos, m.groups, m.lost, K, fields);
     uint8_t *stable = calloc(K, 1);
     fg_au_stable_markers(m.pos, m.groups, m.lost, K, stable);
     fg_edb_take *takes;
     size_t n;
-    REQUIRE(fg_edb_list_takes(db, -1, &takes, &n, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_edb_list_takes(db, -1, &takes, &n, err, sizeof err) == 0, "%s", err);
     CHECK(n == 4 * 7, "takes %zu", n);
     double worst_warp = 0, worst_inner = 0, worst_corr = 1, worst_corr5 = 1, head_se = 0, noise_se = 0;
     size_t head_n = 0;
@@ -67,11 +67,12 @@ static void run(int timing, const char *dir) {
         fg_edb_take *t = &takes[i];
         float *raw, *au, *head;
         double *tm;
-        REQUIRE(fg_edb_get_take_blob(db, "raw_frames", t->id, t->frames * D, &raw, &err) == 0, "%s", err.msg);
-        REQUIRE(fg_edb_get_truth(db, t->id, t->frames, FG_AU_CHANNELS, &tm, &au, &head, &err) == 0, "%s", err.msg);
+        REQUIRE(fg_edb_get_take_blob(db, "raw_frames", t->id, t->frames * D, &raw, err, sizeof err) == 0, "%s", err);
+        REQUIRE(fg_edb_get_truth(db, t->id, t->frames, FG_AU_CHANNELS, &tm, &au, &head, err, sizeof err) == 0, "%s",
+                err);
         /* Head motion: aligned frames against the truth's inverse head pose. */
         float *al = malloc(t->frames * D * sizeof *al);
-        REQUIRE(fg_ebuild_align(raw, t->frames, K, ref, stable, m.lost, al, "test", &err) == 0, "%s", err.msg);
+        REQUIRE(fg_ebuild_align(raw, t->frames, K, ref, stable, m.lost, al, "test", err, sizeof err) == 0, "%s", err);
         for (size_t f = 0; f < t->frames; f++) {
             const float *R = head + f * 12, *tr = R + 9;
             for (size_t k = 0; k < K; k++) {
@@ -98,11 +99,12 @@ static void run(int timing, const char *dir) {
             double Tn = nt->phones[nt->phone_count - 1].end, Tt = t->phones[t->phone_count - 1].end;
             size_t nk = fg_ebuild_time_knots(nt->phones, nt->phone_count, Tn, t->phones, t->phone_count, Tt, kn, kt);
             float *pure, *coef;
-            REQUIRE(fg_edb_get_take_blob(db, "pure", t->id, nt->frames * D, &pure, &err) == 0, "%s", err.msg);
-            REQUIRE(fg_edb_get_take_blob(db, "coeffs", t->id, nt->frames * FG_EDB_PCA_DIMS, &coef, &err) == 0, "%s",
-                    err.msg);
+            REQUIRE(fg_edb_get_take_blob(db, "pure", t->id, nt->frames * D, &pure, err, sizeof err) == 0, "%s", err);
+            REQUIRE(fg_edb_get_take_blob(db, "coeffs", t->id, nt->frames * FG_EDB_PCA_DIMS, &coef, err, sizeof err) ==
+                        0,
+                    "%s", err);
             fg_edb_model mdl;
-            REQUIRE(fg_edb_get_model(db, t->emotion, &mdl, &err) == 0, "%s", err.msg);
+            REQUIRE(fg_edb_get_model(db, t->emotion, &mdl, err, sizeof err) == 0, "%s", err);
             double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, cnt = 0, sz = 0, szz = 0, sxz = 0;
             for (size_t f = 0; f < nt->frames; f++) {
                 double tn = (double)f / nt->fps;
@@ -200,7 +202,7 @@ static void run(int timing, const char *dir) {
         };
         for (size_t w = 0; w < sizeof want / sizeof want[0]; w++) {
             fg_edb_model mdl;
-            REQUIRE(fg_edb_get_model(db, want[w].e, &mdl, &err) == 0, "%s", err.msg);
+            REQUIRE(fg_edb_get_model(db, want[w].e, &mdl, err, sizeof err) == 0, "%s", err);
             int k = -1;
             for (size_t q = 0; q < K; q++)
                 if (strcmp(m.names[q], want[w].marker) == 0) k = (int)q;
@@ -220,9 +222,9 @@ static void run(int timing, const char *dir) {
     free(fields);
     free(stable);
     fg_edb_close(db);
-    fg_eerr cerr = {{0}};
-    int problems = fg_edb_check(path, line, NULL, &cerr);
-    CHECK(problems == 0, "db check: %d problems %s", problems, cerr.msg);
+    char cerr[FG_EMSG_LEN] = "";
+    int problems = fg_edb_check(path, line, NULL, cerr, sizeof cerr);
+    CHECK(problems == 0, "db check: %d problems %s", problems, cerr);
     remove(path);
 }
 

@@ -121,10 +121,10 @@ static void verify(const fg_sampler_take *takes, const fg_sampler_opts *o, const
 
 static size_t run(fg_sampler_take *takes, fg_sampler_opts *o, size_t frames, float *out, fg_sampler_patch **pl) {
     fg_sampler *s;
-    fg_eerr err = {{0}};
-    REQUIRE(fg_sampler_create(takes, n_takes, D, o, &s, &err) == 0, "%s", err.msg);
+    char err[FG_EMSG_LEN] = "";
+    REQUIRE(fg_sampler_create(takes, n_takes, D, o, &s, err, sizeof err) == 0, "%s", err);
     size_t np;
-    REQUIRE(fg_sampler_run(s, frames, out, pl, &np, &err) == 0, "%s", err.msg);
+    REQUIRE(fg_sampler_run(s, frames, out, pl, &np, err, sizeof err) == 0, "%s", err);
     fg_sampler_destroy(s);
     return np;
 }
@@ -241,7 +241,7 @@ int main(void) {
      * index, for both the paper's sizes and others, with one and with
      * many dimensions; a tampered order is refused. */
     fg_sampler *s;
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     fg_sampler_opts oo[3] = {{30, 5, 0.1, 42, FG_SEARCH_INDEXED, 300},
                              {12, 1, 0.3, 3, FG_SEARCH_INDEXED, 0},
                              {30, 5, 0.1, 7, FG_SEARCH_INDEXED, 300}};
@@ -256,25 +256,25 @@ int main(void) {
             if (dims == 1) tk[t].coeffs = one[t];
         }
         fg_sampler *fresh, *stored;
-        REQUIRE(fg_sampler_create(tk, NT, dims, &oo[k], &fresh, &err) == 0, "%s", err.msg);
+        REQUIRE(fg_sampler_create(tk, NT, dims, &oo[k], &fresh, err, sizeof err) == 0, "%s", err);
         size_t n = fg_sampler_candidates(fresh);
         uint32_t *order = malloc(n * sizeof *order);
         memcpy(order, fg_sampler_order(fresh), n * sizeof *order);
-        REQUIRE(fg_sampler_create_ordered(tk, NT, dims, &oo[k], order, n, &stored, &err) == 0, "%s", err.msg);
+        REQUIRE(fg_sampler_create_ordered(tk, NT, dims, &oo[k], order, n, &stored, err, sizeof err) == 0, "%s", err);
         fg_sampler_patch *pa, *pb;
         size_t na, nb;
         float *oa = malloc(frames * dims * sizeof *oa), *ob = malloc(frames * dims * sizeof *ob);
-        REQUIRE(fg_sampler_run(fresh, frames, oa, &pa, &na, &err) == 0 &&
-                    fg_sampler_run(stored, frames, ob, &pb, &nb, &err) == 0,
-                "%s", err.msg);
+        REQUIRE(fg_sampler_run(fresh, frames, oa, &pa, &na, err, sizeof err) == 0 &&
+                    fg_sampler_run(stored, frames, ob, &pb, &nb, err, sizeof err) == 0,
+                "%s", err);
         CHECK(na == nb && memcmp(oa, ob, frames * dims * sizeof *oa) == 0 && memcmp(pa, pb, na * sizeof *pa) == 0,
               "case %d: stored order gives other output", k);
         fg_sampler_opts ex = oo[k];
         ex.search = FG_SEARCH_EXHAUSTIVE;
         fg_sampler *exh;
-        REQUIRE(fg_sampler_create(tk, NT, dims, &ex, &exh, &err) == 0, "%s", err.msg);
+        REQUIRE(fg_sampler_create(tk, NT, dims, &ex, &exh, err, sizeof err) == 0, "%s", err);
         free(pb);
-        REQUIRE(fg_sampler_run(exh, frames, ob, &pb, &nb, &err) == 0, "%s", err.msg);
+        REQUIRE(fg_sampler_run(exh, frames, ob, &pb, &nb, err, sizeof err) == 0, "%s", err);
         CHECK(na == nb && memcmp(oa, ob, frames * dims * sizeof *oa) == 0, "case %d: indexed and exhaustive differ", k);
         fg_sampler_destroy(exh);
         fg_sampler_destroy(stored);
@@ -290,11 +290,10 @@ int main(void) {
             }
             if (bad == 1) o2[at] = (uint32_t)n;
             if (bad == 2) o2[at + 1] = o2[at];
-            fg_eerr e3 = {{0}};
-            int rc = fg_sampler_create_ordered(tk, NT, dims, &oo[k], o2, bad == 3 ? n - 1 : n, &stored, &e3);
-            CHECK(rc == FG_EINVAL &&
-                      strstr(e3.msg, bad == 3 ? "entries for" : "stored candidate order is wrong at entry"),
-                  "case %d, tampered order %d: rc %d '%s'", k, bad, rc, e3.msg);
+            char e3[FG_EMSG_LEN] = "";
+            int rc = fg_sampler_create_ordered(tk, NT, dims, &oo[k], o2, bad == 3 ? n - 1 : n, &stored, e3, sizeof e3);
+            CHECK(rc == FG_EINVAL && strstr(e3, bad == 3 ? "entries for" : "stored candidate order is wrong at entry"),
+                  "case %d, tampered order %d: rc %d '%s'", k, bad, rc, e3);
             free(o2);
         }
         fg_sampler_destroy(fresh);
@@ -328,9 +327,9 @@ int main(void) {
         size_t na, nb;
         for (int mode = 0; mode < 2; mode++) {
             to.search = mode ? FG_SEARCH_EXHAUSTIVE : FG_SEARCH_INDEXED;
-            REQUIRE(fg_sampler_create(tk, NTIE, 1, &to, &s, &err) == 0, "%s", err.msg);
-            REQUIRE(fg_sampler_run(s, 10, mode ? tb : ta, mode ? &pb : &pa, mode ? &nb : &na, &err) == 0, "%s",
-                    err.msg);
+            REQUIRE(fg_sampler_create(tk, NTIE, 1, &to, &s, err, sizeof err) == 0, "%s", err);
+            REQUIRE(fg_sampler_run(s, 10, mode ? tb : ta, mode ? &pb : &pa, mode ? &nb : &na, err, sizeof err) == 0,
+                    "%s", err);
             fg_sampler_destroy(s);
         }
         CHECK(na == 4 && nb == 4 && pb[1].take == 0 && pb[1].fallback && pb[1].distance == -1,
@@ -344,14 +343,12 @@ int main(void) {
     }
 
     /* Errors. */
-    CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, &err) == FG_EINVAL, "short take accepted");
-    CHECK(strcmp(err.msg, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s",
-          err.msg);
-    fg_eerr err2 = {{0}};
+    CHECK(fg_sampler_create(&takes[3], 1, D, &o, &s, err, sizeof err) == FG_EINVAL, "short take accepted");
+    CHECK(strcmp(err, "no take is as long as one patch (30 frames; the longest of 1 takes has 20)") == 0, "%s", err);
+    char err2[FG_EMSG_LEN] = "";
     fg_sampler_opts bad = {30, 30, 0.1, 1, 0, 0};
-    CHECK(fg_sampler_create(takes, NT, D, &bad, &s, &err2) == FG_EINVAL, "boundary == patch accepted");
-    CHECK(strstr(err2.msg, "boundary_frames (30) must be at least 1 and below patch_frames (30)") != NULL, "%s",
-          err2.msg);
+    CHECK(fg_sampler_create(takes, NT, D, &bad, &s, err2, sizeof err2) == FG_EINVAL, "boundary == patch accepted");
+    CHECK(strstr(err2, "boundary_frames (30) must be at least 1 and below patch_frames (30)") != NULL, "%s", err2);
     free(pl);
     free(out);
     free(out2);

@@ -14,8 +14,8 @@
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     fg_c3d c;
-    fg_eerr err = {{0}};
-    if (fg_c3d_parse(data, size, "fuzz.c3d", &c, &err) == 0) {
+    char err[FG_EMSG_LEN] = "";
+    if (fg_c3d_parse(data, size, "fuzz.c3d", &c, err, sizeof err) == 0) {
         if (c.points == 0 || c.frames < FG_TRACKS_MIN_FRAMES || c.frames > FG_TRACKS_MAX_FRAMES ||
             !(c.rate >= FG_TRACKS_MIN_RATE && c.rate <= FG_TRACKS_MAX_RATE))
             abort();

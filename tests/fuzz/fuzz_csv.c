@@ -19,8 +19,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     FILE *f = fmemopen((void *)data, size, "r");
     if (!f) return 0;
     fg_tracks t;
-    fg_eerr err = {{0}};
-    if (fg_tracks_read_csv(f, "fuzz.csv", &t, &err) == 0) {
+    char err[FG_EMSG_LEN] = "";
+    if (fg_tracks_read_csv(f, "fuzz.csv", &t, err, sizeof err) == 0) {
         if (t.points == 0 || t.frames < FG_TRACKS_MIN_FRAMES || t.frames > FG_TRACKS_MAX_FRAMES ||
             !(t.rate >= FG_TRACKS_MIN_RATE && t.rate <= FG_TRACKS_MAX_RATE))
             abort();

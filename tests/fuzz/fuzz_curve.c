@@ -19,8 +19,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     json[size] = 0;
     fg_curve c;
     char path[128];
-    fg_curve_err err = {{0}};
-    if (fg_curve_parse(json, &c, path, sizeof path, &err) == 0 && fg_curve_prepare(&c, 4.0) == 0) {
+    char err[512] = "";
+    if (fg_curve_parse(json, &c, path, sizeof path, err, sizeof err) == 0 && fg_curve_prepare(&c, 4.0) == 0) {
         for (int i = -20; i <= 120; i++) {
             double v = fg_curve_eval(&c, i / 20.0);
             if (!(v >= 0 && v <= FG_CURVE_MAX_INTENSITY)) abort();

@@ -56,7 +56,7 @@ int main(int argc, char **argv) {
     }
     char err[FG_RASTER_ERR_LEN];
     int W = 800, H = 800;
-    fg_raster *r = fg_raster_create(W, H, NULL, err);
+    fg_raster *r = fg_raster_create(W, H, NULL, err, sizeof err);
     if (!r || fg_raster_set_mesh(r, &m) != FG_OK) {
         fprintf(stderr, "raster: %s\n", r ? fg_raster_error(r) : err);
         return 1;

@@ -30,7 +30,7 @@ static fg_raster *make(int w, int h, int aa, float specular) {
     o.antialias = aa;
     if (specular >= 0) o.specular = specular;
     char err[FG_RASTER_ERR_LEN];
-    fg_raster *r = fg_raster_create(w, h, &o, err);
+    fg_raster *r = fg_raster_create(w, h, &o, err, sizeof err);
     if (!r) {
         fprintf(stderr, "create: %s\n", err);
         exit(1);
@@ -49,17 +49,17 @@ static size_t count_fg(const uint8_t *img, const uint8_t *bg, size_t n) {
 
 static void test_create_errors(void) {
     char err[FG_RASTER_ERR_LEN] = "";
-    CHECK(fg_raster_create(0, 480, NULL, err) == NULL, "zero width accepted");
+    CHECK(fg_raster_create(0, 480, NULL, err, sizeof err) == NULL, "zero width accepted");
     CHECK(strstr(err, "0×480") && strstr(err, "out of range"), "message: %s", err);
-    CHECK(fg_raster_create(640, -3, NULL, err) == NULL, "negative height accepted");
-    CHECK(fg_raster_create(9000, 10, NULL, err) == NULL, "huge width accepted");
+    CHECK(fg_raster_create(640, -3, NULL, err, sizeof err) == NULL, "negative height accepted");
+    CHECK(fg_raster_create(9000, 10, NULL, err, sizeof err) == NULL, "huge width accepted");
     fg_raster_opts o;
     fg_raster_opts_default(&o);
     o.antialias = 3;
-    CHECK(fg_raster_create(64, 64, &o, err) == NULL && strstr(err, "antialias"), "aa 3: %s", err);
+    CHECK(fg_raster_create(64, 64, &o, err, sizeof err) == NULL && strstr(err, "antialias"), "aa 3: %s", err);
     fg_raster_opts_default(&o);
     o.key_dir[0] = o.key_dir[1] = o.key_dir[2] = 0;
-    CHECK(fg_raster_create(64, 64, &o, err) == NULL && strstr(err, "light"), "zero light: %s", err);
+    CHECK(fg_raster_create(64, 64, &o, err, sizeof err) == NULL && strstr(err, "light"), "zero light: %s", err);
     fg_raster_destroy(NULL);
 }
 

@@ -116,7 +116,7 @@ static void check_gaze_stays_in_socket(const fg_head_mesh *h) {
     enum { W = 640, H = 480 };
     char err[FG_RASTER_ERR_LEN];
     fg_mesh m = as_mesh(h);
-    fg_raster *r = fg_raster_create(W, H, NULL, err);
+    fg_raster *r = fg_raster_create(W, H, NULL, err, sizeof err);
     if (!r || fg_raster_set_mesh(r, &m) != FG_OK) {
         failures++;
         fg_raster_destroy(r);
@@ -221,7 +221,7 @@ static void check_face_framing(const fg_head_mesh *h) {
           100 * fill, top, bottom);
     /* The render: the head spans the frame's height at its centre column. */
     char err[FG_RASTER_ERR_LEN];
-    fg_raster *r = fg_raster_create(W, H, NULL, err);
+    fg_raster *r = fg_raster_create(W, H, NULL, err, sizeof err);
     uint8_t *rgb = malloc((size_t)W * H * 3);
     if (!r || fg_raster_set_mesh(r, &m) != FG_OK || fg_raster_draw(r, h->positions, &cam, rgb) != FG_OK) {
         failures++;
@@ -285,7 +285,7 @@ static void check_cheek_banding(const fg_head_mesh *h) {
     fg_mesh m = as_mesh(h);
     char err[FG_RASTER_ERR_LEN];
     for (int side = 0; side < 2; side++) {
-        fg_raster *r = fg_raster_create(W, H, NULL, err);
+        fg_raster *r = fg_raster_create(W, H, NULL, err, sizeof err);
         fg_camera cam = fg_camera_default();
         cam.yaw_deg = side ? -35 : 35;
         cam.pitch_deg = 8;
@@ -373,7 +373,7 @@ static void check_eye_streaks(const fg_head_mesh *h) {
     fg_mesh m = as_mesh(h);
     char err[FG_RASTER_ERR_LEN];
     for (size_t s = 0; s < sizeof views / sizeof views[0]; s++) {
-        fg_raster *r = fg_raster_create(W, H, NULL, err);
+        fg_raster *r = fg_raster_create(W, H, NULL, err, sizeof err);
         fg_camera cam = fg_camera_default();
         cam.yaw_deg = views[s].yaw;
         cam.pitch_deg = 5;

@@ -118,7 +118,7 @@ int main(int argc, char **argv) {
     mo.weights = weights;
 
     char err[FG_RASTER_ERR_LEN], msg[400], path[1024];
-    fg_raster *r = fg_raster_create(W, H, NULL, err);
+    fg_raster *r = fg_raster_create(W, H, NULL, err, sizeof err);
     CHECK(r && fg_raster_set_mesh(r, &m) == FG_OK, "%s", r ? fg_raster_error(r) : err);
     uint8_t *img[3], *again = malloc((size_t)W * H * 3);
     const char *names[3] = {"head_front", "head_three_quarter", "head_mouth_open"};

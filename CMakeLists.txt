@@ -32,6 +32,7 @@ set(FG_PLUGIN_BUILD_DIR ${PROJECT_BINARY_DIR}/${FG_PLUGIN_SUBDIR})
 find_package(PkgConfig REQUIRED)
 
 add_subdirectory(sdk)
+add_subdirectory(lib/sys)
 add_subdirectory(framework)
 add_subdirectory(tools/check-plugin)
 add_subdirectory(runner)

@@ -3,7 +3,7 @@
 set(FG_RUNNER $<TARGET_FILE:facegraph>)
 # Listed by name, so that a missing folder stops the configure step.
 foreach(dir batch blendshape check_plugin curve deform editor export expression framework fuzz head install layout life raster
-            render schema sdk speech)
+            render schema sdk speech sys)
   add_subdirectory(${dir})
 endforeach()
 

@@ -1,6 +1,7 @@
 /* fe_files.c — open, save, recent files, the path prompt, questions. */
 #define _XOPEN_SOURCE 700
 #include "fe_files.h"
+#include "fg_files.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -66,14 +67,12 @@ static int make_parents(char *path) {
 
 /* Written to a temp file and renamed, like every file the editor saves. */
 static void recent_store(const struct fe_files *f) {
-    char *path = fe_files_recent_path(), *tmp = path ? fg_strfmt("%s.tmp%ld", path, (long)getpid()) : NULL;
-    if (!tmp || make_parents(path) != 0) goto done;
-    FILE *out = fopen(tmp, "w");
-    if (!out) goto done;
-    for (size_t i = 0; i < f->recent_count; i++) fprintf(out, "%s\n", f->recent[i]);
-    if (fclose(out) != 0 || rename(tmp, path) != 0) remove(tmp);
+    char *path = fe_files_recent_path();
+    fg_files_out out;
+    if (!path || make_parents(path) != 0 || fg_files_begin(&out, path, 0666, NULL, 0) != 0) goto done;
+    for (size_t i = 0; i < f->recent_count; i++) fprintf(out.f, "%s\n", f->recent[i]);
+    fg_files_commit(&out, 0, NULL, 0);
 done:
-    free(tmp);
     free(path);
 }
 

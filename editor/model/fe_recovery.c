@@ -59,7 +59,7 @@ char *fe_recovery_find(const char *graph_path) {
     /* A session killed while writing left a temporary file: sweep it. */
     char *slash = p ? strrchr(p, '/') : NULL;
     char *dir = slash ? fg_strfmt("%.*s", (int)(slash - p + (slash == p)), p) : fg_strdup(".");
-    if (dir) fg_fs_sweep_stale_temps(dir, 0);
+    if (dir) fg_files_sweep_stale(dir, 0);
     free(dir);
     struct stat st;
     if (p && stat(p, &st) == 0 && S_ISREG(st.st_mode)) return p;

@@ -119,7 +119,7 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs
     int rc = 0;
     while ((e = readdir(d))) {
         long pid;
-        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0 || fg_fs_temp_name_pid(e->d_name, &pid))
+        if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0 || fg_files_temp_pid(e->d_name, &pid, NULL, 0))
             continue;
         if (n == cap) {
             char **nn = realloc(names, (cap = cap ? cap * 2 : 32) * sizeof *nn);
@@ -213,7 +213,7 @@ int fg_batch_record_write(const char *out_root, const fg_batch_record *rec, char
         goto done;
     }
     if (fg_mkdirs(dir) || (dfd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC)) < 0 ||
-        (fd = fg_fs_create_temp(dfd, name, &tmp)) < 0) {
+        (fd = fg_files_temp_create(dfd, name, 0666, &tmp)) < 0) {
         *why = fg_strfmt("cannot write a record in %s: %s", dir, strerror(errno));
         goto done;
     }

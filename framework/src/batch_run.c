@@ -765,7 +765,7 @@ static void record_crash(batch_ctx *c, batch_tally *t, progress *p, size_t row, 
     free(why);
     /* Its temporary files: their process is gone now. */
     char *dir = fg_strfmt("%s/%s", c->out_root, r->id);
-    if (dir) fg_fs_sweep_stale_temps(dir, STALE_SWEEP_DEPTH);
+    if (dir) fg_files_sweep_stale(dir, STALE_SWEEP_DEPTH);
     free(dir);
     count_failure(t, row, "crashed");
     print_failure(p, r->error);
@@ -1121,7 +1121,7 @@ static int parent_main(batch_ctx *c, int argc, char **argv) {
     }
     double t0 = now_s();
     /* What killed batches left half-written: their processes are gone. */
-    fg_fs_sweep_stale_temps(c->out_root, STALE_SWEEP_DEPTH);
+    fg_files_sweep_stale(c->out_root, STALE_SWEEP_DEPTH);
     batch_tally t = {0};
     t.state = calloc(c->m.count, sizeof *t.state);
     t.reason = calloc(c->m.count, sizeof *t.reason);

@@ -448,7 +448,7 @@ int fg_graph_save(const fg_graph *g, const char *path, fg_diags *d) {
     if (!text || !dir) {
         errno = ENOMEM;
     } else if ((dfd = open(*dir ? dir : "/", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) >= 0 &&
-               (fd = fg_fs_create_temp(dfd, name, &tmp)) >= 0) {
+               (fd = fg_files_temp_create(dfd, name, 0666, &tmp)) >= 0) {
         /* The graph is the user's work: on disk before it replaces the old one. */
         ok = write_all(fd, text, strlen(text)) == 0 && fsync(fd) == 0;
         int e = errno;

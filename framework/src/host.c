@@ -348,7 +348,7 @@ static int begin_output(fg_host_ctx *c, const char *path) {
     fg_host_open_output o = {.path = norm};
     int dfd = -1, fd = -1;
     if (locate_output(c, &o) || (dfd = open_output_dir(c, &o, 1)) < 0) goto fail;
-    fd = fg_fs_create_temp(dfd, o.name, &o.tmp_name);
+    fd = fg_files_temp_create(dfd, o.name, 0666, &o.tmp_name);
     if (fd < 0) {
         fg_host_set_error(c, NULL, "cannot create a temporary file for %s: %s", o.path, strerror(errno));
         goto fail;

@@ -22,7 +22,6 @@ struct fg_node_cache {
     char *dir;
     uint64_t max_bytes;
     uint64_t written;
-    unsigned tmp_counter;
     int dir_made;
 };
 
@@ -213,9 +212,10 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
                         fg_buffer *const *out, const fg_node_warnings *warnings, const fg_file_deps *deps, char *why,
                         size_t why_size) {
     fg_bytes b = {0};
-    char *path = NULL, *tmp = NULL;
+    char *path = NULL;
+    fg_files_out file = {0};
     void *tracked = NULL; /* removed by the runner's SIGTERM handler while it exists */
-    int fd = -1, rc = -1;
+    int rc = -1;
     fg_bytes_put(&b, "FGNC", 4);
     fg_bytes_u32(&b, FG_NODE_CACHE_FORMAT);
     fg_bytes_u64(&b, key);
@@ -243,28 +243,16 @@ int fg_node_cache_store(fg_node_cache *c, uint64_t key, const char *type, size_t
         c->dir_made = 1;
     }
     path = entry_path(c, key);
-    tmp = fg_strfmt("%s/.%016llx.%ld.%u.tmp", c->dir, (unsigned long long)key, (long)getpid(), c->tmp_counter++);
-    if (!path || !tmp) REFUSE("out of memory");
-    fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd < 0) REFUSE("cannot create %s: %s", tmp, strerror(errno));
-    tracked = fg_fs_track_temp(tmp);
-    for (size_t done = 0; done < b.len;) {
-        ssize_t k = write(fd, b.data + done, b.len - done);
-        if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) REFUSE("cannot write %s: %s", tmp, k < 0 ? strerror(errno) : "no space");
-        done += (size_t)k;
-    }
-    int cr = close(fd);
-    fd = -1;
-    if (cr) REFUSE("cannot write %s: %s", tmp, strerror(errno));
-    if (rename(tmp, path)) REFUSE("cannot rename %s into place: %s", tmp, strerror(errno));
+    if (!path) REFUSE("out of memory");
+    if (fg_files_begin(&file, path, 0644, why, why_size)) goto done;
+    tracked = fg_fs_track_temp(file.tmp_path);
+    if (fwrite(b.data, 1, b.len, file.f) != b.len) REFUSE("cannot write %s: %s", file.tmp_path, strerror(errno));
+    if (fg_files_commit(&file, 0, why, why_size)) goto done;
     c->written += b.len;
     rc = 0;
 done:
-    if (fd >= 0) close(fd);
-    if (rc && tmp) unlink(tmp);
+    fg_files_abort(&file);
     fg_fs_forget_temp(tracked);
-    free(tmp);
     free(path);
     fg_bytes_free(&b);
     return rc;
@@ -289,13 +277,11 @@ static int is_entry_name(const char *s) {
     return strcmp(s + 16, ".fgn") == 0;
 }
 
-/* ".<16 hex>.<pid>.<n>.tmp", as store names them. */
+/* A temporary file of an entry, as fg_files_begin names them. */
 static int is_tmp_name(const char *s) {
-    size_t n = strlen(s);
-    if (s[0] != '.' || n < 22 || s[17] != '.' || strcmp(s + n - 4, ".tmp") != 0) return 0;
-    for (int i = 1; i <= 16; i++)
-        if (!isxdigit((unsigned char)s[i])) return 0;
-    return 1;
+    long pid;
+    char target[32];
+    return fg_files_temp_pid(s, &pid, target, sizeof target) && is_entry_name(target);
 }
 
 /* The directory's total as the last evict left it, and when the last full

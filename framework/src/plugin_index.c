@@ -288,29 +288,20 @@ static char *index_text(const fg_plugin_index *ix, const char *host_key) {
 int fg_plugin_index_write(const fg_plugin_index *ix, const char *path, const char *host_key) {
     char *text = index_text(ix, host_key);
     if (!text) return -1;
-    /* A name no other process uses at the same time: runners started
-     * together each write their own temporary file; the last rename wins,
-     * and any complete index is a good one. */
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    char *tmp = fg_strfmt("%s.%ld.%ld.tmp", path, (long)getpid(), (long)ts.tv_nsec);
-    int rc = -1;
-    int fd = tmp ? open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644) : -1;
-    if (fd >= 0) {
-        void *tracked = fg_fs_track_temp(tmp); /* removed by the runner's SIGTERM handler */
-        size_t len = strlen(text), off = 0;
-        while (off < len) {
-            ssize_t w = write(fd, text + off, len - off);
-            if (w < 0 && errno == EINTR) continue;
-            if (w <= 0) break;
-            off += (size_t)w;
+    /* Runners started together each write their own temporary file; the
+     * last rename wins, and any complete index is a good one. */
+    fg_files_out o;
+    int rc = fg_files_begin(&o, path, 0644, NULL, 0) ? -1 : 0;
+    if (rc == 0) {
+        void *tracked = fg_fs_track_temp(o.tmp_path); /* removed by the runner's SIGTERM handler */
+        if (fputs(text, o.f) < 0 || fputc('\n', o.f) == EOF) {
+            fg_files_abort(&o);
+            rc = -1;
+        } else if (fg_files_commit(&o, 0, NULL, 0)) {
+            rc = -1;
         }
-        int ok = off == len && write(fd, "\n", 1) == 1;
-        if (close(fd) == 0 && ok && rename(tmp, path) == 0) rc = 0;
-        if (rc) unlink(tmp);
         fg_fs_forget_temp(tracked);
     }
-    free(tmp);
     cJSON_free(text);
     return rc;
 }

@@ -12,6 +12,8 @@
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
 #include "fg_raster.h"
 
+#include "fg_files.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -1234,19 +1236,13 @@ int fg_raster_write_png(const char *path, int w, int h, const uint8_t *rgb, char
 }
 
 int fg_raster_write_png_atomic(const char *path, int w, int h, const uint8_t *rgb, char *err, size_t err_len) {
-    size_t n = strlen(path) + 5;
-    char *tmp = malloc(n);
-    if (!tmp) {
-        set_err(err, err_len, "%s: out of memory", path);
-        return FG_ENOMEM;
+    fg_files_out o;
+    int rc = fg_files_begin(&o, path, 0666, err, err_len);
+    if (rc != FG_OK) return rc;
+    rc = fg_raster_write_png_fd(fileno(o.f), path, w, h, rgb, err, err_len);
+    if (rc != FG_OK) {
+        fg_files_abort(&o);
+        return rc;
     }
-    snprintf(tmp, n, "%s.tmp", path);
-    int rc = fg_raster_write_png(tmp, w, h, rgb, err, err_len);
-    if (rc == FG_OK && rename(tmp, path) != 0) {
-        set_err(err, err_len, "%s: cannot rename %s into place: %s", path, tmp, strerror(errno));
-        rc = FG_EIO;
-    }
-    if (rc != FG_OK) remove(tmp);
-    free(tmp);
-    return rc;
+    return fg_files_commit(&o, 0, err, err_len);
 }

@@ -52,13 +52,13 @@ fg_camera fg_camera_default(void);
 
 typedef struct fg_raster_opts {
     /* Background: a vertical gradient from top to bottom, sRGB in [0,1]
-   * (set both equal for a solid colour). */
+     * (set both equal for a solid colour). */
     float background_top[3];
     float background_bottom[3];
     /* Samples per pixel side: 1 = no anti-aliasing, 2 = 2×2 supersampling. */
     int antialias;
     /* Light directions in camera space (x right, y up, +z toward the viewer),
-   * pointing from the surface toward the light; need not be unit. */
+     * pointing from the surface toward the light; need not be unit. */
     float key_dir[3];
     float fill_dir[3];
     float key_intensity, fill_intensity, ambient; /* linear multipliers */
@@ -139,7 +139,8 @@ int fg_raster_write_png_fd(int fd, const char *name, int width, int height, cons
 /* Write an 8-bit RGB PNG to `path` exactly (callers that need atomicity pass
  * the temporary path of host->output_begin, or use the _atomic variant). */
 int fg_raster_write_png(const char *path, int width, int height, const uint8_t *rgb, char *err, size_t err_len);
-/* Write to "<path>.tmp" then rename over path; no partial file is left. */
+/* Write through a new temporary file beside path, renamed into place
+ * (fg_files_begin); no partial file is left. */
 int fg_raster_write_png_atomic(const char *path, int width, int height, const uint8_t *rgb, char *err, size_t err_len);
 
 #endif

@@ -5,4 +5,4 @@ target_include_directories(fg_deform_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_deform_core PUBLIC fg_common m)
 set_target_properties(fg_deform_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 
-facegraph_add_plugin(fg_deform SOURCES fg_deform_plugin.c fg_deform_cache.c LIBRARIES fg_deform_core)
+facegraph_add_plugin(fg_deform SOURCES fg_deform_plugin.c fg_deform_cache.c LIBRARIES fg_deform_core fg_sys)

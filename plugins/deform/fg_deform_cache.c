@@ -1,5 +1,6 @@
 #define _GNU_SOURCE /* dladdr */
 #include "fg_deform_cache.h"
+#include "fg_files.h"
 
 #include <dirent.h>
 #include <dlfcn.h>
@@ -122,14 +123,14 @@ static void prune(const char *sub) {
 
 void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weights *w) {
     if (!dir || !*dir) return;
-    char sub[4200], path[4200], tmp[4300];
+    char sub[4200], path[4200];
     snprintf(sub, sizeof sub, "%s/deform-weights", dir);
     if (mkdir(sub, 0755) != 0 && errno != EEXIST) return;
     file_path(path, sizeof path, dir, key);
-    /* ".<key>.tmp-PID.bin": never read as weights; `cache clear` knows it. */
-    snprintf(tmp, sizeof tmp, "%s/.%016llx.tmp-%ld.bin", sub, (unsigned long long)key, (long)getpid());
-    FILE *f = fopen(tmp, "wb");
-    if (!f) return;
+    /* The temporary name is never read as weights; `cache clear` knows it. */
+    fg_files_out o;
+    if (fg_files_begin(&o, path, 0644, NULL, 0)) return;
+    FILE *f = o.f;
     size_t V = w->vertex_count, nnz = w->row[V];
     header h = {.key = key,
                 .V = V,
@@ -145,10 +146,10 @@ void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weight
              fwrite(w->col, sizeof *w->col, nnz, f) == nnz && fwrite(w->w, sizeof *w->w, nnz, f) == nnz &&
              fwrite(w->rel, sizeof *w->rel, nnz, f) == nnz && fwrite(w->dist, sizeof *w->dist, nnz, f) == nnz &&
              fwrite(w->phi, sizeof *w->phi, V, f) == V;
-    if (fclose(f) != 0) ok = 0;
-    if (!ok || rename(tmp, path) != 0) {
-        unlink(tmp);
+    if (!ok) {
+        fg_files_abort(&o);
         return;
     }
+    if (fg_files_commit(&o, 0, NULL, 0)) return;
     prune(sub);
 }

@@ -13,7 +13,7 @@ find_package(Threads REQUIRED)
 
 add_library(fg_expression_core STATIC fg_eutil.c fg_edb.c fg_sampler.c fg_default_db.c fg_etmp.c)
 target_include_directories(fg_expression_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fg_expression_core PUBLIC fg_curve facegraph::sdk SQLite::SQLite3 cjson m ${CMAKE_DL_LIBS})
+target_link_libraries(fg_expression_core PUBLIC fg_curve fg_sys facegraph::sdk SQLite::SQLite3 cjson m ${CMAKE_DL_LIBS})
 set_target_properties(fg_expression_core PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
 
 add_library(fg_expression_db_core STATIC fg_au.c fg_vocab.c fg_esim.c fg_ebuild.c fg_c3d.c fg_tracks.c fg_eimport.c

@@ -57,9 +57,7 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     if (rc) return rc;
     snprintf(journal, sizeof journal, "%s-journal", tmp);
     /* What a killed run of this command left beside the same file. */
-    char prefix[1300];
-    snprintf(prefix, sizeof prefix, "%s.tmp-", split_path(path, dir, sizeof dir));
-    fg_etmp_sweep(dir, prefix);
+    fg_etmp_sweep(dir, split_path(path, dir, sizeof dir));
     fg_esim_opts o;
     fg_esim_defaults(&o);
     o.sentences = sentences;
@@ -92,17 +90,15 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
 
 int fg_dbcmd_make_default(const fg_host *h, const char *path, char *err, size_t err_len) {
     if (h && h->log)
-        h->log(h, FG_LOG_INFO,
-               "creating the default expression database %s (once: %d sentences x "
-               "7 emotions)",
-               path, FG_DEFAULT_DB_SENTENCES);
+        h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)", path,
+               FG_DEFAULT_DB_SENTENCES);
     char dir[1200];
     split_path(path, dir, sizeof dir);
     fg_etmp_sweep(dir, "default-");
     int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h, err,
                                      err_len);
     /* Its file removed, a signal nobody else handles does what it would
-   * have done; otherwise the host's handler has seen it: the node fails. */
+     * have done; otherwise the host's handler has seen it: the node fails. */
     int sig = fg_etmp_signal_caught();
     if (rc == FG_ECANCELED && sig && fg_etmp_signal_was_default(sig)) raise(sig);
     /* Older recipes' databases are stale: nothing reads them any more. */
@@ -116,12 +112,9 @@ int fg_dbcmd_make_default(const fg_host *h, const char *path, char *err, size_t 
 }
 
 static void usage(FILE *f) {
-    fprintf(f, "usage: facegraph db simulate --out FILE [--sentences N] [--seed "
-               "S] [--timing rate|warp] [--no-build]\n"
-               "       facegraph db import --db FILE [--fps F] [--lost NAME,...] "
-               "TAKE...\n"
-               "           TAKE = "
-               "EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
+    fprintf(f, "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
+               "       facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
+               "           TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
                "       facegraph db build FILE\n"
                "       facegraph db info FILE\n"
                "       facegraph db check FILE\n"
@@ -165,9 +158,8 @@ static int cmd_info(const char *path, const fg_host *h) {
     char ig[FG_EMSG_LEN] = "";
     fg_edb_get_meta(db, "source", src, sizeof src, ig, sizeof ig);
     fg_edb_get_meta(db, "fps", fps, sizeof fps, ig, sizeof ig);
-    printf("database: %s\nschema:   %d\nsource:   %s\nfps:      %s\nmarkers:  "
-           "%zu (%zu lost, %zu used)\n",
-           path, FG_EDB_SCHEMA_VERSION, src, fps, m.count, lost, m.count - lost);
+    printf("database: %s\nschema:   %d\nsource:   %s\nfps:      %s\nmarkers:  %zu (%zu lost, %zu used)\n", path,
+           FG_EDB_SCHEMA_VERSION, src, fps, m.count, lost, m.count - lost);
     printf("built:    %s\n", fg_edb_is_built(db) ? "yes" : "no (run 'facegraph db build')");
     printf("%-10s %6s %8s %8s  %s\n", "emotion", "takes", "frames", "seconds", "PCA (5 components)");
     for (int e = 0; e < FG_EMOTION_COUNT; e++) {
@@ -195,7 +187,7 @@ static int cmd_info(const char *path, const fg_host *h) {
     fg_edb_markers_free(&m);
     fg_edb_close(db);
     /* A report that could not be written (a full disk under stdout) is a
-   * failure, not a success. */
+     * failure, not a success. */
     if (fflush(stdout) != 0 || ferror(stdout)) {
         h->error(h, NULL, "%s: writing the report: %s", path, strerror(errno));
         return 1;
@@ -207,35 +199,27 @@ static int cmd_info(const char *path, const fg_host *h) {
 static const struct {
     const char *name, *text;
 } sub_help[] = {
-    {"simulate", "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] "
-                 "[--timing rate|warp] [--no-build]\n"
-                 "Make a synthetic capture database: TTS-timed sentences in 7 emotions, "
-                 "then build it.\n"
-                 "\n"
-                 "options:\n"
-                 "  --out FILE               the new database (must not exist)\n"
-                 "  --sentences N            sentences per emotion, 1..100000 (default "
-                 "40)\n"
-                 "  --seed S                 random seed (default 1)\n"
-                 "  --timing rate|warp       how takes differ in timing (default rate)\n"
-                 "  --no-build               import only; run 'facegraph db build' "
-                 "later\n"},
-    {"import", "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] "
-               "TAKE...\n"
+    {"simulate",
+     "usage: facegraph db simulate --out FILE [--sentences N] [--seed S] [--timing rate|warp] [--no-build]\n"
+     "Make a synthetic capture database: TTS-timed sentences in 7 emotions, then build it.\n"
+     "\n"
+     "options:\n"
+     "  --out FILE               the new database (must not exist)\n"
+     "  --sentences N            sentences per emotion, 1..100000 (default 40)\n"
+     "  --seed S                 random seed (default 1)\n"
+     "  --timing rate|warp       how takes differ in timing (default rate)\n"
+     "  --no-build               import only; run 'facegraph db build' later\n"},
+    {"import", "usage: facegraph db import --db FILE [--fps F] [--lost NAME,...] TAKE...\n"
                "Add recorded takes to a database (created if missing).\n"
                "  TAKE = EMOTION:SENTENCE:MARKERS.c3d|.csv[:ALIGNMENT.TextGrid|.json]\n"
-               "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, "
-               "disgusted\n"
+               "  EMOTION is one of neutral, happy, sad, angry, fear, surprised, disgusted\n"
                "\n"
                "options:\n"
                "  --db FILE                the database\n"
-               "  --fps F                  the database's frame rate, 10..1000, when it "
-               "is created\n"
-               "  --lost NAME,...          markers lost in the whole session, when it is "
-               "created\n"},
+               "  --fps F                  the database's frame rate, 10..1000, when it is created\n"
+               "  --lost NAME,...          markers lost in the whole session, when it is created\n"},
     {"build", "usage: facegraph db build FILE\n"
-              "Align the takes of a database and fit its expression models, in "
-              "place.\n"},
+              "Align the takes of a database and fit its expression models, in place.\n"},
     {"info", "usage: facegraph db info FILE\n"
              "Print a database's markers, takes per emotion and models.\n"},
     {"check", "usage: facegraph db check FILE\n"

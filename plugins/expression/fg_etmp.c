@@ -1,5 +1,6 @@
 #define _GNU_SOURCE /* getrandom, fstatat flags */
 #include "fg_etmp.h"
+#include "fg_files.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -16,34 +17,29 @@
 #include <unistd.h>
 
 int fg_etmp_name(const char *dest, char *tmp, size_t len, char *err, size_t err_len) {
-    uint64_t r = 0;
-    if (getrandom(&r, sizeof r, 0) != (ssize_t)sizeof r) {
-        fg_eerr_set(err, err_len, "%s: no random bytes for a temporary name: %s", dest, strerror(errno));
-        return FG_EIO;
-    }
-    if ((size_t)snprintf(tmp, len, "%s.tmp-%ld-%016llx", dest, (long)getpid(), (unsigned long long)r) >= len) {
+    if (fg_files_temp_path(dest, tmp, len) != FG_OK) {
         fg_eerr_set(err, err_len, "%s: path too long", dest);
         return FG_EINVAL;
     }
     return FG_OK;
 }
 
-/* The pid of a temporary file's name after `prefix`: "...tmp-PID-HEX"
- * with an optional SQLite suffix; 0 if the name is not one. */
+/* The pid of a temporary file's name whose destination starts with
+ * `prefix`, with an optional SQLite suffix; 0 if the name is not one. */
 static long temp_pid(const char *name, const char *prefix) {
-    size_t pl = strlen(prefix);
-    if (strncmp(name, prefix, pl) != 0) return 0;
-    const char *t = strstr(name, ".tmp-");
-    if (!t || t + 5 < name + pl) return 0;
-    char *end;
-    errno = 0;
-    long pid = strtol(t + 5, &end, 10);
-    if (errno || end == t + 5 || pid <= 0 || *end != '-') return 0;
-    const char *h = end + 1, *p = h;
-    while ((*p >= '0' && *p <= '9') || (*p >= 'a' && *p <= 'f')) p++;
-    if (p == h) return 0;
-    if (*p && strcmp(p, "-journal") && strcmp(p, "-wal") && strcmp(p, "-shm")) return 0;
-    return pid;
+    static const char *const journals[] = {"-journal", "-wal", "-shm"};
+    char base[512], target[512];
+    snprintf(base, sizeof base, "%s", name);
+    for (size_t i = 0; i < sizeof journals / sizeof *journals; i++) {
+        size_t n = strlen(base), j = strlen(journals[i]);
+        if (n > j && strcmp(base + n - j, journals[i]) == 0) {
+            base[n - j] = 0;
+            break;
+        }
+    }
+    long pid;
+    if (!fg_files_temp_pid(base, &pid, target, sizeof target)) return 0;
+    return strncmp(target, prefix, strlen(prefix)) == 0 ? pid : 0;
 }
 
 static int process_is_dead(long pid) { return pid != (long)getpid() && kill((pid_t)pid, 0) == -1 && errno == ESRCH; }
@@ -62,7 +58,7 @@ size_t fg_etmp_sweep(const char *dir, const char *prefix) {
         long pid = temp_pid(e->d_name, prefix);
         struct stat sb;
         /* Only regular files: a symlink or a directory at such a name was
-     * not made by us. */
+         * not made by us. */
         if (!pid || fstatat(dfd, e->d_name, &sb, AT_SYMLINK_NOFOLLOW) != 0 || !S_ISREG(sb.st_mode)) continue;
         if (process_is_dead(pid) && unlinkat(dfd, e->d_name, 0) == 0) removed++;
     }
@@ -118,7 +114,7 @@ int fg_etmp_signals_end(void) {
         for (int i = 0; i < 2; i++) {
             struct sigaction cur;
             /* Not ours any more: the replaced handler changed it (e.g. a
-       * first ^C that makes the second one stop at once). */
+             * first ^C that makes the second one stop at once). */
             if (sigaction(sig_nums[i], NULL, &cur) != 0 || !is_ours(&cur)) continue;
             sigaction(sig_nums[i], &sig_old[i], NULL);
             if (sig_caught == sig_nums[i] && is_function(&sig_old[i])) forward = 1;

@@ -1,4 +1,4 @@
 # fg.head.gltf/1: a head from a glTF file plus a binding file.  The reading
 # (fg_gltf) and binding (fg_bind, in fg_common) code is shared and tested
 # directly.
-facegraph_add_plugin(fg_gltf_head SOURCES fg_gltf_head.c fg_bind_propose.c LIBRARIES fg_common fg_gltf)
+facegraph_add_plugin(fg_gltf_head SOURCES fg_gltf_head.c fg_bind_propose.c LIBRARIES fg_common fg_gltf fg_sys)

@@ -7,6 +7,7 @@
 
 #include "fg_bind.h"
 #include "fg_bind_propose.h"
+#include "fg_files.h"
 #include "fg_gltf.h"
 
 #include <errno.h>
@@ -239,27 +240,15 @@ static void binding_json(FILE *f, const char *mesh_file, const fg_bind_proposal 
 
 /* Write `out` through a new temporary file beside it, renamed into place. */
 static int write_binding(const char *out, const char *mesh_file, const fg_bind_proposal *p) {
-    char tmp[4096];
-    if ((size_t)snprintf(tmp, sizeof tmp, "%s.tmp-%ld", out, (long)getpid()) >= sizeof tmp) {
-        fprintf(stderr, "facegraph bind: %s: path too long\n", out);
-        return 2;
-    }
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
-    FILE *f = fd >= 0 ? fdopen(fd, "w") : NULL;
-    if (!f) {
-        fprintf(stderr, "facegraph bind: %s: cannot create: %s\n", tmp, strerror(errno));
-        if (fd >= 0) {
-            close(fd);
-            unlink(tmp);
-        }
+    char err[1200];
+    fg_files_out o;
+    if (fg_files_begin(&o, out, 0644, err, sizeof err)) {
+        fprintf(stderr, "facegraph bind: %s\n", err);
         return 1;
     }
-    binding_json(f, mesh_file, p);
-    int bad = ferror(f);
-    if (fclose(f) != 0) bad = 1;
-    if (bad || rename(tmp, out) != 0) {
-        fprintf(stderr, "facegraph bind: %s: write error: %s\n", out, strerror(errno));
-        unlink(tmp);
+    binding_json(o.f, mesh_file, p);
+    if (fg_files_commit(&o, 0, err, sizeof err)) {
+        fprintf(stderr, "facegraph bind: %s\n", err);
         return 1;
     }
     return 0;

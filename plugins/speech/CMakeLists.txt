@@ -46,7 +46,7 @@ add_library(fg_speech_core STATIC
 target_include_directories(fg_speech_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
 target_link_libraries(fg_speech_core PUBLIC fg_common facegraph::sdk
-  PRIVATE cjson Threads::Threads ${CMAKE_DL_LIBS} m)
+  PRIVATE fg_sys cjson Threads::Threads ${CMAKE_DL_LIBS} m)
 set_target_properties(fg_speech_core PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 
 add_library(fg_speech_flite STATIC fg_flite.c)

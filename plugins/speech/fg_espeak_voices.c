@@ -32,6 +32,7 @@
 #include "fg_espeak_lib.h"
 #include "fg_espeak_voices.h"
 #include "fg_speech.h"
+#include "fg_files.h"
 
 #include <dirent.h>
 #include <facegraph/fg_file.h>
@@ -294,40 +295,9 @@ static char *build(const char *key, char *err, size_t errlen) {
     return all;
 }
 
-/* Temporary voice lists that a killed writer left in dir over an hour ago
- * (a writer at work renames its own within seconds). */
-static void remove_stale_tmp(const char *dir) {
-    DIR *d = opendir(dir);
-    time_t now = time(NULL);
-    for (struct dirent *e; d && (e = readdir(d));) {
-        if (strncmp(e->d_name, "espeak-voices-", 14) != 0 || !strstr(e->d_name, ".tmp")) continue;
-        char p[1100];
-        struct stat st;
-        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
-        if (lstat(p, &st) == 0 && S_ISREG(st.st_mode) && st.st_mtime + 3600 < now) unlink(p);
-    }
-    if (d) closedir(d);
-}
-
-/* Write text to path atomically (temporary file + rename); failures are
- * ignored: the cache only saves time.  The temporary file has a name no
- * one can guess and is created new (mkstemp: O_EXCL), so nothing planted
- * in the cache dir is written through. */
-static void store(const char *path, const char *text) {
-    char tmp[1100];
-    snprintf(tmp, sizeof tmp, "%s.tmp-XXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) return;
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        close(fd);
-        remove(tmp);
-        return;
-    }
-    int ok = fputs(text, f) >= 0;
-    ok = fclose(f) == 0 && ok;
-    if (!ok || rename(tmp, path) != 0) remove(tmp);
-}
+/* Write text to path whole (temporary file + rename, fg_files_write);
+ * failures are ignored: the cache only saves time. */
+static void store(const char *path, const char *text) { fg_files_write(path, text, strlen(text), 0600, 0, NULL, 0); }
 
 /* The list for the current key (kept, or from the cache file, or made). */
 static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
@@ -350,7 +320,7 @@ static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     if (!l) {
         if (!(text = build(key, err, errlen))) return NULL;
         if (path[0]) {
-            remove_stale_tmp(cache_dir);
+            fg_files_sweep_stale(cache_dir, 0);
             store(path, text);
         }
         if (!(l = parse(text, key, 0))) {

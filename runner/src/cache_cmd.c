@@ -5,6 +5,7 @@
 #include "fg_cache_cmd.h"
 #include "fg_cli.h"
 #include "fg_error.h"
+#include "fg_files.h"
 #include "fg_host.h"
 
 #include <dirent.h>
@@ -39,7 +40,6 @@ typedef struct cache_kind {
 
 static const cache_kind kinds[] = {
     {"node cache", "nodes", "", ".fgn", NULL, 1},
-    {"node cache", "nodes", "", ".tmp", NULL, 1}, /* ".KEY.PID.N.tmp" of killed runs */
     {"plugin index", NULL, "plugin-index-", NULL, ".json", 0},
     {"default databases", NULL, "default-", NULL, ".db", 0},
     {"voice lists", NULL, "espeak-voices-", NULL, ".txt", 0},
@@ -53,8 +53,11 @@ static int ends_with(const char *s, const char *end) {
 }
 
 static int is_kind(const cache_kind *k, const char *name) {
-    if (k->suffix && strcmp(k->suffix, ".tmp") == 0 && name[0] != '.') return 0;
-    if (name[0] == '.' && name[1]) name++; /* a temporary file of the same name */
+    /* A temporary file (of a killed run, too) counts as the file it was to become. */
+    char target[256];
+    long pid;
+    if (fg_files_temp_pid(name, &pid, target, sizeof target)) name = target;
+    else if (name[0] == '.' && name[1]) name++; /* a database's temporary file and its journals */
     if (strncmp(name, k->prefix, strlen(k->prefix)) != 0) return 0;
     return (!k->suffix || ends_with(name, k->suffix)) && (!k->infix || strstr(name, k->infix));
 }

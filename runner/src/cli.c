@@ -358,9 +358,9 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_host_install_sigint();
     /* Temporary files of runs that were killed: their processes are gone.
      * Outputs a plugin writes into the cache dir are named the same way. */
-    fg_fs_sweep_stale_temps(p->out_dir, STALE_SWEEP_DEPTH);
+    fg_files_sweep_stale(p->out_dir, STALE_SWEEP_DEPTH);
     char *cache_root = fg_host_cache_dir_path();
-    if (cache_root) fg_fs_sweep_stale_temps(cache_root, 0);
+    if (cache_root) fg_files_sweep_stale(cache_root, 0);
     free(cache_root);
     int rc = fg_runtime_evaluate(rt, p, &d);
     const fg_run_report *rep = fg_runtime_report(rt);

@@ -121,7 +121,7 @@ check(rolled_back > 0, "no build was killed with a hot journal in 10 tries")
 
 # ---- SIGTERM / SIGINT: the command removes its temporary file ----
 def temps(d, prefix):
-    return sorted(n for n in os.listdir(d) if n.startswith(prefix) and ".tmp-" in n)
+    return sorted(n for n in os.listdir(d) if n.startswith("." + prefix) and ".tmp-" in n)
 
 
 def wait_for_temp(pr, d, prefix, timeout=60):
@@ -137,7 +137,7 @@ for sig, code in ((signal.SIGTERM, 143), (signal.SIGINT, 130)):
     seen = wait_for_temp(pr, W, f"sig{code}.db")
     check(seen, f"db simulate writes a temporary file first ({sig.name})")
     names = temps(W, f"sig{code}.db")
-    check(all(re.fullmatch(r"sig%d\.db\.tmp-%d-[0-9a-f]{16}(-journal)?" % (code, pr.pid), n) for n in names),
+    check(all(re.fullmatch(r"\.sig%d\.db\.tmp-%d-[0-9a-f]{16}(-journal)?" % (code, pr.pid), n) for n in names),
           f"temporary names carry the pid and 16 random hex digits: {names}")
     time.sleep(0.3)
     pr.send_signal(sig)
@@ -167,13 +167,14 @@ dead = subprocess.Popen(["true"])
 dead.wait()
 live = os.getpid()
 out = os.path.join(W, "sweep.db")
-stale = [f"sweep.db.tmp-{dead.pid}-0123456789abcdef", f"sweep.db.tmp-{dead.pid}-0123456789abcdef-journal",
-         f"sweep.db.tmp-{dead.pid}-7"]
-kept = [f"sweep.db.tmp-{live}-fedcba9876543210", "sweep.db.tmp-notapid", f"sweepx.db.tmp-{dead.pid}-00"]
+stale = [f".sweep.db.tmp-{dead.pid}-0123456789abcdef", f".sweep.db.tmp-{dead.pid}-0123456789abcdef-journal",
+         f".sweep.db.tmp-{dead.pid}-0123456789abcdef-wal"]
+kept = [f".sweep.db.tmp-{live}-fedcba9876543210", ".sweep.db.tmp-notapid", f".sweep.db.tmp-{dead.pid}-7",
+        f".sweepx.db.tmp-{dead.pid}-0000000000000000"]
 for n in stale + kept:
     open(os.path.join(W, n), "w").write("x")
-os.symlink("/etc/hostname", os.path.join(W, f"sweep.db.tmp-{dead.pid}-abcdef"))
-kept.append(f"sweep.db.tmp-{dead.pid}-abcdef")
+os.symlink("/etc/hostname", os.path.join(W, f".sweep.db.tmp-{dead.pid}-abcdef0123456789"))
+kept.append(f".sweep.db.tmp-{dead.pid}-abcdef0123456789")
 p = run("db", "simulate", "--out", out, "--sentences", "1", "--no-build")
 check(p.returncode == 0, "db simulate beside stale temporary files", p)
 left = temps(W, "sweep")
@@ -183,8 +184,8 @@ check(all(n in left for n in kept), f"a live process's file, other names and a s
 # The default database's leftovers in the cache dir, at the next use.
 os.makedirs(CACHE, exist_ok=True)
 shutil.copy(base, os.path.join(CACHE, "default-7.db"))
-stale = [f"default-7.db.tmp-{dead.pid}-1-journal", f"default-5.db.tmp-{dead.pid}-0011223344556677"]
-kept = [f"default-7.db.tmp-{live}-8899aabbccddeeff"]
+stale = [f".default-7.db.tmp-{dead.pid}-0000000000000001-journal", f".default-5.db.tmp-{dead.pid}-0011223344556677"]
+kept = [f".default-7.db.tmp-{live}-8899aabbccddeeff"]
 for n in stale + kept:
     open(os.path.join(CACHE, n), "w").write("x")
 g = os.path.join(W, "default.json")

@@ -104,7 +104,7 @@ def put(rel, size):
     with open(os.path.join(cd, rel) if not rel.startswith("/") else rel, "wb") as f:
         f.write(b"x" * size)
 put("nodes/0123456789abcdef.fgn", 3000)
-put("nodes/.0123456789abcdef.77.0.tmp", 10)
+put("nodes/.0123456789abcdef.fgn.tmp-77-0123456789abcdef", 10)
 put("nodes/notes.txt", 5)
 put("default-6.db", 2048)
 put("plugin-index-2.json", 3)

@@ -216,7 +216,7 @@ check(codes == [0] * 4, f"racing runners: exit codes {codes}")
 check(all(outputs(f"race{i}") == first for i in range(4)), "racing runners: the same outputs")
 p, rows = run_report("race-after", "--cache-dir", race)
 check(rows == FROM_DISK and outputs("race-after") == first, f"after the race: {rows}", p)
-check(not [f for f in os.listdir(race) if f.endswith(".tmp")], "no temporary files left")
+check(not [f for d, _, fs in os.walk(race) for f in fs if ".tmp" in f], "no temporary files left")
 
 # 11. Real stages: a head mesh (every array of the largest buffer type)
 #     through the disk and back, byte for byte.

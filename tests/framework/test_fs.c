@@ -57,7 +57,7 @@ static char *temp_of_dead_process(const char *dir, const char *name) {
     if (pid == 0) {
         int dfd = open(dir, O_RDONLY | O_DIRECTORY);
         char *t = NULL;
-        if (dfd >= 0 && fg_fs_create_temp(dfd, name, &t) >= 0) {
+        if (dfd >= 0 && fg_files_temp_create(dfd, name, 0666, &t) >= 0) {
             ssize_t w = write(pfd[1], t, strlen(t));
             (void)w;
         }
@@ -135,11 +135,11 @@ static void test_temp_names(void) {
     mkdir(dir, 0755);
     int dfd = open(dir, O_RDONLY | O_DIRECTORY);
     char *a = NULL, *b = NULL;
-    int fa = fg_fs_create_temp(dfd, "x.png", &a), fb = fg_fs_create_temp(dfd, "x.png", &b);
+    int fa = fg_files_temp_create(dfd, "x.png", 0666, &a), fb = fg_files_temp_create(dfd, "x.png", 0666, &b);
     CHECK(fa >= 0 && fb >= 0 && a && b && strcmp(a, b) != 0);
     long pid = 0;
-    CHECK(a && fg_fs_temp_name_pid(a, &pid) && pid == (long)getpid());
-    CHECK(!fg_fs_temp_name_pid("x.png", &pid) && !fg_fs_temp_name_pid(".x.png.tmp-12-1", &pid));
+    CHECK(a && fg_files_temp_pid(a, &pid, NULL, 0) && pid == (long)getpid());
+    CHECK(!fg_files_temp_pid("x.png", &pid, NULL, 0) && !fg_files_temp_pid(".x.png.tmp-12-1", &pid, NULL, 0));
     close(fa);
     close(fb);
     free(a);
@@ -159,7 +159,7 @@ static void test_sweep(void) {
     CHECK(symlink(other, link) == 0); /* a linked folder is not entered */
     int dfd = open(dir, O_RDONLY | O_DIRECTORY);
     char *live = NULL;
-    int fd = fg_fs_create_temp(dfd, "b.txt", &live);
+    int fd = fg_files_temp_create(dfd, "b.txt", 0666, &live);
     CHECK(fd >= 0);
     /* The same dead pid, made on another host: its tag differs. */
     char *foreign = fg_strdup(stale ? stale : "x");
@@ -168,7 +168,7 @@ static void test_sweep(void) {
     char *pf = fg_strfmt("sweep/%s", foreign);
     put(pf, "x");
     put("sweep/.c.txt.tmp-1-xyz", "not a temporary name");
-    CHECK(fg_fs_sweep_stale_temps(dir, 4) == 2);
+    CHECK(fg_files_sweep_stale(dir, 4) == 2);
     char *p1 = fg_strfmt("sweep/%s", stale ? stale : "?"),
          *p2 = fg_strfmt("sweep/deep/%s", stale_deep ? stale_deep : "?");
     char *p3 = fg_strfmt("elsewhere/%s", behind_link ? behind_link : "?"),

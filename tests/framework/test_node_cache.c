@@ -562,8 +562,8 @@ static void test_directory(void) {
     fg_node_warnings_free(&got);
     fg_file_deps_free(&gotd);
     /* An abandoned temporary file goes; a fresh one (a writer at work) stays. */
-    const char *old_tmp = "node-cache-test/nodes/.000000000000002a.1.0.tmp";
-    const char *new_tmp = "node-cache-test/nodes/.000000000000002a.2.0.tmp";
+    const char *old_tmp = "node-cache-test/nodes/.000000000000002a.fgn.tmp-1-0123456789abcdef";
+    const char *new_tmp = "node-cache-test/nodes/.000000000000002a.fgn.tmp-2-0123456789abcdef";
     const char *other = "node-cache-test/nodes/README";
     fclose(fopen(old_tmp, "w"));
     fclose(fopen(new_tmp, "w"));

@@ -13,7 +13,7 @@ endforeach()
 
 add_executable(test_speech_sources test_sources.c)
 target_include_directories(test_speech_sources PRIVATE ${FG_ESPEAK_INCLUDE_DIRS})
-target_link_libraries(test_speech_sources PRIVATE fg_speech_flite fg_speech_recorded fg_speech_core fg_common
+target_link_libraries(test_speech_sources PRIVATE fg_speech_flite fg_speech_recorded fg_speech_core fg_common fg_sys
   PkgConfig::FG_TEST_SNDFILE Threads::Threads)
 foreach(t espeak_determinism espeak_long_line espeak_concurrent_forks espeak_coverage espeak_errors espeak_voices espeak_voice_cache_key espeak_voice_outside espeak_voice_store espeak_second_language flite flite_retime
           recorded_roundtrip recorded_fixtures recorded_errors mouth_opening lipsync)

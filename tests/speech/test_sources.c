@@ -8,6 +8,7 @@
 
 #include "fg_espeak_lib.h"
 #include "fg_espeak_voices.h"
+#include "fg_files.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -697,7 +698,7 @@ static void test_espeak_voice_outside(void) {
  * that nothing planted there can stand in for: a link at the name the
  * list's temporary file used to have (LIST.PID.tmp) is left alone, and
  * the file it points to is not written.  Temporary lists left by a killed
- * writer over an hour ago are removed. */
+ * writer (its process gone) are removed. */
 static void test_espeak_voice_store(void) {
     char a[1024], b[1024], victim[1100], err[512];
     snprintf(a, sizeof a, "%s/voice_store_a", work_dir);
@@ -737,15 +738,31 @@ static void test_espeak_voice_store(void) {
     CHECK(name[0] != 0);
     snprintf(planted, sizeof planted, "%s/%s.%ld.tmp", b, name, (long)getpid());
     CHECK(symlink(victim, planted) == 0);
-    /* Temporary lists a killed writer left: an old one goes when a list
-     * is made, a fresh one (a writer at work) stays. */
-    char stale[1700], fresh[1700];
-    snprintf(stale, sizeof stale, "%s/%s.tmp-AbC123", b, name);
-    snprintf(fresh, sizeof fresh, "%s/%s.tmp-XyZ789", b, name);
-    fclose(fopen(stale, "w"));
-    fclose(fopen(fresh, "w"));
-    struct timespec old_times[2] = {{time(NULL) - 7200, 0}, {time(NULL) - 7200, 0}};
-    CHECK(utimensat(AT_FDCWD, stale, old_times, 0) == 0);
+    /* Temporary lists a killed writer left: those of a process that is
+     * gone go when a list is made, a live writer's stays. */
+    int bfd = open(b, O_RDONLY | O_DIRECTORY);
+    char *fresh_name = NULL, stale[1700] = "", fresh[1700];
+    int ffd = fg_files_temp_create(bfd, name, 0600, &fresh_name);
+    CHECK(ffd >= 0);
+    close(ffd);
+    snprintf(fresh, sizeof fresh, "%s/%s", b, fresh_name ? fresh_name : "?");
+    pid_t kid = fork();
+    if (kid == 0) {
+        char *t = NULL;
+        _exit(fg_files_temp_create(bfd, name, 0600, &t) < 0);
+    }
+    int status = 0;
+    CHECK(waitpid(kid, &status, 0) == kid && WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    d = opendir(b);
+    for (struct dirent *e; d && (e = readdir(d));) {
+        long pid = 0;
+        if (fg_files_temp_pid(e->d_name, &pid, NULL, 0) && pid == (long)kid)
+            snprintf(stale, sizeof stale, "%s/%s", b, e->d_name);
+    }
+    if (d) closedir(d);
+    CHECK(stale[0] != 0);
+    close(bfd);
+    free(fresh_name);
     /* The data dir changes: after a second the list is made again, into b. */
     struct timespec nap = {1, 100 * 1000000L};
     nanosleep(&nap, NULL);

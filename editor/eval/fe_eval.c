@@ -1,6 +1,7 @@
 /* fe_eval — the editor's evaluation worker: one thread, one runtime. */
 #define _POSIX_C_SOURCE 200809L
 #include "fe_eval.h"
+#include "fg_clock.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -105,12 +106,6 @@ struct fe_eval {
 /* The first look's rate: a quarter of the usual 100 fps (the deformer's
  * time grows with the frames), one of the rates a graph may run at. */
 #define FAST_FPS 25
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
 
 static void job_clear(job *j) {
     free(j->text);
@@ -532,7 +527,7 @@ static double first_look(fe_eval *ev, const fg_graph *g, const job *j) {
         fe_eval_result_release(r);
         return -1;
     }
-    r->ms = r->first_frame_ms = now_ms() - j->submitted_ms;
+    r->ms = r->first_frame_ms = 1e3 * fg_clock_mono() - j->submitted_ms;
     double ms = r->ms;
     pthread_mutex_lock(&ev->mu);
     if (ev->has_job || ev->quit) {
@@ -580,7 +575,7 @@ static fe_eval_result *evaluate(fe_eval *ev, const job *j, size_t *ran) {
         if (!r->cancelled) copy_preview(&(pass){ev->rt, ev->memo}, rp, p);
         *ran = rep->ran;
     }
-    r->ms = now_ms() - j->submitted_ms;
+    r->ms = 1e3 * fg_clock_mono() - j->submitted_ms;
     if (r->first_frame_ms <= 0) r->first_frame_ms = r->ms;
     /* The first look's runtime learns the graph while the user looks. */
     if (p && r->ok && ev->fast && !ev->fast_warm && !newer_waiting(ev)) ev->fast_warm = fast_pass(ev, g, NULL) == 0;
@@ -745,7 +740,7 @@ void fe_eval_free(fe_eval *ev) {
 int fe_eval_submit(fe_eval *ev, const char *doc_text, const char *base_dir, uint64_t revision,
                    double playhead_seconds) {
     job j = {fg_strdup(doc_text ? doc_text : ""), base_dir ? fg_strdup(base_dir) : NULL, revision, playhead_seconds,
-             now_ms()};
+             1e3 * fg_clock_mono()};
     if (!j.text || (base_dir && !j.base_dir)) {
         job_clear(&j);
         return -1;

@@ -1,5 +1,6 @@
 #define _GNU_SOURCE /* sched_getaffinity, pipe2, prctl */
 #include "fg_batch_run.h"
+#include "fg_clock.h"
 #include "fg_batch_manifest.h"
 #include "fg_batch_record.h"
 #include "fg_batch_row.h"
@@ -69,12 +70,6 @@ typedef struct batch_opts {
     int report, quiet, no_cache, worker;
 } batch_opts;
 
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec / 1e9;
-}
-
 /* CPU seconds of this process and its waited-for children (espeak-ng's
  * synthesis runs in one). */
 static double cpu_s(void) {
@@ -83,12 +78,6 @@ static double cpu_s(void) {
     getrusage(RUSAGE_CHILDREN, &kids);
     return self.ru_utime.tv_sec + self.ru_stime.tv_sec + kids.ru_utime.tv_sec + kids.ru_stime.tv_sec +
            (self.ru_utime.tv_usec + self.ru_stime.tv_usec + kids.ru_utime.tv_usec + kids.ru_stime.tv_usec) / 1e6;
-}
-
-static double wall_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return ts.tv_sec + ts.tv_nsec / 1e9;
 }
 
 /* ---- options -------------------------------------------------------- */
@@ -389,18 +378,12 @@ static void send_reply(const char *fmt, ...) {
     }
 }
 
-static double thread_cpu_s(clockid_t clock) {
-    struct timespec ts;
-    if (clock_gettime(clock, &ts)) return 0;
-    return ts.tv_sec + ts.tv_nsec / 1e9;
-}
-
 /* Hash the row's outputs, write its record, send the final reply. */
 static void finish_row(finisher *f, finish_job *job) {
     batch_ctx *c = f->c;
     fg_batch_record *rec = &job->rec;
     fg_batch_row *row = &c->m.rows[job->idx];
-    double t0 = now_s(), c0 = thread_cpu_s(f->cpu_clock);
+    double t0 = fg_clock_mono(), c0 = fg_clock_seconds(f->cpu_clock);
     char *why = NULL;
     if (job->out_dir && fg_batch_collect_outputs(job->out_dir, rec, &why)) {
         free(rec->reason);
@@ -412,18 +395,18 @@ static void finish_row(finisher *f, finish_job *job) {
     free(why);
     why = NULL;
     if (!rec->done && !rec->error) rec->error = fg_strdup(row->error);
-    rec->finished = wall_s();
+    rec->finished = fg_clock_wall();
     /* The record holds the times before its own write; the reply after. */
-    rec->hash_ms = (now_s() - t0) * 1000;
-    rec->hash_cpu_ms = (thread_cpu_s(f->cpu_clock) - c0) * 1000;
+    rec->hash_ms = (fg_clock_mono() - t0) * 1000;
+    rec->hash_cpu_ms = (fg_clock_seconds(f->cpu_clock) - c0) * 1000;
     const char *status = rec->done ? "done" : "failed";
     if (fg_batch_record_write(c->out_root, rec, &why)) {
         fprintf(stderr, "facegraph batch: %s\n", why);
         free(why);
         status = "failed";
     }
-    rec->hash_ms = (now_s() - t0) * 1000;
-    rec->hash_cpu_ms = (thread_cpu_s(f->cpu_clock) - c0) * 1000;
+    rec->hash_ms = (fg_clock_mono() - t0) * 1000;
+    rec->hash_cpu_ms = (fg_clock_seconds(f->cpu_clock) - c0) * 1000;
     send_reply("%ld %s %.3f %.3f %.3f %.3f %.3f %s\n", job->idx, status, rec->build_ms, rec->eval_ms, rec->cpu_ms,
                rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
 }
@@ -502,7 +485,7 @@ static void finisher_hand(finisher *f, finish_job *job) {
 }
 
 /* The finisher's CPU seconds so far: taken out of a row's evaluation. */
-static double finisher_cpu_s(const finisher *f) { return thread_cpu_s(f->cpu_clock); }
+static double finisher_cpu_s(const finisher *f) { return fg_clock_seconds(f->cpu_clock); }
 
 /* Finish the row it holds, then stop. */
 static void finisher_stop(finisher *f) {
@@ -521,16 +504,16 @@ static void finisher_stop(finisher *f) {
  * when interrupted (no record: the row is redone). */
 static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
     fg_batch_row *row = &c->m.rows[idx];
-    double t0 = now_s();
+    double t0 = fg_clock_mono();
     finish_job job = {.idx = idx};
     fg_batch_record *rec = &job.rec;
     rec->id = fg_strdup(row->id);
     rec->row = row->index + 1;
-    rec->started = wall_s();
+    rec->started = fg_clock_wall();
     rec->worker = (long)getpid();
     fg_batch_row_plan rp;
     int built = fg_batch_row_build(&c->t, c->r, &c->m, row, c->out_root, &rp);
-    rec->build_ms = (now_s() - t0) * 1000;
+    rec->build_ms = (fg_clock_mono() - t0) * 1000;
     if (built) {
         rec->key = fg_batch_row_key(&c->t, &c->m, row);
         rec->reason = fg_strdup("invalid");
@@ -541,9 +524,9 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
         fg_runtime_set_log(rt, worker_on_log, &wl);
         fg_runtime_set_log_level(rt, FG_LOG_WARN);
         fg_diags d = {0};
-        double e0 = now_s(), c0 = cpu_s(), h0 = finisher_cpu_s(f);
+        double e0 = fg_clock_mono(), c0 = cpu_s(), h0 = finisher_cpu_s(f);
         int rc = fg_runtime_evaluate(rt, rp.plan, &d);
-        rec->eval_ms = (now_s() - e0) * 1000;
+        rec->eval_ms = (fg_clock_mono() - e0) * 1000;
         /* The process's CPU, less what the finisher spent meanwhile on
          * the previous row. */
         rec->cpu_ms = (cpu_s() - c0 - (finisher_cpu_s(f) - h0)) * 1000;
@@ -568,12 +551,12 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
     }
     if (!job.out_dir) rec->error = fg_strdup(row->error);
     double build_ms = rec->build_ms, eval_ms = rec->eval_ms;
-    rec->overhead_ms = (now_s() - t0) * 1000 - build_ms - eval_ms;
+    rec->overhead_ms = (fg_clock_mono() - t0) * 1000 - build_ms - eval_ms;
     finisher_hand(f, &job); /* the record is the finisher's from here */
     /* This thread's own time besides the graph, with any wait for the
      * finisher: in the reply that frees this worker for its next row.
      * The finisher's reply says how the row ended. */
-    send_reply("%ld evaluated %.3f\n", idx, (now_s() - t0) * 1000 - build_ms - eval_ms);
+    send_reply("%ld evaluated %.3f\n", idx, (fg_clock_mono() - t0) * 1000 - build_ms - eval_ms);
     return 0;
 }
 
@@ -712,7 +695,7 @@ static void progress_erase(progress *p) {
 
 static void progress_draw(progress *p, const batch_tally *t, int force) {
     if (!p->tty) return;
-    double now = now_s();
+    double now = fg_clock_mono();
     if (!force && now - p->last < 0.1) return;
     p->last = now;
     int w = 30, fill = p->total ? (int)(30.0 * (double)p->finished / (double)p->total + 0.5) : 30;
@@ -758,8 +741,8 @@ static void record_crash(batch_ctx *c, batch_tally *t, progress *p, size_t row, 
                            .reason = "crashed",
                            .error = r->error,
                            .key = fg_batch_row_key(&c->t, &c->m, r),
-                           .started = wall_s(),
-                           .finished = wall_s()};
+                           .started = fg_clock_wall(),
+                           .finished = fg_clock_wall()};
     char *why = NULL;
     if (fg_batch_record_write(c->out_root, &rec, &why)) print_failure(p, why);
     free(why);
@@ -1075,8 +1058,8 @@ static void fail_invalid(batch_ctx *c, batch_tally *t, progress *p, size_t i) {
                            .reason = "invalid",
                            .error = row->error,
                            .key = fg_batch_row_key(&c->t, &c->m, row),
-                           .started = wall_s(),
-                           .finished = wall_s()};
+                           .started = fg_clock_wall(),
+                           .finished = fg_clock_wall()};
     char *why = NULL;
     if (fg_batch_record_write(c->out_root, &rec, &why)) print_failure(p, why);
     free(why);
@@ -1086,7 +1069,7 @@ static void fail_invalid(batch_ctx *c, batch_tally *t, progress *p, size_t i) {
  * queue the ones that pass. */
 static size_t plan_rows(batch_ctx *c, batch_tally *t, long k, long n, long *queue, progress *p) {
     size_t queued = 0;
-    double v0 = now_s();
+    double v0 = fg_clock_mono();
     for (size_t i = 0; i < c->m.count; i++) {
         if ((long)(i % (size_t)n) != k) continue;
         t->selected++;
@@ -1097,7 +1080,7 @@ static size_t plan_rows(batch_ctx *c, batch_tally *t, long k, long n, long *queu
             t->state[i] = ROW_QUEUED;
         }
     }
-    double v1 = now_s();
+    double v1 = fg_clock_mono();
     t->resume_ms = (v1 - v0) * 1000;
     /* The cheap checks only: the plan (the plugins' checks, such as a
      * recording's decoding) is built once, by the worker running the row,
@@ -1107,7 +1090,7 @@ static size_t plan_rows(batch_ctx *c, batch_tally *t, long k, long n, long *queu
         if (fg_batch_row_check(&c->t, c->r, &c->m, &c->m.rows[i], c->out_root) == 0) queue[queued++] = (long)i;
         else fail_invalid(c, t, p, i);
     }
-    t->validate_ms = (now_s() - v1) * 1000;
+    t->validate_ms = (fg_clock_mono() - v1) * 1000;
     return queued;
 }
 
@@ -1119,7 +1102,7 @@ static int parent_main(batch_ctx *c, int argc, char **argv) {
         fprintf(stderr, "facegraph batch: cannot create %s: %s\n", c->out_root, strerror(errno));
         return FG_EXIT_INVALID;
     }
-    double t0 = now_s();
+    double t0 = fg_clock_mono();
     /* What killed batches left half-written: their processes are gone. */
     fg_files_sweep_stale(c->out_root, STALE_SWEEP_DEPTH);
     batch_tally t = {0};
@@ -1131,10 +1114,10 @@ static int parent_main(batch_ctx *c, int argc, char **argv) {
         free(t.state), free(t.reason), free(t.row_ms), free(queue);
         return FG_EXIT_RUNTIME;
     }
-    progress p = {.tty = !c->o.quiet && isatty(2), .start = now_s()};
+    progress p = {.tty = !c->o.quiet && isatty(2), .start = fg_clock_mono()};
     size_t queued = plan_rows(c, &t, k, n, queue, &p);
     p.total = queued;
-    p.start = now_s();
+    p.start = fg_clock_mono();
     struct sigaction sa = {.sa_handler = on_stop};
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
@@ -1143,7 +1126,7 @@ static int parent_main(batch_ctx *c, int argc, char **argv) {
     signal(SIGPIPE, SIG_IGN);     /* a dead worker's pipe is noticed on its reply */
     int pool = queued ? run_pool(c, argc, argv, queue, queued, &t, &p) : 0;
     progress_erase(&p);
-    double wall = now_s() - t0;
+    double wall = fg_clock_mono() - t0;
     if (c->o.report) print_report(c, &t);
     if (!c->o.quiet) {
         fprintf(stderr, "facegraph batch: %zu rows (shard %ld/%ld): %zu done, %zu skipped, %zu failed", t.selected, k,

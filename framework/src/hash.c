@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_hash.h"
+#include "fg_clock.h"
 
 #include <string.h>
 #include <sys/stat.h>
@@ -59,9 +60,7 @@ int fg_hash_file_identity(fg_hasher *s, const char *path) {
     fg_hash_u64(s, (uint64_t)st.st_mtim.tv_nsec);
     fg_hash_u64(s, (uint64_t)st.st_ctim.tv_sec);
     fg_hash_u64(s, (uint64_t)st.st_ctim.tv_nsec);
-    struct timespec now;
-    clock_gettime(CLOCK_REALTIME, &now);
     double m = (double)st.st_mtim.tv_sec + st.st_mtim.tv_nsec * 1e-9;
     double c = (double)st.st_ctim.tv_sec + st.st_ctim.tv_nsec * 1e-9;
-    return (m > c ? m : c) + FG_FILE_SETTLE_SECONDS >= (double)now.tv_sec + now.tv_nsec * 1e-9;
+    return (m > c ? m : c) + FG_FILE_SETTLE_SECONDS >= fg_clock_wall();
 }

@@ -1,5 +1,6 @@
 #define _GNU_SOURCE /* on_exit, strsignal-free signal names, pipe2 */
 #include "fg_plugin_probe.h"
+#include "fg_clock.h"
 #include "fg_crash_guard.h"
 #include "fg_error.h"
 
@@ -69,12 +70,6 @@ __attribute__((noreturn)) static void run_child(const char *path, fg_probe_read_
     _exit(0);
 }
 
-static double now_s(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec / 1e9;
-}
-
 static int has_end(const char *buf, size_t len);
 
 /* Read the child's report until its end record, EOF or the deadline
@@ -86,7 +81,7 @@ static int read_report(int fd, char **buf, size_t *len, double deadline) {
         /* What is already there counts even past the deadline: probes run
          * side by side, and one that ended in time is read after another
          * that hung. */
-        double left = deadline - now_s();
+        double left = deadline - fg_clock_mono();
         struct pollfd p = {fd, POLLIN, 0};
         int r = poll(&p, 1, left > 0 ? (int)(left * 1000) + 1 : 0);
         if (r < 0 && errno == EINTR) continue;
@@ -203,7 +198,7 @@ fg_probe *fg_plugin_probe_start(const char *path, fg_probe_read_fn read_facts) {
     }
     fflush(stdout); /* what is buffered must not be written twice */
     fflush(stderr);
-    p->deadline = now_s() + p->timeout;
+    p->deadline = fg_clock_mono() + p->timeout;
     p->pid = fork();
     if (p->pid < 0) {
         p->failed = fg_strfmt("cannot probe: fork: %s", strerror(errno));

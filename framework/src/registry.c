@@ -1,5 +1,6 @@
 #define _GNU_SOURCE
 #include "fg_registry.h"
+#include "fg_clock.h"
 #include "fg_desc_check.h"
 #include "fg_suggest.h"
 #include "fg_error.h"
@@ -89,12 +90,6 @@ static int grow(void **arr, size_t *cap, size_t count, size_t elem) {
     *arr = n;
     *cap = nc;
     return 0;
-}
-
-static double now_ms(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
 }
 
 fg_registry *fg_registry_new(void) { return calloc(1, sizeof(fg_registry)); }
@@ -314,9 +309,9 @@ static void *open_and_check(fg_registry *r, pfile *pf, const char *path, fg_inde
                             const fg_plugin_entry **entry, double *ms) {
     *cacheable = 1;
     take_load_identity(pf, path, cacheable);
-    double t0 = now_ms();
+    double t0 = 1e3 * fg_clock_mono();
     void *h = load_checked(pf->path, path, f, cacheable, entry);
-    *ms = now_ms() - t0;
+    *ms = 1e3 * fg_clock_mono() - t0;
     r->stats.opened++;
     return h;
 }
@@ -726,7 +721,7 @@ void fg_registry_load_dir(fg_registry *r, const char *dir) {
 }
 
 void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const char *index_path) {
-    double t0 = now_ms();
+    double t0 = 1e3 * fg_clock_mono();
     if (index_path && !r->index_path && (r->index_path = fg_strdup(index_path))) {
         /* Missing, corrupt or from other rules: start from nothing and
          * write a good one. */
@@ -736,7 +731,7 @@ void fg_registry_scan_dirs(fg_registry *r, char *const *dirs, size_t n, const ch
         if (dirs[i]) scan_dir(r, dirs[i]);
     open_unindexed(r);
     save_index(r);
-    r->stats.scan_ms += now_ms() - t0;
+    r->stats.scan_ms += 1e3 * fg_clock_mono() - t0;
 }
 
 void fg_registry_scan_default(fg_registry *r) {

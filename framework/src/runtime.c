@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_runtime.h"
+#include "fg_clock.h"
 #include "fg_buffer.h"
 #include "fg_crash_guard.h"
 #include "fg_hash.h"
@@ -49,12 +50,6 @@ struct fg_runtime {
  * stream, buffer_alloc's zeroing), so entries an older runner left on
  * disk are never mistaken for this one's. */
 #define KEY_SCHEME "fg.node-key/2"
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
 
 fg_runtime *fg_runtime_new(void) {
     fg_runtime *rt = calloc(1, sizeof *rt);
@@ -386,7 +381,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
     rep->count = plan->node_count;
     atomic_store(&rt->cancel, 0); /* a cancel stops one evaluation, not the next */
     for (size_t i = 0; i < rt->cache_count; i++) rt->cache[i].fresh = 0;
-    double t_start = now_ms();
+    double t_start = 1e3 * fg_clock_mono();
     int result = 0;
     /* Per node in plan order: the cache entry its outputs live in. */
     long *entries = calloc(plan->node_count ? plan->node_count : 1, sizeof *entries);
@@ -410,7 +405,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             result = -1;
             continue;
         }
-        double t0 = now_ms();
+        double t0 = 1e3 * fg_clock_mono();
         /* Key: params hash, the plugin and input files, and every input's
          * output hash. */
         fg_hasher hs;
@@ -561,14 +556,14 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         for (size_t o = 0; o < e->count; o++) r->bytes += fg_buffer_bytes(e->outputs[o]);
         free(out);
         free(inputs);
-        r->ms = now_ms() - t0;
+        r->ms = 1e3 * fg_clock_mono() - t0;
         if (rt->node_done) rt->node_done(rt->user, r);
     }
     free(memo);
     /* Keep the directory inside its budget, once per evaluation that
      * added to it. */
     if (rt->disk && fg_node_cache_written(rt->disk)) fg_node_cache_evict(rt->disk);
-    rep->total_ms = now_ms() - t_start;
+    rep->total_ms = 1e3 * fg_clock_mono() - t_start;
     /* Nodes gone from the graph: free their outputs. */
     for (size_t i = 0; i < rt->cache_count;) {
         if (fg_plan_find(plan, rt->cache[i].id) < 0) {

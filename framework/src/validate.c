@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_crash_guard.h"
+#include "fg_clock.h"
 #include "fg_default_ports.h"
 #include "fg_graph.h"
 #include "fg_suggest.h"
@@ -163,12 +164,6 @@ void fg_plan_set_validate_timer(fg_validate_timer_fn fn, void *user) {
     validate_timer_user = user;
 }
 
-static double clock_ms(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec / 1e6;
-}
-
 static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath) {
     const fg_node_desc *nd = pn->type->desc;
     const cJSON *params = cJSON_GetObjectItemCaseSensitive(vn->json, "params");
@@ -259,7 +254,7 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         return;
     }
     /* Params are good: ask the node for its ports and its own checks. */
-    double t0 = validate_timer ? clock_ms() : 0;
+    double t0 = validate_timer ? 1e3 * fg_clock_mono() : 0;
     fg_host_ctx h;
     fg_host_init(&h, pn->id, pn->type->full_id, pn->type->plugin, c->p->seed);
     h.log_level = FG_LOG_WARN;
@@ -310,7 +305,7 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
         if (rc != FG_OK) callback_error(c, &h, npath, "validate()");
     }
     fg_host_cleanup(&h);
-    if (validate_timer) validate_timer(validate_timer_user, pn->id, pn->type->full_id, clock_ms() - t0);
+    if (validate_timer) validate_timer(validate_timer_user, pn->id, pn->type->full_id, 1e3 * fg_clock_mono() - t0);
     free(ppath);
 }
 

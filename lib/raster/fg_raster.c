@@ -9,9 +9,10 @@
  * a box filter.  Only the rectangle touched by the head is cleared and
  * resolved; the rest of the image is a precomputed background.  Everything
  * is single-threaded and fixed-order, so pixels are reproducible. */
-#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+#define _POSIX_C_SOURCE 200809L /* fileno */
 #include "fg_raster.h"
 
+#include "fg_clock.h"
 #include "fg_files.h"
 
 #include <errno.h>
@@ -83,12 +84,6 @@ struct fg_raster {
     fg_raster_timing timing; /* phases of the last draw */
     char err[FG_RASTER_ERR_LEN];
 };
-
-static double mono_now(void) {
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
 
 void fg_raster_last_timing(const fg_raster *r, fg_raster_timing *t) { *t = r->timing; }
 
@@ -804,7 +799,7 @@ static void draw_tri(fg_raster *r, int tx0, int ty0, int tx1, int ty1, int ia, i
 }
 
 int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t *rgb) {
-    const double t_start = mono_now();
+    const double t_start = fg_clock_mono();
     r->err[0] = 0;
     if (!r->nv) {
         RERR(r, "no mesh set");
@@ -869,7 +864,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         }
     }
 
-    const double t_xf = mono_now();
+    const double t_xf = fg_clock_mono();
     /* Smooth normals from the deformed positions (area weighted). */
     memset(r->nrm, 0, nv * 3 * sizeof(float));
     for (size_t t = 0; t < r->nt; t++) {
@@ -898,7 +893,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         }
     }
 
-    const double t_nrm = mono_now();
+    const double t_nrm = fg_clock_mono();
     /* Lighting per vertex, then projection. */
     const float focal = (float)r->sh * 0.5f / tanf(fov * 0.5f * FG_PI_F / 180.0f);
     const float cx = (float)r->sw * 0.5f, cy = (float)r->sh * 0.5f;
@@ -977,7 +972,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
                 if (y > my1) my1 = y;
             }
         }
-    const double t_shade = mono_now();
+    const double t_shade = fg_clock_mono();
 
     /* Bin: which triangles each tile draws, in triangle order. */
     const size_t ntiles = (size_t)r->ntx * (size_t)r->nty;
@@ -1027,7 +1022,7 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
         for (int ty = tt[1]; ty <= tt[3]; ty++)
             for (int tx = tt[0]; tx <= tt[2]; tx++) r->bin_tri[r->bin_fill[(size_t)ty * r->ntx + tx]++] = (uint32_t)t;
     }
-    const double t_bin = mono_now();
+    const double t_bin = fg_clock_mono();
 
     /* Tiles: background, triangles, resolve; an empty tile is background. */
     const uint32_t dark = 0x0A0C1Au; /* back faces seen through an opening */
@@ -1039,13 +1034,13 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
             tile_rect(r, tx, ty, &x0, &y0, &x1, &y1);
             const uint32_t *list = r->bin_tri + r->bin_start[tile], n = r->bin_start[tile + 1] - r->bin_start[tile];
             if (!n) {
-                const double q = mono_now();
+                const double q = fg_clock_mono();
                 const size_t bytes = (size_t)(x1 - x0) / (size_t)r->ss * 3;
                 for (int y = y0 / r->ss; y < y1 / r->ss; y++) {
                     const size_t off = ((size_t)y * r->w + (size_t)(x0 / r->ss)) * 3;
                     memcpy(rgb + off, r->bg_rgb + off, bytes);
                 }
-                t_resolve += mono_now() - q;
+                t_resolve += fg_clock_mono() - q;
                 continue;
             }
             clear_tile(r, x0, y0, x1, y1);
@@ -1058,11 +1053,11 @@ int fg_raster_draw(fg_raster *r, const float *pos, const fg_camera *cam, uint8_t
                     draw_tri(r, x0, y0, x1, y1, a, c, b, r->lit + 3 * a, r->lit + 3 * c, r->lit + 3 * b, 0, 0, -area);
                 else draw_tri(r, x0, y0, x1, y1, a, b, c, NULL, NULL, NULL, dark, 1, area);
             }
-            const double q = mono_now();
+            const double q = fg_clock_mono();
             resolve_whole_tile(r, rgb, x0, y0, x1, y1);
-            t_resolve += mono_now() - q;
+            t_resolve += fg_clock_mono() - q;
         }
-    const double t_end = mono_now();
+    const double t_end = fg_clock_mono();
     r->timing.transform = t_xf - t_start;
     r->timing.normals = t_nrm - t_xf;
     r->timing.shade = t_shade - t_nrm;

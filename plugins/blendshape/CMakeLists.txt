@@ -6,4 +6,4 @@ target_include_directories(fg_blendshape_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(fg_blendshape_core PUBLIC facegraph::sdk fg_common cjson m)
 set_target_properties(fg_blendshape_core PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 
-facegraph_add_plugin(fg_blendshape SOURCES fg_blendshape_plugin.c LIBRARIES fg_blendshape_core fg_gltf)
+facegraph_add_plugin(fg_blendshape SOURCES fg_blendshape_plugin.c LIBRARIES fg_blendshape_core fg_gltf fg_sys)

@@ -11,6 +11,7 @@
 #include <facegraph/plugin.h>
 
 #include "fg_arkit.h"
+#include "fg_clock.h"
 #include "fg_bsolve.h"
 #include "fg_gltf.h"
 #include "fg_ipa.h"
@@ -33,12 +34,6 @@
 
 /* At least one element: a zero-length allocation is still a valid pointer. */
 static size_t at_least_1(size_t n) { return n ? n : 1; }
-
-static double now_ms(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
-}
 
 /* ====================================================================== */
 /* fg.blendshape.solve/1                                                   */
@@ -208,7 +203,7 @@ static int solve_process(void *inst, const fg_params *prm, const fg_buffer *cons
     }
     char err[256];
     fg_bsolve_stats st;
-    double t0 = now_ms();
+    double t0 = 1e3 * fg_clock_mono();
     if (fg_bsolve(&p, w, &st, err, sizeof err)) {
         h->error(h, NULL, "%s", err);
         goto done;
@@ -217,7 +212,7 @@ static int solve_process(void *inst, const fg_params *prm, const fg_buffer *cons
     h->log(h, FG_LOG_INFO,
            "%zu frames onto %zu shapes in %.1f ms: residual rms %.4g %s of motion rms %.4g (%.1f%%), worst frame "
            "%zu (%.4g)%s",
-           mo->frames, p.shape_count, now_ms() - t0, st.rms_residual, unit, st.rms_motion,
+           mo->frames, p.shape_count, 1e3 * fg_clock_mono() - t0, st.rms_residual, unit, st.rms_motion,
            st.rms_motion > 0 ? 100 * st.rms_residual / st.rms_motion : 0.0, st.max_residual_frame, st.max_residual,
            st.unconverged ? " (some frames hit the step limit)" : "");
     rc = solve_outputs_fill(h, basis, mo, w, outs);
@@ -486,7 +481,6 @@ static const fg_port_desc bs_inputs[] = {
     PORT(.id = "phonemes", .type = FG_TYPE_PHONEMES, .optional = 1,
          .doc = "Timed phonemes: adds the Oculus 15 viseme curves (<out>_oculus.csv and \"oculus15\" in the JSON)."),
 };
-
 
 static int parse_formats(const fg_params *p, int *csv, int *json, const fg_host *h) {
     char buf[64];

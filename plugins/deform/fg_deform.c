@@ -1,5 +1,6 @@
-#define _POSIX_C_SOURCE 200809L /* clock_gettime for the phase times */
+#define _POSIX_C_SOURCE 200809L /* getrusage for the phase page faults */
 #include "fg_deform.h"
+#include "fg_clock.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -12,13 +13,13 @@
 /* Phase timing (only with a times record): CPU time of this thread and
  * minor page faults, from the previous mark to now. */
 typedef struct mark {
-    struct timespec cpu;
+    double cpu;
     long faults;
 } mark;
 
 static void mark_now(mark *k) {
     struct rusage ru;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &k->cpu);
+    k->cpu = fg_clock_thread_cpu();
     k->faults = getrusage(RUSAGE_SELF, &ru) == 0 ? ru.ru_minflt : 0;
 }
 
@@ -26,7 +27,7 @@ static void lap(fg_deform_build_times *times, int phase, mark *k) {
     if (!times) return;
     mark now;
     mark_now(&now);
-    times->cpu[phase] += (double)(now.cpu.tv_sec - k->cpu.tv_sec) + 1e-9 * (double)(now.cpu.tv_nsec - k->cpu.tv_nsec);
+    times->cpu[phase] += now.cpu - k->cpu;
     times->faults[phase] += now.faults - k->faults;
     *k = now;
 }

@@ -19,6 +19,7 @@
  * empty names; fg_utterance_finish merges and pads them. */
 #define _GNU_SOURCE /* F_SETPIPE_SZ */
 #include "fg_speech.h"
+#include "fg_clock.h"
 
 #include "fg_espeak_lib.h"
 #include "fg_espeak_voices.h"
@@ -224,17 +225,11 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
     _exit(bad ? 1 : 0);
 }
 
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* Read exactly n bytes before the deadline.  0 ok, -1 EOF/error, -2 timeout. */
 static int read_all(int fd, void *buf, size_t n, double deadline) {
     char *p = buf;
     while (n) {
-        double left = deadline - now_s();
+        double left = deadline - fg_clock_mono();
         if (left <= 0) return -2;
         struct pollfd pfd = {fd, POLLIN, 0};
         int pr = poll(&pfd, 1, (int)(left * 1000) + 1);
@@ -400,7 +395,7 @@ static int run_child(const char *text, const char *voice, int rate, int pitch, r
     if (pid < 0) return FG_EINTERNAL;
     /* espeak-ng runs far faster than real time: allow 10 s plus 5 ms per
      * byte of text (a full 16 KB line: ~90 s). */
-    double deadline = now_s() + 10.0 + 0.005 * (double)(text ? strlen(text) : 0);
+    double deadline = fg_clock_mono() + 10.0 + 0.005 * (double)(text ? strlen(text) : 0);
     int rc = FG_OK, st = read_all(fd, r, sizeof *r, deadline);
     uint32_t trailer = 0;
     if (st == 0 && r->magic != MAGIC) st = -1;
@@ -611,7 +606,7 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
     int fd;
     pid_t pid = start_child(list_body, (void *)es, &fd, NULL, err, errlen);
     if (pid < 0) return NULL;
-    double deadline = now_s() + 30.0;
+    double deadline = fg_clock_mono() + 30.0;
     size_t n = 0, cap = 1 << 16;
     char *text = malloc(cap);
     int st = text ? 0 : -1;
@@ -626,7 +621,7 @@ char *fg_espeak_list_voices(const char **lib_path, char *err, size_t errlen) {
             cap *= 2;
         }
         struct pollfd pfd = {fd, POLLIN, 0};
-        double left = deadline - now_s();
+        double left = deadline - fg_clock_mono();
         int pr = left > 0 ? poll(&pfd, 1, (int)(left * 1000) + 1) : 0;
         if (pr < 0 && errno == EINTR) continue;
         if (pr <= 0) {

@@ -30,6 +30,7 @@
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "fg_espeak_lib.h"
+#include "fg_clock.h"
 #include "fg_espeak_voices.h"
 #include "fg_speech.h"
 #include "fg_files.h"
@@ -109,12 +110,6 @@ static void make_key(char *key, size_t n) {
     char mbrola[512];
     fg_espeak_find_program("mbrola", mbrola, sizeof mbrola);
     snprintf(key, n, "ESPEAK_DATA_PATH=%s;home=%s;lib=%s;mbrola=%s", env ? env : "", hd, lib ? lib : "", mbrola);
-}
-
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static uint64_t fnv1a(const char *s) {
@@ -215,7 +210,7 @@ static voice_list *parse(char *text, const char *key, int check) {
         }
     }
     if (!ended || !l->data || !*l->data || !l->key[0]) goto bad;
-    l->checked_at = now_s();
+    l->checked_at = fg_clock_mono();
     return l;
 bad:
     l->text = NULL; /* the caller still owns it */
@@ -304,7 +299,7 @@ static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     char key[1024];
     make_key(key, sizeof key);
     if (kept && strcmp(kept->key, key) == 0) {
-        double t = now_s();
+        double t = fg_clock_mono();
         if (t - kept->checked_at < RECHECK_S) return kept;
         int fresh = 1;
         for (size_t i = 0; i < kept->nstats && fresh; i++) fresh = stat_fresh(kept->stats[i]);

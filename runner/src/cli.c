@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_cli.h"
+#include "fg_clock.h"
 #include "fg_batch_run.h"
 #include "fg_buffer.h"
 #include "fg_cache_cmd.h"
@@ -154,16 +155,10 @@ typedef struct progress_state {
     double fraction;
 } progress_state;
 
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec / 1e9;
-}
-
 static void draw_bar(progress_state *ps) {
     int w = 30, fill = (int)(ps->fraction * w + 0.5);
     fprintf(stderr, "\r\033[K%s [%.*s%*s] %3d%%  %.1f s", ps->node, fill, "##############################", w - fill,
-            "", (int)(ps->fraction * 100 + 0.5), now_s() - ps->start);
+            "", (int)(ps->fraction * 100 + 0.5), fg_clock_mono() - ps->start);
     fflush(stderr);
     ps->shown = 1;
 }
@@ -178,7 +173,7 @@ static void erase_bar(progress_state *ps) {
 static void on_progress(void *user, const char *node, double f) {
     progress_state *ps = user;
     if (!ps->tty) return;
-    double t = now_s();
+    double t = fg_clock_mono();
     if (strncmp(ps->node, node, sizeof ps->node - 1) != 0) {
         snprintf(ps->node, sizeof ps->node, "%s", node);
         ps->start = t;

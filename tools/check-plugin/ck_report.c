@@ -46,9 +46,3 @@ void ck_fatal_finding(int fd, const char *message) {
     ssize_t w = write(fd, line, n + 2);
     (void)w;
 }
-
-double ck_now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}

@@ -23,8 +23,6 @@ void ck_phase(ck_report *r, const char *fmt, ...) __attribute__((format(printf, 
  * async-signal-safe).  The parent reports it as a FAIL line. */
 void ck_fatal_finding(int fd, const char *message);
 
-double ck_now_s(void);
-
 static inline const char *ck_str_or(const char *s, const char *alt) { return s ? s : alt; }
 
 #endif

@@ -1,5 +1,6 @@
 #define _GNU_SOURCE
 #include "ck_run.h"
+#include "fg_clock.h"
 
 #include "ck_descriptors.h"
 #include "ck_host.h"
@@ -98,11 +99,11 @@ static void run_process(ck_report *r, ck_ctx *c, const char *subj, const fg_node
         return;
     }
     c->allocs = 0;
-    double t0 = ck_now_s();
+    double t0 = fg_clock_mono();
     ck_inputs_seal(inputs, ports->nin);
     ck_call_begin(c, "process()");
     run->call.rc = d->process(inst, &cp->p, (const fg_buffer *const *)inputs, run->outputs, &c->fw.host);
-    run->seconds = ck_now_s() - t0;
+    run->seconds = fg_clock_mono() - t0;
     run->allocs = c->allocs;
     int ok = run->call.rc == FG_OK;
     /* Keep only distinct outputs the host made in this call; the rest it frees. */
@@ -189,8 +190,8 @@ static void fault_injection(ck_report *r, ck_ctx *c, const char *subj, const fg_
                             const ck_ports *ports, int variant, int conn, long total) {
     long n = total < CK_FAULT_MAX ? total : CK_FAULT_MAX, tried = 0, unreported = 0, leaky = 0, first_leak = 0;
     int failed = 0;
-    double t0 = ck_now_s();
-    for (long k = 1; k <= n && ck_now_s() - t0 < CK_FAULT_BUDGET_S; k++, tried++) {
+    double t0 = fg_clock_mono();
+    for (long k = 1; k <= n && fg_clock_mono() - t0 < CK_FAULT_BUDGET_S; k++, tried++) {
         ck_phase(r, "fault injection: allocation %ld of %ld fails", k, total);
         size_t live0 = c->live_count;
         c->allocs = 0;
@@ -299,7 +300,7 @@ static void check_param_variations(ck_report *r, const fg_node_type *t, const ch
     const int can_run = def->variant >= 0 && def->seconds <= CK_SLOW_RUN_S;
     size_t tried = 0, ran = 0, refused = 0, skipped = 0, bad = 0;
     char shown[300] = "";
-    const double t0 = ck_now_s();
+    const double t0 = fg_clock_mono();
     for (size_t i = 0; i < d->param_count && tried < CK_VARIATIONS_MAX; i++) {
         const fg_param_desc *pd = fg_desc_param(d, i);
         char vals[CK_VARIATIONS_MAX][CK_PARAM_VALUE_MAX];
@@ -353,7 +354,8 @@ static void check_param_variations(ck_report *r, const fg_node_type *t, const ch
                 const int same = same_ports(&ports, def->ports);
                 /* A new port list is always run: an input index computed
                  * from a param must be exercised. */
-                if ((can_run || (!same && def->seconds <= CK_SLOW_RUN_S)) && ck_now_s() - t0 < CK_VARIATION_BUDGET_S) {
+                if ((can_run || (!same && def->seconds <= CK_SLOW_RUN_S)) &&
+                    fg_clock_mono() - t0 < CK_VARIATION_BUDGET_S) {
                     ck_phase(r, "create() and process() for %s", what);
                     bad += run_variation(r, &c, d, &cp, &ports, def, note, sizeof note);
                     ran++;

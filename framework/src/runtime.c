@@ -369,8 +369,25 @@ static int entry_take(cache_entry *e, uint64_t key, const fg_plan_node *pn, fg_b
     return 0;
 }
 
-int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
-    fg_run_report *rep = &rt->report;
+/* What the steps of one node's evaluation share. */
+typedef struct node_eval {
+    const fg_plan_node *pn;
+    fg_node_report *r;
+    long ei; /* its cache entry's index, e = &rt->cache[ei] */
+    cache_entry *e;
+    const fg_buffer **inputs;
+    fg_buffer **out; /* NULL once the entry owns the outputs */
+    uint64_t key;
+    int unsettled;           /* computed from something too fresh for the disk */
+    int reuse;               /* the entry in memory still holds this key's outputs */
+    int on_disk;             /* the node may be loaded from and stored to disk */
+    fg_node_warnings stored; /* warnings of an entry loaded from disk */
+    fg_file_deps deps;
+    char why[256]; /* why the disk refused an entry */
+} node_eval;
+
+/* Empty the report and size it for the plan.  Returns 0, or -1 (OOM). */
+static int report_begin(fg_run_report *rep, const fg_plan *plan, fg_diags *d) {
     free(rep->nodes);
     memset(rep, 0, sizeof *rep);
     rep->nodes = calloc(plan->node_count ? plan->node_count : 1, sizeof *rep->nodes);
@@ -379,6 +396,200 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
         return -1;
     }
     rep->count = plan->node_count;
+    return 0;
+}
+
+/* The node's cache key — params hash, the plugin and input files, and
+ * every input's output hash — with its inputs gathered from the entries
+ * of the nodes before it.  Returns 0, or -1 (OOM) with nothing held. */
+static int node_prepare(fg_runtime *rt, const long *entries, plugin_memo *memo, size_t *memo_count, node_eval *ne) {
+    const fg_plan_node *pn = ne->pn;
+    fg_hasher hs;
+    fg_hash_init(&hs);
+    fg_hash_u64(&hs, pn->param_hash);
+    fg_hash_u64(&hs, node_identity(pn, memo, memo_count, &ne->unsettled));
+    ne->inputs = calloc(pn->input_count ? pn->input_count : 1, sizeof *ne->inputs);
+    ne->out = calloc(pn->output_count ? pn->output_count : 1, sizeof *ne->out);
+    ne->ei = get_entry(rt, pn->id);
+    ne->e = ne->ei >= 0 ? &rt->cache[ne->ei] : NULL;
+    if (!ne->inputs || !ne->out || !ne->e) {
+        free(ne->inputs);
+        free(ne->out);
+        return -1;
+    }
+    for (size_t i = 0; i < pn->input_count; i++) {
+        int s = pn->src_node[i];
+        if (s < 0) {
+            fg_hash_u64(&hs, 0);
+            continue;
+        }
+        const cache_entry *se = &rt->cache[entries[s]];
+        if (se->unsettled) ne->unsettled = 1;
+        ne->inputs[i] = se->outputs[pn->src_port[i]];
+        fg_hash_u64(&hs, se->hashes[pn->src_port[i]]);
+    }
+    ne->key = fg_hash_final(&hs);
+    return 0;
+}
+
+/* The entry in memory holds outputs of this key and ports, and no file
+ * it read has changed since. */
+static int entry_reusable(const cache_entry *e, const fg_plan_node *pn, uint64_t key) {
+    int reuse = e->outputs && e->key == key && e->count == pn->output_count;
+    for (size_t o = 0; reuse && o < e->count; o++)
+        if (strcmp(e->ports[o], pn->outputs[o].id) != 0) reuse = 0;
+    return reuse && !fg_file_deps_changed(&e->deps);
+}
+
+static void node_failed(fg_run_report *rep, node_eval *ne, fg_diags *d, const char *what) {
+    fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): %s", ne->pn->id, ne->pn->type->full_id, what);
+    ne->r->status = FG_NODE_FAILED;
+    rep->failed++;
+}
+
+/* Outputs loaded from disk become the entry's.  Returns 0 or -1. */
+static int take_loaded(fg_runtime *rt, fg_run_report *rep, node_eval *ne, fg_diags *d) {
+    int taken = entry_take(ne->e, ne->key, ne->pn, ne->out, &ne->deps);
+    ne->out = NULL;
+    if (taken) {
+        node_failed(rep, ne, d, "out of memory");
+        return -1;
+    }
+    for (size_t w = 0; w < ne->stored.count; w++) emit(rt, ne->pn->id, FG_LOG_WARN, ne->stored.items[w]);
+    ne->r->status = FG_NODE_CACHED;
+    ne->r->cached_from = FG_CACHED_DISK;
+    rep->cached++;
+    rep->cached_disk++;
+    return 0;
+}
+
+/* The host a node runs with; its warnings also go to *cap when it may be
+ * stored on disk (they are kept whatever the user sees now). */
+static void node_host(fg_runtime *rt, const fg_plan *plan, const node_eval *ne, fg_host_ctx *h, log_capture *cap) {
+    const fg_plan_node *pn = ne->pn;
+    fg_host_init(h, pn->id, pn->type->full_id, pn->type->plugin, plan->seed);
+    h->out_dir = plan->out_dir;
+    h->allow_outside = plan->allow_outside_out;
+    h->log_level = rt->log_level;
+    h->progress_fn = rt->progress;
+    h->progress_user = rt->user;
+    h->cancel = &rt->cancel;
+    h->log_fn = rt->log_fn;
+    h->log_user = rt->log_user;
+    *cap = (log_capture){rt, {0}, 0};
+    if (ne->on_disk) {
+        h->log_fn = capture_log;
+        h->log_user = cap;
+        if (h->log_level > FG_LOG_WARN) h->log_level = FG_LOG_WARN;
+    }
+}
+
+/* Outputs just computed go to disk too, unless something they came from
+ * cannot be known again: a file named with depends_on_file was too fresh,
+ * the list is incomplete (OOM), one changed while the node ran, or the
+ * plugin's file is no longer the code that ran.  What follows such a node
+ * stays off the disk too. */
+static void store_on_disk(fg_runtime *rt, node_eval *ne, const log_capture *cap) {
+    const fg_plan_node *pn = ne->pn;
+    cache_entry *e = ne->e;
+    if (rt->disk &&
+        (e->deps.unsettled || e->deps.lost || fg_file_deps_changed(&e->deps) || !plugin_unchanged(pn->type->plugin)))
+        ne->unsettled = 1;
+    if (ne->on_disk && !cap->lost && !ne->unsettled &&
+        fg_node_cache_store(rt->disk, ne->key, pn->type->full_id, pn->output_count, pn->outputs, e->outputs,
+                            &cap->warnings, &e->deps, ne->why, sizeof ne->why) &&
+        !rt->disk_warned) {
+        /* The run goes on without it; once is enough to know. */
+        char *m = fg_strfmt("not kept in the node cache: %s", ne->why);
+        emit(rt, pn->id, FG_LOG_WARN, m ? m : ne->why);
+        free(m);
+        rt->disk_warned = 1;
+    }
+}
+
+/* Run the node and keep its outputs.  Returns 0 or -1. */
+static int run_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, node_eval *ne, fg_diags *d) {
+    const fg_plan_node *pn = ne->pn;
+    if (ne->on_disk && ne->why[0]) {
+        /* A refused file is replaced below; say why only when asked. */
+        char *m = fg_strfmt("node cache entry %016llx refused: %s", (unsigned long long)ne->key, ne->why);
+        emit(rt, pn->id, FG_LOG_DEBUG, m ? m : ne->why);
+        free(m);
+    }
+    fg_host_ctx h;
+    log_capture cap;
+    node_host(rt, plan, ne, &h, &cap);
+    char *msg = NULL;
+    int status;
+    int failed = run_once(&h, pn->type, &pn->params, ne->inputs, pn->output_count, pn->outputs, ne->out, &msg, &status);
+    ne->deps = h.deps; /* what it named while it ran: the entry's now */
+    memset(&h.deps, 0, sizeof h.deps);
+    if (!failed && h.cancel_seen) {
+        /* Told to stop, it returned FG_OK anyway: its outputs may be
+         * partial, so they are neither kept nor passed on. */
+        for (size_t i = 0; i < pn->output_count; i++) fg_buffer_free(ne->out[i]);
+        memset(ne->out, 0, pn->output_count * sizeof *ne->out);
+        free(msg);
+        msg = fg_strdup("cancelled");
+        failed = -1;
+        status = FG_ECANCELED;
+    }
+    int result = -1;
+    if (failed && status == FG_ECANCELED && atomic_load(&rt->cancel)) {
+        fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): cancelled", pn->id, pn->type->full_id);
+        ne->r->status = FG_NODE_PENDING;
+    } else if (failed) {
+        node_failed(rep, ne, d, msg ? msg : "failed");
+    } else if (entry_take(ne->e, ne->key, pn, ne->out, &ne->deps)) {
+        ne->out = NULL;
+        node_failed(rep, ne, d, "out of memory");
+    } else {
+        ne->out = NULL;
+        ne->r->status = FG_NODE_RAN;
+        rep->ran++;
+        store_on_disk(rt, ne, &cap);
+        result = 0;
+    }
+    fg_node_warnings_free(&cap.warnings);
+    free(msg);
+    fg_host_cleanup(&h);
+    return result;
+}
+
+/* One node: from memory, from disk or run.  Returns 0 or -1. */
+static int evaluate_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, node_eval *ne, fg_diags *d) {
+    const fg_plan_node *pn = ne->pn;
+    ne->reuse = entry_reusable(ne->e, pn, ne->key);
+    ne->on_disk = rt->disk && disk_cacheable(pn);
+    if (!ne->reuse) entry_clear(ne->e);
+    if (ne->reuse) {
+        ne->r->status = FG_NODE_CACHED;
+        ne->r->cached_from = FG_CACHED_MEMORY;
+        rep->cached++;
+        return 0;
+    }
+    if (ne->on_disk && fg_node_cache_load(rt->disk, ne->key, pn->type->full_id, pn->output_count, pn->outputs, ne->out,
+                                          &ne->stored, &ne->deps, ne->why, sizeof ne->why) == 0)
+        return take_loaded(rt, rep, ne, d);
+    return run_node(rt, plan, rep, ne, d);
+}
+
+/* Nodes gone from the graph: free their outputs. */
+static void forget_removed_nodes(fg_runtime *rt, const fg_plan *plan) {
+    for (size_t i = 0; i < rt->cache_count;) {
+        if (fg_plan_find(plan, rt->cache[i].id) < 0) {
+            entry_clear(&rt->cache[i]);
+            free(rt->cache[i].id);
+            rt->cache[i] = rt->cache[--rt->cache_count];
+        } else {
+            i++;
+        }
+    }
+}
+
+int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
+    fg_run_report *rep = &rt->report;
+    if (report_begin(rep, plan, d)) return -1;
     atomic_store(&rt->cancel, 0); /* a cancel stops one evaluation, not the next */
     for (size_t i = 0; i < rt->cache_count; i++) rt->cache[i].fresh = 0;
     double t_start = 1e3 * fg_clock_mono();
@@ -406,156 +617,22 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
             continue;
         }
         double t0 = 1e3 * fg_clock_mono();
-        /* Key: params hash, the plugin and input files, and every input's
-         * output hash. */
-        fg_hasher hs;
-        fg_hash_init(&hs);
-        fg_hash_u64(&hs, pn->param_hash);
-        int unsettled;
-        fg_hash_u64(&hs, node_identity(pn, memo, &memo_count, &unsettled));
-        const fg_buffer **inputs = calloc(pn->input_count ? pn->input_count : 1, sizeof *inputs);
-        fg_buffer **out = calloc(pn->output_count ? pn->output_count : 1, sizeof *out);
-        long ei = get_entry(rt, pn->id);
-        cache_entry *e = ei >= 0 ? &rt->cache[ei] : NULL;
-        if (!inputs || !out || !e) {
-            free(inputs);
-            free(out);
+        node_eval ne = {.pn = pn, .r = r};
+        if (node_prepare(rt, entries, memo, &memo_count, &ne)) {
             fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
             result = -1;
             continue;
         }
-        for (size_t i = 0; i < pn->input_count; i++) {
-            int s = pn->src_node[i];
-            if (s < 0) {
-                fg_hash_u64(&hs, 0);
-                continue;
-            }
-            const cache_entry *se = &rt->cache[entries[s]];
-            if (se->unsettled) unsettled = 1;
-            inputs[i] = se->outputs[pn->src_port[i]];
-            fg_hash_u64(&hs, se->hashes[pn->src_port[i]]);
-        }
-        uint64_t key = fg_hash_final(&hs);
-        int reuse = e->outputs && e->key == key && e->count == pn->output_count;
-        for (size_t o = 0; reuse && o < e->count; o++)
-            if (strcmp(e->ports[o], pn->outputs[o].id) != 0) reuse = 0;
-        if (reuse && fg_file_deps_changed(&e->deps)) reuse = 0; /* a file it read was changed */
-        int on_disk = rt->disk && disk_cacheable(pn);
-        fg_node_warnings stored = {0};
-        fg_file_deps deps = {0};
-        char why[256] = "";
-        if (!reuse) entry_clear(e);
-        int loaded = !reuse && on_disk &&
-                     fg_node_cache_load(rt->disk, key, pn->type->full_id, pn->output_count, pn->outputs, out, &stored,
-                                        &deps, why, sizeof why) == 0;
-        if (reuse) {
-            r->status = FG_NODE_CACHED;
-            r->cached_from = FG_CACHED_MEMORY;
-            rep->cached++;
-        } else if (loaded) {
-            int taken = entry_take(e, key, pn, out, &deps);
-            out = NULL;
-            if (taken) {
-                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
-                r->status = FG_NODE_FAILED;
-                rep->failed++;
-                result = -1;
-            } else {
-                for (size_t w = 0; w < stored.count; w++) emit(rt, pn->id, FG_LOG_WARN, stored.items[w]);
-                r->status = FG_NODE_CACHED;
-                r->cached_from = FG_CACHED_DISK;
-                rep->cached++;
-                rep->cached_disk++;
-            }
-        } else {
-            if (on_disk && why[0]) {
-                /* A refused file is replaced below; say why only when asked. */
-                char *m = fg_strfmt("node cache entry %016llx refused: %s", (unsigned long long)key, why);
-                emit(rt, pn->id, FG_LOG_DEBUG, m ? m : why);
-                free(m);
-            }
-            fg_host_ctx h;
-            fg_host_init(&h, pn->id, pn->type->full_id, pn->type->plugin, plan->seed);
-            h.out_dir = plan->out_dir;
-            h.allow_outside = plan->allow_outside_out;
-            h.log_level = rt->log_level;
-            h.progress_fn = rt->progress;
-            h.progress_user = rt->user;
-            h.cancel = &rt->cancel;
-            h.log_fn = rt->log_fn;
-            h.log_user = rt->log_user;
-            log_capture cap = {rt, {0}, 0};
-            if (on_disk) {
-                /* Warnings are kept whatever the user sees now. */
-                h.log_fn = capture_log;
-                h.log_user = &cap;
-                if (h.log_level > FG_LOG_WARN) h.log_level = FG_LOG_WARN;
-            }
-            char *msg = NULL;
-            int status;
-            int failed = run_once(&h, pn->type, &pn->params, inputs, pn->output_count, pn->outputs, out, &msg, &status);
-            deps = h.deps; /* what it named while it ran: the entry's now */
-            memset(&h.deps, 0, sizeof h.deps);
-            if (!failed && h.cancel_seen) {
-                /* Told to stop, it returned FG_OK anyway: its outputs may
-                 * be partial, so they are neither kept nor passed on. */
-                for (size_t i = 0; i < pn->output_count; i++) fg_buffer_free(out[i]);
-                memset(out, 0, pn->output_count * sizeof *out);
-                free(msg);
-                msg = fg_strdup("cancelled");
-                failed = -1;
-                status = FG_ECANCELED;
-            }
-            if (failed && status == FG_ECANCELED && atomic_load(&rt->cancel)) {
-                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): cancelled", pn->id, pn->type->full_id);
-                r->status = FG_NODE_PENDING;
-                result = -1;
-            } else if (failed) {
-                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): %s", pn->id, pn->type->full_id,
-                             msg ? msg : "failed");
-                r->status = FG_NODE_FAILED;
-                rep->failed++;
-                result = -1;
-            } else if (entry_take(e, key, pn, out, &deps)) {
-                out = NULL;
-                fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
-                r->status = FG_NODE_FAILED;
-                rep->failed++;
-                result = -1;
-            } else {
-                out = NULL;
-                r->status = FG_NODE_RAN;
-                rep->ran++;
-                /* Not for the disk: a file named with depends_on_file was
-                 * too fresh, the list is incomplete (OOM), one changed while
-                 * the node ran, or the plugin's file is no longer the code
-                 * that ran.  What follows such a node stays off it too. */
-                if (rt->disk && (e->deps.unsettled || e->deps.lost || fg_file_deps_changed(&e->deps) ||
-                                 !plugin_unchanged(pn->type->plugin)))
-                    unsettled = 1;
-                if (on_disk && !cap.lost && !unsettled &&
-                    fg_node_cache_store(rt->disk, key, pn->type->full_id, pn->output_count, pn->outputs, e->outputs,
-                                        &cap.warnings, &e->deps, why, sizeof why) &&
-                    !rt->disk_warned) {
-                    /* The run goes on without it; once is enough to know. */
-                    char *m = fg_strfmt("not kept in the node cache: %s", why);
-                    emit(rt, pn->id, FG_LOG_WARN, m ? m : why);
-                    free(m);
-                    rt->disk_warned = 1;
-                }
-            }
-            fg_node_warnings_free(&cap.warnings);
-            free(msg);
-            fg_host_cleanup(&h);
-        }
-        fg_node_warnings_free(&stored);
-        fg_file_deps_free(&deps);
+        if (evaluate_node(rt, plan, rep, &ne, d)) result = -1;
+        fg_node_warnings_free(&ne.stored);
+        fg_file_deps_free(&ne.deps);
+        cache_entry *e = ne.e;
         e->fresh = 1;
-        e->unsettled = reuse ? e->unsettled || unsettled : unsettled; /* sticky until recomputed */
-        entries[n] = ei;
+        e->unsettled = ne.reuse ? e->unsettled || ne.unsettled : ne.unsettled; /* sticky until recomputed */
+        entries[n] = ne.ei;
         for (size_t o = 0; o < e->count; o++) r->bytes += fg_buffer_bytes(e->outputs[o]);
-        free(out);
-        free(inputs);
+        free(ne.out);
+        free(ne.inputs);
         r->ms = 1e3 * fg_clock_mono() - t0;
         if (rt->node_done) rt->node_done(rt->user, r);
     }
@@ -564,16 +641,7 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
      * added to it. */
     if (rt->disk && fg_node_cache_written(rt->disk)) fg_node_cache_evict(rt->disk);
     rep->total_ms = 1e3 * fg_clock_mono() - t_start;
-    /* Nodes gone from the graph: free their outputs. */
-    for (size_t i = 0; i < rt->cache_count;) {
-        if (fg_plan_find(plan, rt->cache[i].id) < 0) {
-            entry_clear(&rt->cache[i]);
-            free(rt->cache[i].id);
-            rt->cache[i] = rt->cache[--rt->cache_count];
-        } else {
-            i++;
-        }
-    }
+    forget_removed_nodes(rt, plan);
     free(entries);
     return result;
 }

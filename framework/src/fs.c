@@ -1,19 +1,14 @@
-#define _GNU_SOURCE /* O_NOFOLLOW, O_DIRECTORY, getrandom */
+#define _GNU_SOURCE /* O_NOFOLLOW, O_DIRECTORY */
 #include "fg_fs.h"
 #include "fg_error.h"
 
-#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
-#include <signal.h>
 #include <stdatomic.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/random.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 /* ---- walking without links ------------------------------------------ */

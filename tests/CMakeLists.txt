@@ -5,7 +5,7 @@ set(FG_RUNNER $<TARGET_FILE:facegraph>)
 add_subdirectory(support)
 # Listed by name, so that a missing folder stops the configure step.
 foreach(dir batch blendshape check_plugin curve deform editor export expression face framework fuzz gltf head install layout life numerics raster
-            render schema sdk speech)
+            render schema sdk speech sys)
   add_subdirectory(${dir})
 endforeach()
 

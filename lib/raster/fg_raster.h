@@ -8,7 +8,7 @@
  * positions, camera and options give the same bytes on every run.
  *
  * Typical use:
- *     fg_raster *r = fg_raster_create(1280, 720, NULL, err);
+ *     fg_raster *r = fg_raster_create(1280, 720, NULL, err, sizeof err);
  *     fg_raster_set_mesh(r, mesh);
  *     fg_camera cam = fg_camera_default();         // front view, auto framed
  *     for each frame f:
@@ -18,7 +18,9 @@
  *
  * Coordinates: model space of the mesh (+y up, the face looks toward +z,
  * +x is the subject's left).  Errors: functions return FG_OK or a negative
- * FG_E* code and leave a message in fg_raster_error(r).
+ * FG_E* code (NULL for a constructor); one that has a renderer leaves its
+ * message in fg_raster_error(r), the others write one line into the
+ * caller's err (err_len bytes).
  */
 #ifndef FG_RASTER_H
 #define FG_RASTER_H
@@ -27,6 +29,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* A buffer this long holds any message of this library. */
 #define FG_RASTER_ERR_LEN 256
 /* Largest image side accepted (keeps every fixed-point product in range). */
 #define FG_RASTER_MAX_SIDE 8192
@@ -72,7 +75,7 @@ void fg_raster_opts_default(fg_raster_opts *o);
  * sizes, bad options or no memory.  Memory is allocated here and in
  * fg_raster_set_mesh; drawing allocates only when a frame's triangles need
  * more tile entries than any frame before (very large triangles). */
-fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char err[FG_RASTER_ERR_LEN]);
+fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char *err, size_t err_len);
 void fg_raster_destroy(fg_raster *r); /* NULL ok */
 
 /* The message of the last failed call ("" if none). */
@@ -136,7 +139,8 @@ int fg_raster_write_png_fd(int fd, const char *name, int width, int height, cons
 /* Write an 8-bit RGB PNG to `path` exactly (callers that need atomicity pass
  * the temporary path of host->output_begin, or use the _atomic variant). */
 int fg_raster_write_png(const char *path, int width, int height, const uint8_t *rgb, char *err, size_t err_len);
-/* Write to "<path>.tmp" then rename over path; no partial file is left. */
+/* Write through a new temporary file beside path, renamed into place
+ * (fg_files_begin); no partial file is left. */
 int fg_raster_write_png_atomic(const char *path, int width, int height, const uint8_t *rgb, char *err, size_t err_len);
 
 #endif

@@ -30,5 +30,5 @@ add_library(fg_speech_lib STATIC fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_e
   ${PROJECT_SOURCE_DIR}/plugins/speech/fg_align.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
 target_include_directories(fg_speech_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
-target_link_libraries(fg_speech_lib PUBLIC fg_speech_model PRIVATE cjson Threads::Threads ${CMAKE_DL_LIBS} m)
+target_link_libraries(fg_speech_lib PUBLIC fg_speech_model PRIVATE fg_sys cjson Threads::Threads ${CMAKE_DL_LIBS} m)
 set_target_properties(fg_speech_lib PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)

@@ -30,8 +30,10 @@
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "fg_espeak_lib.h"
+#include "fg_clock.h"
 #include "fg_espeak_voices.h"
 #include "fg_speech.h"
+#include "fg_files.h"
 
 #include <dirent.h>
 #include <facegraph/fg_file.h>
@@ -108,12 +110,6 @@ static void make_key(char *key, size_t n) {
     char mbrola[512];
     fg_espeak_find_program("mbrola", mbrola, sizeof mbrola);
     snprintf(key, n, "ESPEAK_DATA_PATH=%s;home=%s;lib=%s;mbrola=%s", env ? env : "", hd, lib ? lib : "", mbrola);
-}
-
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 static uint64_t fnv1a(const char *s) {
@@ -214,7 +210,7 @@ static voice_list *parse(char *text, const char *key, int check) {
         }
     }
     if (!ended || !l->data || !*l->data || !l->key[0]) goto bad;
-    l->checked_at = now_s();
+    l->checked_at = fg_clock_mono();
     return l;
 bad:
     l->text = NULL; /* the caller still owns it */
@@ -294,47 +290,16 @@ static char *build(const char *key, char *err, size_t errlen) {
     return all;
 }
 
-/* Temporary voice lists that a killed writer left in dir over an hour ago
- * (a writer at work renames its own within seconds). */
-static void remove_stale_tmp(const char *dir) {
-    DIR *d = opendir(dir);
-    time_t now = time(NULL);
-    for (struct dirent *e; d && (e = readdir(d));) {
-        if (strncmp(e->d_name, "espeak-voices-", 14) != 0 || !strstr(e->d_name, ".tmp")) continue;
-        char p[1100];
-        struct stat st;
-        snprintf(p, sizeof p, "%s/%s", dir, e->d_name);
-        if (lstat(p, &st) == 0 && S_ISREG(st.st_mode) && st.st_mtime + 3600 < now) unlink(p);
-    }
-    if (d) closedir(d);
-}
-
-/* Write text to path atomically (temporary file + rename); failures are
- * ignored: the cache only saves time.  The temporary file has a name no
- * one can guess and is created new (mkstemp: O_EXCL), so nothing planted
- * in the cache dir is written through. */
-static void store(const char *path, const char *text) {
-    char tmp[1100];
-    snprintf(tmp, sizeof tmp, "%s.tmp-XXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) return;
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        close(fd);
-        remove(tmp);
-        return;
-    }
-    int ok = fputs(text, f) >= 0;
-    ok = fclose(f) == 0 && ok;
-    if (!ok || rename(tmp, path) != 0) remove(tmp);
-}
+/* Write text to path whole (temporary file + rename, fg_files_write);
+ * failures are ignored: the cache only saves time. */
+static void store(const char *path, const char *text) { fg_files_write(path, text, strlen(text), 0600, 0, NULL, 0); }
 
 /* The list for the current key (kept, or from the cache file, or made). */
 static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     char key[1024];
     make_key(key, sizeof key);
     if (kept && strcmp(kept->key, key) == 0) {
-        double t = now_s();
+        double t = fg_clock_mono();
         if (t - kept->checked_at < RECHECK_S) return kept;
         int fresh = 1;
         for (size_t i = 0; i < kept->nstats && fresh; i++) fresh = stat_fresh(kept->stats[i]);
@@ -350,7 +315,7 @@ static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     if (!l) {
         if (!(text = build(key, err, errlen))) return NULL;
         if (path[0]) {
-            remove_stale_tmp(cache_dir);
+            fg_files_sweep_stale(cache_dir, 0);
             store(path, text);
         }
         if (!(l = parse(text, key, 0))) {

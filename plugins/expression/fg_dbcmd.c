@@ -37,11 +37,11 @@ static const char *split_path(const char *path, char *dir, size_t len) {
 
 /* Work cancelled by SIGINT/SIGTERM: the message, and the exit code the
  * shell reports for that signal. */
-static int interrupted(int rc, fg_eerr *err) {
+static int interrupted(int rc, char *err, size_t err_len) {
     int sig = fg_etmp_signal_caught();
     if (rc != FG_ECANCELED || !sig) return 0;
-    memset(err->msg, 0, sizeof err->msg);
-    fg_eerr_set(err, "interrupted by %s: stopped and removed what it had written",
+    memset(err, 0, err_len);
+    fg_eerr_set(err, err_len, "interrupted by %s: stopped and removed what it had written",
                 sig == SIGINT ? "SIGINT" : "SIGTERM");
     return 128 + sig;
 }
@@ -51,15 +51,13 @@ static void log_fn(void *ctx, const char *msg) {
 }
 
 int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, int timing, int build, const fg_host *h,
-                            fg_eerr *err) {
+                            char *err, size_t err_len) {
     char tmp[1200], dir[1200], journal[1300];
-    int rc = fg_etmp_name(path, tmp, sizeof tmp, err);
+    int rc = fg_etmp_name(path, tmp, sizeof tmp, err, err_len);
     if (rc) return rc;
     snprintf(journal, sizeof journal, "%s-journal", tmp);
     /* What a killed run of this command left beside the same file. */
-    char prefix[1300];
-    snprintf(prefix, sizeof prefix, "%s.tmp-", split_path(path, dir, sizeof dir));
-    fg_etmp_sweep(dir, prefix);
+    fg_etmp_sweep(dir, split_path(path, dir, sizeof dir));
     fg_esim_opts o;
     fg_esim_defaults(&o);
     o.sentences = sentences;
@@ -70,16 +68,16 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     o.progress_ctx = &p;
     o.log = log_fn;
     fg_etmp_signals_begin();
-    rc = fg_esim_run(tmp, &o, err);
+    rc = fg_esim_run(tmp, &o, err, err_len);
     if (!rc && build) {
         fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
         prog p2 = {h, 0.8, 0.2};
         bo.progress_ctx = &p2;
-        rc = fg_ebuild_run(tmp, &bo, &rep, err);
+        rc = fg_ebuild_run(tmp, &bo, &rep, err, err_len);
     }
     if (!rc && rename(tmp, path) != 0) {
-        fg_eerr_set(err, "%s: cannot rename into place: %s", path, strerror(errno));
+        fg_eerr_set(err, err_len, "%s: cannot rename into place: %s", path, strerror(errno));
         rc = FG_EIO;
     }
     if (rc) {
@@ -90,14 +88,15 @@ int fg_dbcmd_simulate_build(const char *path, size_t sentences, uint64_t seed, i
     return rc;
 }
 
-int fg_dbcmd_make_default(const fg_host *h, const char *path, fg_eerr *err) {
+int fg_dbcmd_make_default(const fg_host *h, const char *path, char *err, size_t err_len) {
     if (h && h->log)
         h->log(h, FG_LOG_INFO, "creating the default expression database %s (once: %d sentences x 7 emotions)", path,
                FG_DEFAULT_DB_SENTENCES);
     char dir[1200];
     split_path(path, dir, sizeof dir);
     fg_etmp_sweep(dir, "default-");
-    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h, err);
+    int rc = fg_dbcmd_simulate_build(path, FG_DEFAULT_DB_SENTENCES, FG_DEFAULT_DB_SEED, FG_ESIM_TIMING_RATE, 1, h, err,
+                                     err_len);
     /* Its file removed, a signal nobody else handles does what it would
      * have done; otherwise the host's handler has seen it: the node fails. */
     int sig = fg_etmp_signal_caught();
@@ -138,26 +137,27 @@ static void print_line(void *ctx, const char *line) {
 
 static int cmd_info(const char *path, const fg_host *h) {
     fg_edb *db;
-    fg_eerr err = {{0}};
-    int rc = fg_edb_open(path, 1, &db, &err);
+    char err[FG_EMSG_LEN] = "";
+    int rc = fg_edb_open(path, 1, &db, err, sizeof err);
     if (rc) {
-        h->error(h, NULL, "%s", err.msg);
+        h->error(h, NULL, "%s", err);
         return exit_code(rc);
     }
     fg_edb_markers m;
     fg_edb_take *takes = NULL;
     size_t n = 0;
-    if ((rc = fg_edb_get_markers(db, &m, &err)) || (rc = fg_edb_list_takes(db, -1, &takes, &n, &err))) {
-        h->error(h, NULL, "%s", err.msg);
+    if ((rc = fg_edb_get_markers(db, &m, err, sizeof err)) ||
+        (rc = fg_edb_list_takes(db, -1, &takes, &n, err, sizeof err))) {
+        h->error(h, NULL, "%s", err);
         fg_edb_close(db);
         return exit_code(rc);
     }
     size_t lost = 0;
     for (size_t k = 0; k < m.count; k++) lost += m.lost[k];
     char src[64] = "?", fps[32] = "?";
-    fg_eerr ig = {{0}};
-    fg_edb_get_meta(db, "source", src, sizeof src, &ig);
-    fg_edb_get_meta(db, "fps", fps, sizeof fps, &ig);
+    char ig[FG_EMSG_LEN] = "";
+    fg_edb_get_meta(db, "source", src, sizeof src, ig, sizeof ig);
+    fg_edb_get_meta(db, "fps", fps, sizeof fps, ig, sizeof ig);
     printf("database: %s\nschema:   %d\nsource:   %s\nfps:      %s\nmarkers:  %zu (%zu lost, %zu used)\n", path,
            FG_EDB_SCHEMA_VERSION, src, fps, m.count, lost, m.count - lost);
     printf("built:    %s\n", fg_edb_is_built(db) ? "yes" : "no (run 'facegraph db build')");
@@ -172,10 +172,10 @@ static int cmd_info(const char *path, const fg_host *h) {
                 sec += takes[i].frames / takes[i].fps;
             }
         fg_edb_model mdl;
-        fg_eerr me = {{0}};
+        char me[FG_EMSG_LEN] = "";
         char pca[160] = "-";
         if (e == 0) snprintf(pca, sizeof pca, "- (reference; pure expression is zero)");
-        else if (fg_edb_get_model(db, e, &mdl, &me) == 0) {
+        else if (fg_edb_get_model(db, e, &mdl, me, sizeof me) == 0) {
             snprintf(pca, sizeof pca, "%.1f %% of the variance (%zu frames; %.3g %.3g %.3g %.3g %.3g mm^2)",
                      100 * mdl.covered, mdl.samples, mdl.variance[0], mdl.variance[1], mdl.variance[2], mdl.variance[3],
                      mdl.variance[4]);
@@ -246,7 +246,7 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
     }
     if (sub_help_asked(argc, argv)) return 0;
     const char *sub = argv[1];
-    fg_eerr err = {{0}};
+    char err[FG_EMSG_LEN] = "";
     int rc;
     if (strcmp(sub, "simulate") == 0) {
         const char *out = NULL;
@@ -293,10 +293,10 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
             h->error(h, NULL, "%s: already exists (remove it first)", out);
             return 2;
         }
-        rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, &err);
-        int code = interrupted(rc, &err);
+        rc = fg_dbcmd_simulate_build(out, n, seed, timing, build, h, err, sizeof err);
+        int code = interrupted(rc, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "db simulate: %s", err.msg);
+            h->error(h, NULL, "db simulate: %s", err);
             return code ? code : exit_code(rc);
         }
         return cmd_info(out, h);
@@ -310,9 +310,9 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         const char *path = argv[2];
         if (strcmp(sub, "info") == 0) return cmd_info(path, h);
         if (strcmp(sub, "check") == 0) {
-            rc = fg_edb_check(path, print_line, NULL, &err);
+            rc = fg_edb_check(path, print_line, NULL, err, sizeof err);
             if (rc < 0) {
-                h->error(h, NULL, "%s", err.msg);
+                h->error(h, NULL, "%s", err);
                 return 2;
             }
             if (rc > 0) {
@@ -330,19 +330,19 @@ int fg_dbcmd_main(int argc, char **argv, const fg_host *h) {
         fg_ebuild_opts bo = {prog_fn, &p, log_fn, NULL};
         fg_ebuild_report rep;
         fg_etmp_signals_begin();
-        rc = fg_ebuild_run(path, &bo, &rep, &err);
+        rc = fg_ebuild_run(path, &bo, &rep, err, sizeof err);
         fg_etmp_signals_end();
-        int code = interrupted(rc, &err);
+        int code = interrupted(rc, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "%s%s", code ? "db build: " : "", err.msg);
+            h->error(h, NULL, "%s%s", code ? "db build: " : "", err);
             return code ? code : exit_code(rc);
         }
         return cmd_info(path, h);
     }
     if (strcmp(sub, "import") == 0) {
-        rc = fg_eimport_main(argc - 1, argv + 1, h, &err);
+        rc = fg_eimport_main(argc - 1, argv + 1, h, err, sizeof err);
         if (rc) {
-            h->error(h, NULL, "%s", err.msg);
+            h->error(h, NULL, "%s", err);
             return exit_code(rc);
         }
         return 0;

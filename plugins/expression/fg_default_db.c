@@ -12,18 +12,18 @@
 #include "fg_dbcmd.h"
 #include "fg_etmp.h"
 
-int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err) {
+int fg_default_db_path(const fg_host *h, char *path, size_t len, char *err, size_t err_len) {
     const char *dir = h && h->cache_dir ? h->cache_dir(h) : NULL;
     if (!dir || !dir[0]) {
-        fg_eerr_set(err, "no cache directory for the default expression database; set the 'database' param");
+        fg_eerr_set(err, err_len, "no cache directory for the default expression database; set the 'database' param");
         return FG_EIO;
     }
     snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
     return FG_OK;
 }
 
-int fg_default_db_ensure(const fg_host *h, char *path, size_t len, fg_eerr *err) {
-    int rc = fg_default_db_path(h, path, len, err);
+int fg_default_db_ensure(const fg_host *h, char *path, size_t len, char *err, size_t err_len) {
+    int rc = fg_default_db_path(h, path, len, err, err_len);
     /* Once per process: the temporary files of makers that were killed. */
     static atomic_int swept;
     if (!rc && !atomic_exchange(&swept, 1)) fg_etmp_sweep(h->cache_dir(h), "default-");
@@ -40,7 +40,7 @@ int fg_default_db_ensure(const fg_host *h, char *path, size_t len, fg_eerr *err)
         close(lock);
         lock = -1;
     }
-    rc = stat(path, &sb) == 0 ? FG_OK : fg_dbcmd_make_default(h, path, err);
+    rc = stat(path, &sb) == 0 ? FG_OK : fg_dbcmd_make_default(h, path, err, err_len);
     if (lock >= 0) close(lock); /* releases the lock */
     return rc;
 }

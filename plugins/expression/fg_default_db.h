@@ -30,10 +30,10 @@
 
 /* Path of the default database in the host's cache dir (it may not exist
  * yet). */
-int fg_default_db_path(const fg_host *h, char *path, size_t len, fg_eerr *err);
+int fg_default_db_path(const fg_host *h, char *path, size_t len, char *err, size_t err_len);
 
 /* The default database's path, made first if it does not exist (one
  * maker at a time per cache directory; the others wait for its file). */
-int fg_default_db_ensure(const fg_host *h, char *path, size_t len, fg_eerr *err);
+int fg_default_db_ensure(const fg_host *h, char *path, size_t len, char *err, size_t err_len);
 
 #endif

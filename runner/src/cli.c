@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_cli.h"
+#include "fg_clock.h"
 #include "fg_batch_run.h"
 #include "fg_buffer.h"
 #include "fg_cache_cmd.h"
@@ -154,16 +155,10 @@ typedef struct progress_state {
     double fraction;
 } progress_state;
 
-static double now_s(void) {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return ts.tv_sec + ts.tv_nsec / 1e9;
-}
-
 static void draw_bar(progress_state *ps) {
     int w = 30, fill = (int)(ps->fraction * w + 0.5);
     fprintf(stderr, "\r\033[K%s [%.*s%*s] %3d%%  %.1f s", ps->node, fill, "##############################", w - fill,
-            "", (int)(ps->fraction * 100 + 0.5), now_s() - ps->start);
+            "", (int)(ps->fraction * 100 + 0.5), fg_clock_mono() - ps->start);
     fflush(stderr);
     ps->shown = 1;
 }
@@ -178,7 +173,7 @@ static void erase_bar(progress_state *ps) {
 static void on_progress(void *user, const char *node, double f) {
     progress_state *ps = user;
     if (!ps->tty) return;
-    double t = now_s();
+    double t = fg_clock_mono();
     if (strncmp(ps->node, node, sizeof ps->node - 1) != 0) {
         snprintf(ps->node, sizeof ps->node, "%s", node);
         ps->start = t;
@@ -358,9 +353,9 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_host_install_sigint();
     /* Temporary files of runs that were killed: their processes are gone.
      * Outputs a plugin writes into the cache dir are named the same way. */
-    fg_fs_sweep_stale_temps(p->out_dir, STALE_SWEEP_DEPTH);
+    fg_files_sweep_stale(p->out_dir, STALE_SWEEP_DEPTH);
     char *cache_root = fg_host_cache_dir_path();
-    if (cache_root) fg_fs_sweep_stale_temps(cache_root, 0);
+    if (cache_root) fg_files_sweep_stale(cache_root, 0);
     free(cache_root);
     int rc = fg_runtime_evaluate(rt, p, &d);
     const fg_run_report *rep = fg_runtime_report(rt);

@@ -1,0 +1,9 @@
+# lib/sys's own tests: the atomic writer and its temporary names, the clocks.
+add_executable(test_files test_files.c)
+target_link_libraries(test_files PRIVATE fg_test_support fg_sys)
+add_test(NAME sys.files COMMAND test_files)
+set_tests_properties(sys.files PROPERTIES TIMEOUT 60)
+
+add_executable(test_clock test_clock.c)
+target_link_libraries(test_clock PRIVATE fg_test_support fg_sys)
+add_test(NAME sys.clock COMMAND test_clock)

@@ -345,12 +345,188 @@ static int push_aligned(fg_utterance *u, const fg_sphinx_seg *s, size_t n, const
     return 0;
 }
 
+/* The transcript aligned to the whole line at once: every phone first.
+ * When no path survives (fast speech: an HMM needs 3 frames, 30 ms, and
+ * its phones are shorter), once more with a wider beam and phones that may
+ * be skipped.  Not from the start: skips that cheap dropped the P of
+ * "disposed" in a LibriVox recording that aligns whole without them, and
+ * the wider beam costs time.  may_end as in fg_sphinx_align. */
+static int align_span(fg_sphinx *s, const short *pcm, size_t n, const int *chain, size_t nchain,
+                      const unsigned char *may_end, fg_sphinx_seg **segs, size_t *nsegs, char *why, size_t whylen) {
+    double ascr;
+    int rc = fg_sphinx_align(s, pcm, n, chain, nchain, may_end, 0, 0, segs, nsegs, &ascr, why, whylen);
+    if (rc == FG_EINVAL)
+        rc = fg_sphinx_align(s, pcm, n, chain, nchain, may_end, SKIP_PROB, FALLBACK_BEAM, segs, nsegs, &ascr, why,
+                             whylen);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+/* A long line in pieces                                               */
+
+/* The grammar search costs (frames) x (grammar states): a line aligned
+ * whole costs the square of its length.  Cut at its pauses into pieces of
+ * at least PIECE_MIN_FRAMES, each aligned to its part of the transcript,
+ * it costs the length times a piece's.  Cuts go in the middle of quiet
+ * runs of at least CUT_SILENCE_FRAMES; a line shorter than two pieces is
+ * aligned whole. */
+#define PIECE_MIN_FRAMES 300  /* 3 s */
+#define CUT_SILENCE_FRAMES 15 /* 150 ms */
+
+/* A piece's words are not known before it is aligned: its grammar holds
+ * the phones the share of the line's speech it has would take, times
+ * PIECE_SLACK plus PIECE_EXTRA_PHONES, and may end after any word: the
+ * search ends where the piece's audio does, and the next piece starts
+ * with the word after.  A word of it beyond the cut is left out of the
+ * piece (its audio is silence there, which the silence model explains far
+ * better than the word's phones), and one before the cut cannot be (its
+ * audio would be unexplained). */
+#define PIECE_SLACK 1.5
+#define PIECE_EXTRA_PHONES 20
+
+/* A frame is quiet when its log energy is less than QUIET_SHARE of the
+ * way from the line's floor (its 5th percentile) up to its speech level
+ * (95th percentile), whatever the noise floor.  (Free recognition's
+ * silences are no guide: it heard 170 ms of silence inside "more" in an
+ * espeak-ng line.) */
+#define QUIET_SHARE 0.25
+
+static int cmp_double(const void *a, const void *b) {
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Quiet frames: speech[f] is the count of speech frames before frame f
+ * (frames + 1 entries); cuts (malloc'd) the middles of quiet runs of at
+ * least CUT_SILENCE_FRAMES. */
+static int find_pauses(const short *pcm, size_t n, size_t frames, size_t *speech, size_t **cuts, size_t *ncuts) {
+    double *e = malloc(frames * sizeof *e), *sorted = malloc(frames * sizeof *sorted);
+    *cuts = malloc(frames * sizeof **cuts);
+    *ncuts = 0;
+    if (!e || !sorted || !*cuts) {
+        free(e);
+        free(sorted);
+        free(*cuts);
+        *cuts = NULL;
+        return FG_ENOMEM;
+    }
+    /* A frame's sound is centred FRAME_OFFSET after its start. */
+    for (size_t f = 0; f < frames; f++) {
+        size_t a = f * 160 + 125, b = a + 160;
+        if (b > n) b = n;
+        double acc = 1.0;
+        for (size_t i = a; i < b; i++) acc += (double)pcm[i] * pcm[i];
+        e[f] = log(acc / (double)(b > a ? b - a : 1));
+    }
+    memcpy(sorted, e, frames * sizeof *e);
+    qsort(sorted, frames, sizeof *sorted, cmp_double);
+    double floor_ = sorted[frames / 20], level = sorted[frames - 1 - frames / 20];
+    double quiet = floor_ + QUIET_SHARE * (level - floor_);
+    speech[0] = 0;
+    for (size_t f = 0; f < frames; f++) speech[f + 1] = speech[f] + (e[f] >= quiet);
+    for (size_t f = 0; f < frames;) {
+        size_t end = f;
+        while (end < frames && e[end] < quiet) end++;
+        if (end - f >= CUT_SILENCE_FRAMES) (*cuts)[(*ncuts)++] = (f + end) / 2;
+        f = end > f ? end : f + 1;
+    }
+    free(e);
+    free(sorted);
+    return 0;
+}
+
+/* Segments of a piece starting at frame f0, appended to the line's. */
+static int append_segs(fg_sphinx_seg **all, size_t *n, size_t *cap, const fg_sphinx_seg *s, size_t ns, int f0) {
+    if (*n + ns > *cap) {
+        size_t c = 2 * (*n + ns);
+        fg_sphinx_seg *v = realloc(*all, c * sizeof *v);
+        if (!v) return FG_ENOMEM;
+        *all = v;
+        *cap = c;
+    }
+    for (size_t i = 0; i < ns; i++) {
+        (*all)[*n] = s[i];
+        (*all)[*n].sf += f0;
+        (*all)[*n].ef += f0;
+        (*n)++;
+    }
+    return 0;
+}
+
+/* The chain phones a piece's segments took (skipped ones included). */
+static size_t phones_taken(const fg_sphinx_seg *s, size_t n, const int *chain, size_t nchain) {
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (s[i].phone < 0) continue;
+        while (k + 1 < nchain && chain[k] != s[i].phone) k++;
+        k++;
+    }
+    return k < nchain ? k : nchain;
+}
+
+/* The line aligned piece by piece (see PIECE_MIN_FRAMES).  0 with the
+ * segments, 1 when the line has no pieces (too short, no pauses: align it
+ * whole), FG_EINVAL when a piece has no alignment, FG_ENOMEM. */
+static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *chain, const int *word_of, size_t nchain,
+                        fg_sphinx_seg **out, size_t *nout, size_t *pieces, char *why, size_t whylen) {
+    size_t frames = n / 160 + 1, ncuts = 0, *cuts = NULL;
+    size_t *speech = malloc((frames + 1) * sizeof *speech);
+    unsigned char *may_end = malloc(nchain ? nchain : 1);
+    fg_sphinx_seg *all = NULL;
+    size_t nall = 0, cap = 0;
+    int rc = speech && may_end ? find_pauses(pcm, n, frames, speech, &cuts, &ncuts) : FG_ENOMEM;
+    /* The cuts kept: pieces of at least PIECE_MIN_FRAMES, the last too. */
+    size_t kept = 0;
+    for (size_t i = 0, from = 0; rc == 0 && i < ncuts; i++)
+        if (cuts[i] >= from + PIECE_MIN_FRAMES && cuts[i] + PIECE_MIN_FRAMES <= frames) from = cuts[kept++] = cuts[i];
+    if (rc == 0 && kept == 0) rc = 1;
+    size_t p = 0; /* the chain's first phone not yet aligned */
+    *pieces = 0;
+    for (size_t c = 0; rc == 0 && c <= kept; c++) {
+        size_t f0 = c ? cuts[c - 1] : 0, f1 = c < kept ? cuts[c] : frames;
+        size_t s0 = f0 * 160, s1 = c < kept ? f1 * 160 : n, left = nchain - p, m = left;
+        if (left == 0) {
+            snprintf(why, whylen, "the transcript ends before the audio's speech does");
+            rc = FG_EINVAL;
+            break;
+        }
+        unsigned char *ends = NULL;
+        if (c < kept) {
+            double share = (double)(speech[f1] - speech[f0]) / (double)(speech[frames] - speech[f0] + 1);
+            size_t want = (size_t)(share * (double)left * PIECE_SLACK) + PIECE_EXTRA_PHONES;
+            if (want < m) m = want;
+            while (p + m < nchain && word_of[p + m] == word_of[p + m - 1]) m++;
+            for (size_t i = 0; i < m; i++) may_end[i] = p + i + 1 < nchain && word_of[p + i] != word_of[p + i + 1];
+            ends = may_end;
+        }
+        fg_sphinx_seg *segs = NULL;
+        size_t nsegs = 0;
+        rc = align_span(s, pcm + s0, s1 - s0, chain + p, m, ends, &segs, &nsegs, why, whylen);
+        if (rc == 0) {
+            p += phones_taken(segs, nsegs, chain + p, m);
+            rc = append_segs(&all, &nall, &cap, segs, nsegs, (int)f0);
+        }
+        free(segs);
+        (*pieces)++;
+    }
+    free(speech);
+    free(may_end);
+    free(cuts);
+    if (rc != 0) {
+        free(all);
+        return rc;
+    }
+    *out = all;
+    *nout = nall;
+    return 0;
+}
+
 static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_align_opts *o, fg_align_report *rep,
                         fg_speech_warn_fn warn, void *wctx, char *err, size_t errlen) {
     int *chain = NULL, *word_of = NULL;
     size_t nchain = 0, nforced = 0, nfree = 0;
     fg_sphinx_seg *forced = NULL, *freeseg = NULL;
-    double a_forced, a_free;
+    double a_free;
     char why[512];
     int rc = 0;
     int with_text = o->transcript && *o->transcript;
@@ -372,19 +548,6 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
         rep->confidence = 1; /* nothing to compare with */
         goto finish;
     }
-    /* Every phone first.  When no path survives (fast speech: an HMM needs
-     * 3 frames, 30 ms, and its phones are shorter), once more with a wider
-     * beam and phones that may be skipped.  Not from the start: skips that
-     * cheap dropped the P of "disposed" in a LibriVox recording that aligns
-     * whole without them, and the wider beam costs time. */
-    rc = fg_sphinx_align(s, pcm, n, chain, nchain, 0, 0, &forced, &nforced, &a_forced, why, sizeof why);
-    if (rc == FG_EINVAL)
-        rc = fg_sphinx_align(s, pcm, n, chain, nchain, SKIP_PROB, FALLBACK_BEAM, &forced, &nforced, &a_forced, why,
-                             sizeof why);
-    if (rc != 0) {
-        fail(err, errlen, rc, "%s: the transcript does not match the audio: %s", o->where, why);
-        goto done;
-    }
     /* The yardstick runs in a decoder of its own: its search computes only
      * the context-independent phones' senones, and an alignment after it
      * in the same decoder came out wrong (Flite lines, 100+ ms off). */
@@ -392,7 +555,27 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
         fail(err, errlen, rc, "%s: %s", o->where, why);
         goto done;
     }
-    rep->confidence = confidence(forced, nforced, freeseg, nfree, frames) * share_placed(forced, nforced, nchain);
+    /* In pieces where the line has them; whole when it has none, when a
+     * piece finds no alignment, or when the pieces' confidence is below
+     * the threshold (a word misplaced at a cut; and a transcript that does
+     * not match is refused on the whole line's alignment). */
+    rc = align_pieces(s, pcm, n, chain, word_of, nchain, &forced, &nforced, &rep->pieces, why, sizeof why);
+    if (rc == 0) {
+        rep->confidence = confidence(forced, nforced, freeseg, nfree, frames) * share_placed(forced, nforced, nchain);
+        if (rep->confidence < o->min_confidence) rc = 1;
+    }
+    if (rc == FG_ENOMEM) goto finish;
+    if (rc != 0) {
+        free(forced);
+        forced = NULL;
+        rep->pieces = 1;
+        rc = align_span(s, pcm, n, chain, nchain, NULL, &forced, &nforced, why, sizeof why);
+        if (rc != 0) {
+            fail(err, errlen, rc, "%s: the transcript does not match the audio: %s", o->where, why);
+            goto done;
+        }
+        rep->confidence = confidence(forced, nforced, freeseg, nfree, frames) * share_placed(forced, nforced, nchain);
+    }
     rep->words_found = words_found(forced, nforced, chain, word_of, nchain, rep->words);
     rc = push_aligned(u, forced, nforced, chain, word_of, nchain);
 finish:

@@ -39,6 +39,7 @@ typedef struct fg_align_report {
     size_t words;       /* words in the transcript */
     size_t words_found; /* of them, placed on speech (not squeezed into a frame or two) */
     size_t oov;         /* words pronounced by espeak-ng (not in the CMU dictionary) */
+    size_t pieces;      /* PocketSphinx with a transcript: pieces the line was aligned in */
 } fg_align_report;
 
 /* Align u's audio (u->samples, any rate; phonemes empty) and fill its

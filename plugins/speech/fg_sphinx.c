@@ -86,13 +86,19 @@ void fg_sphinx_free(fg_sphinx *s) {
 static void model_path(char *hmm, size_t cap) { snprintf(hmm, cap, "%s/en-us/en-us", FG_SPHINX_MODEL_DIR); }
 
 /* A decoder of the US English model scoring every `ds`-th frame (the
- * frames between reuse its scores); NULL if the model does not load. */
-static ps_decoder_t *decoder_new(cmd_ln_t **config, const char *ds) {
+ * frames between reuse its scores); NULL if the model does not load.
+ * vad: voice activity detection, which drops frames of long pauses from
+ * the count: every time after them comes out early by them.  Alignments
+ * go without (a line aligned in pieces, each starting in a pause: median
+ * boundary error 24 ms with, 7 ms without); recognition of the audio alone
+ * keeps it (without, it hears phones in digital silence). */
+static ps_decoder_t *decoder_new(cmd_ln_t **config, const char *ds, int vad) {
     char hmm[1024];
     model_path(hmm, sizeof hmm);
     *config = cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam", "1e-80",
                           "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2", "-silprob", "0.1",
-                          "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no", "-ds", ds, NULL);
+                          "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no", "-ds", ds, "-remove_silence",
+                          vad ? "yes" : "no", NULL);
     if (!*config) return NULL;
     return ps_init(*config);
 }
@@ -111,7 +117,7 @@ fg_sphinx *fg_sphinx_new(char *err, size_t errlen) {
         fail(err, errlen, FG_ENOMEM, "out of memory");
         return NULL;
     }
-    s->ps = decoder_new(&s->config, "1");
+    s->ps = decoder_new(&s->config, "1", 0);
     if (!s->ps) goto bad;
     /* The dictionary: each phone a one-phone word of its own name. */
     for (size_t i = 0; i < N_PHONES; i++) {
@@ -182,8 +188,9 @@ static int decode(ps_decoder_t *ps, const char *search, const short *pcm, size_t
     return 0;
 }
 
-int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones, size_t nphones, double skip_prob,
-                    double beam, fg_sphinx_seg **segs, size_t *nsegs, double *ascr, char *err, size_t errlen) {
+int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones, size_t nphones,
+                    const unsigned char *may_end, double skip_prob, double beam, fg_sphinx_seg **segs, size_t *nsegs,
+                    double *ascr, char *err, size_t errlen) {
     logmath_t *lmath = ps_get_logmath(s->ps);
     fsg_model_t *fsg = fsg_model_init("fg_align", lmath, 1.0f, (int32)nphones + 1);
     if (!fsg) return fail(err, errlen, FG_ENOMEM, "out of memory");
@@ -207,6 +214,17 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
         for (size_t i = 0; i + 1 < nphones; i++) fsg_model_trans_add(fsg, (int32)i, (int32)i + 2, lp, wid[i + 1]);
     }
     free(wid);
+    /* An early end: a null arc to the final state (none leaves it, so the
+     * null arcs need no closure).  Then the fillers are silence and noise
+     * only: the search would end the grammar early and say the rest of the
+     * speech with the spoken-noise model ([SPEECH]) otherwise.  (Silences
+     * given, the search adds no fillers of its own.) */
+    if (may_end) {
+        for (size_t i = 0; i + 1 < nphones; i++)
+            if (may_end[i]) fsg_model_null_trans_add(fsg, (int32)i + 1, (int32)nphones, 0);
+        fsg_model_add_silence(fsg, "<sil>", -1, (float32)cmd_ln_float_r(s->config, "-silprob"));
+        fsg_model_add_silence(fsg, "[NOISE]", -1, (float32)cmd_ln_float_r(s->config, "-fillprob"));
+    }
     /* The search keeps its own reference to the grammar (and drops the one
      * set before under that name). */
     double b = beam > 0 ? beam : FORCED_BEAM;
@@ -229,7 +247,7 @@ int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, s
     if (!s->free_ps[m]) {
         char lm[1024];
         snprintf(lm, sizeof lm, "%s/en-us/en-us-phone.lm.bin", FG_SPHINX_MODEL_DIR);
-        s->free_ps[m] = decoder_new(&s->free_config[m], m ? YARDSTICK_DS : "1");
+        s->free_ps[m] = decoder_new(&s->free_config[m], m ? YARDSTICK_DS : "1", !m);
         if (!s->free_ps[m]) return bad_model(err, errlen);
         /* Free recognition may prune as PocketSphinx does by default (it
          * has no one path to keep), at a fraction of the cost. */

@@ -19,10 +19,13 @@ void fg_sphinx_free(fg_sphinx *s);
 
 /* Forced alignment of 16 kHz audio to the phone chain; segments malloc'd.
  * skip_prob > 0: each phone may be left out with that prior; beam > 0:
- * this beam instead of the usual one.  ascr: the total acoustic
- * log-likelihood.  0 or a negative FG_E* code. */
-int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones, size_t nphones, double skip_prob,
-                    double beam, fg_sphinx_seg **segs, size_t *nsegs, double *ascr, char *err, size_t errlen);
+ * this beam instead of the usual one; may_end (NULL: the chain's end
+ * only): may_end[i] nonzero, the alignment may also end after phone i
+ * (a piece of a line: its last words may lie beyond the audio given).
+ * ascr: the total acoustic log-likelihood.  0 or a negative FG_E* code. */
+int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones, size_t nphones,
+                    const unsigned char *may_end, double skip_prob, double beam, fg_sphinx_seg **segs, size_t *nsegs,
+                    double *ascr, char *err, size_t errlen);
 
 /* Free phone recognition (all-phone search), in one of two decoders:
  * RECOGNIZE, the phones of audio alone (every frame scored, with the

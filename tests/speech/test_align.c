@@ -362,6 +362,63 @@ static void test_dtw_recordings(void) {
     free(e);
 }
 
+/* A line of a minute (the benchmark's text): aligned in pieces cut at its
+ * pauses, as accurate as the line aligned whole (median 7.0 ms, p95 57.9
+ * ms); another text of the same length is refused. */
+static const char *long_text =
+    "The north wind and the sun were disputing which was the stronger, when a traveler came along wrapped in a "
+    "warm cloak. They agreed that the one who first succeeded in making the traveler take his cloak off should be "
+    "considered stronger than the other. Then the north wind blew as hard as he could, but the more he blew the "
+    "more closely did the traveler fold his cloak around him; and at last the north wind gave up the attempt. "
+    "Then the sun shone out warmly, and immediately the traveler took off his cloak. And so the north wind was "
+    "obliged to confess that the sun was the stronger of the two. My mother made a map of Maine, but Bob lost it "
+    "by the pier. Where are you going? We will meet at the big blue boat at nine, and then we can talk about the "
+    "weather for a little while. Please call Stella. Ask her to bring these things with her from the store: six "
+    "spoons of fresh snow peas, five thick slabs of blue cheese, and maybe a snack for her brother Bob. We also "
+    "need a small plastic snake and a big toy frog for the kids. She can scoop these things into three red bags, "
+    "and we will go meet her Wednesday at the train station.";
+
+static void test_long_line(void) {
+    const line l = {0, "en-us", 175, long_text};
+    fg_utterance truth, u;
+    CHECK(synth(&l, &truth) == 0);
+    CHECK(load_as_recording(&truth, "long.wav", &u) == 0);
+    char err[1024];
+    fg_align_opts o = {long_text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "long.wav"};
+    fg_align_report rep;
+    double t0 = now_s();
+    int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+    double t = now_s() - t0;
+    if (rc) printf("  error: %s\n", err);
+    CHECK(rc == 0);
+    double *e = malloc(CAP * sizeof *e), med, p95;
+    size_t n = boundary_errors(&truth, &u, e, CAP);
+    printf("  %.1f s line in %zu pieces, %.2f s (%.1fx real time), confidence %.2f, %zu of %zu words on speech\n",
+           truth.duration, rep.pieces, t, truth.duration / t, rep.confidence, rep.words_found, rep.words);
+    report("long line, with transcript", e, n, &med, &p95);
+    CHECK(rep.pieces >= 5);
+    CHECK(n >= 500);
+    CHECK(med <= 0.010);
+    CHECK(p95 <= 0.060);
+    CHECK(rep.words_found * 100 >= rep.words * 95);
+    fg_utterance_free(&u);
+    /* The same audio with the short lines' texts for a transcript. */
+    char other[2048] = "";
+    for (size_t i = 0; i < sizeof english / sizeof *english; i++) {
+        strcat(other, english[i].text);
+        strcat(other, " ");
+    }
+    CHECK(load_as_recording(&truth, "long.wav", &u) == 0);
+    fg_align_opts wrong = {other, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "long.wav"};
+    CHECK(fg_align_audio(&u, &wrong, &rep, NULL, NULL, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "long.wav: the transcript does not match the audio");
+    printf("  error: %s\n", err);
+    CHECK(u.count == 0);
+    fg_utterance_free(&u);
+    fg_utterance_free(&truth);
+    free(e);
+}
+
 /* What must be refused, naming the input. */
 static void test_errors(void) {
     fg_utterance truth, u;
@@ -451,8 +508,8 @@ static void test_try(int argc, char **argv) {
     double t1 = now_s();
     if (rc) printf("error: %s\n", err);
     else dump(&u);
-    printf("%.3f s for %.3f s (%.1fx real time), confidence %.2f, words %zu/%zu\n", t1 - t0, u.duration,
-           u.duration / (t1 - t0), rep.confidence, rep.words_found, rep.words);
+    printf("%.3f s for %.3f s (%.1fx real time), confidence %.2f, words %zu/%zu, %zu pieces\n", t1 - t0, u.duration,
+           u.duration / (t1 - t0), rep.confidence, rep.words_found, rep.words, rep.pieces);
     fg_utterance_free(&u);
 }
 
@@ -469,6 +526,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "recordings")) test_recordings();
     else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
+    else if (!strcmp(t, "long_line")) test_long_line();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

@@ -384,6 +384,10 @@ static int align_span(fg_sphinx *s, const short *pcm, size_t n, const int *chain
 #define PIECE_SLACK 1.5
 #define PIECE_EXTRA_PHONES 20
 
+/* A piece that does not align is joined to the next, at most this many
+ * times: then the line is aligned whole (cheaper than joining on). */
+#define PIECE_MAX_JOINS 2
+
 /* A frame is quiet when its log energy is less than QUIET_SHARE of the
  * way from the line's floor (its 5th percentile) up to its speech level
  * (95th percentile), whatever the noise floor.  (Free recognition's
@@ -464,6 +468,34 @@ static size_t phones_taken(const fg_sphinx_seg *s, size_t n, const int *chain, s
     return k < nchain ? k : nchain;
 }
 
+/* One piece, frames [f0, f1) of the line, aligned from chain phone p
+ * (last: to the chain's end): *segs malloc'd, *taken the phones it took,
+ * *share the phones its share of the speech left would take. */
+static int align_piece(fg_sphinx *s, const short *pcm, size_t n, size_t f0, size_t f1, int last, const size_t *speech,
+                       size_t frames, const int *chain, const int *word_of, size_t nchain, size_t p,
+                       unsigned char *may_end, fg_sphinx_seg **segs, size_t *nsegs, size_t *taken, size_t *share,
+                       char *why, size_t whylen) {
+    size_t left = nchain - p, m = left;
+    if (left == 0) {
+        snprintf(why, whylen, "the transcript ends before the audio's speech does");
+        return FG_EINVAL;
+    }
+    double part = (double)(speech[f1] - speech[f0]) / (double)(speech[frames] - speech[f0] + 1);
+    *share = (size_t)(part * (double)left);
+    unsigned char *ends = NULL;
+    if (!last) {
+        size_t want = (size_t)(part * (double)left * PIECE_SLACK) + PIECE_EXTRA_PHONES;
+        if (want < m) m = want;
+        while (p + m < nchain && word_of[p + m] == word_of[p + m - 1]) m++;
+        for (size_t i = 0; i < m; i++) may_end[i] = p + i + 1 < nchain && word_of[p + i] != word_of[p + i + 1];
+        ends = may_end;
+    }
+    size_t s0 = f0 * 160, s1 = last ? n : f1 * 160;
+    int rc = align_span(s, pcm + s0, s1 - s0, chain + p, m, ends, segs, nsegs, why, whylen);
+    *taken = rc == 0 ? phones_taken(*segs, *nsegs, chain + p, m) : 0;
+    return rc;
+}
+
 /* The line aligned piece by piece (see PIECE_MIN_FRAMES).  0 with the
  * segments, 1 when the line has no pieces (too short, no pauses: align it
  * whole), FG_EINVAL when a piece has no alignment, FG_ENOMEM. */
@@ -482,31 +514,33 @@ static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *cha
     if (rc == 0 && kept == 0) rc = 1;
     size_t p = 0; /* the chain's first phone not yet aligned */
     *pieces = 0;
-    for (size_t c = 0; rc == 0 && c <= kept; c++) {
-        size_t f0 = c ? cuts[c - 1] : 0, f1 = c < kept ? cuts[c] : frames;
-        size_t s0 = f0 * 160, s1 = c < kept ? f1 * 160 : n, left = nchain - p, m = left;
-        if (left == 0) {
-            snprintf(why, whylen, "the transcript ends before the audio's speech does");
-            rc = FG_EINVAL;
-            break;
+    /* The piece from cut a (0: the line's start) to cut b (kept: its end). */
+    for (size_t a = 0, b = 0; rc == 0 && a <= kept; a = ++b) {
+        size_t f0 = a ? cuts[a - 1] : 0;
+        for (;;) {
+            fg_sphinx_seg *segs = NULL;
+            size_t nsegs = 0, taken = 0, share = 0;
+            rc = align_piece(s, pcm, n, f0, b < kept ? cuts[b] : frames, b == kept, speech, frames, chain, word_of,
+                             nchain, p, may_end, &segs, &nsegs, &taken, &share, why, whylen);
+            /* A piece with no alignment, or one that took less than half
+             * its share of the phones (it said some of its words with
+             * silence), is aligned again joined to the next one. */
+            if (rc == 0 && 2 * taken >= share) {
+                p += taken;
+                rc = append_segs(&all, &nall, &cap, segs, nsegs, (int)f0);
+                free(segs);
+                break;
+            }
+            free(segs);
+            if (rc == FG_ENOMEM) break;
+            if (b == kept || b - a >= PIECE_MAX_JOINS) {
+                snprintf(why, whylen, "the line's pieces do not align");
+                rc = FG_EINVAL;
+                break;
+            }
+            rc = 0;
+            b++;
         }
-        unsigned char *ends = NULL;
-        if (c < kept) {
-            double share = (double)(speech[f1] - speech[f0]) / (double)(speech[frames] - speech[f0] + 1);
-            size_t want = (size_t)(share * (double)left * PIECE_SLACK) + PIECE_EXTRA_PHONES;
-            if (want < m) m = want;
-            while (p + m < nchain && word_of[p + m] == word_of[p + m - 1]) m++;
-            for (size_t i = 0; i < m; i++) may_end[i] = p + i + 1 < nchain && word_of[p + i] != word_of[p + i + 1];
-            ends = may_end;
-        }
-        fg_sphinx_seg *segs = NULL;
-        size_t nsegs = 0;
-        rc = align_span(s, pcm + s0, s1 - s0, chain + p, m, ends, &segs, &nsegs, why, whylen);
-        if (rc == 0) {
-            p += phones_taken(segs, nsegs, chain + p, m);
-            rc = append_segs(&all, &nall, &cap, segs, nsegs, (int)f0);
-        }
-        free(segs);
         (*pieces)++;
     }
     free(speech);

@@ -415,6 +415,41 @@ static void test_long_line(void) {
     printf("  error: %s\n", err);
     CHECK(u.count == 0);
     fg_utterance_free(&u);
+    /* A pause of 300 ms put inside a word (the first long phone after
+     * 4.5 s): a cut there ends a piece in the middle of a word.  No word
+     * may be lost there: a piece that takes too few words is aligned again
+     * joined to the next, and the line whole when that does not help. */
+    size_t at = 0;
+    for (size_t i = 0; i < truth.count && !at; i++)
+        if (truth.phonemes[i].start > 4.5 && truth.phonemes[i].cls != FG_PH_PAUSE &&
+            truth.phonemes[i].end - truth.phonemes[i].start > 0.06)
+            at = i;
+    double cut = 0.5 * (truth.phonemes[at].start + truth.phonemes[at].end), gap = 0.3;
+    size_t k = (size_t)(cut * truth.sample_rate), extra = (size_t)(gap * truth.sample_rate);
+    float *x = calloc(truth.sample_count + extra, sizeof *x);
+    memcpy(x, truth.samples, k * sizeof *x);
+    memcpy(x + k + extra, truth.samples + k, (truth.sample_count - k) * sizeof *x);
+    free(truth.samples);
+    truth.samples = x;
+    truth.sample_count += extra;
+    truth.duration += gap;
+    for (size_t i = 0; i < truth.count; i++) {
+        if (truth.phonemes[i].start > cut) truth.phonemes[i].start += gap;
+        if (truth.phonemes[i].end > cut) truth.phonemes[i].end += gap;
+    }
+    CHECK(load_as_recording(&truth, "long_split.wav", &u) == 0);
+    o.where = "long_split.wav";
+    rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+    if (rc) printf("  error: %s\n", err);
+    CHECK(rc == 0);
+    n = boundary_errors(&truth, &u, e, CAP);
+    printf("  a pause inside \"%s\" at %.2f s: %zu pieces, %zu of %zu words on speech\n", truth.phonemes[at].symbol,
+           cut, rep.pieces, rep.words_found, rep.words);
+    report("long line with a pause inside a word", e, n, &med, &p95);
+    CHECK(rep.words_found * 100 >= rep.words * 95);
+    CHECK(med <= 0.010);
+    CHECK(p95 <= 0.060);
+    fg_utterance_free(&u);
     fg_utterance_free(&truth);
     free(e);
 }

@@ -6,7 +6,8 @@
  *
  * The line: espeak-ng reading a text of about 60 s (--short: 3 s), written
  * to a 22050 Hz WAV; what fg.speech.align/1 does in process():
- *   1. audio + transcript → phonemes (read the WAV, resample, align);
+ *   1. audio + transcript → phonemes (read the WAV, resample, align; the
+ *      line is aligned in pieces cut at its pauses);
  *   2. audio alone → phonemes (phone recognition);
  *   3. with --runner: `facegraph run` of the whole recorded line (align,
  *      viseme spline, default head, deformer) → glTF + WAV + cues, caches
@@ -114,6 +115,8 @@ static int write_wav(const char *path, const float *x, size_t n, int rate) {
 }
 
 /* One alignment as the node runs it: read, resample, align. */
+static size_t pieces; /* of the last alignment with the transcript */
+
 static double run_ours(const char *wav, const char *text, double *cpu, size_t *phonemes) {
     double t0 = now_s(), c0 = cpu_s();
     fg_utterance u;
@@ -128,6 +131,7 @@ static double run_ours(const char *wav, const char *text, double *cpu, size_t *p
         return -1;
     }
     *phonemes = u.count;
+    if (text) pieces = rep.pieces;
     fg_utterance_free(&u);
     *cpu = cpu_s() - c0;
     return now_s() - t0;
@@ -239,6 +243,7 @@ int main(int argc, char **argv) {
         if ((aw[r] = run_ours(wav, NULL, &ac[r], &count)) < 0) return 1;
     }
     report("audio + transcript -> phonemes", T, w, c, bw, bc, runs);
+    printf("  (aligned in %zu pieces cut at its pauses)\n", pieces);
     report("audio alone -> phonemes", T, aw, ac, bw, bc, runs);
     if (runner) {
         if (write_graph(graph, wav, text) != 0) return 1;

@@ -468,6 +468,23 @@ static size_t phones_taken(const fg_sphinx_seg *s, size_t n, const int *chain, s
     return k < nchain ? k : nchain;
 }
 
+/* A piece whose silences cover LOUD_SILENCE_FRAMES of speech (frames that
+ * are not quiet) said some of its words with silence: its grammar began
+ * or ended at the wrong word, or its cut lies inside a word.  (Clean
+ * pieces stay under 200 ms; 100 ms joined clean pieces too.) */
+#define LOUD_SILENCE_FRAMES 20
+
+static int says_speech_with_silence(const fg_sphinx_seg *seg, size_t n, const size_t *speech, size_t f0,
+                                    size_t frames) {
+    for (size_t i = 0; i < n; i++) {
+        if (seg[i].phone >= 0) continue;
+        size_t a = f0 + (size_t)seg[i].sf, b = f0 + (size_t)seg[i].ef + 1;
+        if (b > frames) b = frames;
+        if (a < b && speech[b] - speech[a] >= LOUD_SILENCE_FRAMES) return 1;
+    }
+    return 0;
+}
+
 /* One piece, frames [f0, f1) of the line, aligned from chain phone p
  * (last: to the chain's end): *segs malloc'd, *taken the phones it took,
  * *share the phones its share of the speech left would take. */
@@ -493,6 +510,12 @@ static int align_piece(fg_sphinx *s, const short *pcm, size_t n, size_t f0, size
     size_t s0 = f0 * 160, s1 = last ? n : f1 * 160;
     int rc = align_span(s, pcm + s0, s1 - s0, chain + p, m, ends, segs, nsegs, why, whylen);
     *taken = rc == 0 ? phones_taken(*segs, *nsegs, chain + p, m) : 0;
+    if (rc == 0 && says_speech_with_silence(*segs, *nsegs, speech, f0, frames)) {
+        free(*segs);
+        *segs = NULL;
+        snprintf(why, whylen, "a piece says speech with silence");
+        rc = FG_EINVAL;
+    }
     return rc;
 }
 

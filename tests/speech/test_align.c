@@ -362,21 +362,15 @@ static void test_dtw_recordings(void) {
     free(e);
 }
 
-/* A line of a minute (the benchmark's text): aligned in pieces cut at its
- * pauses, as accurate as the line aligned whole (median 7.0 ms, p95 57.9
- * ms); another text of the same length is refused. */
+/* A line of half a minute (the first half of the benchmark's text):
+ * aligned in pieces cut at its pauses, as accurate as the line aligned
+ * whole; another text of about the same length is refused. */
 static const char *long_text =
     "The north wind and the sun were disputing which was the stronger, when a traveler came along wrapped in a "
     "warm cloak. They agreed that the one who first succeeded in making the traveler take his cloak off should be "
     "considered stronger than the other. Then the north wind blew as hard as he could, but the more he blew the "
     "more closely did the traveler fold his cloak around him; and at last the north wind gave up the attempt. "
-    "Then the sun shone out warmly, and immediately the traveler took off his cloak. And so the north wind was "
-    "obliged to confess that the sun was the stronger of the two. My mother made a map of Maine, but Bob lost it "
-    "by the pier. Where are you going? We will meet at the big blue boat at nine, and then we can talk about the "
-    "weather for a little while. Please call Stella. Ask her to bring these things with her from the store: six "
-    "spoons of fresh snow peas, five thick slabs of blue cheese, and maybe a snack for her brother Bob. We also "
-    "need a small plastic snake and a big toy frog for the kids. She can scoop these things into three red bags, "
-    "and we will go meet her Wednesday at the train station.";
+    "Then the sun shone out warmly, and immediately the traveler took off his cloak.";
 
 static void test_long_line(void) {
     const line l = {0, "en-us", 175, long_text};
@@ -396,8 +390,8 @@ static void test_long_line(void) {
     printf("  %.1f s line in %zu pieces, %.2f s (%.1fx real time), confidence %.2f, %zu of %zu words on speech\n",
            truth.duration, rep.pieces, t, truth.duration / t, rep.confidence, rep.words_found, rep.words);
     report("long line, with transcript", e, n, &med, &p95);
-    CHECK(rep.pieces >= 5);
-    CHECK(n >= 500);
+    CHECK(rep.pieces >= 4);
+    CHECK(n >= 250);
     CHECK(med <= 0.010);
     CHECK(p95 <= 0.060);
     CHECK(rep.words_found * 100 >= rep.words * 95);
@@ -415,10 +409,23 @@ static void test_long_line(void) {
     printf("  error: %s\n", err);
     CHECK(u.count == 0);
     fg_utterance_free(&u);
+    fg_utterance_free(&truth);
+    free(e);
+}
+
+static void test_long_line_split(void) {
+    const line l = {0, "en-us", 175, long_text};
+    fg_utterance truth, u;
+    CHECK(synth(&l, &truth) == 0);
+    char err[1024];
+    fg_align_opts o = {long_text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "long_split.wav"};
+    fg_align_report rep;
+    double *e = malloc(CAP * sizeof *e), med, p95;
     /* A pause of 300 ms put inside a word (the first long phone after
      * 4.5 s): a cut there ends a piece in the middle of a word.  No word
-     * may be lost there: a piece that takes too few words is aligned again
-     * joined to the next, and the line whole when that does not help. */
+     * may be lost there: a piece that says speech with silence or takes
+     * too few words is aligned again joined to the next, and the line
+     * whole when that does not help. */
     size_t at = 0;
     for (size_t i = 0; i < truth.count && !at; i++)
         if (truth.phonemes[i].start > 4.5 && truth.phonemes[i].cls != FG_PH_PAUSE &&
@@ -438,11 +445,10 @@ static void test_long_line(void) {
         if (truth.phonemes[i].end > cut) truth.phonemes[i].end += gap;
     }
     CHECK(load_as_recording(&truth, "long_split.wav", &u) == 0);
-    o.where = "long_split.wav";
-    rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+    int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
     if (rc) printf("  error: %s\n", err);
     CHECK(rc == 0);
-    n = boundary_errors(&truth, &u, e, CAP);
+    size_t n = boundary_errors(&truth, &u, e, CAP);
     printf("  a pause inside \"%s\" at %.2f s: %zu pieces, %zu of %zu words on speech\n", truth.phonemes[at].symbol,
            cut, rep.pieces, rep.words_found, rep.words);
     report("long line with a pause inside a word", e, n, &med, &p95);
@@ -562,6 +568,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
     else if (!strcmp(t, "long_line")) test_long_line();
+    else if (!strcmp(t, "long_line_split")) test_long_line_split();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

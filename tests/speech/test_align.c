@@ -364,6 +364,104 @@ static void test_dtw_recordings(void) {
     free(e);
 }
 
+/* A line of half a minute (the first half of the benchmark's text):
+ * aligned in pieces cut at its pauses, as accurate as the line aligned
+ * whole; another text of about the same length is refused. */
+static const char *long_text =
+    "The north wind and the sun were disputing which was the stronger, when a traveler came along wrapped in a "
+    "warm cloak. They agreed that the one who first succeeded in making the traveler take his cloak off should be "
+    "considered stronger than the other. Then the north wind blew as hard as he could, but the more he blew the "
+    "more closely did the traveler fold his cloak around him; and at last the north wind gave up the attempt. "
+    "Then the sun shone out warmly, and immediately the traveler took off his cloak.";
+
+static void test_long_line(void) {
+    const line l = {0, "en-us", 175, long_text};
+    fg_utterance truth, u;
+    CHECK(synth(&l, &truth) == 0);
+    CHECK(load_as_recording(&truth, "long.wav", &u) == 0);
+    char err[1024];
+    fg_align_opts o = {long_text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "long.wav"};
+    fg_align_report rep;
+    double t0 = now_s();
+    int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+    double t = now_s() - t0;
+    if (rc) printf("  error: %s\n", err);
+    CHECK(rc == 0);
+    double *e = malloc(CAP * sizeof *e), med, p95;
+    size_t n = boundary_errors(&truth, &u, e, CAP);
+    printf("  %.1f s line in %zu pieces, %.2f s (%.1fx real time), confidence %.2f, %zu of %zu words on speech\n",
+           truth.duration, rep.pieces, t, truth.duration / t, rep.confidence, rep.words_found, rep.words);
+    report("long line, with transcript", e, n, &med, &p95);
+    CHECK(rep.pieces >= 4);
+    CHECK(n >= 250);
+    CHECK(med <= 0.010);
+    CHECK(p95 <= 0.060);
+    CHECK(rep.words_found * 100 >= rep.words * 95);
+    fg_utterance_free(&u);
+    /* The same audio with the short lines' texts for a transcript. */
+    char other[2048] = "";
+    for (size_t i = 0; i < sizeof english / sizeof *english; i++) {
+        strcat(other, english[i].text);
+        strcat(other, " ");
+    }
+    CHECK(load_as_recording(&truth, "long.wav", &u) == 0);
+    fg_align_opts wrong = {other, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "long.wav"};
+    CHECK(fg_align_audio(&u, &wrong, &rep, NULL, NULL, err, sizeof err) == FG_EINVAL);
+    CHECK_CONTAINS(err, "long.wav: the transcript does not match the audio");
+    printf("  error: %s\n", err);
+    CHECK(u.count == 0);
+    fg_utterance_free(&u);
+    fg_utterance_free(&truth);
+    free(e);
+}
+
+static void test_long_line_split(void) {
+    const line l = {0, "en-us", 175, long_text};
+    fg_utterance truth, u;
+    CHECK(synth(&l, &truth) == 0);
+    char err[1024];
+    fg_align_opts o = {long_text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "long_split.wav"};
+    fg_align_report rep;
+    double *e = malloc(CAP * sizeof *e), med, p95;
+    /* A pause of 300 ms put inside a word (the first long phone after
+     * 4.5 s): a cut there ends a piece in the middle of a word.  No word
+     * may be lost there: a piece that says speech with silence or takes
+     * too few words is aligned again joined to the next, and the line
+     * whole when that does not help. */
+    size_t at = 0;
+    for (size_t i = 0; i < truth.count && !at; i++)
+        if (truth.phonemes[i].start > 4.5 && truth.phonemes[i].cls != FG_PH_PAUSE &&
+            truth.phonemes[i].end - truth.phonemes[i].start > 0.06)
+            at = i;
+    double cut = 0.5 * (truth.phonemes[at].start + truth.phonemes[at].end), gap = 0.3;
+    size_t k = (size_t)(cut * truth.sample_rate), extra = (size_t)(gap * truth.sample_rate);
+    float *x = calloc(truth.sample_count + extra, sizeof *x);
+    memcpy(x, truth.samples, k * sizeof *x);
+    memcpy(x + k + extra, truth.samples + k, (truth.sample_count - k) * sizeof *x);
+    free(truth.samples);
+    truth.samples = x;
+    truth.sample_count += extra;
+    truth.duration += gap;
+    for (size_t i = 0; i < truth.count; i++) {
+        if (truth.phonemes[i].start > cut) truth.phonemes[i].start += gap;
+        if (truth.phonemes[i].end > cut) truth.phonemes[i].end += gap;
+    }
+    CHECK(load_as_recording(&truth, "long_split.wav", &u) == 0);
+    int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+    if (rc) printf("  error: %s\n", err);
+    CHECK(rc == 0);
+    size_t n = boundary_errors(&truth, &u, e, CAP);
+    printf("  a pause inside \"%s\" at %.2f s: %zu pieces, %zu of %zu words on speech\n", truth.phonemes[at].symbol,
+           cut, rep.pieces, rep.words_found, rep.words);
+    report("long line with a pause inside a word", e, n, &med, &p95);
+    CHECK(rep.words_found * 100 >= rep.words * 95);
+    CHECK(med <= 0.010);
+    CHECK(p95 <= 0.060);
+    fg_utterance_free(&u);
+    fg_utterance_free(&truth);
+    free(e);
+}
+
 /* What must be refused, naming the input. */
 static void test_errors(void) {
     fg_utterance truth, u;
@@ -453,8 +551,8 @@ static void test_try(int argc, char **argv) {
     double t1 = now_s();
     if (rc) printf("error: %s\n", err);
     else dump(&u);
-    printf("%.3f s for %.3f s (%.1fx real time), confidence %.2f, words %zu/%zu\n", t1 - t0, u.duration,
-           u.duration / (t1 - t0), rep.confidence, rep.words_found, rep.words);
+    printf("%.3f s for %.3f s (%.1fx real time), confidence %.2f, words %zu/%zu, %zu pieces\n", t1 - t0, u.duration,
+           u.duration / (t1 - t0), rep.confidence, rep.words_found, rep.words, rep.pieces);
     fg_utterance_free(&u);
 }
 
@@ -471,6 +569,8 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "recordings")) test_recordings();
     else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
+    else if (!strcmp(t, "long_line")) test_long_line();
+    else if (!strcmp(t, "long_line_split")) test_long_line_split();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

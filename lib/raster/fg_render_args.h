@@ -10,17 +10,15 @@
  * (fg.render.frames/1, fg.playback/1, fg.export.video/1): expand
  * FG_CAMERA_PARAMS inside an fg_param_desc array, read them with
  * fg_render_read_camera. */
-#define FG_CAMERA_PARAM(id, def, lo, hi, unit, doc) \
-    { sizeof(fg_param_desc), id, FG_PARAM_FLOAT, 0, def, lo, hi, unit, doc, NULL }
-#define FG_CAMERA_PARAMS                                                                                     \
-    FG_CAMERA_PARAM("yaw", "0", -180, 180, "deg",                                                            \
-                    "Camera turn about the vertical axis; positive looks from the subject's left. "          \
-                    "0 = front view."),                                                                      \
-        FG_CAMERA_PARAM("pitch", "0", -89, 89, "deg", "Camera elevation; positive looks down from above."),  \
-        FG_CAMERA_PARAM("distance", "0", 0, 1e6, "model units",                                              \
-                        "Camera distance from the head's centre; 0 frames the face (chin to forehead fills " \
-                        "most of the frame height; fg.playback/1 frames the whole head)."),                  \
-        FG_CAMERA_PARAM("fov", "25", 1, 120, "deg", "Vertical field of view.")
+#define FG_CAMERA_PARAMS                                                                                    \
+    FG_PARAM_FLOAT("yaw", "0", -180, 180, "deg",                                                            \
+                   "Camera turn about the vertical axis; positive looks from the subject's left. "          \
+                   "0 = front view."),                                                                      \
+        FG_PARAM_FLOAT("pitch", "0", -89, 89, "deg", "Camera elevation; positive looks down from above."),  \
+        FG_PARAM_FLOAT("distance", "0", 0, 1e6, "model units",                                              \
+                       "Camera distance from the head's centre; 0 frames the face (chin to forehead fills " \
+                       "most of the frame height; fg.playback/1 frames the whole head)."),                  \
+        FG_PARAM_FLOAT("fov", "25", 1, 120, "deg", "Vertical field of view.")
 
 /* The camera the FG_CAMERA_PARAMS of ps give: fg_camera_default() with
  * their yaw, pitch, distance (0: frame automatically) and field of view. */

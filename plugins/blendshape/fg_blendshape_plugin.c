@@ -25,11 +25,6 @@
 #include <time.h>
 #include <unistd.h>
 
-#define P(...) \
-    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
-#define PORT(...) \
-    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
-#define NO_RANGE .min = 1, .max = 0
 
 /* At least one element: a zero-length allocation is still a valid pointer. */
 static size_t at_least_1(size_t n) { return n ? n : 1; }
@@ -45,26 +40,25 @@ static double now_ms(void) {
 
 static const char *const fit_labels[] = {"moved", "all", NULL};
 static const fg_param_desc solve_params[] = {
-    P(.id = "smooth", .type = FG_PARAM_FLOAT, .default_json = "0.01", .min = 0, .max = 100,
-      .doc = "Temporal smoothness: the weight of |w(f) - w(f-1)|^2 relative to the basis' mean squared "
-             "shape size.  0 fits every frame on its own."),
-    P(.id = "fit", .type = FG_PARAM_ENUM, .default_json = "\"moved\"", NO_RANGE, .enum_labels = fit_labels,
-      .doc = "moved: fit only the vertices (markers) the motion moves at all, so parts it knows nothing of "
-             "(the inside of the mouth, teeth, hidden shells) do not hold the rig's shapes back; all: every one."),
+    FG_PARAM_FLOAT("smooth", "0.01", 0, 100, NULL,
+                   "Temporal smoothness: the weight of |w(f) - w(f-1)|^2 relative to the basis' mean squared "
+                   "shape size.  0 fits every frame on its own."),
+    FG_PARAM_ENUM("fit", "moved", fit_labels,
+                  "moved: fit only the vertices (markers) the motion moves at all, so parts it knows nothing of "
+                  "(the inside of the mouth, teeth, hidden shells) do not hold the rig's shapes back; all: every one."),
 };
 static const fg_port_desc solve_inputs[] = {
-    PORT(.id = "motion", .type = FG_TYPE_MOTION,
-         .doc = "The motion to fit: in marker space (e.g. fg.face.mixer's) or in the rig's vertex space."),
-    PORT(.id = "basis", .type = FG_TYPE_MOTION,
-         .doc = "The blendshapes, in vertex space (fg.head.gltf's 'targets': the rig's own morph targets)."),
-    PORT(.id = "mesh", .type = FG_TYPE_MESH, .optional = 1,
-         .doc = "The rig's head with its marker binding; needed when 'motion' is in marker space."),
+    FG_INPUT("motion", FG_TYPE_MOTION,
+             "The motion to fit: in marker space (e.g. fg.face.mixer's) or in the rig's vertex space."),
+    FG_INPUT("basis", FG_TYPE_MOTION,
+             "The blendshapes, in vertex space (fg.head.gltf's 'targets': the rig's own morph targets)."),
+    FG_INPUT_OPTIONAL("mesh", FG_TYPE_MESH,
+                      "The rig's head with its marker binding; needed when 'motion' is in marker space."),
 };
 static const fg_port_desc solve_outputs[] = {
-    PORT(.id = "weights", .type = FG_TYPE_TRACK,
-         .doc = "One channel per basis shape, named as the shape, in [0, 1], at the motion's frame rate."),
-    PORT(.id = "motion", .type = FG_TYPE_MOTION,
-         .doc = "The fitted motion: the basis shapes with the solved weights (vertex space)."),
+    FG_OUTPUT("weights", FG_TYPE_TRACK,
+              "One channel per basis shape, named as the shape, in [0, 1], at the motion's frame rate."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "The fitted motion: the basis shapes with the solved weights (vertex space)."),
 };
 
 /* The basis seen at the markers, in capture millimetres: a marker follows
@@ -229,22 +223,12 @@ done:
     return rc;
 }
 
-static const fg_node_desc solve_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.blendshape.solve",
-    .version_major = 1,
-    .name = "Blendshape solve",
-    .category = "face",
-    .doc = "Fits a motion with a rig's own blendshapes, frame by frame: bounded least squares (weights in "
-           "[0, 1]) with a small temporal smoothness term.",
-    .param_count = sizeof solve_params / sizeof solve_params[0],
-    .params = solve_params,
-    .input_count = 3,
-    .inputs = solve_inputs,
-    .output_count = 2,
-    .outputs = solve_outputs,
-    .process = solve_process,
-};
+static const fg_node_desc solve_node =
+    FG_NODE("fg.blendshape.solve", 1, 0, "Blendshape solve", "face",
+            "Fits a motion with a rig's own blendshapes, frame by frame: bounded least squares (weights in "
+            "[0, 1]) with a small temporal smoothness term.",
+            FG_NODE_PARAMS(solve_params), FG_NODE_INPUTS(solve_inputs), FG_NODE_OUTPUTS(solve_outputs),
+            .process = solve_process);
 
 /* ====================================================================== */
 /* Output files                                                            */
@@ -474,17 +458,16 @@ static void weights_json(text *t, const fg_track *w, const float *arkit, const u
 /* fg.export.blendshapes/1                                                 */
 
 static const fg_param_desc bs_params[] = {
-    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"blendshapes\"", NO_RANGE,
-      .doc = "Path prefix: writes <out>.csv (Live Link Face layout: ARKit 52) and <out>.json (the rig's curves "
-             "and the ARKit 52 ones; with 'phonemes', <out>_oculus.csv and the Oculus 15 visemes too)."),
-    P(.id = "formats", .type = FG_PARAM_STRING, .default_json = "\"csv,json\"", NO_RANGE,
-      .doc = "Comma-separated subset of csv, json."),
+    FG_PARAM_OUTPUT("out", "blendshapes",
+                    "Path prefix: writes <out>.csv (Live Link Face layout: ARKit 52) and <out>.json (the rig's curves "
+                    "and the ARKit 52 ones; with 'phonemes', <out>_oculus.csv and the Oculus 15 visemes too)."),
+    FG_PARAM_STRING("formats", "csv,json", "Comma-separated subset of csv, json."),
 };
 static const fg_port_desc bs_inputs[] = {
-    PORT(.id = "weights", .type = FG_TYPE_TRACK,
-         .doc = "Blendshape weights named by shape (fg.blendshape.solve's 'weights')."),
-    PORT(.id = "phonemes", .type = FG_TYPE_PHONEMES, .optional = 1,
-         .doc = "Timed phonemes: adds the Oculus 15 viseme curves (<out>_oculus.csv and \"oculus15\" in the JSON)."),
+    FG_INPUT("weights", FG_TYPE_TRACK, "Blendshape weights named by shape (fg.blendshape.solve's 'weights')."),
+    FG_INPUT_OPTIONAL(
+        "phonemes", FG_TYPE_PHONEMES,
+        "Timed phonemes: adds the Oculus 15 viseme curves (<out>_oculus.csv and \"oculus15\" in the JSON)."),
 };
 
 
@@ -581,39 +564,29 @@ static int bs_process(void *inst, const fg_params *prm, const fg_buffer *const *
     return rc;
 }
 
-static const fg_node_desc bs_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.export.blendshapes",
-    .version_major = 1,
-    .name = "Blendshape curves export",
-    .category = "output",
-    .doc = "Writes blendshape weight curves: ARKit 52 in the Live Link Face CSV layout, the Oculus 15 lip "
-           "visemes from the phonemes, and JSON.",
-    .param_count = sizeof bs_params / sizeof bs_params[0],
-    .params = bs_params,
-    .input_count = 2,
-    .inputs = bs_inputs,
-    .validate = bs_validate,
-    .process = bs_process,
-};
+static const fg_node_desc bs_node =
+    FG_NODE("fg.export.blendshapes", 1, 0, "Blendshape curves export", "output",
+            "Writes blendshape weight curves: ARKit 52 in the Live Link Face CSV layout, the Oculus 15 lip "
+            "visemes from the phonemes, and JSON.",
+            FG_NODE_PARAMS(bs_params), FG_NODE_INPUTS(bs_inputs), .validate = bs_validate, .process = bs_process);
 
 /* ====================================================================== */
 /* fg.export.rig/1                                                         */
 
 static const fg_param_desc rig_params[] = {
-    P(.id = "file", .type = FG_PARAM_PATH, .required = 1, NO_RANGE,
-      .doc = "The character: a binary glTF (.glb) whose face mesh has morph targets (the same file as "
-             "fg.head.gltf's)."),
-    P(.id = "mesh", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
-      .doc = "The face mesh's node or mesh name, as in fg.head.gltf; empty: the first mesh of the scene."),
-    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"character.glb\"", NO_RANGE,
-      .doc = "The .glb to write: the character unchanged, with one animation of its face's morph weights added."),
-    P(.id = "animation", .type = FG_PARAM_STRING, .default_json = "\"facegraph\"", NO_RANGE,
-      .doc = "Name of the added animation."),
+    FG_PARAM_PATH_REQUIRED("file",
+                           "The character: a binary glTF (.glb) whose face mesh has morph targets (the same file as "
+                           "fg.head.gltf's)."),
+    FG_PARAM_STRING("mesh", "",
+                    "The face mesh's node or mesh name, as in fg.head.gltf; empty: the first mesh of the scene."),
+    FG_PARAM_OUTPUT(
+        "out", "character.glb",
+        "The .glb to write: the character unchanged, with one animation of its face's morph weights added."),
+    FG_PARAM_STRING("animation", "facegraph", "Name of the added animation."),
 };
 static const fg_port_desc rig_inputs[] = {
-    PORT(.id = "weights", .type = FG_TYPE_TRACK,
-         .doc = "Weights named by the rig's targets (fg.blendshape.solve's 'weights'), or by ARKit names."),
+    FG_INPUT("weights", FG_TYPE_TRACK,
+             "Weights named by the rig's targets (fg.blendshape.solve's 'weights'), or by ARKit names."),
 };
 
 static int rig_validate(const fg_params *p, const fg_host *h) {
@@ -740,21 +713,11 @@ done:
     return rc;
 }
 
-static const fg_node_desc rig_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.export.rig",
-    .version_major = 1,
-    .name = "Character animation export",
-    .category = "output",
-    .doc = "Writes the user's own character (.glb) back with an animation of its face's morph targets added; "
-           "every node, mesh, material, image and skin stays as it was.",
-    .param_count = sizeof rig_params / sizeof rig_params[0],
-    .params = rig_params,
-    .input_count = 1,
-    .inputs = rig_inputs,
-    .validate = rig_validate,
-    .process = rig_process,
-};
+static const fg_node_desc rig_node =
+    FG_NODE("fg.export.rig", 1, 0, "Character animation export", "output",
+            "Writes the user's own character (.glb) back with an animation of its face's morph targets added; "
+            "every node, mesh, material, image and skin stays as it was.",
+            FG_NODE_PARAMS(rig_params), FG_NODE_INPUTS(rig_inputs), .validate = rig_validate, .process = rig_process);
 
 static const fg_node_desc *const nodes[] = {&solve_node, &bs_node, &rig_node};
 FG_PLUGIN("fg.blendshape", "0.1.0", "Blendshape solve onto a rig's own targets; ARKit curves; character export", nodes,

@@ -17,11 +17,6 @@
 /* Motion layers a deformer can take (layer_1 ... layer_N). */
 #define FG_DEFORM_MAX_LAYERS 16
 
-#define PD(...) \
-    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
-#define PORT(...) \
-    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
-
 typedef struct buf_alloc {
     const fg_host *h;
     fg_buffer *b;
@@ -48,20 +43,20 @@ static int check_mesh(const fg_mesh *m, const fg_host *h) {
 /* fg.face.mixer/1                                                         */
 
 static const fg_param_desc mixer_params[] = {
-    PD(.id = "layout", .type = FG_PARAM_LAYOUT, .default_json = "\"left_right\"", .min = 1, .max = 0,
-       .doc = "Region layout: a preset (left_right, upper_lower, left_middle_right, upper_middle_lower, "
-              "left_upperright_lowerright, quadrants) or a split tree {split: x|y, at, joint, a, b} in face "
-              "coordinates (x: subject's right 0 to left 1; y: chin 0 to forehead 1; a is the low side)."),
+    FG_PARAM_LAYOUT("layout", "\"left_right\"",
+                    "Region layout: a preset (left_right, upper_lower, left_middle_right, upper_middle_lower, "
+                    "left_upperright_lowerright, quadrants) or a split tree {split: x|y, at, joint, a, b} in face "
+                    "coordinates (x: subject's right 0 to left 1; y: chin 0 to forehead 1; a is the low side)."),
 };
 
 static const fg_port_desc mixer_outputs[] = {
-    PORT(.id = "motion", .type = FG_TYPE_MOTION,
-         .doc = "Marker-space motion: every connected region's shapes, markers outside the region zeroed, "
-                "shape_region = region index."),
-    PORT(.id = "weights", .type = FG_TYPE_FIELD, .doc = "Per-vertex region weights (vertices × regions)."),
-    PORT(.id = "masks", .type = FG_TYPE_FIELD,
-         .doc = "Per-marker keep flags (markers × regions): 1 where a region's input keeps the marker."),
-    PORT(.id = "layout", .type = FG_TYPE_LAYOUT, .doc = "The parsed layout tree."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION,
+              "Marker-space motion: every connected region's shapes, markers outside the region zeroed, "
+              "shape_region = region index."),
+    FG_OUTPUT("weights", FG_TYPE_FIELD, "Per-vertex region weights (vertices × regions)."),
+    FG_OUTPUT("masks", FG_TYPE_FIELD,
+              "Per-marker keep flags (markers × regions): 1 where a region's input keeps the marker."),
+    FG_OUTPUT("layout", FG_TYPE_LAYOUT, "The parsed layout tree."),
 };
 
 static int parse_layout(const fg_params *params, fg_layout_tree *t, const fg_host *h) {
@@ -81,14 +76,12 @@ static int mixer_ports(const fg_params *params, fg_port_list *out, const fg_host
     out->inputs = h->alloc(h, (R + 1) * sizeof *out->inputs);
     out->outputs = h->alloc(h, sizeof mixer_outputs);
     if (!out->inputs || !out->outputs) return FG_ENOMEM;
-    out->inputs[0] = (fg_port_desc)PORT(.id = "mesh", .type = FG_TYPE_MESH,
-                                        .doc = "The head (face coordinates and marker binding).");
+    out->inputs[0] = (fg_port_desc)FG_INPUT("mesh", FG_TYPE_MESH, "The head (face coordinates and marker binding).");
     for (size_t r = 0; r < R; r++) {
         char *id = h->strdup(h, t.region_names[r]);
         if (!id) return FG_ENOMEM;
-        out->inputs[r + 1] =
-            (fg_port_desc)PORT(.id = id, .type = FG_TYPE_MOTION, .optional = 1,
-                               .doc = "Marker-space expression for this region; unconnected = neutral.");
+        out->inputs[r + 1] = (fg_port_desc)FG_INPUT_OPTIONAL(
+            id, FG_TYPE_MOTION, "Marker-space expression for this region; unconnected = neutral.");
     }
     out->input_count = R + 1;
     memcpy(out->outputs, mixer_outputs, sizeof mixer_outputs);
@@ -179,70 +172,55 @@ static int mixer_process(void *instance, const fg_params *params, const fg_buffe
     return rc;
 }
 
-static const fg_node_desc mixer_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.face.mixer",
-    .version_major = 1,
-    .name = "Region mixer",
-    .category = "face",
-    .doc = "Splits the face into regions (a layout of splits in face coordinates) and gives each region its "
-           "own expression: markers outside a region (weight 0, joints included in the region) get zero "
-           "motion in that region's input; per-vertex weights ramp linearly across each joint (paper eq. 4-5).",
-    .param_count = sizeof mixer_params / sizeof mixer_params[0],
-    .params = mixer_params,
-    .output_count = sizeof mixer_outputs / sizeof mixer_outputs[0],
-    .outputs = mixer_outputs,
-    .ports = mixer_ports, /* parses and checks the layout: no validate(), or its errors would show twice */
-    .create = mixer_create,
-    .process = mixer_process,
-    .destroy = mixer_destroy,
-};
+/* ports() parses and checks the layout: no validate(), or its errors would show twice. */
+static const fg_node_desc mixer_node =
+    FG_NODE("fg.face.mixer", 1, 0, "Region mixer", "face",
+            "Splits the face into regions (a layout of splits in face coordinates) and gives each region its "
+            "own expression: markers outside a region (weight 0, joints included in the region) get zero "
+            "motion in that region's input; per-vertex weights ramp linearly across each joint (paper eq. 4-5).",
+            FG_NODE_PARAMS(mixer_params), FG_NODE_OUTPUTS(mixer_outputs), .ports = mixer_ports, .create = mixer_create,
+            .process = mixer_process, .destroy = mixer_destroy);
 
 /* ====================================================================== */
 /* fg.face.deformer/1                                                      */
 
 static const fg_param_desc deformer_params[] = {
-    PD(.id = "radius", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_RADIUS_JSON, .min = 0.1, .max = 10000,
-       .unit = "mm",
-       .doc = "A marker moves the vertices within this surface distance (capture millimetres, scaled to the "
-              "mesh by its mesh_scale)."),
-    PD(.id = "p", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_P_JSON, .min = 0.01, .max = 10000,
-       .unit = "mm",
-       .doc = "Fall-off of eq. (2), W = C exp(-r/p) (capture millimetres, scaled by mesh_scale; the paper's "
-              "p = 64 is in its own model units)."),
-    PD(.id = "fade", .type = FG_PARAM_FLOAT, .default_json = FG_DEFORM_DEFAULT_FADE_JSON, .min = 0, .max = 10000,
-       .unit = "mm",
-       .doc = "Width of the band inside the radius where the motion fades smoothly to zero (capture millimetres, "
-              "scaled by mesh_scale): a vertex whose nearest marker is within radius - fade follows eq. (3) "
-              "exactly; 0 = the paper's hard threshold, which tears the skin where the markers' reach ends."),
-    PD(.id = "c", .type = FG_PARAM_FLOAT, .default_json = "1", .min = 1e-9, .max = 1e9,
-       .doc = "C of eq. (2).  It cancels in eq. (3); kept for the paper's formula."),
-    PD(.id = "lipsync", .type = FG_PARAM_BOOL, .default_json = "true", .min = 1, .max = 0,
-       .doc = "Lip-sync protection (needs `phonemes`): around p b m, f v and vowels (first to third quartile, "
-              "held across gaps up to 0.25 s, 80 ms ramps) the expression's lip opening - its jaw, upper-lip and "
-              "lower-lip motion - is taken out, "
-              "and a p b m closes the lips, so the visemes show under any expression and intensity; false = the "
-              "paper's plain sum."),
-    PD(.id = "lip_contact", .type = FG_PARAM_BOOL, .default_json = "true", .min = 1, .max = 0,
-       .doc = "At frames where the lower lip passes the upper one (inner lips, at the midline and along the "
-              "mouth) both are pushed back to touching, each by the share it moved; other frames are unchanged.  "
-              "false = no contact handling."),
-    PD(.id = "layers", .type = FG_PARAM_INT, .default_json = "0", .min = 0, .max = FG_DEFORM_MAX_LAYERS,
-       .doc = "Number of optional motion-layer inputs layer_1 ... layer_N (blinks, gaze, a third-party layer): "
-              "each adds onto the face.  A marker-space layer is deformed like `speech`; a vertex-space layer "
-              "(dimension 3 x the mesh's vertices) is added as it is."),
+    FG_PARAM_FLOAT("radius", FG_DEFORM_DEFAULT_RADIUS_JSON, 0.1, 10000, "mm",
+                   "A marker moves the vertices within this surface distance (capture millimetres, scaled to the "
+                   "mesh by its mesh_scale)."),
+    FG_PARAM_FLOAT("p", FG_DEFORM_DEFAULT_P_JSON, 0.01, 10000, "mm",
+                   "Fall-off of eq. (2), W = C exp(-r/p) (capture millimetres, scaled by mesh_scale; the paper's "
+                   "p = 64 is in its own model units)."),
+    FG_PARAM_FLOAT("fade", FG_DEFORM_DEFAULT_FADE_JSON, 0, 10000, "mm",
+                   "Width of the band inside the radius where the motion fades smoothly to zero (capture millimetres, "
+                   "scaled by mesh_scale): a vertex whose nearest marker is within radius - fade follows eq. (3) "
+                   "exactly; 0 = the paper's hard threshold, which tears the skin where the markers' reach ends."),
+    FG_PARAM_FLOAT("c", "1", 1e-9, 1e9, NULL, "C of eq. (2).  It cancels in eq. (3); kept for the paper's formula."),
+    FG_PARAM_BOOL("lipsync", "true",
+                  "Lip-sync protection (needs `phonemes`): around p b m, f v and vowels (first to third quartile, "
+                  "held across gaps up to 0.25 s, 80 ms ramps) the expression's lip opening - its jaw, upper-lip and "
+                  "lower-lip motion - is taken out, "
+                  "and a p b m closes the lips, so the visemes show under any expression and intensity; false = the "
+                  "paper's plain sum."),
+    FG_PARAM_BOOL("lip_contact", "true",
+                  "At frames where the lower lip passes the upper one (inner lips, at the midline and along the "
+                  "mouth) both are pushed back to touching, each by the share it moved; other frames are unchanged.  "
+                  "false = no contact handling."),
+    FG_PARAM_INT("layers", "0", 0, FG_DEFORM_MAX_LAYERS, NULL,
+                 "Number of optional motion-layer inputs layer_1 ... layer_N (blinks, gaze, a third-party layer): "
+                 "each adds onto the face.  A marker-space layer is deformed like `speech`; a vertex-space layer "
+                 "(dimension 3 x the mesh's vertices) is added as it is."),
 };
 
 static const fg_port_desc deformer_inputs[] = {
-    PORT(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head."),
-    PORT(.id = "expression", .type = FG_TYPE_MOTION, .optional = 1,
-         .doc = "Marker-space expression motion (from the mixer: shapes with regions)."),
-    PORT(.id = "speech", .type = FG_TYPE_MOTION, .optional = 1,
-         .doc = "Marker-space speech motion (from the viseme spline)."),
-    PORT(.id = "weights", .type = FG_TYPE_FIELD, .optional = 1,
-         .doc = "Per-vertex region weights (from the mixer); needed when expression shapes carry regions."),
-    PORT(.id = "phonemes", .type = FG_TYPE_PHONEMES, .optional = 1,
-         .doc = "The timed phonemes the speech was made from: where the lip-sync protection applies."),
+    FG_INPUT("mesh", FG_TYPE_MESH, "The head."),
+    FG_INPUT_OPTIONAL("expression", FG_TYPE_MOTION,
+                      "Marker-space expression motion (from the mixer: shapes with regions)."),
+    FG_INPUT_OPTIONAL("speech", FG_TYPE_MOTION, "Marker-space speech motion (from the viseme spline)."),
+    FG_INPUT_OPTIONAL("weights", FG_TYPE_FIELD,
+                      "Per-vertex region weights (from the mixer); needed when expression shapes carry regions."),
+    FG_INPUT_OPTIONAL("phonemes", FG_TYPE_PHONEMES,
+                      "The timed phonemes the speech was made from: where the lip-sync protection applies."),
 };
 
 #define FG_DEFORM_STATIC_INPUTS (sizeof deformer_inputs / sizeof deformer_inputs[0])
@@ -251,9 +229,9 @@ static const fg_port_desc deformer_inputs[] = {
 static int deformer_ports(const fg_params *params, fg_port_list *out, const fg_host *h);
 
 static const fg_port_desc deformer_outputs[] = {
-    PORT(.id = "motion", .type = FG_TYPE_MOTION,
-         .doc = "Vertex-space motion: every input shape deformed (eq. 1-3), region shapes times their "
-                "per-vertex weight; same weights over time."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION,
+              "Vertex-space motion: every input shape deformed (eq. 1-3), region shapes times their "
+              "per-vertex weight; same weights over time."),
 };
 
 typedef struct deformer_state {
@@ -366,9 +344,9 @@ static int deformer_ports(const fg_params *params, fg_port_list *out, const fg_h
         snprintf(id, sizeof id, "layer_%zu", l + 1);
         char *sid = h->strdup(h, id);
         if (!sid) return FG_ENOMEM;
-        out->inputs[FG_DEFORM_STATIC_INPUTS + l] = (fg_port_desc)
-            PORT(.id = sid, .type = FG_TYPE_MOTION, .optional = 1,
-                 .doc = "A motion layer added onto the face: marker space (deformed) or vertex space (added as is).");
+        out->inputs[FG_DEFORM_STATIC_INPUTS + l] = (fg_port_desc)FG_INPUT_OPTIONAL(
+            sid, FG_TYPE_MOTION,
+            "A motion layer added onto the face: marker space (deformed) or vertex space (added as is).");
     }
     out->input_count = n;
     memcpy(out->outputs, deformer_outputs, sizeof deformer_outputs);
@@ -782,41 +760,28 @@ static int deformer_process(void *instance, const fg_params *params, const fg_bu
     return rc;
 }
 
-static const fg_node_desc deformer_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.face.deformer",
-    .version_major = 1,
-    .name = "Face deformer",
-    .category = "face",
-    .doc = "Maps marker motion onto the mesh (paper eq. 1-3): W = C exp(-r/p) for markers within `radius` "
-           "measured along the surface (never across the mouth or eyelids), displacement = weighted mean of "
-           "the markers' motions, fading to zero over `fade` where the markers' reach ends.  A region's shapes "
-           "are deformed from the markers of that region and its joints only and blended per vertex with the "
-           "mixer's weights (eq. 4-5).  Motion layers (param `layers`, inputs layer_1 ... layer_N: blinks, gaze, "
-           "a plugin's) add onto the face: marker-space ones deformed the same way, vertex-space ones as they are.  "
-           "Two lip rules follow (each a param; both off = the paper's plain sum): "
-           "`lipsync` - with `phonemes` connected, over the middle half of every p b m, f v and vowel (held "
-           "across gaps up to 0.25 s, 80 ms smoothstep ramps) each expression shape's lip opening, its least-squares "
-           "fit by the viseme model's jaw, "
-           "upper-lip and lower-lip articulations on the lip and chin markers, is taken out, and a p b m's lips "
-           "are closed to touching; the rest of the expression (a smile's corners, the face above the mouth) "
-           "stays whole.  `lip_contact` - at frames where the lower inner lip passes the upper one (at the midline "
-           "and along the mouth; at the midline only while a p b m closes it), both are pushed back to touching, "
-           "each by the share it moved (upper lip, jaw); other frames are unchanged.  The corrections are extra "
-           "shapes: `<region>.lipsync.jaw|upper_lip|lower_lip`, "
-           "`lips.contact_upper`, `lips.contact_jaw`.",
-    .param_count = sizeof deformer_params / sizeof deformer_params[0],
-    .params = deformer_params,
-    .input_count = sizeof deformer_inputs / sizeof deformer_inputs[0],
-    .inputs = deformer_inputs,
-    .output_count = sizeof deformer_outputs / sizeof deformer_outputs[0],
-    .outputs = deformer_outputs,
-    .ports = deformer_ports,
-    .validate = deformer_validate,
-    .create = deformer_create,
-    .process = deformer_process,
-    .destroy = deformer_destroy,
-};
+static const fg_node_desc deformer_node =
+    FG_NODE("fg.face.deformer", 1, 0, "Face deformer", "face",
+            "Maps marker motion onto the mesh (paper eq. 1-3): W = C exp(-r/p) for markers within `radius` "
+            "measured along the surface (never across the mouth or eyelids), displacement = weighted mean of "
+            "the markers' motions, fading to zero over `fade` where the markers' reach ends.  A region's shapes "
+            "are deformed from the markers of that region and its joints only and blended per vertex with the "
+            "mixer's weights (eq. 4-5).  Motion layers (param `layers`, inputs layer_1 ... layer_N: blinks, gaze, "
+            "a plugin's) add onto the face: marker-space ones deformed the same way, vertex-space ones as they are.  "
+            "Two lip rules follow (each a param; both off = the paper's plain sum): "
+            "`lipsync` - with `phonemes` connected, over the middle half of every p b m, f v and vowel (held "
+            "across gaps up to 0.25 s, 80 ms smoothstep ramps) each expression shape's lip opening, its least-squares "
+            "fit by the viseme model's jaw, "
+            "upper-lip and lower-lip articulations on the lip and chin markers, is taken out, and a p b m's lips "
+            "are closed to touching; the rest of the expression (a smile's corners, the face above the mouth) "
+            "stays whole.  `lip_contact` - at frames where the lower inner lip passes the upper one (at the midline "
+            "and along the mouth; at the midline only while a p b m closes it), both are pushed back to touching, "
+            "each by the share it moved (upper lip, jaw); other frames are unchanged.  The corrections are extra "
+            "shapes: `<region>.lipsync.jaw|upper_lip|lower_lip`, "
+            "`lips.contact_upper`, `lips.contact_jaw`.",
+            FG_NODE_PARAMS(deformer_params), FG_NODE_INPUTS(deformer_inputs), FG_NODE_OUTPUTS(deformer_outputs),
+            .ports = deformer_ports, .validate = deformer_validate, .create = deformer_create,
+            .process = deformer_process, .destroy = deformer_destroy);
 
 static const fg_node_desc *const nodes[] = {&mixer_node, &deformer_node};
 FG_PLUGIN("fg.deform", "0.1.0", "Region mixer and face deformer (paper §V.B-C)", nodes, 2, NULL, 0);

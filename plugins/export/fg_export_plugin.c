@@ -27,11 +27,6 @@
 #include <string.h>
 #include <unistd.h>
 
-#define P(...) \
-    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
-#define IN(...) \
-    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
-#define NO_RANGE .min = 1, .max = 0
 
 static int ends_with(const char *s, const char *suffix) {
     size_t n = strlen(s), m = strlen(suffix);
@@ -87,14 +82,13 @@ static void stateless_destroy(void *instance, const fg_host *h) {
 
 static const char *const wav_encodings[] = {"pcm16", "float", NULL};
 static const fg_param_desc wav_params[] = {
-    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"speech.wav\"", NO_RANGE,
-      .doc = "The WAV file to write (under the run's output folder)."),
-    P(.id = "encoding", .type = FG_PARAM_ENUM, .default_json = "\"pcm16\"", NO_RANGE, .enum_labels = wav_encodings,
-      .doc = "pcm16: 16-bit integer samples (every player); float: 32-bit float, "
-             "a bit-exact copy of the audio."),
+    FG_PARAM_OUTPUT("out", "speech.wav", "The WAV file to write (under the run's output folder)."),
+    FG_PARAM_ENUM("encoding", "pcm16", wav_encodings,
+                  "pcm16: 16-bit integer samples (every player); float: 32-bit float, "
+                  "a bit-exact copy of the audio."),
 };
 static const fg_port_desc wav_inputs[] = {
-    IN(.id = "audio", .type = FG_TYPE_AUDIO, .doc = "The speech audio."),
+    FG_INPUT("audio", FG_TYPE_AUDIO, "The speech audio."),
 };
 
 static int wav_process(void *inst, const fg_params *params, const fg_buffer *const *in, fg_buffer **out,
@@ -122,21 +116,10 @@ static int wav_process(void *inst, const fg_params *params, const fg_buffer *con
     return h->output_commit(h, path);
 }
 
-static const fg_node_desc wav_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.export.wav",
-    .version_major = 1,
-    .name = "WAV export",
-    .category = "output",
-    .doc = "Writes the speech audio as a mono WAV file.",
-    .param_count = 2,
-    .params = wav_params,
-    .input_count = 1,
-    .inputs = wav_inputs,
-    .create = stateless_create,
-    .process = wav_process,
-    .destroy = stateless_destroy,
-};
+static const fg_node_desc wav_node =
+    FG_NODE("fg.export.wav", 1, 0, "WAV export", "output", "Writes the speech audio as a mono WAV file.",
+            FG_NODE_PARAMS(wav_params), FG_NODE_INPUTS(wav_inputs), .create = stateless_create, .process = wav_process,
+            .destroy = stateless_destroy);
 
 /* ====================================================================== */
 /* fg.export.video/1                                                       */
@@ -144,29 +127,24 @@ static const fg_node_desc wav_node = {
 static const char *const presets[] = {"ultrafast", "superfast", "veryfast", "faster", "fast",
                                       "medium",    "slow",      "slower",   NULL};
 static const fg_param_desc video_params[] = {
-    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"video.mp4\"", NO_RANGE,
-      .doc = "The MP4 file to write (H.264 yuv420p, AAC audio)."),
-    P(.id = "width", .type = FG_PARAM_INT, .default_json = "1280", .min = 2, .max = 8192, .unit = "px",
-      .doc = "Frame width; must be even (yuv420p)."),
-    P(.id = "height", .type = FG_PARAM_INT, .default_json = "720", .min = 2, .max = 8192, .unit = "px",
-      .doc = "Frame height; must be even (yuv420p)."),
+    FG_PARAM_OUTPUT("out", "video.mp4", "The MP4 file to write (H.264 yuv420p, AAC audio)."),
+    FG_PARAM_INT("width", "1280", 2, 8192, "px", "Frame width; must be even (yuv420p)."),
+    FG_PARAM_INT("height", "720", 2, 8192, "px", "Frame height; must be even (yuv420p)."),
     FG_CAMERA_PARAMS,
-    P(.id = "crf", .type = FG_PARAM_INT, .default_json = "18", .min = 0, .max = 51,
-      .doc = "x264 constant rate factor: lower is better quality and bigger files."),
-    P(.id = "preset", .type = FG_PARAM_ENUM, .default_json = "\"medium\"", NO_RANGE, .enum_labels = presets,
-      .doc = "x264 speed/size trade-off."),
-    P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "30", .min = 24, .max = 100, .unit = "Hz",
-      .doc = "Frame rate of the video: 24, 25, 30, 50, 60 or 100. The motion is resampled "
-             "so that every closure and every peak of the mouth's opening still falls on a "
-             "frame."),
+    FG_PARAM_INT("crf", "18", 0, 51, NULL, "x264 constant rate factor: lower is better quality and bigger files."),
+    FG_PARAM_ENUM("preset", "medium", presets, "x264 speed/size trade-off."),
+    FG_PARAM_FLOAT("fps", "30", 24, 100, "Hz",
+                   "Frame rate of the video: 24, 25, 30, 50, 60 or 100. The motion is resampled "
+                   "so that every closure and every peak of the mouth's opening still falls on a "
+                   "frame."),
 };
 static const fg_port_desc video_inputs[] = {
-    IN(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head mesh."),
-    IN(.id = "motion", .type = FG_TYPE_MOTION, .doc = "Vertex-space motion (fg.face.deformer), resampled to `fps`."),
-    IN(.id = "audio", .type = FG_TYPE_AUDIO, .optional = 1,
-       .doc = "Speech audio to mux in as AAC; unconnected: a silent video."),
-    IN(.id = "pose", .type = FG_TYPE_TRACK, .optional = 1,
-       .doc = "Rigid head pose per frame (fg.life.head's `pose`: qx qy qz qw tx ty tz), applied after the motion."),
+    FG_INPUT("mesh", FG_TYPE_MESH, "The head mesh."),
+    FG_INPUT("motion", FG_TYPE_MOTION, "Vertex-space motion (fg.face.deformer), resampled to `fps`."),
+    FG_INPUT_OPTIONAL("audio", FG_TYPE_AUDIO, "Speech audio to mux in as AAC; unconnected: a silent video."),
+    FG_INPUT_OPTIONAL(
+        "pose", FG_TYPE_TRACK,
+        "Rigid head pose per frame (fg.life.head's `pose`: qx qy qz qw tx ty tz), applied after the motion."),
 };
 
 /* An exporter's `fps`: one of the rates players and editors expect (0,
@@ -360,51 +338,39 @@ done:
     return rc;
 }
 
-static const fg_node_desc video_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.export.video",
-    .version_major = 1,
-    .name = "MP4 export",
-    .category = "output",
-    .doc = "Renders every frame of the motion with the software renderer and encodes an "
-           "MP4 (H.264 + AAC) with the ffmpeg program, which must be on PATH; without it "
-           "the node fails with an error naming ffmpeg (the graph's other outputs are "
-           "unaffected).",
-    .param_count = sizeof video_params / sizeof *video_params,
-    .params = video_params,
-    .input_count = sizeof video_inputs / sizeof *video_inputs,
-    .inputs = video_inputs,
-    .validate = video_validate,
-    .create = stateless_create,
-    .process = video_process,
-    .destroy = stateless_destroy,
-};
+static const fg_node_desc video_node =
+    FG_NODE("fg.export.video", 1, 0, "MP4 export", "output",
+            "Renders every frame of the motion with the software renderer and encodes an "
+            "MP4 (H.264 + AAC) with the ffmpeg program, which must be on PATH; without it "
+            "the node fails with an error naming ffmpeg (the graph's other outputs are "
+            "unaffected).",
+            FG_NODE_PARAMS(video_params), FG_NODE_INPUTS(video_inputs), .validate = video_validate,
+            .create = stateless_create, .process = video_process, .destroy = stateless_destroy);
 
 /* ====================================================================== */
 /* fg.export.gltf/1                                                        */
 
 static const char *const gltf_units[] = {"metres", "model", NULL};
 static const fg_param_desc gltf_params[] = {
-    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"face.glb\"", NO_RANGE,
-      .doc = "The file to write: .glb (binary) or .gltf (JSON with the data embedded)."),
-    P(.id = "units", .type = FG_PARAM_ENUM, .default_json = "\"metres\"", NO_RANGE, .enum_labels = gltf_units,
-      .doc = "metres: the node is scaled so the head has its real size in viewers (glTF's "
-             "unit is the metre); model: no scale. Vertex data is in model units either way."),
-    P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "0", .min = 0, .max = 100, .unit = "Hz",
-      .doc = "Keyframe rate of the animation: 24, 25, 30, 50, 60 or 100, the motion resampled "
-             "so that every closure and every peak of the mouth's opening still falls on a "
-             "key; 0: the motion's own rate."),
+    FG_PARAM_OUTPUT("out", "face.glb", "The file to write: .glb (binary) or .gltf (JSON with the data embedded)."),
+    FG_PARAM_ENUM("units", "metres", gltf_units,
+                  "metres: the node is scaled so the head has its real size in viewers (glTF's "
+                  "unit is the metre); model: no scale. Vertex data is in model units either way."),
+    FG_PARAM_FLOAT("fps", "0", 0, 100, "Hz",
+                   "Keyframe rate of the animation: 24, 25, 30, 50, 60 or 100, the motion resampled "
+                   "so that every closure and every peak of the mouth's opening still falls on a "
+                   "key; 0: the motion's own rate."),
 };
 static const fg_port_desc gltf_inputs[] = {
-    IN(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head mesh."),
-    IN(.id = "motion", .type = FG_TYPE_MOTION, .optional = 1,
-       .doc = "Vertex-space motion; each shape becomes up to two morph targets, <name>+ and "
-              "<name>- (its positive and negative part, scaled so every weight is in [0, 1]) - "
-              "or one, <name>, when its weights already lie in [0, 1] - with normal deltas; "
-              "the weights are the animation. Unconnected: a still mesh."),
-    IN(.id = "pose", .type = FG_TYPE_TRACK, .optional = 1,
-       .doc = "Rigid head pose per frame (qx qy qz qw tx ty tz): the node's rotation and "
-              "translation animation, the same transform the renderer applies."),
+    FG_INPUT("mesh", FG_TYPE_MESH, "The head mesh."),
+    FG_INPUT_OPTIONAL("motion", FG_TYPE_MOTION,
+                      "Vertex-space motion; each shape becomes up to two morph targets, <name>+ and "
+                      "<name>- (its positive and negative part, scaled so every weight is in [0, 1]) - "
+                      "or one, <name>, when its weights already lie in [0, 1] - with normal deltas; "
+                      "the weights are the animation. Unconnected: a still mesh."),
+    FG_INPUT_OPTIONAL("pose", FG_TYPE_TRACK,
+                      "Rigid head pose per frame (qx qy qz qw tx ty tz): the node's rotation and "
+                      "translation animation, the same transform the renderer applies."),
 };
 
 static int gltf_validate(const fg_params *p, const fg_host *h) {
@@ -458,55 +424,42 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
     return rc;
 }
 
-static const fg_node_desc gltf_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.export.gltf",
-    .version_major = 1,
-    .name = "glTF export",
-    .category = "output",
-    .doc = "Writes the head as glTF 2.0 with one morph target per motion shape and an "
-           "animation of the target weights (LINEAR, one key per frame) that reproduces "
-           "facegraph's frames exactly in any viewer.",
-    .param_count = sizeof gltf_params / sizeof *gltf_params,
-    .params = gltf_params,
-    .input_count = 3,
-    .inputs = gltf_inputs,
-    .validate = gltf_validate,
-    .create = stateless_create,
-    .process = gltf_process,
-    .destroy = stateless_destroy,
-};
+static const fg_node_desc gltf_node =
+    FG_NODE("fg.export.gltf", 1, 0, "glTF export", "output",
+            "Writes the head as glTF 2.0 with one morph target per motion shape and an "
+            "animation of the target weights (LINEAR, one key per frame) that reproduces "
+            "facegraph's frames exactly in any viewer.",
+            FG_NODE_PARAMS(gltf_params), FG_NODE_INPUTS(gltf_inputs), .validate = gltf_validate,
+            .create = stateless_create, .process = gltf_process, .destroy = stateless_destroy);
 
 /* ====================================================================== */
 /* fg.export.cues/1                                                        */
 
 #define CUES_REGIONS 4
 static const fg_param_desc cues_params[] = {
-    P(.id = "out", .type = FG_PARAM_OUTPUT, .default_json = "\"cues\"", NO_RANGE,
-      .doc = "Path prefix: writes <out>.tsv, <out>.json (Rhubarb Lip Sync mouth cues) and "
-             "<out>.csv (per frame)."),
-    P(.id = "formats", .type = FG_PARAM_STRING, .default_json = "\"tsv,json,csv\"", NO_RANGE,
-      .doc = "Comma-separated subset of tsv, json, csv."),
-    P(.id = "regions", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
-      .doc = "Labels of the intensity_1..4 inputs, comma-separated region:emotion pairs in "
-             "input order, e.g. \"upper:angry,lower_left:happy\"; they name the CSV columns "
-             "<region>.emotion and <region>.intensity (an unlabelled input: intensity_N)."),
-    P(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz",
-      .doc = "CSV frame rate when no alpha track is connected (otherwise the "
-             "track's own rate and frames are used)."),
-    P(.id = "sound_file", .type = FG_PARAM_STRING, .default_json = "\"\"", NO_RANGE,
-      .doc = "Written as metadata.soundFile in the JSON cues."),
+    FG_PARAM_OUTPUT("out", "cues",
+                    "Path prefix: writes <out>.tsv, <out>.json (Rhubarb Lip Sync mouth cues) and "
+                    "<out>.csv (per frame)."),
+    FG_PARAM_STRING("formats", "tsv,json,csv", "Comma-separated subset of tsv, json, csv."),
+    FG_PARAM_STRING("regions", "",
+                    "Labels of the intensity_1..4 inputs, comma-separated region:emotion pairs in "
+                    "input order, e.g. \"upper:angry,lower_left:happy\"; they name the CSV columns "
+                    "<region>.emotion and <region>.intensity (an unlabelled input: intensity_N)."),
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz",
+                   "CSV frame rate when no alpha track is connected (otherwise the "
+                   "track's own rate and frames are used)."),
+    FG_PARAM_STRING("sound_file", "", "Written as metadata.soundFile in the JSON cues."),
 };
 static const fg_port_desc cues_inputs[] = {
-    IN(.id = "phonemes", .type = FG_TYPE_PHONEMES, .doc = "Timed phonemes."),
-    IN(.id = "alpha", .type = FG_TYPE_TRACK, .optional = 1,
-       .doc = "The viseme parameter track (fg.viseme.spline's 'alpha'), one CSV column per "
-              "channel."),
-    IN(.id = "intensity_1", .type = FG_TYPE_TRACK, .optional = 1,
-       .doc = "Intensity of the first region in 'regions' (e.g. fg.intensity.curve's 'curve')."),
-    IN(.id = "intensity_2", .type = FG_TYPE_TRACK, .optional = 1, .doc = "Second region."),
-    IN(.id = "intensity_3", .type = FG_TYPE_TRACK, .optional = 1, .doc = "Third region."),
-    IN(.id = "intensity_4", .type = FG_TYPE_TRACK, .optional = 1, .doc = "Fourth region."),
+    FG_INPUT("phonemes", FG_TYPE_PHONEMES, "Timed phonemes."),
+    FG_INPUT_OPTIONAL("alpha", FG_TYPE_TRACK,
+                      "The viseme parameter track (fg.viseme.spline's 'alpha'), one CSV column per "
+                      "channel."),
+    FG_INPUT_OPTIONAL("intensity_1", FG_TYPE_TRACK,
+                      "Intensity of the first region in 'regions' (e.g. fg.intensity.curve's 'curve')."),
+    FG_INPUT_OPTIONAL("intensity_2", FG_TYPE_TRACK, "Second region."),
+    FG_INPUT_OPTIONAL("intensity_3", FG_TYPE_TRACK, "Third region."),
+    FG_INPUT_OPTIONAL("intensity_4", FG_TYPE_TRACK, "Fourth region."),
 };
 
 typedef struct cues_labels {
@@ -661,24 +614,13 @@ static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *
     return rc;
 }
 
-static const fg_node_desc cues_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.export.cues",
-    .version_major = 1,
-    .name = "Cue files",
-    .category = "output",
-    .doc = "Mouth cues in Rhubarb Lip Sync's TSV and JSON formats (shapes A-H and X) from "
-           "the phonemes, and a per-frame CSV with the phoneme, mouth shape, viseme "
-           "parameters and region intensities.",
-    .param_count = sizeof cues_params / sizeof *cues_params,
-    .params = cues_params,
-    .input_count = sizeof cues_inputs / sizeof *cues_inputs,
-    .inputs = cues_inputs,
-    .validate = cues_validate,
-    .create = stateless_create,
-    .process = cues_process,
-    .destroy = stateless_destroy,
-};
+static const fg_node_desc cues_node =
+    FG_NODE("fg.export.cues", 1, 0, "Cue files", "output",
+            "Mouth cues in Rhubarb Lip Sync's TSV and JSON formats (shapes A-H and X) from "
+            "the phonemes, and a per-frame CSV with the phoneme, mouth shape, viseme "
+            "parameters and region intensities.",
+            FG_NODE_PARAMS(cues_params), FG_NODE_INPUTS(cues_inputs), .validate = cues_validate,
+            .create = stateless_create, .process = cues_process, .destroy = stateless_destroy);
 
 /* ====================================================================== */
 

@@ -21,37 +21,31 @@ static const char *const emotion_labels[] = {"neutral", "happy",     "sad",     
                                              "fear",    "surprised", "disgusted", NULL};
 
 static const fg_param_desc sampler_params[] = {
-    {sizeof(fg_param_desc), "database", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL,
-     "Expression database (SQLite, from 'facegraph db'); empty = the default database, simulated and built on first "
-     "use in the cache directory.",
-     NULL},
-    {sizeof(fg_param_desc), "emotion", FG_PARAM_ENUM, 0, "\"happy\"", 1, 0, NULL,
-     "Emotion to synthesize; neutral gives zero expression motion.", emotion_labels},
-    {sizeof(fg_param_desc), "seed", FG_PARAM_INT, 0, "1", 0, 2147483647.0, NULL,
-     "Random seed: the same seed gives byte-identical motion.", NULL},
-    {sizeof(fg_param_desc), "patch_frames", FG_PARAM_INT, 0, "30", 2, 10000, "frames",
-     "Frames per patch (one take, never across takes).", NULL},
-    {sizeof(fg_param_desc), "boundary_frames", FG_PARAM_INT, 0, "5", 1, 9999, "frames",
-     "Boundary zone matched against the motion so far and cross-faded.", NULL},
-    {sizeof(fg_param_desc), "tolerance", FG_PARAM_FLOAT, 0, "0.1", 0, 100, NULL,
-     "Relative tolerance: a candidate matches when its boundary RMS distance is below tolerance x the RMS of the "
-     "output boundary.",
-     NULL},
-    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "0", 0, 1000, "Hz", "Output frame rate; 0 = the database's.",
-     NULL},
+    FG_PARAM_PATH(
+        "database", "",
+        "Expression database (SQLite, from 'facegraph db'); empty = the default database, simulated and built on first "
+        "use in the cache directory."),
+    FG_PARAM_ENUM("emotion", "happy", emotion_labels, "Emotion to synthesize; neutral gives zero expression motion."),
+    FG_PARAM_INT("seed", "1", 0, 2147483647.0, NULL, "Random seed: the same seed gives byte-identical motion."),
+    FG_PARAM_INT("patch_frames", "30", 2, 10000, "frames", "Frames per patch (one take, never across takes)."),
+    FG_PARAM_INT("boundary_frames", "5", 1, 9999, "frames",
+                 "Boundary zone matched against the motion so far and cross-faded."),
+    FG_PARAM_FLOAT(
+        "tolerance", "0.1", 0, 100, NULL,
+        "Relative tolerance: a candidate matches when its boundary RMS distance is below tolerance x the RMS of the "
+        "output boundary."),
+    FG_PARAM_FLOAT("fps", "0", 0, 1000, "Hz", "Output frame rate; 0 = the database's."),
 };
 
 static const fg_port_desc sampler_inputs[] = {
-    {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 1,
-     "Speech phonemes: the duration T to fill (connect this or audio)."},
-    {sizeof(fg_port_desc), "audio", FG_TYPE_AUDIO, 1,
-     "Speech audio: the duration T to fill (connect this or phonemes)."},
+    FG_INPUT_OPTIONAL("phonemes", FG_TYPE_PHONEMES, "Speech phonemes: the duration T to fill (connect this or audio)."),
+    FG_INPUT_OPTIONAL("audio", FG_TYPE_AUDIO, "Speech audio: the duration T to fill (connect this or phonemes)."),
 };
 static const fg_port_desc sampler_outputs[] = {
-    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0,
-     "Marker-space expression motion: the emotion's 5 PCA basis vectors and its mean shape (weight 1)."},
-    {sizeof(fg_port_desc), "patches", FG_TYPE_TRACK, 0,
-     "Debug: one row per patch: out_start, take_id, src_start, matches, fallback, distance (RMS ratio)."},
+    FG_OUTPUT("motion", FG_TYPE_MOTION,
+              "Marker-space expression motion: the emotion's 5 PCA basis vectors and its mean shape (weight 1)."),
+    FG_OUTPUT("patches", FG_TYPE_TRACK,
+              "Debug: one row per patch: out_start, take_id, src_start, matches, fallback, distance (RMS ratio)."),
 };
 
 /* An empty param (or a directory) means the default database. */
@@ -320,45 +314,32 @@ fail:
     return rc ? rc : FG_ENOMEM;
 }
 
-static const fg_node_desc sampler_node = {
-    sizeof(fg_node_desc),
-    "fg.expression.sampler",
-    1,
-    0,
-    "Expression sampler",
-    "expression",
+static const fg_node_desc sampler_node = FG_NODE(
+    "fg.expression.sampler", 1, 0, "Expression sampler", "expression",
     "Synthesizes non-repeating expression motion of one emotion for the speech duration by patch-based "
     "sampling (Liang et al. 2001) of the capture database's PCA coefficient sequences.",
-    sizeof sampler_params / sizeof sampler_params[0],
-    sampler_params,
-    2,
-    sampler_inputs,
-    2,
-    sampler_outputs,
-    NULL,
-    sampler_validate,
-    sampler_create,
-    sampler_process,
-    sampler_destroy};
+    FG_NODE_PARAMS(sampler_params), FG_NODE_INPUTS(sampler_inputs), FG_NODE_OUTPUTS(sampler_outputs),
+    .validate = sampler_validate, .create = sampler_create, .process = sampler_process, .destroy = sampler_destroy);
 
 /* ---- fg.intensity.curve ---- */
 
 static const fg_param_desc curve_params[] = {
-    {sizeof(fg_param_desc), "curve", FG_PARAM_CURVE, 0, "{\"generator\": \"constant\", \"value\": 1}", 1, 0, NULL,
-     "Intensity over time in [0, 2] (1 = as captured, 2 = exaggerated): {\"keys\": [[t, v], ...], \"interp\": "
-     "\"step\"|\"linear\"|\"monotone\"} or "
-     "{\"generator\": \"constant\"|\"ease_in_out\"|\"pulse\"|\"random_walk\", ...}.",
-     NULL},
+    FG_PARAM_CURVE(
+        "curve", "{\"generator\": \"constant\", \"value\": 1}",
+        "Intensity over time in [0, 2] (1 = as captured, 2 = exaggerated): {\"keys\": [[t, v], ...], \"interp\": "
+        "\"step\"|\"linear\"|\"monotone\"} or "
+        "{\"generator\": \"constant\"|\"ease_in_out\"|\"pulse\"|\"random_walk\", ...}."),
 };
 static const fg_port_desc curve_inputs[] = {
-    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0, "Expression motion to scale toward neutral."},
-    {sizeof(fg_port_desc), "control", FG_TYPE_TRACK, 1,
-     "A track that drives the intensity (e.g. loudness): its first channel multiplies the curve, frame by frame "
-     "(same frame rate as the motion; its last frame holds)."},
+    FG_INPUT("motion", FG_TYPE_MOTION, "Expression motion to scale toward neutral."),
+    FG_INPUT_OPTIONAL(
+        "control", FG_TYPE_TRACK,
+        "A track that drives the intensity (e.g. loudness): its first channel multiplies the curve, frame by frame "
+        "(same frame rate as the motion; its last frame holds)."),
 };
 static const fg_port_desc curve_outputs[] = {
-    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0, "The input with every weight scaled by intensity(t)."},
-    {sizeof(fg_port_desc), "curve", FG_TYPE_TRACK, 0, "The intensity per frame (F x 1)."},
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "The input with every weight scaled by intensity(t)."),
+    FG_OUTPUT("curve", FG_TYPE_TRACK, "The intensity per frame (F x 1)."),
 };
 
 static int curve_validate(const fg_params *p, const fg_host *h) {
@@ -466,27 +447,13 @@ done:
     return rc;
 }
 
-static const fg_node_desc curve_node = {
-    sizeof(fg_node_desc),
-    "fg.intensity.curve",
-    1,
-    0,
-    "Intensity curve",
-    "expression",
-    "The changing-expression curve: scales an expression motion by an intensity in [0, 2] over time "
-    "(0 = neutral, 1 = as captured, 2 = twice that, for exaggeration), times a control track's first "
-    "channel when one is connected.",
-    1,
-    curve_params,
-    2,
-    curve_inputs,
-    2,
-    curve_outputs,
-    NULL,
-    curve_validate,
-    NULL,
-    curve_process,
-    NULL};
+static const fg_node_desc curve_node =
+    FG_NODE("fg.intensity.curve", 1, 0, "Intensity curve", "expression",
+            "The changing-expression curve: scales an expression motion by an intensity in [0, 2] over time "
+            "(0 = neutral, 1 = as captured, 2 = twice that, for exaggeration), times a control track's first "
+            "channel when one is connected.",
+            FG_NODE_PARAMS(curve_params), FG_NODE_INPUTS(curve_inputs), FG_NODE_OUTPUTS(curve_outputs),
+            .validate = curve_validate, .process = curve_process);
 
 static const fg_node_desc *const nodes[] = {&sampler_node, &curve_node};
 

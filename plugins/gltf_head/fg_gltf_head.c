@@ -16,31 +16,25 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define PD(...) \
-    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
 
 static const fg_param_desc params[] = {
-    PD(.id = "file", .type = FG_PARAM_PATH, .required = 1, .min = 1, .max = 0,
-       .doc = "The head: a glTF 2.0 file (.gltf or .glb).  The first mesh of the scene is used, all its "
-              "triangle primitives merged, node transforms applied."),
-    PD(.id = "binding", .type = FG_PARAM_PATH, .required = 1, .min = 1, .max = 0,
-       .doc = "Binding file (JSON, docs/binding.md): feature points by vertex index or position, and the "
-              "inner lip contours where the mouth is not a hole."),
-    PD(.id = "mesh", .type = FG_PARAM_STRING, .default_json = "\"\"", .min = 1, .max = 0,
-       .doc = "The face mesh of a character with several: the name of its node or mesh.  Empty: the first "
-              "mesh of the scene."),
+    FG_PARAM_PATH_REQUIRED("file",
+                           "The head: a glTF 2.0 file (.gltf or .glb).  The first mesh of the scene is used, all its "
+                           "triangle primitives merged, node transforms applied."),
+    FG_PARAM_PATH_REQUIRED("binding",
+                           "Binding file (JSON, docs/binding.md): feature points by vertex index or position, and the "
+                           "inner lip contours where the mouth is not a hole."),
+    FG_PARAM_STRING("mesh", "",
+                    "The face mesh of a character with several: the name of its node or mesh.  Empty: the first "
+                    "mesh of the scene."),
 };
 
 static const fg_port_desc outputs[] = {
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "mesh",
-     .type = FG_TYPE_MESH,
-     .doc = "The head with feature points, capture transform D, marker binding, face coordinates, cuts."},
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "targets",
-     .type = FG_TYPE_MOTION,
-     .doc = "The face mesh's own morph targets as a vertex-space basis (shapes named as in the file, "
-            "no frames): what fg.blendshape.solve/1 solves onto."},
+    FG_OUTPUT("mesh", FG_TYPE_MESH,
+              "The head with feature points, capture transform D, marker binding, face coordinates, cuts."),
+    FG_OUTPUT("targets", FG_TYPE_MOTION,
+              "The face mesh's own morph targets as a vertex-space basis (shapes named as in the file, "
+              "no frames): what fg.blendshape.solve/1 solves onto."),
 };
 
 typedef struct buf_alloc {
@@ -198,20 +192,10 @@ done:
     return rc;
 }
 
-static const fg_node_desc node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.head.gltf",
-    .version_major = 1,
-    .name = "glTF head",
-    .category = "face",
-    .doc = "Reads a head mesh from glTF 2.0 and binds the capture markers to it through a binding file.",
-    .param_count = sizeof params / sizeof params[0],
-    .params = params,
-    .output_count = 2,
-    .outputs = outputs,
-    .validate = validate,
-    .process = process,
-};
+static const fg_node_desc node =
+    FG_NODE("fg.head.gltf", 1, 0, "glTF head", "face",
+            "Reads a head mesh from glTF 2.0 and binds the capture markers to it through a binding file.",
+            FG_NODE_PARAMS(params), FG_NODE_OUTPUTS(outputs), .validate = validate, .process = process);
 
 /* ====================================================================== */
 /* facegraph bind propose MESH [--mesh NAME] --out BINDING.json            */

@@ -9,18 +9,18 @@
 #include <string.h>
 
 static const fg_param_desc params[] = {
-    {sizeof(fg_param_desc), "detail", FG_PARAM_INT, 0, "3", FG_HEAD_DETAIL_MIN, FG_HEAD_DETAIL_MAX, NULL,
-     "Skin grid resolution: level d has 32(d+1) x 22(d+1) cells; 3 gives about 13,000 vertices.", NULL},
+    FG_PARAM_INT("detail", "3", FG_HEAD_DETAIL_MIN, FG_HEAD_DETAIL_MAX, NULL,
+                 "Skin grid resolution: level d has 32(d+1) x 22(d+1) cells; 3 gives about 13,000 vertices."),
 };
 
 static const fg_port_desc outputs[] = {
-    {sizeof(fg_port_desc), "mesh", FG_TYPE_MESH, 0,
-     "The head in capture space (mm): skin with an open mouth, inner lips and mouth bag, eyeballs, teeth; "
-     "feature points and the 103 markers bound to the skin."},
-    {sizeof(fg_port_desc), "markers", FG_TYPE_MARKERS, 0, "The capture marker layout (103 sites, 11 lost)."},
-    {sizeof(fg_port_desc), "arkit", FG_TYPE_MOTION, 0,
-     "The ARKit 52 blendshapes of this head as marker-space shapes (one frame, weights 0); through "
-     "fg.face.deformer/1 they become its vertex-space morph targets."},
+    FG_OUTPUT("mesh", FG_TYPE_MESH,
+              "The head in capture space (mm): skin with an open mouth, inner lips and mouth bag, eyeballs, teeth; "
+              "feature points and the 103 markers bound to the skin."),
+    FG_OUTPUT("markers", FG_TYPE_MARKERS, "The capture marker layout (103 sites, 11 lost)."),
+    FG_OUTPUT("arkit", FG_TYPE_MOTION,
+              "The ARKit 52 blendshapes of this head as marker-space shapes (one frame, weights 0); through "
+              "fg.face.deformer/1 they become its vertex-space morph targets."),
 };
 
 /* The 52 ARKit shapes over the capture markers, one frame of zeros. */
@@ -149,27 +149,13 @@ static void head_destroy(void *inst, const fg_host *h) {
     (void)h;
 }
 
-static const fg_node_desc head_node = {
-    sizeof(fg_node_desc),
-    "fg.head.default",
-    1,
-    0,
-    "Default head",
-    "face",
-    "The built-in head, generated (no mesh file): skin, lips with a real mouth opening, mouth bag, teeth, "
-    "eyeballs and eyelids, in capture space (millimetres), with its feature points, face coordinates and the "
-    "103 capture markers bound to the skin.",
-    sizeof params / sizeof params[0],
-    params,
-    0,
-    NULL,
-    sizeof outputs / sizeof outputs[0],
-    outputs,
-    NULL,
-    NULL,
-    head_create,
-    head_process,
-    head_destroy};
+static const fg_node_desc head_node =
+    FG_NODE("fg.head.default", 1, 0, "Default head", "face",
+            "The built-in head, generated (no mesh file): skin, lips with a real mouth opening, mouth bag, teeth, "
+            "eyeballs and eyelids, in capture space (millimetres), with its feature points, face coordinates and the "
+            "103 capture markers bound to the skin.",
+            FG_NODE_PARAMS(params), FG_NODE_OUTPUTS(outputs), .create = head_create, .process = head_process,
+            .destroy = head_destroy);
 
 static const fg_node_desc *const nodes[] = {&head_node};
 

@@ -8,21 +8,9 @@
 #include <stdio.h>
 #include <string.h>
 
-#define PD(...) \
-    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
-#define PORT(...) \
-    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
-
-#define SEED_PARAM(def)                                                                      \
-    PD(.id = "seed", .type = FG_PARAM_INT, .default_json = def, .min = 0, .max = 2147483647, \
-       .doc = "Random seed: the same seed gives the same motion, byte for byte.")
-#define FPS_PARAM                                                                                       \
-    PD(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz", \
-       .doc = "Frame rate; match the speech motion's (the deformer refuses layers at another rate).")
-
 static const fg_port_desc life_inputs[] = {
-    PORT(.id = "mesh", .type = FG_TYPE_MESH, .doc = "The head (feature points, parts, capture map)."),
-    PORT(.id = "phonemes", .type = FG_TYPE_PHONEMES, .doc = "The speech: its length, pauses and stress."),
+    FG_INPUT("mesh", FG_TYPE_MESH, "The head (feature points, parts, capture map)."),
+    FG_INPUT("phonemes", FG_TYPE_PHONEMES, "The speech: its length, pauses and stress."),
 };
 
 /* Frames of a clip of the phonemes' duration: the SDK's timebase rule. */
@@ -85,27 +73,27 @@ static fg_track *new_track(size_t C, size_t F, double fps, const char *const *na
 /* fg.life.blink/1                                                         */
 
 static const fg_param_desc blink_params[] = {
-    SEED_PARAM("1"),
-    PD(.id = "rate", .type = FG_PARAM_FLOAT, .default_json = "17", .min = 1, .max = 60, .unit = "1/min",
-       .doc = "Mean blinks per minute while speaking; more come in pauses."),
-    PD(.id = "duration", .type = FG_PARAM_FLOAT, .default_json = "0.25", .min = 0.08, .max = 1, .unit = "s",
-       .doc = "One blink, closing (a third) and opening; blinks in pauses are 20% shorter."),
-    PD(.id = "pause_chance", .type = FG_PARAM_FLOAT, .default_json = "0.7", .min = 0, .max = 1,
-       .doc = "Chance of a blink in each phrase-end pause (half that in the leading silence)."),
-    PD(.id = "upper_lid", .type = FG_PARAM_FLOAT, .default_json = "0.5", .min = 0.05, .max = 2,
-       .doc = "Height of the upper lid margin above the corner line, at the middle, in eye half-widths."),
-    PD(.id = "lower_lid", .type = FG_PARAM_FLOAT, .default_json = "0.38", .min = 0.05, .max = 2,
-       .doc = "Depth of the lower lid margin below the corner line, in eye half-widths."),
-    FPS_PARAM,
+    FG_PARAM_INT("seed", "1", 0, 2147483647, NULL, "Random seed: the same seed gives the same motion, byte for byte."),
+    FG_PARAM_FLOAT("rate", "17", 1, 60, "1/min", "Mean blinks per minute while speaking; more come in pauses."),
+    FG_PARAM_FLOAT("duration", "0.25", 0.08, 1, "s",
+                   "One blink, closing (a third) and opening; blinks in pauses are 20% shorter."),
+    FG_PARAM_FLOAT("pause_chance", "0.7", 0, 1, NULL,
+                   "Chance of a blink in each phrase-end pause (half that in the leading silence)."),
+    FG_PARAM_FLOAT("upper_lid", "0.5", 0.05, 2, NULL,
+                   "Height of the upper lid margin above the corner line, at the middle, in eye half-widths."),
+    FG_PARAM_FLOAT("lower_lid", "0.38", 0.05, 2, NULL,
+                   "Depth of the lower lid margin below the corner line, in eye half-widths."),
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz",
+                   "Frame rate; match the speech motion's (the deformer refuses layers at another rate)."),
 };
 
 static const char *const blink_names[] = {"blink", "blink.arc"};
 static const char *const closure_names[] = {"closure"};
 
 static const fg_port_desc blink_outputs[] = {
-    PORT(.id = "motion", .type = FG_TYPE_MOTION,
-         .doc = "Vertex-space motion layer: the lids close onto one line, in front of the eyeball."),
-    PORT(.id = "closure", .type = FG_TYPE_TRACK, .doc = "Lid closure per frame, 0 open to 1 closed."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION,
+              "Vertex-space motion layer: the lids close onto one line, in front of the eyeball."),
+    FG_OUTPUT("closure", FG_TYPE_TRACK, "Lid closure per frame, 0 open to 1 closed."),
 };
 
 static int blink_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
@@ -140,47 +128,36 @@ static int blink_process(void *inst, const fg_params *p, const fg_buffer *const 
     return FG_OK;
 }
 
-static const fg_node_desc blink_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.life.blink",
-    .version_major = 1,
-    .name = "Eye blinks",
-    .category = "life",
-    .doc = "Blinks at random intervals (log-normal around `rate`), shorter and more frequent in speech pauses and "
-           "at phrase ends; both lids close fully, meeting on one line in front of the eyeball.  A vertex-space "
-           "motion layer for the deformer's layer_N inputs.",
-    .param_count = sizeof blink_params / sizeof blink_params[0],
-    .params = blink_params,
-    .input_count = 2,
-    .inputs = life_inputs,
-    .output_count = 2,
-    .outputs = blink_outputs,
-    .process = blink_process,
-};
+static const fg_node_desc blink_node =
+    FG_NODE("fg.life.blink", 1, 0, "Eye blinks", "life",
+            "Blinks at random intervals (log-normal around `rate`), shorter and more frequent in speech pauses and "
+            "at phrase ends; both lids close fully, meeting on one line in front of the eyeball.  A vertex-space "
+            "motion layer for the deformer's layer_N inputs.",
+            FG_NODE_PARAMS(blink_params), FG_NODE_INPUTS(life_inputs), FG_NODE_OUTPUTS(blink_outputs),
+            .process = blink_process);
 
 /* ====================================================================== */
 /* fg.life.gaze/1                                                          */
 
 static const fg_param_desc gaze_params[] = {
-    SEED_PARAM("1"),
-    PD(.id = "range", .type = FG_PARAM_FLOAT, .default_json = "12", .min = 0, .max = 40, .unit = "deg",
-       .doc = "Largest look away from the listener."),
-    PD(.id = "fixation", .type = FG_PARAM_FLOAT, .default_json = "0.9", .min = 0.1, .max = 10, .unit = "s",
-       .doc = "Median time the eyes rest on one point between saccades."),
-    PD(.id = "aversion", .type = FG_PARAM_FLOAT, .default_json = "0.35", .min = 0, .max = 1,
-       .doc = "Share of fixations away from the listener (the rest come back to them)."),
-    FPS_PARAM,
+    FG_PARAM_INT("seed", "1", 0, 2147483647, NULL, "Random seed: the same seed gives the same motion, byte for byte."),
+    FG_PARAM_FLOAT("range", "12", 0, 40, "deg", "Largest look away from the listener."),
+    FG_PARAM_FLOAT("fixation", "0.9", 0.1, 10, "s", "Median time the eyes rest on one point between saccades."),
+    FG_PARAM_FLOAT("aversion", "0.35", 0, 1, NULL,
+                   "Share of fixations away from the listener (the rest come back to them)."),
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz",
+                   "Frame rate; match the speech motion's (the deformer refuses layers at another rate)."),
 };
 
 static const char *const gaze_shape_names[] = {"gaze.sin_x", "gaze.sin_y", "gaze.cos_xx", "gaze.cos_yy", "gaze.cos_xy"};
 static const char *const gaze_track_names[] = {"yaw_deg", "pitch_deg"};
 
 static const fg_port_desc gaze_outputs[] = {
-    PORT(.id = "motion", .type = FG_TYPE_MOTION,
-         .doc = "Vertex-space motion layer: the eyeballs rotate in their sockets (exact rotations, five shapes)."),
-    PORT(.id = "gaze", .type = FG_TYPE_TRACK,
-         .doc = "Gaze direction per frame: yaw_deg (to the subject's left), "
-                "pitch_deg (up)."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION,
+              "Vertex-space motion layer: the eyeballs rotate in their sockets (exact rotations, five shapes)."),
+    FG_OUTPUT("gaze", FG_TYPE_TRACK,
+              "Gaze direction per frame: yaw_deg (to the subject's left), "
+              "pitch_deg (up)."),
 };
 
 static int gaze_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
@@ -216,42 +193,32 @@ static int gaze_process(void *inst, const fg_params *p, const fg_buffer *const *
     return FG_OK;
 }
 
-static const fg_node_desc gaze_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.life.gaze",
-    .version_major = 1,
-    .name = "Gaze",
-    .category = "life",
-    .doc = "Fixations (log-normal, median `fixation`) on the listener or away from them (more often as a phrase "
-           "starts, back to the listener in the pause after it), joined by saccades of the "
-           "main-sequence duration (21 ms + 2.2 ms per degree, minimum-jerk profile); the eyeballs rotate about "
-           "their centres by the shortest arc from straight ahead (Listing's law), which five linear shapes "
-           "carry exactly.  A vertex-space motion layer.",
-    .param_count = sizeof gaze_params / sizeof gaze_params[0],
-    .params = gaze_params,
-    .input_count = 2,
-    .inputs = life_inputs,
-    .output_count = 2,
-    .outputs = gaze_outputs,
-    .process = gaze_process,
-};
+static const fg_node_desc gaze_node = FG_NODE(
+    "fg.life.gaze", 1, 0, "Gaze", "life",
+    "Fixations (log-normal, median `fixation`) on the listener or away from them (more often as a phrase "
+    "starts, back to the listener in the pause after it), joined by saccades of the "
+    "main-sequence duration (21 ms + 2.2 ms per degree, minimum-jerk profile); the eyeballs rotate about "
+    "their centres by the shortest arc from straight ahead (Listing's law), which five linear shapes "
+    "carry exactly.  A vertex-space motion layer.",
+    FG_NODE_PARAMS(gaze_params), FG_NODE_INPUTS(life_inputs), FG_NODE_OUTPUTS(gaze_outputs), .process = gaze_process);
 
 /* ====================================================================== */
 /* fg.life.head/1                                                          */
 
 static const fg_param_desc head_params[] = {
-    SEED_PARAM("1"),
-    PD(.id = "nod", .type = FG_PARAM_FLOAT, .default_json = "2.5", .min = 0, .max = 20, .unit = "deg",
-       .doc = "Size of the nod on a stressed syllable (60-100% of it, drawn per nod)."),
-    PD(.id = "turn", .type = FG_PARAM_FLOAT, .default_json = "3", .min = 0, .max = 45, .unit = "deg",
-       .doc = "Largest slow turn (and a third of it as tilt), redrawn at each phrase start."),
-    FPS_PARAM,
+    FG_PARAM_INT("seed", "1", 0, 2147483647, NULL, "Random seed: the same seed gives the same motion, byte for byte."),
+    FG_PARAM_FLOAT("nod", "2.5", 0, 20, "deg",
+                   "Size of the nod on a stressed syllable (60-100% of it, drawn per nod)."),
+    FG_PARAM_FLOAT("turn", "3", 0, 45, "deg",
+                   "Largest slow turn (and a third of it as tilt), redrawn at each phrase start."),
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz",
+                   "Frame rate; match the speech motion's (the deformer refuses layers at another rate)."),
 };
 
 static const fg_port_desc head_outputs[] = {
-    PORT(.id = "pose", .type = FG_TYPE_TRACK,
-         .doc = "Rigid head pose per frame in model space, channels qx qy qz qw tx ty tz: x' = R(q) x + t (for "
-                "fg.render.frames, fg.export.video, fg.export.gltf, fg.playback)."),
+    FG_OUTPUT("pose", FG_TYPE_TRACK,
+              "Rigid head pose per frame in model space, channels qx qy qz qw tx ty tz: x' = R(q) x + t (for "
+              "fg.render.frames, fg.export.video, fg.export.gltf, fg.playback)."),
 };
 
 static int head_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
@@ -279,23 +246,12 @@ static int head_process(void *inst, const fg_params *p, const fg_buffer *const *
     return FG_OK;
 }
 
-static const fg_node_desc head_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.life.head",
-    .version_major = 1,
-    .name = "Head motion",
-    .category = "life",
-    .doc = "Small rigid head motion about the top of the neck: a nod (down and back, 0.18 s) on each stressed "
-           "vowel (longer than 1.3 x the median, or a phrase's first), slow turns and tilts redrawn at phrase "
-           "starts, a slight settle in pauses.  A pose track for the renderer and the exporters.",
-    .param_count = sizeof head_params / sizeof head_params[0],
-    .params = head_params,
-    .input_count = 2,
-    .inputs = life_inputs,
-    .output_count = 1,
-    .outputs = head_outputs,
-    .process = head_process,
-};
+static const fg_node_desc head_node = FG_NODE(
+    "fg.life.head", 1, 0, "Head motion", "life",
+    "Small rigid head motion about the top of the neck: a nod (down and back, 0.18 s) on each stressed "
+    "vowel (longer than 1.3 x the median, or a phrase's first), slow turns and tilts redrawn at phrase "
+    "starts, a slight settle in pauses.  A pose track for the renderer and the exporters.",
+    FG_NODE_PARAMS(head_params), FG_NODE_INPUTS(life_inputs), FG_NODE_OUTPUTS(head_outputs), .process = head_process);
 
 static const fg_node_desc *const nodes[] = {&blink_node, &gaze_node, &head_node};
 FG_PLUGIN("fg.life", "0.1.0", "Eye blinks, gaze and head motion", nodes, 3, NULL, 0);

@@ -9,14 +9,13 @@
 #include "fg_probe_core.h"
 
 static const fg_param_desc probe_params[] = {
-    {sizeof(fg_param_desc), "path", FG_PARAM_OUTPUT, 1, NULL, 1, 0, NULL,
-     "Output path without extension, under --out: writes PATH.json and PATH.npy (one array) or "
-     "PATH.<array>.npy (several).",
-     NULL},
+    FG_PARAM_OUTPUT_REQUIRED("path",
+                             "Output path without extension, under --out: writes PATH.json and PATH.npy (one array) or "
+                             "PATH.<array>.npy (several)."),
 };
 
 static const fg_port_desc probe_inputs[] = {
-    {sizeof(fg_port_desc), "in", FG_TYPE_ANY, 0, "Any buffer."},
+    FG_INPUT("in", FG_TYPE_ANY, "Any buffer."),
 };
 
 /* Write one file through the host's atomic output protocol. */
@@ -89,21 +88,11 @@ static int probe_process(void *instance, const fg_params *params, const fg_buffe
     return rc;
 }
 
-static const fg_node_desc probe_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "fg.probe",
-    .version_major = 1,
-    .version_minor = 0,
-    .name = "Probe",
-    .category = "output",
-    .doc = "Writes its input to files: numeric arrays as NumPy .npy, metadata and structured data "
-           "(phonemes, names, text) as JSON.",
-    .param_count = 1,
-    .params = probe_params,
-    .input_count = 1,
-    .inputs = probe_inputs,
-    .process = probe_process,
-};
+static const fg_node_desc probe_node =
+    FG_NODE("fg.probe", 1, 0, "Probe", "output",
+            "Writes its input to files: numeric arrays as NumPy .npy, metadata and structured data "
+            "(phonemes, names, text) as JSON.",
+            FG_NODE_PARAMS(probe_params), FG_NODE_INPUTS(probe_inputs), .process = probe_process);
 
 static const fg_node_desc *const probe_nodes[] = {&probe_node};
 

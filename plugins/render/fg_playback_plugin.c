@@ -10,23 +10,22 @@
 #include <string.h>
 
 static const fg_param_desc playback_params[] = {
-    FG_RENDER_P("width", FG_PARAM_INT, "800", 16, 4096, "px", "Picture width (the window adds a timeline bar below)."),
-    FG_RENDER_P("height", FG_PARAM_INT, "600", 16, 4096, "px", "Picture height."),
+    FG_PARAM_INT("width", "800", 16, 4096, "px", "Picture width (the window adds a timeline bar below)."),
+    FG_PARAM_INT("height", "600", 16, 4096, "px", "Picture height."),
     FG_RENDER_CAMERA_PARAMS,
-    FG_RENDER_P("autoplay", FG_PARAM_BOOL, "true", 1, 0, NULL, "Start playing when the window opens."),
-    FG_RENDER_P("loop", FG_PARAM_BOOL, "false", 1, 0, NULL, "Start over at the end (key L toggles)."),
-    FG_RENDER_P("screenshot", FG_PARAM_OUTPUT, "\"\"", 1, 0, NULL,
-                "Save the window's pixels to this PNG when it closes (\"\" = no screenshot)."),
-    FG_RENDER_P("max_seconds", FG_PARAM_FLOAT, "0", 0, 86400, "s",
-                "Close the window after this long; 0 = when the user quits."),
+    FG_PARAM_BOOL("autoplay", "true", "Start playing when the window opens."),
+    FG_PARAM_BOOL("loop", "false", "Start over at the end (key L toggles)."),
+    FG_PARAM_OUTPUT("screenshot", "", "Save the window's pixels to this PNG when it closes (\"\" = no screenshot)."),
+    FG_PARAM_FLOAT("max_seconds", "0", 0, 86400, "s", "Close the window after this long; 0 = when the user quits."),
 };
 
 static const fg_port_desc playback_inputs[] = {
-    {sizeof(fg_port_desc), "mesh", FG_TYPE_MESH, 0, "The head."},
-    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 1, "Vertex-space motion (the deformer's output)."},
-    {sizeof(fg_port_desc), "audio", FG_TYPE_AUDIO, 1, "The speech audio; its clock drives the picture."},
-    {sizeof(fg_port_desc), "pose", FG_TYPE_TRACK, 1,
-     "Rigid head pose per frame (fg.life.head's `pose`: qx qy qz qw tx ty tz), applied after the motion."},
+    FG_INPUT("mesh", FG_TYPE_MESH, "The head."),
+    FG_INPUT_OPTIONAL("motion", FG_TYPE_MOTION, "Vertex-space motion (the deformer's output)."),
+    FG_INPUT_OPTIONAL("audio", FG_TYPE_AUDIO, "The speech audio; its clock drives the picture."),
+    FG_INPUT_OPTIONAL(
+        "pose", FG_TYPE_TRACK,
+        "Rigid head pose per frame (fg.life.head's `pose`: qx qy qz qw tx ty tz), applied after the motion."),
 };
 
 static int playback_validate(const fg_params *ps, const fg_host *h) {
@@ -98,27 +97,13 @@ static int playback_process(void *inst, const fg_params *ps, const fg_buffer *co
     return FG_OK;
 }
 
-static const fg_node_desc playback_node = {
-    sizeof(fg_node_desc),
-    "fg.playback",
-    1,
-    0,
-    "Playback window",
-    "output",
+static const fg_node_desc playback_node = FG_NODE(
+    "fg.playback", 1, 0, "Playback window", "output",
     "An SDL2 window that shows the head talking with its speech audio, in sync (the audio clock is the master). "
     "Space plays/pauses, left/right step a frame, Home goes to the start, L toggles looping, a click or drag on "
     "the timeline scrubs, Esc closes.  Without a display it runs on SDL's offscreen driver.",
-    sizeof playback_params / sizeof playback_params[0],
-    playback_params,
-    sizeof playback_inputs / sizeof playback_inputs[0],
-    playback_inputs,
-    0,
-    NULL,
-    NULL,
-    playback_validate,
-    fg_render_no_create,
-    playback_process,
-    fg_render_no_destroy};
+    FG_NODE_PARAMS(playback_params), FG_NODE_INPUTS(playback_inputs), .validate = playback_validate,
+    .create = fg_render_no_create, .process = playback_process, .destroy = fg_render_no_destroy);
 
 static const fg_node_desc *const nodes[] = {&playback_node};
 FG_PLUGIN("fg.playback", "0.1.0", "Playback window: the head talking with its sound (SDL2)", nodes, 1, NULL, 0);

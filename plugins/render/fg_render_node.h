@@ -10,16 +10,13 @@
 #include "fg_raster.h"
 #include "fg_render_args.h"
 
-#define FG_RENDER_P(id, type, def, lo, hi, unit, doc) \
-    { sizeof(fg_param_desc), id, type, 0, def, lo, hi, unit, doc, NULL }
-
 /* The camera group (fg_render_args.h) and the look of the picture. */
-#define FG_RENDER_CAMERA_PARAMS                                                                                     \
-    FG_CAMERA_PARAMS,                                                                                               \
-        FG_RENDER_P("background", FG_PARAM_STRING, "\"gradient\"", 1, 0, NULL,                                      \
-                    "\"gradient\", a solid \"#rrggbb\" or a vertical gradient \"#rrggbb,#rrggbb\" (top, bottom)."), \
-        FG_RENDER_P("antialias", FG_PARAM_BOOL, "true", 1, 0, NULL,                                                 \
-                    "2×2 supersampled edges (off: one sample per pixel).")
+#define FG_RENDER_CAMERA_PARAMS                                                                             \
+    FG_CAMERA_PARAMS,                                                                                       \
+        FG_PARAM_STRING(                                                                                    \
+            "background", "gradient",                                                                       \
+            "\"gradient\", a solid \"#rrggbb\" or a vertical gradient \"#rrggbb,#rrggbb\" (top, bottom)."), \
+        FG_PARAM_BOOL("antialias", "true", "2×2 supersampled edges (off: one sample per pixel).")
 
 /* Read the camera and look params.  Returns FG_OK or FG_EINVAL with the
  * error reported. */

@@ -16,28 +16,28 @@
 /* fg.render.frames/1                                                      */
 
 static const fg_param_desc frames_params[] = {
-    {sizeof(fg_param_desc), "out", FG_PARAM_OUTPUT, 1, NULL, 1, 0, NULL,
-     "Output path prefix: frames are written as <out>_00000.png, <out>_00001.png, ... (frame numbers of the "
-     "clip), or as <out>.png when `frame` is given.",
-     NULL},
-    FG_RENDER_P("width", FG_PARAM_INT, "640", 1, FG_RASTER_MAX_SIDE, "px", "Image width."),
-    FG_RENDER_P("height", FG_PARAM_INT, "480", 1, FG_RASTER_MAX_SIDE, "px", "Image height."),
+    FG_PARAM_OUTPUT_REQUIRED(
+        "out", "Output path prefix: frames are written as <out>_00000.png, <out>_00001.png, ... (frame numbers of the "
+               "clip), or as <out>.png when `frame` is given."),
+    FG_PARAM_INT("width", "640", 1, FG_RASTER_MAX_SIDE, "px", "Image width."),
+    FG_PARAM_INT("height", "480", 1, FG_RASTER_MAX_SIDE, "px", "Image height."),
     FG_RENDER_CAMERA_PARAMS,
-    FG_RENDER_P(
-        "frames", FG_PARAM_STRING, "\"all\"", 1, 0, NULL,
+    FG_PARAM_STRING(
+        "frames", "all",
         "Which frames: \"all\", \"N\", \"A:B\" (B excluded), \"A:B:S\" (every S-th), or a comma-separated list."),
-    FG_RENDER_P("frame", FG_PARAM_INT, "-1", -1, 1e9, "frames",
-                "Render only this frame, to <out>.png (overrides `frames`); -1 = use `frames`."),
+    FG_PARAM_INT("frame", "-1", -1, 1e9, "frames",
+                 "Render only this frame, to <out>.png (overrides `frames`); -1 = use `frames`."),
 };
 
 static const fg_port_desc frames_inputs[] = {
-    {sizeof(fg_port_desc), "mesh", FG_TYPE_MESH, 0, "The head (rest positions, colours, parts)."},
-    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 1,
-     "Vertex-space motion (the deformer's output); unconnected = the rest pose, one frame."},
-    {sizeof(fg_port_desc), "paint", FG_TYPE_FIELD, 1,
-     "Per-vertex field (e.g. the mixer's region weights) painted as colours instead of the skin."},
-    {sizeof(fg_port_desc), "pose", FG_TYPE_TRACK, 1,
-     "Rigid head pose per frame (fg.life.head's `pose`: qx qy qz qw tx ty tz), applied after the motion."},
+    FG_INPUT("mesh", FG_TYPE_MESH, "The head (rest positions, colours, parts)."),
+    FG_INPUT_OPTIONAL("motion", FG_TYPE_MOTION,
+                      "Vertex-space motion (the deformer's output); unconnected = the rest pose, one frame."),
+    FG_INPUT_OPTIONAL("paint", FG_TYPE_FIELD,
+                      "Per-vertex field (e.g. the mixer's region weights) painted as colours instead of the skin."),
+    FG_INPUT_OPTIONAL(
+        "pose", FG_TYPE_TRACK,
+        "Rigid head pose per frame (fg.life.head's `pose`: qx qy qz qw tx ty tz), applied after the motion."),
 };
 
 static int frames_validate(const fg_params *ps, const fg_host *h) {
@@ -188,27 +188,13 @@ done:
     return rc;
 }
 
-static const fg_node_desc frames_node = {
-    sizeof(fg_node_desc),
-    "fg.render.frames",
-    1,
-    0,
-    "Render frames",
-    "output",
-    "Renders the head, moved by a vertex-space motion, to PNG frames with the software rasterizer "
-    "(no GPU): smooth shading, a key and a fill light, 2×2 anti-aliasing, a dark mouth interior; "
-    "the camera frames the head by default.  Same inputs give the same bytes.",
-    sizeof frames_params / sizeof frames_params[0],
-    frames_params,
-    sizeof frames_inputs / sizeof frames_inputs[0],
-    frames_inputs,
-    0,
-    NULL,
-    NULL,
-    frames_validate,
-    fg_render_no_create,
-    frames_process,
-    fg_render_no_destroy};
+static const fg_node_desc frames_node =
+    FG_NODE("fg.render.frames", 1, 0, "Render frames", "output",
+            "Renders the head, moved by a vertex-space motion, to PNG frames with the software rasterizer "
+            "(no GPU): smooth shading, a key and a fill light, 2×2 anti-aliasing, a dark mouth interior; "
+            "the camera frames the head by default.  Same inputs give the same bytes.",
+            FG_NODE_PARAMS(frames_params), FG_NODE_INPUTS(frames_inputs), .validate = frames_validate,
+            .create = fg_render_no_create, .process = frames_process, .destroy = fg_render_no_destroy);
 
 static const fg_node_desc *const nodes[] = {&frames_node};
 FG_PLUGIN("fg.render", "0.1.0", "Software renderer: PNG frames", nodes, 1, NULL, 0);

@@ -15,26 +15,24 @@
 
 static const char *const method_labels[] = {"auto", "pocketsphinx", "dtw", NULL};
 static const fg_param_desc align_params[] = {
-    {sizeof(fg_param_desc), "audio", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
-     "The recorded line: WAV, FLAC, OGG or anything libsndfile reads, any rate (resampled to 16 kHz for the "
-     "alignment) and channel count (mixed to mono).",
-     NULL},
-    {sizeof(fg_param_desc), "transcript", FG_PARAM_STRING, 0, "\"\"", 1, 0, NULL,
-     "The words spoken. Empty: read from transcript_file, else from a .txt file beside the audio (same name), "
-     "else recognize the phones from the audio alone (English only).",
-     NULL},
-    {sizeof(fg_param_desc), "transcript_file", FG_PARAM_PATH, 0, "\"\"", 1, 0, NULL,
-     "A UTF-8 text file with the words spoken (used when transcript is empty).", NULL},
-    {sizeof(fg_param_desc), "voice", FG_PARAM_STRING, 0, "\"en-us\"", 1, 0, NULL,
-     "The language, as an espeak-ng voice (\"en-us\", \"de\", \"es\"): English aligns with PocketSphinx, any "
-     "other language by time warping against espeak-ng's reading of the transcript.",
-     NULL},
-    {sizeof(fg_param_desc), "method", FG_PARAM_ENUM, 0, "\"auto\"", 1, 0, NULL,
-     "auto: pocketsphinx for English, dtw otherwise; dtw works for English too.", method_labels},
-    {sizeof(fg_param_desc), "min_confidence", FG_PARAM_FLOAT, 0, "0.7", 0, 1, NULL,
-     "Refuse an alignment whose confidence (the share of half-second windows that score close to free "
-     "phone recognition of the audio) is lower: a transcript that does not match the audio.",
-     NULL},
+    FG_PARAM_PATH_REQUIRED(
+        "audio",
+        "The recorded line: WAV, FLAC, OGG or anything libsndfile reads, any rate (resampled to 16 kHz for the "
+        "alignment) and channel count (mixed to mono)."),
+    FG_PARAM_STRING(
+        "transcript", "",
+        "The words spoken. Empty: read from transcript_file, else from a .txt file beside the audio (same name), "
+        "else recognize the phones from the audio alone (English only)."),
+    FG_PARAM_PATH("transcript_file", "", "A UTF-8 text file with the words spoken (used when transcript is empty)."),
+    FG_PARAM_STRING(
+        "voice", "en-us",
+        "The language, as an espeak-ng voice (\"en-us\", \"de\", \"es\"): English aligns with PocketSphinx, any "
+        "other language by time warping against espeak-ng's reading of the transcript."),
+    FG_PARAM_ENUM("method", "auto", method_labels,
+                  "auto: pocketsphinx for English, dtw otherwise; dtw works for English too."),
+    FG_PARAM_FLOAT("min_confidence", "0.7", 0, 1, NULL,
+                   "Refuse an alignment whose confidence (the share of half-second windows that score close to free "
+                   "phone recognition of the audio) is lower: a transcript that does not match the audio."),
 };
 
 /* The transcript: the param, the transcript_file, or NAME.txt beside the
@@ -117,26 +115,12 @@ static int align_process(void *inst, const fg_params *p, const fg_buffer *const 
     return rc;
 }
 
-static const fg_node_desc align_node = {
-    sizeof(fg_node_desc),
-    "fg.speech.align",
-    1,
-    0,
-    "Recorded line, aligned",
-    "speech",
-    "A recording and its transcript (or the recording alone, English) aligned into timed phonemes, as the same "
-    "outputs as a TTS source.",
-    6,
-    align_params,
-    0,
-    NULL,
-    2,
-    fg_speech_source_outputs,
-    NULL,
-    align_validate,
-    NULL,
-    align_process,
-    NULL};
+static const fg_node_desc align_node =
+    FG_NODE("fg.speech.align", 1, 0, "Recorded line, aligned", "speech",
+            "A recording and its transcript (or the recording alone, English) aligned into timed phonemes, as the same "
+            "outputs as a TTS source.",
+            FG_NODE_PARAMS(align_params), FG_NODE_OUTPUTS(fg_speech_source_outputs), .validate = align_validate,
+            .process = align_process);
 
 static const fg_node_desc *const nodes[] = {&align_node};
 FG_PLUGIN("fg.align", "1.0.0", "Recorded lines aligned to their transcript (PocketSphinx, DTW)", nodes, 1, NULL, 0);

@@ -12,9 +12,8 @@
 
 static const char *const flite_voice_labels[] = {"slt", "kal", "kal16", "rms", "awb", NULL};
 static const fg_param_desc flite_params[] = {
-    {sizeof(fg_param_desc), "text", FG_PARAM_STRING, 1, NULL, 1, 0, NULL, "The line to speak (English).", NULL},
-    {sizeof(fg_param_desc), "voice", FG_PARAM_ENUM, 0, "\"slt\"", 1, 0, NULL,
-     "Flite voice: slt (female), kal, kal16, rms, awb (male).", flite_voice_labels},
+    FG_PARAM_STRING_REQUIRED("text", "The line to speak (English)."),
+    FG_PARAM_ENUM("voice", "slt", flite_voice_labels, "Flite voice: slt (female), kal, kal16, rms, awb (male)."),
 };
 
 /* The linked Flite libraries are files the output depends on that neither
@@ -42,25 +41,11 @@ static int flite_process(void *inst, const fg_params *p, const fg_buffer *const 
     return rc;
 }
 
-static const fg_node_desc flite_node = {
-    sizeof(fg_node_desc),
-    "fg.tts.flite",
-    1,
-    0,
-    "Flite TTS",
-    "speech",
-    "Text to speech with Flite's US English voices: timed phonemes (mapped to IPA) and audio.",
-    2,
-    flite_params,
-    0,
-    NULL,
-    2,
-    fg_speech_source_outputs,
-    NULL,
-    fg_speech_check_text,
-    NULL,
-    flite_process,
-    NULL};
+static const fg_node_desc flite_node =
+    FG_NODE("fg.tts.flite", 1, 0, "Flite TTS", "speech",
+            "Text to speech with Flite's US English voices: timed phonemes (mapped to IPA) and audio.",
+            FG_NODE_PARAMS(flite_params), FG_NODE_OUTPUTS(fg_speech_source_outputs), .validate = fg_speech_check_text,
+            .process = flite_process);
 
 static const fg_node_desc *const nodes[] = {&flite_node};
 FG_PLUGIN("fg.flite", "1.0.0", "Flite text to speech (US English voices)", nodes, 1, NULL, 0);

@@ -12,20 +12,15 @@
 
 static const char *const format_labels[] = {"auto", "textgrid", "json", "rhubarb_tsv", "rhubarb_json", NULL};
 static const fg_param_desc recorded_params[] = {
-    {sizeof(fg_param_desc), "audio", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
-     "The recorded line: WAV, FLAC or anything libsndfile reads (mixed to mono), 8-192 kHz, at most "
-     "an hour; NaN, infinite or absurd samples (beyond 100) are refused.",
-     NULL},
-    {sizeof(fg_param_desc), "alignment", FG_PARAM_PATH, 1, NULL, 1, 0, NULL,
-     "Its phoneme alignment: Praat TextGrid (Montreal Forced Aligner), JSON "
-     "{\"phonemes\":[{\"symbol\",\"start\",\"end\"}]}, or Rhubarb Lip Sync TSV/JSON cues.",
-     NULL},
-    {sizeof(fg_param_desc), "format", FG_PARAM_ENUM, 0, "\"auto\"", 1, 0, NULL,
-     "Alignment format; auto tells them apart by content.", format_labels},
-    {sizeof(fg_param_desc), "tier", FG_PARAM_STRING, 0, "\"\"", 1, 0, NULL,
-     "TextGrid tier with the phones; empty: the tier named \"phones\" (or ending in it).", NULL},
-    {sizeof(fg_param_desc), "text", FG_PARAM_STRING, 0, "\"\"", 1, 0, NULL,
-     "The words spoken, passed on with the phonemes (optional).", NULL},
+    FG_PARAM_PATH_REQUIRED(
+        "audio", "The recorded line: WAV, FLAC or anything libsndfile reads (mixed to mono), 8-192 kHz, at most "
+                 "an hour; NaN, infinite or absurd samples (beyond 100) are refused."),
+    FG_PARAM_PATH_REQUIRED("alignment",
+                           "Its phoneme alignment: Praat TextGrid (Montreal Forced Aligner), JSON "
+                           "{\"phonemes\":[{\"symbol\",\"start\",\"end\"}]}, or Rhubarb Lip Sync TSV/JSON cues."),
+    FG_PARAM_ENUM("format", "auto", format_labels, "Alignment format; auto tells them apart by content."),
+    FG_PARAM_STRING("tier", "", "TextGrid tier with the phones; empty: the tier named \"phones\" (or ending in it)."),
+    FG_PARAM_STRING("text", "", "The words spoken, passed on with the phonemes (optional)."),
 };
 
 /* Load the line once before anything runs, so that a bad file is invalid
@@ -65,25 +60,11 @@ static int recorded_process(void *inst, const fg_params *p, const fg_buffer *con
     return rc;
 }
 
-static const fg_node_desc recorded_node = {
-    sizeof(fg_node_desc),
-    "fg.speech.recorded",
-    1,
-    0,
-    "Recorded line",
-    "speech",
-    "A voice actor's recording plus its phoneme alignment, as the same outputs as a TTS source.",
-    5,
-    recorded_params,
-    0,
-    NULL,
-    2,
-    fg_speech_source_outputs,
-    NULL,
-    recorded_validate,
-    NULL,
-    recorded_process,
-    NULL};
+static const fg_node_desc recorded_node =
+    FG_NODE("fg.speech.recorded", 1, 0, "Recorded line", "speech",
+            "A voice actor's recording plus its phoneme alignment, as the same outputs as a TTS source.",
+            FG_NODE_PARAMS(recorded_params), FG_NODE_OUTPUTS(fg_speech_source_outputs), .validate = recorded_validate,
+            .process = recorded_process);
 
 static const fg_node_desc *const nodes[] = {&recorded_node};
 FG_PLUGIN("fg.recorded", "1.0.0", "Recorded lines: audio plus its phoneme alignment", nodes, 1, NULL, 0);

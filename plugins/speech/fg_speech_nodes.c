@@ -5,9 +5,9 @@
 #include <string.h>
 
 const fg_port_desc fg_speech_source_outputs[2] = {
-    {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 0,
-     "Timed phonemes (IPA, class, word) covering [0, T]; T = the audio's length."},
-    {sizeof(fg_port_desc), "audio", FG_TYPE_AUDIO, 0, "The speech audio, mono."},
+    FG_OUTPUT("phonemes", FG_TYPE_PHONEMES,
+              "Timed phonemes (IPA, class, word) covering [0, T]; T = the audio's length."),
+    FG_OUTPUT("audio", FG_TYPE_AUDIO, "The speech audio, mono."),
 };
 
 int fg_speech_check_text(const fg_params *p, const fg_host *h) {

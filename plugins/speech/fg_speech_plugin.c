@@ -20,14 +20,13 @@
 /* fg.tts.espeak/1                                                     */
 
 static const fg_param_desc espeak_params[] = {
-    {sizeof(fg_param_desc), "text", FG_PARAM_STRING, 1, NULL, 1, 0, NULL,
-     "The line to speak (UTF-8). Punctuation makes pauses.", NULL},
-    {sizeof(fg_param_desc), "voice", FG_PARAM_STRING, 0, "\"en-us\"", 1, 0, NULL,
-     "espeak-ng voice or language, e.g. en-us, en, de, es, fr, a file like gmw/en-US, a variant like en-us+f3 "
-     "(`espeak-ng --voices`).",
-     NULL},
-    {sizeof(fg_param_desc), "rate", FG_PARAM_INT, 0, "175", 80, 450, "words/min", "Speaking rate.", NULL},
-    {sizeof(fg_param_desc), "pitch", FG_PARAM_INT, 0, "50", 0, 99, NULL, "Base pitch, 0-99.", NULL},
+    FG_PARAM_STRING_REQUIRED("text", "The line to speak (UTF-8). Punctuation makes pauses."),
+    FG_PARAM_STRING(
+        "voice", "en-us",
+        "espeak-ng voice or language, e.g. en-us, en, de, es, fr, a file like gmw/en-US, a variant like en-us+f3 "
+        "(`espeak-ng --voices`)."),
+    FG_PARAM_INT("rate", "175", 80, 450, "words/min", "Speaking rate."),
+    FG_PARAM_INT("pitch", "50", 0, 99, NULL, "Base pitch, 0-99."),
 };
 
 /* Validation synthesizes nothing: the text's length and the voice are
@@ -103,42 +102,26 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
     return rc;
 }
 
-static const fg_node_desc espeak_node = {
-    sizeof(fg_node_desc),
-    "fg.tts.espeak",
-    1,
-    0,
-    "espeak-ng TTS",
-    "speech",
-    "Text to speech with espeak-ng: timed IPA phonemes and 22050 Hz audio; 100+ languages. Validation checks "
-    "the text's length and the voice (exit 2); what only synthesis finds - text with nothing to speak, a line "
-    "that does not finish in time or gives over 2 hours of audio, espeak-ng missing - fails the run (exit 1).",
-    4,
-    espeak_params,
-    0,
-    NULL,
-    2,
-    fg_speech_source_outputs,
-    NULL,
-    espeak_validate,
-    NULL,
-    espeak_process,
-    NULL};
+static const fg_node_desc espeak_node =
+    FG_NODE("fg.tts.espeak", 1, 0, "espeak-ng TTS", "speech",
+            "Text to speech with espeak-ng: timed IPA phonemes and 22050 Hz audio; 100+ languages. Validation checks "
+            "the text's length and the voice (exit 2); what only synthesis finds - text with nothing to speak, a line "
+            "that does not finish in time or gives over 2 hours of audio, espeak-ng missing - fails the run (exit 1).",
+            FG_NODE_PARAMS(espeak_params), FG_NODE_OUTPUTS(fg_speech_source_outputs), .validate = espeak_validate,
+            .process = espeak_process);
 
 /* ------------------------------------------------------------------ */
 /* fg.viseme.spline/1                                                  */
 
 static const fg_param_desc spline_params[] = {
-    {sizeof(fg_param_desc), "fps", FG_PARAM_FLOAT, 0, "100", 1, 1000, "Hz", "Frame rate of the α track and the motion.",
-     NULL},
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz", "Frame rate of the α track and the motion."),
 };
 static const fg_port_desc spline_inputs[] = {
-    {sizeof(fg_port_desc), "phonemes", FG_TYPE_PHONEMES, 0, "Timed phonemes from a speech source."},
+    FG_INPUT("phonemes", FG_TYPE_PHONEMES, "Timed phonemes from a speech source."),
 };
 static const fg_port_desc spline_outputs[] = {
-    {sizeof(fg_port_desc), "alpha", FG_TYPE_TRACK, 0, "Viseme parameters α (frames × 6)."},
-    {sizeof(fg_port_desc), "motion", FG_TYPE_MOTION, 0,
-     "Mouth motion in marker space: 6 viseme basis shapes + the mean (weight 1)."},
+    FG_OUTPUT("alpha", FG_TYPE_TRACK, "Viseme parameters α (frames × 6)."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "Mouth motion in marker space: 6 viseme basis shapes + the mean (weight 1)."),
 };
 
 static int spline_create(const fg_params *p, void **inst, const fg_host *h) {
@@ -296,25 +279,11 @@ fail:
     return rc;
 }
 
-static const fg_node_desc spline_node = {
-    sizeof(fg_node_desc),
-    "fg.viseme.spline",
-    1,
-    0,
-    "Viseme spline",
-    "speech",
-    "Visual speech (paper §IV): viseme α knots per phoneme, natural cubic spline, as a marker motion.",
-    1,
-    spline_params,
-    1,
-    spline_inputs,
-    2,
-    spline_outputs,
-    NULL,
-    NULL,
-    spline_create,
-    spline_process,
-    spline_destroy};
+static const fg_node_desc spline_node =
+    FG_NODE("fg.viseme.spline", 1, 0, "Viseme spline", "speech",
+            "Visual speech (paper §IV): viseme α knots per phoneme, natural cubic spline, as a marker motion.",
+            FG_NODE_PARAMS(spline_params), FG_NODE_INPUTS(spline_inputs), FG_NODE_OUTPUTS(spline_outputs),
+            .create = spline_create, .process = spline_process, .destroy = spline_destroy);
 
 static const fg_node_desc *const nodes[] = {&espeak_node, &spline_node};
 FG_PLUGIN("fg.speech", "1.0.0", "espeak-ng text to speech and the viseme spline", nodes, 2, NULL, 0);

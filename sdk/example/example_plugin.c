@@ -84,36 +84,20 @@ static int copy_names(const fg_host *h, fg_buffer *b, const char *const *src, si
  * (type, range, enum labels) before anything runs, so create() and process()
  * can rely on them.  Order matters: values arrive in this order. */
 static const fg_param_desc gain_params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "gain",
-     .type = FG_PARAM_FLOAT,
-     .default_json = "0.5",
-     .min = 0.0,
-     .max = 10.0,
-     .doc = "Factor applied to every shape's weight in every frame."},
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "keep_constant",
-     .type = FG_PARAM_BOOL,
-     .default_json = "true",
-     .min = 1,
-     .max = 0, /* min > max: no range */
-     .doc = "Leave shapes whose weight is exactly 1 in every frame (a constant "
-            "offset such as a PCA mean) unscaled."},
+    /* id, default (JSON text), min, max, unit, doc */
+    FG_PARAM_FLOAT("gain", "0.5", 0.0, 10.0, NULL, "Factor applied to every shape's weight in every frame."),
+    FG_PARAM_BOOL("keep_constant", "true",
+                  "Leave shapes whose weight is exactly 1 in every frame (a constant "
+                  "offset such as a PCA mean) unscaled."),
 };
 
 /* Ports.  Static tables are enough when the ports do not depend on params;
  * otherwise set the descriptor's `ports` callback (see plugin.h). */
 static const fg_port_desc gain_inputs[] = {
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "motion",
-     .type = FG_TYPE_MOTION,
-     .doc = "Any motion (marker or vertex space)."},
+    FG_INPUT("motion", FG_TYPE_MOTION, "Any motion (marker or vertex space)."),
 };
 static const fg_port_desc gain_outputs[] = {
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "motion",
-     .type = FG_TYPE_MOTION,
-     .doc = "The same shapes with scaled weights."},
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "The same shapes with scaled weights."),
 };
 
 /* Instance state: whatever create() can work out once from the params. */
@@ -205,51 +189,26 @@ static int gain_process(void *instance, const fg_params *params, const fg_buffer
  * failed): must then do nothing.  h->free(NULL) is a no-op already. */
 static void gain_destroy(void *instance, const fg_host *h) { h->free(h, instance); }
 
-static const fg_node_desc gain_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "example.gain", /* lowercase dotted; graphs say "example.gain/1" */
-    .version_major = 1,   /* bump when the output changes for the same input */
-    .version_minor = 0,
-    .name = "Motion gain",
-    .category = "example",
-    .doc = "Scales a motion's weights by a constant factor.",
-    .param_count = sizeof gain_params / sizeof gain_params[0],
-    .params = gain_params,
-    .input_count = 1,
-    .inputs = gain_inputs,
-    .output_count = 1,
-    .outputs = gain_outputs,
-    .ports = NULL,    /* static ports */
-    .validate = NULL, /* the host's range check is enough */
-    .create = gain_create,
-    .process = gain_process,
-    .destroy = gain_destroy,
-};
+/* Type id (lowercase dotted; graphs say "example.gain/1"), major (bump when
+ * the output changes for the same input), minor, name, category, doc; then
+ * the tables and callbacks.  No `ports` (static ports), no `validate` (the
+ * host's range check is enough). */
+static const fg_node_desc gain_node =
+    FG_NODE("example.gain", 1, 0, "Motion gain", "example", "Scales a motion's weights by a constant factor.",
+            FG_NODE_PARAMS(gain_params), FG_NODE_INPUTS(gain_inputs), FG_NODE_OUTPUTS(gain_outputs),
+            .create = gain_create, .process = gain_process, .destroy = gain_destroy);
 
 /* ====================================================================== */
 /* example.smooth/1                                                        */
 
 static const fg_param_desc smooth_params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "window",
-     .type = FG_PARAM_INT,
-     .default_json = "5",
-     .min = 1,
-     .max = 999,
-     .unit = "frames",
-     .doc = "Width of the centred moving average; odd, so it has a centre."},
+    FG_PARAM_INT("window", "5", 1, 999, "frames", "Width of the centred moving average; odd, so it has a centre."),
 };
 static const fg_port_desc smooth_inputs[] = {
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "track",
-     .type = FG_TYPE_TRACK,
-     .doc = "Any track, e.g. viseme parameters or an intensity curve."},
+    FG_INPUT("track", FG_TYPE_TRACK, "Any track, e.g. viseme parameters or an intensity curve."),
 };
 static const fg_port_desc smooth_outputs[] = {
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "track",
-     .type = FG_TYPE_TRACK,
-     .doc = "The smoothed track: same fps, frames, channels and names."},
+    FG_OUTPUT("track", FG_TYPE_TRACK, "The smoothed track: same fps, frames, channels and names."),
 };
 
 /* validate(): checks the host cannot express in the param table.  Runs
@@ -316,24 +275,10 @@ static void smooth_destroy(void *instance, const fg_host *h) {
     (void)h; /* nothing was allocated */
 }
 
-static const fg_node_desc smooth_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "example.smooth",
-    .version_major = 1,
-    .name = "Track smoothing",
-    .category = "example",
-    .doc = "Centred moving average of every channel of a track.",
-    .param_count = 1,
-    .params = smooth_params,
-    .input_count = 1,
-    .inputs = smooth_inputs,
-    .output_count = 1,
-    .outputs = smooth_outputs,
-    .validate = smooth_validate,
-    .create = smooth_create,
-    .process = smooth_process,
-    .destroy = smooth_destroy,
-};
+static const fg_node_desc smooth_node =
+    FG_NODE("example.smooth", 1, 0, "Track smoothing", "example", "Centred moving average of every channel of a track.",
+            FG_NODE_PARAMS(smooth_params), FG_NODE_INPUTS(smooth_inputs), FG_NODE_OUTPUTS(smooth_outputs),
+            .validate = smooth_validate, .create = smooth_create, .process = smooth_process, .destroy = smooth_destroy);
 
 /* ====================================================================== */
 /* The entry                                                               */

@@ -12,20 +12,14 @@
 #include <string.h>
 
 static const fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "gain",
-     .type = FG_PARAM_FLOAT,
-     .default_json = "1",
-     .min = 0,
-     .max = 2,
-     .doc = "Factor on the input."},
+    FG_PARAM_FLOAT("gain", "1", 0, 2, NULL, "Factor on the input."),
 };
 static const fg_port_desc inputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "in", .type = FG_TYPE_TRACK, .doc = "A track."},
+    FG_INPUT("in", FG_TYPE_TRACK, "A track."),
 };
 static const fg_port_desc outputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "out", .type = FG_TYPE_TRACK, .doc = "in × gain."},
-    {.struct_size = sizeof(fg_port_desc), .id = "copy", .type = FG_TYPE_TRACK, .doc = "in × gain again."},
+    FG_OUTPUT("out", FG_TYPE_TRACK, "in × gain."),
+    FG_OUTPUT("copy", FG_TYPE_TRACK, "in × gain again."),
 };
 
 /* What an instance keeps between calls. */
@@ -142,23 +136,10 @@ oom:
     return FG_ENOMEM;
 }
 
-static const fg_node_desc node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "bug.gain",
-    .version_major = 1,
-    .name = "Gain with a bug",
-    .category = "test",
-    .doc = "Scales a track (check-plugin test).",
-    .param_count = 1,
-    .params = params,
-    .input_count = 1,
-    .inputs = inputs,
-    .output_count = 2,
-    .outputs = outputs,
-    .create = cb_create,
-    .process = cb_process,
-    .destroy = cb_destroy,
-};
+static const fg_node_desc node =
+    FG_NODE("bug.gain", 1, 0, "Gain with a bug", "test", "Scales a track (check-plugin test).", FG_NODE_PARAMS(params),
+            FG_NODE_INPUTS(inputs), FG_NODE_OUTPUTS(outputs), .create = cb_create, .process = cb_process,
+            .destroy = cb_destroy);
 
 static const fg_node_desc *const nodes[] = {&node};
 FG_PLUGIN("bug.plugin", "1.0.0", "check-plugin test plugin with one bug", nodes, 1, NULL, 0);

@@ -76,5 +76,6 @@ facegraph_add_plugin(fg_test_source SOURCES test_source.c)
 set_target_properties(fg_test_source PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/source-plugin)
 add_test(NAME sdk.out_of_tree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/out_of_tree.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/oot ${CMAKE_C_COMPILER} ${CMAKE_CURRENT_BINARY_DIR}/source-plugin)
+                 ${CMAKE_CURRENT_BINARY_DIR}/oot ${CMAKE_C_COMPILER} ${CMAKE_CURRENT_BINARY_DIR}/source-plugin
+                 ${CMAKE_CXX_COMPILER})
 set_tests_properties(sdk.out_of_tree PROPERTIES TIMEOUT 120 RUN_SERIAL ON)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sdk.out_of_tree: the plugin author's workflow, end to end.
-# usage: out_of_tree.sh BUILD_DIR SOURCE_DIR WORK_DIR C_COMPILER SOURCE_PLUGIN_DIR
+# usage: out_of_tree.sh BUILD_DIR SOURCE_DIR WORK_DIR C_COMPILER SOURCE_PLUGIN_DIR CXX_COMPILER
 #  1. cmake --install BUILD_DIR into a temporary prefix; check its layout;
 #     the installed runner finds the installed built-in plugins with no
 #     environment variable;
@@ -15,9 +15,12 @@
 #     depend on a param, motion → motion, a CSV sink, a runner command),
 #     built the same way, checked, and run between built-in stages (TTS →
 #     visemes → it → probe) with exact numbers; --set changes its ports; a
-#     run-time refusal exits 1; its command runs and fails cleanly.
+#     run-time refusal exits 1; its command runs and fails cleanly;
+#  6. tests/sdk/cxx_plugin, every descriptor macro from C++11 and C++20
+#     with pkg-config: both builds pass check-plugin and describe the same
+#     node.
 set -euo pipefail
-build=$1 src=$2 work=$3 cc=$4 srcplug=$5
+build=$1 src=$2 work=$3 cc=$4 srcplug=$5 cxx=$6
 fail() { echo "sdk.out_of_tree: FAIL: $*" >&2; exit 1; }
 step() { echo "== [${SECONDS}s] $*"; }
 rm -rf "$work"
@@ -150,6 +153,22 @@ cmake --build "$work/life-build" >"$work/life-build.log" 2>&1 || { cat "$work/li
 FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" run "$src/tests/sdk/oot_life_graph.json" \
   --out "$work/life-out" --quiet || fail "facegraph run oot_life_graph.json"
 python3 "$src/tests/sdk/check_oot_life.py" "$work/life-out" || fail "oot_life: the layer or the control track does not arrive"
+
+step "the descriptor macros from C++: tests/sdk/cxx_plugin"
+mkdir -p "$work/cxx11" "$work/cxx20"
+for std in 11 20; do
+  # shellcheck disable=SC2046
+  "$cxx" -std=c++$std -Wall -Wextra -Werror -pedantic -fPIC -shared -fvisibility=hidden $(pkg-config --cflags facegraph) \
+    -o "$work/cxx$std/cxx_plugin.so" "$src/tests/sdk/cxx_plugin/cxx_plugin.cc" || fail "C++$std build of cxx_plugin"
+  "$prefix/bin/facegraph" check-plugin "$work/cxx$std/cxx_plugin.so" >"$work/cxx$std.log" \
+    || { cat "$work/cxx$std.log"; fail "check-plugin on the C++$std cxx_plugin"; }
+  grep -q "0 failed, 0 warnings: OK" "$work/cxx$std.log" || { cat "$work/cxx$std.log"; fail "check-plugin warnings on C++$std"; }
+  FACEGRAPH_PLUGIN_PATH=$work/cxx$std "$prefix/bin/facegraph" inspect cxx.params/1 --json >"$work/cxx$std.json" \
+    || fail "inspect cxx.params/1 (C++$std)"
+done
+sed -i '/"file":/d' "$work/cxx11.json" "$work/cxx20.json"
+cmp -s "$work/cxx11.json" "$work/cxx20.json" || { diff "$work/cxx11.json" "$work/cxx20.json"; fail "C++11 and C++20 describe cxx.params differently"; }
+grep -q '"default":[[:space:]]*"exact"' "$work/cxx20.json" || { cat "$work/cxx20.json"; fail "the enum default is not the label"; }
 
 step "install the plugin into the facegraph installation (FACEGRAPH_INSTALL_TO_FACEGRAPH)"
 cmake -S "$work/oot-src" -B "$work/oot-build" -DFACEGRAPH_INSTALL_TO_FACEGRAPH=ON >/dev/null || fail "reconfigure oot_motion"

@@ -38,25 +38,13 @@
 #endif
 
 static const fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "scale",
-     .type = FG_PARAM_FLOAT,
-     .default_json = TP_SCALE_DEFAULT,
-     .min = 0,
-     .max = 1,
-     .doc = "Factor on the sum."},
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "inputs",
-     .type = FG_PARAM_INT,
-     .default_json = "2",
-     .min = 1,
-     .max = 4,
-     .doc = "Number of track inputs."},
+    FG_PARAM_FLOAT("scale", TP_SCALE_DEFAULT, 0, 1, NULL, "Factor on the sum."),
+    FG_PARAM_INT("inputs", "2", 1, 4, NULL, "Number of track inputs."),
 };
 
 static const fg_port_desc outputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "sum", .type = FG_TYPE_TRACK, .doc = "Scaled sum."},
-    {.struct_size = sizeof(fg_port_desc), .id = "frames", .type = TP_FRAMES_TYPE, .doc = "Frame count."},
+    FG_OUTPUT("sum", FG_TYPE_TRACK, "Scaled sum."),
+    FG_OUTPUT("frames", TP_FRAMES_TYPE, "Frame count."),
 };
 
 static const char *const input_ids[] = {"in0", "in1", "in2", "in3"};
@@ -75,7 +63,8 @@ static int tp_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
 #else
         size_t id = i;
 #endif
-        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), input_ids[id], FG_TYPE_TRACK, i > 0, "A track."};
+        out->inputs[i] = (fg_port_desc)FG_INPUT_OPTIONAL(input_ids[id], FG_TYPE_TRACK, "A track.");
+        out->inputs[i].optional = i > 0;
     }
     memcpy(out->outputs, outputs, sizeof outputs);
     out->input_count = n;
@@ -169,20 +158,9 @@ static void tp_destroy(void *inst, const fg_host *h) {
 #endif
 }
 
-static const fg_node_desc node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = TP_NODE_ID,
-    .version_major = 1,
-    .name = "Test sum",
-    .category = "test",
-    .doc = "Sums its track inputs (check-plugin test).",
-    .param_count = 2,
-    .params = params,
-    .ports = tp_ports,
-    .create = tp_create,
-    .process = tp_process,
-    .destroy = tp_destroy,
-};
+static const fg_node_desc node =
+    FG_NODE(TP_NODE_ID, 1, 0, "Test sum", "test", "Sums its track inputs (check-plugin test).", FG_NODE_PARAMS(params),
+            .ports = tp_ports, .create = tp_create, .process = tp_process, .destroy = tp_destroy);
 
 static const fg_node_desc *const nodes[] = {&node};
 FG_PLUGIN("test.plugin", TP_PLUGIN_VERSION, "check-plugin test plugin", nodes, 1, NULL, 0);

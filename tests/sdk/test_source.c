@@ -10,18 +10,11 @@
 #include <facegraph/plugin.h>
 
 static const fg_param_desc params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "frames",
-     .type = FG_PARAM_INT,
-     .default_json = "40",
-     .min = 1,
-     .max = 100000,
-     .unit = "frames",
-     .doc = "Clip length."},
+    FG_PARAM_INT("frames", "40", 1, 100000, "frames", "Clip length."),
 };
 static const fg_port_desc outputs[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "track", .type = FG_TYPE_TRACK, .doc = "f and f mod 4."},
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Two ramps and a mean."},
+    FG_OUTPUT("track", FG_TYPE_TRACK, "f and f mod 4."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "Two ramps and a mean."),
 };
 
 static int src_create(const fg_params *p, void **inst, const fg_host *h) {
@@ -74,20 +67,8 @@ static void src_destroy(void *inst, const fg_host *h) {
     (void)h;
 }
 
-static const fg_node_desc node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "test.source",
-    .version_major = 1,
-    .name = "Test source",
-    .category = "test",
-    .doc = "Known tracks and motions for tests.",
-    .param_count = 1,
-    .params = params,
-    .output_count = 2,
-    .outputs = outputs,
-    .create = src_create,
-    .process = src_process,
-    .destroy = src_destroy,
-};
+static const fg_node_desc node =
+    FG_NODE("test.source", 1, 0, "Test source", "test", "Known tracks and motions for tests.", FG_NODE_PARAMS(params),
+            FG_NODE_OUTPUTS(outputs), .create = src_create, .process = src_process, .destroy = src_destroy);
 static const fg_node_desc *const nodes[] = {&node};
 FG_PLUGIN("test.source", "1.0.0", "Test source for the out-of-tree SDK test", nodes, 1, NULL, 0);

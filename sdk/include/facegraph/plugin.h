@@ -55,6 +55,12 @@ extern "C" {
 #else
 #define FG_EXPORT
 #endif
+/* A const object has internal linkage in C++: the entry must say extern. */
+#ifdef __cplusplus
+#define FG_ENTRY_LINKAGE_ extern "C"
+#else
+#define FG_ENTRY_LINKAGE_
+#endif
 
 /* Status codes. */
 enum {
@@ -598,17 +604,17 @@ typedef struct fg_plugin_entry {
 
 /* Use once per plugin:
  *   FG_PLUGIN("fg.example", "1.0.0", "An example", nodes, 1, NULL, 0);  */
-#define FG_PLUGIN(id_, ver_, desc_, nodes_, ncount_, cmds_, ccount_)                \
-    FG_EXPORT const fg_plugin_entry facegraph_plugin_v1 = {sizeof(fg_plugin_entry), \
-                                                           FG_ABI_MAJOR,            \
-                                                           FG_ABI_MINOR,            \
-                                                           (id_),                   \
-                                                           (ver_),                  \
-                                                           (desc_),                 \
-                                                           (ncount_),               \
-                                                           (nodes_),                \
-                                                           (ccount_),               \
-                                                           (cmds_)}
+#define FG_PLUGIN(id_, ver_, desc_, nodes_, ncount_, cmds_, ccount_)                                  \
+    FG_ENTRY_LINKAGE_ FG_EXPORT const fg_plugin_entry facegraph_plugin_v1 = {sizeof(fg_plugin_entry), \
+                                                                             FG_ABI_MAJOR,            \
+                                                                             FG_ABI_MINOR,            \
+                                                                             (id_),                   \
+                                                                             (ver_),                  \
+                                                                             (desc_),                 \
+                                                                             (ncount_),               \
+                                                                             (nodes_),                \
+                                                                             (ccount_),               \
+                                                                             (cmds_)}
 
 /* ---------------------------------------------------------------------- */
 /* Small helpers (header-only, no host needed)                             */
@@ -667,4 +673,8 @@ static inline const fg_param_value *fg_param(const fg_params *p, const char *id)
 #ifdef __cplusplus
 }
 #endif
+
+/* The descriptor macros: FG_PARAM_FLOAT, FG_INPUT, FG_NODE, ... */
+#include <facegraph/describe.h>
+
 #endif /* FACEGRAPH_PLUGIN_H */

@@ -8,23 +8,17 @@
 #include <math.h>
 #include <string.h>
 
-#define PORT(...) \
-    { .struct_size = sizeof(fg_port_desc), __VA_ARGS__ }
-#define PD(...) \
-    { .struct_size = sizeof(fg_param_desc), __VA_ARGS__ }
-
 static const fg_param_desc fps_param[] = {
-    PD(.id = "fps", .type = FG_PARAM_FLOAT, .default_json = "100", .min = 1, .max = 1000, .unit = "Hz",
-       .doc = "Frame rate of the output (match the speech motion's)."),
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz", "Frame rate of the output (match the speech motion's)."),
 };
 
 /* ---- oot.blink/1: one shape (upper-lid markers down 8 mm), a weight per frame. */
 static const fg_port_desc blink_in[] = {
-    PORT(.id = "markers", .type = FG_TYPE_MARKERS, .doc = "The capture layout (fg.head.default's markers)."),
-    PORT(.id = "phonemes", .type = FG_TYPE_PHONEMES, .doc = "The speech, for its length."),
+    FG_INPUT("markers", FG_TYPE_MARKERS, "The capture layout (fg.head.default's markers)."),
+    FG_INPUT("phonemes", FG_TYPE_PHONEMES, "The speech, for its length."),
 };
 static const fg_port_desc blink_out[] = {
-    PORT(.id = "motion", .type = FG_TYPE_MOTION, .doc = "Marker-space layer for the deformer's layer_N."),
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "Marker-space layer for the deformer's layer_N."),
 };
 
 static int blink_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
@@ -57,25 +51,18 @@ static int blink_process(void *inst, const fg_params *p, const fg_buffer *const 
     return FG_OK;
 }
 
-static const fg_node_desc blink_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "oot.blink",
-    .version_major = 1,
-    .name = "Blink layer",
-    .category = "life",
-    .doc = "Lowers the upper-lid markers once a second: a marker-space motion layer.",
-    .param_count = 1,
-    .params = fps_param,
-    .input_count = 2,
-    .inputs = blink_in,
-    .output_count = 1,
-    .outputs = blink_out,
-    .process = blink_process,
-};
+static const fg_node_desc blink_node =
+    FG_NODE("oot.blink", 1, 0, "Blink layer", "life",
+            "Lowers the upper-lid markers once a second: a marker-space motion layer.", FG_NODE_PARAMS(fps_param),
+            FG_NODE_INPUTS(blink_in), FG_NODE_OUTPUTS(blink_out), .process = blink_process);
 
 /* ---- oot.loudness/1: RMS of the audio per frame, scaled so the loudest frame is 1. */
-static const fg_port_desc loud_in[] = {PORT(.id = "audio", .type = FG_TYPE_AUDIO, .doc = "Speech audio.")};
-static const fg_port_desc loud_out[] = {PORT(.id = "loudness", .type = FG_TYPE_TRACK, .doc = "0..1 per frame.")};
+static const fg_port_desc loud_in[] = {
+    FG_INPUT("audio", FG_TYPE_AUDIO, "Speech audio."),
+};
+static const fg_port_desc loud_out[] = {
+    FG_OUTPUT("loudness", FG_TYPE_TRACK, "0..1 per frame."),
+};
 static const char *const loud_names[] = {"loudness"};
 
 static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
@@ -110,21 +97,9 @@ static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *
     return FG_OK;
 }
 
-static const fg_node_desc loud_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "oot.loudness",
-    .version_major = 1,
-    .name = "Loudness",
-    .category = "speech",
-    .doc = "RMS loudness of the audio per frame, the loudest frame scaled to 1.",
-    .param_count = 1,
-    .params = fps_param,
-    .input_count = 1,
-    .inputs = loud_in,
-    .output_count = 1,
-    .outputs = loud_out,
-    .process = loud_process,
-};
+static const fg_node_desc loud_node = FG_NODE(
+    "oot.loudness", 1, 0, "Loudness", "speech", "RMS loudness of the audio per frame, the loudest frame scaled to 1.",
+    FG_NODE_PARAMS(fps_param), FG_NODE_INPUTS(loud_in), FG_NODE_OUTPUTS(loud_out), .process = loud_process);
 
 static const fg_node_desc *const nodes[] = {&blink_node, &loud_node};
 FG_PLUGIN("oot.life", "0.1.0", "Guide example: a blink layer and a loudness track", nodes, 2, NULL, 0);

@@ -30,34 +30,17 @@ static int mul_size(size_t a, size_t b, size_t *out) {
 
 /* ---------------- oot.motion.stack ---------------- */
 static const fg_param_desc stack_params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "count",
-     .type = FG_PARAM_INT,
-     .default_json = "2",
-     .min = 1,
-     .max = 8,
-     .unit = "inputs",
-     .doc = "How many motion inputs the node has."},
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "gain",
-     .type = FG_PARAM_FLOAT,
-     .default_json = "1",
-     .min = 0,
-     .max = 4,
-     .doc = "Scales every weight."},
+    FG_PARAM_INT("count", "2", 1, 8, "inputs", "How many motion inputs the node has."),
+    FG_PARAM_FLOAT("gain", "1", 0, 4, NULL, "Scales every weight."),
 };
 /* The ports for the default params, for `facegraph inspect` only: the host
  * asks stack_ports for a graph's real ports. */
 static const fg_port_desc stack_default_in[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion0", .type = FG_TYPE_MOTION, .doc = "A motion to stack."},
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "motion1",
-     .type = FG_TYPE_MOTION,
-     .optional = 1,
-     .doc = "A motion to stack."},
+    FG_INPUT("motion0", FG_TYPE_MOTION, "A motion to stack."),
+    FG_INPUT_OPTIONAL("motion1", FG_TYPE_MOTION, "A motion to stack."),
 };
 static const fg_port_desc stack_out[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "All inputs' shapes."},
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "All inputs' shapes."),
 };
 
 static int stack_ports(const fg_params *p, fg_port_list *out, const fg_host *h) {
@@ -76,7 +59,8 @@ static int stack_ports(const fg_params *p, fg_port_list *out, const fg_host *h) 
             h->error(h, NULL, "out of memory");
             return FG_ENOMEM;
         }
-        out->inputs[i] = (fg_port_desc){sizeof(fg_port_desc), sid, FG_TYPE_MOTION, i > 0, "A motion to stack."};
+        out->inputs[i] = stack_default_in[i > 0]; /* motion0 required, the rest optional */
+        out->inputs[i].id = sid;
     }
     out->outputs[0] = stack_out[0];
     out->input_count = n;
@@ -149,39 +133,21 @@ static int stack_process(void *inst, const fg_params *p, const fg_buffer *const 
     return FG_OK;
 }
 
-static const fg_node_desc stack_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "oot.motion.stack",
-    .version_major = 1,
-    .name = "Stack motions",
-    .category = "motion",
-    .doc = "Puts the shapes of several motions side by side; motion0 is required, the others optional.",
-    .param_count = 2,
-    .params = stack_params,
-    .ports = stack_ports,
-    .process = stack_process,
-    .input_count = 2,
-    .inputs = stack_default_in,
-    .output_count = 1,
-    .outputs = stack_out,
-};
+static const fg_node_desc stack_node =
+    FG_NODE("oot.motion.stack", 1, 0, "Stack motions", "motion",
+            "Puts the shapes of several motions side by side; motion0 is required, the others optional.",
+            FG_NODE_PARAMS(stack_params), FG_NODE_INPUTS(stack_default_in), FG_NODE_OUTPUTS(stack_out),
+            .ports = stack_ports, .process = stack_process);
 
 /* ---------------- oot.motion.ease ---------------- */
 static const fg_param_desc ease_params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "tau",
-     .type = FG_PARAM_FLOAT,
-     .default_json = "0.05",
-     .min = 0,
-     .max = 2,
-     .unit = "s",
-     .doc = "Time constant of the low-pass; 0 copies the motion."},
+    FG_PARAM_FLOAT("tau", "0.05", 0, 2, "s", "Time constant of the low-pass; 0 copies the motion."),
 };
 static const fg_port_desc ease_in[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Motion to ease."},
+    FG_INPUT("motion", FG_TYPE_MOTION, "Motion to ease."),
 };
 static const fg_port_desc ease_out[] = {
-    {.struct_size = sizeof(fg_port_desc), .id = "motion", .type = FG_TYPE_MOTION, .doc = "Eased motion."},
+    FG_OUTPUT("motion", FG_TYPE_MOTION, "Eased motion."),
 };
 
 static int ease_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
@@ -239,37 +205,16 @@ static int ease_process(void *inst, const fg_params *p, const fg_buffer *const *
     return FG_OK;
 }
 
-static const fg_node_desc ease_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "oot.motion.ease",
-    .version_major = 1,
-    .name = "Ease motion",
-    .category = "motion",
-    .doc = "Low-passes a motion's weights over time.",
-    .param_count = 1,
-    .params = ease_params,
-    .input_count = 1,
-    .inputs = ease_in,
-    .output_count = 1,
-    .outputs = ease_out,
-    .process = ease_process,
-};
+static const fg_node_desc ease_node =
+    FG_NODE("oot.motion.ease", 1, 0, "Ease motion", "motion", "Low-passes a motion's weights over time.",
+            FG_NODE_PARAMS(ease_params), FG_NODE_INPUTS(ease_in), FG_NODE_OUTPUTS(ease_out), .process = ease_process);
 
 /* ---------------- oot.motion.csv ---------------- */
 static const fg_param_desc csv_params[] = {
-    {.struct_size = sizeof(fg_param_desc),
-     .id = "out",
-     .type = FG_PARAM_OUTPUT,
-     .default_json = "\"weights.csv\"",
-     .min = 1,
-     .max = 0,
-     .doc = "CSV file to write, under the run's output folder; empty: write nothing."},
+    FG_PARAM_OUTPUT("out", "weights.csv", "CSV file to write, under the run's output folder; empty: write nothing."),
 };
 static const fg_port_desc csv_in[] = {
-    {.struct_size = sizeof(fg_port_desc),
-     .id = "motion",
-     .type = FG_TYPE_MOTION,
-     .doc = "Motion whose weights to write."},
+    FG_INPUT("motion", FG_TYPE_MOTION, "Motion whose weights to write."),
 };
 
 static int csv_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
@@ -300,19 +245,9 @@ static int csv_process(void *inst, const fg_params *p, const fg_buffer *const *i
     return h->output_commit(h, path);
 }
 
-static const fg_node_desc csv_node = {
-    .struct_size = sizeof(fg_node_desc),
-    .id = "oot.motion.csv",
-    .version_major = 1,
-    .name = "Motion weights as CSV",
-    .category = "output",
-    .doc = "Writes a motion's weights, one row per frame.",
-    .param_count = 1,
-    .params = csv_params,
-    .input_count = 1,
-    .inputs = csv_in,
-    .process = csv_process,
-};
+static const fg_node_desc csv_node =
+    FG_NODE("oot.motion.csv", 1, 0, "Motion weights as CSV", "output", "Writes a motion's weights, one row per frame.",
+            FG_NODE_PARAMS(csv_params), FG_NODE_INPUTS(csv_in), .process = csv_process);
 
 /* ---------------- facegraph oot_csv_rows FILE ---------------- */
 static int rows_main(int argc, char **argv, const fg_host *h) {

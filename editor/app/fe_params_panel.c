@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "fe_history.h"
+#include "fg_graph.h"
 #include "fg_raster.h"
 #include "fe_selection.h"
 #include "fe_ui.h"
@@ -191,6 +192,35 @@ static void text_widget(fe_app *app, const char *node, size_t index, const fg_pa
     }
 }
 
+/* A list of numbers, typed as JSON ("[1, 2.5]"): set on Enter or when the
+ * field loses the focus, if the framework's own check takes it; otherwise
+ * the status line says why and the value stays. */
+static void list_widget(fe_app *app, const char *node, size_t index, const fg_param_desc *p, const char *label) {
+    char *buf = app->panels->text[index];
+    int focused = fe_ui_focus_id(app->ui) == fe_ui_id(app->ui, label);
+    cJSON *v = param_value(app->doc, node, p);
+    char *now = v ? cJSON_PrintUnformatted(v) : NULL;
+    cJSON_Delete(v);
+    if (!focused) snprintf(buf, FE_PANEL_TEXT_MAX, "%s", now ? now : "[]");
+    unsigned f = fe_ui_text_field(app->ui, label, buf, FE_PANEL_TEXT_MAX);
+    tooltip_for(app->ui, p);
+    if ((f & (FE_UI_SUBMIT | FE_UI_ENDED)) && (!now || strcmp(now, buf) != 0)) {
+        cJSON *typed = cJSON_Parse(buf);
+        fg_param_value parsed;
+        char *owned = NULL, *why = NULL;
+        if (typed && fg_param_parse(p, typed, buf, "", "", 1, &parsed, &owned, &why) == 0) {
+            set_param_step(app, node, p, typed);
+            typed = NULL;
+        } else {
+            fe_app_status(app, 4, "%s.%s: %s", node, p->id, why ? why : "expected a JSON list such as [1, 2.5]");
+        }
+        cJSON_Delete(typed);
+        free(owned);
+        free(why);
+    }
+    cJSON_free(now);
+}
+
 static void json_summary(fe_app *app, const char *node, const fg_param_desc *p, const char *label) {
     cJSON *v = param_value(app->doc, node, p);
     char *text = v ? cJSON_PrintUnformatted(v) : NULL;
@@ -272,6 +302,7 @@ void fe_params_panel(fe_app *app, fe_rect r) {
         case FG_PARAM_STRING:
         case FG_PARAM_PATH:
         case FG_PARAM_OUTPUT: text_widget(app, node, i, p, label); break;
+        case FG_PARAM_LIST: list_widget(app, node, i, p, label); break;
         default: json_summary(app, node, p, label); break;
         }
         ps->param_box[i] = fe_ui_last_rect(ui);

@@ -141,6 +141,9 @@ int fg_plan_find(const fg_plan *p, const char *id);
  * returns -1 with the reason in *why (malloc'ed), phrased
  * "expected ..., got <got>".  base_dir resolves PATH values; out_dir and
  * allow_outside check OUTPUT values. */
+/* A LIST value's first element that fg_param_parse refuses (its index, for
+ * the error's JSON path), or -1. */
+long fg_param_list_bad_element(const fg_param_desc *desc, const cJSON *item);
 int fg_param_parse(const fg_param_desc *desc, const cJSON *item, const char *got, const char *base_dir,
                    const char *out_dir, int allow_outside, fg_param_value *v, char **owned, char **why);
 

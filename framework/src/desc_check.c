@@ -36,7 +36,7 @@ static int result(const walk *w) { return w->refused || w->stopped ? -1 : 0; }
 
 static const char *str_or(const char *s, const char *alt) { return s ? s : alt; }
 
-static int known_param_type(int t) { return t >= FG_PARAM_BOOL && t <= FG_PARAM_LAYOUT; }
+static int known_param_type(int t) { return t >= FG_PARAM_BOOL && t <= FG_PARAM_LIST; }
 
 static int known_buffer_type(int t, int input) {
     return (t > FG_TYPE_NONE && t < FG_TYPE_COUNT_) || (input && t == FG_TYPE_ANY);
@@ -137,6 +137,20 @@ static char *default_problem(const fg_param_desc *p) {
     case FG_PARAM_OUTPUT:
         if (!cJSON_IsString(v)) why = fg_strfmt("default %s is not a JSON string", p->default_json);
         break;
+    case FG_PARAM_LIST: {
+        int k = 0;
+        if (!cJSON_IsArray(v)) why = fg_strfmt("default %s is not a JSON array", p->default_json);
+        else if (cJSON_GetArraySize(v) > FG_PARAM_LIST_MAX)
+            why = fg_strfmt("default has more than %d elements", FG_PARAM_LIST_MAX);
+        else
+            for (const cJSON *e = v->child; e && !why; e = e->next, k++)
+                if (!cJSON_IsNumber(e) || !isfinite(e->valuedouble))
+                    why = fg_strfmt("default element [%d] is not a number", k);
+                else if (ranged && (e->valuedouble < p->min || e->valuedouble > p->max))
+                    why =
+                        fg_strfmt("default element [%d] = %g lies outside [%g, %g]", k, e->valuedouble, p->min, p->max);
+        break;
+    }
     default: /* CURVE, LAYOUT: any JSON value */ break;
     }
     cJSON_Delete(v);

@@ -64,6 +64,49 @@ static int64_t enum_match(const fg_param_desc *d, const char *s) {
     return prefixed_n == 1 ? prefixed : -1;
 }
 
+/* LIST: every element a number in range.  The index of the first one that
+ * is not, with why set; -1 when all are. */
+static long list_bad_element(const fg_param_desc *d, const cJSON *item, char **why) {
+    long k = 0;
+    for (const cJSON *e = item->child; e; e = e->next, k++) {
+        char *got = cJSON_PrintUnformatted(e);
+        double x;
+        int bad = number_value(d, e, got ? got : "?", 0, &x, why);
+        cJSON_free(got);
+        if (bad) return k;
+    }
+    return -1;
+}
+
+long fg_param_list_bad_element(const fg_param_desc *d, const cJSON *item) {
+    char *why = NULL;
+    long k = d->type == FG_PARAM_LIST && cJSON_IsArray(item) ? list_bad_element(d, item, &why) : -1;
+    free(why);
+    return k;
+}
+
+static int list_value(const fg_param_desc *d, const cJSON *item, const char *got, fg_param_value *v, char **owned,
+                      char **why) {
+    if (!cJSON_IsArray(item)) {
+        char *range = range_text(d, 0);
+        *why = fg_strfmt("expected a list of numbers%s, got %s", range ? range : "", got);
+        free(range);
+        return -1;
+    }
+    int n = cJSON_GetArraySize(item);
+    if (n > FG_PARAM_LIST_MAX) {
+        *why = fg_strfmt("expected at most %d numbers, got a list of %d", FG_PARAM_LIST_MAX, n);
+        return -1;
+    }
+    if (list_bad_element(d, item, why) >= 0) return -1;
+    char *p = cJSON_PrintUnformatted(item);
+    *owned = p ? fg_strdup(p) : NULL;
+    cJSON_free(p);
+    v->s = *owned;
+    v->i = n;
+    return *owned ? 0 : -1;
+}
+
 static char *enum_list(const fg_param_desc *d) {
     size_t n = 1;
     for (const char *const *l = d->enum_labels; *l; l++) n += strlen(*l) + 4;
@@ -178,6 +221,7 @@ int fg_param_parse(const fg_param_desc *d, const cJSON *item, const char *got, c
         v->s = res;
         return 0;
     }
+    case FG_PARAM_LIST: return list_value(d, item, got, v, owned, why);
     case FG_PARAM_CURVE:
     case FG_PARAM_LAYOUT: {
         char *p = cJSON_PrintUnformatted(item);

@@ -467,7 +467,7 @@ static const char *host_key(void) {
         snprintf(key, sizeof key, "facegraph %s; abi %d.%d; rules %d; sizes %zu %zu %zu %zu %zu; types %d; params %d",
                  FG_VERSION, FG_ABI_MAJOR, FG_ABI_MINOR, FG_REGISTRY_RULES, sizeof(fg_plugin_entry),
                  sizeof(fg_node_desc), sizeof(fg_param_desc), sizeof(fg_port_desc), sizeof(fg_command_desc),
-                 (int)FG_TYPE_COUNT_, (int)FG_PARAM_LAYOUT);
+                 (int)FG_TYPE_COUNT_, (int)FG_PARAM_LIST);
     return key;
 }
 

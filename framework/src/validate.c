@@ -94,8 +94,9 @@ static char *param_names(const fg_node_desc *nd) {
 }
 
 static const char *param_type_name(int t) {
-    static const char *const names[] = {"bool", "int", "float", "enum", "string", "path", "output", "curve", "layout"};
-    return t >= 0 && t <= FG_PARAM_LAYOUT ? names[t] : "?";
+    static const char *const names[] = {"bool", "int",    "float", "enum",   "string",
+                                        "path", "output", "curve", "layout", "list"};
+    return t >= 0 && t <= FG_PARAM_LIST ? names[t] : "?";
 }
 
 static int valid_node_id(const char *s) {
@@ -247,7 +248,13 @@ static void node_params(vctx *c, fg_plan_node *pn, vnode *vn, const char *npath)
             else if (deflt)
                 fg_graph_diag(c->g, c->d, npath, 0, "%s: default of param \"%s\" is invalid: %s (plugin bug)",
                               pn->type->full_id, pd->id, why ? why : "out of memory");
-            else fg_graph_diag(c->g, c->d, path, 0, "%s", why ? why : "out of memory");
+            else {
+                /* A list's bad element: point at it, "params.weights[2]". */
+                long k = fg_param_list_bad_element(pd, item);
+                char *at = k >= 0 ? fg_strfmt("%s[%ld]", path, k) : NULL;
+                fg_graph_diag(c->g, c->d, at ? at : path, 0, "%s", why ? why : "out of memory");
+                free(at);
+            }
         }
         free(why);
         free(got);

@@ -28,9 +28,15 @@
 #define FG_VERSION "0.0.0"
 #endif
 
-static const char *const type_names[] = {"bool", "int", "float", "enum", "string", "path", "output", "curve", "layout"};
+static const char *const type_names[] = {"bool", "int",    "float", "enum",   "string",
+                                         "path", "output", "curve", "layout", "list"};
 
-static const char *param_type(int t) { return t >= 0 && t <= FG_PARAM_LAYOUT ? type_names[t] : "?"; }
+static const char *param_type(int t) { return t >= 0 && t <= FG_PARAM_LIST ? type_names[t] : "?"; }
+
+/* Types whose min/max mean something: numbers, and a list's elements. */
+static int param_ranged(const fg_param_desc *p) {
+    return p->min <= p->max && (p->type == FG_PARAM_INT || p->type == FG_PARAM_FLOAT || p->type == FG_PARAM_LIST);
+}
 
 static void usage(FILE *f, const fg_registry *r) {
     fprintf(f, "usage: facegraph <command> [args]\n"
@@ -417,7 +423,7 @@ static cJSON *type_json(const fg_node_type *t) {
         cJSON_AddBoolToObject(po, "required", p->required != 0);
         cJSON *def = p->default_json ? cJSON_Parse(p->default_json) : NULL;
         if (def) cJSON_AddItemToObject(po, "default", def);
-        if (p->min <= p->max && (p->type == FG_PARAM_INT || p->type == FG_PARAM_FLOAT)) {
+        if (param_ranged(p)) {
             cJSON_AddNumberToObject(po, "min", p->min);
             cJSON_AddNumberToObject(po, "max", p->max);
         }
@@ -604,8 +610,7 @@ static int cmd_inspect(int argc, char **argv) {
             printf("  %-16s %-7s", p->id, param_type(p->type));
             if (p->required) printf(" required");
             else printf(" default %s", p->default_json);
-            if (p->min <= p->max && (p->type == FG_PARAM_INT || p->type == FG_PARAM_FLOAT))
-                printf(", in [%g, %g]", p->min, p->max);
+            if (param_ranged(p)) printf(", %sin [%g, %g]", p->type == FG_PARAM_LIST ? "each " : "", p->min, p->max);
             if (p->unit) printf(" %s", p->unit);
             if (p->type == FG_PARAM_ENUM) {
                 printf(", one of");

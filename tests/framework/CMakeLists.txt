@@ -39,7 +39,7 @@ foreach(g ${fg_golden})
 endforeach()
 
 # Script tests: plugin faults, atomic outputs, probe .npy files, CLI.
-foreach(t plugin_faults outputs outputs_safety probe cli malformed inspect disk_cache disk_cache_deps)
+foreach(t plugin_faults outputs outputs_safety probe cli malformed inspect disk_cache disk_cache_deps list_param)
   add_test(NAME framework.${t}
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py
       --runner $<TARGET_FILE:facegraph> --source ${PROJECT_SOURCE_DIR}

@@ -163,6 +163,9 @@ for std in 11 20; do
   "$prefix/bin/facegraph" check-plugin "$work/cxx$std/cxx_plugin.so" >"$work/cxx$std.log" \
     || { cat "$work/cxx$std.log"; fail "check-plugin on the C++$std cxx_plugin"; }
   grep -q "0 failed, 0 warnings: OK" "$work/cxx$std.log" || { cat "$work/cxx$std.log"; fail "check-plugin warnings on C++$std"; }
+  # 12: three each for gain and window, one each for loop and mode, four lists.
+  grep -q "^PASS cxx.params/1: ran with 12 other param value(s)" "$work/cxx$std.log" \
+    || { cat "$work/cxx$std.log"; fail "check-plugin did not vary the list param"; }
   FACEGRAPH_PLUGIN_PATH=$work/cxx$std "$prefix/bin/facegraph" inspect cxx.params/1 --json >"$work/cxx$std.json" \
     || fail "inspect cxx.params/1 (C++$std)"
 done

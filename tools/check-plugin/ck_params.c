@@ -66,6 +66,10 @@ int ck_params_with(const fg_node_desc *d, const char *plugin_dir, const char *ou
                 break;
             case FG_PARAM_STRING: text = "\"Hello there.\""; break;
             case FG_PARAM_OUTPUT: text = "\"check-plugin-output\""; break;
+            case FG_PARAM_LIST:
+                snprintf(made, sizeof made, "[%.17g]", p->min <= p->max ? p->min : 1.0);
+                text = made;
+                break;
             default:
                 snprintf(why, n, "param %s is required and of a type check-plugin cannot invent (%s): not run", p->id,
                          p->type == FG_PARAM_PATH ? "an input file" : "a JSON value");
@@ -156,6 +160,18 @@ size_t ck_param_variations(const fg_param_desc *p, char vals[][CK_PARAM_VALUE_MA
             n = add_value(p, vals, n, max, t);
         }
         break;
+    case FG_PARAM_LIST: {
+        /* Empty, one element at each end of the range, and several. */
+        double lo = ranged ? p->min : -1, hi = ranged ? p->max : 1;
+        n = add_value(p, vals, n, max, "[]");
+        snprintf(t, sizeof t, "[%.17g]", lo);
+        n = add_value(p, vals, n, max, t);
+        snprintf(t, sizeof t, "[%.17g]", hi);
+        n = add_value(p, vals, n, max, t);
+        snprintf(t, sizeof t, "[%.17g, %.17g, %.17g, %.17g]", hi, lo, lo / 2 + hi / 2, hi);
+        n = add_value(p, vals, n, max, t);
+        break;
+    }
     default: break; /* strings, paths, curves, layouts: no generic other value */
     }
     return n;

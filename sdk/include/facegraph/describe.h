@@ -68,6 +68,9 @@
 #define FG_PARAM_CURVE(id, default_json, doc) FG_PARAM_DESC_(FG_PARAM_CURVE, id, 0, default_json, 1, 0, NULL, doc, NULL)
 #define FG_PARAM_LAYOUT(id, default_json, doc) \
     FG_PARAM_DESC_(FG_PARAM_LAYOUT, id, 0, default_json, 1, 0, NULL, doc, NULL)
+/* ABI 1.3: numbers, each in [min, max]; read them with fg_param_list(). */
+#define FG_PARAM_LIST(id, default_json, min, max, unit, doc) \
+    FG_PARAM_DESC_(FG_PARAM_LIST, id, 0, default_json, min, max, unit, doc, NULL)
 
 /* ---- required params: the graph must give them (no default) ---- */
 #define FG_PARAM_STRING_REQUIRED(id, doc) FG_PARAM_DESC_(FG_PARAM_STRING, id, 1, NULL, 1, 0, NULL, doc, NULL)

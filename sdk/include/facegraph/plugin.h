@@ -38,6 +38,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <stdlib.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -47,7 +48,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 2
+#define FG_ABI_MINOR 3
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -344,8 +345,12 @@ typedef enum fg_param_type {
     FG_PARAM_PATH = 5,   /* an input file, resolved relative to the graph   */
     FG_PARAM_OUTPUT = 6, /* an output path, resolved under the output dir   */
     FG_PARAM_CURVE = 7,  /* JSON value (keyframes), passed as JSON text     */
-    FG_PARAM_LAYOUT = 8  /* JSON value (preset name or split tree), as text */
+    FG_PARAM_LAYOUT = 8, /* JSON value (preset name or split tree), as text */
+    FG_PARAM_LIST = 9    /* ABI 1.3: a JSON array of numbers, each in [min, max] */
 } fg_param_type;
+
+/* Most elements a LIST param holds. */
+#define FG_PARAM_LIST_MAX 65536
 
 /* Part of a node descriptor: static const data of the plugin (every
  * pointer too), valid while the shared object is loaded. */
@@ -357,7 +362,8 @@ typedef struct fg_param_desc {
     /* Default, as JSON text ("0.5", "true", "\"en-us\"", "[...]"); NULL only
      * when required. */
     const char *default_json;
-    double min, max;                /* inclusive range for INT/FLOAT; ignored if
+    double min, max;                /* inclusive range for INT/FLOAT (LIST: of each
+                                       element); ignored if
                                   min > max (i.e. set min=1, max=0 for none) */
     const char *unit;               /* e.g. "s", "Hz", "mm", "frames"; or NULL     */
     const char *doc;                /* one or two sentences for users             */
@@ -370,12 +376,34 @@ typedef struct fg_param_desc {
 typedef struct fg_param_value {
     int32_t type; /* fg_param_type of the descriptor               */
     int32_t b;    /* BOOL                                           */
-    int64_t i;    /* INT; ENUM: index into enum_labels              */
+    int64_t i;    /* INT; ENUM: index into enum_labels; LIST: count */
     double f;     /* FLOAT                                          */
     /* STRING, ENUM label, PATH (absolute, resolved), OUTPUT (absolute,
-     * resolved and checked), CURVE/LAYOUT (compact JSON text). */
+     * resolved and checked), CURVE/LAYOUT/LIST (compact JSON text). */
     const char *s;
 } fg_param_value;
+
+/* The numbers of a LIST value (ABI 1.3): writes the first `cap` of them to
+ * out (which may be NULL when cap is 0) and returns how many the list holds
+ * (v->i), or -1 if v is not a LIST value.  Parses v->s, which the host
+ * wrote: in the C locale strtod reads back exactly the doubles the graph
+ * gave (a plugin that calls setlocale for LC_NUMERIC gets -1, not a wrong
+ * number). */
+static inline int64_t fg_param_list(const fg_param_value *v, double *out, size_t cap) {
+    if (!v || v->type != FG_PARAM_LIST || !v->s || v->s[0] != '[') return -1;
+    const char *p = v->s + 1;
+    int64_t n = 0;
+    if (*p == ']') return 0;
+    for (;;) {
+        char *end;
+        double x = strtod(p, &end);
+        if (end == p || (*end != ',' && *end != ']')) return -1;
+        if ((size_t)n < cap) out[n] = x;
+        n++;
+        if (*end == ']') return n;
+        p = end + 1;
+    }
+}
 
 /* The params of one node, in descriptor order.  Owned by the host.
  * Lifetime: in ports() and validate(), the call only; from create() until

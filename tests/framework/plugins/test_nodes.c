@@ -474,8 +474,46 @@ static const fg_node_desc reader_node = {sizeof(fg_node_desc),
                                          reader_process,
                                          NULL};
 
-static const fg_node_desc *const nodes[] = {&source_node, &scale_node,  &fail_node,   &cancel_node, &writer_node,
-                                            &mix_node,    &badout_node, &phones_node, &slow_node,   &reader_node};
+/* ---- test.list: its LIST param as a one-channel track, an element a frame */
+static const fg_param_desc list_params[] = {
+    FG_PARAM_LIST("values", "[0.5, -1, 2]", -10, 10, NULL, "The numbers to output."),
+};
+static const fg_port_desc list_out[] = {
+    FG_OUTPUT("out", FG_TYPE_TRACK, "values, one per frame."),
+};
+static int list_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+    (void)inst;
+    (void)in;
+    const fg_param_value *v = fg_param(p, "values");
+    int64_t n = fg_param_list(v, NULL, 0);
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (n != v->i || !t) {
+        h->error(h, NULL, "list of %lld numbers read as %lld", (long long)v->i, (long long)n);
+        return FG_EINTERNAL;
+    }
+    double *x = h->alloc(h, (size_t)(n ? n : 1) * sizeof *x);
+    t->data = h->buffer_alloc(h, &t->header, (size_t)(n ? n : 1) * sizeof(float));
+    if (!x || !t->data) {
+        h->free(h, x);
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
+    fg_param_list(v, x, (size_t)n);
+    for (int64_t k = 0; k < n; k++) t->data[k] = (float)x[k];
+    h->free(h, x);
+    t->fps = 100;
+    t->frames = (size_t)n;
+    t->channels = 1;
+    out[0] = &t->header;
+    return FG_OK;
+}
+static const fg_node_desc list_node =
+    FG_NODE("test.list", 1, 0, "List", "test", "A LIST param as a track.", FG_NODE_PARAMS(list_params),
+            FG_NODE_OUTPUTS(list_out), .process = list_process);
+
+static const fg_node_desc *const nodes[] = {&source_node, &scale_node,  &fail_node,   &cancel_node,
+                                            &writer_node, &mix_node,    &badout_node, &phones_node,
+                                            &slow_node,   &reader_node, &list_node};
 
 /* ---- `facegraph testcmd ARGS...`: echoes its args; exit 2 without any */
 static int testcmd_main(int argc, char **argv, const fg_host *h) {

@@ -2,7 +2,8 @@
  * every descriptor macro.  Built as C++11 (fields by position) and C++20
  * (designated; g++ -Wextra then wants every field named, in order): both
  * must describe the same node, and pass check-plugin.
- *   cxx.params/1: track -> track, a copy; every param type declared. */
+ *   cxx.params/1: track -> track, its channels times `gains`; every param
+ *   type declared. */
 #include <facegraph/plugin.h>
 
 #include <cstring>
@@ -19,6 +20,7 @@ static const fg_param_desc params[] = {
     FG_PARAM_OUTPUT("out", "", "An output; empty: none."),
     FG_PARAM_CURVE("curve", "{\"generator\": \"constant\", \"value\": 1}", "A curve."),
     FG_PARAM_LAYOUT("layout", "\"left_right\"", "A layout."),
+    FG_PARAM_LIST("gains", "[1, 0.5]", 0, 2, NULL, "A list: gains of the track's channels, the last repeated."),
 };
 static const fg_port_desc inputs[] = {
     FG_INPUT("track", FG_TYPE_TRACK, "Any track."),
@@ -33,7 +35,7 @@ static int out_of_memory(const fg_host *h) {
     return FG_ENOMEM;
 }
 
-static int copy_process(void *, const fg_params *, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
+static int copy_process(void *, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     const fg_track *a = reinterpret_cast<const fg_track *>(in[0]);
     fg_track *t = reinterpret_cast<fg_track *>(h->buffer_new(h, FG_TYPE_TRACK));
     if (!t) return out_of_memory(h);
@@ -44,18 +46,28 @@ static int copy_process(void *, const fg_params *, const fg_buffer *const *in, f
     t->data = static_cast<float *>(h->buffer_alloc(h, &t->header, bytes ? bytes : 1));
     if (!t->data) return out_of_memory(h);
     if (bytes) std::memcpy(t->data, a->data, bytes);
+    const fg_param_value *gains = fg_param(p, "gains");
+    double g[8];
+    int64_t n = fg_param_list(gains, g, 8);
+    if (n < 0 || n != gains->i) {
+        h->error(h, "params.gains", "list of %lld numbers read as %lld", (long long)gains->i, (long long)n);
+        return FG_EINTERNAL;
+    }
+    size_t used = n < 8 ? (size_t)n : 8;
+    for (size_t f = 0; f < a->frames && used; f++)
+        for (size_t c = 0; c < a->channels; c++) t->data[f * a->channels + c] *= (float)g[c < used ? c : used - 1];
     out[0] = &t->header;
     return FG_OK;
 }
 
 #if __cplusplus >= 202002L
-static const fg_node_desc node = FG_NODE("cxx.params", 1, 0, "C++ params", "test", "Copies a track.",
+static const fg_node_desc node = FG_NODE("cxx.params", 1, 0, "C++ params", "test", "Copies a track, channels scaled.",
                                          FG_NODE_PARAMS(params), FG_NODE_INPUTS(inputs), FG_NODE_OUTPUTS(outputs),
                                          .ports = NULL, .validate = NULL, .create = NULL,
                                          .process = copy_process, .destroy = NULL);
 #else
 static const fg_node_desc node = {sizeof(fg_node_desc), "cxx.params", 1, 0, "C++ params", "test",
-                                  "Copies a track.", FG_COUNT(params), params, FG_COUNT(inputs), inputs,
+                                  "Copies a track, channels scaled.", FG_COUNT(params), params, FG_COUNT(inputs), inputs,
                                   FG_COUNT(outputs), outputs, NULL, NULL, NULL, copy_process, NULL};
 #endif
 

@@ -10,7 +10,8 @@ add_library(fg_framework STATIC
   src/buffer_io.c src/node_cache.c src/fs.c src/output_clash.c src/crash_guard.c
   src/plugin_probe.c src/suggest.c src/desc_check.c src/node_ports.c)
 target_include_directories(fg_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fg_framework PUBLIC facegraph::sdk cjson ZLIB::ZLIB ${CMAKE_DL_LIBS} m)
+# fg_curve: the host's curve_eval service.
+target_link_libraries(fg_framework PUBLIC facegraph::sdk cjson ZLIB::ZLIB ${CMAKE_DL_LIBS} m PRIVATE fg_curve)
 set(FG_INSTALL_PLUGIN_DIR ${CMAKE_INSTALL_PREFIX}/${FG_PLUGIN_SUBDIR})
 target_compile_definitions(fg_framework PUBLIC
   FG_INSTALL_PLUGIN_DIR="${FG_INSTALL_PLUGIN_DIR}"

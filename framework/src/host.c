@@ -4,9 +4,11 @@
 #include "fg_error.h"
 #include "fg_fs.h"
 #include "fg_hash.h"
+#include "fg_curve.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -540,6 +542,38 @@ static int h_depends_on_env(const fg_host *h, const char *name) {
     return fg_file_deps_add_env(&ctx_of(h)->deps, name) ? FG_ENOMEM : FG_OK;
 }
 
+/* ---- the intensity curve -------------------------------------------- */
+
+static int h_curve_eval(const fg_host *h, const char *json, const char *json_path, double fps, size_t frames,
+                        float *out) {
+    const char *at = json_path ? json_path : "";
+    if (!json) {
+        h_error(h, at[0] ? at : NULL, "no curve given");
+        return FG_EINVAL;
+    }
+    if (frames && (!out || !(fps > 0) || !isfinite(fps))) {
+        h_error(h, NULL, "curve_eval: %zu frames at %g fps into %s", frames, fps, out ? "out" : "no array");
+        return FG_EINVAL;
+    }
+    fg_curve c;
+    char path[64] = "", full[256];
+    fg_curve_err err = {{0}};
+    if (fg_curve_parse(json, &c, path, sizeof path, &err)) {
+        fg_curve_free(&c);
+        snprintf(full, sizeof full, "%s%s%s", at, at[0] && path[0] ? "." : "", path);
+        h_error(h, full[0] ? full : NULL, "%s", err.msg);
+        return FG_EINVAL;
+    }
+    if (frames && fg_curve_prepare(&c, (double)frames / fps)) {
+        fg_curve_free(&c);
+        h_error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
+    for (size_t f = 0; f < frames; f++) out[f] = (float)fg_curve_eval(&c, (double)f / fps);
+    fg_curve_free(&c);
+    return FG_OK;
+}
+
 /* ---- lifecycle ------------------------------------------------------ */
 
 uint64_t fg_host_node_seed(uint64_t graph_seed, const char *node_id) {
@@ -574,6 +608,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.output_open = h_output_open;
     c->host.depends_on_file = h_depends_on_file;
     c->host.depends_on_env = h_depends_on_env;
+    c->host.curve_eval = h_curve_eval;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
     c->plugin = plugin;

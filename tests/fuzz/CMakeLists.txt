@@ -145,12 +145,14 @@ endfunction()
 # ---- the graph loader: the framework library, with fake node types ----
 file(GLOB fg_fuzz_fw_sources ${PROJECT_SOURCE_DIR}/framework/src/*.c)
 list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/batch_[a-z]+\\.c$") # batch: its own library (libcrypto)
+list(APPEND fg_fuzz_fw_sources ${PROJECT_SOURCE_DIR}/lib/curve/fg_curve.c) # the host's curve_eval
 file(GLOB fg_fuzz_fw_headers ${PROJECT_SOURCE_DIR}/framework/include/*.h)
 set(fg_fuzz_dir ${CMAKE_CURRENT_BINARY_DIR})
 set(fg_fuzz_plugin ${fg_fuzz_dir}/fuzz_nodes.so)
 set(fg_fuzz_bin ${fg_fuzz_dir}/fuzz_graph)
 get_target_property(fg_cjson_inc cjson INTERFACE_INCLUDE_DIRECTORIES)
-set(fg_fuzz_inc -I${PROJECT_SOURCE_DIR}/framework/include -I${PROJECT_SOURCE_DIR}/sdk/include)
+set(fg_fuzz_inc -I${PROJECT_SOURCE_DIR}/framework/include -I${PROJECT_SOURCE_DIR}/sdk/include
+    -I${PROJECT_SOURCE_DIR}/lib/curve)
 foreach(dir ${fg_cjson_inc})
   list(APPEND fg_fuzz_inc -I${dir})
 endforeach()

@@ -16,6 +16,8 @@
 #     built the same way, checked, and run between built-in stages (TTS →
 #     visemes → it → probe) with exact numbers; --set changes its ports; a
 #     run-time refusal exits 1; its command runs and fails cleanly;
+#     oot_life's loudness node evaluates its CURVE param with h->curve_eval:
+#     the numbers of fg.intensity.curve for the same curve;
 #  6. tests/sdk/cxx_plugin, every descriptor macro from C++11 and C++20
 #     with pkg-config: both builds pass check-plugin and describe the same
 #     node.
@@ -153,6 +155,18 @@ cmake --build "$work/life-build" >"$work/life-build.log" 2>&1 || { cat "$work/li
 FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" run "$src/tests/sdk/oot_life_graph.json" \
   --out "$work/life-out" --quiet || fail "facegraph run oot_life_graph.json"
 python3 "$src/tests/sdk/check_oot_life.py" "$work/life-out" || fail "oot_life: the layer or the control track does not arrive"
+# Its loudness node's CURVE param goes through the host's curve_eval: the
+# same numbers as fg.intensity.curve; a bad curve is an invalid graph.
+FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" run "$src/tests/sdk/oot_curve_graph.json" \
+  --out "$work/curve-out" --quiet || fail "facegraph run oot_curve_graph.json"
+python3 "$src/tests/sdk/check_oot_curve.py" "$work/curve-out" || fail "oot_curve: the host's curve differs"
+set +e
+FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" validate "$src/tests/sdk/oot_curve_graph.json" \
+  --set 'shaped.shape={"keys": [[0, 1], [0, 2]]}' >"$work/curve-bad.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] && grep -q "nodes.shaped.params.shape.keys\[1\]" "$work/curve-bad.log" \
+  || { cat "$work/curve-bad.log"; fail "a bad curve must be refused at validate naming its key (exit $rc)"; }
 
 step "the descriptor macros from C++: tests/sdk/cxx_plugin"
 mkdir -p "$work/cxx11" "$work/cxx20"

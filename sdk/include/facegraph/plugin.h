@@ -547,6 +547,21 @@ struct fg_host {
      * '='; FG_ENOMEM, after which the host keeps nothing of this node's
      * outputs across runs.  Check FG_HOST_HAS(h, depends_on_env). */
     int (*depends_on_env)(const fg_host *h, const char *name);
+
+    /* ABI 1.3.  The intensity-curve format, evaluated by the host so a
+     * plugin with a CURVE param need not reparse it: the JSON that
+     * fg.intensity.curve's `curve` takes ({"keys": [[t, v], ...], "interp":
+     * "step"|"linear"|"monotone"} or {"generator": "constant"|"ease_in_out"
+     * |"pulse"|"random_walk", ...}, values in [0, 2]).  Writes the curve at
+     * t = f / fps to out[f] for every f < frames (a random walk drawn for a
+     * clip of frames / fps seconds): the numbers fg.intensity.curve gives.
+     * With frames 0 (out may be NULL) it only checks the curve, e.g. in
+     * validate().  A bad curve is reported at json_path followed by the
+     * curve's own path ("params.curve" + ".keys[2][1]"; json_path may be
+     * NULL) and gives FG_EINVAL; FG_ENOMEM when memory runs out.
+     * Check FG_HOST_HAS(h, curve_eval). */
+    int (*curve_eval)(const fg_host *h, const char *curve_json, const char *json_path, double fps, size_t frames,
+                      float *out);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

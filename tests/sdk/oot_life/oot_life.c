@@ -2,7 +2,8 @@
  *   oot.blink/1     markers + phonemes -> a marker-space motion layer that
  *                   lowers the upper-lid markers once a second
  *   oot.loudness/1  audio -> a loudness track (RMS per frame, 0..1) for
- *                   fg.intensity.curve's `control` input */
+ *                   fg.intensity.curve's `control` input, shaped by a
+ *                   CURVE param that the host evaluates (h->curve_eval) */
 #include <facegraph/plugin.h>
 
 #include <math.h>
@@ -56,7 +57,27 @@ static const fg_node_desc blink_node =
             "Lowers the upper-lid markers once a second: a marker-space motion layer.", FG_NODE_PARAMS(fps_param),
             FG_NODE_INPUTS(blink_in), FG_NODE_OUTPUTS(blink_out), .process = blink_process);
 
-/* ---- oot.loudness/1: RMS of the audio per frame, scaled so the loudest frame is 1. */
+/* ---- oot.loudness/1: RMS of the audio per frame, scaled so the loudest
+ * frame is 1, times the `shape` curve: the host evaluates the intensity-curve
+ * format (ABI 1.3), so the plugin does not parse it. */
+static const fg_param_desc loud_params[] = {
+    FG_PARAM_FLOAT("fps", "100", 1, 1000, "Hz", "Frame rate of the output (match the speech motion's)."),
+    FG_PARAM_CURVE("shape", "{\"generator\": \"constant\", \"value\": 1}",
+                   "Multiplies the loudness over time, in fg.intensity.curve's format."),
+};
+
+static int host_has_curves(const fg_host *h) {
+    if (FG_HOST_HAS(h, curve_eval)) return 1;
+    h->error(h, NULL, "this host (ABI %u.%u) cannot evaluate curves: it needs ABI 1.3", h->abi_major, h->abi_minor);
+    return 0;
+}
+
+/* A bad curve is an invalid graph (exit 2), reported at params.shape.<where>. */
+static int loud_validate(const fg_params *p, const fg_host *h) {
+    if (!host_has_curves(h)) return FG_EINVAL;
+    return h->curve_eval(h, fg_param(p, "shape")->s, "params.shape", 0, 0, NULL);
+}
+
 static const fg_port_desc loud_in[] = {
     FG_INPUT("audio", FG_TYPE_AUDIO, "Speech audio."),
 };
@@ -73,11 +94,18 @@ static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *
         h->error(h, "inputs.audio", "sample rate %d Hz", a->sample_rate);
         return FG_EINVAL;
     }
-    size_t F = (size_t)floor((double)a->count / a->sample_rate * fps + 1e-9) + 1;
+    size_t F = fg_frame_count((double)a->count / a->sample_rate, fps);
     fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
-    if (!t || !(t->data = h->buffer_alloc(h, &t->header, F * sizeof(float)))) {
+    float *shape = h->alloc(h, F * sizeof(float));
+    if (!t || !shape || !(t->data = h->buffer_alloc(h, &t->header, F * sizeof(float)))) {
+        h->free(h, shape);
         h->error(h, NULL, "out of memory");
         return FG_ENOMEM;
+    }
+    int rc = host_has_curves(h) ? h->curve_eval(h, fg_param(p, "shape")->s, "params.shape", fps, F, shape) : FG_EINVAL;
+    if (rc != FG_OK) {
+        h->free(h, shape);
+        return rc;
     }
     t->fps = fps;
     t->frames = F;
@@ -93,13 +121,16 @@ static int loud_process(void *inst, const fg_params *p, const fg_buffer *const *
         if (t->data[f] > peak) peak = t->data[f];
     }
     for (size_t f = 0; f < F && peak > 0; f++) t->data[f] = (float)(t->data[f] / peak);
+    for (size_t f = 0; f < F; f++) t->data[f] *= shape[f];
+    h->free(h, shape);
     out[0] = &t->header;
     return FG_OK;
 }
 
-static const fg_node_desc loud_node = FG_NODE(
-    "oot.loudness", 1, 0, "Loudness", "speech", "RMS loudness of the audio per frame, the loudest frame scaled to 1.",
-    FG_NODE_PARAMS(fps_param), FG_NODE_INPUTS(loud_in), FG_NODE_OUTPUTS(loud_out), .process = loud_process);
+static const fg_node_desc loud_node =
+    FG_NODE("oot.loudness", 1, 0, "Loudness", "speech",
+            "RMS loudness of the audio per frame, the loudest frame scaled to 1.", FG_NODE_PARAMS(loud_params),
+            FG_NODE_INPUTS(loud_in), FG_NODE_OUTPUTS(loud_out), .validate = loud_validate, .process = loud_process);
 
 static const fg_node_desc *const nodes[] = {&blink_node, &loud_node};
 FG_PLUGIN("oot.life", "0.1.0", "Guide example: a blink layer and a loudness track", nodes, 2, NULL, 0);

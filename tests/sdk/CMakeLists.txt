@@ -79,3 +79,17 @@ add_test(NAME sdk.out_of_tree
                  ${CMAKE_CURRENT_BINARY_DIR}/oot ${CMAKE_C_COMPILER} ${CMAKE_CURRENT_BINARY_DIR}/source-plugin
                  ${CMAKE_CXX_COMPILER})
 set_tests_properties(sdk.out_of_tree PROPERTIES TIMEOUT 120 RUN_SERIAL ON)
+
+# A plugin built with the previous minor's header (tests/sdk/abi_1_2/include,
+# the SDK of ABI 1.2 as released): this host loads, checks and runs it.
+add_library(fg_old_minor MODULE abi_1_2/old_minor.c)
+target_include_directories(fg_old_minor PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/abi_1_2/include)
+set_target_properties(fg_old_minor PROPERTIES PREFIX "" C_VISIBILITY_PRESET hidden
+                      LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/old-minor-plugin)
+add_test(NAME sdk.abi_old_minor.check
+         COMMAND ${fg_expect} 0 "^PASS .*: exports facegraph_plugin_v1, ABI 1.2 \\(host 1.[3-9]" "0 failed, 0 warnings: OK$"
+                 -- $<TARGET_FILE:facegraph> check-plugin $<TARGET_FILE:fg_old_minor>)
+add_test(NAME sdk.abi_old_minor.run
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/abi_1_2/check_run.sh $<TARGET_FILE:facegraph>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/abi_1_2/graph.json ${CMAKE_CURRENT_BINARY_DIR}/old-minor-work
+                 ${CMAKE_CURRENT_BINARY_DIR}/old-minor-plugin:${CMAKE_CURRENT_BINARY_DIR}/source-plugin)

@@ -98,6 +98,22 @@ int main(void) {
     CHECK(t.count[FG_DESC_REFUSE] == 0);
     CHECK_STR(t.first_fail, "test.node/1: param gain: default 5 lies outside [0, 2]");
 
+    /* A LIST default: an array of numbers, each in the range. */
+    fg_param_desc list = FG_PARAM_LIST("weights", "[0, 1.5, 2]", 0, 2, NULL, "Weights.");
+    d = good_node();
+    d.params = &list;
+    t = check_node(&d, 0);
+    CHECK(t.count[FG_DESC_REFUSE] == 0 && t.count[FG_DESC_FAIL] == 0);
+    list.default_json = "[0, 3]";
+    t = check_node(&d, 0);
+    CHECK_STR(t.first_fail, "test.node/1: param weights: default element [1] = 3 lies outside [0, 2]");
+    list.default_json = "[0, \"a\"]";
+    t = check_node(&d, 0);
+    CHECK_STR(t.first_fail, "test.node/1: param weights: default element [1] is not a number");
+    list.default_json = "1";
+    t = check_node(&d, 0);
+    CHECK_STR(t.first_fail, "test.node/1: param weights: default 1 is not a JSON array");
+
     /* What the runner refuses; a stopping sink sees only the first. */
     d = good_node();
     d.process = NULL;

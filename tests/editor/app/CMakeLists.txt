@@ -51,5 +51,7 @@ target_link_libraries(make_docs_shots PRIVATE fe_test_driver)
 
 # edits
 # The param, curve and layout panels driven by real mouse events.
-fe_app_test(edits_panels ${FE_APP_TEST_DIR}/edits_panels ${FG_PLUGIN_BUILD_DIR})
+# With the framework's test nodes, for a LIST param (test.list/1).
+fe_app_test(edits_panels ${FE_APP_TEST_DIR}/edits_panels
+            ${FG_PLUGIN_BUILD_DIR}:${PROJECT_BINARY_DIR}/tests/framework/plugins)
 # end edits

@@ -286,6 +286,44 @@ static void test_text(fe_app *app, const char *work) {
     FE_CHECK(n == 1 && !strcmp(out[0], file));
 }
 
+/* A LIST param is a text field: a list the framework takes is set on
+ * Enter (one step), one it refuses leaves the value and the history. */
+static void test_list(const char *work) {
+    char path[4200];
+    snprintf(path, sizeof path, "%s/list.json", work);
+    fe_test_write_graph(path, "{\"facegraph\": 1, \"nodes\": {\"l\": {\"type\": \"test.list/1\", "
+                              "\"params\": {\"values\": [1, 2]}}}}\n");
+    fe_app *app = fe_test_open(path, 1600, 1200, 0, NULL);
+    select_node(app, "l");
+    size_t steps0 = fe_history_undo_count(app->history);
+    float x, y;
+    FE_CHECK(fe_params_panel_control(app, "values", &x, &y, NULL, NULL) == 0);
+    fe_test_click(app, (fe_vec2){x, y}, SDL_BUTTON_LEFT, KMOD_NONE);
+    fe_test_key(app, SDLK_END, KMOD_NONE);
+    fe_test_key(app, SDLK_BACKSPACE, KMOD_NONE);
+    fe_test_type(app, ",3.5]");
+    fe_test_key(app, SDLK_RETURN, KMOD_NONE);
+    fe_test_frames(app, 1);
+    char *now = cJSON_PrintUnformatted(cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "l"), "values"));
+    FE_CHECK(now && !strcmp(now, "[1,2,3.5]"));
+    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+    cJSON_free(now);
+    fe_test_key(app, SDLK_END, KMOD_NONE);
+    fe_test_key(app, SDLK_BACKSPACE, KMOD_NONE);
+    fe_test_type(app, ",20]"); /* outside [-10, 10] */
+    fe_test_key(app, SDLK_RETURN, KMOD_NONE);
+    fe_test_frames(app, 1);
+    now = cJSON_PrintUnformatted(cJSON_GetObjectItemCaseSensitive(fe_doc_node_params(app->doc, "l"), "values"));
+    FE_CHECK(now && !strcmp(now, "[1,2,3.5]"));
+    FE_CHECK(fe_history_undo_count(app->history) == steps0 + 1);
+    cJSON_free(now);
+    fe_panels_free(app->panels);
+    app->panels = NULL;
+    fe_app_free(app);
+    snprintf(path, sizeof path, "%s/list.json.recovery", work);
+    remove(path);
+}
+
 int main(int argc, char **argv) {
     if (argc != 3) {
         fprintf(stderr, "usage: %s WORK_DIR PLUGIN_DIR\n", argv[0]);
@@ -318,6 +356,7 @@ int main(int argc, char **argv) {
     app->panels = NULL;
     fe_app_free(app);
     remove(recovery);
+    test_list(work);
     if (fe_test_failures) fprintf(stderr, "%d check(s) failed\n", fe_test_failures);
     return fe_test_failures ? 1 : 0;
 }

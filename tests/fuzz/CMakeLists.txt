@@ -158,11 +158,13 @@ list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/batch_[a-z]+\\.c$") # batch: its 
 file(GLOB fg_fuzz_sys_sources ${PROJECT_SOURCE_DIR}/lib/sys/*.c) # linked by the framework
 list(APPEND fg_fuzz_fw_sources ${fg_fuzz_sys_sources})
 file(GLOB fg_fuzz_fw_headers ${PROJECT_SOURCE_DIR}/framework/include/*.h ${PROJECT_SOURCE_DIR}/lib/sys/*.h)
+list(APPEND fg_fuzz_fw_sources ${PROJECT_SOURCE_DIR}/lib/curve/fg_curve.c) # the host's curve_eval
 set(fg_fuzz_dir ${CMAKE_CURRENT_BINARY_DIR})
 set(fg_fuzz_plugin ${fg_fuzz_dir}/fuzz_nodes.so)
 set(fg_fuzz_bin ${fg_fuzz_dir}/fuzz_graph)
 get_target_property(fg_cjson_inc cjson INTERFACE_INCLUDE_DIRECTORIES)
-set(fg_fuzz_inc -I${PROJECT_SOURCE_DIR}/framework/include -I${PROJECT_SOURCE_DIR}/lib/sys -I${PROJECT_SOURCE_DIR}/sdk/include)
+set(fg_fuzz_inc -I${PROJECT_SOURCE_DIR}/framework/include -I${PROJECT_SOURCE_DIR}/lib/sys -I${PROJECT_SOURCE_DIR}/sdk/include
+    -I${PROJECT_SOURCE_DIR}/lib/curve)
 foreach(dir ${fg_cjson_inc})
   list(APPEND fg_fuzz_inc -I${dir})
 endforeach()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sdk.out_of_tree: the plugin author's workflow, end to end.
-# usage: out_of_tree.sh BUILD_DIR SOURCE_DIR WORK_DIR C_COMPILER SOURCE_PLUGIN_DIR
+# usage: out_of_tree.sh BUILD_DIR SOURCE_DIR WORK_DIR C_COMPILER SOURCE_PLUGIN_DIR CXX_COMPILER
 #  1. cmake --install BUILD_DIR into a temporary prefix; check its layout;
 #     the installed runner finds the installed built-in plugins with no
 #     environment variable;
@@ -15,9 +15,14 @@
 #     depend on a param, motion → motion, a CSV sink, a runner command),
 #     built the same way, checked, and run between built-in stages (TTS →
 #     visemes → it → probe) with exact numbers; --set changes its ports; a
-#     run-time refusal exits 1; its command runs and fails cleanly.
+#     run-time refusal exits 1; its command runs and fails cleanly;
+#     oot_life's loudness node evaluates its CURVE param with h->curve_eval:
+#     the numbers of fg.intensity.curve for the same curve;
+#  6. tests/sdk/cxx_plugin, every descriptor macro from C++11 and C++20
+#     with pkg-config: both builds pass check-plugin and describe the same
+#     node.
 set -euo pipefail
-build=$1 src=$2 work=$3 cc=$4 srcplug=$5
+build=$1 src=$2 work=$3 cc=$4 srcplug=$5 cxx=$6
 fail() { echo "sdk.out_of_tree: FAIL: $*" >&2; exit 1; }
 step() { echo "== [${SECONDS}s] $*"; }
 rm -rf "$work"
@@ -150,6 +155,37 @@ cmake --build "$work/life-build" >"$work/life-build.log" 2>&1 || { cat "$work/li
 FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" run "$src/tests/sdk/oot_life_graph.json" \
   --out "$work/life-out" --quiet || fail "facegraph run oot_life_graph.json"
 python3 "$src/tests/sdk/check_oot_life.py" "$work/life-out" || fail "oot_life: the layer or the control track does not arrive"
+# Its loudness node's CURVE param goes through the host's curve_eval: the
+# same numbers as fg.intensity.curve; a bad curve is an invalid graph.
+FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" run "$src/tests/sdk/oot_curve_graph.json" \
+  --out "$work/curve-out" --quiet || fail "facegraph run oot_curve_graph.json"
+python3 "$src/tests/sdk/check_oot_curve.py" "$work/curve-out" || fail "oot_curve: the host's curve differs"
+set +e
+FACEGRAPH_PLUGIN_PATH=$work/life-build "$prefix/bin/facegraph" validate "$src/tests/sdk/oot_curve_graph.json" \
+  --set 'shaped.shape={"keys": [[0, 1], [0, 2]]}' >"$work/curve-bad.log" 2>&1
+rc=$?
+set -e
+[ "$rc" = 2 ] && grep -q "nodes.shaped.params.shape.keys\[1\]" "$work/curve-bad.log" \
+  || { cat "$work/curve-bad.log"; fail "a bad curve must be refused at validate naming its key (exit $rc)"; }
+
+step "the descriptor macros from C++: tests/sdk/cxx_plugin"
+mkdir -p "$work/cxx11" "$work/cxx20"
+for std in 11 20; do
+  # shellcheck disable=SC2046
+  "$cxx" -std=c++$std -Wall -Wextra -Werror -pedantic -fPIC -shared -fvisibility=hidden $(pkg-config --cflags facegraph) \
+    -o "$work/cxx$std/cxx_plugin.so" "$src/tests/sdk/cxx_plugin/cxx_plugin.cc" || fail "C++$std build of cxx_plugin"
+  "$prefix/bin/facegraph" check-plugin "$work/cxx$std/cxx_plugin.so" >"$work/cxx$std.log" \
+    || { cat "$work/cxx$std.log"; fail "check-plugin on the C++$std cxx_plugin"; }
+  grep -q "0 failed, 0 warnings: OK" "$work/cxx$std.log" || { cat "$work/cxx$std.log"; fail "check-plugin warnings on C++$std"; }
+  # 12: three each for gain and window, one each for loop and mode, four lists.
+  grep -q "^PASS cxx.params/1: ran with 12 other param value(s)" "$work/cxx$std.log" \
+    || { cat "$work/cxx$std.log"; fail "check-plugin did not vary the list param"; }
+  FACEGRAPH_PLUGIN_PATH=$work/cxx$std "$prefix/bin/facegraph" inspect cxx.params/1 --json >"$work/cxx$std.json" \
+    || fail "inspect cxx.params/1 (C++$std)"
+done
+sed -i '/"file":/d' "$work/cxx11.json" "$work/cxx20.json"
+cmp -s "$work/cxx11.json" "$work/cxx20.json" || { diff "$work/cxx11.json" "$work/cxx20.json"; fail "C++11 and C++20 describe cxx.params differently"; }
+grep -q '"default":[[:space:]]*"exact"' "$work/cxx20.json" || { cat "$work/cxx20.json"; fail "the enum default is not the label"; }
 
 step "install the plugin into the facegraph installation (FACEGRAPH_INSTALL_TO_FACEGRAPH)"
 cmake -S "$work/oot-src" -B "$work/oot-build" -DFACEGRAPH_INSTALL_TO_FACEGRAPH=ON >/dev/null || fail "reconfigure oot_motion"

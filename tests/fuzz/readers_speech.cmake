@@ -4,7 +4,7 @@
 # cues, TSV cues), the glTF file and the binding JSON.  Seeds:
 # tests/fuzz/seeds/<name>/ (remade by seeds/make_reader_seeds.py) and the
 # speech tests' alignment files.
-set(fg_align_sources plugins/speech/fg_align.c lib/speech/fg_utterance.c lib/speech/fg_ipa.c
+set(fg_align_sources lib/speech/fg_align.c lib/speech/fg_utterance.c lib/speech/fg_ipa.c
     lib/numerics/fg_intervals.c)
 set(fg_align_includes plugins/speech lib/speech lib/numerics)
 

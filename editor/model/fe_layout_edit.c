@@ -221,6 +221,20 @@ static cJSON *checked(cJSON *out, char *why, size_t why_size) {
     return out;
 }
 
+/* The layout with node `node` (a split or a leaf) replaced by the leaf
+ * `name`, checked; NULL with why said (root freed) when it fails. */
+static cJSON *replace_with_leaf(cJSON *root, int node, const char *name, char *why, size_t why_size) {
+    cJSON *leaf = cJSON_CreateString(name);
+    if (!leaf) {
+        say(why, why_size, "out of memory");
+        cJSON_Delete(root);
+        return NULL;
+    }
+    found_node f;
+    find_node(root, node, &f);
+    return checked(replace_node(root, &f, leaf), why, why_size);
+}
+
 /* Parse and expand: the tree to edit, with t its parsed form. */
 static cJSON *begin_edit(const cJSON *layout, fg_layout_tree *t, char *why, size_t why_size) {
     if (fe_layout_read(layout, t, why, why_size)) return NULL;
@@ -317,15 +331,7 @@ cJSON *fe_layout_merge(const cJSON *layout, const char *keep, const char *drop, 
             drop);
         goto fail;
     }
-    cJSON *leaf = cJSON_CreateString(keep);
-    if (!leaf) {
-        say(why, why_size, "out of memory");
-        goto fail;
-    }
-    found_node f;
-    find_node(root, parent, &f);
-    root = replace_node(root, &f, leaf);
-    return checked(root, why, why_size);
+    return replace_with_leaf(root, parent, keep, why, why_size);
 fail:
     cJSON_Delete(root);
     return NULL;
@@ -414,15 +420,7 @@ cJSON *fe_layout_rename(const cJSON *layout, const char *from, const char *to, c
         say(why, why_size, "a region \"%s\" already exists", to);
         goto fail;
     }
-    cJSON *name = cJSON_CreateString(to);
-    if (!name) {
-        say(why, why_size, "out of memory");
-        goto fail;
-    }
-    found_node f;
-    find_node(root, leaf, &f);
-    root = replace_node(root, &f, name);
-    return checked(root, why, why_size);
+    return replace_with_leaf(root, leaf, to, why, why_size);
 fail:
     cJSON_Delete(root);
     return NULL;

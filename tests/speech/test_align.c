@@ -10,6 +10,7 @@
 #include "fg_check.h"
 #include "fg_flite.h"
 #include "fg_recorded.h"
+#include "fg_sphinx.h"
 
 #include <math.h>
 #include <sndfile.h>
@@ -537,6 +538,40 @@ static void test_errors(void) {
     fg_utterance_free(&truth);
 }
 
+/* The confidence's yardstick (free phone recognition on 20 ms frames)
+ * gives its segments in 10 ms frames, as the forced alignment does: they
+ * follow one another from the first frame to the line's last, each
+ * scoring at most 0 (scores are relative to each frame's best). */
+static void test_yardstick(void) {
+    const line l = {0, "en-us", 175, "Papa bought a mop, and the boy is home."};
+    fg_utterance truth;
+    CHECK(synth(&l, &truth) == 0);
+    short *pcm;
+    size_t n;
+    CHECK(fg_align_resample16k(truth.samples, truth.sample_count, truth.sample_rate, &pcm, &n) == 0);
+    char err[512];
+    fg_sphinx *s = fg_sphinx_new(err, sizeof err);
+    CHECK(s != NULL);
+    fg_sphinx_seg *seg = NULL;
+    size_t ns = 0, phones = 0;
+    double ascr;
+    CHECK(fg_sphinx_phones(s, FG_SPHINX_YARDSTICK, pcm, n, &seg, &ns, &ascr, err, sizeof err) == 0);
+    CHECK(ns > 0 && seg[0].sf == 0);
+    for (size_t i = 0; i < ns; i++) {
+        if (i > 0) CHECK(seg[i].sf == seg[i - 1].ef + 1);
+        CHECK(seg[i].ascr <= 0);
+        phones += seg[i].phone >= 0;
+    }
+    long frames = (long)(n / 160), end = ns ? seg[ns - 1].ef + 1 : 0;
+    printf("  %zu segments (%zu phones), frames 0..%ld of the line's %ld\n", ns, phones, end, frames);
+    CHECK(labs(end - frames) <= 2);
+    CHECK(phones >= 5);
+    free(seg);
+    fg_sphinx_free(s);
+    free(pcm);
+    fg_utterance_free(&truth);
+}
+
 /* try WAV [TEXT] [VOICE] [dtw]: align and print. */
 static void test_try(int argc, char **argv) {
     fg_utterance u;
@@ -571,6 +606,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "errors")) test_errors();
     else if (!strcmp(t, "long_line")) test_long_line();
     else if (!strcmp(t, "long_line_split")) test_long_line_split();
+    else if (!strcmp(t, "yardstick")) test_yardstick();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

@@ -85,27 +85,26 @@ void fg_sphinx_free(fg_sphinx *s) {
 
 static void model_path(char *hmm, size_t cap) { snprintf(hmm, cap, "%s/en-us/en-us", FG_SPHINX_MODEL_DIR); }
 
-/* A decoder of the US English model taking `frate` frames a second (the
- * model's own rate is 100) and scoring every `ds`-th frame (the frames
- * between reuse its scores); NULL if the model does not load.
+/* The configuration of a decoder of the US English model scoring every
+ * `ds`-th frame (the frames between reuse its scores); NULL if it fails.
  * vad: voice activity detection, which drops frames of long pauses from
  * the count: every time after them comes out early by them.  Alignments
  * go without (a line aligned in pieces, each starting in a pause: median
  * boundary error 24 ms with, 7 ms without); recognition of the audio alone
  * keeps it (without, it hears phones in digital silence). */
-static ps_decoder_t *decoder_new_at(cmd_ln_t **config, const char *ds, const char *frate, int vad) {
+static cmd_ln_t *decoder_config(const char *ds, int vad) {
     char hmm[1024];
     model_path(hmm, sizeof hmm);
-    *config = cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam", "1e-80",
-                          "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2", "-silprob", "0.1",
-                          "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no", "-ds", ds, "-frate", frate,
-                          "-remove_silence", vad ? "yes" : "no", NULL);
-    if (!*config) return NULL;
-    return ps_init(*config);
+    return cmd_ln_init(NULL, ps_args(), TRUE, "-hmm", hmm, "-samprate", "16000", "-beam", "1e-80", "-wbeam", "1e-80",
+                       "-pbeam", "1e-80", "-lw", "1.0", "-pip", "1.0", "-fillprob", "1e-2", "-silprob", "0.1",
+                       "-allphone_ci", "yes", "-logfn", "/dev/null", "-bestpath", "no", "-ds", ds, "-remove_silence",
+                       vad ? "yes" : "no", NULL);
 }
 
+/* Such a decoder; NULL if the model does not load. */
 static ps_decoder_t *decoder_new(cmd_ln_t **config, const char *ds, int vad) {
-    return decoder_new_at(config, ds, "100", vad);
+    *config = decoder_config(ds, vad);
+    return *config ? ps_init(*config) : NULL;
 }
 
 static int bad_model(char *err, size_t errlen) {
@@ -136,17 +135,26 @@ bad:
     return NULL;
 }
 
-/* The yardstick takes 20 ms frames: a free phone loop computes every
- * phone's Gaussians on each frame it scores and searches every frame, so
- * fewer frames cost less where scoring fewer of them (-ds) hardly does
- * (62 s line: 10 ms frames, every other scored, 0.92 s; 20 ms frames,
- * all scored, 0.77 s).  It refuses and accepts the same lines in the
- * tests as before.  Scoring every other 20 ms frame (0.42 s), or every
- * third 10 ms one, let a transcript with four of nine words wrong through;
- * 25 ms frames refused a matching fast line. */
-#define YARDSTICK_DS "1"
-#define YARDSTICK_FRATE "50"
+/* The yardstick takes 20 ms frames and the 2 best Gaussians of each
+ * phone: a free phone loop computes every phone's Gaussians on each frame
+ * it scores and searches every frame, so fewer frames cost less where
+ * scoring fewer of them (-ds) hardly does (62 s line: 10 ms frames, every
+ * other scored, 4 Gaussians, 0.92 s; 20 ms frames, all scored, 0.77 s;
+ * and 2 Gaussians, 0.62 s).  It refuses and accepts the same lines in the
+ * tests as before.  Scoring every other 20 ms frame (0.42 s), every third
+ * 10 ms one, or 1 Gaussian let a transcript with four of nine words wrong
+ * through; 25 ms frames refused a matching fast line. */
+#define YARDSTICK_FRATE 50
+#define YARDSTICK_TOPN 2
 #define YARDSTICK_FRAME_SPAN 2 /* 10 ms frames in one of its frames */
+
+static ps_decoder_t *yardstick_decoder_new(cmd_ln_t **config) {
+    *config = decoder_config("1", 0);
+    if (!*config) return NULL;
+    cmd_ln_set_int_r(*config, "-frate", YARDSTICK_FRATE);
+    cmd_ln_set_int_r(*config, "-topn", YARDSTICK_TOPN);
+    return ps_init(*config);
+}
 
 /* The yardstick's segments in 10 ms frames, and its scores as the sum of
  * 10 ms frames' (one of its frames stands for YARDSTICK_FRAME_SPAN), so
@@ -270,8 +278,7 @@ int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, s
     if (!s->free_ps[m]) {
         char lm[1024];
         snprintf(lm, sizeof lm, "%s/en-us/en-us-phone.lm.bin", FG_SPHINX_MODEL_DIR);
-        s->free_ps[m] = m ? decoder_new_at(&s->free_config[m], YARDSTICK_DS, YARDSTICK_FRATE, 0)
-                          : decoder_new(&s->free_config[m], "1", 1);
+        s->free_ps[m] = m ? yardstick_decoder_new(&s->free_config[m]) : decoder_new(&s->free_config[m], "1", 1);
         if (!s->free_ps[m]) return bad_model(err, errlen);
         /* Free recognition may prune as PocketSphinx does by default (it
          * has no one path to keep), at a fraction of the cost. */

@@ -31,8 +31,8 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
  * RECOGNIZE, the phones of audio alone (every frame scored, with the
  * phone language model); YARDSTICK, the best acoustic score any phones
  * reach, which an alignment's confidence is measured against (20 ms
- * frames, no language model: 30 % of the cost; its segments come back in
- * 10 ms frames like the others'). */
+ * frames, 2 Gaussians a phone, no language model: 25 % of the cost; its
+ * segments come back in 10 ms frames like the others'). */
 typedef enum fg_sphinx_free_mode { FG_SPHINX_RECOGNIZE, FG_SPHINX_YARDSTICK } fg_sphinx_free_mode;
 int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, size_t n, fg_sphinx_seg **segs,
                      size_t *nsegs, double *ascr, char *err, size_t errlen);

@@ -6,6 +6,11 @@
 #include <facegraph/fg_file.h>
 #include <facegraph/plugin.h>
 #include <tiny_gltf.h>  // implementation lives in libtinygltf.so
+#include <unistd.h>
+
+extern "C" {
+#include <fg_files.h>  // a C header without C++ guards
+}
 
 #include <cctype>
 #include <cerrno>
@@ -16,11 +21,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <algorithm>
-#include <deque>
-#include <fstream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <set>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -275,7 +279,7 @@ void read_target_positions(const tinygltf::Model &m, int index, size_t nv, const
     if (num_components(a.type) != 3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT || a.count != nv)
         fail(FG_EINVAL, "%s: POSITION must be float VEC3 with one entry per vertex (%zu)", what, nv);
     std::vector<double> d(3 * nv, 0.0);
-    if (a.bufferView >= 0 || !a.sparse.isSparse) {  // the base values (zeros for a sparse-only one)
+    if (a.bufferView >= 0) {  // the base values (zeros without a buffer view)
         View v = accessor_view(m, index, what, true);
         for (size_t i = 0; i < nv; i++)
             for (int c = 0; c < 3; c++) d[3 * i + c] = read_component(v, i, c);
@@ -846,122 +850,317 @@ extern "C" void fg_gltf_mesh_free(fg_gltf_mesh *m) {
 
 namespace {
 
-// The binary data is a list of pieces that point at the caller's arrays
-// (or at small arrays owned here: normalised normals, clamped colours, key
-// times), laid out 4-byte aligned (glTF requires accessor offsets aligned
-// to their component size).  Nothing large is copied: a .glb is written
-// straight from the pieces; only a .gltf gathers them for its data URI.
-struct Piece {
-    const unsigned char *data;
-    size_t offset, bytes;
+// The JSON is written directly: the document is small and fixed in shape,
+// and a tinygltf model serialised through nlohmann::json costs more and
+// cannot write its binary chunk in place.  Numbers are printed so that they
+// read back exactly.
+std::string num(double x) {
+    char b[32];
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(b, sizeof b, "%.*g", digits, x);
+        if (strtod(b, nullptr) == x) break;
+    }
+    return b;
+}
+
+std::string num(size_t x) { return std::to_string(x); }
+
+// Names are JSON strings: valid UTF-8, with quotes, backslashes and control
+// characters escaped.
+bool valid_utf8(const std::string &s) {
+    for (size_t i = 0; i < s.size();) {
+        const unsigned char c = (unsigned char)s[i];
+        const size_t tail = c < 0x80 ? 0 : (c & 0xe0) == 0xc0 ? 1 : (c & 0xf0) == 0xe0 ? 2 : (c & 0xf8) == 0xf0 ? 3 : 4;
+        if (tail == 4 || tail >= s.size() - i) return false;
+        for (size_t k = 1; k <= tail; k++)
+            if (((unsigned char)s[i + k] & 0xc0) != 0x80) return false;
+        i += tail + 1;
+    }
+    return true;
+}
+
+std::string quoted(const std::string &s, const char *what) {
+    if (!valid_utf8(s)) fail(FG_EINVAL, "%s \"%s\" is not valid UTF-8", what, s.c_str());
+    std::string q = "\"";
+    for (char ch : s) {
+        const unsigned char c = (unsigned char)ch;
+        if (c == '"' || c == '\\') {
+            q += '\\';
+            q += ch;
+        } else if (c < 0x20) {
+            char e[8];
+            snprintf(e, sizeof e, "\\u%04x", c);
+            q += e;
+        } else {
+            q += ch;
+        }
+    }
+    return q + "\"";
+}
+
+// "[a,b,…]" of the given JSON texts.
+std::string list(const std::vector<std::string> &items) {
+    std::string s = "[";
+    for (size_t i = 0; i < items.size(); i++) s += (i ? "," : "") + items[i];
+    return s + "]";
+}
+
+std::string vec(const double *x, int n) {
+    std::vector<std::string> items;
+    for (int i = 0; i < n; i++) items.push_back(num(x[i]));
+    return list(items);
+}
+
+const int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT, kU8 = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+          kU16 = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, kU32 = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+const int kArrayBuffer = TINYGLTF_TARGET_ARRAY_BUFFER, kElementBuffer = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+
+// Sparse indices: the smallest unsigned type that holds `max`.
+int sparse_index_type(uint32_t max) { return max <= 0xffu ? kU8 : max <= 0xffffu ? kU16 : kU32; }
+
+// Triangle indices: unsigned short or int (glTF reserves each type's
+// largest value for primitive restart; bytes are legal but poorly
+// supported).
+int triangle_index_type(uint32_t max) { return max < 0xffffu ? kU16 : kU32; }
+
+size_t component_bytes(int ctype) { return ctype == kU8 ? 1 : ctype == kU16 ? 2 : 4; }
+
+void store_index(unsigned char *d, int ctype, uint32_t v) {
+    if (ctype == kU8) {
+        *d = (unsigned char)v;
+    } else if (ctype == kU16) {
+        const uint16_t u = (uint16_t)v;
+        memcpy(d, &u, 2);
+    } else {
+        memcpy(d, &v, 4);
+    }
+}
+
+const char *type_name(int comps) {
+    static const char *const names[] = {"", "SCALAR", "VEC2", "VEC3", "VEC4"};
+    return names[comps];
+}
+
+struct Accessor {
+    int view = -1; // -1: no buffer view (zeros, unless sparse)
+    int ctype = kFloat;
+    size_t count = 0;
+    int comps = 1;
+    bool bounds = false;
+    double lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};
+    size_t sparse_count = 0; // > 0: sparse, with these views
+    int sparse_ctype = kU32, sparse_indices = -1, sparse_values = -1;
 };
 
-struct Writer {
-    tinygltf::Model m;
-    std::vector<Piece> pieces;
-    size_t size = 0; // bytes of the binary buffer so far
-    std::deque<std::vector<float>> owned;
-    std::deque<std::vector<uint32_t>> owned_idx;
+// The binary buffer is laid out first (offsets, 4-byte aligned as accessors
+// need) and each piece's bytes are produced later straight into their place
+// in the file; only small metadata is kept meanwhile.
+struct Piece {
+    size_t offset, bytes;
+    std::function<void(unsigned char *)> fill;
+};
 
-    int view(const void *data, size_t bytes, int target) {
+struct BufferView {
+    size_t offset, bytes;
+    int target; // 0: none
+};
+
+// Every vertex of a target where any component is non-zero.
+bool moves(const float *v) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
+
+struct Writer {
+    std::vector<BufferView> views;
+    std::vector<Accessor> accessors;
+    std::vector<Piece> pieces;
+    size_t size = 0;          // bytes of the binary buffer so far
+    std::vector<float> times; // the animation's key times
+
+    int view(size_t bytes, int target, std::function<void(unsigned char *)> fill) {
         size = (size + 3) & ~(size_t)3;
-        tinygltf::BufferView v;
-        v.buffer = 0;
-        v.byteOffset = size;
-        v.byteLength = bytes;
-        v.target = target;
-        pieces.push_back({static_cast<const unsigned char *>(data), size, bytes});
+        views.push_back({size, bytes, target});
+        pieces.push_back({size, bytes, std::move(fill)});
         size += bytes;
-        m.bufferViews.push_back(v);
-        return (int)m.bufferViews.size() - 1;
+        return (int)views.size() - 1;
     }
 
-    // A float accessor of `count` elements of `comps` components; min/max
-    // when asked (POSITION and animation inputs require them).
-    int floats(const float *data, size_t count, int comps, int type, bool bounds, int target) {
-        tinygltf::Accessor a;
-        a.bufferView = view(data, count * comps * sizeof(float), target);
-        a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    int add(const Accessor &a) {
+        accessors.push_back(a);
+        return (int)accessors.size() - 1;
+    }
+
+    // A float accessor of `count` elements of `comps` components, its bytes
+    // made by `fill` (or copied from `data` when fill is empty); min/max of
+    // `data` when asked (POSITION and animation inputs require them).
+    int floats(const float *data, size_t count, int comps, bool bounds, int target,
+               std::function<void(unsigned char *)> fill = nullptr) {
+        Accessor a;
         a.count = count;
-        a.type = type;
+        a.comps = comps;
+        const size_t bytes = count * comps * sizeof(float);
+        if (!fill) fill = [data, bytes](unsigned char *d) { memcpy(d, data, bytes); };
+        a.view = view(bytes, target, std::move(fill));
         if (bounds && count) {
+            a.bounds = true;
             float lo[4], hi[4];
             for (int c = 0; c < comps; c++) lo[c] = hi[c] = data[c];
             for (size_t i = 1; i < count; i++)
                 for (int c = 0; c < comps; c++) {
-                    float x = data[i * comps + c];
+                    const float x = data[i * comps + c];
                     lo[c] = x < lo[c] ? x : lo[c];
                     hi[c] = x > hi[c] ? x : hi[c];
                 }
-            a.minValues.assign(lo, lo + comps);
-            a.maxValues.assign(hi, hi + comps);
+            std::copy(lo, lo + comps, a.lo);
+            std::copy(hi, hi + comps, a.hi);
         }
-        m.accessors.push_back(a);
-        return (int)m.accessors.size() - 1;
+        return add(a);
     }
 
-    // A morph target's VEC3 floats: sparse (the vertices it moves, as
-    // indices and values) when fg_gltf_sparse_pays, else dense.  min/max
-    // cover every vertex, the unmoved ones' zeros too.
-    int target_floats(const float *data, size_t count, bool bounds) {
-        std::vector<uint32_t> idx;
-        for (size_t i = 0; i < count; i++)
-            if (data[3 * i] != 0 || data[3 * i + 1] != 0 || data[3 * i + 2] != 0) idx.push_back((uint32_t)i);
-        if (!fg_gltf_sparse_pays(idx.size(), count))
-            return floats(data, count, 3, TINYGLTF_TYPE_VEC3, bounds, TINYGLTF_TARGET_ARRAY_BUFFER);
-        owned.emplace_back(3 * idx.size());
-        std::vector<float> &val = owned.back();
-        for (size_t k = 0; k < idx.size(); k++)
-            for (int c = 0; c < 3; c++) val[3 * k + c] = data[3 * idx[k] + c];
-        owned_idx.push_back(std::move(idx));
-        const std::vector<uint32_t> &ix = owned_idx.back();
-        return sparse_floats(ix.data(), val.data(), ix.size(), count, bounds);
+    // The entries a sparse accessor lists: entry k of (ix, val) is vertex
+    // ix[k] (k when ix is NULL), skipped when `pruned` and its value is zero.
+    struct Listed {
+        const uint32_t *ix;
+        const float *val;
+        size_t n;
+        bool pruned;
+        size_t count = 0;  // entries listed
+        uint32_t last = 0; // the last one's vertex
+        uint64_t hash = 0; // FNV-1a of their vertices
+        int view = -1;     // its index view, once written
+
+        bool lists(size_t k) const { return !pruned || moves(val + 3 * k); }
+        uint32_t vertex(size_t k) const { return ix ? ix[k] : (uint32_t)k; }
+        // The next listed entry from k on (n: none).
+        size_t next(size_t k) const {
+            while (k < n && !lists(k)) k++;
+            return k;
+        }
+        void summarise() {
+            hash = 14695981039346656037u;
+            for (size_t k = next(0); k < n; k = next(k + 1)) {
+                count++;
+                last = vertex(k);
+                hash = (hash ^ last) * 1099511628211u;
+            }
+        }
+        bool same_vertices(const Listed &o) const {
+            if (count != o.count || hash != o.hash) return false;
+            for (size_t a = next(0), b = o.next(0); a < n; a = next(a + 1), b = o.next(b + 1))
+                if (vertex(a) != o.vertex(b)) return false;
+            return true;
+        }
+    };
+    std::vector<Listed> index_lists; // the sparse index views written so far
+
+    int written(const Listed &l) const {
+        for (const Listed &w : index_lists)
+            if (w.same_vertices(l)) return w.view;
+        return -1;
     }
 
-    // The same from a target given sparse: its arrays are written as they
-    // are, or spread out dense when a sparse accessor would not pay.
-    int target_floats(const fg_gltf_sparse &t, size_t count, bool bounds) {
-        if (fg_gltf_sparse_pays(t.count, count)) return sparse_floats(t.indices, t.values, t.count, count, bounds);
-        owned.emplace_back(3 * count, 0.0f);
-        std::vector<float> &d = owned.back();
-        for (size_t k = 0; k < t.count; k++)
-            for (int c = 0; c < 3; c++) d[3 * t.indices[k] + c] = t.values[3 * k + c];
-        return floats(d.data(), count, 3, TINYGLTF_TYPE_VEC3, bounds, TINYGLTF_TARGET_ARRAY_BUFFER);
-    }
-
-    // A sparse VEC3 accessor of `count` elements, n of them given.
-    int sparse_floats(const uint32_t *ix, const float *val, size_t n, size_t count, bool bounds) {
-        tinygltf::Accessor a;
-        a.bufferView = -1;
-        a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    // A morph target's VEC3 floats over `count` vertices, n of them given at
+    // ix (increasing; NULL: all) with values val (n × 3).  Written sparse
+    // when that pays, dense otherwise, and with no data at all when nothing
+    // moves (an accessor without a buffer view is zeros).  A sparse one
+    // shares the index list of an earlier target that lists the same
+    // vertices (a region's shapes move the same ones); given vertices whose
+    // values are zero are left out unless keeping them lets it share, or
+    // costs less than the indices a later target could share.  min/max
+    // cover every vertex, the unlisted ones' zeros too.
+    int target_floats(const uint32_t *ix, const float *val, size_t n, size_t count, bool bounds) {
+        Accessor a;
         a.count = count;
-        a.type = TINYGLTF_TYPE_VEC3;
-        if (bounds) {
-            double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-            for (size_t k = 0; k < n; k++)
-                for (int c = 0; c < 3; c++) {
-                    lo[c] = std::min(lo[c], (double)val[3 * k + c]);
-                    hi[c] = std::max(hi[c], (double)val[3 * k + c]);
-                }
-            a.minValues.assign(lo, lo + 3);
-            a.maxValues.assign(hi, hi + 3);
+        a.comps = 3;
+        a.bounds = bounds;
+        for (size_t k = 0; k < n; k++)
+            for (int c = 0; c < 3; c++) {
+                a.lo[c] = std::min(a.lo[c], (double)val[3 * k + c]);
+                a.hi[c] = std::max(a.hi[c], (double)val[3 * k + c]);
+            }
+        Listed moved{ix, val, n, true}, given{ix, val, n, false};
+        moved.summarise();
+        if (moved.count == 0) return add(a);
+        if (!fg_gltf_sparse_pays(moved.count, count)) {
+            a.view = view(3 * count * sizeof(float), kArrayBuffer, [=](unsigned char *d) {
+                if (!ix) return (void)memcpy(d, val, 3 * count * sizeof(float));
+                memset(d, 0, 3 * count * sizeof(float));
+                for (size_t k = 0; k < n; k++) memcpy(d + 12 * (size_t)ix[k], val + 3 * k, 12);
+            });
+            return add(a);
         }
-        a.sparse.isSparse = true;
-        a.sparse.count = (int)n;
-        a.sparse.indices.bufferView = view(ix, n * sizeof(uint32_t), 0);
-        a.sparse.indices.byteOffset = 0;
-        a.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        a.sparse.values.bufferView = view(val, 3 * n * sizeof(float), 0);
-        a.sparse.values.byteOffset = 0;
-        m.accessors.push_back(a);
-        return (int)m.accessors.size() - 1;
+        given.summarise();
+        Listed l = moved;
+        int shared = ix ? written(given) : -1;
+        if (shared >= 0) l = given;
+        else if ((shared = written(moved)) < 0 && ix && (given.count - moved.count) * 12 <= given.count * 2)
+            l = given; // its zeros cost no more than the indices a later target may share
+        const int ctype = sparse_index_type(l.last);
+        const size_t isz = component_bytes(ctype);
+        l.view = shared;
+        if (l.view < 0) {
+            l.view = view(l.count * isz, 0, [=](unsigned char *d) {
+                for (size_t k = l.next(0); k < l.n; k = l.next(k + 1), d += isz) store_index(d, ctype, l.vertex(k));
+            });
+            index_lists.push_back(l);
+        }
+        a.sparse_count = l.count;
+        a.sparse_ctype = ctype;
+        a.sparse_indices = l.view;
+        a.sparse_values = view(l.count * 12, 0, [=](unsigned char *d) {
+            for (size_t k = l.next(0); k < l.n; k = l.next(k + 1), d += 12) memcpy(d, val + 3 * k, 12);
+        });
+        return add(a);
     }
 
-    // Gather the pieces into one byte array (for the embedded .gltf).
-    std::vector<unsigned char> gather() const {
-        std::vector<unsigned char> b(size, 0);
-        for (const Piece &p : pieces) std::memcpy(b.data() + p.offset, p.data, p.bytes);
-        return b;
+    // The triangle indices, in the smallest type that holds them.
+    int indices(const uint32_t *idx, size_t n, size_t vertex_count) {
+        const int ctype = triangle_index_type((uint32_t)(vertex_count - 1));
+        const size_t isz = component_bytes(ctype);
+        Accessor a;
+        a.ctype = ctype;
+        a.count = n;
+        a.view = view(n * isz, kElementBuffer, [=](unsigned char *d) {
+            if (ctype == kU32) return (void)memcpy(d, idx, 4 * n);
+            for (size_t i = 0; i < n; i++) store_index(d + isz * i, ctype, idx[i]);
+        });
+        return add(a);
+    }
+
+    // Every piece in its place in bin (size bytes), the gaps zeroed.
+    void fill(unsigned char *bin) const {
+        size_t at = 0;
+        for (const Piece &p : pieces) {
+            memset(bin + at, 0, p.offset - at);
+            p.fill(bin + p.offset);
+            at = p.offset + p.bytes;
+        }
+        memset(bin + at, 0, size - at);
+    }
+
+    std::string accessors_json() const {
+        std::vector<std::string> items;
+        for (const Accessor &a : accessors) {
+            std::string s = "{";
+            if (a.view >= 0) s += "\"bufferView\":" + std::to_string(a.view) + ",";
+            s += "\"componentType\":" + std::to_string(a.ctype) + ",\"count\":" + num(a.count) + ",\"type\":\"" +
+                 type_name(a.comps) + "\"";
+            if (a.bounds) s += ",\"min\":" + vec(a.lo, a.comps) + ",\"max\":" + vec(a.hi, a.comps);
+            if (a.sparse_count)
+                s += ",\"sparse\":{\"count\":" + num(a.sparse_count) + ",\"indices\":{\"bufferView\":" +
+                     std::to_string(a.sparse_indices) + ",\"componentType\":" + std::to_string(a.sparse_ctype) +
+                     "},\"values\":{\"bufferView\":" + std::to_string(a.sparse_values) + "}}";
+            items.push_back(s + "}");
+        }
+        return list(items);
+    }
+
+    std::string views_json() const {
+        std::vector<std::string> items;
+        for (const BufferView &v : views) {
+            std::string s = "{\"buffer\":0,\"byteOffset\":" + num(v.offset) + ",\"byteLength\":" + num(v.bytes);
+            if (v.target) s += ",\"target\":" + std::to_string(v.target);
+            items.push_back(s + "}");
+        }
+        return list(items);
     }
 };
 
@@ -977,6 +1176,13 @@ void target_of(const fg_gltf_scene *s, size_t j, bool normal, const float **dens
     const fg_gltf_sparse *sp = normal ? s->sparse_normals : s->sparse_targets;
     *dense = d ? d[j] : nullptr;
     *sparse = !*dense && sp ? &sp[j] : nullptr;
+}
+
+bool has_target(const fg_gltf_scene *s, size_t j, bool normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    return dense || sp;
 }
 
 // A target's values are finite, and a sparse one's indices increasing
@@ -1002,255 +1208,270 @@ void check_target(const fg_gltf_scene *s, size_t j, bool normal) {
     }
 }
 
-// The node's rotation and translation, one LINEAR key per frame on the
-// weights' time input: the viewer then moves the whole head exactly as the
-// renderer does.  (LINEAR slerps between keys; at the keys it is exact.)
-void add_pose_channels(Writer &w, const fg_gltf_scene *s, int input, tinygltf::Animation &anim) {
-    if (s->frames == 0 || !s->pose_translation) fail(FG_EINVAL, "a head pose without frames or translation");
-    check_finite(s->pose_rotation, 4 * s->frames, "pose rotation");
-    check_finite(s->pose_translation, 3 * s->frames, "pose translation");
-    const char *paths[2] = {"rotation", "translation"};
-    for (int k = 0; k < 2; k++) {
-        tinygltf::AnimationSampler smp;
-        smp.input = input;
-        smp.output = k ? w.floats(s->pose_translation, s->frames, 3, TINYGLTF_TYPE_VEC3, false, 0)
-                       : w.floats(s->pose_rotation, s->frames, 4, TINYGLTF_TYPE_VEC4, false, 0);
-        smp.interpolation = "LINEAR";
-        tinygltf::AnimationChannel ch;
-        ch.sampler = (int)anim.samplers.size();
-        ch.target_node = 0;
-        ch.target_path = paths[k];
-        anim.samplers.push_back(smp);
-        anim.channels.push_back(ch);
-    }
-}
-
-void build(const fg_gltf_scene *s, Writer &w) {
+void check_scene(const fg_gltf_scene *s) {
     const size_t V = s->vertex_count, T = s->triangle_count, J = s->target_count;
     if (V == 0 || !s->positions) fail(FG_EINVAL, "the mesh has no vertices");
     if (T == 0 || !s->indices) fail(FG_EINVAL, "the mesh has no triangles");
     if (V > UINT32_MAX / 3 || T > SIZE_MAX / 12) fail(FG_EINVAL, "the mesh is too large");
     for (size_t i = 0; i < 3 * T; i++)
-        if (s->indices[i] >= V)
-            fail(FG_EINVAL, "triangle %zu uses vertex %u of %zu", i / 3, s->indices[i], V);
+        if (s->indices[i] >= V) fail(FG_EINVAL, "triangle %zu uses vertex %u of %zu", i / 3, s->indices[i], V);
     check_finite(s->positions, 3 * V, "positions");
+    if (s->uvs) check_finite(s->uvs, 2 * V, "uvs");
+    if (!(s->node_scale >= 0) || !std::isfinite(s->node_scale)) fail(FG_EINVAL, "bad node scale %g", s->node_scale);
     if (s->pose_rotation && (s->frames == 0 || !(s->fps > 0) || !std::isfinite(s->fps)))
         fail(FG_EINVAL, "a head pose needs frames at a positive frame rate");
-    if (J) {
-        if ((!s->targets && !s->sparse_targets) || !s->weights) fail(FG_EINVAL, "morph targets without data");
-        if (s->frames == 0) fail(FG_EINVAL, "the motion has no frames (zero-length clip)");
-        if (!(s->fps > 0) || !std::isfinite(s->fps)) fail(FG_EINVAL, "bad frame rate %g", s->fps);
-        for (size_t j = 0; j < J; j++) {
-            const float *dense;
-            const fg_gltf_sparse *sp;
-            target_of(s, j, false, &dense, &sp);
-            if (!dense && !sp) fail(FG_EINVAL, "morph target %zu has no data", j);
-            check_target(s, j, false);
-            check_target(s, j, true);
-        }
-        check_finite(s->weights, s->frames * J, "weights");
+    if (s->pose_rotation) {
+        if (!s->pose_translation) fail(FG_EINVAL, "a head pose without translation");
+        check_finite(s->pose_rotation, 4 * s->frames, "pose rotation");
+        check_finite(s->pose_translation, 3 * s->frames, "pose translation");
     }
+    if (!J) return;
+    if ((!s->targets && !s->sparse_targets) || !s->weights) fail(FG_EINVAL, "morph targets without data");
+    if (s->frames == 0) fail(FG_EINVAL, "the motion has no frames (zero-length clip)");
+    if (!(s->fps > 0) || !std::isfinite(s->fps)) fail(FG_EINVAL, "bad frame rate %g", s->fps);
+    for (size_t j = 0; j < J; j++) {
+        if (!has_target(s, j, false)) fail(FG_EINVAL, "morph target %zu has no data", j);
+        check_target(s, j, false);
+        check_target(s, j, true);
+    }
+    check_finite(s->weights, s->frames * J, "weights");
+}
 
-    tinygltf::Model &m = w.m;
-    m.asset.version = "2.0";
-    m.asset.generator = "facegraph fg.export.gltf/1";
-    const std::string name = s->name && *s->name ? s->name : "face";
+// Target j's POSITION (or NORMAL) accessor.  min/max only for POSITION,
+// where glTF requires them.
+int target_accessor(Writer &w, const fg_gltf_scene *s, size_t j, bool normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    const size_t V = s->vertex_count;
+    if (dense) return w.target_floats(nullptr, dense, V, V, !normal);
+    return w.target_floats(sp->indices, sp->values, sp->count, V, !normal);
+}
 
-    tinygltf::Primitive prim;
-    prim.mode = TINYGLTF_MODE_TRIANGLES;
-    prim.attributes["POSITION"] =
-        w.floats(s->positions, V, 3, TINYGLTF_TYPE_VEC3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+// "{sampler, target}" of one animation channel on node 0.
+std::string channel(size_t sampler, const char *path) {
+    return "{\"sampler\":" + num(sampler) + ",\"target\":{\"node\":0,\"path\":\"" + path + "\"}}";
+}
+
+std::string sampler(int input, int output) {
+    return "{\"input\":" + std::to_string(input) + ",\"output\":" + std::to_string(output) +
+           ",\"interpolation\":\"LINEAR\"}";
+}
+
+// One LINEAR key per frame at time f / fps: the weights and, with a pose,
+// the node's rotation and translation, so a viewer moves the head exactly
+// as the renderer does (LINEAR slerps between keys; at the keys it is
+// exact).
+std::string animation(Writer &w, const fg_gltf_scene *s, const std::string &name) {
+    const size_t F = s->frames, J = s->target_count;
+    w.times.resize(F);
+    for (size_t f = 0; f < F; f++) w.times[f] = (float)((double)f / s->fps);
+    for (size_t f = 1; f < F; f++)
+        if (!(w.times[f] > w.times[f - 1]))
+            fail(FG_EINVAL, "%zu frames at %g fps do not give increasing float times", F, s->fps);
+    const int input = w.floats(w.times.data(), F, 1, true, 0);
+    std::vector<std::string> samplers, channels;
+    if (J) {
+        channels.push_back(channel(samplers.size(), "weights"));
+        samplers.push_back(sampler(input, w.floats(s->weights, F * J, 1, false, 0)));
+    }
+    if (s->pose_rotation) {
+        channels.push_back(channel(samplers.size(), "rotation"));
+        samplers.push_back(sampler(input, w.floats(s->pose_rotation, F, 4, false, 0)));
+        channels.push_back(channel(samplers.size(), "translation"));
+        samplers.push_back(sampler(input, w.floats(s->pose_translation, F, 3, false, 0)));
+    }
+    return "{\"name\":" + name + ",\"samplers\":" + list(samplers) + ",\"channels\":" + list(channels) + "}";
+}
+
+void build(const fg_gltf_scene *s, Writer &w, std::string &json) {
+    const size_t V = s->vertex_count, T = s->triangle_count, J = s->target_count;
+    check_scene(s);
+    const std::string name = quoted(s->name && *s->name ? s->name : "face", "the mesh name");
+
+    std::string attributes = "\"POSITION\":" + std::to_string(w.floats(s->positions, V, 3, true, kArrayBuffer));
     if (s->normals) {
         // The validator requires unit normals; a degenerate one becomes +z.
-        w.owned.emplace_back(s->normals, s->normals + 3 * V);
-        std::vector<float> &n = w.owned.back();
-        for (size_t i = 0; i < V; i++) {
-            float *v = &n[3 * i];
-            double l = std::sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
-            if (!(l > 1e-12) || !std::isfinite(l)) { v[0] = v[1] = 0; v[2] = 1; continue; }
-            for (int c = 0; c < 3; c++) v[c] = (float)(v[c] / l);
-        }
-        prim.attributes["NORMAL"] =
-            w.floats(n.data(), V, 3, TINYGLTF_TYPE_VEC3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+        const float *src = s->normals;
+        int a = w.floats(nullptr, V, 3, false, kArrayBuffer, [src, V](unsigned char *d) {
+            for (size_t i = 0; i < V; i++) {
+                const float *v = src + 3 * i;
+                float u[3] = {0, 0, 1};
+                double l = std::sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+                if (l > 1e-12 && std::isfinite(l))
+                    for (int c = 0; c < 3; c++) u[c] = (float)(v[c] / l);
+                memcpy(d + 12 * i, u, 12);
+            }
+        });
+        attributes += ",\"NORMAL\":" + std::to_string(a);
     }
-    if (s->uvs) {
-        check_finite(s->uvs, 2 * V, "uvs");
-        prim.attributes["TEXCOORD_0"] =
-            w.floats(s->uvs, V, 2, TINYGLTF_TYPE_VEC2, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-    }
+    if (s->uvs) attributes += ",\"TEXCOORD_0\":" + std::to_string(w.floats(s->uvs, V, 2, false, kArrayBuffer));
     if (s->colors) {
-        w.owned.emplace_back(s->colors, s->colors + 3 * V);
-        std::vector<float> &c = w.owned.back();
-        for (float &x : c) x = std::isfinite(x) ? std::fmin(1.f, std::fmax(0.f, x)) : 0.f;
-        prim.attributes["COLOR_0"] =
-            w.floats(c.data(), V, 3, TINYGLTF_TYPE_VEC3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+        const float *src = s->colors;
+        int a = w.floats(nullptr, V, 3, false, kArrayBuffer, [src, V](unsigned char *d) {
+            for (size_t i = 0; i < 3 * V; i++) {
+                const float x = src[i], c = std::isfinite(x) ? std::fmin(1.f, std::fmax(0.f, x)) : 0.f;
+                memcpy(d + 4 * i, &c, 4);
+            }
+        });
+        attributes += ",\"COLOR_0\":" + std::to_string(a);
     }
-    {
-        tinygltf::Accessor a;
-        a.bufferView = w.view(s->indices, 3 * T * sizeof(uint32_t),
-                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
-        a.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-        a.count = 3 * T;
-        a.type = TINYGLTF_TYPE_SCALAR;
-        m.accessors.push_back(a);
-        prim.indices = (int)m.accessors.size() - 1;
+    const int indices = w.indices(s->indices, 3 * T, V);
+
+    std::vector<std::string> targets, names, rest_weights;
+    for (size_t j = 0; j < J; j++) {
+        std::string t = "{\"POSITION\":" + std::to_string(target_accessor(w, s, j, false));
+        if (s->normals && has_target(s, j, true)) t += ",\"NORMAL\":" + std::to_string(target_accessor(w, s, j, true));
+        targets.push_back(t + "}");
+        char fallback[32];
+        snprintf(fallback, sizeof fallback, "target%zu", j);
+        names.push_back(quoted(s->target_names && s->target_names[j] ? s->target_names[j] : fallback, "a target name"));
+        rest_weights.push_back(num((double)s->weights[j])); // rest weights = frame 0
     }
 
     // Vertex colours carry the look (skin, lips, eyes); the material only
     // makes the surface a matte dielectric instead of glTF's default metal.
-    tinygltf::Material mat;
-    mat.name = "skin";
-    mat.pbrMetallicRoughness.baseColorFactor = {1, 1, 1, 1};
-    mat.pbrMetallicRoughness.metallicFactor = 0;
-    mat.pbrMetallicRoughness.roughnessFactor = 0.6;
-    m.materials.push_back(mat);
-    prim.material = 0;
+    std::string mesh = "{\"name\":" + name + ",\"primitives\":[{\"attributes\":{" + attributes +
+                       "},\"indices\":" + std::to_string(indices) + ",\"material\":0,\"mode\":4";
+    if (J) mesh += ",\"targets\":" + list(targets);
+    mesh += "}]";
+    if (J) mesh += ",\"weights\":" + list(rest_weights) + ",\"extras\":{\"targetNames\":" + list(names) + "}";
+    mesh += "}";
 
-    tinygltf::Mesh mesh;
-    mesh.name = name;
-    tinygltf::Value::Array names;
-    for (size_t j = 0; j < J; j++) {
-        std::map<std::string, int> t;
-        const float *dense;
-        const fg_gltf_sparse *sp;
-        target_of(s, j, false, &dense, &sp);
-        t["POSITION"] = dense ? w.target_floats(dense, V, true) : w.target_floats(*sp, V, true);
-        target_of(s, j, true, &dense, &sp);
-        if (s->normals && (dense || sp))
-            t["NORMAL"] = dense ? w.target_floats(dense, V, false) : w.target_floats(*sp, V, false);
-        prim.targets.push_back(t);
-        char fallback[32];
-        snprintf(fallback, sizeof fallback, "target%zu", j);
-        const char *tn = s->target_names && s->target_names[j] ? s->target_names[j] : fallback;
-        names.push_back(tinygltf::Value(std::string(tn)));
-        mesh.weights.push_back(s->weights[j]); // rest weights = frame 0
+    std::string node = "{\"name\":" + name + ",\"mesh\":0";
+    if (s->node_scale > 0 && s->node_scale != 1) {
+        const double k[3] = {s->node_scale, s->node_scale, s->node_scale};
+        node += ",\"scale\":" + vec(k, 3);
     }
-    if (J) {
-        tinygltf::Value::Object extras;
-        extras["targetNames"] = tinygltf::Value(names);
-        mesh.extras = tinygltf::Value(extras);
-    }
-    mesh.primitives.push_back(prim);
-    m.meshes.push_back(mesh);
+    node += "}";
 
-    tinygltf::Node node;
-    node.name = name;
-    node.mesh = 0;
-    if (s->node_scale > 0 && s->node_scale != 1)
-        node.scale = {s->node_scale, s->node_scale, s->node_scale};
-    m.nodes.push_back(node);
-    tinygltf::Scene scene;
-    scene.name = name;
-    scene.nodes.push_back(0);
-    m.scenes.push_back(scene);
-    m.defaultScene = 0;
+    std::string animations;
+    if (J || s->pose_rotation) animations = ",\"animations\":[" + animation(w, s, name) + "]";
 
-    if (J || s->pose_rotation) {
-        w.owned.emplace_back(s->frames);
-        std::vector<float> &times = w.owned.back();
-        for (size_t f = 0; f < s->frames; f++) times[f] = (float)((double)f / s->fps);
-        for (size_t f = 1; f < s->frames; f++)
-            if (!(times[f] > times[f - 1]))
-                fail(FG_EINVAL, "%zu frames at %g fps do not give increasing float times",
-                     s->frames, s->fps);
-        int input = w.floats(times.data(), s->frames, 1, TINYGLTF_TYPE_SCALAR, true, 0);
-        tinygltf::Animation anim;
-        anim.name = name;
-        if (J) {
-            tinygltf::AnimationSampler smp;
-            smp.input = input;
-            smp.output = w.floats(s->weights, s->frames * J, 1, TINYGLTF_TYPE_SCALAR, false, 0);
-            smp.interpolation = "LINEAR";
-            tinygltf::AnimationChannel ch;
-            ch.sampler = (int)anim.samplers.size();
-            ch.target_node = 0;
-            ch.target_path = "weights";
-            anim.samplers.push_back(smp);
-            anim.channels.push_back(ch);
-        }
-        if (s->pose_rotation) add_pose_channels(w, s, input, anim);
-        m.animations.push_back(anim);
-    }
+    json = "{\"asset\":{\"generator\":\"facegraph fg.export.gltf/1\",\"version\":\"2.0\"},\"scene\":0,"
+           "\"scenes\":[{\"name\":" + name + ",\"nodes\":[0]}],\"nodes\":[" + node + "],\"meshes\":[" + mesh +
+           "],\"materials\":[{\"name\":\"skin\",\"pbrMetallicRoughness\":{\"baseColorFactor\":[1,1,1,1],"
+           "\"metallicFactor\":0,\"roughnessFactor\":0.6}}],\"accessors\":" + w.accessors_json() +
+           ",\"bufferViews\":" + w.views_json() + animations;
+    // The caller closes the object after adding the buffer.
+}
+
+// The whole file in memory, each byte written once in its final place, so
+// that it goes out in one write.
+struct Image {
+    std::unique_ptr<unsigned char[]> data; // not zeroed: every byte is set
+    size_t size = 0;
+};
+
+void put_u32(unsigned char *d, uint32_t v) {
+    for (int k = 0; k < 4; k++) d[k] = (unsigned char)(v >> (8 * k));
 }
 
 // GLB (glTF 2.0 binary container): a 12-byte header, a JSON chunk padded
 // with spaces and a BIN chunk padded with zeros, lengths little-endian.
-void put_u32(std::ostream &out, uint32_t v) {
-    unsigned char b[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
-                          (unsigned char)(v >> 24)};
-    out.write(reinterpret_cast<const char *>(b), 4);
-}
-
-void write_glb(const Writer &w, std::ostream &out) {
-    // tinygltf writes the JSON of everything but the buffer (the model has
-    // no buffer: its bytes stay in the pieces); the one buffer entry, the
-    // BIN chunk, is appended to the top-level object here.
-    std::ostringstream js;
-    tinygltf::TinyGLTF io;
-    if (!io.WriteGltfSceneToStream(&w.m, js, false, false)) fail(FG_EINTERNAL, "tinygltf failed");
-    std::string json = js.str();
-    while (!json.empty() && std::isspace((unsigned char)json.back())) json.pop_back();
-    if (json.size() < 2 || json.back() != '}') fail(FG_EINTERNAL, "tinygltf wrote no JSON object");
-    json.pop_back();
-    json += ",\"buffers\":[{\"byteLength\":" + std::to_string(w.size) + "}]}";
+Image glb(const Writer &w, std::string json) {
+    json += ",\"buffers\":[{\"byteLength\":" + num(w.size) + "}]}";
     while (json.size() % 4) json += ' ';
     const size_t bin = (w.size + 3) & ~(size_t)3;
-    const size_t total = 12 + 8 + json.size() + 8 + bin;
-    if (total > UINT32_MAX) fail(FG_EINVAL, "the file would exceed the 4 GB limit of .glb");
-    out.write("glTF", 4);
-    put_u32(out, 2);
-    put_u32(out, (uint32_t)total);
-    put_u32(out, (uint32_t)json.size());
-    out.write("JSON", 4);
-    out.write(json.data(), (std::streamsize)json.size());
-    put_u32(out, (uint32_t)bin);
-    out.write("BIN\0", 4);
-    static const char zeros[4] = {0, 0, 0, 0};
-    size_t at = 0;
-    for (const Piece &p : w.pieces) {
-        out.write(zeros, (std::streamsize)(p.offset - at));
-        out.write(reinterpret_cast<const char *>(p.data), (std::streamsize)p.bytes);
-        at = p.offset + p.bytes;
+    Image im;
+    im.size = 12 + 8 + json.size() + 8 + bin;
+    if (im.size > UINT32_MAX) fail(FG_EINVAL, "the file would exceed the 4 GB limit of .glb");
+    im.data.reset(new unsigned char[im.size]);
+    unsigned char *d = im.data.get();
+    memcpy(d, "glTF", 4);
+    put_u32(d + 4, 2);
+    put_u32(d + 8, (uint32_t)im.size);
+    put_u32(d + 12, (uint32_t)json.size());
+    memcpy(d + 16, "JSON", 4);
+    memcpy(d + 20, json.data(), json.size());
+    d += 20 + json.size();
+    put_u32(d, (uint32_t)bin);
+    memcpy(d + 4, "BIN\0", 4);
+    w.fill(d + 8);
+    memset(d + 8 + w.size, 0, bin - w.size);
+    return im;
+}
+
+std::string base64(const unsigned char *p, size_t n) {
+    static const char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    std::string s;
+    s.reserve((n + 2) / 3 * 4);
+    for (size_t i = 0; i < n; i += 3) {
+        const uint32_t v =
+            (uint32_t)p[i] << 16 | (i + 1 < n ? (uint32_t)p[i + 1] << 8 : 0) | (i + 2 < n ? p[i + 2] : 0);
+        s += digits[v >> 18];
+        s += digits[(v >> 12) & 63];
+        s += i + 1 < n ? digits[(v >> 6) & 63] : '=';
+        s += i + 2 < n ? digits[v & 63] : '=';
     }
-    out.write(zeros, (std::streamsize)(bin - at));
+    return s;
+}
+
+// .gltf: the buffer embedded as a base64 data URI.
+Image gltf_text(const Writer &w, std::string json) {
+    std::unique_ptr<unsigned char[]> bin(new unsigned char[w.size ? w.size : 1]);
+    w.fill(bin.get());
+    json += ",\"buffers\":[{\"byteLength\":" + num(w.size) + ",\"uri\":\"data:application/octet-stream;base64," +
+            base64(bin.get(), w.size) + "\"}]}";
+    Image im;
+    im.size = json.size();
+    im.data.reset(new unsigned char[im.size]);
+    memcpy(im.data.get(), json.data(), im.size);
+    return im;
+}
+
+Image encode(const fg_gltf_scene *scene, int binary) {
+    Writer w;
+    std::string json;
+    build(scene, w, json);
+    return binary ? glb(w, std::move(json)) : gltf_text(w, std::move(json));
+}
+
+// Report a failure as "<name>: <message>" in err.
+int report(const char *name, char *err, size_t err_size, const std::function<int()> &body) {
+    if (err && err_size) err[0] = 0;
+    try {
+        return body();
+    } catch (const Fail &f) {
+        if (err && err_size) snprintf(err, err_size, "%s: %s", name, f.msg.c_str());
+        return f.code;
+    } catch (const std::bad_alloc &) {
+        if (err && err_size) snprintf(err, err_size, "%s: out of memory", name);
+        return FG_ENOMEM;
+    } catch (...) {
+        if (err && err_size) snprintf(err, err_size, "%s: glTF writer failed", name);
+        return FG_EINTERNAL;
+    }
 }
 
 } // namespace
 
 extern "C" int fg_gltf_sparse_pays(size_t moved, size_t vertex_count) {
-    return moved > 0 && moved * 16 * 4 < vertex_count * 12 * 3;
+    const size_t index_bytes = vertex_count <= 0x100 ? 1 : vertex_count <= 0x10000 ? 2 : 4;
+    return moved > 0 && moved * (index_bytes + 12) * 4 < vertex_count * 12 * 3;
 }
 
 extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
                              size_t err_size) {
-    if (err && err_size) err[0] = 0;
-    try {
-        Writer w;
-        build(scene, w);
-        // Our own stream: tinygltf's file writer does not check writes
-        // (a full disk would pass as success); the stream's state does.
-        std::ofstream out(path, std::ios::binary | std::ios::trunc);
-        if (!out) fail(FG_EIO, "cannot create the file: %s", strerror(errno));
-        bool ok = true;
-        if (binary) {
-            write_glb(w, out);
-        } else {
-            w.m.buffers.resize(1);
-            w.m.buffers[0].data = w.gather();
-            tinygltf::TinyGLTF io;
-            ok = io.WriteGltfSceneToStream(&w.m, out, true, false);
-        }
-        out.close();
-        if (!ok || out.fail()) fail(FG_EIO, "write error: %s", errno ? strerror(errno) : "unknown");
+    return report(path, err, err_size, [&] {
+        Image im = encode(scene, binary);
+        char why[512];
+        if (fg_files_write(path, im.data.get(), im.size, 0666, 0, why, sizeof why))
+            fail(FG_EIO, "%s", strncmp(why, path, strlen(path)) == 0 ? why + strlen(path) + 2 : why);
         return 0;
-    } catch (const Fail &f) {
-        if (err && err_size) snprintf(err, err_size, "%s: %s", path, f.msg.c_str());
-        return f.code;
-    } catch (const std::bad_alloc &) {
-        if (err && err_size) snprintf(err, err_size, "%s: out of memory", path);
-        return FG_ENOMEM;
-    } catch (...) {
-        if (err && err_size) snprintf(err, err_size, "%s: glTF writer failed", path);
-        return FG_EINTERNAL;
-    }
+    });
+}
+
+extern "C" int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err,
+                                size_t err_size) {
+    return report(name, err, err_size, [&] {
+        Image im = encode(scene, binary);
+        for (size_t at = 0; at < im.size;) {
+            ssize_t n = write(fd, im.data.get() + at, im.size - at);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) fail(FG_EIO, "write error: %s", n < 0 ? strerror(errno) : "nothing written");
+            at += (size_t)n;
+        }
+        return 0;
+    });
 }

@@ -16,7 +16,7 @@
  * range, non-finite values, no triangles.
  *
  * Morph targets: the POSITION displacements of every target (dense or
- * sparse accessors), merged over the primitives like the positions and
+ * sparse accessors, or none: zeros), merged over the primitives like the positions and
  * mapped by the node's transform, with their names from
  * mesh.extras.targetNames.  Every primitive must have the same number of
  * targets (as glTF requires). */
@@ -126,6 +126,10 @@ typedef struct fg_gltf_scene {
  * scene, non-finite values), FG_EIO (cannot write), FG_ENOMEM, with a
  * message naming `path` in err. */
 int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err, size_t err_size);
+
+/* The same written to the open descriptor fd (a file the caller commits,
+ * such as a host's temporary output) in one write; messages name `name`. */
+int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err, size_t err_size);
 
 #ifdef __cplusplus
 }

@@ -404,18 +404,19 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
     if (rc != FG_OK) return rc;
     const char *path = fg_param(p, "out")->s;
     fg_gltf_export_opts o = {.binary = ends_with(path, ".glb"), .metres = fg_param(p, "units")->i == 0, .pose = pose};
-    const char *tmp = h->output_begin(h, path);
-    if (!tmp) {
+    const int fd = output_fd(h, path);
+    if (fd < 0) {
         fg_resampled_free(&rs);
         return FG_EIO;
     }
     char err[768];
-    rc = fg_gltf_export(mesh, motion, tmp, &o, err, sizeof err);
+    rc = fg_gltf_export_fd(mesh, motion, fd, path, &o, err, sizeof err);
     if (rc != FG_OK) {
-        const char *msg = strncmp(err, tmp, strlen(tmp)) == 0 ? err + strlen(tmp) + 2 : err;
+        const char *msg = strncmp(err, path, strlen(path)) == 0 ? err + strlen(path) + 2 : err;
         h->error(h, NULL, "%s: %s", path, msg);
+        close(fd);
         h->output_abort(h, path);
-    } else {
+    } else if ((rc = output_close(h, path, fd)) == FG_OK) {
         h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu morph targets, %zu frames at %g fps", path, mesh->vertex_count,
                fg_gltf_export_target_count(motion), motion ? motion->frames : 0, motion ? motion->fps : 0);
         rc = h->output_commit(h, path);

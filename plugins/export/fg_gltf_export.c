@@ -3,6 +3,7 @@
 #include <fg_gltf.h>
 #include <fg_pose.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,23 +154,69 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     return FG_OK;
 }
 
-/* The normals of rest + disp minus the rest normals, at the vertices of the
- * triangles that the `moved` vertices (disp non-zero there) belong to:
- * out (V × 3, zero elsewhere and left so) gets them, and *touched lists
- * those vertices in increasing order (their count returned).  The sums run
- * over each vertex's triangles in increasing order, as a pass over all
- * triangles would add them. */
-static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *moved, size_t n_moved, float *out) {
+/* One target's values as the writer takes them: the vertices where it is
+ * non-zero, increasing, and their values. */
+typedef struct target_field {
+    uint32_t *indices; /* count */
+    float *values;     /* count × 3 */
+    size_t count;
+} target_field;
+
+static void target_field_free(target_field *f) {
+    free(f->indices);
+    free(f->values);
+}
+
+static int target_field_alloc(target_field *f, size_t n) {
+    f->indices = malloc((n ? n : 1) * sizeof *f->indices);
+    f->values = malloc((n ? 3 * n : 1) * sizeof *f->values);
+    return f->indices && f->values ? FG_OK : FG_ENOMEM;
+}
+
+/* A displacement: scale × shape at vertex v. */
+static void scaled_at(const float *shape, double scale, size_t v, float out[3]) {
+    for (int c = 0; c < 3; c++) out[c] = (float)(scale * shape[3 * v + c]);
+}
+
+static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 0; }
+
+/* The vertices a shape moves, increasing, into moved (V); their count. */
+static size_t shape_support(const float *shape, size_t V, uint32_t *moved) {
+    size_t n = 0;
+    for (size_t v = 0; v < V; v++)
+        if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
+    return n;
+}
+
+/* scale × shape at its n moved vertices (a value that rounds to zero is
+ * listed too: the writer leaves such entries out). */
+static int displacement_take(const float *shape, double scale, const uint32_t *moved, size_t n, target_field *f) {
+    if (target_field_alloc(f, n)) return FG_ENOMEM;
+    memcpy(f->indices, moved, n * sizeof *moved);
+    for (size_t k = 0; k < n; k++) scaled_at(shape, scale, moved[k], f->values + 3 * k);
+    f->count = n;
+    return FG_OK;
+}
+
+/* The normals of rest + scale × shape minus the rest normals, at the
+ * vertices of the triangles that the moved vertices (pos) belong to (zero
+ * where a normal does not change): into *out.  The shapes of one region
+ * give the same vertices, whose list the file then shares.  The sums run over each vertex's triangles in
+ * increasing order, as a pass over all triangles would add them. */
+static int normal_deltas(rest_normals *r, const float *shape, double scale, const target_field *pos,
+                         target_field *out) {
     const uint32_t stamp = ++r->stamp;
     size_t n = 0;
-    for (size_t i = 0; i < n_moved; i++)
-        for (uint32_t a = r->adj_start[moved[i]]; a < r->adj_start[moved[i] + 1]; a++) {
+    for (size_t i = 0; i < pos->count; i++)
+        for (uint32_t a = r->adj_start[pos->indices[i]]; a < r->adj_start[pos->indices[i] + 1]; a++) {
             const uint32_t t = r->adj[a], *tri = r->idx + 3 * t;
             if (r->tri_stamp[t] == stamp) continue;
             r->tri_stamp[t] = stamp;
             float p[3][3];
-            for (int k = 0; k < 3; k++)
-                for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
+            for (int k = 0; k < 3; k++) {
+                scaled_at(shape, scale, tri[k], p[k]);
+                for (int c = 0; c < 3; c++) p[k][c] += r->pos[3 * tri[k] + c];
+            }
             face_normal(p[0], p[1], p[2], r->moved_face + 3 * t);
             for (int k = 0; k < 3; k++)
                 if (r->vert_stamp[tri[k]] != stamp) {
@@ -181,6 +228,7 @@ static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *
      * sorting the thousands of vertices a target touches. */
     for (size_t v = 0, k = 0; k < n; v++)
         if (r->vert_stamp[v] == stamp) r->touched[k++] = (uint32_t)v;
+    if (target_field_alloc(out, n)) return FG_ENOMEM;
     for (size_t i = 0; i < n; i++) {
         const uint32_t v = r->touched[i];
         double diff[3] = {0, 0, 0}, s[3];
@@ -192,51 +240,10 @@ static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *
         float u[3];
         for (int c = 0; c < 3; c++) s[c] = r->sum[3 * v + c] + diff[c];
         unit_of(s, u);
-        for (int c = 0; c < 3; c++) out[3 * v + c] = u[c] - r->unit[3 * v + c];
+        out->indices[i] = v;
+        for (int c = 0; c < 3; c++) out->values[3 * i + c] = u[c] - r->unit[3 * v + c];
     }
-    return n;
-}
-
-/* One target's V × 3 values as the writer takes them: dense where a sparse
- * accessor would not pay, else the vertices that are non-zero. */
-typedef struct target_field {
-    float *dense;      /* V × 3, or NULL                */
-    uint32_t *indices; /* count, increasing             */
-    float *values;     /* count × 3                     */
-    size_t count;
-} target_field;
-
-static void target_field_free(target_field *f) {
-    free(f->dense);
-    free(f->indices);
-    free(f->values);
-}
-
-static int nonzero_at(const float *x, uint32_t v) { return x[3 * v] != 0 || x[3 * v + 1] != 0 || x[3 * v + 2] != 0; }
-
-/* Keep `all` (V × 3): the candidates (increasing; NULL: every vertex) where
- * it is non-zero, or the whole array.  nz (V) is scratch, filled with the
- * non-zero vertices; their count is returned in *n_nonzero.  0 or FG_ENOMEM. */
-static int target_field_take(const float *all, size_t V, const uint32_t *cand, size_t n_cand, uint32_t *nz,
-                             size_t *n_nonzero, target_field *f) {
-    size_t n = 0;
-    for (size_t i = 0; i < (cand ? n_cand : V); i++) {
-        uint32_t v = cand ? cand[i] : (uint32_t)i;
-        if (nonzero_at(all, v)) nz[n++] = v;
-    }
-    *n_nonzero = n;
-    if (!fg_gltf_sparse_pays(n, V)) {
-        if (!(f->dense = malloc(3 * V * sizeof *f->dense))) return FG_ENOMEM;
-        memcpy(f->dense, all, 3 * V * sizeof *f->dense);
-        return FG_OK;
-    }
-    f->indices = malloc(n * sizeof *f->indices);
-    f->values = malloc(3 * n * sizeof *f->values);
-    if (!f->indices || !f->values) return FG_ENOMEM;
-    f->count = n;
-    memcpy(f->indices, nz, n * sizeof *nz);
-    for (size_t k = 0; k < n; k++)
-        for (int c = 0; c < 3; c++) f->values[3 * k + c] = all[3 * nz[k] + c];
+    out->count = n;
     return FG_OK;
 }
 
@@ -248,7 +255,6 @@ typedef struct split_targets {
     float *weights;    /* F × K, each in [0, 1] */
     char **names;      /* K: "<shape name>+" / "<shape name>-" */
     /* What the scene points at: K each, into the fields above. */
-    const float **targets, **normals;
     fg_gltf_sparse *sparse_targets, *sparse_normals;
 } split_targets;
 
@@ -260,8 +266,6 @@ static void split_targets_free(split_targets *s) {
     free(s->pos);
     free(s->nrm);
     free(s->weights);
-    free(s->targets);
-    free(s->normals);
     free(s->sparse_targets);
     free(s->sparse_normals);
     memset(s, 0, sizeof *s);
@@ -280,64 +284,57 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
     else snprintf(buf, size, "shape%zu%s", p->shape, suffix);
 }
 
-/* Scratch for filling parts: one target's dense displacement and normal
- * deltas (kept zero between targets), and vertex lists. */
-typedef struct part_scratch {
-    float *disp, *nrm;    /* V × 3 each */
-    uint32_t *moved, *nz; /* V each   */
-} part_scratch;
+/* The vertices the current shape moves, kept for its second part. */
+typedef struct shape_support_cache {
+    size_t shape; /* SIZE_MAX: none yet */
+    uint32_t *moved;
+    size_t count;
+} shape_support_cache;
 
 /* Fill the target of part p: displacement, weight column, normal delta. */
-static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
+static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, shape_support_cache *c,
                      split_targets *s) {
     const size_t D = m->dim, J = m->shape_count, K = s->count, V = D / 3;
     const float *shape = m->shapes + p->shape * D;
-    for (size_t d = 0; d < D; d++) x->disp[d] = (float)(p->scale * shape[d]);
     for (size_t f = 0; f < m->frames; f++) {
         double w = m->weights[f * J + p->shape] * (p->sign ? p->sign : 1);
         double part = w > 0 ? w / fabs(p->scale) : 0;
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
-    size_t n_moved, n_nrm;
-    if (target_field_take(x->disp, V, NULL, 0, x->moved, &n_moved, &s->pos[k])) return FG_ENOMEM;
-    size_t n_touched = normal_deltas(rest, x->disp, x->moved, n_moved, x->nrm);
-    int rc = target_field_take(x->nrm, V, rest->touched, n_touched, x->nz, &n_nrm, &s->nrm[k]);
-    for (size_t i = 0; i < n_touched; i++)
-        for (int c = 0; c < 3; c++) x->nrm[3 * rest->touched[i] + c] = 0;
-    return rc;
+    if (c->shape != p->shape) {
+        c->count = shape_support(shape, V, c->moved);
+        c->shape = p->shape;
+    }
+    if (displacement_take(shape, p->scale, c->moved, c->count, &s->pos[k])) return FG_ENOMEM;
+    return normal_deltas(rest, shape, p->scale, &s->pos[k], &s->nrm[k]);
 }
 
 /* What the scene reads of target k. */
 static void point_scene_at(split_targets *s, size_t k) {
     const target_field *pf = &s->pos[k], *nf = &s->nrm[k];
-    s->targets[k] = pf->dense;
-    s->normals[k] = nf->dense;
     s->sparse_targets[k] = (fg_gltf_sparse){pf->count, pf->indices, pf->values};
     s->sparse_normals[k] = (fg_gltf_sparse){nf->count, nf->indices, nf->values};
 }
 
 static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_targets *s) {
     memset(s, 0, sizeof *s);
-    const size_t K = split_parts(m, NULL), D = m->dim, F = m->frames;
+    const size_t K = split_parts(m, NULL), F = m->frames, V = m->dim / 3;
     if (K == 0) return FG_OK;
     split_part *parts = malloc(K * sizeof *parts);
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    part_scratch x = {malloc(D * sizeof *x.disp), calloc(D, sizeof *x.nrm), malloc(D / 3 * sizeof *x.moved),
-                      malloc(D / 3 * sizeof *x.nz)};
+    shape_support_cache support = {SIZE_MAX, malloc(V * sizeof *support.moved), 0};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);
     s->nrm = calloc(K, sizeof *s->nrm);
     s->weights = malloc(F * K * sizeof *s->weights);
     s->names = calloc(K, sizeof *s->names);
-    s->targets = malloc(K * sizeof *s->targets);
-    s->normals = malloc(K * sizeof *s->normals);
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!parts || !have_rest || !x.disp || !x.nrm || !x.moved || !x.nz || !s->pos || !s->nrm || !s->weights ||
-        !s->names || !s->targets || !s->normals || !s->sparse_targets || !s->sparse_normals) {
+    if (!parts || !have_rest || !support.moved || !s->pos || !s->nrm || !s->weights || !s->names ||
+        !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
     }
@@ -345,7 +342,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     for (size_t k = 0; k < K; k++) {
         char name[160];
         part_name(m, &parts[k], name, sizeof name);
-        if (!(s->names[k] = copy_string(name)) || fill_part(m, &parts[k], k, &rest, &x, s)) {
+        if (!(s->names[k] = copy_string(name)) || fill_part(m, &parts[k], k, &rest, &support, s)) {
             rc = FG_ENOMEM;
             goto done;
         }
@@ -353,10 +350,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
 done:
     free(parts);
-    free(x.disp);
-    free(x.nrm);
-    free(x.moved);
-    free(x.nz);
+    free(support.moved);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
     return rc;
@@ -419,8 +413,9 @@ static int pose_keys(fg_gltf_scene *s, const fg_track *pose, const fg_motion *mo
     return FG_OK;
 }
 
-int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
-                   char *err, size_t err_size) {
+/* Write the export to fd (when >= 0) or else to path; messages name path. */
+static int export_to(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
+                     const fg_gltf_export_opts *o, char *err, size_t err_size) {
     const size_t V = mesh->vertex_count;
     int rc = motion ? check_motion(motion, V, err, err_size) : FG_OK;
     if (rc != FG_OK) return rc;
@@ -450,8 +445,6 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
     }
     if (t.count > 0) {
         s.target_count = t.count;
-        s.targets = t.targets;
-        s.target_normals = t.normals;
         s.sparse_targets = t.sparse_targets;
         s.sparse_normals = t.sparse_normals;
         s.weights = t.weights;
@@ -460,10 +453,21 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
         s.fps = motion->fps;
     }
     if (o->pose && (rc = pose_keys(&s, o->pose, motion, &pose_rot, &pose_tr, err, err_size))) goto done;
-    rc = fg_gltf_write(&s, path, o->binary, err, err_size);
+    rc = fd >= 0 ? fg_gltf_write_fd(&s, fd, o->binary, path, err, err_size)
+                 : fg_gltf_write(&s, path, o->binary, err, err_size);
 done:
     free(pose_rot);
     free(pose_tr);
     split_targets_free(&t);
     return rc;
+}
+
+int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
+                   char *err, size_t err_size) {
+    return export_to(mesh, motion, -1, path, o, err, err_size);
+}
+
+int fg_gltf_export_fd(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
+                      const fg_gltf_export_opts *o, char *err, size_t err_size) {
+    return export_to(mesh, motion, fd, path, o, err, err_size);
 }

@@ -24,6 +24,11 @@ typedef struct fg_gltf_export_opts {
 int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
                    char *err, size_t err_size);
 
+/* The same written to fd (a host's temporary output, committed by the
+ * caller); messages name path. */
+int fg_gltf_export_fd(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
+                      const fg_gltf_export_opts *o, char *err, size_t err_size);
+
 /* How many morph targets the export writes for `motion`. */
 size_t fg_gltf_export_target_count(const fg_motion *motion);
 

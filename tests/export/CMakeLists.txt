@@ -30,7 +30,7 @@ add_test(NAME export.gltf_animation_sparse
 add_test(NAME export.gltf_validator
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_CURRENT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/npm ${GLTF_DIR}/sphere.glb ${GLTF_DIR}/sphere.gltf
-                 ${GLTF_DIR}/local.glb ${GLTF_DIR}/given_sparse.glb)
+                 ${GLTF_DIR}/local.glb ${GLTF_DIR}/given_sparse.glb ${GLTF_DIR}/round_trip.glb)
 set_tests_properties(export.gltf_animation export.gltf_animation_text export.gltf_animation_sparse
                      export.gltf_validator PROPERTIES FIXTURES_REQUIRED export_gltf)
 set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

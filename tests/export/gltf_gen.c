@@ -119,6 +119,75 @@ static void check_sparse_input(const test_scene *local, const test_scene *s, con
     for (int k = 0; k < 2; k++) free(idx[k]), free(val[k]);
 }
 
+/* Read a written file back through fg_gltf_read (what fg.head.gltf/1
+ * uses): the same positions, triangles and (targets != NULL) targets. */
+/* n floats equal as numbers (the reader's transform makes -0 +0). */
+static int same_floats(const float *a, const float *b, size_t n) {
+    for (size_t i = 0; i < n; i++)
+        if (a[i] != b[i]) return 0;
+    return 1;
+}
+
+static void check_reads_back(const char *path, const fg_mesh *mesh, size_t J, const float *const *targets) {
+    fg_gltf_mesh g;
+    char err[512];
+    CHECK(fg_gltf_read(path, &g, err, sizeof err) == 0, "%s", err);
+    const size_t V = mesh->vertex_count;
+    CHECK(g.vertex_count == V && g.triangle_count == mesh->triangle_count && g.target_count == J);
+    CHECK(same_floats(g.positions, mesh->positions, 3 * V));
+    CHECK(memcmp(g.indices, mesh->indices, 3 * mesh->triangle_count * sizeof(uint32_t)) == 0);
+    for (size_t j = 0; targets && j < J; j++)
+        CHECK(same_floats(g.targets + j * 3 * V, targets[j], 3 * V), "target %zu", j);
+    fg_gltf_mesh_free(&g);
+}
+
+/* Targets the writer stores in its smallest forms read back as given: a
+ * local one (sparse, byte indices), a dense one, one that is zero
+ * everywhere (no data at all) and one listing zero values (left out),
+ * sharing the first one's indices; the triangles as shorts. */
+static void check_round_trip(const test_scene *local, const test_scene *s, const char *dir) {
+    const size_t V = s->mesh.vertex_count, D = 3 * V;
+    float *zero = calloc(D, sizeof *zero), *cut = malloc(D * sizeof *cut);
+    const float *local_shape = local->motion.shapes + 1 * D;
+    uint32_t *idx = malloc(V * sizeof *idx);
+    float *val = malloc(D * sizeof *val);
+    size_t n = 0;
+    for (size_t v = 0; v < V; v++)
+        if (local_shape[3 * v] != 0 || local_shape[3 * v + 1] != 0 || local_shape[3 * v + 2] != 0) {
+            idx[n] = (uint32_t)v;
+            for (int c = 0; c < 3; c++) val[3 * n + c] = n % 2 ? 0 : 2 * local_shape[3 * v + c];
+            n++;
+        }
+    memset(cut, 0, D * sizeof *cut);
+    for (size_t k = 0; k < n; k++) memcpy(cut + 3 * idx[k], val + 3 * k, 3 * sizeof(float));
+    const float *dense[4] = {local_shape, s->motion.shapes + 2 * D, zero, NULL};
+    const fg_gltf_sparse sp[4] = {{0}, {0}, {0}, {n, idx, val}};
+    const float *expect[4] = {local_shape, s->motion.shapes + 2 * D, zero, cut};
+    const float w[4] = {0.5f, 0.25f, 1, 0.75f};
+    fg_gltf_scene sc = {.name = "round trip",
+                        .vertex_count = V,
+                        .positions = s->mesh.positions,
+                        .normals = s->mesh.normals,
+                        .triangle_count = s->mesh.triangle_count,
+                        .indices = s->mesh.indices,
+                        .target_count = 4,
+                        .targets = dense,
+                        .target_normals = dense,
+                        .sparse_targets = sp,
+                        .sparse_normals = sp,
+                        .frames = 1,
+                        .fps = 30,
+                        .weights = w};
+    char path[1024], err[512];
+    snprintf(path, sizeof path, "%s/round_trip.glb", dir);
+    CHECK(fg_gltf_write(&sc, path, 1, err, sizeof err) == 0, "%s", err);
+    check_reads_back(path, &s->mesh, 4, expect);
+    free(zero);
+    free(cut);
+    free(idx);
+    free(val);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s DIR\n", argv[0]);
@@ -145,9 +214,15 @@ int main(int argc, char **argv) {
     test_scene_make(&local, 12, 16, 5, 150, 100.0);
     make_local(&local);
     check_sparse_input(&local, &s, dir);
+    check_round_trip(&local, &s, dir);
     o.binary = 1;
     snprintf(path, sizeof path, "%s/local.glb", dir);
     CHECK(fg_gltf_export(&local.mesh, &local.motion, path, &o, err, sizeof err) == FG_OK);
+    o.metres = 0; /* model units: the positions read back as they are */
+    snprintf(path, sizeof path, "%s/local_model.glb", dir);
+    CHECK(fg_gltf_export(&local.mesh, &local.motion, path, &o, err, sizeof err) == FG_OK);
+    check_reads_back(path, &local.mesh, fg_gltf_export_target_count(&local.motion), NULL);
+    o.metres = 1;
     snprintf(path, sizeof path, "%s/expect_local.json", dir);
     write_expect(&local, path);
     test_scene_free(&local);

@@ -6,6 +6,8 @@
 #include <facegraph/fg_file.h>
 #include <facegraph/plugin.h>
 #include <tiny_gltf.h>  // implementation lives in libtinygltf.so
+#include <climits>
+#include <sys/uio.h>
 #include <unistd.h>
 
 extern "C" {
@@ -952,12 +954,14 @@ struct Accessor {
     int sparse_ctype = kU32, sparse_indices = -1, sparse_values = -1;
 };
 
-// The binary buffer is laid out first (offsets, 4-byte aligned as accessors
-// need) and each piece's bytes are produced later straight into their place
-// in the file; only small metadata is kept meanwhile.
+// The binary buffer is a list of pieces, 4-byte aligned as accessors need,
+// that point at the caller's arrays wherever they hold the bytes as glTF
+// stores them; only what is converted (unit normals, clamped colours,
+// short indices, the listed values of a pruned target) is made here.  The
+// file is written straight from the pieces, with no copy of the whole.
 struct Piece {
     size_t offset, bytes;
-    std::function<void(unsigned char *)> fill;
+    const unsigned char *data;
 };
 
 struct BufferView {
@@ -975,10 +979,18 @@ struct Writer {
     size_t size = 0;          // bytes of the binary buffer so far
     std::vector<float> times; // the animation's key times
 
-    int view(size_t bytes, int target, std::function<void(unsigned char *)> fill) {
+    std::vector<std::unique_ptr<unsigned char[]>> owned;
+
+    // n bytes of this writer's, not zeroed.
+    unsigned char *scratch(size_t n) {
+        owned.emplace_back(new unsigned char[n ? n : 1]);
+        return owned.back().get();
+    }
+
+    int view(size_t bytes, int target, const void *data) {
         size = (size + 3) & ~(size_t)3;
         views.push_back({size, bytes, target});
-        pieces.push_back({size, bytes, std::move(fill)});
+        pieces.push_back({size, bytes, static_cast<const unsigned char *>(data)});
         size += bytes;
         return (int)views.size() - 1;
     }
@@ -988,17 +1000,13 @@ struct Writer {
         return (int)accessors.size() - 1;
     }
 
-    // A float accessor of `count` elements of `comps` components, its bytes
-    // made by `fill` (or copied from `data` when fill is empty); min/max of
-    // `data` when asked (POSITION and animation inputs require them).
-    int floats(const float *data, size_t count, int comps, bool bounds, int target,
-               std::function<void(unsigned char *)> fill = nullptr) {
+    // A float accessor of `count` elements of `comps` components; min/max
+    // when asked (POSITION and animation inputs require them).
+    int floats(const float *data, size_t count, int comps, bool bounds, int target) {
         Accessor a;
         a.count = count;
         a.comps = comps;
-        const size_t bytes = count * comps * sizeof(float);
-        if (!fill) fill = [data, bytes](unsigned char *d) { memcpy(d, data, bytes); };
-        a.view = view(bytes, target, std::move(fill));
+        a.view = view(count * comps * sizeof(float), target, data);
         if (bounds && count) {
             a.bounds = true;
             float lo[4], hi[4];
@@ -1044,6 +1052,7 @@ struct Writer {
         }
         bool same_vertices(const Listed &o) const {
             if (count != o.count || hash != o.hash) return false;
+            if (ix && ix == o.ix && count == n && o.count == o.n) return true; // the same array, all listed
             for (size_t a = next(0), b = o.next(0); a < n; a = next(a + 1), b = o.next(b + 1))
                 if (vertex(a) != o.vertex(b)) return false;
             return true;
@@ -1071,7 +1080,7 @@ struct Writer {
         a.count = count;
         a.comps = 3;
         a.bounds = bounds;
-        for (size_t k = 0; k < n; k++)
+        for (size_t k = 0; bounds && k < n; k++)
             for (int c = 0; c < 3; c++) {
                 a.lo[c] = std::min(a.lo[c], (double)val[3 * k + c]);
                 a.hi[c] = std::max(a.hi[c], (double)val[3 * k + c]);
@@ -1080,11 +1089,14 @@ struct Writer {
         moved.summarise();
         if (moved.count == 0) return add(a);
         if (!fg_gltf_sparse_pays(moved.count, count)) {
-            a.view = view(3 * count * sizeof(float), kArrayBuffer, [=](unsigned char *d) {
-                if (!ix) return (void)memcpy(d, val, 3 * count * sizeof(float));
-                memset(d, 0, 3 * count * sizeof(float));
+            const void *dense = val; // as given when it lists every vertex
+            if (n < count) {
+                unsigned char *d = scratch(12 * count);
+                memset(d, 0, 12 * count);
                 for (size_t k = 0; k < n; k++) memcpy(d + 12 * (size_t)ix[k], val + 3 * k, 12);
-            });
+                dense = d;
+            }
+            a.view = view(12 * count, kArrayBuffer, dense);
             return add(a);
         }
         given.summarise();
@@ -1097,17 +1109,26 @@ struct Writer {
         const size_t isz = component_bytes(ctype);
         l.view = shared;
         if (l.view < 0) {
-            l.view = view(l.count * isz, 0, [=](unsigned char *d) {
-                for (size_t k = l.next(0); k < l.n; k = l.next(k + 1), d += isz) store_index(d, ctype, l.vertex(k));
-            });
+            const void *indices = ix;
+            if (!ix || ctype != kU32 || l.count < n) {
+                unsigned char *d = scratch(l.count * isz);
+                for (size_t k = l.next(0), i = 0; k < n; k = l.next(k + 1), i++)
+                    store_index(d + i * isz, ctype, l.vertex(k));
+                indices = d;
+            }
+            l.view = view(l.count * isz, 0, indices);
             index_lists.push_back(l);
+        }
+        const void *values = val;
+        if (l.count < n) {
+            unsigned char *d = scratch(12 * l.count);
+            for (size_t k = l.next(0), i = 0; k < n; k = l.next(k + 1), i++) memcpy(d + 12 * i, val + 3 * k, 12);
+            values = d;
         }
         a.sparse_count = l.count;
         a.sparse_ctype = ctype;
         a.sparse_indices = l.view;
-        a.sparse_values = view(l.count * 12, 0, [=](unsigned char *d) {
-            for (size_t k = l.next(0); k < l.n; k = l.next(k + 1), d += 12) memcpy(d, val + 3 * k, 12);
-        });
+        a.sparse_values = view(12 * l.count, 0, values);
         return add(a);
     }
 
@@ -1118,22 +1139,27 @@ struct Writer {
         Accessor a;
         a.ctype = ctype;
         a.count = n;
-        a.view = view(n * isz, kElementBuffer, [=](unsigned char *d) {
-            if (ctype == kU32) return (void)memcpy(d, idx, 4 * n);
+        const void *data = idx;
+        if (ctype != kU32) {
+            unsigned char *d = scratch(n * isz);
             for (size_t i = 0; i < n; i++) store_index(d + isz * i, ctype, idx[i]);
-        });
+            data = d;
+        }
+        a.view = view(n * isz, kElementBuffer, data);
         return add(a);
     }
 
-    // Every piece in its place in bin (size bytes), the gaps zeroed.
-    void fill(unsigned char *bin) const {
+    // The buffer as pieces to write, the gaps and the end (to `padded`
+    // bytes) filled with zeros.
+    void append_to(std::vector<iovec> &out, size_t padded) const {
+        static const unsigned char zeros[4] = {0, 0, 0, 0};
         size_t at = 0;
         for (const Piece &p : pieces) {
-            memset(bin + at, 0, p.offset - at);
-            p.fill(bin + p.offset);
+            if (p.offset > at) out.push_back({(void *)zeros, p.offset - at});
+            if (p.bytes) out.push_back({(void *)p.data, p.bytes});
             at = p.offset + p.bytes;
         }
-        memset(bin + at, 0, size - at);
+        if (padded > at) out.push_back({(void *)zeros, padded - at});
     }
 
     std::string accessors_json() const {
@@ -1292,29 +1318,25 @@ void build(const fg_gltf_scene *s, Writer &w, std::string &json) {
     std::string attributes = "\"POSITION\":" + std::to_string(w.floats(s->positions, V, 3, true, kArrayBuffer));
     if (s->normals) {
         // The validator requires unit normals; a degenerate one becomes +z.
-        const float *src = s->normals;
-        int a = w.floats(nullptr, V, 3, false, kArrayBuffer, [src, V](unsigned char *d) {
-            for (size_t i = 0; i < V; i++) {
-                const float *v = src + 3 * i;
-                float u[3] = {0, 0, 1};
-                double l = std::sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
-                if (l > 1e-12 && std::isfinite(l))
-                    for (int c = 0; c < 3; c++) u[c] = (float)(v[c] / l);
-                memcpy(d + 12 * i, u, 12);
-            }
-        });
-        attributes += ",\"NORMAL\":" + std::to_string(a);
+        float *n = reinterpret_cast<float *>(w.scratch(12 * V));
+        for (size_t i = 0; i < V; i++) {
+            const float *v = s->normals + 3 * i;
+            float *u = n + 3 * i;
+            double l = std::sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+            u[0] = u[1] = 0, u[2] = 1;
+            if (l > 1e-12 && std::isfinite(l))
+                for (int c = 0; c < 3; c++) u[c] = (float)(v[c] / l);
+        }
+        attributes += ",\"NORMAL\":" + std::to_string(w.floats(n, V, 3, false, kArrayBuffer));
     }
     if (s->uvs) attributes += ",\"TEXCOORD_0\":" + std::to_string(w.floats(s->uvs, V, 2, false, kArrayBuffer));
     if (s->colors) {
-        const float *src = s->colors;
-        int a = w.floats(nullptr, V, 3, false, kArrayBuffer, [src, V](unsigned char *d) {
-            for (size_t i = 0; i < 3 * V; i++) {
-                const float x = src[i], c = std::isfinite(x) ? std::fmin(1.f, std::fmax(0.f, x)) : 0.f;
-                memcpy(d + 4 * i, &c, 4);
-            }
-        });
-        attributes += ",\"COLOR_0\":" + std::to_string(a);
+        float *c = reinterpret_cast<float *>(w.scratch(12 * V));
+        for (size_t i = 0; i < 3 * V; i++) {
+            const float x = s->colors[i];
+            c[i] = std::isfinite(x) ? std::fmin(1.f, std::fmax(0.f, x)) : 0.f;
+        }
+        attributes += ",\"COLOR_0\":" + std::to_string(w.floats(c, V, 3, false, kArrayBuffer));
     }
     const int indices = w.indices(s->indices, 3 * T, V);
 
@@ -1356,40 +1378,39 @@ void build(const fg_gltf_scene *s, Writer &w, std::string &json) {
     // The caller closes the object after adding the buffer.
 }
 
-// The whole file in memory, each byte written once in its final place, so
-// that it goes out in one write.
-struct Image {
-    std::unique_ptr<unsigned char[]> data; // not zeroed: every byte is set
-    size_t size = 0;
-};
-
 void put_u32(unsigned char *d, uint32_t v) {
     for (int k = 0; k < 4; k++) d[k] = (unsigned char)(v >> (8 * k));
 }
 
+// The file as pieces to write in order: `head` owns the bytes made here
+// (headers and JSON), the rest point into the writer and the caller's arrays.
+struct Output {
+    std::string head;
+    std::vector<iovec> pieces;
+};
+
 // GLB (glTF 2.0 binary container): a 12-byte header, a JSON chunk padded
 // with spaces and a BIN chunk padded with zeros, lengths little-endian.
-Image glb(const Writer &w, std::string json) {
+void glb(const Writer &w, std::string json, Output &out) {
     json += ",\"buffers\":[{\"byteLength\":" + num(w.size) + "}]}";
     while (json.size() % 4) json += ' ';
     const size_t bin = (w.size + 3) & ~(size_t)3;
-    Image im;
-    im.size = 12 + 8 + json.size() + 8 + bin;
-    if (im.size > UINT32_MAX) fail(FG_EINVAL, "the file would exceed the 4 GB limit of .glb");
-    im.data.reset(new unsigned char[im.size]);
-    unsigned char *d = im.data.get();
-    memcpy(d, "glTF", 4);
-    put_u32(d + 4, 2);
-    put_u32(d + 8, (uint32_t)im.size);
-    put_u32(d + 12, (uint32_t)json.size());
-    memcpy(d + 16, "JSON", 4);
-    memcpy(d + 20, json.data(), json.size());
-    d += 20 + json.size();
-    put_u32(d, (uint32_t)bin);
-    memcpy(d + 4, "BIN\0", 4);
-    w.fill(d + 8);
-    memset(d + 8 + w.size, 0, bin - w.size);
-    return im;
+    const size_t total = 12 + 8 + json.size() + 8 + bin;
+    if (total > UINT32_MAX) fail(FG_EINVAL, "the file would exceed the 4 GB limit of .glb");
+    unsigned char h[20];
+    memcpy(h, "glTF", 4);
+    put_u32(h + 4, 2);
+    put_u32(h + 8, (uint32_t)total);
+    put_u32(h + 12, (uint32_t)json.size());
+    memcpy(h + 16, "JSON", 4);
+    unsigned char b[8];
+    put_u32(b, (uint32_t)bin);
+    memcpy(b + 4, "BIN\0", 4);
+    out.head.assign(reinterpret_cast<const char *>(h), 20);
+    out.head += json;
+    out.head.append(reinterpret_cast<const char *>(b), 8);
+    out.pieces.push_back({(void *)out.head.data(), out.head.size()});
+    w.append_to(out.pieces, bin);
 }
 
 std::string base64(const unsigned char *p, size_t n) {
@@ -1408,23 +1429,43 @@ std::string base64(const unsigned char *p, size_t n) {
 }
 
 // .gltf: the buffer embedded as a base64 data URI.
-Image gltf_text(const Writer &w, std::string json) {
-    std::unique_ptr<unsigned char[]> bin(new unsigned char[w.size ? w.size : 1]);
-    w.fill(bin.get());
+void gltf_text(const Writer &w, std::string json, Output &out) {
+    std::vector<iovec> parts;
+    w.append_to(parts, w.size);
+    std::string bin;
+    bin.reserve(w.size);
+    for (const iovec &v : parts) bin.append(static_cast<const char *>(v.iov_base), v.iov_len);
     json += ",\"buffers\":[{\"byteLength\":" + num(w.size) + ",\"uri\":\"data:application/octet-stream;base64," +
-            base64(bin.get(), w.size) + "\"}]}";
-    Image im;
-    im.size = json.size();
-    im.data.reset(new unsigned char[im.size]);
-    memcpy(im.data.get(), json.data(), im.size);
-    return im;
+            base64(reinterpret_cast<const unsigned char *>(bin.data()), bin.size()) + "\"}]}";
+    out.head = std::move(json);
+    out.pieces.push_back({(void *)out.head.data(), out.head.size()});
 }
 
-Image encode(const fg_gltf_scene *scene, int binary) {
+// Write every piece to fd, IOV_MAX at a time, resuming after short writes.
+void write_all(int fd, std::vector<iovec> v) {
+    size_t i = 0;
+    while (i < v.size()) {
+        ssize_t n = writev(fd, &v[i], (int)std::min(v.size() - i, (size_t)IOV_MAX));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) fail(FG_EIO, "write error: %s", n < 0 ? strerror(errno) : "nothing written");
+        size_t done = (size_t)n;
+        while (i < v.size() && done >= v[i].iov_len) done -= v[i++].iov_len;
+        if (done) {
+            v[i].iov_base = static_cast<char *>(v[i].iov_base) + done;
+            v[i].iov_len -= done;
+        }
+    }
+}
+
+// Build `scene` and write it to fd.
+void write_scene(const fg_gltf_scene *scene, int binary, int fd) {
     Writer w;
     std::string json;
     build(scene, w, json);
-    return binary ? glb(w, std::move(json)) : gltf_text(w, std::move(json));
+    Output out;
+    if (binary) glb(w, std::move(json), out);
+    else gltf_text(w, std::move(json), out);
+    write_all(fd, std::move(out.pieces));
 }
 
 // Report a failure as "<name>: <message>" in err.
@@ -1453,25 +1494,32 @@ extern "C" int fg_gltf_sparse_pays(size_t moved, size_t vertex_count) {
 
 extern "C" int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err,
                              size_t err_size) {
-    return report(path, err, err_size, [&] {
-        Image im = encode(scene, binary);
-        char why[512];
-        if (fg_files_write(path, im.data.get(), im.size, 0666, 0, why, sizeof why))
-            fail(FG_EIO, "%s", strncmp(why, path, strlen(path)) == 0 ? why + strlen(path) + 2 : why);
+    // Through lib/sys: a temporary file beside path, renamed into place.
+    fg_files_out file;
+    char why[512];
+    if (fg_files_begin(&file, path, 0666, why, sizeof why)) {
+        if (err && err_size) snprintf(err, err_size, "%s", why);
+        return FG_EIO;
+    }
+    int rc = report(path, err, err_size, [&] {
+        write_scene(scene, binary, fileno(file.f));
         return 0;
     });
+    if (rc) {
+        fg_files_abort(&file);
+        return rc;
+    }
+    if (fg_files_commit(&file, 0, why, sizeof why)) {
+        if (err && err_size) snprintf(err, err_size, "%s", why);
+        return FG_EIO;
+    }
+    return 0;
 }
 
 extern "C" int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err,
                                 size_t err_size) {
     return report(name, err, err_size, [&] {
-        Image im = encode(scene, binary);
-        for (size_t at = 0; at < im.size;) {
-            ssize_t n = write(fd, im.data.get() + at, im.size - at);
-            if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) fail(FG_EIO, "write error: %s", n < 0 ? strerror(errno) : "nothing written");
-            at += (size_t)n;
-        }
+        write_scene(scene, binary, fd);
         return 0;
     });
 }

@@ -76,12 +76,12 @@ typedef struct rest_normals {
     float *unit;               /* V × 3 the sums normalised (+z where they vanish)  */
     uint32_t *adj_start, *adj; /* triangles of vertex v, increasing:
                                   adj[adj_start[v] .. adj_start[v + 1]) */
-    /* Scratch for one target: */
-    uint32_t stamp;       /* the target's number (1, 2, ...)       */
-    uint32_t *tri_stamp;  /* T: stamp of the target that moved it  */
-    uint32_t *vert_stamp; /* V: stamp of the target that touched it */
-    float *moved_face;    /* T × 3: face normal of the moved triangle */
-    uint32_t *touched;    /* V: vertices of moved triangles         */
+    /* Scratch: */
+    uint32_t stamp;       /* the support being built (1, 2, ...)             */
+    uint32_t *tri_stamp;  /* T: stamp of the support that moved it           */
+    uint32_t *vert_stamp; /* V: stamp of the support that touched it         */
+    uint32_t *slot;       /* V: a touched vertex's place in its support      */
+    float *moved_face;    /* T × 3: one target's face normals, by support slot */
 } rest_normals;
 
 static void face_normal(const float *a, const float *b, const float *c, float n[3]) {
@@ -98,7 +98,8 @@ static void unit_of(const double s[3], float out[3]) {
         out[0] = out[1] = 0, out[2] = 1;
         return;
     }
-    for (int c = 0; c < 3; c++) out[c] = (float)(s[c] / l);
+    const double inv = 1 / l;
+    for (int c = 0; c < 3; c++) out[c] = (float)(s[c] * inv);
 }
 
 static void rest_normals_free(rest_normals *r) {
@@ -109,8 +110,8 @@ static void rest_normals_free(rest_normals *r) {
     free(r->adj);
     free(r->tri_stamp);
     free(r->vert_stamp);
+    free(r->slot);
     free(r->moved_face);
-    free(r->touched);
 }
 
 /* Each vertex's triangles in increasing order (a triangle naming a vertex
@@ -136,10 +137,10 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     r->adj = malloc((T ? 3 * T : 1) * sizeof *r->adj);
     r->tri_stamp = calloc(T ? T : 1, sizeof *r->tri_stamp);
     r->vert_stamp = calloc(V, sizeof *r->vert_stamp);
+    r->slot = malloc(V * sizeof *r->slot);
     r->moved_face = malloc((T ? 3 * T : 1) * sizeof *r->moved_face);
-    r->touched = malloc(V * sizeof *r->touched);
-    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp ||
-        !r->moved_face || !r->touched) {
+    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp || !r->slot ||
+        !r->moved_face) {
         rest_normals_free(r);
         return FG_ENOMEM;
     }
@@ -154,96 +155,111 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     return FG_OK;
 }
 
-/* One target's values as the writer takes them: the vertices where it is
- * non-zero, increasing, and their values. */
-typedef struct target_field {
-    uint32_t *indices; /* count */
-    float *values;     /* count × 3 */
-    size_t count;
-} target_field;
-
-static void target_field_free(target_field *f) {
-    free(f->indices);
-    free(f->values);
-}
-
-static int target_field_alloc(target_field *f, size_t n) {
-    f->indices = malloc((n ? n : 1) * sizeof *f->indices);
-    f->values = malloc((n ? 3 * n : 1) * sizeof *f->values);
-    return f->indices && f->values ? FG_OK : FG_ENOMEM;
-}
-
-/* A displacement: scale × shape at vertex v. */
-static void scaled_at(const float *shape, double scale, size_t v, float out[3]) {
-    for (int c = 0; c < 3; c++) out[c] = (float)(scale * shape[3 * v + c]);
-}
-
 static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 0; }
 
-/* The vertices a shape moves, increasing, into moved (V); their count. */
-static size_t shape_support(const float *shape, size_t V, uint32_t *moved) {
-    size_t n = 0;
-    for (size_t v = 0; v < V; v++)
-        if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
-    return n;
+/* What every target of shapes that move the same vertices shares (a
+ * region's shapes do): those vertices, the triangles around them, the
+ * vertices of those triangles (whose normals change) and, for each of
+ * these, its moved triangles.  The file shares the vertex lists too. */
+typedef struct support {
+    uint32_t *moved, *tris, *touched; /* increasing vertex / triangle numbers */
+    size_t n_moved, n_tris, n_touched;
+    uint32_t *start, *around; /* touched vertex i's moved triangles, as places
+                                 in tris: around[start[i] .. start[i + 1]) */
+} support;
+
+static void support_free(support *s) {
+    free(s->moved);
+    free(s->tris);
+    free(s->touched);
+    free(s->start);
+    free(s->around);
 }
 
-/* scale × shape at its n moved vertices (a value that rounds to zero is
- * listed too: the writer leaves such entries out). */
-static int displacement_take(const float *shape, double scale, const uint32_t *moved, size_t n, target_field *f) {
-    if (target_field_alloc(f, n)) return FG_ENOMEM;
-    memcpy(f->indices, moved, n * sizeof *moved);
-    for (size_t k = 0; k < n; k++) scaled_at(shape, scale, moved[k], f->values + 3 * k);
-    f->count = n;
+/* The support of a shape that moves the n vertices of moved (taken). */
+static int support_make(rest_normals *r, uint32_t *moved, size_t n, support *s) {
+    const uint32_t stamp = ++r->stamp;
+    *s = (support){.moved = moved, .n_moved = n};
+    size_t nt = 0, nv = 0;
+    for (size_t i = 0; i < n; i++)
+        for (uint32_t a = r->adj_start[moved[i]]; a < r->adj_start[moved[i] + 1]; a++) {
+            const uint32_t t = r->adj[a];
+            if (r->tri_stamp[t] == stamp) continue;
+            r->tri_stamp[t] = stamp;
+            nt++;
+            for (int k = 0; k < 3; k++) {
+                const uint32_t v = r->idx[3 * t + k];
+                if (r->vert_stamp[v] != stamp) r->vert_stamp[v] = stamp, nv++;
+            }
+        }
+    s->tris = malloc((nt ? nt : 1) * sizeof *s->tris);
+    s->touched = malloc((nv ? nv : 1) * sizeof *s->touched);
+    s->start = calloc(nv + 1, sizeof *s->start);
+    s->around = malloc((nt ? 3 * nt : 1) * sizeof *s->around);
+    if (!s->tris || !s->touched || !s->start || !s->around) return FG_ENOMEM;
+    /* In increasing order: one pass over the stamps costs less than sorting. */
+    for (size_t t = 0; s->n_tris < nt; t++)
+        if (r->tri_stamp[t] == stamp) s->tris[s->n_tris++] = (uint32_t)t;
+    for (size_t v = 0; s->n_touched < nv; v++)
+        if (r->vert_stamp[v] == stamp) r->slot[v] = (uint32_t)s->n_touched, s->touched[s->n_touched++] = (uint32_t)v;
+    for (size_t i = 0; i < nt; i++)
+        for (int k = 0; k < 3; k++) s->start[r->slot[r->idx[3 * s->tris[i] + k]] + 1]++;
+    for (size_t i = 0; i < nv; i++) s->start[i + 1] += s->start[i];
+    for (size_t i = 0; i < nt; i++) /* tris increase, so each vertex's list does too */
+        for (int k = 0; k < 3; k++) {
+            const uint32_t at = r->slot[r->idx[3 * s->tris[i] + k]];
+            s->around[s->start[at]++] = (uint32_t)i;
+        }
+    for (size_t i = nv; i > 0; i--) s->start[i] = s->start[i - 1]; /* back to starts */
+    s->start[0] = 0;
     return FG_OK;
 }
 
-/* The normals of rest + scale × shape minus the rest normals, at the
- * vertices of the triangles that the moved vertices (pos) belong to (zero
- * where a normal does not change): into *out.  The shapes of one region
- * give the same vertices, whose list the file then shares.  The sums run over each vertex's triangles in
- * increasing order, as a pass over all triangles would add them. */
-static int normal_deltas(rest_normals *r, const float *shape, double scale, const target_field *pos,
-                         target_field *out) {
-    const uint32_t stamp = ++r->stamp;
-    size_t n = 0;
-    for (size_t i = 0; i < pos->count; i++)
-        for (uint32_t a = r->adj_start[pos->indices[i]]; a < r->adj_start[pos->indices[i] + 1]; a++) {
-            const uint32_t t = r->adj[a], *tri = r->idx + 3 * t;
-            if (r->tri_stamp[t] == stamp) continue;
-            r->tri_stamp[t] = stamp;
-            float p[3][3];
-            for (int k = 0; k < 3; k++) {
-                scaled_at(shape, scale, tri[k], p[k]);
-                for (int c = 0; c < 3; c++) p[k][c] += r->pos[3 * tri[k] + c];
-            }
-            face_normal(p[0], p[1], p[2], r->moved_face + 3 * t);
-            for (int k = 0; k < 3; k++)
-                if (r->vert_stamp[tri[k]] != stamp) {
-                    r->vert_stamp[tri[k]] = stamp;
-                    n++;
-                }
-        }
-    /* In increasing order: one pass over the stamps costs less than
-     * sorting the thousands of vertices a target touches. */
-    for (size_t v = 0, k = 0; k < n; v++)
-        if (r->vert_stamp[v] == stamp) r->touched[k++] = (uint32_t)v;
-    if (target_field_alloc(out, n)) return FG_ENOMEM;
-    for (size_t i = 0; i < n; i++) {
-        const uint32_t v = r->touched[i];
-        double diff[3] = {0, 0, 0}, s[3];
-        for (uint32_t a = r->adj_start[v]; a < r->adj_start[v + 1]; a++) {
-            const uint32_t t = r->adj[a];
-            if (r->tri_stamp[t] != stamp) continue;
-            for (int c = 0; c < 3; c++) diff[c] += (double)r->moved_face[3 * t + c] - r->face[3 * t + c];
+/* One target's values as the writer takes them: the vertices of a support
+ * (moved or touched, borrowed) and a value at each. */
+typedef struct target_field {
+    const uint32_t *indices;
+    float *values; /* count × 3 */
+    size_t count;
+} target_field;
+
+/* The target scale × shape on support s: its displacements (zero only where
+ * one rounds to zero: the writer leaves those out) and its normal deltas,
+ * the normals of rest + target minus the rest normals (zero where a normal
+ * does not change).  `disp` (V × 3) is scratch. */
+static int target_fill(rest_normals *r, const float *shape, double scale, const support *s, float *disp,
+                       target_field *pos, target_field *nrm) {
+    pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
+    nrm->values = malloc((s->n_touched ? 3 * s->n_touched : 1) * sizeof *nrm->values);
+    if (!pos->values || !nrm->values) return FG_ENOMEM;
+    *pos = (target_field){s->moved, pos->values, s->n_moved};
+    *nrm = (target_field){s->touched, nrm->values, s->n_touched};
+    for (size_t i = 0; i < s->n_touched; i++) { /* zero around the moved vertices */
+        float *d = disp + 3 * s->touched[i];
+        d[0] = d[1] = d[2] = 0;
+    }
+    for (size_t i = 0; i < s->n_moved; i++) {
+        const size_t v = s->moved[i];
+        for (int c = 0; c < 3; c++) disp[3 * v + c] = pos->values[3 * i + c] = (float)(scale * shape[3 * v + c]);
+    }
+    for (size_t i = 0; i < s->n_tris; i++) {
+        const uint32_t *tri = r->idx + 3 * s->tris[i];
+        float p[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
+        face_normal(p[0], p[1], p[2], r->moved_face + 3 * i);
+    }
+    for (size_t i = 0; i < s->n_touched; i++) {
+        const uint32_t v = s->touched[i];
+        double sum[3] = {r->sum[3 * v], r->sum[3 * v + 1], r->sum[3 * v + 2]};
+        for (uint32_t a = s->start[i]; a < s->start[i + 1]; a++) {
+            const uint32_t at = s->around[a], t = s->tris[at];
+            for (int c = 0; c < 3; c++) sum[c] += (double)r->moved_face[3 * at + c] - r->face[3 * t + c];
         }
         float u[3];
-        for (int c = 0; c < 3; c++) s[c] = r->sum[3 * v + c] + diff[c];
-        unit_of(s, u);
-        out->indices[i] = v;
-        for (int c = 0; c < 3; c++) out->values[3 * i + c] = u[c] - r->unit[3 * v + c];
+        unit_of(sum, u);
+        for (int c = 0; c < 3; c++) nrm->values[3 * i + c] = u[c] - r->unit[3 * v + c];
     }
-    out->count = n;
     return FG_OK;
 }
 
@@ -254,18 +270,22 @@ typedef struct split_targets {
     target_field *nrm; /* K: normal of (rest + target) − rest normal   */
     float *weights;    /* F × K, each in [0, 1] */
     char **names;      /* K: "<shape name>+" / "<shape name>-" */
+    support *supports; /* n_supports (at most K) */
+    size_t n_supports;
     /* What the scene points at: K each, into the fields above. */
     fg_gltf_sparse *sparse_targets, *sparse_normals;
 } split_targets;
 
 static void split_targets_free(split_targets *s) {
     for (size_t k = 0; s->names && k < s->count; k++) free(s->names[k]);
-    for (size_t k = 0; s->pos && k < s->count; k++) target_field_free(&s->pos[k]);
-    for (size_t k = 0; s->nrm && k < s->count; k++) target_field_free(&s->nrm[k]);
+    for (size_t k = 0; s->pos && k < s->count; k++) free(s->pos[k].values);
+    for (size_t k = 0; s->nrm && k < s->count; k++) free(s->nrm[k].values);
+    for (size_t k = 0; k < s->n_supports; k++) support_free(&s->supports[k]);
     free(s->names);
     free(s->pos);
     free(s->nrm);
     free(s->weights);
+    free(s->supports);
     free(s->sparse_targets);
     free(s->sparse_normals);
     memset(s, 0, sizeof *s);
@@ -284,15 +304,30 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
     else snprintf(buf, size, "shape%zu%s", p->shape, suffix);
 }
 
-/* The vertices the current shape moves, kept for its second part. */
-typedef struct shape_support_cache {
-    size_t shape; /* SIZE_MAX: none yet */
-    uint32_t *moved;
-    size_t count;
-} shape_support_cache;
+/* The support of `shape`: one made before for the same vertices, or a new
+ * one.  moved (V) is scratch.  NULL: out of memory. */
+static const support *support_of(const float *shape, size_t V, rest_normals *r, uint32_t *moved, split_targets *s) {
+    size_t n = 0;
+    for (size_t v = 0; v < V; v++)
+        if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
+    for (size_t k = s->n_supports; k-- > 0;)
+        if (s->supports[k].n_moved == n && memcmp(s->supports[k].moved, moved, n * sizeof *moved) == 0)
+            return &s->supports[k];
+    uint32_t *own = malloc((n ? n : 1) * sizeof *own);
+    if (!own) return NULL;
+    memcpy(own, moved, n * sizeof *own);
+    support *made = &s->supports[s->n_supports++];
+    return support_make(r, own, n, made) == FG_OK ? made : NULL;
+}
+
+/* Scratch for filling parts. */
+typedef struct part_scratch {
+    uint32_t *moved; /* V     */
+    float *disp;     /* V × 3 */
+} part_scratch;
 
 /* Fill the target of part p: displacement, weight column, normal delta. */
-static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, shape_support_cache *c,
+static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
                      split_targets *s) {
     const size_t D = m->dim, J = m->shape_count, K = s->count, V = D / 3;
     const float *shape = m->shapes + p->shape * D;
@@ -301,12 +336,9 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
         double part = w > 0 ? w / fabs(p->scale) : 0;
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
-    if (c->shape != p->shape) {
-        c->count = shape_support(shape, V, c->moved);
-        c->shape = p->shape;
-    }
-    if (displacement_take(shape, p->scale, c->moved, c->count, &s->pos[k])) return FG_ENOMEM;
-    return normal_deltas(rest, shape, p->scale, &s->pos[k], &s->nrm[k]);
+    const support *sup = support_of(shape, V, rest, x->moved, s);
+    if (!sup) return FG_ENOMEM;
+    return target_fill(rest, shape, p->scale, sup, x->disp, &s->pos[k], &s->nrm[k]);
 }
 
 /* What the scene reads of target k. */
@@ -323,17 +355,18 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     split_part *parts = malloc(K * sizeof *parts);
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    shape_support_cache support = {SIZE_MAX, malloc(V * sizeof *support.moved), 0};
+    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.disp)};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);
     s->nrm = calloc(K, sizeof *s->nrm);
     s->weights = malloc(F * K * sizeof *s->weights);
     s->names = calloc(K, sizeof *s->names);
+    s->supports = calloc(K, sizeof *s->supports);
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!parts || !have_rest || !support.moved || !s->pos || !s->nrm || !s->weights || !s->names ||
+    if (!parts || !have_rest || !x.moved || !x.disp || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
         !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
@@ -342,7 +375,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     for (size_t k = 0; k < K; k++) {
         char name[160];
         part_name(m, &parts[k], name, sizeof name);
-        if (!(s->names[k] = copy_string(name)) || fill_part(m, &parts[k], k, &rest, &support, s)) {
+        if (!(s->names[k] = copy_string(name)) || fill_part(m, &parts[k], k, &rest, &x, s)) {
             rc = FG_ENOMEM;
             goto done;
         }
@@ -350,7 +383,8 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
 done:
     free(parts);
-    free(support.moved);
+    free(x.moved);
+    free(x.disp);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
     return rc;

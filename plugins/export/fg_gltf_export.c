@@ -82,6 +82,7 @@ typedef struct rest_normals {
     uint32_t *vert_stamp; /* V: stamp of the support that touched it         */
     uint32_t *slot;       /* V: a touched vertex's place in its support      */
     float *moved_face;    /* T × 3: one target's face normals, by support slot */
+    double *new_sum;      /* V × 3: one target's sums, by touched slot         */
 } rest_normals;
 
 static void face_normal(const float *a, const float *b, const float *c, float n[3]) {
@@ -112,6 +113,7 @@ static void rest_normals_free(rest_normals *r) {
     free(r->vert_stamp);
     free(r->slot);
     free(r->moved_face);
+    free(r->new_sum);
 }
 
 /* Each vertex's triangles in increasing order (a triangle naming a vertex
@@ -139,8 +141,9 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     r->vert_stamp = calloc(V, sizeof *r->vert_stamp);
     r->slot = malloc(V * sizeof *r->slot);
     r->moved_face = malloc((T ? 3 * T : 1) * sizeof *r->moved_face);
+    r->new_sum = malloc(3 * V * sizeof *r->new_sum);
     if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp || !r->slot ||
-        !r->moved_face) {
+        !r->moved_face || !r->new_sum) {
         rest_normals_free(r);
         return FG_ENOMEM;
     }
@@ -249,16 +252,26 @@ static int target_fill(rest_normals *r, const float *shape, double scale, const 
             for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
         face_normal(p[0], p[1], p[2], r->moved_face + 3 * i);
     }
+    /* The new sums first, then their units in a tight loop of their own. */
+    double *sum = r->new_sum;
     for (size_t i = 0; i < s->n_touched; i++) {
         const uint32_t v = s->touched[i];
-        double sum[3] = {r->sum[3 * v], r->sum[3 * v + 1], r->sum[3 * v + 2]};
+        double d[3] = {r->sum[3 * v], r->sum[3 * v + 1], r->sum[3 * v + 2]};
         for (uint32_t a = s->start[i]; a < s->start[i + 1]; a++) {
             const uint32_t at = s->around[a], t = s->tris[at];
-            for (int c = 0; c < 3; c++) sum[c] += (double)r->moved_face[3 * at + c] - r->face[3 * t + c];
+            for (int c = 0; c < 3; c++) d[c] += (double)r->moved_face[3 * at + c] - r->face[3 * t + c];
         }
-        float u[3];
-        unit_of(sum, u);
-        for (int c = 0; c < 3; c++) nrm->values[3 * i + c] = u[c] - r->unit[3 * v + c];
+        for (int c = 0; c < 3; c++) sum[3 * i + c] = d[c];
+    }
+    for (size_t i = 0; i < s->n_touched; i++) {
+        const double *d = sum + 3 * i;
+        const double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        const double inv = l > 1e-20 ? 1 / l : 0; /* a vanishing sum's unit is +z */
+        const float *rest_unit = r->unit + 3 * s->touched[i];
+        float *out = nrm->values + 3 * i;
+        out[0] = (float)(d[0] * inv) - rest_unit[0];
+        out[1] = (float)(d[1] * inv) - rest_unit[1];
+        out[2] = (l > 1e-20 ? (float)(d[2] * inv) : 1.0f) - rest_unit[2];
     }
     return FG_OK;
 }
@@ -350,9 +363,13 @@ static void point_scene_at(split_targets *s, size_t k) {
 
 static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_targets *s) {
     memset(s, 0, sizeof *s);
-    const size_t K = split_parts(m, NULL), F = m->frames, V = m->dim / 3;
-    if (K == 0) return FG_OK;
-    split_part *parts = malloc(K * sizeof *parts);
+    split_part *parts = malloc((2 * m->shape_count + 1) * sizeof *parts); /* at most two per shape */
+    if (!parts) return FG_ENOMEM;
+    const size_t K = split_parts(m, parts), F = m->frames, V = m->dim / 3;
+    if (K == 0) {
+        free(parts);
+        return FG_OK;
+    }
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
     part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.disp)};
@@ -366,12 +383,11 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!parts || !have_rest || !x.moved || !x.disp || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
+    if (!have_rest || !x.moved || !x.disp || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
         !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
     }
-    split_parts(m, parts);
     for (size_t k = 0; k < K; k++) {
         char name[160];
         part_name(m, &parts[k], name, sizeof name);

@@ -3,7 +3,8 @@
 animation, evaluated at frame k (time k/fps, LINEAR interpolation as a viewer
 does), gives our own vertex positions at frame k within 1e-5 relative (to the
 mesh's extent); that every weight (animated and rest) lies in [0, 1], the
-range DCCs and engines clamp to; and that every target has NORMAL deltas.
+range DCCs and engines clamp to; that every target has NORMAL deltas; and
+that the file is in its smallest exact form (check_compact).
 Usage: gltf_check.py FILE.glb|FILE.gltf EXPECT.json"""
 import base64, json, math, struct, sys
 from array import array
@@ -110,6 +111,37 @@ def check_normal_deltas(doc, bins, prim, base, targets, limit=None):
     return worst
 
 
+def smallest_type(largest, restart=False):
+    """The smallest index type that holds `largest`; primitive indices
+    (restart) are unsigned short or int, each type's largest value reserved."""
+    if not restart and largest <= 0xff:
+        return 5121
+    return 5123 if largest < 0xffff + (0 if restart else 1) else 5125
+
+
+def check_compact(doc, bins, prim):
+    """The file is in its smallest exact form: indices in the smallest type,
+    no two sparse index lists with the same vertices, and no target that is
+    zero everywhere stored as data."""
+    acc = doc["accessors"]
+    V = acc[prim["attributes"]["POSITION"]]["count"]
+    ia = acc[prim["indices"]]
+    assert ia["componentType"] == smallest_type(V - 1, restart=True), "triangle indices not in the smallest type"
+    lists = {}
+    for t in prim["targets"]:
+        for key in ("POSITION", "NORMAL"):
+            a, values = accessor(doc, bins, t[key])
+            sp = a.get("sparse")
+            if not sp:
+                assert "bufferView" not in a or any(values), f"a {key} target of zeros stored as data"
+                continue
+            ic, isz = COMP[sp["indices"]["componentType"]]
+            idx = tuple(view_array(doc, bins, sp["indices"]["bufferView"], 0, ic, isz, sp["count"]))
+            assert sp["indices"]["componentType"] == smallest_type(idx[-1]), "sparse indices not in the smallest type"
+            view = sp["indices"]["bufferView"]
+            assert lists.setdefault(idx, view) == view, "two sparse index views list the same vertices"
+
+
 def main():
     doc, bins = load(sys.argv[1])
     want = json.load(open(sys.argv[2]))
@@ -126,6 +158,7 @@ def main():
         assert ta["count"] == pa["count"]
         targets.append(d)
     J = len(targets)
+    check_compact(doc, bins, prim)
     nworst = check_normal_deltas(doc, bins, prim, base, targets)
     assert mesh["extras"]["targetNames"] == want["targets"], mesh["extras"]["targetNames"]
     assert len(mesh["weights"]) == J

@@ -969,7 +969,7 @@ struct BufferView {
     int target; // 0: none
 };
 
-// Every vertex of a target where any component is non-zero.
+// Whether a target moves the vertex with these values (any one non-zero).
 bool moves(const float *v) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
 
 struct Writer {

@@ -78,11 +78,15 @@ void fg_gltf_mesh_free(fg_gltf_mesh *m);
  * (LINEAR sampler, one keyframe per frame at time f / fps).  Targets carry
  * POSITION displacements and, when given, NORMAL deltas; a target whose
  * moved vertices make fg_gltf_sparse_pays true is written as a sparse
- * accessor (those vertices' indices and values only).  A target may come in
- * dense (V × 3) or already sparse (fg_gltf_sparse): the file is the same. */
+ * accessor (those vertices' indices and values only), a target that is zero
+ * everywhere as an accessor without data.  A target may come in dense
+ * (V × 3) or already sparse (fg_gltf_sparse): the file means the same.
+ * Indices take the smallest type that holds them, and sparse targets that
+ * list the same vertices share one index list. */
 
-/* The vertices a target moves (any component non-zero), in increasing
- * order, and their values; every other vertex is zero. */
+/* Some vertices of a target, in increasing order, and their values (zero
+ * ones allowed: the writer keeps them only where that lets targets share
+ * an index list); every other vertex is zero. */
 typedef struct fg_gltf_sparse {
     size_t count;
     const uint32_t *indices; /* count, strictly increasing, < V            */

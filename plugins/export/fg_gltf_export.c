@@ -256,12 +256,14 @@ static int target_fill(rest_normals *r, const float *shape, double scale, const 
     double *sum = r->new_sum;
     for (size_t i = 0; i < s->n_touched; i++) {
         const uint32_t v = s->touched[i];
-        double d[3] = {r->sum[3 * v], r->sum[3 * v + 1], r->sum[3 * v + 2]};
+        double d0 = r->sum[3 * v], d1 = r->sum[3 * v + 1], d2 = r->sum[3 * v + 2]; /* in registers */
         for (uint32_t a = s->start[i]; a < s->start[i + 1]; a++) {
-            const uint32_t at = s->around[a], t = s->tris[at];
-            for (int c = 0; c < 3; c++) d[c] += (double)r->moved_face[3 * at + c] - r->face[3 * t + c];
+            const float *moved = r->moved_face + 3 * s->around[a], *rest = r->face + 3 * s->tris[s->around[a]];
+            d0 += (double)moved[0] - rest[0];
+            d1 += (double)moved[1] - rest[1];
+            d2 += (double)moved[2] - rest[2];
         }
-        for (int c = 0; c < 3; c++) sum[3 * i + c] = d[c];
+        sum[3 * i] = d0, sum[3 * i + 1] = d1, sum[3 * i + 2] = d2;
     }
     for (size_t i = 0; i < s->n_touched; i++) {
         const double *d = sum + 3 * i;
@@ -335,8 +337,10 @@ static const support *support_of(const float *shape, size_t V, rest_normals *r, 
 
 /* Scratch for filling parts. */
 typedef struct part_scratch {
-    uint32_t *moved; /* V     */
-    float *disp;     /* V × 3 */
+    uint32_t *moved;        /* V     */
+    float *disp;            /* V × 3 */
+    size_t shape;           /* the shape of the last part */
+    const support *support; /* its support, or NULL       */
 } part_scratch;
 
 /* Fill the target of part p: displacement, weight column, normal delta. */
@@ -349,8 +353,11 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
         double part = w > 0 ? w / fabs(p->scale) : 0;
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
-    const support *sup = support_of(shape, V, rest, x->moved, s);
-    if (!sup) return FG_ENOMEM;
+    if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
+        if (!(x->support = support_of(shape, V, rest, x->moved, s))) return FG_ENOMEM;
+        x->shape = p->shape;
+    }
+    const support *sup = x->support;
     return target_fill(rest, shape, p->scale, sup, x->disp, &s->pos[k], &s->nrm[k]);
 }
 
@@ -372,7 +379,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.disp)};
+    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.disp), 0, NULL};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);

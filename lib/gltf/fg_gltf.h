@@ -16,7 +16,7 @@
  * range, non-finite values, no triangles.
  *
  * Morph targets: the POSITION displacements of every target (dense or
- * sparse accessors), merged over the primitives like the positions and
+ * sparse accessors, or none: zeros), merged over the primitives like the positions and
  * mapped by the node's transform, with their names from
  * mesh.extras.targetNames.  Every primitive must have the same number of
  * targets (as glTF requires). */
@@ -78,11 +78,15 @@ void fg_gltf_mesh_free(fg_gltf_mesh *m);
  * (LINEAR sampler, one keyframe per frame at time f / fps).  Targets carry
  * POSITION displacements and, when given, NORMAL deltas; a target whose
  * moved vertices make fg_gltf_sparse_pays true is written as a sparse
- * accessor (those vertices' indices and values only).  A target may come in
- * dense (V × 3) or already sparse (fg_gltf_sparse): the file is the same. */
+ * accessor (those vertices' indices and values only), a target that is zero
+ * everywhere as an accessor without data.  A target may come in dense
+ * (V × 3) or already sparse (fg_gltf_sparse): the file means the same.
+ * Indices take the smallest type that holds them, and sparse targets that
+ * list the same vertices share one index list. */
 
-/* The vertices a target moves (any component non-zero), in increasing
- * order, and their values; every other vertex is zero. */
+/* Some vertices of a target, in increasing order, and their values (zero
+ * ones allowed: the writer keeps them only where that lets targets share
+ * an index list); every other vertex is zero. */
 typedef struct fg_gltf_sparse {
     size_t count;
     const uint32_t *indices; /* count, strictly increasing, < V            */
@@ -126,6 +130,10 @@ typedef struct fg_gltf_scene {
  * scene, non-finite values), FG_EIO (cannot write), FG_ENOMEM, with a
  * message naming `path` in err. */
 int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err, size_t err_size);
+
+/* The same written to the open descriptor fd (a file the caller commits,
+ * such as a host's temporary output) in one write; messages name `name`. */
+int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err, size_t err_size);
 
 #ifdef __cplusplus
 }

@@ -3,6 +3,7 @@
 #include <fg_gltf.h>
 #include <fg_pose.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -75,12 +76,13 @@ typedef struct rest_normals {
     float *unit;               /* V × 3 the sums normalised (+z where they vanish)  */
     uint32_t *adj_start, *adj; /* triangles of vertex v, increasing:
                                   adj[adj_start[v] .. adj_start[v + 1]) */
-    /* Scratch for one target: */
-    uint32_t stamp;       /* the target's number (1, 2, ...)       */
-    uint32_t *tri_stamp;  /* T: stamp of the target that moved it  */
-    uint32_t *vert_stamp; /* V: stamp of the target that touched it */
-    float *moved_face;    /* T × 3: face normal of the moved triangle */
-    uint32_t *touched;    /* V: vertices of moved triangles         */
+    /* Scratch: */
+    uint32_t stamp;       /* the support being built (1, 2, ...)             */
+    uint32_t *tri_stamp;  /* T: stamp of the support that moved it           */
+    uint32_t *vert_stamp; /* V: stamp of the support that touched it         */
+    uint32_t *slot;       /* V: a touched vertex's place in its support      */
+    float *moved_face;    /* T × 3: one target's face normals, by support slot */
+    double *new_sum;      /* V × 3: one target's sums, by touched slot         */
 } rest_normals;
 
 static void face_normal(const float *a, const float *b, const float *c, float n[3]) {
@@ -97,7 +99,8 @@ static void unit_of(const double s[3], float out[3]) {
         out[0] = out[1] = 0, out[2] = 1;
         return;
     }
-    for (int c = 0; c < 3; c++) out[c] = (float)(s[c] / l);
+    const double inv = 1 / l;
+    for (int c = 0; c < 3; c++) out[c] = (float)(s[c] * inv);
 }
 
 static void rest_normals_free(rest_normals *r) {
@@ -108,8 +111,9 @@ static void rest_normals_free(rest_normals *r) {
     free(r->adj);
     free(r->tri_stamp);
     free(r->vert_stamp);
+    free(r->slot);
     free(r->moved_face);
-    free(r->touched);
+    free(r->new_sum);
 }
 
 /* Each vertex's triangles in increasing order (a triangle naming a vertex
@@ -135,10 +139,11 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     r->adj = malloc((T ? 3 * T : 1) * sizeof *r->adj);
     r->tri_stamp = calloc(T ? T : 1, sizeof *r->tri_stamp);
     r->vert_stamp = calloc(V, sizeof *r->vert_stamp);
+    r->slot = malloc(V * sizeof *r->slot);
     r->moved_face = malloc((T ? 3 * T : 1) * sizeof *r->moved_face);
-    r->touched = malloc(V * sizeof *r->touched);
-    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp ||
-        !r->moved_face || !r->touched) {
+    r->new_sum = malloc(3 * V * sizeof *r->new_sum);
+    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp || !r->slot ||
+        !r->moved_face || !r->new_sum) {
         rest_normals_free(r);
         return FG_ENOMEM;
     }
@@ -153,90 +158,123 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     return FG_OK;
 }
 
-/* The normals of rest + disp minus the rest normals, at the vertices of the
- * triangles that the `moved` vertices (disp non-zero there) belong to:
- * out (V × 3, zero elsewhere and left so) gets them, and *touched lists
- * those vertices in increasing order (their count returned).  The sums run
- * over each vertex's triangles in increasing order, as a pass over all
- * triangles would add them. */
-static size_t normal_deltas(rest_normals *r, const float *disp, const uint32_t *moved, size_t n_moved, float *out) {
-    const uint32_t stamp = ++r->stamp;
-    size_t n = 0;
-    for (size_t i = 0; i < n_moved; i++)
-        for (uint32_t a = r->adj_start[moved[i]]; a < r->adj_start[moved[i] + 1]; a++) {
-            const uint32_t t = r->adj[a], *tri = r->idx + 3 * t;
-            if (r->tri_stamp[t] == stamp) continue;
-            r->tri_stamp[t] = stamp;
-            float p[3][3];
-            for (int k = 0; k < 3; k++)
-                for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
-            face_normal(p[0], p[1], p[2], r->moved_face + 3 * t);
-            for (int k = 0; k < 3; k++)
-                if (r->vert_stamp[tri[k]] != stamp) {
-                    r->vert_stamp[tri[k]] = stamp;
-                    n++;
-                }
-        }
-    /* In increasing order: one pass over the stamps costs less than
-     * sorting the thousands of vertices a target touches. */
-    for (size_t v = 0, k = 0; k < n; v++)
-        if (r->vert_stamp[v] == stamp) r->touched[k++] = (uint32_t)v;
-    for (size_t i = 0; i < n; i++) {
-        const uint32_t v = r->touched[i];
-        double diff[3] = {0, 0, 0}, s[3];
-        for (uint32_t a = r->adj_start[v]; a < r->adj_start[v + 1]; a++) {
-            const uint32_t t = r->adj[a];
-            if (r->tri_stamp[t] != stamp) continue;
-            for (int c = 0; c < 3; c++) diff[c] += (double)r->moved_face[3 * t + c] - r->face[3 * t + c];
-        }
-        float u[3];
-        for (int c = 0; c < 3; c++) s[c] = r->sum[3 * v + c] + diff[c];
-        unit_of(s, u);
-        for (int c = 0; c < 3; c++) out[3 * v + c] = u[c] - r->unit[3 * v + c];
-    }
-    return n;
+static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 0; }
+
+/* What every target of shapes that move the same vertices shares (a
+ * region's shapes do): those vertices, the triangles around them, the
+ * vertices of those triangles (whose normals change) and, for each of
+ * these, its moved triangles.  The file shares the vertex lists too. */
+typedef struct support {
+    uint32_t *moved, *tris, *touched; /* increasing vertex / triangle numbers */
+    size_t n_moved, n_tris, n_touched;
+    uint32_t *start, *around; /* touched vertex i's moved triangles, as places
+                                 in tris: around[start[i] .. start[i + 1]) */
+} support;
+
+static void support_free(support *s) {
+    free(s->moved);
+    free(s->tris);
+    free(s->touched);
+    free(s->start);
+    free(s->around);
 }
 
-/* One target's V × 3 values as the writer takes them: dense where a sparse
- * accessor would not pay, else the vertices that are non-zero. */
+/* The support of a shape that moves the n vertices of moved (taken). */
+static int support_make(rest_normals *r, uint32_t *moved, size_t n, support *s) {
+    const uint32_t stamp = ++r->stamp;
+    *s = (support){.moved = moved, .n_moved = n};
+    size_t nt = 0, nv = 0;
+    for (size_t i = 0; i < n; i++)
+        for (uint32_t a = r->adj_start[moved[i]]; a < r->adj_start[moved[i] + 1]; a++) {
+            const uint32_t t = r->adj[a];
+            if (r->tri_stamp[t] == stamp) continue;
+            r->tri_stamp[t] = stamp;
+            nt++;
+            for (int k = 0; k < 3; k++) {
+                const uint32_t v = r->idx[3 * t + k];
+                if (r->vert_stamp[v] != stamp) r->vert_stamp[v] = stamp, nv++;
+            }
+        }
+    s->tris = malloc((nt ? nt : 1) * sizeof *s->tris);
+    s->touched = malloc((nv ? nv : 1) * sizeof *s->touched);
+    s->start = calloc(nv + 1, sizeof *s->start);
+    s->around = malloc((nt ? 3 * nt : 1) * sizeof *s->around);
+    if (!s->tris || !s->touched || !s->start || !s->around) return FG_ENOMEM;
+    /* In increasing order: one pass over the stamps costs less than sorting. */
+    for (size_t t = 0; s->n_tris < nt; t++)
+        if (r->tri_stamp[t] == stamp) s->tris[s->n_tris++] = (uint32_t)t;
+    for (size_t v = 0; s->n_touched < nv; v++)
+        if (r->vert_stamp[v] == stamp) r->slot[v] = (uint32_t)s->n_touched, s->touched[s->n_touched++] = (uint32_t)v;
+    for (size_t i = 0; i < nt; i++)
+        for (int k = 0; k < 3; k++) s->start[r->slot[r->idx[3 * s->tris[i] + k]] + 1]++;
+    for (size_t i = 0; i < nv; i++) s->start[i + 1] += s->start[i];
+    for (size_t i = 0; i < nt; i++) /* tris increase, so each vertex's list does too */
+        for (int k = 0; k < 3; k++) {
+            const uint32_t at = r->slot[r->idx[3 * s->tris[i] + k]];
+            s->around[s->start[at]++] = (uint32_t)i;
+        }
+    for (size_t i = nv; i > 0; i--) s->start[i] = s->start[i - 1]; /* back to starts */
+    s->start[0] = 0;
+    return FG_OK;
+}
+
+/* One target's values as the writer takes them: the vertices of a support
+ * (moved or touched, borrowed) and a value at each. */
 typedef struct target_field {
-    float *dense;      /* V × 3, or NULL                */
-    uint32_t *indices; /* count, increasing             */
-    float *values;     /* count × 3                     */
+    const uint32_t *indices;
+    float *values; /* count × 3 */
     size_t count;
 } target_field;
 
-static void target_field_free(target_field *f) {
-    free(f->dense);
-    free(f->indices);
-    free(f->values);
-}
-
-static int nonzero_at(const float *x, uint32_t v) { return x[3 * v] != 0 || x[3 * v + 1] != 0 || x[3 * v + 2] != 0; }
-
-/* Keep `all` (V × 3): the candidates (increasing; NULL: every vertex) where
- * it is non-zero, or the whole array.  nz (V) is scratch, filled with the
- * non-zero vertices; their count is returned in *n_nonzero.  0 or FG_ENOMEM. */
-static int target_field_take(const float *all, size_t V, const uint32_t *cand, size_t n_cand, uint32_t *nz,
-                             size_t *n_nonzero, target_field *f) {
-    size_t n = 0;
-    for (size_t i = 0; i < (cand ? n_cand : V); i++) {
-        uint32_t v = cand ? cand[i] : (uint32_t)i;
-        if (nonzero_at(all, v)) nz[n++] = v;
+/* The target scale × shape on support s: its displacements (zero only where
+ * one rounds to zero: the writer leaves those out) and its normal deltas,
+ * the normals of rest + target minus the rest normals (zero where a normal
+ * does not change).  `disp` (V × 3) is scratch. */
+static int target_fill(rest_normals *r, const float *shape, double scale, const support *s, float *disp,
+                       target_field *pos, target_field *nrm) {
+    pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
+    nrm->values = malloc((s->n_touched ? 3 * s->n_touched : 1) * sizeof *nrm->values);
+    if (!pos->values || !nrm->values) return FG_ENOMEM;
+    *pos = (target_field){s->moved, pos->values, s->n_moved};
+    *nrm = (target_field){s->touched, nrm->values, s->n_touched};
+    for (size_t i = 0; i < s->n_touched; i++) { /* zero around the moved vertices */
+        float *d = disp + 3 * s->touched[i];
+        d[0] = d[1] = d[2] = 0;
     }
-    *n_nonzero = n;
-    if (!fg_gltf_sparse_pays(n, V)) {
-        if (!(f->dense = malloc(3 * V * sizeof *f->dense))) return FG_ENOMEM;
-        memcpy(f->dense, all, 3 * V * sizeof *f->dense);
-        return FG_OK;
+    for (size_t i = 0; i < s->n_moved; i++) {
+        const size_t v = s->moved[i];
+        for (int c = 0; c < 3; c++) disp[3 * v + c] = pos->values[3 * i + c] = (float)(scale * shape[3 * v + c]);
     }
-    f->indices = malloc(n * sizeof *f->indices);
-    f->values = malloc(3 * n * sizeof *f->values);
-    if (!f->indices || !f->values) return FG_ENOMEM;
-    f->count = n;
-    memcpy(f->indices, nz, n * sizeof *nz);
-    for (size_t k = 0; k < n; k++)
-        for (int c = 0; c < 3; c++) f->values[3 * k + c] = all[3 * nz[k] + c];
+    for (size_t i = 0; i < s->n_tris; i++) {
+        const uint32_t *tri = r->idx + 3 * s->tris[i];
+        float p[3][3];
+        for (int k = 0; k < 3; k++)
+            for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
+        face_normal(p[0], p[1], p[2], r->moved_face + 3 * i);
+    }
+    /* The new sums first, then their units in a tight loop of their own. */
+    double *sum = r->new_sum;
+    for (size_t i = 0; i < s->n_touched; i++) {
+        const uint32_t v = s->touched[i];
+        double d0 = r->sum[3 * v], d1 = r->sum[3 * v + 1], d2 = r->sum[3 * v + 2]; /* in registers */
+        for (uint32_t a = s->start[i]; a < s->start[i + 1]; a++) {
+            const float *moved = r->moved_face + 3 * s->around[a], *rest = r->face + 3 * s->tris[s->around[a]];
+            d0 += (double)moved[0] - rest[0];
+            d1 += (double)moved[1] - rest[1];
+            d2 += (double)moved[2] - rest[2];
+        }
+        sum[3 * i] = d0, sum[3 * i + 1] = d1, sum[3 * i + 2] = d2;
+    }
+    for (size_t i = 0; i < s->n_touched; i++) {
+        const double *d = sum + 3 * i;
+        const double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        const double inv = l > 1e-20 ? 1 / l : 0; /* a vanishing sum's unit is +z */
+        const float *rest_unit = r->unit + 3 * s->touched[i];
+        float *out = nrm->values + 3 * i;
+        out[0] = (float)(d[0] * inv) - rest_unit[0];
+        out[1] = (float)(d[1] * inv) - rest_unit[1];
+        out[2] = (l > 1e-20 ? (float)(d[2] * inv) : 1.0f) - rest_unit[2];
+    }
     return FG_OK;
 }
 
@@ -247,21 +285,22 @@ typedef struct split_targets {
     target_field *nrm; /* K: normal of (rest + target) − rest normal   */
     float *weights;    /* F × K, each in [0, 1] */
     char **names;      /* K: "<shape name>+" / "<shape name>-" */
+    support *supports; /* n_supports (at most K) */
+    size_t n_supports;
     /* What the scene points at: K each, into the fields above. */
-    const float **targets, **normals;
     fg_gltf_sparse *sparse_targets, *sparse_normals;
 } split_targets;
 
 static void split_targets_free(split_targets *s) {
     for (size_t k = 0; s->names && k < s->count; k++) free(s->names[k]);
-    for (size_t k = 0; s->pos && k < s->count; k++) target_field_free(&s->pos[k]);
-    for (size_t k = 0; s->nrm && k < s->count; k++) target_field_free(&s->nrm[k]);
+    for (size_t k = 0; s->pos && k < s->count; k++) free(s->pos[k].values);
+    for (size_t k = 0; s->nrm && k < s->count; k++) free(s->nrm[k].values);
+    for (size_t k = 0; k < s->n_supports; k++) support_free(&s->supports[k]);
     free(s->names);
     free(s->pos);
     free(s->nrm);
     free(s->weights);
-    free(s->targets);
-    free(s->normals);
+    free(s->supports);
     free(s->sparse_targets);
     free(s->sparse_normals);
     memset(s, 0, sizeof *s);
@@ -280,11 +319,28 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
     else snprintf(buf, size, "shape%zu%s", p->shape, suffix);
 }
 
-/* Scratch for filling parts: one target's dense displacement and normal
- * deltas (kept zero between targets), and vertex lists. */
+/* The support of `shape`: one made before for the same vertices, or a new
+ * one.  moved (V) is scratch.  NULL: out of memory. */
+static const support *support_of(const float *shape, size_t V, rest_normals *r, uint32_t *moved, split_targets *s) {
+    size_t n = 0;
+    for (size_t v = 0; v < V; v++)
+        if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
+    for (size_t k = s->n_supports; k-- > 0;)
+        if (s->supports[k].n_moved == n && memcmp(s->supports[k].moved, moved, n * sizeof *moved) == 0)
+            return &s->supports[k];
+    uint32_t *own = malloc((n ? n : 1) * sizeof *own);
+    if (!own) return NULL;
+    memcpy(own, moved, n * sizeof *own);
+    support *made = &s->supports[s->n_supports++];
+    return support_make(r, own, n, made) == FG_OK ? made : NULL;
+}
+
+/* Scratch for filling parts. */
 typedef struct part_scratch {
-    float *disp, *nrm;    /* V × 3 each */
-    uint32_t *moved, *nz; /* V each   */
+    uint32_t *moved;        /* V     */
+    float *disp;            /* V × 3 */
+    size_t shape;           /* the shape of the last part */
+    const support *support; /* its support, or NULL       */
 } part_scratch;
 
 /* Fill the target of part p: displacement, weight column, normal delta. */
@@ -292,56 +348,53 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
                      split_targets *s) {
     const size_t D = m->dim, J = m->shape_count, K = s->count, V = D / 3;
     const float *shape = m->shapes + p->shape * D;
-    for (size_t d = 0; d < D; d++) x->disp[d] = (float)(p->scale * shape[d]);
     for (size_t f = 0; f < m->frames; f++) {
         double w = m->weights[f * J + p->shape] * (p->sign ? p->sign : 1);
         double part = w > 0 ? w / fabs(p->scale) : 0;
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
-    size_t n_moved, n_nrm;
-    if (target_field_take(x->disp, V, NULL, 0, x->moved, &n_moved, &s->pos[k])) return FG_ENOMEM;
-    size_t n_touched = normal_deltas(rest, x->disp, x->moved, n_moved, x->nrm);
-    int rc = target_field_take(x->nrm, V, rest->touched, n_touched, x->nz, &n_nrm, &s->nrm[k]);
-    for (size_t i = 0; i < n_touched; i++)
-        for (int c = 0; c < 3; c++) x->nrm[3 * rest->touched[i] + c] = 0;
-    return rc;
+    if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
+        if (!(x->support = support_of(shape, V, rest, x->moved, s))) return FG_ENOMEM;
+        x->shape = p->shape;
+    }
+    const support *sup = x->support;
+    return target_fill(rest, shape, p->scale, sup, x->disp, &s->pos[k], &s->nrm[k]);
 }
 
 /* What the scene reads of target k. */
 static void point_scene_at(split_targets *s, size_t k) {
     const target_field *pf = &s->pos[k], *nf = &s->nrm[k];
-    s->targets[k] = pf->dense;
-    s->normals[k] = nf->dense;
     s->sparse_targets[k] = (fg_gltf_sparse){pf->count, pf->indices, pf->values};
     s->sparse_normals[k] = (fg_gltf_sparse){nf->count, nf->indices, nf->values};
 }
 
 static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_targets *s) {
     memset(s, 0, sizeof *s);
-    const size_t K = split_parts(m, NULL), D = m->dim, F = m->frames;
-    if (K == 0) return FG_OK;
-    split_part *parts = malloc(K * sizeof *parts);
+    split_part *parts = malloc((2 * m->shape_count + 1) * sizeof *parts); /* at most two per shape */
+    if (!parts) return FG_ENOMEM;
+    const size_t K = split_parts(m, parts), F = m->frames, V = m->dim / 3;
+    if (K == 0) {
+        free(parts);
+        return FG_OK;
+    }
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    part_scratch x = {malloc(D * sizeof *x.disp), calloc(D, sizeof *x.nrm), malloc(D / 3 * sizeof *x.moved),
-                      malloc(D / 3 * sizeof *x.nz)};
+    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.disp), 0, NULL};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);
     s->nrm = calloc(K, sizeof *s->nrm);
     s->weights = malloc(F * K * sizeof *s->weights);
     s->names = calloc(K, sizeof *s->names);
-    s->targets = malloc(K * sizeof *s->targets);
-    s->normals = malloc(K * sizeof *s->normals);
+    s->supports = calloc(K, sizeof *s->supports);
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!parts || !have_rest || !x.disp || !x.nrm || !x.moved || !x.nz || !s->pos || !s->nrm || !s->weights ||
-        !s->names || !s->targets || !s->normals || !s->sparse_targets || !s->sparse_normals) {
+    if (!have_rest || !x.moved || !x.disp || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
+        !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
     }
-    split_parts(m, parts);
     for (size_t k = 0; k < K; k++) {
         char name[160];
         part_name(m, &parts[k], name, sizeof name);
@@ -353,10 +406,8 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
 done:
     free(parts);
-    free(x.disp);
-    free(x.nrm);
     free(x.moved);
-    free(x.nz);
+    free(x.disp);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
     return rc;
@@ -419,8 +470,9 @@ static int pose_keys(fg_gltf_scene *s, const fg_track *pose, const fg_motion *mo
     return FG_OK;
 }
 
-int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
-                   char *err, size_t err_size) {
+/* Write the export to fd (when >= 0) or else to path; messages name path. */
+static int export_to(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
+                     const fg_gltf_export_opts *o, char *err, size_t err_size) {
     const size_t V = mesh->vertex_count;
     int rc = motion ? check_motion(motion, V, err, err_size) : FG_OK;
     if (rc != FG_OK) return rc;
@@ -450,8 +502,6 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
     }
     if (t.count > 0) {
         s.target_count = t.count;
-        s.targets = t.targets;
-        s.target_normals = t.normals;
         s.sparse_targets = t.sparse_targets;
         s.sparse_normals = t.sparse_normals;
         s.weights = t.weights;
@@ -460,10 +510,21 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
         s.fps = motion->fps;
     }
     if (o->pose && (rc = pose_keys(&s, o->pose, motion, &pose_rot, &pose_tr, err, err_size))) goto done;
-    rc = fg_gltf_write(&s, path, o->binary, err, err_size);
+    rc = fd >= 0 ? fg_gltf_write_fd(&s, fd, o->binary, path, err, err_size)
+                 : fg_gltf_write(&s, path, o->binary, err, err_size);
 done:
     free(pose_rot);
     free(pose_tr);
     split_targets_free(&t);
     return rc;
+}
+
+int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
+                   char *err, size_t err_size) {
+    return export_to(mesh, motion, -1, path, o, err, err_size);
+}
+
+int fg_gltf_export_fd(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
+                      const fg_gltf_export_opts *o, char *err, size_t err_size) {
+    return export_to(mesh, motion, fd, path, o, err, err_size);
 }

@@ -107,6 +107,8 @@ typedef struct fg_host_ctx {
     /* What the node named with depends_on_file (kept across its calls;
      * the runtime takes it after process()). */
     fg_file_deps deps;
+    /* keep_in_memory was called: the outputs stay off the disk cache. */
+    int memory_only;
 } fg_host_ctx;
 
 /* Set cancel (e.g. from SIGINT); every progress() call then returns 1

@@ -534,6 +534,8 @@ static int h_depends_on_file(const fg_host *h, const char *path) {
     return fg_file_deps_add(&ctx_of(h)->deps, path) ? FG_ENOMEM : FG_OK;
 }
 
+static void h_keep_in_memory(const fg_host *h) { ctx_of(h)->memory_only = 1; }
+
 static int h_depends_on_env(const fg_host *h, const char *name) {
     if (!name || !*name || strchr(name, '=')) {
         ctx_of(h)->deps.lost = 1; /* not a variable: what it stands for cannot be watched */
@@ -609,6 +611,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.depends_on_file = h_depends_on_file;
     c->host.depends_on_env = h_depends_on_env;
     c->host.curve_eval = h_curve_eval;
+    c->host.keep_in_memory = h_keep_in_memory;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
     c->plugin = plugin;

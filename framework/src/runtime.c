@@ -524,6 +524,7 @@ static int run_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, nod
     int failed = run_once(&h, pn->type, &pn->params, ne->inputs, pn->output_count, pn->outputs, ne->out, &msg, &status);
     ne->deps = h.deps; /* what it named while it ran: the entry's now */
     memset(&h.deps, 0, sizeof h.deps);
+    if (h.memory_only) ne->on_disk = 0; /* cheaper to compute again than to store */
     if (!failed && h.cancel_seen) {
         /* Told to stop, it returned FG_OK anyway: its outputs may be
          * partial, so they are neither kept nor passed on. */

@@ -657,6 +657,10 @@ done:
 static int deformer_run(void *instance, const fg_params *params, const fg_buffer *const *inputs, fg_buffer **outputs,
                         const fg_host *h) {
     deformer_state *s = instance;
+    /* Its weights are cached apart, so the motion is a sparse product of
+     * cached inputs: computing it again takes less than writing its
+     * megabytes to the disk cache and reading them back. */
+    if (FG_HOST_HAS(h, keep_in_memory)) h->keep_in_memory(h);
     const fg_mesh *mesh = (const fg_mesh *)inputs[0];
     const fg_motion *ex = (const fg_motion *)inputs[1], *sp = (const fg_motion *)inputs[2];
     const fg_field *wf = (const fg_field *)inputs[3];

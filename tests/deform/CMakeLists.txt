@@ -50,3 +50,10 @@ add_test(NAME deform.weights_cache
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_weights_cache.py ${FG_RUNNER}
                  ${CMAKE_CURRENT_BINARY_DIR}/weights_cache)
 set_tests_properties(deform.weights_cache PROPERTIES TIMEOUT 120)
+
+# Its motion is computed again in each process, never written to the node
+# cache, while the nodes around it are.
+add_test(NAME deform.memory_only
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_memory_only.py ${FG_RUNNER}
+                 ${CMAKE_CURRENT_BINARY_DIR}/memory_only)
+set_tests_properties(deform.memory_only PROPERTIES TIMEOUT 120)

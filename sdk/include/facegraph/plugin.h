@@ -48,7 +48,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 3
+#define FG_ABI_MINOR 4
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -562,6 +562,14 @@ struct fg_host {
      * Check FG_HOST_HAS(h, curve_eval). */
     int (*curve_eval)(const fg_host *h, const char *curve_json, const char *json_path, double fps, size_t frames,
                       float *out);
+
+    /* ABI 1.4.  This call's outputs are cheaper to compute again than to
+     * write to the disk cache and read back (e.g. a large product of inputs
+     * that are cached themselves): the host keeps them in memory for the
+     * process only and never writes them to disk.  Nodes downstream are
+     * cached as usual.  Call it from process().
+     * Check FG_HOST_HAS(h, keep_in_memory). */
+    void (*keep_in_memory)(const fg_host *h);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

@@ -341,9 +341,12 @@ fail:
 
 void fg_edb_close(fg_edb *db) {
     if (!db) return;
-    sqlite3_close(db->sql);
+    sqlite3_close(db->sql); /* ends a snapshot's read transaction too */
     free(db);
 }
+
+/* Best effort: without it every query reads on its own. */
+void fg_edb_snapshot(fg_edb *db) { sqlite3_exec(db->sql, "BEGIN", NULL, NULL, NULL); }
 
 int fg_edb_begin(fg_edb *db, char *err, size_t err_len) {
     int s = sqlite3_exec(db->sql, "BEGIN IMMEDIATE;", NULL, NULL, NULL);

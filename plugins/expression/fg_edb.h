@@ -94,6 +94,10 @@ int fg_edb_create(const char *path, fg_edb **out, char *err, size_t err_len);
 /* Open an existing database and verify app id and schema version. */
 int fg_edb_open(const char *path, int readonly, fg_edb **out, char *err, size_t err_len);
 void fg_edb_close(fg_edb *db);
+/* Reads until close come from one snapshot of the file: SQLite locks it
+ * and checks for a journal once instead of at every query.  Writers wait
+ * while it is held, so keep it short (close soon after). */
+void fg_edb_snapshot(fg_edb *db);
 const char *fg_edb_path(const fg_edb *db);
 
 int fg_edb_begin(fg_edb *db, char *err, size_t err_len);

@@ -203,6 +203,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     size_t np = 0;
     char fbuf[32];
     if ((rc = fg_edb_open(path, 1, &db, err, sizeof err))) goto fail;
+    fg_edb_snapshot(db); /* the few queries below, then closed */
     if ((rc = fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, err, sizeof err))) goto fail;
     char *fend = NULL;
     double dbfps = strtod(fbuf, &fend);

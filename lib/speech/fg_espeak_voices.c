@@ -27,6 +27,7 @@
  * $ESPEAK_DATA_PATH, $HOME/espeak-ng-data, then its built-in path; the key
  * also names the mbrola program's path.  A process that keeps the list
  * (an editor) re-checks the identities at most once a second. */
+#define _DEFAULT_SOURCE /* d_type */
 #define _POSIX_C_SOURCE 200809L
 #define _XOPEN_SOURCE 700 /* realpath */
 #include "fg_espeak_lib.h"
@@ -530,7 +531,9 @@ static void report_dictionaries(const char *data, void (*fn)(void *ctx, const ch
         if (e->d_name[0] == '.' || n <= 5 || strcmp(e->d_name + n - 5, "_dict") != 0) continue;
         char path[PATH_CAP];
         snprintf(path, sizeof path, "%s/%s", data, e->d_name);
-        report_file(path, fn, ctx);
+        /* Some 120 files: the listing's type spares a stat per regular one. */
+        if (e->d_type == DT_REG) fn(ctx, path);
+        else if (e->d_type == DT_LNK || e->d_type == DT_UNKNOWN) report_file(path, fn, ctx);
     }
     if (d) closedir(d);
 }

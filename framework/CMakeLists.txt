@@ -23,4 +23,8 @@ add_library(fg_batch STATIC
   src/batch_manifest.c src/batch_row.c src/batch_record.c src/batch_run.c)
 # A worker hashes a row's outputs on a second thread while the next row runs.
 find_package(Threads REQUIRED)
-target_link_libraries(fg_batch PUBLIC fg_framework PkgConfig::LIBCRYPTO Threads::Threads)
+# Its headers only: the library is loaded by a batch (batch_record.c).
+string(REGEX MATCH "^[0-9]+" FG_LIBCRYPTO_MAJOR "${LIBCRYPTO_VERSION}")
+target_include_directories(fg_batch PRIVATE ${LIBCRYPTO_INCLUDE_DIRS})
+target_compile_definitions(fg_batch PRIVATE FG_LIBCRYPTO_SONAME="libcrypto.so.${FG_LIBCRYPTO_MAJOR}")
+target_link_libraries(fg_batch PUBLIC fg_framework ${CMAKE_DL_LIBS} Threads::Threads)

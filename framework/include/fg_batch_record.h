@@ -52,6 +52,10 @@ void fg_batch_record_free(fg_batch_record *rec);
  * child starts with a lock, such as the allocator's, held by the hasher. */
 void fg_batch_hash_gate(pthread_mutex_t *gate);
 
+/* Load the SHA-256 code (libcrypto) now, while one thread runs: NULL, or
+ * why it cannot be loaded.  fg_batch_sha256_file loads it when not. */
+const char *fg_batch_hash_load(void);
+
 /* SHA-256 of a regular file (not followed if a link), and its stamps
  * (o->path is left alone).  0, or -1 with errno. */
 int fg_batch_sha256_file(const char *path, fg_batch_output *o);

@@ -6,6 +6,7 @@
 
 #include <cjson/cJSON.h>
 #include <dirent.h>
+#include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <openssl/evp.h>
@@ -36,11 +37,58 @@ static __thread pthread_mutex_t *hash_gate;
 void fg_batch_hash_gate(pthread_mutex_t *gate) { hash_gate = gate; }
 
 /* libcrypto's SHA-256 uses the CPU's SHA instructions where there are
- * some: 3x nettle's speed here. */
+ * some: 3x nettle's speed here.  It is loaded by the batches that hash,
+ * not linked: relocating it cost every start of the runner 2 ms. */
+typedef struct crypto_api {
+    EVP_MD_CTX *(*ctx_new)(void);
+    void (*ctx_free)(EVP_MD_CTX *ctx);
+    const EVP_MD *(*sha256)(void);
+    int (*init)(EVP_MD_CTX *ctx, const EVP_MD *type, ENGINE *impl);
+    int (*update)(EVP_MD_CTX *ctx, const void *d, size_t cnt);
+    int (*final)(EVP_MD_CTX *ctx, unsigned char *md, unsigned int *s);
+} crypto_api;
+
+static crypto_api crypto;
+static char crypto_error[400];
+static pthread_once_t crypto_once = PTHREAD_ONCE_INIT;
+
+static void crypto_load(void) {
+    void *h = dlopen(FG_LIBCRYPTO_SONAME, RTLD_NOW | RTLD_LOCAL);
+    if (!h) {
+        const char *why = dlerror();
+        snprintf(crypto_error, sizeof crypto_error, "cannot load %s (%s): it hashes the rows' outputs",
+                 FG_LIBCRYPTO_SONAME, why ? why : "unknown error");
+        return;
+    }
+    static const char *const names[] = {"EVP_MD_CTX_new",    "EVP_MD_CTX_free",  "EVP_sha256",
+                                        "EVP_DigestInit_ex", "EVP_DigestUpdate", "EVP_DigestFinal_ex"};
+    crypto_api api;
+    void *slots[] = {&api.ctx_new, &api.ctx_free, &api.sha256, &api.init, &api.update, &api.final};
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+        void *sym = dlsym(h, names[i]);
+        if (!sym) {
+            snprintf(crypto_error, sizeof crypto_error, "%s has no %s", FG_LIBCRYPTO_SONAME, names[i]);
+            dlclose(h);
+            return;
+        }
+        memcpy(slots[i], &sym, sizeof sym); /* ISO C has no object-to-function cast */
+    }
+    crypto = api;
+}
+
+const char *fg_batch_hash_load(void) {
+    pthread_once(&crypto_once, crypto_load);
+    return crypto.ctx_new ? NULL : crypto_error;
+}
+
 static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
-    EVP_MD_CTX *ctx = EVP_MD_CTX_new();
-    if (!ctx || !EVP_DigestInit_ex(ctx, EVP_sha256(), NULL)) {
-        EVP_MD_CTX_free(ctx);
+    if (fg_batch_hash_load()) {
+        errno = ELIBACC;
+        return -1;
+    }
+    EVP_MD_CTX *ctx = crypto.ctx_new();
+    if (!ctx || !crypto.init(ctx, crypto.sha256(), NULL)) {
+        crypto.ctx_free(ctx);
         errno = ENOMEM;
         return -1;
     }
@@ -56,7 +104,7 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
             break;
         }
         if (n == 0) break;
-        EVP_DigestUpdate(ctx, buf, (size_t)n);
+        crypto.update(ctx, buf, (size_t)n);
         total += (uint64_t)n;
     }
     int e = errno;
@@ -64,8 +112,8 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
     errno = e;
     unsigned char digest[EVP_MAX_MD_SIZE];
     unsigned int len = 0;
-    if (rc == 0 && (!EVP_DigestFinal_ex(ctx, digest, &len) || len != 32)) rc = -1, errno = EIO;
-    EVP_MD_CTX_free(ctx);
+    if (rc == 0 && (!crypto.final(ctx, digest, &len) || len != 32)) rc = -1, errno = EIO;
+    crypto.ctx_free(ctx);
     if (rc) return -1;
     for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", digest[i]);
     *bytes = total;

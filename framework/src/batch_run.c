@@ -1154,6 +1154,11 @@ int fg_batch_main(int argc, char **argv) {
     memset(&c, 0, sizeof c);
     int parsed = parse_args(argc, argv, &c.o);
     if (parsed) return parsed > 0 ? FG_EXIT_OK : FG_EXIT_INVALID;
+    const char *no_hash = fg_batch_hash_load(); /* before any thread or child starts */
+    if (no_hash) {
+        fprintf(stderr, "facegraph batch: %s\n", no_hash);
+        return FG_EXIT_RUNTIME;
+    }
     int code = ctx_load(&c);
     if (code == 0) code = c.o.worker ? worker_main(&c) : parent_main(&c, argc, argv);
     ctx_free(&c);

@@ -1,11 +1,14 @@
 /* bench_export — medians of repeated runs, ratios against a baseline
  * measured in the same run.
- *   bench_export gltf [RUNS]   glTF export of a 10 s clip (1000 frames at
- *                              100 fps, 25 morph targets — as many as the
- *                              demo's three regions and speech give — on the
- *                              default head) to .glb; baseline: writing the
- *                              same number of bytes with one fwrite.
- *                              Target < 50 ms.
+ *   bench_export gltf [RUNS] [CACHE_DIR]   glTF export to .glb of (a) the
+ *                              demo graph's motion and head pose for a 10 s
+ *                              line on the default head, made first by
+ *                              `facegraph run bench/export/clip.json` (node
+ *                              cache in CACHE_DIR, default a fresh folder),
+ *                              and (b) 25 dense synthetic shapes over 1000
+ *                              frames (50 targets: a user's character with ARKit
+ *                              shapes); baseline for each: one fwrite of the
+ *                              file's own bytes.  Target < 50 ms each.
  *   bench_export mp4 [RUNS] [FRAMES]   MP4 of 1280×720 frames of the default
  *                              head rendered by fg_raster while ffmpeg
  *                              encodes; baseline: the same frames
@@ -13,9 +16,7 @@
  *                              Target ratio <= 1.3.
  *   bench_export smoke         both, one run, 4 MP4 frames: checks only that
  *                              they run (ctest bench.export.smoke).
- * Exit status: 0 when the targets are met, 1 when not (or on an error).
- * Without the default head (fg_face not built) a head-sized sphere of
- * about as many vertices stands in. */
+ * Exit status: 0 when the targets are met, 1 when not (or on an error). */
 #define _POSIX_C_SOURCE 200809L
 #include "../../tests/export/fg_test_scene.h"
 
@@ -23,9 +24,17 @@
 #include "fg_video.h"
 #include <fg_raster.h>
 
+#include <spawn.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+extern char **environ;
+
+#ifndef FG_BENCH_EXPORT_CLIP_GRAPH
+#define FG_BENCH_EXPORT_CLIP_GRAPH "clip.json"
+#endif
 
 #include "fg_head.h"
 #include "../bench_stats.h"
@@ -76,44 +85,171 @@ static double cpu(void) {
            1e-6 * (double)(a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec + b.ru_stime.tv_usec);
 }
 
-static int bench_gltf(int runs) {
-    test_scene s;
-    scene_make(&s, 26, 1000); /* 26 shapes, the first zero: 25 targets */
+/* One export case timed: the export, then the raw write of the file's own
+ * bytes (one fwrite of them into the same path) as the same-run baseline,
+ * alternating so that load changes hit both alike. */
+typedef struct gltf_timing {
+    double export_ms, raw_ms;
+    long bytes;
+} gltf_timing;
+
+static int time_gltf(const fg_mesh *mesh, const fg_motion *motion, const fg_track *pose, int runs, gltf_timing *out) {
     char path[] = "/tmp/fg_bench_export.glb", err[512];
-    fg_gltf_export_opts o = {.binary = 1, .metres = 1};
+    fg_gltf_export_opts o = {.binary = 1, .metres = 1, .pose = pose};
     double *t = calloc((size_t)runs, sizeof *t), *b = calloc((size_t)runs, sizeof *b);
-    long bytes = 0;
-    for (int i = 0; i < runs; i++) {
+    char *buf = NULL;
+    int rc = -1;
+    for (int i = 0; t && b && i < runs; i++) {
         double t0 = now();
-        if (fg_gltf_export(&s.mesh, &s.motion, path, &o, err, sizeof err) != FG_OK) {
-            fprintf(stderr, "%s\n", err);
-            return -1;
+        if (fg_gltf_export(mesh, motion, path, &o, err, sizeof err) != FG_OK) {
+            fprintf(stderr, "bench_export: %s\n", err);
+            goto done;
         }
         t[i] = now() - t0;
         FILE *f = fopen(path, "rb");
+        if (!f) goto done;
         fseek(f, 0, SEEK_END);
-        bytes = ftell(f);
+        out->bytes = ftell(f);
+        rewind(f);
+        free(buf);
+        buf = malloc((size_t)out->bytes);
+        size_t got = buf ? fread(buf, 1, (size_t)out->bytes, f) : 0;
         fclose(f);
-        char *buf = malloc((size_t)bytes);
-        memset(buf, 1, (size_t)bytes);
+        if (got != (size_t)out->bytes) goto done;
         t0 = now();
         f = fopen(path, "wb");
-        fwrite(buf, 1, (size_t)bytes, f);
+        if (!f) goto done;
+        fwrite(buf, 1, (size_t)out->bytes, f);
         fclose(f);
         b[i] = now() - t0;
-        free(buf);
     }
-    double mt = bench_median(t, runs), mb = bench_median(b, runs);
-    printf("gltf: %s, %zu vertices, %zu targets, %zu frames, %.1f MB .glb\n", s.mesh.name, s.mesh.vertex_count,
-           fg_gltf_export_target_count(&s.motion), s.motion.frames, bytes / 1e6);
-    printf("gltf: export median %.1f ms over %d runs (target < 50 ms: %s); raw fwrite of the "
-           "same bytes %.1f ms; ratio %.2f\n",
-           1e3 * mt, runs, mt < 0.050 ? "PASS" : "FAIL", 1e3 * mb, mt / mb);
+    out->export_ms = 1e3 * bench_median(t, runs);
+    out->raw_ms = 1e3 * bench_median(b, runs);
+    rc = 0;
+done:
     unlink(path);
+    free(buf);
     free(t);
     free(b);
+    return rc;
+}
+
+/* A float32 .npy of 1 or 2 dimensions (what fg.probe/1 writes): its data
+ * (malloc'ed) and shape; NULL if the file is not one. */
+static float *npy_read(const char *path, size_t *rows, size_t *cols) {
+    FILE *f = fopen(path, "rb");
+    unsigned char head[10];
+    float *data = NULL;
+    char dict[1024];
+    if (!f || fread(head, 1, 10, f) != 10 || memcmp(head, "\x93NUMPY\x01", 7)) goto done;
+    size_t hl = (size_t)head[8] | (size_t)head[9] << 8;
+    if (hl >= sizeof dict || fread(dict, 1, hl, f) != hl) goto done;
+    dict[hl] = 0;
+    const char *sh = strstr(dict, "'shape': (");
+    if (!strstr(dict, "'descr': '<f4'") || !sh) goto done;
+    *cols = 1;
+    if (sscanf(sh + 10, "%zu, %zu", rows, cols) < 1) goto done;
+    size_t n = *rows * *cols;
+    data = malloc(n ? n * sizeof(float) : 1);
+    if (data && fread(data, sizeof(float), n, f) != n) {
+        free(data);
+        data = NULL;
+    }
+done:
+    if (f) fclose(f);
+    if (!data) fprintf(stderr, "bench_export: %s is not a float32 .npy\n", path);
+    return data;
+}
+
+/* The demo graph's deformer motion and head pose for a 10 s line, as
+ * bench/export/clip.json's probes wrote them into dir. */
+typedef struct demo_clip {
+    fg_motion motion;
+    fg_track pose;
+} demo_clip;
+
+static const char *const pose_names[7] = {"qx", "qy", "qz", "qw", "tx", "ty", "tz"};
+
+static int clip_run(const char *cache, demo_clip *c) {
+    static char dir[] = "/tmp/fg_bench_export-XXXXXX";
+    char runner[4096], cache_dir[4200], path[4200];
+    if (!bench_runner_beside_self(runner, sizeof runner) || !mkdtemp(dir)) return -1;
+    if (!cache) snprintf(cache_dir, sizeof cache_dir, "%s/cache", dir), cache = cache_dir;
+    char *argv[] = {runner, "run", FG_BENCH_EXPORT_CLIP_GRAPH, "--quiet", "--out", dir, "--cache-dir", (char *)cache,
+                    NULL};
+    pid_t pid;
+    int st = -1;
+    if (posix_spawn(&pid, runner, NULL, NULL, argv, environ) != 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) ||
+        WEXITSTATUS(st) != 0) {
+        fprintf(stderr, "bench_export: %s run %s failed\n", runner, FG_BENCH_EXPORT_CLIP_GRAPH);
+        return -1;
+    }
+    memset(c, 0, sizeof *c);
+    size_t frames = 0, J = 0, dim = 0, pf = 0, pc = 0;
+    snprintf(path, sizeof path, "%s/motion.shapes.npy", dir);
+    float *shapes = npy_read(path, &J, &dim);
+    snprintf(path, sizeof path, "%s/motion.weights.npy", dir);
+    float *weights = npy_read(path, &frames, &J);
+    snprintf(path, sizeof path, "%s/pose.npy", dir);
+    float *pose = npy_read(path, &pf, &pc);
+    char cmd[4300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    if (system(cmd) != 0) fprintf(stderr, "bench_export: could not remove %s\n", dir);
+    if (!shapes || !weights || !pose || dim != 3 * head.vertex_count || pc != 7) {
+        fprintf(stderr, "bench_export: the clip's motion does not fit the default head\n");
+        return -1;
+    }
+    c->motion = (fg_motion){.header = {sizeof(fg_motion), FG_TYPE_MOTION, 1, 0},
+                            .space = FG_SPACE_VERTICES,
+                            .fps = 100,
+                            .frames = frames,
+                            .shape_count = J,
+                            .dim = dim,
+                            .shapes = shapes,
+                            .weights = weights};
+    c->pose = (fg_track){.header = {sizeof(fg_track), FG_TYPE_TRACK, 1, 0},
+                         .fps = 100,
+                         .frames = pf,
+                         .channels = 7,
+                         .names = pose_names,
+                         .data = pose};
+    return 0;
+}
+
+static void clip_free(demo_clip *c) {
+    free(c->motion.shapes);
+    free(c->motion.weights);
+    free(c->pose.data);
+}
+
+static int gltf_report(const char *what, const fg_motion *m, const gltf_timing *g, int runs) {
+    int pass = g->export_ms < 50;
+    printf("gltf: %s: %zu targets, %zu frames, %.1f MB .glb; export median %.1f ms over %d runs "
+           "(target < 50 ms: %s); raw write of the same bytes %.1f ms; ratio %.2f\n",
+           what, fg_gltf_export_target_count(m), m->frames, g->bytes / 1e6, g->export_ms, runs,
+           pass ? "PASS" : "FAIL", g->raw_ms, g->export_ms / g->raw_ms);
+    return pass;
+}
+
+/* Both cases: the demo's own 10 s clip, then a user's character with dense
+ * shapes (every target moves every vertex) over as many frames. */
+static int bench_gltf(int runs, const char *cache) {
+    test_scene s;
+    scene_make(&s, 26, 1000); /* 26 shapes, the first zero: 50 dense targets (+ and -) */
+    demo_clip c;
+    if (clip_run(cache, &c)) return -1;
+    double load = -1;
+    FILE *la = fopen("/proc/loadavg", "r");
+    if (la && fscanf(la, "%lf", &load) != 1) load = -1;
+    if (la) fclose(la);
+    printf("gltf: %s, %zu vertices, load average %.1f\n", s.mesh.name, s.mesh.vertex_count, load);
+    gltf_timing tc, td;
+    if (time_gltf(&s.mesh, &c.motion, &c.pose, runs, &tc) || time_gltf(&s.mesh, &s.motion, NULL, runs, &td)) return -1;
+    int pass = gltf_report("demo graph's 10 s clip (bench/export/clip.json) with its head pose", &c.motion, &tc, runs);
+    pass &= gltf_report("dense synthetic targets (a user's character with ARKit shapes)", &s.motion, &td, runs);
+    clip_free(&c);
     scene_free(&s);
-    return mt < 0.050 ? 0 : 1;
+    return pass ? 0 : 1;
 }
 
 typedef struct mp4_ctx {
@@ -201,13 +337,13 @@ fail:
 
 int main(int argc, char **argv) {
     if (argc < 2) {
-        fprintf(stderr, "usage: %s gltf [RUNS] | mp4 [RUNS] [FRAMES] | smoke\n", argv[0]);
+        fprintf(stderr, "usage: %s gltf [RUNS] [CACHE_DIR] | mp4 [RUNS] [FRAMES] | smoke\n", argv[0]);
         return 2;
     }
     int runs = argc > 2 ? atoi(argv[2]) : 0;
-    if (!strcmp(argv[1], "gltf")) return bench_gltf(runs > 0 ? runs : 15) != 0;
+    if (!strcmp(argv[1], "gltf")) return bench_gltf(runs > 0 ? runs : 15, argc > 3 ? argv[3] : NULL) != 0;
     if (!strcmp(argv[1], "smoke")) { /* targets ignored, errors are not */
-        int g = bench_gltf(1), m = bench_mp4(1, 4);
+        int g = bench_gltf(1, NULL), m = bench_mp4(1, 4);
         return (g < 0 || m < 0) ? 1 : 0;
     }
     if (!strcmp(argv[1], "mp4")) return bench_mp4(runs > 0 ? runs : 3, argc > 3 ? (size_t)atol(argv[3]) : 100) != 0;

@@ -175,8 +175,8 @@ static int clip_run(const char *cache, demo_clip *c) {
     char runner[4096], cache_dir[4200], path[4200];
     if (!bench_runner_beside_self(runner, sizeof runner) || !mkdtemp(dir)) return -1;
     if (!cache) snprintf(cache_dir, sizeof cache_dir, "%s/cache", dir), cache = cache_dir;
-    char *argv[] = {runner, "run", FG_BENCH_EXPORT_CLIP_GRAPH, "--quiet", "--out", dir, "--cache-dir", (char *)cache,
-                    NULL};
+    char *argv[] = {runner,        "run", FG_BENCH_EXPORT_CLIP_GRAPH, "--quiet", "--out", dir, "--cache-dir",
+                    (char *)cache, NULL};
     pid_t pid;
     int st = -1;
     if (posix_spawn(&pid, runner, NULL, NULL, argv, environ) != 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) ||
@@ -226,8 +226,8 @@ static int gltf_report(const char *what, const fg_motion *m, const gltf_timing *
     int pass = g->export_ms < 50;
     printf("gltf: %s: %zu targets, %zu frames, %.1f MB .glb; export median %.1f ms over %d runs "
            "(target < 50 ms: %s); raw write of the same bytes %.1f ms; ratio %.2f\n",
-           what, fg_gltf_export_target_count(m), m->frames, g->bytes / 1e6, g->export_ms, runs,
-           pass ? "PASS" : "FAIL", g->raw_ms, g->export_ms / g->raw_ms);
+           what, fg_gltf_export_target_count(m), m->frames, g->bytes / 1e6, g->export_ms, runs, pass ? "PASS" : "FAIL",
+           g->raw_ms, g->export_ms / g->raw_ms);
     return pass;
 }
 

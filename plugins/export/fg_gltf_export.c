@@ -81,7 +81,7 @@ typedef struct rest_normals {
     uint32_t *tri_stamp;  /* T: stamp of the support that moved it           */
     uint32_t *vert_stamp; /* V: stamp of the support that touched it         */
     uint32_t *slot;       /* V: a touched vertex's place in its support      */
-    float *moved_face;    /* T × 3: one target's face normals, by support slot */
+    double *tri_terms;    /* T × 6: one shape's a, b per moved triangle        */
     double *new_sum;      /* V × 3: one target's sums, by touched slot         */
 } rest_normals;
 
@@ -112,7 +112,7 @@ static void rest_normals_free(rest_normals *r) {
     free(r->tri_stamp);
     free(r->vert_stamp);
     free(r->slot);
-    free(r->moved_face);
+    free(r->tri_terms);
     free(r->new_sum);
 }
 
@@ -140,10 +140,10 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     r->tri_stamp = calloc(T ? T : 1, sizeof *r->tri_stamp);
     r->vert_stamp = calloc(V, sizeof *r->vert_stamp);
     r->slot = malloc(V * sizeof *r->slot);
-    r->moved_face = malloc((T ? 3 * T : 1) * sizeof *r->moved_face);
+    r->tri_terms = malloc((T ? 6 * T : 1) * sizeof *r->tri_terms);
     r->new_sum = malloc(3 * V * sizeof *r->new_sum);
     if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp || !r->slot ||
-        !r->moved_face || !r->new_sum) {
+        !r->tri_terms || !r->new_sum) {
         rest_normals_free(r);
         return FG_ENOMEM;
     }
@@ -226,44 +226,76 @@ typedef struct target_field {
     size_t count;
 } target_field;
 
+static void cross(const double u[3], const double v[3], double n[3]) {
+    n[0] = u[1] * v[2] - u[2] * v[1];
+    n[1] = u[2] * v[0] - u[0] * v[2];
+    n[2] = u[0] * v[1] - u[1] * v[0];
+}
+
+/* The face normal of rest + s·shape is quadratic in s: with edges e1, e2
+ * and their displacements f1, f2, (e1 + s·f1) × (e2 + s·f2) = n0 + s·a + s²·b,
+ * a = e1 × f2 + f1 × e2, b = f1 × f2.  Summed around each touched vertex of
+ * support s (lin, quad: n_touched × 3), they give the normal sums of every
+ * scale of the shape, so a shape's "+" and "-" parts walk its triangles once. */
+static void shape_normal_terms(rest_normals *r, const float *shape, const support *s, double *lin, double *quad) {
+    for (size_t i = 0; i < s->n_tris; i++) {
+        const uint32_t *tri = r->idx + 3 * s->tris[i];
+        const float *p0 = r->pos + 3 * tri[0], *p1 = r->pos + 3 * tri[1], *p2 = r->pos + 3 * tri[2];
+        const float *d0 = shape + 3 * tri[0], *d1 = shape + 3 * tri[1], *d2 = shape + 3 * tri[2];
+        double e1[3], e2[3], f1[3], f2[3], x[3], y[3];
+        for (int c = 0; c < 3; c++) {
+            e1[c] = (double)p1[c] - p0[c], e2[c] = (double)p2[c] - p0[c];
+            f1[c] = (double)d1[c] - d0[c], f2[c] = (double)d2[c] - d0[c];
+        }
+        double *t = r->tri_terms + 6 * i;
+        cross(e1, f2, x);
+        cross(f1, e2, y);
+        for (int c = 0; c < 3; c++) t[c] = x[c] + y[c];
+        cross(f1, f2, t + 3);
+    }
+    for (size_t i = 0; i < s->n_touched; i++) {
+        double l0 = 0, l1 = 0, l2 = 0, q0 = 0, q1 = 0, q2 = 0; /* in registers */
+        for (uint32_t k = s->start[i]; k < s->start[i + 1]; k++) {
+            const double *t = r->tri_terms + 6 * s->around[k];
+            l0 += t[0], l1 += t[1], l2 += t[2];
+            q0 += t[3], q1 += t[4], q2 += t[5];
+        }
+        lin[3 * i] = l0, lin[3 * i + 1] = l1, lin[3 * i + 2] = l2;
+        quad[3 * i] = q0, quad[3 * i + 1] = q1, quad[3 * i + 2] = q2;
+    }
+}
+
 /* The target scale × shape on support s: its displacements (zero only where
  * one rounds to zero: the writer leaves those out) and its normal deltas,
  * the normals of rest + target minus the rest normals (zero where a normal
- * does not change).  `disp` (V × 3) is scratch. */
-static int target_fill(rest_normals *r, const float *shape, double scale, const support *s, float *disp,
-                       target_field *pos, target_field *nrm) {
+ * does not change), from the shape's lin and quad terms. */
+static int target_fill(rest_normals *r, const float *shape, double scale, const support *s, const double *lin,
+                       const double *quad, target_field *pos, target_field *nrm) {
     pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
     nrm->values = malloc((s->n_touched ? 3 * s->n_touched : 1) * sizeof *nrm->values);
     if (!pos->values || !nrm->values) return FG_ENOMEM;
     *pos = (target_field){s->moved, pos->values, s->n_moved};
     *nrm = (target_field){s->touched, nrm->values, s->n_touched};
-    for (size_t i = 0; i < s->n_touched; i++) { /* zero around the moved vertices */
-        float *d = disp + 3 * s->touched[i];
-        d[0] = d[1] = d[2] = 0;
-    }
     for (size_t i = 0; i < s->n_moved; i++) {
         const size_t v = s->moved[i];
-        for (int c = 0; c < 3; c++) disp[3 * v + c] = pos->values[3 * i + c] = (float)(scale * shape[3 * v + c]);
-    }
-    for (size_t i = 0; i < s->n_tris; i++) {
-        const uint32_t *tri = r->idx + 3 * s->tris[i];
-        float p[3][3];
-        for (int k = 0; k < 3; k++)
-            for (int c = 0; c < 3; c++) p[k][c] = r->pos[3 * tri[k] + c] + disp[3 * tri[k] + c];
-        face_normal(p[0], p[1], p[2], r->moved_face + 3 * i);
+        for (int c = 0; c < 3; c++) pos->values[3 * i + c] = (float)(scale * shape[3 * v + c]);
     }
     /* The new sums first, then their units in a tight loop of their own. */
     double *sum = r->new_sum;
+    const double s2 = scale * scale;
     for (size_t i = 0; i < s->n_touched; i++) {
-        const uint32_t v = s->touched[i];
-        double d0 = r->sum[3 * v], d1 = r->sum[3 * v + 1], d2 = r->sum[3 * v + 2]; /* in registers */
-        for (uint32_t a = s->start[i]; a < s->start[i + 1]; a++) {
-            const float *moved = r->moved_face + 3 * s->around[a], *rest = r->face + 3 * s->tris[s->around[a]];
-            d0 += (double)moved[0] - rest[0];
-            d1 += (double)moved[1] - rest[1];
-            d2 += (double)moved[2] - rest[2];
+        const double *rest = r->sum + 3 * s->touched[i];
+        double *d = sum + 3 * i, size = 0;
+        for (int c = 0; c < 3; c++) {
+            const double t1 = scale * lin[3 * i + c], t2 = s2 * quad[3 * i + c];
+            d[c] = rest[c] + t1 + t2;
+            size += fabs(rest[c]) + fabs(t1) + fabs(t2);
         }
-        sum[3 * i] = d0, sum[3 * i + 1] = d1, sum[3 * i + 2] = d2;
+        /* Terms that cancel to rounding noise (a part collapsed to a line or
+         * a point) have no direction: such a sum vanishes, as it does when
+         * the moved mesh is evaluated in floats. */
+        const double tiny = 1e-6 * size;
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= tiny * tiny) d[0] = d[1] = d[2] = 0;
     }
     for (size_t i = 0; i < s->n_touched; i++) {
         const double *d = sum + 3 * i;
@@ -338,7 +370,7 @@ static const support *support_of(const float *shape, size_t V, rest_normals *r, 
 /* Scratch for filling parts. */
 typedef struct part_scratch {
     uint32_t *moved;        /* V     */
-    float *disp;            /* V × 3 */
+    double *lin, *quad;     /* V × 3: the last shape's normal terms */
     size_t shape;           /* the shape of the last part */
     const support *support; /* its support, or NULL       */
 } part_scratch;
@@ -356,9 +388,9 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
     if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
         if (!(x->support = support_of(shape, V, rest, x->moved, s))) return FG_ENOMEM;
         x->shape = p->shape;
+        shape_normal_terms(rest, shape, x->support, x->lin, x->quad);
     }
-    const support *sup = x->support;
-    return target_fill(rest, shape, p->scale, sup, x->disp, &s->pos[k], &s->nrm[k]);
+    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, &s->pos[k], &s->nrm[k]);
 }
 
 /* What the scene reads of target k. */
@@ -379,7 +411,8 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.disp), 0, NULL};
+    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.lin), malloc(3 * V * sizeof *x.quad), 0,
+                      NULL};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);
@@ -390,7 +423,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!have_rest || !x.moved || !x.disp || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
+    if (!have_rest || !x.moved || !x.lin || !x.quad || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
         !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
@@ -407,7 +440,8 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
 done:
     free(parts);
     free(x.moved);
-    free(x.disp);
+    free(x.lin);
+    free(x.quad);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
     return rc;

@@ -31,8 +31,12 @@ add_test(NAME export.gltf_validator
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_CURRENT_SOURCE_DIR}
                  ${CMAKE_BINARY_DIR}/npm ${GLTF_DIR}/sphere.glb ${GLTF_DIR}/sphere.gltf
                  ${GLTF_DIR}/local.glb ${GLTF_DIR}/given_sparse.glb ${GLTF_DIR}/round_trip.glb)
+# A part collapsed to a point: its normals' sums vanish (+z).
+add_test(NAME export.gltf_animation_collapse
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py
+                 ${GLTF_DIR}/collapse.glb ${GLTF_DIR}/expect_collapse.json)
 set_tests_properties(export.gltf_animation export.gltf_animation_text export.gltf_animation_sparse
-                     export.gltf_validator PROPERTIES FIXTURES_REQUIRED export_gltf)
+                     export.gltf_animation_collapse export.gltf_validator PROPERTIES FIXTURES_REQUIRED export_gltf)
 set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # MP4: encode with ffmpeg and check with ffprobe; the error cases.

@@ -25,16 +25,14 @@ static unsigned char *slurp(const char *path, size_t *n) {
     return d;
 }
 
-static void write_expect(const test_scene *s, const char *path) {
+/* targets: the target names the file should give, as a JSON list. */
+static void write_expect_named(const test_scene *s, const char *path, const char *targets) {
     FILE *f = fopen(path, "w");
     CHECK(f);
     const size_t frames[] = {0, 1, 37, 100, 149};
     float *pos = malloc(s->motion.dim * sizeof *pos);
-    fprintf(f,
-            "{\"fps\": %.17g, \"frames\": %zu, \"targets\": [\"shape1+\", \"shape1-\", "
-            "\"shape2+\", \"shape2-\", \"shape3+\", \"shape3-\", \"shape4+\", \"shape4-\"], "
-            "\"positions\": {",
-            s->motion.fps, s->motion.frames);
+    fprintf(f, "{\"fps\": %.17g, \"frames\": %zu, \"targets\": %s, \"positions\": {", s->motion.fps, s->motion.frames,
+            targets);
     for (size_t i = 0; i < sizeof frames / sizeof *frames; i++) {
         test_scene_positions(s, frames[i], pos);
         fprintf(f, "%s\"%zu\": [", i ? ", " : "", frames[i]);
@@ -44,6 +42,32 @@ static void write_expect(const test_scene *s, const char *path) {
     fprintf(f, "}}\n");
     fclose(f);
     free(pos);
+}
+
+static void write_expect(const test_scene *s, const char *path) {
+    write_expect_named(s, path,
+                       "[\"shape1+\", \"shape1-\", \"shape2+\", \"shape2-\", \"shape3+\", \"shape3-\", "
+                       "\"shape4+\", \"shape4-\"]");
+}
+
+/* One shape that pulls the sphere's top cap (rings 1..3 of 12) onto its
+ * pole, exactly in floats, its weight rising to 1: at weight 1 the
+ * vertices inside the cap have no triangle with an area left, so their
+ * normal sums vanish (+z) however the sums are formed. */
+static void make_collapse(test_scene *s, const char *dir) {
+    test_scene_make(s, 12, 16, 2, 150, 100.0);
+    float *sh = s->motion.shapes + s->motion.dim;
+    for (size_t v = 17; v < 4 * 17; v++) { /* rings 1..3 of 17 vertices each */
+        const float *p = s->mesh.positions + 3 * v;
+        sh[3 * v] = -p[0], sh[3 * v + 1] = 80.0f - p[1], sh[3 * v + 2] = -p[2];
+    }
+    for (size_t f = 0; f < 150; f++) s->motion.weights[2 * f + 1] = (float)f / 149.0f;
+    char path[1024], err[512];
+    fg_gltf_export_opts o = {.binary = 1, .metres = 1};
+    snprintf(path, sizeof path, "%s/collapse.glb", dir);
+    CHECK(fg_gltf_export(&s->mesh, &s->motion, path, &o, err, sizeof err) == FG_OK, "%s", err);
+    snprintf(path, sizeof path, "%s/expect_collapse.json", dir);
+    write_expect_named(s, path, "[\"shape1\"]");
 }
 
 /* Each bump cut to its cap (zero where under a quarter of its height), so
@@ -225,6 +249,8 @@ int main(int argc, char **argv) {
     o.metres = 1;
     snprintf(path, sizeof path, "%s/expect_local.json", dir);
     write_expect(&local, path);
+    test_scene_free(&local);
+    make_collapse(&local, dir);
     test_scene_free(&local);
     o.binary = 0;
 

@@ -17,13 +17,14 @@
  *   bench_export smoke         both, one run, 4 MP4 frames: checks only that
  *                              they run (ctest bench.export.smoke).
  * Exit status: 0 when the targets are met, 1 when not (or on an error). */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700 /* nftw */
 #include "../../tests/export/fg_test_scene.h"
 
 #include "fg_gltf_export.h"
 #include "fg_video.h"
 #include <fg_raster.h>
 
+#include <ftw.h>
 #include <spawn.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -168,6 +169,13 @@ typedef struct demo_clip {
     fg_track pose;
 } demo_clip;
 
+static int remove_entry(const char *path, const struct stat *st, int flag, struct FTW *ftw) {
+    (void)st;
+    (void)flag;
+    (void)ftw;
+    return remove(path) != 0;
+}
+
 static const char *const pose_names[7] = {"qx", "qy", "qz", "qw", "tx", "ty", "tz"};
 
 static int clip_run(const char *cache, demo_clip *c) {
@@ -192,9 +200,8 @@ static int clip_run(const char *cache, demo_clip *c) {
     float *weights = npy_read(path, &frames, &J);
     snprintf(path, sizeof path, "%s/pose.npy", dir);
     float *pose = npy_read(path, &pf, &pc);
-    char cmd[4300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    if (system(cmd) != 0) fprintf(stderr, "bench_export: could not remove %s\n", dir);
+    if (nftw(dir, remove_entry, 16, FTW_DEPTH | FTW_PHYS) != 0)
+        fprintf(stderr, "bench_export: could not remove %s\n", dir);
     if (!shapes || !weights || !pose || dim != 3 * head.vertex_count || pc != 7) {
         fprintf(stderr, "bench_export: the clip's motion does not fit the default head\n");
         return -1;

@@ -103,9 +103,12 @@ int main(void) {
     if (!r) return 1;
     fg_diags_print(&r->diags, stderr);
     CHECK(state_of(r, "speech") == FE_NODE_CACHED_DISK);
-    CHECK(state_of(r, "deform") == FE_NODE_CACHED_DISK);
+    /* The deformer keeps its motion in memory only (recomputing it costs
+     * less than storing it), so a new process runs it again. */
+    CHECK(state_of(r, "deform") == FE_NODE_RAN);
     for (size_t i = 0; i < r->node_count; i++)
-        if (r->nodes[i].state != FE_NODE_CACHED_DISK && r->nodes[i].state != FE_NODE_SKIPPED)
+        if (r->nodes[i].state != FE_NODE_CACHED_DISK && r->nodes[i].state != FE_NODE_SKIPPED &&
+            strcmp(r->nodes[i].id, "deform") != 0)
             fprintf(stderr, "not from the disk: %s (state %d)\n", r->nodes[i].id, r->nodes[i].state);
     CHECK(state_of(r, "video") == FE_NODE_SKIPPED && state_of(r, "wav") == FE_NODE_SKIPPED);
     /* The preview's data. */

@@ -1,7 +1,9 @@
 /* fg_gltf — glTF 2.0 (.gltf / .glb) through tinygltf, behind a C interface.
  *
- * The only C++ in the plugins (fg_gltf.cc); everything it hands back is
- * plain malloc'd arrays, so C callers never see tinygltf.
+ * The reader is the only C++ in the plugins (fg_gltf.cc, library fg_gltf);
+ * everything it hands back is plain malloc'd arrays, so C callers never see
+ * tinygltf.  The writer is C (fg_gltf_write.c, library fg_gltf_write, which
+ * fg_gltf includes): a plugin that only writes loads no C++.
  *
  * Reader: the mesh of the first node (depth-first, in scene order) of the
  * default scene (or scene 0; with no scenes, mesh 0 untransformed) that has

@@ -3,7 +3,7 @@
 # plugin (video frames, glTF pose keys), tests and benchmarks; a library of
 # its own so that no plugin includes another plugin's files.
 pkg_check_modules(FG_STB REQUIRED IMPORTED_TARGET stb)
-add_library(fg_raster STATIC fg_raster.c fg_render_args.c fg_pose.c)
+add_library(fg_raster STATIC fg_raster.c fg_raster_png.c fg_render_args.c fg_pose.c)
 target_include_directories(fg_raster PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fg_raster PUBLIC facegraph::sdk PRIVATE fg_sys PkgConfig::FG_STB m)
 set_target_properties(fg_raster PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)

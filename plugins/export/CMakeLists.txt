@@ -6,7 +6,7 @@ find_package(Threads REQUIRED)
 add_library(fg_export_core STATIC fg_wav.c fg_cues.c fg_video.c fg_gltf_export.c
             fg_resample.c)
 target_include_directories(fg_export_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fg_export_core PUBLIC facegraph::sdk fg_gltf fg_raster PkgConfig::FG_SNDFILE
+target_link_libraries(fg_export_core PUBLIC facegraph::sdk fg_gltf_write fg_raster PkgConfig::FG_SNDFILE
                       Threads::Threads m)
 set_target_properties(fg_export_core PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden)
@@ -14,3 +14,5 @@ set_target_properties(fg_export_core PROPERTIES POSITION_INDEPENDENT_CODE ON
 # fg_raster is the renderer library (lib/raster).
 facegraph_add_plugin(fg_export SOURCES fg_export_plugin.c
                      LIBRARIES fg_export_core fg_raster)
+# Only the libraries it uses: fg_raster's PNG writer (stb) is not among them.
+target_link_options(fg_export PRIVATE LINKER:--as-needed)

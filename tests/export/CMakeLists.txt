@@ -12,7 +12,7 @@ add_test(NAME export.wav COMMAND test_export_cues_wav wav ${EXPORT_TEST_DIR})
 # glTF: write (gltf_gen), read back and compare the animation with our own
 # positions (gltf_check.py), and the Khronos validator on both files.
 add_executable(test_export_gltf_gen gltf_gen.c)
-target_link_libraries(test_export_gltf_gen PRIVATE fg_test_support fg_export_core)
+target_link_libraries(test_export_gltf_gen PRIVATE fg_test_support fg_export_core fg_gltf)
 set(GLTF_DIR ${EXPORT_TEST_DIR}/gltf)
 file(MAKE_DIRECTORY ${GLTF_DIR})
 add_test(NAME export.gltf_write COMMAND test_export_gltf_gen ${GLTF_DIR})
@@ -38,6 +38,11 @@ add_test(NAME export.gltf_animation_collapse
 set_tests_properties(export.gltf_animation export.gltf_animation_text export.gltf_animation_sparse
                      export.gltf_animation_collapse export.gltf_validator PROPERTIES FIXTURES_REQUIRED export_gltf)
 set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# The plugin loads no C++ runtime, tinygltf or stb: the glTF writer is C.
+find_program(FG_READELF NAMES readelf REQUIRED)
+add_test(NAME export.plugin_needs_no_cxx
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/needed_libs.sh ${FG_READELF} $<TARGET_FILE:fg_export>)
 
 # MP4: encode with ffmpeg and check with ffprobe; the error cases.
 add_executable(test_export_video_gen video_gen.c)

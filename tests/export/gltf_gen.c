@@ -140,6 +140,16 @@ static void check_sparse_input(const test_scene *local, const test_scene *s, con
     val[0][4] = NAN;
     CHECK(fg_gltf_write(&sc, b, 1, err, sizeof err) == FG_EINVAL);
     CHECK(strstr(err, "not finite") != NULL);
+    val[0][4] = 1;
+    /* Whole messages: "<name>: <problem>". */
+    const char *const names[2] = {"ok", "bad\xff"};
+    sc.target_names = names;
+    char want[1200];
+    snprintf(want, sizeof want, "%s: a target name \"bad\xff\" is not valid UTF-8", b);
+    CHECK(fg_gltf_write(&sc, b, 1, err, sizeof err) == FG_EINVAL && strcmp(err, want) == 0, "%s", err);
+    sc.target_names = NULL;
+    CHECK(fg_gltf_write_fd(&sc, -1, 1, "x.glb", err, sizeof err) == FG_EIO);
+    CHECK(strcmp(err, "x.glb: write error: Bad file descriptor") == 0, "%s", err);
     for (int k = 0; k < 2; k++) free(idx[k]), free(val[k]);
 }
 

@@ -1,0 +1,830 @@
+#define _XOPEN_SOURCE 700 /* IOV_MAX, fileno */
+/* fg_gltf_write.c — the glTF writer of fg_gltf.h in C, so a plugin that
+ * only writes glTF loads no C++ runtime.
+ *
+ * The JSON is written directly: the document is small and fixed in shape.
+ * Numbers are printed so that they read back exactly.  A failure anywhere
+ * jumps back to the entry point, which frees everything the writer owns. */
+#include "fg_gltf.h"
+
+#include <facegraph/plugin.h>
+#include <fg_files.h>
+
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+/* glTF component types and buffer-view targets. */
+enum { kU8 = 5121, kU16 = 5123, kU32 = 5125, kFloat = 5126 };
+enum { kArrayBuffer = 34962, kElementBuffer = 34963 };
+
+typedef struct accessor {
+    int view; /* -1: no buffer view (zeros, unless sparse) */
+    int ctype;
+    size_t count;
+    int comps;
+    int bounds;
+    double lo[4], hi[4];
+    size_t sparse_count; /* > 0: sparse, with these views */
+    int sparse_ctype, sparse_indices, sparse_values;
+} accessor;
+
+/* The binary buffer is a list of pieces, 4-byte aligned as accessors need,
+ * that point at the caller's arrays wherever they hold the bytes as glTF
+ * stores them; only what is converted (unit normals, clamped colours,
+ * short indices, the listed values of a pruned target) is made here.  The
+ * file is written straight from the pieces, with no copy of the whole. */
+typedef struct piece {
+    size_t offset, bytes;
+    const unsigned char *data;
+    int target; /* the buffer view's target, 0: none */
+} piece;
+
+/* The entries a sparse accessor lists: entry k of (ix, val) is vertex
+ * ix[k] (k when ix is NULL), skipped when `pruned` and its value is zero. */
+typedef struct listed {
+    const uint32_t *ix;
+    const float *val;
+    size_t n;
+    int pruned;
+    size_t count;  /* entries listed */
+    uint32_t last; /* the last one's vertex */
+    uint64_t hash; /* FNV-1a of their vertices */
+    int view;      /* its index view, once written */
+} listed;
+
+typedef struct strbuf {
+    char *p;
+    size_t len, cap;
+} strbuf;
+
+typedef struct writer {
+    jmp_buf on_fail;
+    int code;
+    char msg[512];
+    piece *views; /* one piece per buffer view */
+    size_t view_count, view_cap;
+    accessor *accessors;
+    size_t accessor_count, accessor_cap;
+    listed *index_lists; /* the sparse index views written so far */
+    size_t list_count, list_cap;
+    void **owned;
+    size_t owned_count, owned_cap;
+    size_t size; /* bytes of the binary buffer so far */
+    strbuf json;
+    struct iovec *out;
+    size_t out_count, out_cap;
+} writer;
+
+static _Noreturn void fail(writer *w, int code, const char *fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(w->msg, sizeof w->msg, fmt, ap);
+    va_end(ap);
+    w->code = code;
+    longjmp(w->on_fail, 1);
+}
+
+/* Room for n more elements of `elem` bytes in *arr (count used, *cap). */
+static void *reserve(writer *w, void *arr, size_t count, size_t *cap, size_t n, size_t elem) {
+    if (count + n <= *cap) return arr;
+    size_t c = *cap ? *cap : 8;
+    while (c < count + n) {
+        if (c > SIZE_MAX / 2 / elem) fail(w, FG_ENOMEM, "out of memory");
+        c *= 2;
+    }
+    void *p = realloc(arr, c * elem);
+    if (!p) fail(w, FG_ENOMEM, "out of memory");
+    *cap = c;
+    return p;
+}
+
+#define PUSH(w, arr, count, cap, value)                                 \
+    do {                                                                \
+        (arr) = reserve((w), (arr), (count), &(cap), 1, sizeof *(arr)); \
+        (arr)[(count)++] = (value);                                     \
+    } while (0)
+
+/* n bytes of this writer's, not zeroed. */
+static void *scratch(writer *w, size_t n) {
+    w->owned = reserve(w, w->owned, w->owned_count, &w->owned_cap, 1, sizeof *w->owned);
+    void *p = malloc(n ? n : 1);
+    if (!p) fail(w, FG_ENOMEM, "out of memory");
+    w->owned[w->owned_count++] = p;
+    return p;
+}
+
+/* ---- JSON text ------------------------------------------------------- */
+
+static void put(writer *w, const char *s, size_t n) {
+    strbuf *b = &w->json;
+    b->p = reserve(w, b->p, b->len, &b->cap, n + 1, 1);
+    memcpy(b->p + b->len, s, n);
+    b->len += n;
+    b->p[b->len] = 0;
+}
+
+static void puts_(writer *w, const char *s) { put(w, s, strlen(s)); }
+
+/* Short printf-formatted text (numbers, keys), never cut. */
+static void putf(writer *w, const char *fmt, ...) {
+    char b[256];
+    va_list ap;
+    va_start(ap, fmt);
+    const int n = vsnprintf(b, sizeof b, fmt, ap);
+    va_end(ap);
+    if (n < 0 || (size_t)n >= sizeof b) fail(w, FG_EINTERNAL, "glTF writer failed");
+    put(w, b, (size_t)n);
+}
+
+/* The shortest of 15..17 significant digits that reads back as x. */
+static void put_num(writer *w, double x) {
+    char b[32];
+    for (int digits = 15; digits <= 17; digits++) {
+        snprintf(b, sizeof b, "%.*g", digits, x);
+        if (strtod(b, NULL) == x) break;
+    }
+    puts_(w, b);
+}
+
+static void put_vec(writer *w, const double *x, int n) {
+    puts_(w, "[");
+    for (int i = 0; i < n; i++) {
+        if (i) puts_(w, ",");
+        put_num(w, x[i]);
+    }
+    puts_(w, "]");
+}
+
+/* Names are JSON strings: valid UTF-8, with quotes, backslashes and control
+ * characters escaped. */
+static int valid_utf8(const char *s) {
+    const size_t size = strlen(s);
+    for (size_t i = 0; i < size;) {
+        const unsigned char c = (unsigned char)s[i];
+        const size_t tail = c < 0x80 ? 0 : (c & 0xe0) == 0xc0 ? 1 : (c & 0xf0) == 0xe0 ? 2 : (c & 0xf8) == 0xf0 ? 3 : 4;
+        if (tail == 4 || tail >= size - i) return 0;
+        for (size_t k = 1; k <= tail; k++)
+            if (((unsigned char)s[i + k] & 0xc0) != 0x80) return 0;
+        i += tail + 1;
+    }
+    return 1;
+}
+
+static void check_name(writer *w, const char *s, const char *what) {
+    if (!valid_utf8(s)) fail(w, FG_EINVAL, "%s \"%s\" is not valid UTF-8", what, s);
+}
+
+static void put_quoted(writer *w, const char *s) {
+    puts_(w, "\"");
+    for (; *s; s++) {
+        const unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') {
+            char e[2] = {'\\', (char)c};
+            put(w, e, 2);
+        } else if (c < 0x20) {
+            putf(w, "\\u%04x", c);
+        } else {
+            put(w, (const char *)&c, 1);
+        }
+    }
+    puts_(w, "\"");
+}
+
+/* ---- binary buffer and accessors -------------------------------------- */
+
+/* Sparse indices: the smallest unsigned type that holds `max`. */
+static int sparse_index_type(uint32_t max) { return max <= 0xffu ? kU8 : max <= 0xffffu ? kU16 : kU32; }
+
+/* Triangle indices: unsigned short or int (glTF reserves each type's
+ * largest value for primitive restart; bytes are legal but poorly
+ * supported). */
+static int triangle_index_type(uint32_t max) { return max < 0xffffu ? kU16 : kU32; }
+
+static size_t component_bytes(int ctype) { return ctype == kU8 ? 1 : ctype == kU16 ? 2 : 4; }
+
+static void store_index(unsigned char *d, int ctype, uint32_t v) {
+    if (ctype == kU8) {
+        *d = (unsigned char)v;
+    } else if (ctype == kU16) {
+        const uint16_t u = (uint16_t)v;
+        memcpy(d, &u, 2);
+    } else {
+        memcpy(d, &v, 4);
+    }
+}
+
+static const char *type_name(int comps) {
+    static const char *const names[] = {"", "SCALAR", "VEC2", "VEC3", "VEC4"};
+    return names[comps];
+}
+
+/* Whether a target moves the vertex with these values (any one non-zero). */
+static int moves(const float *v) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
+
+static accessor new_accessor(size_t count, int comps) {
+    accessor a = {.view = -1, .ctype = kFloat, .count = count, .comps = comps, .sparse_ctype = kU32};
+    a.sparse_indices = a.sparse_values = -1;
+    return a;
+}
+
+static int add_view(writer *w, size_t bytes, int target, const void *data) {
+    w->size = (w->size + 3) & ~(size_t)3;
+    const piece p = {w->size, bytes, data, target};
+    PUSH(w, w->views, w->view_count, w->view_cap, p);
+    w->size += bytes;
+    return (int)w->view_count - 1;
+}
+
+static int add_accessor(writer *w, const accessor *a) {
+    PUSH(w, w->accessors, w->accessor_count, w->accessor_cap, *a);
+    return (int)w->accessor_count - 1;
+}
+
+/* A float accessor of `count` elements of `comps` components; min/max when
+ * asked (POSITION and animation inputs require them). */
+static int add_floats(writer *w, const float *data, size_t count, int comps, int bounds, int target) {
+    accessor a = new_accessor(count, comps);
+    a.view = add_view(w, count * comps * sizeof(float), target, data);
+    if (bounds && count) {
+        a.bounds = 1;
+        float lo[4], hi[4];
+        for (int c = 0; c < comps; c++) lo[c] = hi[c] = data[c];
+        for (size_t i = 1; i < count; i++)
+            for (int c = 0; c < comps; c++) {
+                const float x = data[i * comps + c];
+                lo[c] = x < lo[c] ? x : lo[c];
+                hi[c] = x > hi[c] ? x : hi[c];
+            }
+        for (int c = 0; c < comps; c++) a.lo[c] = lo[c], a.hi[c] = hi[c];
+    }
+    return add_accessor(w, &a);
+}
+
+static listed new_listed(const uint32_t *ix, const float *val, size_t n, int pruned) {
+    listed l = {.ix = ix, .val = val, .n = n, .pruned = pruned, .view = -1};
+    return l;
+}
+
+static int lists(const listed *l, size_t k) { return !l->pruned || moves(l->val + 3 * k); }
+static uint32_t vertex_of(const listed *l, size_t k) { return l->ix ? l->ix[k] : (uint32_t)k; }
+
+/* The next listed entry from k on (n: none). */
+static size_t next_listed(const listed *l, size_t k) {
+    while (k < l->n && !lists(l, k)) k++;
+    return k;
+}
+
+static void summarise(listed *l) {
+    l->hash = 14695981039346656037ull;
+    for (size_t k = next_listed(l, 0); k < l->n; k = next_listed(l, k + 1)) {
+        l->count++;
+        l->last = vertex_of(l, k);
+        l->hash = (l->hash ^ l->last) * 1099511628211ull;
+    }
+}
+
+static int same_vertices(const listed *a, const listed *b) {
+    if (a->count != b->count || a->hash != b->hash) return 0;
+    if (a->ix && a->ix == b->ix && a->count == a->n && b->count == b->n) return 1; /* the same array, all listed */
+    for (size_t i = next_listed(a, 0), k = next_listed(b, 0); i < a->n;
+         i = next_listed(a, i + 1), k = next_listed(b, k + 1))
+        if (vertex_of(a, i) != vertex_of(b, k)) return 0;
+    return 1;
+}
+
+/* The index view of a sparse list written earlier with the same vertices, or -1. */
+static int written(const writer *w, const listed *l) {
+    for (size_t i = 0; i < w->list_count; i++)
+        if (same_vertices(&w->index_lists[i], l)) return w->index_lists[i].view;
+    return -1;
+}
+
+/* A morph target's VEC3 floats over `count` vertices, n of them given at
+ * ix (increasing; NULL: all) with values val (n × 3).  Written sparse when
+ * that pays, dense otherwise, and with no data at all when nothing moves
+ * (an accessor without a buffer view is zeros).  A sparse one shares the
+ * index list of an earlier target that lists the same vertices (a region's
+ * shapes move the same ones); given vertices whose values are zero are left
+ * out unless keeping them lets it share, or costs less than the indices a
+ * later target could share.  min/max cover every vertex, the unlisted
+ * ones' zeros too. */
+static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t n, size_t count, int bounds) {
+    accessor a = new_accessor(count, 3);
+    a.bounds = bounds;
+    for (size_t k = 0; bounds && k < n; k++)
+        for (int c = 0; c < 3; c++) {
+            const double x = val[3 * k + c];
+            a.lo[c] = x < a.lo[c] ? x : a.lo[c];
+            a.hi[c] = a.hi[c] < x ? x : a.hi[c];
+        }
+    listed moved = new_listed(ix, val, n, 1), given = new_listed(ix, val, n, 0);
+    summarise(&moved);
+    if (moved.count == 0) return add_accessor(w, &a);
+    if (!fg_gltf_sparse_pays(moved.count, count)) {
+        const void *dense = val; /* as given when it lists every vertex */
+        if (n < count) {
+            unsigned char *d = scratch(w, 12 * count);
+            memset(d, 0, 12 * count);
+            for (size_t k = 0; k < n; k++) memcpy(d + 12 * (size_t)ix[k], val + 3 * k, 12);
+            dense = d;
+        }
+        a.view = add_view(w, 12 * count, kArrayBuffer, dense);
+        return add_accessor(w, &a);
+    }
+    summarise(&given);
+    listed l = moved;
+    int shared = ix ? written(w, &given) : -1;
+    if (shared >= 0) l = given;
+    else if ((shared = written(w, &moved)) < 0 && ix && (given.count - moved.count) * 12 <= given.count * 2)
+        l = given; /* its zeros cost no more than the indices a later target may share */
+    const int ctype = sparse_index_type(l.last);
+    const size_t isz = component_bytes(ctype);
+    l.view = shared;
+    if (l.view < 0) {
+        const void *indices = ix;
+        if (!ix || ctype != kU32 || l.count < n) {
+            unsigned char *d = scratch(w, l.count * isz);
+            for (size_t k = next_listed(&l, 0), i = 0; k < n; k = next_listed(&l, k + 1), i++)
+                store_index(d + i * isz, ctype, vertex_of(&l, k));
+            indices = d;
+        }
+        l.view = add_view(w, l.count * isz, 0, indices);
+        PUSH(w, w->index_lists, w->list_count, w->list_cap, l);
+    }
+    const void *values = val;
+    if (l.count < n) {
+        unsigned char *d = scratch(w, 12 * l.count);
+        for (size_t k = next_listed(&l, 0), i = 0; k < n; k = next_listed(&l, k + 1), i++)
+            memcpy(d + 12 * i, val + 3 * k, 12);
+        values = d;
+    }
+    a.sparse_count = l.count;
+    a.sparse_ctype = ctype;
+    a.sparse_indices = l.view;
+    a.sparse_values = add_view(w, 12 * l.count, 0, values);
+    return add_accessor(w, &a);
+}
+
+/* The triangle indices, in the smallest type that holds them. */
+static int add_indices(writer *w, const uint32_t *idx, size_t n, size_t vertex_count) {
+    const int ctype = triangle_index_type((uint32_t)(vertex_count - 1));
+    const size_t isz = component_bytes(ctype);
+    accessor a = new_accessor(n, 1);
+    a.ctype = ctype;
+    const void *data = idx;
+    if (ctype != kU32) {
+        unsigned char *d = scratch(w, n * isz);
+        for (size_t i = 0; i < n; i++) store_index(d + isz * i, ctype, idx[i]);
+        data = d;
+    }
+    a.view = add_view(w, n * isz, kElementBuffer, data);
+    return add_accessor(w, &a);
+}
+
+static void put_accessors(writer *w) {
+    puts_(w, "[");
+    for (size_t i = 0; i < w->accessor_count; i++) {
+        const accessor *a = &w->accessors[i];
+        puts_(w, i ? ",{" : "{");
+        if (a->view >= 0) putf(w, "\"bufferView\":%d,", a->view);
+        putf(w, "\"componentType\":%d,\"count\":%zu,\"type\":\"%s\"", a->ctype, a->count, type_name(a->comps));
+        if (a->bounds) {
+            puts_(w, ",\"min\":");
+            put_vec(w, a->lo, a->comps);
+            puts_(w, ",\"max\":");
+            put_vec(w, a->hi, a->comps);
+        }
+        if (a->sparse_count) {
+            putf(w, ",\"sparse\":{\"count\":%zu,\"indices\":{\"bufferView\":%d,", a->sparse_count, a->sparse_indices);
+            putf(w, "\"componentType\":%d},\"values\":{\"bufferView\":%d}}", a->sparse_ctype, a->sparse_values);
+        }
+        puts_(w, "}");
+    }
+    puts_(w, "]");
+}
+
+static void put_views(writer *w) {
+    puts_(w, "[");
+    for (size_t i = 0; i < w->view_count; i++) {
+        const piece *v = &w->views[i];
+        putf(w, "%s{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu", i ? "," : "", v->offset, v->bytes);
+        if (v->target) putf(w, ",\"target\":%d", v->target);
+        puts_(w, "}");
+    }
+    puts_(w, "]");
+}
+
+/* ---- checks ----------------------------------------------------------- */
+
+static void check_finite(writer *w, const float *p, size_t n, const char *what) {
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(p[i])) fail(w, FG_EINVAL, "%s[%zu] is not finite", what, i);
+}
+
+/* Target j's positions (normals: its normal deltas) as given: dense, or
+ * sparse, or neither (NULL both). */
+static void target_of(const fg_gltf_scene *s, size_t j, int normal, const float **dense,
+                      const fg_gltf_sparse **sparse) {
+    const float *const *d = normal ? s->target_normals : s->targets;
+    const fg_gltf_sparse *sp = normal ? s->sparse_normals : s->sparse_targets;
+    *dense = d ? d[j] : NULL;
+    *sparse = !*dense && sp ? &sp[j] : NULL;
+}
+
+static int has_target(const fg_gltf_scene *s, size_t j, int normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    return dense || sp;
+}
+
+/* A target's values are finite, and a sparse one's indices increasing
+ * vertex numbers (as a sparse accessor requires); messages index the dense
+ * V × 3 array either way. */
+static void check_target(writer *w, const fg_gltf_scene *s, size_t j, int normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    char what[48];
+    snprintf(what, sizeof what, "%s[%zu]", normal ? "target_normals" : "targets", j);
+    const size_t V = s->vertex_count;
+    if (dense) {
+        check_finite(w, dense, 3 * V, what);
+        return;
+    }
+    if (!sp) return;
+    if (sp->count && (!sp->indices || !sp->values)) fail(w, FG_EINVAL, "%s: sparse without data", what);
+    for (size_t k = 0; k < sp->count; k++) {
+        const uint32_t v = sp->indices[k];
+        if (v >= V || (k && v <= sp->indices[k - 1]))
+            fail(w, FG_EINVAL, "%s: sparse index %zu (vertex %u) is not increasing below %zu", what, k, v, V);
+        for (int c = 0; c < 3; c++)
+            if (!isfinite(sp->values[3 * k + c])) fail(w, FG_EINVAL, "%s[%zu] is not finite", what, 3 * (size_t)v + c);
+    }
+}
+
+static void check_scene(writer *w, const fg_gltf_scene *s) {
+    const size_t V = s->vertex_count, T = s->triangle_count, J = s->target_count;
+    if (V == 0 || !s->positions) fail(w, FG_EINVAL, "the mesh has no vertices");
+    if (T == 0 || !s->indices) fail(w, FG_EINVAL, "the mesh has no triangles");
+    if (V > UINT32_MAX / 3 || T > SIZE_MAX / 12) fail(w, FG_EINVAL, "the mesh is too large");
+    for (size_t i = 0; i < 3 * T; i++)
+        if (s->indices[i] >= V) fail(w, FG_EINVAL, "triangle %zu uses vertex %u of %zu", i / 3, s->indices[i], V);
+    check_finite(w, s->positions, 3 * V, "positions");
+    if (s->uvs) check_finite(w, s->uvs, 2 * V, "uvs");
+    if (!(s->node_scale >= 0) || !isfinite(s->node_scale)) fail(w, FG_EINVAL, "bad node scale %g", s->node_scale);
+    if (s->pose_rotation && (s->frames == 0 || !(s->fps > 0) || !isfinite(s->fps)))
+        fail(w, FG_EINVAL, "a head pose needs frames at a positive frame rate");
+    if (s->pose_rotation) {
+        if (!s->pose_translation) fail(w, FG_EINVAL, "a head pose without translation");
+        check_finite(w, s->pose_rotation, 4 * s->frames, "pose rotation");
+        check_finite(w, s->pose_translation, 3 * s->frames, "pose translation");
+    }
+    if (!J) return;
+    if ((!s->targets && !s->sparse_targets) || !s->weights) fail(w, FG_EINVAL, "morph targets without data");
+    if (s->frames == 0) fail(w, FG_EINVAL, "the motion has no frames (zero-length clip)");
+    if (!(s->fps > 0) || !isfinite(s->fps)) fail(w, FG_EINVAL, "bad frame rate %g", s->fps);
+    for (size_t j = 0; j < J; j++) {
+        if (!has_target(s, j, 0)) fail(w, FG_EINVAL, "morph target %zu has no data", j);
+        check_target(w, s, j, 0);
+        check_target(w, s, j, 1);
+    }
+    check_finite(w, s->weights, s->frames * J, "weights");
+}
+
+/* ---- the document ----------------------------------------------------- */
+
+/* Target j's POSITION (or NORMAL) accessor.  min/max only for POSITION,
+ * where glTF requires them. */
+static int target_accessor(writer *w, const fg_gltf_scene *s, size_t j, int normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    const size_t V = s->vertex_count;
+    if (dense) return target_floats(w, NULL, dense, V, V, !normal);
+    return target_floats(w, sp->indices, sp->values, sp->count, V, !normal);
+}
+
+/* The accessors of everything but the animation. */
+typedef struct mesh_accessors {
+    int position, normal, uv, color, indices; /* -1: none */
+    int *targets;                             /* J × (POSITION, NORMAL or -1) */
+} mesh_accessors;
+
+/* The accessors of the animation: one LINEAR key per frame at time f / fps
+ * for the weights and, with a pose, the node's rotation and translation, so
+ * a viewer moves the head exactly as the renderer does (LINEAR slerps
+ * between keys; at the keys it is exact). */
+typedef struct anim_accessors {
+    int input, weights, rotation, translation; /* -1: none */
+} anim_accessors;
+
+static const char *target_name(const fg_gltf_scene *s, size_t j, char *fallback, size_t size) {
+    snprintf(fallback, size, "target%zu", j);
+    return s->target_names && s->target_names[j] ? s->target_names[j] : fallback;
+}
+
+static void add_mesh(writer *w, const fg_gltf_scene *s, mesh_accessors *m) {
+    const size_t V = s->vertex_count, J = s->target_count;
+    m->position = add_floats(w, s->positions, V, 3, 1, kArrayBuffer);
+    m->normal = m->uv = m->color = -1;
+    if (s->normals) {
+        /* The validator requires unit normals; a degenerate one becomes +z. */
+        float *n = scratch(w, 12 * V);
+        for (size_t i = 0; i < V; i++) {
+            const float *v = s->normals + 3 * i;
+            float *u = n + 3 * i;
+            const double l = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+            u[0] = u[1] = 0, u[2] = 1;
+            if (l > 1e-12 && isfinite(l))
+                for (int c = 0; c < 3; c++) u[c] = (float)(v[c] / l);
+        }
+        m->normal = add_floats(w, n, V, 3, 0, kArrayBuffer);
+    }
+    if (s->uvs) m->uv = add_floats(w, s->uvs, V, 2, 0, kArrayBuffer);
+    if (s->colors) {
+        float *c = scratch(w, 12 * V);
+        for (size_t i = 0; i < 3 * V; i++) {
+            const float x = s->colors[i];
+            c[i] = isfinite(x) ? fminf(1.f, fmaxf(0.f, x)) : 0.f;
+        }
+        m->color = add_floats(w, c, V, 3, 0, kArrayBuffer);
+    }
+    m->indices = add_indices(w, s->indices, 3 * s->triangle_count, V);
+    m->targets = scratch(w, (2 * J + 1) * sizeof(int));
+    for (size_t j = 0; j < J; j++) {
+        m->targets[2 * j] = target_accessor(w, s, j, 0);
+        m->targets[2 * j + 1] = s->normals && has_target(s, j, 1) ? target_accessor(w, s, j, 1) : -1;
+        char fallback[32];
+        check_name(w, target_name(s, j, fallback, sizeof fallback), "a target name");
+    }
+}
+
+static void add_animation(writer *w, const fg_gltf_scene *s, anim_accessors *an) {
+    const size_t F = s->frames, J = s->target_count;
+    float *times = scratch(w, F * sizeof(float));
+    for (size_t f = 0; f < F; f++) times[f] = (float)((double)f / s->fps);
+    for (size_t f = 1; f < F; f++)
+        if (!(times[f] > times[f - 1]))
+            fail(w, FG_EINVAL, "%zu frames at %g fps do not give increasing float times", F, s->fps);
+    an->input = add_floats(w, times, F, 1, 1, 0);
+    an->weights = J ? add_floats(w, s->weights, F * J, 1, 0, 0) : -1;
+    an->rotation = an->translation = -1;
+    if (s->pose_rotation) {
+        an->rotation = add_floats(w, s->pose_rotation, F, 4, 0, 0);
+        an->translation = add_floats(w, s->pose_translation, F, 3, 0, 0);
+    }
+}
+
+static void put_mesh(writer *w, const fg_gltf_scene *s, const mesh_accessors *m, const char *name) {
+    const size_t J = s->target_count;
+    puts_(w, "{\"name\":");
+    put_quoted(w, name);
+    putf(w, ",\"primitives\":[{\"attributes\":{\"POSITION\":%d", m->position);
+    if (m->normal >= 0) putf(w, ",\"NORMAL\":%d", m->normal);
+    if (m->uv >= 0) putf(w, ",\"TEXCOORD_0\":%d", m->uv);
+    if (m->color >= 0) putf(w, ",\"COLOR_0\":%d", m->color);
+    putf(w, "},\"indices\":%d,\"material\":0,\"mode\":4", m->indices);
+    if (J) {
+        puts_(w, ",\"targets\":[");
+        for (size_t j = 0; j < J; j++) {
+            putf(w, "%s{\"POSITION\":%d", j ? "," : "", m->targets[2 * j]);
+            if (m->targets[2 * j + 1] >= 0) putf(w, ",\"NORMAL\":%d", m->targets[2 * j + 1]);
+            puts_(w, "}");
+        }
+        puts_(w, "]");
+    }
+    puts_(w, "}]");
+    if (J) {
+        puts_(w, ",\"weights\":["); /* rest weights = frame 0 */
+        for (size_t j = 0; j < J; j++) {
+            if (j) puts_(w, ",");
+            put_num(w, (double)s->weights[j]);
+        }
+        puts_(w, "],\"extras\":{\"targetNames\":[");
+        for (size_t j = 0; j < J; j++) {
+            char fallback[32];
+            if (j) puts_(w, ",");
+            put_quoted(w, target_name(s, j, fallback, sizeof fallback));
+        }
+        puts_(w, "]}");
+    }
+    puts_(w, "}");
+}
+
+static void put_animation(writer *w, const anim_accessors *an, const char *name) {
+    static const char *const paths[3] = {"weights", "rotation", "translation"};
+    const int outputs[3] = {an->weights, an->rotation, an->translation};
+    puts_(w, ",\"animations\":[{\"name\":");
+    put_quoted(w, name);
+    puts_(w, ",\"samplers\":[");
+    int n = 0;
+    for (int i = 0; i < 3; i++)
+        if (outputs[i] >= 0)
+            putf(w, "%s{\"input\":%d,\"output\":%d,\"interpolation\":\"LINEAR\"}", n++ ? "," : "", an->input,
+                 outputs[i]);
+    puts_(w, "],\"channels\":[");
+    n = 0;
+    for (int i = 0; i < 3; i++)
+        if (outputs[i] >= 0) {
+            putf(w, "%s{\"sampler\":%d,", n ? "," : "", n);
+            putf(w, "\"target\":{\"node\":0,\"path\":\"%s\"}}", paths[i]);
+            n++;
+        }
+    puts_(w, "]}]");
+}
+
+/* The JSON up to the buffer, which the caller adds and closes the object. */
+static void build(writer *w, const fg_gltf_scene *s) {
+    check_scene(w, s);
+    const char *name = s->name && *s->name ? s->name : "face";
+    check_name(w, name, "the mesh name");
+    mesh_accessors m;
+    add_mesh(w, s, &m);
+    anim_accessors an = {-1, -1, -1, -1};
+    const int animated = s->target_count || s->pose_rotation;
+    if (animated) add_animation(w, s, &an);
+
+    puts_(w, "{\"asset\":{\"generator\":\"facegraph fg.export.gltf/1\",\"version\":\"2.0\"},\"scene\":0,"
+             "\"scenes\":[{\"name\":");
+    put_quoted(w, name);
+    puts_(w, ",\"nodes\":[0]}],\"nodes\":[{\"name\":");
+    put_quoted(w, name);
+    puts_(w, ",\"mesh\":0");
+    if (s->node_scale > 0 && s->node_scale != 1) {
+        const double k[3] = {s->node_scale, s->node_scale, s->node_scale};
+        puts_(w, ",\"scale\":");
+        put_vec(w, k, 3);
+    }
+    puts_(w, "}],\"meshes\":[");
+    /* Vertex colours carry the look (skin, lips, eyes); the material only
+     * makes the surface a matte dielectric instead of glTF's default metal. */
+    put_mesh(w, s, &m, name);
+    puts_(w, "],\"materials\":[{\"name\":\"skin\",\"pbrMetallicRoughness\":{\"baseColorFactor\":[1,1,1,1],"
+             "\"metallicFactor\":0,\"roughnessFactor\":0.6}}],\"accessors\":");
+    put_accessors(w);
+    puts_(w, ",\"bufferViews\":");
+    put_views(w);
+    if (animated) put_animation(w, &an, name);
+}
+
+/* ---- the file --------------------------------------------------------- */
+
+static void put_u32(unsigned char *d, uint32_t v) {
+    for (int k = 0; k < 4; k++) d[k] = (unsigned char)(v >> (8 * k));
+}
+
+static void add_out(writer *w, const void *p, size_t n) {
+    const struct iovec v = {(void *)p, n};
+    PUSH(w, w->out, w->out_count, w->out_cap, v);
+}
+
+/* The buffer as pieces to write, the gaps and the end (to `padded` bytes)
+ * filled with zeros. */
+static void add_buffer(writer *w, size_t padded) {
+    static const unsigned char zeros[4] = {0, 0, 0, 0};
+    size_t at = 0;
+    for (size_t i = 0; i < w->view_count; i++) {
+        const piece *p = &w->views[i];
+        if (p->offset > at) add_out(w, zeros, p->offset - at);
+        if (p->bytes) add_out(w, p->data, p->bytes);
+        at = p->offset + p->bytes;
+    }
+    if (padded > at) add_out(w, zeros, padded - at);
+}
+
+/* GLB (glTF 2.0 binary container): a 12-byte header, a JSON chunk padded
+ * with spaces and a BIN chunk padded with zeros, lengths little-endian.
+ * The headers are written into the JSON text's buffer around it. */
+static void glb(writer *w) {
+    putf(w, ",\"buffers\":[{\"byteLength\":%zu}]}", w->size);
+    while (w->json.len % 4) puts_(w, " ");
+    const size_t json = w->json.len, bin = (w->size + 3) & ~(size_t)3;
+    const size_t total = 12 + 8 + json + 8 + bin;
+    if (total > UINT32_MAX) fail(w, FG_EINVAL, "the file would exceed the 4 GB limit of .glb");
+    unsigned char *h = scratch(w, 20 + json + 8);
+    memcpy(h, "glTF", 4);
+    put_u32(h + 4, 2);
+    put_u32(h + 8, (uint32_t)total);
+    put_u32(h + 12, (uint32_t)json);
+    memcpy(h + 16, "JSON", 4);
+    memcpy(h + 20, w->json.p, json);
+    put_u32(h + 20 + json, (uint32_t)bin);
+    memcpy(h + 24 + json, "BIN\0", 4);
+    add_out(w, h, 20 + json + 8);
+    add_buffer(w, bin);
+}
+
+/* .gltf: the buffer embedded as a base64 data URI. */
+static void gltf_text(writer *w) {
+    static const char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    unsigned char *bin = scratch(w, w->size);
+    add_buffer(w, w->size);
+    size_t n = 0;
+    for (size_t i = 0; i < w->out_count; i++) {
+        memcpy(bin + n, w->out[i].iov_base, w->out[i].iov_len);
+        n += w->out[i].iov_len;
+    }
+    w->out_count = 0;
+    putf(w, ",\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,", w->size);
+    w->json.p = reserve(w, w->json.p, w->json.len, &w->json.cap, (n + 2) / 3 * 4 + 1, 1);
+    for (size_t i = 0; i < n; i += 3) {
+        const uint32_t v =
+            (uint32_t)bin[i] << 16 | (i + 1 < n ? (uint32_t)bin[i + 1] << 8 : 0) | (i + 2 < n ? bin[i + 2] : 0);
+        const char q[4] = {digits[v >> 18], digits[(v >> 12) & 63], i + 1 < n ? digits[(v >> 6) & 63] : '=',
+                           i + 2 < n ? digits[v & 63] : '='};
+        put(w, q, 4);
+    }
+    puts_(w, "\"}]}");
+    add_out(w, w->json.p, w->json.len);
+}
+
+/* Write every piece to fd, IOV_MAX at a time, resuming after short writes. */
+static void write_all(writer *w, int fd) {
+    struct iovec *v = w->out;
+    size_t i = 0;
+    while (i < w->out_count) {
+        const size_t left = w->out_count - i;
+        const ssize_t n = writev(fd, &v[i], (int)(left < IOV_MAX ? left : IOV_MAX));
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) fail(w, FG_EIO, "write error: %s", n < 0 ? strerror(errno) : "nothing written");
+        size_t done = (size_t)n;
+        while (i < w->out_count && done >= v[i].iov_len) done -= v[i++].iov_len;
+        if (done) {
+            v[i].iov_base = (char *)v[i].iov_base + done;
+            v[i].iov_len -= done;
+        }
+    }
+}
+
+static void free_writer(writer *w) {
+    for (size_t i = 0; i < w->owned_count; i++) free(w->owned[i]);
+    free(w->owned);
+    free(w->views);
+    free(w->accessors);
+    free(w->index_lists);
+    free(w->json.p);
+    free(w->out);
+}
+
+/* Build `scene` and write it to fd with the writer w; 0 or w->code. */
+static int run(writer *w, const fg_gltf_scene *scene, int binary, int fd) {
+    if (setjmp(w->on_fail)) return w->code;
+    build(w, scene);
+    if (binary) glb(w);
+    else gltf_text(w);
+    write_all(w, fd);
+    return 0;
+}
+
+/* Build `scene` and write it to fd; a failure is "<name>: <message>" in err. */
+static int write_scene(const fg_gltf_scene *scene, int binary, int fd, const char *name, char *err, size_t err_size) {
+    if (err && err_size) err[0] = 0;
+    writer *w = calloc(1, sizeof *w);
+    if (!w) {
+        if (err && err_size) snprintf(err, err_size, "%s: out of memory", name);
+        return FG_ENOMEM;
+    }
+    const int rc = run(w, scene, binary, fd);
+    if (rc && err && err_size) snprintf(err, err_size, "%s: %s", name, w->msg);
+    free_writer(w);
+    free(w);
+    return rc;
+}
+
+int fg_gltf_sparse_pays(size_t moved, size_t vertex_count) {
+    const size_t index_bytes = vertex_count <= 0x100 ? 1 : vertex_count <= 0x10000 ? 2 : 4;
+    return moved > 0 && moved * (index_bytes + 12) * 4 < vertex_count * 12 * 3;
+}
+
+int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char *err, size_t err_size) {
+    /* Through lib/sys: a temporary file beside path, renamed into place. */
+    fg_files_out file;
+    char why[512];
+    if (fg_files_begin(&file, path, 0666, why, sizeof why)) {
+        if (err && err_size) snprintf(err, err_size, "%s", why);
+        return FG_EIO;
+    }
+    const int rc = write_scene(scene, binary, fileno(file.f), path, err, err_size);
+    if (rc) {
+        fg_files_abort(&file);
+        return rc;
+    }
+    if (fg_files_commit(&file, 0, why, sizeof why)) {
+        if (err && err_size) snprintf(err, err_size, "%s", why);
+        return FG_EIO;
+    }
+    return 0;
+}
+
+int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err, size_t err_size) {
+    return write_scene(scene, binary, fd, name, err, err_size);
+}

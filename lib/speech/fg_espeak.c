@@ -157,14 +157,21 @@ static int voice_outside(const fg_espeak_api *es, const char *voice, char *err, 
     return fg_espeak_voice_inside(data, voice, err, errlen) != FG_OK;
 }
 
+/* In the child: the voice, from its file when the voice list names the
+ * file it loads (file_id, see fg_espeak_voice_file_of), else by name. */
+static espeak_ERROR select_voice(const fg_espeak_api *es, const char *voice, const char *file_id) {
+    if (file_id[0] && fg_espeak_select_voice_file(es, file_id, voice) == EE_OK) return EE_OK;
+    return fg_espeak_select_voice(es, voice);
+}
+
 /* In the child: synthesize (text NULL: only check the voice) and reply.
  * The samples stream into audio_fd while espeak-ng makes them (its pipe
  * holds ~1 MB: most lines never wait in this process's memory); the reply
  * and the events go to fd once synthesis is done, then what is left of the
  * samples and the trailer to audio_fd.  The parent reads the reply and the
  * events first, sizes the audio, then reads the samples. */
-static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char *text, const char *voice, int rate,
-                       int pitch) {
+static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char *text, const char *voice,
+                       const char *file_id, int rate, int pitch) {
     collect c;
     memset(&c, 0, sizeof c);
     c.audio_fd = audio_fd;
@@ -181,7 +188,7 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
         snprintf(r.err, sizeof r.err, "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
     } else if (voice_outside(es, voice, r.err, sizeof r.err)) {
         r.rc = FG_EINVAL;
-    } else if (fg_espeak_select_voice(es, voice) != EE_OK) {
+    } else if (select_voice(es, voice, file_id) != EE_OK) {
         r.rc = FG_EINVAL;
         snprintf(r.err, sizeof r.err,
                  "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
@@ -323,13 +330,13 @@ static void end_child(pid_t pid, int fd, int stop, int *status) {
 
 typedef struct synth_req {
     const fg_espeak_api *es;
-    const char *text, *voice;
+    const char *text, *voice, *file_id;
     int rate, pitch;
 } synth_req;
 
 static void synth_body(int fd, int audio_fd, void *arg) {
     synth_req *q = arg;
-    child_main(fd, audio_fd, q->es, q->text, q->voice, q->rate, q->pitch);
+    child_main(fd, audio_fd, q->es, q->text, q->voice, q->file_id, q->rate, q->pitch);
 }
 
 /* Silence put first (samples) when espeak-ng starts speaking at sample 0. */
@@ -381,15 +388,16 @@ static int read_samples(int fd, audio_out *a, double deadline) {
     return 0;
 }
 
-/* Run one request in a child.  With a (synthesis): *evs malloc'd, the
- * audio in a->samples (from a->alloc, or malloc'd). */
-static int run_child(const char *text, const char *voice, int rate, int pitch, reply *r, ev **evs, audio_out *a,
-                     char *err, size_t errlen) {
+/* Run one request in a child.  file_id: the voice file to load (""
+ * none: by name).  With a (synthesis): *evs malloc'd, the audio in
+ * a->samples (from a->alloc, or malloc'd). */
+static int run_child(const char *text, const char *voice, const char *file_id, int rate, int pitch, reply *r, ev **evs,
+                     audio_out *a, char *err, size_t errlen) {
     *evs = NULL;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
     const fg_espeak_api *es = fg_espeak_lib(err, errlen);
     if (!es) return FG_EINTERNAL;
-    synth_req q = {es, text, voice, rate, pitch};
+    synth_req q = {es, text, voice, file_id, rate, pitch};
     int fd, afd = -1;
     pid_t pid = start_child(synth_body, &q, &fd, a ? &afd : NULL, err, errlen);
     if (pid < 0) return FG_EINTERNAL;
@@ -456,7 +464,7 @@ int fg_espeak_check_voice(const char *voice, char *err, size_t errlen) {
         snprintf(err, errlen, "espeak-ng: the voice is empty (e.g. \"en-us\")");
         return FG_EINVAL;
     }
-    int rc = run_child(NULL, voice, 0, 0, &r, &evs, NULL, err, errlen);
+    int rc = run_child(NULL, voice, "", 0, 0, &r, &evs, NULL, err, errlen); /* espeak-ng's own answer */
     free(evs);
     return rc;
 }
@@ -685,13 +693,9 @@ static void drop_voiced_pauses(fg_utterance *u) {
     u->count = w;
 }
 
-int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch, fg_utterance *out, char *err,
-                    size_t errlen) {
-    return fg_espeak_synth_into(text, voice, rate_wpm, pitch, NULL, NULL, out, err, errlen);
-}
-
-int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int pitch, fg_sample_alloc_fn alloc,
-                         void *alloc_ctx, fg_utterance *out, char *err, size_t errlen) {
+/* fg_espeak_synth_into; file_id as for fg_espeak_synth_via. */
+static int synth_via(const char *text, const char *voice, const char *file_id, int rate_wpm, int pitch,
+                     fg_sample_alloc_fn alloc, void *alloc_ctx, fg_utterance *out, char *err, size_t errlen) {
     memset(out, 0, sizeof *out);
     if (!text || only_space(text)) {
         snprintf(err, errlen, "espeak-ng: text is empty: give the line to speak");
@@ -719,7 +723,10 @@ int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int 
      * silence of LEAD_IN_S; otherwise the audio is espeak-ng's own, sample
      * for sample what `espeak-ng -w` writes. */
     audio_out a = {alloc, alloc_ctx, NULL, 0, 0};
-    int rc = run_child(text, voice, rate_wpm, pitch, &r, &evs, &a, err, errlen);
+    /* Found in the parent: the child would otherwise make the list again. */
+    char id[64] = "";
+    if (!file_id) fg_espeak_voice_file_of(voice, id, sizeof id);
+    int rc = run_child(text, voice, file_id ? file_id : id, rate_wpm, pitch, &r, &evs, &a, err, errlen);
     if (rc != FG_OK) return rc;
     size_t n = a.n, lead = a.lead, nev = (size_t)r.nevents;
     snprintf(out->language, sizeof out->language, "%s", voice);
@@ -758,4 +765,19 @@ done:
     free(evs);
     if (rc != FG_OK) fg_utterance_free(out);
     return rc;
+}
+
+int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch, fg_utterance *out, char *err,
+                    size_t errlen) {
+    return fg_espeak_synth_into(text, voice, rate_wpm, pitch, NULL, NULL, out, err, errlen);
+}
+
+int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int pitch, fg_sample_alloc_fn alloc,
+                         void *alloc_ctx, fg_utterance *out, char *err, size_t errlen) {
+    return synth_via(text, voice, NULL, rate_wpm, pitch, alloc, alloc_ctx, out, err, errlen);
+}
+
+int fg_espeak_synth_via(const char *text, const char *voice, const char *file_id, int rate_wpm, int pitch,
+                        fg_utterance *out, char *err, size_t errlen) {
+    return synth_via(text, voice, file_id, rate_wpm, pitch, NULL, NULL, out, err, errlen);
 }

@@ -3,10 +3,13 @@
 #include "fg_espeak_lib.h"
 
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #define DEFAULT_LIBRARY "libespeak-ng.so.1"
 
@@ -28,12 +31,12 @@ static void load(void) {
     }
     /* Object pointers to function pointers through memcpy: ISO C has no cast. */
     static const char *const names[] = {
-        "espeak_Initialize",      "espeak_SetVoiceByName",      "espeak_SetSynthCallback", "espeak_SetParameter",
-        "espeak_Synth",           "espeak_Synchronize",         "espeak_ListVoices",       "espeak_Info",
-        "espeak_GetCurrentVoice", "espeak_SetVoiceByProperties"};
-    void *slots[] = {&api.Initialize,      &api.SetVoiceByName,      &api.SetSynthCallback, &api.SetParameter,
-                     &api.Synth,           &api.Synchronize,         &api.ListVoices,       &api.Info,
-                     &api.GetCurrentVoice, &api.SetVoiceByProperties};
+        "espeak_Initialize",      "espeak_SetVoiceByName",       "espeak_SetSynthCallback", "espeak_SetParameter",
+        "espeak_Synth",           "espeak_Synchronize",          "espeak_ListVoices",       "espeak_Info",
+        "espeak_GetCurrentVoice", "espeak_SetVoiceByProperties", "espeak_SetVoiceByFile"};
+    void *slots[] = {&api.Initialize,      &api.SetVoiceByName,       &api.SetSynthCallback, &api.SetParameter,
+                     &api.Synth,           &api.Synchronize,          &api.ListVoices,       &api.Info,
+                     &api.GetCurrentVoice, &api.SetVoiceByProperties, &api.SetVoiceByFile};
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
         void *sym = dlsym(h, names[i]);
         if (!sym) {
@@ -66,4 +69,33 @@ espeak_ERROR fg_espeak_select_voice(const fg_espeak_api *es, const char *name) {
     memset(&spec, 0, sizeof spec);
     spec.languages = name;
     return es->SetVoiceByProperties(&spec);
+}
+
+/* The file espeak-ng's LoadVoice opens for id: DATA/voices/ID if that is
+ * a non-empty file, else DATA/lang/ID (ID cut at 39 bytes, as it does). */
+static void voice_path(const char *data, const char *id, char *path, size_t n) {
+    struct stat st;
+    snprintf(path, n, "%s/voices/%.39s", data, id);
+    if (stat(path, &st) != 0 || S_ISDIR(st.st_mode) || st.st_size <= 0) snprintf(path, n, "%s/lang/%.39s", data, id);
+}
+
+espeak_ERROR fg_espeak_select_voice_file(const fg_espeak_api *es, const char *id, const char *voice) {
+    const char *data = NULL;
+    es->Info(&data);
+    const char *variant = strchr(voice, '+');
+    if (!data || data[0] != '/' || !id[0]) return EE_NOT_FOUND;
+    char path[1200];
+    voice_path(data, id, path, sizeof path);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return EE_NOT_FOUND;
+    /* espeak-ng proceeds with defaults if the file it stat()s does not
+     * open: only a regular, non-empty file it can read goes by name. */
+    struct stat st;
+    char name[128];
+    espeak_ERROR rc = EE_NOT_FOUND;
+    /* It keeps 59 bytes of the name, as of a name given to SetVoiceByName. */
+    int k = snprintf(name, sizeof name, "/proc/self/fd/%d%s", fd, variant ? variant : "");
+    if (k > 0 && k < 60 && fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) rc = es->SetVoiceByFile(name);
+    close(fd);
+    return rc;
 }

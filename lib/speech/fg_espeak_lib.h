@@ -27,12 +27,26 @@ typedef struct fg_espeak_api {
     const char *(*Info)(const char **path_data);
     espeak_VOICE *(*GetCurrentVoice)(void);
     espeak_ERROR (*SetVoiceByProperties)(espeak_VOICE *voice_spec);
+    espeak_ERROR (*SetVoiceByFile)(const char *filename);
     char path[512]; /* the file loaded (resolved by the dynamic loader) */
 } fg_espeak_api;
 
 /* Select a voice the way `espeak-ng -v NAME` does: by name or file, else
  * as a language ("zh", "pt-br", "en-uk"). */
 espeak_ERROR fg_espeak_select_voice(const fg_espeak_api *es, const char *name);
+
+/* Load the voice file `id` (an identifier espeak-ng lists: "gmw/en-US")
+ * with the variant of `voice` (what follows its '+', if any), as
+ * fg_espeak_select_voice(voice) does once espeak-ng has found id in its
+ * list of every voice, without making that list: espeak-ng reads some
+ * 370 voice files to make it.  The same voice, variant, tables and
+ * parameters; only what espeak-ng reports as the current voice's
+ * identifier and keeps for SSML <voice> changes names the file
+ * differently.  EE_OK, or an error (then select by name, which loads a
+ * voice afresh).  The file goes by its /proc/self/fd name (Linux):
+ * espeak-ng lowercases the file name it is given, and voice files have
+ * capitals ("en-US"). */
+espeak_ERROR fg_espeak_select_voice_file(const fg_espeak_api *es, const char *id, const char *voice);
 
 /* The library's functions, loading it on the first call (thread-safe; the
  * library stays loaded).  NULL with a one-line message in err (naming the

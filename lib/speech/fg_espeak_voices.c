@@ -295,18 +295,22 @@ static char *build(const char *key, char *err, size_t errlen) {
  * failures are ignored: the cache only saves time. */
 static void store(const char *path, const char *text) { fg_files_write(path, text, strlen(text), 0600, 0, NULL, 0); }
 
+/* The kept list if it is for key and still describes the file system. */
+static voice_list *kept_fresh(const char *key) {
+    if (!kept || strcmp(kept->key, key) != 0) return NULL;
+    double t = fg_clock_mono();
+    if (t - kept->checked_at < RECHECK_S) return kept;
+    int fresh = 1;
+    for (size_t i = 0; i < kept->nstats && fresh; i++) fresh = stat_fresh(kept->stats[i]);
+    kept->checked_at = t;
+    return fresh ? kept : NULL;
+}
+
 /* The list for the current key (kept, or from the cache file, or made). */
 static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     char key[1024];
     make_key(key, sizeof key);
-    if (kept && strcmp(kept->key, key) == 0) {
-        double t = fg_clock_mono();
-        if (t - kept->checked_at < RECHECK_S) return kept;
-        int fresh = 1;
-        for (size_t i = 0; i < kept->nstats && fresh; i++) fresh = stat_fresh(kept->stats[i]);
-        kept->checked_at = t;
-        if (fresh) return kept;
-    }
+    if (kept_fresh(key)) return kept;
     char path[1100] = "";
     if (cache_dir && *cache_dir)
         snprintf(path, sizeof path, "%s/espeak-voices-%016llx.txt", cache_dir, (unsigned long long)fnv1a(key));
@@ -649,4 +653,41 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
                  "`espeak-ng --voices` lists them)",
                  voice);
     return rc;
+}
+
+/* ---- The voice file a name loads, for the synthesis process ------- */
+
+/* Step 4 as espeak-ng answered it for exactly this language. */
+static const char *alias_exact(const voice_list *l, const char *lang) {
+    for (size_t i = 0; i < l->alias_count; i++)
+        if (strcmp(l->a[i].lang, lang) == 0) return l->a[i].id;
+    return NULL;
+}
+
+int fg_espeak_voice_file_of(const char *voice, char *id, size_t n) {
+    char name[60], variant[40], key[1024], path[PATH_CAP], err[256];
+    if (n) id[0] = 0;
+    if (!voice || !*voice || fg_espeak_voice_name_ok(voice, err, sizeof err) != FG_OK) return 0;
+    normalize(voice, name, variant);
+    if (!name[0]) return 0;
+    make_key(key, sizeof key);
+    pthread_mutex_lock(&list_lock);
+    const voice_list *l = kept_fresh(key);
+    const char *found = NULL;
+    /* A name that opens as a voice file (step 2) SetVoiceByName loads
+     * without its list; a listed voice that does not load it refuses. */
+    if (l && !voice_file_path(l, name, path)) {
+        long pick = voice_pick(l, name);
+        if (pick >= 0) found = l->v[pick].loadable ? l->v[pick].id : NULL;
+        else if (!strchr(voice, '+')) found = alias_exact(l, voice);
+    }
+    /* MBROLA voices load more than their file (the mbrola program).  A
+     * variant file taken for a voice sets no language: what espeak-ng
+     * says then depends on memory it never set (its own program crashes),
+     * so there is nothing the same to give. */
+    int ok = found && strncmp(found, "mb/", 3) != 0 && strncmp(found, "!v/", 3) != 0 && !strchr(found, '+') &&
+             strlen(found) < n;
+    if (ok) memcpy(id, found, strlen(found) + 1);
+    pthread_mutex_unlock(&list_lock);
+    return ok;
 }

@@ -787,6 +787,221 @@ static void test_espeak_voice_store(void) {
     else unsetenv("ESPEAK_DATA_PATH");
 }
 
+/* ---- Selecting a voice from its file ------------------------------ */
+
+/* 1 if two syntheses of a line are the same: sample rate, every sample,
+ * every phoneme (symbol, start, end, class, word); else 0, the first
+ * difference printed (unless quiet). */
+static int same_synthesis(const fg_utterance *a, const fg_utterance *b, const char *what, int quiet) {
+    const char *why = NULL;
+    size_t at = 0;
+    if (a->sample_rate != b->sample_rate) why = "sample rate";
+    else if (a->sample_count != b->sample_count) why = "sample count";
+    else if (memcmp(a->samples, b->samples, a->sample_count * sizeof *a->samples) != 0) why = "audio";
+    else if (a->count != b->count) why = "phoneme count";
+    for (size_t i = 0; !why && i < a->count; i++) {
+        const fg_phoneme *p = &a->phonemes[i], *q = &b->phonemes[i];
+        at = i;
+        if (strcmp(p->symbol, q->symbol) || p->start != q->start || p->end != q->end || p->cls != q->cls ||
+            p->word != q->word)
+            why = "phoneme";
+    }
+    if (why && !quiet && !strcmp(why, "phoneme")) fprintf(stderr, "%s: phoneme %zu differs\n", what, at);
+    else if (why && !quiet) fprintf(stderr, "%s: the %s differs\n", what, why);
+    return why == NULL;
+}
+
+/* Synthesize text with voice by name, and as fg_espeak_synth does (from
+ * the voice file the kept list names), or from file_id if not NULL. 1 if
+ * the two are the same (or fail with the same message); else 0, or -1 if
+ * only one failed. */
+static int by_file_as_by_name(const char *text, const char *voice, const char *file_id, int quiet) {
+    fg_utterance a, b;
+    char err[512], err2[512], what[256];
+    snprintf(what, sizeof what, "voice \"%s\" (file %s)", voice, file_id ? file_id : "from the list");
+    int rc = fg_espeak_synth_via(text, voice, "", 175, 50, &a, err, sizeof err);
+    int rc2 = fg_espeak_synth_via(text, voice, file_id, 175, 50, &b, err2, sizeof err2);
+    if (rc != FG_OK || rc2 != FG_OK) {
+        int same = rc == rc2 && !strcmp(err, err2);
+        if (!same) fprintf(stderr, "%s: by name: %s; by file: %s\n", what, rc ? err : "ok", rc2 ? err2 : "ok");
+        if (rc == FG_OK) fg_utterance_free(&a);
+        if (rc2 == FG_OK) fg_utterance_free(&b);
+        return same ? 1 : -1;
+    }
+    int same = same_synthesis(&a, &b, what, quiet);
+    fg_utterance_free(&a);
+    fg_utterance_free(&b);
+    return same;
+}
+
+/* In one child, for each name with a voice file: '1' if
+ * fg_espeak_select_voice_file loads it by that file (espeak-ng then names
+ * the current voice by its /proc/self/fd path), else '0'. */
+static char *selected_by_file(char *const *names, char *const *ids, size_t n) {
+    char err[512];
+    const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
+    int fds[2];
+    if (!es || pipe(fds) != 0) return NULL;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        close(fds[0]);
+        FILE *null = freopen("/dev/null", "w", stderr);
+        (void)null;
+        es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL, espeakINITIALIZE_DONT_EXIT);
+        for (size_t i = 0; i < n; i++) {
+            const espeak_VOICE *v = NULL;
+            int ok = ids[i][0] && fg_espeak_select_voice_file(es, ids[i], names[i]) == EE_OK &&
+                     (v = es->GetCurrentVoice()) && v->identifier && !strncmp(v->identifier, "/proc/self/fd/", 14);
+            char c = ok ? '1' : '0';
+            if (write(fds[1], &c, 1) != 1) _exit(1);
+        }
+        _exit(0);
+    }
+    close(fds[1]);
+    char *got = calloc(n + 1, 1);
+    size_t k = 0;
+    while (got && k < n) {
+        ssize_t r = read(fds[0], got + k, n - k);
+        if (r <= 0) break;
+        k += (size_t)r;
+    }
+    close(fds[0]);
+    int st;
+    waitpid(pid, &st, 0);
+    CHECK(k == n, "the selecting child stopped after %zu of %zu names", k, n);
+    return got;
+}
+
+static void add_name(char ***names, size_t *n, size_t *cap, const char *name, size_t len) {
+    char buf[128], err[256];
+    snprintf(buf, sizeof buf, "%.*s", (int)(len < 127 ? len : 127), name);
+    if (fg_espeak_voice_name_ok(buf, err, sizeof err) != FG_OK) return;
+    for (size_t i = 0; i < *n; i++)
+        if (!strcmp((*names)[i], buf)) return;
+    if (*n == *cap) {
+        *cap = *cap ? 2 * *cap : 256;
+        *names = realloc(*names, *cap * sizeof **names);
+        REQUIRE(*names != NULL);
+    }
+    (*names)[(*n)++] = dupstr(buf);
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+#define UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define UNDER_ASAN 1
+#endif
+#endif
+
+/* A voice that the kept list resolves to its voice file is loaded from
+ * that file (no scan of every voice file), and the result is exactly what
+ * selecting it by name gives: the same samples, sample rate and phoneme
+ * events.  For every voice espeak-ng lists (identifier, last part of it,
+ * name), every language it takes as a voice, and variants; under ASan
+ * the languages and the variants only.  Lines that switch language
+ * (English words in German and French) and that look like SSML too.  A
+ * wrong voice file must show as a difference. */
+static void test_espeak_voice_file(void) {
+    char dir[1024], err[512];
+    snprintf(dir, sizeof dir, "%s/voice_file_cache", work_dir);
+    mkdir(dir, 0755);
+    REQUIRE(fg_espeak_voice_known("en-us", dir, err, sizeof err) == FG_OK, "%s", err);
+    char *list = cached_list(dir);
+    REQUIRE(list != NULL);
+    char **names = NULL;
+    size_t n = 0, cap = 0;
+    static const char *const fixed[] = {"en-us",       "EN-US",      "de",         "zh",       "pt-br",        "es-419",
+                                        "en-us+f3",    "en-us+Alex", "de+m3",      "pt-br+13", "es-419+klatt", "zh+f2",
+                                        "gmw/en-US+4", "en-us+",     "fr+whisper", "gmw",      "en",           "en-gb",
+                                        "ja",          "ar",         "klatt",      "!v/Alex"};
+    for (size_t i = 0; i < sizeof fixed / sizeof *fixed; i++) add_name(&names, &n, &cap, fixed[i], strlen(fixed[i]));
+    int full = 1;
+#ifdef UNDER_ASAN
+    full = 0;
+#endif
+    for (char *line = list; *line;) {
+        size_t len = strcspn(line, "\n");
+        char *tab = memchr(line, '\t', len), *tab2 = tab ? memchr(tab + 1, '\t', len - (size_t)(tab + 1 - line)) : NULL;
+        if (!strncmp(line, "alias ", 6) && tab) add_name(&names, &n, &cap, line + 6, (size_t)(tab - line - 6));
+        if (full && !strncmp(line, "voice 1\t", 8) && tab2 && strncmp(tab + 1, "mb/", 3) != 0) {
+            const char *id = tab + 1, *slash = id;
+            for (const char *c = id; c < tab2; c++)
+                if (*c == '/') slash = c + 1;
+            add_name(&names, &n, &cap, id, (size_t)(tab2 - id));
+            add_name(&names, &n, &cap, slash, (size_t)(tab2 - slash));
+            add_name(&names, &n, &cap, tab2 + 1, len - (size_t)(tab2 + 1 - line));
+        }
+        line += len + (line[len] == '\n');
+    }
+    free(list);
+
+    /* Which names go by file, and that the child really loads them so. */
+    char **ids = calloc(n, sizeof *ids);
+    REQUIRE(ids != NULL);
+    size_t by_file = 0;
+    for (size_t i = 0; i < n; i++) {
+        ids[i] = calloc(64, 1);
+        REQUIRE(ids[i] != NULL);
+        by_file += fg_espeak_voice_file_of(names[i], ids[i], 64);
+    }
+    static const char *const expect[][2] = {{"en-us", "gmw/en-US"},
+                                            {"EN-US", "gmw/en-US"},
+                                            {"de", "gmw/de"},
+                                            {"zh", "sit/cmn"},
+                                            {"pt-br", "roa/pt-BR"},
+                                            {"es-419", "roa/es-419"},
+                                            {"en-us+f3", "gmw/en-US"},
+                                            {"gmw", ""},
+                                            {"zh+f2", ""},
+                                            {"klatt", ""},
+                                            {"!v/Alex", ""}};
+    for (size_t e = 0; e < sizeof expect / sizeof *expect; e++)
+        for (size_t i = 0; i < n; i++)
+            if (!strcmp(names[i], expect[e][0])) CHECK_STR(ids[i], expect[e][1]);
+    char *loaded = selected_by_file(names, ids, n);
+    REQUIRE(loaded != NULL);
+    for (size_t i = 0; i < n; i++)
+        CHECK((loaded[i] == '1') == (ids[i][0] != 0), "\"%s\" (file \"%s\") not selected by its file", names[i],
+              ids[i]);
+    free(loaded);
+    printf("%zu voice names, %zu of them from their voice file\n", n, by_file);
+    CHECK(by_file >= (full ? 200u : 100u));
+
+    /* The others go by name both ways; "zh+f2" is refused both ways. */
+    int failed = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (!ids[i][0] && strcmp(names[i], "zh+f2") != 0) continue;
+        int same = by_file_as_by_name("Hello world, 42 boats. Bonjour!", names[i], NULL, 0);
+        if (same != 1) failed++;
+        CHECK(same == 1, "voice \"%s\"", names[i]);
+    }
+    printf("%zu voices compared, %d differ\n", by_file + 1, failed);
+    static const char *const switching[][2] = {
+        {"de", "Ich benutze den Laptop und das Smartphone beim Meeting mit dem Team."},
+        {"de+f2", "Hello, this is English text in a German line."},
+        {"fr", "Le weekend, je regarde le football et je mange un sandwich."},
+        {"en-us", "<voice name=\"de\">Guten Tag</voice> and <s xml:lang=\"fr\">bonjour</s> &amp; more."},
+        {"de", "<speak><voice gender=\"female\">Hallo</voice> <audio src=\"x.wav\"/></speak>"},
+    };
+    for (size_t i = 0; i < sizeof switching / sizeof *switching; i++)
+        CHECK(by_file_as_by_name(switching[i][1], switching[i][0], NULL, 0) == 1, "\"%s\" in %s", switching[i][1],
+              switching[i][0]);
+
+    /* The comparison sees a wrong voice file; a file that does not load
+     * falls back to the name. */
+    CHECK(by_file_as_by_name(line, "en-us", "gmw/en", 1) == 0);
+    CHECK(by_file_as_by_name(line, "en-us+f3", "gmw/en-US-nyc", 1) == 0);
+    CHECK(by_file_as_by_name(line, "en-us", "no/such-voice", 0) == 1);
+    for (size_t i = 0; i < n; i++) {
+        free(names[i]);
+        free(ids[i]);
+    }
+    free(names);
+    free(ids);
+}
+
 static void test_second_language(void) {
     struct {
         const char *voice, *text;
@@ -1455,6 +1670,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "espeak_coverage")) test_espeak_coverage();
     else if (!strcmp(t, "espeak_errors")) test_espeak_errors();
     else if (!strcmp(t, "espeak_second_language")) test_second_language();
+    else if (!strcmp(t, "espeak_voice_file")) test_espeak_voice_file();
     else if (!strcmp(t, "espeak_voices")) test_espeak_voices();
     else if (!strcmp(t, "espeak_voice_cache_key")) test_espeak_voice_cache_key();
     else if (!strcmp(t, "espeak_voice_outside")) test_espeak_voice_outside();

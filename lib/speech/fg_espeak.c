@@ -13,6 +13,9 @@
  *
  * The library itself is loaded on first use (fg_espeak_lib.h), in the
  * parent, before the first fork, so every child starts with it mapped.
+ * The parent also looks up which voice file the voice loads in the voice
+ * list it keeps (fg_espeak_voices.h), so that the child loads that file
+ * rather than have espeak-ng read every voice file to find it.
  *
  * Timing: each phoneme event carries its start sample; the next event's
  * start is its end; the audio's end closes the last one.  Pauses arrive as

@@ -88,8 +88,8 @@ espeak_ERROR fg_espeak_select_voice_file(const fg_espeak_api *es, const char *id
     voice_path(data, id, path, sizeof path);
     int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) return EE_NOT_FOUND;
-    /* espeak-ng proceeds with defaults if the file it stat()s does not
-     * open: only a regular, non-empty file it can read goes by name. */
+    /* espeak-ng goes on with defaults if a file it stat()s does not then
+     * open: only a regular, non-empty file, open here, is handed over. */
     struct stat st;
     char name[128];
     espeak_ERROR rc = EE_NOT_FOUND;

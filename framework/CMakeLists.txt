@@ -21,7 +21,7 @@ target_compile_definitions(fg_framework PUBLIC
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 add_library(fg_batch STATIC
   src/batch_manifest.c src/batch_row.c src/batch_record.c src/batch_run.c)
-# A worker hashes a row's outputs on a second thread while the next row runs.
+# libcrypto is loaded once, on first use (pthread_once).
 find_package(Threads REQUIRED)
 # Its headers only: the library is loaded by a batch (batch_record.c).
 string(REGEX MATCH "^[0-9]+" FG_LIBCRYPTO_MAJOR "${LIBCRYPTO_VERSION}")

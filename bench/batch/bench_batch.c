@@ -113,8 +113,8 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     r->overhead_ms = cJSON_GetObjectItem(ms, "rows_overhead")->valuedouble +
                      cJSON_GetObjectItem(ms, "validate")->valuedouble +
                      cJSON_GetObjectItem(ms, "resume_check")->valuedouble;
-    /* Hashing the outputs and writing the records: on each worker's second
-     * thread, beside the next row, so counted apart, in CPU. */
+    /* Hashing the outputs and writing the records: by each worker after its
+     * row, part of the batch's overhead. */
     const cJSON *h = cJSON_GetObjectItem(ms, "rows_hash"), *hc = cJSON_GetObjectItem(ms, "rows_hash_cpu");
     r->hash_ms = h ? h->valuedouble : 0;
     r->hash_cpu_ms = hc ? hc->valuedouble : 0;
@@ -289,7 +289,9 @@ int main(int argc, char **argv) {
         tp1[k] = (double)(2 * half) / wall[1];
         tp2[k] = (double)(2 * half) / wall[2];
         ratio[k] = tp2[k] / tp1[k];
-        ovh[k] = 100.0 * over / eval;
+        /* The batch's own time, hashing and records included, against the
+         * rows' evaluation. */
+        ovh[k] = 100.0 * (over + hash_wall) / eval;
         hash_pct[k] = 100.0 * hash_cpu / rows_cpu;
         cpu_ratio[k] = tree[2] / tree[1];
         cores1[k] = tree[1] / wall[1];
@@ -298,9 +300,9 @@ int main(int argc, char **argv) {
         printf("  run %d: --jobs 1 %.1f s (%.2f rows/s), --jobs 2 %.1f s (%.2f rows/s), speed-up %.2fx with %.2fx the "
                "CPU time, overhead %.2f%%, re-run %.2f s\n",
                k + 1, wall[1], tp1[k], wall[2], tp2[k], ratio[k], cpu_ratio[k], ovh[k], rerun[k]);
-        printf("         hashing and records (the workers' second thread): %.2f ms CPU a row, %.2f%% of the rows' CPU, "
-               "%.2f ms wall a row beside the next row\n",
-               hash_cpu / (4.0 * half), hash_pct[k], hash_wall / (4.0 * half));
+        printf("         of which hashing and records (in the worker, after its row): %.2f ms CPU a row, %.2f%% of the "
+               "rows' CPU, %.2f ms wall a row; the rest %.2f%%\n",
+               hash_cpu / (4.0 * half), hash_pct[k], hash_wall / (4.0 * half), 100.0 * over / eval);
         /* A row that gets less than a core of CPU was waiting for one: on a
          * machine other work keeps busy, --jobs 2 cannot double anything. */
         printf("         CPU a row had while it ran: --jobs 1 %.0f%% of a core, --jobs 2 %.0f%% (per worker); "
@@ -320,8 +322,8 @@ int main(int argc, char **argv) {
            bench_median(cores1, (size_t)runs), bench_median(cpu_ratio, (size_t)runs));
     printf("median: --jobs 2 speed-up on 2 free cores, from the busiest worker's CPU time: %.2fx\n",
            bench_median(projected, (size_t)runs));
-    printf("median: batch overhead %.2f%% of the summed per-row time (target < 5%%); hashing and records beside the "
-           "next row: %.2f%% of the rows' CPU\n",
+    printf("median: batch overhead (planning, hashing, records) %.2f%% of the summed per-row time (target < 5%%); "
+           "hashing and records alone: %.2f%% of the rows' CPU\n",
            bench_median(ovh, (size_t)runs), bench_median(hash_pct, (size_t)runs));
     printf("median: re-run of %zu done rows %.2f s (target < 2 s)\n", 2 * half, bench_median(rerun, (size_t)runs));
     /* Linux gives each session (autogroup) one share of a busy machine,

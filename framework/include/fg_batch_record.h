@@ -8,7 +8,6 @@
 #ifndef FG_BATCH_RECORD_H
 #define FG_BATCH_RECORD_H
 
-#include <pthread.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -39,18 +38,11 @@ typedef struct fg_batch_record {
     double cpu_ms;            /* the CPU time that took (with children)     */
     double overhead_ms;       /* the batch's own besides hashing            */
     double hash_ms;           /* hashing the outputs, writing the record    */
-    double hash_cpu_ms;       /* the CPU time that took (its own thread)    */
+    double hash_cpu_ms;       /* the CPU time that took                     */
     long worker;              /* pid                                        */
 } fg_batch_record;
 
 void fg_batch_record_free(fg_batch_record *rec);
-
-/* The calling thread holds gate and lets go of it while it reads and
- * hashes a file's bytes (which allocates nothing and takes no lock); NULL:
- * no gate.  A thread that hashes beside another that forks holds the gate
- * elsewhere, and the forking side takes it first (pthread_atfork), so no
- * child starts with a lock, such as the allocator's, held by the hasher. */
-void fg_batch_hash_gate(pthread_mutex_t *gate);
 
 /* Load the SHA-256 code (libcrypto) now, while one thread runs: NULL, or
  * why it cannot be loaded.  fg_batch_sha256_file loads it when not. */

@@ -10,6 +10,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <openssl/evp.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,10 +32,6 @@ void fg_batch_record_free(fg_batch_record *rec) {
 }
 
 /* ---- hashing -------------------------------------------------------- */
-
-static __thread pthread_mutex_t *hash_gate;
-
-void fg_batch_hash_gate(pthread_mutex_t *gate) { hash_gate = gate; }
 
 /* libcrypto's SHA-256 uses the CPU's SHA instructions where there are
  * some: 3x nettle's speed here.  It is loaded by the batches that hash,
@@ -95,7 +92,6 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
     static __thread unsigned char buf[1 << 16];
     uint64_t total = 0;
     int rc = 0;
-    if (hash_gate) pthread_mutex_unlock(hash_gate);
     for (;;) {
         ssize_t n = read(fd, buf, sizeof buf);
         if (n < 0 && errno == EINTR) continue;
@@ -107,9 +103,6 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
         crypto.update(ctx, buf, (size_t)n);
         total += (uint64_t)n;
     }
-    int e = errno;
-    if (hash_gate) pthread_mutex_lock(hash_gate);
-    errno = e;
     unsigned char digest[EVP_MAX_MD_SIZE];
     unsigned int len = 0;
     if (rc == 0 && (!crypto.final(ctx, digest, &len) || len != 32)) rc = -1, errno = EIO;

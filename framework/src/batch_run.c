@@ -17,7 +17,6 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
-#include <pthread.h>
 #include <sched.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -336,33 +335,21 @@ static const char *failed_node(const fg_runtime *rt) {
     return NULL;
 }
 
-/* ---- the worker's finisher ------------------------------------------- */
+/* ---- finishing a row ---------------------------------------------------- */
 
-/* A row whose graph has run, waiting for its outputs to be hashed and its
- * record written.  A second thread does that while the next row
- * evaluates: SHA-256 of a row's few MB of outputs costs a few percent of
- * the row, and there it delays no row (where a core is free, it costs no
- * time at all). */
+/* A row whose graph has run, its outputs to be hashed and its record
+ * written.  The worker does that itself, before it takes its next row:
+ * `--jobs N` then keeps N cores busy, no more, which is what a cluster
+ * allocation of N cores gives (a second thread would hash on a core the
+ * allocation may not have). */
 typedef struct finish_job {
     long idx;
     fg_batch_record rec;
     char *out_dir; /* the outputs to hash; NULL when the row failed */
 } finish_job;
 
-typedef struct finisher {
-    batch_ctx *c;
-    pthread_t thread;
-    clockid_t cpu_clock;
-    pthread_mutex_t lock;
-    pthread_cond_t changed;
-    finish_job job;
-    int has_job, closing;
-    char hold_id[160]; /* fault injection for the tests, see finisher_start */
-    long hold_ms;
-} finisher;
-
 /* One reply line in one write(), shorter than PIPE_BUF so that the pipe
- * takes it whole: the two threads' lines never mix. */
+ * takes it whole. */
 static void send_reply(const char *fmt, ...) {
     char line[256];
     va_list ap;
@@ -378,12 +365,24 @@ static void send_reply(const char *fmt, ...) {
     }
 }
 
+/* FACEGRAPH_BATCH_TEST_HOLD=ID:MS holds row ID for MS ms between its
+ * evaluation and its hashing, so the tests can kill or crash a worker
+ * with a row in that state. */
+static void test_hold(const char *id) {
+    const char *hold = getenv("FACEGRAPH_BATCH_TEST_HOLD"), *colon = hold ? strrchr(hold, ':') : NULL;
+    long ms;
+    if (!colon || !id || strlen(id) != (size_t)(colon - hold) || strncmp(hold, id, (size_t)(colon - hold)) ||
+        parse_long(colon + 1, 0, 600000, &ms) || ms <= 0)
+        return;
+    nanosleep(&(struct timespec){ms / 1000, (ms % 1000) * 1000000}, NULL);
+}
+
 /* Hash the row's outputs, write its record, send the final reply. */
-static void finish_row(finisher *f, finish_job *job) {
-    batch_ctx *c = f->c;
+static void finish_row(batch_ctx *c, finish_job *job) {
     fg_batch_record *rec = &job->rec;
     fg_batch_row *row = &c->m.rows[job->idx];
-    double t0 = fg_clock_mono(), c0 = fg_clock_seconds(f->cpu_clock);
+    test_hold(row->id);
+    double t0 = fg_clock_mono(), c0 = fg_clock_thread_cpu();
     char *why = NULL;
     if (job->out_dir && fg_batch_collect_outputs(job->out_dir, rec, &why)) {
         free(rec->reason);
@@ -398,7 +397,7 @@ static void finish_row(finisher *f, finish_job *job) {
     rec->finished = fg_clock_wall();
     /* The record holds the times before its own write; the reply after. */
     rec->hash_ms = (fg_clock_mono() - t0) * 1000;
-    rec->hash_cpu_ms = (fg_clock_seconds(f->cpu_clock) - c0) * 1000;
+    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000;
     const char *status = rec->done ? "done" : "failed";
     if (fg_batch_record_write(c->out_root, rec, &why)) {
         fprintf(stderr, "facegraph batch: %s\n", why);
@@ -406,103 +405,16 @@ static void finish_row(finisher *f, finish_job *job) {
         status = "failed";
     }
     rec->hash_ms = (fg_clock_mono() - t0) * 1000;
-    rec->hash_cpu_ms = (fg_clock_seconds(f->cpu_clock) - c0) * 1000;
+    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000;
     send_reply("%ld %s %.3f %.3f %.3f %.3f %.3f %s\n", job->idx, status, rec->build_ms, rec->eval_ms, rec->cpu_ms,
                rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
 }
 
-/* Held by the finisher while it works, but for the hashing itself (see
- * fg_batch_hash_gate), and by a thread that forks (plugins start
- * espeak-ng's synthesis so), for the fork. */
-static pthread_mutex_t fork_gate = PTHREAD_MUTEX_INITIALIZER;
-static void fork_gate_lock(void) { pthread_mutex_lock(&fork_gate); }
-static void fork_gate_unlock(void) { pthread_mutex_unlock(&fork_gate); }
-
-static void *finisher_main(void *arg) {
-    finisher *f = arg;
-    fg_batch_hash_gate(&fork_gate);
-    pthread_mutex_lock(&f->lock);
-    for (;;) {
-        while (!f->has_job && !f->closing) pthread_cond_wait(&f->changed, &f->lock);
-        if (!f->has_job) break;
-        pthread_mutex_unlock(&f->lock);
-        const char *id = f->c->m.rows[f->job.idx].id;
-        if (f->hold_ms > 0 && id && strcmp(id, f->hold_id) == 0)
-            nanosleep(&(struct timespec){f->hold_ms / 1000, (f->hold_ms % 1000) * 1000000}, NULL);
-        fork_gate_lock();
-        finish_row(f, &f->job);
-        fg_batch_record_free(&f->job.rec);
-        free(f->job.out_dir);
-        fork_gate_unlock();
-        pthread_mutex_lock(&f->lock);
-        f->has_job = 0; /* only now: the parent holds one finishing row per worker */
-        pthread_cond_broadcast(&f->changed);
-    }
-    pthread_mutex_unlock(&f->lock);
-    return NULL;
-}
-
-static int finisher_start(finisher *f, batch_ctx *c) {
-    memset(f, 0, sizeof *f);
-    f->c = c;
-    /* FACEGRAPH_BATCH_TEST_HOLD=ID:MS holds row ID for MS ms between its
-     * evaluation and its hashing, so the tests can kill or crash a worker
-     * with a row in that state. */
-    const char *hold = getenv("FACEGRAPH_BATCH_TEST_HOLD"), *colon = hold ? strrchr(hold, ':') : NULL;
-    if (colon && (size_t)(colon - hold) < sizeof f->hold_id && parse_long(colon + 1, 0, 600000, &f->hold_ms) == 0)
-        memcpy(f->hold_id, hold, (size_t)(colon - hold));
-    else f->hold_ms = 0;
-    pthread_mutex_init(&f->lock, NULL);
-    pthread_cond_init(&f->changed, NULL);
-    /* A fork waits for the finisher to be between allocations: a child
-     * of an allocator without fork handlers (ASan's) would otherwise find
-     * its lock held for good. */
-    static int atfork_done;
-    if (!atfork_done++ && pthread_atfork(fork_gate_lock, fork_gate_unlock, fork_gate_unlock)) atfork_done = 0;
-    sigset_t all, old;
-    sigfillset(&all);
-    pthread_sigmask(SIG_BLOCK, &all, &old); /* signals go to the main thread */
-    int rc = pthread_create(&f->thread, NULL, finisher_main, f);
-    pthread_sigmask(SIG_SETMASK, &old, NULL);
-    if (rc) {
-        fprintf(stderr, "facegraph batch: cannot start the worker's finishing thread: %s\n", strerror(rc));
-        pthread_cond_destroy(&f->changed);
-        pthread_mutex_destroy(&f->lock);
-        return -1;
-    }
-    if (pthread_getcpuclockid(f->thread, &f->cpu_clock)) f->cpu_clock = CLOCK_THREAD_CPUTIME_ID;
-    return 0;
-}
-
-/* Wait until the finisher is free, then give it the job (owned from now). */
-static void finisher_hand(finisher *f, finish_job *job) {
-    pthread_mutex_lock(&f->lock);
-    while (f->has_job) pthread_cond_wait(&f->changed, &f->lock);
-    f->job = *job;
-    f->has_job = 1;
-    pthread_cond_broadcast(&f->changed);
-    pthread_mutex_unlock(&f->lock);
-}
-
-/* The finisher's CPU seconds so far: taken out of a row's evaluation. */
-static double finisher_cpu_s(const finisher *f) { return fg_clock_seconds(f->cpu_clock); }
-
-/* Finish the row it holds, then stop. */
-static void finisher_stop(finisher *f) {
-    pthread_mutex_lock(&f->lock);
-    f->closing = 1;
-    pthread_cond_broadcast(&f->changed);
-    pthread_mutex_unlock(&f->lock);
-    pthread_join(f->thread, NULL);
-    pthread_cond_destroy(&f->changed);
-    pthread_mutex_destroy(&f->lock);
-}
-
 /* ---- the worker's rows ------------------------------------------------- */
 
-/* Build and evaluate one row, then hand it to the finisher.  0, or -1
- * when interrupted (no record: the row is redone). */
-static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
+/* Build, evaluate and finish one row.  0, or -1 when interrupted (no
+ * record: the row is redone). */
+static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
     fg_batch_row *row = &c->m.rows[idx];
     double t0 = fg_clock_mono();
     finish_job job = {.idx = idx};
@@ -524,12 +436,10 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
         fg_runtime_set_log(rt, worker_on_log, &wl);
         fg_runtime_set_log_level(rt, FG_LOG_WARN);
         fg_diags d = {0};
-        double e0 = fg_clock_mono(), c0 = cpu_s(), h0 = finisher_cpu_s(f);
+        double e0 = fg_clock_mono(), c0 = cpu_s();
         int rc = fg_runtime_evaluate(rt, rp.plan, &d);
         rec->eval_ms = (fg_clock_mono() - e0) * 1000;
-        /* The process's CPU, less what the finisher spent meanwhile on
-         * the previous row. */
-        rec->cpu_ms = (cpu_s() - c0 - (finisher_cpu_s(f) - h0)) * 1000;
+        rec->cpu_ms = (cpu_s() - c0) * 1000;
         if (fg_cancel_requested) {
             fg_diags_free(&d);
             fg_batch_row_plan_free(&rp);
@@ -550,25 +460,25 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, finisher *f, long idx) {
         fg_batch_row_plan_free(&rp);
     }
     if (!job.out_dir) rec->error = fg_strdup(row->error);
-    double build_ms = rec->build_ms, eval_ms = rec->eval_ms;
-    rec->overhead_ms = (fg_clock_mono() - t0) * 1000 - build_ms - eval_ms;
-    finisher_hand(f, &job); /* the record is the finisher's from here */
-    /* This thread's own time besides the graph, with any wait for the
-     * finisher: in the reply that frees this worker for its next row.
-     * The finisher's reply says how the row ended. */
-    send_reply("%ld evaluated %.3f\n", idx, (fg_clock_mono() - t0) * 1000 - build_ms - eval_ms);
+    rec->overhead_ms = (fg_clock_mono() - t0) * 1000 - rec->build_ms - rec->eval_ms;
+    /* Outputs in place, no record yet: a worker lost from here on leaves a
+     * row to run again, not a crashed one.  The second reply says how it
+     * ended. */
+    send_reply("%ld evaluated %.3f\n", idx, rec->overhead_ms);
+    finish_row(c, &job);
+    fg_batch_record_free(&job.rec);
+    free(job.out_dir);
     return 0;
 }
 
 /* Rows by index on stdin.  Two replies a row on RESULT_FD: "INDEX
- * evaluated OVERHEAD_MS" once its graph has run (send the next row), then
- * "INDEX STATUS BUILD_MS EVAL_MS CPU_MS HASH_MS HASH_CPU_MS REASON" once
- * its record is written. */
+ * evaluated OVERHEAD_MS" once its graph has run, then "INDEX STATUS
+ * BUILD_MS EVAL_MS CPU_MS HASH_MS HASH_CPU_MS REASON" once its record is
+ * written (send the next row). */
 static int worker_main(batch_ctx *c) {
     fg_host_install_sigint();
     fg_runtime *rt = NULL;
-    finisher f;
-    if (open_runtime(c, &rt) || finisher_start(&f, c)) {
+    if (open_runtime(c, &rt)) {
         fg_runtime_free(rt);
         return FG_EXIT_RUNTIME;
     }
@@ -576,9 +486,8 @@ static int worker_main(batch_ctx *c) {
     while (fgets(line, sizeof line, stdin)) {
         long idx;
         line[strcspn(line, "\n")] = 0;
-        if (parse_long(line, 0, (long)c->m.count - 1, &idx) || worker_row(c, rt, &f, idx)) break;
+        if (parse_long(line, 0, (long)c->m.count - 1, &idx) || worker_row(c, rt, idx)) break;
     }
-    finisher_stop(&f);
     fg_runtime_free(rt);
     return fg_cancel_requested ? 128 + SIGINT : FG_EXIT_OK;
 }
@@ -824,9 +733,9 @@ static int pool_has_rows(const pool *pl) { return pl->again_count > 0 || pl->nex
  * same time. */
 static void feed(pool *pl, worker *w) {
     if (!w->pid || w->row >= 0 || !pool_has_rows(pl) || (!pl->released && pl->busy > 0)) return;
-    /* A row run again after its worker died while finishing it is
-     * finished alone: no other row's crash can take it down again. */
-    if (w->finishing >= 0 && pl->lost[w->finishing]) return;
+    /* One row at a time: a worker hashes its row before it takes the next,
+     * so a worker that dies is blamed for one row only. */
+    if (w->finishing >= 0) return;
     long row = pl->again_count ? pl->again[pl->again_count - 1] : pl->queue[pl->next];
     if (give_row(w, row)) return; /* gone: its reply pipe says so */
     if (pl->again_count) pl->again_count--;
@@ -845,10 +754,10 @@ static int pool_spawn(pool *pl, worker *w) {
     return -1;
 }
 
-/* A worker is gone.  The row it ran is recorded as crashed; the row it
- * was finishing (evaluated, outputs in place, no record yet) did not make
- * it crash and runs again, on another worker; only if that one dies with
- * it too, finishing nothing else, is it recorded as crashed. */
+/* A worker is gone.  The row it ran is recorded as crashed; a row it was
+ * finishing (evaluated, outputs in place, no record yet) runs again, on
+ * another worker; only if that one dies finishing it too is it recorded
+ * as crashed. */
 static void worker_died(pool *pl, worker *w) {
     int status = 0;
     long row = w->row, finishing = w->finishing;

@@ -200,10 +200,10 @@ def wait_for(what, cond, timeout=60):
 
 
 def case_kill_hashing(runner, work):
-    """A worker hashes a row's outputs and writes its record while the next
-    row runs.  Killed with a row evaluated but not yet hashed, the batch
-    leaves no record for it, and the re-run runs it again (and the row
-    that was running), skipping the rows recorded before."""
+    """A worker hashes a row's outputs and writes its record after the row
+    has run.  Killed with a row evaluated but not yet hashed, the batch
+    leaves no record for it, and the re-run runs it again, skipping the
+    rows recorded before."""
     d = fresh(work, "kill_hashing")
     m = os.path.join(d, "lines.csv")
     rows = [("h%02d" % i, WORDS[i]) for i in range(6)]
@@ -214,8 +214,10 @@ def case_kill_hashing(runner, work):
     e["FACEGRAPH_BATCH_TEST_HOLD"] = "h02:30000"  # h02 waits 30 s between evaluation and hashing
     p = subprocess.Popen([runner, "batch", m, "--graph", TEXT_T, "--out", out, "--jobs", "1", "--no-cache"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=e, start_new_session=True)
-    # h03 runs only once h02 is evaluated; its glTF is its last output.
-    wait_for("h03's outputs", lambda: os.path.exists(os.path.join(out, "h03", "line.glb")))
+    # The glTF is a row's last output: h02 is then evaluated and held.
+    wait_for("h02's outputs", lambda: os.path.exists(os.path.join(out, "h02", "line.glb")))
+    time.sleep(0.3)
+    check(not os.path.exists(os.path.join(out, "h03")), "h03 started before h02 was finished")
     os.killpg(p.pid, signal.SIGKILL)  # the batch and its worker at once, as a node's loss would
     p.wait()
     recorded = sorted(os.path.basename(f) for f in glob.glob(os.path.join(rec_dir, "*.json")))
@@ -253,9 +255,28 @@ def case_kill_hashing(runner, work):
     print("ok: killed with a row evaluated but not hashed: no record; the re-run did it and the later rows only")
 
 
+def worker_pids(batch_pid):
+    """The batch's worker processes (its children started with --worker)."""
+    pids = []
+    for e in os.listdir("/proc"):
+        if not e.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % e) as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open("/proc/%s/cmdline" % e, "rb") as f:
+                args = f.read().split(b"\0")
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == batch_pid and b"--worker" in args:
+            pids.append(int(e))
+    return pids
+
+
 def case_crash_finishing(runner, work):
-    """A worker that crashes on a row while it is still hashing the row
-    before: only the crashing row fails; the other runs again elsewhere."""
+    """A worker lost while it hashes a row (evaluated, no record yet): that
+    row runs again on a new worker and is recorded once; a row that crashes
+    its worker fails alone."""
     d = fresh(work, "crash_finishing")
     wav, cues = make_recording(runner, d)
     rows = [
@@ -268,21 +289,36 @@ def case_crash_finishing(runner, work):
         for r in rows:
             f.write(json.dumps(r) + "\n")
     out = os.path.join(d, "out")
-    # ok1 is still being finished when "crash" takes its worker down.
-    p = batch(runner, m, "--graph", REC_T, "--out", out, "--jobs", "1", env={"FACEGRAPH_BATCH_TEST_HOLD": "ok1:1500"},
-              check_rc=1)
-    s = summary(p)
+    e = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "JOB_COMPLETION_INDEX"))}
+    e["FACEGRAPH_BATCH_TEST_HOLD"] = "ok1:2000"  # ok1 waits 2 s between evaluation and hashing
+    p = subprocess.Popen([runner, "batch", m, "--graph", REC_T, "--out", out, "--jobs", "1", "--no-cache"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e)
+    wait_for("ok1's outputs", lambda: os.path.exists(os.path.join(out, "ok1", "line.glb")))
+    time.sleep(0.3)
+    workers = worker_pids(p.pid)
+    check(len(workers) == 1, "workers of the batch: %s" % workers)
+    killed_at = time.time()
+    os.kill(workers[0], signal.SIGKILL)
+    try:
+        stdout, stderr = p.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.communicate()
+        fail("the batch hung after its worker was killed")
+    check(p.returncode == 1, "exit %d\n%s" % (p.returncode, stderr))
+    s = json.loads(stdout)
     check(s["done"] == 2 and s["failed_by_reason"] == {"invalid": 0, "runtime": 0, "crashed": 1}, "summary: %s" % s)
     check([f["id"] for f in s["failures"]] == ["crash"], "failures: %s" % s["failures"])
-    check("lines.jsonl:2: row 2 (id crash): the worker running the row crashed with SIGSEGV" in p.stderr, p.stderr)
+    check("lines.jsonl:2: row 2 (id crash): the worker running the row crashed with SIGSEGV" in stderr, stderr)
     ok1 = json.load(open(os.path.join(out, ".records", "ok1.json")))
     crash = json.load(open(os.path.join(out, ".records", "crash.json")))
-    check(ok1["status"] == "done" and ok1["started"] > crash["finished"],
-          "ok1 was not run again after the crash: %s" % ok1)
+    check(ok1["status"] == "done" and ok1["started"] > killed_at and ok1["worker"] != workers[0],
+          "ok1 was not run again after its worker was lost: %s" % ok1)
+    check(crash["status"] == "failed", "crash: %s" % crash)
     for ok in ("ok1", "ok2"):
         check(os.path.getsize(os.path.join(out, ok, "line.glb")) > 1000, "%s has no glTF" % ok)
     check(not temps(out), "partial files left: %s" % temps(out))
-    print("ok: a crash while the row before is being hashed fails the crashing row alone")
+    print("ok: a worker lost while hashing a row: the row ran again; a crashing row failed alone")
 
 
 def make_recording(runner, d):

@@ -632,6 +632,22 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
     return FG_OK;
 }
 
+/* What SetVoiceByName accepts but espeak-ng cannot speak: a variant
+ * alone ("klatt", "!v/Alex": a variant file has no language, and
+ * synthesis crashes or differs run to run) and a folder of voices
+ * ("gmw", opened as if it were a voice file). */
+enum { A_VOICE, A_VARIANT, A_FOLDER };
+static int not_a_voice(const voice_list *l, const char *name) {
+    char path[PATH_CAP];
+    if (voice_file_path(l, name, path)) {
+        struct stat st;
+        if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) return A_FOLDER;
+        return strncmp(path + strlen(l->data), "/voices/!v/", 11) == 0 ? A_VARIANT : A_VOICE;
+    }
+    long pick = voice_pick(l, name);
+    return pick >= 0 && strncmp(l->v[pick].id, "!v/", 3) == 0 ? A_VARIANT : A_VOICE;
+}
+
 int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, size_t errlen) {
     if (!voice || !*voice) {
         snprintf(err, errlen, "espeak-ng: the voice is empty (e.g. \"en-us\")");
@@ -641,13 +657,25 @@ int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, s
     char name[60], variant[40];
     normalize(voice, name, variant);
     pthread_mutex_lock(&list_lock);
-    int rc = FG_OK, outside = 0;
+    int rc = FG_OK, outside = 0, kind = A_VOICE;
     voice_list *l = get_list(cache_dir, err, errlen);
     if (!l) rc = FG_EINTERNAL;
     else if ((outside = fg_espeak_voice_inside(l->data, voice, err, errlen) != FG_OK)) rc = FG_EINVAL;
     else if (!name[0] || !(voice_file(l, name) || voice_listed(l, name) || alias_target(l, name))) rc = FG_EINVAL;
+    else if ((kind = not_a_voice(l, name)) != A_VOICE) rc = FG_EINVAL;
     pthread_mutex_unlock(&list_lock);
-    if (rc == FG_EINVAL && !outside)
+    char base[60]; /* the variant as given, without its folder or its own '+' */
+    copy_cut(base, sizeof base, strrchr(voice, '/') ? strrchr(voice, '/') + 1 : voice);
+    base[strcspn(base, "+")] = 0;
+    if (kind == A_VARIANT)
+        snprintf(err, errlen, "espeak-ng: \"%s\" is a voice variant, not a voice: put it after one (e.g. \"en-us+%s\")",
+                 voice, base);
+    else if (kind == A_FOLDER)
+        snprintf(err, errlen,
+                 "espeak-ng: \"%s\" is a folder of voices, not a voice: name one of them (`espeak-ng --voices` "
+                 "lists them)",
+                 voice);
+    else if (rc == FG_EINVAL && !outside)
         snprintf(err, errlen,
                  "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
                  "`espeak-ng --voices` lists them)",

@@ -418,7 +418,7 @@ static void test_espeak_voices(void) {
     printf("voices listed: %zu; names compared: %zu\n", voices, n);
     CHECK(voices > 100);
     char *want = espeak_accepts((const char *const *)names, n);
-    size_t agree = 0, accepted = 0, strict = 0;
+    size_t agree = 0, accepted = 0, strict = 0, refused_unspeakable = 0;
     for (size_t i = 0; want && i < n; i++) {
         int ours = fg_espeak_voice_known(names[i], dir, err, sizeof err);
         CHECK(ours == FG_OK || ours == FG_EINVAL);
@@ -426,30 +426,60 @@ static void test_espeak_voices(void) {
          * over-long) are refused whatever espeak-ng would do with them. */
         char why[512];
         int plain = fg_espeak_voice_name_ok(names[i], why, sizeof why) == FG_OK;
-        int theirs = want[i] == '1' && plain;
+        /* A variant alone or a folder, which espeak-ng takes but cannot
+         * speak, is refused as such (checked below by synthesis). */
+        int unspeakable = ours == FG_EINVAL && plain && want[i] == '1' &&
+                          (strstr(err, "is a voice variant, not a voice") || strstr(err, "is a folder of voices"));
+        int theirs = want[i] == '1' && plain && !unspeakable;
         strict += want[i] == '1' && !plain;
+        refused_unspeakable += unspeakable;
         accepted += theirs;
         if ((ours == FG_OK) == theirs) agree++;
         else
             fprintf(stderr, "voice \"%s\": espeak-ng %s it, we %s it\n", names[i], theirs ? "accepts" : "refuses",
                     ours == FG_OK ? "accept" : "refuse");
-        if (ours == FG_EINVAL && plain) CHECK_CONTAINS(err, "unknown voice");
+        if (ours == FG_EINVAL && plain && !unspeakable) CHECK_CONTAINS(err, "unknown voice");
         if (ours == FG_EINVAL && !plain) CHECK(strcmp(err, why) == 0);
     }
-    printf("espeak-ng accepts %zu of them (and %zu we refuse by name); we agree on %zu of %zu\n", accepted, strict,
-           agree, n);
-    CHECK(strict >= 4); /* "..", "../phontab", "../lang/gmw/en-US", "gmw/" at least */
+    printf("espeak-ng accepts %zu of them (and %zu we refuse by name, %zu as a variant or a folder); we agree on %zu "
+           "of %zu\n",
+           accepted, strict, refused_unspeakable, agree, n);
+    CHECK(refused_unspeakable >= 6); /* "f3", "Alex", "!v/f3", "!v/Alex", "gmw", "mb" at least */
+    CHECK(strict >= 4);              /* "..", "../phontab", "../lang/gmw/en-US", "gmw/" at least */
     CHECK(want && agree == n);
     CHECK(accepted > n / 3 && accepted < n);
     /* A few through fg_espeak_check_voice (a fresh espeak-ng per call). */
     for (size_t i = 0; i < nt; i += 7) {
         int a = fg_espeak_check_voice(tricky[i], err, sizeof err),
             b = fg_espeak_voice_known(tricky[i], dir, err, sizeof err);
-        if ((a == FG_OK) != (b == FG_OK)) {
+        int unspeakable = b == FG_EINVAL && (strstr(err, "is a voice variant") || strstr(err, "is a folder of voices"));
+        if ((a == FG_OK) != (b == FG_OK || unspeakable)) {
             fprintf(stderr, "check_voice disagrees on \"%s\"\n", tricky[i]);
             fg_check_failures++;
         }
     }
+    /* What those refusals stand for: espeak-ng crashes on such a voice or
+     * speaks it differently each time; with it after a voice, it speaks. */
+    static const struct {
+        const char *voice, *says;
+    } unspeakable[] = {{"klatt", "is a voice variant, not a voice: put it after one (e.g. \"en-us+klatt\")"},
+                       {"!v/Alex", "e.g. \"en-us+Alex\""},
+                       {"gmw", "is a folder of voices, not a voice"}};
+    for (size_t i = 0; i < sizeof unspeakable / sizeof unspeakable[0]; i++) {
+        CHECK(fg_espeak_voice_known(unspeakable[i].voice, dir, err, sizeof err) == FG_EINVAL);
+        CHECK_CONTAINS(err, unspeakable[i].says);
+        fg_utterance a, b;
+        int ra = fg_espeak_synth("Hello there.", unspeakable[i].voice, 175, 50, &a, err, sizeof err);
+        int rb = fg_espeak_synth("Hello there.", unspeakable[i].voice, 175, 50, &b, err, sizeof err);
+        int same = ra == FG_OK && rb == FG_OK && a.sample_count == b.sample_count &&
+                   memcmp(a.samples, b.samples, a.sample_count * sizeof *a.samples) == 0;
+        if (same) fprintf(stderr, "espeak-ng speaks \"%s\" the same twice\n", unspeakable[i].voice);
+        CHECK(!same);
+        if (ra == FG_OK) fg_utterance_free(&a);
+        if (rb == FG_OK) fg_utterance_free(&b);
+    }
+    CHECK(fg_espeak_voice_known("en-us+klatt", dir, err, sizeof err) == FG_OK);
+    CHECK(fg_espeak_voice_known("de+Alex", dir, err, sizeof err) == FG_OK);
     for (size_t i = 0; i < n; i++) free(names[i]);
     free(names);
     free(want);

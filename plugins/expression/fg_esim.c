@@ -416,6 +416,13 @@ int fg_esim_run(const char *path, const fg_esim_opts *o, char *err, size_t err_l
         fg_eerr_set(err, err_len, "simulate: --sentences must be 1..100000, fps 10..1000, noise 0..10 mm");
         return FG_EINVAL;
     }
+    /* Keeps espeak-ng's voice list in this process, so that each of the
+     * many syntheses below loads the voice from its file instead of
+     * reading every voice file to find it. */
+    if ((rc = fg_espeak_voice_known(voice, NULL, msg, sizeof msg))) {
+        fg_eerr_set(err, err_len, "simulate: %s", msg);
+        return rc;
+    }
     c.K = FG_CAPTURE_MARKER_COUNT;
     if ((rc = fg_edb_markers_alloc(&c.m, c.K))) return rc;
     const fg_capture_marker *lay = fg_capture_layout();

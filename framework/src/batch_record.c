@@ -195,6 +195,10 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs
 
 int fg_batch_collect_outputs(const char *row_dir, fg_batch_record *rec, char **why) {
     *why = NULL;
+    /* The folder is made by the row's first output: a graph that writes
+     * no file leaves none, and the row is done with no outputs. */
+    struct stat st;
+    if (lstat(row_dir, &st) != 0 && errno == ENOENT) return 0;
     return add_folder(rec, row_dir, row_dir, OUTPUT_DEPTH, why);
 }
 

@@ -455,6 +455,26 @@ def case_folder(runner, work):
     print("ok: a folder of WAVs with alignments stands in for a manifest")
 
 
+def case_no_outputs(runner, work):
+    """A template that writes no file: every row is done with no outputs,
+    and a re-run skips them."""
+    d = fresh(work, "no_outputs")
+    g = json.load(open(TEXT_T))
+    g["nodes"] = {k: v for k, v in g["nodes"].items() if not v["type"].startswith("fg.export.")}
+    t = os.path.join(d, "silent.json")
+    json.dump(g, open(t, "w"))
+    m = os.path.join(d, "lines.csv")
+    write_csv(m, [("n%d" % i, WORDS[i]) for i in range(3)])
+    out = os.path.join(d, "out")
+    s = summary(batch(runner, m, "--graph", t, "--out", out, check_rc=0))
+    check(s["done"] == 3 and s["failed"] == 0, "summary: %s" % s)
+    rec = json.load(open(os.path.join(out, ".records", "n0.json")))
+    check(rec["status"] == "done" and rec["outputs"] == [], "record: %s" % rec)
+    s = summary(batch(runner, m, "--graph", t, "--out", out, check_rc=0))
+    check(s["skipped"] == 3, "re-run: %s" % s)
+    print("ok: rows that write no file are done, and skipped on a re-run")
+
+
 def case_lazy_hash(runner, work):
     """libcrypto is loaded by a batch, which hashes its rows' outputs, and
     by nothing else the runner does."""

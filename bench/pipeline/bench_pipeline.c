@@ -11,7 +11,9 @@
  *
  * usage: bench_pipeline [--runs N (default 20, at most 24)] [--no-video] [--cache-dir DIR]
  * The cache dir (default a fresh one under /tmp) is warmed by two lines
- * first (the default expression database is built there once). */
+ * first (the default expression database is built there once); each
+ * measured line ends in "Take N.", N from the process id, so that it is
+ * new to a cache dir kept from an earlier run. */
 #define _DEFAULT_SOURCE
 #define _XOPEN_SOURCE 700 /* nftw */
 #include <ftw.h>
@@ -151,8 +153,12 @@ int main(int argc, char **argv) {
         }
     double *fg = malloc(runs * sizeof *fg), *es = malloc(runs * sizeof *es);
     double *fg_cpu = malloc(runs * sizeof *fg_cpu), *es_cpu = malloc(runs * sizeof *es_cpu);
+    /* A kept --cache-dir holds the lines of earlier bench runs: a word
+     * of this run's own makes every measured line new to it. */
+    unsigned take = (unsigned)getpid() % 900 + 100;
     for (int r = 0; r < runs; r++) {
-        const char *text = lines[2 + r];
+        char text[256];
+        snprintf(text, sizeof text, "%s Take %u.", lines[2 + r], take);
         if (run_espeak(text, wav, &es[r], &es_cpu[r]) ||
             run_pipeline(runner, graph, cache, out, text, &fg[r], &fg_cpu[r])) {
             fprintf(stderr, "bench_pipeline: run %d failed (see /tmp/bench_pipeline.err)\n", r);

@@ -76,13 +76,11 @@ typedef struct rest_normals {
     float *unit;               /* V × 3 the sums normalised (+z where they vanish)  */
     uint32_t *adj_start, *adj; /* triangles of vertex v, increasing:
                                   adj[adj_start[v] .. adj_start[v + 1]) */
-    /* Scratch: */
+    /* Scratch of support_make: */
     uint32_t stamp;       /* the support being built (1, 2, ...)             */
     uint32_t *tri_stamp;  /* T: stamp of the support that moved it           */
     uint32_t *vert_stamp; /* V: stamp of the support that touched it         */
     uint32_t *slot;       /* V: a touched vertex's place in its support      */
-    double *tri_terms;    /* T × 6: one shape's a, b per moved triangle        */
-    double *new_sum;      /* V × 3: one target's sums, by touched slot         */
 } rest_normals;
 
 static void face_normal(const float *a, const float *b, const float *c, float n[3]) {
@@ -112,8 +110,6 @@ static void rest_normals_free(rest_normals *r) {
     free(r->tri_stamp);
     free(r->vert_stamp);
     free(r->slot);
-    free(r->tri_terms);
-    free(r->new_sum);
 }
 
 /* Each vertex's triangles in increasing order (a triangle naming a vertex
@@ -140,10 +136,7 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     r->tri_stamp = calloc(T ? T : 1, sizeof *r->tri_stamp);
     r->vert_stamp = calloc(V, sizeof *r->vert_stamp);
     r->slot = malloc(V * sizeof *r->slot);
-    r->tri_terms = malloc((T ? 6 * T : 1) * sizeof *r->tri_terms);
-    r->new_sum = malloc(3 * V * sizeof *r->new_sum);
-    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp || !r->slot ||
-        !r->tri_terms || !r->new_sum) {
+    if (!r->face || !r->sum || !r->unit || !r->adj_start || !r->adj || !r->tri_stamp || !r->vert_stamp || !r->slot) {
         rest_normals_free(r);
         return FG_ENOMEM;
     }
@@ -162,21 +155,20 @@ static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 
 
 /* What every target of shapes that move the same vertices shares (a
  * region's shapes do): those vertices, the triangles around them, the
- * vertices of those triangles (whose normals change) and, for each of
- * these, its moved triangles.  The file shares the vertex lists too. */
+ * vertices of those triangles (whose normals change) and the corners of
+ * the moved triangles among these.  The file shares the vertex lists too. */
 typedef struct support {
     uint32_t *moved, *tris, *touched; /* increasing vertex / triangle numbers */
     size_t n_moved, n_tris, n_touched;
-    uint32_t *start, *around; /* touched vertex i's moved triangles, as places
-                                 in tris: around[start[i] .. start[i + 1]) */
+    uint32_t *corner; /* n_tris × 3: each moved triangle's vertices, as places
+                         in touched */
 } support;
 
 static void support_free(support *s) {
     free(s->moved);
     free(s->tris);
     free(s->touched);
-    free(s->start);
-    free(s->around);
+    free(s->corner);
 }
 
 /* The support of a shape that moves the n vertices of moved (taken). */
@@ -197,24 +189,14 @@ static int support_make(rest_normals *r, uint32_t *moved, size_t n, support *s) 
         }
     s->tris = malloc((nt ? nt : 1) * sizeof *s->tris);
     s->touched = malloc((nv ? nv : 1) * sizeof *s->touched);
-    s->start = calloc(nv + 1, sizeof *s->start);
-    s->around = malloc((nt ? 3 * nt : 1) * sizeof *s->around);
-    if (!s->tris || !s->touched || !s->start || !s->around) return FG_ENOMEM;
+    s->corner = malloc((nt ? 3 * nt : 1) * sizeof *s->corner);
+    if (!s->tris || !s->touched || !s->corner) return FG_ENOMEM;
     /* In increasing order: one pass over the stamps costs less than sorting. */
     for (size_t t = 0; s->n_tris < nt; t++)
         if (r->tri_stamp[t] == stamp) s->tris[s->n_tris++] = (uint32_t)t;
     for (size_t v = 0; s->n_touched < nv; v++)
         if (r->vert_stamp[v] == stamp) r->slot[v] = (uint32_t)s->n_touched, s->touched[s->n_touched++] = (uint32_t)v;
-    for (size_t i = 0; i < nt; i++)
-        for (int k = 0; k < 3; k++) s->start[r->slot[r->idx[3 * s->tris[i] + k]] + 1]++;
-    for (size_t i = 0; i < nv; i++) s->start[i + 1] += s->start[i];
-    for (size_t i = 0; i < nt; i++) /* tris increase, so each vertex's list does too */
-        for (int k = 0; k < 3; k++) {
-            const uint32_t at = r->slot[r->idx[3 * s->tris[i] + k]];
-            s->around[s->start[at]++] = (uint32_t)i;
-        }
-    for (size_t i = nv; i > 0; i--) s->start[i] = s->start[i - 1]; /* back to starts */
-    s->start[0] = 0;
+    for (size_t i = 0; i < 3 * nt; i++) s->corner[i] = r->slot[r->idx[3 * s->tris[i / 3] + i % 3]];
     return FG_OK;
 }
 
@@ -236,41 +218,40 @@ static void cross(const double u[3], const double v[3], double n[3]) {
  * and their displacements f1, f2, (e1 + s·f1) × (e2 + s·f2) = n0 + s·a + s²·b,
  * a = e1 × f2 + f1 × e2, b = f1 × f2.  Summed around each touched vertex of
  * support s (lin, quad: n_touched × 3), they give the normal sums of every
- * scale of the shape, so a shape's "+" and "-" parts walk its triangles once. */
-static void shape_normal_terms(rest_normals *r, const float *shape, const support *s, double *lin, double *quad) {
+ * scale of the shape, so a shape's "+" and "-" parts walk its triangles once.
+ * Each triangle adds its terms to its corners as it is made: every vertex
+ * sums its triangles' terms in increasing triangle order, from 0. */
+static void shape_normal_terms(const rest_normals *r, const float *shape, const support *s, double *lin, double *quad) {
+    memset(lin, 0, 3 * s->n_touched * sizeof *lin);
+    memset(quad, 0, 3 * s->n_touched * sizeof *quad);
     for (size_t i = 0; i < s->n_tris; i++) {
         const uint32_t *tri = r->idx + 3 * s->tris[i];
         const float *p0 = r->pos + 3 * tri[0], *p1 = r->pos + 3 * tri[1], *p2 = r->pos + 3 * tri[2];
         const float *d0 = shape + 3 * tri[0], *d1 = shape + 3 * tri[1], *d2 = shape + 3 * tri[2];
-        double e1[3], e2[3], f1[3], f2[3], x[3], y[3];
+        double e1[3], e2[3], f1[3], f2[3], x[3], y[3], a[3], b[3];
         for (int c = 0; c < 3; c++) {
             e1[c] = (double)p1[c] - p0[c], e2[c] = (double)p2[c] - p0[c];
             f1[c] = (double)d1[c] - d0[c], f2[c] = (double)d2[c] - d0[c];
         }
-        double *t = r->tri_terms + 6 * i;
         cross(e1, f2, x);
         cross(f1, e2, y);
-        for (int c = 0; c < 3; c++) t[c] = x[c] + y[c];
-        cross(f1, f2, t + 3);
-    }
-    for (size_t i = 0; i < s->n_touched; i++) {
-        double l0 = 0, l1 = 0, l2 = 0, q0 = 0, q1 = 0, q2 = 0; /* in registers */
-        for (uint32_t k = s->start[i]; k < s->start[i + 1]; k++) {
-            const double *t = r->tri_terms + 6 * s->around[k];
-            l0 += t[0], l1 += t[1], l2 += t[2];
-            q0 += t[3], q1 += t[4], q2 += t[5];
+        for (int c = 0; c < 3; c++) a[c] = x[c] + y[c];
+        cross(f1, f2, b);
+        for (int k = 0; k < 3; k++) {
+            double *l = lin + 3 * s->corner[3 * i + k], *q = quad + 3 * s->corner[3 * i + k];
+            l[0] += a[0], l[1] += a[1], l[2] += a[2];
+            q[0] += b[0], q[1] += b[1], q[2] += b[2];
         }
-        lin[3 * i] = l0, lin[3 * i + 1] = l1, lin[3 * i + 2] = l2;
-        quad[3 * i] = q0, quad[3 * i + 1] = q1, quad[3 * i + 2] = q2;
     }
 }
 
 /* The target scale × shape on support s: its displacements (zero only where
  * one rounds to zero: the writer leaves those out) and its normal deltas,
  * the normals of rest + target minus the rest normals (zero where a normal
- * does not change), from the shape's lin and quad terms. */
-static int target_fill(rest_normals *r, const float *shape, double scale, const support *s, const double *lin,
-                       const double *quad, target_field *pos, target_field *nrm) {
+ * does not change), from the shape's lin and quad terms.  sum (n_touched
+ * × 3) is scratch. */
+static int target_fill(const rest_normals *r, const float *shape, double scale, const support *s, const double *lin,
+                       const double *quad, double *sum, target_field *pos, target_field *nrm) {
     pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
     nrm->values = malloc((s->n_touched ? 3 * s->n_touched : 1) * sizeof *nrm->values);
     if (!pos->values || !nrm->values) return FG_ENOMEM;
@@ -281,7 +262,6 @@ static int target_fill(rest_normals *r, const float *shape, double scale, const 
         for (int c = 0; c < 3; c++) pos->values[3 * i + c] = (float)(scale * shape[3 * v + c]);
     }
     /* The new sums first, then their units in a tight loop of their own. */
-    double *sum = r->new_sum;
     const double s2 = scale * scale;
     for (size_t i = 0; i < s->n_touched; i++) {
         const double *rest = r->sum + 3 * s->touched[i];
@@ -369,11 +349,30 @@ static const support *support_of(const float *shape, size_t V, rest_normals *r, 
 
 /* Scratch for filling parts. */
 typedef struct part_scratch {
-    uint32_t *moved;        /* V     */
-    double *lin, *quad;     /* V × 3: the last shape's normal terms */
+    uint32_t *moved;          /* V */
+    double *lin, *quad, *sum; /* room × 3 each, in one block: the last shape's
+                                 normal terms and one target's sums, by
+                                 touched vertex */
+    size_t room;
     size_t shape;           /* the shape of the last part */
     const support *support; /* its support, or NULL       */
 } part_scratch;
+
+/* Room in x for the n touched vertices of a support: sized to the largest
+ * support so far, not to the mesh, the terms stay few pages. */
+static int scratch_fit(part_scratch *x, size_t n) {
+    if (x->lin && n <= x->room) return FG_OK;
+    free(x->lin);
+    x->room = n ? n : 1;
+    if (!(x->lin = malloc(9 * x->room * sizeof *x->lin))) return FG_ENOMEM;
+    x->quad = x->lin + 3 * x->room, x->sum = x->quad + 3 * x->room;
+    return FG_OK;
+}
+
+static void scratch_free(part_scratch *x) {
+    free(x->moved);
+    free(x->lin); /* quad and sum with it */
+}
 
 /* Fill the target of part p: displacement, weight column, normal delta. */
 static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
@@ -386,11 +385,12 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
     if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
-        if (!(x->support = support_of(shape, V, rest, x->moved, s))) return FG_ENOMEM;
+        if (!(x->support = support_of(shape, V, rest, x->moved, s)) || scratch_fit(x, x->support->n_touched))
+            return FG_ENOMEM;
         x->shape = p->shape;
         shape_normal_terms(rest, shape, x->support, x->lin, x->quad);
     }
-    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, &s->pos[k], &s->nrm[k]);
+    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, &s->pos[k], &s->nrm[k]);
 }
 
 /* What the scene reads of target k. */
@@ -411,8 +411,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    part_scratch x = {malloc(V * sizeof *x.moved), malloc(3 * V * sizeof *x.lin), malloc(3 * V * sizeof *x.quad), 0,
-                      NULL};
+    part_scratch x = {.moved = malloc(V * sizeof *x.moved)};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);
@@ -423,7 +422,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
     int rc = FG_OK;
-    if (!have_rest || !x.moved || !x.lin || !x.quad || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
+    if (!have_rest || !x.moved || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
         !s->sparse_targets || !s->sparse_normals) {
         rc = FG_ENOMEM;
         goto done;
@@ -439,9 +438,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
 done:
     free(parts);
-    free(x.moved);
-    free(x.lin);
-    free(x.quad);
+    scratch_free(&x);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
     return rc;

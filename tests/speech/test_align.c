@@ -416,6 +416,44 @@ static void test_long_line(void) {
     free(e);
 }
 
+/* The long line with one sentence of four wrong (the second, another of
+ * about the same length): a piece of it cannot be aligned, so the line is
+ * aligned whole and checked against free recognition of the whole line.
+ * The windows of one sentence are a quarter of the line's: these score
+ * 0.69 and 0.73 (the right transcript 0.96), and 0.73 passes the
+ * threshold.  Bound here so that no cheaper check lets them score higher. */
+static void test_long_line_one_wrong(void) {
+    static const char *wrong[] = {
+        "Please call Stella. Ask her to bring these things with her from the store: six spoons of fresh snow peas "
+        "and blue cheese.",
+        "We will meet at the big blue boat at nine, and then we can talk about the weather for a little while with "
+        "the others.",
+    };
+    const line l = {0, "en-us", 175, long_text};
+    fg_utterance truth;
+    CHECK(synth(&l, &truth) == 0);
+    /* The long text's sentences: the second replaced. */
+    const char *s2 = strstr(long_text, "They agreed"), *s3 = strstr(long_text, "Then the north wind");
+    CHECK(s2 && s3);
+    for (size_t k = 0; k < sizeof wrong / sizeof *wrong; k++) {
+        char text[2048];
+        snprintf(text, sizeof text, "%.*s%s %s", (int)(s2 - long_text), long_text, wrong[k], s3);
+        fg_utterance u;
+        CHECK(load_as_recording(&truth, "one_wrong.wav", &u) == 0);
+        char err[1024];
+        fg_align_opts o = {text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "one_wrong.wav"};
+        fg_align_report rep;
+        int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+        printf("  second sentence \"%.30s...\": %s, confidence %.2f, %zu piece(s)\n", wrong[k],
+               rc ? "refused" : "accepted", rep.confidence, rep.pieces);
+        CHECK(rc == 0 || rc == FG_EINVAL);
+        CHECK(rep.pieces == 1);
+        CHECK(rep.confidence <= 0.75);
+        fg_utterance_free(&u);
+    }
+    fg_utterance_free(&truth);
+}
+
 static void test_long_line_split(void) {
     const line l = {0, "en-us", 175, long_text};
     fg_utterance truth, u;
@@ -606,6 +644,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "errors")) test_errors();
     else if (!strcmp(t, "long_line")) test_long_line();
     else if (!strcmp(t, "long_line_split")) test_long_line_split();
+    else if (!strcmp(t, "long_line_one_wrong")) test_long_line_one_wrong();
     else if (!strcmp(t, "yardstick")) test_yardstick();
     else {
         fprintf(stderr, "unknown test %s\n", t);

@@ -101,11 +101,17 @@ static void frame_scores(const fg_sphinx_seg *s, size_t n, double *ll, size_t fr
             if ((size_t)f < frames) ll[f] = s[i].ascr / (s[i].ef - s[i].sf + 1);
 }
 
+/* A run of frames [f0, f1) of the line. */
+typedef struct frame_span {
+    size_t f0, f1;
+} frame_span;
+
 /* Share of windows where the alignment scores close to free phone
  * recognition of the same audio: a likelihood ratio, per window so that
- * one wrong sentence in a long line is not averaged away. */
+ * one wrong sentence in a long line is not averaged away.  Windows are
+ * taken inside the spans given (where free recognition ran). */
 static double confidence(const fg_sphinx_seg *forced, size_t nf, const fg_sphinx_seg *free_, size_t nfree,
-                         size_t frames) {
+                         size_t frames, const frame_span *spans, size_t nspans) {
     double *a = calloc(frames ? frames : 1, sizeof *a), *b = calloc(frames ? frames : 1, sizeof *b);
     if (!a || !b) {
         free(a);
@@ -115,12 +121,15 @@ static double confidence(const fg_sphinx_seg *forced, size_t nf, const fg_sphinx
     frame_scores(forced, nf, a, frames);
     frame_scores(free_, nfree, b, frames);
     size_t windows = 0, good = 0;
-    for (size_t w = 0; w < frames; w += CONF_WINDOW) {
-        size_t e = w + CONF_WINDOW < frames ? w + CONF_WINDOW : frames;
-        double d = 0;
-        for (size_t f = w; f < e; f++) d += a[f] - b[f];
-        windows++;
-        good += SENSCR_SCALE * d / (double)(e - w) > -CONF_NATS_PER_FRAME;
+    for (size_t k = 0; k < nspans; k++) {
+        size_t end = spans[k].f1 < frames ? spans[k].f1 : frames;
+        for (size_t w = spans[k].f0; w < end; w += CONF_WINDOW) {
+            size_t e = w + CONF_WINDOW < end ? w + CONF_WINDOW : end;
+            double d = 0;
+            for (size_t f = w; f < e; f++) d += a[f] - b[f];
+            windows++;
+            good += SENSCR_SCALE * d / (double)(e - w) > -CONF_NATS_PER_FRAME;
+        }
     }
     free(a);
     free(b);
@@ -520,10 +529,12 @@ static int align_piece(fg_sphinx *s, const short *pcm, size_t n, size_t f0, size
 }
 
 /* The line aligned piece by piece (see PIECE_MIN_FRAMES).  0 with the
- * segments, 1 when the line has no pieces (too short, no pauses: align it
- * whole), FG_EINVAL when a piece has no alignment, FG_ENOMEM. */
+ * segments and the pieces' frames (*spans malloc'd, *pieces of them), 1
+ * when the line has no pieces (too short, no pauses: align it whole),
+ * FG_EINVAL when a piece has no alignment, FG_ENOMEM. */
 static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *chain, const int *word_of, size_t nchain,
-                        fg_sphinx_seg **out, size_t *nout, size_t *pieces, char *why, size_t whylen) {
+                        fg_sphinx_seg **out, size_t *nout, frame_span **spans, size_t *pieces, char *why,
+                        size_t whylen) {
     size_t frames = n / 160 + 1, ncuts = 0, *cuts = NULL;
     size_t *speech = malloc((frames + 1) * sizeof *speech);
     unsigned char *may_end = malloc(nchain ? nchain : 1);
@@ -535,6 +546,8 @@ static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *cha
     for (size_t i = 0, from = 0; rc == 0 && i < ncuts; i++)
         if (cuts[i] >= from + PIECE_MIN_FRAMES && cuts[i] + PIECE_MIN_FRAMES <= frames) from = cuts[kept++] = cuts[i];
     if (rc == 0 && kept == 0) rc = 1;
+    frame_span *span = rc == 0 ? malloc((kept + 1) * sizeof *span) : NULL;
+    if (rc == 0 && !span) rc = FG_ENOMEM;
     size_t p = 0; /* the chain's first phone not yet aligned */
     *pieces = 0;
     /* The piece from cut a (0: the line's start) to cut b (kept: its end). */
@@ -550,6 +563,7 @@ static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *cha
              * silence), is aligned again joined to the next one. */
             if (rc == 0 && 2 * taken >= share) {
                 p += taken;
+                span[*pieces] = (frame_span){f0, b < kept ? cuts[b] : frames};
                 rc = append_segs(&all, &nall, &cap, segs, nsegs, (int)f0);
                 free(segs);
                 break;
@@ -571,11 +585,76 @@ static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *cha
     free(cuts);
     if (rc != 0) {
         free(all);
+        free(span);
         return rc;
     }
     *out = all;
     *nout = nall;
+    *spans = span;
     return 0;
+}
+
+/* Free recognition (the yardstick, fg_sphinx_phones) of the spans given,
+ * its segments in the line's frames (*segs malloc'd).  0 or FG_E*.  It
+ * runs in a decoder of its own: its search computes only the
+ * context-independent phones' senones, and an alignment after it in the
+ * same decoder came out wrong (Flite lines, 100+ ms off). */
+static int yardstick(fg_sphinx *s, const short *pcm, size_t n, const frame_span *spans, size_t nspans,
+                     fg_sphinx_seg **segs, size_t *nsegs, char *why, size_t whylen) {
+    size_t cap = 0;
+    *segs = NULL;
+    *nsegs = 0;
+    for (size_t k = 0; k < nspans; k++) {
+        size_t s0 = spans[k].f0 * 160, s1 = spans[k].f1 * 160 < n ? spans[k].f1 * 160 : n;
+        fg_sphinx_seg *v = NULL;
+        size_t nv = 0;
+        double ascr;
+        int rc = s1 > s0 ? fg_sphinx_phones(s, FG_SPHINX_YARDSTICK, pcm + s0, s1 - s0, &v, &nv, &ascr, why, whylen) : 0;
+        if (rc == 0 && append_segs(segs, nsegs, &cap, v, nv, (int)spans[k].f0) != 0)
+            rc = fail(why, whylen, FG_ENOMEM, "out of memory");
+        free(v);
+        if (rc != 0) {
+            free(*segs);
+            *segs = NULL;
+            return rc;
+        }
+    }
+    return 0;
+}
+
+/* The pieces free recognition checks.  It costs two thirds of what the
+ * alignment does (62 s line: 0.67 s), so only 1 in CHECK_EVERY of them
+ * (rounded up) is checked: those whose alignment scores lowest per frame,
+ * where a wrong word would be (the search must say its audio with the
+ * wrong phones: the 3 s around a wrong sentence scored -4.2 nats a frame,
+ * the rest -2.8 to -4.0).  A wrong transcript seldom gets this far: a
+ * piece of it does not align, and the line aligned whole is checked
+ * whole.  (62 s line: the yardstick 0.67 -> 0.25 s, confidence 0.98 ->
+ * 0.96; the test lines with a wrong transcript score as before.)  spans
+ * (npieces) are reordered, the checked ones first; returns their count. */
+#define CHECK_EVERY 3
+
+static int cmp_span_score(const void *a, const void *b) {
+    double x = ((const double *)a)[0], y = ((const double *)b)[0];
+    return x < y ? -1 : x > y;
+}
+
+static size_t checked_pieces(const fg_sphinx_seg *forced, size_t nforced, frame_span *spans, size_t npieces) {
+    double(*score)[3] = calloc(npieces ? npieces : 1, sizeof *score); /* per frame, f0, f1 */
+    if (!score) return npieces;                                       /* all checked: still right */
+    for (size_t i = 0, k = 0; i < nforced; i++) {
+        while (k + 1 < npieces && (size_t)forced[i].sf >= spans[k].f1) k++;
+        score[k][0] += forced[i].ascr;
+    }
+    for (size_t k = 0; k < npieces; k++) {
+        score[k][0] /= (double)(spans[k].f1 > spans[k].f0 ? spans[k].f1 - spans[k].f0 : 1);
+        score[k][1] = (double)spans[k].f0;
+        score[k][2] = (double)spans[k].f1;
+    }
+    qsort(score, npieces, sizeof *score, cmp_span_score);
+    for (size_t k = 0; k < npieces; k++) spans[k] = (frame_span){(size_t)score[k][1], (size_t)score[k][2]};
+    free(score);
+    return (npieces + CHECK_EVERY - 1) / CHECK_EVERY;
 }
 
 static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_align_opts *o, fg_align_report *rep,
@@ -583,6 +662,7 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
     int *chain = NULL, *word_of = NULL;
     size_t nchain = 0, nforced = 0, nfree = 0;
     fg_sphinx_seg *forced = NULL, *freeseg = NULL;
+    frame_span *spans = NULL;
     double a_free;
     char why[512];
     int rc = 0;
@@ -596,6 +676,7 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
         goto done;
     }
     size_t frames = n / 160 + 1;
+    const frame_span whole = {0, frames};
     if (!with_text) {
         if ((rc = fg_sphinx_phones(s, FG_SPHINX_RECOGNIZE, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
             fail(err, errlen, rc, "%s: %s", o->where, why);
@@ -605,33 +686,40 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
         rep->confidence = 1; /* nothing to compare with */
         goto finish;
     }
-    /* The yardstick runs in a decoder of its own: its search computes only
-     * the context-independent phones' senones, and an alignment after it
-     * in the same decoder came out wrong (Flite lines, 100+ ms off). */
-    if ((rc = fg_sphinx_phones(s, FG_SPHINX_YARDSTICK, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
-        fail(err, errlen, rc, "%s: %s", o->where, why);
-        goto done;
-    }
-    /* In pieces where the line has them; whole when it has none, when a
-     * piece finds no alignment, or when the pieces' confidence is below
-     * the threshold (a word misplaced at a cut; and a transcript that does
-     * not match is refused on the whole line's alignment). */
-    rc = align_pieces(s, pcm, n, chain, word_of, nchain, &forced, &nforced, &rep->pieces, why, sizeof why);
+    /* In pieces where the line has them, checked against free recognition
+     * of the pieces most likely wrong (see checked_pieces); whole when it
+     * has none, when a piece finds no alignment, or when the pieces'
+     * confidence is below the threshold (a word misplaced at a cut; and a
+     * transcript that does not match is refused on the whole line's
+     * alignment, checked over the whole line). */
+    rc = align_pieces(s, pcm, n, chain, word_of, nchain, &forced, &nforced, &spans, &rep->pieces, why, sizeof why);
     if (rc == 0) {
-        rep->confidence = confidence(forced, nforced, freeseg, nfree, frames) * share_placed(forced, nforced, nchain);
+        size_t checked = checked_pieces(forced, nforced, spans, rep->pieces);
+        if ((rc = yardstick(s, pcm, n, spans, checked, &freeseg, &nfree, why, sizeof why)) != 0) {
+            fail(err, errlen, rc, "%s: %s", o->where, why);
+            goto done;
+        }
+        rep->confidence =
+            confidence(forced, nforced, freeseg, nfree, frames, spans, checked) * share_placed(forced, nforced, nchain);
         if (rep->confidence < o->min_confidence) rc = 1;
     }
     if (rc == FG_ENOMEM) goto finish;
     if (rc != 0) {
         free(forced);
-        forced = NULL;
+        free(freeseg);
+        forced = freeseg = NULL;
         rep->pieces = 1;
         rc = align_span(s, pcm, n, chain, nchain, NULL, &forced, &nforced, why, sizeof why);
         if (rc != 0) {
             fail(err, errlen, rc, "%s: the transcript does not match the audio: %s", o->where, why);
             goto done;
         }
-        rep->confidence = confidence(forced, nforced, freeseg, nfree, frames) * share_placed(forced, nforced, nchain);
+        if ((rc = yardstick(s, pcm, n, &whole, 1, &freeseg, &nfree, why, sizeof why)) != 0) {
+            fail(err, errlen, rc, "%s: %s", o->where, why);
+            goto done;
+        }
+        rep->confidence =
+            confidence(forced, nforced, freeseg, nfree, frames, &whole, 1) * share_placed(forced, nforced, nchain);
     }
     rep->words_found = words_found(forced, nforced, chain, word_of, nchain, rep->words);
     rc = push_aligned(u, forced, nforced, chain, word_of, nchain);
@@ -641,6 +729,7 @@ done:
     fg_sphinx_free(s);
     free(forced);
     free(freeseg);
+    free(spans);
     free(chain);
     free(word_of);
     return rc;

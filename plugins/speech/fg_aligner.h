@@ -45,7 +45,8 @@ typedef struct fg_align_report {
 /* Align u's audio (u->samples, any rate; phonemes empty) and fill its
  * phonemes, covering [0, T].  The confidence (PocketSphinx) is the share
  * of half-second windows whose acoustic score under the alignment is close
- * to free phone recognition's (a likelihood ratio), or (DTW) how much
+ * to free phone recognition's (a likelihood ratio; of a line aligned in
+ * pieces, the windows of the third of them that score lowest), or (DTW) how much
  * closer the frames the warp pairs are than unrelated frames; below
  * opts->min_confidence a PocketSphinx alignment is refused with FG_EINVAL
  * (the transcript does not match the audio); a DTW one below

@@ -419,13 +419,13 @@ static void test_long_line(void) {
 /* The long line with one sentence of four wrong (the second, another of
  * about the same length): a piece of it cannot be aligned, so the line is
  * aligned whole and checked against free recognition of the whole line.
- * The windows of one sentence are a quarter of the line's: these score
- * 0.69 and 0.73 (the right transcript 0.96), and 0.73 passes the
- * threshold.  Bound here so that no cheaper check lets them score higher. */
+ * The windows of one sentence are a quarter of the line's: this one
+ * scores 0.74 (the right transcript 0.96) and passes the threshold
+ * (another, "Please call Stella...", 0.70).  Bound here so that no
+ * cheaper check lets it score higher.  (One sentence: the line aligned
+ * whole takes 45 s under ASan.) */
 static void test_long_line_one_wrong(void) {
     static const char *wrong[] = {
-        "Please call Stella. Ask her to bring these things with her from the store: six spoons of fresh snow peas "
-        "and blue cheese.",
         "We will meet at the big blue boat at nine, and then we can talk about the weather for a little while with "
         "the others.",
     };

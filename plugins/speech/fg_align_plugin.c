@@ -32,7 +32,8 @@ static const fg_param_desc align_params[] = {
                   "auto: pocketsphinx for English, dtw otherwise; dtw works for English too."),
     FG_PARAM_FLOAT("min_confidence", "0.7", 0, 1, NULL,
                    "Refuse an alignment whose confidence (the share of half-second windows that score close to free "
-                   "phone recognition of the audio) is lower: a transcript that does not match the audio."),
+                   "phone recognition of the audio; of a long line aligned in pieces, the windows of the third of "
+                   "them that score lowest) is lower: a transcript that does not match the audio."),
 };
 
 /* The transcript: the param, the transcript_file, or NAME.txt beside the

@@ -58,94 +58,7 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
     return code;
 }
 
-/* Resampling to 16 kHz: a polyphase windowed sinc.  The acoustic model
- * looks at 130-6800 Hz only, so the low-pass may roll off from 6.8 kHz
- * and let through what folds back above it: a Blackman window over
- * RESAMPLE_ZEROS zero crossings a side (transition about 2.7 kHz around
- * the cut-off, 74 dB down beyond it) does; 46 taps from 22050 Hz.  It
- * costs a quarter of libsamplerate's SRC_SINC_FASTEST (62 s at 22050 Hz:
- * 0.11 -> 0.03 s); the test lines align as well (boundary error median
- * 7.0 -> 7.4 ms, p95 41.1 ms both; at 10 dB SNR 11.5 -> 10.6 ms).  A rate
- * whose ratio to 16 kHz needs more than RESAMPLE_MAX_PHASES filter phases
- * goes through libsamplerate. */
-#define RESAMPLE_ZEROS 16
-#define RESAMPLE_MAX_PHASES 1000
-
-static long gcd_long(long a, long b) {
-    while (b) {
-        long t = a % b;
-        a = b;
-        b = t;
-    }
-    return a;
-}
-
-/* The filter's phases: phase p (an output sample p/L input samples past
- * input sample i) weighs inputs i - K + 1 .. i + K with h[p][0 .. 2K). */
-static float *resample_filter(long L, int rate, int K) {
-    float *h = malloc((size_t)L * 2 * (size_t)K * sizeof *h);
-    if (!h) return NULL;
-    const double pi = 3.14159265358979323846;
-    double cut = (rate < 16000 ? rate : 16000) / (double)rate; /* of the input's Nyquist */
-    for (long p = 0; p < L; p++) {
-        float *hp = h + (size_t)p * 2 * (size_t)K;
-        double sum = 0;
-        for (int t = 0; t < 2 * K; t++) {
-            double tau = K - 1 - t + (double)p / (double)L, u = tau / K, x = pi * cut * tau;
-            double w = fabs(u) >= 1 ? 0 : 0.42 + 0.5 * cos(pi * u) + 0.08 * cos(2 * pi * u);
-            hp[t] = (float)(w * (x == 0 ? 1 : sin(x) / x));
-            sum += hp[t];
-        }
-        for (int t = 0; t < 2 * K; t++) hp[t] = (float)(hp[t] / sum); /* unit gain at 0 Hz */
-    }
-    return h;
-}
-
-static short to_pcm16(float v) {
-    v *= 32767.0f;
-    return (short)(v > 32767.0f ? 32767 : v < -32768.0f ? -32768 : lrintf(v));
-}
-
-/* 0, 1 (too many phases: use libsamplerate) or FG_ENOMEM. */
-static int resample_polyphase(const float *x, size_t n, int rate, short **out, size_t *out_n) {
-    long g = gcd_long(16000, rate), L = 16000 / g, M = rate / g;
-    if (L > RESAMPLE_MAX_PHASES) return 1;
-    int K = (int)ceil(RESAMPLE_ZEROS * (rate > 16000 ? rate / 16000.0 : 1.0));
-    size_t m =
-        (size_t)(((unsigned long long)n * (unsigned long long)L + (unsigned long long)M - 1) / (unsigned long long)M);
-    float *h = resample_filter(L, rate, K);
-    short *y = malloc((m ? m : 1) * sizeof *y);
-    if (!h || !y) {
-        free(h);
-        free(y);
-        return FG_ENOMEM;
-    }
-    for (size_t j = 0; j < m; j++) {
-        unsigned long long pos = (unsigned long long)j * (unsigned long long)M;
-        long i = (long)(pos / (unsigned long long)L), p = (long)(pos % (unsigned long long)L);
-        const float *hp = h + (size_t)p * 2 * (size_t)K;
-        long k0 = i - K + 1;
-        float acc = 0;
-        if (k0 >= 0 && k0 + 2 * K <= (long)n) {
-            const float *xp = x + k0;
-            for (int t = 0; t < 2 * K; t++) acc += hp[t] * xp[t];
-        } else {
-            for (int t = 0; t < 2 * K; t++)
-                if (k0 + t >= 0 && k0 + t < (long)n) acc += hp[t] * x[k0 + t];
-        }
-        y[j] = to_pcm16(acc);
-    }
-    free(h);
-    *out = y;
-    *out_n = m;
-    return 0;
-}
-
 int fg_align_resample16k(const float *x, size_t n, int rate, short **out, size_t *out_n) {
-    if (rate != 16000) {
-        int rc = resample_polyphase(x, n, rate, out, out_n);
-        if (rc != 1) return rc;
-    }
     float *y = NULL;
     size_t m = n;
     if (rate != 16000) {
@@ -171,7 +84,10 @@ int fg_align_resample16k(const float *x, size_t n, int rate, short **out, size_t
         free(y);
         return FG_ENOMEM;
     }
-    for (size_t i = 0; i < m; i++) s[i] = to_pcm16(x[i]);
+    for (size_t i = 0; i < m; i++) {
+        float v = x[i] * 32767.0f;
+        s[i] = (short)(v > 32767.0f ? 32767 : v < -32768.0f ? -32768 : lrintf(v));
+    }
     free(y);
     *out = s;
     *out_n = m;

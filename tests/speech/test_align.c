@@ -610,57 +610,6 @@ static void test_yardstick(void) {
     fg_utterance_free(&truth);
 }
 
-/* Resampling to 16 kHz: a tone the acoustic model hears (it looks at
- * 130-6800 Hz) keeps its level and phase; one that would fold back below
- * 6.8 kHz (above 9.2 kHz) is 50 dB down; any rate, up or down (22051 Hz
- * goes through libsamplerate). */
-static double tone_rms(const short *y, size_t n, double f, double phase_out, double *err_rms) {
-    double acc = 0, e = 0;
-    size_t k0 = n / 10, k1 = n - n / 10; /* away from the ends */
-    for (size_t k = k0; k < k1; k++) {
-        double v = y[k] / 32767.0, want = 0.5 * sin(2 * 3.14159265358979 * f * (double)k / 16000.0 + phase_out);
-        acc += v * v;
-        e += (v - want) * (v - want);
-    }
-    *err_rms = sqrt(e / (double)(k1 - k0));
-    return sqrt(acc / (double)(k1 - k0));
-}
-
-static void test_resample(void) {
-    static const int rates[] = {8000, 11025, 22050, 24000, 44100, 48000, 22051};
-    for (size_t r = 0; r < sizeof rates / sizeof *rates; r++) {
-        int rate = rates[r];
-        size_t n = (size_t)rate; /* 1 s */
-        float *x = malloc(n * sizeof *x);
-        static const double pass[] = {440, 1000, 3000, 5500}, stop[] = {9600, 10500};
-        for (int kind = 0; kind < 2; kind++)
-            for (size_t i = 0; i < (kind ? 2u : 4u); i++) {
-                double f = kind ? stop[i] : pass[i];
-                if (f >= rate / 2.0 || (!kind && f > 0.4 * rate)) continue;
-                for (size_t k = 0; k < n; k++) x[k] = (float)(0.5 * sin(2 * 3.14159265358979 * f * (double)k / rate));
-                short *y;
-                size_t m;
-                CHECK(fg_align_resample16k(x, n, rate, &y, &m) == 0);
-                CHECK(m + 2 >= 16000 && m <= 16002);
-                double err, rms = tone_rms(y, m, f, 0, &err);
-                if (kind == 0) {
-                    if (fabs(rms / (0.5 / sqrt(2)) - 1) > 0.02 || err > 0.01)
-                        printf("  %d Hz: %.0f Hz tone rms %.4f (want %.4f), error %.4f\n", rate, f, rms, 0.5 / sqrt(2),
-                               err);
-                    CHECK(fabs(rms / (0.5 / sqrt(2)) - 1) <= 0.02);
-                    CHECK(err <= 0.01);
-                } else {
-                    double db = 20 * log10(rms / (0.5 / sqrt(2)) + 1e-12);
-                    if (db > -50) printf("  %d Hz: %.0f Hz tone at %.1f dB\n", rate, f, db);
-                    CHECK(db <= -50);
-                }
-                free(y);
-            }
-        free(x);
-    }
-    printf("  tones through the resampler: levels and phases kept, folded ones 50 dB down\n");
-}
-
 /* try WAV [TEXT] [VOICE] [dtw]: align and print. */
 static void test_try(int argc, char **argv) {
     fg_utterance u;
@@ -697,7 +646,6 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "long_line_split")) test_long_line_split();
     else if (!strcmp(t, "long_line_one_wrong")) test_long_line_one_wrong();
     else if (!strcmp(t, "yardstick")) test_yardstick();
-    else if (!strcmp(t, "resample")) test_resample();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

@@ -279,6 +279,23 @@ static char *strndup_(const char *s, size_t n) {
     return d;
 }
 
+/* The n one-byte answers child pid writes into the pipe fds (its write
+ * end closed here), as a string; *k of them came before it stopped, *st
+ * is its wait status. */
+static char *child_answers(pid_t pid, int fds[2], size_t n, size_t *k, int *st) {
+    close(fds[1]);
+    char *got = calloc(n + 1, 1);
+    *k = 0;
+    while (got && *k < n) {
+        ssize_t r = read(fds[0], got + *k, n - *k);
+        if (r <= 0) break;
+        *k += (size_t)r;
+    }
+    close(fds[0]);
+    waitpid(pid, st, 0);
+    return got;
+}
+
 static char *espeak_accepts(const char *const *names, size_t n) {
     char err[512];
     const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
@@ -302,17 +319,9 @@ static char *espeak_accepts(const char *const *names, size_t n) {
         }
         _exit(0);
     }
-    close(fds[1]);
-    char *got = calloc(n + 1, 1);
-    size_t k = 0;
-    while (got && k < n) {
-        ssize_t r = read(fds[0], got + k, n - k);
-        if (r <= 0) break;
-        k += (size_t)r;
-    }
-    close(fds[0]);
     int st;
-    waitpid(pid, &st, 0);
+    size_t k;
+    char *got = child_answers(pid, fds, n, &k, &st);
     if (k != n)
         fprintf(stderr, "espeak-ng stopped after %zu of %zu names (status %d), at \"%s\"\n", k, n, st,
                 k < n ? names[k] : "");
@@ -888,17 +897,9 @@ static char *selected_by_file(char *const *names, char *const *ids, size_t n) {
         }
         _exit(0);
     }
-    close(fds[1]);
-    char *got = calloc(n + 1, 1);
-    size_t k = 0;
-    while (got && k < n) {
-        ssize_t r = read(fds[0], got + k, n - k);
-        if (r <= 0) break;
-        k += (size_t)r;
-    }
-    close(fds[0]);
     int st;
-    waitpid(pid, &st, 0);
+    size_t k;
+    char *got = child_answers(pid, fds, n, &k, &st);
     CHECK(k == n, "the selecting child stopped after %zu of %zu names", k, n);
     return got;
 }

@@ -45,6 +45,17 @@ def batch(runner, *args, env=None, check_rc=None):
     return p
 
 
+def communicate(p, hung):
+    """The output of a batch started with Popen; fails with `hung` if it
+    does not end within 90 s."""
+    try:
+        return p.communicate(timeout=90)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.communicate()
+        fail(hung)
+
+
 def summary(p):
     return json.loads(p.stdout)
 
@@ -245,12 +256,7 @@ def case_kill_hashing(runner, work):
     wait_for("the last record", lambda: os.path.exists(os.path.join(recs, "h05.json")))
     time.sleep(0.5)  # its reply follows the record
     p.send_signal(signal.SIGCONT)
-    try:
-        stdout, stderr = p.communicate(timeout=90)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        p.communicate()
-        fail("the batch hung after its parent was stopped with replies waiting")
+    stdout, stderr = communicate(p, "the batch hung after its parent was stopped with replies waiting")
     check(p.returncode == 0 and json.loads(stdout)["done"] == 6, "stopped parent: exit %d\n%s" % (p.returncode, stderr))
     print("ok: killed with a row evaluated but not hashed: no record; the re-run did it and the later rows only")
 
@@ -299,12 +305,7 @@ def case_crash_finishing(runner, work):
     check(len(workers) == 1, "workers of the batch: %s" % workers)
     killed_at = time.time()
     os.kill(workers[0], signal.SIGKILL)
-    try:
-        stdout, stderr = p.communicate(timeout=90)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        p.communicate()
-        fail("the batch hung after its worker was killed")
+    stdout, stderr = communicate(p, "the batch hung after its worker was killed")
     check(p.returncode == 1, "exit %d\n%s" % (p.returncode, stderr))
     s = json.loads(stdout)
     check(s["done"] == 2 and s["failed_by_reason"] == {"invalid": 0, "runtime": 0, "crashed": 1}, "summary: %s" % s)

@@ -9,21 +9,16 @@
  * a box filter.  Only the rectangle touched by the head is cleared and
  * resolved; the rest of the image is a precomputed background.  Everything
  * is single-threaded and fixed-order, so pixels are reproducible. */
-#define _POSIX_C_SOURCE 200809L /* fileno */
 #include "fg_raster.h"
 
 #include "fg_clock.h"
-#include "fg_files.h"
 
-#include <errno.h>
-#include <fcntl.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <unistd.h>
 
 #define FG_PI_F 3.14159265358979f
 #define SUB_BITS 4 /* 28.4 fixed-point screen coordinates */

@@ -33,7 +33,8 @@ static const fg_param_desc align_params[] = {
     FG_PARAM_FLOAT("min_confidence", "0.7", 0, 1, NULL,
                    "Refuse an alignment whose confidence (the share of half-second windows that score close to free "
                    "phone recognition of the audio; of a long line aligned in pieces, the windows of the third of "
-                   "them that score lowest) is lower: a transcript that does not match the audio."),
+                   "them that score lowest) is lower: a transcript that does not match the audio. Four of eight "
+                   "windows in a row that do not (a wrong sentence) are refused too; 0 turns both checks off."),
 };
 
 /* The transcript: the param, the transcript_file, or NAME.txt beside the

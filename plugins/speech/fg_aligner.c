@@ -37,6 +37,15 @@
  * accepts the same lines in the tests. */
 #define CONF_NATS_PER_FRAME 2.5
 
+/* CONF_SPAN_BAD windows that are not confident among CONF_SPAN in a row
+ * (4 s) refuse an alignment whatever its confidence: one wrong sentence
+ * in a long line.  Lines read with their own transcripts have at most
+ * one such window in any 8 in the tests (espeak-ng and Flite voices,
+ * 10 dB SNR copies, LibriVox recordings, a 27 s line); four wrong
+ * sentences in the 27 s line have 4-7. */
+#define CONF_SPAN 8
+#define CONF_SPAN_BAD 4
+
 /* PocketSphinx reports segment scores with its senone scores' 10-bit
  * shift taken out: this puts them back in nats. */
 #define SENSCR_SCALE 1024.0
@@ -109,9 +118,14 @@ typedef struct frame_span {
 /* Share of windows where the alignment scores close to free phone
  * recognition of the same audio: a likelihood ratio, per window so that
  * one wrong sentence in a long line is not averaged away.  Windows are
- * taken inside the spans given (where free recognition ran). */
+ * taken inside the spans given (where free recognition ran).  *bad: of
+ * the CONF_SPAN windows in a row with the most that are not confident,
+ * the frames from the first such window to the end of the last, and
+ * *bad_windows how many they are. */
 static double confidence(const fg_sphinx_seg *forced, size_t nf, const fg_sphinx_seg *free_, size_t nfree,
-                         size_t frames, const frame_span *spans, size_t nspans) {
+                         size_t frames, const frame_span *spans, size_t nspans, frame_span *bad, size_t *bad_windows) {
+    *bad = (frame_span){0, 0};
+    *bad_windows = 0;
     double *a = calloc(frames ? frames : 1, sizeof *a), *b = calloc(frames ? frames : 1, sizeof *b);
     if (!a || !b) {
         free(a);
@@ -122,13 +136,22 @@ static double confidence(const fg_sphinx_seg *forced, size_t nf, const fg_sphinx
     frame_scores(free_, nfree, b, frames);
     size_t windows = 0, good = 0;
     for (size_t k = 0; k < nspans; k++) {
-        size_t end = spans[k].f1 < frames ? spans[k].f1 : frames;
-        for (size_t w = spans[k].f0; w < end; w += CONF_WINDOW) {
+        size_t end = spans[k].f1 < frames ? spans[k].f1 : frames, i = 0;
+        frame_span last[CONF_SPAN]; /* the span's latest windows that are not confident, oldest first */
+        size_t nlast = 0;
+        for (size_t w = spans[k].f0; w < end; w += CONF_WINDOW, i++) {
             size_t e = w + CONF_WINDOW < end ? w + CONF_WINDOW : end;
             double d = 0;
             for (size_t f = w; f < e; f++) d += a[f] - b[f];
             windows++;
-            good += SENSCR_SCALE * d / (double)(e - w) > -CONF_NATS_PER_FRAME;
+            int ok = SENSCR_SCALE * d / (double)(e - w) > -CONF_NATS_PER_FRAME;
+            good += ok;
+            /* Keep those of the last CONF_SPAN windows (window i's own included). */
+            while (nlast && (last[0].f0 - spans[k].f0) / CONF_WINDOW + CONF_SPAN <= i)
+                memmove(last, last + 1, --nlast * sizeof *last);
+            if (ok) continue;
+            last[nlast++] = (frame_span){w, e};
+            if (nlast > *bad_windows) *bad_windows = nlast, *bad = (frame_span){last[0].f0, e};
         }
     }
     free(a);
@@ -675,8 +698,9 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
         rc = fail(err, errlen, FG_EIO, "%s: %s", o->where, why);
         goto done;
     }
-    size_t frames = n / 160 + 1;
+    size_t frames = n / 160 + 1, bad_windows = 0;
     const frame_span whole = {0, frames};
+    frame_span bad = {0, 0};
     if (!with_text) {
         if ((rc = fg_sphinx_phones(s, FG_SPHINX_RECOGNIZE, pcm, n, &freeseg, &nfree, &a_free, why, sizeof why)) != 0) {
             fail(err, errlen, rc, "%s: %s", o->where, why);
@@ -699,9 +723,9 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
             fail(err, errlen, rc, "%s: %s", o->where, why);
             goto done;
         }
-        rep->confidence =
-            confidence(forced, nforced, freeseg, nfree, frames, spans, checked) * share_placed(forced, nforced, nchain);
-        if (rep->confidence < o->min_confidence) rc = 1;
+        rep->confidence = confidence(forced, nforced, freeseg, nfree, frames, spans, checked, &bad, &bad_windows) *
+                          share_placed(forced, nforced, nchain);
+        if (rep->confidence < o->min_confidence || (o->min_confidence > 0 && bad_windows >= CONF_SPAN_BAD)) rc = 1;
     }
     if (rc == FG_ENOMEM) goto finish;
     if (rc != 0) {
@@ -718,8 +742,12 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
             fail(err, errlen, rc, "%s: %s", o->where, why);
             goto done;
         }
-        rep->confidence =
-            confidence(forced, nforced, freeseg, nfree, frames, &whole, 1) * share_placed(forced, nforced, nchain);
+        rep->confidence = confidence(forced, nforced, freeseg, nfree, frames, &whole, 1, &bad, &bad_windows) *
+                          share_placed(forced, nforced, nchain);
+    }
+    if (bad_windows >= CONF_SPAN_BAD) {
+        rep->mismatch_from = bad.f0 * 0.01;
+        rep->mismatch_to = (bad.f1 < frames ? bad.f1 : frames) * 0.01;
     }
     rep->words_found = words_found(forced, nforced, chain, word_of, nchain, rep->words);
     rc = push_aligned(u, forced, nforced, chain, word_of, nchain);
@@ -788,6 +816,12 @@ int fg_align_audio(fg_utterance *u, const fg_align_opts *o, fg_align_report *rep
                  o->where, rep->confidence);
         warn(wctx, msg);
     }
+    if (rc == 0 && with_text && method == FG_ALIGN_METHOD_SPHINX && o->min_confidence > 0 &&
+        rep->mismatch_to > rep->mismatch_from)
+        rc = fail(err, errlen, FG_EINVAL,
+                  "%s: the transcript does not match the audio from %.2f s to %.2f s (scored far below free "
+                  "recognition of the audio there; alignment confidence %.2f): is it the text of this recording?",
+                  o->where, rep->mismatch_from, rep->mismatch_to, rep->confidence);
     if (rc == 0 && with_text && method == FG_ALIGN_METHOD_SPHINX && rep->confidence < o->min_confidence)
         rc = fail(err, errlen, FG_EINVAL,
                   "%s: the transcript does not match the audio (alignment confidence %.2f, "

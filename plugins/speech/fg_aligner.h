@@ -34,12 +34,14 @@ typedef struct fg_align_opts {
 } fg_align_opts;
 
 typedef struct fg_align_report {
-    int method;         /* the method that ran */
-    double confidence;  /* 0..1, see fg_align_audio */
-    size_t words;       /* words in the transcript */
-    size_t words_found; /* of them, placed on speech (not squeezed into a frame or two) */
-    size_t oov;         /* words pronounced by espeak-ng (not in the CMU dictionary) */
-    size_t pieces;      /* PocketSphinx with a transcript: pieces the line was aligned in */
+    int method;                        /* the method that ran */
+    double confidence;                 /* 0..1, see fg_align_audio */
+    size_t words;                      /* words in the transcript */
+    size_t words_found;                /* of them, placed on speech (not squeezed into a frame or two) */
+    size_t oov;                        /* words pronounced by espeak-ng (not in the CMU dictionary) */
+    size_t pieces;                     /* PocketSphinx with a transcript: pieces the line was aligned in */
+    double mismatch_from, mismatch_to; /* seconds: where 4 of 8 half-second windows in a row score
+                                          far below free recognition (a wrong sentence), else 0 */
 } fg_align_report;
 
 /* Align u's audio (u->samples, any rate; phonemes empty) and fill its
@@ -49,7 +51,8 @@ typedef struct fg_align_report {
  * pieces, the windows of the third of them that score lowest), or (DTW) how much
  * closer the frames the warp pairs are than unrelated frames; below
  * opts->min_confidence a PocketSphinx alignment is refused with FG_EINVAL
- * (the transcript does not match the audio); a DTW one below
+ * (the transcript does not match the audio), and so is one with a
+ * mismatch (see fg_align_report) unless min_confidence is 0; a DTW one below
  * FG_DTW_WARN_CONFIDENCE is warned about.
  * Returns 0 or a negative FG_E* code with a message in err. */
 int fg_align_audio(fg_utterance *u, const fg_align_opts *opts, fg_align_report *rep, fg_speech_warn_fn warn,

@@ -419,23 +419,31 @@ static void test_long_line(void) {
 /* The long line with one sentence of four wrong (the second, another of
  * about the same length): a piece of it cannot be aligned, so the line is
  * aligned whole and checked against free recognition of the whole line.
- * The windows of one sentence are a quarter of the line's: this one
- * scores 0.74 (the right transcript 0.96) and passes the threshold
- * (another, "Please call Stella...", 0.70).  Bound here so that no
- * cheaper check lets it score higher.  (One sentence: the line aligned
- * whole takes 45 s under ASan.) */
+ * The windows of one sentence are a quarter of the line's: these score
+ * 0.72, 0.70, 0.73 and 0.67 (the right transcript 0.96), most of them at
+ * or above the threshold, so each is refused for the 4 of 8 windows in a
+ * row that score far below free recognition, which the message places. */
 static void test_long_line_one_wrong(void) {
     static const char *wrong[] = {
+        "The rainbow is a division of white light into many beautiful colors that take the shape of a long round arch.",
+        "My grandmother kept a small garden behind the house where she grew tomatoes, beans and yellow squash each "
+        "year.",
         "We will meet at the big blue boat at nine, and then we can talk about the weather for a little while with "
         "the others.",
+        "Please call Stella and ask her to bring these things with her from the store, six spoons of fresh snow peas.",
     };
+#ifdef __SANITIZE_ADDRESS__
+    const size_t tried = 1; /* the line aligned whole takes 45 s under ASan */
+#else
+    const size_t tried = sizeof wrong / sizeof *wrong;
+#endif
     const line l = {0, "en-us", 175, long_text};
     fg_utterance truth;
     CHECK(synth(&l, &truth) == 0);
     /* The long text's sentences: the second replaced. */
     const char *s2 = strstr(long_text, "They agreed"), *s3 = strstr(long_text, "Then the north wind");
     CHECK(s2 && s3);
-    for (size_t k = 0; k < sizeof wrong / sizeof *wrong; k++) {
+    for (size_t k = 0; k < tried; k++) {
         char text[2048];
         snprintf(text, sizeof text, "%.*s%s %s", (int)(s2 - long_text), long_text, wrong[k], s3);
         fg_utterance u;
@@ -444,11 +452,15 @@ static void test_long_line_one_wrong(void) {
         fg_align_opts o = {text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "one_wrong.wav"};
         fg_align_report rep;
         int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
-        printf("  second sentence \"%.30s...\": %s, confidence %.2f, %zu piece(s)\n", wrong[k],
-               rc ? "refused" : "accepted", rep.confidence, rep.pieces);
-        CHECK(rc == 0 || rc == FG_EINVAL);
+        printf("  second sentence \"%.30s...\": %s, confidence %.2f, %zu piece(s), mismatch %.2f-%.2f s\n", wrong[k],
+               rc ? "refused" : "accepted", rep.confidence, rep.pieces, rep.mismatch_from, rep.mismatch_to);
+        CHECK(rc == FG_EINVAL);
+        CHECK_CONTAINS(err, "one_wrong.wav: the transcript does not match the audio from ");
         CHECK(rep.pieces == 1);
         CHECK(rep.confidence <= 0.75);
+        /* The second of the line's four sentences. */
+        CHECK(rep.mismatch_from > 2 && rep.mismatch_to < truth.duration / 2 + 2 &&
+              rep.mismatch_to - rep.mismatch_from >= 1.5);
         fg_utterance_free(&u);
     }
     fg_utterance_free(&truth);

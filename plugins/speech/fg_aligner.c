@@ -42,7 +42,7 @@
  * in a long line.  Lines read with their own transcripts have at most
  * one such window in any 8 in the tests (espeak-ng and Flite voices,
  * 10 dB SNR copies, LibriVox recordings, a 27 s line); four wrong
- * sentences in the 27 s line have 4-7. */
+ * sentences in the 27 s line have at least 4. */
 #define CONF_SPAN 8
 #define CONF_SPAN_BAD 4
 

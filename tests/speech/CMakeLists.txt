@@ -61,3 +61,5 @@ foreach(t english dtw recordings dtw_recordings errors long_line long_line_split
   set_tests_properties(speech.align_${t} PROPERTIES TIMEOUT 120 ENVIRONMENT
     "ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endforeach()
+# A 27 s line aligned whole: 75-82 s under ASan on a quiet 2-core machine.
+set_tests_properties(speech.align_long_line speech.align_long_line_one_wrong PROPERTIES TIMEOUT 300)

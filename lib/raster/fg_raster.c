@@ -12,9 +12,9 @@
 #include "fg_raster.h"
 
 #include "fg_clock.h"
+#include "fg_err.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -80,14 +80,7 @@ struct fg_raster {
 
 void fg_raster_last_timing(const fg_raster *r, fg_raster_timing *t) { *t = r->timing; }
 
-static void set_err(char *dst, size_t n, const char *fmt, ...) {
-    if (!dst || n == 0) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(dst, n, fmt, ap);
-    va_end(ap);
-}
-#define RERR(r, ...) set_err((r)->err, sizeof(r)->err, __VA_ARGS__)
+#define RERR(r, ...) fg_err_set((r)->err, sizeof(r)->err, __VA_ARGS__)
 
 fg_camera fg_camera_default(void) {
     fg_camera c;
@@ -199,31 +192,31 @@ static void resolve_whole_tile(const fg_raster *r, uint8_t *rgb, int x0, int y0,
 
 fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, char *err, size_t err_len) {
     if (width < 1 || height < 1 || width > FG_RASTER_MAX_SIDE || height > FG_RASTER_MAX_SIDE) {
-        set_err(err, err_len, "image size %d×%d is out of range: width and height must be 1..%d", width, height,
-                FG_RASTER_MAX_SIDE);
+        fg_err_set(err, err_len, "image size %d×%d is out of range: width and height must be 1..%d", width, height,
+                   FG_RASTER_MAX_SIDE);
         return NULL;
     }
     fg_raster_opts o;
     if (opts) o = *opts;
     else fg_raster_opts_default(&o);
     if (o.antialias != 1 && o.antialias != 2) {
-        set_err(err, err_len, "antialias must be 1 (off) or 2 (2×2 supersampling), got %d", o.antialias);
+        fg_err_set(err, err_len, "antialias must be 1 (off) or 2 (2×2 supersampling), got %d", o.antialias);
         return NULL;
     }
     float key[3] = {o.key_dir[0], o.key_dir[1], o.key_dir[2]};
     float fill[3] = {o.fill_dir[0], o.fill_dir[1], o.fill_dir[2]};
     if (!finite3(key) || !finite3(fill) || normalize3(key) || normalize3(fill)) {
-        set_err(err, err_len, "light directions must be finite and non-zero");
+        fg_err_set(err, err_len, "light directions must be finite and non-zero");
         return NULL;
     }
     const float scal[5] = {o.key_intensity, o.fill_intensity, o.ambient, o.specular, o.shininess};
     for (int k = 0; k < 5; k++)
         if (!isfinite(scal[k]) || scal[k] < 0) {
-            set_err(err, err_len, "light intensities and shininess must be finite and >= 0");
+            fg_err_set(err, err_len, "light intensities and shininess must be finite and >= 0");
             return NULL;
         }
     if (!finite3(o.background_top) || !finite3(o.background_bottom)) {
-        set_err(err, err_len, "background colours must be finite");
+        fg_err_set(err, err_len, "background colours must be finite");
         return NULL;
     }
     fg_raster *r = calloc(1, sizeof *r);
@@ -266,7 +259,7 @@ fg_raster *fg_raster_create(int width, int height, const fg_raster_opts *opts, c
     return r;
 nomem:
     fg_raster_destroy(r);
-    set_err(err, err_len, "out of memory for a %d×%d renderer", width, height);
+    fg_err_set(err, err_len, "out of memory for a %d×%d renderer", width, height);
     return NULL;
 }
 
@@ -1090,21 +1083,21 @@ int fg_raster_eval_motion(const fg_motion *m, const float *base, size_t nv, size
         return FG_OK;
     }
     if (m->space != FG_SPACE_VERTICES) {
-        set_err(err, err_len,
-                "motion is in marker space; the renderer needs a vertex-space motion "
-                "(connect the deformer's output)");
+        fg_err_set(err, err_len,
+                   "motion is in marker space; the renderer needs a vertex-space motion "
+                   "(connect the deformer's output)");
         return FG_EINVAL;
     }
     if (m->dim != d) {
-        set_err(err, err_len, "motion has dimension %zu but the mesh has %zu vertices (needs %zu)", m->dim, nv, d);
+        fg_err_set(err, err_len, "motion has dimension %zu but the mesh has %zu vertices (needs %zu)", m->dim, nv, d);
         return FG_EINVAL;
     }
     if (frame >= m->frames) {
-        set_err(err, err_len, "frame %zu is past the motion's %zu frames", frame, m->frames);
+        fg_err_set(err, err_len, "frame %zu is past the motion's %zu frames", frame, m->frames);
         return FG_EINVAL;
     }
     if (m->shape_count && (!m->shapes || !m->weights)) {
-        set_err(err, err_len, "motion has %zu shapes but no shape or weight data", m->shape_count);
+        fg_err_set(err, err_len, "motion has %zu shapes but no shape or weight data", m->shape_count);
         return FG_EINVAL;
     }
     memcpy(out, base, d * sizeof(float)); /* only once the sizes are known to agree */
@@ -1139,16 +1132,16 @@ void fg_raster_palette(size_t i, float rgb[3]) {
 
 int fg_raster_paint_field(const fg_field *f, size_t nv, float *out, char *err, size_t err_len) {
     if (!f || f->domain != FG_FIELD_VERTICES) {
-        set_err(err, err_len,
-                "paint field must be a per-vertex field (fg.field with domain "
-                "vertices)");
+        fg_err_set(err, err_len,
+                   "paint field must be a per-vertex field (fg.field with domain "
+                   "vertices)");
         return FG_EINVAL;
     }
     if (f->count != nv || f->channels == 0 || !f->data) {
-        set_err(err, err_len,
-                "paint field has %zu elements × %zu channels but the mesh has %zu "
-                "vertices",
-                f->count, f->channels, nv);
+        fg_err_set(err, err_len,
+                   "paint field has %zu elements × %zu channels but the mesh has %zu "
+                   "vertices",
+                   f->count, f->channels, nv);
         return FG_EINVAL;
     }
     for (size_t i = 0; i < nv; i++) {
@@ -1156,7 +1149,7 @@ int fg_raster_paint_field(const fg_field *f, size_t nv, float *out, char *err, s
         for (size_t ch = 0; ch < f->channels; ch++) {
             float w = f->data[i * f->channels + ch], p[3];
             if (!isfinite(w)) {
-                set_err(err, err_len, "paint field value at vertex %zu, channel %zu is not finite", i, ch);
+                fg_err_set(err, err_len, "paint field value at vertex %zu, channel %zu is not finite", i, ch);
                 return FG_EINVAL;
             }
             fg_raster_palette(ch, p);

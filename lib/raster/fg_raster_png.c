@@ -4,24 +4,16 @@
 #define _POSIX_C_SOURCE 200809L /* fileno */
 #include "fg_raster.h"
 
+#include "fg_err.h"
 #include "fg_files.h"
 
 #include <errno.h>
 #include <fcntl.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
 
 #include <stb_image_write.h>
-
-static void set_err(char *dst, size_t n, const char *fmt, ...) {
-    if (!dst || n == 0) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(dst, n, fmt, ap);
-    va_end(ap);
-}
 
 /* stb's PNG writer hands its bytes to a callback and ignores failures:
  * this one keeps the first error, which the caller then reports. */
@@ -48,16 +40,16 @@ static void png_sink_write(void *ctx, void *data, int size) {
 
 int fg_raster_write_png_fd(int fd, const char *name, int w, int h, const uint8_t *rgb, char *err, size_t err_len) {
     if (w < 1 || h < 1 || !rgb) {
-        set_err(err, err_len, "%s: cannot write an empty %d×%d image", name, w, h);
+        fg_err_set(err, err_len, "%s: cannot write an empty %d×%d image", name, w, h);
         return FG_EINVAL;
     }
     png_sink s = {fd, 0};
     if (!stbi_write_png_to_func(png_sink_write, &s, w, h, 3, rgb, w * 3)) {
-        set_err(err, err_len, "%s: cannot encode PNG (out of memory)", name);
+        fg_err_set(err, err_len, "%s: cannot encode PNG (out of memory)", name);
         return FG_ENOMEM;
     }
     if (s.err) {
-        set_err(err, err_len, "%s: cannot write PNG: %s", name, strerror(s.err));
+        fg_err_set(err, err_len, "%s: cannot write PNG: %s", name, strerror(s.err));
         return FG_EIO;
     }
     return FG_OK;
@@ -66,12 +58,12 @@ int fg_raster_write_png_fd(int fd, const char *name, int w, int h, const uint8_t
 int fg_raster_write_png(const char *path, int w, int h, const uint8_t *rgb, char *err, size_t err_len) {
     int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
     if (fd < 0) {
-        set_err(err, err_len, "%s: cannot create PNG: %s", path, strerror(errno));
+        fg_err_set(err, err_len, "%s: cannot create PNG: %s", path, strerror(errno));
         return FG_EIO;
     }
     int rc = fg_raster_write_png_fd(fd, path, w, h, rgb, err, err_len);
     if (close(fd) != 0 && rc == FG_OK) {
-        set_err(err, err_len, "%s: cannot write PNG: %s", path, strerror(errno));
+        fg_err_set(err, err_len, "%s: cannot write PNG: %s", path, strerror(errno));
         rc = FG_EIO;
     }
     return rc;

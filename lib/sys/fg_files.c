@@ -1,4 +1,5 @@
 #define _GNU_SOURCE /* O_NOFOLLOW, getrandom */
+#include "fg_err.h"
 #include "fg_files.h"
 
 #include <dirent.h>
@@ -6,7 +7,6 @@
 #include <facegraph/plugin.h>
 #include <fcntl.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -20,14 +20,6 @@
 #define RANDOM_HEX 16
 /* Keeps ".NAME.tmp-PID-RANDOM" within NAME_MAX (255). */
 #define NAME_KEEP 200
-
-__attribute__((format(printf, 3, 4))) static void set_err(char *err, size_t err_len, const char *fmt, ...) {
-    if (!err || !err_len) return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(err, err_len, fmt, ap);
-    va_end(ap);
-}
 
 /* ---- temporary names ------------------------------------------------ */
 
@@ -137,7 +129,7 @@ int fg_files_begin(fg_files_out *o, const char *path, int mode, char *err, size_
     char *dir = NULL;
     const char *base = NULL;
     if (split_path(path, &dir, &base)) {
-        set_err(err, err_len, "%s: %s", path, dir ? "not a file name" : "out of memory");
+        fg_err_set(err, err_len, "%s: %s", path, dir ? "not a file name" : "out of memory");
         free(dir);
         return dir ? FG_EINVAL : FG_ENOMEM;
     }
@@ -146,7 +138,7 @@ int fg_files_begin(fg_files_out *o, const char *path, int mode, char *err, size_
     o->dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     int e = errno;
     if (o->dirfd < 0) {
-        set_err(err, err_len, "%s: cannot open the folder %s: %s", path, dir, strerror(e));
+        fg_err_set(err, err_len, "%s: cannot open the folder %s: %s", path, dir, strerror(e));
         free(dir);
         out_free(o);
         return FG_EIO;
@@ -163,7 +155,7 @@ int fg_files_begin(fg_files_out *o, const char *path, int mode, char *err, size_
             close(fd);
             unlinkat(o->dirfd, o->tmp_name, 0);
         }
-        set_err(err, err_len, "%s: cannot create a temporary file beside it: %s", path, strerror(e));
+        fg_err_set(err, err_len, "%s: cannot create a temporary file beside it: %s", path, strerror(e));
         out_free(o);
         return e == ENOMEM ? FG_ENOMEM : FG_EIO;
     }
@@ -172,7 +164,7 @@ int fg_files_begin(fg_files_out *o, const char *path, int mode, char *err, size_
 
 int fg_files_commit(fg_files_out *o, int flags, char *err, size_t err_len) {
     if (!o->f) {
-        set_err(err, err_len, "%s: nothing to commit", o->path ? o->path : "?");
+        fg_err_set(err, err_len, "%s: nothing to commit", o->path ? o->path : "?");
         fg_files_abort(o);
         return FG_EINVAL;
     }
@@ -182,12 +174,12 @@ int fg_files_commit(fg_files_out *o, int flags, char *err, size_t err_len) {
     if (fclose(o->f) != 0 && !bad) bad = 1, e = errno;
     o->f = NULL;
     if (bad) {
-        set_err(err, err_len, "%s: cannot write: %s", o->path, strerror(e));
+        fg_err_set(err, err_len, "%s: cannot write: %s", o->path, strerror(e));
         fg_files_abort(o);
         return FG_EIO;
     }
     if (renameat(o->dirfd, o->tmp_name, o->dirfd, o->name) != 0) {
-        set_err(err, err_len, "%s: cannot rename %s into place: %s", o->path, o->tmp_path, strerror(errno));
+        fg_err_set(err, err_len, "%s: cannot rename %s into place: %s", o->path, o->tmp_path, strerror(errno));
         fg_files_abort(o);
         return FG_EIO;
     }
@@ -207,7 +199,7 @@ int fg_files_write(const char *path, const void *data, size_t len, int mode, int
     int rc = fg_files_begin(&o, path, mode, err, err_len);
     if (rc) return rc;
     if (len && fwrite(data, 1, len, o.f) != len) {
-        set_err(err, err_len, "%s: cannot write: %s", path, strerror(errno));
+        fg_err_set(err, err_len, "%s: cannot write: %s", path, strerror(errno));
         fg_files_abort(&o);
         return FG_EIO;
     }

@@ -47,7 +47,7 @@ fg_add_reader_fuzzer(NAME binding
 
 # The glTF reader is C++ (tinygltf): the harness compiles it with clang++-14.
 fg_add_reader_fuzzer(NAME gltf
-  SOURCES tests/fuzz/fuzz_gltf.c lib/gltf/fg_gltf.cc plugins/blendshape/fg_rig_glb.c lib/sys/fg_files.c
+  SOURCES tests/fuzz/fuzz_gltf.c lib/gltf/fg_gltf.cc plugins/blendshape/fg_rig_glb.c lib/sys/fg_files.c lib/sys/fg_err.c
   INCLUDES lib/gltf plugins/blendshape lib/sys
   LIBS -ltinygltf -lcjson
   SEEDS tests/fuzz/seeds/gltf tests/fuzz/regressions/gltf

@@ -16,6 +16,7 @@
 #include <sndfile.h>
 #include <stdint.h>
 #include <stdlib.h>
+#include <sys/stat.h>
 #include <time.h>
 
 static const char *work_dir;
@@ -575,14 +576,20 @@ static void test_errors(void) {
     fg_utterance_free(&u);
     /* A transcript file with NUL bytes, and one too long. */
     FILE *f = fopen(path_in("nul.txt"), "wb");
-    fwrite("ab\0cd", 1, 5, f);
-    fclose(f);
+    CHECK(f != NULL);
+    if (f) {
+        fwrite("ab\0cd", 1, 5, f);
+        fclose(f);
+    }
     char *text;
     CHECK(fg_align_read_transcript(path_in("nul.txt"), &text, err, sizeof err) == FG_EINVAL);
     CHECK_CONTAINS(err, "nul.txt: binary data");
     f = fopen(path_in("long.txt"), "wb");
-    for (int i = 0; i < FG_SPEECH_MAX_TEXT / 4 + 1; i++) fputs("abc ", f);
-    fclose(f);
+    CHECK(f != NULL);
+    if (f) {
+        for (int i = 0; i < FG_SPEECH_MAX_TEXT / 4 + 1; i++) fputs("abc ", f);
+        fclose(f);
+    }
     CHECK(fg_align_read_transcript(path_in("long.txt"), &text, err, sizeof err) == FG_EINVAL);
     CHECK_CONTAINS(err, "long.txt: the transcript is longer than");
     fg_utterance_free(&truth);
@@ -648,6 +655,12 @@ int main(int argc, char **argv) {
     }
     const char *t = argv[1];
     work_dir = argv[2];
+    /* Every test writes its WAVs there. */
+    struct stat st;
+    if (stat(work_dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+        fprintf(stderr, "%s: not a folder (WORK_DIR must exist)\n", work_dir);
+        return 2;
+    }
     if (!strcmp(t, "try")) test_try(argc - 3, argv + 3);
     else if (!strcmp(t, "english")) test_english();
     else if (!strcmp(t, "dtw")) test_dtw();

@@ -244,6 +244,83 @@ static void test_english(void) {
     free(noisy);
 }
 
+/* Lip sync from the audio alone on lines the mesh test does not use
+ * (other texts, voices and rates), told by the phone the aligner gives at
+ * each truth phone's midpoint: the p/b/m heard as p/b/m, the vowels heard
+ * as vowels, and the other phones heard as p/b/m (a false closure), on
+ * lines with p/b/m and on lines without any.  A prior that makes every
+ * doubtful stop a bilabial trades false closures for p/b/m: the floors
+ * keep what is reached today (p/b/m 58 %, vowels 86 %, 96 % on the lines
+ * without p/b/m, false p/b/m 2.6 %). */
+static const line held_out[] = {
+    {0, "en-us+m3", 165, "Remember to buy some bread, plums and maple syrup from the market."},
+    {0, "en-gb", 180, "The baby happily grabbed a blue ribbon from my basket."},
+    {0, "en-us+f2", 140, "Maybe Bill will bring his lamb to the farm by the pond."},
+    {0, "en-us", 210, "Please pass me the pepper, the lemons and a bowl of plums."},
+    {1, "awb", 0, "Remember to buy some bread, plums and maple syrup from the market."},
+    {1, "rms", 0, "The baby happily grabbed a blue ribbon from my basket."},
+    {1, "kal16", 0, "Maybe Bill will bring his lamb to the farm by the pond."},
+    {1, "slt", 0, "Please pass me the pepper, the lemons and a bowl of plums."},
+    /* No p/b/m. */
+    {0, "en-us", 170, "The cat sat on the old red rug near the door."},
+    {0, "en-us+f3", 190, "She said that it is too late to call the other girls tonight."},
+    {0, "en-gb", 160, "Do you know where the tall green tree is growing?"},
+    {1, "slt", 0, "The cat sat on the old red rug near the door."},
+    {1, "awb", 0, "She said that it is too late to call the other girls tonight."},
+    {1, "kal16", 0, "Do you know where the tall green tree is growing?"},
+};
+
+static int is_bilabial(const char *sym) { return !strcmp(sym, "p") || !strcmp(sym, "b") || !strcmp(sym, "m"); }
+
+static int is_vocalic(const fg_phoneme *p) { return p->cls == FG_PH_VOWEL || p->cls == FG_PH_DIPHTHONG; }
+
+static const fg_phoneme *phoneme_at(const fg_utterance *u, double t) {
+    for (size_t i = 0; i < u->count; i++)
+        if (u->phonemes[i].start <= t && t < u->phonemes[i].end) return &u->phonemes[i];
+    return NULL;
+}
+
+static void test_alone_held_out(void) {
+    /* p/b/m heard as p/b/m, p/b/m; vowels heard as vowels, vowels (on
+     * lines with p/b/m, and without); other phones heard as p/b/m, others. */
+    int bc = 0, b = 0, vo[2] = {0, 0}, v[2] = {0, 0}, of = 0, o = 0;
+    for (size_t i = 0; i < sizeof held_out / sizeof *held_out; i++) {
+        fg_utterance truth, u;
+        if (synth(&held_out[i], &truth) != 0) {
+            CHECK(0);
+            continue;
+        }
+        CHECK(load_as_recording(&truth, "held_out.wav", &u) == 0);
+        char err[1024];
+        fg_align_opts alone = {NULL, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "held_out.wav"};
+        fg_align_report rep;
+        int rc = fg_align_audio(&u, &alone, &rep, NULL, NULL, err, sizeof err);
+        if (rc) printf("  error: %s\n", err);
+        CHECK(rc == 0);
+        int lb = 0, lbc = 0, lv = 0, lvo = 0, lo = 0, lof = 0;
+        for (size_t k = 0; rc == 0 && k < truth.count; k++) {
+            const fg_phoneme *t = &truth.phonemes[k], *a = phoneme_at(&u, 0.5 * (t->start + t->end));
+            if (t->cls == FG_PH_PAUSE) continue;
+            int heard_bilabial = a && is_bilabial(a->symbol);
+            if (is_bilabial(t->symbol)) lb++, lbc += heard_bilabial;
+            else lo++, lof += heard_bilabial;
+            if (is_vocalic(t)) lv++, lvo += a && is_vocalic(a);
+        }
+        printf("  %s %-8s %3d: p/b/m %d/%d, vowels %d/%d, false p/b/m %d/%d\n", held_out[i].flite ? "flite " : "espeak",
+               held_out[i].voice, held_out[i].rate, lbc, lb, lvo, lv, lof, lo);
+        b += lb, bc += lbc, o += lo, of += lof;
+        v[lb == 0] += lv, vo[lb == 0] += lvo;
+        fg_utterance_free(&u);
+        fg_utterance_free(&truth);
+    }
+    printf("audio alone, held-out lines: p/b/m %d/%d, vowels %d/%d (without p/b/m: %d/%d), false p/b/m %d/%d\n", bc, b,
+           vo[0], v[0], vo[1], v[1], of, o);
+    CHECK(b > 60 && bc >= 0.50 * b);
+    CHECK(v[0] > 100 && vo[0] >= 0.75 * v[0]);
+    CHECK(v[1] > 60 && vo[1] >= 0.90 * v[1]);
+    CHECK(o > 300 && of <= 0.045 * o);
+}
+
 /* German and Spanish through DTW: espeak-ng's line at another rate and
  * pitch than the aligner's own reading. */
 static void test_dtw(void) {
@@ -671,6 +748,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "long_line_split")) test_long_line_split();
     else if (!strcmp(t, "long_line_one_wrong")) test_long_line_one_wrong();
     else if (!strcmp(t, "yardstick")) test_yardstick();
+    else if (!strcmp(t, "alone_held_out")) test_alone_held_out();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

@@ -474,7 +474,8 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
 /* Rows by index on stdin.  Two replies a row on RESULT_FD: "INDEX
  * evaluated OVERHEAD_MS" once its graph has run, then "INDEX STATUS
  * BUILD_MS EVAL_MS CPU_MS HASH_MS HASH_CPU_MS REASON" once its record is
- * written (send the next row). */
+ * written.  The next row may already be waiting on stdin: it is read
+ * only then. */
 static int worker_main(batch_ctx *c) {
     fg_host_install_sigint();
     fg_runtime *rt = NULL;
@@ -502,6 +503,7 @@ typedef struct worker {
     size_t got_len;
     long row;       /* the row it evaluates, or -1        */
     long finishing; /* the row it hashes and records, or -1 */
+    long ahead;     /* the row it takes next (sent, not started), or -1 */
     double cpu_s;   /* CPU of the processes this slot has run, children too */
 } worker;
 
@@ -550,7 +552,7 @@ static int spawn_worker(int argc, char **argv, worker *w) {
     w->to_fd = to[1];
     w->from_fd = from[0];
     w->got_len = 0;
-    w->row = w->finishing = -1;
+    w->row = w->finishing = w->ahead = -1;
     return 0;
 }
 
@@ -567,12 +569,14 @@ static void close_worker(worker *w, int *status) {
 }
 
 /* 0 when the worker has the row; -1 when it is gone (its reply pipe then
- * says so, and the row goes to the next worker). */
+ * says so, and the row goes to the next worker).  A busy worker gets it
+ * as the row it takes next, waiting in its pipe. */
 static int give_row(worker *w, long row) {
     char line[32];
     int n = snprintf(line, sizeof line, "%ld\n", row);
     if (write(w->to_fd, line, (size_t)n) != n) return -1;
-    w->row = row;
+    if (w->row < 0 && w->finishing < 0) w->row = row;
+    else w->ahead = row;
     return 0;
 }
 
@@ -726,16 +730,22 @@ typedef struct pool {
 
 static int pool_has_rows(const pool *pl) { return pl->again_count > 0 || pl->next < pl->queued; }
 
-/* Give an idle worker the next row.  Until the first row has run on a
- * node cache never used, only one worker has one: what that row makes
- * once for every row (the default database, the head in the node cache)
- * is then there for the others, instead of each making its own at the
- * same time. */
-static void feed(pool *pl, worker *w) {
-    if (!w->pid || w->row >= 0 || !pool_has_rows(pl) || (!pl->released && pl->busy > 0)) return;
-    /* One row at a time: a worker hashes its row before it takes the next,
-     * so a worker that dies is blamed for one row only. */
-    if (w->finishing >= 0) return;
+static size_t pool_rows_left(const pool *pl) { return pl->again_count + (pl->queued - pl->next); }
+
+/* Give worker w a row: an idle one the row to run, a busy one (ahead) the
+ * row to take next.  Until the first row has run on a node cache never
+ * used, only one worker has one: what that row makes once for every row
+ * (the default database, the head in the node cache) is then there for
+ * the others, instead of each making its own at the same time. */
+static void feed(pool *pl, worker *w, int ahead) {
+    if (!w->pid || !pool_has_rows(pl) || (!pl->released && pl->busy > 0)) return;
+    int idle = w->row < 0 && w->finishing < 0 && w->ahead < 0;
+    /* The next row waits in a busy worker's pipe, so it starts as soon as
+     * the worker has sent its record, not a round trip through this
+     * process later.  Not near the end, where it could wait behind a row
+     * while another worker has none.  It runs after the worker's row, so
+     * a worker that dies is still blamed for one row only. */
+    if (!idle && (!ahead || w->ahead >= 0 || pool_rows_left(pl) < pl->nw)) return;
     long row = pl->again_count ? pl->again[pl->again_count - 1] : pl->queue[pl->next];
     if (give_row(w, row)) return; /* gone: its reply pipe says so */
     if (pl->again_count) pl->again_count--;
@@ -743,8 +753,10 @@ static void feed(pool *pl, worker *w) {
     pl->busy++;
 }
 
+/* The idle workers first, then a row ahead for the busy ones. */
 static void feed_all(pool *pl) {
-    for (size_t i = 0; i < pl->nw; i++) feed(pl, &pl->ws[i]);
+    for (size_t i = 0; i < pl->nw; i++) feed(pl, &pl->ws[i], 0);
+    for (size_t i = 0; pl->released && i < pl->nw; i++) feed(pl, &pl->ws[i], 1);
 }
 
 /* 0, or -1 (said). */
@@ -757,10 +769,10 @@ static int pool_spawn(pool *pl, worker *w) {
 /* A worker is gone.  The row it ran is recorded as crashed; a row it was
  * finishing (evaluated, outputs in place, no record yet) runs again, on
  * another worker; only if that one dies finishing it too is it recorded
- * as crashed. */
+ * as crashed.  The row it had ahead never started: it goes back. */
 static void worker_died(pool *pl, worker *w) {
     int status = 0;
-    long row = w->row, finishing = w->finishing;
+    long row = w->row, finishing = w->finishing, ahead = w->ahead;
     close_worker(w, &status);
     pl->released = 1;
     if (stop_signal) return;
@@ -777,6 +789,10 @@ static void worker_died(pool *pl, worker *w) {
             pl->p->finished++;
         }
     }
+    if (ahead >= 0) {
+        pl->busy--;
+        pl->again[pl->again_count++] = ahead;
+    }
 }
 
 static void take_line(pool *pl, worker *w, const char *line) {
@@ -790,6 +806,8 @@ static void take_line(pool *pl, worker *w, const char *line) {
         if (w->finishing == idx) w->finishing = -1;
         else if (w->row == idx) w->row = -1; /* cannot happen: evaluated comes first */
         pl->busy--;
+        /* The worker now reads the row it had ahead. */
+        if (w->row < 0 && w->finishing < 0) w->row = w->ahead, w->ahead = -1;
         break;
     default: break;
     }

@@ -322,6 +322,41 @@ def case_crash_finishing(runner, work):
     print("ok: a worker lost while hashing a row: the row ran again; a crashing row failed alone")
 
 
+def case_row_ahead(runner, work):
+    """A worker has its next row before it asks: with the parent stopped
+    while a row is hashed, the worker still runs the row after it; the
+    rows are then all done once, in order."""
+    d = fresh(work, "row_ahead")
+    m = os.path.join(d, "lines.csv")
+    write_csv(m, [("a%02d" % i, WORDS[i]) for i in range(4)])
+    out = os.path.join(d, "out")
+    recs = os.path.join(out, ".records")
+    e = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "JOB_COMPLETION_INDEX"))}
+    e["FACEGRAPH_BATCH_TEST_HOLD"] = "a00:1500"  # a00 waits 1.5 s between evaluation and hashing
+    p = subprocess.Popen([runner, "batch", m, "--graph", TEXT_T, "--out", out, "--jobs", "1", "--no-cache"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e)
+    try:
+        wait_for("a00's outputs", lambda: os.path.exists(os.path.join(out, "a00", "line.glb")))
+        time.sleep(0.3)
+        p.send_signal(signal.SIGSTOP)
+        t0 = time.time()
+        while time.time() - t0 < 20 and not os.path.exists(os.path.join(recs, "a01.json")):
+            time.sleep(0.02)
+        ahead = os.path.exists(os.path.join(recs, "a01.json"))
+        started_next = os.path.exists(os.path.join(out, "a02"))
+    finally:
+        p.send_signal(signal.SIGCONT)
+    stdout, stderr = communicate(p, "the batch hung after its parent was stopped")
+    check(ahead, "a01 did not run while the parent was stopped: the worker waited for it")
+    check(not started_next, "a02 ran while the parent was stopped: more than one row ahead")
+    check(p.returncode == 0, "exit %d\n%s" % (p.returncode, stderr))
+    s = json.loads(stdout)
+    check(s["done"] == 4, "summary: %s" % s)
+    r = [json.load(open(os.path.join(recs, "a%02d.json" % i))) for i in range(4)]
+    check(all(a["finished"] <= b["started"] for a, b in zip(r, r[1:])), "rows overlapped on one worker: %s" % r)
+    print("ok: the worker ran the row it had ahead while the parent was stopped")
+
+
 def make_recording(runner, d):
     """A recorded line (WAV + Rhubarb cues) made by a text batch."""
     m = os.path.join(d, "seed.csv")

@@ -14,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -78,6 +79,35 @@ const char *fg_batch_hash_load(void) {
     return crypto.ctx_new ? NULL : crypto_error;
 }
 
+/* The block the outputs are read into.  A batch worker forks espeak-ng's
+ * process for every text row, and a fork write-protects every page the
+ * worker has: a buffer on the heap, the stack or in TLS then takes a page
+ * fault per 4 KiB on its next use after each fork (measured: a 1 MiB heap
+ * buffer doubled the hashing time).  Mapped apart and left out of forks,
+ * its pages stay writable.  One per process, taken under a lock. */
+#define HASH_BLOCK (256u << 10)
+static unsigned char *hash_block;
+static pid_t hash_block_pid;
+static pthread_mutex_t hash_block_lock = PTHREAD_MUTEX_INITIALIZER;
+static pthread_once_t hash_block_once = PTHREAD_ONCE_INIT;
+
+static void hash_block_map(void) {
+    void *p = mmap(NULL, HASH_BLOCK, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (p == MAP_FAILED) return;
+    (void)madvise(p, HASH_BLOCK, MADV_DONTFORK); /* best effort: without it, only slower */
+    hash_block = p;
+    hash_block_pid = getpid();
+}
+
+/* The shared block, locked (1), or 0: use your own.  A forked child has
+ * no such block (it was left out of the fork), nor a usable lock. */
+static int hash_block_take(void) {
+    pthread_once(&hash_block_once, hash_block_map);
+    if (!hash_block || hash_block_pid != getpid()) return 0;
+    pthread_mutex_lock(&hash_block_lock);
+    return 1;
+}
+
 static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
     if (fg_batch_hash_load()) {
         errno = ELIBACC;
@@ -89,11 +119,14 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
         errno = ENOMEM;
         return -1;
     }
-    static __thread unsigned char buf[1 << 16];
+    unsigned char own[16 << 10];
+    int shared = hash_block_take();
+    unsigned char *buf = shared ? hash_block : own;
+    size_t cap = shared ? HASH_BLOCK : sizeof own;
     uint64_t total = 0;
     int rc = 0;
     for (;;) {
-        ssize_t n = read(fd, buf, sizeof buf);
+        ssize_t n = read(fd, buf, cap);
         if (n < 0 && errno == EINTR) continue;
         if (n < 0) {
             rc = -1;
@@ -103,6 +136,7 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
         crypto.update(ctx, buf, (size_t)n);
         total += (uint64_t)n;
     }
+    if (shared) pthread_mutex_unlock(&hash_block_lock);
     unsigned char digest[EVP_MAX_MD_SIZE];
     unsigned int len = 0;
     if (rc == 0 && (!crypto.final(ctx, digest, &len) || len != 32)) rc = -1, errno = EIO;

@@ -20,3 +20,10 @@ foreach(t shards_jobs kubernetes kill_resume kill_hashing crash_finishing malfor
     ENVIRONMENT "FACEGRAPH_PLUGIN_PATH=${FG_PLUGIN_BUILD_DIR}:${FG_BATCH_PLUGIN_DIR};FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/cache;FG_SOURCE_DIR=${PROJECT_SOURCE_DIR};ASAN_OPTIONS=detect_leaks=1")
 endforeach()
 set_tests_properties(batch.slurm PROPERTIES SKIP_REGULAR_EXPRESSION "^SKIP: ")
+
+# The outputs' SHA-256, in a forked child too, and no page fault a block
+# after a fork.
+add_executable(test_batch_hash test_batch_hash.c)
+target_link_libraries(test_batch_hash PRIVATE fg_batch fg_test_support)
+add_test(NAME batch.hash COMMAND test_batch_hash)
+set_tests_properties(batch.hash PROPERTIES TIMEOUT 60 LABELS batch WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

@@ -12,7 +12,9 @@
 #include "bench_stats.h"
 
 #include <cjson/cJSON.h>
+#include <dirent.h>
 #include <errno.h>
+#include <openssl/evp.h>
 #include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -122,6 +124,51 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     r->critical_cpu = r->tree_cpu - (wc && bc ? (wc->valuedouble - bc->valuedouble) / 1000 : 0);
     cJSON_Delete(s);
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
+}
+
+/* The bytes of a row's outputs, on average, from the records in OUT. */
+static double row_output_bytes(const char *out) {
+    char dir[4300];
+    snprintf(dir, sizeof dir, "%s/.records", out);
+    DIR *d = opendir(dir);
+    double bytes = 0;
+    size_t rows = 0;
+    for (struct dirent *e; d && (e = readdir(d));) {
+        char path[4600];
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        FILE *f = e->d_name[0] == '.' ? NULL : fopen(path, "r");
+        if (!f) continue;
+        char text[1 << 14];
+        size_t n = fread(text, 1, sizeof text - 1, f);
+        fclose(f);
+        text[n] = 0;
+        cJSON *rec = cJSON_Parse(text), *o;
+        cJSON_ArrayForEach(o, cJSON_GetObjectItem(rec, "outputs")) bytes +=
+            cJSON_GetObjectItem(o, "bytes")->valuedouble;
+        rows += rec != NULL;
+        cJSON_Delete(rec);
+    }
+    if (d) closedir(d);
+    return rows ? bytes / (double)rows : 0;
+}
+
+/* SHA-256 alone: the CPU ms libcrypto takes for `bytes` in memory (the
+ * floor of hashing a row's outputs, whatever reads them). */
+static double sha256_ms(size_t bytes) {
+    unsigned char *buf = malloc(bytes ? bytes : 1), md[EVP_MAX_MD_SIZE];
+    if (!buf) return 0;
+    for (size_t i = 0; i < bytes; i++) buf[i] = (unsigned char)(i * 2654435761u >> 24);
+    double t[7];
+    for (int k = 0; k < 7; k++) {
+        struct timespec a, b;
+        unsigned int len;
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
+        EVP_Digest(buf, bytes, md, &len, EVP_sha256(), NULL);
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
+        t[k] = (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) / 1e6;
+    }
+    free(buf);
+    return bench_median(t, 7);
 }
 
 static const char *const subjects[] = {"The old captain",   "My sister",         "That quiet engineer",
@@ -249,7 +296,9 @@ int main(int argc, char **argv) {
            *ratio = calloc((size_t)runs, sizeof *ratio), *ovh = calloc((size_t)runs, sizeof *ovh),
            *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio),
            *hash_pct = calloc((size_t)runs, sizeof *hash_pct), *cores1 = calloc((size_t)runs, sizeof *cores1),
-           *cores2 = calloc((size_t)runs, sizeof *cores2), *projected = calloc((size_t)runs, sizeof *projected);
+           *cores2 = calloc((size_t)runs, sizeof *cores2), *projected = calloc((size_t)runs, sizeof *projected),
+           *sha_pct = calloc((size_t)runs, sizeof *sha_pct), *rest_pct = calloc((size_t)runs, sizeof *rest_pct);
+    double row_bytes = 0, sha_row_ms = 0;
     for (int k = 0; k < runs; k++) {
         double wall[3] = {0}, cpu[3] = {0}, ev[3] = {0}, tree[3] = {0}, crit[3] = {0};
         double eval = 0, over = 0, hash_cpu = 0, rows_cpu = 0, hash_wall = 0;
@@ -286,6 +335,13 @@ int main(int argc, char **argv) {
                 rerun[k] = now_s() - t0;
             }
         }
+        if (k == 0) {
+            char out1[4200];
+            snprintf(out1, sizeof out1, "%s/out_jobs1", work);
+            row_bytes = row_output_bytes(out1);
+            sha_row_ms = sha256_ms((size_t)row_bytes);
+        }
+        sha_pct[k] = 100.0 * sha_row_ms / (eval / (4.0 * half));
         tp1[k] = (double)(2 * half) / wall[1];
         tp2[k] = (double)(2 * half) / wall[2];
         ratio[k] = tp2[k] / tp1[k];
@@ -293,6 +349,7 @@ int main(int argc, char **argv) {
          * rows' evaluation. */
         ovh[k] = 100.0 * (over + hash_wall) / eval;
         hash_pct[k] = 100.0 * hash_cpu / rows_cpu;
+        rest_pct[k] = ovh[k] - sha_pct[k];
         cpu_ratio[k] = tree[2] / tree[1];
         cores1[k] = tree[1] / wall[1];
         cores2[k] = tree[2] / wall[2];
@@ -325,6 +382,9 @@ int main(int argc, char **argv) {
     printf("median: batch overhead (planning, hashing, records) %.2f%% of the summed per-row time (target < 5%%); "
            "hashing and records alone: %.2f%% of the rows' CPU\n",
            bench_median(ovh, (size_t)runs), bench_median(hash_pct, (size_t)runs));
+    printf("median: of the overhead, SHA-256 itself (%.2f MB of outputs a row, %.2f ms in memory) %.2f%% of the "
+           "summed per-row time; the rest %.2f%%\n",
+           row_bytes / 1e6, sha_row_ms, bench_median(sha_pct, (size_t)runs), bench_median(rest_pct, (size_t)runs));
     printf("median: re-run of %zu done rows %.2f s (target < 2 s)\n", 2 * half, bench_median(rerun, (size_t)runs));
     /* Linux gives each session (autogroup) one share of a busy machine,
      * however many processes it runs: more workers then get no more CPU. */
@@ -336,6 +396,6 @@ int main(int argc, char **argv) {
                "whatever --jobs is, so the wall-clock ratio here says little\n",
                load[0], sysconf(_SC_NPROCESSORS_ONLN));
     free(tp1), free(tp2), free(ratio), free(ovh), free(rerun), free(cpu_ratio), free(hash_pct), free(cores1),
-        free(cores2), free(projected);
+        free(cores2), free(projected), free(sha_pct), free(rest_pct);
     return 0;
 }

@@ -341,7 +341,9 @@ int main(int argc, char **argv) {
             row_bytes = row_output_bytes(out1);
             sha_row_ms = sha256_ms((size_t)row_bytes);
         }
-        sha_pct[k] = 100.0 * sha_row_ms / (eval / (4.0 * half));
+        /* CPU against CPU: a loaded machine stretches the rows' wall time,
+         * not what SHA-256 costs. */
+        sha_pct[k] = 100.0 * sha_row_ms / (rows_cpu / (4.0 * half));
         tp1[k] = (double)(2 * half) / wall[1];
         tp2[k] = (double)(2 * half) / wall[2];
         ratio[k] = tp2[k] / tp1[k];
@@ -349,7 +351,7 @@ int main(int argc, char **argv) {
          * rows' evaluation. */
         ovh[k] = 100.0 * (over + hash_wall) / eval;
         hash_pct[k] = 100.0 * hash_cpu / rows_cpu;
-        rest_pct[k] = ovh[k] - sha_pct[k];
+        rest_pct[k] = hash_pct[k] - sha_pct[k];
         cpu_ratio[k] = tree[2] / tree[1];
         cores1[k] = tree[1] / wall[1];
         cores2[k] = tree[2] / wall[2];
@@ -382,8 +384,8 @@ int main(int argc, char **argv) {
     printf("median: batch overhead (planning, hashing, records) %.2f%% of the summed per-row time (target < 5%%); "
            "hashing and records alone: %.2f%% of the rows' CPU\n",
            bench_median(ovh, (size_t)runs), bench_median(hash_pct, (size_t)runs));
-    printf("median: of the overhead, SHA-256 itself (%.2f MB of outputs a row, %.2f ms in memory) %.2f%% of the "
-           "summed per-row time; the rest %.2f%%\n",
+    printf("median: of hashing and records, SHA-256 itself (%.2f MB of outputs a row, %.2f ms in memory) %.2f%% of "
+           "the rows' CPU; reading, listing and the record %.2f%%\n",
            row_bytes / 1e6, sha_row_ms, bench_median(sha_pct, (size_t)runs), bench_median(rest_pct, (size_t)runs));
     printf("median: re-run of %zu done rows %.2f s (target < 2 s)\n", 2 * half, bench_median(rerun, (size_t)runs));
     /* Linux gives each session (autogroup) one share of a busy machine,

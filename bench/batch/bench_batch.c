@@ -126,13 +126,26 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
 }
 
-/* The bytes of a row's outputs, on average, from the records in OUT. */
-static double row_output_bytes(const char *out) {
+typedef struct row_span {
+    double worker, started, finished;
+} row_span;
+
+static int cmp_span(const void *a, const void *b) {
+    const row_span *x = a, *y = b;
+    return x->worker != y->worker ? (x->worker > y->worker) - (x->worker < y->worker)
+                                  : (x->started > y->started) - (x->started < y->started);
+}
+
+/* From the records in OUT: the bytes of a row's outputs on average, and
+ * the median ms a worker was idle between one row's end (its outputs
+ * hashed) and the start of its next row. */
+static void read_records(const char *out, double *row_bytes, double *idle_ms) {
     char dir[4300];
     snprintf(dir, sizeof dir, "%s/.records", out);
     DIR *d = opendir(dir);
     double bytes = 0;
-    size_t rows = 0;
+    size_t rows = 0, cap = 0;
+    row_span *spans = NULL;
     for (struct dirent *e; d && (e = readdir(d));) {
         char path[4600];
         snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
@@ -143,13 +156,31 @@ static double row_output_bytes(const char *out) {
         fclose(f);
         text[n] = 0;
         cJSON *rec = cJSON_Parse(text), *o;
-        cJSON_ArrayForEach(o, cJSON_GetObjectItem(rec, "outputs")) bytes +=
-            cJSON_GetObjectItem(o, "bytes")->valuedouble;
-        rows += rec != NULL;
+        if (rec && rows == cap) {
+            row_span *more = realloc(spans, (cap = cap ? 2 * cap : 256) * sizeof *more);
+            if (!more) break;
+            spans = more;
+        }
+        if (rec) {
+            spans[rows++] = (row_span){cJSON_GetObjectItem(rec, "worker")->valuedouble,
+                                       cJSON_GetObjectItem(rec, "started")->valuedouble,
+                                       cJSON_GetObjectItem(rec, "finished")->valuedouble};
+            cJSON_ArrayForEach(o, cJSON_GetObjectItem(rec, "outputs")) bytes +=
+                cJSON_GetObjectItem(o, "bytes")->valuedouble;
+        }
         cJSON_Delete(rec);
     }
     if (d) closedir(d);
-    return rows ? bytes / (double)rows : 0;
+    *row_bytes = rows ? bytes / (double)rows : 0;
+    *idle_ms = 0;
+    qsort(spans, rows, sizeof *spans, cmp_span);
+    double *gaps = calloc(rows ? rows : 1, sizeof *gaps);
+    size_t ngaps = 0;
+    for (size_t i = 1; gaps && i < rows; i++)
+        if (spans[i].worker == spans[i - 1].worker) gaps[ngaps++] = (spans[i].started - spans[i - 1].finished) * 1e3;
+    if (ngaps) *idle_ms = bench_median(gaps, ngaps);
+    free(gaps);
+    free(spans);
 }
 
 /* SHA-256 alone: the CPU ms libcrypto takes for `bytes` in memory (the
@@ -297,7 +328,8 @@ int main(int argc, char **argv) {
            *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio),
            *hash_pct = calloc((size_t)runs, sizeof *hash_pct), *cores1 = calloc((size_t)runs, sizeof *cores1),
            *cores2 = calloc((size_t)runs, sizeof *cores2), *projected = calloc((size_t)runs, sizeof *projected),
-           *sha_pct = calloc((size_t)runs, sizeof *sha_pct), *rest_pct = calloc((size_t)runs, sizeof *rest_pct);
+           *sha_pct = calloc((size_t)runs, sizeof *sha_pct), *rest_pct = calloc((size_t)runs, sizeof *rest_pct),
+           *idle1 = calloc((size_t)runs, sizeof *idle1), *idle2 = calloc((size_t)runs, sizeof *idle2);
     double row_bytes = 0, sha_row_ms = 0;
     for (int k = 0; k < runs; k++) {
         double wall[3] = {0}, cpu[3] = {0}, ev[3] = {0}, tree[3] = {0}, crit[3] = {0};
@@ -335,12 +367,12 @@ int main(int argc, char **argv) {
                 rerun[k] = now_s() - t0;
             }
         }
-        if (k == 0) {
-            char out1[4200];
-            snprintf(out1, sizeof out1, "%s/out_jobs1", work);
-            row_bytes = row_output_bytes(out1);
-            sha_row_ms = sha256_ms((size_t)row_bytes);
-        }
+        char out1[4200], out2[4200];
+        snprintf(out1, sizeof out1, "%s/out_jobs1", work);
+        snprintf(out2, sizeof out2, "%s/out_jobs2", work);
+        read_records(out1, &row_bytes, &idle1[k]);
+        read_records(out2, &row_bytes, &idle2[k]);
+        if (k == 0) sha_row_ms = sha256_ms((size_t)row_bytes);
         /* CPU against CPU: a loaded machine stretches the rows' wall time,
          * not what SHA-256 costs. */
         sha_pct[k] = 100.0 * sha_row_ms / (rows_cpu / (4.0 * half));
@@ -387,6 +419,9 @@ int main(int argc, char **argv) {
     printf("median: of hashing and records, SHA-256 itself (%.2f MB of outputs a row, %.2f ms in memory) %.2f%% of "
            "the rows' CPU; reading, listing and the record %.2f%%\n",
            row_bytes / 1e6, sha_row_ms, bench_median(sha_pct, (size_t)runs), bench_median(rest_pct, (size_t)runs));
+    printf("median: a worker idle between its rows (one row hashed and recorded, the next started): --jobs 1 "
+           "%.2f ms, --jobs 2 %.2f ms\n",
+           bench_median(idle1, (size_t)runs), bench_median(idle2, (size_t)runs));
     printf("median: re-run of %zu done rows %.2f s (target < 2 s)\n", 2 * half, bench_median(rerun, (size_t)runs));
     /* Linux gives each session (autogroup) one share of a busy machine,
      * however many processes it runs: more workers then get no more CPU. */
@@ -398,6 +433,6 @@ int main(int argc, char **argv) {
                "whatever --jobs is, so the wall-clock ratio here says little\n",
                load[0], sysconf(_SC_NPROCESSORS_ONLN));
     free(tp1), free(tp2), free(ratio), free(ovh), free(rerun), free(cpu_ratio), free(hash_pct), free(cores1),
-        free(cores2), free(projected), free(sha_pct), free(rest_pct);
+        free(cores2), free(projected), free(sha_pct), free(rest_pct), free(idle1), free(idle2);
     return 0;
 }

@@ -332,12 +332,12 @@ def case_row_ahead(runner, work):
     out = os.path.join(d, "out")
     recs = os.path.join(out, ".records")
     e = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "JOB_COMPLETION_INDEX"))}
-    e["FACEGRAPH_BATCH_TEST_HOLD"] = "a00:1500"  # a00 waits 1.5 s between evaluation and hashing
+    e["FACEGRAPH_BATCH_TEST_HOLD"] = "a00:3000"  # a00 waits 3 s between evaluation and hashing
     p = subprocess.Popen([runner, "batch", m, "--graph", TEXT_T, "--out", out, "--jobs", "1", "--no-cache"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e)
     try:
         wait_for("a00's outputs", lambda: os.path.exists(os.path.join(out, "a00", "line.glb")))
-        time.sleep(0.3)
+        time.sleep(0.6)  # the parent has taken a00's first reply and sent a01 ahead
         p.send_signal(signal.SIGSTOP)
         t0 = time.time()
         while time.time() - t0 < 20 and not os.path.exists(os.path.join(recs, "a01.json")):

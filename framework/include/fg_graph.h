@@ -127,6 +127,12 @@ typedef struct fg_plan_opts {
     int allow_outside_out;
     double fps; /* --fps: the graph's rate (overrides its
                                     "fps"); 0: as the graph says          */
+    /* Called for each node without inputs as soon as it is checked (its
+     * params final and valid) and nothing before it was wrong, while the
+     * rest of the graph is still being checked: the runner starts such a
+     * node's work there (fg_runtime_start).  NULL: none. */
+    void (*source_ready)(void *user, const fg_plan *plan, const fg_plan_node *node);
+    void *source_user;
 } fg_plan_opts;
 
 /* Validate g against the loaded types and build a plan.  NULL if anything

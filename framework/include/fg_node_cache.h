@@ -63,6 +63,9 @@ void fg_node_warnings_free(fg_node_warnings *w);
  * there was refused). */
 int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t n, const fg_plan_port *ports,
                        fg_buffer **out, fg_node_warnings *warnings, fg_file_deps *deps, char *why, size_t why_size);
+/* 1 if there is an entry file for key (it may still be refused when
+ * loaded): a cheap look before starting work the entry would save. */
+int fg_node_cache_has(const fg_node_cache *c, uint64_t key);
 /* Store outputs under key, with the files they depend on (the caller
  * stores nothing for an unsettled or incomplete list).  Returns 0, or -1
  * with a reason (the run goes on without it). */

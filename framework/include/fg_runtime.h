@@ -72,7 +72,7 @@ typedef struct fg_node_report {
 } fg_node_report;
 
 typedef struct fg_run_report {
-    fg_node_report *nodes; /* in evaluation (topological) order            */
+    fg_node_report *nodes; /* in plan (topological) order                  */
     size_t count;
     size_t ran, cached, failed;
     double total_ms;
@@ -97,6 +97,17 @@ void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done
  * dir NULL or max_bytes 0: memory only (the default).  Returns 0, or -1
  * on OOM. */
 int fg_runtime_set_disk_cache(fg_runtime *rt, const char *dir, uint64_t max_bytes);
+
+/* Set a node's work going before the evaluation (its type's start, ABI
+ * 1.5): for a node without inputs whose outputs are neither in memory nor
+ * in the disk cache; `plan` may still be being built (fg_plan_opts
+ * source_ready), with pn's params final.  The next fg_runtime_evaluate
+ * passes the instance to process() if the node's key is still the same
+ * (else it is destroyed); the evaluation collects it when a node first
+ * needs its outputs, and fg_runtime_free destroys one never collected.
+ * Returns 1 if started; 0 if not (no start, cached, already started, or
+ * start failed: the evaluation then runs the node as usual). */
+int fg_runtime_start(fg_runtime *rt, const fg_plan *plan, const fg_plan_node *pn);
 
 /* Evaluate every node of plan in topological order.  Returns 0; or -1 when
  * a node failed or was cancelled, with one diagnostic:

@@ -269,6 +269,10 @@ int fg_desc_check_ports(const char *subject, const char *kind, const fg_port_des
     return result(&w);
 }
 
+/* The descriptor of ABI 1.0 to 1.4 (up to destroy): later fields are read
+ * only when struct_size covers them (FG_NODE_HAS). */
+#define NODE_DESC_MIN_SIZE offsetof(fg_node_desc, start)
+
 int fg_desc_check_node(const fg_plugin_entry *e, size_t idx, const fg_desc_sink *sink) {
     char subject[300];
     snprintf(subject, sizeof subject, "nodes[%zu]", idx);
@@ -278,9 +282,9 @@ int fg_desc_check_node(const fg_plugin_entry *e, size_t idx, const fg_desc_sink 
         say(&w, FG_DESC_REFUSE, "descriptor is NULL");
         return -1;
     }
-    if (d->struct_size < sizeof(fg_node_desc)) {
+    if (d->struct_size < NODE_DESC_MIN_SIZE) {
         say(&w, FG_DESC_REFUSE, "struct_size %u is smaller than fg_node_desc (%zu): not built against this SDK?",
-            d->struct_size, sizeof(fg_node_desc));
+            d->struct_size, NODE_DESC_MIN_SIZE);
         return -1;
     }
     if (fg_is_type_id(d->id)) snprintf(subject, sizeof subject, "%s/%u", d->id, d->version_major);

@@ -71,6 +71,13 @@ static char *entry_path(const fg_node_cache *c, uint64_t key) {
     return fg_strfmt("%s/%016llx.fgn", c->dir, (unsigned long long)key);
 }
 
+int fg_node_cache_has(const fg_node_cache *c, uint64_t key) {
+    char *path = entry_path(c, key);
+    int there = path && access(path, F_OK) == 0;
+    free(path);
+    return there;
+}
+
 /* The whole file in memory (cache files are read once, whole). */
 static unsigned char *read_all(const char *path, size_t *len, int *missing) {
     *missing = 0;

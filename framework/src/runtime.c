@@ -30,9 +30,22 @@ typedef struct cache_entry {
     fg_file_deps deps;
 } cache_entry;
 
+/* A node whose start() (ABI 1.5) set its work going before the evaluation
+ * reached it: the instance waits for process() under the key it was
+ * started for. */
+typedef struct started_node {
+    char *id;
+    const fg_node_type *type;
+    uint64_t key;
+    void *instance;
+    fg_file_deps deps; /* what start() named with depends_on_file */
+} started_node;
+
 struct fg_runtime {
     cache_entry *cache;
     size_t cache_count, cache_cap;
+    started_node *started;
+    size_t started_count, started_cap;
     fg_run_report report;
     int log_level;
     fg_progress_fn progress;
@@ -80,8 +93,12 @@ void fg_runtime_clear_cache(fg_runtime *rt) {
     rt->cache_count = 0;
 }
 
+static void discard_started(fg_runtime *rt);
+
 void fg_runtime_free(fg_runtime *rt) {
     if (!rt) return;
+    discard_started(rt);
+    free(rt->started);
     fg_runtime_clear_cache(rt);
     fg_node_cache_free(rt->disk);
     free(rt->cache);
@@ -272,13 +289,14 @@ static const char *status_name(int rc) {
 /* create → process → destroy with a fresh host ctx.  Returns 0, or -1 with
  * *msg set (malloc'ed). */
 static int run_once(fg_host_ctx *h, const fg_node_type *t, const fg_params *params, const fg_buffer *const *inputs,
-                    size_t nout, const fg_plan_port *ports, fg_buffer **out, char **msg, int *status) {
+                    size_t nout, const fg_plan_port *ports, fg_buffer **out, void *const *started, char **msg,
+                    int *status) {
     const fg_node_desc *d = t->desc;
-    void *inst = NULL;
+    void *inst = started ? *started : NULL;
     int rc = FG_OK;
     *msg = NULL;
     fg_host_begin_call(h);
-    if (d->create) {
+    if (d->create && !started) {
         fg_plugin_call outer = fg_plugin_call_enter_host(h, "node", "create");
         rc = d->create(params, &inst, &h->host);
         fg_plugin_call_leave(outer);
@@ -314,7 +332,7 @@ static int run_once(fg_host_ctx *h, const fg_node_type *t, const fg_params *para
         if (rc == FG_ECANCELED) *msg = fg_strdup(h->error ? h->error : "cancelled");
         else if (h->error) *msg = fg_strdup(h->error);
         else
-            *msg = fg_strfmt("%s failed with %s and no message", inst || !d->create ? "process" : "create",
+            *msg = fg_strfmt("%s failed with %s and no message", inst || started || !d->create ? "process" : "create",
                              status_name(rc));
     }
     if (rc != FG_OK) memset(out, 0, nout * sizeof *out); /* already freed by end_call */
@@ -331,7 +349,7 @@ int fg_runtime_run_node(const fg_node_type *type, const fg_params *params, const
     char *msg = NULL;
     int status = FG_OK;
     memset(out, 0, output_count * sizeof *out);
-    run_once(&h, type, params, inputs, output_count, outputs, out, &msg, &status);
+    run_once(&h, type, params, inputs, output_count, outputs, out, NULL, &msg, &status);
     if (error) *error = msg;
     else free(msg);
     if (error_path) *error_path = h.error_path ? fg_strdup(h.error_path) : NULL;
@@ -383,7 +401,8 @@ typedef struct node_eval {
     int on_disk;             /* the node may be loaded from and stored to disk */
     fg_node_warnings stored; /* warnings of an entry loaded from disk */
     fg_file_deps deps;
-    char why[256]; /* why the disk refused an entry */
+    char why[256];         /* why the disk refused an entry */
+    started_node *started; /* its work started early (fg_runtime_start), or NULL */
 } node_eval;
 
 /* Empty the report and size it for the plan.  Returns 0, or -1 (OOM). */
@@ -399,15 +418,21 @@ static int report_begin(fg_run_report *rep, const fg_plan *plan, fg_diags *d) {
     return 0;
 }
 
-/* The node's cache key — params hash, the plugin and input files, and
- * every input's output hash — with its inputs gathered from the entries
- * of the nodes before it.  Returns 0, or -1 (OOM) with nothing held. */
+/* The part of a node's cache key that its inputs do not give: the params
+ * hash, the plugin and the input files. */
+static void key_begin(fg_hasher *hs, const fg_plan_node *pn, plugin_memo *memo, size_t *memo_count, int *unsettled) {
+    fg_hash_init(hs);
+    fg_hash_u64(hs, pn->param_hash);
+    fg_hash_u64(hs, node_identity(pn, memo, memo_count, unsettled));
+}
+
+/* The node's cache key — key_begin's, and every input's output hash —
+ * with its inputs gathered from the entries of the nodes before it.
+ * Returns 0, or -1 (OOM) with nothing held. */
 static int node_prepare(fg_runtime *rt, const long *entries, plugin_memo *memo, size_t *memo_count, node_eval *ne) {
     const fg_plan_node *pn = ne->pn;
     fg_hasher hs;
-    fg_hash_init(&hs);
-    fg_hash_u64(&hs, pn->param_hash);
-    fg_hash_u64(&hs, node_identity(pn, memo, memo_count, &ne->unsettled));
+    key_begin(&hs, pn, memo, memo_count, &ne->unsettled);
     ne->inputs = calloc(pn->input_count ? pn->input_count : 1, sizeof *ne->inputs);
     ne->out = calloc(pn->output_count ? pn->output_count : 1, sizeof *ne->out);
     ne->ei = get_entry(rt, pn->id);
@@ -519,9 +544,14 @@ static int run_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, nod
     fg_host_ctx h;
     log_capture cap;
     node_host(rt, plan, ne, &h, &cap);
+    if (ne->started) { /* what start() named counts as named by this run */
+        h.deps = ne->started->deps;
+        memset(&ne->started->deps, 0, sizeof ne->started->deps);
+    }
     char *msg = NULL;
     int status;
-    int failed = run_once(&h, pn->type, &pn->params, ne->inputs, pn->output_count, pn->outputs, ne->out, &msg, &status);
+    int failed = run_once(&h, pn->type, &pn->params, ne->inputs, pn->output_count, pn->outputs, ne->out,
+                          ne->started ? &ne->started->instance : NULL, &msg, &status);
     ne->deps = h.deps; /* what it named while it ran: the entry's now */
     memset(&h.deps, 0, sizeof h.deps);
     if (h.memory_only) ne->on_disk = 0; /* cheaper to compute again than to store */
@@ -557,22 +587,135 @@ static int run_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, nod
     return result;
 }
 
-/* One node: from memory, from disk or run.  Returns 0 or -1. */
+/* ---- nodes started before the evaluation (ABI 1.5 start) ------------ */
+
+/* The host a node's start() or an early destroy() runs with. */
+static void early_host(const fg_runtime *rt, const char *id, const fg_node_type *type, const fg_plan *plan,
+                       fg_host_ctx *h) {
+    fg_host_init(h, id, type->full_id, type->plugin, plan ? plan->seed : 0);
+    if (plan) {
+        h->out_dir = plan->out_dir;
+        h->allow_outside = plan->allow_outside_out;
+    }
+    h->log_level = rt->log_level;
+    h->log_fn = rt->log_fn;
+    h->log_user = rt->log_user;
+    h->cancel = &rt->cancel;
+}
+
+/* destroy() a started instance that process() will not collect (its work
+ * stops there), and forget it. */
+static void stop_started(const fg_runtime *rt, started_node *s) {
+    const fg_node_desc *d = s->type->desc;
+    if (d->destroy) {
+        fg_host_ctx h;
+        early_host(rt, s->id, s->type, NULL, &h);
+        fg_host_begin_call(&h);
+        fg_plugin_call outer = fg_plugin_call_enter_host(&h, "node", "destroy");
+        d->destroy(s->instance, &h.host);
+        fg_plugin_call_leave(outer);
+        fg_host_end_call(&h, 1, NULL, 0);
+        fg_host_cleanup(&h);
+    }
+    free(s->id);
+    fg_file_deps_free(&s->deps);
+    memset(s, 0, sizeof *s);
+}
+
+static void discard_started(fg_runtime *rt) {
+    for (size_t i = 0; i < rt->started_count; i++) stop_started(rt, &rt->started[i]);
+    rt->started_count = 0;
+}
+
+static long find_started(const fg_runtime *rt, const char *id) {
+    for (size_t i = 0; i < rt->started_count; i++)
+        if (strcmp(rt->started[i].id, id) == 0) return (long)i;
+    return -1;
+}
+
+/* Move the node's started instance out of the list into *s: 1 if it was
+ * started for this type and key; 0 if there is none or it was started for
+ * something else (then it is stopped). */
+static int take_started(fg_runtime *rt, const fg_plan_node *pn, uint64_t key, started_node *s) {
+    long i = find_started(rt, pn->id);
+    if (i < 0) return 0;
+    *s = rt->started[i];
+    rt->started[i] = rt->started[--rt->started_count];
+    if (s->type == pn->type && s->key == key) return 1;
+    stop_started(rt, s);
+    return 0;
+}
+
+int fg_runtime_start(fg_runtime *rt, const fg_plan *plan, const fg_plan_node *pn) {
+    const fg_node_desc *d = pn->type->desc;
+    if (!FG_NODE_HAS(d, start) || pn->input_count || find_started(rt, pn->id) >= 0) return 0;
+    plugin_memo memo[1];
+    size_t memo_count = 0;
+    int unsettled;
+    fg_hasher hs;
+    key_begin(&hs, pn, memo, &memo_count, &unsettled);
+    uint64_t key = fg_hash_final(&hs); /* node_prepare's, for a node without inputs */
+    const cache_entry *e = find_entry(rt, pn->id);
+    if ((e && entry_reusable(e, pn, key)) || (rt->disk && disk_cacheable(pn) && fg_node_cache_has(rt->disk, key)))
+        return 0; /* its outputs are likely to be there: nothing to start */
+    if (rt->started_count == rt->started_cap) {
+        size_t cap = rt->started_cap ? rt->started_cap * 2 : 4;
+        started_node *n = realloc(rt->started, cap * sizeof *n);
+        if (!n) return 0;
+        rt->started = n;
+        rt->started_cap = cap;
+    }
+    started_node s = {.id = fg_strdup(pn->id), .type = pn->type, .key = key};
+    if (!s.id) return 0;
+    fg_host_ctx h;
+    early_host(rt, pn->id, pn->type, plan, &h);
+    fg_host_begin_call(&h);
+    fg_plugin_call outer = fg_plugin_call_enter_host(&h, "node", "start");
+    int rc = d->start(&pn->params, &s.instance, &h.host);
+    fg_plugin_call_leave(outer);
+    fg_host_end_call(&h, rc == FG_OK, NULL, 0);
+    if (rc != FG_OK) { /* it runs the usual way, which reports what is wrong */
+        emit(rt, pn->id, FG_LOG_DEBUG, h.error ? h.error : "start() failed");
+        fg_host_cleanup(&h);
+        free(s.id);
+        return 0;
+    }
+    s.deps = h.deps;
+    memset(&h.deps, 0, sizeof h.deps);
+    fg_host_cleanup(&h);
+    rt->started[rt->started_count++] = s;
+    return 1;
+}
+
+/* One node: from memory, from disk or run (collecting the work it
+ * started early, if any).  Returns 0 or -1. */
 static int evaluate_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, node_eval *ne, fg_diags *d) {
     const fg_plan_node *pn = ne->pn;
+    started_node early;
+    int have_early = take_started(rt, pn, ne->key, &early);
     ne->reuse = entry_reusable(ne->e, pn, ne->key);
     ne->on_disk = rt->disk && disk_cacheable(pn);
     if (!ne->reuse) entry_clear(ne->e);
     if (ne->reuse) {
+        if (have_early) stop_started(rt, &early);
         ne->r->status = FG_NODE_CACHED;
         ne->r->cached_from = FG_CACHED_MEMORY;
         rep->cached++;
         return 0;
     }
     if (ne->on_disk && fg_node_cache_load(rt->disk, ne->key, pn->type->full_id, pn->output_count, pn->outputs, ne->out,
-                                          &ne->stored, &ne->deps, ne->why, sizeof ne->why) == 0)
+                                          &ne->stored, &ne->deps, ne->why, sizeof ne->why) == 0) {
+        if (have_early) stop_started(rt, &early);
         return take_loaded(rt, rep, ne, d);
-    return run_node(rt, plan, rep, ne, d);
+    }
+    ne->started = have_early ? &early : NULL;
+    int rc = run_node(rt, plan, rep, ne, d); /* destroys the started instance */
+    ne->started = NULL;
+    if (have_early) {
+        free(early.id);
+        fg_file_deps_free(&early.deps);
+    }
+    return rc;
 }
 
 /* Nodes gone from the graph: free their outputs. */
@@ -588,61 +731,102 @@ static void forget_removed_nodes(fg_runtime *rt, const fg_plan *plan) {
     }
 }
 
+/* What the nodes of one evaluation share. */
+typedef struct eval_state {
+    const fg_plan *plan;
+    fg_diags *d;
+    long *entries; /* per node: the cache entry its outputs live in */
+    plugin_memo *memo;
+    size_t memo_count;
+    size_t *at;          /* per node: its position in plan order */
+    unsigned char *done; /* per position: evaluated, or passed over after a failure */
+    int result;
+} eval_state;
+
+/* Evaluate the node at plan position k (report entry k). */
+static void evaluate_at(fg_runtime *rt, eval_state *es, size_t k) {
+    const fg_plan *plan = es->plan;
+    size_t n = plan->order[k];
+    const fg_plan_node *pn = &plan->nodes[n];
+    fg_node_report *r = &rt->report.nodes[k];
+    es->done[k] = 1;
+    if (es->result) return;
+    if (cancelled(rt)) {
+        fg_diags_add(es->d, NULL, 0, 0, NULL, "cancelled before node '%s' (%s)", pn->id, pn->type->full_id);
+        es->result = -1;
+        return;
+    }
+    double t0 = 1e3 * fg_clock_mono();
+    node_eval ne = {.pn = pn, .r = r};
+    if (node_prepare(rt, es->entries, es->memo, &es->memo_count, &ne)) {
+        fg_diags_add(es->d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
+        es->result = -1;
+        return;
+    }
+    if (evaluate_node(rt, plan, &rt->report, &ne, es->d)) es->result = -1;
+    fg_node_warnings_free(&ne.stored);
+    fg_file_deps_free(&ne.deps);
+    cache_entry *e = ne.e;
+    e->fresh = 1;
+    e->unsettled = ne.reuse ? e->unsettled || ne.unsettled : ne.unsettled; /* sticky until recomputed */
+    es->entries[n] = ne.ei;
+    for (size_t o = 0; o < e->count; o++) r->bytes += fg_buffer_bytes(e->outputs[o]);
+    free(ne.out);
+    free(ne.inputs);
+    r->ms = 1e3 * fg_clock_mono() - t0;
+    if (rt->node_done) rt->node_done(rt->user, r);
+}
+
 int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
     fg_run_report *rep = &rt->report;
     if (report_begin(rep, plan, d)) return -1;
     atomic_store(&rt->cancel, 0); /* a cancel stops one evaluation, not the next */
     for (size_t i = 0; i < rt->cache_count; i++) rt->cache[i].fresh = 0;
     double t_start = 1e3 * fg_clock_mono();
-    int result = 0;
-    /* Per node in plan order: the cache entry its outputs live in. */
-    long *entries = calloc(plan->node_count ? plan->node_count : 1, sizeof *entries);
-    plugin_memo *memo = calloc(plan->node_count ? plan->node_count : 1, sizeof *memo);
-    size_t memo_count = 0;
-    if (!entries || !memo) {
-        free(entries);
-        free(memo);
+    size_t count = plan->node_count ? plan->node_count : 1;
+    eval_state es = {.plan = plan,
+                     .d = d,
+                     .entries = calloc(count, sizeof *es.entries),
+                     .memo = calloc(count, sizeof *es.memo),
+                     .at = calloc(count, sizeof *es.at),
+                     .done = calloc(count, 1)};
+    if (!es.entries || !es.memo || !es.at || !es.done) {
+        free(es.entries);
+        free(es.memo);
+        free(es.at);
+        free(es.done);
+        discard_started(rt);
         fg_diags_add(d, NULL, 0, 0, NULL, "out of memory");
         return -1;
     }
     for (size_t k = 0; k < plan->node_count; k++) {
-        size_t n = plan->order[k];
-        const fg_plan_node *pn = &plan->nodes[n];
-        fg_node_report *r = &rep->nodes[k];
-        r->id = pn->id;
-        r->type = pn->type->full_id;
-        if (result) continue;
-        if (cancelled(rt)) {
-            fg_diags_add(d, NULL, 0, 0, NULL, "cancelled before node '%s' (%s)", pn->id, pn->type->full_id);
-            result = -1;
-            continue;
-        }
-        double t0 = 1e3 * fg_clock_mono();
-        node_eval ne = {.pn = pn, .r = r};
-        if (node_prepare(rt, entries, memo, &memo_count, &ne)) {
-            fg_diags_add(d, NULL, 0, 0, NULL, "node '%s' (%s): out of memory", pn->id, pn->type->full_id);
-            result = -1;
-            continue;
-        }
-        if (evaluate_node(rt, plan, rep, &ne, d)) result = -1;
-        fg_node_warnings_free(&ne.stored);
-        fg_file_deps_free(&ne.deps);
-        cache_entry *e = ne.e;
-        e->fresh = 1;
-        e->unsettled = ne.reuse ? e->unsettled || ne.unsettled : ne.unsettled; /* sticky until recomputed */
-        entries[n] = ne.ei;
-        for (size_t o = 0; o < e->count; o++) r->bytes += fg_buffer_bytes(e->outputs[o]);
-        free(ne.out);
-        free(ne.inputs);
-        r->ms = 1e3 * fg_clock_mono() - t0;
-        if (rt->node_done) rt->node_done(rt->user, r);
+        const fg_plan_node *pn = &plan->nodes[plan->order[k]];
+        rep->nodes[k].id = pn->id;
+        rep->nodes[k].type = pn->type->full_id;
+        es.at[plan->order[k]] = k;
     }
-    free(memo);
+    /* A node whose work was started early is collected when a node first
+     * needs its outputs, so that the nodes before that run meanwhile. */
+    for (size_t k = 0; k < plan->node_count; k++) {
+        const fg_plan_node *pn = &plan->nodes[plan->order[k]];
+        if (find_started(rt, pn->id) >= 0) continue;
+        for (size_t i = 0; i < pn->input_count; i++) {
+            int src = pn->src_node[i];
+            if (src >= 0 && !es.done[es.at[src]]) evaluate_at(rt, &es, es.at[src]);
+        }
+        evaluate_at(rt, &es, k);
+    }
+    for (size_t k = 0; k < plan->node_count; k++)
+        if (!es.done[k]) evaluate_at(rt, &es, k);
+    discard_started(rt); /* started for nodes the evaluation did not reach */
+    free(es.memo);
+    free(es.at);
+    free(es.done);
     /* Keep the directory inside its budget, once per evaluation that
      * added to it. */
     if (rt->disk && fg_node_cache_written(rt->disk)) fg_node_cache_evict(rt->disk);
     rep->total_ms = 1e3 * fg_clock_mono() - t_start;
     forget_removed_nodes(rt, plan);
-    free(entries);
-    return result;
+    free(es.entries);
+    return es.result;
 }

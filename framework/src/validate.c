@@ -781,8 +781,11 @@ fg_plan *fg_plan_build(const fg_graph *g, const fg_registry *r, const fg_plan_op
         }
         free(tpath);
         if (pn->type) node_params(&c, pn, vn, npath);
+        if (pn->type && pn->values) hash_params(p, pn); /* the params are final */
         if (pn->type && vn->ports_ok) {
             node_inputs(&c, pn, vn, npath);
+            if (o && o->source_ready && pn->input_count == 0 && d->count == before)
+                o->source_ready(o->source_user, p, pn);
         } else {
             /* Ports unknown (bad params or type): the shape of "inputs" can
              * still be checked. */
@@ -797,8 +800,6 @@ fg_plan *fg_plan_build(const fg_graph *g, const fg_registry *r, const fg_plan_op
     resolve_links(&c);
     order_nodes(&c);
     if (d->count == before) check_rates(&c);
-    for (size_t i = 0; i < p->node_count; i++)
-        if (p->nodes[i].type && p->nodes[i].values) hash_params(p, &p->nodes[i]);
 finish:
     if (c.v) {
         for (size_t i = 0; i < p->node_count; i++) {

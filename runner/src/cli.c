@@ -308,6 +308,38 @@ static int parse_fps(const char *text, double *fps) {
     return 0;
 }
 
+/* The runtime of a run: the node cache (unless --no-cache) and the log.
+ * NULL on failure (said on stderr). */
+static fg_runtime *make_runtime(const run_opts *o, progress_state *ps) {
+    fg_runtime *rt = fg_runtime_new();
+    if (!rt) return NULL;
+    if (!o->no_cache) {
+        uint64_t max;
+        if (fg_node_cache_env_max(&max)) {
+            fprintf(stderr, "facegraph run: FACEGRAPH_CACHE_MAX: expected a size such as 2G, 500M or 0, got \"%s\"\n",
+                    getenv("FACEGRAPH_CACHE_MAX"));
+            fg_runtime_free(rt);
+            return NULL;
+        }
+        char *dir = o->cache_dir ? fg_strdup(o->cache_dir) : fg_node_cache_default_dir();
+        int bad = !dir || fg_runtime_set_disk_cache(rt, dir, max);
+        free(dir);
+        if (bad) {
+            fg_runtime_free(rt);
+            return NULL;
+        }
+    }
+    fg_runtime_set_progress(rt, on_progress, on_node_done, ps);
+    fg_runtime_set_log(rt, on_log, ps);
+    fg_runtime_set_log_level(rt, o->quiet ? FG_LOG_WARN : FG_LOG_INFO);
+    return rt;
+}
+
+/* A node without inputs passed its checks: its work (a speech synthesis
+ * child) may start while the rest of the graph is checked and the nodes
+ * that do not need it run. */
+static void start_source(void *rt, const fg_plan *p, const fg_plan_node *pn) { fg_runtime_start(rt, p, pn); }
+
 /* How deep below --out stale temporary files are looked for. */
 #define STALE_SWEEP_DEPTH 8
 
@@ -319,9 +351,11 @@ static int cmd_run(int argc, char **argv, int execute) {
     fg_plan *p = NULL;
     fg_runtime *rt = NULL;
     fg_diags d = {0};
+    progress_state ps = {0};
     int parsed = parse_run_args(argc, argv, &o, execute);
     if (parsed > 0) code = FG_EXIT_OK; /* --help */
     if (parsed) goto done;
+    ps.tty = !o.quiet && isatty(2);
     r = load_plugins(!o.quiet, 0);
     if (!r) goto done;
     g = fg_graph_load_file(o.graph, &d);
@@ -330,7 +364,12 @@ static int cmd_run(int argc, char **argv, int execute) {
     if (skip_nodes(g, &o, &d) || d.count) goto done;
     double fps = 0;
     if (o.fps && parse_fps(o.fps, &fps)) goto done;
-    fg_plan_opts po = {.out_dir = o.out, .allow_outside_out = o.allow_outside, .fps = fps};
+    if (execute && !(rt = make_runtime(&o, &ps))) goto done;
+    fg_plan_opts po = {.out_dir = o.out,
+                       .allow_outside_out = o.allow_outside,
+                       .fps = fps,
+                       .source_ready = rt ? start_source : NULL,
+                       .source_user = rt};
     p = fg_plan_build(g, r, &po, &d);
     if (!p) goto done;
     if (!execute) {
@@ -338,24 +377,6 @@ static int cmd_run(int argc, char **argv, int execute) {
         code = FG_EXIT_OK;
         goto done;
     }
-    rt = fg_runtime_new();
-    if (!rt) goto done;
-    if (!o.no_cache) {
-        uint64_t max;
-        if (fg_node_cache_env_max(&max)) {
-            fprintf(stderr, "facegraph run: FACEGRAPH_CACHE_MAX: expected a size such as 2G, 500M or 0, got \"%s\"\n",
-                    getenv("FACEGRAPH_CACHE_MAX"));
-            goto done;
-        }
-        char *dir = o.cache_dir ? fg_strdup(o.cache_dir) : fg_node_cache_default_dir();
-        int bad = !dir || fg_runtime_set_disk_cache(rt, dir, max);
-        free(dir);
-        if (bad) goto done;
-    }
-    progress_state ps = {.tty = !o.quiet && isatty(2)};
-    fg_runtime_set_progress(rt, on_progress, on_node_done, &ps);
-    fg_runtime_set_log(rt, on_log, &ps);
-    fg_runtime_set_log_level(rt, o.quiet ? FG_LOG_WARN : FG_LOG_INFO);
     fg_host_install_sigint();
     /* Temporary files of runs that were killed: their processes are gone.
      * Outputs a plugin writes into the cache dir are named the same way. */
@@ -373,7 +394,7 @@ static int cmd_run(int argc, char **argv, int execute) {
 done:
     fg_diags_print(&d, stderr);
     fg_diags_free(&d);
-    fg_runtime_free(rt);
+    fg_runtime_free(rt); /* stops work started for a graph that did not run */
     fg_plan_free(p);
     fg_graph_free(g);
     fg_registry_free(r);

@@ -19,9 +19,10 @@
  *    need it longer.
  *  - Descriptor data (fg_plugin_entry and everything it points to) must live
  *    as long as the shared object is loaded: use static const data.
- *  - Lifecycle of a node: create → process (once per evaluation, whole clip)
- *    → destroy.  The host calls a node from one thread at a time; different
- *    nodes may run on different threads, so keep no mutable globals.
+ *  - Lifecycle of a node: create (or start, ABI 1.5) → process (once per
+ *    evaluation, whole clip) → destroy.  The host calls a node from one
+ *    thread at a time; different nodes may run on different threads, so
+ *    keep no mutable globals.
  *  - Status: functions return FG_OK (0) or a negative FG_E* code.
  *
  * Data on wires (docs/architecture.md §3) is a small closed set of typed buffers
@@ -48,7 +49,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 4
+#define FG_ABI_MINOR 5
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -625,7 +626,26 @@ struct fg_node_desc {
     /* Free the instance.  destroy(NULL) must be a no-op.  Optional: may be
      * NULL when create is NULL (or never allocates). */
     void (*destroy)(void *instance, const fg_host *h);
+
+    /* ABI 1.5.  Optional, for a node without inputs whose work waits on
+     * something outside the process (a child process, a device): create
+     * the instance and set that work going from the params alone, before
+     * the evaluation reaches the node, so that the host can do other work
+     * meanwhile.  The host may call it in place of create, once, while the
+     * rest of the graph is still being checked and only when the node's
+     * outputs are not cached; process() then gets this instance and
+     * collects the work.  destroy() may follow without process() (the run
+     * stopped first): it must then stop the work.  `params` is valid
+     * during the call only (process gets the same values again).  Return
+     * FG_OK and set *instance, or an error: the host then creates and runs
+     * the node as usual.  Check FG_NODE_HAS(desc, start). */
+    int (*start)(const fg_params *params, void **instance, const fg_host *h);
 };
+
+/* 1 if the node descriptor d has the field `member` (one added in a later
+ * minor ABI version) and it is set. */
+#define FG_NODE_HAS(d, member) \
+    ((d)->struct_size >= offsetof(fg_node_desc, member) + sizeof((d)->member) && (d)->member != NULL)
 
 /* A command a plugin adds to the runner: `facegraph <name> args...`
  * (e.g. the expression plugin's `facegraph db`).  argv[0] is the name.

@@ -129,7 +129,8 @@ static const fg_node_desc crash_node = {sizeof(fg_node_desc),
                                         crash_validate,
                                         crash_create,
                                         crash_process,
-                                        crash_destroy};
+                                        crash_destroy,
+                                        NULL};
 /* A type id longer than any fixed buffer a host might keep (300 chars). */
 static int long_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
@@ -160,6 +161,7 @@ static const fg_node_desc long_node = {
     NULL,
     NULL,
     long_process,
+    NULL,
     NULL};
 static const fg_node_desc *const nodes[] = {&crash_node, &long_node};
 

@@ -86,6 +86,7 @@ static const fg_node_desc fault_node = {sizeof(fg_node_desc),
                                         NULL,
                                         NULL,
                                         never_process,
+                                        NULL,
                                         NULL};
 static const fg_node_desc *const nodes[] = {&fault_node};
 

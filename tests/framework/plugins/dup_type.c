@@ -28,6 +28,7 @@ static const fg_node_desc dup_node = {sizeof(fg_node_desc),
                                       NULL,
                                       NULL,
                                       dup_process,
+                                      NULL,
                                       NULL};
 static const fg_node_desc *const nodes[] = {&dup_node};
 

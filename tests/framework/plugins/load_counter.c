@@ -50,6 +50,7 @@ static const fg_node_desc counted_node = {sizeof(fg_node_desc),
                                           NULL,
                                           NULL,
                                           counted_process,
+                                          NULL,
                                           NULL};
 static const fg_node_desc *const nodes[] = {&counted_node};
 

@@ -63,6 +63,7 @@ static const fg_node_desc source_node = {sizeof(fg_node_desc),
                                          NULL,
                                          NULL,
                                          source_process,
+                                         NULL,
                                          NULL};
 
 /* ---- test.scale: out = in × factor; counts its runs in an env-visible file */
@@ -102,6 +103,7 @@ static const fg_node_desc scale_node = {sizeof(fg_node_desc),
                                         NULL,
                                         NULL,
                                         scale_process,
+                                        NULL,
                                         NULL};
 
 /* ---- test.fail: always fails with a message naming its param */
@@ -121,8 +123,8 @@ static int fail_process(void *inst, const fg_params *p, const fg_buffer *const *
 }
 
 static const fg_node_desc fail_node = {
-    sizeof(fg_node_desc), "test.fail", 1,         0,    "Fail", "test", "Always fails.", 2,   fail_params, 1,
-    track_in_opt,         1,           track_out, NULL, NULL,   NULL,   fail_process,    NULL};
+    sizeof(fg_node_desc), "test.fail", 1,         0,    "Fail", "test", "Always fails.", 2,    fail_params, 1,
+    track_in_opt,         1,           track_out, NULL, NULL,   NULL,   fail_process,    NULL, NULL};
 
 /* ---- test.cancel: asks for cancellation (as ^C would) and honours it */
 static int cancel_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
@@ -159,6 +161,7 @@ static const fg_node_desc cancel_node = {sizeof(fg_node_desc),
                                          NULL,
                                          NULL,
                                          cancel_process,
+                                         NULL,
                                          NULL};
 
 /* ---- test.writer: writes PATH; with fail=true fails half way */
@@ -216,6 +219,7 @@ static const fg_node_desc writer_node = {sizeof(fg_node_desc),
                                          NULL,
                                          NULL,
                                          writer_process,
+                                         NULL,
                                          NULL};
 
 /* ---- test.mix: ports from a param, and its own validate() */
@@ -291,6 +295,7 @@ static const fg_node_desc mix_node = {sizeof(fg_node_desc),
                                       mix_validate,
                                       NULL,
                                       mix_process,
+                                      NULL,
                                       NULL};
 
 /* ---- test.badout: claims 3 frames but gives no data */
@@ -325,6 +330,7 @@ static const fg_node_desc badout_node = {sizeof(fg_node_desc),
                                          NULL,
                                          NULL,
                                          badout_process,
+                                         NULL,
                                          NULL};
 
 /* ---- test.phones / test.text: structured buffers for the probe */
@@ -381,6 +387,7 @@ static const fg_node_desc phones_node = {sizeof(fg_node_desc),
                                          NULL,
                                          NULL,
                                          phones_process,
+                                         NULL,
                                          NULL};
 
 /* ---- test.slow: long work — progress over `steps` steps of `ms` each,
@@ -421,6 +428,7 @@ static const fg_node_desc slow_node = {sizeof(fg_node_desc),
                                        NULL,
                                        NULL,
                                        slow_process,
+                                       NULL,
                                        NULL};
 
 /* ---- test.reader: a track of the bytes of a file its STRING param names
@@ -472,6 +480,7 @@ static const fg_node_desc reader_node = {sizeof(fg_node_desc),
                                          NULL,
                                          NULL,
                                          reader_process,
+                                         NULL,
                                          NULL};
 
 /* ---- test.list: its LIST param as a one-channel track, an element a frame */
@@ -511,9 +520,74 @@ static const fg_node_desc list_node =
     FG_NODE("test.list", 1, 0, "List", "test", "A LIST param as a track.", FG_NODE_PARAMS(list_params),
             FG_NODE_OUTPUTS(list_out), .process = list_process);
 
-static const fg_node_desc *const nodes[] = {&source_node, &scale_node,  &fail_node,   &cancel_node,
-                                            &writer_node, &mix_node,    &badout_node, &phones_node,
-                                            &slow_node,   &reader_node, &list_node};
+/* ---- test.early: a source with start (ABI 1.5); out[f] = 1 + f when
+ * process() got the instance start() made, f otherwise */
+static const fg_param_desc early_params[] = {
+    FG_PARAM_INT("frames", "3", 1, 1000, "frames", "Frames."),
+    FG_PARAM_BOOL("refuse", "false", "start() fails: the node runs the usual way."),
+};
+
+typedef struct early_job {
+    unsigned magic;
+    int frames;
+} early_job;
+#define EARLY_MAGIC 0xea51u
+
+static int early_start(const fg_params *p, void **inst, const fg_host *h) {
+    if (fg_param(p, "refuse")->b) {
+        h->error(h, NULL, "refused to start early");
+        return FG_EINVAL;
+    }
+    early_job *j = h->alloc(h, sizeof *j); /* freed by destroy, collected or not */
+    if (!j) return FG_ENOMEM;
+    *j = (early_job){EARLY_MAGIC, (int)fg_param(p, "frames")->i};
+    *inst = j;
+    return FG_OK;
+}
+
+static void early_destroy(void *inst, const fg_host *h) { h->free(h, inst); }
+
+static int early_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)in;
+    const early_job *j = inst;
+    int started = j && j->magic == EARLY_MAGIC && j->frames == (int)fg_param(p, "frames")->i;
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    size_t frames = (size_t)fg_param(p, "frames")->i;
+    if (!t || !(t->data = h->buffer_alloc(h, &t->header, frames * sizeof(float)))) return FG_ENOMEM;
+    t->fps = 100;
+    t->frames = frames;
+    t->channels = 1;
+    for (size_t f = 0; f < frames; f++) t->data[f] = (float)f + (started ? 1.0f : 0.0f);
+    out[0] = &t->header;
+    return FG_OK;
+}
+
+static const fg_node_desc early_node =
+    FG_NODE("test.early", 1, 0, "Early", "test", "A source whose start() prepares what process() reads.",
+            FG_NODE_PARAMS(early_params), FG_NODE_OUTPUTS(track_out), .process = early_process,
+            .destroy = early_destroy, .start = early_start);
+
+/* test.early_old: the same, described as a plugin built before ABI 1.5
+ * does it (its struct_size ends before start): the host never calls the
+ * start it cannot know of. */
+static const fg_node_desc early_old_node = {
+    .struct_size = offsetof(fg_node_desc, start),
+    .id = "test.early_old",
+    .version_major = 1,
+    .name = "Early (ABI 1.4)",
+    .category = "test",
+    .doc = "test.early with a descriptor of ABI 1.4.",
+    FG_NODE_PARAMS(early_params),
+    FG_NODE_OUTPUTS(track_out),
+    .process = early_process,
+    .destroy = early_destroy,
+    .start = early_start,
+};
+
+static const fg_node_desc *const nodes[] = {&source_node, &scale_node,  &fail_node,     &cancel_node, &writer_node,
+                                            &mix_node,    &badout_node, &phones_node,   &slow_node,   &reader_node,
+                                            &list_node,   &early_node,  &early_old_node};
 
 /* ---- `facegraph testcmd ARGS...`: echoes its args; exit 2 without any */
 static int testcmd_main(int argc, char **argv, const fg_host *h) {

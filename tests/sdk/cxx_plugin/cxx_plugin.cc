@@ -64,11 +64,11 @@ static int copy_process(void *, const fg_params *p, const fg_buffer *const *in, 
 static const fg_node_desc node = FG_NODE("cxx.params", 1, 0, "C++ params", "test", "Copies a track, channels scaled.",
                                          FG_NODE_PARAMS(params), FG_NODE_INPUTS(inputs), FG_NODE_OUTPUTS(outputs),
                                          .ports = NULL, .validate = NULL, .create = NULL,
-                                         .process = copy_process, .destroy = NULL);
+                                         .process = copy_process, .destroy = NULL, .start = NULL);
 #else
 static const fg_node_desc node = {sizeof(fg_node_desc), "cxx.params", 1, 0, "C++ params", "test",
                                   "Copies a track, channels scaled.", FG_COUNT(params), params, FG_COUNT(inputs), inputs,
-                                  FG_COUNT(outputs), outputs, NULL, NULL, NULL, copy_process, NULL};
+                                  FG_COUNT(outputs), outputs, NULL, NULL, NULL, copy_process, NULL, NULL};
 #endif
 
 static const fg_node_desc *const nodes[] = {&node};

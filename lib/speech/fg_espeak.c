@@ -12,7 +12,10 @@
  * independent and may run in parallel.
  *
  * The library itself is loaded on first use (fg_espeak_lib.h), in the
- * parent, before the first fork, so every child starts with it mapped.
+ * parent, before the first fork, so every child starts with it mapped;
+ * except for a synthesis started ahead (fg_espeak_begin) in a process
+ * that has not loaded it: that child loads it, beside the caller's work,
+ * and the fork copies a smaller process.
  * The parent also looks up which voice file the voice loads in the voice
  * list it keeps (fg_espeak_voices.h), so that the child loads that file
  * rather than have espeak-ng read every voice file to find it.
@@ -167,7 +170,8 @@ static espeak_ERROR select_voice(const fg_espeak_api *es, const char *voice, con
     return fg_espeak_select_voice(es, voice);
 }
 
-/* In the child: synthesize (text NULL: only check the voice) and reply.
+/* In the child: synthesize (text NULL: only check the voice) and reply
+ * (es NULL: load the library here first).
  * The samples stream into audio_fd while espeak-ng makes them (its pipe
  * holds ~1 MB: most lines never wait in this process's memory); the reply
  * and the events go to fd once synthesis is done, then what is left of the
@@ -183,10 +187,12 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
     reply r;
     memset(&r, 0, sizeof r);
     r.magic = MAGIC;
-    int sr =
-        es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
-                       espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA | espeakINITIALIZE_DONT_EXIT);
-    if (sr <= 0) {
+    int sr = 0;
+    if (!es && !(es = fg_espeak_lib(r.err, sizeof r.err))) {
+        r.rc = FG_EINTERNAL;
+    } else if ((sr = es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
+                                    espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA |
+                                        espeakINITIALIZE_DONT_EXIT)) <= 0) {
         r.rc = FG_EINTERNAL;
         snprintf(r.err, sizeof r.err, "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
     } else if (voice_outside(es, voice, r.err, sizeof r.err)) {
@@ -391,22 +397,46 @@ static int read_samples(int fd, audio_out *a, double deadline) {
     return 0;
 }
 
-/* Run one request in a child.  file_id: the voice file to load (""
- * none: by name).  With a (synthesis): *evs malloc'd, the audio in
- * a->samples (from a->alloc, or malloc'd). */
-static int run_child(const char *text, const char *voice, const char *file_id, int rate, int pitch, reply *r, ev **evs,
-                     audio_out *a, char *err, size_t errlen) {
-    *evs = NULL;
+/* One request at work in a child (child_begin), until child_reply or
+ * child_stop. */
+typedef struct child_job {
+    pid_t pid;       /* -1 once reaped */
+    int fd, afd;     /* the reply pipe; the samples pipe (-1: none) */
+    double deadline; /* when the child is stopped */
+} child_job;
+
+/* Start one request in a child.  es NULL: the child loads the library.
+ * file_id: the voice file to load ("" none: by name).  audio: the samples
+ * come through a pipe of their own. */
+static int child_begin(const fg_espeak_api *es, const char *text, const char *voice, const char *file_id, int rate,
+                       int pitch, int audio, child_job *j, char *err, size_t errlen) {
+    j->pid = -1;
+    j->fd = j->afd = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
-    const fg_espeak_api *es = fg_espeak_lib(err, errlen);
-    if (!es) return FG_EINTERNAL;
     synth_req q = {es, text, voice, file_id, rate, pitch};
-    int fd, afd = -1;
-    pid_t pid = start_child(synth_body, &q, &fd, a ? &afd : NULL, err, errlen);
-    if (pid < 0) return FG_EINTERNAL;
+    j->pid = start_child(synth_body, &q, &j->fd, audio ? &j->afd : NULL, err, errlen);
+    if (j->pid < 0) return FG_EINTERNAL;
     /* espeak-ng runs far faster than real time: allow 10 s plus 5 ms per
      * byte of text (a full 16 KB line: ~90 s). */
-    double deadline = fg_clock_mono() + 10.0 + 0.005 * (double)(text ? strlen(text) : 0);
+    j->deadline = fg_clock_mono() + 10.0 + 0.005 * (double)(text ? strlen(text) : 0);
+    return FG_OK;
+}
+
+/* Kill and reap a child whose reply is not wanted. */
+static void child_stop(child_job *j) {
+    if (j->pid < 0) return;
+    if (j->afd >= 0) close(j->afd);
+    int status;
+    end_child(j->pid, j->fd, 1, &status);
+    j->pid = -1;
+}
+
+/* Read the child's reply and reap it.  With a (synthesis): *evs
+ * malloc'd, the audio in a->samples (from a->alloc, or malloc'd). */
+static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err, size_t errlen) {
+    *evs = NULL;
+    int fd = j->fd, afd = j->afd;
+    double deadline = j->deadline;
     int rc = FG_OK, st = read_all(fd, r, sizeof *r, deadline);
     uint32_t trailer = 0;
     if (st == 0 && r->magic != MAGIC) st = -1;
@@ -433,7 +463,8 @@ static int run_child(const char *text, const char *voice, const char *file_id, i
     if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
     if (afd >= 0) close(afd);
     int status;
-    end_child(pid, fd, st != 0 || rc != FG_OK, &status);
+    end_child(j->pid, fd, st != 0 || rc != FG_OK, &status);
+    j->pid = -1;
     if (rc == FG_OK) {
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
@@ -458,6 +489,19 @@ static int run_child(const char *text, const char *voice, const char *file_id, i
         if (a) a->samples = NULL;
     }
     return rc;
+}
+
+/* Run one request in a child, with the library loaded here first (every
+ * later child starts with it mapped); as child_begin + child_reply. */
+static int run_child(const char *text, const char *voice, const char *file_id, int rate, int pitch, reply *r, ev **evs,
+                     audio_out *a, char *err, size_t errlen) {
+    *evs = NULL;
+    if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
+    const fg_espeak_api *es = fg_espeak_lib(err, errlen);
+    if (!es) return FG_EINTERNAL;
+    child_job j;
+    int rc = child_begin(es, text, voice, file_id, rate, pitch, a != NULL, &j, err, errlen);
+    return rc != FG_OK ? rc : child_reply(&j, r, evs, a, err, errlen);
 }
 
 int fg_espeak_check_voice(const char *voice, char *err, size_t errlen) {
@@ -696,10 +740,9 @@ static void drop_voiced_pauses(fg_utterance *u) {
     u->count = w;
 }
 
-/* fg_espeak_synth_into; file_id as for fg_espeak_synth_via. */
-static int synth_via(const char *text, const char *voice, const char *file_id, int rate_wpm, int pitch,
-                     fg_sample_alloc_fn alloc, void *alloc_ctx, fg_utterance *out, char *err, size_t errlen) {
-    memset(out, 0, sizeof *out);
+/* What synthesis accepts, before any child starts; *voice defaults to
+ * "en-us". */
+static int check_request(const char *text, const char **voice, int rate_wpm, int pitch, char *err, size_t errlen) {
     if (!text || only_space(text)) {
         snprintf(err, errlen, "espeak-ng: text is empty: give the line to speak");
         return FG_EINVAL;
@@ -712,31 +755,26 @@ static int synth_via(const char *text, const char *voice, const char *file_id, i
                  len, FG_SPEECH_MAX_TEXT);
         return FG_EINVAL;
     }
-    if (!voice || !*voice) voice = "en-us";
+    if (!*voice || !**voice) *voice = "en-us";
     if (rate_wpm < 80 || rate_wpm > 450 || pitch < 0 || pitch > 99) {
         snprintf(err, errlen, "espeak-ng: rate %d (80..450 words/min) or pitch %d (0..99) out of range", rate_wpm,
                  pitch);
         return FG_EINVAL;
     }
-    reply r;
-    ev *evs;
-    /* Speech starts from a pause (paper §IV: the mouth is neutral at t = 0
-     * and opens ahead of the sound).  espeak-ng begins a line that starts
-     * with a vowel or a nasal at sample 0, so such a line gets a lead-in
-     * silence of LEAD_IN_S; otherwise the audio is espeak-ng's own, sample
-     * for sample what `espeak-ng -w` writes. */
-    audio_out a = {alloc, alloc_ctx, NULL, 0, 0};
-    /* Found in the parent: the child would otherwise make the list again. */
-    char id[64] = "";
-    if (!file_id) fg_espeak_voice_file_of(voice, id, sizeof id);
-    int rc = run_child(text, voice, file_id ? file_id : id, rate_wpm, pitch, &r, &evs, &a, err, errlen);
-    if (rc != FG_OK) return rc;
-    size_t n = a.n, lead = a.lead, nev = (size_t)r.nevents;
+    return FG_OK;
+}
+
+/* The utterance of a child's reply: the events timed by their samples
+ * (the audio, in a, is the utterance's from here on). */
+static int make_utterance(const char *voice, const reply *r, ev *evs, const audio_out *a, fg_utterance *out, char *err,
+                          size_t errlen) {
+    int rc = FG_OK;
+    size_t n = a->n, lead = a->lead, nev = (size_t)r->nevents;
     snprintf(out->language, sizeof out->language, "%s", voice);
-    out->sample_rate = r.sample_rate;
+    out->sample_rate = r->sample_rate;
     out->sample_count = n + lead;
-    out->samples = a.samples;
-    out->samples_borrowed = alloc != NULL;
+    out->samples = a->samples;
+    out->samples_borrowed = a->alloc != NULL;
     double sr = out->sample_rate, T = (double)(n + lead) / sr;
     int spoken = 0;
     if (lead && fg_utterance_push(out, "", 0.0, lead / sr, -1) != 0) {
@@ -765,9 +803,75 @@ static int synth_via(const char *text, const char *voice, const char *file_id, i
     drop_voiced_pauses(out);
     rc = fg_utterance_finish(out, T, "espeak-ng", err, errlen);
 done:
-    free(evs);
     if (rc != FG_OK) fg_utterance_free(out);
     return rc;
+}
+
+/* fg_espeak_synth_into; file_id as for fg_espeak_synth_via. */
+static int synth_via(const char *text, const char *voice, const char *file_id, int rate_wpm, int pitch,
+                     fg_sample_alloc_fn alloc, void *alloc_ctx, fg_utterance *out, char *err, size_t errlen) {
+    memset(out, 0, sizeof *out);
+    if (check_request(text, &voice, rate_wpm, pitch, err, errlen) != FG_OK) return FG_EINVAL;
+    reply r;
+    ev *evs;
+    /* Speech starts from a pause (paper §IV: the mouth is neutral at t = 0
+     * and opens ahead of the sound).  espeak-ng begins a line that starts
+     * with a vowel or a nasal at sample 0, so such a line gets a lead-in
+     * silence of LEAD_IN_S; otherwise the audio is espeak-ng's own, sample
+     * for sample what `espeak-ng -w` writes. */
+    audio_out a = {alloc, alloc_ctx, NULL, 0, 0};
+    /* Found in the parent: the child would otherwise make the list again. */
+    char id[64] = "";
+    if (!file_id) fg_espeak_voice_file_of(voice, id, sizeof id);
+    int rc = run_child(text, voice, file_id ? file_id : id, rate_wpm, pitch, &r, &evs, &a, err, errlen);
+    if (rc != FG_OK) return rc;
+    rc = make_utterance(voice, &r, evs, &a, out, err, errlen);
+    free(evs);
+    return rc;
+}
+
+struct fg_espeak_job {
+    child_job child;
+    char voice[64];
+};
+
+fg_espeak_job *fg_espeak_begin(const char *text, const char *voice, int rate_wpm, int pitch, char *err, size_t errlen) {
+    if (check_request(text, &voice, rate_wpm, pitch, err, errlen) != FG_OK) return NULL;
+    fg_espeak_job *job = calloc(1, sizeof *job);
+    if (!job) {
+        snprintf(err, errlen, "espeak-ng: out of memory");
+        return NULL;
+    }
+    snprintf(job->voice, sizeof job->voice, "%s", voice);
+    char id[64] = "";
+    fg_espeak_voice_file_of(voice, id, sizeof id);
+    if (child_begin(fg_espeak_lib_loaded(), text, voice, id, rate_wpm, pitch, 1, &job->child, err, errlen) != FG_OK) {
+        free(job);
+        return NULL;
+    }
+    return job;
+}
+
+int fg_espeak_finish_into(fg_espeak_job *job, fg_sample_alloc_fn alloc, void *alloc_ctx, fg_utterance *out, char *err,
+                          size_t errlen) {
+    memset(out, 0, sizeof *out);
+    if (job->child.pid < 0) {
+        snprintf(err, errlen, "espeak-ng: this synthesis was collected already");
+        return FG_EINTERNAL;
+    }
+    reply r;
+    ev *evs;
+    audio_out a = {alloc, alloc_ctx, NULL, 0, 0};
+    int rc = child_reply(&job->child, &r, &evs, &a, err, errlen);
+    if (rc == FG_OK) rc = make_utterance(job->voice, &r, evs, &a, out, err, errlen);
+    free(evs);
+    return rc;
+}
+
+void fg_espeak_job_free(fg_espeak_job *job) {
+    if (!job) return;
+    child_stop(&job->child);
+    free(job);
 }
 
 int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch, fg_utterance *out, char *err,

@@ -5,6 +5,7 @@
 #include <dlfcn.h>
 #include <fcntl.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,6 +17,7 @@
 static fg_espeak_api api;
 static char load_error[512];
 static pthread_once_t load_once = PTHREAD_ONCE_INIT;
+static atomic_int load_done; /* load() has run (api is set if it loaded) */
 
 static void load(void) {
     const char *file = getenv("FG_ESPEAK_LIBRARY");
@@ -55,12 +57,19 @@ static void load(void) {
     else snprintf(api.path, sizeof api.path, "%s", file);
 }
 
+static void load_once_body(void) {
+    load();
+    atomic_store(&load_done, 1);
+}
+
 const fg_espeak_api *fg_espeak_lib(char *err, size_t errlen) {
-    pthread_once(&load_once, load);
+    pthread_once(&load_once, load_once_body);
     if (api.Initialize) return &api;
     snprintf(err, errlen, "%s", load_error);
     return NULL;
 }
+
+const fg_espeak_api *fg_espeak_lib_loaded(void) { return atomic_load(&load_done) && api.Initialize ? &api : NULL; }
 
 espeak_ERROR fg_espeak_select_voice(const fg_espeak_api *es, const char *name) {
     if (es->SetVoiceByName(name) == EE_OK) return EE_OK;

@@ -53,4 +53,8 @@ espeak_ERROR fg_espeak_select_voice_file(const fg_espeak_api *es, const char *id
  * file and how to install it) if it cannot be loaded. */
 const fg_espeak_api *fg_espeak_lib(char *err, size_t errlen);
 
+/* The functions if this process has loaded the library already, else
+ * NULL (and nothing is loaded). */
+const fg_espeak_api *fg_espeak_lib_loaded(void);
+
 #endif

@@ -142,6 +142,21 @@ static int stat_fresh(const char *line) {
     return strcmp(now, was) == 0;
 }
 
+/* The library file the list was made with, as build() names it on the
+ * third "stat" line (after the data directory and phontab), or NULL: no
+ * need to load the library to know it. */
+static const char *list_library(const voice_list *l) {
+    int off = 0;
+    unsigned long long dev, ino;
+    long long size, sec;
+    long nsec;
+    if (l->nstats < 3 ||
+        sscanf(l->stats[2] + 5, "%llu %llu %lld %lld %ld %n", &dev, &ino, &size, &sec, &nsec, &off) != 5 || !off)
+        return NULL;
+    const char *path = l->stats[2] + 5 + off;
+    return *path == '/' ? path : NULL;
+}
+
 /* Parse the cached text in place.  check: compare every stat line with the
  * file system now.  Returns the list, or NULL (malformed, other key, stale). */
 static voice_list *parse(char *text, const char *key, int check) {
@@ -598,8 +613,10 @@ int fg_espeak_voice_files(const char *voice, const char *cache_dir, void (*fn)(v
         return l ? FG_EINVAL : FG_EINTERNAL;
     }
     char path[PATH_CAP];
-    const fg_espeak_api *es = fg_espeak_lib(err, sizeof err);
-    if (es && es->path[0]) fn(ctx, es->path);
+    const char *lib = list_library(l);
+    const fg_espeak_api *es = lib ? NULL : fg_espeak_lib(err, sizeof err);
+    if (lib) fn(ctx, lib);
+    else if (es && es->path[0]) fn(ctx, es->path);
     static const char *const tables[] = {"phontab", "phondata", "phonindex", "intonations"};
     for (int i = 0; i < 4; i++) {
         snprintf(path, sizeof path, "%s/%s", l->data, tables[i]);

@@ -56,6 +56,24 @@ int fg_espeak_synth(const char *text, const char *voice, int rate_wpm, int pitch
 int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int pitch, fg_sample_alloc_fn alloc,
                          void *alloc_ctx, fg_utterance *out, char *err, size_t errlen);
 
+/* A synthesis set going ahead (fg_espeak_begin) and not yet collected. */
+typedef struct fg_espeak_job fg_espeak_job;
+/* Start fg_espeak_synth_into's work in its child and return at once, so
+ * that the caller can do other work meanwhile.  A process that has not
+ * loaded libespeak-ng yet forks first and the child loads it (the fork
+ * copies less, and the loading runs beside the caller).  NULL with a
+ * message if it cannot start (the text, voice, rate or pitch refused, no
+ * process); fg_espeak_synth_into then says the same. */
+fg_espeak_job *fg_espeak_begin(const char *text, const char *voice, int rate_wpm, int pitch, char *err, size_t errlen);
+/* Wait for the job and make its utterance: the same result, errors and
+ * samples as fg_espeak_synth_into with the job's arguments.  Once per
+ * job; free it after with fg_espeak_job_free. */
+int fg_espeak_finish_into(fg_espeak_job *job, fg_sample_alloc_fn alloc, void *alloc_ctx, fg_utterance *out, char *err,
+                          size_t errlen);
+/* Free a job, first stopping one not collected (its child killed and
+ * reaped); NULL ok. */
+void fg_espeak_job_free(fg_espeak_job *job);
+
 /* 0 if espeak-ng knows `voice`, else FG_EINVAL with a message.  Asks
  * espeak-ng itself (loads the library, runs a child process). */
 int fg_espeak_check_voice(const char *voice, char *err, size_t errlen);
@@ -68,7 +86,8 @@ int fg_espeak_check_voice(const char *voice, char *err, size_t errlen);
 int fg_espeak_voice_known(const char *voice, const char *cache_dir, char *err, size_t errlen);
 
 /* Call fn(ctx, path) for each file that synthesis with `voice` reads and
- * no parameter names: the libespeak-ng file (loaded if it was not yet),
+ * no parameter names: the libespeak-ng file (the one the voice list was
+ * made with; loaded to know it only if the list does not say),
  * espeak-ng-data's phoneme tables and dictionaries, the voice file and
  * its variant's file, for an MBROLA voice the mbrola program and its
  * voice data ($HOME/espeak-ng-data too, and paths that may not exist

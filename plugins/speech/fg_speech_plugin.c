@@ -71,9 +71,25 @@ static float *sink_alloc(void *ctx, size_t count) {
     return s->h->buffer_alloc(s->h, &s->au->header, (count ? count : 1) * sizeof(float));
 }
 
+/* The synthesis child starts from the params alone: it synthesizes while
+ * the host checks the rest of the graph and runs the nodes that do not
+ * need speech; process() collects it.  The instance is the job. */
+static int espeak_start(const fg_params *p, void **inst, const fg_host *h) {
+    char err[512];
+    *inst = fg_espeak_begin(fg_param(p, "text")->s, fg_param(p, "voice")->s, (int)fg_param(p, "rate")->i,
+                            (int)fg_param(p, "pitch")->i, err, sizeof err);
+    if (*inst) return FG_OK;
+    h->error(h, NULL, "%s", err);
+    return FG_EINVAL;
+}
+
+static void espeak_destroy(void *inst, const fg_host *h) {
+    (void)h;
+    fg_espeak_job_free(inst); /* stops the child if process() did not collect it */
+}
+
 static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
                           const fg_host *h) {
-    (void)inst;
     (void)in;
     const char *text = fg_param(p, "text")->s;
     audio_sink sink = {h, (fg_audio *)h->buffer_new(h, FG_TYPE_AUDIO)};
@@ -84,8 +100,13 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
     out[1] = &sink.au->header;
     char err[512];
     fg_utterance u;
-    int rc = fg_espeak_synth_into(text, fg_param(p, "voice")->s, (int)fg_param(p, "rate")->i,
+    int rc;
+    if (inst) { /* started by espeak_start: collected here, freed by destroy */
+        rc = fg_espeak_finish_into(inst, sink_alloc, &sink, &u, err, sizeof err);
+    } else {
+        rc = fg_espeak_synth_into(text, fg_param(p, "voice")->s, (int)fg_param(p, "rate")->i,
                                   (int)fg_param(p, "pitch")->i, sink_alloc, &sink, &u, err, sizeof err);
+    }
     if (rc != FG_OK) {
         h->error(h, NULL, "%s", err);
         return rc;
@@ -108,7 +129,7 @@ static const fg_node_desc espeak_node =
             "the text's length and the voice (exit 2); what only synthesis finds - text with nothing to speak, a line "
             "that does not finish in time or gives over 2 hours of audio, espeak-ng missing - fails the run (exit 1).",
             FG_NODE_PARAMS(espeak_params), FG_NODE_OUTPUTS(fg_speech_source_outputs), .validate = espeak_validate,
-            .process = espeak_process);
+            .process = espeak_process, .destroy = espeak_destroy, .start = espeak_start);
 
 /* ------------------------------------------------------------------ */
 /* fg.viseme.spline/1                                                  */

@@ -13,6 +13,7 @@
 #include "fg_files.h"
 
 #include <dirent.h>
+#include <errno.h>
 #include <fcntl.h>
 #include <poll.h>
 #include <pthread.h>
@@ -87,6 +88,57 @@ static void test_espeak_determinism(void) {
     fg_utterance_free(&a);
     fg_utterance_free(&b);
     fg_utterance_free(&c);
+}
+
+/* A synthesis started ahead (fg_espeak_begin, what fg.tts.espeak's start
+ * does) in a process that has not loaded libespeak-ng: its child loads
+ * the library, this process never does, and the result is
+ * fg_espeak_synth's to the sample.  A job never collected is stopped
+ * (its child reaped); the library missing is reported by the collect. */
+static void test_espeak_begin(void) {
+    char err[512];
+    REQUIRE(fg_espeak_lib_loaded() == NULL, "this test must run before anything loads libespeak-ng");
+    fg_espeak_job *job = fg_espeak_begin(line, "en-us", 175, 50, err, sizeof err);
+    REQUIRE(job != NULL, "%s", err);
+    fg_espeak_job *dropped = fg_espeak_begin("Nobody waits for this one.", "en-us", 175, 50, err, sizeof err);
+    CHECK(dropped != NULL, "%s", err);
+    fg_espeak_job_free(dropped);
+    fg_utterance a, b;
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &a, err, sizeof err) == 0, "%s", err);
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &b, err, sizeof err) != 0); /* once per job */
+    fg_espeak_job_free(job);
+    CHECK(fg_espeak_lib_loaded() == NULL, "the parent loaded libespeak-ng for a synthesis started ahead");
+    CHECK(waitpid(-1, NULL, WNOHANG) < 0 && errno == ECHILD, "a synthesis child was left unreaped");
+    CHECK(fg_espeak_synth(line, "en-us", 175, 50, &b, err, sizeof err) == 0, "%s", err);
+    CHECK(a.count == b.count && a.sample_count == b.sample_count && a.sample_rate == b.sample_rate && a.count > 10);
+    for (size_t i = 0; a.count == b.count && i < a.count; i++) {
+        CHECK_STR(a.phonemes[i].symbol, b.phonemes[i].symbol);
+        CHECK(a.phonemes[i].start == b.phonemes[i].start && a.phonemes[i].end == b.phonemes[i].end);
+        CHECK(a.phonemes[i].word == b.phonemes[i].word);
+    }
+    if (a.sample_count == b.sample_count) CHECK(memcmp(a.samples, b.samples, a.sample_count * sizeof(float)) == 0);
+    CHECK_STR(a.language, b.language);
+    fg_utterance_free(&a);
+    fg_utterance_free(&b);
+    /* Refused before any child starts, with fg_espeak_synth's messages. */
+    CHECK(fg_espeak_begin("  ", "en-us", 175, 50, err, sizeof err) == NULL);
+    CHECK_CONTAINS(err, "text is empty");
+    CHECK(fg_espeak_begin(line, "../../etc/passwd", 175, 50, err, sizeof err) == NULL);
+    CHECK(fg_espeak_begin(line, "en-us", 20, 50, err, sizeof err) == NULL);
+    CHECK_CONTAINS(err, "out of range");
+}
+
+/* In a process of its own (the library must not be loaded yet): the
+ * child that loads it reports a missing one with the loader's message. */
+static void test_espeak_begin_no_library(void) {
+    char err[512];
+    setenv("FG_ESPEAK_LIBRARY", "libfg-no-such-espeak.so.1", 1);
+    fg_espeak_job *job = fg_espeak_begin(line, "en-us", 175, 50, err, sizeof err);
+    REQUIRE(job != NULL, "%s", err);
+    fg_utterance u;
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &u, err, sizeof err) == FG_EINTERNAL);
+    CHECK_CONTAINS(err, "cannot load libfg-no-such-espeak.so.1");
+    fg_espeak_job_free(job);
 }
 
 /* A line longer than the samples pipe holds (~23 s): the samples the
@@ -1698,6 +1750,8 @@ int main(int argc, char **argv) {
     work_dir = argv[3];
     const char *t = argv[1];
     if (!strcmp(t, "espeak_determinism")) test_espeak_determinism();
+    else if (!strcmp(t, "espeak_begin")) test_espeak_begin();
+    else if (!strcmp(t, "espeak_begin_no_library")) test_espeak_begin_no_library();
     else if (!strcmp(t, "espeak_coverage")) test_espeak_coverage();
     else if (!strcmp(t, "espeak_errors")) test_espeak_errors();
     else if (!strcmp(t, "espeak_second_language")) test_second_language();

@@ -24,7 +24,7 @@ run_graphs.py RUNNER SOURCE_DIR DATA_DIR WORK
    made again.  What only synthesis finds fails the run (exit 1, naming the
    node): a line with nothing to speak, libespeak-ng missing.
 """
-import json, math, os, shutil, struct, subprocess, sys, wave
+import json, math, os, re, shutil, struct, subprocess, sys, wave
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "export"))
 import npy  # noqa: E402
@@ -359,6 +359,29 @@ def main():
     check(p.returncode == 1 and "mute" in p.stderr and "nothing to speak" in p.stderr,
           f"a line with nothing to speak: exit {p.returncode}, expected 1:\n{p.stderr}")
     print(f"nothing to speak: exit {p.returncode}: {p.stderr.strip()}")
+    # `run` forks the synthesis as soon as the speech node is checked; a
+    # graph whose later node is then refused kills that child (and under
+    # ASan, leaks nothing) and exits 2 with the refusal.
+    late_bad = graph_file(os.path.join(WORK, "late_bad.json"), {
+        **tts_nodes("speech", {"text": "The rest of this graph is wrong."}),
+        "lips": {"type": "fg.viseme.spline/1", "inputs": {"phonemes": "speech.phonemes"}, "params": {"fps": "x"}}})
+    trace = os.path.join(WORK, "late_bad.strace")
+    prefix = ("strace", "-f", "-qq", "-e", "trace=clone,clone3,fork,vfork,kill", "-o", trace) \
+        if shutil.which("strace") else ()
+    tenv = dict(env)
+    if prefix:  # LeakSanitizer cannot run under ptrace
+        tenv["ASAN_OPTIONS"] = (env.get("ASAN_OPTIONS", "") + ":detect_leaks=0").lstrip(":")
+    for how, pre, e in (("", (), env), (" (traced)", prefix, tenv)):
+        if how and not pre:
+            continue
+        p = subprocess.run([*pre, RUNNER, "run", late_bad, "--out", os.path.join(WORK, "late_bad_out"), "--quiet"],
+                           capture_output=True, text=True, env=e, timeout=60)
+        check(p.returncode == 2 and "nodes.lips.params.fps" in p.stderr,
+              f"a graph refused after the speech started{how}: exit {p.returncode}, expected 2:\n{p.stderr}")
+    if prefix:
+        calls = open(trace, encoding="utf-8", errors="replace").read()
+        check(re.search(r"\b(clone|clone3|fork)\(", calls) and "SIGKILL" in calls,
+              f"the synthesis did not start early, or was not stopped when the graph was refused:\n{calls}")
     nolib = dict(env, FG_ESPEAK_LIBRARY="libfg-no-such-espeak.so.1")
     p = subprocess.run([RUNNER, "run", en_graph, "--out", os.path.join(WORK, "nolib_out"), "--quiet"],
                        capture_output=True, text=True, env=nolib, timeout=60)

@@ -66,7 +66,9 @@ typedef struct fg_node_report {
     int status;       /* fg_node_status                                */
     double ms;        /* wall time of create+process+destroy (and of
                              writing the outputs to the disk cache), or of
-                             loading them from there                       */
+                             loading them from there; for a node started
+                             early, of process+destroy: what its work did
+                             not overlap                                   */
     size_t bytes;     /* size of its outputs                           */
     int cached_from;  /* fg_cache_source when status is FG_NODE_CACHED */
 } fg_node_report;

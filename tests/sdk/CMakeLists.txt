@@ -29,8 +29,13 @@ set(fg_tp_ports_at_max         1 "^PASS test.sum/1: ports\\(\\) for inputs=1: 1 
 set(fg_tp_process_at_max       1 "^PASS test.sum/1: ports\\(\\) for inputs=1: 1 inputs, 2 outputs. process\\(\\) on generated inputs set every output"
                                  "^FAIL test.sum/1: (crashed with signal|exited with status).* during: create\\(\\) and process\\(\\) for inputs=4")
 
+set(fg_tp_start                0 "^PASS test.early/1: start\\(\\) then process\\(\\) gives the outputs of create\\(\\) and process\\(\\)"
+                                 "^PASS test.early/1: destroy\\(\\) after start\\(\\) without process\\(\\) frees everything"
+                                 "0 failed, 0 warnings: OK$")
+set(fg_tp_start_leaks          1 "^FAIL test.early/1: after start\\(\\) without process\\(\\) and destroy\\(\\), 1 block\\(s\\) from host->alloc were never freed")
+
 foreach(v good bad_id bad_version default_out_of_range unknown_port_type forgets_output unreported_error
-          crash leak prints nondeterministic ports_at_max process_at_max)
+          crash leak prints nondeterministic ports_at_max process_at_max start start_leaks)
   facegraph_add_plugin(fg_test_${v} SOURCES test_plugin.c)
   string(TOUPPER ${v} V)
   target_compile_definitions(fg_test_${v} PRIVATE TP_${V})

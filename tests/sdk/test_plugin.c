@@ -1,8 +1,9 @@
 /*
  * test_plugin.c — plugins for testing `facegraph check-plugin`.  Built once
  * per variant (tests/sdk/CMakeLists.txt defines exactly one TP_* macro):
- * TP_GOOD is a correct plugin with param-dependent ports; every other
- * variant breaks one rule, and the test expects check-plugin to name it.
+ * TP_GOOD is a correct plugin with param-dependent ports; TP_START adds a
+ * correct node with start(); every other variant breaks one rule, and the
+ * test expects check-plugin to name it.
  *
  * The node: inputs in0..in<N-1> (fg.track, N = param "inputs", from ports()),
  * outputs "sum" (per-sample sum of the inputs times "scale") and "frames"
@@ -162,5 +163,55 @@ static const fg_node_desc node =
     FG_NODE(TP_NODE_ID, 1, 0, "Test sum", "test", "Sums its track inputs (check-plugin test).", FG_NODE_PARAMS(params),
             .ports = tp_ports, .create = tp_create, .process = tp_process, .destroy = tp_destroy);
 
+#if defined(TP_START) || defined(TP_START_LEAKS)
+/* test.early/1 (the TP_START variants): a source whose start() (ABI 1.5)
+ * makes the state process() reads; TP_START_LEAKS never frees it. */
+static const fg_param_desc early_params[] = {FG_PARAM_INT("frames", "4", 1, 100, "frames", "Frames.")};
+static const fg_port_desc early_outputs[] = {FG_OUTPUT("ramp", FG_TYPE_TRACK, "0, 1, 2, ...")};
+
+static int early_start(const fg_params *p, void **inst, const fg_host *h) {
+    int *frames = h->alloc(h, sizeof *frames);
+    if (!frames) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
+    *frames = (int)fg_param(p, "frames")->i;
+    *inst = frames;
+    return FG_OK;
+}
+
+static int early_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out,
+                         const fg_host *h) {
+    (void)in;
+    size_t n = inst ? (size_t) * (const int *)inst : (size_t)fg_param(p, "frames")->i;
+    fg_track *t = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
+    if (!t || !(t->data = h->buffer_alloc(h, &t->header, n * sizeof(float)))) {
+        h->error(h, NULL, "out of memory");
+        return FG_ENOMEM;
+    }
+    out[0] = &t->header;
+    t->fps = 100;
+    t->frames = n;
+    t->channels = 1;
+    for (size_t f = 0; f < n; f++) t->data[f] = (float)f;
+    return FG_OK;
+}
+
+static void early_destroy(void *inst, const fg_host *h) {
+#if defined(TP_START_LEAKS)
+    (void)inst;
+    (void)h; /* the bug under test: what start() made is never freed */
+#else
+    h->free(h, inst);
+#endif
+}
+
+static const fg_node_desc early_node =
+    FG_NODE("test.early", 1, 0, "Test early", "test", "A ramp whose start() prepares it (check-plugin test).",
+            FG_NODE_PARAMS(early_params), FG_NODE_OUTPUTS(early_outputs), .process = early_process,
+            .destroy = early_destroy, .start = early_start);
+static const fg_node_desc *const nodes[] = {&node, &early_node};
+#else
 static const fg_node_desc *const nodes[] = {&node};
-FG_PLUGIN("test.plugin", TP_PLUGIN_VERSION, "check-plugin test plugin", nodes, 1, NULL, 0);
+#endif
+FG_PLUGIN("test.plugin", TP_PLUGIN_VERSION, "check-plugin test plugin", nodes, sizeof nodes / sizeof *nodes, NULL, 0);

@@ -537,6 +537,49 @@ static void check_destroy(ck_node_run *n, size_t port_blocks) {
     }
 }
 
+/* start() and what must follow it (a node type's start, ABI 1.5): process()
+ * on the instance it made gives the outputs of the usual create() and
+ * process(), and destroy() without process() frees everything (the run
+ * stopped before collecting it).  After check_destroy: blocks beyond
+ * port_blocks are this check's. */
+static void check_start(ck_node_run *n, size_t port_blocks) {
+    ck_report *r = n->r;
+    ck_ctx *c = n->c;
+    const fg_node_desc *d = n->d;
+    for (int collect = 1; collect >= 0; collect--) {
+        ck_phase(r, collect ? "start(), then process()" : "start(), then destroy() without process()");
+        void *inst = NULL;
+        ck_call k = {0};
+        ck_call_begin(c, "start()");
+        k.rc = d->start(&n->cp->p, &inst, &c->fw.host);
+        ck_call_end(c, &k, NULL, 0);
+        ck_judge_call(r, n->subj, "start()", &k);
+        if (k.rc != FG_OK) {
+            WARN(r, n->subj, "start() with the default params failed (%d): %s (the host then runs the node as usual)",
+                 k.rc, k.error);
+            return;
+        }
+        if (collect && n->variant >= 0) {
+            fg_buffer **in = ck_make_inputs(n->ports, n->variant, n->conn);
+            ck_run run;
+            run_process(r, c, n->subj, d, inst, n->cp, n->ports, in, &run, 1);
+            ck_free_inputs(in, n->ports->nin);
+            if (run.call.rc == FG_OK && run.hash == n->first.hash)
+                PASS(r, n->subj, "start() then process() gives the outputs of create() and process()");
+            else FAIL(r, n->subj, "start() then process() %s", run.call.rc == FG_OK ? "gives other outputs" : "failed");
+            run_free(&run);
+        }
+        destroy_instance(c, d, inst);
+        if (c->live_count > port_blocks) {
+            FAIL(r, n->subj, "after start()%s and destroy(), %zu block(s) from host->alloc were never freed",
+                 collect ? ", process()" : " without process()", c->live_count - port_blocks);
+            ck_release_live(c, port_blocks);
+        } else if (!collect) {
+            PASS(r, n->subj, "destroy() after start() without process() frees everything");
+        }
+    }
+}
+
 static void check_validate_defaults(ck_report *r, ck_ctx *c, const fg_node_desc *d, const ck_params *cp) {
     ck_phase(r, "validate() with the default params");
     ck_call k = {0};
@@ -586,6 +629,7 @@ void ck_check_node(ck_report *r, const fg_node_type *t, const char *out_dir) {
     }
     if (ports.nin) check_empty_inputs(&n);
     check_destroy(&n, port_blocks);
+    if (FG_NODE_HAS(d, start) && ports.nin == 0) check_start(&n, port_blocks);
 
     if (n.variant >= 0 && n.first.call.rc == FG_OK) {
         /* The allocations of a clean create()+process(), counted in the

@@ -287,12 +287,31 @@ static uint64_t fnv(uint64_t x, const void *data, size_t n) {
     return x;
 }
 
+/* x mixed with n bytes, 8 at a time in four independent lanes: the mesh's
+ * arrays are a megabyte, which byte-wise FNV takes a millisecond over.
+ * Each step is a bijection of its lane, so arrays that differ in one word
+ * always give different lanes. */
+static uint64_t hash_words(uint64_t x, const void *data, size_t n) {
+    const unsigned char *p = data;
+    x = fnv(x, &n, sizeof n);
+    uint64_t lane[4] = {x, x ^ 0x9e3779b97f4a7c15ull, x ^ 0xc2b2ae3d27d4eb4full, x ^ 0x165667b19e3779f9ull};
+    for (; n >= 32; p += 32, n -= 32)
+        for (int k = 0; k < 4; k++) {
+            uint64_t w;
+            memcpy(&w, p + 8 * k, 8);
+            lane[k] = (lane[k] ^ w) * 0xff51afd7ed558ccdull;
+            lane[k] ^= lane[k] >> 29;
+        }
+    for (int k = 0; k < 4; k++) x = (x ^ lane[k]) * 0x100000001b3ull;
+    return fnv(x, p, n);
+}
+
 /* Everything the weights depend on: geometry, binding, cuts, params. */
 static uint64_t mesh_key(const fg_mesh *m, double c, double p, double r, double fade) {
     uint64_t x = 0xcbf29ce484222325ull;
     x = fnv(x, &m->vertex_count, sizeof m->vertex_count);
-    x = fnv(x, m->positions, 3 * m->vertex_count * sizeof(float));
-    x = fnv(x, m->indices, 3 * m->triangle_count * sizeof(uint32_t));
+    x = hash_words(x, m->positions, 3 * m->vertex_count * sizeof(float));
+    x = hash_words(x, m->indices, 3 * m->triangle_count * sizeof(uint32_t));
     if (m->marker_count) {
         x = fnv(x, m->marker_pos, 3 * m->marker_count * sizeof(float));
         x = fnv(x, m->marker_vertex, m->marker_count * sizeof(uint32_t));
@@ -300,8 +319,8 @@ static uint64_t mesh_key(const fg_mesh *m, double c, double p, double r, double 
         if (m->marker_groups) x = fnv(x, m->marker_groups, m->marker_count);
     }
     if (m->cut_edge_count) x = fnv(x, m->cut_edges, 2 * m->cut_edge_count * sizeof(uint32_t));
-    if (m->lip_side) x = fnv(x, m->lip_side, m->vertex_count);
-    if (m->parts) x = fnv(x, m->parts, m->vertex_count);
+    if (m->lip_side) x = hash_words(x, m->lip_side, m->vertex_count);
+    if (m->parts) x = hash_words(x, m->parts, m->vertex_count);
     x = fnv(x, &m->capture_scale, sizeof m->capture_scale);
     x = fnv(x, m->capture_rotation, sizeof m->capture_rotation);
     double prm[4] = {c, p, r, fade};

@@ -93,6 +93,10 @@ typedef struct fg_gltf_sparse {
     size_t count;
     const uint32_t *indices; /* count, strictly increasing, < V            */
     const float *values;     /* count × 3                                  */
+    int as_given;            /* 1: written as listed, zeros too (the caller
+                                chose them): no scan of the values for
+                                zeros; targets given the same indices share
+                                them as before                            */
 } fg_gltf_sparse;
 
 /* 1 if a target moving `moved` of `vertex_count` vertices is written

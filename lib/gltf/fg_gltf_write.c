@@ -316,7 +316,8 @@ static int written(const writer *w, const listed *l) {
  * out unless keeping them lets it share, or costs less than the indices a
  * later target could share.  min/max cover every vertex, the unlisted
  * ones' zeros too. */
-static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t n, size_t count, int bounds) {
+static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t n, size_t count, int bounds,
+                         int as_given) {
     accessor a = new_accessor(count, 3);
     a.bounds = bounds;
     for (size_t k = 0; bounds && k < n; k++)
@@ -325,7 +326,7 @@ static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t
             a.lo[c] = x < a.lo[c] ? x : a.lo[c];
             a.hi[c] = a.hi[c] < x ? x : a.hi[c];
         }
-    listed moved = new_listed(ix, val, n, 1), given = new_listed(ix, val, n, 0);
+    listed moved = new_listed(ix, val, n, !(as_given && ix)), given = new_listed(ix, val, n, 0);
     summarise(&moved);
     if (moved.count == 0) return add_accessor(w, &a);
     if (!fg_gltf_sparse_pays(moved.count, count)) {
@@ -339,7 +340,8 @@ static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t
         a.view = add_view(w, 12 * count, kArrayBuffer, dense);
         return add_accessor(w, &a);
     }
-    summarise(&given);
+    if (moved.pruned) summarise(&given);
+    else given = moved; /* as given: the same list, scanned once (indices only) */
     listed l = moved;
     int shared = ix ? written(w, &given) : -1;
     if (shared >= 0) l = given;
@@ -509,8 +511,8 @@ static int target_accessor(writer *w, const fg_gltf_scene *s, size_t j, int norm
     const fg_gltf_sparse *sp;
     target_of(s, j, normal, &dense, &sp);
     const size_t V = s->vertex_count;
-    if (dense) return target_floats(w, NULL, dense, V, V, !normal);
-    return target_floats(w, sp->indices, sp->values, sp->count, V, !normal);
+    if (dense) return target_floats(w, NULL, dense, V, V, !normal, 0);
+    return target_floats(w, sp->indices, sp->values, sp->count, V, !normal, sp->as_given);
 }
 
 /* The accessors of everything but the animation. */

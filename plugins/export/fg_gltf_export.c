@@ -156,12 +156,20 @@ static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 
 /* What every target of shapes that move the same vertices shares (a
  * region's shapes do): those vertices, the triangles around them, the
  * vertices of those triangles (whose normals change) and the corners of
- * the moved triangles among these.  The file shares the vertex lists too. */
+ * the moved triangles among these.  The file shares the vertex lists too.
+ * Vertices that move too little to show are dropped first: moved lists
+ * those kept, and the triangles are those around them. */
 typedef struct support {
     uint32_t *moved, *tris, *touched; /* increasing vertex / triangle numbers */
     size_t n_moved, n_tris, n_touched;
-    uint32_t *corner; /* n_tris × 3: each moved triangle's vertices, as places
+    uint32_t *corner;  /* n_tris × 3: each moved triangle's vertices, as places
                          in touched */
+    uint32_t *dropped; /* the shapes' other non-zero vertices, left out */
+    size_t n_dropped;
+    /* The touched vertices whose normal deltas the file lists: places in
+     * touched, and their vertex numbers. */
+    uint32_t *kept_nrm, *nrm_indices;
+    size_t n_kept_nrm;
 } support;
 
 static void support_free(support *s) {
@@ -169,6 +177,9 @@ static void support_free(support *s) {
     free(s->tris);
     free(s->touched);
     free(s->corner);
+    free(s->dropped);
+    free(s->kept_nrm);
+    free(s->nrm_indices);
 }
 
 /* The support of a shape that moves the n vertices of moved (taken). */
@@ -219,15 +230,22 @@ static void cross(const double u[3], const double v[3], double n[3]) {
  * a = e1 × f2 + f1 × e2, b = f1 × f2.  Summed around each touched vertex of
  * support s (lin, quad: n_touched × 3), they give the normal sums of every
  * scale of the shape, so a shape's "+" and "-" parts walk its triangles once.
- * Each triangle adds its terms to its corners as it is made: every vertex
- * sums its triangles' terms in increasing triangle order, from 0. */
-static void shape_normal_terms(const rest_normals *r, const float *shape, const support *s, double *lin, double *quad) {
+ * The shape is taken as the file has it: zero at the vertices the support
+ * drops (drop_stamp[v] == stamp), so the normal deltas are those of the
+ * targets written.  Each triangle adds its terms to its corners as it is
+ * made: every vertex sums its triangles' terms in increasing triangle
+ * order, from 0. */
+static void shape_normal_terms(const rest_normals *r, const float *shape, const support *s, const uint32_t *drop_stamp,
+                               uint32_t stamp, double *lin, double *quad) {
+    static const float still[3] = {0, 0, 0};
     memset(lin, 0, 3 * s->n_touched * sizeof *lin);
     memset(quad, 0, 3 * s->n_touched * sizeof *quad);
     for (size_t i = 0; i < s->n_tris; i++) {
         const uint32_t *tri = r->idx + 3 * s->tris[i];
         const float *p0 = r->pos + 3 * tri[0], *p1 = r->pos + 3 * tri[1], *p2 = r->pos + 3 * tri[2];
-        const float *d0 = shape + 3 * tri[0], *d1 = shape + 3 * tri[1], *d2 = shape + 3 * tri[2];
+        const float *d0 = drop_stamp[tri[0]] == stamp ? still : shape + 3 * tri[0];
+        const float *d1 = drop_stamp[tri[1]] == stamp ? still : shape + 3 * tri[1];
+        const float *d2 = drop_stamp[tri[2]] == stamp ? still : shape + 3 * tri[2];
         double e1[3], e2[3], f1[3], f2[3], x[3], y[3], a[3], b[3];
         for (int c = 0; c < 3; c++) {
             e1[c] = (double)p1[c] - p0[c], e2[c] = (double)p2[c] - p0[c];
@@ -245,11 +263,10 @@ static void shape_normal_terms(const rest_normals *r, const float *shape, const 
     }
 }
 
-/* The target scale × shape on support s: its displacements (zero only where
- * one rounds to zero: the writer leaves those out) and its normal deltas,
- * the normals of rest + target minus the rest normals (zero where a normal
- * does not change), from the shape's lin and quad terms.  sum (n_touched
- * × 3) is scratch. */
+/* The target scale × shape on support s: its displacements at the vertices
+ * the support keeps (moved) and its normal deltas at every touched vertex (pruned
+ * later), the normals of rest + target minus the rest normals, from the
+ * shape's lin and quad terms.  sum (n_touched × 3) is scratch. */
 static int target_fill(const rest_normals *r, const float *shape, double scale, const support *s, const double *lin,
                        const double *quad, double *sum, target_field *pos, target_field *nrm) {
     pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
@@ -299,6 +316,7 @@ typedef struct split_targets {
     char **names;      /* K: "<shape name>+" / "<shape name>-" */
     support *supports; /* n_supports (at most K) */
     size_t n_supports;
+    size_t *support_of_target; /* K: index into supports */
     /* What the scene points at: K each, into the fields above. */
     fg_gltf_sparse *sparse_targets, *sparse_normals;
 } split_targets;
@@ -313,6 +331,7 @@ static void split_targets_free(split_targets *s) {
     free(s->nrm);
     free(s->weights);
     free(s->supports);
+    free(s->support_of_target);
     free(s->sparse_targets);
     free(s->sparse_normals);
     memset(s, 0, sizeof *s);
@@ -331,25 +350,124 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
     else snprintf(buf, size, "shape%zu%s", p->shape, suffix);
 }
 
-/* The support of `shape`: one made before for the same vertices, or a new
- * one.  moved (V) is scratch.  NULL: out of memory. */
-static const support *support_of(const float *shape, size_t V, rest_normals *r, uint32_t *moved, split_targets *s) {
+/* The support of `shape`: one begun before for the same vertices, or a new
+ * one with only its moved vertices (support_make follows the dropping).
+ * moved (V) is scratch.  Its index; -1: out of memory. */
+static long support_of(const float *shape, size_t V, uint32_t *moved, split_targets *s) {
     size_t n = 0;
     for (size_t v = 0; v < V; v++)
         if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
     for (size_t k = s->n_supports; k-- > 0;)
-        if (s->supports[k].n_moved == n && memcmp(s->supports[k].moved, moved, n * sizeof *moved) == 0)
-            return &s->supports[k];
+        if (s->supports[k].n_moved == n && memcmp(s->supports[k].moved, moved, n * sizeof *moved) == 0) return (long)k;
     uint32_t *own = malloc((n ? n : 1) * sizeof *own);
-    if (!own) return NULL;
+    if (!own) return -1;
     memcpy(own, moved, n * sizeof *own);
-    support *made = &s->supports[s->n_supports++];
-    return support_make(r, own, n, made) == FG_OK ? made : NULL;
+    s->supports[s->n_supports++] = (support){.moved = own, .n_moved = n};
+    return (long)(s->n_supports - 1);
+}
+
+/* ---- dropping what moves too little ------------------------------------
+ * Every target weight lies in [0, 1], so a vertex's error at any time is at
+ * most the sum, over all targets, of the lengths of the displacements the
+ * file leaves out at it.  That sum is kept under FG_GLTF_DROP_POSITION of
+ * the mesh's size at every vertex, and the sum of the normal deltas left
+ * out under FG_GLTF_DROP_NORMAL: a support drops a vertex for all its
+ * targets at once (they keep sharing one index list) while the vertex's
+ * budget lasts, cheapest first in vertex order. */
+
+/* The rest mesh's size: its bounding box's longest side. */
+static double mesh_size(const fg_mesh *m) {
+    double size = 0;
+    for (int c = 0; c < 3; c++) {
+        float lo = m->positions[c], hi = lo;
+        for (size_t v = 1; v < m->vertex_count; v++) {
+            const float x = m->positions[3 * v + c];
+            lo = x < lo ? x : lo;
+            hi = x > hi ? x : hi;
+        }
+        if ((double)hi - lo > size) size = (double)hi - lo;
+    }
+    return size;
+}
+
+static double length3(const float *x) { return sqrt((double)x[0] * x[0] + (double)x[1] * x[1] + (double)x[2] * x[2]); }
+
+/* Of the n places with costs cost[i] at vertices vert[i], those that do not
+ * fit in what is left of their vertex's budget (used[v] of `budget`) into
+ * keep, in order; the others' costs are charged.  Returns how many kept. */
+static size_t keep_or_drop(const double *cost, const uint32_t *vert, size_t n, double *used, double budget,
+                           uint32_t *keep) {
+    size_t kept = 0;
+    for (size_t i = 0; i < n; i++) {
+        const uint32_t v = vert[i];
+        if (used[v] + cost[i] <= budget) used[v] += cost[i];
+        else keep[kept++] = (uint32_t)i;
+    }
+    return kept;
+}
+
+/* Support `si` keeps the moved vertices that do not fit in their budget
+ * and drops the others: the cost of dropping one is the sum of its
+ * displacements' lengths over the support's parts (|scale| × the shape's).
+ * Then its triangles, around the kept vertices.  keep (n_moved) is
+ * scratch. */
+static int prune_positions(const fg_motion *m, const split_part *parts, size_t K, split_targets *s, size_t si,
+                           rest_normals *r, double *used, double budget, double *cost, uint32_t *keep) {
+    support *sup = &s->supports[si];
+    memset(cost, 0, sup->n_moved * sizeof *cost);
+    for (size_t k = 0; k < K; k++) {
+        if (s->support_of_target[k] != si) continue;
+        const float *shape = m->shapes + parts[k].shape * m->dim;
+        const double scale = fabs(parts[k].scale);
+        for (size_t i = 0; i < sup->n_moved; i++) cost[i] += scale * length3(shape + 3 * (size_t)sup->moved[i]);
+    }
+    const size_t n = sup->n_moved, kept = keep_or_drop(cost, sup->moved, n, used, budget, keep);
+    uint32_t *moved = sup->moved, *kept_v = malloc((kept ? kept : 1) * sizeof *kept_v);
+    sup->dropped = malloc((n - kept ? n - kept : 1) * sizeof *sup->dropped);
+    if (!kept_v || !sup->dropped) {
+        free(kept_v);
+        return FG_ENOMEM;
+    }
+    sup->n_dropped = 0;
+    for (size_t i = 0, k = 0; i < n; i++) {
+        if (k < kept && keep[k] == i) kept_v[k++] = moved[i];
+        else sup->dropped[sup->n_dropped++] = moved[i];
+    }
+    uint32_t *dropped = sup->dropped;
+    const size_t n_dropped = sup->n_dropped;
+    free(moved);
+    int rc = support_make(r, kept_v, kept, sup); /* takes kept_v */
+    sup->dropped = dropped, sup->n_dropped = n_dropped;
+    return rc;
+}
+
+/* The same for the normal deltas of support `si`'s targets, already
+ * filled at every touched vertex: they shrink to the kept ones. */
+static int prune_normals(size_t K, split_targets *s, size_t si, double *used, double budget, double *cost) {
+    support *sup = &s->supports[si];
+    memset(cost, 0, sup->n_touched * sizeof *cost);
+    for (size_t k = 0; k < K; k++)
+        if (s->support_of_target[k] == si)
+            for (size_t i = 0; i < sup->n_touched; i++) cost[i] += length3(s->nrm[k].values + 3 * i);
+    sup->kept_nrm = malloc((sup->n_touched ? sup->n_touched : 1) * sizeof *sup->kept_nrm);
+    sup->nrm_indices = malloc((sup->n_touched ? sup->n_touched : 1) * sizeof *sup->nrm_indices);
+    if (!sup->kept_nrm || !sup->nrm_indices) return FG_ENOMEM;
+    const size_t n = sup->n_kept_nrm = keep_or_drop(cost, sup->touched, sup->n_touched, used, budget, sup->kept_nrm);
+    for (size_t i = 0; i < n; i++) sup->nrm_indices[i] = sup->touched[sup->kept_nrm[i]];
+    for (size_t k = 0; k < K; k++) {
+        if (s->support_of_target[k] != si) continue;
+        float *val = s->nrm[k].values; /* compacted in place: kept places increase */
+        for (size_t i = 0; i < n; i++) memmove(val + 3 * i, val + 3 * (size_t)sup->kept_nrm[i], 3 * sizeof *val);
+        s->nrm[k] = (target_field){sup->nrm_indices, val, n};
+    }
+    return FG_OK;
 }
 
 /* Scratch for filling parts. */
 typedef struct part_scratch {
     uint32_t *moved;          /* V */
+    uint32_t *drop_stamp;     /* V: the stamp of the last shape whose support dropped it */
+    uint32_t stamp;           /* the last shape's                                        */
     double *lin, *quad, *sum; /* room × 3 each, in one block: the last shape's
                                  normal terms and one target's sums, by
                                  touched vertex */
@@ -371,13 +489,20 @@ static int scratch_fit(part_scratch *x, size_t n) {
 
 static void scratch_free(part_scratch *x) {
     free(x->moved);
+    free(x->drop_stamp);
     free(x->lin); /* quad and sum with it */
+}
+
+/* Mark the vertices that support s drops with a new stamp. */
+static void mark_dropped(part_scratch *x, const support *s) {
+    const uint32_t stamp = ++x->stamp;
+    for (size_t i = 0; i < s->n_dropped; i++) x->drop_stamp[s->dropped[i]] = stamp;
 }
 
 /* Fill the target of part p: displacement, weight column, normal delta. */
 static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
                      split_targets *s) {
-    const size_t D = m->dim, J = m->shape_count, K = s->count, V = D / 3;
+    const size_t D = m->dim, J = m->shape_count, K = s->count;
     const float *shape = m->shapes + p->shape * D;
     for (size_t f = 0; f < m->frames; f++) {
         double w = m->weights[f * J + p->shape] * (p->sign ? p->sign : 1);
@@ -385,19 +510,55 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
         s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
     }
     if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
-        if (!(x->support = support_of(shape, V, rest, x->moved, s)) || scratch_fit(x, x->support->n_touched))
-            return FG_ENOMEM;
+        x->support = &s->supports[s->support_of_target[k]];
+        if (scratch_fit(x, x->support->n_touched)) return FG_ENOMEM;
         x->shape = p->shape;
-        shape_normal_terms(rest, shape, x->support, x->lin, x->quad);
+        mark_dropped(x, x->support);
+        shape_normal_terms(rest, shape, x->support, x->drop_stamp, x->stamp, x->lin, x->quad);
     }
     return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, &s->pos[k], &s->nrm[k]);
 }
 
-/* What the scene reads of target k. */
+/* What the scene reads of target k: as given, the zeros kept for sharing. */
 static void point_scene_at(split_targets *s, size_t k) {
     const target_field *pf = &s->pos[k], *nf = &s->nrm[k];
-    s->sparse_targets[k] = (fg_gltf_sparse){pf->count, pf->indices, pf->values};
-    s->sparse_normals[k] = (fg_gltf_sparse){nf->count, nf->indices, nf->values};
+    s->sparse_targets[k] = (fg_gltf_sparse){pf->count, pf->indices, pf->values, 1};
+    s->sparse_normals[k] = (fg_gltf_sparse){nf->count, nf->indices, nf->values, 1};
+}
+
+/* Each part's support, then what each support drops of the positions, the
+ * targets, and what each drops of the normal deltas. */
+static int fill_targets(const fg_mesh *mesh, const fg_motion *m, const split_part *parts, rest_normals *rest,
+                        part_scratch *x, split_targets *s) {
+    const size_t K = s->count, V = m->dim / 3;
+    for (size_t k = 0; k < K; k++) {
+        if (k && parts[k].shape == parts[k - 1].shape) {
+            s->support_of_target[k] = s->support_of_target[k - 1];
+            continue;
+        }
+        const long si = support_of(m->shapes + parts[k].shape * m->dim, V, x->moved, s);
+        if (si < 0) return FG_ENOMEM;
+        s->support_of_target[k] = (size_t)si;
+    }
+    /* The costs of a support's moved or touched vertices: at most V each. */
+    double *used = calloc(V, sizeof *used), *cost = malloc(V * sizeof *cost);
+    int rc = used && cost ? FG_OK : FG_ENOMEM;
+    const double size = mesh_size(mesh);
+    for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++)
+        rc = prune_positions(m, parts, K, s, i, rest, used, FG_GLTF_DROP_POSITION * size, cost, x->moved);
+    for (size_t k = 0; rc == FG_OK && k < K; k++) {
+        char name[160];
+        part_name(m, &parts[k], name, sizeof name);
+        if (!(s->names[k] = copy_string(name))) rc = FG_ENOMEM;
+        else rc = fill_part(m, &parts[k], k, rest, x, s);
+    }
+    if (rc == FG_OK) memset(used, 0, V * sizeof *used);
+    for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++)
+        rc = prune_normals(K, s, i, used, FG_GLTF_DROP_NORMAL, cost);
+    for (size_t k = 0; rc == FG_OK && k < K; k++) point_scene_at(s, k);
+    free(used);
+    free(cost);
+    return rc;
 }
 
 static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_targets *s) {
@@ -411,7 +572,7 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     }
     rest_normals rest;
     int have_rest = rest_normals_make(mesh, &rest) == FG_OK;
-    part_scratch x = {.moved = malloc(V * sizeof *x.moved)};
+    part_scratch x = {.moved = malloc(V * sizeof *x.moved), .drop_stamp = calloc(V, sizeof *x.drop_stamp)};
     s->count = K;
     s->frames = F;
     s->pos = calloc(K, sizeof *s->pos);
@@ -419,24 +580,13 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     s->weights = malloc(F * K * sizeof *s->weights);
     s->names = calloc(K, sizeof *s->names);
     s->supports = calloc(K, sizeof *s->supports);
+    s->support_of_target = malloc(K * sizeof *s->support_of_target);
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
-    int rc = FG_OK;
-    if (!have_rest || !x.moved || !s->pos || !s->nrm || !s->weights || !s->names || !s->supports ||
-        !s->sparse_targets || !s->sparse_normals) {
-        rc = FG_ENOMEM;
-        goto done;
-    }
-    for (size_t k = 0; k < K; k++) {
-        char name[160];
-        part_name(m, &parts[k], name, sizeof name);
-        if (!(s->names[k] = copy_string(name)) || fill_part(m, &parts[k], k, &rest, &x, s)) {
-            rc = FG_ENOMEM;
-            goto done;
-        }
-        point_scene_at(s, k);
-    }
-done:
+    int rc = FG_ENOMEM;
+    if (have_rest && x.moved && x.drop_stamp && s->pos && s->nrm && s->weights && s->names && s->supports &&
+        s->support_of_target && s->sparse_targets && s->sparse_normals)
+        rc = fill_targets(mesh, m, parts, &rest, &x, s);
     free(parts);
     scratch_free(&x);
     if (have_rest) rest_normals_free(&rest);

@@ -6,10 +6,22 @@
  * weight max(-w, 0) / -lo), hi and lo the shape's weight range over the
  * clip; a part that stays 0 and a shape that is zero everywhere are left
  * out.  Every target has NORMAL deltas: the normals of rest + target minus
- * the rest normals. */
+ * the rest normals.
+ *
+ * The file leaves out what moves too little to show: since every weight
+ * lies in [0, 1], the mesh at any time is off from the motion's by at most
+ * the sum over the targets of what was left out at a vertex, and that sum
+ * is kept under FG_GLTF_DROP_POSITION × the mesh's size (its bounding box's
+ * longest side) at every vertex; the normal deltas left out sum to under
+ * FG_GLTF_DROP_NORMAL at every vertex, and the deltas written are those of
+ * the displacements written.  Half the 1e-4 of the face's size a viewer may
+ * be off by, the other half left to float rounding. */
 #ifndef FG_GLTF_EXPORT_H
 #define FG_GLTF_EXPORT_H
 #include <facegraph/plugin.h>
+
+#define FG_GLTF_DROP_POSITION 5e-5
+#define FG_GLTF_DROP_NORMAL 5e-5
 
 typedef struct fg_gltf_export_opts {
     int binary;           /* 1: .glb, 0: .gltf with the buffer embedded            */

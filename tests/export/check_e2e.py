@@ -6,7 +6,8 @@ check_e2e.py outputs RUNNER GRAPH WORK VALIDATOR_SH NPM_DIR
     probes) and check: MP4 (ffprobe: frame count = motion frames, rate, audio
     stream and duration = the speech's), WAV (rate, length, samples), glTF
     (validator: no errors; animation at frames k = our positions from the
-    probes, 1e-5 relative), cue files (parse, cover the clip, agree with the
+    probes within 1e-4 of the mesh's size, what is left out summed over the
+    targets under 5e-5 of it at every vertex), cue files (parse, cover the clip, agree with the
     phonemes), CSV (a row per α frame, phoneme column), and determinism (a
     second run gives byte-identical files).
 check_e2e.py demo RUNNER DEMO_GRAPH WORK VALIDATOR_SH NPM_DIR
@@ -110,16 +111,22 @@ def check_gltf(out, probe, motion, validator, npm_dir, stem="clip"):
     names = doc["meshes"][0]["extras"]["targetNames"]
     # Each moving shape splits into its positive and negative part, but for
     # one whose weights already lie in [0, 1].
-    want = []
+    want, exact = [], []  # exact: (shape, scale) of each target
     for j in range(J):
         if not any(shapes[j * D:(j + 1) * D]):
             continue
         col = [weights[k * J + j] for k in range(F)]
         if min(col) >= 0 and 0 < max(col) <= 1:
             want.append(motion["shape_names"][j])
+            exact.append((j, 1.0))
             continue
-        want += [motion["shape_names"][j] + s for s, on in (("+", max(col) > 0), ("-", min(col) < 0)) if on]
+        for s, scale in (("+", max(max(col), 0)), ("-", min(min(col), 0))):
+            if scale != 0:
+                want.append(motion["shape_names"][j] + s)
+                exact.append((j, scale))
     assert names == want, (names, want)
+    size = max(max(base[c::3]) - min(base[c::3]) for c in range(3))
+    check_dropped(targets, exact, shapes, D, size)
     smp = doc["animations"][0]["samplers"][0]
     _, times = accessor(doc, bins, smp["input"])
     _, w = accessor(doc, bins, smp["output"])
@@ -130,7 +137,6 @@ def check_gltf(out, probe, motion, validator, npm_dir, stem="clip"):
     # change on the first targets (sparse shapes: most vertices keep theirs).
     nworst = check_normal_deltas(doc, bins, prim, list(gbase), targets, limit=2)
     print(f"gltf: normal deltas of 2 targets within {nworst:.2g}")
-    extent = max(abs(x) for x in base)
     worst = 0.0
     for k in sorted({0, F // 3, F // 2, F - 1}):
         assert abs(times[k] - k / motion["fps"]) < 1e-6
@@ -138,9 +144,29 @@ def check_gltf(out, probe, motion, validator, npm_dir, stem="clip"):
             ours = base[d] + sum(weights[k * J + j] * shapes[j * D + d] for j in range(J))
             theirs = gbase[d] + sum(w[k * K + t] * targets[t][d] for t in range(K))
             worst = max(worst, abs(ours - theirs))
-    print(f"gltf: {K} targets, {F} keys; max |glTF - ours| {worst:.3g} = {worst / extent:.3g} "
-          f"of the extent")
-    assert worst / extent <= 1e-5
+    print(f"gltf: {K} targets, {F} keys; max |glTF - ours| {worst:.3g} = {worst / size:.3g} "
+          f"of the mesh's size")
+    assert worst / size <= 1e-4
+
+
+def check_dropped(targets, exact, shapes, D, size):
+    """What the file leaves out of the targets (scale x shape), summed over
+    the targets at each vertex, stays under 5e-5 of the mesh's size: with
+    every weight in [0, 1], the bound on the error at any time.  Something
+    is left out (the head's shapes fade to nothing far from the markers)."""
+    lost = [0.0] * (D // 3)
+    dropped = 0
+    for t, (j, scale) in zip(targets, exact):
+        for v in range(D // 3):
+            e = [t[3 * v + c] - scale * shapes[j * D + 3 * v + c] for c in range(3)]
+            lost[v] += (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5
+            if not any(t[3 * v:3 * v + 3]) and any(shapes[j * D + 3 * v:j * D + 3 * v + 3]):
+                dropped += 1
+    worst = max(lost)
+    print(f"gltf: {dropped} vertex displacements left out; at most {worst:.3g} = {worst / size:.3g} "
+          f"of the mesh's size summed at a vertex")
+    assert worst <= 5e-5 * size * (1 + 1e-3), worst / size
+    assert dropped > 0, "nothing left out"
 
 
 def check_cues(out, phon, stem="clip_cues", columns=10):

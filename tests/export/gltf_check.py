@@ -188,7 +188,9 @@ def main():
         u = (t - times[lo]) / (times[hi] - times[lo])
         return [(1 - u) * w[lo * J + j] + u * w[hi * J + j] for j in range(J)]
 
-    extent = max(abs(x) for x in base)
+    # The exporter leaves out displacements too small to show, within 1e-4
+    # of the mesh's size (its bounding box's longest side) at any time.
+    size = max(max(base[c::3]) - min(base[c::3]) for c in range(3))
     worst = 0.0
     for k, exp in want["positions"].items():
         k = int(k)
@@ -198,11 +200,11 @@ def main():
         for d in range(len(base)):
             x = base[d] + sum(wk[j] * targets[j][d] for j in range(J))
             worst = max(worst, abs(x - exp[d]))
-    rel = worst / extent
+    rel = worst / size
     print(f"{sys.argv[1]}: {J} targets, {len(times)} keys, {len(want['positions'])} frames "
-          f"checked, max |error| {worst:.3g} = {rel:.3g} of the extent; normal deltas within "
+          f"checked, max |error| {worst:.3g} = {rel:.3g} of the mesh's size; normal deltas within "
           f"{nworst:.2g}")
-    assert rel <= 1e-5, "animation does not reproduce our frames"
+    assert rel <= 1e-4, "animation does not reproduce our frames"
 
 
 if __name__ == "__main__":

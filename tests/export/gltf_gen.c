@@ -103,7 +103,7 @@ static void check_sparse_input(const test_scene *local, const test_scene *s, con
                 idx[k][n] = (uint32_t)v;
                 memcpy(val[k] + 3 * n++, dense[k] + 3 * v, 3 * sizeof(float));
             }
-        sp[k] = (fg_gltf_sparse){n, idx[k], val[k]};
+        sp[k] = (fg_gltf_sparse){n, idx[k], val[k], 0};
     }
     CHECK(fg_gltf_sparse_pays(sp[0].count, V) && !fg_gltf_sparse_pays(sp[1].count, V));
     const float w[2 * 3] = {0, 0, 0.5f, 0.25f, 1, 1};
@@ -195,7 +195,7 @@ static void check_round_trip(const test_scene *local, const test_scene *s, const
     memset(cut, 0, D * sizeof *cut);
     for (size_t k = 0; k < n; k++) memcpy(cut + 3 * idx[k], val + 3 * k, 3 * sizeof(float));
     const float *dense[4] = {local_shape, s->motion.shapes + 2 * D, zero, NULL};
-    const fg_gltf_sparse sp[4] = {{0}, {0}, {0}, {n, idx, val}};
+    const fg_gltf_sparse sp[4] = {{0}, {0}, {0}, {n, idx, val, 0}};
     const float *expect[4] = {local_shape, s->motion.shapes + 2 * D, zero, cut};
     const float w[4] = {0.5f, 0.25f, 1, 0.75f};
     fg_gltf_scene sc = {.name = "round trip",

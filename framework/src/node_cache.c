@@ -1,3 +1,4 @@
+#define _DEFAULT_SOURCE /* MAP_POPULATE */
 #define _POSIX_C_SOURCE 200809L
 #include "fg_node_cache.h"
 #include "fg_fs.h"
@@ -14,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
@@ -71,8 +73,12 @@ static char *entry_path(const fg_node_cache *c, uint64_t key) {
     return fg_strfmt("%s/%016llx.fgn", c->dir, (unsigned long long)key);
 }
 
-/* The whole file in memory (cache files are read once, whole). */
-static unsigned char *read_all(const char *path, size_t *len, int *missing) {
+/* The whole file mapped read-only, its pages populated in one call (free
+ * with munmap): on a virtual machine, reading a megabyte into fresh memory
+ * cost more than its checksum and decoding together, as every new page
+ * faults.  Cache files are only ever replaced by a rename, never rewritten
+ * in place, so the mapping stays whole while it is read. */
+static unsigned char *map_all(const char *path, size_t *len, int *missing) {
     *missing = 0;
     int fd = fg_file_open_read(path, NULL, NULL);
     if (fd < 0) {
@@ -83,19 +89,8 @@ static unsigned char *read_all(const char *path, size_t *len, int *missing) {
     unsigned char *data = NULL;
     if (fstat(fd, &st) || !S_ISREG(st.st_mode) || st.st_size <= 0 || (uint64_t)st.st_size > FG_BUFFER_MAX_ALLOC)
         goto done;
-    size_t n = (size_t)st.st_size, got = 0;
-    data = malloc(n);
-    while (data && got < n) {
-        ssize_t k = read(fd, data + got, n - got);
-        if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) break;
-        got += (size_t)k;
-    }
-    if (data && got != n) {
-        free(data);
-        data = NULL;
-    }
-    *len = n;
+    void *p = mmap(NULL, (size_t)st.st_size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+    if (p != MAP_FAILED) data = p, *len = (size_t)st.st_size;
 done:
     close(fd);
     return data;
@@ -118,7 +113,7 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t 
     char *path = entry_path(c, key);
     size_t len = 0;
     int missing = 0;
-    unsigned char *data = path ? read_all(path, &len, &missing) : NULL;
+    unsigned char *data = path ? map_all(path, &len, &missing) : NULL;
     char *port = NULL, *stored_type = NULL;
     if (!data) {
         if (!missing) REFUSE("cannot read %s", path ? path : "the cache file");
@@ -181,7 +176,7 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t 
     /* The outputs hold only while every file the node read is as it was. */
     const char *changed = fg_file_deps_changed(deps);
     if (changed) REFUSE("%s changed since", changed);
-    free(data);
+    if (data) munmap(data, len);
     free(stored_type);
     /* Recently used: what eviction goes by (atime is often not kept). */
     utimensat(AT_FDCWD, path, NULL, 0);
@@ -190,7 +185,7 @@ int fg_node_cache_load(fg_node_cache *c, uint64_t key, const char *type, size_t 
 miss:
     free(port);
     free(stored_type);
-    free(data);
+    if (data) munmap(data, len);
     free(path);
     for (size_t o = 0; o < n; o++) {
         fg_buffer_free(out[o]);

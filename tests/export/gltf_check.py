@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Read a .glb/.gltf back (stdlib only) and check that its morph-target
 animation, evaluated at frame k (time k/fps, LINEAR interpolation as a viewer
-does), gives our own vertex positions at frame k within 1e-5 relative (to the
-mesh's extent); that every weight (animated and rest) lies in [0, 1], the
+does), gives our own vertex positions at frame k within 1e-4 of the mesh's
+size (its bounding box's longest side); that every weight (animated and rest) lies in [0, 1], the
 range DCCs and engines clamp to; that every target has NORMAL deltas; and
-that the file is in its smallest exact form (check_compact).
+that the file is in its smallest form (check_compact).
 Usage: gltf_check.py FILE.glb|FILE.gltf EXPECT.json"""
 import base64, json, math, struct, sys
 from array import array

@@ -18,6 +18,9 @@ size_t fg_buffer_struct_size(int type);
 fg_buffer *fg_buffer_new(int type);
 /* Zeroed memory owned by b; NULL on OOM or a size above the limit. */
 void *fg_buffer_alloc(fg_buffer *b, size_t bytes);
+/* The same not zeroed, for a caller that fills every byte at once (the
+ * cache reader: zeroing a megabyte first cost as much as copying it). */
+void *fg_buffer_alloc_uninit(fg_buffer *b, size_t bytes);
 char *fg_buffer_strdup(fg_buffer *b, const char *s);
 /* Bytes allocated inside b (struct + arrays). */
 size_t fg_buffer_bytes(const fg_buffer *b);

@@ -49,16 +49,21 @@ fg_buffer *fg_buffer_new(int type) {
     return b;
 }
 
-void *fg_buffer_alloc(fg_buffer *b, size_t bytes) {
+static void *buffer_alloc(fg_buffer *b, size_t bytes, int zeroed) {
     if (!b || bytes > FG_BUFFER_MAX_ALLOC) return NULL;
     block *bl = block_of(b);
-    chunk *c = calloc(1, sizeof(chunk) + (bytes ? bytes : 1));
+    const size_t size = sizeof(chunk) + (bytes ? bytes : 1);
+    chunk *c = zeroed ? calloc(1, size) : malloc(size);
     if (!c) return NULL;
     c->next = bl->chunks;
     bl->chunks = c;
     bl->bytes += bytes;
     return c->data;
 }
+
+void *fg_buffer_alloc(fg_buffer *b, size_t bytes) { return buffer_alloc(b, bytes, 1); }
+
+void *fg_buffer_alloc_uninit(fg_buffer *b, size_t bytes) { return buffer_alloc(b, bytes, 0); }
 
 char *fg_buffer_strdup(fg_buffer *b, const char *s) {
     if (!s) return NULL;

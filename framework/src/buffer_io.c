@@ -235,7 +235,7 @@ static int get_array(in *x, void **dst, size_t count, size_t elem) {
     if (count && elem > SIZE_MAX / count) return x->r.failed = 1, -1;
     size_t n = count * elem;
     if (n > x->r.left) return x->r.failed = 1, -1;
-    unsigned char *d = fg_buffer_alloc(x->b, n);
+    unsigned char *d = fg_buffer_alloc_uninit(x->b, n); /* every byte read below */
     if (!d) return x->r.failed = 1, -1;
     if (elem == 1 || host_is_le()) {
         if (fg_read_bytes(&x->r, d, n)) return -1;

@@ -450,6 +450,16 @@ static void deform_vertex(const fg_deform_weights *w, size_t r0, size_t r1, cons
     o[2] = scale * (L[6] * ax + L[7] * ay + L[8] * az);
 }
 
+/* What deform_vertex gives when every weight of the row is zero (its sums
+ * stay +0): a signed zero per coordinate, from the signs of lin, times
+ * scale; the same bytes without the walk over the row. */
+static void deform_still(const fg_deform_weights *w, float scale, float *o) {
+    const float *L = w->lin, ax = 0, ay = 0, az = 0;
+    o[0] = scale * (L[0] * ax + L[1] * ay + L[2] * az);
+    o[1] = scale * (L[3] * ax + L[4] * ay + L[5] * az);
+    o[2] = scale * (L[6] * ax + L[7] * ay + L[8] * az);
+}
+
 void fg_deform_shapes(const fg_deform_weights *w, const float *marker_shapes, size_t n, const float *region_w,
                       size_t channels, const int32_t *region, float *vertex_shapes) {
     size_t V = w->vertex_count, K = w->marker_count;
@@ -476,7 +486,12 @@ int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shap
     /* Per vertex, the row's weights renormalised over each region's kept
      * markers: channels × row length. */
     float *wr = malloc(channels * longest * sizeof *wr);
-    if (!wr) return FG_ENOMEM;
+    unsigned char *still = malloc(channels); /* no kept marker reaches the vertex */
+    if (!wr || !still) {
+        free(wr);
+        free(still);
+        return FG_ENOMEM;
+    }
     for (size_t v = 0; v < V; v++) {
         size_t r0 = w->row[v], r1 = w->row[v + 1];
         for (size_t c = 0; c < channels; c++) {
@@ -505,17 +520,23 @@ int fg_deform_region_shapes(const fg_deform_weights *w, const float *marker_shap
             }
             double f = sum > 0 ? w->phi[v] / sum : 0.0;
             for (size_t i = r0; i < r1; i++) wc[i - r0] = (float)(f * wc[i - r0]);
+            still[c] = f == 0.0;
         }
         for (size_t j = 0; j < n; j++) {
             const float *wt = w->w + r0;
-            float scale = 1.0f;
+            float scale = 1.0f, *o = vertex_shapes + j * 3 * V + 3 * v;
             if (region[j] >= 0 && (size_t)region[j] < channels) {
                 wt = wr + (size_t)region[j] * longest;
                 if (region_w) scale = region_w[v * channels + (size_t)region[j]];
+                if (still[region[j]]) {
+                    deform_still(w, scale, o); /* most vertices lie outside most regions */
+                    continue;
+                }
             }
-            deform_vertex(w, r0, r1, wt, marker_shapes + j * 3 * K, scale, vertex_shapes + j * 3 * V + 3 * v);
+            deform_vertex(w, r0, r1, wt, marker_shapes + j * 3 * K, scale, o);
         }
     }
     free(wr);
+    free(still);
     return FG_OK;
 }

@@ -348,6 +348,13 @@ void fg_edb_close(fg_edb *db) {
 /* Best effort: without it every query reads on its own. */
 void fg_edb_snapshot(fg_edb *db) { sqlite3_exec(db->sql, "BEGIN", NULL, NULL, NULL); }
 
+/* The work bounds count per reading: a connection kept for many readings
+ * starts each with the whole budget. */
+void fg_edb_snapshot_end(fg_edb *db) {
+    sqlite3_exec(db->sql, "COMMIT", NULL, NULL, NULL);
+    db->spent = db->rows = 0;
+}
+
 int fg_edb_begin(fg_edb *db, char *err, size_t err_len) {
     int s = sqlite3_exec(db->sql, "BEGIN IMMEDIATE;", NULL, NULL, NULL);
     if (s == SQLITE_OK) return FG_OK;
@@ -1220,27 +1227,29 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, char *e
     *models = *samplers = 0;
     int rc = fg_edb_open(path, 1, &db, err, err_len);
     if (rc) return rc;
+    rc = fg_edb_probe_open(db, models, samplers, err, err_len);
+    fg_edb_close(db);
+    return rc;
+}
+
+int fg_edb_probe_open(fg_edb *db, unsigned *models, unsigned *samplers, char *err, size_t err_len) {
+    const char *path = db->path;
+    *models = *samplers = 0;
+    int rc;
     sqlite3_stmt *bt;
-    if (prepare(db, "SELECT (SELECT count(*) FROM reference), (SELECT count(*) FROM models)", &bt, err, err_len)) {
-        fg_edb_close(db);
+    if (prepare(db, "SELECT (SELECT count(*) FROM reference), (SELECT count(*) FROM models)", &bt, err, err_len))
         return FG_EINVAL;
-    }
     int s0 = step(db, bt), built = s0 == SQLITE_ROW && sqlite3_column_int(bt, 0) == 1 && sqlite3_column_int(bt, 1) > 0;
     sqlite3_finalize(bt);
     if (s0 != SQLITE_ROW) {
         fg_eerr_set(err, err_len, "%s: damaged database (%s)", path, sqlite3_errmsg(db->sql));
-        fg_edb_close(db);
         return FG_EINVAL;
     }
     if (!built) {
         fg_eerr_set(err, err_len, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
-        fg_edb_close(db);
         return FG_EINVAL;
     }
-    if ((rc = fg_edb_check_built_takes(db, err, err_len))) {
-        fg_edb_close(db);
-        return rc;
-    }
+    if ((rc = fg_edb_check_built_takes(db, err, err_len))) return rc;
     static const char *const q[2] = {"SELECT emotion FROM models", "SELECT emotion FROM sampler"};
     for (int k = 0; k < 2 && !rc; k++) {
         sqlite3_stmt *st;
@@ -1259,7 +1268,6 @@ int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, char *e
             rc = FG_EINVAL;
         }
     }
-    fg_edb_close(db);
     return rc;
 }
 

@@ -98,6 +98,9 @@ void fg_edb_close(fg_edb *db);
  * and checks for a journal once instead of at every query.  Writers wait
  * while it is held, so keep it short (close soon after). */
 void fg_edb_snapshot(fg_edb *db);
+/* Ends the snapshot (writers may go on) and gives the next reading on this
+ * connection its own work bounds. */
+void fg_edb_snapshot_end(fg_edb *db);
 const char *fg_edb_path(const fg_edb *db);
 
 int fg_edb_begin(fg_edb *db, char *err, size_t err_len);
@@ -188,6 +191,8 @@ void fg_edb_sampler_free(fg_edb_sampler *x);
  * fg_edb_open does and that the file is built; bit e of *models is set
  * for every emotion with a PCA model, of *samplers with a sampler index. */
 int fg_edb_probe(const char *path, unsigned *models, unsigned *samplers, char *err, size_t err_len);
+/* The same checks on a database already open. */
+int fg_edb_probe_open(fg_edb *db, unsigned *models, unsigned *samplers, char *err, size_t err_len);
 
 /* What a build is made from, as one line: the takes' count, largest id,
  * frame total and a hash of every take row (id, emotion, sentence, fps,

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "fg_curve.h"
 #include "fg_dbcmd.h"
@@ -56,17 +57,21 @@ static int uses_default(const char *dbp) {
     return !dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode));
 }
 
-/* What the last successful probe found, by the file's identity: a graph's
- * samplers all read the same database, which is then opened once per
- * process instead of once per node.  A file changed in any way (or too
- * recently for its stamps to tell) is probed again. */
+/* The database the samplers read, shared by every sampler of the process:
+ * a graph's samplers (and their validate()) all read the same file, which
+ * is then opened and checked once instead of once per node.  A file
+ * replaced or changed (its identity or stamps differ) is opened again; the
+ * checks' result is kept only for a file whose last change is old enough
+ * that a change within the same stamps would show.  The lock serializes
+ * readings: the connection is one SQLite connection. */
 static struct {
     pthread_mutex_t lock;
-    int valid;
-    char path[1200];
-    struct stat sb;
+    fg_edb *db;     /* open read-only, or NULL                  */
+    pid_t owner;    /* the process that opened it              */
+    struct stat sb; /* the file when it was opened             */
+    int checked;    /* the probe passed and the file had settled */
     unsigned models, samplers;
-} probe_memo = {PTHREAD_MUTEX_INITIALIZER, 0, "", {0}, 0, 0};
+} shared = {PTHREAD_MUTEX_INITIALIZER, NULL, 0, {0}, 0, 0, 0};
 
 static int same_file(const struct stat *a, const struct stat *b) {
     return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
@@ -78,28 +83,57 @@ static int same_file(const struct stat *a, const struct stat *b) {
  * the same time stamp. */
 #define SETTLED_SECONDS 2
 
-static int probe_once(const char *path, unsigned *models, unsigned *samplers, char *err, size_t err_len) {
-    struct stat before;
-    int known = stat(path, &before) == 0;
-    pthread_mutex_lock(&probe_memo.lock);
-    int hit = known && probe_memo.valid && strcmp(probe_memo.path, path) == 0 && same_file(&probe_memo.sb, &before);
-    if (hit) *models = probe_memo.models, *samplers = probe_memo.samplers;
-    pthread_mutex_unlock(&probe_memo.lock);
-    if (hit) return FG_OK;
-    int rc = fg_edb_probe(path, models, samplers, err, err_len);
-    struct stat after;
-    if (rc || !known || stat(path, &after) != 0 || !same_file(&before, &after) ||
-        after.st_mtim.tv_sec + SETTLED_SECONDS > time(NULL) || strlen(path) >= sizeof probe_memo.path)
+static void shared_forget(void) {
+    /* A connection is never used across fork(): a child leaves its
+     * parent's alone. */
+    if (shared.owner == getpid()) fg_edb_close(shared.db);
+    shared.db = NULL;
+    shared.checked = 0;
+}
+
+/* The shared connection to path, open and probed, in a snapshot, with the
+ * lock held (FG_OK; release with shared_release), or an error in err with
+ * the lock free.  *models / *samplers as fg_edb_probe gives them. */
+static int shared_acquire(const char *path, fg_edb **db, unsigned *models, unsigned *samplers, char *err,
+                          size_t err_len) {
+    struct stat now;
+    int known = stat(path, &now) == 0;
+    pthread_mutex_lock(&shared.lock);
+    if (shared.db && !(known && shared.owner == getpid() && strcmp(fg_edb_path(shared.db), path) == 0 &&
+                       same_file(&shared.sb, &now)))
+        shared_forget();
+    int rc = FG_OK;
+    if (!shared.db) {
+        rc = fg_edb_open(path, 1, &shared.db, err, err_len);
+        shared.owner = getpid();
+        shared.sb = now;
+    }
+    if (!rc) {
+        fg_edb_snapshot(shared.db);
+        if (!shared.checked) {
+            rc = fg_edb_probe_open(shared.db, &shared.models, &shared.samplers, err, err_len);
+            shared.checked = !rc && known && now.st_mtim.tv_sec + SETTLED_SECONDS <= time(NULL);
+        }
+        if (rc) fg_edb_snapshot_end(shared.db);
+    }
+    if (rc) {
+        shared_forget();
+        pthread_mutex_unlock(&shared.lock);
         return rc;
-    pthread_mutex_lock(&probe_memo.lock);
-    snprintf(probe_memo.path, sizeof probe_memo.path, "%s", path);
-    probe_memo.sb = after;
-    probe_memo.models = *models;
-    probe_memo.samplers = *samplers;
-    probe_memo.valid = 1;
-    pthread_mutex_unlock(&probe_memo.lock);
+    }
+    *db = shared.db;
+    *models = shared.models;
+    *samplers = shared.samplers;
     return FG_OK;
 }
+
+static void shared_release(void) {
+    fg_edb_snapshot_end(shared.db);
+    pthread_mutex_unlock(&shared.lock);
+}
+
+/* When the plugin is unloaded (or the process exits). */
+__attribute__((destructor)) static void shared_close(void) { shared_forget(); }
 
 /* Before anything runs: the database opens read-only with this schema, is
  * built and has the emotion (a few small queries; the arrays are read in
@@ -122,10 +156,12 @@ static int sampler_validate(const fg_params *p, const fg_host *h) {
         snprintf(path, sizeof path, "%s", dbp);
     }
     unsigned models, samplers;
-    if (probe_once(path, &models, &samplers, err, sizeof err)) {
+    fg_edb *db;
+    if (shared_acquire(path, &db, &models, &samplers, err, sizeof err)) {
         h->error(h, "params.database", "%s", err);
         return FG_EINVAL;
     }
+    shared_release();
     int e = (int)fg_param(p, "emotion")->i;
     if (e > 0 && !(models & (1u << e))) {
         h->error(h, "params.emotion", "%s has no PCA model for emotion '%s' (no such takes, or not built)", path,
@@ -202,8 +238,8 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     fg_sampler_patch *pl = NULL;
     size_t np = 0;
     char fbuf[32];
-    if ((rc = fg_edb_open(path, 1, &db, err, sizeof err))) goto fail;
-    fg_edb_snapshot(db); /* the few queries below, then closed */
+    unsigned models, samplers;
+    if ((rc = shared_acquire(path, &db, &models, &samplers, err, sizeof err))) goto fail;
     if ((rc = fg_edb_get_meta(db, "fps", fbuf, sizeof fbuf, err, sizeof err))) goto fail;
     char *fend = NULL;
     double dbfps = strtod(fbuf, &fend);
@@ -212,12 +248,6 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         rc = FG_EINVAL;
         goto fail;
     }
-    if (!fg_edb_is_built(db)) {
-        fg_eerr_set(err, sizeof err, "%s: not built (no PCA models); run 'facegraph db build %s'", path, path);
-        rc = FG_EINVAL;
-        goto fail;
-    }
-    if ((rc = fg_edb_check_built_takes(db, err, sizeof err))) goto fail;
     double fps = fg_param(p, "fps")->f > 0 ? fg_param(p, "fps")->f : dbfps;
     so.recent = (size_t)lround(FG_SAMPLER_RECENT_SECONDS * dbfps);
     size_t F = fg_frame_count(T, fps), Fdb = fg_frame_count(T, dbfps);
@@ -227,6 +257,8 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         if ((rc = fg_edb_get_model(db, emotion, &mdl, err, sizeof err))) goto fail;
         D = mdl.dims;
         if ((rc = fg_edb_get_sampler(db, emotion, &sx, err, sizeof err))) goto fail;
+        shared_release(); /* the arrays read are this node's own */
+        db = NULL;
         if (sx.take_count == 0) {
             fg_eerr_set(err, sizeof err, "%s: no coefficient sequences for '%s'", path, emotion_labels[emotion]);
             rc = FG_EINVAL;
@@ -258,9 +290,9 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         if ((rc = fg_edb_get_markers(db, &m, err, sizeof err))) goto fail;
         D = 3 * m.count;
         fg_edb_markers_free(&m);
+        shared_release();
+        db = NULL;
     }
-    fg_edb_close(db);
-    db = NULL;
     /* Motion: 5 basis vectors + the mean (weight 1); neutral is all zero. */
     fg_motion *mo = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);
     fg_track *tr = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);
@@ -358,7 +390,7 @@ fail:
     free(st);
     fg_edb_sampler_free(&sx);
     fg_edb_model_free(&mdl);
-    fg_edb_close(db);
+    if (db) shared_release();
     return rc ? rc : FG_ENOMEM;
 }
 

@@ -172,6 +172,33 @@ if p.returncode == 0:
         check(all(P[i * 6 + 4] == 1 and P[i * 6 + 3] == 0 for i in range(1, pshape[0])), "tolerance 0: all fallbacks")
     check(p.returncode == 0, "tolerance 0 runs", p)
 
+# ---- one database, opened once per process ----
+# A graph's samplers (and their validate()) share one read-only connection
+# to the file they read: it is opened once per process, and each node makes
+# the motion it makes alone (byte for byte).
+if T is not None:
+    nodes = {"speech": {"type": "fg.tts.espeak/1", "params": {"text": "Hello there, how are you today?"}}}
+    for k, (emotion, seed) in enumerate((("happy", 7), ("happy", 8), ("neutral", 7))):
+        nodes[f"e{k}"] = {"type": "fg.expression.sampler/1", "inputs": {"phonemes": "speech.phonemes"},
+                          "params": {"database": db, "emotion": emotion, "seed": seed}}
+        nodes[f"d{k}"] = {"type": "fg.probe/1", "inputs": {"in": f"e{k}.motion"}, "params": {"path": f"m{k}"}}
+    g3 = graph("three.json", nodes)
+    trace = os.path.join(o.work, "three.strace") if shutil.which("strace") else None
+    prefix = ["strace", "-f", "-qq", "-e", "trace=openat", "-o", trace] if trace else []
+    p = subprocess.run(prefix + [o.runner, "run", g3, "--out", "o-three", "--quiet", "--no-cache"], capture_output=True,
+                       text=True, env=ENV, cwd=o.work, timeout=170)
+    check(p.returncode == 0, "three samplers on one database run", p)
+    if p.returncode == 0:
+        for k, single in enumerate(("o1", "o3", "o6")):
+            mine = open(os.path.join(o.work, "o-three", f"m{k}.weights.npy"), "rb").read()
+            alone = open(os.path.join(o.work, single, "motion.weights.npy"), "rb").read()
+            check(mine == alone, f"sampler {k} of three: the motion it makes alone ({single})")
+    if trace:
+        opens = [ln for ln in open(trace) if f'"{db}",' in ln and "ENOENT" not in ln]
+        check(len(opens) == 1, f"three samplers and their validate() open the database once, not {len(opens)} times")
+    else:
+        print("note: strace not found: the count of opens is not checked")
+
 for cmd in ("info", "check"):
     p = run("db", cmd, db)
     check(p.returncode == 0, f"db {cmd} after sampling", p)

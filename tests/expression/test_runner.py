@@ -183,19 +183,22 @@ if T is not None:
                           "params": {"database": db, "emotion": emotion, "seed": seed}}
         nodes[f"d{k}"] = {"type": "fg.probe/1", "inputs": {"in": f"e{k}.motion"}, "params": {"path": f"m{k}"}}
     g3 = graph("three.json", nodes)
-    trace = os.path.join(o.work, "three.strace") if shutil.which("strace") else None
-    prefix = ["strace", "-f", "-qq", "-e", "trace=openat", "-o", trace] if trace else []
-    p = subprocess.run(prefix + [o.runner, "run", g3, "--out", "o-three", "--quiet", "--no-cache"], capture_output=True,
-                       text=True, env=ENV, cwd=o.work, timeout=170)
+    p = run("run", g3, "--out", "o-three", "--quiet", "--no-cache")
     check(p.returncode == 0, "three samplers on one database run", p)
     if p.returncode == 0:
         for k, single in enumerate(("o1", "o3", "o6")):
             mine = open(os.path.join(o.work, "o-three", f"m{k}.weights.npy"), "rb").read()
             alone = open(os.path.join(o.work, single, "motion.weights.npy"), "rb").read()
             check(mine == alone, f"sampler {k} of three: the motion it makes alone ({single})")
-    if trace:
-        opens = [ln for ln in open(trace) if f'"{db}",' in ln and "ENOENT" not in ln]
-        check(len(opens) == 1, f"three samplers and their validate() open the database once, not {len(opens)} times")
+    if shutil.which("strace"):
+        trace = os.path.join(o.work, "three.strace")
+        tenv = dict(ENV, ASAN_OPTIONS=os.environ.get("ASAN_OPTIONS", "") + ":detect_leaks=0")  # no LSan under ptrace
+        p = subprocess.run(["strace", "-f", "-qq", "-e", "trace=openat", "-o", trace, o.runner, "run", g3, "--out",
+                            "o-three-traced", "--quiet", "--no-cache"], capture_output=True, text=True, env=tenv,
+                           cwd=o.work, timeout=170)
+        opens = [ln for ln in open(trace) if f'"{db}",' in ln and "ENOENT" not in ln] if p.returncode == 0 else []
+        check(p.returncode == 0 and len(opens) == 1,
+              f"three samplers and their validate() open the database once, not {len(opens)} times", p)
     else:
         print("note: strace not found: the count of opens is not checked")
 

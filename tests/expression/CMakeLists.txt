@@ -39,3 +39,12 @@ add_executable(test_expr_progress_names test_progress_names.c)
 target_link_libraries(test_expr_progress_names PRIVATE fg_test_support fg_framework)
 target_include_directories(test_expr_progress_names PRIVATE ${PROJECT_SOURCE_DIR}/plugins/expression)
 add_test(NAME expression.progress_names COMMAND test_expr_progress_names)
+
+# The samplers' shared database connection follows a file replaced within
+# one process.
+add_executable(test_expr_shared_db test_shared_db.c)
+target_link_libraries(test_expr_shared_db PRIVATE fg_test_support fg_framework)
+target_compile_definitions(test_expr_shared_db PRIVATE FG_PLUGIN_BUILD_DIR="${FG_PLUGIN_BUILD_DIR}")
+add_test(NAME expression.shared_db COMMAND test_expr_shared_db ${FG_RUNNER} ${CMAKE_CURRENT_BINARY_DIR}/shared_db_work)
+set_tests_properties(expression.shared_db PROPERTIES TIMEOUT 120
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;FACEGRAPH_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/shared_db_work/cache")

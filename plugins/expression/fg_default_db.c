@@ -18,7 +18,13 @@ int fg_default_db_path(const fg_host *h, char *path, size_t len, char *err, size
         fg_eerr_set(err, err_len, "no cache directory for the default expression database; set the 'database' param");
         return FG_EIO;
     }
-    snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
+    /* Room for the lock file's name beside it, too. */
+    int n = snprintf(path, len, "%s/default-%d.db", dir, FG_DEFAULT_DB_VERSION);
+    if (n < 0 || (size_t)n + sizeof ".lock" > len) {
+        fg_eerr_set(err, err_len, "the cache directory's path is too long (%zu bytes at most): %s",
+                    len - sizeof "/default-00.db.lock", dir);
+        return FG_EINVAL;
+    }
     return FG_OK;
 }
 
@@ -33,8 +39,8 @@ int fg_default_db_ensure(const fg_host *h, char *path, size_t len, char *err, si
      * batch, parallel tests) wait for the first one's database instead of
      * each making one and replacing the file under the others, which would
      * change its identity and so every cache key computed from it. */
-    char lock_path[1100];
-    snprintf(lock_path, sizeof lock_path, "%s.lock", path);
+    char lock_path[FG_DEFAULT_DB_PATH_MAX];
+    snprintf(lock_path, sizeof lock_path, "%s.lock", path); /* fits: fg_default_db_path */
     int lock = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
     if (lock >= 0 && flock(lock, LOCK_EX) != 0) {
         close(lock);

@@ -25,6 +25,9 @@
  *      sad and fear no longer cancel their inner-brow raise with AU4, and
  *      takes at 85-100 % of the apex as the recipe of version 2 says. */
 #define FG_DEFAULT_DB_VERSION 7
+/* The size of the path buffers fg_default_db_path and fg_default_db_ensure
+ * fill (at most). */
+#define FG_DEFAULT_DB_PATH_MAX 1200
 #define FG_DEFAULT_DB_SENTENCES 40
 #define FG_DEFAULT_DB_SEED 1
 

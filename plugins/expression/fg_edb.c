@@ -26,7 +26,7 @@ static int all_finite_f(const void *blob, size_t count) {
 
 struct fg_edb {
     sqlite3 *sql;
-    char path[1024];
+    char *path;
     /* Work allowed on this connection, in thousands of SQLite VM steps: a
      * damaged b-tree can make a scan loop forever, so the work is bounded
      * by the file's size (budget_exceeded says why a query stopped). */
@@ -155,8 +155,22 @@ static int step_bound(fg_edb *db, sqlite3_stmt *st, int bad, char *err, size_t e
 
 const char *fg_edb_path(const fg_edb *db) { return db->path; }
 
+/* SQLite's file layer refuses a path longer than its limit with only
+ * "unable to open database file": say why before it is tried. */
+static int path_too_long(const char *path, char *err, size_t err_len) {
+    sqlite3_vfs *vfs = sqlite3_vfs_find(NULL);
+    size_t len = strlen(path);
+    char cwd[4096];
+    if (path[0] != '/' && getcwd(cwd, sizeof cwd)) len += strlen(cwd) + 1; /* SQLite makes it absolute */
+    if (!vfs || len < (size_t)vfs->mxPathname) return 0;
+    fg_eerr_set(err, err_len, "the path is longer than SQLite opens (%d bytes at most, made absolute): %s",
+                vfs->mxPathname - 1, path);
+    return 1;
+}
+
 int fg_edb_create(const char *path, fg_edb **out, char *err, size_t err_len) {
     *out = NULL;
+    if (path_too_long(path, err, err_len)) return FG_EINVAL;
     /* Created here, exclusively and not through a symlink, so nobody can
      * have planted the file (or a link elsewhere) at the name. */
     int fd = open(path, O_RDWR | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
@@ -166,11 +180,11 @@ int fg_edb_create(const char *path, fg_edb **out, char *err, size_t err_len) {
     }
     close(fd);
     fg_edb *db = calloc(1, sizeof *db);
-    if (!db) {
+    if (!db || !(db->path = strdup(path))) {
+        free(db);
         remove(path);
         return FG_ENOMEM;
     }
-    snprintf(db->path, sizeof db->path, "%s", path);
     if (sqlite3_open_v2(path, &db->sql, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOFOLLOW, NULL) != SQLITE_OK) {
         int rc = sql_fail(db, err, err_len, "cannot create");
         fg_edb_close(db);
@@ -252,6 +266,7 @@ static int open_and_read_version(fg_edb *db, int readonly, uint64_t file_bytes, 
 
 int fg_edb_open(const char *path, int readonly, fg_edb **out, char *err, size_t err_len) {
     *out = NULL;
+    if (path_too_long(path, err, err_len)) return FG_EINVAL;
     struct stat sb;
     if (stat(path, &sb) != 0) {
         fg_eerr_set(err, err_len, "%s: no such database file", path);
@@ -263,8 +278,10 @@ int fg_edb_open(const char *path, int readonly, fg_edb **out, char *err, size_t 
         return FG_EINVAL;
     }
     fg_edb *db = calloc(1, sizeof *db);
-    if (!db) return FG_ENOMEM;
-    snprintf(db->path, sizeof db->path, "%s", path);
+    if (!db || !(db->path = strdup(path))) {
+        free(db);
+        return FG_ENOMEM;
+    }
     int version = 0, rc = open_and_read_version(db, readonly, (uint64_t)sb.st_size, &version, err, err_len);
     if (rc) goto fail;
     rc = FG_EINVAL;
@@ -342,6 +359,7 @@ fail:
 void fg_edb_close(fg_edb *db) {
     if (!db) return;
     sqlite3_close(db->sql); /* ends a snapshot's read transaction too */
+    free(db->path);
     free(db);
 }
 

@@ -52,6 +52,15 @@ static const fg_port_desc sampler_outputs[] = {
 };
 
 /* An empty param (or a directory) means the default database. */
+/* src into dst (size n) whole; 0 if it does not fit: a shortened path
+ * would name another file. */
+static int copy_path(char *dst, size_t n, const char *src) {
+    size_t len = strlen(src);
+    if (len >= n) return 0;
+    memcpy(dst, src, len + 1);
+    return 1;
+}
+
 static int uses_default(const char *dbp) {
     struct stat sb;
     return !dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode));
@@ -147,13 +156,14 @@ static int sampler_validate(const fg_params *p, const fg_host *h) {
         return FG_EINVAL;
     }
     const char *dbp = fg_param(p, "database")->s;
-    char path[1200];
+    char path[FG_DEFAULT_DB_PATH_MAX];
     char err[FG_EMSG_LEN] = "";
     if (uses_default(dbp)) {
         struct stat sb;
         if (fg_default_db_path(h, path, sizeof path, err, sizeof err) || stat(path, &sb) != 0) return FG_OK;
-    } else {
-        snprintf(path, sizeof path, "%s", dbp);
+    } else if (!copy_path(path, sizeof path, dbp)) {
+        h->error(h, "params.database", "the path is longer than %zu bytes", sizeof path - 1);
+        return FG_EINVAL;
     }
     unsigned models, samplers;
     fg_edb *db;
@@ -205,7 +215,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
         return FG_EINVAL;
     }
     const char *dbp = fg_param(p, "database")->s;
-    char path[1200];
+    char path[FG_DEFAULT_DB_PATH_MAX];
     char err[FG_EMSG_LEN] = "";
     int rc;
     if (uses_default(dbp)) {
@@ -217,8 +227,9 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
          * keeps is reused only while the file is unchanged.  FG_ENOMEM
          * only makes the host keep nothing: not an error here. */
         if (FG_HOST_HAS(h, depends_on_file)) (void)h->depends_on_file(h, path);
-    } else {
-        snprintf(path, sizeof path, "%s", dbp);
+    } else if (!copy_path(path, sizeof path, dbp)) {
+        h->error(h, "params.database", "the path is longer than %zu bytes", sizeof path - 1);
+        return FG_EINVAL;
     }
     int emotion = (int)fg_param(p, "emotion")->i;
     fg_sampler_opts so = {(size_t)fg_param(p, "patch_frames")->i,

@@ -382,6 +382,25 @@ for v, path in ((1, old1), (2, old2)):
 p = run("run", sampler_graph("missing.json", os.path.join(o.work, "nope.db")), "--out", "err-missing", "--quiet")
 check(p.returncode == 2 and "nodes.expr.params.database: cannot read" in p.stderr and "nope.db" in p.stderr,
       "missing database: exit 2 naming the param", p)
+# Paths too long for the sampler's buffers are refused, never shortened
+# (a shortened path names another file): a database that exists at such a
+# path, and a cache dir too long for the default database's name.
+deep = o.work
+while len(deep) < 1300:
+    deep = os.path.join(deep, "d" * 200)
+os.makedirs(deep, exist_ok=True)
+long_db = os.path.join(deep, "small.db")
+os.link(db, long_db)
+p = run("run", sampler_graph("longdb.json", long_db), "--out", "err-longdb", "--quiet")
+check(p.returncode == 2 and "nodes.expr.params.database" in p.stderr and "the path is longer than 1199 bytes" in p.stderr,
+      "database path too long: exit 2 naming the param", p)
+p = run("db", "check", long_db)
+check(p.returncode == 2 and "the path is longer than SQLite opens" in p.stderr, "db check: SQLite's path limit named", p)
+p = run("run", sampler_graph("longcache.json", ""), "--out", "err-longcache", "--quiet",
+        env=dict(ENV, FACEGRAPH_CACHE_DIR=deep))
+check(p.returncode == 1 and "default database: the cache directory's path is too long" in p.stderr,
+      "cache dir too long for the default database: a clear error", p)
+check(not any(n.startswith("default-") for n in os.listdir(deep)), "nothing made in the long cache dir")
 expect_error("nosad", nosad, "has no PCA model for emotion 'sad'", code=2, param="emotion", emotion="sad")
 expect_error("short", db, "no take is as long as one patch (5000 frames", extra={"patch_frames": 5000, "boundary_frames": 5})
 p = run("run", sampler_graph("badenum.json", db, emotion="joyful"), "--out", "err-enum", "--quiet")

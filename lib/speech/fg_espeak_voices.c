@@ -327,8 +327,12 @@ static voice_list *get_list(const char *cache_dir, char *err, size_t errlen) {
     make_key(key, sizeof key);
     if (kept_fresh(key)) return kept;
     char path[1100] = "";
-    if (cache_dir && *cache_dir)
-        snprintf(path, sizeof path, "%s/espeak-voices-%016llx.txt", cache_dir, (unsigned long long)fnv1a(key));
+    /* A cache dir too long for the name: the list is made and not kept (a
+     * shortened name would be another file, in another folder). */
+    if (cache_dir && *cache_dir &&
+        (size_t)snprintf(path, sizeof path, "%s/espeak-voices-%016llx.txt", cache_dir,
+                         (unsigned long long)fnv1a(key)) >= sizeof path)
+        path[0] = 0;
     voice_list *l = NULL;
     char *text = path[0] ? read_file(path) : NULL;
     if (text && !(l = parse(text, key, 1))) free(text);

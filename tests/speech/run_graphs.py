@@ -353,6 +353,19 @@ def main():
         validate(bad_voice, 2, "unknown voice, damaged list")
         validate(en_graph, 0, "known voice, damaged list")
         check("key damaged" not in open(os.path.join(cache, lists[0])).read(), "the damaged voice list was not remade")
+    # A cache dir too long for the voice list's file name: the list is made
+    # and not kept, and no file appears outside the cache dir (a shortened
+    # name would have been a file in one of its parents).
+    long_root = os.path.join(WORK, "long_cache")
+    shutil.rmtree(long_root, ignore_errors=True)
+    long_cache = os.path.join(long_root, *(["c" * 200] * 5), "c" * 60)
+    os.makedirs(long_cache)
+    p = subprocess.run([RUNNER, "validate", en_graph], capture_output=True, text=True,
+                       env=dict(env, FACEGRAPH_CACHE_DIR=long_cache), timeout=60)
+    check(p.returncode == 0, f"validation with a {len(long_cache)}-byte cache dir: exit {p.returncode}:\n{p.stderr}")
+    strays = [os.path.join(d, f) for d, _, fs in os.walk(long_root) for f in fs if "espeak-voices" in f or
+              not d.startswith(long_cache)]
+    check(not strays, f"files made for a cache dir too long for their names: {strays}")
     mute = graph_file(os.path.join(WORK, "mute.json"), tts_nodes("mute", {"text": "..."}))
     p = subprocess.run([RUNNER, "run", mute, "--out", os.path.join(WORK, "mute_out"), "--quiet"],
                        capture_output=True, text=True, env=env, timeout=60)

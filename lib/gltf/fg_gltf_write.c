@@ -300,6 +300,20 @@ static int same_vertices(const listed *a, const listed *b) {
     return 1;
 }
 
+/* Summarise l, or copy the summary of a list written earlier that lists
+ * every vertex of the same index array: targets of one region share it,
+ * and hashing it again for each would cost a pass over it per target. */
+static void summarise_shared(const writer *w, listed *l) {
+    for (size_t i = 0; l->ix && !l->pruned && i < w->list_count; i++) {
+        const listed *e = &w->index_lists[i];
+        if (e->ix == l->ix && e->n == l->n && !e->pruned) {
+            l->count = e->count, l->last = e->last, l->hash = e->hash;
+            return;
+        }
+    }
+    summarise(l);
+}
+
 /* The index view of a sparse list written earlier with the same vertices, or -1. */
 static int written(const writer *w, const listed *l) {
     for (size_t i = 0; i < w->list_count; i++)
@@ -327,7 +341,7 @@ static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t
             a.hi[c] = a.hi[c] < x ? x : a.hi[c];
         }
     listed moved = new_listed(ix, val, n, !(as_given && ix)), given = new_listed(ix, val, n, 0);
-    summarise(&moved);
+    summarise_shared(w, &moved);
     if (moved.count == 0) return add_accessor(w, &a);
     if (!fg_gltf_sparse_pays(moved.count, count)) {
         const void *dense = val; /* as given when it lists every vertex */
@@ -340,7 +354,7 @@ static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t
         a.view = add_view(w, 12 * count, kArrayBuffer, dense);
         return add_accessor(w, &a);
     }
-    if (moved.pruned) summarise(&given);
+    if (moved.pruned) summarise_shared(w, &given);
     else given = moved; /* as given: the same list, scanned once (indices only) */
     listed l = moved;
     int shared = ix ? written(w, &given) : -1;

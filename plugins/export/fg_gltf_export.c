@@ -162,9 +162,12 @@ static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 
 typedef struct support {
     uint32_t *moved, *tris, *touched; /* increasing vertex / triangle numbers */
     size_t n_moved, n_tris, n_touched;
-    uint32_t *corner;  /* n_tris × 3: each moved triangle's vertices, as places
+    uint32_t *corner;                /* n_tris × 3: each moved triangle's vertices, as places
                          in touched */
-    uint32_t *dropped; /* the shapes' other non-zero vertices, left out */
+    uint32_t *around_start, *around; /* the triangles at touched place j, as
+                                        places in tris, increasing:
+                                        around[around_start[j] .. [j + 1]) */
+    uint32_t *dropped;               /* the shapes' other non-zero vertices, left out */
     size_t n_dropped;
     /* The touched vertices whose normal deltas the file lists: places in
      * touched, and their vertex numbers. */
@@ -177,9 +180,25 @@ static void support_free(support *s) {
     free(s->tris);
     free(s->touched);
     free(s->corner);
+    free(s->around_start);
+    free(s->around);
     free(s->dropped);
     free(s->kept_nrm);
     free(s->nrm_indices);
+}
+
+/* Each touched place's triangles in increasing order (a triangle naming a
+ * vertex twice is listed twice, as its corners count it). */
+static int around_make(support *s) {
+    s->around_start = calloc(s->n_touched + 1, sizeof *s->around_start);
+    s->around = malloc((s->n_tris ? 3 * s->n_tris : 1) * sizeof *s->around);
+    if (!s->around_start || !s->around) return FG_ENOMEM;
+    for (size_t i = 0; i < 3 * s->n_tris; i++) s->around_start[s->corner[i] + 1]++;
+    for (size_t j = 0; j < s->n_touched; j++) s->around_start[j + 1] += s->around_start[j];
+    for (size_t i = 0; i < 3 * s->n_tris; i++) s->around[s->around_start[s->corner[i]]++] = (uint32_t)(i / 3);
+    for (size_t j = s->n_touched; j > 0; j--) s->around_start[j] = s->around_start[j - 1]; /* back to starts */
+    s->around_start[0] = 0;
+    return FG_OK;
 }
 
 /* The support of a shape that moves the n vertices of moved (taken). */
@@ -208,7 +227,7 @@ static int support_make(rest_normals *r, uint32_t *moved, size_t n, support *s) 
     for (size_t v = 0; s->n_touched < nv; v++)
         if (r->vert_stamp[v] == stamp) r->slot[v] = (uint32_t)s->n_touched, s->touched[s->n_touched++] = (uint32_t)v;
     for (size_t i = 0; i < 3 * nt; i++) s->corner[i] = r->slot[r->idx[3 * s->tris[i / 3] + i % 3]];
-    return FG_OK;
+    return around_make(s);
 }
 
 /* One target's values as the writer takes them: the vertices of a support
@@ -232,34 +251,37 @@ static void cross(const double u[3], const double v[3], double n[3]) {
  * scale of the shape, so a shape's "+" and "-" parts walk its triangles once.
  * The shape is taken as the file has it: zero at the vertices the support
  * drops (drop_stamp[v] == stamp), so the normal deltas are those of the
- * targets written.  Each triangle adds its terms to its corners as it is
- * made: every vertex sums its triangles' terms in increasing triangle
- * order, from 0. */
+ * targets written.  Each triangle's a and b go to terms (n_tris × 6) first;
+ * then every vertex sums its triangles' terms in increasing triangle order,
+ * from 0, with no stores to a sum another triangle is adding to. */
 static void shape_normal_terms(const rest_normals *r, const float *shape, const support *s, const uint32_t *drop_stamp,
-                               uint32_t stamp, double *lin, double *quad) {
+                               uint32_t stamp, double *terms, double *lin, double *quad) {
     static const float still[3] = {0, 0, 0};
-    memset(lin, 0, 3 * s->n_touched * sizeof *lin);
-    memset(quad, 0, 3 * s->n_touched * sizeof *quad);
     for (size_t i = 0; i < s->n_tris; i++) {
         const uint32_t *tri = r->idx + 3 * s->tris[i];
         const float *p0 = r->pos + 3 * tri[0], *p1 = r->pos + 3 * tri[1], *p2 = r->pos + 3 * tri[2];
         const float *d0 = drop_stamp[tri[0]] == stamp ? still : shape + 3 * tri[0];
         const float *d1 = drop_stamp[tri[1]] == stamp ? still : shape + 3 * tri[1];
         const float *d2 = drop_stamp[tri[2]] == stamp ? still : shape + 3 * tri[2];
-        double e1[3], e2[3], f1[3], f2[3], x[3], y[3], a[3], b[3];
+        double e1[3], e2[3], f1[3], f2[3], x[3], y[3];
         for (int c = 0; c < 3; c++) {
             e1[c] = (double)p1[c] - p0[c], e2[c] = (double)p2[c] - p0[c];
             f1[c] = (double)d1[c] - d0[c], f2[c] = (double)d2[c] - d0[c];
         }
         cross(e1, f2, x);
         cross(f1, e2, y);
-        for (int c = 0; c < 3; c++) a[c] = x[c] + y[c];
-        cross(f1, f2, b);
-        for (int k = 0; k < 3; k++) {
-            double *l = lin + 3 * s->corner[3 * i + k], *q = quad + 3 * s->corner[3 * i + k];
-            l[0] += a[0], l[1] += a[1], l[2] += a[2];
-            q[0] += b[0], q[1] += b[1], q[2] += b[2];
+        double *t = terms + 6 * i;
+        for (int c = 0; c < 3; c++) t[c] = x[c] + y[c];
+        cross(f1, f2, t + 3);
+    }
+    for (size_t j = 0; j < s->n_touched; j++) {
+        double l[3] = {0, 0, 0}, q[3] = {0, 0, 0};
+        for (uint32_t k = s->around_start[j]; k < s->around_start[j + 1]; k++) {
+            const double *t = terms + 6 * (size_t)s->around[k];
+            l[0] += t[0], l[1] += t[1], l[2] += t[2];
+            q[0] += t[3], q[1] += t[4], q[2] += t[5];
         }
+        for (int c = 0; c < 3; c++) lin[3 * j + c] = l[c], quad[3 * j + c] = q[c];
     }
 }
 
@@ -476,13 +498,21 @@ typedef struct part_scratch {
                                  normal terms and one target's sums, by
                                  touched vertex */
     size_t room;
+    double *terms; /* tri_room × 6: the last shape's terms by triangle */
+    size_t tri_room;
     size_t shape;           /* the shape of the last part */
     const support *support; /* its support, or NULL       */
 } part_scratch;
 
-/* Room in x for the n touched vertices of a support: sized to the largest
- * support so far, not to the mesh, the terms stay few pages. */
-static int scratch_fit(part_scratch *x, size_t n) {
+/* Room in x for the n touched vertices and nt triangles of a support:
+ * sized to the largest support so far, not to the mesh, the terms stay few
+ * pages. */
+static int scratch_fit(part_scratch *x, size_t n, size_t nt) {
+    if (!x->terms || nt > x->tri_room) {
+        free(x->terms);
+        x->tri_room = nt ? nt : 1;
+        if (!(x->terms = malloc(6 * x->tri_room * sizeof *x->terms))) return FG_ENOMEM;
+    }
     if (x->lin && n <= x->room) return FG_OK;
     free(x->lin);
     x->room = n ? n : 1;
@@ -495,6 +525,7 @@ static void scratch_free(part_scratch *x) {
     free(x->moved);
     free(x->drop_stamp);
     free(x->lin); /* quad and sum with it */
+    free(x->terms);
 }
 
 /* Mark the vertices that support s drops with a new stamp. */
@@ -515,10 +546,10 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
     }
     if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
         x->support = &s->supports[s->support_of_target[k]];
-        if (scratch_fit(x, x->support->n_touched)) return FG_ENOMEM;
+        if (scratch_fit(x, x->support->n_touched, x->support->n_tris)) return FG_ENOMEM;
         x->shape = p->shape;
         mark_dropped(x, x->support);
-        shape_normal_terms(rest, shape, x->support, x->drop_stamp, x->stamp, x->lin, x->quad);
+        shape_normal_terms(rest, shape, x->support, x->drop_stamp, x->stamp, x->terms, x->lin, x->quad);
     }
     return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, &s->pos[k], &s->nrm[k]);
 }

@@ -334,12 +334,16 @@ static int target_floats(writer *w, const uint32_t *ix, const float *val, size_t
                          int as_given) {
     accessor a = new_accessor(count, 3);
     a.bounds = bounds;
-    for (size_t k = 0; bounds && k < n; k++)
-        for (int c = 0; c < 3; c++) {
-            const double x = val[3 * k + c];
-            a.lo[c] = x < a.lo[c] ? x : a.lo[c];
-            a.hi[c] = a.hi[c] < x ? x : a.hi[c];
-        }
+    if (bounds) { /* in floats, as the values are: the same bounds, and cheaper */
+        float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        for (size_t k = 0; k < n; k++)
+            for (int c = 0; c < 3; c++) {
+                const float x = val[3 * k + c];
+                lo[c] = x < lo[c] ? x : lo[c];
+                hi[c] = hi[c] < x ? x : hi[c];
+            }
+        for (int c = 0; c < 3; c++) a.lo[c] = lo[c], a.hi[c] = hi[c];
+    }
     listed moved = new_listed(ix, val, n, !(as_given && ix)), given = new_listed(ix, val, n, 0);
     summarise_shared(w, &moved);
     if (moved.count == 0) return add_accessor(w, &a);

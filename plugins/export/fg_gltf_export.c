@@ -238,10 +238,18 @@ typedef struct target_field {
     size_t count;
 } target_field;
 
-static void cross(const double u[3], const double v[3], double n[3]) {
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
+/* Three doubles as values, not arrays: kept in registers, where arrays
+ * went through the stack and stalled the loads that read them back. */
+typedef struct dvec3 {
+    double x, y, z;
+} dvec3;
+
+static dvec3 edge(const float *from, const float *to) {
+    return (dvec3){(double)to[0] - from[0], (double)to[1] - from[1], (double)to[2] - from[2]};
+}
+
+static dvec3 dcross(dvec3 u, dvec3 v) {
+    return (dvec3){u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
 }
 
 /* The face normal of rest + s·shape is quadratic in s: with edges e1, e2
@@ -263,16 +271,11 @@ static void shape_normal_terms(const rest_normals *r, const float *shape, const 
         const float *d0 = drop_stamp[tri[0]] == stamp ? still : shape + 3 * tri[0];
         const float *d1 = drop_stamp[tri[1]] == stamp ? still : shape + 3 * tri[1];
         const float *d2 = drop_stamp[tri[2]] == stamp ? still : shape + 3 * tri[2];
-        double e1[3], e2[3], f1[3], f2[3], x[3], y[3];
-        for (int c = 0; c < 3; c++) {
-            e1[c] = (double)p1[c] - p0[c], e2[c] = (double)p2[c] - p0[c];
-            f1[c] = (double)d1[c] - d0[c], f2[c] = (double)d2[c] - d0[c];
-        }
-        cross(e1, f2, x);
-        cross(f1, e2, y);
+        const dvec3 e1 = edge(p0, p1), e2 = edge(p0, p2), f1 = edge(d0, d1), f2 = edge(d0, d2);
+        const dvec3 x = dcross(e1, f2), y = dcross(f1, e2), b = dcross(f1, f2);
         double *t = terms + 6 * i;
-        for (int c = 0; c < 3; c++) t[c] = x[c] + y[c];
-        cross(f1, f2, t + 3);
+        t[0] = x.x + y.x, t[1] = x.y + y.y, t[2] = x.z + y.z;
+        t[3] = b.x, t[4] = b.y, t[5] = b.z;
     }
     for (size_t j = 0; j < s->n_touched; j++) {
         double l[3] = {0, 0, 0}, q[3] = {0, 0, 0};

@@ -151,7 +151,9 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     return FG_OK;
 }
 
-static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 0; }
+/* Without branches: a scan over a shape meets moving and still vertices
+ * in runs that a branch would mispredict at every change. */
+static int nonzero(const float x[3]) { return (x[0] != 0) | (x[1] != 0) | (x[2] != 0); }
 
 /* What every target of shapes that move the same vertices shares (a
  * region's shapes do): those vertices, the triangles around them, the
@@ -172,6 +174,9 @@ typedef struct support {
     /* The touched vertices whose normal deltas the file lists: places in
      * touched, and their vertex numbers. */
     uint32_t *kept_nrm, *nrm_indices;
+    /* n_touched: the lengths of its targets' normal deltas at each touched
+     * vertex, summed in target order as they are filled. */
+    double *nrm_cost;
     size_t n_kept_nrm;
 } support;
 
@@ -185,6 +190,7 @@ static void support_free(support *s) {
     free(s->dropped);
     free(s->kept_nrm);
     free(s->nrm_indices);
+    free(s->nrm_cost);
 }
 
 /* Each touched place's triangles in increasing order (a triangle naming a
@@ -288,12 +294,15 @@ static void shape_normal_terms(const rest_normals *r, const float *shape, const 
     }
 }
 
+static double length3(const float *x) { return sqrt((double)x[0] * x[0] + (double)x[1] * x[1] + (double)x[2] * x[2]); }
+
 /* The target scale × shape on support s: its displacements at the vertices
  * the support keeps (moved) and its normal deltas at every touched vertex (pruned
  * later), the normals of rest + target minus the rest normals, from the
- * shape's lin and quad terms.  sum (n_touched × 3) is scratch. */
+ * shape's lin and quad terms; their lengths added to nrm_cost (n_touched).
+ * sum (n_touched × 3) is scratch. */
 static int target_fill(const rest_normals *r, const float *shape, double scale, const support *s, const double *lin,
-                       const double *quad, double *sum, target_field *pos, target_field *nrm) {
+                       const double *quad, double *sum, double *nrm_cost, target_field *pos, target_field *nrm) {
     pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
     nrm->values = malloc((s->n_touched ? 3 * s->n_touched : 1) * sizeof *nrm->values);
     if (!pos->values || !nrm->values) return FG_ENOMEM;
@@ -328,6 +337,7 @@ static int target_fill(const rest_normals *r, const float *shape, double scale, 
         out[0] = (float)(d[0] * inv) - rest_unit[0];
         out[1] = (float)(d[1] * inv) - rest_unit[1];
         out[2] = (l > 1e-20 ? (float)(d[2] * inv) : 1.0f) - rest_unit[2];
+        nrm_cost[i] += length3(out);
     }
     return FG_OK;
 }
@@ -380,8 +390,10 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
  * moved (V) is scratch.  Its index; -1: out of memory. */
 static long support_of(const float *shape, size_t V, uint32_t *moved, split_targets *s) {
     size_t n = 0;
-    for (size_t v = 0; v < V; v++)
-        if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
+    for (size_t v = 0; v < V; v++) {
+        moved[n] = (uint32_t)v;
+        n += (size_t)nonzero(shape + 3 * v);
+    }
     for (size_t k = s->n_supports; k-- > 0;)
         if (s->supports[k].n_moved == n && memcmp(s->supports[k].moved, moved, n * sizeof *moved) == 0) return (long)k;
     uint32_t *own = malloc((n ? n : 1) * sizeof *own);
@@ -414,8 +426,6 @@ static double mesh_size(const fg_mesh *m) {
     }
     return size;
 }
-
-static double length3(const float *x) { return sqrt((double)x[0] * x[0] + (double)x[1] * x[1] + (double)x[2] * x[2]); }
 
 /* Of the n places with costs cost[i] at vertices vert[i], those that do not
  * fit in what is left of their vertex's budget (used[v] of `budget`) into
@@ -471,16 +481,14 @@ static int prune_positions(const fg_motion *m, const split_part *parts, size_t K
 }
 
 /* The same for the normal deltas of support `si`'s targets, already
- * filled at every touched vertex: they shrink to the kept ones. */
-static int prune_normals(size_t K, split_targets *s, size_t si, double *used, double budget, double *cost) {
+ * filled at every touched vertex with their costs: they shrink to the kept
+ * ones. */
+static int prune_normals(size_t K, split_targets *s, size_t si, double *used, double budget) {
     support *sup = &s->supports[si];
-    memset(cost, 0, sup->n_touched * sizeof *cost);
-    for (size_t k = 0; k < K; k++)
-        if (s->support_of_target[k] == si)
-            for (size_t i = 0; i < sup->n_touched; i++) cost[i] += length3(s->nrm[k].values + 3 * i);
+    const double *cost = sup->nrm_cost;
     sup->kept_nrm = malloc((sup->n_touched ? sup->n_touched : 1) * sizeof *sup->kept_nrm);
     sup->nrm_indices = malloc((sup->n_touched ? sup->n_touched : 1) * sizeof *sup->nrm_indices);
-    if (!sup->kept_nrm || !sup->nrm_indices) return FG_ENOMEM;
+    if (!sup->kept_nrm || !sup->nrm_indices || !cost) return FG_ENOMEM; /* every support has a target */
     const size_t n = sup->n_kept_nrm = keep_or_drop(cost, sup->touched, sup->n_touched, used, budget, sup->kept_nrm);
     for (size_t i = 0; i < n; i++) sup->nrm_indices[i] = sup->touched[sup->kept_nrm[i]];
     for (size_t k = 0; k < K; k++) {
@@ -554,7 +562,11 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
         mark_dropped(x, x->support);
         shape_normal_terms(rest, shape, x->support, x->drop_stamp, x->stamp, x->terms, x->lin, x->quad);
     }
-    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, &s->pos[k], &s->nrm[k]);
+    support *sup = &s->supports[s->support_of_target[k]];
+    if (!sup->nrm_cost && !(sup->nrm_cost = calloc(sup->n_touched ? sup->n_touched : 1, sizeof *sup->nrm_cost)))
+        return FG_ENOMEM;
+    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, sup->nrm_cost, &s->pos[k],
+                       &s->nrm[k]);
 }
 
 /* What the scene reads of target k: as given, the zeros kept for sharing. */
@@ -592,8 +604,7 @@ static int fill_targets(const fg_mesh *mesh, const fg_motion *m, const split_par
         else rc = fill_part(m, &parts[k], k, rest, x, s);
     }
     if (rc == FG_OK) memset(used, 0, V * sizeof *used);
-    for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++)
-        rc = prune_normals(K, s, i, used, FG_GLTF_DROP_NORMAL, cost);
+    for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++) rc = prune_normals(K, s, i, used, FG_GLTF_DROP_NORMAL);
     for (size_t k = 0; rc == FG_OK && k < K; k++) point_scene_at(s, k);
     free(used);
     free(cost);

@@ -151,9 +151,7 @@ static int rest_normals_make(const fg_mesh *m, rest_normals *r) {
     return FG_OK;
 }
 
-/* Without branches: a scan over a shape meets moving and still vertices
- * in runs that a branch would mispredict at every change. */
-static int nonzero(const float x[3]) { return (x[0] != 0) | (x[1] != 0) | (x[2] != 0); }
+static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 0; }
 
 /* What every target of shapes that move the same vertices shares (a
  * region's shapes do): those vertices, the triangles around them, the
@@ -390,10 +388,8 @@ static void part_name(const fg_motion *m, const split_part *p, char *buf, size_t
  * moved (V) is scratch.  Its index; -1: out of memory. */
 static long support_of(const float *shape, size_t V, uint32_t *moved, split_targets *s) {
     size_t n = 0;
-    for (size_t v = 0; v < V; v++) {
-        moved[n] = (uint32_t)v;
-        n += (size_t)nonzero(shape + 3 * v);
-    }
+    for (size_t v = 0; v < V; v++)
+        if (nonzero(shape + 3 * v)) moved[n++] = (uint32_t)v;
     for (size_t k = s->n_supports; k-- > 0;)
         if (s->supports[k].n_moved == n && memcmp(s->supports[k].moved, moved, n * sizeof *moved) == 0) return (long)k;
     uint32_t *own = malloc((n ? n : 1) * sizeof *own);

@@ -444,21 +444,7 @@ static void put_views(writer *w) {
 
 /* ---- checks ----------------------------------------------------------- */
 
-/* 1 if none of the n floats at p is an infinity or a NaN: their exponent
- * bits, all set, tested without a branch per value (the values are many,
- * and finite but for an error). */
-static int all_finite(const float *p, size_t n) {
-    uint32_t bad = 0;
-    for (size_t i = 0; i < n; i++) {
-        uint32_t bits;
-        memcpy(&bits, p + i, sizeof bits);
-        bad |= (bits & 0x7f800000u) == 0x7f800000u;
-    }
-    return !bad;
-}
-
 static void check_finite(writer *w, const float *p, size_t n, const char *what) {
-    if (all_finite(p, n)) return;
     for (size_t i = 0; i < n; i++)
         if (!isfinite(p[i])) fail(w, FG_EINVAL, "%s[%zu] is not finite", what, i);
 }
@@ -496,12 +482,11 @@ static void check_target(writer *w, const fg_gltf_scene *s, size_t j, int normal
     }
     if (!sp) return;
     if (sp->count && (!sp->indices || !sp->values)) fail(w, FG_EINVAL, "%s: sparse without data", what);
-    const int finite = all_finite(sp->values, 3 * sp->count); /* else the first problem is named */
     for (size_t k = 0; k < sp->count; k++) {
         const uint32_t v = sp->indices[k];
         if (v >= V || (k && v <= sp->indices[k - 1]))
             fail(w, FG_EINVAL, "%s: sparse index %zu (vertex %u) is not increasing below %zu", what, k, v, V);
-        for (int c = 0; !finite && c < 3; c++)
+        for (int c = 0; c < 3; c++)
             if (!isfinite(sp->values[3 * k + c])) fail(w, FG_EINVAL, "%s[%zu] is not finite", what, 3 * (size_t)v + c);
     }
 }

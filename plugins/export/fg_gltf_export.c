@@ -162,13 +162,13 @@ static int nonzero(const float x[3]) { return x[0] != 0 || x[1] != 0 || x[2] != 
 typedef struct support {
     uint32_t *moved, *tris, *touched; /* increasing vertex / triangle numbers */
     size_t n_moved, n_tris, n_touched;
-    uint32_t *corner;                /* n_tris × 3: each moved triangle's vertices, as places
+    uint32_t *corner;  /* n_tris × 3: each moved triangle's vertices, as places
                          in touched */
-    uint32_t *around_start, *around; /* the triangles at touched place j, as
-                                        places in tris, increasing:
-                                        around[around_start[j] .. [j + 1]) */
-    uint32_t *dropped;               /* the shapes' other non-zero vertices, left out */
+    uint32_t *dropped; /* the shapes' other non-zero vertices, left out */
     size_t n_dropped;
+    /* The triangles at touched place j, as places in tris, increasing:
+     * around[around_start[j] .. around_start[j + 1]). */
+    uint32_t *around_start, *around;
     /* The touched vertices whose normal deltas the file lists: places in
      * touched, and their vertex numbers. */
     uint32_t *kept_nrm, *nrm_indices;

@@ -166,9 +166,15 @@ typedef struct support {
                          in touched */
     uint32_t *dropped; /* the shapes' other non-zero vertices, left out */
     size_t n_dropped;
+    /* The triangles at touched place j, as places in tris, increasing:
+     * around[around_start[j] .. around_start[j + 1]). */
+    uint32_t *around_start, *around;
     /* The touched vertices whose normal deltas the file lists: places in
      * touched, and their vertex numbers. */
     uint32_t *kept_nrm, *nrm_indices;
+    /* n_touched: the lengths of its targets' normal deltas at each touched
+     * vertex, summed in target order as they are filled. */
+    double *nrm_cost;
     size_t n_kept_nrm;
 } support;
 
@@ -177,9 +183,26 @@ static void support_free(support *s) {
     free(s->tris);
     free(s->touched);
     free(s->corner);
+    free(s->around_start);
+    free(s->around);
     free(s->dropped);
     free(s->kept_nrm);
     free(s->nrm_indices);
+    free(s->nrm_cost);
+}
+
+/* Each touched place's triangles in increasing order (a triangle naming a
+ * vertex twice is listed twice, as its corners count it). */
+static int around_make(support *s) {
+    s->around_start = calloc(s->n_touched + 1, sizeof *s->around_start);
+    s->around = malloc((s->n_tris ? 3 * s->n_tris : 1) * sizeof *s->around);
+    if (!s->around_start || !s->around) return FG_ENOMEM;
+    for (size_t i = 0; i < 3 * s->n_tris; i++) s->around_start[s->corner[i] + 1]++;
+    for (size_t j = 0; j < s->n_touched; j++) s->around_start[j + 1] += s->around_start[j];
+    for (size_t i = 0; i < 3 * s->n_tris; i++) s->around[s->around_start[s->corner[i]]++] = (uint32_t)(i / 3);
+    for (size_t j = s->n_touched; j > 0; j--) s->around_start[j] = s->around_start[j - 1]; /* back to starts */
+    s->around_start[0] = 0;
+    return FG_OK;
 }
 
 /* The support of a shape that moves the n vertices of moved (taken). */
@@ -208,7 +231,7 @@ static int support_make(rest_normals *r, uint32_t *moved, size_t n, support *s) 
     for (size_t v = 0; s->n_touched < nv; v++)
         if (r->vert_stamp[v] == stamp) r->slot[v] = (uint32_t)s->n_touched, s->touched[s->n_touched++] = (uint32_t)v;
     for (size_t i = 0; i < 3 * nt; i++) s->corner[i] = r->slot[r->idx[3 * s->tris[i / 3] + i % 3]];
-    return FG_OK;
+    return around_make(s);
 }
 
 /* One target's values as the writer takes them: the vertices of a support
@@ -219,10 +242,18 @@ typedef struct target_field {
     size_t count;
 } target_field;
 
-static void cross(const double u[3], const double v[3], double n[3]) {
-    n[0] = u[1] * v[2] - u[2] * v[1];
-    n[1] = u[2] * v[0] - u[0] * v[2];
-    n[2] = u[0] * v[1] - u[1] * v[0];
+/* Three doubles as values, not arrays: kept in registers, where arrays
+ * went through the stack and stalled the loads that read them back. */
+typedef struct dvec3 {
+    double x, y, z;
+} dvec3;
+
+static dvec3 edge(const float *from, const float *to) {
+    return (dvec3){(double)to[0] - from[0], (double)to[1] - from[1], (double)to[2] - from[2]};
+}
+
+static dvec3 dcross(dvec3 u, dvec3 v) {
+    return (dvec3){u.y * v.z - u.z * v.y, u.z * v.x - u.x * v.z, u.x * v.y - u.y * v.x};
 }
 
 /* The face normal of rest + s·shape is quadratic in s: with edges e1, e2
@@ -232,43 +263,44 @@ static void cross(const double u[3], const double v[3], double n[3]) {
  * scale of the shape, so a shape's "+" and "-" parts walk its triangles once.
  * The shape is taken as the file has it: zero at the vertices the support
  * drops (drop_stamp[v] == stamp), so the normal deltas are those of the
- * targets written.  Each triangle adds its terms to its corners as it is
- * made: every vertex sums its triangles' terms in increasing triangle
- * order, from 0. */
+ * targets written.  Each triangle's a and b go to terms (n_tris × 6) first;
+ * then every vertex sums its triangles' terms in increasing triangle order,
+ * from 0, with no stores to a sum another triangle is adding to. */
 static void shape_normal_terms(const rest_normals *r, const float *shape, const support *s, const uint32_t *drop_stamp,
-                               uint32_t stamp, double *lin, double *quad) {
+                               uint32_t stamp, double *terms, double *lin, double *quad) {
     static const float still[3] = {0, 0, 0};
-    memset(lin, 0, 3 * s->n_touched * sizeof *lin);
-    memset(quad, 0, 3 * s->n_touched * sizeof *quad);
     for (size_t i = 0; i < s->n_tris; i++) {
         const uint32_t *tri = r->idx + 3 * s->tris[i];
         const float *p0 = r->pos + 3 * tri[0], *p1 = r->pos + 3 * tri[1], *p2 = r->pos + 3 * tri[2];
         const float *d0 = drop_stamp[tri[0]] == stamp ? still : shape + 3 * tri[0];
         const float *d1 = drop_stamp[tri[1]] == stamp ? still : shape + 3 * tri[1];
         const float *d2 = drop_stamp[tri[2]] == stamp ? still : shape + 3 * tri[2];
-        double e1[3], e2[3], f1[3], f2[3], x[3], y[3], a[3], b[3];
-        for (int c = 0; c < 3; c++) {
-            e1[c] = (double)p1[c] - p0[c], e2[c] = (double)p2[c] - p0[c];
-            f1[c] = (double)d1[c] - d0[c], f2[c] = (double)d2[c] - d0[c];
+        const dvec3 e1 = edge(p0, p1), e2 = edge(p0, p2), f1 = edge(d0, d1), f2 = edge(d0, d2);
+        const dvec3 x = dcross(e1, f2), y = dcross(f1, e2), b = dcross(f1, f2);
+        double *t = terms + 6 * i;
+        t[0] = x.x + y.x, t[1] = x.y + y.y, t[2] = x.z + y.z;
+        t[3] = b.x, t[4] = b.y, t[5] = b.z;
+    }
+    for (size_t j = 0; j < s->n_touched; j++) {
+        double l[3] = {0, 0, 0}, q[3] = {0, 0, 0};
+        for (uint32_t k = s->around_start[j]; k < s->around_start[j + 1]; k++) {
+            const double *t = terms + 6 * (size_t)s->around[k];
+            l[0] += t[0], l[1] += t[1], l[2] += t[2];
+            q[0] += t[3], q[1] += t[4], q[2] += t[5];
         }
-        cross(e1, f2, x);
-        cross(f1, e2, y);
-        for (int c = 0; c < 3; c++) a[c] = x[c] + y[c];
-        cross(f1, f2, b);
-        for (int k = 0; k < 3; k++) {
-            double *l = lin + 3 * s->corner[3 * i + k], *q = quad + 3 * s->corner[3 * i + k];
-            l[0] += a[0], l[1] += a[1], l[2] += a[2];
-            q[0] += b[0], q[1] += b[1], q[2] += b[2];
-        }
+        for (int c = 0; c < 3; c++) lin[3 * j + c] = l[c], quad[3 * j + c] = q[c];
     }
 }
+
+static double length3(const float *x) { return sqrt((double)x[0] * x[0] + (double)x[1] * x[1] + (double)x[2] * x[2]); }
 
 /* The target scale × shape on support s: its displacements at the vertices
  * the support keeps (moved) and its normal deltas at every touched vertex (pruned
  * later), the normals of rest + target minus the rest normals, from the
- * shape's lin and quad terms.  sum (n_touched × 3) is scratch. */
+ * shape's lin and quad terms; their lengths added to nrm_cost (n_touched).
+ * sum (n_touched × 3) is scratch. */
 static int target_fill(const rest_normals *r, const float *shape, double scale, const support *s, const double *lin,
-                       const double *quad, double *sum, target_field *pos, target_field *nrm) {
+                       const double *quad, double *sum, double *nrm_cost, target_field *pos, target_field *nrm) {
     pos->values = malloc((s->n_moved ? 3 * s->n_moved : 1) * sizeof *pos->values);
     nrm->values = malloc((s->n_touched ? 3 * s->n_touched : 1) * sizeof *nrm->values);
     if (!pos->values || !nrm->values) return FG_ENOMEM;
@@ -303,6 +335,7 @@ static int target_fill(const rest_normals *r, const float *shape, double scale, 
         out[0] = (float)(d[0] * inv) - rest_unit[0];
         out[1] = (float)(d[1] * inv) - rest_unit[1];
         out[2] = (l > 1e-20 ? (float)(d[2] * inv) : 1.0f) - rest_unit[2];
+        nrm_cost[i] += length3(out);
     }
     return FG_OK;
 }
@@ -390,8 +423,6 @@ static double mesh_size(const fg_mesh *m) {
     return size;
 }
 
-static double length3(const float *x) { return sqrt((double)x[0] * x[0] + (double)x[1] * x[1] + (double)x[2] * x[2]); }
-
 /* Of the n places with costs cost[i] at vertices vert[i], those that do not
  * fit in what is left of their vertex's budget (used[v] of `budget`) into
  * keep, in order; the others' costs are charged.  Returns how many kept. */
@@ -442,16 +473,14 @@ static int prune_positions(const fg_motion *m, const split_part *parts, size_t K
 }
 
 /* The same for the normal deltas of support `si`'s targets, already
- * filled at every touched vertex: they shrink to the kept ones. */
-static int prune_normals(size_t K, split_targets *s, size_t si, double *used, double budget, double *cost) {
+ * filled at every touched vertex with their costs: they shrink to the kept
+ * ones. */
+static int prune_normals(size_t K, split_targets *s, size_t si, double *used, double budget) {
     support *sup = &s->supports[si];
-    memset(cost, 0, sup->n_touched * sizeof *cost);
-    for (size_t k = 0; k < K; k++)
-        if (s->support_of_target[k] == si)
-            for (size_t i = 0; i < sup->n_touched; i++) cost[i] += length3(s->nrm[k].values + 3 * i);
+    const double *cost = sup->nrm_cost;
     sup->kept_nrm = malloc((sup->n_touched ? sup->n_touched : 1) * sizeof *sup->kept_nrm);
     sup->nrm_indices = malloc((sup->n_touched ? sup->n_touched : 1) * sizeof *sup->nrm_indices);
-    if (!sup->kept_nrm || !sup->nrm_indices) return FG_ENOMEM;
+    if (!sup->kept_nrm || !sup->nrm_indices || !cost) return FG_ENOMEM; /* every support has a target */
     const size_t n = sup->n_kept_nrm = keep_or_drop(cost, sup->touched, sup->n_touched, used, budget, sup->kept_nrm);
     for (size_t i = 0; i < n; i++) sup->nrm_indices[i] = sup->touched[sup->kept_nrm[i]];
     for (size_t k = 0; k < K; k++) {
@@ -472,13 +501,21 @@ typedef struct part_scratch {
                                  normal terms and one target's sums, by
                                  touched vertex */
     size_t room;
+    double *terms; /* tri_room × 6: the last shape's terms by triangle */
+    size_t tri_room;
     size_t shape;           /* the shape of the last part */
     const support *support; /* its support, or NULL       */
 } part_scratch;
 
-/* Room in x for the n touched vertices of a support: sized to the largest
- * support so far, not to the mesh, the terms stay few pages. */
-static int scratch_fit(part_scratch *x, size_t n) {
+/* Room in x for the n touched vertices and nt triangles of a support:
+ * sized to the largest support so far, not to the mesh, the terms stay few
+ * pages. */
+static int scratch_fit(part_scratch *x, size_t n, size_t nt) {
+    if (!x->terms || nt > x->tri_room) {
+        free(x->terms);
+        x->tri_room = nt ? nt : 1;
+        if (!(x->terms = malloc(6 * x->tri_room * sizeof *x->terms))) return FG_ENOMEM;
+    }
     if (x->lin && n <= x->room) return FG_OK;
     free(x->lin);
     x->room = n ? n : 1;
@@ -491,6 +528,7 @@ static void scratch_free(part_scratch *x) {
     free(x->moved);
     free(x->drop_stamp);
     free(x->lin); /* quad and sum with it */
+    free(x->terms);
 }
 
 /* Mark the vertices that support s drops with a new stamp. */
@@ -511,12 +549,16 @@ static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_nor
     }
     if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
         x->support = &s->supports[s->support_of_target[k]];
-        if (scratch_fit(x, x->support->n_touched)) return FG_ENOMEM;
+        if (scratch_fit(x, x->support->n_touched, x->support->n_tris)) return FG_ENOMEM;
         x->shape = p->shape;
         mark_dropped(x, x->support);
-        shape_normal_terms(rest, shape, x->support, x->drop_stamp, x->stamp, x->lin, x->quad);
+        shape_normal_terms(rest, shape, x->support, x->drop_stamp, x->stamp, x->terms, x->lin, x->quad);
     }
-    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, &s->pos[k], &s->nrm[k]);
+    support *sup = &s->supports[s->support_of_target[k]];
+    if (!sup->nrm_cost && !(sup->nrm_cost = calloc(sup->n_touched ? sup->n_touched : 1, sizeof *sup->nrm_cost)))
+        return FG_ENOMEM;
+    return target_fill(rest, shape, p->scale, x->support, x->lin, x->quad, x->sum, sup->nrm_cost, &s->pos[k],
+                       &s->nrm[k]);
 }
 
 /* What the scene reads of target k: as given, the zeros kept for sharing. */
@@ -553,8 +595,7 @@ static int fill_targets(const fg_mesh *mesh, const fg_motion *m, const split_par
         else rc = fill_part(m, &parts[k], k, rest, x, s);
     }
     if (rc == FG_OK) memset(used, 0, V * sizeof *used);
-    for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++)
-        rc = prune_normals(K, s, i, used, FG_GLTF_DROP_NORMAL, cost);
+    for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++) rc = prune_normals(K, s, i, used, FG_GLTF_DROP_NORMAL);
     for (size_t k = 0; rc == FG_OK && k < K; k++) point_scene_at(s, k);
     free(used);
     free(cost);

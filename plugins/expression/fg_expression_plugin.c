@@ -51,7 +51,6 @@ static const fg_port_desc sampler_outputs[] = {
               "Debug: one row per patch: out_start, take_id, src_start, matches, fallback, distance (RMS ratio)."),
 };
 
-/* An empty param (or a directory) means the default database. */
 /* src into dst (size n) whole; 0 if it does not fit: a shortened path
  * would name another file. */
 static int copy_path(char *dst, size_t n, const char *src) {
@@ -61,6 +60,7 @@ static int copy_path(char *dst, size_t n, const char *src) {
     return 1;
 }
 
+/* An empty param (or a directory) means the default database. */
 static int uses_default(const char *dbp) {
     struct stat sb;
     return !dbp || !dbp[0] || (stat(dbp, &sb) == 0 && S_ISDIR(sb.st_mode));

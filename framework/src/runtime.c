@@ -488,19 +488,28 @@ static int take_loaded(fg_runtime *rt, fg_run_report *rep, node_eval *ne, fg_dia
     return 0;
 }
 
+/* The host a node runs with, as far as its start() or an early destroy()
+ * needs (plan NULL: no output folder). */
+static void early_host(const fg_runtime *rt, const char *id, const fg_node_type *type, const fg_plan *plan,
+                       fg_host_ctx *h) {
+    fg_host_init(h, id, type->full_id, type->plugin, plan ? plan->seed : 0);
+    if (plan) {
+        h->out_dir = plan->out_dir;
+        h->allow_outside = plan->allow_outside_out;
+    }
+    h->log_level = rt->log_level;
+    h->log_fn = rt->log_fn;
+    h->log_user = rt->log_user;
+    h->cancel = &rt->cancel;
+}
+
 /* The host a node runs with; its warnings also go to *cap when it may be
  * stored on disk (they are kept whatever the user sees now). */
 static void node_host(fg_runtime *rt, const fg_plan *plan, const node_eval *ne, fg_host_ctx *h, log_capture *cap) {
     const fg_plan_node *pn = ne->pn;
-    fg_host_init(h, pn->id, pn->type->full_id, pn->type->plugin, plan->seed);
-    h->out_dir = plan->out_dir;
-    h->allow_outside = plan->allow_outside_out;
-    h->log_level = rt->log_level;
+    early_host(rt, pn->id, pn->type, plan, h);
     h->progress_fn = rt->progress;
     h->progress_user = rt->user;
-    h->cancel = &rt->cancel;
-    h->log_fn = rt->log_fn;
-    h->log_user = rt->log_user;
     *cap = (log_capture){rt, {0}, 0};
     if (ne->on_disk) {
         h->log_fn = capture_log;
@@ -588,20 +597,6 @@ static int run_node(fg_runtime *rt, const fg_plan *plan, fg_run_report *rep, nod
 }
 
 /* ---- nodes started before the evaluation (ABI 1.5 start) ------------ */
-
-/* The host a node's start() or an early destroy() runs with. */
-static void early_host(const fg_runtime *rt, const char *id, const fg_node_type *type, const fg_plan *plan,
-                       fg_host_ctx *h) {
-    fg_host_init(h, id, type->full_id, type->plugin, plan ? plan->seed : 0);
-    if (plan) {
-        h->out_dir = plan->out_dir;
-        h->allow_outside = plan->allow_outside_out;
-    }
-    h->log_level = rt->log_level;
-    h->log_fn = rt->log_fn;
-    h->log_user = rt->log_user;
-    h->cancel = &rt->cancel;
-}
 
 /* destroy() a started instance that process() will not collect (its work
  * stops there), and forget it. */

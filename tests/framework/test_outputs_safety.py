@@ -7,7 +7,10 @@ from fwtest import *
 o = args()
 scratch = os.path.join(o.work, "scratch")  # ffmpeg's WAV and log: nameless files here
 os.makedirs(scratch)
-env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}", "TMPDIR": scratch}
+# libespeak-ng's audio layer starts a PulseAudio client, which makes its
+# runtime folder in TMPDIR when the user's is gone: give it its own.
+env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}", "TMPDIR": scratch,
+       "PULSE_RUNTIME_PATH": os.path.join(o.work, "pulse-runtime")}
 have_ffmpeg = shutil.which("ffmpeg") is not None
 full_env = dict(os.environ, **env)
 

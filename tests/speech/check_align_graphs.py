@@ -13,7 +13,8 @@ usage: check_align_graphs.py RUNNER REPO_DIR WORKDIR
    The TTS's own phonemes reach 100 % of both; required here: vowels
    >= 88 %, p/b/m >= 90 % with the transcript (90 % and 96 % reached), and
    what the aligner reaches today from the audio alone, as a floor:
-   vowels >= 85 %, p/b/m >= 55 % (the aim: 70 %).
+   vowels >= 85 %, p/b/m >= 55 % (the aim: 70 %).  FG_ALIGN_DEBUG=1 lists
+   the phones missed and counts why each open p/b/m was missed.
 2. graphs/recorded/*.json run and write their glTF, WAV and cues; NAME.txt
    beside NAME.wav is its transcript; FLAC and OGG copies in stereo at
    44.1 kHz align as the WAV does.
@@ -83,6 +84,23 @@ def gaps_at(out, times):
     return [every[min(F - 1, int(round(t * fps)))] for t in times], max(every)
 
 
+MISS_CLASSES = ("heard as p/b/m, mesh open", "heard as another stop/nasal", "heard as silence", "heard as another phone")
+OTHER_STOPS_NASALS = {"t", "d", "k", "g", "ɡ", "n", "ŋ", "ɾ", "tʃ", "dʒ"}
+misses = {mode: dict.fromkeys(MISS_CLASSES, 0) for mode in ("tts", "transcript", "alone")}
+
+
+def miss_class(p, heard):
+    """Why a p/b/m the mesh shows open was missed, from the phones heard over it."""
+    over = {h["symbol"] for h in heard if h["end"] > p["start"] and h["start"] < p["end"]}
+    if over & BILABIAL:
+        return MISS_CLASSES[0]  # the recognizer heard it; the closure is elsewhere in time
+    if over & OTHER_STOPS_NASALS:
+        return MISS_CLASSES[1]
+    if "" in over:
+        return MISS_CLASSES[2]
+    return MISS_CLASSES[3]
+
+
 tally = {"tts": [0, 0, 0, 0], "transcript": [0, 0, 0, 0], "alone": [0, 0, 0, 0]}  # vowels open, vowels, bilabials closed, bilabials
 for i, (tts, params, text) in enumerate(LINES):
     wav = "line%d.wav" % i
@@ -112,7 +130,8 @@ for i, (tts, params, text) in enumerate(LINES):
             "deform": {"type": "fg.face.deformer/1", "inputs": {"mesh": "head.mesh", "speech": "lips.motion",
                                                                "phonemes": "speech.phonemes"}},
             "pm": {"type": "fg.probe/1", "inputs": {"in": "head.mesh"}, "params": {"path": "mesh"}},
-            "pv": {"type": "fg.probe/1", "inputs": {"in": "deform.motion"}, "params": {"path": "vmo"}}})
+            "pv": {"type": "fg.probe/1", "inputs": {"in": "deform.motion"}, "params": {"path": "vmo"}},
+            "pp": {"type": "fg.probe/1", "inputs": {"in": "speech.phonemes"}, "params": {"path": "phonemes"}}})
         r = run(g, out)
         if not check(r.returncode == 0, "%s %s (%s): align graph failed: %s" % (tts, params, mode, r.stderr)):
             continue
@@ -126,6 +145,10 @@ for i, (tts, params, text) in enumerate(LINES):
             for p, g in zip(vowels, va):
                 if g <= 0.25 * largest:
                     print("  closed vowel: %s %.3f-%.3f gap %.2f mm" % (p["symbol"], p["start"], p["end"], g))
+            heard = json.load(open(os.path.join(out, "phonemes.json")))["phonemes"]
+            for p, g in zip(bilabials, ba):
+                if g >= 1.0:
+                    misses[mode][miss_class(p, heard)] += 1
         t = tally[mode]
         t[0] += sum(g > 0.25 * largest for g in va)
         t[1] += len(va)
@@ -141,6 +164,8 @@ for mode, need_v, need_b in (("tts", 1.0, 1.0), ("transcript", 0.88, 0.90), ("al
           % (mode, 100.0 * vo / max(vn, 1), vo, vn, 100.0 * bc / max(bn, 1), bc, bn))
     check(vn > 30 and vo >= need_v * vn, "%s: vowels open %d/%d" % (mode, vo, vn))
     check(bn > 15 and bc >= need_b * bn, "%s: p/b/m closed %d/%d" % (mode, bc, bn))
+    if os.environ.get("FG_ALIGN_DEBUG"):
+        print("  p/b/m missed: " + ", ".join("%s %d" % kv for kv in misses[mode].items()))
 
 # ---- 2. the example graphs ----------------------------------------------
 for name in ("textgrid", "transcript", "audio_only"):

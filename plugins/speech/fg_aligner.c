@@ -680,6 +680,66 @@ static size_t checked_pieces(const fg_sphinx_seg *forced, size_t nforced, frame_
     return (npieces + CHECK_EVERY - 1) / CHECK_EVERY;
 }
 
+/* ------------------------------------------------------------------ */
+/* Bilabials heard in the audio alone                                  */
+
+static int phone_is(int phone, const char *const *names) {
+    const char *name = fg_sphinx_phone_name(phone);
+    for (; name && *names; names++)
+        if (strcmp(name, *names) == 0) return 1;
+    return 0;
+}
+
+static const char *const BILABIALS[] = {"P", "B", "M", NULL};
+static const char *const PLOSIVE_BILABIALS[] = {"P", "B", NULL};
+static const char *const OTHER_NASALS[] = {"N", "NG", NULL};
+
+/* Frames a recognized bilabial's closure takes from its neighbours: the
+ * recognizer labels a /p b/ by its burst, the lips closing one frame
+ * before, and an /m/ by its murmur, about a frame short at each end.
+ * A neighbour keeps at least MIN_PHONE_FRAMES. */
+#define CLOSURE_LEAD 1
+#define CLOSURE_TRAIL_M 1
+
+static void take_frames(fg_sphinx_seg *from, int *edge, int dir, int frames) {
+    int spare = from->ef - from->sf + 1 - MIN_PHONE_FRAMES;
+    if (frames > spare) frames = spare;
+    if (frames <= 0) return;
+    if (dir < 0) from->ef -= frames, *edge -= frames;
+    else from->sf += frames, *edge += frames;
+}
+
+/* The recognizer's bilabials as the lips make them (segments in place;
+ * returns their new count).  An n or ng heard right before a bilabial is
+ * its closure heard early (and an English n before a bilabial is said
+ * with the lips closed): the bilabial starts there.  Then each closure
+ * takes CLOSURE_LEAD frames before it and an /m/ CLOSURE_TRAIL_M after.
+ * Without the language model (fg_sphinx_phones) and with these, the
+ * lip-sync test's p/b/m closed from the audio alone went 61 -> 71 %; on
+ * its held-out lines p/b/m heard 45 -> 50 of 78, but other phones heard
+ * as p/b/m 11 -> 18 of 419 and vowels on the lines without p/b/m 71 -> 67
+ * of 74 (with them 95 -> 98 of 118).  Either part alone gained less: the
+ * language model kept, 67 %; these left out, 57 %. */
+static size_t bilabial_closures(fg_sphinx_seg *segs, size_t n) {
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (k > 0 && phone_is(segs[i].phone, BILABIALS) && phone_is(segs[k - 1].phone, OTHER_NASALS)) {
+            segs[k - 1].phone = segs[i].phone;
+            segs[k - 1].ef = segs[i].ef;
+            segs[k - 1].ascr += segs[i].ascr;
+        } else {
+            segs[k++] = segs[i];
+        }
+    }
+    for (size_t i = 0; i < k; i++) {
+        if (!phone_is(segs[i].phone, BILABIALS)) continue;
+        if (i > 0 && !phone_is(segs[i - 1].phone, BILABIALS)) take_frames(&segs[i - 1], &segs[i].sf, -1, CLOSURE_LEAD);
+        if (i + 1 < k && !phone_is(segs[i].phone, PLOSIVE_BILABIALS) && !phone_is(segs[i + 1].phone, BILABIALS))
+            take_frames(&segs[i + 1], &segs[i].ef, +1, CLOSURE_TRAIL_M);
+    }
+    return k;
+}
+
 static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_align_opts *o, fg_align_report *rep,
                         fg_speech_warn_fn warn, void *wctx, char *err, size_t errlen) {
     int *chain = NULL, *word_of = NULL;
@@ -706,6 +766,7 @@ static int align_sphinx(fg_utterance *u, const short *pcm, size_t n, const fg_al
             fail(err, errlen, rc, "%s: %s", o->where, why);
             goto done;
         }
+        nfree = bilabial_closures(freeseg, nfree);
         for (size_t i = 0; i < nfree && rc == 0; i++) rc = push_seg(u, &freeseg[i], -1) ? FG_ENOMEM : 0;
         rep->confidence = 1; /* nothing to compare with */
         goto finish;

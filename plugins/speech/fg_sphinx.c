@@ -272,22 +272,21 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
     return rc;
 }
 
+/* Neither free recognition takes the phone language model: it favours
+ * the common alveolars, and heard a fast /p b m/ as /t d n/ or /k g ŋ/.
+ * Without it the recognizer hears more of them as bilabials, if often
+ * late or after a spurious n (see fg_aligner.c's bilabial_closures). */
 int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, size_t n, fg_sphinx_seg **segs,
                      size_t *nsegs, double *ascr, char *err, size_t errlen) {
     int m = mode == FG_SPHINX_YARDSTICK;
     if (!s->free_ps[m]) {
-        char lm[1024];
-        snprintf(lm, sizeof lm, "%s/en-us/en-us-phone.lm.bin", FG_SPHINX_MODEL_DIR);
         s->free_ps[m] = m ? yardstick_decoder_new(&s->free_config[m]) : decoder_new(&s->free_config[m], "1", 1);
         if (!s->free_ps[m]) return bad_model(err, errlen);
         /* Free recognition may prune as PocketSphinx does by default (it
          * has no one path to keep), at a fraction of the cost. */
         set_beams(s->free_config[m], 1e-48, 1e-48, 7e-29);
-        int rc = m ? ps_set_allphone(s->free_ps[m], "fg_phones", NULL)
-                   : ps_set_allphone_file(s->free_ps[m], "fg_phones", lm);
-        if (rc < 0)
-            return fail(err, errlen, FG_EIO, "cannot load the PocketSphinx phone model %s (package pocketsphinx-en-us)",
-                        lm);
+        if (ps_set_allphone(s->free_ps[m], "fg_phones", NULL) < 0)
+            return fail(err, errlen, FG_EIO, "PocketSphinx refused the free phone recognition");
     }
     int rc = decode(s->free_ps[m], "fg_phones", pcm, n, segs, nsegs, ascr, err, errlen);
     if (rc == 0 && m) yardstick_to_frames(*segs, *nsegs, ascr);

@@ -27,12 +27,12 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
                     const unsigned char *may_end, double skip_prob, double beam, fg_sphinx_seg **segs, size_t *nsegs,
                     double *ascr, char *err, size_t errlen);
 
-/* Free phone recognition (all-phone search), in one of two decoders:
- * RECOGNIZE, the phones of audio alone (every frame scored, with the
- * phone language model); YARDSTICK, the best acoustic score any phones
- * reach, which an alignment's confidence is measured against (20 ms
- * frames, 2 Gaussians a phone, no language model: 25 % of the cost; its
- * segments come back in 10 ms frames like the others'). */
+/* Free phone recognition (all-phone search, no language model), in one
+ * of two decoders: RECOGNIZE, the phones of audio alone (every frame
+ * scored); YARDSTICK, the best acoustic score any phones reach, which an
+ * alignment's confidence is measured against (20 ms frames, 2 Gaussians
+ * a phone: 25 % of the cost; its segments come back in 10 ms frames like
+ * the others'). */
 typedef enum fg_sphinx_free_mode { FG_SPHINX_RECOGNIZE, FG_SPHINX_YARDSTICK } fg_sphinx_free_mode;
 int fg_sphinx_phones(fg_sphinx *s, fg_sphinx_free_mode mode, const short *pcm, size_t n, fg_sphinx_seg **segs,
                      size_t *nsegs, double *ascr, char *err, size_t errlen);

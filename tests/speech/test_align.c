@@ -250,8 +250,8 @@ static void test_english(void) {
  * as vowels, and the other phones heard as p/b/m (a false closure), on
  * lines with p/b/m and on lines without any.  A prior that makes every
  * doubtful stop a bilabial trades false closures for p/b/m: the floors
- * keep what is reached today (p/b/m 58 %, vowels 86 %, 96 % on the lines
- * without p/b/m, false p/b/m 2.6 %). */
+ * keep what is reached today (p/b/m 64 %, vowels 83 %, 91 % on the lines
+ * without p/b/m, false p/b/m 4.3 %). */
 static const line held_out[] = {
     {0, "en-us+m3", 165, "Remember to buy some bread, plums and maple syrup from the market."},
     {0, "en-gb", 180, "The baby happily grabbed a blue ribbon from my basket."},
@@ -315,8 +315,8 @@ static void test_alone_held_out(void) {
     }
     printf("audio alone, held-out lines: p/b/m %d/%d, vowels %d/%d (without p/b/m: %d/%d), false p/b/m %d/%d\n", bc, b,
            vo[0], v[0], vo[1], v[1], of, o);
-    CHECK(b > 60 && bc >= 0.50 * b);
-    CHECK(v[0] > 100 && vo[0] >= 0.75 * v[0]);
+    CHECK(b > 60 && bc >= 0.64 * b);
+    CHECK(v[0] > 100 && vo[0] >= 0.83 * v[0]);
     CHECK(v[1] > 60 && vo[1] >= 0.90 * v[1]);
     CHECK(o > 300 && of <= 0.045 * o);
 }

@@ -26,7 +26,8 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
 
 # fg_align.c: the alignment-file reader (TextGrid, JSON, Rhubarb), which
 # the recorded line and the expression importer share.
-add_library(fg_speech_lib STATIC fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_espeak_voices.c fg_viseme_prebuilt.c
+add_library(fg_speech_lib STATIC fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_espeak_server.c fg_espeak_voices.c
+  fg_viseme_prebuilt.c
   fg_align.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
 target_include_directories(fg_speech_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})

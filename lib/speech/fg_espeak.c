@@ -28,6 +28,7 @@
 #include "fg_clock.h"
 
 #include "fg_espeak_lib.h"
+#include "fg_espeak_server.h"
 #include "fg_espeak_voices.h"
 
 #include <ctype.h>
@@ -261,33 +262,14 @@ static int read_all(int fd, void *buf, size_t n, double deadline) {
     return 0;
 }
 
-/* In a fresh child: close every descriptor from 3 up except a and b
- * (b may be -1). */
-static void close_others(int a, int b) {
-    int lo = a < b ? a : b, hi = a < b ? b : a;
-    if (lo < 0) lo = hi, hi = -1;
-    unsigned from = 3;
-    if (lo >= 3) {
-        if ((unsigned)lo > from) (void)close_range(from, (unsigned)lo - 1, 0);
-        from = (unsigned)lo + 1;
-    }
-    if (hi >= 3) {
-        if ((unsigned)hi > from) (void)close_range(from, (unsigned)hi - 1, 0);
-        from = (unsigned)hi + 1;
-    }
-    (void)close_range(from, ~0U, 0);
-}
-
-/* Start a child running body(fd, audio_fd, arg) with a pipe back (*rfd
- * reads it) and, if rafd, a second one for the samples (*rafd). */
-static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *arg, int *rfd, int *rafd, char *err,
-                         size_t errlen) {
-    int fds[2], afds[2] = {-1, -1};
-    if (pipe(fds) != 0) {
+/* The pipes of one call: fds for the reply and, if afds, one for the
+ * samples.  0, or -1 with a message. */
+static int open_pipes(int fds[2], int afds[2], int flags, char *err, size_t errlen) {
+    if (pipe2(fds, flags) != 0) {
         snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
         return -1;
     }
-    if (rafd && pipe(afds) != 0) {
+    if (afds && pipe2(afds, flags) != 0) {
         snprintf(err, errlen, "espeak-ng: cannot create a pipe: %s", strerror(errno));
         close(fds[0]);
         close(fds[1]);
@@ -296,7 +278,16 @@ static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *ar
     /* A samples pipe that holds a whole line (~440 KB for 10 s), so the
      * child never keeps them itself.  Best effort: the system may cap pipe
      * sizes lower; the child then holds the rest. */
-    if (rafd) (void)fcntl(afds[1], F_SETPIPE_SZ, 1 << 20);
+    if (afds) (void)fcntl(afds[1], F_SETPIPE_SZ, 1 << 20);
+    return 0;
+}
+
+/* Start a child running body(fd, audio_fd, arg) with a pipe back (*rfd
+ * reads it) and, if rafd, a second one for the samples (*rafd). */
+static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *arg, int *rfd, int *rafd, char *err,
+                         size_t errlen) {
+    int fds[2], afds[2] = {-1, -1};
+    if (open_pipes(fds, rafd ? afds : NULL, 0, err, errlen) != 0) return -1;
     fflush(NULL); /* the child must not inherit half-written stdio buffers */
     pid_t pid = fork();
     if (pid < 0) {
@@ -314,7 +305,7 @@ static pid_t start_child(void (*body)(int fd, int audio_fd, void *arg), void *ar
          * another call's pipe, inherited because that call runs in another
          * thread, would keep its pipe open after its own child dies (no EOF
          * for its reader) and could leave that child blocked in write. */
-        close_others(fds[1], afds[1]);
+        fg_espeak_close_others(fds[1], afds[1]);
         body(fds[1], afds[1], arg);
         _exit(1);
     }
@@ -400,26 +391,89 @@ static int read_samples(int fd, audio_out *a, double deadline) {
 /* One request at work in a child (child_begin), until child_reply or
  * child_stop. */
 typedef struct child_job {
-    pid_t pid;       /* -1 once reaped */
-    int fd, afd;     /* the reply pipe; the samples pipe (-1: none) */
-    double deadline; /* when the child is stopped */
+    pid_t pid;               /* -1 once reaped; 0 while the server runs it */
+    fg_espeak_remote remote; /* the server's child (remote.ctl >= 0), else pid's */
+    int fd, afd;             /* the reply pipe; the samples pipe (-1: none) */
+    double deadline;         /* when the child is stopped */
 } child_job;
 
-/* Start one request in a child.  es NULL: the child loads the library.
- * file_id: the voice file to load ("" none: by name).  audio: the samples
- * come through a pipe of their own. */
+/* In a child of the server: the request, with the library the server
+ * has loaded. */
+static void server_body(int fd, int audio_fd, const fg_espeak_request *q) {
+    child_main(fd, audio_fd, fg_espeak_lib_loaded(), q->has_text ? q->text : NULL, q->voice, q->file_id, q->rate,
+               q->pitch);
+}
+
+/* Have the server run the request (this process has the library loaded).
+ * 0, or -1 when there is no server (nothing left open). */
+static int server_begin(const char *text, const char *voice, const char *file_id, int rate, int pitch, int audio,
+                        child_job *j) {
+    fg_espeak_request *q = malloc(sizeof *q);
+    if (!q) return -1;
+    memset(q, 0, offsetof(fg_espeak_request, text));
+    q->rate = rate;
+    q->pitch = pitch;
+    q->has_text = text != NULL;
+    q->has_audio = audio != 0;
+    snprintf(q->voice, sizeof q->voice, "%s", voice);
+    snprintf(q->file_id, sizeof q->file_id, "%s", file_id);
+    q->text_len = text ? (uint32_t)strlen(text) : 0;
+    memcpy(q->text, text ? text : "", q->text_len + 1);
+    char err[256];
+    int fds[2], afds[2] = {-1, -1};
+    int rc = open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err);
+    if (rc == 0) {
+        rc = fg_espeak_server_call(server_body, q, fds[1], afds[1], &j->remote);
+        close(fds[1]);
+        if (audio) close(afds[1]);
+        if (rc == 0) {
+            j->pid = 0;
+            j->fd = fds[0];
+            j->afd = afds[0];
+        } else {
+            close(fds[0]);
+            if (audio) close(afds[0]);
+        }
+    }
+    free(q);
+    return rc;
+}
+
+/* Start one request in a child.  es NULL: the child loads the library
+ * (forked from here: the process is still small); else the server forks
+ * it, or this process when there is no server.  file_id: the voice file
+ * to load ("" none: by name).  audio: the samples come through a pipe of
+ * their own. */
 static int child_begin(const fg_espeak_api *es, const char *text, const char *voice, const char *file_id, int rate,
                        int pitch, int audio, child_job *j, char *err, size_t errlen) {
     j->pid = -1;
     j->fd = j->afd = -1;
+    j->remote.ctl = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
-    synth_req q = {es, text, voice, file_id, rate, pitch};
-    j->pid = start_child(synth_body, &q, &j->fd, audio ? &j->afd : NULL, err, errlen);
-    if (j->pid < 0) return FG_EINTERNAL;
+    if (!es || server_begin(text, voice, file_id, rate, pitch, audio, j) != 0) {
+        synth_req q = {es, text, voice, file_id, rate, pitch};
+        j->pid = start_child(synth_body, &q, &j->fd, audio ? &j->afd : NULL, err, errlen);
+        if (j->pid < 0) return FG_EINTERNAL;
+    }
     /* espeak-ng runs far faster than real time: allow 10 s plus 5 ms per
      * byte of text (a full 16 KB line: ~90 s). */
     j->deadline = fg_clock_mono() + 10.0 + 0.005 * (double)(text ? strlen(text) : 0);
     return FG_OK;
+}
+
+/* Close the reply pipe, stop the child if stop, and wait until it is
+ * reaped (end_child).  0 with *status, or -1 with a message in why when
+ * the server lost it. */
+static int end_job(child_job *j, int stop, int *status, char *why, size_t whylen) {
+    int rc = 0;
+    if (j->remote.ctl >= 0) {
+        close(j->fd);
+        rc = fg_espeak_remote_end(&j->remote, stop, status, why, whylen);
+    } else {
+        end_child(j->pid, j->fd, stop, status);
+    }
+    j->pid = -1;
+    return rc;
 }
 
 /* Kill and reap a child whose reply is not wanted. */
@@ -427,8 +481,8 @@ static void child_stop(child_job *j) {
     if (j->pid < 0) return;
     if (j->afd >= 0) close(j->afd);
     int status;
-    end_child(j->pid, j->fd, 1, &status);
-    j->pid = -1;
+    char why[256];
+    (void)end_job(j, 1, &status, why, sizeof why);
 }
 
 /* Read the child's reply and reap it.  With a (synthesis): *evs
@@ -463,8 +517,8 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
     if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
     if (afd >= 0) close(afd);
     int status;
-    end_child(j->pid, fd, st != 0 || rc != FG_OK, &status);
-    j->pid = -1;
+    char why[256];
+    int lost = end_job(j, st != 0 || rc != FG_OK, &status, why, sizeof why);
     if (rc == FG_OK) {
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
@@ -472,6 +526,9 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
         } else if (refused) {
             snprintf(err, errlen, "%s", r->err);
             rc = r->rc;
+        } else if ((st != 0 || trailer != TRAILER) && lost) {
+            snprintf(err, errlen, "%s", why);
+            rc = FG_EINTERNAL;
         } else if (st != 0 || trailer != TRAILER) {
             snprintf(err, errlen, "espeak-ng: the synthesis process failed (%s %d)",
                      WIFSIGNALED(status) ? "signal" : "exit",
@@ -887,4 +944,9 @@ int fg_espeak_synth_into(const char *text, const char *voice, int rate_wpm, int 
 int fg_espeak_synth_via(const char *text, const char *voice, const char *file_id, int rate_wpm, int pitch,
                         fg_utterance *out, char *err, size_t errlen) {
     return synth_via(text, voice, file_id, rate_wpm, pitch, NULL, NULL, out, err, errlen);
+}
+
+pid_t fg_espeak_job_pid(fg_espeak_job *job) {
+    if (!job || job->child.pid < 0) return -1;
+    return job->child.remote.ctl >= 0 ? fg_espeak_remote_pid(&job->child.remote) : job->child.pid;
 }

@@ -1,0 +1,460 @@
+/* fg_espeak_server — the fork server for espeak-ng children (see
+ * fg_espeak_server.h).
+ *
+ * Protocol.  The process and its server share a SOCK_SEQPACKET
+ * socketpair.  A call is one message: the request (its text cut to its
+ * length) with, by SCM_RIGHTS, the write ends of the call's pipes and one
+ * end of a socketpair of its own ("ctl").  The server forks the child,
+ * closes its copies of the pipes (so that the caller sees EOF when the
+ * child dies) and says on ctl STARTED(pid), then EXITED(wait status) once
+ * it has reaped the child, or NOFORK(errno).  The caller writes one byte
+ * on ctl to have the child killed; a ctl closed by the caller kills it
+ * too.  The server learns of a child's end through its pidfd.
+ *
+ * Why fork the server from the process rather than start a helper
+ * program: there is no program to install and find beside every binary
+ * that links this library (the runner, the editor, tests, benchmarks),
+ * and the server has the library and its state exactly as a child forked
+ * from the process would, so outputs are the same by construction.  It
+ * is forked at the first call after the library is loaded, before a
+ * long-lived process has grown; its pages stay shared with the process
+ * until the process writes them (then each costs the server one page). */
+#define _GNU_SOURCE /* close_range, MSG_CMSG_CLOEXEC, gettid */
+#include "fg_espeak_server.h"
+
+#include "fg_clock.h"
+
+#include <errno.h>
+#include <poll.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/syscall.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#define REQUEST_MAGIC 0x71537346u
+/* Children the server runs at once; a call beyond them is refused
+ * (NOFORK, EAGAIN). */
+#define MAX_KIDS 256
+/* How long a caller waits for the server's word once its child has
+ * answered or been told to stop. */
+#define ANSWER_S 10.0
+
+enum { WORD_STARTED = 1, WORD_EXITED, WORD_NOFORK };
+
+typedef struct word {
+    int32_t kind, value;
+} word;
+
+void fg_espeak_close_others(int a, int b) {
+    int lo = a < b ? a : b, hi = a < b ? b : a;
+    if (lo < 0) lo = hi, hi = -1;
+    unsigned from = 3;
+    if (lo >= 3) {
+        if ((unsigned)lo > from) (void)close_range(from, (unsigned)lo - 1, 0);
+        from = (unsigned)lo + 1;
+    }
+    if (hi >= 3) {
+        if ((unsigned)hi > from) (void)close_range(from, (unsigned)hi - 1, 0);
+        from = (unsigned)hi + 1;
+    }
+    (void)close_range(from, ~0U, 0);
+}
+
+static void say(int ctl, int kind, int value) {
+    word w = {kind, value};
+    (void)send(ctl, &w, sizeof w, MSG_NOSIGNAL | MSG_DONTWAIT);
+}
+
+/* ------------------------------------------------------------------ */
+/* The server                                                          */
+
+typedef struct kid {
+    pid_t pid;
+    int pidfd, ctl; /* ctl -1 once the caller closed it */
+} kid;
+
+static kid kids[MAX_KIDS];
+static int nkids;
+static fg_espeak_request req; /* the request being started */
+
+/* Kill every child, reap them and exit: the process is gone. */
+static void server_exit(void) {
+    for (int i = 0; i < nkids; i++) kill(kids[i].pid, SIGKILL);
+    for (int i = 0; i < nkids; i++)
+        while (waitpid(kids[i].pid, NULL, 0) < 0 && errno == EINTR) {}
+    _exit(0);
+}
+
+/* Receive one request: 1 with its descriptors (afd -1 without audio),
+ * 0 for a malformed one (dropped), -1 when the process has gone. */
+static int receive(int sock, int *fd, int *afd, int *ctl) {
+    struct iovec iov = {&req, sizeof req};
+    union {
+        struct cmsghdr h;
+        char buf[CMSG_SPACE(3 * sizeof(int))];
+    } cm;
+    struct msghdr mh = {.msg_iov = &iov, .msg_iovlen = 1, .msg_control = cm.buf, .msg_controllen = sizeof cm.buf};
+    ssize_t n = recvmsg(sock, &mh, MSG_CMSG_CLOEXEC);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN)) return 0;
+    if (n <= 0) return -1;
+    int fds[3], nfd = 0;
+    for (struct cmsghdr *c = CMSG_FIRSTHDR(&mh); c; c = CMSG_NXTHDR(&mh, c)) {
+        if (c->cmsg_level != SOL_SOCKET || c->cmsg_type != SCM_RIGHTS) continue;
+        size_t k = (c->cmsg_len - CMSG_LEN(0)) / sizeof(int);
+        for (size_t i = 0; i < k; i++) {
+            int x;
+            memcpy(&x, CMSG_DATA(c) + i * sizeof(int), sizeof x);
+            if (nfd < 3) fds[nfd++] = x;
+            else close(x);
+        }
+    }
+    size_t head = offsetof(fg_espeak_request, text);
+    int ok = !(mh.msg_flags & (MSG_CTRUNC | MSG_TRUNC)) && (size_t)n > head && req.magic == REQUEST_MAGIC &&
+             req.text_len <= FG_SPEECH_MAX_TEXT && (size_t)n >= head + req.text_len + 1 &&
+             nfd == (req.has_audio ? 3 : 2);
+    if (!ok) {
+        for (int i = 0; i < nfd; i++) close(fds[i]);
+        return 0;
+    }
+    req.text[req.text_len] = 0;
+    req.voice[sizeof req.voice - 1] = 0;
+    req.file_id[sizeof req.file_id - 1] = 0;
+    *fd = fds[0];
+    *afd = req.has_audio ? fds[1] : -1;
+    *ctl = fds[nfd - 1];
+    return 1;
+}
+
+/* Fork the request's child and watch it. */
+static void start_kid(fg_espeak_body_fn body, pid_t self, int fd, int afd, int ctl) {
+    if (nkids == MAX_KIDS) {
+        say(ctl, WORD_NOFORK, EAGAIN);
+        close(fd), close(ctl);
+        if (afd >= 0) close(afd);
+        return;
+    }
+    pid_t pid = fork();
+    if (pid == 0) {
+        prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != self) _exit(1); /* the server died before prctl */
+        signal(SIGPIPE, SIG_DFL);        /* a caller gone: die in write */
+        fg_espeak_close_others(fd, afd);
+        body(fd, afd, &req);
+        _exit(1);
+    }
+    int why = errno;
+    close(fd);
+    if (afd >= 0) close(afd);
+    int pidfd = pid > 0 ? (int)syscall(SYS_pidfd_open, pid, 0) : -1;
+    if (pid > 0 && pidfd < 0) { /* cannot watch it: do not let it run */
+        why = errno;
+        kill(pid, SIGKILL);
+        while (waitpid(pid, NULL, 0) < 0 && errno == EINTR) {}
+        pid = -1;
+    }
+    if (pid < 0) {
+        say(ctl, WORD_NOFORK, why);
+        close(ctl);
+        return;
+    }
+    say(ctl, WORD_STARTED, pid);
+    kids[nkids++] = (kid){pid, pidfd, ctl};
+}
+
+/* A child's ctl is readable: the caller wants it stopped (a byte), or
+ * has gone (EOF): kill it either way; its pidfd then reports its end. */
+static void kid_told(kid *k) {
+    char c;
+    ssize_t n = recv(k->ctl, &c, 1, MSG_DONTWAIT);
+    if (n < 0 && (errno == EAGAIN || errno == EINTR)) return;
+    kill(k->pid, SIGKILL);
+    if (n <= 0) {
+        close(k->ctl);
+        k->ctl = -1;
+    }
+}
+
+static void kid_ended(int i) {
+    kid *k = &kids[i];
+    int status = 0;
+    while (waitpid(k->pid, &status, 0) < 0 && errno == EINTR) {}
+    if (k->ctl >= 0) {
+        say(k->ctl, WORD_EXITED, status);
+        close(k->ctl);
+    }
+    close(k->pidfd);
+    kids[i] = kids[--nkids];
+}
+
+static void server_main(int sock, fg_espeak_body_fn body) {
+    pid_t self = getpid();
+    /* Signals as a plain process has them: the host's handlers would run
+     * here on its copies of its state.  Ctrl-C is the host's to handle. */
+    sigset_t none;
+    sigemptyset(&none);
+    sigprocmask(SIG_SETMASK, &none, NULL);
+    signal(SIGINT, SIG_IGN);
+    signal(SIGPIPE, SIG_IGN);
+    signal(SIGCHLD, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    signal(SIGHUP, SIG_DFL);
+    /* Only the socket: a copy of another descriptor would keep, say, a
+     * pipe the host closes open for as long as the server lives. */
+    fg_espeak_close_others(sock, -1);
+    static struct pollfd pf[1 + 2 * MAX_KIDS];
+    for (;;) {
+        pf[0] = (struct pollfd){sock, POLLIN, 0};
+        for (int i = 0; i < nkids; i++) {
+            pf[1 + 2 * i] = (struct pollfd){kids[i].pidfd, POLLIN, 0};
+            pf[2 + 2 * i] = (struct pollfd){kids[i].ctl, POLLIN, 0}; /* -1: ignored */
+        }
+        int n = nkids;
+        if (poll(pf, (nfds_t)(1 + 2 * n), -1) < 0) {
+            if (errno == EINTR) continue;
+            server_exit();
+        }
+        for (int i = n - 1; i >= 0; i--) { /* from the end: kid_ended moves the last into i */
+            if (kids[i].ctl >= 0 && pf[2 + 2 * i].revents) kid_told(&kids[i]);
+            if (pf[1 + 2 * i].revents) kid_ended(i);
+        }
+        if (pf[0].revents & POLLIN) {
+            int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
+            if (got < 0) server_exit();
+            if (got > 0) start_kid(body, self, fd, afd, ctl);
+        } else if (pf[0].revents) {
+            server_exit();
+        }
+    }
+}
+
+/* ------------------------------------------------------------------ */
+/* The process's side                                                  */
+
+static pthread_mutex_t srv_mu = PTHREAD_MUTEX_INITIALIZER;
+static pthread_once_t init_once_flag = PTHREAD_ONCE_INIT;
+static atomic_int srv_off;
+static struct {
+    pid_t owner; /* the process that started it */
+    pid_t pid;
+    int sock;   /* -1: none */
+    int failed; /* could not start: this process forks its own children */
+} srv = {0, 0, -1, 0};
+
+/* In a forked process: the server is the parent's; drop this copy of its
+ * socket (it would keep the server alive past the parent) and start
+ * afresh.  The child has one thread: the lock is re-made, not taken. */
+static void forget_server(void) {
+    if (srv.sock >= 0) close(srv.sock);
+    srv.sock = -1;
+    srv.pid = srv.owner = 0;
+    srv.failed = 0;
+    pthread_mutex_t fresh = PTHREAD_MUTEX_INITIALIZER;
+    srv_mu = fresh;
+}
+
+/* FG_ESPEAK_SERVER=0 turns the server off: every call forks from the
+ * process, as before there was one. */
+static void init_once(void) {
+    const char *e = getenv("FG_ESPEAK_SERVER");
+    if (e && strcmp(e, "0") == 0) atomic_store(&srv_off, 1);
+    (void)pthread_atfork(NULL, NULL, forget_server);
+}
+
+/* Under srv_mu: fork the server.  0, or -1 (no server: forks stay here). */
+static int start_server(fg_espeak_body_fn body) {
+    int probe = (int)syscall(SYS_pidfd_open, getpid(), 0); /* the server watches its children so */
+    if (probe < 0) return -1;
+    close(probe);
+    int sv[2];
+    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return -1;
+    pid_t host = getpid();
+    /* The parent-death signal follows the thread that forks: only the
+     * main thread lives as long as the process.  The socket's EOF ends
+     * the server in every case. */
+    int main_thread = gettid() == host;
+    fflush(NULL); /* the server must not inherit half-written stdio buffers */
+    pid_t pid = fork();
+    if (pid == 0) {
+        if (main_thread) prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (getppid() != host) _exit(0);
+        close(sv[0]);
+        server_main(sv[1], body);
+        _exit(0);
+    }
+    close(sv[1]);
+    if (pid < 0) {
+        close(sv[0]);
+        return -1;
+    }
+    srv.owner = host;
+    srv.pid = pid;
+    srv.sock = sv[0];
+    return 0;
+}
+
+/* Under srv_mu: the server is gone (or unusable): close its socket and
+ * reap it. */
+static void drop_server(void) {
+    close(srv.sock);
+    srv.sock = -1;
+    if (waitpid(srv.pid, NULL, WNOHANG) == 0) {
+        kill(srv.pid, SIGKILL);
+        while (waitpid(srv.pid, NULL, 0) < 0 && errno == EINTR) {}
+    }
+    srv.pid = 0;
+}
+
+/* Send q with its descriptors.  0 sent (*ctl the caller's end), -1 the
+ * server is gone, -2 another failure (this call forks here). */
+static int send_request(const fg_espeak_request *q, int fd, int afd, int *ctl) {
+    int cp[2];
+    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, cp) != 0) return -2;
+    int fds[3] = {fd, afd, cp[1]}, nfd = 3;
+    if (afd < 0) fds[1] = cp[1], nfd = 2;
+    struct iovec iov = {(void *)q, offsetof(fg_espeak_request, text) + q->text_len + 1};
+    union {
+        struct cmsghdr h;
+        char buf[CMSG_SPACE(3 * sizeof(int))];
+    } cm;
+    memset(&cm, 0, sizeof cm);
+    struct msghdr mh = {
+        .msg_iov = &iov, .msg_iovlen = 1, .msg_control = cm.buf, .msg_controllen = CMSG_SPACE(nfd * sizeof(int))};
+    struct cmsghdr *c = CMSG_FIRSTHDR(&mh);
+    c->cmsg_level = SOL_SOCKET;
+    c->cmsg_type = SCM_RIGHTS;
+    c->cmsg_len = CMSG_LEN(nfd * sizeof(int));
+    memcpy(CMSG_DATA(c), fds, nfd * sizeof(int));
+    ssize_t n;
+    while ((n = sendmsg(srv.sock, &mh, MSG_NOSIGNAL)) < 0 && errno == EINTR) {}
+    int why = errno;
+    close(cp[1]);
+    if (n != (ssize_t)iov.iov_len) {
+        close(cp[0]);
+        return n < 0 && (why == EPIPE || why == ECONNRESET || why == ENOTCONN) ? -1 : -2;
+    }
+    *ctl = cp[0];
+    return 0;
+}
+
+int fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd, fg_espeak_remote *r) {
+    r->ctl = -1;
+    r->pid = 0;
+    pthread_once(&init_once_flag, init_once);
+    if (atomic_load(&srv_off)) return -1;
+    q->magic = REQUEST_MAGIC;
+    pthread_mutex_lock(&srv_mu);
+    if (srv.sock >= 0 && srv.owner != getpid()) { /* a parent's, copied by a fork pthread_atfork missed */
+        close(srv.sock);
+        srv.sock = -1;
+        srv.pid = 0;
+    }
+    int sent = -2;
+    for (int attempt = 0; attempt < 2; attempt++) { /* a dead server is restarted once */
+        if (srv.sock < 0 && !srv.failed && start_server(body) != 0) srv.failed = 1;
+        if (srv.sock < 0) break;
+        sent = send_request(q, fd, audio_fd, &r->ctl);
+        if (sent != -1) break;
+        drop_server();
+    }
+    pthread_mutex_unlock(&srv_mu);
+    return sent == 0 ? 0 : -1;
+}
+
+/* The server closed a call's ctl without a word: if it has died, reap it
+ * so that the next call starts another. */
+static void server_lost(void) {
+    pthread_mutex_lock(&srv_mu);
+    if (srv.sock >= 0 && srv.owner == getpid() && waitpid(srv.pid, NULL, WNOHANG) == srv.pid) {
+        close(srv.sock);
+        srv.sock = -1;
+        srv.pid = 0;
+    }
+    pthread_mutex_unlock(&srv_mu);
+}
+
+/* The server's next word before the deadline: 0, -1 ctl closed, -2 none
+ * in time.  peek: leave it to be read again. */
+static int read_word(int ctl, word *w, double deadline, int peek) {
+    for (;;) {
+        double left = deadline - fg_clock_mono();
+        if (left <= 0) return -2;
+        struct pollfd pfd = {ctl, POLLIN, 0};
+        int pr = poll(&pfd, 1, (int)(left * 1000) + 1);
+        if (pr < 0 && errno == EINTR) continue;
+        if (pr < 0) return -1;
+        if (pr == 0) return -2;
+        ssize_t n = recv(ctl, w, sizeof *w, peek ? MSG_PEEK : 0);
+        if (n < 0 && errno == EINTR) continue;
+        return n == (ssize_t)sizeof *w ? 0 : -1;
+    }
+}
+
+static void tell_stop(int ctl) {
+    char k = 'k';
+    (void)send(ctl, &k, 1, MSG_NOSIGNAL);
+}
+
+pid_t fg_espeak_remote_pid(fg_espeak_remote *r) {
+    word w;
+    if (r->pid == 0 && r->ctl >= 0 && read_word(r->ctl, &w, fg_clock_mono() + 5.0, 1) == 0 && w.kind == WORD_STARTED &&
+        read_word(r->ctl, &w, fg_clock_mono() + 5.0, 0) == 0)
+        r->pid = w.value;
+    return r->pid > 0 ? r->pid : -1;
+}
+
+int fg_espeak_remote_end(fg_espeak_remote *r, int stop, int *status, char *err, size_t errlen) {
+    *status = 0;
+    if (stop) tell_stop(r->ctl);
+    double deadline = fg_clock_mono() + ANSWER_S;
+    int rc = -1;
+    for (;;) {
+        word w;
+        int got = read_word(r->ctl, &w, deadline, 0);
+        if (got == -2 && !stop) { /* it answered but does not end: stop it */
+            stop = 1;
+            tell_stop(r->ctl);
+            deadline = fg_clock_mono() + ANSWER_S;
+            continue;
+        }
+        if (got == -2) {
+            snprintf(err, errlen, "espeak-ng: the synthesis server (pid %ld) did not answer in %.0f s",
+                     (long)fg_espeak_server_pid(), ANSWER_S);
+        } else if (got == -1) {
+            snprintf(err, errlen,
+                     "espeak-ng: the synthesis server stopped during the call (killed or crashed); the next "
+                     "call starts another");
+            server_lost();
+        } else if (w.kind == WORD_STARTED) {
+            r->pid = w.value;
+            continue;
+        } else if (w.kind == WORD_NOFORK) {
+            snprintf(err, errlen, "espeak-ng: cannot start the synthesis process: %s", strerror(w.value));
+        } else {
+            *status = w.value;
+            rc = 0;
+        }
+        break;
+    }
+    close(r->ctl);
+    r->ctl = -1;
+    return rc;
+}
+
+pid_t fg_espeak_server_pid(void) {
+    pthread_mutex_lock(&srv_mu);
+    pid_t pid = srv.sock >= 0 && srv.owner == getpid() ? srv.pid : 0;
+    pthread_mutex_unlock(&srv_mu);
+    return pid;
+}
+
+void fg_espeak_server_enable(int on) {
+    pthread_once(&init_once_flag, init_once);
+    atomic_store(&srv_off, !on);
+}

@@ -391,10 +391,9 @@ static int read_samples(int fd, audio_out *a, double deadline) {
 /* One request at work in a child (child_begin), until child_reply or
  * child_stop. */
 typedef struct child_job {
-    pid_t pid;               /* -1 once reaped; 0 while the server runs it */
-    fg_espeak_remote remote; /* the server's child (remote.ctl >= 0), else pid's */
-    int fd, afd;             /* the reply pipe; the samples pipe (-1: none) */
-    double deadline;         /* when the child is stopped */
+    pid_t pid;       /* -1 once reaped */
+    int fd, afd;     /* the reply pipe; the samples pipe (-1: none) */
+    double deadline; /* when the child is stopped */
 } child_job;
 
 /* In a child of the server: the request, with the library the server
@@ -404,8 +403,9 @@ static void server_body(int fd, int audio_fd, const fg_espeak_request *q) {
                q->pitch);
 }
 
-/* Have the server run the request (this process has the library loaded).
- * 0, or -1 when there is no server (nothing left open). */
+/* Have the server start the request (this process has the library
+ * loaded): its child is this process's, as one start_child forks.  0, or
+ * -1 when there is no server (nothing left open). */
 static int server_begin(const char *text, const char *voice, const char *file_id, int rate, int pitch, int audio,
                         child_job *j) {
     fg_espeak_request *q = malloc(sizeof *q);
@@ -421,13 +421,13 @@ static int server_begin(const char *text, const char *voice, const char *file_id
     memcpy(q->text, text ? text : "", q->text_len + 1);
     char err[256];
     int fds[2], afds[2] = {-1, -1};
-    int rc = open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err);
-    if (rc == 0) {
-        rc = fg_espeak_server_call(server_body, q, fds[1], afds[1], &j->remote);
+    pid_t pid = -1;
+    if (open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err) == 0) {
+        pid = fg_espeak_server_call(server_body, q, fds[1], afds[1]);
         close(fds[1]);
         if (audio) close(afds[1]);
-        if (rc == 0) {
-            j->pid = 0;
+        if (pid > 0) {
+            j->pid = pid;
             j->fd = fds[0];
             j->afd = afds[0];
         } else {
@@ -436,7 +436,7 @@ static int server_begin(const char *text, const char *voice, const char *file_id
         }
     }
     free(q);
-    return rc;
+    return pid > 0 ? 0 : -1;
 }
 
 /* Start one request in a child.  es NULL: the child loads the library
@@ -448,7 +448,6 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
                        int pitch, int audio, child_job *j, char *err, size_t errlen) {
     j->pid = -1;
     j->fd = j->afd = -1;
-    j->remote.ctl = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
     if (!es || server_begin(text, voice, file_id, rate, pitch, audio, j) != 0) {
         synth_req q = {es, text, voice, file_id, rate, pitch};
@@ -461,28 +460,13 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
     return FG_OK;
 }
 
-/* Close the reply pipe, stop the child if stop, and wait until it is
- * reaped (end_child).  0 with *status, or -1 with a message in why when
- * the server lost it. */
-static int end_job(child_job *j, int stop, int *status, char *why, size_t whylen) {
-    int rc = 0;
-    if (j->remote.ctl >= 0) {
-        close(j->fd);
-        rc = fg_espeak_remote_end(&j->remote, stop, status, why, whylen);
-    } else {
-        end_child(j->pid, j->fd, stop, status);
-    }
-    j->pid = -1;
-    return rc;
-}
-
 /* Kill and reap a child whose reply is not wanted. */
 static void child_stop(child_job *j) {
     if (j->pid < 0) return;
     if (j->afd >= 0) close(j->afd);
     int status;
-    char why[256];
-    (void)end_job(j, 1, &status, why, sizeof why);
+    end_child(j->pid, j->fd, 1, &status);
+    j->pid = -1;
 }
 
 /* Read the child's reply and reap it.  With a (synthesis): *evs
@@ -517,8 +501,8 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
     if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
     if (afd >= 0) close(afd);
     int status;
-    char why[256];
-    int lost = end_job(j, st != 0 || rc != FG_OK, &status, why, sizeof why);
+    end_child(j->pid, fd, st != 0 || rc != FG_OK, &status);
+    j->pid = -1;
     if (rc == FG_OK) {
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
@@ -526,9 +510,6 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
         } else if (refused) {
             snprintf(err, errlen, "%s", r->err);
             rc = r->rc;
-        } else if ((st != 0 || trailer != TRAILER) && lost) {
-            snprintf(err, errlen, "%s", why);
-            rc = FG_EINTERNAL;
         } else if (st != 0 || trailer != TRAILER) {
             snprintf(err, errlen, "espeak-ng: the synthesis process failed (%s %d)",
                      WIFSIGNALED(status) ? "signal" : "exit",
@@ -946,7 +927,4 @@ int fg_espeak_synth_via(const char *text, const char *voice, const char *file_id
     return synth_via(text, voice, file_id, rate_wpm, pitch, NULL, NULL, out, err, errlen);
 }
 
-pid_t fg_espeak_job_pid(fg_espeak_job *job) {
-    if (!job || job->child.pid < 0) return -1;
-    return job->child.remote.ctl >= 0 ? fg_espeak_remote_pid(&job->child.remote) : job->child.pid;
-}
+pid_t fg_espeak_job_pid(const fg_espeak_job *job) { return job && job->child.pid > 0 ? job->child.pid : -1; }

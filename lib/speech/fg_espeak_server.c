@@ -4,12 +4,13 @@
  * Protocol.  The process and its server share a SOCK_SEQPACKET
  * socketpair.  A call is one message: the request (its text cut to its
  * length) with, by SCM_RIGHTS, the write ends of the call's pipes and one
- * end of a socketpair of its own ("ctl").  The server forks the child,
- * closes its copies of the pipes (so that the caller sees EOF when the
- * child dies) and says on ctl STARTED(pid), then EXITED(wait status) once
- * it has reaped the child, or NOFORK(errno).  The caller writes one byte
- * on ctl to have the child killed; a ctl closed by the caller kills it
- * too.  The server learns of a child's end through its pidfd.
+ * end of a socketpair of its own (ctl).  The server clones the child as
+ * a sibling (CLONE_PARENT: a child of the process) and closes its copies
+ * of the descriptors, so that the caller sees EOF when the child dies;
+ * the child says its pid on ctl before it closes it, or the server says
+ * why it could not start one.  Nothing else: the process kills and reaps
+ * its children itself, as it does those it forks, and a server that dies
+ * takes no call with it.
  *
  * Why fork the server from the process rather than start a helper
  * program: there is no program to install and find beside every binary
@@ -17,9 +18,9 @@
  * and the server has the library and its state exactly as a child forked
  * from the process would, so outputs are the same by construction.  It
  * is forked at the first call after the library is loaded, before a
- * long-lived process has grown; its pages stay shared with the process
- * until the process writes them (then each costs the server one page). */
-#define _GNU_SOURCE /* close_range, MSG_CMSG_CLOEXEC, gettid */
+ * long-lived process has grown much; its pages stay shared with the
+ * process until the process writes them (each then costs one page). */
+#define _GNU_SOURCE /* close_range, MSG_CMSG_CLOEXEC, gettid, CLONE_PARENT */
 #include "fg_espeak_server.h"
 
 #include "fg_clock.h"
@@ -27,6 +28,7 @@
 #include <errno.h>
 #include <poll.h>
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdio.h>
@@ -39,14 +41,10 @@
 #include <unistd.h>
 
 #define REQUEST_MAGIC 0x71537346u
-/* Children the server runs at once; a call beyond them is refused
- * (NOFORK, EAGAIN). */
-#define MAX_KIDS 256
-/* How long a caller waits for the server's word once its child has
- * answered or been told to stop. */
+/* How long a caller waits for its child's pid. */
 #define ANSWER_S 10.0
 
-enum { WORD_STARTED = 1, WORD_EXITED, WORD_NOFORK };
+enum { WORD_STARTED = 1, WORD_NOFORK };
 
 typedef struct word {
     int32_t kind, value;
@@ -75,22 +73,7 @@ static void say(int ctl, int kind, int value) {
 /* ------------------------------------------------------------------ */
 /* The server                                                          */
 
-typedef struct kid {
-    pid_t pid;
-    int pidfd, ctl; /* ctl -1 once the caller closed it */
-} kid;
-
-static kid kids[MAX_KIDS];
-static int nkids;
 static fg_espeak_request req; /* the request being started */
-
-/* Kill every child, reap them and exit: the process is gone. */
-static void server_exit(void) {
-    for (int i = 0; i < nkids; i++) kill(kids[i].pid, SIGKILL);
-    for (int i = 0; i < nkids; i++)
-        while (waitpid(kids[i].pid, NULL, 0) < 0 && errno == EINTR) {}
-    _exit(0);
-}
 
 /* Receive one request: 1 with its descriptors (afd -1 without audio),
  * 0 for a malformed one (dropped), -1 when the process has gone. */
@@ -132,69 +115,20 @@ static int receive(int sock, int *fd, int *afd, int *ctl) {
     return 1;
 }
 
-/* Fork the request's child and watch it. */
-static void start_kid(fg_espeak_body_fn body, pid_t self, int fd, int afd, int ctl) {
-    if (nkids == MAX_KIDS) {
-        say(ctl, WORD_NOFORK, EAGAIN);
-        close(fd), close(ctl);
-        if (afd >= 0) close(afd);
-        return;
-    }
-    pid_t pid = fork();
-    if (pid == 0) {
-        prctl(PR_SET_PDEATHSIG, SIGKILL);
-        if (getppid() != self) _exit(1); /* the server died before prctl */
-        signal(SIGPIPE, SIG_DFL);        /* a caller gone: die in write */
-        fg_espeak_close_others(fd, afd);
-        body(fd, afd, &req);
-        _exit(1);
-    }
-    int why = errno;
-    close(fd);
-    if (afd >= 0) close(afd);
-    int pidfd = pid > 0 ? (int)syscall(SYS_pidfd_open, pid, 0) : -1;
-    if (pid > 0 && pidfd < 0) { /* cannot watch it: do not let it run */
-        why = errno;
-        kill(pid, SIGKILL);
-        while (waitpid(pid, NULL, 0) < 0 && errno == EINTR) {}
-        pid = -1;
-    }
-    if (pid < 0) {
-        say(ctl, WORD_NOFORK, why);
-        close(ctl);
-        return;
-    }
-    say(ctl, WORD_STARTED, pid);
-    kids[nkids++] = (kid){pid, pidfd, ctl};
+/* In the child: die with the process (pdeath: the thread that started the
+ * server is the main thread, which lives as long as the process), say
+ * the pid, keep only the call's pipes and answer. */
+static void run_child(fg_espeak_body_fn body, pid_t host, int pdeath, int fd, int afd, int ctl) {
+    if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != host) _exit(1); /* the process died before prctl */
+    signal(SIGPIPE, SIG_DFL);        /* a caller gone: die in write */
+    say(ctl, WORD_STARTED, (int)getpid());
+    fg_espeak_close_others(fd, afd);
+    body(fd, afd, &req);
+    _exit(1);
 }
 
-/* A child's ctl is readable: the caller wants it stopped (a byte), or
- * has gone (EOF): kill it either way; its pidfd then reports its end. */
-static void kid_told(kid *k) {
-    char c;
-    ssize_t n = recv(k->ctl, &c, 1, MSG_DONTWAIT);
-    if (n < 0 && (errno == EAGAIN || errno == EINTR)) return;
-    kill(k->pid, SIGKILL);
-    if (n <= 0) {
-        close(k->ctl);
-        k->ctl = -1;
-    }
-}
-
-static void kid_ended(int i) {
-    kid *k = &kids[i];
-    int status = 0;
-    while (waitpid(k->pid, &status, 0) < 0 && errno == EINTR) {}
-    if (k->ctl >= 0) {
-        say(k->ctl, WORD_EXITED, status);
-        close(k->ctl);
-    }
-    close(k->pidfd);
-    kids[i] = kids[--nkids];
-}
-
-static void server_main(int sock, fg_espeak_body_fn body) {
-    pid_t self = getpid();
+static void server_main(int sock, fg_espeak_body_fn body, pid_t host, int pdeath) {
     /* Signals as a plain process has them: the host's handlers would run
      * here on its copies of its state.  Ctrl-C is the host's to handle. */
     sigset_t none;
@@ -202,35 +136,23 @@ static void server_main(int sock, fg_espeak_body_fn body) {
     sigprocmask(SIG_SETMASK, &none, NULL);
     signal(SIGINT, SIG_IGN);
     signal(SIGPIPE, SIG_IGN);
-    signal(SIGCHLD, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGHUP, SIG_DFL);
     /* Only the socket: a copy of another descriptor would keep, say, a
      * pipe the host closes open for as long as the server lives. */
     fg_espeak_close_others(sock, -1);
-    static struct pollfd pf[1 + 2 * MAX_KIDS];
     for (;;) {
-        pf[0] = (struct pollfd){sock, POLLIN, 0};
-        for (int i = 0; i < nkids; i++) {
-            pf[1 + 2 * i] = (struct pollfd){kids[i].pidfd, POLLIN, 0};
-            pf[2 + 2 * i] = (struct pollfd){kids[i].ctl, POLLIN, 0}; /* -1: ignored */
-        }
-        int n = nkids;
-        if (poll(pf, (nfds_t)(1 + 2 * n), -1) < 0) {
-            if (errno == EINTR) continue;
-            server_exit();
-        }
-        for (int i = n - 1; i >= 0; i--) { /* from the end: kid_ended moves the last into i */
-            if (kids[i].ctl >= 0 && pf[2 + 2 * i].revents) kid_told(&kids[i]);
-            if (pf[1 + 2 * i].revents) kid_ended(i);
-        }
-        if (pf[0].revents & POLLIN) {
-            int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
-            if (got < 0) server_exit();
-            if (got > 0) start_kid(body, self, fd, afd, ctl);
-        } else if (pf[0].revents) {
-            server_exit();
-        }
+        int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
+        if (got < 0) _exit(0);
+        if (got == 0) continue;
+        /* A raw clone: the child runs only the body (no pthread_atfork
+         * handlers are needed in this single-threaded process). */
+        pid_t pid = (pid_t)syscall(SYS_clone, (unsigned long)(CLONE_PARENT | SIGCHLD), NULL, NULL, NULL, NULL);
+        if (pid == 0) run_child(body, host, pdeath, fd, afd, ctl);
+        if (pid < 0) say(ctl, WORD_NOFORK, errno);
+        close(fd);
+        close(ctl);
+        if (afd >= 0) close(afd);
     }
 }
 
@@ -259,33 +181,52 @@ static void forget_server(void) {
     srv_mu = fresh;
 }
 
+/* Under srv_mu: close the socket (the server exits at EOF) and reap it,
+ * killed first so that this never waits on it. */
+static void drop_server(void) {
+    close(srv.sock);
+    srv.sock = -1;
+    if (waitpid(srv.pid, NULL, WNOHANG) == 0) {
+        kill(srv.pid, SIGKILL);
+        while (waitpid(srv.pid, NULL, 0) < 0 && errno == EINTR) {}
+    }
+    srv.pid = 0;
+}
+
+/* At exit (or when the library is unloaded): reap the server, so that
+ * its CPU time counts as this process's children's. */
+static void stop_server(void) {
+    if (pthread_mutex_trylock(&srv_mu) != 0) return;
+    if (srv.sock >= 0 && srv.owner == getpid()) drop_server();
+    pthread_mutex_unlock(&srv_mu);
+}
+
 /* FG_ESPEAK_SERVER=0 turns the server off: every call forks from the
  * process, as before there was one. */
 static void init_once(void) {
     const char *e = getenv("FG_ESPEAK_SERVER");
     if (e && strcmp(e, "0") == 0) atomic_store(&srv_off, 1);
     (void)pthread_atfork(NULL, NULL, forget_server);
+    atexit(stop_server);
 }
 
 /* Under srv_mu: fork the server.  0, or -1 (no server: forks stay here). */
 static int start_server(fg_espeak_body_fn body) {
-    int probe = (int)syscall(SYS_pidfd_open, getpid(), 0); /* the server watches its children so */
-    if (probe < 0) return -1;
-    close(probe);
     int sv[2];
     if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return -1;
     pid_t host = getpid();
-    /* The parent-death signal follows the thread that forks: only the
-     * main thread lives as long as the process.  The socket's EOF ends
-     * the server in every case. */
-    int main_thread = gettid() == host;
+    /* The parent-death signal follows the thread that forks, and the
+     * children's parent is that thread too: only the main thread lives as
+     * long as the process.  The socket's EOF ends the server in any case;
+     * a child whose process is gone dies writing to its pipes. */
+    int pdeath = gettid() == host;
     fflush(NULL); /* the server must not inherit half-written stdio buffers */
     pid_t pid = fork();
     if (pid == 0) {
-        if (main_thread) prctl(PR_SET_PDEATHSIG, SIGKILL);
+        if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (getppid() != host) _exit(0);
         close(sv[0]);
-        server_main(sv[1], body);
+        server_main(sv[1], body, host, pdeath);
         _exit(0);
     }
     close(sv[1]);
@@ -297,18 +238,6 @@ static int start_server(fg_espeak_body_fn body) {
     srv.pid = pid;
     srv.sock = sv[0];
     return 0;
-}
-
-/* Under srv_mu: the server is gone (or unusable): close its socket and
- * reap it. */
-static void drop_server(void) {
-    close(srv.sock);
-    srv.sock = -1;
-    if (waitpid(srv.pid, NULL, WNOHANG) == 0) {
-        kill(srv.pid, SIGKILL);
-        while (waitpid(srv.pid, NULL, 0) < 0 && errno == EINTR) {}
-    }
-    srv.pid = 0;
 }
 
 /* Send q with its descriptors.  0 sent (*ctl the caller's end), -1 the
@@ -343,9 +272,32 @@ static int send_request(const fg_espeak_request *q, int fd, int afd, int *ctl) {
     return 0;
 }
 
-int fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd, fg_espeak_remote *r) {
-    r->ctl = -1;
-    r->pid = 0;
+/* The word on ctl before the deadline: 0, -1 ctl closed without one, -2
+ * none in time. */
+static int read_word(int ctl, word *w, double deadline) {
+    for (;;) {
+        double left = deadline - fg_clock_mono();
+        if (left <= 0) return -2;
+        struct pollfd pfd = {ctl, POLLIN, 0};
+        int pr = poll(&pfd, 1, (int)(left * 1000) + 1);
+        if (pr < 0 && errno == EINTR) continue;
+        if (pr < 0) return -1;
+        if (pr == 0) return -2;
+        ssize_t n = recv(ctl, w, sizeof *w, 0);
+        if (n < 0 && errno == EINTR) continue;
+        return n == (ssize_t)sizeof *w ? 0 : -1;
+    }
+}
+
+/* The server said nothing of a call's child: it died (or hangs).  Drop it
+ * so that the next call starts another. */
+static void server_lost(pid_t pid) {
+    pthread_mutex_lock(&srv_mu);
+    if (srv.sock >= 0 && srv.owner == getpid() && srv.pid == pid) drop_server();
+    pthread_mutex_unlock(&srv_mu);
+}
+
+pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd) {
     pthread_once(&init_once_flag, init_once);
     if (atomic_load(&srv_off)) return -1;
     q->magic = REQUEST_MAGIC;
@@ -355,96 +307,23 @@ int fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, 
         srv.sock = -1;
         srv.pid = 0;
     }
-    int sent = -2;
+    int sent = -2, ctl = -1;
     for (int attempt = 0; attempt < 2; attempt++) { /* a dead server is restarted once */
         if (srv.sock < 0 && !srv.failed && start_server(body) != 0) srv.failed = 1;
         if (srv.sock < 0) break;
-        sent = send_request(q, fd, audio_fd, &r->ctl);
+        sent = send_request(q, fd, audio_fd, &ctl);
         if (sent != -1) break;
         drop_server();
     }
+    pid_t server = srv.pid;
     pthread_mutex_unlock(&srv_mu);
-    return sent == 0 ? 0 : -1;
-}
-
-/* The server closed a call's ctl without a word: if it has died, reap it
- * so that the next call starts another. */
-static void server_lost(void) {
-    pthread_mutex_lock(&srv_mu);
-    if (srv.sock >= 0 && srv.owner == getpid() && waitpid(srv.pid, NULL, WNOHANG) == srv.pid) {
-        close(srv.sock);
-        srv.sock = -1;
-        srv.pid = 0;
-    }
-    pthread_mutex_unlock(&srv_mu);
-}
-
-/* The server's next word before the deadline: 0, -1 ctl closed, -2 none
- * in time.  peek: leave it to be read again. */
-static int read_word(int ctl, word *w, double deadline, int peek) {
-    for (;;) {
-        double left = deadline - fg_clock_mono();
-        if (left <= 0) return -2;
-        struct pollfd pfd = {ctl, POLLIN, 0};
-        int pr = poll(&pfd, 1, (int)(left * 1000) + 1);
-        if (pr < 0 && errno == EINTR) continue;
-        if (pr < 0) return -1;
-        if (pr == 0) return -2;
-        ssize_t n = recv(ctl, w, sizeof *w, peek ? MSG_PEEK : 0);
-        if (n < 0 && errno == EINTR) continue;
-        return n == (ssize_t)sizeof *w ? 0 : -1;
-    }
-}
-
-static void tell_stop(int ctl) {
-    char k = 'k';
-    (void)send(ctl, &k, 1, MSG_NOSIGNAL);
-}
-
-pid_t fg_espeak_remote_pid(fg_espeak_remote *r) {
+    if (sent != 0) return -1;
     word w;
-    if (r->pid == 0 && r->ctl >= 0 && read_word(r->ctl, &w, fg_clock_mono() + 5.0, 1) == 0 && w.kind == WORD_STARTED &&
-        read_word(r->ctl, &w, fg_clock_mono() + 5.0, 0) == 0)
-        r->pid = w.value;
-    return r->pid > 0 ? r->pid : -1;
-}
-
-int fg_espeak_remote_end(fg_espeak_remote *r, int stop, int *status, char *err, size_t errlen) {
-    *status = 0;
-    if (stop) tell_stop(r->ctl);
-    double deadline = fg_clock_mono() + ANSWER_S;
-    int rc = -1;
-    for (;;) {
-        word w;
-        int got = read_word(r->ctl, &w, deadline, 0);
-        if (got == -2 && !stop) { /* it answered but does not end: stop it */
-            stop = 1;
-            tell_stop(r->ctl);
-            deadline = fg_clock_mono() + ANSWER_S;
-            continue;
-        }
-        if (got == -2) {
-            snprintf(err, errlen, "espeak-ng: the synthesis server (pid %ld) did not answer in %.0f s",
-                     (long)fg_espeak_server_pid(), ANSWER_S);
-        } else if (got == -1) {
-            snprintf(err, errlen,
-                     "espeak-ng: the synthesis server stopped during the call (killed or crashed); the next "
-                     "call starts another");
-            server_lost();
-        } else if (w.kind == WORD_STARTED) {
-            r->pid = w.value;
-            continue;
-        } else if (w.kind == WORD_NOFORK) {
-            snprintf(err, errlen, "espeak-ng: cannot start the synthesis process: %s", strerror(w.value));
-        } else {
-            *status = w.value;
-            rc = 0;
-        }
-        break;
-    }
-    close(r->ctl);
-    r->ctl = -1;
-    return rc;
+    int got = read_word(ctl, &w, fg_clock_mono() + ANSWER_S);
+    close(ctl);
+    if (got == 0 && w.kind == WORD_STARTED && w.value > 0) return (pid_t)w.value;
+    if (got != 0) server_lost(server);
+    return -1;
 }
 
 pid_t fg_espeak_server_pid(void) {

@@ -1,0 +1,364 @@
+/* The espeak-ng fork server (fg_espeak_server.h): the same outputs as a
+ * child forked from the process, no copy-on-write of the process's memory
+ * per call, overrunning children killed, calls from threads, nothing left
+ * behind when the process is killed, a forked process starting its own
+ * server, a server killed mid-call, no descriptor of the process kept. */
+#define _GNU_SOURCE /* PR_SET_CHILD_SUBREAPER */
+#include "fg_espeak_server.h"
+#include "fg_speech.h"
+#include "fg_check.h"
+
+#include "fg_espeak_lib.h"
+
+#include <errno.h>
+#include <poll.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char *line = "Hello there, how are you? My boat is blue.";
+
+static double now_s(void) {
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+static int synth(const char *text, fg_utterance *u) {
+    char err[512];
+    int rc = fg_espeak_synth(text, "en-us", 175, 50, u, err, sizeof err);
+    if (rc) fprintf(stderr, "synthesis of \"%.40s\": %s\n", text, err);
+    return rc;
+}
+
+static int same_utterance(const fg_utterance *a, const fg_utterance *b) {
+    if (a->count != b->count || a->sample_count != b->sample_count || a->sample_rate != b->sample_rate) return 0;
+    for (size_t i = 0; i < a->count; i++)
+        if (strcmp(a->phonemes[i].symbol, b->phonemes[i].symbol) || a->phonemes[i].start != b->phonemes[i].start ||
+            a->phonemes[i].end != b->phonemes[i].end || a->phonemes[i].word != b->phonemes[i].word)
+            return 0;
+    return memcmp(a->samples, b->samples, a->sample_count * sizeof *a->samples) == 0;
+}
+
+/* The parent pid of pid from /proc (-1 if it is gone). */
+static pid_t parent_of(pid_t pid) {
+    char path[64], buf[512];
+    snprintf(path, sizeof path, "/proc/%ld/stat", (long)pid);
+    FILE *f = fopen(path, "r");
+    if (!f) return -1;
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    const char *close_paren = strrchr(buf, ')');
+    char state;
+    long ppid;
+    if (!close_paren || sscanf(close_paren + 1, " %c %ld", &state, &ppid) != 2) return -1;
+    return state == 'Z' ? -1 : (pid_t)ppid;
+}
+
+/* A job started ahead, with the library loaded: the server's child. */
+static fg_espeak_job *begin(const char *text) {
+    char err[512];
+    fg_espeak_job *job = fg_espeak_begin(text, "en-us", 175, 50, err, sizeof err);
+    if (!job) fprintf(stderr, "begin: %s\n", err);
+    return job;
+}
+
+/* Byte for byte what a child forked from this process gives, and the
+ * child of a server call is this process's own. */
+static void test_same(void) {
+    fg_utterance direct, served, again;
+    fg_espeak_server_enable(0);
+    REQUIRE(synth(line, &direct) == 0);
+    CHECK(fg_espeak_server_pid() == 0, "a call with the server off started one");
+    fg_espeak_server_enable(1);
+    REQUIRE(synth(line, &served) == 0);
+    pid_t server = fg_espeak_server_pid();
+    CHECK(server > 0, "no server after a call with the library loaded");
+    CHECK(parent_of(server) == getpid());
+    CHECK(same_utterance(&direct, &served), "the server's child gave other output");
+    fg_utterance c;
+    REQUIRE(synth("Guten Tag, wie geht es?", &c) == 0); /* another line between: no state carried */
+    fg_utterance_free(&c);
+    REQUIRE(synth(line, &again) == 0);
+    CHECK(same_utterance(&direct, &again));
+    fg_espeak_job *job = begin(line);
+    REQUIRE(job);
+    pid_t kid = fg_espeak_job_pid(job);
+    CHECK(kid > 0 && parent_of(kid) == getpid(), "the server's child is not this process's");
+    char err[512];
+    fg_utterance j;
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &j, err, sizeof err) == 0, "%s", err);
+    CHECK(same_utterance(&direct, &j));
+    fg_utterance_free(&j);
+    fg_espeak_job_free(job);
+    CHECK(fg_espeak_server_pid() == server, "one server for every call");
+    fg_utterance_free(&direct);
+    fg_utterance_free(&served);
+    fg_utterance_free(&again);
+}
+
+/* Minor faults while writing every page of buf once. */
+static long faults_writing(char *buf, size_t bytes) {
+    struct rusage a, b;
+    getrusage(RUSAGE_SELF, &a);
+    long pg = sysconf(_SC_PAGESIZE);
+    for (size_t i = 0; i < bytes; i += (size_t)pg) buf[i]++;
+    getrusage(RUSAGE_SELF, &b);
+    return b.ru_minflt - a.ru_minflt;
+}
+
+/* The point of the server: a call no longer write-protects the process's
+ * memory.  The process grows after its first call (as a batch worker
+ * does); then every later call used to cost one copy-on-write fault per
+ * page the process writes next. */
+static void test_no_copy_on_write(void) {
+    fg_utterance u;
+    REQUIRE(synth("Hi.", &u) == 0); /* the library loaded, the server started */
+    fg_utterance_free(&u);
+    size_t bytes = (size_t)64 << 20;
+    long pages = (long)(bytes / (size_t)sysconf(_SC_PAGESIZE));
+    char *heap = malloc(bytes);
+    REQUIRE(heap);
+    memset(heap, 1, bytes);
+    long worst = 0;
+    for (int i = 0; i < 3; i++) {
+        REQUIRE(synth(line, &u) == 0);
+        fg_utterance_free(&u);
+        long f = faults_writing(heap, bytes);
+        if (f > worst) worst = f;
+    }
+    printf("no copy-on-write: at most %ld faults writing %ld pages after a call\n", worst, pages);
+    CHECK(worst < pages / 10, "%ld faults writing %ld pages: the call forked this process", worst, pages);
+    free(heap);
+}
+
+/* A child that overruns its deadline (stopped here, so that it cannot
+ * finish) is killed and reaped: the call fails with the deadline's
+ * message. */
+static void test_overrun(void) {
+    fg_utterance u;
+    REQUIRE(synth("Hi.", &u) == 0);
+    fg_utterance_free(&u);
+    REQUIRE(fg_espeak_server_pid() > 0);
+    fg_espeak_job *job = begin("Hi.");
+    REQUIRE(job);
+    pid_t kid = fg_espeak_job_pid(job);
+    REQUIRE(kid > 0);
+    CHECK(kill(kid, SIGSTOP) == 0);
+    char err[512];
+    double t0 = now_s();
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &u, err, sizeof err) == FG_EINVAL);
+    double took = now_s() - t0;
+    CHECK_CONTAINS(err, "did not finish in time");
+    CHECK(took > 5 && took < 20, "the deadline came after %.1f s", took);
+    CHECK(kill(kid, 0) != 0 && errno == ESRCH, "the stopped child %ld is still there", (long)kid);
+    fg_espeak_job_free(job);
+}
+
+/* Calls from several threads at once, each giving what one call alone
+ * gives, through one server. */
+enum { THREADS = 4, CALLS = 3 };
+static const char *thread_lines[THREADS] = {"The first thread speaks this line.", "A second line, from another thread.",
+                                            "Number three says something else.", "And the fourth one ends it here."};
+static fg_utterance expected[THREADS];
+typedef struct thread_arg {
+    int i, bad;
+} thread_arg;
+
+static void *thread_calls(void *p) {
+    thread_arg *a = p;
+    for (int k = 0; k < CALLS; k++) {
+        fg_utterance u;
+        if (synth(thread_lines[a->i], &u) != 0) {
+            a->bad++;
+            continue;
+        }
+        if (!same_utterance(&u, &expected[a->i])) a->bad++;
+        fg_utterance_free(&u);
+    }
+    return NULL;
+}
+
+static void test_threads(void) {
+    for (int i = 0; i < THREADS; i++) REQUIRE(synth(thread_lines[i], &expected[i]) == 0);
+    pid_t server = fg_espeak_server_pid();
+    REQUIRE(server > 0);
+    pthread_t th[THREADS];
+    thread_arg args[THREADS];
+    for (int i = 0; i < THREADS; i++) {
+        args[i] = (thread_arg){i, 0};
+        REQUIRE(pthread_create(&th[i], NULL, thread_calls, &args[i]) == 0);
+    }
+    for (int i = 0; i < THREADS; i++) {
+        pthread_join(th[i], NULL);
+        CHECK(args[i].bad == 0, "thread %d: %d of %d calls failed or differed", i, args[i].bad, CALLS);
+    }
+    CHECK(fg_espeak_server_pid() == server);
+    for (int i = 0; i < THREADS; i++) fg_utterance_free(&expected[i]);
+}
+
+/* Reap what reaches this (sub)reaper until pids a and b have ended or
+ * the time is up.  1 if both ended. */
+static int reap_both(pid_t a, pid_t b, double seconds) {
+    int left = 2;
+    double until = now_s() + seconds;
+    while (left && now_s() < until) {
+        pid_t p = waitpid(-1, NULL, WNOHANG);
+        if (p == a || p == b) left--;
+        if (p <= 0) {
+            struct timespec nap = {0, 20 * 1000000L};
+            nanosleep(&nap, NULL);
+        }
+    }
+    return left == 0;
+}
+
+/* A process killed with SIGKILL mid-call leaves neither its server nor
+ * its child behind.  This process is their reaper once the process dies,
+ * so that it sees them end. */
+static void test_host_killed(void) {
+    REQUIRE(prctl(PR_SET_CHILD_SUBREAPER, 1) == 0);
+    int p[2];
+    REQUIRE(pipe(p) == 0);
+    pid_t host = fork();
+    REQUIRE(host >= 0);
+    if (host == 0) {
+        close(p[0]);
+        fg_utterance u;
+        if (synth("Hi.", &u) != 0) _exit(2);
+        fg_espeak_job *job = begin(line);
+        pid_t ids[2] = {fg_espeak_server_pid(), fg_espeak_job_pid(job)};
+        if (ids[1] > 0) kill(ids[1], SIGSTOP); /* mid-call for as long as it takes */
+        if (write(p[1], ids, sizeof ids) != sizeof ids) _exit(3);
+        for (;;) pause();
+    }
+    close(p[1]);
+    pid_t ids[2] = {0, 0};
+    CHECK(read(p[0], ids, sizeof ids) == sizeof ids);
+    close(p[0]);
+    REQUIRE(ids[0] > 0 && ids[1] > 0, "the host has no server (%ld) or no child (%ld)", (long)ids[0], (long)ids[1]);
+    CHECK(parent_of(ids[0]) == host && parent_of(ids[1]) == host);
+    CHECK(kill(host, SIGKILL) == 0);
+    CHECK(waitpid(host, NULL, 0) == host);
+    int ended = reap_both(ids[0], ids[1], 5.0);
+    CHECK(ended, "server %ld (parent %ld) or child %ld (parent %ld) outlived its process", (long)ids[0],
+          (long)parent_of(ids[0]), (long)ids[1], (long)parent_of(ids[1]));
+    if (!ended) {
+        kill(ids[0], SIGKILL);
+        kill(ids[1], SIGKILL);
+    }
+}
+
+/* A process forked from one with a server starts its own (its children
+ * are its own), and the parent keeps using its server. */
+static void test_forked_host(void) {
+    fg_utterance mine;
+    REQUIRE(synth(line, &mine) == 0);
+    pid_t server = fg_espeak_server_pid();
+    REQUIRE(server > 0);
+    fflush(NULL);
+    pid_t kid = fork();
+    REQUIRE(kid >= 0);
+    if (kid == 0) {
+        int bad = 0;
+        if (fg_espeak_server_pid() != 0) bad |= 1; /* the parent's is not this process's */
+        fg_utterance u;
+        if (synth(line, &u) != 0) bad |= 2;
+        else if (!same_utterance(&u, &mine)) bad |= 4;
+        pid_t own = fg_espeak_server_pid();
+        if (own <= 0 || own == server || parent_of(own) != getpid()) bad |= 8;
+        if (bad)
+            fprintf(stderr, "forked host: failures %#x (server %ld, parent's %ld)\n", bad, (long)own, (long)server);
+        _exit(bad);
+    }
+    int st = -1;
+    CHECK(waitpid(kid, &st, 0) == kid);
+    CHECK(WIFEXITED(st) && WEXITSTATUS(st) == 0, "the forked process used its parent's server (status %#x)", st);
+    fg_utterance u;
+    CHECK(synth(line, &u) == 0);
+    CHECK(same_utterance(&u, &mine));
+    CHECK(fg_espeak_server_pid() == server, "the parent's server changed");
+    fg_utterance_free(&u);
+    fg_utterance_free(&mine);
+}
+
+/* The server killed while its child synthesizes: the call still gives
+ * its result (the child is this process's), the dead server is reaped,
+ * and the next call starts another. */
+static void test_server_dies(void) {
+    fg_utterance want;
+    REQUIRE(synth(line, &want) == 0);
+    pid_t server = fg_espeak_server_pid();
+    REQUIRE(server > 0);
+    fg_espeak_job *job = begin(line);
+    REQUIRE(job);
+    pid_t kid = fg_espeak_job_pid(job);
+    REQUIRE(kid > 0);
+    kill(kid, SIGSTOP); /* still mid-call when the server dies */
+    CHECK(kill(server, SIGKILL) == 0);
+    struct timespec nap = {0, 100 * 1000000L};
+    nanosleep(&nap, NULL);
+    kill(kid, SIGCONT);
+    char err[512];
+    fg_utterance got;
+    double t0 = now_s();
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &got, err, sizeof err) == 0, "%s", err);
+    CHECK(now_s() - t0 < 5);
+    CHECK(same_utterance(&want, &got));
+    fg_utterance_free(&got);
+    fg_espeak_job_free(job);
+    fg_utterance next;
+    CHECK(synth(line, &next) == 0);
+    CHECK(same_utterance(&want, &next));
+    fg_utterance_free(&next);
+    pid_t again = fg_espeak_server_pid();
+    CHECK(again > 0 && again != server, "no new server (%ld, was %ld)", (long)again, (long)server);
+    CHECK(waitpid(server, NULL, WNOHANG) < 0 && errno == ECHILD, "the dead server was not reaped");
+    fg_utterance_free(&want);
+}
+
+/* The server keeps no descriptor of the process: a pipe open when it
+ * started gives EOF as soon as the process closes its write end. */
+static void test_no_descriptors(void) {
+    int p[2];
+    REQUIRE(pipe(p) == 0);
+    fg_utterance u;
+    REQUIRE(synth("Hi.", &u) == 0); /* the server starts with the pipe open */
+    fg_utterance_free(&u);
+    REQUIRE(fg_espeak_server_pid() > 0);
+    close(p[1]);
+    struct pollfd pfd = {p[0], POLLIN, 0};
+    char c;
+    int eof = poll(&pfd, 1, 1000) == 1 && read(p[0], &c, 1) == 0;
+    CHECK(eof, "the server holds the process's pipe open");
+    close(p[0]);
+}
+
+int main(int argc, char **argv) {
+    if (argc < 2) {
+        fprintf(stderr, "usage: %s TEST\n", argv[0]);
+        return 2;
+    }
+    const char *t = argv[1];
+    if (!strcmp(t, "same")) test_same();
+    else if (!strcmp(t, "no_copy_on_write")) test_no_copy_on_write();
+    else if (!strcmp(t, "overrun")) test_overrun();
+    else if (!strcmp(t, "threads")) test_threads();
+    else if (!strcmp(t, "host_killed")) test_host_killed();
+    else if (!strcmp(t, "forked_host")) test_forked_host();
+    else if (!strcmp(t, "server_dies")) test_server_dies();
+    else if (!strcmp(t, "no_descriptors")) test_no_descriptors();
+    else {
+        fprintf(stderr, "unknown test %s\n", t);
+        return 2;
+    }
+    TEST_DONE();
+}

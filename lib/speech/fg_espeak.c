@@ -16,6 +16,12 @@
  * except for a synthesis started ahead (fg_espeak_begin) in a process
  * that has not loaded it: that child loads it, beside the caller's work,
  * and the fork copies a smaller process.
+ * Once the library is loaded, the children come from a fork server the
+ * process starts at that first call (fg_espeak_server.h): a fork from a
+ * large process write-protects all of its memory, and it then pays a
+ * copy-on-write fault for every page it writes next, at every call.  The
+ * server's children are the process's own (it kills and reaps them here,
+ * as those it forks); without a server it forks them itself.
  * The parent also looks up which voice file the voice loads in the voice
  * list it keeps (fg_espeak_voices.h), so that the child loads that file
  * rather than have espeak-ng read every voice file to find it.

@@ -41,8 +41,15 @@ static double children_cpu(void) {
     return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec + (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
 }
 
+/* Minor page faults of every waited-for descendant so far. */
+static long children_minflt(void) {
+    struct rusage ru;
+    getrusage(RUSAGE_CHILDREN, &ru);
+    return ru.ru_minflt;
+}
+
 typedef struct run_result {
-    double wall, eval_ms, overhead_ms, cpu_ms, eval_only_ms, tree_cpu, hash_ms, hash_cpu_ms;
+    double wall, eval_ms, overhead_ms, cpu_ms, eval_only_ms, tree_cpu, hash_ms, hash_cpu_ms, tree_minflt;
     double critical_cpu; /* the parent's CPU and its busiest worker's: the wall time on free cores */
     int done, skipped, failed;
 } run_result;
@@ -76,6 +83,7 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     posix_spawn_file_actions_addclose(&fa, pfd[0]);
     pid_t pid;
     double t0 = now_s(), c0 = children_cpu();
+    long f0 = children_minflt();
     int rc = posix_spawn(&pid, runner, &fa, NULL, argv, environ);
     posix_spawn_file_actions_destroy(&fa);
     close(pfd[1]);
@@ -94,6 +102,7 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
     waitpid(pid, &status, 0);
     r->wall = now_s() - t0;
     r->tree_cpu = children_cpu() - c0;
+    r->tree_minflt = (double)(children_minflt() - f0);
     if (!buf) return -1;
     buf[n] = 0;
     cJSON *s = cJSON_Parse(buf);
@@ -241,9 +250,50 @@ static int fresh_cache(void) {
     return run_tool(argv);
 }
 
+/* --espeak-server: the text rows with --jobs 1, espeak-ng's children
+ * forked by its fork server (the default) against forked by the worker
+ * itself (FG_ESPEAK_SERVER=0), alternating, runs times: rows/s, CPU and
+ * minor page faults a row of the whole process tree. */
+static int espeak_server_ab(const char *runner, const char *manifest, const char *tmpl, const char *work, size_t rows,
+                            int runs) {
+    double *tp[2], *cpu[2], *flt[2];
+    for (int m = 0; m < 2; m++) {
+        tp[m] = calloc((size_t)runs, sizeof *tp[m]);
+        cpu[m] = calloc((size_t)runs, sizeof *cpu[m]);
+        flt[m] = calloc((size_t)runs, sizeof *flt[m]);
+        if (!tp[m] || !cpu[m] || !flt[m]) return 1;
+    }
+    char out[4200];
+    snprintf(out, sizeof out, "%s/out_server_ab", work);
+    for (int k = 0; k < runs; k++)
+        for (int i = 0; i < 2; i++) {
+            int m = (k + i) % 2; /* 1: the server */
+            setenv("FG_ESPEAK_SERVER", m ? "1" : "0", 1);
+            rm_rf(out);
+            run_result r;
+            if (fresh_cache() || run_batch(runner, manifest, tmpl, out, 1, &r) || r.done != (int)rows) {
+                fprintf(stderr, "bench_batch: the text rows failed (FG_ESPEAK_SERVER=%d)\n", m);
+                return 1;
+            }
+            tp[m][k] = (double)rows / r.wall;
+            cpu[m][k] = 1000 * r.tree_cpu / (double)rows;
+            flt[m][k] = r.tree_minflt / (double)rows;
+        }
+    unsetenv("FG_ESPEAK_SERVER");
+    double t0 = bench_median(tp[0], (size_t)runs), t1 = bench_median(tp[1], (size_t)runs);
+    double c0 = bench_median(cpu[0], (size_t)runs), c1 = bench_median(cpu[1], (size_t)runs);
+    printf("median: %zu text rows, --jobs 1: forked by the worker %.2f rows/s, %.1f ms CPU and %.0f page faults a row; "
+           "by the fork server %.2f rows/s, %.1f ms CPU and %.0f page faults a row: %.2fx the throughput, %.2fx the "
+           "CPU\n",
+           rows, t0, c0, bench_median(flt[0], (size_t)runs), t1, c1, bench_median(flt[1], (size_t)runs), t1 / t0,
+           c1 / c0);
+    for (int m = 0; m < 2; m++) free(tp[m]), free(cpu[m]), free(flt[m]);
+    return 0;
+}
+
 int main(int argc, char **argv) {
     size_t rows = 200;
-    int runs = 3, warm_head = 0;
+    int runs = 3, warm_head = 0, server_ab = 0;
     char runner_buf[4096];
     const char *runner = bench_runner_beside_self(runner_buf, sizeof runner_buf), *work = "/tmp/bench_batch";
     for (int i = 1; i < argc; i++) {
@@ -252,9 +302,10 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--runner") == 0 && i + 1 < argc) runner = argv[++i];
         else if (strcmp(argv[i], "--work") == 0 && i + 1 < argc) work = argv[++i];
         else if (strcmp(argv[i], "--warm-head") == 0) warm_head = 1;
+        else if (strcmp(argv[i], "--espeak-server") == 0) server_ab = 1;
         else {
-            fprintf(stderr,
-                    "usage: bench_batch [--rows N] [--runs N] [--runner FACEGRAPH] [--work DIR] [--warm-head]\n");
+            fprintf(stderr, "usage: bench_batch [--rows N] [--runs N] [--runner FACEGRAPH] [--work DIR] [--warm-head] "
+                            "[--espeak-server]\n");
             return 2;
         }
     }
@@ -323,6 +374,7 @@ int main(int argc, char **argv) {
            "on %ld cores\n",
            2 * half, half, half, runs, warm_head ? "node cache holding the head" : "no node cache", load[0],
            sysconf(_SC_NPROCESSORS_ONLN));
+    if (server_ab) return espeak_server_ab(runner, text_m, text_t, work, half, runs);
     double *tp1 = calloc((size_t)runs, sizeof *tp1), *tp2 = calloc((size_t)runs, sizeof *tp2),
            *ratio = calloc((size_t)runs, sizeof *ratio), *ovh = calloc((size_t)runs, sizeof *ovh),
            *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio),

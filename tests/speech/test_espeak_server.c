@@ -1,8 +1,9 @@
 /* The espeak-ng fork server (fg_espeak_server.h): the same outputs as a
  * child forked from the process, no copy-on-write of the process's memory
- * per call, overrunning children killed, calls from threads, nothing left
- * behind when the process is killed, a forked process starting its own
- * server, a server killed mid-call, no descriptor of the process kept. */
+ * per call, overrunning children killed, a crash reported, calls from
+ * threads, nothing left behind when the process is killed, a forked
+ * process starting its own server, a server killed mid-call, no
+ * descriptor of the process kept. */
 #define _GNU_SOURCE /* PR_SET_CHILD_SUBREAPER */
 #include "fg_espeak_server.h"
 #include "fg_speech.h"
@@ -160,6 +161,28 @@ static void test_overrun(void) {
     CHECK_CONTAINS(err, "did not finish in time");
     CHECK(took > 5 && took < 20, "the deadline came after %.1f s", took);
     CHECK(kill(kid, 0) != 0 && errno == ESRCH, "the stopped child %ld is still there", (long)kid);
+    fg_espeak_job_free(job);
+}
+
+/* A child that crashes is reported with its signal at once: the server
+ * kept no copy of the call's pipes (its reader sees EOF when the child
+ * dies, not at the deadline). */
+static void test_crash(void) {
+    fg_utterance u;
+    REQUIRE(synth("Hi.", &u) == 0);
+    fg_utterance_free(&u);
+    REQUIRE(fg_espeak_server_pid() > 0);
+    fg_espeak_job *job = begin(line);
+    REQUIRE(job);
+    pid_t kid = fg_espeak_job_pid(job);
+    REQUIRE(kid > 0);
+    CHECK(kill(kid, SIGSEGV) == 0);
+    char err[512];
+    double t0 = now_s();
+    CHECK(fg_espeak_finish_into(job, NULL, NULL, &u, err, sizeof err) == FG_EINTERNAL);
+    double took = now_s() - t0;
+    CHECK_CONTAINS(err, "the synthesis process failed (signal 11)");
+    CHECK(took < 5, "the crash was reported after %.1f s", took);
     fg_espeak_job_free(job);
 }
 
@@ -351,6 +374,7 @@ int main(int argc, char **argv) {
     if (!strcmp(t, "same")) test_same();
     else if (!strcmp(t, "no_copy_on_write")) test_no_copy_on_write();
     else if (!strcmp(t, "overrun")) test_overrun();
+    else if (!strcmp(t, "crash")) test_crash();
     else if (!strcmp(t, "threads")) test_threads();
     else if (!strcmp(t, "host_killed")) test_host_killed();
     else if (!strcmp(t, "forked_host")) test_forked_host();

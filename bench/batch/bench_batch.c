@@ -278,6 +278,8 @@ static int espeak_server_ab(const char *runner, const char *manifest, const char
             tp[m][k] = (double)rows / r.wall;
             cpu[m][k] = 1000 * r.tree_cpu / (double)rows;
             flt[m][k] = r.tree_minflt / (double)rows;
+            printf("  run %d, %s: %.2f rows/s, %.1f ms CPU and %.0f page faults a row\n", k + 1,
+                   m ? "fork server" : "worker forks", tp[m][k], cpu[m][k], flt[m][k]);
         }
     unsetenv("FG_ESPEAK_SERVER");
     double t0 = bench_median(tp[0], (size_t)runs), t1 = bench_median(tp[1], (size_t)runs);

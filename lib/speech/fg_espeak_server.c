@@ -145,8 +145,9 @@ static void server_main(int sock, fg_espeak_body_fn body, pid_t host, int pdeath
         int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
         if (got < 0) _exit(0);
         if (got == 0) continue;
-        /* A raw clone: the child runs only the body (no pthread_atfork
-         * handlers are needed in this single-threaded process). */
+        /* CLONE_PARENT, which fork() cannot ask for, makes the child the
+         * process's own.  A raw clone runs no pthread_atfork handlers:
+         * none is needed here, one thread that holds no lock. */
         pid_t pid = (pid_t)syscall(SYS_clone, (unsigned long)(CLONE_PARENT | SIGCHLD), NULL, NULL, NULL, NULL);
         if (pid == 0) run_child(body, host, pdeath, fd, afd, ctl);
         if (pid < 0) say(ctl, WORD_NOFORK, errno);

@@ -164,9 +164,10 @@ static void test_overrun(void) {
     fg_espeak_job_free(job);
 }
 
-/* A child that crashes is reported with its signal at once: the server
- * kept no copy of the call's pipes (its reader sees EOF when the child
- * dies, not at the deadline). */
+/* A child that dies of a signal is reported with it at once: the server
+ * kept no copy of the call's pipes (their reader sees EOF when the child
+ * dies, not at the deadline).  SIGTERM, not SIGSEGV: under ASan the
+ * child would catch a SIGSEGV and exit 1. */
 static void test_crash(void) {
     fg_utterance u;
     REQUIRE(synth("Hi.", &u) == 0);
@@ -176,12 +177,12 @@ static void test_crash(void) {
     REQUIRE(job);
     pid_t kid = fg_espeak_job_pid(job);
     REQUIRE(kid > 0);
-    CHECK(kill(kid, SIGSEGV) == 0);
+    CHECK(kill(kid, SIGTERM) == 0);
     char err[512];
     double t0 = now_s();
     CHECK(fg_espeak_finish_into(job, NULL, NULL, &u, err, sizeof err) == FG_EINTERNAL);
     double took = now_s() - t0;
-    CHECK_CONTAINS(err, "the synthesis process failed (signal 11)");
+    CHECK_CONTAINS(err, "the synthesis process failed (signal 15)");
     CHECK(took < 5, "the crash was reported after %.1f s", took);
     fg_espeak_job_free(job);
 }

@@ -2,8 +2,8 @@
  * child forked from the process, no copy-on-write of the process's memory
  * per call, overrunning children killed, a crash reported, calls from
  * threads, nothing left behind when the process is killed, a forked
- * process starting its own server, a server killed mid-call, no
- * descriptor of the process kept. */
+ * process starting its own server, a server killed mid-call or stuck,
+ * no descriptor of the process kept. */
 #define _GNU_SOURCE /* PR_SET_CHILD_SUBREAPER */
 #include "fg_espeak_server.h"
 #include "fg_speech.h"
@@ -349,6 +349,29 @@ static void test_server_dies(void) {
     fg_utterance_free(&want);
 }
 
+/* A server that does not answer (stopped here) holds a call up for
+ * ANSWER_S (10 s) at most: then it is killed and reaped, the call forks
+ * its child itself, and the next call starts another server. */
+static void test_server_stuck(void) {
+    fg_utterance want, got;
+    REQUIRE(synth(line, &want) == 0);
+    pid_t server = fg_espeak_server_pid();
+    REQUIRE(server > 0);
+    CHECK(kill(server, SIGSTOP) == 0);
+    double t0 = now_s();
+    CHECK(synth(line, &got) == 0);
+    double took = now_s() - t0;
+    CHECK(took > 5 && took < 20, "the call waited %.1f s for a stopped server", took);
+    CHECK(same_utterance(&want, &got));
+    fg_utterance_free(&got);
+    CHECK(waitpid(server, NULL, WNOHANG) < 0 && errno == ECHILD, "the stopped server was not reaped");
+    CHECK(synth(line, &got) == 0);
+    pid_t again = fg_espeak_server_pid();
+    CHECK(again > 0 && again != server, "no new server (%ld, was %ld)", (long)again, (long)server);
+    fg_utterance_free(&got);
+    fg_utterance_free(&want);
+}
+
 /* The server keeps no descriptor of the process: a pipe open when it
  * started gives EOF as soon as the process closes its write end. */
 static void test_no_descriptors(void) {
@@ -380,6 +403,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "host_killed")) test_host_killed();
     else if (!strcmp(t, "forked_host")) test_forked_host();
     else if (!strcmp(t, "server_dies")) test_server_dies();
+    else if (!strcmp(t, "server_stuck")) test_server_stuck();
     else if (!strcmp(t, "no_descriptors")) test_no_descriptors();
     else {
         fprintf(stderr, "unknown test %s\n", t);

@@ -188,7 +188,7 @@ static void test_crash(void) {
 }
 
 /* Calls from several threads at once, each giving what one call alone
- * gives, through one server. */
+ * gives, through one server that they race to start. */
 enum { THREADS = 4, CALLS = 3 };
 static const char *thread_lines[THREADS] = {"The first thread speaks this line.", "A second line, from another thread.",
                                             "Number three says something else.", "And the fourth one ends it here."};
@@ -211,10 +211,25 @@ static void *thread_calls(void *p) {
     return NULL;
 }
 
+/* This process's live children (the server, once every call is done). */
+static int count_children(void) {
+    char path[64], buf[4096];
+    snprintf(path, sizeof path, "/proc/self/task/%ld/children", (long)getpid());
+    FILE *f = fopen(path, "r");
+    if (!f) return -1;
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    int k = 0;
+    for (char *t = strtok(buf, " \n"); t; t = strtok(NULL, " \n")) k++;
+    return k;
+}
+
 static void test_threads(void) {
+    fg_espeak_server_enable(0); /* the expected bytes from children forked here */
     for (int i = 0; i < THREADS; i++) REQUIRE(synth(thread_lines[i], &expected[i]) == 0);
-    pid_t server = fg_espeak_server_pid();
-    REQUIRE(server > 0);
+    fg_espeak_server_enable(1); /* the threads race to start the server */
+    REQUIRE(fg_espeak_server_pid() == 0);
     pthread_t th[THREADS];
     thread_arg args[THREADS];
     for (int i = 0; i < THREADS; i++) {
@@ -225,7 +240,10 @@ static void test_threads(void) {
         pthread_join(th[i], NULL);
         CHECK(args[i].bad == 0, "thread %d: %d of %d calls failed or differed", i, args[i].bad, CALLS);
     }
-    CHECK(fg_espeak_server_pid() == server);
+    pid_t server = fg_espeak_server_pid();
+    CHECK(server > 0);
+    int kids = count_children();
+    CHECK(kids == 1, "%d processes left, not just the server", kids);
     for (int i = 0; i < THREADS; i++) fg_utterance_free(&expected[i]);
 }
 

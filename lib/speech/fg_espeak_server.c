@@ -19,7 +19,10 @@
  * from the process would, so outputs are the same by construction.  It
  * is forked at the first call after the library is loaded, before a
  * long-lived process has grown much; its pages stay shared with the
- * process until the process writes them (each then costs one page). */
+ * process until the process writes them (each then costs one page): in
+ * a batch worker 1.8 MB resident, 0.8 MB proportional set.  Each plugin
+ * file that links this library has its own copy of it, and so its own
+ * server. */
 #define _GNU_SOURCE /* close_range, MSG_CMSG_CLOEXEC, gettid, CLONE_PARENT */
 #include "fg_espeak_server.h"
 

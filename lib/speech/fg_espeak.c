@@ -398,6 +398,7 @@ static int read_samples(int fd, audio_out *a, double deadline) {
  * child_stop. */
 typedef struct child_job {
     pid_t pid;       /* -1 once reaped */
+    pid_t server;    /* the fork server that started it, or 0 */
     int fd, afd;     /* the reply pipe; the samples pipe (-1: none) */
     double deadline; /* when the child is stopped */
 } child_job;
@@ -429,7 +430,7 @@ static int server_begin(const char *text, const char *voice, const char *file_id
     int fds[2], afds[2] = {-1, -1};
     pid_t pid = -1;
     if (open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err) == 0) {
-        pid = fg_espeak_server_call(server_body, q, fds[1], afds[1]);
+        pid = fg_espeak_server_call(server_body, q, fds[1], afds[1], &j->server);
         close(fds[1]);
         if (audio) close(afds[1]);
         if (pid > 0) {
@@ -453,6 +454,7 @@ static int server_begin(const char *text, const char *voice, const char *file_id
 static int child_begin(const fg_espeak_api *es, const char *text, const char *voice, const char *file_id, int rate,
                        int pitch, int audio, child_job *j, char *err, size_t errlen) {
     j->pid = -1;
+    j->server = 0;
     j->fd = j->afd = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
     if (!es || server_begin(text, voice, file_id, rate, pitch, audio, j) != 0) {
@@ -513,6 +515,7 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
         if (st == -2) {
             snprintf(err, errlen, "espeak-ng: synthesis did not finish in time (stopped); check the text");
             rc = FG_EINVAL;
+            if (j->server) fg_espeak_server_drop(j->server);
         } else if (refused) {
             snprintf(err, errlen, "%s", r->err);
             rc = r->rc;

@@ -293,15 +293,13 @@ static int read_word(int ctl, word *w, double deadline) {
     }
 }
 
-/* The server said nothing of a call's child: it died (or hangs).  Drop it
- * so that the next call starts another. */
-static void server_lost(pid_t pid) {
+void fg_espeak_server_drop(pid_t server) {
     pthread_mutex_lock(&srv_mu);
-    if (srv.sock >= 0 && srv.owner == getpid() && srv.pid == pid) drop_server();
+    if (srv.sock >= 0 && srv.owner == getpid() && srv.pid == server) drop_server();
     pthread_mutex_unlock(&srv_mu);
 }
 
-pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd) {
+pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd, pid_t *from) {
     pthread_once(&init_once_flag, init_once);
     if (atomic_load(&srv_off)) return -1;
     q->magic = REQUEST_MAGIC;
@@ -322,11 +320,12 @@ pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd
     pid_t server = srv.pid;
     pthread_mutex_unlock(&srv_mu);
     if (sent != 0) return -1;
+    *from = server;
     word w;
     int got = read_word(ctl, &w, fg_clock_mono() + ANSWER_S);
     close(ctl);
     if (got == 0 && w.kind == WORD_STARTED && w.value > 0) return (pid_t)w.value;
-    if (got != 0) server_lost(server);
+    if (got != 0) fg_espeak_server_drop(server); /* it died, or hangs */
     return -1;
 }
 

@@ -48,9 +48,15 @@ typedef void (*fg_espeak_body_fn)(int fd, int audio_fd, const fg_espeak_request 
  * children) start request q (its magic is set here), the child writing
  * to fd and audio_fd (-1: no samples pipe); the descriptors stay the
  * caller's to close.  The pid of the child, a child of this process to
- * reap; -1 when there is no server here: the caller forks the child
- * itself. */
-pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd);
+ * reap (*server: the server that started it); -1 when there is no server
+ * here: the caller forks the child itself. */
+pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd, pid_t *server);
+
+/* Stop this process's server if it is still `server` (the next call
+ * starts another): one of its children overran, and a server that went
+ * bad (a lock another thread held when it was forked, say) would spoil
+ * every later child. */
+void fg_espeak_server_drop(pid_t server);
 
 /* In a fresh child: close every descriptor from 3 up except a and b
  * (b may be -1). */

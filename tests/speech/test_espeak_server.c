@@ -143,12 +143,13 @@ static void test_no_copy_on_write(void) {
 
 /* A child that overruns its deadline (stopped here, so that it cannot
  * finish) is killed and reaped: the call fails with the deadline's
- * message. */
+ * message, and the server that started it is replaced. */
 static void test_overrun(void) {
     fg_utterance u;
     REQUIRE(synth("Hi.", &u) == 0);
     fg_utterance_free(&u);
-    REQUIRE(fg_espeak_server_pid() > 0);
+    pid_t server = fg_espeak_server_pid();
+    REQUIRE(server > 0);
     fg_espeak_job *job = begin("Hi.");
     REQUIRE(job);
     pid_t kid = fg_espeak_job_pid(job);
@@ -162,6 +163,11 @@ static void test_overrun(void) {
     CHECK(took > 5 && took < 20, "the deadline came after %.1f s", took);
     CHECK(kill(kid, 0) != 0 && errno == ESRCH, "the stopped child %ld is still there", (long)kid);
     fg_espeak_job_free(job);
+    CHECK(fg_espeak_server_pid() == 0, "the server of an overrunning child was kept");
+    CHECK(waitpid(server, NULL, WNOHANG) < 0 && errno == ECHILD, "the dropped server was not reaped");
+    CHECK(synth("Hi.", &u) == 0);
+    fg_utterance_free(&u);
+    CHECK(fg_espeak_server_pid() > 0 && fg_espeak_server_pid() != server);
 }
 
 /* A child that dies of a signal is reported with it at once: the server
@@ -229,7 +235,17 @@ static void test_threads(void) {
     fg_espeak_server_enable(0); /* the expected bytes from children forked here */
     for (int i = 0; i < THREADS; i++) REQUIRE(synth(thread_lines[i], &expected[i]) == 0);
     fg_espeak_server_enable(1); /* the threads race to start the server */
+#ifdef __SANITIZE_ADDRESS__
+    /* Not under ASan: this libasan does not lock its allocator around
+     * fork, so a server forked while other threads allocate can keep a
+     * lock held, and its children hang (they would be killed at their
+     * deadline, the server replaced). */
+    fg_utterance first;
+    REQUIRE(synth("Hi.", &first) == 0);
+    fg_utterance_free(&first);
+#else
     REQUIRE(fg_espeak_server_pid() == 0);
+#endif
     pthread_t th[THREADS];
     thread_arg args[THREADS];
     for (int i = 0; i < THREADS; i++) {

@@ -9,7 +9,7 @@
 #   fg_speech_recorded  recorded audio (libsndfile)
 #   fg_speech_align     alignment of a recording to its transcript, or phone
 #                       recognition of the audio alone (PocketSphinx, DTW
-#                       on sphinxbase's MFCCs, libsamplerate)
+#                       on sphinxbase's MFCCs, libsoxr)
 pkg_check_modules(FG_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(FG_SPHINX REQUIRED pocketsphinx sphinxbase)
 # Debian's pocketsphinx.pc names /usr/include/sphinxbase, which the package
@@ -21,7 +21,7 @@ foreach(d ${FG_SPHINX_INCLUDE_DIRS})
     list(APPEND fg_sphinx_includes ${d})
   endif()
 endforeach()
-pkg_check_modules(FG_SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
+pkg_check_modules(FG_SOXR REQUIRED IMPORTED_TARGET soxr)
 pkg_get_variable(FG_SPHINX_MODEL_DIR pocketsphinx modeldir)
 find_package(cJSON CONFIG REQUIRED)
 find_package(Threads REQUIRED)
@@ -46,7 +46,7 @@ set_target_properties(fg_speech_recorded PROPERTIES POSITION_INDEPENDENT_CODE ON
 add_library(fg_speech_align STATIC fg_aligner.c fg_sphinx.c fg_dtw.c fg_transcript.c)
 target_include_directories(fg_speech_align PRIVATE ${fg_sphinx_includes})
 target_link_libraries(fg_speech_align PUBLIC fg_speech_recorded PRIVATE ${FG_SPHINX_LINK_LIBRARIES}
-  PkgConfig::FG_SAMPLERATE m)
+  PkgConfig::FG_SOXR m)
 target_compile_definitions(fg_speech_align PRIVATE FG_SPHINX_MODEL_DIR="${FG_SPHINX_MODEL_DIR}")
 set_target_properties(fg_speech_align PROPERTIES POSITION_INDEPENDENT_CODE ON C_VISIBILITY_PRESET hidden)
 

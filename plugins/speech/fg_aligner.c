@@ -7,7 +7,7 @@
 
 #include <ctype.h>
 #include <math.h>
-#include <samplerate.h>
+#include <soxr.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -67,25 +67,27 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
     return code;
 }
 
+/* soxr, high quality: its linear-phase filter's delay is taken out, so
+ * sounds keep their times.  One thread: the alignment runs on one core.
+ * (62 s line, 22050 -> 16000 Hz: 0.03 s of CPU; libsamplerate's fastest
+ * sinc filter took 0.09 s.) */
+static int resample(const float *x, size_t n, int rate, float *y, size_t m, size_t *done) {
+    soxr_io_spec_t io = soxr_io_spec(SOXR_FLOAT32_I, SOXR_FLOAT32_I);
+    soxr_quality_spec_t q = soxr_quality_spec(SOXR_HQ, 0);
+    soxr_runtime_spec_t rt = soxr_runtime_spec(1);
+    return soxr_oneshot(rate, 16000, 1, x, n, NULL, y, m, done, &io, &q, &rt) ? FG_ENOMEM : 0;
+}
+
 int fg_align_resample16k(const float *x, size_t n, int rate, short **out, size_t *out_n) {
     float *y = NULL;
     size_t m = n;
     if (rate != 16000) {
-        double ratio = 16000.0 / rate;
-        m = (size_t)ceil(n * ratio) + 1;
+        m = (size_t)ceil(n * (16000.0 / rate)) + 1;
         y = malloc(m * sizeof *y);
-        if (!y) return FG_ENOMEM;
-        SRC_DATA d = {0};
-        d.data_in = x;
-        d.input_frames = (long)n;
-        d.data_out = y;
-        d.output_frames = (long)m;
-        d.src_ratio = ratio;
-        if (src_simple(&d, SRC_SINC_FASTEST, 1) != 0) {
+        if (!y || resample(x, n, rate, y, m, &m) != 0) {
             free(y);
             return FG_ENOMEM;
         }
-        m = (size_t)d.output_frames_gen;
         x = y;
     }
     short *s = malloc((m ? m : 1) * sizeof *s);

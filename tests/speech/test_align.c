@@ -706,6 +706,38 @@ static void test_yardstick(void) {
     fg_utterance_free(&truth);
 }
 
+/* Resampling to 16 kHz keeps every sound where it was (no filter delay)
+ * and the line's length: a 2 ms tone burst at 0.5 s, at the rates
+ * recordings come in, comes out centred at 0.5 s. */
+static void test_resample(void) {
+    const int rates[] = {8000, 11025, 16000, 22050, 44100, 48000};
+    for (size_t r = 0; r < sizeof rates / sizeof *rates; r++) {
+        int rate = rates[r];
+        size_t n = (size_t)rate;
+        float *x = malloc(n * sizeof *x);
+        CHECK(x != NULL);
+        for (size_t i = 0; i < n; i++) {
+            double t = (double)i / rate - 0.5;
+            x[i] = (float)(0.5 * exp(-t * t / (2 * 0.002 * 0.002)) * cos(2 * 3.14159265358979 * 500 * t));
+        }
+        short *pcm = NULL;
+        size_t m = 0;
+        CHECK(fg_align_resample16k(x, n, rate, &pcm, &m) == 0);
+        double moment = 0, energy = 0;
+        for (size_t i = 0; i < m; i++) {
+            double e = (double)pcm[i] * pcm[i];
+            moment += e * (double)i;
+            energy += e;
+        }
+        double centre_ms = energy > 0 ? moment / energy / 16.0 : -1;
+        printf("  %5d Hz: %zu samples at 16 kHz, burst centred at %.3f ms\n", rate, m, centre_ms);
+        CHECK(m + 1 >= 16000 && m <= 16001);
+        CHECK(fabs(centre_ms - 500.0) < 0.1);
+        free(pcm);
+        free(x);
+    }
+}
+
 /* try WAV [TEXT] [VOICE] [dtw]: align and print. */
 static void test_try(int argc, char **argv) {
     fg_utterance u;
@@ -748,6 +780,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "long_line_split")) test_long_line_split();
     else if (!strcmp(t, "long_line_one_wrong")) test_long_line_one_wrong();
     else if (!strcmp(t, "yardstick")) test_yardstick();
+    else if (!strcmp(t, "resample")) test_resample();
     else if (!strcmp(t, "alone_held_out")) test_alone_held_out();
     else {
         fprintf(stderr, "unknown test %s\n", t);

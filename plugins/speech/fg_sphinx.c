@@ -246,15 +246,17 @@ int fg_sphinx_align(fg_sphinx *s, const short *pcm, size_t n, const int *phones,
     }
     free(wid);
     /* An early end: a null arc to the final state (none leaves it, so the
-     * null arcs need no closure).  Then the fillers are silence and noise
-     * only: the search would end the grammar early and say the rest of the
-     * speech with the spoken-noise model ([SPEECH]) otherwise.  (Silences
-     * given, the search adds no fillers of its own.) */
+     * null arcs need no closure).  Then the only filler is silence: the
+     * search would end the grammar early and say the rest of the speech
+     * with the spoken-noise model ([SPEECH]) otherwise.  (A silence given,
+     * the search adds no fillers of its own.)  Noise ([NOISE]) is left out
+     * too: its model is scored on every frame it is in the grammar (3 % of
+     * a 62 s line's alignment), and silence took the frames it took in
+     * LibriVox recordings, clean and at 10 dB SNR: the same phonemes. */
     if (may_end) {
         for (size_t i = 0; i + 1 < nphones; i++)
             if (may_end[i]) fsg_model_null_trans_add(fsg, (int32)i + 1, (int32)nphones, 0);
         fsg_model_add_silence(fsg, "<sil>", -1, (float32)cmd_ln_float_r(s->config, "-silprob"));
-        fsg_model_add_silence(fsg, "[NOISE]", -1, (float32)cmd_ln_float_r(s->config, "-fillprob"));
     }
     /* The search keeps its own reference to the grammar (and drops the one
      * set before under that name). */

@@ -399,6 +399,68 @@ static void test_recordings(void) {
         }
 }
 
+/* The Debian recordings joined into one 25 s line, aligned in pieces cut at
+ * its pauses (where a reader breathes): every phone starts where the
+ * recording aligned on its own puts it. */
+static void test_recordings_joined(void) {
+    static const struct {
+        const char *file, *text;
+    } recs[] = {
+        {"0870", "and mister john dashwood had then leisure to consider how much there might be prudently in his power "
+                 "to do for them"},
+        {"0880", "he was not an ill disposed young man"},
+        {"0890", "unless to be rather cold hearted and rather selfish is to be ill disposed"},
+        {"0920", "had he married a more a amiable woman he might have been made still more respectable than he was"},
+        {"0930", "he might even have been made amiable himself"},
+    };
+    char text[2048] = "", err[1024];
+    double ref[1024];
+    size_t nref = 0;
+    fg_utterance joined;
+    memset(&joined, 0, sizeof joined);
+    joined.sample_rate = 16000;
+    for (size_t i = 0; i < sizeof recs / sizeof *recs; i++) {
+        char path[1024];
+        snprintf(path, sizeof path, "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-%s.wav",
+                 recs[i].file);
+        fg_utterance u;
+        memset(&u, 0, sizeof u);
+        CHECK(fg_audio_read(path, &u, err, sizeof err) == 0 && u.sample_rate == 16000);
+        double offset = (double)joined.sample_count / 16000;
+        float *v = realloc(joined.samples, (joined.sample_count + u.sample_count) * sizeof *v);
+        CHECK(v != NULL);
+        memcpy(v + joined.sample_count, u.samples, u.sample_count * sizeof *v);
+        joined.samples = v;
+        joined.sample_count += u.sample_count;
+        snprintf(text + strlen(text), sizeof text - strlen(text), "%s%s", i ? " " : "", recs[i].text);
+        /* The recording on its own: the reference. */
+        fg_align_opts o = {recs[i].text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, recs[i].file};
+        fg_align_report rep;
+        CHECK(fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err) == 0);
+        for (size_t k = 0; k < u.count && nref < 1024; k++)
+            if (u.phonemes[k].word >= 0) ref[nref++] = offset + u.phonemes[k].start;
+        fg_utterance_free(&u);
+    }
+    fg_utterance u;
+    CHECK(load_as_recording(&joined, "joined.wav", &u) == 0);
+    fg_align_opts o = {text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "joined.wav"};
+    fg_align_report rep;
+    int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
+    if (rc) printf("  error: %s\n", err);
+    CHECK(rc == 0);
+    double d[1024];
+    size_t n = 0;
+    for (size_t k = 0; k < u.count && n < nref; k++)
+        if (u.phonemes[k].word >= 0) d[n] = fabs(u.phonemes[k].start - ref[n]), n++;
+    printf("  %.1f s line in %zu pieces, confidence %.2f: %zu of %zu phones, starts against each recording aligned "
+           "alone: median %.1f ms, p95 %.1f ms\n",
+           u.duration, rep.pieces, rep.confidence, n, nref, 1e3 * quantile(d, n, 0.5), 1e3 * quantile(d, n, 0.95));
+    CHECK(rep.pieces >= 3 && n == nref);
+    CHECK(quantile(d, n, 0.5) <= 0.005 && quantile(d, n, 0.95) <= 0.030);
+    fg_utterance_free(&u);
+    fg_utterance_free(&joined);
+}
+
 /* DTW on a human voice (the LibriVox recordings, English: DTW works for
  * any language): its phone boundaries against PocketSphinx's alignment of
  * the same recording (matched as the tests against a truth are; word
@@ -774,6 +836,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "english")) test_english();
     else if (!strcmp(t, "dtw")) test_dtw();
     else if (!strcmp(t, "recordings")) test_recordings();
+    else if (!strcmp(t, "recordings_joined")) test_recordings_joined();
     else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
     else if (!strcmp(t, "long_line")) test_long_line();

@@ -421,7 +421,8 @@ static void test_recordings_joined(void) {
     joined.sample_rate = 16000;
     for (size_t i = 0; i < sizeof recs / sizeof *recs; i++) {
         char path[1024];
-        snprintf(path, sizeof path, "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-%s.wav",
+        snprintf(path, sizeof path,
+                 "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-%s.wav",
                  recs[i].file);
         fg_utterance u;
         memset(&u, 0, sizeof u);

@@ -434,10 +434,18 @@ static int cmp_double(const void *a, const void *b) {
     return x < y ? -1 : x > y;
 }
 
-/* Quiet frames: speech[f] is the count of speech frames before frame f
- * (frames + 1 entries); cuts (malloc'd) the middles of quiet runs of at
- * least CUT_SILENCE_FRAMES. */
-static int find_pauses(const short *pcm, size_t n, size_t frames, size_t *speech, size_t **cuts, size_t *ncuts) {
+/* A frame is loud when its log energy is at least LOUD_SHARE of the way
+ * from the floor to the speech level: a vowel's, not a weak consonant's.
+ * (Under white noise at 10 dB SNR the aligner says a fricative with
+ * silence, whole line or piece alike: the SH of "selfish" in the joined
+ * LibriVox recordings, 13.35 to 13.76 s, has 20 frames of speech, 2 loud.) */
+#define LOUD_SHARE 0.5
+
+/* Quiet frames: speech[f] is the count of speech frames before frame f,
+ * loud[f] that of loud ones (frames + 1 entries each); cuts (malloc'd) the
+ * middles of quiet runs of at least CUT_SILENCE_FRAMES. */
+static int find_pauses(const short *pcm, size_t n, size_t frames, size_t *speech, size_t *loud, size_t **cuts,
+                       size_t *ncuts) {
     double *e = malloc(frames * sizeof *e), *sorted = malloc(frames * sizeof *sorted);
     *cuts = malloc(frames * sizeof **cuts);
     *ncuts = 0;
@@ -459,9 +467,12 @@ static int find_pauses(const short *pcm, size_t n, size_t frames, size_t *speech
     memcpy(sorted, e, frames * sizeof *e);
     qsort(sorted, frames, sizeof *sorted, cmp_double);
     double floor_ = sorted[frames / 20], level = sorted[frames - 1 - frames / 20];
-    double quiet = floor_ + QUIET_SHARE * (level - floor_);
-    speech[0] = 0;
-    for (size_t f = 0; f < frames; f++) speech[f + 1] = speech[f] + (e[f] >= quiet);
+    double quiet = floor_ + QUIET_SHARE * (level - floor_), loud_level = floor_ + LOUD_SHARE * (level - floor_);
+    speech[0] = loud[0] = 0;
+    for (size_t f = 0; f < frames; f++) {
+        speech[f + 1] = speech[f] + (e[f] >= quiet);
+        loud[f + 1] = loud[f] + (e[f] >= loud_level);
+    }
     for (size_t f = 0; f < frames;) {
         size_t end = f;
         while (end < frames && e[end] < quiet) end++;
@@ -502,19 +513,18 @@ static size_t phones_taken(const fg_sphinx_seg *s, size_t n, const int *chain, s
     return k < nchain ? k : nchain;
 }
 
-/* A piece whose silences cover LOUD_SILENCE_FRAMES of speech (frames that
- * are not quiet) said some of its words with silence: its grammar began
- * or ended at the wrong word, or its cut lies inside a word.  (Clean
- * pieces stay under 200 ms; 100 ms joined clean pieces too.) */
+/* A piece whose silences cover LOUD_SILENCE_FRAMES loud frames said some
+ * of its words with silence: its grammar began or ended at the wrong word,
+ * or its cut lies inside a word.  (Clean pieces stay under 200 ms; 100 ms
+ * joined clean pieces too.) */
 #define LOUD_SILENCE_FRAMES 20
 
-static int says_speech_with_silence(const fg_sphinx_seg *seg, size_t n, const size_t *speech, size_t f0,
-                                    size_t frames) {
+static int says_speech_with_silence(const fg_sphinx_seg *seg, size_t n, const size_t *loud, size_t f0, size_t frames) {
     for (size_t i = 0; i < n; i++) {
         if (seg[i].phone >= 0) continue;
         size_t a = f0 + (size_t)seg[i].sf, b = f0 + (size_t)seg[i].ef + 1;
         if (b > frames) b = frames;
-        if (a < b && speech[b] - speech[a] >= LOUD_SILENCE_FRAMES) return 1;
+        if (a < b && loud[b] - loud[a] >= LOUD_SILENCE_FRAMES) return 1;
     }
     return 0;
 }
@@ -523,7 +533,7 @@ static int says_speech_with_silence(const fg_sphinx_seg *seg, size_t n, const si
  * (last: to the chain's end): *segs malloc'd, *taken the phones it took,
  * *share the phones its share of the speech left would take. */
 static int align_piece(fg_sphinx *s, const short *pcm, size_t n, size_t f0, size_t f1, int last, const size_t *speech,
-                       size_t frames, const int *chain, const int *word_of, size_t nchain, size_t p,
+                       const size_t *loud, size_t frames, const int *chain, const int *word_of, size_t nchain, size_t p,
                        unsigned char *may_end, fg_sphinx_seg **segs, size_t *nsegs, size_t *taken, size_t *share,
                        char *why, size_t whylen) {
     size_t left = nchain - p, m = left;
@@ -544,7 +554,7 @@ static int align_piece(fg_sphinx *s, const short *pcm, size_t n, size_t f0, size
     size_t s0 = f0 * 160, s1 = last ? n : f1 * 160;
     int rc = align_span(s, pcm + s0, s1 - s0, chain + p, m, ends, segs, nsegs, why, whylen);
     *taken = rc == 0 ? phones_taken(*segs, *nsegs, chain + p, m) : 0;
-    if (rc == 0 && says_speech_with_silence(*segs, *nsegs, speech, f0, frames)) {
+    if (rc == 0 && says_speech_with_silence(*segs, *nsegs, loud, f0, frames)) {
         free(*segs);
         *segs = NULL;
         snprintf(why, whylen, "a piece says speech with silence");
@@ -561,11 +571,11 @@ static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *cha
                         fg_sphinx_seg **out, size_t *nout, frame_span **spans, size_t *pieces, char *why,
                         size_t whylen) {
     size_t frames = n / 160 + 1, ncuts = 0, *cuts = NULL;
-    size_t *speech = malloc((frames + 1) * sizeof *speech);
+    size_t *speech = malloc(2 * (frames + 1) * sizeof *speech), *loud = speech ? speech + frames + 1 : NULL;
     unsigned char *may_end = malloc(nchain ? nchain : 1);
     fg_sphinx_seg *all = NULL;
     size_t nall = 0, cap = 0;
-    int rc = speech && may_end ? find_pauses(pcm, n, frames, speech, &cuts, &ncuts) : FG_ENOMEM;
+    int rc = speech && may_end ? find_pauses(pcm, n, frames, speech, loud, &cuts, &ncuts) : FG_ENOMEM;
     /* The cuts kept: pieces of at least PIECE_MIN_FRAMES, the last too. */
     size_t kept = 0;
     for (size_t i = 0, from = 0; rc == 0 && i < ncuts; i++)
@@ -581,8 +591,8 @@ static int align_pieces(fg_sphinx *s, const short *pcm, size_t n, const int *cha
         for (;;) {
             fg_sphinx_seg *segs = NULL;
             size_t nsegs = 0, taken = 0, share = 0;
-            rc = align_piece(s, pcm, n, f0, b < kept ? cuts[b] : frames, b == kept, speech, frames, chain, word_of,
-                             nchain, p, may_end, &segs, &nsegs, &taken, &share, why, whylen);
+            rc = align_piece(s, pcm, n, f0, b < kept ? cuts[b] : frames, b == kept, speech, loud, frames, chain,
+                             word_of, nchain, p, may_end, &segs, &nsegs, &taken, &share, why, whylen);
             /* A piece with no alignment, or one that took less than half
              * its share of the phones (it said some of its words with
              * silence), is aligned again joined to the next one. */

@@ -68,7 +68,7 @@ if(TARGET facegraph)
   set_tests_properties(speech.align_graphs PROPERTIES TIMEOUT 120
     ENVIRONMENT "ASAN_OPTIONS=fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endif()
-foreach(t english dtw recordings recordings_joined dtw_recordings errors long_line long_line_split long_line_one_wrong yardstick
+foreach(t english dtw recordings recordings_joined recordings_joined_noisy dtw_recordings errors long_line long_line_split long_line_one_wrong yardstick
         alone_held_out resample)
   add_test(NAME speech.align_${t} COMMAND test_speech_align ${t} ${SPEECH_WORK})
   set_tests_properties(speech.align_${t} PROPERTIES TIMEOUT 120 ENVIRONMENT

@@ -401,8 +401,10 @@ static void test_recordings(void) {
 
 /* The Debian recordings joined into one 25 s line, aligned in pieces cut at
  * its pauses (where a reader breathes): every phone starts where the
- * recording aligned on its own puts it. */
-static void test_recordings_joined(void) {
+ * recording, cut back out of the line, aligned on its own puts it.  With
+ * noise at snr dB (0: none) too: noise lifts the pauses' energy, and the
+ * line must still be aligned in pieces. */
+static void test_recordings_joined(double snr) {
     static const struct {
         const char *file, *text;
     } recs[] = {
@@ -413,13 +415,13 @@ static void test_recordings_joined(void) {
         {"0920", "had he married a more a amiable woman he might have been made still more respectable than he was"},
         {"0930", "he might even have been made amiable himself"},
     };
+    enum { NRECS = sizeof recs / sizeof *recs };
     char text[2048] = "", err[1024];
-    double ref[1024];
-    size_t nref = 0;
+    size_t from[NRECS + 1] = {0}; /* each recording's first sample in the line */
     fg_utterance joined;
     memset(&joined, 0, sizeof joined);
     joined.sample_rate = 16000;
-    for (size_t i = 0; i < sizeof recs / sizeof *recs; i++) {
+    for (size_t i = 0; i < NRECS; i++) {
         char path[1024];
         snprintf(path, sizeof path,
                  "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-%s.wav",
@@ -427,23 +429,34 @@ static void test_recordings_joined(void) {
         fg_utterance u;
         memset(&u, 0, sizeof u);
         CHECK(fg_audio_read(path, &u, err, sizeof err) == 0 && u.sample_rate == 16000);
-        double offset = (double)joined.sample_count / 16000;
         float *v = realloc(joined.samples, (joined.sample_count + u.sample_count) * sizeof *v);
         CHECK(v != NULL);
         memcpy(v + joined.sample_count, u.samples, u.sample_count * sizeof *v);
         joined.samples = v;
         joined.sample_count += u.sample_count;
+        from[i + 1] = joined.sample_count;
         snprintf(text + strlen(text), sizeof text - strlen(text), "%s%s", i ? " " : "", recs[i].text);
-        /* The recording on its own: the reference. */
-        fg_align_opts o = {recs[i].text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, recs[i].file};
-        fg_align_report rep;
-        CHECK(fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err) == 0);
-        for (size_t k = 0; k < u.count && nref < 1024; k++)
-            if (u.phonemes[k].word >= 0) ref[nref++] = offset + u.phonemes[k].start;
         fg_utterance_free(&u);
     }
     fg_utterance u;
     CHECK(load_as_recording(&joined, "joined.wav", &u) == 0);
+    if (snr > 0) add_noise(&u, snr);
+    /* Each recording on its own, its noise included: the reference. */
+    double ref[1024];
+    size_t nref = 0;
+    for (size_t i = 0; i < NRECS; i++) {
+        fg_utterance part = {.samples = u.samples + from[i],
+                             .sample_count = from[i + 1] - from[i],
+                             .sample_rate = 16000},
+                     alone;
+        CHECK(load_as_recording(&part, "part.wav", &alone) == 0);
+        fg_align_opts o = {recs[i].text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, recs[i].file};
+        fg_align_report rep;
+        CHECK(fg_align_audio(&alone, &o, &rep, NULL, NULL, err, sizeof err) == 0);
+        for (size_t k = 0; k < alone.count && nref < 1024; k++)
+            if (alone.phonemes[k].word >= 0) ref[nref++] = (double)from[i] / 16000 + alone.phonemes[k].start;
+        fg_utterance_free(&alone);
+    }
     fg_align_opts o = {text, "en-us", 0, FG_ALIGN_MIN_CONFIDENCE, "joined.wav"};
     fg_align_report rep;
     int rc = fg_align_audio(&u, &o, &rep, NULL, NULL, err, sizeof err);
@@ -453,11 +466,14 @@ static void test_recordings_joined(void) {
     size_t n = 0;
     for (size_t k = 0; k < u.count && n < nref; k++)
         if (u.phonemes[k].word >= 0) d[n] = fabs(u.phonemes[k].start - ref[n]), n++;
-    printf("  %.1f s line in %zu pieces, confidence %.2f: %zu of %zu phones, starts against each recording aligned "
-           "alone: median %.1f ms, p95 %.1f ms\n",
-           u.duration, rep.pieces, rep.confidence, n, nref, 1e3 * quantile(d, n, 0.5), 1e3 * quantile(d, n, 0.95));
+    printf("  %.1f s line (SNR %s) in %zu pieces, confidence %.2f: %zu of %zu phones, starts against each recording "
+           "aligned alone: median %.1f ms, p95 %.1f ms\n",
+           u.duration, snr > 0 ? "10 dB" : "clean", rep.pieces, rep.confidence, n, nref, 1e3 * quantile(d, n, 0.5),
+           1e3 * quantile(d, n, 0.95));
     CHECK(rep.pieces >= 3 && n == nref);
-    CHECK(quantile(d, n, 0.5) <= 0.005 && quantile(d, n, 0.95) <= 0.030);
+    /* Under noise a recording aligned alone and the line aligned whole
+     * differ too (10 dB: p95 68 ms). */
+    CHECK(quantile(d, n, 0.5) <= 0.005 && quantile(d, n, 0.95) <= (snr > 0 ? 0.075 : 0.030));
     fg_utterance_free(&u);
     fg_utterance_free(&joined);
 }
@@ -837,7 +853,8 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "english")) test_english();
     else if (!strcmp(t, "dtw")) test_dtw();
     else if (!strcmp(t, "recordings")) test_recordings();
-    else if (!strcmp(t, "recordings_joined")) test_recordings_joined();
+    else if (!strcmp(t, "recordings_joined")) test_recordings_joined(0);
+    else if (!strcmp(t, "recordings_joined_noisy")) test_recordings_joined(10); /* dB SNR */
     else if (!strcmp(t, "dtw_recordings")) test_dtw_recordings();
     else if (!strcmp(t, "errors")) test_errors();
     else if (!strcmp(t, "long_line")) test_long_line();

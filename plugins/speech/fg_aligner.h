@@ -59,7 +59,7 @@ int fg_align_audio(fg_utterance *u, const fg_align_opts *opts, fg_align_report *
                    void *warn_ctx, char *err, size_t errlen);
 
 /* The audio as 16 kHz 16-bit samples, what the acoustic models take
- * (resampled with libsamplerate).  Returns 0 or FG_ENOMEM. */
+ * (resampled with soxr).  Returns 0 or FG_ENOMEM. */
 int fg_align_resample16k(const float *x, size_t n, int rate, short **out, size_t *out_n);
 
 /* The words of a transcript, lower case, punctuation dropped (apostrophes

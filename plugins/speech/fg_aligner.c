@@ -6,6 +6,7 @@
 #include "fg_sphinx.h"
 
 #include <ctype.h>
+#include <dlfcn.h>
 #include <math.h>
 #include <soxr.h>
 #include <stdarg.h>
@@ -65,6 +66,14 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
     vsnprintf(err, errlen, fmt, ap);
     va_end(ap);
     return code;
+}
+
+/* soxr links libgomp, which cannot be unloaded: the state it builds when
+ * loaded is lost with it (a leak each time a plugin holding this code is
+ * loaded and unloaded), and a thread of its pool would run on in unmapped
+ * code.  Once this code is loaded, libgomp stays loaded. */
+__attribute__((constructor)) static void keep_openmp_loaded(void) {
+    (void)dlopen("libgomp.so.1", RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
 }
 
 /* soxr, high quality: its linear-phase filter's delay is taken out, so

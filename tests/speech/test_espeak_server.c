@@ -25,6 +25,12 @@
 #include <unistd.h>
 
 static const char *line = "Hello there, how are you? My boat is blue.";
+/* A line that keeps its child busy for a while (about 40 s of speech),
+ * so that a signal sent to the child right after it starts finds it
+ * still at work even on a loaded machine. */
+#define TEN_WORDS "The boat is blue and the sky above it is grey. "
+static const char *busy_line = TEN_WORDS TEN_WORDS TEN_WORDS TEN_WORDS TEN_WORDS TEN_WORDS TEN_WORDS TEN_WORDS TEN_WORDS
+    TEN_WORDS TEN_WORDS TEN_WORDS;
 
 static double now_s(void) {
     struct timespec ts;
@@ -150,7 +156,7 @@ static void test_overrun(void) {
     fg_utterance_free(&u);
     pid_t server = fg_espeak_server_pid();
     REQUIRE(server > 0);
-    fg_espeak_job *job = begin("Hi.");
+    fg_espeak_job *job = begin(busy_line);
     REQUIRE(job);
     pid_t kid = fg_espeak_job_pid(job);
     REQUIRE(kid > 0);
@@ -179,7 +185,7 @@ static void test_crash(void) {
     REQUIRE(synth("Hi.", &u) == 0);
     fg_utterance_free(&u);
     REQUIRE(fg_espeak_server_pid() > 0);
-    fg_espeak_job *job = begin(line);
+    fg_espeak_job *job = begin(busy_line);
     REQUIRE(job);
     pid_t kid = fg_espeak_job_pid(job);
     REQUIRE(kid > 0);

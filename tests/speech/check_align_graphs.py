@@ -11,8 +11,8 @@ usage: check_align_graphs.py RUNNER REPO_DIR WORKDIR
    midpoint the inner-lip gap at the mouth's midline must be closed
    (< 1 mm) for p/b/m and open (> 25 % of the line's largest) for vowels.
    The TTS's own phonemes reach 100 % of both; required here: vowels
-   >= 88 %, p/b/m >= 90 % with the transcript (90 % and 96 % reached), and
-   from the audio alone vowels >= 85 %, p/b/m >= 70 % (87 % and 71 %).  FG_ALIGN_DEBUG=1 lists
+   >= 90 %, p/b/m >= 90 % with the transcript (92 % and 96 % reached), and
+   from the audio alone vowels >= 85 %, p/b/m >= 70 % (87 % and 73 %).  FG_ALIGN_DEBUG=1 lists
    the phones missed and counts why each open p/b/m was missed.
 2. graphs/recorded/*.json run and write their glTF, WAV and cues; NAME.txt
    beside NAME.wav is its transcript; FLAC and OGG copies in stereo at
@@ -157,7 +157,7 @@ for i, (tts, params, text) in enumerate(LINES):
               % (tts, params.get("voice"), mode, sum(g > 0.25 * largest for g in va), len(va),
                  sum(g < 1.0 for g in ba), len(ba), largest))
 
-for mode, need_v, need_b in (("tts", 1.0, 1.0), ("transcript", 0.88, 0.90), ("alone", 0.85, 0.70)):
+for mode, need_v, need_b in (("tts", 1.0, 1.0), ("transcript", 0.90, 0.90), ("alone", 0.85, 0.70)):
     vo, vn, bc, bn = tally[mode]
     print("%s: vowels open %.0f %% (%d/%d), p/b/m closed %.0f %% (%d/%d)"
           % (mode, 100.0 * vo / max(vn, 1), vo, vn, 100.0 * bc / max(bn, 1), bc, bn))

@@ -147,6 +147,26 @@ static void test_no_copy_on_write(void) {
     free(heap);
 }
 
+/* Through the server (started first): begin busy_line, send its child
+ * sig, and collect it.  The call's result; *kid its child, err its
+ * message, *took how long collecting took. */
+static int call_signalled(int sig, pid_t *kid, char *err, size_t errlen, double *took) {
+    fg_utterance u;
+    REQUIRE(synth("Hi.", &u) == 0);
+    fg_utterance_free(&u);
+    REQUIRE(fg_espeak_server_pid() > 0);
+    fg_espeak_job *job = begin(busy_line);
+    REQUIRE(job);
+    *kid = fg_espeak_job_pid(job);
+    REQUIRE(*kid > 0);
+    CHECK(kill(*kid, sig) == 0);
+    double t0 = now_s();
+    int rc = fg_espeak_finish_into(job, NULL, NULL, &u, err, errlen);
+    *took = now_s() - t0;
+    fg_espeak_job_free(job);
+    return rc;
+}
+
 /* A child that overruns its deadline (stopped here, so that it cannot
  * finish) is killed and reaped: the call fails with the deadline's
  * message, and the server that started it is replaced. */
@@ -154,21 +174,13 @@ static void test_overrun(void) {
     fg_utterance u;
     REQUIRE(synth("Hi.", &u) == 0);
     fg_utterance_free(&u);
-    pid_t server = fg_espeak_server_pid();
-    REQUIRE(server > 0);
-    fg_espeak_job *job = begin(busy_line);
-    REQUIRE(job);
-    pid_t kid = fg_espeak_job_pid(job);
-    REQUIRE(kid > 0);
-    CHECK(kill(kid, SIGSTOP) == 0);
+    pid_t server = fg_espeak_server_pid(), kid;
     char err[512];
-    double t0 = now_s();
-    CHECK(fg_espeak_finish_into(job, NULL, NULL, &u, err, sizeof err) == FG_EINVAL);
-    double took = now_s() - t0;
+    double took;
+    CHECK(call_signalled(SIGSTOP, &kid, err, sizeof err, &took) == FG_EINVAL);
     CHECK_CONTAINS(err, "did not finish in time");
     CHECK(took > 5 && took < 20, "the deadline came after %.1f s", took);
     CHECK(kill(kid, 0) != 0 && errno == ESRCH, "the stopped child %ld is still there", (long)kid);
-    fg_espeak_job_free(job);
     CHECK(fg_espeak_server_pid() == 0, "the server of an overrunning child was kept");
     CHECK(waitpid(server, NULL, WNOHANG) < 0 && errno == ECHILD, "the dropped server was not reaped");
     CHECK(synth("Hi.", &u) == 0);
@@ -181,22 +193,12 @@ static void test_overrun(void) {
  * dies, not at the deadline).  SIGTERM, not SIGSEGV: under ASan the
  * child would catch a SIGSEGV and exit 1. */
 static void test_crash(void) {
-    fg_utterance u;
-    REQUIRE(synth("Hi.", &u) == 0);
-    fg_utterance_free(&u);
-    REQUIRE(fg_espeak_server_pid() > 0);
-    fg_espeak_job *job = begin(busy_line);
-    REQUIRE(job);
-    pid_t kid = fg_espeak_job_pid(job);
-    REQUIRE(kid > 0);
-    CHECK(kill(kid, SIGTERM) == 0);
+    pid_t kid;
     char err[512];
-    double t0 = now_s();
-    CHECK(fg_espeak_finish_into(job, NULL, NULL, &u, err, sizeof err) == FG_EINTERNAL);
-    double took = now_s() - t0;
+    double took;
+    CHECK(call_signalled(SIGTERM, &kid, err, sizeof err, &took) == FG_EINTERNAL);
     CHECK_CONTAINS(err, "the synthesis process failed (signal 15)");
     CHECK(took < 5, "the crash was reported after %.1f s", took);
-    fg_espeak_job_free(job);
 }
 
 /* Calls from several threads at once, each giving what one call alone

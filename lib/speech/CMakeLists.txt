@@ -24,11 +24,24 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h
   DEPENDS fg_gen_viseme_table
   COMMENT "Building the default viseme model table" VERBATIM)
 
+# The stand-in libpcaudio.so.0 (fg_espeak_lib.h): a library of its own,
+# with no libraries it needs (not even libc) and no sanitizer, compiled
+# into the speech library as bytes that it loads from memory.
+add_library(fg_no_audio_device MODULE fg_no_audio_device.c)
+target_compile_options(fg_no_audio_device PRIVATE -fno-sanitize=all -fvisibility=hidden)
+target_link_options(fg_no_audio_device PRIVATE -fno-sanitize=all -nostdlib -Wl,-soname,libpcaudio.so.0 -Wl,-z,defs)
+set_target_properties(fg_no_audio_device PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fg_no_audio_device_blob.c
+  COMMAND ${CMAKE_COMMAND} -DIN=$<TARGET_FILE:fg_no_audio_device> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fg_no_audio_device_blob.c
+          -DNAME=fg_no_audio_device_elf -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_file.cmake
+  DEPENDS fg_no_audio_device ${CMAKE_CURRENT_SOURCE_DIR}/embed_file.cmake
+  COMMENT "Embedding the stand-in libpcaudio" VERBATIM)
+
 # fg_align.c: the alignment-file reader (TextGrid, JSON, Rhubarb), which
 # the recorded line and the expression importer share.
 add_library(fg_speech_lib STATIC fg_utterance.c fg_espeak.c fg_espeak_lib.c fg_espeak_server.c fg_espeak_voices.c
   fg_viseme_prebuilt.c
-  fg_align.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h)
+  fg_align.c ${CMAKE_CURRENT_BINARY_DIR}/fg_viseme_table.h ${CMAKE_CURRENT_BINARY_DIR}/fg_no_audio_device_blob.c)
 target_include_directories(fg_speech_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
 target_link_libraries(fg_speech_lib PUBLIC fg_speech_model PRIVATE fg_sys cjson Threads::Threads ${CMAKE_DL_LIBS} m)

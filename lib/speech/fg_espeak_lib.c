@@ -9,19 +9,54 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #define DEFAULT_LIBRARY "libespeak-ng.so.1"
+#define PCAUDIO_SONAME "libpcaudio.so.0"
+
+/* The stand-in libpcaudio, built with this library (fg_no_audio_device.c). */
+extern const unsigned char fg_no_audio_device_elf[];
+extern const size_t fg_no_audio_device_elf_size;
 
 static fg_espeak_api api;
 static char load_error[512];
 static pthread_once_t load_once = PTHREAD_ONCE_INIT;
 static atomic_int load_done; /* load() has run (api is set if it loaded) */
 
+/* Load the stand-in libpcaudio from memory, unless this process has
+ * libespeak-ng or a libpcaudio already, or FG_ESPEAK_PCAUDIO=1 asks for
+ * the real one.  Best effort: where a file in memory cannot be mapped
+ * executable (vm.memfd_noexec), libespeak-ng loads the real one. */
+static void load_no_audio_device(const char *espeak_file) {
+    const char *real = getenv("FG_ESPEAK_PCAUDIO");
+    if (real && strcmp(real, "1") == 0) return;
+    void *have = dlopen(espeak_file, RTLD_NOW | RTLD_NOLOAD);
+    if (!have) have = dlopen(PCAUDIO_SONAME, RTLD_NOW | RTLD_NOLOAD);
+    if (have) {
+        dlclose(have); /* drops the reference RTLD_NOLOAD took */
+        return;
+    }
+    int fd = memfd_create(PCAUDIO_SONAME, MFD_CLOEXEC);
+    if (fd < 0) return;
+    const unsigned char *p = fg_no_audio_device_elf;
+    size_t left = fg_no_audio_device_elf_size;
+    while (left) {
+        ssize_t n = write(fd, p, left);
+        if (n <= 0) break;
+        p += n, left -= (size_t)n;
+    }
+    char path[64];
+    snprintf(path, sizeof path, "/proc/self/fd/%d", fd);
+    if (!left) (void)dlopen(path, RTLD_NOW | RTLD_LOCAL); /* stays loaded, as libespeak-ng does */
+    close(fd);
+}
+
 static void load(void) {
     const char *file = getenv("FG_ESPEAK_LIBRARY");
     if (!file || !*file) file = DEFAULT_LIBRARY;
+    load_no_audio_device(file);
     void *h = dlopen(file, RTLD_NOW | RTLD_LOCAL);
     if (!h) {
         const char *why = dlerror();

@@ -7,6 +7,16 @@
  * synthesis (or voice listing) dlopen()s it and looks up the few functions
  * used (SDL loads its audio backends the same way).
  *
+ * libpcaudio is espeak-ng's player, and espeak-ng only ever hands its
+ * samples to us, yet loading it and its ~30 libraries takes 5-8 ms of
+ * every synthesis child, and espeak-ng 1.51 opens an audio device with
+ * it at espeak_Initialize even for synchronous output (a PulseAudio
+ * connection attempt).  So a stand-in libpcaudio.so.0 with no device is
+ * loaded first: the dynamic loader takes a loaded library whose soname
+ * matches for libespeak-ng's dependency.  The samples and events are the
+ * same bit for bit (tests/speech/test_espeak_lib.c).  FG_ESPEAK_PCAUDIO=1
+ * loads the real one.
+ *
  * FG_ESPEAK_LIBRARY names another file to load (tests use it to check the
  * error when the library is missing). */
 #ifndef FG_ESPEAK_LIB_H

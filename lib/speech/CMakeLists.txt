@@ -46,3 +46,10 @@ target_include_directories(fg_speech_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${FG_ESPEAK_INCLUDE_DIRS})
 target_link_libraries(fg_speech_lib PUBLIC fg_speech_model PRIVATE fg_sys cjson Threads::Threads ${CMAKE_DL_LIBS} m)
 set_target_properties(fg_speech_lib PROPERTIES C_VISIBILITY_PRESET hidden POSITION_INDEPENDENT_CODE ON)
+
+# The program a synthesis started ahead runs in (fg_espeak_child.h): beside
+# the plugins, where the speech library's code looks for it.
+add_executable(fg_espeak_child fg_espeak_child.c)
+target_link_libraries(fg_espeak_child PRIVATE fg_speech_lib)
+set_target_properties(fg_espeak_child PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${FG_PLUGIN_BUILD_DIR})
+install(TARGETS fg_espeak_child RUNTIME DESTINATION ${FG_PLUGIN_SUBDIR})

@@ -14,8 +14,9 @@
  * The library itself is loaded on first use (fg_espeak_lib.h), in the
  * parent, before the first fork, so every child starts with it mapped;
  * except for a synthesis started ahead (fg_espeak_begin) in a process
- * that has not loaded it: that child loads it, beside the caller's work,
- * and the fork copies a smaller process.
+ * that has not loaded it: that one runs in a program of its own
+ * (fg_espeak_child.h), which loads the library beside the caller's work
+ * and shares none of its memory.
  * Once the library is loaded, the children come from a fork server the
  * process starts at that first call (fg_espeak_server.h): a fork from a
  * large process write-protects all of its memory, and it then pays a
@@ -33,16 +34,19 @@
 #include "fg_speech.h"
 #include "fg_clock.h"
 
+#include "fg_espeak_child.h"
 #include "fg_espeak_lib.h"
 #include "fg_espeak_server.h"
 #include "fg_espeak_voices.h"
 
 #include <ctype.h>
+#include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
 #include <poll.h>
 #include <signal.h>
+#include <spawn.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -52,6 +56,8 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+extern char **environ;
 
 #define MAGIC 0x66477350u /* "PsGf" */
 #define TRAILER 0x646e4521u
@@ -340,6 +346,73 @@ typedef struct synth_req {
     int rate, pitch;
 } synth_req;
 
+_Noreturn void fg_espeak_child_main(int fd, int audio_fd, const char *text, const char *voice, const char *file_id,
+                                    int rate, int pitch) {
+    child_main(fd, audio_fd, NULL, text, voice, file_id, rate, pitch);
+    _exit(1); /* child_main exits */
+}
+
+/* The program fg_espeak_child.h describes: 0 and its path, or -1 (fork). */
+static int child_program(char *path, size_t n) {
+    const char *env = getenv("FG_ESPEAK_CHILD");
+    if (env && (!*env || strcmp(env, "fork") == 0)) return -1;
+    if (env) {
+        snprintf(path, n, "%s", env);
+        return access(path, X_OK);
+    }
+    Dl_info info;
+    void *self;
+    int (*fn)(char *, size_t) = child_program;
+    memcpy(&self, &fn, sizeof self); /* ISO C has no function-to-object cast */
+    const char *slash = dladdr(self, &info) && info.dli_fname ? strrchr(info.dli_fname, '/') : NULL;
+    if (!slash) return -1;
+    int k = snprintf(path, n, "%.*s/%s", (int)(slash - info.dli_fname), info.dli_fname, FG_ESPEAK_CHILD_PROGRAM);
+    return k > 0 && (size_t)k < n ? access(path, X_OK) : -1;
+}
+
+/* fd moved above the descriptors the program is given (close-on-exec). */
+static int above_child_fds(int fd) {
+    if (fd > FG_ESPEAK_CHILD_AUDIO_FD) return fd;
+    int moved = fcntl(fd, F_DUPFD_CLOEXEC, FG_ESPEAK_CHILD_AUDIO_FD + 1);
+    close(fd);
+    return moved;
+}
+
+/* Start the request in the program: its pid, or -1 when there is no
+ * program or it cannot be started (the caller forks instead). */
+static pid_t spawn_child(const char *text, const char *voice, const char *file_id, int rate, int pitch, int *rfd,
+                         int *rafd) {
+    char prog[4096], err[256];
+    int fds[2], afds[2];
+    if (child_program(prog, sizeof prog) != 0 || open_pipes(fds, afds, O_CLOEXEC, err, sizeof err) != 0) return -1;
+    fds[1] = above_child_fds(fds[1]);
+    afds[1] = above_child_fds(afds[1]);
+    char rate_s[16], pitch_s[16];
+    snprintf(rate_s, sizeof rate_s, "%d", rate);
+    snprintf(pitch_s, sizeof pitch_s, "%d", pitch);
+    char *argv[] = {prog, rate_s, pitch_s, (char *)voice, (char *)file_id, (char *)text, NULL};
+    posix_spawn_file_actions_t fa;
+    pid_t pid = -1;
+    int rc = fds[1] < 0 || afds[1] < 0 ? EMFILE : posix_spawn_file_actions_init(&fa);
+    if (rc == 0) {
+        rc = posix_spawn_file_actions_adddup2(&fa, fds[1], FG_ESPEAK_CHILD_REPLY_FD);
+        if (!rc) rc = posix_spawn_file_actions_adddup2(&fa, afds[1], FG_ESPEAK_CHILD_AUDIO_FD);
+        if (!rc) rc = posix_spawn_file_actions_addclosefrom_np(&fa, FG_ESPEAK_CHILD_AUDIO_FD + 1);
+        if (!rc) rc = posix_spawn(&pid, prog, &fa, NULL, argv, environ);
+        posix_spawn_file_actions_destroy(&fa);
+    }
+    if (fds[1] >= 0) close(fds[1]);
+    if (afds[1] >= 0) close(afds[1]);
+    if (rc != 0) {
+        close(fds[0]);
+        close(afds[0]);
+        return -1;
+    }
+    *rfd = fds[0];
+    *rafd = afds[0];
+    return pid;
+}
+
 static void synth_body(int fd, int audio_fd, void *arg) {
     synth_req *q = arg;
     child_main(fd, audio_fd, q->es, q->text, q->voice, q->file_id, q->rate, q->pitch);
@@ -457,7 +530,8 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
     j->server = 0;
     j->fd = j->afd = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
-    if (!es || server_begin(text, voice, file_id, rate, pitch, audio, j) != 0) {
+    if (!es && text && audio) j->pid = spawn_child(text, voice, file_id, rate, pitch, &j->fd, &j->afd);
+    if (j->pid < 0 && (!es || server_begin(text, voice, file_id, rate, pitch, audio, j) != 0)) {
         synth_req q = {es, text, voice, file_id, rate, pitch};
         j->pid = start_child(synth_body, &q, &j->fd, audio ? &j->afd : NULL, err, errlen);
         if (j->pid < 0) return FG_EINTERNAL;

@@ -49,7 +49,9 @@ foreach(t same no_copy_on_write overrun crash threads host_killed forked_host se
 endforeach()
 
 # libespeak-ng loaded with the stand-in libpcaudio: the same samples and
-# events as with the real one, and no audio library mapped.
+# events as with the real one, and no audio library mapped; a synthesis
+# started ahead in its own program: the same output as in a fork, and no
+# copy-on-write of the process.
 add_executable(test_speech_espeak_lib test_espeak_lib.c)
 target_include_directories(test_speech_espeak_lib PRIVATE ${FG_ESPEAK_INCLUDE_DIRS})
 target_link_libraries(test_speech_espeak_lib PRIVATE fg_test_support fg_speech_lib ${CMAKE_DL_LIBS})
@@ -57,6 +59,8 @@ foreach(t stand_in real_one_loaded)
   add_test(NAME speech.espeak_lib_${t} COMMAND test_speech_espeak_lib ${t})
   set_tests_properties(speech.espeak_lib_${t} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()
+add_test(NAME speech.espeak_lib_own_program COMMAND test_speech_espeak_lib own_program $<TARGET_FILE:fg_espeak_child>)
+set_tests_properties(speech.espeak_lib_own_program PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 
 # The recorded line's readers against hostile files (timing, NaN and rate
 # checks, FIFOs).

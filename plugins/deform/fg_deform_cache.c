@@ -6,6 +6,7 @@
 #include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,6 +41,56 @@ uint64_t fg_deform_cache_key(uint64_t key) {
 
 static void file_path(char *buf, size_t n, const char *dir, uint64_t key) {
     snprintf(buf, n, "%s/deform-weights/%016llx.bin", dir, (unsigned long long)key);
+}
+
+static const char shapes_magic[8] = {'F', 'G', 'D', 'S', 'H', 'P', '0', '1'};
+
+typedef struct shapes_header {
+    char magic[8];
+    uint64_t key, V, J, n_coef, n_region;
+} shapes_header;
+
+static void shapes_path(char *buf, size_t n, const char *dir, uint64_t key) {
+    snprintf(buf, n, "%s/deform-shapes/%016llx.bin", dir, (unsigned long long)key);
+}
+
+/* Read exactly bytes into p (straight from the file: no stdio copy). */
+static int read_exact(int fd, void *p, size_t bytes) {
+    char *at = p;
+    while (bytes) {
+        ssize_t n = read(fd, at, bytes);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) return -1;
+        at += n, bytes -= (size_t)n;
+    }
+    return 0;
+}
+
+static int all_finite(const float *x, size_t n) {
+    int ok = 1;
+    for (size_t i = 0; i < n; i++) ok &= isfinite(x[i]) != 0; /* no branch per value */
+    return ok;
+}
+
+int fg_deform_shapes_load(const char *dir, uint64_t key, size_t V, size_t J, float *shapes, size_t n_coef, float *coef,
+                          size_t n_region, int32_t *region) {
+    if (!dir || !*dir) return -1;
+    char path[4200];
+    shapes_path(path, sizeof path, dir, key);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return -1;
+    shapes_header h;
+    struct stat st;
+    size_t floats = J * 3 * V;
+    uint64_t bytes = sizeof h + (uint64_t)floats * sizeof *shapes + n_coef * sizeof *coef + n_region * sizeof *region;
+    int ok = fstat(fd, &st) == 0 && (uint64_t)st.st_size == bytes && read_exact(fd, &h, sizeof h) == 0 &&
+             memcmp(h.magic, shapes_magic, sizeof shapes_magic) == 0 && h.key == key && h.V == V && h.J == J &&
+             h.n_coef == n_coef && h.n_region == n_region && read_exact(fd, shapes, floats * sizeof *shapes) == 0 &&
+             read_exact(fd, coef, n_coef * sizeof *coef) == 0 && read_exact(fd, region, n_region * sizeof *region) == 0;
+    close(fd);
+    if (!ok || !all_finite(shapes, floats) || !all_finite(coef, n_coef)) return -1;
+    utimensat(AT_FDCWD, path, NULL, 0); /* recently used: kept by the pruning */
+    return 0;
 }
 
 static int read_all(FILE *f, void *p, size_t bytes) { return fread(p, 1, bytes, f) == bytes ? 0 : -1; }
@@ -146,6 +197,29 @@ void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weight
              fwrite(w->col, sizeof *w->col, nnz, f) == nnz && fwrite(w->w, sizeof *w->w, nnz, f) == nnz &&
              fwrite(w->rel, sizeof *w->rel, nnz, f) == nnz && fwrite(w->dist, sizeof *w->dist, nnz, f) == nnz &&
              fwrite(w->phi, sizeof *w->phi, V, f) == V;
+    if (!ok) {
+        fg_files_abort(&o);
+        return;
+    }
+    if (fg_files_commit(&o, 0, NULL, 0)) return;
+    prune(sub);
+}
+
+void fg_deform_shapes_store(const char *dir, uint64_t key, size_t V, size_t J, const float *shapes, size_t n_coef,
+                            const float *coef, size_t n_region, const int32_t *region) {
+    if (!dir || !*dir) return;
+    char sub[4200], path[4200];
+    snprintf(sub, sizeof sub, "%s/deform-shapes", dir);
+    if (mkdir(sub, 0755) != 0 && errno != EEXIST) return;
+    shapes_path(path, sizeof path, dir, key);
+    fg_files_out o;
+    if (fg_files_begin(&o, path, 0644, NULL, 0)) return;
+    shapes_header h = {.key = key, .V = V, .J = J, .n_coef = n_coef, .n_region = n_region};
+    memcpy(h.magic, shapes_magic, sizeof shapes_magic);
+    size_t floats = J * 3 * V;
+    int ok = fwrite(&h, sizeof h, 1, o.f) == 1 && fwrite(shapes, sizeof *shapes, floats, o.f) == floats &&
+             fwrite(coef, sizeof *coef, n_coef, o.f) == n_coef &&
+             fwrite(region, sizeof *region, n_region, o.f) == n_region;
     if (!ok) {
         fg_files_abort(&o);
         return;

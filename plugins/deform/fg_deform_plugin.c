@@ -236,7 +236,8 @@ static const fg_port_desc deformer_outputs[] = {
 
 typedef struct deformer_state {
     fg_deform_weights w;
-    uint64_t key; /* hash of the mesh data the weights were built from */
+    uint64_t key;      /* hash of the mesh data the weights were built from */
+    uint64_t file_key; /* key mixed with this plugin file's identity */
     int have;
 } deformer_state;
 
@@ -574,6 +575,24 @@ static int protection_shapes(const fg_mesh *mesh, const deformer_state *s, const
     return rc;
 }
 
+/* Everything the deformed shapes are made from besides the weights
+ * (file_key): the input shapes, their regions, the region weights, the
+ * lip rules that add shapes. */
+static uint64_t shapes_key(uint64_t file_key, const fg_motion *ex, const fg_motion *sp, const fg_field *wf,
+                           int regions, const lips *lp, size_t K, size_t Jp, size_t Jmax) {
+    size_t Je = ex ? ex->shape_count : 0, Js = sp ? sp->shape_count : 0;
+    uint64_t sizes[] = {Je, Js, Jp, Jmax, K, (uint64_t)regions, (uint64_t)lp->protect, (uint64_t)lp->contact};
+    uint64_t x = fnv(file_key, sizes, sizeof sizes);
+    if (Je) x = hash_words(x, ex->shapes, Je * 3 * K * sizeof(float));
+    if (Je && ex->shape_region) x = hash_words(x, ex->shape_region, Je * sizeof(int32_t));
+    if (Js) x = hash_words(x, sp->shapes, Js * 3 * K * sizeof(float));
+    if (regions) {
+        x = fnv(x, &wf->channels, sizeof wf->channels);
+        x = hash_words(x, wf->data, wf->count * wf->channels * sizeof(float));
+    }
+    return x;
+}
+
 /* Every input shape deformed, then the lip corrections: shapes in the
  * order expression, speech, protection (FG_LIPSYNC_BASES per expression
  * region), contact (upper lip, jaw; only if some frame uses them). */
@@ -593,12 +612,23 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
     int32_t *preg = Jp ? h->alloc(h, Jp * sizeof *preg) : NULL;
     int rc = FG_ENOMEM;
     if (!out->shapes || !w0 || !cw || (Je && !reg) || (Je && regions && !keep) || (Jp && (!coef || !preg))) goto done;
-    if (keep) fg_mix_keep_from_weights(mesh, wf->data, wf->channels, keep);
-    if (Je && (rc = deform_expression(s, ex->shapes, Je, ex->shape_region, wf, keep, out->shapes))) goto done;
-    if (Js) fg_deform_shapes(&s->w, sp->shapes, Js, NULL, 0, NULL, out->shapes + Je * D);
-    if (Jp &&
-        (rc = protection_shapes(mesh, s, ex, wf, keep, lp, reg, nreg, preg, coef, out->shapes + (Je + Js) * D, h)))
-        goto done;
+    /* The shapes are the same for every line of a graph: kept on disk. */
+    const char *dir = h->cache_dir(h);
+    uint64_t key = shapes_key(s->file_key, ex, sp, wf, regions, lp, K, Jp, Jmax);
+    float *cu = out->shapes + J0 * D, *cl = cu + D; /* the upper lip up and the jaw open, whole face */
+    if (fg_deform_shapes_load(dir, key, V, Jmax, out->shapes, Jp ? Je * B : 0, coef, Jp, preg) != 0) {
+        if (keep) fg_mix_keep_from_weights(mesh, wf->data, wf->channels, keep);
+        if (Je && (rc = deform_expression(s, ex->shapes, Je, ex->shape_region, wf, keep, out->shapes))) goto done;
+        if (Js) fg_deform_shapes(&s->w, sp->shapes, Js, NULL, 0, NULL, out->shapes + Je * D);
+        if (Jp &&
+            (rc = protection_shapes(mesh, s, ex, wf, keep, lp, reg, nreg, preg, coef, out->shapes + (Je + Js) * D, h)))
+            goto done;
+        if (Jmax > J0) {
+            fg_deform_shapes(&s->w, lp->bases + FG_LIPSYNC_UPPER_UP * 3 * K, 1, NULL, 0, NULL, cu);
+            fg_deform_shapes(&s->w, lp->bases + FG_LIPSYNC_JAW * 3 * K, 1, NULL, 0, NULL, cl);
+        }
+        fg_deform_shapes_store(dir, key, V, Jmax, out->shapes, Jp ? Je * B : 0, coef, Jp, preg);
+    }
     rc = FG_ENOMEM;
     /* Weights over time (expression and speech have one length: checked above). */
     for (size_t f = 0; f < F; f++) {
@@ -615,10 +645,6 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
     }
     size_t changed = 0;
     if (Jmax > J0) {
-        /* the upper lip up and the jaw open, whole face */
-        float *cu = out->shapes + J0 * D, *cl = cu + D;
-        fg_deform_shapes(&s->w, lp->bases + FG_LIPSYNC_UPPER_UP * 3 * K, 1, NULL, 0, NULL, cu);
-        fg_deform_shapes(&s->w, lp->bases + FG_LIPSYNC_JAW * 3 * K, 1, NULL, 0, NULL, cl);
         fg_lipsync_contact_stats st;
         changed = fg_lipsync_contact(mesh, lp->pairs, lp->pair_count, out->shapes, J0, w0, F, cu, cl, lp->up,
                                      lp->closure, lp->contact, cw, &st);
@@ -747,6 +773,7 @@ static int deformer_run(void *instance, const fg_params *params, const fg_buffer
         }
         s->have = 1;
         s->key = key;
+        s->file_key = file_key;
     }
 
     fg_motion *out = (fg_motion *)h->buffer_new(h, FG_TYPE_MOTION);

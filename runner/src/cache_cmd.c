@@ -44,6 +44,7 @@ static const cache_kind kinds[] = {
     {"default databases", NULL, "default-", NULL, ".db", 0},
     {"voice lists", NULL, "espeak-voices-", NULL, ".txt", 0},
     {"deformer weights", "deform-weights", "", ".bin", NULL, 0},
+    {"deformed shapes", "deform-shapes", "", ".bin", NULL, 0},
 };
 #define KIND_COUNT (sizeof kinds / sizeof *kinds)
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The deformer's weights are kept on disk between runs.
+"""The deformer's weights and deformed shapes are kept on disk between runs.
 
 usage: check_weights_cache.py RUNNER WORKDIR
 
@@ -8,8 +8,10 @@ process), its motion probed: the first run writes
 $FACEGRAPH_CACHE_DIR/deform-weights/<key>.bin; a second process reads it
 and gives a byte-identical motion; a damaged or truncated file is ignored
 (the weights are rebuilt, the motion is the same, the file is replaced); a
-changed deformer param gets a file of its own."""
-import glob, json, os, shutil, subprocess, sys
+changed deformer param gets a file of its own.  The same for the deformed
+shapes in deform-shapes/<key>.bin, which another line reuses: a shapes
+file with a NaN is refused too."""
+import glob, json, os, shutil, struct, subprocess, sys
 
 runner, work = sys.argv[1:3]
 shutil.rmtree(work, ignore_errors=True)
@@ -34,8 +36,8 @@ def run(name, *extra):
     return b"".join(open(f, "rb").read() for f in sorted(glob.glob(os.path.join(out, "motion*"))))
 
 
-def files():
-    return sorted(glob.glob(os.path.join(cache, "deform-weights", "*.bin")))
+def files(kind="weights"):
+    return sorted(glob.glob(os.path.join(cache, "deform-" + kind, "*.bin")))
 
 
 first = run("first")
@@ -47,7 +49,21 @@ for damage in (b"garbage", open(path, "rb").read()[:size // 2]):
     open(path, "wb").write(damage)
     assert run("damaged") == first, "a damaged weights file changed the motion"
     assert os.path.getsize(path) == size, "the damaged file was not replaced"
+assert len(files("shapes")) == 1, files("shapes")
+(shapes,) = files("shapes")
+shapes_size = os.path.getsize(shapes)
+other = run("other", "--set", "speech.text=Tom saw Kim.")
+assert other != first and files("shapes") == [shapes], "another line did not reuse the shapes"
+HEADER = 48  # magic, key, V, J, coefficient and region counts
+nan = bytearray(open(shapes, "rb").read())
+nan[HEADER + 4 * 1000:HEADER + 4 * 1001] = struct.pack("<f", float("nan"))
+for damage in (b"garbage", bytes(nan[:shapes_size // 2]), bytes(nan)):
+    open(shapes, "wb").write(damage)
+    assert run("damaged_shapes") == first, "a damaged shapes file changed the motion"
+    assert os.path.getsize(shapes) == shapes_size, "the damaged shapes file was not replaced"
+    assert open(shapes, "rb").read() != damage, "the damaged shapes file was kept"
 run("radius", "--set", "deform.radius=30")
 assert len(files()) == 2, files()
-print(f"weights file {os.path.basename(path)} ({size} bytes): reused, damaged copies ignored and "
-      f"replaced, other params get their own")
+assert len(files("shapes")) == 2, files("shapes")
+print(f"weights file {os.path.basename(path)} ({size} bytes) and shapes file ({shapes_size} bytes): reused "
+      f"(the shapes by another line too), damaged copies ignored and replaced, other params get their own")

@@ -98,6 +98,7 @@ cd = os.path.join(o.work, "cli-cache")
 shutil.rmtree(cd, ignore_errors=True)
 os.makedirs(os.path.join(cd, "nodes"))
 os.makedirs(os.path.join(cd, "deform-weights"))
+os.makedirs(os.path.join(cd, "deform-shapes"))
 outside = os.path.join(o.work, "cli-cache-outside")
 os.makedirs(outside, exist_ok=True)
 def put(rel, size):
@@ -110,6 +111,7 @@ put("default-6.db", 2048)
 put("plugin-index-2.json", 3)
 put("espeak-voices-0011.txt", 2)
 put("deform-weights/00112233445566ff.bin", 6)
+put("deform-shapes/00112233445566ff.bin", 9)
 put("notes.txt", 4)
 put(os.path.join(outside, "0000000000000000.fgn"), 7)
 os.symlink(os.path.join(outside, "0000000000000000.fgn"), os.path.join(cd, "nodes", "1111111111111111.fgn"))
@@ -121,16 +123,18 @@ check(p.returncode == 0 and p.stdout == f"cache dir: {cd}\n"
       "default databases      2.0 KiB  1 file\n"
       "voice lists                2 B  1 file\n"
       "deformer weights           6 B  1 file\n"
-      "total                  5.0 KiB  6 files\n", "cache info", p)
+      "deformed shapes            9 B  1 file\n"
+      "total                  5.0 KiB  7 files\n", "cache info", p)
 p = run(o, "cache", "clear", env={"FACEGRAPH_CACHE_DIR": cd})
 check(p.returncode == 0 and p.stdout.endswith("removed                2.9 KiB  2 files\n"), "cache clear: the node cache", p)
 left = sorted(os.listdir(cd)) + sorted(os.listdir(os.path.join(cd, "nodes")))
-check(left == ["default-6.db", "deform-weights", "espeak-voices-0011.txt", "nodes", "notes.txt", "plugin-index-2.json",
+check(left == ["default-6.db", "deform-shapes", "deform-weights", "espeak-voices-0011.txt", "nodes", "notes.txt",
+               "plugin-index-2.json",
                "1111111111111111.fgn", "linked", "notes.txt"], f"cache clear --nodes left the rest: {left}")
 p = run(o, "cache", "clear", "--all", "--cache-dir", cd)
 left = sorted(os.listdir(cd)) + sorted(os.listdir(os.path.join(cd, "nodes")))
-check(p.returncode == 0 and p.stdout.endswith("removed                2.0 KiB  4 files\n")
-      and left == ["deform-weights", "nodes", "notes.txt", "1111111111111111.fgn", "linked", "notes.txt"]
+check(p.returncode == 0 and p.stdout.endswith("removed                2.0 KiB  5 files\n")
+      and left == ["deform-shapes", "deform-weights", "nodes", "notes.txt", "1111111111111111.fgn", "linked", "notes.txt"]
       and os.listdir(outside) == ["0000000000000000.fgn"], f"cache clear --all: ours only {left}", p)
 p = run(o, "cache", "clear", "--nodes", "--all")
 check(p.returncode == 2 and p.stderr == "facegraph cache: --nodes and --all exclude each other\n", "cache: exclusive flags", p)

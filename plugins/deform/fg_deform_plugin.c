@@ -578,8 +578,8 @@ static int protection_shapes(const fg_mesh *mesh, const deformer_state *s, const
 /* Everything the deformed shapes are made from besides the weights
  * (file_key): the input shapes, their regions, the region weights, the
  * lip rules that add shapes. */
-static uint64_t shapes_key(uint64_t file_key, const fg_motion *ex, const fg_motion *sp, const fg_field *wf,
-                           int regions, const lips *lp, size_t K, size_t Jp, size_t Jmax) {
+static uint64_t shapes_key(uint64_t file_key, const fg_motion *ex, const fg_motion *sp, const fg_field *wf, int regions,
+                           const lips *lp, size_t K, size_t Jp, size_t Jmax) {
     size_t Je = ex ? ex->shape_count : 0, Js = sp ? sp->shape_count : 0;
     uint64_t sizes[] = {Je, Js, Jp, Jmax, K, (uint64_t)regions, (uint64_t)lp->protect, (uint64_t)lp->contact};
     uint64_t x = fnv(file_key, sizes, sizeof sizes);

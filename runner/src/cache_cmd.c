@@ -25,6 +25,7 @@ static const char cache_help[] = "usage: facegraph cache info [--cache-dir DIR]\
                                  "  --nodes                  clear the node cache only (the default)\n"
                                  "  --all                    clear the node cache, the plugin index, the default\n"
                                  "                           databases, the voice lists and the deformer's weights\n"
+                                 "                           and shapes\n"
                                  "  --cache-dir DIR          another cache dir\n"
                                  "  --help, -h               this help\n";
 

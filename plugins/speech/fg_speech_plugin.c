@@ -101,6 +101,12 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
     char err[512];
     fg_utterance u;
     int rc;
+    /* The files espeak-ng reads, named while a synthesis started ahead is
+     * still at work (a few hundred stat calls). */
+    if (FG_HOST_HAS(h, depends_on_file) &&
+        fg_espeak_voice_files(fg_param(p, "voice")->s, h->cache_dir(h), note_file, (void *)h) != FG_OK)
+        h->log(h, FG_LOG_DEBUG, "the voice's files are not known: not tracked");
+    if (FG_HOST_HAS(h, depends_on_env)) fg_espeak_voice_env(fg_param(p, "voice")->s, note_env, (void *)h);
     if (inst) { /* started by espeak_start: collected here, freed by destroy */
         rc = fg_espeak_finish_into(inst, sink_alloc, &sink, &u, err, sizeof err);
     } else {
@@ -111,10 +117,6 @@ static int espeak_process(void *inst, const fg_params *p, const fg_buffer *const
         h->error(h, NULL, "%s", err);
         return rc;
     }
-    if (FG_HOST_HAS(h, depends_on_file) &&
-        fg_espeak_voice_files(fg_param(p, "voice")->s, h->cache_dir(h), note_file, (void *)h) != FG_OK)
-        h->log(h, FG_LOG_DEBUG, "the voice's files are not known: not tracked");
-    if (FG_HOST_HAS(h, depends_on_env)) fg_espeak_voice_env(fg_param(p, "voice")->s, note_env, (void *)h);
     sink.au->sample_rate = u.sample_rate;
     sink.au->count = u.sample_count;
     sink.au->samples = u.samples;

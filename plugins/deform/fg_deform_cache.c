@@ -218,8 +218,8 @@ void fg_deform_shapes_store(const char *dir, uint64_t key, size_t V, size_t J, c
     memcpy(h.magic, shapes_magic, sizeof shapes_magic);
     size_t floats = J * 3 * V;
     int ok = fwrite(&h, sizeof h, 1, o.f) == 1 && fwrite(shapes, sizeof *shapes, floats, o.f) == floats &&
-             fwrite(coef, sizeof *coef, n_coef, o.f) == n_coef &&
-             fwrite(region, sizeof *region, n_region, o.f) == n_region;
+             (!n_coef || fwrite(coef, sizeof *coef, n_coef, o.f) == n_coef) &&
+             (!n_region || fwrite(region, sizeof *region, n_region, o.f) == n_region);
     if (!ok) {
         fg_files_abort(&o);
         return;

@@ -615,7 +615,8 @@ static int deform_all(fg_motion *out, const fg_mesh *mesh, deformer_state *s, co
     /* The shapes are the same for every line of a graph: kept on disk. */
     const char *dir = h->cache_dir(h);
     uint64_t key = shapes_key(s->file_key, ex, sp, wf, regions, lp, K, Jp, Jmax);
-    float *cu = out->shapes + J0 * D, *cl = cu + D; /* the upper lip up and the jaw open, whole face */
+    /* The upper lip up and the jaw open, whole face, when there is room. */
+    float *cu = Jmax > J0 ? out->shapes + J0 * D : NULL, *cl = cu ? cu + D : NULL;
     if (fg_deform_shapes_load(dir, key, V, Jmax, out->shapes, Jp ? Je * B : 0, coef, Jp, preg) != 0) {
         if (keep) fg_mix_keep_from_weights(mesh, wf->data, wf->channels, keep);
         if (Je && (rc = deform_expression(s, ex->shapes, Je, ex->shape_region, wf, keep, out->shapes))) goto done;

@@ -172,15 +172,31 @@ static void prune(const char *sub) {
     closedir(d);
 }
 
+/* Begin <dir>/<kind>/<key>.bin (sub gets <dir>/<kind>).  0, or -1 (the
+ * write is skipped: a failure only costs the next run a rebuild). */
+static int begin_entry(const char *dir, const char *kind, uint64_t key, char *sub, size_t n, fg_files_out *o) {
+    if (!dir || !*dir) return -1;
+    snprintf(sub, n, "%s/%s", dir, kind);
+    if (mkdir(sub, 0755) != 0 && errno != EEXIST) return -1;
+    char path[4300];
+    snprintf(path, sizeof path, "%s/%016llx.bin", sub, (unsigned long long)key);
+    /* The temporary name is never read as an entry; `cache clear` knows it. */
+    return fg_files_begin(o, path, 0644, NULL, 0) ? -1 : 0;
+}
+
+/* Commit what was written (ok) or drop it, then keep the newest of sub. */
+static void finish_entry(fg_files_out *o, int ok, const char *sub) {
+    if (!ok) {
+        fg_files_abort(o);
+        return;
+    }
+    if (fg_files_commit(o, 0, NULL, 0) == 0) prune(sub);
+}
+
 void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weights *w) {
-    if (!dir || !*dir) return;
-    char sub[4200], path[4200];
-    snprintf(sub, sizeof sub, "%s/deform-weights", dir);
-    if (mkdir(sub, 0755) != 0 && errno != EEXIST) return;
-    file_path(path, sizeof path, dir, key);
-    /* The temporary name is never read as weights; `cache clear` knows it. */
+    char sub[4200];
     fg_files_out o;
-    if (fg_files_begin(&o, path, 0644, NULL, 0)) return;
+    if (begin_entry(dir, "deform-weights", key, sub, sizeof sub, &o)) return;
     FILE *f = o.f;
     size_t V = w->vertex_count, nnz = w->row[V];
     header h = {.key = key,
@@ -197,33 +213,19 @@ void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weight
              fwrite(w->col, sizeof *w->col, nnz, f) == nnz && fwrite(w->w, sizeof *w->w, nnz, f) == nnz &&
              fwrite(w->rel, sizeof *w->rel, nnz, f) == nnz && fwrite(w->dist, sizeof *w->dist, nnz, f) == nnz &&
              fwrite(w->phi, sizeof *w->phi, V, f) == V;
-    if (!ok) {
-        fg_files_abort(&o);
-        return;
-    }
-    if (fg_files_commit(&o, 0, NULL, 0)) return;
-    prune(sub);
+    finish_entry(&o, ok, sub);
 }
 
 void fg_deform_shapes_store(const char *dir, uint64_t key, size_t V, size_t J, const float *shapes, size_t n_coef,
                             const float *coef, size_t n_region, const int32_t *region) {
-    if (!dir || !*dir) return;
-    char sub[4200], path[4200];
-    snprintf(sub, sizeof sub, "%s/deform-shapes", dir);
-    if (mkdir(sub, 0755) != 0 && errno != EEXIST) return;
-    shapes_path(path, sizeof path, dir, key);
+    char sub[4200];
     fg_files_out o;
-    if (fg_files_begin(&o, path, 0644, NULL, 0)) return;
+    if (begin_entry(dir, "deform-shapes", key, sub, sizeof sub, &o)) return;
     shapes_header h = {.key = key, .V = V, .J = J, .n_coef = n_coef, .n_region = n_region};
     memcpy(h.magic, shapes_magic, sizeof shapes_magic);
     size_t floats = J * 3 * V;
     int ok = fwrite(&h, sizeof h, 1, o.f) == 1 && fwrite(shapes, sizeof *shapes, floats, o.f) == floats &&
              (!n_coef || fwrite(coef, sizeof *coef, n_coef, o.f) == n_coef) &&
              (!n_region || fwrite(region, sizeof *region, n_region, o.f) == n_region);
-    if (!ok) {
-        fg_files_abort(&o);
-        return;
-    }
-    if (fg_files_commit(&o, 0, NULL, 0)) return;
-    prune(sub);
+    finish_entry(&o, ok, sub);
 }

@@ -6,7 +6,8 @@
 #     share/doc/facegraph;
 #  2. from an unrelated folder, with no plugin variable, the installed runner
 #     validates every installed graph and runs the installed demo (no video,
-#     30 fps): the glTF and WAV are written;
+#     30 fps): the glTF and WAV are written (fg_espeak_child, installed
+#     beside the plugins, speaks it);
 #  3. the MediaPipe and ICT FaceKit graphs without their faces are refused
 #     naming head.file; with --set head.file=SHARED_DIR/... they validate.
 set -euo pipefail
@@ -26,6 +27,8 @@ for f in "$graphs/demo.json" "$graphs/play.json" "$graphs/facegraph.schema.json"
          "$docs/editor/editor.png" "$prefix/bin/facegraph-editor"; do
   [ -f "$f" ] || fail "$f is not installed"
 done
+# The program espeak-ng's synthesis started ahead runs in, beside the plugins.
+[ -x "$prefix/lib/facegraph/plugins/fg_espeak_child" ] || fail "fg_espeak_child is not installed beside the plugins"
 
 cd "$work/elsewhere"
 run() { env -u FACEGRAPH_PLUGIN_PATH "$prefix/bin/facegraph" "$@"; }

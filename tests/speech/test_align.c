@@ -353,22 +353,32 @@ static void test_dtw(void) {
     free(e);
 }
 
+/* Debian's PocketSphinx test recordings (LibriVox, 16 kHz) and their
+ * transcripts; the first LIBRIVOX_FIRST are the ones tried alone. */
+#define LIBRIVOX_DIR "/usr/share/pocketsphinx/test/data/librivox/"
+static const struct librivox {
+    const char *file, *text;
+} librivox[] = {
+    {"sense_and_sensibility_01_austen_64kb-0870.wav",
+     "and mister john dashwood had then leisure to consider how much there might be prudently in his power to do for "
+     "them"},
+    {"sense_and_sensibility_01_austen_64kb-0880.wav", "he was not an ill disposed young man"},
+    {"sense_and_sensibility_01_austen_64kb-0890.wav",
+     "unless to be rather cold hearted and rather selfish is to be ill disposed"},
+    {"sense_and_sensibility_01_austen_64kb-0920.wav",
+     "had he married a more a amiable woman he might have been made still more respectable than he was"},
+    {"sense_and_sensibility_01_austen_64kb-0930.wav", "he might even have been made amiable himself"},
+};
+enum { LIBRIVOX_COUNT = sizeof librivox / sizeof *librivox, LIBRIVOX_FIRST = 3 };
+
 /* Debian's PocketSphinx test recordings (LibriVox, 16 kHz): every word
  * placed on speech, in order, inside the audio; clean and at 10 dB SNR. */
 static void test_recordings(void) {
-    static const struct {
-        const char *file, *text;
-    } recs[] = {
-        {"sense_and_sensibility_01_austen_64kb-0870.wav", "and mister john dashwood had then leisure to consider how "
-                                                          "much there might be prudently in his power to do for them"},
-        {"sense_and_sensibility_01_austen_64kb-0880.wav", "he was not an ill disposed young man"},
-        {"sense_and_sensibility_01_austen_64kb-0890.wav",
-         "unless to be rather cold hearted and rather selfish is to be ill disposed"},
-    };
-    for (size_t i = 0; i < sizeof recs / sizeof *recs; i++)
+    const struct librivox *recs = librivox;
+    for (size_t i = 0; i < LIBRIVOX_FIRST; i++)
         for (int noisy = 0; noisy < 2; noisy++) {
             char path[1024], err[1024];
-            snprintf(path, sizeof path, "/usr/share/pocketsphinx/test/data/librivox/%s", recs[i].file);
+            snprintf(path, sizeof path, LIBRIVOX_DIR "%s", recs[i].file);
             fg_utterance u;
             memset(&u, 0, sizeof u);
             CHECK(fg_audio_read(path, &u, err, sizeof err) == 0);
@@ -405,17 +415,8 @@ static void test_recordings(void) {
  * noise at snr dB (0: none) too: noise lifts the pauses' energy, and the
  * line must still be aligned in pieces. */
 static void test_recordings_joined(double snr) {
-    static const struct {
-        const char *file, *text;
-    } recs[] = {
-        {"0870", "and mister john dashwood had then leisure to consider how much there might be prudently in his power "
-                 "to do for them"},
-        {"0880", "he was not an ill disposed young man"},
-        {"0890", "unless to be rather cold hearted and rather selfish is to be ill disposed"},
-        {"0920", "had he married a more a amiable woman he might have been made still more respectable than he was"},
-        {"0930", "he might even have been made amiable himself"},
-    };
-    enum { NRECS = sizeof recs / sizeof *recs };
+    const struct librivox *recs = librivox;
+    enum { NRECS = LIBRIVOX_COUNT };
     char text[2048] = "", err[1024];
     size_t from[NRECS + 1] = {0}; /* each recording's first sample in the line */
     fg_utterance joined;
@@ -423,9 +424,7 @@ static void test_recordings_joined(double snr) {
     joined.sample_rate = 16000;
     for (size_t i = 0; i < NRECS; i++) {
         char path[1024];
-        snprintf(path, sizeof path,
-                 "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-%s.wav",
-                 recs[i].file);
+        snprintf(path, sizeof path, LIBRIVOX_DIR "%s", recs[i].file);
         fg_utterance u;
         memset(&u, 0, sizeof u);
         CHECK(fg_audio_read(path, &u, err, sizeof err) == 0 && u.sample_rate == 16000);
@@ -483,20 +482,12 @@ static void test_recordings_joined(double snr) {
  * the same recording (matched as the tests against a truth are; word
  * numbers differ, espeak-ng reads "to be" as one word). */
 static void test_dtw_recordings(void) {
-    static const struct {
-        const char *file, *text;
-    } recs[] = {
-        {"sense_and_sensibility_01_austen_64kb-0870.wav", "and mister john dashwood had then leisure to consider how "
-                                                          "much there might be prudently in his power to do for them"},
-        {"sense_and_sensibility_01_austen_64kb-0880.wav", "he was not an ill disposed young man"},
-        {"sense_and_sensibility_01_austen_64kb-0890.wav",
-         "unless to be rather cold hearted and rather selfish is to be ill disposed"},
-    };
+    const struct librivox *recs = librivox;
     double *e = malloc(CAP * sizeof *e);
     size_t n = 0;
-    for (size_t i = 0; i < sizeof recs / sizeof *recs; i++) {
+    for (size_t i = 0; i < LIBRIVOX_FIRST; i++) {
         char path[1024], err[1024];
-        snprintf(path, sizeof path, "/usr/share/pocketsphinx/test/data/librivox/%s", recs[i].file);
+        snprintf(path, sizeof path, LIBRIVOX_DIR "%s", recs[i].file);
         fg_utterance by[2];
         fg_align_report rep[2];
         for (int m = 0; m < 2; m++) {
@@ -686,7 +677,7 @@ static void test_errors(void) {
     printf("  error: %s\n", err);
     CHECK(u.count == 0);
     /* Another recording's transcript, and one with four of nine words wrong. */
-    const char *lv = "/usr/share/pocketsphinx/test/data/librivox/sense_and_sensibility_01_austen_64kb-0880.wav";
+    const char *lv = LIBRIVOX_DIR "sense_and_sensibility_01_austen_64kb-0880.wav";
     const char *other[] = {"unless to be rather cold hearted and rather selfish is to be ill disposed",
                            "she was not a nice and happy old lady"};
     for (int k = 0; k < 2; k++) {

@@ -39,8 +39,12 @@ uint64_t fg_deform_cache_key(uint64_t key) {
     return key;
 }
 
-static void file_path(char *buf, size_t n, const char *dir, uint64_t key) {
-    snprintf(buf, n, "%s/deform-weights/%016llx.bin", dir, (unsigned long long)key);
+#define WEIGHTS_KIND "deform-weights"
+#define SHAPES_KIND "deform-shapes"
+
+/* <dir>/<kind>/<key>.bin */
+static void entry_path(char *buf, size_t n, const char *dir, const char *kind, uint64_t key) {
+    snprintf(buf, n, "%s/%s/%016llx.bin", dir, kind, (unsigned long long)key);
 }
 
 static const char shapes_magic[8] = {'F', 'G', 'D', 'S', 'H', 'P', '0', '1'};
@@ -49,10 +53,6 @@ typedef struct shapes_header {
     char magic[8];
     uint64_t key, V, J, n_coef, n_region;
 } shapes_header;
-
-static void shapes_path(char *buf, size_t n, const char *dir, uint64_t key) {
-    snprintf(buf, n, "%s/deform-shapes/%016llx.bin", dir, (unsigned long long)key);
-}
 
 /* Read exactly bytes into p (straight from the file: no stdio copy). */
 static int read_exact(int fd, void *p, size_t bytes) {
@@ -76,7 +76,7 @@ int fg_deform_shapes_load(const char *dir, uint64_t key, size_t V, size_t J, flo
                           size_t n_region, int32_t *region) {
     if (!dir || !*dir) return -1;
     char path[4200];
-    shapes_path(path, sizeof path, dir, key);
+    entry_path(path, sizeof path, dir, SHAPES_KIND, key);
     int fd = open(path, O_RDONLY | O_CLOEXEC);
     if (fd < 0) return -1;
     shapes_header h;
@@ -98,7 +98,7 @@ static int read_all(FILE *f, void *p, size_t bytes) { return fread(p, 1, bytes, 
 int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_deform_weights *w) {
     if (!dir || !*dir) return -1;
     char path[4200];
-    file_path(path, sizeof path, dir, key);
+    entry_path(path, sizeof path, dir, WEIGHTS_KIND, key);
     FILE *f = fopen(path, "rb");
     if (!f) return -1;
     header h;
@@ -179,7 +179,7 @@ static int begin_entry(const char *dir, const char *kind, uint64_t key, char *su
     snprintf(sub, n, "%s/%s", dir, kind);
     if (mkdir(sub, 0755) != 0 && errno != EEXIST) return -1;
     char path[4300];
-    snprintf(path, sizeof path, "%s/%016llx.bin", sub, (unsigned long long)key);
+    entry_path(path, sizeof path, dir, kind, key);
     /* The temporary name is never read as an entry; `cache clear` knows it. */
     return fg_files_begin(o, path, 0644, NULL, 0) ? -1 : 0;
 }
@@ -196,7 +196,7 @@ static void finish_entry(fg_files_out *o, int ok, const char *sub) {
 void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weights *w) {
     char sub[4200];
     fg_files_out o;
-    if (begin_entry(dir, "deform-weights", key, sub, sizeof sub, &o)) return;
+    if (begin_entry(dir, WEIGHTS_KIND, key, sub, sizeof sub, &o)) return;
     FILE *f = o.f;
     size_t V = w->vertex_count, nnz = w->row[V];
     header h = {.key = key,
@@ -220,7 +220,7 @@ void fg_deform_shapes_store(const char *dir, uint64_t key, size_t V, size_t J, c
                             const float *coef, size_t n_region, const int32_t *region) {
     char sub[4200];
     fg_files_out o;
-    if (begin_entry(dir, "deform-shapes", key, sub, sizeof sub, &o)) return;
+    if (begin_entry(dir, SHAPES_KIND, key, sub, sizeof sub, &o)) return;
     shapes_header h = {.key = key, .V = V, .J = J, .n_coef = n_coef, .n_region = n_region};
     memcpy(h.magic, shapes_magic, sizeof shapes_magic);
     size_t floats = J * 3 * V;

@@ -1,6 +1,6 @@
 #define _POSIX_C_SOURCE 200809L /* strtok_r */
 /* fg_export — the file outputs of a graph:
- *   fg.export.wav/1    audio → WAV (libsndfile)
+ *   fg.export.wav/1    audio → WAV (16-bit PCM or float)
  *   fg.export.video/1  mesh + vertex motion (+ audio) → MP4 through ffmpeg
  *   fg.export.gltf/1   mesh + vertex motion → glTF 2.0 with morph targets
  *   fg.export.cues/1   phonemes (+ α, region intensities) → Rhubarb-style

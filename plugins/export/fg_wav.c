@@ -3,10 +3,83 @@
 
 #include <errno.h>
 #include <fcntl.h>
-#include <sndfile.h>
+#include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 #include <unistd.h>
+
+/* Samples converted per write: a few pages on the stack. */
+#define BLOCK 8192
+
+static void le16(unsigned char *p, uint32_t v) {
+    p[0] = (unsigned char)v;
+    p[1] = (unsigned char)(v >> 8);
+}
+
+static void le32(unsigned char *p, uint32_t v) {
+    le16(p, v);
+    le16(p + 2, v >> 16);
+}
+
+/* Write all n bytes, resuming after short writes; 0 or -1 (errno set). */
+static int write_all(int fd, const unsigned char *p, size_t n) {
+    while (n) {
+        ssize_t k = write(fd, p, n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) {
+            if (k == 0) errno = EIO;
+            return -1;
+        }
+        p += k;
+        n -= (size_t)k;
+    }
+    return 0;
+}
+
+/* The header of a mono file of `count` samples: RIFF/WAVE with a 16-byte
+ * fmt chunk for integer PCM; for float the 18-byte fmt chunk and the fact
+ * chunk (its sample count) that the format's definition asks of every
+ * non-PCM WAV.  Returns its length. */
+static size_t header(unsigned char *h, size_t count, int rate, fg_wav_encoding enc) {
+    const int is_float = enc == FG_WAV_FLOAT;
+    const uint32_t bytes = is_float ? 4 : 2, data = (uint32_t)(count * bytes);
+    const uint32_t fmt_size = is_float ? 18 : 16;
+    size_t n = 0;
+    memcpy(h, "RIFF", 4), n += 8; /* its size is known once the rest is */
+    memcpy(h + n, "WAVEfmt ", 8), n += 8;
+    le32(h + n, fmt_size), n += 4;
+    le16(h + n, is_float ? 3 : 1);           /* WAVE_FORMAT_IEEE_FLOAT or _PCM */
+    le16(h + n + 2, 1);                      /* channels */
+    le32(h + n + 4, (uint32_t)rate);         /* samples per second */
+    le32(h + n + 8, (uint32_t)rate * bytes); /* bytes per second */
+    le16(h + n + 12, bytes);                 /* block align */
+    le16(h + n + 14, bytes * 8);             /* bits per sample */
+    n += 16;
+    if (is_float) {
+        le16(h + n, 0), n += 2; /* no extension */
+        memcpy(h + n, "fact", 4);
+        le32(h + n + 4, 4);
+        le32(h + n + 8, (uint32_t)count);
+        n += 12;
+    }
+    memcpy(h + n, "data", 4);
+    le32(h + n + 4, data);
+    n += 8;
+    le32(h + 4, (uint32_t)(n - 8 + data));
+    return n;
+}
+
+/* A sample as 16-bit PCM: scaled by 32768, rounded down and clipped to
+ * the type's range rather than wrapped, as libsndfile converts with
+ * clipping on: the files stay byte for byte what it wrote. */
+static int16_t pcm16(float x) {
+    const float y = floorf(x * 32768.0f);
+    if (!(y == y)) return 0; /* NaN */
+    if (y > 32767.0f) return INT16_MAX;
+    if (y < -32768.0f) return INT16_MIN;
+    return (int16_t)y;
+}
 
 int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
                     char *err, size_t errlen) {
@@ -18,30 +91,32 @@ int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count
         snprintf(err, errlen, "%s: the audio has no samples (zero-length clip)", name);
         return -1;
     }
-    SF_INFO info = {0};
-    info.samplerate = rate;
-    info.channels = 1;
-    info.format = SF_FORMAT_WAV | (enc == FG_WAV_FLOAT ? SF_FORMAT_FLOAT : SF_FORMAT_PCM_16);
-    SNDFILE *f = sf_open_fd(fd, SFM_WRITE, &info, 0);
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot create WAV file: %s", name, sf_strerror(NULL));
+    const size_t bytes = enc == FG_WAV_FLOAT ? 4 : 2;
+    if (count > (UINT32_MAX - 64) / bytes || (uint64_t)rate * bytes > UINT32_MAX) {
+        snprintf(err, errlen, "%s: %zu samples at %d Hz do not fit a WAV file's 4 GB", name, count, rate);
         return -1;
     }
-    /* Clip rather than wrap: libsndfile's float→int16 conversion would
-     * overflow on samples just outside [-1, 1]. */
-    sf_command(f, SFC_SET_CLIPPING, NULL, SF_TRUE);
-    sf_count_t n = sf_write_float(f, samples, (sf_count_t)count);
-    int rc = 0;
-    if (n != (sf_count_t)count || sf_error(f) != SF_ERR_NO_ERROR) {
-        snprintf(err, errlen, "%s: short write (%lld of %zu samples): %s", name, (long long)n, count, sf_strerror(f));
-        rc = -1;
+    unsigned char buf[64 + BLOCK * 4];
+    size_t n = header(buf, count, rate, enc);
+    for (size_t done = 0; done < count;) {
+        const size_t k = count - done < BLOCK ? count - done : BLOCK;
+        for (size_t i = 0; i < k; i++) {
+            if (enc == FG_WAV_FLOAT) {
+                uint32_t u;
+                memcpy(&u, &samples[done + i], 4); /* the bits, bit-exact */
+                le32(buf + n + 4 * i, u);
+            } else {
+                le16(buf + n + 2 * i, (uint16_t)pcm16(samples[done + i]));
+            }
+        }
+        if (write_all(fd, buf, n + k * bytes) != 0) {
+            snprintf(err, errlen, "%s: cannot write WAV file: %s", name, strerror(errno));
+            return -1;
+        }
+        done += k;
+        n = 0;
     }
-    /* The header is rewritten at close: its failure is a write error too. */
-    if (sf_close(f) != 0 && rc == 0) {
-        snprintf(err, errlen, "%s: error closing WAV file", name);
-        rc = -1;
-    }
-    return rc;
+    return 0;
 }
 
 int fg_wav_write(const char *path, const float *samples, size_t count, int rate, fg_wav_encoding enc, char *err,

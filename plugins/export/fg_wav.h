@@ -1,4 +1,8 @@
-/* fg_wav — write mono float PCM to a WAV file (libsndfile). */
+/* fg_wav — write mono samples to a WAV file: RIFF/WAVE, one fmt and one
+ * data chunk (and the fact chunk float needs).  The header is written
+ * itself: libsndfile, which reads the users' recordings, loads seven codec
+ * libraries a PCM file never uses, and they cost a short line's run 1.6-2.5
+ * ms to load. */
 #ifndef FG_WAV_H
 #define FG_WAV_H
 #include <stddef.h>
@@ -14,8 +18,8 @@ typedef enum fg_wav_encoding {
 int fg_wav_write(const char *path, const float *samples, size_t count, int rate, fg_wav_encoding enc, char *err,
                  size_t errlen);
 
-/* The same into the open descriptor fd (not closed; libsndfile seeks back
- * to finish the header, so a regular file).  `name` is for messages. */
+/* The same into the open descriptor fd (not closed; written in order, so
+ * a pipe will do).  `name` is for messages. */
 int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
                     char *err, size_t errlen);
 

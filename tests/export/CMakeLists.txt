@@ -4,8 +4,10 @@ set(EXPORT_TEST_DIR ${CMAKE_CURRENT_BINARY_DIR}/work)
 file(MAKE_DIRECTORY ${EXPORT_TEST_DIR})
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
+# The WAV files are read back with libsndfile, as the players' libraries would.
+pkg_check_modules(FG_TEST_EXPORT_SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 add_executable(test_export_cues_wav test_cues_wav.c)
-target_link_libraries(test_export_cues_wav PRIVATE fg_test_support fg_export_core)
+target_link_libraries(test_export_cues_wav PRIVATE fg_test_support fg_export_core PkgConfig::FG_TEST_EXPORT_SNDFILE)
 add_test(NAME export.cues COMMAND test_export_cues_wav cues ${EXPORT_TEST_DIR})
 add_test(NAME export.wav COMMAND test_export_cues_wav wav ${EXPORT_TEST_DIR})
 

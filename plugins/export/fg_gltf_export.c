@@ -440,17 +440,23 @@ static size_t keep_or_drop(const double *cost, const uint32_t *vert, size_t n, d
 /* Support `si` keeps the moved vertices that do not fit in their budget
  * and drops the others: the cost of dropping one is the sum of its
  * displacements' lengths over the support's parts (|scale| × the shape's).
- * Then its triangles, around the kept vertices.  keep (n_moved) is
- * scratch. */
+ * Then its triangles, around the kept vertices.  keep and len (n_moved
+ * each) are scratch: a shape's two parts are neighbours and share its
+ * lengths. */
 static int prune_positions(const fg_motion *m, const split_part *parts, size_t K, split_targets *s, size_t si,
-                           rest_normals *r, double *used, double budget, double *cost, uint32_t *keep) {
+                           rest_normals *r, double *used, double budget, double *cost, double *len, uint32_t *keep) {
     support *sup = &s->supports[si];
     memset(cost, 0, sup->n_moved * sizeof *cost);
+    size_t measured = (size_t)-1; /* the shape len holds */
     for (size_t k = 0; k < K; k++) {
         if (s->support_of_target[k] != si) continue;
-        const float *shape = m->shapes + parts[k].shape * m->dim;
+        if (parts[k].shape != measured) {
+            const float *shape = m->shapes + parts[k].shape * m->dim;
+            for (size_t i = 0; i < sup->n_moved; i++) len[i] = length3(shape + 3 * (size_t)sup->moved[i]);
+            measured = parts[k].shape;
+        }
         const double scale = fabs(parts[k].scale);
-        for (size_t i = 0; i < sup->n_moved; i++) cost[i] += scale * length3(shape + 3 * (size_t)sup->moved[i]);
+        for (size_t i = 0; i < sup->n_moved; i++) cost[i] += scale * len[i];
     }
     const size_t n = sup->n_moved, kept = keep_or_drop(cost, sup->moved, n, used, budget, keep);
     uint32_t *moved = sup->moved, *kept_v = malloc((kept ? kept : 1) * sizeof *kept_v);
@@ -582,12 +588,13 @@ static int fill_targets(const fg_mesh *mesh, const fg_motion *m, const split_par
         if (si < 0) return FG_ENOMEM;
         s->support_of_target[k] = (size_t)si;
     }
-    /* The costs of a support's moved or touched vertices: at most V each. */
-    double *used = calloc(V, sizeof *used), *cost = malloc(V * sizeof *cost);
+    /* The costs of a support's moved or touched vertices, and the lengths of
+     * its shapes' displacements: at most V each. */
+    double *used = calloc(V, sizeof *used), *cost = malloc(2 * V * sizeof *cost), *len = cost ? cost + V : NULL;
     int rc = used && cost ? FG_OK : FG_ENOMEM;
     const double size = mesh_size(mesh);
     for (size_t i = 0; rc == FG_OK && i < s->n_supports; i++)
-        rc = prune_positions(m, parts, K, s, i, rest, used, FG_GLTF_DROP_POSITION * size, cost, x->moved);
+        rc = prune_positions(m, parts, K, s, i, rest, used, FG_GLTF_DROP_POSITION * size, cost, len, x->moved);
     for (size_t k = 0; rc == FG_OK && k < K; k++) {
         char name[160];
         part_name(m, &parts[k], name, sizeof name);

@@ -52,6 +52,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -183,31 +185,41 @@ static espeak_ERROR select_voice(const fg_espeak_api *es, const char *voice, con
     return fg_espeak_select_voice(es, voice);
 }
 
-/* In the child: synthesize (text NULL: only check the voice) and reply
- * (es NULL: load the library here first).
+/* In the child: the library (*es NULL: loaded here) initialised for
+ * phoneme events; its sample rate, or 0 with the reason in r. */
+static int child_init(const fg_espeak_api **es, reply *r) {
+    memset(r, 0, sizeof *r);
+    r->magic = MAGIC;
+    int sr = 0;
+    if (!*es && !(*es = fg_espeak_lib(r->err, sizeof r->err))) {
+        r->rc = FG_EINTERNAL;
+    } else if ((sr = (*es)->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
+                                       espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA |
+                                           espeakINITIALIZE_DONT_EXIT)) <= 0) {
+        r->rc = FG_EINTERNAL;
+        snprintf(r->err, sizeof r->err,
+                 "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
+        sr = 0;
+    }
+    return sr;
+}
+
+/* In the child, after child_init (sr, r): synthesize (text NULL: only
+ * check the voice) and reply.
  * The samples stream into audio_fd while espeak-ng makes them (its pipe
  * holds ~1 MB: most lines never wait in this process's memory); the reply
  * and the events go to fd once synthesis is done, then what is left of the
  * samples and the trailer to audio_fd.  The parent reads the reply and the
  * events first, sizes the audio, then reads the samples. */
-static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char *text, const char *voice,
-                       const char *file_id, int rate, int pitch) {
+static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
+                                    const char *voice, const char *file_id, int rate, int pitch) {
     collect c;
     memset(&c, 0, sizeof c);
     c.audio_fd = audio_fd;
     if (audio_fd >= 0) (void)fcntl(audio_fd, F_SETFL, fcntl(audio_fd, F_GETFL) | O_NONBLOCK);
     child_collect = &c;
-    reply r;
-    memset(&r, 0, sizeof r);
-    r.magic = MAGIC;
-    int sr = 0;
-    if (!es && !(es = fg_espeak_lib(r.err, sizeof r.err))) {
-        r.rc = FG_EINTERNAL;
-    } else if ((sr = es->Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, NULL,
-                                    espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_PHONEME_IPA |
-                                        espeakINITIALIZE_DONT_EXIT)) <= 0) {
-        r.rc = FG_EINTERNAL;
-        snprintf(r.err, sizeof r.err, "espeak-ng: the library could not be initialised (is espeak-ng-data installed?)");
+    if (r.rc != 0) {
+        /* the library or its data failed: r says so */
     } else if (voice_outside(es, voice, r.err, sizeof r.err)) {
         r.rc = FG_EINVAL;
     } else if (select_voice(es, voice, file_id) != EE_OK) {
@@ -252,6 +264,14 @@ static void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char
         bad = write_all(fd, &trailer, sizeof trailer);
     }
     _exit(bad ? 1 : 0);
+}
+
+/* In the child: the whole request (es NULL: load the library here). */
+static _Noreturn void child_main(int fd, int audio_fd, const fg_espeak_api *es, const char *text, const char *voice,
+                                 const char *file_id, int rate, int pitch) {
+    reply r;
+    int sr = child_init(&es, &r);
+    child_request(fd, audio_fd, es, sr, r, text, voice, file_id, rate, pitch);
 }
 
 /* Read exactly n bytes before the deadline.  0 ok, -1 EOF/error, -2 timeout. */
@@ -352,6 +372,28 @@ _Noreturn void fg_espeak_child_main(int fd, int audio_fd, const char *text, cons
     _exit(1); /* child_main exits */
 }
 
+/* A request sent to a child started ahead (fg_espeak_child.h). */
+#define READY_MAGIC 0x79645266u /* "fRdy" */
+
+_Noreturn void fg_espeak_child_ready_main(int fd, int audio_fd, int request_fd) {
+    const fg_espeak_api *es = NULL;
+    reply r;
+    int sr = child_init(&es, &r);
+    static fg_espeak_request q; /* too large for a small stack */
+    ssize_t n;
+    do n = recv(request_fd, &q, sizeof q, 0);
+    while (n < 0 && errno == EINTR);
+    const size_t head = offsetof(fg_espeak_request, text);
+    if (n <= (ssize_t)head || q.magic != READY_MAGIC || !q.has_text || !q.has_audio ||
+        q.text_len > FG_SPEECH_MAX_TEXT || (size_t)n < head + q.text_len + 1)
+        _exit(1); /* no request (not needed after all) or a malformed one */
+    close(request_fd);
+    q.text[q.text_len] = 0;
+    q.voice[sizeof q.voice - 1] = 0;
+    q.file_id[sizeof q.file_id - 1] = 0;
+    child_request(fd, audio_fd, es, sr, r, q.text, q.voice, q.file_id, q.rate, q.pitch);
+}
+
 /* The program fg_espeak_child.h describes: 0 and its path, or -1 (fork). */
 static int child_program(char *path, size_t n) {
     const char *env = getenv("FG_ESPEAK_CHILD");
@@ -376,6 +418,56 @@ static int above_child_fds(int fd) {
     int moved = fcntl(fd, F_DUPFD_CLOEXEC, FG_ESPEAK_CHILD_AUDIO_FD + 1);
     close(fd);
     return moved;
+}
+
+/* Whether fd is open and of the kind `mode` (S_IFIFO, S_IFSOCK). */
+static int fd_is(int fd, mode_t mode) {
+    struct stat st;
+    return fd > 2 && fstat(fd, &st) == 0 && (st.st_mode & S_IFMT) == mode;
+}
+
+/* The child `facegraph run` started ahead for this process, given this
+ * request: its pid, with its reply and samples pipes, or -1 (there is none,
+ * it is another program's than this code's, or it is gone).  Taken once:
+ * the variable that names it goes. */
+static pid_t take_ready_child(const char *text, const char *voice, const char *file_id, int rate, int pitch, int *rfd,
+                              int *rafd) {
+    const char *env = getenv(FG_ESPEAK_READY_ENV);
+    long owner;
+    int pid, req, rep, aud, at = 0;
+    if (!env || sscanf(env, "%ld %d %d %d %d %n", &owner, &pid, &req, &rep, &aud, &at) != 5 || owner != getpid())
+        return -1;
+    char mine[4096];
+    if (at <= 0 || child_program(mine, sizeof mine) != 0 || strcmp(env + at, mine) != 0 || pid <= 0 ||
+        !fd_is(req, S_IFSOCK) || !fd_is(rep, S_IFIFO) || !fd_is(aud, S_IFIFO))
+        return -1;                 /* left to the runner, which stops it */
+    unsetenv(FG_ESPEAK_READY_ENV); /* in the runner's main thread, while it checks the graph: nothing else reads it */
+    fg_espeak_request *q = malloc(sizeof *q);
+    ssize_t sent = -1;
+    size_t size = offsetof(fg_espeak_request, text) + strlen(text) + 1;
+    if (q && strlen(text) <= FG_SPEECH_MAX_TEXT) {
+        *q = (fg_espeak_request){.magic = READY_MAGIC,
+                                 .rate = rate,
+                                 .pitch = pitch,
+                                 .has_text = 1,
+                                 .has_audio = 1,
+                                 .text_len = (uint32_t)strlen(text)};
+        snprintf(q->voice, sizeof q->voice, "%s", voice);
+        snprintf(q->file_id, sizeof q->file_id, "%s", file_id);
+        memcpy(q->text, text, q->text_len + 1);
+        sent = send(req, q, size, MSG_NOSIGNAL);
+    }
+    free(q);
+    close(req);
+    if (sent != (ssize_t)size) { /* it died, or no memory here: start another */
+        int status;
+        end_child(pid, rep, 1, &status);
+        close(aud);
+        return -1;
+    }
+    *rfd = rep;
+    *rafd = aud;
+    return pid;
 }
 
 /* Start the request in the program: its pid, or -1 when there is no
@@ -530,7 +622,8 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
     j->server = 0;
     j->fd = j->afd = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
-    if (!es && text && audio) j->pid = spawn_child(text, voice, file_id, rate, pitch, &j->fd, &j->afd);
+    if (!es && text && audio) j->pid = take_ready_child(text, voice, file_id, rate, pitch, &j->fd, &j->afd);
+    if (!es && text && audio && j->pid < 0) j->pid = spawn_child(text, voice, file_id, rate, pitch, &j->fd, &j->afd);
     if (j->pid < 0 && (!es || server_begin(text, voice, file_id, rate, pitch, audio, j) != 0)) {
         synth_req q = {es, text, voice, file_id, rate, pitch};
         j->pid = start_child(synth_body, &q, &j->fd, audio ? &j->afd : NULL, err, errlen);

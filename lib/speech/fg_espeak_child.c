@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 static int number(const char *s, int *out) {
     char *end;
@@ -14,13 +15,18 @@ static int number(const char *s, int *out) {
 }
 
 int main(int argc, char **argv) {
+    if (argc == 2 && strcmp(argv[1], FG_ESPEAK_CHILD_READY_ARG) == 0 && fcntl(FG_ESPEAK_CHILD_REPLY_FD, F_GETFD) >= 0 &&
+        fcntl(FG_ESPEAK_CHILD_AUDIO_FD, F_GETFD) >= 0 && fcntl(FG_ESPEAK_CHILD_REQUEST_FD, F_GETFD) >= 0)
+        fg_espeak_child_ready_main(FG_ESPEAK_CHILD_REPLY_FD, FG_ESPEAK_CHILD_AUDIO_FD, FG_ESPEAK_CHILD_REQUEST_FD);
     int rate, pitch;
     if (argc != 6 || number(argv[1], &rate) || number(argv[2], &pitch) ||
         fcntl(FG_ESPEAK_CHILD_REPLY_FD, F_GETFD) < 0 || fcntl(FG_ESPEAK_CHILD_AUDIO_FD, F_GETFD) < 0) {
         fprintf(stderr,
-                "usage: " FG_ESPEAK_CHILD_PROGRAM " RATE PITCH VOICE FILE_ID TEXT, with descriptors %d and %d open\n"
-                "(facegraph's espeak-ng nodes start it; it is not meant to be run by hand)\n",
-                FG_ESPEAK_CHILD_REPLY_FD, FG_ESPEAK_CHILD_AUDIO_FD);
+                "usage: " FG_ESPEAK_CHILD_PROGRAM " RATE PITCH VOICE FILE_ID TEXT, with descriptors %d and %d open,\n"
+                "   or: " FG_ESPEAK_CHILD_PROGRAM " " FG_ESPEAK_CHILD_READY_ARG ", with %d, %d and %d open\n"
+                "(facegraph's espeak-ng nodes and `facegraph run` start it; it is not meant to be run by hand)\n",
+                FG_ESPEAK_CHILD_REPLY_FD, FG_ESPEAK_CHILD_AUDIO_FD, FG_ESPEAK_CHILD_REPLY_FD, FG_ESPEAK_CHILD_AUDIO_FD,
+                FG_ESPEAK_CHILD_REQUEST_FD);
         return 2;
     }
     fg_espeak_child_main(FG_ESPEAK_CHILD_REPLY_FD, FG_ESPEAK_CHILD_AUDIO_FD, argv[5], argv[3], argv[4], rate, pitch);

@@ -12,17 +12,35 @@
  * is also what happens where the program is missing.
  *
  * usage (for fg_espeak.c only): fg_espeak_child RATE PITCH VOICE FILE_ID TEXT
- * with the reply pipe on descriptor 3 and the samples pipe on 4. */
+ * with the reply pipe on descriptor 3 and the samples pipe on 4.
+ *
+ * Started ahead: `facegraph run` of a graph that names an espeak-ng node
+ * starts `fg_espeak_child --ready` first thing, with the pipes on 3 and 4
+ * and a socket on 5, so that loading and initialising the library (about
+ * 6 ms with the program's own start) is done while the graph is read and
+ * checked.  The program then reads the one request from the socket.  The
+ * runner names the child to the speech plugin in FG_ESPEAK_READY_ENV:
+ * "RUNNER_PID CHILD_PID SOCKET REPLY SAMPLES PROGRAM" (the runner's
+ * descriptors); the plugin takes it for its first synthesis if PROGRAM is
+ * the one it would start, and unsets the variable.  A child still named
+ * when the run ends was not needed, and the runner stops it. */
 #ifndef FG_ESPEAK_CHILD_H
 #define FG_ESPEAK_CHILD_H
 
 #define FG_ESPEAK_CHILD_PROGRAM "fg_espeak_child"
 #define FG_ESPEAK_CHILD_REPLY_FD 3
 #define FG_ESPEAK_CHILD_AUDIO_FD 4
+#define FG_ESPEAK_CHILD_REQUEST_FD 5
+#define FG_ESPEAK_CHILD_READY_ARG "--ready"
+#define FG_ESPEAK_READY_ENV "FG_ESPEAK_READY"
 
 /* The synthesis of one line, its reply on fd and samples on audio_fd, as a
  * forked child runs it; exits the process. */
 _Noreturn void fg_espeak_child_main(int fd, int audio_fd, const char *text, const char *voice, const char *file_id,
                                     int rate, int pitch);
+
+/* The same for a child started ahead: the library first, then the request
+ * from request_fd (none: exit). */
+_Noreturn void fg_espeak_child_ready_main(int fd, int audio_fd, int request_fd);
 
 #endif

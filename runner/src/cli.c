@@ -4,6 +4,7 @@
 #include "fg_batch_run.h"
 #include "fg_buffer.h"
 #include "fg_cache_cmd.h"
+#include "fg_espeak_ready.h"
 #include "fg_crash_guard.h"
 #include "fg_default_ports.h"
 #include "fg_error.h"
@@ -356,6 +357,7 @@ static int cmd_run(int argc, char **argv, int execute) {
     if (parsed > 0) code = FG_EXIT_OK; /* --help */
     if (parsed) goto done;
     ps.tty = !o.quiet && isatty(2);
+    if (execute) fg_espeak_ready_start(o.graph);
     r = load_plugins(!o.quiet, 0);
     if (!r) goto done;
     g = fg_graph_load_file(o.graph, &d);
@@ -395,6 +397,7 @@ done:
     fg_diags_print(&d, stderr);
     fg_diags_free(&d);
     fg_runtime_free(rt); /* stops work started for a graph that did not run */
+    fg_espeak_ready_stop();
     fg_plan_free(p);
     fg_graph_free(g);
     fg_registry_free(r);

@@ -90,3 +90,10 @@ foreach(t english dtw recordings recordings_joined recordings_joined_noisy dtw_r
 endforeach()
 # A 27 s line aligned whole: 75-82 s under ASan on a quiet 2-core machine.
 set_tests_properties(speech.align_long_line speech.align_long_line_one_wrong PROPERTIES TIMEOUT 300)
+
+# The synthesis program started before the graph is read: taken by the
+# speech node, the same WAV, stopped when the node is cached.
+add_test(NAME speech.espeak_ready_child
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_ready_child.sh ${FG_RUNNER} $<TARGET_FILE:fg_espeak_child>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/graphs ${SPEECH_WORK}/ready_child)
+set_tests_properties(speech.espeak_ready_child PROPERTIES TIMEOUT 120)

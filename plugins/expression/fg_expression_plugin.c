@@ -80,7 +80,15 @@ static struct {
     struct stat sb; /* the file when it was opened             */
     int checked;    /* the probe passed and the file had settled */
     unsigned models, samplers;
-} shared = {PTHREAD_MUTEX_INITIALIZER, NULL, 0, {0}, 0, 0, 0};
+    /* An emotion's model and sampler arrays, read once (by validate(),
+     * while the speech is made, or by the first process()) and kept with
+     * the connection. */
+    struct {
+        int loaded;
+        fg_edb_model mdl;
+        fg_edb_sampler sx;
+    } emotion[FG_EMOTION_COUNT];
+} shared = {.lock = PTHREAD_MUTEX_INITIALIZER};
 
 static int same_file(const struct stat *a, const struct stat *b) {
     return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
@@ -98,6 +106,37 @@ static void shared_forget(void) {
     if (shared.owner == getpid()) fg_edb_close(shared.db);
     shared.db = NULL;
     shared.checked = 0;
+    for (int e = 0; e < FG_EMOTION_COUNT; e++) {
+        if (!shared.emotion[e].loaded) continue;
+        fg_edb_model_free(&shared.emotion[e].mdl);
+        fg_edb_sampler_free(&shared.emotion[e].sx);
+        shared.emotion[e].loaded = 0;
+    }
+}
+
+/* Emotion e's model and sampler arrays from the shared connection db,
+ * read on first use, with the lock held; valid until shared_release. */
+static int shared_emotion(fg_edb *db, int e, const fg_edb_model **mdl, const fg_edb_sampler **sx, char *err,
+                          size_t err_len) {
+    if (!shared.emotion[e].loaded) {
+        fg_edb_model m;
+        fg_edb_sampler x;
+        memset(&m, 0, sizeof m);
+        memset(&x, 0, sizeof x);
+        int rc = fg_edb_get_model(db, e, &m, err, err_len);
+        if (!rc) rc = fg_edb_get_sampler(db, e, &x, err, err_len);
+        if (rc) {
+            fg_edb_model_free(&m);
+            fg_edb_sampler_free(&x);
+            return rc;
+        }
+        shared.emotion[e].mdl = m;
+        shared.emotion[e].sx = x;
+        shared.emotion[e].loaded = 1;
+    }
+    *mdl = &shared.emotion[e].mdl;
+    *sx = &shared.emotion[e].sx;
+    return FG_OK;
 }
 
 /* The shared connection to path, open and probed, in a snapshot, with the
@@ -171,8 +210,13 @@ static int sampler_validate(const fg_params *p, const fg_host *h) {
         h->error(h, "params.database", "%s", err);
         return FG_EINVAL;
     }
-    shared_release();
     int e = (int)fg_param(p, "emotion")->i;
+    /* Read now, while a run's speech is still being made, what process()
+     * needs of the database; a failure is process()'s to report. */
+    const fg_edb_model *mdl;
+    const fg_edb_sampler *sx;
+    if (e > 0 && (models & samplers & (1u << e))) (void)shared_emotion(db, e, &mdl, &sx, err, sizeof err);
+    shared_release();
     if (e > 0 && !(models & (1u << e))) {
         h->error(h, "params.emotion", "%s has no PCA model for emotion '%s' (no such takes, or not built)", path,
                  emotion_labels[e]);
@@ -239,10 +283,8 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
                           FG_SEARCH_INDEXED,
                           0};
     fg_edb *db = NULL;
-    fg_edb_model mdl;
-    memset(&mdl, 0, sizeof mdl);
-    fg_edb_sampler sx;
-    memset(&sx, 0, sizeof sx);
+    const fg_edb_model *mdl = NULL;
+    const fg_edb_sampler *sx = NULL;
     float *syn = NULL;
     fg_sampler_take *st = NULL;
     fg_sampler *s = NULL;
@@ -265,30 +307,28 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     const size_t K5 = FG_EDB_PCA_DIMS, J = K5 + 1;
     size_t D;
     if (emotion != 0) {
-        if ((rc = fg_edb_get_model(db, emotion, &mdl, err, sizeof err))) goto fail;
-        D = mdl.dims;
-        if ((rc = fg_edb_get_sampler(db, emotion, &sx, err, sizeof err))) goto fail;
-        shared_release(); /* the arrays read are this node's own */
-        db = NULL;
-        if (sx.take_count == 0) {
+        /* The arrays are the connection's: the lock is held until the end. */
+        if ((rc = shared_emotion(db, emotion, &mdl, &sx, err, sizeof err))) goto fail;
+        D = mdl->dims;
+        if (sx->take_count == 0) {
             fg_eerr_set(err, sizeof err, "%s: no coefficient sequences for '%s'", path, emotion_labels[emotion]);
             rc = FG_EINVAL;
             goto fail;
         }
-        st = calloc(sx.take_count, sizeof *st);
+        st = calloc(sx->take_count, sizeof *st);
         syn = malloc(Fdb * K5 * sizeof *syn);
         if (!st || !syn) {
             rc = FG_ENOMEM;
             goto fail;
         }
-        for (size_t i = 0, off = 0; i < sx.take_count; off += sx.take_frames[i++] * K5)
-            st[i] = (fg_sampler_take){sx.take_ids[i], sx.take_frames[i], sx.coeffs + off};
+        for (size_t i = 0, off = 0; i < sx->take_count; off += sx->take_frames[i++] * K5)
+            st[i] = (fg_sampler_take){sx->take_ids[i], sx->take_frames[i], sx->coeffs + off};
         /* The stored order serves the patch, boundary and grid it was made
          * for; otherwise the index is built here (same result, slower). */
-        if (sx.candidates && sx.patch == so.patch && sx.boundary == so.boundary &&
-            sx.bucket_items == FG_SAMPLER_BUCKET_ITEMS)
-            rc = fg_sampler_create_ordered(st, sx.take_count, K5, &so, sx.order, sx.candidates, &s, err, sizeof err);
-        else rc = fg_sampler_create(st, sx.take_count, K5, &so, &s, err, sizeof err);
+        if (sx->candidates && sx->patch == so.patch && sx->boundary == so.boundary &&
+            sx->bucket_items == FG_SAMPLER_BUCKET_ITEMS)
+            rc = fg_sampler_create_ordered(st, sx->take_count, K5, &so, sx->order, sx->candidates, &s, err, sizeof err);
+        else rc = fg_sampler_create(st, sx->take_count, K5, &so, &s, err, sizeof err);
         if (rc) {
             char m2[sizeof err];
             memcpy(m2, err, sizeof m2);
@@ -340,8 +380,8 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     mo->shape_names = names;
     mo->shape_region = reg;
     if (emotion != 0) {
-        memcpy(mo->shapes, mdl.basis, K5 * D * sizeof(float));
-        memcpy(mo->shapes + K5 * D, mdl.mean, D * sizeof(float));
+        memcpy(mo->shapes, mdl->basis, K5 * D * sizeof(float));
+        memcpy(mo->shapes + K5 * D, mdl->mean, D * sizeof(float));
         for (size_t f = 0; f < F; f++) {
             /* Resample from the database rate when fps differs. */
             double x = (double)f * dbfps / fps;
@@ -389,8 +429,7 @@ static int sampler_process(void *inst, const fg_params *p, const fg_buffer *cons
     free(pl);
     free(syn);
     free(st);
-    fg_edb_sampler_free(&sx);
-    fg_edb_model_free(&mdl);
+    if (db) shared_release();
     return FG_OK;
 fail:
     if (rc != FG_ENOMEM || err[0]) h->error(h, NULL, "%s", err[0] ? err : "failed");
@@ -399,8 +438,6 @@ fail:
     free(pl);
     free(syn);
     free(st);
-    fg_edb_sampler_free(&sx);
-    fg_edb_model_free(&mdl);
     if (db) shared_release();
     return rc ? rc : FG_ENOMEM;
 }

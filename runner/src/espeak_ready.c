@@ -104,9 +104,9 @@ void fg_espeak_ready_start(const char *graph_path) {
     }
     close_all(theirs, 3);
     char name[4200];
-    int k = rc == 0 ? snprintf(name, sizeof name, "%ld %d %d %d %d %s", (long)getpid(), (int)pid, sv[0], rp[0], sp[0],
-                               prog)
-                    : -1;
+    int k = rc == 0
+                ? snprintf(name, sizeof name, "%ld %d %d %d %d %s", (long)getpid(), (int)pid, sv[0], rp[0], sp[0], prog)
+                : -1;
     if (k > 0 && (size_t)k < sizeof name && setenv(FG_ESPEAK_READY_ENV, name, 1) == 0) {
         ready.pid = pid, ready.request = sv[0], ready.reply = rp[0], ready.samples = sp[0];
         return;

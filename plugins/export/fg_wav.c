@@ -3,7 +3,6 @@
 
 #include <errno.h>
 #include <fcntl.h>
-#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
@@ -72,13 +71,14 @@ static size_t header(unsigned char *h, size_t count, int rate, fg_wav_encoding e
 
 /* A sample as 16-bit PCM: scaled by 32768, rounded down and clipped to
  * the type's range rather than wrapped, as libsndfile converts with
- * clipping on: the files stay byte for byte what it wrote. */
+ * clipping on: the files stay byte for byte what it wrote.  Rounded down
+ * by hand: floorf is a call per sample without SSE4.1. */
 static int16_t pcm16(float x) {
-    const float y = floorf(x * 32768.0f);
-    if (!(y == y)) return 0; /* NaN */
-    if (y > 32767.0f) return INT16_MAX;
-    if (y < -32768.0f) return INT16_MIN;
-    return (int16_t)y;
+    const float y = x * 32768.0f;
+    if (!(y < 32767.0f)) return y == y ? INT16_MAX : 0; /* NaN: silence */
+    if (!(y > -32768.0f)) return INT16_MIN;
+    const int i = (int)y; /* toward zero */
+    return (int16_t)((float)i > y ? i - 1 : i);
 }
 
 int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,

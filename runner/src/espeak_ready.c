@@ -79,7 +79,9 @@ static void close_all(int *fds, int n) {
 
 void fg_espeak_ready_start(const char *graph_path) {
     char prog[4096];
-    if (ready.pid > 0 || !names_espeak(graph_path) || program_path(prog, sizeof prog) != 0) return;
+    if (ready.pid > 0) return;
+    unsetenv(FG_ESPEAK_READY_ENV); /* only this process's own child is named in it */
+    if (!names_espeak(graph_path) || program_path(prog, sizeof prog) != 0) return;
     /* Ours, then the program's: request socket, reply pipe, samples pipe. */
     int sv[2] = {-1, -1}, rp[2] = {-1, -1}, sp[2] = {-1, -1};
     if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0 || pipe2(rp, O_CLOEXEC) != 0 ||

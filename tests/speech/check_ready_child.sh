@@ -21,6 +21,13 @@ echo "\$\$ start \$*" >>"$work/starts.log"
 echo "\$\$ exit \$?" >>"$work/starts.log"
 SH
 chmod +x "$work/program.sh"
+# The same, as the program itself (exec): its pid is the program's.
+cat >"$work/program_exec.sh" <<SH
+#!/bin/sh
+echo "\$\$ start \$*" >>"$work/starts.log"
+exec "$program" "\$@"
+SH
+chmod +x "$work/program_exec.sh"
 
 # First a run that lists espeak-ng's voices into the cache: a process that
 # has to list them loads the library itself, and then forks its synthesis.
@@ -41,15 +48,22 @@ FG_ESPEAK_CHILD=fork "$runner" run "$graphs/speech_wav.json" -q --out "$work/for
 cmp "$work/ahead/clip.wav" "$work/forked/clip.wav" || fail "the WAV differs from a forked synthesis's"
 
 # The same line again: the speech node comes from the cache, the child
-# started for it is not taken, and it is gone when the run is.
+# started for it is not taken, and it is gone when the run is (killed so
+# soon that it may not have logged its start).
 : >"$work/starts.log"
-FG_ESPEAK_CHILD="$work/program.sh" "$runner" run "$graphs/speech_wav.json" -q --out "$work/cached" \
+FG_ESPEAK_CHILD="$work/program_exec.sh" "$runner" run "$graphs/speech_wav.json" -q --out "$work/cached" \
   --cache-dir "$work/nodes" --set "speech.text=$text" || fail "the cached run failed"
 pid=$(head -n 1 "$work/starts.log" | cut -d' ' -f1)
-grep -q -- "^$pid start --ready\$" "$work/starts.log" || fail "no ready child: $(cat "$work/starts.log")"
-if grep -q "^$pid exit" "$work/starts.log"; then fail "the child was not stopped: $(cat "$work/starts.log")"; fi
-if kill -0 "$pid" 2>/dev/null; then fail "the child not taken (pid $pid) is still there"; fi
+if [ -n "$pid" ]; then
+  grep -q -- "^$pid start --ready\$" "$work/starts.log" || fail "not the ready child: $(cat "$work/starts.log")"
+  if kill -0 "$pid" 2>/dev/null; then fail "the child not taken (pid $pid) is still there"; fi
+fi
 cmp "$work/ahead/clip.wav" "$work/cached/clip.wav" || fail "the cached run's WAV differs"
+
+# A name in the environment that is not this run's own child is ignored.
+FG_ESPEAK_READY="1 2 3 4 5 $work/program.sh" FG_ESPEAK_CHILD=fork "$runner" run "$graphs/speech_wav.json" -q \
+  --out "$work/forged" --no-cache --set "speech.text=$text" || fail "a run with a foreign FG_ESPEAK_READY failed"
+cmp "$work/ahead/clip.wav" "$work/forged/clip.wav" || fail "the WAV with a foreign FG_ESPEAK_READY differs"
 
 # A graph without espeak-ng starts nothing.
 : >"$work/starts.log"
@@ -57,4 +71,4 @@ sed 's|fg.tts.espeak/1|fg.tts.flite/1|' "$graphs/speech_wav.json" >"$work/flite.
 FG_ESPEAK_CHILD="$work/program.sh" "$runner" run "$work/flite.json" -q --out "$work/flite" \
   --cache-dir "$work/nodes" || fail "the Flite run failed"
 if grep -q start "$work/starts.log"; then fail "a graph without espeak-ng started: $(cat "$work/starts.log")"; fi
-echo "ok: taken, the same WAV as a fork's, stopped when not needed, none without espeak-ng"
+echo "ok: taken, the same WAV as a fork's, stopped when not needed, a foreign name ignored, none without espeak-ng"

@@ -15,10 +15,10 @@
  * with the reply pipe on descriptor 3 and the samples pipe on 4.
  *
  * Started ahead: `facegraph run` of a graph that names an espeak-ng node
- * starts `fg_espeak_child --ready` first thing, with the pipes on 3 and 4
- * and a socket on 5, so that loading and initialising the library (about
- * 6 ms with the program's own start) is done while the graph is read and
- * checked.  The program then reads the one request from the socket.  The
+ * starts `fg_espeak_child --ready` before it loads the plugins, with the
+ * pipes on 3 and 4 and a socket on 5, so that loading and initialising the
+ * library (about 7 ms with the program's own start) is done while the
+ * plugins and the graph are read and checked.  The program then reads the one request from the socket.  The
  * runner names the child to the speech plugin in FG_ESPEAK_READY_ENV:
  * "RUNNER_PID CHILD_PID SOCKET REPLY SAMPLES PROGRAM" (the runner's
  * descriptors); the plugin takes it for its first synthesis if PROGRAM is

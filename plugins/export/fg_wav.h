@@ -1,8 +1,7 @@
 /* fg_wav — write mono samples to a WAV file: RIFF/WAVE, one fmt and one
- * data chunk (and the fact chunk float needs).  The header is written
- * itself: libsndfile, which reads the users' recordings, loads seven codec
- * libraries a PCM file never uses, and they cost a short line's run 1.6-2.5
- * ms to load. */
+ * data chunk (and the fact chunk float needs).  Written here rather than
+ * through libsndfile (which reads the users' recordings): it loads seven
+ * codec libraries a PCM file never uses, 1.6-2.5 ms of a short line's run. */
 #ifndef FG_WAV_H
 #define FG_WAV_H
 #include <stddef.h>

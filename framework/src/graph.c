@@ -1,5 +1,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "fg_graph.h"
+#include "fg_files.h"
 #include "fg_suggest.h"
 #include "fg_fs.h"
 #include "fg_host.h"
@@ -423,21 +424,6 @@ char *fg_graph_to_text(const fg_graph *g) {
     return t;
 }
 
-/* Write all of text to fd; 0 or -1 with errno. */
-static int write_all(int fd, const char *text, size_t len) {
-    while (len > 0) {
-        ssize_t w = write(fd, text, len);
-        if (w < 0 && errno == EINTR) continue;
-        if (w <= 0) {
-            if (w == 0) errno = EIO;
-            return -1;
-        }
-        text += w;
-        len -= (size_t)w;
-    }
-    return 0;
-}
-
 int fg_graph_save(const fg_graph *g, const char *path, fg_diags *d) {
     char *text = fg_graph_to_text(g);
     const char *slash = strrchr(path, '/');
@@ -450,7 +436,7 @@ int fg_graph_save(const fg_graph *g, const char *path, fg_diags *d) {
     } else if ((dfd = open(*dir ? dir : "/", O_RDONLY | O_DIRECTORY | O_CLOEXEC)) >= 0 &&
                (fd = fg_files_temp_create(dfd, name, 0666, &tmp)) >= 0) {
         /* The graph is the user's work: on disk before it replaces the old one. */
-        ok = write_all(fd, text, strlen(text)) == 0 && fsync(fd) == 0;
+        ok = fg_files_write_all(fd, text, strlen(text)) == 0 && fsync(fd) == 0;
         int e = errno;
         if (close(fd) != 0 && ok) {
             ok = 0;

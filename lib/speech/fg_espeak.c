@@ -38,6 +38,7 @@
 #include "fg_espeak_lib.h"
 #include "fg_espeak_server.h"
 #include "fg_espeak_voices.h"
+#include "fg_files.h"
 
 #include <ctype.h>
 #include <dlfcn.h>
@@ -158,18 +159,6 @@ static int on_synth(short *wav, int numsamples, espeak_EVENT *events) {
     return 0;
 }
 
-static int write_all(int fd, const void *buf, size_t n) {
-    const char *p = buf;
-    while (n) {
-        ssize_t w = write(fd, p, n);
-        if (w < 0 && errno == EINTR) continue;
-        if (w <= 0) return -1;
-        p += w;
-        n -= (size_t)w;
-    }
-    return 0;
-}
-
 /* In the child, once espeak-ng knows its data directory: 1 (message in
  * err) if the voice's files lead outside its voice folders. */
 static int voice_outside(const fg_espeak_api *es, const char *voice, char *err, size_t errlen) {
@@ -255,13 +244,14 @@ static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *e
         r.nevents = c.nev;
     }
     uint32_t trailer = TRAILER;
-    int bad = write_all(fd, &r, sizeof r) || (r.nevents && write_all(fd, c.evs, c.nev * sizeof *c.evs));
+    int bad =
+        fg_files_write_all(fd, &r, sizeof r) || (r.nevents && fg_files_write_all(fd, c.evs, c.nev * sizeof *c.evs));
     if (!bad && audio_fd >= 0) {
         (void)fcntl(audio_fd, F_SETFL, fcntl(audio_fd, F_GETFL) & ~O_NONBLOCK);
-        bad = (r.nsamples && c.nheld && write_all(audio_fd, c.held, c.nheld)) ||
-              write_all(audio_fd, &trailer, sizeof trailer);
+        bad = (r.nsamples && c.nheld && fg_files_write_all(audio_fd, c.held, c.nheld)) ||
+              fg_files_write_all(audio_fd, &trailer, sizeof trailer);
     } else if (!bad) {
-        bad = write_all(fd, &trailer, sizeof trailer);
+        bad = fg_files_write_all(fd, &trailer, sizeof trailer);
     }
     _exit(bad ? 1 : 0);
 }
@@ -396,12 +386,8 @@ _Noreturn void fg_espeak_child_ready_main(int fd, int audio_fd, int request_fd) 
 
 /* The program fg_espeak_child.h describes: 0 and its path, or -1 (fork). */
 static int child_program(char *path, size_t n) {
-    const char *env = getenv("FG_ESPEAK_CHILD");
-    if (env && (!*env || strcmp(env, "fork") == 0)) return -1;
-    if (env) {
-        snprintf(path, n, "%s", env);
-        return access(path, X_OK);
-    }
+    const int set = fg_espeak_child_from_env(path, n);
+    if (set != -2) return set;
     Dl_info info;
     void *self;
     int (*fn)(char *, size_t) = child_program;
@@ -410,14 +396,6 @@ static int child_program(char *path, size_t n) {
     if (!slash) return -1;
     int k = snprintf(path, n, "%.*s/%s", (int)(slash - info.dli_fname), info.dli_fname, FG_ESPEAK_CHILD_PROGRAM);
     return k > 0 && (size_t)k < n ? access(path, X_OK) : -1;
-}
-
-/* fd moved above the descriptors the program is given (close-on-exec). */
-static int above_child_fds(int fd) {
-    if (fd > FG_ESPEAK_CHILD_AUDIO_FD) return fd;
-    int moved = fcntl(fd, F_DUPFD_CLOEXEC, FG_ESPEAK_CHILD_AUDIO_FD + 1);
-    close(fd);
-    return moved;
 }
 
 /* Whether fd is open and of the kind `mode` (S_IFIFO, S_IFSOCK). */
@@ -477,8 +455,8 @@ static pid_t spawn_child(const char *text, const char *voice, const char *file_i
     char prog[4096], err[256];
     int fds[2], afds[2];
     if (child_program(prog, sizeof prog) != 0 || open_pipes(fds, afds, O_CLOEXEC, err, sizeof err) != 0) return -1;
-    fds[1] = above_child_fds(fds[1]);
-    afds[1] = above_child_fds(afds[1]);
+    fds[1] = fg_espeak_child_fd_above(fds[1], FG_ESPEAK_CHILD_AUDIO_FD);
+    afds[1] = fg_espeak_child_fd_above(afds[1], FG_ESPEAK_CHILD_AUDIO_FD);
     char rate_s[16], pitch_s[16];
     snprintf(rate_s, sizeof rate_s, "%d", rate);
     snprintf(pitch_s, sizeof pitch_s, "%d", pitch);

@@ -1,3 +1,4 @@
+#define _POSIX_C_SOURCE 200809L /* F_DUPFD_CLOEXEC in fg_espeak_child.h */
 /* fg_espeak_child: see fg_espeak_child.h. */
 #include "fg_espeak_child.h"
 

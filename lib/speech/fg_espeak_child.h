@@ -34,6 +34,33 @@
 #define FG_ESPEAK_CHILD_READY_ARG "--ready"
 #define FG_ESPEAK_READY_ENV "FG_ESPEAK_READY"
 
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+/* What FG_ESPEAK_CHILD says, the same for the runner that starts a child
+ * ahead and the plugin that takes it: -2 not set (the program beside the
+ * plugins); -1 fork ("" or "fork"), or the program it names cannot run;
+ * 0 that program, its path in path[n]. */
+static inline int fg_espeak_child_from_env(char *path, size_t n) {
+    const char *env = getenv("FG_ESPEAK_CHILD");
+    if (!env) return -2;
+    if (!*env || strcmp(env, "fork") == 0) return -1;
+    snprintf(path, n, "%s", env);
+    return access(path, X_OK) == 0 ? 0 : -1;
+}
+
+/* fd moved above descriptor `top` (close-on-exec), so that it survives
+ * the dup2 of the program's descriptors onto 3..top. */
+static inline int fg_espeak_child_fd_above(int fd, int top) {
+    if (fd < 0 || fd > top) return fd;
+    int moved = fcntl(fd, F_DUPFD_CLOEXEC, top + 1);
+    close(fd);
+    return moved;
+}
+
 /* The synthesis of one line, its reply on fd and samples on audio_fd, as a
  * forked child runs it; exits the process. */
 _Noreturn void fg_espeak_child_main(int fd, int audio_fd, const char *text, const char *voice, const char *file_id,

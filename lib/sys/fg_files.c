@@ -194,6 +194,21 @@ void fg_files_abort(fg_files_out *o) {
     out_free(o);
 }
 
+int fg_files_write_all(int fd, const void *p, size_t n) {
+    const unsigned char *b = p;
+    while (n) {
+        ssize_t k = write(fd, b, n);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) {
+            if (k == 0) errno = EIO;
+            return -1;
+        }
+        b += k;
+        n -= (size_t)k;
+    }
+    return 0;
+}
+
 int fg_files_write(const char *path, const void *data, size_t len, int mode, int flags, char *err, size_t err_len) {
     fg_files_out o;
     int rc = fg_files_begin(&o, path, mode, err, err_len);

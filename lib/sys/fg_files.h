@@ -38,6 +38,10 @@ int fg_files_begin(fg_files_out *o, const char *path, int mode, char *err, size_
 int fg_files_commit(fg_files_out *o, int flags, char *err, size_t err_len);
 /* Remove the temporary file and free.  A zeroed or committed o is fine. */
 void fg_files_abort(fg_files_out *o);
+/* All n bytes of p to fd, resuming after short writes and EINTR: 0, or
+ * -1 with errno (EIO when write gives 0). */
+int fg_files_write_all(int fd, const void *p, size_t n);
+
 /* The whole of data[len] as path. */
 int fg_files_write(const char *path, const void *data, size_t len, int mode, int flags, char *err, size_t err_len);
 

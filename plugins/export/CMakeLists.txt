@@ -5,7 +5,7 @@ find_package(Threads REQUIRED)
 add_library(fg_export_core STATIC fg_wav.c fg_cues.c fg_video.c fg_gltf_export.c
             fg_resample.c)
 target_include_directories(fg_export_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fg_export_core PUBLIC facegraph::sdk fg_gltf_write fg_raster Threads::Threads m)
+target_link_libraries(fg_export_core PUBLIC facegraph::sdk fg_gltf_write fg_raster Threads::Threads m PRIVATE fg_sys)
 set_target_properties(fg_export_core PROPERTIES POSITION_INDEPENDENT_CODE ON
                       C_VISIBILITY_PRESET hidden)
 

@@ -1,6 +1,8 @@
 #define _POSIX_C_SOURCE 200809L /* O_CLOEXEC */
 #include "fg_wav.h"
 
+#include <fg_files.h>
+
 #include <errno.h>
 #include <fcntl.h>
 #include <stdint.h>
@@ -19,21 +21,6 @@ static void le16(unsigned char *p, uint32_t v) {
 static void le32(unsigned char *p, uint32_t v) {
     le16(p, v);
     le16(p + 2, v >> 16);
-}
-
-/* Write all n bytes, resuming after short writes; 0 or -1 (errno set). */
-static int write_all(int fd, const unsigned char *p, size_t n) {
-    while (n) {
-        ssize_t k = write(fd, p, n);
-        if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) {
-            if (k == 0) errno = EIO;
-            return -1;
-        }
-        p += k;
-        n -= (size_t)k;
-    }
-    return 0;
 }
 
 /* The header of a mono file of `count` samples: RIFF/WAVE with a 16-byte
@@ -109,7 +96,7 @@ int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count
                 le16(buf + n + 2 * i, (uint16_t)pcm16(samples[done + i]));
             }
         }
-        if (write_all(fd, buf, n + k * bytes) != 0) {
+        if (fg_files_write_all(fd, buf, n + k * bytes) != 0) {
             snprintf(err, errlen, "%s: cannot write WAV file: %s", name, strerror(errno));
             return -1;
         }

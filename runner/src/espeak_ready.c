@@ -47,12 +47,8 @@ static int names_espeak(const char *path) {
 /* The program the speech plugin would start (beside it, in the first
  * plugin folder that has it): 0, or -1 (none, or forking asked for). */
 static int program_path(char *path, size_t size) {
-    const char *env = getenv("FG_ESPEAK_CHILD");
-    if (env && (!*env || strcmp(env, "fork") == 0)) return -1;
-    if (env) {
-        snprintf(path, size, "%s", env);
-        return access(path, X_OK);
-    }
+    const int set = fg_espeak_child_from_env(path, size);
+    if (set != -2) return set;
     size_t count;
     char **dirs = fg_registry_search_dirs(&count);
     int rc = -1;
@@ -62,14 +58,6 @@ static int program_path(char *path, size_t size) {
     }
     fg_registry_search_dirs_free(dirs, count);
     return rc;
-}
-
-/* fd moved above the descriptors the program is given (close-on-exec). */
-static int above_child_fds(int fd) {
-    if (fd < 0 || fd > FG_ESPEAK_CHILD_REQUEST_FD) return fd;
-    int moved = fcntl(fd, F_DUPFD_CLOEXEC, FG_ESPEAK_CHILD_REQUEST_FD + 1);
-    close(fd);
-    return moved;
 }
 
 static void close_all(int *fds, int n) {
@@ -91,7 +79,9 @@ void fg_espeak_ready_start(const char *graph_path) {
         return;
     }
     (void)fcntl(sp[1], F_SETPIPE_SZ, 1 << 20); /* most lines' samples, without waiting for the reader */
-    int theirs[3] = {above_child_fds(rp[1]), above_child_fds(sp[1]), above_child_fds(sv[1])};
+    int theirs[3] = {fg_espeak_child_fd_above(rp[1], FG_ESPEAK_CHILD_REQUEST_FD),
+                     fg_espeak_child_fd_above(sp[1], FG_ESPEAK_CHILD_REQUEST_FD),
+                     fg_espeak_child_fd_above(sv[1], FG_ESPEAK_CHILD_REQUEST_FD)};
     posix_spawn_file_actions_t fa;
     pid_t pid = -1;
     int rc = theirs[0] < 0 || theirs[1] < 0 || theirs[2] < 0 ? -1 : posix_spawn_file_actions_init(&fa);

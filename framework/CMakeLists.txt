@@ -8,7 +8,7 @@ add_library(fg_framework STATIC
   src/error.c src/json_pos.c src/registry.c src/plugin_index.c src/buffer.c src/host.c
   src/graph.c src/params.c src/validate.c src/hash.c src/runtime.c
   src/buffer_io.c src/node_cache.c src/fs.c src/output_clash.c src/crash_guard.c
-  src/plugin_probe.c src/suggest.c src/desc_check.c src/node_ports.c)
+  src/plugin_probe.c src/suggest.c src/desc_check.c src/node_ports.c src/shared_file.c)
 target_include_directories(fg_framework PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # fg_curve: the host's curve_eval service.
 target_link_libraries(fg_framework PUBLIC facegraph::sdk fg_sys cjson ZLIB::ZLIB ${CMAKE_DL_LIBS} m PRIVATE fg_curve)

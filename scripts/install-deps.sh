@@ -6,7 +6,7 @@ pkgs=(
   libcjson-dev libopenblas-dev liblapacke-dev
   libsdl2-dev libsdl2-ttf-dev libtinygltf-dev
   libespeak-ng-dev espeak-ng-data espeak-ng flite1-dev
-  libsqlite3-dev libsndfile1-dev libsoxr-dev libstb-dev zlib1g-dev
+  libsqlite3-dev libsndfile1-dev libsoxr-dev libstb-dev zlib1g-dev libxxhash-dev
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us pocketsphinx-testdata pocketsphinx
   libssl-dev python3-yaml slurmctld slurmd slurm-client munge
   ffmpeg xvfb fonts-dejavu-core

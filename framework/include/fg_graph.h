@@ -113,7 +113,8 @@ typedef struct fg_plan {
     size_t node_count;
     size_t *order; /* topological order (indices)           */
     uint64_t seed;
-    char *out_dir; /* absolute, normalised                  */
+    char *out_dir;    /* absolute, normalised                  */
+    char *shared_dir; /* absolute, normalised: the host's shared_file's */
     int allow_outside_out;
 } fg_plan;
 
@@ -124,6 +125,9 @@ void fg_plan_check_output_clashes(const fg_graph *g, const fg_plan *p, fg_diags 
 
 typedef struct fg_plan_opts {
     const char *out_dir; /* default "out", relative to the cwd    */
+    /* Where files many runs share go (a batch's OUT/shared): default the
+     * output folder. */
+    const char *shared_dir;
     int allow_outside_out;
     double fps; /* --fps: the graph's rate (overrides its
                                     "fps"); 0: as the graph says          */

@@ -90,6 +90,11 @@ typedef struct fg_host_ctx {
      * cache dir; anywhere if allow_outside. */
     const char *out_dir;
     int allow_outside;
+    /* Where shared_file puts files many runs share (absolute, normalised;
+     * outputs may go there too), or NULL; and the list of those the run
+     * used, or NULL. */
+    const char *shared_dir;
+    struct fg_shared_used *shared_used;
     char *cache_dir;
     fg_progress_fn progress_fn;
     void *progress_user;

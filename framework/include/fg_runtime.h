@@ -125,6 +125,10 @@ int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d);
 void fg_runtime_cancel(fg_runtime *rt);
 /* The report of the last evaluation. */
 const fg_run_report *fg_runtime_report(const fg_runtime *rt);
+/* The files in the plan's shared folder that the last evaluation's nodes
+ * used (host shared_file): *count absolute paths, valid until the next
+ * evaluate or free. */
+const char *const *fg_runtime_shared_files(const fg_runtime *rt, size_t *count);
 /* An output of the last evaluation (NULL if the node did not run). */
 const fg_buffer *fg_runtime_output(const fg_runtime *rt, const char *node, const char *port);
 /* Forget every cached output. */

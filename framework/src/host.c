@@ -4,6 +4,7 @@
 #include "fg_error.h"
 #include "fg_fs.h"
 #include "fg_hash.h"
+#include "fg_shared_file.h"
 #include "fg_curve.h"
 
 #include <errno.h>
@@ -263,6 +264,7 @@ static const char *h_cache_dir(const fg_host *h) {
 static int locate_output(fg_host_ctx *c, fg_host_open_output *o) {
     const char *base = NULL;
     if (c->out_dir && fg_path_is_under(o->path, c->out_dir)) base = c->out_dir;
+    else if (c->shared_dir && fg_path_is_under(o->path, c->shared_dir)) base = c->shared_dir;
     else if (c->cache_dir && fg_path_is_under(o->path, c->cache_dir)) base = c->cache_dir;
     const char *slash = strrchr(o->path, '/');
     char *base_copy = base ? fg_strdup(base) : fg_strfmt("%.*s", (int)(slash - o->path), o->path);
@@ -330,6 +332,7 @@ static int begin_output(fg_host_ctx *c, const char *path) {
     if (!norm) return -1;
     if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
     int allowed = c->allow_outside || (c->out_dir && fg_path_is_under(norm, c->out_dir)) ||
+                  (c->shared_dir && fg_path_is_under(norm, c->shared_dir)) ||
                   (c->cache_dir && fg_path_is_under(norm, c->cache_dir));
     if (!allowed) {
         fg_host_set_error(c, NULL, "output %s is outside the output folder %s (use --allow-outside-out)", norm,
@@ -437,6 +440,60 @@ static void h_output_abort(const fg_host *h, const char *path) {
     fg_host_ctx *c = ctx_of(h);
     long i = find_open(c, path);
     if (i >= 0) discard_open(c, (size_t)i);
+}
+
+/* ---- files many runs share ------------------------------------------- */
+
+static int h_shared_file(const fg_host *h, const char *name, const void *bytes, size_t n, const char *beside, char *rel,
+                         size_t rel_size) {
+    fg_host_ctx *c = ctx_of(h);
+    if (!c->shared_dir || !beside || !rel || !rel_size || (n && !bytes)) {
+        fg_host_set_error(c, NULL, "shared_file: %s",
+                          c->shared_dir ? "bad arguments" : "this run has no shared folder");
+        return FG_EINVAL;
+    }
+    char *file = fg_shared_file_name(name, bytes, n);
+    char *path = file ? fg_strfmt("%s/%s", c->shared_dir, file) : NULL;
+    char *cwd = getcwd(NULL, 0);
+    char *from = fg_path_join_normalize(cwd ? cwd : "/", beside);
+    free(cwd);
+    char *slash = from ? strrchr(from, '/') : NULL;
+    if (slash) *(slash == from ? slash + 1 : slash) = 0;
+    char *relative = path && slash ? fg_path_relative(from, path) : NULL;
+    int rc = FG_OK;
+    if (!file && name && *name && !strchr(name, '/') && name[0] != '.') rc = FG_ENOMEM;
+    else if (!file)
+        rc = FG_EINVAL, fg_host_set_error(c, NULL, "shared_file: \"%s\" is not a file name", name ? name : "");
+    else if (!relative) rc = FG_ENOMEM;
+    else if (strlen(relative) >= rel_size)
+        rc = FG_EINVAL, fg_host_set_error(c, NULL, "shared_file: %s is too long", relative);
+    if (rc == FG_OK && !fg_shared_file_holds(path, bytes, n)) {
+        /* Written as any output (a temporary file renamed into place, no
+         * link followed): rows racing to write it rename the same bytes. */
+        int fd = begin_output(c, path);
+        int bad = fd < 0 || fg_files_write_all(fd, bytes, n);
+        int e = errno;
+        if (fd >= 0 && close(fd) && !bad) bad = 1, e = errno;
+        if (fd < 0) {
+            rc = FG_EIO;
+        } else if (bad) {
+            fg_host_set_error(c, NULL, "%s: write error: %s", path, strerror(e));
+            h_output_abort(h, path);
+            rc = FG_EIO;
+        } else if ((rc = h_output_commit(h, path)) == FG_OK) {
+            fg_shared_file_vouch(path);
+        }
+    }
+    if (rc == FG_OK) {
+        strcpy(rel, relative);
+        if (c->shared_used && fg_shared_used_add(c->shared_used, path)) rc = FG_ENOMEM;
+    }
+    if (rc == FG_ENOMEM && !c->error) fg_host_set_error(c, NULL, "out of memory");
+    free(file);
+    free(path);
+    free(from);
+    free(relative);
+    return rc;
 }
 
 /* ---- file dependencies ---------------------------------------------- */
@@ -612,6 +669,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.depends_on_env = h_depends_on_env;
     c->host.curve_eval = h_curve_eval;
     c->host.keep_in_memory = h_keep_in_memory;
+    c->host.shared_file = h_shared_file;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
     c->plugin = plugin;

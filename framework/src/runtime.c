@@ -5,6 +5,7 @@
 #include "fg_crash_guard.h"
 #include "fg_hash.h"
 #include "fg_node_cache.h"
+#include "fg_shared_file.h"
 
 #include <stdatomic.h>
 #include <stdio.h>
@@ -53,9 +54,10 @@ struct fg_runtime {
     void *log_user;
     void (*node_done)(void *, const fg_node_report *);
     void *user;
-    fg_node_cache *disk; /* NULL: memory only */
-    int disk_warned;     /* a failed write was reported (once is enough) */
-    atomic_int cancel;   /* fg_runtime_cancel: stop the evaluation in progress */
+    fg_node_cache *disk;        /* NULL: memory only */
+    int disk_warned;            /* a failed write was reported (once is enough) */
+    atomic_int cancel;          /* fg_runtime_cancel: stop the evaluation in progress */
+    fg_shared_used shared_used; /* the last evaluation's shared files */
 };
 
 /* Bump when what the key covers changes meaning, or when a host service
@@ -103,6 +105,7 @@ void fg_runtime_free(fg_runtime *rt) {
     fg_node_cache_free(rt->disk);
     free(rt->cache);
     free(rt->report.nodes);
+    fg_shared_used_clear(&rt->shared_used);
     free(rt);
 }
 
@@ -121,6 +124,11 @@ void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done
 }
 
 const fg_run_report *fg_runtime_report(const fg_runtime *rt) { return &rt->report; }
+
+const char *const *fg_runtime_shared_files(const fg_runtime *rt, size_t *count) {
+    *count = rt->shared_used.count;
+    return (const char *const *)rt->shared_used.paths;
+}
 
 void fg_runtime_cancel(fg_runtime *rt) { atomic_store(&rt->cancel, 1); }
 
@@ -495,6 +503,7 @@ static void early_host(const fg_runtime *rt, const char *id, const fg_node_type 
     fg_host_init(h, id, type->full_id, type->plugin, plan ? plan->seed : 0);
     if (plan) {
         h->out_dir = plan->out_dir;
+        h->shared_dir = plan->shared_dir;
         h->allow_outside = plan->allow_outside_out;
     }
     h->log_level = rt->log_level;
@@ -510,6 +519,7 @@ static void node_host(fg_runtime *rt, const fg_plan *plan, const node_eval *ne, 
     early_host(rt, pn->id, pn->type, plan, h);
     h->progress_fn = rt->progress;
     h->progress_user = rt->user;
+    h->shared_used = &rt->shared_used;
     *cap = (log_capture){rt, {0}, 0};
     if (ne->on_disk) {
         h->log_fn = capture_log;
@@ -775,6 +785,7 @@ static void evaluate_at(fg_runtime *rt, eval_state *es, size_t k) {
 int fg_runtime_evaluate(fg_runtime *rt, const fg_plan *plan, fg_diags *d) {
     fg_run_report *rep = &rt->report;
     if (report_begin(rep, plan, d)) return -1;
+    fg_shared_used_clear(&rt->shared_used);
     atomic_store(&rt->cancel, 0); /* a cancel stops one evaluation, not the next */
     for (size_t i = 0; i < rt->cache_count; i++) rt->cache[i].fresh = 0;
     double t_start = 1e3 * fg_clock_mono();

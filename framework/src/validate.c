@@ -701,6 +701,9 @@ fg_plan *fg_plan_build(const fg_graph *g, const fg_registry *r, const fg_plan_op
     if (!p) return NULL;
     char *cwd = getcwd(NULL, 0);
     p->out_dir = fg_path_join_normalize(cwd ? cwd : "/", o && o->out_dir ? o->out_dir : "out");
+    p->shared_dir = o && o->shared_dir ? fg_path_join_normalize(cwd ? cwd : "/", o->shared_dir)
+                    : p->out_dir       ? fg_strdup(p->out_dir)
+                                       : NULL;
     free(cwd);
     p->allow_outside_out = o ? o->allow_outside_out : 0;
     vctx c = {.g = g, .r = r, .d = d, .p = p, .has_dups = fg_graph_dup_count(g) > 0};
@@ -836,5 +839,6 @@ void fg_plan_free(fg_plan *p) {
     free(p->nodes);
     free(p->order);
     free(p->out_dir);
+    free(p->shared_dir);
     free(p);
 }

@@ -70,7 +70,7 @@ set_tests_properties(framework.plugin_index PROPERTIES TIMEOUT 60
   ENVIRONMENT "${FG_TEST_ENV};FG_COUNTED_DIR=${FG_COUNTED_PLUGIN_DIR}")
 
 # C tests against the library: JSON positions, runtime cache, host services.
-foreach(t json_pos runtime_cache runtime_start host node_cache registry_index fs suggest desc_check)
+foreach(t json_pos runtime_cache runtime_start host shared_file node_cache registry_index fs suggest desc_check)
   add_executable(test_fw_${t} test_${t}.c)
   target_link_libraries(test_fw_${t} PRIVATE fg_framework fg_probe_core fg_test_support)
   target_compile_definitions(test_fw_${t} PRIVATE

@@ -49,7 +49,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 5
+#define FG_ABI_MINOR 6
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -571,6 +571,19 @@ struct fg_host {
      * cached as usual.  Call it from process().
      * Check FG_HOST_HAS(h, keep_in_memory). */
     void (*keep_in_memory)(const fg_host *h);
+
+    /* ABI 1.6.  Keep `bytes` (n of them) as a file that many runs share,
+     * such as the rig every line of a batch animates: in the run's shared
+     * folder (a batch's OUT/shared, else the output folder), named by its
+     * contents, `<stem>-<32 hex digits><ext>` for `name` "<stem><ext>"
+     * ("rig.bin").  It is written atomically unless a file of that name
+     * and size is there, and either way the run is recorded as using it.
+     * `beside` is the output (an OUTPUT param's path) that will refer to
+     * it: rel (rel_size bytes) gets the file's path relative to beside's
+     * folder, for a URI.  Call it from process().  Returns 0, or FG_E*
+     * with the error set.  Check FG_HOST_HAS(h, shared_file). */
+    int (*shared_file)(const fg_host *h, const char *name, const void *bytes, size_t n, const char *beside, char *rel,
+                       size_t rel_size);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

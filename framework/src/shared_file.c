@@ -1,0 +1,139 @@
+#define _GNU_SOURCE /* O_NOFOLLOW */
+#include "fg_shared_file.h"
+#include "fg_error.h"
+
+#include <fcntl.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* The hash compiled in from Debian's header: no library to load at start. */
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
+int fg_shared_used_add(fg_shared_used *u, const char *path) {
+    for (size_t i = 0; i < u->count; i++)
+        if (strcmp(u->paths[i], path) == 0) return 0;
+    if (u->count == u->cap) {
+        size_t cap = u->cap ? 2 * u->cap : 4;
+        char **p = realloc(u->paths, cap * sizeof *p);
+        if (!p) return -1;
+        u->paths = p, u->cap = cap;
+    }
+    if (!(u->paths[u->count] = fg_strdup(path))) return -1;
+    u->count++;
+    return 0;
+}
+
+void fg_shared_used_clear(fg_shared_used *u) {
+    for (size_t i = 0; i < u->count; i++) free(u->paths[i]);
+    free(u->paths);
+    memset(u, 0, sizeof *u);
+}
+
+char *fg_shared_file_name(const char *name, const void *bytes, size_t n) {
+    if (!name || !*name || name[0] == '.' || strchr(name, '/')) return NULL;
+    const XXH128_hash_t h = XXH3_128bits(bytes, n);
+    const char *dot = strrchr(name, '.');
+    const int stem = (int)(dot ? (size_t)(dot - name) : strlen(name));
+    return fg_strfmt("%.*s-%016llx%016llx%s", stem, name, (unsigned long long)h.high64, (unsigned long long)h.low64,
+                     dot ? dot : "");
+}
+
+/* ---- what this process knows to hold the right bytes ------------------ */
+
+typedef struct vouched {
+    char *path;
+    dev_t dev;
+    ino_t ino;
+    off_t size;
+    struct timespec mtime;
+} vouched;
+
+static vouched *known;
+static size_t known_count, known_cap;
+static pthread_mutex_t known_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static int same_file(const vouched *v, const struct stat *st) {
+    return v->dev == st->st_dev && v->ino == st->st_ino && v->size == st->st_size &&
+           v->mtime.tv_sec == st->st_mtim.tv_sec && v->mtime.tv_nsec == st->st_mtim.tv_nsec;
+}
+
+static int is_known(const char *path, const struct stat *st) {
+    pthread_mutex_lock(&known_lock);
+    int yes = 0;
+    for (size_t i = 0; i < known_count && !yes; i++) yes = strcmp(known[i].path, path) == 0 && same_file(&known[i], st);
+    pthread_mutex_unlock(&known_lock);
+    return yes;
+}
+
+void fg_shared_file_vouch(const char *path) {
+    struct stat st;
+    if (lstat(path, &st) || !S_ISREG(st.st_mode)) return;
+    pthread_mutex_lock(&known_lock);
+    size_t i = 0;
+    while (i < known_count && strcmp(known[i].path, path) != 0) i++;
+    if (i == known_count) {
+        vouched *k = known_count < known_cap ? known : realloc(known, (known_cap ? 2 * known_cap : 4) * sizeof *k);
+        char *copy = k ? fg_strdup(path) : NULL;
+        if (k && k != known) known = k, known_cap = known_cap ? 2 * known_cap : 4;
+        if (!copy) i = SIZE_MAX; /* out of memory: only checked again next time */
+        else known[known_count++].path = copy;
+    }
+    if (i != SIZE_MAX) {
+        vouched *v = &known[i];
+        v->dev = st.st_dev, v->ino = st.st_ino, v->size = st.st_size, v->mtime = st.st_mtim;
+    }
+    pthread_mutex_unlock(&known_lock);
+}
+
+/* The file's bytes against ours, a block at a time. */
+static int same_bytes(int fd, const unsigned char *bytes, size_t n) {
+    unsigned char block[64 << 10];
+    size_t at = 0;
+    for (;;) {
+        ssize_t got = read(fd, block, sizeof block);
+        if (got < 0) return 0;
+        if (got == 0) return at == n;
+        if ((size_t)got > n - at || memcmp(block, bytes + at, (size_t)got) != 0) return 0;
+        at += (size_t)got;
+    }
+}
+
+int fg_shared_file_holds(const char *path, const void *bytes, size_t n) {
+    struct stat st;
+    if (lstat(path, &st) || !S_ISREG(st.st_mode) || (uint64_t)st.st_size != (uint64_t)n) return 0;
+    if (is_known(path, &st)) return 1;
+    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) return 0;
+    struct stat now;
+    int same = fstat(fd, &now) == 0 && now.st_ino == st.st_ino && same_bytes(fd, bytes, n);
+    close(fd);
+    if (same) fg_shared_file_vouch(path);
+    return same;
+}
+
+char *fg_path_relative(const char *dir, const char *path) {
+    /* The longest common run of whole components. */
+    size_t common = 0;
+    for (size_t i = 0;; i++) {
+        const char a = dir[i], b = path[i];
+        if ((a == 0 || a == '/') && (b == 0 || b == '/')) common = i;
+        if (a == 0 || b == 0 || a != b) break;
+    }
+    size_t ups = 0;
+    for (const char *s = dir + common; *s; s++)
+        if (*s == '/' && s[1]) ups++;
+    const char *rest = path + common;
+    while (*rest == '/') rest++;
+    char *out = malloc(3 * ups + strlen(rest) + 2);
+    if (!out) return NULL;
+    char *w = out;
+    for (size_t i = 0; i < ups; i++) memcpy(w, "../", 3), w += 3;
+    strcpy(w, rest);
+    return out;
+}

@@ -233,8 +233,8 @@ static int gltf_report(const char *what, const fg_motion *m, const gltf_timing *
     int pass = g->export_ms < 50;
     printf("gltf: %s: %zu targets, %zu frames, %.1f MB .glb; export median %.1f ms over %d runs "
            "(target < 50 ms: %s); raw write of the same bytes %.1f ms; ratio %.2f\n",
-           what, fg_gltf_export_target_count(m), m->frames, g->bytes / 1e6, g->export_ms, runs, pass ? "PASS" : "FAIL",
-           g->raw_ms, g->export_ms / g->raw_ms);
+           what, fg_gltf_export_target_count(m, 0), m->frames, g->bytes / 1e6, g->export_ms, runs,
+           pass ? "PASS" : "FAIL", g->raw_ms, g->export_ms / g->raw_ms);
     return pass;
 }
 

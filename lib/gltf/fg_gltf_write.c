@@ -81,6 +81,10 @@ typedef struct writer {
     strbuf json;
     struct iovec *out;
     size_t out_count, out_cap;
+    /* Written as a rig and its clip: views from split_view on (the
+     * animation's) are buffer 1, which starts at split_at of the whole. */
+    int split;
+    size_t split_view, split_at;
 } writer;
 
 static _Noreturn void fail(writer *w, int code, const char *fmt, ...) {
@@ -435,7 +439,9 @@ static void put_views(writer *w) {
     puts_(w, "[");
     for (size_t i = 0; i < w->view_count; i++) {
         const piece *v = &w->views[i];
-        putf(w, "%s{\"buffer\":0,\"byteOffset\":%zu,\"byteLength\":%zu", i ? "," : "", v->offset, v->bytes);
+        const int second = w->split && i >= w->split_view;
+        putf(w, "%s{\"buffer\":%d,\"byteOffset\":%zu,\"byteLength\":%zu", i ? "," : "", second,
+             v->offset - (second ? w->split_at : 0), v->bytes);
         if (v->target) putf(w, ",\"target\":%d", v->target);
         puts_(w, "}");
     }
@@ -669,6 +675,9 @@ static void build(writer *w, const fg_gltf_scene *s) {
     check_name(w, name, "the mesh name");
     mesh_accessors m;
     add_mesh(w, s, &m);
+    w->split_view = w->view_count;
+    if (w->split) w->size = (w->size + 3) & ~(size_t)3; /* buffer 1 starts aligned */
+    w->split_at = w->size;
     anim_accessors an = {-1, -1, -1, -1};
     const int animated = s->target_count || s->pose_rotation;
     if (animated) add_animation(w, s, &an);
@@ -743,18 +752,22 @@ static void glb(writer *w) {
     add_buffer(w, bin);
 }
 
-/* .gltf: the buffer embedded as a base64 data URI. */
-static void gltf_text(writer *w) {
-    static const char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    unsigned char *bin = scratch(w, w->size);
-    add_buffer(w, w->size);
-    size_t n = 0;
-    for (size_t i = 0; i < w->out_count; i++) {
-        memcpy(bin + n, w->out[i].iov_base, w->out[i].iov_len);
-        n += w->out[i].iov_len;
+/* The buffer's bytes [from, to) in one block (the pieces copied). */
+static unsigned char *buffer_bytes(writer *w, size_t from, size_t to) {
+    unsigned char *bin = scratch(w, to - from ? to - from : 1);
+    memset(bin, 0, to - from);
+    for (size_t i = 0; i < w->view_count; i++) {
+        const piece *p = &w->views[i];
+        if (p->bytes && p->offset >= from && p->offset + p->bytes <= to)
+            memcpy(bin + p->offset - from, p->data, p->bytes);
     }
-    w->out_count = 0;
-    putf(w, ",\"buffers\":[{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,", w->size);
+    return bin;
+}
+
+/* A buffer of n bytes embedded as a base64 data URI. */
+static void put_data_buffer(writer *w, const unsigned char *bin, size_t n) {
+    static const char digits[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    putf(w, "{\"byteLength\":%zu,\"uri\":\"data:application/octet-stream;base64,", n);
     w->json.p = reserve(w, w->json.p, w->json.len, &w->json.cap, (n + 2) / 3 * 4 + 1, 1);
     for (size_t i = 0; i < n; i += 3) {
         const uint32_t v =
@@ -763,7 +776,44 @@ static void gltf_text(writer *w) {
                            i + 2 < n ? digits[v & 63] : '='};
         put(w, q, 4);
     }
-    puts_(w, "\"}]}");
+    puts_(w, "\"}");
+}
+
+/* .gltf: the buffer embedded as a base64 data URI. */
+static void gltf_text(writer *w) {
+    puts_(w, ",\"buffers\":[");
+    put_data_buffer(w, buffer_bytes(w, 0, w->size), w->size);
+    puts_(w, "]}");
+    add_out(w, w->json.p, w->json.len);
+}
+
+/* A URI reference for a relative path: everything but unreserved
+ * characters and '/' percent-encoded. */
+static void put_uri(writer *w, const char *path) {
+    for (const unsigned char *c = (const unsigned char *)path; *c; c++) {
+        if ((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') || strchr("-._~/", *c))
+            put(w, (const char *)c, 1);
+        else putf(w, "%%%02X", *c);
+    }
+}
+
+/* .gltf of a rig and its clip: buffer 0 (the mesh and its targets) goes to
+ * the caller's rig callback, which says what URI it is read from; buffer 1
+ * (the animation) is embedded. */
+static void gltf_rigged(writer *w, fg_gltf_rig_fn rig, void *user) {
+    const size_t rig_bytes = w->split_at, clip_bytes = w->size - w->split_at;
+    char uri[4096], why[512] = "";
+    if (rig(user, buffer_bytes(w, 0, rig_bytes), rig_bytes, uri, sizeof uri, why, sizeof why))
+        fail(w, FG_EIO, "%s", why[0] ? why : "the rig could not be written");
+    if (!uri[0] || memchr(uri, 0, sizeof uri) == NULL) fail(w, FG_EINVAL, "the rig's URI is empty or too long");
+    putf(w, ",\"buffers\":[{\"byteLength\":%zu,\"uri\":\"", rig_bytes);
+    put_uri(w, uri);
+    puts_(w, "\"}");
+    if (clip_bytes) {
+        puts_(w, ",");
+        put_data_buffer(w, buffer_bytes(w, w->split_at, w->size), clip_bytes);
+    }
+    puts_(w, "]}");
     add_out(w, w->json.p, w->json.len);
 }
 
@@ -796,24 +846,27 @@ static void free_writer(writer *w) {
 }
 
 /* Build `scene` and write it to fd with the writer w; 0 or w->code. */
-static int run(writer *w, const fg_gltf_scene *scene, int binary, int fd) {
+static int run(writer *w, const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *user, int fd) {
     if (setjmp(w->on_fail)) return w->code;
+    w->split = rig != NULL;
     build(w, scene);
-    if (binary) glb(w);
+    if (rig) gltf_rigged(w, rig, user);
+    else if (binary) glb(w);
     else gltf_text(w);
     write_all(w, fd);
     return 0;
 }
 
 /* Build `scene` and write it to fd; a failure is "<name>: <message>" in err. */
-static int write_scene(const fg_gltf_scene *scene, int binary, int fd, const char *name, char *err, size_t err_size) {
+static int write_scene(const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *user, int fd, const char *name,
+                       char *err, size_t err_size) {
     if (err && err_size) err[0] = 0;
     writer *w = calloc(1, sizeof *w);
     if (!w) {
         if (err && err_size) snprintf(err, err_size, "%s: out of memory", name);
         return FG_ENOMEM;
     }
-    const int rc = run(w, scene, binary, fd);
+    const int rc = run(w, scene, binary, rig, user, fd);
     if (rc && err && err_size) snprintf(err, err_size, "%s: %s", name, w->msg);
     free_writer(w);
     free(w);
@@ -833,7 +886,7 @@ int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char
         if (err && err_size) snprintf(err, err_size, "%s", why);
         return FG_EIO;
     }
-    const int rc = write_scene(scene, binary, fileno(file.f), path, err, err_size);
+    const int rc = write_scene(scene, binary, NULL, NULL, fileno(file.f), path, err, err_size);
     if (rc) {
         fg_files_abort(&file);
         return rc;
@@ -846,5 +899,14 @@ int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char
 }
 
 int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err, size_t err_size) {
-    return write_scene(scene, binary, fd, name, err, err_size);
+    return write_scene(scene, binary, NULL, NULL, fd, name, err, err_size);
+}
+
+int fg_gltf_write_rigged_fd(const fg_gltf_scene *scene, int fd, fg_gltf_rig_fn rig, void *user, const char *name,
+                            char *err, size_t err_size) {
+    if (!rig) {
+        if (err && err_size) snprintf(err, err_size, "%s: no rig callback", name);
+        return FG_EINVAL;
+    }
+    return write_scene(scene, 0, rig, user, fd, name, err, err_size);
 }

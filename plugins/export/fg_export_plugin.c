@@ -351,6 +351,7 @@ static const fg_node_desc video_node =
 /* fg.export.gltf/1                                                        */
 
 static const char *const gltf_units[] = {"metres", "model", NULL};
+static const char *const gltf_rigs[] = {"embedded", "shared", NULL};
 static const fg_param_desc gltf_params[] = {
     FG_PARAM_OUTPUT("out", "face.glb", "The file to write: .glb (binary) or .gltf (JSON with the data embedded)."),
     FG_PARAM_ENUM("units", "metres", gltf_units,
@@ -360,6 +361,13 @@ static const fg_param_desc gltf_params[] = {
                    "Keyframe rate of the animation: 24, 25, 30, 50, 60 or 100, the motion resampled "
                    "so that every closure and every peak of the mouth's opening still falls on a "
                    "key; 0: the motion's own rate."),
+    FG_PARAM_ENUM("rig", "embedded", gltf_rigs,
+                  "embedded: one self-contained file. shared: `out` (a .gltf) holds the animation "
+                  "and reads the mesh and its morph targets from rig-<hash>.bin in the run's shared "
+                  "folder (a batch's OUT/shared, else the output folder), which every line "
+                  "animating the same head and shapes shares; each shape is then <name>+ and "
+                  "<name>-, scaled alike for every line (weight 1 moves its farthest vertex by a "
+                  "tenth of the head's size)."),
 };
 static const fg_port_desc gltf_inputs[] = {
     FG_INPUT("mesh", FG_TYPE_MESH, "The head mesh."),
@@ -379,7 +387,30 @@ static int gltf_validate(const fg_params *p, const fg_host *h) {
         h->error(h, "params.out", "must end in .glb or .gltf, got \"%s\"", out);
         return FG_EINVAL;
     }
+    if (fg_param(p, "rig")->i == 1 && !ends_with(out, ".gltf")) {
+        h->error(h, "params.out", "a shared rig is read by a .gltf (a .glb cannot refer to it), got \"%s\"", out);
+        return FG_EINVAL;
+    }
+    if (fg_param(p, "rig")->i == 1 && !FG_HOST_HAS(h, shared_file)) {
+        h->error(h, "params.rig", "a shared rig needs a facegraph host of ABI 1.6");
+        return FG_EINVAL;
+    }
     return check_export_rate(p, h, 1);
+}
+
+/* The rig's bytes as the run's shared file; uri: where the .gltf at
+ * `beside` finds it. */
+typedef struct shared_rig {
+    const fg_host *h;
+    const char *beside;
+} shared_rig;
+
+static int put_shared_rig(void *user, const void *bytes, size_t n, char *uri, size_t uri_size, char *err,
+                          size_t err_size) {
+    const shared_rig *r = user;
+    if (r->h->shared_file(r->h, "rig.bin", bytes, n, r->beside, uri, uri_size) == FG_OK) return 0;
+    snprintf(err, err_size, "the shared rig could not be written");
+    return -1;
 }
 
 static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
@@ -403,7 +434,15 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
     int rc = export_motion(h, mesh, motion, fg_param(p, "fps")->f, &rs, &motion);
     if (rc != FG_OK) return rc;
     const char *path = fg_param(p, "out")->s;
-    fg_gltf_export_opts o = {.binary = ends_with(path, ".glb"), .metres = fg_param(p, "units")->i == 0, .pose = pose};
+    const int rig = fg_param(p, "rig")->i == 1;
+    shared_rig shared = {h, path};
+    double peak = 0;
+    fg_gltf_export_opts o = {.binary = ends_with(path, ".glb"),
+                             .metres = fg_param(p, "units")->i == 0,
+                             .pose = pose,
+                             .rig = rig ? put_shared_rig : NULL,
+                             .rig_user = &shared,
+                             .peak = &peak};
     const int fd = output_fd(h, path);
     if (fd < 0) {
         fg_resampled_free(&rs);
@@ -418,7 +457,12 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
         h->output_abort(h, path);
     } else if ((rc = output_close(h, path, fd)) == FG_OK) {
         h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu morph targets, %zu frames at %g fps", path, mesh->vertex_count,
-               fg_gltf_export_target_count(motion), motion ? motion->frames : 0, motion ? motion->fps : 0);
+               fg_gltf_export_target_count(motion, rig), motion ? motion->frames : 0, motion ? motion->fps : 0);
+        if (rig && peak > 1)
+            h->log(h, FG_LOG_WARN,
+                   "%s: a target's weight reaches %.3g, beyond the rig's reach: the file is exact to %.2g of the "
+                   "head's size, not 1e-4",
+                   path, peak, 1e-4 * peak);
         rc = h->output_commit(h, path);
     }
     fg_resampled_free(&rs);

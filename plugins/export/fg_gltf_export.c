@@ -6,7 +6,15 @@
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <pthread.h>
 #include <string.h>
+
+/* The rig cache's hash, compiled in from Debian's header. */
+#define XXH_INLINE_ALL
+#include <xxhash.h>
+
+/* Bump when what a rig's targets are made of changes meaning. */
+#define FG_GLTF_RIG_KEY 1
 
 static int shape_is_zero(const float *s, size_t d) {
     for (size_t i = 0; i < d; i++)
@@ -31,6 +39,34 @@ static void weight_range(const fg_motion *m, size_t j, double *lo, double *hi) {
         if (w < *lo) *lo = w;
         if (w > *hi) *hi = w;
     }
+}
+
+/* The largest displacement of shape j at any vertex. */
+static double shape_reach(const fg_motion *m, size_t j) {
+    const float *s = m->shapes + j * m->dim;
+    double most = 0;
+    for (size_t i = 0; i + 2 < m->dim; i += 3) {
+        const double l2 = (double)s[i] * s[i] + (double)s[i + 1] * s[i + 1] + (double)s[i + 2] * s[i + 2];
+        if (l2 > most) most = l2;
+    }
+    return sqrt(most);
+}
+
+/* A rig's targets, the same for every line: every non-zero shape becomes
+ * "<name>+" and "<name>-", scaled so that each moves its farthest vertex
+ * by `reach`; weight 1 is that far. */
+static size_t rig_parts(const fg_motion *m, double reach, split_part *parts) {
+    size_t n = 0;
+    for (size_t j = 0; m && j < m->shape_count; j++) {
+        if (shape_is_zero(m->shapes + j * m->dim, m->dim)) continue;
+        if (parts) {
+            const double scale = reach / shape_reach(m, j);
+            parts[n] = (split_part){j, scale, +1};
+            parts[n + 1] = (split_part){j, -scale, -1};
+        }
+        n += 2;
+    }
+    return n;
 }
 
 /* Each non-zero shape whose weight ever leaves 0 becomes up to two targets:
@@ -62,7 +98,9 @@ static size_t split_parts(const fg_motion *m, split_part *parts) {
     return n;
 }
 
-size_t fg_gltf_export_target_count(const fg_motion *m) { return split_parts(m, NULL); }
+size_t fg_gltf_export_target_count(const fg_motion *m, int rig) {
+    return rig ? rig_parts(m, 1, NULL) : split_parts(m, NULL);
+}
 
 /* The rest mesh's normals, kept to give each target its normal deltas
  * cheaply: only the triangles around the vertices a target moves change
@@ -345,16 +383,27 @@ typedef struct split_targets {
     size_t count, frames;
     target_field *pos; /* K: the displacements                         */
     target_field *nrm; /* K: normal of (rest + target) − rest normal   */
-    float *weights;    /* F × K, each in [0, 1] */
+    float *weights;    /* F × K, each in [0, 1] (a rig's: >= 0)        */
+    int rig;           /* the targets are a rig's (rig_parts)          */
+    double peak;       /* the largest weight                           */
     char **names;      /* K: "<shape name>+" / "<shape name>-" */
     support *supports; /* n_supports (at most K) */
     size_t n_supports;
     size_t *support_of_target; /* K: index into supports */
     /* What the scene points at: K each, into the fields above. */
     fg_gltf_sparse *sparse_targets, *sparse_normals;
+    struct kept_rig *kept; /* a rig: all but the weights are kept_rig's */
 } split_targets;
 
+static void rig_give(struct kept_rig *k);
+
 static void split_targets_free(split_targets *s) {
+    if (s->kept) {
+        free(s->weights);
+        rig_give(s->kept);
+        memset(s, 0, sizeof *s);
+        return;
+    }
     for (size_t k = 0; s->names && k < s->count; k++) free(s->names[k]);
     for (size_t k = 0; s->pos && k < s->count; k++) free(s->pos[k].values);
     for (size_t k = 0; s->nrm && k < s->count; k++) free(s->nrm[k].values);
@@ -543,16 +592,24 @@ static void mark_dropped(part_scratch *x, const support *s) {
     for (size_t i = 0; i < s->n_dropped; i++) x->drop_stamp[s->dropped[i]] = stamp;
 }
 
-/* Fill the target of part p: displacement, weight column, normal delta. */
-static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
-                     split_targets *s) {
-    const size_t D = m->dim, J = m->shape_count, K = s->count;
-    const float *shape = m->shapes + p->shape * D;
+/* The weight column of part p, target k. */
+static void fill_weights(const fg_motion *m, const split_part *p, size_t k, split_targets *s) {
+    const size_t J = m->shape_count, K = s->count;
     for (size_t f = 0; f < m->frames; f++) {
         double w = m->weights[f * J + p->shape] * (p->sign ? p->sign : 1);
         double part = w > 0 ? w / fabs(p->scale) : 0;
-        s->weights[f * K + k] = (float)(part > 1 ? 1 : part);
+        if (part > 1 && !s->rig) part = 1; /* rounding: the scale is the clip's peak */
+        if (part > s->peak) s->peak = part;
+        s->weights[f * K + k] = (float)part;
     }
+}
+
+/* Fill the target of part p: displacement, weight column, normal delta. */
+static int fill_part(const fg_motion *m, const split_part *p, size_t k, rest_normals *rest, part_scratch *x,
+                     split_targets *s) {
+    const size_t D = m->dim;
+    const float *shape = m->shapes + p->shape * D;
+    fill_weights(m, p, k, s);
     if (!x->support || x->shape != p->shape) { /* a shape's two parts are neighbours */
         x->support = &s->supports[s->support_of_target[k]];
         if (scratch_fit(x, x->support->n_touched, x->support->n_tris)) return FG_ENOMEM;
@@ -609,11 +666,118 @@ static int fill_targets(const fg_mesh *mesh, const fg_motion *m, const split_par
     return rc;
 }
 
-static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_targets *s) {
+/* ---- a rig kept for the next line -------------------------------------
+ * A rig's targets are made from the mesh and the shapes alone, so the lines
+ * of a batch that animate the same head make them once per process: the
+ * last rig is kept, known by a hash of all it was made from, and lent to
+ * each line (users counts the borrowers; the one replaced is freed by its
+ * last). */
+typedef struct kept_rig {
+    uint64_t key;
+    split_part *parts; /* t.count */
+    split_targets t;   /* its weights NULL */
+    int users;
+} kept_rig;
+
+static kept_rig *kept;
+static pthread_mutex_t kept_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void kept_rig_free(kept_rig *k) {
+    split_targets_free(&k->t);
+    free(k->parts);
+    free(k);
+}
+
+static void rig_give(kept_rig *k) {
+    pthread_mutex_lock(&kept_lock);
+    const int last = --k->users == 0 && k != kept;
+    pthread_mutex_unlock(&kept_lock);
+    if (last) kept_rig_free(k);
+}
+
+/* Everything a rig's targets depend on: the rest mesh's positions and
+ * triangles, the shapes and their names, and the reach. */
+static uint64_t rig_key(const fg_mesh *mesh, const fg_motion *m) {
+    XXH3_state_t st;
+    XXH3_64bits_reset(&st);
+    const uint64_t dims[5] = {mesh->vertex_count, mesh->triangle_count, m->shape_count, m->dim, FG_GLTF_RIG_KEY};
+    XXH3_64bits_update(&st, dims, sizeof dims);
+    XXH3_64bits_update(&st, mesh->positions, 3 * mesh->vertex_count * sizeof *mesh->positions);
+    XXH3_64bits_update(&st, mesh->indices, 3 * mesh->triangle_count * sizeof *mesh->indices);
+    XXH3_64bits_update(&st, m->shapes, m->shape_count * m->dim * sizeof *m->shapes);
+    for (size_t j = 0; m->shape_names && j < m->shape_count; j++) {
+        const char *n = m->shape_names[j] ? m->shape_names[j] : "";
+        XXH3_64bits_update(&st, n, strlen(n) + 1);
+    }
+    const double reach = FG_GLTF_RIG_REACH;
+    XXH3_64bits_update(&st, &reach, sizeof reach);
+    return XXH3_64bits_digest(&st);
+}
+
+/* s as the kept rig k's targets with the line's own weights (k lent). */
+static int lend_rig(kept_rig *k, const fg_motion *m, split_targets *s) {
+    *s = k->t;
+    s->kept = k;
+    s->frames = m->frames;
+    s->peak = 0;
+    const size_t n = m->frames * s->count;
+    s->weights = malloc((n ? n : 1) * sizeof *s->weights);
+    if (!s->weights) {
+        split_targets_free(s);
+        return FG_ENOMEM;
+    }
+    for (size_t i = 0; i < s->count; i++) fill_weights(m, &k->parts[i], i, s);
+    return FG_OK;
+}
+
+/* The kept rig of this key, lent to s: 1; or 0 when there is none. */
+static int take_kept_rig(uint64_t key, const fg_motion *m, split_targets *s, int *rc) {
+    pthread_mutex_lock(&kept_lock);
+    kept_rig *k = kept && kept->key == key ? kept : NULL;
+    if (k) k->users++;
+    pthread_mutex_unlock(&kept_lock);
+    if (k) *rc = lend_rig(k, m, s);
+    return k != NULL;
+}
+
+/* Keep the rig just made (s, its parts) for the next lines, s now lent
+ * it.  Out of memory, nothing is kept and s stays as it is. */
+static void keep_rig(uint64_t key, split_part *parts, split_targets *s) {
+    kept_rig *k = malloc(sizeof *k);
+    if (!k) return;
+    *k = (kept_rig){key, parts, *s, 1};
+    k->t.weights = NULL;
+    pthread_mutex_lock(&kept_lock);
+    kept_rig *old = kept && kept->users == 0 ? kept : NULL;
+    kept = k;
+    pthread_mutex_unlock(&kept_lock);
+    if (old) kept_rig_free(old);
+    float *weights = s->weights;
+    const double peak = s->peak;
+    *s = k->t;
+    s->weights = weights;
+    s->peak = peak;
+    s->kept = k;
+}
+
+void fg_gltf_export_forget_rig(void) {
+    pthread_mutex_lock(&kept_lock);
+    kept_rig *old = kept && kept->users == 0 ? kept : NULL;
+    kept = NULL;
+    pthread_mutex_unlock(&kept_lock);
+    if (old) kept_rig_free(old);
+}
+
+static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, int rig, split_targets *s) {
     memset(s, 0, sizeof *s);
+    s->rig = rig;
+    const uint64_t key = rig ? rig_key(mesh, m) : 0;
+    int rc = FG_OK;
+    if (rig && take_kept_rig(key, m, s, &rc)) return rc;
     split_part *parts = malloc((2 * m->shape_count + 1) * sizeof *parts); /* at most two per shape */
     if (!parts) return FG_ENOMEM;
-    const size_t K = split_parts(m, parts), F = m->frames, V = m->dim / 3;
+    const size_t K = rig ? rig_parts(m, FG_GLTF_RIG_REACH * mesh_size(mesh), parts) : split_parts(m, parts),
+                 F = m->frames, V = m->dim / 3;
     if (K == 0) {
         free(parts);
         return FG_OK;
@@ -631,11 +795,12 @@ static int split_targets_make(const fg_mesh *mesh, const fg_motion *m, split_tar
     s->support_of_target = malloc(K * sizeof *s->support_of_target);
     s->sparse_targets = malloc(K * sizeof *s->sparse_targets);
     s->sparse_normals = malloc(K * sizeof *s->sparse_normals);
-    int rc = FG_ENOMEM;
+    rc = FG_ENOMEM;
     if (have_rest && x.moved && x.drop_stamp && s->pos && s->nrm && s->weights && s->names && s->supports &&
         s->support_of_target && s->sparse_targets && s->sparse_normals)
         rc = fill_targets(mesh, m, parts, &rest, &x, s);
-    free(parts);
+    if (rc == FG_OK && rig) keep_rig(key, parts, s);
+    if (!s->kept) free(parts);
     scratch_free(&x);
     if (have_rest) rest_normals_free(&rest);
     if (rc != FG_OK) split_targets_free(s);
@@ -724,7 +889,7 @@ static int export_to(const fg_mesh *mesh, const fg_motion *motion, int fd, const
                 snprintf(err, err_size, "%s: triangle %zu uses vertex %u of %zu", path, i / 3, mesh->indices[i], V);
                 return FG_EINVAL;
             }
-        if ((rc = split_targets_make(mesh, motion, &t)) != FG_OK) {
+        if ((rc = split_targets_make(mesh, motion, o->rig != NULL, &t)) != FG_OK) {
             snprintf(err, err_size, "%s: out of memory", path);
             return rc;
         }
@@ -739,8 +904,12 @@ static int export_to(const fg_mesh *mesh, const fg_motion *motion, int fd, const
         s.fps = motion->fps;
     }
     if (o->pose && (rc = pose_keys(&s, o->pose, motion, &pose_rot, &pose_tr, err, err_size))) goto done;
-    rc = fd >= 0 ? fg_gltf_write_fd(&s, fd, o->binary, path, err, err_size)
-                 : fg_gltf_write(&s, path, o->binary, err, err_size);
+    if (o->rig && fd < 0) snprintf(err, err_size, "%s: a rig is written through a descriptor", path), rc = FG_EINVAL;
+    else if (o->rig) rc = fg_gltf_write_rigged_fd(&s, fd, o->rig, o->rig_user, path, err, err_size);
+    else
+        rc = fd >= 0 ? fg_gltf_write_fd(&s, fd, o->binary, path, err, err_size)
+                     : fg_gltf_write(&s, path, o->binary, err, err_size);
+    if (o->peak) *o->peak = t.peak;
 done:
     free(pose_rot);
     free(pose_tr);

@@ -29,15 +29,20 @@ add_test(NAME export.gltf_animation_text
 add_test(NAME export.gltf_animation_sparse
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py
                  ${GLTF_DIR}/local.glb ${GLTF_DIR}/expect_local.json)
+# The same as a rig (sphere-rig.bin) and its clip.
+add_test(NAME export.gltf_animation_rig
+         COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py
+                 ${GLTF_DIR}/sphere_rig.gltf ${GLTF_DIR}/expect.json)
 add_test(NAME export.gltf_validator
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_validator.sh ${CMAKE_CURRENT_SOURCE_DIR}
-                 ${CMAKE_BINARY_DIR}/npm ${GLTF_DIR}/sphere.glb ${GLTF_DIR}/sphere.gltf
+                 ${CMAKE_BINARY_DIR}/npm ${GLTF_DIR}/sphere.glb ${GLTF_DIR}/sphere.gltf ${GLTF_DIR}/sphere_rig.gltf
                  ${GLTF_DIR}/local.glb ${GLTF_DIR}/given_sparse.glb ${GLTF_DIR}/round_trip.glb)
 # A part collapsed to a point: its normals' sums vanish (+z).
 add_test(NAME export.gltf_animation_collapse
          COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/gltf_check.py
                  ${GLTF_DIR}/collapse.glb ${GLTF_DIR}/expect_collapse.json)
 set_tests_properties(export.gltf_animation export.gltf_animation_text export.gltf_animation_sparse
+                     export.gltf_animation_rig
                      export.gltf_animation_collapse export.gltf_validator PROPERTIES FIXTURES_REQUIRED export_gltf)
 set_tests_properties(export.gltf_validator PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
@@ -119,7 +124,12 @@ foreach(player blender threejs)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_players.py ${player}
                    ${FG_RUNNER} ${PROJECT_SOURCE_DIR}/graphs/demo.json
                    ${EXPORT_TEST_DIR}/${player} ${eval})
-  set_tests_properties(export.${player} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+  # The same written as a shared rig: demo.gltf reading rig-<hash>.bin.
+  add_test(NAME export.${player}_rig
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_players.py ${player}
+                   ${FG_RUNNER} ${PROJECT_SOURCE_DIR}/graphs/demo.json
+                   ${EXPORT_TEST_DIR}/${player}_rig ${eval} --rig)
+  set_tests_properties(export.${player} export.${player}_rig PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endforeach()
 
 # A 30 fps glTF of a line full of bilabials (from the 100 fps motion, and

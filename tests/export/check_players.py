@@ -1,14 +1,15 @@
 #!/usr/bin/env python3
 """Blender plays our glTF as written.
 
-check_blender.py RUNNER DEMO_GRAPH WORK BLENDER_EVAL [PICTURE.png]
+check_players.py blender|threejs RUNNER DEMO_GRAPH WORK EVAL [PICTURE.png|--rig]
     run graphs/demo.json (its glTF, with probes; no video), import
     demo.glb with Blender's own glTF importer (tests/support/blender_eval.py,
     headless) and evaluate the mesh at five times: the widest mouth opening,
     the tightest closure during speech and three spread through the clip.
     Blender's vertices must equal our own evaluation (rest + Σ w·shape, the
     head pose and the node scale applied) within 1 % of that frame's largest
-    displacement.  With
+    displacement.  With --rig, the glTF is written as a shared rig
+    (demo.gltf reading rig-<hash>.bin beside it) and played from there.  With
     PICTURE, also writes our renderer's frame at the widest opening beside
     Blender's Workbench render of it.  Skips (77) without Blender."""
 import json, math, os, shutil, subprocess, sys
@@ -20,9 +21,11 @@ from gltf_check import load as gltf_load  # noqa: E402
 UPPER_LIP, LOWER_LIP = 7, 8  # fg_feature_point indices (inner lip midpoints)
 
 
-def run_graph(runner, graph, work, picture_frame=None):
+def run_graph(runner, graph, work, picture_frame=None, rig=False):
     g = json.load(open(graph))
     n = g["nodes"]
+    if rig:
+        n["gltf"]["params"].update({"out": "demo.gltf", "rig": "shared"})
     for name in ("video", "regions", "cues"):
         n.pop(name, None)
     pose = n["gltf"]["inputs"].get("pose")
@@ -171,18 +174,23 @@ def play_threejs(page, glb, times):
 
 def main():
     player, runner, graph, work, script = sys.argv[1:6]
-    picture = sys.argv[6] if len(sys.argv) > 6 and player == "blender" else None
+    rig = sys.argv[6:] == ["--rig"]
+    picture = sys.argv[6] if len(sys.argv) > 6 and player == "blender" and not rig else None
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
-    out = run_graph(runner, graph, work)
+    out = run_graph(runner, graph, work, rig=rig)
     ours = Ours(f"{out}/probe")
     widest, frames = pick_frames(ours)
     if picture:  # the same run again, with our renderer's frame
         out = run_graph(runner, graph, work, widest)
-    doc, _ = gltf_load(f"{out}/demo.glb")
+    glb = f"{out}/demo.gltf" if rig else f"{out}/demo.glb"
+    doc, _ = gltf_load(glb)
+    if rig:
+        uri = doc["buffers"][0]["uri"]
+        assert uri.startswith("rig-") and uri.endswith(".bin") and os.path.exists(f"{out}/{uri}"), uri
+        assert doc["buffers"][1]["uri"].startswith("data:"), "the animation is not embedded"
     scale = doc["nodes"][0].get("scale", [1, 1, 1])[0]
     times = [k / ours.fps for k in frames]
-    glb = f"{out}/demo.glb"
     if player == "blender":
         got, who = play_blender(script, glb, times, work, widest / ours.fps if picture else None)
     else:

@@ -6,7 +6,7 @@ size (its bounding box's longest side); that every weight (animated and rest) li
 range DCCs and engines clamp to; that every target has NORMAL deltas; and
 that the file is in its smallest form (check_compact).
 Usage: gltf_check.py FILE.glb|FILE.gltf EXPECT.json"""
-import base64, json, math, struct, sys
+import base64, json, math, os, struct, sys, urllib.parse
 from array import array
 
 COMP = {5126: ("f", 4), 5125: ("I", 4), 5123: ("H", 2), 5121: ("B", 1)}
@@ -30,8 +30,12 @@ def load(path):
         bins = []
         for b in doc["buffers"]:
             uri = b["uri"]
-            assert uri.startswith("data:"), "expected an embedded buffer"
-            bins.append(base64.b64decode(uri.split(",", 1)[1]))
+            if uri.startswith("data:"):
+                bins.append(base64.b64decode(uri.split(",", 1)[1]))
+            else:  # a file beside it (a shared rig)
+                here = os.path.dirname(os.path.abspath(path))
+                bins.append(open(os.path.join(here, urllib.parse.unquote(uri)), "rb").read())
+            assert len(bins[-1]) == b["byteLength"], f"buffer {uri[:40]}: wrong length"
     return doc, bins
 
 

@@ -11,6 +11,7 @@
 #include "fg_gltf_export.h"
 
 #include <fg_gltf.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 static unsigned char *slurp(const char *path, size_t *n) {
@@ -222,6 +223,85 @@ static void check_round_trip(const test_scene *local, const test_scene *s, const
     free(val);
 }
 
+static int same_file(const char *a, const char *b) {
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int same = fa && fb;
+    for (int ca = 0, cb = 0; same && ca != EOF;) {
+        ca = fgetc(fa), cb = fgetc(fb);
+        same = ca == cb;
+    }
+    if (fa) fclose(fa);
+    if (fb) fclose(fb);
+    return same;
+}
+
+/* The rig callback of the tests: the rig's bytes kept in memory and
+ * written to DIR/<name>, which is the URI. */
+typedef struct test_rig {
+    const char *dir, *name;
+    unsigned char *bytes;
+    size_t n;
+} test_rig;
+
+static int keep_rig(void *user, const void *bytes, size_t n, char *uri, size_t uri_size, char *err, size_t err_size) {
+    test_rig *r = user;
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", r->dir, r->name);
+    FILE *f = fopen(path, "wb");
+    if (!f || fwrite(bytes, 1, n, f) != n || fclose(f)) {
+        snprintf(err, err_size, "cannot write %s", path);
+        return -1;
+    }
+    free(r->bytes);
+    r->bytes = malloc(n ? n : 1);
+    memcpy(r->bytes, bytes, n);
+    r->n = n;
+    snprintf(uri, uri_size, "%s", r->name);
+    return 0;
+}
+
+/* The sphere as a rig and its clip (sphere_rig.gltf reading sphere-rig.bin),
+ * and the rig being the same whatever the line: another clip of the same
+ * shapes, its weights halved and one flipped, made afresh, gives the same
+ * rig bytes; and a rig kept from the line before writes the same file as
+ * one made for it. */
+static void check_rig(test_scene *s, const char *dir) {
+    char path[1024], err[768];
+    test_rig r = {dir, "sphere-rig.bin", NULL, 0}, again = {dir, "sphere-rig2.bin", NULL, 0};
+    double peak = 0;
+    fg_gltf_export_opts o = {.metres = 1, .rig = keep_rig, .rig_user = &r, .peak = &peak};
+    snprintf(path, sizeof path, "%s/sphere_rig.gltf", dir);
+    int fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    CHECK(fd >= 0 && fg_gltf_export_fd(&s->mesh, &s->motion, fd, path, &o, err, sizeof err) == FG_OK, "%s", err);
+    close(fd);
+    CHECK(peak > 0 && peak <= 1, "peak weight %g", peak);
+    CHECK(fg_gltf_export_target_count(&s->motion, 1) == 8);
+    /* Without a descriptor there is nowhere to say where the rig went. */
+    CHECK(fg_gltf_export(&s->mesh, &s->motion, path, &o, err, sizeof err) == FG_EINVAL);
+
+    const size_t n = s->motion.frames * s->motion.shape_count;
+    float *keep = malloc(n * sizeof *keep);
+    memcpy(keep, s->motion.weights, n * sizeof *keep);
+    for (size_t i = 0; i < n; i++) s->motion.weights[i] *= (i % s->motion.shape_count == 1) ? -0.5f : 0.5f;
+    o.rig_user = &again;
+    char kept[1024];
+    snprintf(kept, sizeof kept, "%s/sphere_rig2_kept.gltf", dir);
+    fd = open(kept, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    CHECK(fd >= 0 && fg_gltf_export_fd(&s->mesh, &s->motion, fd, kept, &o, err, sizeof err) == FG_OK, "%s", err);
+    close(fd);
+    fg_gltf_export_forget_rig();
+    snprintf(path, sizeof path, "%s/sphere_rig2.gltf", dir);
+    fd = open(path, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    CHECK(fd >= 0 && fg_gltf_export_fd(&s->mesh, &s->motion, fd, path, &o, err, sizeof err) == FG_OK, "%s", err);
+    close(fd);
+    CHECK(again.n == r.n && memcmp(again.bytes, r.bytes, r.n) == 0, "another clip changed the rig");
+    CHECK(same_file(kept, path), "the kept rig wrote another file than a rig made afresh");
+    memcpy(s->motion.weights, keep, n * sizeof *keep);
+    free(keep);
+    free(r.bytes);
+    free(again.bytes);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s DIR\n", argv[0]);
@@ -238,7 +318,8 @@ int main(int argc, char **argv) {
     snprintf(path, sizeof path, "%s/sphere.gltf", dir);
     CHECK(fg_gltf_export(&s.mesh, &s.motion, path, &o, err, sizeof err) == FG_OK);
     /* Shape 0 is zero: dropped; each other one's weight takes both signs. */
-    CHECK(fg_gltf_export_target_count(&s.motion) == 8);
+    CHECK(fg_gltf_export_target_count(&s.motion, 0) == 8);
+    check_rig(&s, dir);
 
     snprintf(path, sizeof path, "%s/expect.json", dir);
     write_expect(&s, path);
@@ -255,7 +336,7 @@ int main(int argc, char **argv) {
     o.metres = 0; /* model units: the positions read back as they are */
     snprintf(path, sizeof path, "%s/local_model.glb", dir);
     CHECK(fg_gltf_export(&local.mesh, &local.motion, path, &o, err, sizeof err) == FG_OK);
-    check_reads_back(path, &local.mesh, fg_gltf_export_target_count(&local.motion), NULL);
+    check_reads_back(path, &local.mesh, fg_gltf_export_target_count(&local.motion, 0), NULL);
     o.metres = 1;
     snprintf(path, sizeof path, "%s/expect_local.json", dir);
     write_expect(&local, path);

@@ -21,6 +21,9 @@
 
 /* Longest row id: it names a folder and a file. */
 #define FG_BATCH_ID_MAX 128
+/* OUT/shared: the files rows share (a rig every row's glTF reads); no
+ * row may have it as its id. */
+#define FG_BATCH_SHARED_DIR "shared"
 
 typedef struct fg_batch_cell {
     char *key;   /* column name or JSON key                          */

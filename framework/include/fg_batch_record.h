@@ -1,9 +1,10 @@
 /*
  * fg_batch_record.h — the result record a batch row leaves behind:
  * OUT/.records/<id>.json, written atomically after the row's outputs, with
- * its status, every output file with its size and SHA-256, and times.
- * A re-run skips a row whose record says done for the same row key and
- * whose files are all there with the same bytes.
+ * its status, every output file with its size and SHA-256, the files in
+ * OUT/shared it uses (a rig its glTF reads) likewise, and times.  A re-run
+ * skips a row whose record says done for the same row key and whose files
+ * are all there with the same bytes.
  */
 #ifndef FG_BATCH_RECORD_H
 #define FG_BATCH_RECORD_H
@@ -32,6 +33,8 @@ typedef struct fg_batch_record {
     uint64_t seed;
     fg_batch_output *outputs;
     size_t output_count;
+    fg_batch_output *shared; /* paths relative to OUT/shared               */
+    size_t shared_count;
     double started, finished; /* Unix time, seconds                      */
     double build_ms;          /* building (and validating) its plan         */
     double eval_ms;           /* evaluating the graph                       */
@@ -56,6 +59,12 @@ int fg_batch_sha256_file(const char *path, fg_batch_output *o);
  * may write several files from one OUTPUT param), hashed, in name order,
  * into rec->outputs.  0, or -1 with *why. */
 int fg_batch_collect_outputs(const char *row_dir, fg_batch_record *rec, char **why);
+
+/* The shared files the row used (absolute paths under OUT/shared), each
+ * hashed once per process while its stamps stay the same, into
+ * rec->shared.  0, or -1 with *why. */
+int fg_batch_collect_shared(const char *out_root, const char *const *paths, size_t count, fg_batch_record *rec,
+                            char **why);
 
 /* Write OUT/.records/<id>.json atomically.  0, or -1 with *why. */
 int fg_batch_record_write(const char *out_root, const fg_batch_record *rec, char **why);

@@ -44,6 +44,7 @@ const char *fg_batch_id_problem(const char *id) {
     if (n == 0) return "the id is empty";
     if (n > FG_BATCH_ID_MAX) return "the id is longer than 128 characters";
     if (id[0] == '.' || id[0] == '-') return "the id starts with '.' or '-'";
+    if (strcasecmp(id, FG_BATCH_SHARED_DIR) == 0) return "the id is that of the folder of the files rows share";
     for (const char *c = id; *c; c++)
         if (!((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') || *c == '.' ||
               *c == '_' || *c == '-'))

@@ -1,5 +1,6 @@
 #define _GNU_SOURCE /* O_NOFOLLOW, O_DIRECTORY */
 #include "fg_batch_record.h"
+#include "fg_batch_manifest.h"
 #include "fg_error.h"
 #include "fg_fs.h"
 #include "fg_host.h"
@@ -26,6 +27,8 @@
 void fg_batch_record_free(fg_batch_record *rec) {
     for (size_t i = 0; i < rec->output_count; i++) free(rec->outputs[i].path);
     free(rec->outputs);
+    for (size_t i = 0; i < rec->shared_count; i++) free(rec->shared[i].path);
+    free(rec->shared);
     free(rec->id);
     free(rec->reason);
     free(rec->error);
@@ -108,7 +111,9 @@ static int hash_block_take(void) {
     return 1;
 }
 
-static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
+/* SHA-256 of the open file, `size` bytes long when it was opened: a read
+ * that fills up to that size ends it without another read for the end. */
+static int sha256_fd(int fd, off_t size, char hex[65], uint64_t *bytes) {
     if (fg_batch_hash_load()) {
         errno = ELIBACC;
         return -1;
@@ -135,6 +140,7 @@ static int sha256_fd(int fd, char hex[65], uint64_t *bytes) {
         if (n == 0) break;
         crypto.update(ctx, buf, (size_t)n);
         total += (uint64_t)n;
+        if ((size_t)n < cap && total == (uint64_t)size) break;
     }
     if (shared) pthread_mutex_unlock(&hash_block_lock);
     unsigned char digest[EVP_MAX_MD_SIZE];
@@ -151,11 +157,13 @@ static int64_t mtime_ns(const struct stat *st) {
     return (int64_t)st->st_mtim.tv_sec * 1000000000 + st->st_mtim.tv_nsec;
 }
 
-int fg_batch_sha256_file(const char *path, fg_batch_output *o) {
-    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+/* fg_batch_sha256_file of `name` in the folder dfd (AT_FDCWD: the path). */
+static int sha256_at(int dfd, const char *name, fg_batch_output *o) {
+    int fd = openat(dfd, name, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) return -1;
     struct stat st;
-    int rc = fstat(fd, &st) || !S_ISREG(st.st_mode) ? (errno = EISDIR, -1) : sha256_fd(fd, o->sha256, &o->bytes);
+    int rc =
+        fstat(fd, &st) || !S_ISREG(st.st_mode) ? (errno = EISDIR, -1) : sha256_fd(fd, st.st_size, o->sha256, &o->bytes);
     o->mtime_ns = mtime_ns(&st);
     o->inode = (uint64_t)st.st_ino;
     int e = errno;
@@ -164,15 +172,19 @@ int fg_batch_sha256_file(const char *path, fg_batch_output *o) {
     return rc;
 }
 
+int fg_batch_sha256_file(const char *path, fg_batch_output *o) { return sha256_at(AT_FDCWD, path, o); }
+
 /* ---- the row's outputs ---------------------------------------------- */
 
-static int add_output(fg_batch_record *rec, const char *row_dir, const char *abs, char **why) {
+/* The file `name` in the folder dfd, whose path is abs, hashed into rec. */
+static int add_output(fg_batch_record *rec, const char *row_dir, int dfd, const char *name, const char *abs,
+                      char **why) {
     fg_batch_output *n = realloc(rec->outputs, (rec->output_count + 1) * sizeof *n);
     if (!n) return *why = fg_strdup("out of memory"), -1;
     rec->outputs = n;
     fg_batch_output *o = &n[rec->output_count];
     memset(o, 0, sizeof *o);
-    if (fg_batch_sha256_file(abs, o)) {
+    if (sha256_at(dfd, name, o)) {
         *why = fg_strfmt("cannot read the output %s: %s", abs, strerror(errno));
         return -1;
     }
@@ -182,13 +194,21 @@ static int add_output(fg_batch_record *rec, const char *row_dir, const char *abs
     return 0;
 }
 
-static int cmp_name(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+typedef struct listed_file {
+    char *name;
+    unsigned char type; /* readdir's d_type */
+} listed_file;
 
-/* The files below a folder, in name order, leaving temporary files out. */
+static int cmp_name(const void *a, const void *b) {
+    return strcmp(((const listed_file *)a)->name, ((const listed_file *)b)->name);
+}
+
+/* The files below a folder, in name order, leaving temporary files out;
+ * each opened from the folder (no path walk), its type from the listing. */
 static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs, int depth, char **why) {
     DIR *d = opendir(abs);
     if (!d) return *why = fg_strfmt("cannot list the output folder %s: %s", abs, strerror(errno)), -1;
-    char **names = NULL;
+    listed_file *names = NULL;
     size_t n = 0, cap = 0;
     struct dirent *e;
     int rc = 0;
@@ -197,32 +217,34 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs
         if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0 || fg_files_temp_pid(e->d_name, &pid, NULL, 0))
             continue;
         if (n == cap) {
-            char **nn = realloc(names, (cap = cap ? cap * 2 : 32) * sizeof *nn);
+            listed_file *nn = realloc(names, (cap = cap ? cap * 2 : 32) * sizeof *nn);
             if (!nn) {
                 rc = -1;
                 break;
             }
             names = nn;
         }
-        if (!(names[n] = fg_strdup(e->d_name))) {
+        if (!(names[n].name = fg_strdup(e->d_name))) {
             rc = -1;
             break;
         }
-        n++;
+        names[n++].type = e->d_type;
     }
-    closedir(d);
     if (rc) *why = fg_strdup("out of memory");
     qsort(names, n, sizeof *names, cmp_name);
+    const int dfd = dirfd(d);
     for (size_t i = 0; i < n; i++) {
-        char *p = rc ? NULL : fg_strfmt("%s/%s", abs, names[i]);
+        char *p = rc ? NULL : fg_strfmt("%s/%s", abs, names[i].name);
+        unsigned char type = names[i].type;
         struct stat st;
-        if (p && lstat(p, &st) == 0) {
-            if (S_ISDIR(st.st_mode) && depth > 0) rc = add_folder(rec, row_dir, p, depth - 1, why);
-            else if (S_ISREG(st.st_mode)) rc = add_output(rec, row_dir, p, why);
-        }
+        if (p && type == DT_UNKNOWN && fstatat(dfd, names[i].name, &st, AT_SYMLINK_NOFOLLOW) == 0)
+            type = S_ISDIR(st.st_mode) ? DT_DIR : S_ISREG(st.st_mode) ? DT_REG : DT_UNKNOWN;
+        if (p && type == DT_DIR && depth > 0) rc = add_folder(rec, row_dir, p, depth - 1, why);
+        else if (p && type == DT_REG) rc = add_output(rec, row_dir, dfd, names[i].name, p, why);
         free(p);
-        free(names[i]);
+        free(names[i].name);
     }
+    closedir(d);
     free(names);
     return rc;
 }
@@ -236,10 +258,87 @@ int fg_batch_collect_outputs(const char *row_dir, fg_batch_record *rec, char **w
     return add_folder(rec, row_dir, row_dir, OUTPUT_DEPTH, why);
 }
 
+/* ---- the shared files it used ------------------------------------- */
+
+/* What this process hashed of the shared files: every row of a batch
+ * reads the same rig, so it is hashed once per worker, not once per row. */
+static fg_batch_output *hashed;
+static size_t hashed_count;
+static pthread_mutex_t hashed_lock = PTHREAD_MUTEX_INITIALIZER;
+
+/* o (path set) from the memo when the file's stamps are those it was
+ * hashed with, else hashed now and remembered.  0, or -1 with errno. */
+static int hash_shared(const char *abs, fg_batch_output *o) {
+    struct stat st;
+    if (lstat(abs, &st)) return -1;
+    pthread_mutex_lock(&hashed_lock);
+    int found = 0;
+    for (size_t i = 0; i < hashed_count && !found; i++) {
+        const fg_batch_output *h = &hashed[i];
+        if (strcmp(h->path, abs) == 0 && h->inode == (uint64_t)st.st_ino && h->mtime_ns == mtime_ns(&st) &&
+            h->bytes == (uint64_t)st.st_size) {
+            memcpy(o->sha256, h->sha256, sizeof o->sha256);
+            o->bytes = h->bytes, o->inode = h->inode, o->mtime_ns = h->mtime_ns;
+            found = 1;
+        }
+    }
+    pthread_mutex_unlock(&hashed_lock);
+    if (found) return 0;
+    if (fg_batch_sha256_file(abs, o)) return -1;
+    fg_batch_output keep = *o;
+    keep.path = fg_strdup(abs);
+    pthread_mutex_lock(&hashed_lock);
+    fg_batch_output *n = keep.path ? realloc(hashed, (hashed_count + 1) * sizeof *n) : NULL;
+    if (n) hashed = n, hashed[hashed_count++] = keep;
+    else free(keep.path); /* only hashed again next time */
+    pthread_mutex_unlock(&hashed_lock);
+    return 0;
+}
+
+int fg_batch_collect_shared(const char *out_root, const char *const *paths, size_t count, fg_batch_record *rec,
+                            char **why) {
+    *why = NULL;
+    char *dir = fg_strfmt("%s/" FG_BATCH_SHARED_DIR, out_root);
+    rec->shared = calloc(count ? count : 1, sizeof *rec->shared);
+    if (!dir || !rec->shared) {
+        free(dir);
+        return *why = fg_strdup("out of memory"), -1;
+    }
+    int rc = 0;
+    for (size_t i = 0; i < count && rc == 0; i++) {
+        const size_t n = strlen(dir);
+        if (strncmp(paths[i], dir, n) != 0 || paths[i][n] != '/') {
+            *why = fg_strfmt("the shared file %s is not in %s", paths[i], dir);
+            rc = -1;
+        } else if (hash_shared(paths[i], &rec->shared[rec->shared_count])) {
+            *why = fg_strfmt("cannot read the shared file %s: %s", paths[i], strerror(errno));
+            rc = -1;
+        } else if (!(rec->shared[rec->shared_count++].path = fg_strdup(paths[i] + n + 1))) {
+            *why = fg_strdup("out of memory");
+            rc = -1;
+        }
+    }
+    free(dir);
+    return rc;
+}
+
 /* ---- the record file ------------------------------------------------ */
 
 static char *record_path(const char *out_root, const char *id) {
     return fg_strfmt("%s/" FG_BATCH_RECORDS_DIR "/%s.json", out_root, id);
+}
+
+static void add_files(cJSON *list, const fg_batch_output *files, size_t count) {
+    for (size_t i = 0; i < count; i++) {
+        cJSON *f = cJSON_CreateObject();
+        cJSON_AddStringToObject(f, "path", files[i].path);
+        cJSON_AddNumberToObject(f, "bytes", (double)files[i].bytes);
+        cJSON_AddStringToObject(f, "sha256", files[i].sha256);
+        char stamp[48];
+        snprintf(stamp, sizeof stamp, "%lld:%llu", (long long)files[i].mtime_ns, (unsigned long long)files[i].inode);
+        cJSON_AddStringToObject(f, "stamp", stamp);
+        cJSON_AddItemToArray(list, f);
+    }
 }
 
 static cJSON *record_json(const fg_batch_record *rec) {
@@ -253,18 +352,8 @@ static cJSON *record_json(const fg_batch_record *rec) {
     if (rec->error) cJSON_AddStringToObject(o, "error", rec->error);
     cJSON_AddStringToObject(o, "key", key);
     cJSON_AddNumberToObject(o, "seed", (double)rec->seed);
-    cJSON *outs = cJSON_AddArrayToObject(o, "outputs");
-    for (size_t i = 0; i < rec->output_count; i++) {
-        cJSON *f = cJSON_CreateObject();
-        cJSON_AddStringToObject(f, "path", rec->outputs[i].path);
-        cJSON_AddNumberToObject(f, "bytes", (double)rec->outputs[i].bytes);
-        cJSON_AddStringToObject(f, "sha256", rec->outputs[i].sha256);
-        char stamp[48];
-        snprintf(stamp, sizeof stamp, "%lld:%llu", (long long)rec->outputs[i].mtime_ns,
-                 (unsigned long long)rec->outputs[i].inode);
-        cJSON_AddStringToObject(f, "stamp", stamp);
-        cJSON_AddItemToArray(outs, f);
-    }
+    add_files(cJSON_AddArrayToObject(o, "outputs"), rec->outputs, rec->output_count);
+    if (rec->shared_count) add_files(cJSON_AddArrayToObject(o, FG_BATCH_SHARED_DIR), rec->shared, rec->shared_count);
     cJSON_AddNumberToObject(o, "started", rec->started);
     cJSON_AddNumberToObject(o, "finished", rec->finished);
     cJSON_AddNumberToObject(o, "build_ms", rec->build_ms);
@@ -291,7 +380,9 @@ int fg_batch_record_write(const char *out_root, const fg_batch_record *rec, char
         *why = fg_strdup("out of memory");
         goto done;
     }
-    if (fg_mkdirs(dir) || (dfd = open(dir, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC)) < 0 ||
+    /* The folder is made by the first record only. */
+    const int flags = O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC;
+    if (((dfd = open(dir, flags)) < 0 && (errno != ENOENT || fg_mkdirs(dir) || (dfd = open(dir, flags)) < 0)) ||
         (fd = fg_files_temp_create(dfd, name, 0666, &tmp)) < 0) {
         *why = fg_strfmt("cannot write a record in %s: %s", dir, strerror(errno));
         goto done;
@@ -358,6 +449,29 @@ static double num_of(const cJSON *o, const char *k) {
     return cJSON_IsNumber(v) ? v->valuedouble : 0;
 }
 
+/* The files of a record's list (absent: none).  0, or -1 when malformed
+ * (what was read stays in *files for the caller to free). */
+static int read_files(const cJSON *list, fg_batch_output **files, size_t *count) {
+    size_t n = cJSON_IsArray(list) ? (size_t)cJSON_GetArraySize(list) : 0;
+    if (list && !cJSON_IsArray(list)) return -1;
+    if (!(*files = calloc(n ? n : 1, sizeof **files))) return -1;
+    const cJSON *f;
+    cJSON_ArrayForEach(f, list) {
+        const char *path = str_of(f, "path"), *sha = str_of(f, "sha256");
+        if (!path || !sha || strlen(sha) != 64) return -1;
+        fg_batch_output *out = &(*files)[(*count)++];
+        out->path = fg_strdup(path);
+        out->bytes = (uint64_t)num_of(f, "bytes");
+        memcpy(out->sha256, sha, 65);
+        const char *stamp = str_of(f, "stamp");
+        long long mt = 0;
+        unsigned long long ino = 0;
+        if (stamp && sscanf(stamp, "%lld:%llu", &mt, &ino) == 2) out->mtime_ns = mt, out->inode = ino;
+        if (!out->path) return -1;
+    }
+    return 0;
+}
+
 int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *rec) {
     memset(rec, 0, sizeof *rec);
     char *p = record_path(out_root, id);
@@ -386,29 +500,9 @@ int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *
     rec->hash_ms = num_of(o, "hash_ms");
     rec->hash_cpu_ms = num_of(o, "hash_cpu_ms");
     rec->worker = (long)num_of(o, "worker");
-    const cJSON *outs = cJSON_GetObjectItemCaseSensitive(o, "outputs"), *f;
-    size_t n = cJSON_IsArray(outs) ? (size_t)cJSON_GetArraySize(outs) : 0;
-    rec->outputs = calloc(n ? n : 1, sizeof *rec->outputs);
-    int bad = !rec->outputs || !rec->id;
-    if (!bad) cJSON_ArrayForEach(f, outs) {
-            const char *path = str_of(f, "path"), *sha = str_of(f, "sha256");
-            if (!path || !sha || strlen(sha) != 64) {
-                bad = 1;
-                break;
-            }
-            fg_batch_output *out = &rec->outputs[rec->output_count++];
-            out->path = fg_strdup(path);
-            out->bytes = (uint64_t)num_of(f, "bytes");
-            memcpy(out->sha256, sha, 65);
-            const char *stamp = str_of(f, "stamp");
-            long long mt = 0;
-            unsigned long long ino = 0;
-            if (stamp && sscanf(stamp, "%lld:%llu", &mt, &ino) == 2) out->mtime_ns = mt, out->inode = ino;
-            if (!out->path) {
-                bad = 1;
-                break;
-            }
-        }
+    int bad = !rec->id ||
+              read_files(cJSON_GetObjectItemCaseSensitive(o, "outputs"), &rec->outputs, &rec->output_count) ||
+              read_files(cJSON_GetObjectItemCaseSensitive(o, FG_BATCH_SHARED_DIR), &rec->shared, &rec->shared_count);
     cJSON_Delete(o);
     if (bad) {
         fg_batch_record_free(rec);
@@ -417,20 +511,27 @@ int fg_batch_record_read(const char *out_root, const char *id, fg_batch_record *
     return 0;
 }
 
-int fg_batch_record_intact(const fg_batch_record *rec, const char *out_root, uint64_t key) {
-    if (!rec->done || rec->key != key) return 0;
-    for (size_t i = 0; i < rec->output_count; i++) {
-        const fg_batch_output *o = &rec->outputs[i];
+/* Every file of the list is in `dir` as recorded; shared ones are hashed
+ * once per process (hash_shared) when their stamps changed. */
+static int files_intact(const fg_batch_output *files, size_t count, const char *out_root, const char *dir, int shared) {
+    for (size_t i = 0; i < count; i++) {
+        const fg_batch_output *o = &files[i];
         if (strstr(o->path, "..")) return 0;
-        char *p = fg_strfmt("%s/%s/%s", out_root, rec->id, o->path);
+        char *p = fg_strfmt("%s/%s/%s", out_root, dir, o->path);
         struct stat st;
         fg_batch_output now = {0};
         /* The size first: a file cut short is found without reading it. */
         int ok = p && lstat(p, &st) == 0 && S_ISREG(st.st_mode) && (uint64_t)st.st_size == o->bytes;
         if (ok && !(o->inode && (uint64_t)st.st_ino == o->inode && mtime_ns(&st) == o->mtime_ns))
-            ok = fg_batch_sha256_file(p, &now) == 0 && now.bytes == o->bytes && strcmp(now.sha256, o->sha256) == 0;
+            ok = (shared ? hash_shared(p, &now) : fg_batch_sha256_file(p, &now)) == 0 && now.bytes == o->bytes &&
+                 strcmp(now.sha256, o->sha256) == 0;
         free(p);
         if (!ok) return 0;
     }
     return 1;
+}
+
+int fg_batch_record_intact(const fg_batch_record *rec, const char *out_root, uint64_t key) {
+    return rec->done && rec->key == key && files_intact(rec->outputs, rec->output_count, out_root, rec->id, 0) &&
+           files_intact(rec->shared, rec->shared_count, out_root, FG_BATCH_SHARED_DIR, 1);
 }

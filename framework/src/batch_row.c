@@ -495,8 +495,10 @@ int fg_batch_row_build(const fg_batch_template *t, const fg_registry *r, const f
                        const char *out_root, fg_batch_row_plan *rp) {
     if (row_graph(t, r, m, row, out_root, rp)) return -1;
     fg_diags d = {0};
-    fg_plan_opts po = {.out_dir = rp->out_dir};
-    rp->plan = fg_plan_build(rp->graph, r, &po, &d);
+    char *shared = fg_strfmt("%s/" FG_BATCH_SHARED_DIR, out_root);
+    fg_plan_opts po = {.out_dir = rp->out_dir, .shared_dir = shared};
+    rp->plan = shared ? fg_plan_build(rp->graph, r, &po, &d) : NULL;
+    free(shared);
     if (!rp->plan) {
         if (d.count) fail_from_diag(m, row, rp->origins, &d.items[0]);
         else fg_batch_row_fail(m, row, NULL, "out of memory");

@@ -11,6 +11,7 @@
 #include "fg_node_cache.h"
 #include "fg_registry.h"
 #include "fg_runtime.h"
+#include "fg_shared_file.h"
 #include "fg_suggest.h"
 
 #include <cjson/cJSON.h>
@@ -345,7 +346,8 @@ static const char *failed_node(const fg_runtime *rt) {
 typedef struct finish_job {
     long idx;
     fg_batch_record rec;
-    char *out_dir; /* the outputs to hash; NULL when the row failed */
+    char *out_dir;         /* the outputs to hash; NULL when the row failed */
+    fg_shared_used shared; /* the files in OUT/shared it used */
 } finish_job;
 
 /* One reply line in one write(), shorter than PIPE_BUF so that the pipe
@@ -384,7 +386,9 @@ static void finish_row(batch_ctx *c, finish_job *job) {
     test_hold(row->id);
     double t0 = fg_clock_mono(), c0 = fg_clock_thread_cpu();
     char *why = NULL;
-    if (job->out_dir && fg_batch_collect_outputs(job->out_dir, rec, &why)) {
+    if (job->out_dir &&
+        (fg_batch_collect_outputs(job->out_dir, rec, &why) ||
+         fg_batch_collect_shared(c->out_root, (const char *const *)job->shared.paths, job->shared.count, rec, &why))) {
         free(rec->reason);
         rec->reason = fg_strdup("runtime");
         fg_batch_row_fail(&c->m, row, NULL, "%s", why);
@@ -455,6 +459,15 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
              * its node finished. */
             job.out_dir = rp.out_dir;
             rp.out_dir = NULL;
+            size_t n;
+            const char *const *used = fg_runtime_shared_files(rt, &n);
+            for (size_t i = 0; i < n && job.out_dir; i++)
+                if (fg_shared_used_add(&job.shared, used[i])) {
+                    free(job.out_dir); /* cannot say what it used: failed, not done */
+                    job.out_dir = NULL;
+                    rec->reason = fg_strdup("runtime");
+                    fg_batch_row_fail(&c->m, row, NULL, "out of memory");
+                }
         }
         fg_diags_free(&d);
         fg_batch_row_plan_free(&rp);
@@ -468,6 +481,7 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
     finish_row(c, &job);
     fg_batch_record_free(&job.rec);
     free(job.out_dir);
+    fg_shared_used_clear(&job.shared);
     return 0;
 }
 

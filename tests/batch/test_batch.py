@@ -585,6 +585,74 @@ def case_slurm(runner, work):
     print("ok: a 4-task Slurm array equals the unsharded run")
 
 
+def rig_template(d):
+    """TEXT_T with its glTF written as a shared rig and its clip."""
+    g = json.load(open(TEXT_T))
+    g["nodes"]["gltf"]["params"] = {"out": "line.gltf", "rig": "shared"}
+    path = os.path.join(d, "rig_template.json")
+    json.dump(g, open(path, "w"))
+    return path
+
+
+def sha256(path):
+    return hashlib.sha256(open(path, "rb").read()).hexdigest()
+
+
+def case_shared_rig(runner, work):
+    d = fresh(work, "rig")
+    t = rig_template(d)
+    m = os.path.join(d, "lines.csv")
+    write_csv(m, [("s%d" % i, WORDS[i]) for i in range(4)])
+    one = os.path.join(d, "jobs1")
+    s = summary(batch(runner, m, "--graph", t, "--out", one, "--jobs", "1", check_rc=0))
+    check(s["done"] == 4, "rig batch: %s" % s)
+    rigs = glob.glob(os.path.join(one, "shared", "rig-*.bin"))
+    check(len(rigs) == 1, "expected one rig for every row, got %s" % rigs)
+    rig = rigs[0]
+    for i in range(4):
+        doc = json.load(open(os.path.join(one, "s%d" % i, "line.gltf")))
+        uri = doc["buffers"][0]["uri"]
+        check(uri == "../shared/" + os.path.basename(rig), "s%d reads its rig from %s" % (i, uri))
+        check(doc["buffers"][1]["uri"].startswith("data:"), "s%d: the animation is not embedded" % i)
+        rec = json.load(open(os.path.join(one, ".records", "s%d.json" % i)))
+        check([(f["path"], f["sha256"]) for f in rec.get("shared", [])] == [(os.path.basename(rig), sha256(rig))],
+              "s%d's record of the rig: %s" % (i, rec.get("shared")))
+        check(all(not f["path"].startswith("..") for f in rec["outputs"]), "s%d: outputs %s" % (i, rec["outputs"]))
+    two = os.path.join(d, "jobs2")
+    batch(runner, m, "--graph", t, "--out", two, "--jobs", "2", check_rc=0)
+    # Each worker made the rig from its own first line: the same file.
+    check(len(glob.glob(os.path.join(two, "shared", "*"))) == 1, "--jobs 2: %s" % os.listdir(os.path.join(two, "shared")))
+    same_tree(one, two, "rig: --jobs 1 vs --jobs 2")
+    sh = os.path.join(d, "sharded")
+    for k in range(2):
+        batch(runner, m, "--graph", t, "--out", sh, "--shard", "%d/2" % k, check_rc=0)
+    same_tree(one, sh, "rig: shards 0..1 vs unsharded")
+    s = summary(batch(runner, m, "--graph", t, "--out", one, check_rc=0))
+    check(s["skipped"] == 4 and s["done"] == 0, "rig re-run: %s" % s)
+    # A damaged rig (same size) is every row's: they all run again and the
+    # rig is written whole again.
+    good = sha256(rig)
+    with open(rig, "r+b") as f:
+        f.seek(1000)
+        b = f.read(1)
+        f.seek(1000)
+        f.write(bytes([b[0] ^ 0xff]))
+    s = summary(batch(runner, m, "--graph", t, "--out", one, check_rc=0))
+    check(s["done"] == 4 and s["skipped"] == 0, "after damaging the rig: %s" % s)
+    check(sha256(rig) == good, "the damaged rig was not written again")
+    os.unlink(rig)
+    s = summary(batch(runner, m, "--graph", t, "--out", one, check_rc=0))
+    check(s["done"] == 4 and os.path.exists(rig) and sha256(rig) == good, "after removing the rig: %s" % s)
+    same_tree(one, two, "rig: after repairs vs --jobs 2")
+    # The shared folder's name is no row's id.
+    bad = os.path.join(d, "bad.csv")
+    write_csv(bad, [("Shared", "Hello."), ("ok", "Yes.")])
+    p = batch(runner, bad, "--graph", t, "--out", os.path.join(d, "bad"), check_rc=1)
+    check("row 1" in p.stderr and "share" in p.stderr, "id 'Shared': %s" % p.stderr)
+    check(json.loads(p.stdout)["done"] == 1, "the other row: %s" % p.stdout)
+    print("ok: one shared rig for 4 rows, recorded with its SHA-256, repaired when damaged or removed")
+
+
 CASES = {k[5:]: v for k, v in globals().items() if k.startswith("case_")}
 
 if __name__ == "__main__":

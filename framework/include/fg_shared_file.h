@@ -6,6 +6,7 @@
 #ifndef FG_SHARED_FILE_H
 #define FG_SHARED_FILE_H
 
+#include <facegraph/plugin.h>
 #include <stddef.h>
 
 /* The shared files a run used (absolute paths, each once). */
@@ -18,17 +19,22 @@ typedef struct fg_shared_used {
 int fg_shared_used_add(fg_shared_used *u, const char *path);
 void fg_shared_used_clear(fg_shared_used *u);
 
+/* The bytes of parts[0 .. count), one after the other, are "the bytes"
+ * below. */
+
 /* "<stem>-<32 hex digits><ext>" for name "<stem><ext>" (ext from its last
  * dot, or none): the digits are a 128-bit XXH3 hash of the bytes.  NULL
  * when name is empty, has a '/' or starts with a dot, or on OOM. */
-char *fg_shared_file_name(const char *name, const void *bytes, size_t n);
+char *fg_shared_file_name(const char *name, const fg_file_part *parts, size_t count);
+/* Their total size. */
+size_t fg_file_parts_size(const fg_file_part *parts, size_t count);
 
 /* 1 when the regular file at path, named by fg_shared_file_name for these
  * bytes, holds exactly them: known without reading when this process wrote
  * or checked that very file (its inode, size and mtime unchanged; the name
  * stands for the bytes), else read and compared.  0 otherwise (a link,
  * another size, other bytes, missing). */
-int fg_shared_file_holds(const char *path, const void *bytes, size_t n);
+int fg_shared_file_holds(const char *path, const fg_file_part *parts, size_t count);
 /* Remember that the file at path, as it is now, holds what was written. */
 void fg_shared_file_vouch(const char *path);
 

@@ -444,15 +444,17 @@ static void h_output_abort(const fg_host *h, const char *path) {
 
 /* ---- files many runs share ------------------------------------------- */
 
-static int h_shared_file(const fg_host *h, const char *name, const void *bytes, size_t n, const char *beside, char *rel,
-                         size_t rel_size) {
+static int h_shared_file(const fg_host *h, const char *name, const fg_file_part *parts, size_t count,
+                         const char *beside, char *rel, size_t rel_size) {
     fg_host_ctx *c = ctx_of(h);
-    if (!c->shared_dir || !beside || !rel || !rel_size || (n && !bytes)) {
+    int bad_parts = count && !parts;
+    for (size_t i = 0; !bad_parts && i < count; i++) bad_parts = parts[i].size && !parts[i].data;
+    if (!c->shared_dir || !beside || !rel || !rel_size || bad_parts) {
         fg_host_set_error(c, NULL, "shared_file: %s",
                           c->shared_dir ? "bad arguments" : "this run has no shared folder");
         return FG_EINVAL;
     }
-    char *file = fg_shared_file_name(name, bytes, n);
+    char *file = fg_shared_file_name(name, parts, count);
     char *path = file ? fg_strfmt("%s/%s", c->shared_dir, file) : NULL;
     char *cwd = getcwd(NULL, 0);
     char *from = fg_path_join_normalize(cwd ? cwd : "/", beside);
@@ -467,11 +469,12 @@ static int h_shared_file(const fg_host *h, const char *name, const void *bytes, 
     else if (!relative) rc = FG_ENOMEM;
     else if (strlen(relative) >= rel_size)
         rc = FG_EINVAL, fg_host_set_error(c, NULL, "shared_file: %s is too long", relative);
-    if (rc == FG_OK && !fg_shared_file_holds(path, bytes, n)) {
+    if (rc == FG_OK && !fg_shared_file_holds(path, parts, count)) {
         /* Written as any output (a temporary file renamed into place, no
          * link followed): rows racing to write it rename the same bytes. */
         int fd = begin_output(c, path);
-        int bad = fd < 0 || fg_files_write_all(fd, bytes, n);
+        int bad = fd < 0;
+        for (size_t i = 0; !bad && i < count; i++) bad = fg_files_write_all(fd, parts[i].data, parts[i].size) != 0;
         int e = errno;
         if (fd >= 0 && close(fd) && !bad) bad = 1, e = errno;
         if (fd < 0) {

@@ -35,9 +35,18 @@ void fg_shared_used_clear(fg_shared_used *u) {
     memset(u, 0, sizeof *u);
 }
 
-char *fg_shared_file_name(const char *name, const void *bytes, size_t n) {
+size_t fg_file_parts_size(const fg_file_part *parts, size_t count) {
+    size_t n = 0;
+    for (size_t i = 0; i < count; i++) n += parts[i].size;
+    return n;
+}
+
+char *fg_shared_file_name(const char *name, const fg_file_part *parts, size_t count) {
     if (!name || !*name || name[0] == '.' || strchr(name, '/')) return NULL;
-    const XXH128_hash_t h = XXH3_128bits(bytes, n);
+    XXH3_state_t st;
+    XXH3_128bits_reset(&st);
+    for (size_t i = 0; i < count; i++) XXH3_128bits_update(&st, parts[i].data, parts[i].size);
+    const XXH128_hash_t h = XXH3_128bits_digest(&st);
     const char *dot = strrchr(name, '.');
     const int stem = (int)(dot ? (size_t)(dot - name) : strlen(name));
     return fg_strfmt("%.*s-%016llx%016llx%s", stem, name, (unsigned long long)h.high64, (unsigned long long)h.low64,
@@ -92,26 +101,34 @@ void fg_shared_file_vouch(const char *path) {
 }
 
 /* The file's bytes against ours, a block at a time. */
-static int same_bytes(int fd, const unsigned char *bytes, size_t n) {
+static int same_bytes(int fd, const fg_file_part *parts, size_t count) {
     unsigned char block[64 << 10];
-    size_t at = 0;
+    size_t part = 0, at = 0; /* where in parts the next byte is */
     for (;;) {
         ssize_t got = read(fd, block, sizeof block);
         if (got < 0) return 0;
-        if (got == 0) return at == n;
-        if ((size_t)got > n - at || memcmp(block, bytes + at, (size_t)got) != 0) return 0;
-        at += (size_t)got;
+        if (got == 0) break;
+        for (size_t k = 0; k < (size_t)got;) {
+            while (part < count && at == parts[part].size) part++, at = 0;
+            if (part == count) return 0; /* the file is longer */
+            size_t take = parts[part].size - at < (size_t)got - k ? parts[part].size - at : (size_t)got - k;
+            if (memcmp(block + k, (const unsigned char *)parts[part].data + at, take) != 0) return 0;
+            k += take, at += take;
+        }
     }
+    while (part < count && at == parts[part].size) part++, at = 0;
+    return part == count;
 }
 
-int fg_shared_file_holds(const char *path, const void *bytes, size_t n) {
+int fg_shared_file_holds(const char *path, const fg_file_part *parts, size_t count) {
     struct stat st;
+    const size_t n = fg_file_parts_size(parts, count);
     if (lstat(path, &st) || !S_ISREG(st.st_mode) || (uint64_t)st.st_size != (uint64_t)n) return 0;
     if (is_known(path, &st)) return 1;
     int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
     if (fd < 0) return 0;
     struct stat now;
-    int same = fstat(fd, &now) == 0 && now.st_ino == st.st_ino && same_bytes(fd, bytes, n);
+    int same = fstat(fd, &now) == 0 && now.st_ino == st.st_ino && same_bytes(fd, parts, count);
     close(fd);
     if (same) fg_shared_file_vouch(path);
     return same;

@@ -141,16 +141,23 @@ int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char
  * such as a host's temporary output) in one write; messages name `name`. */
 int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err, size_t err_size);
 
-/* Puts the rig's n bytes where they belong and sets uri (a relative URI
- * reference, at most uri_size bytes with its NUL) to where the .gltf reads
- * them from.  0, or -1 with a message in err. */
-typedef int (*fg_gltf_rig_fn)(void *user, const void *bytes, size_t n, char *uri, size_t uri_size, char *err,
-                              size_t err_size);
+/* Some of a buffer's bytes, in place. */
+typedef struct fg_gltf_piece {
+    const void *data;
+    size_t size;
+} fg_gltf_piece;
+
+/* Puts the rig's bytes (pieces[0 .. count), one after the other) where
+ * they belong and sets uri (a relative URI reference, at most uri_size
+ * bytes with its NUL) to where the .gltf reads them from.  0, or -1 with
+ * a message in err. */
+typedef int (*fg_gltf_rig_fn)(void *user, const fg_gltf_piece *pieces, size_t count, char *uri, size_t uri_size,
+                              char *err, size_t err_size);
 
 /* A rig and its clip: the .gltf written to fd reads buffer 0 — the mesh,
  * its targets and their normals, every byte of the file but the JSON and
  * the animation — from the URI `rig` gives it after being handed those
- * bytes, and carries the animation (times, weights, pose) embedded as
+ * bytes (in place, not copied), and carries the animation (times, weights, pose) embedded as
  * buffer 1.  Lines animating the same mesh and targets give the same rig
  * bytes, so they can share one file.  Codes as fg_gltf_write; a failing
  * rig callback is FG_EIO with its message. */

@@ -801,9 +801,20 @@ static void put_uri(writer *w, const char *path) {
  * the caller's rig callback, which says what URI it is read from; buffer 1
  * (the animation) is embedded. */
 static void gltf_rigged(writer *w, fg_gltf_rig_fn rig, void *user) {
+    static const unsigned char zeros[4] = {0, 0, 0, 0};
     const size_t rig_bytes = w->split_at, clip_bytes = w->size - w->split_at;
+    /* Buffer 0 as its views and the zeros between them, in place. */
+    fg_gltf_piece *pieces = scratch(w, (2 * w->split_view + 1) * sizeof *pieces);
+    size_t n = 0, at = 0;
+    for (size_t i = 0; i < w->split_view; i++) {
+        const piece *p = &w->views[i];
+        if (p->offset > at) pieces[n++] = (fg_gltf_piece){zeros, p->offset - at};
+        if (p->bytes) pieces[n++] = (fg_gltf_piece){p->data, p->bytes};
+        at = p->offset + p->bytes;
+    }
+    if (rig_bytes > at) pieces[n++] = (fg_gltf_piece){zeros, rig_bytes - at};
     char uri[4096], why[512] = "";
-    if (rig(user, buffer_bytes(w, 0, rig_bytes), rig_bytes, uri, sizeof uri, why, sizeof why))
+    if (rig(user, pieces, n, uri, sizeof uri, why, sizeof why))
         fail(w, FG_EIO, "%s", why[0] ? why : "the rig could not be written");
     if (!uri[0] || memchr(uri, 0, sizeof uri) == NULL) fail(w, FG_EINVAL, "the rig's URI is empty or too long");
     putf(w, ",\"buffers\":[{\"byteLength\":%zu,\"uri\":\"", rig_bytes);

@@ -405,11 +405,15 @@ typedef struct shared_rig {
     const char *beside;
 } shared_rig;
 
-static int put_shared_rig(void *user, const void *bytes, size_t n, char *uri, size_t uri_size, char *err,
+static int put_shared_rig(void *user, const fg_gltf_piece *pieces, size_t count, char *uri, size_t uri_size, char *err,
                           size_t err_size) {
     const shared_rig *r = user;
-    if (r->h->shared_file(r->h, "rig.bin", bytes, n, r->beside, uri, uri_size) == FG_OK) return 0;
-    snprintf(err, err_size, "the shared rig could not be written");
+    fg_file_part *parts = malloc((count ? count : 1) * sizeof *parts);
+    for (size_t i = 0; parts && i < count; i++) parts[i] = (fg_file_part){pieces[i].data, pieces[i].size};
+    const int rc = parts ? r->h->shared_file(r->h, "rig.bin", parts, count, r->beside, uri, uri_size) : FG_ENOMEM;
+    free(parts);
+    if (rc == FG_OK) return 0;
+    snprintf(err, err_size, "the shared rig could not be written%s", rc == FG_ENOMEM ? ": out of memory" : "");
     return -1;
 }
 

@@ -243,19 +243,25 @@ typedef struct test_rig {
     size_t n;
 } test_rig;
 
-static int keep_rig(void *user, const void *bytes, size_t n, char *uri, size_t uri_size, char *err, size_t err_size) {
+static int keep_rig(void *user, const fg_gltf_piece *pieces, size_t count, char *uri, size_t uri_size, char *err,
+                    size_t err_size) {
     test_rig *r = user;
     char path[1024];
     snprintf(path, sizeof path, "%s/%s", r->dir, r->name);
+    size_t n = 0;
+    for (size_t i = 0; i < count; i++) n += pieces[i].size;
+    free(r->bytes);
+    r->bytes = malloc(n ? n : 1);
+    r->n = 0;
+    for (size_t i = 0; i < count; i++) {
+        memcpy(r->bytes + r->n, pieces[i].data, pieces[i].size);
+        r->n += pieces[i].size;
+    }
     FILE *f = fopen(path, "wb");
-    if (!f || fwrite(bytes, 1, n, f) != n || fclose(f)) {
+    if (!f || fwrite(r->bytes, 1, n, f) != n || fclose(f)) {
         snprintf(err, err_size, "cannot write %s", path);
         return -1;
     }
-    free(r->bytes);
-    r->bytes = malloc(n ? n : 1);
-    memcpy(r->bytes, bytes, n);
-    r->n = n;
     snprintf(uri, uri_size, "%s", r->name);
     return 0;
 }

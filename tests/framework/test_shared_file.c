@@ -14,6 +14,9 @@
 #include "fg_host.h"
 #include "fg_shared_file.h"
 
+/* "abc" in one piece, "a" + "" + "bc" in three: the same bytes. */
+static const fg_file_part ABC[1] = {{"abc", 3}}, ABD[1] = {{"abd", 3}}, A_BC[3] = {{"a", 1}, {NULL, 0}, {"bc", 2}};
+
 static void check_relative(const char *dir, const char *path, const char *want) {
     char *r = fg_path_relative(dir, path);
     CHECK_STR(r, want);
@@ -40,16 +43,19 @@ int main(void) {
     check_relative("/a", "/b/c.bin", "../b/c.bin");
 
     /* Named by the bytes: the same bytes, the same name; others, another. */
-    char *n1 = fg_shared_file_name("rig.bin", "abc", 3), *n2 = fg_shared_file_name("rig.bin", "abc", 3),
-         *n3 = fg_shared_file_name("rig.bin", "abd", 3), *n4 = fg_shared_file_name("rig", "abc", 3);
+    char *n1 = fg_shared_file_name("rig.bin", ABC, 1), *n2 = fg_shared_file_name("rig.bin", ABC, 1),
+         *n3 = fg_shared_file_name("rig.bin", ABD, 1), *n4 = fg_shared_file_name("rig", ABC, 1);
     CHECK(n1 && n2 && n3 && n4);
     CHECK_STR(n1, n2);
     CHECK(strcmp(n1, n3) != 0);
     CHECK(strlen(n1) == strlen("rig-") + 32 + strlen(".bin") && strncmp(n1, "rig-", 4) == 0);
     CHECK(strlen(n4) == strlen("rig-") + 32 && strncmp(n1, n4, strlen(n4)) == 0);
-    CHECK(fg_shared_file_name("a/b.bin", "abc", 3) == NULL);
-    CHECK(fg_shared_file_name(".bin", "abc", 3) == NULL);
-    CHECK(fg_shared_file_name("", "abc", 3) == NULL);
+    char *n5 = fg_shared_file_name("rig.bin", A_BC, 3);
+    CHECK_STR(n5, n1);
+    free(n5);
+    CHECK(fg_shared_file_name("a/b.bin", ABC, 1) == NULL);
+    CHECK(fg_shared_file_name(".bin", ABC, 1) == NULL);
+    CHECK(fg_shared_file_name("", ABC, 1) == NULL);
     free(n2), free(n3), free(n4);
 
     char *cwd = getcwd(NULL, 0);
@@ -68,46 +74,50 @@ int main(void) {
 
     /* Written, then found: the second call writes nothing. */
     char rel[256];
-    CHECK(h->shared_file(h, "rig.bin", "abc", 3, beside, rel, sizeof rel) == FG_OK);
+    CHECK(h->shared_file(h, "rig.bin", ABC, 1, beside, rel, sizeof rel) == FG_OK);
     char *want = fg_strfmt("../shared/%s", n1);
     CHECK_STR(rel, want);
     const ino_t first = inode_of(path);
     CHECK(first != 0);
-    CHECK(h->shared_file(h, "rig.bin", "abc", 3, beside, rel, sizeof rel) == FG_OK);
+    CHECK(h->shared_file(h, "rig.bin", ABC, 1, beside, rel, sizeof rel) == FG_OK);
     CHECK(inode_of(path) == first);
     CHECK(used.count == 1 && strcmp(used.paths[0], path) == 0);
-    CHECK(fg_shared_file_holds(path, "abc", 3));
+    CHECK(fg_shared_file_holds(path, ABC, 1));
+    CHECK(h->shared_file(h, "rig.bin", A_BC, 3, beside, rel, sizeof rel) == FG_OK && inode_of(path) == first);
 
     /* Changed behind our back (same size): checked again, written again. */
     write_file(path, "xyz", 3);
-    CHECK(!fg_shared_file_holds(path, "abc", 3));
-    CHECK(h->shared_file(h, "rig.bin", "abc", 3, beside, rel, sizeof rel) == FG_OK);
+    CHECK(!fg_shared_file_holds(path, ABC, 1));
+    CHECK(h->shared_file(h, "rig.bin", ABC, 1, beside, rel, sizeof rel) == FG_OK);
     FILE *f = fopen(path, "rb");
     char back[4] = {0};
     CHECK(f && fread(back, 1, 3, f) == 3);
     if (f) fclose(f);
     CHECK_STR(back, "abc");
+    /* Rewritten from outside with the same bytes: compared piece by piece. */
+    write_file(path, "abc", 3);
+    CHECK(fg_shared_file_holds(path, A_BC, 3));
 
     /* A link in its place is replaced, not followed. */
     char *victim = fg_strfmt("%s/shared-test/victim", cwd);
     write_file(victim, "abc", 3);
     CHECK(unlink(path) == 0 && symlink(victim, path) == 0);
-    CHECK(!fg_shared_file_holds(path, "abc", 3));
-    CHECK(h->shared_file(h, "rig.bin", "abc", 3, beside, rel, sizeof rel) == FG_OK);
+    CHECK(!fg_shared_file_holds(path, ABC, 1));
+    CHECK(h->shared_file(h, "rig.bin", ABC, 1, beside, rel, sizeof rel) == FG_OK);
     struct stat st;
     CHECK(lstat(path, &st) == 0 && S_ISREG(st.st_mode));
     CHECK(lstat(victim, &st) == 0 && st.st_size == 3);
 
     /* Bad names and a URI that does not fit are refused with a message. */
-    CHECK(h->shared_file(h, "../rig.bin", "abc", 3, beside, rel, sizeof rel) == FG_EINVAL);
+    CHECK(h->shared_file(h, "../rig.bin", ABC, 1, beside, rel, sizeof rel) == FG_EINVAL);
     CHECK(c.error && strstr(c.error, "not a file name"));
     fg_host_begin_call(&c);
-    CHECK(h->shared_file(h, "rig.bin", "abc", 3, beside, rel, 8) == FG_EINVAL);
+    CHECK(h->shared_file(h, "rig.bin", ABC, 1, beside, rel, 8) == FG_EINVAL);
     CHECK(c.error && strstr(c.error, "too long"));
     fg_host_begin_call(&c);
     /* No shared folder: nothing to write into. */
     c.shared_dir = NULL;
-    CHECK(h->shared_file(h, "rig.bin", "abc", 3, beside, rel, sizeof rel) == FG_EINVAL);
+    CHECK(h->shared_file(h, "rig.bin", ABC, 1, beside, rel, sizeof rel) == FG_EINVAL);
     CHECK(c.error && strstr(c.error, "no shared folder"));
     c.shared_dir = shared;
     fg_host_begin_call(&c);

@@ -448,6 +448,13 @@ typedef struct fg_port_list {
 
 typedef enum fg_log_level { FG_LOG_DEBUG = 0, FG_LOG_INFO, FG_LOG_WARN } fg_log_level;
 
+/* Some bytes of a file, in place: services that take a file's contents
+ * in pieces take an array of them (ABI 1.6). */
+typedef struct fg_file_part {
+    const void *data;
+    size_t size;
+} fg_file_part;
+
 /* Handed to every callback; valid for the duration of that call only (the
  * same pointer may be reused, never store it past the call).  Each service
  * knows which node is calling and prefixes messages with its id. */
@@ -572,18 +579,19 @@ struct fg_host {
      * Check FG_HOST_HAS(h, keep_in_memory). */
     void (*keep_in_memory)(const fg_host *h);
 
-    /* ABI 1.6.  Keep `bytes` (n of them) as a file that many runs share,
-     * such as the rig every line of a batch animates: in the run's shared
-     * folder (a batch's OUT/shared, else the output folder), named by its
-     * contents, `<stem>-<32 hex digits><ext>` for `name` "<stem><ext>"
-     * ("rig.bin").  It is written atomically unless a file of that name
-     * and size is there, and either way the run is recorded as using it.
-     * `beside` is the output (an OUTPUT param's path) that will refer to
-     * it: rel (rel_size bytes) gets the file's path relative to beside's
-     * folder, for a URI.  Call it from process().  Returns 0, or FG_E*
-     * with the error set.  Check FG_HOST_HAS(h, shared_file). */
-    int (*shared_file)(const fg_host *h, const char *name, const void *bytes, size_t n, const char *beside, char *rel,
-                       size_t rel_size);
+    /* ABI 1.6.  Keep the bytes of parts[0 .. part_count) one after the
+     * other as a file that many runs share, such as the rig every line of
+     * a batch animates: in the run's shared folder (a batch's OUT/shared,
+     * else the output folder), named by its contents,
+     * `<stem>-<32 hex digits><ext>` for `name` "<stem><ext>" ("rig.bin").
+     * It is written atomically unless a file of that name and size is
+     * there, and either way the run is recorded as using it.  `beside` is
+     * the output (an OUTPUT param's path) that will refer to it: rel
+     * (rel_size bytes) gets the file's path relative to beside's folder,
+     * for a URI.  Call it from process().  Returns 0, or FG_E* with the
+     * error set.  Check FG_HOST_HAS(h, shared_file). */
+    int (*shared_file)(const fg_host *h, const char *name, const fg_file_part *parts, size_t part_count,
+                       const char *beside, char *rel, size_t rel_size);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

@@ -21,6 +21,10 @@
  * process starts at that first call (fg_espeak_server.h): a fork from a
  * large process write-protects all of its memory, and it then pays a
  * copy-on-write fault for every page it writes next, at every call.  The
+ * server initialises espeak-ng once, and never synthesizes: its children
+ * start from the memory a child that initialises the library itself
+ * makes (the same samples and events, byte for byte), and only select
+ * their voice (a voice the server selected would change them).  The
  * server's children are the process's own (it kills and reaps them here,
  * as those it forks); without a server it forks them itself.
  * The parent also looks up which voice file the voice loads in the voice
@@ -546,11 +550,24 @@ typedef struct child_job {
     double deadline; /* when the child is stopped */
 } child_job;
 
+/* The server's espeak-ng, initialised once before its first child (a
+ * child forked from it gives the samples and events a child that
+ * initialises the library itself gives, byte for byte: that spares each
+ * line 3 ms and half its page faults): its sample rate, or 0 with the
+ * reason in server_init. */
+static int server_rate;
+static reply server_init;
+
+static void server_prepare(void) {
+    const fg_espeak_api *es = fg_espeak_lib_loaded();
+    server_rate = child_init(&es, &server_init);
+}
+
 /* In a child of the server: the request, with the library the server
- * has loaded. */
+ * has loaded and initialised. */
 static void server_body(int fd, int audio_fd, const fg_espeak_request *q) {
-    child_main(fd, audio_fd, fg_espeak_lib_loaded(), q->has_text ? q->text : NULL, q->voice, q->file_id, q->rate,
-               q->pitch);
+    child_request(fd, audio_fd, fg_espeak_lib_loaded(), server_rate, server_init, q->has_text ? q->text : NULL,
+                  q->voice, q->file_id, q->rate, q->pitch);
 }
 
 /* Have the server start the request (this process has the library
@@ -573,7 +590,7 @@ static int server_begin(const char *text, const char *voice, const char *file_id
     int fds[2], afds[2] = {-1, -1};
     pid_t pid = -1;
     if (open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err) == 0) {
-        pid = fg_espeak_server_call(server_body, q, fds[1], afds[1], &j->server);
+        pid = fg_espeak_server_call(server_body, server_prepare, q, fds[1], afds[1], &j->server);
         close(fds[1]);
         if (audio) close(afds[1]);
         if (pid > 0) {

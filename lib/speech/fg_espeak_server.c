@@ -131,7 +131,7 @@ static void run_child(fg_espeak_body_fn body, pid_t host, int pdeath, int fd, in
     _exit(1);
 }
 
-static void server_main(int sock, fg_espeak_body_fn body, pid_t host, int pdeath) {
+static void server_main(int sock, fg_espeak_body_fn body, fg_espeak_prepare_fn prepare, pid_t host, int pdeath) {
     /* Signals as a plain process has them: the host's handlers would run
      * here on its copies of its state.  Ctrl-C is the host's to handle. */
     sigset_t none;
@@ -144,6 +144,7 @@ static void server_main(int sock, fg_espeak_body_fn body, pid_t host, int pdeath
     /* Only the socket: a copy of another descriptor would keep, say, a
      * pipe the host closes open for as long as the server lives. */
     fg_espeak_close_others(sock, -1);
+    if (prepare) prepare();
     for (;;) {
         int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
         if (got < 0) _exit(0);
@@ -215,7 +216,7 @@ static void init_once(void) {
 }
 
 /* Under srv_mu: fork the server.  0, or -1 (no server: forks stay here). */
-static int start_server(fg_espeak_body_fn body) {
+static int start_server(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare) {
     int sv[2];
     if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return -1;
     pid_t host = getpid();
@@ -230,7 +231,7 @@ static int start_server(fg_espeak_body_fn body) {
         if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (getppid() != host) _exit(0);
         close(sv[0]);
-        server_main(sv[1], body, host, pdeath);
+        server_main(sv[1], body, prepare, host, pdeath);
         _exit(0);
     }
     close(sv[1]);
@@ -299,7 +300,8 @@ void fg_espeak_server_drop(pid_t server) {
     pthread_mutex_unlock(&srv_mu);
 }
 
-pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd, pid_t *from) {
+pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare, fg_espeak_request *q, int fd,
+                            int audio_fd, pid_t *from) {
     pthread_once(&init_once_flag, init_once);
     if (atomic_load(&srv_off)) return -1;
     q->magic = REQUEST_MAGIC;
@@ -311,7 +313,7 @@ pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd
     }
     int sent = -2, ctl = -1;
     for (int attempt = 0; attempt < 2; attempt++) { /* a dead server is restarted once */
-        if (srv.sock < 0 && !srv.failed && start_server(body) != 0) srv.failed = 1;
+        if (srv.sock < 0 && !srv.failed && start_server(body, prepare) != 0) srv.failed = 1;
         if (srv.sock < 0) break;
         sent = send_request(q, fd, audio_fd, &ctl);
         if (sent != -1) break;

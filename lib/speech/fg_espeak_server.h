@@ -43,14 +43,19 @@ typedef struct fg_espeak_request {
 /* What a child runs: write the answer to fd (and the samples to audio_fd,
  * -1 if none), then _exit.  Only fd and audio_fd are open from 3 up. */
 typedef void (*fg_espeak_body_fn)(int fd, int audio_fd, const fg_espeak_request *q);
+/* What every child would do first, done once in the server before its
+ * first child (espeak-ng's initialisation): each child then starts from
+ * the memory it would have made itself. */
+typedef void (*fg_espeak_prepare_fn)(void);
 
-/* Have this process's server (started on first use, running body in its
- * children) start request q (its magic is set here), the child writing
+/* Have this process's server (started on first use, running prepare
+ * once (NULL: nothing) and body in its children) start request q (its magic is set here), the child writing
  * to fd and audio_fd (-1: no samples pipe); the descriptors stay the
  * caller's to close.  The pid of the child, a child of this process to
  * reap (*server: the server that started it); -1 when there is no server
  * here: the caller forks the child itself. */
-pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_request *q, int fd, int audio_fd, pid_t *server);
+pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare, fg_espeak_request *q, int fd,
+                            int audio_fd, pid_t *server);
 
 /* Stop this process's server if it is still `server` (the next call
  * starts another): one of its children overran, and a server that went

@@ -108,6 +108,34 @@ static void test_same(void) {
     fg_espeak_job_free(job);
     CHECK(fg_espeak_server_pid() == server, "one server for every call");
     fg_utterance_free(&direct);
+    /* The server initialises espeak-ng once: a child of it gives what a
+     * child that initialises the library itself gives, in any voice, at
+     * any rate and pitch, whatever went before. */
+    static const struct {
+        const char *text, *voice;
+        int rate, pitch;
+    } lines[] = {{"The old captain walked slowly down to the harbour.", "en-us", 175, 50},
+                 {"Guten Tag, wie geht es Ihnen heute?", "de", 150, 40},
+                 {"Bonjour, je suis très content de vous voir.", "fr", 200, 60},
+                 {"Yes. No. Maybe, if the weather holds.", "en-gb", 120, 70}};
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
+            fg_utterance mine, theirs;
+            char e1[512], e2[512];
+            fg_espeak_server_enable(0);
+            int r1 =
+                fg_espeak_synth(lines[i].text, lines[i].voice, lines[i].rate, lines[i].pitch, &mine, e1, sizeof e1);
+            fg_espeak_server_enable(1);
+            int r2 =
+                fg_espeak_synth(lines[i].text, lines[i].voice, lines[i].rate, lines[i].pitch, &theirs, e2, sizeof e2);
+            CHECK(r1 == 0 && r2 == 0, "%s: %s / %s", lines[i].voice, r1 ? e1 : "", r2 ? e2 : "");
+            if (r1 == 0 && r2 == 0)
+                CHECK(same_utterance(&mine, &theirs), "%s, pass %d: the server's child gave other output",
+                      lines[i].voice, pass);
+            if (r1 == 0) fg_utterance_free(&mine);
+            if (r2 == 0) fg_utterance_free(&theirs);
+        }
+    CHECK(fg_espeak_server_pid() == server, "one server for every call");
     fg_utterance_free(&served);
     fg_utterance_free(&again);
 }

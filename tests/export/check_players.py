@@ -186,6 +186,13 @@ def main():
     glb = f"{out}/demo.gltf" if rig else f"{out}/demo.glb"
     doc, _ = gltf_load(glb)
     if rig:
+        # A .glb cannot refer to a rig: refused before anything runs.
+        g = json.load(open(graph))
+        g["nodes"]["gltf"]["params"].update({"out": "demo.glb", "rig": "shared"})
+        bad = f"{work}/rig_glb.json"
+        json.dump(g, open(bad, "w"))
+        p = subprocess.run([runner, "validate", bad], capture_output=True, text=True)
+        assert p.returncode == 2 and "nodes.gltf.params.out: a shared rig is read by a .gltf" in p.stderr, p
         uri = doc["buffers"][0]["uri"]
         assert uri.startswith("rig-") and uri.endswith(".bin") and os.path.exists(f"{out}/{uri}"), uri
         assert doc["buffers"][1]["uri"].startswith("data:"), "the animation is not embedded"

@@ -454,6 +454,10 @@ static int h_shared_file(const fg_host *h, const char *name, const fg_file_part 
                           c->shared_dir ? "bad arguments" : "this run has no shared folder");
         return FG_EINVAL;
     }
+    if (!name || !*name || name[0] == '.' || strchr(name, '/')) {
+        fg_host_set_error(c, NULL, "shared_file: \"%s\" is not a file name", name ? name : "");
+        return FG_EINVAL;
+    }
     char *file = fg_shared_file_name(name, parts, count);
     char *path = file ? fg_strfmt("%s/%s", c->shared_dir, file) : NULL;
     char *cwd = getcwd(NULL, 0);
@@ -463,10 +467,7 @@ static int h_shared_file(const fg_host *h, const char *name, const fg_file_part 
     if (slash) *(slash == from ? slash + 1 : slash) = 0;
     char *relative = path && slash ? fg_path_relative(from, path) : NULL;
     int rc = FG_OK;
-    if (!file && name && *name && !strchr(name, '/') && name[0] != '.') rc = FG_ENOMEM;
-    else if (!file)
-        rc = FG_EINVAL, fg_host_set_error(c, NULL, "shared_file: \"%s\" is not a file name", name ? name : "");
-    else if (!relative) rc = FG_ENOMEM;
+    if (!relative) rc = FG_ENOMEM;
     else if (strlen(relative) >= rel_size)
         rc = FG_EINVAL, fg_host_set_error(c, NULL, "shared_file: %s is too long", relative);
     if (rc == FG_OK && !fg_shared_file_holds(path, parts, count)) {

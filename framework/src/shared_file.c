@@ -86,14 +86,15 @@ void fg_shared_file_vouch(const char *path) {
     pthread_mutex_lock(&known_lock);
     size_t i = 0;
     while (i < known_count && strcmp(known[i].path, path) != 0) i++;
-    if (i == known_count) {
-        vouched *k = known_count < known_cap ? known : realloc(known, (known_cap ? 2 * known_cap : 4) * sizeof *k);
-        char *copy = k ? fg_strdup(path) : NULL;
-        if (k && k != known) known = k, known_cap = known_cap ? 2 * known_cap : 4;
-        if (!copy) i = SIZE_MAX; /* out of memory: only checked again next time */
-        else known[known_count++].path = copy;
+    if (i == known_count && known_count == known_cap) {
+        const size_t cap = known_cap ? 2 * known_cap : 4;
+        vouched *k = realloc(known, cap * sizeof *k);
+        if (k) known = k, known_cap = cap;
     }
-    if (i != SIZE_MAX) {
+    /* Out of memory, the file is only checked again next time. */
+    char *copy = i == known_count && known_count < known_cap ? fg_strdup(path) : NULL;
+    if (copy) known[known_count++].path = copy;
+    if (i < known_count) {
         vouched *v = &known[i];
         v->dev = st.st_dev, v->ino = st.st_ino, v->size = st.st_size, v->mtime = st.st_mtim;
     }

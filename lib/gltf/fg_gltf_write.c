@@ -716,18 +716,29 @@ static void add_out(writer *w, const void *p, size_t n) {
     PUSH(w, w->out, w->out_count, w->out_cap, v);
 }
 
-/* The buffer as pieces to write, the gaps and the end (to `padded` bytes)
- * filled with zeros. */
-static void add_buffer(writer *w, size_t padded) {
+/* The buffer's bytes [from, to) as pieces, in place: the views that lie
+ * there, and zeros in the gaps between them and after the last (alignment,
+ * under 4 bytes each).  Returns the count, at most 2 × views + 1. */
+static size_t buffer_pieces(writer *w, size_t from, size_t to, fg_gltf_piece **out) {
     static const unsigned char zeros[4] = {0, 0, 0, 0};
-    size_t at = 0;
+    fg_gltf_piece *pieces = *out = scratch(w, (2 * w->view_count + 1) * sizeof *pieces);
+    size_t n = 0, at = from;
     for (size_t i = 0; i < w->view_count; i++) {
         const piece *p = &w->views[i];
-        if (p->offset > at) add_out(w, zeros, p->offset - at);
-        if (p->bytes) add_out(w, p->data, p->bytes);
+        if (p->offset < from || p->offset + p->bytes > to) continue;
+        if (p->offset > at) pieces[n++] = (fg_gltf_piece){zeros, p->offset - at};
+        if (p->bytes) pieces[n++] = (fg_gltf_piece){p->data, p->bytes};
         at = p->offset + p->bytes;
     }
-    if (padded > at) add_out(w, zeros, padded - at);
+    if (to > at) pieces[n++] = (fg_gltf_piece){zeros, to - at};
+    return n;
+}
+
+/* The buffer as pieces to write, the end padded with zeros to `padded`. */
+static void add_buffer(writer *w, size_t padded) {
+    fg_gltf_piece *pieces;
+    const size_t n = buffer_pieces(w, 0, padded, &pieces);
+    for (size_t i = 0; i < n; i++) add_out(w, pieces[i].data, pieces[i].size);
 }
 
 /* GLB (glTF 2.0 binary container): a 12-byte header, a JSON chunk padded
@@ -755,12 +766,9 @@ static void glb(writer *w) {
 /* The buffer's bytes [from, to) in one block (the pieces copied). */
 static unsigned char *buffer_bytes(writer *w, size_t from, size_t to) {
     unsigned char *bin = scratch(w, to - from ? to - from : 1);
-    memset(bin, 0, to - from);
-    for (size_t i = 0; i < w->view_count; i++) {
-        const piece *p = &w->views[i];
-        if (p->bytes && p->offset >= from && p->offset + p->bytes <= to)
-            memcpy(bin + p->offset - from, p->data, p->bytes);
-    }
+    fg_gltf_piece *pieces;
+    const size_t n = buffer_pieces(w, from, to, &pieces);
+    for (size_t i = 0, at = 0; i < n; at += pieces[i++].size) memcpy(bin + at, pieces[i].data, pieces[i].size);
     return bin;
 }
 
@@ -801,18 +809,9 @@ static void put_uri(writer *w, const char *path) {
  * the caller's rig callback, which says what URI it is read from; buffer 1
  * (the animation) is embedded. */
 static void gltf_rigged(writer *w, fg_gltf_rig_fn rig, void *user) {
-    static const unsigned char zeros[4] = {0, 0, 0, 0};
     const size_t rig_bytes = w->split_at, clip_bytes = w->size - w->split_at;
-    /* Buffer 0 as its views and the zeros between them, in place. */
-    fg_gltf_piece *pieces = scratch(w, (2 * w->split_view + 1) * sizeof *pieces);
-    size_t n = 0, at = 0;
-    for (size_t i = 0; i < w->split_view; i++) {
-        const piece *p = &w->views[i];
-        if (p->offset > at) pieces[n++] = (fg_gltf_piece){zeros, p->offset - at};
-        if (p->bytes) pieces[n++] = (fg_gltf_piece){p->data, p->bytes};
-        at = p->offset + p->bytes;
-    }
-    if (rig_bytes > at) pieces[n++] = (fg_gltf_piece){zeros, rig_bytes - at};
+    fg_gltf_piece *pieces;
+    const size_t n = buffer_pieces(w, 0, rig_bytes, &pieces);
     char uri[4096], why[512] = "";
     if (rig(user, pieces, n, uri, sizeof uri, why, sizeof why))
         fail(w, FG_EIO, "%s", why[0] ? why : "the rig could not be written");

@@ -84,7 +84,9 @@ if(TARGET facegraph)
 endif()
 foreach(t english dtw recordings recordings_joined recordings_joined_noisy dtw_recordings errors long_line long_line_split long_line_one_wrong yardstick
         alone_held_out resample)
-  add_test(NAME speech.align_${t} COMMAND test_speech_align ${t} ${SPEECH_WORK})
+  # A folder each: the cases write the same file names (line.wav, part.wav).
+  file(MAKE_DIRECTORY ${SPEECH_WORK}/align_${t})
+  add_test(NAME speech.align_${t} COMMAND test_speech_align ${t} ${SPEECH_WORK}/align_${t})
   set_tests_properties(speech.align_${t} PROPERTIES TIMEOUT 120 ENVIRONMENT
     "ASAN_OPTIONS=detect_leaks=1:fast_unwind_on_malloc=0;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
 endforeach()

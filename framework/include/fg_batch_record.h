@@ -12,6 +12,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "fg_host.h"
+
 
 #define FG_BATCH_RECORDS_DIR ".records"
 
@@ -55,16 +57,32 @@ const char *fg_batch_hash_load(void);
  * (o->path is left alone).  0, or -1 with errno. */
 int fg_batch_sha256_file(const char *path, fg_batch_output *o);
 
+/* The files a row's nodes wrote, each hashed as it was written, while
+ * its bytes were fresh (an output hook of the runtime): paths absolute,
+ * with the time that took. */
+typedef struct fg_batch_written {
+    fg_batch_output *files;
+    size_t count;
+    double ms, cpu_ms;
+} fg_batch_written;
+
+/* fg_output_hook_fn for a fg_batch_written: hash the file being written.
+ * A file it cannot hash is left out (and hashed after the row). */
+void fg_batch_hash_written(void *written, const fg_output_written *ow);
+void fg_batch_written_clear(fg_batch_written *w);
+
 /* Every file in the row's folder (only the row writes there; exporters
  * may write several files from one OUTPUT param), hashed, in name order,
- * into rec->outputs.  0, or -1 with *why. */
-int fg_batch_collect_outputs(const char *row_dir, fg_batch_record *rec, char **why);
+ * into rec->outputs.  A file in `w` (NULL: none) whose size and stamps
+ * are still those it was hashed with is not read again.  0, or -1 with
+ * *why. */
+int fg_batch_collect_outputs(const char *row_dir, const fg_batch_written *w, fg_batch_record *rec, char **why);
 
 /* The shared files the row used (absolute paths under OUT/shared), each
- * hashed once per process while its stamps stay the same, into
- * rec->shared.  0, or -1 with *why. */
-int fg_batch_collect_shared(const char *out_root, const char *const *paths, size_t count, fg_batch_record *rec,
-                            char **why);
+ * hashed once per process while its stamps stay the same (or taken from
+ * w when the row wrote it), into rec->shared.  0, or -1 with *why. */
+int fg_batch_collect_shared(const char *out_root, const char *const *paths, size_t count, const fg_batch_written *w,
+                            fg_batch_record *rec, char **why);
 
 /* Write OUT/.records/<id>.json atomically.  0, or -1 with *why. */
 int fg_batch_record_write(const char *out_root, const fg_batch_record *rec, char **why);

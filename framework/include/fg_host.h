@@ -18,6 +18,21 @@
 
 #include "fg_registry.h"
 
+struct stat;
+
+/* An output file a node wrote, just before it is renamed into place. */
+typedef struct fg_output_written {
+    const char *path;     /* its final absolute path              */
+    int dfd;              /* its folder, ...                      */
+    const char *tmp_name; /* ... and the temporary file there     */
+    /* Its bytes, when the node handed them over in memory (host
+     * output_write, shared_file), with the file's stamps after the write;
+     * else parts NULL: read the temporary file. */
+    const fg_file_part *parts;
+    size_t part_count;
+    const struct stat *st;
+} fg_output_written;
+
 /* Progress sink: shown by the runner on a terminal, by the editor in its
  * status bar.  fraction in [0, 1]. */
 typedef void (*fg_progress_fn)(void *user, const char *node_id, double fraction);
@@ -95,6 +110,9 @@ typedef struct fg_host_ctx {
      * used, or NULL. */
     const char *shared_dir;
     struct fg_shared_used *shared_used;
+    /* Told of each output before its rename (fg_runtime_set_output_hook). */
+    void (*output_hook)(void *user, const fg_output_written *w);
+    void *output_hook_user;
     char *cache_dir;
     fg_progress_fn progress_fn;
     void *progress_user;

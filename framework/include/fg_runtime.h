@@ -94,6 +94,13 @@ void fg_runtime_set_log(fg_runtime *rt, fg_log_fn fn, void *user);
 void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done)(void *user, const fg_node_report *r),
                              void *user);
 
+/* Called for every output file a node writes (host output_write,
+ * output_begin/open and commit, shared_file): a batch hashes its bytes
+ * there, rather than read the file back after the evaluation.
+ * NULL: none. */
+typedef void (*fg_output_hook_fn)(void *user, const fg_output_written *w);
+void fg_runtime_set_output_hook(fg_runtime *rt, fg_output_hook_fn fn, void *user);
+
 /* Keep node outputs in dir too (see above), at most max_bytes of files
  * after each evaluation that wrote some (least recently used go first).
  * dir NULL or max_bytes 0: memory only (the default).  Returns 0, or -1

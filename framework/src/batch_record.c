@@ -1,6 +1,7 @@
 #define _GNU_SOURCE /* O_NOFOLLOW, O_DIRECTORY */
 #include "fg_batch_record.h"
 #include "fg_batch_manifest.h"
+#include "fg_clock.h"
 #include "fg_error.h"
 #include "fg_fs.h"
 #include "fg_host.h"
@@ -113,17 +114,34 @@ static int hash_block_take(void) {
 
 /* SHA-256 of the open file, `size` bytes long when it was opened: a read
  * that fills up to that size ends it without another read for the end. */
-static int sha256_fd(int fd, off_t size, char hex[65], uint64_t *bytes) {
+static EVP_MD_CTX *sha256_begin(void) {
     if (fg_batch_hash_load()) {
         errno = ELIBACC;
-        return -1;
+        return NULL;
     }
     EVP_MD_CTX *ctx = crypto.ctx_new();
     if (!ctx || !crypto.init(ctx, crypto.sha256(), NULL)) {
         crypto.ctx_free(ctx);
         errno = ENOMEM;
-        return -1;
+        return NULL;
     }
+    return ctx;
+}
+
+/* The digest in hex; the context freed.  0, or -1 with errno. */
+static int sha256_end(EVP_MD_CTX *ctx, char hex[65]) {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int len = 0;
+    int ok = crypto.final(ctx, digest, &len) && len == 32;
+    crypto.ctx_free(ctx);
+    if (!ok) return errno = EIO, -1;
+    for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+    return 0;
+}
+
+static int sha256_fd(int fd, off_t size, char hex[65], uint64_t *bytes) {
+    EVP_MD_CTX *ctx = sha256_begin();
+    if (!ctx) return -1;
     unsigned char own[16 << 10];
     int shared = hash_block_take();
     unsigned char *buf = shared ? hash_block : own;
@@ -143,14 +161,25 @@ static int sha256_fd(int fd, off_t size, char hex[65], uint64_t *bytes) {
         if ((size_t)n < cap && total == (uint64_t)size) break;
     }
     if (shared) pthread_mutex_unlock(&hash_block_lock);
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned int len = 0;
-    if (rc == 0 && (!crypto.final(ctx, digest, &len) || len != 32)) rc = -1, errno = EIO;
-    crypto.ctx_free(ctx);
-    if (rc) return -1;
-    for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+    if (rc) {
+        crypto.ctx_free(ctx);
+        return -1;
+    }
     *bytes = total;
-    return 0;
+    return sha256_end(ctx, hex);
+}
+
+/* SHA-256 of the bytes of parts[0 .. count), one after the other. */
+static int sha256_parts(const fg_file_part *parts, size_t count, char hex[65], uint64_t *bytes) {
+    EVP_MD_CTX *ctx = sha256_begin();
+    if (!ctx) return -1;
+    uint64_t total = 0;
+    for (size_t i = 0; i < count; i++) {
+        crypto.update(ctx, parts[i].data, parts[i].size);
+        total += parts[i].size;
+    }
+    *bytes = total;
+    return sha256_end(ctx, hex);
 }
 
 static int64_t mtime_ns(const struct stat *st) {
@@ -174,17 +203,74 @@ static int sha256_at(int dfd, const char *name, fg_batch_output *o) {
 
 int fg_batch_sha256_file(const char *path, fg_batch_output *o) { return sha256_at(AT_FDCWD, path, o); }
 
+/* ---- hashed as written ---------------------------------------------- */
+
+/* The written file's hash and stamps: from its bytes in memory when the
+ * host wrote them, else read from its temporary file. */
+static int hash_written(const fg_output_written *ow, fg_batch_output *o) {
+    if (!ow->parts) return sha256_at(ow->dfd, ow->tmp_name, o);
+    o->mtime_ns = mtime_ns(ow->st);
+    o->inode = (uint64_t)ow->st->st_ino;
+    return sha256_parts(ow->parts, ow->part_count, o->sha256, &o->bytes);
+}
+
+void fg_batch_hash_written(void *written, const fg_output_written *ow) {
+    fg_batch_written *w = written;
+    double t0 = fg_clock_mono(), c0 = fg_clock_thread_cpu();
+    fg_batch_output o = {0};
+    size_t i = 0;
+    while (i < w->count && strcmp(w->files[i].path, ow->path) != 0) i++;
+    fg_batch_output *n = i < w->count ? w->files : realloc(w->files, (w->count + 1) * sizeof *n);
+    if (n && hash_written(ow, &o) == 0 && (i < w->count || (o.path = fg_strdup(ow->path)))) {
+        w->files = n;
+        if (i < w->count) o.path = n[i].path; /* written again: the last bytes count */
+        else w->count++;
+        n[i] = o;
+    } else if (n) {
+        w->files = n;
+    }
+    w->ms += (fg_clock_mono() - t0) * 1000;
+    w->cpu_ms += (fg_clock_thread_cpu() - c0) * 1000;
+}
+
+void fg_batch_written_clear(fg_batch_written *w) {
+    for (size_t i = 0; i < w->count; i++) free(w->files[i].path);
+    free(w->files);
+    memset(w, 0, sizeof *w);
+}
+
+/* The entry of w for the file abs whose stamps st are those it was
+ * hashed with, or NULL. */
+static const fg_batch_output *written_as(const fg_batch_written *w, const char *abs, const struct stat *st) {
+    for (size_t i = 0; w && i < w->count; i++) {
+        const fg_batch_output *o = &w->files[i];
+        if (strcmp(o->path, abs) == 0)
+            return S_ISREG(st->st_mode) && o->bytes == (uint64_t)st->st_size && o->inode == (uint64_t)st->st_ino &&
+                           o->mtime_ns == mtime_ns(st)
+                       ? o
+                       : NULL;
+    }
+    return NULL;
+}
+
 /* ---- the row's outputs ---------------------------------------------- */
 
-/* The file `name` in the folder dfd, whose path is abs, hashed into rec. */
-static int add_output(fg_batch_record *rec, const char *row_dir, int dfd, const char *name, const char *abs,
-                      char **why) {
+/* The file `name` in the folder dfd, whose path is abs, hashed into rec
+ * (from w if it is as it was written). */
+static int add_output(fg_batch_record *rec, const char *row_dir, const fg_batch_written *w, int dfd, const char *name,
+                      const char *abs, char **why) {
     fg_batch_output *n = realloc(rec->outputs, (rec->output_count + 1) * sizeof *n);
     if (!n) return *why = fg_strdup("out of memory"), -1;
     rec->outputs = n;
     fg_batch_output *o = &n[rec->output_count];
     memset(o, 0, sizeof *o);
-    if (sha256_at(dfd, name, o)) {
+    struct stat st;
+    const fg_batch_output *known =
+        w && fstatat(dfd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 ? written_as(w, abs, &st) : NULL;
+    if (known) {
+        *o = *known;
+        o->path = NULL;
+    } else if (sha256_at(dfd, name, o)) {
         *why = fg_strfmt("cannot read the output %s: %s", abs, strerror(errno));
         return -1;
     }
@@ -205,7 +291,8 @@ static int cmp_name(const void *a, const void *b) {
 
 /* The files below a folder, in name order, leaving temporary files out;
  * each opened from the folder (no path walk), its type from the listing. */
-static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs, int depth, char **why) {
+static int add_folder(fg_batch_record *rec, const char *row_dir, const fg_batch_written *w, const char *abs, int depth,
+                      char **why) {
     DIR *d = opendir(abs);
     if (!d) return *why = fg_strfmt("cannot list the output folder %s: %s", abs, strerror(errno)), -1;
     listed_file *names = NULL;
@@ -239,8 +326,8 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs
         struct stat st;
         if (p && type == DT_UNKNOWN && fstatat(dfd, names[i].name, &st, AT_SYMLINK_NOFOLLOW) == 0)
             type = S_ISDIR(st.st_mode) ? DT_DIR : S_ISREG(st.st_mode) ? DT_REG : DT_UNKNOWN;
-        if (p && type == DT_DIR && depth > 0) rc = add_folder(rec, row_dir, p, depth - 1, why);
-        else if (p && type == DT_REG) rc = add_output(rec, row_dir, dfd, names[i].name, p, why);
+        if (p && type == DT_DIR && depth > 0) rc = add_folder(rec, row_dir, w, p, depth - 1, why);
+        else if (p && type == DT_REG) rc = add_output(rec, row_dir, w, dfd, names[i].name, p, why);
         free(p);
         free(names[i].name);
     }
@@ -249,13 +336,13 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const char *abs
     return rc;
 }
 
-int fg_batch_collect_outputs(const char *row_dir, fg_batch_record *rec, char **why) {
+int fg_batch_collect_outputs(const char *row_dir, const fg_batch_written *w, fg_batch_record *rec, char **why) {
     *why = NULL;
     /* The folder is made by the row's first output: a graph that writes
      * no file leaves none, and the row is done with no outputs. */
     struct stat st;
     if (lstat(row_dir, &st) != 0 && errno == ENOENT) return 0;
-    return add_folder(rec, row_dir, row_dir, OUTPUT_DEPTH, why);
+    return add_folder(rec, row_dir, w, row_dir, OUTPUT_DEPTH, why);
 }
 
 /* ---- the shared files it used ------------------------------------- */
@@ -268,7 +355,7 @@ static pthread_mutex_t hashed_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* o (path set) from the memo when the file's stamps are those it was
  * hashed with, else hashed now and remembered.  0, or -1 with errno. */
-static int hash_shared(const char *abs, fg_batch_output *o) {
+static int hash_shared(const char *abs, const fg_batch_written *w, fg_batch_output *o) {
     struct stat st;
     if (lstat(abs, &st)) return -1;
     pthread_mutex_lock(&hashed_lock);
@@ -284,7 +371,13 @@ static int hash_shared(const char *abs, fg_batch_output *o) {
     }
     pthread_mutex_unlock(&hashed_lock);
     if (found) return 0;
-    if (fg_batch_sha256_file(abs, o)) return -1;
+    const fg_batch_output *known = written_as(w, abs, &st);
+    if (known) {
+        memcpy(o->sha256, known->sha256, sizeof o->sha256);
+        o->bytes = known->bytes, o->inode = known->inode, o->mtime_ns = known->mtime_ns;
+    } else if (fg_batch_sha256_file(abs, o)) {
+        return -1;
+    }
     fg_batch_output keep = *o;
     keep.path = fg_strdup(abs);
     pthread_mutex_lock(&hashed_lock);
@@ -295,8 +388,8 @@ static int hash_shared(const char *abs, fg_batch_output *o) {
     return 0;
 }
 
-int fg_batch_collect_shared(const char *out_root, const char *const *paths, size_t count, fg_batch_record *rec,
-                            char **why) {
+int fg_batch_collect_shared(const char *out_root, const char *const *paths, size_t count, const fg_batch_written *w,
+                            fg_batch_record *rec, char **why) {
     *why = NULL;
     char *dir = fg_strfmt("%s/" FG_BATCH_SHARED_DIR, out_root);
     rec->shared = calloc(count ? count : 1, sizeof *rec->shared);
@@ -310,7 +403,7 @@ int fg_batch_collect_shared(const char *out_root, const char *const *paths, size
         if (strncmp(paths[i], dir, n) != 0 || paths[i][n] != '/') {
             *why = fg_strfmt("the shared file %s is not in %s", paths[i], dir);
             rc = -1;
-        } else if (hash_shared(paths[i], &rec->shared[rec->shared_count])) {
+        } else if (hash_shared(paths[i], w, &rec->shared[rec->shared_count])) {
             *why = fg_strfmt("cannot read the shared file %s: %s", paths[i], strerror(errno));
             rc = -1;
         } else if (!(rec->shared[rec->shared_count++].path = fg_strdup(paths[i] + n + 1))) {
@@ -523,7 +616,7 @@ static int files_intact(const fg_batch_output *files, size_t count, const char *
         /* The size first: a file cut short is found without reading it. */
         int ok = p && lstat(p, &st) == 0 && S_ISREG(st.st_mode) && (uint64_t)st.st_size == o->bytes;
         if (ok && !(o->inode && (uint64_t)st.st_ino == o->inode && mtime_ns(&st) == o->mtime_ns))
-            ok = (shared ? hash_shared(p, &now) : fg_batch_sha256_file(p, &now)) == 0 && now.bytes == o->bytes &&
+            ok = (shared ? hash_shared(p, NULL, &now) : fg_batch_sha256_file(p, &now)) == 0 && now.bytes == o->bytes &&
                  strcmp(now.sha256, o->sha256) == 0;
         free(p);
         if (!ok) return 0;

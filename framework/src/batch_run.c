@@ -346,8 +346,9 @@ static const char *failed_node(const fg_runtime *rt) {
 typedef struct finish_job {
     long idx;
     fg_batch_record rec;
-    char *out_dir;         /* the outputs to hash; NULL when the row failed */
-    fg_shared_used shared; /* the files in OUT/shared it used */
+    char *out_dir;            /* the outputs to hash; NULL when the row failed */
+    fg_shared_used shared;    /* the files in OUT/shared it used */
+    fg_batch_written written; /* the files its nodes wrote, hashed then */
 } finish_job;
 
 /* One reply line in one write(), shorter than PIPE_BUF so that the pipe
@@ -386,9 +387,10 @@ static void finish_row(batch_ctx *c, finish_job *job) {
     test_hold(row->id);
     double t0 = fg_clock_mono(), c0 = fg_clock_thread_cpu();
     char *why = NULL;
-    if (job->out_dir &&
-        (fg_batch_collect_outputs(job->out_dir, rec, &why) ||
-         fg_batch_collect_shared(c->out_root, (const char *const *)job->shared.paths, job->shared.count, rec, &why))) {
+    const fg_batch_written *w = &job->written;
+    if (job->out_dir && (fg_batch_collect_outputs(job->out_dir, w, rec, &why) ||
+                         fg_batch_collect_shared(c->out_root, (const char *const *)job->shared.paths, job->shared.count,
+                                                 w, rec, &why))) {
         free(rec->reason);
         rec->reason = fg_strdup("runtime");
         fg_batch_row_fail(&c->m, row, NULL, "%s", why);
@@ -399,17 +401,18 @@ static void finish_row(batch_ctx *c, finish_job *job) {
     why = NULL;
     if (!rec->done && !rec->error) rec->error = fg_strdup(row->error);
     rec->finished = fg_clock_wall();
-    /* The record holds the times before its own write; the reply after. */
-    rec->hash_ms = (fg_clock_mono() - t0) * 1000;
-    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000;
+    /* The record holds the times before its own write; the reply after.
+     * Hashing while the nodes wrote counts here, not in the evaluation. */
+    rec->hash_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
+    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->cpu_ms;
     const char *status = rec->done ? "done" : "failed";
     if (fg_batch_record_write(c->out_root, rec, &why)) {
         fprintf(stderr, "facegraph batch: %s\n", why);
         free(why);
         status = "failed";
     }
-    rec->hash_ms = (fg_clock_mono() - t0) * 1000;
-    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000;
+    rec->hash_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
+    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->cpu_ms;
     send_reply("%ld %s %.3f %.3f %.3f %.3f %.3f %s\n", job->idx, status, rec->build_ms, rec->eval_ms, rec->cpu_ms,
                rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
 }
@@ -440,14 +443,17 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
         fg_runtime_set_log(rt, worker_on_log, &wl);
         fg_runtime_set_log_level(rt, FG_LOG_WARN);
         fg_diags d = {0};
+        fg_runtime_set_output_hook(rt, fg_batch_hash_written, &job.written);
         double e0 = fg_clock_mono(), c0 = cpu_s();
         int rc = fg_runtime_evaluate(rt, rp.plan, &d);
-        rec->eval_ms = (fg_clock_mono() - e0) * 1000;
-        rec->cpu_ms = (cpu_s() - c0) * 1000;
+        rec->eval_ms = (fg_clock_mono() - e0) * 1000 - job.written.ms;
+        rec->cpu_ms = (cpu_s() - c0) * 1000 - job.written.cpu_ms;
+        fg_runtime_set_output_hook(rt, NULL, NULL);
         if (fg_cancel_requested) {
             fg_diags_free(&d);
             fg_batch_row_plan_free(&rp);
             fg_batch_record_free(rec);
+            fg_batch_written_clear(&job.written);
             return -1;
         }
         if (rc) {
@@ -473,7 +479,7 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
         fg_batch_row_plan_free(&rp);
     }
     if (!job.out_dir) rec->error = fg_strdup(row->error);
-    rec->overhead_ms = (fg_clock_mono() - t0) * 1000 - rec->build_ms - rec->eval_ms;
+    rec->overhead_ms = (fg_clock_mono() - t0) * 1000 - rec->build_ms - rec->eval_ms - job.written.ms;
     /* Outputs in place, no record yet: a worker lost from here on leaves a
      * row to run again, not a crashed one.  The second reply says how it
      * ended. */
@@ -482,6 +488,7 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
     fg_batch_record_free(&job.rec);
     free(job.out_dir);
     fg_shared_used_clear(&job.shared);
+    fg_batch_written_clear(&job.written);
     return 0;
 }
 

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 volatile sig_atomic_t fg_cancel_requested = 0;
@@ -407,20 +408,20 @@ static void discard_open(fg_host_ctx *c, size_t i) {
     c->open[i] = c->open[--c->open_count];
 }
 
-static int h_output_commit(const fg_host *h, const char *path) {
-    fg_host_ctx *c = ctx_of(h);
-    long i = find_open(c, path);
-    if (i < 0) {
-        fg_host_set_error(c, NULL, "output_commit: %s was not begun", path ? path : "(null)");
-        return FG_EINVAL;
-    }
+/* Rename the open output i into place; parts and st are its bytes and
+ * stamps when the host wrote them (NULL: the node did), for the hook. */
+static int commit_open(fg_host_ctx *c, size_t i, const fg_file_part *parts, size_t count, const struct stat *st) {
     fg_host_open_output *o = &c->open[i];
     /* Walk to the folder again: a link put in its way since begin must not
      * redirect the rename. */
     int dfd = open_output_dir(c, o, 0);
     if (dfd < 0) {
-        discard_open(c, (size_t)i);
+        discard_open(c, i);
         return FG_EIO;
+    }
+    if (c->output_hook) {
+        fg_output_written w = {o->path, dfd, o->tmp_name, st ? parts : NULL, st ? count : 0, st};
+        c->output_hook(c->output_hook_user, &w);
     }
     int rc = renameat(dfd, o->tmp_name, dfd, o->name);
     int e = errno;
@@ -428,12 +429,79 @@ static int h_output_commit(const fg_host *h, const char *path) {
     close(dfd);
     if (rc) {
         fg_host_set_error(c, NULL, "cannot write %s: %s", o->path, strerror(e));
-        discard_open(c, (size_t)i);
+        discard_open(c, i);
         return FG_EIO;
     }
     open_output_free(o);
     c->open[i] = c->open[--c->open_count];
     return FG_OK;
+}
+
+static int h_output_commit(const fg_host *h, const char *path) {
+    fg_host_ctx *c = ctx_of(h);
+    long i = find_open(c, path);
+    if (i < 0) {
+        fg_host_set_error(c, NULL, "output_commit: %s was not begun", path ? path : "(null)");
+        return FG_EINVAL;
+    }
+    return commit_open(c, (size_t)i, NULL, 0, NULL);
+}
+
+/* Write parts[0 .. count) to the descriptor, IOV_MAX pieces a call,
+ * resuming after short writes.  0, or -1 with errno. */
+static int write_parts(int fd, const fg_file_part *parts, size_t count) {
+    struct iovec v[64];
+    size_t i = 0, skip = 0; /* the next part, and the bytes of it written */
+    while (i < count) {
+        int n = 0;
+        for (size_t k = i; k < count && n < 64; k++, n++) {
+            v[n].iov_base = (char *)parts[k].data + (k == i ? skip : 0);
+            v[n].iov_len = parts[k].size - (k == i ? skip : 0);
+        }
+        ssize_t w = writev(fd, v, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w < 0) return -1;
+        size_t done = (size_t)w;
+        if (done == 0 && v[0].iov_len) return errno = EIO, -1;
+        while (i < count && done >= parts[i].size - skip) done -= parts[i].size - skip, i++, skip = 0;
+        skip += done;
+    }
+    return 0;
+}
+
+/* Write an output whole from memory; its stamps go to *st.  FG_OK, or an
+ * error set and nothing left behind. */
+static int write_output(fg_host_ctx *c, const char *path, const fg_file_part *parts, size_t count) {
+    int fd = begin_output(c, path);
+    if (fd < 0) return FG_EIO;
+    struct stat st;
+    int bad = write_parts(fd, parts, count) || fstat(fd, &st);
+    int e = errno;
+    if (close(fd) && !bad) bad = 1, e = errno;
+    size_t i = c->open_count - 1; /* begin_output put it last */
+    if (bad) {
+        fg_host_set_error(c, NULL, "%s: write error: %s", c->open[i].path, strerror(e));
+        discard_open(c, i);
+        return FG_EIO;
+    }
+    return commit_open(c, i, parts, count, &st);
+}
+
+/* Parts a node gives: an array unless empty, each with data unless empty. */
+static int parts_ok(const fg_file_part *parts, size_t count) {
+    if (count && !parts) return 0;
+    for (size_t i = 0; i < count; i++)
+        if (parts[i].size && !parts[i].data) return 0;
+    return 1;
+}
+
+static int h_output_write(const fg_host *h, const char *path, const fg_file_part *parts, size_t count) {
+    fg_host_ctx *c = ctx_of(h);
+    if (!parts_ok(parts, count)) {
+        fg_host_set_error(c, NULL, "output_write: %s: a part without its bytes", path ? path : "(null)");
+        return FG_EINVAL;
+    }
+    return write_output(c, path, parts, count);
 }
 
 static void h_output_abort(const fg_host *h, const char *path) {
@@ -447,9 +515,7 @@ static void h_output_abort(const fg_host *h, const char *path) {
 static int h_shared_file(const fg_host *h, const char *name, const fg_file_part *parts, size_t count,
                          const char *beside, char *rel, size_t rel_size) {
     fg_host_ctx *c = ctx_of(h);
-    int bad_parts = count && !parts;
-    for (size_t i = 0; !bad_parts && i < count; i++) bad_parts = parts[i].size && !parts[i].data;
-    if (!c->shared_dir || !beside || !rel || !rel_size || bad_parts) {
+    if (!c->shared_dir || !beside || !rel || !rel_size || !parts_ok(parts, count)) {
         fg_host_set_error(c, NULL, "shared_file: %s",
                           c->shared_dir ? "bad arguments" : "this run has no shared folder");
         return FG_EINVAL;
@@ -470,24 +536,10 @@ static int h_shared_file(const fg_host *h, const char *name, const fg_file_part 
     if (!relative) rc = FG_ENOMEM;
     else if (strlen(relative) >= rel_size)
         rc = FG_EINVAL, fg_host_set_error(c, NULL, "shared_file: %s is too long", relative);
-    if (rc == FG_OK && !fg_shared_file_holds(path, parts, count)) {
-        /* Written as any output (a temporary file renamed into place, no
-         * link followed): rows racing to write it rename the same bytes. */
-        int fd = begin_output(c, path);
-        int bad = fd < 0;
-        for (size_t i = 0; !bad && i < count; i++) bad = fg_files_write_all(fd, parts[i].data, parts[i].size) != 0;
-        int e = errno;
-        if (fd >= 0 && close(fd) && !bad) bad = 1, e = errno;
-        if (fd < 0) {
-            rc = FG_EIO;
-        } else if (bad) {
-            fg_host_set_error(c, NULL, "%s: write error: %s", path, strerror(e));
-            h_output_abort(h, path);
-            rc = FG_EIO;
-        } else if ((rc = h_output_commit(h, path)) == FG_OK) {
-            fg_shared_file_vouch(path);
-        }
-    }
+    /* Written as any output (a temporary file renamed into place, no link
+     * followed): rows racing to write it rename the same bytes. */
+    if (rc == FG_OK && !fg_shared_file_holds(path, parts, count) && (rc = write_output(c, path, parts, count)) == FG_OK)
+        fg_shared_file_vouch(path);
     if (rc == FG_OK) {
         strcpy(rel, relative);
         if (c->shared_used && fg_shared_used_add(c->shared_used, path)) rc = FG_ENOMEM;
@@ -674,6 +726,7 @@ void fg_host_init(fg_host_ctx *c, const char *node_id, const char *type_id, cons
     c->host.curve_eval = h_curve_eval;
     c->host.keep_in_memory = h_keep_in_memory;
     c->host.shared_file = h_shared_file;
+    c->host.output_write = h_output_write;
     c->node_id = node_id ? node_id : "";
     c->type_id = type_id ? type_id : "";
     c->plugin = plugin;

@@ -58,6 +58,8 @@ struct fg_runtime {
     int disk_warned;            /* a failed write was reported (once is enough) */
     atomic_int cancel;          /* fg_runtime_cancel: stop the evaluation in progress */
     fg_shared_used shared_used; /* the last evaluation's shared files */
+    fg_output_hook_fn output_hook;
+    void *output_hook_user;
 };
 
 /* Bump when what the key covers changes meaning, or when a host service
@@ -121,6 +123,11 @@ void fg_runtime_set_progress(fg_runtime *rt, fg_progress_fn fn, void (*node_done
     rt->progress = fn;
     rt->node_done = node_done;
     rt->user = user;
+}
+
+void fg_runtime_set_output_hook(fg_runtime *rt, fg_output_hook_fn fn, void *user) {
+    rt->output_hook = fn;
+    rt->output_hook_user = user;
 }
 
 const fg_run_report *fg_runtime_report(const fg_runtime *rt) { return &rt->report; }
@@ -520,6 +527,8 @@ static void node_host(fg_runtime *rt, const fg_plan *plan, const node_eval *ne, 
     h->progress_fn = rt->progress;
     h->progress_user = rt->user;
     h->shared_used = &rt->shared_used;
+    h->output_hook = rt->output_hook;
+    h->output_hook_user = rt->output_hook_user;
     *cap = (log_capture){rt, {0}, 0};
     if (ne->on_disk) {
         h->log_fn = capture_log;

@@ -164,6 +164,17 @@ typedef int (*fg_gltf_rig_fn)(void *user, const fg_gltf_piece *pieces, size_t co
 int fg_gltf_write_rigged_fd(const fg_gltf_scene *scene, int fd, fg_gltf_rig_fn rig, void *user, const char *name,
                             char *err, size_t err_size);
 
+/* Takes a written file's bytes (pieces[0 .. count), one after the
+ * other, in place) and puts them where they belong.  0, or -1 with a
+ * message in err. */
+typedef int (*fg_gltf_sink_fn)(void *user, const fg_gltf_piece *pieces, size_t count, char *err, size_t err_size);
+
+/* fg_gltf_write_fd, or with `rig` fg_gltf_write_rigged_fd (binary is then
+ * ignored), handing the file to `sink` instead of a descriptor.  Codes as
+ * fg_gltf_write; a failing sink is FG_EIO with its message. */
+int fg_gltf_write_to(const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *rig_user, fg_gltf_sink_fn sink,
+                     void *sink_user, const char *name, char *err, size_t err_size);
+
 #ifdef __cplusplus
 }
 #endif

@@ -855,28 +855,47 @@ static void free_writer(writer *w) {
     free(w->out);
 }
 
-/* Build `scene` and write it to fd with the writer w; 0 or w->code. */
-static int run(writer *w, const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *user, int fd) {
+/* Hand every piece to the sink, in order. */
+static void hand_over(writer *w, fg_gltf_sink_fn sink, void *user) {
+    fg_gltf_piece *p = malloc((w->out_count ? w->out_count : 1) * sizeof *p);
+    if (!p) fail(w, FG_ENOMEM, "out of memory");
+    for (size_t i = 0; i < w->out_count; i++) p[i] = (fg_gltf_piece){w->out[i].iov_base, w->out[i].iov_len};
+    char msg[sizeof w->msg] = "";
+    const int rc = sink(user, p, w->out_count, msg, sizeof msg);
+    free(p);
+    if (rc) fail(w, FG_EIO, "%s", msg[0] ? msg : "the file could not be written");
+}
+
+/* Where the file goes: to fd, or handed to sink. */
+typedef struct target {
+    int fd;
+    fg_gltf_sink_fn sink;
+    void *user;
+} target;
+
+/* Build `scene` and write it with the writer w; 0 or w->code. */
+static int run(writer *w, const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *user, const target *t) {
     if (setjmp(w->on_fail)) return w->code;
     w->split = rig != NULL;
     build(w, scene);
     if (rig) gltf_rigged(w, rig, user);
     else if (binary) glb(w);
     else gltf_text(w);
-    write_all(w, fd);
+    if (t->sink) hand_over(w, t->sink, t->user);
+    else write_all(w, t->fd);
     return 0;
 }
 
-/* Build `scene` and write it to fd; a failure is "<name>: <message>" in err. */
-static int write_scene(const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *user, int fd, const char *name,
-                       char *err, size_t err_size) {
+/* Build `scene` and write it; a failure is "<name>: <message>" in err. */
+static int write_scene(const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *user, const target *t,
+                       const char *name, char *err, size_t err_size) {
     if (err && err_size) err[0] = 0;
     writer *w = calloc(1, sizeof *w);
     if (!w) {
         if (err && err_size) snprintf(err, err_size, "%s: out of memory", name);
         return FG_ENOMEM;
     }
-    const int rc = run(w, scene, binary, rig, user, fd);
+    const int rc = run(w, scene, binary, rig, user, t);
     if (rc && err && err_size) snprintf(err, err_size, "%s: %s", name, w->msg);
     free_writer(w);
     free(w);
@@ -896,7 +915,7 @@ int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char
         if (err && err_size) snprintf(err, err_size, "%s", why);
         return FG_EIO;
     }
-    const int rc = write_scene(scene, binary, NULL, NULL, fileno(file.f), path, err, err_size);
+    const int rc = write_scene(scene, binary, NULL, NULL, &(target){fileno(file.f), NULL, NULL}, path, err, err_size);
     if (rc) {
         fg_files_abort(&file);
         return rc;
@@ -909,7 +928,7 @@ int fg_gltf_write(const fg_gltf_scene *scene, const char *path, int binary, char
 }
 
 int fg_gltf_write_fd(const fg_gltf_scene *scene, int fd, int binary, const char *name, char *err, size_t err_size) {
-    return write_scene(scene, binary, NULL, NULL, fd, name, err, err_size);
+    return write_scene(scene, binary, NULL, NULL, &(target){fd, NULL, NULL}, name, err, err_size);
 }
 
 int fg_gltf_write_rigged_fd(const fg_gltf_scene *scene, int fd, fg_gltf_rig_fn rig, void *user, const char *name,
@@ -918,5 +937,14 @@ int fg_gltf_write_rigged_fd(const fg_gltf_scene *scene, int fd, fg_gltf_rig_fn r
         if (err && err_size) snprintf(err, err_size, "%s: no rig callback", name);
         return FG_EINVAL;
     }
-    return write_scene(scene, 0, rig, user, fd, name, err, err_size);
+    return write_scene(scene, 0, rig, user, &(target){fd, NULL, NULL}, name, err, err_size);
+}
+
+int fg_gltf_write_to(const fg_gltf_scene *scene, int binary, fg_gltf_rig_fn rig, void *rig_user, fg_gltf_sink_fn sink,
+                     void *sink_user, const char *name, char *err, size_t err_size) {
+    if (!sink) {
+        if (err && err_size) snprintf(err, err_size, "%s: no sink", name);
+        return FG_EINVAL;
+    }
+    return write_scene(scene, binary && !rig, rig, rig_user, &(target){-1, sink, sink_user}, name, err, err_size);
 }

@@ -102,11 +102,22 @@ static int wav_process(void *inst, const fg_params *params, const fg_buffer *con
         h->error(h, NULL, "input 'audio' has no samples (zero-length clip); not writing %s", path);
         return FG_EINVAL;
     }
+    const fg_wav_encoding enc = (fg_wav_encoding)fg_param(params, "encoding")->i;
+    char err[512];
+    if (FG_HOST_HAS(h, output_write)) { /* the host sees the bytes as they go */
+        unsigned char *file;
+        size_t size;
+        if (fg_wav_encode(path, a->samples, a->count, a->sample_rate, enc, &file, &size, err, sizeof err) != 0) {
+            h->error(h, NULL, "%s", err);
+            return FG_EIO;
+        }
+        int rc = h->output_write(h, path, &(fg_file_part){file, size}, 1);
+        free(file);
+        return rc;
+    }
     int fd = output_fd(h, path);
     if (fd < 0) return FG_EIO;
-    char err[512];
-    if (fg_wav_write_fd(fd, path, a->samples, a->count, a->sample_rate,
-                        (fg_wav_encoding)fg_param(params, "encoding")->i, err, sizeof err) != 0) {
+    if (fg_wav_write_fd(fd, path, a->samples, a->count, a->sample_rate, enc, err, sizeof err) != 0) {
         close(fd);
         h->error(h, NULL, "%s", err);
         h->output_abort(h, path);
@@ -417,6 +428,25 @@ static int put_shared_rig(void *user, const fg_gltf_piece *pieces, size_t count,
     return -1;
 }
 
+/* A glTF writer's sink: the file to the host, written as an output. */
+typedef struct host_output {
+    const fg_host *h;
+    const char *path;
+    int refused; /* output_write failed, and has set the node's error */
+} host_output;
+
+static int put_output(void *user, const fg_gltf_piece *pieces, size_t count, char *err, size_t err_size) {
+    host_output *t = user;
+    fg_file_part *parts = malloc((count ? count : 1) * sizeof *parts);
+    if (!parts) return snprintf(err, err_size, "out of memory"), -1;
+    for (size_t i = 0; i < count; i++) parts[i] = (fg_file_part){pieces[i].data, pieces[i].size};
+    const int rc = t->h->output_write(t->h, t->path, parts, count);
+    free(parts);
+    t->refused = rc != FG_OK;
+    if (rc != FG_OK) snprintf(err, err_size, "the host could not write it");
+    return rc == FG_OK ? 0 : -1;
+}
+
 static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {
     (void)inst;
     (void)out;
@@ -447,19 +477,26 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
                              .rig = rig ? put_shared_rig : NULL,
                              .rig_user = &shared,
                              .peak = &peak};
-    const int fd = output_fd(h, path);
-    if (fd < 0) {
+    /* Handed to the host whole when it takes the bytes (it sees them as
+     * they go), else written to the output's temporary file. */
+    const int in_memory = FG_HOST_HAS(h, output_write);
+    const int fd = in_memory ? -1 : output_fd(h, path);
+    if (!in_memory && fd < 0) {
         fg_resampled_free(&rs);
         return FG_EIO;
     }
     char err[768];
-    rc = fg_gltf_export_fd(mesh, motion, fd, path, &o, err, sizeof err);
+    host_output target = {h, path, 0};
+    rc = in_memory ? fg_gltf_export_to(mesh, motion, put_output, &target, path, &o, err, sizeof err)
+                   : fg_gltf_export_fd(mesh, motion, fd, path, &o, err, sizeof err);
     if (rc != FG_OK) {
         const char *msg = strncmp(err, path, strlen(path)) == 0 ? err + strlen(path) + 2 : err;
-        h->error(h, NULL, "%s: %s", path, msg);
-        close(fd);
-        h->output_abort(h, path);
-    } else if ((rc = output_close(h, path, fd)) == FG_OK) {
+        if (!target.refused) h->error(h, NULL, "%s: %s", path, msg); /* else the host said why */
+        if (!in_memory) {
+            close(fd);
+            h->output_abort(h, path);
+        }
+    } else if (in_memory || (rc = output_close(h, path, fd)) == FG_OK) {
         h->log(h, FG_LOG_INFO, "%s: %zu vertices, %zu morph targets, %zu frames at %g fps", path, mesh->vertex_count,
                fg_gltf_export_target_count(motion, rig), motion ? motion->frames : 0, motion ? motion->fps : 0);
         if (rig && peak > 1)
@@ -467,7 +504,7 @@ static int gltf_process(void *inst, const fg_params *p, const fg_buffer *const *
                    "%s: a target's weight reaches %.3g, beyond the rig's reach: the file is exact to %.2g of the "
                    "head's size, not 1e-4",
                    path, peak, 1e-4 * peak);
-        rc = h->output_commit(h, path);
+        if (!in_memory) rc = h->output_commit(h, path);
     }
     fg_resampled_free(&rs);
     return rc;
@@ -586,13 +623,18 @@ static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const
         h->error(h, "params.out", "path too long");
         return FG_EINVAL;
     }
-    int fd = output_fd(h, path);
-    if (fd < 0) return FG_EIO;
-    FILE *f = fdopen(fd, "w");
+    /* In memory when the host takes the bytes (it sees them as they go),
+     * else straight into the output's temporary file. */
+    const int in_memory = FG_HOST_HAS(h, output_write);
+    char *text = NULL;
+    size_t size = 0;
+    int fd = in_memory ? -1 : output_fd(h, path);
+    if (!in_memory && fd < 0) return FG_EIO;
+    FILE *f = in_memory ? open_memstream(&text, &size) : fdopen(fd, "w");
     if (!f) {
-        close(fd);
+        if (fd >= 0) close(fd);
         h->error(h, NULL, "%s: cannot create the file: %s", path, strerror(errno));
-        h->output_abort(h, path);
+        if (!in_memory) h->output_abort(h, path);
         return FG_EIO;
     }
     errno = 0; /* a failed write leaves its errno for the message */
@@ -602,10 +644,14 @@ static int cues_write(const fg_host *h, const char *prefix, cue_kind kind, const
     if (fclose(f) != 0) rc = -1;
     if (rc != 0) {
         h->error(h, NULL, "%s: write error%s%s", path, errno ? ": " : "", errno ? strerror(errno) : "");
-        h->output_abort(h, path);
+        if (!in_memory) h->output_abort(h, path);
+        free(text);
         return FG_EIO;
     }
-    return h->output_commit(h, path);
+    if (!in_memory) return h->output_commit(h, path);
+    rc = h->output_write(h, path, &(fg_file_part){text, size}, 1);
+    free(text);
+    return rc;
 }
 
 static int cues_process(void *inst, const fg_params *p, const fg_buffer *const *in, fg_buffer **out, const fg_host *h) {

@@ -864,9 +864,10 @@ static int pose_keys(fg_gltf_scene *s, const fg_track *pose, const fg_motion *mo
     return FG_OK;
 }
 
-/* Write the export to fd (when >= 0) or else to path; messages name path. */
-static int export_to(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
-                     const fg_gltf_export_opts *o, char *err, size_t err_size) {
+/* Write the export to sink (when not NULL), fd (when >= 0) or else to
+ * path; messages name path. */
+static int export_to(const fg_mesh *mesh, const fg_motion *motion, fg_gltf_sink_fn sink, void *sink_user, int fd,
+                     const char *path, const fg_gltf_export_opts *o, char *err, size_t err_size) {
     const size_t V = mesh->vertex_count;
     int rc = motion ? check_motion(motion, V, err, err_size) : FG_OK;
     if (rc != FG_OK) return rc;
@@ -904,7 +905,9 @@ static int export_to(const fg_mesh *mesh, const fg_motion *motion, int fd, const
         s.fps = motion->fps;
     }
     if (o->pose && (rc = pose_keys(&s, o->pose, motion, &pose_rot, &pose_tr, err, err_size))) goto done;
-    if (o->rig && fd < 0) snprintf(err, err_size, "%s: a rig is written through a descriptor", path), rc = FG_EINVAL;
+    if (sink) rc = fg_gltf_write_to(&s, o->binary, o->rig, o->rig_user, sink, sink_user, path, err, err_size);
+    else if (o->rig && fd < 0)
+        snprintf(err, err_size, "%s: a rig is written through a descriptor", path), rc = FG_EINVAL;
     else if (o->rig) rc = fg_gltf_write_rigged_fd(&s, fd, o->rig, o->rig_user, path, err, err_size);
     else
         rc = fd >= 0 ? fg_gltf_write_fd(&s, fd, o->binary, path, err, err_size)
@@ -919,10 +922,15 @@ done:
 
 int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *path, const fg_gltf_export_opts *o,
                    char *err, size_t err_size) {
-    return export_to(mesh, motion, -1, path, o, err, err_size);
+    return export_to(mesh, motion, NULL, NULL, -1, path, o, err, err_size);
 }
 
 int fg_gltf_export_fd(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
                       const fg_gltf_export_opts *o, char *err, size_t err_size) {
-    return export_to(mesh, motion, fd, path, o, err, err_size);
+    return export_to(mesh, motion, NULL, NULL, fd, path, o, err, err_size);
+}
+
+int fg_gltf_export_to(const fg_mesh *mesh, const fg_motion *motion, fg_gltf_sink_fn sink, void *sink_user,
+                      const char *path, const fg_gltf_export_opts *o, char *err, size_t err_size) {
+    return export_to(mesh, motion, sink, sink_user, -1, path, o, err, err_size);
 }

@@ -57,6 +57,10 @@ int fg_gltf_export(const fg_mesh *mesh, const fg_motion *motion, const char *pat
 int fg_gltf_export_fd(const fg_mesh *mesh, const fg_motion *motion, int fd, const char *path,
                       const fg_gltf_export_opts *o, char *err, size_t err_size);
 
+/* The same handed to sink (fg_gltf.h), which writes it. */
+int fg_gltf_export_to(const fg_mesh *mesh, const fg_motion *motion, fg_gltf_sink_fn sink, void *sink_user,
+                      const char *path, const fg_gltf_export_opts *o, char *err, size_t err_size);
+
 /* A rig's targets are kept for the next export of the same mesh and shapes
  * (in this process); this drops them, and the next rig is made afresh. */
 void fg_gltf_export_forget_rig(void);

@@ -7,6 +7,7 @@
 #include <fcntl.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -68,8 +69,9 @@ static int16_t pcm16(float x) {
     return (int16_t)((float)i > y ? i - 1 : i);
 }
 
-int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
-                    char *err, size_t errlen) {
+/* What a WAV file can hold; 0, or -1 with a message naming `name`. */
+static int check(const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc, char *err,
+                 size_t errlen) {
     if (rate <= 0) {
         snprintf(err, errlen, "%s: invalid sample rate %d Hz", name, rate);
         return -1;
@@ -83,19 +85,49 @@ int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count
         snprintf(err, errlen, "%s: %zu samples at %d Hz do not fit a WAV file's 4 GB", name, count, rate);
         return -1;
     }
+    return 0;
+}
+
+/* Samples [0, k) in the file's encoding at out. */
+static void encode(unsigned char *out, const float *samples, size_t k, fg_wav_encoding enc) {
+    for (size_t i = 0; i < k; i++) {
+        if (enc == FG_WAV_FLOAT) {
+            uint32_t u;
+            memcpy(&u, &samples[i], 4); /* the bits, bit-exact */
+            le32(out + 4 * i, u);
+        } else {
+            le16(out + 2 * i, (uint16_t)pcm16(samples[i]));
+        }
+    }
+}
+
+int fg_wav_encode(const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
+                  unsigned char **file, size_t *size, char *err, size_t errlen) {
+    *file = NULL;
+    *size = 0;
+    if (check(name, samples, count, rate, enc, err, errlen)) return -1;
+    const size_t bytes = enc == FG_WAV_FLOAT ? 4 : 2;
+    unsigned char *p = malloc(64 + count * bytes);
+    if (!p) {
+        snprintf(err, errlen, "%s: out of memory", name);
+        return -1;
+    }
+    size_t n = header(p, count, rate, enc);
+    encode(p + n, samples, count, enc);
+    *file = p;
+    *size = n + count * bytes;
+    return 0;
+}
+
+int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
+                    char *err, size_t errlen) {
+    if (check(name, samples, count, rate, enc, err, errlen)) return -1;
+    const size_t bytes = enc == FG_WAV_FLOAT ? 4 : 2;
     unsigned char buf[64 + BLOCK * 4];
     size_t n = header(buf, count, rate, enc);
     for (size_t done = 0; done < count;) {
         const size_t k = count - done < BLOCK ? count - done : BLOCK;
-        for (size_t i = 0; i < k; i++) {
-            if (enc == FG_WAV_FLOAT) {
-                uint32_t u;
-                memcpy(&u, &samples[done + i], 4); /* the bits, bit-exact */
-                le32(buf + n + 4 * i, u);
-            } else {
-                le16(buf + n + 2 * i, (uint16_t)pcm16(samples[done + i]));
-            }
-        }
+        encode(buf + n, samples + done, k, enc);
         if (fg_files_write_all(fd, buf, n + k * bytes) != 0) {
             snprintf(err, errlen, "%s: cannot write WAV file: %s", name, strerror(errno));
             return -1;

@@ -22,4 +22,10 @@ int fg_wav_write(const char *path, const float *samples, size_t count, int rate,
 int fg_wav_write_fd(int fd, const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
                     char *err, size_t errlen);
 
+/* The whole file in memory: *file (malloc'd, the caller frees it) of
+ * *size bytes, the same bytes fg_wav_write_fd writes.  Returns 0, or -1
+ * with a message naming `name` in err[errlen]. */
+int fg_wav_encode(const char *name, const float *samples, size_t count, int rate, fg_wav_encoding enc,
+                  unsigned char **file, size_t *size, char *err, size_t errlen);
+
 #endif

@@ -653,6 +653,37 @@ def case_shared_rig(runner, work):
     print("ok: one shared rig for 4 rows, recorded with its SHA-256, repaired when damaged or removed")
 
 
+def case_records_exact(runner, work):
+    """Each record lists exactly the row's files with their sizes and
+    SHA-256: those the exporters hand the host in memory (hashed as they
+    are written), a PNG its node writes through a descriptor, and the
+    shared rig."""
+    d = fresh(work, "exact")
+    g = json.load(open(rig_template(d)))
+    g["nodes"]["still"] = {"type": "fg.render.frames/1", "inputs": {"mesh": "head.mesh"},
+                           "params": {"out": "still", "frame": 0, "width": 64, "height": 64}}
+    t = os.path.join(d, "template.json")
+    json.dump(g, open(t, "w"))
+    m = os.path.join(d, "lines.csv")
+    write_csv(m, [("e%d" % i, WORDS[i]) for i in range(3)])
+    out = os.path.join(d, "out")
+    s = summary(batch(runner, m, "--graph", t, "--out", out, "--jobs", "2", check_rc=0))
+    check(s["done"] == 3, "exact: %s" % s)
+    for i in range(3):
+        row = os.path.join(out, "e%d" % i)
+        files = sorted((os.path.relpath(os.path.join(p, n), row), os.path.getsize(os.path.join(p, n)),
+                        sha256(os.path.join(p, n))) for p, _, ns in os.walk(row) for n in ns)
+        rec = json.load(open(os.path.join(out, ".records", "e%d.json" % i)))
+        listed = sorted((f["path"], f["bytes"], f["sha256"]) for f in rec["outputs"])
+        check(listed == files, "e%d: the record says %s, the folder holds %s" % (i, listed, files))
+        check(any(p.endswith(".png") for p, _, _ in files) and any(p.endswith(".wav") for p, _, _ in files),
+              "e%d: expected a PNG and a WAV among %s" % (i, files))
+        (rig,) = glob.glob(os.path.join(out, "shared", "rig-*.bin"))
+        check([(f["path"], f["bytes"], f["sha256"]) for f in rec["shared"]] ==
+              [(os.path.basename(rig), os.path.getsize(rig), sha256(rig))], "e%d: the rig %s" % (i, rec["shared"]))
+    print("ok: 3 records list their rows' files and the rig exactly")
+
+
 CASES = {k[5:]: v for k, v in globals().items() if k.startswith("case_")}
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ env = {"FACEGRAPH_PLUGIN_PATH": f"{o.plugins}:{o.test_plugins}"}
 p = run(o, "--help", env=env)
 check(p.returncode == 0 and "usage: facegraph <command>" in p.stdout and "check-plugin FILE.so" in p.stdout, "--help", p)
 p = run(o, "--version")
-check(p.returncode == 0 and p.stdout.startswith("facegraph ") and "plugin ABI 1.6" in p.stdout, "--version", p)
+check(p.returncode == 0 and p.stdout.startswith("facegraph ") and "plugin ABI 1.7" in p.stdout, "--version", p)
 p = run(o)
 check(p.returncode == 2 and "usage:" in p.stderr, "no command: usage, exit 2", p)
 p = run(o, "frobnicate")

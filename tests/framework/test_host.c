@@ -1,7 +1,8 @@
 /* Host services as a plugin sees them: paths, atomic outputs, buffer
  * ownership, cancellation, per-node random streams. */
-#define _POSIX_C_SOURCE 200809L
+#define _POSIX_C_SOURCE 200809L /* fstatat */
 #include <stdlib.h>
+#include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -23,6 +24,37 @@ static size_t count_files(const char *dir) {
     if (f && fscanf(f, "%zu", &n) != 1) n = 999;
     if (f) pclose(f);
     return n;
+}
+
+/* What the output hook saw of the last file. */
+typedef struct seen {
+    int calls;
+    char path[512];
+    size_t parts, bytes;
+    int had_stamps, tmp_there;
+    ino_t ino;
+} seen;
+
+static void on_output(void *user, const fg_output_written *w) {
+    seen *s = user;
+    s->calls++;
+    snprintf(s->path, sizeof s->path, "%s", w->path);
+    s->parts = w->part_count;
+    s->bytes = 0;
+    for (size_t i = 0; w->parts && i < w->part_count; i++) s->bytes += w->parts[i].size;
+    s->had_stamps = w->st != NULL;
+    s->ino = w->st ? w->st->st_ino : 0;
+    struct stat st;
+    s->tmp_there = fstatat(w->dfd, w->tmp_name, &st, 0) == 0 && (!w->st || st.st_ino == w->st->st_ino);
+}
+
+static char *slurp(const char *path, size_t *n) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return NULL;
+    char *b = calloc(1, 1 << 16);
+    *n = fread(b, 1, (1 << 16) - 1, f);
+    fclose(f);
+    return b;
 }
 
 int main(void) {
@@ -88,6 +120,51 @@ int main(void) {
     fg_host_begin_call(&c);
     CHECK(c.error == NULL);                          /* each call starts clean */
     CHECK(h->output_commit(h, target) == FG_EINVAL); /* not begun */
+
+    /* output_write: the parts one after the other, renamed into place;
+     * the hook sees the bytes and the file's stamps before the rename, and
+     * only the temporary file of an output a node wrote itself. */
+    seen sn = {0};
+    c.output_hook = on_output;
+    c.output_hook_user = &sn;
+    fg_host_begin_call(&c);
+    char *t4 = fg_strfmt("%s/sub/four.txt", out);
+    fg_file_part three[] = {{"ab", 2}, {NULL, 0}, {"cde", 3}};
+    CHECK(FG_HOST_HAS(h, output_write) && h->output_write(h, t4, three, 3) == FG_OK);
+    size_t n = 0;
+    char *got = slurp(t4, &n);
+    CHECK(got && n == 5 && memcmp(got, "abcde", 5) == 0);
+    free(got);
+    struct stat st4;
+    CHECK(stat(t4, &st4) == 0 && sn.calls == 1 && strcmp(sn.path, t4) == 0 && sn.parts == 3 && sn.bytes == 5 &&
+          sn.had_stamps && sn.ino == st4.st_ino && sn.tmp_there);
+    /* More parts than one writev takes, and a part written again whole. */
+    char many[300];
+    fg_file_part lots[300];
+    for (int i = 0; i < 300; i++) many[i] = (char)('a' + i % 26), lots[i] = (fg_file_part){&many[i], 1};
+    CHECK(h->output_write(h, t4, lots, 300) == FG_OK);
+    got = slurp(t4, &n);
+    CHECK(got && n == 300 && memcmp(got, many, 300) == 0);
+    free(got);
+    CHECK(sn.calls == 2 && sn.bytes == 300);
+    /* Bad parts and a path outside: refused, nothing left behind. */
+    fg_file_part bad[] = {{NULL, 4}};
+    char *t5 = fg_strfmt("%s/sub/five.txt", out);
+    CHECK(h->output_write(h, t5, bad, 1) == FG_EINVAL && c.error && strstr(c.error, "a part without its bytes"));
+    CHECK(h->output_write(h, t5, NULL, 2) == FG_EINVAL);
+    CHECK(h->output_write(h, "/tmp/fg-host-test-outside.txt", three, 3) == FG_EIO && !exists(t5) &&
+          !exists("/tmp/fg-host-test-outside.txt") && count_files(sub) == 2 && sn.calls == 2);
+    /* An output the node wrote itself: the hook reads its temporary file. */
+    tmp = h->output_begin(h, t5);
+    if (tmp) {
+        FILE *f = fopen(tmp, "w");
+        fputs("five", f);
+        fclose(f);
+    }
+    CHECK(h->output_commit(h, t5) == FG_OK && sn.calls == 3 && sn.parts == 0 && !sn.had_stamps && sn.tmp_there);
+    c.output_hook = NULL;
+    free(t4);
+    free(t5);
 
     /* Buffers: only buffers of this call can grow; the rest is freed at
      * the end of the call unless kept. */

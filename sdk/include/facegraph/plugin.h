@@ -49,7 +49,7 @@ extern "C" {
 /* ABI version and entry point                                             */
 
 #define FG_ABI_MAJOR 1
-#define FG_ABI_MINOR 6
+#define FG_ABI_MINOR 7
 #define FG_PLUGIN_ENTRY_SYMBOL "facegraph_plugin_v1"
 
 #if defined(__GNUC__)
@@ -592,6 +592,15 @@ struct fg_host {
      * error set.  Check FG_HOST_HAS(h, shared_file). */
     int (*shared_file)(const fg_host *h, const char *name, const fg_file_part *parts, size_t part_count,
                        const char *beside, char *rel, size_t rel_size);
+
+    /* ABI 1.7.  Write the output `path` (an OUTPUT param's path) whole, from
+     * memory: the bytes of parts[0 .. part_count) one after the other go to
+     * a temporary file that is renamed into place, as output_open, a write
+     * and output_commit would do, in one call.  The host sees the bytes
+     * as they go (a batch hashes them there instead of reading the file
+     * back).  Returns 0, or FG_E* with the error set and nothing left
+     * behind.  Check FG_HOST_HAS(h, output_write). */
+    int (*output_write)(const fg_host *h, const char *path, const fg_file_part *parts, size_t part_count);
 };
 
 /* 1 if the host h provides the service `member` (a field added in a later

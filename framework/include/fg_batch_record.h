@@ -59,11 +59,14 @@ int fg_batch_sha256_file(const char *path, fg_batch_output *o);
 
 /* The files a row's nodes wrote, each hashed as it was written, while
  * its bytes were fresh (an output hook of the runtime): paths absolute,
- * with the time that took. */
+ * with the time that took (on the monotonic clock: reading the thread's
+ * CPU clock is a syscall, two per file would cost a tenth of the
+ * hashing; the hashing is all CPU, so the two agree but when the thread
+ * is preempted). */
 typedef struct fg_batch_written {
     fg_batch_output *files;
     size_t count;
-    double ms, cpu_ms;
+    double ms;
 } fg_batch_written;
 
 /* fg_output_hook_fn for a fg_batch_written: hash the file being written.

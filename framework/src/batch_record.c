@@ -216,7 +216,7 @@ static int hash_written(const fg_output_written *ow, fg_batch_output *o) {
 
 void fg_batch_hash_written(void *written, const fg_output_written *ow) {
     fg_batch_written *w = written;
-    double t0 = fg_clock_mono(), c0 = fg_clock_thread_cpu();
+    double t0 = fg_clock_mono();
     fg_batch_output o = {0};
     size_t i = 0;
     while (i < w->count && strcmp(w->files[i].path, ow->path) != 0) i++;
@@ -230,7 +230,6 @@ void fg_batch_hash_written(void *written, const fg_output_written *ow) {
         w->files = n;
     }
     w->ms += (fg_clock_mono() - t0) * 1000;
-    w->cpu_ms += (fg_clock_thread_cpu() - c0) * 1000;
 }
 
 void fg_batch_written_clear(fg_batch_written *w) {

@@ -404,7 +404,7 @@ static void finish_row(batch_ctx *c, finish_job *job) {
     /* The record holds the times before its own write; the reply after.
      * Hashing while the nodes wrote counts here, not in the evaluation. */
     rec->hash_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
-    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->cpu_ms;
+    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->ms;
     const char *status = rec->done ? "done" : "failed";
     if (fg_batch_record_write(c->out_root, rec, &why)) {
         fprintf(stderr, "facegraph batch: %s\n", why);
@@ -412,7 +412,7 @@ static void finish_row(batch_ctx *c, finish_job *job) {
         status = "failed";
     }
     rec->hash_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
-    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->cpu_ms;
+    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->ms;
     send_reply("%ld %s %.3f %.3f %.3f %.3f %.3f %s\n", job->idx, status, rec->build_ms, rec->eval_ms, rec->cpu_ms,
                rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
 }
@@ -447,7 +447,7 @@ static int worker_row(batch_ctx *c, fg_runtime *rt, long idx) {
         double e0 = fg_clock_mono(), c0 = cpu_s();
         int rc = fg_runtime_evaluate(rt, rp.plan, &d);
         rec->eval_ms = (fg_clock_mono() - e0) * 1000 - job.written.ms;
-        rec->cpu_ms = (cpu_s() - c0) * 1000 - job.written.cpu_ms;
+        rec->cpu_ms = (cpu_s() - c0) * 1000 - job.written.ms;
         fg_runtime_set_output_hook(rt, NULL, NULL);
         if (fg_cancel_requested) {
             fg_diags_free(&d);

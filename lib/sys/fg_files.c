@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <facegraph/plugin.h>
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdint.h>
@@ -23,31 +24,53 @@
 
 /* ---- temporary names ------------------------------------------------ */
 
-static uint64_t random_u64(void) {
+/* Random digits for a name, drawn 32 at a time: a batch writes several
+ * files a row, and on some machines each syscall costs microseconds.  The
+ * pool belongs to the process that drew it: a forked child draws its own,
+ * so no name of its can be told from its parent's. */
+static uint64_t random_u64(pid_t pid) {
+    static pthread_mutex_t lock = PTHREAD_MUTEX_INITIALIZER;
+    static uint64_t pool[32];
+    static size_t left;
+    static pid_t owner;
+    pthread_mutex_lock(&lock);
+    if (owner != pid) left = 0;
+    if (!left && getrandom(pool, sizeof pool, GRND_NONBLOCK) == (ssize_t)sizeof pool) left = 32, owner = pid;
     uint64_t r;
-    if (getrandom(&r, sizeof r, GRND_NONBLOCK) == (ssize_t)sizeof r) return r;
-    /* No entropy source: time and address still differ from run to run. */
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    static _Atomic uint64_t counter;
-    return ((uint64_t)ts.tv_nsec << 20) ^ (uint64_t)ts.tv_sec ^ ((uint64_t)getpid() << 40) ^ (uint64_t)(uintptr_t)&ts ^
-           (atomic_fetch_add(&counter, 1) * 0x9e3779b97f4a7c15ull);
+    if (left) {
+        r = pool[--left];
+    } else { /* no entropy source: time and address still differ from run to run */
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        static uint64_t counter;
+        r = ((uint64_t)ts.tv_nsec << 20) ^ (uint64_t)ts.tv_sec ^ ((uint64_t)pid << 40) ^ (uint64_t)(uintptr_t)&ts ^
+            (++counter * 0x9e3779b97f4a7c15ull);
+    }
+    pthread_mutex_unlock(&lock);
+    return r;
 }
 
 /* The machine a pid belongs to, in the first 4 of the random digits: a
  * folder shared with another host (or a container with pids of its own)
- * never has that host's live files taken for a dead local process's. */
+ * never has that host's live files taken for a dead local process's.
+ * Worked out once per process. */
 static unsigned host_tag(void) {
+    static _Atomic unsigned tag; /* the tag + 1; 0: not yet */
+    unsigned t = atomic_load(&tag);
+    if (t) return t - 1;
     char host[256] = "";
     gethostname(host, sizeof host - 1);
     uint32_t h = 2166136261u;
     for (const char *c = host; *c; c++) h = (h ^ (unsigned char)*c) * 16777619u;
-    return (h ^ (h >> 16)) & 0xffffu;
+    t = (h ^ (h >> 16)) & 0xffffu;
+    atomic_store(&tag, t + 1);
+    return t;
 }
 
 static int temp_name(const char *name, char *buf, size_t len) {
-    int n = snprintf(buf, len, ".%.*s" TEMP_TAG "%ld-%04x%012llx", NAME_KEEP, name, (long)getpid(), host_tag(),
-                     (unsigned long long)(random_u64() & 0xffffffffffffull));
+    const pid_t pid = getpid();
+    int n = snprintf(buf, len, ".%.*s" TEMP_TAG "%ld-%04x%012llx", NAME_KEEP, name, (long)pid, host_tag(),
+                     (unsigned long long)(random_u64(pid) & 0xffffffffffffull));
     return n > 0 && (size_t)n < len ? 0 : -1;
 }
 

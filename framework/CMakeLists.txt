@@ -5,7 +5,7 @@ find_package(cJSON CONFIG REQUIRED)
 find_package(ZLIB REQUIRED) # crc32 of node cache files
 
 add_library(fg_framework STATIC
-  src/error.c src/json_pos.c src/registry.c src/plugin_index.c src/buffer.c src/host.c
+  src/error.c src/json_pos.c src/registry.c src/plugin_index.c src/buffer.c src/host.c src/file_identity.c
   src/graph.c src/params.c src/validate.c src/hash.c src/runtime.c
   src/buffer_io.c src/node_cache.c src/fs.c src/output_clash.c src/crash_guard.c
   src/plugin_probe.c src/suggest.c src/desc_check.c src/node_ports.c src/shared_file.c)

@@ -67,8 +67,9 @@ typedef struct fg_file_deps {
     int lost;      /* out of memory: the list is incomplete */
 } fg_file_deps;
 
-/* Add path (normalised against the working dir) with its identity now;
- * a path already there is kept once.  Returns 0, or -1 on OOM (lost set). */
+/* Add path (normalised against the working dir) with its identity now
+ * (fg_file_identity_recent); a path already there is kept once.  Returns
+ * 0, or -1 on OOM (lost set). */
 int fg_file_deps_add(fg_file_deps *d, const char *path);
 /* Add the environment variable name (depends_on_env, ABI 1.2) with its
  * value now, as the dependency "$NAME"; kept once.  0, or -1 on OOM. */
@@ -78,6 +79,9 @@ int fg_file_deps_push(fg_file_deps *d, const char *path, uint64_t identity);
 /* The first dependency whose file no longer has its recorded identity
  * (rewritten, touched, removed or created), or NULL. */
 const char *fg_file_deps_changed(const fg_file_deps *d);
+/* The same as recently seen (fg_file_identity_recent): whether outputs
+ * just made are worth storing, not whether stored ones may be reused. */
+const char *fg_file_deps_changed_recently(const fg_file_deps *d);
 /* A hash of the list (paths and identities), 0 for none: part of what
  * downstream nodes key on. */
 uint64_t fg_file_deps_hash(const fg_file_deps *d);

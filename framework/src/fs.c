@@ -13,41 +13,45 @@
 
 /* ---- walking without links ------------------------------------------ */
 
+/* The directory `part` below fd, not followed if a link; made first when
+ * `create` and it is missing.  A descriptor, or -1 with errno. */
+static int open_part(int fd, const char *part, int create) {
+    const int flags = O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC;
+    int next = openat(fd, part, flags);
+    if (next < 0 && errno == ENOENT && create && (mkdirat(fd, part, 0777) == 0 || errno == EEXIST))
+        next = openat(fd, part, flags);
+    if (next < 0) {
+        /* O_DIRECTORY|O_NOFOLLOW on a link gives ENOTDIR: say ELOOP. */
+        int e = errno;
+        struct stat st;
+        errno = fstatat(fd, part, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode) ? ELOOP : e;
+    }
+    return next;
+}
+
 int fg_fs_open_dir_below(int base, const char *rel, int create) {
-    int fd = openat(base, ".", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-    if (fd < 0) return -1;
     char *copy = fg_strdup(rel ? rel : "");
     if (!copy) {
-        close(fd);
         errno = ENOMEM;
         return -1;
     }
+    /* The walk starts at base itself (not a copy of it: a syscall less). */
+    int fd = base;
     char *save = NULL;
     for (char *part = strtok_r(copy, "/", &save); part; part = strtok_r(NULL, "/", &save)) {
         if (strcmp(part, ".") == 0) continue;
-        if (strcmp(part, "..") == 0) {
-            errno = EINVAL;
-            goto fail;
-        }
-        if (create && mkdirat(fd, part, 0777) && errno != EEXIST) goto fail;
-        int next = openat(fd, part, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
+        int next = strcmp(part, "..") == 0 ? (errno = EINVAL, -1) : open_part(fd, part, create);
+        int e = errno;
+        if (fd != base) close(fd);
         if (next < 0) {
-            /* O_DIRECTORY|O_NOFOLLOW on a link gives ENOTDIR: say ELOOP. */
-            struct stat st;
-            if (fstatat(fd, part, &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode)) errno = ELOOP;
-            goto fail;
+            free(copy);
+            errno = e;
+            return -1;
         }
-        close(fd);
         fd = next;
     }
     free(copy);
-    return fd;
-fail:;
-    int e = errno;
-    free(copy);
-    close(fd);
-    errno = e;
-    return -1;
+    return fd != base ? fd : fcntl(base, F_DUPFD_CLOEXEC, 0);
 }
 
 /* ---- live temporary files, for a signal handler --------------------- */

@@ -2,14 +2,17 @@
 #include "fg_host.h"
 #include "fg_buffer.h"
 #include "fg_error.h"
+#include "fg_file_identity.h"
 #include "fg_fs.h"
 #include "fg_hash.h"
 #include "fg_shared_file.h"
 #include "fg_curve.h"
+#include "fg_clock.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -97,6 +100,8 @@ int fg_path_is_under(const char *path, const char *dir) {
 }
 
 int fg_mkdirs(const char *dir) {
+    struct stat st;
+    if (stat(dir, &st) == 0 && S_ISDIR(st.st_mode)) return 0; /* the usual case: one syscall, not one a level */
     char *p = fg_strdup(dir);
     if (!p) return -1;
     for (char *s = p + 1;; s++) {
@@ -111,7 +116,6 @@ int fg_mkdirs(const char *dir) {
             if (!c) break;
         }
     }
-    struct stat st;
     int ok = stat(p, &st) == 0 && S_ISDIR(st.st_mode);
     free(p);
     if (!ok) errno = ENOTDIR;
@@ -258,6 +262,42 @@ static const char *h_cache_dir(const fg_host *h) {
     return c->cache_dir;
 }
 
+/* realpath of an output's root, as resolved in the last second: a batch
+ * row writes several files under one root, and resolving it costs a
+ * readlink a level.  Links below the root are never followed, whatever
+ * this says (open_output_dir). */
+#define ROOTS_KEPT 8
+static struct {
+    char *path, *real;
+    double at;
+} roots[ROOTS_KEPT];
+static size_t roots_next;
+static pthread_mutex_t roots_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static char *resolve_root(const char *path) {
+    char *real = NULL;
+    const double now = fg_clock_mono();
+    pthread_mutex_lock(&roots_lock);
+    for (size_t i = 0; i < ROOTS_KEPT && !real; i++)
+        if (roots[i].path && strcmp(roots[i].path, path) == 0 && now - roots[i].at < 1.0)
+            real = fg_strdup(roots[i].real);
+    pthread_mutex_unlock(&roots_lock);
+    if (real || !(real = realpath(path, NULL))) return real;
+    char *p = fg_strdup(path), *r = fg_strdup(real);
+    pthread_mutex_lock(&roots_lock);
+    size_t i = 0;
+    while (i < ROOTS_KEPT && roots[i].path && strcmp(roots[i].path, path) != 0) i++;
+    if (i == ROOTS_KEPT) i = roots_next++ % ROOTS_KEPT;
+    free(roots[i].path);
+    free(roots[i].real);
+    roots[i].path = p && r ? p : NULL;
+    roots[i].real = p && r ? r : NULL;
+    roots[i].at = now;
+    if (!roots[i].path) free(p), free(r);
+    pthread_mutex_unlock(&roots_lock);
+    return real;
+}
+
 /* Where an output's folder is walked from: the output folder or the cache
  * dir it lies under (the user's own, so links leading to it count), or its
  * parent when outputs may go anywhere.  Sets the open entry's root (made
@@ -280,7 +320,7 @@ static int locate_output(fg_host_ctx *c, fg_host_open_output *o) {
     if (o->rel_dir && o->name) {
         if (*base_copy && fg_mkdirs(base_copy)) {
             fg_host_set_error(c, NULL, "cannot create folder %s: %s", base_copy, strerror(errno));
-        } else if (!(o->root = realpath(*base_copy ? base_copy : "/", NULL))) {
+        } else if (!(o->root = resolve_root(*base_copy ? base_copy : "/"))) {
             fg_host_set_error(c, NULL, "cannot resolve folder %s: %s", base_copy, strerror(errno));
         } else {
             rc = 0;
@@ -294,6 +334,7 @@ static int locate_output(fg_host_ctx *c, fg_host_open_output *o) {
  * made on the way when `create`.  A descriptor, or -1 with the error set. */
 static int open_output_dir(fg_host_ctx *c, const fg_host_open_output *o, int create) {
     int root = open(o->root, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (root >= 0 && !*o->rel_dir) return root; /* the root itself */
     int fd = root < 0 ? -1 : fg_fs_open_dir_below(root, o->rel_dir, create);
     int e = errno;
     if (root >= 0) close(root);
@@ -319,6 +360,15 @@ static void open_output_free(fg_host_open_output *o) {
     memset(o, 0, sizeof *o);
 }
 
+/* path made absolute against the working folder (asked only for a
+ * relative path) and normalised; NULL on OOM. */
+static char *absolute(const char *path) {
+    char *cwd = path[0] == '/' ? NULL : getcwd(NULL, 0);
+    char *norm = fg_path_join_normalize(cwd ? cwd : "/", path);
+    free(cwd);
+    return norm;
+}
+
 /* Begin an output: check where it goes, create its temporary file (a new
  * file of our own, never a link) and remember it.  Returns the descriptor
  * of the temporary file, or -1 with the error set. */
@@ -327,9 +377,7 @@ static int begin_output(fg_host_ctx *c, const char *path) {
         fg_host_set_error(c, NULL, "output_begin: empty output path");
         return -1;
     }
-    char *cwd = getcwd(NULL, 0);
-    char *norm = fg_path_join_normalize(cwd ? cwd : "/", path);
-    free(cwd);
+    char *norm = absolute(path);
     if (!norm) return -1;
     if (!c->cache_dir) c->cache_dir = fg_host_cache_dir_path();
     int allowed = c->allow_outside || (c->out_dir && fg_path_is_under(norm, c->out_dir)) ||
@@ -386,9 +434,7 @@ static const char *h_output_begin(const fg_host *h, const char *path) {
 static int h_output_open(const fg_host *h, const char *path) { return begin_output(ctx_of(h), path); }
 
 static long find_open(fg_host_ctx *c, const char *path) {
-    char *cwd = getcwd(NULL, 0);
-    char *norm = path ? fg_path_join_normalize(cwd ? cwd : "/", path) : NULL;
-    free(cwd);
+    char *norm = path ? absolute(path) : NULL;
     long found = -1;
     for (size_t i = 0; norm && i < c->open_count; i++)
         if (strcmp(c->open[i].path, norm) == 0) found = (long)i;
@@ -526,9 +572,7 @@ static int h_shared_file(const fg_host *h, const char *name, const fg_file_part 
     }
     char *file = fg_shared_file_name(name, parts, count);
     char *path = file ? fg_strfmt("%s/%s", c->shared_dir, file) : NULL;
-    char *cwd = getcwd(NULL, 0);
-    char *from = fg_path_join_normalize(cwd ? cwd : "/", beside);
-    free(cwd);
+    char *from = absolute(beside);
     char *slash = from ? strrchr(from, '/') : NULL;
     if (slash) *(slash == from ? slash + 1 : slash) = 0;
     char *relative = path && slash ? fg_path_relative(from, path) : NULL;
@@ -554,14 +598,6 @@ static int h_shared_file(const fg_host *h, const char *name, const fg_file_part 
 
 /* ---- file dependencies ---------------------------------------------- */
 
-static uint64_t file_identity(const char *path, int *unsettled) {
-    fg_hasher h;
-    fg_hash_init(&h);
-    int u = fg_hash_file_identity(&h, path);
-    if (unsettled) *unsettled = u;
-    return fg_hash_final(&h);
-}
-
 int fg_file_deps_push(fg_file_deps *d, const char *path, uint64_t identity) {
     if (grow((void **)&d->items, &d->cap, d->count, sizeof *d->items)) return -1;
     char *copy = fg_strdup(path);
@@ -571,9 +607,7 @@ int fg_file_deps_push(fg_file_deps *d, const char *path, uint64_t identity) {
 }
 
 int fg_file_deps_add(fg_file_deps *d, const char *path) {
-    char *cwd = path[0] == '/' ? NULL : getcwd(NULL, 0);
-    char *norm = fg_path_join_normalize(cwd ? cwd : "/", path);
-    free(cwd);
+    char *norm = absolute(path);
     int rc = -1;
     if (norm) {
         rc = 0;
@@ -581,7 +615,7 @@ int fg_file_deps_add(fg_file_deps *d, const char *path) {
         while (i < d->count && strcmp(d->items[i].path, norm) != 0) i++;
         if (i == d->count) {
             int unsettled;
-            uint64_t id = file_identity(norm, &unsettled);
+            uint64_t id = fg_file_identity_recent(norm, &unsettled);
             rc = fg_file_deps_push(d, norm, id);
             if (!rc && unsettled) d->unsettled = 1;
         }
@@ -602,9 +636,11 @@ static uint64_t env_identity(const char *name) {
     return fg_hash_final(&h);
 }
 
-/* A dependency's identity now: "$NAME" is a variable, anything else a file. */
-static uint64_t dep_identity(const char *dep) {
-    return dep[0] == '$' ? env_identity(dep + 1) : file_identity(dep, NULL);
+/* A dependency's identity now (or, when `recent`, as recently seen): "$NAME"
+ * is a variable, anything else a file. */
+static uint64_t dep_identity(const char *dep, int recent) {
+    if (dep[0] == '$') return env_identity(dep + 1);
+    return recent ? fg_file_identity_recent(dep, NULL) : fg_file_identity(dep, NULL);
 }
 
 int fg_file_deps_add_env(fg_file_deps *d, const char *name) {
@@ -618,11 +654,15 @@ int fg_file_deps_add_env(fg_file_deps *d, const char *name) {
     return rc;
 }
 
-const char *fg_file_deps_changed(const fg_file_deps *d) {
+static const char *deps_changed(const fg_file_deps *d, int recent) {
     for (size_t i = 0; i < d->count; i++)
-        if (dep_identity(d->items[i].path) != d->items[i].identity) return d->items[i].path;
+        if (dep_identity(d->items[i].path, recent) != d->items[i].identity) return d->items[i].path;
     return NULL;
 }
+
+const char *fg_file_deps_changed(const fg_file_deps *d) { return deps_changed(d, 0); }
+
+const char *fg_file_deps_changed_recently(const fg_file_deps *d) { return deps_changed(d, 1); }
 
 uint64_t fg_file_deps_hash(const fg_file_deps *d) {
     if (!d->count) return 0;

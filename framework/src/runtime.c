@@ -545,8 +545,8 @@ static void node_host(fg_runtime *rt, const fg_plan *plan, const node_eval *ne, 
 static void store_on_disk(fg_runtime *rt, node_eval *ne, const log_capture *cap) {
     const fg_plan_node *pn = ne->pn;
     cache_entry *e = ne->e;
-    if (rt->disk &&
-        (e->deps.unsettled || e->deps.lost || fg_file_deps_changed(&e->deps) || !plugin_unchanged(pn->type->plugin)))
+    if (rt->disk && (e->deps.unsettled || e->deps.lost || fg_file_deps_changed_recently(&e->deps) ||
+                     !plugin_unchanged(pn->type->plugin)))
         ne->unsettled = 1;
     if (ne->on_disk && !cap->lost && !ne->unsettled &&
         fg_node_cache_store(rt->disk, ne->key, pn->type->full_id, pn->output_count, pn->outputs, e->outputs,

@@ -50,6 +50,7 @@
 #include <fcntl.h>
 #include <math.h>
 #include <poll.h>
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
 #include <stdint.h>
@@ -781,9 +782,43 @@ static int add_listed(listed **v, size_t *n, size_t *cap, const espeak_VOICE *co
     return 0;
 }
 
+/* Where `prog` was found on PATH in the last second: the voice files of
+ * every line ask for the mbrola program, an access() per PATH entry. */
+static struct {
+    char prog[32], path[4096], found[4200];
+    int ok;
+    double at;
+} found_memo;
+static pthread_mutex_t found_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static int find_on_path(const char *prog, const char *path, char *out, size_t n);
+
 int fg_espeak_find_program(const char *prog, char *out, size_t n) {
     const char *path = getenv("PATH");
     if (!path) path = "/bin:/usr/bin";
+    const double now = fg_clock_mono();
+    pthread_mutex_lock(&found_lock);
+    int known = strcmp(found_memo.prog, prog) == 0 && strcmp(found_memo.path, path) == 0 && now - found_memo.at < 1.0;
+    int ok = found_memo.ok;
+    if (known && out && n) snprintf(out, n, "%s", found_memo.found);
+    pthread_mutex_unlock(&found_lock);
+    if (known) return ok;
+    char found[sizeof found_memo.found];
+    ok = find_on_path(prog, path, found, sizeof found);
+    if (out && n) snprintf(out, n, "%s", found);
+    pthread_mutex_lock(&found_lock);
+    if (strlen(prog) < sizeof found_memo.prog && strlen(path) < sizeof found_memo.path) {
+        strcpy(found_memo.prog, prog);
+        strcpy(found_memo.path, path);
+        strcpy(found_memo.found, found);
+        found_memo.ok = ok;
+        found_memo.at = now;
+    }
+    pthread_mutex_unlock(&found_lock);
+    return ok;
+}
+
+static int find_on_path(const char *prog, const char *path, char *out, size_t n) {
     while (*path) {
         size_t k = strcspn(path, ":");
         char full[4200];
@@ -851,7 +886,10 @@ static void list_body(int fd, int audio_fd, void *arg) {
     /* An MBROLA voice loads only if espeak-ng can run the mbrola program
      * (it looks for it on PATH): without one, asking espeak-ng would start
      * it twice per voice in vain (~3 s for the 35 voices). */
-    int have_mbrola = fg_espeak_find_program("mbrola", NULL, 0);
+    /* Not through the memo: its lock may have been held by another thread
+     * when this child was forked. */
+    const char *path = getenv("PATH");
+    int have_mbrola = find_on_path("mbrola", path ? path : "/bin:/usr/bin", NULL, 0);
     for (size_t i = 0; i < n; i++) {
         if (strpbrk(v[i].id, "\t\n") || strpbrk(v[i].name, "\t\n")) continue;
         int mb = strncmp(v[i].id, "mb/", 3) == 0;

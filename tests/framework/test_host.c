@@ -3,11 +3,14 @@
 #define _POSIX_C_SOURCE 200809L /* fstatat */
 #include <stdlib.h>
 #include <string.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "fg_buffer.h"
 #include "fg_error.h"
+#include "fg_file_identity.h"
 #include "fg_host.h"
 #include "fg_check.h"
 
@@ -228,6 +231,30 @@ int main(void) {
     CHECK(fg_buffer_check(mo, why, sizeof why) == -1);
     CHECK_STR(why, "dim 4 is not a multiple of 3");
     fg_buffer_free(mo);
+
+    /* File identities: a fresh one always asks the file, and what it
+     * learns is what the memo gives next; a file changed in the last
+     * seconds is unsettled and never taken from the memo. */
+    const char *idf = "host-test-out/identity.txt";
+    FILE *fi = fopen(idf, "w");
+    fputs("one", fi);
+    fclose(fi);
+    int unsettled = 0;
+    uint64_t id1 = fg_file_identity(idf, &unsettled);
+    CHECK(unsettled == 1);
+    CHECK(fg_file_identity_recent(idf, &unsettled) == id1 && unsettled == 1);
+    struct timespec old_times[2] = {{1000000000, 0}, {1000000000, 0}};
+    CHECK(utimensat(AT_FDCWD, idf, old_times, 0) == 0); /* mtime long ago; ctime is now, so still unsettled */
+    uint64_t id2 = fg_file_identity(idf, &unsettled);
+    CHECK(id2 != id1);
+    CHECK(fg_file_identity_recent(idf, NULL) == id2);
+    fi = fopen(idf, "w");
+    fputs("two, longer", fi);
+    fclose(fi);
+    uint64_t id3 = fg_file_identity(idf, NULL);
+    CHECK(id3 != id2 && fg_file_identity_recent(idf, NULL) == id3);
+    CHECK(fg_file_identity_recent("host-test-out/no-such-file", NULL) ==
+          fg_file_identity("host-test-out/no-such-file", NULL));
 
     fg_host_cleanup(&c);
     free(target);

@@ -23,10 +23,14 @@
  * copy-on-write fault for every page it writes next, at every call.  The
  * server initialises espeak-ng once, and never synthesizes: its children
  * start from the memory a child that initialises the library itself
- * makes (the same samples and events, byte for byte), and only select
- * their voice (a voice the server selected would change them).  The
- * server's children are the process's own (it kills and reaps them here,
- * as those it forks); without a server it forks them itself.
+ * makes (the same samples and events, byte for byte).  For each of the
+ * first voices asked for, a voice server forked from it selects that
+ * voice once, and its children go straight to the synthesis: the voice's
+ * file and dictionary are not read again for every line.  (A child that
+ * selects its voice again after the server did gives other samples;
+ * one selection, in whichever process, gives the same.)  The server's
+ * children are the process's own (it kills and reaps them here, as those
+ * it forks); without a server it forks them itself.
  * The parent also looks up which voice file the voice loads in the voice
  * list it keeps (fg_espeak_voices.h), so that the child loads that file
  * rather than have espeak-ng read every voice file to find it.
@@ -102,6 +106,43 @@ typedef struct collect {
 
 static collect *child_collect; /* the child's only state */
 
+/* Samples gather here and go to the pipe 64 KiB at a time: espeak-ng hands
+ * them over a few milliseconds' worth per callback, and on some machines a
+ * write costs as much as the synthesis of those samples. */
+static unsigned char staged[65536];
+static size_t staged_n;
+
+/* b[0 .. k) into the pipe, or held when the pipe cannot take it now.
+ * 0, or -1 out of memory. */
+static int push_samples(collect *c, const unsigned char *b, size_t k) {
+    if (c->nheld == 0) { /* nothing waiting: straight into the pipe */
+        ssize_t w = write(c->audio_fd, b, k);
+        if (w > 0) {
+            b += w;
+            k -= (size_t)w;
+        }
+    }
+    if (k) {
+        if (c->nheld + k > c->cap) {
+            size_t ncap = c->cap ? c->cap : 131072;
+            while (ncap < c->nheld + k) ncap *= 2;
+            unsigned char *p = realloc(c->held, ncap);
+            if (!p) return -1;
+            c->held = p;
+            c->cap = ncap;
+        }
+        memcpy(c->held + c->nheld, b, k);
+        c->nheld += k;
+    }
+    return 0;
+}
+
+static int flush_staged(collect *c) {
+    int rc = staged_n ? push_samples(c, staged, staged_n) : 0;
+    staged_n = 0;
+    return rc;
+}
+
 static int on_synth(short *wav, int numsamples, espeak_EVENT *events) {
     collect *c = child_collect;
     if (c->failed) return 1;
@@ -113,27 +154,14 @@ static int on_synth(short *wav, int numsamples, espeak_EVENT *events) {
         c->n += (size_t)numsamples;
         const unsigned char *b = (const unsigned char *)wav;
         size_t k = (size_t)numsamples * sizeof *wav;
-        if (c->nheld == 0) { /* nothing waiting: straight into the pipe */
-            ssize_t w = write(c->audio_fd, b, k);
-            if (w > 0) {
-                b += w;
-                k -= (size_t)w;
+        while (k) {
+            size_t take = k < sizeof staged - staged_n ? k : sizeof staged - staged_n;
+            memcpy(staged + staged_n, b, take);
+            staged_n += take, b += take, k -= take;
+            if (staged_n == sizeof staged && flush_staged(c)) {
+                c->failed = 1;
+                return 1;
             }
-        }
-        if (k) {
-            if (c->nheld + k > c->cap) {
-                size_t ncap = c->cap ? c->cap : 131072;
-                while (ncap < c->nheld + k) ncap *= 2;
-                unsigned char *p = realloc(c->held, ncap);
-                if (!p) {
-                    c->failed = 1;
-                    return 1;
-                }
-                c->held = p;
-                c->cap = ncap;
-            }
-            memcpy(c->held + c->nheld, b, k);
-            c->nheld += k;
         }
     }
     for (espeak_EVENT *e = events; e && e->type != espeakEVENT_LIST_TERMINATED; e++) {
@@ -206,7 +234,7 @@ static int child_init(const fg_espeak_api **es, reply *r) {
  * samples and the trailer to audio_fd.  The parent reads the reply and the
  * events first, sizes the audio, then reads the samples. */
 static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
-                                    const char *voice, const char *file_id, int rate, int pitch) {
+                                    const char *voice, const char *file_id, int voice_ready, int rate, int pitch) {
     collect c;
     memset(&c, 0, sizeof c);
     c.audio_fd = audio_fd;
@@ -214,9 +242,9 @@ static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *e
     child_collect = &c;
     if (r.rc != 0) {
         /* the library or its data failed: r says so */
-    } else if (voice_outside(es, voice, r.err, sizeof r.err)) {
+    } else if (!voice_ready && voice_outside(es, voice, r.err, sizeof r.err)) {
         r.rc = FG_EINVAL;
-    } else if (select_voice(es, voice, file_id) != EE_OK) {
+    } else if (!voice_ready && select_voice(es, voice, file_id) != EE_OK) {
         r.rc = FG_EINVAL;
         snprintf(r.err, sizeof r.err,
                  "espeak-ng: unknown voice \"%s\" (try \"en-us\", \"en\", \"de\", \"es\"; "
@@ -234,6 +262,7 @@ static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *e
                 snprintf(r.err, sizeof r.err, "espeak-ng: synthesis failed");
             }
         }
+        if (!c.failed && flush_staged(&c)) c.failed = 1;
         if (c.failed == 1) {
             r.rc = FG_ENOMEM;
             snprintf(r.err, sizeof r.err, "espeak-ng: out of memory");
@@ -266,7 +295,7 @@ static _Noreturn void child_main(int fd, int audio_fd, const fg_espeak_api *es, 
                                  const char *file_id, int rate, int pitch) {
     reply r;
     int sr = child_init(&es, &r);
-    child_request(fd, audio_fd, es, sr, r, text, voice, file_id, rate, pitch);
+    child_request(fd, audio_fd, es, sr, r, text, voice, file_id, 0, rate, pitch);
 }
 
 /* Read exactly n bytes before the deadline.  0 ok, -1 EOF/error, -2 timeout. */
@@ -386,7 +415,7 @@ _Noreturn void fg_espeak_child_ready_main(int fd, int audio_fd, int request_fd) 
     q.text[q.text_len] = 0;
     q.voice[sizeof q.voice - 1] = 0;
     q.file_id[sizeof q.file_id - 1] = 0;
-    child_request(fd, audio_fd, es, sr, r, q.text, q.voice, q.file_id, q.rate, q.pitch);
+    child_request(fd, audio_fd, es, sr, r, q.text, q.voice, q.file_id, 0, q.rate, q.pitch);
 }
 
 /* The program fg_espeak_child.h describes: 0 and its path, or -1 (fork). */
@@ -568,8 +597,20 @@ static void server_prepare(void) {
  * has loaded and initialised. */
 static void server_body(int fd, int audio_fd, const fg_espeak_request *q) {
     child_request(fd, audio_fd, fg_espeak_lib_loaded(), server_rate, server_init, q->has_text ? q->text : NULL,
-                  q->voice, q->file_id, q->rate, q->pitch);
+                  q->voice, q->file_id, q->voice_ready, q->rate, q->pitch);
 }
+
+/* In a voice server: q's voice selected as its children would select it
+ * (a voice outside the data, or one that does not load, is left to them:
+ * they say why). */
+static int server_select(const fg_espeak_request *q) {
+    const fg_espeak_api *es = fg_espeak_lib_loaded();
+    char err[256];
+    if (server_init.rc != 0 || voice_outside(es, q->voice, err, sizeof err)) return -1;
+    return select_voice(es, q->voice, q->file_id) == EE_OK ? 0 : -1;
+}
+
+static const fg_espeak_server_fns server_fns = {server_body, server_prepare, server_select};
 
 /* Have the server start the request (this process has the library
  * loaded): its child is this process's, as one start_child forks.  0, or
@@ -591,7 +632,7 @@ static int server_begin(const char *text, const char *voice, const char *file_id
     int fds[2], afds[2] = {-1, -1};
     pid_t pid = -1;
     if (open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err) == 0) {
-        pid = fg_espeak_server_call(server_body, server_prepare, q, fds[1], afds[1], &j->server);
+        pid = fg_espeak_server_call(&server_fns, q, fds[1], afds[1], &j->server);
         close(fds[1]);
         if (audio) close(afds[1]);
         if (pid > 0) {

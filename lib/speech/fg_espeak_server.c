@@ -12,6 +12,16 @@
  * its children itself, as it does those it forks, and a server that dies
  * takes no call with it.
  *
+ * Voice servers.  With a select callback the server hands a request on to
+ * the voice server of its voice (its message and descriptors as they
+ * came), cloning one for each of the first FG_ESPEAK_VOICE_SERVERS voices;
+ * a voice server selects its voice, says so on its socket, and then forks
+ * the children of its voice.  It is a sibling too, so its children are
+ * the process's; the server says its pid on the ctl of the call that
+ * started it, and the process reaps it with the server.  One that failed
+ * or died leaves its voice to children of the server itself, which
+ * select it.
+ *
  * Why fork the server from the process rather than start a helper
  * program: there is no program to install and find beside every binary
  * that links this library (the runner, the editor, tests, benchmarks),
@@ -47,7 +57,11 @@
 /* How long a caller waits for its child's pid. */
 #define ANSWER_S 10.0
 
-enum { WORD_STARTED = 1, WORD_NOFORK };
+/* Words on a call's ctl: the child's pid, or why there is none; and
+ * before them the pid of a voice server the call went through, a child of
+ * the process too (it reaps it with the server).  On a voice server's
+ * socket, once: whether it selected its voice. */
+enum { WORD_STARTED = 1, WORD_NOFORK, WORD_VOICE_SERVER, WORD_VOICE_READY, WORD_VOICE_FAILED };
 
 typedef struct word {
     int32_t kind, value;
@@ -131,9 +145,30 @@ static void run_child(fg_espeak_body_fn body, pid_t host, int pdeath, int fd, in
     _exit(1);
 }
 
-static void server_main(int sock, fg_espeak_body_fn body, fg_espeak_prepare_fn prepare, pid_t host, int pdeath) {
-    /* Signals as a plain process has them: the host's handlers would run
-     * here on its copies of its state.  Ctrl-C is the host's to handle. */
+/* CLONE_PARENT, which fork() cannot ask for, makes the new process the
+ * host's own.  A raw clone runs no pthread_atfork handlers: none is
+ * needed here, one thread that holds no lock. */
+static pid_t clone_sibling(void) {
+    return (pid_t)syscall(SYS_clone, (unsigned long)(CLONE_PARENT | SIGCHLD), NULL, NULL, NULL, NULL);
+}
+
+static void close_call(int fd, int afd, int ctl) {
+    close(fd);
+    close(ctl);
+    if (afd >= 0) close(afd);
+}
+
+/* Fork the child for the request received (req), from this server. */
+static void start_child(fg_espeak_body_fn body, pid_t host, int pdeath, int fd, int afd, int ctl) {
+    pid_t pid = clone_sibling();
+    if (pid == 0) run_child(body, host, pdeath, fd, afd, ctl);
+    if (pid < 0) say(ctl, WORD_NOFORK, errno);
+    close_call(fd, afd, ctl);
+}
+
+/* Signals as a plain process has them: the host's handlers would run
+ * here on its copies of its state.  Ctrl-C is the host's to handle. */
+static void plain_signals(void) {
     sigset_t none;
     sigemptyset(&none);
     sigprocmask(SIG_SETMASK, &none, NULL);
@@ -141,23 +176,111 @@ static void server_main(int sock, fg_espeak_body_fn body, fg_espeak_prepare_fn p
     signal(SIGPIPE, SIG_IGN);
     signal(SIGTERM, SIG_DFL);
     signal(SIGHUP, SIG_DFL);
-    /* Only the socket: a copy of another descriptor would keep, say, a
-     * pipe the host closes open for as long as the server lives. */
+}
+
+/* ---- voice servers --------------------------------------------------- */
+
+typedef struct voice_server {
+    char voice[64], file_id[64];
+    pid_t pid;
+    int sock; /* -1: its voice could not be selected; children select it */
+} voice_server;
+
+static voice_server voices[FG_ESPEAK_VOICE_SERVERS];
+static int voice_count;
+
+/* Send the request received (req) and its descriptors on sock.  0 sent. */
+static int send_with_fds(int sock, const fg_espeak_request *q, int fd, int afd, int ctl) {
+    int fds[3] = {fd, afd, ctl}, nfd = 3;
+    if (afd < 0) fds[1] = ctl, nfd = 2;
+    struct iovec iov = {(void *)q, offsetof(fg_espeak_request, text) + q->text_len + 1};
+    union {
+        struct cmsghdr h;
+        char buf[CMSG_SPACE(3 * sizeof(int))];
+    } cm;
+    memset(&cm, 0, sizeof cm);
+    struct msghdr mh = {
+        .msg_iov = &iov, .msg_iovlen = 1, .msg_control = cm.buf, .msg_controllen = CMSG_SPACE(nfd * sizeof(int))};
+    struct cmsghdr *c = CMSG_FIRSTHDR(&mh);
+    c->cmsg_level = SOL_SOCKET;
+    c->cmsg_type = SCM_RIGHTS;
+    c->cmsg_len = CMSG_LEN(nfd * sizeof(int));
+    memcpy(CMSG_DATA(c), fds, nfd * sizeof(int));
+    ssize_t n;
+    while ((n = sendmsg(sock, &mh, MSG_NOSIGNAL)) < 0 && errno == EINTR) {}
+    if (n >= 0 && n != (ssize_t)iov.iov_len) errno = EIO;
+    return n == (ssize_t)iov.iov_len ? 0 : -1;
+}
+
+/* A voice server's life: select the voice, say so, then fork a child for
+ * every request its server hands on, with the voice ready. */
+static _Noreturn void voice_main(int sock, const fg_espeak_server_fns *fns, pid_t host, int pdeath) {
+    if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != host) _exit(0);
     fg_espeak_close_others(sock, -1);
-    if (prepare) prepare();
+    const int ok = fns->select(&req) == 0;
+    say(sock, ok ? WORD_VOICE_READY : WORD_VOICE_FAILED, 0);
+    if (!ok) _exit(0);
     for (;;) {
         int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
         if (got < 0) _exit(0);
         if (got == 0) continue;
-        /* CLONE_PARENT, which fork() cannot ask for, makes the child the
-         * process's own.  A raw clone runs no pthread_atfork handlers:
-         * none is needed here, one thread that holds no lock. */
-        pid_t pid = (pid_t)syscall(SYS_clone, (unsigned long)(CLONE_PARENT | SIGCHLD), NULL, NULL, NULL, NULL);
-        if (pid == 0) run_child(body, host, pdeath, fd, afd, ctl);
-        if (pid < 0) say(ctl, WORD_NOFORK, errno);
-        close(fd);
-        close(ctl);
-        if (afd >= 0) close(afd);
+        req.voice_ready = 1;
+        start_child(fns->body, host, pdeath, fd, afd, ctl);
+    }
+}
+
+/* The voice server for req's voice: found, or started for one of the
+ * first voices asked for (its pid said on the call's ctl, for the process
+ * to reap it); NULL when there is none to use. */
+static voice_server *voice_server_for(const fg_espeak_server_fns *fns, pid_t host, int pdeath, int ctl) {
+    for (int i = 0; i < voice_count; i++)
+        if (strcmp(voices[i].voice, req.voice) == 0 && strcmp(voices[i].file_id, req.file_id) == 0)
+            return voices[i].sock >= 0 ? &voices[i] : NULL;
+    if (voice_count == FG_ESPEAK_VOICE_SERVERS) return NULL;
+    int sv[2];
+    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return NULL;
+    pid_t pid = clone_sibling();
+    if (pid == 0) {
+        close(sv[0]);
+        voice_main(sv[1], fns, host, pdeath);
+    }
+    close(sv[1]);
+    if (pid > 0) say(ctl, WORD_VOICE_SERVER, (int)pid);
+    voice_server *v = &voices[voice_count++];
+    snprintf(v->voice, sizeof v->voice, "%s", req.voice);
+    snprintf(v->file_id, sizeof v->file_id, "%s", req.file_id);
+    v->pid = pid;
+    v->sock = -1;
+    word w = {0, 0};
+    struct pollfd pfd = {sv[0], POLLIN, 0};
+    if (pid > 0 && poll(&pfd, 1, (int)(ANSWER_S * 1000)) == 1 && recv(sv[0], &w, sizeof w, 0) == (ssize_t)sizeof w &&
+        w.kind == WORD_VOICE_READY)
+        v->sock = sv[0];
+    else close(sv[0]); /* a voice server that failed has exited (or dies at EOF) */
+    return v->sock >= 0 ? v : NULL;
+}
+
+static void server_main(int sock, const fg_espeak_server_fns *fns, pid_t host, int pdeath) {
+    plain_signals();
+    /* Only the socket: a copy of another descriptor would keep, say, a
+     * pipe the host closes open for as long as the server lives. */
+    fg_espeak_close_others(sock, -1);
+    if (fns->prepare) fns->prepare();
+    for (;;) {
+        int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
+        if (got < 0) _exit(0);
+        if (got == 0) continue;
+        voice_server *v = fns->select ? voice_server_for(fns, host, pdeath, ctl) : NULL;
+        if (v && send_with_fds(v->sock, &req, fd, afd, ctl) == 0) {
+            close_call(fd, afd, ctl);
+            continue;
+        }
+        if (v) { /* it died: its voice's children select it again */
+            close(v->sock);
+            v->sock = -1;
+        }
+        start_child(fns->body, host, pdeath, fd, afd, ctl);
     }
 }
 
@@ -170,9 +293,11 @@ static atomic_int srv_off;
 static struct {
     pid_t owner; /* the process that started it */
     pid_t pid;
-    int sock;   /* -1: none */
-    int failed; /* could not start: this process forks its own children */
-} srv = {0, 0, -1, 0};
+    int sock;                              /* -1: none */
+    int failed;                            /* could not start: this process forks its own children */
+    pid_t voices[FG_ESPEAK_VOICE_SERVERS]; /* its voice servers, our children too */
+    int voice_count;
+} srv = {0, 0, -1, 0, {0}, 0};
 
 /* In a forked process: the server is the parent's; drop this copy of its
  * socket (it would keep the server alive past the parent) and start
@@ -182,20 +307,34 @@ static void forget_server(void) {
     srv.sock = -1;
     srv.pid = srv.owner = 0;
     srv.failed = 0;
+    srv.voice_count = 0;
     pthread_mutex_t fresh = PTHREAD_MUTEX_INITIALIZER;
     srv_mu = fresh;
 }
 
 /* Under srv_mu: close the socket (the server exits at EOF) and reap it,
  * killed first so that this never waits on it. */
+static void reap_killed(pid_t pid) {
+    if (waitpid(pid, NULL, WNOHANG) == 0) {
+        kill(pid, SIGKILL);
+        while (waitpid(pid, NULL, 0) < 0 && errno == EINTR) {}
+    }
+}
+
 static void drop_server(void) {
     close(srv.sock);
     srv.sock = -1;
-    if (waitpid(srv.pid, NULL, WNOHANG) == 0) {
-        kill(srv.pid, SIGKILL);
-        while (waitpid(srv.pid, NULL, 0) < 0 && errno == EINTR) {}
-    }
+    reap_killed(srv.pid);
+    for (int i = 0; i < srv.voice_count; i++) reap_killed(srv.voices[i]);
+    srv.voice_count = 0;
     srv.pid = 0;
+}
+
+/* Under srv_mu: a voice server the server named, to reap with it. */
+static void note_voice_server(pid_t pid) {
+    for (int i = 0; i < srv.voice_count; i++)
+        if (srv.voices[i] == pid) return;
+    if (srv.voice_count < FG_ESPEAK_VOICE_SERVERS) srv.voices[srv.voice_count++] = pid;
 }
 
 /* At exit (or when the library is unloaded): reap the server, so that
@@ -216,7 +355,7 @@ static void init_once(void) {
 }
 
 /* Under srv_mu: fork the server.  0, or -1 (no server: forks stay here). */
-static int start_server(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare) {
+static int start_server(const fg_espeak_server_fns *fns) {
     int sv[2];
     if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return -1;
     pid_t host = getpid();
@@ -231,7 +370,7 @@ static int start_server(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare) {
         if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
         if (getppid() != host) _exit(0);
         close(sv[0]);
-        server_main(sv[1], body, prepare, host, pdeath);
+        server_main(sv[1], fns, host, pdeath);
         _exit(0);
     }
     close(sv[1]);
@@ -250,28 +389,12 @@ static int start_server(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare) {
 static int send_request(const fg_espeak_request *q, int fd, int afd, int *ctl) {
     int cp[2];
     if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, cp) != 0) return -2;
-    int fds[3] = {fd, afd, cp[1]}, nfd = 3;
-    if (afd < 0) fds[1] = cp[1], nfd = 2;
-    struct iovec iov = {(void *)q, offsetof(fg_espeak_request, text) + q->text_len + 1};
-    union {
-        struct cmsghdr h;
-        char buf[CMSG_SPACE(3 * sizeof(int))];
-    } cm;
-    memset(&cm, 0, sizeof cm);
-    struct msghdr mh = {
-        .msg_iov = &iov, .msg_iovlen = 1, .msg_control = cm.buf, .msg_controllen = CMSG_SPACE(nfd * sizeof(int))};
-    struct cmsghdr *c = CMSG_FIRSTHDR(&mh);
-    c->cmsg_level = SOL_SOCKET;
-    c->cmsg_type = SCM_RIGHTS;
-    c->cmsg_len = CMSG_LEN(nfd * sizeof(int));
-    memcpy(CMSG_DATA(c), fds, nfd * sizeof(int));
-    ssize_t n;
-    while ((n = sendmsg(srv.sock, &mh, MSG_NOSIGNAL)) < 0 && errno == EINTR) {}
+    int sent = send_with_fds(srv.sock, q, fd, afd, cp[1]);
     int why = errno;
     close(cp[1]);
-    if (n != (ssize_t)iov.iov_len) {
+    if (sent != 0) {
         close(cp[0]);
-        return n < 0 && (why == EPIPE || why == ECONNRESET || why == ENOTCONN) ? -1 : -2;
+        return why == EPIPE || why == ECONNRESET || why == ENOTCONN ? -1 : -2;
     }
     *ctl = cp[0];
     return 0;
@@ -300,8 +423,7 @@ void fg_espeak_server_drop(pid_t server) {
     pthread_mutex_unlock(&srv_mu);
 }
 
-pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare, fg_espeak_request *q, int fd,
-                            int audio_fd, pid_t *from) {
+pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *q, int fd, int audio_fd, pid_t *from) {
     pthread_once(&init_once_flag, init_once);
     if (atomic_load(&srv_off)) return -1;
     q->magic = REQUEST_MAGIC;
@@ -313,7 +435,7 @@ pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare
     }
     int sent = -2, ctl = -1;
     for (int attempt = 0; attempt < 2; attempt++) { /* a dead server is restarted once */
-        if (srv.sock < 0 && !srv.failed && start_server(body, prepare) != 0) srv.failed = 1;
+        if (srv.sock < 0 && !srv.failed && start_server(fns) != 0) srv.failed = 1;
         if (srv.sock < 0) break;
         sent = send_request(q, fd, audio_fd, &ctl);
         if (sent != -1) break;
@@ -324,7 +446,14 @@ pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare
     if (sent != 0) return -1;
     *from = server;
     word w;
-    int got = read_word(ctl, &w, fg_clock_mono() + ANSWER_S);
+    const double deadline = fg_clock_mono() + ANSWER_S;
+    int got = read_word(ctl, &w, deadline);
+    if (got == 0 && w.kind == WORD_VOICE_SERVER) {
+        pthread_mutex_lock(&srv_mu);
+        if (srv.pid == server && w.value > 0) note_voice_server((pid_t)w.value);
+        pthread_mutex_unlock(&srv_mu);
+        got = read_word(ctl, &w, deadline);
+    }
     close(ctl);
     if (got == 0 && w.kind == WORD_STARTED && w.value > 0) return (pid_t)w.value;
     if (got != 0) fg_espeak_server_drop(server); /* it died, or hangs */
@@ -336,6 +465,14 @@ pid_t fg_espeak_server_pid(void) {
     pid_t pid = srv.sock >= 0 && srv.owner == getpid() ? srv.pid : 0;
     pthread_mutex_unlock(&srv_mu);
     return pid;
+}
+
+int fg_espeak_server_voices(pid_t *pids, int max) {
+    pthread_mutex_lock(&srv_mu);
+    int n = srv.sock >= 0 && srv.owner == getpid() ? srv.voice_count : 0;
+    for (int i = 0; i < n && i < max; i++) pids[i] = srv.voices[i];
+    pthread_mutex_unlock(&srv_mu);
+    return n;
 }
 
 void fg_espeak_server_enable(int on) {

@@ -32,9 +32,10 @@
 typedef struct fg_espeak_request {
     uint32_t magic;
     int32_t rate, pitch;
-    uint8_t has_text;  /* 0: only check the voice */
-    uint8_t has_audio; /* the samples have a pipe of their own */
-    uint8_t pad_[2];
+    uint8_t has_text;    /* 0: only check the voice */
+    uint8_t has_audio;   /* the samples have a pipe of their own */
+    uint8_t voice_ready; /* set by the server: the voice is selected already */
+    uint8_t pad_;
     char voice[64], file_id[64];
     uint32_t text_len;
     char text[FG_SPEECH_MAX_TEXT + 1];
@@ -47,15 +48,32 @@ typedef void (*fg_espeak_body_fn)(int fd, int audio_fd, const fg_espeak_request 
  * first child (espeak-ng's initialisation): each child then starts from
  * the memory it would have made itself. */
 typedef void (*fg_espeak_prepare_fn)(void);
+/* Select q's voice in this process as a child would: 0, or -1 when it
+ * cannot (the child then tries, and says why). */
+typedef int (*fg_espeak_select_fn)(const fg_espeak_request *q);
 
-/* Have this process's server (started on first use, running prepare
- * once (NULL: nothing) and body in its children) start request q (its magic is set here), the child writing
- * to fd and audio_fd (-1: no samples pipe); the descriptors stay the
- * caller's to close.  The pid of the child, a child of this process to
- * reap (*server: the server that started it); -1 when there is no server
- * here: the caller forks the child itself. */
-pid_t fg_espeak_server_call(fg_espeak_body_fn body, fg_espeak_prepare_fn prepare, fg_espeak_request *q, int fd,
-                            int audio_fd, pid_t *server);
+/* The callbacks of a server. */
+typedef struct fg_espeak_server_fns {
+    fg_espeak_body_fn body;       /* in each child                         */
+    fg_espeak_prepare_fn prepare; /* once, before the first child (or NULL) */
+    /* NULL, or: the server keeps a voice server for each of the first
+     * FG_ESPEAK_VOICE_SERVERS voices asked for, forked from it once it is
+     * prepared, which selects that voice and then forks the children
+     * asking for it (q->voice_ready set): a child starts from the memory
+     * it would make itself (the same samples, byte for byte) without
+     * loading its voice and dictionary again. */
+    fg_espeak_select_fn select;
+} fg_espeak_server_fns;
+
+#define FG_ESPEAK_VOICE_SERVERS 4
+
+/* Have this process's server (started on first use) start request q (its
+ * magic is set here), the child writing to fd and audio_fd (-1: no
+ * samples pipe); the descriptors stay the caller's to close.  The pid of
+ * the child, a child of this process to reap (*server: the server that
+ * started it); -1 when there is no server here: the caller forks the
+ * child itself. */
+pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *q, int fd, int audio_fd, pid_t *server);
 
 /* Stop this process's server if it is still `server` (the next call
  * starts another): one of its children overran, and a server that went
@@ -71,6 +89,9 @@ void fg_espeak_close_others(int a, int b);
  * may use one (on by default, off with FG_ESPEAK_SERVER=0; off: every
  * call forks from this process). */
 pid_t fg_espeak_server_pid(void);
+/* For tests: how many voice servers it has named (each a child of this
+ * process), their pids in pids[0 .. max). */
+int fg_espeak_server_voices(pid_t *pids, int max);
 void fg_espeak_server_enable(int on);
 
 /* For tests (fg_espeak.c): the pid of a job's child (-1: none). */

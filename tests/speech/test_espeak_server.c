@@ -117,7 +117,10 @@ static void test_same(void) {
     } lines[] = {{"The old captain walked slowly down to the harbour.", "en-us", 175, 50},
                  {"Guten Tag, wie geht es Ihnen heute?", "de", 150, 40},
                  {"Bonjour, je suis très content de vous voir.", "fr", 200, 60},
-                 {"Yes. No. Maybe, if the weather holds.", "en-gb", 120, 70}};
+                 {"Yes. No. Maybe, if the weather holds.", "en-gb", 120, 70},
+                 /* more voices than the server keeps voice servers for */
+                 {"¿Dónde está la biblioteca, por favor?", "es", 180, 50},
+                 {"Buongiorno, come stai oggi?", "it", 160, 55}};
     for (int pass = 0; pass < 2; pass++)
         for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
             fg_utterance mine, theirs;
@@ -136,6 +139,20 @@ static void test_same(void) {
             if (r2 == 0) fg_utterance_free(&theirs);
         }
     CHECK(fg_espeak_server_pid() == server, "one server for every call");
+    /* The first voices have a voice server each, the others none. */
+    pid_t voices[FG_ESPEAK_VOICE_SERVERS];
+    int nv = fg_espeak_server_voices(voices, FG_ESPEAK_VOICE_SERVERS);
+    CHECK(nv == FG_ESPEAK_VOICE_SERVERS, "%d voice servers", nv);
+    for (int i = 0; i < nv && i < FG_ESPEAK_VOICE_SERVERS; i++) CHECK(parent_of(voices[i]) == getpid());
+    /* A voice server that dies: its voice's lines are as before. */
+    if (nv > 0) {
+        kill(voices[0], SIGKILL);
+        for (int tries = 0; tries < 200 && parent_of(voices[0]) == getpid(); tries++) usleep(5000);
+        fg_utterance after;
+        REQUIRE(synth(line, &after) == 0);
+        CHECK(same_utterance(&served, &after), "after its voice server died, the line changed");
+        fg_utterance_free(&after);
+    }
     fg_utterance_free(&served);
     fg_utterance_free(&again);
 }
@@ -294,8 +311,9 @@ static void test_threads(void) {
     }
     pid_t server = fg_espeak_server_pid();
     CHECK(server > 0);
-    int kids = count_children();
-    CHECK(kids == 1, "%d processes left, not just the server", kids);
+    int kids = count_children(), voices = fg_espeak_server_voices(NULL, 0);
+    CHECK(voices >= 1 && kids == 1 + voices, "%d processes left, not just the server and its %d voice server(s)", kids,
+          voices);
     for (int i = 0; i < THREADS; i++) fg_utterance_free(&expected[i]);
 }
 

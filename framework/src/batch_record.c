@@ -75,6 +75,12 @@ static void crypto_load(void) {
         }
         memcpy(slots[i], &sym, sizeof sym); /* ISO C has no object-to-function cast */
     }
+    /* SHA-256 is the same whatever openssl.cnf says: not reading it spares
+     * each worker a millisecond. */
+    void *init_sym = dlsym(h, "OPENSSL_init_crypto");
+    int (*init)(uint64_t opts, const void *settings) = NULL;
+    if (init_sym) memcpy(&init, &init_sym, sizeof init);
+    if (init) (void)init(OPENSSL_INIT_NO_LOAD_CONFIG, NULL);
     crypto = api;
 }
 
@@ -254,18 +260,27 @@ static const fg_batch_output *written_as(const fg_batch_written *w, const char *
 
 /* ---- the row's outputs ---------------------------------------------- */
 
-/* The file `name` in the folder dfd, whose path is abs, hashed into rec
- * (from w if it is as it was written). */
+/* The entry of w for abs when the listing shows the very file it hashed
+ * there (the inode the host renamed into place), or NULL. */
+static const fg_batch_output *written_here(const fg_batch_written *w, const char *abs, uint64_t ino) {
+    for (size_t i = 0; w && i < w->count; i++)
+        if (strcmp(w->files[i].path, abs) == 0) return w->files[i].inode == ino ? &w->files[i] : NULL;
+    return NULL;
+}
+
+/* The regular file `name` (inode ino, from the listing) in the folder
+ * dfd, whose path is abs, hashed into rec: from w if it is the file the
+ * row's nodes wrote there (their bytes went through the host and were
+ * hashed as they went; a node that wrote it again in place would have
+ * gone around the host), else read now. */
 static int add_output(fg_batch_record *rec, const char *row_dir, const fg_batch_written *w, int dfd, const char *name,
-                      const char *abs, char **why) {
+                      uint64_t ino, const char *abs, char **why) {
     fg_batch_output *n = realloc(rec->outputs, (rec->output_count + 1) * sizeof *n);
     if (!n) return *why = fg_strdup("out of memory"), -1;
     rec->outputs = n;
     fg_batch_output *o = &n[rec->output_count];
     memset(o, 0, sizeof *o);
-    struct stat st;
-    const fg_batch_output *known =
-        w && fstatat(dfd, name, &st, AT_SYMLINK_NOFOLLOW) == 0 ? written_as(w, abs, &st) : NULL;
+    const fg_batch_output *known = written_here(w, abs, ino);
     if (known) {
         *o = *known;
         o->path = NULL;
@@ -282,6 +297,7 @@ static int add_output(fg_batch_record *rec, const char *row_dir, const fg_batch_
 typedef struct listed_file {
     char *name;
     unsigned char type; /* readdir's d_type */
+    uint64_t ino;       /* and d_ino */
 } listed_file;
 
 static int cmp_name(const void *a, const void *b) {
@@ -314,6 +330,7 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const fg_batch_
             rc = -1;
             break;
         }
+        names[n].ino = (uint64_t)e->d_ino;
         names[n++].type = e->d_type;
     }
     if (rc) *why = fg_strdup("out of memory");
@@ -326,7 +343,7 @@ static int add_folder(fg_batch_record *rec, const char *row_dir, const fg_batch_
         if (p && type == DT_UNKNOWN && fstatat(dfd, names[i].name, &st, AT_SYMLINK_NOFOLLOW) == 0)
             type = S_ISDIR(st.st_mode) ? DT_DIR : S_ISREG(st.st_mode) ? DT_REG : DT_UNKNOWN;
         if (p && type == DT_DIR && depth > 0) rc = add_folder(rec, row_dir, w, p, depth - 1, why);
-        else if (p && type == DT_REG) rc = add_output(rec, row_dir, w, dfd, names[i].name, p, why);
+        else if (p && type == DT_REG) rc = add_output(rec, row_dir, w, dfd, names[i].name, names[i].ino, p, why);
         free(p);
         free(names[i].name);
     }

@@ -43,7 +43,7 @@ typedef struct fg_batch_record {
     double cpu_ms;            /* the CPU time that took (with children)     */
     double overhead_ms;       /* the batch's own besides hashing            */
     double hash_ms;           /* hashing the outputs, writing the record    */
-    double hash_cpu_ms;       /* the CPU time that took                     */
+    double hash_cpu_ms;       /* the CPU time that took (its wall time)     */
     long worker;              /* pid                                        */
 } fg_batch_record;
 

@@ -3,6 +3,7 @@
 #include "fg_batch_manifest.h"
 #include "fg_clock.h"
 #include "fg_error.h"
+#include "fg_files.h"
 #include "fg_fs.h"
 #include "fg_host.h"
 
@@ -369,8 +370,119 @@ static fg_batch_output *hashed;
 static size_t hashed_count;
 static pthread_mutex_t hashed_lock = PTHREAD_MUTEX_INITIALIZER;
 
+/* What workers hashed of the shared files, written down for the next
+ * worker and the next batch over the same folder (a worker is a process
+ * of its own, and a rig takes 1.7 ms to hash): OUT/.records/SUMS, a line
+ * "<sha256> <bytes> <mtime_ns> <inode> <name>" per file of OUT/shared,
+ * trusted as a record is, while the file's size and stamps are the same. */
+#define SUMS ".shared-sha256"
+#define SUMS_MAX (64u << 10)
+
+/* OUT/.records/SUMS for abs = OUT/shared/<name>, and *name; NULL if abs
+ * is not one. */
+static char *sums_path(const char *abs, const char **name) {
+    const char *slash = strrchr(abs, '/');
+    size_t k = strlen(FG_BATCH_SHARED_DIR);
+    if (!slash || (size_t)(slash - abs) < k + 1 || strncmp(slash - k, FG_BATCH_SHARED_DIR, k) != 0 ||
+        slash[-(long)k - 1] != '/')
+        return NULL;
+    *name = slash + 1;
+    return fg_strfmt("%.*s" FG_BATCH_RECORDS_DIR "/" SUMS, (int)(slash - abs - (long)k), abs);
+}
+
+/* The file's text (at most SUMS_MAX bytes), or NULL. */
+static char *sums_read(const char *path) {
+    int fd = open(path, O_RDONLY | O_NOFOLLOW | O_CLOEXEC);
+    if (fd < 0) return NULL;
+    char *text = malloc(SUMS_MAX + 1);
+    ssize_t n = text ? read(fd, text, SUMS_MAX) : -1;
+    close(fd);
+    if (n < 0) {
+        free(text);
+        return NULL;
+    }
+    text[n] = 0;
+    return text;
+}
+
+/* The line of text for `name`, parsed into o (path left alone); 1 found. */
+static int sums_find(const char *text, const char *name, fg_batch_output *o) {
+    for (const char *l = text; l && *l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : NULL) {
+        char sha[65];
+        unsigned long long bytes, ino;
+        long long mtime;
+        int at = 0;
+        if (sscanf(l, "%64s %llu %lld %llu %n", sha, &bytes, &mtime, &ino, &at) != 4 || strlen(sha) != 64) continue;
+        const char *end = strchr(l + at, '\n');
+        size_t len = end ? (size_t)(end - l - at) : strlen(l + at);
+        if (len != strlen(name) || strncmp(l + at, name, len) != 0) continue;
+        memcpy(o->sha256, sha, 65);
+        o->bytes = bytes, o->mtime_ns = mtime, o->inode = ino;
+        return 1;
+    }
+    return 0;
+}
+
+/* Whether the folder's sums hold abs as it is now (st), into o. */
+static int sums_lookup(const char *abs, const struct stat *st, fg_batch_output *o) {
+    const char *name;
+    char *path = sums_path(abs, &name), *text = path ? sums_read(path) : NULL;
+    fg_batch_output got = {0};
+    int ok = text && sums_find(text, name, &got) && got.bytes == (uint64_t)st->st_size &&
+             got.inode == (uint64_t)st->st_ino && got.mtime_ns == mtime_ns(st);
+    if (ok) memcpy(o->sha256, got.sha256, 65), o->bytes = got.bytes, o->inode = got.inode, o->mtime_ns = got.mtime_ns;
+    free(text);
+    free(path);
+    return ok;
+}
+
+/* Write o down for abs, in place of the line for its name (atomically; a
+ * worker racing another may lose its line, which is only hashed again). */
+static void sums_note(const char *abs, const fg_batch_output *o) {
+    const char *name;
+    char *path = sums_path(abs, &name);
+    if (!path || strchr(name, '\n')) {
+        free(path);
+        return;
+    }
+    char *old = sums_read(path);
+    size_t cap = (old ? strlen(old) : 0) + strlen(name) + 128, n = 0;
+    char *text = malloc(cap);
+    for (const char *l = old; text && l && *l;) {
+        const char *end = strchr(l, '\n');
+        size_t len = end ? (size_t)(end - l) + 1 : strlen(l);
+        fg_batch_output other;
+        char *line = fg_strfmt("%.*s", (int)len, l);
+        if (line && !(sums_find(line, name, &other))) memcpy(text + n, l, len), n += len;
+        free(line);
+        l += len;
+    }
+    if (text)
+        n += (size_t)snprintf(text + n, cap - n, "%s %llu %lld %llu %s\n", o->sha256, (unsigned long long)o->bytes,
+                              (long long)o->mtime_ns, (unsigned long long)o->inode, name);
+    char *slash = strrchr(path, '/');
+    *slash = 0;
+    const int flags = O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC;
+    int dfd = text && n <= SUMS_MAX ? open(path, flags) : -1;
+    if (dfd < 0 && errno == ENOENT && text && fg_mkdirs(path) == 0)
+        dfd = open(path, flags); /* before the first record */
+    char *tmp = NULL;
+    int fd = dfd >= 0 ? fg_files_temp_create(dfd, SUMS, 0666, &tmp) : -1;
+    if (fd >= 0) {
+        int bad = fg_files_write_all(fd, text, n) != 0;
+        if (close(fd) || bad || renameat(dfd, tmp, dfd, SUMS)) unlinkat(dfd, tmp, 0);
+    }
+    if (dfd >= 0) close(dfd);
+    free(tmp);
+    free(text);
+    free(old);
+    free(path);
+}
+
 /* o (path set) from the memo when the file's stamps are those it was
- * hashed with, else hashed now and remembered.  0, or -1 with errno. */
+ * hashed with, else from what the row wrote or the folder's sums, else
+ * hashed now; remembered, and written down unless read from there.  0,
+ * or -1 with errno. */
 static int hash_shared(const char *abs, const fg_batch_written *w, fg_batch_output *o) {
     struct stat st;
     if (lstat(abs, &st)) return -1;
@@ -388,12 +500,16 @@ static int hash_shared(const char *abs, const fg_batch_written *w, fg_batch_outp
     pthread_mutex_unlock(&hashed_lock);
     if (found) return 0;
     const fg_batch_output *known = written_as(w, abs, &st);
+    int noted = 0;
     if (known) {
         memcpy(o->sha256, known->sha256, sizeof o->sha256);
         o->bytes = known->bytes, o->inode = known->inode, o->mtime_ns = known->mtime_ns;
+    } else if (sums_lookup(abs, &st, o)) {
+        noted = 1;
     } else if (fg_batch_sha256_file(abs, o)) {
         return -1;
     }
+    if (!noted) sums_note(abs, o);
     fg_batch_output keep = *o;
     keep.path = fg_strdup(abs);
     pthread_mutex_lock(&hashed_lock);

@@ -385,7 +385,7 @@ static void finish_row(batch_ctx *c, finish_job *job) {
     fg_batch_record *rec = &job->rec;
     fg_batch_row *row = &c->m.rows[job->idx];
     test_hold(row->id);
-    double t0 = fg_clock_mono(), c0 = fg_clock_thread_cpu();
+    double t0 = fg_clock_mono();
     char *why = NULL;
     const fg_batch_written *w = &job->written;
     if (job->out_dir && (fg_batch_collect_outputs(job->out_dir, w, rec, &why) ||
@@ -402,17 +402,17 @@ static void finish_row(batch_ctx *c, finish_job *job) {
     if (!rec->done && !rec->error) rec->error = fg_strdup(row->error);
     rec->finished = fg_clock_wall();
     /* The record holds the times before its own write; the reply after.
-     * Hashing while the nodes wrote counts here, not in the evaluation. */
-    rec->hash_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
-    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->ms;
+     * Hashing while the nodes wrote counts here, not in the evaluation.
+     * Its CPU time is its wall time (one thread, which seldom waits):
+     * reading the thread's CPU clock is a syscall, three a row. */
+    rec->hash_ms = rec->hash_cpu_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
     const char *status = rec->done ? "done" : "failed";
     if (fg_batch_record_write(c->out_root, rec, &why)) {
         fprintf(stderr, "facegraph batch: %s\n", why);
         free(why);
         status = "failed";
     }
-    rec->hash_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
-    rec->hash_cpu_ms = (fg_clock_thread_cpu() - c0) * 1000 + w->ms;
+    rec->hash_ms = rec->hash_cpu_ms = (fg_clock_mono() - t0) * 1000 + w->ms;
     send_reply("%ld %s %.3f %.3f %.3f %.3f %.3f %s\n", job->idx, status, rec->build_ms, rec->eval_ms, rec->cpu_ms,
                rec->hash_ms, rec->hash_cpu_ms, rec->reason ? rec->reason : "-");
 }

@@ -493,8 +493,8 @@ static int h_output_commit(const fg_host *h, const char *path) {
     return commit_open(c, (size_t)i, NULL, 0, NULL);
 }
 
-/* Write parts[0 .. count) to the descriptor, IOV_MAX pieces a call,
- * resuming after short writes.  0, or -1 with errno. */
+/* Write parts[0 .. count) to the descriptor, 64 pieces a call, resuming
+ * after short writes.  0, or -1 with errno. */
 static int write_parts(int fd, const fg_file_part *parts, size_t count) {
     struct iovec v[64];
     size_t i = 0, skip = 0; /* the next part, and the bytes of it written */
@@ -515,8 +515,8 @@ static int write_parts(int fd, const fg_file_part *parts, size_t count) {
     return 0;
 }
 
-/* Write an output whole from memory; its stamps go to *st.  FG_OK, or an
- * error set and nothing left behind. */
+/* Write an output whole from memory (the hook sees its bytes and its
+ * stamps).  FG_OK, or the error set and nothing left behind. */
 static int write_output(fg_host_ctx *c, const char *path, const fg_file_part *parts, size_t count) {
     int fd = begin_output(c, path);
     if (fd < 0) return FG_EIO;

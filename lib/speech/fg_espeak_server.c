@@ -147,7 +147,9 @@ static void run_child(fg_espeak_body_fn body, pid_t host, int pdeath, int fd, in
 
 /* CLONE_PARENT, which fork() cannot ask for, makes the new process the
  * host's own.  A raw clone runs no pthread_atfork handlers: none is
- * needed here, one thread that holds no lock. */
+ * needed here.  The only other thread, the one espeak-ng's initialisation
+ * starts for its (unused) queue, waits on a condition and holds no lock;
+ * the new process has only the calling thread. */
 static pid_t clone_sibling(void) {
     return (pid_t)syscall(SYS_clone, (unsigned long)(CLONE_PARENT | SIGCHLD), NULL, NULL, NULL, NULL);
 }

@@ -681,7 +681,13 @@ def case_records_exact(runner, work):
         (rig,) = glob.glob(os.path.join(out, "shared", "rig-*.bin"))
         check([(f["path"], f["bytes"], f["sha256"]) for f in rec["shared"]] ==
               [(os.path.basename(rig), os.path.getsize(rig), sha256(rig))], "e%d: the rig %s" % (i, rec["shared"]))
-    print("ok: 3 records list their rows' files and the rig exactly")
+    # The rig's hash is written down for later workers, with its stamps.
+    (rig,) = glob.glob(os.path.join(out, "shared", "rig-*.bin"))
+    st = os.stat(rig)
+    sums = open(os.path.join(out, ".records", ".shared-sha256")).read().split("\n")
+    want = "%s %d %d %d %s" % (sha256(rig), st.st_size, st.st_mtime_ns, st.st_ino, os.path.basename(rig))
+    check(want in sums, "the shared sums %s lack %s" % (sums, want))
+    print("ok: 3 records list their rows' files and the rig exactly; the rig's hash is written down")
 
 
 CASES = {k[5:]: v for k, v in globals().items() if k.startswith("case_")}

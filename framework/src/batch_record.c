@@ -245,18 +245,30 @@ void fg_batch_written_clear(fg_batch_written *w) {
     memset(w, 0, sizeof *w);
 }
 
+/* Whether o was hashed from the regular file st describes. */
+static int same_stamps(const fg_batch_output *o, const struct stat *st) {
+    return S_ISREG(st->st_mode) && o->bytes == (uint64_t)st->st_size && o->inode == (uint64_t)st->st_ino &&
+           o->mtime_ns == mtime_ns(st);
+}
+
+/* from's hash, size and stamps into o (its path left alone). */
+static void take_hash(fg_batch_output *o, const fg_batch_output *from) {
+    memcpy(o->sha256, from->sha256, sizeof o->sha256);
+    o->bytes = from->bytes, o->inode = from->inode, o->mtime_ns = from->mtime_ns;
+}
+
+/* w's entry for the file abs, or NULL. */
+static const fg_batch_output *written_entry(const fg_batch_written *w, const char *abs) {
+    for (size_t i = 0; w && i < w->count; i++)
+        if (strcmp(w->files[i].path, abs) == 0) return &w->files[i];
+    return NULL;
+}
+
 /* The entry of w for the file abs whose stamps st are those it was
  * hashed with, or NULL. */
 static const fg_batch_output *written_as(const fg_batch_written *w, const char *abs, const struct stat *st) {
-    for (size_t i = 0; w && i < w->count; i++) {
-        const fg_batch_output *o = &w->files[i];
-        if (strcmp(o->path, abs) == 0)
-            return S_ISREG(st->st_mode) && o->bytes == (uint64_t)st->st_size && o->inode == (uint64_t)st->st_ino &&
-                           o->mtime_ns == mtime_ns(st)
-                       ? o
-                       : NULL;
-    }
-    return NULL;
+    const fg_batch_output *o = written_entry(w, abs);
+    return o && same_stamps(o, st) ? o : NULL;
 }
 
 /* ---- the row's outputs ---------------------------------------------- */
@@ -264,9 +276,8 @@ static const fg_batch_output *written_as(const fg_batch_written *w, const char *
 /* The entry of w for abs when the listing shows the very file it hashed
  * there (the inode the host renamed into place), or NULL. */
 static const fg_batch_output *written_here(const fg_batch_written *w, const char *abs, uint64_t ino) {
-    for (size_t i = 0; w && i < w->count; i++)
-        if (strcmp(w->files[i].path, abs) == 0) return w->files[i].inode == ino ? &w->files[i] : NULL;
-    return NULL;
+    const fg_batch_output *o = written_entry(w, abs);
+    return o && o->inode == ino ? o : NULL;
 }
 
 /* The regular file `name` (inode ino, from the listing) in the folder
@@ -283,8 +294,7 @@ static int add_output(fg_batch_record *rec, const char *row_dir, const fg_batch_
     memset(o, 0, sizeof *o);
     const fg_batch_output *known = written_here(w, abs, ino);
     if (known) {
-        *o = *known;
-        o->path = NULL;
+        take_hash(o, known);
     } else if (sha256_at(dfd, name, o)) {
         *why = fg_strfmt("cannot read the output %s: %s", abs, strerror(errno));
         return -1;
@@ -405,21 +415,33 @@ static char *sums_read(const char *path) {
     return text;
 }
 
-/* The line of text for `name`, parsed into o (path left alone); 1 found. */
+/* The line at l (its length len, newline included) parsed into o (path
+ * left alone): 1 when it is one and names `name`. */
+static int sums_line(const char *l, size_t len, const char *name, fg_batch_output *o) {
+    char sha[65];
+    unsigned long long bytes, ino;
+    long long mtime;
+    int at = 0;
+    if (sscanf(l, "%64s %llu %lld %llu %n", sha, &bytes, &mtime, &ino, &at) != 4 || strlen(sha) != 64 ||
+        (size_t)at > len)
+        return 0;
+    size_t n = len - (size_t)at - (l[len - 1] == '\n');
+    if (n != strlen(name) || strncmp(l + at, name, n) != 0) return 0;
+    memcpy(o->sha256, sha, 65);
+    o->bytes = bytes, o->mtime_ns = mtime, o->inode = ino;
+    return 1;
+}
+
+/* The length of the line at l, its newline included. */
+static size_t line_length(const char *l) {
+    const char *end = strchr(l, '\n');
+    return end ? (size_t)(end - l) + 1 : strlen(l);
+}
+
+/* The line of text for `name`, parsed into o; 1 found. */
 static int sums_find(const char *text, const char *name, fg_batch_output *o) {
-    for (const char *l = text; l && *l; l = strchr(l, '\n') ? strchr(l, '\n') + 1 : NULL) {
-        char sha[65];
-        unsigned long long bytes, ino;
-        long long mtime;
-        int at = 0;
-        if (sscanf(l, "%64s %llu %lld %llu %n", sha, &bytes, &mtime, &ino, &at) != 4 || strlen(sha) != 64) continue;
-        const char *end = strchr(l + at, '\n');
-        size_t len = end ? (size_t)(end - l - at) : strlen(l + at);
-        if (len != strlen(name) || strncmp(l + at, name, len) != 0) continue;
-        memcpy(o->sha256, sha, 65);
-        o->bytes = bytes, o->mtime_ns = mtime, o->inode = ino;
-        return 1;
-    }
+    for (const char *l = text; *l; l += line_length(l))
+        if (sums_line(l, line_length(l), name, o)) return 1;
     return 0;
 }
 
@@ -428,9 +450,8 @@ static int sums_lookup(const char *abs, const struct stat *st, fg_batch_output *
     const char *name;
     char *path = sums_path(abs, &name), *text = path ? sums_read(path) : NULL;
     fg_batch_output got = {0};
-    int ok = text && sums_find(text, name, &got) && got.bytes == (uint64_t)st->st_size &&
-             got.inode == (uint64_t)st->st_ino && got.mtime_ns == mtime_ns(st);
-    if (ok) memcpy(o->sha256, got.sha256, 65), o->bytes = got.bytes, o->inode = got.inode, o->mtime_ns = got.mtime_ns;
+    int ok = text && sums_find(text, name, &got) && same_stamps(&got, st);
+    if (ok) take_hash(o, &got);
     free(text);
     free(path);
     return ok;
@@ -449,12 +470,9 @@ static void sums_note(const char *abs, const fg_batch_output *o) {
     size_t cap = (old ? strlen(old) : 0) + strlen(name) + 128, n = 0;
     char *text = malloc(cap);
     for (const char *l = old; text && l && *l;) {
-        const char *end = strchr(l, '\n');
-        size_t len = end ? (size_t)(end - l) + 1 : strlen(l);
+        size_t len = line_length(l);
         fg_batch_output other;
-        char *line = fg_strfmt("%.*s", (int)len, l);
-        if (line && !(sums_find(line, name, &other))) memcpy(text + n, l, len), n += len;
-        free(line);
+        if (!sums_line(l, len, name, &other)) memcpy(text + n, l, len), n += len;
         l += len;
     }
     if (text)
@@ -490,10 +508,8 @@ static int hash_shared(const char *abs, const fg_batch_written *w, fg_batch_outp
     int found = 0;
     for (size_t i = 0; i < hashed_count && !found; i++) {
         const fg_batch_output *h = &hashed[i];
-        if (strcmp(h->path, abs) == 0 && h->inode == (uint64_t)st.st_ino && h->mtime_ns == mtime_ns(&st) &&
-            h->bytes == (uint64_t)st.st_size) {
-            memcpy(o->sha256, h->sha256, sizeof o->sha256);
-            o->bytes = h->bytes, o->inode = h->inode, o->mtime_ns = h->mtime_ns;
+        if (strcmp(h->path, abs) == 0 && same_stamps(h, &st)) {
+            take_hash(o, h);
             found = 1;
         }
     }
@@ -502,8 +518,7 @@ static int hash_shared(const char *abs, const fg_batch_written *w, fg_batch_outp
     const fg_batch_output *known = written_as(w, abs, &st);
     int noted = 0;
     if (known) {
-        memcpy(o->sha256, known->sha256, sizeof o->sha256);
-        o->bytes = known->bytes, o->inode = known->inode, o->mtime_ns = known->mtime_ns;
+        take_hash(o, known);
     } else if (sums_lookup(abs, &st, o)) {
         noted = 1;
     } else if (fg_batch_sha256_file(abs, o)) {

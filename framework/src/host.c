@@ -279,7 +279,7 @@ static char *resolve_root(const char *path) {
     const double now = fg_clock_mono();
     pthread_mutex_lock(&roots_lock);
     for (size_t i = 0; i < ROOTS_KEPT && !real; i++)
-        if (roots[i].path && strcmp(roots[i].path, path) == 0 && now - roots[i].at < 1.0)
+        if (roots[i].path && strcmp(roots[i].path, path) == 0 && now - roots[i].at < FG_FILE_IDENTITY_RECENT_SECONDS)
             real = fg_strdup(roots[i].real);
     pthread_mutex_unlock(&roots_lock);
     if (real || !(real = realpath(path, NULL))) return real;

@@ -250,12 +250,17 @@ static int fresh_cache(void) {
     return run_tool(argv);
 }
 
-/* --espeak-server: the text rows with --jobs 1, espeak-ng's children
- * forked by its fork server (the default) against forked by the worker
- * itself (FG_ESPEAK_SERVER=0), alternating, runs times: rows/s, CPU and
- * minor page faults a row of the whole process tree. */
-static int espeak_server_ab(const char *runner, const char *manifest, const char *tmpl, const char *work, size_t rows,
-                            int runs) {
+/* An A/B of one switch over the text rows: env set to "0" (names[0])
+ * against "1" (names[1], the default), alternating, runs times, with
+ * --jobs jobs: rows/s, CPU and minor page faults a row of the whole
+ * process tree.
+ * --espeak-server: espeak-ng's children forked by its fork server against
+ * by the worker itself (FG_ESPEAK_SERVER=0), --jobs 1.
+ * --line-server: the lines answered by a line server, which rewinds its
+ * memory after each, against by a child forked for each
+ * (FG_ESPEAK_LINE_SERVER=0), --jobs 1 and 2. */
+static int switch_ab(const char *env, const char *const names[2], int jobs, const char *runner, const char *manifest,
+                     const char *tmpl, const char *work, size_t rows, int runs) {
     double *tp[2], *cpu[2], *flt[2];
     for (int m = 0; m < 2; m++) {
         tp[m] = calloc((size_t)runs, sizeof *tp[m]);
@@ -264,38 +269,37 @@ static int espeak_server_ab(const char *runner, const char *manifest, const char
         if (!tp[m] || !cpu[m] || !flt[m]) return 1;
     }
     char out[4200];
-    snprintf(out, sizeof out, "%s/out_server_ab", work);
+    snprintf(out, sizeof out, "%s/out_switch_ab", work);
     for (int k = 0; k < runs; k++)
         for (int i = 0; i < 2; i++) {
-            int m = (k + i) % 2; /* 1: the server */
-            setenv("FG_ESPEAK_SERVER", m ? "1" : "0", 1);
+            int m = (k + i) % 2;
+            setenv(env, m ? "1" : "0", 1);
             rm_rf(out);
             run_result r;
-            if (fresh_cache() || run_batch(runner, manifest, tmpl, out, 1, &r) || r.done != (int)rows) {
-                fprintf(stderr, "bench_batch: the text rows failed (FG_ESPEAK_SERVER=%d)\n", m);
+            if (fresh_cache() || run_batch(runner, manifest, tmpl, out, jobs, &r) || r.done != (int)rows) {
+                fprintf(stderr, "bench_batch: the text rows failed (%s=%d)\n", env, m);
                 return 1;
             }
             tp[m][k] = (double)rows / r.wall;
             cpu[m][k] = 1000 * r.tree_cpu / (double)rows;
             flt[m][k] = r.tree_minflt / (double)rows;
-            printf("  run %d, %s: %.2f rows/s, %.1f ms CPU and %.0f page faults a row\n", k + 1,
-                   m ? "fork server" : "worker forks", tp[m][k], cpu[m][k], flt[m][k]);
+            printf("  run %d, --jobs %d, %s: %.2f rows/s, %.1f ms CPU and %.0f page faults a row\n", k + 1, jobs,
+                   names[m], tp[m][k], cpu[m][k], flt[m][k]);
         }
-    unsetenv("FG_ESPEAK_SERVER");
+    unsetenv(env);
     double t0 = bench_median(tp[0], (size_t)runs), t1 = bench_median(tp[1], (size_t)runs);
     double c0 = bench_median(cpu[0], (size_t)runs), c1 = bench_median(cpu[1], (size_t)runs);
-    printf("median: %zu text rows, --jobs 1: forked by the worker %.2f rows/s, %.1f ms CPU and %.0f page faults a row; "
-           "by the fork server %.2f rows/s, %.1f ms CPU and %.0f page faults a row: %.2fx the throughput, %.2fx the "
-           "CPU\n",
-           rows, t0, c0, bench_median(flt[0], (size_t)runs), t1, c1, bench_median(flt[1], (size_t)runs), t1 / t0,
-           c1 / c0);
+    printf("median: %zu text rows, --jobs %d: %s %.2f rows/s, %.1f ms CPU and %.0f page faults a row; "
+           "%s %.2f rows/s, %.1f ms CPU and %.0f page faults a row: %.2fx the throughput, %.2fx the CPU\n",
+           rows, jobs, names[0], t0, c0, bench_median(flt[0], (size_t)runs), names[1], t1, c1,
+           bench_median(flt[1], (size_t)runs), t1 / t0, c1 / c0);
     for (int m = 0; m < 2; m++) free(tp[m]), free(cpu[m]), free(flt[m]);
     return 0;
 }
 
 int main(int argc, char **argv) {
     size_t rows = 200;
-    int runs = 3, warm_head = 0, server_ab = 0;
+    int runs = 3, warm_head = 0, server_ab = 0, line_ab = 0;
     char runner_buf[4096];
     const char *runner = bench_runner_beside_self(runner_buf, sizeof runner_buf), *work = "/tmp/bench_batch";
     for (int i = 1; i < argc; i++) {
@@ -305,9 +309,10 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--work") == 0 && i + 1 < argc) work = argv[++i];
         else if (strcmp(argv[i], "--warm-head") == 0) warm_head = 1;
         else if (strcmp(argv[i], "--espeak-server") == 0) server_ab = 1;
+        else if (strcmp(argv[i], "--line-server") == 0) line_ab = 1;
         else {
             fprintf(stderr, "usage: bench_batch [--rows N] [--runs N] [--runner FACEGRAPH] [--work DIR] [--warm-head] "
-                            "[--espeak-server]\n");
+                            "[--espeak-server | --line-server]\n");
             return 2;
         }
     }
@@ -376,7 +381,15 @@ int main(int argc, char **argv) {
            "on %ld cores\n",
            2 * half, half, half, runs, warm_head ? "node cache holding the head" : "no node cache", load[0],
            sysconf(_SC_NPROCESSORS_ONLN));
-    if (server_ab) return espeak_server_ab(runner, text_m, text_t, work, half, runs);
+    if (server_ab) {
+        static const char *const names[2] = {"forked by the worker", "by the fork server"};
+        return switch_ab("FG_ESPEAK_SERVER", names, 1, runner, text_m, text_t, work, half, runs);
+    }
+    if (line_ab) {
+        static const char *const names[2] = {"a child per line", "the line server"};
+        return switch_ab("FG_ESPEAK_LINE_SERVER", names, 1, runner, text_m, text_t, work, half, runs) ||
+               switch_ab("FG_ESPEAK_LINE_SERVER", names, 2, runner, text_m, text_t, work, half, runs);
+    }
     double *tp1 = calloc((size_t)runs, sizeof *tp1), *tp2 = calloc((size_t)runs, sizeof *tp2),
            *ratio = calloc((size_t)runs, sizeof *ratio), *ovh = calloc((size_t)runs, sizeof *ovh),
            *rerun = calloc((size_t)runs, sizeof *rerun), *cpu_ratio = calloc((size_t)runs, sizeof *cpu_ratio),

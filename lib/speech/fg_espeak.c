@@ -28,9 +28,14 @@
  * voice once, and its children go straight to the synthesis: the voice's
  * file and dictionary are not read again for every line.  (A child that
  * selects its voice again after the server did gives other samples;
- * one selection, in whichever process, gives the same.)  The server's
- * children are the process's own (it kills and reaps them here, as those
- * it forks); without a server it forks them itself.
+ * one selection, in whichever process, gives the same.)  A line server
+ * forked from the voice server answers line after line without a fork,
+ * putting its memory back after each as it was when it was forked
+ * (fg_rewind.h): each line starts from the state a fresh child would, so
+ * gives the same samples, at about half a child's cost; a line that comes
+ * while it is busy gets a child.  The server's children are the
+ * process's own (it kills and reaps them here, as those it forks);
+ * without a server it forks them itself.
  * The parent also looks up which voice file the voice loads in the voice
  * list it keeps (fg_espeak_voices.h), so that the child loads that file
  * rather than have espeak-ng read every voice file to find it.
@@ -233,8 +238,9 @@ static int child_init(const fg_espeak_api **es, reply *r) {
  * and the events go to fd once synthesis is done, then what is left of the
  * samples and the trailer to audio_fd.  The parent reads the reply and the
  * events first, sizes the audio, then reads the samples. */
-static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
-                                    const char *voice, const char *file_id, int voice_ready, int rate, int pitch) {
+static int answer_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
+                          const char *voice, const char *file_id, int voice_ready, int rate, int pitch,
+                          void (*synthesized)(void *), void *ctx) {
     collect c;
     memset(&c, 0, sizeof c);
     c.audio_fd = audio_fd;
@@ -277,6 +283,7 @@ static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *e
         r.nsamples = c.n;
         r.nevents = c.nev;
     }
+    if (synthesized) synthesized(ctx);
     uint32_t trailer = TRAILER;
     int bad =
         fg_files_write_all(fd, &r, sizeof r) || (r.nevents && fg_files_write_all(fd, c.evs, c.nev * sizeof *c.evs));
@@ -287,7 +294,13 @@ static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *e
     } else if (!bad) {
         bad = fg_files_write_all(fd, &trailer, sizeof trailer);
     }
-    _exit(bad ? 1 : 0);
+    return bad;
+}
+
+/* answer_request, in a child: then it exits (0: all sent). */
+static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
+                                    const char *voice, const char *file_id, int voice_ready, int rate, int pitch) {
+    _exit(answer_request(fd, audio_fd, es, sr, r, text, voice, file_id, voice_ready, rate, pitch, NULL, NULL) ? 1 : 0);
 }
 
 /* In the child: the whole request (es NULL: load the library here). */
@@ -576,6 +589,7 @@ static int read_samples(int fd, audio_out *a, double deadline) {
 typedef struct child_job {
     pid_t pid;       /* -1 once reaped */
     pid_t server;    /* the fork server that started it, or 0 */
+    int served;      /* pid is a line server's: it lives on after the reply */
     int fd, afd;     /* the reply pipe; the samples pipe (-1: none) */
     double deadline; /* when the child is stopped */
 } child_job;
@@ -600,6 +614,12 @@ static void server_body(int fd, int audio_fd, const fg_espeak_request *q) {
                   q->voice, q->file_id, q->voice_ready, q->rate, q->pitch);
 }
 
+/* In a line server: the same answer, and back to the next request. */
+static void server_serve(int fd, int audio_fd, const fg_espeak_request *q, void (*synthesized)(void *), void *ctx) {
+    (void)answer_request(fd, audio_fd, fg_espeak_lib_loaded(), server_rate, server_init, q->has_text ? q->text : NULL,
+                         q->voice, q->file_id, q->voice_ready, q->rate, q->pitch, synthesized, ctx);
+}
+
 /* In a voice server: q's voice selected as its children would select it
  * (a voice outside the data, or one that does not load, is left to them:
  * they say why). */
@@ -610,7 +630,7 @@ static int server_select(const fg_espeak_request *q) {
     return select_voice(es, q->voice, q->file_id) == EE_OK ? 0 : -1;
 }
 
-static const fg_espeak_server_fns server_fns = {server_body, server_prepare, server_select};
+static const fg_espeak_server_fns server_fns = {server_body, server_prepare, server_select, server_serve};
 
 /* Have the server start the request (this process has the library
  * loaded): its child is this process's, as one start_child forks.  0, or
@@ -632,7 +652,7 @@ static int server_begin(const char *text, const char *voice, const char *file_id
     int fds[2], afds[2] = {-1, -1};
     pid_t pid = -1;
     if (open_pipes(fds, audio ? afds : NULL, O_CLOEXEC, err, sizeof err) == 0) {
-        pid = fg_espeak_server_call(&server_fns, q, fds[1], afds[1], &j->server);
+        pid = fg_espeak_server_call(&server_fns, q, fds[1], afds[1], &j->server, &j->served);
         close(fds[1]);
         if (audio) close(afds[1]);
         if (pid > 0) {
@@ -657,6 +677,7 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
                        int pitch, int audio, child_job *j, char *err, size_t errlen) {
     j->pid = -1;
     j->server = 0;
+    j->served = 0;
     j->fd = j->afd = -1;
     if (fg_espeak_voice_name_ok(voice, err, errlen) != FG_OK) return FG_EINVAL;
     if (!es && text && audio) j->pid = take_ready_child(text, voice, file_id, rate, pitch, &j->fd, &j->afd);
@@ -672,12 +693,24 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
     return FG_OK;
 }
 
+/* end_child for a job: a line server that answered in full lives on
+ * (only the pipe is closed); one stopped is killed and reaped, and its
+ * voice server starts another. */
+static void end_job(const child_job *j, int fd, int stop, int *status) {
+    if (j->served && !stop) {
+        close(fd);
+        *status = 0;
+    } else {
+        end_child(j->pid, fd, stop, status);
+    }
+}
+
 /* Kill and reap a child whose reply is not wanted. */
 static void child_stop(child_job *j) {
     if (j->pid < 0) return;
     if (j->afd >= 0) close(j->afd);
     int status;
-    end_child(j->pid, j->fd, 1, &status);
+    end_job(j, j->fd, 1, &status);
     j->pid = -1;
 }
 
@@ -713,7 +746,7 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
     if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
     if (afd >= 0) close(afd);
     int status;
-    end_child(j->pid, fd, st != 0 || rc != FG_OK, &status);
+    end_job(j, fd, st != 0 || rc != FG_OK, &status);
     j->pid = -1;
     if (rc == FG_OK) {
         if (st == -2) {

@@ -37,8 +37,10 @@
 #include "fg_espeak_server.h"
 
 #include "fg_clock.h"
+#include "fg_rewind.h"
 
 #include <errno.h>
+#include <malloc.h>
 #include <poll.h>
 #include <pthread.h>
 #include <sched.h>
@@ -61,7 +63,16 @@
  * before them the pid of a voice server the call went through, a child of
  * the process too (it reaps it with the server).  On a voice server's
  * socket, once: whether it selected its voice. */
-enum { WORD_STARTED = 1, WORD_NOFORK, WORD_VOICE_SERVER, WORD_VOICE_READY, WORD_VOICE_FAILED };
+enum {
+    WORD_STARTED = 1,
+    WORD_NOFORK,
+    WORD_VOICE_SERVER,
+    WORD_VOICE_READY,
+    WORD_VOICE_FAILED,
+    WORD_LINE_SERVER, /* on a call's ctl: a line server started (its pid) */
+    WORD_SERVED,      /* on a call's ctl: a line server answers it (its pid) */
+    WORD_LINE_READY,  /* on a line server's socket: free for a request */
+};
 
 typedef struct word {
     int32_t kind, value;
@@ -214,8 +225,101 @@ static int send_with_fds(int sock, const fg_espeak_request *q, int fd, int afd, 
     return n == (ssize_t)iov.iov_len ? 0 : -1;
 }
 
-/* A voice server's life: select the voice, say so, then fork a child for
- * every request its server hands on, with the voice ready. */
+/* ---- line servers ---------------------------------------------------- */
+
+static void say_ready(void *sock) { say(*(int *)sock, WORD_LINE_READY, 0); }
+
+/* A line server's life: mark the memory it was forked with, then answer
+ * each request its voice server hands on and rewind.  It says it is ready
+ * once marked, and again as soon as a line is synthesized: a request sent
+ * then waits only for the last writes and the rewind.  It exits when it cannot mark or
+ * rewind (a request waiting for it is then lost: its caller drops the
+ * server and forks its own child), or at EOF.  The mark, the descriptors
+ * and the loop's state are in this frame, which a rewind leaves alone. */
+static _Noreturn void line_main(int sock, const fg_espeak_server_fns *fns, pid_t host, int pdeath) {
+    if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != host) _exit(0);
+    fg_espeak_close_others(sock, -1);
+    /* Large blocks from the heap, not from mappings of their own: a
+     * rewind undoes a moved break, not a new mapping. */
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    fg_rewind *mark = fg_rewind_mark();
+    if (!mark) _exit(0);
+    say(sock, WORD_LINE_READY, 0);
+    for (;;) {
+        int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
+        if (got < 0) _exit(0);
+        if (got == 0) {
+            say(sock, WORD_LINE_READY, 0);
+            continue;
+        }
+        say(ctl, WORD_SERVED, (int)getpid());
+        close(ctl);
+        fns->serve(fd, afd, &req, say_ready, &sock);
+        close(fd);
+        if (afd >= 0) close(afd);
+        if (fg_rewind_back(mark) != 0) _exit(0);
+    }
+}
+
+typedef struct line_server {
+    int sock;   /* -1: none */
+    int busy;   /* at a line, or not yet marked */
+    int starts; /* line servers started */
+} line_server;
+
+/* What the line server said since the last look: ready, or gone (EOF). */
+static void hear_line_server(line_server *l) {
+    word w;
+    ssize_t n;
+    while (l->sock >= 0 && (n = recv(l->sock, &w, sizeof w, MSG_DONTWAIT)) != 0) {
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) return; /* nothing more now */
+        if (n == (ssize_t)sizeof w && w.kind == WORD_LINE_READY) l->busy = 0;
+    }
+    if (l->sock >= 0) { /* it exited, or was killed: the process reaps it */
+        close(l->sock);
+        l->sock = -1;
+    }
+}
+
+static void start_line_server(line_server *l, const fg_espeak_server_fns *fns, pid_t host, int pdeath, int ctl) {
+    int sv[2];
+    if (socketpair(AF_UNIX, SOCK_SEQPACKET | SOCK_CLOEXEC, 0, sv) != 0) return;
+    l->starts++;
+    pid_t pid = clone_sibling();
+    if (pid == 0) {
+        close(sv[0]);
+        line_main(sv[1], fns, host, pdeath);
+    }
+    close(sv[1]);
+    if (pid < 0) {
+        close(sv[0]);
+        return;
+    }
+    say(ctl, WORD_LINE_SERVER, (int)pid);
+    l->sock = sv[0];
+    l->busy = 1; /* until it has marked its memory */
+}
+
+/* Hand the request received (req) to the line server: 1 when it took it. */
+static int to_line_server(line_server *l, const fg_espeak_server_fns *fns, pid_t host, int pdeath, int fd, int afd,
+                          int ctl) {
+    hear_line_server(l);
+    if (l->sock < 0 && l->starts < FG_ESPEAK_LINE_SERVER_STARTS) start_line_server(l, fns, host, pdeath, ctl);
+    if (l->sock < 0 || l->busy) return 0;
+    if (send_with_fds(l->sock, &req, fd, afd, ctl) != 0) {
+        close(l->sock);
+        l->sock = -1;
+        return 0;
+    }
+    l->busy = 1;
+    return 1;
+}
+
+/* A voice server's life: select the voice, say so, then have its line
+ * server answer every request its server hands on, with the voice ready,
+ * or fork a child for it when there is none free. */
 static _Noreturn void voice_main(int sock, const fg_espeak_server_fns *fns, pid_t host, int pdeath) {
     if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != host) _exit(0);
@@ -223,12 +327,16 @@ static _Noreturn void voice_main(int sock, const fg_espeak_server_fns *fns, pid_
     const int ok = fns->select(&req) == 0;
     say(sock, ok ? WORD_VOICE_READY : WORD_VOICE_FAILED, 0);
     if (!ok) _exit(0);
+    const char *off = getenv("FG_ESPEAK_LINE_SERVER");
+    line_server line = {
+        -1, 0, FG_REWIND_AVAILABLE && fns->serve && !(off && strcmp(off, "0") == 0) ? 0 : FG_ESPEAK_LINE_SERVER_STARTS};
     for (;;) {
         int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
         if (got < 0) _exit(0);
         if (got == 0) continue;
         req.voice_ready = 1;
-        start_child(fns->body, host, pdeath, fd, afd, ctl);
+        if (to_line_server(&line, fns, host, pdeath, fd, afd, ctl)) close_call(fd, afd, ctl);
+        else start_child(fns->body, host, pdeath, fd, afd, ctl);
     }
 }
 
@@ -289,17 +397,25 @@ static void server_main(int sock, const fg_espeak_server_fns *fns, pid_t host, i
 /* ------------------------------------------------------------------ */
 /* The process's side                                                  */
 
+/* A voice or line server the server named: WORD_VOICE_SERVER or
+ * WORD_LINE_SERVER, and its pid. */
+typedef struct helper {
+    int kind;
+    pid_t pid;
+} helper;
+#define MAX_HELPERS (FG_ESPEAK_VOICE_SERVERS * (1 + FG_ESPEAK_LINE_SERVER_STARTS))
+
 static pthread_mutex_t srv_mu = PTHREAD_MUTEX_INITIALIZER;
 static pthread_once_t init_once_flag = PTHREAD_ONCE_INIT;
 static atomic_int srv_off;
 static struct {
     pid_t owner; /* the process that started it */
     pid_t pid;
-    int sock;                              /* -1: none */
-    int failed;                            /* could not start: this process forks its own children */
-    pid_t voices[FG_ESPEAK_VOICE_SERVERS]; /* its voice servers, our children too */
-    int voice_count;
-} srv = {0, 0, -1, 0, {0}, 0};
+    int sock;                    /* -1: none */
+    int failed;                  /* could not start: this process forks its own children */
+    helper helpers[MAX_HELPERS]; /* its voice and line servers, our children too */
+    int helper_count;
+} srv = {0, 0, -1, 0, {{0, 0}}, 0};
 
 /* In a forked process: the server is the parent's; drop this copy of its
  * socket (it would keep the server alive past the parent) and start
@@ -309,7 +425,7 @@ static void forget_server(void) {
     srv.sock = -1;
     srv.pid = srv.owner = 0;
     srv.failed = 0;
-    srv.voice_count = 0;
+    srv.helper_count = 0;
     pthread_mutex_t fresh = PTHREAD_MUTEX_INITIALIZER;
     srv_mu = fresh;
 }
@@ -327,16 +443,16 @@ static void drop_server(void) {
     close(srv.sock);
     srv.sock = -1;
     reap_killed(srv.pid);
-    for (int i = 0; i < srv.voice_count; i++) reap_killed(srv.voices[i]);
-    srv.voice_count = 0;
+    for (int i = 0; i < srv.helper_count; i++) reap_killed(srv.helpers[i].pid);
+    srv.helper_count = 0;
     srv.pid = 0;
 }
 
-/* Under srv_mu: a voice server the server named, to reap with it. */
-static void note_voice_server(pid_t pid) {
-    for (int i = 0; i < srv.voice_count; i++)
-        if (srv.voices[i] == pid) return;
-    if (srv.voice_count < FG_ESPEAK_VOICE_SERVERS) srv.voices[srv.voice_count++] = pid;
+/* Under srv_mu: a voice or line server the server named, to reap with it. */
+static void note_helper(int kind, pid_t pid) {
+    for (int i = 0; i < srv.helper_count; i++)
+        if (srv.helpers[i].pid == pid) return;
+    if (srv.helper_count < MAX_HELPERS) srv.helpers[srv.helper_count++] = (helper){kind, pid};
 }
 
 /* At exit (or when the library is unloaded): reap the server, so that
@@ -425,7 +541,9 @@ void fg_espeak_server_drop(pid_t server) {
     pthread_mutex_unlock(&srv_mu);
 }
 
-pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *q, int fd, int audio_fd, pid_t *from) {
+pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *q, int fd, int audio_fd, pid_t *from,
+                            int *served) {
+    *served = 0;
     pthread_once(&init_once_flag, init_once);
     if (atomic_load(&srv_off)) return -1;
     q->magic = REQUEST_MAGIC;
@@ -450,14 +568,17 @@ pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *
     word w;
     const double deadline = fg_clock_mono() + ANSWER_S;
     int got = read_word(ctl, &w, deadline);
-    if (got == 0 && w.kind == WORD_VOICE_SERVER) {
+    while (got == 0 && (w.kind == WORD_VOICE_SERVER || w.kind == WORD_LINE_SERVER)) {
         pthread_mutex_lock(&srv_mu);
-        if (srv.pid == server && w.value > 0) note_voice_server((pid_t)w.value);
+        if (srv.pid == server && w.value > 0) note_helper(w.kind, (pid_t)w.value);
         pthread_mutex_unlock(&srv_mu);
         got = read_word(ctl, &w, deadline);
     }
     close(ctl);
-    if (got == 0 && w.kind == WORD_STARTED && w.value > 0) return (pid_t)w.value;
+    if (got == 0 && (w.kind == WORD_STARTED || w.kind == WORD_SERVED) && w.value > 0) {
+        *served = w.kind == WORD_SERVED;
+        return (pid_t)w.value;
+    }
     if (got != 0) fg_espeak_server_drop(server); /* it died, or hangs */
     return -1;
 }
@@ -469,13 +590,21 @@ pid_t fg_espeak_server_pid(void) {
     return pid;
 }
 
-int fg_espeak_server_voices(pid_t *pids, int max) {
+static int helpers_of(int kind, pid_t *pids, int max) {
     pthread_mutex_lock(&srv_mu);
-    int n = srv.sock >= 0 && srv.owner == getpid() ? srv.voice_count : 0;
-    for (int i = 0; i < n && i < max; i++) pids[i] = srv.voices[i];
+    int n = 0;
+    for (int i = 0; srv.sock >= 0 && srv.owner == getpid() && i < srv.helper_count; i++) {
+        if (srv.helpers[i].kind != kind) continue;
+        if (n < max) pids[n] = srv.helpers[i].pid;
+        n++;
+    }
     pthread_mutex_unlock(&srv_mu);
     return n;
 }
+
+int fg_espeak_server_voices(pid_t *pids, int max) { return helpers_of(WORD_VOICE_SERVER, pids, max); }
+
+int fg_espeak_server_line_servers(pid_t *pids, int max) { return helpers_of(WORD_LINE_SERVER, pids, max); }
 
 void fg_espeak_server_enable(int on) {
     pthread_once(&init_once_flag, init_once);

@@ -11,6 +11,9 @@
  * it kills it at its deadline and reaps it as a child it forked itself,
  * and its CPU time counts as the caller's children's.
  *
+ * Voice and line servers (see fg_espeak_server_fns): children of the
+ * process too, started by the server for the first voices asked for.
+ *
  * Lifetime: the server exits when its socket closes (its process died,
  * however, or the library was unloaded; a process exiting also reaps
  * it); children die with their process (PR_SET_PDEATHSIG, and EPIPE on
@@ -51,6 +54,11 @@ typedef void (*fg_espeak_prepare_fn)(void);
 /* Select q's voice in this process as a child would: 0, or -1 when it
  * cannot (the child then tries, and says why). */
 typedef int (*fg_espeak_select_fn)(const fg_espeak_request *q);
+/* What body does, in a line server: the same answer, but it returns
+ * (the descriptors are closed after it, and the memory rewound); it calls
+ * synthesized(ctx) once the synthesis is done, before the last writes. */
+typedef void (*fg_espeak_serve_fn)(int fd, int audio_fd, const fg_espeak_request *q, void (*synthesized)(void *),
+                                   void *ctx);
 
 /* The callbacks of a server. */
 typedef struct fg_espeak_server_fns {
@@ -63,17 +71,32 @@ typedef struct fg_espeak_server_fns {
      * it would make itself (the same samples, byte for byte) without
      * loading its voice and dictionary again. */
     fg_espeak_select_fn select;
+    /* NULL, or: a voice server also starts a line server, forked from it
+     * once its voice is selected, which marks its memory (fg_rewind.h) and
+     * answers one request after another itself, rewinding its memory to
+     * the mark after each: every line starts from the memory a child
+     * forked for it would have (the same samples, byte for byte), without
+     * a fork and a fresh address space per line.  A request that comes
+     * while the line server is busy gets a child, as before; a line server
+     * that cannot rewind exits, and its voice server starts another, up to
+     * FG_ESPEAK_LINE_SERVER_STARTS.  FG_ESPEAK_LINE_SERVER=0 turns them
+     * off. */
+    fg_espeak_serve_fn serve;
 } fg_espeak_server_fns;
 
 #define FG_ESPEAK_VOICE_SERVERS 4
+#define FG_ESPEAK_LINE_SERVER_STARTS 2
 
 /* Have this process's server (started on first use) start request q (its
  * magic is set here), the child writing to fd and audio_fd (-1: no
  * samples pipe); the descriptors stay the caller's to close.  The pid of
  * the child, a child of this process to reap (*server: the server that
  * started it); -1 when there is no server here: the caller forks the
- * child itself. */
-pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *q, int fd, int audio_fd, pid_t *server);
+ * child itself.  *served 1: the pid is a line server's, which answers
+ * and lives on: not to reap, but to kill (and then reap) if its answer
+ * does not come in time or breaks off. */
+pid_t fg_espeak_server_call(const fg_espeak_server_fns *fns, fg_espeak_request *q, int fd, int audio_fd, pid_t *server,
+                            int *served);
 
 /* Stop this process's server if it is still `server` (the next call
  * starts another): one of its children overran, and a server that went
@@ -90,8 +113,9 @@ void fg_espeak_close_others(int a, int b);
  * call forks from this process). */
 pid_t fg_espeak_server_pid(void);
 /* For tests: how many voice servers it has named (each a child of this
- * process), their pids in pids[0 .. max). */
+ * process), their pids in pids[0 .. max); and the same for line servers. */
 int fg_espeak_server_voices(pid_t *pids, int max);
+int fg_espeak_server_line_servers(pid_t *pids, int max);
 void fg_espeak_server_enable(int on);
 
 /* For tests (fg_espeak.c): the pid of a job's child (-1: none). */

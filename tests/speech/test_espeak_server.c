@@ -3,13 +3,16 @@
  * per call, overrunning children killed, a crash reported, calls from
  * threads, nothing left behind when the process is killed, a forked
  * process starting its own server, a server killed mid-call or stuck,
- * no descriptor of the process kept. */
+ * no descriptor of the process kept; line servers that answer line after
+ * line exactly as forked children would, and give way to a child when
+ * busy, stopped or killed. */
 #define _GNU_SOURCE /* PR_SET_CHILD_SUBREAPER */
 #include "fg_espeak_server.h"
 #include "fg_speech.h"
 #include "fg_check.h"
 
 #include "fg_espeak_lib.h"
+#include "fg_rewind.h"
 
 #include <errno.h>
 #include <poll.h>
@@ -311,9 +314,10 @@ static void test_threads(void) {
     }
     pid_t server = fg_espeak_server_pid();
     CHECK(server > 0);
-    int kids = count_children(), voices = fg_espeak_server_voices(NULL, 0);
-    CHECK(voices >= 1 && kids == 1 + voices, "%d processes left, not just the server and its %d voice server(s)", kids,
-          voices);
+    int kids = count_children(), voices = fg_espeak_server_voices(NULL, 0),
+        lines = fg_espeak_server_line_servers(NULL, 0);
+    CHECK(voices >= 1 && kids == 1 + voices + lines,
+          "%d processes left, not just the server, its %d voice server(s) and %d line server(s)", kids, voices, lines);
     for (int i = 0; i < THREADS; i++) fg_utterance_free(&expected[i]);
 }
 
@@ -477,6 +481,144 @@ static void test_no_descriptors(void) {
     close(p[0]);
 }
 
+/* ---- line servers ---------------------------------------------------- */
+
+static const char *const varied[] = {
+    "The old captain walked slowly down to the harbour before the sun went down.",
+    "Hi.",
+    "Yes? No! Maybe, if the weather holds; we shall see on Tuesday, the 3rd of May.",
+    "My sister, who lives in Edinburgh, sent me 42 letters and a parcel.",
+    "Quietly now.",
+    "Unbelievable, said the engineer, as the bridge swayed in the wind over the river.",
+};
+#define VARIED (sizeof varied / sizeof *varied)
+
+/* What a child forked from this process gives for each varied line. */
+static void forked_answers(fg_utterance *want) {
+    fg_espeak_server_enable(0);
+    for (size_t i = 0; i < VARIED; i++) REQUIRE(synth(varied[i], &want[i]) == 0);
+    fg_espeak_server_enable(1);
+}
+
+static int is_line_server(pid_t pid) {
+    pid_t pids[FG_ESPEAK_VOICE_SERVERS * (1 + FG_ESPEAK_LINE_SERVER_STARTS)];
+    int n = fg_espeak_server_line_servers(pids, (int)(sizeof pids / sizeof *pids));
+    for (int i = 0; i < n; i++)
+        if (pids[i] == pid) return 1;
+    return 0;
+}
+
+/* One job begun and collected: its utterance, and the pid that answered. */
+static int served_by(const char *text, fg_utterance *u, pid_t *pid) {
+    char err[512];
+    fg_espeak_job *job = begin(text);
+    if (!job) return -1;
+    *pid = fg_espeak_job_pid(job);
+    int rc = fg_espeak_finish_into(job, NULL, NULL, u, err, sizeof err);
+    if (rc) fprintf(stderr, "finish: %s\n", err);
+    fg_espeak_job_free(job);
+    return rc;
+}
+
+/* The line server answers line after line, in any order, each exactly as
+ * a child forked for it would: it rewinds what a line leaves behind. */
+static void test_line_server(void) {
+    fg_utterance want[VARIED], got;
+    forked_answers(want);
+    pid_t first = 0;
+    int by_line_server = 0;
+    for (int pass = 0; pass < 3; pass++) {
+        for (size_t k = 0; k < VARIED; k++) {
+            size_t i = pass == 1 ? VARIED - 1 - k : pass == 2 ? (k * 5) % VARIED : k;
+            pid_t pid;
+            REQUIRE(served_by(varied[i], &got, &pid) == 0);
+            CHECK(same_utterance(&want[i], &got), "pass %d, line %zu: not what a forked child gives", pass, i);
+            fg_utterance_free(&got);
+            if (is_line_server(pid)) {
+                if (!first) first = pid;
+                CHECK(pid == first, "another line server (%ld, was %ld)", (long)pid, (long)first);
+                CHECK(parent_of(pid) == getpid(), "the line server is not this process's child");
+                by_line_server++;
+            } else {
+                /* Lines go to children only until the line server has
+                 * marked its memory, once. */
+                CHECK(!first, "pass %d, line %zu went to a child after the line server had answered", pass, i);
+            }
+        }
+    }
+    if (FG_REWIND_AVAILABLE) {
+        CHECK(by_line_server >= (int)(2 * VARIED), "%d of %d lines answered by the line server", by_line_server,
+              (int)(3 * VARIED));
+    } else {
+        CHECK(by_line_server == 0 && fg_espeak_server_line_servers(NULL, 0) == 0, "a line server without rewinds");
+    }
+    for (size_t i = 0; i < VARIED; i++) fg_utterance_free(&want[i]);
+}
+
+/* Wait until the line server has answered a line (it marks first). */
+static pid_t line_server_ready(void) {
+    for (int tries = 0; tries < 50; tries++) {
+        fg_utterance u;
+        pid_t pid;
+        REQUIRE(served_by("Ready?", &u, &pid) == 0);
+        fg_utterance_free(&u);
+        if (is_line_server(pid)) return pid;
+    }
+    return 0;
+}
+
+/* Two lines at once: the line server takes one, a child the other; a
+ * line abandoned half-way kills the line server, and the next line is
+ * answered as before, by a line server started again; one killed between
+ * lines costs nothing but its replacement. */
+static void test_line_server_busy(void) {
+    if (!FG_REWIND_AVAILABLE) return;
+    fg_utterance want[VARIED], got;
+    forked_answers(want);
+    pid_t ls = line_server_ready();
+    REQUIRE(ls > 0, "no line server answered");
+    char err[512];
+    fg_espeak_job *a = begin(varied[0]), *b = begin(varied[3]);
+    REQUIRE(a && b);
+    pid_t pa = fg_espeak_job_pid(a), pb = fg_espeak_job_pid(b);
+    CHECK(pa == ls && pb != ls && !is_line_server(pb), "jobs at once: %ld and %ld, line server %ld", (long)pa, (long)pb,
+          (long)ls);
+    fg_utterance ua, ub;
+    CHECK(fg_espeak_finish_into(b, NULL, NULL, &ub, err, sizeof err) == 0, "%s", err);
+    CHECK(fg_espeak_finish_into(a, NULL, NULL, &ua, err, sizeof err) == 0, "%s", err);
+    CHECK(same_utterance(&want[0], &ua) && same_utterance(&want[3], &ub));
+    fg_utterance_free(&ua);
+    fg_utterance_free(&ub);
+    fg_espeak_job_free(a);
+    fg_espeak_job_free(b);
+
+    /* Abandoned: freed before it is collected. */
+    fg_espeak_job *gone = begin(busy_line);
+    REQUIRE(gone);
+    CHECK(fg_espeak_job_pid(gone) == ls);
+    fg_espeak_job_free(gone);
+    CHECK(kill(ls, 0) != 0 && errno == ESRCH, "the line server of an abandoned line was not stopped and reaped");
+    pid_t again = line_server_ready();
+    CHECK(again > 0 && again != ls, "no line server after the first was stopped (%ld)", (long)again);
+    for (size_t i = 0; i < VARIED; i++) {
+        pid_t pid;
+        REQUIRE(served_by(varied[i], &got, &pid) == 0);
+        CHECK(same_utterance(&want[i], &got), "line %zu after a line server was stopped", i);
+        fg_utterance_free(&got);
+    }
+
+    /* Killed between lines, from outside: the next line still comes. */
+    if (again > 0) {
+        CHECK(kill(again, SIGKILL) == 0);
+        for (int tries = 0; tries < 200 && parent_of(again) == getpid(); tries++) usleep(5000);
+        pid_t pid;
+        REQUIRE(served_by(varied[2], &got, &pid) == 0);
+        CHECK(same_utterance(&want[2], &got), "the line after its line server was killed");
+        fg_utterance_free(&got);
+    }
+    for (size_t i = 0; i < VARIED; i++) fg_utterance_free(&want[i]);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s TEST\n", argv[0]);
@@ -493,6 +635,8 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "server_dies")) test_server_dies();
     else if (!strcmp(t, "server_stuck")) test_server_stuck();
     else if (!strcmp(t, "no_descriptors")) test_no_descriptors();
+    else if (!strcmp(t, "line_server")) test_line_server();
+    else if (!strcmp(t, "line_server_busy")) test_line_server_busy();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

@@ -1,4 +1,5 @@
-# lib/sys's own tests: the atomic writer and its temporary names, the clocks.
+# lib/sys's own tests: the atomic writer and its temporary names, the clocks,
+# the memory rewind.
 add_executable(test_files test_files.c)
 target_link_libraries(test_files PRIVATE fg_test_support fg_sys)
 add_test(NAME sys.files COMMAND test_files)
@@ -7,3 +8,8 @@ set_tests_properties(sys.files PROPERTIES TIMEOUT 60)
 add_executable(test_clock test_clock.c)
 target_link_libraries(test_clock PRIVATE fg_test_support fg_sys)
 add_test(NAME sys.clock COMMAND test_clock)
+
+add_executable(test_rewind test_rewind.c)
+target_link_libraries(test_rewind PRIVATE fg_test_support fg_sys)
+add_test(NAME sys.rewind COMMAND test_rewind)
+set_tests_properties(sys.rewind PROPERTIES TIMEOUT 60)

@@ -1,0 +1,130 @@
+/* fg_rewind: after a rewind, static data, the heap (its contents, the
+ * allocator's state and the break) and anonymous memory are as they were
+ * at the mark, however much a "request" changed them (memory untouched
+ * then reads as zeros again), three hundred times
+ * over; a change to the mappings is refused, not papered over; under
+ * AddressSanitizer the mark says no.  The checks run outside each mark ..
+ * rewind window: inside it, the failure count itself would be put back. */
+#define _GNU_SOURCE /* MAP_ANONYMOUS */
+#include "fg_rewind.h"
+#include "fg_check.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+static int counter = 7;
+static char table[3 * 4096 + 100]; /* .bss over several pages */
+static char *block;                /* on the heap, set before the mark */
+static char *anon;                 /* anonymous memory, mapped before the mark */
+static char *untouched;            /* mapped before the mark, never written before it */
+#define BLOCK 5000
+#define ANON (8 * 4096)
+#define UNTOUCHED ((size_t)64 << 20)
+
+/* What a request changes: all of the above, and the heap grows. */
+static void *scribble(unsigned seed) {
+    counter += (int)seed;
+    for (size_t i = 0; i < sizeof table; i += 97) table[i] = (char)(seed + i);
+    for (size_t i = 0; i < BLOCK; i += 13) block[i] = (char)(seed * 3 + i);
+    for (size_t i = 0; i < ANON; i += 4096) anon[i] = (char)seed;
+    for (size_t i = seed % 7 * 4096; i < UNTOUCHED; i += 1 << 20) untouched[i] = (char)seed;
+    void *keep = NULL;
+    for (int i = 0; i < 200; i++) { /* 2 MB in small blocks: the break moves */
+        char *p = malloc(10000);
+        if (p) memset(p, (int)seed, 10000);
+        if (i == 0) keep = p; /* the rest leak: the rewind takes them back */
+    }
+    free(block); /* a block freed, one kept: the allocator's lists change */
+    return keep;
+}
+
+/* A checksum of everything scribble touches. */
+static uint64_t state(void) {
+    uint64_t h = 1469598103934665603ull;
+    const char *parts[3] = {table, block, anon};
+    const size_t sizes[3] = {sizeof table, BLOCK, ANON};
+    for (int k = 0; k < 3; k++)
+        for (size_t i = 0; i < sizes[k]; i++) h = (h ^ (unsigned char)parts[k][i]) * 1099511628211ull;
+    return h ^ (uint64_t)counter;
+}
+
+/* Whether the pages scribble writes in the untouched memory read as zeros. */
+static int untouched_zero(void) {
+    for (size_t i = 0; i < UNTOUCHED; i += 4096)
+        if (i % (1 << 20) < 7 * 4096 && untouched[i]) return 0;
+    return 1;
+}
+
+/* Results kept across rewinds: a shared mapping is not put back. */
+typedef struct results {
+    int backs_failed, differed, break_moved, malloc_bad;
+    size_t pages_max;
+    int refused_mmap, still_works;
+} results;
+
+int main(void) {
+    results *res = mmap(NULL, sizeof *res, PROT_READ | PROT_WRITE, MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    REQUIRE(res != MAP_FAILED);
+    memset(res, 0, sizeof *res);
+    block = malloc(BLOCK);
+    anon = mmap(NULL, ANON, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    untouched = mmap(NULL, UNTOUCHED, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
+    REQUIRE(block && anon != MAP_FAILED && untouched != MAP_FAILED);
+    memset(block, 'b', BLOCK);
+    memset(anon, 'a', ANON);
+    const uint64_t before = state();
+    const uintptr_t brk_before = (uintptr_t)syscall(SYS_brk, 0);
+
+    fg_rewind *r = fg_rewind_mark();
+#if defined(__SANITIZE_ADDRESS__)
+    CHECK(r == NULL, "marked under AddressSanitizer");
+    TEST_DONE();
+#endif
+    REQUIRE(r != NULL, "no mark");
+    for (int i = 0; i < 300; i++) {
+        scribble((unsigned)i + 1);
+        if (state() == before) res->differed = -1; /* the request changed nothing: the test would prove nothing */
+        if (fg_rewind_back(r) != 0) res->backs_failed++;
+        if (state() != before || !untouched_zero()) res->differed++;
+        if ((uintptr_t)syscall(SYS_brk, 0) != brk_before) res->break_moved++;
+        if (fg_rewind_pages_written(r) > res->pages_max) res->pages_max = fg_rewind_pages_written(r);
+        /* The allocator is whole: a block comes and goes. */
+        char *p = malloc(100000);
+        if (!p) res->malloc_bad++;
+        else {
+            memset(p, 1, 100000);
+            free(p);
+        }
+    }
+    CHECK(res->backs_failed == 0, "%d rewinds failed", res->backs_failed);
+    CHECK(res->differed == 0, "the memory differed after %d of 300 rewinds (-1: a request changed nothing)", res->differed);
+    CHECK(res->break_moved == 0, "the break was not put back %d times", res->break_moved);
+    CHECK(res->malloc_bad == 0);
+    /* At least the pages of table, block and anon; the grown heap is cut off, not written. */
+    CHECK(res->pages_max >= 14 && res->pages_max < 1000, "%zu pages written back", res->pages_max);
+
+    /* A new mapping is a change it cannot undo: refused, and said so. */
+    void *extra = mmap(NULL, 4096, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    REQUIRE(extra != MAP_FAILED);
+    CHECK(fg_rewind_back(r) == -1, "a rewind over a new mapping succeeded");
+    munmap(extra, 4096);
+    CHECK(fg_rewind_back(r) == 0, "the mapping gone, the rewind still failed");
+    CHECK(state() == before);
+    fg_rewind_free(r);
+
+    /* A fresh mark after all that works as the first did. */
+    fg_rewind *again = fg_rewind_mark();
+    REQUIRE(again != NULL);
+    scribble(99);
+    CHECK(fg_rewind_back(again) == 0 && state() == before);
+    fg_rewind_free(again);
+    free(block);
+    munmap(anon, ANON);
+    munmap(untouched, UNTOUCHED);
+    munmap(res, sizeof *res);
+    TEST_DONE();
+}

@@ -214,6 +214,11 @@ fg_rewind *fg_rewind_mark(void) {
         if (!r) return NULL;
         size_t total = look(r, bytes, sp, page);
         if (total != (size_t)-1 && total <= bytes - head) {
+            /* The copy's pages in one call rather than a fault each: a
+             * fresh process pays dearly for every page it touches first. */
+#ifdef MADV_POPULATE_WRITE
+            if (total) (void)madvise((char *)r + head, total, MADV_POPULATE_WRITE);
+#endif
             size_t at = head;
             for (size_t i = 0; i < r->nruns; i++) {
                 if (!r->runs[i].at) continue;

@@ -578,7 +578,12 @@ static void test_line_server_busy(void) {
     pid_t ls = line_server_ready();
     REQUIRE(ls > 0, "no line server answered");
     char err[512];
-    fg_espeak_job *a = begin(varied[0]), *b = begin(varied[3]);
+    fg_utterance want_busy;
+    fg_espeak_server_enable(0);
+    REQUIRE(synth(busy_line, &want_busy) == 0);
+    fg_espeak_server_enable(1);
+    /* A long line first, so that the second surely comes while it is said. */
+    fg_espeak_job *a = begin(busy_line), *b = begin(varied[3]);
     REQUIRE(a && b);
     pid_t pa = fg_espeak_job_pid(a), pb = fg_espeak_job_pid(b);
     CHECK(pa == ls && pb != ls && !is_line_server(pb), "jobs at once: %ld and %ld, line server %ld", (long)pa, (long)pb,
@@ -586,7 +591,8 @@ static void test_line_server_busy(void) {
     fg_utterance ua, ub;
     CHECK(fg_espeak_finish_into(b, NULL, NULL, &ub, err, sizeof err) == 0, "%s", err);
     CHECK(fg_espeak_finish_into(a, NULL, NULL, &ua, err, sizeof err) == 0, "%s", err);
-    CHECK(same_utterance(&want[0], &ua) && same_utterance(&want[3], &ub));
+    CHECK(same_utterance(&want_busy, &ua) && same_utterance(&want[3], &ub));
+    fg_utterance_free(&want_busy);
     fg_utterance_free(&ua);
     fg_utterance_free(&ub);
     fg_espeak_job_free(a);

@@ -101,7 +101,8 @@ int main(void) {
         }
     }
     CHECK(res->backs_failed == 0, "%d rewinds failed", res->backs_failed);
-    CHECK(res->differed == 0, "the memory differed after %d of 300 rewinds (-1: a request changed nothing)", res->differed);
+    CHECK(res->differed == 0, "the memory differed after %d of 300 rewinds (-1: a request changed nothing)",
+          res->differed);
     CHECK(res->break_moved == 0, "the break was not put back %d times", res->break_moved);
     CHECK(res->malloc_bad == 0);
     /* At least the pages of table, block and anon; the grown heap is cut off, not written. */

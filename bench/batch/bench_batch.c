@@ -441,7 +441,9 @@ int main(int argc, char **argv) {
         read_records(out2, &row_bytes, &idle2[k]);
         if (k == 0) sha_row_ms = sha256_ms((size_t)row_bytes);
         /* CPU against CPU: a loaded machine stretches the rows' wall time,
-         * not what SHA-256 costs. */
+         * not what SHA-256 costs.  The rows' CPU is the workers' and the
+         * children they reaped after each row: a line server's synthesis
+         * is not in it (the whole batch's CPU, tree[], has it). */
         sha_pct[k] = 100.0 * sha_row_ms / (rows_cpu / (4.0 * half));
         tp1[k] = (double)(2 * half) / wall[1];
         tp2[k] = (double)(2 * half) / wall[2];
@@ -461,8 +463,9 @@ int main(int argc, char **argv) {
         printf("         of which hashing and records (in the worker, after its row): %.2f ms CPU a row, %.2f%% of the "
                "rows' CPU, %.2f ms wall a row; the rest %.2f%%\n",
                hash_cpu / (4.0 * half), hash_pct[k], hash_wall / (4.0 * half), 100.0 * over / eval);
-        /* A row that gets less than a core of CPU was waiting for one: on a
-         * machine other work keeps busy, --jobs 2 cannot double anything. */
+        /* A row that gets less than a core of CPU was waiting for one (or
+         * for its line server, whose CPU is not the row's): on a machine
+         * other work keeps busy, --jobs 2 cannot double anything. */
         printf("         CPU a row had while it ran: --jobs 1 %.0f%% of a core, --jobs 2 %.0f%% (per worker); "
                "CPU of the whole batch: --jobs 1 %.1f s, --jobs 2 %.1f s (%.2fx), cores it got: %.2f, %.2f\n",
                100 * cpu[1] / ev[1], 100 * cpu[2] / ev[2], tree[1], tree[2], tree[2] / tree[1], tree[1] / wall[1],

@@ -71,7 +71,9 @@ typedef struct batch_opts {
 } batch_opts;
 
 /* CPU seconds of this process and its waited-for children (espeak-ng's
- * synthesis runs in one). */
+ * children, forked for a line each).  A line server's synthesis is not
+ * in it: it answers line after line, and is reaped when the worker ends
+ * (the batch's own CPU, workers_cpu, has it). */
 static double cpu_s(void) {
     struct rusage self, kids;
     getrusage(RUSAGE_SELF, &self);

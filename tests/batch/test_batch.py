@@ -112,6 +112,11 @@ def case_shards_jobs(runner, work):
     batch(runner, m, "--graph", TEXT_T, "--out", four, "--jobs", "4", check_rc=0)
     n = same_tree(one, four, "--jobs 1 vs --jobs 4")
     check(n >= 6 * 3, "expected WAV, glTF and cues per row, got %d files" % n)
+    # espeak-ng's lines answered by line servers (the default) or by a
+    # child forked for each: the same bytes.
+    forked = os.path.join(d, "forked")
+    batch(runner, m, "--graph", TEXT_T, "--out", forked, "--jobs", "1", env={"FG_ESPEAK_LINE_SERVER": "0"}, check_rc=0)
+    same_tree(one, forked, "line servers vs a child forked per line")
     sh = os.path.join(d, "sharded")
     done = 0
     for k in range(3):
@@ -121,7 +126,7 @@ def case_shards_jobs(runner, work):
     # Different ids give different seeds; the same id the same seed.
     seeds = {json.load(open(p))["seed"] for p in glob.glob(os.path.join(one, ".records", "*.json"))}
     check(len(seeds) == 6, "seeds are not per row: %s" % seeds)
-    print("ok: --jobs 1 == --jobs 4 == shards 0..2 (%d files)" % n)
+    print("ok: --jobs 1 == --jobs 4 == a child per line == shards 0..2 (%d files)" % n)
 
 
 def case_kubernetes(runner, work):

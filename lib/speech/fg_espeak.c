@@ -118,10 +118,11 @@ static unsigned char staged[65536];
 static size_t staged_n;
 
 /* b[0 .. k) into the pipe, or held when the pipe cannot take it now.
- * 0, or -1 out of memory. */
+ * 0, or -1 out of memory or no reader left. */
 static int push_samples(collect *c, const unsigned char *b, size_t k) {
     if (c->nheld == 0) { /* nothing waiting: straight into the pipe */
         ssize_t w = write(c->audio_fd, b, k);
+        if (w < 0 && errno == EPIPE) return -1; /* the caller gave up: stop */
         if (w > 0) {
             b += w;
             k -= (size_t)w;
@@ -239,8 +240,7 @@ static int child_init(const fg_espeak_api **es, reply *r) {
  * samples and the trailer to audio_fd.  The parent reads the reply and the
  * events first, sizes the audio, then reads the samples. */
 static int answer_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
-                          const char *voice, const char *file_id, int voice_ready, int rate, int pitch,
-                          void (*synthesized)(void *), void *ctx) {
+                          const char *voice, const char *file_id, int voice_ready, int rate, int pitch) {
     collect c;
     memset(&c, 0, sizeof c);
     c.audio_fd = audio_fd;
@@ -283,7 +283,6 @@ static int answer_request(int fd, int audio_fd, const fg_espeak_api *es, int sr,
         r.nsamples = c.n;
         r.nevents = c.nev;
     }
-    if (synthesized) synthesized(ctx);
     uint32_t trailer = TRAILER;
     int bad =
         fg_files_write_all(fd, &r, sizeof r) || (r.nevents && fg_files_write_all(fd, c.evs, c.nev * sizeof *c.evs));
@@ -300,7 +299,7 @@ static int answer_request(int fd, int audio_fd, const fg_espeak_api *es, int sr,
 /* answer_request, in a child: then it exits (0: all sent). */
 static _Noreturn void child_request(int fd, int audio_fd, const fg_espeak_api *es, int sr, reply r, const char *text,
                                     const char *voice, const char *file_id, int voice_ready, int rate, int pitch) {
-    _exit(answer_request(fd, audio_fd, es, sr, r, text, voice, file_id, voice_ready, rate, pitch, NULL, NULL) ? 1 : 0);
+    _exit(answer_request(fd, audio_fd, es, sr, r, text, voice, file_id, voice_ready, rate, pitch) ? 1 : 0);
 }
 
 /* In the child: the whole request (es NULL: load the library here). */
@@ -615,9 +614,9 @@ static void server_body(int fd, int audio_fd, const fg_espeak_request *q) {
 }
 
 /* In a line server: the same answer, and back to the next request. */
-static void server_serve(int fd, int audio_fd, const fg_espeak_request *q, void (*synthesized)(void *), void *ctx) {
+static void server_serve(int fd, int audio_fd, const fg_espeak_request *q) {
     (void)answer_request(fd, audio_fd, fg_espeak_lib_loaded(), server_rate, server_init, q->has_text ? q->text : NULL,
-                         q->voice, q->file_id, q->voice_ready, q->rate, q->pitch, synthesized, ctx);
+                         q->voice, q->file_id, q->voice_ready, q->rate, q->pitch);
 }
 
 /* In a voice server: q's voice selected as its children would select it
@@ -693,11 +692,14 @@ static int child_begin(const fg_espeak_api *es, const char *text, const char *vo
     return FG_OK;
 }
 
-/* end_child for a job: a line server that answered in full lives on
- * (only the pipe is closed); one stopped is killed and reaped, and its
- * voice server starts another. */
-static void end_job(const child_job *j, int fd, int stop, int *status) {
-    if (j->served && !stop) {
+/* end_child for a job.  A line server lives on: only the pipe is closed
+ * (a line given up makes it fail to write, and stop).  It is killed and
+ * reaped only when its answer broke off or did not come in time (broken):
+ * it is then still at this job's line, for it says it is free only once
+ * an answer is written, so no other line is lost with it; its voice
+ * server starts another. */
+static void end_job(const child_job *j, int fd, int stop, int broken, int *status) {
+    if (j->served && !broken) {
         close(fd);
         *status = 0;
     } else {
@@ -710,7 +712,7 @@ static void child_stop(child_job *j) {
     if (j->pid < 0) return;
     if (j->afd >= 0) close(j->afd);
     int status;
-    end_job(j, j->fd, 1, &status);
+    end_job(j, j->fd, 1, 0, &status);
     j->pid = -1;
 }
 
@@ -746,7 +748,7 @@ static int child_reply(child_job *j, reply *r, ev **evs, audio_out *a, char *err
     if (rc == FG_OK && st == 0 && !refused) st = read_all(a ? afd : fd, &trailer, sizeof trailer, deadline);
     if (afd >= 0) close(afd);
     int status;
-    end_job(j, fd, st != 0 || rc != FG_OK, &status);
+    end_job(j, fd, st != 0 || rc != FG_OK, st != 0, &status);
     j->pid = -1;
     if (rc == FG_OK) {
         if (st == -2) {

@@ -59,10 +59,11 @@
 /* How long a caller waits for its child's pid. */
 #define ANSWER_S 10.0
 
-/* Words on a call's ctl: the child's pid, or why there is none; and
- * before them the pid of a voice server the call went through, a child of
- * the process too (it reaps it with the server).  On a voice server's
- * socket, once: whether it selected its voice. */
+/* Words on a call's ctl: the pid of the child or line server that
+ * answers it, or why there is none; and before them the pid of a voice or
+ * line server the call started, a child of the process too (it reaps it
+ * with the server).  On a voice server's socket, once: whether it
+ * selected its voice; on a line server's, each time it is free. */
 enum {
     WORD_STARTED = 1,
     WORD_NOFORK,
@@ -227,15 +228,14 @@ static int send_with_fds(int sock, const fg_espeak_request *q, int fd, int afd, 
 
 /* ---- line servers ---------------------------------------------------- */
 
-static void say_ready(void *sock) { say(*(int *)sock, WORD_LINE_READY, 0); }
-
 /* A line server's life: mark the memory it was forked with, then answer
- * each request its voice server hands on and rewind.  It says it is ready
- * once marked, and again as soon as a line is synthesized: a request sent
- * then waits only for the last writes and the rewind.  It exits when it cannot mark or
- * rewind (a request waiting for it is then lost: its caller drops the
- * server and forks its own child), or at EOF.  The mark, the descriptors
- * and the loop's state are in this frame, which a rewind leaves alone. */
+ * each request its voice server hands on and rewind.  It says it is
+ * ready once marked, and again as soon as an answer is written: a
+ * request sent then waits only for the rewind.  It exits when it cannot
+ * mark or rewind (a request waiting for it is then lost: its caller drops
+ * the server and forks its own child), or at EOF.  The mark, the
+ * descriptors and the loop's state are in this frame, which a rewind
+ * leaves alone. */
 static _Noreturn void line_main(int sock, const fg_espeak_server_fns *fns, pid_t host, int pdeath) {
     if (pdeath) prctl(PR_SET_PDEATHSIG, SIGKILL);
     if (getppid() != host) _exit(0);
@@ -255,7 +255,8 @@ static _Noreturn void line_main(int sock, const fg_espeak_server_fns *fns, pid_t
         }
         say(ctl, WORD_SERVED, (int)getpid());
         close(ctl);
-        fns->serve(fd, afd, &req, say_ready, &sock);
+        fns->serve(fd, afd, &req);
+        say(sock, WORD_LINE_READY, 0);
         close(fd);
         if (afd >= 0) close(afd);
         if (fg_rewind_back(mark) != 0) _exit(0);
@@ -268,18 +269,27 @@ typedef struct line_server {
     int starts; /* line servers started */
 } line_server;
 
-/* What the line server said since the last look: ready, or gone (EOF). */
+/* What the line server said since the last look: ready, or gone (it
+ * exited, or was killed: the process reaps it); waiting up to
+ * FG_ESPEAK_LINE_SERVER_WAIT_MS for it while it is busy. */
 static void hear_line_server(line_server *l) {
-    word w;
-    ssize_t n;
-    while (l->sock >= 0 && (n = recv(l->sock, &w, sizeof w, MSG_DONTWAIT)) != 0) {
+    const double until = fg_clock_mono() + FG_ESPEAK_LINE_SERVER_WAIT_MS / 1000.0;
+    while (l->sock >= 0) {
+        word w;
+        ssize_t n = recv(l->sock, &w, sizeof w, MSG_DONTWAIT);
+        if (n > 0) {
+            if (n == (ssize_t)sizeof w && w.kind == WORD_LINE_READY) l->busy = 0;
+            continue;
+        }
         if (n < 0 && errno == EINTR) continue;
-        if (n < 0) return; /* nothing more now */
-        if (n == (ssize_t)sizeof w && w.kind == WORD_LINE_READY) l->busy = 0;
-    }
-    if (l->sock >= 0) { /* it exited, or was killed: the process reaps it */
-        close(l->sock);
-        l->sock = -1;
+        if (n == 0 || (errno != EAGAIN && errno != EWOULDBLOCK)) {
+            close(l->sock);
+            l->sock = -1;
+            return;
+        }
+        struct pollfd pfd = {l->sock, POLLIN, 0};
+        const double left = until - fg_clock_mono();
+        if (!l->busy || left <= 0 || poll(&pfd, 1, (int)(left * 1000) + 1) <= 0) return;
     }
 }
 
@@ -328,8 +338,8 @@ static _Noreturn void voice_main(int sock, const fg_espeak_server_fns *fns, pid_
     say(sock, ok ? WORD_VOICE_READY : WORD_VOICE_FAILED, 0);
     if (!ok) _exit(0);
     const char *off = getenv("FG_ESPEAK_LINE_SERVER");
-    line_server line = {
-        -1, 0, FG_REWIND_AVAILABLE && fns->serve && !(off && strcmp(off, "0") == 0) ? 0 : FG_ESPEAK_LINE_SERVER_STARTS};
+    const int lines = FG_REWIND_AVAILABLE && fns->serve && !(off && strcmp(off, "0") == 0);
+    line_server line = {-1, 0, lines ? 0 : FG_ESPEAK_LINE_SERVER_STARTS}; /* none to start: children only */
     for (;;) {
         int fd, afd, ctl, got = receive(sock, &fd, &afd, &ctl);
         if (got < 0) _exit(0);

@@ -55,10 +55,8 @@ typedef void (*fg_espeak_prepare_fn)(void);
  * cannot (the child then tries, and says why). */
 typedef int (*fg_espeak_select_fn)(const fg_espeak_request *q);
 /* What body does, in a line server: the same answer, but it returns
- * (the descriptors are closed after it, and the memory rewound); it calls
- * synthesized(ctx) once the synthesis is done, before the last writes. */
-typedef void (*fg_espeak_serve_fn)(int fd, int audio_fd, const fg_espeak_request *q, void (*synthesized)(void *),
-                                   void *ctx);
+ * (the descriptors are closed after it, and the memory rewound). */
+typedef void (*fg_espeak_serve_fn)(int fd, int audio_fd, const fg_espeak_request *q);
 
 /* The callbacks of a server. */
 typedef struct fg_espeak_server_fns {
@@ -76,16 +74,18 @@ typedef struct fg_espeak_server_fns {
      * answers one request after another itself, rewinding its memory to
      * the mark after each: every line starts from the memory a child
      * forked for it would have (the same samples, byte for byte), without
-     * a fork and a fresh address space per line.  A request that comes
-     * while the line server is busy gets a child, as before; a line server
-     * that cannot rewind exits, and its voice server starts another, up to
-     * FG_ESPEAK_LINE_SERVER_STARTS.  FG_ESPEAK_LINE_SERVER=0 turns them
-     * off. */
+     * a fork and a fresh address space per line.  A request that finds the
+     * line server busy waits FG_ESPEAK_LINE_SERVER_WAIT_MS for it (it is
+     * most often writing its last answer), then gets a child, as before; a
+     * line server that cannot rewind, or is killed, exits, and its voice
+     * server starts another, up to FG_ESPEAK_LINE_SERVER_STARTS.
+     * FG_ESPEAK_LINE_SERVER=0 turns them off. */
     fg_espeak_serve_fn serve;
 } fg_espeak_server_fns;
 
 #define FG_ESPEAK_VOICE_SERVERS 4
 #define FG_ESPEAK_LINE_SERVER_STARTS 2
+#define FG_ESPEAK_LINE_SERVER_WAIT_MS 2
 
 /* Have this process's server (started on first use) start request q (its
  * magic is set here), the child writing to fd and audio_fd (-1: no

@@ -568,9 +568,8 @@ static pid_t line_server_ready(void) {
 }
 
 /* Two lines at once: the line server takes one, a child the other; a
- * line abandoned half-way kills the line server, and the next line is
- * answered as before, by a line server started again; one killed between
- * lines costs nothing but its replacement. */
+ * line abandoned half-way does not spoil the next ones; a line server
+ * killed between lines costs nothing but its replacement. */
 static void test_line_server_busy(void) {
     if (!FG_REWIND_AVAILABLE) return;
     fg_utterance want[VARIED], got;
@@ -598,18 +597,18 @@ static void test_line_server_busy(void) {
     fg_espeak_job_free(a);
     fg_espeak_job_free(b);
 
-    /* Abandoned: freed before it is collected. */
+    /* Abandoned: freed before it is collected.  The line server finds
+     * nobody reading, stops, rewinds and answers the next lines. */
     fg_espeak_job *gone = begin(busy_line);
     REQUIRE(gone);
     CHECK(fg_espeak_job_pid(gone) == ls);
     fg_espeak_job_free(gone);
-    CHECK(kill(ls, 0) != 0 && errno == ESRCH, "the line server of an abandoned line was not stopped and reaped");
     pid_t again = line_server_ready();
-    CHECK(again > 0 && again != ls, "no line server after the first was stopped (%ld)", (long)again);
+    CHECK(again == ls, "another line server after a line was given up (%ld, was %ld)", (long)again, (long)ls);
     for (size_t i = 0; i < VARIED; i++) {
         pid_t pid;
         REQUIRE(served_by(varied[i], &got, &pid) == 0);
-        CHECK(same_utterance(&want[i], &got), "line %zu after a line server was stopped", i);
+        CHECK(same_utterance(&want[i], &got), "line %zu after a line was given up", i);
         fg_utterance_free(&got);
     }
 

@@ -228,6 +228,12 @@ static int send_with_fds(int sock, const fg_espeak_request *q, int fd, int afd, 
 
 /* ---- line servers ---------------------------------------------------- */
 
+/* A line server compares about this much memory after each line: 32 MB
+ * take ~2 ms, and a child forked per line costs ~3 ms more than a line
+ * answered in place.  A process that was large when it first spoke (its
+ * server and voice servers have its memory) forks a child per line. */
+#define LINE_SERVER_MAX_COPY ((size_t)32 << 20)
+
 /* A line server's life: mark the memory it was forked with, then answer
  * each request its voice server hands on and rewind.  It says it is
  * ready once marked, and again as soon as an answer is written: a
@@ -243,7 +249,7 @@ static _Noreturn void line_main(int sock, const fg_espeak_server_fns *fns, pid_t
     /* Large blocks from the heap, not from mappings of their own: a
      * rewind undoes a moved break, not a new mapping. */
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    fg_rewind *mark = fg_rewind_mark();
+    fg_rewind *mark = fg_rewind_mark(LINE_SERVER_MAX_COPY);
     if (!mark) _exit(0);
     say(sock, WORD_LINE_READY, 0);
     for (;;) {

@@ -41,6 +41,7 @@ struct fg_rewind {
     uintptr_t brk;      /* the heap's break at the mark */
     uintptr_t stack_sp; /* in the marking frame */
     size_t pages_written;
+    size_t span; /* bytes in all runs: what a rewind looks at */
     size_t maps_len, nruns;
     char maps[MAPS_MAX]; /* /proc/self/maps at the mark */
     char now[MAPS_MAX];  /* and at a rewind */
@@ -163,6 +164,7 @@ static size_t plan(fg_rewind *r, uintptr_t skip_lo, uintptr_t skip_hi) {
     size_t total = 0;
     uintptr_t below = (r->stack_sp - STACK_MARGIN) & ~(uintptr_t)(r->page - 1);
     r->nruns = 0;
+    r->span = 0;
     while (total != (size_t)-1 && next_mapping(&p, r->maps + r->maps_len, &m) == 0) {
         if (!m.private_writable) continue;
         uintptr_t lo = m.lo, hi = m.hi;
@@ -172,6 +174,7 @@ static size_t plan(fg_rewind *r, uintptr_t skip_lo, uintptr_t skip_hi) {
             if (parts[i][0] >= parts[i][1]) continue;
             size_t k = add_runs(r, pagemap, parts[i][0], parts[i][1]);
             total = k == (size_t)-1 ? k : total + k;
+            r->span += parts[i][1] - parts[i][0];
         }
     }
     close(pagemap);
@@ -193,8 +196,9 @@ static size_t look(fg_rewind *r, size_t bytes, uintptr_t sp, size_t page) {
     return r->maps_len ? plan(r, (uintptr_t)r, (uintptr_t)r + bytes) : (size_t)-1;
 }
 
-fg_rewind *fg_rewind_mark(void) {
+fg_rewind *fg_rewind_mark(size_t max_copy) {
 #if !FG_REWIND_AVAILABLE
+    (void)max_copy;
     return NULL;
 #else
     volatile char here = 0;
@@ -207,8 +211,10 @@ fg_rewind *fg_rewind_mark(void) {
     fg_rewind *probe = map_anon(head);
     if (!probe) return NULL;
     size_t want = look(probe, head, sp, page);
+    const size_t span = probe->span;
     munmap(probe, head);
-    for (int attempt = 0; attempt < 3 && want != (size_t)-1 && want <= FG_REWIND_MAX_BYTES; attempt++) {
+    if (span / FG_REWIND_SPAN_PER_COPY > max_copy) return NULL;
+    for (int attempt = 0; attempt < 3 && want != (size_t)-1 && want <= max_copy; attempt++) {
         const size_t bytes = head + want + 64 * page;
         fg_rewind *r = map_anon(bytes);
         if (!r) return NULL;

@@ -33,9 +33,13 @@ typedef struct fg_rewind fg_rewind;
 #define FG_REWIND_AVAILABLE 1
 #endif
 
-/* Copy the process's memory; NULL when it cannot (a sanitizer, more than
- * FG_REWIND_MAX_BYTES to copy, no memory). */
-fg_rewind *fg_rewind_mark(void);
+/* Copy the process's memory; NULL when it cannot (a sanitizer, no
+ * memory) or should not: more than max_copy bytes to copy, or more than
+ * FG_REWIND_SPAN_PER_COPY times that of private writable mappings to look
+ * over.  Each rewind compares the copy and reads the state of every page
+ * of those mappings, so the caller sets max_copy where that would cost
+ * more than what the rewind spares it. */
+fg_rewind *fg_rewind_mark(size_t max_copy);
 
 /* Put the memory back as fg_rewind_mark found it: 0, or -1 when the
  * mappings changed (the memory is then as it was left). */
@@ -47,8 +51,6 @@ size_t fg_rewind_pages_written(const fg_rewind *r);
 /* Forget the copy. */
 void fg_rewind_free(fg_rewind *r);
 
-/* More than this to copy and fg_rewind_mark refuses: comparing it after
- * every request would cost more than a fork. */
-#define FG_REWIND_MAX_BYTES ((size_t)256 << 20)
+#define FG_REWIND_SPAN_PER_COPY 16
 
 #endif

@@ -79,7 +79,7 @@ int main(void) {
     const uint64_t before = state();
     const uintptr_t brk_before = (uintptr_t)syscall(SYS_brk, 0);
 
-    fg_rewind *r = fg_rewind_mark();
+    fg_rewind *r = fg_rewind_mark((size_t)256 << 20);
 #if defined(__SANITIZE_ADDRESS__)
     CHECK(r == NULL, "marked under AddressSanitizer");
     TEST_DONE();
@@ -117,8 +117,15 @@ int main(void) {
     CHECK(state() == before);
     fg_rewind_free(r);
 
+    /* More to copy, or far more to look over, than the caller allows:
+     * refused. */
+    CHECK(fg_rewind_mark(64 << 10) == NULL, "a mark over its limit");
+    CHECK(fg_rewind_mark(UNTOUCHED / (2 * FG_REWIND_SPAN_PER_COPY)) == NULL,
+          "a mark of %zu MB of mappings with a copy limit of %zu MB", UNTOUCHED >> 20,
+          UNTOUCHED / (2 * FG_REWIND_SPAN_PER_COPY) >> 20);
+
     /* A fresh mark after all that works as the first did. */
-    fg_rewind *again = fg_rewind_mark();
+    fg_rewind *again = fg_rewind_mark((size_t)256 << 20);
     REQUIRE(again != NULL);
     scribble(99);
     CHECK(fg_rewind_back(again) == 0 && state() == before);

@@ -4,8 +4,8 @@
  * copies: the mappings as /proc/self/maps listed them, the runs of pages
  * and the copy of those that had memory (/proc/self/pagemap says which:
  * a thread's stack or an allocator's arena is mostly untouched, and
- * copying it would touch it all).  Nothing here allocates or uses stdio, so that a
- * rewind touches no memory it is putting back but its own. */
+ * copying it would touch it all).  Nothing here allocates or uses stdio,
+ * so that a rewind touches no memory it is putting back but its own. */
 #define _GNU_SOURCE /* MAP_ANONYMOUS, SYS_brk */
 #include "fg_rewind.h"
 
@@ -32,7 +32,7 @@
  * since, and it reads as zeros or the file again). */
 typedef struct run {
     uintptr_t lo, hi;
-    size_t at; /* offset of its copy from the mark's start; 0: empty at the mark */
+    size_t at; /* offset of its copy from the mark's start (planning: 1); 0: empty at the mark */
 } run;
 
 struct fg_rewind {

@@ -1,10 +1,12 @@
 /* fg_rewind — put a single-threaded process's memory back as it was.
  *
  * What a fork gives every child for free, without a new address space:
- * fg_rewind_mark copies every private writable mapping of the process
- * (the data of every library, the heap, anonymous memory, the unused part
- * of the calling thread's stack); fg_rewind_back writes back each page
- * that differs and returns the heap's break to where it was.  A process
+ * fg_rewind_mark copies the pages that have memory of every private
+ * writable mapping of the process (the data of every library, the heap,
+ * anonymous memory, the unused part of the calling thread's stack);
+ * fg_rewind_back writes back each page that differs, drops the pages
+ * that had no memory then (they read as zeros, or the file, again) and
+ * returns the heap's break to where it was.  A process
  * that serves one request after another (a synthesis that carries state
  * from call to call, say) so starts each request from the same memory, as
  * a child forked for each would, and pays neither the fork nor a fault

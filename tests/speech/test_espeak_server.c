@@ -4,8 +4,8 @@
  * threads, nothing left behind when the process is killed, a forked
  * process starting its own server, a server killed mid-call or stuck,
  * no descriptor of the process kept; line servers that answer line after
- * line exactly as forked children would, and give way to a child when
- * busy, stopped or killed. */
+ * line exactly as forked children would, give way to a child when busy or
+ * killed, and carry on after a line given up. */
 #define _GNU_SOURCE /* PR_SET_CHILD_SUBREAPER */
 #include "fg_espeak_server.h"
 #include "fg_speech.h"

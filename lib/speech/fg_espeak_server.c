@@ -249,6 +249,14 @@ static _Noreturn void line_main(int sock, const fg_espeak_server_fns *fns, pid_t
     /* Large blocks from the heap, not from mappings of their own: a
      * rewind undoes a moved break, not a new mapping. */
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    /* A server forked from a thread other than the main one allocates
+     * from that thread's arena, which grows by making memory it reserved
+     * writable: a change to the mappings a rewind refuses.  Grown once
+     * now, it stays writable after the free (its pages are only dropped);
+     * the main arena grows by the break instead, which a rewind resets.
+     * volatile: a malloc freed at once may otherwise be left out. */
+    void *volatile grow = malloc(16 << 20);
+    free(grow);
     fg_rewind *mark = fg_rewind_mark(LINE_SERVER_MAX_COPY);
     if (!mark) _exit(0);
     say(sock, WORD_LINE_READY, 0);

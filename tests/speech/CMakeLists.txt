@@ -43,7 +43,7 @@ add_executable(test_speech_espeak_server test_espeak_server.c)
 target_include_directories(test_speech_espeak_server PRIVATE ${FG_ESPEAK_INCLUDE_DIRS})
 target_link_libraries(test_speech_espeak_server PRIVATE fg_test_support fg_speech_lib fg_sys Threads::Threads)
 foreach(t same no_copy_on_write overrun crash threads host_killed forked_host server_dies server_stuck
-        no_descriptors line_server line_server_busy)
+        no_descriptors line_server line_server_busy line_server_thread)
   add_test(NAME speech.espeak_server_${t} COMMAND test_speech_espeak_server ${t})
   set_tests_properties(speech.espeak_server_${t} PROPERTIES TIMEOUT 60 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1")
 endforeach()

@@ -640,6 +640,48 @@ static void test_line_server_busy(void) {
     for (size_t i = 0; i < VARIED; i++) fg_utterance_free(&want[i]);
 }
 
+/* A server started from a thread other than the main one, whose line
+ * server allocates from that thread's malloc arena rather than the main
+ * one: it answers line after line, the same process throughout, each
+ * line as a child gives.  (Whether the arena has to grow while a line is
+ * said depends on its state; bench_editor_eval's did.) */
+static void *thread_lines_fn(void *arg) {
+    int *bad = arg;
+    fg_utterance want[VARIED], got;
+    forked_answers(want);
+    pid_t first = 0;
+    int answered = 0;
+    for (int pass = 0; pass < 3; pass++)
+        for (size_t i = 0; i < VARIED; i++) {
+            pid_t pid;
+            if (served_by(varied[i], &got, &pid) != 0) {
+                *bad = 1;
+                continue;
+            }
+            if (!same_utterance(&want[i], &got)) *bad = 2;
+            fg_utterance_free(&got);
+            if (!is_line_server(pid)) continue;
+            if (!first) first = pid;
+            if (pid != first) *bad = 3; /* it exited: a rewind it could not do */
+            answered++;
+        }
+    if (FG_REWIND_AVAILABLE && answered < (int)(2 * VARIED)) *bad = 4;
+    for (size_t i = 0; i < VARIED; i++) fg_utterance_free(&want[i]);
+    return NULL;
+}
+
+static void test_line_server_thread(void) {
+    pthread_t th;
+    int bad = 0;
+    REQUIRE(pthread_create(&th, NULL, thread_lines_fn, &bad) == 0);
+    pthread_join(th, NULL);
+    CHECK(bad == 0, "from a thread: %s",
+          bad == 1   ? "a line failed"
+          : bad == 2 ? "a line differed from a forked child's"
+          : bad == 3 ? "another line server answered: the first exited"
+                     : "too few lines answered by the line server");
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s TEST\n", argv[0]);
@@ -658,6 +700,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "no_descriptors")) test_no_descriptors();
     else if (!strcmp(t, "line_server")) test_line_server();
     else if (!strcmp(t, "line_server_busy")) test_line_server_busy();
+    else if (!strcmp(t, "line_server_thread")) test_line_server_thread();
     else {
         fprintf(stderr, "unknown test %s\n", t);
         return 2;

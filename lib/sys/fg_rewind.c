@@ -71,17 +71,20 @@ static size_t read_maps(char *buf, size_t cap) {
     return n;
 }
 
-/* The pagemap entries of count pages from lo: 0, or -1. */
-static int read_entries(int pagemap, uintptr_t lo, size_t page, uint64_t *out, size_t count) {
-    size_t want = count * sizeof *out, got = 0;
-    off_t at = (off_t)(lo / page * sizeof *out);
+/* The pagemap entries of the pages from a towards hi, at most
+ * PAGEMAP_CHUNK of them, into r->entries: how many, or 0 when they
+ * cannot be read. */
+static size_t read_entries(fg_rewind *r, int pagemap, uintptr_t a, uintptr_t hi) {
+    const size_t count = (hi - a) / r->page < PAGEMAP_CHUNK ? (hi - a) / r->page : PAGEMAP_CHUNK;
+    size_t want = count * sizeof *r->entries, got = 0;
+    off_t at = (off_t)(a / r->page * sizeof *r->entries);
     while (got < want) {
-        ssize_t k = pread(pagemap, (char *)out + got, want - got, at + (off_t)got);
+        ssize_t k = pread(pagemap, (char *)r->entries + got, want - got, at + (off_t)got);
         if (k < 0 && errno == EINTR) continue;
-        if (k <= 0) return -1;
+        if (k <= 0) return 0;
         got += (size_t)k;
     }
-    return 0;
+    return count;
 }
 
 static uintptr_t hex(const char **p) {
@@ -136,8 +139,8 @@ static int same_mappings(const char *a, size_t na, const char *b, size_t nb, uin
 static size_t add_runs(fg_rewind *r, int pagemap, uintptr_t lo, uintptr_t hi) {
     size_t copied = 0;
     for (uintptr_t a = lo; a < hi;) {
-        size_t count = (hi - a) / r->page < PAGEMAP_CHUNK ? (hi - a) / r->page : PAGEMAP_CHUNK;
-        if (read_entries(pagemap, a, r->page, r->entries, count)) return (size_t)-1;
+        const size_t count = read_entries(r, pagemap, a, hi);
+        if (!count) return (size_t)-1;
         for (size_t i = 0; i < count; i++, a += r->page) {
             const int full = (r->entries[i] & (PAGE_PRESENT | PAGE_SWAPPED)) != 0;
             run *last = r->nruns ? &r->runs[r->nruns - 1] : NULL;
@@ -244,8 +247,8 @@ fg_rewind *fg_rewind_mark(size_t max_copy) {
 /* Drop the pages an empty run has got since the mark: 0, or -1. */
 static int empty_again(fg_rewind *r, int pagemap, const run *e) {
     for (uintptr_t a = e->lo; a < e->hi;) {
-        size_t count = (e->hi - a) / r->page < PAGEMAP_CHUNK ? (e->hi - a) / r->page : PAGEMAP_CHUNK;
-        if (read_entries(pagemap, a, r->page, r->entries, count)) return -1;
+        const size_t count = read_entries(r, pagemap, a, e->hi);
+        if (!count) return -1;
         for (size_t i = 0; i < count;) {
             if (!(r->entries[i] & (PAGE_PRESENT | PAGE_SWAPPED))) {
                 i++;

@@ -6,10 +6,12 @@
 
 #include <cjson/cJSON.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #ifndef FG_VERSION
 #define FG_VERSION "0.0.0"
@@ -287,23 +289,27 @@ static uint32_t le32(const unsigned char *p) {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-/* A RIFF WAVE whose data chunk runs past the end of the file was cut
- * short (a copy that stopped); decoders read what is there and say
- * nothing.  NULL, or why (malloc'ed).  Other formats: the node's check. */
-static char *wav_truncated(const char *path) {
-    FILE *f = fopen(path, "rb");
-    if (!f) return NULL;
+/* A recording that cannot be opened, or a RIFF WAVE whose data chunk
+ * runs past the end of the file: cut short (a copy that stopped), which
+ * decoders read as far as it goes and say nothing.  NULL, or why
+ * (malloc'ed).  Other formats: the node's check.  O_NONBLOCK: a FIFO
+ * named as the audio must not hang the batch. */
+static char *audio_problem(const char *path) {
+    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) return fg_strfmt("cannot read %s: %s", path, strerror(errno));
     struct stat st;
     unsigned char h[12];
     char *why = NULL;
-    if (fstat(fileno(f), &st) || fread(h, 1, 12, f) != 12 || memcmp(h, "RIFF", 4) || memcmp(h + 8, "WAVE", 4)) {
-        fclose(f);
+    /* pread, not stdio: a buffered read of 4 KiB, then again after each
+     * seek, for the 20 bytes this needs. */
+    if (fstat(fd, &st) || pread(fd, h, 12, 0) != 12 || memcmp(h, "RIFF", 4) || memcmp(h + 8, "WAVE", 4)) {
+        close(fd);
         return NULL;
     }
     long long pos = 12, size = (long long)st.st_size;
     for (;;) {
         unsigned char c[8];
-        if (fseek(f, (long)pos, SEEK_SET) || fread(c, 1, 8, f) != 8) {
+        if (pos > size - 8 || pread(fd, c, 8, (off_t)pos) != 8) {
             why = fg_strfmt("%s is truncated: it ends after %lld bytes, before its data chunk", path, size);
             break;
         }
@@ -316,7 +322,7 @@ static char *wav_truncated(const char *path) {
         }
         pos += 8 + (long long)len + (len & 1);
     }
-    fclose(f);
+    close(fd);
     return why;
 }
 
@@ -353,8 +359,7 @@ static char *cell_assignment(const fg_batch_template *t, const fg_registry *r, c
         is_file && c->value[0] && c->value[0] != '/' ? fg_path_join_normalize(m->dir, c->value) : fg_strdup(c->value);
     if (!value) return NULL;
     if (strcmp(c->key, "audio") == 0) {
-        struct stat st;
-        char *why = stat(value, &st) ? fg_strfmt("cannot read %s: %s", value, strerror(errno)) : wav_truncated(value);
+        char *why = audio_problem(value);
         if (why) {
             fg_batch_row_fail(m, row, c, "%s", why);
             free(why);

@@ -379,6 +379,8 @@ def case_malformed(runner, work):
     data = open(wav, "rb").read()
     with open(os.path.join(d, "cut.wav"), "wb") as f:
         f.write(data[: len(data) // 2])
+    # A FIFO named as the audio: opening it to read would wait for a writer.
+    os.mkfifo(os.path.join(d, "pipe.wav"))
     rows = [
         {"id": "ok1", "audio": "good.wav", "alignment": "good.tsv"},
         {"id": "unknown_col", "audio": "good.wav", "alignment": "good.tsv", "lipz.fps": 50},
@@ -389,6 +391,7 @@ def case_malformed(runner, work):
         {"id": "../escape", "audio": "good.wav", "alignment": "good.tsv"},
         {"id": "crash", "audio": "good.wav", "alignment": "good.tsv", "guard.how": "segv"},
         {"id": "ok2", "audio": "good.wav", "alignment": "good.tsv", "lips.fps": 50},
+        {"id": "fifo", "audio": "pipe.wav", "alignment": "good.tsv"},
     ]
     m = os.path.join(d, "lines.jsonl")
     with open(m, "w") as f:
@@ -397,9 +400,9 @@ def case_malformed(runner, work):
     out = os.path.join(d, "out")
     p = batch(runner, m, "--graph", REC_T, "--out", out, "--jobs", "2", "--report", check_rc=1)
     s = summary(p)
-    check(s["done"] == 2 and s["failed"] == 7, "expected 2 done, 7 failed: %s" % s)
-    check(s["failed_by_reason"] == {"invalid": 6, "runtime": 0, "crashed": 1}, "reasons: %s" % s["failed_by_reason"])
-    check(len(s["failures"]) == 7 and all(f.get("error") for f in s["failures"]), "failures: %s" % s["failures"])
+    check(s["done"] == 2 and s["failed"] == 8, "expected 2 done, 8 failed: %s" % s)
+    check(s["failed_by_reason"] == {"invalid": 7, "runtime": 0, "crashed": 1}, "reasons: %s" % s["failed_by_reason"])
+    check(len(s["failures"]) == 8 and all(f.get("error") for f in s["failures"]), "failures: %s" % s["failures"])
     expect = [
         ("lines.jsonl:2:", "column lipz.fps", "did you mean \"lips\""),
         ("lines.jsonl:3:", "column lips.fps", "got \"fast\""),
@@ -408,6 +411,7 @@ def case_malformed(runner, work):
         ("lines.jsonl:6:", "duplicate id \"ok1\"", "row 1"),
         ("lines.jsonl:7:", "row 7", "the id"),
         ("lines.jsonl:8:", "row 8 (id crash)", "SIGSEGV"),
+        ("lines.jsonl:10:", "column audio", "not a regular file"),
     ]
     for parts in expect:
         check(any(all(x in line for x in parts) for line in p.stderr.splitlines()),

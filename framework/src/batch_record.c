@@ -12,6 +12,7 @@
 #include <dlfcn.h>
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <openssl/evp.h>
 #include <pthread.h>
 #include <stdio.h>
@@ -142,7 +143,9 @@ static int sha256_end(EVP_MD_CTX *ctx, char hex[65]) {
     int ok = crypto.final(ctx, digest, &len) && len == 32;
     crypto.ctx_free(ctx);
     if (!ok) return errno = EIO, -1;
-    for (int i = 0; i < 32; i++) snprintf(hex + 2 * i, 3, "%02x", digest[i]);
+    static const char digits[] = "0123456789abcdef"; /* not snprintf: 32 calls a file */
+    for (int i = 0; i < 32; i++) hex[2 * i] = digits[digest[i] >> 4], hex[2 * i + 1] = digits[digest[i] & 15];
+    hex[64] = 0;
     return 0;
 }
 
@@ -568,11 +571,28 @@ static char *record_path(const char *out_root, const char *id) {
     return fg_strfmt("%s/" FG_BATCH_RECORDS_DIR "/%s.json", out_root, id);
 }
 
+/* Numbers go in as text formatted here: cJSON prints a double by trying
+ * 15 digits, reading them back and retrying with 17, which cost a row's
+ * record two thirds of its time.  Counts are exact integers; times keep
+ * microseconds, which is what they measure. */
+static void add_count(cJSON *o, const char *key, unsigned long long v) {
+    char text[24];
+    snprintf(text, sizeof text, "%llu", v);
+    cJSON_AddRawToObject(o, key, text);
+}
+
+static void add_time(cJSON *o, const char *key, double v, int decimals) {
+    char text[48];
+    if (!isfinite(v) || fabs(v) > 1e15) v = 0; /* JSON has no NaN; no time is that large */
+    snprintf(text, sizeof text, "%.*f", decimals, v);
+    cJSON_AddRawToObject(o, key, text);
+}
+
 static void add_files(cJSON *list, const fg_batch_output *files, size_t count) {
     for (size_t i = 0; i < count; i++) {
         cJSON *f = cJSON_CreateObject();
         cJSON_AddStringToObject(f, "path", files[i].path);
-        cJSON_AddNumberToObject(f, "bytes", (double)files[i].bytes);
+        add_count(f, "bytes", (unsigned long long)files[i].bytes);
         cJSON_AddStringToObject(f, "sha256", files[i].sha256);
         char stamp[48];
         snprintf(stamp, sizeof stamp, "%lld:%llu", (long long)files[i].mtime_ns, (unsigned long long)files[i].inode);
@@ -586,30 +606,30 @@ static cJSON *record_json(const fg_batch_record *rec) {
     char key[17];
     snprintf(key, sizeof key, "%016llx", (unsigned long long)rec->key);
     cJSON_AddStringToObject(o, "id", rec->id);
-    cJSON_AddNumberToObject(o, "row", (double)rec->row);
+    add_count(o, "row", (unsigned long long)rec->row);
     cJSON_AddStringToObject(o, "status", rec->done ? "done" : "failed");
     if (rec->reason) cJSON_AddStringToObject(o, "reason", rec->reason);
     if (rec->error) cJSON_AddStringToObject(o, "error", rec->error);
     cJSON_AddStringToObject(o, "key", key);
-    cJSON_AddNumberToObject(o, "seed", (double)rec->seed);
+    add_count(o, "seed", (unsigned long long)rec->seed);
     add_files(cJSON_AddArrayToObject(o, "outputs"), rec->outputs, rec->output_count);
     if (rec->shared_count) add_files(cJSON_AddArrayToObject(o, FG_BATCH_SHARED_DIR), rec->shared, rec->shared_count);
-    cJSON_AddNumberToObject(o, "started", rec->started);
-    cJSON_AddNumberToObject(o, "finished", rec->finished);
-    cJSON_AddNumberToObject(o, "build_ms", rec->build_ms);
-    cJSON_AddNumberToObject(o, "eval_ms", rec->eval_ms);
-    cJSON_AddNumberToObject(o, "cpu_ms", rec->cpu_ms);
-    cJSON_AddNumberToObject(o, "overhead_ms", rec->overhead_ms);
-    cJSON_AddNumberToObject(o, "hash_ms", rec->hash_ms);
-    cJSON_AddNumberToObject(o, "hash_cpu_ms", rec->hash_cpu_ms);
-    cJSON_AddNumberToObject(o, "worker", (double)rec->worker);
+    add_time(o, "started", rec->started, 6);
+    add_time(o, "finished", rec->finished, 6);
+    add_time(o, "build_ms", rec->build_ms, 3);
+    add_time(o, "eval_ms", rec->eval_ms, 3);
+    add_time(o, "cpu_ms", rec->cpu_ms, 3);
+    add_time(o, "overhead_ms", rec->overhead_ms, 3);
+    add_time(o, "hash_ms", rec->hash_ms, 3);
+    add_time(o, "hash_cpu_ms", rec->hash_cpu_ms, 3);
+    add_count(o, "worker", (unsigned long long)rec->worker);
     return o;
 }
 
 int fg_batch_record_write(const char *out_root, const fg_batch_record *rec, char **why) {
     *why = NULL;
     cJSON *o = record_json(rec);
-    char *text = o ? cJSON_Print(o) : NULL;
+    char *text = o ? cJSON_PrintBuffered(o, 4096, 1) : NULL; /* a record's size: one allocation */
     cJSON_Delete(o);
     char *dir = fg_strfmt("%s/" FG_BATCH_RECORDS_DIR, out_root);
     char *name = fg_strfmt("%s.json", rec->id);

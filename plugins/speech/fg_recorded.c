@@ -124,8 +124,13 @@ int fg_recorded_load(const char *audio_path, const char *align_path, int format,
     memset(out, 0, sizeof *out);
     int rc = fg_audio_read(audio_path, out, err, errlen);
     if (rc != 0) return rc;
+    return fg_recorded_align(audio_path, align_path, format, tier, out, warn, warn_ctx, err, errlen);
+}
+
+int fg_recorded_align(const char *audio_path, const char *align_path, int format, const char *tier, fg_utterance *out,
+                      fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen) {
     double T = (double)out->sample_count / out->sample_rate;
-    rc = fg_alignment_parse(align_path, format, tier, T, out, warn, warn_ctx, err, errlen);
+    int rc = fg_alignment_parse(align_path, format, tier, T, out, warn, warn_ctx, err, errlen);
     if (rc != 0) goto done;
     double end = out->count ? out->phonemes[out->count - 1].end : 0;
     for (size_t i = 0; i < out->count; i++)

@@ -15,4 +15,9 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
 int fg_recorded_load(const char *audio_path, const char *align_path, int format, const char *tier, fg_utterance *out,
                      fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
 
+/* fg_recorded_load's second half: `out` holds the audio fg_audio_read
+ * gave; its alignment is added.  On an error `out` is freed whole. */
+int fg_recorded_align(const char *audio_path, const char *align_path, int format, const char *tier, fg_utterance *out,
+                      fg_speech_warn_fn warn, void *warn_ctx, char *err, size_t errlen);
+
 #endif

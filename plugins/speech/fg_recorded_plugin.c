@@ -24,7 +24,8 @@ static const fg_param_desc recorded_params[] = {
 };
 
 /* Load the line once before anything runs, so that a bad file is invalid
- * input (exit 2) naming the param, not a failure half-way through a run. */
+ * input (exit 2) naming the param, not a failure half-way through a run.
+ * The audio is decoded once, for both checks. */
 static int recorded_validate(const fg_params *p, const fg_host *h) {
     char err[768];
     fg_utterance u;
@@ -33,9 +34,8 @@ static int recorded_validate(const fg_params *p, const fg_host *h) {
         h->error(h, "params.audio", "%s", err);
         return FG_EINVAL;
     }
-    fg_utterance_free(&u);
-    if (fg_recorded_load(fg_param(p, "audio")->s, fg_param(p, "alignment")->s, (int)fg_param(p, "format")->i,
-                         fg_param(p, "tier")->s, &u, NULL, NULL, err, sizeof err) != FG_OK) {
+    if (fg_recorded_align(fg_param(p, "audio")->s, fg_param(p, "alignment")->s, (int)fg_param(p, "format")->i,
+                          fg_param(p, "tier")->s, &u, NULL, NULL, err, sizeof err) != FG_OK) {
         h->error(h, "params.alignment", "%s", err);
         return FG_EINVAL;
     }

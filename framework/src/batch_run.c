@@ -895,9 +895,15 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
             if (!pl.ws[i].pid && pool_has_rows(&pl) && !stop_signal) rc = pool_spawn(&pl, &pl.ws[i]);
         if (!rc) feed_all(&pl);
     }
+    /* Every worker told to end before any is waited for: they tear down
+     * at once, not one after another while the batch waits. */
+    for (size_t i = 0; pl.ws && i < pl.nw; i++) {
+        if (pl.ws[i].pid && stop_signal) kill(pl.ws[i].pid, SIGTERM);
+        if (pl.ws[i].pid && pl.ws[i].to_fd >= 0) close(pl.ws[i].to_fd);
+        if (pl.ws[i].pid) pl.ws[i].to_fd = -1;
+    }
     for (size_t i = 0; pl.ws && i < pl.nw; i++) {
         if (pl.ws[i].pid) {
-            if (stop_signal) kill(pl.ws[i].pid, SIGTERM);
             int status;
             close_worker(&pl.ws[i], &status);
         }

@@ -454,20 +454,30 @@ static void forget_server(void) {
     srv_mu = fresh;
 }
 
-/* Under srv_mu: close the socket (the server exits at EOF) and reap it,
- * killed first so that this never waits on it. */
-static void reap_killed(pid_t pid) {
-    if (waitpid(pid, NULL, WNOHANG) == 0) {
-        kill(pid, SIGKILL);
-        while (waitpid(pid, NULL, 0) < 0 && errno == EINTR) {}
-    }
+/* Under srv_mu: kill the child pid unless it has ended (then it is
+ * reaped now).  1 when it is still to be reaped.  Only a child not yet
+ * reaped is killed: its pid cannot have gone to another process. */
+static int kill_unreaped(pid_t pid) {
+    if (waitpid(pid, NULL, WNOHANG) != 0) return 0;
+    kill(pid, SIGKILL);
+    return 1;
 }
 
+static void reap(pid_t pid) {
+    while (waitpid(pid, NULL, 0) < 0 && errno == EINTR) {}
+}
+
+/* Under srv_mu: close the socket (the server exits at EOF) and reap the
+ * server and its helpers, each killed first so that this never waits on
+ * one; all killed before any is waited for, so that they end at once. */
 static void drop_server(void) {
     close(srv.sock);
     srv.sock = -1;
-    reap_killed(srv.pid);
-    for (int i = 0; i < srv.helper_count; i++) reap_killed(srv.helpers[i].pid);
+    int wait_server = kill_unreaped(srv.pid), wait_helper[MAX_HELPERS];
+    for (int i = 0; i < srv.helper_count; i++) wait_helper[i] = kill_unreaped(srv.helpers[i].pid);
+    if (wait_server) reap(srv.pid);
+    for (int i = 0; i < srv.helper_count; i++)
+        if (wait_helper[i]) reap(srv.helpers[i].pid);
     srv.helper_count = 0;
     srv.pid = 0;
 }

@@ -572,9 +572,9 @@ static char *record_path(const char *out_root, const char *id) {
 }
 
 /* Numbers go in as text formatted here: cJSON prints a double by trying
- * 15 digits, reading them back and retrying with 17, which cost a row's
- * record two thirds of its time.  Counts are exact integers; times keep
- * microseconds, which is what they measure. */
+ * 15 digits, reading them back and retrying with 17, which took over a
+ * third of the time a record spent in cJSON.  Counts are exact integers;
+ * times keep microseconds, which is what they measure. */
 static void add_count(cJSON *o, const char *key, unsigned long long v) {
     char text[24];
     snprintf(text, sizeof text, "%llu", v);

@@ -5,6 +5,7 @@
 
 #include <facegraph/fg_file.h>
 #include <math.h>
+#include <pthread.h>
 #include <sndfile.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -12,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
@@ -30,13 +32,77 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
 #define MAX_SECONDS 3600
 #define MAX_SAMPLE 100.0f
 
+/* The audio this process decoded last, for the next read of the same
+ * file: a node's validation decodes its line before the run, and the run
+ * reads it again (in a batch, the largest cost of a recorded row after
+ * its export).  Taken only while the path names the very file decoded,
+ * unchanged: the same device, inode, size, modification and change time.
+ * Lines up to LAST_MAX samples (3 min at 44.1 kHz) are kept. */
+#define LAST_MAX ((size_t)8 << 20)
+static struct {
+    pthread_mutex_t lock;
+    char *path;
+    struct stat st;
+    float *samples;
+    size_t count;
+    int rate;
+} last = {PTHREAD_MUTEX_INITIALIZER, NULL, {0}, NULL, 0, 0};
+
+static int same_file(const struct stat *a, const struct stat *b) {
+    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec &&
+           a->st_ctim.tv_sec == b->st_ctim.tv_sec && a->st_ctim.tv_nsec == b->st_ctim.tv_nsec;
+}
+
+/* 1 when out has the last audio, a copy of its own. */
+static int take_last(const char *path, fg_utterance *out) {
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return 0;
+    int hit = 0;
+    pthread_mutex_lock(&last.lock);
+    if (last.path && strcmp(last.path, path) == 0 && same_file(&last.st, &st) &&
+        (out->samples = malloc(last.count * sizeof *out->samples))) {
+        memcpy(out->samples, last.samples, last.count * sizeof *out->samples);
+        out->sample_count = last.count;
+        out->sample_rate = last.rate;
+        hit = 1;
+    }
+    pthread_mutex_unlock(&last.lock);
+    return hit;
+}
+
+/* Keep a copy of u's audio, decoded from the file st (as it was opened).
+ * Not a file changed in the last RACY_S: file times tick coarsely, and a
+ * rewrite in place within the same tick would keep all five stamps. */
+#define RACY_S 0.1
+static void keep_last(const char *path, const struct stat *st, const fg_utterance *u) {
+    struct timespec now;
+    if (!S_ISREG(st->st_mode) || u->sample_count > LAST_MAX || clock_gettime(CLOCK_REALTIME, &now) != 0 ||
+        (double)(now.tv_sec - st->st_ctim.tv_sec) + (now.tv_nsec - st->st_ctim.tv_nsec) / 1e9 < RACY_S)
+        return;
+    float *copy = malloc(u->sample_count * sizeof *copy);
+    char *name = copy ? strdup(path) : NULL;
+    if (!name) {
+        free(copy);
+        return;
+    }
+    memcpy(copy, u->samples, u->sample_count * sizeof *copy);
+    pthread_mutex_lock(&last.lock);
+    free(last.path);
+    free(last.samples);
+    last.path = name, last.st = *st, last.samples = copy, last.count = u->sample_count, last.rate = u->sample_rate;
+    pthread_mutex_unlock(&last.lock);
+}
+
 int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen) {
+    if (take_last(path, out)) return FG_OK;
     SF_INFO info;
     memset(&info, 0, sizeof info);
     const char *why = NULL;
     int fd = fg_file_open_read(path, &why, NULL);
     if (fd < 0) return fail(err, errlen, FG_EIO, "%s: cannot read audio: %s", path, why);
     struct stat st;
+    memset(&st, 0, sizeof st); /* not a regular file unless fstat says so */
     if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size == 0) {
         close(fd);
         return fail(err, errlen, FG_EINVAL, "%s: the audio file is empty (0 bytes)", path);
@@ -108,6 +174,7 @@ int fg_audio_read(const char *path, fg_utterance *out, char *err, size_t errlen)
     }
     out->sample_count = frames;
     out->sample_rate = info.samplerate;
+    keep_last(path, &st, out);
 done:
     free(buf);
     sf_close(sf);

@@ -16,7 +16,7 @@ target_include_directories(test_speech_sources PRIVATE ${FG_ESPEAK_INCLUDE_DIRS}
 target_link_libraries(test_speech_sources PRIVATE fg_test_support fg_speech_flite fg_speech_recorded fg_speech_core fg_face fg_sys
   PkgConfig::FG_TEST_SNDFILE Threads::Threads)
 foreach(t espeak_determinism espeak_begin espeak_begin_no_library espeak_long_line espeak_concurrent_forks espeak_coverage espeak_errors espeak_voices espeak_voice_cache_key espeak_voice_outside espeak_voice_store espeak_second_language espeak_voice_file flite flite_retime
-          recorded_roundtrip recorded_fixtures recorded_errors mouth_opening lipsync)
+          recorded_roundtrip recorded_fixtures recorded_reread recorded_errors mouth_opening lipsync)
   add_test(NAME speech.${t} COMMAND test_speech_sources ${t} ${CMAKE_CURRENT_SOURCE_DIR}/data ${SPEECH_WORK})
 endforeach()
 
@@ -24,7 +24,7 @@ set(fg_speech_tests speech.ipa speech.model speech.knots speech.spline speech.es
     speech.espeak_begin speech.espeak_begin_no_library
     speech.espeak_long_line speech.espeak_concurrent_forks
     speech.espeak_coverage speech.espeak_errors speech.espeak_voices speech.espeak_voice_cache_key speech.espeak_voice_outside speech.espeak_voice_store speech.espeak_second_language speech.espeak_voice_file speech.flite speech.flite_retime
-    speech.recorded_roundtrip speech.recorded_fixtures speech.recorded_errors speech.mouth_opening
+    speech.recorded_roundtrip speech.recorded_fixtures speech.recorded_reread speech.recorded_errors speech.mouth_opening
     speech.lipsync)
 
 # End to end with the runner (graphs/speech/*.json, fg.probe), once it exists.

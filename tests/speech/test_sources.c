@@ -1383,6 +1383,36 @@ static void test_recorded_roundtrip(void) {
     }
 }
 
+/* A second read of the same recording gives the same samples; a file
+ * changed in place since (same path, inode and size) gives its new ones,
+ * however soon after the change it is read. */
+static void change_sample(const char *path, off_t at, unsigned char byte) {
+    int fd = open(path, O_WRONLY);
+    CHECK(fd >= 0 && pwrite(fd, &byte, 1, at) == 1);
+    if (fd >= 0) close(fd);
+}
+
+static void test_recorded_reread(void) {
+    char err[768];
+    char *wav = path_in(work_dir, "reread.wav");
+    CHECK(write_wav(wav, 1.0, 16000) == 0);
+    nanosleep(&(struct timespec){0, 150 * 1000 * 1000}, NULL); /* an old file: kept after its first read */
+    fg_utterance a = {0}, b = {0}, c = {0}, d = {0};
+    REQUIRE(fg_audio_read(wav, &a, err, sizeof err) == 0, "%s", err);
+    REQUIRE(fg_audio_read(wav, &b, err, sizeof err) == 0, "%s", err);
+    CHECK(a.sample_count == 16000 && b.sample_count == a.sample_count && b.sample_rate == a.sample_rate);
+    CHECK(b.samples != a.samples && memcmp(a.samples, b.samples, a.sample_count * sizeof *a.samples) == 0);
+    /* Frame 100's left sample (header 44 bytes, 4 bytes a frame), then
+     * frame 200's straight after: each read sees the latest bytes. */
+    change_sample(wav, 44 + 4 * 100 + 1, 0x40);
+    REQUIRE(fg_audio_read(wav, &c, err, sizeof err) == 0, "%s", err);
+    CHECK(c.sample_count == a.sample_count && c.samples[100] != a.samples[100] && c.samples[99] == a.samples[99]);
+    change_sample(wav, 44 + 4 * 200 + 1, 0x40);
+    REQUIRE(fg_audio_read(wav, &d, err, sizeof err) == 0, "%s", err);
+    CHECK(d.samples[100] == c.samples[100] && d.samples[200] != a.samples[200]);
+    fg_utterance_free(&a), fg_utterance_free(&b), fg_utterance_free(&c), fg_utterance_free(&d);
+}
+
 static void test_recorded_fixtures(void) {
     char err[768];
     CHECK(write_wav(path_in(work_dir, "hello.wav"), 1.2, 22050) == 0);
@@ -1766,6 +1796,7 @@ int main(int argc, char **argv) {
     else if (!strcmp(t, "flite_retime")) test_flite_retime();
     else if (!strcmp(t, "recorded_roundtrip")) test_recorded_roundtrip();
     else if (!strcmp(t, "recorded_fixtures")) test_recorded_fixtures();
+    else if (!strcmp(t, "recorded_reread")) test_recorded_reread();
     else if (!strcmp(t, "recorded_errors")) test_recorded_errors();
     else if (!strcmp(t, "mouth_opening")) test_mouth_opening();
     else if (!strcmp(t, "lipsync")) test_lipsync();

@@ -57,6 +57,7 @@ typedef struct run_result {
 /* facegraph batch MANIFEST --graph T --out OUT --jobs J --no-cache -q; the
  * JSON summary read back.  -1 when it failed. */
 static const char *cache_dir; /* NULL: --no-cache */
+static const char *off_flag;  /* an option added to the command line (switch_ab), or NULL */
 
 static int run_batch(const char *runner, const char *manifest, const char *tmpl, const char *out, int jobs,
                      run_result *r) {
@@ -74,7 +75,9 @@ static int run_batch(const char *runner, const char *manifest, const char *tmpl,
                     "-q",
                     cache_dir ? "--cache-dir" : "--no-cache",
                     (char *)cache_dir,
+                    NULL,
                     NULL};
+    if (off_flag) argv[cache_dir ? 12 : 11] = (char *)off_flag;
     int pfd[2];
     if (pipe(pfd)) return -1;
     posix_spawn_file_actions_t fa;
@@ -253,12 +256,15 @@ static int fresh_cache(void) {
 /* An A/B of one switch over the text rows: env set to "0" (names[0])
  * against "1" (names[1], the default), alternating, runs times, with
  * --jobs jobs: rows/s, CPU and minor page faults a row of the whole
- * process tree.
+ * process tree.  An env starting with "--" is an option of the batch's
+ * instead, given for names[0].
  * --espeak-server: espeak-ng's children forked by its fork server against
  * by the worker itself (FG_ESPEAK_SERVER=0), --jobs 1.
  * --line-server: the lines answered by a line server, which rewinds its
  * memory after each, against by a child forked for each
- * (FG_ESPEAK_LINE_SERVER=0), --jobs 1 and 2. */
+ * (FG_ESPEAK_LINE_SERVER=0), --jobs 1 and 2.
+ * --bind: --jobs 2 with each worker bound to a CPU (the default) against
+ * --no-bind. */
 static int switch_ab(const char *env, const char *const names[2], int jobs, const char *runner, const char *manifest,
                      const char *tmpl, const char *work, size_t rows, int runs) {
     double *tp[2], *cpu[2], *flt[2];
@@ -273,7 +279,8 @@ static int switch_ab(const char *env, const char *const names[2], int jobs, cons
     for (int k = 0; k < runs; k++)
         for (int i = 0; i < 2; i++) {
             int m = (k + i) % 2;
-            setenv(env, m ? "1" : "0", 1);
+            if (strncmp(env, "--", 2) == 0) off_flag = m ? NULL : env;
+            else setenv(env, m ? "1" : "0", 1);
             rm_rf(out);
             run_result r;
             if (fresh_cache() || run_batch(runner, manifest, tmpl, out, jobs, &r) || r.done != (int)rows) {
@@ -286,7 +293,8 @@ static int switch_ab(const char *env, const char *const names[2], int jobs, cons
             printf("  run %d, --jobs %d, %s: %.2f rows/s, %.1f ms CPU and %.0f page faults a row\n", k + 1, jobs,
                    names[m], tp[m][k], cpu[m][k], flt[m][k]);
         }
-    unsetenv(env);
+    if (strncmp(env, "--", 2) == 0) off_flag = NULL;
+    else unsetenv(env);
     double t0 = bench_median(tp[0], (size_t)runs), t1 = bench_median(tp[1], (size_t)runs);
     double c0 = bench_median(cpu[0], (size_t)runs), c1 = bench_median(cpu[1], (size_t)runs);
     printf("median: %zu text rows, --jobs %d: %s %.2f rows/s, %.1f ms CPU and %.0f page faults a row; "
@@ -299,7 +307,7 @@ static int switch_ab(const char *env, const char *const names[2], int jobs, cons
 
 int main(int argc, char **argv) {
     size_t rows = 200;
-    int runs = 3, warm_head = 0, server_ab = 0, line_ab = 0;
+    int runs = 3, warm_head = 0, server_ab = 0, line_ab = 0, bind_ab = 0;
     char runner_buf[4096];
     const char *runner = bench_runner_beside_self(runner_buf, sizeof runner_buf), *work = "/tmp/bench_batch";
     for (int i = 1; i < argc; i++) {
@@ -310,9 +318,10 @@ int main(int argc, char **argv) {
         else if (strcmp(argv[i], "--warm-head") == 0) warm_head = 1;
         else if (strcmp(argv[i], "--espeak-server") == 0) server_ab = 1;
         else if (strcmp(argv[i], "--line-server") == 0) line_ab = 1;
+        else if (strcmp(argv[i], "--bind") == 0) bind_ab = 1;
         else {
             fprintf(stderr, "usage: bench_batch [--rows N] [--runs N] [--runner FACEGRAPH] [--work DIR] [--warm-head] "
-                            "[--espeak-server | --line-server]\n");
+                            "[--espeak-server | --line-server | --bind]\n");
             return 2;
         }
     }
@@ -384,6 +393,10 @@ int main(int argc, char **argv) {
     if (server_ab) {
         static const char *const names[2] = {"forked by the worker", "by the fork server"};
         return switch_ab("FG_ESPEAK_SERVER", names, 1, runner, text_m, text_t, work, half, runs);
+    }
+    if (bind_ab) {
+        static const char *const names[2] = {"left to the system (--no-bind)", "bound to a CPU each"};
+        return switch_ab("--no-bind", names, 2, runner, text_m, text_t, work, half, runs);
     }
     if (line_ab) {
         static const char *const names[2] = {"a child per line", "the line server"};

@@ -56,6 +56,9 @@ static const char batch_help[] =
     "  --quiet, -q              no progress bar or summary line (the JSON still prints)\n"
     "  --no-cache               keep node outputs in memory only\n"
     "  --cache-dir DIR          the node cache's directory (default ~/.cache/facegraph/nodes)\n"
+    "  --no-bind                leave the workers' CPUs to the system (default: with two or\n"
+    "                           more workers and a CPU each at least, each worker and its\n"
+    "                           espeak-ng processes run on an equal share of the batch's CPUs)\n"
     "  --help, -h               this help\n"
     "\n"
     "A finished row leaves DIR/.records/<id>.json; a re-run skips rows whose record and\n"
@@ -67,7 +70,7 @@ typedef struct batch_opts {
     long jobs;
     long shard_k, shard_n; /* -1: not given */
     long shards;           /* --shards, -1: not given */
-    int report, quiet, no_cache, worker;
+    int report, quiet, no_cache, no_bind, worker;
 } batch_opts;
 
 /* CPU seconds of this process and its waited-for children (espeak-ng's
@@ -105,8 +108,8 @@ static int parse_shard(const char *s, long *k, long *n) {
 }
 
 static int unknown_option(const char *a) {
-    static const char *const known[] = {"--graph", "--out",      "--jobs",      "--shard", "--shards", "--report",
-                                        "--quiet", "--no-cache", "--cache-dir", "--help",  NULL};
+    static const char *const known[] = {"--graph", "--out",      "--jobs",    "--shard", "--shards",    "--report",
+                                        "--quiet", "--no-cache", "--no-bind", "--help",  "--cache-dir", NULL};
     fg_nearest near;
     fg_nearest_init(&near, a);
     for (const char *const *k = known; *k; k++) fg_nearest_offer(&near, *k);
@@ -163,6 +166,7 @@ static int parse_args(int argc, char **argv, batch_opts *o) {
         } else if (strcmp(a, "--report") == 0) o->report = 1;
         else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) o->quiet = 1;
         else if (strcmp(a, "--no-cache") == 0) o->no_cache = 1;
+        else if (strcmp(a, "--no-bind") == 0) o->no_bind = 1;
         else if (strcmp(a, "--worker") == 0) o->worker = 1;
         else if (a[0] == '-' && a[1]) return unknown_option(a);
         else if (!o->manifest) o->manifest = a;
@@ -534,8 +538,9 @@ static volatile sig_atomic_t stop_signal;
 static void on_stop(int sig) { stop_signal = sig; }
 
 /* The same command line with --worker: the worker loads what the parent
- * loaded, in a fresh process (no threads inherited from plugins). */
-static int spawn_worker(int argc, char **argv, worker *w) {
+ * loaded, in a fresh process (no threads inherited from plugins), on the
+ * CPUs cpus (NULL: wherever the system puts it). */
+static int spawn_worker(int argc, char **argv, const cpu_set_t *cpus, worker *w) {
     int to[2], from[2];
     if (pipe2(to, O_CLOEXEC)) return -1;
     if (pipe2(from, O_CLOEXEC)) {
@@ -552,6 +557,7 @@ static int spawn_worker(int argc, char **argv, worker *w) {
         /* Dies with the parent, removing its temporary files. */
         prctl(PR_SET_PDEATHSIG, SIGTERM);
         if (getppid() == 1) _exit(1);
+        if (cpus) (void)sched_setaffinity(0, sizeof *cpus, cpus); /* best effort: else only slower */
         dup2(to[0], 0);
         dup2(from[1], RESULT_FD);
         dup2(2, 1); /* stdout is the parent's summary */
@@ -612,6 +618,7 @@ typedef struct batch_tally {
     size_t invalid, runtime, crashed;
     double build_ms, eval_ms, overhead_ms, cpu_ms, hash_ms, hash_cpu_ms, validate_ms, resume_ms;
     double workers_cpu_s, busiest_worker_cpu_s; /* what the pool's processes used */
+    char worker_cpus[8][64];                    /* the first workers' CPUs ("0-3,8"); "" unbound */
     int *state;                                 /* per row */
     char **reason;                              /* per row: failed */
     double *row_ms;                             /* per row: eval   */
@@ -747,8 +754,9 @@ typedef struct pool {
     unsigned char *lost; /* per row: how often that happened */
     worker *ws;
     size_t nw;
-    size_t busy;  /* rows given whose final reply is still to come */
-    int released; /* the first row has run: every worker takes rows */
+    cpu_set_t *cpus; /* per worker slot, or NULL: not bound (worker_cpus) */
+    size_t busy;     /* rows given whose final reply is still to come */
+    int released;    /* the first row has run: every worker takes rows */
 } pool;
 
 static int pool_has_rows(const pool *pl) { return pl->again_count > 0 || pl->next < pl->queued; }
@@ -784,7 +792,7 @@ static void feed_all(pool *pl) {
 
 /* 0, or -1 (said). */
 static int pool_spawn(pool *pl, worker *w) {
-    if (spawn_worker(pl->argc, pl->argv, w) == 0) return 0;
+    if (spawn_worker(pl->argc, pl->argv, pl->cpus ? &pl->cpus[w - pl->ws] : NULL, w) == 0) return 0;
     fprintf(stderr, "facegraph batch: cannot start a worker: %s\n", strerror(errno));
     return -1;
 }
@@ -860,6 +868,39 @@ static void worker_said(pool *pl, worker *w) {
 
 /* Run the queued rows on up to `jobs` workers.  0, or -1 when no worker
  * could be started. */
+/* The CPUs of each of nw worker slots: an equal share of those the batch
+ * may use, or NULL (malloc'ed) when it has fewer than one each or only
+ * one worker.  The system would put a worker and the espeak-ng
+ * processes it waits on, which wake each other, on one CPU whenever it
+ * can, and leave the other idle (measured with --jobs 2 on 2 cores: 50-180
+ * ms idle in a 0.6 s batch, against 30-40 ms bound; the idle time was
+ * what made the batch's time vary). */
+static cpu_set_t *worker_cpus(size_t nw) {
+    cpu_set_t all;
+    if (nw < 2 || sched_getaffinity(0, sizeof all, &all) != 0) return NULL;
+    size_t n = (size_t)CPU_COUNT(&all);
+    cpu_set_t *sets = n >= nw ? calloc(nw, sizeof *sets) : NULL;
+    for (size_t cpu = 0, k = 0; sets && cpu < CPU_SETSIZE && k < n; cpu++)
+        if (CPU_ISSET(cpu, &all)) CPU_SET(cpu, &sets[k++ * nw / n]);
+    return sets;
+}
+
+/* The CPUs of set as a list: "0-3,8". */
+static void cpu_list(const cpu_set_t *set, char *buf, size_t size) {
+    size_t at = 0;
+    buf[0] = 0;
+    for (int cpu = 0; cpu < CPU_SETSIZE && at < size; cpu++) {
+        if (!CPU_ISSET(cpu, set)) continue;
+        int last = cpu;
+        while (last + 1 < CPU_SETSIZE && CPU_ISSET(last + 1, set)) last++;
+        int n = last > cpu ? snprintf(buf + at, size - at, "%s%d-%d", at ? "," : "", cpu, last)
+                           : snprintf(buf + at, size - at, "%s%d", at ? "," : "", cpu);
+        if (n < 0) break;
+        at += (size_t)n;
+        cpu = last;
+    }
+}
+
 static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size_t queued, batch_tally *t,
                     progress *p) {
     pool pl = {.c = c, .t = t, .p = p, .argc = argc, .argv = argv, .queue = queue, .queued = queued};
@@ -869,6 +910,9 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
     pl.lost = calloc(c->m.count ? c->m.count : 1, 1);
     struct pollfd *pf = calloc(pl.nw ? pl.nw : 1, sizeof *pf);
     int rc = !pl.ws || !pl.again || !pl.lost || !pf ? -1 : 0;
+    pl.cpus = c->o.no_bind ? NULL : worker_cpus(pl.nw);
+    for (size_t i = 0; pl.cpus && i < pl.nw && i < sizeof t->worker_cpus / sizeof t->worker_cpus[0]; i++)
+        cpu_list(&pl.cpus[i], t->worker_cpus[i], sizeof t->worker_cpus[i]);
     /* A used cache most likely holds what the first row would make: then
      * holding the others back would only serialise their warming up. */
     char *cache = c->o.no_cache ? NULL : c->o.cache_dir ? fg_strdup(c->o.cache_dir) : fg_node_cache_default_dir();
@@ -913,6 +957,7 @@ static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size
         if (pl.ws[i].cpu_s > t->busiest_worker_cpu_s) t->busiest_worker_cpu_s = pl.ws[i].cpu_s;
     }
     free(pl.ws);
+    free(pl.cpus);
     free(pl.again);
     free(pl.lost);
     free(pf);
@@ -940,6 +985,9 @@ static cJSON *summary_json(const batch_ctx *c, const batch_tally *t, long k, lon
     cJSON_AddNumberToObject(rs, "crashed", (double)t->crashed);
     cJSON_AddBoolToObject(o, "interrupted", stop_signal != 0);
     cJSON_AddNumberToObject(o, "jobs", (double)c->o.jobs);
+    cJSON *wc = cJSON_AddArrayToObject(o, "worker_cpus"); /* empty: not bound */
+    for (size_t i = 0; i < sizeof t->worker_cpus / sizeof t->worker_cpus[0] && t->worker_cpus[i][0]; i++)
+        cJSON_AddItemToArray(wc, cJSON_CreateString(t->worker_cpus[i]));
     cJSON_AddNumberToObject(o, "seconds", wall);
     cJSON_AddNumberToObject(o, "rows_per_second", wall > 0 ? (double)t->done / wall : 0);
     cJSON *ms = cJSON_AddObjectToObject(o, "ms");

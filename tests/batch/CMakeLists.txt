@@ -12,7 +12,7 @@ set_target_properties(fg_batch_crashy PROPERTIES PREFIX "" OUTPUT_NAME fg_crashy
 add_custom_target(fg_batch_test_deps ALL DEPENDS fg_batch_crashy facegraph)
 
 foreach(t shards_jobs kubernetes kill_resume kill_hashing crash_finishing malformed plugin_validate folder slurm docs_yaml
-          lazy_hash no_outputs row_ahead shared_rig records_exact)
+          lazy_hash no_outputs row_ahead shared_rig records_exact bind)
   add_test(NAME batch.${t}
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_batch.py ${t}
                    $<TARGET_FILE:facegraph> ${CMAKE_CURRENT_BINARY_DIR}/work)

@@ -362,6 +362,72 @@ def case_row_ahead(runner, work):
     print("ok: the worker ran the row it had ahead while the parent was stopped")
 
 
+def proc_children(pid):
+    """The pids whose parent is pid."""
+    kids = []
+    for d in os.listdir("/proc"):
+        try:
+            with open("/proc/%s/stat" % d) as f:
+                if int(f.read().rsplit(")", 1)[1].split()[1]) == pid:
+                    kids.append(int(d))
+        except (ValueError, OSError, IndexError):
+            pass
+    return kids
+
+
+def allowed_cpus(pid):
+    with open("/proc/%d/status" % pid) as f:
+        line = next(l for l in f if l.startswith("Cpus_allowed_list:"))
+    cpus = set()
+    for part in line.split(":", 1)[1].strip().split(","):
+        lo, _, hi = part.partition("-")
+        cpus.update(range(int(lo), int(hi or lo) + 1))
+    return cpus
+
+
+def case_bind(runner, work):
+    """Two workers on two CPUs or more: each worker, and the espeak-ng
+    processes it starts, runs on its own share of the batch's CPUs (the
+    summary lists them).  --no-bind, one worker, or fewer CPUs than
+    workers leave the placement to the system."""
+    d = fresh(work, "bind")
+    m = os.path.join(d, "lines.csv")
+    write_csv(m, [("b%02d" % i, WORDS[i]) for i in range(4)])
+    cpus = set(os.sched_getaffinity(0))
+    e = {k: v for k, v in os.environ.items() if not k.startswith(("SLURM_", "JOB_COMPLETION_INDEX"))}
+    if len(cpus) >= 2:
+        out = os.path.join(d, "out")
+        e["FACEGRAPH_BATCH_TEST_HOLD"] = "b03:4000"  # one worker holds b03; the other waits for rows
+        p = subprocess.Popen([runner, "batch", m, "--graph", TEXT_T, "--out", out, "--jobs", "2", "--no-cache"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=e)
+        try:
+            wait_for("the other rows' records",
+                     lambda: all(os.path.exists(os.path.join(out, ".records", "b%02d.json" % i)) for i in (0, 1, 2)))
+            workers = proc_children(p.pid)
+            sets = [allowed_cpus(w) for w in workers]
+            helpers = [(allowed_cpus(h), s) for w, s in zip(workers, sets) for h in proc_children(w)]
+        finally:
+            stdout, stderr = communicate(p, "the batch hung")
+        check(p.returncode == 0, "exit %d\n%s" % (p.returncode, stderr))
+        check(len(sets) == 2, "expected 2 workers, found %d" % len(sets))
+        check(all(sets) and not sets[0] & sets[1] and sets[0] | sets[1] == cpus,
+              "workers' CPUs %s do not share out %s" % (sets, sorted(cpus)))
+        check(helpers and all(h == s for h, s in helpers), "espeak-ng's processes left their worker's CPUs: %s" % helpers)
+        listed = json.loads(stdout)["worker_cpus"]
+        check(len(listed) == 2, "summary's worker_cpus: %s" % listed)
+        e.pop("FACEGRAPH_BATCH_TEST_HOLD")
+    for args, why in ((["--jobs", "2", "--no-bind"], "--no-bind"), (["--jobs", "1"], "one worker")):
+        s = summary(batch(runner, m, "--graph", TEXT_T, "--out", os.path.join(d, why), *args, check_rc=0))
+        check(s["worker_cpus"] == [], "%s: workers bound to %s" % (why, s["worker_cpus"]))
+    one = min(cpus)
+    p = subprocess.run([runner, "batch", m, "--graph", TEXT_T, "--out", os.path.join(d, "one_cpu"), "--jobs", "2",
+                        "--no-cache"], capture_output=True, text=True, env=e, timeout=110,
+                       preexec_fn=lambda: os.sched_setaffinity(0, {one}))
+    check(p.returncode == 0 and summary(p)["worker_cpus"] == [],
+          "two workers on one CPU: exit %d, %s" % (p.returncode, p.stdout[-300:]))
+    print("ok: two workers on %d CPUs bound apart; --no-bind, --jobs 1 and one CPU left alone" % len(cpus))
+
+
 def make_recording(runner, d):
     """A recorded line (WAV + Rhubarb cues) made by a text batch."""
     m = os.path.join(d, "seed.csv")

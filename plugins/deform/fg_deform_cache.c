@@ -7,6 +7,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,6 +67,60 @@ static int read_exact(int fd, void *p, size_t bytes) {
     return 0;
 }
 
+/* ---- the last entries of this process ---------------------------------
+ *
+ * A batch worker runs the same graph line after line: every line's
+ * deformer reads the same two entries back (3.4 MB, every value checked
+ * again).  The last of each kind read or written stays in memory, and a
+ * load of the same key from the same folder copies it.  A key names what
+ * an entry is made from, so the copy is what the file holds. */
+typedef struct last_entry {
+    char dir[4096];
+    uint64_t key;
+    size_t sizes[4]; /* weights: V, K, nnz; shapes: V, J, n_coef, n_region */
+    void *data;      /* the arrays one after the other */
+    size_t bytes;
+} last_entry;
+
+static pthread_mutex_t last_lock = PTHREAD_MUTEX_INITIALIZER;
+static last_entry last_weights, last_shapes;
+
+static int is_last(const last_entry *e, const char *dir, uint64_t key, const size_t sizes[4]) {
+    return e->data && e->key == key && strcmp(e->dir, dir) == 0 && memcmp(e->sizes, sizes, sizeof e->sizes) == 0;
+}
+
+/* Make the arrays parts[0 .. n) (lens in bytes) the last entry of e. */
+static void keep_last(last_entry *e, const char *dir, uint64_t key, const size_t sizes[4], const void *const *parts,
+                      const size_t *lens, size_t n) {
+    size_t bytes = 0;
+    for (size_t i = 0; i < n; i++) bytes += lens[i];
+    char *data = strlen(dir) < sizeof e->dir ? malloc(bytes ? bytes : 1) : NULL;
+    if (!data) return;
+    for (size_t i = 0, at = 0; i < n; at += lens[i], i++) memcpy(data + at, parts[i], lens[i]);
+    pthread_mutex_lock(&last_lock);
+    free(e->data);
+    snprintf(e->dir, sizeof e->dir, "%s", dir);
+    e->key = key;
+    memcpy(e->sizes, sizes, sizeof e->sizes);
+    e->data = data;
+    e->bytes = bytes;
+    pthread_mutex_unlock(&last_lock);
+}
+
+/* Copy the last entry of e, when it is dir's key with these sizes, into
+ * parts[0 .. n): 0, or -1. */
+static int take_last(const last_entry *e, const char *dir, uint64_t key, const size_t sizes[4], void *const *parts,
+                     const size_t *lens, size_t n) {
+    int rc = -1;
+    pthread_mutex_lock(&last_lock);
+    if (is_last(e, dir, key, sizes)) {
+        for (size_t i = 0, at = 0; i < n; at += lens[i], i++) memcpy(parts[i], (const char *)e->data + at, lens[i]);
+        rc = 0;
+    }
+    pthread_mutex_unlock(&last_lock);
+    return rc;
+}
+
 static int all_finite(const float *x, size_t n) {
     int ok = 1;
     for (size_t i = 0; i < n; i++) ok &= isfinite(x[i]) != 0; /* no branch per value */
@@ -75,6 +130,10 @@ static int all_finite(const float *x, size_t n) {
 int fg_deform_shapes_load(const char *dir, uint64_t key, size_t V, size_t J, float *shapes, size_t n_coef, float *coef,
                           size_t n_region, int32_t *region) {
     if (!dir || !*dir) return -1;
+    const size_t sizes[4] = {V, J, n_coef, n_region};
+    void *const parts[3] = {shapes, coef, region};
+    const size_t lens[3] = {J * 3 * V * sizeof *shapes, n_coef * sizeof *coef, n_region * sizeof *region};
+    if (take_last(&last_shapes, dir, key, sizes, parts, lens, 3) == 0) return 0;
     char path[4200];
     entry_path(path, sizeof path, dir, SHAPES_KIND, key);
     int fd = open(path, O_RDONLY | O_CLOEXEC);
@@ -90,13 +149,69 @@ int fg_deform_shapes_load(const char *dir, uint64_t key, size_t V, size_t J, flo
     close(fd);
     if (!ok || !all_finite(shapes, floats) || !all_finite(coef, n_coef)) return -1;
     utimensat(AT_FDCWD, path, NULL, 0); /* recently used: kept by the pruning */
+    keep_last(&last_shapes, dir, key, sizes, (const void *const *)parts, lens, 3);
     return 0;
 }
 
 static int read_all(FILE *f, void *p, size_t bytes) { return fread(p, 1, bytes, f) == bytes ? 0 : -1; }
 
+/* The weights' arrays and sizes, for the last entry (nnz: w->row[V]). */
+static void weights_parts(const fg_deform_weights *w, size_t nnz, void **parts, size_t *lens) {
+    size_t V = w->vertex_count;
+    void *const p[7] = {(void *)w, w->row, w->col, w->w, w->rel, w->dist, w->phi};
+    const size_t l[7] = {sizeof *w,          (V + 1) * sizeof *w->row, nnz * sizeof *w->col,
+                         nnz * sizeof *w->w, nnz * sizeof *w->rel,     nnz * sizeof *w->dist,
+                         V * sizeof *w->phi};
+    memcpy(parts, p, sizeof p);
+    memcpy(lens, l, sizeof l);
+}
+
+static void keep_weights(const char *dir, uint64_t key, const fg_deform_weights *w) {
+    size_t V = w->vertex_count, nnz = w->row[V];
+    const size_t sizes[4] = {V, w->marker_count, 0, 0};
+    void *parts[7];
+    size_t lens[7];
+    weights_parts(w, nnz, parts, lens);
+    keep_last(&last_weights, dir, key, sizes, (const void *const *)parts, lens, 7);
+}
+
+/* The last weights, when they are dir's key for V and K: 0 and *w a copy
+ * of its own, or -1. */
+static int take_weights(const char *dir, uint64_t key, size_t V, size_t K, fg_deform_weights *w) {
+    const size_t sizes[4] = {V, K, 0, 0};
+    int rc = -1;
+    pthread_mutex_lock(&last_lock);
+    if (is_last(&last_weights, dir, key, sizes)) {
+        /* The struct first, then its arrays: nnz is what the rest holds. */
+        const fg_deform_weights *kept = last_weights.data;
+        size_t nnz = (last_weights.bytes - sizeof *kept - (V + 1) * sizeof *kept->row - V * sizeof *kept->phi) /
+                     (sizeof *kept->col + sizeof *kept->w + sizeof *kept->rel + sizeof *kept->dist);
+        fg_deform_weights x = *kept;
+        x.row = malloc((V + 1) * sizeof *x.row);
+        x.col = malloc((nnz ? nnz : 1) * sizeof *x.col);
+        x.w = malloc((nnz ? nnz : 1) * sizeof *x.w);
+        x.rel = malloc((nnz ? nnz : 1) * sizeof *x.rel);
+        x.dist = malloc((nnz ? nnz : 1) * sizeof *x.dist);
+        x.phi = malloc((V ? V : 1) * sizeof *x.phi);
+        void *parts[7];
+        size_t lens[7];
+        weights_parts(&x, nnz, parts, lens);
+        if (x.row && x.col && x.w && x.rel && x.dist && x.phi) {
+            for (size_t i = 1, at = lens[0]; i < 7; at += lens[i], i++)
+                memcpy(parts[i], (const char *)last_weights.data + at, lens[i]);
+            *w = x;
+            rc = 0;
+        } else {
+            fg_deform_free(&x);
+        }
+    }
+    pthread_mutex_unlock(&last_lock);
+    return rc;
+}
+
 int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_deform_weights *w) {
     if (!dir || !*dir) return -1;
+    if (take_weights(dir, key, V, K, w) == 0) return 0;
     char path[4200];
     entry_path(path, sizeof path, dir, WEIGHTS_KIND, key);
     FILE *f = fopen(path, "rb");
@@ -130,6 +245,7 @@ int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_d
     x.c = h.c, x.p = h.p, x.radius = h.radius, x.fade = h.fade;
     *w = x;
     utimensat(AT_FDCWD, path, NULL, 0); /* recently used: kept by the pruning */
+    keep_weights(dir, key, w);
     return 0;
 }
 
@@ -194,6 +310,7 @@ static void finish_entry(fg_files_out *o, int ok, const char *sub) {
 }
 
 void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weights *w) {
+    if (dir && *dir) keep_weights(dir, key, w); /* kept in memory even when the folder cannot take it */
     char sub[4200];
     fg_files_out o;
     if (begin_entry(dir, WEIGHTS_KIND, key, sub, sizeof sub, &o)) return;
@@ -218,6 +335,11 @@ void fg_deform_cache_store(const char *dir, uint64_t key, const fg_deform_weight
 
 void fg_deform_shapes_store(const char *dir, uint64_t key, size_t V, size_t J, const float *shapes, size_t n_coef,
                             const float *coef, size_t n_region, const int32_t *region) {
+    /* Kept in memory even when the folder cannot take it. */
+    const size_t sizes[4] = {V, J, n_coef, n_region};
+    const void *const parts[3] = {shapes, coef, region};
+    const size_t lens[3] = {J * 3 * V * sizeof *shapes, n_coef * sizeof *coef, n_region * sizeof *region};
+    if (dir && *dir) keep_last(&last_shapes, dir, key, sizes, parts, lens, 3);
     char sub[4200];
     fg_files_out o;
     if (begin_entry(dir, SHAPES_KIND, key, sub, sizeof sub, &o)) return;

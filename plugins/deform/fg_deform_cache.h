@@ -14,7 +14,11 @@
  * line's.  Mapping them onto the mesh is most of a line's deformation
  * (2.9 of 4.3 ms on the default head with three regions), reading them
  * back a fraction of it: <cache dir>/deform-shapes/<key>.bin, the key
- * the caller's hash of everything they are made from, mixed as above. */
+ * the caller's hash of everything they are made from, mixed as above.
+ *
+ * The last entry of each kind a process stored or read stays in memory
+ * too: the next load of it (a batch's next line) is a copy, without the
+ * file.  A store is kept in memory even when the folder refuses it. */
 #ifndef FG_DEFORM_CACHE_H
 #define FG_DEFORM_CACHE_H
 #include "fg_deform.h"

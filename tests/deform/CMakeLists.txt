@@ -8,6 +8,12 @@ add_executable(test_deform_weights test_deform.c)
 target_link_libraries(test_deform_weights PRIVATE fg_test_support fg_deform_core fg_gltf fg_face)
 add_test(NAME deform.weights COMMAND test_deform_weights ${FG_MEDIAPIPE_DIR} ${FG_DEFORM_BINDINGS})
 
+# The cache's last entries in memory: the plugin's source, built in.
+add_executable(test_deform_cache test_deform_cache.c ${PROJECT_SOURCE_DIR}/plugins/deform/fg_deform_cache.c)
+target_include_directories(test_deform_cache PRIVATE ${PROJECT_SOURCE_DIR}/plugins/deform)
+target_link_libraries(test_deform_cache PRIVATE fg_test_support fg_deform_core fg_sys ${CMAKE_DL_LIBS})
+add_test(NAME deform.cache_memory COMMAND test_deform_cache)
+
 add_executable(test_deform_lipsync test_lipsync.c)
 target_link_libraries(test_deform_lipsync PRIVATE fg_test_support fg_deform_core fg_gltf fg_face)
 add_test(NAME deform.lipsync_rule COMMAND test_deform_lipsync)

@@ -155,6 +155,18 @@ int fg_deform_shapes_load(const char *dir, uint64_t key, size_t V, size_t J, flo
 
 static int read_all(FILE *f, void *p, size_t bytes) { return fread(p, 1, bytes, f) == bytes ? 0 : -1; }
 
+/* Room for x's arrays, V vertices and nnz weights: 0, or -1 with what
+ * was allocated left for fg_deform_free. */
+static int weights_alloc(fg_deform_weights *x, size_t V, size_t nnz) {
+    x->row = malloc((V + 1) * sizeof *x->row);
+    x->col = malloc((nnz ? nnz : 1) * sizeof *x->col);
+    x->w = malloc((nnz ? nnz : 1) * sizeof *x->w);
+    x->rel = malloc((nnz ? nnz : 1) * sizeof *x->rel);
+    x->dist = malloc((nnz ? nnz : 1) * sizeof *x->dist);
+    x->phi = malloc((V ? V : 1) * sizeof *x->phi);
+    return x->row && x->col && x->w && x->rel && x->dist && x->phi ? 0 : -1;
+}
+
 /* The weights' arrays and sizes, for the last entry (nnz: w->row[V]). */
 static void weights_parts(const fg_deform_weights *w, size_t nnz, void **parts, size_t *lens) {
     size_t V = w->vertex_count;
@@ -187,16 +199,10 @@ static int take_weights(const char *dir, uint64_t key, size_t V, size_t K, fg_de
         size_t nnz = (last_weights.bytes - sizeof *kept - (V + 1) * sizeof *kept->row - V * sizeof *kept->phi) /
                      (sizeof *kept->col + sizeof *kept->w + sizeof *kept->rel + sizeof *kept->dist);
         fg_deform_weights x = *kept;
-        x.row = malloc((V + 1) * sizeof *x.row);
-        x.col = malloc((nnz ? nnz : 1) * sizeof *x.col);
-        x.w = malloc((nnz ? nnz : 1) * sizeof *x.w);
-        x.rel = malloc((nnz ? nnz : 1) * sizeof *x.rel);
-        x.dist = malloc((nnz ? nnz : 1) * sizeof *x.dist);
-        x.phi = malloc((V ? V : 1) * sizeof *x.phi);
         void *parts[7];
         size_t lens[7];
-        weights_parts(&x, nnz, parts, lens);
-        if (x.row && x.col && x.w && x.rel && x.dist && x.phi) {
+        if (weights_alloc(&x, V, nnz) == 0) {
+            weights_parts(&x, nnz, parts, lens);
             for (size_t i = 1, at = lens[0]; i < 7; at += lens[i], i++)
                 memcpy(parts[i], (const char *)last_weights.data + at, lens[i]);
             *w = x;
@@ -223,13 +229,7 @@ int fg_deform_cache_load(const char *dir, uint64_t key, size_t V, size_t K, fg_d
     if (ok) {
         size_t nnz = (size_t)h.nnz;
         x.vertex_count = V, x.marker_count = K;
-        x.row = malloc((V + 1) * sizeof *x.row);
-        x.col = malloc((nnz ? nnz : 1) * sizeof *x.col);
-        x.w = malloc((nnz ? nnz : 1) * sizeof *x.w);
-        x.rel = malloc((nnz ? nnz : 1) * sizeof *x.rel);
-        x.dist = malloc((nnz ? nnz : 1) * sizeof *x.dist);
-        x.phi = malloc((V ? V : 1) * sizeof *x.phi);
-        ok = x.row && x.col && x.w && x.rel && x.dist && x.phi && !read_all(f, x.row, (V + 1) * sizeof *x.row) &&
+        ok = weights_alloc(&x, V, nnz) == 0 && !read_all(f, x.row, (V + 1) * sizeof *x.row) &&
              !read_all(f, x.col, nnz * sizeof *x.col) && !read_all(f, x.w, nnz * sizeof *x.w) &&
              !read_all(f, x.rel, nnz * sizeof *x.rel) && !read_all(f, x.dist, nnz * sizeof *x.dist) &&
              !read_all(f, x.phi, V * sizeof *x.phi) && fgetc(f) == EOF && x.row[0] == 0 && x.row[V] == nnz;

@@ -26,8 +26,8 @@ static fg_deform_weights sample_weights(void) {
 
 static int same_weights(const fg_deform_weights *a, const fg_deform_weights *b) {
     size_t V = a->vertex_count, nnz = a->row[V];
-    return a->vertex_count == b->vertex_count && a->marker_count == b->marker_count && a->c == b->c &&
-           a->p == b->p && a->radius == b->radius && a->fade == b->fade && !memcmp(a->lin, b->lin, sizeof a->lin) &&
+    return a->vertex_count == b->vertex_count && a->marker_count == b->marker_count && a->c == b->c && a->p == b->p &&
+           a->radius == b->radius && a->fade == b->fade && !memcmp(a->lin, b->lin, sizeof a->lin) &&
            !memcmp(a->row, b->row, (V + 1) * sizeof *a->row) && !memcmp(a->col, b->col, nnz * sizeof *a->col) &&
            !memcmp(a->w, b->w, nnz * sizeof *a->w) && !memcmp(a->rel, b->rel, nnz * sizeof *a->rel) &&
            !memcmp(a->dist, b->dist, nnz * sizeof *a->dist) && !memcmp(a->phi, b->phi, V * sizeof *a->phi);
@@ -45,7 +45,7 @@ static void test_weights(const char *dir, const char *other) {
     CHECK(fg_deform_cache_load(dir, 7, 3, 2, &got) == 0 && same_weights(&w, &got), "stored weights read back");
     CHECK(got.row != w.row && got.phi != w.phi, "the weights read back are a copy of their own");
     got.w[0] = 99, got.phi[1] = 99; /* the caller's to change */
-    remove_tree(dir);                /* and the file gone: the copy in memory still answers */
+    remove_tree(dir);               /* and the file gone: the copy in memory still answers */
     CHECK(fg_deform_cache_load(dir, 7, 3, 2, &again) == 0 && same_weights(&w, &again), "weights kept as stored");
     CHECK(fg_deform_cache_load(dir, 8, 3, 2, &none) != 0, "another key is not the kept one");
     CHECK(fg_deform_cache_load(dir, 7, 4, 2, &none) != 0, "other sizes are not the kept ones");

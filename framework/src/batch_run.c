@@ -866,14 +866,12 @@ static void worker_said(pool *pl, worker *w) {
     if (w->got_len == sizeof w->got - 1) w->got_len = 0; /* no line is that long: not one of ours */
 }
 
-/* Run the queued rows on up to `jobs` workers.  0, or -1 when no worker
- * could be started. */
-/* The CPUs of each of nw worker slots: an equal share of those the batch
- * may use, or NULL (malloc'ed) when it has fewer than one each or only
- * one worker.  The system would put a worker and the espeak-ng
- * processes it waits on, which wake each other, on one CPU whenever it
- * can, and leave the other idle (measured with --jobs 2 on 2 cores: 50-180
- * ms idle in a 0.6 s batch, against 30-40 ms bound; the idle time was
+/* The CPUs of each of nw worker slots, an equal share of those the batch
+ * may use (malloc'ed); NULL when there is one worker, or fewer CPUs than
+ * workers.  A worker and the espeak-ng process answering its line wake
+ * each other; left to the system, a woken worker was often queued behind
+ * the other worker's synthesis while a CPU idled (--jobs 2 on 2 cores:
+ * 50-180 ms idle in a 0.6 s batch, 30-40 ms bound; the idle time was
  * what made the batch's time vary). */
 static cpu_set_t *worker_cpus(size_t nw) {
     cpu_set_t all;
@@ -901,6 +899,8 @@ static void cpu_list(const cpu_set_t *set, char *buf, size_t size) {
     }
 }
 
+/* Run the queued rows on up to `jobs` workers.  0, or -1 when no worker
+ * could be started. */
 static int run_pool(batch_ctx *c, int argc, char **argv, const long *queue, size_t queued, batch_tally *t,
                     progress *p) {
     pool pl = {.c = c, .t = t, .p = p, .argc = argc, .argv = argv, .queue = queue, .queued = queued};

@@ -77,7 +77,7 @@ static int read_exact(int fd, void *p, size_t bytes) {
 typedef struct last_entry {
     char dir[4096];
     uint64_t key;
-    size_t sizes[4]; /* weights: V, K, nnz; shapes: V, J, n_coef, n_region */
+    size_t sizes[4]; /* weights: V, K; shapes: V, J, n_coef, n_region */
     void *data;      /* the arrays one after the other */
     size_t bytes;
 } last_entry;
@@ -198,7 +198,7 @@ static int take_weights(const char *dir, uint64_t key, size_t V, size_t K, fg_de
         const fg_deform_weights *kept = last_weights.data;
         size_t nnz = (last_weights.bytes - sizeof *kept - (V + 1) * sizeof *kept->row - V * sizeof *kept->phi) /
                      (sizeof *kept->col + sizeof *kept->w + sizeof *kept->rel + sizeof *kept->dist);
-        fg_deform_weights x = *kept;
+        fg_deform_weights x = *kept; /* its sizes and scalars; the arrays are made anew */
         void *parts[7];
         size_t lens[7];
         if (weights_alloc(&x, V, nnz) == 0) {

@@ -134,6 +134,7 @@ static int same_mappings(const char *a, size_t na, const char *b, size_t nb, uin
     }
 }
 
+#if FG_REWIND_AVAILABLE /* what only a mark uses */
 /* Add the runs of [lo, hi): pages with memory then are copied (at is set
  * later), the others noted empty.  The bytes to copy, or (size_t)-1. */
 static size_t add_runs(fg_rewind *r, int pagemap, uintptr_t lo, uintptr_t hi) {
@@ -198,6 +199,7 @@ static size_t look(fg_rewind *r, size_t bytes, uintptr_t sp, size_t page) {
     r->maps_len = read_maps(r->maps, MAPS_MAX);
     return r->maps_len ? plan(r, (uintptr_t)r, (uintptr_t)r + bytes) : (size_t)-1;
 }
+#endif
 
 fg_rewind *fg_rewind_mark(size_t max_copy) {
 #if !FG_REWIND_AVAILABLE

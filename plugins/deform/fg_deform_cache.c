@@ -85,6 +85,14 @@ typedef struct last_entry {
 static pthread_mutex_t last_lock = PTHREAD_MUTEX_INITIALIZER;
 static last_entry last_weights, last_shapes;
 
+/* When the plugin is unloaded: its memory would otherwise stay, held by
+ * nothing. */
+__attribute__((destructor)) static void last_free(void) {
+    free(last_weights.data);
+    free(last_shapes.data);
+    last_weights.data = last_shapes.data = NULL;
+}
+
 static int is_last(const last_entry *e, const char *dir, uint64_t key, const size_t sizes[4]) {
     return e->data && e->key == key && strcmp(e->dir, dir) == 0 && memcmp(e->sizes, sizes, sizeof e->sizes) == 0;
 }
@@ -96,7 +104,8 @@ static void keep_last(last_entry *e, const char *dir, uint64_t key, const size_t
     for (size_t i = 0; i < n; i++) bytes += lens[i];
     char *data = strlen(dir) < sizeof e->dir ? malloc(bytes ? bytes : 1) : NULL;
     if (!data) return;
-    for (size_t i = 0, at = 0; i < n; at += lens[i], i++) memcpy(data + at, parts[i], lens[i]);
+    for (size_t i = 0, at = 0; i < n; at += lens[i], i++)
+        if (lens[i]) memcpy(data + at, parts[i], lens[i]); /* an empty part may be NULL */
     pthread_mutex_lock(&last_lock);
     free(e->data);
     snprintf(e->dir, sizeof e->dir, "%s", dir);
@@ -114,7 +123,8 @@ static int take_last(const last_entry *e, const char *dir, uint64_t key, const s
     int rc = -1;
     pthread_mutex_lock(&last_lock);
     if (is_last(e, dir, key, sizes)) {
-        for (size_t i = 0, at = 0; i < n; at += lens[i], i++) memcpy(parts[i], (const char *)e->data + at, lens[i]);
+        for (size_t i = 0, at = 0; i < n; at += lens[i], i++)
+            if (lens[i]) memcpy(parts[i], (const char *)e->data + at, lens[i]);
         rc = 0;
     }
     pthread_mutex_unlock(&last_lock);
@@ -204,7 +214,7 @@ static int take_weights(const char *dir, uint64_t key, size_t V, size_t K, fg_de
         if (weights_alloc(&x, V, nnz) == 0) {
             weights_parts(&x, nnz, parts, lens);
             for (size_t i = 1, at = lens[0]; i < 7; at += lens[i], i++)
-                memcpy(parts[i], (const char *)last_weights.data + at, lens[i]);
+                if (lens[i]) memcpy(parts[i], (const char *)last_weights.data + at, lens[i]);
             *w = x;
             rc = 0;
         } else {

@@ -48,6 +48,15 @@ static struct {
     int rate;
 } last = {PTHREAD_MUTEX_INITIALIZER, NULL, {0}, NULL, 0, 0};
 
+/* When the plugin is unloaded: its memory would otherwise stay, held by
+ * nothing. */
+__attribute__((destructor)) static void last_free(void) {
+    free(last.path);
+    free(last.samples);
+    last.path = NULL;
+    last.samples = NULL;
+}
+
 static int same_file(const struct stat *a, const struct stat *b) {
     return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
            a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec &&

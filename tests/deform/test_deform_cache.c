@@ -69,6 +69,11 @@ static void test_shapes(const char *dir, const char *other) {
     CHECK(fg_deform_shapes_load(dir, 11, V, J + 1, got, NC, gc, NR, gr) != 0, "other sizes are not the kept ones");
     CHECK(fg_deform_shapes_load(other, 11, V, J, got, NC, gc, NR, gr) != 0, "another folder is not the kept one");
     CHECK(fg_deform_shapes_load("", 11, V, J, got, NC, gc, NR, gr) != 0, "no folder, no cache");
+    /* No coefficients or regions: the deformer passes NULL for them. */
+    fg_deform_shapes_store(dir, 13, V, J, shapes, 0, NULL, 0, NULL);
+    memset(got, 0, sizeof got);
+    CHECK(fg_deform_shapes_load(dir, 13, V, J, got, 0, NULL, 0, NULL) == 0 && !memcmp(got, shapes, sizeof got),
+          "shapes without coefficients kept as stored");
 }
 
 int main(void) {

@@ -6,7 +6,7 @@
 
 #include <cjson/cJSON.h>
 #include <errno.h>
-#include <fcntl.h>
+#include <facegraph/fg_file.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -289,24 +289,25 @@ static uint32_t le32(const unsigned char *p) {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
 }
 
-/* A recording that cannot be opened, or a RIFF WAVE whose data chunk
+/* A recording that cannot be opened as a regular file (a FIFO must not
+ * hang the batch: fg_file_open_read), or a RIFF WAVE whose data chunk
  * runs past the end of the file: cut short (a copy that stopped), which
  * decoders read as far as it goes and say nothing.  NULL, or why
- * (malloc'ed).  Other formats: the node's check.  O_NONBLOCK: a FIFO
- * named as the audio must not hang the batch. */
+ * (malloc'ed).  Other formats: the node's check. */
 static char *audio_problem(const char *path) {
-    int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) return fg_strfmt("cannot read %s: %s", path, strerror(errno));
-    struct stat st;
+    const char *cannot = NULL;
+    off_t bytes = 0;
+    int fd = fg_file_open_read(path, &cannot, &bytes);
+    if (fd < 0) return fg_strfmt("cannot read %s: %s", path, cannot);
     unsigned char h[12];
     char *why = NULL;
     /* pread, not stdio: a buffered read of 4 KiB, then again after each
      * seek, for the 20 bytes this needs. */
-    if (fstat(fd, &st) || pread(fd, h, 12, 0) != 12 || memcmp(h, "RIFF", 4) || memcmp(h + 8, "WAVE", 4)) {
+    if (pread(fd, h, 12, 0) != 12 || memcmp(h, "RIFF", 4) || memcmp(h + 8, "WAVE", 4)) {
         close(fd);
         return NULL;
     }
-    long long pos = 12, size = (long long)st.st_size;
+    long long pos = 12, size = (long long)bytes;
     for (;;) {
         unsigned char c[8];
         if (pos > size - 8 || pread(fd, c, 8, (off_t)pos) != 8) {

@@ -2,6 +2,7 @@
  * the command `facegraph db` (simulate, import, build, info, check), whose
  * simulation also makes the default database on first use. */
 #define _POSIX_C_SOURCE 200809L /* stat */
+#include <facegraph/fg_file.h>
 #include <facegraph/plugin.h>
 #include <math.h>
 #include <pthread.h>
@@ -90,12 +91,6 @@ static struct {
     } emotion[FG_EMOTION_COUNT];
 } shared = {.lock = PTHREAD_MUTEX_INITIALIZER};
 
-static int same_file(const struct stat *a, const struct stat *b) {
-    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
-           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec &&
-           a->st_ctim.tv_sec == b->st_ctim.tv_sec && a->st_ctim.tv_nsec == b->st_ctim.tv_nsec;
-}
-
 /* A file whose last change is this close to now may still change within
  * the same time stamp. */
 #define SETTLED_SECONDS 2
@@ -148,7 +143,7 @@ static int shared_acquire(const char *path, fg_edb **db, unsigned *models, unsig
     int known = stat(path, &now) == 0;
     pthread_mutex_lock(&shared.lock);
     if (shared.db && !(known && shared.owner == getpid() && strcmp(fg_edb_path(shared.db), path) == 0 &&
-                       same_file(&shared.sb, &now)))
+                       fg_file_same(&shared.sb, &now)))
         shared_forget();
     int rc = FG_OK;
     if (!shared.db) {

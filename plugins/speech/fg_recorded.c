@@ -36,7 +36,7 @@ static int fail(char *err, size_t errlen, int code, const char *fmt, ...) {
  * file: a node's validation decodes its line before the run, and the run
  * reads it again (in a batch, the largest cost of a recorded row after
  * its export).  Taken only while the path names the very file decoded,
- * unchanged: the same device, inode, size, modification and change time.
+ * unchanged (fg_file_same).
  * Lines up to LAST_MAX samples (3 min at 44.1 kHz) are kept. */
 #define LAST_MAX ((size_t)8 << 20)
 static struct {
@@ -57,19 +57,13 @@ __attribute__((destructor)) static void last_free(void) {
     last.samples = NULL;
 }
 
-static int same_file(const struct stat *a, const struct stat *b) {
-    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
-           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec &&
-           a->st_ctim.tv_sec == b->st_ctim.tv_sec && a->st_ctim.tv_nsec == b->st_ctim.tv_nsec;
-}
-
 /* 1 when out has the last audio, a copy of its own. */
 static int take_last(const char *path, fg_utterance *out) {
     struct stat st;
     if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) return 0;
     int hit = 0;
     pthread_mutex_lock(&last.lock);
-    if (last.path && strcmp(last.path, path) == 0 && same_file(&last.st, &st) &&
+    if (last.path && strcmp(last.path, path) == 0 && fg_file_same(&last.st, &st) &&
         (out->samples = malloc(last.count * sizeof *out->samples))) {
         memcpy(out->samples, last.samples, last.count * sizeof *out->samples);
         out->sample_count = last.count;
@@ -81,13 +75,14 @@ static int take_last(const char *path, fg_utterance *out) {
 }
 
 /* Keep a copy of u's audio, decoded from the file st (as it was opened).
- * Not a file changed in the last RACY_S: file times tick coarsely, and a
- * rewrite in place within the same tick would keep all five stamps. */
-#define RACY_S 0.1
+ * Not a file changed in the last SETTLE_S: file times tick coarsely (2 s
+ * on FAT), and a rewrite in place within one tick would keep all five
+ * stamps.  The framework's FG_FILE_SETTLE_SECONDS, for the same reason. */
+#define SETTLE_S 2.0
 static void keep_last(const char *path, const struct stat *st, const fg_utterance *u) {
     struct timespec now;
     if (!S_ISREG(st->st_mode) || u->sample_count > LAST_MAX || clock_gettime(CLOCK_REALTIME, &now) != 0 ||
-        (double)(now.tv_sec - st->st_ctim.tv_sec) + (now.tv_nsec - st->st_ctim.tv_nsec) / 1e9 < RACY_S)
+        (double)(now.tv_sec - st->st_ctim.tv_sec) + (now.tv_nsec - st->st_ctim.tv_nsec) / 1e9 < SETTLE_S)
         return;
     float *copy = malloc(u->sample_count * sizeof *copy);
     char *name = copy ? strdup(path) : NULL;

@@ -447,9 +447,9 @@ def case_malformed(runner, work):
         f.write(data[: len(data) // 2])
     # A FIFO named as the audio: opening it to read would wait for a writer.
     os.mkfifo(os.path.join(d, "pipe.wav"))
-    # Older than the audio reader's 0.1 s, as a real recording is: the
+    # Older than the audio reader's 2 s, as a real recording is: the
     # workers' runs then take the audio their validation decoded.
-    time.sleep(0.15)
+    time.sleep(2.1)
     rows = [
         {"id": "ok1", "audio": "good.wav", "alignment": "good.tsv"},
         {"id": "unknown_col", "audio": "good.wav", "alignment": "good.tsv", "lipz.fps": 50},

@@ -1396,7 +1396,7 @@ static void test_recorded_reread(void) {
     char err[768];
     char *wav = path_in(work_dir, "reread.wav");
     CHECK(write_wav(wav, 1.0, 16000) == 0);
-    nanosleep(&(struct timespec){0, 150 * 1000 * 1000}, NULL); /* an old file: kept after its first read */
+    nanosleep(&(struct timespec){2, 100 * 1000 * 1000}, NULL); /* an old file (2 s): kept after its first read */
     fg_utterance a = {0}, b = {0}, c = {0}, d = {0};
     REQUIRE(fg_audio_read(wav, &a, err, sizeof err) == 0, "%s", err);
     REQUIRE(fg_audio_read(wav, &b, err, sizeof err) == 0, "%s", err);

@@ -63,4 +63,14 @@ static inline FILE *fg_file_fopen_read(const char *path, const char **why) {
     return f;
 }
 
+/* Whether a and b describe the same file, unchanged: the same device,
+ * inode, size, modification and change time.  What was read from a file
+ * can stand for it while this holds, unless it was rewritten in place
+ * within one tick of the file system's clock. */
+static inline int fg_file_same(const struct stat *a, const struct stat *b) {
+    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec &&
+           a->st_ctim.tv_sec == b->st_ctim.tv_sec && a->st_ctim.tv_nsec == b->st_ctim.tv_nsec;
+}
+
 #endif

@@ -220,13 +220,49 @@ static const char *const subjects[] = {"The old captain",   "My sister",        
 static const char *const middles[] = {"walked slowly down to the harbour", "painted the fence behind the barn",
                                       "carried three heavy boxes upstairs", "forgot the keys inside the car",
                                       "listened to the rain on the roof"};
-static const char *const ends[] = {"before the sun went down.", "and never said a single word.",
-                                   "while everyone else was asleep.", "on a cold morning in March."};
+/* Line i of a set: "Take 12. My sister painted the fence behind the barn."
+ * is 3-5 s of audio from the espeak-ng node (its pauses included) for
+ * i < 100; the durations the bench made are printed with its figures.
+ * Each line is its own (a repeated line would come from the node cache):
+ * the recorded lines are another set, by their first word. */
+static void line_text(const char *set, size_t i, size_t pick, char *buf, size_t n) {
+    snprintf(buf, n, "%s %zu. %s %s.", set, i, subjects[pick % 7], middles[(pick / 7) % 5]);
+}
 
-/* Line i: 13-17 words, 3-5 s at espeak-ng's default rate, each line its
- * own (a repeated line would come from the node cache). */
-static void line_text(size_t i, char *buf, size_t n) {
-    snprintf(buf, n, "Take %zu. %s %s %s", i, subjects[i % 7], middles[(i / 7) % 5], ends[(i / 3) % 4]);
+/* Seconds of audio in a WAV this bench made (a 44-byte header), or -1. */
+static double wav_seconds(const char *path) {
+    unsigned char h[44];
+    FILE *f = fopen(path, "rb");
+    size_t n = f ? fread(h, 1, sizeof h, f) : 0;
+    if (f) fclose(f);
+    if (n != sizeof h || memcmp(h, "RIFF", 4) || memcmp(h + 8, "WAVE", 4) || memcmp(h + 36, "data", 4)) return -1;
+    unsigned rate = h[28] | h[29] << 8 | h[30] << 16 | (unsigned)h[31] << 24;
+    unsigned data = h[40] | h[41] << 8 | h[42] << 16 | (unsigned)h[43] << 24;
+    return rate ? (double)data / rate : -1;
+}
+
+/* The shortest, median and longest line among OUT/<prefix>NNN/line.wav,
+ * printed; 0 when all are 3-5 s long, as the target's lines are. */
+static int print_durations(const char *what, const char *out, char prefix, size_t rows) {
+    double *d = calloc(rows ? rows : 1, sizeof *d);
+    size_t n = 0;
+    for (size_t i = 0; d && i < rows; i++) {
+        char path[4300];
+        snprintf(path, sizeof path, "%s/%c%03zu/line.wav", out, prefix, i);
+        double s = wav_seconds(path);
+        if (s >= 0) d[n++] = s;
+    }
+    int off = n != rows;
+    double lo = 0, hi = 0;
+    for (size_t i = 0; i < n; i++) {
+        lo = i == 0 || d[i] < lo ? d[i] : lo;
+        hi = i == 0 || d[i] > hi ? d[i] : hi;
+    }
+    off |= lo < 3 || hi > 5;
+    printf("lines: %s %.2f-%.2f s, median %.2f s (%zu of %zu read)%s\n", what, lo, hi, n ? bench_median(d, n) : 0, n,
+           rows, off ? ": NOT the 3-5 s of the target" : "");
+    free(d);
+    return off;
 }
 
 static int run_tool(char **argv) {
@@ -340,7 +376,7 @@ int main(int argc, char **argv) {
     fprintf(g, "id,audio,alignment\n");
     for (size_t i = 0; i < half; i++) {
         char t[256];
-        line_text(i, t, sizeof t);
+        line_text("Take", i, i, t, sizeof t);
         fprintf(f, "t%03zu,%s\n", i, t);
         /* The recorded lines: other sentences, spoken once by the setup. */
         fprintf(g, "r%03zu,recordings/t%03zu/line.wav,recordings/t%03zu/line_cues.tsv\n", i, i + half, i + half);
@@ -356,7 +392,7 @@ int main(int argc, char **argv) {
     fprintf(f, "id,text\n");
     for (size_t i = half; i < 2 * half; i++) {
         char t[256];
-        line_text(i * 3 + 1, t, sizeof t);
+        line_text("Scene", i - half, i - half + 17, t, sizeof t);
         fprintf(f, "t%03zu,%s\n", i, t);
     }
     fclose(f);
@@ -452,7 +488,11 @@ int main(int argc, char **argv) {
         snprintf(out2, sizeof out2, "%s/out_jobs2", work);
         read_records(out1, &row_bytes, &idle1[k]);
         read_records(out2, &row_bytes, &idle2[k]);
-        if (k == 0) sha_row_ms = sha256_ms((size_t)row_bytes);
+        if (k == 0) {
+            sha_row_ms = sha256_ms((size_t)row_bytes);
+            print_durations("text", out1, 't', half);
+            print_durations("recorded", out1, 'r', half);
+        }
         /* CPU against CPU: a loaded machine stretches the rows' wall time,
          * not what SHA-256 costs.  The rows' CPU is the workers' and the
          * children they reaped after each row: a line server's synthesis

@@ -17,14 +17,14 @@ target_compile_definitions(fg_framework PUBLIC
   FG_INSTALL_PLUGIN_DIR="${FG_INSTALL_PLUGIN_DIR}"
   FG_VERSION="${PROJECT_VERSION}")
 
-# `facegraph batch`: SHA-256 of the row outputs from libcrypto.
-pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
+# `facegraph batch`: SHA-256 of the row outputs from libgcrypt.
+pkg_check_modules(LIBGCRYPT REQUIRED IMPORTED_TARGET libgcrypt)
 add_library(fg_batch STATIC
   src/batch_manifest.c src/batch_row.c src/batch_record.c src/batch_run.c)
-# libcrypto is loaded once, on first use (pthread_once).
+# libgcrypt is loaded once, on first use (pthread_once).
 find_package(Threads REQUIRED)
 # Its headers only: the library is loaded by a batch (batch_record.c).
-string(REGEX MATCH "^[0-9]+" FG_LIBCRYPTO_MAJOR "${LIBCRYPTO_VERSION}")
-target_include_directories(fg_batch PRIVATE ${LIBCRYPTO_INCLUDE_DIRS})
-target_compile_definitions(fg_batch PRIVATE FG_LIBCRYPTO_SONAME="libcrypto.so.${FG_LIBCRYPTO_MAJOR}")
+# Its soname has been libgcrypt.so.20 since 1.6.
+target_include_directories(fg_batch PRIVATE ${LIBGCRYPT_INCLUDE_DIRS})
+target_compile_definitions(fg_batch PRIVATE FG_LIBGCRYPT_SONAME="libgcrypt.so.20")
 target_link_libraries(fg_batch PUBLIC fg_framework ${CMAKE_DL_LIBS} Threads::Threads)

@@ -8,7 +8,7 @@ pkgs=(
   libespeak-ng-dev espeak-ng-data espeak-ng flite1-dev
   libsqlite3-dev libsndfile1-dev libsoxr-dev libstb-dev zlib1g-dev libxxhash-dev
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us pocketsphinx-testdata pocketsphinx
-  libssl-dev python3-yaml slurmctld slurmd slurm-client munge
+  libgcrypt20-dev python3-yaml slurmctld slurmd slurm-client munge
   ffmpeg xvfb fonts-dejavu-core
   clang-14 libclang-rt-14-dev clang-format
   python3 python3-jsonschema

@@ -3,9 +3,9 @@
 # batch's own overhead vs the summed per-row time, a re-run with every row
 # done.  Run: build/bin/bench_batch [--rows 200] [--runs 3] [--work DIR] [--warm-head]
 add_executable(bench_batch bench_batch.c)
-# libcrypto: SHA-256 alone, the floor of hashing a row's outputs.
-pkg_check_modules(BENCH_LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
-target_link_libraries(bench_batch PRIVATE cjson m PkgConfig::BENCH_LIBCRYPTO)
+# libgcrypt: SHA-256 alone, the floor of hashing a row's outputs.
+pkg_check_modules(BENCH_LIBGCRYPT REQUIRED IMPORTED_TARGET libgcrypt)
+target_link_libraries(bench_batch PRIVATE cjson m PkgConfig::BENCH_LIBGCRYPT)
 target_include_directories(bench_batch PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 target_compile_definitions(bench_batch PRIVATE FG_BENCH_TEMPLATE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 add_dependencies(bench_batch facegraph)

@@ -14,7 +14,7 @@
 #include <cjson/cJSON.h>
 #include <dirent.h>
 #include <errno.h>
-#include <openssl/evp.h>
+#include <gcrypt.h>
 #include <spawn.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -195,18 +195,20 @@ static void read_records(const char *out, double *row_bytes, double *idle_ms) {
     free(spans);
 }
 
-/* SHA-256 alone: the CPU ms libcrypto takes for `bytes` in memory (the
- * floor of hashing a row's outputs, whatever reads them). */
+/* SHA-256 alone: the CPU ms libgcrypt (the batch's) takes for `bytes` in
+ * memory (the floor of hashing a row's outputs, whatever reads them). */
 static double sha256_ms(size_t bytes) {
-    unsigned char *buf = malloc(bytes ? bytes : 1), md[EVP_MAX_MD_SIZE];
-    if (!buf) return 0;
+    unsigned char *buf = malloc(bytes ? bytes : 1), md[32];
+    if (!buf || !gcry_check_version(GCRYPT_VERSION)) {
+        free(buf);
+        return 0;
+    }
     for (size_t i = 0; i < bytes; i++) buf[i] = (unsigned char)(i * 2654435761u >> 24);
     double t[7];
     for (int k = 0; k < 7; k++) {
         struct timespec a, b;
-        unsigned int len;
         clock_gettime(CLOCK_THREAD_CPUTIME_ID, &a);
-        EVP_Digest(buf, bytes, md, &len, EVP_sha256(), NULL);
+        gcry_md_hash_buffer(GCRY_MD_SHA256, md, buf, bytes);
         clock_gettime(CLOCK_THREAD_CPUTIME_ID, &b);
         t[k] = (b.tv_sec - a.tv_sec) * 1e3 + (b.tv_nsec - a.tv_nsec) / 1e6;
     }

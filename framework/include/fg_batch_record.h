@@ -49,7 +49,7 @@ typedef struct fg_batch_record {
 
 void fg_batch_record_free(fg_batch_record *rec);
 
-/* Load the SHA-256 code (libcrypto) now, while one thread runs: NULL, or
+/* Load the SHA-256 code (libgcrypt) now, while one thread runs: NULL, or
  * why it cannot be loaded.  fg_batch_sha256_file loads it when not. */
 const char *fg_batch_hash_load(void);
 

@@ -1158,10 +1158,10 @@ int fg_batch_main(int argc, char **argv) {
     memset(&c, 0, sizeof c);
     int parsed = parse_args(argc, argv, &c.o);
     if (parsed) return parsed > 0 ? FG_EXIT_OK : FG_EXIT_INVALID;
-    /* A worker hashes every row: libcrypto is loaded before any thread or
+    /* A worker hashes every row: libgcrypt is loaded before any thread or
      * child starts.  The parent hashes only the files of a resumed batch
      * whose stamps changed since their record, and loads it then: loading
-     * costs 2.5-3.5 ms, with one core idle until the workers start. */
+     * costs about 1 ms, with one core idle until the workers start. */
     const char *no_hash = c.o.worker ? fg_batch_hash_load() : NULL;
     if (no_hash) {
         fprintf(stderr, "facegraph batch: %s\n", no_hash);

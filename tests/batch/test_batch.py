@@ -590,23 +590,23 @@ def case_no_outputs(runner, work):
 
 
 def case_lazy_hash(runner, work):
-    """libcrypto is loaded by a batch, which hashes its rows' outputs, and
+    """libgcrypt is loaded by a batch, which hashes its rows' outputs, and
     by nothing else the runner does."""
     ld = dict(os.environ, LD_DEBUG="libs")
     p = subprocess.run([runner, "--version"], capture_output=True, text=True, env=ld)
-    check(p.returncode == 0 and "libcrypto" not in p.stderr, "the runner starts with libcrypto loaded")
+    check(p.returncode == 0 and "libgcrypt" not in p.stderr, "the runner starts with libgcrypt loaded")
     d = fresh(work, "lazy_hash")
     m = os.path.join(d, "lines.csv")
     write_csv(m, [("l00", WORDS[0])])
     out = os.path.join(d, "out")
     p = batch(runner, m, "--graph", TEXT_T, "--out", out, "--jobs", "1", env={"LD_DEBUG": "libs"}, check_rc=0)
-    check("libcrypto" in p.stderr, "the batch hashed without loading libcrypto?")
+    check("libgcrypt" in p.stderr, "the batch hashed without loading libgcrypt?")
     (rec,) = glob.glob(os.path.join(out, ".records", "*.json"))
     text = open(rec).read()
     files = tree(out)
     check(files and all(hashlib.sha256(b).hexdigest() in text for b in files.values()),
           "the record lacks the outputs' SHA-256: %s" % text[:400])
-    print("ok: libcrypto loads for a batch only; %d outputs hashed" % len(files))
+    print("ok: libgcrypt loads for a batch only; %d outputs hashed" % len(files))
 
 
 def case_docs_yaml(runner, work):

@@ -154,7 +154,7 @@ endfunction()
 
 # ---- the graph loader: the framework library, with fake node types ----
 file(GLOB fg_fuzz_fw_sources ${PROJECT_SOURCE_DIR}/framework/src/*.c)
-list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/batch_[a-z]+\\.c$") # batch: its own library (libcrypto)
+list(FILTER fg_fuzz_fw_sources EXCLUDE REGEX "/batch_[a-z]+\\.c$") # batch: its own library (libgcrypt)
 file(GLOB fg_fuzz_sys_sources ${PROJECT_SOURCE_DIR}/lib/sys/*.c) # linked by the framework
 list(APPEND fg_fuzz_fw_sources ${fg_fuzz_sys_sources})
 file(GLOB fg_fuzz_fw_headers ${PROJECT_SOURCE_DIR}/framework/include/*.h ${PROJECT_SOURCE_DIR}/lib/sys/*.h)

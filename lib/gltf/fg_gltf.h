@@ -129,7 +129,27 @@ typedef struct fg_gltf_scene {
      * is NULL, sparse_targets[j] (sparse_normals[j]) holds target j. */
     const fg_gltf_sparse *sparse_targets; /* J or NULL                      */
     const fg_gltf_sparse *sparse_normals; /* J or NULL                      */
+    /* Written as a rig (fg_gltf_write_rigged_fd, fg_gltf_write_to with a
+     * rig): a memo of the rig's part, or NULL.  See fg_gltf_rig_memo. */
+    struct fg_gltf_rig_memo *rig_memo;
 } fg_gltf_scene;
+
+/* The rig's part of a rigged write (its buffer's bytes, their accessors
+ * and views as JSON), kept for the next write of the same rig: lines that
+ * animate one head repeat all of it, and only their clips differ.  A memo
+ * is filled by the first rigged write that is given it and used by the
+ * writes after it whose mesh arrays hold the same values (compared) and
+ * whose targets are the same arrays (the same pointers and counts, whose
+ * contents the caller keeps unchanged while the memo lives).  Any other
+ * write is made in full and leaves the memo as it is.  The file is the
+ * same byte for byte either way.  Safe to share between threads. */
+typedef struct fg_gltf_rig_memo fg_gltf_rig_memo;
+/* A new empty memo, or NULL (out of memory). */
+fg_gltf_rig_memo *fg_gltf_rig_memo_new(void);
+/* Free it; NULL is a no-op. */
+void fg_gltf_rig_memo_free(fg_gltf_rig_memo *m);
+/* How many writes took the rig's part from it (for tests). */
+size_t fg_gltf_rig_memo_uses(fg_gltf_rig_memo *m);
 
 /* Write `scene` to `path`: binary glTF (.glb) if `binary`, else .gltf with
  * the buffer embedded as a data URI.  Returns 0, or FG_EINVAL (inconsistent

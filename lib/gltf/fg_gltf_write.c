@@ -13,6 +13,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -85,7 +86,48 @@ typedef struct writer {
      * animation's) are buffer 1, which starts at split_at of the whole. */
     int split;
     size_t split_view, split_at;
+    /* The rig's part as this write makes it, for its memo; NULL once
+     * handed to the memo (or when there is none to fill). */
+    struct rig_part *fill;
 } writer;
+
+/* Target j's positions (normal = 0) or normal deltas as a rig memo knows
+ * them: the arrays the scene gives, by address. */
+typedef struct target_sig {
+    const void *dense, *indices, *values;
+    size_t count;
+    int as_given;
+} target_sig;
+
+/* The accessors of everything but the animation. */
+typedef struct mesh_accessors {
+    int position, normal, uv, color, indices; /* -1: none */
+    int *targets;                             /* J × (POSITION, NORMAL or -1) */
+} mesh_accessors;
+
+/* What the rig's part of a write came to, and what it was made from. */
+typedef struct rig_part {
+    size_t vertex_count, triangle_count, target_count;
+    int has_normals, has_uvs, has_colors;
+    unsigned char *inputs; /* the mesh arrays' values, one after the other */
+    size_t input_bytes;
+    target_sig *sigs;     /* 2 × J */
+    unsigned char *bytes; /* the buffer up to the clip, `size` bytes     */
+    size_t size;
+    piece *views; /* into bytes */
+    size_t view_count;
+    accessor *accessors;
+    size_t accessor_count;
+    mesh_accessors m;
+    char *accessors_json, *views_json; /* their items, comma-separated */
+    size_t accessors_json_len, views_json_len;
+} rig_part;
+
+struct fg_gltf_rig_memo {
+    pthread_mutex_t lock;
+    rig_part *part; /* NULL until a write fills it; then never changed */
+    size_t uses;    /* writes that took it */
+};
 
 static _Noreturn void fail(writer *w, int code, const char *fmt, ...) {
     va_list ap;
@@ -413,37 +455,64 @@ static int add_indices(writer *w, const uint32_t *idx, size_t n, size_t vertex_c
     return add_accessor(w, &a);
 }
 
-static void put_accessors(writer *w) {
+/* Text of w->json from `at` on, as a string of its own, or NULL (out of
+ * memory: the memo is then not filled). */
+static char *json_since(const writer *w, size_t at, size_t *len) {
+    *len = w->json.len - at;
+    char *t = malloc(*len + 1);
+    if (t) memcpy(t, w->json.p + at, *len), t[*len] = 0;
+    return t;
+}
+
+static void put_accessor(writer *w, size_t i) {
+    const accessor *a = &w->accessors[i];
+    puts_(w, i ? ",{" : "{");
+    if (a->view >= 0) putf(w, "\"bufferView\":%d,", a->view);
+    putf(w, "\"componentType\":%d,\"count\":%zu,\"type\":\"%s\"", a->ctype, a->count, type_name(a->comps));
+    if (a->bounds) {
+        puts_(w, ",\"min\":");
+        put_vec(w, a->lo, a->comps);
+        puts_(w, ",\"max\":");
+        put_vec(w, a->hi, a->comps);
+    }
+    if (a->sparse_count) {
+        putf(w, ",\"sparse\":{\"count\":%zu,\"indices\":{\"bufferView\":%d,", a->sparse_count, a->sparse_indices);
+        putf(w, "\"componentType\":%d},\"values\":{\"bufferView\":%d}}", a->sparse_ctype, a->sparse_values);
+    }
+    puts_(w, "}");
+}
+
+/* The accessors; the rig's from its memo (kept), or kept for it (w->fill). */
+static void put_accessors(writer *w, const rig_part *kept) {
     puts_(w, "[");
-    for (size_t i = 0; i < w->accessor_count; i++) {
-        const accessor *a = &w->accessors[i];
-        puts_(w, i ? ",{" : "{");
-        if (a->view >= 0) putf(w, "\"bufferView\":%d,", a->view);
-        putf(w, "\"componentType\":%d,\"count\":%zu,\"type\":\"%s\"", a->ctype, a->count, type_name(a->comps));
-        if (a->bounds) {
-            puts_(w, ",\"min\":");
-            put_vec(w, a->lo, a->comps);
-            puts_(w, ",\"max\":");
-            put_vec(w, a->hi, a->comps);
-        }
-        if (a->sparse_count) {
-            putf(w, ",\"sparse\":{\"count\":%zu,\"indices\":{\"bufferView\":%d,", a->sparse_count, a->sparse_indices);
-            putf(w, "\"componentType\":%d},\"values\":{\"bufferView\":%d}}", a->sparse_ctype, a->sparse_values);
-        }
-        puts_(w, "}");
+    size_t i = 0;
+    if (kept) put(w, kept->accessors_json, kept->accessors_json_len), i = kept->accessor_count;
+    const size_t at = w->json.len;
+    for (; i < w->accessor_count; i++) {
+        put_accessor(w, i);
+        if (w->fill && i + 1 == w->fill->accessor_count)
+            w->fill->accessors_json = json_since(w, at, &w->fill->accessors_json_len);
     }
     puts_(w, "]");
 }
 
-static void put_views(writer *w) {
+static void put_view(writer *w, size_t i) {
+    const piece *v = &w->views[i];
+    const int second = w->split && i >= w->split_view;
+    putf(w, "%s{\"buffer\":%d,\"byteOffset\":%zu,\"byteLength\":%zu", i ? "," : "", second,
+         v->offset - (second ? w->split_at : 0), v->bytes);
+    if (v->target) putf(w, ",\"target\":%d", v->target);
+    puts_(w, "}");
+}
+
+static void put_views(writer *w, const rig_part *kept) {
     puts_(w, "[");
-    for (size_t i = 0; i < w->view_count; i++) {
-        const piece *v = &w->views[i];
-        const int second = w->split && i >= w->split_view;
-        putf(w, "%s{\"buffer\":%d,\"byteOffset\":%zu,\"byteLength\":%zu", i ? "," : "", second,
-             v->offset - (second ? w->split_at : 0), v->bytes);
-        if (v->target) putf(w, ",\"target\":%d", v->target);
-        puts_(w, "}");
+    size_t i = 0;
+    if (kept) put(w, kept->views_json, kept->views_json_len), i = kept->view_count;
+    const size_t at = w->json.len;
+    for (; i < w->view_count; i++) {
+        put_view(w, i);
+        if (w->fill && i + 1 == w->fill->view_count) w->fill->views_json = json_since(w, at, &w->fill->views_json_len);
     }
     puts_(w, "]");
 }
@@ -497,15 +566,17 @@ static void check_target(writer *w, const fg_gltf_scene *s, size_t j, int normal
     }
 }
 
-static void check_scene(writer *w, const fg_gltf_scene *s) {
+/* The scene's values are writable.  `rig_checked`: its mesh and targets
+ * are those of a rig memo's part, checked when that was made. */
+static void check_scene(writer *w, const fg_gltf_scene *s, int rig_checked) {
     const size_t V = s->vertex_count, T = s->triangle_count, J = s->target_count;
     if (V == 0 || !s->positions) fail(w, FG_EINVAL, "the mesh has no vertices");
     if (T == 0 || !s->indices) fail(w, FG_EINVAL, "the mesh has no triangles");
     if (V > UINT32_MAX / 3 || T > SIZE_MAX / 12) fail(w, FG_EINVAL, "the mesh is too large");
-    for (size_t i = 0; i < 3 * T; i++)
+    for (size_t i = 0; !rig_checked && i < 3 * T; i++)
         if (s->indices[i] >= V) fail(w, FG_EINVAL, "triangle %zu uses vertex %u of %zu", i / 3, s->indices[i], V);
-    check_finite(w, s->positions, 3 * V, "positions");
-    if (s->uvs) check_finite(w, s->uvs, 2 * V, "uvs");
+    if (!rig_checked) check_finite(w, s->positions, 3 * V, "positions");
+    if (s->uvs && !rig_checked) check_finite(w, s->uvs, 2 * V, "uvs");
     if (!(s->node_scale >= 0) || !isfinite(s->node_scale)) fail(w, FG_EINVAL, "bad node scale %g", s->node_scale);
     if (s->pose_rotation && (s->frames == 0 || !(s->fps > 0) || !isfinite(s->fps)))
         fail(w, FG_EINVAL, "a head pose needs frames at a positive frame rate");
@@ -518,12 +589,84 @@ static void check_scene(writer *w, const fg_gltf_scene *s) {
     if ((!s->targets && !s->sparse_targets) || !s->weights) fail(w, FG_EINVAL, "morph targets without data");
     if (s->frames == 0) fail(w, FG_EINVAL, "the motion has no frames (zero-length clip)");
     if (!(s->fps > 0) || !isfinite(s->fps)) fail(w, FG_EINVAL, "bad frame rate %g", s->fps);
-    for (size_t j = 0; j < J; j++) {
+    for (size_t j = 0; !rig_checked && j < J; j++) {
         if (!has_target(s, j, 0)) fail(w, FG_EINVAL, "morph target %zu has no data", j);
         check_target(w, s, j, 0);
         check_target(w, s, j, 1);
     }
     check_finite(w, s->weights, s->frames * J, "weights");
+}
+
+/* ---- the rig memo ----------------------------------------------------- */
+
+static target_sig sig_of(const fg_gltf_scene *s, size_t j, int normal) {
+    const float *dense;
+    const fg_gltf_sparse *sp;
+    target_of(s, j, normal, &dense, &sp);
+    target_sig g = {dense, NULL, NULL, 0, 0};
+    if (!dense && sp) g.indices = sp->indices, g.values = sp->values, g.count = sp->count, g.as_given = sp->as_given;
+    return g;
+}
+
+static int same_sig(const target_sig *a, const target_sig *b) {
+    return a->dense == b->dense && a->indices == b->indices && a->values == b->values && a->count == b->count &&
+           a->as_given == b->as_given;
+}
+
+/* The mesh arrays a rig's part is made from, as (data, bytes); the count. */
+static size_t mesh_inputs(const fg_gltf_scene *s, const void *data[5], size_t bytes[5]) {
+    const size_t V = s->vertex_count;
+    size_t n = 0;
+    data[n] = s->positions, bytes[n++] = 12 * V;
+    if (s->normals) data[n] = s->normals, bytes[n++] = 12 * V;
+    if (s->uvs) data[n] = s->uvs, bytes[n++] = 8 * V;
+    if (s->colors) data[n] = s->colors, bytes[n++] = 12 * V;
+    data[n] = s->indices, bytes[n++] = 12 * s->triangle_count;
+    return n;
+}
+
+static void rig_part_free(rig_part *p) {
+    if (!p) return;
+    free(p->inputs);
+    free(p->sigs);
+    free(p->bytes);
+    free(p->views);
+    free(p->accessors);
+    free(p->m.targets);
+    free(p->accessors_json);
+    free(p->views_json);
+    free(p);
+}
+
+static rig_part *memo_part(fg_gltf_rig_memo *memo) {
+    pthread_mutex_lock(&memo->lock);
+    rig_part *p = memo->part;
+    pthread_mutex_unlock(&memo->lock);
+    return p;
+}
+
+/* The part of s's memo when it was made from what s holds, or NULL: the
+ * same mesh values (compared: ~1 MB for a head, far less than remaking
+ * it) and the same target arrays. */
+static const rig_part *kept_part(const fg_gltf_scene *s) {
+    const rig_part *p = s->rig_memo ? memo_part(s->rig_memo) : NULL;
+    if (!p || p->vertex_count != s->vertex_count || p->triangle_count != s->triangle_count ||
+        p->target_count != s->target_count || p->has_normals != (s->normals != NULL) ||
+        p->has_uvs != (s->uvs != NULL) || p->has_colors != (s->colors != NULL))
+        return NULL;
+    for (size_t j = 0; j < 2 * p->target_count; j++) {
+        const target_sig g = sig_of(s, j / 2, (int)(j % 2));
+        if (!same_sig(&g, &p->sigs[j])) return NULL;
+    }
+    const void *data[5];
+    size_t bytes[5];
+    const size_t n = mesh_inputs(s, data, bytes);
+    for (size_t i = 0, at = 0; i < n; at += bytes[i++])
+        if (at + bytes[i] > p->input_bytes || memcmp(p->inputs + at, data[i], bytes[i])) return NULL;
+    pthread_mutex_lock(&s->rig_memo->lock);
+    s->rig_memo->uses++;
+    pthread_mutex_unlock(&s->rig_memo->lock);
+    return p;
 }
 
 /* ---- the document ----------------------------------------------------- */
@@ -538,12 +681,6 @@ static int target_accessor(writer *w, const fg_gltf_scene *s, size_t j, int norm
     if (dense) return target_floats(w, NULL, dense, V, V, !normal, 0);
     return target_floats(w, sp->indices, sp->values, sp->count, V, !normal, sp->as_given);
 }
-
-/* The accessors of everything but the animation. */
-typedef struct mesh_accessors {
-    int position, normal, uv, color, indices; /* -1: none */
-    int *targets;                             /* J × (POSITION, NORMAL or -1) */
-} mesh_accessors;
 
 /* The accessors of the animation: one LINEAR key per frame at time f / fps
  * for the weights and, with a pose, the node's rotation and translation, so
@@ -592,6 +729,92 @@ static void add_mesh(writer *w, const fg_gltf_scene *s, mesh_accessors *m) {
         char fallback[32];
         check_name(w, target_name(s, j, fallback, sizeof fallback), "a target name");
     }
+}
+
+/* add_mesh's accessors and views as a rig memo's part holds them. */
+static void restore_mesh(writer *w, const fg_gltf_scene *s, const rig_part *p, mesh_accessors *m) {
+    for (size_t i = 0; i < p->view_count; i++) PUSH(w, w->views, w->view_count, w->view_cap, p->views[i]);
+    for (size_t i = 0; i < p->accessor_count; i++)
+        PUSH(w, w->accessors, w->accessor_count, w->accessor_cap, p->accessors[i]);
+    w->size = p->size;
+    *m = p->m;
+    for (size_t j = 0; j < s->target_count; j++) {
+        char fallback[32];
+        check_name(w, target_name(s, j, fallback, sizeof fallback), "a target name");
+    }
+}
+
+/* What add_mesh just made, and from what, as the part for s's memo
+ * (w->fill; its JSON is added as it is printed).  Out of memory, there is
+ * none: the write goes on without. */
+static void start_fill(writer *w, const fg_gltf_scene *s, const mesh_accessors *m) {
+    const size_t J = s->target_count;
+    rig_part *p = calloc(1, sizeof *p);
+    if (!p) return;
+    p->vertex_count = s->vertex_count, p->triangle_count = s->triangle_count, p->target_count = J;
+    p->has_normals = s->normals != NULL, p->has_uvs = s->uvs != NULL, p->has_colors = s->colors != NULL;
+    const void *data[5];
+    size_t bytes[5];
+    const size_t n = mesh_inputs(s, data, bytes);
+    for (size_t i = 0; i < n; i++) p->input_bytes += bytes[i];
+    p->inputs = malloc(p->input_bytes);
+    p->sigs = malloc((2 * J + 1) * sizeof *p->sigs);
+    p->size = w->size;
+    p->bytes = calloc(p->size + 1, 1); /* the gaps between views are zeros */
+    p->view_count = w->view_count;
+    p->views = malloc((p->view_count + 1) * sizeof *p->views);
+    p->accessor_count = w->accessor_count;
+    p->accessors = malloc((p->accessor_count + 1) * sizeof *p->accessors);
+    p->m = *m;
+    p->m.targets = malloc((2 * J + 1) * sizeof *p->m.targets);
+    if (!p->inputs || !p->sigs || !p->bytes || !p->views || !p->accessors || !p->m.targets) {
+        rig_part_free(p);
+        return;
+    }
+    for (size_t i = 0, at = 0; i < n; at += bytes[i++]) memcpy(p->inputs + at, data[i], bytes[i]);
+    for (size_t j = 0; j < 2 * J; j++) p->sigs[j] = sig_of(s, j / 2, (int)(j % 2));
+    for (size_t i = 0; i < p->view_count; i++) {
+        piece v = w->views[i];
+        if (v.bytes) memcpy(p->bytes + v.offset, v.data, v.bytes);
+        v.data = p->bytes + v.offset;
+        p->views[i] = v;
+    }
+    memcpy(p->accessors, w->accessors, p->accessor_count * sizeof *p->accessors);
+    memcpy(p->m.targets, m->targets, 2 * J * sizeof *p->m.targets);
+    w->fill = p;
+}
+
+/* Hand w->fill to s's memo when it is whole and the memo still empty. */
+static void finish_fill(writer *w, const fg_gltf_scene *s) {
+    rig_part *p = w->fill;
+    if (!p || !p->accessors_json || !p->views_json) return;
+    pthread_mutex_lock(&s->rig_memo->lock);
+    if (!s->rig_memo->part) s->rig_memo->part = p, w->fill = NULL;
+    pthread_mutex_unlock(&s->rig_memo->lock);
+}
+
+fg_gltf_rig_memo *fg_gltf_rig_memo_new(void) {
+    fg_gltf_rig_memo *m = calloc(1, sizeof *m);
+    if (m && pthread_mutex_init(&m->lock, NULL)) {
+        free(m);
+        return NULL;
+    }
+    return m;
+}
+
+void fg_gltf_rig_memo_free(fg_gltf_rig_memo *m) {
+    if (!m) return;
+    rig_part_free(m->part);
+    pthread_mutex_destroy(&m->lock);
+    free(m);
+}
+
+size_t fg_gltf_rig_memo_uses(fg_gltf_rig_memo *m) {
+    if (!m) return 0;
+    pthread_mutex_lock(&m->lock);
+    const size_t n = m->uses;
+    pthread_mutex_unlock(&m->lock);
+    return n;
 }
 
 static void add_animation(writer *w, const fg_gltf_scene *s, anim_accessors *an) {
@@ -670,11 +893,17 @@ static void put_animation(writer *w, const anim_accessors *an, const char *name)
 
 /* The JSON up to the buffer, which the caller adds and closes the object. */
 static void build(writer *w, const fg_gltf_scene *s) {
-    check_scene(w, s);
+    const rig_part *kept = w->split ? kept_part(s) : NULL;
+    check_scene(w, s, kept != NULL);
     const char *name = s->name && *s->name ? s->name : "face";
     check_name(w, name, "the mesh name");
     mesh_accessors m;
-    add_mesh(w, s, &m);
+    if (kept) {
+        restore_mesh(w, s, kept, &m);
+    } else {
+        add_mesh(w, s, &m);
+        if (w->split && s->rig_memo && !memo_part(s->rig_memo)) start_fill(w, s, &m);
+    }
     w->split_view = w->view_count;
     if (w->split) w->size = (w->size + 3) & ~(size_t)3; /* buffer 1 starts aligned */
     w->split_at = w->size;
@@ -699,10 +928,11 @@ static void build(writer *w, const fg_gltf_scene *s) {
     put_mesh(w, s, &m, name);
     puts_(w, "],\"materials\":[{\"name\":\"skin\",\"pbrMetallicRoughness\":{\"baseColorFactor\":[1,1,1,1],"
              "\"metallicFactor\":0,\"roughnessFactor\":0.6}}],\"accessors\":");
-    put_accessors(w);
+    put_accessors(w, kept);
     puts_(w, ",\"bufferViews\":");
-    put_views(w);
+    put_views(w, kept);
     if (animated) put_animation(w, &an, name);
+    if (w->fill) finish_fill(w, s);
 }
 
 /* ---- the file --------------------------------------------------------- */
@@ -846,6 +1076,7 @@ static void write_all(writer *w, int fd) {
 }
 
 static void free_writer(writer *w) {
+    rig_part_free(w->fill);
     for (size_t i = 0; i < w->owned_count; i++) free(w->owned[i]);
     free(w->owned);
     free(w->views);

@@ -677,12 +677,14 @@ typedef struct kept_rig {
     split_part *parts; /* t.count */
     split_targets t;   /* its weights NULL */
     int users;
+    fg_gltf_rig_memo *memo; /* the rig's part of the .gltf, or NULL */
 } kept_rig;
 
 static kept_rig *kept;
 static pthread_mutex_t kept_lock = PTHREAD_MUTEX_INITIALIZER;
 
 static void kept_rig_free(kept_rig *k) {
+    fg_gltf_rig_memo_free(k->memo);
     split_targets_free(&k->t);
     free(k->parts);
     free(k);
@@ -745,7 +747,7 @@ static int take_kept_rig(uint64_t key, const fg_motion *m, split_targets *s, int
 static void keep_rig(uint64_t key, split_part *parts, split_targets *s) {
     kept_rig *k = malloc(sizeof *k);
     if (!k) return;
-    *k = (kept_rig){key, parts, *s, 1};
+    *k = (kept_rig){key, parts, *s, 1, fg_gltf_rig_memo_new()};
     k->t.weights = NULL;
     pthread_mutex_lock(&kept_lock);
     kept_rig *old = kept && kept->users == 0 ? kept : NULL;
@@ -895,6 +897,9 @@ static int export_to(const fg_mesh *mesh, const fg_motion *motion, fg_gltf_sink_
             return rc;
         }
     }
+    /* A kept rig's lines share its part of the file: made once, for the
+     * first of them. */
+    if (o->rig && t.kept) s.rig_memo = t.kept->memo;
     if (t.count > 0) {
         s.target_count = t.count;
         s.sparse_targets = t.sparse_targets;

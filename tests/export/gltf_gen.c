@@ -308,6 +308,111 @@ static void check_rig(test_scene *s, const char *dir) {
     free(again.bytes);
 }
 
+/* Bytes handed over by the writer: a file's, or a rig's. */
+typedef struct held {
+    unsigned char *p;
+    size_t n;
+} held;
+
+static void hold(held *h, const fg_gltf_piece *pieces, size_t count) {
+    h->n = 0;
+    for (size_t i = 0; i < count; i++) h->n += pieces[i].size;
+    free(h->p);
+    h->p = malloc(h->n + 1);
+    for (size_t i = 0, at = 0; i < count; at += pieces[i++].size) memcpy(h->p + at, pieces[i].data, pieces[i].size);
+}
+
+static int hold_file(void *user, const fg_gltf_piece *pieces, size_t count, char *err, size_t err_size) {
+    (void)err, (void)err_size;
+    hold(user, pieces, count);
+    return 0;
+}
+
+static int hold_rig(void *user, const fg_gltf_piece *pieces, size_t count, char *uri, size_t uri_size, char *err,
+                    size_t err_size) {
+    (void)err, (void)err_size;
+    hold(user, pieces, count);
+    snprintf(uri, uri_size, "rig.bin");
+    return 0;
+}
+
+/* s written as a rig and its clip: 1 when the file and the rig are the
+ * same bytes as s written without a memo. */
+static int same_as_fresh(const fg_gltf_scene *s) {
+    held file = {0}, rig = {0}, file0 = {0}, rig0 = {0};
+    char err[512];
+    fg_gltf_scene fresh = *s;
+    fresh.rig_memo = NULL;
+    CHECK(fg_gltf_write_to(s, 0, hold_rig, &rig, hold_file, &file, "memo.gltf", err, sizeof err) == 0, "%s", err);
+    CHECK(fg_gltf_write_to(&fresh, 0, hold_rig, &rig0, hold_file, &file0, "fresh.gltf", err, sizeof err) == 0, "%s",
+          err);
+    const int same = file.n == file0.n && memcmp(file.p, file0.p, file.n) == 0 && rig.n == rig0.n &&
+                     memcmp(rig.p, rig0.p, rig.n) == 0;
+    free(file.p), free(rig.p), free(file0.p), free(rig0.p);
+    return same;
+}
+
+static float *copy_floats(const float *p, size_t n) {
+    float *c = malloc(n * sizeof *c);
+    memcpy(c, p, n * sizeof *c);
+    return c;
+}
+
+/* A rig memo gives the file a write made afresh gives, for another clip
+ * of the same rig; and it is not taken for a mesh with other values, nor
+ * for targets in other arrays. */
+static void check_rig_memo(test_scene *t) {
+    const fg_mesh *m = &t->mesh;
+    const fg_motion *mo = &t->motion;
+    const size_t J = mo->shape_count, V = m->vertex_count;
+    const float *targets[32];
+    for (size_t j = 0; j < J; j++) targets[j] = mo->shapes + j * mo->dim;
+    fg_gltf_rig_memo *memo = fg_gltf_rig_memo_new();
+    CHECK(memo != NULL);
+    fg_gltf_scene s = {.name = "memo",
+                       .vertex_count = V,
+                       .positions = m->positions,
+                       .normals = m->normals,
+                       .uvs = m->uvs,
+                       .colors = m->colors,
+                       .triangle_count = m->triangle_count,
+                       .indices = m->indices,
+                       .target_count = J,
+                       .targets = targets,
+                       .frames = mo->frames,
+                       .fps = mo->fps,
+                       .weights = mo->weights,
+                       .rig_memo = memo};
+    CHECK(same_as_fresh(&s), "the write that fills a memo differs from one without");
+    CHECK(fg_gltf_rig_memo_uses(memo) == 0, "a memo was used before it was filled");
+    float *weights = copy_floats(mo->weights, mo->frames * J);
+    for (size_t i = 0; i < mo->frames * J; i++) weights[i] *= i % J == 2 ? -0.5f : 0.5f;
+    s.weights = weights;
+    CHECK(same_as_fresh(&s), "another clip of the memo's rig differs from one made afresh");
+    CHECK(fg_gltf_rig_memo_uses(memo) == 1, "the memo was not used for the same rig");
+    float *positions = copy_floats(m->positions, 3 * V);
+    s.positions = positions;
+    CHECK(same_as_fresh(&s) && fg_gltf_rig_memo_uses(memo) == 2, "the same values in another array");
+    float *colors = copy_floats(m->colors, 3 * V);
+    colors[3 * V - 1] = colors[3 * V - 1] > 0.5f ? 0.25f : 0.75f;
+    s.colors = colors;
+    CHECK(same_as_fresh(&s), "other colours written with the memo's");
+    CHECK(fg_gltf_rig_memo_uses(memo) == 2, "the memo was taken for other colours");
+    s.colors = m->colors;
+    const float *moved[32];
+    float *copies[32];
+    for (size_t j = 0; j < J; j++) moved[j] = copies[j] = copy_floats(targets[j], mo->dim);
+    s.targets = moved;
+    CHECK(same_as_fresh(&s) && fg_gltf_rig_memo_uses(memo) == 2, "the memo was taken for other target arrays");
+    s.targets = targets;
+    CHECK(same_as_fresh(&s) && fg_gltf_rig_memo_uses(memo) == 3, "the memo was lost to another rig's write");
+    for (size_t j = 0; j < J; j++) free(copies[j]);
+    free(weights);
+    free(positions);
+    free(colors);
+    fg_gltf_rig_memo_free(memo);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: %s DIR\n", argv[0]);
@@ -326,6 +431,7 @@ int main(int argc, char **argv) {
     /* Shape 0 is zero: dropped; each other one's weight takes both signs. */
     CHECK(fg_gltf_export_target_count(&s.motion, 0) == 8);
     check_rig(&s, dir);
+    check_rig_memo(&s);
 
     snprintf(path, sizeof path, "%s/expect.json", dir);
     write_expect(&s, path);

@@ -244,8 +244,8 @@ static double wav_seconds(const char *path) {
 }
 
 /* The shortest, median and longest line among OUT/<prefix>NNN/line.wav,
- * printed; 0 when all are 3-5 s long, as the target's lines are. */
-static int print_durations(const char *what, const char *out, char prefix, size_t rows) {
+ * printed, and whether any is outside the target's 3-5 s. */
+static void print_durations(const char *what, const char *out, char prefix, size_t rows) {
     double *d = calloc(rows ? rows : 1, sizeof *d);
     size_t n = 0;
     for (size_t i = 0; d && i < rows; i++) {
@@ -264,7 +264,6 @@ static int print_durations(const char *what, const char *out, char prefix, size_
     printf("lines: %s %.2f-%.2f s, median %.2f s (%zu of %zu read)%s\n", what, lo, hi, n ? bench_median(d, n) : 0, n,
            rows, off ? ": NOT the 3-5 s of the target" : "");
     free(d);
-    return off;
 }
 
 static int run_tool(char **argv) {

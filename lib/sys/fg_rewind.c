@@ -28,11 +28,12 @@
 #define PAGE_SWAPPED (1ull << 62)
 
 /* A run of pages of one private writable mapping: copied (it had pages at
- * the mark), or empty then (untouched: a rewind drops whatever it has
- * since, and it reads as zeros or the file again). */
+ * the mark), or empty then (untouched: it must read as zeros, or as the
+ * file, again). */
 typedef struct run {
     uintptr_t lo, hi;
-    size_t at; /* offset of its copy from the mark's start (planning: 1); 0: empty at the mark */
+    size_t at;     /* offset of its copy from the mark's start (planning: 1); 0: empty at the mark */
+    int anonymous; /* no file under it: an empty page got since is zeroed, not dropped */
 } run;
 
 struct fg_rewind {
@@ -100,8 +101,8 @@ static uintptr_t hex(const char **p) {
 /* One line of the maps: "lo-hi perms offset dev inode name". */
 typedef struct mapping {
     uintptr_t lo, hi;
-    int private_writable;
-    const char *line, *end; /* the line, without its newline */
+    int private_writable, anonymous; /* anonymous: inode 0 */
+    const char *line, *end;          /* the line, without its newline */
 } mapping;
 
 /* The mapping at *p (advanced past its line): 0, or -1 at the end. */
@@ -116,6 +117,12 @@ static int next_mapping(const char **p, const char *end, mapping *m) {
     m->hi = hex(&s);
     if (*s == ' ') s++;
     m->private_writable = nl - s >= 4 && s[0] == 'r' && s[1] == 'w' && s[3] == 'p';
+    /* Past the perms, the offset and the device: the inode. */
+    for (int field = 0; field < 3 && s < nl; field++) {
+        while (s < nl && *s != ' ') s++;
+        while (s < nl && *s == ' ') s++;
+    }
+    m->anonymous = s < nl && *s == '0' && (s + 1 == nl || s[1] == ' ');
     *p = nl < end ? nl + 1 : end;
     return 0;
 }
@@ -137,7 +144,7 @@ static int same_mappings(const char *a, size_t na, const char *b, size_t nb, uin
 #if FG_REWIND_AVAILABLE /* what only a mark uses */
 /* Add the runs of [lo, hi): pages with memory then are copied (at is set
  * later), the others noted empty.  The bytes to copy, or (size_t)-1. */
-static size_t add_runs(fg_rewind *r, int pagemap, uintptr_t lo, uintptr_t hi) {
+static size_t add_runs(fg_rewind *r, int pagemap, uintptr_t lo, uintptr_t hi, int anonymous) {
     size_t copied = 0;
     for (uintptr_t a = lo; a < hi;) {
         const size_t count = read_entries(r, pagemap, a, hi);
@@ -145,11 +152,11 @@ static size_t add_runs(fg_rewind *r, int pagemap, uintptr_t lo, uintptr_t hi) {
         for (size_t i = 0; i < count; i++, a += r->page) {
             const int full = (r->entries[i] & (PAGE_PRESENT | PAGE_SWAPPED)) != 0;
             run *last = r->nruns ? &r->runs[r->nruns - 1] : NULL;
-            if (last && last->hi == a && (last->at != 0) == full) {
+            if (last && last->hi == a && (last->at != 0) == full && last->anonymous == anonymous) {
                 last->hi += r->page;
             } else {
                 if (r->nruns == RUNS_MAX) return (size_t)-1;
-                r->runs[r->nruns++] = (run){a, a + r->page, full};
+                r->runs[r->nruns++] = (run){a, a + r->page, full, anonymous};
             }
             if (full) copied += r->page;
         }
@@ -176,7 +183,7 @@ static size_t plan(fg_rewind *r, uintptr_t skip_lo, uintptr_t skip_hi) {
         uintptr_t parts[2][2] = {{lo, hi < skip_lo ? hi : skip_lo}, {lo > skip_hi ? lo : skip_hi, hi}};
         for (int i = 0; i < 2 && total != (size_t)-1; i++) {
             if (parts[i][0] >= parts[i][1]) continue;
-            size_t k = add_runs(r, pagemap, parts[i][0], parts[i][1]);
+            size_t k = add_runs(r, pagemap, parts[i][0], parts[i][1], m.anonymous);
             total = k == (size_t)-1 ? k : total + k;
             r->span += parts[i][1] - parts[i][0];
         }
@@ -246,7 +253,11 @@ fg_rewind *fg_rewind_mark(size_t max_copy) {
 #endif
 }
 
-/* Drop the pages an empty run has got since the mark: 0, or -1. */
+/* Put back the pages an empty run has got since the mark: 0, or -1.
+ * Anonymous ones are zeroed, which is what they would read as dropped,
+ * and they stay: the next request that writes them takes no fault (a
+ * fault costs a hundred times the zeroing).  A file's are dropped: they
+ * read as the file again. */
 static int empty_again(fg_rewind *r, int pagemap, const run *e) {
     for (uintptr_t a = e->lo; a < e->hi;) {
         const size_t count = read_entries(r, pagemap, a, e->hi);
@@ -258,7 +269,9 @@ static int empty_again(fg_rewind *r, int pagemap, const run *e) {
             }
             size_t j = i;
             while (j < count && (r->entries[j] & (PAGE_PRESENT | PAGE_SWAPPED))) j++;
-            if (madvise((void *)(a + i * r->page), (j - i) * r->page, MADV_DONTNEED) != 0) return -1;
+            void *at = (void *)(a + i * r->page);
+            if (e->anonymous) memset(at, 0, (j - i) * r->page);
+            else if (madvise(at, (j - i) * r->page, MADV_DONTNEED) != 0) return -1;
             r->pages_written += j - i;
             i = j;
         }

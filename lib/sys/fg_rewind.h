@@ -4,9 +4,10 @@
  * fg_rewind_mark copies the pages that have memory of every private
  * writable mapping of the process (the data of every library, the heap,
  * anonymous memory, the unused part of the calling thread's stack);
- * fg_rewind_back writes back each page that differs, drops the pages
- * that had no memory then (they read as zeros, or the file, again) and
- * returns the heap's break to where it was.  A process
+ * fg_rewind_back writes back each page that differs, zeroes the
+ * anonymous pages that had no memory then and drops a file's (they read
+ * as zeros, or the file, again), and returns the heap's break to where
+ * it was.  A process
  * that serves one request after another (a synthesis that carries state
  * from call to call, say) so starts each request from the same memory, as
  * a child forked for each would, and pays neither the fork nor a fault

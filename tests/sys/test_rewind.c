@@ -1,7 +1,8 @@
 /* fg_rewind: after a rewind, static data, the heap (its contents, the
  * allocator's state and the break) and anonymous memory are as they were
  * at the mark, however much a "request" changed them (memory untouched
- * then reads as zeros again), three hundred times
+ * then reads as zeros again, and stays in memory; a private file mapping
+ * untouched then reads as the file again), three hundred times
  * over; a change to the mappings is refused, not papered over; under
  * AddressSanitizer the mark says no.  The checks run outside each mark ..
  * rewind window: inside it, the failure count itself would be put back. */
@@ -21,9 +22,11 @@ static char table[3 * 4096 + 100]; /* .bss over several pages */
 static char *block;                /* on the heap, set before the mark */
 static char *anon;                 /* anonymous memory, mapped before the mark */
 static char *untouched;            /* mapped before the mark, never written before it */
+static char *filemap;              /* a file mapped private and writable, untouched before the mark */
 #define BLOCK 5000
 #define ANON (8 * 4096)
 #define UNTOUCHED ((size_t)64 << 20)
+#define FILEMAP (4 * 4096)
 
 /* What a request changes: all of the above, and the heap grows. */
 static void *scribble(unsigned seed) {
@@ -32,6 +35,7 @@ static void *scribble(unsigned seed) {
     for (size_t i = 0; i < BLOCK; i += 13) block[i] = (char)(seed * 3 + i);
     for (size_t i = 0; i < ANON; i += 4096) anon[i] = (char)seed;
     for (size_t i = seed % 7 * 4096; i < UNTOUCHED; i += 1 << 20) untouched[i] = (char)seed;
+    filemap[seed % 4 * 4096 + seed % 100] = (char)seed;
     void *keep = NULL;
     for (int i = 0; i < 200; i++) { /* 2 MB in small blocks: the break moves */
         char *p = malloc(10000);
@@ -59,9 +63,25 @@ static int untouched_zero(void) {
     return 1;
 }
 
+/* Whether the file's mapping reads as the file ('f' throughout). */
+static int file_again(void) {
+    for (size_t i = 0; i < FILEMAP; i++)
+        if (filemap[i] != 'f') return 0;
+    return 1;
+}
+
+/* Whether the untouched pages a request wrote are still in memory. */
+static int untouched_kept(void) {
+    unsigned char in[1];
+    for (size_t i = 0; i < UNTOUCHED; i += 1 << 20)
+        for (size_t k = 0; k < 7; k++)
+            if (mincore(untouched + i + k * 4096, 4096, in) != 0 || !(in[0] & 1)) return 0;
+    return 1;
+}
+
 /* Results kept across rewinds: a shared mapping is not put back. */
 typedef struct results {
-    int backs_failed, differed, break_moved, malloc_bad;
+    int backs_failed, differed, break_moved, malloc_bad, file_differed, dropped;
     size_t pages_max;
     int refused_mmap, still_works;
 } results;
@@ -73,7 +93,16 @@ int main(void) {
     block = malloc(BLOCK);
     anon = mmap(NULL, ANON, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     untouched = mmap(NULL, UNTOUCHED, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_NORESERVE, -1, 0);
-    REQUIRE(block && anon != MAP_FAILED && untouched != MAP_FAILED);
+    char path[] = "/tmp/fg_rewind_XXXXXX";
+    int fd = mkstemp(path);
+    REQUIRE(fd >= 0);
+    unlink(path);
+    char fill[FILEMAP];
+    memset(fill, 'f', sizeof fill);
+    REQUIRE(write(fd, fill, sizeof fill) == (ssize_t)sizeof fill);
+    filemap = mmap(NULL, FILEMAP, PROT_READ | PROT_WRITE, MAP_PRIVATE, fd, 0);
+    close(fd);
+    REQUIRE(block && anon != MAP_FAILED && untouched != MAP_FAILED && filemap != MAP_FAILED);
     memset(block, 'b', BLOCK);
     memset(anon, 'a', ANON);
     const uint64_t before = state();
@@ -89,7 +118,10 @@ int main(void) {
         scribble((unsigned)i + 1);
         if (state() == before) res->differed = -1; /* the request changed nothing: the test would prove nothing */
         if (fg_rewind_back(r) != 0) res->backs_failed++;
+        /* Before they are read: a read maps a dropped page to the zero page. */
+        if (i >= 7 && !untouched_kept()) res->dropped++; /* by then each of the 7 pages was written */
         if (state() != before || !untouched_zero()) res->differed++;
+        if (!file_again()) res->file_differed++;
         if ((uintptr_t)syscall(SYS_brk, 0) != brk_before) res->break_moved++;
         if (fg_rewind_pages_written(r) > res->pages_max) res->pages_max = fg_rewind_pages_written(r);
         /* The allocator is whole: a block comes and goes. */
@@ -100,22 +132,27 @@ int main(void) {
             free(p);
         }
     }
+    /* A new mapping is a change it cannot undo: refused, and said so. */
+    void *extra = mmap(NULL, 4096, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    REQUIRE(extra != MAP_FAILED);
+    res->refused_mmap = fg_rewind_back(r) == -1;
+    munmap(extra, 4096);
+    res->still_works = fg_rewind_back(r) == 0 && state() == before;
+    fg_rewind_free(r);
+
+    /* Checked once no rewind to that mark can put their failures back. */
     CHECK(res->backs_failed == 0, "%d rewinds failed", res->backs_failed);
     CHECK(res->differed == 0, "the memory differed after %d of 300 rewinds (-1: a request changed nothing)",
           res->differed);
+    CHECK(res->file_differed == 0, "the file's private mapping did not read as the file after %d rewinds",
+          res->file_differed);
+    CHECK(res->dropped == 0, "untouched anonymous pages were dropped, not zeroed, in %d rewinds", res->dropped);
     CHECK(res->break_moved == 0, "the break was not put back %d times", res->break_moved);
     CHECK(res->malloc_bad == 0);
     /* At least the pages of table, block and anon; the grown heap is cut off, not written. */
     CHECK(res->pages_max >= 14 && res->pages_max < 1000, "%zu pages written back", res->pages_max);
-
-    /* A new mapping is a change it cannot undo: refused, and said so. */
-    void *extra = mmap(NULL, 4096, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
-    REQUIRE(extra != MAP_FAILED);
-    CHECK(fg_rewind_back(r) == -1, "a rewind over a new mapping succeeded");
-    munmap(extra, 4096);
-    CHECK(fg_rewind_back(r) == 0, "the mapping gone, the rewind still failed");
-    CHECK(state() == before);
-    fg_rewind_free(r);
+    CHECK(res->refused_mmap, "a rewind over a new mapping succeeded");
+    CHECK(res->still_works, "the mapping gone, the rewind failed or left the memory changed");
 
     /* More to copy, or far more to look over, than the caller allows:
      * refused. */
@@ -133,6 +170,7 @@ int main(void) {
     free(block);
     munmap(anon, ANON);
     munmap(untouched, UNTOUCHED);
+    munmap(filemap, FILEMAP);
     munmap(res, sizeof *res);
     TEST_DONE();
 }

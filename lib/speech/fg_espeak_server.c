@@ -257,6 +257,10 @@ static _Noreturn void line_main(int sock, const fg_espeak_server_fns *fns, pid_t
      * volatile: a malloc freed at once may otherwise be left out. */
     void *volatile grow = malloc(16 << 20);
     free(grow);
+    /* What the heap holds free (the process's top, kept for its next
+     * blocks: often whole huge pages) is no line's memory: given back, it
+     * is neither copied nor compared after each line. */
+    malloc_trim(0);
     fg_rewind *mark = fg_rewind_mark(LINE_SERVER_MAX_COPY);
     if (!mark) _exit(0);
     say(sock, WORD_LINE_READY, 0);

@@ -288,10 +288,10 @@ typedef struct line_server {
 } line_server;
 
 /* What the line server said since the last look: ready, or gone (it
- * exited, or was killed: the process reaps it); waiting up to
- * FG_ESPEAK_LINE_SERVER_WAIT_MS for it while it is busy. */
-static void hear_line_server(line_server *l) {
-    const double until = fg_clock_mono() + FG_ESPEAK_LINE_SERVER_WAIT_MS / 1000.0;
+ * exited, or was killed: the process reaps it); waiting up to wait_ms
+ * for it while it is busy. */
+static void hear_line_server(line_server *l, int wait_ms) {
+    const double until = fg_clock_mono() + wait_ms / 1000.0;
     while (l->sock >= 0) {
         word w;
         ssize_t n = recv(l->sock, &w, sizeof w, MSG_DONTWAIT);
@@ -333,8 +333,13 @@ static void start_line_server(line_server *l, const fg_espeak_server_fns *fns, p
 /* Hand the request received (req) to the line server: 1 when it took it. */
 static int to_line_server(line_server *l, const fg_espeak_server_fns *fns, pid_t host, int pdeath, int fd, int afd,
                           int ctl) {
-    hear_line_server(l);
-    if (l->sock < 0 && l->starts < FG_ESPEAK_LINE_SERVER_STARTS) start_line_server(l, fns, host, pdeath, ctl);
+    hear_line_server(l, FG_ESPEAK_LINE_SERVER_WAIT_MS);
+    if (l->sock < 0 && l->starts < FG_ESPEAK_LINE_SERVER_STARTS) {
+        /* Marking takes about as long as a child forked for this line
+         * would take to answer, and costs no second address space. */
+        start_line_server(l, fns, host, pdeath, ctl);
+        hear_line_server(l, FG_ESPEAK_LINE_SERVER_START_WAIT_MS);
+    }
     if (l->sock < 0 || l->busy) return 0;
     if (send_with_fds(l->sock, &req, fd, afd, ctl) != 0) {
         close(l->sock);

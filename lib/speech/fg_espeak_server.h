@@ -76,7 +76,8 @@ typedef struct fg_espeak_server_fns {
      * forked for it would have (the same samples, byte for byte), without
      * a fork and a fresh address space per line.  A request that finds the
      * line server busy waits FG_ESPEAK_LINE_SERVER_WAIT_MS for it (it is
-     * most often writing its last answer), then gets a child, as before; a
+     * most often writing its last answer), or FG_ESPEAK_LINE_SERVER_START_WAIT_MS
+     * for one it started (marking takes a few ms), then gets a child; a
      * line server that cannot rewind, or is killed, exits, and its voice
      * server starts another, up to FG_ESPEAK_LINE_SERVER_STARTS.
      * FG_ESPEAK_LINE_SERVER=0 turns them off. */
@@ -86,6 +87,7 @@ typedef struct fg_espeak_server_fns {
 #define FG_ESPEAK_VOICE_SERVERS 4
 #define FG_ESPEAK_LINE_SERVER_STARTS 2
 #define FG_ESPEAK_LINE_SERVER_WAIT_MS 2
+#define FG_ESPEAK_LINE_SERVER_START_WAIT_MS 25
 
 /* Have this process's server (started on first use) start request q (its
  * magic is set here), the child writing to fd and audio_fd (-1: no

@@ -1,5 +1,5 @@
 # lib/sys's own tests: the atomic writer and its temporary names, the clocks,
-# the memory rewind.
+# the memory rewind, the number formatting.
 add_executable(test_files test_files.c)
 target_link_libraries(test_files PRIVATE fg_test_support fg_sys)
 add_test(NAME sys.files COMMAND test_files)
@@ -13,3 +13,8 @@ add_executable(test_rewind test_rewind.c)
 target_link_libraries(test_rewind PRIVATE fg_test_support fg_sys)
 add_test(NAME sys.rewind COMMAND test_rewind)
 set_tests_properties(sys.rewind PROPERTIES TIMEOUT 60)
+
+add_executable(test_decimal test_decimal.c)
+target_link_libraries(test_decimal PRIVATE fg_test_support fg_sys m)
+add_test(NAME sys.decimal COMMAND test_decimal)
+set_tests_properties(sys.decimal PROPERTIES TIMEOUT 120)

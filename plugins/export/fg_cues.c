@@ -1,5 +1,7 @@
 #include "fg_cues.h"
 
+#include "fg_decimal.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -253,6 +255,27 @@ static const char *phoneme_at(const fg_phonemes *ph, double t) {
     return "";
 }
 
+/* A line's text gathered before it goes to the stream. */
+typedef struct line_buf {
+    FILE *f;
+    size_t n;
+    char text[1024];
+} line_buf;
+
+static void line_flush(line_buf *l) {
+    fwrite(l->text, 1, l->n, l->f);
+    l->n = 0;
+}
+
+static void line_put(line_buf *l, const char *s, size_t k) {
+    if (l->n + k > sizeof l->text) line_flush(l);
+    if (k > sizeof l->text) fwrite(s, 1, k, l->f);
+    else {
+        memcpy(l->text + l->n, s, k);
+        l->n += k;
+    }
+}
+
 int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t n, const fg_track *alpha, double fps,
                       const fg_cues_column *cols, size_t ncols) {
     size_t frames;
@@ -275,18 +298,38 @@ int fg_cues_write_csv(FILE *f, const fg_phonemes *ph, const fg_cue *cues, size_t
         fprintf(f, ",%s.intensity", cols[k].region);
     }
     fputc('\n', f);
+    /* The numbers as printf writes them, without printf, and each line
+     * written at once: a line of dialogue has thousands of numbers, and
+     * formatting them was most of this writer's time. */
+    line_buf l = {.f = f};
+    char num[FG_DECIMAL_MAX];
     for (size_t fr = 0; fr < frames; fr++) {
         double t = (double)fr / fps;
-        fprintf(f, "%zu,%.6f,", fr, t);
+        line_put(&l, num, fg_decimal_g(num, (double)fr, 17)); /* an integer: written whole */
+        size_t k6 = fg_decimal_f(num, t, 6);
+        line_put(&l, ",", 1);
+        if (k6) line_put(&l, num, k6);
+        line_flush(&l);
+        if (!k6) fprintf(f, "%.6f", t); /* too long for num */
+        fputc(',', f);
         csv_string(f, phoneme_at(ph, t));
-        fprintf(f, ",%c", fg_cues_shape_at(cues, n, t));
-        for (size_t c = 0; alpha && c < alpha->channels; c++)
-            fprintf(f, ",%.9g", (double)alpha->data[fr * alpha->channels + c]);
-        for (size_t k = 0; k < ncols; k++) {
-            if (cols[k].emotion) fprintf(f, ",%s", cols[k].emotion);
-            fprintf(f, ",%.6g", track_at(cols[k].track, 0, t));
+        num[0] = ',';
+        num[1] = (char)fg_cues_shape_at(cues, n, t);
+        line_put(&l, num, 2);
+        for (size_t c = 0; alpha && c < alpha->channels; c++) {
+            line_put(&l, ",", 1);
+            line_put(&l, num, fg_decimal_g(num, (double)alpha->data[fr * alpha->channels + c], 9));
         }
-        fputc('\n', f);
+        for (size_t k = 0; k < ncols; k++) {
+            if (cols[k].emotion) {
+                line_put(&l, ",", 1);
+                line_put(&l, cols[k].emotion, strlen(cols[k].emotion));
+            }
+            line_put(&l, ",", 1);
+            line_put(&l, num, fg_decimal_g(num, track_at(cols[k].track, 0, t), 6));
+        }
+        line_put(&l, "\n", 1);
     }
+    line_flush(&l);
     return ferror(f) ? -1 : 0;
 }

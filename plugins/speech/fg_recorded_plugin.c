@@ -47,6 +47,10 @@ static int recorded_process(void *inst, const fg_params *p, const fg_buffer *con
                             const fg_host *h) {
     (void)inst;
     (void)in;
+    /* The recording is on disk already, and reading it again costs less
+     * than a disk cache entry of it (as floats: twice a 16-bit file) takes
+     * to write and read back. */
+    if (FG_HOST_HAS(h, keep_in_memory)) h->keep_in_memory(h);
     char err[768];
     fg_utterance u;
     int rc = fg_recorded_load(fg_param(p, "audio")->s, fg_param(p, "alignment")->s, (int)fg_param(p, "format")->i,

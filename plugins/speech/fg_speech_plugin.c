@@ -234,6 +234,9 @@ static int spline_process(void *inst, const fg_params *p, const fg_buffer *const
         h->error(h, "inputs.phonemes", "speech duration %g s at %g fps is not a usable length", T, fps);
         return FG_EINVAL;
     }
+    /* A few curves from a line's phonemes: computed again in less time
+     * than a disk cache entry takes to write and read back. */
+    if (FG_HOST_HAS(h, keep_in_memory)) h->keep_in_memory(h);
     size_t frames = fg_frame_count(T, fps);
     fg_viseme_knot *knots = h->alloc(h, FG_VISEME_KNOTS_MAX(ph->count) * sizeof *knots);
     fg_track *tr = (fg_track *)h->buffer_new(h, FG_TYPE_TRACK);

@@ -11,9 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* The hash compiled in from Debian's header: no library to load at start. */
-#define XXH_INLINE_ALL
-#include <xxhash.h>
+#include "fg_xxh3.h"
 
 int fg_shared_used_add(fg_shared_used *u, const char *path) {
     for (size_t i = 0; i < u->count; i++)
@@ -43,13 +41,14 @@ size_t fg_file_parts_size(const fg_file_part *parts, size_t count) {
 
 char *fg_shared_file_name(const char *name, const fg_file_part *parts, size_t count) {
     if (!name || !*name || name[0] == '.' || strchr(name, '/')) return NULL;
-    XXH3_state_t st;
-    XXH3_128bits_reset(&st);
-    for (size_t i = 0; i < count; i++) XXH3_128bits_update(&st, parts[i].data, parts[i].size);
-    const XXH128_hash_t h = XXH3_128bits_digest(&st);
+    fg_xxh3_state st;
+    fg_xxh3_128_reset(&st);
+    for (size_t i = 0; i < count; i++) fg_xxh3_128_update(&st, parts[i].data, parts[i].size);
+    uint64_t high, low;
+    fg_xxh3_128_digest(&st, &high, &low);
     const char *dot = strrchr(name, '.');
     const int stem = (int)(dot ? (size_t)(dot - name) : strlen(name));
-    return fg_strfmt("%.*s-%016llx%016llx%s", stem, name, (unsigned long long)h.high64, (unsigned long long)h.low64,
+    return fg_strfmt("%.*s-%016llx%016llx%s", stem, name, (unsigned long long)high, (unsigned long long)low,
                      dot ? dot : "");
 }
 

@@ -9,9 +9,7 @@
 #include <pthread.h>
 #include <string.h>
 
-/* The rig cache's hash, compiled in from Debian's header. */
-#define XXH_INLINE_ALL
-#include <xxhash.h>
+#include "fg_xxh3.h"
 
 /* Bump when what a rig's targets are made of changes meaning. */
 #define FG_GLTF_RIG_KEY 1
@@ -700,20 +698,20 @@ static void rig_give(kept_rig *k) {
 /* Everything a rig's targets depend on: the rest mesh's positions and
  * triangles, the shapes and their names, and the reach. */
 static uint64_t rig_key(const fg_mesh *mesh, const fg_motion *m) {
-    XXH3_state_t st;
-    XXH3_64bits_reset(&st);
+    fg_xxh3_state st;
+    fg_xxh3_64_reset(&st);
     const uint64_t dims[5] = {mesh->vertex_count, mesh->triangle_count, m->shape_count, m->dim, FG_GLTF_RIG_KEY};
-    XXH3_64bits_update(&st, dims, sizeof dims);
-    XXH3_64bits_update(&st, mesh->positions, 3 * mesh->vertex_count * sizeof *mesh->positions);
-    XXH3_64bits_update(&st, mesh->indices, 3 * mesh->triangle_count * sizeof *mesh->indices);
-    XXH3_64bits_update(&st, m->shapes, m->shape_count * m->dim * sizeof *m->shapes);
+    fg_xxh3_64_update(&st, dims, sizeof dims);
+    fg_xxh3_64_update(&st, mesh->positions, 3 * mesh->vertex_count * sizeof *mesh->positions);
+    fg_xxh3_64_update(&st, mesh->indices, 3 * mesh->triangle_count * sizeof *mesh->indices);
+    fg_xxh3_64_update(&st, m->shapes, m->shape_count * m->dim * sizeof *m->shapes);
     for (size_t j = 0; m->shape_names && j < m->shape_count; j++) {
         const char *n = m->shape_names[j] ? m->shape_names[j] : "";
-        XXH3_64bits_update(&st, n, strlen(n) + 1);
+        fg_xxh3_64_update(&st, n, strlen(n) + 1);
     }
     const double reach = FG_GLTF_RIG_REACH;
-    XXH3_64bits_update(&st, &reach, sizeof reach);
-    return XXH3_64bits_digest(&st);
+    fg_xxh3_64_update(&st, &reach, sizeof reach);
+    return fg_xxh3_64_digest(&st);
 }
 
 /* s as the kept rig k's targets with the line's own weights (k lent). */

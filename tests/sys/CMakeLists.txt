@@ -1,5 +1,5 @@
 # lib/sys's own tests: the atomic writer and its temporary names, the clocks,
-# the memory rewind, the number formatting.
+# the memory rewind, the number formatting, XXH3's two builds.
 add_executable(test_files test_files.c)
 target_link_libraries(test_files PRIVATE fg_test_support fg_sys)
 add_test(NAME sys.files COMMAND test_files)
@@ -18,3 +18,7 @@ add_executable(test_decimal test_decimal.c)
 target_link_libraries(test_decimal PRIVATE fg_test_support fg_sys m)
 add_test(NAME sys.decimal COMMAND test_decimal)
 set_tests_properties(sys.decimal PROPERTIES TIMEOUT 120)
+
+add_executable(test_xxh3 test_xxh3.c)
+target_link_libraries(test_xxh3 PRIVATE fg_test_support fg_sys)
+add_test(NAME sys.xxh3 COMMAND test_xxh3)

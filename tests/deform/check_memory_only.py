@@ -1,15 +1,17 @@
 #!/usr/bin/env python3
-"""The deformer's motion stays out of the node cache on disk.
+"""The deformer's motion and the viseme spline's curves stay out of the
+node cache on disk.
 
 usage: check_memory_only.py RUNNER WORKDIR
 
-Its weights are cached apart, so the motion (megabytes per line) is
-quicker to compute again than to write and read back: the deformer asks
-the host to keep it in memory only.  Two processes run the same graph with
-a node cache: the second takes speech, head and the curve after the
+The deformer's weights are cached apart, so the motion (megabytes per
+line) is quicker to compute again than to write and read back, and so are
+a line's few curves from its phonemes: both nodes ask the host to keep
+their outputs in memory only.  Two processes run the same graph with a
+node cache: the second takes speech, head and the curve after the
 deformer from disk (the curve's key, built from the deformer's, is the
-same in both), runs the deformer again, and probes the same motion; no
-entry on disk holds a deformer's outputs."""
+same in both), runs the spline and the deformer again, and probes the same
+motion; no entry on disk holds their outputs."""
 import glob, json, os, re, shutil, struct, subprocess, sys
 
 runner, work = sys.argv[1:3]
@@ -55,10 +57,11 @@ assert first_rows["deform"] == "ran", first_rows
 assert first, "no motion probed"
 types = stored_types()
 assert "fg.face.deformer/1" not in types, f"the deformer's motion was written to disk: {types}"
+assert "fg.viseme.spline/1" not in types, f"the spline's curves were written to disk: {types}"
 assert "fg.intensity.curve/1" in types and "fg.head.default/1" in types, types
 rows, second = run("second")
-want = {"speech": "cached (disk)", "lips": "cached (disk)", "head": "cached (disk)", "deform": "ran",
+want = {"speech": "cached (disk)", "lips": "ran", "head": "cached (disk)", "deform": "ran",
         "curve": "cached (disk)", "probe": "ran"}
 assert rows == want, f"second run: {rows}"
 assert second == first, "the second process probed another motion"
-print(f"deformer kept in memory only; stored: {', '.join(types)}; the curve after it comes from disk")
+print(f"deformer and spline kept in memory only; stored: {', '.join(types)}; the curve after them comes from disk")

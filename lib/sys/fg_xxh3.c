@@ -36,7 +36,9 @@ void fg_xxh3_64_update(fg_xxh3_state *s, const void *data, size_t size) {
     else update_64_base(s, data, size);
 }
 
-uint64_t fg_xxh3_64_digest(const fg_xxh3_state *s) { return XXH3_64bits_digest((const XXH3_state_t *)(const void *)s->opaque); }
+uint64_t fg_xxh3_64_digest(const fg_xxh3_state *s) {
+    return XXH3_64bits_digest((const XXH3_state_t *)(const void *)s->opaque);
+}
 
 void fg_xxh3_128_reset(fg_xxh3_state *s) { (void)XXH3_128bits_reset(STATE(s)); }
 

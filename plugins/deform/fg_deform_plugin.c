@@ -8,6 +8,7 @@
 #include "fg_layout.h"
 #include "fg_lipsync.h"
 #include "fg_mix.h"
+#include "fg_xxh3.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -307,25 +308,39 @@ static uint64_t hash_words(uint64_t x, const void *data, size_t n) {
     return fnv(x, p, n);
 }
 
-/* Everything the weights depend on: geometry, binding, cuts, params. */
+/* Feed n bytes at data, after their length: arrays that run into each
+ * other cannot stand for one another. */
+static void feed(fg_xxh3_state *st, const void *data, size_t n) {
+    const uint64_t len = n;
+    fg_xxh3_64_update(st, &len, sizeof len);
+    fg_xxh3_64_update(st, data, n);
+}
+
+/* Everything the weights depend on: geometry, binding, cuts, params.  Its
+ * megabytes of mesh are hashed at every line: XXH3 (fg_xxh3.h). */
 static uint64_t mesh_key(const fg_mesh *m, double c, double p, double r, double fade) {
-    uint64_t x = 0xcbf29ce484222325ull;
-    x = fnv(x, &m->vertex_count, sizeof m->vertex_count);
-    x = hash_words(x, m->positions, 3 * m->vertex_count * sizeof(float));
-    x = hash_words(x, m->indices, 3 * m->triangle_count * sizeof(uint32_t));
+    fg_xxh3_state st;
+    fg_xxh3_64_reset(&st);
+    const uint64_t present[] = {m->vertex_count,     m->triangle_count,      m->marker_count,
+                                m->cut_edge_count,   m->marker_lost != NULL, m->marker_groups != NULL,
+                                m->lip_side != NULL, m->parts != NULL};
+    feed(&st, present, sizeof present);
+    feed(&st, m->positions, 3 * m->vertex_count * sizeof(float));
+    feed(&st, m->indices, 3 * m->triangle_count * sizeof(uint32_t));
     if (m->marker_count) {
-        x = fnv(x, m->marker_pos, 3 * m->marker_count * sizeof(float));
-        x = fnv(x, m->marker_vertex, m->marker_count * sizeof(uint32_t));
-        if (m->marker_lost) x = fnv(x, m->marker_lost, m->marker_count);
-        if (m->marker_groups) x = fnv(x, m->marker_groups, m->marker_count);
+        feed(&st, m->marker_pos, 3 * m->marker_count * sizeof(float));
+        feed(&st, m->marker_vertex, m->marker_count * sizeof(uint32_t));
+        if (m->marker_lost) feed(&st, m->marker_lost, m->marker_count);
+        if (m->marker_groups) feed(&st, m->marker_groups, m->marker_count);
     }
-    if (m->cut_edge_count) x = fnv(x, m->cut_edges, 2 * m->cut_edge_count * sizeof(uint32_t));
-    if (m->lip_side) x = hash_words(x, m->lip_side, m->vertex_count);
-    if (m->parts) x = hash_words(x, m->parts, m->vertex_count);
-    x = fnv(x, &m->capture_scale, sizeof m->capture_scale);
-    x = fnv(x, m->capture_rotation, sizeof m->capture_rotation);
-    double prm[4] = {c, p, r, fade};
-    return fnv(x, prm, sizeof prm);
+    if (m->cut_edge_count) feed(&st, m->cut_edges, 2 * m->cut_edge_count * sizeof(uint32_t));
+    if (m->lip_side) feed(&st, m->lip_side, m->vertex_count);
+    if (m->parts) feed(&st, m->parts, m->vertex_count);
+    feed(&st, &m->capture_scale, sizeof m->capture_scale);
+    feed(&st, m->capture_rotation, sizeof m->capture_rotation);
+    const double prm[4] = {c, p, r, fade};
+    feed(&st, prm, sizeof prm);
+    return fg_xxh3_64_digest(&st);
 }
 
 static int check_motion(const fg_motion *q, const char *port, size_t D, const fg_host *h) {

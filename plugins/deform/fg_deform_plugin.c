@@ -289,8 +289,8 @@ static uint64_t fnv(uint64_t x, const void *data, size_t n) {
     return x;
 }
 
-/* x mixed with n bytes, 8 at a time in four independent lanes: the mesh's
- * arrays are a megabyte, which byte-wise FNV takes a millisecond over.
+/* x mixed with n bytes, 8 at a time in four independent lanes: a line's
+ * shapes are too many bytes for byte-wise FNV.
  * Each step is a bijection of its lane, so arrays that differ in one word
  * always give different lanes. */
 static uint64_t hash_words(uint64_t x, const void *data, size_t n) {
